@@ -1,0 +1,13 @@
+# firmware: wiring only. Which components, on which HAL, at which rates.
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty --tags
+                OUTPUT_VARIABLE MAV_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MAV_GIT_REVISION)
+  set(MAV_GIT_REVISION unknown)
+endif()
+configure_file(build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/firmware/build_info.hpp @ONLY)
+
+mav_library(mav_firmware_core SOURCES loop_thread.cpp DEPS mav_hal)
+target_include_directories(mav_firmware_core PUBLIC ${CMAKE_BINARY_DIR}/generated)
+
+# The flight image. On the Atom target it is one static ELF (see toolchain/atom-i686.cmake).
+mav_executable(inspection-mav SOURCES onboard_main.cpp DEPS mav_firmware_core)

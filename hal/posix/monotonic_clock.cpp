@@ -1,0 +1,22 @@
+#include "hal/posix/monotonic_clock.hpp"
+
+#include <cerrno>
+#include <ctime>
+
+namespace hal::posix {
+
+TimeNs MonotonicClock::now() const noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
+
+void MonotonicClock::sleep_until(TimeNs deadline) noexcept {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline / kNsPerS);
+  ts.tv_nsec = static_cast<long>(deadline % kNsPerS);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace hal::posix

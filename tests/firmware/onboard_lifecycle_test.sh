@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The flight image starts, says what it is, runs its loops, and on SIGTERM or
+# SIGINT joins them and exits 0.
+#   onboard_lifecycle_test.sh BINARY EXPECTED_TARGET [EMULATOR ARGS...]
+set -u
+bin="$1"; target="$2"; shift 2
+run=("$@" "$bin")
+fail() { echo "FAIL: $*"; exit 1; }
+
+out="$("${run[@]}" --version)" || fail "--version exited $?"
+grep -q "^inspection-mav [0-9]" <<<"$out" || fail "--version printed no version: $out"
+grep -q "target $target" <<<"$out" || fail "--version does not name target $target: $out"
+
+help="$("${run[@]}" --help)" || fail "--help exited $?"
+for c in "loop       estimation" "loop       control" "hal        posix"; do
+  grep -q "$c" <<<"$help" || fail "--help does not list component '$c'"
+done
+
+"${run[@]}" --bogus >/dev/null 2>&1 && fail "an unknown option was accepted"
+"${run[@]}" --run-for abc >/dev/null 2>&1 && fail "a bad number was accepted"
+
+for sig in TERM INT; do
+  log="$(mktemp)"
+  "${run[@]}" --no-realtime --status-period 0 2>"$log" &
+  pid=$!
+  # Wait until it reports running (qemu starts slowly), then signal it.
+  for _ in $(seq 100); do grep -q "running" "$log" && break; sleep 0.1; done
+  grep -q "running" "$log" || { kill -9 $pid; fail "did not start: $(cat "$log")"; }
+  sleep 0.3
+  kill -s "$sig" $pid
+  wait $pid; rc=$?
+  [ $rc -eq 0 ] || fail "SIG$sig: exit status $rc: $(cat "$log")"
+  grep -q "all loops joined" "$log" || fail "SIG$sig: no clean shutdown message: $(cat "$log")"
+  grep -Eq "control +cycles [1-9]" "$log" || fail "SIG$sig: the control loop never ran: $(cat "$log")"
+  rm -f "$log"
+done
+
+# --run-for stops by itself.
+"${run[@]}" --no-realtime --status-period 0 --run-for 0.2 2>/dev/null || fail "--run-for exited non-zero"
+echo "PASS"

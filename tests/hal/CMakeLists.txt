@@ -1,0 +1,11 @@
+mav_test(test_hal
+  SOURCES
+    spsc_ring_test.cpp
+    triple_buffer_test.cpp
+    latency_histogram_test.cpp
+    virtual_clock_test.cpp
+    rate_executive_test.cpp
+  DEPS mav_hal
+  LABELS lockfree)
+# Its own program: it replaces the global allocation functions.
+mav_test(test_hal_alloc SOURCES rate_executive_alloc_test.cpp DEPS mav_hal)

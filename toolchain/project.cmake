@@ -1,0 +1,147 @@
+# Shared build settings and the helper functions every folder uses:
+#   mav_library(NAME SOURCES... DEPS...)            a static library of ours
+#   mav_executable(NAME SOURCES... DEPS...)         a program, into bin/
+#   mav_test(NAME SOURCES... DEPS... [LABELS ...])  a Catch2 test program, run by ctest
+#   mav_benchmark(NAME SOURCES... DEPS...)          a Google Benchmark program (host only)
+#   mav_fuzzer(NAME SOURCES... DEPS...)             a libFuzzer target (MAV_FUZZ=ON only)
+include_guard(GLOBAL)
+
+if(CMAKE_CROSSCOMPILING)
+  set(MAV_TARGET atom-i686)
+else()
+  set(MAV_TARGET host-${CMAKE_SYSTEM_PROCESSOR})
+endif()
+message(STATUS "inspection-mav target: ${MAV_TARGET}")
+
+set(MAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
+                 -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion
+                 -Wformat=2 -Wimplicit-fallthrough)
+if(MAV_WERROR)
+  list(APPEND MAV_WARNINGS -Werror)
+endif()
+
+# Compile and link flags for the sanitizer builds.
+set(MAV_SAN_FLAGS "")
+if(MAV_SANITIZE STREQUAL "address")
+  set(MAV_SAN_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+elseif(MAV_SANITIZE STREQUAL "thread")
+  set(MAV_SAN_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
+elseif(NOT MAV_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "MAV_SANITIZE must be '', 'address' or 'thread'")
+endif()
+if(MAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MAV_FUZZ=ON needs clang (CC=clang CXX=clang++)")
+  endif()
+  # Everything is instrumented for coverage; only fuzz targets get the libFuzzer main.
+  list(APPEND MAV_SAN_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+endif()
+add_compile_options(${MAV_SAN_FLAGS})
+add_link_options(${MAV_SAN_FLAGS})
+
+# --- third-party libraries ---------------------------------------------------
+find_package(Threads REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  # Header-only libraries come from the host's Debian packages; their folders are
+  # self-contained, so they are safe on the cross include path.
+  if(NOT MAV_THIRDPARTY_PREFIX)
+    message(FATAL_ERROR "Atom build needs -DMAV_THIRDPARTY_PREFIX=<toolchain/build-thirdparty output>")
+  endif()
+  add_library(Eigen3::Eigen INTERFACE IMPORTED)
+  target_include_directories(Eigen3::Eigen INTERFACE /usr/include/eigen3)
+  set(OpenCV_DIR ${MAV_THIRDPARTY_PREFIX}/lib/cmake/opencv4)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc video calib3d features2d flann
+               PATHS ${OpenCV_DIR} NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH)
+  add_library(mav_libusb STATIC IMPORTED)
+  set_target_properties(mav_libusb PROPERTIES
+    IMPORTED_LOCATION ${MAV_THIRDPARTY_PREFIX}/lib/libusb-1.0.a
+    INTERFACE_INCLUDE_DIRECTORIES ${MAV_THIRDPARTY_PREFIX}/include/libusb-1.0)
+  # Catch2 v2 is one header; expose only its folder, not the host's /usr/include.
+  set(_catch_root ${CMAKE_BINARY_DIR}/third_party_include)
+  file(MAKE_DIRECTORY ${_catch_root})
+  file(CREATE_LINK /usr/include/catch2 ${_catch_root}/catch2 SYMBOLIC)
+  add_library(Catch2::Catch2 INTERFACE IMPORTED)
+  target_include_directories(Catch2::Catch2 INTERFACE ${_catch_root})
+  set(MAV_HAVE_BENCHMARK OFF)
+  set(MAV_HAVE_IMGCODECS OFF)
+else()
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc video calib3d features2d flann imgcodecs)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+  add_library(mav_libusb INTERFACE IMPORTED)
+  target_link_libraries(mav_libusb INTERFACE PkgConfig::LIBUSB)
+  find_package(Catch2 2 REQUIRED)
+  include(Catch)
+  set(MAV_HAVE_BENCHMARK OFF)
+  if(MAV_BENCHMARKS AND MAV_SANITIZE STREQUAL "" AND NOT MAV_FUZZ)
+    find_package(benchmark REQUIRED)
+    set(MAV_HAVE_BENCHMARK ON)
+  endif()
+  set(MAV_HAVE_IMGCODECS ON)
+endif()
+add_library(mav_opencv INTERFACE)
+target_link_libraries(mav_opencv INTERFACE ${OpenCV_LIBS})
+target_include_directories(mav_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+
+# --- helpers -----------------------------------------------------------------
+function(_mav_common target)
+  target_compile_options(${target} PRIVATE ${MAV_WARNINGS})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+function(mav_library name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${A_SOURCES})
+  _mav_common(${name})
+  target_link_libraries(${name} PUBLIC ${A_DEPS})
+endfunction()
+
+function(mav_executable name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  _mav_common(${name})
+  target_link_libraries(${name} PRIVATE ${A_DEPS})
+endfunction()
+
+add_library(mav_catch_main OBJECT ${PROJECT_SOURCE_DIR}/tests/catch_main.cpp)
+target_link_libraries(mav_catch_main PUBLIC Catch2::Catch2)
+
+# Host: one ctest per test case (catch_discover_tests). Atom: one ctest per
+# program, run through qemu (discovery would run every program under qemu at
+# build time).
+function(mav_test name)
+  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(NOT A_TIMEOUT)
+    set(A_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${A_SOURCES} $<TARGET_OBJECTS:mav_catch_main>)
+  _mav_common(${name})
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${A_DEPS})
+  if(CMAKE_CROSSCOMPILING)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+  else()
+    catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+  endif()
+endfunction()
+
+function(mav_benchmark name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  if(MAV_HAVE_BENCHMARK)
+    add_executable(${name} ${A_SOURCES})
+    _mav_common(${name})
+    target_link_libraries(${name} PRIVATE benchmark::benchmark ${A_DEPS})
+  endif()
+endfunction()
+
+function(mav_fuzzer name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  if(MAV_FUZZ)
+    add_executable(${name} ${A_SOURCES})
+    _mav_common(${name})
+    target_link_libraries(${name} PRIVATE ${A_DEPS})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    set_property(GLOBAL APPEND PROPERTY MAV_FUZZERS ${name})
+  endif()
+endfunction()
