@@ -19,6 +19,7 @@ option(MAV_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 option(MAV_BENCHMARKS "Build the benchmarks (host only)" ON)
 
 include(toolchain/project.cmake)
+include(toolchain/subdirs.cmake)
 
 enable_testing()
 add_subdirectory(hal)

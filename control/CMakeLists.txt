@@ -1,1 +1,2 @@
-# control: see README.md
+# control: position control, mission executive, failsafe. Platform-free.
+mav_subdirectories(position mission failsafe)

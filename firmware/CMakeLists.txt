@@ -11,3 +11,6 @@ target_include_directories(mav_firmware_core PUBLIC ${CMAKE_BINARY_DIR}/generate
 
 # The flight image. On the Atom target it is one static ELF (see toolchain/atom-i686.cmake).
 mav_executable(inspection-mav SOURCES onboard_main.cpp DEPS mav_firmware_core)
+
+# Workstation programs (replay, rendering) and the simulation image.
+mav_subdirectories(tools sim)

@@ -1,3 +1,2 @@
 # Tests mirror the source tree: tests/hal tests hal/, and so on.
-add_subdirectory(hal)
-add_subdirectory(firmware)
+mav_subdirectories(hal drivers estimation control firmware integration)

@@ -9,3 +9,4 @@ mav_test(test_hal
   LABELS lockfree)
 # Its own program: it replaces the global allocation functions.
 mav_test(test_hal_alloc SOURCES rate_executive_alloc_test.cpp DEPS mav_hal)
+mav_subdirectories(posix sim replay)

@@ -1,0 +1,2 @@
+# Tests of the vehicle backends.
+mav_subdirectories(serial can video usb)
