@@ -6,3 +6,4 @@ if(CMAKE_CROSSCOMPILING)
   add_test(NAME firmware_flight_image_is_static_i386_elf
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/static_elf_test.sh $<TARGET_FILE:inspection-mav>)
 endif()
+mav_subdirectories(tools sim)
