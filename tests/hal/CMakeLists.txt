@@ -10,3 +10,8 @@ mav_test(test_hal
 # Its own program: it replaces the global allocation functions.
 mav_test(test_hal_alloc SOURCES rate_executive_alloc_test.cpp DEPS mav_hal)
 mav_subdirectories(posix sim replay)
+
+mav_benchmark(bench_hal SOURCES hal_bench.cpp DEPS mav_hal)
+if(MAV_SANITIZE STREQUAL "" AND NOT MAV_FUZZ)
+  mav_executable(bench_executive_lateness SOURCES executive_lateness_bench.cpp DEPS mav_hal)
+endif()

@@ -1,0 +1,232 @@
+// The SocketCAN backend against a fake of the kernel's CAN layer: each system
+// call step, timeouts, filters, timestamps, and an interface that goes down,
+// vanishes and comes back.
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <thread>
+
+#include "hal/posix/can/socket_can_bus.hpp"
+#include "tests/hal/posix/can/fake_can_kernel.hpp"
+
+using hal::CanError;
+using hal::CanFrame;
+
+namespace {
+
+can_frame raw_frame(canid_t id, std::initializer_list<std::uint8_t> bytes) {
+  can_frame f{};
+  f.can_id = id;
+  f.len = static_cast<std::uint8_t>(bytes.size());
+  std::size_t i = 0;
+  for (auto b : bytes) f.data[i++] = b;
+  return f;
+}
+
+CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes, bool extended = true) {
+  CanFrame f;
+  f.id = id;
+  f.extended = extended;
+  f.len = static_cast<std::uint8_t>(bytes.size());
+  std::size_t i = 0;
+  for (auto b : bytes) f.data[i++] = b;
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("opening fails with not_supported on a kernel without CAN, leaking no socket") {
+  test_support::FakeCanKernel k;
+  k.set_can_supported(false);
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  CHECK(bus.open("can0") == CanError::not_supported);
+  CHECK_FALSE(bus.is_open());
+  CHECK(k.open_sockets() == 0);
+}
+
+TEST_CASE("opening an unknown interface fails with no_such_interface and closes the socket") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  CHECK(bus.open("can7") == CanError::no_such_interface);
+  CHECK(k.open_sockets() == 0);
+  CHECK(bus.open("") == CanError::no_such_interface);
+  CHECK(bus.open("a_name_longer_than_ifnamsiz") == CanError::no_such_interface);
+  CHECK(bus.open("can0") == CanError::ok);
+  CHECK(k.open_sockets() == 1);
+  bus.close();
+  CHECK(k.open_sockets() == 0);
+}
+
+TEST_CASE("a sent extended frame reaches the wire with CAN_EFF_FLAG, its id, length and bytes") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(bus.send(frame(0x1801550A, {1, 2, 3, 0xC0}), 0) == CanError::ok);
+  REQUIRE(bus.send(frame(0x123, {9}, false), 0) == CanError::ok);
+  const auto tx = k.transmitted("can0");
+  REQUIRE(tx.size() == 2);
+  CHECK(tx[0].can_id == (0x1801550Au | CAN_EFF_FLAG));
+  CHECK(tx[0].len == 4);
+  CHECK(tx[0].data[0] == 1);
+  CHECK(tx[0].data[3] == 0xC0);
+  CHECK(tx[1].can_id == 0x123u);
+  CHECK(tx[1].len == 1);
+}
+
+TEST_CASE("frames that cannot exist are refused before the kernel sees them") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  CHECK(bus.send(frame(1, {1}), 0) == CanError::not_open);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  CanFrame f = frame(1, {1});
+  f.len = 9;
+  CHECK(bus.send(f, 0) == CanError::invalid_frame);
+  CHECK(bus.send(frame(0x800, {1}, false), 0) == CanError::invalid_frame);
+  CHECK(bus.send(frame(0x20000000, {1}), 0) == CanError::invalid_frame);
+  CHECK(k.transmitted("can0").empty());
+}
+
+TEST_CASE("a receive on an empty socket times out after one poll with the timeout in ms") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  CanFrame out;
+  CHECK(bus.receive(out, 0) == CanError::timeout);
+  CHECK(k.last_poll_timeout_ms() == 0);
+  CHECK(bus.receive(out, 2 * hal::kNsPerMs + 1) == CanError::timeout);
+  CHECK(k.last_poll_timeout_ms() == 3);  // rounded up, never shorter than asked
+}
+
+TEST_CASE("a received frame carries the kernel's receive time moved onto the monotonic clock") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  k.set_clocks(5 * hal::kNsPerS, 1'600'000'000 * hal::kNsPerS);
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  k.inject("can0", raw_frame(0x10AB | CAN_EFF_FLAG, {0xDE, 0xAD}));
+  k.advance(7 * hal::kNsPerMs);  // read later than it arrived
+  CanFrame out;
+  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  CHECK(out.extended);
+  CHECK_FALSE(out.remote);
+  CHECK(out.id == 0x10ABu);
+  CHECK(out.len == 2);
+  CHECK(out.data[0] == 0xDE);
+  CHECK(out.data[1] == 0xAD);
+  CHECK(out.timestamp == 5 * hal::kNsPerS);
+}
+
+TEST_CASE("filters keep extended and standard ids apart and pass only matching frames") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  const hal::CanFilter only_341[] = {{0x015500, 0xFFFF00, true}};  // DroneCAN data type 341, any source
+  REQUIRE(bus.set_filters(only_341) == CanError::ok);
+  const auto raw = k.filters_of_last_socket();
+  REQUIRE(raw.size() == 1);
+  CHECK(raw[0].can_id == (0x015500u | CAN_EFF_FLAG));
+  CHECK(raw[0].can_mask == (0xFFFF00u | CAN_EFF_FLAG | CAN_RTR_FLAG));
+
+  k.inject("can0", raw_frame(0x1801550A | CAN_EFF_FLAG, {1}));  // passes
+  k.inject("can0", raw_frame(0x18044401 | CAN_EFF_FLAG, {2}));  // other type
+  k.inject("can0", raw_frame(0x500, {3}));                       // standard frame
+  k.inject("can0", raw_frame(0x1001557F | CAN_EFF_FLAG, {4}));  // passes
+  CanFrame out;
+  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  CHECK(out.data[0] == 1);
+  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  CHECK(out.data[0] == 4);
+  CHECK(bus.receive(out, 0) == CanError::timeout);
+
+  SECTION("an empty list accepts everything again") {
+    REQUIRE(bus.set_filters({}) == CanError::ok);
+    k.inject("can0", raw_frame(0x500, {5}));
+    REQUIRE(bus.receive(out, 0) == CanError::ok);
+    CHECK(out.data[0] == 5);
+    CHECK_FALSE(out.extended);
+  }
+  SECTION("more than kMaxFilters is refused") {
+    std::vector<hal::CanFilter> many(hal::CanBus::kMaxFilters + 1);
+    CHECK(bus.set_filters(many) == CanError::too_many_filters);
+  }
+}
+
+TEST_CASE("a full transmit queue (ENOBUFS) waits for room, then reports a timeout") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  k.set_tx_queue_full(true);
+  CHECK(bus.send(frame(1, {1}), 4 * hal::kNsPerMs) == CanError::timeout);
+  CHECK(k.last_poll_timeout_ms() == 4);
+  k.set_tx_queue_full(false);
+  CHECK(bus.send(frame(1, {1}), 0) == CanError::ok);
+}
+
+TEST_CASE("a receive with a timeout returns the frame another thread injects meanwhile") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  std::thread sender([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    k.inject("can0", raw_frame(0x42 | CAN_EFF_FLAG, {7}));
+  });
+  CanFrame out;
+  const CanError e = bus.receive(out, 2 * hal::kNsPerS);
+  sender.join();
+  REQUIRE(e == CanError::ok);
+  CHECK(out.id == 0x42u);
+}
+
+TEST_CASE("an interface that goes down reports interface_down, and works again once up") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  k.set_interface_up("can0", false);
+  CanFrame out;
+  CHECK(bus.receive(out, 0) == CanError::interface_down);
+  CHECK(bus.last_errno() == ENETDOWN);
+  CHECK(bus.send(frame(1, {1}), 0) == CanError::interface_down);
+  k.set_interface_up("can0", true);
+  k.inject("can0", raw_frame(0x77 | CAN_EFF_FLAG, {1}));
+  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  CHECK(out.id == 0x77u);
+}
+
+TEST_CASE("an interface that vanishes reports interface_down; reopening works when it is back") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  k.remove_interface("can0");
+  CanFrame out;
+  CHECK(bus.receive(out, hal::kNsPerMs) == CanError::interface_down);
+  CHECK(bus.last_errno() == ENODEV);
+  CHECK(bus.send(frame(1, {1}), 0) == CanError::interface_down);
+  CHECK(bus.open("can0") == CanError::no_such_interface);
+  k.add_interface("can0");
+  REQUIRE(bus.open("can0") == CanError::ok);
+  CHECK(k.open_sockets() == 1);
+  REQUIRE(bus.send(frame(3, {3}), 0) == CanError::ok);
+  CHECK(k.transmitted("can0").size() == 1);
+}
+
+TEST_CASE("two sockets on one interface hear each other's frames, not their own") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus a(k), b(k);
+  REQUIRE(a.open("can0") == CanError::ok);
+  REQUIRE(b.open("can0") == CanError::ok);
+  REQUIRE(a.send(frame(0x99, {1}), 0) == CanError::ok);
+  CanFrame out;
+  CHECK(a.receive(out, 0) == CanError::timeout);
+  REQUIRE(b.receive(out, 0) == CanError::ok);
+  CHECK(out.id == 0x99u);
+}

@@ -1,0 +1,1 @@
+mav_test(test_hal_serial SOURCES posix_serial_port_test.cpp DEPS mav_hal_serial)
