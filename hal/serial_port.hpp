@@ -1,0 +1,68 @@
+#pragma once
+// A byte-stream serial port: what the URG and AscTec drivers talk through. One
+// interface serves the vehicle's tty (hal/posix/serial), a pseudo-terminal in
+// tests and the simulator's emulators.
+//
+// No exceptions in the I/O path: every call returns a SerialResult that says
+// how many bytes moved and, when something went wrong, why (with errno).
+// kDisconnected means the device vanished (USB unplugged, pty hung up): the
+// caller closes the port and opens it again later.
+#include <cstddef>
+#include <cstdint>
+
+#include "hal/time.hpp"
+
+namespace hal {
+
+enum class SerialError : std::uint8_t {
+  kNone = 0,
+  kNotOpen,        // call on a closed port
+  kOpenFailed,     // open() of the path failed (errno says why: ENOENT, EACCES, ...)
+  kBusy,           // another process holds the port exclusively (EBUSY)
+  kBadBaud,        // the baud rate cannot be set on this device
+  kConfigFailed,   // termios set-up failed
+  kTimeout,        // nothing arrived (read) or could be sent (write) in time
+  kDisconnected,   // the device went away (EIO, ENXIO, hang-up)
+  kIo,             // any other system error
+};
+
+constexpr const char* to_string(SerialError e) noexcept {
+  switch (e) {
+    case SerialError::kNone: return "none";
+    case SerialError::kNotOpen: return "not open";
+    case SerialError::kOpenFailed: return "open failed";
+    case SerialError::kBusy: return "busy";
+    case SerialError::kBadBaud: return "bad baud rate";
+    case SerialError::kConfigFailed: return "config failed";
+    case SerialError::kTimeout: return "timeout";
+    case SerialError::kDisconnected: return "disconnected";
+    case SerialError::kIo: return "i/o error";
+  }
+  return "?";
+}
+
+struct SerialResult {
+  std::size_t bytes = 0;      // bytes read or written (also on a partial write that then failed)
+  SerialError error = SerialError::kNone;
+  int sys_errno = 0;          // errno of the failing call, 0 when none
+  bool ok() const noexcept { return error == SerialError::kNone; }
+};
+
+class SerialPort {
+ public:
+  virtual ~SerialPort() = default;
+  // Opens path as a raw 8N1 port at baud (any rate, also non-standard ones)
+  // with exclusive access. Opening an open port closes it first.
+  virtual SerialResult open(const char* path, std::uint32_t baud) noexcept = 0;
+  // Reads at most capacity bytes, waiting at most timeout for the first one.
+  // Returns what arrived (bytes > 0), or kTimeout, or an error.
+  virtual SerialResult read(std::uint8_t* buffer, std::size_t capacity, TimeNs timeout) noexcept = 0;
+  // Writes all n bytes, waiting at most timeout in total for the device to take them.
+  virtual SerialResult write_all(const std::uint8_t* data, std::size_t n, TimeNs timeout) noexcept = 0;
+  // Drops bytes received but not yet read.
+  virtual void discard_input() noexcept = 0;
+  virtual void close() noexcept = 0;
+  virtual bool is_open() const noexcept = 0;
+};
+
+}  // namespace hal
