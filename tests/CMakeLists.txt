@@ -1,2 +1,2 @@
 # Tests mirror the source tree: tests/hal tests hal/, and so on.
-mav_subdirectories(hal drivers estimation control firmware integration)
+mav_subdirectories(toolchain hal drivers estimation control firmware integration)

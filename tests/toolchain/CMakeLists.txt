@@ -1,0 +1,1 @@
+mav_test(test_toolchain SOURCES floating_point_identity_test.cpp)
