@@ -112,6 +112,8 @@ endfunction()
 
 # Tests labelled "lockfree" also run under ThreadSanitizer: this target builds just them.
 add_custom_target(lockfree_tests)
+# Every libFuzzer target (MAV_FUZZ=ON); scripts/fuzz builds just these.
+add_custom_target(fuzzers)
 
 add_library(mav_catch_main OBJECT ${PROJECT_SOURCE_DIR}/tests/catch_main.cpp)
 target_link_libraries(mav_catch_main PUBLIC Catch2::Catch2)
@@ -154,7 +156,7 @@ function(mav_fuzzer name)
     _mav_common(${name})
     target_link_libraries(${name} PRIVATE ${A_DEPS})
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-    set_property(GLOBAL APPEND PROPERTY MAV_FUZZERS ${name})
+    add_dependencies(fuzzers ${name})
     # scripts/fuzz reads this list: one line "name<TAB>corpus folder" per target.
     file(APPEND ${CMAKE_BINARY_DIR}/fuzzers.tsv.in "${name}\t${CMAKE_CURRENT_SOURCE_DIR}/corpus\n")
   endif()
