@@ -1,0 +1,1 @@
+mav_test(test_dronecan_codec SOURCES dronecan_codec_test.cpp DEPS mav_dronecan_codec)
