@@ -1,1 +1,3 @@
 mav_test(test_dronecan_codec SOURCES dronecan_codec_test.cpp DEPS mav_dronecan_codec)
+mav_test(test_dronecan_node SOURCES dronecan_node_test.cpp
+  DEPS mav_dronecan mav_emu_dronecan mav_hal_can mav_test_fake_can_kernel)

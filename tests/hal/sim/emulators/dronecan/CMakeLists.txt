@@ -1,0 +1,1 @@
+mav_test(test_emu_dronecan SOURCES virtual_can_bus_test.cpp dronecan_device_emulator_test.cpp DEPS mav_emu_dronecan)
