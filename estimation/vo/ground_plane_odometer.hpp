@@ -70,6 +70,8 @@ struct TrackerConfig {
   bool forward_backward = false;   // track back and drop matches that do not return
   double max_forward_backward_px = 0.5;
   double max_klt_error = 30.0;      // mean absolute intensity residual per pixel
+  // LK's minimum-eigenvalue test (OpenCV units): drops points on flat image patches.
+  double min_eigen_threshold = 1e-3;
 };
 
 struct MsacConfig {

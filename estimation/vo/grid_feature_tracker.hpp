@@ -1,0 +1,64 @@
+#pragma once
+// Good-features-to-track kept spread over a grid of cells, tracked from frame
+// to frame by pyramidal Lucas-Kanade. Each frame's pyramid is built once and
+// reused as the next frame's previous pyramid. Lost features are replaced only
+// in the cells that lack them (or, in the paper's plain policy, a fresh set
+// is detected on every frame).
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "estimation/vo/ground_plane_odometer.hpp"
+
+namespace estimation::vo {
+
+class GridFeatureTracker {
+ public:
+  GridFeatureTracker(const FeatureConfig& features, const TrackerConfig& tracker, int width,
+                     int height);
+
+  // Forget the points and the previous pyramid.
+  void reset();
+
+  // Builds the frame's pyramid and tracks the previous frame's points into it.
+  // Returns the number of matches (see prev_matched / cur_matched).
+  int track(const cv::Mat& image);
+
+  // Matches of the last track(): previous-frame and current-frame pixels.
+  std::span<const cv::Point2f> prev_matched() const { return matched_prev_; }
+  std::span<const cv::Point2f> cur_matched() const { return matched_cur_; }
+
+  // Ends the frame: keeps the matches flagged in `keep` (size of the matches;
+  // empty keeps all), detects new features where the grid lacks them, and
+  // makes this frame the previous one. Returns the number newly detected.
+  int end_frame(std::span<const std::uint8_t> keep);
+
+  // Fraction of grid cells holding at least one feature to track next.
+  double coverage() const;
+  int features_to_track() const { return static_cast<int>(points_.size()); }
+  int cell_of(const cv::Point2f& p) const;
+  int cell_count() const { return cfg_.grid_cols * cfg_.grid_rows; }
+  std::span<const cv::Point2f> points() const { return points_; }
+
+ private:
+  int detect_in_cells(const cv::Mat& image);
+  int detect_full(const cv::Mat& image);
+  bool inside(const cv::Point2f& p) const;
+
+  FeatureConfig cfg_;
+  TrackerConfig trk_;
+  int width_, height_;
+  cv::Size win_;
+  std::vector<cv::Mat> pyr_prev_, pyr_cur_;
+  bool have_prev_ = false;
+  cv::Mat image_;  // the current frame (shared header), for detection
+  std::vector<cv::Point2f> points_;  // features on the previous frame, to be tracked
+  std::vector<cv::Point2f> next_, back_, matched_prev_, matched_cur_, corners_;
+  std::vector<std::uint8_t> status_, back_status_;
+  std::vector<float> err_, back_err_;
+  std::vector<int> cell_counts_;
+};
+
+}  // namespace estimation::vo

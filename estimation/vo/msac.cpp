@@ -1,0 +1,205 @@
+#include "estimation/vo/msac.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+#include <Eigen/LU>
+
+namespace estimation::vo {
+
+std::uint64_t SeededRng::next() {
+  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+std::uint32_t SeededRng::below(std::uint32_t n) {
+  // Multiply-shift on the high 32 bits; the bias is negligible for n << 2^32.
+  const std::uint64_t r = next() >> 32;
+  return static_cast<std::uint32_t>((r * n) >> 32);
+}
+
+namespace {
+
+// Iterations needed to draw, with the given confidence, one all-inlier sample.
+int needed_iterations(double inlier_fraction, int sample_size, double confidence, int cap) {
+  if (inlier_fraction <= 0.0) return cap;
+  const double p_good = std::pow(inlier_fraction, sample_size);
+  if (p_good >= 1.0 - 1e-12) return 1;
+  const double n = std::log(1.0 - confidence) / std::log(1.0 - p_good);
+  if (!std::isfinite(n) || n > static_cast<double>(cap)) return cap;
+  return std::max(1, static_cast<int>(std::ceil(n)));
+}
+
+void draw_distinct(SeededRng& rng, std::uint32_t n, int k, std::uint32_t* idx) {
+  for (int i = 0; i < k; ++i) {
+    bool fresh = false;
+    while (!fresh) {
+      idx[i] = rng.below(n);
+      fresh = true;
+      for (int j = 0; j < i; ++j) fresh = fresh && idx[j] != idx[i];
+    }
+  }
+}
+
+double transfer_error2(const Eigen::Matrix3d& H, const Eigen::Vector2d& prev, const Eigen::Vector2d& cur) {
+  const Eigen::Vector3d q = H * Eigen::Vector3d(cur.x(), cur.y(), 1.0);
+  if (!(std::abs(q.z()) > 1e-12)) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d d = q.head<2>() / q.z() - prev;
+  return d.squaredNorm();
+}
+
+}  // namespace
+
+bool homography_from_4(const Eigen::Vector2d* prev, const Eigen::Vector2d* cur, Eigen::Matrix3d& H) {
+  // Reject samples with three nearly collinear points (in either image).
+  auto collinear = [](const Eigen::Vector2d* p) {
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        for (int c = b + 1; c < 4; ++c) {
+          const Eigen::Vector2d u = p[b] - p[a], v = p[c] - p[a];
+          const double area = std::abs(u.x() * v.y() - u.y() * v.x());
+          if (area < 1e-6 * (u.squaredNorm() + v.squaredNorm()) + 1e-14) return true;
+        }
+    return false;
+  };
+  if (collinear(prev) || collinear(cur)) return false;
+  Eigen::Matrix<double, 8, 8> A;
+  Eigen::Matrix<double, 8, 1> b;
+  for (int i = 0; i < 4; ++i) {
+    const double x = cur[i].x(), y = cur[i].y(), u = prev[i].x(), v = prev[i].y();
+    A.row(2 * i) << x, y, 1.0, 0.0, 0.0, 0.0, -u * x, -u * y;
+    A.row(2 * i + 1) << 0.0, 0.0, 0.0, x, y, 1.0, -v * x, -v * y;
+    b(2 * i) = u;
+    b(2 * i + 1) = v;
+  }
+  const Eigen::PartialPivLU<Eigen::Matrix<double, 8, 8>> lu(A);
+  if (!(std::abs(lu.determinant()) > 1e-18)) return false;
+  const Eigen::Matrix<double, 8, 1> h = lu.solve(b);
+  if (!h.allFinite()) return false;
+  H << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
+  return true;
+}
+
+bool rigid_from_2(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& c0,
+                  const Eigen::Vector2d& c1, PlanarMotion& m) {
+  const Eigen::Vector2d dp = p1 - p0, dc = c1 - c0;
+  if (!(dc.squaredNorm() > 1e-12) || !(dp.squaredNorm() > 1e-12)) return false;
+  const double yaw = std::atan2(dc.x() * dp.y() - dc.y() * dp.x(), dc.dot(dp));
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  // Fit through the midpoint so that both matches share the error.
+  const Eigen::Vector2d mp = 0.5 * (p0 + p1), mc = 0.5 * (c0 + c1);
+  m.dyaw = yaw;
+  m.tx = mp.x() - (c * mc.x() - s * mc.y());
+  m.ty = mp.y() - (s * mc.x() + c * mc.y());
+  return true;
+}
+
+MsacResult msac_homography(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                           const MsacSettings& settings, SeededRng& rng,
+                           std::span<std::uint8_t> inlier, Eigen::Matrix3d* H_out) {
+  MsacResult res;
+  const std::size_t n = prev.size();
+  std::fill(inlier.begin(), inlier.end(), std::uint8_t{0});
+  if (n < 4 || cur.size() != n || inlier.size() != n) return res;
+  const double t2 = settings.threshold * settings.threshold;
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Matrix3d best_H = Eigen::Matrix3d::Identity();
+  int best_inliers = 0;
+  int needed = settings.max_iterations;
+  int it = 0;
+  for (; it < needed && it < settings.max_iterations; ++it) {
+    std::uint32_t idx[4];
+    draw_distinct(rng, static_cast<std::uint32_t>(n), 4, idx);
+    const Eigen::Vector2d sp[4] = {prev[idx[0]], prev[idx[1]], prev[idx[2]], prev[idx[3]]};
+    const Eigen::Vector2d sc[4] = {cur[idx[0]], cur[idx[1]], cur[idx[2]], cur[idx[3]]};
+    Eigen::Matrix3d H;
+    if (!homography_from_4(sp, sc, H)) continue;
+    double score = 0.0;
+    int count = 0;
+    for (std::size_t i = 0; i < n && score < best; ++i) {
+      const double e2 = transfer_error2(H, prev[i], cur[i]);
+      if (e2 < t2) {
+        score += e2;
+        ++count;
+      } else {
+        score += t2;
+      }
+    }
+    if (score < best) {
+      best = score;
+      best_H = H;
+      best_inliers = count;
+      needed = needed_iterations(static_cast<double>(count) / static_cast<double>(n), 4,
+                                 settings.confidence, settings.max_iterations);
+    }
+  }
+  res.iterations = it;
+  if (!std::isfinite(best)) return res;
+  for (std::size_t i = 0; i < n; ++i)
+    inlier[i] = transfer_error2(best_H, prev[i], cur[i]) < t2 ? 1 : 0;
+  res.inliers = best_inliers;
+  res.score = best;
+  res.found = true;
+  if (H_out) *H_out = best_H;
+  return res;
+}
+
+MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
+                              std::span<const Eigen::Vector2d> cur, const MsacSettings& settings,
+                              SeededRng& rng, std::span<std::uint8_t> inlier,
+                              PlanarMotion* motion_out) {
+  MsacResult res;
+  const std::size_t n = prev.size();
+  std::fill(inlier.begin(), inlier.end(), std::uint8_t{0});
+  if (n < 2 || cur.size() != n || inlier.size() != n) return res;
+  const double t2 = settings.threshold * settings.threshold;
+  double best = std::numeric_limits<double>::infinity();
+  PlanarMotion best_m;
+  int best_inliers = 0;
+  int needed = settings.max_iterations;
+  int it = 0;
+  for (; it < needed && it < settings.max_iterations; ++it) {
+    std::uint32_t idx[2];
+    draw_distinct(rng, static_cast<std::uint32_t>(n), 2, idx);
+    PlanarMotion m;
+    // Two points closer than a few thresholds give a poorly defined rotation.
+    if ((cur[idx[0]] - cur[idx[1]]).squaredNorm() < 16.0 * t2) continue;
+    if (!rigid_from_2(prev[idx[0]], prev[idx[1]], cur[idx[0]], cur[idx[1]], m)) continue;
+    const double c = std::cos(m.dyaw), s = std::sin(m.dyaw);
+    double score = 0.0;
+    int count = 0;
+    for (std::size_t i = 0; i < n && score < best; ++i) {
+      const double ex = prev[i].x() - (c * cur[i].x() - s * cur[i].y() + m.tx);
+      const double ey = prev[i].y() - (s * cur[i].x() + c * cur[i].y() + m.ty);
+      const double e2 = ex * ex + ey * ey;
+      if (e2 < t2) {
+        score += e2;
+        ++count;
+      } else {
+        score += t2;
+      }
+    }
+    if (score < best) {
+      best = score;
+      best_m = m;
+      best_inliers = count;
+      needed = needed_iterations(static_cast<double>(count) / static_cast<double>(n), 2,
+                                 settings.confidence, settings.max_iterations);
+    }
+  }
+  res.iterations = it;
+  if (!std::isfinite(best)) return res;
+  for (std::size_t i = 0; i < n; ++i)
+    inlier[i] = motion_residual(best_m, prev[i], cur[i]).squaredNorm() < t2 ? 1 : 0;
+  res.inliers = best_inliers;
+  res.score = best;
+  res.found = true;
+  if (motion_out) *motion_out = best_m;
+  return res;
+}
+
+}  // namespace estimation::vo

@@ -1,0 +1,60 @@
+#pragma once
+// MSAC (Torr and Zisserman): RANSAC scored by the truncated squared error,
+// in the two forms the odometer offers. Sampling uses a seeded generator, so
+// a run repeats exactly.
+#include <cstdint>
+#include <span>
+
+#include <Eigen/Core>
+
+#include "estimation/vo/planar_motion.hpp"
+
+namespace estimation::vo {
+
+// splitmix64: small, fast, and the same on every platform.
+class SeededRng {
+ public:
+  explicit SeededRng(std::uint64_t seed = 0) : state_(seed) {}
+  void reseed(std::uint64_t seed) { state_ = seed; }
+  std::uint64_t next();
+  // Uniform integer in [0, n), n > 0.
+  std::uint32_t below(std::uint32_t n);
+
+ private:
+  std::uint64_t state_;
+};
+
+struct MsacSettings {
+  int max_iterations = 100;
+  double confidence = 0.995;
+  double threshold = 1.0;  // inlier distance, in the units of the points
+};
+
+struct MsacResult {
+  int inliers = 0;
+  int iterations = 0;
+  double score = 0.0;      // sum of truncated squared errors of the best model
+  bool found = false;
+};
+
+// Inter-frame homography x_prev ~ H x_cur on (undistorted, normalised) image
+// points; threshold is a transfer distance in those units. `inlier` must
+// have the points' size; it receives 1 for inliers.
+MsacResult msac_homography(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                           const MsacSettings& settings, SeededRng& rng,
+                           std::span<std::uint8_t> inlier, Eigen::Matrix3d* H_out = nullptr);
+
+// Floor motion prev = R(dyaw) cur + t from 2-point samples, on floor points (m).
+MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
+                              std::span<const Eigen::Vector2d> cur, const MsacSettings& settings,
+                              SeededRng& rng, std::span<std::uint8_t> inlier,
+                              PlanarMotion* motion_out = nullptr);
+
+// 4-point homography x_prev ~ H x_cur (H(2,2) = 1); false when degenerate.
+bool homography_from_4(const Eigen::Vector2d* prev, const Eigen::Vector2d* cur, Eigen::Matrix3d& H);
+
+// Exact rigid motion from two matches; false when the two points coincide.
+bool rigid_from_2(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& c0,
+                  const Eigen::Vector2d& c1, PlanarMotion& m);
+
+}  // namespace estimation::vo
