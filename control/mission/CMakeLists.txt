@@ -1,0 +1,5 @@
+# Mission: file formats (our JSON, QGroundControl .plan), validation and the
+# executive state machine.
+mav_library(mav_control_mission
+  SOURCES mission.cpp mission_executive.cpp
+  DEPS mav_control_position mav_control_failsafe nlohmann_json::nlohmann_json)

@@ -1,0 +1,365 @@
+#include "control/mission/mission_executive.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace control {
+
+std::string_view to_string(FlightPhase p) {
+  switch (p) {
+    case FlightPhase::Idle: return "idle";
+    case FlightPhase::Arming: return "arming";
+    case FlightPhase::TakingOff: return "taking-off";
+    case FlightPhase::ToWaypoint: return "to-waypoint";
+    case FlightPhase::AtWaypoint: return "at-waypoint";
+    case FlightPhase::Landing: return "landing";
+    case FlightPhase::FailsafeHold: return "failsafe-hold";
+    case FlightPhase::FailsafeLand: return "failsafe-land";
+    case FlightPhase::DescendBlind: return "descend-blind";
+    case FlightPhase::Disarmed: return "disarmed";
+  }
+  return "?";
+}
+
+std::string_view to_string(EventKind k) {
+  switch (k) {
+    case EventKind::PhaseChanged: return "phase";
+    case EventKind::WaypointReached: return "waypoint-reached";
+    case EventKind::CaptureRequest: return "capture";
+    case EventKind::Warning: return "warning";
+    case EventKind::Failsafe: return "failsafe";
+    case EventKind::Touchdown: return "touchdown";
+  }
+  return "?";
+}
+
+MissionExecutive::MissionExecutive(const ExecutiveConfig& cfg)
+    : cfg_(cfg),
+      controller_(cfg.controller),
+      reference_(cfg.limits),
+      events_(std::bit_ceil(std::max<std::uint32_t>(cfg.event_capacity, 2))) {}
+
+Eigen::Vector3d MissionExecutive::waypoint_position(int i) const {
+  const Waypoint& w = mission_.waypoints[static_cast<std::size_t>(i)];
+  return {w.x, w.y, w.z};
+}
+
+void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp) {
+  MissionEvent e;
+  e.t = now;
+  e.kind = k;
+  e.phase = phase_;
+  e.waypoint = wp;
+  e.position = est.position;
+  e.roll = est.roll;
+  e.pitch = est.pitch;
+  e.yaw = est.yaw;
+  if (wp >= 0 && wp < static_cast<int>(mission_.waypoints.size())) e.error = est.position - waypoint_position(wp);
+  e.action = latched_;
+  e.reasons = latched_reasons_;
+  events_.try_push(e);  // a full ring counts the drop; the flight goes on
+}
+
+void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est) {
+  phase_ = p;
+  phase_since_ = now;
+  emit(EventKind::PhaseChanged, now, est, wp_index_);
+}
+
+std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
+                                    const HealthInputs& health) {
+  if (phase_ != FlightPhase::Idle) return "preflight: the executive is not idle";
+  MissionLimits limits;
+  limits.fence = cfg_.failsafe.fence;
+  limits.min_height = cfg_.min_height;
+  limits.max_speed = cfg_.controller.max_speed_xy;
+  const std::string bad = validate_mission(mission, limits);
+  if (!bad.empty()) return "mission rejected: " + bad;
+
+  FailsafeInput in;
+  in.now = now;
+  in.flying = false;
+  in.estimate = est;
+  in.last_height_ns = health.last_height_ns;
+  in.last_autopilot_ns = health.last_autopilot_ns;
+  in.last_base_ns = health.last_base_ns;
+  in.battery_voltage = health.battery_voltage;
+  const FailsafeDecision d = evaluate_failsafe(in, cfg_.failsafe);
+  if (d.reasons != kReasonNone) {
+    char buf[160];
+    return "preflight: " + std::string(describe_reasons(d.reasons, buf, sizeof buf));
+  }
+  if (est.position.z() > 0.3 || (est.height_valid && est.height > 0.3)) return "preflight: not on the floor";
+  if (!cfg_.failsafe.fence.contains(Eigen::Vector3d(est.position.x(), est.position.y(), cfg_.min_height))) {
+    return "preflight: outside the geofence";
+  }
+
+  mission_ = mission;
+  ReferenceLimits lim = cfg_.limits;
+  lim.speed_xy = std::min(lim.speed_xy, mission_.speed);
+  reference_.set_limits(lim);
+  reference_.reset_to(est.position, est.yaw);
+  controller_.reset_integral();
+  last_reset_count_ = est.reset_count;
+  latched_ = FailsafeAction::None;
+  latched_reasons_ = warned_reasons_ = 0;
+  airborne_ = false;
+  wp_index_ = -1;
+  have_last_now_ = false;
+  set_phase(FlightPhase::Arming, now, est);
+  return {};
+}
+
+void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est) {
+  wp_index_ = i;
+  reached_ = false;
+  captured_ = false;
+  reference_arrived_ = -1;
+  reference_.go_to(waypoint_position(i), mission_.waypoints[static_cast<std::size_t>(i)].yaw);
+  set_phase(FlightPhase::ToWaypoint, now, est);
+}
+
+void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est) {
+  reference_.brake();
+  descending_ = false;
+  slow_descent_ = false;
+  touchdown_timer_ = 0;
+  set_phase(p, now, est);
+}
+
+void MissionExecutive::after_waypoint(hal::TimeNs now, const VehicleEstimate& est) {
+  const int n = static_cast<int>(mission_.waypoints.size());
+  if (wp_index_ + 1 < n) {
+    go_to_waypoint(wp_index_ + 1, now, est);
+  } else if (mission_.land) {
+    begin_landing(FlightPhase::Landing, now, est);
+  }
+  // else: the mission ends holding at its last waypoint.
+}
+
+void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const VehicleEstimate& est) {
+  const std::uint32_t fresh = d.reasons & ~warned_reasons_;
+  if (fresh != 0) {
+    warned_reasons_ |= d.reasons;
+    emit(EventKind::Warning, now, est, wp_index_);
+  }
+  if (d.action <= latched_) return;
+  latched_ = d.action;
+  latched_reasons_ |= d.reasons;
+  if (latched_ <= FailsafeAction::Warn) return;
+  emit(EventKind::Failsafe, now, est, wp_index_);
+  if (!airborne_) {  // still on the floor: abort the take-off
+    set_phase(FlightPhase::Disarmed, now, est);
+    return;
+  }
+  switch (latched_) {
+    case FailsafeAction::Hold:
+      if (phase_ == FlightPhase::TakingOff || phase_ == FlightPhase::ToWaypoint || phase_ == FlightPhase::AtWaypoint) {
+        reference_.brake();
+        hold_since_ = now;
+        set_phase(FlightPhase::FailsafeHold, now, est);
+      }
+      break;
+    case FailsafeAction::LandHere:
+      if (phase_ != FlightPhase::Landing && phase_ != FlightPhase::FailsafeLand &&
+          phase_ != FlightPhase::DescendBlind && phase_ != FlightPhase::Disarmed) {
+        begin_landing(FlightPhase::FailsafeLand, now, est);
+      }
+      break;
+    case FailsafeAction::DescendBlind:
+      blind_height_start_ = est.height_valid ? est.height : std::max(0.0, est.position.z());
+      blind_have_height_ = false;
+      touchdown_timer_ = 0;
+      set_phase(FlightPhase::DescendBlind, now, est);
+      break;
+    case FailsafeAction::Disarm:
+      set_phase(FlightPhase::Disarmed, now, est);
+      break;
+    default:
+      break;
+  }
+}
+
+bool MissionExecutive::touchdown(const VehicleEstimate& est, double height, double dt) {
+  const bool pressing = reference_.current().position.z() < height - 0.1;
+  if (height < cfg_.touchdown_height && std::abs(est.velocity.z()) < cfg_.touchdown_speed && pressing) {
+    touchdown_timer_ += dt;
+  } else {
+    touchdown_timer_ = 0;
+  }
+  return touchdown_timer_ >= cfg_.touchdown_s;
+}
+
+AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, const HealthInputs& health,
+                                                    hal::TimeNs now, double dt) {
+  AttitudeThrustSetpoint sp;
+  sp.motors_on = true;
+  const double hover = controller_.hover_thrust();
+  const bool height_ok =
+      est.height_valid && hal::to_seconds(now - health.last_height_ns) <= cfg_.failsafe.height_timeout_s;
+  if (height_ok) {
+    // Level, and descend at the slow landing speed on the laser height alone.
+    const double h = est.height;
+    if (!blind_have_height_) {
+      blind_last_height_ = h;
+      blind_vz_ = 0;
+      blind_have_height_ = true;
+    } else {
+      const double raw = (h - blind_last_height_) / dt;
+      blind_last_height_ = h;
+      blind_vz_ += dt / (0.1 + dt) * (raw - blind_vz_);
+    }
+    const double a = cfg_.controller.kv_z * (-cfg_.land_speed_low - blind_vz_);
+    sp.thrust = std::clamp(hover * (kGravity + a) / kGravity, cfg_.controller.min_thrust, cfg_.controller.max_thrust);
+    if (h < cfg_.touchdown_height && std::abs(blind_vz_) < cfg_.touchdown_speed) {
+      touchdown_timer_ += dt;
+    } else {
+      touchdown_timer_ = 0;
+    }
+    if (touchdown_timer_ >= cfg_.touchdown_s) {
+      emit(EventKind::Touchdown, now, est, wp_index_);
+      set_phase(FlightPhase::Disarmed, now, est);
+      sp = AttitudeThrustSetpoint{};
+    }
+    return sp;
+  }
+  // No height either: open loop, a little below hover, for the time a fall
+  // from the last known height takes at that deficit, plus a margin.
+  blind_have_height_ = false;
+  sp.thrust = hover * cfg_.blind_thrust_factor;
+  const double deficit = kGravity * (1 - cfg_.blind_thrust_factor);
+  const double duration = std::sqrt(2 * std::max(blind_height_start_, 0.5) / deficit) + cfg_.blind_extra_s;
+  if (hal::to_seconds(now - phase_since_) > duration) {
+    emit(EventKind::Touchdown, now, est, wp_index_);
+    set_phase(FlightPhase::Disarmed, now, est);
+    sp = AttitudeThrustSetpoint{};
+  }
+  return sp;
+}
+
+const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEstimate& est,
+                                              const HealthInputs& health) {
+  double dt = have_last_now_ ? hal::to_seconds(now - last_now_) : 0.005;
+  if (dt <= 0) dt = 1e-4;
+  dt = std::min(dt, 0.1);
+  last_now_ = now;
+  have_last_now_ = true;
+
+  // An estimator reset moves the reference with the estimate: no jump in the error.
+  if (est.reset_count != last_reset_count_) {
+    reference_.shift(est.reset_delta);
+    last_reset_count_ = est.reset_count;
+  }
+
+  out_.failsafe = FailsafeDecision{};
+  if (phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed) {
+    FailsafeInput in;
+    in.now = now;
+    in.flying = true;  // armed: the executive itself treats "not yet airborne" (abort)
+    in.estimate = est;
+    in.last_height_ns = health.last_height_ns;
+    in.last_autopilot_ns = health.last_autopilot_ns;
+    in.last_base_ns = health.last_base_ns;
+    in.battery_voltage = health.battery_voltage;
+    out_.failsafe = evaluate_failsafe(in, cfg_.failsafe);
+    apply_failsafe(out_.failsafe, now, est);
+  }
+
+  if (!airborne_ && phase_ == FlightPhase::TakingOff && est.position.z() > cfg_.airborne_height) airborne_ = true;
+
+  AttitudeThrustSetpoint sp;
+  bool controlled = false;
+  switch (phase_) {
+    case FlightPhase::Idle:
+    case FlightPhase::Disarmed:
+      break;
+    case FlightPhase::Arming:
+      sp.motors_on = true;
+      sp.thrust = cfg_.idle_thrust;
+      if (hal::to_seconds(now - phase_since_) >= cfg_.arming_s) {
+        reference_.reset_to(est.position, est.yaw);
+        reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
+        set_phase(FlightPhase::TakingOff, now, est);
+      }
+      break;
+    case FlightPhase::TakingOff:
+      controlled = true;
+      if (reference_.settled() &&
+          std::abs(est.position.z() - mission_.takeoff_height) < cfg_.waypoint_tolerance && airborne_) {
+        go_to_waypoint(0, now, est);
+      }
+      break;
+    case FlightPhase::ToWaypoint: {
+      controlled = true;
+      if (!reference_.settled()) break;
+      if (reference_arrived_ < 0) reference_arrived_ = now;
+      const Eigen::Vector3d err = est.position - waypoint_position(wp_index_);
+      const bool late = hal::to_seconds(now - reference_arrived_) > cfg_.arrival_timeout_s;
+      if (err.norm() < cfg_.waypoint_tolerance || late) {
+        if (late) emit(EventKind::Warning, now, est, wp_index_);
+        emit(EventKind::WaypointReached, now, est, wp_index_);
+        hold_since_ = now;
+        set_phase(FlightPhase::AtWaypoint, now, est);
+      }
+      break;
+    }
+    case FlightPhase::AtWaypoint: {
+      controlled = true;
+      const Waypoint& w = mission_.waypoints[static_cast<std::size_t>(wp_index_)];
+      const Eigen::Vector3d err = est.position - waypoint_position(wp_index_);
+      if (w.capture && !captured_ && err.norm() < cfg_.capture_tolerance && est.velocity.norm() < cfg_.capture_speed) {
+        emit(EventKind::CaptureRequest, now, est, wp_index_);
+        captured_ = true;
+        ++captures_;
+      }
+      const double held = hal::to_seconds(now - hold_since_);
+      const bool last_and_stay = wp_index_ + 1 == static_cast<int>(mission_.waypoints.size()) && !mission_.land;
+      if (held >= w.hold_s && !last_and_stay && (!w.capture || captured_ || held >= w.hold_s + 5.0)) {
+        if (w.capture && !captured_) {  // never settled that well: capture anyway, tagged with the actual pose
+          emit(EventKind::CaptureRequest, now, est, wp_index_);
+          captured_ = true;
+          ++captures_;
+        }
+        after_waypoint(now, est);
+      }
+      break;
+    }
+    case FlightPhase::FailsafeHold:
+      controlled = true;
+      if (hal::to_seconds(now - hold_since_) >= cfg_.hold_timeout_s) begin_landing(FlightPhase::FailsafeLand, now, est);
+      break;
+    case FlightPhase::Landing:
+    case FlightPhase::FailsafeLand:
+      controlled = true;
+      if (!descending_ && reference_.mode() == ReferenceGenerator::Mode::Hold) {
+        descending_ = true;
+        reference_.set_velocity(Eigen::Vector3d(0, 0, -cfg_.land_speed));
+      }
+      if (descending_ && !slow_descent_ && est.position.z() < cfg_.land_slow_height) {
+        slow_descent_ = true;
+        reference_.set_velocity(Eigen::Vector3d(0, 0, -cfg_.land_speed_low));
+      }
+      if (touchdown(est, est.position.z(), dt)) {
+        emit(EventKind::Touchdown, now, est, wp_index_);
+        set_phase(FlightPhase::Disarmed, now, est);
+        controlled = false;
+      }
+      break;
+    case FlightPhase::DescendBlind:
+      sp = blind_step(est, health, now, dt);
+      break;
+  }
+
+  if (controlled) {
+    const Reference& ref = reference_.step(dt);
+    const bool integrate = airborne_ && est.position.z() > 0.1;
+    sp = controller_.step(ref, est, dt, integrate);
+  }
+  out_.setpoint = sp;
+  out_.reference = reference_.current();
+  out_.phase = phase_;
+  out_.latched = latched_;
+  return out_;
+}
+
+}  // namespace control

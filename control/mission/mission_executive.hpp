@@ -1,0 +1,166 @@
+#pragma once
+// The mission executive: a state machine that flies a Mission with the
+// position controller and obeys the failsafe.
+//
+//   Idle --start() (preflight checks pass)--> Arming (motors idle) --> TakingOff
+//   --> ToWaypoint(i) <--> AtWaypoint(i) (hold, capture) --> Landing --touchdown--> Disarmed
+// Failsafe actions (latched, most severe wins): Warn (an event), Hold (brake
+// and hold, then land after hold_timeout_s), LandHere, DescendBlind (level,
+// descend on the laser height, or open loop without it), Disarm.
+//
+// start() runs before the flight and may allocate (it copies the mission);
+// step() runs in the 200 Hz control loop and neither allocates nor locks
+// (tests/control/mission/control_step_alloc_test.cpp). Events (phase changes,
+// pose-tagged capture requests, warnings, failsafe actions, touchdown) go into
+// a fixed-size ring that the caller drains with pop_event().
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "control/failsafe/failsafe.hpp"
+#include "control/mission/mission.hpp"
+#include "control/position/position_controller.hpp"
+#include "control/position/reference_generator.hpp"
+#include "hal/spsc_ring.hpp"
+
+namespace control {
+
+enum class FlightPhase : std::uint8_t {
+  Idle,
+  Arming,
+  TakingOff,
+  ToWaypoint,
+  AtWaypoint,
+  Landing,
+  FailsafeHold,
+  FailsafeLand,
+  DescendBlind,
+  Disarmed,
+};
+std::string_view to_string(FlightPhase p);
+
+// What the drivers report besides the estimate.
+struct HealthInputs {
+  hal::TimeNs last_height_ns = 0;     // last valid laser height sample
+  hal::TimeNs last_autopilot_ns = 0;  // last status/ack from the ARM7
+  hal::TimeNs last_base_ns = 0;       // last base-station heartbeat
+  double battery_voltage = 12.0;      // [V]
+};
+
+enum class EventKind : std::uint8_t { PhaseChanged, WaypointReached, CaptureRequest, Warning, Failsafe, Touchdown };
+std::string_view to_string(EventKind k);
+
+struct MissionEvent {
+  hal::TimeNs t = 0;
+  EventKind kind = EventKind::PhaseChanged;
+  FlightPhase phase = FlightPhase::Idle;
+  int waypoint = -1;
+  // The pose when the event happened (for a capture request: the pose to tag the images with).
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double roll = 0, pitch = 0, yaw = 0;
+  Eigen::Vector3d error = Eigen::Vector3d::Zero();  // position minus the waypoint (WaypointReached, CaptureRequest)
+  FailsafeAction action = FailsafeAction::None;
+  std::uint32_t reasons = 0;
+};
+
+struct ExecutiveConfig {
+  PositionControllerConfig controller;
+  ReferenceLimits limits;
+  FailsafeConfig failsafe;
+  double min_height = 0.5;            // lowest waypoint or take-off height [m]
+  double arming_s = 1.0;              // motors at idle before take-off
+  double idle_thrust = 0.12;
+  double airborne_height = 0.15;      // above this, the vehicle is in the air [m]
+  double waypoint_tolerance = 0.25;   // reached: within this of the waypoint [m]
+  double capture_tolerance = 0.15;    // capture when this close and slower than capture_speed
+  double capture_speed = 0.2;         // [m/s]
+  double arrival_timeout_s = 15;      // after the reference arrived; then go on, with a warning
+  double land_speed = 0.5;            // [m/s]
+  double land_speed_low = 0.25;       // below land_slow_height [m/s]
+  double land_slow_height = 1.0;      // [m]
+  double touchdown_height = 0.3;      // [m]
+  double touchdown_speed = 0.15;      // [m/s]
+  double touchdown_s = 0.5;           // conditions must hold this long
+  double hold_timeout_s = 8;          // failsafe hold, then land
+  double blind_thrust_factor = 0.94;  // open-loop blind descent: fraction of hover thrust
+  double blind_extra_s = 2.0;         // open-loop descent lasts the fall time plus this
+  std::uint32_t event_capacity = 256;
+};
+
+struct ExecutiveOutput {
+  AttitudeThrustSetpoint setpoint;
+  Reference reference;
+  FlightPhase phase = FlightPhase::Idle;
+  FailsafeDecision failsafe;  // this step's decision (unlatched)
+  FailsafeAction latched = FailsafeAction::None;
+};
+
+class MissionExecutive {
+ public:
+  explicit MissionExecutive(const ExecutiveConfig& cfg = {});
+
+  // Preflight checks and arming. Empty string on success (phase becomes
+  // Arming); otherwise the reason, and the phase stays Idle. A bad mission is
+  // rejected here, naming the waypoint and field.
+  std::string start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+
+  // One control cycle.
+  const ExecutiveOutput& step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+
+  bool pop_event(MissionEvent& e) { return events_.try_pop(e); }
+  std::uint64_t events_dropped() const { return events_.dropped(); }
+
+  FlightPhase phase() const { return phase_; }
+  int waypoint_index() const { return wp_index_; }
+  FailsafeAction latched_failsafe() const { return latched_; }
+  std::uint32_t latched_reasons() const { return latched_reasons_; }
+  const PositionController& controller() const { return controller_; }
+  const ExecutiveConfig& config() const { return cfg_; }
+  std::uint32_t captures_requested() const { return captures_; }
+  bool airborne() const { return airborne_; }
+
+ private:
+  void set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
+  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp = -1);
+  void go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est);
+  void begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
+  void after_waypoint(hal::TimeNs now, const VehicleEstimate& est);
+  void apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const VehicleEstimate& est);
+  bool touchdown(const VehicleEstimate& est, double height, double dt);
+  AttitudeThrustSetpoint blind_step(const VehicleEstimate& est, const HealthInputs& health, hal::TimeNs now, double dt);
+  Eigen::Vector3d waypoint_position(int i) const;
+
+  ExecutiveConfig cfg_;
+  Mission mission_;
+  PositionController controller_;
+  ReferenceGenerator reference_;
+  hal::SpscRing<MissionEvent> events_;
+  ExecutiveOutput out_;
+
+  FlightPhase phase_ = FlightPhase::Idle;
+  hal::TimeNs phase_since_ = 0;
+  hal::TimeNs last_now_ = 0;
+  bool have_last_now_ = false;
+  int wp_index_ = -1;
+  bool captured_ = false;
+  bool reached_ = false;
+  hal::TimeNs reference_arrived_ = -1;
+  hal::TimeNs hold_since_ = 0;
+  bool airborne_ = false;
+  bool descending_ = false;
+  bool slow_descent_ = false;
+  double touchdown_timer_ = 0;
+  FailsafeAction latched_ = FailsafeAction::None;
+  std::uint32_t latched_reasons_ = 0;
+  std::uint32_t warned_reasons_ = 0;
+  std::uint32_t last_reset_count_ = 0;
+  std::uint32_t captures_ = 0;
+  // Descend blind.
+  double blind_height_start_ = 0;
+  double blind_z_ref_ = 0;
+  double blind_last_height_ = 0;
+  double blind_vz_ = 0;
+  bool blind_have_height_ = false;
+};
+
+}  // namespace control

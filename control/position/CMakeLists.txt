@@ -1,0 +1,5 @@
+# Position control: reference generation and the cascaded position/velocity
+# controller. Platform-free (Eigen only).
+mav_library(mav_control_position
+  SOURCES reference_generator.cpp position_controller.cpp
+  DEPS Eigen3::Eigen)

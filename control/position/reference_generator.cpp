@@ -1,0 +1,178 @@
+#include "control/position/reference_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace control {
+
+double wrap_angle(double a) {
+  constexpr double kPi = 3.14159265358979323846;
+  a = std::fmod(a + kPi, 2 * kPi);
+  if (a <= 0) a += 2 * kPi;
+  return a - kPi;
+}
+
+namespace {
+// The largest speed (or acceleration) along unit direction u that keeps the
+// horizontal part within xy and the vertical part within up/down.
+double line_limit(const Eigen::Vector3d& u, double xy, double up, double down) {
+  double lim = std::numeric_limits<double>::infinity();
+  const double h = std::hypot(u.x(), u.y());
+  if (h > 1e-9) lim = std::min(lim, xy / h);
+  if (u.z() > 1e-9) lim = std::min(lim, up / u.z());
+  if (u.z() < -1e-9) lim = std::min(lim, down / -u.z());
+  return lim;
+}
+}  // namespace
+
+void ReferenceGenerator::reset_to(const Eigen::Vector3d& p, double yaw) {
+  ref_ = Reference{};
+  ref_.position = p;
+  ref_.yaw = wrap_angle(yaw);
+  yaw_goal_ = ref_.yaw;
+  goal_ = p;
+  mode_ = Mode::Hold;
+  goal_pending_ = false;
+}
+
+void ReferenceGenerator::go_to(const Eigen::Vector3d& goal, double yaw) {
+  goal_ = goal;
+  yaw_goal_ = wrap_angle(yaw);
+  if (ref_.velocity.squaredNorm() > 1e-12) {
+    goal_pending_ = true;
+    v_target_.setZero();
+    mode_ = Mode::Velocity;
+    return;
+  }
+  start_segment();
+}
+
+void ReferenceGenerator::start_segment() {
+  goal_pending_ = false;
+  start_ = ref_.position;
+  const Eigen::Vector3d d = goal_ - start_;
+  length_ = d.norm();
+  t_seg_ = 0;
+  ref_.velocity.setZero();
+  ref_.acceleration.setZero();
+  if (length_ < 1e-6) {
+    ref_.position = goal_;
+    mode_ = Mode::Hold;
+    return;
+  }
+  dir_ = d / length_;
+  const double v_line = line_limit(dir_, limits_.speed_xy, limits_.climb_rate, limits_.descent_rate);
+  a_line_ = line_limit(dir_, limits_.accel_xy, limits_.accel_z, limits_.accel_z);
+  v_peak_ = std::min(v_line, std::sqrt(length_ * a_line_));  // triangular when short
+  t_acc_ = v_peak_ / a_line_;
+  t_cruise_ = (length_ - v_peak_ * v_peak_ / a_line_) / v_peak_;
+  if (t_cruise_ < 0) t_cruise_ = 0;
+  mode_ = Mode::Segment;
+}
+
+void ReferenceGenerator::brake() {
+  goal_pending_ = false;
+  v_target_.setZero();
+  mode_ = Mode::Velocity;
+}
+
+void ReferenceGenerator::set_velocity(const Eigen::Vector3d& v) {
+  goal_pending_ = false;
+  v_target_ = v;
+  const double h = std::hypot(v.x(), v.y());
+  if (h > limits_.speed_xy) {
+    v_target_.x() *= limits_.speed_xy / h;
+    v_target_.y() *= limits_.speed_xy / h;
+  }
+  v_target_.z() = std::clamp(v.z(), -limits_.descent_rate, limits_.climb_rate);
+  if (mode_ == Mode::Segment || mode_ == Mode::Hold) mode_ = Mode::Velocity;
+}
+
+void ReferenceGenerator::shift(const Eigen::Vector3d& delta) {
+  ref_.position += delta;
+  start_ += delta;
+  goal_ += delta;
+}
+
+void ReferenceGenerator::step_velocity(double dt) {
+  // Ramp the velocity toward the target, horizontal and vertical parts each
+  // within their acceleration limit.
+  Eigen::Vector3d dv = v_target_ - ref_.velocity;
+  const double h = std::hypot(dv.x(), dv.y());
+  const double max_h = limits_.accel_xy * dt;
+  if (h > max_h) {
+    dv.x() *= max_h / h;
+    dv.y() *= max_h / h;
+  }
+  dv.z() = std::clamp(dv.z(), -limits_.accel_z * dt, limits_.accel_z * dt);
+  const Eigen::Vector3d v_old = ref_.velocity;
+  ref_.velocity += dv;
+  ref_.acceleration = dv / dt;
+  ref_.position += 0.5 * (v_old + ref_.velocity) * dt;
+  if (v_target_.squaredNorm() == 0 && ref_.velocity.squaredNorm() < 1e-18) {
+    ref_.velocity.setZero();
+    ref_.acceleration.setZero();
+    if (goal_pending_) {
+      start_segment();
+    } else {
+      goal_ = ref_.position;
+      mode_ = Mode::Hold;
+    }
+  }
+}
+
+void ReferenceGenerator::step_yaw(double dt) {
+  const double err = wrap_angle(yaw_goal_ - ref_.yaw);
+  const double max_step = limits_.yaw_rate * dt;
+  const double step = std::clamp(err, -max_step, max_step);
+  ref_.yaw = wrap_angle(ref_.yaw + step);
+  ref_.yaw_rate = step / dt;
+}
+
+const Reference& ReferenceGenerator::step(double dt) {
+  if (dt <= 0) return ref_;
+  switch (mode_) {
+    case Mode::Hold:
+      ref_.velocity.setZero();
+      ref_.acceleration.setZero();
+      break;
+    case Mode::Velocity:
+      step_velocity(dt);
+      break;
+    case Mode::Segment: {
+      t_seg_ += dt;
+      const double t = t_seg_;
+      const double t_total = 2 * t_acc_ + t_cruise_;
+      double s = 0, sd = 0, sdd = 0;
+      if (t >= t_total) {
+        s = length_;
+        mode_ = Mode::Hold;
+      } else if (t < t_acc_) {
+        sdd = a_line_;
+        sd = a_line_ * t;
+        s = 0.5 * a_line_ * t * t;
+      } else if (t < t_acc_ + t_cruise_) {
+        sd = v_peak_;
+        s = 0.5 * v_peak_ * t_acc_ + v_peak_ * (t - t_acc_);
+      } else {
+        const double td = t_total - t;  // time left
+        sdd = -a_line_;
+        sd = a_line_ * td;
+        s = length_ - 0.5 * a_line_ * td * td;
+      }
+      ref_.position = mode_ == Mode::Hold ? goal_ : Eigen::Vector3d(start_ + dir_ * s);
+      ref_.velocity = dir_ * sd;
+      ref_.acceleration = dir_ * sdd;
+      break;
+    }
+  }
+  step_yaw(dt);
+  return ref_;
+}
+
+bool ReferenceGenerator::settled() const {
+  return mode_ == Mode::Hold && std::abs(wrap_angle(yaw_goal_ - ref_.yaw)) < 1e-6;
+}
+
+}  // namespace control

@@ -1,0 +1,83 @@
+#pragma once
+// Reference generation for the position controller: position, velocity and
+// acceleration that are always continuous in position and velocity, bounded
+// in velocity and acceleration, so the controller never sees a step.
+//
+// Modes:
+//  - go_to(goal): a straight segment with a trapezoidal speed profile, from
+//    rest to rest. If the reference is moving, it brakes first.
+//  - brake(): decelerate at the acceleration limit, then hold.
+//  - set_velocity(v): ramp to a velocity at the acceleration limit and keep it
+//    (landing descends like this).
+// shift(delta) moves every stored position by an estimator's reset delta, so a
+// jump of the estimate leaves the error (estimate - reference) unchanged.
+// step() neither allocates nor blocks.
+#include <Eigen/Core>
+
+namespace control {
+
+struct ReferenceLimits {
+  double speed_xy = 1.0;      // [m/s]
+  double climb_rate = 0.8;    // [m/s]
+  double descent_rate = 0.6;  // [m/s]
+  double accel_xy = 1.0;      // [m/s^2]
+  double accel_z = 0.8;       // [m/s^2]
+  double yaw_rate = 0.8;      // [rad/s]
+};
+
+struct Reference {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+  double yaw = 0;
+  double yaw_rate = 0;
+};
+
+// Wraps an angle to (-pi, pi].
+double wrap_angle(double a);
+
+class ReferenceGenerator {
+ public:
+  enum class Mode { Hold, Segment, Velocity };
+
+  explicit ReferenceGenerator(const ReferenceLimits& limits = {}) : limits_(limits) {}
+
+  const ReferenceLimits& limits() const { return limits_; }
+  void set_limits(const ReferenceLimits& l) { limits_ = l; }
+
+  // Holds at p (at rest), e.g. on the floor before take-off.
+  void reset_to(const Eigen::Vector3d& p, double yaw);
+  void go_to(const Eigen::Vector3d& goal, double yaw);
+  void brake();
+  void set_velocity(const Eigen::Vector3d& v);
+  void set_yaw_goal(double yaw) { yaw_goal_ = wrap_angle(yaw); }
+  void shift(const Eigen::Vector3d& delta);
+
+  // Advances by dt seconds and returns the reference at the new time.
+  const Reference& step(double dt);
+
+  const Reference& current() const { return ref_; }
+  Mode mode() const { return mode_; }
+  // At the goal (or braked to a stop), at rest, yaw reached.
+  bool settled() const;
+
+ private:
+  void start_segment();
+  void step_velocity(double dt);
+  void step_yaw(double dt);
+
+  ReferenceLimits limits_;
+  Reference ref_;
+  Mode mode_ = Mode::Hold;
+  // Segment (s along unit direction u from start_).
+  Eigen::Vector3d start_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dir_ = Eigen::Vector3d::Zero();
+  double length_ = 0, v_peak_ = 0, a_line_ = 0, t_acc_ = 0, t_cruise_ = 0, t_seg_ = 0;
+  bool goal_pending_ = false;  // go_to() while moving: brake, then start
+  // Velocity mode.
+  Eigen::Vector3d v_target_ = Eigen::Vector3d::Zero();
+  double yaw_goal_ = 0;
+};
+
+}  // namespace control

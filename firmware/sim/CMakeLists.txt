@@ -1,0 +1,11 @@
+# The simulation image: the control loop flying the simulated vehicle on a
+# virtual clock. The library is the wiring (tests/integration use it); the
+# program fly_sim writes the flight's CSV/TUM and, where imgcodecs exists, a
+# PNG plot of the flown path against the plan.
+mav_library(mav_sim_flight
+  SOURCES sim_flight.cpp
+  DEPS mav_control_mission mav_sim_vehicle mav_hal)
+
+if(MAV_HAVE_IMGCODECS)
+  mav_executable(fly_sim SOURCES fly_sim_main.cpp flight_plot.cpp DEPS mav_sim_flight mav_opencv)
+endif()

@@ -1,0 +1,145 @@
+// fly_sim: flies a mission file in simulation and writes what happened.
+//
+//   fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR]
+//
+// Writes into DIR (default: fly-sim-out): flight.csv (20 Hz: truth, estimate,
+// reference, attitude, commands, battery, phase), truth.tum (TUM trajectory of
+// the truth), events.csv (phase changes, waypoints, pose-tagged captures,
+// warnings, failsafe), plot.png (x-y and z vs t, plan against flown path).
+// Exit status: 0 landed and disarmed without a wall hit, 1 otherwise, 2 when
+// the mission was refused before take-off.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "control/mission/mission.hpp"
+#include "firmware/sim/flight_plot.hpp"
+#include "firmware/sim/sim_flight.hpp"
+
+namespace {
+
+void usage() {
+  std::cerr << "usage: fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR]\n"
+               "  --wind   mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n";
+}
+
+void write_outputs(const std::string& dir, const control::Mission& mission, const firmware::sim::FlightResult& r,
+                   const firmware::sim::SimFlightConfig& cfg) {
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/flight.csv");
+    f << "t,x,y,z,est_x,est_y,est_z,ref_x,ref_y,ref_z,roll,pitch,yaw,cmd_roll,cmd_pitch,cmd_thrust,battery_v,phase\n";
+    char line[512];
+    for (const auto& s : r.samples) {
+      std::snprintf(line, sizeof line,
+                    "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.3f,%s\n", s.t,
+                    s.truth.x(), s.truth.y(), s.truth.z(), s.estimate.x(), s.estimate.y(), s.estimate.z(),
+                    s.reference.x(), s.reference.y(), s.reference.z(), s.roll, s.pitch, s.yaw, s.cmd_roll, s.cmd_pitch,
+                    s.cmd_thrust, s.battery_voltage, std::string(control::to_string(s.phase)).c_str());
+      f << line;
+    }
+  }
+  {
+    std::ofstream f(dir + "/truth.tum");
+    f << "# timestamp tx ty tz qx qy qz qw (simulated truth)\n";
+    char line[256];
+    for (const auto& s : r.samples) {
+      // q = qz(yaw) * qy(pitch) * qx(roll), for R = Rz Ry Rx.
+      const double cr = std::cos(s.roll / 2), sr = std::sin(s.roll / 2), cp = std::cos(s.pitch / 2),
+                   sp = std::sin(s.pitch / 2), cy = std::cos(s.yaw / 2), sy = std::sin(s.yaw / 2);
+      const double qw = cy * cp * cr + sy * sp * sr, qx = cy * cp * sr - sy * sp * cr,
+                   qy = cy * sp * cr + sy * cp * sr, qz = sy * cp * cr - cy * sp * sr;
+      std::snprintf(line, sizeof line, "%.3f %.4f %.4f %.4f %.6f %.6f %.6f %.6f\n", s.t, s.truth.x(), s.truth.y(),
+                    s.truth.z(), qx, qy, qz, qw);
+      f << line;
+    }
+  }
+  {
+    std::ofstream f(dir + "/events.csv");
+    f << "t,kind,phase,waypoint,x,y,z,roll,pitch,yaw,err_x,err_y,err_z,failsafe,reasons\n";
+    char line[512];
+    char reasons[160];
+    for (const auto& e : r.events) {
+      const std::string_view rs = control::describe_reasons(e.reasons, reasons, sizeof reasons);
+      std::snprintf(line, sizeof line, "%.3f,%s,%s,%d,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%s,%s\n",
+                    hal::to_seconds(e.t - r.start_ns), std::string(control::to_string(e.kind)).c_str(),
+                    std::string(control::to_string(e.phase)).c_str(), e.waypoint, e.position.x(), e.position.y(),
+                    e.position.z(), e.roll, e.pitch, e.yaw, e.error.x(), e.error.y(), e.error.z(),
+                    std::string(control::to_string(e.action)).c_str(), std::string(rs).c_str());
+      f << line;
+    }
+  }
+  if (!firmware::sim::write_flight_plot(dir + "/plot.png", mission, r, cfg)) {
+    std::cerr << "fly_sim: could not write " << dir << "/plot.png\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string mission_path, out = "fly-sim-out";
+  bool wind = false;
+  std::uint64_t seed = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--wind") {
+      wind = true;
+    } else if (a == "--out" && i + 1 < argc) {
+      out = argv[++i];
+    } else if (a == "--seed" && i + 1 < argc) {
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (a == "-h" || a == "--help") {
+      usage();
+      return 0;
+    } else if (mission_path.empty() && a.rfind("--", 0) != 0) {
+      mission_path = a;
+    } else {
+      usage();
+      return 2;
+    }
+  }
+  if (mission_path.empty()) {
+    usage();
+    return 2;
+  }
+  const control::MissionParseResult parsed = control::load_mission_file(mission_path);
+  if (!parsed.ok) {
+    std::cerr << "fly_sim: " << mission_path << ": " << parsed.error << "\n";
+    return 2;
+  }
+  firmware::sim::SimFlightConfig cfg = firmware::sim::default_config();
+  cfg.seed = seed;
+  if (wind) {
+    auto& d = cfg.vehicle.disturbance;
+    d.mean_wind = Eigen::Vector3d(1.0, 0.0, 0.0);
+    d.turbulence_sigma = 0.5;
+    d.gusts[0] = {20.0, 4.0, Eigen::Vector3d(0.0, 2.5, 0.0)};
+    d.gusts[1] = {45.0, 3.0, Eigen::Vector3d(-2.5, 0.0, 0.0)};
+    d.gust_count = 2;
+  }
+  const firmware::sim::FlightResult r = firmware::sim::fly(parsed.mission, cfg);
+  if (!r.start_error.empty()) {
+    std::cerr << "fly_sim: refused before take-off: " << r.start_error << "\n";
+    return 2;
+  }
+  write_outputs(out, parsed.mission, r, cfg);
+  char reasons[160];
+  std::printf("flight: %.1f s simulated in %llu control cycles, final phase %s, %s, wall hits %d, floor impact %.2f m/s\n",
+              r.duration_s, static_cast<unsigned long long>(r.control_cycles),
+              std::string(control::to_string(r.final_phase)).c_str(), r.landed ? "landed" : "NOT landed",
+              r.wall_collisions, r.max_floor_impact);
+  std::printf("tracking error (truth - reference, between and at waypoints): rms %.3f m, max %.3f m\n",
+              r.tracking_rms, r.tracking_max);
+  for (std::size_t i = 0; i < r.waypoint_error_max.size(); ++i) {
+    std::printf("waypoint %zu: worst distance while holding %.3f m\n", i, r.waypoint_error_max[i]);
+  }
+  std::printf("captures requested: %u; failsafe: %s (%s)\n", r.captures,
+              std::string(control::to_string(r.latched)).c_str(),
+              std::string(control::describe_reasons(r.latched_reasons, reasons, sizeof reasons)).c_str());
+  std::printf("wrote %s/{flight.csv,truth.tum,events.csv,plot.png}\n", out.c_str());
+  return r.landed && r.reached_end && r.wall_collisions == 0 ? 0 : 1;
+}

@@ -1,0 +1,82 @@
+#pragma once
+// Wiring of a closed-loop flight in simulation: the simulated vehicle and hold
+// (hal/sim/vehicle), the control loop (mission executive + position
+// controller) at 200 Hz on a hal::RateExecutive, all on a VirtualClock.
+//
+// The estimation loop does not exist yet: the controller sees the simulated
+// truth plus sensor noise. Faults can be scheduled (estimate lost or degraded,
+// height lost, autopilot or base-station link lost, battery drained, an
+// estimator reset that jumps the estimate) to exercise the failsafe.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "control/mission/mission_executive.hpp"
+#include "control/position/asctec_command.hpp"
+#include "hal/sim/vehicle/simulated_vehicle.hpp"
+
+namespace firmware::sim {
+
+struct Fault {
+  enum class Kind { PositionLost, PositionDegraded, HeightLost, AutopilotLinkLost, BaseLinkLost, BatteryDrain, EstimatorJump };
+  Kind kind = Kind::PositionLost;
+  double at_s = 0;  // after the start of the mission
+  Eigen::Vector3d jump = Eigen::Vector3d::Zero();  // EstimatorJump: the estimate's jump [m]
+  double value = 0;  // PositionDegraded: sigma [m]; BatteryDrain: new state of charge
+};
+
+struct SimFlightConfig {
+  control::ExecutiveConfig executive;
+  hal::sim::SimVehicleConfig vehicle;
+  std::uint64_t seed = 1;
+  double rate_hz = 200;
+  double max_duration_s = 400;
+  double start_x = 2, start_y = 2, start_yaw = 0;
+  std::vector<Fault> faults;
+  int record_every = 10;  // one sample every n control cycles
+};
+
+// Sets the failsafe geofence to the simulated hold.
+SimFlightConfig default_config();
+
+struct FlightSample {
+  double t = 0;  // [s] since the mission's start
+  Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  double roll = 0, pitch = 0, yaw = 0;  // truth
+  double cmd_roll = 0, cmd_pitch = 0, cmd_thrust = 0;
+  double battery_voltage = 0;
+  control::FlightPhase phase = control::FlightPhase::Idle;
+};
+
+struct FlightResult {
+  std::string start_error;  // non-empty: refused before take-off (nothing flew)
+  control::FlightPhase final_phase = control::FlightPhase::Idle;
+  hal::TimeNs start_ns = 0;  // the mission's start on the virtual clock (events are stamped on it)
+  double duration_s = 0;
+  bool landed = false;      // truth: on the floor, motors off
+  bool reached_end = false; // the executive disarmed (not the time limit)
+  int wall_collisions = 0;
+  int collisions = 0;
+  double max_floor_impact = 0;
+  std::vector<hal::sim::Collision> collision_list;
+  control::FailsafeAction latched = control::FailsafeAction::None;
+  std::uint32_t latched_reasons = 0;
+  std::vector<control::MissionEvent> events;
+  std::vector<FlightSample> samples;
+  // Truth minus reference while flying between and at waypoints.
+  double tracking_rms = 0, tracking_max = 0;
+  // Per waypoint: worst truth distance from the waypoint while holding there (-1: never held).
+  std::vector<double> waypoint_error_max;
+  // Largest change of the roll/pitch command between two control cycles [rad].
+  double max_attitude_command_step = 0;
+  std::uint64_t control_cycles = 0;
+  std::uint32_t captures = 0;
+};
+
+FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg);
+
+}  // namespace firmware::sim

@@ -1,0 +1,198 @@
+#pragma once
+// A simulated AscTec Pelican in a ship's cargo hold, for closed-loop flights
+// on the virtual clock.
+//
+// - Rigid body, 1.2 kg with payload, 0.25 m collision radius (50 cm across),
+//   four 10-inch rotors lumped into one collective thrust with a first-order
+//   motor lag and a maximum that falls with the battery's loaded voltage
+//   (available thrust ~ V^2).
+// - The ARM7 low-level loop: consumes CTRL_INPUT values as they go on the wire
+//   (roll, pitch -2047..2047, yaw rate -2047..2047, thrust 0..4095), tracks
+//   roll and pitch with a second-order response (natural frequency, damping,
+//   rate limit) and yaw rate with a first-order lag. Without a command for
+//   command_timeout_s while flying it does what the AscTec autopilot does when
+//   the serial link goes quiet: levels and descends at a fixed rate on its own
+//   height sensor, and stops the motors on the floor.
+// - Linear drag against the air, which moves with the wind: a mean, scheduled
+//   gusts, and Ornstein-Uhlenbeck turbulence.
+// - The hold: an axis-aligned box, walls, ceiling and floor. Touching a wall or
+//   the ceiling, or hitting the floor faster than hard_landing_speed, is a
+//   collision and is reported; slower floor contact is ground contact (the
+//   vehicle sits, takes off and lands).
+// - Sensor noise on what measure() returns; deterministic for a seed.
+// advance_to() integrates in fixed sub-steps, without allocation.
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "hal/time.hpp"
+
+namespace hal::sim {
+
+// CTRL_INPUT as the vehicle receives it (device units).
+struct CtrlInput {
+  std::int16_t pitch = 0;
+  std::int16_t roll = 0;
+  std::int16_t yaw = 0;
+  std::int16_t thrust = 0;
+  std::int16_t ctrl = 0;
+};
+
+struct AirframeParams {
+  double mass = 1.2;                 // [kg]
+  double radius = 0.25;              // [m], for collisions
+  double max_thrust = 24.0;          // all rotors at full command and nominal voltage [N]
+  double motor_tau = 0.05;           // [s]
+  double drag_xy = 0.35, drag_z = 0.5;  // linear drag [N/(m/s)]
+};
+
+// The ARM7's attitude loop and its command scaling.
+struct AutopilotParams {
+  double angle_units_per_rad = 2293.578;  // roll/pitch stick units per radian
+  double yaw_units_per_rad_s = 460.37235;
+  double roll_sign = -1, pitch_sign = 1, yaw_sign = 1;  // wire sign vs. our body frame
+  double attitude_omega = 12.0;     // natural frequency of roll/pitch tracking [rad/s]
+  double attitude_zeta = 0.8;
+  double max_attitude_rate = 3.5;   // [rad/s]
+  double yaw_rate_tau = 0.1;        // [s]
+  double command_timeout_s = 0.3;   // then the emergency descent
+  double emergency_descent_rate = 0.5;  // [m/s]
+};
+
+struct BatteryParams {
+  double v_full = 12.6, v_empty = 10.5;  // open-circuit voltage at 100 % and 0 % [V]
+  double v_nominal = 12.0;               // voltage at which max_thrust is given [V]
+  double capacity_ah = 6.0;
+  double internal_resistance = 0.04;     // [ohm]
+  double hover_current = 11.0;           // at hover thrust, nominal voltage [A]
+  double avionics_current = 1.0;         // [A]
+  double initial_charge = 1.0;           // state of charge 0..1
+};
+
+struct HoldParams {
+  Eigen::Vector3d min = Eigen::Vector3d(0, 0, 0);     // floor at z = 0
+  Eigen::Vector3d max = Eigen::Vector3d(20, 15, 12);  // walls and ceiling [m]
+  double hard_landing_speed = 1.0;  // floor contact faster than this is a collision [m/s]
+};
+
+struct WindGust {
+  double start_s = 0, duration_s = 0;  // since the simulation's start
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();  // added to the mean wind [m/s]
+};
+
+struct DisturbanceParams {
+  Eigen::Vector3d mean_wind = Eigen::Vector3d::Zero();  // [m/s]
+  double turbulence_sigma = 0;  // per horizontal axis [m/s]; vertical a third of it
+  double turbulence_tau = 2.0;  // [s]
+  static constexpr int kMaxGusts = 8;
+  std::array<WindGust, kMaxGusts> gusts{};
+  int gust_count = 0;
+  // Measurement noise (1 sigma).
+  double position_sigma = 0.02;  // [m]
+  double velocity_sigma = 0.03;  // [m/s]
+  double attitude_sigma = 0.004; // [rad]
+  double height_sigma = 0.01;    // [m]
+};
+
+struct SimVehicleConfig {
+  AirframeParams airframe;
+  AutopilotParams autopilot;
+  BatteryParams battery;
+  HoldParams hold;
+  DisturbanceParams disturbance;
+  TimeNs substep = 1 * kNsPerMs;
+};
+
+struct TruthState {
+  TimeNs t = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  double roll = 0, pitch = 0, yaw = 0;
+  double roll_rate = 0, pitch_rate = 0, yaw_rate = 0;
+  double thrust = 0;        // actual collective thrust [N]
+  bool motors_on = false;
+  bool on_ground = true;
+  bool emergency = false;   // the autopilot's own descent after losing commands
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();
+};
+
+struct Measurement {
+  TimeNs t = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  double roll = 0, pitch = 0, yaw = 0;
+  double height = 0;           // laser, above the floor
+  double battery_voltage = 0;  // loaded, as LL_STATUS reports it
+};
+
+enum class Surface : std::uint8_t { Floor, Ceiling, WallXMin, WallXMax, WallYMin, WallYMax };
+const char* to_string(Surface s);
+
+struct Collision {
+  TimeNs t = 0;
+  Surface surface = Surface::Floor;
+  double speed = 0;  // normal speed at impact [m/s]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+};
+
+class SimulatedVehicle {
+ public:
+  static constexpr int kMaxCollisions = 64;
+
+  SimulatedVehicle(const SimVehicleConfig& cfg, std::uint64_t seed, TimeNs start = 0);
+
+  // Sets the vehicle down on the floor at (x, y), motors off.
+  void place_on_floor(double x, double y, double yaw);
+
+  // A command as received at time t (the simulated serial link's delivery).
+  void command(const CtrlInput& c, TimeNs t);
+  // Integrates to t in fixed sub-steps (a t in the past does nothing).
+  void advance_to(TimeNs t);
+
+  const TruthState& truth() const { return s_; }
+  // Truth plus sensor noise at the current time.
+  Measurement measure();
+
+  double battery_voltage() const { return v_loaded_; }
+  double state_of_charge() const { return soc_; }
+  void set_state_of_charge(double soc) { soc_ = soc; }
+  double max_floor_impact_speed() const { return max_floor_impact_; }
+
+  int collision_count() const { return collision_count_; }  // may exceed kMaxCollisions
+  const Collision& collision(int i) const { return collisions_[static_cast<std::size_t>(i)]; }
+  int wall_collision_count() const;  // walls and ceiling only
+
+  DisturbanceParams& disturbance() { return cfg_.disturbance; }
+  const SimVehicleConfig& config() const { return cfg_; }
+  // The hover thrust fraction at the current battery voltage.
+  double hover_fraction() const;
+
+ private:
+  void substep(double dt);
+  Eigen::Vector3d wind_at(double t_s, double dt);
+  void record(Surface s, double speed);
+  double gaussian();
+
+  SimVehicleConfig cfg_;
+  TruthState s_;
+  TimeNs start_;
+  CtrlInput cmd_{};
+  TimeNs last_cmd_t_ = -1;
+  bool ever_commanded_ = false;
+  double soc_;
+  double v_loaded_;
+  double current_ = 0;
+  Eigen::Vector3d turbulence_ = Eigen::Vector3d::Zero();
+  double emergency_ground_s_ = 0;
+  std::array<Collision, kMaxCollisions> collisions_{};
+  int collision_count_ = 0;
+  std::uint8_t in_contact_ = 0;  // bit per Surface: in contact since the last step
+  double max_floor_impact_ = 0;
+  // Random numbers: splitmix64, Box-Muller (same sequence on every platform).
+  std::uint64_t rng_;
+  double spare_ = 0;
+  bool have_spare_ = false;
+};
+
+}  // namespace hal::sim
