@@ -1,0 +1,12 @@
+# Workstation tools: rendering the ground-camera sequences and replaying the
+# visual odometer over datasets. Host only (they read and write image files).
+if(TARGET mav_vo)
+  # The replay itself (no image codec): shared by vo_replay and the end-to-end test.
+  mav_library(mav_vo_replay SOURCES vo_replay_run.cpp DEPS mav_vo mav_replay mav_evaluation nlohmann_json::nlohmann_json)
+endif()
+if(MAV_HAVE_IMGCODECS)
+  mav_executable(render_sequence SOURCES render_sequence.cpp DEPS mav_sim_camera mav_replay mav_opencv nlohmann_json::nlohmann_json)
+  if(TARGET mav_vo_replay)
+    mav_executable(vo_replay SOURCES vo_replay.cpp DEPS mav_vo_replay mav_opencv)
+  endif()
+endif()
