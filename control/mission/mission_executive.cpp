@@ -45,6 +45,11 @@ Eigen::Vector3d MissionExecutive::waypoint_position(int i) const {
 }
 
 void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp) {
+  emit(k, now, est, wp, latched_, latched_reasons_);
+}
+
+void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a,
+                            std::uint32_t reasons) {
   MissionEvent e;
   e.t = now;
   e.kind = k;
@@ -55,8 +60,8 @@ void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate&
   e.pitch = est.pitch;
   e.yaw = est.yaw;
   if (wp >= 0 && wp < static_cast<int>(mission_.waypoints.size())) e.error = est.position - waypoint_position(wp);
-  e.action = latched_;
-  e.reasons = latched_reasons_;
+  e.action = a;
+  e.reasons = reasons;
   events_.try_push(e);  // a full ring counts the drop; the flight goes on
 }
 
@@ -141,7 +146,7 @@ void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now
   const std::uint32_t fresh = d.reasons & ~warned_reasons_;
   if (fresh != 0) {
     warned_reasons_ |= d.reasons;
-    emit(EventKind::Warning, now, est, wp_index_);
+    emit(EventKind::Warning, now, est, wp_index_, d.action, fresh);
   }
   if (d.action <= latched_) return;
   latched_ = d.action;

@@ -122,6 +122,7 @@ class MissionExecutive {
  private:
   void set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
   void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp = -1);
+  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
   void go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est);
   void begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
   void after_waypoint(hal::TimeNs now, const VehicleEstimate& est);

@@ -1,0 +1,1 @@
+mav_test(test_control_failsafe SOURCES failsafe_test.cpp DEPS mav_control_failsafe)

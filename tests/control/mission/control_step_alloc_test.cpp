@@ -1,0 +1,100 @@
+// Proves that the control step (mission executive + reference generator +
+// position controller + failsafe) and the simulated vehicle's step touch no
+// heap after start-up, through a whole flight: take-off, waypoints with
+// captures, a failsafe, landing. The global allocation functions of this
+// program count every call.
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <new>
+
+#include "control/mission/mission_executive.hpp"
+#include "control/position/asctec_command.hpp"
+#include "hal/sim/vehicle/simulated_vehicle.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+TEST_CASE("the allocation counter sees allocations (the proof below is not vacuous)") {
+  const long before = g_allocations.load();
+  int* volatile p = new int(3);
+  delete p;
+  CHECK(g_allocations.load() == before + 1);
+}
+
+TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
+  control::ExecutiveConfig cfg;
+  hal::sim::SimVehicleConfig vcfg;
+  vcfg.disturbance.turbulence_sigma = 0.3;
+  hal::sim::SimulatedVehicle vehicle(vcfg, 7);
+  vehicle.place_on_floor(2, 2, 0);
+  control::MissionExecutive exec(cfg);
+  control::Mission mission;
+  mission.takeoff_height = 1.5;
+  mission.waypoints.push_back({4, 3, 2, 0.5, 1, true});
+  mission.waypoints.push_back({6, 3, 2.5, 0, 1, true});
+
+  const hal::TimeNs period = hal::period_from_hz(200);
+  hal::TimeNs now = hal::kNsPerS;
+  vehicle.advance_to(now);
+  control::VehicleEstimate est;
+  control::HealthInputs health;
+  auto sense = [&](hal::TimeNs t, bool base_alive) {
+    const hal::sim::Measurement m = vehicle.measure();
+    est.stamp = m.t;
+    est.position = m.position;
+    est.velocity = m.velocity;
+    est.roll = m.roll;
+    est.pitch = m.pitch;
+    est.yaw = m.yaw;
+    est.position_valid = est.height_valid = true;
+    est.position_sigma = 0.03;
+    est.height = m.height;
+    health.last_height_ns = health.last_autopilot_ns = t;
+    if (base_alive) health.last_base_ns = t;
+    health.battery_voltage = m.battery_voltage;
+  };
+  sense(now, true);
+  REQUIRE(exec.start(mission, now, est, health).empty());  // may allocate (copies the mission)
+
+  const long at_start = g_allocations.load();
+  int captures = 0;
+  bool saw_failsafe = false;
+  control::MissionEvent e;
+  for (int i = 0; i < 200 * 120 && exec.phase() != control::FlightPhase::Disarmed; ++i) {
+    now += period;
+    vehicle.advance_to(now);
+    // The base station goes quiet after 14 s: warn, hold, and finally land here.
+    sense(now, hal::to_seconds(now) < 15.0);
+    const control::ExecutiveOutput& out = exec.step(now, est, health);
+    const control::CtrlInputValues w = control::to_ctrl_input(out.setpoint);
+    vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    while (exec.pop_event(e)) {
+      captures += e.kind == control::EventKind::CaptureRequest;
+      saw_failsafe |= e.kind == control::EventKind::Failsafe;
+    }
+  }
+  const long at_end = g_allocations.load();
+  CHECK(at_end == at_start);
+  // The flight really exercised the paths.
+  CHECK(exec.phase() == control::FlightPhase::Disarmed);
+  CHECK(captures >= 1);
+  CHECK(saw_failsafe);
+}

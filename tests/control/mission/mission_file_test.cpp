@@ -1,0 +1,146 @@
+#include <catch2/catch.hpp>
+#include <string>
+
+#include "control/mission/mission.hpp"
+
+using namespace control;
+using Catch::Matchers::Contains;
+
+namespace {
+const char* kOurs = R"({
+  "format": "inspection-mav-mission", "version": 1,
+  "takeoff_height": 1.2, "speed": 0.8,
+  "waypoints": [
+    {"x": 3, "y": 4, "z": 2, "yaw_deg": 90, "hold_s": 2.5, "capture": true},
+    {"x": 5, "y": 4, "z": 2.5}
+  ]
+})";
+
+std::string plan_with(const std::string& items) {
+  return R"({"fileType": "Plan", "groundStation": "QGroundControl", "version": 1,
+             "geoFence": {"circles": [], "polygons": [], "version": 2},
+             "rallyPoints": {"points": [], "version": 2},
+             "mission": {"cruiseSpeed": 15, "hoverSpeed": 5, "firmwareType": 12, "vehicleType": 2, "version": 2,
+                         "plannedHomePosition": [0, 0, 0], "items": [)" +
+         items + "]}}";
+}
+std::string item(int command, int frame, const std::string& params) {
+  return R"({"type": "SimpleItem", "autoContinue": true, "doJumpId": 1, "command": )" + std::to_string(command) +
+         R"(, "frame": )" + std::to_string(frame) + R"(, "params": [)" + params + "]}";
+}
+}  // namespace
+
+TEST_CASE("our JSON mission parses with every field") {
+  const auto r = parse_mission(kOurs);
+  REQUIRE(r.ok);
+  CHECK(r.mission.takeoff_height == 1.2);
+  CHECK(r.mission.speed == 0.8);
+  CHECK(r.mission.land);
+  REQUIRE(r.mission.waypoints.size() == 2);
+  const auto& w = r.mission.waypoints[0];
+  CHECK(w.x == 3);
+  CHECK(w.y == 4);
+  CHECK(w.z == 2);
+  CHECK(w.yaw == Approx(1.5707963));
+  CHECK(w.hold_s == 2.5);
+  CHECK(w.capture);
+  CHECK_FALSE(r.mission.waypoints[1].capture);
+  CHECK(r.mission.waypoints[1].hold_s == 0);
+}
+
+TEST_CASE("a QGroundControl .plan in MAV_FRAME_LOCAL_ENU parses take-off, waypoints, capture and land") {
+  const std::string plan = plan_with(item(22, 4, "0, 0, 0, null, 0, 0, 1.5") + "," +
+                                     item(16, 4, "3, 0, 0, 45, 4, 5, 2") + "," +
+                                     item(2000, 2, "0, 0, 1, 0, 0, 0, 0") + "," +
+                                     item(178, 2, "1, 0.7, -1, 0, 0, 0, 0") + "," +
+                                     item(16, 4, "0, 0, 0, 0, 8, 5, 2") + "," + item(21, 4, "0, 0, 0, 0, 8, 5, 0"));
+  const auto r = parse_mission(plan);
+  INFO(r.error);
+  REQUIRE(r.ok);
+  CHECK(r.mission.takeoff_height == 1.5);
+  CHECK(r.mission.land);
+  CHECK(r.mission.speed == 0.7);
+  REQUIRE(r.mission.waypoints.size() == 2);
+  CHECK(r.mission.waypoints[0].x == 4);
+  CHECK(r.mission.waypoints[0].y == 5);
+  CHECK(r.mission.waypoints[0].z == 2);
+  CHECK(r.mission.waypoints[0].hold_s == 3);
+  CHECK(r.mission.waypoints[0].yaw == Approx(0.785398));
+  CHECK(r.mission.waypoints[0].capture);
+  CHECK_FALSE(r.mission.waypoints[1].capture);
+}
+
+TEST_CASE("a .plan in MAV_FRAME_LOCAL_NED is turned into our z-up frame") {
+  const auto r = parse_mission(plan_with(item(22, 1, "0,0,0,0,0,0,-1.5") + "," + item(16, 1, "0,0,0,0,4,-5,-2")));
+  INFO(r.error);
+  REQUIRE(r.ok);
+  CHECK(r.mission.takeoff_height == 1.5);
+  CHECK(r.mission.waypoints[0].x == 4);
+  CHECK(r.mission.waypoints[0].y == 5);
+  CHECK(r.mission.waypoints[0].z == 2);
+  CHECK_FALSE(r.mission.land);  // no NAV_LAND item: hold at the end
+}
+
+TEST_CASE("bad mission files are rejected with the item and field named") {
+  SECTION("not JSON") { CHECK_THAT(parse_mission("{ nope").error, Contains("not valid JSON")); }
+  SECTION("unknown format") { CHECK_THAT(parse_mission(R"({"a": 1})").error, Contains("unknown format")); }
+  SECTION("our format: a waypoint without z") {
+    const auto r = parse_mission(
+        R"({"format": "inspection-mav-mission", "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1},{"x":1,"y":2}]})");
+    CHECK_FALSE(r.ok);
+    CHECK(r.error == "waypoint 1: field 'z': missing");
+  }
+  SECTION("our format: a string where a number belongs") {
+    const auto r = parse_mission(
+        R"({"format": "inspection-mav-mission", "takeoff_height": 1, "waypoints": [{"x":1,"y":"two","z":1}]})");
+    CHECK(r.error == "waypoint 0: field 'y': must be a number");
+  }
+  SECTION("our format: capture not a boolean") {
+    const auto r = parse_mission(
+        R"({"format": "inspection-mav-mission", "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1,"capture":"yes"}]})");
+    CHECK(r.error == "waypoint 0: field 'capture': must be true or false");
+  }
+  SECTION(".plan: a global frame") {
+    const auto r = parse_mission(plan_with(item(22, 4, "0,0,0,0,0,0,1") + "," + item(16, 3, "0,0,0,0,47.3,8.5,10")));
+    CHECK_THAT(r.error, Contains("item 1 (waypoint 0): field 'frame'"));
+  }
+  SECTION(".plan: an unsupported command") {
+    const auto r = parse_mission(plan_with(item(22, 4, "0,0,0,0,0,0,1") + "," + item(20, 2, "0,0,0,0,0,0,0")));
+    CHECK_THAT(r.error, Contains("item 1 (waypoint 0): field 'command': unsupported MAV_CMD 20"));
+  }
+  SECTION(".plan: a params array of the wrong size") {
+    const auto r = parse_mission(plan_with(item(22, 4, "0,0,0,0,0,1")));
+    CHECK_THAT(r.error, Contains("item 0 (waypoint 0): field 'params'"));
+  }
+  SECTION(".plan: no take-off") {
+    const auto r = parse_mission(plan_with(item(16, 4, "0,0,0,0,1,1,1")));
+    CHECK_THAT(r.error, Contains("NAV_TAKEOFF"));
+  }
+  SECTION(".plan: a complex item") {
+    const auto r = parse_mission(plan_with(R"({"type": "ComplexItem", "complexItemType": "survey"})"));
+    CHECK_THAT(r.error, Contains("item 0 (waypoint 0): field 'type'"));
+  }
+}
+
+TEST_CASE("validation names the waypoint and field that leave the hold, and accepts a good mission") {
+  MissionLimits lim;  // hold 20 x 15 x 12 with a 0.8 m margin
+  Mission m = parse_mission(kOurs).mission;
+  CHECK(validate_mission(m, lim).empty());
+  m.waypoints[1].z = 11.5;
+  CHECK_THAT(validate_mission(m, lim), Contains("waypoint 1: field 'z': 11.5"));
+  m.waypoints[1].z = 2;
+  m.waypoints[0].x = 19.5;
+  CHECK_THAT(validate_mission(m, lim), Contains("waypoint 0: field 'x'"));
+  m.waypoints[0].x = 3;
+  m.waypoints[0].hold_s = -1;
+  CHECK_THAT(validate_mission(m, lim), Contains("waypoint 0: field 'hold_s'"));
+  m.waypoints[0].hold_s = 1;
+  m.takeoff_height = 0.1;
+  CHECK_THAT(validate_mission(m, lim), Contains("field 'takeoff_height'"));
+  m.takeoff_height = 1;
+  m.speed = 5;
+  CHECK_THAT(validate_mission(m, lim), Contains("field 'speed'"));
+  m.speed = 1;
+  m.waypoints.clear();
+  CHECK_THAT(validate_mission(m, lim), Contains("field 'waypoints'"));
+}
