@@ -1,0 +1,1 @@
+mav_test(test_hal_video SOURCES v4l2_video_device_test.cpp DEPS mav_hal_video mav_emu_camera)
