@@ -1,1 +1,3 @@
-mav_test(test_urg_codec SOURCES scip_codec_test.cpp scan_clock_test.cpp DEPS mav_urg_codec)
+mav_test(test_urg_codec SOURCES scip_codec_test.cpp scan_clock_test.cpp scip_emulator_roundtrip_test.cpp
+         DEPS mav_urg_codec mav_emu_urg)
+mav_test(test_urg_driver SOURCES urg_driver_test.cpp DEPS mav_urg mav_emu_urg mav_hal_serial)

@@ -198,3 +198,16 @@ TEST_CASE("values decode only from whole groups of valid chars") {
   CHECK(scip_decode_values("1Dh1Dh", 3, out, 1) == -1);
   CHECK(scip_decode_values("1Dh~Dh", 3, out, 4) == -1);
 }
+
+TEST_CASE("two cut replies in a row are two errors and the third reply decodes") {
+  std::vector<std::uint32_t> v(682, 1500);
+  const std::string echo = "MD0044072501000";
+  const std::string full = md_reply(echo, 1, v);
+  const std::string cut = full.substr(0, full.size() / 2 + 7);
+  ScipDecoder d;
+  d.expect_echo(echo);
+  const auto ev = feed(d, cut + cut + md_reply(echo, 201, v));
+  CHECK(ev == std::vector<ScipEvent>{ScipEvent::kError, ScipEvent::kError, ScipEvent::kReply});
+  CHECK(d.errors(ScipError::kShortDataLine) == 2u);
+  CHECK(d.reply().timestamp_ms == 201u);
+}
