@@ -138,7 +138,7 @@ void SimulatedVehicle::substep(double dt) {
   const double thrust_max = af.max_thrust * v_scale;
   if (s_.emergency) {
     // Level, descend at a fixed rate on its own (barometric) climb rate, motors off on the floor.
-    const double a = 2.0 * (-ap.emergency_descent_rate - s_.velocity.z());
+    const double a = 4.0 * (-ap.emergency_descent_rate - s_.velocity.z());
     thrust_target = std::clamp(af.mass * (kG + a), 0.0, thrust_max);
     if (s_.on_ground) {
       emergency_ground_s_ += dt;

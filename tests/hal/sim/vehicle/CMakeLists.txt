@@ -1,0 +1,1 @@
+mav_test(test_sim_vehicle SOURCES simulated_vehicle_test.cpp DEPS mav_sim_vehicle)
