@@ -34,14 +34,14 @@ struct Bracket {
 template <class Sample>
 std::optional<Bracket> bracket(const std::vector<Sample>& samples, TimeNs t, TimeNs max_gap = kDefaultMaxGap) {
   if (samples.empty() || t < samples.front().t || t > samples.back().t) return std::nullopt;
-  if (samples.size() == 1) return Bracket{0, 0.0};
-  auto it = std::upper_bound(samples.begin(), samples.end(), t, [](TimeNs v, const Sample& x) { return v < x.t; });
-  std::size_t hi = static_cast<std::size_t>(it - samples.begin());
-  if (hi >= samples.size()) hi = samples.size() - 1;  // t == last
-  const std::size_t lo = hi - 1;
+  // First sample at or after t; an exact hit needs no neighbour.
+  auto it = std::lower_bound(samples.begin(), samples.end(), t, [](const Sample& x, TimeNs v) { return x.t < v; });
+  const std::size_t hi = static_cast<std::size_t>(it - samples.begin());
+  if (samples[hi].t == t) return Bracket{hi, 0.0};
+  const std::size_t lo = hi - 1;  // hi > 0 since t > front().t
   const TimeNs dt = samples[hi].t - samples[lo].t;
   if (dt > max_gap) return std::nullopt;
-  const double s = dt > 0 ? static_cast<double>(t - samples[lo].t) / static_cast<double>(dt) : 0.0;
+  const double s = static_cast<double>(t - samples[lo].t) / static_cast<double>(dt);
   return Bracket{lo, s};
 }
 

@@ -89,8 +89,8 @@ replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const repla
   replay::Dataset& d = plan.dataset;
   d.format = replay::DatasetFormat::kEuroc;
   d.camera = calibration(plan.camera, o.rate_hz, T_BS);
-  const int frames = o.frames > 0 ? o.frames : paper_frame_count(o.name);
-  if (frames <= 0) return replay::ReadError{o.name, 0, "unknown sequence name (DS1..DS4) and no frame count"};
+  const int frames = o.frames > 0 ? o.frames : paper_frame_count(o.name) - o.first_frame;
+  if (frames <= 0 || o.first_frame < 0) return replay::ReadError{o.name, 0, "unknown sequence name (DS1..DS4) and no frame count"};
   const TimeNs frame_period = hal::period_from_hz(o.rate_hz);
 
   std::mt19937_64 rng(o.seed * 0x9e3779b97f4a7c15ULL + 11);
@@ -110,7 +110,7 @@ replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const repla
     }
     t0 = sfly->groundtruth.front().t;
     const TimeNs span = sfly->groundtruth.back().t - t0;
-    if (static_cast<TimeNs>(frames - 1) * frame_period > span) {
+    if (static_cast<TimeNs>(o.first_frame + frames - 1) * frame_period > span) {
       return replay::ReadError{"DS1", 0, "the log is shorter than the frames asked for"};
     }
     d.attitude = sfly->attitude;
@@ -144,8 +144,8 @@ replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const repla
     const OnboardErrors errors(es);
     t0 = 1'000 * kNsPerS;
     const TimeNs imu_period = 5 * kNsPerMs;  // 200 Hz, as the real log
-    const TimeNs end = t0 + static_cast<TimeNs>(frames - 1) * frame_period + 100 * kNsPerMs;
-    for (TimeNs t = t0 - 100 * kNsPerMs; t <= end; t += imu_period) {
+    const TimeNs end = t0 + static_cast<TimeNs>(o.first_frame + frames - 1) * frame_period + 100 * kNsPerMs;
+    for (TimeNs t = t0 + static_cast<TimeNs>(o.first_frame) * frame_period - 100 * kNsPerMs; t <= end; t += imu_period) {
       const double ts = to_seconds(t - t0) + 0.1;
       const FlightState s = flight->at(ts);
       const Eigen::Vector3d e = errors.attitude_error(ts);
@@ -168,7 +168,7 @@ replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const repla
   }
 
   for (int k = 0; k < frames; ++k) {
-    const TimeNs t = t0 + static_cast<TimeNs>(k) * frame_period;
+    const TimeNs t = t0 + static_cast<TimeNs>(o.first_frame + k) * frame_period;
     FramePlan fp;
     for (int i = 0; i < blur_n; ++i) {
       // Exposure centred on the timestamp.
@@ -182,7 +182,7 @@ replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const repla
     fp.effects.gain = wander.at(to_seconds(t - t0));
     fp.effects.vignetting = o.vignetting;
     fp.effects.noise_sigma = o.noise_sigma;
-    fp.effects.noise_seed = o.seed * 1'000'003ULL + static_cast<std::uint64_t>(k);
+    fp.effects.noise_seed = o.seed * 1'000'003ULL + static_cast<std::uint64_t>(o.first_frame + k);
     plan.frames.push_back(std::move(fp));
     d.frames.push_back({t, std::string{}});
   }

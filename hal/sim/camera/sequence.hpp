@@ -24,6 +24,7 @@ namespace hal::sim::camera {
 struct SequenceOptions {
   std::string name = "DS1";      // DS1..DS4
   int frames = 0;                // 0: the paper's count for the name
+  int first_frame = 0;           // start this many frame periods into the flight
   double rate_hz = 20.0;
   double scale = 1.0;            // image size factor (tests render small)
   std::uint64_t seed = 1;

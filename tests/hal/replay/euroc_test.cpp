@@ -1,0 +1,207 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "hal/replay/euroc.hpp"
+#include "scratch_dir.hpp"
+
+using namespace hal::replay;
+using test_support::ScratchDir;
+
+namespace {
+
+Dataset small_dataset() {
+  Dataset d;
+  d.camera.width = 752;
+  d.camera.height = 480;
+  d.camera.rate_hz = 20.0;
+  d.camera.fu = 458.654;
+  d.camera.fv = 457.296;
+  d.camera.cu = 367.215;
+  d.camera.cv = 248.375;
+  d.camera.k1 = -0.28340811;
+  d.camera.k2 = 0.07395907;
+  d.camera.p1 = 0.00019359;
+  d.camera.p2 = 1.76187114e-05;
+  d.camera.T_BS.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  d.camera.T_BS.translation() = Eigen::Vector3d(0.05, -0.02, -0.1);
+  for (int k = 0; k < 3; ++k) d.frames.push_back({1'000'000'000 + k * 50'000'000LL, ""});
+  for (int k = 0; k < 40; ++k) {
+    const hal::TimeNs t = 990'000'000 + k * 5'000'000LL;
+    d.attitude.push_back({t, 0.01 * k, -0.02 * k, 2.9 + 0.01 * k - (k > 24 ? 6.283185307179586 : 0.0)});
+    d.height.push_back({t, 1.2 + 0.001 * k});
+    d.imu.push_back({t, {0.1, 0.2, 0.3 + k}, {0.0, 0.1, 9.81}});
+    PoseSample p;
+    p.t = t;
+    p.p = {0.1 * k, 0.2, 1.2};
+    p.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * k, Eigen::Vector3d::UnitZ()));
+    d.groundtruth.push_back(p);
+  }
+  return d;
+}
+
+std::string write_small(const ScratchDir& dir) {
+  const auto d = small_dataset();
+  auto w = write_euroc(dir.path().string(), d, [](std::size_t, const std::string& path) {
+    std::ofstream(path) << "png";
+    return true;
+  });
+  REQUIRE(w.ok());
+  return dir.path().string();
+}
+
+// Replaces line `line` (1-based) of a file.
+void replace_line(const std::filesystem::path& file, int line, const std::string& text) {
+  std::ifstream in(file);
+  std::string all, l;
+  int n = 0;
+  while (std::getline(in, l)) {
+    ++n;
+    all += (n == line ? text : l) + "\n";
+  }
+  in.close();
+  std::ofstream(file) << all;
+}
+
+void check_error(const Result<Dataset>& r, const std::string& file_suffix, int line, const std::string& words) {
+  REQUIRE_FALSE(r.ok());
+  INFO(r.error().message());
+  CHECK(r.error().file.size() >= file_suffix.size());
+  CHECK(r.error().file.substr(r.error().file.size() - file_suffix.size()) == file_suffix);
+  CHECK(r.error().line == line);
+  CHECK(r.error().reason.find(words) != std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("an EuRoC-style folder round-trips through the writer and the reader") {
+  ScratchDir dir;
+  const auto d = small_dataset();
+  const auto r = read_euroc(write_small(dir));
+  REQUIRE(r.ok());
+  const Dataset& e = r.value();
+  CHECK(e.camera.width == 752);
+  CHECK(e.camera.height == 480);
+  CHECK(e.camera.fu == Approx(d.camera.fu));
+  CHECK(e.camera.cv == Approx(d.camera.cv));
+  CHECK(e.camera.k1 == Approx(d.camera.k1));
+  CHECK(e.camera.p2 == Approx(d.camera.p2));
+  CHECK(e.camera.rate_hz == Approx(20.0));
+  CHECK(e.camera.T_BS.matrix().isApprox(d.camera.T_BS.matrix(), 1e-12));
+  REQUIRE(e.frames.size() == 3);
+  CHECK(e.frames[1].t == d.frames[1].t);
+  CHECK(std::filesystem::exists(e.frames[1].path));
+  REQUIRE(e.attitude.size() == 40);
+  CHECK(e.attitude[30].yaw == Approx(d.attitude[30].yaw));
+  CHECK(e.height[7].height == Approx(d.height[7].height));
+  REQUIRE(e.imu.size() == 40);
+  CHECK(e.imu[5].gyro.z() == Approx(5.3));
+  CHECK(e.imu[5].accel.z() == Approx(9.81));
+  REQUIRE(e.groundtruth.size() == 40);
+  CHECK(e.groundtruth[10].p.x() == Approx(1.0));
+  CHECK(e.groundtruth[10].q.angularDistance(d.groundtruth[10].q) < 1e-9);
+  CHECK(e.repairs.empty());
+  // load_dataset recognises the format from the folder.
+  const auto any = load_dataset(dir.path().string());
+  REQUIRE(any.ok());
+  CHECK(any.value().format == DatasetFormat::kEuroc);
+}
+
+TEST_CASE("imu0 and ground truth are optional in an EuRoC folder") {
+  ScratchDir dir;
+  write_small(dir);
+  std::filesystem::remove_all(dir.path() / "mav0" / "imu0");
+  std::filesystem::remove_all(dir.path() / "mav0" / "state_groundtruth_estimate0");
+  const auto r = read_euroc(dir.path().string());
+  REQUIRE(r.ok());
+  CHECK(r.value().imu.empty());
+  CHECK(r.value().groundtruth.empty());
+}
+
+TEST_CASE("a malformed EuRoC folder gets an error naming the file and the line") {
+  ScratchDir dir;
+  write_small(dir);
+  const auto mav0 = dir.path() / "mav0";
+  SECTION("bad timestamp in cam0/data.csv") {
+    replace_line(mav0 / "cam0" / "data.csv", 3, "10x5,foo.png");
+    check_error(read_euroc(dir.path().string()), "cam0/data.csv", 3, "timestamp");
+  }
+  SECTION("an image listed in data.csv is missing") {
+    replace_line(mav0 / "cam0" / "data.csv", 2, "1000000000,missing.png");
+    check_error(read_euroc(dir.path().string()), "cam0/data.csv", 2, "missing");
+  }
+  SECTION("a non-number in attitude0") {
+    replace_line(mav0 / "attitude0" / "data.csv", 5, "1005000000,0.1,abc,0.3");
+    check_error(read_euroc(dir.path().string()), "attitude0/data.csv", 5, "field 3");
+  }
+  SECTION("too few fields in height0") {
+    replace_line(mav0 / "height0" / "data.csv", 4, "1000000000");
+    check_error(read_euroc(dir.path().string()), "height0/data.csv", 4, "at least 2 fields");
+  }
+  SECTION("timestamps going backwards in imu0") {
+    replace_line(mav0 / "imu0" / "data.csv", 6, "1,0,0,0,0,0,9.8");
+    check_error(read_euroc(dir.path().string()), "imu0/data.csv", 6, "does not increase");
+  }
+  SECTION("a non-unit quaternion in the ground truth") {
+    replace_line(mav0 / "state_groundtruth_estimate0" / "data.csv", 2, "990000000,0,0,1,2,0,0,0");
+    check_error(read_euroc(dir.path().string()), "state_groundtruth_estimate0/data.csv", 2, "unit");
+  }
+  SECTION("a truncated file (partial dataset)") {
+    std::filesystem::remove(mav0 / "height0" / "data.csv");
+    check_error(read_euroc(dir.path().string()), "height0/data.csv", 0, "cannot open");
+  }
+  SECTION("an empty stream") {
+    std::ofstream(mav0 / "attitude0" / "data.csv") << "#timestamp [ns],roll,pitch,yaw\n";
+    check_error(read_euroc(dir.path().string()), "attitude0/data.csv", 0, "no data");
+  }
+}
+
+TEST_CASE("a malformed sensor.yaml gets an error naming the key's line") {
+  ScratchDir dir;
+  SECTION("intrinsics missing") {
+    const auto f = dir.file("s.yaml", "T_BS:\n  cols: 4\n  rows: 4\n  data: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n"
+                                      "rate_hz: 20\nresolution: [752, 480]\n");
+    const auto r = read_camera_yaml(f);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().reason.find("intrinsics") != std::string::npos);
+  }
+  SECTION("T_BS not rigid") {
+    const auto f = dir.file("s.yaml", "rate_hz: 20\nT_BS:\n  cols: 4\n  rows: 4\n  data: [2,0,0,0, 0,1,0,0,\n"
+                                      "    0,0,1,0, 0,0,0,1]\nresolution: [752, 480]\nintrinsics: [1,1,1,1]\n");
+    const auto r = read_camera_yaml(f);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().line == 5);
+    CHECK(r.error().reason.find("rigid") != std::string::npos);
+  }
+  SECTION("a list with too few numbers") {
+    const auto f = dir.file("s.yaml", "T_BS:\n  data: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\nrate_hz: 20\n"
+                                      "resolution: [752, 480]\nintrinsics: [458.6, 457.3, 367.2]\n");
+    const auto r = read_camera_yaml(f);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().line == 5);
+    CHECK(r.error().reason.find("needs 4") != std::string::npos);
+  }
+  SECTION("an unterminated list") {
+    const auto f = dir.file("s.yaml", "rate_hz: 20\nintrinsics: [1, 2,\n  3, 4\n");
+    const auto r = read_camera_yaml(f);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().line == 2);
+    CHECK(r.error().reason.find("unterminated") != std::string::npos);
+  }
+  SECTION("an unsupported distortion model") {
+    const auto f = dir.file("s.yaml", "T_BS:\n  data: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\nrate_hz: 20\n"
+                                      "resolution: [752, 480]\nintrinsics: [1, 1, 1, 1]\ndistortion_model: equidistant\n");
+    const auto r = read_camera_yaml(f);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().line == 6);
+  }
+}
+
+TEST_CASE("a folder of neither format is refused with a reason") {
+  ScratchDir dir;
+  dir.file("readme.txt", "nothing");
+  const auto r = load_dataset(dir.path().string());
+  REQUIRE_FALSE(r.ok());
+  CHECK(r.error().reason.find("neither") != std::string::npos);
+  CHECK_FALSE(load_dataset((dir.path() / "nope").string()).ok());
+}
