@@ -1,0 +1,309 @@
+#include "drivers/asctec/asctec_codec.hpp"
+
+#include <cmath>
+
+namespace drivers::asctec {
+
+std::uint16_t crc_ccitt_update(std::uint16_t crc, std::uint8_t byte) noexcept {
+  crc = static_cast<std::uint16_t>(crc ^ byte);
+  for (int i = 0; i < 8; ++i) {
+    crc = (crc & 1u) != 0 ? static_cast<std::uint16_t>((crc >> 1) ^ 0x8408u) : static_cast<std::uint16_t>(crc >> 1);
+  }
+  return crc;
+}
+
+std::uint16_t asctec_crc(const std::uint8_t* data, std::size_t n, std::uint16_t seed) noexcept {
+  std::uint16_t crc = seed;
+  for (std::size_t i = 0; i < n; ++i) crc = crc_ccitt_update(crc, data[i]);
+  return crc;
+}
+
+const char* to_string(AsctecError e) noexcept {
+  switch (e) {
+    case AsctecError::kNone: return "none";
+    case AsctecError::kGarbage: return "garbage";
+    case AsctecError::kBadLength: return "bad length";
+    case AsctecError::kBadCrc: return "bad crc";
+    case AsctecError::kBadTrailer: return "bad trailer";
+    case AsctecError::kBadAck: return "bad ack";
+    case AsctecError::kCount: break;
+  }
+  return "?";
+}
+
+namespace {
+void put_u16(std::uint8_t* out, std::uint16_t v) noexcept {
+  out[0] = static_cast<std::uint8_t>(v & 0xFFu);
+  out[1] = static_cast<std::uint8_t>(v >> 8);
+}
+void put_i16(std::uint8_t* out, std::int16_t v) noexcept { put_u16(out, static_cast<std::uint16_t>(v)); }
+std::uint16_t u16(const std::uint8_t* p) noexcept { return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); }
+std::int16_t i16(const std::uint8_t* p) noexcept { return static_cast<std::int16_t>(u16(p)); }
+std::uint32_t u32(const std::uint8_t* p) noexcept {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+std::int32_t i32(const std::uint8_t* p) noexcept { return static_cast<std::int32_t>(u32(p)); }
+
+std::int16_t clamp_round(double v, double lo, double hi) noexcept {
+  if (!(v == v)) return 0;  // NaN commands nothing
+  const double c = v < lo ? lo : (v > hi ? hi : v);
+  return static_cast<std::int16_t>(std::lround(c));
+}
+
+double wrap_pi(double a) noexcept {
+  constexpr double kPi = 3.141592653589793;
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  return a;
+}
+}  // namespace
+
+std::size_t encode_poll(std::uint16_t mask, std::uint8_t* out) noexcept {
+  out[0] = '>';
+  out[1] = '*';
+  out[2] = '>';
+  out[3] = 'p';
+  put_u16(out + 4, mask);
+  return 6;
+}
+
+std::size_t encode_emergency_stop(std::uint8_t* out) noexcept {
+  out[0] = '>';
+  out[1] = '*';
+  out[2] = '>';
+  out[3] = 'm';
+  out[4] = 'e';
+  return 5;
+}
+
+std::int16_t CtrlInput::checksum() const noexcept {
+  const unsigned sum = static_cast<std::uint16_t>(pitch) + static_cast<std::uint16_t>(roll) +
+                       static_cast<std::uint16_t>(yaw) + static_cast<std::uint16_t>(thrust) +
+                       static_cast<std::uint16_t>(ctrl) + 0xAAAAu;
+  return static_cast<std::int16_t>(static_cast<std::uint16_t>(sum & 0xFFFFu));
+}
+
+std::size_t encode_ctrl_input(const CtrlInput& c, std::uint8_t* out) noexcept {
+  out[0] = '>';
+  out[1] = '*';
+  out[2] = '>';
+  out[3] = 'd';
+  out[4] = 'i';
+  put_i16(out + 5, c.pitch);
+  put_i16(out + 7, c.roll);
+  put_i16(out + 9, c.yaw);
+  put_i16(out + 11, c.thrust);
+  put_i16(out + 13, c.ctrl);
+  put_i16(out + 15, c.checksum());
+  return 17;
+}
+
+CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noexcept {
+  CtrlInput out;
+  const double tilt = 2047.0 / scale.max_tilt_rad;
+  // The LL's axes: nick positive nose up (our pitch is positive nose down),
+  // roll the same, yaw positive clockwise (ours counter-clockwise).
+  out.pitch = clamp_round(-c.pitch_rad * tilt, -2047, 2047);
+  out.roll = clamp_round(c.roll_rad * tilt, -2047, 2047);
+  out.yaw = clamp_round(-c.yaw_rate_rad_s * 2047.0 / scale.max_yaw_rate_rad_s, -2047, 2047);
+  out.thrust = clamp_round(c.thrust * 4095.0, 0, 4095);
+  out.ctrl = static_cast<std::int16_t>((c.enable_pitch ? 1 : 0) | (c.enable_roll ? 2 : 0) | (c.enable_yaw ? 4 : 0) |
+                                       (c.enable_thrust ? 8 : 0));
+  return out;
+}
+
+// --- decoder -------------------------------------------------------------------
+
+void AsctecDecoder::reset() noexcept {
+  state_ = State::kSync0;
+  in_garbage_ = false;
+}
+
+AsctecEvent AsctecDecoder::fail(AsctecError e) noexcept {
+  last_error_ = e;
+  ++errors_[static_cast<std::size_t>(e)];
+  state_ = State::kSync0;
+  return AsctecEvent::kError;
+}
+
+AsctecEvent AsctecDecoder::skip(std::uint8_t byte) noexcept {
+  if (byte == '>') {  // may start the next frame
+    state_ = State::kSync1;
+    return AsctecEvent::kNone;
+  }
+  ++garbage_bytes_;
+  state_ = State::kSync0;
+  if (in_garbage_) return AsctecEvent::kNone;
+  in_garbage_ = true;  // one error per run of garbage
+  return fail(AsctecError::kGarbage);
+}
+
+AsctecEvent AsctecDecoder::feed(std::uint8_t b) noexcept {
+  switch (state_) {
+    case State::kSync0:
+      return skip(b);
+    case State::kSync1:
+      if (b == '*') {
+        state_ = State::kSync2;
+        return AsctecEvent::kNone;
+      }
+      if (b == 'a') {
+        state_ = State::kAckByte;
+        return AsctecEvent::kNone;
+      }
+      ++garbage_bytes_;  // the lone '>'
+      return skip(b);
+    case State::kSync2:
+      if (b == '>') {
+        in_garbage_ = false;
+        state_ = State::kLen0;
+        return AsctecEvent::kNone;
+      }
+      garbage_bytes_ += 2;
+      return skip(b);
+    case State::kLen0:
+      frame_.length = b;
+      state_ = State::kLen1;
+      return AsctecEvent::kNone;
+    case State::kLen1:
+      frame_.length = static_cast<std::uint16_t>(frame_.length | (b << 8));
+      if (frame_.length > kMaxPayload) return fail(AsctecError::kBadLength);
+      state_ = State::kDesc;
+      return AsctecEvent::kNone;
+    case State::kDesc:
+      frame_.descriptor = b;
+      pos_ = 0;
+      state_ = frame_.length == 0 ? State::kCrc0 : State::kPayload;
+      return AsctecEvent::kNone;
+    case State::kPayload:
+      frame_.payload[pos_++] = b;
+      if (pos_ == frame_.length) state_ = State::kCrc0;
+      return AsctecEvent::kNone;
+    case State::kCrc0:
+      crc_rx_ = b;
+      state_ = State::kCrc1;
+      return AsctecEvent::kNone;
+    case State::kCrc1:
+      crc_rx_ = static_cast<std::uint16_t>(crc_rx_ | (b << 8));
+      state_ = State::kEnd0;
+      return AsctecEvent::kNone;
+    case State::kEnd0:
+    case State::kEnd1:
+    case State::kEnd2: {
+      const std::uint8_t want = state_ == State::kEnd1 ? '#' : '<';
+      if (b != want) {
+        const AsctecEvent e = fail(AsctecError::kBadTrailer);
+        if (b == '>') state_ = State::kSync1;  // the next frame may start right here
+        return e;
+      }
+      if (state_ == State::kEnd0) {
+        state_ = State::kEnd1;
+        return AsctecEvent::kNone;
+      }
+      if (state_ == State::kEnd1) {
+        state_ = State::kEnd2;
+        return AsctecEvent::kNone;
+      }
+      if (asctec_crc(frame_.payload.data(), frame_.length) != crc_rx_) return fail(AsctecError::kBadCrc);
+      state_ = State::kSync0;
+      ++frames_;
+      return AsctecEvent::kFrame;
+    }
+    case State::kAckByte:
+      ack_ = b;
+      state_ = State::kAckEnd0;
+      return AsctecEvent::kNone;
+    case State::kAckEnd0:
+      if (b != 'a') return fail(AsctecError::kBadAck);
+      state_ = State::kAckEnd1;
+      return AsctecEvent::kNone;
+    case State::kAckEnd1:
+      if (b != '<') return fail(AsctecError::kBadAck);
+      state_ = State::kSync0;
+      in_garbage_ = false;
+      ++acks_;
+      return AsctecEvent::kAck;
+  }
+  return AsctecEvent::kNone;
+}
+
+// --- payloads --------------------------------------------------------------------
+
+bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, BatterySample& battery,
+                     FlightStateSample& state) noexcept {
+  if (n < kLlStatusSize) return false;
+  battery.t_ns = t;
+  battery.voltage_v = i16(p + 0) * 0.001;
+  battery.voltage2_v = i16(p + 2) * 0.001;
+  state.t_ns = t;
+  state.status = i16(p + 4);
+  state.cpu_load = i16(p + 6) * 0.001;  // the LL reports load in 1/1000
+  state.compass_enabled = p[8] != 0;
+  state.command_checksum_errors = p[9];
+  state.flying = p[10] != 0;
+  state.motors_on = p[11] != 0;
+  state.flight_mode = i16(p + 12);
+  state.up_time_s = i16(p + 14);
+  return true;
+}
+
+bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, AttitudeSample& attitude, ImuSample& imu,
+                        HeightSample& height) noexcept {
+  if (n < kImuCalcDataSize) return false;
+  const double nick = i32(p + 0) * kAngleUnitRad;
+  const double roll = i32(p + 4) * kAngleUnitRad;
+  const double heading = i32(p + 8) * kAngleUnitRad;
+  attitude.t_ns = t;
+  attitude.roll_rad = roll;
+  attitude.pitch_rad = -nick;
+  attitude.yaw_rad = wrap_pi(-heading);
+  imu.t_ns = t;
+  // Body rates (nick, roll, yaw) about the LL's (y right, x forward, z down).
+  imu.gyro_rad_s = {i32(p + 16) * kAngVelUnitRad, -(i32(p + 12) * kAngVelUnitRad), -(i32(p + 20) * kAngVelUnitRad)};
+  // acc_x/y/z (not the _calib raw values): specific force, 10000 = 1 g.
+  imu.acc_m_s2 = {i16(p + 30) * kAccUnit, -(i16(p + 32) * kAccUnit), -(i16(p + 34) * kAccUnit)};
+  height.t_ns = t;
+  height.height_m = i32(p + 76) * 0.001;
+  height.climb_rate_m_s = i32(p + 80) * 0.001;
+  return true;
+}
+
+bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuRawSample& raw) noexcept {
+  if (n < kImuRawDataSize) return false;
+  raw.t_ns = t;
+  raw.pressure = i32(p);
+  for (std::size_t i = 0; i < 3; ++i) {
+    raw.gyro[i] = i16(p + 4 + 2 * i);
+    raw.mag[i] = i16(p + 10 + 2 * i);
+    raw.acc[i] = i16(p + 16 + 2 * i);
+  }
+  raw.temp_gyro = u16(p + 22);
+  raw.temp_adc = u32(p + 24);
+  return true;
+}
+
+bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uint16_t serial_switch_threshold,
+                   RcSample& rc) noexcept {
+  if (n < kRcDataSize) return false;
+  rc.t_ns = t;
+  for (std::size_t i = 0; i < 8; ++i) {
+    rc.channels_in[i] = u16(p + 2 * i);
+    rc.channels_out[i] = u16(p + 16 + 2 * i);
+  }
+  rc.lock = p[32];
+  rc.serial_enabled = rc.channels_in[4] >= serial_switch_threshold;  // channel 5
+  return true;
+}
+
+bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ControlOutputSample& out) noexcept {
+  if (n < kCtrlOutSize) return false;
+  out.t_ns = t;
+  out.nick = i32(p);
+  out.roll = i32(p + 4);
+  out.yaw = i32(p + 8);
+  out.thrust = i32(p + 12);
+  return true;
+}
+
+}  // namespace drivers::asctec

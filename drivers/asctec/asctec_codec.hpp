@@ -1,0 +1,155 @@
+#pragma once
+// The AscTec low-level processor's host serial protocol as a pure codec: poll
+// requests, CTRL_INPUT commands and the emergency stop to bytes; the
+// vehicle's frames (">*>" u16 length, u8 descriptor, payload, u16 CRC, "<#<")
+// and acknowledgements (">a" x "a<") from bytes, one byte at a time; payloads
+// to SI samples in the project's frames. No I/O, no heap, never throws.
+//
+// Frames of the LL (assumed from the SDK's conventions, checked by the sign
+// tests): its angles and vectors are in an x-forward, y-right, z-down body
+// frame; nick (pitch) is positive nose up, roll positive right side down, yaw
+// a compass heading (clockwise). Converting to x-forward, y-left, z-up flips
+// y and z: roll stays, pitch and yaw change sign, vectors become (x, -y, -z).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "drivers/asctec/asctec_samples.hpp"
+
+namespace drivers::asctec {
+
+// Reflected CRC-CCITT (0x8408) update, as the LL computes it.
+std::uint16_t crc_ccitt_update(std::uint16_t crc, std::uint8_t byte) noexcept;
+inline constexpr std::uint16_t kCrcSeed = 0x00FF;
+std::uint16_t asctec_crc(const std::uint8_t* data, std::size_t n, std::uint16_t seed = kCrcSeed) noexcept;
+
+// Poll mask bits.
+inline constexpr std::uint16_t kMaskLlStatus = 0x0001;
+inline constexpr std::uint16_t kMaskImuRawData = 0x0002;
+inline constexpr std::uint16_t kMaskImuCalcData = 0x0004;
+inline constexpr std::uint16_t kMaskRcData = 0x0008;
+inline constexpr std::uint16_t kMaskCtrlOut = 0x0010;
+inline constexpr std::uint16_t kMaskGpsData = 0x0080;
+// Packet descriptors.
+inline constexpr std::uint8_t kDescImuRawData = 0x01;
+inline constexpr std::uint8_t kDescLlStatus = 0x02;
+inline constexpr std::uint8_t kDescImuCalcData = 0x03;
+inline constexpr std::uint8_t kDescCtrlOut = 0x11;
+inline constexpr std::uint8_t kDescRcData = 0x15;
+// Payload sizes on the wire.
+inline constexpr std::size_t kLlStatusSize = 16;
+inline constexpr std::size_t kImuRawDataSize = 28;
+inline constexpr std::size_t kImuCalcDataSize = 92;
+inline constexpr std::size_t kRcDataSize = 33;
+inline constexpr std::size_t kCtrlOutSize = 16;
+inline constexpr std::size_t kCtrlInputSize = 12;
+inline constexpr std::size_t kMaxPayload = 256;
+
+// --- host -> vehicle -----------------------------------------------------------
+// ">*>p" + u16 mask, both bytes (little-endian). Returns 6.
+std::size_t encode_poll(std::uint16_t mask, std::uint8_t* out) noexcept;
+// ">*>me". Returns 5.
+std::size_t encode_emergency_stop(std::uint8_t* out) noexcept;
+
+struct CtrlInput {  // device units
+  std::int16_t pitch = 0;   // -2047..2047
+  std::int16_t roll = 0;
+  std::int16_t yaw = 0;
+  std::int16_t thrust = 0;  // 0..4095
+  std::int16_t ctrl = 0;    // bit 0 pitch, 1 roll, 2 yaw, 3 thrust enabled
+  std::int16_t checksum() const noexcept;  // pitch+roll+yaw+thrust+ctrl+0xAAAA, wrapping
+};
+// ">*>di" + the 12 bytes (with the checksum). Returns 17.
+std::size_t encode_ctrl_input(const CtrlInput& c, std::uint8_t* out) noexcept;
+
+struct CommandScale {
+  double max_tilt_rad = 0.5236;        // +-2047 of roll/pitch (30 degrees here; the LL's setting)
+  double max_yaw_rate_rad_s = 1.7453;  // +-2047 of yaw (100 deg/s)
+};
+// SI command in the project's frame to device units, clamped to range.
+CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noexcept;
+
+// --- vehicle -> host -----------------------------------------------------------
+enum class AsctecError : std::uint8_t {
+  kNone = 0,
+  kGarbage,       // bytes outside any frame (counted per run of bytes)
+  kBadLength,     // length field larger than any packet
+  kBadCrc,
+  kBadTrailer,    // no "<#<" after the CRC: a cut frame
+  kBadAck,        // ">a" x not followed by "a<"
+  kCount
+};
+inline constexpr std::size_t kAsctecErrorCount = static_cast<std::size_t>(AsctecError::kCount);
+const char* to_string(AsctecError e) noexcept;
+
+enum class AsctecEvent : std::uint8_t { kNone, kFrame, kAck, kError };
+
+struct AsctecFrame {
+  std::uint8_t descriptor = 0;
+  std::uint16_t length = 0;
+  std::array<std::uint8_t, kMaxPayload> payload{};
+};
+
+class AsctecDecoder {
+ public:
+  AsctecEvent feed(std::uint8_t byte) noexcept;
+  const AsctecFrame& frame() const noexcept { return frame_; }  // valid after kFrame
+  std::uint8_t ack() const noexcept { return ack_; }            // valid after kAck
+  AsctecError last_error() const noexcept { return last_error_; }
+  void reset() noexcept;
+
+  std::uint64_t frames() const noexcept { return frames_; }
+  std::uint64_t acks() const noexcept { return acks_; }
+  std::uint64_t errors(AsctecError e) const noexcept { return errors_[static_cast<std::size_t>(e)]; }
+  const std::array<std::uint64_t, kAsctecErrorCount>& error_counts() const noexcept { return errors_; }
+  std::uint64_t garbage_bytes() const noexcept { return garbage_bytes_; }
+
+ private:
+  enum class State : std::uint8_t {
+    kSync0, kSync1, kSync2, kLen0, kLen1, kDesc, kPayload, kCrc0, kCrc1, kEnd0, kEnd1, kEnd2, kAckByte, kAckEnd0,
+    kAckEnd1
+  };
+  AsctecEvent fail(AsctecError e) noexcept;
+  AsctecEvent skip(std::uint8_t byte) noexcept;  // a byte that starts nothing
+
+  State state_ = State::kSync0;
+  AsctecFrame frame_;
+  std::uint16_t pos_ = 0;
+  std::uint16_t crc_rx_ = 0;
+  std::uint8_t ack_ = 0;
+  bool in_garbage_ = false;
+  AsctecError last_error_ = AsctecError::kNone;
+  std::uint64_t frames_ = 0;
+  std::uint64_t acks_ = 0;
+  std::uint64_t garbage_bytes_ = 0;
+  std::array<std::uint64_t, kAsctecErrorCount> errors_{};
+};
+
+// --- payloads to SI --------------------------------------------------------------
+// Each returns false when the payload is shorter than the packet's fields
+// (longer is accepted: trust the length field, read the known prefix).
+bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, BatterySample& battery,
+                     FlightStateSample& state) noexcept;
+bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, AttitudeSample& attitude, ImuSample& imu,
+                        HeightSample& height) noexcept;
+struct ImuRawSample {
+  hal::TimeNs t_ns = 0;
+  std::int32_t pressure = 0;
+  std::array<std::int16_t, 3> gyro{};  // device units and axes
+  std::array<std::int16_t, 3> mag{};
+  std::array<std::int16_t, 3> acc{};
+  std::uint16_t temp_gyro = 0;
+  std::uint32_t temp_adc = 0;
+};
+bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuRawSample& raw) noexcept;
+bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uint16_t serial_switch_threshold,
+                   RcSample& rc) noexcept;
+bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ControlOutputSample& out) noexcept;
+
+// Unit conversions (exposed for the emulator's tests).
+inline constexpr double kDegToRad = 0.017453292519943295;
+inline constexpr double kAngleUnitRad = 0.001 * kDegToRad;        // 1000 = 1 degree
+inline constexpr double kAngVelUnitRad = 0.0154 * kDegToRad;      // per unit, rad/s
+inline constexpr double kAccUnit = 9.80665 / 10000.0;             // 10000 = 1 g
+
+}  // namespace drivers::asctec

@@ -1,0 +1,80 @@
+#pragma once
+// What the AscTec low-level processor tells the flight software, in SI units
+// and the project's frames (DESIGN.md: body x forward, y left, z up; attitude
+// roll, pitch, yaw with R = Rz(yaw) Ry(pitch) Rx(roll)). Plain structs: the
+// AsctecLink publishes them into hal::SpscRing's, the fusion loop takes them.
+// Each carries t_ns, the host time the LL measured it.
+#include <array>
+#include <cstdint>
+
+#include "hal/time.hpp"
+
+namespace drivers::asctec {
+
+struct AttitudeSample {
+  hal::TimeNs t_ns = 0;
+  double roll_rad = 0.0;   // positive: right side down
+  double pitch_rad = 0.0;  // positive: nose DOWN (rotation about y, which points left)
+  double yaw_rad = 0.0;    // positive: counter-clockwise seen from above; (-pi, pi]
+};
+
+struct ImuSample {
+  hal::TimeNs t_ns = 0;
+  std::array<double, 3> gyro_rad_s{};  // body rates about x, y, z
+  std::array<double, 3> acc_m_s2{};    // specific force: at rest and level, z = +9.81
+};
+
+struct HeightSample {
+  hal::TimeNs t_ns = 0;
+  double height_m = 0.0;       // pressure height, up positive
+  double climb_rate_m_s = 0.0;  // up positive
+};
+
+struct BatterySample {
+  hal::TimeNs t_ns = 0;
+  double voltage_v = 0.0;
+  double voltage2_v = 0.0;
+};
+
+struct RcSample {
+  hal::TimeNs t_ns = 0;
+  std::array<std::uint16_t, 8> channels_in{};  // 0..4095 as the LL reports them
+  std::array<std::uint16_t, 8> channels_out{};
+  std::uint8_t lock = 0;      // R/C link state as the LL reports it
+  bool serial_enabled = false;  // channel 5 switch lets the serial interface command
+};
+
+struct FlightStateSample {
+  hal::TimeNs t_ns = 0;
+  bool flying = false;
+  bool motors_on = false;
+  bool compass_enabled = false;
+  std::uint8_t command_checksum_errors = 0;  // CTRL_INPUTs the LL rejected (its counter)
+  std::int16_t flight_mode = 0;
+  std::int16_t status = 0;
+  double cpu_load = 0.0;      // 0..1
+  std::int16_t up_time_s = 0;
+};
+
+// CTRL_OUT: what the LL's controller commands (device units, undocumented scale).
+struct ControlOutputSample {
+  hal::TimeNs t_ns = 0;
+  std::int32_t nick = 0;
+  std::int32_t roll = 0;
+  std::int32_t yaw = 0;
+  std::int32_t thrust = 0;
+};
+
+// A command for the LL's attitude controller, in the project's frame.
+struct AttitudeCommand {
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+  double yaw_rate_rad_s = 0.0;
+  double thrust = 0.0;  // 0..1 of full thrust
+  bool enable_roll = true;
+  bool enable_pitch = true;
+  bool enable_yaw = true;
+  bool enable_thrust = true;
+};
+
+}  // namespace drivers::asctec
