@@ -1,0 +1,1 @@
+mav_test(test_estimation_evaluation SOURCES trajectory_test.cpp metrics_test.cpp DEPS mav_evaluation)
