@@ -113,7 +113,7 @@ int GridFeatureTracker::detect_in_cells(const cv::Mat& image) {
       // A few spare corners, since some may sit on features already tracked.
       cv::goodFeaturesToTrack(image(roi), corners_, per_cell - have + 2, cfg_.quality_level,
                               cfg_.min_distance_px, cv::noArray(), cfg_.block_size);
-      int room = per_cell - have;
+      int room = std::min(per_cell - have, cfg_.max_features - static_cast<int>(points_.size()));
       for (const auto& c0 : corners_) {
         if (room <= 0) break;
         const cv::Point2f c(c0.x + static_cast<float>(x0), c0.y + static_cast<float>(y0));

@@ -71,7 +71,7 @@ struct TrackerConfig {
   double max_forward_backward_px = 0.5;
   double max_klt_error = 30.0;      // mean absolute intensity residual per pixel
   // LK's minimum-eigenvalue test (OpenCV units): drops points on flat image patches.
-  double min_eigen_threshold = 1e-3;
+  double min_eigen_threshold = 1e-4;
 };
 
 struct MsacConfig {
@@ -116,7 +116,7 @@ struct AttitudeAidConfig {
 
 struct HealthConfig {
   double min_mean_intensity = 8.0;   // below: image_too_dark
-  double min_texture = 2.0;          // robust intensity spread (grey levels); below: textureless
+  double min_texture = 0.25;         // mean abs gradient (grey levels per pixel); below: textureless
   int min_tracked = 12;
   int min_inliers = 8;
   double min_inlier_ratio = 0.35;

@@ -1,0 +1,27 @@
+# Tests of estimation/vo: each stage against independently worked numbers, and
+# the whole odometer on short rendered flights with known motion.
+mav_library(mav_vo_testing
+  SOURCES synthetic_floor.cpp odometer_sequence.cpp
+  DEPS mav_vo)
+
+mav_test(test_vo
+  SOURCES
+    camera_projection_test.cpp
+    floor_geometry_test.cpp
+    planar_motion_test.cpp
+    msac_test.cpp
+    motion_filter_test.cpp
+    grid_feature_tracker_test.cpp
+    gyro_yaw_test.cpp
+  DEPS mav_vo mav_vo_testing)
+
+mav_test(test_vo_odometer
+  SOURCES odometer_test.cpp
+  DEPS mav_vo mav_vo_testing)
+
+# Host only: the benchmark may load a real floor photograph.
+if(MAV_HAVE_IMGCODECS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/odometer_bench.cpp)
+  mav_benchmark(bench_vo
+    SOURCES odometer_bench.cpp
+    DEPS mav_vo mav_vo_testing)
+endif()
