@@ -1,0 +1,2 @@
+mav_test(test_asctec_codec SOURCES asctec_codec_test.cpp DEPS mav_asctec_codec)
+mav_test(test_asctec_link SOURCES asctec_link_test.cpp DEPS mav_asctec mav_emu_asctec mav_hal_serial)

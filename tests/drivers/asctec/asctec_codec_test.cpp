@@ -1,0 +1,330 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "drivers/asctec/asctec_codec.hpp"
+
+using namespace drivers::asctec;
+
+namespace {
+constexpr double kDeg = 3.141592653589793 / 180.0;
+
+void put16(std::vector<std::uint8_t>& v, int x) {
+  const auto u = static_cast<std::uint16_t>(static_cast<std::int16_t>(x));
+  v.push_back(static_cast<std::uint8_t>(u));
+  v.push_back(static_cast<std::uint8_t>(u >> 8));
+}
+void put32(std::vector<std::uint8_t>& v, long x) {
+  const auto u = static_cast<std::uint32_t>(static_cast<std::int32_t>(x));
+  for (int i = 0; i < 4; ++i) v.push_back(static_cast<std::uint8_t>(u >> (8 * i)));
+}
+std::vector<std::uint8_t> frame(std::uint8_t desc, const std::vector<std::uint8_t>& payload) {
+  std::vector<std::uint8_t> f = {'>', '*', '>'};
+  put16(f, static_cast<int>(payload.size()));
+  f.push_back(desc);
+  f.insert(f.end(), payload.begin(), payload.end());
+  put16(f, asctec_crc(payload.data(), payload.size()));
+  f.insert(f.end(), {'<', '#', '<'});
+  return f;
+}
+std::vector<std::uint8_t> ll_status_payload() {
+  std::vector<std::uint8_t> p;
+  put16(p, 11850);  // battery 1 [mV]
+  put16(p, 11700);
+  put16(p, 3);      // status
+  put16(p, 420);    // cpu load
+  p.insert(p.end(), {1, 7, 1, 1});  // compass, chksum errors, flying, motors
+  put16(p, 5);      // flight mode
+  put16(p, 321);    // up time
+  return p;
+}
+struct Events {
+  std::vector<AsctecEvent> ev;
+  std::vector<AsctecFrame> frames;
+};
+Events feed(AsctecDecoder& d, const std::vector<std::uint8_t>& bytes) {
+  Events out;
+  for (const std::uint8_t b : bytes) {
+    const AsctecEvent e = d.feed(b);
+    if (e == AsctecEvent::kNone) continue;
+    out.ev.push_back(e);
+    if (e == AsctecEvent::kFrame) out.frames.push_back(d.frame());
+  }
+  return out;
+}
+std::vector<std::uint8_t> calcdata(long nick, long roll, long heading, long w_nick, long w_roll, long w_yaw, int ax,
+                                   int ay, int az, long height, long dheight) {
+  std::vector<std::uint8_t> p;
+  put32(p, nick);
+  put32(p, roll);
+  put32(p, heading);
+  put32(p, w_nick);
+  put32(p, w_roll);
+  put32(p, w_yaw);
+  for (int i = 0; i < 3; ++i) put16(p, 0);  // acc_calib
+  put16(p, ax);
+  put16(p, ay);
+  put16(p, az);
+  for (int i = 0; i < 3 + 4 + 3; ++i) put32(p, 0);
+  put32(p, height);
+  put32(p, dheight);
+  put32(p, 0);
+  put32(p, 0);
+  REQUIRE(p.size() == kImuCalcDataSize);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("the CRC matches the protocol's check values") {
+  const char* s = "123456789";
+  const auto* b = reinterpret_cast<const std::uint8_t*>(s);
+  CHECK(asctec_crc(b, 9) == 0x9DB8);
+  CHECK(asctec_crc(b, 9, 0xFFFF) == 0x6F91);  // the same update seeded as X.25
+}
+
+TEST_CASE("a poll carries both bytes of its mask") {
+  std::uint8_t out[8];
+  REQUIRE(encode_poll(0x0805, out) == 6u);
+  CHECK(std::memcmp(out, ">*>p\x05\x08", 6) == 0);
+}
+
+TEST_CASE("the emergency stop is >*>me") {
+  std::uint8_t out[8];
+  REQUIRE(encode_emergency_stop(out) == 5u);
+  CHECK(std::memcmp(out, ">*>me", 5) == 0);
+}
+
+TEST_CASE("CTRL_INPUT is encoded with its wrapping checksum") {
+  CtrlInput c;
+  c.pitch = 100;
+  c.roll = -200;
+  c.yaw = 0;
+  c.thrust = 2000;
+  c.ctrl = 0x0F;
+  // 100 - 200 + 0 + 2000 + 15 + 0xAAAA = 0xB225
+  CHECK(static_cast<std::uint16_t>(c.checksum()) == 0xB225);
+  std::uint8_t out[20];
+  REQUIRE(encode_ctrl_input(c, out) == 17u);
+  const std::uint8_t want[17] = {'>', '*', '>', 'd', 'i', 100, 0, 0x38, 0xFF, 0, 0, 0xD0, 0x07, 0x0F, 0, 0x25, 0xB2};
+  CHECK(std::memcmp(out, want, 17) == 0);
+  // Wraps past 16 bits.
+  c.pitch = 2047;
+  c.roll = 2047;
+  c.yaw = 2047;
+  c.thrust = 4095;
+  c.ctrl = 0x0F;
+  CHECK(static_cast<std::uint16_t>(c.checksum()) == ((2047 * 3 + 4095 + 15 + 0xAAAA) & 0xFFFF));
+}
+
+TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
+  CommandScale scale;
+  scale.max_tilt_rad = 0.5;
+  scale.max_yaw_rate_rad_s = 2.0;
+  AttitudeCommand c;
+  c.pitch_rad = 0.25;  // nose down: the LL's nick is nose-up positive
+  c.roll_rad = 0.25;   // right side down: same sign
+  c.yaw_rate_rad_s = 1.0;  // counter-clockwise: the LL's yaw is clockwise positive
+  c.thrust = 0.5;
+  const CtrlInput a = to_ctrl_input(c, scale);
+  CHECK(a.pitch == -1024);  // -0.25 / 0.5 * 2047 = -1023.5 -> -1024
+  CHECK(a.roll == 1024);
+  CHECK(a.yaw == -1024);
+  CHECK(a.thrust == 2048);
+  CHECK(a.ctrl == 0x0F);
+  c.pitch_rad = -5.0;
+  c.roll_rad = std::nan("");
+  c.thrust = 3.0;
+  c.enable_yaw = false;
+  const CtrlInput b = to_ctrl_input(c, scale);
+  CHECK(b.pitch == 2047);
+  CHECK(b.roll == 0);
+  CHECK(b.thrust == 4095);
+  CHECK(b.ctrl == 0x0B);
+  c.thrust = -1.0;
+  CHECK(to_ctrl_input(c, scale).thrust == 0);
+}
+
+TEST_CASE("an LL_STATUS frame decodes to battery and flight state") {
+  AsctecDecoder d;
+  const Events e = feed(d, frame(kDescLlStatus, ll_status_payload()));
+  REQUIRE(e.ev == std::vector<AsctecEvent>{AsctecEvent::kFrame});
+  const AsctecFrame& f = e.frames[0];
+  CHECK(f.descriptor == kDescLlStatus);
+  REQUIRE(f.length == kLlStatusSize);
+  BatterySample b;
+  FlightStateSample s;
+  REQUIRE(parse_ll_status(f.payload.data(), f.length, 42, b, s));
+  CHECK(b.t_ns == 42);
+  CHECK(b.voltage_v == Approx(11.85));
+  CHECK(b.voltage2_v == Approx(11.70));
+  CHECK(s.status == 3);
+  CHECK(s.cpu_load == Approx(0.42));
+  CHECK(s.compass_enabled);
+  CHECK(s.command_checksum_errors == 7);
+  CHECK(s.flying);
+  CHECK(s.motors_on);
+  CHECK(s.flight_mode == 5);
+  CHECK(s.up_time_s == 321);
+  CHECK_FALSE(parse_ll_status(f.payload.data(), 15, 0, b, s));
+}
+
+TEST_CASE("a CRC error anywhere in the payload is caught") {
+  // (One public driver checks LL_STATUS's CRC over 2 bytes only.)
+  for (std::size_t i = 0; i < kLlStatusSize; ++i) {
+    std::vector<std::uint8_t> f = frame(kDescLlStatus, ll_status_payload());
+    f[6 + i] ^= 0x10;
+    AsctecDecoder d;
+    CHECK(feed(d, f).ev == std::vector<AsctecEvent>{AsctecEvent::kError});
+    CHECK(d.errors(AsctecError::kBadCrc) == 1u);
+  }
+}
+
+TEST_CASE("garbage before a frame is counted once and the frame decodes") {
+  AsctecDecoder d;
+  std::vector<std::uint8_t> bytes = {0x00, 0x13, '>', '#', 0xFF, '>', '*', 0x01};
+  const auto f = frame(kDescLlStatus, ll_status_payload());
+  bytes.insert(bytes.end(), f.begin(), f.end());
+  const Events e = feed(d, bytes);
+  CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame});
+  CHECK(d.errors(AsctecError::kGarbage) == 1u);
+  CHECK(d.garbage_bytes() == 8u);
+}
+
+TEST_CASE("a cut frame is rejected and the decoder finds the frames after it") {
+  AsctecDecoder d;
+  const auto good = frame(kDescLlStatus, ll_status_payload());
+  std::vector<std::uint8_t> bytes(good.begin(), good.begin() + 12);  // cut inside the payload
+  for (int i = 0; i < 3; ++i) bytes.insert(bytes.end(), good.begin(), good.end());
+  const Events e = feed(d, bytes);
+  // The cut frame swallows the start of the next; the others decode.
+  REQUIRE(e.frames.size() >= 2u);
+  CHECK(d.errors(AsctecError::kBadTrailer) + d.errors(AsctecError::kBadCrc) >= 1u);
+  CHECK(e.frames.back().descriptor == kDescLlStatus);
+}
+
+TEST_CASE("an impossible length is rejected without reading it") {
+  AsctecDecoder d;
+  std::vector<std::uint8_t> bytes = {'>', '*', '>', 0xFF, 0xFF, 0x02};
+  const auto good = frame(kDescLlStatus, ll_status_payload());
+  bytes.insert(bytes.end(), good.begin(), good.end());
+  const Events e = feed(d, bytes);
+  CHECK(d.errors(AsctecError::kBadLength) == 1u);
+  CHECK(e.frames.size() == 1u);
+}
+
+TEST_CASE("acknowledgements are decoded between frames") {
+  AsctecDecoder d;
+  std::vector<std::uint8_t> bytes = {'>', 'a', 'i', 'a', '<'};
+  const auto good = frame(kDescLlStatus, ll_status_payload());
+  bytes.insert(bytes.end(), good.begin(), good.end());
+  bytes.insert(bytes.end(), {'>', 'a', 0x17, 'x', '<'});  // broken ack
+  const Events e = feed(d, bytes);
+  REQUIRE(e.ev.size() >= 3u);
+  CHECK(e.ev[0] == AsctecEvent::kAck);
+  CHECK(e.ev[1] == AsctecEvent::kFrame);
+  CHECK(e.ev[2] == AsctecEvent::kError);
+  CHECK(d.errors(AsctecError::kBadAck) == 1u);
+  CHECK(d.acks() == 1u);
+}
+
+TEST_CASE("RC_DATA trusts the length field and reports the channel-5 serial switch") {
+  std::vector<std::uint8_t> p;
+  for (int i = 0; i < 8; ++i) put16(p, i == 4 ? 4000 : 100 * i);
+  for (int i = 0; i < 8; ++i) put16(p, 50 * i);
+  p.push_back(1);
+  REQUIRE(p.size() == 33u);
+  RcSample rc;
+  REQUIRE(parse_rc_data(p.data(), p.size(), 7, 2048, rc));
+  CHECK(rc.channels_in[2] == 200);
+  CHECK(rc.channels_in[4] == 4000);
+  CHECK(rc.channels_out[7] == 350);
+  CHECK(rc.lock == 1);
+  CHECK(rc.serial_enabled);
+  p[8] = 0;  // channel 5 low byte
+  p[9] = 0;
+  REQUIRE(parse_rc_data(p.data(), p.size(), 7, 2048, rc));
+  CHECK_FALSE(rc.serial_enabled);
+  CHECK_FALSE(parse_rc_data(p.data(), 32, 7, 2048, rc));  // 32 is not enough
+  p.push_back(0);  // a longer packet (a padded struct) still parses
+  CHECK(parse_rc_data(p.data(), p.size(), 7, 2048, rc));
+}
+
+TEST_CASE("IMU_CALCDATA angles map to roll, pitch, yaw in the body frame, sign by sign") {
+  AttitudeSample a;
+  ImuSample imu;
+  HeightSample h;
+  SECTION("nick up is negative pitch (nose up about a left-pointing y)") {
+    const auto p = calcdata(10000, 0, 0, 0, 0, 0, 0, 0, -10000, 0, 0);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
+    CHECK(a.pitch_rad == Approx(-10 * kDeg));
+    CHECK(a.roll_rad == Approx(0.0).margin(1e-12));
+    CHECK(a.yaw_rad == Approx(0.0).margin(1e-12));
+  }
+  SECTION("roll right side down is positive roll") {
+    const auto p = calcdata(0, 5000, 0, 0, 0, 0, 0, 0, -10000, 0, 0);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
+    CHECK(a.roll_rad == Approx(5 * kDeg));
+  }
+  SECTION("a clockwise heading is negative yaw, wrapped to (-pi, pi]") {
+    auto p = calcdata(0, 0, 90000, 0, 0, 0, 0, 0, -10000, 0, 0);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
+    CHECK(a.yaw_rad == Approx(-90 * kDeg));
+    p = calcdata(0, 0, 270000, 0, 0, 0, 0, 0, -10000, 0, 0);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
+    CHECK(a.yaw_rad == Approx(90 * kDeg));
+    p = calcdata(0, 0, 180000, 0, 0, 0, 0, 0, -10000, 0, 0);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
+    CHECK(a.yaw_rad == Approx(180 * kDeg));
+  }
+  SECTION("body rates: roll rate keeps its sign, nick and yaw rates flip") {
+    const auto p = calcdata(0, 0, 0, 1000, 2000, 3000, 0, 0, -10000, 0, 0);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
+    CHECK(imu.gyro_rad_s[0] == Approx(2000 * 0.0154 * kDeg));
+    CHECK(imu.gyro_rad_s[1] == Approx(-1000 * 0.0154 * kDeg));
+    CHECK(imu.gyro_rad_s[2] == Approx(-3000 * 0.0154 * kDeg));
+  }
+  SECTION("specific force: level at rest reads +g up; y and z flip") {
+    const auto p = calcdata(0, 0, 0, 0, 0, 0, 5000, 2500, -10000, 0, 0);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
+    CHECK(imu.acc_m_s2[0] == Approx(0.5 * 9.80665));
+    CHECK(imu.acc_m_s2[1] == Approx(-0.25 * 9.80665));
+    CHECK(imu.acc_m_s2[2] == Approx(9.80665));
+  }
+  SECTION("height and climb rate in metres, up positive") {
+    const auto p = calcdata(0, 0, 0, 0, 0, 0, 0, 0, -10000, 1500, -200);
+    REQUIRE(parse_imu_calcdata(p.data(), p.size(), 99, a, imu, h));
+    CHECK(h.height_m == Approx(1.5));
+    CHECK(h.climb_rate_m_s == Approx(-0.2));
+    CHECK(h.t_ns == 99);
+  }
+  const auto p = calcdata(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+  CHECK_FALSE(parse_imu_calcdata(p.data(), 91, 1, a, imu, h));
+}
+
+TEST_CASE("IMU_RAWDATA and CTRL_OUT keep their device values") {
+  std::vector<std::uint8_t> p;
+  put32(p, 100123);
+  for (int i = 0; i < 9; ++i) put16(p, -100 - i);
+  put16(p, 2500);
+  put32(p, 70000);
+  REQUIRE(p.size() == kImuRawDataSize);
+  ImuRawSample raw;
+  REQUIRE(parse_imu_rawdata(p.data(), p.size(), 3, raw));
+  CHECK(raw.pressure == 100123);
+  CHECK(raw.gyro[0] == -100);
+  CHECK(raw.mag[2] == -105);
+  CHECK(raw.acc[2] == -108);
+  CHECK(raw.temp_gyro == 2500);
+  CHECK(raw.temp_adc == 70000u);
+  std::vector<std::uint8_t> c;
+  put32(c, -1);
+  put32(c, 2);
+  put32(c, -3);
+  put32(c, 4000);
+  ControlOutputSample out;
+  REQUIRE(parse_ctrl_out(c.data(), c.size(), 3, out));
+  CHECK(out.nick == -1);
+  CHECK(out.thrust == 4000);
+}
