@@ -72,7 +72,7 @@ struct FailsafeConfig {
   double base_link_hold_s = 5.0;
   double base_link_land_s = 15.0;
   double geofence_brake_accel = 1.0;     // [m/s^2] assumed braking capacity
-  double geofence_latency_s = 0.3;       // reaction time before braking starts
+  double geofence_latency_s = 0.2;       // reaction time before braking starts
   double crash_tilt = 1.0;               // [rad]
   Geofence fence;
 };

@@ -234,30 +234,33 @@ std::string validate_mission(const Mission& m, const MissionLimits& lim) {
   if (m.waypoints.size() > lim.max_waypoints) {
     return "mission: field 'waypoints': more than " + std::to_string(lim.max_waypoints);
   }
-  if (!(m.takeoff_height >= lim.min_height && m.takeoff_height <= lim.fence.max.z() - lim.fence.margin)) {
+  const double ceiling = lim.fence.max.z() - lim.fence.margin - lim.clearance;
+  if (!(m.takeoff_height >= lim.min_height && m.takeoff_height <= ceiling)) {
     return "mission: field 'takeoff_height': " + std::to_string(m.takeoff_height) + " m is not within [" +
-           std::to_string(lim.min_height) + ", " + std::to_string(lim.fence.max.z() - lim.fence.margin) + "]";
+           std::to_string(lim.min_height) + ", " + std::to_string(ceiling) + "]";
   }
   if (!(m.speed > 0 && m.speed <= lim.max_speed)) {
     return "mission: field 'speed': " + std::to_string(m.speed) + " m/s is not within (0, " +
            std::to_string(lim.max_speed) + "]";
   }
   const Geofence& f = lim.fence;
+  const double m_in = f.margin + lim.clearance;
   for (std::size_t i = 0; i < m.waypoints.size(); ++i) {
     const Waypoint& w = m.waypoints[i];
     const std::string item = "waypoint " + std::to_string(i);
     auto outside = [&](const char* field, double v, double lo, double hi) {
-      return item + ": field '" + field + "': " + std::to_string(v) + " m is outside the hold minus its margin [" +
-             std::to_string(lo) + ", " + std::to_string(hi) + "]";
+      return item + ": field '" + field + "': " + std::to_string(v) +
+             " m is outside the hold minus its margin and clearance [" + std::to_string(lo) + ", " +
+             std::to_string(hi) + "]";
     };
-    if (!(w.x >= f.min.x() + f.margin && w.x <= f.max.x() - f.margin)) {
-      return outside("x", w.x, f.min.x() + f.margin, f.max.x() - f.margin);
+    if (!(w.x >= f.min.x() + m_in && w.x <= f.max.x() - m_in)) {
+      return outside("x", w.x, f.min.x() + m_in, f.max.x() - m_in);
     }
-    if (!(w.y >= f.min.y() + f.margin && w.y <= f.max.y() - f.margin)) {
-      return outside("y", w.y, f.min.y() + f.margin, f.max.y() - f.margin);
+    if (!(w.y >= f.min.y() + m_in && w.y <= f.max.y() - m_in)) {
+      return outside("y", w.y, f.min.y() + m_in, f.max.y() - m_in);
     }
-    if (!(w.z >= lim.min_height && w.z <= f.max.z() - f.margin)) {
-      return outside("z", w.z, lim.min_height, f.max.z() - f.margin);
+    if (!(w.z >= lim.min_height && w.z <= f.max.z() - m_in)) {
+      return outside("z", w.z, lim.min_height, f.max.z() - m_in);
     }
     if (!std::isfinite(w.yaw)) return item + ": field 'yaw': must be finite";
     if (!(w.hold_s >= 0 && w.hold_s <= lim.max_hold_s)) {

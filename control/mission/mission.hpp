@@ -55,6 +55,7 @@ MissionParseResult load_mission_file(const std::string& path);
 
 struct MissionLimits {
   Geofence fence;               // every waypoint must be inside it (with its margin)
+  double clearance = 0.5;       // and this much further in, so arriving there never trips the fence [m]
   double min_height = 0.5;      // waypoints and take-off at least this high [m]
   double max_speed = 2.0;       // [m/s]
   double max_hold_s = 600;

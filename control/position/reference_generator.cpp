@@ -90,9 +90,21 @@ void ReferenceGenerator::set_velocity(const Eigen::Vector3d& v) {
 }
 
 void ReferenceGenerator::shift(const Eigen::Vector3d& delta) {
+  // The vehicle did not move; its estimate did. Move the reference with the
+  // estimate (no step in the error), then head for the goal again: waypoints
+  // are in the world frame, which the reset has just estimated better.
   ref_.position += delta;
   start_ += delta;
-  goal_ += delta;
+  switch (mode_) {
+    case Mode::Segment:
+      go_to(goal_, yaw_goal_);  // moving: brakes, then a new segment
+      break;
+    case Mode::Hold:
+      start_segment();  // at rest: a short segment back to the goal
+      break;
+    case Mode::Velocity:
+      break;  // a pending goal stays pending; a velocity (landing) is frame-free
+  }
 }
 
 void ReferenceGenerator::step_velocity(double dt) {

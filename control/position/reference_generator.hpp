@@ -9,8 +9,9 @@
 //  - brake(): decelerate at the acceleration limit, then hold.
 //  - set_velocity(v): ramp to a velocity at the acceleration limit and keep it
 //    (landing descends like this).
-// shift(delta) moves every stored position by an estimator's reset delta, so a
-// jump of the estimate leaves the error (estimate - reference) unchanged.
+// shift(delta) moves the reference by an estimator's reset delta, so a jump of
+// the estimate leaves the error (estimate - reference) unchanged; the goal
+// stays where it is in the world frame and is approached again smoothly.
 // step() neither allocates nor blocks.
 #include <Eigen/Core>
 

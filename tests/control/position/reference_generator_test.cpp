@@ -102,7 +102,7 @@ TEST_CASE("brake stops at the acceleration limit and then holds") {
   CHECK(g.current().position.x() - x0 == Approx(v0 * v0 / (2 * g.limits().accel_xy)).margin(0.01));
 }
 
-TEST_CASE("an estimator reset shifts the reference by the reset delta") {
+TEST_CASE("an estimator reset shifts the reference by the delta, then re-plans smoothly to the same goal") {
   ReferenceGenerator g;
   g.reset_to(Vector3d(0, 0, 1), 0);
   g.go_to(Vector3d(4, 0, 1), 0);
@@ -111,9 +111,20 @@ TEST_CASE("an estimator reset shifts the reference by the reset delta") {
   const Vector3d delta(0.7, -0.3, 0.1);
   g.shift(delta);
   CHECK((g.current().position - (before + delta)).norm() < 1e-12);
+  const Trace t = run_until_settled(g, 0.005);
+  // No velocity step across the reset, none afterwards.
+  CHECK(t.max_vel_jump <= std::hypot(g.limits().accel_xy, g.limits().accel_z) * 0.005 + 1e-9);
+  CHECK((g.current().position - Vector3d(4, 0, 1)).norm() < 1e-9);
+}
+
+TEST_CASE("a reset while holding moves the reference, then back to the held point") {
+  ReferenceGenerator g;
+  g.reset_to(Vector3d(2, 2, 2), 0);
+  g.shift(Vector3d(0.5, 0, 0));
+  CHECK(g.current().position.x() == Approx(2.5));
+  CHECK(g.mode() == ReferenceGenerator::Mode::Segment);
   run_until_settled(g, 0.005);
-  // The goal moved with the estimate's frame.
-  CHECK((g.current().position - (Vector3d(4, 0, 1) + delta)).norm() < 1e-9);
+  CHECK((g.current().position - Vector3d(2, 2, 2)).norm() < 1e-9);
 }
 
 TEST_CASE("velocity mode ramps to a clamped descent rate") {
