@@ -1,5 +1,6 @@
 #include "hal/sim/camera/synthetic_flight.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -38,13 +39,17 @@ SyntheticFlight::SyntheticFlight(const FlightSpec& spec) : spec_(spec) {
 Eigen::Vector4d SyntheticFlight::xyz_yaw(double t) const {
   const double T = spec_.duration_s;
   const double w = 2.0 * kPi;
+  // Position-hold oscillation of a few cm at about 0.5 Hz: it tilts the
+  // vehicle by 1-2 degrees, as a real quadrotor's attitude keeps moving.
+  const double ox = 0.03 * std::sin(w * 0.45 * t + phase_[8]);
+  const double oy = 0.03 * std::sin(w * 0.60 * t + phase_[9]);
   if (spec_.shape == FlightShape::hover) {
     // Within about 0.85 x 0.85 x 0.65 m: slow drifts with small corrections on top.
     const double x = 0.30 * std::sin(w * t / 19.0 + phase_[0]) + 0.12 * std::sin(w * t / 6.1 + phase_[1]);
     const double y = 0.30 * std::sin(w * t / 23.0 + phase_[2]) + 0.12 * std::sin(w * t / 7.3 + phase_[3]);
     const double z = 1.35 + 0.25 * std::sin(w * t / 29.0 + phase_[4]) + 0.07 * std::sin(w * t / 8.9 + phase_[5]);
     const double yaw = 0.6 * std::sin(w * t / 41.0 + phase_[6]) + 0.2 * std::sin(w * t / 13.0 + phase_[7]);
-    return {x, y, z, yaw};
+    return {x + ox, y + oy, z, yaw};
   }
   // Loops over the floor: a 4.8 x 3.0 m oval with wobbles, heading turning a
   // full circle per lap as in the real 1LoopDown flight; hovers at both ends.
@@ -54,7 +59,9 @@ Eigen::Vector4d SyntheticFlight::xyz_yaw(double t) const {
   const double y = 1.5 * std::sin(theta) + 0.08 * std::sin(2.0 * theta + phase_[1]);
   const double z = 1.45 + 0.28 * std::sin(w * t / 17.0 + phase_[2]) + 0.05 * std::sin(w * t / 5.3 + phase_[3]);
   const double yaw = theta + 0.5 * kPi + 0.15 * std::sin(w * t / 11.0 + phase_[4]);
-  return {x, y, z, yaw};
+  const double sr = std::clamp(std::min(t, T - t) / 2.0, 0.0, 1.0);
+  const double rest = sr * sr * (3.0 - 2.0 * sr);  // no oscillation at rest at the ends
+  return {x + rest * ox, y + rest * oy, z, yaw};
 }
 
 FlightState SyntheticFlight::at(double t) const {
@@ -67,9 +74,9 @@ FlightState SyntheticFlight::at(double t) const {
   auto tilt = [&](double tt, const Eigen::Vector3d& acc_w, double yaw) {
     // Thrust tilts toward the acceleration, plus a small hover wobble.
     const Eigen::Vector3d ab = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()) * acc_w;
-    const double pitch = std::atan2(ab.x(), kG + acc_w.z()) + 0.006 * std::sin(2.0 * kPi * 1.1 * tt + phase_[8]);
-    const double roll = std::atan2(-ab.y(), std::hypot(ab.x(), kG + acc_w.z())) +
-                        0.006 * std::sin(2.0 * kPi * 1.7 * tt + phase_[9]);
+    (void)tt;
+    const double pitch = std::atan2(ab.x(), kG + acc_w.z());
+    const double roll = std::atan2(-ab.y(), std::hypot(ab.x(), kG + acc_w.z()));
     return Eigen::Vector2d(roll, pitch);
   };
   const Eigen::Vector2d rp = tilt(t, acc, s.yaw);
