@@ -88,13 +88,19 @@ struct Rig {
 TEST_CASE("the driver brings the scanner up and publishes scans in SI with error codes kept apart") {
   Rig rig;
   rig.start();
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.scans >= 3; }));
+  // Two consecutive scans, taken from the ring as the estimator would.
+  auto pop = [&](LaserScan& out) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (std::chrono::steady_clock::now() < end) {
+      if (rig.ring.try_pop(out)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  };
   LaserScan a;
   LaserScan b;
-  // Drain to two consecutive fresh scans.
-  REQUIRE(rig.ring.try_pop(a));
-  while (rig.ring.try_pop(b)) a = b;
-  REQUIRE(rig.wait_for([&](const UrgStatus&) { return rig.ring.try_pop(b); }));
+  REQUIRE(pop(a));
+  REQUIRE(pop(b));
   const UrgStatus st = rig.driver->status();
   CHECK(st.state == UrgState::kStreaming);
   CHECK(st.connects == 1u);
