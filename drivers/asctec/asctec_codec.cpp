@@ -101,12 +101,9 @@ std::size_t encode_ctrl_input(const CtrlInput& c, std::uint8_t* out) noexcept {
 
 CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noexcept {
   CtrlInput out;
-  const double tilt = 2047.0 / scale.max_tilt_rad;
-  // The LL's axes: nick positive nose up (our pitch is positive nose down),
-  // roll the same, yaw positive clockwise (ours counter-clockwise).
-  out.pitch = clamp_round(-c.pitch_rad * tilt, -2047, 2047);
-  out.roll = clamp_round(c.roll_rad * tilt, -2047, 2047);
-  out.yaw = clamp_round(-c.yaw_rate_rad_s * 2047.0 / scale.max_yaw_rate_rad_s, -2047, 2047);
+  out.pitch = clamp_round(c.pitch_rad * scale.angle_units_per_rad, -2047, 2047);
+  out.roll = clamp_round(-c.roll_rad * scale.angle_units_per_rad, -2047, 2047);
+  out.yaw = clamp_round(c.yaw_rate_rad_s * scale.yaw_rate_units_per_rad_s, -2047, 2047);
   out.thrust = clamp_round(c.thrust * 4095.0, 0, 4095);
   out.ctrl = static_cast<std::int16_t>((c.enable_pitch ? 1 : 0) | (c.enable_roll ? 2 : 0) | (c.enable_yaw ? 4 : 0) |
                                        (c.enable_thrust ? 8 : 0));
@@ -255,14 +252,14 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Att
   const double roll = i32(p + 4) * kAngleUnitRad;
   const double heading = i32(p + 8) * kAngleUnitRad;
   attitude.t_ns = t;
-  attitude.roll_rad = roll;
-  attitude.pitch_rad = -nick;
+  attitude.roll_rad = -roll;
+  attitude.pitch_rad = nick;
   attitude.yaw_rad = wrap_pi(-heading);
   imu.t_ns = t;
-  // Body rates (nick, roll, yaw) about the LL's (y right, x forward, z down).
-  imu.gyro_rad_s = {i32(p + 16) * kAngVelUnitRad, -(i32(p + 12) * kAngVelUnitRad), -(i32(p + 20) * kAngVelUnitRad)};
-  // acc_x/y/z (not the _calib raw values): specific force, 10000 = 1 g.
-  imu.acc_m_s2 = {i16(p + 30) * kAccUnit, -(i16(p + 32) * kAccUnit), -(i16(p + 34) * kAccUnit)};
+  // angvel nick, roll, yaw at +12, +16, +20.
+  imu.gyro_rad_s = {-(i32(p + 16) * kAngVelUnitRad), i32(p + 12) * kAngVelUnitRad, -(i32(p + 20) * kAngVelUnitRad)};
+  // acc_x/y/z (not the _calib raw values), 10000 = 1 g, all three negated.
+  imu.acc_m_s2 = {-(i16(p + 30) * kAccUnit), -(i16(p + 32) * kAccUnit), -(i16(p + 34) * kAccUnit)};
   height.t_ns = t;
   height.height_m = i32(p + 76) * 0.001;
   height.climb_rate_m_s = i32(p + 80) * 0.001;

@@ -5,11 +5,17 @@
 // and acknowledgements (">a" x "a<") from bytes, one byte at a time; payloads
 // to SI samples in the project's frames. No I/O, no heap, never throws.
 //
-// Frames of the LL (assumed from the SDK's conventions, checked by the sign
-// tests): its angles and vectors are in an x-forward, y-right, z-down body
-// frame; nick (pitch) is positive nose up, roll positive right side down, yaw
-// a compass heading (clockwise). Converting to x-forward, y-left, z-up flips
-// y and z: roll stays, pitch and yaw change sign, vectors become (x, -y, -z).
+// The LL's axes are not ours. We follow the public CCNY asctec_mav_framework
+// (its LLToSI*/SIToLLCmd* conversions, used on Pelicans), which is also what
+// control/position/asctec_command.hpp adopted for commands, so both produce
+// the same bytes:
+//   telemetry: roll = -angle_roll, pitch = +angle_nick, yaw = -heading;
+//              rates (p, q, r) = (-roll, +nick, -yaw); acc = -(x, y, z)
+//              (so a level vehicle at rest, acc_z = -1 g, reads +9.81 up);
+//   commands:  wire roll = -roll, wire pitch = +pitch, wire yaw = +yaw rate,
+//              2293.578 units/rad (2047 = 51.1 deg), 460.37235 units/(rad/s).
+// That source negates the yaw angle but not the yaw-rate command; whoever
+// flies the real vehicle must confirm every sign on the bench (props off).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -63,8 +69,8 @@ struct CtrlInput {  // device units
 std::size_t encode_ctrl_input(const CtrlInput& c, std::uint8_t* out) noexcept;
 
 struct CommandScale {
-  double max_tilt_rad = 0.5236;        // +-2047 of roll/pitch (30 degrees here; the LL's setting)
-  double max_yaw_rate_rad_s = 1.7453;  // +-2047 of yaw (100 deg/s)
+  double angle_units_per_rad = 2293.578;          // roll/pitch stick units per radian
+  double yaw_rate_units_per_rad_s = 460.37235;    // yaw stick units per rad/s
 };
 // SI command in the project's frame to device units, clamped to range.
 CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noexcept;

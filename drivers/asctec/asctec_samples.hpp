@@ -13,7 +13,7 @@ namespace drivers::asctec {
 
 struct AttitudeSample {
   hal::TimeNs t_ns = 0;
-  double roll_rad = 0.0;   // positive: right side down
+  double roll_rad = 0.0;   // positive: right side down (rotation about x, forward)
   double pitch_rad = 0.0;  // positive: nose DOWN (rotation about y, which points left)
   double yaw_rad = 0.0;    // positive: counter-clockwise seen from above; (-pi, pi]
 };

@@ -119,26 +119,24 @@ TEST_CASE("CTRL_INPUT is encoded with its wrapping checksum") {
 }
 
 TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
-  CommandScale scale;
-  scale.max_tilt_rad = 0.5;
-  scale.max_yaw_rate_rad_s = 2.0;
+  const CommandScale scale;  // 2293.578 units/rad, 460.37235 units/(rad/s)
   AttitudeCommand c;
-  c.pitch_rad = 0.25;  // nose down: the LL's nick is nose-up positive
-  c.roll_rad = 0.25;   // right side down: same sign
-  c.yaw_rate_rad_s = 1.0;  // counter-clockwise: the LL's yaw is clockwise positive
+  c.pitch_rad = 0.25;       // nose down: same sign on the wire
+  c.roll_rad = 0.25;        // right side down: opposite sign on the wire
+  c.yaw_rate_rad_s = 1.0;   // counter-clockwise: same sign on the wire
   c.thrust = 0.5;
   const CtrlInput a = to_ctrl_input(c, scale);
-  CHECK(a.pitch == -1024);  // -0.25 / 0.5 * 2047 = -1023.5 -> -1024
-  CHECK(a.roll == 1024);
-  CHECK(a.yaw == -1024);
-  CHECK(a.thrust == 2048);
+  CHECK(a.pitch == 573);    // 0.25 * 2293.578 = 573.39
+  CHECK(a.roll == -573);
+  CHECK(a.yaw == 460);
+  CHECK(a.thrust == 2048);  // 2047.5 rounds up
   CHECK(a.ctrl == 0x0F);
   c.pitch_rad = -5.0;
   c.roll_rad = std::nan("");
   c.thrust = 3.0;
   c.enable_yaw = false;
   const CtrlInput b = to_ctrl_input(c, scale);
-  CHECK(b.pitch == 2047);
+  CHECK(b.pitch == -2047);
   CHECK(b.roll == 0);
   CHECK(b.thrust == 4095);
   CHECK(b.ctrl == 0x0B);
@@ -255,17 +253,18 @@ TEST_CASE("IMU_CALCDATA angles map to roll, pitch, yaw in the body frame, sign b
   AttitudeSample a;
   ImuSample imu;
   HeightSample h;
-  SECTION("nick up is negative pitch (nose up about a left-pointing y)") {
+  SECTION("nick keeps its sign as pitch") {
     const auto p = calcdata(10000, 0, 0, 0, 0, 0, 0, 0, -10000, 0, 0);
     REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
-    CHECK(a.pitch_rad == Approx(-10 * kDeg));
+    CHECK(a.pitch_rad == Approx(10 * kDeg));
     CHECK(a.roll_rad == Approx(0.0).margin(1e-12));
     CHECK(a.yaw_rad == Approx(0.0).margin(1e-12));
   }
-  SECTION("roll right side down is positive roll") {
+  SECTION("the LL's roll is opposite to ours") {
     const auto p = calcdata(0, 5000, 0, 0, 0, 0, 0, 0, -10000, 0, 0);
     REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
-    CHECK(a.roll_rad == Approx(5 * kDeg));
+    CHECK(a.roll_rad == Approx(-5 * kDeg));
+    CHECK(a.pitch_rad == Approx(0.0).margin(1e-12));
   }
   SECTION("a clockwise heading is negative yaw, wrapped to (-pi, pi]") {
     auto p = calcdata(0, 0, 90000, 0, 0, 0, 0, 0, -10000, 0, 0);
@@ -278,17 +277,17 @@ TEST_CASE("IMU_CALCDATA angles map to roll, pitch, yaw in the body frame, sign b
     REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
     CHECK(a.yaw_rad == Approx(180 * kDeg));
   }
-  SECTION("body rates: roll rate keeps its sign, nick and yaw rates flip") {
+  SECTION("body rates: nick rate keeps its sign, roll and yaw rates flip") {
     const auto p = calcdata(0, 0, 0, 1000, 2000, 3000, 0, 0, -10000, 0, 0);
     REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
-    CHECK(imu.gyro_rad_s[0] == Approx(2000 * 0.0154 * kDeg));
-    CHECK(imu.gyro_rad_s[1] == Approx(-1000 * 0.0154 * kDeg));
+    CHECK(imu.gyro_rad_s[0] == Approx(-2000 * 0.0154 * kDeg));
+    CHECK(imu.gyro_rad_s[1] == Approx(1000 * 0.0154 * kDeg));
     CHECK(imu.gyro_rad_s[2] == Approx(-3000 * 0.0154 * kDeg));
   }
-  SECTION("specific force: level at rest reads +g up; y and z flip") {
+  SECTION("accelerations all flip: level at rest (acc_z = -1 g) reads +g up") {
     const auto p = calcdata(0, 0, 0, 0, 0, 0, 5000, 2500, -10000, 0, 0);
     REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
-    CHECK(imu.acc_m_s2[0] == Approx(0.5 * 9.80665));
+    CHECK(imu.acc_m_s2[0] == Approx(-0.5 * 9.80665));
     CHECK(imu.acc_m_s2[1] == Approx(-0.25 * 9.80665));
     CHECK(imu.acc_m_s2[2] == Approx(9.80665));
   }

@@ -169,10 +169,11 @@ TEST_CASE("commands reach the LL in device units and their acknowledgements are 
   const CtrlInput expect = to_ctrl_input(c, CommandScale{});
   const auto got = rig.emu.last_command();
   CHECK(got.pitch == expect.pitch);
-  CHECK(got.pitch < 0);  // nose-down command: negative nick
+  CHECK(got.pitch > 0);  // nose-down command: positive on the wire
   CHECK(got.roll == expect.roll);
   CHECK(got.yaw == expect.yaw);
-  CHECK(got.yaw > 0);  // clockwise in the LL's axes
+  CHECK(got.roll < 0);  // the LL's roll is opposite to ours
+  CHECK(got.yaw < 0);   // a clockwise rate (negative) keeps its sign
   CHECK(got.thrust == expect.thrust);
   CHECK(got.ctrl == 0x0F);
   const AsctecLinkStatus st = rig.drv->status();

@@ -243,19 +243,21 @@ void AsctecEmulator::answer_poll(std::uint16_t mask, TimeNs now) {
     w.i32(3000);
     append_frame(out, 0x01, p, w.n);
   }
-  if ((mask & 0x0004) != 0) {  // IMU_CALCDATA, in the LL's x forward, y right, z down
+  if ((mask & 0x0004) != 0) {  // IMU_CALCDATA in the LL's units and axes
     Writer w{p};
     double heading = -st.yaw_rad * kRadToMilliDeg;
     while (heading < 0) heading += 360000.0;
     while (heading >= 360000.0) heading -= 360000.0;
-    w.i32(r(-st.pitch_rad * kRadToMilliDeg));  // nick: nose up positive
-    w.i32(r(st.roll_rad * kRadToMilliDeg));
+    // The LL's axes as the CCNY asctec_mav_framework reads them: roll and yaw
+    // opposite to ours, nick along our pitch; accelerations all opposite.
+    w.i32(r(st.pitch_rad * kRadToMilliDeg));  // nick
+    w.i32(r(-st.roll_rad * kRadToMilliDeg));
     w.i32(r(heading));
     const double to_units = 180.0 / kPi / 0.0154;
-    w.i32(r(-st.gyro_rad_s[1] * to_units));  // angvel nick
-    w.i32(r(st.gyro_rad_s[0] * to_units));   // angvel roll
+    w.i32(r(st.gyro_rad_s[1] * to_units));   // angvel nick
+    w.i32(r(-st.gyro_rad_s[0] * to_units));  // angvel roll
     w.i32(r(-st.gyro_rad_s[2] * to_units));  // angvel yaw
-    const long ax = r(st.acc_m_s2[0] / kG * 10000), ay = r(-st.acc_m_s2[1] / kG * 10000),
+    const long ax = r(-st.acc_m_s2[0] / kG * 10000), ay = r(-st.acc_m_s2[1] / kG * 10000),
                az = r(-st.acc_m_s2[2] / kG * 10000);
     w.i16(ax);  // acc_x_calib ...
     w.i16(ay);
