@@ -1,6 +1,10 @@
 // fly_sim: flies a mission file in simulation and writes what happened.
 //
-//   fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR]
+//   fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR] [--fault KIND@T[=VALUE]]...
+//
+// --fault schedules a fault T seconds after the start, to see a failsafe:
+// position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,
+// base-link-lost, battery-drain=CHARGE (new state of charge 0..1).
 //
 // Writes into DIR (default: fly-sim-out): flight.csv (20 Hz: truth, estimate,
 // reference, attitude, commands, battery, phase), truth.tum (TUM trajectory of
@@ -15,6 +19,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "control/mission/mission.hpp"
 #include "firmware/sim/flight_plot.hpp"
@@ -23,8 +28,46 @@
 namespace {
 
 void usage() {
-  std::cerr << "usage: fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR]\n"
-               "  --wind   mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n";
+  std::cerr << "usage: fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR] [--fault KIND@T[=VALUE]]...\n"
+               "  --wind   mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n"
+               "  --fault  position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,\n"
+               "           base-link-lost, battery-drain=CHARGE; T seconds after the start\n";
+}
+
+// "height-lost@12", "battery-drain@20=0.05".
+bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
+  using K = firmware::sim::Fault::Kind;
+  const auto at = spec.find('@');
+  if (at == std::string::npos) return false;
+  const std::string kind = spec.substr(0, at);
+  const auto eq = spec.find('=', at);
+  char* end = nullptr;
+  const std::string t = spec.substr(at + 1, eq == std::string::npos ? std::string::npos : eq - at - 1);
+  f.at_s = std::strtod(t.c_str(), &end);
+  if (t.empty() || *end != '\0' || f.at_s < 0) return false;
+  if (eq != std::string::npos) {
+    const std::string v = spec.substr(eq + 1);
+    f.value = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end != '\0') return false;
+  }
+  if (kind == "position-lost") {
+    f.kind = K::PositionLost;
+  } else if (kind == "position-degraded") {
+    f.kind = K::PositionDegraded;
+    if (eq == std::string::npos) f.value = 1.0;
+  } else if (kind == "height-lost") {
+    f.kind = K::HeightLost;
+  } else if (kind == "autopilot-link-lost") {
+    f.kind = K::AutopilotLinkLost;
+  } else if (kind == "base-link-lost") {
+    f.kind = K::BaseLinkLost;
+  } else if (kind == "battery-drain") {
+    f.kind = K::BatteryDrain;
+    if (eq == std::string::npos) f.value = 0.05;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 void write_outputs(const std::string& dir, const control::Mission& mission, const firmware::sim::FlightResult& r,
@@ -84,6 +127,7 @@ int main(int argc, char** argv) {
   std::string mission_path, out = "fly-sim-out";
   bool wind = false;
   std::uint64_t seed = 1;
+  std::vector<firmware::sim::Fault> faults;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--wind") {
@@ -92,6 +136,14 @@ int main(int argc, char** argv) {
       out = argv[++i];
     } else if (a == "--seed" && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (a == "--fault" && i + 1 < argc) {
+      firmware::sim::Fault f;
+      if (!parse_fault(argv[++i], f)) {
+        std::cerr << "fly_sim: bad --fault '" << argv[i] << "'\n";
+        usage();
+        return 2;
+      }
+      faults.push_back(f);
     } else if (a == "-h" || a == "--help") {
       usage();
       return 0;
@@ -113,6 +165,7 @@ int main(int argc, char** argv) {
   }
   firmware::sim::SimFlightConfig cfg = firmware::sim::default_config();
   cfg.seed = seed;
+  cfg.faults = faults;
   if (wind) {
     auto& d = cfg.vehicle.disturbance;
     d.mean_wind = Eigen::Vector3d(1.0, 0.0, 0.0);
