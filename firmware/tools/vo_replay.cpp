@@ -43,6 +43,7 @@ void usage(std::FILE* f) {
                "  --no-tilt              no image-based roll/pitch correction\n"
                "  --frames N             only the first N frames\n"
                "  --sequence NAME        paper row to compare with (default: the folder's name)\n"
+               "  --frames-csv FILE      per-frame outputs and quality figures, with ground truth\n"
                "  --quiet                no progress bar\n");
 }
 
@@ -140,7 +141,7 @@ bool write_plot(const std::string& file, const firmware::tools::ReplayReport& r,
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dataset, out, report, plot, sequence;
+  std::string dataset, out, report, plot, sequence, frames_csv;
   firmware::tools::ReplayOptions o;
   std::string preset = "default", solver, outliers;
   bool quiet = false, no_tilt = false;
@@ -174,6 +175,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-tilt") no_tilt = true;
     else if (a == "--frames") o.max_frames = static_cast<std::size_t>(std::atol(next().c_str()));
     else if (a == "--sequence") sequence = next();
+    else if (a == "--frames-csv") frames_csv = next();
     else if (a == "--quiet") quiet = true;
     else if (!a.empty() && a[0] != '-' && dataset.empty()) dataset = a;
     else {
@@ -271,6 +273,29 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "vo_replay: cannot write %s\n", report.c_str());
       return 1;
     }
+  }
+  if (!frames_csv.empty()) {
+    std::FILE* f = std::fopen(frames_csv.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "vo_replay: cannot write %s\n", frames_csv.c_str());
+      return 1;
+    }
+    std::fprintf(f, "t_ns,valid,reason,x,y,yaw,dx,dy,dyaw,detected,tracked,inliers,residual_px,texture,"
+                    "tilt_roll,tilt_pitch,gyro_scale,total_ms,gt_x,gt_y,gt_yaw\n");
+    for (std::size_t i = 0; i < r.outputs.size(); ++i) {
+      const auto& e = r.outputs[i];
+      const auto& q = e.quality;
+      std::fprintf(f, "%lld,%d,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.2f,%.6f,%.6f,%.5f,%.4f",
+                   static_cast<long long>(e.t), e.valid ? 1 : 0, vo::to_string(e.reason), e.x, e.y, e.yaw, e.dx, e.dy,
+                   e.dyaw, q.detected, q.tracked, q.inliers, q.residual_px, q.texture, q.tilt_correction_roll,
+                   q.tilt_correction_pitch, q.gyro_scale, static_cast<double>(e.timings_ns.total) * 1e-6);
+      if (r.has_truth) {
+        std::fprintf(f, ",%.6f,%.6f,%.6f\n", r.truth[i].p.x(), r.truth[i].p.y(), ev::yaw_of(r.truth[i].q));
+      } else {
+        std::fprintf(f, ",,,\n");
+      }
+    }
+    std::fclose(f);
   }
   if (!plot.empty() && !write_plot(plot, r, sequence + " " + firmware::tools::to_string(o.mode))) {
     std::fprintf(stderr, "vo_replay: cannot write %s\n", plot.c_str());
