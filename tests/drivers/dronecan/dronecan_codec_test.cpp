@@ -67,7 +67,7 @@ TEST_CASE("half floats: 1.5 is 0x3E00 and 5.6 is 0x459A, with rounding, subnorma
   }
 }
 
-TEST_CASE("fields are packed MSB first; wider fields as little-endian bytes with the top bits last") {
+TEST_CASE("fields are packed MSB first - wider fields as little-endian bytes with the top bits last") {
   std::array<std::uint8_t, 4> buf{};
   BitWriter w(buf);
   w.write_unsigned(0x5, 3);    // 101
@@ -309,7 +309,7 @@ TEST_CASE("frame-level garbage is rejected by reason: standard id, remote, empty
   CHECK(r.total_rejected() == 5);
 }
 
-TEST_CASE("toggle and transfer-id errors are rejected; a repeated frame does not spoil the transfer") {
+TEST_CASE("toggle and transfer-id errors are rejected - a repeated frame does not spoil the transfer") {
   TransferReassembler r(kSubs);
   auto f = split(kRangeMeasurementId, kRangeMeasurementSignature, 42, 9, range_payload());
   Transfer t;

@@ -137,7 +137,7 @@ TEST_CASE("a corrupted CRC costs exactly that transfer and is counted as bad_crc
   CHECK(w.battery.counters().faults_applied == 1);
 }
 
-TEST_CASE("a wrong toggle is caught by the toggle check; the next transfer gets through") {
+TEST_CASE("a wrong toggle is caught by the toggle check - the next transfer gets through") {
   World w;
   w.range.inject(emu::Fault::wrong_toggle);
   w.run(kNsPerS);
@@ -216,7 +216,7 @@ TEST_CASE("a stalled node goes offline after 3 s, not before, and comes back whe
   CHECK(w.batteries.size() > before);
 }
 
-TEST_CASE("a disconnected device goes offline; after reconnecting its samples resume") {
+TEST_CASE("a disconnected device goes offline - after reconnecting its samples resume") {
   World w;
   w.run(kNsPerS);
   w.range.set_disconnected(true);

@@ -113,7 +113,7 @@ TEST_CASE("frames are views onto the ring's buffers, and a held frame is never o
   CHECK(reused);
 }
 
-TEST_CASE("a consumer holding every frame starves the ring; releasing them restarts the flow, gaps counted") {
+TEST_CASE("a consumer holding every frame starves the ring - releasing them restarts the flow, gaps counted") {
   CameraConfig c;
   c.buffer_count = 3;
   c.stall_periods = 1000;  // keep stall recovery out of this test
@@ -176,7 +176,7 @@ TEST_CASE("each frame reports the exposure it was captured with") {
   CHECK(r.camera->counters().exposure_changes >= 2);
 }
 
-TEST_CASE("a short stall is cured by restarting the stream; a long one by reopening the device") {
+TEST_CASE("a short stall is cured by restarting the stream - a long one by reopening the device") {
   Rig r;
   r.run(500 * kNsPerMs);
   SECTION("short") {
@@ -233,7 +233,7 @@ TEST_CASE("a disconnected camera: frames held across it stay readable, reopen re
   CHECK(r.emu.open_fds() == 1);
 }
 
-TEST_CASE("lost frames are counted as dropped; corrupted ones are counted and never handed out") {
+TEST_CASE("lost frames are counted as dropped - corrupted ones are counted and never handed out") {
   Rig r;
   r.run(200 * kNsPerMs);
   r.emu.lose_frames(3);

@@ -4,6 +4,7 @@
 #include <linux/can/raw.h>
 #include <linux/sockios.h>
 #include <net/if.h>
+#include <sys/ioctl.h>
 #include <time.h>
 
 #include <cerrno>

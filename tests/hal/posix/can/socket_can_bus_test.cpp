@@ -200,7 +200,7 @@ TEST_CASE("an interface that goes down reports interface_down, and works again o
   CHECK(out.id == 0x77u);
 }
 
-TEST_CASE("an interface that vanishes reports interface_down; reopening works when it is back") {
+TEST_CASE("an interface that vanishes reports interface_down - reopening works when it is back") {
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);

@@ -153,7 +153,7 @@ TEST_CASE("a sysfs root that does not exist maps to no nodes") {
   CHECK(m.nodes("1-1").empty());
 }
 
-TEST_CASE("reset opens the device, resets it and closes it; re-enumeration counts as success") {
+TEST_CASE("reset opens the device, resets it and closes it - re-enumeration counts as success") {
   Rig r;
   std::vector<hal::UsbDevice> found;
   REQUIRE(r.bus->find(hal::kHokuyoVendorId, hal::kUrg04lxProductId, found) == hal::UsbError::ok);

@@ -139,7 +139,7 @@ TEST_CASE("a size or pixel format the driver adjusts is reported as format_rejec
   CHECK(other.set_format(752, 480, f) == VideoError::format_rejected);
 }
 
-TEST_CASE("controls out of the device's range are rejected; calls on a closed device say not_open") {
+TEST_CASE("controls out of the device's range are rejected - calls on a closed device say not_open") {
   Rig r;
   hal::VideoFormat f;
   double hz;
@@ -246,19 +246,22 @@ TEST_CASE("restarting the stream keeps held buffers held and mapped, and frames 
   REQUIRE(r.dev.release(f.buffer_index) == VideoError::ok);
 }
 
-TEST_CASE("stopping while frames are held is busy; once released the ring is unmapped and freed") {
+TEST_CASE("stopping while frames are held is busy - once released the ring is unmapped and freed") {
   Rig r;
   r.start(3);
   hal::VideoFrame f;
   REQUIRE(r.dev.dequeue(f, 200 * kNsPerMs) == VideoError::ok);
+  r.emu.clear_ioctl_log();
   CHECK(r.dev.stop_streaming() == VideoError::busy);
   CHECK_FALSE(r.dev.streaming());
+  CHECK(r.emu.ioctl_log() == std::vector<unsigned long>{VIDIOC_STREAMOFF});  // stopped, not freed
   CHECK(r.emu.mapped_buffers() == 3);
+  CHECK(f.data[0] == 1);
   REQUIRE(r.dev.release(f.buffer_index) == VideoError::ok);
   r.emu.clear_ioctl_log();
   REQUIRE(r.dev.stop_streaming() == VideoError::ok);
   CHECK(r.emu.mapped_buffers() == 0);
-  CHECK(r.emu.ioctl_log() == std::vector<unsigned long>{VIDIOC_STREAMOFF, VIDIOC_REQBUFS});
+  CHECK(r.emu.ioctl_log() == std::vector<unsigned long>{VIDIOC_REQBUFS});  // count 0: freed
   // The format may change again now that no buffers exist.
   hal::VideoFormat fmt;
   CHECK(r.dev.set_format(640, 480, fmt) == VideoError::ok);

@@ -9,7 +9,7 @@
 
 namespace emu = hal::sim::emulators::dronecan;
 
-TEST_CASE("emulator half floats: 1.5 = 0x3E00, 5.6 = 0x459A; emulator CRC check value 0x29B1") {
+TEST_CASE("emulator half floats: 1.5 = 0x3E00, 5.6 = 0x459A - emulator CRC check value 0x29B1") {
   CHECK(emu::half_from_float_frexp(1.5f) == 0x3E00);
   CHECK(emu::half_from_float_frexp(5.6f) == 0x459A);
   CHECK(emu::half_from_float_frexp(-2.0f) == 0xC000);
