@@ -11,15 +11,23 @@ namespace estimation::vo {
 
 GridFeatureTracker::GridFeatureTracker(const FeatureConfig& features, const TrackerConfig& tracker,
                                        int width, int height)
-    : cfg_(features), trk_(tracker), width_(width), height_(height) {
+    : cfg_(features),
+      trk_(tracker),
+      scale_(tracker.half_resolution && width >= tracker.half_resolution_min_width ? 2 : 1),
+      width_(width / scale_),
+      height_(height / scale_) {
   cfg_.grid_cols = std::max(1, cfg_.grid_cols);
   cfg_.grid_rows = std::max(1, cfg_.grid_rows);
   cfg_.max_features = std::max(4, cfg_.max_features);
+  border_ = std::max(2, cfg_.border_px / scale_);
+  min_distance_ = cfg_.min_distance_px / scale_;
   const int w = std::max(3, trk_.window_px | 1);
   win_ = cv::Size(w, w);
   trk_.levels = std::clamp(trk_.levels, 0, 6);
   const std::size_t cap = static_cast<std::size_t>(cfg_.max_features) * 2 + 64;
-  for (auto* v : {&points_, &next_, &back_, &matched_prev_, &matched_cur_, &corners_}) v->reserve(cap);
+  for (auto* v : {&points_, &points_full_, &next_, &back_, &matched_prev_, &matched_cur_,
+                  &matched_cur_tracked_, &corners_})
+    v->reserve(cap);
   status_.reserve(cap);
   back_status_.reserve(cap);
   err_.reserve(cap);
@@ -29,43 +37,88 @@ GridFeatureTracker::GridFeatureTracker(const FeatureConfig& features, const Trac
 
 void GridFeatureTracker::reset() {
   points_.clear();
+  points_full_.clear();
   matched_prev_.clear();
   matched_cur_.clear();
+  matched_cur_tracked_.clear();
+  std::fill(cell_counts_.begin(), cell_counts_.end(), 0);
   have_prev_ = false;
 }
 
+// 2x2 averaging puts the centre of halved pixel u at full pixel 2u + 0.5.
+cv::Point2f GridFeatureTracker::to_full(const cv::Point2f& p) const {
+  if (scale_ == 1) return p;
+  return {2.0f * p.x + 0.5f, 2.0f * p.y + 0.5f};
+}
+
+cv::Point2f GridFeatureTracker::to_tracked(const cv::Point2f& p) const {
+  if (scale_ == 1) return p;
+  return {0.5f * (p.x - 0.5f), 0.5f * (p.y - 0.5f)};
+}
+
 bool GridFeatureTracker::inside(const cv::Point2f& p) const {
-  const float b = static_cast<float>(cfg_.border_px);
+  const float b = static_cast<float>(border_);
   return std::isfinite(p.x) && std::isfinite(p.y) && p.x >= b && p.y >= b &&
          p.x <= static_cast<float>(width_ - 1) - b && p.y <= static_cast<float>(height_ - 1) - b;
 }
 
-int GridFeatureTracker::cell_of(const cv::Point2f& p) const {
-  const int cx = std::clamp(static_cast<int>(p.x * static_cast<float>(cfg_.grid_cols) / static_cast<float>(width_)), 0,
-                            cfg_.grid_cols - 1);
-  const int cy = std::clamp(static_cast<int>(p.y * static_cast<float>(cfg_.grid_rows) / static_cast<float>(height_)), 0,
-                            cfg_.grid_rows - 1);
+int GridFeatureTracker::cell_of_tracked(const cv::Point2f& p) const {
+  const int cx = std::clamp(
+      static_cast<int>(p.x * static_cast<float>(cfg_.grid_cols) / static_cast<float>(width_)), 0,
+      cfg_.grid_cols - 1);
+  const int cy = std::clamp(
+      static_cast<int>(p.y * static_cast<float>(cfg_.grid_rows) / static_cast<float>(height_)), 0,
+      cfg_.grid_rows - 1);
   return cy * cfg_.grid_cols + cx;
 }
 
-int GridFeatureTracker::track(const cv::Mat& image) {
-  image_ = image;
+int GridFeatureTracker::cell_of(const cv::Point2f& p) const { return cell_of_tracked(to_tracked(p)); }
+
+int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f> predicted,
+                              int predicted_levels) {
+  if (scale_ == 2) {
+    cv::resize(image, half_, cv::Size(width_, height_), 0.0, 0.0, cv::INTER_AREA);
+    image_ = half_;
+  } else {
+    image_ = image;
+  }
   matched_prev_.clear();
   matched_cur_.clear();
-  cv::buildOpticalFlowPyramid(image, pyr_cur_, win_, trk_.levels, true);
+  matched_cur_tracked_.clear();
+  cv::buildOpticalFlowPyramid(image_, pyr_cur_, win_, trk_.levels, true);
   if (!have_prev_ || points_.empty()) return 0;
+  const bool use_prediction = !predicted.empty() && predicted.size() == points_.size();
+  int levels = trk_.levels;
+  if (use_prediction && predicted_levels >= 0) levels = std::min(levels, predicted_levels);
+  int n = run_lk(predicted, use_prediction, levels);
+  // A poor prediction (a sudden change of motion): search again over all levels.
+  if (use_prediction && levels < trk_.levels && 2 * n < static_cast<int>(points_.size()))
+    n = run_lk(predicted, true, trk_.levels);
+  return n;
+}
+
+int GridFeatureTracker::run_lk(std::span<const cv::Point2f> predicted, bool use_prediction,
+                               int levels) {
+  matched_prev_.clear();
+  matched_cur_.clear();
+  matched_cur_tracked_.clear();
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                               std::max(1, trk_.max_iterations), trk_.epsilon_px);
-  cv::calcOpticalFlowPyrLK(pyr_prev_, pyr_cur_, points_, next_, status_, err_, win_, trk_.levels,
-                           crit, 0, trk_.min_eigen_threshold);
+  int flags = 0;
+  if (use_prediction) {
+    next_.clear();
+    for (const auto& p : predicted) next_.push_back(to_tracked(p));
+    flags = cv::OPTFLOW_USE_INITIAL_FLOW;
+  }
+  cv::calcOpticalFlowPyrLK(pyr_prev_, pyr_cur_, points_, next_, status_, err_, win_, levels, crit,
+                           flags, trk_.min_eigen_threshold);
   const bool fb = trk_.forward_backward;
   if (fb) {
     back_ = points_;  // initial guess for the way back: where they started
     cv::calcOpticalFlowPyrLK(pyr_cur_, pyr_prev_, next_, back_, back_status_, back_err_, win_,
-                             trk_.levels, crit, cv::OPTFLOW_USE_INITIAL_FLOW,
-                             trk_.min_eigen_threshold);
+                             levels, crit, cv::OPTFLOW_USE_INITIAL_FLOW, trk_.min_eigen_threshold);
   }
-  const double fb2 = trk_.max_forward_backward_px * trk_.max_forward_backward_px;
+  const double fb_t = trk_.max_forward_backward_px / scale_;
   for (std::size_t i = 0; i < points_.size(); ++i) {
     if (!status_[i] || !inside(next_[i])) continue;
     if (!(static_cast<double>(err_[i]) <= trk_.max_klt_error)) continue;
@@ -73,47 +126,51 @@ int GridFeatureTracker::track(const cv::Mat& image) {
       if (!back_status_[i]) continue;
       const double dx = static_cast<double>(back_[i].x - points_[i].x);
       const double dy = static_cast<double>(back_[i].y - points_[i].y);
-      if (dx * dx + dy * dy > fb2) continue;
+      if (dx * dx + dy * dy > fb_t * fb_t) continue;
     }
-    matched_prev_.push_back(points_[i]);
-    matched_cur_.push_back(next_[i]);
+    matched_prev_.push_back(points_full_[i]);
+    matched_cur_.push_back(to_full(next_[i]));
+    matched_cur_tracked_.push_back(next_[i]);
   }
   return static_cast<int>(matched_cur_.size());
 }
 
 int GridFeatureTracker::detect_full(const cv::Mat& image) {
-  const int b = cfg_.border_px;
+  const int b = border_;
   const cv::Rect roi(b, b, width_ - 2 * b, height_ - 2 * b);
   if (roi.width < 8 || roi.height < 8) return 0;
   cv::goodFeaturesToTrack(image(roi), corners_, cfg_.max_features, cfg_.quality_level,
-                          cfg_.min_distance_px, cv::noArray(), cfg_.block_size);
-  for (const auto& c : corners_) points_.emplace_back(c.x + static_cast<float>(b), c.y + static_cast<float>(b));
+                          min_distance_, cv::noArray(), cfg_.block_size);
+  for (const auto& c : corners_)
+    points_.emplace_back(c.x + static_cast<float>(b), c.y + static_cast<float>(b));
   return static_cast<int>(corners_.size());
 }
 
 int GridFeatureTracker::detect_in_cells(const cv::Mat& image) {
   const int ncell = cell_count();
   const int per_cell = std::max(1, (cfg_.max_features + ncell - 1) / ncell);
-  const float min_d2 = static_cast<float>(cfg_.min_distance_px * cfg_.min_distance_px);
+  const float min_d2 = static_cast<float>(min_distance_ * min_distance_);
   const std::size_t kept = points_.size();
   int added = 0;
-  for (int cy = 0; cy < cfg_.grid_rows; ++cy) {
-    for (int cx = 0; cx < cfg_.grid_cols; ++cx) {
-      const int cell = cy * cfg_.grid_cols + cx;
+  // Empty cells first, so the feature budget spreads over the whole image.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int cell = 0; cell < ncell; ++cell) {
       const int have = cell_counts_[static_cast<std::size_t>(cell)];
-      if (have >= per_cell) continue;
+      if ((pass == 0) != (have == 0) || have >= per_cell) continue;
+      const int cx = cell % cfg_.grid_cols, cy = cell / cfg_.grid_cols;
       int x0 = cx * width_ / cfg_.grid_cols, x1 = (cx + 1) * width_ / cfg_.grid_cols;
       int y0 = cy * height_ / cfg_.grid_rows, y1 = (cy + 1) * height_ / cfg_.grid_rows;
-      x0 = std::max(x0, cfg_.border_px);
-      y0 = std::max(y0, cfg_.border_px);
-      x1 = std::min(x1, width_ - cfg_.border_px);
-      y1 = std::min(y1, height_ - cfg_.border_px);
+      x0 = std::max(x0, border_);
+      y0 = std::max(y0, border_);
+      x1 = std::min(x1, width_ - border_);
+      y1 = std::min(y1, height_ - border_);
       if (x1 - x0 < 8 || y1 - y0 < 8) continue;
+      int room = std::min(per_cell - have, cfg_.max_features - static_cast<int>(points_.size()));
+      if (room <= 0) continue;
       const cv::Rect roi(x0, y0, x1 - x0, y1 - y0);
       // A few spare corners, since some may sit on features already tracked.
-      cv::goodFeaturesToTrack(image(roi), corners_, per_cell - have + 2, cfg_.quality_level,
-                              cfg_.min_distance_px, cv::noArray(), cfg_.block_size);
-      int room = std::min(per_cell - have, cfg_.max_features - static_cast<int>(points_.size()));
+      cv::goodFeaturesToTrack(image(roi), corners_, room + 2, cfg_.quality_level, min_distance_,
+                              cv::noArray(), cfg_.block_size);
       for (const auto& c0 : corners_) {
         if (room <= 0) break;
         const cv::Point2f c(c0.x + static_cast<float>(x0), c0.y + static_cast<float>(y0));
@@ -132,24 +189,27 @@ int GridFeatureTracker::detect_in_cells(const cv::Mat& image) {
   return added;
 }
 
+void GridFeatureTracker::refresh_points() {
+  points_full_.clear();
+  for (const auto& p : points_) points_full_.push_back(to_full(p));
+  std::fill(cell_counts_.begin(), cell_counts_.end(), 0);
+  for (const auto& p : points_) ++cell_counts_[static_cast<std::size_t>(cell_of_tracked(p))];
+}
+
 int GridFeatureTracker::end_frame(std::span<const std::uint8_t> keep) {
   int detected = 0;
+  points_.clear();
   if (cfg_.redetect == RedetectPolicy::every_frame) {
-    points_.clear();
-    std::fill(cell_counts_.begin(), cell_counts_.end(), 0);
     if (!image_.empty()) detected = detect_full(image_);
   } else {
-    points_.clear();
-    for (std::size_t i = 0; i < matched_cur_.size(); ++i)
-      if (keep.empty() || (i < keep.size() && keep[i])) points_.push_back(matched_cur_[i]);
-    std::fill(cell_counts_.begin(), cell_counts_.end(), 0);
-    for (const auto& p : points_) ++cell_counts_[static_cast<std::size_t>(cell_of(p))];
+    for (std::size_t i = 0; i < matched_cur_tracked_.size(); ++i)
+      if (keep.empty() || (i < keep.size() && keep[i])) points_.push_back(matched_cur_tracked_[i]);
+    refresh_points();
     const bool sparse = coverage() < cfg_.redetect_cell_fraction ||
                         static_cast<int>(points_.size()) < (cfg_.max_features * 2) / 3;
     if (sparse && !image_.empty()) detected = detect_in_cells(image_);
   }
-  std::fill(cell_counts_.begin(), cell_counts_.end(), 0);
-  for (const auto& p : points_) ++cell_counts_[static_cast<std::size_t>(cell_of(p))];
+  refresh_points();
   std::swap(pyr_prev_, pyr_cur_);
   have_prev_ = !pyr_prev_.empty();
   image_ = cv::Mat();

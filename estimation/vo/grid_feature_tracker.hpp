@@ -4,6 +4,9 @@
 // reused as the next frame's previous pyramid. Lost features are replaced only
 // in the cells that lack them (or, in the paper's plain policy, a fresh set
 // is detected on every frame).
+//
+// Optionally the tracking runs on the image halved by 2x2 averaging; all
+// coordinates in and out of this class are still full-image pixels.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -23,8 +26,11 @@ class GridFeatureTracker {
   void reset();
 
   // Builds the frame's pyramid and tracks the previous frame's points into it.
+  // `predicted` (empty, or one per point of points()) starts LK from those
+  // positions, with `predicted_levels` pyramid levels instead of all.
   // Returns the number of matches (see prev_matched / cur_matched).
-  int track(const cv::Mat& image);
+  int track(const cv::Mat& image, std::span<const cv::Point2f> predicted = {},
+            int predicted_levels = -1);
 
   // Matches of the last track(): previous-frame and current-frame pixels.
   std::span<const cv::Point2f> prev_matched() const { return matched_prev_; }
@@ -38,24 +44,37 @@ class GridFeatureTracker {
   // Fraction of grid cells holding at least one feature to track next.
   double coverage() const;
   int features_to_track() const { return static_cast<int>(points_.size()); }
+  // Cell of a full-image pixel.
   int cell_of(const cv::Point2f& p) const;
   int cell_count() const { return cfg_.grid_cols * cfg_.grid_rows; }
-  std::span<const cv::Point2f> points() const { return points_; }
+  // The features to track next, full-image pixels.
+  std::span<const cv::Point2f> points() const { return points_full_; }
 
  private:
+  int run_lk(std::span<const cv::Point2f> predicted, bool use_prediction, int levels);
   int detect_in_cells(const cv::Mat& image);
   int detect_full(const cv::Mat& image);
-  bool inside(const cv::Point2f& p) const;
+  bool inside(const cv::Point2f& p) const;  // tracked-image pixels
+  int cell_of_tracked(const cv::Point2f& p) const;
+  cv::Point2f to_full(const cv::Point2f& p) const;
+  cv::Point2f to_tracked(const cv::Point2f& p) const;
+  void refresh_points();
 
   FeatureConfig cfg_;
   TrackerConfig trk_;
-  int width_, height_;
+  int scale_;                 // 1, or 2 for half resolution
+  int width_, height_;        // tracked image
+  int border_;                // tracked-image pixels
+  double min_distance_;       // tracked-image pixels
   cv::Size win_;
   std::vector<cv::Mat> pyr_prev_, pyr_cur_;
   bool have_prev_ = false;
-  cv::Mat image_;  // the current frame (shared header), for detection
-  std::vector<cv::Point2f> points_;  // features on the previous frame, to be tracked
-  std::vector<cv::Point2f> next_, back_, matched_prev_, matched_cur_, corners_;
+  cv::Mat half_;   // the halved frame (reused buffer)
+  cv::Mat image_;  // the tracked image of the current frame, for detection
+  std::vector<cv::Point2f> points_;       // features on the previous frame, tracked-image pixels
+  std::vector<cv::Point2f> points_full_;  // the same, full-image pixels
+  std::vector<cv::Point2f> next_, back_, matched_prev_, matched_cur_, matched_cur_tracked_,
+      corners_;
   std::vector<std::uint8_t> status_, back_status_;
   std::vector<float> err_, back_err_;
   std::vector<int> cell_counts_;

@@ -69,6 +69,7 @@ struct GroundPlaneOdometer::State {
     const std::size_t cap = static_cast<std::size_t>(std::max(c.features.max_features, 16)) * 2 + 64;
     for (auto* v : {&xn_prev, &xn_cur, &f_prev, &f_cur, &in_f_prev, &in_f_cur, &in_xn_prev, &in_xn_cur})
       v->reserve(cap);
+    predicted.reserve(cap);
     index.reserve(cap);
     mask.reserve(cap);
     keep.reserve(cap);
@@ -99,12 +100,42 @@ struct GroundPlaneOdometer::State {
 
   Pose2 pose{};
   Eigen::Matrix3d pose_cov = Eigen::Matrix3d::Zero();
+  // The last measured motion in its level frame, for predicting the next.
+  bool have_motion = false;
+  PlanarMotion last_motion{};
+  double last_motion_dt = 0.0;
 
   // Per-frame scratch, reserved once.
   std::vector<Eigen::Vector2d> xn_prev, xn_cur, f_prev, f_cur, in_f_prev, in_f_cur, in_xn_prev,
       in_xn_cur;
   std::vector<int> index;
   std::vector<std::uint8_t> mask, keep;
+  std::vector<cv::Point2f> predicted;
+
+  // Where each tracked point should appear in the new frame if the body kept
+  // its last velocity, seen with the new frame's attitude and height. False
+  // (no prediction) when there is no recent motion or a point leaves the floor.
+  bool predict(const FloorProjector& pp, const FloorProjector& pc, double dt) {
+    predicted.clear();
+    if (!cfg.tracker.predict_motion || !have_motion || !(last_motion_dt > 0.0)) return false;
+    const double k = dt / last_motion_dt;
+    if (!(k > 0.0) || k > 3.0) return false;
+    // Motion prev -> cur in L_prev: p_prev = R(yaw) p_cur + t, so p_cur = R(-yaw) (p_prev - t).
+    const double yaw = last_motion.dyaw * k;
+    const double c = std::cos(yaw), sn = std::sin(yaw);
+    const Eigen::Vector2d t(last_motion.tx * k, last_motion.ty * k);
+    for (const cv::Point2f& p : tracker.points()) {
+      Eigen::Vector2d xn, fp, xc;
+      if (!pixel_to_normalized(cam, {p.x, p.y}, xn) || !pp.back_project(xn, fp)) return false;
+      const Eigen::Vector2d d = fp - t;
+      const Eigen::Vector2d fc(c * d.x() + sn * d.y(), -sn * d.x() + c * d.y());
+      if (!pc.project(fc, xc)) return false;
+      const Eigen::Vector2d px = normalized_to_pixel(cam, xc);
+      if (!px.allFinite()) return false;
+      predicted.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+    }
+    return true;
+  }
 
   void fill_pose(OdometerOutput& out, const FrameInput& f) const {
     out.x = pose.x;
@@ -149,6 +180,7 @@ struct GroundPlaneOdometer::State {
     if (f.yaw) pose.yaw = wrap_angle(*f.yaw);
     tracker.end_frame(keep_mask);
     set_anchor(f);
+    have_motion = false;
   }
 
   void accumulate_gyro(const FrameInput& f, double dt_in) {
@@ -183,6 +215,7 @@ void GroundPlaneOdometer::reset(const Pose2& initial) {
   s.have_prev = false;
   s.have_last_input = false;
   s.have_measurement = false;
+  s.have_motion = false;
   s.last_rate.reset();
   s.gyro_acc.setIdentity();
   s.gyro_acc_valid = true;
@@ -239,6 +272,7 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
     s.have_prev = false;
     s.filter.reset();
     s.have_measurement = false;
+    s.have_motion = false;
     const auto t_track = SteadyClock::now();
     s.tracker.track(f.image);
     out.timings_ns.track = ns_since(t_track);
@@ -251,15 +285,23 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
   }
 
   // --- tracking -----------------------------------------------------------
+  const bool yaw_fed = f.yaw.has_value() && s.prev_yaw.has_value();
+  const bool tilt_on = cfg.aid.estimate_tilt_correction && !yaw_fed;
+  const Eigen::Vector2d dtilt = tilt_on ? s.tilt.correction() : Eigen::Vector2d::Zero();
+  const FloorProjector proj_prev(s.T_BS, s.prev_roll + dtilt.x(), s.prev_pitch + dtilt.y(),
+                                 s.prev_height);
+  const FloorProjector proj_cur(s.T_BS, f.roll + dtilt.x(), f.pitch + dtilt.y(), f.height);
   const auto t_track = SteadyClock::now();
-  const int tracked = s.tracker.track(f.image);
+  const bool predicted =
+      s.have_prev && s.predict(proj_prev, proj_cur, hal::to_seconds(f.t - s.prev_t));
+  const int tracked =
+      predicted ? s.tracker.track(f.image, s.predicted, cfg.tracker.levels_with_prediction)
+                : s.tracker.track(f.image);
   out.timings_ns.track = ns_since(t_track);
   out.quality.tracked = tracked;
   auto end_and_restart = [&](NoMeasurementReason reason,
                              std::span<const std::uint8_t> keep_mask) -> OdometerOutput {
     const auto t_det = SteadyClock::now();
-    const int before = s.tracker.features_to_track();
-    (void)before;
     s.restart_chain(f, keep_mask);
     out.timings_ns.detect = ns_since(t_det);
     return finish(reason);
@@ -276,12 +318,6 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
 
   // --- undistortion and back-projection onto the floor ---------------------
   const auto t_undist = SteadyClock::now();
-  const bool yaw_fed = f.yaw.has_value() && s.prev_yaw.has_value();
-  const bool tilt_on = cfg.aid.estimate_tilt_correction && !yaw_fed;
-  const Eigen::Vector2d dtilt = tilt_on ? s.tilt.correction() : Eigen::Vector2d::Zero();
-  const FloorProjector proj_prev(s.T_BS, s.prev_roll + dtilt.x(), s.prev_pitch + dtilt.y(),
-                                 s.prev_height);
-  const FloorProjector proj_cur(s.T_BS, f.roll + dtilt.x(), f.pitch + dtilt.y(), f.height);
   const auto prev_px = s.tracker.prev_matched();
   const auto cur_px = s.tracker.cur_matched();
   s.xn_prev.clear();
@@ -434,6 +470,9 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
   if (f.yaw) s.pose_cov(2, 2) = 0.0;
   s.have_measurement = true;
   s.last_measurement_t = f.t;
+  s.have_motion = true;
+  s.last_motion = mot;
+  s.last_motion_dt = dt;
   out.timings_ns.filter = ns_since(t_filter);
 
   const auto t_det = SteadyClock::now();

@@ -50,7 +50,7 @@ enum class RedetectPolicy {
 };
 
 struct FeatureConfig {
-  int max_features = 120;       // total over the image
+  int max_features = 100;       // total over the image
   int grid_cols = 8;            // features are kept spread over a grid of cells
   int grid_rows = 5;
   double quality_level = 0.01;  // goodFeaturesToTrack, relative to the cell's best corner
@@ -63,7 +63,13 @@ struct FeatureConfig {
 };
 
 struct TrackerConfig {
-  int window_px = 11;           // pyramidal LK window (square, odd)
+  // Track on the image halved by 2x2 averaging (752x480 -> 376x240): a quarter
+  // of the pixels to filter, and each window covers twice the floor. Pixel
+  // coordinates in and out of the odometer stay those of the full image.
+  // Applies only to images at least half_resolution_min_width wide.
+  bool half_resolution = true;
+  int half_resolution_min_width = 640;
+  int window_px = 11;           // pyramidal LK window (square, odd), in tracked-image pixels
   int levels = 2;               // pyramid levels above the full image (paper: 3)
   int max_iterations = 10;
   double epsilon_px = 0.03;
@@ -72,6 +78,11 @@ struct TrackerConfig {
   double max_klt_error = 30.0;      // mean absolute intensity residual per pixel
   // LK's minimum-eigenvalue test (OpenCV units): drops points on flat image patches.
   double min_eigen_threshold = 1e-4;
+  // Start LK from where the last motion (constant velocity) and the new
+  // attitude and height put each point; then fewer levels are needed (when
+  // fewer than half the points track, LK searches again over all levels).
+  bool predict_motion = true;
+  int levels_with_prediction = 0;
 };
 
 struct MsacConfig {

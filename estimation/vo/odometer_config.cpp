@@ -10,6 +10,8 @@ OdometerConfig OdometerConfig::paper_plain() {
   c.features.max_features = 150;
   c.features.min_distance_px = 10.0;
   c.features.block_size = 3;
+  c.tracker.half_resolution = false;
+  c.tracker.predict_motion = false;
   c.tracker.window_px = 21;
   c.tracker.levels = 3;
   c.tracker.max_iterations = 30;

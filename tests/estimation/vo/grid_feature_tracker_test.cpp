@@ -70,6 +70,34 @@ TEST_CASE("Pyramidal LK recovers a known sub-pixel shift") {
   CHECK(good >= n * 9 / 10);
 }
 
+TEST_CASE("On a halved 752x480 image the tracker still reports full-image pixels of a known shift") {
+  FeatureConfig fc;
+  TrackerConfig tc;
+  tc.half_resolution = true;
+  GridFeatureTracker t(fc, tc, 752, 480);
+  const cv::Mat big = testing::procedural_texture(1024, 8);
+  const cv::Mat a = big(cv::Rect(0, 0, 752, 480)).clone();
+  const cv::Mat b = shifted(a, 5.0, -3.0);
+  t.track(a);
+  t.end_frame({});
+  for (const auto& p : t.points()) {  // full-image coordinates, anywhere in the frame
+    CHECK(p.x >= 0.0f);
+    CHECK(p.x < 752.0f);
+    CHECK(p.y < 480.0f);
+  }
+  float max_x = 0.0f;
+  for (const auto& p : t.points()) max_x = std::max(max_x, p.x);
+  CHECK(max_x > 600.0f);
+  const int n = t.track(b);
+  REQUIRE(n > 60);
+  int good = 0;
+  for (int i = 0; i < n; ++i) {
+    const cv::Point2f d = t.cur_matched()[static_cast<std::size_t>(i)] - t.prev_matched()[static_cast<std::size_t>(i)];
+    if (std::abs(d.x - 5.0f) < 0.15f && std::abs(d.y + 3.0f) < 0.15f) ++good;
+  }
+  CHECK(good >= n * 9 / 10);
+}
+
 TEST_CASE("Lost features are replaced only in the cells that lack them") {
   FeatureConfig fc;
   fc.max_features = 80;

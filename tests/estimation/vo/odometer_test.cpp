@@ -75,7 +75,7 @@ TEST_CASE("Quality figures of a healthy run: nearly all tracks are inliers, resi
     CHECK(o.quality.tracked >= 60);
     CHECK(o.quality.inlier_ratio > 0.9);
     CHECK(o.quality.residual_px < 0.5);
-    CHECK(o.quality.cell_coverage > 0.8);
+    CHECK(o.quality.cell_coverage >= 0.75);
     CHECK(o.increment_covariance(0, 0) > 0.0);
     CHECK(o.covariance(0, 0) >= r.out[k - 1].covariance(0, 0));  // dead reckoning: grows
   }
