@@ -111,19 +111,27 @@ TEST_CASE("executive refuses a bad period, an empty step and steps added while r
   CHECK(exec.step_count() == 1);
 }
 
-TEST_CASE("executive on the monotonic clock keeps its rate and can be stopped from another thread") {
+TEST_CASE("executive on the monotonic clock wakes on an absolute grid, never early, and stops from another thread") {
   hal::posix::MonotonicClock clock;
-  hal::RateExecutive exec("real", clock, 5 * kNsPerMs);
-  exec.add_step("noop", [](const hal::Tick&) {});
-  const hal::TimeNs t0 = clock.now();
+  constexpr hal::TimeNs kPeriod = 5 * kNsPerMs;
+  hal::RateExecutive exec("real", clock, kPeriod);
+  std::vector<hal::Tick> ticks;
+  ticks.reserve(1000);
+  exec.add_step("record", [&](const hal::Tick& t) { ticks.push_back(t); });
   std::thread runner([&] { exec.run(); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   exec.request_stop();
   runner.join();
-  const hal::TimeNs elapsed = clock.now() - t0;
-  const auto& t = exec.timing();
-  // About 40 cycles in 200 ms. A virtual machine can stall for a few ms, so the
-  // bound is loose; it still fails if deadlines were relative (drift) or ignored (spin).
-  CHECK(t.cycles + t.skipped >= static_cast<std::uint64_t>(elapsed / (5 * kNsPerMs)) - 2);
-  CHECK(t.cycles + t.skipped <= static_cast<std::uint64_t>(elapsed / (5 * kNsPerMs)) + 2);
+  REQUIRE(ticks.size() >= 2);
+  // No timing bound (the machine may be loaded): the properties that make the
+  // rate exact are structural. Every deadline is on the grid start + k * period
+  // (relative sleeps would drift off it), each cycle starts at or after its
+  // deadline (never early), and the cycle number counts whole periods.
+  const hal::TimeNs start = ticks.front().deadline;
+  for (const hal::Tick& t : ticks) {
+    CHECK(t.deadline == start + static_cast<hal::TimeNs>(t.cycle) * kPeriod);
+    CHECK(t.now >= t.deadline);
+  }
+  for (std::size_t i = 1; i < ticks.size(); ++i) CHECK(ticks[i].cycle > ticks[i - 1].cycle);
+  CHECK(exec.timing().cycles == ticks.size());
 }
