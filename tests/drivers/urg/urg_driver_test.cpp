@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "drivers/urg/urg_driver.hpp"
 #include "hal/posix/monotonic_clock.hpp"
@@ -286,4 +287,42 @@ TEST_CASE("the driver thread stops within 100 ms, streaming or waiting for a dev
     CHECK(dt < std::chrono::milliseconds(100));
     CHECK(d.status().fault(UrgFault::kOpenFailed) >= 1u);
   }
+}
+
+TEST_CASE("scan stamps follow a drifting sensor clock across its 24-bit wrap") {
+  Rig rig([](hal::sim::UrgEmulatorConfig& c) {
+    c.clock_start_ms = 0xFFFFFFu - 1500u;  // wraps 1.5 s after power-up
+    c.clock_drift_ppm = 1000.0;            // sensor clock 1 ms/s fast
+  });
+  rig.start();
+  std::vector<LaserScan> scans;
+  scans.reserve(80);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(6500);
+  LaserScan s;
+  while (std::chrono::steady_clock::now() < end) {
+    while (rig.ring.try_pop(s)) scans.push_back(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const UrgStatus st = rig.driver->status();
+  REQUIRE(scans.size() > 40u);
+  REQUIRE(scans.front().sensor_time_ms > 0xFFF000u);  // before the wrap ...
+  REQUIRE(scans.back().sensor_time_ms < 0x100000u);   // ... and after it
+  CHECK(st.fault(UrgFault::kClockJump) == 0u);
+  // Sensor fast: the host-minus-sensor offset shrinks, about -1000 ppm.
+  CHECK(st.clock_drift_ppm < -400.0);
+  CHECK(st.clock_drift_ppm > -1600.0);
+  // Each stamp lands near the host time at which the emulator took that
+  // sensor timestamp (the transport delay's minimum is all that is left).
+  const auto times = rig.emu->scan_times();
+  std::size_t compared = 0;
+  for (std::size_t i = 30; i < scans.size(); ++i) {
+    for (const auto& [ms, host] : times) {
+      if (ms != scans[i].sensor_time_ms) continue;
+      CHECK(std::abs(scans[i].stamp_ns - host) < 15 * hal::kNsPerMs);
+      ++compared;
+      break;
+    }
+    if (i > 0) CHECK(scans[i].stamp_ns > scans[i - 1].stamp_ns);
+  }
+  CHECK(compared > 5u);
 }
