@@ -109,13 +109,14 @@ void UrgDriver::run() noexcept {
       continue;
     }
     decoder_.reset();
+    lost_ = false;
     rx_pos_ = rx_len_ = 0;
     scan_clock_.reset();  // the sensor may have been power-cycled
     if (handshake()) {
       connects_.fetch_add(1, std::memory_order_relaxed);
       stream();
     }
-    if (!stop_.load(std::memory_order_relaxed) && port_.is_open()) {
+    if (!stop_.load(std::memory_order_relaxed) && port_.is_open() && !lost_) {
       // Leave the device quiet (it may still be streaming), then let go.
       send("QT");
     }
@@ -137,7 +138,9 @@ bool UrgDriver::send(std::string_view body) noexcept {
   const std::size_t n = scip_encode_command(body, buf, sizeof buf);
   const hal::SerialResult r = port_.write_all(reinterpret_cast<const std::uint8_t*>(buf), n, config_.reply_timeout);
   if (!r.ok()) {
-    count(r.error == hal::SerialError::kDisconnected ? UrgFault::kDisconnected : UrgFault::kWriteFailed);
+    const bool gone = r.error == hal::SerialError::kDisconnected;
+    count(gone ? UrgFault::kDisconnected : UrgFault::kWriteFailed);
+    lost_ = lost_ || gone;
     return false;
   }
   return true;
@@ -163,6 +166,7 @@ UrgDriver::Wait UrgDriver::next_reply(hal::TimeNs deadline) noexcept {
     }
     if (r.error == hal::SerialError::kTimeout) continue;
     count(UrgFault::kDisconnected);
+    lost_ = true;
     return Wait::kLost;
   }
 }

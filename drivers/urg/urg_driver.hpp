@@ -137,6 +137,7 @@ class UrgDriver {
   std::size_t rx_len_ = 0;
   hal::TimeNs rx_time_ = 0;
   std::uint64_t sequence_ = 0;
+  bool lost_ = false;  // the port reported the device gone: do not talk to it
 
   std::atomic<bool> stop_{false};
   std::atomic<UrgState> state_{UrgState::kStopped};

@@ -200,6 +200,7 @@ TEST_CASE("a scanner that disappears and comes back is reopened and restarted") 
   CHECK(rig.wait_scans(2));
   const UrgStatus st = rig.driver->status();
   CHECK(st.fault(UrgFault::kOpenFailed) >= 1u);  // the path was gone for a while
+  CHECK(st.fault(UrgFault::kDisconnected) == 1u);  // counted once, not again by a goodbye QT
   CHECK(rig.emu->power_ups() == 2u);
 }
 
