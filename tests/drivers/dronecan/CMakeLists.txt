@@ -7,3 +7,5 @@ if(NOT CMAKE_CROSSCOMPILING)
   mav_executable(make_dronecan_seeds SOURCES make_seeds.cpp DEPS mav_emu_dronecan)
 endif()
 mav_benchmark(dronecan_bench SOURCES dronecan_bench.cpp DEPS mav_dronecan mav_emu_dronecan)
+# Its own program: it replaces the global allocation functions.
+mav_test(test_dronecan_alloc SOURCES dronecan_alloc_test.cpp DEPS mav_dronecan)

@@ -208,7 +208,7 @@ TimeNs V4l2CameraEmulator::next_event_locked() const {
 int V4l2CameraEmulator::ioctl(int fd, unsigned long request, void* arg) {
   std::lock_guard lock(mu_);
   ++counters_.ioctls;
-  log_.push_back(request);
+  if (log_.size() < kMaxLog) log_.push_back(request);  // bounded: a long simulation must not grow it
   return ioctl_locked(fd, request, arg);
 }
 

@@ -88,7 +88,9 @@ class V4l2CameraEmulator final : public hal::posix::VideoSyscalls {
   void disconnect();
   void reconnect();
   CameraEmulatorCounters counters() const;
-  // The ioctl requests seen, in order (for tests of the call sequence).
+  // The ioctl requests seen, in order (for tests of the call sequence); the
+  // first kMaxLog after the last clear.
+  static constexpr std::size_t kMaxLog = 4096;
   std::vector<unsigned long> ioctl_log() const;
   void clear_ioctl_log();
   TimeNs exposure() const;
