@@ -293,3 +293,18 @@ TEST_CASE("reset() restarts from the given pose") {
   CHECK(o.yaw == 0.5);
   CHECK(o.z == 1.0);
 }
+
+TEST_CASE("752x480 camera with a strong barrel distortion: the default (halved image) tracks within 3 mm") {
+  const CameraModel cam = full_camera();
+  const Eigen::Isometry3d T = downward_T_BS();
+  FloorRenderer big(cam, T, procedural_texture(1024, 23), 0.002);
+  static const std::vector<SequenceFrame> seq = smooth_flight(30, 20.0, 0.5);
+  RunOptions opt;
+  opt.feed_yaw = false;
+  const RunResult r = run_sequence(cam, T, big, seq, OdometerConfig::defaults(), opt);
+  CHECK(r.valid == 29);
+  CHECK(r.path_length > 0.6);
+  CHECK(r.max_pos_err < 0.003);
+  CHECK(r.final_yaw_err < 0.1 * kDeg);
+  for (std::size_t k = 2; k < r.out.size(); ++k) CHECK(r.out[k].quality.inliers >= 50);
+}
