@@ -54,6 +54,9 @@ AttitudeThrustSetpoint PositionController::step(const Reference& ref, const Vehi
   // Inner loop: velocity -> acceleration, with feed-forward and integral.
   const Eigen::Vector3d e_v = v_cmd - est.velocity;
   Eigen::Vector3d a = ref.acceleration + integral_;
+  a.x() += cfg_.drag_ff_xy * ref.velocity.x();
+  a.y() += cfg_.drag_ff_xy * ref.velocity.y();
+  a.z() += cfg_.drag_ff_z * ref.velocity.z();
   a.x() += cfg_.kv_xy * e_v.x();
   a.y() += cfg_.kv_xy * e_v.y();
   a.z() += cfg_.kv_z * e_v.z();

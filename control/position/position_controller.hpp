@@ -3,9 +3,10 @@
 // autopilot tracks roll, pitch, yaw rate and collective thrust (the AscTec
 // ARM7). Position error -> velocity command (limited horizontally and in
 // climb/descent rate) -> acceleration command with the reference acceleration
-// as feed-forward and an integral term with anti-windup -> thrust vector,
-// tilt-limited -> roll, pitch in the yaw frame and thrust scaled by the
-// estimated hover thrust. step() neither allocates nor blocks.
+// (plus the drag of the reference velocity) as feed-forward and an integral
+// term with anti-windup -> thrust vector, tilt-limited -> roll, pitch in the
+// yaw frame and thrust scaled by the estimated hover thrust. step() neither
+// allocates nor blocks.
 #include <Eigen/Core>
 
 #include "control/position/reference_generator.hpp"
@@ -17,6 +18,9 @@ struct PositionControllerConfig {
   double kp_xy = 1.2, kp_z = 1.5;            // position -> velocity [1/s]
   double kv_xy = 2.4, kv_z = 3.0;            // velocity -> acceleration [1/s]
   double ki_xy = 0.4, ki_z = 0.6;            // position error integral [1/s^2]
+  // Linear (rotor and body) drag per unit mass, fed forward on the reference
+  // velocity so that cruising needs no steady position error [1/s].
+  double drag_ff_xy = 0.3, drag_ff_z = 0.4;
   double integral_limit_xy = 1.5;            // [m/s^2] of acceleration
   double integral_limit_z = 2.0;             // [m/s^2]
   double max_speed_xy = 2.0;                 // velocity command limit [m/s]

@@ -6,8 +6,11 @@
 
 namespace control {
 
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
 double wrap_angle(double a) {
-  constexpr double kPi = 3.14159265358979323846;
   a = std::fmod(a + kPi, 2 * kPi);
   if (a <= 0) a += 2 * kPi;
   return a - kPi;
@@ -34,6 +37,7 @@ void ReferenceGenerator::reset_to(const Eigen::Vector3d& p, double yaw) {
   goal_ = p;
   mode_ = Mode::Hold;
   goal_pending_ = false;
+  correction_.setZero();
 }
 
 void ReferenceGenerator::go_to(const Eigen::Vector3d& goal, double yaw) {
@@ -50,6 +54,7 @@ void ReferenceGenerator::go_to(const Eigen::Vector3d& goal, double yaw) {
 
 void ReferenceGenerator::start_segment() {
   goal_pending_ = false;
+  correction_.setZero();
   start_ = ref_.position;
   const Eigen::Vector3d d = goal_ - start_;
   length_ = d.norm();
@@ -64,21 +69,27 @@ void ReferenceGenerator::start_segment() {
   dir_ = d / length_;
   const double v_line = line_limit(dir_, limits_.speed_xy, limits_.climb_rate, limits_.descent_rate);
   a_line_ = line_limit(dir_, limits_.accel_xy, limits_.accel_z, limits_.accel_z);
-  v_peak_ = std::min(v_line, std::sqrt(length_ * a_line_));  // triangular when short
-  t_acc_ = v_peak_ / a_line_;
-  t_cruise_ = (length_ - v_peak_ * v_peak_ / a_line_) / v_peak_;
+  // Acceleration a(t) = a_line sin^2(pi t / t_acc) while speeding up (and its
+  // mirror while slowing down): continuous, zero at both ends, jerk bounded by
+  // pi a_line / t_acc. Its mean is a_line / 2, so t_acc = 2 v_peak / a_line,
+  // and speeding up plus slowing down covers v_peak * t_acc.
+  v_peak_ = std::min(v_line, std::sqrt(length_ * a_line_ / 2));  // no cruise when short
+  t_acc_ = 2 * v_peak_ / a_line_;
+  t_cruise_ = (length_ - v_peak_ * t_acc_) / v_peak_;
   if (t_cruise_ < 0) t_cruise_ = 0;
   mode_ = Mode::Segment;
 }
 
 void ReferenceGenerator::brake() {
   goal_pending_ = false;
+  correction_.setZero();
   v_target_.setZero();
   mode_ = Mode::Velocity;
 }
 
 void ReferenceGenerator::set_velocity(const Eigen::Vector3d& v) {
   goal_pending_ = false;
+  correction_.setZero();
   v_target_ = v;
   const double h = std::hypot(v.x(), v.y());
   if (h > limits_.speed_xy) {
@@ -91,16 +102,19 @@ void ReferenceGenerator::set_velocity(const Eigen::Vector3d& v) {
 
 void ReferenceGenerator::shift(const Eigen::Vector3d& delta) {
   // The vehicle did not move; its estimate did. Move the reference with the
-  // estimate (no step in the error), then head for the goal again: waypoints
-  // are in the world frame, which the reset has just estimated better.
+  // estimate (no step in the error). The goal stays where it is in the world
+  // frame, which the reset has just estimated better: a segment in progress
+  // finishes in the shifted frame (no change of its smooth profile), and a
+  // short segment then corrects by the delta.
   ref_.position += delta;
-  start_ += delta;
   switch (mode_) {
     case Mode::Segment:
-      go_to(goal_, yaw_goal_);  // moving: brakes, then a new segment
+      start_ += delta;
+      goal_ += delta;
+      correction_ -= delta;
       break;
     case Mode::Hold:
-      start_segment();  // at rest: a short segment back to the goal
+      start_segment();  // at rest: a short, smooth segment back to the goal
       break;
     case Mode::Velocity:
       break;  // a pending goal stays pending; a velocity (landing) is frame-free
@@ -161,21 +175,28 @@ const Reference& ReferenceGenerator::step(double dt) {
         s = length_;
         mode_ = Mode::Hold;
       } else if (t < t_acc_) {
-        sdd = a_line_;
-        sd = a_line_ * t;
-        s = 0.5 * a_line_ * t * t;
+        const double w = kPi / t_acc_, sn = std::sin(w * t);
+        sdd = a_line_ * sn * sn;
+        sd = a_line_ * (t / 2 - std::sin(2 * w * t) / (4 * w));
+        s = a_line_ * (t * t / 4 + (std::cos(2 * w * t) - 1) / (8 * w * w));
       } else if (t < t_acc_ + t_cruise_) {
         sd = v_peak_;
         s = 0.5 * v_peak_ * t_acc_ + v_peak_ * (t - t_acc_);
       } else {
-        const double td = t_total - t;  // time left
-        sdd = -a_line_;
-        sd = a_line_ * td;
-        s = length_ - 0.5 * a_line_ * td * td;
+        const double td = t_total - t;  // time left: the mirror image of speeding up
+        const double w = kPi / t_acc_, sn = std::sin(w * td);
+        sdd = -a_line_ * sn * sn;
+        sd = a_line_ * (td / 2 - std::sin(2 * w * td) / (4 * w));
+        s = length_ - a_line_ * (td * td / 4 + (std::cos(2 * w * td) - 1) / (8 * w * w));
       }
       ref_.position = mode_ == Mode::Hold ? goal_ : Eigen::Vector3d(start_ + dir_ * s);
       ref_.velocity = dir_ * sd;
       ref_.acceleration = dir_ * sdd;
+      if (mode_ == Mode::Hold && correction_.squaredNorm() > 0) {
+        goal_ += correction_;  // the reset's correction, now that we are at rest
+        correction_.setZero();
+        start_segment();
+      }
       break;
     }
   }

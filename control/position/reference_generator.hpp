@@ -4,14 +4,17 @@
 // in velocity and acceleration, so the controller never sees a step.
 //
 // Modes:
-//  - go_to(goal): a straight segment with a trapezoidal speed profile, from
-//    rest to rest. If the reference is moving, it brakes first.
+//  - go_to(goal): a straight segment from rest to rest, speed limited, with a
+//    smooth (sin^2) acceleration pulse to speed up and to slow down, so the
+//    feed-forward acceleration has no steps either. If the reference is
+//    moving, it brakes first.
 //  - brake(): decelerate at the acceleration limit, then hold.
 //  - set_velocity(v): ramp to a velocity at the acceleration limit and keep it
 //    (landing descends like this).
 // shift(delta) moves the reference by an estimator's reset delta, so a jump of
 // the estimate leaves the error (estimate - reference) unchanged; the goal
-// stays where it is in the world frame and is approached again smoothly.
+// stays where it is in the world frame: a segment in progress finishes shifted,
+// then a short smooth segment corrects by the delta.
 // step() neither allocates nor blocks.
 #include <Eigen/Core>
 
@@ -21,8 +24,8 @@ struct ReferenceLimits {
   double speed_xy = 1.0;      // [m/s]
   double climb_rate = 0.8;    // [m/s]
   double descent_rate = 0.6;  // [m/s]
-  double accel_xy = 1.0;      // [m/s^2]
-  double accel_z = 0.8;       // [m/s^2]
+  double accel_xy = 1.2;      // peak [m/s^2]
+  double accel_z = 1.0;       // peak [m/s^2]
   double yaw_rate = 0.8;      // [rad/s]
 };
 
@@ -76,6 +79,7 @@ class ReferenceGenerator {
   Eigen::Vector3d dir_ = Eigen::Vector3d::Zero();
   double length_ = 0, v_peak_ = 0, a_line_ = 0, t_acc_ = 0, t_cruise_ = 0, t_seg_ = 0;
   bool goal_pending_ = false;  // go_to() while moving: brake, then start
+  Eigen::Vector3d correction_ = Eigen::Vector3d::Zero();  // resets during a segment, applied at its end
   // Velocity mode.
   Eigen::Vector3d v_target_ = Eigen::Vector3d::Zero();
   double yaw_goal_ = 0;

@@ -1,3 +1,13 @@
 # Closed-loop flights in simulation: the control loop flying the simulated
 # vehicle (firmware/sim wiring) on the virtual clock.
 mav_test(test_integration_flight SOURCES closed_loop_flight_test.cpp DEPS mav_sim_flight)
+target_compile_definitions(test_integration_flight PRIVATE
+  MAV_MISSIONS_DIR="${PROJECT_SOURCE_DIR}/firmware/missions")
+
+# The simulation program on the example missions (host: it writes PNGs).
+if(TARGET fly_sim)
+  add_test(NAME integration_fly_sim_missions
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fly_sim_test.sh $<TARGET_FILE:fly_sim>
+                   ${PROJECT_SOURCE_DIR}/firmware/missions)
+  set_tests_properties(integration_fly_sim_missions PROPERTIES TIMEOUT 120)
+endif()

@@ -71,10 +71,10 @@ TEST_CASE("flight: take-off, a waypoint mission through the hold with captures, 
   for (std::size_t i = 0; i < m.waypoints.size(); ++i) {
     INFO("waypoint " << i);
     CHECK(r.waypoint_error_max[i] >= 0);  // it was held
-    CHECK(r.waypoint_error_max[i] < 0.15);
+    CHECK(r.waypoint_error_max[i] < 0.1);
   }
-  CHECK(r.tracking_rms < 0.1);
-  CHECK(r.tracking_max < 0.2);
+  CHECK(r.tracking_rms < 0.05);
+  CHECK(r.tracking_max < 0.12);
   // One pose-tagged capture per capture waypoint, each close to its waypoint.
   int captures = 0;
   for (const auto& e : r.events) {
@@ -105,9 +105,9 @@ TEST_CASE("flight: the same mission in wind, turbulence and gusts stays within w
   for (std::size_t i = 0; i < m.waypoints.size(); ++i) {
     INFO("waypoint " << i);
     CHECK(r.waypoint_error_max[i] >= 0);
-    CHECK(r.waypoint_error_max[i] < 0.35);
+    CHECK(r.waypoint_error_max[i] < 0.3);
   }
-  CHECK(r.tracking_max < 0.5);
+  CHECK(r.tracking_max < 0.45);
 }
 
 TEST_CASE("flight: a bad mission is rejected before take-off, naming the item, and nothing flies") {
@@ -252,4 +252,22 @@ TEST_CASE("failsafe in flight: a gust pushing toward a wall trips the geofence -
   const FlightResult calm = firmware::sim::fly(m, firmware::sim::default_config());
   check_ended_safe(calm);
   CHECK(calm.latched == FailsafeAction::None);
+}
+
+TEST_CASE("flight: the example missions in firmware/missions load; the good ones fly, the bad one is refused") {
+  const auto json = load_mission_file(MAV_MISSIONS_DIR "/hold_survey.json");
+  const auto plan = load_mission_file(MAV_MISSIONS_DIR "/hold_survey.plan");
+  const auto bad = load_mission_file(MAV_MISSIONS_DIR "/bad_outside_hold.json");
+  INFO(json.error << " / " << plan.error << " / " << bad.error);
+  REQUIRE(json.ok);
+  REQUIRE(plan.ok);
+  REQUIRE(bad.ok);  // well-formed; validation refuses it
+  CHECK(json.mission.waypoints.size() == 7);
+  CHECK(plan.mission.waypoints.size() == 4);
+  const FlightResult r = firmware::sim::fly(plan.mission, firmware::sim::default_config());
+  check_ended_safe(r);
+  CHECK(r.captures == 3);
+  CHECK_THAT(firmware::sim::fly(bad.mission, firmware::sim::default_config()).start_error,
+             Contains("waypoint 1: field 'z'"));
+  CHECK_FALSE(load_mission_file(MAV_MISSIONS_DIR "/no_such_file.json").ok);
 }

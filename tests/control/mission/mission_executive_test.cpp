@@ -102,7 +102,7 @@ TEST_CASE("executive: arming idles the motors for arming_s, then the take-off re
   b.step();
   CHECK(b.exec.phase() == FlightPhase::TakingOff);
   double last_z = b.exec.step(b.now, b.est, b.health).reference.position.z();
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < 200; ++i) {
     const auto& out = b.step();
     CHECK(out.reference.position.z() >= last_z);
     CHECK(out.reference.position.z() - last_z <= b.exec.config().limits.climb_rate * 0.005 + 1e-9);

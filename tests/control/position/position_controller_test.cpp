@@ -132,3 +132,15 @@ TEST_CASE("yaw rate follows the yaw error the short way and is limited") {
   const auto big = c.step(hold(Vector3d(0, 0, 1), 2.0), at(Vector3d(0, 0, 1), 0.0), 0.005, false);
   CHECK(big.yaw_rate == Approx(c.config().max_yaw_rate));
 }
+
+TEST_CASE("the drag of the reference velocity is fed forward") {
+  PositionControllerConfig cfg;
+  cfg.drag_ff_xy = 0.3;
+  PositionController c(cfg);
+  Reference r = hold(Vector3d(0, 0, 1));
+  r.velocity = Vector3d(1.0, 0, 0);
+  auto e = at(Vector3d(0, 0, 1));
+  e.velocity = Vector3d(1.0, 0, 0);  // on the reference: only feed-forward acts
+  c.step(r, e, 0.005, false);
+  CHECK(c.status().accel_command.x() == Approx(0.3));
+}

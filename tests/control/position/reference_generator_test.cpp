@@ -10,13 +10,13 @@ using Eigen::Vector3d;
 namespace {
 struct Trace {
   double max_speed_xy = 0, max_vz_up = 0, max_vz_down = 0, max_acc_xy = 0, max_acc_z = 0;
-  double max_pos_jump = 0, max_vel_jump = 0;
+  double max_pos_jump = 0, max_vel_jump = 0, max_acc_step = 0;
   int steps = 0;
 };
 
 Trace run_until_settled(ReferenceGenerator& g, double dt, int max_steps = 100000) {
   Trace t;
-  Vector3d p_prev = g.current().position, v_prev = g.current().velocity;
+  Vector3d p_prev = g.current().position, v_prev = g.current().velocity, a_prev = g.current().acceleration;
   for (int i = 0; i < max_steps; ++i) {
     const auto& r = g.step(dt);
     t.max_speed_xy = std::max(t.max_speed_xy, std::hypot(r.velocity.x(), r.velocity.y()));
@@ -26,8 +26,10 @@ Trace run_until_settled(ReferenceGenerator& g, double dt, int max_steps = 100000
     t.max_acc_z = std::max(t.max_acc_z, std::abs(r.acceleration.z()));
     t.max_pos_jump = std::max(t.max_pos_jump, (r.position - p_prev).norm());
     t.max_vel_jump = std::max(t.max_vel_jump, (r.velocity - v_prev).norm());
+    t.max_acc_step = std::max(t.max_acc_step, (r.acceleration - a_prev).norm());
     p_prev = r.position;
     v_prev = r.velocity;
+    a_prev = r.acceleration;
     ++t.steps;
     if (g.settled()) break;
   }
@@ -56,12 +58,14 @@ TEST_CASE("a segment ends exactly at the goal, at rest, within the speed and acc
   // No step: each 5 ms moves the reference at most by speed * dt.
   CHECK(t.max_pos_jump <= std::hypot(lim.speed_xy, lim.climb_rate) * dt + 1e-9);
   CHECK(t.max_vel_jump <= std::hypot(lim.accel_xy, lim.accel_z) * dt + 1e-9);
-  // The profile is a trapezoid on the limiting axis: the climb (2 m at 0.5 m/s)
-  // must take at least 4 s.
+  // The climb (2 m at 0.5 m/s) is the limiting axis: it takes at least 4 s.
   CHECK(t.steps * dt >= 4.0);
+  // The acceleration is continuous too: no step larger than the jerk bound
+  // pi * a / t_acc allows in one step.
+  CHECK(t.max_acc_step < 0.02);
 }
 
-TEST_CASE("a short segment peaks below the speed limit (triangular profile)") {
+TEST_CASE("a short segment peaks below the speed limit (no cruise)") {
   ReferenceLimits lim;
   lim.speed_xy = 2.0;
   lim.accel_xy = 1.0;
@@ -69,9 +73,10 @@ TEST_CASE("a short segment peaks below the speed limit (triangular profile)") {
   g.reset_to(Vector3d(0, 0, 1), 0);
   g.go_to(Vector3d(1, 0, 1), 0);
   const Trace t = run_until_settled(g, 0.001);
-  // L = 1 m, a = 1: v_peak = sqrt(L a) = 1 m/s, total time 2 s.
-  CHECK(t.max_speed_xy == Approx(1.0).margin(2e-3));
-  CHECK(t.steps * 0.001 == Approx(2.0).margin(5e-3));
+  // L = 1 m, peak a = 1: v_peak = sqrt(L a / 2) = 0.707 m/s, 2 x t_acc = 4 v_peak / a = 2.83 s.
+  CHECK(t.max_speed_xy == Approx(std::sqrt(0.5)).margin(2e-3));
+  CHECK(t.max_acc_xy == Approx(1.0).margin(1e-3));
+  CHECK(t.steps * 0.001 == Approx(4 * std::sqrt(0.5)).margin(5e-3));
 }
 
 TEST_CASE("go_to while moving brakes first, so the velocity stays continuous") {
@@ -112,8 +117,9 @@ TEST_CASE("an estimator reset shifts the reference by the delta, then re-plans s
   g.shift(delta);
   CHECK((g.current().position - (before + delta)).norm() < 1e-12);
   const Trace t = run_until_settled(g, 0.005);
-  // No velocity step across the reset, none afterwards.
+  // No velocity or acceleration step across the reset, none afterwards.
   CHECK(t.max_vel_jump <= std::hypot(g.limits().accel_xy, g.limits().accel_z) * 0.005 + 1e-9);
+  CHECK(t.max_acc_step < 0.02);
   CHECK((g.current().position - Vector3d(4, 0, 1)).norm() < 1e-9);
 }
 

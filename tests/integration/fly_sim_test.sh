@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# fly_sim, as scripts/fly-sim runs it, on the example missions: flies both
+# formats to a landing and writes every output; refuses the bad mission.
+#   fly_sim_test.sh FLY_SIM MISSIONS_DIR
+set -u
+bin="$1"; missions="$2"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+for m in hold_survey.json hold_survey.plan; do
+  log="$("$bin" "$missions/$m" --out "$out/$m")" || fail "$m: exit $? ($log)"
+  grep -q "final phase disarmed, landed, wall hits 0" <<<"$log" || fail "$m: $log"
+  for f in flight.csv truth.tum events.csv plot.png; do
+    [ -s "$out/$m/$f" ] || fail "$m: no $f"
+  done
+  head -c 8 "$out/$m/plot.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || fail "$m: plot.png is not a PNG"
+  rows=$(($(wc -l <"$out/$m/flight.csv") - 1))
+  [ "$rows" -gt 500 ] || fail "$m: only $rows flight samples"
+done
+[ "$(grep -c ',capture,' "$out/hold_survey.json/events.csv")" -eq 5 ] || fail "json: expected 5 captures"
+[ "$(grep -c ',capture,' "$out/hold_survey.plan/events.csv")" -eq 3 ] || fail "plan: expected 3 captures"
+
+"$bin" "$missions/hold_survey.json" --wind --seed 3 --out "$out/wind" >/dev/null || fail "windy flight did not end safe"
+"$bin" "$missions/hold_survey.json" --fault height-lost@20 --out "$out/fault" >"$out/fault.log" || fail "height-lost flight did not end safe"
+grep -q "failsafe: land-here (height-lost)" "$out/fault.log" || fail "height-lost: $(cat "$out/fault.log")"
+
+err="$("$bin" "$missions/bad_outside_hold.json" --out "$out/bad" 2>&1)"
+rc=$?
+[ "$rc" -eq 2 ] || fail "bad mission: exit $rc, expected 2"
+grep -q "refused before take-off: mission rejected: waypoint 1: field 'z'" <<<"$err" || fail "bad mission: $err"
+[ ! -e "$out/bad/flight.csv" ] || fail "bad mission wrote a flight"
+"$bin" "$missions/hold_survey.json" --fault nonsense@1 >/dev/null 2>&1 && fail "a bad --fault was accepted"
+echo "ok"
