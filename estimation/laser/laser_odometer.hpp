@@ -1,0 +1,92 @@
+#pragma once
+// Scan-matching laser odometry: x, y and yaw of the body in the odometry frame
+// (the level body frame of the first scan), from consecutive scans matched
+// against a keyframe (matching every scan to the previous one would add each
+// scan's noise to the drift; a keyframe is kept until the vehicle has moved
+// enough that overlap falls).
+//
+// Each result says whether it is a measurement and, if not, why; and when a
+// long wall leaves one direction unobservable it says so and its covariance
+// grows along that direction. No allocation after construction.
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "estimation/laser/scan_matcher.hpp"
+#include "estimation/laser/scan_points.hpp"
+
+namespace estimation::laser {
+
+enum class LaserReason : std::uint8_t {
+  ok,
+  first_scan,          // the first scan: it becomes the keyframe, pose is the start pose
+  too_few_points,      // not enough valid ranges (a blocked or unplugged scanner)
+  no_overlap,          // too few correspondences with the keyframe
+  not_converged,       // ICP did not settle
+  bad_residual,        // settled, but the residual is too large (moving clutter, wrong match)
+  jump,                // the match is far from the motion prediction
+};
+const char* to_string(LaserReason reason);
+
+struct LaserOdometerConfig {
+  ScanGeometry geometry;
+  MatcherConfig matcher;
+  int min_points = 40;
+  double min_overlap = 0.5;          // fraction of the current scan's points that fit the keyframe
+  double max_rms = 0.05;             // [m]
+  double max_jump_m = 0.5;           // from the prediction, per scan
+  double max_jump_rad = 0.35;
+  double keyframe_distance = 0.3;    // [m] from the keyframe
+  double keyframe_angle = 0.17;      // [rad]
+  double keyframe_overlap = 0.75;    // new keyframe when the fitting fraction drops below
+};
+
+struct LaserOdometryResult {
+  bool valid = false;
+  LaserReason reason = LaserReason::first_scan;
+  TimeNs t = 0;
+  Pose2 pose;                                   // body in the odometry frame
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of pose (x, y, yaw), grows with distance
+  Pose2 increment;                              // since the previous valid scan, in the previous body frame
+  // A conservative bound: the sum of this and the previous match's covariance
+  // (both are relative to keyframes, so consecutive increments are correlated).
+  Eigen::Matrix3d increment_covariance = Eigen::Matrix3d::Zero();
+  int points = 0;
+  int correspondences = 0;
+  double overlap = 0.0;
+  double rms_residual = 0.0;
+  int iterations = 0;
+  bool degenerate = false;
+  Eigen::Vector2d unobservable_direction = Eigen::Vector2d::Zero();  // unit, odometry frame
+  bool new_keyframe = false;
+};
+
+class LaserOdometer {
+ public:
+  explicit LaserOdometer(LaserOdometerConfig config = {});
+
+  // roll, pitch: the body's attitude at the scan time [rad].
+  LaserOdometryResult process(const ScanView& scan, double roll, double pitch);
+  // Starts again from `pose` with the next scan as the keyframe.
+  void reset(const Pose2& pose = {});
+
+  const LaserOdometerConfig& config() const noexcept { return config_; }
+
+ private:
+  void take_keyframe(const Pose2& pose, const Eigen::Matrix3d& covariance);
+
+  LaserOdometerConfig config_;
+  ScanMatcher matcher_;
+  LevelPoints current_;
+  Pose2 start_pose_;
+  bool has_keyframe_ = false;
+  Pose2 keyframe_pose_;
+  Eigen::Matrix3d keyframe_cov_ = Eigen::Matrix3d::Zero();
+  Pose2 last_pose_;
+  Eigen::Matrix3d last_cov_ = Eigen::Matrix3d::Zero();
+  Pose2 velocity_increment_;  // last increment, in the body frame: the motion prediction
+  Eigen::Matrix3d last_match_cov_ = Eigen::Matrix3d::Zero();
+  TimeNs last_t_ = 0;
+};
+
+}  // namespace estimation::laser

@@ -1,0 +1,102 @@
+#include "estimation/laser/laser_odometer.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "synthetic_world.hpp"
+
+using namespace estimation::laser;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr TimeNs kScanPeriod = 100'000'000;  // 10 Hz
+
+ScanView view(const std::vector<float>& r, TimeNs t) {
+  const laser_test::UrgModel m;
+  return ScanView{t, r, m.angle_min, m.angle_increment};
+}
+
+// A path through the room: an arc at about 0.3 m/s, turning 1.5 degrees a scan.
+Pose2 path(int k) {
+  const double s = 0.03 * k;
+  return Pose2{2.8 + 1.2 * std::sin(s / 1.2), 1.4 + 1.2 * (1 - std::cos(s / 1.2)), 0.2 + 1.5 * kDeg * k};
+}
+
+}  // namespace
+
+TEST_CASE("laser odometry follows a 3 m path through the room with centimetre drift on noisy scans") {
+  const auto world = laser_test::room();
+  LaserOdometer odo;
+  const Pose2 start = path(0);
+  odo.reset(Pose2{0, 0, 0});
+  LaserOdometryResult r;
+  int keyframes = 0;
+  for (int k = 0; k <= 100; ++k) {
+    const Pose2 p = path(k);
+    const auto ranges = laser_test::scan(world, p.x, p.y, p.yaw, 0.01, 100 + static_cast<unsigned>(k));
+    r = odo.process(view(ranges, k * kScanPeriod), 0, 0);
+    INFO("scan " << k << ": " << to_string(r.reason) << ", overlap " << r.overlap << ", rms " << r.rms_residual);
+    REQUIRE(r.valid);
+    if (r.new_keyframe) ++keyframes;
+  }
+  const Pose2 truth = between(start, path(100));  // odometry frame = the first body frame
+  CHECK(std::hypot(r.pose.x - truth.x, r.pose.y - truth.y) < 0.03);
+  CHECK(std::abs(wrap_angle(r.pose.yaw - truth.yaw)) < 0.5 * kDeg);
+  CHECK(keyframes > 3);     // keyframes were renewed along the way
+  CHECK(keyframes < 60);    // but not on every scan
+  CHECK(std::sqrt(r.covariance(0, 0)) > 1e-4);  // uncertainty grew with distance
+}
+
+TEST_CASE("laser odometry reports an unplugged scanner and resumes from the predicted pose") {
+  const auto world = laser_test::room();
+  LaserOdometer odo;
+  std::vector<float> dead(769, 0.0f);
+  CHECK(odo.process(view(dead, 0), 0, 0).reason == LaserReason::too_few_points);
+  for (int k = 0; k < 5; ++k) {
+    const Pose2 p = path(k);
+    REQUIRE(odo.process(view(laser_test::scan(world, p.x, p.y, p.yaw), k * kScanPeriod), 0, 0).valid);
+  }
+  const LaserOdometryResult gone = odo.process(view(dead, 5 * kScanPeriod), 0, 0);
+  CHECK_FALSE(gone.valid);
+  CHECK(gone.reason == LaserReason::too_few_points);
+  const Pose2 p6 = path(6);
+  const LaserOdometryResult back = odo.process(view(laser_test::scan(world, p6.x, p6.y, p6.yaw), 6 * kScanPeriod), 0, 0);
+  CHECK(back.valid);
+  const Pose2 truth = between(path(0), p6);
+  CHECK(std::hypot(back.pose.x - truth.x, back.pose.y - truth.y) < 0.01);
+}
+
+TEST_CASE("laser odometry refuses a scan from somewhere else instead of jumping") {
+  const auto world = laser_test::room();
+  LaserOdometer odo;
+  for (int k = 0; k < 4; ++k) {
+    const Pose2 p = path(k);
+    REQUIRE(odo.process(view(laser_test::scan(world, p.x, p.y, p.yaw), k * kScanPeriod), 0, 0).valid);
+  }
+  const Pose2 before = odo.process(view(laser_test::scan(world, path(4).x, path(4).y, path(4).yaw), 4 * kScanPeriod), 0, 0).pose;
+  // A scan taken 3 m away and turned 90 degrees (a wrong scan, or a kidnap).
+  const LaserOdometryResult r = odo.process(view(laser_test::scan(world, 6.5, 3.5, 1.8), 5 * kScanPeriod), 0, 0);
+  CHECK_FALSE(r.valid);
+  CHECK(r.reason != LaserReason::ok);
+  CHECK(std::hypot(r.pose.x - before.x, r.pose.y - before.y) < 0.1);  // the prediction, not the far pose
+}
+
+TEST_CASE("laser odometry in a corridor flags the direction it cannot see, in the odometry frame") {
+  const auto world = laser_test::corridor();
+  LaserOdometer odo;
+  // Body turned 90 degrees: the corridor runs along the odometry frame's... body y axis.
+  LaserOdometryResult r;
+  for (int k = 0; k < 5; ++k) r = odo.process(view(laser_test::scan(world, 0.03 * k, 0, 0.5 * kDeg * k), k * kScanPeriod), 0, 0);
+  REQUIRE(r.valid);
+  CHECK(r.degenerate);
+  CHECK(std::abs(r.unobservable_direction.x()) > 0.99);
+  CHECK(r.covariance(0, 0) > 10.0);
+  CHECK(r.covariance(1, 1) < 0.01);
+}
+
+TEST_CASE("laser reasons have names") {
+  CHECK(std::string(to_string(LaserReason::too_few_points)) == "too few valid ranges");
+  CHECK(std::string(to_string(LaserReason::jump)) == "match far from the motion prediction");
+}
