@@ -20,6 +20,14 @@ if(MAV_WERROR)
   list(APPEND MAV_WARNINGS -Werror)
 endif()
 
+# ccache, when installed, makes a rebuild in another clone of the tree
+# (CI's) nearly free; scripts/build sets CCACHE_BASEDIR so paths are relative.
+find_program(MAV_CCACHE ccache)
+if(MAV_CCACHE)
+  set(CMAKE_C_COMPILER_LAUNCHER ${MAV_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${MAV_CCACHE})
+endif()
+
 # Compile and link flags for the sanitizer builds.
 set(MAV_SAN_FLAGS "")
 if(MAV_SANITIZE STREQUAL "address")
@@ -112,6 +120,8 @@ endfunction()
 
 # Tests labelled "lockfree" also run under ThreadSanitizer: this target builds just them.
 add_custom_target(lockfree_tests)
+# Every test program and what the tests run (the sanitizer builds build only this).
+add_custom_target(all_tests)
 # Every libFuzzer target (MAV_FUZZ=ON); scripts/fuzz builds just these.
 add_custom_target(fuzzers)
 
@@ -129,6 +139,7 @@ function(mav_test name)
   add_executable(${name} ${A_SOURCES} $<TARGET_OBJECTS:mav_catch_main>)
   _mav_common(${name})
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${A_DEPS})
+  add_dependencies(all_tests ${name})
   if("lockfree" IN_LIST A_LABELS)
     add_dependencies(lockfree_tests ${name})
   endif()

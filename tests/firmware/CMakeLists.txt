@@ -2,6 +2,7 @@ add_test(NAME firmware_onboard_lifecycle
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onboard_lifecycle_test.sh
                  $<TARGET_FILE:inspection-mav> ${MAV_TARGET} ${CMAKE_CROSSCOMPILING_EMULATOR})
 set_tests_properties(firmware_onboard_lifecycle PROPERTIES TIMEOUT 120)
+add_dependencies(all_tests inspection-mav)
 if(CMAKE_CROSSCOMPILING)
   add_test(NAME firmware_flight_image_is_static_i386_elf
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/static_elf_test.sh $<TARGET_FILE:inspection-mav>)
