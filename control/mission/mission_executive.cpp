@@ -1,6 +1,7 @@
 #include "control/mission/mission_executive.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace control {
