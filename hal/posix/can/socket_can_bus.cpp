@@ -165,7 +165,8 @@ CanError SocketCanBus::send(const CanFrame& frame, TimeNs timeout) {
 
 CanError SocketCanBus::receive(CanFrame& out, TimeNs timeout) {
   if (fd_ < 0) return CanError::not_open;
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  bool waited = false;
+  for (;;) {
     can_frame raw{};
     const ssize_t n = sys_.read(fd_, &raw, sizeof raw);
     if (n == static_cast<ssize_t>(sizeof raw)) {
@@ -193,10 +194,11 @@ CanError SocketCanBus::receive(CanFrame& out, TimeNs timeout) {
       last_errno_ = EIO;
       return CanError::io;
     }
-    if (errno != EAGAIN || attempt == 1) return fail(errno);
+    if (errno != EAGAIN) return fail(errno);
+    if (waited) return CanError::timeout;
     if (const CanError e = wait(POLLIN, timeout); e != CanError::ok) return e;
+    waited = true;
   }
-  return CanError::timeout;
 }
 
 }  // namespace hal::posix

@@ -1,6 +1,8 @@
 // The SocketCAN backend against a fake of the kernel's CAN layer: each system
 // call step, timeouts, filters, timestamps, and an interface that goes down,
 // vanishes and comes back.
+#include <linux/can/error.h>
+
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <thread>
@@ -229,4 +231,18 @@ TEST_CASE("two sockets on one interface hear each other's frames, not their own"
   CHECK(a.receive(out, 0) == CanError::timeout);
   REQUIRE(b.receive(out, 0) == CanError::ok);
   CHECK(out.id == 0x99u);
+}
+
+TEST_CASE("error frames are never handed out: the next data frame is returned instead") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(bus.open("can0") == CanError::ok);
+  k.inject("can0", raw_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, {0, 0, 0, 0, 0, 0, 0, 0}));
+  k.inject("can0", raw_frame(0x55 | CAN_EFF_FLAG, {5}));
+  CanFrame out;
+  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  CHECK(out.id == 0x55u);
+  k.inject("can0", raw_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, {0, 0, 0, 0, 0, 0, 0, 0}));
+  CHECK(bus.receive(out, 0) == CanError::timeout);
 }
