@@ -46,7 +46,10 @@ RealtimeResult configure_realtime_thread(const RealtimeConfig& config, const Rea
       report_once(Refusal::kMlock, report, std::string("mlockall refused: ") + std::strerror(errno));
     }
   }
-  if (config.cpu >= 0) {
+  if (config.cpu >= CPU_SETSIZE) {
+    report_once(Refusal::kAffinity, report,
+                "CPU affinity " + std::to_string(config.cpu) + " refused: beyond CPU_SETSIZE");
+  } else if (config.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(config.cpu, &set);
