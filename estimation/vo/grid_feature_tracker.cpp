@@ -82,6 +82,19 @@ int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f>
   } else {
     image_ = image;
   }
+  last_gain_ = 1.0;
+  if (trk_.compensate_exposure) {
+    cur_mean_ = cv::mean(image_)[0];
+    if (have_prev_ && prev_mean_ > 1.0 && cur_mean_ > 1.0) {
+      const double g = prev_mean_ / cur_mean_;
+      if (std::abs(g - 1.0) > trk_.exposure_threshold) {
+        image_.convertTo(gain_, CV_8U, g);
+        image_ = gain_;
+        cur_mean_ *= g;
+        last_gain_ = g;
+      }
+    }
+  }
   matched_prev_.clear();
   matched_cur_.clear();
   matched_cur_tracked_.clear();
@@ -210,6 +223,7 @@ int GridFeatureTracker::end_frame(std::span<const std::uint8_t> keep) {
     if (sparse && !image_.empty()) detected = detect_in_cells(image_);
   }
   refresh_points();
+  prev_mean_ = cur_mean_;
   std::swap(pyr_prev_, pyr_cur_);
   have_prev_ = !pyr_prev_.empty();
   image_ = cv::Mat();

@@ -43,6 +43,8 @@ class GridFeatureTracker {
 
   // Fraction of grid cells holding at least one feature to track next.
   double coverage() const;
+  // Brightness gain applied to the last tracked frame (1 when none).
+  double last_gain() const { return last_gain_; }
   int features_to_track() const { return static_cast<int>(points_.size()); }
   // Cell of a full-image pixel.
   int cell_of(const cv::Point2f& p) const;
@@ -70,6 +72,8 @@ class GridFeatureTracker {
   std::vector<cv::Mat> pyr_prev_, pyr_cur_;
   bool have_prev_ = false;
   cv::Mat half_;   // the halved frame (reused buffer)
+  cv::Mat gain_;   // the brightness-compensated frame (reused buffer)
+  double prev_mean_ = 0.0, cur_mean_ = 0.0;  // mean grey level after compensation
   cv::Mat image_;  // the tracked image of the current frame, for detection
   std::vector<cv::Point2f> points_;       // features on the previous frame, tracked-image pixels
   std::vector<cv::Point2f> points_full_;  // the same, full-image pixels
@@ -78,6 +82,7 @@ class GridFeatureTracker {
   std::vector<std::uint8_t> status_, back_status_;
   std::vector<float> err_, back_err_;
   std::vector<int> cell_counts_;
+  double last_gain_ = 1.0;
 };
 
 }  // namespace estimation::vo

@@ -83,6 +83,10 @@ struct TrackerConfig {
   // fewer than half the points track, LK searches again over all levels).
   bool predict_motion = true;
   int levels_with_prediction = 0;
+  // Scale each frame's brightness to the previous frame's mean when it changed
+  // by more than the threshold (auto exposure): LK assumes constant brightness.
+  bool compensate_exposure = true;
+  double exposure_threshold = 0.02;
 };
 
 struct MsacConfig {

@@ -12,6 +12,7 @@ OdometerConfig OdometerConfig::paper_plain() {
   c.features.block_size = 3;
   c.tracker.half_resolution = false;
   c.tracker.predict_motion = false;
+  c.tracker.compensate_exposure = false;
   c.tracker.window_px = 21;
   c.tracker.levels = 3;
   c.tracker.max_iterations = 30;

@@ -308,3 +308,18 @@ TEST_CASE("752x480 camera with a strong barrel distortion: the default (halved i
   CHECK(r.final_yaw_err < 0.1 * kDeg);
   for (std::size_t k = 2; k < r.out.size(); ++k) CHECK(r.out[k].quality.inliers >= 50);
 }
+
+TEST_CASE("Exposure jumping by up to 30 percent between frames: brightness compensation keeps the track") {
+  RunOptions opt;
+  opt.feed_yaw = false;
+  opt.tamper = [](int k, cv::Mat& img) { img.convertTo(img, CV_8U, 1.0 + 0.3 * std::sin(1.7 * k), 0.0); };
+  const RunResult with = run(OdometerConfig::defaults(), opt);
+  OdometerConfig off = OdometerConfig::defaults();
+  off.tracker.compensate_exposure = false;
+  const RunResult without = run(off, opt);
+  CHECK(with.valid == 39);
+  CHECK(with.max_pos_err < 0.002);
+  CHECK(with.final_yaw_err < 0.1 * kDeg);
+  // The same flight without compensation loses frames or accuracy.
+  CHECK((without.valid < 35 || without.max_pos_err > 0.01));
+}
