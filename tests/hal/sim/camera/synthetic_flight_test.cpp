@@ -3,6 +3,9 @@
 #include <filesystem>
 #include <numbers>
 
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
 #include "hal/replay/interpolation.hpp"
 #include "hal/replay/sfly.hpp"
 #include "hal/sim/camera/sequence.hpp"
@@ -118,4 +121,48 @@ TEST_CASE("DS1 follows the real sFly flight with its onboard streams") {
   CHECK(d.attitude[100].roll == log.value().attitude[100].roll);
   CHECK(std::abs(d.height[100].height - log.value().groundtruth[100].p.z()) < 0.03);
   CHECK_FALSE(plan_sequence(SequenceOptions{}, nullptr).ok());  // DS1 needs the log
+}
+
+TEST_CASE("consecutive rendered frames agree with their poses to a few hundredths of a pixel") {
+  // OpenCV's pyramidal LK on two frames of a moving, rotating, tilting flight,
+  // against the flow the ground-truth poses predict through the camera model.
+  SequenceOptions o;
+  o.name = "DS2";
+  o.frames = 2;
+  o.first_frame = 300;
+  o.noise_sigma = 0.0;
+  o.vignetting = 0.0;
+  o.exposure_wander = 0.0;
+  const auto plan = plan_sequence(o, nullptr);
+  REQUIRE(plan.ok());
+  const auto& p = plan.value();
+  auto tex = std::make_shared<FloorTexture>(make_synthetic_texture(1024, 8), 0.0025);
+  const FloorRenderer r(p.camera, tex);
+  cv::Mat i0, i1;
+  r.render(p.frames[0].exposure, p.frames[0].effects, i0);
+  r.render(p.frames[1].exposure, p.frames[1].effects, i1);
+  std::vector<cv::Point2f> p0, p1;
+  std::vector<std::uint8_t> status;
+  std::vector<float> err;
+  cv::goodFeaturesToTrack(i0, p0, 150, 0.01, 10, cv::noArray(), 5);
+  cv::calcOpticalFlowPyrLK(i0, i1, p0, p1, status, err, cv::Size(21, 21), 3);
+  const Eigen::Isometry3d T0 = p.frames[0].exposure[0], T1 = p.frames[1].exposure[0];
+  std::vector<double> e;
+  double moved = 0.0;
+  for (std::size_t i = 0; i < p0.size(); ++i) {
+    if (status[i] == 0) continue;
+    const Eigen::Vector2d xn = undistort_pixel(p.camera, {static_cast<double>(p0[i].x), static_cast<double>(p0[i].y)});
+    const Eigen::Vector3d dir = T0.linear() * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+    const Eigen::Vector3d P = T0.translation() + (-T0.translation().z() / dir.z()) * dir;
+    const Eigen::Vector2d q = project(p.camera, T1.inverse() * P);
+    const Eigen::Vector2d a(static_cast<double>(p0[i].x), static_cast<double>(p0[i].y));
+    const Eigen::Vector2d b(static_cast<double>(p1[i].x), static_cast<double>(p1[i].y));
+    e.push_back((q - b).norm());
+    moved += (q - a).norm();
+  }
+  REQUIRE(e.size() > 100);
+  std::sort(e.begin(), e.end());
+  CHECK(moved / static_cast<double>(e.size()) > 3.0);  // the camera did move
+  CHECK(e[e.size() / 2] < 0.08);
+  CHECK(e[e.size() * 9 / 10] < 0.2);
 }
