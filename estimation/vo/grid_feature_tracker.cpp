@@ -9,6 +9,21 @@
 
 namespace estimation::vo {
 
+namespace {
+// Mean grey level of an 8-bit image (a plain loop: the same on every target).
+double mean_grey(const cv::Mat& img) {
+  std::uint64_t sum = 0;
+  for (int y = 0; y < img.rows; ++y) {
+    const std::uint8_t* row = img.ptr<std::uint8_t>(y);
+    std::uint32_t s = 0;
+    for (int x = 0; x < img.cols; ++x) s += row[x];
+    sum += s;
+  }
+  const double n = static_cast<double>(img.rows) * static_cast<double>(img.cols);
+  return n > 0.0 ? static_cast<double>(sum) / n : 0.0;
+}
+}  // namespace
+
 GridFeatureTracker::GridFeatureTracker(const FeatureConfig& features, const TrackerConfig& tracker,
                                        int width, int height)
     : cfg_(features),
@@ -84,7 +99,7 @@ int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f>
   }
   last_gain_ = 1.0;
   if (trk_.compensate_exposure) {
-    cur_mean_ = cv::mean(image_)[0];
+    cur_mean_ = mean_grey(image_);
     if (have_prev_ && prev_mean_ > 1.0 && cur_mean_ > 1.0) {
       const double g = prev_mean_ / cur_mean_;
       if (std::abs(g - 1.0) > trk_.exposure_threshold) {

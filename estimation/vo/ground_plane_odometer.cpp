@@ -358,6 +358,7 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
   } else {
     ms.threshold = cfg.msac.ground_threshold_m > 0.0 ? cfg.msac.ground_threshold_m
                                                      : cfg.msac.ground_threshold_px * range / focal;
+    ms.max_scale_change = cfg.msac.max_scale_change;
     mr = msac_ground_motion(s.f_prev, s.f_cur, ms, s.rng, s.mask);
   }
   out.timings_ns.outliers = ns_since(t_out);
@@ -384,6 +385,13 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
     s.in_f_cur.push_back(s.f_cur[j]);
     s.in_xn_prev.push_back(s.xn_prev[j]);
     s.in_xn_cur.push_back(s.xn_cur[j]);
+  }
+  // Take out the relative scale (height noise) about the new camera's nadir.
+  if (cfg.msac.max_scale_change > 0.0) {
+    const Eigen::Vector2d nadir = proj_cur.camera_in_L().head<2>();
+    const double sc = fit_scale_about(s.in_f_prev, s.in_f_cur, nadir, cfg.msac.max_scale_change);
+    for (auto& p : s.in_f_cur) p = nadir + sc * (p - nadir);
+    out.quality.scale_change = sc - 1.0;
   }
   PlanarMotion mot;
   const bool solved =

@@ -96,6 +96,11 @@ struct MsacConfig {
   double ground_threshold_m = 0.0;        // 0: derived from ground_threshold_px at the height
   double ground_threshold_px = 1.5;       // floor threshold as an image distance
   std::uint64_t seed = 0x5eed0d0e7e11ULL;  // deterministic sampling
+  // Noise in the fed height scales one frame's floor points against the
+  // other's (at the edge of a wide lens, 0.3 % of 1.6 m is over a pixel). Up to
+  // this relative change, the 2-point samples and the solve first take out a
+  // scale about the new frame's camera nadir (0: strictly rigid, as the paper).
+  double max_scale_change = 0.03;
 };
 
 struct LmConfig {
@@ -207,6 +212,7 @@ struct Quality {
   double tilt_correction_pitch = 0.0;  // rad, added to the fed pitch
   double gyro_scale = 0.0;             // estimated gyro yaw scale (true/measured)
   double yaw_innovation = 0.0;         // visual minus gyro yaw increment, rad
+  double scale_change = 0.0;           // relative scale taken out of the new frame (height noise)
 };
 
 // Per-stage wall-clock durations of this call, ns.

@@ -84,6 +84,31 @@ bool homography_from_4(const Eigen::Vector2d* prev, const Eigen::Vector2d* cur, 
   return true;
 }
 
+double fit_scale_about(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                       const Eigen::Vector2d& centre, double max_change) {
+  const std::size_t n = std::min(prev.size(), cur.size());
+  if (n < 3 || !(max_change > 0.0)) return 1.0;
+  Eigen::Vector2d mp = Eigen::Vector2d::Zero(), mq = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    mp += prev[i];
+    mq += cur[i] - centre;
+  }
+  mp /= static_cast<double>(n);
+  mq /= static_cast<double>(n);
+  double dot = 0.0, cross = 0.0, qq = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = prev[i] - mp, q = cur[i] - centre - mq;
+    dot += q.dot(p);
+    cross += q.x() * p.y() - q.y() * p.x();
+    qq += q.squaredNorm();
+  }
+  if (!(qq > 0.0)) return 1.0;
+  // Umeyama: the scale of the best similarity is |sum p . R q| / sum |q|^2.
+  const double s = std::hypot(dot, cross) / qq;
+  if (!std::isfinite(s)) return 1.0;
+  return std::clamp(s, 1.0 - max_change, 1.0 + max_change);
+}
+
 bool rigid_from_2(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& c0,
                   const Eigen::Vector2d& c1, PlanarMotion& m) {
   const Eigen::Vector2d dp = p1 - p0, dc = c1 - c0;
@@ -159,6 +184,8 @@ MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
   const double t2 = settings.threshold * settings.threshold;
   double best = std::numeric_limits<double>::infinity();
   PlanarMotion best_m;
+  double best_scale = 1.0;
+  Eigen::Vector2d best_mid = Eigen::Vector2d::Zero();
   int best_inliers = 0;
   int needed = settings.max_iterations;
   int it = 0;
@@ -167,14 +194,23 @@ MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
     draw_distinct(rng, static_cast<std::uint32_t>(n), 2, idx);
     PlanarMotion m;
     // Two points closer than a few thresholds give a poorly defined rotation.
-    if ((cur[idx[0]] - cur[idx[1]]).squaredNorm() < 16.0 * t2) continue;
+    const Eigen::Vector2d dc = cur[idx[1]] - cur[idx[0]];
+    if (dc.squaredNorm() < 16.0 * t2) continue;
     if (!rigid_from_2(prev[idx[0]], prev[idx[1]], cur[idx[0]], cur[idx[1]], m)) continue;
+    // Optional scale of the sample, about its midpoint.
+    double scale = 1.0;
+    if (settings.max_scale_change > 0.0) {
+      scale = (prev[idx[1]] - prev[idx[0]]).norm() / dc.norm();
+      if (std::abs(scale - 1.0) > settings.max_scale_change) continue;
+    }
+    const Eigen::Vector2d mid = 0.5 * (cur[idx[0]] + cur[idx[1]]);
     const double c = std::cos(m.dyaw), s = std::sin(m.dyaw);
     double score = 0.0;
     int count = 0;
     for (std::size_t i = 0; i < n && score < best; ++i) {
-      const double ex = prev[i].x() - (c * cur[i].x() - s * cur[i].y() + m.tx);
-      const double ey = prev[i].y() - (s * cur[i].x() + c * cur[i].y() + m.ty);
+      const Eigen::Vector2d q = mid + scale * (cur[i] - mid);
+      const double ex = prev[i].x() - (c * q.x() - s * q.y() + m.tx);
+      const double ey = prev[i].y() - (s * q.x() + c * q.y() + m.ty);
       const double e2 = ex * ex + ey * ey;
       if (e2 < t2) {
         score += e2;
@@ -186,6 +222,8 @@ MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
     if (score < best) {
       best = score;
       best_m = m;
+      best_scale = scale;
+      best_mid = mid;
       best_inliers = count;
       needed = needed_iterations(static_cast<double>(count) / static_cast<double>(n), 2,
                                  settings.confidence, settings.max_iterations);
@@ -193,8 +231,10 @@ MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
   }
   res.iterations = it;
   if (!std::isfinite(best)) return res;
-  for (std::size_t i = 0; i < n; ++i)
-    inlier[i] = motion_residual(best_m, prev[i], cur[i]).squaredNorm() < t2 ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d q = best_mid + best_scale * (cur[i] - best_mid);
+    inlier[i] = motion_residual(best_m, prev[i], q).squaredNorm() < t2 ? 1 : 0;
+  }
   res.inliers = best_inliers;
   res.score = best;
   res.found = true;

@@ -28,6 +28,8 @@ struct MsacSettings {
   int max_iterations = 100;
   double confidence = 0.995;
   double threshold = 1.0;  // inlier distance, in the units of the points
+  // Ground motion only: samples may also scale by up to this relative amount.
+  double max_scale_change = 0.0;
 };
 
 struct MsacResult {
@@ -52,6 +54,11 @@ MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
 
 // 4-point homography x_prev ~ H x_cur (H(2,2) = 1); false when degenerate.
 bool homography_from_4(const Eigen::Vector2d* prev, const Eigen::Vector2d* cur, Eigen::Matrix3d& H);
+
+// Scale s about `centre` and rigid motion m with prev = R (centre + s (cur - centre)) + t
+// fitted in closed form (Umeyama in the plane); s is clamped to 1 +- max_change.
+double fit_scale_about(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                       const Eigen::Vector2d& centre, double max_change);
 
 // Exact rigid motion from two matches; false when the two points coincide.
 bool rigid_from_2(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& c0,

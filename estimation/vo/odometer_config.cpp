@@ -19,6 +19,7 @@ OdometerConfig OdometerConfig::paper_plain() {
   c.tracker.epsilon_px = 0.01;
   c.tracker.forward_backward = false;
   c.msac.iterations = 500;
+  c.msac.max_scale_change = 0.0;
   c.msac.confidence = 0.995;
   c.filter.integrate_filtered = true;
   c.aid.estimate_tilt_correction = false;

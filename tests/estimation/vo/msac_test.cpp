@@ -125,3 +125,30 @@ TEST_CASE("SeededRng draws stay in range and cover it") {
   }
   for (int h : hist) CHECK(h > 800);
 }
+
+TEST_CASE("A height error on one frame (a scale about its nadir) is recovered and does not cost inliers") {
+  std::mt19937 gen(21);
+  std::uniform_real_distribution<double> pos(-1.5, 1.5);
+  const PlanarMotion m{0.03, 0.01, 0.02};
+  const Eigen::Rotation2Dd R(m.dyaw);
+  const Eigen::Vector2d nadir(0.06, -0.03);
+  const double true_scale = 1.006;  // the new frame's height was fed 0.6 % low
+  std::vector<Eigen::Vector2d> prev, cur;
+  for (int i = 0; i < 120; ++i) {
+    const Eigen::Vector2d c(pos(gen), pos(gen) * 0.6);
+    prev.push_back(R * (nadir + true_scale * (c - nadir)) + Eigen::Vector2d(m.tx, m.ty));
+    cur.push_back(c);
+  }
+  CHECK(fit_scale_about(prev, cur, nadir, 0.03) == Approx(true_scale).epsilon(1e-12));
+  CHECK(fit_scale_about(prev, cur, nadir, 0.003) == Approx(1.003));  // clamped
+  // A tight threshold: the rigid model loses the far points, the scaled one keeps all.
+  std::vector<std::uint8_t> mask(prev.size());
+  MsacSettings s;
+  s.threshold = 0.002;
+  SeededRng r1(3), r2(3);
+  const MsacResult rigid = msac_ground_motion(prev, cur, s, r1, mask);
+  s.max_scale_change = 0.03;
+  const MsacResult scaled = msac_ground_motion(prev, cur, s, r2, mask);
+  CHECK(scaled.inliers == 120);
+  CHECK(rigid.inliers < 100);
+}

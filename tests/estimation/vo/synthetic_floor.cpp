@@ -1,6 +1,7 @@
 #include "tests/estimation/vo/synthetic_floor.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstddef>
 
 #include <opencv2/imgproc.hpp>
@@ -51,6 +52,24 @@ CameraModel full_camera() {
   return c;
 }
 
+namespace {
+// Plain loops (not cv::meanStdDev), the same on every target.
+void mean_stddev(const cv::Mat& m, double& mean, double& stddev) {
+  double sum = 0.0, sum2 = 0.0;
+  for (int y = 0; y < m.rows; ++y) {
+    const float* row = m.ptr<float>(y);
+    for (int x = 0; x < m.cols; ++x) {
+      const double v = static_cast<double>(row[x]);
+      sum += v;
+      sum2 += v * v;
+    }
+  }
+  const double n = static_cast<double>(m.total());
+  mean = sum / n;
+  stddev = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+}
+}  // namespace
+
 cv::Mat procedural_texture(int size, std::uint64_t seed, double contrast) {
   cv::RNG rng(seed);
   cv::Mat acc(size, size, CV_32F, cv::Scalar(0));
@@ -62,14 +81,14 @@ cv::Mat procedural_texture(int size, std::uint64_t seed, double contrast) {
     rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
     cv::Mat blurred;
     cv::GaussianBlur(noise, blurred, cv::Size(0, 0), sigmas[o], sigmas[o], cv::BORDER_REFLECT);
-    cv::Scalar mean, stddev;
-    cv::meanStdDev(blurred, mean, stddev);
-    acc += blurred * (weights[o] / (stddev[0] + 1e-9));
+    double mean = 0.0, stddev = 0.0;
+    mean_stddev(blurred, mean, stddev);
+    acc += blurred * (weights[o] / (stddev + 1e-9));
   }
-  cv::Scalar mean, stddev;
-  cv::meanStdDev(acc, mean, stddev);
+  double mean = 0.0, stddev = 0.0;
+  mean_stddev(acc, mean, stddev);
   cv::Mat out;
-  acc.convertTo(out, CV_8U, 40.0 * contrast / stddev[0], 128.0 - 40.0 * contrast * mean[0] / stddev[0]);
+  acc.convertTo(out, CV_8U, 40.0 * contrast / stddev, 128.0 - 40.0 * contrast * mean / stddev);
   return out;
 }
 
