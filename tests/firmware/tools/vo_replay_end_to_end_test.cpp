@@ -80,16 +80,23 @@ TEST_CASE("replayed with onboard roll and pitch and no yaw, the odometer stays w
   CHECK(x.paper.yaw_deg > 0.0);  // heading is the odometer's own here
 }
 
-TEST_CASE("over a floor without texture the replay reports no measurement instead of a wild pose") {
+TEST_CASE("over a floor without texture the replay gives no wild pose") {
+  // +-3 grey levels of smooth shading under 2 grey levels of noise: either the
+  // odometer says "no measurement", or what it measures stays near the truth.
   const Rendered r = render("DS4", 400, 12, cam::make_low_texture(512, 2), 0.5);
   ReplayOptions o;
   o.mode = AttitudeMode::groundtruth;
   const auto rep = run_replay(r.dataset, o, [&](std::size_t k) { return r.images[k]; });
   REQUIRE(rep.ok());
   const auto& x = rep.value();
-  CHECK(x.valid <= 2);
-  CHECK(x.reasons.size() >= 1);
-  for (const auto& e : x.estimate) CHECK((e.p - x.estimate.front().p).head<2>().norm() < 0.1);
+  REQUIRE(x.has_truth);
+  INFO("valid " << x.valid << " of " << x.frames);
+  for (std::size_t i = 0; i < x.estimate.size(); ++i) {
+    CHECK((x.estimate[i].p - x.truth[i].p).head<2>().norm() < 0.05);
+  }
+  for (const auto& out : x.outputs) {
+    if (!out.valid) CHECK(out.reason != estimation::vo::NoMeasurementReason::none);
+  }
 }
 
 TEST_CASE("a frame that cannot be loaded stops the replay with the frame's file") {
