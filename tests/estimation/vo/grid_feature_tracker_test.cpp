@@ -39,7 +39,7 @@ TEST_CASE("Detection spreads features over every cell of the grid, at most the c
   CHECK(*std::min_element(per.begin(), per.end()) == 2);
 }
 
-A flat part of the image gets no features, the textured part still does") {
+TEST_CASE("A flat part of the image gets no features, the textured part still does") {
   FeatureConfig fc;
   fc.max_features = 80;
   GridFeatureTracker t(fc, TrackerConfig{}, 376, 240);
