@@ -130,7 +130,10 @@ void UrgEmulator::run() {
       }
     }
     if (!stream_echo_.empty() && now >= next_scan_) {
-      send_scan(now);
+      // The scan was measured at its scheduled time: a real scanner's
+      // revolution is not late because this thread woke late (under load it
+      // does, and stamping the wake-up time made scans look 93 ms apart).
+      send_scan(next_scan_);
       const TimeNs period = 60 * kNsPerS / config_.scan_rpm;
       next_scan_ += period;
       if (next_scan_ < now) next_scan_ = now + period;  // fell behind: no burst
