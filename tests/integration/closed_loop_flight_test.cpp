@@ -208,7 +208,7 @@ TEST_CASE("failsafe in flight: autopilot link lost -> we disarm, the ARM7 lands 
   CHECK(r.max_floor_impact < 0.8);
 }
 
-failsafe in flight: battery low warns and the mission completes, critical lands here") {
+TEST_CASE("failsafe in flight: battery low warns and the mission completes, critical lands here") {
   SECTION("low") {
     const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::BatteryDrain, 12, 0.3));
     check_ended_safe(r);
@@ -254,7 +254,7 @@ TEST_CASE("failsafe in flight: a gust pushing toward a wall trips the geofence -
   CHECK(calm.latched == FailsafeAction::None);
 }
 
-flight: the example missions in firmware/missions load, the good ones fly, the bad one is refused") {
+TEST_CASE("flight: the example missions in firmware/missions load, the good ones fly, the bad one is refused") {
   const auto json = load_mission_file(MAV_MISSIONS_DIR "/hold_survey.json");
   const auto plan = load_mission_file(MAV_MISSIONS_DIR "/hold_survey.plan");
   const auto bad = load_mission_file(MAV_MISSIONS_DIR "/bad_outside_hold.json");

@@ -126,7 +126,7 @@ TEST_CASE("failsafe: flying toward a wall so that the stopping point leaves the 
   CHECK(evaluate_failsafe(in, kCfg).reasons == kGeofenceAhead);
 }
 
-failsafe: already past the fence (half the margin) -> land here, the floor is no fence") {
+TEST_CASE("failsafe: already past the fence (half the margin) -> land here, the floor is no fence") {
   FailsafeInput in = healthy();
   in.estimate.position = Vector3d(0.3, 7, 3);
   auto d = evaluate_failsafe(in, kCfg);

@@ -115,7 +115,7 @@ TEST_CASE("executive: arming idles the motors for arming_s, then the take-off re
   CHECK(phases == 2);  // arming, taking-off
 }
 
-executive: an estimator reset does not step the command, an unannounced jump does") {
+TEST_CASE("executive: an estimator reset does not step the command, an unannounced jump does") {
   auto run = [](bool announce) {
     Bench b;
     REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
