@@ -7,7 +7,7 @@
 using namespace hal::replay;
 constexpr double kPi = std::numbers::pi;
 
-TEST_CASE("wrap_angle maps into (-pi, pi]") {
+TEST_CASE("wrap_angle maps into -pi excluded to pi included") {
   CHECK(wrap_angle(3.0 * kPi) == Approx(kPi));
   CHECK(wrap_angle(-kPi) == Approx(kPi));
   CHECK(wrap_angle(-3.5) == Approx(-3.5 + 2 * kPi));
@@ -67,7 +67,7 @@ TEST_CASE("roll, pitch, yaw round-trip through a quaternion in the Rz Ry Rx conv
   CHECK(bx.z() == Approx(-std::sin(0.3)));
 }
 
-TEST_CASE("imu_between returns the samples in (t0, t1]") {
+TEST_CASE("imu_between returns the samples after t0 up to and including t1") {
   std::vector<ImuSample> s(5);
   for (int i = 0; i < 5; ++i) s[static_cast<std::size_t>(i)].t = i * 10;
   const auto b = imu_between(s, 10, 30);

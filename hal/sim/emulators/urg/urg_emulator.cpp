@@ -340,12 +340,14 @@ void UrgEmulator::send_scan(TimeNs now) {
     }
     out = g + out;
   }
-  write(out);
-  scans_sent_.fetch_add(1);
+  // The requested number of scans is done: say so before the last scan's
+  // bytes go out, so whoever has read them sees the stream ended.
   if (continuous && stream_remaining_ == 0 && stream_echo_.substr(13, 2) != "00") {
-    stream_echo_.clear();  // the requested number of scans is done
+    stream_echo_.clear();
     streaming_.store(false);
   }
+  scans_sent_.fetch_add(1);
+  write(out);
 }
 
 }  // namespace hal::sim
