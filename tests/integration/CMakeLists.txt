@@ -10,4 +10,5 @@ if(TARGET fly_sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fly_sim_test.sh $<TARGET_FILE:fly_sim>
                    ${PROJECT_SOURCE_DIR}/firmware/missions)
   set_tests_properties(integration_fly_sim_missions PROPERTIES TIMEOUT 120)
+  add_dependencies(all_tests fly_sim)  # the sanitizer trees build only all_tests
 endif()
