@@ -1,8 +1,9 @@
 #pragma once
 // A recorded or rendered flight as the estimators see it: the camera's
 // calibration and frame list, the onboard attitude and height streams, and the
-// optional raw IMU and ground truth. Read from an EuRoC-style folder
-// (hal/replay/euroc_reader.hpp) or the sFly text format (hal/replay/sfly_reader.hpp);
+// optional raw IMU, ground truth, laser scans (scan0), optical-tracker fixes
+// (tracker0) and pressure height (baro0). Read from an EuRoC-style folder
+// (hal/replay/euroc.hpp) or the sFly text format (hal/replay/sfly.hpp);
 // docs/datasets.md describes every file.
 //
 // Frames and units (DESIGN.md): world z up, floor at z = 0; body x forward,
@@ -57,6 +58,45 @@ struct PoseSample {  // T_WB
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
 };
 
+// One mirror-deflected beam sector of the scanner. Every beam in
+// [first_beam, last_beam] travels range_offset inside the scanner-mirror path,
+// then along the ray origin_B + s direction_B; the reported range is
+// range_offset + s. Maps 1:1 onto estimation::laser::MirrorSector.
+struct MirrorBeams {
+  int first_beam = 0, last_beam = 0;                        // inclusive beam indices in ScanRecord::ranges
+  Eigen::Vector3d origin_B = Eigen::Vector3d::Zero();       // where the deflected ray starts, body frame [m]
+  Eigen::Vector3d direction_B = Eigen::Vector3d(0, 0, -1);  // unit, body frame
+  double range_offset = 0.0;                                // scanner-to-mirror path included in the reported range [m]
+};
+
+struct LaserCalibration {  // scan0/sensor.yaml
+  bool present = false;
+  Eigen::Isometry3d T_BL = Eigen::Isometry3d::Identity();  // scanner pose in the body frame
+  double rate_hz = 10.0;
+  int beams = 0;                                  // ranges per scan
+  double angle_min = 0.0, angle_increment = 0.0;  // of beam 0, CCW from the scanner's x [rad]
+  double min_range = 0.02, max_range = 5.6;       // [m]
+  int mirror_count = 0;                           // 0..2
+  MirrorBeams mirror[2];
+};
+
+struct ScanRecord {  // scan0/data.csv
+  TimeNs t = 0;               // time the scan was measured (the renderer: one pose per scan)
+  std::vector<float> ranges;  // [m], `beams` of them; NaN where there is no return
+};
+
+struct TrackerFix {  // tracker0/data.csv: external optical tracker, via the base station
+  TimeNs t = 0;        // when the position was measured
+  TimeNs arrival = 0;  // when it reached the vehicle (t + latency), >= t
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  // body origin in W [m]
+  double sigma = 0.0;                           // 1-sigma per axis [m]
+};
+
+struct BaroSample {  // baro0/data.csv: the autopilot's pressure height (drifts)
+  TimeNs t = 0;
+  double height = 0.0;  // [m], up positive, arbitrary zero
+};
+
 struct Dataset {
   DatasetFormat format = DatasetFormat::kEuroc;
   std::string root;
@@ -66,6 +106,10 @@ struct Dataset {
   std::vector<HeightSample> height;       // increasing t
   std::vector<ImuSample> imu;             // optional (empty when absent)
   std::vector<PoseSample> groundtruth;    // optional (empty when absent)
+  LaserCalibration laser;                 // laser.present == false when scan0 is absent
+  std::vector<ScanRecord> scans;          // optional, increasing t
+  std::vector<TrackerFix> tracker;        // optional, increasing t
+  std::vector<BaroSample> baro;           // optional, increasing t
   std::vector<std::string> repairs;       // what the reader fixed in the data, one line each
 };
 

@@ -1,6 +1,10 @@
 #include "hal/replay/euroc.hpp"
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -96,25 +100,238 @@ std::string mav0_of(const std::string& path) {
   return path;
 }
 
+// A 4x4 row-major rigid transform under `key` (T_BS.data, T_BL.data).
+Result<Eigen::Isometry3d> yaml_rigid(const std::string& file, const std::map<std::string, YamlValue>& y,
+                                     const std::string& key, const std::string& name) {
+  auto list = yaml_list(file, y, key, 16);
+  if (!list) return list.error();
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) m(r, k) = list.value()[static_cast<std::size_t>(r * 4 + k)];
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0.0 ||
+      m.row(3).head<3>().norm() > 1e-9 || std::abs(m(3, 3) - 1.0) > 1e-9) {
+    return ReadError{file, y.at(key).line, name + " is not a rigid transform"};
+  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = m.topRightCorner<3, 1>();
+  return T;
+}
+
+Result<double> yaml_number(const std::string& file, const std::map<std::string, YamlValue>& y,
+                           const std::string& key) {
+  const auto it = y.find(key);
+  if (it == y.end()) return ReadError{file, 0, "missing key '" + key + "'"};
+  const auto v = parse_double(it->second.text);
+  if (!v) return ReadError{file, it->second.line, "'" + key + "' must be a number, is '" + it->second.text + "'"};
+  return *v;
+}
+
+// A number that must be an integer in [lo, hi].
+Result<int> yaml_int(const std::string& file, const std::map<std::string, YamlValue>& y, const std::string& key,
+                     int lo, int hi) {
+  const auto it = y.find(key);
+  if (it == y.end()) return ReadError{file, 0, "missing key '" + key + "'"};
+  const auto v = parse_int(it->second.text);
+  if (!v || *v < lo || *v > hi) {
+    return ReadError{file, it->second.line,
+                     "'" + key + "' must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                         "], is '" + it->second.text + "'"};
+  }
+  return static_cast<int>(*v);
+}
+
+// Shortest text that reads back to the same double.
+std::string shortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+void write_matrix(std::ostream& o, const Eigen::Matrix4d& m) {
+  o << "  cols: 4\n  rows: 4\n  data: [";
+  for (int r = 0; r < 4; ++r) {
+    for (int k = 0; k < 4; ++k) o << m(r, k) << (r == 3 && k == 3 ? "" : ", ");
+    if (r < 3) o << "\n         ";
+  }
+  o << "]\n";
+}
+
+// The URG's raw range field: 18 bits of mm.
+constexpr std::int64_t kMaxRangeMm = 262'143;
+
+Result<bool> read_scans(const std::string& file, Dataset& d) {
+  auto lines = read_lines(file);
+  if (!lines) return lines.error();
+  const std::size_t beams = static_cast<std::size_t>(d.laser.beams);
+  TimeNs last = -1;
+  for (const TextLine& l : lines.value()) {
+    if (is_comment_or_blank(l.text, "#")) continue;
+    const auto f = split_fields(l.text);
+    if (f.size() != beams + 1) {
+      return ReadError{file, l.number,
+                       "expected the timestamp and " + std::to_string(beams) + " ranges (sensor.yaml beams), found " +
+                           std::to_string(f.size()) + " fields"};
+    }
+    const auto t = parse_timestamp_ns(f[0]);
+    if (!t) return ReadError{file, l.number, "bad timestamp '" + std::string(f[0]) + "'"};
+    if (*t <= last) return ReadError{file, l.number, "timestamp does not increase"};
+    last = *t;
+    ScanRecord s;
+    s.t = *t;
+    s.ranges.resize(beams);
+    for (std::size_t k = 0; k < beams; ++k) {
+      const auto mm = parse_int(f[k + 1]);
+      if (!mm || *mm < 0 || *mm > kMaxRangeMm) {
+        return ReadError{file, l.number,
+                         "field " + std::to_string(k + 2) + " is not a range in integer mm (0.." +
+                             std::to_string(kMaxRangeMm) + "): '" + std::string(f[k + 1]) + "'"};
+      }
+      s.ranges[k] = *mm == 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(*mm) * 1e-3f;
+    }
+    d.scans.push_back(std::move(s));
+  }
+  if (d.scans.empty()) return ReadError{file, 0, "no data lines"};
+  return true;
+}
+
+Result<bool> read_tracker(const std::string& file, Dataset& d) {
+  auto lines = read_lines(file);
+  if (!lines) return lines.error();
+  TimeNs last = -1;
+  for (const TextLine& l : lines.value()) {
+    if (is_comment_or_blank(l.text, "#")) continue;
+    const auto f = split_fields(l.text);
+    if (f.size() != 6) {
+      return ReadError{file, l.number,
+                       "expected 6 fields (timestamp, arrival, p_x, p_y, p_z, sigma), found " + std::to_string(f.size())};
+    }
+    const auto t = parse_timestamp_ns(f[0]);
+    if (!t) return ReadError{file, l.number, "bad timestamp '" + std::string(f[0]) + "'"};
+    if (*t <= last) return ReadError{file, l.number, "timestamp does not increase"};
+    last = *t;
+    const auto arrival = parse_timestamp_ns(f[1]);
+    if (!arrival) return ReadError{file, l.number, "bad arrival time '" + std::string(f[1]) + "'"};
+    if (*arrival < *t) return ReadError{file, l.number, "arrival is before the measurement time"};
+    auto v = parse_numeric_row(file, l, 2, 6);
+    if (!v) return v.error();
+    const auto& x = v.value();
+    if (x[3] <= 0.0) return ReadError{file, l.number, "sigma must be positive"};
+    d.tracker.push_back({*t, *arrival, {x[0], x[1], x[2]}, x[3]});
+  }
+  if (d.tracker.empty()) return ReadError{file, 0, "no data lines"};
+  return true;
+}
+
 }  // namespace
+
+Result<LaserCalibration> read_laser_yaml(const std::string& file) {
+  auto parsed = parse_flat_yaml(file);
+  if (!parsed) return parsed.error();
+  const auto& y = parsed.value();
+  LaserCalibration c;
+  c.present = true;
+  auto T = yaml_rigid(file, y, "T_BL.data", "T_BL");
+  if (!T) return T.error();
+  c.T_BL = T.value();
+  auto rate = yaml_number(file, y, "rate_hz");
+  if (!rate) return rate.error();
+  if (rate.value() <= 0.0) return ReadError{file, y.at("rate_hz").line, "rate_hz must be positive"};
+  c.rate_hz = rate.value();
+  auto beams = yaml_int(file, y, "beams", 1, 100'000);
+  if (!beams) return beams.error();
+  c.beams = beams.value();
+  auto amin = yaml_number(file, y, "angle_min");
+  if (!amin) return amin.error();
+  c.angle_min = amin.value();
+  auto ainc = yaml_number(file, y, "angle_increment");
+  if (!ainc) return ainc.error();
+  if (ainc.value() == 0.0) return ReadError{file, y.at("angle_increment").line, "angle_increment must not be 0"};
+  c.angle_increment = ainc.value();
+  auto rmin = yaml_number(file, y, "min_range");
+  if (!rmin) return rmin.error();
+  auto rmax = yaml_number(file, y, "max_range");
+  if (!rmax) return rmax.error();
+  if (rmin.value() < 0.0 || rmax.value() <= rmin.value()) {
+    return ReadError{file, y.at("max_range").line, "need 0 <= min_range < max_range"};
+  }
+  c.min_range = rmin.value();
+  c.max_range = rmax.value();
+  auto mc = yaml_int(file, y, "mirror_count", 0, 2);
+  if (!mc) return mc.error();
+  c.mirror_count = mc.value();
+  for (int k = 0; k < c.mirror_count; ++k) {
+    const std::string m = "mirror" + std::to_string(k);
+    MirrorBeams& b = c.mirror[k];
+    auto range = yaml_list(file, y, m + ".beams", 2);
+    if (!range) return range.error();
+    const double first = range.value()[0], last = range.value()[1];
+    if (first != std::floor(first) || last != std::floor(last) || first < 0 || last < first || last >= c.beams) {
+      return ReadError{file, y.at(m + ".beams").line,
+                       m + ".beams must be [first, last], integers with 0 <= first <= last < beams"};
+    }
+    b.first_beam = static_cast<int>(first);
+    b.last_beam = static_cast<int>(last);
+    auto o = yaml_list(file, y, m + ".origin_B", 3);
+    if (!o) return o.error();
+    b.origin_B = Eigen::Vector3d(o.value()[0], o.value()[1], o.value()[2]);
+    auto dir = yaml_list(file, y, m + ".direction_B", 3);
+    if (!dir) return dir.error();
+    const Eigen::Vector3d dv(dir.value()[0], dir.value()[1], dir.value()[2]);
+    if (std::abs(dv.norm() - 1.0) > 1e-6) return ReadError{file, y.at(m + ".direction_B").line, m + ".direction_B must be a unit vector"};
+    b.direction_B = dv.normalized();
+    auto off = yaml_number(file, y, m + ".range_offset");
+    if (!off) return off.error();
+    if (off.value() < 0.0) return ReadError{file, y.at(m + ".range_offset").line, m + ".range_offset must not be negative"};
+    b.range_offset = off.value();
+  }
+  if (c.mirror_count == 2 && c.mirror[0].last_beam >= c.mirror[1].first_beam && c.mirror[1].last_beam >= c.mirror[0].first_beam) {
+    return ReadError{file, y.at("mirror1.beams").line, "mirror0 and mirror1 share beams"};
+  }
+  return c;
+}
+
+std::string laser_yaml(const LaserCalibration& c) {
+  std::ostringstream o;
+  o << "# Laser scanner (inspection-mav). Frames and units: docs/datasets.md\n"
+    << "sensor_type: laser\ncomment: scanning range finder, ranges in scan0/data.csv in mm (0: no return)\n"
+    << "T_BL:\n  cols: 4\n  rows: 4\n  data: [";
+  const Eigen::Matrix4d m = c.T_BL.matrix();
+  for (int r = 0; r < 4; ++r) {
+    for (int k = 0; k < 4; ++k) o << shortest(m(r, k)) << (r == 3 && k == 3 ? "" : k == 3 ? "," : ", ");
+    if (r < 3) o << "\n         ";
+  }
+  auto vec = [](const Eigen::Vector3d& v) {
+    return "[" + shortest(v.x()) + ", " + shortest(v.y()) + ", " + shortest(v.z()) + "]";
+  };
+  o << "]\n"
+    << "rate_hz: " << shortest(c.rate_hz) << "\n"
+    << "beams: " << c.beams << "\n"
+    << "angle_min: " << shortest(c.angle_min) << "\n"
+    << "angle_increment: " << shortest(c.angle_increment) << "\n"
+    << "min_range: " << shortest(c.min_range) << "\n"
+    << "max_range: " << shortest(c.max_range) << "\n"
+    << "mirror_count: " << c.mirror_count << "\n";
+  for (int k = 0; k < c.mirror_count && k < 2; ++k) {
+    const MirrorBeams& b = c.mirror[k];
+    o << "mirror" << k << ":\n"
+      << "  beams: [" << b.first_beam << ", " << b.last_beam << "]\n"
+      << "  origin_B: " << vec(b.origin_B) << "\n"
+      << "  direction_B: " << vec(b.direction_B) << "\n"
+      << "  range_offset: " << shortest(b.range_offset) << "\n";
+  }
+  return o.str();
+}
 
 Result<CameraCalibration> read_camera_yaml(const std::string& file) {
   auto parsed = parse_flat_yaml(file);
   if (!parsed) return parsed.error();
   const auto& y = parsed.value();
   CameraCalibration c;
-  auto tbs = yaml_list(file, y, "T_BS.data", 16);
+  auto tbs = yaml_rigid(file, y, "T_BS.data", "T_BS");
   if (!tbs) return tbs.error();
-  Eigen::Matrix4d m;
-  for (int r = 0; r < 4; ++r)
-    for (int k = 0; k < 4; ++k) m(r, k) = tbs.value()[static_cast<std::size_t>(r * 4 + k)];
-  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0.0 ||
-      m.row(3).head<3>().norm() > 1e-9 || std::abs(m(3, 3) - 1.0) > 1e-9) {
-    return ReadError{file, y.at("T_BS.data").line, "T_BS is not a rigid transform"};
-  }
-  c.T_BS.linear() = R;
-  c.T_BS.translation() = m.topRightCorner<3, 1>();
+  c.T_BS = tbs.value();
 
   const auto rate = y.find("rate_hz");
   if (rate == y.end()) return ReadError{file, 0, "missing key 'rate_hz'"};
@@ -222,6 +439,28 @@ Result<Dataset> read_euroc(const std::string& path) {
     if (!gt) return gt.error();
   }
 
+  // scan0: sensor.yaml first (the range count of every line comes from it).
+  if (fs::exists(mav0 / "scan0")) {
+    auto laser = read_laser_yaml((mav0 / "scan0" / "sensor.yaml").string());
+    if (!laser) return laser.error();
+    d.laser = laser.value();
+    auto scans = read_scans((mav0 / "scan0" / "data.csv").string(), d);
+    if (!scans) return scans.error();
+  }
+  if (fs::exists(mav0 / "tracker0")) {
+    auto tracker = read_tracker((mav0 / "tracker0" / "data.csv").string(), d);
+    if (!tracker) return tracker.error();
+  }
+  if (fs::exists(mav0 / "baro0")) {
+    auto baro = read_table((mav0 / "baro0" / "data.csv").string(), {"#", TimestampUnit::kNanoseconds, 1},
+                           [&](TimeNs t, const std::vector<double>& v) {
+                             if (v.size() != 1) return "expected 2 fields (timestamp, height), found " + std::to_string(v.size() + 1);
+                             d.baro.push_back({t, v[0]});
+                             return std::string{};
+                           });
+    if (!baro) return baro.error();
+  }
+
   // Onboard yaw may wrap; a sample no motion can produce is bridged over.
   std::vector<TimeNs> ts;
   std::vector<double> yaw;
@@ -242,14 +481,9 @@ std::string camera_yaml(const CameraCalibration& c) {
   o.precision(17);
   o << "# Ground camera (inspection-mav). Frames and units: docs/datasets.md\n"
     << "sensor_type: camera\ncomment: downward camera\n"
-    << "T_BS:\n  cols: 4\n  rows: 4\n  data: [";
-  const Eigen::Matrix4d m = c.T_BS.matrix();
-  for (int r = 0; r < 4; ++r) {
-    for (int k = 0; k < 4; ++k) o << m(r, k) << (r == 3 && k == 3 ? "" : ", ");
-    if (r < 3) o << "\n         ";
-  }
-  o << "]\n"
-    << "rate_hz: " << c.rate_hz << "\n"
+    << "T_BS:\n";
+  write_matrix(o, c.T_BS.matrix());
+  o << "rate_hz: " << c.rate_hz << "\n"
     << "resolution: [" << c.width << ", " << c.height << "]\n"
     << "camera_model: pinhole\n"
     << "intrinsics: [" << c.fu << ", " << c.fv << ", " << c.cu << ", " << c.cv << "]\n"
@@ -326,6 +560,48 @@ Result<bool> write_euroc(const std::string& path, const Dataset& d,
         << g[i].q.x() << "," << g[i].q.y() << "," << g[i].q.z() << "," << v.x() << "," << v.y() << "," << v.z()
         << ",0,0,0,0,0,0\n";
     }
+    o.close();
+  }
+  if (d.laser.present) {
+    fs::create_directories(mav0 / "scan0", ec);
+    if (!open(mav0 / "scan0" / "sensor.yaml", o)) return ReadError{(mav0 / "scan0/sensor.yaml").string(), 0, "cannot write"};
+    o << laser_yaml(d.laser);
+    o.close();
+    if (!open(mav0 / "scan0" / "data.csv", o)) return ReadError{(mav0 / "scan0/data.csv").string(), 0, "cannot write"};
+    o << "#timestamp [ns], r_0 .. r_" << d.laser.beams - 1 << " [mm] (0: no return)\n";
+    std::string line;
+    for (const ScanRecord& s : d.scans) {
+      if (s.ranges.size() != static_cast<std::size_t>(d.laser.beams)) {
+        return ReadError{(mav0 / "scan0/data.csv").string(), 0,
+                         "a scan holds " + std::to_string(s.ranges.size()) + " ranges, sensor.yaml says " +
+                             std::to_string(d.laser.beams)};
+      }
+      line = std::to_string(s.t);
+      for (const float r : s.ranges) {
+        line += ',';
+        const bool none = !std::isfinite(r) || r <= 0.0f;
+        const std::int64_t mm = none ? 0 : std::min<std::int64_t>(std::llround(static_cast<double>(r) * 1e3), kMaxRangeMm);
+        line += std::to_string(mm);
+      }
+      line += '\n';
+      o << line;
+    }
+    o.close();
+  }
+  if (!d.tracker.empty()) {
+    fs::create_directories(mav0 / "tracker0", ec);
+    if (!open(mav0 / "tracker0" / "data.csv", o)) return ReadError{(mav0 / "tracker0/data.csv").string(), 0, "cannot write"};
+    o << "#timestamp [ns],arrival [ns],p_x [m],p_y [m],p_z [m],sigma [m]\n";
+    for (const TrackerFix& f : d.tracker) {
+      o << f.t << "," << f.arrival << "," << f.p.x() << "," << f.p.y() << "," << f.p.z() << "," << f.sigma << "\n";
+    }
+    o.close();
+  }
+  if (!d.baro.empty()) {
+    fs::create_directories(mav0 / "baro0", ec);
+    if (!open(mav0 / "baro0" / "data.csv", o)) return ReadError{(mav0 / "baro0/data.csv").string(), 0, "cannot write"};
+    o << "#timestamp [ns],height [m]\n";
+    for (const BaroSample& b : d.baro) o << b.t << "," << b.height << "\n";
     o.close();
   }
   if (!o) return ReadError{mav0.string(), 0, "write failed"};

@@ -4,6 +4,7 @@ mav_test(test_hal_replay
     interpolation_test.cpp
     angle_repair_test.cpp
     euroc_test.cpp
+    euroc_sensor_streams_test.cpp
     sfly_test.cpp
   DEPS mav_replay)
 # The real sFly 1LoopDown log, in the team's shared folder beside the checkout.
