@@ -3,41 +3,12 @@
 // heap after start-up, through a whole flight: take-off, waypoints with
 // captures, a failsafe, landing. The global allocation functions of this
 // program count every call.
-#include <atomic>
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <new>
 
 #include "control/mission/mission_executive.hpp"
 #include "control/position/asctec_command.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
-TEST_CASE("the allocation counter sees allocations (the proof below is not vacuous)") {
-  const long before = g_allocations.load();
-  int* volatile p = new int(3);
-  delete p;
-  CHECK(g_allocations.load() == before + 1);
-}
+#include "tests/support/allocation_counter.hpp"
 
 TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   control::ExecutiveConfig cfg;
@@ -74,7 +45,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   sense(now, true);
   REQUIRE(exec.start(mission, now, est, health).empty());  // may allocate (copies the mission)
 
-  const long at_start = g_allocations.load();
+  const test_support::AllocationCounter allocations;
   int captures = 0;
   bool saw_failsafe = false;
   control::MissionEvent e;
@@ -91,8 +62,8 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
       saw_failsafe |= e.kind == control::EventKind::Failsafe;
     }
   }
-  const long at_end = g_allocations.load();
-  CHECK(at_end == at_start);
+  const std::size_t allocated = allocations.count();
+  CHECK(allocated == 0);
   // The flight really exercised the paths.
   CHECK(exec.phase() == control::FlightPhase::Disarmed);
   CHECK(captures >= 1);

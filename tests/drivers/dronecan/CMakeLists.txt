@@ -8,4 +8,4 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 mav_benchmark(dronecan_bench SOURCES dronecan_bench.cpp DEPS mav_dronecan mav_emu_dronecan)
 # Its own program: it replaces the global allocation functions.
-mav_test(test_dronecan_alloc SOURCES dronecan_alloc_test.cpp DEPS mav_dronecan)
+mav_test(test_dronecan_alloc SOURCES dronecan_alloc_test.cpp DEPS mav_dronecan mav_test_allocation_counter)

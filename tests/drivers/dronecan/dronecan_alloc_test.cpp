@@ -2,34 +2,12 @@
 // global allocation functions of this program count every call, and a node
 // fed a second of nominal traffic per cycle (reassembly, decoding, samples,
 // NodeStatus out) must not move the count.
-#include <atomic>
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "drivers/dronecan/dronecan_node.hpp"
 #include "hal/virtual_clock.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.hpp"
 
 using namespace drivers::dronecan;
 
@@ -66,13 +44,6 @@ class PreparedBus final : public hal::CanBus {
 
 }  // namespace
 
-TEST_CASE("the allocation counter sees allocations (so the proof below is not vacuous)") {
-  const long before = g_allocations.load();
-  int* volatile p = new int(3);
-  delete p;
-  CHECK(g_allocations.load() == before + 1);
-}
-
 TEST_CASE("the node's step allocates nothing while it reassembles, decodes and publishes") {
   // 10 s of a battery (10 Hz, 5 frames) and a rangefinder (20 Hz, 3 frames).
   std::vector<hal::CanFrame> frames;
@@ -107,7 +78,7 @@ TEST_CASE("the node's step allocates nothing while it reassembles, decodes and p
   PreparedBus bus(frames, clock);
   DronecanNode node(bus, clock, NodeConfig{});
   node.step(0);  // start-up: opens the bus
-  const long before = g_allocations.load();
+  const test_support::AllocationCounter allocations;
   for (int i = 0; i < 2000; ++i) {  // 10 s in 5 ms steps
     node.step(0);
     BatterySample b;
@@ -118,8 +89,8 @@ TEST_CASE("the node's step allocates nothing while it reassembles, decodes and p
     }
     clock.advance_by(5 * hal::kNsPerMs);
   }
-  const long after = g_allocations.load();
-  CHECK(after == before);
+  const std::size_t allocated = allocations.count();
+  CHECK(allocated == 0);
   CHECK(node.counters().range_samples == 200);
   CHECK(node.counters().battery_samples == 100);
   CHECK(bus.sent == 10);  // NodeStatus at 1, 2, ..., 10 s

@@ -2,33 +2,11 @@
 // dequeue, mean brightness, exposure control, hand-over, release and return,
 // over a scripted device with static buffers (the global allocation functions
 // of this program count every call).
-#include <atomic>
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <new>
 
 #include "drivers/ueye/ueye_camera.hpp"
 #include "hal/virtual_clock.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.hpp"
 
 using namespace drivers::ueye;
 
@@ -106,13 +84,6 @@ class ScriptedDevice final : public hal::VideoDevice {
 
 }  // namespace
 
-TEST_CASE("the allocation counter sees allocations (so the camera proof is not vacuous)") {
-  const long before = g_allocations.load();
-  int* volatile p = new int(3);
-  delete p;
-  CHECK(g_allocations.load() == before + 1);
-}
-
 TEST_CASE("the camera's step allocates nothing while it streams, controls exposure and hands frames over") {
   hal::VirtualClock clock(hal::kNsPerS);
   ScriptedDevice dev(clock);
@@ -121,14 +92,14 @@ TEST_CASE("the camera's step allocates nothing while it streams, controls exposu
   UeyeCamera camera(dev, clock, cfg);
   camera.step(UeyeCamera::kPollSlice);  // start-up: open and configure
   REQUIRE(camera.state() == CameraState::streaming);
-  const long before = g_allocations.load();
+  const test_support::AllocationCounter allocations;
   std::uint64_t taken = 0;
   for (int i = 0; i < 400; ++i) {
     camera.step(UeyeCamera::kPollSlice);
     while (auto f = camera.take_frame()) ++taken;  // each handle is released at the end of the loop body
   }
-  const long after = g_allocations.load();
-  CHECK(after == before);
+  const std::size_t allocated = allocations.count();
+  CHECK(allocated == 0);
   CHECK(taken == camera.counters().frames_delivered);
   CHECK(taken > 100);
   CHECK(camera.counters().exposure_changes >= 2);  // the controller ran

@@ -1,37 +1,12 @@
 // The laser estimators run inside the estimation loop: after construction,
 // processing a scan must not allocate. The global allocation functions of
-// this program count every call.
-#include <atomic>
+// this program count every call (tests/support/allocation_counter.hpp).
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <new>
 
 #include "estimation/laser/laser_odometer.hpp"
 #include "estimation/laser/mirror_height.hpp"
 #include "synthetic_world.hpp"
-
-// The replacement allocation functions forward to malloc and free by design;
-// under -fsanitize GCC cannot see that and warns about a mismatch.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.hpp"
 
 TEST_CASE("laser odometry and mirror heights allocate nothing per scan") {
   using namespace estimation::laser;
@@ -44,13 +19,14 @@ TEST_CASE("laser odometry and mirror heights allocate nothing per scan") {
   hc.sector[0] = MirrorSector{0, 40, Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0, 0, -1), 0};
   hc.sector[1] = MirrorSector{728, 768, Eigen::Vector3d(-0.1, 0, 0), Eigen::Vector3d(0, 0, -1), 0};
   auto heights = std::make_unique<MirrorHeightEstimator>(hc);
-  const long before = g_allocations.load();
+  const test_support::AllocationCounter allocations;
   int valid = 0;
   for (int k = 0; k < 30; ++k) {
     const ScanView v{k * 100'000'000LL, scans[static_cast<std::size_t>(k)], m.angle_min, m.angle_increment};
     valid += odo->process(v, 0.01, -0.02).valid ? 1 : 0;
     heights->process(v, 0.01, -0.02);
   }
-  CHECK(g_allocations.load() == before);
+  const std::size_t allocated = allocations.count();
+  CHECK(allocated == 0);
   CHECK(valid == 30);
 }
