@@ -66,6 +66,7 @@ struct GroundPlaneOdometer::State {
         tilt(tilt_settings(c.aid)),
         gyro_cal(gyro_settings(c.aid)),
         rng(c.msac.seed) {
+    if (c.tracker.half_resolution && camera.width >= c.tracker.half_resolution_min_width) texture_block = 4;
     const std::size_t cap = static_cast<std::size_t>(std::max(c.features.max_features, 16)) * 2 + 64;
     for (auto* v : {&xn_prev, &xn_cur, &f_prev, &f_cur, &in_f_prev, &in_f_cur, &in_xn_prev, &in_xn_cur})
       v->reserve(cap);
@@ -83,6 +84,8 @@ struct GroundPlaneOdometer::State {
   TiltEstimator tilt;
   GyroYawCalibrator gyro_cal;
   SeededRng rng;
+  // Texture is measured on blocks of 2x2 pixels of the image the tracker works on.
+  int texture_block = 2;
 
   // The anchor: the frame the tracker's points belong to.
   bool have_prev = false;
@@ -258,14 +261,17 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
   s.last_input_t = f.t;
   s.last_rate = f.gyro_rate;
 
-  const ImageStats stats = image_stats(f.image);
+  const ImageStats stats = image_stats(f.image, s.texture_block);
   out.quality.mean_intensity = stats.mean_intensity;
   out.quality.texture = stats.texture;
+  out.quality.noise = stats.noise;
+  out.quality.texture_snr = stats.texture_snr;
   // A dark or flat frame is skipped: the tracker keeps its anchor and the next
   // good frame is tracked against it.
   if (stats.mean_intensity < cfg.health.min_mean_intensity)
     return finish(NoMeasurementReason::image_too_dark);
-  if (stats.texture < cfg.health.min_texture) return finish(NoMeasurementReason::textureless);
+  if (stats.texture < cfg.health.min_texture || stats.texture_snr < cfg.health.min_texture_snr)
+    return finish(NoMeasurementReason::textureless);
 
   if (s.have_prev && hal::to_seconds(f.t - s.prev_t) > cfg.health.max_frame_gap_s) {
     s.tracker.reset();

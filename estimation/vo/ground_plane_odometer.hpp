@@ -136,7 +136,13 @@ struct AttitudeAidConfig {
 
 struct HealthConfig {
   double min_mean_intensity = 8.0;   // below: image_too_dark
-  double min_texture = 0.25;         // mean abs gradient (grey levels per pixel); below: textureless
+  // Texture (image_health.hpp: block second differences with the frame's own
+  // noise taken out, grey levels) and its ratio to the noise's share of the
+  // same measure; below either: textureless.
+  // (Flat noisy floors read up to ~0.3 in snr, textured ones from ~1.5 when
+  // their contrast is the noise's.)
+  double min_texture = 0.5;
+  double min_texture_snr = 0.8;
   int min_tracked = 12;
   int min_inliers = 8;
   double min_inlier_ratio = 0.35;
@@ -204,7 +210,9 @@ struct Quality {
   double inlier_ratio = 0.0; // inliers / tracked
   double residual_px = 0.0;  // RMS inlier residual of the motion fit, image distance
   double residual_m = 0.0;   // RMS inlier residual of the motion fit on the floor
-  double texture = 0.0;      // robust intensity spread of the frame (grey levels)
+  double texture = 0.0;      // structure above the noise at the tracker's scale, grey levels (image_health.hpp)
+  double noise = 0.0;        // pixel noise sigma estimated from the frame, grey levels
+  double texture_snr = 0.0;  // texture over what the noise alone gives
   double mean_intensity = 0.0;
   double cell_coverage = 0.0;  // fraction of grid cells holding a track
   // Onboard-mode aids (0 when unused).

@@ -281,13 +281,14 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::fprintf(f, "t_ns,valid,reason,x,y,yaw,dx,dy,dyaw,detected,tracked,inliers,residual_px,texture,"
-                    "tilt_roll,tilt_pitch,gyro_scale,total_ms,gt_x,gt_y,gt_yaw\n");
+                    "noise,texture_snr,tilt_roll,tilt_pitch,gyro_scale,total_ms,gt_x,gt_y,gt_yaw\n");
     for (std::size_t i = 0; i < r.outputs.size(); ++i) {
       const auto& e = r.outputs[i];
       const auto& q = e.quality;
-      std::fprintf(f, "%lld,%d,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.2f,%.6f,%.6f,%.5f,%.4f",
+      std::fprintf(f, "%lld,%d,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.2f,%.3f,%.2f,%.6f,%.6f,%.5f,%.4f",
                    static_cast<long long>(e.t), e.valid ? 1 : 0, vo::to_string(e.reason), e.x, e.y, e.yaw, e.dx, e.dy,
-                   e.dyaw, q.detected, q.tracked, q.inliers, q.residual_px, q.texture, q.tilt_correction_roll,
+                   e.dyaw, q.detected, q.tracked, q.inliers, q.residual_px, q.texture, q.noise,
+                   q.texture_snr, q.tilt_correction_roll,
                    q.tilt_correction_pitch, q.gyro_scale, static_cast<double>(e.timings_ns.total) * 1e-6);
       if (r.has_truth) {
         std::fprintf(f, ",%.6f,%.6f,%.6f\n", r.truth[i].p.x(), r.truth[i].p.y(), ev::yaw_of(r.truth[i].q));

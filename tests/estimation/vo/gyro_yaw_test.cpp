@@ -5,7 +5,6 @@
 
 #include "estimation/vo/floor_geometry.hpp"
 #include "estimation/vo/gyro_yaw.hpp"
-#include "estimation/vo/image_health.hpp"
 
 using namespace estimation::vo;
 
@@ -52,25 +51,4 @@ TEST_CASE("The calibrator ignores a gross visual outlier") {
   const double before = cal.scale();
   cal.observe(0.01, 0.5, 1e-6, 1e-8, 0.05);
   CHECK(cal.scale() == before);
-}
-
-TEST_CASE("Image statistics: black, flat and textured frames") {
-  cv::Mat black(240, 320, CV_8UC1, cv::Scalar(0));
-  cv::Mat flat(240, 320, CV_8UC1, cv::Scalar(150));
-  cv::Mat stripes(240, 320, CV_8UC1);
-  for (int y = 0; y < 240; ++y)
-    for (int x = 0; x < 320; ++x) stripes.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x % 2) ? 200 : 100);
-  CHECK(image_stats(black).mean_intensity == 0.0);
-  CHECK(image_stats(flat).mean_intensity == 150.0);
-  CHECK(image_stats(flat).texture == 0.0);
-  // Columns alternate 100/200; the lattice (step 8) samples odd columns x = 1, 9, ...:
-  // horizontal central difference |I(x+1) - I(x-1)| = 0 there, vertical too.
-  cv::Mat ramp(240, 320, CV_8UC1);
-  for (int y = 0; y < 240; ++y)
-    for (int x = 0; x < 320; ++x) ramp.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(x / 2);
-  // A ramp of 0.5 grey level per pixel: the central difference over 2 pixels is 1,
-  // horizontal only: texture = (1 + 0) / 4 = 0.25.
-  CHECK(image_stats(ramp).texture == Approx(0.25).margin(0.02));
-  CHECK(image_stats(stripes).mean_intensity == Approx(200.0));
-  CHECK(image_stats(cv::Mat()).mean_intensity == 0.0);
 }

@@ -80,14 +80,12 @@ TEST_CASE("replayed with onboard roll and pitch and no yaw, the odometer stays w
   CHECK(x.paper.yaw_deg > 0.0);  // heading is the odometer's own here
 }
 
-// KNOWN DEFECT, tracked here: on this floor the odometer (at ae31c56) reports
-// 11 of 12 frames valid while drifting 7-9 cm from the truth in 0.6 s: its
-// texture check counts sensor noise as texture. Marked [!shouldfail] so the
-// suite stays green while the defect is open; when the odometer is fixed this
-// case fails, and the tag must go. See docs/vo.md, "Known defects".
-TEST_CASE("over a floor without texture the replay gives no wild pose", "[!shouldfail]") {
-  // +-3 grey levels of smooth shading under 2 grey levels of noise: either the
-  // odometer says "no measurement", or what it measures stays near the truth.
+// +-3 grey levels of smooth shading under 2 grey levels of noise and the
+// vignetting: nothing a tracker can lock onto. Before the texture measure took
+// the noise out (it was the mean absolute gradient, which read this noise as
+// 1.1 grey levels per pixel), the odometer reported 11 of 12 frames valid here
+// while its pose wandered off with the noise.
+TEST_CASE("over a floor without texture the replay says textureless and holds its pose") {
   const Rendered r = render("DS4", 400, 12, cam::make_low_texture(512, 2), 0.5);
   ReplayOptions o;
   o.mode = AttitudeMode::groundtruth;
@@ -95,12 +93,16 @@ TEST_CASE("over a floor without texture the replay gives no wild pose", "[!shoul
   REQUIRE(rep.ok());
   const auto& x = rep.value();
   REQUIRE(x.has_truth);
-  INFO("valid " << x.valid << " of " << x.frames);
-  for (std::size_t i = 0; i < x.estimate.size(); ++i) {
-    CHECK((x.estimate[i].p - x.truth[i].p).head<2>().norm() < 0.05);
-  }
+  int textureless = 0;
   for (const auto& out : x.outputs) {
     if (!out.valid) CHECK(out.reason != estimation::vo::NoMeasurementReason::none);
+    textureless += out.reason == estimation::vo::NoMeasurementReason::textureless ? 1 : 0;
+  }
+  INFO("valid " << x.valid << " of " << x.frames << ", textureless " << textureless);
+  CHECK(textureless == static_cast<int>(x.frames));
+  // No measurement, no motion: the pose stays where it started (the truth's first pose).
+  for (std::size_t i = 0; i < x.estimate.size(); ++i) {
+    CHECK((x.estimate[i].p - x.truth.front().p).head<2>().norm() < 1e-9);
   }
 }
 
