@@ -1,1 +1,1 @@
-mav_subdirectories(camera vehicle emulators)
+mav_subdirectories(camera vehicle emulators laser)
