@@ -1,9 +1,12 @@
 // render_sequence: renders a ground-camera sequence into an EuRoC-style folder
-// (docs/datasets.md). Host only (writes PNGs).
+// (docs/datasets.md), with laser scans of a generated cargo hold (scan0),
+// optical-tracker fixes (tracker0) and pressure height (baro0) beside it.
+// Host only (writes PNGs).
 //
 //   render_sequence --name DS1 --out DIR [--sfly DIR] [--texture NAME|FILE]
 //                   [--texel-mm MM] [--frames N] [--scale S] [--seed N]
 //                   [--noise GREY] [--vignetting V] [--exposure-wander W] [--blur-ms MS]
+//                   [--streams scan0,tracker0,baro0|none] [--tracker-hz HZ]
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +21,7 @@
 #include "hal/replay/euroc.hpp"
 #include "hal/replay/sfly.hpp"
 #include "hal/sim/camera/sequence.hpp"
+#include "hal/sim/laser/sensor_streams.hpp"
 
 namespace {
 
@@ -36,7 +40,10 @@ void usage() {
                "  --noise GREY          Gaussian noise sigma (default 2)\n"
                "  --vignetting V        corner darkening 0..1 (default 0.25)\n"
                "  --exposure-wander W   relative slow exposure change (default 0.08)\n"
-               "  --blur-ms MS          motion blur exposure time (default 0: none)\n");
+               "  --blur-ms MS          motion blur exposure time (default 0: none)\n"
+               "  --streams LIST        which of scan0,tracker0,baro0 to write beside the camera's\n"
+               "                        (default all three; none: only the camera's streams)\n"
+               "  --tracker-hz HZ       optical tracker rate (default 10)\n");
 }
 
 std::string default_texture(const std::string& name) {
@@ -44,6 +51,78 @@ std::string default_texture(const std::string& name) {
   if (name == "DS2") return "brick";
   if (name == "DS3") return "grass";
   return "synthetic";
+}
+
+nlohmann::json box_json(const hal::sim::laser::Box& b) {
+  return {{"lo", {b.lo.x(), b.lo.y(), b.lo.z()}}, {"hi", {b.hi.x(), b.hi.y(), b.hi.z()}}};
+}
+
+// What render.json records of the hold and the noise of scan0, tracker0, baro0.
+nlohmann::json sensor_streams_json(const hal::sim::laser::SensorStreamsSpec& s,
+                                   const hal::sim::laser::SensorStreamsReport& r) {
+  using nlohmann::json;
+  json j;
+  j["seed"] = s.seed;
+  if (s.scans) {
+    const auto& h = r.hold;
+    const auto& hs = s.hold;
+    json frames = json::array(), pillars = json::array(), clutter = json::array(), plates = json::array();
+    for (const auto& b : h.frames) frames.push_back(box_json(b));
+    for (const auto& p : h.pillars) pillars.push_back({{"centre", {p.centre.x(), p.centre.y()}}, {"radius", p.radius}});
+    for (const auto& b : h.clutter) clutter.push_back(box_json(b));
+    for (const auto& b : h.plates) plates.push_back(box_json(b));
+    j["hold"] = {{"generator",
+                  {{"margin_m", hs.margin},
+                   {"margin_jitter_m", hs.margin_jitter},
+                   {"min_ceiling_m", hs.ceiling},
+                   {"frame_spacing_m", hs.frame_spacing},
+                   {"frame_spacing_jitter_m", hs.frame_spacing_jitter},
+                   {"frame_depth_m", hs.frame_depth},
+                   {"frame_depth_jitter_m", hs.frame_depth_jitter},
+                   {"frame_thickness_m", hs.frame_thickness},
+                   {"keep_clear_m", hs.keep_clear}}},
+                 {"walls", {{"x0", h.x0}, {"x1", h.x1}, {"y0", h.y0}, {"y1", h.y1}}},
+                 {"ceiling_m", h.ceiling},
+                 {"frames", frames},
+                 {"pillars", pillars},
+                 {"clutter", clutter},
+                 {"plates_under_path", plates}};
+    j["scan0"] = {{"scanner", "URG-04LX-UG01: 769 steps of 360/1024 deg, steps 44..725 measured, 0.02-5.6 m"},
+                  {"scans", r.scans},
+                  {"phase_after_first_frame_s", s.scan_phase_s},
+                  {"noise_floor_m", s.scanner.noise_floor},
+                  {"noise_fraction", s.scanner.noise_fraction},
+                  {"grazing_limit_deg", s.scanner.grazing_limit_deg},
+                  {"dropout", s.scanner.dropout},
+                  {"measured_fraction", r.measured_fraction},
+                  {"mirror_readings", r.mirror_readings}};
+  }
+  if (s.tracker) {
+    const auto& t = s.tracker_spec;
+    j["tracker0"] = {{"rate_hz", t.rate_hz},
+                     {"sigma_m", t.sigma},
+                     {"latency_s", {t.latency_min_s, t.latency_max_s}},
+                     {"packet_loss", t.packet_loss},
+                     {"occlusions_per_minute", t.occlusions_per_minute},
+                     {"occlusion_s", {t.occlusion_min_s, t.occlusion_max_s}},
+                     {"fixes", r.tracker.fixes},
+                     {"lost_packets", r.tracker.lost_packets},
+                     {"occlusions", r.tracker.occlusions},
+                     {"occluded_fixes", r.tracker.occluded_fixes},
+                     {"mean_latency_s", r.tracker.mean_latency_s}};
+  }
+  if (s.baro) {
+    const auto& b = s.baro_spec;
+    j["baro0"] = {{"rate_hz", b.rate_hz},
+                  {"noise_m", b.noise},
+                  {"drift_m_per_sqrt_min", b.drift},
+                  {"zero_range_m", b.zero_range},
+                  {"samples", r.baro.samples},
+                  {"zero_offset_m", r.baro.zero_offset},
+                  {"final_bias_m", r.baro.final_bias},
+                  {"max_abs_bias_m", r.baro.max_abs_bias}};
+  }
+  return j;
 }
 
 }  // namespace
@@ -96,6 +175,33 @@ int main(int argc, char** argv) {
     return 1;
   }
 
+  // The streams beside the camera's, from the ground truth, seeded apart from
+  // the camera's noise (the images do not depend on them).
+  hal::sim::laser::SensorStreamsSpec sensors;
+  sensors.seed = o.seed;
+  const std::string streams = a.count("streams") ? a["streams"] : "scan0,tracker0,baro0";
+  sensors.scans = streams.find("scan0") != std::string::npos;
+  sensors.tracker = streams.find("tracker0") != std::string::npos;
+  sensors.baro = streams.find("baro0") != std::string::npos;
+  if (streams != "none" && !sensors.scans && !sensors.tracker && !sensors.baro) {
+    std::fprintf(stderr, "render_sequence: --streams takes a list of scan0, tracker0, baro0, or none\n");
+    return 2;
+  }
+  sensors.tracker_spec.rate_hz = num("tracker-hz", sensors.tracker_spec.rate_hz);
+  if (sensors.tracker_spec.rate_hz <= 0.0) {
+    std::fprintf(stderr, "render_sequence: --tracker-hz must be positive\n");
+    return 2;
+  }
+  std::optional<hal::sim::laser::SensorStreamsReport> sensor_report;
+  if (sensors.scans || sensors.tracker || sensors.baro) {
+    auto rep = hal::sim::laser::add_sensor_streams(plan.value().dataset, sensors);
+    if (!rep) {
+      std::fprintf(stderr, "render_sequence: %s\n", rep.error().message().c_str());
+      return 1;
+    }
+    sensor_report = std::move(rep).value();
+  }
+
   cv::Mat tex;
   if (texture_name == "synthetic") {
     tex = hal::sim::camera::make_synthetic_texture(1024, o.seed);
@@ -140,6 +246,7 @@ int main(int argc, char** argv) {
                          {"exposure_wander", o.exposure_wander},
                          {"blur_ms", o.blur_ms},
                          {"repairs", plan.value().dataset.repairs}};
+  if (sensor_report) info["sensor_streams"] = sensor_streams_json(sensors, *sensor_report);
   std::ofstream(std::filesystem::path(out) / "render.json") << info.dump(2) << "\n";
   std::printf("%s: %zu frames written to %s\n", o.name.c_str(), frames.size(), out.c_str());
   return 0;
