@@ -1,6 +1,7 @@
 #include "drivers/asctec/asctec_codec.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace drivers::asctec {
 
@@ -113,33 +114,81 @@ CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noe
 // --- decoder -------------------------------------------------------------------
 
 void AsctecDecoder::reset() noexcept {
+  head_ = scan_ = end_ = 0;
   state_ = State::kSync0;
   in_garbage_ = false;
+}
+
+AsctecEvent AsctecDecoder::feed(std::uint8_t byte) noexcept {
+  if (head_ == end_) head_ = scan_ = end_ = 0;  // nothing kept: start at the front
+  if (end_ == buf_.size()) {
+    // Move what is kept to the front. It is at most a frame plus this byte
+    // (see the class), so there is room; the check only guards misuse.
+    const std::size_t kept = end_ - head_;
+    std::memmove(buf_.data(), buf_.data() + head_, kept);
+    scan_ = static_cast<std::uint16_t>(scan_ - head_);
+    end_ = static_cast<std::uint16_t>(kept);
+    head_ = 0;
+    if (end_ == buf_.size()) {  // unreachable: every event uses up a byte
+      ++garbage_bytes_;
+      ++head_;
+      scan_ = head_;
+      state_ = State::kSync0;
+    }
+  }
+  buf_[end_++] = byte;
+  return next();
+}
+
+AsctecEvent AsctecDecoder::next() noexcept {
+  while (scan_ < end_) {
+    const AsctecEvent e = step(buf_[scan_++]);
+    if (e != AsctecEvent::kNone) return e;
+  }
+  return AsctecEvent::kNone;
 }
 
 AsctecEvent AsctecDecoder::fail(AsctecError e) noexcept {
   last_error_ = e;
   ++errors_[static_cast<std::size_t>(e)];
+  // The bad frame's first byte is used up; everything after it is decoded
+  // again, where the next frame may start. What does not start one is the
+  // rest of this error, not a new run of garbage.
+  ++garbage_bytes_;
+  ++head_;
+  scan_ = head_;
   state_ = State::kSync0;
+  in_garbage_ = true;
   return AsctecEvent::kError;
 }
 
-AsctecEvent AsctecDecoder::skip(std::uint8_t byte) noexcept {
-  if (byte == '>') {  // may start the next frame
-    state_ = State::kSync1;
-    return AsctecEvent::kNone;
-  }
+AsctecEvent AsctecDecoder::not_a_start() noexcept {
+  // The candidate's first byte starts nothing: garbage. The bytes after it
+  // are decoded again (a '>' among them may start a frame).
   ++garbage_bytes_;
+  ++head_;
+  scan_ = head_;
   state_ = State::kSync0;
   if (in_garbage_) return AsctecEvent::kNone;
   in_garbage_ = true;  // one error per run of garbage
-  return fail(AsctecError::kGarbage);
+  last_error_ = AsctecError::kGarbage;
+  ++errors_[static_cast<std::size_t>(AsctecError::kGarbage)];
+  return AsctecEvent::kError;
 }
 
-AsctecEvent AsctecDecoder::feed(std::uint8_t b) noexcept {
+AsctecEvent AsctecDecoder::accept(AsctecEvent e) noexcept {
+  head_ = scan_;
+  state_ = State::kSync0;
+  in_garbage_ = false;
+  return e;
+}
+
+AsctecEvent AsctecDecoder::step(std::uint8_t b) noexcept {
   switch (state_) {
     case State::kSync0:
-      return skip(b);
+      if (b != '>') return not_a_start();
+      state_ = State::kSync1;
+      return AsctecEvent::kNone;
     case State::kSync1:
       if (b == '*') {
         state_ = State::kSync2;
@@ -149,16 +198,11 @@ AsctecEvent AsctecDecoder::feed(std::uint8_t b) noexcept {
         state_ = State::kAckByte;
         return AsctecEvent::kNone;
       }
-      ++garbage_bytes_;  // the lone '>'
-      return skip(b);
+      return not_a_start();  // a lone '>'
     case State::kSync2:
-      if (b == '>') {
-        in_garbage_ = false;
-        state_ = State::kLen0;
-        return AsctecEvent::kNone;
-      }
-      garbage_bytes_ += 2;
-      return skip(b);
+      if (b != '>') return not_a_start();
+      state_ = State::kLen0;
+      return AsctecEvent::kNone;
     case State::kLen0:
       frame_.length = b;
       state_ = State::kLen1;
@@ -186,27 +230,18 @@ AsctecEvent AsctecDecoder::feed(std::uint8_t b) noexcept {
       state_ = State::kEnd0;
       return AsctecEvent::kNone;
     case State::kEnd0:
+      if (b != '<') return fail(AsctecError::kBadTrailer);
+      state_ = State::kEnd1;
+      return AsctecEvent::kNone;
     case State::kEnd1:
-    case State::kEnd2: {
-      const std::uint8_t want = state_ == State::kEnd1 ? '#' : '<';
-      if (b != want) {
-        const AsctecEvent e = fail(AsctecError::kBadTrailer);
-        if (b == '>') state_ = State::kSync1;  // the next frame may start right here
-        return e;
-      }
-      if (state_ == State::kEnd0) {
-        state_ = State::kEnd1;
-        return AsctecEvent::kNone;
-      }
-      if (state_ == State::kEnd1) {
-        state_ = State::kEnd2;
-        return AsctecEvent::kNone;
-      }
+      if (b != '#') return fail(AsctecError::kBadTrailer);
+      state_ = State::kEnd2;
+      return AsctecEvent::kNone;
+    case State::kEnd2:
+      if (b != '<') return fail(AsctecError::kBadTrailer);
       if (asctec_crc(frame_.payload.data(), frame_.length) != crc_rx_) return fail(AsctecError::kBadCrc);
-      state_ = State::kSync0;
       ++frames_;
-      return AsctecEvent::kFrame;
-    }
+      return accept(AsctecEvent::kFrame);
     case State::kAckByte:
       ack_ = b;
       state_ = State::kAckEnd0;
@@ -217,10 +252,8 @@ AsctecEvent AsctecDecoder::feed(std::uint8_t b) noexcept {
       return AsctecEvent::kNone;
     case State::kAckEnd1:
       if (b != '<') return fail(AsctecError::kBadAck);
-      state_ = State::kSync0;
-      in_garbage_ = false;
       ++acks_;
-      return AsctecEvent::kAck;
+      return accept(AsctecEvent::kAck);
   }
   return AsctecEvent::kNone;
 }

@@ -81,7 +81,7 @@ enum class AsctecError : std::uint8_t {
   kGarbage,       // bytes outside any frame (counted per run of bytes)
   kBadLength,     // length field larger than any packet
   kBadCrc,
-  kBadTrailer,    // no "<#<" after the CRC: a cut frame
+  kBadTrailer,    // no "<#<" where the length puts it: a cut frame
   kBadAck,        // ">a" x not followed by "a<"
   kCount
 };
@@ -96,18 +96,40 @@ struct AsctecFrame {
   std::array<std::uint8_t, kMaxPayload> payload{};
 };
 
+// The longest frame on the wire: ">*>" len(2) desc payload crc(2) "<#<".
+inline constexpr std::size_t kMaxFrameBytes = 3 + 2 + 1 + kMaxPayload + 2 + 3;
+
+// Frames and acks from a byte stream. A frame that turns out bad (cut short,
+// impossible length, wrong CRC, missing trailer) may have taken the start of
+// the next frame, or whole frames, as its payload: the decoder keeps the
+// bytes of the frame in progress and, after a bad one, re-scans them from the
+// byte after its start marker, so nothing that followed the bad frame is
+// lost. The bad frame counts as one error; the rest of its bytes count as
+// garbage bytes, not as another error.
+//
+// Because of that re-scan one byte can complete more than one event: after
+// feed(), call next() until it returns kNone (bytes fed while events are
+// still waiting are not lost, only decoded later).
 class AsctecDecoder {
  public:
+  // Takes one byte; returns the first event it completes, or kNone.
   AsctecEvent feed(std::uint8_t byte) noexcept;
-  const AsctecFrame& frame() const noexcept { return frame_; }  // valid after kFrame
+  // The next event from bytes already fed, or kNone when there is none.
+  AsctecEvent next() noexcept;
+  // Bytes fed but not yet decoded (they came after the last event's bytes).
+  std::size_t pending() const noexcept { return end_ - scan_; }
+  // Valid after kFrame until the next feed() or next().
+  const AsctecFrame& frame() const noexcept { return frame_; }
   std::uint8_t ack() const noexcept { return ack_; }            // valid after kAck
   AsctecError last_error() const noexcept { return last_error_; }
+  // Forgets the frame in progress and every byte not yet decoded.
   void reset() noexcept;
 
   std::uint64_t frames() const noexcept { return frames_; }
   std::uint64_t acks() const noexcept { return acks_; }
   std::uint64_t errors(AsctecError e) const noexcept { return errors_[static_cast<std::size_t>(e)]; }
   const std::array<std::uint64_t, kAsctecErrorCount>& error_counts() const noexcept { return errors_; }
+  // Bytes that belonged to no frame or ack (garbage and the remains of bad frames).
   std::uint64_t garbage_bytes() const noexcept { return garbage_bytes_; }
 
  private:
@@ -115,9 +137,19 @@ class AsctecDecoder {
     kSync0, kSync1, kSync2, kLen0, kLen1, kDesc, kPayload, kCrc0, kCrc1, kEnd0, kEnd1, kEnd2, kAckByte, kAckEnd0,
     kAckEnd1
   };
-  AsctecEvent fail(AsctecError e) noexcept;
-  AsctecEvent skip(std::uint8_t byte) noexcept;  // a byte that starts nothing
+  AsctecEvent step(std::uint8_t byte) noexcept;
+  AsctecEvent fail(AsctecError e) noexcept;  // the candidate is bad: count it, re-scan after its first byte
+  AsctecEvent not_a_start() noexcept;        // its first byte starts nothing: garbage, re-scan after it
+  AsctecEvent accept(AsctecEvent e) noexcept;  // a frame or ack: its bytes are used up
 
+  // buf_[head_, scan_) is the candidate (the frame or ack in progress, from
+  // its first '>'), buf_[scan_, end_) the bytes fed but not yet decoded.
+  // Every event uses up at least one byte, so both together never exceed a
+  // frame plus the byte being fed (see feed()).
+  std::array<std::uint8_t, 2 * kMaxFrameBytes> buf_{};  // twice: moved to the front at most once a frame
+  std::uint16_t head_ = 0;
+  std::uint16_t scan_ = 0;
+  std::uint16_t end_ = 0;
   State state_ = State::kSync0;
   AsctecFrame frame_;
   std::uint16_t pos_ = 0;

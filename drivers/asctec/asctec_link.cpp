@@ -185,25 +185,29 @@ void AsctecLink::session() noexcept {
     }
     const hal::TimeNs t_read = clock_.now();
     for (std::size_t i = 0; i < r.bytes; ++i) {
-      const AsctecEvent e = decoder_.feed(rx[i]);
-      if (e == AsctecEvent::kFrame) {
-        // Measured when its first byte left the LL: back off the bytes still
-        // behind it in this read and the frame's own length on the wire.
-        const AsctecFrame& f = decoder_.frame();
-        const auto behind = static_cast<hal::TimeNs>(r.bytes - i - 1 + 11 + f.length);
-        on_frame(f, t_read - behind * byte_time_ns_);
-        last_frame = t_read;
-        state_.store(AsctecLinkState::kAlive, std::memory_order_relaxed);
-      } else if (e == AsctecEvent::kAck) {
-        last_ack_byte_.store(decoder_.ack(), std::memory_order_relaxed);
-        if (ack_pending) {
-          ack_pending = false;
-          acks_.fetch_add(1, std::memory_order_relaxed);
-        } else {
-          count(AsctecFault::kUnexpectedAck);
+      // One byte can complete several events (after a bad frame the decoder
+      // re-scans the bytes that frame had taken).
+      for (AsctecEvent e = decoder_.feed(rx[i]); e != AsctecEvent::kNone; e = decoder_.next()) {
+        if (e == AsctecEvent::kFrame) {
+          // Measured when its first byte left the LL: back off the bytes
+          // behind it (not yet decoded, and still in this read) and the
+          // frame's own length on the wire.
+          const AsctecFrame& f = decoder_.frame();
+          const auto behind = static_cast<hal::TimeNs>(decoder_.pending() + (r.bytes - i - 1) + 11 + f.length);
+          on_frame(f, t_read - behind * byte_time_ns_);
+          last_frame = t_read;
+          state_.store(AsctecLinkState::kAlive, std::memory_order_relaxed);
+        } else if (e == AsctecEvent::kAck) {
+          last_ack_byte_.store(decoder_.ack(), std::memory_order_relaxed);
+          if (ack_pending) {
+            ack_pending = false;
+            acks_.fetch_add(1, std::memory_order_relaxed);
+          } else {
+            count(AsctecFault::kUnexpectedAck);
+          }
+        } else if (e == AsctecEvent::kError) {
+          sync_codec_counters();
         }
-      } else if (e == AsctecEvent::kError) {
-        sync_codec_counters();
       }
     }
   }

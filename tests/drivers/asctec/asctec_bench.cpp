@@ -49,8 +49,10 @@ static void BM_AsctecDecode(benchmark::State& state) {
   HeightSample h;
   for (auto _ : state) {
     for (const std::uint8_t b : stream) {
-      if (d.feed(b) == AsctecEvent::kFrame && d.frame().descriptor == kDescImuCalcData) {
-        benchmark::DoNotOptimize(parse_imu_calcdata(d.frame().payload.data(), d.frame().length, 0, a, imu, h));
+      for (AsctecEvent e = d.feed(b); e != AsctecEvent::kNone; e = d.next()) {
+        if (e == AsctecEvent::kFrame && d.frame().descriptor == kDescImuCalcData) {
+          benchmark::DoNotOptimize(parse_imu_calcdata(d.frame().payload.data(), d.frame().length, 0, a, imu, h));
+        }
       }
     }
   }

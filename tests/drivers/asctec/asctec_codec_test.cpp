@@ -47,12 +47,23 @@ struct Events {
 Events feed(AsctecDecoder& d, const std::vector<std::uint8_t>& bytes) {
   Events out;
   for (const std::uint8_t b : bytes) {
-    const AsctecEvent e = d.feed(b);
-    if (e == AsctecEvent::kNone) continue;
-    out.ev.push_back(e);
-    if (e == AsctecEvent::kFrame) out.frames.push_back(d.frame());
+    for (AsctecEvent e = d.feed(b); e != AsctecEvent::kNone; e = d.next()) {
+      out.ev.push_back(e);
+      if (e == AsctecEvent::kFrame) out.frames.push_back(d.frame());
+    }
+    REQUIRE(d.pending() == 0u);
   }
   return out;
+}
+std::vector<std::uint8_t> operator+(std::vector<std::uint8_t> a, const std::vector<std::uint8_t>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+std::vector<std::uint8_t> cut(const std::vector<std::uint8_t>& f, std::size_t n) { return {f.begin(), f.begin() + static_cast<long>(n)}; }
+std::vector<std::uint8_t> numbered_payload(std::size_t n, std::uint8_t first) {
+  std::vector<std::uint8_t> p(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = static_cast<std::uint8_t>(first + i % 50);  // no '<' or '>' in it
+  return p;
 }
 std::vector<std::uint8_t> calcdata(long nick, long roll, long heading, long w_nick, long w_roll, long w_yaw, int ax,
                                    int ay, int az, long height, long dheight) {
@@ -190,16 +201,49 @@ TEST_CASE("garbage before a frame is counted once and the frame decodes") {
   CHECK(d.garbage_bytes() == 8u);
 }
 
-TEST_CASE("a cut frame is rejected and the decoder finds the frames after it") {
-  AsctecDecoder d;
+TEST_CASE("a cut frame followed by a good frame yields the good frame, wherever the cut falls") {
   const auto good = frame(kDescLlStatus, ll_status_payload());
-  std::vector<std::uint8_t> bytes(good.begin(), good.begin() + 12);  // cut inside the payload
-  for (int i = 0; i < 3; ++i) bytes.insert(bytes.end(), good.begin(), good.end());
-  const Events e = feed(d, bytes);
-  // The cut frame swallows the start of the next; the others decode.
-  REQUIRE(e.frames.size() >= 2u);
-  CHECK(d.errors(AsctecError::kBadTrailer) + d.errors(AsctecError::kBadCrc) >= 1u);
-  CHECK(e.frames.back().descriptor == kDescLlStatus);
+  for (std::size_t n = 1; n < good.size(); ++n) {
+    INFO("cut after " << n << " of " << good.size() << " bytes");
+    AsctecDecoder d;
+    const Events e = feed(d, cut(good, n) + good);
+    // One error for the cut frame (its remains are not a second one), then the frame.
+    CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame});
+    REQUIRE(e.frames.size() == 1u);
+    CHECK(e.frames[0].descriptor == kDescLlStatus);
+    CHECK(std::vector<std::uint8_t>(e.frames[0].payload.begin(), e.frames[0].payload.begin() + e.frames[0].length) ==
+          ll_status_payload());
+    CHECK(d.frames() == 1u);
+  }
+}
+
+TEST_CASE("frames swallowed whole by a long cut frame are found again, in order") {
+  // A cut IMU_CALCDATA (92-byte payload) takes the next frames as its payload;
+  // when its trailer is missing, the decoder re-scans the bytes it took.
+  const auto calc = frame(kDescImuCalcData, numbered_payload(kImuCalcDataSize, 0x40));
+  const auto status = frame(kDescLlStatus, numbered_payload(kLlStatusSize, 0x01));
+  const auto ctrl = frame(kDescCtrlOut, numbered_payload(kCtrlOutSize, 0x70));
+  const std::vector<std::uint8_t> ack = {'>', 'a', 'i', 'a', '<'};
+  AsctecDecoder d;
+  const Events e = feed(d, cut(calc, 20) + status + ack + ctrl + calc + status);
+  REQUIRE(e.frames.size() == 4u);
+  CHECK(e.frames[0].descriptor == kDescLlStatus);
+  CHECK(e.frames[1].descriptor == kDescCtrlOut);
+  CHECK(e.frames[2].descriptor == kDescImuCalcData);
+  CHECK(e.frames[3].descriptor == kDescLlStatus);
+  CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame, AsctecEvent::kAck,
+                                         AsctecEvent::kFrame, AsctecEvent::kFrame, AsctecEvent::kFrame});
+  CHECK(d.acks() == 1u);
+  CHECK(d.errors(AsctecError::kBadTrailer) + d.errors(AsctecError::kBadCrc) == 1u);
+}
+
+TEST_CASE("a frame cut inside its header does not take the next frame's start with it") {
+  const auto good = frame(kDescLlStatus, ll_status_payload());
+  // ">*>" then the next frame: its '>' '*' become an impossible length.
+  AsctecDecoder d;
+  const Events e = feed(d, cut(good, 3) + good + good);
+  CHECK(d.errors(AsctecError::kBadLength) == 1u);
+  CHECK(e.frames.size() == 2u);
 }
 
 TEST_CASE("an impossible length is rejected without reading it") {

@@ -19,9 +19,10 @@ std::vector<AsctecFrame> poll(hal::posix::PosixSerialPort& port, std::uint16_t m
     std::uint8_t b[512];
     const auto r = port.read(b, sizeof b, 10 * hal::kNsPerMs);
     for (std::size_t j = 0; j < r.bytes; ++j) {
-      const AsctecEvent e = d.feed(b[j]);
-      REQUIRE(e != AsctecEvent::kError);
-      if (e == AsctecEvent::kFrame) frames.push_back(d.frame());
+      for (AsctecEvent e = d.feed(b[j]); e != AsctecEvent::kNone; e = d.next()) {
+        REQUIRE(e != AsctecEvent::kError);
+        if (e == AsctecEvent::kFrame) frames.push_back(d.frame());
+      }
     }
   }
   return frames;
@@ -76,7 +77,9 @@ TEST_CASE("a CTRL_INPUT with a wrong checksum is rejected by the LL and not ackn
   for (int i = 0; i < 30 && acks == 0; ++i) {
     std::uint8_t b[64];
     const auto r = port.read(b, sizeof b, 10 * hal::kNsPerMs);
-    for (std::size_t j = 0; j < r.bytes; ++j) acks += d.feed(b[j]) == AsctecEvent::kAck ? 1 : 0;
+    for (std::size_t j = 0; j < r.bytes; ++j) {
+      for (AsctecEvent e = d.feed(b[j]); e != AsctecEvent::kNone; e = d.next()) acks += e == AsctecEvent::kAck ? 1 : 0;
+    }
   }
   CHECK(acks == 1);
   CHECK(emu.commands_rejected() == 1u);

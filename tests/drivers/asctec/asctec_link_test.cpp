@@ -233,8 +233,11 @@ TEST_CASE("truncated frames and garbage are rejected by reason and decoding resu
   REQUIRE(rig.wait_frames(3));
   rig.emu.truncate_frames(2);
   REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) {
-    return s.codec_error(AsctecError::kBadTrailer) + s.codec_error(AsctecError::kBadCrc) >= 1;
+    return s.codec_error(AsctecError::kBadTrailer) + s.codec_error(AsctecError::kBadCrc) >= 2;  // one each
   }));
+  // Decoding has resumed past both; garbage glued to a bad frame would only
+  // count with it, so it comes after a good frame.
+  REQUIRE(rig.wait_frames(2));
   rig.emu.inject_garbage(50);
   REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.codec_error(AsctecError::kGarbage) >= 1; }));
   CHECK(rig.wait_frames(5));
