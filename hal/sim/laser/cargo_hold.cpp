@@ -158,7 +158,7 @@ CargoHold make_hold(const HoldSpec& spec, const std::vector<Eigen::Vector3d>& pa
     if (free_spot(r, at)) h.pillars.push_back({at, r});
   }
   for (int k = 0; k < spec.clutter; ++k) {
-    const double wx = uniform(0.3, 1.0), wy = uniform(0.3, 1.0), z = uniform(0.2, 1.2);
+    const double wx = uniform(0.3, 0.7), wy = uniform(0.3, 0.7), z = uniform(0.2, 2.0);
     Eigen::Vector2d at;
     if (free_spot(0.5 * std::max(wx, wy), at)) {
       h.clutter.push_back({{at.x() - 0.5 * wx, at.y() - 0.5 * wy, 0.0}, {at.x() + 0.5 * wx, at.y() + 0.5 * wy, z}});

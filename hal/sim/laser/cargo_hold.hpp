@@ -41,8 +41,8 @@ struct HoldSpec {
   double frame_depth_jitter = 0.05;
   double frame_thickness = 0.12;  // along the wall [m]
   int pillars = 2;                // round, floor to ceiling, radius 0.12-0.2 m
-  int clutter = 4;                // boxes on the floor, 0.3-1.0 m wide, 0.2-1.2 m high
-  double keep_clear = 0.6;        // pillars and clutter stay this far from the flight's extent [m]
+  int clutter = 4;                // boxes on the floor, 0.3-0.7 m wide, 0.2-2.0 m high (the taller ones cut the scan plane)
+  double keep_clear = 0.5;        // pillars and clutter stay this far from the flight's extent [m]
   int floor_plates = 2;           // under the flight path, 0.4-0.8 m wide, 0.05-0.15 m high
 };
 

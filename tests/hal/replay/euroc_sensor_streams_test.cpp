@@ -310,7 +310,7 @@ TEST_CASE("a malformed scan0 sensor.yaml gets an error naming the key's line") {
     return r.error().line;
   };
   SECTION("beams not an integer") {
-    const auto lines_before = std::count(good.begin(), good.begin() + static_cast<long>(good.find("beams: 11")), '\n');
+    const auto lines_before = std::count(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(good.find("beams: 11")), '\n');
     CHECK(refuse("beams: 11", "beams: 11.5", "beams") == lines_before + 1);
   }
   SECTION("beams missing") { CHECK(refuse("beams: 11\n", "", "missing key 'beams'") == 0); }

@@ -106,10 +106,16 @@ TEST_CASE("a generated hold has its walls within scanner range of the flight and
     CHECK(down.range <= p.z() + 1e-9);
   }
   for (const Pillar& p : h.pillars) {
-    // The extent (x +-2, y +-1.5) grown by keep_clear (0.6 m).
-    const bool clear = p.centre.x() + p.radius <= -2.6 || p.centre.x() - p.radius >= 2.6 ||
-                       p.centre.y() + p.radius <= -2.1 || p.centre.y() - p.radius >= 2.1;
+    // The extent (x +-2, y +-1.5) grown by keep_clear (0.5 m).
+    const bool clear = p.centre.x() + p.radius <= -2.5 || p.centre.x() - p.radius >= 2.5 ||
+                       p.centre.y() + p.radius <= -2.0 || p.centre.y() - p.radius >= 2.0;
     CHECK(clear);
+  }
+  for (const Box& b : h.clutter) {
+    const bool clear = b.hi.x() <= -2.5 || b.lo.x() >= 2.5 || b.hi.y() <= -2.0 || b.lo.y() >= 2.0;
+    CHECK(clear);
+    CHECK(b.lo.z() == 0.0);
+    CHECK(b.hi.z() <= 2.0);
   }
 }
 
