@@ -65,7 +65,7 @@ void LaserOdometer::take_keyframe(const Pose2& pose, const Eigen::Matrix3d& cova
 LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, double pitch) {
   LaserOdometryResult out;
   out.t = scan.t;
-  to_level_points(scan, config_.geometry, roll, pitch, current_);
+  to_level_points(scan, config_.geometry, roll, pitch, current_, config_.first_beam, config_.last_beam);
   out.points = current_.count;
   out.pose = last_pose_;
   out.covariance = last_cov_;

@@ -31,6 +31,10 @@ const char* to_string(LaserReason reason);
 struct LaserOdometerConfig {
   ScanGeometry geometry;
   MatcherConfig matcher;
+  // Beams used for matching (inclusive; -1: to the end of the scan). Leave
+  // out the mirror-deflected sectors: they look at the floor, not the walls.
+  int first_beam = 0;
+  int last_beam = -1;
   int min_points = 40;
   double min_overlap = 0.5;          // fraction of the current scan's points that fit the keyframe
   double max_rms = 0.05;             // [m]

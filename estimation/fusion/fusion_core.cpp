@@ -1,0 +1,409 @@
+#include "estimation/fusion/fusion_core.hpp"
+
+#include <cmath>
+#include <limits>
+#include <span>
+
+namespace estimation::fusion {
+namespace {
+
+constexpr TimeNs kNever = std::numeric_limits<TimeNs>::max();
+constexpr TimeNs kMs = 1'000'000;
+
+int index(Source s) { return static_cast<int>(s); }
+
+}  // namespace
+
+const char* to_string(Source s) {
+  switch (s) {
+    case Source::ground_camera: return "ground_camera";
+    case Source::laser: return "laser";
+    case Source::mirror_height: return "mirror_height";
+    case Source::baro: return "baro";
+    case Source::rangefinder: return "rangefinder";
+    case Source::tracker: return "tracker";
+  }
+  return "?";
+}
+
+const char* to_string(OutReason r) {
+  switch (r) {
+    case OutReason::none: return "active";
+    case OutReason::disabled: return "disabled";
+    case OutReason::never_seen: return "never_seen";
+    case OutReason::timeout: return "timeout";
+    case OutReason::reported_invalid: return "reported_invalid";
+    case OutReason::innovation: return "innovation";
+    case OutReason::holdoff: return "holdoff";
+  }
+  return "?";
+}
+
+std::array<HealthConfig, kSourceCount> FusionConfig::default_health() {
+  std::array<HealthConfig, kSourceCount> h{};
+  // Ground camera at 20 Hz, laser at 10 Hz: out after three bad samples, or
+  // after a few missed periods; back after a second of good ones.
+  h[index(Source::ground_camera)] = {300 * kMs, 1000 * kMs, 3, 0.1, 16.27};
+  h[index(Source::laser)] = {500 * kMs, 1000 * kMs, 3, 0.1, 16.27};
+  h[index(Source::mirror_height)] = {500 * kMs, 1000 * kMs, 5, 0.1, 10.83};
+  h[index(Source::baro)] = {500 * kMs, 2000 * kMs, 10, 0.05, 10.83};
+  h[index(Source::rangefinder)] = {500 * kMs, 1000 * kMs, 5, 0.1, 10.83};
+  h[index(Source::tracker)] = {1000 * kMs, 500 * kMs, 3, 0.2, 16.27};
+  return h;
+}
+
+FusionCore::FusionCore(const FusionConfig& config)
+    : config_(config),
+      filter_(config.noise),
+      laser_(config.laser_odometer),
+      mirror_(config.mirror),
+      attitude_q_(static_cast<std::size_t>(config.attitude_capacity)),
+      imu_q_(static_cast<std::size_t>(config.imu_capacity)),
+      baro_q_(static_cast<std::size_t>(config.height_capacity)),
+      range_q_(static_cast<std::size_t>(config.height_capacity)),
+      scan_q_(static_cast<std::size_t>(config.scan_capacity)),
+      camera_q_(static_cast<std::size_t>(config.odometry_capacity)),
+      tracker_q_(static_cast<std::size_t>(config.tracker_capacity)) {
+  for (int i = 0; i < kSourceCount; ++i) {
+    health_[static_cast<std::size_t>(i)] =
+        SourceHealth(config.health[static_cast<std::size_t>(i)], config.enabled[static_cast<std::size_t>(i)]);
+  }
+  if (!config_.mirror_heights) {
+    health_[static_cast<std::size_t>(index(Source::mirror_height))] =
+        SourceHealth(config.health[static_cast<std::size_t>(index(Source::mirror_height))], false);
+  }
+  for (int i = 0; i < kSourceCount; ++i) out_.sources[static_cast<std::size_t>(i)] = health_[static_cast<std::size_t>(i)].status();
+}
+
+void FusionCore::initialise(TimeNs t, const Eigen::Vector3d& position, double yaw, const Eigen::Vector3d& velocity) {
+  filter_.initialise(t, position, yaw, config_.initial, velocity);
+  explicit_start_ = true;
+}
+
+namespace {
+template <typename Q, typename T>
+void push_to(Q& q, const T& in, const FusionFilter& f, std::uint64_t& late, std::uint64_t& overflow) {
+  if (f.initialised() && in.t < f.time()) {
+    ++late;
+    return;
+  }
+  if (!q.push(in)) ++overflow;
+}
+}  // namespace
+
+void FusionCore::push_attitude(const AttitudeInput& in) { push_to(attitude_q_, in, filter_, late_, overflow_); }
+void FusionCore::push_imu(const ImuInput& in) { push_to(imu_q_, in, filter_, late_, overflow_); }
+void FusionCore::push_baro(const HeightInput& in) { push_to(baro_q_, in, filter_, late_, overflow_); }
+void FusionCore::push_rangefinder(const HeightInput& in) { push_to(range_q_, in, filter_, late_, overflow_); }
+void FusionCore::push_scan(const ScanInput& in) { push_to(scan_q_, in, filter_, late_, overflow_); }
+void FusionCore::push_ground_camera(const OdometryInput& in) { push_to(camera_q_, in, filter_, late_, overflow_); }
+void FusionCore::push_tracker(const TrackerInput& in) { push_to(tracker_q_, in, filter_, late_, overflow_); }
+
+TimeNs FusionCore::head_time(int stream) const {
+  switch (stream) {
+    case kAttitude: return attitude_q_.empty() ? kNever : attitude_q_.front().t;
+    case kImu: return imu_q_.empty() ? kNever : imu_q_.front().t;
+    case kBaro: return baro_q_.empty() ? kNever : baro_q_.front().t;
+    case kRange: return range_q_.empty() ? kNever : range_q_.front().t;
+    case kScan: return scan_q_.empty() ? kNever : scan_q_.front().t;
+    case kCamera: return camera_q_.empty() ? kNever : camera_q_.front().t;
+    case kTracker: return tracker_q_.empty() ? kNever : tracker_q_.front().t;
+    default: return kNever;
+  }
+}
+
+void FusionCore::ensure_initialised(TimeNs t) {
+  if (filter_.initialised()) return;
+  double yaw = config_.initial_yaw;
+  if (config_.initial_yaw_from_attitude) {
+    if (have_attitude_) {
+      yaw = attitude_.yaw;
+    } else if (!attitude_q_.empty()) {
+      yaw = attitude_q_.front().yaw;
+    }
+  }
+  filter_.initialise(t, config_.initial_position, yaw, config_.initial);
+}
+
+void FusionCore::predict_to(TimeNs t) {
+  const bool imu_fresh = have_imu_ && t - imu_.t <= config_.imu_timeout;
+  filter_.predict(t, imu_fresh ? &imu_ : nullptr, attitude_.roll, attitude_.pitch);
+  out_.imu_ok = imu_fresh;
+}
+
+void FusionCore::record_change(const UpdateResult& r) {
+  if (r.applied) step_change_ += r.position_change;
+}
+
+void FusionCore::fuse_odometry(Source source, int clone, const OdometryInput& in, const Eigen::Vector3d& floor) {
+  SourceHealth& h = health(source);
+  if (!h.status().enabled) return;
+  const std::size_t c = static_cast<std::size_t>(clone);
+  if (in.valid && in.t_prev != 0 && in.t_prev == clone_time_[c]) {
+    OdometryInput m = in;
+    m.covariance += floor.cwiseProduct(floor).asDiagonal();
+    const UpdateResult r = filter_.update_increment(clone, m, h.config().gate, h.would_fuse());
+    h.on_tested(in.t, r.nis, r.passed);
+    if (r.applied) {
+      h.on_used(in.t);
+      record_change(r);
+      last_horizontal_ = in.t;
+    }
+  } else if (in.valid || in.restart) {
+    h.on_unjudged(in.t);  // the start of a chain: nothing to compare it with yet
+  } else {
+    h.on_invalid(in.t, in.detail);
+  }
+  if (in.valid || in.chain_start) {
+    filter_.take_clone(clone);
+    clone_time_[c] = in.t;
+  }
+}
+
+double FusionCore::blended_sigma(Source s, TimeNs t, double sigma, double state_sigma) const {
+  const TimeNs since = readmitted_at_[static_cast<std::size_t>(s)];
+  if (since < 0 || config_.readmit_blend <= 0) return sigma;
+  const double left = 1.0 - static_cast<double>(t - since) / static_cast<double>(config_.readmit_blend);
+  if (left <= 0.0) return sigma;
+  const double extra = left * config_.readmit_inflation * state_sigma;
+  return std::sqrt(sigma * sigma + extra * extra);
+}
+
+double FusionCore::horizontal_sigma() const {
+  const auto& P = filter_.covariance();
+  return std::sqrt(std::max(0.0, 0.5 * (P(FusionFilter::kP, FusionFilter::kP) + P(FusionFilter::kP + 1, FusionFilter::kP + 1))));
+}
+
+void FusionCore::note_readmission(Source s, bool was_active, TimeNs t) {
+  const SourceStatus& st = health_[static_cast<std::size_t>(s)].status();
+  if (!was_active && st.active && st.dropouts > 0) readmitted_at_[static_cast<std::size_t>(s)] = t;
+}
+
+void FusionCore::fuse_height(Source source, const HeightInput& in, bool baro, double sigma) {
+  SourceHealth& h = health(source);
+  if (!h.status().enabled) return;
+  if (!in.valid || !std::isfinite(in.height)) {
+    h.on_invalid(in.t, in.detail);
+    return;
+  }
+  const bool apply = h.would_fuse();
+  const bool was_active = h.active();
+  const double s = blended_sigma(source, in.t, sigma, std::sqrt(filter_.covariance()(FusionFilter::kP + 2, FusionFilter::kP + 2)));
+  const UpdateResult r = baro ? filter_.update_baro(in.height, s, h.config().gate, apply)
+                              : filter_.update_height(in.height, s, h.config().gate, apply);
+  h.on_tested(in.t, r.nis, r.passed);
+  note_readmission(source, was_active, in.t);
+  if (r.applied) {
+    h.on_used(in.t);
+    record_change(r);
+    if (!baro) last_vertical_ = in.t;
+  }
+}
+
+void FusionCore::fuse_scan(const ScanInput& in) {
+  const int n = std::max(0, std::min(in.count, laser::kMaxBeams));
+  const laser::ScanView view{in.t, std::span<const float>(in.ranges.data(), static_cast<std::size_t>(n)),
+                             in.angle_min, in.angle_increment};
+  if (health(Source::mirror_height).status().enabled) {
+    last_height_ = mirror_.process(view, attitude_.roll, attitude_.pitch);
+    HeightInput hi;
+    hi.t = in.t;
+    // A gated reading is an obstacle under the vehicle, not the floor.
+    hi.valid = last_height_.valid && last_height_.reason != laser::HeightReason::gated;
+    hi.height = last_height_.raw_height;
+    hi.detail = static_cast<std::uint8_t>(last_height_.reason);
+    fuse_height(Source::mirror_height, hi, false, config_.mirror_height_sigma);
+  }
+  if (health(Source::laser).status().enabled) {
+    last_laser_ = laser_.process(view, attitude_.roll, attitude_.pitch);
+    OdometryInput oi;
+    oi.t = in.t;
+    oi.t_prev = last_laser_valid_;
+    oi.valid = last_laser_.valid;
+    oi.restart = last_laser_.reason == laser::LaserReason::first_scan;
+    // The laser's increments run from its previous valid scan.
+    oi.chain_start = oi.valid || oi.restart;
+    oi.detail = static_cast<std::uint8_t>(last_laser_.reason);
+    oi.dx = last_laser_.increment.x;
+    oi.dy = last_laser_.increment.y;
+    oi.dyaw = last_laser_.increment.yaw;
+    oi.covariance = last_laser_.increment_covariance;
+    if (oi.chain_start) last_laser_valid_ = in.t;
+    fuse_odometry(Source::laser, 1, oi, config_.laser_floor);
+  }
+}
+
+void FusionCore::fuse_tracker(const TrackerInput& in) {
+  SourceHealth& h = health(Source::tracker);
+  if (!h.status().enabled) return;
+  if (!in.p.allFinite() || !(in.sigma > 0.0)) {
+    h.on_invalid(in.t, 0);
+    return;
+  }
+  const bool was_active = h.active();
+  const UpdateResult r =
+      filter_.update_position(in.p, blended_sigma(Source::tracker, in.t, in.sigma, horizontal_sigma()),
+                              h.config().gate, h.would_fuse());
+  h.on_tested(in.t, r.nis, r.passed);
+  note_readmission(Source::tracker, was_active, in.t);
+  if (r.applied) {
+    h.on_used(in.t);
+    record_change(r);
+    last_horizontal_ = in.t;
+    last_vertical_ = in.t;
+    tracker_rejected_run_ = 0;
+    return;
+  }
+  if (r.passed) {
+    tracker_rejected_run_ = 0;
+    return;
+  }
+  // Rejected. One outlier is just that; a run of fixes that agree with each
+  // other but not with the estimate means the estimate has drifted away.
+  const Eigen::Vector3d innovation = in.p - filter_.position();
+  if (tracker_rejected_run_ > 0 && (innovation - tracker_last_rejected_).norm() > config_.reanchor_agreement) {
+    tracker_rejected_run_ = 0;
+  }
+  ++tracker_rejected_run_;
+  tracker_last_rejected_ = innovation;
+  if (tracker_rejected_run_ >= config_.reanchor_after) {
+    filter_.reset_position(in.p, in.sigma);
+    step_reset_ = true;
+    step_reset_delta_ += innovation;
+    h.force_active(in.t);
+    h.on_used(in.t);
+    last_horizontal_ = in.t;
+    tracker_rejected_run_ = 0;
+  }
+}
+
+void FusionCore::fuse_head(int stream) {
+  const TimeNs t = head_time(stream);
+  ensure_initialised(t);
+  const bool late = t < filter_.time();
+  if (late) {
+    ++late_;
+  } else {
+    predict_to(t);
+    switch (stream) {
+      case kAttitude:
+        attitude_ = attitude_q_.front();
+        have_attitude_ = true;
+        break;
+      case kImu:
+        imu_ = imu_q_.front();
+        have_imu_ = true;
+        break;
+      case kBaro: fuse_height(Source::baro, baro_q_.front(), true, config_.baro_sigma); break;
+      case kRange: {
+        HeightInput h = range_q_.front();
+        h.height *= std::cos(attitude_.roll) * std::cos(attitude_.pitch);
+        fuse_height(Source::rangefinder, h, false, config_.rangefinder_sigma);
+        break;
+      }
+      case kScan: fuse_scan(scan_q_.front()); break;
+      case kCamera: fuse_odometry(Source::ground_camera, 0, camera_q_.front(), config_.ground_camera_floor); break;
+      case kTracker: fuse_tracker(tracker_q_.front()); break;
+      default: break;
+    }
+  }
+  switch (stream) {
+    case kAttitude: attitude_q_.pop(); break;
+    case kImu: imu_q_.pop(); break;
+    case kBaro: baro_q_.pop(); break;
+    case kRange: range_q_.pop(); break;
+    case kScan: scan_q_.pop(); break;
+    case kCamera: camera_q_.pop(); break;
+    case kTracker: tracker_q_.pop(); break;
+    default: break;
+  }
+}
+
+const FusedEstimate& FusionCore::step(TimeNs now) {
+  const TimeNs horizon = now - config_.lag;
+  step_change_.setZero();
+  step_reset_ = false;
+  step_reset_delta_.setZero();
+  for (;;) {
+    int best = -1;
+    TimeNs best_t = kNever;
+    for (int s = 0; s < kStreams; ++s) {
+      const TimeNs t = head_time(s);
+      if (t <= horizon && t < best_t) {
+        best = s;
+        best_t = t;
+      }
+    }
+    if (best < 0) break;
+    fuse_head(best);
+  }
+  if (filter_.initialised()) {
+    predict_to(horizon);
+    for (SourceHealth& h : health_) h.check_timeout(horizon);
+  }
+  publish(now);
+  return out_;
+}
+
+void FusionCore::publish(TimeNs now) {
+  out_.t = now;
+  out_.late_inputs = late_;
+  out_.overflowed_inputs = overflow_;
+  for (int i = 0; i < kSourceCount; ++i) out_.sources[static_cast<std::size_t>(i)] = health_[static_cast<std::size_t>(i)].status();
+  if (!filter_.initialised()) {
+    out_.position_valid = out_.height_valid = false;
+    return;
+  }
+  const TimeNs tf = filter_.time();
+  out_.t_filter = tf;
+
+  // Predict the filter's mean forward through the IMU samples still queued.
+  FusionFilter::Vector x = filter_.state();
+  double roll = attitude_.roll, pitch = attitude_.pitch;
+  if (!attitude_q_.empty()) {
+    roll = attitude_q_.at(attitude_q_.size() - 1).roll;
+    pitch = attitude_q_.at(attitude_q_.size() - 1).pitch;
+  }
+  const ImuInput* cur = (have_imu_ && tf - imu_.t <= config_.imu_timeout) ? &imu_ : nullptr;
+  TimeNs t = tf;
+  for (std::size_t i = 0; i < imu_q_.size(); ++i) {
+    const ImuInput& next = imu_q_.at(i);
+    if (next.t > now) break;
+    if (next.t <= t) continue;
+    FusionFilter::propagate_mean(x, static_cast<double>(next.t - t) * 1e-9, cur, roll, pitch);
+    t = next.t;
+    cur = &next;
+  }
+  if (cur != nullptr && now - cur->t > config_.imu_timeout) cur = nullptr;
+  if (now > t) FusionFilter::propagate_mean(x, static_cast<double>(now - t) * 1e-9, cur, roll, pitch);
+
+  out_.position = x.segment<3>(FusionFilter::kP);
+  out_.velocity = x.segment<3>(FusionFilter::kV);
+  out_.yaw = x(FusionFilter::kYaw);
+  out_.roll = roll;
+  out_.pitch = pitch;
+  out_.covariance = filter_.covariance().topLeftCorner<7, 7>();
+  const double tau = static_cast<double>(now - tf) * 1e-9;
+  const double qa = config_.noise.accel_sigma * config_.noise.accel_sigma;
+  for (int i = 0; i < 3; ++i) {
+    out_.covariance(i, i) += qa * tau * tau * tau / 3.0;
+    out_.covariance(3 + i, 3 + i) += qa * tau;
+  }
+  out_.position_sigma = std::sqrt(std::max(0.0, 0.5 * (out_.covariance(0, 0) + out_.covariance(1, 1))));
+  out_.height_above_floor = out_.position.z();
+
+  out_.position_valid = last_horizontal_ >= 0 && tf - last_horizontal_ <= config_.position_valid_timeout &&
+                        out_.position_sigma <= config_.max_position_sigma;
+  // The baro alone keeps height, but only relative to where a floor-seeing
+  // source last put it; it counts once such a source has been fused.
+  const bool baro_on = health_[static_cast<std::size_t>(index(Source::baro))].active();
+  out_.height_valid = last_vertical_ >= 0 && (tf - last_vertical_ <= config_.height_valid_timeout || baro_on);
+
+  const Eigen::Vector3d jump = step_change_ + step_reset_delta_;
+  if (step_reset_ || jump.norm() > config_.reset_threshold) {
+    ++out_.reset_count;
+    out_.reset_delta = jump;
+  }
+}
+
+}  // namespace estimation::fusion

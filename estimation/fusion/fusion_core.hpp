@@ -1,0 +1,170 @@
+#pragma once
+// The fusion as the estimation loop runs it: inputs pushed as they arrive,
+// one estimate out per step.
+//
+// Ordering and latency: each stream is queued as it arrives; a step fuses,
+// in timestamp order across streams, every queued sample older than
+// `now - lag`, so a sample that arrives late by up to the lag (the camera
+// odometer on the Atom, the tracker through the base station) is fused at
+// its own time as if it had been on time. A sample later than that is
+// counted and dropped. The published estimate is the filter's, predicted
+// forward to `now` with the IMU samples still queued.
+//
+// The laser odometer and the mirror heights run inside, on each scan as it
+// is fused (with the attitude of the scan's time).
+//
+// Determinism: the outputs depend only on the sequence of push and step
+// calls and their arguments; replaying that sequence reproduces them bit for
+// bit (tests/estimation/loop proves it through the estimator log).
+//
+// No allocation after construction; nothing blocks.
+#include <array>
+
+#include "estimation/fusion/fixed_queue.hpp"
+#include "estimation/fusion/fusion_filter.hpp"
+#include "estimation/fusion/fusion_types.hpp"
+#include "estimation/fusion/source_health.hpp"
+#include "estimation/laser/laser_odometer.hpp"
+#include "estimation/laser/mirror_height.hpp"
+
+namespace estimation::fusion {
+
+struct FusionConfig {
+  TimeNs lag = 150'000'000;           // how late a sample may arrive and still be fused at its time
+  TimeNs imu_timeout = 50'000'000;    // an IMU sample older than this no longer drives the prediction
+  FilterNoise noise;
+  FilterInitial initial;
+  // Where the filter starts when initialise() was not called: at the first
+  // fused sample, at this position, with the autopilot's yaw (or initial_yaw).
+  Eigen::Vector3d initial_position = Eigen::Vector3d::Zero();
+  bool initial_yaw_from_attitude = true;
+  double initial_yaw = 0.0;
+
+  std::array<bool, kSourceCount> enabled{true, true, true, true, true, true};
+  std::array<HealthConfig, kSourceCount> health = default_health();
+
+  double mirror_height_sigma = 0.03;  // [m] per scan's combined mirror reading
+  double baro_sigma = 0.10;           // [m]
+  double rangefinder_sigma = 0.03;    // [m]
+  // Added to every odometry increment's covariance: no odometer is as sure
+  // of itself as its own residuals say (1 sigma: m, m, rad).
+  Eigen::Vector3d ground_camera_floor{0.003, 0.003, 0.003};
+  Eigen::Vector3d laser_floor{0.005, 0.005, 0.004};
+
+  // Absolute fixes: a run of this many rejected fixes that agree with each
+  // other (within `reanchor_agreement`) means the estimate, not the tracker,
+  // is wrong; the position is then moved onto the tracker (a reset).
+  int reanchor_after = 5;
+  double reanchor_agreement = 0.15;  // [m]
+
+  // An update that moves the position by more than this in one step is
+  // reported as a reset (reset_count, reset_delta), so the controller can
+  // shift its reference instead of chasing the step.
+  double reset_threshold = 0.05;  // [m]
+  // An absolute source (heights, tracker) taken back after an outage is
+  // blended in: its sigma starts at readmit_inflation times the estimate's
+  // own sigma and falls back to the source's over readmit_blend, so the
+  // estimate walks to it in small steps instead of jumping.
+  double readmit_inflation = 3.0;
+  TimeNs readmit_blend = 2'000'000'000;
+  // Position is valid while a horizontal source was fused within this time
+  // and the horizontal sigma is below max_position_sigma.
+  TimeNs position_valid_timeout = 500'000'000;
+  double max_position_sigma = 2.0;  // [m]
+  TimeNs height_valid_timeout = 500'000'000;
+
+  laser::LaserOdometerConfig laser_odometer;
+  bool mirror_heights = false;  // the scanner has the mirror sectors below
+  laser::MirrorHeightConfig mirror;
+
+  // Queue capacities (samples that may wait for the lag, per stream).
+  int attitude_capacity = 128, imu_capacity = 256, height_capacity = 64, scan_capacity = 6,
+      odometry_capacity = 16, tracker_capacity = 16;
+
+  static std::array<HealthConfig, kSourceCount> default_health();
+};
+
+class FusionCore {
+ public:
+  explicit FusionCore(const FusionConfig& config);
+
+  // Sets the start explicitly (else the first fused sample starts it, see
+  // FusionConfig::initial_position). Call before the first step.
+  void initialise(TimeNs t, const Eigen::Vector3d& position, double yaw,
+                  const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero());
+
+  // Inputs, in any order across streams, each stream in its own time order.
+  void push_attitude(const AttitudeInput& in);
+  void push_imu(const ImuInput& in);
+  void push_baro(const HeightInput& in);
+  void push_rangefinder(const HeightInput& in);  // range along the body's -z [m]
+  void push_scan(const ScanInput& in);
+  void push_ground_camera(const OdometryInput& in);
+  void push_tracker(const TrackerInput& in);
+
+  // Fuses what is older than now - lag and returns the estimate for now.
+  const FusedEstimate& step(TimeNs now);
+  const FusedEstimate& estimate() const noexcept { return out_; }
+
+  // The last laser results (for the log and the health display).
+  const laser::LaserOdometryResult& last_laser() const noexcept { return last_laser_; }
+  const laser::HeightEstimate& last_height() const noexcept { return last_height_; }
+  const FusionFilter& filter() const noexcept { return filter_; }
+  const FusionConfig& config() const noexcept { return config_; }
+
+ private:
+  enum Stream : int { kAttitude, kImu, kBaro, kRange, kScan, kCamera, kTracker, kStreams };
+  TimeNs head_time(int stream) const;
+  void fuse_head(int stream);
+  void predict_to(TimeNs t);
+  void ensure_initialised(TimeNs t);
+  void fuse_odometry(Source source, int clone, const OdometryInput& in, const Eigen::Vector3d& floor);
+  void fuse_height(Source source, const HeightInput& in, bool baro, double sigma);
+  void fuse_scan(const ScanInput& in);
+  void fuse_tracker(const TrackerInput& in);
+  void record_change(const UpdateResult& r);
+  SourceHealth& health(Source s) { return health_[static_cast<std::size_t>(s)]; }
+  // The sigma to use for a source's measurement at t: its own, or more while
+  // it is being blended back in (state_sigma: the estimate's own sigma there).
+  double blended_sigma(Source s, TimeNs t, double sigma, double state_sigma) const;
+  double horizontal_sigma() const;
+  // Notes when a tested sample brought the source back.
+  void note_readmission(Source s, bool was_active, TimeNs t);
+  void publish(TimeNs now);
+
+  FusionConfig config_;
+  FusionFilter filter_;
+  std::array<SourceHealth, kSourceCount> health_;
+  laser::LaserOdometer laser_;
+  laser::MirrorHeightEstimator mirror_;
+
+  FixedQueue<AttitudeInput> attitude_q_;
+  FixedQueue<ImuInput> imu_q_;
+  FixedQueue<HeightInput> baro_q_, range_q_;
+  FixedQueue<ScanInput> scan_q_;
+  FixedQueue<OdometryInput> camera_q_;
+  FixedQueue<TrackerInput> tracker_q_;
+
+  bool explicit_start_ = false;
+  AttitudeInput attitude_{};
+  bool have_attitude_ = false;
+  ImuInput imu_{};
+  bool have_imu_ = false;
+  std::array<TimeNs, FusionFilter::kClones> clone_time_{-1, -1};
+  std::array<TimeNs, kSourceCount> readmitted_at_{-1, -1, -1, -1, -1, -1};
+  laser::LaserOdometryResult last_laser_{};
+  laser::HeightEstimate last_height_{};
+  TimeNs last_laser_valid_ = 0;
+  TimeNs last_horizontal_ = -1, last_vertical_ = -1;
+
+  int tracker_rejected_run_ = 0;
+  Eigen::Vector3d tracker_last_rejected_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d step_change_ = Eigen::Vector3d::Zero();
+  bool step_reset_ = false;
+  Eigen::Vector3d step_reset_delta_ = Eigen::Vector3d::Zero();
+
+  std::uint64_t late_ = 0, overflow_ = 0;
+  FusedEstimate out_{};
+};
+
+}  // namespace estimation::fusion

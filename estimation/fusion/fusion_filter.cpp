@@ -1,0 +1,204 @@
+#include "estimation/fusion/fusion_filter.hpp"
+
+#include <cmath>
+
+namespace estimation::fusion {
+namespace {
+
+constexpr double kGravity = 9.81;
+constexpr double kPi = 3.14159265358979323846;
+
+double seconds(TimeNs dt) { return static_cast<double>(dt) * 1e-9; }
+
+// Specific force rotated into the heading frame (roll and pitch removed).
+Eigen::Vector3d level_specific_force(const ImuInput& imu, double roll, double pitch) {
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
+  Eigen::Matrix3d R;  // Ry(pitch) * Rx(roll)
+  R << cp, sp * sr, sp * cr,  //
+      0.0, cr, -sr,           //
+      -sp, cp * sr, cp * cr;
+  return R * imu.accel;
+}
+
+// Heading rate from body rates (ZYX Euler kinematics).
+double yaw_rate(const ImuInput& imu, double roll, double pitch) {
+  const double cp = std::cos(pitch);
+  const double c = std::abs(cp) < 1e-3 ? std::copysign(1e-3, cp) : cp;
+  return (std::sin(roll) * imu.gyro.y() + std::cos(roll) * imu.gyro.z()) / c;
+}
+
+}  // namespace
+
+double wrap_angle(double a) {
+  if (!std::isfinite(a)) return a;
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a <= 0.0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+FusionFilter::FusionFilter(FilterNoise noise) : noise_(noise) {}
+
+void FusionFilter::initialise(TimeNs t, const Eigen::Vector3d& position, double yaw, const FilterInitial& s,
+                              const Eigen::Vector3d& velocity) {
+  t_ = t;
+  x_.setZero();
+  x_.segment<3>(kP) = position;
+  x_.segment<3>(kV) = velocity;
+  x_(kYaw) = wrap_angle(yaw);
+  P_.setZero();
+  P_.block<3, 3>(kP, kP).diagonal().setConstant(s.position_sigma * s.position_sigma);
+  P_.block<3, 3>(kV, kV).diagonal().setConstant(s.velocity_sigma * s.velocity_sigma);
+  P_(kYaw, kYaw) = s.yaw_sigma * s.yaw_sigma;
+  P_.block<3, 3>(kBa, kBa).diagonal().setConstant(s.accel_bias_sigma * s.accel_bias_sigma);
+  P_(kBaro, kBaro) = s.baro_bias_sigma * s.baro_bias_sigma;
+  initialised_ = true;
+  for (int k = 0; k < kClones; ++k) take_clone(k);
+}
+
+void FusionFilter::propagate_mean(Vector& x, double dt, const ImuInput* imu, double roll, double pitch) {
+  if (dt <= 0.0) return;
+  if (imu == nullptr) {
+    x.segment<3>(kP) += x.segment<3>(kV) * dt;
+    return;
+  }
+  const double psi = x(kYaw);
+  const double c = std::cos(psi), s = std::sin(psi);
+  const Eigen::Vector3d ah = level_specific_force(*imu, roll, pitch) - x.segment<3>(kBa);
+  const Eigen::Vector3d a(c * ah.x() - s * ah.y(), s * ah.x() + c * ah.y(), ah.z() - kGravity);
+  x.segment<3>(kP) += x.segment<3>(kV) * dt + 0.5 * a * dt * dt;
+  x.segment<3>(kV) += a * dt;
+  x(kYaw) = wrap_angle(psi + yaw_rate(*imu, roll, pitch) * dt);
+}
+
+void FusionFilter::predict(TimeNs t, const ImuInput* imu, double roll, double pitch) {
+  if (!initialised_ || t <= t_) return;
+  const double dt = seconds(t - t_);
+  Matrix F = Matrix::Identity();
+  F.block<3, 3>(kP, kV).diagonal().setConstant(dt);
+  Matrix Q = Matrix::Zero();
+  double qa = noise_.accel_sigma_no_imu * noise_.accel_sigma_no_imu;
+  double qyaw = noise_.yaw_rate_sigma_no_imu * noise_.yaw_rate_sigma_no_imu;
+  if (imu != nullptr) {
+    const double psi = x_(kYaw);
+    const double c = std::cos(psi), s = std::sin(psi);
+    const Eigen::Vector3d ah = level_specific_force(*imu, roll, pitch) - x_.segment<3>(kBa);
+    // d(Rz(psi) ah)/dpsi, and d/d(b_a) = -Rz(psi).
+    const Eigen::Vector2d dpsi(-s * ah.x() - c * ah.y(), c * ah.x() - s * ah.y());
+    Eigen::Matrix3d Rz;
+    Rz << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+    F.block<2, 1>(kV, kYaw) = dpsi * dt;
+    F.block<2, 1>(kP, kYaw) = 0.5 * dpsi * dt * dt;
+    F.block<3, 3>(kV, kBa) = -Rz * dt;
+    F.block<3, 3>(kP, kBa) = -0.5 * Rz * dt * dt;
+    qa = noise_.accel_sigma * noise_.accel_sigma;
+    qyaw = noise_.gyro_sigma * noise_.gyro_sigma;
+  }
+  propagate_mean(x_, dt, imu, roll, pitch);
+  // White acceleration on p and v (the exact discretisation), white rate on yaw.
+  for (int i = 0; i < 3; ++i) {
+    Q(kP + i, kP + i) = qa * dt * dt * dt / 3.0;
+    Q(kP + i, kV + i) = Q(kV + i, kP + i) = qa * dt * dt / 2.0;
+    Q(kV + i, kV + i) = qa * dt;
+    Q(kBa + i, kBa + i) = noise_.accel_bias_walk * noise_.accel_bias_walk * dt;
+  }
+  Q(kYaw, kYaw) = qyaw * dt;
+  Q(kBaro, kBaro) = noise_.baro_bias_walk * noise_.baro_bias_walk * dt;
+  P_ = F * P_ * F.transpose() + Q;
+  P_ = 0.5 * (P_ + P_.transpose());
+  t_ = t;
+}
+
+template <int M>
+UpdateResult FusionFilter::update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, kN>& H,
+                                  const Eigen::Matrix<double, M, M>& R, double gate, bool apply) {
+  UpdateResult r;
+  if (!initialised_ || !y.allFinite() || !R.allFinite()) return r;
+  const Eigen::Matrix<double, kN, M> PHt = P_ * H.transpose();
+  const Eigen::Matrix<double, M, M> S = H * PHt + R;
+  const Eigen::Matrix<double, M, M> Sinv = S.inverse();
+  r.nis = y.dot(Sinv * y);
+  r.passed = std::isfinite(r.nis) && r.nis <= gate;
+  if (!r.passed || !apply) return r;
+  const Eigen::Matrix<double, kN, M> K = PHt * Sinv;
+  const Eigen::Vector3d p0 = x_.segment<3>(kP);
+  x_ += K * y;
+  x_(kYaw) = wrap_angle(x_(kYaw));
+  for (int k = 0; k < kClones; ++k) x_(kClone0 + 3 * k + 2) = wrap_angle(x_(kClone0 + 3 * k + 2));
+  const Matrix IKH = Matrix::Identity() - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();  // Joseph form
+  P_ = 0.5 * (P_ + P_.transpose());
+  r.applied = true;
+  r.position_change = x_.segment<3>(kP) - p0;
+  return r;
+}
+
+UpdateResult FusionFilter::update_height(double height, double sigma, double gate, bool apply) {
+  Eigen::Matrix<double, 1, 1> y(height - x_(kP + 2));
+  Eigen::Matrix<double, 1, kN> H = Eigen::Matrix<double, 1, kN>::Zero();
+  H(0, kP + 2) = 1.0;
+  Eigen::Matrix<double, 1, 1> R(sigma * sigma);
+  return update<1>(y, H, R, gate, apply);
+}
+
+UpdateResult FusionFilter::update_baro(double height, double sigma, double gate, bool apply) {
+  Eigen::Matrix<double, 1, 1> y(height - x_(kP + 2) - x_(kBaro));
+  Eigen::Matrix<double, 1, kN> H = Eigen::Matrix<double, 1, kN>::Zero();
+  H(0, kP + 2) = 1.0;
+  H(0, kBaro) = 1.0;
+  Eigen::Matrix<double, 1, 1> R(sigma * sigma);
+  return update<1>(y, H, R, gate, apply);
+}
+
+UpdateResult FusionFilter::update_position(const Eigen::Vector3d& p, double sigma, double gate, bool apply) {
+  const Eigen::Vector3d y = p - x_.segment<3>(kP);
+  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  H.block<3, 3>(0, kP).setIdentity();
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * (sigma * sigma);
+  return update<3>(y, H, R, gate, apply);
+}
+
+UpdateResult FusionFilter::update_increment(int clone, const OdometryInput& in, double gate, bool apply) {
+  const int ci = kClone0 + 3 * clone;
+  const double cpsi = x_(ci + 2);
+  const double c = std::cos(cpsi), s = std::sin(cpsi);
+  const double ex = x_(kP) - x_(ci), ey = x_(kP + 1) - x_(ci + 1);
+  const double px = c * ex + s * ey, py = -s * ex + c * ey;
+  const Eigen::Vector3d y(in.dx - px, in.dy - py, wrap_angle(in.dyaw - wrap_angle(x_(kYaw) - cpsi)));
+  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  H(0, kP) = c;
+  H(0, kP + 1) = s;
+  H(0, ci) = -c;
+  H(0, ci + 1) = -s;
+  H(0, ci + 2) = py;
+  H(1, kP) = -s;
+  H(1, kP + 1) = c;
+  H(1, ci) = s;
+  H(1, ci + 1) = -c;
+  H(1, ci + 2) = -px;
+  H(2, kYaw) = 1.0;
+  H(2, ci + 2) = -1.0;
+  return update<3>(y, H, in.covariance, gate, apply);
+}
+
+void FusionFilter::take_clone(int clone) {
+  const int ci = kClone0 + 3 * clone;
+  constexpr int src[3] = {kP, kP + 1, kYaw};
+  for (int i = 0; i < 3; ++i) x_(ci + i) = x_(src[i]);
+  for (int i = 0; i < 3; ++i) P_.row(ci + i) = P_.row(src[i]);
+  for (int i = 0; i < 3; ++i) P_.col(ci + i) = P_.col(src[i]);
+}
+
+void FusionFilter::reset_position(const Eigen::Vector3d& p, double sigma) {
+  const Eigen::Vector3d delta = p - x_.segment<3>(kP);
+  x_.segment<3>(kP) = p;
+  // The odometers' clones move with the position, so the next increments
+  // are measured from the new anchor.
+  for (int k = 0; k < kClones; ++k) x_.segment<2>(kClone0 + 3 * k) += delta.head<2>();
+  for (int i = 0; i < 3; ++i) {
+    P_.row(kP + i).setZero();
+    P_.col(kP + i).setZero();
+    P_(kP + i, kP + i) = sigma * sigma;
+  }
+}
+
+}  // namespace estimation::fusion

@@ -1,0 +1,118 @@
+#pragma once
+// The fusion's extended Kalman filter: a strapdown prediction on the
+// autopilot's attitude and the IMU's specific force, corrected by heights,
+// absolute position fixes and odometry increments.
+//
+// State (17):
+//   p (3)        position of the body origin in W [m]
+//   v (3)        velocity in W [m/s]
+//   yaw (1)      heading [rad]; roll and pitch are the autopilot's, not estimated
+//   b_a (3)      accelerometer offset in the heading frame (level, x along the
+//                heading) [m/s^2]: it absorbs the autopilot's tilt error too,
+//                which is why it lives in the heading frame and not the body frame
+//   b_baro (1)   offset of the pressure height from the height above the floor [m]
+//   clone_k (3)  x, y, yaw at odometer k's previous output (stochastic cloning),
+//                one clone each for the ground camera and the laser
+//
+// Odometry increments are relative measurements between the clone and the
+// present state, so an odometer that drifts or restarts never pulls the
+// position back to its own world frame: dropping or re-admitting one cannot
+// make the estimate jump.
+//
+// Every update is gated by its normalised innovation squared (NIS); a caller
+// can test a measurement without applying it (to watch a source that is out).
+// Fixed-size matrices only: nothing allocates.
+#include <Eigen/Core>
+
+#include "estimation/fusion/fusion_types.hpp"
+
+namespace estimation::fusion {
+
+struct FilterNoise {
+  double accel_sigma = 0.1;          // [m/s^2 / sqrt(Hz)] white acceleration noise
+  double accel_sigma_no_imu = 3.0;   // ... when predicting without IMU (constant velocity)
+  double gyro_sigma = 0.02;          // [rad/s / sqrt(Hz)]
+  double yaw_rate_sigma_no_imu = 0.5;  // [rad/s / sqrt(Hz)] without IMU
+  double accel_bias_walk = 0.02;     // [m/s^2 / sqrt(s)]
+  double baro_bias_walk = 0.02;      // [m / sqrt(s)]
+};
+
+struct FilterInitial {
+  double position_sigma = 0.05;  // [m]
+  double velocity_sigma = 0.2;   // [m/s]
+  double yaw_sigma = 0.05;       // [rad]
+  double accel_bias_sigma = 0.4; // [m/s^2]
+  double baro_bias_sigma = 5.0;  // [m]
+};
+
+// What an update did.
+struct UpdateResult {
+  double nis = 0.0;       // normalised innovation squared
+  bool passed = false;    // nis within the gate
+  bool applied = false;   // the state was corrected
+  Eigen::Vector3d position_change = Eigen::Vector3d::Zero();
+};
+
+class FusionFilter {
+ public:
+  static constexpr int kN = 17;
+  enum Index : int {
+    kP = 0, kV = 3, kYaw = 6, kBa = 7, kBaro = 10, kClone0 = 11,
+  };
+  using Vector = Eigen::Matrix<double, kN, 1>;
+  using Matrix = Eigen::Matrix<double, kN, kN>;
+  static constexpr int kClones = 2;  // 0: ground camera, 1: laser
+
+  explicit FusionFilter(FilterNoise noise = {});
+
+  void initialise(TimeNs t, const Eigen::Vector3d& position, double yaw, const FilterInitial& sigma,
+                  const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero());
+  bool initialised() const noexcept { return initialised_; }
+
+  // Moves the filter to t >= time(). With `imu` the specific force and gyro
+  // rates of the interval (held from its start) drive it, with roll and pitch
+  // of the interval; without, velocity and heading are held and the process
+  // noise is that of a constant-velocity model.
+  void predict(TimeNs t, const ImuInput* imu, double roll, double pitch);
+
+  // Measurements. `apply` false: only the innovation test is run.
+  UpdateResult update_height(double height, double sigma, double gate, bool apply);
+  UpdateResult update_baro(double height, double sigma, double gate, bool apply);
+  UpdateResult update_position(const Eigen::Vector3d& p, double sigma, double gate, bool apply);
+  // An odometry increment since clone k (see the class comment); the clone
+  // must have been taken at the increment's start.
+  UpdateResult update_increment(int clone, const OdometryInput& in, double gate, bool apply);
+  // Copies the present x, y, yaw into clone k (the start of the next increment).
+  void take_clone(int clone);
+
+  // Moves the position to p (a re-anchoring): the covariance of p is set to
+  // sigma; correlations with position are dropped.
+  void reset_position(const Eigen::Vector3d& p, double sigma);
+
+  TimeNs time() const noexcept { return t_; }
+  const Vector& state() const noexcept { return x_; }
+  const Matrix& covariance() const noexcept { return P_; }
+  Eigen::Vector3d position() const { return x_.segment<3>(kP); }
+  Eigen::Vector3d velocity() const { return x_.segment<3>(kV); }
+  double yaw() const noexcept { return x_(kYaw); }
+
+  // The mean-only part of predict(): advances (p, v, yaw) of `x` by dt with
+  // the given inputs. Used to predict the published estimate past the filter.
+  static void propagate_mean(Vector& x, double dt, const ImuInput* imu, double roll, double pitch);
+
+ private:
+  template <int M>
+  UpdateResult update(const Eigen::Matrix<double, M, 1>& innovation, const Eigen::Matrix<double, M, kN>& H,
+                      const Eigen::Matrix<double, M, M>& R, double gate, bool apply);
+
+  FilterNoise noise_;
+  bool initialised_ = false;
+  TimeNs t_ = 0;
+  Vector x_ = Vector::Zero();
+  Matrix P_ = Matrix::Zero();
+};
+
+// Wraps an angle to (-pi, pi].
+double wrap_angle(double a);
+
+}  // namespace estimation::fusion

@@ -1,0 +1,4 @@
+mav_test(test_fusion
+  SOURCES fusion_filter_test.cpp source_health_test.cpp fusion_core_test.cpp
+  DEPS mav_fusion
+  TIMEOUT 300)

@@ -1,0 +1,215 @@
+// The fusion on a synthetic flight (fusion_scenario.hpp): accuracy with every
+// source, and each fault of issue 6 with the bound the output must keep.
+#include "estimation/fusion/fusion_core.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "tests/estimation/fusion/fusion_scenario.hpp"
+
+using namespace fusion_test;
+using estimation::fusion::OutReason;
+using estimation::fusion::Source;
+
+namespace {
+
+const estimation::fusion::SourceStatus& status(const Record& r, Source s) {
+  return r.est.sources[static_cast<std::size_t>(s)];
+}
+
+const Record& at(const std::vector<Record>& rs, TimeNs t) {
+  for (const Record& r : rs)
+    if (r.now >= t) return r;
+  return rs.back();
+}
+
+double path_length(TimeNs to) {
+  double l = 0;
+  for (TimeNs t = 10 * kMs; t <= to; t += 10 * kMs) l += (truth(t).p - truth(t - 10 * kMs).p).norm();
+  return l;
+}
+
+Options odometers_only() {
+  Options o;
+  o.tracker = false;
+  return o;
+}
+
+Options with_fault(Options o, Fault::Kind k, TimeNs from = 20 * kSec, TimeNs to = 30 * kSec) {
+  o.faults.push_back({k, from, to});
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("with every source the fused pose stays within a few centimetres of the truth", "[fusion][core]") {
+  const auto rs = run(Options{}, 60 * kSec);
+  CHECK(max_horizontal_error(rs, 1 * kSec, 61 * kSec) < 0.04);
+  CHECK(max_height_error(rs, 1 * kSec, 61 * kSec) < 0.06);
+  for (const Record& r : rs) {
+    if (r.now < 1 * kSec) continue;
+    REQUIRE(std::abs(std::remainder(r.est.yaw - r.truth.yaw, 2 * kPi)) < 1.5 * kDeg);
+    REQUIRE(r.est.position_valid);
+    REQUIRE(r.est.height_valid);
+  }
+  const Record& end = rs.back();
+  for (Source s : {Source::ground_camera, Source::laser, Source::mirror_height, Source::baro, Source::tracker}) {
+    INFO(estimation::fusion::to_string(s));
+    CHECK(status(end, s).active);
+    CHECK(status(end, s).used > 0);
+  }
+  CHECK(status(end, Source::rangefinder).reason == OutReason::disabled);
+  CHECK(end.est.late_inputs == 0);
+  CHECK(end.est.overflowed_inputs == 0);
+}
+
+TEST_CASE("without the tracker the two odometers keep the drift under one percent of the path", "[fusion][core]") {
+  const auto rs = run(odometers_only(), 60 * kSec);
+  const double err = max_horizontal_error(rs, 0, 61 * kSec);
+  CHECK(err < 0.01 * path_length(60 * kSec));
+  CHECK(rs.back().est.position_valid);
+  // The estimate says it is less sure without an absolute source.
+  CHECK(rs.back().est.position_sigma > 0.03);
+}
+
+TEST_CASE("the published estimate is predicted forward to the step time", "[fusion][core]") {
+  const auto rs = run(Options{}, 10 * kSec);
+  const Record& r = rs.back();
+  CHECK(r.est.t == r.now);
+  CHECK(r.est.t_filter == r.now - estimation::fusion::FusionConfig{}.lag);
+  // At 0.5 m/s the lag alone would put a filter-time estimate 7 cm behind.
+  CHECK(horizontal_error(r) < 0.03);
+}
+
+TEST_CASE("a black camera is dropped with its reason and taken back after the hold-off", "[fusion][core][fault]") {
+  const auto rs = run(with_fault(odometers_only(), Fault::camera_black), 45 * kSec);
+  const Record& during = at(rs, 25 * kSec);
+  CHECK_FALSE(status(during, Source::ground_camera).active);
+  CHECK(status(during, Source::ground_camera).reason == OutReason::reported_invalid);
+  CHECK(status(during, Source::ground_camera).detail == 3);  // vo::NoMeasurementReason::image_too_dark
+  CHECK(status(during, Source::laser).active);
+  CHECK(during.est.position_valid);
+  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.10);
+  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+  // Good again from 30 s; back after the one-second hold-off (and the lag).
+  CHECK(status(at(rs, 30.6 * kSec), Source::ground_camera).reason == OutReason::holdoff);
+  CHECK(status(at(rs, 31.5 * kSec), Source::ground_camera).active);
+}
+
+TEST_CASE("a floor without texture takes the camera out and the laser carries the position", "[fusion][core][fault]") {
+  const auto rs = run(with_fault(odometers_only(), Fault::camera_textureless), 40 * kSec);
+  const Record& during = at(rs, 25 * kSec);
+  CHECK_FALSE(status(during, Source::ground_camera).active);
+  CHECK(status(during, Source::ground_camera).detail == 4);  // vo::NoMeasurementReason::textureless
+  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.10);
+  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+}
+
+TEST_CASE("a camera odometer that reports valid but wrong motion is refused by the innovation test",
+          "[fusion][core][fault]") {
+  const auto rs = run(with_fault(odometers_only(), Fault::camera_wrong), 40 * kSec);
+  const Record& during = at(rs, 25 * kSec);
+  CHECK_FALSE(status(during, Source::ground_camera).active);
+  CHECK(status(during, Source::ground_camera).reason == OutReason::innovation);
+  CHECK(status(during, Source::ground_camera).rejected > 50);
+  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.10);
+  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+}
+
+TEST_CASE("an unplugged laser times out with its heights and the camera and baro carry on", "[fusion][core][fault]") {
+  const auto rs = run(with_fault(odometers_only(), Fault::laser_unplugged), 40 * kSec);
+  const Record& during = at(rs, 25 * kSec);
+  CHECK(status(during, Source::laser).reason == OutReason::timeout);
+  CHECK(status(during, Source::mirror_height).reason == OutReason::timeout);
+  CHECK(status(during, Source::ground_camera).active);
+  CHECK(status(during, Source::baro).active);
+  CHECK(during.est.position_valid);
+  CHECK(during.est.height_valid);
+  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.12);
+  CHECK(max_height_error(rs, 20 * kSec, 32 * kSec) < 0.12);
+  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+  CHECK(status(at(rs, 33 * kSec), Source::laser).active);
+}
+
+TEST_CASE("when the mirror heights vanish the baro holds the height", "[fusion][core][fault]") {
+  const auto rs = run(with_fault(odometers_only(), Fault::heights_vanish), 40 * kSec);
+  const Record& during = at(rs, 25 * kSec);
+  CHECK_FALSE(status(during, Source::mirror_height).active);
+  CHECK(status(during, Source::mirror_height).reason == OutReason::reported_invalid);
+  CHECK(status(during, Source::mirror_height).detail == 1);  // laser::HeightReason::no_readings
+  CHECK(status(during, Source::laser).active);
+  CHECK(during.est.height_valid);
+  CHECK(max_height_error(rs, 20 * kSec, 32 * kSec) < 0.15);
+  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+}
+
+TEST_CASE("a single tracker outlier is refused and moves nothing", "[fusion][core][fault]") {
+  const auto rs = run(with_fault(Options{}, Fault::tracker_outlier, 25 * kSec, 25 * kSec + 50 * kMs), 35 * kSec);
+  const Record& after = at(rs, 27 * kSec);
+  CHECK(status(after, Source::tracker).active);
+  CHECK(status(after, Source::tracker).rejected == 1);
+  CHECK(after.est.reset_count == 0);
+  CHECK(max_horizontal_error(rs, 24 * kSec, 35 * kSec) < 0.04);
+  CHECK(max_jump(rs, 24 * kSec, 35 * kSec) < 0.03);
+}
+
+TEST_CASE("a tracker that comes back after an outage is taken back without a jump", "[fusion][core][fault]") {
+  const auto rs = run(with_fault(Options{}, Fault::tracker_off, 15 * kSec, 35 * kSec), 45 * kSec);
+  CHECK(status(at(rs, 25 * kSec), Source::tracker).reason == OutReason::timeout);
+  CHECK(at(rs, 25 * kSec).est.position_valid);
+  CHECK(status(at(rs, 40 * kSec), Source::tracker).active);
+  CHECK(max_jump(rs, 14 * kSec, 45 * kSec) < 0.03);
+  CHECK(max_horizontal_error(rs, 40 * kSec, 45 * kSec) < 0.04);
+}
+
+TEST_CASE("an estimate that starts a metre off is moved onto the tracker and the move is reported as a reset",
+          "[fusion][core][fault]") {
+  Options o;
+  estimation::fusion::FusionCore core(config(o));
+  const Truth s0 = truth(0);
+  core.initialise(0, s0.p + Eigen::Vector3d(1.0, 0.0, 0.0), s0.yaw, s0.v);
+  const auto d = deliveries(o, 5 * kSec);
+  std::size_t next = 0;
+  std::uint32_t resets = 0;
+  Eigen::Vector3d delta = Eigen::Vector3d::Zero();
+  for (TimeNs now = 10 * kMs; now <= 5 * kSec; now += 10 * kMs) {
+    while (next < d.size() && d[next].arrival <= now) d[next++].push(core);
+    const auto& e = core.step(now);
+    if (e.reset_count != resets) {
+      resets = e.reset_count;
+      delta = e.reset_delta;
+    }
+  }
+  CHECK(resets == 1);
+  CHECK(delta.x() == Approx(-1.0).margin(0.05));
+  CHECK((core.estimate().position - truth(5 * kSec).p).head<2>().norm() < 0.04);
+}
+
+TEST_CASE("without IMU samples the prediction falls back to constant velocity and stays bounded",
+          "[fusion][core][fault]") {
+  const auto rs = run(with_fault(odometers_only(), Fault::imu_off), 40 * kSec);
+  CHECK_FALSE(at(rs, 25 * kSec).est.imu_ok);
+  CHECK(at(rs, 35 * kSec).est.imu_ok);
+  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.15);
+}
+
+TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {
+  Options late;
+  late.camera_extra_delay = 100 * kMs;  // 130 ms in all, inside the 150 ms lag
+  const auto a = run(Options{}, 20 * kSec);
+  const auto b = run(late, 20 * kSec);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    REQUIRE(a[i].est.position == b[i].est.position);
+    REQUIRE(a[i].est.yaw == b[i].est.yaw);
+  }
+  CHECK(b.back().est.late_inputs == 0);
+}
+
+TEST_CASE("samples later than the lag are counted and not fused", "[fusion][core][late]") {
+  Options late = odometers_only();
+  late.camera_extra_delay = 200 * kMs;
+  const auto rs = run(late, 10 * kSec);
+  CHECK(rs.back().est.late_inputs > 150);
+  CHECK(status(rs.back(), Source::ground_camera).used == 0);
+  CHECK(status(rs.back(), Source::laser).active);
+}
