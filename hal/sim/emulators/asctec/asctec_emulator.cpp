@@ -1,23 +1,11 @@
 #include "hal/sim/emulators/asctec/asctec_emulator.hpp"
 
-#include <time.h>
-
 #include <cmath>
 #include <cstring>
 
 namespace hal::sim {
 namespace {
 
-TimeNs now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
-}
-void nap(TimeNs ns) {
-  timespec ts{static_cast<time_t>(ns / kNsPerS), static_cast<long>(ns % kNsPerS)};
-  nanosleep(&ts, nullptr);
-}
-constexpr TimeNs kSlice = 5 * kNsPerMs;
 constexpr double kPi = 3.141592653589793;
 constexpr double kRadToMilliDeg = 180000.0 / kPi;
 constexpr double kG = 9.80665;
@@ -60,7 +48,7 @@ int AsctecEmulator::start() {
   const int e = pty_.open(link_path_);
   if (e != 0) return e;
   if (link_path_.empty()) link_path_ = pty_.slave_path();
-  boot_ = now_ns();
+  boot_ = clock_.now();
   power_ups_.fetch_add(1);
   stop_.store(false);
   thread_ = std::thread([this] { run(); });
@@ -88,25 +76,23 @@ void AsctecEmulator::run() {
     const TimeNs d = disconnect_.exchange(0);
     if (d > 0) {
       pty_.hang_up();
-      const TimeNs back = now_ns() + d;
-      while (!stop_.load() && now_ns() < back) nap(kSlice);
-      if (stop_.load()) break;
+      if (!clock_.sleep_for(d, stop_)) break;
       pty_.open(link_path_);
       cmd_len_ = 0;
-      boot_ = now_ns();
+      boot_ = clock_.now();
       power_ups_.fetch_add(1);
       continue;
     }
     const TimeNs s = stall_.exchange(0);
     if (s > 0) {
-      const TimeNs until = now_ns() + s;
-      while (!stop_.load() && now_ns() < until) {
-        pty_.read_some(buf, sizeof buf, kSlice);  // what arrives now is lost
+      const TimeNs until = clock_.now() + s;
+      while (!stop_.load() && clock_.now() < until) {
+        pty_.read_some(buf, sizeof buf, EmulatorClock::kSlice);  // what arrives now is lost
       }
       continue;
     }
     const long n = pty_.read_some(buf, sizeof buf, 10 * kNsPerMs);
-    const TimeNs now = now_ns();
+    const TimeNs now = clock_.now();
     for (long i = 0; i < n; ++i) on_byte(buf[i], now);
   }
 }

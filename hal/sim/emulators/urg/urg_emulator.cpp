@@ -1,24 +1,9 @@
 #include "hal/sim/emulators/urg/urg_emulator.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 
 namespace hal::sim {
 namespace {
-
-TimeNs now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
-}
-
-void nap(TimeNs ns) {
-  timespec ts{static_cast<time_t>(ns / kNsPerS), static_cast<long>(ns % kNsPerS)};
-  nanosleep(&ts, nullptr);
-}
-
-constexpr TimeNs kSlice = 5 * kNsPerMs;
 
 char sum_of(const std::string& s) {
   unsigned sum = 0;
@@ -55,7 +40,7 @@ int UrgEmulator::start() {
   const int e = pty_.open(config_.link_path);
   if (e != 0) return e;
   if (config_.link_path.empty()) config_.link_path = pty_.slave_path();
-  power_up(now_ns());
+  power_up(clock_.now());
   stop_.store(false);
   thread_ = std::thread([this] { run(); });
   return 0;
@@ -100,25 +85,22 @@ void UrgEmulator::run() {
     const TimeNs disconnect = disconnect_request_.exchange(0);
     if (disconnect > 0) {
       pty_.hang_up();
-      const TimeNs back = now_ns() + disconnect;
-      while (!stop_.load() && now_ns() < back) nap(kSlice);
-      if (stop_.load()) break;
+      if (!clock_.sleep_for(disconnect, stop_)) break;
       pty_.open(config_.link_path);
-      power_up(now_ns());
+      power_up(clock_.now());
       continue;
     }
     const TimeNs stall = stall_request_.exchange(0);
     if (stall > 0) {
-      const TimeNs until = now_ns() + stall;
-      while (!stop_.load() && now_ns() < until) nap(kSlice);
-      next_scan_ = now_ns();
+      clock_.sleep_for(stall, stop_);
+      next_scan_ = clock_.now();
       continue;
     }
-    TimeNs now = now_ns();
+    TimeNs now = clock_.now();
     TimeNs wait = 10 * kNsPerMs;
     if (!stream_echo_.empty() && next_scan_ - now < wait) wait = std::max<TimeNs>(next_scan_ - now, 0);
     const long n = pty_.read_some(buf, sizeof buf, wait);
-    now = now_ns();
+    now = clock_.now();
     for (long i = 0; i < n; ++i) {
       const char c = static_cast<char>(buf[i]);
       if (c == '\n') {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "hal/posix/serial/pty_pair.hpp"
+#include "hal/sim/emulators/emulator_clock.hpp"
 #include "hal/time.hpp"
 
 namespace hal::sim {
@@ -87,6 +88,7 @@ class UrgEmulator {
   UrgScanSource source_;
   posix::PtyPair pty_;
   std::thread thread_;
+  EmulatorClock clock_;
   std::atomic<bool> stop_{false};
 
   // Device state (device thread only).
