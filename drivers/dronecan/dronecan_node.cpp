@@ -27,19 +27,6 @@ DronecanNode::DronecanNode(hal::CanBus& bus, hal::Clock& clock, NodeConfig confi
 
 DronecanNode::~DronecanNode() { stop(); }
 
-void DronecanNode::start() {
-  if (thread_.joinable()) return;
-  stop_.store(false, std::memory_order_release);
-  thread_ = std::thread([this] {
-    while (!stop_.load(std::memory_order_acquire)) step(kPollSlice);
-  });
-}
-
-void DronecanNode::stop() {
-  stop_.store(true, std::memory_order_release);
-  if (thread_.joinable()) thread_.join();
-}
-
 void DronecanNode::count_reject(RejectReason r) noexcept {
   counters_.rejected[static_cast<std::size_t>(r)].fetch_add(1, std::memory_order_relaxed);
 }

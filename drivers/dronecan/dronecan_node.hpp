@@ -14,10 +14,10 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
-#include <thread>
 
 #include "drivers/dronecan/dronecan_codec.hpp"
 #include "drivers/dronecan/dronecan_samples.hpp"
+#include "drivers/driver_thread.hpp"
 #include "hal/can_bus.hpp"
 #include "hal/clock.hpp"
 #include "hal/spsc_ring.hpp"
@@ -65,9 +65,10 @@ class DronecanNode {
   // One pass: (re)open the bus if needed, send NodeStatus when due, wait up to
   // `wait` for a frame and then drain what is there, check offline timeouts.
   void step(hal::TimeNs wait);
-  void start();
-  void stop();
-  bool running() const noexcept { return thread_.joinable(); }
+  // Its own thread: step(kPollSlice) until stop().
+  void start() { thread_.start([this] { step(kPollSlice); }); }
+  void stop() { thread_.stop(); }
+  bool running() const noexcept { return thread_.running(); }
 
   // Our own health and mode, as sent in NodeStatus (any thread).
   void set_health(Health h) noexcept { health_.store(static_cast<std::uint8_t>(h), std::memory_order_relaxed); }
@@ -110,8 +111,7 @@ class DronecanNode {
   hal::TimeNs next_status_ = 0;
   hal::TimeNs next_open_ = 0;
   std::uint8_t status_transfer_id_ = 0;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  DriverThread thread_;  // last: joined before the rest goes
 };
 
 }  // namespace drivers::dronecan

@@ -38,19 +38,6 @@ UeyeCamera::~UeyeCamera() {
   device_.close();
 }
 
-void UeyeCamera::start() {
-  if (thread_.joinable()) return;
-  stop_.store(false, std::memory_order_release);
-  thread_ = std::thread([this] {
-    while (!stop_.load(std::memory_order_acquire)) step(kPollSlice);
-  });
-}
-
-void UeyeCamera::stop() {
-  stop_.store(true, std::memory_order_release);
-  if (thread_.joinable()) thread_.join();
-}
-
 std::optional<FrameHandle> UeyeCamera::take_frame() noexcept {
   FrameView v;
   if (!out_.try_pop(v)) return std::nullopt;

@@ -20,8 +20,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <thread>
 
+#include "drivers/driver_thread.hpp"
 #include "drivers/ueye/exposure_control.hpp"
 #include "hal/clock.hpp"
 #include "hal/spsc_ring.hpp"
@@ -118,9 +118,10 @@ class UeyeCamera {
 
   // Driver side: one pass of the state machine, blocking at most `wait`.
   void step(hal::TimeNs wait);
-  void start();
-  void stop();
-  bool running() const noexcept { return thread_.joinable(); }
+  // Its own thread: step(kPollSlice) until stop().
+  void start() { thread_.start([this] { step(kPollSlice); }); }
+  void stop() { thread_.stop(); }
+  bool running() const noexcept { return thread_.running(); }
 
   // Consumer side: the oldest waiting frame, if any.
   std::optional<FrameHandle> take_frame() noexcept;
@@ -159,8 +160,7 @@ class UeyeCamera {
   int stall_level_ = 0;
   std::uint32_t generation_ = 0;
   std::uint32_t outstanding_ = 0;  // frames handed out (ring or consumer) not yet back
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  DriverThread thread_;  // last: joined before the rest goes
 };
 
 }  // namespace drivers::ueye
