@@ -126,7 +126,10 @@ struct AttitudeAidConfig {
   // translation the floor's tilt is observable in the inter-frame motion field.
   bool estimate_tilt_correction = true;
   double tilt_correction_max_rad = 0.08;
-  double tilt_process_sigma_rad_per_s = 0.002;   // random walk of the attitude error
+  // Random walk of the attitude error: the real sFly log's onboard roll/pitch
+  // error changes by 0.4, 0.9, 1.3, 1.8 degrees rms per axis over 0.25, 1, 2,
+  // 4 s (0.014-0.016 rad/sqrt(s); std 1.3 degrees about a -2.3/-1.7 degree mean).
+  double tilt_process_sigma_rad_per_s = 0.015;
   // Fuse gyro yaw increments (FrameInput gyro fields) with the visual ones.
   bool use_gyro_yaw = true;
   double gyro_scale_initial = 1.0;

@@ -24,7 +24,7 @@ class TiltEstimator {
  public:
   struct Settings {
     double max_correction = 0.08;     // rad, per axis
-    double walk_sigma = 0.002;        // rad / sqrt(s)
+    double walk_sigma = 0.015;        // rad / sqrt(s) (the real sFly log: docs/vo.md)
     double prior_sigma = 0.05;        // rad
     double min_translation = 0.002;   // m per frame; below, the frame holds no tilt information
   };
