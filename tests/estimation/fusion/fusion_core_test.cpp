@@ -168,11 +168,12 @@ TEST_CASE("an estimate that starts a metre off is moved onto the tracker and the
   const Truth s0 = truth(0);
   core.initialise(0, s0.p + Eigen::Vector3d(1.0, 0.0, 0.0), s0.yaw, s0.v);
   const auto d = deliveries(o, 5 * kSec);
+  CoreSink sink(core);
   std::size_t next = 0;
   std::uint32_t resets = 0;
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();
   for (TimeNs now = 10 * kMs; now <= 5 * kSec; now += 10 * kMs) {
-    while (next < d.size() && d[next].arrival <= now) d[next++].push(core);
+    while (next < d.size() && d[next].arrival <= now) d[next++].push(sink);
     const auto& e = core.step(now);
     if (e.reset_count != resets) {
       resets = e.reset_count;

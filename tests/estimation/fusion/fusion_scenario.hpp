@@ -87,11 +87,34 @@ struct Options {
   TimeNs camera_extra_delay = 0;
 };
 
+// Where the samples go: straight into a FusionCore, or (in the loop tests)
+// into the drivers' rings.
+struct Sink {
+  virtual ~Sink() = default;
+  virtual void attitude(const estimation::fusion::AttitudeInput&) = 0;
+  virtual void imu(const estimation::fusion::ImuInput&) = 0;
+  virtual void baro(const estimation::fusion::HeightInput&) = 0;
+  virtual void scan(const estimation::fusion::ScanInput&) = 0;
+  virtual void camera(const estimation::fusion::OdometryInput&) = 0;
+  virtual void tracker(const estimation::fusion::TrackerInput&) = 0;
+};
+
+struct CoreSink final : Sink {
+  explicit CoreSink(estimation::fusion::FusionCore& c) : core(c) {}
+  estimation::fusion::FusionCore& core;
+  void attitude(const estimation::fusion::AttitudeInput& in) override { core.push_attitude(in); }
+  void imu(const estimation::fusion::ImuInput& in) override { core.push_imu(in); }
+  void baro(const estimation::fusion::HeightInput& in) override { core.push_baro(in); }
+  void scan(const estimation::fusion::ScanInput& in) override { core.push_scan(in); }
+  void camera(const estimation::fusion::OdometryInput& in) override { core.push_ground_camera(in); }
+  void tracker(const estimation::fusion::TrackerInput& in) override { core.push_tracker(in); }
+};
+
 // One sample as it reaches the fusion: when it arrives, and what it is.
 struct Delivery {
   TimeNs arrival;
   int order;  // tie-break for equal arrivals: generation order
-  std::function<void(estimation::fusion::FusionCore&)> push;
+  std::function<void(Sink&)> push;
 };
 
 inline const Fault* active_fault(const Options& o, Fault::Kind k, TimeNs t) {
@@ -131,7 +154,7 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration) {
   auto n = [&](double s) { return s * n01(rng); };
   std::vector<Delivery> d;
   int order = 0;
-  auto add = [&](TimeNs arrival, std::function<void(FusionCore&)> f) { d.push_back({arrival, order++, std::move(f)}); };
+  auto add = [&](TimeNs arrival, std::function<void(Sink&)> f) { d.push_back({arrival, order++, std::move(f)}); };
 
   const Eigen::Vector3d gyro_bias(0.002, -0.003, 0.001), accel_bias(0.05, -0.04, 0.03);
   const double roll_err = 1.0 * kDeg, pitch_err = -0.8 * kDeg, yaw_err = 3.0 * kDeg;
@@ -148,15 +171,15 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration) {
       imu.gyro = body_rate(t) + gyro_bias + Eigen::Vector3d(n(0.003), n(0.003), n(0.003));
       imu.accel = s.R.transpose() * (s.a + Eigen::Vector3d(0, 0, 9.81)) + accel_bias +
                   Eigen::Vector3d(n(0.05), n(0.05), n(0.05));
-      add(t + 2 * kMs, [imu](FusionCore& c) { c.push_imu(imu); });
+      add(t + 2 * kMs, [imu](Sink& c) { c.imu(imu); });
     }
     AttitudeInput att{t, s.roll + roll_err + n(0.002), s.pitch + pitch_err + n(0.002), s.yaw + yaw_err};
-    add(t + 2 * kMs, [att](FusionCore& c) { c.push_attitude(att); });
+    add(t + 2 * kMs, [att](Sink& c) { c.attitude(att); });
 
     if (t % (20 * kMs) == 0 && o.baro) {
       baro_bias += n(0.002);
       HeightInput b{t, s.p.z() + baro_bias + n(0.03), true, 0};
-      add(t + 3 * kMs, [b](FusionCore& c) { c.push_baro(b); });
+      add(t + 3 * kMs, [b](Sink& c) { c.baro(b); });
     }
 
     if (t % (50 * kMs) == 0) {  // ground camera, 20 Hz
@@ -185,7 +208,7 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration) {
         vo.covariance = Eigen::Vector3d(0.002 * 0.002, 0.002 * 0.002, 0.001 * 0.001).asDiagonal();
       }
       prev_cam = t;
-      add(t + 30 * kMs + o.camera_extra_delay, [vo](FusionCore& c) { c.push_ground_camera(vo); });
+      add(t + 30 * kMs + o.camera_extra_delay, [vo](Sink& c) { c.camera(vo); });
     }
 
     if (t % (100 * kMs) == 0 && !active_fault(o, Fault::laser_unplugged, t)) {  // laser, 10 Hz
@@ -207,13 +230,13 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration) {
           scan.ranges[static_cast<std::size_t>(i)] =
               heights ? static_cast<float>(along + sec_k.range_offset + n(0.01)) : 0.0f;
       }
-      add(t + 110 * kMs, [scan](FusionCore& c) { c.push_scan(scan); });
+      add(t + 110 * kMs, [scan](Sink& c) { c.scan(scan); });
     }
 
     if (t % (100 * kMs) == 0 && !active_fault(o, Fault::tracker_off, t)) {  // tracker, 10 Hz
       TrackerInput fix{t, s.p + Eigen::Vector3d(n(0.005), n(0.005), n(0.005)), 0.005};
       if (active_fault(o, Fault::tracker_outlier, t)) fix.p += Eigen::Vector3d(2.0, -1.0, 0.5);
-      add(t + 80 * kMs, [fix](FusionCore& c) { c.push_tracker(fix); });
+      add(t + 80 * kMs, [fix](Sink& c) { c.tracker(fix); });
     }
   }
   std::stable_sort(d.begin(), d.end(), [](const Delivery& a, const Delivery& b) {
@@ -239,9 +262,10 @@ inline std::vector<Record> run(const Options& o, TimeNs duration, bool start_at_
   }
   const std::vector<Delivery> d = deliveries(o, duration);
   std::vector<Record> out;
+  CoreSink sink(core);
   std::size_t next = 0;
   for (TimeNs now = 10 * kMs; now <= duration; now += 10 * kMs) {
-    while (next < d.size() && d[next].arrival <= now) d[next++].push(core);
+    while (next < d.size() && d[next].arrival <= now) d[next++].push(sink);
     out.push_back({now, core.step(now), truth(now)});
   }
   return out;

@@ -1,0 +1,8 @@
+# The fixed-rate estimation loop around the fusion, and the estimator log.
+mav_library(mav_estimation_loop
+  SOURCES estimator_log.cpp estimation_loop.cpp log_writer.cpp
+  DEPS mav_fusion)
+if(TARGET mav_vo)
+  # The ground-camera odometer's outputs as fusion inputs.
+  mav_library(mav_vo_input SOURCES vo_input.cpp DEPS mav_fusion mav_vo)
+endif()

@@ -1,0 +1,90 @@
+#pragma once
+// The fixed-rate estimation loop: drains the drivers' rings, hands every
+// sample to the fusion (and to the estimator log), steps the fusion, and
+// publishes the estimate through latest-value buffers to the control loop
+// and to telemetry.
+//
+// step() is the body of one cycle of a hal::RateExecutive. It neither
+// allocates, nor locks, nor blocks (tests/estimation/loop proves it with an
+// allocation counter): rings are drained without waiting, the log is handed
+// over in fixed blocks, a full log ring drops a block and counts it.
+//
+// Sample conversions (driver type -> fusion input) are the free functions
+// below, so the tools that replay datasets use exactly what the vehicle uses.
+#include <atomic>
+#include <cstdint>
+
+#include "control/position/vehicle_estimate.hpp"
+#include "drivers/asctec/asctec_samples.hpp"
+#include "drivers/dronecan/dronecan_samples.hpp"
+#include "drivers/urg/laser_scan.hpp"
+#include "estimation/fusion/fusion_core.hpp"
+#include "estimation/loop/estimator_log.hpp"
+#include "hal/rate_executive.hpp"
+#include "hal/spsc_ring.hpp"
+#include "hal/triple_buffer.hpp"
+
+namespace estimation::loop {
+
+// Where the loop's inputs come from (any may be absent).
+struct LoopSources {
+  hal::SpscRing<drivers::asctec::AttitudeSample>* attitude = nullptr;
+  hal::SpscRing<drivers::asctec::ImuSample>* imu = nullptr;
+  hal::SpscRing<drivers::asctec::HeightSample>* baro = nullptr;
+  hal::SpscRing<drivers::urg::LaserScan>* scans = nullptr;
+  hal::SpscRing<fusion::OdometryInput>* ground_camera = nullptr;  // from the odometer's thread
+  hal::SpscRing<drivers::dronecan::RangeSample>* range = nullptr;
+  hal::SpscRing<fusion::TrackerInput>* tracker = nullptr;        // from the base-station link
+};
+
+// Where the loop's outputs go.
+struct LoopOutputs {
+  hal::TripleBuffer<control::VehicleEstimate>* control = nullptr;
+  hal::TripleBuffer<fusion::FusedEstimate>* telemetry = nullptr;  // with the health report
+  hal::SpscRing<LogBlock>* log = nullptr;                          // to the log writer thread
+};
+
+struct LoopCounters {
+  std::uint64_t cycles = 0;
+  std::uint64_t samples = 0;
+  std::uint64_t log_blocks = 0;
+  std::uint64_t log_blocks_dropped = 0;  // the writer fell behind: the log has a gap
+};
+
+fusion::AttitudeInput to_fusion(const drivers::asctec::AttitudeSample& s);
+fusion::ImuInput to_fusion(const drivers::asctec::ImuSample& s);
+fusion::HeightInput to_fusion(const drivers::asctec::HeightSample& s);
+fusion::HeightInput to_fusion(const drivers::dronecan::RangeSample& s);
+// A scan is stamped at its middle beam (the URG sweeps for 100 ms).
+void to_fusion(const drivers::urg::LaserScan& s, fusion::ScanInput& out);
+control::VehicleEstimate to_control(const fusion::FusedEstimate& e);
+
+class EstimationLoop {
+ public:
+  EstimationLoop(const fusion::FusionConfig& config, LoopSources sources, LoopOutputs outputs);
+
+  // Sets the start pose (logged like every input).
+  void initialise(TimeNs t, const Eigen::Vector3d& position, double yaw);
+  // One cycle: drain, fuse, publish.
+  void step(const hal::Tick& tick);
+  // Hands a partly filled log block to the writer (at stop).
+  void flush_log();
+
+  const fusion::FusionCore& core() const noexcept { return core_; }
+  const LoopCounters& counters() const noexcept { return counters_; }
+
+ private:
+  void log(const Record& r);
+  template <typename T, typename F>
+  void drain(hal::SpscRing<T>* ring, F&& f);
+
+  fusion::FusionCore core_;
+  LoopSources in_;
+  LoopOutputs out_;
+  LoopCounters counters_;
+  LogBlock block_;
+  fusion::ScanInput scan_;  // conversion buffer (a scan is too big for a loop stack frame)
+  Record record_;           // encoding buffer, same reason
+};
+
+}  // namespace estimation::loop

@@ -1,0 +1,6 @@
+mav_test(test_estimation_loop
+  SOURCES estimator_log_test.cpp estimation_loop_test.cpp
+  DEPS mav_estimation_loop)
+mav_test(test_estimation_loop_alloc
+  SOURCES estimation_loop_alloc_test.cpp
+  DEPS mav_estimation_loop mav_test_allocation_counter)

@@ -1,0 +1,142 @@
+#include "estimation/loop/estimator_log.hpp"
+
+#include <catch2/catch.hpp>
+#include <memory>
+#include <vector>
+
+using namespace estimation::loop;
+namespace ef = estimation::fusion;
+
+namespace {
+
+std::vector<std::uint8_t> log_of(const std::vector<Record>& records) {
+  std::vector<std::uint8_t> out(std::begin(kLogMagic), std::end(kLogMagic));
+  std::vector<std::uint8_t> buf(kMaxRecordBytes);
+  for (const Record& r : records) {
+    const std::size_t n = encode(r, buf);
+    out.insert(out.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  return out;
+}
+
+std::vector<Record> every_kind() {
+  std::vector<Record> v;
+  v.push_back(InitialiseRecord{1, {1, 2, 3}, 0.5, {0.1, 0.2, 0.3}});
+  v.push_back(ef::AttitudeInput{2, 0.01, -0.02, 3.0});
+  ef::ImuInput imu;
+  imu.t = 3;
+  imu.gyro = {0.1, -0.2, 0.3};
+  imu.accel = {0.0, 0.1, 9.81};
+  v.push_back(imu);
+  v.push_back(BaroRecord{{4, 101.5, true, 0}});
+  v.push_back(RangefinderRecord{{5, 1.25, false, 3}});
+  auto scan = std::make_unique<ef::ScanInput>();
+  scan->t = 6;
+  scan->count = 769;
+  scan->angle_min = -2.0;
+  scan->angle_increment = 0.006;
+  for (int i = 0; i < 769; ++i) scan->ranges[static_cast<std::size_t>(i)] = 0.5f + 0.001f * static_cast<float>(i);
+  scan->ranges[10] = std::numeric_limits<float>::quiet_NaN();
+  v.push_back(*scan);
+  ef::OdometryInput odo;
+  odo.t = 7;
+  odo.t_prev = 6;
+  odo.valid = true;
+  odo.restart = false;
+  odo.chain_start = true;
+  odo.detail = 0;
+  odo.dx = 0.01;
+  odo.dy = -0.02;
+  odo.dyaw = 0.003;
+  odo.covariance << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+  v.push_back(odo);
+  v.push_back(ef::TrackerInput{8, {4, 5, 6}, 0.005});
+  v.push_back(StepRecord{9});
+  EstimateRecord e;
+  e.t = 10;
+  e.position = {1, 1, 1};
+  e.reset_count = 4;
+  e.position_valid = true;
+  v.push_back(e);
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("every record kind survives encoding and decoding unchanged", "[loop][log]") {
+  const std::vector<Record> in = every_kind();
+  const std::vector<std::uint8_t> bytes = log_of(in);
+  LogReader reader(bytes);
+  CHECK(reader.has_magic());
+  auto out = std::make_unique<Record>();
+  std::size_t i = 0;
+  while (reader.next(*out)) {
+    REQUIRE(i < in.size());
+    REQUIRE(out->index() == in[i].index());
+    // Byte-identical re-encoding is the strictest comparison (NaN included).
+    std::vector<std::uint8_t> a(kMaxRecordBytes), b(kMaxRecordBytes);
+    const std::size_t na = encode(in[i], a), nb = encode(*out, b);
+    REQUIRE(na == nb);
+    REQUIRE(std::equal(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(na), b.begin()));
+    ++i;
+  }
+  CHECK(i == in.size());
+  CHECK(reader.records() == in.size());
+  CHECK(reader.skipped_bytes() == 0);
+  const auto& scan = std::get<ef::ScanInput>(in[5]);
+  (void)scan;
+}
+
+TEST_CASE("a damaged record is counted and skipped, and the records after it are read", "[loop][log]") {
+  std::vector<std::uint8_t> bytes = log_of(every_kind());
+  // Flip a byte inside the attitude record's payload (after magic 8, init record 3+64+2).
+  const std::size_t attitude_payload = 8 + (3 + 64 + 2) + 3 + 4;
+  bytes[attitude_payload] ^= 0x40;
+  LogReader reader(bytes);
+  auto r = std::make_unique<Record>();
+  std::vector<std::size_t> kinds;
+  while (reader.next(*r)) kinds.push_back(r->index());
+  CHECK(reader.errors(DecodeError::bad_checksum) >= 1);
+  CHECK(kinds.size() == every_kind().size() - 1);
+  CHECK(kinds.front() == 0);  // the initialise record
+  CHECK(kinds[1] == 2);       // the attitude record is gone; the IMU follows
+  CHECK(kinds.back() == 9);   // ... and everything to the end is there
+}
+
+TEST_CASE("a log cut short ends at its last whole record and says so", "[loop][log]") {
+  std::vector<std::uint8_t> bytes = log_of(every_kind());
+  bytes.resize(bytes.size() - 10);  // inside the last (estimate) record
+  LogReader reader(bytes);
+  auto r = std::make_unique<Record>();
+  int n = 0;
+  while (reader.next(*r)) ++n;
+  CHECK(n == static_cast<int>(every_kind().size()) - 1);
+  CHECK(reader.errors(DecodeError::truncated) == 1);
+}
+
+TEST_CASE("garbage is rejected with a reason, never read as records", "[loop][log]") {
+  std::vector<std::uint8_t> junk(4096);
+  for (std::size_t i = 0; i < junk.size(); ++i) junk[i] = static_cast<std::uint8_t>((i * 7919u) >> 3);
+  LogReader reader(junk);
+  CHECK_FALSE(reader.has_magic());
+  auto r = std::make_unique<Record>();
+  int n = 0;
+  while (reader.next(*r)) ++n;
+  CHECK(n == 0);
+  std::uint64_t errors = 0;
+  for (int e = 1; e < kDecodeErrors; ++e) errors += reader.errors(static_cast<DecodeError>(e));
+  CHECK(errors > 0);
+  CHECK(reader.skipped_bytes() == junk.size());
+}
+
+TEST_CASE("a record whose length does not fit its kind is refused", "[loop][log]") {
+  std::vector<std::uint8_t> buf(kMaxRecordBytes);
+  const std::size_t n = encode(StepRecord{42}, buf);
+  REQUIRE(n == 3 + 8 + 2);
+  buf[1] = 9;  // claims 9 payload bytes for an 8-byte kind
+  auto r = std::make_unique<Record>();
+  std::size_t used = 0;
+  CHECK(LogReader::decode(std::span<const std::uint8_t>(buf.data(), n + 1), *r, used) == DecodeError::bad_length);
+  buf[0] = 200;
+  CHECK(LogReader::decode(std::span<const std::uint8_t>(buf.data(), n), *r, used) == DecodeError::unknown_kind);
+}
