@@ -122,19 +122,21 @@ void AsctecDecoder::reset() noexcept {
 AsctecEvent AsctecDecoder::feed(std::uint8_t byte) noexcept {
   if (head_ == end_) head_ = scan_ = end_ = 0;  // nothing kept: start at the front
   if (end_ == buf_.size()) {
-    // Move what is kept to the front. It is at most a frame plus this byte
-    // (see the class), so there is room; the check only guards misuse.
+    if (head_ == 0) {
+      // Unreachable: what is kept never exceeds a frame plus one byte, as
+      // every event uses up at least one (see the class). Were it full, the
+      // oldest byte would become garbage rather than be written past.
+      ++garbage_bytes_;
+      head_ = 1;
+      scan_ = head_;
+      state_ = State::kSync0;
+    }
+    // Move what is kept to the front.
     const std::size_t kept = end_ - head_;
     std::memmove(buf_.data(), buf_.data() + head_, kept);
     scan_ = static_cast<std::uint16_t>(scan_ - head_);
     end_ = static_cast<std::uint16_t>(kept);
     head_ = 0;
-    if (end_ == buf_.size()) {  // unreachable: every event uses up a byte
-      ++garbage_bytes_;
-      ++head_;
-      scan_ = head_;
-      state_ = State::kSync0;
-    }
   }
   buf_[end_++] = byte;
   return next();

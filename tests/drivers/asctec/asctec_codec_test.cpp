@@ -237,6 +237,24 @@ TEST_CASE("frames swallowed whole by a long cut frame are found again, in order"
   CHECK(d.errors(AsctecError::kBadTrailer) + d.errors(AsctecError::kBadCrc) == 1u);
 }
 
+TEST_CASE("events not drained with next() come out later, none lost") {
+  const auto calc = frame(kDescImuCalcData, numbered_payload(kImuCalcDataSize, 0x40));
+  const auto status = frame(kDescLlStatus, numbered_payload(kLlStatusSize, 0x01));
+  const std::vector<std::uint8_t> ack = {'>', 'a', 'i', 'a', '<'};
+  const auto bytes = cut(calc, 20) + status + ack + status + ack + status + calc;
+  AsctecDecoder d;
+  std::vector<AsctecEvent> ev;
+  for (const std::uint8_t b : bytes) {  // never calls next() while feeding
+    const AsctecEvent e = d.feed(b);
+    if (e != AsctecEvent::kNone) ev.push_back(e);
+  }
+  for (AsctecEvent e = d.next(); e != AsctecEvent::kNone; e = d.next()) ev.push_back(e);
+  CHECK(ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame, AsctecEvent::kAck,
+                                       AsctecEvent::kFrame, AsctecEvent::kAck, AsctecEvent::kFrame,
+                                       AsctecEvent::kFrame});
+  CHECK(d.pending() == 0u);
+}
+
 TEST_CASE("a frame cut inside its header does not take the next frame's start with it") {
   const auto good = frame(kDescLlStatus, ll_status_payload());
   // ">*>" then the next frame: its '>' '*' become an impossible length.

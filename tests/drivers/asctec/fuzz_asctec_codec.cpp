@@ -75,13 +75,16 @@ struct Marker {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // 1. Arbitrary bytes: every frame decoded is really in the input, every
   //    parser copes with its payload, and draining leaves nothing behind.
+  std::vector<std::uint16_t> events;  // kind, and the frame's length
   {
     AsctecDecoder d;
     std::uint64_t frames = 0;
     std::array<std::uint8_t, kMaxFrameBytes> again{};
     for (std::size_t i = 0; i < size; ++i) {
       for (AsctecEvent e = d.feed(data[i]); e != AsctecEvent::kNone; e = d.next()) {
+        events.push_back(static_cast<std::uint16_t>(e));
         if (e != AsctecEvent::kFrame) continue;
+        events.push_back(d.frame().length);
         ++frames;
         const AsctecFrame& f = d.frame();
         check_payload(f);
@@ -93,6 +96,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (d.pending() != 0) __builtin_trap();
     }
     if (frames != d.frames()) __builtin_trap();
+  }
+  // 1b. A caller that feeds on without always draining next() gets the same
+  //     events, only later: nothing is lost and the buffer does not overflow.
+  {
+    AsctecDecoder d;
+    std::vector<std::uint16_t> late;
+    auto take = [&](AsctecEvent e) {
+      late.push_back(static_cast<std::uint16_t>(e));
+      if (e == AsctecEvent::kFrame) late.push_back(d.frame().length);
+    };
+    for (std::size_t i = 0; i < size; ++i) {
+      const AsctecEvent e = d.feed(data[i]);
+      if (e != AsctecEvent::kNone) take(e);
+      if ((data[i] & 1u) != 0) {
+        for (AsctecEvent n = d.next(); n != AsctecEvent::kNone; n = d.next()) take(n);
+      }
+      if (d.pending() > kMaxFrameBytes) __builtin_trap();
+    }
+    for (AsctecEvent n = d.next(); n != AsctecEvent::kNone; n = d.next()) take(n);
+    if (late != events) __builtin_trap();
   }
   // 2. Whatever comes before it (here: the input without '<', so nothing in
   //    it can end a frame), a good frame followed by quiet bytes is decoded:
