@@ -164,18 +164,33 @@ CargoHold make_hold(const HoldSpec& spec, const std::vector<Eigen::Vector3d>& pa
       h.clutter.push_back({{at.x() - 0.5 * wx, at.y() - 0.5 * wy, 0.0}, {at.x() + 0.5 * wx, at.y() + 0.5 * wy, z}});
     }
   }
-  // Plates under the flight path, centred on points of it.
-  // Only where the vehicle flies (not where it stands on the floor).
+  // Plates under the flight path, centred on points of it where it is
+  // airborne, together under at most max_plate_cover of those points (so a
+  // hover is not spent over a plate).
   std::vector<Eigen::Vector2d> airborne;
   for (const auto& p : path) {
     if (p.z() > 0.5) airborne.push_back(p.head<2>());
   }
+  std::vector<char> covered(airborne.size(), 0);
+  std::size_t n_covered = 0;
   for (int k = 0; k < spec.floor_plates && !airborne.empty(); ++k) {
-    const auto i = std::min(static_cast<std::size_t>(uniform(0.0, static_cast<double>(airborne.size()))),
-                            airborne.size() - 1);
-    const double wx = uniform(0.4, 0.8), wy = uniform(0.4, 0.8), z = uniform(0.05, 0.15);
-    const Eigen::Vector2d at = airborne[i];
-    h.plates.push_back({{at.x() - 0.5 * wx, at.y() - 0.5 * wy, 0.0}, {at.x() + 0.5 * wx, at.y() + 0.5 * wy, z}});
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      const auto i = std::min(static_cast<std::size_t>(uniform(0.0, static_cast<double>(airborne.size()))),
+                              airborne.size() - 1);
+      const double wx = uniform(0.4, 0.8), wy = uniform(0.4, 0.8), z = uniform(0.05, 0.15);
+      const Eigen::Vector2d at = airborne[i];
+      const Box b{{at.x() - 0.5 * wx, at.y() - 0.5 * wy, 0.0}, {at.x() + 0.5 * wx, at.y() + 0.5 * wy, z}};
+      auto under = [&](const Eigen::Vector2d& q) {
+        return q.x() >= b.lo.x() && q.x() <= b.hi.x() && q.y() >= b.lo.y() && q.y() <= b.hi.y();
+      };
+      std::size_t more = 0;
+      for (std::size_t j = 0; j < airborne.size(); ++j) more += (!covered[j] && under(airborne[j])) ? 1 : 0;
+      if (static_cast<double>(n_covered + more) > spec.max_plate_cover * static_cast<double>(airborne.size())) continue;
+      for (std::size_t j = 0; j < airborne.size(); ++j) covered[j] |= under(airborne[j]) ? 1 : 0;
+      n_covered += more;
+      h.plates.push_back(b);
+      break;
+    }
   }
   return h;
 }

@@ -44,6 +44,7 @@ struct HoldSpec {
   int clutter = 4;                // boxes on the floor, 0.3-0.7 m wide, 0.2-2.0 m high (the taller ones cut the scan plane)
   double keep_clear = 0.5;        // pillars and clutter stay this far from the flight's extent [m]
   int floor_plates = 2;           // under the flight path, 0.4-0.8 m wide, 0.05-0.15 m high
+  double max_plate_cover = 0.15;  // the plates lie under at most this fraction of the (airborne) path
 };
 
 struct CargoHold {

@@ -100,11 +100,16 @@ TEST_CASE("a generated hold has its walls within scanner range of the flight and
   REQUIRE(h.plates.size() == 2);
   // Nothing but the plates is in the way of the flight: a vertical ray at
   // every path point meets only the floor or a plate below it.
+  int over_plates = 0;
   for (const auto& p : path) {
     const auto down = cast_ray(h, p, -Eigen::Vector3d::UnitZ());
     CHECK(down.range >= p.z() - 0.15 - 1e-9);
     CHECK(down.range <= p.z() + 1e-9);
+    over_plates += down.range < p.z() - 1e-9 ? 1 : 0;
   }
+  // ... and the plates lie under at most 15 % of it.
+  CHECK(over_plates > 0);
+  CHECK(over_plates <= 0.15 * static_cast<double>(path.size()));
   for (const Pillar& p : h.pillars) {
     // The extent (x +-2, y +-1.5) grown by keep_clear (0.5 m).
     const bool clear = p.centre.x() + p.radius <= -2.5 || p.centre.x() - p.radius >= 2.5 ||
@@ -116,6 +121,21 @@ TEST_CASE("a generated hold has its walls within scanner range of the flight and
     CHECK(clear);
     CHECK(b.lo.z() == 0.0);
     CHECK(b.hi.z() <= 2.0);
+  }
+}
+
+TEST_CASE("plates under a hover cover at most the stated fraction of it") {
+  std::vector<Eigen::Vector3d> hover;
+  for (int k = 0; k < 2000; ++k) {
+    hover.emplace_back(0.4 * std::sin(0.013 * k), 0.4 * std::cos(0.021 * k), 1.2 + 0.2 * std::sin(0.005 * k));
+  }
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    HoldSpec spec;
+    spec.seed = seed;
+    const CargoHold h = make_hold(spec, hover);
+    int over = 0;
+    for (const auto& p : hover) over += cast_ray(h, p, -Eigen::Vector3d::UnitZ()).range < p.z() - 1e-9 ? 1 : 0;
+    CHECK(over <= 0.15 * 2000);
   }
 }
 
