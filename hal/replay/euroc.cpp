@@ -4,9 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -188,7 +188,9 @@ Result<bool> read_scans(const std::string& file, Dataset& d) {
                          "field " + std::to_string(k + 2) + " is not a range in integer mm (0.." +
                              std::to_string(kMaxRangeMm) + "): '" + std::string(f[k + 1]) + "'"};
       }
-      s.ranges[k] = *mm == 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(*mm) * 1e-3f;
+      // The float nearest to mm / 1000 (a float product would be off by an ulp).
+      s.ranges[k] = *mm == 0 ? std::numeric_limits<float>::quiet_NaN()
+                             : static_cast<float>(static_cast<double>(*mm) / 1000.0);
     }
     d.scans.push_back(std::move(s));
   }

@@ -138,7 +138,8 @@ TEST_CASE("scan0 tracker0 and baro0 round-trip through the writer and the reader
       } else {
         // Written in whole mm.
         CHECK(e.scans[k].ranges[i] == Approx(d.scans[k].ranges[i]).margin(0.0005));
-        CHECK(std::abs(e.scans[k].ranges[i] * 1000.0f - std::round(e.scans[k].ranges[i] * 1000.0f)) < 1e-3f);
+        const double mm = std::round(static_cast<double>(d.scans[k].ranges[i]) * 1000.0);
+        CHECK(e.scans[k].ranges[i] == static_cast<float>(mm / 1000.0));  // the float nearest to the mm value
       }
     }
   }
