@@ -135,13 +135,17 @@ void FusionCore::record_change(const UpdateResult& r) {
   if (r.applied) step_change_ += r.position_change;
 }
 
-void FusionCore::fuse_odometry(Source source, int clone, const OdometryInput& in, const Eigen::Vector3d& floor) {
+void FusionCore::fuse_odometry(Source source, int clone, const OdometryInput& in, const OdometryNoise& noise) {
   SourceHealth& h = health(source);
   if (!h.status().enabled) return;
   const std::size_t c = static_cast<std::size_t>(clone);
   if (in.valid && in.t_prev != 0 && in.t_prev == clone_time_[c]) {
     OdometryInput m = in;
-    m.covariance += floor.cwiseProduct(floor).asDiagonal();
+    const double moved = std::hypot(in.dx, in.dy), turned = std::abs(in.dyaw);
+    const double sxy = noise.per_metre * moved, syaw = noise.per_radian * turned;
+    m.covariance = m.covariance * noise.scale;
+    m.covariance += noise.floor.cwiseProduct(noise.floor).asDiagonal();
+    m.covariance += Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
     const UpdateResult r = filter_.update_increment(clone, m, h.config().gate, h.would_fuse());
     h.on_tested(in.t, r.nis, r.passed);
     if (r.applied) {
@@ -229,7 +233,8 @@ void FusionCore::fuse_scan(const ScanInput& in) {
     oi.dyaw = last_laser_.increment.yaw;
     oi.covariance = last_laser_.increment_covariance;
     if (oi.chain_start) last_laser_valid_ = in.t;
-    fuse_odometry(Source::laser, 1, oi, config_.laser_floor);
+    fuse_odometry(Source::laser, 1, oi,
+                  {config_.laser_floor, config_.laser_scale, config_.laser_per_metre, config_.laser_per_radian});
   }
 }
 
@@ -302,7 +307,11 @@ void FusionCore::fuse_head(int stream) {
         break;
       }
       case kScan: fuse_scan(scan_q_.front()); break;
-      case kCamera: fuse_odometry(Source::ground_camera, 0, camera_q_.front(), config_.ground_camera_floor); break;
+      case kCamera:
+        fuse_odometry(Source::ground_camera, 0, camera_q_.front(),
+                      {config_.ground_camera_floor, config_.ground_camera_scale, config_.ground_camera_per_metre,
+                       config_.ground_camera_per_radian});
+        break;
       case kTracker: fuse_tracker(tracker_q_.front()); break;
       default: break;
     }

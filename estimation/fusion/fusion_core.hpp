@@ -48,8 +48,18 @@ struct FusionConfig {
   double rangefinder_sigma = 0.03;    // [m]
   // Added to every odometry increment's covariance: no odometer is as sure
   // of itself as its own residuals say (1 sigma: m, m, rad).
+  // The covariance an odometer reports is multiplied by its scale, then the
+  // floor is added, plus a part proportional to the increment (1 sigma per
+  // metre moved / per radian turned). Calibrated on data: with honest values
+  // a source's mean NIS (SourceStatus::mean_nis) is about 3.
   Eigen::Vector3d ground_camera_floor{0.003, 0.003, 0.003};
+  double ground_camera_scale = 1.0;
+  // 0.3 per metre: the raw frame-to-frame increments of the odometer on the
+  // rendered DS1 (docs/fusion.md); with it the camera's mean NIS is 2.2.
+  double ground_camera_per_metre = 0.3, ground_camera_per_radian = 0.0;
   Eigen::Vector3d laser_floor{0.005, 0.005, 0.004};
+  double laser_scale = 1.0;
+  double laser_per_metre = 0.0, laser_per_radian = 0.0;
 
   // Absolute fixes: a run of this many rejected fixes that agree with each
   // other (within `reanchor_agreement`) means the estimate, not the tracker,
@@ -118,7 +128,11 @@ class FusionCore {
   void fuse_head(int stream);
   void predict_to(TimeNs t);
   void ensure_initialised(TimeNs t);
-  void fuse_odometry(Source source, int clone, const OdometryInput& in, const Eigen::Vector3d& floor);
+  struct OdometryNoise {
+    const Eigen::Vector3d& floor;
+    double scale, per_metre, per_radian;
+  };
+  void fuse_odometry(Source source, int clone, const OdometryInput& in, const OdometryNoise& noise);
   void fuse_height(Source source, const HeightInput& in, bool baro, double sigma);
   void fuse_scan(const ScanInput& in);
   void fuse_tracker(const TrackerInput& in);

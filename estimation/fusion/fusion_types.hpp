@@ -112,6 +112,10 @@ struct SourceStatus {
   std::uint64_t rejected = 0;    // samples the innovation test refused
   std::uint64_t dropouts = 0;    // times the source was taken out
   double last_nis = 0.0;         // normalised innovation squared of its last sample
+  // Mean NIS over the tested samples (its expected value is the measurement's
+  // dimension when the source's covariance is honest: the calibration check).
+  double mean_nis = 0.0;
+  std::uint64_t tested = 0;
 };
 
 // The estimate the fusion publishes every step.

@@ -1,5 +1,7 @@
 #include "estimation/fusion/source_health.hpp"
 
+#include <cmath>
+
 namespace estimation::fusion {
 
 SourceHealth::SourceHealth(const HealthConfig& config, bool enabled) : config_(config) {
@@ -59,6 +61,10 @@ bool SourceHealth::on_tested(TimeNs t, double nis, bool passed) {
   ++status_.samples;
   status_.last_sample = t;
   status_.last_nis = nis;
+  if (std::isfinite(nis)) {
+    ++status_.tested;
+    status_.mean_nis += (nis - status_.mean_nis) / static_cast<double>(status_.tested);
+  }
   if (!passed) {
     ++status_.rejected;
     bad(t, OutReason::innovation, 0);

@@ -140,8 +140,10 @@ void EstimationLoop::step(const hal::Tick& tick) {
   log(record_);
   if (out_.control != nullptr) out_.control->write(to_control(e));
   if (out_.telemetry != nullptr) out_.telemetry->write(e);
-  flush_log();
   ++counters_.cycles;
+  // A block goes to the writer when it is full (log()) or every few cycles,
+  // so a crash loses at most that much of the log.
+  if (counters_.cycles % kFlushEveryCycles == 0) flush_log();
 }
 
 }  // namespace estimation::loop

@@ -61,6 +61,8 @@ control::VehicleEstimate to_control(const fusion::FusedEstimate& e);
 
 class EstimationLoop {
  public:
+  static constexpr std::uint64_t kFlushEveryCycles = 10;
+
   EstimationLoop(const fusion::FusionConfig& config, LoopSources sources, LoopOutputs outputs);
 
   // Sets the start pose (logged like every input).

@@ -135,6 +135,7 @@ inline estimation::fusion::FusionConfig config(const Options& o) {
   using estimation::fusion::Source;
   estimation::fusion::FusionConfig c;
   c.mirror_heights = true;
+  c.ground_camera_per_metre = 0.0;  // this camera's increments have exactly the noise they report
   c.mirror = mirror_config();
   c.laser_odometer.first_beam = 44;
   c.laser_odometer.last_beam = 725;

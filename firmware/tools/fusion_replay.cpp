@@ -1,0 +1,185 @@
+// fusion_replay DATASET [options]: the estimation loop over a recorded or
+// rendered flight, with each source on or off; prints the fused trajectory's
+// error against ground truth. See firmware/tools/fusion_replay_run.hpp.
+#include <cstdio>
+#include <array>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "estimation/loop/estimator_log.hpp"
+#include "firmware/tools/fusion_replay_run.hpp"
+#include "firmware/tools/vo_replay_run.hpp"
+
+namespace {
+
+void usage(std::FILE* f) {
+  std::fprintf(f,
+               "usage: fusion_replay DATASET [options]\n"
+               "  --no-camera --no-laser --no-heights --no-baro --no-tracker   switch a source off\n"
+               "  --compare              run all, each source off, and the odometers alone; one row each\n"
+               "  --out FILE.tum         the fused trajectory (one pose per loop cycle)\n"
+               "  --report FILE.json     figures and the health of each source\n"
+               "  --log FILE.elog        write the estimator log, then replay it and check it bit for bit\n"
+               "  --max-frames N         only the first N camera frames\n"
+               "  --camera-noise S,M,R   the camera odometer's noise model: covariance scale, sigma per metre\n"
+               "                         moved, per radian turned (calibration: aim for a mean NIS near 3)\n"
+               "  --laser-noise S,M,R    the same for the laser odometer\n"
+               "  --quiet                no progress bar\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace ft = firmware::tools;
+  std::string dataset, out, report, log;
+  ft::FusionReplayOptions options;
+  bool compare = false, quiet = false;
+  std::size_t max_frames = 0;
+  std::optional<std::array<double, 3>> camera_noise, laser_noise;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "fusion_replay: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--no-camera") options.sources.ground_camera = false;
+    else if (a == "--no-laser") options.sources.laser = false;
+    else if (a == "--no-heights") options.sources.mirror_height = false;
+    else if (a == "--no-baro") options.sources.baro = false;
+    else if (a == "--no-tracker") options.sources.tracker = false;
+    else if (a == "--compare") compare = true;
+    else if (a == "--out") out = value();
+    else if (a == "--report") report = value();
+    else if (a == "--log") log = value();
+    else if (a == "--max-frames") max_frames = static_cast<std::size_t>(std::stoul(value()));
+    else if (a == "--quiet") quiet = true;
+    else if (a == "--camera-noise" || a == "--laser-noise") {
+      double v[3];
+      if (std::sscanf(value().c_str(), "%lf,%lf,%lf", &v[0], &v[1], &v[2]) != 3 || !(v[0] > 0) || v[1] < 0 || v[2] < 0) {
+        std::fprintf(stderr, "fusion_replay: %s takes SCALE,PER_METRE,PER_RADIAN (scale > 0)\n", a.c_str());
+        return 2;
+      }
+      (a == "--camera-noise" ? camera_noise : laser_noise) = {v[0], v[1], v[2]};
+    }
+    else if (!a.empty() && a[0] != '-' && dataset.empty()) dataset = a;
+    else {
+      std::fprintf(stderr, "fusion_replay: unknown argument '%s'\n", a.c_str());
+      usage(stderr);
+      return 2;
+    }
+  }
+  if (dataset.empty()) {
+    usage(stderr);
+    return 2;
+  }
+  auto loaded = hal::replay::load_dataset(dataset);
+  if (!loaded) {
+    std::fprintf(stderr, "fusion_replay: %s\n", loaded.error().message().c_str());
+    return 1;
+  }
+  const hal::replay::Dataset& d = loaded.value();
+  if (!d.laser.present) std::fprintf(stderr, "fusion_replay: %s has no scan0: the laser and its heights are off\n", dataset.c_str());
+
+  // The ground-camera odometer first (onboard attitude, as on the vehicle).
+  ft::ReplayOptions vo_options;
+  vo_options.mode = ft::AttitudeMode::onboard;
+  vo_options.max_frames = max_frames;
+  const bool bar = !quiet && isatty(STDOUT_FILENO) != 0;
+  auto progress = [&](std::size_t done, std::size_t total) {
+    if (!bar || (done % 10 != 0 && done != total)) return;
+    std::printf("\rcamera odometer %zu/%zu", done, total);
+    if (done == total) std::printf("\r%40s\r", "");
+    std::fflush(stdout);
+  };
+  auto load = [&](std::size_t k) { return cv::imread(d.frames[k].path, cv::IMREAD_GRAYSCALE); };
+  std::vector<estimation::vo::OdometerOutput> vo;
+  if (!d.frames.empty()) {
+    auto r = ft::run_replay(d, vo_options, load, progress);
+    if (!r) {
+      std::fprintf(stderr, "fusion_replay: %s\n", r.error().message().c_str());
+      return 1;
+    }
+    vo = r.value().outputs;
+    std::printf("camera odometer: %zu frames, %zu valid, %.2f ms per frame\n", r.value().frames, r.value().valid,
+                r.value().ms_per_frame);
+  }
+
+  std::vector<ft::FusionSources> runs = compare ? ft::comparison_set() : std::vector<ft::FusionSources>{options.sources};
+  std::vector<ft::FusionReplayReport> rows;
+  estimation::fusion::FusionConfig first_config;
+  nlohmann::json json = nlohmann::json::array();
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    ft::FusionReplayOptions o = options;
+    o.sources = runs[k];
+    o.log_path = k == 0 ? log : std::string();
+    estimation::fusion::FusionConfig c = ft::fusion_config_for(d, o.sources);
+    if (camera_noise) {
+      c.ground_camera_scale = (*camera_noise)[0];
+      c.ground_camera_per_metre = (*camera_noise)[1];
+      c.ground_camera_per_radian = (*camera_noise)[2];
+    }
+    if (laser_noise) {
+      c.laser_scale = (*laser_noise)[0];
+      c.laser_per_metre = (*laser_noise)[1];
+      c.laser_per_radian = (*laser_noise)[2];
+    }
+    o.config = c;
+    if (k == 0) first_config = c;
+    auto r = ft::run_fusion_replay(d, vo, o);
+    if (!r) {
+      std::fprintf(stderr, "fusion_replay: %s\n", r.error().message().c_str());
+      return 1;
+    }
+    rows.push_back(r.value());
+    json.push_back(ft::to_json(r.value()));
+    if (k == 0 && !out.empty()) {
+      const std::string err = estimation::evaluation::write_tum(out, r.value().estimate);
+      if (!err.empty()) {
+        std::fprintf(stderr, "fusion_replay: %s\n", err.c_str());
+        return 1;
+      }
+    }
+  }
+  std::printf("%s", ft::fusion_table(rows).c_str());
+  const auto& first = rows.front();
+  std::printf("path %.1f m, %zu loop cycles; cycle time p50 %.0f us, p99 %.0f us, max %.0f us; late inputs %llu\n",
+              first.path_length_m, first.steps, first.step_us.p50, first.step_us.p99, first.step_us.max,
+              static_cast<unsigned long long>(first.late_inputs));
+
+  if (!log.empty()) {
+    std::string error;
+    const std::vector<std::uint8_t> bytes = estimation::loop::read_log_file(log, error);
+    if (bytes.empty()) {
+      std::fprintf(stderr, "fusion_replay: %s\n", error.c_str());
+      return 1;
+    }
+    estimation::fusion::FusionCore core(first_config);
+    const auto rr = estimation::loop::replay_log(bytes, core);
+    if (rows.front().log_blocks_dropped > 0)
+      std::printf("estimator log: %llu blocks dropped (the writer fell behind)\n",
+                  static_cast<unsigned long long>(rows.front().log_blocks_dropped));
+    std::printf("estimator log %s: %zu bytes; its replay reproduced %llu of %llu estimates bit for bit\n", log.c_str(),
+                bytes.size(), static_cast<unsigned long long>(rr.estimates_checked - rr.mismatches),
+                static_cast<unsigned long long>(rr.estimates_checked));
+    if (!rr.reproduced()) return 3;
+  }
+  if (!report.empty()) {
+    std::ofstream f(report);
+    f << json.dump(2) << "\n";
+    if (!f) {
+      std::fprintf(stderr, "fusion_replay: cannot write %s\n", report.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}

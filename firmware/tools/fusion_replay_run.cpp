@@ -1,0 +1,308 @@
+#include "firmware/tools/fusion_replay_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <thread>
+
+#include "estimation/loop/estimation_loop.hpp"
+#include "estimation/loop/log_writer.hpp"
+#include "estimation/loop/vo_input.hpp"
+#include "hal/replay/interpolation.hpp"
+
+namespace firmware::tools {
+
+namespace ef = estimation::fusion;
+namespace el = estimation::loop;
+namespace ev = estimation::evaluation;
+using hal::TimeNs;
+
+std::string FusionSources::label() const {
+  std::string off;
+  auto add = [&](bool on, const char* name) {
+    if (on) return;
+    if (!off.empty()) off += ", ";
+    off += "no ";
+    off += name;
+  };
+  add(ground_camera, "camera");
+  add(laser, "laser");
+  add(mirror_height, "heights");
+  add(baro, "baro");
+  add(tracker, "tracker");
+  return off.empty() ? "all" : off;
+}
+
+std::vector<FusionSources> comparison_set() {
+  std::vector<FusionSources> v;
+  v.push_back({});
+  FusionSources s;
+  s.ground_camera = false;
+  v.push_back(s);
+  s = {};
+  s.laser = false;
+  v.push_back(s);
+  s = {};
+  s.mirror_height = false;
+  v.push_back(s);
+  s = {};
+  s.baro = false;
+  v.push_back(s);
+  s = {};
+  s.tracker = false;
+  v.push_back(s);
+  s.ground_camera = false;  // laser odometry alone for x, y, yaw
+  v.push_back(s);
+  s.ground_camera = true;
+  s.laser = false;  // the camera alone
+  v.push_back(s);
+  return v;
+}
+
+ef::FusionConfig fusion_config_for(const hal::replay::Dataset& d, const FusionSources& sources) {
+  ef::FusionConfig c;
+  const auto idx = [](ef::Source s) { return static_cast<std::size_t>(s); };
+  c.enabled[idx(ef::Source::ground_camera)] = sources.ground_camera && !d.frames.empty();
+  c.enabled[idx(ef::Source::laser)] = sources.laser && d.laser.present;
+  c.enabled[idx(ef::Source::mirror_height)] = sources.mirror_height && d.laser.present && d.laser.mirror_count > 0;
+  c.enabled[idx(ef::Source::baro)] = sources.baro && !d.baro.empty();
+  c.enabled[idx(ef::Source::tracker)] = sources.tracker && !d.tracker.empty();
+  c.enabled[idx(ef::Source::rangefinder)] = false;
+  if (d.laser.present) {
+    const hal::replay::LaserCalibration& l = d.laser;
+    c.laser_odometer.geometry.T_BL = l.T_BL;
+    c.laser_odometer.geometry.min_range = std::max(l.min_range, c.laser_odometer.geometry.min_range);
+    c.laser_odometer.geometry.max_range = l.max_range;
+    // Match on the beams between the mirror sectors (they look at the floor).
+    int first = 0, last = l.beams - 1;
+    for (int k = 0; k < l.mirror_count && k < 2; ++k) {
+      const auto& m = l.mirror[k];
+      if (m.last_beam < l.beams / 2) {
+        first = std::max(first, m.last_beam + 1);
+      } else {
+        last = std::min(last, m.first_beam - 1);
+      }
+    }
+    c.laser_odometer.first_beam = first;
+    c.laser_odometer.last_beam = last;
+    c.mirror_heights = l.mirror_count > 0;
+    for (int k = 0; k < 2; ++k) {
+      const auto& m = l.mirror[k];
+      c.mirror.sector[k] = {m.first_beam, m.last_beam, m.origin_B, m.direction_B, m.range_offset};
+    }
+    if (l.mirror_count == 1) c.mirror.sector[1] = c.mirror.sector[0];
+    c.mirror.min_range = l.min_range;
+    c.mirror.max_range = l.max_range;
+  }
+  return c;
+}
+
+namespace {
+
+enum class Kind : std::uint8_t { attitude, imu, baro, scan, camera, tracker };
+struct Event {
+  TimeNs arrival;
+  Kind kind;
+  std::size_t index;
+};
+
+}  // namespace
+
+hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
+                                                         const std::vector<estimation::vo::OdometerOutput>& vo,
+                                                         const FusionReplayOptions& o) {
+  const std::string root = d.root;
+  if (d.attitude.empty()) return hal::replay::ReadError{root, 0, "the dataset has no attitude0 stream"};
+  if (d.groundtruth.empty()) return hal::replay::ReadError{root, 0, "the dataset has no ground truth to score against"};
+  const ef::FusionConfig config = o.config ? *o.config : fusion_config_for(d, o.sources);
+
+  // Everything the vehicle would have received, at the time it would have.
+  std::vector<Event> events;
+  for (std::size_t i = 0; i < d.attitude.size(); ++i) events.push_back({d.attitude[i].t + o.autopilot_latency, Kind::attitude, i});
+  for (std::size_t i = 0; i < d.imu.size(); ++i) events.push_back({d.imu[i].t + o.autopilot_latency, Kind::imu, i});
+  for (std::size_t i = 0; i < d.baro.size(); ++i) events.push_back({d.baro[i].t + o.baro_latency, Kind::baro, i});
+  for (std::size_t i = 0; i < d.scans.size(); ++i) events.push_back({d.scans[i].t + o.scan_latency, Kind::scan, i});
+  for (std::size_t i = 0; i < vo.size(); ++i)
+    events.push_back({vo[i].t + o.camera_latency + vo[i].timings_ns.total, Kind::camera, i});
+  for (std::size_t i = 0; i < d.tracker.size(); ++i) events.push_back({d.tracker[i].arrival, Kind::tracker, i});
+  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.arrival < b.arrival; });
+
+  // The rings and buffers of the vehicle, and its loop.
+  auto attitude = std::make_unique<hal::SpscRing<drivers::asctec::AttitudeSample>>(512);
+  auto imu = std::make_unique<hal::SpscRing<drivers::asctec::ImuSample>>(1024);
+  auto baro = std::make_unique<hal::SpscRing<drivers::asctec::HeightSample>>(256);
+  auto scans = std::make_unique<hal::SpscRing<drivers::urg::LaserScan>>(8);
+  auto camera = std::make_unique<hal::SpscRing<ef::OdometryInput>>(64);
+  auto tracker = std::make_unique<hal::SpscRing<ef::TrackerInput>>(64);
+  auto telemetry = std::make_unique<hal::TripleBuffer<ef::FusedEstimate>>(ef::FusedEstimate{});
+  std::unique_ptr<el::LogWriter> writer;
+  if (!o.log_path.empty()) {
+    writer = std::make_unique<el::LogWriter>(o.log_path, 256);
+    if (!writer->ok()) return hal::replay::ReadError{o.log_path, 0, writer->error()};
+    writer->start();
+  }
+  el::LoopSources sources{attitude.get(), imu.get(), baro.get(), scans.get(), camera.get(), nullptr, tracker.get()};
+  el::LoopOutputs outputs{nullptr, telemetry.get(), writer ? &writer->ring() : nullptr};
+  auto loop = std::make_unique<el::EstimationLoop>(config, sources, outputs);
+
+  const hal::replay::PoseSample& g0 = d.groundtruth.front();
+  const TimeNs t0 = std::max(g0.t, d.attitude.front().t);
+  const auto start = hal::replay::pose_at(d.groundtruth, t0);
+  const Eigen::Vector3d rpy0 = hal::replay::rpy_from_quaternion(start ? start->q : g0.q);
+  loop->initialise(t0, start ? start->p : g0.p, rpy0.z());
+
+  auto scan = std::make_unique<drivers::urg::LaserScan>();
+  el::GroundCameraInput camera_input;
+  std::vector<ef::OdometryInput> camera_inputs;
+  camera_inputs.reserve(vo.size());
+  for (const auto& out : vo) camera_inputs.push_back(camera_input.convert(out));
+
+  auto deliver = [&](const Event& e) {
+    switch (e.kind) {
+      case Kind::attitude: {
+        const auto& a = d.attitude[e.index];
+        attitude->try_push({a.t, a.roll, a.pitch, a.yaw});
+        break;
+      }
+      case Kind::imu: {
+        const auto& s = d.imu[e.index];
+        drivers::asctec::ImuSample m;
+        m.t_ns = s.t;
+        for (int i = 0; i < 3; ++i) {
+          m.gyro_rad_s[static_cast<std::size_t>(i)] = s.gyro(i);
+          m.acc_m_s2[static_cast<std::size_t>(i)] = s.accel(i);
+        }
+        imu->try_push(m);
+        break;
+      }
+      case Kind::baro: baro->try_push({d.baro[e.index].t, d.baro[e.index].height, 0.0}); break;
+      case Kind::scan: {
+        const auto& r = d.scans[e.index];
+        const int n = std::min<int>(static_cast<int>(r.ranges.size()), static_cast<int>(drivers::urg::kMaxScanSteps));
+        scan->count = static_cast<std::uint16_t>(n);
+        scan->scan_period_ns = static_cast<TimeNs>(1e9 / d.laser.rate_hz);
+        scan->step_period_ns = 100'000'000 / 1024;
+        scan->stamp_ns = r.t - scan->step_period_ns * (n / 2);
+        for (int i = 0; i < n; ++i) {
+          const std::size_t k = static_cast<std::size_t>(i);
+          scan->angle_rad[k] = static_cast<float>(d.laser.angle_min + d.laser.angle_increment * i);
+          scan->range_m[k] = r.ranges[k];
+        }
+        scans->try_push(*scan);
+        break;
+      }
+      case Kind::camera: camera->try_push(camera_inputs[e.index]); break;
+      case Kind::tracker: {
+        const auto& f = d.tracker[e.index];
+        tracker->try_push({f.t, f.p, f.sigma});
+        break;
+      }
+    }
+  };
+
+  FusionReplayReport rep;
+  rep.label = o.sources.label();
+  std::vector<double> step_us;
+  std::size_t valid = 0;
+  const TimeNs t_end = std::min(d.groundtruth.back().t, events.empty() ? t0 : events.back().arrival);
+  std::size_t next = 0;
+  std::uint64_t cycle = 0;
+  for (TimeNs now = t0 + o.period; now <= t_end; now += o.period) {
+    while (next < events.size() && events[next].arrival <= now) deliver(events[next++]);
+    const auto w0 = std::chrono::steady_clock::now();
+    loop->step({cycle++, now, now});
+    const auto w1 = std::chrono::steady_clock::now();
+    // Offline the loop runs far faster than real time: let the writer keep up
+    // (on the vehicle a full ring drops a block instead, and counts it).
+    while (writer && writer->ring().size_approx() > writer->ring().capacity() / 2)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    step_us.push_back(std::chrono::duration<double, std::micro>(w1 - w0).count());
+    const ef::FusedEstimate& e = loop->core().estimate();
+    ++rep.steps;
+    if (e.position_valid) ++valid;
+    const auto g = hal::replay::pose_at(d.groundtruth, now);
+    if (!g) continue;
+    rep.estimate.push_back(ev::pose_from_xyz_rpy(now, e.position.x(), e.position.y(), e.position.z(), e.roll, e.pitch, e.yaw));
+    rep.truth.push_back({now, g->p, g->q});
+    rep.max_error_m = std::max(rep.max_error_m, (e.position - g->p).head<2>().norm());
+  }
+  loop->flush_log();
+  rep.log_blocks_dropped = loop->counters().log_blocks_dropped;
+  if (writer) {
+    writer->stop();
+    rep.log_bytes = writer->bytes_written();
+  }
+  const ef::FusedEstimate& last = loop->core().estimate();
+  rep.sources = last.sources;
+  rep.late_inputs = last.late_inputs;
+  rep.overflowed_inputs = last.overflowed_inputs;
+  rep.resets = last.reset_count;
+  rep.valid_fraction = rep.steps ? static_cast<double>(valid) / static_cast<double>(rep.steps) : 0.0;
+  rep.step_us = ev::percentiles(step_us);
+  if (!rep.estimate.empty()) {
+    rep.paper = ev::paper_errors(rep.estimate, rep.truth);
+    rep.ate_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::none);
+    rep.ate_se2_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::se2);
+    rep.drift_percent = ev::drift_percent(rep.estimate, rep.truth);
+    rep.path_length_m = ev::path_length_xy(rep.truth);
+  }
+  return rep;
+}
+
+nlohmann::json to_json(const FusionReplayReport& r) {
+  nlohmann::json j;
+  j["sources"] = r.label;
+  j["steps"] = r.steps;
+  j["x_cm"] = r.paper.x_cm;
+  j["y_cm"] = r.paper.y_cm;
+  j["yaw_deg"] = r.paper.yaw_deg;
+  j["ate_m"] = r.ate_m;
+  j["ate_se2_m"] = r.ate_se2_m;
+  j["max_error_m"] = r.max_error_m;
+  j["drift_percent"] = r.drift_percent;
+  j["path_length_m"] = r.path_length_m;
+  j["valid_fraction"] = r.valid_fraction;
+  j["late_inputs"] = r.late_inputs;
+  j["overflowed_inputs"] = r.overflowed_inputs;
+  j["resets"] = r.resets;
+  j["step_us"] = {{"p50", r.step_us.p50}, {"p90", r.step_us.p90}, {"p99", r.step_us.p99}, {"max", r.step_us.max}};
+  nlohmann::json s = nlohmann::json::object();
+  for (int i = 0; i < ef::kSourceCount; ++i) {
+    const ef::SourceStatus& st = r.sources[static_cast<std::size_t>(i)];
+    s[ef::to_string(static_cast<ef::Source>(i))] = {
+        {"active", st.active}, {"reason", ef::to_string(st.reason)}, {"samples", st.samples}, {"used", st.used},
+        {"invalid", st.invalid}, {"rejected", st.rejected},   {"dropouts", st.dropouts}, {"mean_nis", st.mean_nis}};
+  }
+  j["source_status"] = s;
+  return j;
+}
+
+std::string fusion_table(const std::vector<FusionReplayReport>& rows) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-24s %7s %7s %8s %8s %8s %7s %6s %6s  %s\n", "sources", "x [cm]", "y [cm]",
+                "yaw[deg]", "ATE [m]", "max [m]", "drift%", "valid", "p99us", "used/rejected per source");
+  out += line;
+  for (const FusionReplayReport& r : rows) {
+    std::string used;
+    for (int i = 0; i < ef::kSourceCount; ++i) {
+      const ef::SourceStatus& st = r.sources[static_cast<std::size_t>(i)];
+      if (!st.enabled) continue;
+      char b[96];
+      std::snprintf(b, sizeof b, "%s%s %llu/%llu nis %.1f", used.empty() ? "" : ", ",
+                    ef::to_string(static_cast<ef::Source>(i)), static_cast<unsigned long long>(st.used),
+                    static_cast<unsigned long long>(st.rejected), st.mean_nis);
+      used += b;
+    }
+    std::snprintf(line, sizeof line, "%-24s %7.2f %7.2f %8.2f %8.3f %8.3f %7.2f %5.0f%% %6.0f  %s\n", r.label.c_str(),
+                  r.paper.x_cm, r.paper.y_cm, r.paper.yaw_deg, r.ate_m, r.max_error_m, r.drift_percent,
+                  100.0 * r.valid_fraction, r.step_us.p99, used.c_str());
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace firmware::tools

@@ -1,0 +1,76 @@
+#pragma once
+// The replay of the whole estimation loop over a dataset: the dataset's
+// streams become the drivers' samples, each delivered to the loop's rings
+// when it would have arrived on the vehicle (its latency), and the loop
+// runs at its fixed rate on a simulated clock, exactly the code that flies
+// (estimation::loop::EstimationLoop). The ground-camera odometer runs first
+// over the frames (firmware/tools/vo_replay_run.hpp); its outputs arrive
+// after their own processing time.
+//
+// Sources can be switched off one by one, to show what each contributes
+// and that the loss of any one is survived.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "estimation/evaluation/metrics.hpp"
+#include "estimation/fusion/fusion_core.hpp"
+#include "estimation/vo/ground_plane_odometer.hpp"
+#include "hal/replay/dataset.hpp"
+
+namespace firmware::tools {
+
+struct FusionSources {
+  bool ground_camera = true, laser = true, mirror_height = true, baro = true, tracker = true;
+  std::string label() const;  // "all", "no tracker", "no camera, no tracker", ...
+};
+
+struct FusionReplayOptions {
+  FusionSources sources;
+  hal::TimeNs period = 10'000'000;            // the loop's rate (100 Hz)
+  hal::TimeNs autopilot_latency = 2'000'000;  // attitude, IMU
+  hal::TimeNs baro_latency = 5'000'000;
+  hal::TimeNs scan_latency = 60'000'000;      // the reply of a 100 ms sweep, measured from its middle
+  hal::TimeNs camera_latency = 20'000'000;    // readout and transfer, before the odometer's own time
+  std::string log_path;                       // write the estimator log here ("" : no log)
+  // The fusion's configuration; empty: fusion_config_for(dataset, sources).
+  std::optional<estimation::fusion::FusionConfig> config;
+};
+
+struct FusionReplayReport {
+  std::string label;
+  std::size_t steps = 0;
+  estimation::evaluation::Trajectory estimate, truth;  // paired, one per step with ground truth
+  estimation::evaluation::PaperErrors paper;
+  double ate_m = 0.0;       // RMSE, no alignment (the run starts at the ground truth)
+  double ate_se2_m = 0.0;
+  double max_error_m = 0.0;
+  double drift_percent = 0.0;
+  double path_length_m = 0.0;
+  double valid_fraction = 0.0;  // of steps with position_valid
+  std::array<estimation::fusion::SourceStatus, estimation::fusion::kSourceCount> sources{};
+  std::uint64_t late_inputs = 0, overflowed_inputs = 0;
+  std::uint32_t resets = 0;
+  estimation::evaluation::Percentiles step_us;  // wall-clock of one loop cycle
+  std::uint64_t log_bytes = 0;
+  std::uint64_t log_blocks_dropped = 0;
+};
+
+// The fusion's configuration for a dataset: the scanner's mounting, beams and
+// mirrors from scan0/sensor.yaml.
+estimation::fusion::FusionConfig fusion_config_for(const hal::replay::Dataset& d, const FusionSources& sources);
+
+hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
+                                                         const std::vector<estimation::vo::OdometerOutput>& vo,
+                                                         const FusionReplayOptions& options);
+
+// The combinations --compare runs: all, then each source off, then the odometers alone.
+std::vector<FusionSources> comparison_set();
+
+nlohmann::json to_json(const FusionReplayReport& r);
+std::string fusion_table(const std::vector<FusionReplayReport>& rows);
+
+}  // namespace firmware::tools
