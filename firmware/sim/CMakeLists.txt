@@ -2,9 +2,12 @@
 # virtual clock. The library is the wiring (tests/integration use it); the
 # program fly_sim writes the flight's CSV/TUM and, where imgcodecs exists, a
 # PNG plot of the flown path against the plan.
+# With SimFlightConfig::estimator = fusion the controller flies on the
+# estimation loop, fed by the simulated sensors (sim_sensors: autopilot, baro,
+# the URG in a hal/sim/laser cargo hold, the optical tracker).
 mav_library(mav_sim_flight
-  SOURCES sim_flight.cpp
-  DEPS mav_control_mission mav_sim_vehicle mav_hal)
+  SOURCES sim_flight.cpp sim_sensors.cpp
+  DEPS mav_control_mission mav_sim_vehicle mav_sim_laser mav_estimation_loop mav_hal)
 
 if(MAV_HAVE_IMGCODECS)
   mav_executable(fly_sim SOURCES fly_sim_main.cpp flight_plot.cpp DEPS mav_sim_flight mav_opencv)

@@ -1,13 +1,18 @@
 // fly_sim: flies a mission file in simulation and writes what happened.
 //
-//   fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR] [--fault KIND@T[=VALUE]]...
+//   fly_sim MISSION.plan|MISSION.json [--estimator fusion|truth] [--wind] [--seed N] [--out DIR]
+//           [--fault KIND@T[=VALUE]]...
 //
+// --estimator: what the controller flies on: the estimation loop fed by the
+// simulated sensors (fusion), or the simulated truth plus noise (truth).
 // --fault schedules a fault T seconds after the start, to see a failsafe:
 // position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,
-// base-link-lost, battery-drain=CHARGE (new state of charge 0..1).
+// base-link-lost, battery-drain=CHARGE (new state of charge 0..1); with the
+// fusion also laser-unplugged and tracker-lost (sensor faults).
 //
 // Writes into DIR (default: fly-sim-out): flight.csv (20 Hz: truth, estimate,
-// reference, attitude, commands, battery, phase), truth.tum (TUM trajectory of
+// reference, attitude, commands, battery, phase, the estimate's flags and
+// sources in use), truth.tum (TUM trajectory of
 // the truth), events.csv (phase changes, waypoints, pose-tagged captures,
 // warnings, failsafe), plot.png (x-y and z vs t, plan against flown path).
 // Exit status: 0 landed and disarmed without a wall hit, 1 otherwise, 2 when
@@ -28,10 +33,14 @@
 namespace {
 
 void usage() {
-  std::cerr << "usage: fly_sim MISSION.plan|MISSION.json [--wind] [--seed N] [--out DIR] [--fault KIND@T[=VALUE]]...\n"
-               "  --wind   mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n"
-               "  --fault  position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,\n"
-               "           base-link-lost, battery-drain=CHARGE; T seconds after the start\n";
+  std::cerr << "usage: fly_sim MISSION.plan|MISSION.json [--estimator fusion|truth] [--wind] [--seed N] [--out DIR]\n"
+               "               [--fault KIND@T[=VALUE]]...\n"
+               "  --estimator  fusion: the estimation loop on the simulated sensors (IMU, baro, laser, tracker);\n"
+               "               truth: simulated truth plus noise (default: truth)\n"
+               "  --wind       mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n"
+               "  --fault      position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,\n"
+               "               base-link-lost, battery-drain=CHARGE, laser-unplugged, tracker-lost (fusion);\n"
+               "               T seconds after the start\n";
 }
 
 // "height-lost@12", "battery-drain@20=0.05".
@@ -64,6 +73,10 @@ bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
   } else if (kind == "battery-drain") {
     f.kind = K::BatteryDrain;
     if (eq == std::string::npos) f.value = 0.05;
+  } else if (kind == "laser-unplugged") {
+    f.kind = K::LaserUnplugged;
+  } else if (kind == "tracker-lost") {
+    f.kind = K::TrackerLost;
   } else {
     return false;
   }
@@ -75,14 +88,23 @@ void write_outputs(const std::string& dir, const control::Mission& mission, cons
   std::filesystem::create_directories(dir);
   {
     std::ofstream f(dir + "/flight.csv");
-    f << "t,x,y,z,est_x,est_y,est_z,ref_x,ref_y,ref_z,roll,pitch,yaw,cmd_roll,cmd_pitch,cmd_thrust,battery_v,phase\n";
-    char line[512];
+    f << "t,x,y,z,est_x,est_y,est_z,ref_x,ref_y,ref_z,roll,pitch,yaw,cmd_roll,cmd_pitch,cmd_thrust,battery_v,phase,"
+         "position_valid,height_valid,position_sigma,sources\n";
+    char line[640];
     for (const auto& s : r.samples) {
+      std::string sources;
+      for (int i = 0; i < estimation::fusion::kSourceCount; ++i) {
+        const auto src = static_cast<estimation::fusion::Source>(i);
+        if ((s.sources & firmware::sim::source_bit(src)) == 0) continue;
+        if (!sources.empty()) sources += '+';
+        sources += estimation::fusion::to_string(src);
+      }
       std::snprintf(line, sizeof line,
-                    "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.3f,%s\n", s.t,
-                    s.truth.x(), s.truth.y(), s.truth.z(), s.estimate.x(), s.estimate.y(), s.estimate.z(),
+                    "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.3f,%s,%d,%d,%.4f,%s\n",
+                    s.t, s.truth.x(), s.truth.y(), s.truth.z(), s.estimate.x(), s.estimate.y(), s.estimate.z(),
                     s.reference.x(), s.reference.y(), s.reference.z(), s.roll, s.pitch, s.yaw, s.cmd_roll, s.cmd_pitch,
-                    s.cmd_thrust, s.battery_voltage, std::string(control::to_string(s.phase)).c_str());
+                    s.cmd_thrust, s.battery_voltage, std::string(control::to_string(s.phase)).c_str(),
+                    s.position_valid ? 1 : 0, s.height_valid ? 1 : 0, s.position_sigma, sources.c_str());
       f << line;
     }
   }
@@ -127,6 +149,7 @@ int main(int argc, char** argv) {
   std::string mission_path, out = "fly-sim-out";
   bool wind = false;
   std::uint64_t seed = 1;
+  auto estimator = firmware::sim::Estimator::truth_plus_noise;
   std::vector<firmware::sim::Fault> faults;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -134,6 +157,16 @@ int main(int argc, char** argv) {
       wind = true;
     } else if (a == "--out" && i + 1 < argc) {
       out = argv[++i];
+    } else if (a == "--estimator" && i + 1 < argc) {
+      const std::string e = argv[++i];
+      if (e == "fusion") {
+        estimator = firmware::sim::Estimator::fusion;
+      } else if (e == "truth" || e == "truth_plus_noise") {
+        estimator = firmware::sim::Estimator::truth_plus_noise;
+      } else {
+        std::cerr << "fly_sim: bad --estimator '" << e << "' (fusion or truth)\n";
+        return 2;
+      }
     } else if (a == "--seed" && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (a == "--fault" && i + 1 < argc) {
@@ -165,6 +198,14 @@ int main(int argc, char** argv) {
   }
   firmware::sim::SimFlightConfig cfg = firmware::sim::default_config();
   cfg.seed = seed;
+  cfg.estimator = estimator;
+  for (const auto& f : faults) {
+    const bool sensor = f.kind == firmware::sim::Fault::Kind::LaserUnplugged || f.kind == firmware::sim::Fault::Kind::TrackerLost;
+    if (sensor && estimator != firmware::sim::Estimator::fusion) {
+      std::cerr << "fly_sim: sensor faults (laser-unplugged, tracker-lost) need --estimator fusion\n";
+      return 2;
+    }
+  }
   cfg.faults = faults;
   if (wind) {
     auto& d = cfg.vehicle.disturbance;
@@ -187,6 +228,26 @@ int main(int argc, char** argv) {
               r.wall_collisions, r.max_floor_impact);
   std::printf("tracking error (truth - reference, between and at waypoints): rms %.3f m, max %.3f m\n",
               r.tracking_rms, r.tracking_max);
+  std::printf("estimator: %s; estimate - truth in the air: x-y rms %.3f m, max %.3f m; z rms %.3f m, max %.3f m\n",
+              firmware::sim::to_string(r.estimator), r.estimate_error_xy_rms, r.estimate_error_xy_max,
+              r.estimate_error_z_rms, r.estimate_error_z_max);
+  if (r.estimator == firmware::sim::Estimator::fusion) {
+    for (int i = 0; i < estimation::fusion::kSourceCount; ++i) {
+      const auto& st = r.sources[static_cast<std::size_t>(i)];
+      if (!st.enabled) continue;
+      std::printf("  source %-13s in use %5.1f %% of the flight; at the end %s, used %llu of %llu, rejected %llu, dropouts %llu\n",
+                  estimation::fusion::to_string(static_cast<estimation::fusion::Source>(i)),
+                  100.0 * r.source_active_fraction[static_cast<std::size_t>(i)], estimation::fusion::to_string(st.reason),
+                  static_cast<unsigned long long>(st.used), static_cast<unsigned long long>(st.samples),
+                  static_cast<unsigned long long>(st.rejected), static_cast<unsigned long long>(st.dropouts));
+    }
+    std::printf("  laser: %.0f %% of the horizontal beams returned, %llu of %llu scans nearly empty (walls beyond 5.6 m); "
+                "estimator resets %u, late inputs %llu\n",
+                100.0 * r.sensor_stats.horizontal_return_fraction,
+                static_cast<unsigned long long>(r.sensor_stats.scans_nearly_empty),
+                static_cast<unsigned long long>(r.sensor_stats.scans), r.estimator_resets,
+                static_cast<unsigned long long>(r.late_inputs));
+  }
   for (std::size_t i = 0; i < r.waypoint_error_max.size(); ++i) {
     std::printf("waypoint %zu: worst distance while holding %.3f m\n", i, r.waypoint_error_max[i]);
   }

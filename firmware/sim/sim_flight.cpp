@@ -2,11 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
+#include "estimation/loop/estimation_loop.hpp"
 #include "hal/rate_executive.hpp"
+#include "hal/triple_buffer.hpp"
 #include "hal/virtual_clock.hpp"
 
 namespace firmware::sim {
+
+namespace ef = estimation::fusion;
+namespace el = estimation::loop;
+
+const char* to_string(Estimator e) {
+  switch (e) {
+    case Estimator::truth_plus_noise: return "truth_plus_noise";
+    case Estimator::fusion: return "fusion";
+  }
+  return "?";
+}
 
 SimFlightConfig default_config() {
   SimFlightConfig c;
@@ -22,17 +36,82 @@ bool active(const SimFlightConfig& cfg, Fault::Kind k, double t_s) {
   }
   return false;
 }
+
+// The planned flight between take-off and landing, every 0.25 m (the floor
+// plates of the laser's hold go under it, never under the take-off or the
+// touchdown point: the vehicle would stand on them).
+std::vector<Eigen::Vector3d> planned_path(const control::Mission& mission, const SimFlightConfig& cfg) {
+  std::vector<Eigen::Vector3d> corners{{cfg.start_x, cfg.start_y, mission.takeoff_height}};
+  for (const control::Waypoint& w : mission.waypoints) corners.emplace_back(w.x, w.y, w.z);
+  std::vector<Eigen::Vector3d> path;
+  for (std::size_t i = 0; i + 1 < corners.size(); ++i) {
+    const Eigen::Vector3d d = corners[i + 1] - corners[i];
+    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / 0.25)));
+    for (int k = 0; k < n; ++k) path.push_back(corners[i] + d * (static_cast<double>(k) / n));
+  }
+  path.push_back(corners.back());
+  const Eigen::Vector2d start(cfg.start_x, cfg.start_y), end = corners.back().head<2>();
+  std::erase_if(path, [&](const Eigen::Vector3d& p) {
+    return (p.head<2>() - start).norm() < 1.0 || (p.head<2>() - end).norm() < 1.0;
+  });
+  return path;
+}
+
+// The estimation loop and what feeds it: the simulated sensors, the drivers'
+// rings, the latest-value buffer the controller reads.
+struct FusionWorld {
+  SensorRings rings;
+  hal::TripleBuffer<control::VehicleEstimate> control{control::VehicleEstimate{}};
+  hal::TripleBuffer<ef::FusedEstimate> telemetry{ef::FusedEstimate{}};
+  SimulatedSensors sensors;
+  el::EstimationLoop loop;
+  hal::TimeNs period;
+  hal::TimeNs next_step = 0;
+  std::uint64_t cycle = 0;
+
+  FusionWorld(const SimFlightConfig& cfg, const std::vector<Eigen::Vector3d>& path)
+      : sensors(cfg.sensors, cfg.vehicle.hold, path, cfg.seed),
+        loop(cfg.fusion ? *cfg.fusion : fusion_config_for(cfg.sensors),
+             el::LoopSources{&rings.attitude, &rings.imu, &rings.baro, &rings.scans, nullptr, nullptr, &rings.tracker},
+             el::LoopOutputs{&control, &telemetry, nullptr}),
+        period(hal::period_from_hz(cfg.estimation_rate_hz)) {}
+
+  // The sensors up to now, and the loop's cycles due by now.
+  void run_until(hal::sim::SimulatedVehicle& vehicle, hal::TimeNs now) {
+    sensors.run_until(vehicle, now, rings);
+    if (now >= next_step) {
+      loop.step(hal::Tick{cycle++, next_step, now});
+      next_step += period;
+      if (next_step <= now) next_step = now + period;  // behind: resynchronise, as the executive does
+    }
+  }
+};
 }  // namespace
 
 FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   FlightResult result;
+  result.estimator = cfg.estimator;
+  const bool fused = cfg.estimator == Estimator::fusion;
   hal::VirtualClock clock(0);
   hal::sim::SimulatedVehicle vehicle(cfg.vehicle, cfg.seed, 0);
   vehicle.place_on_floor(cfg.start_x, cfg.start_y, cfg.start_yaw);
   control::MissionExecutive exec(cfg.executive);
+  std::unique_ptr<FusionWorld> world;
+  if (fused) world = std::make_unique<FusionWorld>(cfg, planned_path(mission, cfg));
 
-  // Half a second on the floor, so that every sensor has reported.
-  const hal::TimeNs t0 = hal::from_seconds(0.5);
+  // Half a second on the floor, so that every sensor has reported; with the
+  // fusion two seconds, so that every source has been fused (the fusion runs
+  // 150 ms behind) and the estimate is valid before the preflight check. The
+  // loop starts at the pose the mission starts from, as on the vehicle.
+  const hal::TimeNs t0 = hal::from_seconds(fused ? 2.0 : 0.5);
+  if (fused) {
+    world->loop.initialise(0, Eigen::Vector3d(cfg.start_x, cfg.start_y, 0.0), cfg.start_yaw);
+    const hal::TimeNs warm_period = hal::period_from_hz(cfg.rate_hz);
+    for (hal::TimeNs t = 0; t < t0; t += warm_period) {
+      world->run_until(vehicle, t);
+      clock.advance_to(t);
+    }
+  }
   vehicle.advance_to(t0);
   clock.advance_to(t0);
 
@@ -40,16 +119,19 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   control::HealthInputs health;
   Eigen::Vector3d estimate_offset = Eigen::Vector3d::Zero();
   std::vector<bool> jump_done(cfg.faults.size(), false);
+  std::uint32_t jumps = 0;
+  std::uint32_t fused_resets = 0;
 
   auto make_estimate = [&](hal::TimeNs now) {
     const double t_s = hal::to_seconds(now - t0);
-    const hal::sim::Measurement m = vehicle.measure();
+    bool jumped = false;
     for (std::size_t i = 0; i < cfg.faults.size(); ++i) {
       const Fault& f = cfg.faults[i];
       if (f.kind == Fault::Kind::EstimatorJump && !jump_done[i] && t_s >= f.at_s) {
         jump_done[i] = true;
         estimate_offset += f.jump;
-        ++est.reset_count;
+        ++jumps;
+        jumped = true;
         est.reset_delta = f.jump;
       }
       if (f.kind == Fault::Kind::BatteryDrain && !jump_done[i] && t_s >= f.at_s) {
@@ -57,23 +139,49 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
         vehicle.set_state_of_charge(f.value);
       }
     }
-    est.stamp = m.t;
-    est.position = m.position + estimate_offset;
-    est.velocity = m.velocity;
-    est.roll = m.roll;
-    est.pitch = m.pitch;
-    est.yaw = m.yaw;
-    est.position_valid = !active(cfg, Fault::Kind::PositionLost, t_s);
-    est.position_sigma = 0.03;
+    if (fused) {
+      world->sensors.set_laser_unplugged(active(cfg, Fault::Kind::LaserUnplugged, t_s));
+      world->sensors.set_tracker_lost(active(cfg, Fault::Kind::TrackerLost, t_s));
+      world->run_until(vehicle, now);
+      const control::VehicleEstimate& e = world->control.read();
+      const Eigen::Vector3d delta = jumped ? est.reset_delta : Eigen::Vector3d::Zero();
+      est = e;
+      est.position += estimate_offset;
+      if (e.reset_count != fused_resets) {
+        // The fusion re-anchored: the controller shifts its reference by the jump.
+        fused_resets = e.reset_count;
+        est.reset_delta = e.reset_delta + delta;
+      } else {
+        est.reset_delta = delta;
+      }
+      est.reset_count = e.reset_count + jumps;
+      // The fusion judges the height: valid while the mirror beams are in use,
+      // or the baro carries it from where they last put it.
+      if (e.height_valid) health.last_height_ns = e.stamp;
+      health.battery_voltage = vehicle.battery_voltage();
+    } else {
+      const hal::sim::Measurement m = vehicle.measure();
+      est.stamp = m.t;
+      est.position = m.position + estimate_offset;
+      est.velocity = m.velocity;
+      est.roll = m.roll;
+      est.pitch = m.pitch;
+      est.yaw = m.yaw;
+      est.position_valid = true;
+      est.position_sigma = 0.03;
+      est.height = m.height;
+      est.height_valid = true;
+      est.reset_count = jumps;
+      health.battery_voltage = m.battery_voltage;
+    }
+    if (active(cfg, Fault::Kind::PositionLost, t_s)) est.position_valid = false;
     for (const Fault& f : cfg.faults) {
       if (f.kind == Fault::Kind::PositionDegraded && t_s >= f.at_s) est.position_sigma = f.value;
     }
-    est.height = m.height;
-    est.height_valid = !active(cfg, Fault::Kind::HeightLost, t_s);
-    if (est.height_valid) health.last_height_ns = m.t;
-    if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) health.last_autopilot_ns = m.t;
-    if (!active(cfg, Fault::Kind::BaseLinkLost, t_s)) health.last_base_ns = m.t;
-    health.battery_voltage = m.battery_voltage;
+    if (active(cfg, Fault::Kind::HeightLost, t_s)) est.height_valid = false;
+    if (!fused && est.height_valid) health.last_height_ns = now;
+    if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) health.last_autopilot_ns = now;
+    if (!active(cfg, Fault::Kind::BaseLinkLost, t_s)) health.last_base_ns = now;
   };
 
   make_estimate(t0);
@@ -90,6 +198,8 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   hal::RateExecutive loop("control", clock, hal::period_from_hz(cfg.rate_hz));
   double err_sq_sum = 0;
   std::uint64_t err_n = 0;
+  double exy_sq = 0, ez_sq = 0;
+  std::uint64_t e_n = 0;
   double last_roll = 0, last_pitch = 0;
   bool have_last = false;
   double disarmed_for = 0;
@@ -97,7 +207,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
 
   loop.add_step("sim-control", [&](const hal::Tick& tick) {
     const hal::TimeNs now = tick.now;
-    vehicle.advance_to(now);
+    if (!fused) vehicle.advance_to(now);  // the fusion's sensors advance it, sample by sample
     make_estimate(now);
     const control::ExecutiveOutput& out = exec.step(now, est, health);
     const double t_s = hal::to_seconds(now - t0);
@@ -106,6 +216,25 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
       vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
     }
     const hal::sim::TruthState& truth = vehicle.truth();
+    std::uint8_t sources = 0;
+    if (fused) {
+      const ef::FusedEstimate& fe = world->telemetry.read();
+      for (int i = 0; i < ef::kSourceCount; ++i) {
+        if (fe.sources[static_cast<std::size_t>(i)].active) sources |= source_bit(static_cast<ef::Source>(i));
+      }
+    }
+    if (exec.airborne()) {
+      const Eigen::Vector3d d = est.position - estimate_offset - truth.position;
+      const double exy = d.head<2>().norm(), ez = std::abs(d.z());
+      exy_sq += exy * exy;
+      ez_sq += ez * ez;
+      ++e_n;
+      result.estimate_error_xy_max = std::max(result.estimate_error_xy_max, exy);
+      result.estimate_error_z_max = std::max(result.estimate_error_z_max, ez);
+      for (int i = 0; i < ef::kSourceCount; ++i) {
+        if ((sources & (1u << static_cast<unsigned>(i))) != 0) result.source_active_fraction[static_cast<std::size_t>(i)] += 1.0;
+      }
+    }
 
     control::MissionEvent e;
     while (exec.pop_event(e)) result.events.push_back(e);
@@ -150,6 +279,10 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
       s.cmd_thrust = out.setpoint.thrust;
       s.battery_voltage = vehicle.battery_voltage();
       s.phase = out.phase;
+      s.position_valid = est.position_valid;
+      s.height_valid = est.height_valid;
+      s.position_sigma = est.position_sigma;
+      s.sources = sources;
       if (result.samples.size() < result.samples.capacity()) result.samples.push_back(s);
     }
 
@@ -182,6 +315,19 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   result.latched_reasons = exec.latched_reasons();
   result.tracking_rms = err_n ? std::sqrt(err_sq_sum / static_cast<double>(err_n)) : 0;
   result.captures = exec.captures_requested();
+  if (e_n > 0) {
+    result.estimate_error_xy_rms = std::sqrt(exy_sq / static_cast<double>(e_n));
+    result.estimate_error_z_rms = std::sqrt(ez_sq / static_cast<double>(e_n));
+    for (double& f : result.source_active_fraction) f /= static_cast<double>(e_n);
+  }
+  if (fused) {
+    const ef::FusedEstimate& fe = world->loop.core().estimate();
+    result.sources = fe.sources;
+    result.estimation_cycles = world->loop.counters().cycles;
+    result.estimator_resets = fe.reset_count;
+    result.late_inputs = fe.late_inputs;
+    result.sensor_stats = world->sensors.stats();
+  }
   return result;
 }
 

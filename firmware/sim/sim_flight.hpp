@@ -3,11 +3,22 @@
 // (hal/sim/vehicle), the control loop (mission executive + position
 // controller) at 200 Hz on a hal::RateExecutive, all on a VirtualClock.
 //
-// The estimation loop does not exist yet: the controller sees the simulated
-// truth plus sensor noise. Faults can be scheduled (estimate lost or degraded,
-// height lost, autopilot or base-station link lost, battery drained, an
-// estimator reset that jumps the estimate) to exercise the failsafe.
+// What the controller flies on (SimFlightConfig::estimator):
+//   fusion            the estimation loop (estimation/loop) at 100 Hz on the
+//                     same clock, fed by the simulated sensors of
+//                     firmware/sim/sim_sensors.hpp (autopilot attitude + IMU,
+//                     pressure height, URG scans of the hold with the mirror
+//                     heights, optical-tracker fixes) through the drivers'
+//                     sample types and rings; its estimate reaches the
+//                     controller through a hal::TripleBuffer.
+//   truth_plus_noise  the simulated truth plus sensor noise (no estimator).
+// Faults can be scheduled (estimate lost or degraded, height lost, autopilot
+// or base-station link lost, battery drained, an estimator reset that jumps
+// the estimate; with the fusion also the laser unplugged and the tracker
+// lost) to exercise the failsafe and the fusion together.
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,19 +26,35 @@
 
 #include "control/mission/mission_executive.hpp"
 #include "control/position/asctec_command.hpp"
+#include "estimation/fusion/fusion_types.hpp"
+#include "firmware/sim/sim_sensors.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 
 namespace firmware::sim {
 
 struct Fault {
-  enum class Kind { PositionLost, PositionDegraded, HeightLost, AutopilotLinkLost, BaseLinkLost, BatteryDrain, EstimatorJump };
+  // The first seven act on the estimate the controller sees (and the links,
+  // the battery); LaserUnplugged and TrackerLost on the simulated sensors
+  // (they need the fusion: with truth_plus_noise nothing reads those sensors).
+  enum class Kind {
+    PositionLost, PositionDegraded, HeightLost, AutopilotLinkLost, BaseLinkLost, BatteryDrain, EstimatorJump,
+    LaserUnplugged, TrackerLost,
+  };
   Kind kind = Kind::PositionLost;
   double at_s = 0;  // after the start of the mission
   Eigen::Vector3d jump = Eigen::Vector3d::Zero();  // EstimatorJump: the estimate's jump [m]
   double value = 0;  // PositionDegraded: sigma [m]; BatteryDrain: new state of charge
 };
 
+enum class Estimator { truth_plus_noise, fusion };
+const char* to_string(Estimator e);
+
 struct SimFlightConfig {
+  Estimator estimator = Estimator::truth_plus_noise;
+  SimSensorsConfig sensors;       // fusion: the simulated sensors
+  // fusion: the fusion's configuration; empty: fusion_config_for(sensors).
+  std::optional<estimation::fusion::FusionConfig> fusion;
+  double estimation_rate_hz = 100;  // fusion: the estimation loop's rate
   control::ExecutiveConfig executive;
   hal::sim::SimVehicleConfig vehicle;
   std::uint64_t seed = 1;
@@ -50,7 +77,17 @@ struct FlightSample {
   double cmd_roll = 0, cmd_pitch = 0, cmd_thrust = 0;
   double battery_voltage = 0;
   control::FlightPhase phase = control::FlightPhase::Idle;
+  // The estimate's flags as the controller saw them, and (fusion) the
+  // sources in use: bit i is estimation::fusion::Source i.
+  bool position_valid = false, height_valid = false;
+  double position_sigma = 0;
+  std::uint8_t sources = 0;
 };
+
+// Bit of a source in FlightSample::sources.
+inline constexpr std::uint8_t source_bit(estimation::fusion::Source s) {
+  return static_cast<std::uint8_t>(1u << static_cast<unsigned>(s));
+}
 
 struct FlightResult {
   std::string start_error;  // non-empty: refused before take-off (nothing flew)
@@ -75,6 +112,19 @@ struct FlightResult {
   double max_attitude_command_step = 0;
   std::uint64_t control_cycles = 0;
   std::uint32_t captures = 0;
+
+  Estimator estimator = Estimator::truth_plus_noise;
+  // Estimate minus truth while airborne [m]: horizontal and vertical, rms and max.
+  double estimate_error_xy_rms = 0, estimate_error_xy_max = 0;
+  double estimate_error_z_rms = 0, estimate_error_z_max = 0;
+  // Fusion only: each source's status at the end, the fraction of airborne
+  // time it was in use, the estimation loop's cycles, and the sensors' counts.
+  std::array<estimation::fusion::SourceStatus, estimation::fusion::kSourceCount> sources{};
+  std::array<double, estimation::fusion::kSourceCount> source_active_fraction{};
+  std::uint64_t estimation_cycles = 0;
+  std::uint32_t estimator_resets = 0;
+  std::uint64_t late_inputs = 0;
+  SensorStats sensor_stats;
 };
 
 FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg);
