@@ -12,6 +12,10 @@ constexpr TimeNs kMs = 1'000'000;
 
 int index(Source s) { return static_cast<int>(s); }
 
+// Times outside [0, 2^62] ns (146 years) are not from a monotonic clock.
+constexpr TimeNs kMaxTime = TimeNs{1} << 62;
+bool sane_time(TimeNs t) { return t >= 0 && t <= kMaxTime; }
+
 }  // namespace
 
 const char* to_string(Source s) {
@@ -76,28 +80,45 @@ FusionCore::FusionCore(const FusionConfig& config)
 }
 
 void FusionCore::initialise(TimeNs t, const Eigen::Vector3d& position, double yaw, const Eigen::Vector3d& velocity) {
+  if (!sane_time(t) || !position.allFinite() || !std::isfinite(yaw) || !velocity.allFinite()) {
+    ++invalid_;
+    return;
+  }
   filter_.initialise(t, position, yaw, config_.initial, velocity);
   explicit_start_ = true;
 }
 
-namespace {
 template <typename Q, typename T>
-void push_to(Q& q, const T& in, const FusionFilter& f, std::uint64_t& late, std::uint64_t& overflow) {
-  if (f.initialised() && in.t < f.time()) {
-    ++late;
+void FusionCore::push_to(Q& q, const T& in, bool well_formed) {
+  if (!well_formed || !sane_time(in.t)) {
+    ++invalid_;
     return;
   }
-  if (!q.push(in)) ++overflow;
+  if (filter_.initialised() && in.t < filter_.time()) {
+    ++late_;
+    return;
+  }
+  // Each stream must come in its own time order.
+  if (!q.empty() && in.t < q.at(q.size() - 1).t) {
+    ++invalid_;
+    return;
+  }
+  if (!q.push(in)) ++overflow_;
 }
-}  // namespace
 
-void FusionCore::push_attitude(const AttitudeInput& in) { push_to(attitude_q_, in, filter_, late_, overflow_); }
-void FusionCore::push_imu(const ImuInput& in) { push_to(imu_q_, in, filter_, late_, overflow_); }
-void FusionCore::push_baro(const HeightInput& in) { push_to(baro_q_, in, filter_, late_, overflow_); }
-void FusionCore::push_rangefinder(const HeightInput& in) { push_to(range_q_, in, filter_, late_, overflow_); }
-void FusionCore::push_scan(const ScanInput& in) { push_to(scan_q_, in, filter_, late_, overflow_); }
-void FusionCore::push_ground_camera(const OdometryInput& in) { push_to(camera_q_, in, filter_, late_, overflow_); }
-void FusionCore::push_tracker(const TrackerInput& in) { push_to(tracker_q_, in, filter_, late_, overflow_); }
+void FusionCore::push_attitude(const AttitudeInput& in) {
+  push_to(attitude_q_, in, std::isfinite(in.roll) && std::isfinite(in.pitch) && std::isfinite(in.yaw));
+}
+void FusionCore::push_imu(const ImuInput& in) { push_to(imu_q_, in, in.gyro.allFinite() && in.accel.allFinite()); }
+void FusionCore::push_baro(const HeightInput& in) { push_to(baro_q_, in, true); }
+void FusionCore::push_rangefinder(const HeightInput& in) { push_to(range_q_, in, true); }
+void FusionCore::push_scan(const ScanInput& in) {
+  push_to(scan_q_, in,
+          in.count >= 0 && in.count <= laser::kMaxBeams && std::isfinite(in.angle_min) &&
+              std::isfinite(in.angle_increment) && std::abs(in.angle_increment) < 1.0);
+}
+void FusionCore::push_ground_camera(const OdometryInput& in) { push_to(camera_q_, in, sane_time(in.t_prev)); }
+void FusionCore::push_tracker(const TrackerInput& in) { push_to(tracker_q_, in, true); }
 
 TimeNs FusionCore::head_time(int stream) const {
   switch (stream) {
@@ -329,6 +350,11 @@ void FusionCore::fuse_head(int stream) {
 }
 
 const FusedEstimate& FusionCore::step(TimeNs now) {
+  if (!sane_time(now) || (filter_.initialised() && now < out_.t)) {
+    ++invalid_;
+    out_.invalid_inputs = invalid_;
+    return out_;
+  }
   const TimeNs horizon = now - config_.lag;
   step_change_.setZero();
   step_reset_ = false;
@@ -358,6 +384,7 @@ void FusionCore::publish(TimeNs now) {
   out_.t = now;
   out_.late_inputs = late_;
   out_.overflowed_inputs = overflow_;
+  out_.invalid_inputs = invalid_;
   for (int i = 0; i < kSourceCount; ++i) out_.sources[static_cast<std::size_t>(i)] = health_[static_cast<std::size_t>(i)].status();
   if (!filter_.initialised()) {
     out_.position_valid = out_.height_valid = false;

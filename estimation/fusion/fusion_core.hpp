@@ -104,6 +104,9 @@ class FusionCore {
                   const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero());
 
   // Inputs, in any order across streams, each stream in its own time order.
+  // Malformed ones (non-finite attitude or IMU, a time that is not a
+  // monotonic clock's, a stream going back in time) are refused and counted
+  // in FusedEstimate::invalid_inputs.
   void push_attitude(const AttitudeInput& in);
   void push_imu(const ImuInput& in);
   void push_baro(const HeightInput& in);
@@ -125,6 +128,8 @@ class FusionCore {
  private:
   enum Stream : int { kAttitude, kImu, kBaro, kRange, kScan, kCamera, kTracker, kStreams };
   TimeNs head_time(int stream) const;
+  template <typename Q, typename T>
+  void push_to(Q& q, const T& in, bool well_formed);
   void fuse_head(int stream);
   void predict_to(TimeNs t);
   void ensure_initialised(TimeNs t);
@@ -177,7 +182,7 @@ class FusionCore {
   bool step_reset_ = false;
   Eigen::Vector3d step_reset_delta_ = Eigen::Vector3d::Zero();
 
-  std::uint64_t late_ = 0, overflow_ = 0;
+  std::uint64_t late_ = 0, overflow_ = 0, invalid_ = 0;
   FusedEstimate out_{};
 };
 

@@ -140,6 +140,8 @@ struct FusedEstimate {
   std::uint64_t late_inputs = 0;
   // Inputs lost because an input queue was full.
   std::uint64_t overflowed_inputs = 0;
+  // Inputs refused as malformed (and steps with a time going backwards).
+  std::uint64_t invalid_inputs = 0;
   bool imu_ok = false;  // the prediction had IMU samples (else: constant velocity)
 };
 

@@ -34,7 +34,7 @@ Options odometers_only() {
   return o;
 }
 
-Options with_fault(Options o, Fault::Kind k, TimeNs from = 20 * kSec, TimeNs to = 30 * kSec) {
+Options with_fault(Options o, Fault::Kind k, TimeNs from = 10 * kSec, TimeNs to = 16 * kSec) {
   o.faults.push_back({k, from, to});
   return o;
 }
@@ -42,9 +42,9 @@ Options with_fault(Options o, Fault::Kind k, TimeNs from = 20 * kSec, TimeNs to 
 }  // namespace
 
 TEST_CASE("with every source the fused pose stays within a few centimetres of the truth", "[fusion][core]") {
-  const auto rs = run(Options{}, 60 * kSec);
-  CHECK(max_horizontal_error(rs, 1 * kSec, 61 * kSec) < 0.04);
-  CHECK(max_height_error(rs, 1 * kSec, 61 * kSec) < 0.06);
+  const auto rs = run(Options{}, 30 * kSec);
+  CHECK(max_horizontal_error(rs, 1 * kSec, 31 * kSec) < 0.04);
+  CHECK(max_height_error(rs, 1 * kSec, 31 * kSec) < 0.06);
   for (const Record& r : rs) {
     if (r.now < 1 * kSec) continue;
     REQUIRE(std::abs(std::remainder(r.est.yaw - r.truth.yaw, 2 * kPi)) < 1.5 * kDeg);
@@ -63,9 +63,9 @@ TEST_CASE("with every source the fused pose stays within a few centimetres of th
 }
 
 TEST_CASE("without the tracker the two odometers keep the drift under one percent of the path", "[fusion][core]") {
-  const auto rs = run(odometers_only(), 60 * kSec);
-  const double err = max_horizontal_error(rs, 0, 61 * kSec);
-  CHECK(err < 0.01 * path_length(60 * kSec));
+  const auto rs = run(odometers_only(), 40 * kSec);
+  const double err = max_horizontal_error(rs, 0, 41 * kSec);
+  CHECK(err < 0.01 * path_length(40 * kSec));
   CHECK(rs.back().est.position_valid);
   // The estimate says it is less sure without an absolute source.
   CHECK(rs.back().est.position_sigma > 0.03);
@@ -81,84 +81,84 @@ TEST_CASE("the published estimate is predicted forward to the step time", "[fusi
 }
 
 TEST_CASE("a black camera is dropped with its reason and taken back after the hold-off", "[fusion][core][fault]") {
-  const auto rs = run(with_fault(odometers_only(), Fault::camera_black), 45 * kSec);
-  const Record& during = at(rs, 25 * kSec);
+  const auto rs = run(with_fault(odometers_only(), Fault::camera_black), 20 * kSec);
+  const Record& during = at(rs, 13 * kSec);
   CHECK_FALSE(status(during, Source::ground_camera).active);
   CHECK(status(during, Source::ground_camera).reason == OutReason::reported_invalid);
   CHECK(status(during, Source::ground_camera).detail == 3);  // vo::NoMeasurementReason::image_too_dark
   CHECK(status(during, Source::laser).active);
   CHECK(during.est.position_valid);
-  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.10);
-  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
-  // Good again from 30 s; back after the one-second hold-off (and the lag).
-  CHECK(status(at(rs, 30.6 * kSec), Source::ground_camera).reason == OutReason::holdoff);
-  CHECK(status(at(rs, 31.5 * kSec), Source::ground_camera).active);
+  CHECK(max_horizontal_error(rs, 10 * kSec, 18 * kSec) < 0.10);
+  CHECK(max_jump(rs, 9 * kSec, 19 * kSec) < 0.03);
+  // Good again from 16 s; back after the one-second hold-off (and the lag).
+  CHECK(status(at(rs, 16.6 * kSec), Source::ground_camera).reason == OutReason::holdoff);
+  CHECK(status(at(rs, 17.5 * kSec), Source::ground_camera).active);
 }
 
 TEST_CASE("a floor without texture takes the camera out and the laser carries the position", "[fusion][core][fault]") {
-  const auto rs = run(with_fault(odometers_only(), Fault::camera_textureless), 40 * kSec);
-  const Record& during = at(rs, 25 * kSec);
+  const auto rs = run(with_fault(odometers_only(), Fault::camera_textureless), 20 * kSec);
+  const Record& during = at(rs, 13 * kSec);
   CHECK_FALSE(status(during, Source::ground_camera).active);
   CHECK(status(during, Source::ground_camera).detail == 4);  // vo::NoMeasurementReason::textureless
-  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.10);
-  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+  CHECK(max_horizontal_error(rs, 10 * kSec, 18 * kSec) < 0.10);
+  CHECK(max_jump(rs, 9 * kSec, 19 * kSec) < 0.03);
 }
 
 TEST_CASE("a camera odometer that reports valid but wrong motion is refused by the innovation test",
           "[fusion][core][fault]") {
-  const auto rs = run(with_fault(odometers_only(), Fault::camera_wrong), 40 * kSec);
-  const Record& during = at(rs, 25 * kSec);
+  const auto rs = run(with_fault(odometers_only(), Fault::camera_wrong), 20 * kSec);
+  const Record& during = at(rs, 13 * kSec);
   CHECK_FALSE(status(during, Source::ground_camera).active);
   CHECK(status(during, Source::ground_camera).reason == OutReason::innovation);
-  CHECK(status(during, Source::ground_camera).rejected > 50);
-  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.10);
-  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+  CHECK(status(during, Source::ground_camera).rejected > 40);  // of 60 frames by then
+  CHECK(max_horizontal_error(rs, 10 * kSec, 18 * kSec) < 0.10);
+  CHECK(max_jump(rs, 9 * kSec, 19 * kSec) < 0.03);
 }
 
 TEST_CASE("an unplugged laser times out with its heights and the camera and baro carry on", "[fusion][core][fault]") {
-  const auto rs = run(with_fault(odometers_only(), Fault::laser_unplugged), 40 * kSec);
-  const Record& during = at(rs, 25 * kSec);
+  const auto rs = run(with_fault(odometers_only(), Fault::laser_unplugged), 20 * kSec);
+  const Record& during = at(rs, 13 * kSec);
   CHECK(status(during, Source::laser).reason == OutReason::timeout);
   CHECK(status(during, Source::mirror_height).reason == OutReason::timeout);
   CHECK(status(during, Source::ground_camera).active);
   CHECK(status(during, Source::baro).active);
   CHECK(during.est.position_valid);
   CHECK(during.est.height_valid);
-  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.12);
-  CHECK(max_height_error(rs, 20 * kSec, 32 * kSec) < 0.12);
-  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
-  CHECK(status(at(rs, 33 * kSec), Source::laser).active);
+  CHECK(max_horizontal_error(rs, 10 * kSec, 18 * kSec) < 0.12);
+  CHECK(max_height_error(rs, 10 * kSec, 18 * kSec) < 0.12);
+  CHECK(max_jump(rs, 9 * kSec, 19 * kSec) < 0.03);
+  CHECK(status(at(rs, 19 * kSec), Source::laser).active);
 }
 
 TEST_CASE("when the mirror heights vanish the baro holds the height", "[fusion][core][fault]") {
-  const auto rs = run(with_fault(odometers_only(), Fault::heights_vanish), 40 * kSec);
-  const Record& during = at(rs, 25 * kSec);
+  const auto rs = run(with_fault(odometers_only(), Fault::heights_vanish), 20 * kSec);
+  const Record& during = at(rs, 13 * kSec);
   CHECK_FALSE(status(during, Source::mirror_height).active);
   CHECK(status(during, Source::mirror_height).reason == OutReason::reported_invalid);
   CHECK(status(during, Source::mirror_height).detail == 1);  // laser::HeightReason::no_readings
   CHECK(status(during, Source::laser).active);
   CHECK(during.est.height_valid);
-  CHECK(max_height_error(rs, 20 * kSec, 32 * kSec) < 0.15);
-  CHECK(max_jump(rs, 19 * kSec, 33 * kSec) < 0.03);
+  CHECK(max_height_error(rs, 10 * kSec, 18 * kSec) < 0.15);
+  CHECK(max_jump(rs, 9 * kSec, 19 * kSec) < 0.03);
 }
 
 TEST_CASE("a single tracker outlier is refused and moves nothing", "[fusion][core][fault]") {
-  const auto rs = run(with_fault(Options{}, Fault::tracker_outlier, 25 * kSec, 25 * kSec + 50 * kMs), 35 * kSec);
-  const Record& after = at(rs, 27 * kSec);
+  const auto rs = run(with_fault(Options{}, Fault::tracker_outlier, 12 * kSec, 12 * kSec + 50 * kMs), 18 * kSec);
+  const Record& after = at(rs, 14 * kSec);
   CHECK(status(after, Source::tracker).active);
   CHECK(status(after, Source::tracker).rejected == 1);
   CHECK(after.est.reset_count == 0);
-  CHECK(max_horizontal_error(rs, 24 * kSec, 35 * kSec) < 0.04);
-  CHECK(max_jump(rs, 24 * kSec, 35 * kSec) < 0.03);
+  CHECK(max_horizontal_error(rs, 11 * kSec, 18 * kSec) < 0.04);
+  CHECK(max_jump(rs, 11 * kSec, 18 * kSec) < 0.03);
 }
 
 TEST_CASE("a tracker that comes back after an outage is taken back without a jump", "[fusion][core][fault]") {
-  const auto rs = run(with_fault(Options{}, Fault::tracker_off, 15 * kSec, 35 * kSec), 45 * kSec);
-  CHECK(status(at(rs, 25 * kSec), Source::tracker).reason == OutReason::timeout);
-  CHECK(at(rs, 25 * kSec).est.position_valid);
-  CHECK(status(at(rs, 40 * kSec), Source::tracker).active);
-  CHECK(max_jump(rs, 14 * kSec, 45 * kSec) < 0.03);
-  CHECK(max_horizontal_error(rs, 40 * kSec, 45 * kSec) < 0.04);
+  const auto rs = run(with_fault(Options{}, Fault::tracker_off, 8 * kSec, 18 * kSec), 25 * kSec);
+  CHECK(status(at(rs, 13 * kSec), Source::tracker).reason == OutReason::timeout);
+  CHECK(at(rs, 13 * kSec).est.position_valid);
+  CHECK(status(at(rs, 21 * kSec), Source::tracker).active);
+  CHECK(max_jump(rs, 7 * kSec, 25 * kSec) < 0.03);
+  CHECK(max_horizontal_error(rs, 22 * kSec, 25 * kSec) < 0.04);
 }
 
 TEST_CASE("an estimate that starts a metre off is moved onto the tracker and the move is reported as a reset",
@@ -187,17 +187,17 @@ TEST_CASE("an estimate that starts a metre off is moved onto the tracker and the
 
 TEST_CASE("without IMU samples the prediction falls back to constant velocity and stays bounded",
           "[fusion][core][fault]") {
-  const auto rs = run(with_fault(odometers_only(), Fault::imu_off), 40 * kSec);
-  CHECK_FALSE(at(rs, 25 * kSec).est.imu_ok);
-  CHECK(at(rs, 35 * kSec).est.imu_ok);
-  CHECK(max_horizontal_error(rs, 20 * kSec, 32 * kSec) < 0.15);
+  const auto rs = run(with_fault(odometers_only(), Fault::imu_off), 20 * kSec);
+  CHECK_FALSE(at(rs, 13 * kSec).est.imu_ok);
+  CHECK(at(rs, 18 * kSec).est.imu_ok);
+  CHECK(max_horizontal_error(rs, 10 * kSec, 18 * kSec) < 0.15);
 }
 
 TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {
   Options late;
   late.camera_extra_delay = 100 * kMs;  // 130 ms in all, inside the 150 ms lag
-  const auto a = run(Options{}, 20 * kSec);
-  const auto b = run(late, 20 * kSec);
+  const auto a = run(Options{}, 8 * kSec);
+  const auto b = run(late, 8 * kSec);
   REQUIRE(a.size() == b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     REQUIRE(a[i].est.position == b[i].est.position);

@@ -4,3 +4,4 @@ mav_test(test_estimation_loop
 mav_test(test_estimation_loop_alloc
   SOURCES estimation_loop_alloc_test.cpp
   DEPS mav_estimation_loop mav_test_allocation_counter)
+mav_fuzzer(fuzz_estimator_log SOURCES fuzz_estimator_log.cpp DEPS mav_estimation_loop)

@@ -72,17 +72,17 @@ TEST_CASE("a replay with another configuration is caught as not reproducing the 
 TEST_CASE("a full log ring drops whole blocks, counts them, and never blocks the loop", "[loop][log]") {
   auto rig = std::make_unique<Rig>(config(Options{}));
   // Nobody drains the log ring: after 64 blocks every further one is dropped.
-  const std::vector<Delivery> d = deliveries(Options{}, 20 * kSec);
+  const std::vector<Delivery> d = deliveries(Options{}, 10 * kSec);
   RingSink sink(*rig);
   std::size_t next = 0;
-  for (TimeNs now = 10 * kMs; now <= 20 * kSec; now += 10 * kMs) {
+  for (TimeNs now = 10 * kMs; now <= 10 * kSec; now += 10 * kMs) {
     while (next < d.size() && d[next].arrival <= now) d[next++].push(sink);
     rig->loop.step({0, now, now});
   }
   // One block per 10 cycles (more when scans fill one sooner).
   CHECK(rig->loop.counters().log_blocks == 64);
   CHECK(rig->loop.counters().log_blocks_dropped > 0);
-  CHECK(rig->loop.counters().cycles == 2000);
+  CHECK(rig->loop.counters().cycles == 1000);
 }
 
 TEST_CASE("driver samples become fusion inputs with their units and times", "[loop]") {

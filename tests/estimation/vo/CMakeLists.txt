@@ -14,6 +14,7 @@ mav_test(test_vo
     grid_feature_tracker_test.cpp
     gyro_yaw_test.cpp
     image_health_test.cpp
+    tilt_estimator_test.cpp
   DEPS mav_vo mav_vo_testing)
 
 mav_test(test_vo_odometer
