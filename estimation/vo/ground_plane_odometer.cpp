@@ -40,10 +40,12 @@ ConstantAccelerationFilter::Noise filter_noise(const FilterConfig& f) {
   return {f.accel_noise_xy, f.accel_noise_yaw};
 }
 
-TiltEstimator::Settings tilt_settings(const AttitudeAidConfig& a) {
+TiltEstimator::Settings tilt_settings(const AttitudeAidConfig& a, const MsacConfig& m) {
   TiltEstimator::Settings s;
+  s.max_scale_change = m.max_scale_change;
   s.max_correction = a.tilt_correction_max_rad;
   s.walk_sigma = a.tilt_process_sigma_rad_per_s;
+  s.step_variance_inflation = a.tilt_step_variance_inflation;
   return s;
 }
 
@@ -63,7 +65,7 @@ struct GroundPlaneOdometer::State {
         cfg(c),
         tracker(c.features, c.tracker, camera.width, camera.height),
         filter(filter_noise(c.filter)),
-        tilt(tilt_settings(c.aid)),
+        tilt(tilt_settings(c.aid, c.msac)),
         gyro_cal(gyro_settings(c.aid)),
         rng(c.msac.seed) {
     if (c.tracker.half_resolution && camera.width >= c.tracker.half_resolution_min_width) texture_block = 4;

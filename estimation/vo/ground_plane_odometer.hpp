@@ -130,6 +130,12 @@ struct AttitudeAidConfig {
   // error changes by 0.4, 0.9, 1.3, 1.8 degrees rms per axis over 0.25, 1, 2,
   // 4 s (0.014-0.016 rad/sqrt(s); std 1.3 degrees about a -2.3/-1.7 degree mean).
   double tilt_process_sigma_rad_per_s = 0.015;
+  // One frame pair's tilt step claims more information than it holds (its
+  // errors are not independent from frame to frame): its variance from the
+  // fit residual is multiplied by this. 50 ~ (0.015 / 0.002)^2: with the
+  // measured walk it gives the gain of the walk (0.002) at which the tilt
+  // error on DS1, DS2, DS4 was least with the claimed variance (docs/vo.md).
+  double tilt_step_variance_inflation = 50.0;
   // Fuse gyro yaw increments (FrameInput gyro fields) with the visual ones.
   bool use_gyro_yaw = true;
   double gyro_scale_initial = 1.0;

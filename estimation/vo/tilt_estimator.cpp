@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include "estimation/vo/floor_geometry.hpp"
+#include "estimation/vo/msac.hpp"
 #include "estimation/vo/planar_motion.hpp"
 
 namespace estimation::vo {
@@ -26,13 +27,21 @@ constexpr std::size_t kMaxPoints = 256;
 bool residuals(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
                std::span<const Eigen::Vector2d> xp, std::span<const Eigen::Vector2d> xc,
                const Eigen::Vector2d& d, Eigen::Vector2d* fp, Eigen::Vector2d* fc, double* r,
-               PlanarMotion* motion) {
+               PlanarMotion* motion, double max_scale) {
   const FloorProjector pp(T_BS, prev.roll + d.x(), prev.pitch + d.y(), prev.height);
   const FloorProjector pc(T_BS, cur.roll + d.x(), cur.pitch + d.y(), cur.height);
   for (std::size_t i = 0; i < xp.size(); ++i) {
     if (!pp.back_project(xp[i], fp[i]) || !pc.back_project(xc[i], fc[i])) return false;
   }
   const std::span<const Eigen::Vector2d> sp(fp, xp.size()), sc(fc, xc.size());
+  // The odometer's motion model: a small scale about the new camera's nadir
+  // (height noise) before the rigid fit; left in, the height noise would be
+  // read as tilt.
+  if (max_scale > 0.0) {
+    const Eigen::Vector2d nadir = pc.camera_in_L().head<2>();
+    const double k = fit_scale_about(sp, sc, nadir, max_scale);
+    for (std::size_t i = 0; i < xc.size(); ++i) fc[i] = nadir + k * (fc[i] - nadir);
+  }
   PlanarMotion m;
   if (!solve_rigid_closed_form(sp, sc, m)) return false;
   for (std::size_t i = 0; i < xp.size(); ++i) {
@@ -56,11 +65,11 @@ bool TiltEstimator::observe(const Eigen::Isometry3d& T_BS, const TiltFrame& prev
   Eigen::Vector2d fp[kMaxPoints], fc[kMaxPoints];
   double r0[2 * kMaxPoints], r1[2 * kMaxPoints], r2[2 * kMaxPoints];
   PlanarMotion m0;
-  if (!residuals(T_BS, prev, cur, xp, xc, delta_, fp, fc, r0, &m0)) return false;
+  if (!residuals(T_BS, prev, cur, xp, xc, delta_, fp, fc, r0, &m0, s_.max_scale_change)) return false;
   if (std::hypot(m0.tx, m0.ty) < s_.min_translation) return false;
   const double h = 1e-4;
-  if (!residuals(T_BS, prev, cur, xp, xc, delta_ + Eigen::Vector2d(h, 0.0), fp, fc, r1, nullptr) ||
-      !residuals(T_BS, prev, cur, xp, xc, delta_ + Eigen::Vector2d(0.0, h), fp, fc, r2, nullptr))
+  if (!residuals(T_BS, prev, cur, xp, xc, delta_ + Eigen::Vector2d(h, 0.0), fp, fc, r1, nullptr, s_.max_scale_change) ||
+      !residuals(T_BS, prev, cur, xp, xc, delta_ + Eigen::Vector2d(0.0, h), fp, fc, r2, nullptr, s_.max_scale_change))
     return false;
   Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
   Eigen::Vector2d Jtr = Eigen::Vector2d::Zero();
@@ -71,10 +80,10 @@ bool TiltEstimator::observe(const Eigen::Isometry3d& T_BS, const TiltFrame& prev
     Jtr += j * r0[k];
     rr += r0[k] * r0[k];
   }
-  // Residual variance per coordinate: 2n residuals, 3 motion + 2 tilt parameters.
-  const double dof = static_cast<double>(2 * n) - 5.0;
+  // Residual variance per coordinate: 2n residuals, 3 motion (+ scale) + 2 tilt parameters.
+  const double dof = static_cast<double>(2 * n) - (s_.max_scale_change > 0.0 ? 6.0 : 5.0);
   const double sigma2 = std::max(rr / dof, 1e-12);
-  const Eigen::Matrix2d info = JtJ / sigma2;
+  const Eigen::Matrix2d info = JtJ / (sigma2 * s_.step_variance_inflation);
   const Eigen::Vector2d step = -JtJ.fullPivLu().solve(Jtr);
   if (!step.allFinite()) return false;
   // Information-form fusion of the prior (delta_, P_) with the step's estimate.

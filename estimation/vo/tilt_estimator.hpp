@@ -24,9 +24,11 @@ class TiltEstimator {
  public:
   struct Settings {
     double max_correction = 0.08;     // rad, per axis
-    double walk_sigma = 0.015;        // rad / sqrt(s) (the real sFly log: docs/vo.md)
+    double walk_sigma = 0.015;        // rad / sqrt(s) (AttitudeAidConfig, docs/vo.md)
     double prior_sigma = 0.05;        // rad
     double min_translation = 0.002;   // m per frame; below, the frame holds no tilt information
+    double step_variance_inflation = 1.0;  // the step's variance from the fit residual, times this
+    double max_scale_change = 0.0;    // as MsacConfig::max_scale_change: scale fitted before the rigid fit
   };
   TiltEstimator() : TiltEstimator(Settings{}) {}
   explicit TiltEstimator(const Settings& s);
