@@ -3,6 +3,9 @@
 mav_test(test_integration_flight SOURCES closed_loop_flight_test.cpp DEPS mav_sim_flight)
 target_compile_definitions(test_integration_flight PRIVATE
   MAV_MISSIONS_DIR="${PROJECT_SOURCE_DIR}/firmware/missions")
+# The same on the fusion's estimate (the estimation loop on simulated sensors):
+# five flights of about 40 simulated seconds, ~1 s each on the host.
+mav_test(test_integration_fused_flight SOURCES fused_flight_test.cpp DEPS mav_sim_flight TIMEOUT 600)
 
 # The simulation program on the example missions (host: it writes PNGs).
 if(TARGET fly_sim)
