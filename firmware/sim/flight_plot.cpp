@@ -21,7 +21,7 @@ void label(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.5) 
 
 bool write_flight_plot(const std::string& path, const control::Mission& mission, const FlightResult& r,
                        const SimFlightConfig& cfg) {
-  const int w = 1400, h = 650;
+  const int w = 1400, h = 1010;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
 
   // --- left: x-y, the hold from above ---
@@ -98,12 +98,63 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
   }
   label(img, "z [m] vs t [s]", cv::Point(zt_box.x, 30), 0.6);
 
+  // --- bottom: estimate minus truth against time, and the sources in use ---
+  const cv::Rect err_box(190, 650, 1170, 190);
+  double e_max = 0.1;
+  for (const auto& smp : r.samples) e_max = std::max(e_max, (smp.estimate - smp.truth).norm());
+  e_max = std::min(std::ceil(e_max * 10.0) / 10.0, 2.0);
+  auto to_et = [&](double t, double e) {
+    return cv::Point(err_box.x + static_cast<int>(t / t_max * err_box.width),
+                     err_box.y + err_box.height - static_cast<int>(std::min(e, e_max) / e_max * err_box.height));
+  };
+  for (double ge = 0; ge <= e_max + 1e-9; ge += e_max / 4) {
+    cv::line(img, to_et(0, ge), to_et(t_max, ge), kGrid);
+    char b[16];
+    std::snprintf(b, sizeof b, "%.3g", ge);
+    label(img, b, to_et(0, ge) + cv::Point(-44, 5), 0.4);
+  }
+  for (double gt = 0; gt <= t_max + 1e-9; gt += t_step) cv::line(img, to_et(gt, 0), to_et(gt, e_max), kGrid);
+  cv::rectangle(img, err_box, kText, 1);
+  const cv::Scalar kErrXy(200, 90, 20), kErrZ(40, 40, 220), kInvalid(0, 0, 255);
+  for (std::size_t i = 1; i < r.samples.size(); ++i) {
+    const auto& a = r.samples[i - 1];
+    const auto& b = r.samples[i];
+    const Eigen::Vector3d da = a.estimate - a.truth, db = b.estimate - b.truth;
+    cv::line(img, to_et(a.t, da.head<2>().norm()), to_et(b.t, db.head<2>().norm()), kErrXy, 1, cv::LINE_AA);
+    cv::line(img, to_et(a.t, std::abs(da.z())), to_et(b.t, std::abs(db.z())), kErrZ, 1, cv::LINE_AA);
+    if (!b.position_valid) cv::line(img, to_et(b.t, e_max) + cv::Point(0, 2), to_et(b.t, e_max) + cv::Point(0, 8), kInvalid, 2);
+  }
+  char etitle[200];
+  std::snprintf(etitle, sizeof etitle,
+                "estimate - truth [m] vs t (%s): blue x-y (rms %.3f, max %.3f), red |z| (max %.3f); red ticks: position invalid",
+                to_string(r.estimator), r.estimate_error_xy_rms, r.estimate_error_xy_max, r.estimate_error_z_max);
+  label(img, etitle, cv::Point(60, err_box.y - 8), 0.5);
+
+  // One row per source the fusion had enabled: filled where it was in use.
+  int row = 0;
+  for (int i = 0; i < estimation::fusion::kSourceCount; ++i) {
+    const auto src = static_cast<estimation::fusion::Source>(i);
+    if (r.estimator != Estimator::fusion || !r.sources[static_cast<std::size_t>(i)].enabled) continue;
+    const int y0 = err_box.y + err_box.height + 18 + row * 26;
+    label(img, estimation::fusion::to_string(src), cv::Point(60, y0 + 14), 0.45);
+    const int x_left = err_box.x, width = err_box.width;
+    cv::rectangle(img, cv::Rect(x_left, y0, width, 18), kGrid, 1);
+    for (std::size_t k = 1; k < r.samples.size(); ++k) {
+      if ((r.samples[k].sources & source_bit(src)) == 0) continue;
+      const int xa = x_left + static_cast<int>(r.samples[k - 1].t / t_max * width);
+      const int xb = x_left + static_cast<int>(r.samples[k].t / t_max * width);
+      cv::rectangle(img, cv::Point(xa, y0 + 2), cv::Point(std::max(xb, xa + 1), y0 + 16), kRef, cv::FILLED);
+    }
+    ++row;
+  }
+  if (row == 0) label(img, "(no fusion: the controller flew on truth plus noise)", cv::Point(err_box.x, err_box.y + err_box.height + 32), 0.5);
+
   char legend[256];
   std::snprintf(legend, sizeof legend,
                 "red: plan (filled: capture)  blue: flown (truth)  green: reference   tracking rms %.3f m, max %.3f m,"
                 " %s, wall hits %d",
                 r.tracking_rms, r.tracking_max, r.landed ? "landed" : "NOT landed", r.wall_collisions);
-  label(img, legend, cv::Point(60, h - 20), 0.5);
+  label(img, legend, cv::Point(60, 625), 0.5);
   return cv::imwrite(path, img);
 }
 

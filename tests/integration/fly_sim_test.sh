@@ -25,6 +25,19 @@ done
 "$bin" "$missions/hold_survey.json" --fault height-lost@20 --out "$out/fault" >"$out/fault.log" || fail "height-lost flight did not end safe"
 grep -q "failsafe: land-here (height-lost)" "$out/fault.log" || fail "height-lost: $(cat "$out/fault.log")"
 
+# On the fusion's estimate (the estimation loop on the simulated sensors): it
+# ends on the floor whatever the failsafe did, writes the sources it used, and
+# a laser unplugged mid-flight shows in the fusion's health.
+log="$("$bin" "$missions/hold_survey.json" --estimator fusion --out "$out/fusion")" || fail "fusion: exit $? ($log)"
+grep -q "final phase disarmed, landed, wall hits 0" <<<"$log" || fail "fusion: $log"
+grep -q "^estimator: fusion" <<<"$log" || fail "fusion: no estimator line: $log"
+head -1 "$out/fusion/flight.csv" | grep -q ",position_valid,height_valid,position_sigma,sources$" || fail "fusion: flight.csv header"
+grep -q "laser+mirror_height+baro+tracker$" "$out/fusion/flight.csv" || fail "fusion: no sample with every source in use"
+log="$("$bin" "$missions/hold_survey.json" --estimator fusion --fault laser-unplugged@8 --out "$out/unplugged")" ||
+  fail "laser unplugged: exit $? ($log)"
+grep -q "source laser .* at the end timeout" <<<"$log" || fail "laser unplugged: fusion health: $log"
+"$bin" "$missions/hold_survey.json" --fault laser-unplugged@8 >/dev/null 2>&1 && fail "a sensor fault without the fusion was accepted"
+
 err="$("$bin" "$missions/bad_outside_hold.json" --out "$out/bad" 2>&1)"
 rc=$?
 [ "$rc" -eq 2 ] || fail "bad mission: exit $rc, expected 2"
