@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 
 namespace estimation::vo {
 
@@ -21,14 +22,29 @@ int immerkaer(const std::uint8_t* up, const std::uint8_t* row, const std::uint8_
   return a - 2 * b + c;
 }
 
-// Sum of the block x block pixels whose top-left corner is (x, y).
-int block_sum(const cv::Mat& img, int x, int y, int block) {
-  int s = 0;
-  for (int r = 0; r < block; ++r) {
-    const std::uint8_t* p = img.ptr<std::uint8_t>(y + r) + x;
-    for (int c = 0; c < block; ++c) s += p[c];
+// The 6 x 6 sums of 4 x 4 pixels of a 24 x 24 patch: each row read as three
+// 8-byte words, the bytes summed pairwise inside the word (16-bit lanes, four
+// rows at most 4 * 510: no overflow), then the lanes of each 4-pixel half.
+// Byte order: little-endian (x86, i686).
+void block_sums_4(const std::uint8_t* base, std::size_t stride, std::array<std::array<int, 6>, 6>& S) {
+  constexpr std::uint64_t kLo8 = 0x00FF00FF00FF00FFULL;
+  constexpr std::uint64_t kLo16 = 0x0000FFFF0000FFFFULL;
+  for (std::size_t i = 0; i < 6; ++i) {
+    std::uint64_t pairs[3] = {0, 0, 0};
+    for (std::size_t r = 0; r < 4; ++r) {
+      const std::uint8_t* p = base + (4 * i + r) * stride;
+      for (std::size_t w = 0; w < 3; ++w) {
+        std::uint64_t v;
+        std::memcpy(&v, p + 8 * w, sizeof v);
+        pairs[w] += (v & kLo8) + ((v >> 8) & kLo8);
+      }
+    }
+    for (std::size_t w = 0; w < 3; ++w) {
+      const std::uint64_t quads = (pairs[w] & kLo16) + ((pairs[w] >> 16) & kLo16);
+      S[i][2 * w] = static_cast<int>(quads & 0xFFFFFFFFULL);
+      S[i][2 * w + 1] = static_cast<int>(quads >> 32);
+    }
   }
-  return s;
 }
 
 }  // namespace
@@ -100,10 +116,26 @@ ImageStats image_stats(const cv::Mat& grey8, int block, int step) {
   const int x_margin = (grey8.cols - span) % step / 2;
   const int y_margin = (grey8.rows - span) % step / 2;
   std::array<std::array<int, 6>, 6> S{};
+  const std::size_t stride = grey8.step[0];
   for (int y = y_margin; y + span <= grey8.rows; y += step) {
     for (int x = x_margin; x + span <= grey8.cols; x += step) {
-      for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) S[i][j] = block_sum(grey8, x + j * block, y + i * block, block);
+      // Block sums, one pass over the site's pixels.
+      const std::uint8_t* base = grey8.data + static_cast<std::size_t>(y) * stride + static_cast<std::size_t>(x);
+      if (block == 4) {
+        block_sums_4(base, stride, S);
+      } else {
+        for (auto& row : S) row.fill(0);
+        for (int r = 0; r < span; ++r) {
+          const std::uint8_t* p = base + static_cast<std::size_t>(r) * stride;
+          auto& srow = S[static_cast<std::size_t>(r / block)];
+          for (std::size_t j = 0; j < 6; ++j) {
+            int acc = 0;
+            for (int c = 0; c < block; ++c) acc += p[c];
+            srow[j] += acc;
+            p += block;
+          }
+        }
+      }
       for (int ci : {1, 4}) {
         for (int cj : {1, 4}) {
           const auto hx = static_cast<double>(S[ci][cj - 1] - 2 * S[ci][cj] + S[ci][cj + 1]);
