@@ -51,6 +51,7 @@ void FusionFilter::initialise(TimeNs t, const Eigen::Vector3d& position, double 
   P_(kYaw, kYaw) = s.yaw_sigma * s.yaw_sigma;
   P_.block<3, 3>(kBa, kBa).diagonal().setConstant(s.accel_bias_sigma * s.accel_bias_sigma);
   P_(kBaro, kBaro) = s.baro_bias_sigma * s.baro_bias_sigma;
+  P_(kGyroScale, kGyroScale) = s.gyro_scale_sigma * s.gyro_scale_sigma;
   initialised_ = true;
   for (int k = 0; k < kClones; ++k) take_clone(k);
 }
@@ -67,15 +68,17 @@ void FusionFilter::propagate_mean(Vector& x, double dt, const ImuInput* imu, dou
   const Eigen::Vector3d a(c * ah.x() - s * ah.y(), s * ah.x() + c * ah.y(), ah.z() - kGravity);
   x.segment<3>(kP) += x.segment<3>(kV) * dt + 0.5 * a * dt * dt;
   x.segment<3>(kV) += a * dt;
-  x(kYaw) = wrap_angle(psi + yaw_rate(*imu, roll, pitch) * dt);
+  x(kYaw) = wrap_angle(psi + (1.0 + x(kGyroScale)) * yaw_rate(*imu, roll, pitch) * dt);
 }
 
 void FusionFilter::predict(TimeNs t, const ImuInput* imu, double roll, double pitch) {
   if (!initialised_ || t <= t_) return;
   const double dt = seconds(t - t_);
-  Matrix F = Matrix::Identity();
+  // F differs from the identity only in the rows of p, v and yaw (0..6):
+  // those rows are all that is stored, and P = F P F^T is formed from them.
+  constexpr int kRows = kYaw + 1;
+  Eigen::Matrix<double, kRows, kN> F = Eigen::Matrix<double, kRows, kN>::Identity();
   F.block<3, 3>(kP, kV).diagonal().setConstant(dt);
-  Matrix Q = Matrix::Zero();
   double qa = noise_.accel_sigma_no_imu * noise_.accel_sigma_no_imu;
   double qyaw = noise_.yaw_rate_sigma_no_imu * noise_.yaw_rate_sigma_no_imu;
   if (imu != nullptr) {
@@ -90,20 +93,26 @@ void FusionFilter::predict(TimeNs t, const ImuInput* imu, double roll, double pi
     F.block<2, 1>(kP, kYaw) = 0.5 * dpsi * dt * dt;
     F.block<3, 3>(kV, kBa) = -Rz * dt;
     F.block<3, 3>(kP, kBa) = -0.5 * Rz * dt * dt;
+    F(kYaw, kGyroScale) = yaw_rate(*imu, roll, pitch) * dt;
     qa = noise_.accel_sigma * noise_.accel_sigma;
     qyaw = noise_.gyro_sigma * noise_.gyro_sigma;
   }
   propagate_mean(x_, dt, imu, roll, pitch);
+  Matrix A = P_;
+  A.topRows<kRows>().noalias() = F * P_;  // F P
+  P_ = A;
+  P_.leftCols<kRows>().noalias() = A * F.transpose();  // (F P) F^T
   // White acceleration on p and v (the exact discretisation), white rate on yaw.
   for (int i = 0; i < 3; ++i) {
-    Q(kP + i, kP + i) = qa * dt * dt * dt / 3.0;
-    Q(kP + i, kV + i) = Q(kV + i, kP + i) = qa * dt * dt / 2.0;
-    Q(kV + i, kV + i) = qa * dt;
-    Q(kBa + i, kBa + i) = noise_.accel_bias_walk * noise_.accel_bias_walk * dt;
+    P_(kP + i, kP + i) += qa * dt * dt * dt / 3.0;
+    P_(kP + i, kV + i) += qa * dt * dt / 2.0;
+    P_(kV + i, kP + i) += qa * dt * dt / 2.0;
+    P_(kV + i, kV + i) += qa * dt;
+    P_(kBa + i, kBa + i) += noise_.accel_bias_walk * noise_.accel_bias_walk * dt;
   }
-  Q(kYaw, kYaw) = qyaw * dt;
-  Q(kBaro, kBaro) = noise_.baro_bias_walk * noise_.baro_bias_walk * dt;
-  P_ = F * P_ * F.transpose() + Q;
+  P_(kYaw, kYaw) += qyaw * dt;
+  P_(kBaro, kBaro) += noise_.baro_bias_walk * noise_.baro_bias_walk * dt;
+  P_(kGyroScale, kGyroScale) += noise_.gyro_scale_walk * noise_.gyro_scale_walk * dt;
   P_ = 0.5 * (P_ + P_.transpose());
   t_ = t;
 }
@@ -124,8 +133,9 @@ UpdateResult FusionFilter::update(const Eigen::Matrix<double, M, 1>& y, const Ei
   x_ += K * y;
   x_(kYaw) = wrap_angle(x_(kYaw));
   for (int k = 0; k < kClones; ++k) x_(kClone0 + 3 * k + 2) = wrap_angle(x_(kClone0 + 3 * k + 2));
-  const Matrix IKH = Matrix::Identity() - K * H;
-  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();  // Joseph form
+  // P - K S K^T (= P - K H P), kept symmetric; cheaper than the Joseph form
+  // on the Atom and as good here, since the gain is the optimal one.
+  P_.noalias() -= K * PHt.transpose();
   P_ = 0.5 * (P_ + P_.transpose());
   r.applied = true;
   r.position_change = x_.segment<3>(kP) - p0;

@@ -3,7 +3,7 @@
 // autopilot's attitude and the IMU's specific force, corrected by heights,
 // absolute position fixes and odometry increments.
 //
-// State (17):
+// State (18):
 //   p (3)        position of the body origin in W [m]
 //   v (3)        velocity in W [m/s]
 //   yaw (1)      heading [rad]; roll and pitch are the autopilot's, not estimated
@@ -11,6 +11,9 @@
 //                heading) [m/s^2]: it absorbs the autopilot's tilt error too,
 //                which is why it lives in the heading frame and not the body frame
 //   b_baro (1)   offset of the pressure height from the height above the floor [m]
+//   s_gyro (1)   scale error of the heading rate the gyro gives: true = (1 + s) measured
+//                (the real sFly gyro reads 6.6 % low over a full turn); the odometers'
+//                yaw increments make it observable while the vehicle turns
 //   clone_k (3)  x, y, yaw at odometer k's previous output (stochastic cloning),
 //                one clone each for the ground camera and the laser
 //
@@ -35,6 +38,12 @@ struct FilterNoise {
   double yaw_rate_sigma_no_imu = 0.5;  // [rad/s / sqrt(Hz)] without IMU
   double accel_bias_walk = 0.02;     // [m/s^2 / sqrt(s)]
   double baro_bias_walk = 0.02;      // [m / sqrt(s)]
+  // Off by default (0): on the rendered DS1 (the real sFly gyro) estimating the
+  // scale (walk 0.001, initial sigma 0.1) brings the camera-only yaw error from
+  // 4.8 to 2.5 degrees, but on DS2-DS4 (a synthetic gyro without scale error)
+  // it makes the odometer-only runs worse: there the odometers' yaw increments
+  // are less accurate than the gyro, and the scale absorbs their errors.
+  double gyro_scale_walk = 0.0;      // [1 / sqrt(s)]
 };
 
 struct FilterInitial {
@@ -43,6 +52,7 @@ struct FilterInitial {
   double yaw_sigma = 0.05;       // [rad]
   double accel_bias_sigma = 0.4; // [m/s^2]
   double baro_bias_sigma = 5.0;  // [m]
+  double gyro_scale_sigma = 0.0; // [1]; 0: the scale is not estimated (see FilterNoise)
 };
 
 // What an update did.
@@ -55,9 +65,9 @@ struct UpdateResult {
 
 class FusionFilter {
  public:
-  static constexpr int kN = 17;
+  static constexpr int kN = 18;
   enum Index : int {
-    kP = 0, kV = 3, kYaw = 6, kBa = 7, kBaro = 10, kClone0 = 11,
+    kP = 0, kV = 3, kYaw = 6, kBa = 7, kBaro = 10, kGyroScale = 11, kClone0 = 12,
   };
   using Vector = Eigen::Matrix<double, kN, 1>;
   using Matrix = Eigen::Matrix<double, kN, kN>;
