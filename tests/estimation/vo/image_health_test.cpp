@@ -167,3 +167,22 @@ TEST_CASE("The texture measure takes the noise out: the same floor reads the sam
   s.contrast = 0.4;
   CHECK(image_stats(render(s)).texture == Approx(2.0 * clean).epsilon(0.05));
 }
+
+TEST_CASE("Stripes one block wide read their block second difference exactly, at both block sizes") {
+  // Columns of `block` pixels alternating 100 / 120: neighbouring block means
+  // differ by 20 across, so each horizontal second difference is
+  // +-(120 - 2 * 100 + 120) = +-40 and each vertical one 0: texture
+  // sqrt((40^2 + 0) / 2). No pixel noise (Immerkaer's mask is blind to
+  // vertical edges); the coarse scale sees flat pairs of columns. 752x480
+  // takes the word-wise block sums (block 4), 376x240 the plain loop (block 2).
+  for (int block : {4, 2}) {
+    const int w = block == 4 ? 752 : 376, h = block == 4 ? 480 : 240;
+    cv::Mat img(h, w, CV_8UC1);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x / block) % 2 ? 120 : 100);
+    const ImageStats st = image_stats(img, block);
+    INFO("block " << block << ": texture " << st.texture << ", noise " << st.noise);
+    CHECK(st.noise < 0.1);
+    CHECK(st.texture == Approx(40.0 / std::sqrt(2.0)).epsilon(1e-3));  // less the noise floor's tiny share
+  }
+}
