@@ -2,9 +2,13 @@
 // (hal/posix), starts their loops, and runs until SIGINT or SIGTERM.
 //
 // What runs here today (the topology below is what --help prints):
-//   estimation loop, 100 Hz, SCHED_FIFO 70
-//   control loop,    200 Hz, SCHED_FIFO 80
-// Each loop reports its timing; later components add their steps to them.
+//   driver asctec (its own thread): attitude, IMU, pressure height -> rings
+//   driver urg    (its own thread): laser scans -> ring
+//   estimation loop, 100 Hz, SCHED_FIFO 70: drain the rings, fuse (laser
+//     odometry, mirror heights, EKF), publish the estimate, log every input
+//   control loop,    200 Hz, SCHED_FIFO 80: reads the estimate (the mission
+//     executive and position controller are wired in simulation only so far)
+// Each loop reports its timing; the status line also gives the fusion's health.
 #include <pthread.h>
 #include <signal.h>
 
@@ -18,9 +22,16 @@
 #include <string_view>
 #include <vector>
 
+#include "control/position/vehicle_estimate.hpp"
+#include "drivers/asctec/asctec_link.hpp"
+#include "drivers/urg/urg_driver.hpp"
+#include "estimation/loop/estimation_loop.hpp"
+#include "estimation/loop/log_writer.hpp"
 #include "firmware/build_info.hpp"
 #include "firmware/loop_thread.hpp"
+#include "firmware/vehicle_config.hpp"
 #include "hal/posix/monotonic_clock.hpp"
+#include "hal/posix/serial/posix_serial_port.hpp"
 
 namespace {
 
@@ -32,12 +43,16 @@ struct LoopSpec {
 };
 
 constexpr LoopSpec kLoops[] = {
-    {"estimation", 100.0, 70, "publish-status"},
-    {"control", 200.0, 80, "publish-status"},
+    {"estimation", 100.0, 70, "fuse (drain rings, laser odometry, mirror heights, EKF, log), publish-status"},
+    {"control", 200.0, 80, "read-estimate, publish-status"},
 };
 
 struct Options {
   bool realtime = true;
+  std::string asctec = "/dev/ttyS0";   // the AscTec LL processor's serial port
+  std::string urg = "/dev/ttyACM0";    // the Hokuyo URG-04LX
+  std::string log;                     // the estimator log ("": none)
+  bool devices = true;
   double run_for_s = 0;        // 0: until a signal
   double status_period_s = 10; // 0: no periodic status
 };
@@ -52,12 +67,21 @@ void print_help() {
   std::printf(
       "\nOnboard flight software of the vessel-inspection MAV.\n\n"
       "usage: inspection-mav [--version] [--help] [--no-realtime] [--run-for SECONDS]\n"
-      "                      [--status-period SECONDS]\n\n"
+      "                      [--status-period SECONDS] [--asctec TTY] [--urg TTY] [--log FILE]\n"
+      "                      [--no-devices]\n\n"
       "  --no-realtime          do not ask for SCHED_FIFO, mlockall or a pinned CPU\n"
+      "  --asctec TTY           the autopilot's serial port (default /dev/ttyS0)\n"
+      "  --urg TTY              the laser scanner (default /dev/ttyACM0)\n"
+      "  --log FILE             write the estimator log (every input of the fusion) to FILE\n"
+      "  --no-devices           run the loops without starting the drivers\n"
       "  --run-for SECONDS      stop by itself after this long (default: until SIGINT/SIGTERM)\n"
       "  --status-period S      print each loop's timing every S seconds (0: never; default 10)\n\n"
       "components wired in this image:\n"
-      "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps\n");
+      "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports\n"
+      "  driver     asctec: LL processor link, 57600 baud (attitude, IMU, pressure height)\n"
+      "  driver     urg: Hokuyo URG-04LX, SCIP 2.0, steps 44-725, mirrors 44-80 and 689-725\n"
+      "  estimation fusion: laser odometer, mirror heights, baro, EKF with per-source health\n"
+      "             (camera odometer and tracker: not wired in this image yet)\n");
   for (const LoopSpec& l : kLoops) {
     std::printf("  loop       %-10s %6.1f Hz  SCHED_FIFO %d  steps: %s\n", l.name, l.rate_hz, l.fifo_priority,
                 l.steps);
@@ -87,6 +111,10 @@ int parse_args(int argc, char** argv, Options& opt) {
     }
     if (a == "--no-realtime") {
       opt.realtime = false;
+    } else if (a == "--no-devices") {
+      opt.devices = false;
+    } else if ((a == "--asctec" || a == "--urg" || a == "--log") && i + 1 < argc) {
+      (a == "--asctec" ? opt.asctec : a == "--urg" ? opt.urg : opt.log) = argv[++i];
     } else if ((a == "--run-for" || a == "--status-period") && i + 1 < argc) {
       double& target = (a == "--run-for") ? opt.run_for_s : opt.status_period_s;
       if (!parse_seconds(argv[++i], target)) {
@@ -99,6 +127,21 @@ int parse_args(int argc, char** argv, Options& opt) {
     }
   }
   return 0;
+}
+
+void print_health(const estimation::fusion::FusedEstimate& e) {
+  namespace ef = estimation::fusion;
+  std::string line;
+  for (int i = 0; i < ef::kSourceCount; ++i) {
+    const ef::SourceStatus& s = e.sources[static_cast<std::size_t>(i)];
+    if (!s.enabled) continue;
+    char b[128];
+    std::snprintf(b, sizeof b, " %s %s (%llu used)", ef::to_string(static_cast<ef::Source>(i)),
+                  s.active ? "in" : ef::to_string(s.reason), static_cast<unsigned long long>(s.used));
+    line += b;
+  }
+  std::fprintf(stderr, "inspection-mav: fusion position %s height %s;%s\n", e.position_valid ? "valid" : "invalid",
+               e.height_valid ? "valid" : "invalid", line.c_str());
 }
 
 void print_status(const std::vector<std::unique_ptr<firmware::LoopThread>>& loops) {
@@ -140,8 +183,49 @@ int main(int argc, char** argv) {
     }
     loops.push_back(std::make_unique<firmware::LoopThread>(spec.name, clock, spec.rate_hz, rt));
   }
+  // Rings from the drivers to the estimation loop, buffers from it onwards.
+  namespace el = estimation::loop;
+  auto attitude = std::make_unique<hal::SpscRing<drivers::asctec::AttitudeSample>>(256);
+  auto imu = std::make_unique<hal::SpscRing<drivers::asctec::ImuSample>>(512);
+  auto baro = std::make_unique<hal::SpscRing<drivers::asctec::HeightSample>>(256);
+  auto scans = std::make_unique<hal::SpscRing<drivers::urg::LaserScan>>(8);
+  auto to_control = std::make_unique<hal::TripleBuffer<control::VehicleEstimate>>(control::VehicleEstimate{});
+  auto health = std::make_unique<hal::TripleBuffer<estimation::fusion::FusedEstimate>>(estimation::fusion::FusedEstimate{});
+  std::unique_ptr<el::LogWriter> log;
+  if (!opt.log.empty()) {
+    log = std::make_unique<el::LogWriter>(opt.log);
+    if (!log->ok()) {
+      std::fprintf(stderr, "inspection-mav: estimator log: %s\n", log->error().c_str());
+      return 1;
+    }
+  }
+  const drivers::urg::UrgDriverConfig urg_config = firmware::pelican_urg_config();
+  auto estimation = std::make_unique<el::EstimationLoop>(
+      firmware::pelican_fusion_config(urg_config),
+      el::LoopSources{attitude.get(), imu.get(), baro.get(), scans.get(), nullptr, nullptr, nullptr},
+      el::LoopOutputs{to_control.get(), health.get(), log ? &log->ring() : nullptr});
+  loops[0]->executive().add_step("fuse", [&estimation](const hal::Tick& t) { estimation->step(t); });
+  std::uint64_t estimates_valid = 0;  // written by the control thread only
+  loops[1]->executive().add_step("read-estimate", [&to_control, &estimates_valid](const hal::Tick&) {
+    if (to_control->read().position_valid) ++estimates_valid;
+  });
+
+  hal::posix::PosixSerialPort asctec_port, urg_port;
+  drivers::asctec::AsctecLinkConfig asctec_config;
+  asctec_config.path = opt.asctec;
+  drivers::urg::UrgDriverConfig urg_run = urg_config;
+  urg_run.path = opt.urg;
+  drivers::asctec::AsctecLink asctec(asctec_port, clock, asctec_config,
+                                     drivers::asctec::AsctecSinks{attitude.get(), imu.get(), baro.get()});
+  drivers::urg::UrgDriver urg(urg_port, clock, urg_run, *scans);
+  if (log) log->start();
+  if (opt.devices) {
+    asctec.start();
+    urg.start();
+  }
   for (auto& l : loops) l->start();
-  std::fprintf(stderr, "inspection-mav: running %zu loops; SIGINT or SIGTERM stops\n", loops.size());
+  std::fprintf(stderr, "inspection-mav: running %zu loops%s; SIGINT or SIGTERM stops\n", loops.size(),
+               opt.devices ? (", drivers on " + opt.asctec + " and " + opt.urg).c_str() : ", no drivers");
 
   const hal::TimeNs start = clock.now();
   const hal::TimeNs stop_at = opt.run_for_s > 0 ? start + hal::from_seconds(opt.run_for_s) : 0;
@@ -168,11 +252,27 @@ int main(int argc, char** argv) {
     if (stop_at && now >= stop_at) break;
     if (next_status && now >= next_status) {
       print_status(loops);
+      print_health(health->read());
       next_status += status_period;
     }
   }
   for (auto& l : loops) l->stop_and_join();
+  asctec.stop();
+  urg.stop();
+  estimation->flush_log();
+  if (log) log->stop();
   print_status(loops);
+  print_health(health->read());
+  const drivers::urg::UrgStatus us = urg.status();
+  const drivers::asctec::AsctecLinkStatus as = asctec.status();
+  std::fprintf(stderr, "inspection-mav: drivers: urg %s, %llu scans; asctec %llu frames; estimation %llu samples, "
+               "log blocks %llu (dropped %llu); control read %llu valid estimates\n",
+               drivers::urg::to_string(us.state), static_cast<unsigned long long>(us.scans),
+               static_cast<unsigned long long>(as.frames),
+               static_cast<unsigned long long>(estimation->counters().samples),
+               static_cast<unsigned long long>(estimation->counters().log_blocks),
+               static_cast<unsigned long long>(estimation->counters().log_blocks_dropped),
+               static_cast<unsigned long long>(estimates_valid));
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n",
                received ? strsignal(received) : "run time elapsed");
   return 0;

@@ -1,0 +1,21 @@
+#pragma once
+// The vehicle's configuration as the flight image wires it: where the
+// scanner sits, which of its steps the mirrors deflect to the floor, and the
+// fusion built on that. One place, so the image, the simulation and the tools
+// agree.
+//
+// The mirror rays' geometry (origin, direction, path inside the scanner) is
+// the nominal design (the rendered datasets use the same: docs/datasets.md);
+// measure it on the vehicle before trusting its heights (see firmware/README.md).
+#include "drivers/urg/urg_driver.hpp"
+#include "estimation/fusion/fusion_core.hpp"
+
+namespace firmware {
+
+// The URG's configuration: steps 44..725 requested, mirrors at 44..80 and 689..725.
+drivers::urg::UrgDriverConfig pelican_urg_config();
+
+// The fusion for scans as that driver delivers them (beam 0 = the first requested step).
+estimation::fusion::FusionConfig pelican_fusion_config(const drivers::urg::UrgDriverConfig& urg);
+
+}  // namespace firmware
