@@ -143,7 +143,9 @@ void FusionCore::ensure_initialised(TimeNs t) {
       yaw = attitude_q_.front().yaw;
     }
   }
-  filter_.initialise(t, config_.initial_position, yaw, config_.initial);
+  FilterInitial init = config_.initial;
+  init.height_sigma = config_.auto_initial_height_sigma;
+  filter_.initialise(t, config_.initial_position, yaw, init);
 }
 
 void FusionCore::predict_to(TimeNs t) {
@@ -218,10 +220,30 @@ void FusionCore::fuse_height(Source source, const HeightInput& in, bool baro, do
                               : filter_.update_height(in.height, s, h.config().gate, apply);
   h.on_tested(in.t, r.nis, r.passed);
   note_readmission(source, was_active, in.t);
+  const std::size_t k = static_cast<std::size_t>(source);
   if (r.applied) {
     h.on_used(in.t);
     record_change(r);
     if (!baro) last_vertical_ = in.t;
+  }
+  if (baro || r.passed) {
+    height_rejected_run_[k] = 0;
+    return;
+  }
+  // Refused readings of the floor that agree with each other: re-anchor.
+  const double innovation = in.height - filter_.position().z();
+  if (height_rejected_run_[k] > 0 && std::abs(innovation - height_last_rejected_[k]) > config_.height_reanchor_agreement)
+    height_rejected_run_[k] = 0;
+  ++height_rejected_run_[k];
+  height_last_rejected_[k] = innovation;
+  if (height_rejected_run_[k] >= config_.height_reanchor_after) {
+    filter_.reset_height(in.height, sigma);
+    step_reset_ = true;
+    step_reset_delta_.z() += innovation;
+    h.force_active(in.t);
+    h.on_used(in.t);
+    last_vertical_ = in.t;
+    height_rejected_run_[k] = 0;
   }
 }
 

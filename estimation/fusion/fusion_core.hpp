@@ -66,6 +66,14 @@ struct FusionConfig {
   // is wrong; the position is then moved onto the tracker (a reset).
   int reanchor_after = 5;
   double reanchor_agreement = 0.15;  // [m]
+  // The same for the floor-seeing heights (mirrors, rangefinder): a run of
+  // this many refused readings that agree (within height_reanchor_agreement)
+  // moves the height onto them: the filter's height was wrong, or the floor
+  // below changed level (a tank top). Reported as a reset.
+  int height_reanchor_after = 10;
+  double height_reanchor_agreement = 0.05;  // [m]
+  // When the filter starts by itself (no initialise()) its height is unknown.
+  double auto_initial_height_sigma = 10.0;  // [m]
 
   // An update that moves the position by more than this in one step is
   // reported as a reset (reset_count, reset_delta), so the controller can
@@ -177,6 +185,8 @@ class FusionCore {
   TimeNs last_horizontal_ = -1, last_vertical_ = -1;
 
   int tracker_rejected_run_ = 0;
+  std::array<int, kSourceCount> height_rejected_run_{};
+  std::array<double, kSourceCount> height_last_rejected_{};
   Eigen::Vector3d tracker_last_rejected_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d step_change_ = Eigen::Vector3d::Zero();
   bool step_reset_ = false;

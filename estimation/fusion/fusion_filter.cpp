@@ -47,6 +47,7 @@ void FusionFilter::initialise(TimeNs t, const Eigen::Vector3d& position, double 
   x_(kYaw) = wrap_angle(yaw);
   P_.setZero();
   P_.block<3, 3>(kP, kP).diagonal().setConstant(s.position_sigma * s.position_sigma);
+  if (s.height_sigma >= 0.0) P_(kP + 2, kP + 2) = s.height_sigma * s.height_sigma;
   P_.block<3, 3>(kV, kV).diagonal().setConstant(s.velocity_sigma * s.velocity_sigma);
   P_(kYaw, kYaw) = s.yaw_sigma * s.yaw_sigma;
   P_.block<3, 3>(kBa, kBa).diagonal().setConstant(s.accel_bias_sigma * s.accel_bias_sigma);
@@ -209,6 +210,15 @@ void FusionFilter::reset_position(const Eigen::Vector3d& p, double sigma) {
     P_.col(kP + i).setZero();
     P_(kP + i, kP + i) = sigma * sigma;
   }
+}
+
+void FusionFilter::reset_height(double z, double sigma) {
+  const double delta = z - x_(kP + 2);
+  x_(kP + 2) = z;
+  x_(kBaro) -= delta;
+  P_.row(kP + 2).setZero();
+  P_.col(kP + 2).setZero();
+  P_(kP + 2, kP + 2) = sigma * sigma;
 }
 
 }  // namespace estimation::fusion

@@ -48,6 +48,7 @@ struct FilterNoise {
 
 struct FilterInitial {
   double position_sigma = 0.05;  // [m]
+  double height_sigma = -1.0;    // [m] of z; negative: position_sigma
   double velocity_sigma = 0.2;   // [m/s]
   double yaw_sigma = 0.05;       // [rad]
   double accel_bias_sigma = 0.4; // [m/s^2]
@@ -98,6 +99,10 @@ class FusionFilter {
   // Moves the position to p (a re-anchoring): the covariance of p is set to
   // sigma; correlations with position are dropped.
   void reset_position(const Eigen::Vector3d& p, double sigma);
+  // Moves the height to z (a re-anchoring on a floor-seeing source, or a
+  // change of floor level); the baro's offset moves with it, so the pressure
+  // height stays consistent.
+  void reset_height(double z, double sigma);
 
   TimeNs time() const noexcept { return t_; }
   const Vector& state() const noexcept { return x_; }

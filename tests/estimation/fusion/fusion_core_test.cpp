@@ -185,6 +185,26 @@ TEST_CASE("an estimate that starts a metre off is moved onto the tracker and the
   CHECK((core.estimate().position - truth(5 * kSec).p).head<2>().norm() < 0.04);
 }
 
+TEST_CASE("a raised floor under the vehicle moves the height above it, reported as a reset, and the baro follows",
+          "[fusion][core][fault]") {
+  const auto rs = run(with_fault(odometers_only(), Fault::floor_raised, 10 * kSec, 30 * kSec), 20 * kSec);
+  const Record& later = at(rs, 14 * kSec);
+  CHECK(later.est.reset_count >= 1);
+  CHECK(status(later, Source::mirror_height).active);
+  CHECK(status(later, Source::baro).active);
+  CHECK(later.est.height_valid);
+  // Height above the tank top, not above the hold's floor.
+  CHECK(std::abs(later.est.position.z() - (later.truth.p.z() - 0.4)) < 0.06);
+  CHECK(max_horizontal_error(rs, 10 * kSec, 20 * kSec) < 0.10);
+}
+
+TEST_CASE("a filter that starts by itself takes its height from the first floor readings", "[fusion][core]") {
+  const auto rs = run(odometers_only(), 5 * kSec, /*start_at_truth=*/false);
+  CHECK(std::abs(rs.back().est.position.z() - rs.back().truth.p.z()) < 0.06);
+  CHECK(rs.back().est.height_valid);
+  CHECK(rs.back().est.sources[static_cast<std::size_t>(Source::mirror_height)].active);
+}
+
 TEST_CASE("without IMU samples the prediction falls back to constant velocity and stays bounded",
           "[fusion][core][fault]") {
   const auto rs = run(with_fault(odometers_only(), Fault::imu_off), 20 * kSec);

@@ -74,7 +74,7 @@ inline Eigen::Vector3d body_rate(TimeNs t) {
 
 struct Fault {
   enum Kind { none, camera_black, camera_textureless, camera_wrong, laser_unplugged, heights_vanish,
-              tracker_outlier, tracker_off, imu_off } kind = none;
+              tracker_outlier, tracker_off, imu_off, floor_raised } kind = none;
   TimeNs from = 0, to = 0;
   bool covers(TimeNs t) const { return kind != none && t >= from && t < to; }
 };
@@ -223,10 +223,12 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration) {
       for (int i = 0; i < m.beams; ++i) scan.ranges[static_cast<std::size_t>(i)] = r[static_cast<std::size_t>(i)];
       const Eigen::Matrix3d tilt = rotation(s.roll, s.pitch, 0.0);
       const bool heights = !active_fault(o, Fault::heights_vanish, t);
+      // A 0.4 m high tank top under the vehicle (the walls are unchanged).
+      const double floor_z = active_fault(o, Fault::floor_raised, t) ? 0.4 : 0.0;
       for (int k = 0; k < 2; ++k) {
         const auto& sec_k = mirror.sector[k];
         const Eigen::Vector3d og = tilt * sec_k.origin_B, dg = tilt * sec_k.direction_B;
-        const double along = (-s.p.z() - og.z()) / dg.z();
+        const double along = (floor_z - s.p.z() - og.z()) / dg.z();
         for (int i = sec_k.first_beam; i <= sec_k.last_beam; ++i)
           scan.ranges[static_cast<std::size_t>(i)] =
               heights ? static_cast<float>(along + sec_k.range_offset + n(0.01)) : 0.0f;
