@@ -53,6 +53,7 @@ void FusionFilter::initialise(TimeNs t, const Eigen::Vector3d& position, double 
   P_.block<3, 3>(kBa, kBa).diagonal().setConstant(s.accel_bias_sigma * s.accel_bias_sigma);
   P_(kBaro, kBaro) = s.baro_bias_sigma * s.baro_bias_sigma;
   P_(kGyroScale, kGyroScale) = s.gyro_scale_sigma * s.gyro_scale_sigma;
+  P_(kGyroBias, kGyroBias) = s.gyro_bias_sigma * s.gyro_bias_sigma;
   initialised_ = true;
   for (int k = 0; k < kClones; ++k) take_clone(k);
 }
@@ -69,7 +70,7 @@ void FusionFilter::propagate_mean(Vector& x, double dt, const ImuInput* imu, dou
   const Eigen::Vector3d a(c * ah.x() - s * ah.y(), s * ah.x() + c * ah.y(), ah.z() - kGravity);
   x.segment<3>(kP) += x.segment<3>(kV) * dt + 0.5 * a * dt * dt;
   x.segment<3>(kV) += a * dt;
-  x(kYaw) = wrap_angle(psi + (1.0 + x(kGyroScale)) * yaw_rate(*imu, roll, pitch) * dt);
+  x(kYaw) = wrap_angle(psi + ((1.0 + x(kGyroScale)) * yaw_rate(*imu, roll, pitch) - x(kGyroBias)) * dt);
 }
 
 void FusionFilter::predict(TimeNs t, const ImuInput* imu, double roll, double pitch) {
@@ -95,6 +96,7 @@ void FusionFilter::predict(TimeNs t, const ImuInput* imu, double roll, double pi
     F.block<3, 3>(kV, kBa) = -Rz * dt;
     F.block<3, 3>(kP, kBa) = -0.5 * Rz * dt * dt;
     F(kYaw, kGyroScale) = yaw_rate(*imu, roll, pitch) * dt;
+    F(kYaw, kGyroBias) = -dt;
     qa = noise_.accel_sigma * noise_.accel_sigma;
     qyaw = noise_.gyro_sigma * noise_.gyro_sigma;
   }
@@ -114,6 +116,7 @@ void FusionFilter::predict(TimeNs t, const ImuInput* imu, double roll, double pi
   P_(kYaw, kYaw) += qyaw * dt;
   P_(kBaro, kBaro) += noise_.baro_bias_walk * noise_.baro_bias_walk * dt;
   P_(kGyroScale, kGyroScale) += noise_.gyro_scale_walk * noise_.gyro_scale_walk * dt;
+  P_(kGyroBias, kGyroBias) += noise_.gyro_bias_walk * noise_.gyro_bias_walk * dt;
   P_ = 0.5 * (P_ + P_.transpose());
   t_ = t;
 }

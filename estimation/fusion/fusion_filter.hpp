@@ -3,7 +3,7 @@
 // autopilot's attitude and the IMU's specific force, corrected by heights,
 // absolute position fixes and odometry increments.
 //
-// State (18):
+// State (19):
 //   p (3)        position of the body origin in W [m]
 //   v (3)        velocity in W [m/s]
 //   yaw (1)      heading [rad]; roll and pitch are the autopilot's, not estimated
@@ -14,6 +14,8 @@
 //   s_gyro (1)   scale error of the heading rate the gyro gives: true = (1 + s) measured
 //                (the real sFly gyro reads 6.6 % low over a full turn); the odometers'
 //                yaw increments make it observable while the vehicle turns
+//   b_gyro (1)   offset of that heading rate [rad/s]: without it a gyro offset
+//                turns into heading drift whenever the odometers are weak
 //   clone_k (3)  x, y, yaw at odometer k's previous output (stochastic cloning),
 //                one clone each for the ground camera and the laser
 //
@@ -44,6 +46,7 @@ struct FilterNoise {
   // it makes the odometer-only runs worse: there the odometers' yaw increments
   // are less accurate than the gyro, and the scale absorbs their errors.
   double gyro_scale_walk = 0.0;      // [1 / sqrt(s)]
+  double gyro_bias_walk = 0.0002;    // [rad/s / sqrt(s)]
 };
 
 struct FilterInitial {
@@ -54,6 +57,7 @@ struct FilterInitial {
   double accel_bias_sigma = 0.4; // [m/s^2]
   double baro_bias_sigma = 5.0;  // [m]
   double gyro_scale_sigma = 0.0; // [1]; 0: the scale is not estimated (see FilterNoise)
+  double gyro_bias_sigma = 0.01; // [rad/s]
 };
 
 // What an update did.
@@ -66,9 +70,9 @@ struct UpdateResult {
 
 class FusionFilter {
  public:
-  static constexpr int kN = 18;
+  static constexpr int kN = 19;
   enum Index : int {
-    kP = 0, kV = 3, kYaw = 6, kBa = 7, kBaro = 10, kGyroScale = 11, kClone0 = 12,
+    kP = 0, kV = 3, kYaw = 6, kBa = 7, kBaro = 10, kGyroScale = 11, kGyroBias = 12, kClone0 = 13,
   };
   using Vector = Eigen::Matrix<double, kN, 1>;
   using Matrix = Eigen::Matrix<double, kN, kN>;

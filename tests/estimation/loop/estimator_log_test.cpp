@@ -105,7 +105,8 @@ TEST_CASE("a damaged record is counted and skipped, and the records after it are
 
 TEST_CASE("a log cut short ends at its last whole record and says so", "[loop][log]") {
   std::vector<std::uint8_t> bytes = log_of(every_kind());
-  bytes.resize(bytes.size() - 10);  // inside the last (estimate) record
+  REQUIRE(bytes.size() > 10);
+  bytes.erase(bytes.end() - 10, bytes.end());  // inside the last (estimate) record
   LogReader reader(bytes);
   auto r = std::make_unique<Record>();
   int n = 0;
