@@ -104,7 +104,7 @@ TEST_CASE("sim sensors: a scan arrives 60 ms after its middle beam, stamped at i
   CHECK(scans >= 9);
 }
 
-TEST_CASE("sim sensors: tracker fixes arrive 60-100 ms late and in order; none while the tracker is lost") {
+TEST_CASE("sim sensors: tracker fixes arrive 60-100 ms late and in order, and none while the tracker is lost") {
   Bench b(2.5, 2.5);
   int fixes = 0;
   hal::TimeNs last_t = -1;
