@@ -450,8 +450,10 @@ void FusionCore::publish(TimeNs now) {
   out_.position_sigma = std::sqrt(std::max(0.0, 0.5 * (out_.covariance(0, 0) + out_.covariance(1, 1))));
   out_.height_above_floor = out_.position.z();
 
+  const double velocity_sigma = std::sqrt(std::max(0.0, 0.5 * (out_.covariance(3, 3) + out_.covariance(4, 4))));
   out_.position_valid = last_horizontal_ >= 0 && tf - last_horizontal_ <= config_.position_valid_timeout &&
-                        out_.position_sigma <= config_.max_position_sigma;
+                        out_.position_sigma <= config_.max_position_sigma &&
+                        velocity_sigma <= config_.max_velocity_sigma;
   // The baro alone keeps height, but only relative to where a floor-seeing
   // source last put it; it counts once such a source has been fused.
   const bool baro_on = health_[static_cast<std::size_t>(index(Source::baro))].active();

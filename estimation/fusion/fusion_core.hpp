@@ -86,9 +86,12 @@ struct FusionConfig {
   double readmit_inflation = 3.0;
   TimeNs readmit_blend = 2'000'000'000;
   // Position is valid while a horizontal source was fused within this time
-  // and the horizontal sigma is below max_position_sigma.
-  TimeNs position_valid_timeout = 500'000'000;
-  double max_position_sigma = 2.0;  // [m]
+  // and the horizontal sigma is below max_position_sigma, and the velocity is
+  // still known (its sigma below max_velocity_sigma): coasting on the IMU
+  // through a tracker occlusion is fine while the velocity stays known.
+  TimeNs position_valid_timeout = 3'000'000'000;
+  double max_position_sigma = 2.0;     // [m]
+  double max_velocity_sigma = 0.15;    // [m/s]
   TimeNs height_valid_timeout = 500'000'000;
 
   laser::LaserOdometerConfig laser_odometer;
