@@ -5,4 +5,6 @@ mav_library(mav_estimation_loop
 if(TARGET mav_vo)
   # The ground-camera odometer's outputs as fusion inputs.
   mav_library(mav_vo_input SOURCES vo_input.cpp DEPS mav_fusion mav_vo)
+  # The camera thread's side: frames + forwarded attitude/IMU/height -> increments.
+  mav_library(mav_ground_camera_worker SOURCES ground_camera_worker.cpp DEPS mav_vo_input mav_hal)
 endif()

@@ -97,12 +97,14 @@ void EstimationLoop::step(const hal::Tick& tick) {
     record_ = a;
     log(record_);
     core_.push_attitude(a);
+    if (out_.camera_attitude != nullptr && !out_.camera_attitude->try_push(a)) ++counters_.camera_forward_dropped;
   });
   drain(in_.imu, [&](const drivers::asctec::ImuSample& s) {
     const fusion::ImuInput a = to_fusion(s);
     record_ = a;
     log(record_);
     core_.push_imu(a);
+    if (out_.camera_imu != nullptr && !out_.camera_imu->try_push(a)) ++counters_.camera_forward_dropped;
   });
   drain(in_.baro, [&](const drivers::asctec::HeightSample& s) {
     const fusion::HeightInput h = to_fusion(s);
@@ -140,6 +142,9 @@ void EstimationLoop::step(const hal::Tick& tick) {
   log(record_);
   if (out_.control != nullptr) out_.control->write(to_control(e));
   if (out_.telemetry != nullptr) out_.telemetry->write(e);
+  if (out_.camera_height != nullptr && e.height_valid &&
+      !out_.camera_height->try_push(fusion::HeightInput{e.t, e.height_above_floor, true, 0}))
+    ++counters_.camera_forward_dropped;
   ++counters_.cycles;
   // A block goes to the writer when it is full (log()) or every few cycles,
   // so a crash loses at most that much of the log.

@@ -42,6 +42,11 @@ struct LoopOutputs {
   hal::TripleBuffer<control::VehicleEstimate>* control = nullptr;
   hal::TripleBuffer<fusion::FusedEstimate>* telemetry = nullptr;  // with the health report
   hal::SpscRing<LogBlock>* log = nullptr;                          // to the log writer thread
+  // To the camera odometer's thread (GroundCameraWorker): what it needs at
+  // each exposure time, forwarded as it is drained; the height is the fused one.
+  hal::SpscRing<fusion::AttitudeInput>* camera_attitude = nullptr;
+  hal::SpscRing<fusion::ImuInput>* camera_imu = nullptr;
+  hal::SpscRing<fusion::HeightInput>* camera_height = nullptr;
 };
 
 struct LoopCounters {
@@ -49,6 +54,7 @@ struct LoopCounters {
   std::uint64_t samples = 0;
   std::uint64_t log_blocks = 0;
   std::uint64_t log_blocks_dropped = 0;  // the writer fell behind: the log has a gap
+  std::uint64_t camera_forward_dropped = 0;  // the camera thread fell behind
 };
 
 fusion::AttitudeInput to_fusion(const drivers::asctec::AttitudeSample& s);

@@ -4,4 +4,8 @@ mav_test(test_estimation_loop
 mav_test(test_estimation_loop_alloc
   SOURCES estimation_loop_alloc_test.cpp
   DEPS mav_estimation_loop mav_test_allocation_counter)
+if(TARGET mav_ground_camera_worker AND TARGET mav_vo_replay)
+  mav_test(test_ground_camera_worker SOURCES ground_camera_worker_test.cpp
+           DEPS mav_ground_camera_worker mav_vo_replay mav_sim_camera TIMEOUT 600)
+endif()
 mav_fuzzer(fuzz_estimator_log SOURCES fuzz_estimator_log.cpp DEPS mav_estimation_loop)

@@ -85,6 +85,34 @@ TEST_CASE("a full log ring drops whole blocks, counts them, and never blocks the
   CHECK(rig->loop.counters().cycles == 1000);
 }
 
+TEST_CASE("the loop forwards attitude, IMU and the fused height to the camera thread", "[loop][camera]") {
+  auto rig = std::make_unique<Rig>(config(Options{}));
+  hal::SpscRing<ef::AttitudeInput> att(512);
+  hal::SpscRing<ef::ImuInput> imu(512);
+  hal::SpscRing<ef::HeightInput> height(512);
+  el::EstimationLoop loop(config(Options{}),
+                          el::LoopSources{&rig->attitude, &rig->imu, &rig->baro, &rig->scans, &rig->camera, nullptr,
+                                          &rig->tracker},
+                          el::LoopOutputs{nullptr, nullptr, nullptr, &att, &imu, &height});
+  const std::vector<Delivery> d = deliveries(Options{}, 2 * kSec);
+  RingSink sink(*rig);
+  const Truth s0 = truth(0);
+  loop.initialise(0, s0.p, s0.yaw);
+  std::size_t next = 0;
+  for (TimeNs now = 10 * kMs; now <= 2 * kSec; now += 10 * kMs) {
+    while (next < d.size() && d[next].arrival <= now) d[next++].push(sink);
+    loop.step({0, now, now});
+  }
+  CHECK(att.size_approx() >= 195);  // 100 Hz for 2 s, less the last 2 ms of latency
+  CHECK(imu.size_approx() >= 195);
+  CHECK(height.size_approx() > 150);  // one per cycle once the height is valid
+  ef::HeightInput h;
+  REQUIRE(height.try_pop(h));
+  CHECK(h.valid);
+  CHECK(std::abs(h.height - truth(h.t).p.z()) < 0.1);
+  CHECK(loop.counters().camera_forward_dropped == 0);
+}
+
 TEST_CASE("driver samples become fusion inputs with their units and times", "[loop]") {
   drivers::urg::LaserScan s;
   s.count = 3;
