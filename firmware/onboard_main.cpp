@@ -4,6 +4,8 @@
 // What runs here today (the topology below is what --help prints):
 //   driver asctec (its own thread): attitude, IMU, pressure height -> rings
 //   driver urg    (its own thread): laser scans -> ring
+//   driver ueye + camera odometer (camera thread, with --camera-calibration):
+//     frames matched with the attitude the loop forwards -> increments -> ring
 //   estimation loop, 100 Hz, SCHED_FIFO 70: drain the rings, fuse (laser
 //     odometry, mirror heights, EKF), publish the estimate, log every input
 //   control loop,    200 Hz, SCHED_FIFO 80: reads the estimate (the mission
@@ -17,7 +19,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <atomic>
+#include <chrono>
 #include <memory>
+#include <thread>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,7 +30,11 @@
 #include "control/position/vehicle_estimate.hpp"
 #include "drivers/asctec/asctec_link.hpp"
 #include "drivers/urg/urg_driver.hpp"
+#include "drivers/ueye/ueye_camera.hpp"
 #include "estimation/loop/estimation_loop.hpp"
+#include "estimation/loop/ground_camera_worker.hpp"
+#include "hal/posix/video/v4l2_video_device.hpp"
+#include "hal/replay/euroc.hpp"
 #include "estimation/loop/log_writer.hpp"
 #include "firmware/build_info.hpp"
 #include "firmware/loop_thread.hpp"
@@ -52,6 +61,8 @@ struct Options {
   std::string asctec = "/dev/ttyS0";   // the AscTec LL processor's serial port
   std::string urg = "/dev/ttyACM0";    // the Hokuyo URG-04LX
   std::string log;                     // the estimator log ("": none)
+  std::string camera = "/dev/video0";  // the downward uEye (V4L2)
+  std::string camera_calibration;      // its cam0/sensor.yaml ("": no camera odometer)
   bool devices = true;
   double run_for_s = 0;        // 0: until a signal
   double status_period_s = 10; // 0: no periodic status
@@ -68,11 +79,14 @@ void print_help() {
       "\nOnboard flight software of the vessel-inspection MAV.\n\n"
       "usage: inspection-mav [--version] [--help] [--no-realtime] [--run-for SECONDS]\n"
       "                      [--status-period SECONDS] [--asctec TTY] [--urg TTY] [--log FILE]\n"
-      "                      [--no-devices]\n\n"
+      "                      [--camera DEV --camera-calibration SENSOR.yaml] [--no-devices]\n\n"
       "  --no-realtime          do not ask for SCHED_FIFO, mlockall or a pinned CPU\n"
       "  --asctec TTY           the autopilot's serial port (default /dev/ttyS0)\n"
       "  --urg TTY              the laser scanner (default /dev/ttyACM0)\n"
       "  --log FILE             write the estimator log (every input of the fusion) to FILE\n"
+      "  --camera DEV           the downward camera (default /dev/video0)\n"
+      "  --camera-calibration F its calibration, EuRoC cam0/sensor.yaml; without it the camera\n"
+      "                         odometer is off\n"
       "  --no-devices           run the loops without starting the drivers\n"
       "  --run-for SECONDS      stop by itself after this long (default: until SIGINT/SIGTERM)\n"
       "  --status-period S      print each loop's timing every S seconds (0: never; default 10)\n\n"
@@ -80,8 +94,9 @@ void print_help() {
       "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports\n"
       "  driver     asctec: LL processor link, 57600 baud (attitude, IMU, pressure height)\n"
       "  driver     urg: Hokuyo URG-04LX, SCIP 2.0, steps 44-725, mirrors 44-80 and 689-725\n"
-      "  estimation fusion: laser odometer, mirror heights, baro, EKF with per-source health\n"
-      "             (camera odometer and tracker: not wired in this image yet)\n");
+      "  driver     ueye: downward camera over V4L2, 752x480 grey at 20 Hz (with --camera-calibration)\n"
+      "  estimation camera odometer on the camera thread; fusion: laser odometer, mirror heights,\n"
+      "             baro, camera increments, EKF with per-source health (tracker: not wired yet)\n");
   for (const LoopSpec& l : kLoops) {
     std::printf("  loop       %-10s %6.1f Hz  SCHED_FIFO %d  steps: %s\n", l.name, l.rate_hz, l.fifo_priority,
                 l.steps);
@@ -113,8 +128,14 @@ int parse_args(int argc, char** argv, Options& opt) {
       opt.realtime = false;
     } else if (a == "--no-devices") {
       opt.devices = false;
-    } else if ((a == "--asctec" || a == "--urg" || a == "--log") && i + 1 < argc) {
-      (a == "--asctec" ? opt.asctec : a == "--urg" ? opt.urg : opt.log) = argv[++i];
+    } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration") &&
+               i + 1 < argc) {
+      std::string& target = a == "--asctec" ? opt.asctec
+                            : a == "--urg"  ? opt.urg
+                            : a == "--log"  ? opt.log
+                            : a == "--camera" ? opt.camera
+                                              : opt.camera_calibration;
+      target = argv[++i];
     } else if ((a == "--run-for" || a == "--status-period") && i + 1 < argc) {
       double& target = (a == "--run-for") ? opt.run_for_s : opt.status_period_s;
       if (!parse_seconds(argv[++i], target)) {
@@ -199,11 +220,33 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  // The camera odometer, when the camera's calibration is given.
+  std::unique_ptr<el::GroundCameraWorker> camera_worker;
+  auto camera_increments = std::make_unique<hal::SpscRing<estimation::fusion::OdometryInput>>(32);
+  hal::replay::CameraCalibration calibration;
+  if (!opt.camera_calibration.empty()) {
+    auto c = hal::replay::read_camera_yaml(opt.camera_calibration);
+    if (!c) {
+      std::fprintf(stderr, "inspection-mav: %s\n", c.error().message().c_str());
+      return 1;
+    }
+    calibration = c.value();
+    camera_worker = std::make_unique<el::GroundCameraWorker>(firmware::camera_model_of(calibration), calibration.T_BS,
+                                                             estimation::vo::OdometerConfig::defaults(),
+                                                             *camera_increments);
+  }
   const drivers::urg::UrgDriverConfig urg_config = firmware::pelican_urg_config();
+  el::LoopOutputs loop_outputs{to_control.get(), health.get(), log ? &log->ring() : nullptr};
+  if (camera_worker) {
+    loop_outputs.camera_attitude = &camera_worker->attitude_in();
+    loop_outputs.camera_imu = &camera_worker->imu_in();
+    loop_outputs.camera_height = &camera_worker->height_in();
+  }
   auto estimation = std::make_unique<el::EstimationLoop>(
-      firmware::pelican_fusion_config(urg_config),
-      el::LoopSources{attitude.get(), imu.get(), baro.get(), scans.get(), nullptr, nullptr, nullptr},
-      el::LoopOutputs{to_control.get(), health.get(), log ? &log->ring() : nullptr});
+      firmware::pelican_fusion_config(urg_config, camera_worker != nullptr),
+      el::LoopSources{attitude.get(), imu.get(), baro.get(), scans.get(),
+                      camera_worker ? camera_increments.get() : nullptr, nullptr, nullptr},
+      loop_outputs);
   loops[0]->executive().add_step("fuse", [&estimation](const hal::Tick& t) { estimation->step(t); });
   std::uint64_t estimates_valid = 0;  // written by the control thread only
   loops[1]->executive().add_step("read-estimate", [&to_control, &estimates_valid](const hal::Tick&) {
@@ -218,10 +261,40 @@ int main(int argc, char** argv) {
   drivers::asctec::AsctecLink asctec(asctec_port, clock, asctec_config,
                                      drivers::asctec::AsctecSinks{attitude.get(), imu.get(), baro.get()});
   drivers::urg::UrgDriver urg(urg_port, clock, urg_run, *scans);
+  hal::posix::V4l2VideoDevice video;
+  drivers::ueye::CameraConfig camera_config;
+  camera_config.device_path = opt.camera;
+  if (camera_worker) {
+    camera_config.width = static_cast<std::uint32_t>(calibration.width);
+    camera_config.height = static_cast<std::uint32_t>(calibration.height);
+  }
+  drivers::ueye::UeyeCamera camera(video, clock, camera_config);
+  // The camera thread: each frame waits for its attitude, then goes through the odometer.
+  std::atomic<bool> camera_stop{false};
+  std::thread camera_thread;
   if (log) log->start();
   if (opt.devices) {
     asctec.start();
     urg.start();
+    if (camera_worker) {
+      camera.start();
+      camera_thread = std::thread([&camera, &camera_worker, &camera_stop] {
+        while (!camera_stop.load(std::memory_order_acquire)) {
+          std::optional<drivers::ueye::FrameHandle> h = camera.take_frame();
+          if (!h) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+            continue;
+          }
+          const drivers::ueye::FrameView& v = h->view();
+          const el::CameraFrame f{v.time, cv::Mat(static_cast<int>(v.height), static_cast<int>(v.width), CV_8UC1,
+                                                  const_cast<std::uint8_t*>(v.data), v.stride)};
+          while (camera_worker->process(f) == el::GroundCameraWorker::Result::waiting &&
+                 !camera_stop.load(std::memory_order_acquire))
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          h->release();
+        }
+      });
+    }
   }
   for (auto& l : loops) l->start();
   std::fprintf(stderr, "inspection-mav: running %zu loops%s; SIGINT or SIGTERM stops\n", loops.size(),
@@ -257,6 +330,9 @@ int main(int argc, char** argv) {
     }
   }
   for (auto& l : loops) l->stop_and_join();
+  camera_stop.store(true, std::memory_order_release);
+  if (camera_thread.joinable()) camera_thread.join();
+  camera.stop();
   asctec.stop();
   urg.stop();
   estimation->flush_log();
@@ -273,6 +349,12 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(estimation->counters().log_blocks),
                static_cast<unsigned long long>(estimation->counters().log_blocks_dropped),
                static_cast<unsigned long long>(estimates_valid));
+  if (camera_worker) {
+    const el::GroundCameraCounters& cc = camera_worker->counters();
+    std::fprintf(stderr, "inspection-mav: camera odometer: %llu frames, %llu processed, %llu valid, %llu dropped\n",
+                 static_cast<unsigned long long>(cc.frames), static_cast<unsigned long long>(cc.processed),
+                 static_cast<unsigned long long>(cc.valid), static_cast<unsigned long long>(cc.dropped_no_attitude));
+  }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n",
                received ? strsignal(received) : "run time elapsed");
   return 0;

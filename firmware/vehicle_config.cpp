@@ -4,7 +4,7 @@ namespace firmware {
 
 drivers::urg::UrgDriverConfig pelican_urg_config() { return drivers::urg::UrgDriverConfig{}; }
 
-estimation::fusion::FusionConfig pelican_fusion_config(const drivers::urg::UrgDriverConfig& urg) {
+estimation::fusion::FusionConfig pelican_fusion_config(const drivers::urg::UrgDriverConfig& urg, bool camera) {
   estimation::fusion::FusionConfig c;
   // The scanner 5 cm above the body origin, level, facing forward.
   c.laser_odometer.geometry.T_BL = Eigen::Isometry3d::Identity();
@@ -20,11 +20,26 @@ estimation::fusion::FusionConfig pelican_fusion_config(const drivers::urg::UrgDr
                         Eigen::Vector3d(0.0, 0.0, -1.0), 0.05};
   c.mirror.sector[1] = {index(urg.mirror_b.first), index(urg.mirror_b.last), Eigen::Vector3d(-0.020, 0.046, 0.05),
                         Eigen::Vector3d(0.0, 0.0, -1.0), 0.05};
-  // No camera odometer thread and no base-station link in this image yet.
-  c.enabled[static_cast<std::size_t>(estimation::fusion::Source::ground_camera)] = false;
+  // No base-station link in this image yet.
+  c.enabled[static_cast<std::size_t>(estimation::fusion::Source::ground_camera)] = camera;
   c.enabled[static_cast<std::size_t>(estimation::fusion::Source::tracker)] = false;
   c.enabled[static_cast<std::size_t>(estimation::fusion::Source::rangefinder)] = false;
   return c;
+}
+
+estimation::vo::CameraModel camera_model_of(const hal::replay::CameraCalibration& c) {
+  estimation::vo::CameraModel m;
+  m.fu = c.fu;
+  m.fv = c.fv;
+  m.cu = c.cu;
+  m.cv = c.cv;
+  m.k1 = c.k1;
+  m.k2 = c.k2;
+  m.p1 = c.p1;
+  m.p2 = c.p2;
+  m.width = c.width;
+  m.height = c.height;
+  return m;
 }
 
 }  // namespace firmware

@@ -9,13 +9,19 @@
 // measure it on the vehicle before trusting its heights (see firmware/README.md).
 #include "drivers/urg/urg_driver.hpp"
 #include "estimation/fusion/fusion_core.hpp"
+#include "estimation/vo/ground_plane_odometer.hpp"
+#include "hal/replay/dataset.hpp"
 
 namespace firmware {
 
 // The URG's configuration: steps 44..725 requested, mirrors at 44..80 and 689..725.
 drivers::urg::UrgDriverConfig pelican_urg_config();
 
-// The fusion for scans as that driver delivers them (beam 0 = the first requested step).
-estimation::fusion::FusionConfig pelican_fusion_config(const drivers::urg::UrgDriverConfig& urg);
+// The fusion for scans as that driver delivers them (beam 0 = the first
+// requested step); the camera odometer is a source when `camera` is true.
+estimation::fusion::FusionConfig pelican_fusion_config(const drivers::urg::UrgDriverConfig& urg, bool camera = false);
+
+// The odometer's camera model from a calibration (EuRoC cam0/sensor.yaml).
+estimation::vo::CameraModel camera_model_of(const hal::replay::CameraCalibration& c);
 
 }  // namespace firmware
