@@ -21,6 +21,13 @@ drivers::urg::UrgDriverConfig pelican_urg_config();
 // requested step); the camera odometer is a source when `camera` is true.
 estimation::fusion::FusionConfig pelican_fusion_config(const drivers::urg::UrgDriverConfig& urg, bool camera = false);
 
+// Sets the fusion's laser side from a scanner calibration (scan0/sensor.yaml,
+// or the simulated scanner's): its mounting and range limits, the beams
+// between the mirror sectors for matching, and the mirror sectors for heights.
+void apply_laser_calibration(const hal::replay::LaserCalibration& l, estimation::fusion::FusionConfig& c);
+// The beams between the mirror sectors (inclusive), the ones that see walls.
+void horizontal_beams(const hal::replay::LaserCalibration& l, int& first, int& last);
+
 // The odometer's camera model from a calibration (EuRoC cam0/sensor.yaml).
 estimation::vo::CameraModel camera_model_of(const hal::replay::CameraCalibration& c);
 

@@ -1,4 +1,5 @@
 #include "firmware/sim/sim_sensors.hpp"
+#include "firmware/vehicle_config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,19 +43,6 @@ double ou_step(double x, double sigma, double tau_s, double dt, double unit) {
 }
 
 // The beams between the two mirror sectors (they look at the walls).
-void horizontal_beams(const hal::replay::LaserCalibration& l, int& first, int& last) {
-  first = 0;
-  last = l.beams - 1;
-  for (int k = 0; k < l.mirror_count && k < 2; ++k) {
-    const auto& m = l.mirror[k];
-    if (m.last_beam < l.beams / 2) {
-      first = std::max(first, m.last_beam + 1);
-    } else {
-      last = std::min(last, m.first_beam - 1);
-    }
-  }
-}
-
 hal::sim::laser::CargoHold hold_for(const SimSensorsConfig& cfg, const hal::sim::HoldParams& box,
                                     const std::vector<Eigen::Vector3d>& path, std::uint64_t seed) {
   // make_hold puts the walls `margin` beyond the extent of the path it is
@@ -93,18 +81,7 @@ ef::FusionConfig fusion_config_for(const SimSensorsConfig& sensors) {
   c.enabled[idx(ef::Source::mirror_height)] = sensors.laser && l.mirror_count > 0;
   c.enabled[idx(ef::Source::baro)] = sensors.baro;
   c.enabled[idx(ef::Source::tracker)] = sensors.tracker;
-  c.laser_odometer.geometry.T_BL = l.T_BL;
-  c.laser_odometer.geometry.min_range = std::max(l.min_range, c.laser_odometer.geometry.min_range);
-  c.laser_odometer.geometry.max_range = l.max_range;
-  horizontal_beams(l, c.laser_odometer.first_beam, c.laser_odometer.last_beam);
-  c.mirror_heights = l.mirror_count > 0;
-  for (int k = 0; k < 2; ++k) {
-    const auto& m = l.mirror[k];
-    c.mirror.sector[k] = {m.first_beam, m.last_beam, m.origin_B, m.direction_B, m.range_offset};
-  }
-  if (l.mirror_count == 1) c.mirror.sector[1] = c.mirror.sector[0];
-  c.mirror.min_range = l.min_range;
-  c.mirror.max_range = l.max_range;
+  firmware::apply_laser_calibration(l, c);
   return c;
 }
 
@@ -245,7 +222,7 @@ void SimulatedSensors::sample_scan(const hal::sim::TruthState& s, TimeNs t) {
   out.sequence = k;
   out.sensor_time_ms = static_cast<std::uint32_t>((out.stamp_ns / 1'000'000) & 0xFFFFFF);
   int first = 0, last = n - 1;
-  horizontal_beams(c, first, last);
+  firmware::horizontal_beams(c, first, last);
   int returns = 0, measured = 0;
   for (int i = 0; i < n; ++i) {
     const std::size_t j = static_cast<std::size_t>(i);

@@ -5,7 +5,7 @@ if(TARGET mav_vo)
   mav_library(mav_vo_replay SOURCES vo_replay_run.cpp DEPS mav_vo mav_replay mav_evaluation nlohmann_json::nlohmann_json)
   # The whole estimation loop over a dataset, sources on and off.
   mav_library(mav_fusion_replay SOURCES fusion_replay_run.cpp
-    DEPS mav_estimation_loop mav_vo_input mav_replay mav_evaluation nlohmann_json::nlohmann_json)
+    DEPS mav_estimation_loop mav_vo_input mav_vehicle_config mav_replay mav_evaluation nlohmann_json::nlohmann_json)
 endif()
 if(MAV_HAVE_IMGCODECS)
   mav_executable(render_sequence SOURCES render_sequence.cpp DEPS mav_sim_camera mav_sim_laser mav_replay mav_opencv nlohmann_json::nlohmann_json)

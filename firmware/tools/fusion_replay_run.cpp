@@ -11,6 +11,7 @@
 #include "estimation/loop/estimation_loop.hpp"
 #include "estimation/loop/log_writer.hpp"
 #include "estimation/loop/vo_input.hpp"
+#include "firmware/vehicle_config.hpp"
 #include "hal/replay/interpolation.hpp"
 
 namespace firmware::tools {
@@ -71,32 +72,7 @@ ef::FusionConfig fusion_config_for(const hal::replay::Dataset& d, const FusionSo
   c.enabled[idx(ef::Source::baro)] = sources.baro && !d.baro.empty();
   c.enabled[idx(ef::Source::tracker)] = sources.tracker && !d.tracker.empty();
   c.enabled[idx(ef::Source::rangefinder)] = false;
-  if (d.laser.present) {
-    const hal::replay::LaserCalibration& l = d.laser;
-    c.laser_odometer.geometry.T_BL = l.T_BL;
-    c.laser_odometer.geometry.min_range = std::max(l.min_range, c.laser_odometer.geometry.min_range);
-    c.laser_odometer.geometry.max_range = l.max_range;
-    // Match on the beams between the mirror sectors (they look at the floor).
-    int first = 0, last = l.beams - 1;
-    for (int k = 0; k < l.mirror_count && k < 2; ++k) {
-      const auto& m = l.mirror[k];
-      if (m.last_beam < l.beams / 2) {
-        first = std::max(first, m.last_beam + 1);
-      } else {
-        last = std::min(last, m.first_beam - 1);
-      }
-    }
-    c.laser_odometer.first_beam = first;
-    c.laser_odometer.last_beam = last;
-    c.mirror_heights = l.mirror_count > 0;
-    for (int k = 0; k < 2; ++k) {
-      const auto& m = l.mirror[k];
-      c.mirror.sector[k] = {m.first_beam, m.last_beam, m.origin_B, m.direction_B, m.range_offset};
-    }
-    if (l.mirror_count == 1) c.mirror.sector[1] = c.mirror.sector[0];
-    c.mirror.min_range = l.min_range;
-    c.mirror.max_range = l.max_range;
-  }
+  if (d.laser.present) firmware::apply_laser_calibration(d.laser, c);
   return c;
 }
 
