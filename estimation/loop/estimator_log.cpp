@@ -85,13 +85,15 @@ void put_height(Writer& w, const fusion::HeightInput& h) {
   w.u8(h.detail);
 }
 
-fusion::HeightInput get_height(Reader& r) {
-  fusion::HeightInput h;
+// False when the valid byte is neither 0 nor 1 (a record that would not
+// re-encode to its own bytes is not one this code wrote).
+bool get_height(Reader& r, fusion::HeightInput& h) {
   h.t = r.i64();
   h.height = r.f64();
-  h.valid = r.u8() != 0;
+  const std::uint8_t valid = r.u8();
+  h.valid = valid == 1;
   h.detail = r.u8();
-  return h;
+  return valid <= 1;
 }
 
 struct PayloadWriter {
@@ -267,8 +269,18 @@ DecodeError LogReader::decode(std::span<const std::uint8_t> data, Record& out, s
       out = v;
       break;
     }
-    case RecordKind::baro: out = BaroRecord{get_height(r)}; break;
-    case RecordKind::rangefinder: out = RangefinderRecord{get_height(r)}; break;
+    case RecordKind::baro: {
+      BaroRecord v;
+      if (!get_height(r, v.in)) return DecodeError::bad_value;
+      out = v;
+      break;
+    }
+    case RecordKind::rangefinder: {
+      RangefinderRecord v;
+      if (!get_height(r, v.in)) return DecodeError::bad_value;
+      out = v;
+      break;
+    }
     case RecordKind::scan: {
       // Decoded straight into the variant: a scan is too big for the stack of a loop thread.
       fusion::ScanInput& v = out.emplace<fusion::ScanInput>();

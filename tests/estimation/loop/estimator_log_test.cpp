@@ -141,3 +141,23 @@ TEST_CASE("a record whose length does not fit its kind is refused", "[loop][log]
   buf[0] = 200;
   CHECK(LogReader::decode(std::span<const std::uint8_t>(buf.data(), n), *r, used) == DecodeError::unknown_kind);
 }
+
+TEST_CASE("a height record whose valid byte is neither 0 nor 1 is refused, as it would not re-encode to itself",
+          "[loop][log]") {
+  std::vector<std::uint8_t> buf(kMaxRecordBytes);
+  const std::size_t n = encode(BaroRecord{{4, 1.5, true, 0}}, buf);
+  const std::size_t valid_byte = 3 + 8 + 8;  // after kind, length, t and height
+  REQUIRE(buf[valid_byte] == 1);
+  buf[valid_byte] = 5;
+  // Fix the checksum so that only the value is wrong.
+  std::uint32_t a = 0, b = 0;
+  for (std::size_t i = 3; i < n - 2; ++i) {
+    a = (a + buf[i]) % 255;
+    b = (b + a) % 255;
+  }
+  buf[n - 2] = static_cast<std::uint8_t>(a);
+  buf[n - 1] = static_cast<std::uint8_t>(b);
+  auto r = std::make_unique<Record>();
+  std::size_t used = 0;
+  CHECK(LogReader::decode(std::span<const std::uint8_t>(buf.data(), n), *r, used) == DecodeError::bad_value);
+}
