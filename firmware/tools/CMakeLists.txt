@@ -2,7 +2,7 @@
 # visual odometer over datasets. Host only (they read and write image files).
 if(TARGET mav_vo)
   # The replay itself (no image codec): shared by vo_replay and the end-to-end test.
-  mav_library(mav_vo_replay SOURCES vo_replay_run.cpp DEPS mav_vo mav_replay mav_evaluation nlohmann_json::nlohmann_json)
+  mav_library(mav_vo_replay SOURCES vo_replay_run.cpp DEPS mav_vo mav_replay mav_evaluation mav_vehicle_config nlohmann_json::nlohmann_json)
   # The whole estimation loop over a dataset, sources on and off.
   mav_library(mav_fusion_replay SOURCES fusion_replay_run.cpp
     DEPS mav_estimation_loop mav_vo_input mav_vehicle_config mav_replay mav_evaluation nlohmann_json::nlohmann_json)

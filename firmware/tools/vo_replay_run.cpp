@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "firmware/vehicle_config.hpp"
 #include "hal/replay/interpolation.hpp"
 
 namespace firmware::tools {
@@ -14,20 +15,7 @@ using hal::replay::ReadError;
 
 const char* to_string(AttitudeMode m) { return m == AttitudeMode::groundtruth ? "groundtruth" : "onboard"; }
 
-vo::CameraModel camera_model(const hal::replay::CameraCalibration& c) {
-  vo::CameraModel m;
-  m.fu = c.fu;
-  m.fv = c.fv;
-  m.cu = c.cu;
-  m.cv = c.cv;
-  m.k1 = c.k1;
-  m.k2 = c.k2;
-  m.p1 = c.p1;
-  m.p2 = c.p2;
-  m.width = c.width;
-  m.height = c.height;
-  return m;
-}
+vo::CameraModel camera_model(const hal::replay::CameraCalibration& c) { return firmware::camera_model_of(c); }
 
 namespace {
 
