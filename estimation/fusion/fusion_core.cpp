@@ -85,7 +85,6 @@ void FusionCore::initialise(TimeNs t, const Eigen::Vector3d& position, double ya
     return;
   }
   filter_.initialise(t, position, yaw, config_.initial, velocity);
-  explicit_start_ = true;
 }
 
 template <typename Q, typename T>

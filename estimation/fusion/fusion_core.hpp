@@ -175,7 +175,6 @@ class FusionCore {
   FixedQueue<OdometryInput> camera_q_;
   FixedQueue<TrackerInput> tracker_q_;
 
-  bool explicit_start_ = false;
   AttitudeInput attitude_{};
   bool have_attitude_ = false;
   ImuInput imu_{};
