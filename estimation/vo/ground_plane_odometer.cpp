@@ -46,6 +46,8 @@ TiltEstimator::Settings tilt_settings(const AttitudeAidConfig& a, const MsacConf
   s.max_correction = a.tilt_correction_max_rad;
   s.walk_sigma = a.tilt_process_sigma_rad_per_s;
   s.step_variance_inflation = a.tilt_step_variance_inflation;
+  s.per_frame = a.tilt_per_frame;
+  s.relative_step_variance_inflation = a.tilt_change_variance_inflation;
   return s;
 }
 
@@ -243,6 +245,8 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
     if (s.cfg.aid.estimate_tilt_correction) {
       out.quality.tilt_correction_roll = s.tilt.correction().x();
       out.quality.tilt_correction_pitch = s.tilt.correction().y();
+      out.quality.tilt_sigma_roll = std::sqrt(s.tilt.covariance()(0, 0));
+      out.quality.tilt_sigma_pitch = std::sqrt(s.tilt.covariance()(1, 1));
     }
     if (s.cfg.aid.use_gyro_yaw) out.quality.gyro_scale = s.gyro_cal.scale();
     out.timings_ns.total = ns_since(t_start);
@@ -394,9 +398,27 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
     s.in_xn_prev.push_back(s.xn_prev[j]);
     s.in_xn_cur.push_back(s.xn_cur[j]);
   }
+  const double dt = hal::to_seconds(f.t - s.prev_t);
+  // The roll/pitch correction (onboard mode). In per-frame mode the new frame
+  // gets its own, and its inliers are back-projected again with it.
+  FloorProjector proj_solve = proj_cur;
+  if (tilt_on) {
+    const TiltFrame tp{s.prev_roll, s.prev_pitch, s.prev_height};
+    const TiltFrame tc{f.roll, f.pitch, f.height};
+    s.tilt.observe(s.T_BS, tp, tc, s.in_xn_prev, s.in_xn_cur, dt);
+    if (cfg.aid.tilt_per_frame) {
+      const Eigen::Vector2d c = s.tilt.correction(), a = s.tilt.pair_anchor_correction();
+      proj_solve = FloorProjector(s.T_BS, f.roll + c.x(), f.pitch + c.y(), f.height);
+      const FloorProjector proj_anchor(s.T_BS, s.prev_roll + a.x(), s.prev_pitch + a.y(), s.prev_height);
+      for (std::size_t j = 0; j < s.in_xn_cur.size(); ++j)
+        if (!proj_solve.back_project(s.in_xn_cur[j], s.in_f_cur[j]) ||
+            !proj_anchor.back_project(s.in_xn_prev[j], s.in_f_prev[j]))
+          return end_and_restart(NoMeasurementReason::degenerate_geometry, {});
+    }
+  }
   // Take out the relative scale (height noise) about the new camera's nadir.
   if (cfg.msac.max_scale_change > 0.0) {
-    const Eigen::Vector2d nadir = proj_cur.camera_in_L().head<2>();
+    const Eigen::Vector2d nadir = proj_solve.camera_in_L().head<2>();
     const double sc = fit_scale_about(s.in_f_prev, s.in_f_cur, nadir, cfg.msac.max_scale_change);
     for (auto& p : s.in_f_cur) p = nadir + sc * (p - nadir);
     out.quality.scale_change = sc - 1.0;
@@ -429,9 +451,8 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
   const double var_t = std::max(sigma2 / n_in, cfg.filter.meas_sigma_xy_m * cfg.filter.meas_sigma_xy_m);
   double var_yaw = std::max(sigma2 / std::max(spread, 1e-9),
                             cfg.filter.meas_sigma_yaw_rad * cfg.filter.meas_sigma_yaw_rad);
-  const double dt = hal::to_seconds(f.t - s.prev_t);
 
-  // --- attitude aids (onboard mode) --------------------------------------
+  // --- gyro heading (onboard mode) ----------------------------------------
   if (!yaw_fed && cfg.aid.use_gyro_yaw && s.gyro_acc_valid) {
     const double g = gyro_heading_increment(s.prev_roll, s.prev_pitch, s.gyro_acc);
     const double gyro_var = cfg.aid.gyro_yaw_sigma_rad_per_s * cfg.aid.gyro_yaw_sigma_rad_per_s * dt;
@@ -449,11 +470,6 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
       mot.tx = mean_prev.x() - (c * mean_cur.x() - sn * mean_cur.y());
       mot.ty = mean_prev.y() - (sn * mean_cur.x() + c * mean_cur.y());
     }
-  }
-  if (tilt_on) {
-    const TiltFrame tp{s.prev_roll, s.prev_pitch, s.prev_height};
-    const TiltFrame tc{f.roll, f.pitch, f.height};
-    s.tilt.observe(s.T_BS, tp, tc, s.in_xn_prev, s.in_xn_cur, dt);
   }
   out.timings_ns.solve = ns_since(t_solve);
 

@@ -115,7 +115,11 @@ struct FilterConfig {
   double accel_noise_xy = 4.0;      // process noise: jerk spectral density, (m/s^3)^2 s
   double accel_noise_yaw = 8.0;     // (rad/s^3)^2 s
   double meas_sigma_xy_m = 0.003;   // floor of the increment's standard deviation
-  double meas_sigma_yaw_rad = 0.004;
+  // The yaw floor is small: the fit's own variance is honest (on DS1-DS4 the
+  // visual yaw increment errs by 0.003-0.004 degrees rms per frame, and the
+  // fit claims 0.006), and a larger floor hands the heading to the gyro.
+  // paper_plain() keeps the 0.004 rad used before the per-frame tilt.
+  double meas_sigma_yaw_rad = 0.0002;
   // Integrate the filtered increments (paper) or the measured ones into the pose.
   bool integrate_filtered = false;
 };
@@ -130,12 +134,19 @@ struct AttitudeAidConfig {
   // error changes by 0.4, 0.9, 1.3, 1.8 degrees rms per axis over 0.25, 1, 2,
   // 4 s (0.014-0.016 rad/sqrt(s); std 1.3 degrees about a -2.3/-1.7 degree mean).
   double tilt_process_sigma_rad_per_s = 0.015;
-  // One frame pair's tilt step claims more information than it holds (its
-  // errors are not independent from frame to frame): its variance from the
-  // fit residual is multiplied by this. 50 ~ (0.015 / 0.002)^2: with the
-  // measured walk it gives the gain of the walk (0.002) at which the tilt
-  // error on DS1, DS2, DS4 was least with the claimed variance (docs/vo.md).
-  double tilt_step_variance_inflation = 50.0;
+  // Give each frame its own correction (tilt_estimator.hpp): the change of
+  // the fed error between two frames is measured from the images and taken
+  // out of the increment. False (shared): both frames of a pair are corrected
+  // alike, the change is left in (docs/vo.md has both).
+  bool tilt_per_frame = true;
+  // A pair's step on the common error, and on its change, claims a variance
+  // from the fit residual; multiplied by these. Per-frame mode was best with
+  // the claimed variances (1, 1; docs/vo.md). Shared mode needed 50 on the
+  // common step: its steps held the fed error's change between the frames,
+  // correlated from pair to pair (50 ~ (0.015 / 0.002)^2, the walk at which
+  // its tilt error was least with the claimed variance).
+  double tilt_step_variance_inflation = 1.0;
+  double tilt_change_variance_inflation = 1.0;
   // Fuse gyro yaw increments (FrameInput gyro fields) with the visual ones.
   bool use_gyro_yaw = true;
   double gyro_scale_initial = 1.0;
@@ -178,6 +189,9 @@ struct OdometerConfig {
   // What the paper describes, plainly: detection every frame, 21x21 windows,
   // 3 levels, homography MSAC, linear LS + LM, no aids, filtered increments.
   static OdometerConfig paper_plain();
+  // The defaults as they were before the per-frame tilt (docs/vo.md): one
+  // roll/pitch correction shared by both frames of a pair, yaw floor 0.004 rad.
+  static OdometerConfig shared_tilt();
 };
 
 // One camera frame with the attitude and height already interpolated to its time.
@@ -227,6 +241,8 @@ struct Quality {
   // Onboard-mode aids (0 when unused).
   double tilt_correction_roll = 0.0;   // rad, added to the fed roll
   double tilt_correction_pitch = 0.0;  // rad, added to the fed pitch
+  double tilt_sigma_roll = 0.0;        // rad, the correction's standard deviation
+  double tilt_sigma_pitch = 0.0;
   double gyro_scale = 0.0;             // estimated gyro yaw scale (true/measured)
   double yaw_innovation = 0.0;         // visual minus gyro yaw increment, rad
   double scale_change = 0.0;           // relative scale taken out of the new frame (height noise)

@@ -2,6 +2,14 @@
 
 namespace estimation::vo {
 
+OdometerConfig OdometerConfig::shared_tilt() {
+  OdometerConfig c;
+  c.aid.tilt_per_frame = false;
+  c.aid.tilt_step_variance_inflation = 50.0;
+  c.filter.meas_sigma_yaw_rad = 0.004;
+  return c;
+}
+
 OdometerConfig OdometerConfig::paper_plain() {
   OdometerConfig c;
   c.outlier_model = OutlierModel::homography;
@@ -22,6 +30,7 @@ OdometerConfig OdometerConfig::paper_plain() {
   c.msac.max_scale_change = 0.0;
   c.msac.confidence = 0.995;
   c.filter.integrate_filtered = true;
+  c.filter.meas_sigma_yaw_rad = 0.004;
   c.aid.estimate_tilt_correction = false;
   c.aid.use_gyro_yaw = false;
   return c;

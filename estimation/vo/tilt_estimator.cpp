@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include "estimation/vo/floor_geometry.hpp"
@@ -13,76 +13,115 @@
 
 namespace estimation::vo {
 
-TiltEstimator::TiltEstimator(const Settings& s) : s_(s) { reset(); }
-
-void TiltEstimator::reset() {
-  delta_.setZero();
-  P_ = Eigen::Matrix2d::Identity() * (s_.prior_sigma * s_.prior_sigma);
-}
-
 namespace {
 constexpr std::size_t kMaxPoints = 256;
+constexpr double kStep = 1e-4;  // rad, finite-difference step
 
-// Residuals of the best rigid fit for the tilt correction d; false on failure.
-bool residuals(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
-               std::span<const Eigen::Vector2d> xp, std::span<const Eigen::Vector2d> xc,
-               const Eigen::Vector2d& d, Eigen::Vector2d* fp, Eigen::Vector2d* fc, double* r,
-               PlanarMotion* motion, double max_scale) {
-  const FloorProjector pp(T_BS, prev.roll + d.x(), prev.pitch + d.y(), prev.height);
-  const FloorProjector pc(T_BS, cur.roll + d.x(), cur.pitch + d.y(), cur.height);
-  for (std::size_t i = 0; i < xp.size(); ++i) {
-    if (!pp.back_project(xp[i], fp[i]) || !pc.back_project(xc[i], fc[i])) return false;
-  }
-  const std::span<const Eigen::Vector2d> sp(fp, xp.size()), sc(fc, xc.size());
-  // The odometer's motion model: a small scale about the new camera's nadir
-  // (height noise) before the rigid fit; left in, the height noise would be
-  // read as tilt.
+// Back-projects xs through the frame with the correction d added to its roll
+// and pitch; also returns the camera's nadir. False when a ray misses the floor.
+bool back_project_all(const Eigen::Isometry3d& T_BS, const TiltFrame& f, const Eigen::Vector2d& d,
+                      const std::vector<Eigen::Vector2d>& xs, std::size_t n, Eigen::Vector2d* out,
+                      Eigen::Vector2d* nadir) {
+  const FloorProjector proj(T_BS, f.roll + d.x(), f.pitch + d.y(), f.height);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!proj.back_project(xs[i], out[i])) return false;
+  if (nadir) *nadir = proj.camera_in_L().head<2>();
+  return true;
+}
+
+// Residuals (2 per point) of the best rigid fit of fc onto fp, after the
+// odometer's motion model takes out a small scale about the new camera's nadir
+// (height noise; left in, it would be read as tilt). False on failure.
+bool rigid_residuals(const Eigen::Vector2d* fp, const Eigen::Vector2d* fc, std::size_t n,
+                     const Eigen::Vector2d& nadir, double max_scale, Eigen::Vector2d* work,
+                     double* r, PlanarMotion* motion) {
+  const std::span<const Eigen::Vector2d> sp(fp, n), sc(fc, n);
+  std::copy(fc, fc + n, work);
   if (max_scale > 0.0) {
-    const Eigen::Vector2d nadir = pc.camera_in_L().head<2>();
     const double k = fit_scale_about(sp, sc, nadir, max_scale);
-    for (std::size_t i = 0; i < xc.size(); ++i) fc[i] = nadir + k * (fc[i] - nadir);
+    for (std::size_t i = 0; i < n; ++i) work[i] = nadir + k * (fc[i] - nadir);
   }
+  const std::span<const Eigen::Vector2d> sw(work, n);
   PlanarMotion m;
-  if (!solve_rigid_closed_form(sp, sc, m)) return false;
-  for (std::size_t i = 0; i < xp.size(); ++i) {
-    const Eigen::Vector2d e = motion_residual(m, fp[i], fc[i]);
+  if (!solve_rigid_closed_form(sp, sw, m)) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d e = motion_residual(m, fp[i], work[i]);
     r[2 * i] = e.x();
     r[2 * i + 1] = e.y();
   }
   if (motion) *motion = m;
   return true;
 }
+
+double residual_sum_of_squares(const double* r, std::size_t n) {
+  double rr = 0.0;
+  for (std::size_t k = 0; k < 2 * n; ++k) rr += r[k] * r[k];
+  return rr;
+}
+
+// Noise variance per coordinate from a sum of squares of 2n residuals against
+// the motion (3), the scale (1 when fitted) and the tilt parameters.
+double noise_variance(double rr, std::size_t n, bool scale, int tilt_params) {
+  const double dof = static_cast<double>(2 * n) - (scale ? 4.0 : 3.0) - tilt_params;
+  return std::max(rr / dof, 1e-12);
+}
 }  // namespace
+
+TiltEstimator::TiltEstimator(const Settings& s) : s_(s) {
+  for (auto* v : {&xp_, &xc_, &fp0_, &fc0_, &fp1_, &fc1_, &work_}) v->resize(kMaxPoints);
+  for (auto& r : r_) r.resize(2 * kMaxPoints);
+  reset();
+}
+
+void TiltEstimator::reset() {
+  delta_.setZero();
+  pair_prev_.setZero();
+  P_ = Eigen::Matrix2d::Identity() * (s_.prior_sigma * s_.prior_sigma);
+}
 
 bool TiltEstimator::observe(const Eigen::Isometry3d& T_BS, const TiltFrame& prev,
                             const TiltFrame& cur, std::span<const Eigen::Vector2d> xn_prev,
                             std::span<const Eigen::Vector2d> xn_cur, double dt) {
-  if (dt > 0.0) P_ += Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * dt);
   const std::size_t n = std::min<std::size_t>(std::min(xn_prev.size(), xn_cur.size()), kMaxPoints);
-  if (n < 6) return false;
-  const auto xp = xn_prev.first(n), xc = xn_cur.first(n);
-  // Fixed-size scratch on the stack: no allocation per frame.
-  Eigen::Vector2d fp[kMaxPoints], fc[kMaxPoints];
-  double r0[2 * kMaxPoints], r1[2 * kMaxPoints], r2[2 * kMaxPoints];
+  pair_prev_ = delta_;
+  if (n < 6) {
+    if (dt > 0.0) P_ += Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * dt);
+    return false;
+  }
+  std::copy(xn_prev.begin(), xn_prev.begin() + static_cast<std::ptrdiff_t>(n), xp_.begin());
+  std::copy(xn_cur.begin(), xn_cur.begin() + static_cast<std::ptrdiff_t>(n), xc_.begin());
+  return s_.per_frame ? observe_per_frame(T_BS, prev, cur, n, dt) : observe_shared(T_BS, prev, cur, n, dt);
+}
+
+bool TiltEstimator::observe_shared(const Eigen::Isometry3d& T_BS, const TiltFrame& prev,
+                                   const TiltFrame& cur, std::size_t n, double dt) {
+  pair_prev_ = delta_;
+  if (dt > 0.0) P_ += Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * dt);
+  const double ms = s_.max_scale_change;
+  // Residuals with both frames corrected by d.
+  auto eval = [&](const Eigen::Vector2d& d, double* r, PlanarMotion* m) {
+    Eigen::Vector2d nadir;
+    return back_project_all(T_BS, prev, d, xp_, n, fp0_.data(), nullptr) &&
+           back_project_all(T_BS, cur, d, xc_, n, fc0_.data(), &nadir) &&
+           rigid_residuals(fp0_.data(), fc0_.data(), n, nadir, ms, work_.data(), r, m);
+  };
   PlanarMotion m0;
-  if (!residuals(T_BS, prev, cur, xp, xc, delta_, fp, fc, r0, &m0, s_.max_scale_change)) return false;
+  double* r0 = r_[0].data();
+  double* r1 = r_[1].data();
+  double* r2 = r_[2].data();
+  if (!eval(delta_, r0, &m0)) return false;
   if (std::hypot(m0.tx, m0.ty) < s_.min_translation) return false;
-  const double h = 1e-4;
-  if (!residuals(T_BS, prev, cur, xp, xc, delta_ + Eigen::Vector2d(h, 0.0), fp, fc, r1, nullptr, s_.max_scale_change) ||
-      !residuals(T_BS, prev, cur, xp, xc, delta_ + Eigen::Vector2d(0.0, h), fp, fc, r2, nullptr, s_.max_scale_change))
+  if (!eval(delta_ + Eigen::Vector2d(kStep, 0.0), r1, nullptr) ||
+      !eval(delta_ + Eigen::Vector2d(0.0, kStep), r2, nullptr))
     return false;
   Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
   Eigen::Vector2d Jtr = Eigen::Vector2d::Zero();
-  double rr = 0.0;
   for (std::size_t k = 0; k < 2 * n; ++k) {
-    const Eigen::Vector2d j((r1[k] - r0[k]) / h, (r2[k] - r0[k]) / h);
+    const Eigen::Vector2d j((r1[k] - r0[k]) / kStep, (r2[k] - r0[k]) / kStep);
     JtJ.noalias() += j * j.transpose();
     Jtr += j * r0[k];
-    rr += r0[k] * r0[k];
   }
-  // Residual variance per coordinate: 2n residuals, 3 motion (+ scale) + 2 tilt parameters.
-  const double dof = static_cast<double>(2 * n) - (s_.max_scale_change > 0.0 ? 6.0 : 5.0);
-  const double sigma2 = std::max(rr / dof, 1e-12);
+  const double sigma2 = noise_variance(residual_sum_of_squares(r0, n), n, ms > 0.0, 2);
   const Eigen::Matrix2d info = JtJ / (sigma2 * s_.step_variance_inflation);
   const Eigen::Vector2d step = -JtJ.fullPivLu().solve(Jtr);
   if (!step.allFinite()) return false;
@@ -92,6 +131,143 @@ bool TiltEstimator::observe(const Eigen::Isometry3d& T_BS, const TiltFrame& prev
   if (!d_new.allFinite()) return false;
   delta_ = d_new.cwiseMax(-s_.max_correction).cwiseMin(s_.max_correction);
   P_ = P_new;
+  return true;
+}
+
+bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltFrame& prev,
+                                      const TiltFrame& cur, std::size_t n, double dt) {
+  pair_prev_ = delta_;
+  using Mat4 = Eigen::Matrix4d;
+  using Vec4 = Eigen::Vector4d;
+  const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * std::max(dt, 0.0));
+  const double ms = s_.max_scale_change;
+  // In the basis of the common error c = (a + b) / 2 and the change r = b - a
+  // of the offsets (a, b) to the anchor's correction (the anchor gets
+  // delta_ + a, the new frame delta_ + b; a = c - r/2, b = c + r/2). The
+  // images hold the two with very different strength, and their steps are
+  // correlated from pair to pair differently: each gets its own inflation.
+  Mat4 M;
+  M << Eigen::Matrix2d::Identity(), -0.5 * Eigen::Matrix2d::Identity(),
+      Eigen::Matrix2d::Identity(), 0.5 * Eigen::Matrix2d::Identity();
+  double* r[5] = {r_[0].data(), r_[1].data(), r_[2].data(), r_[3].data(), r_[4].data()};
+  const Eigen::Vector2d e[2] = {Eigen::Vector2d(kStep, 0.0), Eigen::Vector2d(0.0, kStep)};
+
+  // Gauss-Newton on the pair's residual alone; the prior comes in after. The
+  // change between frames can be a few tenths of a degree, where one step
+  // leaves a bias of a few percent, always of the same sign: when the first
+  // step moves the change by more than kIterateAbove, it is taken on the
+  // change alone and a second, full step follows.
+  constexpr int kMaxIterations = 2;
+  constexpr double kIterateAbove = 2e-4;  // rad
+  Vec4 x = Vec4::Zero();  // (c, r)
+  Mat4 H = Mat4::Zero();
+  Vec4 g = Vec4::Zero(), step = Vec4::Zero();
+  double rr = 0.0;
+  double translation = 0.0;
+  for (int it = 0; it < kMaxIterations; ++it) {
+    const Vec4 ab = M * x;
+    const Eigen::Vector2d da = delta_ + ab.head<2>(), db = delta_ + ab.tail<2>();
+    // Each column of the Jacobian moves one frame only: only that frame is
+    // back-projected again.
+    Eigen::Vector2d nadir0, nadir1;
+    PlanarMotion m0;
+    bool ok = back_project_all(T_BS, prev, da, xp_, n, fp0_.data(), nullptr) &&
+              back_project_all(T_BS, cur, db, xc_, n, fc0_.data(), &nadir0) &&
+              rigid_residuals(fp0_.data(), fc0_.data(), n, nadir0, ms, work_.data(), r[0], &m0);
+    for (int c = 0; ok && c < 2; ++c) {
+      ok = back_project_all(T_BS, prev, da + e[c], xp_, n, fp1_.data(), nullptr) &&
+           rigid_residuals(fp1_.data(), fc0_.data(), n, nadir0, ms, work_.data(), r[1 + c], nullptr);
+    }
+    for (int c = 0; ok && c < 2; ++c) {
+      ok = back_project_all(T_BS, cur, db + e[c], xc_, n, fc1_.data(), &nadir1) &&
+           rigid_residuals(fp0_.data(), fc1_.data(), n, nadir1, ms, work_.data(), r[3 + c], nullptr);
+    }
+    if (!ok) {
+      if (it > 0) break;  // keep the first step
+      P_ += Q;
+      return false;
+    }
+    translation = std::hypot(m0.tx, m0.ty);
+    Mat4 JtJ = Mat4::Zero();
+    Vec4 Jtr = Vec4::Zero();
+    for (std::size_t k = 0; k < 2 * n; ++k) {
+      const Vec4 j((r[1][k] - r[0][k]) / kStep, (r[2][k] - r[0][k]) / kStep,
+                   (r[3][k] - r[0][k]) / kStep, (r[4][k] - r[0][k]) / kStep);
+      JtJ.noalias() += j * j.transpose();
+      Jtr += j * r[0][k];
+    }
+    H = M.transpose() * JtJ * M;
+    g = M.transpose() * Jtr;
+    rr = residual_sum_of_squares(r[0], n);
+    // Lightly regularised: a direction the pair does not observe gets a
+    // bounded step and, below, no information.
+    const double eps = 1e-9 * std::max(H.trace(), 1e-30);
+    step = -(H + eps * Mat4::Identity()).ldlt().solve(g);
+    if (!step.allFinite()) {
+      if (it > 0) break;
+      P_ += Q;
+      return false;
+    }
+    if (it + 1 < kMaxIterations && step.tail<2>().cwiseAbs().maxCoeff() >= kIterateAbove) {
+      // A large change: step on the change alone and linearise again. Until
+      // the change is out, the frames look shifted against each other (by
+      // height times the change), a false baseline from which the common
+      // error would seem observed.
+      step.head<2>().setZero();
+      step.tail<2>() = -(H.bottomRightCorner<2, 2>() + eps * Eigen::Matrix2d::Identity()).ldlt().solve(g.tail<2>());
+      if (!step.allFinite()) {
+        P_ += Q;
+        return false;
+      }
+      x += step;
+      continue;
+    }
+    x += step;
+    break;
+  }
+  // The noise is what the last step leaves: |r0 + J step|^2 = |r0|^2 + 2 step.g + step' H step.
+  const double rr_after = rr + 2.0 * step.dot(g) + step.dot(H * step);
+  const double sigma2 = noise_variance(std::max(rr_after, 0.0), n, ms > 0.0, 4);
+  Vec4 w;
+  w << Eigen::Vector2d::Constant(1.0 / std::sqrt(s_.step_variance_inflation)),
+      Eigen::Vector2d::Constant(1.0 / std::sqrt(s_.relative_step_variance_inflation));
+  Mat4 info = w.asDiagonal() * (H / sigma2) * w.asDiagonal();
+  if (translation < s_.min_translation) {
+    // Without translation the common error is not observed: the step along
+    // it is noise.
+    info.topRows<2>().setZero();
+    info.leftCols<2>().setZero();
+  }
+  const Vec4 eta = info * x;  // the measurement: x, with information `info`
+
+  // Prior over (c, r): the anchor's correction ~ N(0, P) (offset), the change
+  // the fed error's walk over dt ~ N(0, Q); c = a + r/2.
+  Mat4 prior = Mat4::Zero();
+  prior.topLeftCorner<2, 2>() = P_ + 0.25 * Q;
+  prior.topRightCorner<2, 2>() = 0.5 * Q;
+  prior.bottomLeftCorner<2, 2>() = 0.5 * Q;
+  prior.bottomRightCorner<2, 2>() = Q;
+  Mat4 prior_info;
+  if (Q(0, 0) > 0.0) {
+    prior_info = prior.inverse();
+  } else {
+    // No time between the frames: the change is zero; keep a tiny walk.
+    prior.bottomRightCorner<2, 2>() += Eigen::Matrix2d::Identity() * 1e-12;
+    prior_info = prior.inverse();
+  }
+  const Mat4 post_cov = (prior_info + info).inverse();
+  const Vec4 mean = post_cov * eta;
+  if (!mean.allFinite() || !post_cov.allFinite()) {
+    P_ += Q;
+    return false;
+  }
+  // The anchor's correction, revised (a = c - r/2), and the new frame's (b = c + r/2).
+  Eigen::Matrix<double, 2, 4> L;
+  L << Eigen::Matrix2d::Identity(), 0.5 * Eigen::Matrix2d::Identity();
+  const Eigen::Vector2d a = mean.head<2>() - 0.5 * mean.tail<2>();
+  pair_prev_ = (delta_ + a).cwiseMax(-s_.max_correction).cwiseMin(s_.max_correction);
+  delta_ = (delta_ + L * mean).cwiseMax(-s_.max_correction).cwiseMin(s_.max_correction);
+  P_ = L * post_cov * L.transpose();
   return true;
 }
 

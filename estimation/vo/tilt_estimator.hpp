@@ -2,14 +2,28 @@
 // Correction of a biased roll/pitch from the images (onboard mode).
 //
 // With the true attitude, the floor points of two frames map onto each other
-// by a rigid planar motion. With roll/pitch off by (dr, dp), the assumed floor
-// is tilted against the real one and, once the camera translates, the mapped
-// points no longer fit a rigid motion (the inter-frame homography holds the
-// floor normal). Each frame gives a Gauss-Newton step for (dr, dp) that
-// minimises the rigid-fit residual (the rigid motion is re-solved in closed
-// form for every candidate: variable projection), with its information; a
-// random-walk Kalman filter accumulates the steps over frames.
+// by a rigid planar motion. A roll/pitch error breaks that in two ways, and
+// the estimator measures both from the rigid-fit residual of a pair's inliers
+// (the rigid motion, and the height-noise scale, re-solved in closed form for
+// every candidate: variable projection):
+// - an error common to both frames tilts the assumed floor against the real
+//   one; once the camera translates the mapped points no longer fit a rigid
+//   motion (the floor normal in the inter-frame homography). Weak: it grows
+//   with the baseline, a few centimetres per frame.
+// - a change of the error between the frames is a rotation of one camera
+//   against the other, which bends the floor quadratically towards the image
+//   edges (the homography's projective terms) whether or not the camera moves.
+//   Strong, and it is what reaches the position: a change d of the fed error
+//   between two frames shifts the floor under the camera by height * d (4 cm
+//   for 1.4 degrees at 1.6 m), an increment error that the rigid fit cannot
+//   see.
+// Shared mode (`per_frame` false) corrects both frames of a pair alike with a
+// random-walk Kalman filter over the common steps: the change between frames
+// is left in. Per-frame mode gives each frame its own correction: one Kalman
+// step over the pair (the anchor's correction and the new frame's, the fed
+// error's walk between them), of which the new frame's is kept.
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -26,28 +40,49 @@ class TiltEstimator {
     double max_correction = 0.08;     // rad, per axis
     double walk_sigma = 0.015;        // rad / sqrt(s) (AttitudeAidConfig, docs/vo.md)
     double prior_sigma = 0.05;        // rad
-    double min_translation = 0.002;   // m per frame; below, the frame holds no tilt information
-    double step_variance_inflation = 1.0;  // the step's variance from the fit residual, times this
+    double min_translation = 0.002;   // m per frame; below, the pair holds no information on the common error
+    double step_variance_inflation = 1.0;  // the common step's variance from the fit residual, times this
     double max_scale_change = 0.0;    // as MsacConfig::max_scale_change: scale fitted before the rigid fit
+    bool per_frame = false;           // each frame its own correction (see above)
+    double relative_step_variance_inflation = 1.0;  // per-frame mode: the change's variance, times this
   };
   TiltEstimator() : TiltEstimator(Settings{}) {}
   explicit TiltEstimator(const Settings& s);
   void reset();
 
-  // One frame pair's inlier matches (normalised undistorted coordinates).
-  // Returns false when the frame added no information.
+  // One frame pair's inlier matches (normalised undistorted coordinates),
+  // `prev` being the anchor, back-projected with correction() on entry.
+  // On return correction() is the new frame's (per-frame mode) or the next
+  // pair's (shared mode). Returns false when the pair added no information
+  // (the correction then carries over, its variance grown by the walk).
   bool observe(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
                std::span<const Eigen::Vector2d> xn_prev, std::span<const Eigen::Vector2d> xn_cur,
                double dt);
 
   // Correction to add to the fed roll and pitch.
   const Eigen::Vector2d& correction() const { return delta_; }
+  // Per-frame mode: the anchor's correction as revised by the last pair. The
+  // pair's motion is solved with this one and correction(), so that a revision
+  // of the common error, seen by both frames alike, does not move the
+  // position: only the change between the frames does.
+  const Eigen::Vector2d& pair_anchor_correction() const { return pair_prev_; }
   const Eigen::Matrix2d& covariance() const { return P_; }
+  const Settings& settings() const { return s_; }
 
  private:
+  bool observe_shared(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
+                      std::size_t n, double dt);
+  bool observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
+                         std::size_t n, double dt);
+
   Settings s_;
   Eigen::Vector2d delta_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d pair_prev_ = Eigen::Vector2d::Zero();
   Eigen::Matrix2d P_ = Eigen::Matrix2d::Identity();
+  // Scratch, sized once at construction: the inputs, back-projections and
+  // residuals of the finite-difference Jacobian.
+  std::vector<Eigen::Vector2d> xp_, xc_, fp0_, fc0_, fp1_, fc1_, work_;
+  std::vector<double> r_[5];
 };
 
 }  // namespace estimation::vo

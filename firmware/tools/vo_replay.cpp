@@ -4,7 +4,7 @@
 //   vo_replay DATASET [--attitude groundtruth|onboard] [--out FILE.tum]
 //             [--report FILE.json] [--plot FILE.png] [--preset default|paper_plain]
 //             [--solver linear_lm|closed_form] [--outliers homography|ground2pt]
-//             [--no-gyro] [--no-tilt] [--frames N] [--sequence DS1..DS4] [--quiet]
+//             [--no-gyro] [--tilt per-frame|shared|off] [--frames N] [--sequence DS1..DS4] [--quiet]
 #include <unistd.h>
 
 #include <algorithm>
@@ -40,7 +40,10 @@ void usage(std::FILE* f) {
                "  --solver S             linear_lm (paper) | closed_form\n"
                "  --outliers M           homography (paper) | ground2pt\n"
                "  --no-gyro              do not feed imu0's gyro\n"
-               "  --no-tilt              no image-based roll/pitch correction\n"
+               "  --tilt MODE            image-based roll/pitch correction: per-frame (default: each\n"
+               "                         frame its own) | shared (both frames of a pair alike, as\n"
+               "                         OdometerConfig::shared_tilt()) | off\n"
+               "  --no-tilt              same as --tilt off\n"
                "  --frames N             only the first N frames\n"
                "  --sequence NAME        paper row to compare with (default: the folder's name)\n"
                "  --frames-csv FILE      per-frame outputs and quality figures, with ground truth\n"
@@ -144,7 +147,8 @@ int main(int argc, char** argv) {
   std::string dataset, out, report, plot, sequence, frames_csv;
   firmware::tools::ReplayOptions o;
   std::string preset = "default", solver, outliers;
-  bool quiet = false, no_tilt = false;
+  bool quiet = false;
+  std::string tilt = "per-frame";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -172,7 +176,8 @@ int main(int argc, char** argv) {
     else if (a == "--solver") solver = next();
     else if (a == "--outliers") outliers = next();
     else if (a == "--no-gyro") o.feed_gyro = false;
-    else if (a == "--no-tilt") no_tilt = true;
+    else if (a == "--no-tilt") tilt = "off";
+    else if (a == "--tilt") tilt = next();
     else if (a == "--frames") o.max_frames = static_cast<std::size_t>(std::atol(next().c_str()));
     else if (a == "--sequence") sequence = next();
     else if (a == "--frames-csv") frames_csv = next();
@@ -205,7 +210,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vo_replay: --outliers is homography or ground2pt\n");
     return 2;
   }
-  if (no_tilt) o.config.aid.estimate_tilt_correction = false;
+  if (tilt == "off") o.config.aid.estimate_tilt_correction = false;
+  else if (tilt == "shared") {
+    const vo::OdometerConfig shared = vo::OdometerConfig::shared_tilt();
+    o.config.aid.tilt_per_frame = shared.aid.tilt_per_frame;
+    o.config.aid.tilt_step_variance_inflation = shared.aid.tilt_step_variance_inflation;
+    o.config.filter.meas_sigma_yaw_rad = shared.filter.meas_sigma_yaw_rad;
+  } else if (tilt != "per-frame") {
+    std::fprintf(stderr, "vo_replay: --tilt is per-frame, shared or off\n");
+    return 2;
+  }
   if (!o.feed_gyro) o.config.aid.use_gyro_yaw = false;
   if (sequence.empty()) {
     std::filesystem::path p = std::filesystem::path(dataset).lexically_normal();
@@ -281,15 +295,18 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::fprintf(f, "t_ns,valid,reason,x,y,yaw,dx,dy,dyaw,detected,tracked,inliers,residual_px,texture,"
-                    "noise,texture_snr,tilt_roll,tilt_pitch,gyro_scale,total_ms,gt_x,gt_y,gt_yaw\n");
+                    "noise,texture_snr,tilt_roll,tilt_pitch,tilt_sigma_roll,tilt_sigma_pitch,gyro_scale,total_ms,"
+                    "sigma_dxy,sigma_dyaw,gt_x,gt_y,gt_yaw\n");
     for (std::size_t i = 0; i < r.outputs.size(); ++i) {
       const auto& e = r.outputs[i];
       const auto& q = e.quality;
-      std::fprintf(f, "%lld,%d,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.2f,%.3f,%.2f,%.6f,%.6f,%.5f,%.4f",
+      std::fprintf(f, "%lld,%d,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.2f,%.3f,%.2f,%.6f,%.6f,%.6f,%.6f,%.5f,%.4f,%.3g,%.3g",
                    static_cast<long long>(e.t), e.valid ? 1 : 0, vo::to_string(e.reason), e.x, e.y, e.yaw, e.dx, e.dy,
                    e.dyaw, q.detected, q.tracked, q.inliers, q.residual_px, q.texture, q.noise,
                    q.texture_snr, q.tilt_correction_roll,
-                   q.tilt_correction_pitch, q.gyro_scale, static_cast<double>(e.timings_ns.total) * 1e-6);
+                   q.tilt_correction_pitch, q.tilt_sigma_roll, q.tilt_sigma_pitch, q.gyro_scale, static_cast<double>(e.timings_ns.total) * 1e-6,
+                   std::sqrt(std::max(0.0, e.increment_covariance(0, 0))),
+                   std::sqrt(std::max(0.0, e.increment_covariance(2, 2))));
       if (r.has_truth) {
         std::fprintf(f, ",%.6f,%.6f,%.6f\n", r.truth[i].p.x(), r.truth[i].p.y(), ev::yaw_of(r.truth[i].q));
       } else {

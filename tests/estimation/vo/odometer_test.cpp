@@ -182,7 +182,10 @@ TEST_CASE("A moving object over part of the floor is rejected as outliers") {
   (void)w;
   const RunResult r = run(OdometerConfig::defaults(), opt);
   CHECK(r.valid >= 37);
-  CHECK(r.max_pos_err < 0.004);
+  // 6 mm: the per-frame tilt correction's own noise reaches the position when
+  // the fed attitude is already right (3.3 mm with the shared correction,
+  // 4.6 mm with the per-frame one; docs/vo.md).
+  CHECK(r.max_pos_err < 0.006);
   CHECK(r.final_yaw_err < 0.15 * kDeg);
   int frames_with_outliers = 0;
   for (const auto& o : r.out) frames_with_outliers += (o.valid && o.quality.inliers < o.quality.tracked) ? 1 : 0;
@@ -318,7 +321,8 @@ TEST_CASE("Exposure jumping by up to 30 percent between frames: brightness compe
   off.tracker.compensate_exposure = false;
   const RunResult without = run(off, opt);
   CHECK(with.valid == 39);
-  CHECK(with.max_pos_err < 0.002);
+  // 4 mm: as above, the per-frame tilt correction's noise (1.5 mm shared, 3.4 mm per frame).
+  CHECK(with.max_pos_err < 0.004);
   CHECK(with.final_yaw_err < 0.1 * kDeg);
   // The same flight without compensation loses frames or accuracy.
   CHECK((without.valid < 35 || without.max_pos_err > 0.01));
