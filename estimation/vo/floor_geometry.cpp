@@ -21,20 +21,19 @@ FloorProjector::FloorProjector(const Eigen::Isometry3d& T_BS, double roll, doubl
 }
 
 bool FloorProjector::back_project(const Eigen::Vector2d& xn, Eigen::Vector2d& floor_xy) const {
-  double range = 0.0;
-  return back_project(xn, floor_xy, range);
-}
-
-bool FloorProjector::back_project(const Eigen::Vector2d& xn, Eigen::Vector2d& floor_xy,
-                                  double& range) const {
   const Eigen::Vector3d d = R_LS_ * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
   // The camera must be above the floor and the ray must go down to it.
   if (!(c_L_.z() > 0.0) || !(d.z() < -1e-9)) return false;
   const double lambda = -c_L_.z() / d.z();
-  const Eigen::Vector3d p = c_L_ + lambda * d;
-  floor_xy = p.head<2>();
-  range = lambda * d.norm();
+  floor_xy = c_L_.head<2>() + lambda * d.head<2>();
   return floor_xy.allFinite();
+}
+
+bool FloorProjector::back_project(const Eigen::Vector2d& xn, Eigen::Vector2d& floor_xy,
+                                  double& range) const {
+  if (!back_project(xn, floor_xy)) return false;
+  range = std::hypot((floor_xy - c_L_.head<2>()).norm(), c_L_.z());
+  return std::isfinite(range);
 }
 
 bool FloorProjector::project(const Eigen::Vector2d& floor_xy, Eigen::Vector2d& xn) const {

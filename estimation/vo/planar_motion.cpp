@@ -41,6 +41,15 @@ Eigen::Vector2d motion_residual(const PlanarMotion& m, const Eigen::Vector2d& pr
           prev.y() - (s * cur.x() + c * cur.y() + m.ty)};
 }
 
+void motion_residuals(const PlanarMotion& m, std::span<const Eigen::Vector2d> prev,
+                      std::span<const Eigen::Vector2d> cur, double* out) {
+  const double c = std::cos(m.dyaw), s = std::sin(m.dyaw);
+  for (std::size_t i = 0; i < prev.size(); ++i) {
+    out[2 * i] = prev[i].x() - (c * cur[i].x() - s * cur[i].y() + m.tx);
+    out[2 * i + 1] = prev[i].y() - (s * cur[i].x() + c * cur[i].y() + m.ty);
+  }
+}
+
 double rms_residual(const PlanarMotion& m, std::span<const Eigen::Vector2d> prev,
                     std::span<const Eigen::Vector2d> cur) {
   if (prev.empty()) return 0.0;

@@ -43,6 +43,10 @@ bool solve_rigid_closed_form(std::span<const Eigen::Vector2d> prev,
 Eigen::Vector2d motion_residual(const PlanarMotion& m, const Eigen::Vector2d& prev,
                                 const Eigen::Vector2d& cur);
 
+// The residuals of all matches, x and y in turn: out[2i], out[2i+1] (2 * prev.size() values).
+void motion_residuals(const PlanarMotion& m, std::span<const Eigen::Vector2d> prev,
+                      std::span<const Eigen::Vector2d> cur, double* out);
+
 // RMS of the residual norms.
 double rms_residual(const PlanarMotion& m, std::span<const Eigen::Vector2d> prev,
                     std::span<const Eigen::Vector2d> cur);

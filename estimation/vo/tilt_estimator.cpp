@@ -36,19 +36,16 @@ bool rigid_residuals(const Eigen::Vector2d* fp, const Eigen::Vector2d* fc, std::
                      const Eigen::Vector2d& nadir, double max_scale, Eigen::Vector2d* work,
                      double* r, PlanarMotion* motion) {
   const std::span<const Eigen::Vector2d> sp(fp, n), sc(fc, n);
-  std::copy(fc, fc + n, work);
   if (max_scale > 0.0) {
     const double k = fit_scale_about(sp, sc, nadir, max_scale);
     for (std::size_t i = 0; i < n; ++i) work[i] = nadir + k * (fc[i] - nadir);
+  } else {
+    std::copy(fc, fc + n, work);
   }
   const std::span<const Eigen::Vector2d> sw(work, n);
   PlanarMotion m;
   if (!solve_rigid_closed_form(sp, sw, m)) return false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d e = motion_residual(m, fp[i], work[i]);
-    r[2 * i] = e.x();
-    r[2 * i + 1] = e.y();
-  }
+  motion_residuals(m, sp, sw, r);
   if (motion) *motion = m;
   return true;
 }
