@@ -52,11 +52,15 @@ struct FusionConfig {
   // floor is added, plus a part proportional to the increment (1 sigma per
   // metre moved / per radian turned). Calibrated on data: with honest values
   // a source's mean NIS (SourceStatus::mean_nis) is about 3.
-  Eigen::Vector3d ground_camera_floor{0.003, 0.003, 0.003};
+  // The camera odometer's increments err by about 1 mm and 0.00007 rad a
+  // frame on the rendered DS1-DS4 since it corrects each frame's roll/pitch
+  // (docs/vo.md); it reports 3 mm and 0.0002 rad. 1 mm, 0.3 mrad and 5 % of
+  // the distance on top: the best of the models measured on DS1-DS4 with the
+  // tracker and without it (docs/fusion.md). (Before, 3 mm, 3 mrad and 30 %:
+  // the odometer's increments then erred by 4 mm a frame on DS1.)
+  Eigen::Vector3d ground_camera_floor{0.001, 0.001, 0.0003};
   double ground_camera_scale = 1.0;
-  // 0.3 per metre: the raw frame-to-frame increments of the odometer on the
-  // rendered DS1 (docs/fusion.md); with it the camera's mean NIS is 2.2.
-  double ground_camera_per_metre = 0.3, ground_camera_per_radian = 0.0;
+  double ground_camera_per_metre = 0.05, ground_camera_per_radian = 0.0;
   Eigen::Vector3d laser_floor{0.005, 0.005, 0.004};
   double laser_scale = 1.0;
   double laser_per_metre = 0.0, laser_per_radian = 0.0;

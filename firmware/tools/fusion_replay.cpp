@@ -25,8 +25,10 @@ void usage(std::FILE* f) {
                "  --report FILE.json     figures and the health of each source\n"
                "  --log FILE.elog        write the estimator log, then replay it and check it bit for bit\n"
                "  --max-frames N         only the first N camera frames\n"
-               "  --camera-noise S,M,R   the camera odometer's noise model: covariance scale, sigma per metre\n"
-               "                         moved, per radian turned (calibration: aim for a mean NIS near 3)\n"
+               "  --camera-noise S,M,R[,FXY,FYAW]\n"
+               "                         the camera odometer's noise model: covariance scale, sigma per metre\n"
+               "                         moved, per radian turned, and the floor sigmas added (m, rad)\n"
+               "                         (calibration: aim for a mean NIS near 3)\n"
                "  --laser-noise S,M,R    the same for the laser odometer\n"
                "  --quiet                no progress bar\n");
 }
@@ -39,7 +41,7 @@ int main(int argc, char** argv) {
   ft::FusionReplayOptions options;
   bool compare = false, quiet = false;
   std::size_t max_frames = 0;
-  std::optional<std::array<double, 3>> camera_noise, laser_noise;
+  std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -64,12 +66,14 @@ int main(int argc, char** argv) {
     else if (a == "--max-frames") max_frames = static_cast<std::size_t>(std::stoul(value()));
     else if (a == "--quiet") quiet = true;
     else if (a == "--camera-noise" || a == "--laser-noise") {
-      double v[3];
-      if (std::sscanf(value().c_str(), "%lf,%lf,%lf", &v[0], &v[1], &v[2]) != 3 || !(v[0] > 0) || v[1] < 0 || v[2] < 0) {
-        std::fprintf(stderr, "fusion_replay: %s takes SCALE,PER_METRE,PER_RADIAN (scale > 0)\n", a.c_str());
+      double v[5] = {0.0, 0.0, 0.0, -1.0, -1.0};
+      const int got = std::sscanf(value().c_str(), "%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4]);
+      if ((got != 3 && got != 5) || !(v[0] > 0) || v[1] < 0 || v[2] < 0 || (got == 5 && (v[3] < 0 || v[4] < 0))) {
+        std::fprintf(stderr, "fusion_replay: %s takes SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW] (scale > 0)\n",
+                     a.c_str());
         return 2;
       }
-      (a == "--camera-noise" ? camera_noise : laser_noise) = {v[0], v[1], v[2]};
+      (a == "--camera-noise" ? camera_noise : laser_noise) = {v[0], v[1], v[2], v[3], v[4]};
     }
     else if (!a.empty() && a[0] != '-' && dataset.empty()) dataset = a;
     else {
@@ -127,11 +131,14 @@ int main(int argc, char** argv) {
       c.ground_camera_scale = (*camera_noise)[0];
       c.ground_camera_per_metre = (*camera_noise)[1];
       c.ground_camera_per_radian = (*camera_noise)[2];
+      if ((*camera_noise)[3] >= 0.0)
+        c.ground_camera_floor = {(*camera_noise)[3], (*camera_noise)[3], (*camera_noise)[4]};
     }
     if (laser_noise) {
       c.laser_scale = (*laser_noise)[0];
       c.laser_per_metre = (*laser_noise)[1];
       c.laser_per_radian = (*laser_noise)[2];
+      if ((*laser_noise)[3] >= 0.0) c.laser_floor = {(*laser_noise)[3], (*laser_noise)[3], (*laser_noise)[4]};
     }
     o.config = c;
     if (k == 0) first_config = c;
