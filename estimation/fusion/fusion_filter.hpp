@@ -38,7 +38,13 @@ struct FilterNoise {
   double accel_sigma_no_imu = 3.0;   // ... when predicting without IMU (constant velocity)
   double gyro_sigma = 0.02;          // [rad/s / sqrt(Hz)]
   double yaw_rate_sigma_no_imu = 0.5;  // [rad/s / sqrt(Hz)] without IMU
-  double accel_bias_walk = 0.02;     // [m/s^2 / sqrt(s)]
+  // The accelerometer offset (heading frame) absorbs the autopilot's roll and
+  // pitch error, so it walks as that error does: the real sFly log's changes
+  // by 0.9 degrees rms in 1 s (docs/vo.md), g * 0.9 deg = 0.15 m/s^2 a
+  // sqrt(s). With 0.02 the filter explained the velocity errors through the
+  // heading instead (fused heading off by 2-4 degrees without the tracker;
+  // docs/fusion.md).
+  double accel_bias_walk = 0.15;     // [m/s^2 / sqrt(s)]
   double baro_bias_walk = 0.02;      // [m / sqrt(s)]
   // Off by default (0): on the rendered DS1 (the real sFly gyro) estimating the
   // scale (walk 0.001, initial sigma 0.1) brings the camera-only yaw error from
