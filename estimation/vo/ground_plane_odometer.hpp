@@ -129,7 +129,10 @@ struct AttitudeAidConfig {
   // Estimate a slowly varying roll/pitch correction from the images: under
   // translation the floor's tilt is observable in the inter-frame motion field.
   bool estimate_tilt_correction = true;
-  double tilt_correction_max_rad = 0.08;
+  // Per axis. The real log's error reaches 4.5 degrees (DS1's correction
+  // peaks at 5.0 / 4.7): 0.08 rad (4.6) clipped it on 8 frames and cost DS1
+  // 0.5 cm of ATE.
+  double tilt_correction_max_rad = 0.12;
   // Random walk of the attitude error: the real sFly log's onboard roll/pitch
   // error changes by 0.4, 0.9, 1.3, 1.8 degrees rms per axis over 0.25, 1, 2,
   // 4 s (0.014-0.016 rad/sqrt(s); std 1.3 degrees about a -2.3/-1.7 degree mean).
