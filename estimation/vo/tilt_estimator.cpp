@@ -20,10 +20,9 @@ constexpr double kStep = 1e-4;  // rad, finite-difference step
 // Back-projects xs through the frame with the correction d added to its roll
 // and pitch; also returns the camera's nadir. False when a ray misses the floor.
 bool back_project_all(const Eigen::Isometry3d& T_BS, const TiltFrame& f, const Eigen::Vector2d& d,
-                      const std::vector<Eigen::Vector2d>& xs, std::size_t n, Eigen::Vector2d* out,
-                      Eigen::Vector2d* nadir) {
+                      std::span<const Eigen::Vector2d> xs, Eigen::Vector2d* out, Eigen::Vector2d* nadir) {
   const FloorProjector proj(T_BS, f.roll + d.x(), f.pitch + d.y(), f.height);
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < xs.size(); ++i)
     if (!proj.back_project(xs[i], out[i])) return false;
   if (nadir) *nadir = proj.camera_in_L().head<2>();
   return true;
@@ -65,7 +64,7 @@ double noise_variance(double rr, std::size_t n, bool scale, int tilt_params) {
 }  // namespace
 
 TiltEstimator::TiltEstimator(const Settings& s) : s_(s) {
-  for (auto* v : {&xp_, &xc_, &fp0_, &fc0_, &fp1_, &fc1_, &work_}) v->resize(kMaxPoints);
+  for (auto* v : {&fp0_, &fc0_, &fp1_, &fc1_, &work_}) v->resize(kMaxPoints);
   for (auto& r : r_) r.resize(2 * kMaxPoints);
   reset();
 }
@@ -85,21 +84,22 @@ bool TiltEstimator::observe(const Eigen::Isometry3d& T_BS, const TiltFrame& prev
     if (dt > 0.0) P_ += Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * dt);
     return false;
   }
-  std::copy(xn_prev.begin(), xn_prev.begin() + static_cast<std::ptrdiff_t>(n), xp_.begin());
-  std::copy(xn_cur.begin(), xn_cur.begin() + static_cast<std::ptrdiff_t>(n), xc_.begin());
-  return s_.per_frame ? observe_per_frame(T_BS, prev, cur, n, dt) : observe_shared(T_BS, prev, cur, n, dt);
+  const auto xp = xn_prev.first(n), xc = xn_cur.first(n);
+  return s_.per_frame ? observe_per_frame(T_BS, prev, cur, xp, xc, dt) : observe_shared(T_BS, prev, cur, xp, xc, dt);
 }
 
 bool TiltEstimator::observe_shared(const Eigen::Isometry3d& T_BS, const TiltFrame& prev,
-                                   const TiltFrame& cur, std::size_t n, double dt) {
+                                   const TiltFrame& cur, std::span<const Eigen::Vector2d> xp,
+                                   std::span<const Eigen::Vector2d> xc, double dt) {
+  const std::size_t n = xp.size();
   pair_prev_ = delta_;
   if (dt > 0.0) P_ += Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * dt);
   const double ms = s_.max_scale_change;
   // Residuals with both frames corrected by d.
   auto eval = [&](const Eigen::Vector2d& d, double* r, PlanarMotion* m) {
     Eigen::Vector2d nadir;
-    return back_project_all(T_BS, prev, d, xp_, n, fp0_.data(), nullptr) &&
-           back_project_all(T_BS, cur, d, xc_, n, fc0_.data(), &nadir) &&
+    return back_project_all(T_BS, prev, d, xp, fp0_.data(), nullptr) &&
+           back_project_all(T_BS, cur, d, xc, fc0_.data(), &nadir) &&
            rigid_residuals(fp0_.data(), fc0_.data(), n, nadir, ms, work_.data(), r, m);
   };
   PlanarMotion m0;
@@ -132,7 +132,9 @@ bool TiltEstimator::observe_shared(const Eigen::Isometry3d& T_BS, const TiltFram
 }
 
 bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltFrame& prev,
-                                      const TiltFrame& cur, std::size_t n, double dt) {
+                                      const TiltFrame& cur, std::span<const Eigen::Vector2d> xp,
+                                      std::span<const Eigen::Vector2d> xc, double dt) {
+  const std::size_t n = xp.size();
   pair_prev_ = delta_;
   using Mat4 = Eigen::Matrix4d;
   using Vec4 = Eigen::Vector4d;
@@ -168,15 +170,15 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
     // back-projected again.
     Eigen::Vector2d nadir0, nadir1;
     PlanarMotion m0;
-    bool ok = back_project_all(T_BS, prev, da, xp_, n, fp0_.data(), nullptr) &&
-              back_project_all(T_BS, cur, db, xc_, n, fc0_.data(), &nadir0) &&
+    bool ok = back_project_all(T_BS, prev, da, xp, fp0_.data(), nullptr) &&
+              back_project_all(T_BS, cur, db, xc, fc0_.data(), &nadir0) &&
               rigid_residuals(fp0_.data(), fc0_.data(), n, nadir0, ms, work_.data(), r[0], &m0);
     for (int c = 0; ok && c < 2; ++c) {
-      ok = back_project_all(T_BS, prev, da + e[c], xp_, n, fp1_.data(), nullptr) &&
+      ok = back_project_all(T_BS, prev, da + e[c], xp, fp1_.data(), nullptr) &&
            rigid_residuals(fp1_.data(), fc0_.data(), n, nadir0, ms, work_.data(), r[1 + c], nullptr);
     }
     for (int c = 0; ok && c < 2; ++c) {
-      ok = back_project_all(T_BS, cur, db + e[c], xc_, n, fc1_.data(), &nadir1) &&
+      ok = back_project_all(T_BS, cur, db + e[c], xc, fc1_.data(), &nadir1) &&
            rigid_residuals(fp0_.data(), fc1_.data(), n, nadir1, ms, work_.data(), r[3 + c], nullptr);
     }
     if (!ok) {

@@ -71,17 +71,17 @@ class TiltEstimator {
 
  private:
   bool observe_shared(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
-                      std::size_t n, double dt);
+                      std::span<const Eigen::Vector2d> xp, std::span<const Eigen::Vector2d> xc, double dt);
   bool observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
-                         std::size_t n, double dt);
+                         std::span<const Eigen::Vector2d> xp, std::span<const Eigen::Vector2d> xc, double dt);
 
   Settings s_;
   Eigen::Vector2d delta_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d pair_prev_ = Eigen::Vector2d::Zero();
   Eigen::Matrix2d P_ = Eigen::Matrix2d::Identity();
-  // Scratch, sized once at construction: the inputs, back-projections and
-  // residuals of the finite-difference Jacobian.
-  std::vector<Eigen::Vector2d> xp_, xc_, fp0_, fc0_, fp1_, fc1_, work_;
+  // Scratch, sized once at construction: the back-projections and residuals
+  // of the finite-difference Jacobian.
+  std::vector<Eigen::Vector2d> fp0_, fc0_, fp1_, fc1_, work_;
   std::vector<double> r_[5];
 };
 
