@@ -92,7 +92,6 @@ bool TiltEstimator::observe_shared(const Eigen::Isometry3d& T_BS, const TiltFram
                                    const TiltFrame& cur, std::span<const Eigen::Vector2d> xp,
                                    std::span<const Eigen::Vector2d> xc, double dt) {
   const std::size_t n = xp.size();
-  pair_prev_ = delta_;
   if (dt > 0.0) P_ += Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * dt);
   const double ms = s_.max_scale_change;
   // Residuals with both frames corrected by d.
@@ -135,11 +134,15 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
                                       const TiltFrame& cur, std::span<const Eigen::Vector2d> xp,
                                       std::span<const Eigen::Vector2d> xc, double dt) {
   const std::size_t n = xp.size();
-  pair_prev_ = delta_;
   using Mat4 = Eigen::Matrix4d;
   using Vec4 = Eigen::Vector4d;
   const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * std::max(dt, 0.0));
   const double ms = s_.max_scale_change;
+  // No information from this pair: the correction carries over, its variance grown by the walk.
+  auto no_information = [&] {
+    P_ += Q;
+    return false;
+  };
   // In the basis of the common error c = (a + b) / 2 and the change r = b - a
   // of the offsets (a, b) to the anchor's correction (the anchor gets
   // delta_ + a, the new frame delta_ + b; a = c - r/2, b = c + r/2). The
@@ -183,8 +186,7 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
     }
     if (!ok) {
       if (it > 0) break;  // keep the first step
-      P_ += Q;
-      return false;
+      return no_information();
     }
     translation = std::hypot(m0.tx, m0.ty);
     Mat4 JtJ = Mat4::Zero();
@@ -204,8 +206,7 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
     step = -(H + eps * Mat4::Identity()).ldlt().solve(g);
     if (!step.allFinite()) {
       if (it > 0) break;
-      P_ += Q;
-      return false;
+      return no_information();
     }
     if (it + 1 < kMaxIterations && step.tail<2>().cwiseAbs().maxCoeff() >= kIterateAbove) {
       // A large change: step on the change alone and linearise again. Until
@@ -214,10 +215,7 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
       // error would seem observed.
       step.head<2>().setZero();
       step.tail<2>() = -(H.bottomRightCorner<2, 2>() + eps * Eigen::Matrix2d::Identity()).ldlt().solve(g.tail<2>());
-      if (!step.allFinite()) {
-        P_ += Q;
-        return false;
-      }
+      if (!step.allFinite()) return no_information();
       x += step;
       continue;
     }
@@ -246,20 +244,11 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
   prior.topRightCorner<2, 2>() = 0.5 * Q;
   prior.bottomLeftCorner<2, 2>() = 0.5 * Q;
   prior.bottomRightCorner<2, 2>() = Q;
-  Mat4 prior_info;
-  if (Q(0, 0) > 0.0) {
-    prior_info = prior.inverse();
-  } else {
-    // No time between the frames: the change is zero; keep a tiny walk.
-    prior.bottomRightCorner<2, 2>() += Eigen::Matrix2d::Identity() * 1e-12;
-    prior_info = prior.inverse();
-  }
-  const Mat4 post_cov = (prior_info + info).inverse();
+  // No time between the frames: the change is zero; keep a tiny walk so the prior inverts.
+  if (!(Q(0, 0) > 0.0)) prior.bottomRightCorner<2, 2>() += Eigen::Matrix2d::Identity() * 1e-12;
+  const Mat4 post_cov = (prior.inverse() + info).inverse();
   const Vec4 mean = post_cov * eta;
-  if (!mean.allFinite() || !post_cov.allFinite()) {
-    P_ += Q;
-    return false;
-  }
+  if (!mean.allFinite() || !post_cov.allFinite()) return no_information();
   // The anchor's correction, revised (a = c - r/2), and the new frame's (b = c + r/2).
   Eigen::Matrix<double, 2, 4> L;
   L << Eigen::Matrix2d::Identity(), 0.5 * Eigen::Matrix2d::Identity();
