@@ -21,7 +21,7 @@ std::string_view to_string(FailsafeAction a) {
 std::string_view describe_reasons(std::uint32_t mask, char* buf, std::size_t size) {
   static constexpr const char* kNames[] = {"position-lost", "position-degraded", "height-lost",  "autopilot-link-lost",
                                            "battery-low",   "battery-critical",  "geofence-ahead", "geofence-outside",
-                                           "base-link-lost", "crash-tilt"};
+                                           "base-link-lost", "crash-tilt", "motors-did-not-start"};
   std::size_t n = 0;
   for (std::size_t i = 0; i < std::size(kNames); ++i) {
     if ((mask & (1u << i)) == 0) continue;

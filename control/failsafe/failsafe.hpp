@@ -48,6 +48,9 @@ enum FailsafeReason : std::uint32_t {
   kGeofenceOutside = 1u << 7,
   kBaseLinkLost = 1u << 8,
   kCrashTilt = 1u << 9,
+  // Not a rule of evaluate_failsafe: the executive's own abort when the
+  // autopilot never reports its motors running after a start.
+  kMotorsDidNotStart = 1u << 10,
 };
 
 // Names the reasons set in mask, e.g. "position-lost,battery-low"; writes into

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 
 namespace control {
 
@@ -17,6 +18,7 @@ std::string_view to_string(FlightPhase p) {
     case FlightPhase::FailsafeHold: return "failsafe-hold";
     case FlightPhase::FailsafeLand: return "failsafe-land";
     case FlightPhase::DescendBlind: return "descend-blind";
+    case FlightPhase::PilotControl: return "pilot-control";
     case FlightPhase::Disarmed: return "disarmed";
   }
   return "?";
@@ -30,6 +32,10 @@ std::string_view to_string(EventKind k) {
     case EventKind::Warning: return "warning";
     case EventKind::Failsafe: return "failsafe";
     case EventKind::Touchdown: return "touchdown";
+    case EventKind::PilotTookOver: return "pilot-took-over";
+    case EventKind::PilotReleased: return "pilot-released";
+    case EventKind::Resumed: return "resumed";
+    case EventKind::LandRequested: return "land-requested";
   }
   return "?";
 }
@@ -72,16 +78,31 @@ void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const VehicleEs
   emit(EventKind::PhaseChanged, now, est, wp_index_);
 }
 
-std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
-                                    const HealthInputs& health) {
-  if (phase_ != FlightPhase::Idle) return "preflight: the executive is not idle";
+std::string MissionExecutive::load(const Mission& mission) {
+  if (armed()) return "mission rejected: the executive is flying one";
   MissionLimits limits;
   limits.fence = cfg_.failsafe.fence;
   limits.min_height = cfg_.min_height;
   limits.max_speed = cfg_.controller.max_speed_xy;
   const std::string bad = validate_mission(mission, limits);
   if (!bad.empty()) return "mission rejected: " + bad;
+  mission_ = mission;
+  loaded_ = true;
+  return {};
+}
 
+bool MissionExecutive::refuse(const char* what, std::uint32_t reasons) {
+  int n = std::snprintf(refusal_.data(), refusal_.size(), "preflight: %s", what);
+  if (reasons != kReasonNone && n > 0 && static_cast<std::size_t>(n) < refusal_.size()) {
+    describe_reasons(reasons, refusal_.data() + n, refusal_.size() - static_cast<std::size_t>(n));
+  }
+  return false;
+}
+
+bool MissionExecutive::arm(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health) {
+  refusal_[0] = '\0';
+  if (armed()) return refuse("the executive is flying already");
+  if (!loaded_) return refuse("no mission loaded");
   FailsafeInput in;
   in.now = now;
   in.flying = false;
@@ -91,16 +112,13 @@ std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, con
   in.last_base_ns = health.last_base_ns;
   in.battery_voltage = health.battery_voltage;
   const FailsafeDecision d = evaluate_failsafe(in, cfg_.failsafe);
-  if (d.reasons != kReasonNone) {
-    char buf[160];
-    return "preflight: " + std::string(describe_reasons(d.reasons, buf, sizeof buf));
-  }
-  if (est.position.z() > 0.3 || (est.height_valid && est.height > 0.3)) return "preflight: not on the floor";
+  if (d.reasons != kReasonNone) return refuse("", d.reasons);
+  if (!health.serial_enabled) return refuse("the pilot's serial switch is off (the autopilot would not obey)");
+  if (est.position.z() > 0.3 || (est.height_valid && est.height > 0.3)) return refuse("not on the floor");
   if (!cfg_.failsafe.fence.contains(Eigen::Vector3d(est.position.x(), est.position.y(), cfg_.min_height))) {
-    return "preflight: outside the geofence";
+    return refuse("outside the geofence");
   }
 
-  mission_ = mission;
   ReferenceLimits lim = cfg_.limits;
   lim.speed_xy = std::min(lim.speed_xy, mission_.speed);
   reference_.set_limits(lim);
@@ -111,9 +129,21 @@ std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, con
   latched_reasons_ = warned_reasons_ = 0;
   airborne_ = false;
   wp_index_ = -1;
+  captures_ = 0;
   have_last_now_ = false;
+  motors_since_ = health.motors_running ? now : -1;
+  interrupted_ = FlightPhase::Idle;
+  pilot_released_ = land_on_resume_ = false;
   set_phase(FlightPhase::Arming, now, est);
-  return {};
+  return true;
+}
+
+std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
+                                    const HealthInputs& health) {
+  if (armed()) return "preflight: the executive is flying already";
+  std::string bad = load(mission);
+  if (!bad.empty()) return bad;
+  return arm(now, est, health) ? std::string{} : std::string(refusal());
 }
 
 void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est) {
@@ -243,6 +273,90 @@ AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, 
   return sp;
 }
 
+void MissionExecutive::pilot_step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health) {
+  const bool flying_phase = phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed;
+  if (flying_phase && phase_ != FlightPhase::PilotControl && !health.serial_enabled) {
+    interrupted_ = phase_;
+    pilot_released_ = false;
+    emit(EventKind::PilotTookOver, now, est, wp_index_);
+    // On the floor the take-off is simply abandoned; in the air the pilot flies.
+    set_phase(airborne_ ? FlightPhase::PilotControl : FlightPhase::Disarmed, now, est);
+    return;
+  }
+  if (phase_ != FlightPhase::PilotControl) return;
+  if (health.serial_enabled && !pilot_released_) {
+    // Back to us: hold where the vehicle is until resume().
+    pilot_released_ = true;
+    reference_.reset_to(est.position, est.yaw);
+    reference_.brake();
+    controller_.reset_integral();
+    emit(EventKind::PilotReleased, now, est, wp_index_);
+  } else if (!health.serial_enabled && pilot_released_) {
+    pilot_released_ = false;
+    emit(EventKind::PilotTookOver, now, est, wp_index_);
+  }
+  // The pilot landed and stopped the motors: the flight is over.
+  if (!health.motors_running && est.position.z() < cfg_.touchdown_height) {
+    emit(EventKind::Touchdown, now, est, wp_index_);
+    set_phase(FlightPhase::Disarmed, now, est);
+  }
+}
+
+bool MissionExecutive::resume(hal::TimeNs now, const VehicleEstimate& est, const char** why) {
+  auto refuse = [why](const char* reason) {
+    if (why != nullptr) *why = reason;
+    return false;
+  };
+  if (phase_ != FlightPhase::PilotControl) return refuse("the mission is not interrupted by the pilot");
+  if (!pilot_released_) return refuse("the pilot's serial switch is still off");
+  emit(EventKind::Resumed, now, est, wp_index_);
+  reference_.reset_to(est.position, est.yaw);
+  const FlightPhase was = interrupted_;
+  if (land_on_resume_ || was == FlightPhase::Landing || was == FlightPhase::FailsafeLand) {
+    begin_landing(was == FlightPhase::FailsafeLand ? FlightPhase::FailsafeLand : FlightPhase::Landing, now, est);
+  } else if (was == FlightPhase::DescendBlind) {
+    blind_height_start_ = est.height_valid ? est.height : std::max(0.0, est.position.z());
+    blind_have_height_ = false;
+    touchdown_timer_ = 0;
+    set_phase(FlightPhase::DescendBlind, now, est);
+  } else if (was == FlightPhase::FailsafeHold) {
+    reference_.brake();
+    hold_since_ = now;
+    set_phase(FlightPhase::FailsafeHold, now, est);
+  } else if (was == FlightPhase::TakingOff || wp_index_ < 0) {
+    reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
+    set_phase(FlightPhase::TakingOff, now, est);
+  } else {
+    go_to_waypoint(wp_index_, now, est);  // the waypoint it was flying to or holding at, again
+  }
+  return true;
+}
+
+bool MissionExecutive::request_land(hal::TimeNs now, const VehicleEstimate& est) {
+  switch (phase_) {
+    case FlightPhase::Idle:
+    case FlightPhase::Disarmed:
+    case FlightPhase::Landing:
+    case FlightPhase::FailsafeLand:
+    case FlightPhase::DescendBlind:
+      return false;
+    case FlightPhase::PilotControl:
+      if (land_on_resume_) return false;
+      land_on_resume_ = true;
+      emit(EventKind::LandRequested, now, est, wp_index_);
+      return true;
+    default:
+      break;
+  }
+  emit(EventKind::LandRequested, now, est, wp_index_);
+  if (!airborne_) {
+    set_phase(FlightPhase::Disarmed, now, est);
+  } else {
+    begin_landing(FlightPhase::Landing, now, est);
+  }
+  return true;
+}
+
 const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEstimate& est,
                                               const HealthInputs& health) {
   double dt = have_last_now_ ? hal::to_seconds(now - last_now_) : 0.005;
@@ -257,8 +371,11 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEsti
     last_reset_count_ = est.reset_count;
   }
 
+  pilot_step(now, est, health);
+  const bool pilot_flies = phase_ == FlightPhase::PilotControl && !pilot_released_;
+
   out_.failsafe = FailsafeDecision{};
-  if (phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed) {
+  if (phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed && !pilot_flies) {
     FailsafeInput in;
     in.now = now;
     in.flying = true;  // armed: the executive itself treats "not yet airborne" (abort)
@@ -282,7 +399,17 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEsti
     case FlightPhase::Arming:
       sp.motors_on = true;
       sp.thrust = cfg_.idle_thrust;
-      if (hal::to_seconds(now - phase_since_) >= cfg_.arming_s) {
+      if (!health.motors_running) {
+        motors_since_ = -1;
+        if (hal::to_seconds(now - phase_since_) > cfg_.motor_start_timeout_s) {
+          emit(EventKind::Failsafe, now, est, wp_index_, FailsafeAction::Disarm, kMotorsDidNotStart);
+          set_phase(FlightPhase::Disarmed, now, est);
+          sp = AttitudeThrustSetpoint{};
+        }
+        break;
+      }
+      if (motors_since_ < 0) motors_since_ = now;
+      if (hal::to_seconds(now - motors_since_) >= cfg_.arming_s) {
         reference_.reset_to(est.position, est.yaw);
         reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
         set_phase(FlightPhase::TakingOff, now, est);
@@ -354,6 +481,9 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEsti
     case FlightPhase::DescendBlind:
       sp = blind_step(est, health, now, dt);
       break;
+    case FlightPhase::PilotControl:
+      controlled = pilot_released_;  // holding where the pilot gave it back
+      break;
   }
 
   if (controlled) {
@@ -365,6 +495,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEsti
   out_.reference = reference_.current();
   out_.phase = phase_;
   out_.latched = latched_;
+  out_.commanding = !pilot_flies;
   return out_;
 }
 

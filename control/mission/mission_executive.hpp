@@ -4,15 +4,26 @@
 //
 //   Idle --start() (preflight checks pass)--> Arming (motors idle) --> TakingOff
 //   --> ToWaypoint(i) <--> AtWaypoint(i) (hold, capture) --> Landing --touchdown--> Disarmed
+// Arming waits for the autopilot to report its motors running (the motor
+// start itself is control/position/low_level_commander.hpp's job) and gives
+// up after motor_start_timeout_s.
+// The safety pilot's serial-enable switch: while it is off the autopilot
+// obeys only the RC, so the executive stops commanding (PilotControl) and
+// reports it; when the switch is back it stays there until resume() says the
+// mission may go on (then it flies to the waypoint it was flying to, or lands
+// if it was landing). request_land() is the operator's "land now".
 // Failsafe actions (latched, most severe wins): Warn (an event), Hold (brake
 // and hold, then land after hold_timeout_s), LandHere, DescendBlind (level,
 // descend on the laser height, or open loop without it), Disarm.
 //
-// start() runs before the flight and may allocate (it copies the mission);
+// load() runs before the flight and may allocate (it validates and copies the
+// mission); arm() (the preflight checks) and step() do not, so the image's
+// control loop can arm on a request;
 // step() runs in the 200 Hz control loop and neither allocates nor locks
 // (tests/control/mission/control_step_alloc_test.cpp). Events (phase changes,
 // pose-tagged capture requests, warnings, failsafe actions, touchdown) go into
 // a fixed-size ring that the caller drains with pop_event().
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -35,6 +46,7 @@ enum class FlightPhase : std::uint8_t {
   FailsafeHold,
   FailsafeLand,
   DescendBlind,
+  PilotControl,  // the safety pilot flies (serial switch off): nothing is commanded
   Disarmed,
 };
 std::string_view to_string(FlightPhase p);
@@ -45,9 +57,18 @@ struct HealthInputs {
   hal::TimeNs last_autopilot_ns = 0;  // last status/ack from the ARM7
   hal::TimeNs last_base_ns = 0;       // last base-station heartbeat
   double battery_voltage = 12.0;      // [V]
+  // As the autopilot reports them (LL_STATUS, RC_DATA channel 5).
+  bool motors_running = true;
+  bool serial_enabled = true;  // false: the pilot's switch gives the RC control
 };
 
-enum class EventKind : std::uint8_t { PhaseChanged, WaypointReached, CaptureRequest, Warning, Failsafe, Touchdown };
+enum class EventKind : std::uint8_t {
+  PhaseChanged, WaypointReached, CaptureRequest, Warning, Failsafe, Touchdown,
+  PilotTookOver,   // the serial switch went off while armed
+  PilotReleased,   // the switch is back on; the mission waits for resume()
+  Resumed,         // resume() accepted
+  LandRequested,   // request_land() accepted
+};
 std::string_view to_string(EventKind k);
 
 struct MissionEvent {
@@ -82,6 +103,7 @@ struct ExecutiveConfig {
   double touchdown_speed = 0.15;      // [m/s]
   double touchdown_s = 0.5;           // conditions must hold this long
   double hold_timeout_s = 8;          // failsafe hold, then land
+  double motor_start_timeout_s = 5;   // Arming: the autopilot must report its motors running by then
   double blind_thrust_factor = 0.94;  // open-loop blind descent: fraction of hover thrust
   double blind_extra_s = 2.0;         // open-loop descent lasts the fall time plus this
   std::uint32_t event_capacity = 256;
@@ -93,6 +115,9 @@ struct ExecutiveOutput {
   FlightPhase phase = FlightPhase::Idle;
   FailsafeDecision failsafe;  // this step's decision (unlatched)
   FailsafeAction latched = FailsafeAction::None;
+  // False while the safety pilot flies (PilotControl with the switch off):
+  // then nothing may be sent to the autopilot.
+  bool commanding = true;
 };
 
 class MissionExecutive {
@@ -103,9 +128,29 @@ class MissionExecutive {
   // Arming); otherwise the reason, and the phase stays Idle. A bad mission is
   // rejected here, naming the waypoint and field.
   std::string start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  // start() in two halves. load(): validates and keeps the mission (empty
+  // string, or the reason naming the item and field). arm(): the preflight
+  // checks on the loaded mission, then Arming; false with refusal() saying
+  // why. Neither is possible while armed(); after a flight a new one may start.
+  std::string load(const Mission& mission);
+  bool arm(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  std::string_view refusal() const { return refusal_.data(); }
+  bool loaded() const { return loaded_; }
 
   // One control cycle.
   const ExecutiveOutput& step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+
+  // After the pilot gave control back (serial switch on again): go on with
+  // the mission from where the vehicle is. Refused (false, with the reason in
+  // `why`) unless in PilotControl with the switch on.
+  bool resume(hal::TimeNs now, const VehicleEstimate& est, const char** why = nullptr);
+  // Land where the vehicle is (airborne), or disarm (armed on the floor).
+  // In PilotControl the landing is what resume() then does. False when there
+  // is nothing to land (idle, disarmed, already landing).
+  bool request_land(hal::TimeNs now, const VehicleEstimate& est);
+  // True from start() until the motors are off again: the process must not
+  // exit while this holds.
+  bool armed() const { return phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed; }
 
   bool pop_event(MissionEvent& e) { return events_.try_pop(e); }
   std::uint64_t events_dropped() const { return events_.dropped(); }
@@ -121,6 +166,8 @@ class MissionExecutive {
 
  private:
   void set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
+  bool refuse(const char* what, std::uint32_t reasons = 0);
+  void pilot_step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
   void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp = -1);
   void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
   void go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est);
@@ -133,6 +180,8 @@ class MissionExecutive {
 
   ExecutiveConfig cfg_;
   Mission mission_;
+  bool loaded_ = false;
+  std::array<char, 192> refusal_{};
   PositionController controller_;
   ReferenceGenerator reference_;
   hal::SpscRing<MissionEvent> events_;
@@ -156,6 +205,12 @@ class MissionExecutive {
   std::uint32_t warned_reasons_ = 0;
   std::uint32_t last_reset_count_ = 0;
   std::uint32_t captures_ = 0;
+  hal::TimeNs motors_since_ = -1;  // Arming: when the autopilot first reported its motors running
+  // PilotControl: the phase the pilot interrupted, whether the switch is
+  // back, and whether a landing was asked for meanwhile.
+  FlightPhase interrupted_ = FlightPhase::Idle;
+  bool pilot_released_ = false;
+  bool land_on_resume_ = false;
   // Descend blind.
   double blind_height_start_ = 0;
   double blind_z_ref_ = 0;

@@ -166,3 +166,146 @@ TEST_CASE("executive: a warning is an event, once per new reason, and the flight
   CHECK(warnings == 1);
   CHECK(b.exec.phase() == FlightPhase::Arming);
 }
+
+namespace {
+// Arms and climbs past the airborne height (the bench has no vehicle: the
+// estimate is moved by hand).
+void take_off(Bench& b) {
+  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+  while (b.exec.phase() == FlightPhase::Arming) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::TakingOff);
+  b.est.position.z() = 1.0;
+  b.est.height = 1.0;
+  b.step();
+  REQUIRE(b.exec.airborne());
+}
+int count_events(MissionExecutive& exec, EventKind kind) {
+  MissionEvent e;
+  int n = 0;
+  while (exec.pop_event(e)) n += e.kind == kind;
+  return n;
+}
+}  // namespace
+
+TEST_CASE("executive: arming waits for the autopilot to report its motors running") {
+  Bench b;
+  b.health.motors_running = false;
+  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+  for (int i = 0; i < 400; ++i) REQUIRE(b.step().phase == FlightPhase::Arming);  // 2 s, longer than arming_s
+  b.health.motors_running = true;
+  const int arming_steps = static_cast<int>(b.exec.config().arming_s / 0.005);
+  for (int i = 0; i < arming_steps - 1; ++i) REQUIRE(b.step().phase == FlightPhase::Arming);
+  b.step();
+  b.step();
+  CHECK(b.exec.phase() == FlightPhase::TakingOff);
+}
+
+TEST_CASE("executive: motors that never start abandon the take-off after motor_start_timeout_s, with the reason") {
+  Bench b;
+  b.health.motors_running = false;
+  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+  int steps = 0;
+  while (b.step().phase == FlightPhase::Arming) ++steps;
+  CHECK(steps == Approx(b.exec.config().motor_start_timeout_s / 0.005).margin(2));
+  CHECK(b.exec.phase() == FlightPhase::Disarmed);
+  MissionEvent e;
+  bool reason = false;
+  while (b.exec.pop_event(e)) reason |= e.kind == EventKind::Failsafe && (e.reasons & kMotorsDidNotStart) != 0;
+  CHECK(reason);
+}
+
+TEST_CASE("executive: preflight refuses while the pilot's serial switch is off") {
+  Bench b;
+  b.health.serial_enabled = false;
+  CHECK_THAT(b.exec.start(simple_mission(), b.now, b.est, b.health), Contains("serial switch is off"));
+  CHECK(b.exec.phase() == FlightPhase::Idle);
+}
+
+TEST_CASE("executive: the pilot's switch in the air stops commanding, back on it holds, resume goes on climbing") {
+  Bench b;
+  take_off(b);
+  count_events(b.exec, EventKind::PilotTookOver);
+  b.health.serial_enabled = false;
+  const auto& off = b.step();
+  CHECK(off.phase == FlightPhase::PilotControl);
+  CHECK_FALSE(off.commanding);
+  CHECK(count_events(b.exec, EventKind::PilotTookOver) == 1);
+  // The pilot flies it somewhere else; a failsafe does not fire meanwhile.
+  b.est.position = Vector3d(3.0, 3.0, 1.6);
+  b.est.position_sigma = 2.0;
+  for (int i = 0; i < 100; ++i) CHECK_FALSE(b.step().commanding);
+  CHECK(b.exec.latched_failsafe() == FailsafeAction::None);
+  b.est.position_sigma = 0.03;
+  const char* why = nullptr;
+  CHECK_FALSE(b.exec.resume(b.now, b.est, &why));
+  CHECK_THAT(std::string(why), Contains("still off"));
+  // Switch back: it holds where the pilot left it until resume().
+  b.health.serial_enabled = true;
+  for (int i = 0; i < 200; ++i) {
+    const auto& hold = b.step();
+    REQUIRE(hold.phase == FlightPhase::PilotControl);
+    CHECK(hold.commanding);
+    CHECK(hold.setpoint.motors_on);
+    CHECK((hold.reference.position - Vector3d(3.0, 3.0, 1.6)).norm() < 1e-6);
+  }
+  REQUIRE(b.exec.resume(b.now, b.est));
+  // It was interrupted while taking off: it climbs again to the take-off height from where it is.
+  CHECK(b.exec.phase() == FlightPhase::TakingOff);
+  CHECK(b.exec.waypoint_index() == -1);
+  int steps = 0;
+  while (b.step().phase == FlightPhase::TakingOff && steps < 2000) ++steps;
+  CHECK(b.exec.phase() == FlightPhase::ToWaypoint);  // at the take-off height: on to the first waypoint
+  CHECK(b.exec.waypoint_index() == 0);
+}
+
+TEST_CASE("executive: the pilot's switch off on the floor abandons the take-off") {
+  Bench b;
+  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+  b.step();
+  b.health.serial_enabled = false;
+  CHECK(b.step().phase == FlightPhase::Disarmed);
+  CHECK_FALSE(b.exec.armed());
+}
+
+TEST_CASE("executive: the pilot lands and stops the motors: the flight ends disarmed") {
+  Bench b;
+  take_off(b);
+  b.health.serial_enabled = false;
+  b.step();
+  b.est.position.z() = 0.0;
+  b.health.motors_running = false;
+  CHECK(b.step().phase == FlightPhase::Disarmed);
+}
+
+TEST_CASE("executive: a land request lands from the air, disarms on the floor, and waits for resume under the pilot") {
+  SECTION("in the air") {
+    Bench b;
+    take_off(b);
+    REQUIRE(b.exec.request_land(b.now, b.est));
+    CHECK(b.exec.phase() == FlightPhase::Landing);
+    CHECK_FALSE(b.exec.request_land(b.now, b.est));  // already landing
+  }
+  SECTION("armed on the floor") {
+    Bench b;
+    REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+    b.step();
+    REQUIRE(b.exec.request_land(b.now, b.est));
+    CHECK(b.exec.phase() == FlightPhase::Disarmed);
+  }
+  SECTION("idle") {
+    Bench b;
+    CHECK_FALSE(b.exec.request_land(b.now, b.est));
+  }
+  SECTION("under the pilot") {
+    Bench b;
+    take_off(b);
+    b.health.serial_enabled = false;
+    b.step();
+    REQUIRE(b.exec.request_land(b.now, b.est));
+    CHECK(b.exec.phase() == FlightPhase::PilotControl);
+    b.health.serial_enabled = true;
+    b.step();
+    REQUIRE(b.exec.resume(b.now, b.est));
+    CHECK(b.exec.phase() == FlightPhase::Landing);
+  }
+}
