@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "control/position/low_level_commander.hpp"
 #include "control/position/vehicle_estimate.hpp"
 
 namespace control {
@@ -74,6 +75,19 @@ inline AttitudeThrustSetpoint from_ctrl_input(const CtrlInputValues& v) {
   sp.thrust = static_cast<double>(v.thrust) / kThrustMax;
   sp.motors_on = v.thrust > 0;
   return sp;
+}
+
+// A low-level command on the wire: the setpoint, or one of the motor stick
+// commands (thrust zero, yaw full negative to start, full positive to stop,
+// centred for neutral), every axis enabled. Kind::None has no wire form.
+inline CtrlInputValues to_ctrl_input(const LowLevelCommand& c) {
+  using Kind = LowLevelCommand::Kind;
+  if (c.kind == Kind::Setpoint) return to_ctrl_input(c.setpoint);
+  CtrlInputValues out;
+  out.ctrl = asctec_scale::kCtrlAllAxes;
+  if (c.kind == Kind::StartStick) out.yaw = -asctec_scale::kStickMax;
+  if (c.kind == Kind::StopStick) out.yaw = asctec_scale::kStickMax;
+  return out;
 }
 
 }  // namespace control

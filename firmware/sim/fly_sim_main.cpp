@@ -39,7 +39,8 @@ void usage() {
                "               truth: simulated truth plus noise (default: truth)\n"
                "  --wind       mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n"
                "  --fault      position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,\n"
-               "               base-link-lost, battery-drain=CHARGE, laser-unplugged, tracker-lost (fusion);\n"
+               "               base-link-lost, battery-drain=CHARGE, pilot-takeover=SECONDS (the serial switch off,\n"
+               "               then the operator resumes), laser-unplugged, tracker-lost (fusion);\n"
                "               T seconds after the start\n";
 }
 
@@ -77,6 +78,9 @@ bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
     f.kind = K::LaserUnplugged;
   } else if (kind == "tracker-lost") {
     f.kind = K::TrackerLost;
+  } else if (kind == "pilot-takeover") {
+    f.kind = K::PilotTakeover;
+    if (eq == std::string::npos) f.value = 5.0;
   } else {
     return false;
   }

@@ -96,6 +96,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   hal::sim::SimulatedVehicle vehicle(cfg.vehicle, cfg.seed, 0);
   vehicle.place_on_floor(cfg.start_x, cfg.start_y, cfg.start_yaw);
   control::MissionExecutive exec(cfg.executive);
+  control::LowLevelCommander commander(cfg.commander);
   std::unique_ptr<FusionWorld> world;
   if (fused) world = std::make_unique<FusionWorld>(cfg, planned_path(mission, cfg));
 
@@ -118,7 +119,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   control::VehicleEstimate est;
   control::HealthInputs health;
   Eigen::Vector3d estimate_offset = Eigen::Vector3d::Zero();
-  std::vector<bool> jump_done(cfg.faults.size(), false);
+  std::vector<bool> jump_done(cfg.faults.size(), false);  // a one-off fault (jump, drain, resume) done
   std::uint32_t jumps = 0;
   std::uint32_t fused_resets = 0;
 
@@ -182,6 +183,19 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     if (!fused && est.height_valid) health.last_height_ns = now;
     if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) health.last_autopilot_ns = now;
     if (!active(cfg, Fault::Kind::BaseLinkLost, t_s)) health.last_base_ns = now;
+    // The safety pilot's switch, and the operator's resume after it came back.
+    for (std::size_t i = 0; i < cfg.faults.size(); ++i) {
+      const Fault& f = cfg.faults[i];
+      if (f.kind != Fault::Kind::PilotTakeover || t_s < f.at_s) continue;
+      const bool off = t_s < f.at_s + f.value;
+      if (off != !vehicle.serial_enabled()) vehicle.set_serial_enabled(!off, now);
+      if (!jump_done[i] && t_s >= f.at_s + f.value + cfg.resume_delay_s) {
+        jump_done[i] = true;  // the operator's one "continue"
+        exec.resume(now, est);
+      }
+    }
+    health.serial_enabled = vehicle.serial_enabled();
+    health.motors_running = vehicle.truth().motors_on;
   };
 
   make_estimate(t0);
@@ -211,8 +225,11 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     make_estimate(now);
     const control::ExecutiveOutput& out = exec.step(now, est, health);
     const double t_s = hal::to_seconds(now - t0);
-    if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) {
-      const control::CtrlInputValues w = control::to_ctrl_input(out.setpoint);
+    const bool link = !active(cfg, Fault::Kind::AutopilotLinkLost, t_s);
+    const control::AutopilotReport ll{link, vehicle.serial_enabled(), vehicle.truth().motors_on};
+    const control::LowLevelCommand cmd = commander.step(now, out.setpoint, out.commanding, ll);
+    if (link && cmd.kind != control::LowLevelCommand::Kind::None) {
+      const control::CtrlInputValues w = control::to_ctrl_input(cmd);
       vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
     }
     const hal::sim::TruthState& truth = vehicle.truth();
@@ -315,6 +332,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   result.latched_reasons = exec.latched_reasons();
   result.tracking_rms = err_n ? std::sqrt(err_sq_sum / static_cast<double>(err_n)) : 0;
   result.captures = exec.captures_requested();
+  result.commander = commander.counters();
   if (e_n > 0) {
     result.estimate_error_xy_rms = std::sqrt(exy_sq / static_cast<double>(e_n));
     result.estimate_error_z_rms = std::sqrt(ez_sq / static_cast<double>(e_n));

@@ -26,6 +26,7 @@
 
 #include "control/mission/mission_executive.hpp"
 #include "control/position/asctec_command.hpp"
+#include "control/position/low_level_commander.hpp"
 #include "estimation/fusion/fusion_types.hpp"
 #include "firmware/sim/sim_sensors.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
@@ -39,11 +40,12 @@ struct Fault {
   enum class Kind {
     PositionLost, PositionDegraded, HeightLost, AutopilotLinkLost, BaseLinkLost, BatteryDrain, EstimatorJump,
     LaserUnplugged, TrackerLost,
+    PilotTakeover,  // the safety pilot's serial switch off for `value` seconds; the operator resumes after
   };
   Kind kind = Kind::PositionLost;
   double at_s = 0;  // after the start of the mission
   Eigen::Vector3d jump = Eigen::Vector3d::Zero();  // EstimatorJump: the estimate's jump [m]
-  double value = 0;  // PositionDegraded: sigma [m]; BatteryDrain: new state of charge
+  double value = 0;  // PositionDegraded: sigma [m]; BatteryDrain: new state of charge; PilotTakeover: [s]
 };
 
 enum class Estimator { truth_plus_noise, fusion };
@@ -56,6 +58,8 @@ struct SimFlightConfig {
   std::optional<estimation::fusion::FusionConfig> fusion;
   double estimation_rate_hz = 100;  // fusion: the estimation loop's rate
   control::ExecutiveConfig executive;
+  control::LowLevelCommanderConfig commander;
+  double resume_delay_s = 1.0;  // PilotTakeover: the operator resumes this long after the switch is back
   hal::sim::SimVehicleConfig vehicle;
   std::uint64_t seed = 1;
   double rate_hz = 200;
@@ -112,6 +116,7 @@ struct FlightResult {
   double max_attitude_command_step = 0;
   std::uint64_t control_cycles = 0;
   std::uint32_t captures = 0;
+  control::LowLevelCommanderCounters commander;  // motor starts and stops as the ARM7 confirmed them
 
   Estimator estimator = Estimator::truth_plus_noise;
   // Estimate minus truth while airborne [m]: horizontal and vertical, rms and max.

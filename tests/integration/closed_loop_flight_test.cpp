@@ -271,3 +271,29 @@ TEST_CASE("flight: the example missions in firmware/missions load, the good ones
              Contains("waypoint 1: field 'z'"));
   CHECK_FALSE(load_mission_file(MAV_MISSIONS_DIR "/no_such_file.json").ok);
 }
+
+TEST_CASE("flight: the motors start and stop with the ARM7's stick sequences, confirmed by the vehicle") {
+  const FlightResult r = firmware::sim::fly(survey(), firmware::sim::default_config());
+  check_ended_safe(r);
+  CHECK(r.commander.starts == 1);
+  CHECK(r.commander.stops == 1);
+  CHECK(r.commander.start_failures == 0);
+  CHECK(r.commander.stopped_under_us == 0);
+}
+
+TEST_CASE("flight: the safety pilot takes over mid-mission, hands back, and the operator resumes: mission completed") {
+  const Mission m = long_leg();
+  const FlightResult r = firmware::sim::fly(m, with_fault(Fault::Kind::PilotTakeover, 12.0, 6.0));
+  check_ended_safe(r);
+  CHECK(r.latched == FailsafeAction::None);
+  CHECK(has_event(r, EventKind::PilotTookOver));
+  CHECK(has_event(r, EventKind::PilotReleased));
+  CHECK(has_event(r, EventKind::Resumed));
+  // Every waypoint still reached and held after the interruption.
+  for (std::size_t i = 0; i < m.waypoints.size(); ++i) {
+    INFO("waypoint " << i);
+    CHECK(r.waypoint_error_max[i] >= 0);
+  }
+  CHECK(r.commander.withheld_cycles >= 6 * 200 - 2);  // nothing sent while the switch was off
+  CHECK(r.commander.starts == 1);  // no second start in the air
+}

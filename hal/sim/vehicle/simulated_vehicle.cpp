@@ -73,9 +73,19 @@ double SimulatedVehicle::gaussian() {
 }
 
 void SimulatedVehicle::command(const CtrlInput& c, TimeNs t) {
+  if (!serial_enabled_) return;  // the ARM7 obeys the RC only
   cmd_ = c;
   last_cmd_t_ = t;
   ever_commanded_ = true;
+}
+
+void SimulatedVehicle::set_serial_enabled(bool on, TimeNs t) {
+  if (on == serial_enabled_) return;
+  serial_enabled_ = on;
+  // Switched back: the link's silence while the pilot flew is no timeout.
+  if (on) last_cmd_t_ = t;
+  cmd_ = CtrlInput{};
+  motor_stick_held_s_ = 0;
 }
 
 double SimulatedVehicle::hover_fraction() const {
@@ -132,7 +142,8 @@ void SimulatedVehicle::substep(double dt) {
 
   // --- the ARM7: targets from the command, or its own emergency descent ---
   double roll_target = 0, pitch_target = 0, yaw_rate_target = 0, thrust_target = 0;
-  const bool timed_out = ever_commanded_ && to_seconds(s_.t - last_cmd_t_) > ap.command_timeout_s;
+  const bool timed_out =
+      serial_enabled_ && ever_commanded_ && to_seconds(s_.t - last_cmd_t_) > ap.command_timeout_s;
   if (timed_out && s_.motors_on) s_.emergency = true;
   const double v_scale = (v_loaded_ / cfg_.battery.v_nominal) * (v_loaded_ / cfg_.battery.v_nominal);
   const double thrust_max = af.max_thrust * v_scale;
@@ -145,13 +156,31 @@ void SimulatedVehicle::substep(double dt) {
       if (emergency_ground_s_ > 1.0) s_.motors_on = false;
     }
     if (!s_.motors_on) thrust_target = 0;
+  } else if (!serial_enabled_) {
+    // The safety pilot: level, hold the height.
+    const double a = 4.0 * (0.0 - s_.velocity.z());
+    thrust_target = s_.motors_on ? std::clamp(af.mass * (kG + a), 0.0, thrust_max) : 0;
   } else {
     roll_target = ap.roll_sign * cmd_.roll / ap.angle_units_per_rad;
     pitch_target = ap.pitch_sign * cmd_.pitch / ap.angle_units_per_rad;
     yaw_rate_target = ap.yaw_sign * cmd_.yaw / ap.yaw_units_per_rad_s;
+    // Motor start and stop: the sticks, held, with neutral between two toggles.
+    const bool sticks = (cmd_.ctrl & 0x0C) == 0x0C && cmd_.thrust <= ap.motor_stick_thrust;
+    const bool toggle = sticks && (s_.motors_on ? cmd_.yaw >= ap.motor_stick_yaw : cmd_.yaw <= -ap.motor_stick_yaw);
+    if (std::abs(cmd_.yaw) < ap.motor_stick_yaw / 2) stick_was_neutral_ = true;
+    if (toggle && stick_was_neutral_) {
+      motor_stick_held_s_ += dt;
+      if (motor_stick_held_s_ >= ap.motor_stick_s) {
+        s_.motors_on = !s_.motors_on;
+        motor_stick_held_s_ = 0;
+        stick_was_neutral_ = false;
+      }
+    } else {
+      motor_stick_held_s_ = 0;
+    }
     const double frac = std::clamp(static_cast<double>(cmd_.thrust), 0.0, 4095.0) / 4095.0;
-    s_.motors_on = cmd_.thrust > 0 && (cmd_.ctrl & 0x08) != 0;
-    thrust_target = s_.motors_on ? frac * thrust_max : 0;
+    const bool thrust_enabled = (cmd_.ctrl & 0x08) != 0;
+    thrust_target = s_.motors_on ? std::max(thrust_enabled ? frac : 0.0, ap.idle_thrust_fraction) * thrust_max : 0;
   }
   s_.thrust += (thrust_target - s_.thrust) * std::min(1.0, dt / af.motor_tau);
 

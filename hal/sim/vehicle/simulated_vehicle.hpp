@@ -12,7 +12,13 @@
 //   rate limit) and yaw rate with a first-order lag. Without a command for
 //   command_timeout_s while flying it does what the AscTec autopilot does when
 //   the serial link goes quiet: levels and descends at a fixed rate on its own
-//   height sensor, and stops the motors on the floor.
+//   height sensor, and stops the motors on the floor. Its motors start and
+//   stop with the sticks, as from the RC (minimum thrust, yaw full negative
+//   to start, full positive to stop, held for motor_stick_s, neutral between
+//   two toggles); running motors at minimum thrust idle.
+// - The safety pilot's serial-enable switch (set_serial_enabled): while it is
+//   off the ARM7 ignores serial commands and the pilot flies; the pilot here
+//   levels the vehicle and holds its height.
 // - Linear drag against the air, which moves with the wind: a mean, scheduled
 //   gusts, and Ornstein-Uhlenbeck turbulence.
 // - The hold: an axis-aligned box, walls, ceiling and floor. Touching a wall or
@@ -58,6 +64,10 @@ struct AutopilotParams {
   double yaw_rate_tau = 0.1;        // [s]
   double command_timeout_s = 0.3;   // then the emergency descent
   double emergency_descent_rate = 0.5;  // [m/s]
+  double motor_stick_s = 0.25;        // a start or stop stick held this long toggles the motors
+  int motor_stick_yaw = 1900;         // |yaw| at or beyond this is the full stick
+  int motor_stick_thrust = 50;        // thrust at or below this is the minimum
+  double idle_thrust_fraction = 0.04; // running motors at minimum thrust
 };
 
 struct BatteryParams {
@@ -147,6 +157,9 @@ class SimulatedVehicle {
 
   // A command as received at time t (the simulated serial link's delivery).
   void command(const CtrlInput& c, TimeNs t);
+  // The safety pilot's serial-enable switch (on at the start).
+  void set_serial_enabled(bool on, TimeNs t);
+  bool serial_enabled() const { return serial_enabled_; }
   // Integrates to t in fixed sub-steps (a t in the past does nothing).
   void advance_to(TimeNs t);
 
@@ -180,6 +193,9 @@ class SimulatedVehicle {
   CtrlInput cmd_{};
   TimeNs last_cmd_t_ = -1;
   bool ever_commanded_ = false;
+  bool serial_enabled_ = true;
+  double motor_stick_held_s_ = 0;  // how long the current start/stop stick has been held
+  bool stick_was_neutral_ = true;  // since the last toggle
   double soc_;
   double v_loaded_;
   double current_ = 0;

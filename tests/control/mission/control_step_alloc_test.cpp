@@ -1,5 +1,6 @@
 // Proves that the control step (mission executive + reference generator +
-// position controller + failsafe) and the simulated vehicle's step touch no
+// position controller + failsafe + the low-level commander's motor
+// sequences) and the simulated vehicle's step touch no
 // heap after start-up, through a whole flight: take-off, waypoints with
 // captures, a failsafe, landing. The global allocation functions of this
 // program count every call.
@@ -7,6 +8,7 @@
 
 #include "control/mission/mission_executive.hpp"
 #include "control/position/asctec_command.hpp"
+#include "control/position/low_level_commander.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 #include "tests/support/allocation_counter.hpp"
 
@@ -17,6 +19,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   hal::sim::SimulatedVehicle vehicle(vcfg, 7);
   vehicle.place_on_floor(2, 2, 0);
   control::MissionExecutive exec(cfg);
+  control::LowLevelCommander commander;
   control::Mission mission;
   mission.takeoff_height = 1.5;
   mission.waypoints.push_back({4, 3, 2, 0.5, 1, true});
@@ -41,6 +44,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     health.last_height_ns = health.last_autopilot_ns = t;
     if (base_alive) health.last_base_ns = t;
     health.battery_voltage = m.battery_voltage;
+    health.motors_running = vehicle.truth().motors_on;
   };
   sense(now, true);
   REQUIRE(exec.start(mission, now, est, health).empty());  // may allocate (copies the mission)
@@ -55,8 +59,12 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     // The base station goes quiet after 14 s: warn, hold, and finally land here.
     sense(now, hal::to_seconds(now) < 15.0);
     const control::ExecutiveOutput& out = exec.step(now, est, health);
-    const control::CtrlInputValues w = control::to_ctrl_input(out.setpoint);
-    vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    const control::AutopilotReport ll{true, vehicle.serial_enabled(), vehicle.truth().motors_on};
+    const control::LowLevelCommand cmd = commander.step(now, out.setpoint, out.commanding, ll);
+    if (cmd.kind != control::LowLevelCommand::Kind::None) {
+      const control::CtrlInputValues w = control::to_ctrl_input(cmd);
+      vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    }
     while (exec.pop_event(e)) {
       captures += e.kind == control::EventKind::CaptureRequest;
       saw_failsafe |= e.kind == control::EventKind::Failsafe;
@@ -68,4 +76,5 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   CHECK(exec.phase() == control::FlightPhase::Disarmed);
   CHECK(captures >= 1);
   CHECK(saw_failsafe);
+  CHECK(commander.counters().starts == 1);
 }

@@ -5,6 +5,7 @@
 
 #include "control/mission/mission_executive.hpp"
 #include "control/position/asctec_command.hpp"
+#include "control/position/low_level_commander.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 
 namespace {
@@ -12,6 +13,7 @@ namespace {
 struct Flight {
   hal::sim::SimulatedVehicle vehicle{hal::sim::SimVehicleConfig{}, 3};
   control::MissionExecutive exec{control::ExecutiveConfig{}};
+  control::LowLevelCommander commander;
   control::VehicleEstimate est;
   control::HealthInputs health;
   hal::TimeNs now = hal::kNsPerS;
@@ -41,15 +43,22 @@ struct Flight {
     est.height = m.height;
     health.last_height_ns = health.last_autopilot_ns = health.last_base_ns = now;
     health.battery_voltage = 12.0;  // held: the benchmark must not end on a battery failsafe
+    health.motors_running = vehicle.truth().motors_on;
   }
   const control::ExecutiveOutput& control_step() { return exec.step(now, est, health); }
+  // The motor sequences and the CTRL_INPUT, as the image sends them.
+  void command(const control::ExecutiveOutput& out) {
+    const control::AutopilotReport ll{true, vehicle.serial_enabled(), vehicle.truth().motors_on};
+    const control::LowLevelCommand c = commander.step(now, out.setpoint, out.commanding, ll);
+    if (c.kind == control::LowLevelCommand::Kind::None) return;
+    const auto w = control::to_ctrl_input(c);
+    vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+  }
   void cycle() {
     now += period;
     vehicle.advance_to(now);
     sense();
-    const auto& out = control_step();
-    const auto w = control::to_ctrl_input(out.setpoint);
-    vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    command(control_step());
     control::MissionEvent e;
     while (exec.pop_event(e)) {
     }
@@ -68,8 +77,7 @@ void BM_ControlStep(benchmark::State& state) {
     const auto& out = f.control_step();
     benchmark::DoNotOptimize(out.setpoint.thrust);
     state.PauseTiming();
-    const auto w = control::to_ctrl_input(out.setpoint);
-    f.vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, f.now);
+    f.command(out);
     control::MissionEvent e;
     while (f.exec.pop_event(e)) {
     }

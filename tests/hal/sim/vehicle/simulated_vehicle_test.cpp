@@ -29,6 +29,16 @@ void hold_command(SimulatedVehicle& v, CtrlInput c, double seconds) {
   }
 }
 
+// The ARM7's motor start, as from the RC: minimum thrust, yaw full negative,
+// held; then neutral.
+void start_motors(SimulatedVehicle& v) {
+  CtrlInput c;
+  c.yaw = -2047;
+  c.ctrl = 0x0F;
+  hold_command(v, c, 0.5);
+  hold_command(v, CtrlInput{0, 0, 0, 0, 0x0F}, 0.1);
+}
+
 CtrlInput thrust_only(double fraction) {
   CtrlInput c;
   c.thrust = thrust_units(fraction);
@@ -40,6 +50,7 @@ CtrlInput thrust_only(double fraction) {
 TEST_CASE("sim vehicle: sits on the floor below hover thrust and lifts off above it") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(5, 5, 0);
+  start_motors(v);
   const double hover = v.hover_fraction();
   CHECK(hover == Approx(1.2 * 9.81 / 24.0).epsilon(0.15));  // about half of full thrust
   hold_command(v, thrust_only(hover * 0.9), 2.0);
@@ -54,6 +65,7 @@ TEST_CASE("sim vehicle: sits on the floor below hover thrust and lifts off above
 TEST_CASE("sim vehicle: roll follows the wire command with lag, wire sign as in control/position/asctec_command.hpp") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(10, 7, 0);
+  start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);  // airborne
   CtrlInput c = thrust_only(v.hover_fraction());
   c.roll = 229;  // 229 / 2293.578 = 0.0998 rad on the wire -> roll = -0.0998 in our frame
@@ -72,6 +84,7 @@ TEST_CASE("sim vehicle: roll follows the wire command with lag, wire sign as in 
 
 TEST_CASE("sim vehicle: attitude rate is limited (a full-stick step takes its time)") {
   SimulatedVehicle v(quiet(), 1);
+  start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.3), 1.0);
   CtrlInput c = thrust_only(v.hover_fraction() * 1.3);
   c.pitch = 2047;  // 0.89 rad
@@ -83,6 +96,7 @@ TEST_CASE("sim vehicle: attitude rate is limited (a full-stick step takes its ti
 
 TEST_CASE("sim vehicle: yaw rate follows with a first-order lag") {
   SimulatedVehicle v(quiet(), 1);
+  start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);
   CtrlInput c = thrust_only(v.hover_fraction());
   c.yaw = 460;  // ~1 rad/s
@@ -95,6 +109,7 @@ TEST_CASE("sim vehicle: yaw rate follows with a first-order lag") {
 TEST_CASE("sim vehicle: hitting a wall is detected once per contact and the vehicle stays inside") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(18.5, 7, 0);
+  start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);
   CtrlInput c = thrust_only(v.hover_fraction() * 1.02);
   c.pitch = 300;  // nose down: accelerate +x toward the x-max wall
@@ -108,6 +123,7 @@ TEST_CASE("sim vehicle: hitting a wall is detected once per contact and the vehi
 
 TEST_CASE("sim vehicle: a soft landing is ground contact, a drop is a floor collision") {
   SimulatedVehicle v(quiet(), 1);
+  start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.5);
   REQUIRE(v.truth().position.z() > 0.3);
   hold_command(v, thrust_only(v.hover_fraction() * 0.97), 15.0);  // gentle sink
@@ -125,6 +141,7 @@ TEST_CASE("sim vehicle: a soft landing is ground contact, a drop is a floor coll
 
 TEST_CASE("sim vehicle: without commands the autopilot levels, descends at its fixed rate and stops on the floor") {
   SimulatedVehicle v(quiet(), 1);
+  start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 2.5);
   REQUIRE(v.truth().position.z() > 1.5);
   // Silence: no more command() calls.
@@ -142,6 +159,7 @@ TEST_CASE("sim vehicle: drag makes a level vehicle drift with the mean wind") {
   cfg.disturbance.mean_wind = Eigen::Vector3d(1.5, 0, 0);
   SimulatedVehicle v(cfg, 1);
   v.place_on_floor(1, 7, 0);
+  start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.1), 1.0);
   hold_command(v, thrust_only(v.hover_fraction() * 1.01), 12.0);  // slightly up: never touches the floor
   REQUIRE_FALSE(v.truth().on_ground);
@@ -153,6 +171,7 @@ TEST_CASE("sim vehicle: the battery sags under load and its charge lowers the av
   SimVehicleConfig cfg = quiet();
   cfg.battery.capacity_ah = 0.2;  // a small pack, to see the discharge in seconds
   SimulatedVehicle v(cfg, 1);
+  start_motors(v);
   hold_command(v, thrust_only(0), 0.1);
   const double v_rest = v.battery_voltage();
   const double hover_full = v.hover_fraction();
@@ -169,6 +188,7 @@ TEST_CASE("sim vehicle: deterministic for a seed, different for another") {
   cfg.disturbance.turbulence_sigma = 0.5;
   auto run = [&](std::uint64_t seed) {
     SimulatedVehicle v(cfg, seed);
+    start_motors(v);
     hold_command(v, thrust_only(v.hover_fraction() * 1.1), 3.0);
     const auto m = v.measure();
     return Eigen::Vector3d(v.truth().position + m.position);
@@ -182,6 +202,7 @@ TEST_CASE("sim vehicle: measurement noise has the configured spread") {
   SimVehicleConfig cfg;
   cfg.disturbance.position_sigma = 0.05;
   SimulatedVehicle v(cfg, 9);
+  start_motors(v);
   double sum = 0, sum_sq = 0;
   const int n = 20000;
   for (int i = 0; i < n; ++i) {
@@ -192,4 +213,64 @@ TEST_CASE("sim vehicle: measurement noise has the configured spread") {
   const double mean = sum / n;
   CHECK(std::abs(mean) < 0.002);
   CHECK(std::sqrt(sum_sq / n - mean * mean) == Approx(0.05).epsilon(0.03));
+}
+
+TEST_CASE("sim vehicle: thrust alone does not start the motors; the start stick held for motor_stick_s does") {
+  SimulatedVehicle v(quiet(), 1);
+  v.place_on_floor(5, 5, 0);
+  hold_command(v, thrust_only(0.8), 1.0);
+  CHECK_FALSE(v.truth().motors_on);
+  CHECK(v.truth().on_ground);
+  CtrlInput start;
+  start.yaw = -2047;
+  start.ctrl = 0x0F;
+  hold_command(v, start, v.config().autopilot.motor_stick_s * 0.6);
+  CHECK_FALSE(v.truth().motors_on);  // not held long enough
+  hold_command(v, start, v.config().autopilot.motor_stick_s * 0.6);
+  CHECK(v.truth().motors_on);
+  // Running at minimum thrust: idle, still on the floor.
+  hold_command(v, CtrlInput{0, 0, 0, 0, 0x0F}, 0.5);
+  CHECK(v.truth().motors_on);
+  CHECK(v.truth().on_ground);
+  CHECK(v.truth().thrust > 0);
+}
+
+TEST_CASE("sim vehicle: the stop stick stops the motors, but only after the yaw stick came back to neutral") {
+  SimulatedVehicle v(quiet(), 1);
+  v.place_on_floor(5, 5, 0);
+  CtrlInput start;
+  start.yaw = -2047;
+  start.ctrl = 0x0F;
+  hold_command(v, start, 0.5);
+  REQUIRE(v.truth().motors_on);
+  CtrlInput stop = start;
+  stop.yaw = 2047;
+  hold_command(v, stop, 1.0);  // straight from full negative to full positive: not a toggle
+  CHECK(v.truth().motors_on);
+  hold_command(v, CtrlInput{0, 0, 0, 0, 0x0F}, 0.1);
+  hold_command(v, stop, 0.5);
+  CHECK_FALSE(v.truth().motors_on);
+}
+
+TEST_CASE("sim vehicle: with the pilot's switch off serial commands are ignored and the pilot holds the height") {
+  SimulatedVehicle v(quiet(), 1);
+  v.place_on_floor(5, 5, 0);
+  start_motors(v);
+  hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.5);
+  REQUIRE_FALSE(v.truth().on_ground);
+  hold_command(v, thrust_only(v.hover_fraction()), 1.0);
+  v.set_serial_enabled(false, v.truth().t);
+  const double z = v.truth().position.z();
+  // Full thrust and roll on the wire: ignored.
+  CtrlInput wild = thrust_only(1.0);
+  wild.roll = 2000;
+  hold_command(v, wild, 3.0);
+  CHECK(v.truth().position.z() == Approx(z).margin(0.3));
+  CHECK(std::abs(v.truth().roll) < 0.01);
+  CHECK_FALSE(v.truth().emergency);
+  // Back on after a silence longer than the command timeout: no emergency descent.
+  v.set_serial_enabled(true, v.truth().t);
+  hold_command(v, thrust_only(v.hover_fraction()), 1.0);
+  CHECK_FALSE(v.truth().emergency);
+  CHECK(v.truth().motors_on);
 }
