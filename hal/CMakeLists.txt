@@ -2,6 +2,7 @@
 mav_library(mav_hal
   SOURCES
     rate_executive.cpp
+    lockstep_schedule.cpp
     posix/monotonic_clock.cpp
     posix/realtime.cpp
   DEPS Threads::Threads)

@@ -5,6 +5,7 @@ mav_test(test_hal
     latency_histogram_test.cpp
     virtual_clock_test.cpp
     rate_executive_test.cpp
+    lockstep_schedule_test.cpp
   DEPS mav_hal
   LABELS lockfree)
 # Its own program: it replaces the global allocation functions.
