@@ -32,26 +32,25 @@ const char* to_string(AsctecFault f) noexcept {
 }
 
 namespace {
-constexpr hal::TimeNs kSlice = 10 * hal::kNsPerMs;  // longest wait: bounds command latency and stop()
 constexpr int kEstopRepeats = 3;
 }  // namespace
 
 AsctecLink::AsctecLink(hal::SerialPort& port, hal::Clock& clock, AsctecLinkConfig config, AsctecSinks sinks)
     : port_(port), clock_(clock), config_(std::move(config)), sinks_(sinks) {
   byte_time_ns_ = config_.baud > 0 ? 10 * hal::kNsPerS / static_cast<hal::TimeNs>(config_.baud) : 0;
+  poll_period_ = hal::period_from_hz(config_.poll_rate_hz);
+  next_open_ = clock_.now();
 }
 
 AsctecLink::~AsctecLink() { stop(); }
 
-void AsctecLink::start() {
-  if (thread_.joinable()) return;
-  stop_.store(false);
-  thread_ = std::thread([this] { run(); });
-}
-
-void AsctecLink::stop() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
+void AsctecLink::stop() noexcept {
+  thread_.stop();
+  if (port_.is_open()) port_.close();
+  sync_codec_counters();
+  open_ = false;
+  next_open_ = clock_.now();  // a later start() or step() opens at once
+  state_.store(AsctecLinkState::kStopped, std::memory_order_relaxed);
 }
 
 bool AsctecLink::send_command(const AttitudeCommand& c) noexcept {
@@ -72,142 +71,156 @@ AsctecLinkStatus AsctecLink::status() const noexcept {
   s.emergency_stops = estops_sent_.load(std::memory_order_relaxed);
   s.connects = connects_.load(std::memory_order_relaxed);
   s.last_ack_byte = last_ack_byte_.load(std::memory_order_relaxed);
-  for (std::size_t i = 0; i < kAsctecFaultCount; ++i) s.faults[i] = faults_[i].load(std::memory_order_relaxed);
-  for (std::size_t i = 0; i < kAsctecErrorCount; ++i) {
-    s.codec_errors[i] = codec_errors_[i].load(std::memory_order_relaxed);
-  }
+  s.faults = faults_.snapshot();
+  s.codec_errors = codec_errors_.snapshot();
   return s;
 }
 
-void AsctecLink::sync_codec_counters() noexcept {
-  for (std::size_t i = 0; i < kAsctecErrorCount; ++i) {
-    codec_errors_[i].store(static_cast<std::uint32_t>(decoder_.error_counts()[i]), std::memory_order_relaxed);
-  }
-}
-
-void AsctecLink::sleep_interruptibly(hal::TimeNs d) noexcept {
-  const hal::TimeNs end = clock_.now() + d;
-  for (hal::TimeNs now = clock_.now(); now < end && !stop_.load(std::memory_order_relaxed); now = clock_.now()) {
-    clock_.sleep_until(end - now > kSlice ? now + kSlice : end);
-  }
-}
-
-void AsctecLink::run() noexcept {
-  while (!stop_.load(std::memory_order_relaxed)) {
-    state_.store(AsctecLinkState::kOpening, std::memory_order_relaxed);
-    if (!port_.open(config_.path.c_str(), config_.baud).ok()) {
-      count(AsctecFault::kOpenFailed);
-      sleep_interruptibly(config_.reopen_period);
-      continue;
-    }
-    connects_.fetch_add(1, std::memory_order_relaxed);
-    session();
-    port_.close();
-    sync_codec_counters();
-    if (!stop_.load(std::memory_order_relaxed)) sleep_interruptibly(config_.reopen_period);
-  }
-  if (port_.is_open()) port_.close();
-  state_.store(AsctecLinkState::kStopped, std::memory_order_relaxed);
+DriverStatus AsctecLink::driver_status() const noexcept {
+  DriverStatus s;
+  const AsctecLinkState st = state_.load(std::memory_order_relaxed);
+  s.driver = "asctec";
+  s.state = to_string(st);
+  s.connected = st == AsctecLinkState::kAlive;
+  s.connects = connects_.load(std::memory_order_relaxed);
+  s.published = frames_.load(std::memory_order_relaxed);
+  s.last_message_ns = last_frame_ns_.load(std::memory_order_relaxed);
+  s.rate_hz = rate_.rate_hz();
+  faults_.fill(s.faults, s.fault_count, [](AsctecFault f) { return to_string(f); });
+  codec_errors_.fill(s.codec_errors, s.codec_error_count, [](AsctecError e) { return to_string(e); });
+  return s;
 }
 
 bool AsctecLink::write(const std::uint8_t* data, std::size_t n) noexcept {
   const hal::SerialResult r = port_.write_all(data, n, 50 * hal::kNsPerMs);
   if (r.ok()) return true;
   count(r.error == hal::SerialError::kDisconnected ? AsctecFault::kDisconnected : AsctecFault::kWriteFailed);
+  end_session();
   return false;
 }
 
-void AsctecLink::session() noexcept {
+void AsctecLink::open_port(hal::TimeNs now) noexcept {
+  state_.store(AsctecLinkState::kOpening, std::memory_order_relaxed);
+  if (!port_.open(config_.path.c_str(), config_.baud).ok()) {
+    count(AsctecFault::kOpenFailed);
+    next_open_ = now + config_.reopen_period;
+    return;
+  }
+  connects_.fetch_add(1, std::memory_order_relaxed);
+  open_ = true;
   decoder_.reset();
-  const hal::TimeNs period = hal::period_from_hz(config_.poll_rate_hz);
-  hal::TimeNs now = clock_.now();
-  hal::TimeNs next_poll = now;
-  hal::TimeNs last_frame = now;  // a grace period before the first answer
-  hal::TimeNs ack_deadline = 0;
-  bool ack_pending = false;
-  int estop_left = 0;
-  std::uint64_t poll_index = 0;
-  std::array<std::uint8_t, 512> rx{};
-  std::array<std::uint8_t, 32> tx{};
+  next_poll_ = now;
+  last_frame_ = now;  // a grace period before the first answer
+  ack_deadline_ = 0;
+  ack_pending_ = false;
+  estop_left_ = 0;
+  poll_index_ = 0;
+}
 
-  while (!stop_.load(std::memory_order_relaxed)) {
-    now = clock_.now();
-    if (estop_.exchange(false, std::memory_order_acq_rel)) {
-      estop_left = kEstopRepeats;
-      next_poll = now;  // send it now
-    }
-    if (now >= next_poll) {
-      if (estop_left > 0) {
-        --estop_left;
-        if (!write(tx.data(), encode_emergency_stop(tx.data()))) return;
-        estops_sent_.fetch_add(1, std::memory_order_relaxed);
-      }
-      const bool slow = config_.slow_divider <= 1 || poll_index % static_cast<std::uint64_t>(config_.slow_divider) == 0;
-      const std::uint16_t mask = static_cast<std::uint16_t>(config_.fast_mask | (slow ? config_.slow_mask : 0));
-      ++poll_index;
-      if (!write(tx.data(), encode_poll(mask, tx.data()))) return;
-      polls_.fetch_add(1, std::memory_order_relaxed);
-      next_poll += period;
-      if (next_poll <= now) next_poll = now + period;  // fell behind: no burst
-    }
-    // Commands: the newest one goes out as soon as the previous is settled.
-    if (!ack_pending) {
-      AttitudeCommand c;
-      bool have = false;
-      while (commands_.try_pop(c)) have = true;
-      if (have) {
-        if (rc_seen_.load(std::memory_order_relaxed) && !serial_enabled_.load(std::memory_order_relaxed)) {
-          count(AsctecFault::kCommandsRefused);  // sent anyway: the switch may be flipped any moment
-        }
-        if (!write(tx.data(), encode_ctrl_input(to_ctrl_input(c, config_.scale), tx.data()))) return;
-        commands_sent_.fetch_add(1, std::memory_order_relaxed);
-        ack_pending = true;
-        ack_deadline = now + config_.ack_timeout;
-      }
-    }
-    if (ack_pending && now > ack_deadline) {
-      count(AsctecFault::kAckTimeout);
-      ack_pending = false;
-    }
-    if (now - last_frame > config_.dead_after && state_.load(std::memory_order_relaxed) != AsctecLinkState::kDead) {
-      state_.store(AsctecLinkState::kDead, std::memory_order_relaxed);
-      count(AsctecFault::kLinkDead);
-    }
+void AsctecLink::end_session() noexcept {
+  port_.close();
+  sync_codec_counters();
+  open_ = false;
+  next_open_ = clock_.now() + config_.reopen_period;
+}
 
-    hal::TimeNs wait = next_poll - clock_.now();
-    if (wait > kSlice) wait = kSlice;
-    if (wait < 0) wait = 0;
-    const hal::SerialResult r = port_.read(rx.data(), rx.size(), wait);
-    if (!r.ok()) {
-      if (r.error == hal::SerialError::kTimeout) continue;
-      count(AsctecFault::kDisconnected);
+bool AsctecLink::send_due(hal::TimeNs now) noexcept {
+  if (estop_.exchange(false, std::memory_order_acq_rel)) {
+    estop_left_ = kEstopRepeats;
+    next_poll_ = now;  // send it now
+  }
+  if (now >= next_poll_) {
+    if (estop_left_ > 0) {
+      --estop_left_;
+      if (!write(tx_.data(), encode_emergency_stop(tx_.data()))) return false;
+      estops_sent_.fetch_add(1, std::memory_order_relaxed);
+    }
+    const bool slow = config_.slow_divider <= 1 || poll_index_ % static_cast<std::uint64_t>(config_.slow_divider) == 0;
+    const std::uint16_t mask = static_cast<std::uint16_t>(config_.fast_mask | (slow ? config_.slow_mask : 0));
+    ++poll_index_;
+    if (!write(tx_.data(), encode_poll(mask, tx_.data()))) return false;
+    polls_.fetch_add(1, std::memory_order_relaxed);
+    next_poll_ += poll_period_;
+    if (next_poll_ <= now) next_poll_ = now + poll_period_;  // fell behind: no burst
+  }
+  // Commands: the newest one goes out as soon as the previous is settled.
+  if (!ack_pending_) {
+    AttitudeCommand c;
+    bool have = false;
+    while (commands_.try_pop(c)) have = true;
+    if (have) {
+      if (rc_seen_.load(std::memory_order_relaxed) && !serial_enabled_.load(std::memory_order_relaxed)) {
+        count(AsctecFault::kCommandsRefused);  // sent anyway: the switch may be flipped any moment
+      }
+      if (!write(tx_.data(), encode_ctrl_input(to_ctrl_input(c, config_.scale), tx_.data()))) return false;
+      commands_sent_.fetch_add(1, std::memory_order_relaxed);
+      ack_pending_ = true;
+      ack_deadline_ = now + config_.ack_timeout;
+    }
+  }
+  if (ack_pending_ && now > ack_deadline_) {
+    count(AsctecFault::kAckTimeout);
+    ack_pending_ = false;
+  }
+  if (now - last_frame_ > config_.dead_after && state_.load(std::memory_order_relaxed) != AsctecLinkState::kDead) {
+    state_.store(AsctecLinkState::kDead, std::memory_order_relaxed);
+    count(AsctecFault::kLinkDead);
+  }
+  return true;
+}
+
+void AsctecLink::step(hal::TimeNs wait) noexcept {
+  const hal::TimeNs now = clock_.now();
+  if (!open_) {
+    if (now < next_open_) {
+      if (wait > 0) clock_.sleep_until(next_open_ - now < wait ? next_open_ : now + wait);
       return;
     }
-    const hal::TimeNs t_read = clock_.now();
-    for (std::size_t i = 0; i < r.bytes; ++i) {
-      // One byte can complete several events (after a bad frame the decoder
-      // re-scans the bytes that frame had taken).
-      for (AsctecEvent e = decoder_.feed(rx[i]); e != AsctecEvent::kNone; e = decoder_.next()) {
-        if (e == AsctecEvent::kFrame) {
-          // Measured when its first byte left the LL: back off the bytes
-          // behind it (not yet decoded, and still in this read) and the
-          // frame's own length on the wire.
-          const AsctecFrame& f = decoder_.frame();
-          const auto behind = static_cast<hal::TimeNs>(decoder_.pending() + (r.bytes - i - 1) + 11 + f.length);
-          on_frame(f, t_read - behind * byte_time_ns_);
-          last_frame = t_read;
-          state_.store(AsctecLinkState::kAlive, std::memory_order_relaxed);
-        } else if (e == AsctecEvent::kAck) {
-          last_ack_byte_.store(decoder_.ack(), std::memory_order_relaxed);
-          if (ack_pending) {
-            ack_pending = false;
-            acks_.fetch_add(1, std::memory_order_relaxed);
-          } else {
-            count(AsctecFault::kUnexpectedAck);
-          }
-        } else if (e == AsctecEvent::kError) {
-          sync_codec_counters();
+    open_port(now);
+    if (!open_) return;
+  }
+  if (!send_due(now)) return;
+  hal::TimeNs timeout = next_poll_ - clock_.now();
+  if (timeout > wait) timeout = wait;
+  if (timeout < 0) timeout = 0;
+  const hal::SerialResult r = port_.read(rx_.data(), rx_.size(), timeout);
+  if (!r.ok()) {
+    if (r.error == hal::SerialError::kTimeout) return;
+    count(AsctecFault::kDisconnected);
+    end_session();
+    return;
+  }
+  const hal::TimeNs t_read = clock_.now();
+  receive(rx_.data(), r.bytes, t_read);
+  rate_.update(t_read, frames_.load(std::memory_order_relaxed));
+}
+
+void AsctecLink::receive(const std::uint8_t* bytes, std::size_t n, hal::TimeNs t_read) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    // One byte can complete several events (after a bad frame the decoder
+    // re-scans the bytes that frame had taken).
+    for (AsctecEvent e = decoder_.feed(bytes[i]); e != AsctecEvent::kNone; e = decoder_.next()) {
+      if (e == AsctecEvent::kFrame) {
+        // Measured when its first byte left the LL: back off the bytes
+        // behind it (not yet decoded, and still in this read) and the
+        // frame's own length on the wire.
+        const AsctecFrame& f = decoder_.frame();
+        const auto behind = static_cast<hal::TimeNs>(decoder_.pending() + (n - i - 1) + 11 + f.length);
+        const hal::TimeNs t = t_read - behind * byte_time_ns_;
+        on_frame(f, t);
+        last_frame_ = t_read;
+        last_frame_ns_.store(t, std::memory_order_relaxed);
+        state_.store(AsctecLinkState::kAlive, std::memory_order_relaxed);
+      } else if (e == AsctecEvent::kAck) {
+        last_ack_byte_.store(decoder_.ack(), std::memory_order_relaxed);
+        if (ack_pending_) {
+          ack_pending_ = false;
+          acks_.fetch_add(1, std::memory_order_relaxed);
+        } else {
+          count(AsctecFault::kUnexpectedAck);
         }
+      } else if (e == AsctecEvent::kError) {
+        sync_codec_counters();
       }
     }
   }

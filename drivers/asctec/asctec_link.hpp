@@ -4,16 +4,25 @@
 // measurement time) for the fusion loop, sends attitude/thrust commands and
 // matches their acknowledgements, sends the emergency stop, and reports a dead
 // link, the pilot's serial switch being off, CRC errors and everything else it
-// drops, by reason. Recovers from a port that vanished. Own thread; stop()
-// returns within 100 ms.
+// drops, by reason. Recovers from a port that vanished.
+//
+// The one driver shape (drivers/README.md): step(wait) does one bounded pass
+// (open when due; or send what is due: emergency stop, poll, command; check
+// the ack and dead-link deadlines; one port read of at most `wait` and the
+// frames it completes) and returns; the poll rate, ack timeout, dead-link
+// time and reopen period are deadlines compared with clock.now(), never
+// sleeps. On the vehicle start() runs step(kPollSlice) on a DriverThread
+// (stop() returns within 100 ms); in lockstep the simulation advances its
+// virtual clock, steps the emulator and calls step(0).
 #include <array>
 #include <atomic>
 #include <cstdint>
 #include <string>
-#include <thread>
 
 #include "drivers/asctec/asctec_codec.hpp"
 #include "drivers/asctec/asctec_samples.hpp"
+#include "drivers/driver_status.hpp"
+#include "drivers/driver_thread.hpp"
 #include "hal/clock.hpp"
 #include "hal/serial_port.hpp"
 #include "hal/spsc_ring.hpp"
@@ -86,13 +95,22 @@ struct AsctecLinkStatus {
 
 class AsctecLink {
  public:
+  static constexpr hal::TimeNs kPollSlice = 10 * hal::kNsPerMs;  // the thread's longest wait: command latency, stop()
+
   AsctecLink(hal::SerialPort& port, hal::Clock& clock, AsctecLinkConfig config, AsctecSinks sinks);
   ~AsctecLink();
   AsctecLink(const AsctecLink&) = delete;
   AsctecLink& operator=(const AsctecLink&) = delete;
 
-  void start();
-  void stop();
+  // One pass of the state machine, waiting at most `wait` (in the port's read,
+  // never past the next poll, or before a reopen not due yet). step(0) never
+  // waits: lockstep.
+  void step(hal::TimeNs wait) noexcept;
+  // Its own thread: step(kPollSlice) until stop().
+  void start() { thread_.start([this] { step(kPollSlice); }); }
+  // Joins the thread (within 100 ms) if there is one, closes the port, state kStopped.
+  void stop() noexcept;
+  bool running() const noexcept { return thread_.running(); }
 
   // From the control loop (one producer thread): queues a command, sent on the
   // link's next cycle. Wait-free; false if the queue is full.
@@ -101,20 +119,23 @@ class AsctecLink {
   // two poll cycles (it has no acknowledgement; LL_STATUS shows motors off).
   void emergency_stop() noexcept { estop_.store(true, std::memory_order_release); }
 
+  // Safe from any thread.
   AsctecLinkStatus status() const noexcept;
+  DriverStatus driver_status() const noexcept;
 
  private:
-  void run() noexcept;
-  void session() noexcept;  // one open port, until it is lost or stop
+  void open_port(hal::TimeNs now) noexcept;
+  void end_session() noexcept;  // close, reopen after reopen_period
+  bool send_due(hal::TimeNs now) noexcept;  // false: the session ended
+  void receive(const std::uint8_t* bytes, std::size_t n, hal::TimeNs t_read) noexcept;
   bool write(const std::uint8_t* data, std::size_t n) noexcept;
   void on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept;
   template <typename T>
   void publish(hal::SpscRing<T>* ring, const T& v) noexcept {
     if (ring != nullptr && !ring->try_push(v)) count(AsctecFault::kRingFull);
   }
-  void count(AsctecFault f) noexcept { faults_[static_cast<std::size_t>(f)].fetch_add(1, std::memory_order_relaxed); }
-  void sync_codec_counters() noexcept;
-  void sleep_interruptibly(hal::TimeNs d) noexcept;
+  void count(AsctecFault f) noexcept { faults_.count(f); }
+  void sync_codec_counters() noexcept { codec_errors_.mirror(decoder_.error_counts()); }
 
   hal::SerialPort& port_;
   hal::Clock& clock_;
@@ -123,8 +144,20 @@ class AsctecLink {
   AsctecDecoder decoder_;
   hal::SpscRing<AttitudeCommand> commands_{8};
   hal::TimeNs byte_time_ns_ = 0;  // one byte (10 bits) at the baud rate
+  hal::TimeNs poll_period_ = 0;
 
-  std::atomic<bool> stop_{false};
+  // The session (driver thread only).
+  bool open_ = false;
+  hal::TimeNs next_open_ = 0;
+  hal::TimeNs next_poll_ = 0;
+  hal::TimeNs last_frame_ = 0;
+  hal::TimeNs ack_deadline_ = 0;
+  bool ack_pending_ = false;
+  int estop_left_ = 0;
+  std::uint64_t poll_index_ = 0;
+  std::array<std::uint8_t, 512> rx_{};
+  std::array<std::uint8_t, 32> tx_{};
+
   std::atomic<bool> estop_{false};
   std::atomic<AsctecLinkState> state_{AsctecLinkState::kStopped};
   std::atomic<bool> serial_enabled_{false};
@@ -136,9 +169,11 @@ class AsctecLink {
   std::atomic<std::uint64_t> estops_sent_{0};
   std::atomic<std::uint32_t> connects_{0};
   std::atomic<std::uint8_t> last_ack_byte_{0};
-  std::array<std::atomic<std::uint32_t>, kAsctecFaultCount> faults_{};
-  std::array<std::atomic<std::uint32_t>, kAsctecErrorCount> codec_errors_{};
-  std::thread thread_;
+  alignas(8) std::atomic<hal::TimeNs> last_frame_ns_{0};
+  ReasonCounters<AsctecFault> faults_;
+  ReasonCounters<AsctecError> codec_errors_;
+  RateMeter rate_;
+  DriverThread thread_;  // last: joined before the rest goes
 };
 
 }  // namespace drivers::asctec

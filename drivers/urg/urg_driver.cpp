@@ -40,7 +40,6 @@ const char* to_string(UrgFault f) noexcept {
 }
 
 namespace {
-constexpr hal::TimeNs kSlice = 20 * hal::kNsPerMs;  // longest uninterrupted wait: bounds stop() latency
 constexpr double kTwoPi = 6.283185307179586;
 
 int parse_int(std::string_view s) noexcept {
@@ -56,19 +55,18 @@ UrgDriver::UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig c
   md_len_ = scip_encode_md(false, config_.first_step, config_.last_step, 1, 0, 0, md_command_.data(),
                            md_command_.size());
   if (md_len_ > 0) --md_len_;  // keep the body only; send() adds the LF
+  next_open_ = clock_.now();
 }
 
 UrgDriver::~UrgDriver() { stop(); }
 
-void UrgDriver::start() {
-  if (thread_.joinable()) return;
-  stop_.store(false);
-  thread_ = std::thread([this] { run(); });
-}
-
-void UrgDriver::stop() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
+void UrgDriver::stop() noexcept {
+  thread_.stop();
+  if (port_.is_open()) port_.close();
+  sync_codec_counters();
+  phase_ = Phase::kClosed;
+  next_open_ = clock_.now();  // a later start() or step() opens at once
+  state_.store(UrgState::kStopped, std::memory_order_relaxed);
 }
 
 UrgStatus UrgDriver::status() const noexcept {
@@ -76,61 +74,114 @@ UrgStatus UrgDriver::status() const noexcept {
   s.state = state_.load(std::memory_order_relaxed);
   s.scans = scans_.load(std::memory_order_relaxed);
   s.connects = connects_.load(std::memory_order_relaxed);
-  for (std::size_t i = 0; i < kUrgFaultCount; ++i) s.faults[i] = faults_[i].load(std::memory_order_relaxed);
-  for (std::size_t i = 0; i < kScipErrorCount; ++i) {
-    s.codec_errors[i] = codec_errors_[i].load(std::memory_order_relaxed);
-  }
+  s.faults = faults_.snapshot();
+  s.codec_errors = codec_errors_.snapshot();
   s.last_scan_ns = last_scan_ns_.load(std::memory_order_relaxed);
   s.clock_offset_ns = clock_offset_ns_.load(std::memory_order_relaxed);
   s.clock_drift_ppm = static_cast<double>(clock_drift_ppm_.load(std::memory_order_relaxed));
   return s;
 }
 
-void UrgDriver::sync_codec_counters() noexcept {
-  for (std::size_t i = 0; i < kScipErrorCount; ++i) {
-    codec_errors_[i].store(static_cast<std::uint32_t>(decoder_.error_counts()[i]), std::memory_order_relaxed);
-  }
+DriverStatus UrgDriver::driver_status() const noexcept {
+  DriverStatus s;
+  const UrgState st = state_.load(std::memory_order_relaxed);
+  s.driver = "urg";
+  s.state = to_string(st);
+  s.connected = st == UrgState::kStreaming;
+  s.connects = connects_.load(std::memory_order_relaxed);
+  s.published = scans_.load(std::memory_order_relaxed);
+  s.last_message_ns = last_scan_ns_.load(std::memory_order_relaxed);
+  s.rate_hz = rate_.rate_hz();
+  faults_.fill(s.faults, s.fault_count, [](UrgFault f) { return to_string(f); });
+  codec_errors_.fill(s.codec_errors, s.codec_error_count, [](ScipError e) { return to_string(e); });
+  return s;
 }
 
-void UrgDriver::sleep_interruptibly(hal::TimeNs duration) noexcept {
-  const hal::TimeNs end = clock_.now() + duration;
-  for (hal::TimeNs now = clock_.now(); now < end && !stop_.load(std::memory_order_relaxed); now = clock_.now()) {
-    clock_.sleep_until(end - now > kSlice ? now + kSlice : end);
+std::string_view UrgDriver::body_of(Command c) const noexcept {
+  switch (c) {
+    case Command::kQt: return "QT";
+    case Command::kScip2: return "SCIP2.0";
+    case Command::kVv: return "VV";
+    case Command::kPp: return "PP";
+    case Command::kIi: return "II";
+    case Command::kBm: return "BM";
+    case Command::kMd: return {md_command_.data(), md_len_};
   }
+  return {};
 }
 
-void UrgDriver::run() noexcept {
-  while (!stop_.load(std::memory_order_relaxed)) {
-    state_.store(UrgState::kOpening, std::memory_order_relaxed);
-    const hal::SerialResult r = port_.open(config_.path.c_str(), config_.baud);
-    if (!r.ok()) {
-      count(UrgFault::kOpenFailed);
-      sleep_interruptibly(config_.reopen_period);
-      continue;
+void UrgDriver::step(hal::TimeNs wait) noexcept {
+  const hal::TimeNs now = clock_.now();
+  if (phase_ == Phase::kClosed) {
+    if (now < next_open_) {
+      if (wait > 0) clock_.sleep_until(next_open_ - now < wait ? next_open_ : now + wait);
+      return;
     }
-    decoder_.reset();
-    lost_ = false;
-    rx_pos_ = rx_len_ = 0;
-    scan_clock_.reset();  // the sensor may have been power-cycled
-    if (handshake()) {
-      connects_.fetch_add(1, std::memory_order_relaxed);
-      stream();
+    open_port(now);
+    return;
+  }
+  const hal::TimeNs deadline =
+      phase_ == Phase::kStreaming ? last_scan_ + config_.scan_timeout : command_deadline_;
+  hal::TimeNs timeout = deadline - now < wait ? deadline - now : wait;
+  if (timeout < 0) timeout = 0;
+  const hal::SerialResult r = port_.read(rx_.data(), rx_.size(), timeout);
+  if (r.ok()) {
+    rx_time_ = clock_.now();
+    for (std::size_t i = 0; i < r.bytes && phase_ != Phase::kClosed; ++i) {
+      const ScipEvent e = decoder_.feed(rx_[i]);
+      if (e == ScipEvent::kReply) on_reply();
+      if (e == ScipEvent::kError) sync_codec_counters();
     }
-    if (!stop_.load(std::memory_order_relaxed) && port_.is_open() && !lost_) {
-      // Leave the device quiet (it may still be streaming), then let go.
-      send("QT");
-    }
-    port_.close();
-    sync_codec_counters();
-    const UrgState s = state_.load(std::memory_order_relaxed);
-    if (s == UrgState::kWrongModel || s == UrgState::kLaserFault) {
-      sleep_interruptibly(config_.model_retry_period);
+  } else if (r.error != hal::SerialError::kTimeout) {
+    count(UrgFault::kDisconnected);
+    lost_ = true;
+    end_session();
+    return;
+  }
+  rate_.update(clock_.now(), scans_.load(std::memory_order_relaxed));
+  if (phase_ == Phase::kClosed) return;
+  const hal::TimeNs after = clock_.now();
+  if (phase_ == Phase::kStreaming && after >= last_scan_ + config_.scan_timeout) {
+    count(UrgFault::kScanStall);
+    end_session();
+  } else if (phase_ == Phase::kCommand && after >= command_deadline_) {
+    count(UrgFault::kReplyTimeout);
+    // Quiet first is a courtesy: a device that does not answer QT may still talk SCIP2.0.
+    if (command_ == Command::kQt) {
+      begin(Command::kScip2);
     } else {
-      sleep_interruptibly(config_.reopen_period);
+      end_session();
     }
   }
-  if (port_.is_open()) port_.close();
-  state_.store(UrgState::kStopped, std::memory_order_relaxed);
+}
+
+void UrgDriver::open_port(hal::TimeNs now) noexcept {
+  state_.store(UrgState::kOpening, std::memory_order_relaxed);
+  const hal::SerialResult r = port_.open(config_.path.c_str(), config_.baud);
+  if (!r.ok()) {
+    count(UrgFault::kOpenFailed);
+    next_open_ = now + config_.reopen_period;
+    return;
+  }
+  decoder_.reset();
+  lost_ = false;
+  scan_clock_.reset();  // the sensor may have been power-cycled
+  state_.store(UrgState::kHandshake, std::memory_order_relaxed);
+  // Quiet first: a device left streaming answers QT after its scans.
+  begin(Command::kQt);
+}
+
+void UrgDriver::end_session() noexcept {
+  if (port_.is_open() && !lost_) {
+    // Leave the device quiet (it may still be streaming), then let go.
+    send("QT");
+  }
+  port_.close();
+  sync_codec_counters();
+  phase_ = Phase::kClosed;
+  const UrgState s = state_.load(std::memory_order_relaxed);
+  const bool retry_slowly = s == UrgState::kWrongModel || s == UrgState::kLaserFault;
+  next_open_ = clock_.now() + (retry_slowly ? config_.model_retry_period : config_.reopen_period);
 }
 
 bool UrgDriver::send(std::string_view body) noexcept {
@@ -146,44 +197,16 @@ bool UrgDriver::send(std::string_view body) noexcept {
   return true;
 }
 
-UrgDriver::Wait UrgDriver::next_reply(hal::TimeNs deadline) noexcept {
-  for (;;) {
-    while (rx_pos_ < rx_len_) {
-      const ScipEvent e = decoder_.feed(rx_[rx_pos_++]);
-      if (e == ScipEvent::kReply) return Wait::kReply;
-      if (e == ScipEvent::kError) sync_codec_counters();
-    }
-    if (stop_.load(std::memory_order_relaxed)) return Wait::kStop;
-    const hal::TimeNs now = clock_.now();
-    if (now >= deadline) return Wait::kTimeout;
-    const hal::TimeNs wait = deadline - now < kSlice ? deadline - now : kSlice;
-    const hal::SerialResult r = port_.read(rx_.data(), rx_.size(), wait);
-    if (r.ok()) {
-      rx_time_ = clock_.now();
-      rx_pos_ = 0;
-      rx_len_ = r.bytes;
-      continue;
-    }
-    if (r.error == hal::SerialError::kTimeout) continue;
-    count(UrgFault::kDisconnected);
-    lost_ = true;
-    return Wait::kLost;
-  }
-}
-
-UrgDriver::Wait UrgDriver::transact(std::string_view body, bool count_others) noexcept {
+void UrgDriver::begin(Command c) noexcept {
+  const std::string_view body = body_of(c);
+  command_ = c;
+  phase_ = Phase::kCommand;
   decoder_.expect_echo(body);
-  if (!send(body)) return Wait::kLost;
-  const hal::TimeNs deadline = clock_.now() + config_.reply_timeout;
-  for (;;) {
-    const Wait w = next_reply(deadline);
-    if (w != Wait::kReply) {
-      if (w == Wait::kTimeout) count(UrgFault::kReplyTimeout);
-      return w;
-    }
-    if (decoder_.reply().echo_view() == body) return Wait::kReply;
-    if (count_others) count(UrgFault::kUnexpectedReply);
+  if (!send(body)) {
+    end_session();
+    return;
   }
+  command_deadline_ = clock_.now() + config_.reply_timeout;
 }
 
 bool UrgDriver::check_model(const ScipReply& pp) noexcept {
@@ -198,92 +221,98 @@ bool UrgDriver::check_model(const ScipReply& pp) noexcept {
   return ok;
 }
 
-bool UrgDriver::handshake() noexcept {
-  state_.store(UrgState::kHandshake, std::memory_order_relaxed);
-  // Quiet first: a device left streaming answers QT after its scans.
-  if (transact("QT", false) == Wait::kLost) return false;
-  if (transact("SCIP2.0", true) != Wait::kReply) return false;
-  {
-    const std::string_view st = decoder_.reply().status_view();
-    if (st != "0" && st != "00" && st != "0E") {
-      count(UrgFault::kCommandRefused);
-      return false;
-    }
+void UrgDriver::on_reply() noexcept {
+  const ScipReply& r = decoder_.reply();
+  if (phase_ == Phase::kStreaming) {
+    on_stream_reply(r);
+  } else if (phase_ == Phase::kCommand) {
+    on_command_reply(r);
   }
-  if (transact("VV", true) != Wait::kReply) return false;
-  if (decoder_.reply().status_view() != "00") {
-    count(UrgFault::kCommandRefused);
-    return false;
-  }
-  if (transact("PP", true) != Wait::kReply) return false;
-  if (decoder_.reply().status_view() != "00") {
-    count(UrgFault::kCommandRefused);
-    return false;
-  }
-  if (!check_model(decoder_.reply())) {
-    count(UrgFault::kWrongModel);
-    state_.store(UrgState::kWrongModel, std::memory_order_relaxed);
-    return false;
-  }
-  if (transact("II", true) != Wait::kReply) return false;
-  if (decoder_.reply().status_view() != "00") {
-    count(UrgFault::kCommandRefused);
-    return false;
-  }
-  if (transact("BM", true) != Wait::kReply) return false;
-  {
-    const int st = decoder_.reply().status_number();
-    if (st == 1) {
-      count(UrgFault::kLaserMalfunction);
-      state_.store(UrgState::kLaserFault, std::memory_order_relaxed);
-      return false;
-    }
-    if (st != 0 && st != 2) {
-      count(UrgFault::kCommandRefused);
-      return false;
-    }
-  }
-  const std::string_view md(md_command_.data(), md_len_);
-  if (transact(md, true) != Wait::kReply) return false;
-  if (decoder_.reply().status_view() != "00") {
-    count(UrgFault::kCommandRefused);
-    return false;
-  }
+}
+
+bool UrgDriver::refused(bool ok) noexcept {
+  if (ok) return false;
+  count(UrgFault::kCommandRefused);
+  end_session();
   return true;
 }
 
-void UrgDriver::stream() noexcept {
-  state_.store(UrgState::kStreaming, std::memory_order_relaxed);
-  const std::string_view md(md_command_.data(), md_len_);
-  hal::TimeNs last_scan = clock_.now();
-  for (;;) {
-    const Wait w = next_reply(last_scan + config_.scan_timeout);
-    if (w == Wait::kStop || w == Wait::kLost) return;
-    if (w == Wait::kTimeout) {
-      count(UrgFault::kScanStall);
+void UrgDriver::on_command_reply(const ScipReply& r) noexcept {
+  if (r.echo_view() != body_of(command_)) {
+    // A reply to another command (a scan of a device left streaming while we
+    // wait for QT is expected, not counted).
+    if (command_ != Command::kQt) count(UrgFault::kUnexpectedReply);
+    return;
+  }
+  const std::string_view st = r.status_view();
+  switch (command_) {
+    case Command::kQt:
+      begin(Command::kScip2);
+      return;
+    case Command::kScip2:
+      if (refused(st == "0" || st == "00" || st == "0E")) return;
+      begin(Command::kVv);
+      return;
+    case Command::kVv:
+      if (refused(st == "00")) return;
+      begin(Command::kPp);
+      return;
+    case Command::kPp:
+      if (refused(st == "00")) return;
+      if (!check_model(r)) {
+        count(UrgFault::kWrongModel);
+        state_.store(UrgState::kWrongModel, std::memory_order_relaxed);
+        end_session();
+        return;
+      }
+      begin(Command::kIi);
+      return;
+    case Command::kIi:
+      if (refused(st == "00")) return;
+      begin(Command::kBm);
+      return;
+    case Command::kBm: {
+      const int n = r.status_number();
+      if (n == 1) {
+        count(UrgFault::kLaserMalfunction);
+        state_.store(UrgState::kLaserFault, std::memory_order_relaxed);
+        end_session();
+        return;
+      }
+      if (refused(n == 0 || n == 2)) return;
+      begin(Command::kMd);
       return;
     }
-    const ScipReply& r = decoder_.reply();
-    if (r.echo_view() != md) {
-      count(UrgFault::kUnexpectedReply);
-      continue;
-    }
-    const int st = r.status_number();
-    if (st == 99) {
-      last_scan = clock_.now();
-      publish_scan(r, rx_time_);
-    } else if (st == 0) {
-      continue;  // a repeated start acknowledgement
-    } else if (st >= 21 && st <= 49) {
-      count(UrgFault::kDeviceStopped);
+    case Command::kMd:
+      if (refused(st == "00")) return;
+      connects_.fetch_add(1, std::memory_order_relaxed);
+      phase_ = Phase::kStreaming;
+      state_.store(UrgState::kStreaming, std::memory_order_relaxed);
+      last_scan_ = clock_.now();
       return;
-    } else if (st >= 50 && st <= 97) {
-      count(UrgFault::kHardwareError);
-      return;
-    } else {
-      count(UrgFault::kCommandRefused);
-      return;
-    }
+  }
+}
+
+void UrgDriver::on_stream_reply(const ScipReply& r) noexcept {
+  if (r.echo_view() != body_of(Command::kMd)) {
+    count(UrgFault::kUnexpectedReply);
+    return;
+  }
+  const int st = r.status_number();
+  if (st == 99) {
+    last_scan_ = rx_time_;
+    publish_scan(r, rx_time_);
+  } else if (st == 0) {
+    return;  // a repeated start acknowledgement
+  } else if (st >= 21 && st <= 49) {
+    count(UrgFault::kDeviceStopped);
+    end_session();
+  } else if (st >= 50 && st <= 97) {
+    count(UrgFault::kHardwareError);
+    end_session();
+  } else {
+    count(UrgFault::kCommandRefused);
+    end_session();
   }
 }
 

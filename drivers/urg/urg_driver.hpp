@@ -3,14 +3,22 @@
 // brings the scanner up (SCIP2.0, VV/PP/II with the model's parameters
 // checked, BM laser on, continuous MD), publishes every scan into a
 // hal::SpscRing, keeps the sensor clock mapped onto the host clock, and
-// recovers when the device disappears, stalls or stops. Runs on its own
-// thread; stop() returns within 100 ms.
+// recovers when the device disappears, stalls or stops.
+//
+// The one driver shape (drivers/README.md): step(wait) does one bounded piece
+// of work (open when due, or one port read of at most `wait` and the replies
+// it completes) and returns; every timeout, retry and reopen period is a
+// deadline compared with clock.now(), never a sleep. On the vehicle start()
+// runs step(kPollSlice) on a DriverThread (the port's read timeout paces it;
+// stop() returns within 100 ms); in lockstep the simulation advances its
+// virtual clock, steps the emulator and calls step(0).
 #include <array>
 #include <atomic>
 #include <cstdint>
 #include <string>
-#include <thread>
 
+#include "drivers/driver_status.hpp"
+#include "drivers/driver_thread.hpp"
 #include "drivers/urg/laser_scan.hpp"
 #include "drivers/urg/scan_clock.hpp"
 #include "drivers/urg/scip_codec.hpp"
@@ -92,6 +100,8 @@ struct UrgStatus {
 
 class UrgDriver {
  public:
+  static constexpr hal::TimeNs kPollSlice = 20 * hal::kNsPerMs;  // the thread's read timeout: bounds stop()
+
   // port, clock and out must outlive the driver. clock should be the real
   // monotonic clock when port is a real tty (the port's timeouts are real time).
   UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config, hal::SpscRing<LaserScan>& out);
@@ -99,28 +109,34 @@ class UrgDriver {
   UrgDriver(const UrgDriver&) = delete;
   UrgDriver& operator=(const UrgDriver&) = delete;
 
-  void start();
-  // Asks the thread to stop and joins it (within 100 ms), closing the port.
-  void stop();
-  bool running() const noexcept { return thread_.joinable(); }
+  // One pass of the state machine, waiting at most `wait` (in the port's read,
+  // or before a reopen that is not due yet). step(0) never waits: lockstep.
+  void step(hal::TimeNs wait) noexcept;
+  // Its own thread: step(kPollSlice) until stop().
+  void start() { thread_.start([this] { step(kPollSlice); }); }
+  // Joins the thread (within 100 ms) if there is one, closes the port, state kStopped.
+  void stop() noexcept;
+  bool running() const noexcept { return thread_.running(); }
   // Safe from any thread.
   UrgStatus status() const noexcept;
+  DriverStatus driver_status() const noexcept;
 
  private:
-  enum class Wait : std::uint8_t { kReply, kTimeout, kLost, kStop };
-  void run() noexcept;
-  bool handshake() noexcept;  // false: close and retry
-  void stream() noexcept;
+  enum class Phase : std::uint8_t { kClosed, kCommand, kStreaming };
+  enum class Command : std::uint8_t { kQt, kScip2, kVv, kPp, kIi, kBm, kMd };
+  std::string_view body_of(Command c) const noexcept;
+  void open_port(hal::TimeNs now) noexcept;
+  void begin(Command c) noexcept;          // sends c and waits for its reply
+  void on_reply() noexcept;                // a reply completed by the decoder
+  void on_command_reply(const ScipReply& r) noexcept;
+  void on_stream_reply(const ScipReply& r) noexcept;
+  void end_session() noexcept;             // QT if it can, close, reopen later
   bool send(std::string_view body) noexcept;
-  // Waits for the reply whose echo is body; replies to other commands are
-  // dropped (counted when count_others).
-  Wait transact(std::string_view body, bool count_others) noexcept;
-  Wait next_reply(hal::TimeNs deadline) noexcept;
   bool check_model(const ScipReply& pp) noexcept;
   void publish_scan(const ScipReply& r, hal::TimeNs arrival) noexcept;
-  void count(UrgFault f) noexcept { faults_[static_cast<std::size_t>(f)].fetch_add(1, std::memory_order_relaxed); }
-  void sync_codec_counters() noexcept;
-  void sleep_interruptibly(hal::TimeNs duration) noexcept;
+  void count(UrgFault f) noexcept { faults_.count(f); }
+  void sync_codec_counters() noexcept { codec_errors_.mirror(decoder_.error_counts()); }
+  bool refused(bool ok) noexcept;  // !ok: counts kCommandRefused and ends the session
 
   hal::SerialPort& port_;
   hal::Clock& clock_;
@@ -133,22 +149,27 @@ class UrgDriver {
   std::size_t md_len_ = 0;
   std::array<std::uint32_t, kMaxScanSteps> values_{};
   std::array<std::uint8_t, 512> rx_{};
-  std::size_t rx_pos_ = 0;
-  std::size_t rx_len_ = 0;
   hal::TimeNs rx_time_ = 0;
   std::uint64_t sequence_ = 0;
   bool lost_ = false;  // the port reported the device gone: do not talk to it
 
-  std::atomic<bool> stop_{false};
+  // The state machine (driver thread only).
+  Phase phase_ = Phase::kClosed;
+  Command command_ = Command::kQt;
+  hal::TimeNs next_open_ = 0;         // kClosed: when to try the port again
+  hal::TimeNs command_deadline_ = 0;  // kCommand: reply due by then
+  hal::TimeNs last_scan_ = 0;         // kStreaming: a scan due by last_scan_ + scan_timeout
+
   std::atomic<UrgState> state_{UrgState::kStopped};
-  std::array<std::atomic<std::uint32_t>, kUrgFaultCount> faults_{};
-  std::array<std::atomic<std::uint32_t>, kScipErrorCount> codec_errors_{};
+  ReasonCounters<UrgFault> faults_;
+  ReasonCounters<ScipError> codec_errors_;
   std::atomic<std::uint64_t> scans_{0};
   std::atomic<std::uint32_t> connects_{0};
   alignas(8) std::atomic<hal::TimeNs> last_scan_ns_{0};
   alignas(8) std::atomic<hal::TimeNs> clock_offset_ns_{0};
   std::atomic<float> clock_drift_ppm_{0.0f};
-  std::thread thread_;
+  RateMeter rate_;
+  DriverThread thread_;  // last: joined before the rest goes
 };
 
 }  // namespace drivers::urg
