@@ -66,6 +66,10 @@ struct DriverStatus {
 // One line: "urg streaming up connects 1 published 412 (10.0/s) faults 2 [scan stall 1, ring full 1]
 // codec 1 [bad data sum 1]"; only non-zero reasons are listed. Returns the
 // length written (truncated to capacity - 1, always terminated). No allocation.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-truncation"  // truncating is the documented behaviour
+#endif
 inline std::size_t format_status(const DriverStatus& s, char* out, std::size_t capacity) noexcept {
   if (capacity == 0) return 0;
   std::size_t n = 0;
@@ -94,6 +98,9 @@ inline std::size_t format_status(const DriverStatus& s, char* out, std::size_t c
   list("codec", s.codec_errors, s.codec_error_count, s.total_codec_errors());
   return n;
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 // Counters indexed by a reason enum (E with a kCount member, or N given),
 // written by the driver's thread, read from any thread.

@@ -31,8 +31,37 @@ void DronecanNode::count_reject(RejectReason r) noexcept {
   counters_.rejected[static_cast<std::size_t>(r)].fetch_add(1, std::memory_order_relaxed);
 }
 
+DriverStatus DronecanNode::driver_status() const noexcept {
+  DriverStatus s;
+  const bool up = bus_up_.load(std::memory_order_relaxed);
+  s.driver = "dronecan";
+  s.state = up ? "open" : "closed";
+  s.connected = up;
+  s.connects = static_cast<std::uint32_t>(counters_.bus_opens.load(std::memory_order_relaxed));
+  s.published = counters_.battery_samples.load(std::memory_order_relaxed) +
+                counters_.range_samples.load(std::memory_order_relaxed);
+  s.last_message_ns = last_sample_ns_.load(std::memory_order_relaxed);
+  s.rate_hz = rate_.rate_hz();
+  const std::pair<const char*, const std::atomic<std::uint64_t>*> faults[] = {
+      {"bus error", &counters_.bus_errors},
+      {"send error", &counters_.send_errors},
+      {"ring full", &counters_.samples_dropped},
+      {"node offline", &counters_.nodes_went_offline},
+  };
+  for (const auto& [name, counter] : faults) {
+    s.faults[s.fault_count++] = NamedCount{name, counter->load(std::memory_order_relaxed)};
+  }
+  static_assert(kRejectReasonCount <= DriverStatus::kMaxReasons);
+  for (std::size_t r = 0; r < kRejectReasonCount; ++r) {
+    s.codec_errors[s.codec_error_count++] =
+        NamedCount{to_string(static_cast<RejectReason>(r)), counters_.rejected[r].load(std::memory_order_relaxed)};
+  }
+  return s;
+}
+
 void DronecanNode::bus_failed() noexcept {
   counters_.bus_errors.fetch_add(1, std::memory_order_relaxed);
+  bus_up_.store(false, std::memory_order_relaxed);
   bus_.close();
   next_open_ = clock_.now() + config_.reopen_period;
 }
@@ -100,6 +129,7 @@ void DronecanNode::handle_transfer(const Transfer& t) {
       s.state_of_health_pct = b.state_of_health_pct;
       s.status_flags = b.status_flags;
       counters_.battery_samples.fetch_add(1, std::memory_order_relaxed);
+      last_sample_ns_.store(s.time, std::memory_order_relaxed);
       if (!battery_.try_push(s)) counters_.samples_dropped.fetch_add(1, std::memory_order_relaxed);
       return;
     }
@@ -121,6 +151,7 @@ void DronecanNode::handle_transfer(const Transfer& t) {
       s.sensor_type = static_cast<std::uint8_t>(m.sensor_type);
       s.sensor_timestamp_us = m.timestamp_us;
       counters_.range_samples.fetch_add(1, std::memory_order_relaxed);
+      last_sample_ns_.store(s.time, std::memory_order_relaxed);
       if (!range_.try_push(s)) counters_.samples_dropped.fetch_add(1, std::memory_order_relaxed);
       return;
     }
@@ -162,6 +193,7 @@ void DronecanNode::step(hal::TimeNs wait) {
       return;
     }
     counters_.bus_opens.fetch_add(1, std::memory_order_relaxed);
+    bus_up_.store(true, std::memory_order_relaxed);
     const hal::CanFilter filters[] = {
         {static_cast<std::uint32_t>(kNodeStatusId) << 8, 0xFFFF80u, true},
         {static_cast<std::uint32_t>(kBatteryInfoId) << 8, 0xFFFF80u, true},
@@ -189,6 +221,8 @@ void DronecanNode::step(hal::TimeNs wait) {
     timeout = 0;
   }
   check_offline(clock_.now());
+  rate_.update(clock_.now(), counters_.battery_samples.load(std::memory_order_relaxed) +
+                                 counters_.range_samples.load(std::memory_order_relaxed));
 }
 
 }  // namespace drivers::dronecan

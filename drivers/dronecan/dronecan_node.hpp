@@ -6,10 +6,11 @@
 // away. Samples leave through SPSC rings; counters are atomics readable from
 // any thread.
 //
-// Two ways to run it: step() from the caller's own loop (deterministic with a
-// virtual clock and the virtual bus), or start()/stop() for a thread of its
-// own that blocks on the bus at most kPollSlice at a time, so stop() returns
-// within about that.
+// The one driver shape (drivers/README.md): step(wait) from the caller's own
+// loop (step(0) in lockstep: deterministic with a virtual clock and the
+// virtual bus), or start()/stop() for a DriverThread that blocks on the bus at
+// most kPollSlice at a time, so stop() returns within about that.
+// driver_status() gives the common snapshot every driver gives.
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -17,6 +18,7 @@
 
 #include "drivers/dronecan/dronecan_codec.hpp"
 #include "drivers/dronecan/dronecan_samples.hpp"
+#include "drivers/driver_status.hpp"
 #include "drivers/driver_thread.hpp"
 #include "hal/can_bus.hpp"
 #include "hal/clock.hpp"
@@ -77,6 +79,8 @@ class DronecanNode {
   hal::SpscRing<BatterySample>& battery_samples() noexcept { return battery_; }
   hal::SpscRing<RangeSample>& range_samples() noexcept { return range_; }
   const NodeCounters& counters() const noexcept { return counters_; }
+  // The common snapshot (any thread): published = battery + range samples.
+  DriverStatus driver_status() const noexcept;
   bool node_online(std::uint8_t node_id) const noexcept {
     return node_id <= kMaxNodeId && online_[node_id].load(std::memory_order_acquire);
   }
@@ -105,6 +109,9 @@ class DronecanNode {
   std::array<std::atomic<std::uint8_t>, kMaxNodeId + 1> health_of_{};
   std::array<hal::TimeNs, kMaxNodeId + 1> last_status_{};
   std::array<std::uint64_t, kRejectReasonCount> reassembler_seen_{};
+  std::atomic<bool> bus_up_{false};
+  alignas(8) std::atomic<hal::TimeNs> last_sample_ns_{0};
+  RateMeter rate_;
   std::atomic<std::uint8_t> health_{0};
   std::atomic<std::uint8_t> mode_{0};
   hal::TimeNs started_ = 0;

@@ -4,6 +4,15 @@
 
 namespace drivers::ueye {
 
+const char* to_string(CameraState s) noexcept {
+  switch (s) {
+    case CameraState::closed: return "closed";
+    case CameraState::streaming: return "streaming";
+    case CameraState::draining: return "draining";
+  }
+  return "?";
+}
+
 FrameHandle& FrameHandle::operator=(FrameHandle&& o) noexcept {
   if (this != &o) {
     release();
@@ -36,6 +45,29 @@ UeyeCamera::~UeyeCamera() {
   stop();
   process_returns();
   device_.close();
+}
+
+DriverStatus UeyeCamera::driver_status() const noexcept {
+  DriverStatus s;
+  const CameraState st = state();
+  s.driver = "ueye";
+  s.state = to_string(st);
+  s.connected = st == CameraState::streaming;
+  s.connects = static_cast<std::uint32_t>(counters_.opens.load(std::memory_order_relaxed));
+  s.published = counters_.frames_delivered.load(std::memory_order_relaxed);
+  s.last_message_ns = last_frame_ns_.load(std::memory_order_relaxed);
+  s.rate_hz = rate_.rate_hz();
+  const std::pair<const char*, const std::atomic<std::uint64_t>*> faults[] = {
+      {"dropped", &counters_.dropped},         {"corrupted", &counters_.corrupted},
+      {"consumer full", &counters_.consumer_full}, {"stall", &counters_.stalls},
+      {"stream restart", &counters_.stream_restarts}, {"reopen", &counters_.reopens},
+      {"open failed", &counters_.open_failures}, {"device lost", &counters_.device_lost},
+      {"control error", &counters_.control_errors},
+  };
+  for (const auto& [name, counter] : faults) {
+    s.faults[s.fault_count++] = NamedCount{name, counter->load(std::memory_order_relaxed)};
+  }
+  return s;  // no codec: V4L2 hands over whole frames
 }
 
 std::optional<FrameHandle> UeyeCamera::take_frame() noexcept {
@@ -105,6 +137,7 @@ void UeyeCamera::handle_frame(const hal::VideoFrame& f) noexcept {
   if (out_.try_push(v)) {
     ++outstanding_;
     counters_.frames_delivered.fetch_add(1, std::memory_order_relaxed);
+    last_frame_ns_.store(v.time, std::memory_order_relaxed);
   } else {
     counters_.consumer_full.fetch_add(1, std::memory_order_relaxed);
     device_.release(f.buffer_index);
@@ -129,6 +162,7 @@ void UeyeCamera::handle_frame(const hal::VideoFrame& f) noexcept {
 void UeyeCamera::step(hal::TimeNs wait) {
   process_returns();
   const hal::TimeNs now = clock_.now();
+  rate_.update(now, counters_.frames_delivered.load(std::memory_order_relaxed));
   switch (state()) {
     case CameraState::closed: {
       if (now < next_open_) {

@@ -12,8 +12,9 @@
 // is waited for, the device is closed and reopened (retried every
 // reopen_period while it is absent).
 //
-// Threads: the driver runs in step() (its own thread via start()/stop(), or
-// the caller's loop); exactly one consumer thread calls take_frame() and
+// Threads: the driver runs in step(wait) (the one driver shape of
+// drivers/README.md: its own DriverThread via start()/stop(), or the caller's
+// loop with step(0) in lockstep); exactly one consumer thread calls take_frame() and
 // releases handles. The hand-over both ways is lock-free SPSC rings. Every
 // handle must be released before the camera is destroyed.
 #include <atomic>
@@ -21,6 +22,7 @@
 #include <optional>
 #include <string>
 
+#include "drivers/driver_status.hpp"
 #include "drivers/driver_thread.hpp"
 #include "drivers/ueye/exposure_control.hpp"
 #include "hal/clock.hpp"
@@ -90,6 +92,7 @@ struct CameraConfig {
 };
 
 enum class CameraState : std::uint8_t { closed, streaming, draining };
+const char* to_string(CameraState s) noexcept;
 
 struct CameraCounters {
   std::atomic<std::uint64_t> frames{0};            // dequeued from the device
@@ -131,6 +134,8 @@ class UeyeCamera {
     return {exposure_ns_.load(std::memory_order_relaxed), gain_.load(std::memory_order_relaxed)};
   }
   const CameraCounters& counters() const noexcept { return counters_; }
+  // The common snapshot (any thread): published = frames delivered.
+  DriverStatus driver_status() const noexcept;
   hal::VideoError last_error() const noexcept { return last_error_.load(std::memory_order_relaxed); }
   const CameraConfig& config() const noexcept { return config_; }
 
@@ -152,6 +157,8 @@ class UeyeCamera {
   std::atomic<CameraState> state_{CameraState::closed};
   std::atomic<hal::TimeNs> exposure_ns_{0};
   std::atomic<std::int32_t> gain_{0};
+  alignas(8) std::atomic<hal::TimeNs> last_frame_ns_{0};
+  RateMeter rate_;
   std::atomic<hal::VideoError> last_error_{hal::VideoError::ok};
   ExposureSetting setting_{};
   hal::TimeNs period_ = 50 * hal::kNsPerMs;
