@@ -1,5 +1,6 @@
 #include "hal/sim/emulators/asctec/asctec_emulator.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 
@@ -39,15 +40,16 @@ long r(double v) { return std::lround(v); }
 }  // namespace
 
 AsctecEmulator::AsctecEmulator(std::string link_path, AsctecStateSource source)
-    : link_path_(std::move(link_path)), source_(std::move(source)) {}
+    : link_path_(std::move(link_path)), source_(std::move(source)), pty_io_(link_path_) {}
 
 AsctecEmulator::~AsctecEmulator() { stop(); }
 
 int AsctecEmulator::start() {
-  if (thread_.joinable()) return 0;
-  const int e = pty_.open(link_path_);
+  if (thread_.joinable() || lockstep_) return 0;
+  const int e = pty_io_.plug();
   if (e != 0) return e;
-  if (link_path_.empty()) link_path_ = pty_.slave_path();
+  link_path_ = pty_io_.path();
+  io_ = &pty_io_;
   boot_ = clock_.now();
   power_ups_.fetch_add(1);
   stop_.store(false);
@@ -58,7 +60,27 @@ int AsctecEmulator::start() {
 void AsctecEmulator::stop() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
-  pty_.hang_up();
+  pty_io_.unplug();  // only the pty is ours to remove: an attached link belongs to the caller
+}
+
+int AsctecEmulator::attach(DeviceSerial& link, TimeNs now) {
+  if (thread_.joinable()) return EBUSY;
+  const int e = link.plug();
+  if (e != 0) return e;
+  io_ = &link;
+  lockstep_ = true;
+  lockstep_now_ = now;
+  unplugged_until_ = stalled_until_ = 0;
+  cmd_len_ = 0;
+  boot_ = now;
+  power_ups_.fetch_add(1);
+  return 0;
+}
+
+void AsctecEmulator::step(TimeNs now) {
+  if (!lockstep_) return;
+  if (now > lockstep_now_) lockstep_now_ = now;
+  service(0);
 }
 
 AsctecReceivedCommand AsctecEmulator::last_command() const {
@@ -67,34 +89,47 @@ AsctecReceivedCommand AsctecEmulator::last_command() const {
 }
 
 void AsctecEmulator::write(const std::string& bytes) {
-  pty_.write_all(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), 50 * kNsPerMs);
+  io_->write(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
 }
 
 void AsctecEmulator::run() {
+  while (!stop_.load()) service(10 * kNsPerMs);
+}
+
+void AsctecEmulator::service(TimeNs wait) {
   std::uint8_t buf[256];
-  while (!stop_.load()) {
-    const TimeNs d = disconnect_.exchange(0);
-    if (d > 0) {
-      pty_.hang_up();
-      if (!clock_.sleep_for(d, stop_)) break;
-      pty_.open(link_path_);
-      cmd_len_ = 0;
-      boot_ = clock_.now();
-      power_ups_.fetch_add(1);
-      continue;
+  if (unplugged_until_ > 0) {
+    const TimeNs now = time_now();
+    if (now < unplugged_until_) {
+      if (wait > 0) clock_.sleep_until(unplugged_until_ - now < wait ? unplugged_until_ : now + wait, stop_);
+      return;
     }
-    const TimeNs s = stall_.exchange(0);
-    if (s > 0) {
-      const TimeNs until = clock_.now() + s;
-      while (!stop_.load() && clock_.now() < until) {
-        pty_.read_some(buf, sizeof buf, EmulatorClock::kSlice);  // what arrives now is lost
-      }
-      continue;
-    }
-    const long n = pty_.read_some(buf, sizeof buf, 10 * kNsPerMs);
-    const TimeNs now = clock_.now();
-    for (long i = 0; i < n; ++i) on_byte(buf[i], now);
+    unplugged_until_ = 0;
+    io_->plug();
+    cmd_len_ = 0;
+    boot_ = time_now();
+    power_ups_.fetch_add(1);
+    return;
   }
+  const TimeNs d = disconnect_.exchange(0);
+  if (d > 0) {
+    io_->unplug();
+    unplugged_until_ = time_now() + d;
+    return;
+  }
+  const TimeNs s = stall_.exchange(0);
+  if (s > 0) stalled_until_ = time_now() + s;
+  if (stalled_until_ > 0) {
+    if (time_now() < stalled_until_) {
+      const TimeNs slice = wait < EmulatorClock::kSlice ? wait : EmulatorClock::kSlice;
+      io_->read(buf, sizeof buf, slice);  // what arrives now is lost
+      return;
+    }
+    stalled_until_ = 0;
+  }
+  const long n = io_->read(buf, sizeof buf, wait);
+  const TimeNs now = time_now();
+  for (long i = 0; i < n; ++i) on_byte(buf[i], now);
 }
 
 void AsctecEmulator::on_byte(std::uint8_t b, TimeNs now) {

@@ -8,6 +8,11 @@
 //
 // Its own implementation of the protocol (not the driver's codec), so round
 // trips check the codec against a second reading of the specification.
+//
+// Two ways to run it, one device logic: start()/stop() on a pseudo-terminal
+// with its own thread on real time (the vehicle's path), or attach() to a
+// DeviceSerial (hal/sim/serial/serial_link.hpp) and step(now) from a
+// simulation loop on a virtual clock: no thread, no wait, deterministic.
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -16,8 +21,9 @@
 #include <string>
 #include <thread>
 
-#include "hal/posix/serial/pty_pair.hpp"
 #include "hal/sim/emulators/emulator_clock.hpp"
+#include "hal/sim/emulators/pty_device_serial.hpp"
+#include "hal/sim/serial/device_serial.hpp"
 #include "hal/time.hpp"
 
 namespace hal::sim {
@@ -56,6 +62,14 @@ class AsctecEmulator {
   void stop();  // within 100 ms
   const std::string& path() const noexcept { return link_path_; }
 
+  // Lockstep: the LL powers up at `now` on `link` (which must outlive it);
+  // no pty, no thread. Returns 0 or the errno of link.plug().
+  int attach(DeviceSerial& link, TimeNs now);
+  // One pass at time `now` (non-decreasing): answers what the host sent and
+  // carries out the faults asked for (a disconnect unplugs the link and
+  // plugs it back when its time is up). Never waits.
+  void step(TimeNs now);
+
   // --- faults on demand ---
   void corrupt_crcs(int frames) noexcept { corrupt_.fetch_add(frames); }
   void truncate_frames(int frames) noexcept { truncate_.fetch_add(frames); }  // cut, rest lost
@@ -78,6 +92,8 @@ class AsctecEmulator {
 
  private:
   void run();
+  void service(TimeNs wait);  // one pass; waits at most `wait` (the thread's pacing, 0 in lockstep)
+  TimeNs time_now() const noexcept { return lockstep_ ? lockstep_now_ : clock_.now(); }
   void on_byte(std::uint8_t b, TimeNs now);
   void answer_poll(std::uint16_t mask, TimeNs now);
   void on_ctrl_input(const std::uint8_t* p);
@@ -86,10 +102,15 @@ class AsctecEmulator {
 
   std::string link_path_;
   AsctecStateSource source_;
-  posix::PtyPair pty_;
+  PtyDeviceSerial pty_io_;
+  DeviceSerial* io_ = nullptr;  // pty_io_, or the attached link
+  bool lockstep_ = false;
+  TimeNs lockstep_now_ = 0;
   std::thread thread_;
   EmulatorClock clock_;
   std::atomic<bool> stop_{false};
+  TimeNs unplugged_until_ = 0;  // disconnected: plugged back at this time
+  TimeNs stalled_until_ = 0;    // stalled: deaf and mute until this time
 
   // Host-command parser (device thread).
   std::array<std::uint8_t, 32> cmd_{};

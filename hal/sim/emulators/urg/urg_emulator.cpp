@@ -1,6 +1,7 @@
 #include "hal/sim/emulators/urg/urg_emulator.hpp"
 
 #include <algorithm>
+#include <cerrno>
 
 namespace hal::sim {
 namespace {
@@ -31,15 +32,16 @@ int number(const std::string& s, std::size_t from, std::size_t n) { return std::
 }  // namespace
 
 UrgEmulator::UrgEmulator(UrgEmulatorConfig config, UrgScanSource source)
-    : config_(std::move(config)), source_(std::move(source)) {}
+    : config_(std::move(config)), source_(std::move(source)), pty_io_(config_.link_path) {}
 
 UrgEmulator::~UrgEmulator() { stop(); }
 
 int UrgEmulator::start() {
-  if (thread_.joinable()) return 0;
-  const int e = pty_.open(config_.link_path);
+  if (thread_.joinable() || lockstep_) return 0;
+  const int e = pty_io_.plug();
   if (e != 0) return e;
-  if (config_.link_path.empty()) config_.link_path = pty_.slave_path();
+  config_.link_path = pty_io_.path();
+  io_ = &pty_io_;
   power_up(clock_.now());
   stop_.store(false);
   thread_ = std::thread([this] { run(); });
@@ -49,7 +51,25 @@ int UrgEmulator::start() {
 void UrgEmulator::stop() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
-  pty_.hang_up();
+  pty_io_.unplug();  // only the pty is ours to remove: an attached link belongs to the caller
+}
+
+int UrgEmulator::attach(DeviceSerial& link, TimeNs now) {
+  if (thread_.joinable()) return EBUSY;
+  const int e = link.plug();
+  if (e != 0) return e;
+  io_ = &link;
+  lockstep_ = true;
+  lockstep_now_ = now;
+  unplugged_until_ = stalled_until_ = 0;
+  power_up(now);
+  return 0;
+}
+
+void UrgEmulator::step(TimeNs now) {
+  if (!lockstep_) return;
+  if (now > lockstep_now_) lockstep_now_ = now;
+  service(0);
 }
 
 void UrgEmulator::stall_for(TimeNs duration) noexcept { stall_request_.store(duration); }
@@ -76,50 +96,69 @@ std::uint32_t UrgEmulator::sensor_ms(TimeNs now) const {
 }
 
 void UrgEmulator::write(const std::string& bytes) {
-  pty_.write_all(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), 50 * kNsPerMs);
+  io_->write(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
 }
 
 void UrgEmulator::run() {
+  while (!stop_.load()) service(10 * kNsPerMs);
+}
+
+bool UrgEmulator::idle_until(TimeNs deadline, TimeNs wait) {
+  if (wait <= 0) return true;
+  const TimeNs now = time_now();
+  return clock_.sleep_until(deadline - now < wait ? deadline : now + wait, stop_);
+}
+
+void UrgEmulator::service(TimeNs wait) {
+  if (unplugged_until_ > 0) {
+    if (time_now() < unplugged_until_) {
+      idle_until(unplugged_until_, wait);
+      return;
+    }
+    unplugged_until_ = 0;
+    io_->plug();
+    power_up(time_now());  // power-cycled
+    return;
+  }
+  const TimeNs disconnect = disconnect_request_.exchange(0);
+  if (disconnect > 0) {
+    io_->unplug();
+    unplugged_until_ = time_now() + disconnect;
+    return;
+  }
+  const TimeNs stall = stall_request_.exchange(0);
+  if (stall > 0) stalled_until_ = time_now() + stall;
+  if (stalled_until_ > 0) {
+    if (time_now() < stalled_until_) {  // neither reads nor writes: what the host sends waits in the line
+      idle_until(stalled_until_, wait);
+      return;
+    }
+    stalled_until_ = 0;
+    next_scan_ = time_now();
+  }
   std::uint8_t buf[256];
-  while (!stop_.load()) {
-    const TimeNs disconnect = disconnect_request_.exchange(0);
-    if (disconnect > 0) {
-      pty_.hang_up();
-      if (!clock_.sleep_for(disconnect, stop_)) break;
-      pty_.open(config_.link_path);
-      power_up(clock_.now());
-      continue;
+  TimeNs now = time_now();
+  if (!stream_echo_.empty() && next_scan_ - now < wait) wait = std::max<TimeNs>(next_scan_ - now, 0);
+  const long n = io_->read(buf, sizeof buf, wait);
+  now = time_now();
+  for (long i = 0; i < n; ++i) {
+    const char c = static_cast<char>(buf[i]);
+    if (c == '\n') {
+      commands_.fetch_add(1);
+      on_command(line_, now);
+      line_.clear();
+    } else if (line_.size() < 64) {
+      line_.push_back(c);
     }
-    const TimeNs stall = stall_request_.exchange(0);
-    if (stall > 0) {
-      clock_.sleep_for(stall, stop_);
-      next_scan_ = clock_.now();
-      continue;
-    }
-    TimeNs now = clock_.now();
-    TimeNs wait = 10 * kNsPerMs;
-    if (!stream_echo_.empty() && next_scan_ - now < wait) wait = std::max<TimeNs>(next_scan_ - now, 0);
-    const long n = pty_.read_some(buf, sizeof buf, wait);
-    now = clock_.now();
-    for (long i = 0; i < n; ++i) {
-      const char c = static_cast<char>(buf[i]);
-      if (c == '\n') {
-        commands_.fetch_add(1);
-        on_command(line_, now);
-        line_.clear();
-      } else if (line_.size() < 64) {
-        line_.push_back(c);
-      }
-    }
-    if (!stream_echo_.empty() && now >= next_scan_) {
-      // The scan was measured at its scheduled time: a real scanner's
-      // revolution is not late because this thread woke late (under load it
-      // does, and stamping the wake-up time made scans look 93 ms apart).
-      send_scan(next_scan_);
-      const TimeNs period = 60 * kNsPerS / config_.scan_rpm;
-      next_scan_ += period;
-      if (next_scan_ < now) next_scan_ = now + period;  // fell behind: no burst
-    }
+  }
+  if (!stream_echo_.empty() && now >= next_scan_) {
+    // The scan was measured at its scheduled time: a real scanner's
+    // revolution is not late because this thread woke late (under load it
+    // does, and stamping the wake-up time made scans look 93 ms apart).
+    send_scan(next_scan_);
+    const TimeNs period = 60 * kNsPerS / config_.scan_rpm;
+    next_scan_ += period;
+    if (next_scan_ < now) next_scan_ = now + period;  // fell behind: no burst
   }
 }
 

@@ -4,6 +4,12 @@
 // and streams scans every 100 ms from a source of ranges, with faults on
 // demand. The driver under test opens path() like the real device's tty.
 //
+// Two ways to run it, one device logic: start()/stop() on a pseudo-terminal
+// with its own thread on real time (the vehicle's path, for the threaded
+// driver tests and the flight image's end-to-end test), or attach() to a
+// DeviceSerial (hal/sim/serial/serial_link.hpp) and step(now) from a
+// simulation loop on a virtual clock: no thread, no wait, deterministic.
+//
 // This is its own SCIP implementation (not the driver's codec), so a round
 // trip through it checks the codec against a second reading of the spec.
 #include <atomic>
@@ -14,8 +20,9 @@
 #include <thread>
 #include <vector>
 
-#include "hal/posix/serial/pty_pair.hpp"
 #include "hal/sim/emulators/emulator_clock.hpp"
+#include "hal/sim/emulators/pty_device_serial.hpp"
+#include "hal/sim/serial/device_serial.hpp"
 #include "hal/time.hpp"
 
 namespace hal::sim {
@@ -51,9 +58,18 @@ class UrgEmulator {
 
   // Creates the pty and starts the device thread. Returns 0 or an errno.
   int start();
-  // Stops the thread (within 100 ms) and removes the device.
+  // Stops the thread (within 100 ms) and removes the pty.
   void stop();
   const std::string& path() const noexcept { return config_.link_path; }
+
+  // Lockstep: the device powers up at `now` on `link` (which must outlive
+  // it); no pty, no thread. Returns 0 or the errno of link.plug().
+  int attach(DeviceSerial& link, TimeNs now);
+  // One pass at time `now` (non-decreasing): takes what the host sent,
+  // answers it, sends the scan that is due, carries out the faults asked
+  // for (a disconnect unplugs the link and plugs it back when its time is
+  // up). Never waits.
+  void step(TimeNs now);
 
   // --- faults on demand (any thread) ---
   void corrupt_sums(int lines) noexcept { corrupt_lines_.fetch_add(lines); }   // next data lines get a wrong sum
@@ -76,6 +92,9 @@ class UrgEmulator {
 
  private:
   void run();
+  void service(TimeNs wait);  // one pass; waits at most `wait` (the thread's pacing, 0 in lockstep)
+  bool idle_until(TimeNs deadline, TimeNs wait);  // the thread sleeps towards deadline; false: stopped
+  TimeNs time_now() const noexcept { return lockstep_ ? lockstep_now_ : clock_.now(); }
   void power_up(TimeNs now);
   void on_command(const std::string& cmd, TimeNs now);
   void reply(const std::string& echo, const std::string& status, const std::vector<std::string>& data_lines = {});
@@ -86,10 +105,15 @@ class UrgEmulator {
 
   UrgEmulatorConfig config_;
   UrgScanSource source_;
-  posix::PtyPair pty_;
+  PtyDeviceSerial pty_io_;
+  DeviceSerial* io_ = nullptr;  // pty_io_, or the attached link
+  bool lockstep_ = false;
+  TimeNs lockstep_now_ = 0;
   std::thread thread_;
   EmulatorClock clock_;
   std::atomic<bool> stop_{false};
+  TimeNs unplugged_until_ = 0;  // disconnected: plugged back at this time
+  TimeNs stalled_until_ = 0;    // stalled: deaf and mute until this time
 
   // Device state (device thread only).
   bool scip2_ = true;
