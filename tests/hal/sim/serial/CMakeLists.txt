@@ -1,0 +1,1 @@
+mav_test(test_sim_serial_link SOURCES serial_link_test.cpp DEPS mav_sim_serial)
