@@ -148,7 +148,9 @@ class UrgDriver {
   std::array<char, 32> md_command_{};
   std::size_t md_len_ = 0;
   std::array<std::uint32_t, kMaxScanSteps> values_{};
-  std::array<std::uint8_t, 512> rx_{};
+  // A whole scan reply (2.1 kB for 682 steps) fits one read, so its arrival
+  // time is when its last byte came, not when a small buffer got to it.
+  std::array<std::uint8_t, 4096> rx_{};
   hal::TimeNs rx_time_ = 0;
   std::uint64_t sequence_ = 0;
   bool lost_ = false;  // the port reported the device gone: do not talk to it
