@@ -29,6 +29,7 @@
 
 #include "control/position/vehicle_estimate.hpp"
 #include "drivers/asctec/asctec_link.hpp"
+#include "drivers/driver_status.hpp"
 #include "drivers/urg/urg_driver.hpp"
 #include "drivers/ueye/ueye_camera.hpp"
 #include "estimation/loop/estimation_loop.hpp"
@@ -163,6 +164,13 @@ void print_health(const estimation::fusion::FusedEstimate& e) {
   }
   std::fprintf(stderr, "inspection-mav: fusion position %s height %s;%s\n", e.position_valid ? "valid" : "invalid",
                e.height_valid ? "valid" : "invalid", line.c_str());
+}
+
+// Every driver the same way: the common snapshot, one line.
+void print_driver(const drivers::DriverStatus& s) {
+  char line[512];
+  drivers::format_status(s, line, sizeof line);
+  std::fprintf(stderr, "inspection-mav: driver %s\n", line);
 }
 
 void print_status(const std::vector<std::unique_ptr<firmware::LoopThread>>& loops) {
@@ -326,6 +334,11 @@ int main(int argc, char** argv) {
     if (next_status && now >= next_status) {
       print_status(loops);
       print_health(health->read());
+      if (opt.devices) {
+        print_driver(urg.driver_status());
+        print_driver(asctec.driver_status());
+        if (camera_worker) print_driver(camera.driver_status());
+      }
       next_status += status_period;
     }
   }
@@ -339,6 +352,11 @@ int main(int argc, char** argv) {
   if (log) log->stop();
   print_status(loops);
   print_health(health->read());
+  if (opt.devices) {
+    print_driver(urg.driver_status());
+    print_driver(asctec.driver_status());
+    if (camera_worker) print_driver(camera.driver_status());
+  }
   const drivers::urg::UrgStatus us = urg.status();
   const drivers::asctec::AsctecLinkStatus as = asctec.status();
   std::fprintf(stderr, "inspection-mav: drivers: urg %s, %llu scans; asctec %llu frames; estimation %llu samples, "

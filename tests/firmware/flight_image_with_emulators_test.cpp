@@ -100,4 +100,20 @@ TEST_CASE("the flight image fuses the emulated scanner's and autopilot's samples
   CHECK(log.find("fusion position valid height valid") != std::string::npos);
   CHECK(log.find("laser in") != std::string::npos);
   CHECK(log.find("mirror_height in") != std::string::npos);
+  // Every driver printed the same way from its common snapshot, after it stopped.
+  unsigned connects = 0;
+  unsigned long long published = 0;
+  const auto urg_line = log.rfind("inspection-mav: driver urg ");
+  REQUIRE(urg_line != std::string::npos);
+  REQUIRE(std::sscanf(log.c_str() + urg_line, "inspection-mav: driver urg stopped down connects %u published %llu",
+                      &connects, &published) == 2);
+  CHECK(connects >= 1);
+  CHECK(published == scans);
+  const auto asctec_line = log.rfind("inspection-mav: driver asctec ");
+  REQUIRE(asctec_line != std::string::npos);
+  REQUIRE(std::sscanf(log.c_str() + asctec_line,
+                      "inspection-mav: driver asctec stopped down connects %u published %llu", &connects,
+                      &published) == 2);
+  CHECK(connects >= 1);
+  CHECK(published == frames);
 }
