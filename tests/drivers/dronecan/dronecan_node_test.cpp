@@ -135,6 +135,16 @@ TEST_CASE("a corrupted CRC costs exactly that transfer and is counted as bad_crc
   CHECK(w.node.counters().rejects(RejectReason::bad_crc) == 1);
   CHECK(w.batteries.size() - before == 9);
   CHECK(w.battery.counters().faults_applied == 1);
+  // The common snapshot says the same.
+  const drivers::DriverStatus d = w.node.driver_status();
+  CHECK(d.driver == "dronecan");
+  CHECK(d.connected);
+  CHECK(d.connects == 1);
+  CHECK(d.codec_error("bad_crc") == 1);
+  CHECK(d.total_codec_errors() == 1);
+  CHECK(d.published == w.batteries.size() + w.ranges.size());
+  CHECK(d.last_message_ns > 0);
+  CHECK(d.rate_hz > 0.0);
 }
 
 TEST_CASE("a wrong toggle is caught by the toggle check - the next transfer gets through") {

@@ -243,6 +243,17 @@ TEST_CASE("lost frames are counted as dropped - corrupted ones are counted and n
   CHECK(r.camera->counters().dropped == 3);
   CHECK(r.camera->counters().corrupted == 2);
   CHECK(r.seen.size() - before == 20 - 3 - 2);
+  // The common snapshot says the same.
+  const drivers::DriverStatus d = r.camera->driver_status();
+  CHECK(d.driver == "ueye");
+  CHECK(d.state == "streaming");
+  CHECK(d.connected);
+  CHECK(d.fault("dropped") == 3);
+  CHECK(d.fault("corrupted") == 2);
+  CHECK(d.total_faults() == 5);
+  CHECK(d.published == r.seen.size());
+  CHECK(d.last_message_ns == r.seen.back().time);
+  CHECK(d.rate_hz == Approx(15.0).margin(1.0));  // 20 Hz less the 5 lost in the last second
 }
 
 TEST_CASE("a late frame keeps its capture time") {
