@@ -1,9 +1,11 @@
 #pragma once
-// The clock of the serial device emulators (URG, AscTec). They stand in for
-// hardware on the far side of a pseudo-terminal, so they live in real time on
-// the vehicle's own clock, hal::posix::MonotonicClock (the one the driver
-// under test reads). Their waits are cut into slices so that an emulator's
-// stop() is seen within one slice.
+// The clock of the serial device emulators (URG, AscTec) when they run on a
+// pseudo-terminal with their own thread: they stand in for hardware on the
+// far side of the pty, so they live in real time on the vehicle's own clock,
+// hal::posix::MonotonicClock (the one the driver under test reads). Their
+// waits are cut into slices so that an emulator's stop() is seen within one
+// slice. In lockstep (attach() + step(now)) they read no clock: the
+// simulation passes the virtual time in.
 #include <atomic>
 
 #include "hal/posix/monotonic_clock.hpp"
