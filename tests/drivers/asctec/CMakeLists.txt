@@ -8,4 +8,4 @@ mav_test(test_asctec_lockstep_alloc SOURCES asctec_lockstep_alloc_test.cpp
 # Seeds for the fuzzer from the emulator's bytes: make_asctec_corpus tests/drivers/asctec/corpus
 mav_executable(make_asctec_corpus SOURCES make_asctec_corpus.cpp DEPS mav_asctec_codec mav_emu_asctec mav_hal_serial)
 mav_fuzzer(fuzz_asctec_codec SOURCES fuzz_asctec_codec.cpp DEPS mav_asctec_codec)
-mav_benchmark(asctec_bench SOURCES asctec_bench.cpp DEPS mav_asctec mav_emu_asctec mav_hal_serial)
+mav_benchmark(asctec_bench SOURCES asctec_bench.cpp DEPS mav_asctec mav_emu_asctec mav_hal_serial mav_sim_serial)

@@ -16,6 +16,8 @@
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
 #include "hal/sim/emulators/asctec/asctec_emulator.hpp"
+#include "hal/sim/serial/serial_link.hpp"
+#include "hal/virtual_clock.hpp"
 
 using namespace drivers::asctec;
 
@@ -107,5 +109,46 @@ static void BM_AsctecLinkCpuAt50Hz(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_AsctecLinkCpuAt50Hz)->Iterations(1)->Unit(benchmark::kSecond);
+
+// Lockstep: one simulated second (1000 ticks of 1 ms: emulator step, link
+// step(0), a command every 20 ms) per iteration over a 115200-baud
+// SerialLink, no thread, no pty. sim_s_per_s = simulated seconds per CPU
+// second, emulator included.
+static void BM_AsctecLockstepSimulatedSecond(benchmark::State& state) {
+  hal::VirtualClock clock{0};
+  hal::sim::SerialLink link{clock, "/dev/sim/asctec", 115200};
+  hal::SpscRing<AttitudeSample> attitude{64};
+  hal::SpscRing<ImuSample> imu{64};
+  hal::SpscRing<HeightSample> height{64};
+  hal::sim::AsctecEmulator emu{"", [](hal::TimeNs) { return hal::sim::AsctecVehicleState{}; }};
+  AsctecLinkConfig config;
+  config.path = "/dev/sim/asctec";
+  config.baud = 115200;
+  AsctecLink link_driver{link.host(), clock, config, AsctecSinks{&attitude, &imu, &height}};
+  if (emu.attach(link.device(), clock.now()) != 0) {
+    state.SkipWithError("attach failed");
+    return;
+  }
+  AttitudeSample a;
+  ImuSample i;
+  HeightSample h;
+  std::uint64_t samples = 0;
+  for (auto _ : state) {
+    for (int t = 0; t < 1000; ++t) {
+      clock.advance_by(hal::kNsPerMs);
+      emu.step(clock.now());
+      if (t % 20 == 0) link_driver.send_command(AttitudeCommand{0.0, 0.0, 0.0, 0.5});
+      link_driver.step(0);
+      while (attitude.try_pop(a)) ++samples;
+      while (imu.try_pop(i)) {
+      }
+      while (height.try_pop(h)) {
+      }
+    }
+  }
+  state.counters["imu_per_sim_s"] = static_cast<double>(samples) / static_cast<double>(state.iterations());
+  state.counters["sim_s_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_AsctecLockstepSimulatedSecond)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -8,4 +8,4 @@ mav_test(test_urg_lockstep_alloc SOURCES urg_lockstep_alloc_test.cpp
 # Seeds for the fuzzer from the emulator's bytes: make_scip_corpus tests/drivers/urg/corpus
 mav_executable(make_scip_corpus SOURCES make_scip_corpus.cpp DEPS mav_emu_urg mav_hal_serial)
 mav_fuzzer(fuzz_scip_codec SOURCES fuzz_scip_codec.cpp DEPS mav_urg_codec)
-mav_benchmark(urg_bench SOURCES urg_bench.cpp DEPS mav_urg mav_emu_urg mav_hal_serial)
+mav_benchmark(urg_bench SOURCES urg_bench.cpp DEPS mav_urg mav_emu_urg mav_hal_serial mav_sim_serial)

@@ -16,6 +16,8 @@
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
 #include "hal/sim/emulators/urg/urg_emulator.hpp"
+#include "hal/sim/serial/serial_link.hpp"
+#include "hal/virtual_clock.hpp"
 
 using namespace drivers::urg;
 
@@ -108,5 +110,37 @@ static void BM_UrgDriverCpuAt10Hz(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_UrgDriverCpuAt10Hz)->Iterations(1)->Unit(benchmark::kSecond);
+
+// Lockstep: one simulated second (1000 ticks of 1 ms: emulator step, driver
+// step(0)) per iteration, no thread, no pty. sim_s_per_s = simulated seconds
+// per CPU second, emulator included (it builds each scan as strings).
+static void BM_UrgLockstepSimulatedSecond(benchmark::State& state) {
+  hal::VirtualClock clock{0};
+  hal::sim::SerialLink link{clock, "/dev/sim/urg"};
+  hal::SpscRing<LaserScan> ring{16};
+  hal::sim::UrgEmulator emu{hal::sim::UrgEmulatorConfig{}, [](std::uint64_t k, std::uint16_t* v, std::size_t n) {
+                              for (std::size_t s = 0; s < n; ++s) v[s] = static_cast<std::uint16_t>(500 + s * 5 + k % 10);
+                            }};
+  UrgDriverConfig config;
+  config.path = "/dev/sim/urg";
+  UrgDriver driver{link.host(), clock, config, ring};
+  if (emu.attach(link.device(), clock.now()) != 0) {
+    state.SkipWithError("attach failed");
+    return;
+  }
+  LaserScan scan;
+  std::uint64_t scans = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < 1000; ++i) {
+      clock.advance_by(hal::kNsPerMs);
+      emu.step(clock.now());
+      driver.step(0);
+      while (ring.try_pop(scan)) ++scans;
+    }
+  }
+  state.counters["scans_per_sim_s"] = static_cast<double>(scans) / static_cast<double>(state.iterations());
+  state.counters["sim_s_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_UrgLockstepSimulatedSecond)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
