@@ -55,7 +55,10 @@ class SerialPort {
   // with exclusive access. Opening an open port closes it first.
   virtual SerialResult open(const char* path, std::uint32_t baud) noexcept = 0;
   // Reads at most capacity bytes, waiting at most timeout for the first one.
-  // Returns what arrived (bytes > 0), or kTimeout, or an error.
+  // Returns what arrived (bytes > 0), or kTimeout, or an error. A timeout of
+  // 0 polls: what is there, never a wait (a driver's lockstep step). The
+  // in-process hal::sim::SerialLink never waits whatever the timeout: its
+  // bytes arrive as the virtual clock moves.
   virtual SerialResult read(std::uint8_t* buffer, std::size_t capacity, TimeNs timeout) noexcept = 0;
   // Writes all n bytes, waiting at most timeout in total for the device to take them.
   virtual SerialResult write_all(const std::uint8_t* data, std::size_t n, TimeNs timeout) noexcept = 0;
