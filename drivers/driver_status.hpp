@@ -63,6 +63,23 @@ struct DriverStatus {
   }
 };
 
+// A driver's own 64-bit counter under a name, for drivers that count in
+// named atomics rather than by a reason enum (dronecan, ueye).
+struct NamedCounter {
+  std::string_view name;
+  const std::atomic<std::uint64_t>* counter = nullptr;
+};
+
+// Appends each (name, current count) to a snapshot's list.
+template <std::size_t N>
+void fill_counts(std::array<NamedCount, DriverStatus::kMaxReasons>& out, std::size_t& out_count,
+                 const NamedCounter (&in)[N]) noexcept {
+  static_assert(N <= DriverStatus::kMaxReasons, "more counters than a DriverStatus holds");
+  for (std::size_t i = 0; i < N && out_count < DriverStatus::kMaxReasons; ++i) {
+    out[out_count++] = NamedCount{in[i].name, in[i].counter->load(std::memory_order_relaxed)};
+  }
+}
+
 // One line: "urg streaming up connects 1 published 412 (10.0/s) faults 2 [scan stall 1, ring full 1]
 // codec 1 [bad data sum 1]"; only non-zero reasons are listed. Returns the
 // length written (truncated to capacity - 1, always terminated). No allocation.

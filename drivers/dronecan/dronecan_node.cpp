@@ -42,15 +42,11 @@ DriverStatus DronecanNode::driver_status() const noexcept {
                 counters_.range_samples.load(std::memory_order_relaxed);
   s.last_message_ns = last_sample_ns_.load(std::memory_order_relaxed);
   s.rate_hz = rate_.rate_hz();
-  const std::pair<const char*, const std::atomic<std::uint64_t>*> faults[] = {
-      {"bus error", &counters_.bus_errors},
-      {"send error", &counters_.send_errors},
-      {"ring full", &counters_.samples_dropped},
-      {"node offline", &counters_.nodes_went_offline},
-  };
-  for (const auto& [name, counter] : faults) {
-    s.faults[s.fault_count++] = NamedCount{name, counter->load(std::memory_order_relaxed)};
-  }
+  fill_counts(s.faults, s.fault_count,
+              {{"bus error", &counters_.bus_errors},
+               {"send error", &counters_.send_errors},
+               {"ring full", &counters_.samples_dropped},
+               {"node offline", &counters_.nodes_went_offline}});
   static_assert(kRejectReasonCount <= DriverStatus::kMaxReasons);
   for (std::size_t r = 0; r < kRejectReasonCount; ++r) {
     s.codec_errors[s.codec_error_count++] =

@@ -57,16 +57,16 @@ DriverStatus UeyeCamera::driver_status() const noexcept {
   s.published = counters_.frames_delivered.load(std::memory_order_relaxed);
   s.last_message_ns = last_frame_ns_.load(std::memory_order_relaxed);
   s.rate_hz = rate_.rate_hz();
-  const std::pair<const char*, const std::atomic<std::uint64_t>*> faults[] = {
-      {"dropped", &counters_.dropped},         {"corrupted", &counters_.corrupted},
-      {"consumer full", &counters_.consumer_full}, {"stall", &counters_.stalls},
-      {"stream restart", &counters_.stream_restarts}, {"reopen", &counters_.reopens},
-      {"open failed", &counters_.open_failures}, {"device lost", &counters_.device_lost},
-      {"control error", &counters_.control_errors},
-  };
-  for (const auto& [name, counter] : faults) {
-    s.faults[s.fault_count++] = NamedCount{name, counter->load(std::memory_order_relaxed)};
-  }
+  fill_counts(s.faults, s.fault_count,
+              {{"dropped", &counters_.dropped},
+               {"corrupted", &counters_.corrupted},
+               {"consumer full", &counters_.consumer_full},
+               {"stall", &counters_.stalls},
+               {"stream restart", &counters_.stream_restarts},
+               {"reopen", &counters_.reopens},
+               {"open failed", &counters_.open_failures},
+               {"device lost", &counters_.device_lost},
+               {"control error", &counters_.control_errors}});
   return s;  // no codec: V4L2 hands over whole frames
 }
 

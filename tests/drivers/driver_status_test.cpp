@@ -66,3 +66,16 @@ TEST_CASE("a status line names the driver, its state and only the non-zero reaso
   CHECK(m == sizeof tiny - 1);
   CHECK(std::string(tiny) == "urg streami");
 }
+
+TEST_CASE("named 64-bit counters append to a snapshot's list after what is there") {
+  std::atomic<std::uint64_t> lost{4}, late{0};
+  drivers::DriverStatus s;
+  s.faults[0] = {"first", 1};
+  s.fault_count = 1;
+  drivers::fill_counts(s.faults, s.fault_count, {{"lost", &lost}, {"late", &late}});
+  REQUIRE(s.fault_count == 3);
+  CHECK(s.faults[1].name == "lost");
+  CHECK(s.fault("lost") == 4);
+  CHECK(s.fault("late") == 0);
+  CHECK(s.total_faults() == 5);
+}

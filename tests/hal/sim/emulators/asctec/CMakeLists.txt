@@ -1,1 +1,1 @@
-mav_test(test_emu_asctec SOURCES asctec_emulator_test.cpp DEPS mav_emu_asctec)
+mav_test(test_emu_asctec SOURCES asctec_emulator_test.cpp DEPS mav_emu_asctec mav_sim_serial)

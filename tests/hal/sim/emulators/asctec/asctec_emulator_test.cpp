@@ -6,6 +6,8 @@
 
 #include "hal/posix/serial/posix_serial_port.hpp"
 #include "hal/sim/emulators/asctec/asctec_emulator.hpp"
+#include "hal/sim/serial/serial_link.hpp"
+#include "hal/virtual_clock.hpp"
 
 namespace {
 std::string ask(hal::posix::PosixSerialPort& port, const std::string& cmd, std::size_t expect) {
@@ -47,4 +49,50 @@ TEST_CASE("the AscTec emulator's thread stops within 100 ms") {
   const auto t0 = std::chrono::steady_clock::now();
   emu.stop();
   CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));
+}
+
+TEST_CASE("an attached AscTec emulator answers a poll on its step over a paced line and unplugs for a while") {
+  hal::VirtualClock clock(hal::kNsPerS);
+  hal::sim::SerialLink link(clock, "/dev/sim/asctec", 57600);
+  hal::TimeNs read_at = 0;
+  hal::sim::AsctecEmulator emu("", [&](hal::TimeNs t) {
+    read_at = t;
+    return hal::sim::AsctecVehicleState{};
+  });
+  REQUIRE(emu.attach(link.device(), clock.now()) == 0);
+  REQUIRE(link.host().open("/dev/sim/asctec", 57600).ok());
+  const std::string poll(">*>p\x10\x00", 6);
+  REQUIRE(link.host().write_all(reinterpret_cast<const std::uint8_t*>(poll.data()), 6, 0).ok());
+  // Six bytes at 57600 baud take 1.04 ms: not all there after one tick.
+  clock.advance_by(hal::kNsPerMs);
+  emu.step(clock.now());
+  CHECK(emu.polls() == 0);
+  clock.advance_by(hal::kNsPerMs);
+  emu.step(clock.now());
+  REQUIRE(emu.polls() == 1);
+  CHECK(read_at == clock.now());
+  // The 27-byte answer needs 27 byte times (4.7 ms) on the wire.
+  std::string got;
+  std::uint8_t b[64];
+  for (int i = 0; i < 10; ++i) {
+    clock.advance_by(hal::kNsPerMs);
+    const auto r = link.host().read(b, sizeof b, 0);
+    got.append(reinterpret_cast<const char*>(b), r.bytes);
+    if (i == 3) CHECK(got.size() < 27u);
+  }
+  REQUIRE(got.size() == 27u);
+  CHECK(got.substr(0, 6) == std::string(">*>\x10\x00\x11", 6));
+  CHECK(got.substr(24) == "<#<");
+
+  emu.disconnect_for(30 * hal::kNsPerMs);
+  clock.advance_by(hal::kNsPerMs);
+  emu.step(clock.now());
+  CHECK_FALSE(link.device().plugged());
+  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::kDisconnected);
+  for (int i = 0; i < 30; ++i) {
+    clock.advance_by(hal::kNsPerMs);
+    emu.step(clock.now());
+  }
+  CHECK(link.device().plugged());
+  CHECK(emu.power_ups() == 2);
 }

@@ -4,6 +4,8 @@
 
 #include "hal/posix/serial/posix_serial_port.hpp"
 #include "hal/sim/emulators/urg/urg_emulator.hpp"
+#include "hal/sim/serial/serial_link.hpp"
+#include "hal/virtual_clock.hpp"
 
 namespace {
 std::string exchange(hal::posix::PosixSerialPort& port, const std::string& cmd, std::size_t expect_bytes) {
@@ -43,4 +45,62 @@ TEST_CASE("the URG emulator's thread stops within 100 ms") {
   const auto t0 = std::chrono::steady_clock::now();
   emu.stop();
   CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));
+}
+
+namespace {
+// Lockstep: host port of a SerialLink, one emulator step per exchange.
+std::string lockstep_exchange(hal::VirtualClock& clock, hal::sim::SerialLink& link, hal::sim::UrgEmulator& emu,
+                              const std::string& cmd) {
+  REQUIRE(link.host().write_all(reinterpret_cast<const std::uint8_t*>(cmd.data()), cmd.size(), 0).ok());
+  std::uint8_t b[256];
+  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::kTimeout);  // nothing before it steps
+  clock.advance_by(hal::kNsPerMs);
+  emu.step(clock.now());
+  const auto r = link.host().read(b, sizeof b, 0);
+  return std::string(reinterpret_cast<const char*>(b), r.bytes);
+}
+}  // namespace
+
+TEST_CASE("an attached URG emulator answers on its step, streams on the virtual clock and unplugs for a while") {
+  hal::VirtualClock clock(hal::kNsPerS);
+  hal::sim::SerialLink link(clock, "/dev/sim/urg");
+  hal::sim::UrgEmulator emu({}, [](std::uint64_t, std::uint16_t* v, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) v[i] = 1234;
+  });
+  REQUIRE(emu.attach(link.device(), clock.now()) == 0);
+  CHECK(emu.start() == 0);  // attached: no pty, no thread
+  REQUIRE(link.host().open("/dev/sim/urg", 115200).ok());
+  CHECK(lockstep_exchange(clock, link, emu, "SCIP2.0\n") == "SCIP2.0\n0Ee\n\n");
+  CHECK(lockstep_exchange(clock, link, emu, "MD0044004501000\n") == "MD0044004501000\n00P\n\n");
+  CHECK(emu.streaming());
+  // The first scan one revolution (100 ms) after the MD, not a tick before.
+  for (int i = 0; i < 99; ++i) {
+    clock.advance_by(hal::kNsPerMs);
+    emu.step(clock.now());
+  }
+  CHECK(emu.scans_sent() == 0);
+  clock.advance_by(hal::kNsPerMs);
+  emu.step(clock.now());
+  REQUIRE(emu.scans_sent() == 1);
+  const auto times = emu.scan_times();
+  REQUIRE(times.size() == 1);
+  CHECK(times[0].second == clock.now());
+  CHECK(times[0].first == 102);  // sensor milliseconds since it powered up at attach()
+
+  emu.disconnect_for(50 * hal::kNsPerMs);
+  clock.advance_by(hal::kNsPerMs);
+  emu.step(clock.now());
+  CHECK_FALSE(link.device().plugged());
+  std::uint8_t b[8];
+  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::kDisconnected);
+  for (int i = 0; i < 49; ++i) {
+    clock.advance_by(hal::kNsPerMs);
+    emu.step(clock.now());
+  }
+  CHECK_FALSE(link.device().plugged());
+  clock.advance_by(hal::kNsPerMs);
+  emu.step(clock.now());
+  CHECK(link.device().plugged());
+  CHECK(emu.power_ups() == 2);
+  CHECK_FALSE(emu.streaming());  // power-cycled
 }
