@@ -45,6 +45,9 @@ class FloorTexture {
   float sample(double x, double y, double footprint_m) const;
   double metres_per_texel() const { return texel_; }
   int levels() const { return static_cast<int>(mips_.size()); }
+  // Mip level `level` (CV_32F, level 0 the cropped texture, each next one
+  // pyrDown'd with wrap-around): for renderers that keep their own copy.
+  const cv::Mat& mip(int level) const { return mips_.at(static_cast<std::size_t>(level)); }
 
  private:
   float bilinear(int level, double u, double v) const;

@@ -1,2 +1,4 @@
-mav_test(test_hal_sim_camera SOURCES floor_renderer_test.cpp synthetic_flight_test.cpp DEPS mav_sim_camera mav_opencv)
+mav_test(test_hal_sim_camera SOURCES floor_renderer_test.cpp synthetic_flight_test.cpp fast_floor_renderer_test.cpp DEPS mav_sim_camera mav_opencv)
 target_compile_definitions(test_hal_sim_camera PRIVATE MAV_SFLY_DIR="${PROJECT_SOURCE_DIR}/../shared/data/sfly")
+mav_test(test_hal_sim_camera_alloc SOURCES fast_floor_renderer_alloc_test.cpp DEPS mav_sim_camera mav_test_allocation_counter)
+mav_benchmark(bench_fast_floor_renderer SOURCES fast_floor_renderer_bench.cpp DEPS mav_sim_camera)
