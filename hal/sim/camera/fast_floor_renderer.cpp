@@ -89,54 +89,77 @@ void expose_row(const float* radiance, const float* noise, const float* vig_u, f
   }
 }
 
-// Where each pixel's trilinear taps are: for its two mip levels the index
-// of the upper left texel (in the layout the constructor made) and the
-// bilinear fractions, and the blend between the levels. Integer work is
-// shifts, masks and adds; the one product (row * stride) is exact in float
-// (the constructor keeps the texture under 2^24 texels).
-struct Taps {
-  std::int32_t* idx0;
-  std::int32_t* idx1;
-  float *au0, *av0, *au1, *av1, *blend;
+// The texture layout: every level in tiles of 4 x 4 texels (64 bytes, one
+// cache line), rows of tiles as wide as level 0's, level l starting at tile
+// row (h0 - h0 / 2^l) / 2 + l (rounded down: enough room for the levels
+// before it), so that the per-pixel pass computes a texel's place instead
+// of looking it up. A tile keeps a 2 x 2 tap and its neighbours' in one line,
+// in whatever direction the rows of pixels cross the texture.
+constexpr int kTile = 4;
+
+struct Layout {
+  float w0, h0;          // level 0's size in texels
+  float tile_row;        // floats per row of tiles
+  float inv_texel;       // level 0 texels per metre
 };
 
+// The four texels of a bilinear tap at level l and its fractions; integer
+// work is shifts, masks and adds, and the one product (tile row * floats per
+// tile row) is exact in float (the constructor keeps the texture under 2^24).
 struct LevelTap {
-  std::int32_t idx;
+  std::int32_t i00, i10, i01, i11;
   float au, av;
 };
 
-inline LevelTap level_tap(float x, float y, std::int32_t l, float inv_texel, float w0, float h0, float stride) {
+inline LevelTap level_tap(float x, float y, std::int32_t l, const Layout& g) {
   const float p = std::bit_cast<float>(static_cast<std::uint32_t>(127 - l) << 23);  // 2^-l
-  const float s = inv_texel * p;
+  const float s = g.inv_texel * p;
   // Texel centres at integer + 0.5 in texel units.
   const float u = x * s - 0.5f, v = y * s - 0.5f;
   std::int32_t iu = static_cast<std::int32_t>(u), iv = static_cast<std::int32_t>(v);
   iu -= static_cast<float>(iu) > u ? 1 : 0;  // floor
   iv -= static_cast<float>(iv) > v ? 1 : 0;
-  const std::int32_t mask_w = static_cast<std::int32_t>(w0 * p) - 1, mask_h = static_cast<std::int32_t>(h0 * p) - 1;
-  const std::int32_t row = static_cast<std::int32_t>(2.0f * h0) - 2 * (mask_h + 1) + l + (iv & mask_h);
-  return {static_cast<std::int32_t>(static_cast<float>(row) * stride) + (iu & mask_w), u - static_cast<float>(iu),
-          v - static_cast<float>(iv)};
+  const float hl = g.h0 * p;
+  const std::int32_t mask_w = static_cast<std::int32_t>(g.w0 * p) - 1, mask_h = static_cast<std::int32_t>(hl) - 1;
+  const std::int32_t first = static_cast<std::int32_t>((g.h0 - hl) * 0.5f) + l;
+  const std::int32_t i0 = iu & mask_w, i1 = (iu + 1) & mask_w;
+  const std::int32_t j0 = iv & mask_h, j1 = (iv + 1) & mask_h;
+  const std::int32_t r0 = static_cast<std::int32_t>(static_cast<float>(first + (j0 >> 2)) * g.tile_row) + ((j0 & 3) << 2);
+  const std::int32_t r1 = static_cast<std::int32_t>(static_cast<float>(first + (j1 >> 2)) * g.tile_row) + ((j1 & 3) << 2);
+  const std::int32_t c0 = ((i0 >> 2) << 4) + (i0 & 3), c1 = ((i1 >> 2) << 4) + (i1 & 3);
+  return {r0 + c0, r0 + c1, r1 + c0, r1 + c1, u - static_cast<float>(iu), v - static_cast<float>(iv)};
 }
 
+// For each pixel its two mip levels' texels (q0-q3 and q4-q7: upper left,
+// upper right, lower left, lower right), their
+// bilinear fractions and the blend between the levels.
 void trilinear_taps(const float* __restrict x, const float* __restrict y, const float* __restrict lod, int w,
-                    float inv_texel, float w0, float h0, float stride, float max_level, std::int32_t* __restrict idx0,
-                    std::int32_t* __restrict idx1, float* __restrict au0, float* __restrict av0, float* __restrict au1,
-                    float* __restrict av1, float* __restrict blend) {
+                    const Layout g, float max_level, std::int32_t* __restrict q0, std::int32_t* __restrict q1,
+                    std::int32_t* __restrict q2, std::int32_t* __restrict q3, std::int32_t* __restrict q4,
+                    std::int32_t* __restrict q5, std::int32_t* __restrict q6, std::int32_t* __restrict q7,
+                    float* __restrict au0,
+                    float* __restrict av0, float* __restrict au1, float* __restrict av1, float* __restrict blend) {
   const std::int32_t top = static_cast<std::int32_t>(max_level);
-  for (int u = 0; u < w; ++u) {
+  const int n = w;
+  for (int u = 0; u < n; ++u) {
     // A miss (NaN) becomes some in-range texel; its value is replaced later.
     const float xu = x[u] == x[u] ? x[u] : 0.0f, yu = y[u] == y[u] ? y[u] : 0.0f;
     const float l = lod[u];
     const std::int32_t l0 = static_cast<std::int32_t>(l);
     const std::int32_t l1 = l0 < top ? l0 + 1 : top;
     blend[u] = l - static_cast<float>(l0);
-    const LevelTap a = level_tap(xu, yu, l0, inv_texel, w0, h0, stride);
-    const LevelTap b = level_tap(xu, yu, l1, inv_texel, w0, h0, stride);
-    idx0[u] = a.idx;
+    const LevelTap a = level_tap(xu, yu, l0, g);
+    const LevelTap b = level_tap(xu, yu, l1, g);
+    q0[u] = a.i00;
+    q1[u] = a.i10;
+    q2[u] = a.i01;
+    q3[u] = a.i11;
+    q4[u] = b.i00;
+    q5[u] = b.i10;
+    q6[u] = b.i01;
+    q7[u] = b.i11;
     au0[u] = a.au;
     av0[u] = a.av;
-    idx1[u] = b.idx;
     au1[u] = b.au;
     av1[u] = b.av;
   }
@@ -144,21 +167,9 @@ void trilinear_taps(const float* __restrict x, const float* __restrict y, const 
 
 // The eight texture reads, alone in a loop (a gather does not vectorise
 // here), so that the blends after them can be vectorised.
-void gather_taps(const float* __restrict texels, int stride, const std::int32_t* __restrict idx0,
-                 const std::int32_t* __restrict idx1, int w, float* __restrict t) {
-  const std::size_t n = static_cast<std::size_t>(w);
-  for (std::size_t u = 0; u < n; ++u) {
-    const float* p = texels + idx0[u];
-    const float* q = texels + idx1[u];
-    t[u] = p[0];
-    t[n + u] = p[1];
-    t[2 * n + u] = p[stride];
-    t[3 * n + u] = p[stride + 1];
-    t[4 * n + u] = q[0];
-    t[5 * n + u] = q[1];
-    t[6 * n + u] = q[stride];
-    t[7 * n + u] = q[stride + 1];
-  }
+void gather_taps(const float* __restrict texels, const std::int32_t* __restrict idx, int w, float* __restrict t) {
+  const std::size_t n = 8 * static_cast<std::size_t>(w);
+  for (std::size_t k = 0; k < n; ++k) t[k] = texels[idx[k]];
 }
 
 // Bilinear in each level, then the blend; a pixel that misses the floor gets `sky`.
@@ -208,31 +219,31 @@ FastFloorRenderer::FastFloorRenderer(const PinholeRadtan& camera, std::shared_pt
       ray_y_[k] = static_cast<float>(r.y());
     }
 
-  // Texture: every level below the one before, all with level 0's stride
-  // (its width + 1), each padded with a copy of its first column and row;
-  // level l (w0 / 2^l by h0 / 2^l) then starts at row 2 h0 - 2 h0 / 2^l + l,
-  // which the per-pixel pass computes instead of looking it up.
+  // Texture: the tiled layout of level_tap.
   const double texel = tex_->metres_per_texel();
   const int w0 = tex_->mip(0).cols, h0 = tex_->mip(0).rows;
-  stride_ = w0 + 1;
-  int rows = 0;
+  const int tiles_x = (w0 + kTile - 1) / kTile;
+  tile_row_ = tiles_x * kTile * kTile;
+  int tile_rows = 0;
   for (int l = 0; l < tex_->levels(); ++l) {
     const cv::Mat& m = tex_->mip(l);
-    CV_Assert(m.type() == CV_32F && m.cols == (w0 >> l) && m.rows == (h0 >> l) && rows == 2 * h0 - 2 * m.rows + l);
-    rows += m.rows + 1;
+    const int first = (h0 - m.rows) / 2 + l;
+    CV_Assert(m.type() == CV_32F && m.cols == (w0 >> l) && m.rows == (h0 >> l) && first >= tile_rows);
+    tile_rows = first + (m.rows + kTile - 1) / kTile;
   }
-  if (static_cast<double>(rows) * stride_ > 16777216.0) {
+  if (static_cast<double>(tile_rows) * tile_row_ > 16777216.0) {
     throw std::invalid_argument("FastFloorRenderer: texture larger than 2048 x 2048 texels");
   }
-  texels_.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(stride_), 0.0f);
-  for (int l = 0, row = 0; l < tex_->levels(); ++l) {
+  texels_.assign(static_cast<std::size_t>(tile_rows) * static_cast<std::size_t>(tile_row_), 0.0f);
+  for (int l = 0; l < tex_->levels(); ++l) {
     const cv::Mat& m = tex_->mip(l);
-    for (int j = 0; j <= m.rows; ++j, ++row) {
-      const float* src = m.ptr<float>(j % m.rows);
-      float* dst = texels_.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(stride_);
-      std::copy(src, src + m.cols, dst);
-      dst[m.cols] = src[0];
-    }
+    const std::size_t first = static_cast<std::size_t>((h0 - m.rows) / 2 + l);
+    for (int j = 0; j < m.rows; ++j)
+      for (int i = 0; i < m.cols; ++i) {
+        const std::size_t at = (first + static_cast<std::size_t>(j / kTile)) * static_cast<std::size_t>(tile_row_) +
+                               static_cast<std::size_t>(i / kTile * kTile * kTile + j % kTile * kTile + i % kTile);
+        texels_[at] = m.at<float>(j, i);
+      }
   }
   w0_ = static_cast<float>(w0);
   h0_ = static_cast<float>(h0);
@@ -254,7 +265,7 @@ FastFloorRenderer::FastFloorRenderer(const PinholeRadtan& camera, std::shared_pt
     py_[i].resize(static_cast<std::size_t>(w));
   }
   lod_.resize(static_cast<std::size_t>(w));
-  for (auto* t : {&idx0_, &idx1_}) t->resize(static_cast<std::size_t>(w));
+  idx_.resize(8 * static_cast<std::size_t>(w));
   texture_taps_.resize(8 * static_cast<std::size_t>(w));
   for (auto* t : {&au0_, &av0_, &au1_, &av1_, &blend_}) t->resize(static_cast<std::size_t>(w));
   radiance_.resize(static_cast<std::size_t>(w));
@@ -334,11 +345,12 @@ bool FastFloorRenderer::render(const Eigen::Isometry3d& T_WC, const SensorEffect
     footprint_levels(x, y, xn, yn, w, inv_t2, max_level, lod_.data());
     const float* lod = lod_.data();
 
-    const Taps taps{idx0_.data(), idx1_.data(), au0_.data(), av0_.data(), au1_.data(), av1_.data(), blend_.data()};
-    trilinear_taps(x, y, lod, w, inv_texel_, w0_, h0_, static_cast<float>(stride_), max_level, taps.idx0, taps.idx1,
-                   taps.au0, taps.av0, taps.au1, taps.av1, taps.blend);
-    gather_taps(texels_.data(), stride_, taps.idx0, taps.idx1, w, texture_taps_.data());
-    blend_taps(texture_taps_.data(), taps.au0, taps.av0, taps.au1, taps.av1, taps.blend, x, w, no_floor_,
+    const Layout layout{w0_, h0_, static_cast<float>(tile_row_), inv_texel_};
+    std::int32_t* q = idx_.data();
+    trilinear_taps(x, y, lod, w, layout, max_level, q, q + uw, q + 2 * uw, q + 3 * uw, q + 4 * uw, q + 5 * uw,
+                   q + 6 * uw, q + 7 * uw, au0_.data(), av0_.data(), au1_.data(), av1_.data(), blend_.data());
+    gather_taps(texels_.data(), idx_.data(), w, texture_taps_.data());
+    blend_taps(texture_taps_.data(), au0_.data(), av0_.data(), au1_.data(), av1_.data(), blend_.data(), x, w, no_floor_,
                radiance_.data());
     misses += static_cast<std::uint64_t>(count_misses(x, w));
 

@@ -82,8 +82,8 @@ class FastFloorRenderer {
   float inv_texel2_ = 0.0f;                 // 1 / texel^2 at level 0
   float far_ = 0.0f;                        // |floor coordinate| bound (m) that keeps texel indices in int
   float max_level_ = 0.0f;
-  std::vector<float> texels_;                // every level, padded, one stride
-  int stride_ = 0;                           // floats per texture row (level 0's width + 1)
+  std::vector<float> texels_;                // every level, in tiles of 4 x 4 texels
+  int tile_row_ = 0;                         // floats per row of tiles
   float w0_ = 0.0f, h0_ = 0.0f;              // level 0's size in texels
   float inv_texel_ = 0.0f;                   // level 0 texels per metre
   std::vector<float> ray_x_, ray_y_;         // undistorted normalised coordinates per pixel
@@ -92,7 +92,7 @@ class FastFloorRenderer {
   // Per-frame scratch, sized once.
   std::vector<float> px_[3], py_[3];         // floor points of three consecutive rows
   std::vector<float> lod_, radiance_, noise_;
-  std::vector<std::int32_t> idx0_, idx1_;    // the two levels' upper left taps
+  std::vector<std::int32_t> idx_;            // the eight texels of each pixel, tap by tap
   std::vector<float> au0_, av0_, au1_, av1_, blend_;
   std::vector<float> texture_taps_;          // the eight texels of each pixel, tap by tap
   std::vector<std::uint32_t> lanes_;         // noise generator state
