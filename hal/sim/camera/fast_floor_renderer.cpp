@@ -169,6 +169,7 @@ void trilinear_taps(const float* __restrict x, const float* __restrict y, const 
 // here), so that the blends after them can be vectorised.
 void gather_taps(const float* __restrict texels, const std::int32_t* __restrict idx, int w, float* __restrict t) {
   const std::size_t n = 8 * static_cast<std::size_t>(w);
+#pragma GCC unroll 8
   for (std::size_t k = 0; k < n; ++k) t[k] = texels[idx[k]];
 }
 

@@ -91,12 +91,11 @@ TEST_CASE("the fast renderer agrees with the exact one to a grey level on the sa
     exact.render({k.T}, SensorEffects{}, want);
     const cv::Mat got = render_fast(fast, k.T);
     const Agreement g = compare(want, got);
-    INFO(k.name << ": within one grey level " << g.within_one << ", worst " << g.worst << ", mean |diff| "
-                << g.mean_abs);
+    const int off = cv::countNonZero(want != got);
+    INFO(k.name << ": " << off << " of " << want.total() << " pixels differ, worst by " << g.worst);
     CHECK(g.worst <= 1);
     CHECK(g.within_one == 1.0);
-    CHECK(cv::countNonZero(want != got) < 0.01 * static_cast<double>(want.total()));
-    CHECK(g.mean_abs < 0.01);
+    CHECK(off < 0.001 * static_cast<double>(want.total()));  // under 0.1 %: 361 pixels
   }
   // With gain and vignetting too (no noise: the generators differ by design).
   SensorEffects fx;
@@ -106,9 +105,9 @@ TEST_CASE("the fast renderer agrees with the exact one to a grey level on the sa
   cv::Mat want;
   exact.render({T}, fx, want);
   const Agreement g = compare(want, render_fast(fast, T, fx));
-  INFO("gain and vignetting: within one " << g.within_one << ", worst " << g.worst);
+  INFO("gain and vignetting: mean |diff| " << g.mean_abs << ", worst " << g.worst);
   CHECK(g.worst <= 1);
-  CHECK(g.mean_abs < 0.01);
+  CHECK(g.mean_abs < 0.001);
 }
 
 TEST_CASE("the principal point's pixel shows the floor texel straight under the camera") {
