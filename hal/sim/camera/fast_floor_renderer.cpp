@@ -99,13 +99,13 @@ constexpr int kTile = 4;
 
 struct Layout {
   float w0, h0;          // level 0's size in texels
-  float tile_row;        // floats per row of tiles
+  int tile_row_shift;    // log2 of the floats per row of tiles (a power of two)
   float inv_texel;       // level 0 texels per metre
 };
 
-// The four texels of a bilinear tap at level l and its fractions; integer
-// work is shifts, masks and adds, and the one product (tile row * floats per
-// tile row) is exact in float (the constructor keeps the texture under 2^24).
+// The four texels of a bilinear tap at level l and its fractions: shifts,
+// masks and adds (the level's size comes from 2^-l in float, as SSE2 has no
+// per-lane shift).
 struct LevelTap {
   std::int32_t i00, i10, i01, i11;
   float au, av;
@@ -124,8 +124,8 @@ inline LevelTap level_tap(float x, float y, std::int32_t l, const Layout& g) {
   const std::int32_t first = static_cast<std::int32_t>((g.h0 - hl) * 0.5f) + l;
   const std::int32_t i0 = iu & mask_w, i1 = (iu + 1) & mask_w;
   const std::int32_t j0 = iv & mask_h, j1 = (iv + 1) & mask_h;
-  const std::int32_t r0 = static_cast<std::int32_t>(static_cast<float>(first + (j0 >> 2)) * g.tile_row) + ((j0 & 3) << 2);
-  const std::int32_t r1 = static_cast<std::int32_t>(static_cast<float>(first + (j1 >> 2)) * g.tile_row) + ((j1 & 3) << 2);
+  const std::int32_t r0 = ((first + (j0 >> 2)) << g.tile_row_shift) + ((j0 & 3) << 2);
+  const std::int32_t r1 = ((first + (j1 >> 2)) << g.tile_row_shift) + ((j1 & 3) << 2);
   const std::int32_t c0 = ((i0 >> 2) << 4) + (i0 & 3), c1 = ((i1 >> 2) << 4) + (i1 & 3);
   return {r0 + c0, r0 + c1, r1 + c0, r1 + c1, u - static_cast<float>(iu), v - static_cast<float>(iv)};
 }
@@ -224,7 +224,10 @@ FastFloorRenderer::FastFloorRenderer(const PinholeRadtan& camera, std::shared_pt
   const double texel = tex_->metres_per_texel();
   const int w0 = tex_->mip(0).cols, h0 = tex_->mip(0).rows;
   const int tiles_x = (w0 + kTile - 1) / kTile;
-  tile_row_ = tiles_x * kTile * kTile;
+  tile_row_ = tiles_x * kTile * kTile;  // the width is a power of two (FloorTexture crops it)
+  tile_row_shift_ = 0;
+  while ((1 << tile_row_shift_) < tile_row_) ++tile_row_shift_;
+  CV_Assert((1 << tile_row_shift_) == tile_row_);
   int tile_rows = 0;
   for (int l = 0; l < tex_->levels(); ++l) {
     const cv::Mat& m = tex_->mip(l);
@@ -232,8 +235,8 @@ FastFloorRenderer::FastFloorRenderer(const PinholeRadtan& camera, std::shared_pt
     CV_Assert(m.type() == CV_32F && m.cols == (w0 >> l) && m.rows == (h0 >> l) && first >= tile_rows);
     tile_rows = first + (m.rows + kTile - 1) / kTile;
   }
-  if (static_cast<double>(tile_rows) * tile_row_ > 16777216.0) {
-    throw std::invalid_argument("FastFloorRenderer: texture larger than 2048 x 2048 texels");
+  if (static_cast<double>(tile_rows) * tile_row_ > 2147483647.0) {
+    throw std::invalid_argument("FastFloorRenderer: texture too large for 32-bit texel indices");
   }
   texels_.assign(static_cast<std::size_t>(tile_rows) * static_cast<std::size_t>(tile_row_), 0.0f);
   for (int l = 0; l < tex_->levels(); ++l) {
@@ -346,7 +349,7 @@ bool FastFloorRenderer::render(const Eigen::Isometry3d& T_WC, const SensorEffect
     footprint_levels(x, y, xn, yn, w, inv_t2, max_level, lod_.data());
     const float* lod = lod_.data();
 
-    const Layout layout{w0_, h0_, static_cast<float>(tile_row_), inv_texel_};
+    const Layout layout{w0_, h0_, tile_row_shift_, inv_texel_};
     std::int32_t* q = idx_.data();
     trilinear_taps(x, y, lod, w, layout, max_level, q, q + uw, q + 2 * uw, q + 3 * uw, q + 4 * uw, q + 5 * uw,
                    q + 6 * uw, q + 7 * uw, au0_.data(), av0_.data(), au1_.data(), av1_.data(), blend_.data());

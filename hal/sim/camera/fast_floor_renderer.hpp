@@ -84,6 +84,7 @@ class FastFloorRenderer {
   float max_level_ = 0.0f;
   std::vector<float> texels_;                // every level, in tiles of 4 x 4 texels
   int tile_row_ = 0;                         // floats per row of tiles
+  int tile_row_shift_ = 0;                   // its log2
   float w0_ = 0.0f, h0_ = 0.0f;              // level 0's size in texels
   float inv_texel_ = 0.0f;                   // level 0 texels per metre
   std::vector<float> ray_x_, ray_y_;         // undistorted normalised coordinates per pixel
