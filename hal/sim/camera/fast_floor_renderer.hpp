@@ -2,24 +2,26 @@
 // The ground camera's frame in the simulation loop: the same picture as
 // FloorRenderer (pinhole + radial-tangential distortion over the textured
 // floor z = 0, trilinear mip sampling at each pixel's floor footprint), made
-// an order of magnitude faster for rendering at 20 Hz inside a lockstep
+// 6-7x faster (docs/benchmarks.md) for rendering at 20 Hz inside a lockstep
 // simulation that runs many times real time.
 //
 // What is done once, at construction: each pixel centre's ray through the
 // inverse distortion (the exact renderer's undistort_pixel), stored as floats,
 // and the texture's mip pyramid (FloorTexture's own levels) copied into
-// padded float planes whose extra row and column repeat the first, so a
-// bilinear tap needs no second wrap.
+// tiles of 4 x 4 float texels (one cache line), so that a bilinear tap and
+// its neighbours' share a line whichever way the pixel rows cross the floor;
+// a texel's place in that layout is computed, never looked up.
 //
 // What is done per frame, row by row, with scratch sized at construction (no
 // heap allocation): each ray rotated into the world and scaled to the floor
 // (a few multiply-adds and one division), the pixel's footprint as the
 // distance to its right and lower neighbours' floor points (as the exact
 // renderer measures it), the mip level from it (a cheap log2), the trilinear
-// lookup, then gain, vignetting and noise, rounded into a caller-owned 8-bit
-// grey buffer with any stride (a V4L2 emulator buffer takes it directly).
-// Everything but the texture taps is a plain loop the compiler vectorises
-// (SSE2 on the host, SSSE3 on -march=bonnell); all in float.
+// lookup (the eight texel addresses in one pass, the reads in a second, the
+// blends in a third), then gain, vignetting and noise, rounded into a
+// caller-owned 8-bit grey buffer with any stride (a V4L2 emulator buffer
+// takes it directly). Everything but the texel reads is a plain loop the
+// compiler vectorises (SSE2 on the host, SSSE3 on -march=bonnell); all in float.
 //
 // Trilinear rather than bilinear at one level: a single level per frame would
 // alias the far side of a tilted view or blur the near side, and a level
