@@ -47,6 +47,25 @@ if(MAV_FUZZ)
 endif()
 add_compile_options(${MAV_SAN_FLAGS})
 add_link_options(${MAV_SAN_FLAGS})
+# The sanitizer and fuzz trees exist to run tests: line tables (-g1) are all a
+# sanitizer's stack trace needs (file:line per frame), and cost about 10 % less
+# to compile than full -g. -g does not change code generation, so what the
+# sanitizers check is the same.
+if(MAV_SAN_FLAGS)
+  add_compile_options(-g1)
+endif()
+
+# gold links in about half the CPU time of the default ld.bfd (docs/benchmarks.md,
+# "CI and build time"): 45 test programs per tree, the Atom's linking static
+# OpenCV. Used when the toolchain has it (binutils ships it, host and i686).
+option(MAV_LINK_GOLD "Link with ld.gold when the toolchain has it" ON)
+if(MAV_LINK_GOLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=gold MAV_HAVE_LD_GOLD)
+  if(MAV_HAVE_LD_GOLD)
+    add_link_options(-fuse-ld=gold)
+  endif()
+endif()
 
 # --- third-party libraries ---------------------------------------------------
 find_package(Threads REQUIRED)
@@ -128,6 +147,27 @@ add_custom_target(fuzzers)
 add_library(mav_catch_main OBJECT ${PROJECT_SOURCE_DIR}/tests/catch_main.cpp)
 target_link_libraries(mav_catch_main PUBLIC Catch2::Catch2)
 
+# Opt-in: every test file includes catch2/catch.hpp (17,000 lines, about
+# 1.3 CPU s to parse per file); with MAV_TEST_PCH=ON it is precompiled once per
+# tree, by this target, and every test program reuses it: 0.9 CPU s less per
+# test file compiled without ccache, but through ccache a miss also
+# preprocesses catch.hpp and hashes the 93 MB .gch, and the saving measured in
+# a tree build vanished (docs/benchmarks.md, "CI and build time").
+# Off by default: with the precompiled header g++ 12 inlines differently and
+# reports false -Warray-bounds errors inside libstdc++ (std::string and
+# std::filesystem::path operator+ in posix_serial_port_test.cpp and
+# synthetic_flight_test.cpp), which -Werror turns into failed builds.
+# The donor has the test programs' warning options, so GCC accepts the header
+# (-Winvalid-pch with -Werror fails the build otherwise); ccache caches these
+# compiles with CCACHE_SLOPPINESS=pch_defines,time_macros (scripts/build sets it).
+option(MAV_TEST_PCH "Precompile catch2/catch.hpp once for all test programs" OFF)
+if(MAV_TEST_PCH)
+  add_library(mav_catch_pch OBJECT ${PROJECT_SOURCE_DIR}/tests/catch_pch.cpp)
+  target_compile_options(mav_catch_pch PRIVATE ${MAV_WARNINGS})
+  target_link_libraries(mav_catch_pch PRIVATE Catch2::Catch2)
+  target_precompile_headers(mav_catch_pch PRIVATE <catch2/catch.hpp>)
+endif()
+
 # Host: one ctest per test case (catch_discover_tests). Atom: one ctest per
 # program, run through qemu (discovery would run every program under qemu at
 # build time).
@@ -138,6 +178,9 @@ function(mav_test name)
   endif()
   add_executable(${name} ${A_SOURCES} $<TARGET_OBJECTS:mav_catch_main>)
   _mav_common(${name})
+  if(MAV_TEST_PCH)
+    target_precompile_headers(${name} REUSE_FROM mav_catch_pch)
+  endif()
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${A_DEPS})
   add_dependencies(all_tests ${name})
   if("lockfree" IN_LIST A_LABELS)
