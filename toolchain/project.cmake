@@ -57,9 +57,11 @@ endif()
 
 # gold links in about half the CPU time of the default ld.bfd (docs/benchmarks.md,
 # "CI and build time"): 45 test programs per tree, the Atom's linking static
-# OpenCV. Used when the toolchain has it (binutils ships it, host and i686).
-option(MAV_LINK_GOLD "Link with ld.gold when the toolchain has it" ON)
-if(MAV_LINK_GOLD)
+# OpenCV. Used when the toolchain has it (binutils ships it, host and i686);
+# g++ only: clang's ASan runtime makes gold print ~130 "Cannot export local
+# symbol" warnings per link, and the fuzz tree links just four programs.
+option(MAV_LINK_GOLD "Link with ld.gold when the toolchain has it (g++)" ON)
+if(MAV_LINK_GOLD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   include(CheckLinkerFlag)
   check_linker_flag(CXX -fuse-ld=gold MAV_HAVE_LD_GOLD)
   if(MAV_HAVE_LD_GOLD)
