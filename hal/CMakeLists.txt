@@ -6,6 +6,13 @@ mav_library(mav_hal
     posix/realtime.cpp
   DEPS Threads::Threads)
 
+# The kit every layer may use (angles, portable random numbers, Result/Error):
+# it includes nothing of ours but hal/time.hpp.
+mav_library(mav_kit
+  SOURCES
+    kit/random.cpp
+    kit/result.cpp)
+
 # Device interfaces and their backends (posix: the vehicle; sim: simulated
 # devices and vehicle; replay: recorded datasets) add their own libraries.
 mav_subdirectories(posix sim replay)

@@ -1,0 +1,131 @@
+#pragma once
+// One way to say "a value, or why not": Result<T> holds a T or an Error;
+// Status (Result<void>) holds nothing or an Error. An Error is a code (what
+// kind of failure, for a caller that reacts to it) and a message (for a
+// person): the reason, and optionally the place it is about (a file, a
+// device, a key) with a line. The text lives inside the Error (fixed
+// capacity, cut with "..." when longer), so making, copying and reading one
+// never allocates or throws: usable in noexcept and loop code. Reading the
+// value of a Result that holds an error is a programming error and aborts.
+//
+// Still to migrate onto it (each has its own idiom today):
+//   hal::SerialResult (hal/serial_port.hpp) and the serial/CAN/video/USB
+//     interfaces' results; the codecs' Decoded<T> with their DecodeError enums
+//     (drivers/dronecan, drivers/asctec, drivers/urg), which keep a per-error
+//     counter and should map onto Error's code;
+//   control::validate_mission and the mission parser's "empty string = valid";
+//   the estimator log writer's error() string (estimation/loop);
+//   firmware's configuration readers, which throw or print.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+namespace hal::kit {
+
+enum class Errc : std::uint8_t {
+  invalid_argument,     // the caller's input is wrong (a value out of range, an inconsistent request)
+  invalid_data,         // what was read is malformed (a file, a message, a dataset)
+  not_found,            // a file, device or key is missing
+  io,                   // the system refused (open, read, write)
+  unavailable,          // a device or source is not there or not ready
+  timeout,
+  failed_precondition,  // the state does not allow it now (preflight checks, not armed)
+  internal,             // a bug of ours
+};
+const char* to_string(Errc e) noexcept;
+
+class Error {
+ public:
+  static constexpr std::size_t kCapacity = 239;  // characters of "where:line: reason"
+
+  Error(Errc code, std::string_view reason) noexcept : Error(code, {}, 0, reason) {}
+  // `where`: the file, device or key the error is about; `line` 1-based, 0 for none.
+  Error(Errc code, std::string_view where, int line, std::string_view reason) noexcept;
+
+  Errc code() const noexcept { return code_; }
+  std::string_view where() const noexcept { return {text_, where_len_}; }
+  int line() const noexcept { return line_; }
+  std::string_view reason() const noexcept { return {text_ + reason_at_, static_cast<std::size_t>(len_ - reason_at_)}; }
+  // "where:line: reason" ("where: reason" without a line, "reason" without a place).
+  const char* c_str() const noexcept { return text_; }
+  std::string_view view() const noexcept { return {text_, len_}; }
+  std::string message() const { return std::string(view()); }  // allocates
+
+ private:
+  char text_[kCapacity + 1]{};
+  std::uint8_t len_ = 0, where_len_ = 0, reason_at_ = 0;
+  Errc code_;
+  int line_ = 0;
+};
+
+namespace detail {
+[[noreturn]] void bad_result_access(const Error* e) noexcept;
+}
+
+template <class T>
+class [[nodiscard]] Result {
+  static_assert(!std::is_same_v<std::remove_cv_t<T>, Error>, "Result<Error> is ambiguous");
+
+ public:
+  Result(T value) noexcept(std::is_nothrow_move_constructible_v<T>) : v_(std::in_place_index<0>, std::move(value)) {}  // NOLINT: implicit on purpose
+  Result(Error error) noexcept : v_(std::in_place_index<1>, error) {}  // NOLINT
+
+  bool ok() const noexcept { return v_.index() == 0; }
+  explicit operator bool() const noexcept { return ok(); }
+
+  T& value() & noexcept { return *checked(); }
+  const T& value() const& noexcept { return *checked(); }
+  T&& value() && noexcept { return std::move(*checked()); }
+  T* operator->() noexcept { return checked(); }
+  const T* operator->() const noexcept { return checked(); }
+  T& operator*() & noexcept { return *checked(); }
+  const T& operator*() const& noexcept { return *checked(); }
+  template <class U>
+  T value_or(U&& fallback) const& {
+    return ok() ? *std::get_if<0>(&v_) : static_cast<T>(std::forward<U>(fallback));
+  }
+  // The error; only when !ok().
+  const Error& error() const noexcept {
+    const Error* e = std::get_if<1>(&v_);
+    if (e == nullptr) detail::bad_result_access(nullptr);
+    return *e;
+  }
+
+ private:
+  T* checked() noexcept {
+    if (T* p = std::get_if<0>(&v_)) return p;
+    detail::bad_result_access(std::get_if<1>(&v_));
+  }
+  const T* checked() const noexcept {
+    if (const T* p = std::get_if<0>(&v_)) return p;
+    detail::bad_result_access(std::get_if<1>(&v_));
+  }
+
+  std::variant<T, Error> v_;
+};
+
+template <>
+class [[nodiscard]] Result<void> {
+ public:
+  Result() noexcept = default;  // success
+  Result(Error error) noexcept : error_(error), failed_(true) {}  // NOLINT: implicit on purpose
+
+  bool ok() const noexcept { return !failed_; }
+  explicit operator bool() const noexcept { return ok(); }
+  const Error& error() const noexcept {
+    if (!failed_) detail::bad_result_access(nullptr);
+    return error_;
+  }
+
+ private:
+  Error error_{Errc::internal, ""};
+  bool failed_ = false;
+};
+
+using Status = Result<void>;
+
+}  // namespace hal::kit

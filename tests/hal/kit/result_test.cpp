@@ -1,0 +1,77 @@
+#include "hal/kit/result.hpp"
+
+#include <string>
+#include <type_traits>
+
+#include <catch2/catch.hpp>
+
+using namespace hal::kit;
+
+namespace {
+Result<int> parse_positive(int x) noexcept {
+  if (x <= 0) return Error{Errc::invalid_argument, "not positive: " + std::to_string(x)};
+  return x;
+}
+Status arm(bool ready) noexcept {
+  if (!ready) return Error{Errc::failed_precondition, "preflight: battery-low"};
+  return {};
+}
+}  // namespace
+
+TEST_CASE("a Result holds a value or an error with a code and a message") {
+  const auto good = parse_positive(3);
+  REQUIRE(good.ok());
+  CHECK(good.value() == 3);
+  CHECK(*good == 3);
+  const auto bad = parse_positive(-2);
+  REQUIRE_FALSE(bad);
+  CHECK(bad.error().code() == Errc::invalid_argument);
+  CHECK(bad.error().view() == "not positive: -2");
+  CHECK(bad.error().where().empty());
+  CHECK(bad.value_or(7) == 7);
+  CHECK(std::string(to_string(bad.error().code())) == "invalid argument");
+}
+
+TEST_CASE("a Status is success by default or an error") {
+  CHECK(arm(true).ok());
+  const Status s = arm(false);
+  REQUIRE_FALSE(s.ok());
+  CHECK(s.error().code() == Errc::failed_precondition);
+  CHECK(s.error().message() == "preflight: battery-low");
+}
+
+TEST_CASE("an error about a place formats as where then line then reason and keeps the parts") {
+  const Error e{Errc::invalid_data, "mav0/imu0/data.csv", 12, "bad timestamp 'x'"};
+  CHECK(e.view() == "mav0/imu0/data.csv:12: bad timestamp 'x'");
+  CHECK(std::string(e.c_str()) == e.message());
+  CHECK(e.where() == "mav0/imu0/data.csv");
+  CHECK(e.line() == 12);
+  CHECK(e.reason() == "bad timestamp 'x'");
+  const Error whole{Errc::not_found, "cam0/sensor.yaml", 0, "cannot open file"};
+  CHECK(whole.view() == "cam0/sensor.yaml: cannot open file");
+  CHECK(whole.line() == 0);
+}
+
+TEST_CASE("an overlong error keeps the whole reason and the end of the place cut with dots") {
+  const std::string path = "/" + std::string(300, 'd') + "/state_groundtruth_estimate0/data.csv";
+  const Error e{Errc::invalid_data, path, 7, "timestamp does not increase"};
+  CHECK(e.view().size() == Error::kCapacity);
+  CHECK(e.reason() == "timestamp does not increase");
+  CHECK(e.where().substr(0, 3) == "...");
+  CHECK(e.where().ends_with("estimate0/data.csv"));
+  const Error long_reason{Errc::internal, std::string(400, 'r')};
+  CHECK(long_reason.view().size() == Error::kCapacity);
+  CHECK(long_reason.view().ends_with("r..."));
+}
+
+TEST_CASE("making and copying and reading results throws nothing") {
+  static_assert(std::is_nothrow_copy_constructible_v<Error>);
+  static_assert(std::is_nothrow_copy_constructible_v<Result<double>>);
+  static_assert(std::is_nothrow_move_constructible_v<Status>);
+  static_assert(noexcept(Error{Errc::io, "x"}));
+  static_assert(noexcept(std::declval<const Result<int>&>().value()));
+  static_assert(noexcept(std::declval<const Status&>().error()));
+  Result<std::string> r = std::string("moved in");
+  const std::string s = std::move(r).value();
+  CHECK(s == "moved in");
+}
