@@ -2,4 +2,4 @@
 # executive state machine.
 mav_library(mav_control_mission
   SOURCES mission.cpp mission_executive.cpp
-  DEPS mav_control_position mav_control_failsafe nlohmann_json::nlohmann_json)
+  DEPS mav_control_position mav_control_failsafe mav_kit nlohmann_json::nlohmann_json)

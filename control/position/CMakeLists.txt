@@ -2,4 +2,4 @@
 # controller. Platform-free (Eigen only).
 mav_library(mav_control_position
   SOURCES reference_generator.cpp position_controller.cpp
-  DEPS Eigen3::Eigen)
+  DEPS Eigen3::Eigen mav_kit)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hal/kit/angles.hpp"
+
 namespace control {
 
 PositionController::PositionController(const PositionControllerConfig& cfg) : cfg_(cfg), hover_(cfg.hover_thrust) {}
@@ -113,7 +115,7 @@ AttitudeThrustSetpoint PositionController::step(const Reference& ref, const Vehi
   sp.pitch = std::atan2(ax_y, a_up);
   sp.roll = std::atan2(-ay_y, std::hypot(ax_y, a_up));
   sp.thrust = thrust;
-  sp.yaw_rate = std::clamp(ref.yaw_rate + cfg_.yaw_gain * wrap_angle(ref.yaw - est.yaw), -cfg_.max_yaw_rate,
+  sp.yaw_rate = std::clamp(ref.yaw_rate + cfg_.yaw_gain * hal::kit::angle_difference(ref.yaw, est.yaw), -cfg_.max_yaw_rate,
                            cfg_.max_yaw_rate);
   sp.motors_on = true;
 

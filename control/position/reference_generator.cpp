@@ -4,17 +4,12 @@
 #include <cmath>
 #include <limits>
 
+#include "hal/kit/angles.hpp"
+
 namespace control {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
-
-double wrap_angle(double a) {
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a <= 0) a += 2 * kPi;
-  return a - kPi;
-}
+using hal::kit::kPi;
+using hal::kit::wrap_angle;
 
 namespace {
 // The largest speed (or acceleration) along unit direction u that keeps the

@@ -18,6 +18,8 @@
 // step() neither allocates nor blocks.
 #include <Eigen/Core>
 
+#include "hal/kit/angles.hpp"
+
 namespace control {
 
 struct ReferenceLimits {
@@ -37,9 +39,6 @@ struct Reference {
   double yaw_rate = 0;
 };
 
-// Wraps an angle to (-pi, pi].
-double wrap_angle(double a);
-
 class ReferenceGenerator {
  public:
   enum class Mode { Hold, Segment, Velocity };
@@ -54,7 +53,7 @@ class ReferenceGenerator {
   void go_to(const Eigen::Vector3d& goal, double yaw);
   void brake();
   void set_velocity(const Eigen::Vector3d& v);
-  void set_yaw_goal(double yaw) { yaw_goal_ = wrap_angle(yaw); }
+  void set_yaw_goal(double yaw) { yaw_goal_ = hal::kit::wrap_angle(yaw); }
   void shift(const Eigen::Vector3d& delta);
 
   // Advances by dt seconds and returns the reference at the new time.

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "hal/kit/angles.hpp"
+
 namespace drivers::asctec {
 
 std::uint16_t crc_ccitt_update(std::uint16_t crc, std::uint8_t byte) noexcept {
@@ -52,12 +54,6 @@ std::int16_t clamp_round(double v, double lo, double hi) noexcept {
   return static_cast<std::int16_t>(std::lround(c));
 }
 
-double wrap_pi(double a) noexcept {
-  constexpr double kPi = 3.141592653589793;
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
-  return a;
-}
 }  // namespace
 
 std::size_t encode_poll(std::uint16_t mask, std::uint8_t* out) noexcept {
@@ -289,7 +285,7 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Att
   attitude.t_ns = t;
   attitude.roll_rad = -roll;
   attitude.pitch_rad = nick;
-  attitude.yaw_rad = wrap_pi(-heading);
+  attitude.yaw_rad = hal::kit::wrap_angle(-heading);
   imu.t_ns = t;
   // angvel nick, roll, yaw at +12, +16, +20.
   imu.gyro_rad_s = {-(i32(p + 16) * kAngVelUnitRad), i32(p + 12) * kAngVelUnitRad, -(i32(p + 20) * kAngVelUnitRad)};

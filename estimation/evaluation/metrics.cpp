@@ -6,6 +6,8 @@
 #include <numbers>
 #include <numeric>
 
+#include "hal/kit/angles.hpp"
+
 namespace estimation::evaluation {
 
 std::vector<std::pair<std::size_t, std::size_t>> associate(const Trajectory& a, const Trajectory& b, TimeNs max_dt) {
@@ -18,12 +20,6 @@ std::vector<std::pair<std::size_t, std::size_t>> associate(const Trajectory& a, 
   return out;
 }
 
-namespace {
-double wrap(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);
-  return a;
-}
-}  // namespace
 
 PaperErrors paper_errors(const Trajectory& e, const Trajectory& g) {
   PaperErrors r;
@@ -32,7 +28,7 @@ PaperErrors paper_errors(const Trajectory& e, const Trajectory& g) {
   for (std::size_t i = 0; i < r.n; ++i) {
     r.x_cm += std::abs(e[i].p.x() - g[i].p.x());
     r.y_cm += std::abs(e[i].p.y() - g[i].p.y());
-    r.yaw_deg += std::abs(wrap(yaw_of(e[i].q) - yaw_of(g[i].q)));
+    r.yaw_deg += std::abs(hal::kit::angle_difference(yaw_of(e[i].q), yaw_of(g[i].q)));
   }
   const double n = static_cast<double>(r.n);
   r.x_cm *= 100.0 / n;

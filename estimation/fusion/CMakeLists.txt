@@ -2,4 +2,4 @@
 # estimation loop runs (ordering by timestamp, lag for late samples). Platform-free.
 mav_library(mav_fusion
   SOURCES fusion_filter.cpp source_health.cpp fusion_core.cpp
-  DEPS Eigen3::Eigen mav_laser)
+  DEPS Eigen3::Eigen mav_laser mav_kit)

@@ -2,11 +2,12 @@
 
 #include <cmath>
 
+#include "hal/kit/angles.hpp"
+
 namespace estimation::fusion {
 namespace {
 
 constexpr double kGravity = 9.81;
-constexpr double kPi = 3.14159265358979323846;
 
 double seconds(TimeNs dt) { return static_cast<double>(dt) * 1e-9; }
 
@@ -29,12 +30,7 @@ double yaw_rate(const ImuInput& imu, double roll, double pitch) {
 
 }  // namespace
 
-double wrap_angle(double a) {
-  if (!std::isfinite(a)) return a;
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a <= 0.0) a += 2.0 * kPi;
-  return a - kPi;
-}
+using hal::kit::wrap_angle;
 
 FusionFilter::FusionFilter(FilterNoise noise) : noise_(noise) {}
 

@@ -137,7 +137,4 @@ class FusionFilter {
   Matrix P_ = Matrix::Zero();
 };
 
-// Wraps an angle to (-pi, pi].
-double wrap_angle(double a);
-
 }  // namespace estimation::fusion

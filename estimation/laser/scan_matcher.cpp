@@ -6,14 +6,11 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "hal/kit/angles.hpp"
+
 namespace estimation::laser {
 
-double wrap_angle(double a) {
-  constexpr double kPi = 3.14159265358979323846;
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a < 0) a += 2 * kPi;
-  return a - kPi;
-}
+using hal::kit::wrap_angle;
 
 Pose2 compose(const Pose2& a, const Pose2& b) {
   const double c = std::cos(a.yaw), s = std::sin(a.yaw);

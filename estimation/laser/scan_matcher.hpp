@@ -27,7 +27,6 @@ struct Pose2 {
 Pose2 compose(const Pose2& a, const Pose2& b);  // a then b (b expressed in a's frame)
 Pose2 inverse(const Pose2& a);
 Pose2 between(const Pose2& a, const Pose2& b);  // inverse(a) * b
-double wrap_angle(double a);
 
 struct MatcherConfig {
   double grid_cell = 0.25;           // [m] nearest-neighbour grid of the reference

@@ -12,4 +12,4 @@ mav_library(mav_vo
     tilt_estimator.cpp
     odometer_config.cpp
     ground_plane_odometer.cpp
-  DEPS Eigen3::Eigen mav_opencv)
+  DEPS Eigen3::Eigen mav_opencv mav_kit)

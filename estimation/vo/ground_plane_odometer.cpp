@@ -18,6 +18,7 @@
 #include "estimation/vo/msac.hpp"
 #include "estimation/vo/planar_motion.hpp"
 #include "estimation/vo/tilt_estimator.hpp"
+#include "hal/kit/angles.hpp"
 
 namespace estimation::vo {
 
@@ -29,12 +30,7 @@ std::int64_t ns_since(SteadyClock::time_point t0) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now() - t0).count();
 }
 
-double wrap_angle(double a) {
-  constexpr double kPi = std::numbers::pi;
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a < -kPi) a += 2.0 * kPi;
-  return a;
-}
+using hal::kit::wrap_angle;
 
 ConstantAccelerationFilter::Noise filter_noise(const FilterConfig& f) {
   return {f.accel_noise_xy, f.accel_noise_yaw};

@@ -7,6 +7,8 @@
 
 namespace hal::replay {
 
+using kit::wrap_angle;
+
 AngleRepairReport repair_angle_series(const std::vector<TimeNs>& t, std::vector<double>& a,
                                       const std::vector<double>* rate, const AngleRepairOptions& o) {
   AngleRepairReport report;

@@ -2,6 +2,8 @@
 
 namespace hal::replay {
 
+using kit::interpolate_angle;
+
 std::optional<AttitudeSample> attitude_at(const std::vector<AttitudeSample>& s, TimeNs t, TimeNs max_gap) {
   const auto b = bracket(s, t, max_gap);
   if (!b) return std::nullopt;

@@ -9,20 +9,12 @@
 #include <optional>
 #include <vector>
 
+#include "hal/kit/angles.hpp"
 #include "hal/replay/dataset.hpp"
 
 namespace hal::replay {
 
 inline constexpr TimeNs kDefaultMaxGap = 250 * kNsPerMs;
-
-// Into (-pi, pi].
-inline double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
-}
-
-// From a0 toward a1 by fraction s along the shorter way round.
-inline double interpolate_angle(double a0, double a1, double s) { return wrap_angle(a0 + s * wrap_angle(a1 - a0)); }
 
 // Index i with samples[i].t <= t <= samples[i+1].t and the fraction within,
 // or nothing outside the span or over a gap.

@@ -153,5 +153,4 @@ TEST_CASE("yaw turns the short way round at the yaw-rate limit") {
   const Trace t = run_until_settled(g, 0.01);
   CHECK(g.current().yaw == Approx(-3.0).margin(1e-9));
   CHECK(t.steps * 0.01 < 1.0);
-  CHECK(control::wrap_angle(3.5) == Approx(3.5 - 2 * 3.14159265358979323846));
 }

@@ -18,15 +18,6 @@ FusionFilter started(const Eigen::Vector3d& p = Eigen::Vector3d::Zero(), double 
 }
 }  // namespace
 
-TEST_CASE("wrap_angle maps angles into the half-open interval minus pi to pi", "[fusion][filter]") {
-  CHECK(wrap_angle(0.0) == 0.0);
-  CHECK(wrap_angle(3.0 * kPi / 2.0) == Approx(-kPi / 2.0));
-  CHECK(wrap_angle(-3.0 * kPi / 2.0) == Approx(kPi / 2.0));
-  CHECK(wrap_angle(kPi) == Approx(kPi));
-  CHECK(wrap_angle(-kPi) == Approx(kPi));
-  CHECK(wrap_angle(7.0 * kPi) == Approx(kPi));
-}
-
 TEST_CASE("prediction with a constant specific force follows the constant acceleration exactly", "[fusion][filter]") {
   FusionFilter f = started();
   ImuInput imu;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "hal/kit/angles.hpp"
 #include "synthetic_world.hpp"
 
 using namespace estimation::laser;
@@ -43,7 +44,7 @@ TEST_CASE("laser odometry follows a 3 m path through the room with centimetre dr
   }
   const Pose2 truth = between(start, path(100));  // odometry frame = the first body frame
   CHECK(std::hypot(r.pose.x - truth.x, r.pose.y - truth.y) < 0.03);
-  CHECK(std::abs(wrap_angle(r.pose.yaw - truth.yaw)) < 0.5 * kDeg);
+  CHECK(std::abs(hal::kit::angle_difference(r.pose.yaw, truth.yaw)) < 0.5 * kDeg);
   CHECK(keyframes > 3);     // keyframes were renewed along the way
   CHECK(keyframes < 60);    // but not on every scan
   CHECK(std::sqrt(r.covariance(0, 0)) > 1e-4);  // uncertainty grew with distance

@@ -31,7 +31,6 @@ TEST_CASE("pose algebra: compose, inverse and between are consistent") {
   const Pose2 id = compose(a, inverse(a));
   CHECK(id.x == Approx(0).margin(1e-12));
   CHECK(id.yaw == Approx(0).margin(1e-12));
-  CHECK(wrap_angle(3.5) == Approx(3.5 - 2 * 3.14159265358979323846));
 }
 
 TEST_CASE("matcher recovers a known motion between noise-free scans of a room to a tenth of a millimetre") {

@@ -13,6 +13,7 @@ TEST_CASE("wrap_angle maps into minus pi excluded to pi included: pi stays and m
   CHECK(wrap_angle(0.0) == 0.0);
   CHECK(wrap_angle(3 * kPi) == Approx(kPi));
   CHECK(wrap_angle(-3 * kPi) == Approx(kPi));
+  CHECK(wrap_angle(7 * kPi) == Approx(kPi));
   CHECK(wrap_angle(1.5 * kPi) == Approx(-0.5 * kPi));
   CHECK(wrap_angle(-1.5 * kPi) == Approx(0.5 * kPi));
   CHECK(wrap_angle(-3.5) == Approx(-3.5 + kTwoPi));

@@ -6,6 +6,7 @@
 #include "hal/replay/interpolation.hpp"
 
 using namespace hal::replay;
+using hal::kit::wrap_angle;
 constexpr double kPi = std::numbers::pi;
 
 namespace {

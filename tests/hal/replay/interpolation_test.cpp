@@ -7,13 +7,6 @@
 using namespace hal::replay;
 constexpr double kPi = std::numbers::pi;
 
-TEST_CASE("wrap_angle maps into -pi excluded to pi included") {
-  CHECK(wrap_angle(3.0 * kPi) == Approx(kPi));
-  CHECK(wrap_angle(-kPi) == Approx(kPi));
-  CHECK(wrap_angle(-3.5) == Approx(-3.5 + 2 * kPi));
-  CHECK(wrap_angle(0.3) == Approx(0.3));
-}
-
 TEST_CASE("yaw interpolates the short way across the +-pi wrap") {
   const std::vector<AttitudeSample> s = {{0, 0.0, 0.0, 3.1}, {10, 0.2, -0.2, -3.1}};
   const auto a = attitude_at(s, 5);
