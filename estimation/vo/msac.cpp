@@ -9,19 +9,6 @@
 
 namespace estimation::vo {
 
-std::uint64_t SeededRng::next() {
-  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-std::uint32_t SeededRng::below(std::uint32_t n) {
-  // Multiply-shift on the high 32 bits; the bias is negligible for n << 2^32.
-  const std::uint64_t r = next() >> 32;
-  return static_cast<std::uint32_t>((r * n) >> 32);
-}
-
 namespace {
 
 // Iterations needed to draw, with the given confidence, one all-inlier sample.

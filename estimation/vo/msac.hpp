@@ -8,21 +8,12 @@
 #include <Eigen/Core>
 
 #include "estimation/vo/planar_motion.hpp"
+#include "hal/kit/random.hpp"
 
 namespace estimation::vo {
 
-// splitmix64: small, fast, and the same on every platform.
-class SeededRng {
- public:
-  explicit SeededRng(std::uint64_t seed = 0) : state_(seed) {}
-  void reseed(std::uint64_t seed) { state_ = seed; }
-  std::uint64_t next();
-  // Uniform integer in [0, n), n > 0.
-  std::uint32_t below(std::uint32_t n);
-
- private:
-  std::uint64_t state_;
-};
+// splitmix64 (the kit's): small, fast, and the same on every platform.
+using SeededRng = hal::kit::Random;
 
 struct MsacSettings {
   int max_iterations = 100;

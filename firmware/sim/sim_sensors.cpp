@@ -7,6 +7,9 @@
 
 #include <Eigen/Geometry>
 
+#include "hal/kit/angles.hpp"
+#include "hal/kit/random.hpp"
+
 namespace firmware::sim {
 
 namespace ef = estimation::fusion;
@@ -15,19 +18,7 @@ using hal::TimeNs;
 namespace {
 constexpr double kG = 9.81;
 
-std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed * 0x9e3779b97f4a7c15ULL + stream * 0xbf58476d1ce4e5b9ULL + 0x94d049bb133111ebULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-double wrap(double a) {
-  constexpr double kPi = 3.14159265358979323846;
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a <= 0) a += 2 * kPi;
-  return a - kPi;
-}
+using hal::kit::stream_seed;
 
 Eigen::Matrix3d rotation(double roll, double pitch, double yaw) {
   return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
@@ -49,7 +40,7 @@ hal::sim::laser::CargoHold hold_for(const SimSensorsConfig& cfg, const hal::sim:
   // given: hand it the box shrunk by the margin (and the ceiling minus the
   // 1.5 m it keeps above the path), plus the flight path clamped into that.
   hal::sim::laser::HoldSpec spec = cfg.hold;
-  spec.seed = mix(seed, 11);
+  spec.seed = stream_seed(seed, 11);
   spec.margin = 2.0;
   spec.margin_jitter = 0.0;
   spec.ceiling = 0.0;
@@ -85,27 +76,6 @@ ef::FusionConfig fusion_config_for(const SimSensorsConfig& sensors) {
   return c;
 }
 
-double SimulatedSensors::Rng::uniform() {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return (static_cast<double>(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-}
-
-double SimulatedSensors::Rng::gaussian() {
-  if (have_spare) {
-    have_spare = false;
-    return spare;
-  }
-  const double u1 = uniform(), u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  constexpr double kTwoPi = 6.28318530717958647692;
-  spare = r * std::sin(kTwoPi * u2);
-  have_spare = true;
-  return r * std::cos(kTwoPi * u2);
-}
-
 template <typename T, std::size_t N>
 bool SimulatedSensors::DelayLine<T, N>::push(const T& v, TimeNs at) {
   if (count == N) return false;
@@ -135,10 +105,10 @@ SimulatedSensors::SimulatedSensors(const SimSensorsConfig& config, const hal::si
         m.noise = config.scanner;
         return m;
       }()),
-      imu_rng_{mix(seed, 21)},
-      baro_rng_{mix(seed, 22)},
-      tracker_rng_{mix(seed, 23)},
-      scan_seed_(mix(seed, 24)),
+      imu_rng_{stream_seed(seed, 21)},
+      baro_rng_{stream_seed(seed, 22)},
+      tracker_rng_{stream_seed(seed, 23)},
+      scan_seed_(stream_seed(seed, 24)),
       imu_period_(hal::period_from_hz(config.imu_hz)),
       baro_period_(hal::period_from_hz(config.baro_spec.rate_hz)),
       scan_period_(hal::period_from_hz(scanner_.model().calibration.rate_hz)),
@@ -147,26 +117,26 @@ SimulatedSensors::SimulatedSensors(const SimSensorsConfig& config, const hal::si
       scan_q_(std::make_unique<DelayLine<drivers::urg::LaserScan, 4>>()),
       scan_buffer_(std::make_unique<drivers::urg::LaserScan>()) {
   for (int i = 0; i < 3; ++i) {
-    accel_bias_[i] = cfg_.accel_bias * (2.0 * imu_rng_.uniform() - 1.0);
-    gyro_bias_[i] = cfg_.gyro_bias * (2.0 * imu_rng_.uniform() - 1.0);
+    accel_bias_[i] = cfg_.accel_bias * (2.0 * imu_rng_.uniform_nonzero() - 1.0);
+    gyro_bias_[i] = cfg_.gyro_bias * (2.0 * imu_rng_.uniform_nonzero() - 1.0);
   }
-  roll_error_ = cfg_.tilt_error * imu_rng_.gaussian();
-  pitch_error_ = cfg_.tilt_error * imu_rng_.gaussian();
-  yaw_error_ = cfg_.yaw_error * imu_rng_.gaussian();
-  baro_zero_ = cfg_.baro_spec.zero_range * (2.0 * baro_rng_.uniform() - 1.0);
+  roll_error_ = cfg_.tilt_error * imu_rng_.normal();
+  pitch_error_ = cfg_.tilt_error * imu_rng_.normal();
+  yaw_error_ = cfg_.yaw_error * imu_rng_.normal();
+  baro_zero_ = cfg_.baro_spec.zero_range * (2.0 * baro_rng_.uniform_nonzero() - 1.0);
 }
 
 void SimulatedSensors::sample_autopilot(const hal::sim::TruthState& s, TimeNs t) {
   const double dt = hal::to_seconds(imu_period_);
-  roll_error_ = ou_step(roll_error_, cfg_.tilt_error, cfg_.tilt_error_tau_s, dt, imu_rng_.gaussian());
-  pitch_error_ = ou_step(pitch_error_, cfg_.tilt_error, cfg_.tilt_error_tau_s, dt, imu_rng_.gaussian());
-  yaw_error_ = ou_step(yaw_error_, cfg_.yaw_error, cfg_.yaw_error_tau_s, dt, imu_rng_.gaussian());
+  roll_error_ = ou_step(roll_error_, cfg_.tilt_error, cfg_.tilt_error_tau_s, dt, imu_rng_.normal());
+  pitch_error_ = ou_step(pitch_error_, cfg_.tilt_error, cfg_.tilt_error_tau_s, dt, imu_rng_.normal());
+  yaw_error_ = ou_step(yaw_error_, cfg_.yaw_error, cfg_.yaw_error_tau_s, dt, imu_rng_.normal());
 
   drivers::asctec::AttitudeSample a;
   a.t_ns = t;
-  a.roll_rad = s.roll + roll_error_ + cfg_.attitude_noise * imu_rng_.gaussian();
-  a.pitch_rad = s.pitch + pitch_error_ + cfg_.attitude_noise * imu_rng_.gaussian();
-  a.yaw_rad = wrap(s.yaw + yaw_error_ + cfg_.attitude_noise * imu_rng_.gaussian());
+  a.roll_rad = s.roll + roll_error_ + cfg_.attitude_noise * imu_rng_.normal();
+  a.pitch_rad = s.pitch + pitch_error_ + cfg_.attitude_noise * imu_rng_.normal();
+  a.yaw_rad = hal::kit::wrap_angle(s.yaw + yaw_error_ + cfg_.attitude_noise * imu_rng_.normal());
   attitude_q_.push(a, t + cfg_.autopilot_latency);
 
   // Acceleration over the last interval; specific force in the body frame.
@@ -184,8 +154,8 @@ void SimulatedSensors::sample_autopilot(const hal::sim::TruthState& s, TimeNs t)
   m.t_ns = t;
   for (int i = 0; i < 3; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
-    m.acc_m_s2[k] = f[i] + accel_bias_[i] + cfg_.accel_noise * imu_rng_.gaussian();
-    m.gyro_rad_s[k] = w[i] + gyro_bias_[i] + cfg_.gyro_noise * imu_rng_.gaussian();
+    m.acc_m_s2[k] = f[i] + accel_bias_[i] + cfg_.accel_noise * imu_rng_.normal();
+    m.gyro_rad_s[k] = w[i] + gyro_bias_[i] + cfg_.gyro_noise * imu_rng_.normal();
   }
   imu_q_.push(m, t + cfg_.autopilot_latency);
   ++stats_.imu;
@@ -193,8 +163,8 @@ void SimulatedSensors::sample_autopilot(const hal::sim::TruthState& s, TimeNs t)
 
 void SimulatedSensors::sample_baro(const hal::sim::TruthState& s, TimeNs t) {
   const hal::sim::laser::BaroSpec& b = cfg_.baro_spec;
-  baro_bias_ += b.drift * std::sqrt(1.0 / b.rate_hz / 60.0) * baro_rng_.gaussian();
-  const double noise = b.noise * baro_rng_.gaussian();
+  baro_bias_ += b.drift * std::sqrt(1.0 / b.rate_hz / 60.0) * baro_rng_.normal();
+  const double noise = b.noise * baro_rng_.normal();
   baro_q_.push({t, s.position.z() + baro_zero_ + baro_bias_ + noise, s.velocity.z()}, t + cfg_.baro_latency);
   ++stats_.baro;
 }
@@ -208,7 +178,7 @@ void SimulatedSensors::sample_scan(const hal::sim::TruthState& s, TimeNs t) {
   Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
   T_WB.linear() = rotation(s.roll, s.pitch, s.yaw);
   T_WB.translation() = s.position;
-  const hal::replay::ScanRecord rec = scanner_.scan(hold_, t, T_WB, mix(scan_seed_, k));
+  const hal::replay::ScanRecord rec = scanner_.scan(hold_, t, T_WB, stream_seed(scan_seed_, k));
   const hal::replay::LaserCalibration& c = scanner_.model().calibration;
   drivers::urg::LaserScan& out = *scan_buffer_;
   const int n = std::min<int>(c.beams, static_cast<int>(drivers::urg::kMaxScanSteps));
@@ -258,9 +228,10 @@ void SimulatedSensors::sample_scan(const hal::sim::TruthState& s, TimeNs t) {
 void SimulatedSensors::sample_tracker(const hal::sim::TruthState& s, TimeNs t) {
   const hal::sim::laser::TrackerSpec& spec = cfg_.tracker_spec;
   // Every draw happens on every tick, so one probability's change does not reshuffle the rest.
-  const double occ_draw = tracker_rng_.uniform(), occ_len = tracker_rng_.uniform(), loss_draw = tracker_rng_.uniform(),
-               lat_draw = tracker_rng_.uniform();
-  const Eigen::Vector3d n(tracker_rng_.gaussian(), tracker_rng_.gaussian(), tracker_rng_.gaussian());
+  const double occ_draw = tracker_rng_.uniform_nonzero(), occ_len = tracker_rng_.uniform_nonzero();
+  const double loss_draw = tracker_rng_.uniform_nonzero(), lat_draw = tracker_rng_.uniform_nonzero();
+  Eigen::Vector3d n;
+  for (int i = 0; i < 3; ++i) n[i] = tracker_rng_.normal();  // in order: arguments' order is unspecified
   const double p_occlusion = spec.occlusions_per_minute / 60.0 / spec.rate_hz;
   if (t >= occluded_until_ && occ_draw < p_occlusion) {
     ++stats_.tracker_occlusions;

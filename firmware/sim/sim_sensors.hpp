@@ -22,8 +22,8 @@
 //     (sigma 5 mm, 60-100 ms latency, lost packets, occlusions).
 //   ground camera: not simulated here (see firmware/README.md).
 //
-// Deterministic for a seed, on every platform (splitmix64 + Box-Muller, as
-// the simulated vehicle). The scanner's model allocates one vector per scan
+// Deterministic for a seed, on every platform (hal/kit/random.hpp, as the
+// simulated vehicle). The scanner's model allocates one vector per scan
 // (hal/sim/laser); everything else is fixed-size. This is the simulated
 // world, not a flight loop.
 #include <array>
@@ -36,6 +36,7 @@
 #include "drivers/asctec/asctec_samples.hpp"
 #include "drivers/urg/laser_scan.hpp"
 #include "estimation/fusion/fusion_core.hpp"
+#include "hal/kit/random.hpp"
 #include "hal/sim/laser/cargo_hold.hpp"
 #include "hal/sim/laser/laser_scanner.hpp"
 #include "hal/sim/laser/sensor_streams.hpp"
@@ -125,13 +126,6 @@ class SimulatedSensors {
   SensorStats stats() const;
 
  private:
-  struct Rng {
-    std::uint64_t state;
-    double spare = 0.0;
-    bool have_spare = false;
-    double uniform();  // (0, 1)
-    double gaussian();
-  };
   template <typename T, std::size_t N>
   struct DelayLine {  // samples in flight, in arrival order
     std::array<T, N> item{};
@@ -150,7 +144,7 @@ class SimulatedSensors {
   SimSensorsConfig cfg_;
   hal::sim::laser::CargoHold hold_;
   hal::sim::laser::LaserScanner scanner_;
-  Rng imu_rng_, baro_rng_, tracker_rng_;
+  hal::kit::Random imu_rng_, baro_rng_, tracker_rng_;
   std::uint64_t scan_seed_;
   std::uint64_t scan_index_ = 0;
 

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
+
+#include "hal/kit/random.hpp"
 
 namespace hal::sim::laser {
 namespace {
@@ -97,8 +98,8 @@ RayHit cast_ray(const CargoHold& h, const Eigen::Vector3d& o, const Eigen::Vecto
 }
 
 CargoHold make_hold(const HoldSpec& spec, const std::vector<Eigen::Vector3d>& path) {
-  std::mt19937_64 rng(spec.seed * 0x9e3779b97f4a7c15ULL + 0x1a5e4);
-  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  kit::Random rng(spec.seed * 0x9e3779b97f4a7c15ULL + 0x1a5e4);  // the same hold on every platform
+  auto uniform = [&](double a, double b) { return rng.uniform(a, b); };
 
   Eigen::Vector3d lo(0, 0, 0), hi(0, 0, 0);
   if (!path.empty()) {

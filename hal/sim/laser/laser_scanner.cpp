@@ -3,7 +3,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <random>
+
+#include "hal/kit/random.hpp"
 
 namespace hal::sim::laser {
 
@@ -68,9 +69,7 @@ double LaserScanner::exact_range(const CargoHold& hold, const Eigen::Isometry3d&
 replay::ScanRecord LaserScanner::scan(const CargoHold& hold, TimeNs t, const Eigen::Isometry3d& T_WB,
                                       std::uint64_t noise_seed) const {
   const replay::LaserCalibration& c = model_.calibration;
-  std::mt19937_64 rng(noise_seed);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  kit::Random rng(noise_seed);  // the same noise on every platform
   replay::ScanRecord s;
   s.t = t;
   s.ranges.assign(static_cast<std::size_t>(c.beams), std::numeric_limits<float>::quiet_NaN());
@@ -78,8 +77,8 @@ replay::ScanRecord LaserScanner::scan(const CargoHold& hold, TimeNs t, const Eig
     double r = exact_range(hold, T_WB, i);
     if (!std::isfinite(r)) continue;
     // Both draws for every beam that returns, so one beam's dropout does not shift the others' noise.
-    const double n = unit(rng);
-    const bool lost = u01(rng) < model_.noise.dropout;
+    const double n = rng.normal();
+    const bool lost = rng.uniform() < model_.noise.dropout;
     if (lost) continue;
     r += n * std::max(model_.noise.noise_floor, model_.noise.noise_fraction * r);
     if (r < c.min_range || r > c.max_range) continue;

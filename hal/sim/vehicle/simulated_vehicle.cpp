@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hal/kit/angles.hpp"
+
 namespace hal::sim {
 
 namespace {
@@ -14,13 +16,6 @@ Eigen::Vector3d body_z(double roll, double pitch, double yaw) {
   const double sy = std::sin(yaw), cy = std::cos(yaw);
   const Eigen::Vector3d z_yaw_frame(sp * cr, -sr, cp * cr);
   return {cy * z_yaw_frame.x() - sy * z_yaw_frame.y(), sy * z_yaw_frame.x() + cy * z_yaw_frame.y(), z_yaw_frame.z()};
-}
-
-double wrap(double a) {
-  constexpr double kPi = 3.14159265358979323846;
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a <= 0) a += 2 * kPi;
-  return a - kPi;
 }
 }  // namespace
 
@@ -50,26 +45,6 @@ void SimulatedVehicle::place_on_floor(double x, double y, double yaw) {
   s_.position = Eigen::Vector3d(x, y, cfg_.hold.min.z());
   s_.yaw = yaw;
   s_.on_ground = true;
-}
-
-double SimulatedVehicle::gaussian() {
-  if (have_spare_) {
-    have_spare_ = false;
-    return spare_;
-  }
-  auto next = [this]() {
-    std::uint64_t z = (rng_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (static_cast<double>(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);  // (0, 1)
-  };
-  const double u1 = next(), u2 = next();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  constexpr double kTwoPi = 6.28318530717958647692;
-  spare_ = r * std::sin(kTwoPi * u2);
-  have_spare_ = true;
-  return r * std::cos(kTwoPi * u2);
 }
 
 void SimulatedVehicle::command(const CtrlInput& c, TimeNs t) {
@@ -191,7 +166,7 @@ void SimulatedVehicle::substep(double dt) {
     const Eigen::Vector3d a = f / af.mass;
     s_.velocity += a * dt;
     s_.position += s_.velocity * dt;
-    s_.yaw = wrap(s_.yaw + s_.yaw_rate * dt);
+    s_.yaw = kit::wrap_angle(s_.yaw + s_.yaw_rate * dt);
   }
 
   // --- the hold ---
@@ -265,7 +240,7 @@ Measurement SimulatedVehicle::measure() {
   }
   m.roll = s_.roll + d.attitude_sigma * gaussian();
   m.pitch = s_.pitch + d.attitude_sigma * gaussian();
-  m.yaw = wrap(s_.yaw + d.attitude_sigma * gaussian());
+  m.yaw = kit::wrap_angle(s_.yaw + d.attitude_sigma * gaussian());
   m.height = std::max(0.0, s_.position.z() - cfg_.hold.min.z() + d.height_sigma * gaussian());
   m.battery_voltage = v_loaded_;
   return m;

@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include "hal/kit/random.hpp"
 #include "hal/time.hpp"
 
 namespace hal::sim {
@@ -172,7 +173,7 @@ class SimulatedVehicle {
   void substep(double dt);
   Eigen::Vector3d wind_at(double t_s, double dt);
   void record(Surface s, double speed);
-  double gaussian();
+  double gaussian() noexcept { return rng_.normal(); }
 
   SimVehicleConfig cfg_;
   TruthState s_;
@@ -189,10 +190,7 @@ class SimulatedVehicle {
   int collision_count_ = 0;
   std::uint8_t in_contact_ = 0;  // bit per Surface: in contact since the last step
   double max_floor_impact_ = 0;
-  // Random numbers: splitmix64, Box-Muller (same sequence on every platform).
-  std::uint64_t rng_;
-  double spare_ = 0;
-  bool have_spare_ = false;
+  kit::Random rng_;  // the same sequence on every platform
 };
 
 }  // namespace hal::sim

@@ -8,6 +8,7 @@
 #include "scratch_dir.hpp"
 
 using namespace hal::replay;
+using hal::kit::wrap_angle;
 using test_support::ScratchDir;
 constexpr double kPi = std::numbers::pi;
 
@@ -117,31 +118,31 @@ TEST_CASE("a malformed sFly log gets an error naming the file and the line") {
     dir.file("vicon_s.txt", std::string(kViconHeader) + vicon_lines(10));
     const auto r = read_sfly(dir.path().string());
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().file.find("imu_s.txt") != std::string::npos);
-    CHECK(r.error().line == 15);
+    CHECK(r.error().where().find("imu_s.txt") != std::string::npos);
+    CHECK(r.error().line() == 15);
   }
   SECTION("roll in degrees, not radians") {
     dir.file("imu_s.txt", std::string(kImuHeader) + "100.0 0 0 -9.8 0 0 0 12.0 1.0 0.1\n");
     dir.file("vicon_s.txt", std::string(kViconHeader) + vicon_lines(10));
     const auto r = read_sfly(dir.path().string());
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().line == 5);
-    CHECK(r.error().reason.find("radians") != std::string::npos);
+    CHECK(r.error().line() == 5);
+    CHECK(r.error().reason().find("radians") != std::string::npos);
   }
   SECTION("a truncated Vicon line") {
     dir.file("imu_s.txt", std::string(kImuHeader) + imu_lines(10));
     dir.file("vicon_s.txt", std::string(kViconHeader) + vicon_lines(3) + "100.020000 1.0 2.0\n");
     const auto r = read_sfly(dir.path().string());
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().file.find("vicon_s.txt") != std::string::npos);
-    CHECK(r.error().line == 8);
+    CHECK(r.error().where().find("vicon_s.txt") != std::string::npos);
+    CHECK(r.error().line() == 8);
   }
   SECTION("the Vicon log missing") {
     dir.file("imu_s.txt", std::string(kImuHeader) + imu_lines(10));
     const auto r = read_sfly(dir.path().string());
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().file.find("vicon_s.txt") != std::string::npos);
-    CHECK(r.error().reason.find("cannot open") != std::string::npos);
+    CHECK(r.error().where().find("vicon_s.txt") != std::string::npos);
+    CHECK(r.error().reason().find("cannot open") != std::string::npos);
   }
   SECTION("a frame list longer than the image folder") {
     dir.file("imu_s.txt", std::string(kImuHeader) + imu_lines(10));
@@ -151,7 +152,7 @@ TEST_CASE("a malformed sFly log gets an error naming the file and the line") {
     dir.file("imagesUndistort_s/a.png", "x");
     const auto r = read_sfly(dir.path().string());
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().line == 2);
+    CHECK(r.error().line() == 2);
   }
   SECTION("a K that is not a camera matrix") {
     dir.file("imu_s.txt", std::string(kImuHeader) + imu_lines(10));
@@ -159,6 +160,6 @@ TEST_CASE("a malformed sFly log gets an error naming the file and the line") {
     dir.file("camIntrinsicDown.txt", "400 0 376\n0 401 240\n");
     const auto r = read_sfly(dir.path().string());
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().file.find("camIntrinsicDown.txt") != std::string::npos);
+    CHECK(r.error().where().find("camIntrinsicDown.txt") != std::string::npos);
   }
 }
