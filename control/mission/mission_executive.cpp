@@ -72,15 +72,17 @@ void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const VehicleEs
   emit(EventKind::PhaseChanged, now, est, wp_index_);
 }
 
-std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
-                                    const HealthInputs& health) {
-  if (phase_ != FlightPhase::Idle) return "preflight: the executive is not idle";
+hal::kit::Status MissionExecutive::start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
+                                         const HealthInputs& health) {
+  using hal::kit::Errc;
+  using hal::kit::Error;
+  if (phase_ != FlightPhase::Idle) return Error{Errc::failed_precondition, "preflight: the executive is not idle"};
   MissionLimits limits;
   limits.fence = cfg_.failsafe.fence;
   limits.min_height = cfg_.min_height;
   limits.max_speed = cfg_.controller.max_speed_xy;
   const std::string bad = validate_mission(mission, limits);
-  if (!bad.empty()) return "mission rejected: " + bad;
+  if (!bad.empty()) return Error{Errc::invalid_argument, "mission rejected: " + bad};
 
   FailsafeInput in;
   in.now = now;
@@ -93,11 +95,11 @@ std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, con
   const FailsafeDecision d = evaluate_failsafe(in, cfg_.failsafe);
   if (d.reasons != kReasonNone) {
     char buf[160];
-    return "preflight: " + std::string(describe_reasons(d.reasons, buf, sizeof buf));
+    return Error{Errc::failed_precondition, "preflight: " + std::string(describe_reasons(d.reasons, buf, sizeof buf))};
   }
-  if (est.position.z() > 0.3 || (est.height_valid && est.height > 0.3)) return "preflight: not on the floor";
+  if (est.position.z() > 0.3 || (est.height_valid && est.height > 0.3)) return Error{Errc::failed_precondition, "preflight: not on the floor"};
   if (!cfg_.failsafe.fence.contains(Eigen::Vector3d(est.position.x(), est.position.y(), cfg_.min_height))) {
-    return "preflight: outside the geofence";
+    return Error{Errc::failed_precondition, "preflight: outside the geofence"};
   }
 
   mission_ = mission;

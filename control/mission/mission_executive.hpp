@@ -21,6 +21,7 @@
 #include "control/mission/mission.hpp"
 #include "control/position/position_controller.hpp"
 #include "control/position/reference_generator.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/spsc_ring.hpp"
 
 namespace control {
@@ -99,10 +100,12 @@ class MissionExecutive {
  public:
   explicit MissionExecutive(const ExecutiveConfig& cfg = {});
 
-  // Preflight checks and arming. Empty string on success (phase becomes
-  // Arming); otherwise the reason, and the phase stays Idle. A bad mission is
-  // rejected here, naming the waypoint and field.
-  std::string start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  // Preflight checks and arming. On success the phase becomes Arming;
+  // otherwise the error says why (failed_precondition: a preflight check or
+  // not idle; invalid_argument: the mission, naming the waypoint and field)
+  // and the phase stays Idle.
+  hal::kit::Status start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
+                         const HealthInputs& health);
 
   // One control cycle.
   const ExecutiveOutput& step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);

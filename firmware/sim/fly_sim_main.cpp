@@ -216,8 +216,8 @@ int main(int argc, char** argv) {
     d.gust_count = 2;
   }
   const firmware::sim::FlightResult r = firmware::sim::fly(parsed.mission, cfg);
-  if (!r.start_error.empty()) {
-    std::cerr << "fly_sim: refused before take-off: " << r.start_error << "\n";
+  if (!r.start.ok()) {
+    std::cerr << "fly_sim: refused before take-off: " << r.start.error().c_str() << "\n";
     return 2;
   }
   write_outputs(out, parsed.mission, r, cfg);

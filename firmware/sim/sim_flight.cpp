@@ -186,8 +186,8 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
 
   make_estimate(t0);
   result.start_ns = t0;
-  result.start_error = exec.start(mission, t0, est, health);
-  if (!result.start_error.empty()) return result;
+  result.start = exec.start(mission, t0, est, health);
+  if (!result.start.ok()) return result;
 
   result.waypoint_error_max.assign(mission.waypoints.size(), -1.0);
   const std::size_t expected_samples =

@@ -28,6 +28,7 @@
 #include "control/position/asctec_command.hpp"
 #include "estimation/fusion/fusion_types.hpp"
 #include "firmware/sim/sim_sensors.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 
 namespace firmware::sim {
@@ -90,7 +91,7 @@ inline constexpr std::uint8_t source_bit(estimation::fusion::Source s) {
 }
 
 struct FlightResult {
-  std::string start_error;  // non-empty: refused before take-off (nothing flew)
+  hal::kit::Status start;  // an error: refused before take-off (nothing flew)
   control::FlightPhase final_phase = control::FlightPhase::Idle;
   hal::TimeNs start_ns = 0;  // the mission's start on the virtual clock (events are stamped on it)
   double duration_s = 0;

@@ -87,7 +87,7 @@ struct Event {
 
 }  // namespace
 
-hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
+hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
                                                          const std::vector<estimation::vo::OdometerOutput>& vo,
                                                          const FusionReplayOptions& o) {
   const std::string root = d.root;

@@ -63,7 +63,7 @@ struct FusionReplayReport {
 // mirrors from scan0/sensor.yaml.
 estimation::fusion::FusionConfig fusion_config_for(const hal::replay::Dataset& d, const FusionSources& sources);
 
-hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
+hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
                                                          const std::vector<estimation::vo::OdometerOutput>& vo,
                                                          const FusionReplayOptions& options);
 

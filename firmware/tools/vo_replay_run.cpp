@@ -42,7 +42,7 @@ std::optional<Eigen::Quaterniond> gyro_delta(const std::vector<hal::replay::ImuS
 
 }  // namespace
 
-hal::replay::Result<ReplayReport> run_replay(const hal::replay::Dataset& d, const ReplayOptions& o,
+hal::kit::Result<ReplayReport> run_replay(const hal::replay::Dataset& d, const ReplayOptions& o,
                                              const FrameLoader& load, const Progress& progress) {
   if (d.frames.empty()) return ReadError{d.root, 0, "dataset has no camera frames"};
   if (o.mode == AttitudeMode::groundtruth && d.groundtruth.empty()) {

@@ -63,7 +63,7 @@ using Progress = std::function<void(std::size_t done, std::size_t total)>;
 
 estimation::vo::CameraModel camera_model(const hal::replay::CameraCalibration& c);
 
-hal::replay::Result<ReplayReport> run_replay(const hal::replay::Dataset& dataset, const ReplayOptions& options,
+hal::kit::Result<ReplayReport> run_replay(const hal::replay::Dataset& dataset, const ReplayOptions& options,
                                              const FrameLoader& load, const Progress& progress = {});
 
 // The reference paper's Table 1 row for DS1..DS4 and a mode, if known.

@@ -7,7 +7,7 @@
 
 namespace hal::replay {
 
-Result<Dataset> load_dataset(const std::string& path) {
+kit::Result<Dataset> load_dataset(const std::string& path) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(path)) return ReadError{path, 0, "not a folder"};
   if (fs::is_directory(fs::path(path) / "mav0") || fs::is_directory(fs::path(path) / "cam0")) return read_euroc(path);

@@ -115,6 +115,6 @@ struct Dataset {
 
 // Reads either format: a folder holding mav0/ (or being mav0/) is EuRoC; a
 // folder with imu_<seq>.txt and vicon_<seq>.txt is sFly.
-Result<Dataset> load_dataset(const std::string& path);
+kit::Result<Dataset> load_dataset(const std::string& path);
 
 }  // namespace hal::replay

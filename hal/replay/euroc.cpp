@@ -26,7 +26,7 @@ struct YamlValue {
   int line = 0;
 };
 
-Result<std::map<std::string, YamlValue>> parse_flat_yaml(const std::string& file) {
+kit::Result<std::map<std::string, YamlValue>> parse_flat_yaml(const std::string& file) {
   auto lines = read_lines(file);
   if (!lines) return lines.error();
   std::map<std::string, YamlValue> out;
@@ -73,7 +73,7 @@ Result<std::map<std::string, YamlValue>> parse_flat_yaml(const std::string& file
   return out;
 }
 
-Result<std::vector<double>> yaml_list(const std::string& file, const std::map<std::string, YamlValue>& y,
+kit::Result<std::vector<double>> yaml_list(const std::string& file, const std::map<std::string, YamlValue>& y,
                                       const std::string& key, std::size_t count) {
   const auto it = y.find(key);
   if (it == y.end()) return ReadError{file, 0, "missing key '" + key + "'"};
@@ -101,7 +101,7 @@ std::string mav0_of(const std::string& path) {
 }
 
 // A 4x4 row-major rigid transform under `key` (T_BS.data, T_BL.data).
-Result<Eigen::Isometry3d> yaml_rigid(const std::string& file, const std::map<std::string, YamlValue>& y,
+kit::Result<Eigen::Isometry3d> yaml_rigid(const std::string& file, const std::map<std::string, YamlValue>& y,
                                      const std::string& key, const std::string& name) {
   auto list = yaml_list(file, y, key, 16);
   if (!list) return list.error();
@@ -119,7 +119,7 @@ Result<Eigen::Isometry3d> yaml_rigid(const std::string& file, const std::map<std
   return T;
 }
 
-Result<double> yaml_number(const std::string& file, const std::map<std::string, YamlValue>& y,
+kit::Result<double> yaml_number(const std::string& file, const std::map<std::string, YamlValue>& y,
                            const std::string& key) {
   const auto it = y.find(key);
   if (it == y.end()) return ReadError{file, 0, "missing key '" + key + "'"};
@@ -129,7 +129,7 @@ Result<double> yaml_number(const std::string& file, const std::map<std::string, 
 }
 
 // A number that must be an integer in [lo, hi].
-Result<int> yaml_int(const std::string& file, const std::map<std::string, YamlValue>& y, const std::string& key,
+kit::Result<int> yaml_int(const std::string& file, const std::map<std::string, YamlValue>& y, const std::string& key,
                      int lo, int hi) {
   const auto it = y.find(key);
   if (it == y.end()) return ReadError{file, 0, "missing key '" + key + "'"};
@@ -161,7 +161,7 @@ void write_matrix(std::ostream& o, const Eigen::Matrix4d& m) {
 // The URG's raw range field: 18 bits of mm.
 constexpr std::int64_t kMaxRangeMm = 262'143;
 
-Result<bool> read_scans(const std::string& file, Dataset& d) {
+kit::Result<bool> read_scans(const std::string& file, Dataset& d) {
   auto lines = read_lines(file);
   if (!lines) return lines.error();
   const std::size_t beams = static_cast<std::size_t>(d.laser.beams);
@@ -198,7 +198,7 @@ Result<bool> read_scans(const std::string& file, Dataset& d) {
   return true;
 }
 
-Result<bool> read_tracker(const std::string& file, Dataset& d) {
+kit::Result<bool> read_tracker(const std::string& file, Dataset& d) {
   auto lines = read_lines(file);
   if (!lines) return lines.error();
   TimeNs last = -1;
@@ -228,7 +228,7 @@ Result<bool> read_tracker(const std::string& file, Dataset& d) {
 
 }  // namespace
 
-Result<LaserCalibration> read_laser_yaml(const std::string& file) {
+kit::Result<LaserCalibration> read_laser_yaml(const std::string& file) {
   auto parsed = parse_flat_yaml(file);
   if (!parsed) return parsed.error();
   const auto& y = parsed.value();
@@ -326,7 +326,7 @@ std::string laser_yaml(const LaserCalibration& c) {
   return o.str();
 }
 
-Result<CameraCalibration> read_camera_yaml(const std::string& file) {
+kit::Result<CameraCalibration> read_camera_yaml(const std::string& file) {
   auto parsed = parse_flat_yaml(file);
   if (!parsed) return parsed.error();
   const auto& y = parsed.value();
@@ -375,7 +375,7 @@ Result<CameraCalibration> read_camera_yaml(const std::string& file) {
   return c;
 }
 
-Result<Dataset> read_euroc(const std::string& path) {
+kit::Result<Dataset> read_euroc(const std::string& path) {
   Dataset d;
   d.format = DatasetFormat::kEuroc;
   d.root = mav0_of(path);
@@ -494,7 +494,7 @@ std::string camera_yaml(const CameraCalibration& c) {
   return o.str();
 }
 
-Result<bool> write_euroc(const std::string& path, const Dataset& d,
+kit::Result<bool> write_euroc(const std::string& path, const Dataset& d,
                          const std::function<bool(std::size_t, const std::string&)>& write_image) {
   const fs::path mav0 = fs::path(path) / "mav0";
   std::error_code ec;

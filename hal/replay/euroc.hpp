@@ -13,23 +13,23 @@
 namespace hal::replay {
 
 // `path` is the folder holding mav0/, or mav0/ itself.
-Result<Dataset> read_euroc(const std::string& path);
+kit::Result<Dataset> read_euroc(const std::string& path);
 
 // Only the camera's sensor.yaml (for tests and tools).
-Result<CameraCalibration> read_camera_yaml(const std::string& file);
+kit::Result<CameraCalibration> read_camera_yaml(const std::string& file);
 
 // Writes every stream of `d` under `path`/mav0 (folders created); scan0 when
 // d.laser.present, tracker0 and baro0 when they hold samples. Images are
 // written by the caller's `write_image(frame_index, absolute_path)`, which
 // returns false on failure; frames' paths are ignored, the file names are
 // <timestamp>.png. Returns an error naming the file that could not be written.
-Result<bool> write_euroc(const std::string& path, const Dataset& d,
+kit::Result<bool> write_euroc(const std::string& path, const Dataset& d,
                          const std::function<bool(std::size_t, const std::string&)>& write_image);
 
 std::string camera_yaml(const CameraCalibration& c);
 
 // Only the laser's scan0/sensor.yaml; `present` is true in what it returns.
-Result<LaserCalibration> read_laser_yaml(const std::string& file);
+kit::Result<LaserCalibration> read_laser_yaml(const std::string& file);
 std::string laser_yaml(const LaserCalibration& c);
 
 }  // namespace hal::replay

@@ -32,7 +32,7 @@ std::string repair_text(const std::string& what, const AngleRepairReport& r) {
 
 }  // namespace
 
-Result<Dataset> read_sfly(const std::string& path, const std::string& sequence_in) {
+kit::Result<Dataset> read_sfly(const std::string& path, const std::string& sequence_in) {
   const fs::path root(path);
   std::string seq = sequence_in;
   if (seq.empty()) {

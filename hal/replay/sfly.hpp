@@ -22,6 +22,6 @@ Eigen::Isometry3d sfly_default_T_BS();
 
 // `path` is the folder; `sequence` e.g. "1loopDown" (empty: the one imu_*.txt there).
 // Without an images list the dataset has no frames (the log alone).
-Result<Dataset> read_sfly(const std::string& path, const std::string& sequence = "");
+kit::Result<Dataset> read_sfly(const std::string& path, const std::string& sequence = "");
 
 }  // namespace hal::replay

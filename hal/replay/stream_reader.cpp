@@ -2,7 +2,7 @@
 
 namespace hal::replay {
 
-Result<std::size_t> read_table(const std::string& path, const TableSpec& spec,
+kit::Result<std::size_t> read_table(const std::string& path, const TableSpec& spec,
                                const std::function<std::string(TimeNs, const std::vector<double>&)>& row) {
   auto lines = read_lines(path);
   if (!lines) return lines.error();

@@ -20,7 +20,7 @@ struct TableSpec {
 
 // Calls row(t, values) for each data line, in order. `row` may reject a line
 // by returning a reason (non-empty string).
-Result<std::size_t> read_table(const std::string& path, const TableSpec& spec,
+kit::Result<std::size_t> read_table(const std::string& path, const TableSpec& spec,
                                const std::function<std::string(TimeNs, const std::vector<double>&)>& row);
 
 }  // namespace hal::replay

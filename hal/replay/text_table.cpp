@@ -6,7 +6,7 @@
 
 namespace hal::replay {
 
-Result<std::vector<TextLine>> read_lines(const std::string& path) {
+kit::Result<std::vector<TextLine>> read_lines(const std::string& path) {
   std::ifstream in(path);
   if (!in) return ReadError{path, 0, "cannot open file"};
   std::vector<TextLine> lines;
@@ -85,7 +85,7 @@ std::optional<TimeNs> parse_timestamp_seconds(std::string_view f) {
   return *s * kNsPerS + ns;
 }
 
-Result<std::vector<double>> parse_numeric_row(const std::string& file, const TextLine& line,
+kit::Result<std::vector<double>> parse_numeric_row(const std::string& file, const TextLine& line,
                                               std::size_t first_field, std::size_t min_fields) {
   const auto fields = split_fields(line.text);
   if (fields.size() < min_fields) {

@@ -17,7 +17,7 @@ struct TextLine {
 };
 
 // Every line of a file; an error when it cannot be opened.
-Result<std::vector<TextLine>> read_lines(const std::string& path);
+kit::Result<std::vector<TextLine>> read_lines(const std::string& path);
 
 // True for a line that holds no data: empty, blank, or starting with one of
 // the comment characters.
@@ -36,7 +36,7 @@ std::optional<TimeNs> parse_timestamp_ns(std::string_view field);
 std::optional<TimeNs> parse_timestamp_seconds(std::string_view field);
 
 // Parses every field of a data line as a double. On failure names the field.
-Result<std::vector<double>> parse_numeric_row(const std::string& file, const TextLine& line,
+kit::Result<std::vector<double>> parse_numeric_row(const std::string& file, const TextLine& line,
                                               std::size_t first_field, std::size_t min_fields);
 
 }  // namespace hal::replay

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "firmware/sim/sim_flight.hpp"
+#include "hal/kit/angles.hpp"
 
 using namespace control;
 using firmware::sim::Fault;
@@ -35,7 +36,7 @@ Mission long_leg() {
 
 void check_ended_safe(const FlightResult& r) {
   INFO("final phase " << to_string(r.final_phase) << ", duration " << r.duration_s << " s");
-  CHECK(r.start_error.empty());
+  CHECK(r.start.ok());
   CHECK(r.reached_end);
   CHECK(r.final_phase == FlightPhase::Disarmed);
   CHECK(r.landed);
@@ -83,7 +84,7 @@ TEST_CASE("flight: take-off, a waypoint mission through the hold with captures, 
     REQUIRE(e.waypoint >= 0);
     CHECK(m.waypoints[static_cast<std::size_t>(e.waypoint)].capture);
     CHECK(e.error.norm() < 0.15);
-    CHECK(e.yaw == Approx(wrap_angle(m.waypoints[static_cast<std::size_t>(e.waypoint)].yaw)).margin(0.1));
+    CHECK(e.yaw == Approx(hal::kit::wrap_angle(m.waypoints[static_cast<std::size_t>(e.waypoint)].yaw)).margin(0.1));
   }
   CHECK(captures == 5);
   // Landing ends near the last waypoint's x, y.
@@ -114,7 +115,8 @@ TEST_CASE("flight: a bad mission is rejected before take-off, naming the item, a
   Mission m = survey();
   m.waypoints[3].z = 11.8;  // under the ceiling, but inside its margin
   const FlightResult r = firmware::sim::fly(m, firmware::sim::default_config());
-  CHECK_THAT(r.start_error, Contains("mission rejected: waypoint 3: field 'z'"));
+  REQUIRE_FALSE(r.start.ok());
+  CHECK_THAT(r.start.error().message(), Contains("mission rejected: waypoint 3: field 'z'"));
   CHECK(r.samples.empty());
   CHECK(r.control_cycles == 0);
 }
@@ -267,7 +269,8 @@ TEST_CASE("flight: the example missions in firmware/missions load, the good ones
   const FlightResult r = firmware::sim::fly(plan.mission, firmware::sim::default_config());
   check_ended_safe(r);
   CHECK(r.captures == 3);
-  CHECK_THAT(firmware::sim::fly(bad.mission, firmware::sim::default_config()).start_error,
-             Contains("waypoint 1: field 'z'"));
+  const FlightResult refused = firmware::sim::fly(bad.mission, firmware::sim::default_config());
+  REQUIRE_FALSE(refused.start.ok());
+  CHECK_THAT(refused.start.error().message(), Contains("waypoint 1: field 'z'"));
   CHECK_FALSE(load_mission_file(MAV_MISSIONS_DIR "/no_such_file.json").ok);
 }

@@ -54,7 +54,7 @@ const estimation::fusion::SourceStatus& status(const FlightResult& r, Source s) 
 void check_ended_safe(const FlightResult& r) {
   INFO("final phase " << to_string(r.final_phase) << ", duration " << r.duration_s << " s, failsafe "
                       << to_string(r.latched));
-  CHECK(r.start_error.empty());
+  CHECK(r.start.ok());
   CHECK(r.reached_end);
   CHECK(r.final_phase == FlightPhase::Disarmed);
   CHECK(r.landed);

@@ -82,7 +82,7 @@ struct ExposureWander {
 
 }  // namespace
 
-replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const replay::Dataset* sfly) {
+kit::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const replay::Dataset* sfly) {
   SequencePlan plan;
   plan.camera = default_camera(o.scale);
   const Eigen::Isometry3d T_BS = default_T_BS();
@@ -150,8 +150,8 @@ replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const repla
       const FlightState s = flight->at(ts);
       const Eigen::Vector3d e = errors.attitude_error(ts);
       d.groundtruth.push_back({t, s.p, s.q()});
-      d.attitude.push_back({t, replay::wrap_angle(s.roll + e[0]), replay::wrap_angle(s.pitch + e[1]),
-                            replay::wrap_angle(s.yaw + e[2])});
+      d.attitude.push_back({t, kit::wrap_angle(s.roll + e[0]), kit::wrap_angle(s.pitch + e[1]),
+                            kit::wrap_angle(s.yaw + e[2])});
       d.height.push_back({t, s.p.z() + es.height_noise_m * unit(rng)});
       replay::ImuSample imu;
       imu.t = t;

@@ -55,6 +55,6 @@ struct SequencePlan {
 };
 
 // DS1 needs the real log (hal::replay::read_sfly of data/sfly); the others do not.
-replay::Result<SequencePlan> plan_sequence(const SequenceOptions& options, const replay::Dataset* sfly_log);
+kit::Result<SequencePlan> plan_sequence(const SequenceOptions& options, const replay::Dataset* sfly_log);
 
 }  // namespace hal::sim::camera

@@ -2,20 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
+#include "hal/kit/random.hpp"
 #include "hal/replay/interpolation.hpp"
 
 namespace hal::sim::laser {
 namespace {
 
-// Independent generators per stream and seed.
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed * 0x9e3779b97f4a7c15ULL + stream * 0xbf58476d1ce4e5b9ULL + 0x94d049bb133111ebULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+using kit::stream_seed;  // independent generators per stream and seed
 
 Eigen::Isometry3d pose(const replay::PoseSample& p) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -28,9 +22,7 @@ Eigen::Isometry3d pose(const replay::PoseSample& p) {
 
 std::vector<replay::TrackerFix> render_tracker(const std::vector<replay::PoseSample>& gt, TimeNs t0, TimeNs t1,
                                                const TrackerSpec& spec, std::uint64_t seed, TrackerStats* stats) {
-  std::mt19937_64 rng(stream_seed(seed, 2));
-  std::normal_distribution<double> unit(0.0, 1.0);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  kit::Random rng(stream_seed(seed, 2));
   TrackerStats st;
   std::vector<replay::TrackerFix> out;
   const TimeNs period = period_from_hz(spec.rate_hz);
@@ -41,8 +33,9 @@ std::vector<replay::TrackerFix> render_tracker(const std::vector<replay::PoseSam
   double latency_sum = 0.0;
   for (TimeNs t = t0; t <= t1; t += period) {
     // Every draw happens for every tick, so a change of one probability does not reshuffle the rest.
-    const double occ_draw = u01(rng), occ_len = u01(rng), loss_draw = u01(rng), lat_draw = u01(rng);
-    const Eigen::Vector3d n(unit(rng), unit(rng), unit(rng));
+    const double occ_draw = rng.uniform(), occ_len = rng.uniform(), loss_draw = rng.uniform(), lat_draw = rng.uniform();
+    Eigen::Vector3d n;
+    for (int i = 0; i < 3; ++i) n[i] = rng.normal();  // in order: arguments' order is unspecified
     if (t >= occluded_until && occ_draw < p_occlusion) {
       ++st.occlusions;
       occluded_until = t + from_seconds(spec.occlusion_min_s + occ_len * (spec.occlusion_max_s - spec.occlusion_min_s));
@@ -71,17 +64,16 @@ std::vector<replay::TrackerFix> render_tracker(const std::vector<replay::PoseSam
 
 std::vector<replay::BaroSample> render_baro(const std::vector<replay::PoseSample>& gt, TimeNs t0, TimeNs t1,
                                             const BaroSpec& spec, std::uint64_t seed, BaroStats* stats) {
-  std::mt19937_64 rng(stream_seed(seed, 3));
-  std::normal_distribution<double> unit(0.0, 1.0);
+  kit::Random rng(stream_seed(seed, 3));
   BaroStats st;
-  st.zero_offset = std::uniform_real_distribution<double>(-spec.zero_range, spec.zero_range)(rng);
+  st.zero_offset = rng.uniform(-spec.zero_range, spec.zero_range);
   const TimeNs period = period_from_hz(spec.rate_hz);
   const double walk = spec.drift * std::sqrt(1.0 / spec.rate_hz / 60.0);  // per step
   double bias = 0.0;
   std::vector<replay::BaroSample> out;
   for (TimeNs t = t0; t <= t1; t += period) {
-    bias += walk * unit(rng);
-    const double noise = spec.noise * unit(rng);
+    bias += walk * rng.normal();
+    const double noise = spec.noise * rng.normal();
     const auto p = replay::pose_at(gt, t);
     if (!p) continue;
     st.max_abs_bias = std::max(st.max_abs_bias, std::abs(bias));
@@ -93,7 +85,7 @@ std::vector<replay::BaroSample> render_baro(const std::vector<replay::PoseSample
   return out;
 }
 
-replay::Result<SensorStreamsReport> add_sensor_streams(replay::Dataset& d, const SensorStreamsSpec& spec) {
+kit::Result<SensorStreamsReport> add_sensor_streams(replay::Dataset& d, const SensorStreamsSpec& spec) {
   if (d.groundtruth.size() < 2) return replay::ReadError{"groundtruth", 0, "the sensor streams need ground truth"};
   TimeNs t0 = d.groundtruth.front().t, t1 = d.groundtruth.back().t;
   if (!d.frames.empty()) {

@@ -83,6 +83,6 @@ std::vector<replay::BaroSample> render_baro(const std::vector<replay::PoseSample
 // Adds the streams to `d` (its ground truth and, for the span, its frames:
 // from the first to the last frame; without frames the ground truth's span).
 // Sets d.laser (present) when scans are on.
-replay::Result<SensorStreamsReport> add_sensor_streams(replay::Dataset& d, const SensorStreamsSpec& spec);
+kit::Result<SensorStreamsReport> add_sensor_streams(replay::Dataset& d, const SensorStreamsSpec& spec);
 
 }  // namespace hal::sim::laser

@@ -43,7 +43,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     health.battery_voltage = m.battery_voltage;
   };
   sense(now, true);
-  REQUIRE(exec.start(mission, now, est, health).empty());  // may allocate (copies the mission)
+  REQUIRE(exec.start(mission, now, est, health).ok());  // may allocate (copies the mission)
 
   const test_support::AllocationCounter allocations;
   int captures = 0;

@@ -3,6 +3,8 @@
 // between waypoints, and, for scale, one 5 ms step of the simulated vehicle.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+
 #include "control/mission/mission_executive.hpp"
 #include "control/position/asctec_command.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
@@ -25,7 +27,7 @@ struct Flight {
     for (int i = 0; i < 100; ++i) m.waypoints.push_back({i % 2 ? 16.0 : 4.0, 7, 3, 0, 0, i % 4 == 0});
     vehicle.advance_to(now);
     sense();
-    exec.start(m, now, est, health);
+    if (!exec.start(m, now, est, health).ok()) std::abort();  // the bench must fly
     for (int i = 0; i < 200 * 10; ++i) cycle();  // airborne, on the way
   }
   void sense() {

@@ -45,6 +45,13 @@ struct Bench {
     return exec.step(now, est, health);
   }
 };
+
+// The message of a refused start, after checking that it was refused for a precondition.
+std::string refusal(const hal::kit::Status& s) {
+  REQUIRE_FALSE(s.ok());
+  CHECK(s.error().code() == hal::kit::Errc::failed_precondition);
+  return s.error().message();
+}
 }  // namespace
 
 TEST_CASE("executive: idle sends motors off") {
@@ -58,8 +65,10 @@ TEST_CASE("executive: a bad mission is rejected before take-off, naming the wayp
   Bench b;
   Mission m = simple_mission();
   m.waypoints[1].y = 14.9;  // inside the hold but within the 0.8 m margin
-  const std::string err = b.exec.start(m, b.now, b.est, b.health);
-  CHECK_THAT(err, Contains("mission rejected: waypoint 1: field 'y'"));
+  const hal::kit::Status s = b.exec.start(m, b.now, b.est, b.health);
+  REQUIRE_FALSE(s.ok());
+  CHECK(s.error().code() == hal::kit::Errc::invalid_argument);
+  CHECK_THAT(s.error().message(), Contains("mission rejected: waypoint 1: field 'y'"));
   CHECK(b.exec.phase() == FlightPhase::Idle);
   CHECK_FALSE(b.step().setpoint.motors_on);
 }
@@ -68,29 +77,29 @@ TEST_CASE("executive: preflight refuses without a position, without the autopilo
   SECTION("position") {
     Bench b;
     b.est.position_valid = false;
-    CHECK_THAT(b.exec.start(simple_mission(), b.now, b.est, b.health), Contains("position-lost"));
+    CHECK_THAT(refusal(b.exec.start(simple_mission(), b.now, b.est, b.health)), Contains("position-lost"));
   }
   SECTION("autopilot") {
     Bench b;
     b.health.last_autopilot_ns = b.now - hal::kNsPerS;
-    CHECK_THAT(b.exec.start(simple_mission(), b.now, b.est, b.health), Contains("autopilot-link-lost"));
+    CHECK_THAT(refusal(b.exec.start(simple_mission(), b.now, b.est, b.health)), Contains("autopilot-link-lost"));
   }
   SECTION("battery") {
     Bench b;
     b.health.battery_voltage = 10.6;
-    CHECK_THAT(b.exec.start(simple_mission(), b.now, b.est, b.health), Contains("battery-low"));
+    CHECK_THAT(refusal(b.exec.start(simple_mission(), b.now, b.est, b.health)), Contains("battery-low"));
   }
   SECTION("not on the floor") {
     Bench b;
     b.est.position.z() = 1.0;
     b.est.height = 1.0;
-    CHECK_THAT(b.exec.start(simple_mission(), b.now, b.est, b.health), Contains("not on the floor"));
+    CHECK_THAT(refusal(b.exec.start(simple_mission(), b.now, b.est, b.health)), Contains("not on the floor"));
   }
 }
 
 TEST_CASE("executive: arming idles the motors for arming_s, then the take-off reference climbs smoothly") {
   Bench b;
-  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
   const int arming_steps = static_cast<int>(b.exec.config().arming_s / 0.005);
   for (int i = 0; i < arming_steps - 1; ++i) {
     const auto& out = b.step();
@@ -118,7 +127,7 @@ TEST_CASE("executive: arming idles the motors for arming_s, then the take-off re
 TEST_CASE("executive: an estimator reset does not step the command, an unannounced jump does") {
   auto run = [](bool announce) {
     Bench b;
-    REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+    REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
     for (int i = 0; i < 400; ++i) b.step();  // taking off
     REQUIRE(b.exec.phase() == FlightPhase::TakingOff);
     const double pitch_before = b.step().setpoint.pitch;
@@ -136,7 +145,7 @@ TEST_CASE("executive: an estimator reset does not step the command, an unannounc
 
 TEST_CASE("executive: a failsafe above warn while still on the floor aborts the take-off (disarm)") {
   Bench b;
-  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
   for (int i = 0; i < 50; ++i) b.step();
   b.est.position_sigma = 2.0;  // degraded -> land here, but we are not airborne
   const auto& out = b.step();
@@ -147,7 +156,7 @@ TEST_CASE("executive: a failsafe above warn while still on the floor aborts the 
 
 TEST_CASE("executive: a warning is an event, once per new reason, and the flight goes on") {
   Bench b;
-  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).empty());
+  REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
   MissionEvent e;
   while (b.exec.pop_event(e)) {
   }

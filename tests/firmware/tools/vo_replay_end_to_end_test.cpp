@@ -111,7 +111,7 @@ TEST_CASE("a frame that cannot be loaded stops the replay with the frame's file"
   r.dataset.frames[1].path = "/nowhere/f1.png";
   const auto rep = run_replay(r.dataset, ReplayOptions{}, [&](std::size_t k) { return k == 1 ? cv::Mat() : r.images[k]; });
   REQUIRE_FALSE(rep.ok());
-  CHECK(rep.error().file == "/nowhere/f1.png");
+  CHECK(rep.error().where() == "/nowhere/f1.png");
 }
 
 TEST_CASE("the paper's Table 1 rows are known for DS1-DS4 in both modes") {

@@ -93,13 +93,13 @@ std::string line_of(const std::filesystem::path& file, int line) {
   return l;
 }
 
-void check_error(const Result<Dataset>& r, const std::string& file_suffix, int line, const std::string& words) {
+void check_error(const hal::kit::Result<Dataset>& r, const std::string& file_suffix, int line, const std::string& words) {
   REQUIRE_FALSE(r.ok());
   INFO(r.error().message());
-  REQUIRE(r.error().file.size() >= file_suffix.size());
-  CHECK(r.error().file.substr(r.error().file.size() - file_suffix.size()) == file_suffix);
-  CHECK(r.error().line == line);
-  CHECK(r.error().reason.find(words) != std::string::npos);
+  REQUIRE(r.error().where().size() >= file_suffix.size());
+  CHECK(r.error().where().substr(r.error().where().size() - file_suffix.size()) == file_suffix);
+  CHECK(r.error().line() == line);
+  CHECK(r.error().reason().find(words) != std::string::npos);
 }
 
 }  // namespace
@@ -188,7 +188,7 @@ TEST_CASE("the writer refuses a scan whose range count disagrees with the calibr
     return true;
   });
   REQUIRE_FALSE(w.ok());
-  CHECK(w.error().reason.find("10 ranges") != std::string::npos);
+  CHECK(w.error().reason().find("10 ranges") != std::string::npos);
 }
 
 TEST_CASE("a malformed scan0 tracker0 or baro0 gets an error naming the file and the line") {
@@ -307,8 +307,8 @@ TEST_CASE("a malformed scan0 sensor.yaml gets an error naming the key's line") {
     const auto r = read_laser_yaml(dir.file("bad.yaml", text));
     REQUIRE_FALSE(r.ok());
     INFO(r.error().message());
-    CHECK(r.error().reason.find(words) != std::string::npos);
-    return r.error().line;
+    CHECK(r.error().reason().find(words) != std::string::npos);
+    return r.error().line();
   };
   SECTION("beams not an integer") {
     const auto lines_before = std::count(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(good.find("beams: 11")), '\n');

@@ -63,13 +63,13 @@ void replace_line(const std::filesystem::path& file, int line, const std::string
   std::ofstream(file) << all;
 }
 
-void check_error(const Result<Dataset>& r, const std::string& file_suffix, int line, const std::string& words) {
+void check_error(const hal::kit::Result<Dataset>& r, const std::string& file_suffix, int line, const std::string& words) {
   REQUIRE_FALSE(r.ok());
   INFO(r.error().message());
-  CHECK(r.error().file.size() >= file_suffix.size());
-  CHECK(r.error().file.substr(r.error().file.size() - file_suffix.size()) == file_suffix);
-  CHECK(r.error().line == line);
-  CHECK(r.error().reason.find(words) != std::string::npos);
+  CHECK(r.error().where().size() >= file_suffix.size());
+  CHECK(r.error().where().substr(r.error().where().size() - file_suffix.size()) == file_suffix);
+  CHECK(r.error().line() == line);
+  CHECK(r.error().reason().find(words) != std::string::npos);
 }
 
 }  // namespace
@@ -163,37 +163,37 @@ TEST_CASE("a malformed sensor.yaml gets an error naming the key's line") {
                                       "rate_hz: 20\nresolution: [752, 480]\n");
     const auto r = read_camera_yaml(f);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().reason.find("intrinsics") != std::string::npos);
+    CHECK(r.error().reason().find("intrinsics") != std::string::npos);
   }
   SECTION("T_BS not rigid") {
     const auto f = dir.file("s.yaml", "rate_hz: 20\nT_BS:\n  cols: 4\n  rows: 4\n  data: [2,0,0,0, 0,1,0,0,\n"
                                       "    0,0,1,0, 0,0,0,1]\nresolution: [752, 480]\nintrinsics: [1,1,1,1]\n");
     const auto r = read_camera_yaml(f);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().line == 5);
-    CHECK(r.error().reason.find("rigid") != std::string::npos);
+    CHECK(r.error().line() == 5);
+    CHECK(r.error().reason().find("rigid") != std::string::npos);
   }
   SECTION("a list with too few numbers") {
     const auto f = dir.file("s.yaml", "T_BS:\n  data: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\nrate_hz: 20\n"
                                       "resolution: [752, 480]\nintrinsics: [458.6, 457.3, 367.2]\n");
     const auto r = read_camera_yaml(f);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().line == 5);
-    CHECK(r.error().reason.find("needs 4") != std::string::npos);
+    CHECK(r.error().line() == 5);
+    CHECK(r.error().reason().find("needs 4") != std::string::npos);
   }
   SECTION("an unterminated list") {
     const auto f = dir.file("s.yaml", "rate_hz: 20\nintrinsics: [1, 2,\n  3, 4\n");
     const auto r = read_camera_yaml(f);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().line == 2);
-    CHECK(r.error().reason.find("unterminated") != std::string::npos);
+    CHECK(r.error().line() == 2);
+    CHECK(r.error().reason().find("unterminated") != std::string::npos);
   }
   SECTION("an unsupported distortion model") {
     const auto f = dir.file("s.yaml", "T_BS:\n  data: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\nrate_hz: 20\n"
                                       "resolution: [752, 480]\nintrinsics: [1, 1, 1, 1]\ndistortion_model: equidistant\n");
     const auto r = read_camera_yaml(f);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().line == 6);
+    CHECK(r.error().line() == 6);
   }
 }
 
@@ -202,6 +202,6 @@ TEST_CASE("a folder of neither format is refused with a reason") {
   dir.file("readme.txt", "nothing");
   const auto r = load_dataset(dir.path().string());
   REQUIRE_FALSE(r.ok());
-  CHECK(r.error().reason.find("neither") != std::string::npos);
+  CHECK(r.error().reason().find("neither") != std::string::npos);
   CHECK_FALSE(load_dataset((dir.path() / "nope").string()).ok());
 }

@@ -46,8 +46,8 @@ TEST_CASE("numbers must be finite and whole fields") {
 TEST_CASE("a numeric row names the field that is not a number") {
   const auto r = parse_numeric_row("f.csv", TextLine{12, "1,2,zz,4"}, 1, 2);
   REQUIRE_FALSE(r.ok());
-  CHECK(r.error().file == "f.csv");
-  CHECK(r.error().line == 12);
-  CHECK(r.error().reason.find("field 3") != std::string::npos);
+  CHECK(r.error().where() == "f.csv");
+  CHECK(r.error().line() == 12);
+  CHECK(r.error().reason().find("field 3") != std::string::npos);
   CHECK(r.error().message().rfind("f.csv:12: ", 0) == 0);
 }
