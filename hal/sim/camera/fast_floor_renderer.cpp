@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hal/kit/random.hpp"
+
 namespace hal::sim::camera {
 
 namespace {
@@ -13,14 +15,6 @@ namespace {
 // Noise lanes: independent xorshift32 streams advanced together, so the
 // generator is a fixed-length loop of shifts and xors that vectorises.
 constexpr int kLanes = 16;
-
-std::uint64_t splitmix64(std::uint64_t& s) {
-  s += 0x9e3779b97f4a7c15ULL;
-  std::uint64_t z = s;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 // log2 of x >= 1 (finite): the exponent plus log2 of the mantissa m in [1, 2)
 // by the series 2/ln2 (t + t^3/3 + t^5/5 + t^7/7), t = (m - 1) / (m + 1) in
@@ -325,9 +319,9 @@ bool FastFloorRenderer::render(const Eigen::Isometry3d& T_WC, const SensorEffect
   // Sum of four 16-bit uniforms: mean 131070, variance (65536^2 - 1) / 3.
   const float noise_scale = static_cast<float>(fx.noise_sigma / std::sqrt((65536.0 * 65536.0 - 1.0) / 3.0));
   if (noisy) {
-    std::uint64_t s = fx.noise_seed;
+    kit::SplitMix64 seeds(fx.noise_seed);
     for (int i = 0; i < kLanes; ++i) {
-      const auto x = static_cast<std::uint32_t>(splitmix64(s) >> 32);
+      const auto x = static_cast<std::uint32_t>(seeds.next() >> 32);
       lanes_[static_cast<std::size_t>(i)] = x != 0 ? x : 0x9e3779b9U;
     }
   }

@@ -34,8 +34,7 @@
 // - the noise is not the exact renderer's mt19937 + normal sequence: a sum of
 //   four 16-bit uniforms (Irwin-Hall, the Gaussian's variance, tails cut at
 //   3.5 sigma) from xorshift32 lanes seeded by splitmix64 from the frame's
-//   `noise_seed`: same seed, same bytes. (A shared generator is coming in
-//   hal/kit/random.hpp; this one is kept inside the .cpp until then.)
+//   `noise_seed` (hal/kit/random.hpp): same seed, same bytes.
 // - coordinates in float, relative to the camera reduced modulo the tile, so
 //   a grey level can round the other way on a small fraction of pixels.
 #include <Eigen/Geometry>
