@@ -9,13 +9,18 @@
 // value of a Result that holds an error is a programming error and aborts.
 //
 // Still to migrate onto it (each has its own idiom today):
-//   hal::SerialResult (hal/serial_port.hpp) and the serial/CAN/video/USB
-//     interfaces' results; the codecs' Decoded<T> with their DecodeError enums
-//     (drivers/dronecan, drivers/asctec, drivers/urg), which keep a per-error
-//     counter and should map onto Error's code;
-//   control::validate_mission and the mission parser's "empty string = valid";
-//   the estimator log writer's error() string (estimation/loop);
-//   firmware's configuration readers, which throw or print.
+//   - hal::SerialResult (hal/serial_port.hpp) and the CanError, VideoError,
+//     UsbError returns of the other device interfaces;
+//   - the codecs' Decoded<T>/DecodeError (drivers/dronecan), AsctecError
+//     (drivers/asctec), ScipError (drivers/urg) and the estimator log's
+//     DecodeError (estimation/loop): they count each error kind, which a
+//     mapping onto Errc must keep;
+//   - control::MissionParseResult {ok, error} and validate_mission's "empty
+//     string = valid" (control/mission/mission.hpp);
+//   - estimation::evaluation::TumReadResult and LogWriter::error()'s string;
+//   - RateExecutive and FastFloorRenderer, which throw on bad set-up.
+// (Results of a computation that are not errors, such as MsacResult or
+// UpdateResult, are not meant to move.)
 #include <cstddef>
 #include <cstdint>
 #include <string>
