@@ -27,7 +27,7 @@
 #include <string_view>
 #include <vector>
 
-#include "control/position/vehicle_estimate.hpp"
+#include "hal/msg/estimate.hpp"
 #include "drivers/asctec/asctec_link.hpp"
 #include "drivers/urg/urg_driver.hpp"
 #include "drivers/ueye/ueye_camera.hpp"
@@ -210,7 +210,7 @@ int main(int argc, char** argv) {
   auto imu = std::make_unique<hal::SpscRing<drivers::asctec::ImuSample>>(512);
   auto baro = std::make_unique<hal::SpscRing<drivers::asctec::HeightSample>>(256);
   auto scans = std::make_unique<hal::SpscRing<drivers::urg::LaserScan>>(8);
-  auto to_control = std::make_unique<hal::TripleBuffer<control::VehicleEstimate>>(control::VehicleEstimate{});
+  auto to_control = std::make_unique<hal::TripleBuffer<msg::VehicleEstimate>>(msg::VehicleEstimate{});
   auto health = std::make_unique<hal::TripleBuffer<estimation::fusion::FusedEstimate>>(estimation::fusion::FusedEstimate{});
   std::unique_ptr<el::LogWriter> log;
   if (!opt.log.empty()) {

@@ -53,7 +53,7 @@ double age_s(hal::TimeNs now, hal::TimeNs then) { return hal::to_seconds(now - t
 
 FailsafeDecision evaluate_failsafe(const FailsafeInput& in, const FailsafeConfig& cfg) {
   FailsafeDecision d;
-  const VehicleEstimate& e = in.estimate;
+  const msg::VehicleEstimate& e = in.estimate;
 
   const bool position_lost = !e.position_valid || age_s(in.now, e.stamp) > cfg.estimate_timeout_s;
   const bool height_lost = !e.height_valid || age_s(in.now, in.last_height_ns) > cfg.height_timeout_s;

@@ -26,7 +26,7 @@
 
 #include <Eigen/Core>
 
-#include "control/position/vehicle_estimate.hpp"
+#include "hal/msg/estimate.hpp"
 #include "hal/time.hpp"
 
 namespace control {
@@ -81,7 +81,7 @@ struct FailsafeConfig {
 struct FailsafeInput {
   hal::TimeNs now = 0;
   bool flying = false;                     // airborne (after take-off, before touchdown)
-  VehicleEstimate estimate;                // latest estimate (stamp = measurement time)
+  msg::VehicleEstimate estimate;                // latest estimate (stamp = measurement time)
   hal::TimeNs last_height_ns = 0;          // last valid laser height
   hal::TimeNs last_autopilot_ns = 0;       // last status/ack from the ARM7
   hal::TimeNs last_base_ns = 0;            // last heartbeat from the base station

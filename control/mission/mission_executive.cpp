@@ -45,11 +45,11 @@ Eigen::Vector3d MissionExecutive::waypoint_position(int i) const {
   return {w.x, w.y, w.z};
 }
 
-void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp) {
+void MissionExecutive::emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp) {
   emit(k, now, est, wp, latched_, latched_reasons_);
 }
 
-void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a,
+void MissionExecutive::emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp, FailsafeAction a,
                             std::uint32_t reasons) {
   MissionEvent e;
   e.t = now;
@@ -66,13 +66,13 @@ void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate&
   events_.try_push(e);  // a full ring counts the drop; the flight goes on
 }
 
-void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est) {
   phase_ = p;
   phase_since_ = now;
   emit(EventKind::PhaseChanged, now, est, wp_index_);
 }
 
-std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
+std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, const msg::VehicleEstimate& est,
                                     const HealthInputs& health) {
   if (phase_ != FlightPhase::Idle) return "preflight: the executive is not idle";
   MissionLimits limits;
@@ -116,7 +116,7 @@ std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, con
   return {};
 }
 
-void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const msg::VehicleEstimate& est) {
   wp_index_ = i;
   reached_ = false;
   captured_ = false;
@@ -125,7 +125,7 @@ void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const VehicleEstim
   set_phase(FlightPhase::ToWaypoint, now, est);
 }
 
-void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est) {
   reference_.brake();
   descending_ = false;
   slow_descent_ = false;
@@ -133,7 +133,7 @@ void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const Vehic
   set_phase(p, now, est);
 }
 
-void MissionExecutive::after_waypoint(hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::after_waypoint(hal::TimeNs now, const msg::VehicleEstimate& est) {
   const int n = static_cast<int>(mission_.waypoints.size());
   if (wp_index_ + 1 < n) {
     go_to_waypoint(wp_index_ + 1, now, est);
@@ -143,7 +143,7 @@ void MissionExecutive::after_waypoint(hal::TimeNs now, const VehicleEstimate& es
   // else: the mission ends holding at its last waypoint.
 }
 
-void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const msg::VehicleEstimate& est) {
   const std::uint32_t fresh = d.reasons & ~warned_reasons_;
   if (fresh != 0) {
     warned_reasons_ |= d.reasons;
@@ -186,7 +186,7 @@ void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now
   }
 }
 
-bool MissionExecutive::touchdown(const VehicleEstimate& est, double height, double dt) {
+bool MissionExecutive::touchdown(const msg::VehicleEstimate& est, double height, double dt) {
   const bool pressing = reference_.current().position.z() < height - 0.1;
   if (height < cfg_.touchdown_height && std::abs(est.velocity.z()) < cfg_.touchdown_speed && pressing) {
     touchdown_timer_ += dt;
@@ -196,9 +196,9 @@ bool MissionExecutive::touchdown(const VehicleEstimate& est, double height, doub
   return touchdown_timer_ >= cfg_.touchdown_s;
 }
 
-AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, const HealthInputs& health,
+msg::AttitudeThrustSetpoint MissionExecutive::blind_step(const msg::VehicleEstimate& est, const HealthInputs& health,
                                                     hal::TimeNs now, double dt) {
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   sp.motors_on = true;
   const double hover = controller_.hover_thrust();
   const bool height_ok =
@@ -225,7 +225,7 @@ AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, 
     if (touchdown_timer_ >= cfg_.touchdown_s) {
       emit(EventKind::Touchdown, now, est, wp_index_);
       set_phase(FlightPhase::Disarmed, now, est);
-      sp = AttitudeThrustSetpoint{};
+      sp = msg::AttitudeThrustSetpoint{};
     }
     return sp;
   }
@@ -238,12 +238,12 @@ AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, 
   if (hal::to_seconds(now - phase_since_) > duration) {
     emit(EventKind::Touchdown, now, est, wp_index_);
     set_phase(FlightPhase::Disarmed, now, est);
-    sp = AttitudeThrustSetpoint{};
+    sp = msg::AttitudeThrustSetpoint{};
   }
   return sp;
 }
 
-const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEstimate& est,
+const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::VehicleEstimate& est,
                                               const HealthInputs& health) {
   double dt = have_last_now_ ? hal::to_seconds(now - last_now_) : 0.005;
   if (dt <= 0) dt = 1e-4;
@@ -273,7 +273,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEsti
 
   if (!airborne_ && phase_ == FlightPhase::TakingOff && est.position.z() > cfg_.airborne_height) airborne_ = true;
 
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   bool controlled = false;
   switch (phase_) {
     case FlightPhase::Idle:

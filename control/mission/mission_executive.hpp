@@ -88,7 +88,7 @@ struct ExecutiveConfig {
 };
 
 struct ExecutiveOutput {
-  AttitudeThrustSetpoint setpoint;
+  msg::AttitudeThrustSetpoint setpoint;
   Reference reference;
   FlightPhase phase = FlightPhase::Idle;
   FailsafeDecision failsafe;  // this step's decision (unlatched)
@@ -102,10 +102,10 @@ class MissionExecutive {
   // Preflight checks and arming. Empty string on success (phase becomes
   // Arming); otherwise the reason, and the phase stays Idle. A bad mission is
   // rejected here, naming the waypoint and field.
-  std::string start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  std::string start(const Mission& mission, hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
 
   // One control cycle.
-  const ExecutiveOutput& step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  const ExecutiveOutput& step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
 
   bool pop_event(MissionEvent& e) { return events_.try_pop(e); }
   std::uint64_t events_dropped() const { return events_.dropped(); }
@@ -120,15 +120,15 @@ class MissionExecutive {
   bool airborne() const { return airborne_; }
 
  private:
-  void set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
-  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp = -1);
-  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
-  void go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est);
-  void begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
-  void after_waypoint(hal::TimeNs now, const VehicleEstimate& est);
-  void apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const VehicleEstimate& est);
-  bool touchdown(const VehicleEstimate& est, double height, double dt);
-  AttitudeThrustSetpoint blind_step(const VehicleEstimate& est, const HealthInputs& health, hal::TimeNs now, double dt);
+  void set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp = -1);
+  void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
+  void go_to_waypoint(int i, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void begin_landing(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void after_waypoint(hal::TimeNs now, const msg::VehicleEstimate& est);
+  void apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const msg::VehicleEstimate& est);
+  bool touchdown(const msg::VehicleEstimate& est, double height, double dt);
+  msg::AttitudeThrustSetpoint blind_step(const msg::VehicleEstimate& est, const HealthInputs& health, hal::TimeNs now, double dt);
   Eigen::Vector3d waypoint_position(int i) const;
 
   ExecutiveConfig cfg_;

@@ -19,7 +19,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "control/position/vehicle_estimate.hpp"
+#include "hal/msg/setpoint.hpp"
 
 namespace control {
 
@@ -53,7 +53,7 @@ inline std::int16_t to_stick(double v) {
 }  // namespace detail
 
 // Saturates at the wire limits. Motors off gives zero thrust and neutral sticks.
-inline CtrlInputValues to_ctrl_input(const AttitudeThrustSetpoint& sp) {
+inline CtrlInputValues to_ctrl_input(const msg::AttitudeThrustSetpoint& sp) {
   using namespace asctec_scale;
   CtrlInputValues out;
   out.ctrl = kCtrlAllAxes;
@@ -65,9 +65,9 @@ inline CtrlInputValues to_ctrl_input(const AttitudeThrustSetpoint& sp) {
   return out;
 }
 
-inline AttitudeThrustSetpoint from_ctrl_input(const CtrlInputValues& v) {
+inline msg::AttitudeThrustSetpoint from_ctrl_input(const CtrlInputValues& v) {
   using namespace asctec_scale;
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   sp.roll = kRollSign * v.roll / kAngleUnitsPerRad;
   sp.pitch = kPitchSign * v.pitch / kAngleUnitsPerRad;
   sp.yaw_rate = kYawRateSign * v.yaw / kYawRateUnitsPerRadPerS;

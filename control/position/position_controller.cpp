@@ -7,7 +7,7 @@ namespace control {
 
 PositionController::PositionController(const PositionControllerConfig& cfg) : cfg_(cfg), hover_(cfg.hover_thrust) {}
 
-void PositionController::update_hover(const VehicleEstimate& est, double dt) {
+void PositionController::update_hover(const msg::VehicleEstimate& est, double dt) {
   // Vertical acceleration from the velocity estimate, low-pass filtered.
   if (!have_last_) {
     last_vz_ = est.velocity.z();
@@ -27,7 +27,7 @@ void PositionController::update_hover(const VehicleEstimate& est, double dt) {
   hover_ = std::clamp(hover_, cfg_.hover_min, cfg_.hover_max);
 }
 
-AttitudeThrustSetpoint PositionController::step(const Reference& ref, const VehicleEstimate& est, double dt,
+msg::AttitudeThrustSetpoint PositionController::step(const Reference& ref, const msg::VehicleEstimate& est, double dt,
                                                 bool integrate) {
   status_.saturated = false;
   if (dt <= 0) dt = 1e-3;
@@ -109,7 +109,7 @@ AttitudeThrustSetpoint PositionController::step(const Reference& ref, const Vehi
   const double cy = std::cos(est.yaw), sy = std::sin(est.yaw);
   const double ax_y = cy * ax + sy * ay;
   const double ay_y = -sy * ax + cy * ay;
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   sp.pitch = std::atan2(ax_y, a_up);
   sp.roll = std::atan2(-ay_y, std::hypot(ax_y, a_up));
   sp.thrust = thrust;

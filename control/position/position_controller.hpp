@@ -10,9 +10,12 @@
 #include <Eigen/Core>
 
 #include "control/position/reference_generator.hpp"
-#include "control/position/vehicle_estimate.hpp"
+#include "hal/msg/estimate.hpp"
+#include "hal/msg/setpoint.hpp"
 
 namespace control {
+
+inline constexpr double kGravity = 9.81;  // [m/s^2]
 
 struct PositionControllerConfig {
   double kp_xy = 1.2, kp_z = 1.5;            // position -> velocity [1/s]
@@ -51,7 +54,7 @@ class PositionController {
 
   // integrate: false on the ground (before lift-off and after touchdown), so
   // neither the integral nor the hover estimate learn from floor contact.
-  AttitudeThrustSetpoint step(const Reference& ref, const VehicleEstimate& est, double dt, bool integrate);
+  msg::AttitudeThrustSetpoint step(const Reference& ref, const msg::VehicleEstimate& est, double dt, bool integrate);
 
   // Clears the integral; the hover estimate is kept (it is a property of the vehicle).
   void reset_integral() { integral_.setZero(); }
@@ -60,7 +63,7 @@ class PositionController {
   const ControllerStatus& status() const { return status_; }
 
  private:
-  void update_hover(const VehicleEstimate& est, double dt);
+  void update_hover(const msg::VehicleEstimate& est, double dt);
 
   PositionControllerConfig cfg_;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();

@@ -262,8 +262,8 @@ AsctecEvent AsctecDecoder::step(std::uint8_t b) noexcept {
 
 // --- payloads --------------------------------------------------------------------
 
-bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, BatterySample& battery,
-                     FlightStateSample& state) noexcept {
+bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::BatteryVoltageSample& battery,
+                     msg::FlightStateSample& state) noexcept {
   if (n < kLlStatusSize) return false;
   battery.t_ns = t;
   battery.voltage_v = i16(p + 0) * 0.001;
@@ -280,8 +280,8 @@ bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Batter
   return true;
 }
 
-bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, AttitudeSample& attitude, ImuSample& imu,
-                        HeightSample& height) noexcept {
+bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::AttitudeSample& attitude, msg::ImuSample& imu,
+                        msg::HeightSample& height) noexcept {
   if (n < kImuCalcDataSize) return false;
   const double nick = i32(p + 0) * kAngleUnitRad;
   const double roll = i32(p + 4) * kAngleUnitRad;
@@ -301,7 +301,7 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Att
   return true;
 }
 
-bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuRawSample& raw) noexcept {
+bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ImuRawSample& raw) noexcept {
   if (n < kImuRawDataSize) return false;
   raw.t_ns = t;
   raw.pressure = i32(p);
@@ -316,7 +316,7 @@ bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuR
 }
 
 bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uint16_t serial_switch_threshold,
-                   RcSample& rc) noexcept {
+                   msg::RcSample& rc) noexcept {
   if (n < kRcDataSize) return false;
   rc.t_ns = t;
   for (std::size_t i = 0; i < 8; ++i) {
@@ -328,7 +328,7 @@ bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uin
   return true;
 }
 
-bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ControlOutputSample& out) noexcept {
+bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ControlOutputSample& out) noexcept {
   if (n < kCtrlOutSize) return false;
   out.t_ns = t;
   out.nick = i32(p);

@@ -20,7 +20,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "drivers/asctec/asctec_samples.hpp"
+#include "drivers/asctec/attitude_command.hpp"
+#include "hal/msg/autopilot.hpp"
 
 namespace drivers::asctec {
 
@@ -166,23 +167,14 @@ class AsctecDecoder {
 // --- payloads to SI --------------------------------------------------------------
 // Each returns false when the payload is shorter than the packet's fields
 // (longer is accepted: trust the length field, read the known prefix).
-bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, BatterySample& battery,
-                     FlightStateSample& state) noexcept;
-bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, AttitudeSample& attitude, ImuSample& imu,
-                        HeightSample& height) noexcept;
-struct ImuRawSample {
-  hal::TimeNs t_ns = 0;
-  std::int32_t pressure = 0;
-  std::array<std::int16_t, 3> gyro{};  // device units and axes
-  std::array<std::int16_t, 3> mag{};
-  std::array<std::int16_t, 3> acc{};
-  std::uint16_t temp_gyro = 0;
-  std::uint32_t temp_adc = 0;
-};
-bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuRawSample& raw) noexcept;
+bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::BatteryVoltageSample& battery,
+                     msg::FlightStateSample& state) noexcept;
+bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::AttitudeSample& attitude, msg::ImuSample& imu,
+                        msg::HeightSample& height) noexcept;
+bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ImuRawSample& raw) noexcept;
 bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uint16_t serial_switch_threshold,
-                   RcSample& rc) noexcept;
-bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ControlOutputSample& out) noexcept;
+                   msg::RcSample& rc) noexcept;
+bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ControlOutputSample& out) noexcept;
 
 // Unit conversions (exposed for the emulator's tests).
 inline constexpr double kDegToRad = 0.017453292519943295;

@@ -219,8 +219,8 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
   const std::size_t n = f.length;
   switch (f.descriptor) {
     case kDescLlStatus: {
-      BatterySample b;
-      FlightStateSample s;
+      msg::BatteryVoltageSample b;
+      msg::FlightStateSample s;
       if (!parse_ll_status(p, n, t, b, s)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -230,9 +230,9 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescImuCalcData: {
-      AttitudeSample a;
-      ImuSample i;
-      HeightSample h;
+      msg::AttitudeSample a;
+      msg::ImuSample i;
+      msg::HeightSample h;
       if (!parse_imu_calcdata(p, n, t, a, i, h)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -243,7 +243,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescImuRawData: {
-      ImuRawSample raw;
+      msg::ImuRawSample raw;
       if (!parse_imu_rawdata(p, n, t, raw)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -252,7 +252,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescRcData: {
-      RcSample rc;
+      msg::RcSample rc;
       if (!parse_rc_data(p, n, t, config_.serial_switch_threshold, rc)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -266,7 +266,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescCtrlOut: {
-      ControlOutputSample c;
+      msg::ControlOutputSample c;
       if (!parse_ctrl_out(p, n, t, c)) {
         count(AsctecFault::kBadPayload);
         return;

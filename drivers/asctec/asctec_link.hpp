@@ -13,8 +13,8 @@
 #include <thread>
 
 #include "drivers/asctec/asctec_codec.hpp"
-#include "drivers/asctec/asctec_samples.hpp"
 #include "hal/clock.hpp"
+#include "hal/msg/autopilot.hpp"
 #include "hal/serial_port.hpp"
 #include "hal/spsc_ring.hpp"
 
@@ -36,14 +36,14 @@ struct AsctecLinkConfig {
 
 // Where the samples go; any may be null (not wanted).
 struct AsctecSinks {
-  hal::SpscRing<AttitudeSample>* attitude = nullptr;
-  hal::SpscRing<ImuSample>* imu = nullptr;
-  hal::SpscRing<HeightSample>* height = nullptr;
-  hal::SpscRing<BatterySample>* battery = nullptr;
-  hal::SpscRing<RcSample>* rc = nullptr;
-  hal::SpscRing<FlightStateSample>* flight_state = nullptr;
-  hal::SpscRing<ControlOutputSample>* ctrl_out = nullptr;
-  hal::SpscRing<ImuRawSample>* imu_raw = nullptr;
+  hal::SpscRing<msg::AttitudeSample>* attitude = nullptr;
+  hal::SpscRing<msg::ImuSample>* imu = nullptr;
+  hal::SpscRing<msg::HeightSample>* height = nullptr;
+  hal::SpscRing<msg::BatteryVoltageSample>* battery = nullptr;
+  hal::SpscRing<msg::RcSample>* rc = nullptr;
+  hal::SpscRing<msg::FlightStateSample>* flight_state = nullptr;
+  hal::SpscRing<msg::ControlOutputSample>* ctrl_out = nullptr;
+  hal::SpscRing<msg::ImuRawSample>* imu_raw = nullptr;
 };
 
 enum class AsctecLinkState : std::uint8_t { kStopped, kOpening, kAlive, kDead };

@@ -87,7 +87,7 @@ void DronecanNode::handle_transfer(const Transfer& t) {
       const auto d = decode_battery_info(t.bytes());
       if (!d.ok()) return count_reject(RejectReason::bad_payload);
       const BatteryInfo& b = d.value;
-      BatterySample s;
+      msg::BatteryInfoSample s;
       s.time = t.timestamp;
       s.source_node = t.source_node;
       s.battery_id = b.battery_id;
@@ -107,15 +107,15 @@ void DronecanNode::handle_transfer(const Transfer& t) {
       const auto d = decode_range_measurement(t.bytes());
       if (!d.ok()) return count_reject(RejectReason::bad_payload);
       const RangeMeasurement& m = d.value;
-      RangeSample s;
+      msg::RangeSample s;
       s.time = t.timestamp;
       s.source_node = t.source_node;
       s.sensor_id = m.sensor_id;
       s.range = m.range;
-      s.validity = static_cast<RangeValidity>(m.reading_type);
+      s.validity = static_cast<msg::RangeValidity>(m.reading_type);
       // A "valid" reading that is not a finite, non-negative number is not valid.
-      if (s.validity == RangeValidity::valid && !(m.range >= 0.0f && m.range < 65504.0f)) {
-        s.validity = RangeValidity::undefined;
+      if (s.validity == msg::RangeValidity::valid && !(m.range >= 0.0f && m.range < 65504.0f)) {
+        s.validity = msg::RangeValidity::undefined;
       }
       s.field_of_view = m.field_of_view;
       s.sensor_type = static_cast<std::uint8_t>(m.sensor_type);

@@ -15,11 +15,11 @@
 #include <cstdint>
 #include <string>
 
-#include "drivers/dronecan/dronecan_codec.hpp"
-#include "drivers/dronecan/dronecan_samples.hpp"
 #include "drivers/driver_thread.hpp"
+#include "drivers/dronecan/dronecan_codec.hpp"
 #include "hal/can_bus.hpp"
 #include "hal/clock.hpp"
+#include "hal/msg/can_sensors.hpp"
 #include "hal/spsc_ring.hpp"
 
 namespace drivers::dronecan {
@@ -74,8 +74,8 @@ class DronecanNode {
   void set_health(Health h) noexcept { health_.store(static_cast<std::uint8_t>(h), std::memory_order_relaxed); }
   void set_mode(Mode m) noexcept { mode_.store(static_cast<std::uint8_t>(m), std::memory_order_relaxed); }
 
-  hal::SpscRing<BatterySample>& battery_samples() noexcept { return battery_; }
-  hal::SpscRing<RangeSample>& range_samples() noexcept { return range_; }
+  hal::SpscRing<msg::BatteryInfoSample>& battery_samples() noexcept { return battery_; }
+  hal::SpscRing<msg::RangeSample>& range_samples() noexcept { return range_; }
   const NodeCounters& counters() const noexcept { return counters_; }
   bool node_online(std::uint8_t node_id) const noexcept {
     return node_id <= kMaxNodeId && online_[node_id].load(std::memory_order_acquire);
@@ -98,8 +98,8 @@ class DronecanNode {
   hal::Clock& clock_;
   NodeConfig config_;
   TransferReassembler reassembler_;
-  hal::SpscRing<BatterySample> battery_;
-  hal::SpscRing<RangeSample> range_;
+  hal::SpscRing<msg::BatteryInfoSample> battery_;
+  hal::SpscRing<msg::RangeSample> range_;
   NodeCounters counters_;
   std::array<std::atomic<bool>, kMaxNodeId + 1> online_{};
   std::array<std::atomic<std::uint8_t>, kMaxNodeId + 1> health_of_{};

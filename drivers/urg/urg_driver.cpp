@@ -51,7 +51,7 @@ int parse_int(std::string_view s) noexcept {
 }  // namespace
 
 UrgDriver::UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config,
-                     hal::SpscRing<LaserScan>& out)
+                     hal::SpscRing<msg::LaserScan>& out)
     : port_(port), clock_(clock), config_(std::move(config)), out_(out) {
   md_len_ = scip_encode_md(false, config_.first_step, config_.last_step, 1, 0, 0, md_command_.data(),
                            md_command_.size());
@@ -299,7 +299,7 @@ void UrgDriver::publish_scan(const ScipReply& r, hal::TimeNs arrival) noexcept {
   if (scan_clock_.jumps() != jumps_before) count(UrgFault::kClockJump);
 
   const UrgModel& m = config_.model;
-  LaserScan& s = scratch_;
+  msg::LaserScan& s = scratch_;
   s.stamp_ns = stamp;
   s.arrival_ns = arrival;
   s.sensor_time_ms = r.timestamp_ms;
@@ -317,13 +317,13 @@ void UrgDriver::publish_scan(const ScipReply& r, hal::TimeNs arrival) noexcept {
     s.raw[i] = static_cast<std::uint16_t>(v > 0xFFFFu ? 0xFFFFu : v);
     std::uint8_t f = 0;
     if (v >= static_cast<std::uint32_t>(m.dmin_mm) && v <= static_cast<std::uint32_t>(m.dmax_mm)) {
-      f |= kBeamValid;
+      f |= msg::kBeamValid;
       s.range_m[i] = static_cast<float>(v) * 0.001f;
     } else {
       s.range_m[i] = nan;
     }
-    if (config_.mirror_a.contains(step)) f |= kBeamMirrorA;
-    if (config_.mirror_b.contains(step)) f |= kBeamMirrorB;
+    if (config_.mirror_a.contains(step)) f |= msg::kBeamMirrorA;
+    if (config_.mirror_b.contains(step)) f |= msg::kBeamMirrorB;
     s.flags[i] = f;
   }
   if (out_.try_push(s)) {

@@ -11,10 +11,10 @@
 #include <string>
 #include <thread>
 
-#include "drivers/urg/laser_scan.hpp"
 #include "drivers/urg/scan_clock.hpp"
 #include "drivers/urg/scip_codec.hpp"
 #include "hal/clock.hpp"
+#include "hal/msg/laser_scan.hpp"
 #include "hal/serial_port.hpp"
 #include "hal/spsc_ring.hpp"
 
@@ -94,7 +94,7 @@ class UrgDriver {
  public:
   // port, clock and out must outlive the driver. clock should be the real
   // monotonic clock when port is a real tty (the port's timeouts are real time).
-  UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config, hal::SpscRing<LaserScan>& out);
+  UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config, hal::SpscRing<msg::LaserScan>& out);
   ~UrgDriver();
   UrgDriver(const UrgDriver&) = delete;
   UrgDriver& operator=(const UrgDriver&) = delete;
@@ -125,13 +125,13 @@ class UrgDriver {
   hal::SerialPort& port_;
   hal::Clock& clock_;
   const UrgDriverConfig config_;
-  hal::SpscRing<LaserScan>& out_;
+  hal::SpscRing<msg::LaserScan>& out_;
   ScipDecoder decoder_;
   ScanClock scan_clock_;
-  LaserScan scratch_;
+  msg::LaserScan scratch_;
   std::array<char, 32> md_command_{};
   std::size_t md_len_ = 0;
-  std::array<std::uint32_t, kMaxScanSteps> values_{};
+  std::array<std::uint32_t, msg::kMaxScanSteps> values_{};
   std::array<std::uint8_t, 512> rx_{};
   std::size_t rx_pos_ = 0;
   std::size_t rx_len_ = 0;

@@ -5,11 +5,11 @@
 
 namespace estimation::loop {
 
-fusion::AttitudeInput to_fusion(const drivers::asctec::AttitudeSample& s) {
+fusion::AttitudeInput to_fusion(const msg::AttitudeSample& s) {
   return {s.t_ns, s.roll_rad, s.pitch_rad, s.yaw_rad};
 }
 
-fusion::ImuInput to_fusion(const drivers::asctec::ImuSample& s) {
+fusion::ImuInput to_fusion(const msg::ImuSample& s) {
   fusion::ImuInput in;
   in.t = s.t_ns;
   in.gyro = Eigen::Vector3d(s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]);
@@ -17,15 +17,15 @@ fusion::ImuInput to_fusion(const drivers::asctec::ImuSample& s) {
   return in;
 }
 
-fusion::HeightInput to_fusion(const drivers::asctec::HeightSample& s) {
+fusion::HeightInput to_fusion(const msg::HeightSample& s) {
   return {s.t_ns, s.height_m, std::isfinite(s.height_m), 0};
 }
 
-fusion::HeightInput to_fusion(const drivers::dronecan::RangeSample& s) {
+fusion::HeightInput to_fusion(const msg::RangeSample& s) {
   return {s.time, static_cast<double>(s.range), s.valid(), static_cast<std::uint8_t>(s.validity)};
 }
 
-void to_fusion(const drivers::urg::LaserScan& s, fusion::ScanInput& out) {
+void to_fusion(const msg::LaserScan& s, fusion::ScanInput& out) {
   const int n = std::min<int>(s.count, laser::kMaxBeams);
   out.t = s.stamp_ns + s.step_period_ns * (n / 2);
   out.count = n;
@@ -34,8 +34,8 @@ void to_fusion(const drivers::urg::LaserScan& s, fusion::ScanInput& out) {
   for (int i = 0; i < n; ++i) out.ranges[static_cast<std::size_t>(i)] = s.range_m[static_cast<std::size_t>(i)];
 }
 
-control::VehicleEstimate to_control(const fusion::FusedEstimate& e) {
-  control::VehicleEstimate v;
+msg::VehicleEstimate to_control(const fusion::FusedEstimate& e) {
+  msg::VehicleEstimate v;
   v.stamp = e.t;
   v.position = e.position;
   v.velocity = e.velocity;
@@ -92,33 +92,33 @@ void EstimationLoop::initialise(TimeNs t, const Eigen::Vector3d& position, doubl
 }
 
 void EstimationLoop::step(const hal::Tick& tick) {
-  drain(in_.attitude, [&](const drivers::asctec::AttitudeSample& s) {
+  drain(in_.attitude, [&](const msg::AttitudeSample& s) {
     const fusion::AttitudeInput a = to_fusion(s);
     record_ = a;
     log(record_);
     core_.push_attitude(a);
     if (out_.camera_attitude != nullptr && !out_.camera_attitude->try_push(a)) ++counters_.camera_forward_dropped;
   });
-  drain(in_.imu, [&](const drivers::asctec::ImuSample& s) {
+  drain(in_.imu, [&](const msg::ImuSample& s) {
     const fusion::ImuInput a = to_fusion(s);
     record_ = a;
     log(record_);
     core_.push_imu(a);
     if (out_.camera_imu != nullptr && !out_.camera_imu->try_push(a)) ++counters_.camera_forward_dropped;
   });
-  drain(in_.baro, [&](const drivers::asctec::HeightSample& s) {
+  drain(in_.baro, [&](const msg::HeightSample& s) {
     const fusion::HeightInput h = to_fusion(s);
     record_ = BaroRecord{h};
     log(record_);
     core_.push_baro(h);
   });
-  drain(in_.range, [&](const drivers::dronecan::RangeSample& s) {
+  drain(in_.range, [&](const msg::RangeSample& s) {
     const fusion::HeightInput h = to_fusion(s);
     record_ = RangefinderRecord{h};
     log(record_);
     core_.push_rangefinder(h);
   });
-  drain(in_.scans, [&](const drivers::urg::LaserScan& s) {
+  drain(in_.scans, [&](const msg::LaserScan& s) {
     to_fusion(s, scan_);
     record_ = scan_;
     log(record_);

@@ -14,12 +14,12 @@
 #include <atomic>
 #include <cstdint>
 
-#include "control/position/vehicle_estimate.hpp"
-#include "drivers/asctec/asctec_samples.hpp"
-#include "drivers/dronecan/dronecan_samples.hpp"
-#include "drivers/urg/laser_scan.hpp"
 #include "estimation/fusion/fusion_core.hpp"
 #include "estimation/loop/estimator_log.hpp"
+#include "hal/msg/autopilot.hpp"
+#include "hal/msg/can_sensors.hpp"
+#include "hal/msg/estimate.hpp"
+#include "hal/msg/laser_scan.hpp"
 #include "hal/rate_executive.hpp"
 #include "hal/spsc_ring.hpp"
 #include "hal/triple_buffer.hpp"
@@ -28,18 +28,18 @@ namespace estimation::loop {
 
 // Where the loop's inputs come from (any may be absent).
 struct LoopSources {
-  hal::SpscRing<drivers::asctec::AttitudeSample>* attitude = nullptr;
-  hal::SpscRing<drivers::asctec::ImuSample>* imu = nullptr;
-  hal::SpscRing<drivers::asctec::HeightSample>* baro = nullptr;
-  hal::SpscRing<drivers::urg::LaserScan>* scans = nullptr;
+  hal::SpscRing<msg::AttitudeSample>* attitude = nullptr;
+  hal::SpscRing<msg::ImuSample>* imu = nullptr;
+  hal::SpscRing<msg::HeightSample>* baro = nullptr;
+  hal::SpscRing<msg::LaserScan>* scans = nullptr;
   hal::SpscRing<fusion::OdometryInput>* ground_camera = nullptr;  // from the odometer's thread
-  hal::SpscRing<drivers::dronecan::RangeSample>* range = nullptr;
+  hal::SpscRing<msg::RangeSample>* range = nullptr;
   hal::SpscRing<fusion::TrackerInput>* tracker = nullptr;        // from the base-station link
 };
 
 // Where the loop's outputs go.
 struct LoopOutputs {
-  hal::TripleBuffer<control::VehicleEstimate>* control = nullptr;
+  hal::TripleBuffer<msg::VehicleEstimate>* control = nullptr;
   hal::TripleBuffer<fusion::FusedEstimate>* telemetry = nullptr;  // with the health report
   hal::SpscRing<LogBlock>* log = nullptr;                          // to the log writer thread
   // To the camera odometer's thread (GroundCameraWorker): what it needs at
@@ -57,13 +57,13 @@ struct LoopCounters {
   std::uint64_t camera_forward_dropped = 0;  // the camera thread fell behind
 };
 
-fusion::AttitudeInput to_fusion(const drivers::asctec::AttitudeSample& s);
-fusion::ImuInput to_fusion(const drivers::asctec::ImuSample& s);
-fusion::HeightInput to_fusion(const drivers::asctec::HeightSample& s);
-fusion::HeightInput to_fusion(const drivers::dronecan::RangeSample& s);
+fusion::AttitudeInput to_fusion(const msg::AttitudeSample& s);
+fusion::ImuInput to_fusion(const msg::ImuSample& s);
+fusion::HeightInput to_fusion(const msg::HeightSample& s);
+fusion::HeightInput to_fusion(const msg::RangeSample& s);
 // A scan is stamped at its middle beam (the URG sweeps for 100 ms).
-void to_fusion(const drivers::urg::LaserScan& s, fusion::ScanInput& out);
-control::VehicleEstimate to_control(const fusion::FusedEstimate& e);
+void to_fusion(const msg::LaserScan& s, fusion::ScanInput& out);
+msg::VehicleEstimate to_control(const fusion::FusedEstimate& e);
 
 class EstimationLoop {
  public:

@@ -61,7 +61,7 @@ std::vector<Eigen::Vector3d> planned_path(const control::Mission& mission, const
 // rings, the latest-value buffer the controller reads.
 struct FusionWorld {
   SensorRings rings;
-  hal::TripleBuffer<control::VehicleEstimate> control{control::VehicleEstimate{}};
+  hal::TripleBuffer<msg::VehicleEstimate> control{msg::VehicleEstimate{}};
   hal::TripleBuffer<ef::FusedEstimate> telemetry{ef::FusedEstimate{}};
   SimulatedSensors sensors;
   el::EstimationLoop loop;
@@ -115,7 +115,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   vehicle.advance_to(t0);
   clock.advance_to(t0);
 
-  control::VehicleEstimate est;
+  msg::VehicleEstimate est;
   control::HealthInputs health;
   Eigen::Vector3d estimate_offset = Eigen::Vector3d::Zero();
   std::vector<bool> jump_done(cfg.faults.size(), false);
@@ -143,7 +143,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
       world->sensors.set_laser_unplugged(active(cfg, Fault::Kind::LaserUnplugged, t_s));
       world->sensors.set_tracker_lost(active(cfg, Fault::Kind::TrackerLost, t_s));
       world->run_until(vehicle, now);
-      const control::VehicleEstimate& e = world->control.read();
+      const msg::VehicleEstimate& e = world->control.read();
       const Eigen::Vector3d delta = jumped ? est.reset_delta : Eigen::Vector3d::Zero();
       est = e;
       est.position += estimate_offset;

@@ -144,8 +144,8 @@ SimulatedSensors::SimulatedSensors(const SimSensorsConfig& config, const hal::si
       scan_period_(hal::period_from_hz(scanner_.model().calibration.rate_hz)),
       tracker_period_(hal::period_from_hz(config.tracker_spec.rate_hz)),
       next_scan_(config.scan_phase),
-      scan_q_(std::make_unique<DelayLine<drivers::urg::LaserScan, 4>>()),
-      scan_buffer_(std::make_unique<drivers::urg::LaserScan>()) {
+      scan_q_(std::make_unique<DelayLine<msg::LaserScan, 4>>()),
+      scan_buffer_(std::make_unique<msg::LaserScan>()) {
   for (int i = 0; i < 3; ++i) {
     accel_bias_[i] = cfg_.accel_bias * (2.0 * imu_rng_.uniform() - 1.0);
     gyro_bias_[i] = cfg_.gyro_bias * (2.0 * imu_rng_.uniform() - 1.0);
@@ -162,7 +162,7 @@ void SimulatedSensors::sample_autopilot(const hal::sim::TruthState& s, TimeNs t)
   pitch_error_ = ou_step(pitch_error_, cfg_.tilt_error, cfg_.tilt_error_tau_s, dt, imu_rng_.gaussian());
   yaw_error_ = ou_step(yaw_error_, cfg_.yaw_error, cfg_.yaw_error_tau_s, dt, imu_rng_.gaussian());
 
-  drivers::asctec::AttitudeSample a;
+  msg::AttitudeSample a;
   a.t_ns = t;
   a.roll_rad = s.roll + roll_error_ + cfg_.attitude_noise * imu_rng_.gaussian();
   a.pitch_rad = s.pitch + pitch_error_ + cfg_.attitude_noise * imu_rng_.gaussian();
@@ -180,7 +180,7 @@ void SimulatedSensors::sample_autopilot(const hal::sim::TruthState& s, TimeNs t)
   const double sr = std::sin(s.roll), cr = std::cos(s.roll), sp = std::sin(s.pitch), cp = std::cos(s.pitch);
   const Eigen::Vector3d w(s.roll_rate - sp * s.yaw_rate, cr * s.pitch_rate + sr * cp * s.yaw_rate,
                           -sr * s.pitch_rate + cr * cp * s.yaw_rate);
-  drivers::asctec::ImuSample m;
+  msg::ImuSample m;
   m.t_ns = t;
   for (int i = 0; i < 3; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
@@ -210,8 +210,8 @@ void SimulatedSensors::sample_scan(const hal::sim::TruthState& s, TimeNs t) {
   T_WB.translation() = s.position;
   const hal::replay::ScanRecord rec = scanner_.scan(hold_, t, T_WB, mix(scan_seed_, k));
   const hal::replay::LaserCalibration& c = scanner_.model().calibration;
-  drivers::urg::LaserScan& out = *scan_buffer_;
-  const int n = std::min<int>(c.beams, static_cast<int>(drivers::urg::kMaxScanSteps));
+  msg::LaserScan& out = *scan_buffer_;
+  const int n = std::min<int>(c.beams, static_cast<int>(msg::kMaxScanSteps));
   out.count = static_cast<std::uint16_t>(n);
   out.first_step = 0;
   out.scan_period_ns = scan_period_;
@@ -230,14 +230,14 @@ void SimulatedSensors::sample_scan(const hal::sim::TruthState& s, TimeNs t) {
     out.angle_rad[j] = static_cast<float>(c.angle_min + c.angle_increment * i);
     std::uint8_t flags = 0;
     for (int m = 0; m < c.mirror_count && m < 2; ++m) {
-      if (i >= c.mirror[m].first_beam && i <= c.mirror[m].last_beam) flags |= m == 0 ? drivers::urg::kBeamMirrorA : drivers::urg::kBeamMirrorB;
+      if (i >= c.mirror[m].first_beam && i <= c.mirror[m].last_beam) flags |= m == 0 ? msg::kBeamMirrorA : msg::kBeamMirrorB;
     }
     const bool ok = std::isfinite(r);
     if (ok) {
-      flags |= drivers::urg::kBeamValid;
+      flags |= msg::kBeamValid;
       out.range_m[j] = r;
       out.raw[j] = static_cast<std::uint16_t>(std::lround(static_cast<double>(r) * 1000.0));
-      if ((flags & (drivers::urg::kBeamMirrorA | drivers::urg::kBeamMirrorB)) != 0) ++stats_.mirror_returns;
+      if ((flags & (msg::kBeamMirrorA | msg::kBeamMirrorB)) != 0) ++stats_.mirror_returns;
     } else {
       out.range_m[j] = std::numeric_limits<float>::quiet_NaN();
       out.raw[j] = 0;
@@ -316,10 +316,10 @@ void SimulatedSensors::run_until(hal::sim::SimulatedVehicle& vehicle, TimeNs now
   }
   vehicle.advance_to(now);
   // A full ring drops the sample, as a driver does when the loop falls behind.
-  attitude_q_.deliver(now, [&](const drivers::asctec::AttitudeSample& a) { rings.attitude.try_push(a); });
-  imu_q_.deliver(now, [&](const drivers::asctec::ImuSample& a) { rings.imu.try_push(a); });
-  baro_q_.deliver(now, [&](const drivers::asctec::HeightSample& a) { rings.baro.try_push(a); });
-  scan_q_->deliver(now, [&](const drivers::urg::LaserScan& a) { rings.scans.try_push(a); });
+  attitude_q_.deliver(now, [&](const msg::AttitudeSample& a) { rings.attitude.try_push(a); });
+  imu_q_.deliver(now, [&](const msg::ImuSample& a) { rings.imu.try_push(a); });
+  baro_q_.deliver(now, [&](const msg::HeightSample& a) { rings.baro.try_push(a); });
+  scan_q_->deliver(now, [&](const msg::LaserScan& a) { rings.scans.try_push(a); });
   tracker_q_.deliver(now, [&](const ef::TrackerInput& a) { rings.tracker.try_push(a); });
 }
 

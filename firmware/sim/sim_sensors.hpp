@@ -9,9 +9,9 @@
 //     the last sample interval) and the body rates, with white noise and a
 //     fixed bias; the attitude is the truth plus a slowly wandering roll/pitch
 //     error (about 1 degree, as in the real 1LoopDown log) and a compass error.
-//   pressure height (drivers::asctec::HeightSample): 50 Hz, BaroSpec's model
+//   pressure height (msg::HeightSample): 50 Hz, BaroSpec's model
 //     (arbitrary zero, random-walk bias, white noise), 5 ms late.
-//   URG-04LX (drivers::urg::LaserScan): 10 Hz, hal/sim/laser's scanner in a
+//   URG-04LX (msg::LaserScan): 10 Hz, hal/sim/laser's scanner in a
 //     CargoHold whose walls are the simulated hold's box (web frames, pillars,
 //     clutter, plates under the flight path), delivered 60 ms after the middle
 //     of the sweep. The URG reaches 5.6 m: in the middle of a 20 x 15 m hold
@@ -33,9 +33,9 @@
 
 #include <Eigen/Core>
 
-#include "drivers/asctec/asctec_samples.hpp"
-#include "drivers/urg/laser_scan.hpp"
 #include "estimation/fusion/fusion_core.hpp"
+#include "hal/msg/autopilot.hpp"
+#include "hal/msg/laser_scan.hpp"
 #include "hal/sim/laser/cargo_hold.hpp"
 #include "hal/sim/laser/laser_scanner.hpp"
 #include "hal/sim/laser/sensor_streams.hpp"
@@ -77,10 +77,10 @@ struct SimSensorsConfig {
 
 // The estimation loop's input rings, as the drivers and the base-station link fill them.
 struct SensorRings {
-  hal::SpscRing<drivers::asctec::AttitudeSample> attitude{256};
-  hal::SpscRing<drivers::asctec::ImuSample> imu{256};
-  hal::SpscRing<drivers::asctec::HeightSample> baro{128};
-  hal::SpscRing<drivers::urg::LaserScan> scans{8};
+  hal::SpscRing<msg::AttitudeSample> attitude{256};
+  hal::SpscRing<msg::ImuSample> imu{256};
+  hal::SpscRing<msg::HeightSample> baro{128};
+  hal::SpscRing<msg::LaserScan> scans{8};
   hal::SpscRing<estimation::fusion::TrackerInput> tracker{32};
 };
 
@@ -169,12 +169,12 @@ class SimulatedSensors {
 
   bool laser_unplugged_ = false, tracker_lost_ = false;
 
-  DelayLine<drivers::asctec::AttitudeSample, 16> attitude_q_;
-  DelayLine<drivers::asctec::ImuSample, 16> imu_q_;
-  DelayLine<drivers::asctec::HeightSample, 16> baro_q_;
+  DelayLine<msg::AttitudeSample, 16> attitude_q_;
+  DelayLine<msg::ImuSample, 16> imu_q_;
+  DelayLine<msg::HeightSample, 16> baro_q_;
   DelayLine<estimation::fusion::TrackerInput, 16> tracker_q_;
-  std::unique_ptr<DelayLine<drivers::urg::LaserScan, 4>> scan_q_;  // 9 kB a scan
-  std::unique_ptr<drivers::urg::LaserScan> scan_buffer_;
+  std::unique_ptr<DelayLine<msg::LaserScan, 4>> scan_q_;  // 9 kB a scan
+  std::unique_ptr<msg::LaserScan> scan_buffer_;
 
   SensorStats stats_;
   std::uint64_t horizontal_returns_ = 0, horizontal_measured_ = 0;

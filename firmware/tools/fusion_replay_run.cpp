@@ -107,10 +107,10 @@ hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dat
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.arrival < b.arrival; });
 
   // The rings and buffers of the vehicle, and its loop.
-  auto attitude = std::make_unique<hal::SpscRing<drivers::asctec::AttitudeSample>>(512);
-  auto imu = std::make_unique<hal::SpscRing<drivers::asctec::ImuSample>>(1024);
-  auto baro = std::make_unique<hal::SpscRing<drivers::asctec::HeightSample>>(256);
-  auto scans = std::make_unique<hal::SpscRing<drivers::urg::LaserScan>>(8);
+  auto attitude = std::make_unique<hal::SpscRing<msg::AttitudeSample>>(512);
+  auto imu = std::make_unique<hal::SpscRing<msg::ImuSample>>(1024);
+  auto baro = std::make_unique<hal::SpscRing<msg::HeightSample>>(256);
+  auto scans = std::make_unique<hal::SpscRing<msg::LaserScan>>(8);
   auto camera = std::make_unique<hal::SpscRing<ef::OdometryInput>>(64);
   auto tracker = std::make_unique<hal::SpscRing<ef::TrackerInput>>(64);
   auto telemetry = std::make_unique<hal::TripleBuffer<ef::FusedEstimate>>(ef::FusedEstimate{});
@@ -130,7 +130,7 @@ hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dat
   const Eigen::Vector3d rpy0 = hal::replay::rpy_from_quaternion(start ? start->q : g0.q);
   loop->initialise(t0, start ? start->p : g0.p, rpy0.z());
 
-  auto scan = std::make_unique<drivers::urg::LaserScan>();
+  auto scan = std::make_unique<msg::LaserScan>();
   el::GroundCameraInput camera_input;
   std::vector<ef::OdometryInput> camera_inputs;
   camera_inputs.reserve(vo.size());
@@ -145,7 +145,7 @@ hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dat
       }
       case Kind::imu: {
         const auto& s = d.imu[e.index];
-        drivers::asctec::ImuSample m;
+        msg::ImuSample m;
         m.t_ns = s.t;
         for (int i = 0; i < 3; ++i) {
           m.gyro_rad_s[static_cast<std::size_t>(i)] = s.gyro(i);
@@ -157,7 +157,7 @@ hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dat
       case Kind::baro: baro->try_push({d.baro[e.index].t, d.baro[e.index].height, 0.0}); break;
       case Kind::scan: {
         const auto& r = d.scans[e.index];
-        const int n = std::min<int>(static_cast<int>(r.ranges.size()), static_cast<int>(drivers::urg::kMaxScanSteps));
+        const int n = std::min<int>(static_cast<int>(r.ranges.size()), static_cast<int>(msg::kMaxScanSteps));
         scan->count = static_cast<std::uint16_t>(n);
         scan->scan_period_ns = static_cast<TimeNs>(1e9 / d.laser.rate_hz);
         scan->step_period_ns = 100'000'000 / 1024;

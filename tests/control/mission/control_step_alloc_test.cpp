@@ -25,7 +25,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   const hal::TimeNs period = hal::period_from_hz(200);
   hal::TimeNs now = hal::kNsPerS;
   vehicle.advance_to(now);
-  control::VehicleEstimate est;
+  msg::VehicleEstimate est;
   control::HealthInputs health;
   auto sense = [&](hal::TimeNs t, bool base_alive) {
     const hal::sim::Measurement m = vehicle.measure();

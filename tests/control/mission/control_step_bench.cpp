@@ -12,7 +12,7 @@ namespace {
 struct Flight {
   hal::sim::SimulatedVehicle vehicle{hal::sim::SimVehicleConfig{}, 3};
   control::MissionExecutive exec{control::ExecutiveConfig{}};
-  control::VehicleEstimate est;
+  msg::VehicleEstimate est;
   control::HealthInputs health;
   hal::TimeNs now = hal::kNsPerS;
   const hal::TimeNs period = hal::period_from_hz(200);

@@ -23,7 +23,7 @@ Mission simple_mission() {
 
 struct Bench {
   MissionExecutive exec;
-  VehicleEstimate est;
+  msg::VehicleEstimate est;
   HealthInputs health;
   hal::TimeNs now = 10 * hal::kNsPerS;
 

@@ -2,7 +2,6 @@
 
 #include "control/position/asctec_command.hpp"
 
-using control::AttitudeThrustSetpoint;
 using control::CtrlInputValues;
 namespace s = control::asctec_scale;
 
@@ -12,7 +11,7 @@ TEST_CASE("full stick is about 51 degrees of roll and pitch and 255 degrees/s of
 }
 
 TEST_CASE("SI setpoints map to CTRL_INPUT values with the documented signs, and back") {
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   sp.roll = 0.1;
   sp.pitch = -0.2;
   sp.yaw_rate = 0.5;
@@ -24,7 +23,7 @@ TEST_CASE("SI setpoints map to CTRL_INPUT values with the documented signs, and 
   CHECK(v.yaw == 230);
   CHECK(v.thrust == 2048);  // 0.5 * 4095 rounded
   CHECK(v.ctrl == 0x0F);
-  const AttitudeThrustSetpoint back = control::from_ctrl_input(v);
+  const msg::AttitudeThrustSetpoint back = control::from_ctrl_input(v);
   CHECK(back.roll == Approx(0.1).margin(1.0 / s::kAngleUnitsPerRad));
   CHECK(back.pitch == Approx(-0.2).margin(1.0 / s::kAngleUnitsPerRad));
   CHECK(back.yaw_rate == Approx(0.5).margin(1.0 / s::kYawRateUnitsPerRadPerS));
@@ -32,7 +31,7 @@ TEST_CASE("SI setpoints map to CTRL_INPUT values with the documented signs, and 
 }
 
 TEST_CASE("commands saturate at the wire limits and motors-off sends zero thrust") {
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   sp.roll = -3;
   sp.pitch = 3;
   sp.yaw_rate = -20;

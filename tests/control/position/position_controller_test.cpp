@@ -6,12 +6,11 @@
 using control::PositionController;
 using control::PositionControllerConfig;
 using control::Reference;
-using control::VehicleEstimate;
 using Eigen::Vector3d;
 
 namespace {
-VehicleEstimate at(const Vector3d& p, double yaw = 0) {
-  VehicleEstimate e;
+msg::VehicleEstimate at(const Vector3d& p, double yaw = 0) {
+  msg::VehicleEstimate e;
   e.position = p;
   e.yaw = yaw;
   e.position_valid = true;

@@ -44,9 +44,9 @@ static void BM_AsctecDecode(benchmark::State& state) {
     append_frame(stream, kDescRcData, kRcDataSize);
   }
   AsctecDecoder d;
-  AttitudeSample a;
-  ImuSample imu;
-  HeightSample h;
+  msg::AttitudeSample a;
+  msg::ImuSample imu;
+  msg::HeightSample h;
   for (auto _ : state) {
     for (const std::uint8_t b : stream) {
       for (AsctecEvent e = d.feed(b); e != AsctecEvent::kNone; e = d.next()) {
@@ -72,9 +72,9 @@ static void BM_AsctecLinkCpuAt50Hz(benchmark::State& state) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     hal::posix::MonotonicClock clock;
     hal::posix::PosixSerialPort port;
-    hal::SpscRing<AttitudeSample> att(256);
-    hal::SpscRing<ImuSample> imu(256);
-    hal::SpscRing<HeightSample> height(256);
+    hal::SpscRing<msg::AttitudeSample> att(256);
+    hal::SpscRing<msg::ImuSample> imu(256);
+    hal::SpscRing<msg::HeightSample> height(256);
     AsctecLinkConfig c;
     c.path = link;
     AsctecSinks sinks;
@@ -87,9 +87,9 @@ static void BM_AsctecLinkCpuAt50Hz(benchmark::State& state) {
     const double cpu0 = cpu_seconds();
     const std::uint64_t frames0 = drv.status().frames;
     const auto t0 = std::chrono::steady_clock::now();
-    AttitudeSample a;
-    ImuSample i;
-    HeightSample h;
+    msg::AttitudeSample a;
+    msg::ImuSample i;
+    msg::HeightSample h;
     while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5)) {
       while (att.try_pop(a) || imu.try_pop(i) || height.try_pop(h)) {
       }

@@ -162,8 +162,8 @@ TEST_CASE("an LL_STATUS frame decodes to battery and flight state") {
   const AsctecFrame& f = e.frames[0];
   CHECK(f.descriptor == kDescLlStatus);
   REQUIRE(f.length == kLlStatusSize);
-  BatterySample b;
-  FlightStateSample s;
+  msg::BatteryVoltageSample b;
+  msg::FlightStateSample s;
   REQUIRE(parse_ll_status(f.payload.data(), f.length, 42, b, s));
   CHECK(b.t_ns == 42);
   CHECK(b.voltage_v == Approx(11.85));
@@ -295,7 +295,7 @@ TEST_CASE("RC_DATA trusts the length field and reports the channel-5 serial swit
   for (int i = 0; i < 8; ++i) put16(p, 50 * i);
   p.push_back(1);
   REQUIRE(p.size() == 33u);
-  RcSample rc;
+  msg::RcSample rc;
   REQUIRE(parse_rc_data(p.data(), p.size(), 7, 2048, rc));
   CHECK(rc.channels_in[2] == 200);
   CHECK(rc.channels_in[4] == 4000);
@@ -312,9 +312,9 @@ TEST_CASE("RC_DATA trusts the length field and reports the channel-5 serial swit
 }
 
 TEST_CASE("IMU_CALCDATA angles map to roll, pitch, yaw in the body frame, sign by sign") {
-  AttitudeSample a;
-  ImuSample imu;
-  HeightSample h;
+  msg::AttitudeSample a;
+  msg::ImuSample imu;
+  msg::HeightSample h;
   SECTION("nick keeps its sign as pitch") {
     const auto p = calcdata(10000, 0, 0, 0, 0, 0, 0, 0, -10000, 0, 0);
     REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
@@ -371,7 +371,7 @@ TEST_CASE("IMU_RAWDATA and CTRL_OUT keep their device values") {
   put16(p, 2500);
   put32(p, 70000);
   REQUIRE(p.size() == kImuRawDataSize);
-  ImuRawSample raw;
+  msg::ImuRawSample raw;
   REQUIRE(parse_imu_rawdata(p.data(), p.size(), 3, raw));
   CHECK(raw.pressure == 100123);
   CHECK(raw.gyro[0] == -100);
@@ -384,7 +384,7 @@ TEST_CASE("IMU_RAWDATA and CTRL_OUT keep their device values") {
   put32(c, 2);
   put32(c, -3);
   put32(c, 4000);
-  ControlOutputSample out;
+  msg::ControlOutputSample out;
   REQUIRE(parse_ctrl_out(c.data(), c.size(), 3, out));
   CHECK(out.nick == -1);
   CHECK(out.thrust == 4000);

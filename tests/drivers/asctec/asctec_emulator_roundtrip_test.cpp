@@ -51,9 +51,9 @@ TEST_CASE("every requested packet comes back in mask order with a CRC the codec 
   REQUIRE(rc.size() == 1u);
   CHECK(rc[0].descriptor == kDescRcData);
   // The default vehicle rests level: +g up after conversion.
-  AttitudeSample a;
-  ImuSample i;
-  HeightSample h;
+  msg::AttitudeSample a;
+  msg::ImuSample i;
+  msg::HeightSample h;
   REQUIRE(parse_imu_calcdata(all[2].payload.data(), all[2].length, 0, a, i, h));
   CHECK(i.acc_m_s2[2] == Approx(9.80665).margin(1e-3));
 }

@@ -38,13 +38,13 @@ struct Rig {
   std::string link = "/tmp/mav_asctec_test_" + std::to_string(::getpid());
   hal::posix::MonotonicClock clock;
   hal::posix::PosixSerialPort port;
-  hal::SpscRing<AttitudeSample> attitude{256};
-  hal::SpscRing<ImuSample> imu{256};
-  hal::SpscRing<HeightSample> height{256};
-  hal::SpscRing<BatterySample> battery{64};
-  hal::SpscRing<RcSample> rc{64};
-  hal::SpscRing<FlightStateSample> flight{64};
-  hal::SpscRing<ControlOutputSample> ctrl{64};
+  hal::SpscRing<msg::AttitudeSample> attitude{256};
+  hal::SpscRing<msg::ImuSample> imu{256};
+  hal::SpscRing<msg::HeightSample> height{256};
+  hal::SpscRing<msg::BatteryVoltageSample> battery{64};
+  hal::SpscRing<msg::RcSample> rc{64};
+  hal::SpscRing<msg::FlightStateSample> flight{64};
+  hal::SpscRing<msg::ControlOutputSample> ctrl{64};
   AsctecEmulator emu{link, [](hal::TimeNs) { return vehicle(); }};
   std::unique_ptr<AsctecLink> drv;
 
@@ -67,13 +67,13 @@ struct Rig {
     drv->start();
   }
   void drain() {
-    AttitudeSample a;
-    ImuSample i;
-    HeightSample h;
-    BatterySample b;
-    RcSample r;
-    FlightStateSample f;
-    ControlOutputSample c;
+    msg::AttitudeSample a;
+    msg::ImuSample i;
+    msg::HeightSample h;
+    msg::BatteryVoltageSample b;
+    msg::RcSample r;
+    msg::FlightStateSample f;
+    msg::ControlOutputSample c;
     while (attitude.try_pop(a) || imu.try_pop(i) || height.try_pop(h) || battery.try_pop(b) || rc.try_pop(r) ||
            flight.try_pop(f) || ctrl.try_pop(c)) {
     }
@@ -111,12 +111,12 @@ bool pop_within(hal::SpscRing<T>& ring, T& out, int ms = 3000) {
 TEST_CASE("the link polls the LL and publishes every sample in SI and the body frame") {
   Rig rig;
   rig.start();
-  AttitudeSample a;
-  ImuSample i;
-  HeightSample h;
-  BatterySample b;
-  RcSample r;
-  FlightStateSample f;
+  msg::AttitudeSample a;
+  msg::ImuSample i;
+  msg::HeightSample h;
+  msg::BatteryVoltageSample b;
+  msg::RcSample r;
+  msg::FlightStateSample f;
   REQUIRE(pop_within(rig.attitude, a));
   const hal::TimeNs t_after = rig.clock.now();
   CHECK(a.t_ns <= t_after);
@@ -142,7 +142,7 @@ TEST_CASE("the link polls the LL and publishes every sample in SI and the body f
   REQUIRE(pop_within(rig.rc, r));
   CHECK(r.serial_enabled);
   // Successive attitude samples are stamped in order.
-  AttitudeSample a2;
+  msg::AttitudeSample a2;
   REQUIRE(pop_within(rig.attitude, a2));
   CHECK(a2.t_ns > a.t_ns);
   const AsctecLinkStatus st = rig.drv->status();
@@ -191,7 +191,7 @@ TEST_CASE("the emergency stop reaches the LL and its motors stop") {
   REQUIRE(rig.wait_for([&](const AsctecLinkStatus&) { return rig.emu.emergency_stops() >= 1; }));
   CHECK_FALSE(rig.emu.motors_on());
   rig.drain();
-  FlightStateSample f;
+  msg::FlightStateSample f;
   REQUIRE(pop_within(rig.flight, f));
   if (f.motors_on) REQUIRE(pop_within(rig.flight, f));  // one may have been on its way
   CHECK_FALSE(f.motors_on);

@@ -33,14 +33,14 @@ std::size_t encode_frame(const AsctecFrame& f, std::uint8_t* out) {
 
 void check_payload(const AsctecFrame& f) {
   if (f.length > kMaxPayload) __builtin_trap();
-  BatterySample b;
-  FlightStateSample s;
-  AttitudeSample a;
-  ImuSample imu;
-  HeightSample h;
-  ImuRawSample raw;
-  RcSample rc;
-  ControlOutputSample c;
+  msg::BatteryVoltageSample b;
+  msg::FlightStateSample s;
+  msg::AttitudeSample a;
+  msg::ImuSample imu;
+  msg::HeightSample h;
+  msg::ImuRawSample raw;
+  msg::RcSample rc;
+  msg::ControlOutputSample c;
   // Every parser on every payload: each must refuse what is too short.
   const bool ok_ll = parse_ll_status(f.payload.data(), f.length, 0, b, s);
   const bool ok_calc = parse_imu_calcdata(f.payload.data(), f.length, 0, a, imu, h);

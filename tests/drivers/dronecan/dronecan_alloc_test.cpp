@@ -81,10 +81,10 @@ TEST_CASE("the node's step allocates nothing while it reassembles, decodes and p
   const test_support::AllocationCounter allocations;
   for (int i = 0; i < 2000; ++i) {  // 10 s in 5 ms steps
     node.step(0);
-    BatterySample b;
+    msg::BatteryInfoSample b;
     while (node.battery_samples().try_pop(b)) {
     }
-    RangeSample r;
+    msg::RangeSample r;
     while (node.range_samples().try_pop(r)) {
     }
     clock.advance_by(5 * hal::kNsPerMs);

@@ -151,9 +151,9 @@ void BM_DronecanNodeSecondOfTraffic(benchmark::State& state) {
     for (int i = 0; i < 200; ++i) {
       bus.advance_to(clock.now());
       node.step(0);
-      BatterySample bs;
+      msg::BatteryInfoSample bs;
       while (node.battery_samples().try_pop(bs)) benchmark::DoNotOptimize(bs);
-      RangeSample rs;
+      msg::RangeSample rs;
       while (node.range_samples().try_pop(rs)) benchmark::DoNotOptimize(rs);
       clock.advance_by(5 * hal::kNsPerMs);
     }

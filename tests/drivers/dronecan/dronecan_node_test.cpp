@@ -35,8 +35,8 @@ struct World {
   emu::BatteryEmulator battery{*battery_ep, clock, "can0", kBatteryNode, [this](hal::TimeNs) { return battery_state; }};
   emu::RangefinderEmulator range{*range_ep, clock, "can0", kRangeNode, [this](hal::TimeNs) { return range_state; }};
   DronecanNode node{*node_ep, clock, NodeConfig{}};
-  std::vector<BatterySample> batteries;
-  std::vector<RangeSample> ranges;
+  std::vector<msg::BatteryInfoSample> batteries;
+  std::vector<msg::RangeSample> ranges;
 
   // Runs the world for `duration` in 5 ms ticks; the node never waits.
   void run(hal::TimeNs duration) {
@@ -45,9 +45,9 @@ struct World {
       node.step(0);  // first, so that it is open before the devices' first frames
       battery.step();
       range.step();
-      BatterySample b;
+      msg::BatteryInfoSample b;
       while (node.battery_samples().try_pop(b)) batteries.push_back(b);
-      RangeSample r;
+      msg::RangeSample r;
       while (node.range_samples().try_pop(r)) ranges.push_back(r);
       clock.advance_by(5 * kNsPerMs);
     }
@@ -69,7 +69,7 @@ TEST_CASE("battery and range samples arrive with their values in SI units and th
   CHECK(w.ranges.size() == 20);
   REQUIRE(!w.batteries.empty());
   REQUIRE(!w.ranges.empty());
-  const BatterySample& b = w.batteries.front();
+  const msg::BatteryInfoSample& b = w.batteries.front();
   CHECK(b.time == t0);
   CHECK(b.source_node == kBatteryNode);
   CHECK(b.voltage == Approx(15.2f).margin(0.01f));
@@ -77,7 +77,7 @@ TEST_CASE("battery and range samples arrive with their values in SI units and th
   CHECK(b.state_of_charge_pct == 64);
   CHECK(b.temperature == Approx(298.15f).margin(0.2f));
   CHECK(w.batteries[1].time == t0 + 100 * kNsPerMs);
-  const RangeSample& r = w.ranges.front();
+  const msg::RangeSample& r = w.ranges.front();
   CHECK(r.valid());
   CHECK(r.range == 1.75f);
   CHECK(r.source_node == kRangeNode);
@@ -98,7 +98,7 @@ TEST_CASE("a reading that is not valid keeps its reason and is never marked vali
   w.run(100 * kNsPerMs);
   REQUIRE(!w.ranges.empty());
   CHECK_FALSE(w.ranges.front().valid());
-  CHECK(w.ranges.front().validity == RangeValidity::too_far);
+  CHECK(w.ranges.front().validity == msg::RangeValidity::too_far);
 }
 
 TEST_CASE("the node sends its NodeStatus at 1 Hz with id, uptime and health on the wire") {
@@ -179,7 +179,7 @@ TEST_CASE("a last frame that comes after the transfer timeout abandons the trans
   for (int i = 0; i < 800; ++i) {  // 4 s
     node.step(0);
     range.step();
-    RangeSample r;
+    msg::RangeSample r;
     while (node.range_samples().try_pop(r)) ++samples;
     clock.advance_by(5 * kNsPerMs);
   }
@@ -275,7 +275,7 @@ TEST_CASE("the node runs over the SocketCAN backend on the fake kernel, emulator
   for (int i = 0; i < 200; ++i) {
     node.step(0);
     battery.step();
-    BatterySample s;
+    msg::BatteryInfoSample s;
     while (node.battery_samples().try_pop(s)) {
       if (first < 0) first = s.time;
       ++samples;
@@ -336,7 +336,7 @@ TEST_CASE("the node's thread never blocks longer than its poll slice, so stop() 
   for (int i = 0; i < 100 && samples < 3; ++i) {
     range.step();
     clock.sleep_until(clock.now() + 10 * kNsPerMs);
-    RangeSample r;
+    msg::RangeSample r;
     while (node.range_samples().try_pop(r)) ++samples;
   }
   const hal::TimeNs t0 = clock.now();

@@ -81,7 +81,7 @@ static void BM_UrgDriverCpuAt10Hz(benchmark::State& state) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     hal::posix::MonotonicClock clock;
     hal::posix::PosixSerialPort port;
-    hal::SpscRing<LaserScan> ring(64);
+    hal::SpscRing<msg::LaserScan> ring(64);
     UrgDriverConfig dc;
     dc.path = link;
     UrgDriver driver(port, clock, dc, ring);
@@ -90,7 +90,7 @@ static void BM_UrgDriverCpuAt10Hz(benchmark::State& state) {
     const double cpu0 = cpu_seconds();
     const std::uint64_t scans0 = driver.status().scans;
     const auto t0 = std::chrono::steady_clock::now();
-    LaserScan s;
+    msg::LaserScan s;
     while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5)) {
       while (ring.try_pop(s)) {
       }

@@ -32,7 +32,7 @@ struct Rig {
   std::string link = "/tmp/mav_urg_test_" + std::to_string(::getpid());
   hal::posix::MonotonicClock clock;
   hal::posix::PosixSerialPort port;
-  hal::SpscRing<LaserScan> ring{64};
+  hal::SpscRing<msg::LaserScan> ring{64};
   std::unique_ptr<UrgEmulator> emu;
   std::unique_ptr<UrgDriver> driver;
 
@@ -67,7 +67,7 @@ struct Rig {
     const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
     while (std::chrono::steady_clock::now() < end) {
       if (pred(driver->status())) return true;
-      LaserScan s;
+      msg::LaserScan s;
       while (ring.try_pop(s)) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -90,7 +90,7 @@ TEST_CASE("the driver brings the scanner up and publishes scans in SI with error
   Rig rig;
   rig.start();
   // Two consecutive scans, taken from the ring as the estimator would.
-  auto pop = [&](LaserScan& out) {
+  auto pop = [&](msg::LaserScan& out) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     while (std::chrono::steady_clock::now() < end) {
       if (rig.ring.try_pop(out)) return true;
@@ -98,8 +98,8 @@ TEST_CASE("the driver brings the scanner up and publishes scans in SI with error
     }
     return false;
   };
-  LaserScan a;
-  LaserScan b;
+  msg::LaserScan a;
+  msg::LaserScan b;
   REQUIRE(pop(a));
   REQUIRE(pop(b));
   const UrgStatus st = rig.driver->status();
@@ -127,14 +127,14 @@ TEST_CASE("the driver brings the scanner up and publishes scans in SI with error
                                                                 : static_cast<std::uint16_t>(500 + step * 5 + k_mod);
     REQUIRE(b.raw[i] == want);
     if (step == 100 || step == 101 || step == 600) {
-      CHECK((b.flags[i] & kBeamValid) == 0);
+      CHECK((b.flags[i] & msg::kBeamValid) == 0);
       CHECK(std::isnan(b.range_m[i]));
     } else {
-      CHECK((b.flags[i] & kBeamValid) != 0);
+      CHECK((b.flags[i] & msg::kBeamValid) != 0);
       CHECK(b.range_m[i] == Approx(want * 0.001).epsilon(1e-6));
     }
-    CHECK(((b.flags[i] & kBeamMirrorA) != 0) == (step >= 44 && step <= 60));
-    CHECK(((b.flags[i] & kBeamMirrorB) != 0) == (step >= 700 && step <= 725));
+    CHECK(((b.flags[i] & msg::kBeamMirrorA) != 0) == (step >= 44 && step <= 60));
+    CHECK(((b.flags[i] & msg::kBeamMirrorB) != 0) == (step >= 700 && step <= 725));
   }
   for (std::uint32_t e : st.codec_errors) CHECK(e == 0u);
 }
@@ -275,7 +275,7 @@ TEST_CASE("the driver thread stops within 100 ms, streaming or waiting for a dev
   SECTION("no device") {
     hal::posix::MonotonicClock clock;
     hal::posix::PosixSerialPort port;
-    hal::SpscRing<LaserScan> ring(4);
+    hal::SpscRing<msg::LaserScan> ring(4);
     UrgDriverConfig dc;
     dc.path = "/nonexistent/ttyACM7";
     dc.reopen_period = 5 * hal::kNsPerS;  // asleep between attempts
@@ -296,10 +296,10 @@ TEST_CASE("scan stamps follow a drifting sensor clock across its 24-bit wrap") {
     c.clock_drift_ppm = 1000.0;            // sensor clock 1 ms/s fast
   });
   rig.start();
-  std::vector<LaserScan> scans;
+  std::vector<msg::LaserScan> scans;
   scans.reserve(80);
   const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(6500);
-  LaserScan s;
+  msg::LaserScan s;
   while (std::chrono::steady_clock::now() < end) {
     while (rig.ring.try_pop(s)) scans.push_back(s);
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -11,7 +11,7 @@ TEST_CASE("the control loop's buffer holds the fused estimate of every cycle", "
   double worst = 0;
   fly(*rig, Options{}, 10 * kSec, [&](const hal::Tick& t) {
     rig->loop.step(t);
-    const control::VehicleEstimate& e = rig->control.read();
+    const msg::VehicleEstimate& e = rig->control.read();
     REQUIRE(e.stamp == t.now);
     if (t.now > 1 * kSec) {
       REQUIRE(e.position_valid);
@@ -114,7 +114,7 @@ TEST_CASE("the loop forwards attitude, IMU and the fused height to the camera th
 }
 
 TEST_CASE("driver samples become fusion inputs with their units and times", "[loop]") {
-  drivers::urg::LaserScan s;
+  msg::LaserScan s;
   s.count = 3;
   s.stamp_ns = 1000;
   s.step_period_ns = 10;
@@ -133,10 +133,10 @@ TEST_CASE("driver samples become fusion inputs with their units and times", "[lo
   CHECK(in->angle_increment == Approx(0.25));
   CHECK(std::isnan(in->ranges[1]));
 
-  drivers::dronecan::RangeSample r;
+  msg::RangeSample r;
   r.time = 5;
   r.range = 1.5f;
-  r.validity = drivers::dronecan::RangeValidity::too_far;
+  r.validity = msg::RangeValidity::too_far;
   const ef::HeightInput h = el::to_fusion(r);
   CHECK_FALSE(h.valid);
   CHECK(h.detail == 3);
@@ -148,7 +148,7 @@ TEST_CASE("driver samples become fusion inputs with their units and times", "[lo
   e.position_valid = true;
   e.reset_count = 2;
   e.reset_delta = {0.1, 0, 0};
-  const control::VehicleEstimate v = el::to_control(e);
+  const msg::VehicleEstimate v = el::to_control(e);
   CHECK(v.stamp == 77);
   CHECK(v.position == e.position);
   CHECK(v.height == 3);

@@ -17,19 +17,19 @@ namespace el = estimation::loop;
 namespace ef = estimation::fusion;
 
 struct Rig {
-  hal::SpscRing<drivers::asctec::AttitudeSample> attitude{256};
-  hal::SpscRing<drivers::asctec::ImuSample> imu{256};
-  hal::SpscRing<drivers::asctec::HeightSample> baro{128};
-  hal::SpscRing<drivers::urg::LaserScan> scans{8};
+  hal::SpscRing<msg::AttitudeSample> attitude{256};
+  hal::SpscRing<msg::ImuSample> imu{256};
+  hal::SpscRing<msg::HeightSample> baro{128};
+  hal::SpscRing<msg::LaserScan> scans{8};
   hal::SpscRing<ef::OdometryInput> camera{32};
   hal::SpscRing<ef::TrackerInput> tracker{32};
-  hal::TripleBuffer<control::VehicleEstimate> control{control::VehicleEstimate{}};
+  hal::TripleBuffer<msg::VehicleEstimate> control{msg::VehicleEstimate{}};
   hal::TripleBuffer<ef::FusedEstimate> telemetry{ef::FusedEstimate{}};
   hal::SpscRing<el::LogBlock> log{64};
   el::EstimationLoop loop;
   std::vector<std::uint8_t> bytes;  // the log as the writer thread would have written it
   el::LogBlock block;
-  drivers::urg::LaserScan scan_buffer;
+  msg::LaserScan scan_buffer;
 
   explicit Rig(const ef::FusionConfig& config)
       : loop(config, el::LoopSources{&attitude, &imu, &baro, &scans, &camera, nullptr, &tracker},
@@ -49,7 +49,7 @@ struct RingSink final : Sink {
     rig.attitude.try_push({in.t, in.roll, in.pitch, in.yaw});
   }
   void imu(const ef::ImuInput& in) override {
-    drivers::asctec::ImuSample s;
+    msg::ImuSample s;
     s.t_ns = in.t;
     for (int i = 0; i < 3; ++i) {
       s.gyro_rad_s[static_cast<std::size_t>(i)] = in.gyro(i);
@@ -59,7 +59,7 @@ struct RingSink final : Sink {
   }
   void baro(const ef::HeightInput& in) override { rig.baro.try_push({in.t, in.height, 0.0}); }
   void scan(const ef::ScanInput& in) override {
-    drivers::urg::LaserScan& s = rig.scan_buffer;
+    msg::LaserScan& s = rig.scan_buffer;
     s.count = static_cast<std::uint16_t>(in.count);
     s.step_period_ns = 100'000'000 / 1024;
     s.scan_period_ns = 100'000'000;

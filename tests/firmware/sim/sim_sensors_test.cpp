@@ -49,14 +49,14 @@ TEST_CASE("sim sensors: at rest on the floor the IMU reads +g on z, no rotation,
   double az = 0, ax = 0, gz = 0, roll = 0;
   int n = 0, attitude = 0;
   b.run(2000 * kMs, [&](hal::TimeNs) {
-    drivers::asctec::ImuSample s;
+    msg::ImuSample s;
     while (b.rings->imu.try_pop(s)) {
       ax += s.acc_m_s2[0];
       az += s.acc_m_s2[2];
       gz += s.gyro_rad_s[2];
       ++n;
     }
-    drivers::asctec::AttitudeSample a;
+    msg::AttitudeSample a;
     while (b.rings->attitude.try_pop(a)) {
       roll = std::max(roll, std::abs(a.roll_rad));
       CHECK(std::abs(a.yaw_rad - 0.3) < 0.3);
@@ -91,7 +91,7 @@ TEST_CASE("sim sensors: a scan arrives 60 ms after its middle beam, stamped at i
   Bench b(2.5, 2.5);
   int scans = 0;
   b.run(1000 * kMs, [&](hal::TimeNs now) {
-    drivers::urg::LaserScan s;
+    msg::LaserScan s;
     while (b.rings->scans.try_pop(s)) {
       ++scans;
       const hal::TimeNs middle = s.stamp_ns + s.step_period_ns * (s.count / 2);
@@ -130,7 +130,7 @@ TEST_CASE("sim sensors: an unplugged laser sends no scan") {
   b.sensors.set_laser_unplugged(true);
   int scans = 0;
   b.run(1000 * kMs, [&](hal::TimeNs) {
-    drivers::urg::LaserScan s;
+    msg::LaserScan s;
     while (b.rings->scans.try_pop(s)) ++scans;
   });
   CHECK(scans == 0);

@@ -1,5 +1,6 @@
 #pragma once
-// What the control loop knows about the vehicle, and what it commands.
+// What the control loop knows about the vehicle: the estimate the estimation
+// loop publishes (or, in simulation, the truth plus noise).
 // World frame W: z up, floor at z = 0. Body B: x forward, y left, z up.
 // Attitude: R = Rz(yaw) Ry(pitch) Rx(roll).
 #include <Eigen/Core>
@@ -7,12 +8,10 @@
 
 #include "hal/time.hpp"
 
-namespace control {
-
-inline constexpr double kGravity = 9.81;  // [m/s^2]
+namespace msg {
 
 // The latest state estimate (from the estimation loop, or simulated truth plus
-// noise until that loop exists).
+// noise).
 struct VehicleEstimate {
   hal::TimeNs stamp = 0;  // when the estimate was valid (measurement time)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // W [m]
@@ -28,14 +27,4 @@ struct VehicleEstimate {
   Eigen::Vector3d reset_delta = Eigen::Vector3d::Zero();
 };
 
-// What goes to the low-level autopilot, in SI (control/position/asctec_command.hpp
-// maps it onto CTRL_INPUT values).
-struct AttitudeThrustSetpoint {
-  double roll = 0;      // [rad]
-  double pitch = 0;     // [rad]
-  double yaw_rate = 0;  // [rad/s]
-  double thrust = 0;    // collective thrust as a fraction of full scale, 0..1
-  bool motors_on = false;
-};
-
-}  // namespace control
+}  // namespace msg

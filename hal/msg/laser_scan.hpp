@@ -1,12 +1,13 @@
 #pragma once
 // One scan of the URG laser, in SI units, as the estimators take it. Fixed
 // capacity (no heap per scan): it is copied through a hal::SpscRing.
+// drivers/urg's UrgDriver fills it, estimation/loop converts it.
 #include <array>
 #include <cstdint>
 
 #include "hal/time.hpp"
 
-namespace drivers::urg {
+namespace msg {
 
 inline constexpr std::size_t kMaxScanSteps = 769;  // URG-04LX-UG01: steps 0..768
 
@@ -35,4 +36,4 @@ struct LaserScan {
   std::array<std::uint8_t, kMaxScanSteps> flags{};
 };
 
-}  // namespace drivers::urg
+}  // namespace msg

@@ -1,14 +1,15 @@
 #pragma once
-// What the DroneCAN node hands to the rest of the software: plain values in SI
-// units, each with the time it was measured (the receive time of the first
-// frame of its transfer, monotonic ns).
+// What the sensors on the CAN bus report, as drivers/dronecan's node hands it
+// to the rest of the software: plain values in SI units, each with the time it
+// was measured (the receive time of the first frame of its transfer, monotonic ns).
 #include <cstdint>
 
 #include "hal/time.hpp"
 
-namespace drivers::dronecan {
+namespace msg {
 
-struct BatterySample {
+// A smart battery's report (DroneCAN uavcan.equipment.power.BatteryInfo).
+struct BatteryInfoSample {
   hal::TimeNs time = 0;
   std::uint8_t source_node = 0;
   std::uint8_t battery_id = 0;
@@ -24,6 +25,7 @@ struct BatterySample {
 
 enum class RangeValidity : std::uint8_t { undefined = 0, valid = 1, too_close = 2, too_far = 3 };
 
+// A rangefinder's measurement (uavcan.equipment.range_sensor.Measurement).
 struct RangeSample {
   hal::TimeNs time = 0;
   std::uint8_t source_node = 0;
@@ -36,4 +38,4 @@ struct RangeSample {
   bool valid() const noexcept { return validity == RangeValidity::valid; }
 };
 
-}  // namespace drivers::dronecan
+}  // namespace msg

@@ -1,15 +1,16 @@
 #pragma once
-// What the AscTec low-level processor tells the flight software, in SI units
-// and the project's frames (DESIGN.md: body x forward, y left, z up; attitude
-// roll, pitch, yaw with R = Rz(yaw) Ry(pitch) Rx(roll)). Plain structs: the
-// AsctecLink publishes them into hal::SpscRing's, the fusion loop takes them.
-// Each carries t_ns, the host time the LL measured it.
+// What the low-level autopilot (the AscTec LL processor) tells the flight
+// software, in SI units and the project's frames (DESIGN.md: body x forward,
+// y left, z up; attitude roll, pitch, yaw with R = Rz(yaw) Ry(pitch) Rx(roll)).
+// Plain structs: drivers/asctec's AsctecLink publishes them into
+// hal::SpscRing's, the estimation loop takes them. Each carries t_ns, the host
+// time the LL measured it.
 #include <array>
 #include <cstdint>
 
 #include "hal/time.hpp"
 
-namespace drivers::asctec {
+namespace msg {
 
 struct AttitudeSample {
   hal::TimeNs t_ns = 0;
@@ -30,7 +31,8 @@ struct HeightSample {
   double climb_rate_m_s = 0.0;  // up positive
 };
 
-struct BatterySample {
+// The LL's own battery voltage readings.
+struct BatteryVoltageSample {
   hal::TimeNs t_ns = 0;
   double voltage_v = 0.0;
   double voltage2_v = 0.0;
@@ -65,16 +67,15 @@ struct ControlOutputSample {
   std::int32_t thrust = 0;
 };
 
-// A command for the LL's attitude controller, in the project's frame.
-struct AttitudeCommand {
-  double roll_rad = 0.0;
-  double pitch_rad = 0.0;
-  double yaw_rate_rad_s = 0.0;
-  double thrust = 0.0;  // 0..1 of full thrust
-  bool enable_roll = true;
-  bool enable_pitch = true;
-  bool enable_yaw = true;
-  bool enable_thrust = true;
+// IMU_RAWDATA: the sensors as the LL reads them (device units and axes).
+struct ImuRawSample {
+  hal::TimeNs t_ns = 0;
+  std::int32_t pressure = 0;
+  std::array<std::int16_t, 3> gyro{};  // device units and axes
+  std::array<std::int16_t, 3> mag{};
+  std::array<std::int16_t, 3> acc{};
+  std::uint16_t temp_gyro = 0;
+  std::uint32_t temp_adc = 0;
 };
 
-}  // namespace drivers::asctec
+}  // namespace msg
