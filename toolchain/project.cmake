@@ -99,9 +99,12 @@ target_link_libraries(mav_opencv INTERFACE ${OpenCV_LIBS})
 target_include_directories(mav_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
 
 # --- helpers -----------------------------------------------------------------
+# Each target's include path is its layer's include root (toolchain/layers.cmake):
+# the layer comes from the folder the target is declared in.
+include(${CMAKE_CURRENT_LIST_DIR}/layers.cmake)
 function(_mav_common target)
   target_compile_options(${target} PRIVATE ${MAV_WARNINGS})
-  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+  mav_layer_include(${target})
 endfunction()
 
 function(mav_library name)

@@ -1,1 +1,2 @@
 mav_test(test_toolchain SOURCES floating_point_identity_test.cpp)
+mav_subdirectories(layers)
