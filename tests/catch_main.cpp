@@ -4,10 +4,32 @@
 // a ctest entry whose name was mangled on the way (catch_discover_tests cuts
 // names at ';') would "pass" without running anything. This main refuses
 // that: a filter that selects nothing is an error.
+//
+// A test case that cannot run here calls MAV_SKIP (tests/support/skip.hpp);
+// the program then exits with test_support::kSkipExitCode, which ctest
+// reports as skipped, unless something failed. A failing run never returns
+// that code (4 failures would otherwise read as a skip).
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <string>
+
+#include "tests/support/skip.hpp"
+
+namespace test_support {
+namespace {
+bool g_skipped = false;
+}  // namespace
+
+void mark_skipped(const std::string& reason) {
+  g_skipped = true;
+  std::fprintf(stderr, "SKIPPED: %s\n", reason.c_str());
+}
+
+bool any_skipped() noexcept { return g_skipped; }
+
+}  // namespace test_support
 
 int main(int argc, char* argv[]) {
   Catch::Session session;
@@ -19,5 +41,7 @@ int main(int argc, char* argv[]) {
     std::fprintf(stderr, "%s: the test names or tags given match no test case (a ';' in a test name?)\n", argv[0]);
     return 2;
   }
-  return session.run();
+  const int failed = session.run();
+  if (failed != 0) return failed == test_support::kSkipExitCode ? failed + 1 : failed;
+  return test_support::any_skipped() ? test_support::kSkipExitCode : 0;
 }

@@ -133,7 +133,7 @@ target_link_libraries(mav_catch_main PUBLIC Catch2::Catch2)
 
 # Host: one ctest per test case (catch_discover_tests). Atom: one ctest per
 # program, run through qemu (discovery would run every program under qemu at
-# build time).
+# build time). Exit status 4 means skipped (MAV_SKIP, tests/support/skip.hpp).
 function(mav_test name)
   cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT A_TIMEOUT)
@@ -148,9 +148,10 @@ function(mav_test name)
   endif()
   if(CMAKE_CROSSCOMPILING)
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+    set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT} SKIP_RETURN_CODE 4)
   else()
-    catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+    catch_discover_tests(${name} TEST_PREFIX "${name}: "
+                         PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT} SKIP_RETURN_CODE 4)
   endif()
 endfunction()
 

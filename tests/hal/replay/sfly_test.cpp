@@ -6,6 +6,7 @@
 #include "hal/replay/interpolation.hpp"
 #include "hal/replay/sfly.hpp"
 #include "scratch_dir.hpp"
+#include "tests/support/skip.hpp"
 
 using namespace hal::replay;
 using test_support::ScratchDir;
@@ -39,10 +40,7 @@ std::string vicon_lines(int n) {
 }  // namespace
 
 TEST_CASE("the real sFly 1LoopDown log reads with both yaw defects repaired") {
-  if (!have_log()) {
-    WARN("no sFly log at " MAV_SFLY_DIR "; skipped");
-    return;
-  }
+  if (!have_log()) MAV_SKIP("no sFly log at " MAV_SFLY_DIR);
   const auto r = read_sfly(MAV_SFLY_DIR, "1loopDown");
   REQUIRE(r.ok());
   const Dataset& d = r.value();

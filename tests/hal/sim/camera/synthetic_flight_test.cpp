@@ -10,6 +10,7 @@
 #include "hal/replay/sfly.hpp"
 #include "hal/sim/camera/sequence.hpp"
 #include "hal/sim/camera/synthetic_flight.hpp"
+#include "tests/support/skip.hpp"
 
 using namespace hal::sim::camera;
 constexpr double kPi = std::numbers::pi;
@@ -105,10 +106,7 @@ TEST_CASE("a synthetic sequence's camera poses are the ground truth through T_BS
 
 TEST_CASE("DS1 follows the real sFly flight with its onboard streams") {
   const std::string dir = MAV_SFLY_DIR;
-  if (!std::filesystem::exists(dir + "/imu_1loopDown.txt")) {
-    WARN("no sFly log; skipped");
-    return;
-  }
+  if (!std::filesystem::exists(dir + "/imu_1loopDown.txt")) MAV_SKIP("no sFly log at " + dir);
   const auto log = hal::replay::read_sfly(dir, "1loopDown");
   REQUIRE(log.ok());
   const auto plan = plan_sequence(SequenceOptions{}, &log.value());
