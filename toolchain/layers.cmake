@@ -9,14 +9,18 @@
 #
 #   layer        folders               may include
 #   msg          hal/msg               hal/time.hpp (and std, Eigen)
-#   hal          hal/ (mav_hal)        hal core, hal interfaces, hal/msg, hal/posix
-#   hal_posix    hal/posix/...         hal core, hal interfaces, hal/msg, hal/posix
-#   hal_replay   hal/replay            hal core, hal/msg, hal/replay
-#   hal_sim      hal/sim/...           hal core, hal interfaces, hal/msg, hal/posix, hal/replay, hal/sim
-#   drivers      drivers/...           hal core, hal interfaces, hal/msg, drivers
-#   estimation   estimation/...        hal core, hal/msg, estimation
-#   control      control/...           hal core, hal/msg, control
+#   kit          hal/kit               hal/time.hpp, hal/kit
+#   hal          hal/ (mav_hal)        hal core, hal interfaces, hal/msg, hal/kit, hal/posix
+#   hal_posix    hal/posix/...         hal core, hal interfaces, hal/msg, hal/kit, hal/posix
+#   hal_replay   hal/replay            hal core, hal/msg, hal/kit, hal/replay
+#   hal_sim      hal/sim/...           hal core, hal interfaces, hal/msg, hal/kit, hal/posix, hal/replay, hal/sim
+#   drivers      drivers/...           hal core, hal interfaces, hal/msg, hal/kit, drivers
+#   estimation   estimation/...        hal core, hal/msg, hal/kit, estimation
+#   control      control/...           hal core, hal/msg, hal/kit, control
 #   top          firmware/, tests/     everything (the source root itself)
+# (hal core: the platform-free headers listed in MAV_HAL_CORE; hal interfaces:
+# the device interfaces in MAV_HAL_INTERFACES; hal/kit: the small shared
+# pieces every layer may use, once it exists.)
 #
 # The include roots are private to each target (they do not travel with a
 # library to its users): a user sees what its own layer allows. Third-party
@@ -33,15 +37,19 @@ set(MAV_HAL_CORE
 # The device interfaces drivers are written against (backends in hal/posix, hal/sim).
 set(MAV_HAL_INTERFACES hal/serial_port.hpp hal/can_bus.hpp hal/video_device.hpp hal/usb_bus.hpp)
 
+# Entries that may be absent from a checkout (linked when present).
+set(MAV_LAYER_OPTIONAL hal/kit)
+
 set(MAV_LAYER_msg        hal/time.hpp hal/msg)
-set(MAV_LAYER_hal        ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/posix)
-set(MAV_LAYER_hal_posix  ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/posix)
-set(MAV_LAYER_hal_replay ${MAV_HAL_CORE} hal/msg hal/replay)
-set(MAV_LAYER_hal_sim    ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/posix hal/replay hal/sim)
-set(MAV_LAYER_drivers    ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg drivers)
-set(MAV_LAYER_estimation ${MAV_HAL_CORE} hal/msg estimation)
-set(MAV_LAYER_control    ${MAV_HAL_CORE} hal/msg control)
-set(MAV_LAYERS msg hal hal_posix hal_replay hal_sim drivers estimation control top)
+set(MAV_LAYER_kit        hal/time.hpp hal/kit)
+set(MAV_LAYER_hal        ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/kit hal/posix)
+set(MAV_LAYER_hal_posix  ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/kit hal/posix)
+set(MAV_LAYER_hal_replay ${MAV_HAL_CORE} hal/msg hal/kit hal/replay)
+set(MAV_LAYER_hal_sim    ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/kit hal/posix hal/replay hal/sim)
+set(MAV_LAYER_drivers    ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/kit drivers)
+set(MAV_LAYER_estimation ${MAV_HAL_CORE} hal/msg hal/kit estimation)
+set(MAV_LAYER_control    ${MAV_HAL_CORE} hal/msg hal/kit control)
+set(MAV_LAYERS msg kit hal hal_posix hal_replay hal_sim drivers estimation control top)
 
 # Builds every layer's include root afresh at each configure (links only: the
 # removal does not follow them into the source tree).
@@ -54,7 +62,9 @@ foreach(_layer IN LISTS MAV_LAYERS)
   endif()
   set(_root ${MAV_LAYER_ROOTS}/${_layer})
   foreach(_path IN LISTS MAV_LAYER_${_layer})
-    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/${_path})
+    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/${_path} AND _path IN_LIST MAV_LAYER_OPTIONAL)
+      continue()
+    elseif(NOT EXISTS ${PROJECT_SOURCE_DIR}/${_path})
       message(FATAL_ERROR "layer ${_layer}: ${_path} does not exist (toolchain/layers.cmake)")
     endif()
     get_filename_component(_parent ${_root}/${_path} DIRECTORY)
@@ -69,6 +79,8 @@ function(mav_layer_of_folder out dir)
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${dir})
   if(rel MATCHES "^hal/msg(/|$)")
     set(layer msg)
+  elseif(rel MATCHES "^hal/kit(/|$)")
+    set(layer kit)
   elseif(rel MATCHES "^hal/posix(/|$)")
     set(layer hal_posix)
   elseif(rel MATCHES "^hal/replay(/|$)")
