@@ -206,10 +206,10 @@ int main(int argc, char** argv) {
   }
   // Rings from the drivers to the estimation loop, buffers from it onwards.
   namespace el = estimation::loop;
-  auto attitude = std::make_unique<hal::SpscRing<drivers::asctec::AttitudeSample>>(256);
-  auto imu = std::make_unique<hal::SpscRing<drivers::asctec::ImuSample>>(512);
-  auto baro = std::make_unique<hal::SpscRing<drivers::asctec::HeightSample>>(256);
-  auto scans = std::make_unique<hal::SpscRing<drivers::urg::LaserScan>>(8);
+  auto attitude = std::make_unique<hal::SpscRing<msg::AttitudeSample>>(256);
+  auto imu = std::make_unique<hal::SpscRing<msg::ImuSample>>(512);
+  auto baro = std::make_unique<hal::SpscRing<msg::HeightSample>>(256);
+  auto scans = std::make_unique<hal::SpscRing<msg::LaserScan>>(8);
   auto to_control = std::make_unique<hal::TripleBuffer<msg::VehicleEstimate>>(msg::VehicleEstimate{});
   auto health = std::make_unique<hal::TripleBuffer<estimation::fusion::FusedEstimate>>(estimation::fusion::FusedEstimate{});
   std::unique_ptr<el::LogWriter> log;
