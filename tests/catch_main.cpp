@@ -15,7 +15,7 @@
 #include <cstdio>
 #include <string>
 
-#include "tests/support/skip.hpp"
+#include "support/skip.hpp"  // beside this file: mav_catch_main has no include path of ours
 
 namespace test_support {
 namespace {
