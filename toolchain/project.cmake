@@ -146,12 +146,17 @@ function(mav_test name)
   if("lockfree" IN_LIST A_LABELS)
     add_dependencies(lockfree_tests ${name})
   endif()
+  # LABELS only when given: catch_discover_tests flattens the list, and an
+  # empty value would make the next key a label.
+  set(props TIMEOUT ${A_TIMEOUT} SKIP_RETURN_CODE 4)
+  if(A_LABELS)
+    list(APPEND props LABELS "${A_LABELS}")
+  endif()
   if(CMAKE_CROSSCOMPILING)
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT} SKIP_RETURN_CODE 4)
+    set_tests_properties(${name} PROPERTIES ${props})
   else()
-    catch_discover_tests(${name} TEST_PREFIX "${name}: "
-                         PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT} SKIP_RETURN_CODE 4)
+    catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES ${props})
   endif()
 endfunction()
 
