@@ -65,6 +65,10 @@ if(CMAKE_CROSSCOMPILING)
   set_target_properties(mav_libusb PROPERTIES
     IMPORTED_LOCATION ${MAV_THIRDPARTY_PREFIX}/lib/libusb-1.0.a
     INTERFACE_INCLUDE_DIRECTORIES ${MAV_THIRDPARTY_PREFIX}/include/libusb-1.0)
+  add_library(mav_yaml_cpp STATIC IMPORTED)
+  set_target_properties(mav_yaml_cpp PROPERTIES
+    IMPORTED_LOCATION ${MAV_THIRDPARTY_PREFIX}/lib/libyaml-cpp.a
+    INTERFACE_INCLUDE_DIRECTORIES ${MAV_THIRDPARTY_PREFIX}/include)
   # Catch2 v2 is one header; expose only its folder, not the host's /usr/include.
   set(_catch_root ${CMAKE_BINARY_DIR}/third_party_include)
   file(MAKE_DIRECTORY ${_catch_root})
@@ -85,6 +89,9 @@ else()
   pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
   add_library(mav_libusb INTERFACE IMPORTED)
   target_link_libraries(mav_libusb INTERFACE PkgConfig::LIBUSB)
+  find_package(yaml-cpp 0.7 REQUIRED)
+  add_library(mav_yaml_cpp INTERFACE IMPORTED)
+  target_link_libraries(mav_yaml_cpp INTERFACE yaml-cpp)
   find_package(Catch2 2 REQUIRED)
   include(Catch)
   set(MAV_HAVE_BENCHMARK OFF)
