@@ -59,18 +59,7 @@ void apply_laser_calibration(const hal::replay::LaserCalibration& l, estimation:
 }
 
 estimation::vo::CameraModel camera_model_of(const hal::replay::CameraCalibration& c) {
-  estimation::vo::CameraModel m;
-  m.fu = c.fu;
-  m.fv = c.fv;
-  m.cu = c.cu;
-  m.cv = c.cv;
-  m.k1 = c.k1;
-  m.k2 = c.k2;
-  m.p1 = c.p1;
-  m.p2 = c.p2;
-  m.width = c.width;
-  m.height = c.height;
-  return m;
+  return c;  // the calibration is the model plus its rate and mounting
 }
 
 }  // namespace firmware

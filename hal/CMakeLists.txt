@@ -8,4 +8,4 @@ mav_library(mav_hal
 
 # Device interfaces and their backends (posix: the vehicle; sim: simulated
 # devices and vehicle; replay: recorded datasets) add their own libraries.
-mav_subdirectories(posix sim replay)
+mav_subdirectories(kit posix sim replay)

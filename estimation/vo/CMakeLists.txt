@@ -1,7 +1,6 @@
 # estimation/vo: the ground-camera visual odometer (platform-free: no threads, no HAL devices).
 mav_library(mav_vo
   SOURCES
-    camera_projection.cpp
     floor_geometry.cpp
     planar_motion.cpp
     msac.cpp
@@ -12,4 +11,4 @@ mav_library(mav_vo
     tilt_estimator.cpp
     odometer_config.cpp
     ground_plane_odometer.cpp
-  DEPS Eigen3::Eigen mav_opencv)
+  DEPS Eigen3::Eigen mav_opencv mav_kit_camera)

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "estimation/vo/camera_projection.hpp"
+#include "hal/kit/camera_model.hpp"
 #include "estimation/vo/floor_geometry.hpp"
 #include "estimation/vo/grid_feature_tracker.hpp"
 #include "estimation/vo/gyro_yaw.hpp"

@@ -20,19 +20,15 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "hal/kit/camera_model.hpp"
 #include "hal/time.hpp"
 
 namespace estimation::vo {
 
 using TimeNs = hal::TimeNs;
 
-// Pinhole with radial-tangential (plumb bob, k1 k2 p1 p2) distortion, as in
-// EuRoC's sensor.yaml: intrinsics [fu, fv, cu, cv], distortion [k1, k2, p1, p2].
-struct CameraModel {
-  double fu = 0.0, fv = 0.0, cu = 0.0, cv = 0.0;
-  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0;
-  int width = 0, height = 0;
-};
+// The project's camera model (pinhole + radial-tangential, hal/kit).
+using CameraModel = hal::kit::CameraModel;
 
 enum class OutlierModel {
   homography,         // paper: MSAC on the inter-frame homography (4-point)

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/kit/camera_model.hpp"
 #include "hal/replay/result.hpp"
 #include "hal/time.hpp"
 
@@ -21,13 +22,10 @@ namespace hal::replay {
 
 enum class DatasetFormat { kEuroc, kSfly };
 
-// Pinhole with radial-tangential distortion, as in EuRoC's sensor.yaml.
-struct CameraCalibration {
-  int width = 0;
-  int height = 0;
+// A camera as EuRoC's sensor.yaml gives it: the project's camera model
+// (pinhole + radial-tangential, hal/kit) with its frame rate and mounting.
+struct CameraCalibration : hal::kit::CameraModel {
   double rate_hz = 0.0;
-  double fu = 0.0, fv = 0.0, cu = 0.0, cv = 0.0;
-  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0;
   Eigen::Isometry3d T_BS = Eigen::Isometry3d::Identity();  // camera pose in the body frame
 };
 

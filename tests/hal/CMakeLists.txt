@@ -9,7 +9,7 @@ mav_test(test_hal
   LABELS lockfree)
 # Its own program: it replaces the global allocation functions.
 mav_test(test_hal_alloc SOURCES rate_executive_alloc_test.cpp DEPS mav_hal mav_test_allocation_counter)
-mav_subdirectories(posix sim replay)
+mav_subdirectories(kit posix sim replay)
 
 mav_benchmark(bench_hal SOURCES hal_bench.cpp DEPS mav_hal)
 if(MAV_SANITIZE STREQUAL "" AND NOT MAV_FUZZ)

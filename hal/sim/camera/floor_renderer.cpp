@@ -8,36 +8,13 @@
 
 namespace hal::sim::camera {
 
-Eigen::Vector2d distort(const PinholeRadtan& c, const Eigen::Vector2d& xn) {
-  const double x = xn.x(), y = xn.y();
-  const double r2 = x * x + y * y;
-  const double radial = 1.0 + c.k1 * r2 + c.k2 * r2 * r2;
-  return {x * radial + 2.0 * c.p1 * x * y + c.p2 * (r2 + 2.0 * x * x),
-          y * radial + c.p1 * (r2 + 2.0 * y * y) + 2.0 * c.p2 * x * y};
-}
-
 Eigen::Vector2d project(const PinholeRadtan& c, const Eigen::Vector3d& p) {
-  const Eigen::Vector2d d = distort(c, {p.x() / p.z(), p.y() / p.z()});
-  return {c.fu * d.x() + c.cu, c.fv * d.y() + c.cv};
+  return hal::kit::normalized_to_pixel(c, {p.x() / p.z(), p.y() / p.z()});
 }
 
 Eigen::Vector2d undistort_pixel(const PinholeRadtan& c, const Eigen::Vector2d& uv) {
-  const Eigen::Vector2d target((uv.x() - c.cu) / c.fu, (uv.y() - c.cv) / c.fv);
-  Eigen::Vector2d x = target;
-  for (int it = 0; it < 30; ++it) {
-    const double px = x.x(), py = x.y();
-    const double r2 = px * px + py * py;
-    const double radial = 1.0 + c.k1 * r2 + c.k2 * r2 * r2;
-    const double dr = c.k1 + 2.0 * c.k2 * r2;  // d radial / d r2
-    Eigen::Matrix2d J;
-    J(0, 0) = radial + 2.0 * px * px * dr + 2.0 * c.p1 * py + 6.0 * c.p2 * px;
-    J(0, 1) = 2.0 * px * py * dr + 2.0 * c.p1 * px + 2.0 * c.p2 * py;
-    J(1, 0) = 2.0 * px * py * dr + 2.0 * c.p1 * px + 2.0 * c.p2 * py;
-    J(1, 1) = radial + 2.0 * py * py * dr + 6.0 * c.p1 * py + 2.0 * c.p2 * px;
-    const Eigen::Vector2d r = distort(c, x) - target;
-    if (r.norm() < 1e-15) break;
-    x -= J.inverse() * r;
-  }
+  Eigen::Vector2d x((uv.x() - c.cu) / c.fu, (uv.y() - c.cv) / c.fv);
+  hal::kit::pixel_to_normalized(c, uv, x);
   return x;
 }
 

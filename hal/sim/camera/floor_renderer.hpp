@@ -18,21 +18,17 @@
 
 #include <opencv2/core.hpp>
 
+#include "hal/kit/camera_model.hpp"
+
 namespace hal::sim::camera {
 
-struct PinholeRadtan {
-  int width = 752;
-  int height = 480;
-  double fu = 0.0, fv = 0.0, cu = 0.0, cv = 0.0;
-  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0;
-};
+// The project's camera model (hal/kit): what is rendered is what the odometer undistorts.
+using PinholeRadtan = hal::kit::CameraModel;
 
-// Normalised image coordinates (x/z, y/z) -> distorted normalised coordinates.
-Eigen::Vector2d distort(const PinholeRadtan& c, const Eigen::Vector2d& xn);
 // Camera-frame point (z > 0) -> pixel.
 Eigen::Vector2d project(const PinholeRadtan& c, const Eigen::Vector3d& p_cam);
-// Pixel -> undistorted normalised coordinates (Newton on the distortion; to
-// 1e-12 where the model is invertible).
+// Pixel -> undistorted normalised coordinates (hal::kit::pixel_to_normalized;
+// where it does not converge, its last iterate).
 Eigen::Vector2d undistort_pixel(const PinholeRadtan& c, const Eigen::Vector2d& uv);
 
 // A tiled (repeating) floor texture with its mip pyramid. Texel (i, j) covers

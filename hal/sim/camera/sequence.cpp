@@ -46,17 +46,8 @@ namespace {
 
 replay::CameraCalibration calibration(const PinholeRadtan& c, double rate, const Eigen::Isometry3d& T_BS) {
   replay::CameraCalibration k;
-  k.width = c.width;
-  k.height = c.height;
+  static_cast<hal::kit::CameraModel&>(k) = c;
   k.rate_hz = rate;
-  k.fu = c.fu;
-  k.fv = c.fv;
-  k.cu = c.cu;
-  k.cv = c.cv;
-  k.k1 = c.k1;
-  k.k2 = c.k2;
-  k.p1 = c.p1;
-  k.p2 = c.p2;
   k.T_BS = T_BS;
   return k;
 }

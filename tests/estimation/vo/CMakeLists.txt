@@ -6,7 +6,6 @@ mav_library(mav_vo_testing
 
 mav_test(test_vo
   SOURCES
-    camera_projection_test.cpp
     floor_geometry_test.cpp
     planar_motion_test.cpp
     msac_test.cpp

@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "estimation/vo/camera_projection.hpp"
+#include "hal/kit/camera_model.hpp"
 #include "estimation/vo/floor_geometry.hpp"
 
 namespace estimation::vo::testing {

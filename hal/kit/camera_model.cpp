@@ -1,10 +1,10 @@
-#include "estimation/vo/camera_projection.hpp"
+#include "hal/kit/camera_model.hpp"
 
 #include <cmath>
 
 #include <Eigen/LU>
 
-namespace estimation::vo {
+namespace hal::kit {
 
 Eigen::Vector2d distort_normalized(const CameraModel& cam, const Eigen::Vector2d& xn) {
   const double x = xn.x(), y = xn.y();
@@ -30,8 +30,7 @@ Eigen::Matrix2d distort_jacobian(const CameraModel& cam, const Eigen::Vector2d& 
 }
 }  // namespace
 
-bool undistort_normalized(const CameraModel& cam, const Eigen::Vector2d& xd,
-                          Eigen::Vector2d& xn) {
+bool undistort_normalized(const CameraModel& cam, const Eigen::Vector2d& xd, Eigen::Vector2d& xn) {
   if (cam.k1 == 0.0 && cam.k2 == 0.0 && cam.p1 == 0.0 && cam.p2 == 0.0) {
     xn = xd;
     return true;
@@ -50,8 +49,7 @@ bool undistort_normalized(const CameraModel& cam, const Eigen::Vector2d& xd,
   return (distort_normalized(cam, x) - xd).squaredNorm() < 1e-18;
 }
 
-bool pixel_to_normalized(const CameraModel& cam, const Eigen::Vector2d& px,
-                         Eigen::Vector2d& xn) {
+bool pixel_to_normalized(const CameraModel& cam, const Eigen::Vector2d& px, Eigen::Vector2d& xn) {
   const Eigen::Vector2d xd((px.x() - cam.cu) / cam.fu, (px.y() - cam.cv) / cam.fv);
   return undistort_normalized(cam, xd, xn);
 }
@@ -74,4 +72,4 @@ bool is_valid(const CameraModel& cam) {
   return finite && cam.fu > 0.0 && cam.fv > 0.0 && cam.width > 0 && cam.height > 0;
 }
 
-}  // namespace estimation::vo
+}  // namespace hal::kit

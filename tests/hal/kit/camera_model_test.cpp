@@ -1,9 +1,43 @@
 #include <catch2/catch.hpp>
 
-#include "estimation/vo/camera_projection.hpp"
-#include "tests/estimation/vo/synthetic_floor.hpp"
+#include <algorithm>
 
-using namespace estimation::vo;
+#include "hal/kit/camera_model.hpp"
+
+using namespace hal::kit;
+
+namespace {
+// A wide lens (k1 = -0.28) at 752x480, like the EuRoC MT9V034.
+CameraModel full_camera() {
+  CameraModel c;
+  c.fu = 460.0;
+  c.fv = 459.0;
+  c.cu = 375.0;
+  c.cv = 241.0;
+  c.k1 = -0.28;
+  c.k2 = 0.07;
+  c.p1 = 0.0002;
+  c.p2 = 0.00002;
+  c.width = 752;
+  c.height = 480;
+  return c;
+}
+
+CameraModel small_camera() {
+  CameraModel c;
+  c.fu = 230.0;
+  c.fv = 231.0;
+  c.cu = 187.0;
+  c.cv = 121.0;
+  c.k1 = -0.08;
+  c.k2 = 0.02;
+  c.p1 = 0.0008;
+  c.p2 = -0.0005;
+  c.width = 376;
+  c.height = 240;
+  return c;
+}
+}  // namespace
 
 TEST_CASE("Distortion of a point follows the plumb-bob formula worked by hand") {
   CameraModel c;
@@ -21,7 +55,7 @@ TEST_CASE("Distortion of a point follows the plumb-bob formula worked by hand") 
 }
 
 TEST_CASE("Undistortion inverts distortion over the whole image of a strongly distorted lens") {
-  const CameraModel c = testing::full_camera();  // k1 = -0.28: a wide lens
+  const CameraModel c = full_camera();  // k1 = -0.28: a wide lens
   double worst = 0.0;
   for (int v = 0; v < c.height; v += 16)
     for (int u = 0; u < c.width; u += 16) {
@@ -35,7 +69,7 @@ TEST_CASE("Undistortion inverts distortion over the whole image of a strongly di
 }
 
 TEST_CASE("Undistortion without distortion is the pinhole inverse") {
-  CameraModel c = testing::small_camera();
+  CameraModel c = small_camera();
   c.k1 = c.k2 = c.p1 = c.p2 = 0.0;
   Eigen::Vector2d xn;
   REQUIRE(pixel_to_normalized(c, {c.cu + 23.0, c.cv - 46.2}, xn));
@@ -59,11 +93,11 @@ TEST_CASE("Projection of a camera-frame point matches the pinhole by hand and re
 }
 
 TEST_CASE("A camera model without focal length or size is rejected") {
-  CameraModel c = testing::small_camera();
+  CameraModel c = small_camera();
   CHECK(is_valid(c));
   c.fu = 0.0;
   CHECK_FALSE(is_valid(c));
-  c = testing::small_camera();
+  c = small_camera();
   c.width = 0;
   CHECK_FALSE(is_valid(c));
 }
