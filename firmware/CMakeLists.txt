@@ -10,9 +10,15 @@ mav_library(mav_firmware_core SOURCES loop_thread.cpp DEPS mav_hal)
 target_include_directories(mav_firmware_core PUBLIC ${CMAKE_BINARY_DIR}/generated)
 
 # The flight image. On the Atom target it is one static ELF (see toolchain/atom-i686.cmake).
-mav_library(mav_vehicle_config SOURCES vehicle_config.cpp DEPS mav_urg mav_fusion mav_vo mav_replay)
+# The vehicle description (firmware/vehicles/pelican.yaml), read with yaml-cpp,
+# and compiled in as the default of every program.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/vehicles/pelican.yaml MAV_VEHICLE_YAML)
+configure_file(vehicles/builtin_vehicle.cpp.in ${CMAKE_BINARY_DIR}/generated/firmware/builtin_vehicle.cpp @ONLY)
+mav_library(mav_vehicle_description
+  SOURCES vehicle_description.cpp ${CMAKE_BINARY_DIR}/generated/firmware/builtin_vehicle.cpp
+  DEPS mav_urg mav_asctec mav_fusion mav_replay mav_yaml_cpp)
 mav_executable(inspection-mav SOURCES onboard_main.cpp
-  DEPS mav_firmware_core mav_vehicle_config mav_estimation_loop mav_ground_camera_worker mav_asctec mav_urg
+  DEPS mav_firmware_core mav_vehicle_description mav_estimation_loop mav_ground_camera_worker mav_asctec mav_urg
        mav_ueye mav_hal_serial mav_hal_video mav_replay)
 
 # Workstation programs (replay, rendering) and the simulation image.

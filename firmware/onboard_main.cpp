@@ -38,7 +38,7 @@
 #include "estimation/loop/log_writer.hpp"
 #include "firmware/build_info.hpp"
 #include "firmware/loop_thread.hpp"
-#include "firmware/vehicle_config.hpp"
+#include "firmware/vehicle_description.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
 
@@ -56,13 +56,16 @@ constexpr LoopSpec kLoops[] = {
     {"control", 200.0, 80, "read-estimate, publish-status"},
 };
 
+// Every device path, rate and calibration not given here comes from the vehicle description.
 struct Options {
   bool realtime = true;
-  std::string asctec = "/dev/ttyS0";   // the AscTec LL processor's serial port
-  std::string urg = "/dev/ttyACM0";    // the Hokuyo URG-04LX
+  std::string vehicle;                 // the vehicle description ("": the built-in one)
+  bool print_config = false;
+  std::string asctec;                  // the AscTec LL processor's serial port ("": the description's)
+  std::string urg;                     // the Hokuyo URG-04LX ("": the description's)
   std::string log;                     // the estimator log ("": none)
-  std::string camera = "/dev/video0";  // the downward uEye (V4L2)
-  std::string camera_calibration;      // its cam0/sensor.yaml ("": no camera odometer)
+  std::string camera;                  // the downward uEye (V4L2) ("": the description's)
+  std::string camera_calibration;      // "": no camera odometer; "vehicle": the description's; else a cam0/sensor.yaml
   bool devices = true;
   double run_for_s = 0;        // 0: until a signal
   double status_period_s = 10; // 0: no periodic status
@@ -77,24 +80,29 @@ void print_help() {
   print_version();
   std::printf(
       "\nOnboard flight software of the vessel-inspection MAV.\n\n"
-      "usage: inspection-mav [--version] [--help] [--no-realtime] [--run-for SECONDS]\n"
-      "                      [--status-period SECONDS] [--asctec TTY] [--urg TTY] [--log FILE]\n"
-      "                      [--camera DEV --camera-calibration SENSOR.yaml] [--no-devices]\n\n"
+      "usage: inspection-mav [--version] [--help] [--vehicle FILE] [--print-config] [--no-realtime]\n"
+      "                      [--run-for SECONDS] [--status-period SECONDS] [--asctec TTY] [--urg TTY]\n"
+      "                      [--log FILE] [--camera DEV --camera-calibration vehicle|SENSOR.yaml]\n"
+      "                      [--no-devices]\n\n"
+      "  --vehicle FILE         the vehicle description (mountings, scanner steps and mirrors,\n"
+      "                         camera, autopilot scaling, battery); default: the one built in\n"
+      "                         from firmware/vehicles/pelican.yaml\n"
+      "  --print-config         print the vehicle description as resolved (YAML) and exit\n"
       "  --no-realtime          do not ask for SCHED_FIFO, mlockall or a pinned CPU\n"
-      "  --asctec TTY           the autopilot's serial port (default /dev/ttyS0)\n"
-      "  --urg TTY              the laser scanner (default /dev/ttyACM0)\n"
+      "  --asctec TTY           the autopilot's serial port (default: the description's)\n"
+      "  --urg TTY              the laser scanner (default: the description's)\n"
       "  --log FILE             write the estimator log (every input of the fusion) to FILE\n"
-      "  --camera DEV           the downward camera (default /dev/video0)\n"
-      "  --camera-calibration F its calibration, EuRoC cam0/sensor.yaml; without it the camera\n"
-      "                         odometer is off\n"
+      "  --camera DEV           the downward camera (default: the description's)\n"
+      "  --camera-calibration C run the camera odometer with the description's calibration\n"
+      "                         ('vehicle') or a EuRoC cam0/sensor.yaml; without it it is off\n"
       "  --no-devices           run the loops without starting the drivers\n"
       "  --run-for SECONDS      stop by itself after this long (default: until SIGINT/SIGTERM)\n"
       "  --status-period S      print each loop's timing every S seconds (0: never; default 10)\n\n"
       "components wired in this image:\n"
       "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports\n"
-      "  driver     asctec: LL processor link, 57600 baud (attitude, IMU, pressure height)\n"
-      "  driver     urg: Hokuyo URG-04LX, SCIP 2.0, steps 44-725, mirrors 44-80 and 689-725\n"
-      "  driver     ueye: downward camera over V4L2, 752x480 grey at 20 Hz (with --camera-calibration)\n"
+      "  driver     asctec: LL processor link (attitude, IMU, pressure height)\n"
+      "  driver     urg: Hokuyo URG-04LX, SCIP 2.0, the steps and mirror sectors of the vehicle description\n"
+      "  driver     ueye: downward camera over V4L2 (with --camera-calibration)\n"
       "  estimation camera odometer on the camera thread; fusion: laser odometer, mirror heights,\n"
       "             baro, camera increments, EKF with per-source health (tracker: not wired yet)\n");
   for (const LoopSpec& l : kLoops) {
@@ -126,14 +134,18 @@ int parse_args(int argc, char** argv, Options& opt) {
     }
     if (a == "--no-realtime") {
       opt.realtime = false;
+    } else if (a == "--print-config") {
+      opt.print_config = true;
     } else if (a == "--no-devices") {
       opt.devices = false;
-    } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration") &&
+    } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration" ||
+                a == "--vehicle") &&
                i + 1 < argc) {
-      std::string& target = a == "--asctec" ? opt.asctec
-                            : a == "--urg"  ? opt.urg
-                            : a == "--log"  ? opt.log
+      std::string& target = a == "--asctec"   ? opt.asctec
+                            : a == "--urg"    ? opt.urg
+                            : a == "--log"    ? opt.log
                             : a == "--camera" ? opt.camera
+                            : a == "--vehicle" ? opt.vehicle
                                               : opt.camera_calibration;
       target = argv[++i];
     } else if ((a == "--run-for" || a == "--status-period") && i + 1 < argc) {
@@ -184,6 +196,25 @@ void print_status(const std::vector<std::unique_ptr<firmware::LoopThread>>& loop
 int main(int argc, char** argv) {
   Options opt;
   if (const int rc = parse_args(argc, argv, opt); rc != 0) return rc < 0 ? 0 : rc;
+  // The vehicle description: --vehicle FILE, or the one compiled into the image.
+  firmware::VehicleDescription vehicle;
+  if (opt.vehicle.empty()) {
+    vehicle = firmware::builtin_vehicle();
+  } else {
+    auto v = firmware::read_vehicle_description(opt.vehicle);
+    if (!v) {
+      std::fprintf(stderr, "inspection-mav: %s\n", v.error().message().c_str());
+      return 2;
+    }
+    vehicle = v.value();
+  }
+  if (opt.print_config) {
+    std::fputs(firmware::vehicle_yaml(vehicle).c_str(), stdout);
+    return 0;
+  }
+  if (opt.asctec.empty()) opt.asctec = vehicle.autopilot.port;
+  if (opt.urg.empty()) opt.urg = vehicle.scanner.port;
+  if (opt.camera.empty()) opt.camera = vehicle.camera.device;
 
   // Block the stop signals in every thread; this one waits for them.
   sigset_t stop_signals;
@@ -223,19 +254,21 @@ int main(int argc, char** argv) {
   // The camera odometer, when the camera's calibration is given.
   std::unique_ptr<el::GroundCameraWorker> camera_worker;
   auto camera_increments = std::make_unique<hal::SpscRing<estimation::fusion::OdometryInput>>(32);
-  hal::replay::CameraCalibration calibration;
+  hal::replay::CameraCalibration calibration = vehicle.camera.calibration;
   if (!opt.camera_calibration.empty()) {
-    auto c = hal::replay::read_camera_yaml(opt.camera_calibration);
-    if (!c) {
-      std::fprintf(stderr, "inspection-mav: %s\n", c.error().message().c_str());
-      return 1;
+    if (opt.camera_calibration != "vehicle") {
+      auto c = hal::replay::read_camera_yaml(opt.camera_calibration);
+      if (!c) {
+        std::fprintf(stderr, "inspection-mav: %s\n", c.error().message().c_str());
+        return 1;
+      }
+      calibration = c.value();
     }
-    calibration = c.value();
-    camera_worker = std::make_unique<el::GroundCameraWorker>(firmware::camera_model_of(calibration), calibration.T_BS,
+    camera_worker = std::make_unique<el::GroundCameraWorker>(calibration, calibration.T_BS,
                                                              estimation::vo::OdometerConfig::defaults(),
                                                              *camera_increments);
   }
-  const drivers::urg::UrgDriverConfig urg_config = firmware::pelican_urg_config();
+  const drivers::urg::UrgDriverConfig urg_config = firmware::urg_config(vehicle);
   el::LoopOutputs loop_outputs{to_control.get(), health.get(), log ? &log->ring() : nullptr};
   if (camera_worker) {
     loop_outputs.camera_attitude = &camera_worker->attitude_in();
@@ -243,7 +276,7 @@ int main(int argc, char** argv) {
     loop_outputs.camera_height = &camera_worker->height_in();
   }
   auto estimation = std::make_unique<el::EstimationLoop>(
-      firmware::pelican_fusion_config(urg_config, camera_worker != nullptr),
+      firmware::flight_fusion_config(vehicle, camera_worker != nullptr),
       el::LoopSources{attitude.get(), imu.get(), baro.get(), scans.get(),
                       camera_worker ? camera_increments.get() : nullptr, nullptr, nullptr},
       loop_outputs);
@@ -254,7 +287,7 @@ int main(int argc, char** argv) {
   });
 
   hal::posix::PosixSerialPort asctec_port, urg_port;
-  drivers::asctec::AsctecLinkConfig asctec_config;
+  drivers::asctec::AsctecLinkConfig asctec_config = firmware::asctec_config(vehicle);
   asctec_config.path = opt.asctec;
   drivers::urg::UrgDriverConfig urg_run = urg_config;
   urg_run.path = opt.urg;
@@ -264,10 +297,9 @@ int main(int argc, char** argv) {
   hal::posix::V4l2VideoDevice video;
   drivers::ueye::CameraConfig camera_config;
   camera_config.device_path = opt.camera;
-  if (camera_worker) {
-    camera_config.width = static_cast<std::uint32_t>(calibration.width);
-    camera_config.height = static_cast<std::uint32_t>(calibration.height);
-  }
+  camera_config.width = static_cast<std::uint32_t>(calibration.width);
+  camera_config.height = static_cast<std::uint32_t>(calibration.height);
+  camera_config.frame_rate_hz = calibration.rate_hz;
   drivers::ueye::UeyeCamera camera(video, clock, camera_config);
   // The camera thread: each frame waits for its attitude, then goes through the odometer.
   std::atomic<bool> camera_stop{false};

@@ -100,14 +100,27 @@ std::size_t encode_ctrl_input(const CtrlInput& c, std::uint8_t* out) noexcept {
   return 17;
 }
 
-CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noexcept {
+CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& s) noexcept {
   CtrlInput out;
-  out.pitch = clamp_round(c.pitch_rad * scale.angle_units_per_rad, -2047, 2047);
-  out.roll = clamp_round(-c.roll_rad * scale.angle_units_per_rad, -2047, 2047);
-  out.yaw = clamp_round(c.yaw_rate_rad_s * scale.yaw_rate_units_per_rad_s, -2047, 2047);
-  out.thrust = clamp_round(c.thrust * 4095.0, 0, 4095);
-  out.ctrl = static_cast<std::int16_t>((c.enable_pitch ? 1 : 0) | (c.enable_roll ? 2 : 0) | (c.enable_yaw ? 4 : 0) |
-                                       (c.enable_thrust ? 8 : 0));
+  out.pitch = clamp_round(s.pitch_sign * c.pitch_rad * s.angle_units_per_rad, -kStickMax, kStickMax);
+  out.roll = clamp_round(s.roll_sign * c.roll_rad * s.angle_units_per_rad, -kStickMax, kStickMax);
+  out.yaw = clamp_round(s.yaw_rate_sign * c.yaw_rate_rad_s * s.yaw_rate_units_per_rad_s, -kStickMax, kStickMax);
+  out.thrust = clamp_round(c.thrust * s.thrust_units_at_full, 0, kThrustMax);
+  out.ctrl = static_cast<std::int16_t>((c.enable_pitch ? kCtrlPitch : 0) | (c.enable_roll ? kCtrlRoll : 0) |
+                                       (c.enable_yaw ? kCtrlYaw : 0) | (c.enable_thrust ? kCtrlThrust : 0));
+  return out;
+}
+
+AttitudeCommand from_ctrl_input(const CtrlInput& c, const CommandScale& s) noexcept {
+  AttitudeCommand out;
+  out.pitch_rad = s.pitch_sign * c.pitch / s.angle_units_per_rad;
+  out.roll_rad = s.roll_sign * c.roll / s.angle_units_per_rad;
+  out.yaw_rate_rad_s = s.yaw_rate_sign * c.yaw / s.yaw_rate_units_per_rad_s;
+  out.thrust = static_cast<double>(c.thrust) / s.thrust_units_at_full;
+  out.enable_pitch = (c.ctrl & kCtrlPitch) != 0;
+  out.enable_roll = (c.ctrl & kCtrlRoll) != 0;
+  out.enable_yaw = (c.ctrl & kCtrlYaw) != 0;
+  out.enable_thrust = (c.ctrl & kCtrlThrust) != 0;
   return out;
 }
 

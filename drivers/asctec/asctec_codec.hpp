@@ -6,16 +6,13 @@
 // to SI samples in the project's frames. No I/O, no heap, never throws.
 //
 // The LL's axes are not ours. We follow the public CCNY asctec_mav_framework
-// (its LLToSI*/SIToLLCmd* conversions, used on Pelicans), which is also what
-// control/position/asctec_command.hpp adopted for commands, so both produce
-// the same bytes:
-//   telemetry: roll = -angle_roll, pitch = +angle_nick, yaw = -heading;
-//              rates (p, q, r) = (-roll, +nick, -yaw); acc = -(x, y, z)
-//              (so a level vehicle at rest, acc_z = -1 g, reads +9.81 up);
-//   commands:  wire roll = -roll, wire pitch = +pitch, wire yaw = +yaw rate,
-//              2293.578 units/rad (2047 = 51.1 deg), 460.37235 units/(rad/s).
-// That source negates the yaw angle but not the yaw-rate command; whoever
-// flies the real vehicle must confirm every sign on the bench (props off).
+// (its LLToSI* conversions, used on Pelicans) for telemetry:
+//   roll = -angle_roll, pitch = +angle_nick, yaw = -heading;
+//   rates (p, q, r) = (-roll, +nick, -yaw); acc = -(x, y, z)
+//   (so a level vehicle at rest, acc_z = -1 g, reads +9.81 up).
+// Commands are scaled by a CommandScale, which comes from the vehicle
+// description (firmware/vehicles/*.yaml: units per rad, signs); whoever flies
+// the real vehicle must confirm every sign on the bench (props off).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -57,23 +54,41 @@ std::size_t encode_poll(std::uint16_t mask, std::uint8_t* out) noexcept;
 // ">*>me". Returns 5.
 std::size_t encode_emergency_stop(std::uint8_t* out) noexcept;
 
+// CTRL_INPUT, the one definition of the command on the wire (the flight
+// image sends it, the simulated ARM7 reads it). Wire range: sticks
+// -kStickMax..kStickMax (0 neutral), thrust 0..kThrustMax (0..100 %).
+inline constexpr int kStickMax = 2047;
+inline constexpr int kThrustMax = 4095;
+inline constexpr std::int16_t kCtrlPitch = 0x01;  // ctrl bits: the axis is commanded
+inline constexpr std::int16_t kCtrlRoll = 0x02;
+inline constexpr std::int16_t kCtrlYaw = 0x04;
+inline constexpr std::int16_t kCtrlThrust = 0x08;
 struct CtrlInput {  // device units
-  std::int16_t pitch = 0;   // -2047..2047
+  std::int16_t pitch = 0;
   std::int16_t roll = 0;
-  std::int16_t yaw = 0;
-  std::int16_t thrust = 0;  // 0..4095
-  std::int16_t ctrl = 0;    // bit 0 pitch, 1 roll, 2 yaw, 3 thrust enabled
+  std::int16_t yaw = 0;     // yaw rate
+  std::int16_t thrust = 0;
+  std::int16_t ctrl = 0;    // kCtrl* bits
   std::int16_t checksum() const noexcept;  // pitch+roll+yaw+thrust+ctrl+0xAAAA, wrapping
 };
 // ">*>di" + the 12 bytes (with the checksum). Returns 17.
 std::size_t encode_ctrl_input(const CtrlInput& c, std::uint8_t* out) noexcept;
 
+// How device units map to a command in our frame: wire = sign * value *
+// units. Set from the vehicle description (firmware/vehicle_description);
+// all zero until then (every command neutral, no thrust).
 struct CommandScale {
-  double angle_units_per_rad = 2293.578;          // roll/pitch stick units per radian
-  double yaw_rate_units_per_rad_s = 460.37235;    // yaw stick units per rad/s
+  double angle_units_per_rad = 0.0;       // roll and pitch stick units per radian
+  double yaw_rate_units_per_rad_s = 0.0;  // yaw stick units per rad/s
+  double thrust_units_at_full = 0.0;      // thrust units for thrust 1.0, at most kThrustMax
+  double roll_sign = 0.0, pitch_sign = 0.0, yaw_rate_sign = 0.0;  // +1 or -1
 };
-// SI command in the project's frame to device units, clamped to range.
+// SI command in the project's frame to device units, rounded and clamped to the wire range.
 CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noexcept;
+// Device units to the SI command they stand for: how the LL reads CTRL_INPUT
+// (the simulated ARM7 decodes with it). Inverts to_ctrl_input to within one
+// unit, inside the wire range.
+AttitudeCommand from_ctrl_input(const CtrlInput& c, const CommandScale& scale) noexcept;
 
 // --- vehicle -> host -----------------------------------------------------------
 enum class AsctecError : std::uint8_t {

@@ -5,9 +5,12 @@
 # With SimFlightConfig::estimator = fusion the controller flies on the
 # estimation loop, fed by the simulated sensors (sim_sensors: autopilot, baro,
 # the URG in a hal/sim/laser cargo hold, the optical tracker).
+# The simulated scanner, camera and battery from the vehicle description.
+mav_library(mav_sim_description SOURCES sim_description.cpp
+  DEPS mav_vehicle_description mav_asctec mav_sim_laser mav_sim_camera mav_sim_vehicle)
 mav_library(mav_sim_flight
   SOURCES sim_flight.cpp sim_sensors.cpp
-  DEPS mav_control_mission mav_sim_vehicle mav_sim_laser mav_estimation_loop mav_vehicle_config mav_hal)
+  DEPS mav_control_mission mav_sim_vehicle mav_sim_laser mav_estimation_loop mav_vehicle_description mav_sim_description mav_asctec mav_hal)
 
 if(MAV_HAVE_IMGCODECS)
   mav_executable(fly_sim SOURCES fly_sim_main.cpp flight_plot.cpp DEPS mav_sim_flight mav_opencv)

@@ -5,6 +5,8 @@
 #include <memory>
 
 #include "estimation/loop/estimation_loop.hpp"
+#include "firmware/attitude_command.hpp"
+#include "firmware/sim/sim_description.hpp"
 #include "hal/rate_executive.hpp"
 #include "hal/triple_buffer.hpp"
 #include "hal/virtual_clock.hpp"
@@ -24,6 +26,11 @@ const char* to_string(Estimator e) {
 
 SimFlightConfig default_config() {
   SimFlightConfig c;
+  const firmware::VehicleDescription& v = firmware::builtin_vehicle();
+  c.command_scale = v.autopilot.scale;
+  apply_battery(v, c.vehicle.battery);
+  c.executive.failsafe.battery_low_v = v.battery.low_v;
+  c.executive.failsafe.battery_critical_v = v.battery.critical_v;
   c.executive.failsafe.fence.min = c.vehicle.hold.min;
   c.executive.failsafe.fence.max = c.vehicle.hold.max;
   return c;
@@ -212,8 +219,9 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     const control::ExecutiveOutput& out = exec.step(now, est, health);
     const double t_s = hal::to_seconds(now - t0);
     if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) {
-      const control::CtrlInputValues w = control::to_ctrl_input(out.setpoint);
-      vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+      // On the wire as the link would send it, read back as the LL reads it.
+      const drivers::asctec::CtrlInput w = drivers::asctec::to_ctrl_input(attitude_command(out.setpoint), cfg.command_scale);
+      vehicle.command(simulated_arm7_reads(w, cfg.command_scale), now);
     }
     const hal::sim::TruthState& truth = vehicle.truth();
     std::uint8_t sources = 0;

@@ -25,7 +25,7 @@
 #include <Eigen/Core>
 
 #include "control/mission/mission_executive.hpp"
-#include "control/position/asctec_command.hpp"
+#include "drivers/asctec/asctec_codec.hpp"
 #include "estimation/fusion/fusion_types.hpp"
 #include "firmware/sim/sim_sensors.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
@@ -57,6 +57,9 @@ struct SimFlightConfig {
   double estimation_rate_hz = 100;  // fusion: the estimation loop's rate
   control::ExecutiveConfig executive;
   hal::sim::SimVehicleConfig vehicle;
+  // How the setpoint goes on the wire and how the simulated ARM7 reads it
+  // back: the vehicle description's CTRL_INPUT scaling (default_config()).
+  drivers::asctec::CommandScale command_scale;
   std::uint64_t seed = 1;
   double rate_hz = 200;
   double max_duration_s = 400;
@@ -65,7 +68,8 @@ struct SimFlightConfig {
   int record_every = 10;  // one sample every n control cycles
 };
 
-// Sets the failsafe geofence to the simulated hold.
+// The built-in vehicle description's command scaling, battery and failsafe
+// voltages; the failsafe geofence set to the simulated hold.
 SimFlightConfig default_config();
 
 struct FlightSample {

@@ -1,5 +1,5 @@
 #include "firmware/sim/sim_sensors.hpp"
-#include "firmware/vehicle_config.hpp"
+#include "firmware/vehicle_description.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -73,8 +73,7 @@ hal::sim::laser::CargoHold hold_for(const SimSensorsConfig& cfg, const hal::sim:
 ef::FusionConfig fusion_config_for(const SimSensorsConfig& sensors) {
   ef::FusionConfig c;
   const auto idx = [](ef::Source s) { return static_cast<std::size_t>(s); };
-  const hal::sim::laser::ScannerModel model = hal::sim::laser::pelican_urg();
-  const hal::replay::LaserCalibration& l = model.calibration;
+  const hal::replay::LaserCalibration& l = sensors.urg.calibration;
   c.enabled[idx(ef::Source::ground_camera)] = false;
   c.enabled[idx(ef::Source::rangefinder)] = false;
   c.enabled[idx(ef::Source::laser)] = sensors.laser;
@@ -131,7 +130,7 @@ SimulatedSensors::SimulatedSensors(const SimSensorsConfig& config, const hal::si
     : cfg_(config),
       hold_(hold_for(config, hold, path, seed)),
       scanner_([&] {
-        hal::sim::laser::ScannerModel m = hal::sim::laser::pelican_urg();
+        hal::sim::laser::ScannerModel m = config.urg;
         m.noise = config.scanner;
         return m;
       }()),

@@ -36,6 +36,7 @@
 #include "drivers/asctec/asctec_samples.hpp"
 #include "drivers/urg/laser_scan.hpp"
 #include "estimation/fusion/fusion_core.hpp"
+#include "firmware/sim/sim_description.hpp"
 #include "hal/sim/laser/cargo_hold.hpp"
 #include "hal/sim/laser/laser_scanner.hpp"
 #include "hal/sim/laser/sensor_streams.hpp"
@@ -64,6 +65,8 @@ struct SimSensorsConfig {
   hal::TimeNs baro_latency = 5'000'000;
 
   bool laser = true;
+  // The URG as the vehicle description has it (mounting, steps, mirrors).
+  hal::sim::laser::ScannerModel urg = simulated_urg(builtin_vehicle());
   hal::sim::laser::ScannerNoise scanner;
   // Frames, pillars, clutter and plates (the walls are the vehicle's hold;
   // margin and ceiling are ignored).

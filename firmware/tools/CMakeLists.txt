@@ -2,13 +2,13 @@
 # visual odometer over datasets. Host only (they read and write image files).
 if(TARGET mav_vo)
   # The replay itself (no image codec): shared by vo_replay and the end-to-end test.
-  mav_library(mav_vo_replay SOURCES vo_replay_run.cpp DEPS mav_vo mav_replay mav_evaluation mav_vehicle_config nlohmann_json::nlohmann_json)
+  mav_library(mav_vo_replay SOURCES vo_replay_run.cpp DEPS mav_vo mav_replay mav_evaluation mav_vehicle_description nlohmann_json::nlohmann_json)
   # The whole estimation loop over a dataset, sources on and off.
   mav_library(mav_fusion_replay SOURCES fusion_replay_run.cpp
-    DEPS mav_estimation_loop mav_vo_input mav_vehicle_config mav_replay mav_evaluation nlohmann_json::nlohmann_json)
+    DEPS mav_estimation_loop mav_vo_input mav_vehicle_description mav_replay mav_evaluation nlohmann_json::nlohmann_json)
 endif()
 if(MAV_HAVE_IMGCODECS)
-  mav_executable(render_sequence SOURCES render_sequence.cpp DEPS mav_sim_camera mav_sim_laser mav_replay mav_opencv nlohmann_json::nlohmann_json)
+  mav_executable(render_sequence SOURCES render_sequence.cpp DEPS mav_sim_camera mav_sim_laser mav_sim_description mav_replay mav_opencv nlohmann_json::nlohmann_json)
   if(TARGET mav_vo_replay)
     mav_executable(vo_replay SOURCES vo_replay.cpp DEPS mav_vo_replay mav_opencv)
     mav_executable(fusion_replay SOURCES fusion_replay.cpp DEPS mav_fusion_replay mav_vo_replay mav_opencv)

@@ -11,7 +11,7 @@
 #include "estimation/loop/estimation_loop.hpp"
 #include "estimation/loop/log_writer.hpp"
 #include "estimation/loop/vo_input.hpp"
-#include "firmware/vehicle_config.hpp"
+#include "firmware/vehicle_description.hpp"
 #include "hal/replay/interpolation.hpp"
 
 namespace firmware::tools {

@@ -21,6 +21,7 @@
 #include "hal/replay/euroc.hpp"
 #include "hal/replay/sfly.hpp"
 #include "hal/sim/camera/sequence.hpp"
+#include "firmware/sim/sim_description.hpp"
 #include "hal/sim/laser/sensor_streams.hpp"
 
 namespace {
@@ -88,7 +89,7 @@ nlohmann::json sensor_streams_json(const hal::sim::laser::SensorStreamsSpec& s,
                  {"pillars", pillars},
                  {"clutter", clutter},
                  {"plates_under_path", plates}};
-    j["scan0"] = {{"scanner", "URG-04LX-UG01: 769 steps of 360/1024 deg, steps 44..725 measured, 0.02-5.6 m"},
+    j["scan0"] = {{"scanner", "URG-04LX-UG01 of the vehicle description (firmware/vehicles/pelican.yaml), every step 0..768 a beam, the requested ones measured"},
                   {"scans", r.scans},
                   {"phase_after_first_frame_s", s.scan_phase_s},
                   {"noise_floor_m", s.scanner.noise_floor},
@@ -152,6 +153,7 @@ int main(int argc, char** argv) {
   o.name = a["name"];
   o.frames = static_cast<int>(num("frames", 0));
   o.scale = num("scale", 1.0);
+  o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());  // the vehicle description's camera
   o.seed = static_cast<std::uint64_t>(num("seed", 1));
   o.noise_sigma = num("noise", o.noise_sigma);
   o.vignetting = num("vignetting", o.vignetting);
@@ -180,6 +182,7 @@ int main(int argc, char** argv) {
   // the camera's noise (the images do not depend on them).
   hal::sim::laser::SensorStreamsSpec sensors;
   sensors.seed = o.seed;
+  sensors.urg = firmware::sim::simulated_urg(firmware::builtin_vehicle());  // and its scanner
   const std::string streams = a.count("streams") ? a["streams"] : "scan0,tracker0,baro0";
   sensors.scans = streams.find("scan0") != std::string::npos;
   sensors.tracker = streams.find("tracker0") != std::string::npos;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "firmware/vehicle_config.hpp"
+#include "firmware/vehicle_description.hpp"
 #include "hal/replay/interpolation.hpp"
 
 namespace firmware::tools {
@@ -15,7 +15,10 @@ using hal::replay::ReadError;
 
 const char* to_string(AttitudeMode m) { return m == AttitudeMode::groundtruth ? "groundtruth" : "onboard"; }
 
-vo::CameraModel camera_model(const hal::replay::CameraCalibration& c) { return firmware::camera_model_of(c); }
+// The dataset's camera, or the vehicle description's where the dataset has none.
+hal::replay::CameraCalibration camera_of(const hal::replay::CameraCalibration& c) {
+  return firmware::replay_camera(c, firmware::builtin_vehicle());
+}
 
 namespace {
 
@@ -48,7 +51,8 @@ hal::replay::Result<ReplayReport> run_replay(const hal::replay::Dataset& d, cons
   if (o.mode == AttitudeMode::groundtruth && d.groundtruth.empty()) {
     return ReadError{d.root, 0, "--attitude groundtruth needs state_groundtruth_estimate0"};
   }
-  vo::GroundPlaneOdometer odo(camera_model(d.camera), d.camera.T_BS, o.config);
+  const hal::replay::CameraCalibration cam = camera_of(d.camera);
+  vo::GroundPlaneOdometer odo(cam, cam.T_BS, o.config);
   ReplayReport r;
   r.has_truth = !d.groundtruth.empty();
   const std::size_t n = o.max_frames > 0 ? std::min(o.max_frames, d.frames.size()) : d.frames.size();

@@ -11,7 +11,7 @@ mav_subdirectories(tools sim)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image on emulated devices (pseudo-terminals); host only, as it starts the host's binary.
   mav_test(test_flight_image_with_emulators SOURCES flight_image_with_emulators_test.cpp
-           DEPS mav_emu_urg mav_emu_asctec LABELS integration TIMEOUT 120)
+           DEPS mav_emu_urg mav_emu_asctec mav_vehicle_description LABELS integration TIMEOUT 120)
   target_compile_definitions(test_flight_image_with_emulators PRIVATE MAV_FLIGHT_IMAGE="$<TARGET_FILE:inspection-mav>")
   add_dependencies(test_flight_image_with_emulators inspection-mav)
 endif()

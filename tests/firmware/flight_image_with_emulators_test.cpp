@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include "firmware/vehicle_description.hpp"
 #include "hal/sim/emulators/asctec/asctec_emulator.hpp"
 #include "hal/sim/emulators/urg/urg_emulator.hpp"
 
@@ -28,11 +29,13 @@ void bay(std::uint64_t, std::uint16_t* v, std::size_t steps) {
   const double kPi = 3.14159265358979323846;
   for (std::size_t i = 0; i < steps; ++i) {
     const int step = static_cast<int>(i);
-    if (step < 44 || step > 725) {
+    // The steps and mirror sectors the image requests (its built-in vehicle description).
+    const firmware::ScannerDescription& urg = firmware::builtin_vehicle().scanner;
+    if (step < urg.first_step || step > urg.last_step) {
       v[i] = 0;
       continue;
     }
-    if (step <= 80 || step >= 689) {  // the mirrors: 5 cm to the mirror, 0.55 m down
+    if (step <= urg.mirror[0].last || step >= urg.mirror[1].first) {  // the mirrors: 5 cm to the mirror, 0.55 m down
       v[i] = 600;
       continue;
     }

@@ -5,6 +5,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "firmware/attitude_command.hpp"
+#include "firmware/sim/sim_description.hpp"
 #include "firmware/sim/sim_flight.hpp"
 
 using namespace control;
@@ -119,13 +121,37 @@ TEST_CASE("flight: a bad mission is rejected before take-off, naming the item, a
   CHECK(r.control_cycles == 0);
 }
 
-TEST_CASE("flight: the simulated ARM7 reads CTRL_INPUT with the scaling and signs control/ writes") {
-  const hal::sim::AutopilotParams ap;
-  CHECK(ap.angle_units_per_rad == asctec_scale::kAngleUnitsPerRad);
-  CHECK(ap.yaw_units_per_rad_s == asctec_scale::kYawRateUnitsPerRadPerS);
-  CHECK(ap.roll_sign == asctec_scale::kRollSign);
-  CHECK(ap.pitch_sign == asctec_scale::kPitchSign);
-  CHECK(ap.yaw_sign == asctec_scale::kYawRateSign);
+TEST_CASE("flight: a setpoint survives the wire and the simulated ARM7's decoding, with the description's signs") {
+  const SimFlightConfig c = firmware::sim::default_config();
+  const drivers::asctec::CommandScale& s = c.command_scale;
+  REQUIRE(s.angle_units_per_rad > 0);  // from firmware/vehicles/pelican.yaml
+  control::AttitudeThrustSetpoint sp;
+  sp.roll = 0.1;
+  sp.pitch = -0.2;
+  sp.yaw_rate = 0.5;
+  sp.thrust = 0.55;
+  sp.motors_on = true;
+  const drivers::asctec::CtrlInput w = drivers::asctec::to_ctrl_input(firmware::attitude_command(sp), s);
+  // On the wire: sign * value * units, rounded (pelican.yaml: roll negated).
+  CHECK(w.roll == std::lround(s.roll_sign * 0.1 * s.angle_units_per_rad));
+  CHECK(w.roll < 0);
+  CHECK(w.pitch == std::lround(s.pitch_sign * -0.2 * s.angle_units_per_rad));
+  CHECK(w.yaw == std::lround(s.yaw_rate_sign * 0.5 * s.yaw_rate_units_per_rad_s));
+  CHECK(w.thrust == std::lround(0.55 * s.thrust_units_at_full));
+  CHECK(w.ctrl == 0x0F);
+  const hal::sim::AttitudeTargets back = firmware::sim::simulated_arm7_reads(w, s);
+  CHECK(back.roll == Approx(sp.roll).margin(0.5 / s.angle_units_per_rad));
+  CHECK(back.pitch == Approx(sp.pitch).margin(0.5 / s.angle_units_per_rad));
+  CHECK(back.yaw_rate == Approx(sp.yaw_rate).margin(0.5 / s.yaw_rate_units_per_rad_s));
+  CHECK(back.thrust == Approx(sp.thrust).margin(0.5 / s.thrust_units_at_full));
+  CHECK(back.thrust_enabled);
+  // Motors off: neutral sticks and no thrust, and the ARM7 keeps the motors off.
+  sp.motors_on = false;
+  const hal::sim::AttitudeTargets off =
+      firmware::sim::simulated_arm7_reads(drivers::asctec::to_ctrl_input(firmware::attitude_command(sp), s), s);
+  CHECK(off.thrust == 0.0);
+  CHECK(off.roll == 0.0);
+  CHECK(off.yaw_rate == 0.0);
 }
 
 TEST_CASE("flight: deterministic for a seed") {

@@ -9,29 +9,15 @@
 
 namespace hal::sim::camera {
 
-PinholeRadtan default_camera(double scale) {
-  PinholeRadtan c;
-  c.width = static_cast<int>(std::lround(752 * scale));
-  c.height = static_cast<int>(std::lround(480 * scale));
-  // EuRoC MAV dataset cam0 (an MT9V034 at 752x480, like the uEye's sensor).
-  c.fu = 458.654 * scale;
-  c.fv = 457.296 * scale;
-  c.cu = (367.215 + 0.5) * scale - 0.5;
-  c.cv = (248.375 + 0.5) * scale - 0.5;
-  c.k1 = -0.28340811;
-  c.k2 = 0.07395907;
-  c.p1 = 0.00019359;
-  c.p2 = 1.76187114e-05;
+PinholeRadtan scaled_camera(const PinholeRadtan& full, double scale) {
+  PinholeRadtan c = full;
+  c.width = static_cast<int>(std::lround(full.width * scale));
+  c.height = static_cast<int>(std::lround(full.height * scale));
+  c.fu = full.fu * scale;
+  c.fv = full.fv * scale;
+  c.cu = (full.cu + 0.5) * scale - 0.5;
+  c.cv = (full.cv + 0.5) * scale - 0.5;
   return c;
-}
-
-Eigen::Isometry3d default_T_BS() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() << 0, -1, 0,  //
-      -1, 0, 0,            //
-      0, 0, -1;
-  T.translation() = Eigen::Vector3d(0.06, -0.03, -0.08);
-  return T;
 }
 
 int paper_frame_count(const std::string& name) {
@@ -75,8 +61,9 @@ struct ExposureWander {
 
 replay::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const replay::Dataset* sfly) {
   SequencePlan plan;
-  plan.camera = default_camera(o.scale);
-  const Eigen::Isometry3d T_BS = default_T_BS();
+  if (!hal::kit::is_valid(o.camera)) return replay::ReadError{o.name, 0, "no camera to render with (SequenceOptions::camera)"};
+  plan.camera = scaled_camera(o.camera, o.scale);
+  const Eigen::Isometry3d T_BS = o.camera.T_BS;
   replay::Dataset& d = plan.dataset;
   d.format = replay::DatasetFormat::kEuroc;
   d.camera = calibration(plan.camera, o.rate_hz, T_BS);

@@ -27,6 +27,9 @@ struct SequenceOptions {
   int first_frame = 0;           // start this many frame periods into the flight
   double rate_hz = 20.0;
   double scale = 1.0;            // image size factor (tests render small)
+  // The ground camera at full size, with its mounting T_BS: the vehicle
+  // description's (firmware::sim::simulated_camera); required.
+  replay::CameraCalibration camera;
   std::uint64_t seed = 1;
   // Sensor effects.
   double noise_sigma = 2.0;      // grey levels
@@ -36,11 +39,9 @@ struct SequenceOptions {
   int blur_samples = 3;
 };
 
-// The ground camera of the rendered sequences: 752x480 with EuRoC cam0's
-// published pinhole + radial-tangential calibration, scaled by `scale`.
-PinholeRadtan default_camera(double scale = 1.0);
-// Downward, image x to the vehicle's right, small offsets from the body origin.
-Eigen::Isometry3d default_T_BS();
+// A camera rendering `scale` times as many pixels across (tests render small):
+// focal lengths and pixel centres scaled, distortion kept.
+PinholeRadtan scaled_camera(const PinholeRadtan& full, double scale);
 int paper_frame_count(const std::string& name);  // 641, 1681, 2401, 2041; 0 if unknown
 
 struct FramePlan {

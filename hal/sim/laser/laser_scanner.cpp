@@ -7,33 +7,6 @@
 
 namespace hal::sim::laser {
 
-ScannerModel pelican_urg() {
-  ScannerModel m;
-  replay::LaserCalibration& c = m.calibration;
-  c.present = true;
-  c.T_BL = Eigen::Isometry3d::Identity();
-  c.T_BL.translation() = Eigen::Vector3d(0.0, 0.0, 0.05);
-  c.rate_hz = 10.0;
-  c.beams = 769;
-  c.angle_increment = 2.0 * std::numbers::pi / 1024.0;
-  c.angle_min = -384.0 * c.angle_increment;  // -135 degrees
-  c.min_range = 0.02;
-  c.max_range = 5.6;
-  c.mirror_count = 2;
-  const int sectors[2][2] = {{44, 76}, {692, 724}};
-  for (int k = 0; k < 2; ++k) {
-    replay::MirrorBeams& b = c.mirror[k];
-    b.first_beam = sectors[k][0];
-    b.last_beam = sectors[k][1];
-    const double a = c.angle_min + c.angle_increment * 0.5 * (b.first_beam + b.last_beam);
-    const double to_mirror = 0.05;
-    b.origin_B = c.T_BL * Eigen::Vector3d(to_mirror * std::cos(a), to_mirror * std::sin(a), 0.0);
-    b.direction_B = Eigen::Vector3d(0.0, 0.0, -1.0);
-    b.range_offset = to_mirror;
-  }
-  return m;
-}
-
 double LaserScanner::exact_range(const CargoHold& hold, const Eigen::Isometry3d& T_WB, int beam) const {
   constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   const replay::LaserCalibration& c = model_.calibration;

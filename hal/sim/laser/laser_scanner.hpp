@@ -1,8 +1,9 @@
 #pragma once
-// A simulated Hokuyo URG-04LX-UG01 on the vehicle: 769 steps of 360/1024
-// degrees (step 0 at -135 degrees, steps 44..725 measured), 10 Hz, 20 mm to
-// 5.6 m, and two small mirrors at the ends of the field of view that deflect
-// their sectors down to the floor for the height.
+// A simulated Hokuyo URG-04LX-UG01 on the vehicle: its steps (360/1024
+// degrees, step 0 at -135 degrees) as beams, the requested ones measured, and
+// two small mirrors at the ends of the field of view that deflect their
+// sectors down to the floor for the height (mounting, steps, ranges and
+// mirrors: the vehicle description, firmware/vehicles/pelican.yaml).
 //
 // One pose per scan (no motion during the sweep). A beam in the scan plane
 // leaves the scanner at T_WB T_BL, along (cos a, sin a, 0) of the scanner's
@@ -32,17 +33,14 @@ struct ScannerNoise {
   double dropout = 0.001;        // probability of a lost return per beam
 };
 
+// The scanner as it sits on the vehicle: built from the vehicle description
+// (firmware::sim::simulated_urg), so the simulation flies the scanner the
+// flight image configures.
 struct ScannerModel {
   replay::LaserCalibration calibration;  // what scan0/sensor.yaml says
-  int first_measured = 44, last_measured = 725;
+  int first_measured = 0, last_measured = -1;  // the beams that return at all (the requested steps)
   ScannerNoise noise;
 };
-
-// The URG-04LX on the Pelican: level, facing forward, 5 cm above the body
-// origin; mirrors 5 cm from the scanner on the centre beams of steps 44..76
-// and 692..724 (symmetric about step 384, straight ahead), each deflecting
-// its sector straight down in the body frame.
-ScannerModel pelican_urg();
 
 class LaserScanner {
  public:

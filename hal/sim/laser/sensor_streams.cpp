@@ -112,7 +112,8 @@ replay::Result<SensorStreamsReport> add_sensor_streams(replay::Dataset& d, const
   rep.hold = make_hold(hs, path);
 
   if (spec.scans) {
-    ScannerModel model = pelican_urg();
+    if (spec.urg.calibration.beams <= 0) return replay::ReadError{"scan0", 0, "no scanner to simulate (SensorStreamsSpec::urg)"};
+    ScannerModel model = spec.urg;
     model.noise = spec.scanner;
     const LaserScanner scanner(model);
     d.laser = model.calibration;

@@ -59,6 +59,9 @@ struct SensorStreamsSpec {
   std::uint64_t seed = 1;
   double scan_phase_s = 0.023;  // first scan this long after the first frame (the scanner is not synchronised)
   HoldSpec hold;                // hold.seed is overwritten by `seed`
+  // The scanner to simulate (the vehicle description's:
+  // firmware::sim::simulated_urg); required when scans is on. Its noise is `scanner`.
+  ScannerModel urg;
   ScannerNoise scanner;
   TrackerSpec tracker_spec;
   BaroSpec baro_spec;

@@ -72,7 +72,7 @@ double SimulatedVehicle::gaussian() {
   return r * std::cos(kTwoPi * u2);
 }
 
-void SimulatedVehicle::command(const CtrlInput& c, TimeNs t) {
+void SimulatedVehicle::command(const AttitudeTargets& c, TimeNs t) {
   cmd_ = c;
   last_cmd_t_ = t;
   ever_commanded_ = true;
@@ -146,11 +146,11 @@ void SimulatedVehicle::substep(double dt) {
     }
     if (!s_.motors_on) thrust_target = 0;
   } else {
-    roll_target = ap.roll_sign * cmd_.roll / ap.angle_units_per_rad;
-    pitch_target = ap.pitch_sign * cmd_.pitch / ap.angle_units_per_rad;
-    yaw_rate_target = ap.yaw_sign * cmd_.yaw / ap.yaw_units_per_rad_s;
-    const double frac = std::clamp(static_cast<double>(cmd_.thrust), 0.0, 4095.0) / 4095.0;
-    s_.motors_on = cmd_.thrust > 0 && (cmd_.ctrl & 0x08) != 0;
+    roll_target = cmd_.roll;
+    pitch_target = cmd_.pitch;
+    yaw_rate_target = cmd_.yaw_rate;
+    const double frac = std::clamp(cmd_.thrust, 0.0, 1.0);
+    s_.motors_on = cmd_.thrust > 0 && cmd_.thrust_enabled;
     thrust_target = s_.motors_on ? frac * thrust_max : 0;
   }
   s_.thrust += (thrust_target - s_.thrust) * std::min(1.0, dt / af.motor_tau);

@@ -6,9 +6,10 @@
 //   four 10-inch rotors lumped into one collective thrust with a first-order
 //   motor lag and a maximum that falls with the battery's loaded voltage
 //   (available thrust ~ V^2).
-// - The ARM7 low-level loop: consumes CTRL_INPUT values as they go on the wire
-//   (roll, pitch -2047..2047, yaw rate -2047..2047, thrust 0..4095), tracks
-//   roll and pitch with a second-order response (natural frequency, damping,
+// - The ARM7 low-level loop: consumes CTRL_INPUT as the LL reads it (decoded
+//   by drivers::asctec::from_ctrl_input with the vehicle description's
+//   scaling, in firmware/sim: the same wire values, quantisation and signs as
+//   on the vehicle), tracks roll and pitch with a second-order response (natural frequency, damping,
 //   rate limit) and yaw rate with a first-order lag. Without a command for
 //   command_timeout_s while flying it does what the AscTec autopilot does when
 //   the serial link goes quiet: levels and descends at a fixed rate on its own
@@ -30,13 +31,12 @@
 
 namespace hal::sim {
 
-// CTRL_INPUT as the vehicle receives it (device units).
-struct CtrlInput {
-  std::int16_t pitch = 0;
-  std::int16_t roll = 0;
-  std::int16_t yaw = 0;
-  std::int16_t thrust = 0;
-  std::int16_t ctrl = 0;
+// A CTRL_INPUT as the ARM7 has decoded it, in the project's frame.
+struct AttitudeTargets {
+  double roll = 0, pitch = 0;  // [rad]
+  double yaw_rate = 0;         // [rad/s]
+  double thrust = 0;           // 0..1 of full thrust (clamped)
+  bool thrust_enabled = false; // the thrust ctrl bit
 };
 
 struct AirframeParams {
@@ -47,11 +47,8 @@ struct AirframeParams {
   double drag_xy = 0.35, drag_z = 0.5;  // linear drag [N/(m/s)]
 };
 
-// The ARM7's attitude loop and its command scaling.
+// The ARM7's attitude loop (its command scaling is the vehicle description's).
 struct AutopilotParams {
-  double angle_units_per_rad = 2293.578;  // roll/pitch stick units per radian
-  double yaw_units_per_rad_s = 460.37235;
-  double roll_sign = -1, pitch_sign = 1, yaw_sign = 1;  // wire sign vs. our body frame
   double attitude_omega = 12.0;     // natural frequency of roll/pitch tracking [rad/s]
   double attitude_zeta = 0.8;
   double max_attitude_rate = 3.5;   // [rad/s]
@@ -146,7 +143,7 @@ class SimulatedVehicle {
   void place_on_floor(double x, double y, double yaw);
 
   // A command as received at time t (the simulated serial link's delivery).
-  void command(const CtrlInput& c, TimeNs t);
+  void command(const AttitudeTargets& c, TimeNs t);
   // Integrates to t in fixed sub-steps (a t in the past does nothing).
   void advance_to(TimeNs t);
 
@@ -177,7 +174,7 @@ class SimulatedVehicle {
   SimVehicleConfig cfg_;
   TruthState s_;
   TimeNs start_;
-  CtrlInput cmd_{};
+  AttitudeTargets cmd_{};
   TimeNs last_cmd_t_ = -1;
   bool ever_commanded_ = false;
   double soc_;

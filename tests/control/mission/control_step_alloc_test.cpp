@@ -6,8 +6,16 @@
 #include <catch2/catch.hpp>
 
 #include "control/mission/mission_executive.hpp"
-#include "control/position/asctec_command.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
+
+namespace {
+// The setpoint straight into the simulated ARM7 (no wire quantisation: the
+// control step is what is measured here).
+hal::sim::AttitudeTargets targets(const control::AttitudeThrustSetpoint& sp) {
+  if (!sp.motors_on) return {};
+  return {sp.roll, sp.pitch, sp.yaw_rate, sp.thrust, true};
+}
+}  // namespace
 #include "tests/support/allocation_counter.hpp"
 
 TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
@@ -55,8 +63,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     // The base station goes quiet after 14 s: warn, hold, and finally land here.
     sense(now, hal::to_seconds(now) < 15.0);
     const control::ExecutiveOutput& out = exec.step(now, est, health);
-    const control::CtrlInputValues w = control::to_ctrl_input(out.setpoint);
-    vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    vehicle.command(targets(out.setpoint), now);
     while (exec.pop_event(e)) {
       captures += e.kind == control::EventKind::CaptureRequest;
       saw_failsafe |= e.kind == control::EventKind::Failsafe;

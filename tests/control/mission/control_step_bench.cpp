@@ -4,8 +4,16 @@
 #include <benchmark/benchmark.h>
 
 #include "control/mission/mission_executive.hpp"
-#include "control/position/asctec_command.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
+
+namespace {
+// The setpoint straight into the simulated ARM7 (no wire quantisation: the
+// control step is what is measured here).
+hal::sim::AttitudeTargets targets(const control::AttitudeThrustSetpoint& sp) {
+  if (!sp.motors_on) return {};
+  return {sp.roll, sp.pitch, sp.yaw_rate, sp.thrust, true};
+}
+}  // namespace
 
 namespace {
 
@@ -48,8 +56,7 @@ struct Flight {
     vehicle.advance_to(now);
     sense();
     const auto& out = control_step();
-    const auto w = control::to_ctrl_input(out.setpoint);
-    vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    vehicle.command(targets(out.setpoint), now);
     control::MissionEvent e;
     while (exec.pop_event(e)) {
     }
@@ -68,8 +75,7 @@ void BM_ControlStep(benchmark::State& state) {
     const auto& out = f.control_step();
     benchmark::DoNotOptimize(out.setpoint.thrust);
     state.PauseTiming();
-    const auto w = control::to_ctrl_input(out.setpoint);
-    f.vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, f.now);
+    f.vehicle.command(targets(out.setpoint), f.now);
     control::MissionEvent e;
     while (f.exec.pop_event(e)) {
     }

@@ -1,3 +1,3 @@
 mav_test(test_control_position
-  SOURCES reference_generator_test.cpp position_controller_test.cpp asctec_command_test.cpp
+  SOURCES reference_generator_test.cpp position_controller_test.cpp
   DEPS mav_control_position)

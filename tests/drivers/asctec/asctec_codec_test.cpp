@@ -129,8 +129,9 @@ TEST_CASE("CTRL_INPUT is encoded with its wrapping checksum") {
   CHECK(static_cast<std::uint16_t>(c.checksum()) == ((2047 * 3 + 4095 + 15 + 0xAAAA) & 0xFFFF));
 }
 
-TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
-  const CommandScale scale;  // 2293.578 units/rad, 460.37235 units/(rad/s)
+TEST_CASE("SI commands map to device units with the scale's signs, clamped, and back") {
+  // The CCNY framework's numbers (firmware/vehicles/pelican.yaml has the same).
+  const CommandScale scale{2293.578, 460.37235, 4095.0, -1.0, 1.0, 1.0};
   AttitudeCommand c;
   c.pitch_rad = 0.25;       // nose down: same sign on the wire
   c.roll_rad = 0.25;        // right side down: opposite sign on the wire
@@ -142,6 +143,13 @@ TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
   CHECK(a.yaw == 460);
   CHECK(a.thrust == 2048);  // 2047.5 rounds up
   CHECK(a.ctrl == 0x0F);
+  const AttitudeCommand back = from_ctrl_input(a, scale);
+  CHECK(back.pitch_rad == Approx(0.25).margin(0.5 / 2293.578));
+  CHECK(back.roll_rad == Approx(0.25).margin(0.5 / 2293.578));
+  CHECK(back.yaw_rate_rad_s == Approx(1.0).margin(0.5 / 460.37235));
+  CHECK(back.thrust == Approx(0.5).margin(0.5 / 4095));
+  CHECK(back.enable_pitch);
+  CHECK(back.enable_thrust);
   c.pitch_rad = -5.0;
   c.roll_rad = std::nan("");
   c.thrust = 3.0;
@@ -153,6 +161,17 @@ TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
   CHECK(b.ctrl == 0x0B);
   c.thrust = -1.0;
   CHECK(to_ctrl_input(c, scale).thrust == 0);
+  CHECK_FALSE(from_ctrl_input(b, scale).enable_yaw);
+}
+
+TEST_CASE("full stick is about 51 degrees of roll and pitch and 255 degrees/s of yaw rate at the CCNY scale") {
+  const CommandScale scale{2293.578, 460.37235, 4095.0, -1.0, 1.0, 1.0};
+  CtrlInput full;
+  full.pitch = kStickMax;
+  full.yaw = kStickMax;
+  const AttitudeCommand c = from_ctrl_input(full, scale);
+  CHECK(c.pitch_rad * 180 / 3.14159265358979 == Approx(51.14).margin(0.01));
+  CHECK(c.yaw_rate_rad_s * 180 / 3.14159265358979 == Approx(254.8).margin(0.1));
 }
 
 TEST_CASE("an LL_STATUS frame decodes to battery and flight state") {

@@ -18,6 +18,8 @@ using namespace drivers::asctec;
 using hal::sim::AsctecEmulator;
 
 namespace {
+// The CCNY framework's scaling and signs (what firmware/vehicles/pelican.yaml gives).
+constexpr CommandScale kTestScale{2293.578, 460.37235, 4095.0, -1.0, 1.0, 1.0};
 constexpr double kDeg = 3.141592653589793 / 180.0;
 
 hal::sim::AsctecVehicleState vehicle() {
@@ -49,6 +51,7 @@ struct Rig {
   std::unique_ptr<AsctecLink> drv;
 
   void start(AsctecLinkConfig c = AsctecLinkConfig{}) {
+    if (c.scale.angle_units_per_rad == 0.0) c.scale = kTestScale;
     REQUIRE(emu.start() == 0);
     c.path = link;
     c.poll_rate_hz = 50;
@@ -166,7 +169,7 @@ TEST_CASE("commands reach the LL in device units and their acknowledgements are 
     const std::uint64_t want = static_cast<std::uint64_t>(k + 1);
     REQUIRE(rig.wait_for([&](const AsctecLinkStatus& s) { return s.acks >= want; }));
   }
-  const CtrlInput expect = to_ctrl_input(c, CommandScale{});
+  const CtrlInput expect = to_ctrl_input(c, kTestScale);
   const auto got = rig.emu.last_command();
   CHECK(got.pitch == expect.pitch);
   CHECK(got.pitch > 0);  // nose-down command: positive on the wire

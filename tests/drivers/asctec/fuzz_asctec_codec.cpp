@@ -147,7 +147,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     cmd.pitch_rad = static_cast<std::int8_t>(data[1]) * 0.01;
     cmd.yaw_rate_rad_s = static_cast<std::int8_t>(data[2]) * 0.05;
     cmd.thrust = data[3] / 128.0;
-    const CtrlInput ci = to_ctrl_input(cmd, CommandScale{});
+    const CtrlInput ci = to_ctrl_input(cmd, CommandScale{2293.578, 460.37235, 4095.0, -1.0, 1.0, 1.0});
     if (ci.pitch < -2047 || ci.pitch > 2047 || ci.thrust < 0 || ci.thrust > 4095) __builtin_trap();
     std::uint8_t out[20];
     if (encode_ctrl_input(ci, out) != 17) __builtin_trap();

@@ -6,6 +6,6 @@ mav_test(test_estimation_loop_alloc
   DEPS mav_estimation_loop mav_test_allocation_counter)
 if(TARGET mav_ground_camera_worker AND TARGET mav_vo_replay)
   mav_test(test_ground_camera_worker SOURCES ground_camera_worker_test.cpp
-           DEPS mav_ground_camera_worker mav_vo_replay mav_sim_camera TIMEOUT 600)
+           DEPS mav_ground_camera_worker mav_vo_replay mav_sim_camera mav_sim_description TIMEOUT 600)
 endif()
 mav_fuzzer(fuzz_estimator_log SOURCES fuzz_estimator_log.cpp DEPS mav_estimation_loop)

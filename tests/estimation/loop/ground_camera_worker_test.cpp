@@ -1,6 +1,7 @@
 // The camera thread's side of the loop on a short rendered sequence: frames
 // wait for their attitude, are matched with the forwarded attitude, gyro and
 // height, and come out as increments that add up to the true motion.
+#include "firmware/sim/sim_description.hpp"
 #include "estimation/loop/ground_camera_worker.hpp"
 
 #include <catch2/catch.hpp>
@@ -24,6 +25,7 @@ struct Rendered {
 const Rendered& cruise() {
   static const Rendered r = [] {
     cam::SequenceOptions o;
+    o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());
     o.name = "DS2";
     o.first_frame = 200;  // 10 s in, at cruise speed
     o.frames = 30;

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <memory>
 
+#include "firmware/sim/sim_description.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
 #include "hal/sim/camera/sequence.hpp"
 
@@ -18,6 +19,7 @@ struct Rendered {
 
 Rendered render(const std::string& name, int first, int frames, const cv::Mat& texture, double scale) {
   cam::SequenceOptions o;
+  o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());
   o.name = name;
   o.first_frame = first;
   o.frames = frames;

@@ -4,6 +4,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "firmware/sim/sim_description.hpp"
 #include "hal/sim/camera/floor_renderer.hpp"
 #include "hal/sim/camera/sequence.hpp"
 
@@ -82,7 +83,7 @@ double image_std(const cv::Mat& img) {
 }  // namespace
 
 TEST_CASE("undistortion inverts the radial-tangential model over the whole image") {
-  const PinholeRadtan c = default_camera();
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, );
   double worst = 0.0;
   for (int v = 0; v < c.height; v += 17)
     for (int u = 0; u < c.width; u += 17) {
@@ -94,7 +95,7 @@ TEST_CASE("undistortion inverts the radial-tangential model over the whole image
 }
 
 TEST_CASE("the renderer's projection agrees with OpenCV's projectPoints") {
-  const PinholeRadtan c = default_camera();
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, );
   const Eigen::Isometry3d T = downward(0.3, -0.2, 1.4, 0.05, -0.03, 0.7);
   for (double x = -0.8; x <= 0.8; x += 0.4)
     for (double y = -0.6; y <= 0.6; y += 0.3) {
@@ -107,7 +108,7 @@ TEST_CASE("the renderer's projection agrees with OpenCV's projectPoints") {
 }
 
 TEST_CASE("a rendered floor point lands at the pixel the distorted camera model predicts") {
-  const PinholeRadtan c = default_camera();
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, );
   const double texel = 0.005;  // a 5.12 m tile: one copy of the spot in view
   const Eigen::Isometry3d T = downward(1.0, 1.5, 1.0, 0.04, -0.06, 0.4);
   // Near the centre and near a corner, where the distortion moves points by tens of pixels.
@@ -133,7 +134,7 @@ TEST_CASE("mip-mapping keeps a fine texture from aliasing far away and sharp up 
   cv::Mat checker(256, 256, CV_8U);
   for (int j = 0; j < 256; ++j)
     for (int i = 0; i < 256; ++i) checker.at<std::uint8_t>(j, i) = ((i + j) % 2) != 0 ? 255 : 0;
-  const PinholeRadtan c = default_camera(0.5);
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.5);
   auto tex = std::make_shared<FloorTexture>(checker, 0.0025);
   const FloorRenderer r(c, tex);
   cv::Mat far, near;
@@ -148,7 +149,7 @@ TEST_CASE("mip-mapping keeps a fine texture from aliasing far away and sharp up 
 }
 
 TEST_CASE("sensor effects: gain, vignetting and noise as specified") {
-  const PinholeRadtan c = default_camera(0.5);
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.5);
   auto tex = std::make_shared<FloorTexture>(cv::Mat(64, 64, CV_8U, cv::Scalar(100)), 0.01);
   const FloorRenderer r(c, tex);
   const auto T = downward(0, 0, 1.2, 0, 0, 0);
@@ -180,7 +181,7 @@ TEST_CASE("sensor effects: gain, vignetting and noise as specified") {
 }
 
 TEST_CASE("motion blur averages the poses over the exposure") {
-  const PinholeRadtan c = default_camera(0.5);
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.5);
   auto tex = std::make_shared<FloorTexture>(make_synthetic_texture(512, 3), 0.0025);
   const FloorRenderer r(c, tex);
   cv::Mat sharp, blurred;

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "firmware/sim/sim_description.hpp"
 #include "hal/replay/interpolation.hpp"
 #include "hal/replay/sfly.hpp"
 #include "hal/sim/camera/sequence.hpp"
@@ -13,6 +14,14 @@
 
 using namespace hal::sim::camera;
 constexpr double kPi = std::numbers::pi;
+
+namespace {
+// Sequence options with the vehicle description's camera.
+SequenceOptions vehicle_camera(SequenceOptions o) {
+  o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());
+  return o;
+}
+}  // namespace
 
 TEST_CASE("a hovering flight stays within a 1 m cube") {
   const SyntheticFlight f({FlightShape::hover, 0, 102.0, 4});
@@ -76,6 +85,7 @@ TEST_CASE("onboard attitude errors have the real log's bias and spread") {
 
 TEST_CASE("a synthetic sequence's camera poses are the ground truth through T_BS") {
   SequenceOptions o;
+  o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());
   o.name = "DS2";
   o.frames = 30;
   o.first_frame = 200;
@@ -100,7 +110,7 @@ TEST_CASE("a synthetic sequence's camera poses are the ground truth through T_BS
     CHECK(std::abs(droll) < 0.1);
   }
   CHECK(paper_frame_count("DS3") == 2401);
-  CHECK_FALSE(plan_sequence(SequenceOptions{"DS9", 10}, nullptr).ok());
+  CHECK_FALSE(plan_sequence(vehicle_camera(SequenceOptions{"DS9", 10}), nullptr).ok());
 }
 
 TEST_CASE("DS1 follows the real sFly flight with its onboard streams") {
@@ -111,7 +121,7 @@ TEST_CASE("DS1 follows the real sFly flight with its onboard streams") {
   }
   const auto log = hal::replay::read_sfly(dir, "1loopDown");
   REQUIRE(log.ok());
-  const auto plan = plan_sequence(SequenceOptions{}, &log.value());
+  const auto plan = plan_sequence(vehicle_camera(SequenceOptions{}), &log.value());
   REQUIRE(plan.ok());
   const auto& d = plan.value().dataset;
   CHECK(d.frames.size() == 641);
@@ -120,13 +130,14 @@ TEST_CASE("DS1 follows the real sFly flight with its onboard streams") {
   CHECK(d.imu.size() == 6402);
   CHECK(d.attitude[100].roll == log.value().attitude[100].roll);
   CHECK(std::abs(d.height[100].height - log.value().groundtruth[100].p.z()) < 0.03);
-  CHECK_FALSE(plan_sequence(SequenceOptions{}, nullptr).ok());  // DS1 needs the log
+  CHECK_FALSE(plan_sequence(vehicle_camera(SequenceOptions{}), nullptr).ok());  // DS1 needs the log
 }
 
 TEST_CASE("consecutive rendered frames agree with their poses to a few hundredths of a pixel") {
   // OpenCV's pyramidal LK on two frames of a moving, rotating, tilting flight,
   // against the flow the ground-truth poses predict through the camera model.
   SequenceOptions o;
+  o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());
   o.name = "DS2";
   o.frames = 2;
   o.first_frame = 300;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "firmware/sim/sim_description.hpp"
 #include "estimation/laser/mirror_height.hpp"
 #include "hal/replay/euroc.hpp"
 #include "hal/sim/laser/laser_scanner.hpp"
@@ -36,7 +37,7 @@ Eigen::Isometry3d body(const Eigen::Vector3d& p, double roll = 0, double pitch =
 }
 
 ScannerModel noiseless() {
-  ScannerModel m = pelican_urg();
+  ScannerModel m = firmware::sim::simulated_urg(firmware::builtin_vehicle());
   m.noise.dropout = 0.0;
   return m;
 }
@@ -47,7 +48,7 @@ constexpr int kLeft = 640;   // 90 degrees to the left
 }  // namespace
 
 TEST_CASE("the Pelican URG has the URG-04LX geometry and two mirror sectors at the ends of its field of view") {
-  const ScannerModel m = pelican_urg();
+  const ScannerModel m = firmware::sim::simulated_urg(firmware::builtin_vehicle());
   const auto& c = m.calibration;
   CHECK(c.beams == 769);
   CHECK(c.angle_min == Approx(-135 * kDeg));
@@ -136,7 +137,7 @@ TEST_CASE("a mirror beam reads the mirror's height over the cosine of the tilt p
 }
 
 TEST_CASE("steps outside 44 to 725 never return and mirror beams never see the walls") {
-  const LaserScanner s(pelican_urg());
+  const LaserScanner s(firmware::sim::simulated_urg(firmware::builtin_vehicle()));
   const auto scan = s.scan(wall_ahead(), 5, body({1, 0, 1.2}), 3);
   REQUIRE(scan.ranges.size() == 769);
   CHECK(scan.t == 5);
@@ -154,7 +155,7 @@ TEST_CASE("steps outside 44 to 725 never return and mirror beams never see the w
 }
 
 TEST_CASE("scan noise has sigma max of 1 cm and 1 percent of the range and is the same for the same seed") {
-  const LaserScanner s(pelican_urg());
+  const LaserScanner s(firmware::sim::simulated_urg(firmware::builtin_vehicle()));
   const CargoHold h = wall_ahead();
   auto stats = [&](double x, int beam) {
     double sum = 0, sq = 0;
@@ -192,7 +193,7 @@ TEST_CASE("scan noise has sigma max of 1 cm and 1 percent of the range and is th
 TEST_CASE("the mirror sectors of sensor.yaml map onto MirrorHeightConfig and give back the true height") {
   // Write the calibration, read it back, build the consumer's configuration field by field.
   test_support::ScratchDir dir;
-  const auto read = hal::replay::read_laser_yaml(dir.file("sensor.yaml", hal::replay::laser_yaml(pelican_urg().calibration)));
+  const auto read = hal::replay::read_laser_yaml(dir.file("sensor.yaml", hal::replay::laser_yaml(firmware::sim::simulated_urg(firmware::builtin_vehicle()).calibration)));
   REQUIRE(read.ok());
   const auto& cal = read.value();
   estimation::laser::MirrorHeightConfig cfg;
@@ -204,7 +205,7 @@ TEST_CASE("the mirror sectors of sensor.yaml map onto MirrorHeightConfig and giv
   cfg.min_range = cal.min_range;
   cfg.max_range = cal.max_range;
 
-  const LaserScanner s(pelican_urg());
+  const LaserScanner s(firmware::sim::simulated_urg(firmware::builtin_vehicle()));
   CargoHold h = wall_ahead();
   double worst = 0.0;
   for (int k = 0; k < 40; ++k) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "firmware/sim/sim_description.hpp"
 #include "hal/replay/euroc.hpp"
 #include "hal/replay/interpolation.hpp"
 #include "hal/sim/laser/sensor_streams.hpp"
@@ -51,6 +52,7 @@ hal::replay::Dataset flight(double seconds) {
 TEST_CASE("sensor streams cover the frames at their rates") {
   hal::replay::Dataset d = flight(30);
   SensorStreamsSpec spec;
+  spec.urg = firmware::sim::simulated_urg(firmware::builtin_vehicle());
   const auto r = add_sensor_streams(d, spec);
   REQUIRE(r.ok());
   const auto& rep = r.value();
@@ -138,6 +140,7 @@ TEST_CASE("the same seed renders the same sensor streams and another seed differ
   auto render = [](std::uint64_t seed) {
     hal::replay::Dataset d = flight(5);
     SensorStreamsSpec spec;
+    spec.urg = firmware::sim::simulated_urg(firmware::builtin_vehicle());
     spec.seed = seed;
     REQUIRE(add_sensor_streams(d, spec).ok());
     return d;
@@ -162,7 +165,11 @@ TEST_CASE("the same seed renders the same sensor streams and another seed differ
 
 TEST_CASE("rendered scan0 tracker0 and baro0 round-trip through the EuRoC writer and reader") {
   hal::replay::Dataset d = flight(6);
-  REQUIRE(add_sensor_streams(d, SensorStreamsSpec{}).ok());
+  REQUIRE(add_sensor_streams(d, [] {
+    SensorStreamsSpec s;
+    s.urg = firmware::sim::simulated_urg(firmware::builtin_vehicle());
+    return s;
+  }()).ok());
   test_support::ScratchDir dir;
   REQUIRE(hal::replay::write_euroc(dir.path().string(), d, [](std::size_t, const std::string& path) {
             std::ofstream(path) << "png";

@@ -3,7 +3,7 @@
 
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 
-using hal::sim::CtrlInput;
+using hal::sim::AttitudeTargets;
 using hal::sim::SimulatedVehicle;
 using hal::sim::SimVehicleConfig;
 using hal::sim::Surface;
@@ -18,10 +18,8 @@ SimVehicleConfig quiet() {
   return c;
 }
 
-std::int16_t thrust_units(double fraction) { return static_cast<std::int16_t>(std::lround(fraction * 4095)); }
-
 // Holds a command, re-sent every 5 ms as the control loop would, for `seconds`.
-void hold_command(SimulatedVehicle& v, CtrlInput c, double seconds) {
+void hold_command(SimulatedVehicle& v, AttitudeTargets c, double seconds) {
   const hal::TimeNs end = v.truth().t + hal::from_seconds(seconds);
   while (v.truth().t < end) {
     v.command(c, v.truth().t);
@@ -29,10 +27,10 @@ void hold_command(SimulatedVehicle& v, CtrlInput c, double seconds) {
   }
 }
 
-CtrlInput thrust_only(double fraction) {
-  CtrlInput c;
-  c.thrust = thrust_units(fraction);
-  c.ctrl = 0x0F;
+AttitudeTargets thrust_only(double fraction) {
+  AttitudeTargets c;
+  c.thrust = fraction;
+  c.thrust_enabled = true;
   return c;
 }
 }  // namespace
@@ -51,18 +49,18 @@ TEST_CASE("sim vehicle: sits on the floor below hover thrust and lifts off above
   CHECK(v.collision_count() == 0);
 }
 
-TEST_CASE("sim vehicle: roll follows the wire command with lag, wire sign as in control/position/asctec_command.hpp") {
+TEST_CASE("sim vehicle: roll follows the command with lag") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(10, 7, 0);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);  // airborne
-  CtrlInput c = thrust_only(v.hover_fraction());
-  c.roll = 229;  // 229 / 2293.578 = 0.0998 rad on the wire -> roll = -0.0998 in our frame
+  AttitudeTargets c = thrust_only(v.hover_fraction());
+  c.roll = -0.0998;
   v.command(c, v.truth().t);
   v.advance_to(v.truth().t + 20 * kMs);
   const double early = v.truth().roll;
   hold_command(v, c, 1.0);
   const double settled = v.truth().roll;
-  CHECK(settled == Approx(-229 / 2293.578).epsilon(0.01));
+  CHECK(settled == Approx(-0.0998).epsilon(0.01));
   // Lag: after 20 ms it has covered only a part of the way.
   CHECK(std::abs(early) < 0.5 * std::abs(settled));
   CHECK(std::abs(early) > 0.0);
@@ -73,8 +71,8 @@ TEST_CASE("sim vehicle: roll follows the wire command with lag, wire sign as in 
 TEST_CASE("sim vehicle: attitude rate is limited (a full-stick step takes its time)") {
   SimulatedVehicle v(quiet(), 1);
   hold_command(v, thrust_only(v.hover_fraction() * 1.3), 1.0);
-  CtrlInput c = thrust_only(v.hover_fraction() * 1.3);
-  c.pitch = 2047;  // 0.89 rad
+  AttitudeTargets c = thrust_only(v.hover_fraction() * 1.3);
+  c.pitch = 0.89;
   v.command(c, v.truth().t);
   v.advance_to(v.truth().t + 100 * kMs);
   CHECK(v.truth().pitch <= v.config().autopilot.max_attitude_rate * 0.1 + 1e-9);
@@ -84,20 +82,20 @@ TEST_CASE("sim vehicle: attitude rate is limited (a full-stick step takes its ti
 TEST_CASE("sim vehicle: yaw rate follows with a first-order lag") {
   SimulatedVehicle v(quiet(), 1);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);
-  CtrlInput c = thrust_only(v.hover_fraction());
-  c.yaw = 460;  // ~1 rad/s
+  AttitudeTargets c = thrust_only(v.hover_fraction());
+  c.yaw_rate = 1.0;
   hold_command(v, c, v.config().autopilot.yaw_rate_tau);
-  CHECK(v.truth().yaw_rate == Approx((1 - std::exp(-1.0)) * 460 / 460.37235).epsilon(0.05));
+  CHECK(v.truth().yaw_rate == Approx((1 - std::exp(-1.0)) * 1.0).epsilon(0.05));
   hold_command(v, c, 1.0);
-  CHECK(v.truth().yaw_rate == Approx(460 / 460.37235).epsilon(0.01));
+  CHECK(v.truth().yaw_rate == Approx(1.0).epsilon(0.01));
 }
 
 TEST_CASE("sim vehicle: hitting a wall is detected once per contact and the vehicle stays inside") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(18.5, 7, 0);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);
-  CtrlInput c = thrust_only(v.hover_fraction() * 1.02);
-  c.pitch = 300;  // nose down: accelerate +x toward the x-max wall
+  AttitudeTargets c = thrust_only(v.hover_fraction() * 1.02);
+  c.pitch = 0.13;  // nose down: accelerate +x toward the x-max wall
   hold_command(v, c, 4.0);
   REQUIRE(v.collision_count() == 1);
   CHECK(v.collision(0).surface == Surface::WallXMax);
