@@ -7,6 +7,10 @@ if(CMAKE_CROSSCOMPILING)
   add_test(NAME firmware_flight_image_is_static_i386_elf
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/static_elf_test.sh $<TARGET_FILE:inspection-mav>)
 endif()
+# The vehicle description's reader against good and bad files.
+mav_test(test_vehicle_description SOURCES vehicle_description_test.cpp DEPS mav_vehicle_description)
+target_compile_definitions(test_vehicle_description PRIVATE
+  MAV_PELICAN_YAML="${PROJECT_SOURCE_DIR}/firmware/vehicles/pelican.yaml")
 mav_subdirectories(tools sim)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image on emulated devices (pseudo-terminals); host only, as it starts the host's binary.
