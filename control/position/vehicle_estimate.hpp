@@ -28,8 +28,9 @@ struct VehicleEstimate {
   Eigen::Vector3d reset_delta = Eigen::Vector3d::Zero();
 };
 
-// What goes to the low-level autopilot, in SI (control/position/asctec_command.hpp
-// maps it onto CTRL_INPUT values).
+// What goes to the low-level autopilot, in SI (firmware/attitude_command.hpp and
+// drivers/asctec's to_ctrl_input put it on CTRL_INPUT, with the vehicle
+// description's scaling).
 struct AttitudeThrustSetpoint {
   double roll = 0;      // [rad]
   double pitch = 0;     // [rad]

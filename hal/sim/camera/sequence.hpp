@@ -29,7 +29,7 @@ struct SequenceOptions {
   double scale = 1.0;            // image size factor (tests render small)
   // The ground camera at full size, with its mounting T_BS: the vehicle
   // description's (firmware::sim::simulated_camera); required.
-  replay::CameraCalibration camera;
+  replay::CameraCalibration camera{};
   std::uint64_t seed = 1;
   // Sensor effects.
   double noise_sigma = 2.0;      // grey levels

@@ -61,7 +61,7 @@ struct SensorStreamsSpec {
   HoldSpec hold;                // hold.seed is overwritten by `seed`
   // The scanner to simulate (the vehicle description's:
   // firmware::sim::simulated_urg); required when scans is on. Its noise is `scanner`.
-  ScannerModel urg;
+  ScannerModel urg{};
   ScannerNoise scanner;
   TrackerSpec tracker_spec;
   BaroSpec baro_spec;

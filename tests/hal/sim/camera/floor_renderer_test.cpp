@@ -83,7 +83,7 @@ double image_std(const cv::Mat& img) {
 }  // namespace
 
 TEST_CASE("undistortion inverts the radial-tangential model over the whole image") {
-  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, );
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   double worst = 0.0;
   for (int v = 0; v < c.height; v += 17)
     for (int u = 0; u < c.width; u += 17) {
@@ -95,7 +95,7 @@ TEST_CASE("undistortion inverts the radial-tangential model over the whole image
 }
 
 TEST_CASE("the renderer's projection agrees with OpenCV's projectPoints") {
-  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, );
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   const Eigen::Isometry3d T = downward(0.3, -0.2, 1.4, 0.05, -0.03, 0.7);
   for (double x = -0.8; x <= 0.8; x += 0.4)
     for (double y = -0.6; y <= 0.6; y += 0.3) {
@@ -108,7 +108,7 @@ TEST_CASE("the renderer's projection agrees with OpenCV's projectPoints") {
 }
 
 TEST_CASE("a rendered floor point lands at the pixel the distorted camera model predicts") {
-  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, );
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   const double texel = 0.005;  // a 5.12 m tile: one copy of the spot in view
   const Eigen::Isometry3d T = downward(1.0, 1.5, 1.0, 0.04, -0.06, 0.4);
   // Near the centre and near a corner, where the distortion moves points by tens of pixels.
