@@ -10,4 +10,4 @@ mav_library(mav_replay
     euroc.cpp
     sfly.cpp
     dataset.cpp
-  DEPS Eigen3::Eigen mav_kit_camera)
+  DEPS Eigen3::Eigen mav_kit_camera mav_yaml_cpp)

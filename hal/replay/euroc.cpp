@@ -9,6 +9,9 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
 
 #include "hal/replay/angle_repair.hpp"
 #include "hal/replay/stream_reader.hpp"
@@ -18,56 +21,73 @@ namespace fs = std::filesystem;
 namespace hal::replay {
 namespace {
 
-// The subset of YAML that sensor.yaml uses: "key: scalar", "key: [a, b, ...]"
-// (possibly over several lines) and one level of nested mapping ("T_BS:" then
-// indented "data: [...]"), stored flat as "T_BS.data".
+// sensor.yaml read with yaml-cpp, then seen flat: "key" for a top-level
+// value, "parent.key" for one level of nesting (T_BS.data), each with the line
+// of its value; a list as its text "[a, b, ...]". OpenCV's "%YAML:1.0" first
+// line (EuRoC writes it; it is not YAML) is read as a comment.
 struct YamlValue {
   std::string text;
   int line = 0;
 };
 
-Result<std::map<std::string, YamlValue>> parse_flat_yaml(const std::string& file) {
-  auto lines = read_lines(file);
-  if (!lines) return lines.error();
-  std::map<std::string, YamlValue> out;
-  std::string parent;
-  const auto& ls = lines.value();
-  for (std::size_t i = 0; i < ls.size(); ++i) {
-    std::string text = ls[i].text;
-    if (const auto hash = text.find('#'); hash != std::string::npos) text.resize(hash);
-    if (text.find_first_not_of(" \t") == std::string::npos) continue;
-    if (text.rfind("%YAML", 0) == 0 || text.rfind("---", 0) == 0) continue;
-    const bool indented = text[0] == ' ' || text[0] == '\t';
-    const auto colon = text.find(':');
-    if (colon == std::string::npos) return ReadError{file, ls[i].number, "expected 'key: value'"};
-    auto trim = [](std::string s) {
-      const auto a = s.find_first_not_of(" \t");
-      if (a == std::string::npos) return std::string{};
-      const auto b = s.find_last_not_of(" \t");
-      return s.substr(a, b - a + 1);
-    };
-    const std::string key = trim(text.substr(0, colon));
-    std::string value = trim(text.substr(colon + 1));
-    if (key.empty()) return ReadError{file, ls[i].number, "empty key"};
-    const int number = ls[i].number;
-    if (!value.empty() && value.front() == '[') {
-      while (value.find(']') == std::string::npos) {
-        if (++i >= ls.size()) return ReadError{file, number, "unterminated list '[' for key '" + key + "'"};
-        std::string more = ls[i].text;
-        if (const auto hash = more.find('#'); hash != std::string::npos) more.resize(hash);
-        value += " " + trim(more);
-      }
+std::string flat_text(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsSequence()) {
+    std::string t = "[";
+    for (std::size_t i = 0; i < n.size(); ++i) t += (i ? ", " : "") + flat_text(n[i]);
+    return t + "]";
+  }
+  if (n.IsNull()) return "";
+  return "{...}";
+}
+
+// The line of the '[' or '{' that is never closed (comments skipped), or 0.
+int unclosed_bracket_line(const std::string& text) {
+  std::vector<int> open;
+  int line = 1;
+  bool comment = false;
+  for (const char ch : text) {
+    if (ch == '\n') {
+      ++line;
+      comment = false;
+      continue;
     }
-    if (!indented) {
-      if (value.empty()) {
-        parent = key;
-        continue;
+    if (comment) continue;
+    if (ch == '#') comment = true;
+    if (ch == '[' || ch == '{') open.push_back(line);
+    if ((ch == ']' || ch == '}') && !open.empty()) open.pop_back();
+  }
+  return open.empty() ? 0 : open.front();
+}
+
+Result<std::map<std::string, YamlValue>> parse_flat_yaml(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) return ReadError{file, 0, "cannot open file"};
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  std::string text = buf.str();
+  if (text.rfind("%YAML:", 0) == 0) text[0] = '#';
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    if (e.msg.find("flow not found") != std::string::npos) {
+      return ReadError{file, unclosed_bracket_line(text), "unterminated list '[' (" + e.msg + ")"};
+    }
+    return ReadError{file, e.mark.line + 1, "not YAML: " + e.msg};
+  }
+  std::map<std::string, YamlValue> out;
+  if (root.IsNull()) return out;
+  if (!root.IsMap()) return ReadError{file, root.Mark().line + 1, "expected 'key: value' lines"};
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (key.empty()) return ReadError{file, it->first.Mark().line + 1, "empty key"};
+    if (it->second.IsMap()) {
+      for (auto jt = it->second.begin(); jt != it->second.end(); ++jt) {
+        out[key + "." + jt->first.Scalar()] = {flat_text(jt->second), jt->second.Mark().line + 1};
       }
-      parent.clear();
-      out[key] = {value, number};
     } else {
-      if (parent.empty()) return ReadError{file, number, "indented key '" + key + "' without a parent"};
-      out[parent + "." + key] = {value, number};
+      out[key] = {flat_text(it->second), it->second.Mark().line + 1};
     }
   }
   return out;
