@@ -15,7 +15,6 @@ using hal::replay::ReadError;
 
 const char* to_string(AttitudeMode m) { return m == AttitudeMode::groundtruth ? "groundtruth" : "onboard"; }
 
-// The dataset's camera, or the vehicle description's where the dataset has none.
 hal::replay::CameraCalibration camera_of(const hal::replay::CameraCalibration& c) {
   return firmware::replay_camera(c, firmware::builtin_vehicle());
 }

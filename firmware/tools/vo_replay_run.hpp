@@ -61,7 +61,9 @@ struct ReplayReport {
 using FrameLoader = std::function<cv::Mat(std::size_t)>;
 using Progress = std::function<void(std::size_t done, std::size_t total)>;
 
-estimation::vo::CameraModel camera_model(const hal::replay::CameraCalibration& c);
+// The camera a replay runs with: the dataset's own calibration, or the vehicle
+// description's where the dataset has no intrinsics.
+hal::replay::CameraCalibration camera_of(const hal::replay::CameraCalibration& c);
 
 hal::replay::Result<ReplayReport> run_replay(const hal::replay::Dataset& dataset, const ReplayOptions& options,
                                              const FrameLoader& load, const Progress& progress = {});

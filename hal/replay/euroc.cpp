@@ -317,7 +317,7 @@ Result<LaserCalibration> read_laser_yaml(const std::string& file) {
 std::string laser_yaml(const LaserCalibration& c) {
   std::ostringstream o;
   o << "# Laser scanner (inspection-mav). Frames and units: docs/datasets.md\n"
-    << "sensor_type: laser\ncomment: scanning range finder, ranges in scan0/data.csv in mm (0: no return)\n"
+    << "sensor_type: laser\ncomment: scanning range finder, ranges in scan0/data.csv in mm, 0 for no return\n"
     << "T_BL:\n  cols: 4\n  rows: 4\n  data: [";
   const Eigen::Matrix4d m = c.T_BL.matrix();
   for (int r = 0; r < 4; ++r) {

@@ -53,7 +53,7 @@ TEST_CASE("camera frames wait for their attitude, then become increments that ad
   const Rendered& r = cruise();
   const hal::replay::Dataset& d = r.dataset;
   auto out = std::make_unique<hal::SpscRing<ef::OdometryInput>>(64);
-  el::GroundCameraWorker worker(firmware::tools::camera_model(d.camera), d.camera.T_BS,
+  el::GroundCameraWorker worker(firmware::tools::camera_of(d.camera), d.camera.T_BS,
                                 estimation::vo::OdometerConfig::defaults(), *out);
   std::size_t att = 0, imu = 0, hgt = 0;
   // Forward, as the loop does, everything up to time t.
@@ -112,7 +112,7 @@ TEST_CASE("a frame whose attitude stream has stopped is dropped, not waited for"
   const Rendered& r = cruise();
   const hal::replay::Dataset& d = r.dataset;
   auto out = std::make_unique<hal::SpscRing<ef::OdometryInput>>(8);
-  el::GroundCameraWorker worker(firmware::tools::camera_model(d.camera), d.camera.T_BS,
+  el::GroundCameraWorker worker(firmware::tools::camera_of(d.camera), d.camera.T_BS,
                                 estimation::vo::OdometerConfig::defaults(), *out);
   worker.attitude_in().try_push({d.frames[0].t - 500'000'000, 0.0, 0.0, 0.0});
   worker.height_in().try_push({d.frames[0].t - 500'000'000, 1.0, true, 0});
