@@ -37,6 +37,7 @@
 #include "hal/kit/random.hpp"
 #include "hal/msg/autopilot.hpp"
 #include "hal/msg/laser_scan.hpp"
+#include "firmware/sim/sim_description.hpp"
 #include "hal/sim/laser/cargo_hold.hpp"
 #include "hal/sim/laser/laser_scanner.hpp"
 #include "hal/sim/laser/sensor_streams.hpp"
@@ -65,6 +66,8 @@ struct SimSensorsConfig {
   hal::TimeNs baro_latency = 5'000'000;
 
   bool laser = true;
+  // The URG as the vehicle description has it (mounting, steps, mirrors).
+  hal::sim::laser::ScannerModel urg = simulated_urg(builtin_vehicle());
   hal::sim::laser::ScannerNoise scanner;
   // Frames, pillars, clutter and plates (the walls are the vehicle's hold;
   // margin and ceiling are ignored).

@@ -1,7 +1,8 @@
 #pragma once
 // What the control loop commands the low-level autopilot, in SI and the
 // project's frames (body x forward, y left, z up; R = Rz(yaw) Ry(pitch) Rx(roll)).
-// control/position/asctec_command.hpp maps it onto CTRL_INPUT values.
+// firmware/attitude_command.hpp and drivers/asctec's to_ctrl_input put it on
+// CTRL_INPUT, with the vehicle description's scaling.
 namespace msg {
 
 struct AttitudeThrustSetpoint {

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <memory>
 
+#include "firmware/sim/sim_description.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
 #include "hal/sim/camera/fast_floor_renderer.hpp"
 #include "hal/sim/camera/sequence.hpp"
@@ -36,6 +37,7 @@ TEST_CASE("on 100 fast-rendered frames of a gentle loop at about 1.5 m the odome
   // 5 s of DS2 at cruise (10 s in): 1.2-1.7 m high, with the datasets' noise,
   // vignetting and exposure wander; the synthetic floor at 2.5 mm a texel.
   cam::SequenceOptions so;
+  so.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());
   so.name = "DS2";
   so.first_frame = 200;
   so.frames = 100;
