@@ -51,11 +51,11 @@ Eigen::Vector3d MissionExecutive::waypoint_position(int i) const {
   return {w.x, w.y, w.z};
 }
 
-void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp) {
+void MissionExecutive::emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp) {
   emit(k, now, est, wp, latched_, latched_reasons_);
 }
 
-void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a,
+void MissionExecutive::emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp, FailsafeAction a,
                             std::uint32_t reasons) {
   MissionEvent e;
   e.t = now;
@@ -72,20 +72,22 @@ void MissionExecutive::emit(EventKind k, hal::TimeNs now, const VehicleEstimate&
   events_.try_push(e);  // a full ring counts the drop; the flight goes on
 }
 
-void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est) {
   phase_ = p;
   phase_since_ = now;
   emit(EventKind::PhaseChanged, now, est, wp_index_);
 }
 
-std::string MissionExecutive::load(const Mission& mission) {
-  if (armed()) return "mission rejected: the executive is flying one";
+hal::kit::Status MissionExecutive::load(const Mission& mission) {
+  using hal::kit::Errc;
+  using hal::kit::Error;
+  if (armed()) return Error{Errc::failed_precondition, "mission rejected: the executive is flying one"};
   MissionLimits limits;
   limits.fence = cfg_.failsafe.fence;
   limits.min_height = cfg_.min_height;
   limits.max_speed = cfg_.controller.max_speed_xy;
   const std::string bad = validate_mission(mission, limits);
-  if (!bad.empty()) return "mission rejected: " + bad;
+  if (!bad.empty()) return Error{Errc::invalid_argument, "mission rejected: " + bad};
   mission_ = mission;
   loaded_ = true;
   return {};
@@ -99,7 +101,7 @@ bool MissionExecutive::refuse(const char* what, std::uint32_t reasons) {
   return false;
 }
 
-bool MissionExecutive::arm(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health) {
+bool MissionExecutive::arm(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health) {
   refusal_[0] = '\0';
   if (armed()) return refuse("the executive is flying already");
   if (!loaded_) return refuse("no mission loaded");
@@ -138,15 +140,17 @@ bool MissionExecutive::arm(hal::TimeNs now, const VehicleEstimate& est, const He
   return true;
 }
 
-std::string MissionExecutive::start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est,
-                                    const HealthInputs& health) {
-  if (armed()) return "preflight: the executive is flying already";
-  std::string bad = load(mission);
-  if (!bad.empty()) return bad;
-  return arm(now, est, health) ? std::string{} : std::string(refusal());
+hal::kit::Status MissionExecutive::start(const Mission& mission, hal::TimeNs now, const msg::VehicleEstimate& est,
+                                         const HealthInputs& health) {
+  using hal::kit::Errc;
+  using hal::kit::Error;
+  if (armed()) return Error{Errc::failed_precondition, "preflight: the executive is flying already"};
+  if (hal::kit::Status loaded = load(mission); !loaded) return loaded;
+  if (!arm(now, est, health)) return Error{Errc::failed_precondition, refusal()};
+  return {};
 }
 
-void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const msg::VehicleEstimate& est) {
   wp_index_ = i;
   reached_ = false;
   captured_ = false;
@@ -155,7 +159,7 @@ void MissionExecutive::go_to_waypoint(int i, hal::TimeNs now, const VehicleEstim
   set_phase(FlightPhase::ToWaypoint, now, est);
 }
 
-void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est) {
   reference_.brake();
   descending_ = false;
   slow_descent_ = false;
@@ -163,7 +167,7 @@ void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const Vehic
   set_phase(p, now, est);
 }
 
-void MissionExecutive::after_waypoint(hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::after_waypoint(hal::TimeNs now, const msg::VehicleEstimate& est) {
   const int n = static_cast<int>(mission_.waypoints.size());
   if (wp_index_ + 1 < n) {
     go_to_waypoint(wp_index_ + 1, now, est);
@@ -173,7 +177,7 @@ void MissionExecutive::after_waypoint(hal::TimeNs now, const VehicleEstimate& es
   // else: the mission ends holding at its last waypoint.
 }
 
-void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const VehicleEstimate& est) {
+void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const msg::VehicleEstimate& est) {
   const std::uint32_t fresh = d.reasons & ~warned_reasons_;
   if (fresh != 0) {
     warned_reasons_ |= d.reasons;
@@ -216,7 +220,7 @@ void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now
   }
 }
 
-bool MissionExecutive::touchdown(const VehicleEstimate& est, double height, double dt) {
+bool MissionExecutive::touchdown(const msg::VehicleEstimate& est, double height, double dt) {
   const bool pressing = reference_.current().position.z() < height - 0.1;
   if (height < cfg_.touchdown_height && std::abs(est.velocity.z()) < cfg_.touchdown_speed && pressing) {
     touchdown_timer_ += dt;
@@ -226,9 +230,9 @@ bool MissionExecutive::touchdown(const VehicleEstimate& est, double height, doub
   return touchdown_timer_ >= cfg_.touchdown_s;
 }
 
-AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, const HealthInputs& health,
+msg::AttitudeThrustSetpoint MissionExecutive::blind_step(const msg::VehicleEstimate& est, const HealthInputs& health,
                                                     hal::TimeNs now, double dt) {
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   sp.motors_on = true;
   const double hover = controller_.hover_thrust();
   const bool height_ok =
@@ -255,7 +259,7 @@ AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, 
     if (touchdown_timer_ >= cfg_.touchdown_s) {
       emit(EventKind::Touchdown, now, est, wp_index_);
       set_phase(FlightPhase::Disarmed, now, est);
-      sp = AttitudeThrustSetpoint{};
+      sp = msg::AttitudeThrustSetpoint{};
     }
     return sp;
   }
@@ -268,12 +272,12 @@ AttitudeThrustSetpoint MissionExecutive::blind_step(const VehicleEstimate& est, 
   if (hal::to_seconds(now - phase_since_) > duration) {
     emit(EventKind::Touchdown, now, est, wp_index_);
     set_phase(FlightPhase::Disarmed, now, est);
-    sp = AttitudeThrustSetpoint{};
+    sp = msg::AttitudeThrustSetpoint{};
   }
   return sp;
 }
 
-void MissionExecutive::pilot_step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health) {
+void MissionExecutive::pilot_step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health) {
   const bool flying_phase = phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed;
   if (flying_phase && phase_ != FlightPhase::PilotControl && !health.serial_enabled) {
     interrupted_ = phase_;
@@ -302,7 +306,7 @@ void MissionExecutive::pilot_step(hal::TimeNs now, const VehicleEstimate& est, c
   }
 }
 
-bool MissionExecutive::resume(hal::TimeNs now, const VehicleEstimate& est, const char** why) {
+bool MissionExecutive::resume(hal::TimeNs now, const msg::VehicleEstimate& est, const char** why) {
   auto refuse = [why](const char* reason) {
     if (why != nullptr) *why = reason;
     return false;
@@ -332,7 +336,7 @@ bool MissionExecutive::resume(hal::TimeNs now, const VehicleEstimate& est, const
   return true;
 }
 
-bool MissionExecutive::request_land(hal::TimeNs now, const VehicleEstimate& est) {
+bool MissionExecutive::request_land(hal::TimeNs now, const msg::VehicleEstimate& est) {
   switch (phase_) {
     case FlightPhase::Idle:
     case FlightPhase::Disarmed:
@@ -357,7 +361,7 @@ bool MissionExecutive::request_land(hal::TimeNs now, const VehicleEstimate& est)
   return true;
 }
 
-const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEstimate& est,
+const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::VehicleEstimate& est,
                                               const HealthInputs& health) {
   double dt = have_last_now_ ? hal::to_seconds(now - last_now_) : 0.005;
   if (dt <= 0) dt = 1e-4;
@@ -390,7 +394,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEsti
 
   if (!airborne_ && phase_ == FlightPhase::TakingOff && est.position.z() > cfg_.airborne_height) airborne_ = true;
 
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   bool controlled = false;
   switch (phase_) {
     case FlightPhase::Idle:
@@ -404,7 +408,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const VehicleEsti
         if (hal::to_seconds(now - phase_since_) > cfg_.motor_start_timeout_s) {
           emit(EventKind::Failsafe, now, est, wp_index_, FailsafeAction::Disarm, kMotorsDidNotStart);
           set_phase(FlightPhase::Disarmed, now, est);
-          sp = AttitudeThrustSetpoint{};
+          sp = msg::AttitudeThrustSetpoint{};
         }
         break;
       }

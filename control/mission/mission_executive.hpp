@@ -32,6 +32,7 @@
 #include "control/mission/mission.hpp"
 #include "control/position/position_controller.hpp"
 #include "control/position/reference_generator.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/spsc_ring.hpp"
 
 namespace control {
@@ -110,7 +111,7 @@ struct ExecutiveConfig {
 };
 
 struct ExecutiveOutput {
-  AttitudeThrustSetpoint setpoint;
+  msg::AttitudeThrustSetpoint setpoint;
   Reference reference;
   FlightPhase phase = FlightPhase::Idle;
   FailsafeDecision failsafe;  // this step's decision (unlatched)
@@ -124,30 +125,32 @@ class MissionExecutive {
  public:
   explicit MissionExecutive(const ExecutiveConfig& cfg = {});
 
-  // Preflight checks and arming. Empty string on success (phase becomes
-  // Arming); otherwise the reason, and the phase stays Idle. A bad mission is
-  // rejected here, naming the waypoint and field.
-  std::string start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
-  // start() in two halves. load(): validates and keeps the mission (empty
-  // string, or the reason naming the item and field). arm(): the preflight
-  // checks on the loaded mission, then Arming; false with refusal() saying
-  // why. Neither is possible while armed(); after a flight a new one may start.
-  std::string load(const Mission& mission);
-  bool arm(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  // Preflight checks and arming. On success the phase becomes Arming;
+  // otherwise the error says why (failed_precondition: a preflight check or
+  // flying already; invalid_argument: the mission, naming the waypoint and
+  // field) and the phase stays as it was.
+  hal::kit::Status start(const Mission& mission, hal::TimeNs now, const msg::VehicleEstimate& est,
+                         const HealthInputs& health);
+  // start() in two halves. load(): validates and keeps the mission
+  // (invalid_argument naming the item and field). arm(): the preflight checks
+  // on the loaded mission, then Arming; false with refusal() saying why.
+  // Neither is possible while armed(); after a flight a new one may start.
+  hal::kit::Status load(const Mission& mission);
+  bool arm(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
   std::string_view refusal() const { return refusal_.data(); }
   bool loaded() const { return loaded_; }
 
   // One control cycle.
-  const ExecutiveOutput& step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  const ExecutiveOutput& step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
 
   // After the pilot gave control back (serial switch on again): go on with
   // the mission from where the vehicle is. Refused (false, with the reason in
   // `why`) unless in PilotControl with the switch on.
-  bool resume(hal::TimeNs now, const VehicleEstimate& est, const char** why = nullptr);
+  bool resume(hal::TimeNs now, const msg::VehicleEstimate& est, const char** why = nullptr);
   // Land where the vehicle is (airborne), or disarm (armed on the floor).
   // In PilotControl the landing is what resume() then does. False when there
   // is nothing to land (idle, disarmed, already landing).
-  bool request_land(hal::TimeNs now, const VehicleEstimate& est);
+  bool request_land(hal::TimeNs now, const msg::VehicleEstimate& est);
   // True from start() until the motors are off again: the process must not
   // exit while this holds.
   bool armed() const { return phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed; }
@@ -165,17 +168,17 @@ class MissionExecutive {
   bool airborne() const { return airborne_; }
 
  private:
-  void set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
+  void set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est);
   bool refuse(const char* what, std::uint32_t reasons = 0);
-  void pilot_step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
-  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp = -1);
-  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
-  void go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est);
-  void begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
-  void after_waypoint(hal::TimeNs now, const VehicleEstimate& est);
-  void apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const VehicleEstimate& est);
-  bool touchdown(const VehicleEstimate& est, double height, double dt);
-  AttitudeThrustSetpoint blind_step(const VehicleEstimate& est, const HealthInputs& health, hal::TimeNs now, double dt);
+  void pilot_step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
+  void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp = -1);
+  void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
+  void go_to_waypoint(int i, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void begin_landing(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void after_waypoint(hal::TimeNs now, const msg::VehicleEstimate& est);
+  void apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const msg::VehicleEstimate& est);
+  bool touchdown(const msg::VehicleEstimate& est, double height, double dt);
+  msg::AttitudeThrustSetpoint blind_step(const msg::VehicleEstimate& est, const HealthInputs& health, hal::TimeNs now, double dt);
   Eigen::Vector3d waypoint_position(int i) const;
 
   ExecutiveConfig cfg_;

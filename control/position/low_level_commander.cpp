@@ -14,7 +14,7 @@ std::string_view to_string(MotorState s) {
   return "?";
 }
 
-LowLevelCommand LowLevelCommander::step(hal::TimeNs now, const AttitudeThrustSetpoint& setpoint, bool commanding,
+LowLevelCommand LowLevelCommander::step(hal::TimeNs now, const msg::AttitudeThrustSetpoint& setpoint, bool commanding,
                                         const AutopilotReport& ll) {
   using Kind = LowLevelCommand::Kind;
   LowLevelCommand out;

@@ -23,7 +23,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "control/position/vehicle_estimate.hpp"
+#include "hal/msg/setpoint.hpp"
 #include "hal/time.hpp"
 
 namespace control {
@@ -48,7 +48,7 @@ struct LowLevelCommand {
     Neutral,    // thrust minimum, sticks centred
   };
   Kind kind = Kind::None;
-  AttitudeThrustSetpoint setpoint;  // Kind::Setpoint only
+  msg::AttitudeThrustSetpoint setpoint;  // Kind::Setpoint only
 };
 
 struct LowLevelCommanderConfig {
@@ -70,7 +70,7 @@ class LowLevelCommander {
 
   // One control cycle. `commanding` is false while the executive lets the
   // pilot fly (ExecutiveOutput::commanding).
-  LowLevelCommand step(hal::TimeNs now, const AttitudeThrustSetpoint& setpoint, bool commanding,
+  LowLevelCommand step(hal::TimeNs now, const msg::AttitudeThrustSetpoint& setpoint, bool commanding,
                        const AutopilotReport& ll);
 
   MotorState state() const { return state_; }

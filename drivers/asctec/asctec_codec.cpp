@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "hal/kit/angles.hpp"
+
 namespace drivers::asctec {
 
 std::uint16_t crc_ccitt_update(std::uint16_t crc, std::uint8_t byte) noexcept {
@@ -52,12 +54,6 @@ std::int16_t clamp_round(double v, double lo, double hi) noexcept {
   return static_cast<std::int16_t>(std::lround(c));
 }
 
-double wrap_pi(double a) noexcept {
-  constexpr double kPi = 3.141592653589793;
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
-  return a;
-}
 }  // namespace
 
 std::size_t encode_poll(std::uint16_t mask, std::uint8_t* out) noexcept {
@@ -100,14 +96,27 @@ std::size_t encode_ctrl_input(const CtrlInput& c, std::uint8_t* out) noexcept {
   return 17;
 }
 
-CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& scale) noexcept {
+CtrlInput to_ctrl_input(const AttitudeCommand& c, const CommandScale& s) noexcept {
   CtrlInput out;
-  out.pitch = clamp_round(c.pitch_rad * scale.angle_units_per_rad, -2047, 2047);
-  out.roll = clamp_round(-c.roll_rad * scale.angle_units_per_rad, -2047, 2047);
-  out.yaw = clamp_round(c.yaw_rate_rad_s * scale.yaw_rate_units_per_rad_s, -2047, 2047);
-  out.thrust = clamp_round(c.thrust * 4095.0, 0, 4095);
-  out.ctrl = static_cast<std::int16_t>((c.enable_pitch ? 1 : 0) | (c.enable_roll ? 2 : 0) | (c.enable_yaw ? 4 : 0) |
-                                       (c.enable_thrust ? 8 : 0));
+  out.pitch = clamp_round(s.pitch_sign * c.pitch_rad * s.angle_units_per_rad, -kStickMax, kStickMax);
+  out.roll = clamp_round(s.roll_sign * c.roll_rad * s.angle_units_per_rad, -kStickMax, kStickMax);
+  out.yaw = clamp_round(s.yaw_rate_sign * c.yaw_rate_rad_s * s.yaw_rate_units_per_rad_s, -kStickMax, kStickMax);
+  out.thrust = clamp_round(c.thrust * s.thrust_units_at_full, 0, kThrustMax);
+  out.ctrl = static_cast<std::int16_t>((c.enable_pitch ? kCtrlPitch : 0) | (c.enable_roll ? kCtrlRoll : 0) |
+                                       (c.enable_yaw ? kCtrlYaw : 0) | (c.enable_thrust ? kCtrlThrust : 0));
+  return out;
+}
+
+AttitudeCommand from_ctrl_input(const CtrlInput& c, const CommandScale& s) noexcept {
+  AttitudeCommand out;
+  out.pitch_rad = s.pitch_sign * c.pitch / s.angle_units_per_rad;
+  out.roll_rad = s.roll_sign * c.roll / s.angle_units_per_rad;
+  out.yaw_rate_rad_s = s.yaw_rate_sign * c.yaw / s.yaw_rate_units_per_rad_s;
+  out.thrust = static_cast<double>(c.thrust) / s.thrust_units_at_full;
+  out.enable_pitch = (c.ctrl & kCtrlPitch) != 0;
+  out.enable_roll = (c.ctrl & kCtrlRoll) != 0;
+  out.enable_yaw = (c.ctrl & kCtrlYaw) != 0;
+  out.enable_thrust = (c.ctrl & kCtrlThrust) != 0;
   return out;
 }
 
@@ -262,8 +271,8 @@ AsctecEvent AsctecDecoder::step(std::uint8_t b) noexcept {
 
 // --- payloads --------------------------------------------------------------------
 
-bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, BatterySample& battery,
-                     FlightStateSample& state) noexcept {
+bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::BatteryVoltageSample& battery,
+                     msg::FlightStateSample& state) noexcept {
   if (n < kLlStatusSize) return false;
   battery.t_ns = t;
   battery.voltage_v = i16(p + 0) * 0.001;
@@ -280,8 +289,8 @@ bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Batter
   return true;
 }
 
-bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, AttitudeSample& attitude, ImuSample& imu,
-                        HeightSample& height) noexcept {
+bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::AttitudeSample& attitude, msg::ImuSample& imu,
+                        msg::HeightSample& height) noexcept {
   if (n < kImuCalcDataSize) return false;
   const double nick = i32(p + 0) * kAngleUnitRad;
   const double roll = i32(p + 4) * kAngleUnitRad;
@@ -289,7 +298,7 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Att
   attitude.t_ns = t;
   attitude.roll_rad = -roll;
   attitude.pitch_rad = nick;
-  attitude.yaw_rad = wrap_pi(-heading);
+  attitude.yaw_rad = hal::kit::wrap_angle(-heading);
   imu.t_ns = t;
   // angvel nick, roll, yaw at +12, +16, +20.
   imu.gyro_rad_s = {-(i32(p + 16) * kAngVelUnitRad), i32(p + 12) * kAngVelUnitRad, -(i32(p + 20) * kAngVelUnitRad)};
@@ -301,7 +310,7 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Att
   return true;
 }
 
-bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuRawSample& raw) noexcept {
+bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ImuRawSample& raw) noexcept {
   if (n < kImuRawDataSize) return false;
   raw.t_ns = t;
   raw.pressure = i32(p);
@@ -316,7 +325,7 @@ bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuR
 }
 
 bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uint16_t serial_switch_threshold,
-                   RcSample& rc) noexcept {
+                   msg::RcSample& rc) noexcept {
   if (n < kRcDataSize) return false;
   rc.t_ns = t;
   for (std::size_t i = 0; i < 8; ++i) {
@@ -328,7 +337,7 @@ bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uin
   return true;
 }
 
-bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ControlOutputSample& out) noexcept {
+bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ControlOutputSample& out) noexcept {
   if (n < kCtrlOutSize) return false;
   out.t_ns = t;
   out.nick = i32(p);

@@ -54,6 +54,10 @@ void AsctecLink::stop() noexcept {
 }
 
 bool AsctecLink::send_command(const AttitudeCommand& c) noexcept {
+  return send_ctrl_input(to_ctrl_input(c, config_.scale));
+}
+
+bool AsctecLink::send_ctrl_input(const CtrlInput& c) noexcept {
   if (commands_.try_push(c)) return true;
   count(AsctecFault::kCommandDropped);
   return false;
@@ -145,14 +149,14 @@ bool AsctecLink::send_due(hal::TimeNs now) noexcept {
   }
   // Commands: the newest one goes out as soon as the previous is settled.
   if (!ack_pending_) {
-    AttitudeCommand c;
+    CtrlInput c;
     bool have = false;
     while (commands_.try_pop(c)) have = true;
     if (have) {
       if (rc_seen_.load(std::memory_order_relaxed) && !serial_enabled_.load(std::memory_order_relaxed)) {
         count(AsctecFault::kCommandsRefused);  // sent anyway: the switch may be flipped any moment
       }
-      if (!write(tx_.data(), encode_ctrl_input(to_ctrl_input(c, config_.scale), tx_.data()))) return false;
+      if (!write(tx_.data(), encode_ctrl_input(c, tx_.data()))) return false;
       commands_sent_.fetch_add(1, std::memory_order_relaxed);
       ack_pending_ = true;
       ack_deadline_ = now + config_.ack_timeout;
@@ -232,8 +236,8 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
   const std::size_t n = f.length;
   switch (f.descriptor) {
     case kDescLlStatus: {
-      BatterySample b;
-      FlightStateSample s;
+      msg::BatteryVoltageSample b;
+      msg::FlightStateSample s;
       if (!parse_ll_status(p, n, t, b, s)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -243,9 +247,9 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescImuCalcData: {
-      AttitudeSample a;
-      ImuSample i;
-      HeightSample h;
+      msg::AttitudeSample a;
+      msg::ImuSample i;
+      msg::HeightSample h;
       if (!parse_imu_calcdata(p, n, t, a, i, h)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -256,7 +260,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescImuRawData: {
-      ImuRawSample raw;
+      msg::ImuRawSample raw;
       if (!parse_imu_rawdata(p, n, t, raw)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -265,7 +269,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescRcData: {
-      RcSample rc;
+      msg::RcSample rc;
       if (!parse_rc_data(p, n, t, config_.serial_switch_threshold, rc)) {
         count(AsctecFault::kBadPayload);
         return;
@@ -279,7 +283,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       return;
     }
     case kDescCtrlOut: {
-      ControlOutputSample c;
+      msg::ControlOutputSample c;
       if (!parse_ctrl_out(p, n, t, c)) {
         count(AsctecFault::kBadPayload);
         return;

@@ -20,10 +20,10 @@
 #include <string>
 
 #include "drivers/asctec/asctec_codec.hpp"
-#include "drivers/asctec/asctec_samples.hpp"
 #include "drivers/driver_status.hpp"
 #include "drivers/driver_thread.hpp"
 #include "hal/clock.hpp"
+#include "hal/msg/autopilot.hpp"
 #include "hal/serial_port.hpp"
 #include "hal/spsc_ring.hpp"
 
@@ -45,14 +45,14 @@ struct AsctecLinkConfig {
 
 // Where the samples go; any may be null (not wanted).
 struct AsctecSinks {
-  hal::SpscRing<AttitudeSample>* attitude = nullptr;
-  hal::SpscRing<ImuSample>* imu = nullptr;
-  hal::SpscRing<HeightSample>* height = nullptr;
-  hal::SpscRing<BatterySample>* battery = nullptr;
-  hal::SpscRing<RcSample>* rc = nullptr;
-  hal::SpscRing<FlightStateSample>* flight_state = nullptr;
-  hal::SpscRing<ControlOutputSample>* ctrl_out = nullptr;
-  hal::SpscRing<ImuRawSample>* imu_raw = nullptr;
+  hal::SpscRing<msg::AttitudeSample>* attitude = nullptr;
+  hal::SpscRing<msg::ImuSample>* imu = nullptr;
+  hal::SpscRing<msg::HeightSample>* height = nullptr;
+  hal::SpscRing<msg::BatteryVoltageSample>* battery = nullptr;
+  hal::SpscRing<msg::RcSample>* rc = nullptr;
+  hal::SpscRing<msg::FlightStateSample>* flight_state = nullptr;
+  hal::SpscRing<msg::ControlOutputSample>* ctrl_out = nullptr;
+  hal::SpscRing<msg::ImuRawSample>* imu_raw = nullptr;
 };
 
 enum class AsctecLinkState : std::uint8_t { kStopped, kOpening, kAlive, kDead };
@@ -115,6 +115,9 @@ class AsctecLink {
   // From the control loop (one producer thread): queues a command, sent on the
   // link's next cycle. Wait-free; false if the queue is full.
   bool send_command(const AttitudeCommand& c) noexcept;
+  // The same in device units, as they go on the wire (the motor start/stop
+  // sticks are wire positions, whatever the scaling's signs).
+  bool send_ctrl_input(const CtrlInput& c) noexcept;
   // From any thread: motors off. ">*>me" goes out at once and on the next
   // two poll cycles (it has no acknowledgement; LL_STATUS shows motors off).
   void emergency_stop() noexcept { estop_.store(true, std::memory_order_release); }
@@ -142,7 +145,7 @@ class AsctecLink {
   const AsctecLinkConfig config_;
   const AsctecSinks sinks_;
   AsctecDecoder decoder_;
-  hal::SpscRing<AttitudeCommand> commands_{8};
+  hal::SpscRing<CtrlInput> commands_{8};
   hal::TimeNs byte_time_ns_ = 0;  // one byte (10 bits) at the baud rate
   hal::TimeNs poll_period_ = 0;
 

@@ -19,10 +19,10 @@
 
 #include "drivers/driver_status.hpp"
 #include "drivers/driver_thread.hpp"
-#include "drivers/urg/laser_scan.hpp"
 #include "drivers/urg/scan_clock.hpp"
 #include "drivers/urg/scip_codec.hpp"
 #include "hal/clock.hpp"
+#include "hal/msg/laser_scan.hpp"
 #include "hal/serial_port.hpp"
 #include "hal/spsc_ring.hpp"
 
@@ -52,9 +52,10 @@ struct UrgDriverConfig {
   UrgModel model;
   std::uint16_t first_step = 44;  // the scan requested with MD
   std::uint16_t last_step = 725;
-  // The two mirror-deflected beam sectors (device steps; from the vehicle's configuration).
-  StepRange mirror_a{44, 80};
-  StepRange mirror_b{689, 725};
+  // The two mirror-deflected beam sectors (device steps): empty until set
+  // from the vehicle description (firmware::urg_config).
+  StepRange mirror_a{1, 0};
+  StepRange mirror_b{1, 0};
   hal::TimeNs reply_timeout = 300 * hal::kNsPerMs;  // a command's reply
   hal::TimeNs scan_timeout = 400 * hal::kNsPerMs;   // no scan for this long: stalled
   hal::TimeNs reopen_period = 100 * hal::kNsPerMs;  // between attempts to open the port
@@ -104,7 +105,7 @@ class UrgDriver {
 
   // port, clock and out must outlive the driver. clock should be the real
   // monotonic clock when port is a real tty (the port's timeouts are real time).
-  UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config, hal::SpscRing<LaserScan>& out);
+  UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config, hal::SpscRing<msg::LaserScan>& out);
   ~UrgDriver();
   UrgDriver(const UrgDriver&) = delete;
   UrgDriver& operator=(const UrgDriver&) = delete;
@@ -141,13 +142,13 @@ class UrgDriver {
   hal::SerialPort& port_;
   hal::Clock& clock_;
   const UrgDriverConfig config_;
-  hal::SpscRing<LaserScan>& out_;
+  hal::SpscRing<msg::LaserScan>& out_;
   ScipDecoder decoder_;
   ScanClock scan_clock_;
-  LaserScan scratch_;
+  msg::LaserScan scratch_;
   std::array<char, 32> md_command_{};
   std::size_t md_len_ = 0;
-  std::array<std::uint32_t, kMaxScanSteps> values_{};
+  std::array<std::uint32_t, msg::kMaxScanSteps> values_{};
   // A whole scan reply (2.1 kB for 682 steps) fits one read, so its arrival
   // time is when its last byte came, not when a small buffer got to it.
   std::array<std::uint8_t, 4096> rx_{};

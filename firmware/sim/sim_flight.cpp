@@ -5,6 +5,8 @@
 #include <memory>
 
 #include "estimation/loop/estimation_loop.hpp"
+#include "firmware/attitude_command.hpp"
+#include "firmware/sim/sim_description.hpp"
 #include "hal/rate_executive.hpp"
 #include "hal/triple_buffer.hpp"
 #include "hal/virtual_clock.hpp"
@@ -24,6 +26,11 @@ const char* to_string(Estimator e) {
 
 SimFlightConfig default_config() {
   SimFlightConfig c;
+  const firmware::VehicleDescription& v = firmware::builtin_vehicle();
+  c.command_scale = v.autopilot.scale;
+  apply_battery(v, c.vehicle.battery);
+  c.executive.failsafe.battery_low_v = v.battery.low_v;
+  c.executive.failsafe.battery_critical_v = v.battery.critical_v;
   c.executive.failsafe.fence.min = c.vehicle.hold.min;
   c.executive.failsafe.fence.max = c.vehicle.hold.max;
   return c;
@@ -61,7 +68,7 @@ std::vector<Eigen::Vector3d> planned_path(const control::Mission& mission, const
 // rings, the latest-value buffer the controller reads.
 struct FusionWorld {
   SensorRings rings;
-  hal::TripleBuffer<control::VehicleEstimate> control{control::VehicleEstimate{}};
+  hal::TripleBuffer<msg::VehicleEstimate> control{msg::VehicleEstimate{}};
   hal::TripleBuffer<ef::FusedEstimate> telemetry{ef::FusedEstimate{}};
   SimulatedSensors sensors;
   el::EstimationLoop loop;
@@ -116,7 +123,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   vehicle.advance_to(t0);
   clock.advance_to(t0);
 
-  control::VehicleEstimate est;
+  msg::VehicleEstimate est;
   control::HealthInputs health;
   Eigen::Vector3d estimate_offset = Eigen::Vector3d::Zero();
   std::vector<bool> jump_done(cfg.faults.size(), false);  // a one-off fault (jump, drain, resume) done
@@ -144,7 +151,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
       world->sensors.set_laser_unplugged(active(cfg, Fault::Kind::LaserUnplugged, t_s));
       world->sensors.set_tracker_lost(active(cfg, Fault::Kind::TrackerLost, t_s));
       world->run_until(vehicle, now);
-      const control::VehicleEstimate& e = world->control.read();
+      const msg::VehicleEstimate& e = world->control.read();
       const Eigen::Vector3d delta = jumped ? est.reset_delta : Eigen::Vector3d::Zero();
       est = e;
       est.position += estimate_offset;
@@ -200,8 +207,8 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
 
   make_estimate(t0);
   result.start_ns = t0;
-  result.start_error = exec.start(mission, t0, est, health);
-  if (!result.start_error.empty()) return result;
+  result.start = exec.start(mission, t0, est, health);
+  if (!result.start.ok()) return result;
 
   result.waypoint_error_max.assign(mission.waypoints.size(), -1.0);
   const std::size_t expected_samples =
@@ -229,8 +236,9 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     const control::AutopilotReport ll{link, vehicle.serial_enabled(), vehicle.truth().motors_on};
     const control::LowLevelCommand cmd = commander.step(now, out.setpoint, out.commanding, ll);
     if (link && cmd.kind != control::LowLevelCommand::Kind::None) {
-      const control::CtrlInputValues w = control::to_ctrl_input(cmd);
-      vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+      // On the wire as the link would send it, read back as the LL reads it.
+      const drivers::asctec::CtrlInput w = firmware::ctrl_input(cmd, cfg.command_scale);
+      vehicle.command(simulated_arm7_reads(w, cfg.command_scale), now);
     }
     const hal::sim::TruthState& truth = vehicle.truth();
     std::uint8_t sources = 0;

@@ -25,10 +25,11 @@
 #include <Eigen/Core>
 
 #include "control/mission/mission_executive.hpp"
-#include "control/position/asctec_command.hpp"
+#include "drivers/asctec/asctec_codec.hpp"
 #include "control/position/low_level_commander.hpp"
 #include "estimation/fusion/fusion_types.hpp"
 #include "firmware/sim/sim_sensors.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 
 namespace firmware::sim {
@@ -61,6 +62,9 @@ struct SimFlightConfig {
   control::LowLevelCommanderConfig commander;
   double resume_delay_s = 1.0;  // PilotTakeover: the operator resumes this long after the switch is back
   hal::sim::SimVehicleConfig vehicle;
+  // How the setpoint goes on the wire and how the simulated ARM7 reads it
+  // back: the vehicle description's CTRL_INPUT scaling (default_config()).
+  drivers::asctec::CommandScale command_scale;
   std::uint64_t seed = 1;
   double rate_hz = 200;
   double max_duration_s = 400;
@@ -69,7 +73,8 @@ struct SimFlightConfig {
   int record_every = 10;  // one sample every n control cycles
 };
 
-// Sets the failsafe geofence to the simulated hold.
+// The built-in vehicle description's command scaling, battery and failsafe
+// voltages; the failsafe geofence set to the simulated hold.
 SimFlightConfig default_config();
 
 struct FlightSample {
@@ -94,7 +99,7 @@ inline constexpr std::uint8_t source_bit(estimation::fusion::Source s) {
 }
 
 struct FlightResult {
-  std::string start_error;  // non-empty: refused before take-off (nothing flew)
+  hal::kit::Status start;  // an error: refused before take-off (nothing flew)
   control::FlightPhase final_phase = control::FlightPhase::Idle;
   hal::TimeNs start_ns = 0;  // the mission's start on the virtual clock (events are stamped on it)
   double duration_s = 0;

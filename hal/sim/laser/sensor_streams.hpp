@@ -59,6 +59,9 @@ struct SensorStreamsSpec {
   std::uint64_t seed = 1;
   double scan_phase_s = 0.023;  // first scan this long after the first frame (the scanner is not synchronised)
   HoldSpec hold;                // hold.seed is overwritten by `seed`
+  // The scanner to simulate (the vehicle description's:
+  // firmware::sim::simulated_urg); required when scans is on. Its noise is `scanner`.
+  ScannerModel urg{};
   ScannerNoise scanner;
   TrackerSpec tracker_spec;
   BaroSpec baro_spec;
@@ -83,6 +86,6 @@ std::vector<replay::BaroSample> render_baro(const std::vector<replay::PoseSample
 // Adds the streams to `d` (its ground truth and, for the span, its frames:
 // from the first to the last frame; without frames the ground truth's span).
 // Sets d.laser (present) when scans are on.
-replay::Result<SensorStreamsReport> add_sensor_streams(replay::Dataset& d, const SensorStreamsSpec& spec);
+kit::Result<SensorStreamsReport> add_sensor_streams(replay::Dataset& d, const SensorStreamsSpec& spec);
 
 }  // namespace hal::sim::laser

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hal/kit/angles.hpp"
+
 namespace hal::sim {
 
 namespace {
@@ -14,13 +16,6 @@ Eigen::Vector3d body_z(double roll, double pitch, double yaw) {
   const double sy = std::sin(yaw), cy = std::cos(yaw);
   const Eigen::Vector3d z_yaw_frame(sp * cr, -sr, cp * cr);
   return {cy * z_yaw_frame.x() - sy * z_yaw_frame.y(), sy * z_yaw_frame.x() + cy * z_yaw_frame.y(), z_yaw_frame.z()};
-}
-
-double wrap(double a) {
-  constexpr double kPi = 3.14159265358979323846;
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a <= 0) a += 2 * kPi;
-  return a - kPi;
 }
 }  // namespace
 
@@ -52,27 +47,7 @@ void SimulatedVehicle::place_on_floor(double x, double y, double yaw) {
   s_.on_ground = true;
 }
 
-double SimulatedVehicle::gaussian() {
-  if (have_spare_) {
-    have_spare_ = false;
-    return spare_;
-  }
-  auto next = [this]() {
-    std::uint64_t z = (rng_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (static_cast<double>(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);  // (0, 1)
-  };
-  const double u1 = next(), u2 = next();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  constexpr double kTwoPi = 6.28318530717958647692;
-  spare_ = r * std::sin(kTwoPi * u2);
-  have_spare_ = true;
-  return r * std::cos(kTwoPi * u2);
-}
-
-void SimulatedVehicle::command(const CtrlInput& c, TimeNs t) {
+void SimulatedVehicle::command(const AttitudeTargets& c, TimeNs t) {
   if (!serial_enabled_) return;  // the ARM7 obeys the RC only
   cmd_ = c;
   last_cmd_t_ = t;
@@ -84,7 +59,7 @@ void SimulatedVehicle::set_serial_enabled(bool on, TimeNs t) {
   serial_enabled_ = on;
   // Switched back: the link's silence while the pilot flew is no timeout.
   if (on) last_cmd_t_ = t;
-  cmd_ = CtrlInput{};
+  cmd_ = AttitudeTargets{};
   motor_stick_held_s_ = 0;
 }
 
@@ -161,13 +136,14 @@ void SimulatedVehicle::substep(double dt) {
     const double a = 4.0 * (0.0 - s_.velocity.z());
     thrust_target = s_.motors_on ? std::clamp(af.mass * (kG + a), 0.0, thrust_max) : 0;
   } else {
-    roll_target = ap.roll_sign * cmd_.roll / ap.angle_units_per_rad;
-    pitch_target = ap.pitch_sign * cmd_.pitch / ap.angle_units_per_rad;
-    yaw_rate_target = ap.yaw_sign * cmd_.yaw / ap.yaw_units_per_rad_s;
+    roll_target = cmd_.roll;
+    pitch_target = cmd_.pitch;
+    yaw_rate_target = cmd_.yaw_rate;
     // Motor start and stop: the sticks, held, with neutral between two toggles.
-    const bool sticks = (cmd_.ctrl & 0x0C) == 0x0C && cmd_.thrust <= ap.motor_stick_thrust;
-    const bool toggle = sticks && (s_.motors_on ? cmd_.yaw >= ap.motor_stick_yaw : cmd_.yaw <= -ap.motor_stick_yaw);
-    if (std::abs(cmd_.yaw) < ap.motor_stick_yaw / 2) stick_was_neutral_ = true;
+    const bool sticks = cmd_.thrust_enabled && cmd_.yaw_enabled && cmd_.thrust <= ap.motor_stick_thrust;
+    const bool toggle =
+        sticks && (s_.motors_on ? cmd_.yaw_stick >= ap.motor_stick_yaw : cmd_.yaw_stick <= -ap.motor_stick_yaw);
+    if (std::abs(cmd_.yaw_stick) < ap.motor_stick_yaw / 2) stick_was_neutral_ = true;
     if (toggle && stick_was_neutral_) {
       motor_stick_held_s_ += dt;
       if (motor_stick_held_s_ >= ap.motor_stick_s) {
@@ -178,9 +154,8 @@ void SimulatedVehicle::substep(double dt) {
     } else {
       motor_stick_held_s_ = 0;
     }
-    const double frac = std::clamp(static_cast<double>(cmd_.thrust), 0.0, 4095.0) / 4095.0;
-    const bool thrust_enabled = (cmd_.ctrl & 0x08) != 0;
-    thrust_target = s_.motors_on ? std::max(thrust_enabled ? frac : 0.0, ap.idle_thrust_fraction) * thrust_max : 0;
+    const double frac = std::clamp(cmd_.thrust, 0.0, 1.0);
+    thrust_target = s_.motors_on ? std::max(cmd_.thrust_enabled ? frac : 0.0, ap.idle_thrust_fraction) * thrust_max : 0;
   }
   s_.thrust += (thrust_target - s_.thrust) * std::min(1.0, dt / af.motor_tau);
 
@@ -220,7 +195,7 @@ void SimulatedVehicle::substep(double dt) {
     const Eigen::Vector3d a = f / af.mass;
     s_.velocity += a * dt;
     s_.position += s_.velocity * dt;
-    s_.yaw = wrap(s_.yaw + s_.yaw_rate * dt);
+    s_.yaw = kit::wrap_angle(s_.yaw + s_.yaw_rate * dt);
   }
 
   // --- the hold ---
@@ -294,7 +269,7 @@ Measurement SimulatedVehicle::measure() {
   }
   m.roll = s_.roll + d.attitude_sigma * gaussian();
   m.pitch = s_.pitch + d.attitude_sigma * gaussian();
-  m.yaw = wrap(s_.yaw + d.attitude_sigma * gaussian());
+  m.yaw = kit::wrap_angle(s_.yaw + d.attitude_sigma * gaussian());
   m.height = std::max(0.0, s_.position.z() - cfg_.hold.min.z() + d.height_sigma * gaussian());
   m.battery_voltage = v_loaded_;
   return m;

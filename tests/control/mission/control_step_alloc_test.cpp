@@ -7,8 +7,8 @@
 #include <catch2/catch.hpp>
 
 #include "control/mission/mission_executive.hpp"
-#include "control/position/asctec_command.hpp"
 #include "control/position/low_level_commander.hpp"
+#include "tests/support/sim_arm7.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 #include "tests/support/allocation_counter.hpp"
 
@@ -28,7 +28,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   const hal::TimeNs period = hal::period_from_hz(200);
   hal::TimeNs now = hal::kNsPerS;
   vehicle.advance_to(now);
-  control::VehicleEstimate est;
+  msg::VehicleEstimate est;
   control::HealthInputs health;
   auto sense = [&](hal::TimeNs t, bool base_alive) {
     const hal::sim::Measurement m = vehicle.measure();
@@ -47,7 +47,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     health.motors_running = vehicle.truth().motors_on;
   };
   sense(now, true);
-  REQUIRE(exec.start(mission, now, est, health).empty());  // may allocate (copies the mission)
+  REQUIRE(exec.start(mission, now, est, health).ok());  // may allocate (copies the mission)
 
   const test_support::AllocationCounter allocations;
   int captures = 0;
@@ -59,12 +59,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     // The base station goes quiet after 14 s: warn, hold, and finally land here.
     sense(now, hal::to_seconds(now) < 15.0);
     const control::ExecutiveOutput& out = exec.step(now, est, health);
-    const control::AutopilotReport ll{true, vehicle.serial_enabled(), vehicle.truth().motors_on};
-    const control::LowLevelCommand cmd = commander.step(now, out.setpoint, out.commanding, ll);
-    if (cmd.kind != control::LowLevelCommand::Kind::None) {
-      const control::CtrlInputValues w = control::to_ctrl_input(cmd);
-      vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
-    }
+    test_support::command_vehicle(commander, vehicle, now, out.setpoint, out.commanding);
     while (exec.pop_event(e)) {
       captures += e.kind == control::EventKind::CaptureRequest;
       saw_failsafe |= e.kind == control::EventKind::Failsafe;

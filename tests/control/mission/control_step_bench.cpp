@@ -3,9 +3,11 @@
 // between waypoints, and, for scale, one 5 ms step of the simulated vehicle.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+
 #include "control/mission/mission_executive.hpp"
-#include "control/position/asctec_command.hpp"
 #include "control/position/low_level_commander.hpp"
+#include "tests/support/sim_arm7.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 
 namespace {
@@ -14,7 +16,7 @@ struct Flight {
   hal::sim::SimulatedVehicle vehicle{hal::sim::SimVehicleConfig{}, 3};
   control::MissionExecutive exec{control::ExecutiveConfig{}};
   control::LowLevelCommander commander;
-  control::VehicleEstimate est;
+  msg::VehicleEstimate est;
   control::HealthInputs health;
   hal::TimeNs now = hal::kNsPerS;
   const hal::TimeNs period = hal::period_from_hz(200);
@@ -27,7 +29,7 @@ struct Flight {
     for (int i = 0; i < 100; ++i) m.waypoints.push_back({i % 2 ? 16.0 : 4.0, 7, 3, 0, 0, i % 4 == 0});
     vehicle.advance_to(now);
     sense();
-    exec.start(m, now, est, health);
+    if (!exec.start(m, now, est, health).ok()) std::abort();  // the bench must fly
     for (int i = 0; i < 200 * 10; ++i) cycle();  // airborne, on the way
   }
   void sense() {
@@ -48,11 +50,7 @@ struct Flight {
   const control::ExecutiveOutput& control_step() { return exec.step(now, est, health); }
   // The motor sequences and the CTRL_INPUT, as the image sends them.
   void command(const control::ExecutiveOutput& out) {
-    const control::AutopilotReport ll{true, vehicle.serial_enabled(), vehicle.truth().motors_on};
-    const control::LowLevelCommand c = commander.step(now, out.setpoint, out.commanding, ll);
-    if (c.kind == control::LowLevelCommand::Kind::None) return;
-    const auto w = control::to_ctrl_input(c);
-    vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    test_support::command_vehicle(commander, vehicle, now, out.setpoint, out.commanding);
   }
   void cycle() {
     now += period;

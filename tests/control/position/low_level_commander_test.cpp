@@ -1,7 +1,6 @@
 // The motor start/stop sequences the ARM7 expects, and the pilot's switch.
 #include <catch2/catch.hpp>
 
-#include "control/position/asctec_command.hpp"
 #include "control/position/low_level_commander.hpp"
 
 using namespace control;
@@ -10,8 +9,8 @@ using Kind = LowLevelCommand::Kind;
 namespace {
 constexpr hal::TimeNs kPeriod = 5 * hal::kNsPerMs;
 
-AttitudeThrustSetpoint flying(double thrust = 0.5) {
-  AttitudeThrustSetpoint sp;
+msg::AttitudeThrustSetpoint flying(double thrust = 0.5) {
+  msg::AttitudeThrustSetpoint sp;
   sp.motors_on = true;
   sp.thrust = thrust;
   sp.roll = 0.1;
@@ -22,7 +21,7 @@ struct Bench {
   LowLevelCommander cmd;
   AutopilotReport ll{true, true, false};
   hal::TimeNs now = 0;
-  LowLevelCommand step(const AttitudeThrustSetpoint& sp, bool commanding = true) {
+  LowLevelCommand step(const msg::AttitudeThrustSetpoint& sp, bool commanding = true) {
     now += kPeriod;
     return cmd.step(now, sp, commanding, ll);
   }
@@ -31,7 +30,7 @@ struct Bench {
 
 TEST_CASE("commander: motors off and nothing wanted sends nothing") {
   Bench b;
-  CHECK(b.step(AttitudeThrustSetpoint{}).kind == Kind::None);
+  CHECK(b.step(msg::AttitudeThrustSetpoint{}).kind == Kind::None);
   CHECK(b.cmd.state() == MotorState::Off);
 }
 
@@ -52,32 +51,15 @@ TEST_CASE("commander: a start holds the start stick until the ARM7 reports its m
   CHECK(b.cmd.counters().starts == 1);
 }
 
-TEST_CASE("commander: the stick commands are full yaw at zero thrust on the wire, neutral between") {
-  LowLevelCommand c;
-  c.kind = Kind::StartStick;
-  const CtrlInputValues start = to_ctrl_input(c);
-  CHECK(start.yaw == -2047);
-  CHECK(start.thrust == 0);
-  CHECK(start.roll == 0);
-  CHECK(start.pitch == 0);
-  CHECK(start.ctrl == 0x0F);
-  c.kind = Kind::StopStick;
-  CHECK(to_ctrl_input(c).yaw == 2047);
-  CHECK(to_ctrl_input(c).thrust == 0);
-  c.kind = Kind::Neutral;
-  CHECK(to_ctrl_input(c).yaw == 0);
-  CHECK(to_ctrl_input(c).thrust == 0);
-}
-
 TEST_CASE("commander: motors off wanted while running sends the stop stick until the ARM7 reports them off") {
   Bench b;
   b.ll.motors_running = true;
   CHECK(b.step(flying()).kind == Kind::Setpoint);  // already running: straight to the setpoint
-  for (int i = 0; i < 30; ++i) REQUIRE(b.step(AttitudeThrustSetpoint{}).kind == Kind::StopStick);
+  for (int i = 0; i < 30; ++i) REQUIRE(b.step(msg::AttitudeThrustSetpoint{}).kind == Kind::StopStick);
   b.ll.motors_running = false;
   int neutral = 0;
   LowLevelCommand c;
-  while ((c = b.step(AttitudeThrustSetpoint{})).kind == Kind::Neutral) ++neutral;
+  while ((c = b.step(msg::AttitudeThrustSetpoint{})).kind == Kind::Neutral) ++neutral;
   CHECK(neutral >= 39);
   CHECK(neutral <= 41);  // 0.2 s at 5 ms, whichever way the last cycle rounds
   CHECK(c.kind == Kind::None);
@@ -95,7 +77,7 @@ TEST_CASE("commander: a start never confirmed gives up after start_timeout_s and
   CHECK(b.cmd.counters().start_failures == 1);
   for (int i = 0; i < 10; ++i) CHECK(b.step(flying()).kind == Kind::None);
   // Once the setpoint stops asking, a new start may begin.
-  CHECK(b.step(AttitudeThrustSetpoint{}).kind == Kind::None);
+  CHECK(b.step(msg::AttitudeThrustSetpoint{}).kind == Kind::None);
   CHECK(b.step(flying()).kind == Kind::StartStick);
 }
 

@@ -129,8 +129,9 @@ TEST_CASE("CTRL_INPUT is encoded with its wrapping checksum") {
   CHECK(static_cast<std::uint16_t>(c.checksum()) == ((2047 * 3 + 4095 + 15 + 0xAAAA) & 0xFFFF));
 }
 
-TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
-  const CommandScale scale;  // 2293.578 units/rad, 460.37235 units/(rad/s)
+TEST_CASE("SI commands map to device units with the scale's signs, clamped, and back") {
+  // The CCNY framework's numbers (firmware/vehicles/pelican.yaml has the same).
+  const CommandScale scale{2293.578, 460.37235, 4095.0, -1.0, 1.0, 1.0};
   AttitudeCommand c;
   c.pitch_rad = 0.25;       // nose down: same sign on the wire
   c.roll_rad = 0.25;        // right side down: opposite sign on the wire
@@ -142,6 +143,13 @@ TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
   CHECK(a.yaw == 460);
   CHECK(a.thrust == 2048);  // 2047.5 rounds up
   CHECK(a.ctrl == 0x0F);
+  const AttitudeCommand back = from_ctrl_input(a, scale);
+  CHECK(back.pitch_rad == Approx(0.25).margin(0.5 / 2293.578));
+  CHECK(back.roll_rad == Approx(0.25).margin(0.5 / 2293.578));
+  CHECK(back.yaw_rate_rad_s == Approx(1.0).margin(0.5 / 460.37235));
+  CHECK(back.thrust == Approx(0.5).margin(0.5 / 4095));
+  CHECK(back.enable_pitch);
+  CHECK(back.enable_thrust);
   c.pitch_rad = -5.0;
   c.roll_rad = std::nan("");
   c.thrust = 3.0;
@@ -153,6 +161,17 @@ TEST_CASE("SI commands map to device units with the LL's axis signs, clamped") {
   CHECK(b.ctrl == 0x0B);
   c.thrust = -1.0;
   CHECK(to_ctrl_input(c, scale).thrust == 0);
+  CHECK_FALSE(from_ctrl_input(b, scale).enable_yaw);
+}
+
+TEST_CASE("full stick is about 51 degrees of roll and pitch and 255 degrees/s of yaw rate at the CCNY scale") {
+  const CommandScale scale{2293.578, 460.37235, 4095.0, -1.0, 1.0, 1.0};
+  CtrlInput full;
+  full.pitch = kStickMax;
+  full.yaw = kStickMax;
+  const AttitudeCommand c = from_ctrl_input(full, scale);
+  CHECK(c.pitch_rad * 180 / 3.14159265358979 == Approx(51.14).margin(0.01));
+  CHECK(c.yaw_rate_rad_s * 180 / 3.14159265358979 == Approx(254.8).margin(0.1));
 }
 
 TEST_CASE("an LL_STATUS frame decodes to battery and flight state") {
@@ -162,8 +181,8 @@ TEST_CASE("an LL_STATUS frame decodes to battery and flight state") {
   const AsctecFrame& f = e.frames[0];
   CHECK(f.descriptor == kDescLlStatus);
   REQUIRE(f.length == kLlStatusSize);
-  BatterySample b;
-  FlightStateSample s;
+  msg::BatteryVoltageSample b;
+  msg::FlightStateSample s;
   REQUIRE(parse_ll_status(f.payload.data(), f.length, 42, b, s));
   CHECK(b.t_ns == 42);
   CHECK(b.voltage_v == Approx(11.85));
@@ -295,7 +314,7 @@ TEST_CASE("RC_DATA trusts the length field and reports the channel-5 serial swit
   for (int i = 0; i < 8; ++i) put16(p, 50 * i);
   p.push_back(1);
   REQUIRE(p.size() == 33u);
-  RcSample rc;
+  msg::RcSample rc;
   REQUIRE(parse_rc_data(p.data(), p.size(), 7, 2048, rc));
   CHECK(rc.channels_in[2] == 200);
   CHECK(rc.channels_in[4] == 4000);
@@ -312,9 +331,9 @@ TEST_CASE("RC_DATA trusts the length field and reports the channel-5 serial swit
 }
 
 TEST_CASE("IMU_CALCDATA angles map to roll, pitch, yaw in the body frame, sign by sign") {
-  AttitudeSample a;
-  ImuSample imu;
-  HeightSample h;
+  msg::AttitudeSample a;
+  msg::ImuSample imu;
+  msg::HeightSample h;
   SECTION("nick keeps its sign as pitch") {
     const auto p = calcdata(10000, 0, 0, 0, 0, 0, 0, 0, -10000, 0, 0);
     REQUIRE(parse_imu_calcdata(p.data(), p.size(), 1, a, imu, h));
@@ -371,7 +390,7 @@ TEST_CASE("IMU_RAWDATA and CTRL_OUT keep their device values") {
   put16(p, 2500);
   put32(p, 70000);
   REQUIRE(p.size() == kImuRawDataSize);
-  ImuRawSample raw;
+  msg::ImuRawSample raw;
   REQUIRE(parse_imu_rawdata(p.data(), p.size(), 3, raw));
   CHECK(raw.pressure == 100123);
   CHECK(raw.gyro[0] == -100);
@@ -384,7 +403,7 @@ TEST_CASE("IMU_RAWDATA and CTRL_OUT keep their device values") {
   put32(c, 2);
   put32(c, -3);
   put32(c, 4000);
-  ControlOutputSample out;
+  msg::ControlOutputSample out;
   REQUIRE(parse_ctrl_out(c.data(), c.size(), 3, out));
   CHECK(out.nick == -1);
   CHECK(out.thrust == 4000);

@@ -24,7 +24,7 @@ inline std::uint16_t range_of(std::uint64_t k, std::size_t s) {
   return static_cast<std::uint16_t>(500 + s * 5 + (k * 7 + s) % 13);
 }
 
-// What a test keeps of a scan (a LaserScan is 8 kB).
+// What a test keeps of a scan (a msg::LaserScan is 8 kB).
 struct Record {
   hal::TimeNs stamp_ns = 0;
   hal::TimeNs arrival_ns = 0;
@@ -60,7 +60,7 @@ inline drivers::urg::UrgDriverConfig driver_config() {
 struct Lockstep {
   hal::VirtualClock clock{kStart};
   hal::sim::SerialLink link{clock, kPath};  // USB CDC-ACM: no baud-rate pacing
-  hal::SpscRing<drivers::urg::LaserScan> ring{16};
+  hal::SpscRing<msg::LaserScan> ring{16};
   hal::sim::UrgEmulator emu{hal::sim::UrgEmulatorConfig{}, [](std::uint64_t k, std::uint16_t* v, std::size_t n) {
                               for (std::size_t s = 0; s < n; ++s) v[s] = range_of(k, s);
                             }};
@@ -78,7 +78,7 @@ struct Lockstep {
     emu.step(clock.now());
   }
   void collect() {
-    drivers::urg::LaserScan s;
+    msg::LaserScan s;
     while (ring.try_pop(s)) {
       scans.push_back(Record{s.stamp_ns, s.arrival_ns, s.sequence, s.sensor_time_ms, s.count, fnv(s.raw.data(), s.count)});
     }

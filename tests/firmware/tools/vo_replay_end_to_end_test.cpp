@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <memory>
 
+#include "firmware/sim/sim_description.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
 #include "hal/sim/camera/sequence.hpp"
 
@@ -18,6 +19,7 @@ struct Rendered {
 
 Rendered render(const std::string& name, int first, int frames, const cv::Mat& texture, double scale) {
   cam::SequenceOptions o;
+  o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());
   o.name = name;
   o.first_frame = first;
   o.frames = frames;
@@ -111,7 +113,7 @@ TEST_CASE("a frame that cannot be loaded stops the replay with the frame's file"
   r.dataset.frames[1].path = "/nowhere/f1.png";
   const auto rep = run_replay(r.dataset, ReplayOptions{}, [&](std::size_t k) { return k == 1 ? cv::Mat() : r.images[k]; });
   REQUIRE_FALSE(rep.ok());
-  CHECK(rep.error().file == "/nowhere/f1.png");
+  CHECK(rep.error().where() == "/nowhere/f1.png");
 }
 
 TEST_CASE("the paper's Table 1 rows are known for DS1-DS4 in both modes") {

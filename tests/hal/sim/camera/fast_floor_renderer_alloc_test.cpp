@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <vector>
 
+#include "firmware/sim/sim_description.hpp"
 #include "hal/sim/camera/fast_floor_renderer.hpp"
 #include "hal/sim/camera/sequence.hpp"
 #include "tests/support/allocation_counter.hpp"
@@ -11,7 +12,7 @@ using namespace hal::sim::camera;
 
 TEST_CASE("rendering a frame with every sensor effect allocates nothing") {
   auto tex = std::make_shared<FloorTexture>(make_synthetic_texture(256, 3), 0.0025);
-  FastFloorRenderer fast(default_camera(), tex);
+  FastFloorRenderer fast(scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0), tex);
   std::vector<std::uint8_t> buf(static_cast<std::size_t>(fast.camera().width * fast.camera().height));
   SensorEffects fx;
   fx.gain = 1.1;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/sim/sim_description.hpp"
 #include "hal/sim/camera/fast_floor_renderer.hpp"
 #include "hal/sim/camera/sequence.hpp"
 
@@ -48,7 +49,7 @@ SensorEffects dataset_effects(std::uint64_t seed) {
 
 // Args: height in cm, tilt in mrad, effects on (1) or off (0).
 void BM_FastFloorRender(benchmark::State& state) {
-  FastFloorRenderer r(default_camera(), texture());
+  FastFloorRenderer r(scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0), texture());
   const int w = r.camera().width, h = r.camera().height;
   std::vector<std::uint8_t> buf(static_cast<std::size_t>(w * h));
   const double height = static_cast<double>(state.range(0)) / 100.0;
@@ -77,7 +78,7 @@ BENCHMARK(BM_FastFloorRender)
     ->Unit(benchmark::kMillisecond);
 
 void BM_ExactFloorRender(benchmark::State& state) {
-  const FloorRenderer r(default_camera(), texture());
+  const FloorRenderer r(scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0), texture());
   cv::Mat img;
   const double height = static_cast<double>(state.range(0)) / 100.0;
   std::uint64_t k = 0;
@@ -92,7 +93,7 @@ BENCHMARK(BM_ExactFloorRender)->ArgNames({"height_cm"})->Arg(150)->Unit(benchmar
 
 // --frames N: N frames at 1.5 m with the datasets' effects, no timing.
 int run_frames(int n, bool exact) {
-  const PinholeRadtan c = default_camera();
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   std::vector<std::uint8_t> buf(static_cast<std::size_t>(c.width * c.height));
   FastFloorRenderer fast(c, texture());
   const FloorRenderer slow(c, texture());

@@ -1,6 +1,7 @@
 // The fast floor renderer against the exact one, and against geometry worked
 // out by hand: the floor point under the principal point, a yaw that turns
 // the image, a height that scales it; its sensor effects and its refusals.
+#include "firmware/sim/sim_description.hpp"
 #include "hal/sim/camera/fast_floor_renderer.hpp"
 
 #include <catch2/catch.hpp>
@@ -71,7 +72,7 @@ Agreement compare(const cv::Mat& a, const cv::Mat& b) {
 // one level off. Nothing else differs: the same rays, the same mip pyramid,
 // the same footprint rule, the same trilinear blend.
 TEST_CASE("the fast renderer agrees with the exact one to a grey level on the same pose, camera and texture") {
-  const PinholeRadtan c = default_camera();
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   auto tex = std::make_shared<FloorTexture>(mirror_tile(make_synthetic_texture(512, 5)), 0.0025);
   const FloorRenderer exact(c, tex);
   FastFloorRenderer fast(c, tex);
@@ -113,7 +114,7 @@ TEST_CASE("the fast renderer agrees with the exact one to a grey level on the sa
 TEST_CASE("the principal point's pixel shows the floor texel straight under the camera") {
   // Default distortion, principal point on a pixel centre: its ray is the
   // optical axis whatever the distortion.
-  PinholeRadtan c = default_camera();
+  PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   c.cu = 367.0;
   c.cv = 248.0;
   cv::Mat grey(64, 64, CV_8U);
@@ -188,7 +189,7 @@ TEST_CASE("the fast renderer's mip blend keeps a fine checker from aliasing far 
   for (int j = 0; j < 256; ++j)
     for (int i = 0; i < 256; ++i) checker.at<std::uint8_t>(j, i) = ((i + j) % 2) != 0 ? 255 : 0;
   auto tex = std::make_shared<FloorTexture>(checker, 0.0025);
-  FastFloorRenderer fast(default_camera(0.5), tex);
+  FastFloorRenderer fast(scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.5), tex);
   auto sd = [](const cv::Mat& m) {
     cv::Scalar mean, s;
     cv::meanStdDev(m, mean, s);
@@ -200,7 +201,7 @@ TEST_CASE("the fast renderer's mip blend keeps a fine checker from aliasing far 
 
 TEST_CASE("the fast renderer's noise has the asked sigma and is the same bytes for the same seed") {
   auto tex = std::make_shared<FloorTexture>(cv::Mat(64, 64, CV_8U, cv::Scalar(100)), 0.01);
-  FastFloorRenderer fast(default_camera(), tex);
+  FastFloorRenderer fast(scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0), tex);
   const auto T = downward(0, 0, 1.2, 0, 0, 0);
   SensorEffects fx;
   fx.noise_sigma = 3.0;
@@ -242,7 +243,7 @@ TEST_CASE("the fast renderer's noise has the asked sigma and is the same bytes f
 
 TEST_CASE("pixels that see no floor get the stated radiance and are counted") {
   auto tex = std::make_shared<FloorTexture>(cv::Mat(64, 64, CV_8U, cv::Scalar(100)), 0.01);
-  FastFloorRenderer fast(default_camera(0.5), tex, 200.0f);
+  FastFloorRenderer fast(scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.5), tex, 200.0f);
   const int w = fast.camera().width, h = fast.camera().height;
   // Looking at the horizon: the optical axis level, so the upper half sees sky.
   const cv::Mat horizon = render_fast(fast, downward(0, 0, 1.0, kPi / 2, 0, 0));
@@ -261,7 +262,7 @@ TEST_CASE("pixels that see no floor get the stated radiance and are counted") {
 
 TEST_CASE("a buffer too small for the image or a stride under the width is refused and counted") {
   auto tex = std::make_shared<FloorTexture>(cv::Mat(64, 64, CV_8U, cv::Scalar(100)), 0.01);
-  FastFloorRenderer fast(default_camera(0.25), tex);
+  FastFloorRenderer fast(scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.25), tex);
   const int w = fast.camera().width, h = fast.camera().height;
   std::vector<std::uint8_t> buf(static_cast<std::size_t>((w + 8) * h), 7);
   const auto T = downward(0, 0, 1.0, 0, 0, 0);
@@ -280,8 +281,8 @@ TEST_CASE("a buffer too small for the image or a stride under the width is refus
 
 TEST_CASE("the fast renderer refuses a camera without pixels or focal length, and a missing texture") {
   auto tex = std::make_shared<FloorTexture>(cv::Mat(8, 8, CV_8U, cv::Scalar(1)), 0.01);
-  PinholeRadtan c = default_camera(0.25);
+  PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.25);
   c.fu = 0.0;
   CHECK_THROWS_AS(FastFloorRenderer(c, tex), std::invalid_argument);
-  CHECK_THROWS_AS(FastFloorRenderer(default_camera(0.25), nullptr), std::invalid_argument);
+  CHECK_THROWS_AS(FastFloorRenderer(scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.25), nullptr), std::invalid_argument);
 }

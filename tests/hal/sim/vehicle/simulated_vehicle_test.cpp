@@ -3,7 +3,7 @@
 
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 
-using hal::sim::CtrlInput;
+using hal::sim::AttitudeTargets;
 using hal::sim::SimulatedVehicle;
 using hal::sim::SimVehicleConfig;
 using hal::sim::Surface;
@@ -18,10 +18,8 @@ SimVehicleConfig quiet() {
   return c;
 }
 
-std::int16_t thrust_units(double fraction) { return static_cast<std::int16_t>(std::lround(fraction * 4095)); }
-
 // Holds a command, re-sent every 5 ms as the control loop would, for `seconds`.
-void hold_command(SimulatedVehicle& v, CtrlInput c, double seconds) {
+void hold_command(SimulatedVehicle& v, AttitudeTargets c, double seconds) {
   const hal::TimeNs end = v.truth().t + hal::from_seconds(seconds);
   while (v.truth().t < end) {
     v.command(c, v.truth().t);
@@ -31,18 +29,21 @@ void hold_command(SimulatedVehicle& v, CtrlInput c, double seconds) {
 
 // The ARM7's motor start, as from the RC: minimum thrust, yaw full negative,
 // held; then neutral.
+AttitudeTargets sticks(double yaw) {
+  AttitudeTargets c;
+  c.thrust_enabled = c.yaw_enabled = true;
+  c.yaw_stick = yaw;
+  return c;
+}
 void start_motors(SimulatedVehicle& v) {
-  CtrlInput c;
-  c.yaw = -2047;
-  c.ctrl = 0x0F;
-  hold_command(v, c, 0.5);
-  hold_command(v, CtrlInput{0, 0, 0, 0, 0x0F}, 0.1);
+  hold_command(v, sticks(-1.0), 0.5);
+  hold_command(v, sticks(0.0), 0.1);
 }
 
-CtrlInput thrust_only(double fraction) {
-  CtrlInput c;
-  c.thrust = thrust_units(fraction);
-  c.ctrl = 0x0F;
+AttitudeTargets thrust_only(double fraction) {
+  AttitudeTargets c;
+  c.thrust = fraction;
+  c.thrust_enabled = c.yaw_enabled = true;
   return c;
 }
 }  // namespace
@@ -62,19 +63,19 @@ TEST_CASE("sim vehicle: sits on the floor below hover thrust and lifts off above
   CHECK(v.collision_count() == 0);
 }
 
-TEST_CASE("sim vehicle: roll follows the wire command with lag, wire sign as in control/position/asctec_command.hpp") {
+TEST_CASE("sim vehicle: roll follows the command with lag") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(10, 7, 0);
   start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);  // airborne
-  CtrlInput c = thrust_only(v.hover_fraction());
-  c.roll = 229;  // 229 / 2293.578 = 0.0998 rad on the wire -> roll = -0.0998 in our frame
+  AttitudeTargets c = thrust_only(v.hover_fraction());
+  c.roll = -0.0998;
   v.command(c, v.truth().t);
   v.advance_to(v.truth().t + 20 * kMs);
   const double early = v.truth().roll;
   hold_command(v, c, 1.0);
   const double settled = v.truth().roll;
-  CHECK(settled == Approx(-229 / 2293.578).epsilon(0.01));
+  CHECK(settled == Approx(-0.0998).epsilon(0.01));
   // Lag: after 20 ms it has covered only a part of the way.
   CHECK(std::abs(early) < 0.5 * std::abs(settled));
   CHECK(std::abs(early) > 0.0);
@@ -86,8 +87,8 @@ TEST_CASE("sim vehicle: attitude rate is limited (a full-stick step takes its ti
   SimulatedVehicle v(quiet(), 1);
   start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.3), 1.0);
-  CtrlInput c = thrust_only(v.hover_fraction() * 1.3);
-  c.pitch = 2047;  // 0.89 rad
+  AttitudeTargets c = thrust_only(v.hover_fraction() * 1.3);
+  c.pitch = 0.89;
   v.command(c, v.truth().t);
   v.advance_to(v.truth().t + 100 * kMs);
   CHECK(v.truth().pitch <= v.config().autopilot.max_attitude_rate * 0.1 + 1e-9);
@@ -98,12 +99,12 @@ TEST_CASE("sim vehicle: yaw rate follows with a first-order lag") {
   SimulatedVehicle v(quiet(), 1);
   start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);
-  CtrlInput c = thrust_only(v.hover_fraction());
-  c.yaw = 460;  // ~1 rad/s
+  AttitudeTargets c = thrust_only(v.hover_fraction());
+  c.yaw_rate = 1.0;
   hold_command(v, c, v.config().autopilot.yaw_rate_tau);
-  CHECK(v.truth().yaw_rate == Approx((1 - std::exp(-1.0)) * 460 / 460.37235).epsilon(0.05));
+  CHECK(v.truth().yaw_rate == Approx((1 - std::exp(-1.0)) * 1.0).epsilon(0.05));
   hold_command(v, c, 1.0);
-  CHECK(v.truth().yaw_rate == Approx(460 / 460.37235).epsilon(0.01));
+  CHECK(v.truth().yaw_rate == Approx(1.0).epsilon(0.01));
 }
 
 TEST_CASE("sim vehicle: hitting a wall is detected once per contact and the vehicle stays inside") {
@@ -111,8 +112,8 @@ TEST_CASE("sim vehicle: hitting a wall is detected once per contact and the vehi
   v.place_on_floor(18.5, 7, 0);
   start_motors(v);
   hold_command(v, thrust_only(v.hover_fraction() * 1.2), 1.0);
-  CtrlInput c = thrust_only(v.hover_fraction() * 1.02);
-  c.pitch = 300;  // nose down: accelerate +x toward the x-max wall
+  AttitudeTargets c = thrust_only(v.hover_fraction() * 1.02);
+  c.pitch = 0.13;  // nose down: accelerate +x toward the x-max wall
   hold_command(v, c, 4.0);
   REQUIRE(v.collision_count() == 1);
   CHECK(v.collision(0).surface == Surface::WallXMax);
@@ -221,15 +222,13 @@ TEST_CASE("sim vehicle: thrust alone does not start the motors, the start stick 
   hold_command(v, thrust_only(0.8), 1.0);
   CHECK_FALSE(v.truth().motors_on);
   CHECK(v.truth().on_ground);
-  CtrlInput start;
-  start.yaw = -2047;
-  start.ctrl = 0x0F;
+  const AttitudeTargets start = sticks(-1.0);
   hold_command(v, start, v.config().autopilot.motor_stick_s * 0.6);
   CHECK_FALSE(v.truth().motors_on);  // not held long enough
   hold_command(v, start, v.config().autopilot.motor_stick_s * 0.6);
   CHECK(v.truth().motors_on);
   // Running at minimum thrust: idle, still on the floor.
-  hold_command(v, CtrlInput{0, 0, 0, 0, 0x0F}, 0.5);
+  hold_command(v, sticks(0.0), 0.5);
   CHECK(v.truth().motors_on);
   CHECK(v.truth().on_ground);
   CHECK(v.truth().thrust > 0);
@@ -238,17 +237,12 @@ TEST_CASE("sim vehicle: thrust alone does not start the motors, the start stick 
 TEST_CASE("sim vehicle: the stop stick stops the motors, but only after the yaw stick came back to neutral") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(5, 5, 0);
-  CtrlInput start;
-  start.yaw = -2047;
-  start.ctrl = 0x0F;
-  hold_command(v, start, 0.5);
+  hold_command(v, sticks(-1.0), 0.5);
   REQUIRE(v.truth().motors_on);
-  CtrlInput stop = start;
-  stop.yaw = 2047;
-  hold_command(v, stop, 1.0);  // straight from full negative to full positive: not a toggle
+  hold_command(v, sticks(1.0), 1.0);  // straight from full negative to full positive: not a toggle
   CHECK(v.truth().motors_on);
-  hold_command(v, CtrlInput{0, 0, 0, 0, 0x0F}, 0.1);
-  hold_command(v, stop, 0.5);
+  hold_command(v, sticks(0.0), 0.1);
+  hold_command(v, sticks(1.0), 0.5);
   CHECK_FALSE(v.truth().motors_on);
 }
 
@@ -262,8 +256,8 @@ TEST_CASE("sim vehicle: with the pilot's switch off serial commands are ignored 
   v.set_serial_enabled(false, v.truth().t);
   const double z = v.truth().position.z();
   // Full thrust and roll on the wire: ignored.
-  CtrlInput wild = thrust_only(1.0);
-  wild.roll = 2000;
+  AttitudeTargets wild = thrust_only(1.0);
+  wild.roll = 0.8;
   hold_command(v, wild, 3.0);
   CHECK(v.truth().position.z() == Approx(z).margin(0.3));
   CHECK(std::abs(v.truth().roll) < 0.01);
