@@ -7,7 +7,7 @@
 # the URG in a hal/sim/laser cargo hold, the optical tracker).
 mav_library(mav_sim_flight
   SOURCES sim_flight.cpp sim_sensors.cpp
-  DEPS mav_control_mission mav_sim_vehicle mav_sim_laser mav_estimation_loop mav_vehicle_config mav_hal)
+  DEPS mav_control_mission mav_sim_vehicle mav_sim_autopilot_sensors mav_sim_laser mav_estimation_loop mav_vehicle_config mav_hal)
 
 if(MAV_HAVE_IMGCODECS)
   mav_executable(fly_sim SOURCES fly_sim_main.cpp flight_plot.cpp DEPS mav_sim_flight mav_opencv)

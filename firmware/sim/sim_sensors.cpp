@@ -13,21 +13,6 @@ namespace ef = estimation::fusion;
 using hal::TimeNs;
 
 namespace {
-constexpr double kG = 9.81;
-
-std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed * 0x9e3779b97f4a7c15ULL + stream * 0xbf58476d1ce4e5b9ULL + 0x94d049bb133111ebULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-double wrap(double a) {
-  constexpr double kPi = 3.14159265358979323846;
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a <= 0) a += 2 * kPi;
-  return a - kPi;
-}
 
 Eigen::Matrix3d rotation(double roll, double pitch, double yaw) {
   return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
@@ -35,38 +20,24 @@ Eigen::Matrix3d rotation(double roll, double pitch, double yaw) {
       .toRotationMatrix();
 }
 
-// One Ornstein-Uhlenbeck step of stationary standard deviation sigma.
-double ou_step(double x, double sigma, double tau_s, double dt, double unit) {
-  if (sigma <= 0.0 || tau_s <= 0.0) return 0.0;
-  const double a = std::exp(-dt / tau_s);
-  return a * x + sigma * std::sqrt(1.0 - a * a) * unit;
-}
-
-// The beams between the two mirror sectors (they look at the walls).
 hal::sim::laser::CargoHold hold_for(const SimSensorsConfig& cfg, const hal::sim::HoldParams& box,
                                     const std::vector<Eigen::Vector3d>& path, std::uint64_t seed) {
-  // make_hold puts the walls `margin` beyond the extent of the path it is
-  // given: hand it the box shrunk by the margin (and the ceiling minus the
-  // 1.5 m it keeps above the path), plus the flight path clamped into that.
   hal::sim::laser::HoldSpec spec = cfg.hold;
-  spec.seed = mix(seed, 11);
-  spec.margin = 2.0;
-  spec.margin_jitter = 0.0;
-  spec.ceiling = 0.0;
-  const Eigen::Vector3d lo(box.min.x() + spec.margin, box.min.y() + spec.margin, box.min.z());
-  const Eigen::Vector3d hi(box.max.x() - spec.margin, box.max.y() - spec.margin, box.max.z() - 1.5);
-  std::vector<Eigen::Vector3d> p;
-  p.reserve(path.size() + 2);
-  p.push_back(lo);
-  p.push_back(hi);
-  for (const auto& q : path) p.push_back(q.cwiseMax(lo).cwiseMin(hi));
-  hal::sim::laser::CargoHold h = hal::sim::laser::make_hold(spec, p);
-  h.x0 = box.min.x();
-  h.x1 = box.max.x();
-  h.y0 = box.min.y();
-  h.y1 = box.max.y();
-  h.ceiling = box.max.z();
-  return h;
+  spec.seed = hal::sim::mix_seed(seed, 11);
+  return hal::sim::laser::make_hold_in_box(spec, box.min, box.max, path);
+}
+hal::sim::AutopilotSensorParams autopilot_params(const SimSensorsConfig& c) {
+  hal::sim::AutopilotSensorParams p;
+  p.accel_noise = c.accel_noise;
+  p.gyro_noise = c.gyro_noise;
+  p.accel_bias = c.accel_bias;
+  p.gyro_bias = c.gyro_bias;
+  p.tilt_error = c.tilt_error;
+  p.tilt_error_tau_s = c.tilt_error_tau_s;
+  p.attitude_noise = c.attitude_noise;
+  p.yaw_error = c.yaw_error;
+  p.yaw_error_tau_s = c.yaw_error_tau_s;
+  return p;
 }
 }  // namespace
 
@@ -83,27 +54,6 @@ ef::FusionConfig fusion_config_for(const SimSensorsConfig& sensors) {
   c.enabled[idx(ef::Source::tracker)] = sensors.tracker;
   firmware::apply_laser_calibration(l, c);
   return c;
-}
-
-double SimulatedSensors::Rng::uniform() {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return (static_cast<double>(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-}
-
-double SimulatedSensors::Rng::gaussian() {
-  if (have_spare) {
-    have_spare = false;
-    return spare;
-  }
-  const double u1 = uniform(), u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  constexpr double kTwoPi = 6.28318530717958647692;
-  spare = r * std::sin(kTwoPi * u2);
-  have_spare = true;
-  return r * std::cos(kTwoPi * u2);
 }
 
 template <typename T, std::size_t N>
@@ -135,67 +85,40 @@ SimulatedSensors::SimulatedSensors(const SimSensorsConfig& config, const hal::si
         m.noise = config.scanner;
         return m;
       }()),
-      imu_rng_{mix(seed, 21)},
-      baro_rng_{mix(seed, 22)},
-      tracker_rng_{mix(seed, 23)},
-      scan_seed_(mix(seed, 24)),
+      autopilot_(autopilot_params(config), hal::sim::mix_seed(seed, 21)),
+      baro_model_(config.baro_spec, hal::sim::mix_seed(seed, 22)),
+      tracker_model_(config.tracker_spec, hal::sim::mix_seed(seed, 23)),
+      scan_seed_(hal::sim::mix_seed(seed, 24)),
       imu_period_(hal::period_from_hz(config.imu_hz)),
       baro_period_(hal::period_from_hz(config.baro_spec.rate_hz)),
       scan_period_(hal::period_from_hz(scanner_.model().calibration.rate_hz)),
       tracker_period_(hal::period_from_hz(config.tracker_spec.rate_hz)),
       next_scan_(config.scan_phase),
       scan_q_(std::make_unique<DelayLine<drivers::urg::LaserScan, 4>>()),
-      scan_buffer_(std::make_unique<drivers::urg::LaserScan>()) {
-  for (int i = 0; i < 3; ++i) {
-    accel_bias_[i] = cfg_.accel_bias * (2.0 * imu_rng_.uniform() - 1.0);
-    gyro_bias_[i] = cfg_.gyro_bias * (2.0 * imu_rng_.uniform() - 1.0);
-  }
-  roll_error_ = cfg_.tilt_error * imu_rng_.gaussian();
-  pitch_error_ = cfg_.tilt_error * imu_rng_.gaussian();
-  yaw_error_ = cfg_.yaw_error * imu_rng_.gaussian();
-  baro_zero_ = cfg_.baro_spec.zero_range * (2.0 * baro_rng_.uniform() - 1.0);
-}
+      scan_buffer_(std::make_unique<drivers::urg::LaserScan>()) {}
 
 void SimulatedSensors::sample_autopilot(const hal::sim::TruthState& s, TimeNs t) {
-  const double dt = hal::to_seconds(imu_period_);
-  roll_error_ = ou_step(roll_error_, cfg_.tilt_error, cfg_.tilt_error_tau_s, dt, imu_rng_.gaussian());
-  pitch_error_ = ou_step(pitch_error_, cfg_.tilt_error, cfg_.tilt_error_tau_s, dt, imu_rng_.gaussian());
-  yaw_error_ = ou_step(yaw_error_, cfg_.yaw_error, cfg_.yaw_error_tau_s, dt, imu_rng_.gaussian());
-
+  const hal::sim::AutopilotReading r = autopilot_.sample(s, hal::to_seconds(imu_period_));
   drivers::asctec::AttitudeSample a;
   a.t_ns = t;
-  a.roll_rad = s.roll + roll_error_ + cfg_.attitude_noise * imu_rng_.gaussian();
-  a.pitch_rad = s.pitch + pitch_error_ + cfg_.attitude_noise * imu_rng_.gaussian();
-  a.yaw_rad = wrap(s.yaw + yaw_error_ + cfg_.attitude_noise * imu_rng_.gaussian());
+  a.roll_rad = r.roll;
+  a.pitch_rad = r.pitch;
+  a.yaw_rad = r.yaw;
   attitude_q_.push(a, t + cfg_.autopilot_latency);
-
-  // Acceleration over the last interval; specific force in the body frame.
-  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-  if (prev_imu_t_ >= 0 && t > prev_imu_t_) acc = (s.velocity - prev_velocity_) / hal::to_seconds(t - prev_imu_t_);
-  prev_velocity_ = s.velocity;
-  prev_imu_t_ = t;
-  const Eigen::Matrix3d R = rotation(s.roll, s.pitch, s.yaw);
-  const Eigen::Vector3d f = R.transpose() * (acc + Eigen::Vector3d(0, 0, kG));
-  // Body rates from the Euler angle rates (R = Rz Ry Rx).
-  const double sr = std::sin(s.roll), cr = std::cos(s.roll), sp = std::sin(s.pitch), cp = std::cos(s.pitch);
-  const Eigen::Vector3d w(s.roll_rate - sp * s.yaw_rate, cr * s.pitch_rate + sr * cp * s.yaw_rate,
-                          -sr * s.pitch_rate + cr * cp * s.yaw_rate);
   drivers::asctec::ImuSample m;
   m.t_ns = t;
   for (int i = 0; i < 3; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
-    m.acc_m_s2[k] = f[i] + accel_bias_[i] + cfg_.accel_noise * imu_rng_.gaussian();
-    m.gyro_rad_s[k] = w[i] + gyro_bias_[i] + cfg_.gyro_noise * imu_rng_.gaussian();
+    m.acc_m_s2[k] = r.acc[i];
+    m.gyro_rad_s[k] = r.gyro[i];
   }
   imu_q_.push(m, t + cfg_.autopilot_latency);
   ++stats_.imu;
 }
 
 void SimulatedSensors::sample_baro(const hal::sim::TruthState& s, TimeNs t) {
-  const hal::sim::laser::BaroSpec& b = cfg_.baro_spec;
-  baro_bias_ += b.drift * std::sqrt(1.0 / b.rate_hz / 60.0) * baro_rng_.gaussian();
-  const double noise = b.noise * baro_rng_.gaussian();
-  baro_q_.push({t, s.position.z() + baro_zero_ + baro_bias_ + noise, s.velocity.z()}, t + cfg_.baro_latency);
+  const double h = baro_model_.sample(s, 1.0 / cfg_.baro_spec.rate_hz);
+  baro_q_.push({t, h, s.velocity.z()}, t + cfg_.baro_latency);
   ++stats_.baro;
 }
 
@@ -208,7 +131,7 @@ void SimulatedSensors::sample_scan(const hal::sim::TruthState& s, TimeNs t) {
   Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
   T_WB.linear() = rotation(s.roll, s.pitch, s.yaw);
   T_WB.translation() = s.position;
-  const hal::replay::ScanRecord rec = scanner_.scan(hold_, t, T_WB, mix(scan_seed_, k));
+  const hal::replay::ScanRecord rec = scanner_.scan(hold_, t, T_WB, hal::sim::mix_seed(scan_seed_, k));
   const hal::replay::LaserCalibration& c = scanner_.model().calibration;
   drivers::urg::LaserScan& out = *scan_buffer_;
   const int n = std::min<int>(c.beams, static_cast<int>(drivers::urg::kMaxScanSteps));
@@ -256,34 +179,20 @@ void SimulatedSensors::sample_scan(const hal::sim::TruthState& s, TimeNs t) {
 }
 
 void SimulatedSensors::sample_tracker(const hal::sim::TruthState& s, TimeNs t) {
-  const hal::sim::laser::TrackerSpec& spec = cfg_.tracker_spec;
-  // Every draw happens on every tick, so one probability's change does not reshuffle the rest.
-  const double occ_draw = tracker_rng_.uniform(), occ_len = tracker_rng_.uniform(), loss_draw = tracker_rng_.uniform(),
-               lat_draw = tracker_rng_.uniform();
-  const Eigen::Vector3d n(tracker_rng_.gaussian(), tracker_rng_.gaussian(), tracker_rng_.gaussian());
-  const double p_occlusion = spec.occlusions_per_minute / 60.0 / spec.rate_hz;
-  if (t >= occluded_until_ && occ_draw < p_occlusion) {
-    ++stats_.tracker_occlusions;
-    occluded_until_ =
-        t + hal::from_seconds(spec.occlusion_min_s + occ_len * (spec.occlusion_max_s - spec.occlusion_min_s));
-  }
-  if (t < occluded_until_) return;
-  if (loss_draw < spec.packet_loss) {
-    ++stats_.tracker_lost_packets;
-    return;
-  }
-  if (tracker_lost_) {
-    ++stats_.fixes_lost_by_fault;
-    return;
-  }
-  const double latency = spec.latency_min_s + lat_draw * (spec.latency_max_s - spec.latency_min_s);
-  const TimeNs arrival = std::max(t + hal::from_seconds(latency), last_fix_arrival_);
-  last_fix_arrival_ = arrival;
+  (void)t;  // s.t: the vehicle is advanced to each tick
+  hal::sim::TrackerFix f;
+  const hal::sim::TrackerCounts before = tracker_model_.counts();
+  const bool sent = tracker_model_.sample(s, tracker_lost_, f);
+  const hal::sim::TrackerCounts& after = tracker_model_.counts();
+  stats_.tracker_occlusions += after.occlusions - before.occlusions;
+  stats_.tracker_lost_packets += after.lost_packets - before.lost_packets;
+  stats_.fixes_lost_by_fault += after.lost_by_fault - before.lost_by_fault;
+  if (!sent) return;
   ef::TrackerInput fix;
-  fix.t = t;
-  fix.p = s.position + spec.sigma * n;
-  fix.sigma = spec.sigma;
-  tracker_q_.push(fix, arrival);
+  fix.t = f.t;
+  fix.p = f.position;
+  fix.sigma = f.sigma;
+  tracker_q_.push(fix, f.arrival);
   ++stats_.tracker_fixes;
 }
 

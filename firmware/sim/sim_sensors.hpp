@@ -5,10 +5,7 @@
 // link's latency).
 //
 //   autopilot (drivers::asctec): attitude + IMU at 100 Hz, 2 ms late. The IMU
-//     is the specific force R^T (a + g e_z) (a: the truth's acceleration over
-//     the last sample interval) and the body rates, with white noise and a
-//     fixed bias; the attitude is the truth plus a slowly wandering roll/pitch
-//     error (about 1 degree, as in the real 1LoopDown log) and a compass error.
+//     and attitude are hal::sim::AutopilotSensors' models of the truth.
 //   pressure height (drivers::asctec::HeightSample): 50 Hz, BaroSpec's model
 //     (arbitrary zero, random-walk bias, white noise), 5 ms late.
 //   URG-04LX (drivers::urg::LaserScan): 10 Hz, hal/sim/laser's scanner in a
@@ -39,6 +36,7 @@
 #include "hal/sim/laser/cargo_hold.hpp"
 #include "hal/sim/laser/laser_scanner.hpp"
 #include "hal/sim/laser/sensor_streams.hpp"
+#include "hal/sim/vehicle/autopilot_sensors.hpp"
 #include "hal/sim/vehicle/simulated_vehicle.hpp"
 #include "hal/spsc_ring.hpp"
 
@@ -125,13 +123,6 @@ class SimulatedSensors {
   SensorStats stats() const;
 
  private:
-  struct Rng {
-    std::uint64_t state;
-    double spare = 0.0;
-    bool have_spare = false;
-    double uniform();  // (0, 1)
-    double gaussian();
-  };
   template <typename T, std::size_t N>
   struct DelayLine {  // samples in flight, in arrival order
     std::array<T, N> item{};
@@ -150,22 +141,15 @@ class SimulatedSensors {
   SimSensorsConfig cfg_;
   hal::sim::laser::CargoHold hold_;
   hal::sim::laser::LaserScanner scanner_;
-  Rng imu_rng_, baro_rng_, tracker_rng_;
+  // The error models (hal/sim/vehicle/autopilot_sensors.hpp).
+  hal::sim::AutopilotSensors autopilot_;
+  hal::sim::PressureHeight baro_model_;
+  hal::sim::OpticalTracker tracker_model_;
   std::uint64_t scan_seed_;
   std::uint64_t scan_index_ = 0;
 
   hal::TimeNs imu_period_, baro_period_, scan_period_, tracker_period_;
   hal::TimeNs next_imu_ = 0, next_baro_ = 0, next_scan_, next_tracker_ = 0;
-
-  // Autopilot state.
-  Eigen::Vector3d accel_bias_, gyro_bias_;
-  double roll_error_ = 0.0, pitch_error_ = 0.0, yaw_error_ = 0.0;
-  Eigen::Vector3d prev_velocity_ = Eigen::Vector3d::Zero();
-  hal::TimeNs prev_imu_t_ = -1;
-  // Baro state.
-  double baro_zero_ = 0.0, baro_bias_ = 0.0;
-  // Tracker state.
-  hal::TimeNs occluded_until_ = -1, last_fix_arrival_ = 0;
 
   bool laser_unplugged_ = false, tracker_lost_ = false;
 

@@ -195,4 +195,28 @@ CargoHold make_hold(const HoldSpec& spec, const std::vector<Eigen::Vector3d>& pa
   return h;
 }
 
+CargoHold make_hold_in_box(HoldSpec spec, const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max,
+                           const std::vector<Eigen::Vector3d>& path) {
+  // make_hold puts the walls `margin` beyond the extent of the path it is
+  // given: hand it the box shrunk by the margin (and the ceiling minus the
+  // 1.5 m it keeps above the path), plus the flight path clamped into that.
+  spec.margin = 2.0;
+  spec.margin_jitter = 0.0;
+  spec.ceiling = 0.0;
+  const Eigen::Vector3d lo(box_min.x() + spec.margin, box_min.y() + spec.margin, box_min.z());
+  const Eigen::Vector3d hi(box_max.x() - spec.margin, box_max.y() - spec.margin, box_max.z() - 1.5);
+  std::vector<Eigen::Vector3d> p;
+  p.reserve(path.size() + 2);
+  p.push_back(lo);
+  p.push_back(hi);
+  for (const auto& q : path) p.push_back(q.cwiseMax(lo).cwiseMin(hi));
+  CargoHold h = make_hold(spec, p);
+  h.x0 = box_min.x();
+  h.x1 = box_max.x();
+  h.y0 = box_min.y();
+  h.y1 = box_max.y();
+  h.ceiling = box_max.z();
+  return h;
+}
+
 }  // namespace hal::sim::laser

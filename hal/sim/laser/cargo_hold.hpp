@@ -58,6 +58,11 @@ struct CargoHold {
 
 // `path`: positions of the flight (ground truth), for the extent and the plates.
 CargoHold make_hold(const HoldSpec& spec, const std::vector<Eigen::Vector3d>& path);
+// The structure of `spec` (its seed, frames, pillars, clutter; plates under
+// `path`) inside the walls, floor and ceiling of a simulated vehicle's box
+// [box_min, box_max]; the spec's margin, jitter and ceiling are not used.
+CargoHold make_hold_in_box(HoldSpec spec, const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max,
+                           const std::vector<Eigen::Vector3d>& path);
 
 struct RayHit {
   double range = std::numeric_limits<double>::infinity();  // along the unit direction [m]; inf: nothing
