@@ -169,6 +169,7 @@ class SimulatedVehicle {
 
   double battery_voltage() const { return v_loaded_; }
   double state_of_charge() const { return soc_; }
+  double battery_current() const { return current_; }  // drawn from the battery [A]
   void set_state_of_charge(double soc) { soc_ = soc; }
   double max_floor_impact_speed() const { return max_floor_impact_; }
 

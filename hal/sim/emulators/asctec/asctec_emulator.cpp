@@ -153,7 +153,7 @@ void AsctecEmulator::on_byte(std::uint8_t b, TimeNs now) {
   } else if (kind == 'd') {
     if (cmd_len_ == 5 && cmd_[4] != 'i') cmd_len_ = 0;
     if (cmd_len_ == 17) {
-      on_ctrl_input(cmd_.data() + 5);
+      on_ctrl_input(cmd_.data() + 5, now);
       cmd_len_ = 0;
     }
   } else if (kind == 'm') {
@@ -169,7 +169,7 @@ void AsctecEmulator::on_byte(std::uint8_t b, TimeNs now) {
   }
 }
 
-void AsctecEmulator::on_ctrl_input(const std::uint8_t* p) {
+void AsctecEmulator::on_ctrl_input(const std::uint8_t* p, TimeNs now) {
   auto get = [p](int i) { return static_cast<std::int16_t>(p[2 * i] | (p[2 * i + 1] << 8)); };
   AsctecReceivedCommand c{get(0), get(1), get(2), get(3), get(4)};
   const std::int16_t sum = get(5);
@@ -190,6 +190,7 @@ void AsctecEmulator::on_ctrl_input(const std::uint8_t* p) {
     last_command_ = c;
   }
   accepted_.fetch_add(1);
+  if (sink_) sink_(c, now);
   if (drop_acks_.load() > 0) {
     drop_acks_.fetch_sub(1);
     return;
@@ -201,8 +202,17 @@ void AsctecEmulator::on_ctrl_input(const std::uint8_t* p) {
 void AsctecEmulator::append_frame(std::string& out, std::uint8_t desc, const std::uint8_t* payload, std::size_t n) {
   std::uint16_t crc = 0xFF;
   for (std::size_t i = 0; i < n; ++i) crc = crc_update(crc, payload[i]);
+  bool corrupt = false;
   if (corrupt_.load() > 0) {
     corrupt_.fetch_sub(1);
+    corrupt = true;
+  }
+  if (const std::uint32_t ppm = corrupt_ppm_.load(); ppm > 0) {
+    corrupt_rng_ = corrupt_rng_ * 1664525u + 1013904223u;
+    if ((corrupt_rng_ >> 8) % 1000000u < ppm) corrupt = true;
+  }
+  if (corrupt) {
+    corrupted_.fetch_add(1);
     crc ^= 0x0100;
   }
   std::string f = ">*>";
@@ -226,7 +236,7 @@ void AsctecEmulator::answer_poll(std::uint16_t mask, TimeNs now) {
   const int sw = serial_switch_.load();
   if (sw >= 0) st.rc_in[4] = sw != 0 ? 4095 : 0;
   serial_enabled_now_.store(st.rc_in[4] > 2047);
-  const bool motors = motors_on_.load();
+  const bool motors = st.motors_on >= 0 ? st.motors_on != 0 : motors_on_.load();
   std::string out;
   const int g = garbage_.exchange(0);
   for (int i = 0; i < g; ++i) {

@@ -20,6 +20,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "hal/sim/emulators/emulator_clock.hpp"
 #include "hal/sim/emulators/pty_device_serial.hpp"
@@ -41,8 +42,15 @@ struct AsctecVehicleState {
   double battery_v = 11.1;
   bool flying = false;
   std::array<std::uint16_t, 8> rc_in{2047, 2047, 0, 2047, 4095, 0, 0, 0};  // channel 5 high: serial enabled
+  // LL_STATUS's motors: -1 the emulator's own (on until an emergency stop),
+  // 0 or 1 the source's (a simulated vehicle whose motors start by the sticks).
+  int motors_on = -1;
 };
 using AsctecStateSource = std::function<AsctecVehicleState(TimeNs now)>;
+struct AsctecReceivedCommand;
+// Every CTRL_INPUT the LL accepts (checksum good, serial switch on), at the
+// time it was read: how a simulated vehicle receives the commands.
+using AsctecCommandSink = std::function<void(const AsctecReceivedCommand&, TimeNs now)>;
 
 // The last CTRL_INPUT the emulated LL accepted, in device units.
 struct AsctecReceivedCommand {
@@ -72,6 +80,10 @@ class AsctecEmulator {
 
   // --- faults on demand ---
   void corrupt_crcs(int frames) noexcept { corrupt_.fetch_add(frames); }
+  // Until set back to 0: each frame's CRC broken with this probability (0..1).
+  void corrupt_fraction(double p) noexcept {
+    corrupt_ppm_.store(static_cast<std::uint32_t>((p < 0 ? 0 : p > 1 ? 1 : p) * 1e6));
+  }
   void truncate_frames(int frames) noexcept { truncate_.fetch_add(frames); }  // cut, rest lost
   void inject_garbage(int bytes) noexcept { garbage_.fetch_add(bytes); }      // before the next reply
   void stall_for(TimeNs d) noexcept { stall_.store(d); }                      // deaf and mute
@@ -79,6 +91,8 @@ class AsctecEmulator {
   void set_serial_switch(bool enabled) noexcept { serial_switch_.store(enabled ? 1 : 0); }
   void wrong_replies(int n) noexcept { wrong_.fetch_add(n); }  // LL_STATUS answered short / unknown packet
   void drop_acks(int n) noexcept { drop_acks_.fetch_add(n); }
+  // Before start()/attach(): where accepted commands go (none by default).
+  void set_command_sink(AsctecCommandSink sink) { sink_ = std::move(sink); }
 
   // --- what happened ---
   std::uint64_t polls() const noexcept { return polls_.load(); }
@@ -87,6 +101,7 @@ class AsctecEmulator {
   std::uint64_t commands_ignored() const noexcept { return ignored_.load(); }    // serial switch off
   std::uint64_t emergency_stops() const noexcept { return estops_.load(); }
   std::uint64_t power_ups() const noexcept { return power_ups_.load(); }
+  std::uint64_t frames_corrupted() const noexcept { return corrupted_.load(); }  // CRCs broken on purpose
   bool motors_on() const noexcept { return motors_on_.load(); }
   AsctecReceivedCommand last_command() const;
 
@@ -96,12 +111,13 @@ class AsctecEmulator {
   TimeNs time_now() const noexcept { return lockstep_ ? lockstep_now_ : clock_.now(); }
   void on_byte(std::uint8_t b, TimeNs now);
   void answer_poll(std::uint16_t mask, TimeNs now);
-  void on_ctrl_input(const std::uint8_t* p);
+  void on_ctrl_input(const std::uint8_t* p, TimeNs now);
   void append_frame(std::string& out, std::uint8_t desc, const std::uint8_t* payload, std::size_t n);
   void write(const std::string& bytes);
 
   std::string link_path_;
   AsctecStateSource source_;
+  AsctecCommandSink sink_;
   PtyDeviceSerial pty_io_;
   DeviceSerial* io_ = nullptr;  // pty_io_, or the attached link
   bool lockstep_ = false;
@@ -120,6 +136,9 @@ class AsctecEmulator {
   std::uint32_t rng_ = 0xC0FFEEu;
 
   std::atomic<int> corrupt_{0};
+  std::atomic<std::uint32_t> corrupt_ppm_{0};
+  std::uint32_t corrupt_rng_ = 0x5EEDu;
+  std::atomic<std::uint64_t> corrupted_{0};
   std::atomic<int> truncate_{0};
   std::atomic<int> garbage_{0};
   std::atomic<int> wrong_{0};
