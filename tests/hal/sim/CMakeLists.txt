@@ -1,1 +1,1 @@
-mav_subdirectories(camera vehicle serial emulators laser)
+mav_subdirectories(camera vehicle serial emulators laser world)

@@ -1,0 +1,2 @@
+mav_test(test_sim_world SOURCES sim_world_test.cpp
+  DEPS mav_sim_world mav_urg mav_asctec mav_ueye mav_hal_video mav_dronecan TIMEOUT 300)
