@@ -112,7 +112,9 @@ bool OpticalTracker::sample(const TruthState& s, bool lost, TrackerFix& out) {
   const TimeNs t = s.t;
   const double occ_draw = rng_.uniform(), occ_len = rng_.uniform(), loss_draw = rng_.uniform(),
                lat_draw = rng_.uniform();
-  const Eigen::Vector3d n(rng_.gaussian(), rng_.gaussian(), rng_.gaussian());
+  // Drawn in written order (the order of a call's arguments is unspecified).
+  const double nx = rng_.gaussian(), ny = rng_.gaussian(), nz = rng_.gaussian();
+  const Eigen::Vector3d n(nx, ny, nz);
   const double p_occlusion = spec_.occlusions_per_minute / 60.0 / spec_.rate_hz;
   if (t >= occluded_until_ && occ_draw < p_occlusion) {
     ++counts_.occlusions;
