@@ -159,6 +159,8 @@ class SimulatedVehicle {
   void command(const CtrlInput& c, TimeNs t);
   // The safety pilot's serial-enable switch (on at the start).
   void set_serial_enabled(bool on, TimeNs t);
+  // The LL's emergency stop (">*>me"): the motors off at once, wherever the vehicle is.
+  void stop_motors() { s_.motors_on = false; }
   bool serial_enabled() const { return serial_enabled_; }
   // Integrates to t in fixed sub-steps (a t in the past does nothing).
   void advance_to(TimeNs t);

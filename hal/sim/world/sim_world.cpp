@@ -222,6 +222,10 @@ void SimWorld::step(TimeNs now) {
   advance_vehicle(now);
   urg_->step(now);
   asctec_->step(now);
+  if (asctec_->emergency_stops() != estops_seen_) {
+    estops_seen_ = asctec_->emergency_stops();
+    vehicle_.stop_motors();
+  }
   battery_->step();
   rangefinder_->step();
   while (in_flight_count_ > 0 && in_flight_[in_flight_head_].arrival <= now) {

@@ -14,7 +14,8 @@
 //     pressure height), LL_STATUS's battery and motors are the vehicle's, RC
 //     channel 5 is the pilot's serial switch. Every CTRL_INPUT it accepts
 //     (checksum good, switch on) goes to SimulatedVehicle::command at the
-//     time it was read, whose ARM7 starts the motors by the sticks.
+//     time it was read, whose ARM7 starts the motors by the sticks; an
+//     emergency stop (">*>me") stops the vehicle's motors in that step.
 //   Ground camera: the V4l2CameraEmulator behind hal::posix::VideoSyscalls;
 //     each frame is FastFloorRenderer's view from the vehicle's true pose at
 //     the world's last step (the capture happens in the driver's ioctl or
@@ -228,6 +229,7 @@ class SimWorld {
   std::vector<std::uint8_t> fault_phase_;  // 0 pending, 1 active, 2 over
   std::array<bool, kKinds> active_{};
   std::array<double, kKinds> value_{};
+  std::uint64_t estops_seen_ = 0;
 
   // Tracker fixes: in flight (by arrival) and delivered.
   std::array<TrackerFix, kTrackerQueue> in_flight_{}, delivered_{};

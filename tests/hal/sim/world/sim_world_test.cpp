@@ -115,6 +115,21 @@ TEST_CASE("CTRL_INPUT through the real link starts the motors by the sticks and 
   CHECK(rig.world.asctec().commands_accepted() == rig.world.counters().commands);
 }
 
+TEST_CASE("the link's emergency stop stops the vehicle's motors and LL_STATUS reports them off") {
+  Rig rig(bare_hold_config(), {.urg = false, .asctec = true});
+  rig.take_off(1.0, 3 * kNsPerS);
+  REQUIRE(rig.world.vehicle().truth().motors_on);
+  rig.asctec->emergency_stop();
+  rig.run_for(200 * kNsPerMs);
+  CHECK(rig.world.asctec().emergency_stops() >= 1);
+  CHECK_FALSE(rig.world.vehicle().truth().motors_on);
+  drain(rig.flight);
+  rig.run_for(300 * kNsPerMs);
+  const auto flights = drain(rig.flight);
+  REQUIRE(!flights.empty());
+  CHECK_FALSE(flights.back().motors_on);
+}
+
 TEST_CASE("the real V4L2 backend and UeyeCamera receive 20 Hz frames whose content follows the pose") {
   Rig rig(bare_hold_config(), {.urg = false, .asctec = true, .camera = true});
   rig.take_off(1.0, 3 * kNsPerS);
