@@ -215,7 +215,7 @@ TEST_CASE("sim vehicle: measurement noise has the configured spread") {
   CHECK(std::sqrt(sum_sq / n - mean * mean) == Approx(0.05).epsilon(0.03));
 }
 
-TEST_CASE("sim vehicle: thrust alone does not start the motors; the start stick held for motor_stick_s does") {
+TEST_CASE("sim vehicle: thrust alone does not start the motors, the start stick held for motor_stick_s does") {
   SimulatedVehicle v(quiet(), 1);
   v.place_on_floor(5, 5, 0);
   hold_command(v, thrust_only(0.8), 1.0);
