@@ -27,6 +27,19 @@ hal::sim::AttitudeTargets simulated_arm7_reads(const drivers::asctec::CtrlInput&
   return t;
 }
 
+std::function<hal::sim::AttitudeTargets(const hal::sim::AsctecReceivedCommand&)> simulated_arm7(
+    const drivers::asctec::CommandScale& scale) {
+  return [scale](const hal::sim::AsctecReceivedCommand& c) {
+    drivers::asctec::CtrlInput w;
+    w.pitch = c.pitch;
+    w.roll = c.roll;
+    w.yaw = c.yaw;
+    w.thrust = c.thrust;
+    w.ctrl = c.ctrl;
+    return simulated_arm7_reads(w, scale);
+  };
+}
+
 void apply_battery(const VehicleDescription& v, hal::sim::BatteryParams& b) {
   b.v_full = v.battery.full_v;
   b.v_empty = v.battery.empty_v;

@@ -161,6 +161,8 @@ class SimulatedVehicle {
   void command(const AttitudeTargets& c, TimeNs t);
   // The safety pilot's serial-enable switch (on at the start).
   void set_serial_enabled(bool on, TimeNs t);
+  // The LL's emergency stop (">*>me"): the motors off at once, wherever the vehicle is.
+  void stop_motors() { s_.motors_on = false; }
   bool serial_enabled() const { return serial_enabled_; }
   // Integrates to t in fixed sub-steps (a t in the past does nothing).
   void advance_to(TimeNs t);
@@ -171,6 +173,7 @@ class SimulatedVehicle {
 
   double battery_voltage() const { return v_loaded_; }
   double state_of_charge() const { return soc_; }
+  double battery_current() const { return current_; }  // drawn from the battery [A]
   void set_state_of_charge(double soc) { soc_ = soc; }
   double max_floor_impact_speed() const { return max_floor_impact_; }
 
