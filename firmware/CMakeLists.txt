@@ -13,10 +13,16 @@ target_include_directories(mav_firmware_core PUBLIC ${CMAKE_BINARY_DIR}/generate
 # The vehicle description (firmware/vehicles/pelican.yaml), read with yaml-cpp,
 # and compiled in as the default of every program.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/vehicles/pelican.yaml MAV_VEHICLE_YAML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vehicles/pelican.yaml)
 configure_file(vehicles/builtin_vehicle.cpp.in ${CMAKE_BINARY_DIR}/generated/firmware/builtin_vehicle.cpp @ONLY)
 mav_library(mav_vehicle_description
   SOURCES vehicle_description.cpp ${CMAKE_BINARY_DIR}/generated/firmware/builtin_vehicle.cpp
   DEPS mav_urg mav_asctec mav_fusion mav_replay mav_yaml_cpp)
+# The running system, the same in every world (firmware/topology.hpp): the
+# rings, drivers, loops and the control loop's flight step.
+mav_library(mav_topology SOURCES topology.cpp flight_control.cpp
+  DEPS mav_firmware_core mav_vehicle_description mav_estimation_loop mav_ground_camera_worker mav_asctec mav_urg
+       mav_ueye mav_dronecan mav_hal_video mav_control_mission mav_control_position mav_hal)
 mav_executable(inspection-mav SOURCES onboard_main.cpp
   DEPS mav_firmware_core mav_vehicle_description mav_estimation_loop mav_ground_camera_worker mav_asctec mav_urg
        mav_ueye mav_hal_serial mav_hal_video mav_replay)

@@ -39,6 +39,7 @@ AsctecLink::AsctecLink(hal::SerialPort& port, hal::Clock& clock, AsctecLinkConfi
     : port_(port), clock_(clock), config_(std::move(config)), sinks_(sinks) {
   byte_time_ns_ = config_.baud > 0 ? 10 * hal::kNsPerS / static_cast<hal::TimeNs>(config_.baud) : 0;
   poll_period_ = hal::period_from_hz(config_.poll_rate_hz);
+  command_period_ = config_.command_rate_hz > 0 ? hal::period_from_hz(config_.command_rate_hz) : 0;
   next_open_ = clock_.now();
 }
 
@@ -148,7 +149,7 @@ bool AsctecLink::send_due(hal::TimeNs now) noexcept {
     if (next_poll_ <= now) next_poll_ = now + poll_period_;  // fell behind: no burst
   }
   // Commands: the newest one goes out as soon as the previous is settled.
-  if (!ack_pending_) {
+  if (!ack_pending_ && now >= next_command_) {
     CtrlInput c;
     bool have = false;
     while (commands_.try_pop(c)) have = true;
@@ -158,6 +159,7 @@ bool AsctecLink::send_due(hal::TimeNs now) noexcept {
       }
       if (!write(tx_.data(), encode_ctrl_input(c, tx_.data()))) return false;
       commands_sent_.fetch_add(1, std::memory_order_relaxed);
+      next_command_ = now + command_period_;
       ack_pending_ = true;
       ack_deadline_ = now + config_.ack_timeout;
     }

@@ -35,7 +35,11 @@ struct AsctecLinkConfig {
   double poll_rate_hz = 50.0;
   std::uint16_t fast_mask = kMaskImuCalcData;                        // every poll
   std::uint16_t slow_mask = kMaskLlStatus | kMaskRcData | kMaskCtrlOut;  // every slow_divider-th poll
-  int slow_divider = 5;
+  int slow_divider = 20;
+  // Commands go out at most this often (the LL holds the last one). With
+  // 40 Hz polls this keeps the LL's replies at 57600 baud near 80 % of the
+  // line (drivers/README.md: the line budget).
+  double command_rate_hz = 50.0;
   hal::TimeNs dead_after = 200 * hal::kNsPerMs;   // no valid frame for this long: link dead
   hal::TimeNs ack_timeout = 100 * hal::kNsPerMs;  // a command without an ack by then is lost
   hal::TimeNs reopen_period = 100 * hal::kNsPerMs;
@@ -153,6 +157,8 @@ class AsctecLink {
   bool open_ = false;
   hal::TimeNs next_open_ = 0;
   hal::TimeNs next_poll_ = 0;
+  hal::TimeNs command_period_ = 0;
+  hal::TimeNs next_command_ = 0;
   hal::TimeNs last_frame_ = 0;
   hal::TimeNs ack_deadline_ = 0;
   bool ack_pending_ = false;

@@ -15,3 +15,7 @@ mav_library(mav_sim_flight
 if(MAV_HAVE_IMGCODECS)
   mav_executable(fly_sim SOURCES fly_sim_main.cpp flight_plot.cpp DEPS mav_sim_flight mav_opencv)
 endif()
+
+# Hardware in the loop: the flight image's topology on the simulated world's
+# devices, one lockstep schedule (hil_flight.hpp).
+mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description)

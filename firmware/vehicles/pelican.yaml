@@ -56,7 +56,11 @@ camera:
 autopilot:
   port: /dev/ttyS0
   baud: 57600
-  poll_rate_hz: 50
+  # IMU_CALCDATA (103 bytes a frame) at 40 Hz, the slow packets every 20th
+  # poll and the acknowledgements of 50 commands a second take ~80 % of
+  # 57600 baud; at 50 Hz with 200 commands the LL's replies overran the line
+  # and the samples fell further and further behind (drivers/README.md).
+  poll_rate_hz: 40
   angle_units_per_rad: 2293.578         # roll and pitch (2047 = 51.1 degrees)
   yaw_rate_units_per_rad_s: 460.37235   # yaw rate (2047 = 255 degrees/s)
   thrust_units_at_full: 4095            # thrust 1.0 (full) on the wire

@@ -41,8 +41,8 @@ void refused(const std::string& text, int line, const std::string& words) {
   const auto r = parse_vehicle_description(text, "pelican.yaml");
   REQUIRE_FALSE(r.ok());
   INFO(r.error().message());
-  CHECK(r.error().file == "pelican.yaml");
-  CHECK(r.error().line == line);
+  CHECK(r.error().where() == "pelican.yaml");
+  CHECK(r.error().line() == line);
   CHECK(r.error().message().find(words) != std::string::npos);
 }
 
@@ -108,7 +108,7 @@ TEST_CASE("a bad vehicle description is refused naming the key path and its line
     refused(t, line_of(t, "  cells:"), "battery.capacity_ah: missing");
   }
   SECTION("a number that is not one") {
-    const std::string t = edited("poll_rate_hz: 50", "poll_rate_hz: fast");
+    const std::string t = edited("poll_rate_hz: 40", "poll_rate_hz: fast");
     refused(t, line_of(t, "poll_rate_hz"), "autopilot.poll_rate_hz: 'fast' is not a number");
   }
   SECTION("an integer that is not one") {
@@ -147,8 +147,8 @@ TEST_CASE("a bad vehicle description is refused naming the key path and its line
     const std::string t = edited("name: pelican", "name: [pelican");
     const auto r = parse_vehicle_description(t, "pelican.yaml");
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().reason.find("not YAML") != std::string::npos);
-    CHECK(r.error().line > 0);
+    CHECK(r.error().reason().find("not YAML") != std::string::npos);
+    CHECK(r.error().line() > 0);
   }
   SECTION("a file that is not there") {
     const auto r = firmware::read_vehicle_description("/nonexistent/pelican.yaml");

@@ -78,8 +78,8 @@ SimWorld::SimWorld(const SimWorldConfig& config, VirtualClock& clock)
       tracker_(config.tracker, hal::kit::stream_seed(config.seed, 23)),
       tracker_period_(period_from_hz(config.tracker.rate_hz)),
       next_tracker_(clock.now()),
-      intrinsics_(config.camera.use_defaults ? camera::default_camera() : config.camera.intrinsics),
-      T_BC_(config.camera.use_defaults ? camera::default_T_BS() : config.camera.T_BC),
+      intrinsics_(config.camera.intrinsics),
+      T_BC_(config.camera.T_BC),
       urg_link_(clock, config.scanner.path, config.scanner.baud),
       asctec_link_(clock, config.autopilot.path, config.autopilot.baud) {
   if (!cfg_.autopilot.reads) {

@@ -90,15 +90,15 @@ struct WorldFault {
 };
 
 struct ScannerSetup {
-  laser::ScannerModel model = laser::pelican_urg();
+  laser::ScannerModel model;  // required: the vehicle description's (firmware/sim/sim_description.hpp)
   std::string path = "/dev/ttyACM0";
   std::uint32_t baud = 12'000'000;  // the URG's USB CDC-ACM (full speed)
 };
 
 struct CameraSetup {
-  camera::PinholeRadtan intrinsics;    // default: hal/sim/camera's default_camera()
+  // Required: the vehicle description's camera (firmware/sim/sim_description.hpp).
+  camera::PinholeRadtan intrinsics;
   Eigen::Isometry3d T_BC = Eigen::Isometry3d::Identity();  // camera in body (OpenCV camera frame)
-  bool use_defaults = true;            // true: intrinsics and T_BC from hal/sim/camera/sequence.hpp
   std::string path = "/dev/video0";
   std::uint64_t texture_seed = 5;
   int texture_size = 512;

@@ -46,9 +46,13 @@ struct Sample {
 };
 
 inline drivers::asctec::AsctecLinkConfig link_config() {
-  drivers::asctec::AsctecLinkConfig c;  // the vehicle's rates and timeouts
+  drivers::asctec::AsctecLinkConfig c;  // the link's timeouts
   c.path = kPath;
   c.baud = kBaud;
+  // The rates these tests were written for (on the faster line, kBaud): IMU at
+  // 50 Hz, the slow set every 5th poll.
+  c.poll_rate_hz = 50.0;
+  c.slow_divider = 5;
   return c;
 }
 

@@ -33,6 +33,10 @@ inline const firmware::VehicleDescription& vehicle() { return firmware::builtin_
 inline world::SimWorldConfig world_config() {
   world::SimWorldConfig c;
   c.autopilot.reads = firmware::sim::simulated_arm7(vehicle().autopilot.scale);
+  c.scanner.model = firmware::sim::simulated_urg(vehicle());
+  const hal::replay::CameraCalibration cam = firmware::sim::simulated_camera(vehicle());
+  c.camera.intrinsics = cam;
+  c.camera.T_BC = cam.T_BS;
   return c;
 }
 

@@ -15,11 +15,11 @@ namespace asc = drivers::asctec;
 
 TEST_CASE("the real URG driver receives 10 Hz scans whose ranges are the ray-cast at the truth pose") {
   Rig rig(bare_hold_config(), {.urg = true, .asctec = false});
-  std::vector<urg::LaserScan> got;
+  std::vector<msg::LaserScan> got;
   int compared = 0, within = 0;
   double forward = 0.0;
   rig.run_for(10 * kNsPerS, [&](TimeNs) {
-    urg::LaserScan s;
+    msg::LaserScan s;
     while (rig.scans.try_pop(s)) {
       got.push_back(s);
       // The vehicle sits still: the truth pose now is the pose of the scan.
@@ -51,8 +51,8 @@ TEST_CASE("the real URG driver receives 10 Hz scans whose ranges are the ray-cas
 
 TEST_CASE("the real AscTec link reports the truth's attitude, IMU and height within the models' noise") {
   Rig rig(bare_hold_config(), {.urg = false, .asctec = true});
-  std::vector<asc::AttitudeSample> att;
-  std::vector<asc::ImuSample> imus;
+  std::vector<msg::AttitudeSample> att;
+  std::vector<msg::ImuSample> imus;
   rig.run_for(3 * kNsPerS, [&](TimeNs) {
     for (const auto& a : drain(rig.attitude)) att.push_back(a);
     for (const auto& m : drain(rig.imu)) imus.push_back(m);
@@ -91,7 +91,9 @@ TEST_CASE("CTRL_INPUT through the real link starts the motors by the sticks and 
   CHECK_FALSE(rig.world.vehicle().truth().motors_on);
   // Every command the link sent on the clean wire was accepted and handed on.
   CHECK(rig.world.counters().commands > 5);
-  CHECK(rig.world.counters().commands == rig.asctec->status().commands_sent);
+  // (the last one sent may still be on the wire: 17 bytes at 57600 baud are 3 ms)
+  CHECK(rig.world.counters().commands <= rig.asctec->status().commands_sent);
+  CHECK(rig.world.counters().commands + 1 >= rig.asctec->status().commands_sent);
 
   rig.take_off(1.5, 4 * kNsPerS);
   const hal::sim::TruthState& s = rig.world.vehicle().truth();
@@ -99,7 +101,7 @@ TEST_CASE("CTRL_INPUT through the real link starts the motors by the sticks and 
   CHECK_FALSE(s.on_ground);
   CHECK(s.position.z() > 1.0);
   drain(rig.flight);
-  rig.command_for(300 * kNsPerMs, [&] {
+  rig.command_for(700 * kNsPerMs, [&] {  // LL_STATUS comes with every 20th poll: twice a second
     asc::AttitudeCommand c;
     c.thrust = rig.world.vehicle().hover_fraction();
     return c;
@@ -359,10 +361,10 @@ TEST_CASE("camera black and textureless floor: the camera driver's frames go bla
 
 namespace {
 struct Recorded {
-  std::vector<urg::LaserScan> scans;
-  std::vector<asc::AttitudeSample> att;
-  std::vector<asc::ImuSample> imu;
-  std::vector<asc::HeightSample> height;
+  std::vector<msg::LaserScan> scans;
+  std::vector<msg::AttitudeSample> att;
+  std::vector<msg::ImuSample> imu;
+  std::vector<msg::HeightSample> height;
 };
 
 Recorded fly_ten_seconds(std::uint64_t seed) {

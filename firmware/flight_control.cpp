@@ -1,0 +1,102 @@
+#include "firmware/flight_control.hpp"
+
+#include <cstdio>
+
+#include "firmware/attitude_command.hpp"
+
+namespace firmware {
+
+const char* to_string(FlightRequest r) {
+  switch (r) {
+    case FlightRequest::None: return "none";
+    case FlightRequest::Start: return "start";
+    case FlightRequest::Land: return "land";
+    case FlightRequest::Resume: return "resume";
+  }
+  return "?";
+}
+
+FlightControl::FlightControl(const control::ExecutiveConfig& executive,
+                             const control::LowLevelCommanderConfig& commander, FlightControlSources sources,
+                             drivers::asctec::AsctecLink& link, const drivers::asctec::CommandScale& scale)
+    : exec_(executive), commander_(commander), in_(sources), link_(link), scale_(scale) {}
+
+void FlightControl::handle_request(hal::TimeNs now) {
+  const auto r = static_cast<FlightRequest>(request_.exchange(0, std::memory_order_acq_rel));
+  if (r == FlightRequest::None) return;
+  bool ok = false;
+  const char* why = "";
+  switch (r) {
+    case FlightRequest::Start:
+      ok = exec_.arm(now, est_, health_);
+      if (!ok) why = exec_.refusal().data();
+      break;
+    case FlightRequest::Land:
+      ok = exec_.request_land(now, est_);
+      if (!ok) why = "nothing to land (not flying, or landing already)";
+      break;
+    case FlightRequest::Resume:
+      ok = exec_.resume(now, est_, &why);
+      break;
+    case FlightRequest::None: break;
+  }
+  if (ok) return;
+  working_.refused = r;
+  std::snprintf(working_.refusal.data(), working_.refusal.size(), "%s", why);
+  ++working_.refusals;
+}
+
+void FlightControl::step(const hal::Tick& tick) {
+  const hal::TimeNs now = tick.now;
+  // What the vehicle knows and what the ARM7 reported.
+  if (in_.estimate != nullptr) est_ = in_.estimate->read();
+  msg::FlightStateSample fs;
+  if (in_.flight_state != nullptr) {
+    while (in_.flight_state->try_pop(fs)) {
+      motors_running_ = fs.motors_on;
+      have_flight_state_ = true;
+    }
+  }
+  msg::BatteryVoltageSample b;
+  if (in_.battery != nullptr) {
+    while (in_.battery->try_pop(b)) health_.battery_voltage = b.voltage_v;
+  }
+  const drivers::asctec::AsctecLinkStatus ls = link_.status();
+  const bool alive = ls.state == drivers::asctec::AsctecLinkState::kAlive && have_flight_state_;
+  if (alive) health_.last_autopilot_ns = now;
+  if (est_.height_valid) health_.last_height_ns = est_.stamp;
+  // No base-station link in this image yet: its rule cannot fire.
+  health_.last_base_ns = now;
+  health_.motors_running = motors_running_;
+  health_.serial_enabled = ls.serial_enabled;
+
+  handle_request(now);
+  const control::ExecutiveOutput& out = exec_.step(now, est_, health_);
+  const control::AutopilotReport ll{alive, ls.serial_enabled, motors_running_};
+  const control::LowLevelCommand cmd = commander_.step(now, out.setpoint, out.commanding, ll);
+  if (cmd.kind != control::LowLevelCommand::Kind::None) {
+    if (link_.send_ctrl_input(ctrl_input(cmd, scale_))) {
+      ++working_.commands_sent;
+    } else {
+      ++working_.commands_dropped;
+    }
+  }
+
+  working_.t = now;
+  working_.phase = out.phase;
+  working_.motors = commander_.state();
+  working_.latched = out.latched;
+  working_.latched_reasons = exec_.latched_reasons();
+  working_.waypoint = exec_.waypoint_index();
+  working_.armed = exec_.armed();
+  working_.link_alive = alive;
+  working_.motors_running = motors_running_;
+  working_.serial_enabled = ls.serial_enabled;
+  working_.position_valid = est_.position_valid;
+  working_.x = est_.position.x();
+  working_.y = est_.position.y();
+  working_.z = est_.position.z();
+  status_.write(working_);
+}
+
+}  // namespace firmware

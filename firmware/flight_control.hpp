@@ -1,0 +1,105 @@
+#pragma once
+// The control loop's body, the same in every world (the vehicle, the
+// hardware-in-the-loop simulation): each cycle it reads the latest estimate
+// and what the ARM7 last reported (through the AscTec link), runs the mission
+// executive and the low-level commander (motor start/stop sequences, the
+// pilot's switch), and hands the resulting CTRL_INPUT to the link.
+//
+// Threads: step() runs on the control loop only. request() may be called
+// from any thread (wait-free); status() and pop_event() from one other
+// thread (the main thread). load() only before the loop runs, or while the
+// executive is not armed and the loop is stopped. step() neither allocates
+// nor locks nor blocks (tests/firmware/flight_control_test.cpp).
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "control/mission/mission_executive.hpp"
+#include "control/position/low_level_commander.hpp"
+#include "drivers/asctec/asctec_link.hpp"
+#include "hal/msg/autopilot.hpp"
+#include "hal/rate_executive.hpp"
+#include "hal/spsc_ring.hpp"
+#include "hal/triple_buffer.hpp"
+
+namespace firmware {
+
+struct FlightControlSources {
+  hal::TripleBuffer<msg::VehicleEstimate>* estimate = nullptr;  // from the estimation loop
+  hal::SpscRing<msg::FlightStateSample>* flight_state = nullptr;  // LL_STATUS
+  hal::SpscRing<msg::BatteryVoltageSample>* battery = nullptr;
+};
+
+enum class FlightRequest : std::uint8_t {
+  None,
+  Start,   // arm and fly the loaded mission (refused with a reason unless the preflight passes)
+  Land,    // land where the vehicle is (or disarm on the floor)
+  Resume,  // after the pilot handed back: go on with the mission
+};
+const char* to_string(FlightRequest r);
+
+// What the main thread sees of the control loop.
+struct FlightStatus {
+  hal::TimeNs t = 0;
+  control::FlightPhase phase = control::FlightPhase::Idle;
+  control::MotorState motors = control::MotorState::Off;
+  control::FailsafeAction latched = control::FailsafeAction::None;
+  std::uint32_t latched_reasons = 0;
+  int waypoint = -1;
+  bool armed = false;           // the executive flies a mission (started, not disarmed)
+  bool link_alive = false;      // the ARM7 answers
+  bool motors_running = false;  // as the ARM7 last reported
+  bool serial_enabled = false;  // the pilot's switch
+  bool position_valid = false;
+  double x = 0, y = 0, z = 0;
+  std::uint64_t commands_sent = 0;
+  std::uint64_t commands_dropped = 0;  // the link's queue was full
+  // The last refused request and why (empty: none).
+  FlightRequest refused = FlightRequest::None;
+  std::array<char, 192> refusal{};
+  std::uint32_t refusals = 0;  // increments with each refusal, so a reader sees a new one
+  // Safe to end the process: nothing armed on our side, and the ARM7 reports
+  // its motors off (or does not answer at all: then its own failsafe flies).
+  bool safe_to_exit() const { return !armed && (!motors_running || !link_alive); }
+};
+
+class FlightControl {
+ public:
+  // `scale`: the vehicle description's command scaling (the link's own).
+  FlightControl(const control::ExecutiveConfig& executive, const control::LowLevelCommanderConfig& commander,
+                FlightControlSources sources, drivers::asctec::AsctecLink& link,
+                const drivers::asctec::CommandScale& scale);
+
+  // Validates and keeps the mission: empty, or the reason naming the item and field.
+  hal::kit::Status load(const control::Mission& mission) { return exec_.load(mission); }
+
+  void request(FlightRequest r) noexcept { request_.store(static_cast<std::uint8_t>(r), std::memory_order_release); }
+  void step(const hal::Tick& tick);
+
+  // The main thread's side.
+  const FlightStatus& status() noexcept { return status_.read(); }
+  bool pop_event(control::MissionEvent& e) { return exec_.pop_event(e); }
+
+  // The control thread's side (or after the loop stopped).
+  const control::MissionExecutive& executive() const noexcept { return exec_; }
+  const control::LowLevelCommander& commander() const noexcept { return commander_; }
+
+ private:
+  void handle_request(hal::TimeNs now);
+
+  control::MissionExecutive exec_;
+  control::LowLevelCommander commander_;
+  FlightControlSources in_;
+  drivers::asctec::AsctecLink& link_;
+  drivers::asctec::CommandScale scale_;
+  std::atomic<std::uint8_t> request_{0};
+  hal::TripleBuffer<FlightStatus> status_{FlightStatus{}};
+  FlightStatus working_;  // the next status, built on the control thread
+  msg::VehicleEstimate est_;
+  control::HealthInputs health_;
+  bool motors_running_ = false;
+  bool have_flight_state_ = false;
+};
+
+}  // namespace firmware

@@ -1,0 +1,124 @@
+#include "firmware/sim/hil_flight.hpp"
+
+#include <cmath>
+
+#include "firmware/sim/sim_description.hpp"
+#include "firmware/topology.hpp"
+#include "hal/lockstep_schedule.hpp"
+#include "hal/virtual_clock.hpp"
+
+namespace firmware::sim {
+
+hal::sim::world::SimWorldConfig world_config_for(const HilConfig& cfg) {
+  hal::sim::world::SimWorldConfig w;
+  w.seed = cfg.seed;
+  w.wind = cfg.wind;
+  w.start_x = cfg.start_x;
+  w.start_y = cfg.start_y;
+  w.start_yaw = cfg.start_yaw;
+  w.scanner.model = simulated_urg(cfg.vehicle);
+  w.autopilot.reads = simulated_arm7(cfg.vehicle.autopilot.scale);
+  w.autopilot.baud = cfg.vehicle.autopilot.baud;
+  const hal::replay::CameraCalibration cam = simulated_camera(cfg.vehicle);
+  w.camera.intrinsics = cam;
+  w.camera.T_BC = cam.T_BS;
+  apply_battery(cfg.vehicle, w.vehicle.battery);
+  w.faults = cfg.faults;
+  return w;
+}
+
+HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
+  HilResult result;
+  hal::VirtualClock clock(0);
+  const hal::sim::world::SimWorldConfig wc = world_config_for(cfg);
+  hal::sim::world::SimWorld world(wc, clock);
+
+  TopologyOptions opt;
+  opt.vehicle = cfg.vehicle;
+  opt.camera = cfg.camera;
+  opt.executive.failsafe.fence.min = wc.vehicle.hold.min;
+  opt.executive.failsafe.fence.max = wc.vehicle.hold.max;
+  opt.initialise_at_start = true;
+  opt.start_position = Eigen::Vector3d(cfg.start_x, cfg.start_y, 0.0);
+  opt.start_yaw = cfg.start_yaw;
+  Devices dev;
+  dev.asctec = &world.asctec_port();
+  dev.asctec_path = world.asctec_path();
+  dev.urg = &world.urg_port();
+  dev.urg_path = world.urg_path();
+  if (cfg.camera) {
+    dev.video = &world.camera_syscalls();
+    dev.camera_path = world.camera_path();
+  }
+  Topology topo(clock, dev, opt);
+  if (const hal::kit::Status s = topo.flight().load(mission); !s) {
+    result.start_error = s.error().message();
+    return result;
+  }
+
+  hal::LockstepSchedule schedule(clock);
+  schedule.add("world", hal::kNsPerMs, [&](const hal::Tick& t) {
+    world.step(t.now);
+    hal::sim::TrackerFix f;
+    while (world.pop_tracker_fix(f)) topo.tracker_in().try_push({f.t, f.position, f.sigma});
+  });
+  topo.add_to(schedule);
+
+  const hal::TimeNs t_start = hal::from_seconds(cfg.warm_up_s);
+  const hal::TimeNs t_end = t_start + hal::from_seconds(cfg.max_duration_s);
+  bool requested = false;
+  std::uint32_t refusals = 0;
+  double disarmed_for = 0;
+  double err_sq = 0;
+  std::uint64_t err_n = 0;
+  schedule.add("operator", 100 * hal::kNsPerMs, [&](const hal::Tick& t) {
+    const FlightStatus& st = topo.flight().status();
+    if (!requested && t.now >= t_start) {
+      topo.flight().request(FlightRequest::Start);
+      requested = true;
+      refusals = st.refusals;
+      return;
+    }
+    if (!requested) return;
+    if (st.refusals != refusals && !st.armed && result.events.empty()) {
+      result.start_error = st.refusal.data();
+      schedule.request_stop();
+    }
+    control::MissionEvent e;
+    while (topo.flight().pop_event(e)) {
+      if (e.kind == control::EventKind::WaypointReached) ++result.waypoints_reached;
+      if (e.kind == control::EventKind::CaptureRequest) ++result.captures;
+      result.events.push_back(e);
+    }
+    const hal::sim::TruthState& truth = world.vehicle().truth();
+    result.max_height = std::max(result.max_height, truth.position.z());
+    HilSample s;
+    s.t = hal::to_seconds(t.now - t_start);
+    s.truth = truth.position;
+    s.estimate = Eigen::Vector3d(st.x, st.y, st.z);
+    s.phase = st.phase;
+    s.position_valid = st.position_valid;
+    result.samples.push_back(s);
+    if (!truth.on_ground && st.position_valid) {
+      err_sq += (s.estimate - s.truth).head<2>().squaredNorm();
+      ++err_n;
+    }
+    disarmed_for = st.phase == control::FlightPhase::Disarmed ? disarmed_for + 0.1 : 0;
+    const bool at_rest = truth.on_ground && !truth.motors_on;
+    if ((disarmed_for > 1.5 && at_rest) || disarmed_for > 30 || t.now >= t_end) schedule.request_stop();
+  });
+  schedule.run_until(t_end + hal::kNsPerS);
+
+  const hal::sim::TruthState& truth = world.vehicle().truth();
+  result.final_phase = topo.flight().executive().phase();
+  result.reached_end = result.final_phase == control::FlightPhase::Disarmed;
+  result.landed = truth.on_ground && !truth.motors_on;
+  result.wall_collisions = world.vehicle().wall_collision_count();
+  result.duration_s = hal::to_seconds(clock.now() - t_start);
+  result.commander = topo.flight().commander().counters();
+  result.estimate_error_xy_rms = err_n ? std::sqrt(err_sq / static_cast<double>(err_n)) : 0;
+  if (topo.camera_worker() != nullptr) result.frames_processed = topo.camera_worker()->counters().processed;
+  return result;
+}
+
+}  // namespace firmware::sim

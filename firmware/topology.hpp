@@ -1,0 +1,169 @@
+#pragma once
+// The running system, built in one place from a clock and a set of devices:
+// the rings and latest-value buffers, the drivers, the estimation loop with
+// its camera odometer, the control loop with the mission, the estimator log.
+// Each world's main (the flight image on the vehicle, the hardware-in-the-
+// loop simulation) builds one Topology and chooses only the devices and the
+// options; rates, priorities, ring sizes and the order of steps are here.
+//
+//   part              rate         SCHED_FIFO  what it does
+//   control loop      200 Hz       80          flight: estimate -> mission executive -> motor
+//                                              sequences -> CTRL_INPUT (firmware/flight_control.hpp)
+//   estimation loop   100 Hz       70          fuse: drain the rings, laser odometry, mirror
+//                                              heights, EKF, publish, log (estimation/loop)
+//   asctec driver     own thread   -           polls the ARM7 at the vehicle description's rate
+//   urg driver        own thread   -           scans at 10 Hz
+//   camera            two threads  -           the uEye driver; frames -> ground-camera odometer
+//   dronecan node     own thread   -           battery, rangefinder (when a CAN bus is given)
+//   log writer        own thread   -           the estimator log's blocks to its file
+//
+// On threads (start/stop: the vehicle, and the simulation's --realtime) every
+// part runs on its own thread. In lockstep (add_to: the simulation) the same
+// step functions run on one thread of virtual time, at each instant in the
+// order: drivers, camera, estimation loop, control loop, log writer.
+#include <atomic>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "drivers/asctec/asctec_link.hpp"
+#include "drivers/dronecan/dronecan_node.hpp"
+#include "drivers/ueye/ueye_camera.hpp"
+#include "drivers/urg/urg_driver.hpp"
+#include "estimation/loop/estimation_loop.hpp"
+#include "estimation/loop/ground_camera_worker.hpp"
+#include "estimation/loop/log_writer.hpp"
+#include "firmware/flight_control.hpp"
+#include "firmware/loop_thread.hpp"
+#include "firmware/vehicle_description.hpp"
+#include "hal/lockstep_schedule.hpp"
+#include "hal/posix/video/v4l2_video_device.hpp"
+#include "hal/spsc_ring.hpp"
+#include "hal/triple_buffer.hpp"
+
+namespace firmware {
+
+struct LoopSpec {
+  const char* name;
+  double rate_hz;
+  int fifo_priority;
+  const char* steps;  // what it runs, for --help and the status lines
+};
+inline constexpr LoopSpec kControlLoop{"control", 200.0, 80,
+                                       "flight (estimate, mission executive, motor sequences, CTRL_INPUT)"};
+inline constexpr LoopSpec kEstimationLoop{"estimation", 100.0, 70,
+                                          "fuse (drain rings, laser odometry, mirror heights, EKF, log)"};
+
+// Every ring between the parts, by what flows through it. Sized for the
+// longest a consumer may fall behind: the estimation loop drains every 10 ms,
+// the camera worker every frame (50 ms), the control loop every 5 ms.
+struct RingSizes {
+  static constexpr std::size_t kAttitude = 256, kImu = 512, kBaro = 256;  // ARM7 at up to 100 Hz
+  static constexpr std::size_t kFlightState = 32, kBattery = 32;          // ARM7's slow packets -> control
+  static constexpr std::size_t kScans = 8;                                // 10 Hz, each ~6 kB
+  static constexpr std::size_t kCameraIncrements = 32;                    // 20 Hz, from the camera thread
+  static constexpr std::size_t kTracker = 64;                             // base station, 10 Hz
+};
+
+// The devices a world provides. The ARM7's and the scanner's ports are
+// required; a camera needs the V4L2 seam (the kernel's system calls, or the
+// emulator's) and a CAN bus the DroneCAN node.
+// A path left empty is the vehicle description's.
+struct Devices {
+  hal::SerialPort* asctec = nullptr;
+  std::string asctec_path;
+  hal::SerialPort* urg = nullptr;
+  std::string urg_path;
+  hal::posix::VideoSyscalls* video = nullptr;
+  std::string camera_path;
+  hal::CanBus* can = nullptr;
+};
+
+struct TopologyOptions {
+  VehicleDescription vehicle = builtin_vehicle();
+  bool camera = false;   // the downward camera and its odometer (needs Devices::video)
+  std::string log_path;  // the estimator log ("": none)
+  bool realtime = false; // threads: SCHED_FIFO, mlockall, prefaulted stacks
+  control::ExecutiveConfig executive;
+  control::LowLevelCommanderConfig commander;
+  // Where the vehicle stands when the image starts (the estimate's origin).
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero();
+  double start_yaw = 0;
+  bool initialise_at_start = false;
+};
+
+class Topology {
+ public:
+  Topology(hal::Clock& clock, const Devices& devices, const TopologyOptions& options);
+  ~Topology();
+  Topology(const Topology&) = delete;
+  Topology& operator=(const Topology&) = delete;
+
+  // Empty, or why it cannot run (a log file that does not open).
+  const std::string& error() const noexcept { return error_; }
+
+  // The base station's side: optical-tracker fixes go in here (one producer).
+  hal::SpscRing<estimation::fusion::TrackerInput>& tracker_in() noexcept { return tracker_; }
+
+  // --- on threads ---
+  void start();
+  // Stops the loops, the drivers and the log in the safe order, joins every thread.
+  void stop();
+
+  // --- lockstep ---
+  // Adds the parts' steps to the schedule, in the order stated above. The
+  // drivers and the camera are stepped every `device_period`.
+  void add_to(hal::LockstepSchedule& schedule, hal::TimeNs device_period = hal::kNsPerMs);
+
+  FlightControl& flight() noexcept { return *flight_; }
+  estimation::loop::EstimationLoop& estimation() noexcept { return *estimation_; }
+  // The fusion's output with its health report (one reader: the main thread).
+  const estimation::fusion::FusedEstimate& telemetry() noexcept { return telemetry_.read(); }
+  const estimation::loop::GroundCameraWorker* camera_worker() const noexcept { return camera_worker_.get(); }
+  // Every driver's status, one line each, then the loops' timing (threads only).
+  void print_status(std::FILE* out);
+
+ private:
+  void camera_step();  // one frame from the driver through the odometer, if one is there
+  void start_log();
+  void stop_log();
+
+  hal::Clock& clock_;
+  TopologyOptions options_;
+  std::string error_;
+
+  // Rings and buffers.
+  hal::SpscRing<msg::AttitudeSample> attitude_{RingSizes::kAttitude};
+  hal::SpscRing<msg::ImuSample> imu_{RingSizes::kImu};
+  hal::SpscRing<msg::HeightSample> baro_{RingSizes::kBaro};
+  hal::SpscRing<msg::FlightStateSample> flight_state_{RingSizes::kFlightState};
+  hal::SpscRing<msg::BatteryVoltageSample> battery_{RingSizes::kBattery};
+  hal::SpscRing<msg::LaserScan> scans_{RingSizes::kScans};
+  hal::SpscRing<estimation::fusion::OdometryInput> camera_increments_{RingSizes::kCameraIncrements};
+  hal::SpscRing<estimation::fusion::TrackerInput> tracker_{RingSizes::kTracker};
+  hal::TripleBuffer<msg::VehicleEstimate> to_control_{msg::VehicleEstimate{}};
+  hal::TripleBuffer<estimation::fusion::FusedEstimate> telemetry_{estimation::fusion::FusedEstimate{}};
+
+  // Parts (in construction order; destroyed the other way round).
+  std::unique_ptr<estimation::loop::LogWriter> log_;
+  std::unique_ptr<estimation::loop::GroundCameraWorker> camera_worker_;
+  std::unique_ptr<estimation::loop::EstimationLoop> estimation_;
+  std::unique_ptr<drivers::asctec::AsctecLink> asctec_;
+  std::unique_ptr<drivers::urg::UrgDriver> urg_;
+  std::unique_ptr<hal::posix::V4l2VideoDevice> video_;
+  std::unique_ptr<drivers::ueye::UeyeCamera> camera_;
+  std::unique_ptr<drivers::dronecan::DronecanNode> can_node_;
+  std::unique_ptr<FlightControl> flight_;
+  std::optional<drivers::ueye::FrameHandle> pending_frame_;  // waiting for its attitude
+
+  // Threads.
+  std::unique_ptr<LoopThread> estimation_thread_, control_thread_;
+  std::atomic<bool> camera_stop_{false};
+  std::thread camera_thread_;
+  bool started_ = false;
+  bool log_started_ = false;
+};
+
+}  // namespace firmware
