@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <span>
 
 namespace estimation::fusion {
 namespace {
@@ -59,13 +58,12 @@ std::array<HealthConfig, kSourceCount> FusionConfig::default_health() {
 FusionCore::FusionCore(const FusionConfig& config)
     : config_(config),
       filter_(config.noise),
-      laser_(config.laser_odometer),
-      mirror_(config.mirror),
       attitude_q_(static_cast<std::size_t>(config.attitude_capacity)),
       imu_q_(static_cast<std::size_t>(config.imu_capacity)),
       baro_q_(static_cast<std::size_t>(config.height_capacity)),
       range_q_(static_cast<std::size_t>(config.height_capacity)),
-      scan_q_(static_cast<std::size_t>(config.scan_capacity)),
+      mirror_q_(static_cast<std::size_t>(config.laser_capacity)),
+      laser_q_(static_cast<std::size_t>(config.laser_capacity)),
       camera_q_(static_cast<std::size_t>(config.odometry_capacity)),
       tracker_q_(static_cast<std::size_t>(config.tracker_capacity)) {
   for (int i = 0; i < kSourceCount; ++i) {
@@ -111,11 +109,8 @@ void FusionCore::push_attitude(const AttitudeInput& in) {
 void FusionCore::push_imu(const ImuInput& in) { push_to(imu_q_, in, in.gyro.allFinite() && in.accel.allFinite()); }
 void FusionCore::push_baro(const HeightInput& in) { push_to(baro_q_, in, true); }
 void FusionCore::push_rangefinder(const HeightInput& in) { push_to(range_q_, in, true); }
-void FusionCore::push_scan(const ScanInput& in) {
-  push_to(scan_q_, in,
-          in.count >= 0 && in.count <= laser::kMaxBeams && std::isfinite(in.angle_min) &&
-              std::isfinite(in.angle_increment) && std::abs(in.angle_increment) < 1.0);
-}
+void FusionCore::push_laser(const OdometryInput& in) { push_to(laser_q_, in, sane_time(in.t_prev)); }
+void FusionCore::push_mirror_height(const HeightInput& in) { push_to(mirror_q_, in, true); }
 void FusionCore::push_ground_camera(const OdometryInput& in) { push_to(camera_q_, in, sane_time(in.t_prev)); }
 void FusionCore::push_tracker(const TrackerInput& in) { push_to(tracker_q_, in, true); }
 
@@ -125,7 +120,8 @@ TimeNs FusionCore::head_time(int stream) const {
     case kImu: return imu_q_.empty() ? kNever : imu_q_.front().t;
     case kBaro: return baro_q_.empty() ? kNever : baro_q_.front().t;
     case kRange: return range_q_.empty() ? kNever : range_q_.front().t;
-    case kScan: return scan_q_.empty() ? kNever : scan_q_.front().t;
+    case kMirror: return mirror_q_.empty() ? kNever : mirror_q_.front().t;
+    case kLaser: return laser_q_.empty() ? kNever : laser_q_.front().t;
     case kCamera: return camera_q_.empty() ? kNever : camera_q_.front().t;
     case kTracker: return tracker_q_.empty() ? kNever : tracker_q_.front().t;
     default: return kNever;
@@ -246,40 +242,6 @@ void FusionCore::fuse_height(Source source, const HeightInput& in, bool baro, do
   }
 }
 
-void FusionCore::fuse_scan(const ScanInput& in) {
-  const int n = std::max(0, std::min(in.count, laser::kMaxBeams));
-  const laser::ScanView view{in.t, std::span<const float>(in.ranges.data(), static_cast<std::size_t>(n)),
-                             in.angle_min, in.angle_increment};
-  if (health(Source::mirror_height).status().enabled) {
-    last_height_ = mirror_.process(view, attitude_.roll, attitude_.pitch);
-    HeightInput hi;
-    hi.t = in.t;
-    // A gated reading is an obstacle under the vehicle, not the floor.
-    hi.valid = last_height_.valid && last_height_.reason != laser::HeightReason::gated;
-    hi.height = last_height_.raw_height;
-    hi.detail = static_cast<std::uint8_t>(last_height_.reason);
-    fuse_height(Source::mirror_height, hi, false, config_.mirror_height_sigma);
-  }
-  if (health(Source::laser).status().enabled) {
-    last_laser_ = laser_.process(view, attitude_.roll, attitude_.pitch);
-    OdometryInput oi;
-    oi.t = in.t;
-    oi.t_prev = last_laser_valid_;
-    oi.valid = last_laser_.valid;
-    oi.restart = last_laser_.reason == laser::LaserReason::first_scan;
-    // The laser's increments run from its previous valid scan.
-    oi.chain_start = oi.valid || oi.restart;
-    oi.detail = static_cast<std::uint8_t>(last_laser_.reason);
-    oi.dx = last_laser_.increment.x;
-    oi.dy = last_laser_.increment.y;
-    oi.dyaw = last_laser_.increment.yaw;
-    oi.covariance = last_laser_.increment_covariance;
-    if (oi.chain_start) last_laser_valid_ = in.t;
-    fuse_odometry(Source::laser, 1, oi,
-                  {config_.laser_floor, config_.laser_scale, config_.laser_per_metre, config_.laser_per_radian});
-  }
-}
-
 void FusionCore::fuse_tracker(const TrackerInput& in) {
   SourceHealth& h = health(Source::tracker);
   if (!h.status().enabled) return;
@@ -348,7 +310,11 @@ void FusionCore::fuse_head(int stream) {
         fuse_height(Source::rangefinder, h, false, config_.rangefinder_sigma);
         break;
       }
-      case kScan: fuse_scan(scan_q_.front()); break;
+      case kMirror: fuse_height(Source::mirror_height, mirror_q_.front(), false, config_.mirror_height_sigma); break;
+      case kLaser:
+        fuse_odometry(Source::laser, 1, laser_q_.front(),
+                      {config_.laser_floor, config_.laser_scale, config_.laser_per_metre, config_.laser_per_radian});
+        break;
       case kCamera:
         fuse_odometry(Source::ground_camera, 0, camera_q_.front(),
                       {config_.ground_camera_floor, config_.ground_camera_scale, config_.ground_camera_per_metre,
@@ -363,7 +329,8 @@ void FusionCore::fuse_head(int stream) {
     case kImu: imu_q_.pop(); break;
     case kBaro: baro_q_.pop(); break;
     case kRange: range_q_.pop(); break;
-    case kScan: scan_q_.pop(); break;
+    case kMirror: mirror_q_.pop(); break;
+    case kLaser: laser_q_.pop(); break;
     case kCamera: camera_q_.pop(); break;
     case kTracker: tracker_q_.pop(); break;
     default: break;

@@ -10,8 +10,11 @@
 // counted and dropped. The published estimate is the filter's, predicted
 // forward to `now` with the IMU samples still queued.
 //
-// The laser odometer and the mirror heights run inside, on each scan as it
-// is fused (with the attitude of the scan's time).
+// The laser odometer and the mirror heights do not run here: a scan match
+// takes about a millisecond (up to 13), too long for the loop's cycle. They
+// run on the laser worker's thread (fusion/laser_front_end,
+// loop/laser_odometry_worker), and their outputs come back as inputs, like
+// the camera odometer's: push_laser, push_mirror_height.
 //
 // Determinism: the outputs depend only on the sequence of push and step
 // calls and their arguments; replaying that sequence reproduces them bit for
@@ -98,12 +101,13 @@ struct FusionConfig {
   double max_velocity_sigma = 0.15;    // [m/s]
   TimeNs height_valid_timeout = 500'000'000;
 
+  // For the laser front end (LaserFrontEnd, on the laser worker's thread).
   laser::LaserOdometerConfig laser_odometer;
   bool mirror_heights = false;  // the scanner has the mirror sectors below
   laser::MirrorHeightConfig mirror;
 
   // Queue capacities (samples that may wait for the lag, per stream).
-  int attitude_capacity = 128, imu_capacity = 256, height_capacity = 64, scan_capacity = 6,
+  int attitude_capacity = 128, imu_capacity = 256, height_capacity = 64, laser_capacity = 16,
       odometry_capacity = 16, tracker_capacity = 16;
 
   static std::array<HealthConfig, kSourceCount> default_health();
@@ -126,7 +130,10 @@ class FusionCore {
   void push_imu(const ImuInput& in);
   void push_baro(const HeightInput& in);
   void push_rangefinder(const HeightInput& in);  // range along the body's -z [m]
-  void push_scan(const ScanInput& in);
+  // The laser odometer's increment of a scan, as LaserFrontEnd makes it
+  // (increments run between clone 1's), and the scan's mirror height.
+  void push_laser(const OdometryInput& in);
+  void push_mirror_height(const HeightInput& in);
   void push_ground_camera(const OdometryInput& in);
   void push_tracker(const TrackerInput& in);
 
@@ -134,14 +141,13 @@ class FusionCore {
   const FusedEstimate& step(TimeNs now);
   const FusedEstimate& estimate() const noexcept { return out_; }
 
-  // The last laser results (for the log and the health display).
-  const laser::LaserOdometryResult& last_laser() const noexcept { return last_laser_; }
-  const laser::HeightEstimate& last_height() const noexcept { return last_height_; }
   const FusionFilter& filter() const noexcept { return filter_; }
   const FusionConfig& config() const noexcept { return config_; }
 
  private:
-  enum Stream : int { kAttitude, kImu, kBaro, kRange, kScan, kCamera, kTracker, kStreams };
+  // Equal times are fused in this order (the mirror height, then the laser:
+  // the order they had when the scan was processed here).
+  enum Stream : int { kAttitude, kImu, kBaro, kRange, kMirror, kLaser, kCamera, kTracker, kStreams };
   TimeNs head_time(int stream) const;
   template <typename Q, typename T>
   void push_to(Q& q, const T& in, bool well_formed);
@@ -154,7 +160,6 @@ class FusionCore {
   };
   void fuse_odometry(Source source, int clone, const OdometryInput& in, const OdometryNoise& noise);
   void fuse_height(Source source, const HeightInput& in, bool baro, double sigma);
-  void fuse_scan(const ScanInput& in);
   void fuse_tracker(const TrackerInput& in);
   void record_change(const UpdateResult& r);
   SourceHealth& health(Source s) { return health_[static_cast<std::size_t>(s)]; }
@@ -169,14 +174,11 @@ class FusionCore {
   FusionConfig config_;
   FusionFilter filter_;
   std::array<SourceHealth, kSourceCount> health_;
-  laser::LaserOdometer laser_;
-  laser::MirrorHeightEstimator mirror_;
 
   FixedQueue<AttitudeInput> attitude_q_;
   FixedQueue<ImuInput> imu_q_;
-  FixedQueue<HeightInput> baro_q_, range_q_;
-  FixedQueue<ScanInput> scan_q_;
-  FixedQueue<OdometryInput> camera_q_;
+  FixedQueue<HeightInput> baro_q_, range_q_, mirror_q_;
+  FixedQueue<OdometryInput> laser_q_, camera_q_;
   FixedQueue<TrackerInput> tracker_q_;
 
   AttitudeInput attitude_{};
@@ -185,9 +187,6 @@ class FusionCore {
   bool have_imu_ = false;
   std::array<TimeNs, FusionFilter::kClones> clone_time_{-1, -1};
   std::array<TimeNs, kSourceCount> readmitted_at_{-1, -1, -1, -1, -1, -1};
-  laser::LaserOdometryResult last_laser_{};
-  laser::HeightEstimate last_height_{};
-  TimeNs last_laser_valid_ = 0;
   TimeNs last_horizontal_ = -1, last_vertical_ = -1;
 
   int tracker_rejected_run_ = 0;

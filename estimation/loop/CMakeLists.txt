@@ -1,6 +1,6 @@
 # The fixed-rate estimation loop around the fusion, and the estimator log.
 mav_library(mav_estimation_loop
-  SOURCES estimator_log.cpp estimation_loop.cpp log_writer.cpp
+  SOURCES estimator_log.cpp estimation_loop.cpp laser_odometry_worker.cpp log_writer.cpp
   DEPS mav_fusion)
 if(TARGET mav_vo)
   # The ground-camera odometer's outputs as fusion inputs.

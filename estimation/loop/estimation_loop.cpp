@@ -98,6 +98,7 @@ void EstimationLoop::step(const hal::Tick& tick) {
     log(record_);
     core_.push_attitude(a);
     if (out_.camera_attitude != nullptr && !out_.camera_attitude->try_push(a)) ++counters_.camera_forward_dropped;
+    if (out_.laser_attitude != nullptr && !out_.laser_attitude->try_push(a)) ++counters_.laser_forward_dropped;
   });
   drain(in_.imu, [&](const drivers::asctec::ImuSample& s) {
     const fusion::ImuInput a = to_fusion(s);
@@ -118,11 +119,15 @@ void EstimationLoop::step(const hal::Tick& tick) {
     log(record_);
     core_.push_rangefinder(h);
   });
-  drain(in_.scans, [&](const drivers::urg::LaserScan& s) {
-    to_fusion(s, scan_);
-    record_ = scan_;
+  drain(in_.mirror_height, [&](const fusion::HeightInput& h) {
+    record_ = MirrorHeightRecord{h};
     log(record_);
-    core_.push_scan(scan_);
+    core_.push_mirror_height(h);
+  });
+  drain(in_.laser, [&](const fusion::OdometryInput& s) {
+    record_ = LaserRecord{s};
+    log(record_);
+    core_.push_laser(s);
   });
   drain(in_.ground_camera, [&](const fusion::OdometryInput& s) {
     record_ = s;

@@ -31,10 +31,13 @@ struct LoopSources {
   hal::SpscRing<drivers::asctec::AttitudeSample>* attitude = nullptr;
   hal::SpscRing<drivers::asctec::ImuSample>* imu = nullptr;
   hal::SpscRing<drivers::asctec::HeightSample>* baro = nullptr;
-  hal::SpscRing<drivers::urg::LaserScan>* scans = nullptr;
+  // From the laser worker's thread (LaserOdometryWorker): the laser
+  // odometer's increments; the scans themselves go from the driver to it.
+  hal::SpscRing<fusion::OdometryInput>* laser = nullptr;
   hal::SpscRing<fusion::OdometryInput>* ground_camera = nullptr;  // from the odometer's thread
   hal::SpscRing<drivers::dronecan::RangeSample>* range = nullptr;
   hal::SpscRing<fusion::TrackerInput>* tracker = nullptr;        // from the base-station link
+  hal::SpscRing<fusion::HeightInput>* mirror_height = nullptr;   // from the laser worker's thread
 };
 
 // Where the loop's outputs go.
@@ -47,6 +50,8 @@ struct LoopOutputs {
   hal::SpscRing<fusion::AttitudeInput>* camera_attitude = nullptr;
   hal::SpscRing<fusion::ImuInput>* camera_imu = nullptr;
   hal::SpscRing<fusion::HeightInput>* camera_height = nullptr;
+  // To the laser worker's thread: the attitude, for each scan's time.
+  hal::SpscRing<fusion::AttitudeInput>* laser_attitude = nullptr;
 };
 
 struct LoopCounters {
@@ -55,13 +60,15 @@ struct LoopCounters {
   std::uint64_t log_blocks = 0;
   std::uint64_t log_blocks_dropped = 0;  // the writer fell behind: the log has a gap
   std::uint64_t camera_forward_dropped = 0;  // the camera thread fell behind
+  std::uint64_t laser_forward_dropped = 0;   // the laser thread fell behind
 };
 
 fusion::AttitudeInput to_fusion(const drivers::asctec::AttitudeSample& s);
 fusion::ImuInput to_fusion(const drivers::asctec::ImuSample& s);
 fusion::HeightInput to_fusion(const drivers::asctec::HeightSample& s);
 fusion::HeightInput to_fusion(const drivers::dronecan::RangeSample& s);
-// A scan is stamped at its middle beam (the URG sweeps for 100 ms).
+// A scan is stamped at its middle beam (the URG sweeps for 100 ms). The
+// laser worker converts the driver's scans with it.
 void to_fusion(const drivers::urg::LaserScan& s, fusion::ScanInput& out);
 control::VehicleEstimate to_control(const fusion::FusedEstimate& e);
 
@@ -91,8 +98,7 @@ class EstimationLoop {
   LoopOutputs out_;
   LoopCounters counters_;
   LogBlock block_;
-  fusion::ScanInput scan_;  // conversion buffer (a scan is too big for a loop stack frame)
-  Record record_;           // encoding buffer, same reason
+  Record record_;  // encoding buffer
 };
 
 }  // namespace estimation::loop

@@ -126,16 +126,19 @@ struct PayloadWriter {
     put_height(w, r.in);
     return RecordKind::rangefinder;
   }
-  RecordKind operator()(const fusion::ScanInput& r) {
-    const int n = std::max(0, std::min(r.count, laser::kMaxBeams));
-    w.i64(r.t);
-    w.f64(r.angle_min);
-    w.f64(r.angle_increment);
-    w.u16(static_cast<std::uint16_t>(n));
-    for (int i = 0; i < n; ++i) w.f32(r.ranges[static_cast<std::size_t>(i)]);
-    return RecordKind::scan;
-  }
   RecordKind operator()(const fusion::OdometryInput& r) {
+    put_odometry(w, r);
+    return RecordKind::ground_camera;
+  }
+  RecordKind operator()(const LaserRecord& r) {
+    put_odometry(w, r.in);
+    return RecordKind::laser;
+  }
+  RecordKind operator()(const MirrorHeightRecord& r) {
+    put_height(w, r.in);
+    return RecordKind::mirror_height;
+  }
+  static void put_odometry(Writer& w, const fusion::OdometryInput& r) {
     w.i64(r.t);
     w.i64(r.t_prev);
     w.u8(static_cast<std::uint8_t>((r.valid ? 1 : 0) | (r.restart ? 2 : 0) | (r.chain_start ? 4 : 0)));
@@ -145,7 +148,6 @@ struct PayloadWriter {
     w.f64(r.dyaw);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) w.f64(r.covariance(i, j));
-    return RecordKind::ground_camera;
   }
   RecordKind operator()(const fusion::TrackerInput& r) {
     w.i64(r.t);
@@ -175,9 +177,10 @@ std::size_t fixed_size(RecordKind k) {
     case RecordKind::attitude: return 32;
     case RecordKind::imu: return 56;
     case RecordKind::baro:
-    case RecordKind::rangefinder: return 18;
-    case RecordKind::scan: return 0;
-    case RecordKind::ground_camera: return 8 + 8 + 2 + 24 + 72;
+    case RecordKind::rangefinder:
+    case RecordKind::mirror_height: return 18;
+    case RecordKind::ground_camera:
+    case RecordKind::laser: return kOdometryBytes;
     case RecordKind::tracker: return 40;
     case RecordKind::step: return 8;
     case RecordKind::estimate: return 8 + 24 + 24 + 8 + 4 + 1;
@@ -185,7 +188,9 @@ std::size_t fixed_size(RecordKind k) {
   return 0;
 }
 
-bool known(std::uint8_t k) { return k >= 1 && k <= 10; }
+// Kind 6 (a whole scan) was retired with format 2: the laser runs outside the
+// fusion, whose inputs are its outputs (kinds 11 and 12).
+bool known(std::uint8_t k) { return k >= 1 && k <= 12 && k != 6; }
 
 }  // namespace
 
@@ -235,7 +240,6 @@ DecodeError LogReader::decode(std::span<const std::uint8_t> data, Record& out, s
   const std::size_t len = static_cast<std::size_t>(data[1]) | (static_cast<std::size_t>(data[2]) << 8);
   const std::size_t fixed = fixed_size(kind);
   if (fixed != 0 && len != fixed) return DecodeError::bad_length;
-  if (kind == RecordKind::scan && (len < 26 || (len - 26) % 4 != 0)) return DecodeError::bad_length;
   if (data.size() < 3 + len + 2) return DecodeError::truncated;
   const std::span<const std::uint8_t> payload = data.subspan(3, len);
   const std::uint16_t sum =
@@ -281,19 +285,14 @@ DecodeError LogReader::decode(std::span<const std::uint8_t> data, Record& out, s
       out = v;
       break;
     }
-    case RecordKind::scan: {
-      // Decoded straight into the variant: a scan is too big for the stack of a loop thread.
-      fusion::ScanInput& v = out.emplace<fusion::ScanInput>();
-      v.t = r.i64();
-      v.angle_min = r.f64();
-      v.angle_increment = r.f64();
-      const int n = r.u16();
-      if (n > laser::kMaxBeams || static_cast<std::size_t>(n) * 4 + 26 != len) return DecodeError::bad_value;
-      v.count = n;
-      for (int i = 0; i < n; ++i) v.ranges[static_cast<std::size_t>(i)] = r.f32();
+    case RecordKind::mirror_height: {
+      MirrorHeightRecord v;
+      if (!get_height(r, v.in)) return DecodeError::bad_value;
+      out = v;
       break;
     }
-    case RecordKind::ground_camera: {
+    case RecordKind::ground_camera:
+    case RecordKind::laser: {
       fusion::OdometryInput v;
       v.t = r.i64();
       v.t_prev = r.i64();
@@ -308,7 +307,11 @@ DecodeError LogReader::decode(std::span<const std::uint8_t> data, Record& out, s
       v.dyaw = r.f64();
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) v.covariance(i, j) = r.f64();
-      out = v;
+      if (kind == RecordKind::laser) {
+        out = LaserRecord{v};
+      } else {
+        out = v;
+      }
       break;
     }
     case RecordKind::tracker: {
@@ -375,7 +378,8 @@ struct Feeder {
   void operator()(const fusion::ImuInput& r) { core.push_imu(r); }
   void operator()(const BaroRecord& r) { core.push_baro(r.in); }
   void operator()(const RangefinderRecord& r) { core.push_rangefinder(r.in); }
-  void operator()(const fusion::ScanInput& r) { core.push_scan(r); }
+  void operator()(const LaserRecord& r) { core.push_laser(r.in); }
+  void operator()(const MirrorHeightRecord& r) { core.push_mirror_height(r.in); }
   void operator()(const fusion::OdometryInput& r) { core.push_ground_camera(r); }
   void operator()(const fusion::TrackerInput& r) { core.push_tracker(r); }
   void operator()(const StepRecord&) {}
@@ -416,7 +420,7 @@ std::vector<std::uint8_t> read_log_file(const std::string& path, std::string& er
   }
   std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (data.size() < sizeof kLogMagic || std::memcmp(data.data(), kLogMagic, sizeof kLogMagic) != 0) {
-    error = path + ": not an estimator log (no MAVELOG1 header)";
+    error = path + ": not an estimator log of this format (no MAVELOG2 header; format 1 logs held whole scans)";
     return {};
   }
   return data;

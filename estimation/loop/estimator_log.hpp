@@ -6,7 +6,9 @@
 //
 // Format (little-endian, independent of the host's struct layout, so an
 // Atom's log replays on a workstation):
-//   file:    "MAVELOG1", then records
+//   file:    "MAVELOG2", then records (format 2: the laser odometer's and the
+//            mirrors' outputs instead of format 1's whole scans; a format 1
+//            log is refused by its header)
 //   record:  u8 kind | u16 payload length | payload | u16 Fletcher-16 of the payload
 // Payload fields are written one by one (i64, f64 as its IEEE bits, f32,
 // u16, u8); docs/datasets.md lists each kind's fields.
@@ -28,7 +30,7 @@ namespace estimation::loop {
 
 using fusion::TimeNs;
 
-inline constexpr char kLogMagic[8] = {'M', 'A', 'V', 'E', 'L', 'O', 'G', '1'};
+inline constexpr char kLogMagic[8] = {'M', 'A', 'V', 'E', 'L', 'O', 'G', '2'};
 
 enum class RecordKind : std::uint8_t {
   initialise = 1,
@@ -36,11 +38,13 @@ enum class RecordKind : std::uint8_t {
   imu = 3,
   baro = 4,
   rangefinder = 5,
-  scan = 6,
+  // 6: a whole scan, format 1 only (retired)
   ground_camera = 7,
   tracker = 8,
   step = 9,
   estimate = 10,
+  laser = 11,          // the laser worker's increment (OdometryInput, same fields as ground_camera)
+  mirror_height = 12,  // the laser worker's mirror height (same fields as baro)
 };
 
 struct InitialiseRecord {
@@ -70,12 +74,21 @@ struct BaroRecord {
 struct RangefinderRecord {
   fusion::HeightInput in;
 };
+struct LaserRecord {
+  fusion::OdometryInput in;
+};
+struct MirrorHeightRecord {
+  fusion::HeightInput in;
+};
 
 using Record = std::variant<InitialiseRecord, fusion::AttitudeInput, fusion::ImuInput, BaroRecord, RangefinderRecord,
-                            fusion::ScanInput, fusion::OdometryInput, fusion::TrackerInput, StepRecord, EstimateRecord>;
+                            LaserRecord, fusion::OdometryInput, fusion::TrackerInput, StepRecord, EstimateRecord,
+                            MirrorHeightRecord>;
 
-// The largest encoded record (a full scan) plus its framing.
-inline constexpr std::size_t kMaxRecordBytes = 5 + 8 + 8 + 8 + 2 + 4 * static_cast<std::size_t>(laser::kMaxBeams) + 2;
+// An odometry record's payload (t, t_prev, flags, detail, dx dy dyaw, covariance).
+inline constexpr std::size_t kOdometryBytes = 8 + 8 + 2 + 24 + 72;
+// The largest encoded record (an odometry increment) plus its framing.
+inline constexpr std::size_t kMaxRecordBytes = 5 + kOdometryBytes;
 
 // Encodes one record into out (at least kMaxRecordBytes); returns the bytes written.
 std::size_t encode(const Record& r, std::span<std::uint8_t> out);
@@ -86,7 +99,7 @@ enum class DecodeError : std::uint8_t {
   unknown_kind,
   bad_length,     // the payload length does not fit the kind
   bad_checksum,
-  bad_value,      // a field out of range (scan beam count)
+  bad_value,      // a field out of range (a flag byte)
 };
 const char* to_string(DecodeError e);
 inline constexpr int kDecodeErrors = 6;

@@ -1,0 +1,59 @@
+#include "estimation/fusion/laser_front_end.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+namespace estimation::fusion {
+
+bool well_formed(const ScanInput& in) {
+  return in.count >= 0 && in.count <= laser::kMaxBeams && std::isfinite(in.angle_min) &&
+         std::isfinite(in.angle_increment) && std::abs(in.angle_increment) < 1.0;
+}
+
+LaserFrontEnd::LaserFrontEnd(const FusionConfig& config)
+    : odometry_on_(config.enabled[static_cast<std::size_t>(Source::laser)]),
+      height_on_(config.mirror_heights && config.enabled[static_cast<std::size_t>(Source::mirror_height)]),
+      laser_(config.laser_odometer),
+      mirror_(config.mirror) {}
+
+const LaserOutputs& LaserFrontEnd::process(const ScanInput& in, double roll, double pitch) {
+  out_.has_odometry = out_.has_height = false;
+  if (!well_formed(in)) {
+    ++invalid_;
+    return out_;
+  }
+  const int n = std::max(0, std::min(in.count, laser::kMaxBeams));
+  const laser::ScanView view{in.t, std::span<const float>(in.ranges.data(), static_cast<std::size_t>(n)),
+                             in.angle_min, in.angle_increment};
+  if (height_on_) {
+    last_height_ = mirror_.process(view, roll, pitch);
+    HeightInput& hi = out_.height;
+    hi.t = in.t;
+    // A gated reading is an obstacle under the vehicle, not the floor.
+    hi.valid = last_height_.valid && last_height_.reason != laser::HeightReason::gated;
+    hi.height = last_height_.raw_height;
+    hi.detail = static_cast<std::uint8_t>(last_height_.reason);
+    out_.has_height = true;
+  }
+  if (odometry_on_) {
+    last_laser_ = laser_.process(view, roll, pitch);
+    OdometryInput& oi = out_.odometry;
+    oi.t = in.t;
+    oi.t_prev = last_laser_valid_;
+    oi.valid = last_laser_.valid;
+    oi.restart = last_laser_.reason == laser::LaserReason::first_scan;
+    // The laser's increments run from its previous valid scan.
+    oi.chain_start = oi.valid || oi.restart;
+    oi.detail = static_cast<std::uint8_t>(last_laser_.reason);
+    oi.dx = last_laser_.increment.x;
+    oi.dy = last_laser_.increment.y;
+    oi.dyaw = last_laser_.increment.yaw;
+    oi.covariance = last_laser_.increment_covariance;
+    if (oi.chain_start) last_laser_valid_ = in.t;
+    out_.has_odometry = true;
+  }
+  return out_;
+}
+
+}  // namespace estimation::fusion
