@@ -34,6 +34,7 @@
 #include "drivers/ueye/ueye_camera.hpp"
 #include "estimation/loop/estimation_loop.hpp"
 #include "estimation/loop/ground_camera_worker.hpp"
+#include "estimation/loop/laser_odometry_worker.hpp"
 #include "hal/posix/video/v4l2_video_device.hpp"
 #include "hal/replay/euroc.hpp"
 #include "estimation/loop/log_writer.hpp"
@@ -244,16 +245,24 @@ int main(int argc, char** argv) {
                                                              *camera_increments);
   }
   const drivers::urg::UrgDriverConfig urg_config = firmware::pelican_urg_config();
+  const estimation::fusion::FusionConfig fusion_config =
+      firmware::pelican_fusion_config(urg_config, camera_worker != nullptr);
+  // The laser worker: takes the URG driver's scans on its own thread.
+  auto laser_increments = std::make_unique<hal::SpscRing<estimation::fusion::OdometryInput>>(16);
+  auto mirror_heights = std::make_unique<hal::SpscRing<estimation::fusion::HeightInput>>(16);
+  auto laser_worker = std::make_unique<el::LaserOdometryWorker>(fusion_config, *scans, *laser_increments,
+                                                                *mirror_heights);
   el::LoopOutputs loop_outputs{to_control.get(), health.get(), log ? &log->ring() : nullptr};
+  loop_outputs.laser_attitude = &laser_worker->attitude_in();
   if (camera_worker) {
     loop_outputs.camera_attitude = &camera_worker->attitude_in();
     loop_outputs.camera_imu = &camera_worker->imu_in();
     loop_outputs.camera_height = &camera_worker->height_in();
   }
   auto estimation = std::make_unique<el::EstimationLoop>(
-      firmware::pelican_fusion_config(urg_config, camera_worker != nullptr),
-      el::LoopSources{attitude.get(), imu.get(), baro.get(), scans.get(),
-                      camera_worker ? camera_increments.get() : nullptr, nullptr, nullptr},
+      fusion_config,
+      el::LoopSources{attitude.get(), imu.get(), baro.get(), laser_increments.get(),
+                      camera_worker ? camera_increments.get() : nullptr, nullptr, nullptr, mirror_heights.get()},
       loop_outputs);
   loops[0]->executive().add_step("fuse", [&estimation](const hal::Tick& t) { estimation->step(t); });
   std::uint64_t estimates_valid = 0;  // written by the control thread only
@@ -280,10 +289,18 @@ int main(int argc, char** argv) {
   // The camera thread: each frame waits for its attitude, then goes through the odometer.
   std::atomic<bool> camera_stop{false};
   std::thread camera_thread;
+  // The laser thread: each scan waits for its attitude, then goes through the
+  // laser odometer and the mirror heights; sleeps when there is none.
+  std::atomic<bool> laser_stop{false};
+  std::thread laser_thread;
   if (log) log->start();
   if (opt.devices) {
     asctec.start();
     urg.start();
+    laser_thread = std::thread([&laser_worker, &laser_stop] {
+      while (!laser_stop.load(std::memory_order_acquire))
+        if (laser_worker->process_ready() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    });
     if (camera_worker) {
       camera.start();
       camera_thread = std::thread([&camera, &camera_worker, &camera_stop] {
@@ -345,6 +362,8 @@ int main(int argc, char** argv) {
   for (auto& l : loops) l->stop_and_join();
   camera_stop.store(true, std::memory_order_release);
   if (camera_thread.joinable()) camera_thread.join();
+  laser_stop.store(true, std::memory_order_release);
+  if (laser_thread.joinable()) laser_thread.join();
   camera.stop();
   asctec.stop();
   urg.stop();
@@ -367,6 +386,15 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(estimation->counters().log_blocks),
                static_cast<unsigned long long>(estimation->counters().log_blocks_dropped),
                static_cast<unsigned long long>(estimates_valid));
+  {
+    const el::LaserWorkerCounters& lc = laser_worker->counters();
+    std::fprintf(stderr,
+                 "inspection-mav: laser odometer: %llu scans, %llu processed, %llu valid, %llu stale attitude, "
+                 "%llu invalid, %llu outputs lost\n",
+                 static_cast<unsigned long long>(lc.scans), static_cast<unsigned long long>(lc.processed),
+                 static_cast<unsigned long long>(lc.valid), static_cast<unsigned long long>(lc.stale_attitude),
+                 static_cast<unsigned long long>(lc.invalid_scans), static_cast<unsigned long long>(lc.output_full));
+  }
   if (camera_worker) {
     const el::GroundCameraCounters& cc = camera_worker->counters();
     std::fprintf(stderr, "inspection-mav: camera odometer: %llu frames, %llu processed, %llu valid, %llu dropped\n",

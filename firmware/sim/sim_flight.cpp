@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "estimation/loop/estimation_loop.hpp"
+#include "estimation/loop/laser_odometry_worker.hpp"
 #include "hal/rate_executive.hpp"
 #include "hal/triple_buffer.hpp"
 #include "hal/virtual_clock.hpp"
@@ -64,6 +65,12 @@ struct FusionWorld {
   hal::TripleBuffer<control::VehicleEstimate> control{control::VehicleEstimate{}};
   hal::TripleBuffer<ef::FusedEstimate> telemetry{ef::FusedEstimate{}};
   SimulatedSensors sensors;
+  ef::FusionConfig fusion_config;
+  // The laser worker's rings, and the worker, run after each loop cycle
+  // (on the vehicle it has its own thread).
+  hal::SpscRing<ef::OdometryInput> laser{16};
+  hal::SpscRing<ef::HeightInput> mirror{16};
+  el::LaserOdometryWorker laser_worker;
   el::EstimationLoop loop;
   hal::TimeNs period;
   hal::TimeNs next_step = 0;
@@ -71,16 +78,25 @@ struct FusionWorld {
 
   FusionWorld(const SimFlightConfig& cfg, const std::vector<Eigen::Vector3d>& path)
       : sensors(cfg.sensors, cfg.vehicle.hold, path, cfg.seed),
-        loop(cfg.fusion ? *cfg.fusion : fusion_config_for(cfg.sensors),
-             el::LoopSources{&rings.attitude, &rings.imu, &rings.baro, &rings.scans, nullptr, nullptr, &rings.tracker},
-             el::LoopOutputs{&control, &telemetry, nullptr}),
+        fusion_config(cfg.fusion ? *cfg.fusion : fusion_config_for(cfg.sensors)),
+        laser_worker(fusion_config, rings.scans, laser, mirror),
+        loop(fusion_config,
+             el::LoopSources{&rings.attitude, &rings.imu, &rings.baro, &laser, nullptr, nullptr, &rings.tracker, &mirror},
+             outputs()),
         period(hal::period_from_hz(cfg.estimation_rate_hz)) {}
+
+  el::LoopOutputs outputs() {
+    el::LoopOutputs o{&control, &telemetry, nullptr};
+    o.laser_attitude = &laser_worker.attitude_in();
+    return o;
+  }
 
   // The sensors up to now, and the loop's cycles due by now.
   void run_until(hal::sim::SimulatedVehicle& vehicle, hal::TimeNs now) {
     sensors.run_until(vehicle, now, rings);
     if (now >= next_step) {
       loop.step(hal::Tick{cycle++, next_step, now});
+      laser_worker.process_ready();
       next_step += period;
       if (next_step <= now) next_step = now + period;  // behind: resynchronise, as the executive does
     }

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "estimation/loop/estimation_loop.hpp"
+#include "estimation/loop/laser_odometry_worker.hpp"
 #include "estimation/loop/log_writer.hpp"
 #include "estimation/loop/vo_input.hpp"
 #include "firmware/vehicle_config.hpp"
@@ -120,8 +121,14 @@ hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dat
     if (!writer->ok()) return hal::replay::ReadError{o.log_path, 0, writer->error()};
     writer->start();
   }
-  el::LoopSources sources{attitude.get(), imu.get(), baro.get(), scans.get(), camera.get(), nullptr, tracker.get()};
+  // The laser worker, run after each loop cycle (on the vehicle, its own thread).
+  auto laser = std::make_unique<hal::SpscRing<ef::OdometryInput>>(16);
+  auto mirror = std::make_unique<hal::SpscRing<ef::HeightInput>>(16);
+  auto laser_worker = std::make_unique<el::LaserOdometryWorker>(config, *scans, *laser, *mirror);
+  el::LoopSources sources{attitude.get(), imu.get(), baro.get(), laser.get(), camera.get(),
+                          nullptr,        tracker.get(), mirror.get()};
   el::LoopOutputs outputs{nullptr, telemetry.get(), writer ? &writer->ring() : nullptr};
+  outputs.laser_attitude = &laser_worker->attitude_in();
   auto loop = std::make_unique<el::EstimationLoop>(config, sources, outputs);
 
   const hal::replay::PoseSample& g0 = d.groundtruth.front();
@@ -191,6 +198,7 @@ hal::replay::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dat
     const auto w0 = std::chrono::steady_clock::now();
     loop->step({cycle++, now, now});
     const auto w1 = std::chrono::steady_clock::now();
+    laser_worker->process_ready();
     // Offline the loop runs far faster than real time: let the writer keep up
     // (on the vehicle a full ring drops a block instead, and counts it).
     while (writer && writer->ring().size_approx() > writer->ring().capacity() / 2)

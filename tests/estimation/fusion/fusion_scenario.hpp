@@ -16,12 +16,14 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include <Eigen/Geometry>
 
 #include "estimation/fusion/fusion_core.hpp"
+#include "estimation/fusion/laser_front_end.hpp"
 #include "tests/estimation/laser/synthetic_world.hpp"
 
 namespace fusion_test {
@@ -99,13 +101,32 @@ struct Sink {
   virtual void tracker(const estimation::fusion::TrackerInput&) = 0;
 };
 
+// The laser front end runs here synchronously as each scan arrives, with the
+// latest attitude at or before the scan's time (as the laser worker does).
 struct CoreSink final : Sink {
-  explicit CoreSink(estimation::fusion::FusionCore& c) : core(c) {}
+  explicit CoreSink(estimation::fusion::FusionCore& c)
+      : core(c), laser(std::make_unique<estimation::fusion::LaserFrontEnd>(c.config())) {}
   estimation::fusion::FusionCore& core;
-  void attitude(const estimation::fusion::AttitudeInput& in) override { core.push_attitude(in); }
+  std::unique_ptr<estimation::fusion::LaserFrontEnd> laser;
+  std::vector<estimation::fusion::AttitudeInput> attitudes;
+  void attitude(const estimation::fusion::AttitudeInput& in) override {
+    attitudes.push_back(in);
+    core.push_attitude(in);
+  }
   void imu(const estimation::fusion::ImuInput& in) override { core.push_imu(in); }
   void baro(const estimation::fusion::HeightInput& in) override { core.push_baro(in); }
-  void scan(const estimation::fusion::ScanInput& in) override { core.push_scan(in); }
+  void scan(const estimation::fusion::ScanInput& in) override {
+    estimation::fusion::AttitudeInput a{};
+    for (auto it = attitudes.rbegin(); it != attitudes.rend(); ++it) {
+      if (it->t <= in.t) {
+        a = *it;
+        break;
+      }
+    }
+    const estimation::fusion::LaserOutputs& o = laser->process(in, a.roll, a.pitch);
+    if (o.has_height) core.push_mirror_height(o.height);
+    if (o.has_odometry) core.push_laser(o.odometry);
+  }
   void camera(const estimation::fusion::OdometryInput& in) override { core.push_ground_camera(in); }
   void tracker(const estimation::fusion::TrackerInput& in) override { core.push_tracker(in); }
 };

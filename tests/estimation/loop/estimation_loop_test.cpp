@@ -91,7 +91,7 @@ TEST_CASE("the loop forwards attitude, IMU and the fused height to the camera th
   hal::SpscRing<ef::ImuInput> imu(512);
   hal::SpscRing<ef::HeightInput> height(512);
   el::EstimationLoop loop(config(Options{}),
-                          el::LoopSources{&rig->attitude, &rig->imu, &rig->baro, &rig->scans, &rig->camera, nullptr,
+                          el::LoopSources{&rig->attitude, &rig->imu, &rig->baro, &rig->laser, &rig->camera, nullptr,
                                           &rig->tracker},
                           el::LoopOutputs{nullptr, nullptr, nullptr, &att, &imu, &height});
   const std::vector<Delivery> d = deliveries(Options{}, 2 * kSec);

@@ -30,14 +30,17 @@ std::vector<Record> every_kind() {
   v.push_back(imu);
   v.push_back(BaroRecord{{4, 101.5, true, 0}});
   v.push_back(RangefinderRecord{{5, 1.25, false, 3}});
-  auto scan = std::make_unique<ef::ScanInput>();
-  scan->t = 6;
-  scan->count = 769;
-  scan->angle_min = -2.0;
-  scan->angle_increment = 0.006;
-  for (int i = 0; i < 769; ++i) scan->ranges[static_cast<std::size_t>(i)] = 0.5f + 0.001f * static_cast<float>(i);
-  scan->ranges[10] = std::numeric_limits<float>::quiet_NaN();
-  v.push_back(*scan);
+  ef::OdometryInput laser;
+  laser.t = 6;
+  laser.t_prev = 5;
+  laser.valid = false;
+  laser.restart = true;
+  laser.chain_start = true;
+  laser.detail = 2;
+  laser.dx = std::numeric_limits<double>::quiet_NaN();
+  laser.covariance << 9, 8, 7, 6, 5, 4, 3, 2, 1;
+  v.push_back(LaserRecord{laser});
+  v.push_back(MirrorHeightRecord{{6, 1.5, false, 4}});
   ef::OdometryInput odo;
   odo.t = 7;
   odo.t_prev = 6;
@@ -83,8 +86,8 @@ TEST_CASE("every record kind survives encoding and decoding unchanged", "[loop][
   CHECK(i == in.size());
   CHECK(reader.records() == in.size());
   CHECK(reader.skipped_bytes() == 0);
-  const auto& scan = std::get<ef::ScanInput>(in[5]);
-  (void)scan;
+  CHECK(std::get<LaserRecord>(in[5]).in.restart);
+  CHECK(std::holds_alternative<MirrorHeightRecord>(in[6]));
 }
 
 TEST_CASE("a damaged record is counted and skipped, and the records after it are read", "[loop][log]") {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "estimation/loop/estimation_loop.hpp"
+#include "estimation/loop/laser_odometry_worker.hpp"
 #include "tests/estimation/fusion/fusion_scenario.hpp"
 
 namespace loop_test {
@@ -21,20 +22,30 @@ struct Rig {
   hal::SpscRing<drivers::asctec::ImuSample> imu{256};
   hal::SpscRing<drivers::asctec::HeightSample> baro{128};
   hal::SpscRing<drivers::urg::LaserScan> scans{8};
+  hal::SpscRing<ef::OdometryInput> laser{16};
+  hal::SpscRing<ef::HeightInput> mirror{16};
   hal::SpscRing<ef::OdometryInput> camera{32};
   hal::SpscRing<ef::TrackerInput> tracker{32};
   hal::TripleBuffer<control::VehicleEstimate> control{control::VehicleEstimate{}};
   hal::TripleBuffer<ef::FusedEstimate> telemetry{ef::FusedEstimate{}};
   hal::SpscRing<el::LogBlock> log{64};
+  el::LaserOdometryWorker laser_worker;  // run synchronously after each cycle, as fusion_replay does
+  bool run_worker = true;                // fly() runs it (false: the test does)
   el::EstimationLoop loop;
   std::vector<std::uint8_t> bytes;  // the log as the writer thread would have written it
   el::LogBlock block;
   drivers::urg::LaserScan scan_buffer;
 
   explicit Rig(const ef::FusionConfig& config)
-      : loop(config, el::LoopSources{&attitude, &imu, &baro, &scans, &camera, nullptr, &tracker},
-             el::LoopOutputs{&control, &telemetry, &log}) {
+      : laser_worker(config, scans, laser, mirror),
+        loop(config, el::LoopSources{&attitude, &imu, &baro, &laser, &camera, nullptr, &tracker, &mirror},
+             outputs()) {
     bytes.assign(std::begin(el::kLogMagic), std::end(el::kLogMagic));
+  }
+  el::LoopOutputs outputs() {
+    el::LoopOutputs o{&control, &telemetry, &log};
+    o.laser_attitude = &laser_worker.attitude_in();
+    return o;
   }
   void collect() {
     while (log.try_pop(block)) bytes.insert(bytes.end(), block.bytes.begin(), block.bytes.begin() + block.size);
@@ -88,6 +99,7 @@ void fly(Rig& rig, const Options& o, TimeNs duration, F&& each) {
     while (next < d.size() && d[next].arrival <= now) d[next++].push(sink);
     const hal::Tick tick{cycle++, now, now};
     each(tick);
+    if (rig.run_worker) rig.laser_worker.process_ready();
     rig.collect();
   }
 }
