@@ -168,8 +168,9 @@ inline estimation::fusion::FusionConfig config(const Options& o) {
   return c;
 }
 
-// Every sample of the flight from 0 to `duration`, sorted by arrival.
-inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration) {
+// Every sample of the flight from `from` to `duration`, sorted by arrival
+// (a later `from` continues the flight: the benchmarks fly it in chunks).
+inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration, TimeNs from = 0) {
   using namespace estimation::fusion;
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> n01(0.0, 1.0);
@@ -185,7 +186,7 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration) {
   double baro_bias = 0.4;
   TimeNs prev_cam = -1;
 
-  for (TimeNs t = 0; t <= duration; t += 10 * kMs) {
+  for (TimeNs t = from; t <= duration; t += 10 * kMs) {
     const Truth s = truth(t);
     if (!active_fault(o, Fault::imu_off, t)) {
       ImuInput imu;

@@ -1,0 +1,106 @@
+// The estimation loop's cycle with every source on, over a simulated flight
+// (tests/estimation/fusion/fusion_scenario.hpp: IMU and attitude at 100 Hz,
+// baro at 50 Hz, ground-camera increments at 20 Hz, scans at 10 Hz with the
+// mirror sectors, tracker at 10 Hz), through the driver rings as on the
+// vehicle (tests/estimation/loop/loop_rig.hpp), the laser worker run after
+// each cycle as fusion_replay does.
+//
+// Prints the wall time of EstimationLoop::step() (p50, p99, p99.9, max), the
+// cycles over the 10 ms period, and the laser worker's time per scan
+// (process_ready() calls that processed a scan), for the simulated minutes
+// asked (default 60: an hour, 360 000 cycles).
+//   estimation_loop_cycle_bench [MINUTES]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+#include "tests/estimation/loop/loop_rig.hpp"
+
+using namespace loop_test;
+
+namespace {
+
+struct Percentiles {
+  double p50 = 0, p99 = 0, p999 = 0, max = 0;
+};
+
+Percentiles percentiles(std::vector<double> v) {
+  Percentiles p;
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+  p.p50 = at(0.5);
+  p.p99 = at(0.99);
+  p.p999 = at(0.999);
+  p.max = v.back();
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double minutes = argc > 1 ? std::atof(argv[1]) : 60.0;
+  if (!(minutes > 0.0)) {
+    std::fprintf(stderr, "usage: estimation_loop_cycle_bench [MINUTES > 0]\n");
+    return 2;
+  }
+  const TimeNs duration = static_cast<TimeNs>(minutes * 60.0 * 1e9);
+  const TimeNs chunk = 10 * kSec;  // the flight is generated 10 s at a time (a scan is 4 KB)
+  Options o;
+  auto rig = std::make_unique<Rig>(config(o));
+  RingSink sink(*rig);
+  const Truth s0 = truth(0);
+  rig->loop.initialise(0, s0.p, s0.yaw);
+
+  std::vector<double> cycle_us, scan_us;
+  cycle_us.reserve(static_cast<std::size_t>(duration / (10 * kMs)) + 1);
+  scan_us.reserve(static_cast<std::size_t>(duration / (100 * kMs)) + 1);
+  std::uint64_t cycle = 0, over_period = 0, valid = 0;
+  using clock = std::chrono::steady_clock;
+  std::vector<Delivery> leftover;  // samples of a chunk that arrive after its last cycle
+  for (TimeNs from = 0; from < duration; from += chunk) {
+    std::vector<Delivery> d = deliveries(o, from + chunk - 10 * kMs, from);
+    d.insert(d.begin(), leftover.begin(), leftover.end());
+    std::stable_sort(d.begin(), d.end(), [](const Delivery& a, const Delivery& b) { return a.arrival < b.arrival; });
+    std::size_t next = 0;
+    for (TimeNs now = from + 10 * kMs; now <= from + chunk && now <= duration; now += 10 * kMs) {
+      while (next < d.size() && d[next].arrival <= now) d[next++].push(sink);
+      const auto w0 = clock::now();
+      rig->loop.step({cycle++, now, now});
+      const auto w1 = clock::now();
+      const int scans = rig->laser_worker.process_ready();
+      const auto w2 = clock::now();
+      rig->collect();
+      rig->bytes.clear();
+      const double us = std::chrono::duration<double, std::micro>(w1 - w0).count();
+      cycle_us.push_back(us);
+      if (us > 10'000.0) ++over_period;
+      if (scans > 0) scan_us.push_back(std::chrono::duration<double, std::micro>(w2 - w1).count() / scans);
+      if (rig->loop.core().estimate().position_valid) ++valid;
+    }
+    leftover.assign(d.begin() + static_cast<std::ptrdiff_t>(next), d.end());
+  }
+  const Percentiles c = percentiles(cycle_us), s = percentiles(scan_us);
+  const auto& e = rig->loop.core().estimate();
+  std::printf("simulated %.1f min, %llu cycles (every source on), position valid %.4f of cycles\n", minutes,
+              static_cast<unsigned long long>(cycle), static_cast<double>(valid) / static_cast<double>(cycle));
+  std::printf("EstimationLoop::step  p50 %.1f us  p99 %.1f us  p99.9 %.1f us  max %.1f us  over 10 ms: %llu\n", c.p50,
+              c.p99, c.p999, c.max, static_cast<unsigned long long>(over_period));
+  std::printf("laser worker per scan p50 %.1f us  p99 %.1f us  max %.1f us  (%zu scans, %llu valid, %llu stale "
+              "attitude, %llu outputs lost)\n",
+              s.p50, s.p99, s.max, scan_us.size(), static_cast<unsigned long long>(rig->laser_worker.counters().valid),
+              static_cast<unsigned long long>(rig->laser_worker.counters().stale_attitude),
+              static_cast<unsigned long long>(rig->laser_worker.counters().output_full));
+  std::printf("fusion: late %llu, overflowed %llu, invalid %llu; laser used %llu, mirror used %llu, camera used %llu, "
+              "tracker used %llu\n",
+              static_cast<unsigned long long>(e.late_inputs), static_cast<unsigned long long>(e.overflowed_inputs),
+              static_cast<unsigned long long>(e.invalid_inputs),
+              static_cast<unsigned long long>(e.sources[static_cast<std::size_t>(estimation::fusion::Source::laser)].used),
+              static_cast<unsigned long long>(e.sources[static_cast<std::size_t>(estimation::fusion::Source::mirror_height)].used),
+              static_cast<unsigned long long>(e.sources[static_cast<std::size_t>(estimation::fusion::Source::ground_camera)].used),
+              static_cast<unsigned long long>(e.sources[static_cast<std::size_t>(estimation::fusion::Source::tracker)].used));
+  return 0;
+}
