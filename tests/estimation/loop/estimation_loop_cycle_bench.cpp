@@ -5,8 +5,9 @@
 // vehicle (tests/estimation/loop/loop_rig.hpp), the laser worker run after
 // each cycle as fusion_replay does.
 //
-// Prints the wall time of EstimationLoop::step() (p50, p99, p99.9, max), the
-// cycles over the 10 ms period, and the laser worker's time per scan
+// Prints the wall time of EstimationLoop::step() (p50, p99, p99.9, max) and
+// the cycles over the 10 ms period, the same for the thread's CPU time in the
+// step (the wall time less the time it was descheduled), and the laser worker's time per scan
 // (process_ready() calls that processed a scan), for the simulated minutes
 // asked (default 60: an hour, 360 000 cycles).
 //   estimation_loop_cycle_bench [MINUTES]
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <memory>
 #include <vector>
 
@@ -39,6 +41,14 @@ Percentiles percentiles(std::vector<double> v) {
   return p;
 }
 
+// This thread's CPU time: what the cycle costs, without the time the thread
+// spent descheduled (the wall time has both; on a loaded machine the second dominates the tail).
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,10 +65,11 @@ int main(int argc, char** argv) {
   const Truth s0 = truth(0);
   rig->loop.initialise(0, s0.p, s0.yaw);
 
-  std::vector<double> cycle_us, scan_us;
+  std::vector<double> cycle_us, cycle_cpu_us, scan_us;
   cycle_us.reserve(static_cast<std::size_t>(duration / (10 * kMs)) + 1);
+  cycle_cpu_us.reserve(cycle_us.capacity());
   scan_us.reserve(static_cast<std::size_t>(duration / (100 * kMs)) + 1);
-  std::uint64_t cycle = 0, over_period = 0, valid = 0;
+  std::uint64_t cycle = 0, over_period = 0, cpu_over_period = 0, valid = 0;
   using clock = std::chrono::steady_clock;
   std::vector<Delivery> leftover;  // samples of a chunk that arrive after its last cycle
   for (TimeNs from = 0; from < duration; from += chunk) {
@@ -68,9 +79,11 @@ int main(int argc, char** argv) {
     std::size_t next = 0;
     for (TimeNs now = from + 10 * kMs; now <= from + chunk && now <= duration; now += 10 * kMs) {
       while (next < d.size() && d[next].arrival <= now) d[next++].push(sink);
+      const double c0 = thread_cpu_us();
       const auto w0 = clock::now();
       rig->loop.step({cycle++, now, now});
       const auto w1 = clock::now();
+      const double c1 = thread_cpu_us();
       const int scans = rig->laser_worker.process_ready();
       const auto w2 = clock::now();
       rig->collect();
@@ -78,17 +91,21 @@ int main(int argc, char** argv) {
       const double us = std::chrono::duration<double, std::micro>(w1 - w0).count();
       cycle_us.push_back(us);
       if (us > 10'000.0) ++over_period;
+      cycle_cpu_us.push_back(c1 - c0);
+      if (c1 - c0 > 10'000.0) ++cpu_over_period;
       if (scans > 0) scan_us.push_back(std::chrono::duration<double, std::micro>(w2 - w1).count() / scans);
       if (rig->loop.core().estimate().position_valid) ++valid;
     }
     leftover.assign(d.begin() + static_cast<std::ptrdiff_t>(next), d.end());
   }
-  const Percentiles c = percentiles(cycle_us), s = percentiles(scan_us);
+  const Percentiles c = percentiles(cycle_us), cc = percentiles(cycle_cpu_us), s = percentiles(scan_us);
   const auto& e = rig->loop.core().estimate();
   std::printf("simulated %.1f min, %llu cycles (every source on), position valid %.4f of cycles\n", minutes,
               static_cast<unsigned long long>(cycle), static_cast<double>(valid) / static_cast<double>(cycle));
   std::printf("EstimationLoop::step  p50 %.1f us  p99 %.1f us  p99.9 %.1f us  max %.1f us  over 10 ms: %llu\n", c.p50,
               c.p99, c.p999, c.max, static_cast<unsigned long long>(over_period));
+  std::printf("  its thread CPU     p50 %.1f us  p99 %.1f us  p99.9 %.1f us  max %.1f us  over 10 ms: %llu\n", cc.p50,
+              cc.p99, cc.p999, cc.max, static_cast<unsigned long long>(cpu_over_period));
   std::printf("laser worker per scan p50 %.1f us  p99 %.1f us  max %.1f us  (%zu scans, %llu valid, %llu stale "
               "attitude, %llu outputs lost)\n",
               s.p50, s.p99, s.max, scan_us.size(), static_cast<unsigned long long>(rig->laser_worker.counters().valid),
