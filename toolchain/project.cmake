@@ -120,9 +120,12 @@ target_link_libraries(mav_opencv INTERFACE ${OpenCV_LIBS})
 target_include_directories(mav_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
 
 # --- helpers -----------------------------------------------------------------
+# Each target's include path is its layer's include root (toolchain/layers.cmake):
+# the layer comes from the folder the target is declared in.
+include(${CMAKE_CURRENT_LIST_DIR}/layers.cmake)
 function(_mav_common target)
   target_compile_options(${target} PRIVATE ${MAV_WARNINGS})
-  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+  mav_layer_include(${target})
 endfunction()
 
 function(mav_library name)
@@ -172,7 +175,7 @@ endif()
 
 # Host: one ctest per test case (catch_discover_tests). Atom: one ctest per
 # program, run through qemu (discovery would run every program under qemu at
-# build time).
+# build time). Exit status 4 means skipped (MAV_SKIP, tests/support/skip.hpp).
 function(mav_test name)
   cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT A_TIMEOUT)
@@ -188,11 +191,17 @@ function(mav_test name)
   if("lockfree" IN_LIST A_LABELS)
     add_dependencies(lockfree_tests ${name})
   endif()
+  # LABELS only when given: catch_discover_tests flattens the list, and an
+  # empty value would make the next key a label.
+  set(props TIMEOUT ${A_TIMEOUT} SKIP_RETURN_CODE 4)
+  if(A_LABELS)
+    list(APPEND props LABELS "${A_LABELS}")
+  endif()
   if(CMAKE_CROSSCOMPILING)
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+    set_tests_properties(${name} PROPERTIES ${props})
   else()
-    catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+    catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES ${props})
   endif()
 endfunction()
 

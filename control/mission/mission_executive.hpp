@@ -21,6 +21,7 @@
 #include "control/mission/mission.hpp"
 #include "control/position/position_controller.hpp"
 #include "control/position/reference_generator.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/spsc_ring.hpp"
 
 namespace control {
@@ -88,7 +89,7 @@ struct ExecutiveConfig {
 };
 
 struct ExecutiveOutput {
-  AttitudeThrustSetpoint setpoint;
+  msg::AttitudeThrustSetpoint setpoint;
   Reference reference;
   FlightPhase phase = FlightPhase::Idle;
   FailsafeDecision failsafe;  // this step's decision (unlatched)
@@ -99,13 +100,15 @@ class MissionExecutive {
  public:
   explicit MissionExecutive(const ExecutiveConfig& cfg = {});
 
-  // Preflight checks and arming. Empty string on success (phase becomes
-  // Arming); otherwise the reason, and the phase stays Idle. A bad mission is
-  // rejected here, naming the waypoint and field.
-  std::string start(const Mission& mission, hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  // Preflight checks and arming. On success the phase becomes Arming;
+  // otherwise the error says why (failed_precondition: a preflight check or
+  // not idle; invalid_argument: the mission, naming the waypoint and field)
+  // and the phase stays Idle.
+  hal::kit::Status start(const Mission& mission, hal::TimeNs now, const msg::VehicleEstimate& est,
+                         const HealthInputs& health);
 
   // One control cycle.
-  const ExecutiveOutput& step(hal::TimeNs now, const VehicleEstimate& est, const HealthInputs& health);
+  const ExecutiveOutput& step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
 
   bool pop_event(MissionEvent& e) { return events_.try_pop(e); }
   std::uint64_t events_dropped() const { return events_.dropped(); }
@@ -120,15 +123,15 @@ class MissionExecutive {
   bool airborne() const { return airborne_; }
 
  private:
-  void set_phase(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
-  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp = -1);
-  void emit(EventKind k, hal::TimeNs now, const VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
-  void go_to_waypoint(int i, hal::TimeNs now, const VehicleEstimate& est);
-  void begin_landing(FlightPhase p, hal::TimeNs now, const VehicleEstimate& est);
-  void after_waypoint(hal::TimeNs now, const VehicleEstimate& est);
-  void apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const VehicleEstimate& est);
-  bool touchdown(const VehicleEstimate& est, double height, double dt);
-  AttitudeThrustSetpoint blind_step(const VehicleEstimate& est, const HealthInputs& health, hal::TimeNs now, double dt);
+  void set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp = -1);
+  void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
+  void go_to_waypoint(int i, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void begin_landing(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est);
+  void after_waypoint(hal::TimeNs now, const msg::VehicleEstimate& est);
+  void apply_failsafe(const FailsafeDecision& d, hal::TimeNs now, const msg::VehicleEstimate& est);
+  bool touchdown(const msg::VehicleEstimate& est, double height, double dt);
+  msg::AttitudeThrustSetpoint blind_step(const msg::VehicleEstimate& est, const HealthInputs& health, hal::TimeNs now, double dt);
   Eigen::Vector3d waypoint_position(int i) const;
 
   ExecutiveConfig cfg_;

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hal/kit/angles.hpp"
+
 namespace control {
 
 PositionController::PositionController(const PositionControllerConfig& cfg) : cfg_(cfg), hover_(cfg.hover_thrust) {}
 
-void PositionController::update_hover(const VehicleEstimate& est, double dt) {
+void PositionController::update_hover(const msg::VehicleEstimate& est, double dt) {
   // Vertical acceleration from the velocity estimate, low-pass filtered.
   if (!have_last_) {
     last_vz_ = est.velocity.z();
@@ -27,7 +29,7 @@ void PositionController::update_hover(const VehicleEstimate& est, double dt) {
   hover_ = std::clamp(hover_, cfg_.hover_min, cfg_.hover_max);
 }
 
-AttitudeThrustSetpoint PositionController::step(const Reference& ref, const VehicleEstimate& est, double dt,
+msg::AttitudeThrustSetpoint PositionController::step(const Reference& ref, const msg::VehicleEstimate& est, double dt,
                                                 bool integrate) {
   status_.saturated = false;
   if (dt <= 0) dt = 1e-3;
@@ -109,11 +111,11 @@ AttitudeThrustSetpoint PositionController::step(const Reference& ref, const Vehi
   const double cy = std::cos(est.yaw), sy = std::sin(est.yaw);
   const double ax_y = cy * ax + sy * ay;
   const double ay_y = -sy * ax + cy * ay;
-  AttitudeThrustSetpoint sp;
+  msg::AttitudeThrustSetpoint sp;
   sp.pitch = std::atan2(ax_y, a_up);
   sp.roll = std::atan2(-ay_y, std::hypot(ax_y, a_up));
   sp.thrust = thrust;
-  sp.yaw_rate = std::clamp(ref.yaw_rate + cfg_.yaw_gain * wrap_angle(ref.yaw - est.yaw), -cfg_.max_yaw_rate,
+  sp.yaw_rate = std::clamp(ref.yaw_rate + cfg_.yaw_gain * hal::kit::angle_difference(ref.yaw, est.yaw), -cfg_.max_yaw_rate,
                            cfg_.max_yaw_rate);
   sp.motors_on = true;
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "hal/kit/angles.hpp"
+
 namespace drivers::asctec {
 
 std::uint16_t crc_ccitt_update(std::uint16_t crc, std::uint8_t byte) noexcept {
@@ -52,12 +54,6 @@ std::int16_t clamp_round(double v, double lo, double hi) noexcept {
   return static_cast<std::int16_t>(std::lround(c));
 }
 
-double wrap_pi(double a) noexcept {
-  constexpr double kPi = 3.141592653589793;
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
-  return a;
-}
 }  // namespace
 
 std::size_t encode_poll(std::uint16_t mask, std::uint8_t* out) noexcept {
@@ -262,8 +258,8 @@ AsctecEvent AsctecDecoder::step(std::uint8_t b) noexcept {
 
 // --- payloads --------------------------------------------------------------------
 
-bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, BatterySample& battery,
-                     FlightStateSample& state) noexcept {
+bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::BatteryVoltageSample& battery,
+                     msg::FlightStateSample& state) noexcept {
   if (n < kLlStatusSize) return false;
   battery.t_ns = t;
   battery.voltage_v = i16(p + 0) * 0.001;
@@ -280,8 +276,8 @@ bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Batter
   return true;
 }
 
-bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, AttitudeSample& attitude, ImuSample& imu,
-                        HeightSample& height) noexcept {
+bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::AttitudeSample& attitude, msg::ImuSample& imu,
+                        msg::HeightSample& height) noexcept {
   if (n < kImuCalcDataSize) return false;
   const double nick = i32(p + 0) * kAngleUnitRad;
   const double roll = i32(p + 4) * kAngleUnitRad;
@@ -289,7 +285,7 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Att
   attitude.t_ns = t;
   attitude.roll_rad = -roll;
   attitude.pitch_rad = nick;
-  attitude.yaw_rad = wrap_pi(-heading);
+  attitude.yaw_rad = hal::kit::wrap_angle(-heading);
   imu.t_ns = t;
   // angvel nick, roll, yaw at +12, +16, +20.
   imu.gyro_rad_s = {-(i32(p + 16) * kAngVelUnitRad), i32(p + 12) * kAngVelUnitRad, -(i32(p + 20) * kAngVelUnitRad)};
@@ -301,7 +297,7 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, Att
   return true;
 }
 
-bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuRawSample& raw) noexcept {
+bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ImuRawSample& raw) noexcept {
   if (n < kImuRawDataSize) return false;
   raw.t_ns = t;
   raw.pressure = i32(p);
@@ -316,7 +312,7 @@ bool parse_imu_rawdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ImuR
 }
 
 bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uint16_t serial_switch_threshold,
-                   RcSample& rc) noexcept {
+                   msg::RcSample& rc) noexcept {
   if (n < kRcDataSize) return false;
   rc.t_ns = t;
   for (std::size_t i = 0; i < 8; ++i) {
@@ -328,7 +324,7 @@ bool parse_rc_data(const std::uint8_t* p, std::size_t n, hal::TimeNs t, std::uin
   return true;
 }
 
-bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, ControlOutputSample& out) noexcept {
+bool parse_ctrl_out(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::ControlOutputSample& out) noexcept {
   if (n < kCtrlOutSize) return false;
   out.t_ns = t;
   out.nick = i32(p);

@@ -19,10 +19,10 @@
 
 #include "drivers/driver_status.hpp"
 #include "drivers/driver_thread.hpp"
-#include "drivers/urg/laser_scan.hpp"
 #include "drivers/urg/scan_clock.hpp"
 #include "drivers/urg/scip_codec.hpp"
 #include "hal/clock.hpp"
+#include "hal/msg/laser_scan.hpp"
 #include "hal/serial_port.hpp"
 #include "hal/spsc_ring.hpp"
 
@@ -104,7 +104,7 @@ class UrgDriver {
 
   // port, clock and out must outlive the driver. clock should be the real
   // monotonic clock when port is a real tty (the port's timeouts are real time).
-  UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config, hal::SpscRing<LaserScan>& out);
+  UrgDriver(hal::SerialPort& port, hal::Clock& clock, UrgDriverConfig config, hal::SpscRing<msg::LaserScan>& out);
   ~UrgDriver();
   UrgDriver(const UrgDriver&) = delete;
   UrgDriver& operator=(const UrgDriver&) = delete;
@@ -141,13 +141,13 @@ class UrgDriver {
   hal::SerialPort& port_;
   hal::Clock& clock_;
   const UrgDriverConfig config_;
-  hal::SpscRing<LaserScan>& out_;
+  hal::SpscRing<msg::LaserScan>& out_;
   ScipDecoder decoder_;
   ScanClock scan_clock_;
-  LaserScan scratch_;
+  msg::LaserScan scratch_;
   std::array<char, 32> md_command_{};
   std::size_t md_len_ = 0;
-  std::array<std::uint32_t, kMaxScanSteps> values_{};
+  std::array<std::uint32_t, msg::kMaxScanSteps> values_{};
   // A whole scan reply (2.1 kB for 682 steps) fits one read, so its arrival
   // time is when its last byte came, not when a small buffer got to it.
   std::array<std::uint8_t, 4096> rx_{};

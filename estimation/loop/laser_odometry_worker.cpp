@@ -5,7 +5,7 @@
 namespace estimation::loop {
 
 LaserOdometryWorker::LaserOdometryWorker(const fusion::FusionConfig& config,
-                                         hal::SpscRing<drivers::urg::LaserScan>& scans,
+                                         hal::SpscRing<msg::LaserScan>& scans,
                                          hal::SpscRing<fusion::OdometryInput>& laser_out,
                                          hal::SpscRing<fusion::HeightInput>& height_out)
     : front_(config), scans_(scans), laser_out_(laser_out), height_out_(height_out) {}
@@ -57,7 +57,7 @@ int LaserOdometryWorker::process_ready() {
   int done = 0;
   for (;;) {
     if (!have_pending_) {
-      const drivers::urg::LaserScan* s = scans_.front();
+      const msg::LaserScan* s = scans_.front();
       if (s == nullptr) break;
       to_fusion(*s, pending_);
       scans_.pop_front();

@@ -29,7 +29,7 @@
 #include <array>
 #include <cstdint>
 
-#include "drivers/urg/laser_scan.hpp"
+#include "hal/msg/laser_scan.hpp"
 #include "estimation/fusion/laser_front_end.hpp"
 #include "hal/spsc_ring.hpp"
 
@@ -50,7 +50,7 @@ struct LaserWorkerCounters {
 class LaserOdometryWorker {
  public:
   // The front end's settings and which laser sources are on are the fusion's.
-  LaserOdometryWorker(const fusion::FusionConfig& config, hal::SpscRing<drivers::urg::LaserScan>& scans,
+  LaserOdometryWorker(const fusion::FusionConfig& config, hal::SpscRing<msg::LaserScan>& scans,
                       hal::SpscRing<fusion::OdometryInput>& laser_out, hal::SpscRing<fusion::HeightInput>& height_out);
 
   // The ring the estimation loop forwards the attitude into (LoopOutputs::laser_attitude).
@@ -71,7 +71,7 @@ class LaserOdometryWorker {
   const fusion::AttitudeInput& history(std::size_t i) const { return history_[(head_ + i) % kHistory]; }
 
   fusion::LaserFrontEnd front_;
-  hal::SpscRing<drivers::urg::LaserScan>& scans_;
+  hal::SpscRing<msg::LaserScan>& scans_;
   hal::SpscRing<fusion::OdometryInput>& laser_out_;
   hal::SpscRing<fusion::HeightInput>& height_out_;
   hal::SpscRing<fusion::AttitudeInput> attitude_in_{256};

@@ -25,7 +25,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   const hal::TimeNs period = hal::period_from_hz(200);
   hal::TimeNs now = hal::kNsPerS;
   vehicle.advance_to(now);
-  control::VehicleEstimate est;
+  msg::VehicleEstimate est;
   control::HealthInputs health;
   auto sense = [&](hal::TimeNs t, bool base_alive) {
     const hal::sim::Measurement m = vehicle.measure();
@@ -43,7 +43,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     health.battery_voltage = m.battery_voltage;
   };
   sense(now, true);
-  REQUIRE(exec.start(mission, now, est, health).empty());  // may allocate (copies the mission)
+  REQUIRE(exec.start(mission, now, est, health).ok());  // may allocate (copies the mission)
 
   const test_support::AllocationCounter allocations;
   int captures = 0;

@@ -55,10 +55,10 @@ inline drivers::asctec::AsctecLinkConfig link_config() {
 struct Lockstep {
   hal::VirtualClock clock{kStart};
   hal::sim::SerialLink link{clock, kPath, kBaud};
-  hal::SpscRing<drivers::asctec::AttitudeSample> attitude{64};
-  hal::SpscRing<drivers::asctec::ImuSample> imu{64};
-  hal::SpscRing<drivers::asctec::HeightSample> height{64};
-  hal::SpscRing<drivers::asctec::BatterySample> battery{64};
+  hal::SpscRing<msg::AttitudeSample> attitude{64};
+  hal::SpscRing<msg::ImuSample> imu{64};
+  hal::SpscRing<msg::HeightSample> height{64};
+  hal::SpscRing<msg::BatteryVoltageSample> battery{64};
   std::vector<hal::TimeNs> answered;  // when the emulator read the vehicle state (one per poll answered)
   hal::sim::AsctecEmulator emu{"", [this](hal::TimeNs t) {
                                  answered.push_back(t);
@@ -93,10 +93,10 @@ struct Lockstep {
     }
   }
   void collect() {
-    drivers::asctec::AttitudeSample a;
-    drivers::asctec::ImuSample i;
-    drivers::asctec::HeightSample h;
-    drivers::asctec::BatterySample b;
+    msg::AttitudeSample a;
+    msg::ImuSample i;
+    msg::HeightSample h;
+    msg::BatteryVoltageSample b;
     while (height.try_pop(h)) {
       REQUIRE(attitude.try_pop(a));  // one IMU_CALCDATA frame gives both
       CHECK(a.t_ns == h.t_ns);

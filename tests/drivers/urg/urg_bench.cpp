@@ -83,7 +83,7 @@ static void BM_UrgDriverCpuAt10Hz(benchmark::State& state) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     hal::posix::MonotonicClock clock;
     hal::posix::PosixSerialPort port;
-    hal::SpscRing<LaserScan> ring(64);
+    hal::SpscRing<msg::LaserScan> ring(64);
     UrgDriverConfig dc;
     dc.path = link;
     UrgDriver driver(port, clock, dc, ring);
@@ -92,7 +92,7 @@ static void BM_UrgDriverCpuAt10Hz(benchmark::State& state) {
     const double cpu0 = cpu_seconds();
     const std::uint64_t scans0 = driver.status().scans;
     const auto t0 = std::chrono::steady_clock::now();
-    LaserScan s;
+    msg::LaserScan s;
     while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5)) {
       while (ring.try_pop(s)) {
       }
@@ -117,7 +117,7 @@ BENCHMARK(BM_UrgDriverCpuAt10Hz)->Iterations(1)->Unit(benchmark::kSecond);
 static void BM_UrgLockstepSimulatedSecond(benchmark::State& state) {
   hal::VirtualClock clock{0};
   hal::sim::SerialLink link{clock, "/dev/sim/urg"};
-  hal::SpscRing<LaserScan> ring{16};
+  hal::SpscRing<msg::LaserScan> ring{16};
   hal::sim::UrgEmulator emu{hal::sim::UrgEmulatorConfig{}, [](std::uint64_t k, std::uint16_t* v, std::size_t n) {
                               for (std::size_t s = 0; s < n; ++s) v[s] = static_cast<std::uint16_t>(500 + s * 5 + k % 10);
                             }};
@@ -128,7 +128,7 @@ static void BM_UrgLockstepSimulatedSecond(benchmark::State& state) {
     state.SkipWithError("attach failed");
     return;
   }
-  LaserScan scan;
+  msg::LaserScan scan;
   std::uint64_t scans = 0;
   for (auto _ : state) {
     for (int i = 0; i < 1000; ++i) {
