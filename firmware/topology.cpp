@@ -25,16 +25,26 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
     can_node_ = std::make_unique<drivers::dronecan::DronecanNode>(*devices.can, clock_, nc);
   }
 
-  // The estimation loop: every ring in, the estimate and the health report out.
+  // The laser worker takes the URG driver's scans; the estimation loop: every
+  // ring in, the estimate and the health report out.
+  const estimation::fusion::FusionConfig fusion = flight_fusion_config(v, camera_worker_ != nullptr);
+  laser_worker_ = std::make_unique<el::LaserOdometryWorker>(fusion, scans_, laser_increments_, mirror_heights_);
   el::LoopOutputs out{&to_control_, &telemetry_, log_ && log_->ok() ? &log_->ring() : nullptr};
+  out.laser_attitude = &laser_worker_->attitude_in();
   if (camera_worker_) {
     out.camera_attitude = &camera_worker_->attitude_in();
     out.camera_imu = &camera_worker_->imu_in();
     out.camera_height = &camera_worker_->height_in();
   }
-  const el::LoopSources in{&attitude_, &imu_, &baro_, &scans_, camera_worker_ ? &camera_increments_ : nullptr,
-                           can_node_ ? &can_node_->range_samples() : nullptr, &tracker_};
-  estimation_ = std::make_unique<el::EstimationLoop>(flight_fusion_config(v, camera_worker_ != nullptr), in, out);
+  const el::LoopSources in{&attitude_,
+                           &imu_,
+                           &baro_,
+                           &laser_increments_,
+                           camera_worker_ ? &camera_increments_ : nullptr,
+                           can_node_ ? &can_node_->range_samples() : nullptr,
+                           &tracker_,
+                           &mirror_heights_};
+  estimation_ = std::make_unique<el::EstimationLoop>(fusion, in, out);
   if (options_.initialise_at_start) {
     estimation_->initialise(clock_.now(), options_.start_position, options_.start_yaw);
   }
@@ -124,6 +134,12 @@ void Topology::start() {
       }
     });
   }
+  laser_stop_.store(false, std::memory_order_release);
+  laser_thread_ = std::thread([this] {
+    while (!laser_stop_.load(std::memory_order_acquire)) {
+      if (laser_worker_->process_ready() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
   estimation_thread_->start();
   control_thread_->start();
 }
@@ -135,6 +151,8 @@ void Topology::stop() {
   // loop, then the camera pipeline and the drivers, the log last.
   control_thread_->stop_and_join();
   estimation_thread_->stop_and_join();
+  laser_stop_.store(true, std::memory_order_release);
+  if (laser_thread_.joinable()) laser_thread_.join();
   camera_stop_.store(true, std::memory_order_release);
   if (camera_thread_.joinable()) camera_thread_.join();
   if (camera_) camera_->stop();
@@ -171,6 +189,7 @@ void Topology::add_to(hal::LockstepSchedule& s, hal::TimeNs device_period) {
       camera_step();
     });
   }
+  s.add("laser", device_period, [this](const hal::Tick&) { laser_worker_->process_ready(); });
   s.add(kEstimationLoop.name, hal::period_from_hz(kEstimationLoop.rate_hz),
         [this](const hal::Tick& t) { estimation_->step(t); });
   s.add(kControlLoop.name, hal::period_from_hz(kControlLoop.rate_hz), [this](const hal::Tick& t) { flight_->step(t); });

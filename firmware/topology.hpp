@@ -9,8 +9,9 @@
 //   part              rate         SCHED_FIFO  what it does
 //   control loop      200 Hz       80          flight: estimate -> mission executive -> motor
 //                                              sequences -> CTRL_INPUT (firmware/flight_control.hpp)
-//   estimation loop   100 Hz       70          fuse: drain the rings, laser odometry, mirror
-//                                              heights, EKF, publish, log (estimation/loop)
+//   estimation loop   100 Hz       70          fuse: drain the rings, EKF, publish, log
+//                                              (estimation/loop)
+//   laser worker      own thread   -           each scan -> laser odometry, mirror heights
 //   asctec driver     own thread   -           polls the ARM7 at the vehicle description's rate
 //   urg driver        own thread   -           scans at 10 Hz
 //   camera            two threads  -           the uEye driver; frames -> ground-camera odometer
@@ -20,7 +21,8 @@
 // On threads (start/stop: the vehicle, and the simulation's --realtime) every
 // part runs on its own thread. In lockstep (add_to: the simulation) the same
 // step functions run on one thread of virtual time, at each instant in the
-// order: drivers, camera, estimation loop, control loop, log writer.
+// order: drivers, camera, laser worker, estimation loop, control loop (the
+// log writer keeps its thread).
 #include <atomic>
 #include <cstdio>
 #include <memory>
@@ -34,6 +36,7 @@
 #include "drivers/urg/urg_driver.hpp"
 #include "estimation/loop/estimation_loop.hpp"
 #include "estimation/loop/ground_camera_worker.hpp"
+#include "estimation/loop/laser_odometry_worker.hpp"
 #include "estimation/loop/log_writer.hpp"
 #include "firmware/flight_control.hpp"
 #include "firmware/loop_thread.hpp"
@@ -53,8 +56,7 @@ struct LoopSpec {
 };
 inline constexpr LoopSpec kControlLoop{"control", 200.0, 80,
                                        "flight (estimate, mission executive, motor sequences, CTRL_INPUT)"};
-inline constexpr LoopSpec kEstimationLoop{"estimation", 100.0, 70,
-                                          "fuse (drain rings, laser odometry, mirror heights, EKF, log)"};
+inline constexpr LoopSpec kEstimationLoop{"estimation", 100.0, 70, "fuse (drain rings, EKF, publish, log)"};
 
 // Every ring between the parts, by what flows through it. Sized for the
 // longest a consumer may fall behind: the estimation loop drains every 10 ms,
@@ -64,6 +66,7 @@ struct RingSizes {
   static constexpr std::size_t kFlightState = 32, kBattery = 32;          // ARM7's slow packets -> control
   static constexpr std::size_t kScans = 8;                                // 10 Hz, each ~6 kB
   static constexpr std::size_t kCameraIncrements = 32;                    // 20 Hz, from the camera thread
+  static constexpr std::size_t kLaserIncrements = 16, kMirrorHeights = 16; // 10 Hz, from the laser worker
   static constexpr std::size_t kTracker = 64;                             // base station, 10 Hz
 };
 
@@ -122,6 +125,7 @@ class Topology {
   // The fusion's output with its health report (one reader: the main thread).
   const estimation::fusion::FusedEstimate& telemetry() noexcept { return telemetry_.read(); }
   const estimation::loop::GroundCameraWorker* camera_worker() const noexcept { return camera_worker_.get(); }
+  const estimation::loop::LaserOdometryWorker& laser_worker() const noexcept { return *laser_worker_; }
   // Every driver's status, one line each, then the loops' timing (threads only).
   void print_status(std::FILE* out);
 
@@ -142,6 +146,8 @@ class Topology {
   hal::SpscRing<msg::BatteryVoltageSample> battery_{RingSizes::kBattery};
   hal::SpscRing<msg::LaserScan> scans_{RingSizes::kScans};
   hal::SpscRing<estimation::fusion::OdometryInput> camera_increments_{RingSizes::kCameraIncrements};
+  hal::SpscRing<estimation::fusion::OdometryInput> laser_increments_{RingSizes::kLaserIncrements};
+  hal::SpscRing<estimation::fusion::HeightInput> mirror_heights_{RingSizes::kMirrorHeights};
   hal::SpscRing<estimation::fusion::TrackerInput> tracker_{RingSizes::kTracker};
   hal::TripleBuffer<msg::VehicleEstimate> to_control_{msg::VehicleEstimate{}};
   hal::TripleBuffer<estimation::fusion::FusedEstimate> telemetry_{estimation::fusion::FusedEstimate{}};
@@ -149,6 +155,7 @@ class Topology {
   // Parts (in construction order; destroyed the other way round).
   std::unique_ptr<estimation::loop::LogWriter> log_;
   std::unique_ptr<estimation::loop::GroundCameraWorker> camera_worker_;
+  std::unique_ptr<estimation::loop::LaserOdometryWorker> laser_worker_;
   std::unique_ptr<estimation::loop::EstimationLoop> estimation_;
   std::unique_ptr<drivers::asctec::AsctecLink> asctec_;
   std::unique_ptr<drivers::urg::UrgDriver> urg_;
@@ -162,6 +169,8 @@ class Topology {
   std::unique_ptr<LoopThread> estimation_thread_, control_thread_;
   std::atomic<bool> camera_stop_{false};
   std::thread camera_thread_;
+  std::atomic<bool> laser_stop_{false};
+  std::thread laser_thread_;
   bool started_ = false;
   bool log_started_ = false;
 };
