@@ -2,6 +2,7 @@
 mav_library(mav_hal
   SOURCES
     rate_executive.cpp
+    lockstep_schedule.cpp
     posix/monotonic_clock.cpp
     posix/realtime.cpp
   DEPS Threads::Threads)
@@ -15,4 +16,4 @@ mav_library(mav_kit
 
 # Device interfaces and their backends (posix: the vehicle; sim: simulated
 # devices and vehicle; replay: recorded datasets) add their own libraries.
-mav_subdirectories(posix sim replay)
+mav_subdirectories(kit posix sim replay)

@@ -39,6 +39,7 @@ AsctecLink::AsctecLink(hal::SerialPort& port, hal::Clock& clock, AsctecLinkConfi
     : port_(port), clock_(clock), config_(std::move(config)), sinks_(sinks) {
   byte_time_ns_ = config_.baud > 0 ? 10 * hal::kNsPerS / static_cast<hal::TimeNs>(config_.baud) : 0;
   poll_period_ = hal::period_from_hz(config_.poll_rate_hz);
+  command_period_ = config_.command_rate_hz > 0 ? hal::period_from_hz(config_.command_rate_hz) : 0;
   next_open_ = clock_.now();
 }
 
@@ -54,6 +55,10 @@ void AsctecLink::stop() noexcept {
 }
 
 bool AsctecLink::send_command(const AttitudeCommand& c) noexcept {
+  return send_ctrl_input(to_ctrl_input(c, config_.scale));
+}
+
+bool AsctecLink::send_ctrl_input(const CtrlInput& c) noexcept {
   if (commands_.try_push(c)) return true;
   count(AsctecFault::kCommandDropped);
   return false;
@@ -144,16 +149,17 @@ bool AsctecLink::send_due(hal::TimeNs now) noexcept {
     if (next_poll_ <= now) next_poll_ = now + poll_period_;  // fell behind: no burst
   }
   // Commands: the newest one goes out as soon as the previous is settled.
-  if (!ack_pending_) {
-    AttitudeCommand c;
+  if (!ack_pending_ && now >= next_command_) {
+    CtrlInput c;
     bool have = false;
     while (commands_.try_pop(c)) have = true;
     if (have) {
       if (rc_seen_.load(std::memory_order_relaxed) && !serial_enabled_.load(std::memory_order_relaxed)) {
         count(AsctecFault::kCommandsRefused);  // sent anyway: the switch may be flipped any moment
       }
-      if (!write(tx_.data(), encode_ctrl_input(to_ctrl_input(c, config_.scale), tx_.data()))) return false;
+      if (!write(tx_.data(), encode_ctrl_input(c, tx_.data()))) return false;
       commands_sent_.fetch_add(1, std::memory_order_relaxed);
+      next_command_ = now + command_period_;
       ack_pending_ = true;
       ack_deadline_ = now + config_.ack_timeout;
     }

@@ -35,7 +35,11 @@ struct AsctecLinkConfig {
   double poll_rate_hz = 50.0;
   std::uint16_t fast_mask = kMaskImuCalcData;                        // every poll
   std::uint16_t slow_mask = kMaskLlStatus | kMaskRcData | kMaskCtrlOut;  // every slow_divider-th poll
-  int slow_divider = 5;
+  int slow_divider = 20;
+  // Commands go out at most this often (the LL holds the last one). With
+  // 40 Hz polls this keeps the LL's replies at 57600 baud near 80 % of the
+  // line (drivers/README.md: the line budget).
+  double command_rate_hz = 50.0;
   hal::TimeNs dead_after = 200 * hal::kNsPerMs;   // no valid frame for this long: link dead
   hal::TimeNs ack_timeout = 100 * hal::kNsPerMs;  // a command without an ack by then is lost
   hal::TimeNs reopen_period = 100 * hal::kNsPerMs;
@@ -115,6 +119,9 @@ class AsctecLink {
   // From the control loop (one producer thread): queues a command, sent on the
   // link's next cycle. Wait-free; false if the queue is full.
   bool send_command(const AttitudeCommand& c) noexcept;
+  // The same in device units, as they go on the wire (the motor start/stop
+  // sticks are wire positions, whatever the scaling's signs).
+  bool send_ctrl_input(const CtrlInput& c) noexcept;
   // From any thread: motors off. ">*>me" goes out at once and on the next
   // two poll cycles (it has no acknowledgement; LL_STATUS shows motors off).
   void emergency_stop() noexcept { estop_.store(true, std::memory_order_release); }
@@ -142,7 +149,7 @@ class AsctecLink {
   const AsctecLinkConfig config_;
   const AsctecSinks sinks_;
   AsctecDecoder decoder_;
-  hal::SpscRing<AttitudeCommand> commands_{8};
+  hal::SpscRing<CtrlInput> commands_{8};
   hal::TimeNs byte_time_ns_ = 0;  // one byte (10 bits) at the baud rate
   hal::TimeNs poll_period_ = 0;
 
@@ -150,6 +157,8 @@ class AsctecLink {
   bool open_ = false;
   hal::TimeNs next_open_ = 0;
   hal::TimeNs next_poll_ = 0;
+  hal::TimeNs command_period_ = 0;
+  hal::TimeNs next_command_ = 0;
   hal::TimeNs last_frame_ = 0;
   hal::TimeNs ack_deadline_ = 0;
   bool ack_pending_ = false;

@@ -52,9 +52,10 @@ struct UrgDriverConfig {
   UrgModel model;
   std::uint16_t first_step = 44;  // the scan requested with MD
   std::uint16_t last_step = 725;
-  // The two mirror-deflected beam sectors (device steps; from the vehicle's configuration).
-  StepRange mirror_a{44, 80};
-  StepRange mirror_b{689, 725};
+  // The two mirror-deflected beam sectors (device steps): empty until set
+  // from the vehicle description (firmware::urg_config).
+  StepRange mirror_a{1, 0};
+  StepRange mirror_b{1, 0};
   hal::TimeNs reply_timeout = 300 * hal::kNsPerMs;  // a command's reply
   hal::TimeNs scan_timeout = 400 * hal::kNsPerMs;   // no scan for this long: stalled
   hal::TimeNs reopen_period = 100 * hal::kNsPerMs;  // between attempts to open the port

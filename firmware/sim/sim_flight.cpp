@@ -5,6 +5,9 @@
 #include <memory>
 
 #include "estimation/loop/estimation_loop.hpp"
+#include "firmware/attitude_command.hpp"
+#include "firmware/sim/sim_description.hpp"
+#include "estimation/loop/laser_odometry_worker.hpp"
 #include "hal/rate_executive.hpp"
 #include "hal/triple_buffer.hpp"
 #include "hal/virtual_clock.hpp"
@@ -24,6 +27,11 @@ const char* to_string(Estimator e) {
 
 SimFlightConfig default_config() {
   SimFlightConfig c;
+  const firmware::VehicleDescription& v = firmware::builtin_vehicle();
+  c.command_scale = v.autopilot.scale;
+  apply_battery(v, c.vehicle.battery);
+  c.executive.failsafe.battery_low_v = v.battery.low_v;
+  c.executive.failsafe.battery_critical_v = v.battery.critical_v;
   c.executive.failsafe.fence.min = c.vehicle.hold.min;
   c.executive.failsafe.fence.max = c.vehicle.hold.max;
   return c;
@@ -64,6 +72,12 @@ struct FusionWorld {
   hal::TripleBuffer<msg::VehicleEstimate> control{msg::VehicleEstimate{}};
   hal::TripleBuffer<ef::FusedEstimate> telemetry{ef::FusedEstimate{}};
   SimulatedSensors sensors;
+  ef::FusionConfig fusion_config;
+  // The laser worker's rings, and the worker, run after each loop cycle
+  // (on the vehicle it has its own thread).
+  hal::SpscRing<ef::OdometryInput> laser{16};
+  hal::SpscRing<ef::HeightInput> mirror{16};
+  el::LaserOdometryWorker laser_worker;
   el::EstimationLoop loop;
   hal::TimeNs period;
   hal::TimeNs next_step = 0;
@@ -71,16 +85,25 @@ struct FusionWorld {
 
   FusionWorld(const SimFlightConfig& cfg, const std::vector<Eigen::Vector3d>& path)
       : sensors(cfg.sensors, cfg.vehicle.hold, path, cfg.seed),
-        loop(cfg.fusion ? *cfg.fusion : fusion_config_for(cfg.sensors),
-             el::LoopSources{&rings.attitude, &rings.imu, &rings.baro, &rings.scans, nullptr, nullptr, &rings.tracker},
-             el::LoopOutputs{&control, &telemetry, nullptr}),
+        fusion_config(cfg.fusion ? *cfg.fusion : fusion_config_for(cfg.sensors)),
+        laser_worker(fusion_config, rings.scans, laser, mirror),
+        loop(fusion_config,
+             el::LoopSources{&rings.attitude, &rings.imu, &rings.baro, &laser, nullptr, nullptr, &rings.tracker, &mirror},
+             outputs()),
         period(hal::period_from_hz(cfg.estimation_rate_hz)) {}
+
+  el::LoopOutputs outputs() {
+    el::LoopOutputs o{&control, &telemetry, nullptr};
+    o.laser_attitude = &laser_worker.attitude_in();
+    return o;
+  }
 
   // The sensors up to now, and the loop's cycles due by now.
   void run_until(hal::sim::SimulatedVehicle& vehicle, hal::TimeNs now) {
     sensors.run_until(vehicle, now, rings);
     if (now >= next_step) {
       loop.step(hal::Tick{cycle++, next_step, now});
+      laser_worker.process_ready();
       next_step += period;
       if (next_step <= now) next_step = now + period;  // behind: resynchronise, as the executive does
     }
@@ -96,6 +119,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   hal::sim::SimulatedVehicle vehicle(cfg.vehicle, cfg.seed, 0);
   vehicle.place_on_floor(cfg.start_x, cfg.start_y, cfg.start_yaw);
   control::MissionExecutive exec(cfg.executive);
+  control::LowLevelCommander commander(cfg.commander);
   std::unique_ptr<FusionWorld> world;
   if (fused) world = std::make_unique<FusionWorld>(cfg, planned_path(mission, cfg));
 
@@ -118,7 +142,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   msg::VehicleEstimate est;
   control::HealthInputs health;
   Eigen::Vector3d estimate_offset = Eigen::Vector3d::Zero();
-  std::vector<bool> jump_done(cfg.faults.size(), false);
+  std::vector<bool> jump_done(cfg.faults.size(), false);  // a one-off fault (jump, drain, resume) done
   std::uint32_t jumps = 0;
   std::uint32_t fused_resets = 0;
 
@@ -182,6 +206,19 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     if (!fused && est.height_valid) health.last_height_ns = now;
     if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) health.last_autopilot_ns = now;
     if (!active(cfg, Fault::Kind::BaseLinkLost, t_s)) health.last_base_ns = now;
+    // The safety pilot's switch, and the operator's resume after it came back.
+    for (std::size_t i = 0; i < cfg.faults.size(); ++i) {
+      const Fault& f = cfg.faults[i];
+      if (f.kind != Fault::Kind::PilotTakeover || t_s < f.at_s) continue;
+      const bool off = t_s < f.at_s + f.value;
+      if (off != !vehicle.serial_enabled()) vehicle.set_serial_enabled(!off, now);
+      if (!jump_done[i] && t_s >= f.at_s + f.value + cfg.resume_delay_s) {
+        jump_done[i] = true;  // the operator's one "continue"
+        exec.resume(now, est);
+      }
+    }
+    health.serial_enabled = vehicle.serial_enabled();
+    health.motors_running = vehicle.truth().motors_on;
   };
 
   make_estimate(t0);
@@ -211,9 +248,13 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     make_estimate(now);
     const control::ExecutiveOutput& out = exec.step(now, est, health);
     const double t_s = hal::to_seconds(now - t0);
-    if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) {
-      const control::CtrlInputValues w = control::to_ctrl_input(out.setpoint);
-      vehicle.command(hal::sim::CtrlInput{w.pitch, w.roll, w.yaw, w.thrust, w.ctrl}, now);
+    const bool link = !active(cfg, Fault::Kind::AutopilotLinkLost, t_s);
+    const control::AutopilotReport ll{link, vehicle.serial_enabled(), vehicle.truth().motors_on};
+    const control::LowLevelCommand cmd = commander.step(now, out.setpoint, out.commanding, ll);
+    if (link && cmd.kind != control::LowLevelCommand::Kind::None) {
+      // On the wire as the link would send it, read back as the LL reads it.
+      const drivers::asctec::CtrlInput w = firmware::ctrl_input(cmd, cfg.command_scale);
+      vehicle.command(simulated_arm7_reads(w, cfg.command_scale), now);
     }
     const hal::sim::TruthState& truth = vehicle.truth();
     std::uint8_t sources = 0;
@@ -315,6 +356,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   result.latched_reasons = exec.latched_reasons();
   result.tracking_rms = err_n ? std::sqrt(err_sq_sum / static_cast<double>(err_n)) : 0;
   result.captures = exec.captures_requested();
+  result.commander = commander.counters();
   if (e_n > 0) {
     result.estimate_error_xy_rms = std::sqrt(exy_sq / static_cast<double>(e_n));
     result.estimate_error_z_rms = std::sqrt(ez_sq / static_cast<double>(e_n));

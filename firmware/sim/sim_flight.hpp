@@ -25,7 +25,8 @@
 #include <Eigen/Core>
 
 #include "control/mission/mission_executive.hpp"
-#include "control/position/asctec_command.hpp"
+#include "drivers/asctec/asctec_codec.hpp"
+#include "control/position/low_level_commander.hpp"
 #include "estimation/fusion/fusion_types.hpp"
 #include "firmware/sim/sim_sensors.hpp"
 #include "hal/kit/result.hpp"
@@ -40,11 +41,12 @@ struct Fault {
   enum class Kind {
     PositionLost, PositionDegraded, HeightLost, AutopilotLinkLost, BaseLinkLost, BatteryDrain, EstimatorJump,
     LaserUnplugged, TrackerLost,
+    PilotTakeover,  // the safety pilot's serial switch off for `value` seconds; the operator resumes after
   };
   Kind kind = Kind::PositionLost;
   double at_s = 0;  // after the start of the mission
   Eigen::Vector3d jump = Eigen::Vector3d::Zero();  // EstimatorJump: the estimate's jump [m]
-  double value = 0;  // PositionDegraded: sigma [m]; BatteryDrain: new state of charge
+  double value = 0;  // PositionDegraded: sigma [m]; BatteryDrain: new state of charge; PilotTakeover: [s]
 };
 
 enum class Estimator { truth_plus_noise, fusion };
@@ -57,7 +59,12 @@ struct SimFlightConfig {
   std::optional<estimation::fusion::FusionConfig> fusion;
   double estimation_rate_hz = 100;  // fusion: the estimation loop's rate
   control::ExecutiveConfig executive;
+  control::LowLevelCommanderConfig commander;
+  double resume_delay_s = 1.0;  // PilotTakeover: the operator resumes this long after the switch is back
   hal::sim::SimVehicleConfig vehicle;
+  // How the setpoint goes on the wire and how the simulated ARM7 reads it
+  // back: the vehicle description's CTRL_INPUT scaling (default_config()).
+  drivers::asctec::CommandScale command_scale;
   std::uint64_t seed = 1;
   double rate_hz = 200;
   double max_duration_s = 400;
@@ -66,7 +73,8 @@ struct SimFlightConfig {
   int record_every = 10;  // one sample every n control cycles
 };
 
-// Sets the failsafe geofence to the simulated hold.
+// The built-in vehicle description's command scaling, battery and failsafe
+// voltages; the failsafe geofence set to the simulated hold.
 SimFlightConfig default_config();
 
 struct FlightSample {
@@ -113,6 +121,7 @@ struct FlightResult {
   double max_attitude_command_step = 0;
   std::uint64_t control_cycles = 0;
   std::uint32_t captures = 0;
+  control::LowLevelCommanderCounters commander;  // motor starts and stops as the ARM7 confirmed them
 
   Estimator estimator = Estimator::truth_plus_noise;
   // Estimate minus truth while airborne [m]: horizontal and vertical, rms and max.
