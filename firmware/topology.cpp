@@ -83,19 +83,20 @@ Topology::~Topology() {
   stop_log();  // lockstep: the writer thread is the only one
 }
 
-void Topology::camera_step() {
-  if (!camera_ || !camera_worker_) return;
+bool Topology::camera_step() {
+  if (!camera_ || !camera_worker_) return false;
   if (!pending_frame_) {
     pending_frame_ = camera_->take_frame();
-    if (!pending_frame_) return;
+    if (!pending_frame_) return false;
   }
   const drivers::ueye::FrameView& f = pending_frame_->view();
   // A view of the driver's buffer, not a copy (cv::Mat over the caller's pixels).
   const el::CameraFrame frame{f.time, cv::Mat(static_cast<int>(f.height), static_cast<int>(f.width), CV_8UC1,
                                               const_cast<std::uint8_t*>(f.data), f.stride)};
-  if (camera_worker_->process(frame) == el::GroundCameraWorker::Result::waiting) return;  // its attitude is not in yet
+  if (camera_worker_->process(frame) == el::GroundCameraWorker::Result::waiting) return false;  // its attitude is not in yet
   pending_frame_->release();
   pending_frame_.reset();
+  return true;
 }
 
 void Topology::start() {
@@ -123,10 +124,8 @@ void Topology::start() {
     camera_stop_.store(false, std::memory_order_release);
     camera_thread_ = std::thread([this] {
       while (!camera_stop_.load(std::memory_order_acquire)) {
-        const bool idle = !pending_frame_;
-        camera_step();
         // Nothing came, or a frame waits for its attitude: look again shortly.
-        if (idle || pending_frame_) std::this_thread::sleep_for(std::chrono::milliseconds(idle ? 5 : 2));
+        if (!camera_step()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
       if (pending_frame_) {
         pending_frame_->release();

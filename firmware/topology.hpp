@@ -130,7 +130,9 @@ class Topology {
   void print_status(std::FILE* out);
 
  private:
-  void camera_step();  // one frame from the driver through the odometer, if one is there
+  // One frame from the driver through the odometer, if one is there; false
+  // when none went through (none came, or it waits for its attitude).
+  bool camera_step();
   void start_log();
   void stop_log();
 

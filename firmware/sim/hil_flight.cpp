@@ -80,7 +80,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
       return;
     }
     if (!requested) return;
-    if (st.refusals != refusals && !st.armed && result.events.empty()) {
+    if (st.refusals != refusals && st.refused == FlightRequest::Start) {
       result.start_error = st.refusal.data();
       schedule.request_stop();
     }
