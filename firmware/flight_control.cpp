@@ -83,6 +83,8 @@ void FlightControl::step(const hal::Tick& tick) {
   }
 
   working_.t = now;
+  ++working_.cycles;
+  if (est_.position_valid) ++working_.cycles_position_valid;
   working_.phase = out.phase;
   working_.motors = commander_.state();
   working_.latched = out.latched;

@@ -53,15 +53,23 @@ struct FlightStatus {
   bool serial_enabled = false;  // the pilot's switch
   bool position_valid = false;
   double x = 0, y = 0, z = 0;
+  std::uint64_t cycles = 0;
+  std::uint64_t cycles_position_valid = 0;  // cycles that read a valid position estimate
   std::uint64_t commands_sent = 0;
   std::uint64_t commands_dropped = 0;  // the link's queue was full
   // The last refused request and why (empty: none).
   FlightRequest refused = FlightRequest::None;
   std::array<char, 192> refusal{};
   std::uint32_t refusals = 0;  // increments with each refusal, so a reader sees a new one
-  // Safe to end the process: nothing armed on our side, and the ARM7 reports
-  // its motors off (or does not answer at all: then its own failsafe flies).
-  bool safe_to_exit() const { return !armed && (!motors_running || !link_alive); }
+  // Safe to end the process: the executive flies nothing, and the commander
+  // holds no motors of ours (never started, or stopped with the ARM7's
+  // confirmation), or the ARM7 does not answer at all (then its own failsafe
+  // flies). Motors that run while the commander is Off are the safety
+  // pilot's: nothing of ours flies them, and ending the process changes nothing.
+  bool safe_to_exit() const {
+    const bool ours = motors != control::MotorState::Off && motors != control::MotorState::StartFailed;
+    return !armed && (!ours || !link_alive);
+  }
 };
 
 class FlightControl {

@@ -1,76 +1,69 @@
-// The flight image's main: wires the components onto the vehicle's HAL
-// (hal/posix), starts their loops, and runs until SIGINT or SIGTERM.
+// The flight image's main: builds the topology (firmware/topology.hpp) on the
+// vehicle's devices (hal/posix: termios serial ports, V4L2, SocketCAN, the
+// monotonic clock), starts it, flies the mission it is given when told to,
+// and runs until a signal ends it. It never exits while it flies: a stop
+// signal in flight lands the vehicle first.
 //
-// What runs here today (the topology below is what --help prints):
-//   driver asctec (its own thread): attitude, IMU, pressure height -> rings
-//   driver urg    (its own thread): laser scans -> ring
-//   driver ueye + camera odometer (camera thread, with --camera-calibration):
-//     frames matched with the attitude the loop forwards -> increments -> ring
-//   estimation loop, 100 Hz, SCHED_FIFO 70: drain the rings, fuse (laser
-//     odometry, mirror heights, EKF), publish the estimate, log every input
-//   control loop,    200 Hz, SCHED_FIFO 80: reads the estimate (the mission
-//     executive and position controller are wired in simulation only so far)
-// Each loop reports its timing; the status line also gives the fusion's health.
+// Signals (the operator's controls until the ground link exists):
+//   SIGINT, SIGTERM  stop: on the floor at once; in flight land where it is,
+//                    then exit once disarmed with the motors off
+//   SIGUSR2          start the loaded mission (the same as --start)
+//   SIGUSR1          resume the mission after the safety pilot handed back
+//                    (the serial switch on again)
+// If this process dies in flight the ARM7 stops receiving CTRL_INPUT; its
+// own failsafe (AscTec LL firmware: after about 0.5 s without a command it
+// falls back to the pilot's sticks with height hold, and with no RC either
+// it descends slowly) flies on, see firmware/README.md.
+//
+// Exit status: 0 stopped cleanly (after a landing when one was flown);
+// 1 a device or file it needs could not be set up; 2 bad arguments, a bad
+// vehicle description or a mission refused by validation; 3 the start was
+// refused until --start-timeout ran out (the reason is printed).
 #include <pthread.h>
 #include <signal.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
-#include <atomic>
-#include <chrono>
 #include <memory>
-#include <thread>
 #include <string>
 #include <string_view>
-#include <vector>
 
-#include "hal/msg/estimate.hpp"
-#include "drivers/asctec/asctec_link.hpp"
-#include "drivers/driver_status.hpp"
-#include "drivers/urg/urg_driver.hpp"
-#include "drivers/ueye/ueye_camera.hpp"
-#include "estimation/loop/estimation_loop.hpp"
-#include "estimation/loop/ground_camera_worker.hpp"
-#include "estimation/loop/laser_odometry_worker.hpp"
-#include "hal/posix/video/v4l2_video_device.hpp"
-#include "hal/replay/euroc.hpp"
-#include "estimation/loop/log_writer.hpp"
+#include "control/mission/mission.hpp"
 #include "firmware/build_info.hpp"
-#include "firmware/loop_thread.hpp"
+#include "firmware/topology.hpp"
 #include "firmware/vehicle_description.hpp"
+#include "hal/posix/can/socket_can_bus.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
+#include "hal/posix/video/video_syscalls.hpp"
+#include "hal/replay/euroc.hpp"
 
 namespace {
-
-struct LoopSpec {
-  const char* name;
-  double rate_hz;
-  int fifo_priority;
-  const char* steps;  // what the loop runs, for --help
-};
-
-constexpr LoopSpec kLoops[] = {
-    {"estimation", 100.0, 70, "fuse (drain rings, laser odometry, mirror heights, EKF, log), publish-status"},
-    {"control", 200.0, 80, "read-estimate, publish-status"},
-};
 
 // Every device path, rate and calibration not given here comes from the vehicle description.
 struct Options {
   bool realtime = true;
-  std::string vehicle;                 // the vehicle description ("": the built-in one)
+  std::string vehicle;             // the vehicle description ("": the built-in one)
   bool print_config = false;
-  std::string asctec;                  // the AscTec LL processor's serial port ("": the description's)
-  std::string urg;                     // the Hokuyo URG-04LX ("": the description's)
-  std::string log;                     // the estimator log ("": none)
-  std::string camera;                  // the downward uEye (V4L2) ("": the description's)
-  std::string camera_calibration;      // "": no camera odometer; "vehicle": the description's; else a cam0/sensor.yaml
+  std::string asctec;              // the AscTec LL processor's serial port ("": the description's)
+  std::string urg;                 // the Hokuyo URG-04LX ("": the description's)
+  std::string log;                 // the estimator log ("": none)
+  std::string camera;              // the downward uEye (V4L2) ("": the description's)
+  std::string camera_calibration;  // "": no camera odometer; "vehicle": the description's; else a cam0/sensor.yaml
+  std::string can;                 // the CAN interface of the DroneCAN devices ("": none)
+  std::string mission;             // a mission file to load ("": none)
+  bool start = false;              // start the mission as soon as the preflight passes
+  double start_timeout_s = 30;     // give up on a start the preflight keeps refusing
+  bool exit_when_landed = false;
+  bool have_start_pose = false;
+  double start_x = 0, start_y = 0, start_yaw_deg = 0;
   bool devices = true;
-  double run_for_s = 0;        // 0: until a signal
-  double status_period_s = 10; // 0: no periodic status
+  double run_for_s = 0;         // 0: until a signal
+  double status_period_s = 10;  // 0: no periodic status
 };
 
 void print_version() {
@@ -83,9 +76,10 @@ void print_help() {
   std::printf(
       "\nOnboard flight software of the vessel-inspection MAV.\n\n"
       "usage: inspection-mav [--version] [--help] [--vehicle FILE] [--print-config] [--no-realtime]\n"
-      "                      [--run-for SECONDS] [--status-period SECONDS] [--asctec TTY] [--urg TTY]\n"
-      "                      [--log FILE] [--camera DEV --camera-calibration vehicle|SENSOR.yaml]\n"
-      "                      [--no-devices]\n\n"
+      "                      [--asctec TTY] [--urg TTY] [--camera DEV --camera-calibration vehicle|SENSOR.yaml]\n"
+      "                      [--can IFACE] [--log FILE] [--mission FILE [--start] [--start-timeout S]]\n"
+      "                      [--start-pose X,Y,YAW_DEG] [--exit-when-landed] [--run-for S]\n"
+      "                      [--status-period S] [--no-devices]\n\n"
       "  --vehicle FILE         the vehicle description (mountings, scanner steps and mirrors,\n"
       "                         camera, autopilot scaling, battery); default: the one built in\n"
       "                         from firmware/vehicles/pelican.yaml\n"
@@ -93,39 +87,64 @@ void print_help() {
       "  --no-realtime          do not ask for SCHED_FIFO, mlockall or a pinned CPU\n"
       "  --asctec TTY           the autopilot's serial port (default: the description's)\n"
       "  --urg TTY              the laser scanner (default: the description's)\n"
-      "  --log FILE             write the estimator log (every input of the fusion) to FILE\n"
       "  --camera DEV           the downward camera (default: the description's)\n"
       "  --camera-calibration C run the camera odometer with the description's calibration\n"
       "                         ('vehicle') or a EuRoC cam0/sensor.yaml; without it it is off\n"
+      "  --can IFACE            the DroneCAN bus (battery monitor, rangefinder); default: none\n"
+      "  --log FILE             write the estimator log (every input of the fusion) to FILE\n"
+      "  --mission FILE         load a mission (.json or QGroundControl .plan); a mission that\n"
+      "                         fails validation is refused here, naming the item and field\n"
+      "  --start                arm and fly it as soon as the preflight passes (else SIGUSR2 starts it)\n"
+      "  --start-timeout S      give up a start the preflight refuses for S seconds (default 30; exit 3)\n"
+      "  --start-pose X,Y,YAW   where the vehicle stands in the hold frame [m, m, deg]: the estimate's\n"
+      "                         origin (default: the fusion initialises itself at the origin)\n"
+      "  --exit-when-landed     exit once a flown mission has ended disarmed with the motors off\n"
       "  --no-devices           run the loops without starting the drivers\n"
-      "  --run-for SECONDS      stop by itself after this long (default: until SIGINT/SIGTERM)\n"
-      "  --status-period S      print each loop's timing every S seconds (0: never; default 10)\n\n"
-      "components wired in this image:\n"
-      "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports\n"
-      "  driver     asctec: LL processor link (attitude, IMU, pressure height)\n"
+      "  --run-for SECONDS      stop by itself after this long (landing first if it flies)\n"
+      "  --status-period S      print every driver's and loop's status every S seconds (0: never; default 10)\n\n"
+      "signals: SIGINT/SIGTERM stop (in flight: land, then exit once disarmed), SIGUSR2 start the\n"
+      "         mission, SIGUSR1 resume it after the safety pilot handed back\n"
+      "exit status: 0 clean stop, 1 a device or file could not be set up, 2 bad arguments or a\n"
+      "             refused mission, 3 the start stayed refused for --start-timeout\n\n"
+      "components wired in this image (firmware/topology.hpp):\n"
+      "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports, V4L2, SocketCAN\n"
+      "  driver     asctec: LL processor link (attitude, IMU, pressure height, status, CTRL_INPUT)\n"
       "  driver     urg: Hokuyo URG-04LX, SCIP 2.0, the steps and mirror sectors of the vehicle description\n"
       "  driver     ueye: downward camera over V4L2 (with --camera-calibration)\n"
-      "  estimation camera odometer on the camera thread; fusion: laser odometer, mirror heights,\n"
-      "             baro, camera increments, EKF with per-source health (tracker: not wired yet)\n");
-  for (const LoopSpec& l : kLoops) {
+      "  driver     dronecan: battery monitor and rangefinder (with --can)\n"
+      "  worker     laser: laser odometry and mirror heights on each scan\n"
+      "  worker     camera: ground-camera odometer on each frame (with --camera-calibration)\n"
+      "  estimation fusion: laser odometer, mirror heights, baro, camera increments, tracker, EKF\n"
+      "             with per-source health\n");
+  for (const firmware::LoopSpec& l : {firmware::kEstimationLoop, firmware::kControlLoop}) {
     std::printf("  loop       %-10s %6.1f Hz  SCHED_FIFO %d  steps: %s\n", l.name, l.rate_hz, l.fifo_priority,
                 l.steps);
   }
 }
 
-bool parse_seconds(const char* text, double& out) {
+bool parse_number(const char* text, double& out) {
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(text, &end);
-  if (errno != 0 || end == text || *end != '\0' || v < 0) return false;
+  if (errno != 0 || end == text || *end != '\0' || !std::isfinite(v)) return false;
   out = v;
   return true;
 }
 
-// Returns 0 to go on, or the exit status to stop with (after printing).
+// "X,Y,YAW_DEG".
+bool parse_pose(const std::string& text, Options& opt) {
+  const auto a = text.find(','), b = text.find(',', a == std::string::npos ? a : a + 1);
+  if (a == std::string::npos || b == std::string::npos) return false;
+  return parse_number(text.substr(0, a).c_str(), opt.start_x) &&
+         parse_number(text.substr(a + 1, b - a - 1).c_str(), opt.start_y) &&
+         parse_number(text.substr(b + 1).c_str(), opt.start_yaw_deg);
+}
+
+// Returns 0 to go on, -1 to exit 0 (--help, --version), or the exit status.
 int parse_args(int argc, char** argv, Options& opt) {
   for (int i = 1; i < argc; ++i) {
     const std::string_view a = argv[i];
+    const bool has_value = i + 1 < argc;
     if (a == "--version") {
       print_version();
       return -1;
@@ -140,26 +159,43 @@ int parse_args(int argc, char** argv, Options& opt) {
       opt.print_config = true;
     } else if (a == "--no-devices") {
       opt.devices = false;
+    } else if (a == "--start") {
+      opt.start = true;
+    } else if (a == "--exit-when-landed") {
+      opt.exit_when_landed = true;
     } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration" ||
-                a == "--vehicle") &&
-               i + 1 < argc) {
-      std::string& target = a == "--asctec"   ? opt.asctec
-                            : a == "--urg"    ? opt.urg
-                            : a == "--log"    ? opt.log
-                            : a == "--camera" ? opt.camera
+                a == "--vehicle" || a == "--can" || a == "--mission") &&
+               has_value) {
+      std::string& target = a == "--asctec"    ? opt.asctec
+                            : a == "--urg"     ? opt.urg
+                            : a == "--log"     ? opt.log
+                            : a == "--camera"  ? opt.camera
                             : a == "--vehicle" ? opt.vehicle
-                                              : opt.camera_calibration;
+                            : a == "--can"     ? opt.can
+                            : a == "--mission" ? opt.mission
+                                               : opt.camera_calibration;
       target = argv[++i];
-    } else if ((a == "--run-for" || a == "--status-period") && i + 1 < argc) {
-      double& target = (a == "--run-for") ? opt.run_for_s : opt.status_period_s;
-      if (!parse_seconds(argv[++i], target)) {
+    } else if ((a == "--run-for" || a == "--status-period" || a == "--start-timeout") && has_value) {
+      double& target = a == "--run-for" ? opt.run_for_s : a == "--status-period" ? opt.status_period_s
+                                                                                  : opt.start_timeout_s;
+      if (!parse_number(argv[++i], target) || target < 0) {
         std::fprintf(stderr, "inspection-mav: %s needs a number of seconds >= 0, got '%s'\n", argv[i - 1], argv[i]);
         return 2;
       }
+    } else if (a == "--start-pose" && has_value) {
+      if (!parse_pose(argv[++i], opt)) {
+        std::fprintf(stderr, "inspection-mav: --start-pose needs X,Y,YAW_DEG (three numbers), got '%s'\n", argv[i]);
+        return 2;
+      }
+      opt.have_start_pose = true;
     } else {
       std::fprintf(stderr, "inspection-mav: unknown or incomplete option '%s' (see --help)\n", argv[i]);
       return 2;
     }
+  }
+  if (opt.start && opt.mission.empty()) {
+    std::fprintf(stderr, "inspection-mav: --start needs --mission FILE\n");
+    return 2;
   }
   return 0;
 }
@@ -179,25 +215,29 @@ void print_health(const estimation::fusion::FusedEstimate& e) {
                e.height_valid ? "valid" : "invalid", line.c_str());
 }
 
-// Every driver the same way: the common snapshot, one line.
-void print_driver(const drivers::DriverStatus& s) {
-  char line[512];
-  drivers::format_status(s, line, sizeof line);
-  std::fprintf(stderr, "inspection-mav: driver %s\n", line);
+void print_flight(const firmware::FlightStatus& s) {
+  std::fprintf(stderr,
+               "inspection-mav: flight phase %s%s waypoint %d motors %s (ARM7: %s, link %s, serial switch %s) "
+               "position %s %.2f %.2f %.2f, commands %llu sent %llu dropped\n",
+               std::string(control::to_string(s.phase)).c_str(), s.armed ? " armed" : "", s.waypoint,
+               std::string(control::to_string(s.motors)).c_str(), s.motors_running ? "running" : "off",
+               s.link_alive ? "alive" : "silent", s.serial_enabled ? "on" : "off",
+               s.position_valid ? "valid" : "invalid", s.x, s.y, s.z,
+               static_cast<unsigned long long>(s.commands_sent), static_cast<unsigned long long>(s.commands_dropped));
 }
 
-void print_status(const std::vector<std::unique_ptr<firmware::LoopThread>>& loops) {
-  for (const auto& l : loops) {
-    const firmware::LoopStatus& s = l->status();
-    std::fprintf(stderr,
-                 "inspection-mav: %-10s cycles %llu overruns %llu resyncs %llu lateness p50 %.0f us p99 %.0f us "
-                 "max %.0f us, exec max %.0f us%s\n",
-                 l->executive().name().c_str(), static_cast<unsigned long long>(s.cycles),
-                 static_cast<unsigned long long>(s.overruns), static_cast<unsigned long long>(s.resyncs),
-                 static_cast<double>(s.lateness_p50) * 1e-3, static_cast<double>(s.lateness_p99) * 1e-3,
-                 static_cast<double>(s.lateness_max) * 1e-3, static_cast<double>(s.exec_max) * 1e-3,
-                 s.realtime ? ", SCHED_FIFO" : "");
+// One line per mission event; T in seconds since the image started.
+void print_event(const control::MissionEvent& e, hal::TimeNs start) {
+  std::fprintf(stderr, "inspection-mav: event %.3f %s phase %s waypoint %d x %.2f y %.2f z %.2f yaw %.1f",
+               hal::to_seconds(e.t - start), std::string(control::to_string(e.kind)).c_str(),
+               std::string(control::to_string(e.phase)).c_str(), e.waypoint, e.position.x(), e.position.y(),
+               e.position.z(), e.yaw * 180.0 / 3.14159265358979323846);
+  if (e.kind == control::EventKind::Failsafe) {
+    char reasons[160];
+    control::describe_reasons(e.reasons, reasons, sizeof reasons);
+    std::fprintf(stderr, " action %s (%s)", std::string(control::to_string(e.action)).c_str(), reasons);
   }
+  std::fputc('\n', stderr);
 }
 
 }  // namespace
@@ -206,220 +246,204 @@ int main(int argc, char** argv) {
   Options opt;
   if (const int rc = parse_args(argc, argv, opt); rc != 0) return rc < 0 ? 0 : rc;
   // The vehicle description: --vehicle FILE, or the one compiled into the image.
-  firmware::VehicleDescription vehicle;
-  if (opt.vehicle.empty()) {
-    vehicle = firmware::builtin_vehicle();
-  } else {
+  firmware::TopologyOptions topt;
+  if (!opt.vehicle.empty()) {
     auto v = firmware::read_vehicle_description(opt.vehicle);
     if (!v) {
       std::fprintf(stderr, "inspection-mav: %s\n", v.error().message().c_str());
       return 2;
     }
-    vehicle = v.value();
+    topt.vehicle = v.value();
   }
   if (opt.print_config) {
-    std::fputs(firmware::vehicle_yaml(vehicle).c_str(), stdout);
+    std::fputs(firmware::vehicle_yaml(topt.vehicle).c_str(), stdout);
     return 0;
   }
-  if (opt.asctec.empty()) opt.asctec = vehicle.autopilot.port;
-  if (opt.urg.empty()) opt.urg = vehicle.scanner.port;
-  if (opt.camera.empty()) opt.camera = vehicle.camera.device;
+  // The mission is read and validated before anything starts.
+  control::Mission mission;
+  if (!opt.mission.empty()) {
+    const control::MissionParseResult m = control::load_mission_file(opt.mission);
+    if (!m.ok) {
+      std::fprintf(stderr, "inspection-mav: %s: %s\n", opt.mission.c_str(), m.error.c_str());
+      return 2;
+    }
+    mission = m.mission;
+  }
+  if (!opt.camera_calibration.empty() && opt.camera_calibration != "vehicle") {
+    auto c = hal::replay::read_camera_yaml(opt.camera_calibration);
+    if (!c) {
+      std::fprintf(stderr, "inspection-mav: %s\n", c.error().message().c_str());
+      return 1;
+    }
+    topt.vehicle.camera.calibration = c.value();
+  }
+  topt.camera = !opt.camera_calibration.empty();
+  topt.log_path = opt.log;
+  topt.realtime = opt.realtime;
+  if (opt.have_start_pose) {
+    topt.initialise_at_start = true;
+    topt.start_position = Eigen::Vector3d(opt.start_x, opt.start_y, 0.0);
+    topt.start_yaw = opt.start_yaw_deg * 3.14159265358979323846 / 180.0;
+  }
 
-  // Block the stop signals in every thread; this one waits for them.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  // Block the signals in every thread; this one takes them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  for (int s : {SIGINT, SIGTERM, SIGUSR1, SIGUSR2}) sigaddset(&signals, s);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   print_version();
   hal::posix::MonotonicClock clock;
-  std::vector<std::unique_ptr<firmware::LoopThread>> loops;
-  for (const LoopSpec& spec : kLoops) {
-    hal::posix::RealtimeConfig rt;
-    if (opt.realtime) {
-      rt.fifo_priority = spec.fifo_priority;
-      rt.lock_memory = true;
-      rt.prefault_stack = 256 * 1024;
-    }
-    loops.push_back(std::make_unique<firmware::LoopThread>(spec.name, clock, spec.rate_hz, rt));
-  }
-  // Rings from the drivers to the estimation loop, buffers from it onwards.
-  namespace el = estimation::loop;
-  auto attitude = std::make_unique<hal::SpscRing<msg::AttitudeSample>>(256);
-  auto imu = std::make_unique<hal::SpscRing<msg::ImuSample>>(512);
-  auto baro = std::make_unique<hal::SpscRing<msg::HeightSample>>(256);
-  auto scans = std::make_unique<hal::SpscRing<msg::LaserScan>>(8);
-  auto to_control = std::make_unique<hal::TripleBuffer<msg::VehicleEstimate>>(msg::VehicleEstimate{});
-  auto health = std::make_unique<hal::TripleBuffer<estimation::fusion::FusedEstimate>>(estimation::fusion::FusedEstimate{});
-  std::unique_ptr<el::LogWriter> log;
-  if (!opt.log.empty()) {
-    log = std::make_unique<el::LogWriter>(opt.log);
-    if (!log->ok()) {
-      std::fprintf(stderr, "inspection-mav: estimator log: %s\n", log->error().c_str());
-      return 1;
-    }
-  }
-  // The camera odometer, when the camera's calibration is given.
-  std::unique_ptr<el::GroundCameraWorker> camera_worker;
-  auto camera_increments = std::make_unique<hal::SpscRing<estimation::fusion::OdometryInput>>(32);
-  hal::replay::CameraCalibration calibration = vehicle.camera.calibration;
-  if (!opt.camera_calibration.empty()) {
-    if (opt.camera_calibration != "vehicle") {
-      auto c = hal::replay::read_camera_yaml(opt.camera_calibration);
-      if (!c) {
-        std::fprintf(stderr, "inspection-mav: %s\n", c.error().message().c_str());
-        return 1;
-      }
-      calibration = c.value();
-    }
-    camera_worker = std::make_unique<el::GroundCameraWorker>(calibration, calibration.T_BS,
-                                                             estimation::vo::OdometerConfig::defaults(),
-                                                             *camera_increments);
-  }
-  const drivers::urg::UrgDriverConfig urg_config = firmware::urg_config(vehicle);
-  const estimation::fusion::FusionConfig fusion_config =
-      firmware::flight_fusion_config(vehicle, camera_worker != nullptr);
-  // The laser worker: takes the URG driver's scans on its own thread.
-  auto laser_increments = std::make_unique<hal::SpscRing<estimation::fusion::OdometryInput>>(16);
-  auto mirror_heights = std::make_unique<hal::SpscRing<estimation::fusion::HeightInput>>(16);
-  auto laser_worker = std::make_unique<el::LaserOdometryWorker>(fusion_config, *scans, *laser_increments,
-                                                                *mirror_heights);
-  el::LoopOutputs loop_outputs{to_control.get(), health.get(), log ? &log->ring() : nullptr};
-  loop_outputs.laser_attitude = &laser_worker->attitude_in();
-  if (camera_worker) {
-    loop_outputs.camera_attitude = &camera_worker->attitude_in();
-    loop_outputs.camera_imu = &camera_worker->imu_in();
-    loop_outputs.camera_height = &camera_worker->height_in();
-  }
-  auto estimation = std::make_unique<el::EstimationLoop>(
-      fusion_config,
-      el::LoopSources{attitude.get(), imu.get(), baro.get(), laser_increments.get(),
-                      camera_worker ? camera_increments.get() : nullptr, nullptr, nullptr, mirror_heights.get()},
-      loop_outputs);
-  loops[0]->executive().add_step("fuse", [&estimation](const hal::Tick& t) { estimation->step(t); });
-  std::uint64_t estimates_valid = 0;  // written by the control thread only
-  loops[1]->executive().add_step("read-estimate", [&to_control, &estimates_valid](const hal::Tick&) {
-    if (to_control->read().position_valid) ++estimates_valid;
-  });
-
   hal::posix::PosixSerialPort asctec_port, urg_port;
-  drivers::asctec::AsctecLinkConfig asctec_config = firmware::asctec_config(vehicle);
-  asctec_config.path = opt.asctec;
-  drivers::urg::UrgDriverConfig urg_run = urg_config;
-  urg_run.path = opt.urg;
-  drivers::asctec::AsctecLink asctec(asctec_port, clock, asctec_config,
-                                     drivers::asctec::AsctecSinks{attitude.get(), imu.get(), baro.get()});
-  drivers::urg::UrgDriver urg(urg_port, clock, urg_run, *scans);
-  hal::posix::V4l2VideoDevice video;
-  drivers::ueye::CameraConfig camera_config;
-  camera_config.device_path = opt.camera;
-  camera_config.width = static_cast<std::uint32_t>(calibration.width);
-  camera_config.height = static_cast<std::uint32_t>(calibration.height);
-  camera_config.frame_rate_hz = calibration.rate_hz;
-  drivers::ueye::UeyeCamera camera(video, clock, camera_config);
-  // The camera thread: each frame waits for its attitude, then goes through the odometer.
-  std::atomic<bool> camera_stop{false};
-  std::thread camera_thread;
-  // The laser thread: each scan waits for its attitude, then goes through the
-  // laser odometer and the mirror heights; sleeps when there is none.
-  std::atomic<bool> laser_stop{false};
-  std::thread laser_thread;
-  if (log) log->start();
-  if (opt.devices) {
-    asctec.start();
-    urg.start();
-    laser_thread = std::thread([&laser_worker, &laser_stop] {
-      while (!laser_stop.load(std::memory_order_acquire))
-        if (laser_worker->process_ready() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    });
-    if (camera_worker) {
-      camera.start();
-      camera_thread = std::thread([&camera, &camera_worker, &camera_stop] {
-        while (!camera_stop.load(std::memory_order_acquire)) {
-          std::optional<drivers::ueye::FrameHandle> h = camera.take_frame();
-          if (!h) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(5));
-            continue;
-          }
-          const drivers::ueye::FrameView& v = h->view();
-          const el::CameraFrame f{v.time, cv::Mat(static_cast<int>(v.height), static_cast<int>(v.width), CV_8UC1,
-                                                  const_cast<std::uint8_t*>(v.data), v.stride)};
-          while (camera_worker->process(f) == el::GroundCameraWorker::Result::waiting &&
-                 !camera_stop.load(std::memory_order_acquire))
-            std::this_thread::sleep_for(std::chrono::milliseconds(2));
-          h->release();
-        }
-      });
-    }
+  hal::posix::SocketCanBus can_bus;
+  firmware::Devices dev;
+  dev.asctec = &asctec_port;
+  dev.asctec_path = opt.asctec;
+  dev.urg = &urg_port;
+  dev.urg_path = opt.urg;
+  dev.video = &hal::posix::system_video_syscalls();
+  dev.camera_path = opt.camera;
+  if (!opt.can.empty()) {
+    dev.can = &can_bus;
+    dev.can_interface = opt.can;
   }
-  for (auto& l : loops) l->start();
-  std::fprintf(stderr, "inspection-mav: running %zu loops%s; SIGINT or SIGTERM stops\n", loops.size(),
-               opt.devices ? (", drivers on " + opt.asctec + " and " + opt.urg).c_str() : ", no drivers");
+  firmware::Topology topo(clock, dev, topt);
+  if (!topo.error().empty()) {
+    std::fprintf(stderr, "inspection-mav: %s\n", topo.error().c_str());
+    return 1;
+  }
+  if (!opt.mission.empty()) {
+    if (const hal::kit::Status s = topo.flight().load(mission); !s) {
+      std::fprintf(stderr, "inspection-mav: %s: %s\n", opt.mission.c_str(), s.error().message().c_str());
+      return 2;
+    }
+    std::fprintf(stderr, "inspection-mav: mission %s loaded: %zu waypoints, take-off to %.1f m%s\n",
+                 opt.mission.c_str(), mission.waypoints.size(), mission.takeoff_height,
+                 mission.land ? ", land at the end" : "");
+  }
+  if (opt.devices) {
+    topo.start();
+  } else {
+    topo.start_loops_only();
+  }
+  std::fprintf(stderr, "inspection-mav: running 2 loops%s; SIGINT or SIGTERM stops\n",
+               opt.devices ? (", drivers on " + (opt.asctec.empty() ? topt.vehicle.autopilot.port : opt.asctec) +
+                              " and " + (opt.urg.empty() ? topt.vehicle.scanner.port : opt.urg))
+                                 .c_str()
+                           : ", no drivers");
 
+  firmware::FlightControl& flight = topo.flight();
   const hal::TimeNs start = clock.now();
   const hal::TimeNs stop_at = opt.run_for_s > 0 ? start + hal::from_seconds(opt.run_for_s) : 0;
   const hal::TimeNs status_period = opt.status_period_s > 0 ? hal::from_seconds(opt.status_period_s) : 0;
   hal::TimeNs next_status = status_period ? start + status_period : 0;
-  int received = 0;
+  // The start request is repeated each second until the preflight passes.
+  bool starting = opt.start;
+  hal::TimeNs start_deadline = start + hal::from_seconds(opt.start_timeout_s);
+  hal::TimeNs next_start_request = start;
+  std::uint32_t refusals_seen = 0;
+  std::string last_refusal;
+  bool was_armed = false, flew = false;
+  const char* stopping = nullptr;  // why it stops, once it is safe to (nullptr: it runs on)
+  int exit_status = 0;
   for (;;) {
-    // Wake at the nearer of the next status line and the stop time.
-    hal::TimeNs wake = start + 3600 * hal::kNsPerS;
-    if (next_status && next_status < wake) wake = next_status;
-    if (stop_at && stop_at < wake) wake = stop_at;
-    const hal::TimeNs wait = wake - clock.now();
-    timespec ts{};
-    if (wait > 0) {
-      ts.tv_sec = static_cast<time_t>(wait / hal::kNsPerS);
-      ts.tv_nsec = static_cast<long>(wait % hal::kNsPerS);
-    }
-    const int sig = sigtimedwait(&stop_signals, nullptr, &ts);
-    if (sig > 0) {
-      received = sig;
-      break;
-    }
+    const firmware::FlightStatus& st = flight.status();
     const hal::TimeNs now = clock.now();
-    if (stop_at && now >= stop_at) break;
-    if (next_status && now >= next_status) {
-      print_status(loops);
-      print_health(health->read());
-      if (opt.devices) {
-        print_driver(urg.driver_status());
-        print_driver(asctec.driver_status());
-        if (camera_worker) print_driver(camera.driver_status());
+    // The control loop's events and refusals.
+    control::MissionEvent e;
+    while (flight.pop_event(e)) print_event(e, start);
+    if (st.refusals != refusals_seen) {
+      refusals_seen = st.refusals;
+      const std::string why = st.refusal.data();
+      if (st.refused != firmware::FlightRequest::Start || why != last_refusal) {
+        std::fprintf(stderr, "inspection-mav: %s refused: %s\n", firmware::to_string(st.refused), why.c_str());
       }
+      if (st.refused == firmware::FlightRequest::Start) last_refusal = why;
+    }
+    if (st.armed && !was_armed) {
+      std::fprintf(stderr, "inspection-mav: flight armed\n");
+      starting = false;
+      flew = true;
+    }
+    if (!st.armed && was_armed) {
+      std::fprintf(stderr, "inspection-mav: mission ended phase %s waypoints %d\n",
+                   std::string(control::to_string(st.phase)).c_str(), st.waypoint + 1);
+    }
+    was_armed = st.armed;
+    if (starting && now >= next_start_request) {
+      if (now >= start_deadline) {
+        std::fprintf(stderr, "inspection-mav: start refused for %.0f s, giving up: %s\n", opt.start_timeout_s,
+                     last_refusal.c_str());
+        starting = false;
+        stopping = "start refused";
+        exit_status = 3;
+      } else {
+        flight.request(firmware::FlightRequest::Start);
+        next_start_request = now + hal::kNsPerS;
+      }
+    }
+    if (stop_at && now >= stop_at && !stopping) {
+      stopping = "run time elapsed";
+      if (st.armed) std::fprintf(stderr, "inspection-mav: run time elapsed in flight: landing first\n");
+    }
+    if (opt.exit_when_landed && flew && !st.armed && st.safe_to_exit()) stopping = "landed";
+    if (stopping) {
+      starting = false;
+      if (st.safe_to_exit()) break;
+      flight.request(firmware::FlightRequest::Land);  // repeated: a refusal says it is landing already
+    }
+    if (next_status && now >= next_status) {
+      topo.print_status(stderr);
+      print_health(topo.telemetry());
+      print_flight(st);
       next_status += status_period;
     }
+
+    // Sleep until the next thing to do, at most 100 ms (events, the flight's state), or a signal.
+    timespec ts{0, 100'000'000};
+    const int sig = sigtimedwait(&signals, nullptr, &ts);
+    if (sig == SIGINT || sig == SIGTERM) {
+      if (!stopping) {
+        stopping = strsignal(sig);
+        if (!flight.status().safe_to_exit()) {
+          std::fprintf(stderr, "inspection-mav: %s in flight: landing; exits once disarmed with the motors off\n",
+                       strsignal(sig));
+        }
+      }
+    } else if (sig == SIGUSR2) {
+      if (opt.mission.empty()) {
+        std::fprintf(stderr, "inspection-mav: SIGUSR2: no mission loaded (--mission FILE)\n");
+      } else if (!stopping) {
+        starting = true;
+        start_deadline = clock.now() + hal::from_seconds(opt.start_timeout_s);
+        next_start_request = clock.now();
+      }
+    } else if (sig == SIGUSR1) {
+      flight.request(firmware::FlightRequest::Resume);
+    }
   }
-  for (auto& l : loops) l->stop_and_join();
-  camera_stop.store(true, std::memory_order_release);
-  if (camera_thread.joinable()) camera_thread.join();
-  laser_stop.store(true, std::memory_order_release);
-  if (laser_thread.joinable()) laser_thread.join();
-  camera.stop();
-  asctec.stop();
-  urg.stop();
-  estimation->flush_log();
-  if (log) log->stop();
-  print_status(loops);
-  print_health(health->read());
-  if (opt.devices) {
-    print_driver(urg.driver_status());
-    print_driver(asctec.driver_status());
-    if (camera_worker) print_driver(camera.driver_status());
+  topo.stop();
+  {
+    control::MissionEvent e;
+    while (flight.pop_event(e)) print_event(e, start);
   }
-  const drivers::urg::UrgStatus us = urg.status();
-  const drivers::asctec::AsctecLinkStatus as = asctec.status();
-  std::fprintf(stderr, "inspection-mav: drivers: urg %s, %llu scans; asctec %llu frames; estimation %llu samples, "
+  topo.print_status(stderr);
+  print_health(topo.telemetry());
+  const firmware::FlightStatus& st = flight.status();
+  print_flight(st);
+  const drivers::urg::UrgStatus us = topo.urg().status();
+  const drivers::asctec::AsctecLinkStatus as = topo.asctec().status();
+  std::fprintf(stderr,
+               "inspection-mav: drivers: urg %s, %llu scans; asctec %llu frames; estimation %llu samples, "
                "log blocks %llu (dropped %llu); control read %llu valid estimates\n",
                drivers::urg::to_string(us.state), static_cast<unsigned long long>(us.scans),
                static_cast<unsigned long long>(as.frames),
-               static_cast<unsigned long long>(estimation->counters().samples),
-               static_cast<unsigned long long>(estimation->counters().log_blocks),
-               static_cast<unsigned long long>(estimation->counters().log_blocks_dropped),
-               static_cast<unsigned long long>(estimates_valid));
+               static_cast<unsigned long long>(topo.estimation().counters().samples),
+               static_cast<unsigned long long>(topo.estimation().counters().log_blocks),
+               static_cast<unsigned long long>(topo.estimation().counters().log_blocks_dropped),
+               static_cast<unsigned long long>(st.cycles_position_valid));
   {
-    const el::LaserWorkerCounters& lc = laser_worker->counters();
+    const estimation::loop::LaserWorkerCounters& lc = topo.laser_worker().counters();
     std::fprintf(stderr,
                  "inspection-mav: laser odometer: %llu scans, %llu processed, %llu valid, %llu stale attitude, "
                  "%llu invalid, %llu outputs lost\n",
@@ -427,13 +451,12 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(lc.valid), static_cast<unsigned long long>(lc.stale_attitude),
                  static_cast<unsigned long long>(lc.invalid_scans), static_cast<unsigned long long>(lc.output_full));
   }
-  if (camera_worker) {
-    const el::GroundCameraCounters& cc = camera_worker->counters();
+  if (const auto* cw = topo.camera_worker()) {
+    const estimation::loop::GroundCameraCounters& cc = cw->counters();
     std::fprintf(stderr, "inspection-mav: camera odometer: %llu frames, %llu processed, %llu valid, %llu dropped\n",
                  static_cast<unsigned long long>(cc.frames), static_cast<unsigned long long>(cc.processed),
                  static_cast<unsigned long long>(cc.valid), static_cast<unsigned long long>(cc.dropped_no_attitude));
   }
-  std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n",
-               received ? strsignal(received) : "run time elapsed");
-  return 0;
+  std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
+  return exit_status;
 }

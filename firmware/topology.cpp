@@ -22,6 +22,7 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
   }
   if (devices.can != nullptr) {
     drivers::dronecan::NodeConfig nc;
+    if (!devices.can_interface.empty()) nc.interface_name = devices.can_interface;
     can_node_ = std::make_unique<drivers::dronecan::DronecanNode>(*devices.can, clock_, nc);
   }
 
@@ -99,9 +100,7 @@ bool Topology::camera_step() {
   return true;
 }
 
-void Topology::start() {
-  if (started_) return;
-  started_ = true;
+void Topology::start_loops() {
   hal::posix::RealtimeConfig rt_control, rt_estimation;
   if (options_.realtime) {
     rt_control.fifo_priority = kControlLoop.fifo_priority;
@@ -114,8 +113,22 @@ void Topology::start() {
   control_thread_ = std::make_unique<LoopThread>(kControlLoop.name, clock_, kControlLoop.rate_hz, rt_control);
   estimation_thread_->executive().add_step("fuse", [this](const hal::Tick& t) { estimation_->step(t); });
   control_thread_->executive().add_step("flight", [this](const hal::Tick& t) { flight_->step(t); });
-
   start_log();
+}
+
+void Topology::start_loops_only() {
+  if (started_) return;
+  started_ = true;
+  start_loops();
+  estimation_thread_->start();
+  control_thread_->start();
+}
+
+void Topology::start() {
+  if (started_) return;
+  started_ = true;
+  devices_started_ = true;
+  start_loops();
   asctec_->start();
   urg_->start();
   if (can_node_) can_node_->start();
@@ -154,10 +167,13 @@ void Topology::stop() {
   if (laser_thread_.joinable()) laser_thread_.join();
   camera_stop_.store(true, std::memory_order_release);
   if (camera_thread_.joinable()) camera_thread_.join();
-  if (camera_) camera_->stop();
-  if (can_node_) can_node_->stop();
-  urg_->stop();
-  asctec_->stop();
+  if (devices_started_) {
+    if (camera_) camera_->stop();
+    if (can_node_) can_node_->stop();
+    urg_->stop();
+    asctec_->stop();
+    devices_started_ = false;
+  }
   stop_log();
 }
 

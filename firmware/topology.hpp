@@ -82,6 +82,7 @@ struct Devices {
   hal::posix::VideoSyscalls* video = nullptr;
   std::string camera_path;
   hal::CanBus* can = nullptr;
+  std::string can_interface;  // "": the DroneCAN node's default (can0)
 };
 
 struct TopologyOptions {
@@ -112,6 +113,9 @@ class Topology {
 
   // --- on threads ---
   void start();
+  // Only the estimation and control loops and the log (no driver, no worker
+  // thread): the image's --no-devices, to see the loops run on a bench.
+  void start_loops_only();
   // Stops the loops, the drivers and the log in the safe order, joins every thread.
   void stop();
 
@@ -121,6 +125,9 @@ class Topology {
   void add_to(hal::LockstepSchedule& schedule, hal::TimeNs device_period = hal::kNsPerMs);
 
   FlightControl& flight() noexcept { return *flight_; }
+  // The drivers' own status (thread-safe snapshots).
+  const drivers::urg::UrgDriver& urg() const noexcept { return *urg_; }
+  const drivers::asctec::AsctecLink& asctec() const noexcept { return *asctec_; }
   estimation::loop::EstimationLoop& estimation() noexcept { return *estimation_; }
   // The fusion's output with its health report (one reader: the main thread).
   const estimation::fusion::FusedEstimate& telemetry() noexcept { return telemetry_.read(); }
@@ -133,6 +140,7 @@ class Topology {
   // One frame from the driver through the odometer, if one is there; false
   // when none went through (none came, or it waits for its attitude).
   bool camera_step();
+  void start_loops();
   void start_log();
   void stop_log();
 
@@ -174,6 +182,7 @@ class Topology {
   std::atomic<bool> laser_stop_{false};
   std::thread laser_thread_;
   bool started_ = false;
+  bool devices_started_ = false;
   bool log_started_ = false;
 };
 

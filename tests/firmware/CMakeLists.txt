@@ -1,6 +1,7 @@
 add_test(NAME firmware_onboard_lifecycle
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onboard_lifecycle_test.sh
-                 $<TARGET_FILE:inspection-mav> ${MAV_TARGET} ${CMAKE_CROSSCOMPILING_EMULATOR})
+                 $<TARGET_FILE:inspection-mav> ${MAV_TARGET} ${PROJECT_SOURCE_DIR}/firmware/missions
+                 ${CMAKE_CROSSCOMPILING_EMULATOR})
 set_tests_properties(firmware_onboard_lifecycle PROPERTIES TIMEOUT 120)
 add_dependencies(all_tests inspection-mav)
 if(CMAKE_CROSSCOMPILING)

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The flight image starts, says what it is, runs its loops, and on SIGTERM or
-# SIGINT joins them and exits 0.
-#   onboard_lifecycle_test.sh BINARY EXPECTED_TARGET [EMULATOR ARGS...]
+# SIGINT joins them and exits 0; a mission that fails validation is refused
+# before anything starts, naming the item and field; a start the preflight
+# refuses is reported with its reasons and given up after --start-timeout.
+#   onboard_lifecycle_test.sh BINARY EXPECTED_TARGET MISSIONS_DIR [EMULATOR ARGS...]
 set -u
-bin="$1"; target="$2"; shift 2
+bin="$1"; target="$2"; missions="$3"; shift 3
 run=("$@" "$bin")
 fail() { echo "FAIL: $*"; exit 1; }
 
@@ -34,6 +36,23 @@ for sig in TERM INT; do
   grep -Eq "control +cycles [1-9]" "$log" || fail "SIG$sig: the control loop never ran: $(cat "$log")"
   rm -f "$log"
 done
+
+# Missions: refused by validation (exit 2, the item and field named), a start
+# without one, a malformed start pose.
+out="$("${run[@]}" --no-realtime --no-devices --mission "$missions/bad_outside_hold.json" 2>&1)"; rc=$?
+[ $rc -eq 2 ] || fail "a mission outside the hold: exit $rc, not 2: $out"
+grep -q "waypoint 1: field 'z'" <<<"$out" || fail "the refusal does not name the waypoint and field: $out"
+grep -q "running" <<<"$out" && fail "the loops started for a refused mission: $out"
+"${run[@]}" --start >/dev/null 2>&1; rc=$?
+[ $rc -eq 2 ] || fail "--start without --mission: exit $rc, not 2"
+"${run[@]}" --start-pose 1,2 >/dev/null 2>&1; rc=$?
+[ $rc -eq 2 ] || fail "--start-pose with two numbers: exit $rc, not 2"
+# No devices: the preflight refuses (no position, no autopilot) and says why; exit 3.
+out="$("${run[@]}" --no-realtime --no-devices --status-period 0 --mission "$missions/hold_survey.json" --start \
+        --start-timeout 1 2>&1)"; rc=$?
+[ $rc -eq 3 ] || fail "a start refused for its whole timeout: exit $rc, not 3: $out"
+grep -q "start refused: preflight: .*autopilot-link-lost" <<<"$out" || fail "no refusal with its reasons: $out"
+grep -q "all loops joined" <<<"$out" || fail "no clean shutdown after a refused start: $out"
 
 # --run-for stops by itself.
 "${run[@]}" --no-realtime --status-period 0 --run-for 0.2 2>/dev/null || fail "--run-for exited non-zero"
