@@ -24,6 +24,7 @@ const char* to_string(FaultKind k) noexcept {
     case FaultKind::autopilot_corrupt: return "autopilot-corrupt";
     case FaultKind::battery_low: return "battery-low";
     case FaultKind::serial_switch_off: return "serial-switch-off";
+    case FaultKind::autopilot_unplugged: return "autopilot-unplugged";
   }
   return "?";
 }
@@ -172,6 +173,7 @@ void SimWorld::begin(const WorldFault& f, TimeNs now) {
     case FaultKind::autopilot_corrupt: asctec_->corrupt_fraction(value_[k]); break;
     case FaultKind::battery_low: vehicle_.set_state_of_charge(value_[k]); break;
     case FaultKind::serial_switch_off: vehicle_.set_serial_enabled(false, now); break;
+    case FaultKind::autopilot_unplugged: asctec_link_.device().unplug(); break;
     case FaultKind::camera_black:
     case FaultKind::floor_textureless:
     case FaultKind::tracker_lost: break;  // read where the data is made
@@ -183,6 +185,7 @@ void SimWorld::end(const WorldFault& f, TimeNs now) {
   switch (f.kind) {
     case FaultKind::autopilot_corrupt: asctec_->corrupt_fraction(0.0); break;
     case FaultKind::serial_switch_off: vehicle_.set_serial_enabled(true, now); break;
+    case FaultKind::autopilot_unplugged: asctec_link_.device().plug(); break;
     default: break;  // the URG plugs itself back; a drained battery stays drained
   }
 }

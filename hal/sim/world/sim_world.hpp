@@ -79,6 +79,7 @@ enum class FaultKind : std::uint8_t {
   autopilot_corrupt,   // the AscTec link corrupts a fraction `value` (default 0.1) of its replies' CRCs
   battery_low,         // the battery's charge drops to `value` (default 0.1) at at_s
   serial_switch_off,   // the pilot's channel-5 switch off: the ARM7 ignores serial commands
+  autopilot_unplugged, // the AscTec serial cable out (both ways), back in after the duration
 };
 const char* to_string(FaultKind k) noexcept;
 
@@ -196,7 +197,7 @@ class SimWorld {
   bool serial_switch_on() const noexcept { return !fault_active(FaultKind::serial_switch_off); }
 
  private:
-  static constexpr std::size_t kKinds = 7;
+  static constexpr std::size_t kKinds = 8;
   void apply_faults(TimeNs now);
   void begin(const WorldFault& f, TimeNs now);
   void end(const WorldFault& f, TimeNs now);
