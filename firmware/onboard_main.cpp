@@ -10,10 +10,8 @@
 //   SIGUSR2          start the loaded mission (the same as --start)
 //   SIGUSR1          resume the mission after the safety pilot handed back
 //                    (the serial switch on again)
-// If this process dies in flight the ARM7 stops receiving CTRL_INPUT; its
-// own failsafe (AscTec LL firmware: after about 0.5 s without a command it
-// falls back to the pilot's sticks with height hold, and with no RC either
-// it descends slowly) flies on, see firmware/README.md.
+// If this process dies in flight the ARM7 stops receiving CTRL_INPUT and its
+// own emergency behaviour flies on (firmware/README.md, "The flight image").
 //
 // Exit status: 0 stopped cleanly (after a landing when one was flown);
 // 1 a device or file it needs could not be set up; 2 bad arguments, a bad
