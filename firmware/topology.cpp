@@ -28,7 +28,9 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
 
   // The laser worker takes the URG driver's scans; the estimation loop: every
   // ring in, the estimate and the health report out.
-  const estimation::fusion::FusionConfig fusion = flight_fusion_config(v, camera_worker_ != nullptr);
+  estimation::fusion::FusionConfig fusion = flight_fusion_config(v, camera_worker_ != nullptr);
+  fusion.enabled[static_cast<std::size_t>(estimation::fusion::Source::tracker)] = options_.tracker;
+  if (options_.fusion) fusion = *options_.fusion;
   laser_worker_ = std::make_unique<el::LaserOdometryWorker>(fusion, scans_, laser_increments_, mirror_heights_);
   el::LoopOutputs out{&to_control_, &telemetry_, log_ && log_->ok() ? &log_->ring() : nullptr};
   out.laser_attitude = &laser_worker_->attitude_in();

@@ -88,6 +88,12 @@ struct Devices {
 struct TopologyOptions {
   VehicleDescription vehicle = builtin_vehicle();
   bool camera = false;   // the downward camera and its odometer (needs Devices::video)
+  // The optical tracker's fixes fused (they come through tracker_in(): the
+  // base station's link; the simulation's world). Off: no base station.
+  bool tracker = false;
+  // The whole fusion configuration, instead of the vehicle description's
+  // with the camera and tracker switches above (the replay: a dataset's own).
+  std::optional<estimation::fusion::FusionConfig> fusion;
   std::string log_path;  // the estimator log ("": none)
   bool realtime = false; // threads: SCHED_FIFO, mlockall, prefaulted stacks
   control::ExecutiveConfig executive;

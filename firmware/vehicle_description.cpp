@@ -376,7 +376,8 @@ hal::replay::CameraCalibration replay_camera(const hal::replay::CameraCalibratio
 estimation::fusion::FusionConfig flight_fusion_config(const VehicleDescription& v, bool camera) {
   estimation::fusion::FusionConfig c;
   apply_laser_calibration(laser_calibration(v, v.scanner.first_step, v.scanner.last_step), c);
-  // No base-station link in this image yet.
+  // The tracker's fixes come over the base-station link: the topology
+  // switches them on where one exists (TopologyOptions::tracker).
   c.enabled[static_cast<std::size_t>(estimation::fusion::Source::ground_camera)] = camera;
   c.enabled[static_cast<std::size_t>(estimation::fusion::Source::tracker)] = false;
   c.enabled[static_cast<std::size_t>(estimation::fusion::Source::rangefinder)] = false;

@@ -36,6 +36,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   TopologyOptions opt;
   opt.vehicle = cfg.vehicle;
   opt.camera = cfg.camera;
+  opt.tracker = true;  // the world's tracker fixes arrive as the base station's would
   opt.executive.failsafe.fence.min = wc.vehicle.hold.min;
   opt.executive.failsafe.fence.max = wc.vehicle.hold.max;
   opt.initialise_at_start = true;
