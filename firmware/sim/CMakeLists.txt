@@ -19,3 +19,10 @@ endif()
 # Hardware in the loop: the flight image's topology on the simulated world's
 # devices, one lockstep schedule (hil_flight.hpp).
 mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description)
+
+# Replay with mocked drivers: a dataset through the emulators into the topology (replay_hil.hpp).
+if(TARGET mav_fusion_replay AND MAV_HAVE_IMGCODECS)
+  mav_library(mav_replay_hil SOURCES replay_hil.cpp
+    DEPS mav_topology mav_fusion_replay mav_emu_urg mav_emu_asctec mav_emu_camera mav_sim_serial mav_replay mav_evaluation mav_opencv)
+  mav_executable(replay_hil SOURCES replay_hil_main.cpp DEPS mav_replay_hil mav_vo_replay mav_opencv)
+endif()

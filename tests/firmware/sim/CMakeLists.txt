@@ -5,3 +5,9 @@ mav_test(test_firmware_sim_sensors SOURCES sim_sensors_test.cpp DEPS mav_sim_fli
 mav_test(test_hil_flight SOURCES hil_flight_test.cpp DEPS mav_hil_flight TIMEOUT 600)
 # The image when the autopilot's serial link stops in flight.
 mav_test(test_hil_autopilot_link SOURCES hil_autopilot_link_test.cpp DEPS mav_hil_flight TIMEOUT 300)
+# Replay with mocked drivers: a short rendered dataset through the emulators into the topology.
+if(TARGET mav_replay_hil AND TARGET render_sequence)
+  mav_test(test_replay_hil SOURCES replay_hil_test.cpp DEPS mav_replay_hil mav_vo_replay mav_opencv TIMEOUT 300)
+  target_compile_definitions(test_replay_hil PRIVATE MAV_RENDER_SEQUENCE="$<TARGET_FILE:render_sequence>")
+  add_dependencies(test_replay_hil render_sequence)
+endif()
