@@ -279,7 +279,7 @@ bool parse_ll_status(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg::B
   battery.voltage2_v = i16(p + 2) * 0.001;
   state.t_ns = t;
   state.status = i16(p + 4);
-  state.cpu_load = i16(p + 6) * 0.001;  // the LL reports load in 1/1000
+  state.cpu_cycles_per_s = i16(p + 6);  // the LL controller's main-loop cycles per second (about 1000)
   state.compass_enabled = p[8] != 0;
   state.command_checksum_errors = p[9];
   state.flying = p[10] != 0;
@@ -302,8 +302,10 @@ bool parse_imu_calcdata(const std::uint8_t* p, std::size_t n, hal::TimeNs t, msg
   imu.t_ns = t;
   // angvel nick, roll, yaw at +12, +16, +20.
   imu.gyro_rad_s = {-(i32(p + 16) * kAngVelUnitRad), i32(p + 12) * kAngVelUnitRad, -(i32(p + 20) * kAngVelUnitRad)};
-  // acc_x/y/z (not the _calib raw values), 10000 = 1 g, all three negated.
-  imu.acc_m_s2 = {-(i16(p + 30) * kAccUnit), -(i16(p + 32) * kAccUnit), -(i16(p + 34) * kAccUnit)};
+  // acc_x_calib, acc_y_calib, acc_z_calib at +24, +26, +28 (10000 = 1 g), all
+  // three negated. The LL firmware fills only these; acc_x/y/z at +30..+34
+  // (the "horizontal / vertical accelerations" of the SDK's struct) stay zero.
+  imu.acc_m_s2 = {-(i16(p + 24) * kAccUnit), -(i16(p + 26) * kAccUnit), -(i16(p + 28) * kAccUnit)};
   height.t_ns = t;
   height.height_m = i32(p + 76) * 0.001;
   height.climb_rate_m_s = i32(p + 80) * 0.001;

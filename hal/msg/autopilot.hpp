@@ -54,7 +54,7 @@ struct FlightStateSample {
   std::uint8_t command_checksum_errors = 0;  // CTRL_INPUTs the LL rejected (its counter)
   std::int16_t flight_mode = 0;
   std::int16_t status = 0;
-  double cpu_load = 0.0;      // 0..1
+  std::int16_t cpu_cycles_per_s = 0;  // the LL controller's main-loop rate (about 1000: it keeps up)
   std::int16_t up_time_s = 0;
 };
 

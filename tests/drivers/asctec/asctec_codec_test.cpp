@@ -34,7 +34,7 @@ std::vector<std::uint8_t> ll_status_payload() {
   put16(p, 11850);  // battery 1 [mV]
   put16(p, 11700);
   put16(p, 3);      // status
-  put16(p, 420);    // cpu load
+  put16(p, 998);    // cpu load: control cycles per second
   p.insert(p.end(), {1, 7, 1, 1});  // compass, chksum errors, flying, motors
   put16(p, 5);      // flight mode
   put16(p, 321);    // up time
@@ -74,10 +74,10 @@ std::vector<std::uint8_t> calcdata(long nick, long roll, long heading, long w_ni
   put32(p, w_nick);
   put32(p, w_roll);
   put32(p, w_yaw);
-  for (int i = 0; i < 3; ++i) put16(p, 0);  // acc_calib
-  put16(p, ax);
+  put16(p, ax);  // acc_x_calib, y, z
   put16(p, ay);
   put16(p, az);
+  for (int i = 0; i < 3; ++i) put16(p, 0);  // acc_x, y, z: the LL firmware leaves them zero
   for (int i = 0; i < 3 + 4 + 3; ++i) put32(p, 0);
   put32(p, height);
   put32(p, dheight);
@@ -188,7 +188,7 @@ TEST_CASE("an LL_STATUS frame decodes to battery and flight state") {
   CHECK(b.voltage_v == Approx(11.85));
   CHECK(b.voltage2_v == Approx(11.70));
   CHECK(s.status == 3);
-  CHECK(s.cpu_load == Approx(0.42));
+  CHECK(s.cpu_cycles_per_s == 998);
   CHECK(s.compass_enabled);
   CHECK(s.command_checksum_errors == 7);
   CHECK(s.flying);
@@ -407,4 +407,43 @@ TEST_CASE("IMU_RAWDATA and CTRL_OUT keep their device values") {
   REQUIRE(parse_ctrl_out(c.data(), c.size(), 3, out));
   CHECK(out.nick == -1);
   CHECK(out.thrust == 4000);
+}
+
+// IMU_CALCDATA as the public AscTec SDK declares it (struct IMU_CALCDATA,
+// packed, little endian), field by field: the accelerations the LL firmware
+// fills are acc_x_calib, acc_y_calib, acc_z_calib; acc_x/y/z stay zero.
+TEST_CASE("IMU_CALCDATA laid out as the SDK's struct: the accelerations come from the calibrated fields") {
+  struct Field {
+    const char* name;
+    std::size_t offset, size;
+    long value;
+  };
+  const Field fields[] = {
+      {"angle_nick", 0, 4, 0},          {"angle_roll", 4, 4, 0},         {"angle_yaw", 8, 4, 0},
+      {"angvel_nick", 12, 4, 0},        {"angvel_roll", 16, 4, 0},       {"angvel_yaw", 20, 4, 0},
+      {"acc_x_calib", 24, 2, 1200},     {"acc_y_calib", 26, 2, -800},    {"acc_z_calib", 28, 2, -9950},
+      {"acc_x", 30, 2, 0},              {"acc_y", 32, 2, 0},             {"acc_z", 34, 2, 0},
+      {"acc_angle_nick", 36, 4, 6870},  {"acc_angle_roll", 40, 4, -4580}, {"acc_absolute_value", 44, 4, 10060},
+      {"Hx", 48, 4, 310},               {"Hy", 52, 4, -120},             {"Hz", 56, 4, 900},
+      {"mag_heading", 60, 4, 123456},   {"speed_x", 64, 4, 17},          {"speed_y", 68, 4, -3},
+      {"speed_z", 72, 4, 5},            {"height", 76, 4, 2345},         {"dheight", 80, 4, -150},
+      {"dheight_reference", 84, 4, 7}, {"height_reference", 88, 4, 2300},
+  };
+  std::vector<std::uint8_t> p(kImuCalcDataSize, 0);
+  for (const Field& f : fields) {
+    INFO(f.name);
+    REQUIRE(f.offset + f.size <= p.size());
+    const auto u = static_cast<std::uint32_t>(static_cast<std::int32_t>(f.value));
+    for (std::size_t b = 0; b < f.size; ++b) p[f.offset + b] = static_cast<std::uint8_t>(u >> (8 * b));
+  }
+  msg::AttitudeSample a;
+  msg::ImuSample imu;
+  msg::HeightSample h;
+  REQUIRE(parse_imu_calcdata(p.data(), p.size(), 5, a, imu, h));
+  // 10000 = 1 g, the LL's axes opposite to ours on all three.
+  CHECK(imu.acc_m_s2[0] == Approx(-0.12 * 9.80665));
+  CHECK(imu.acc_m_s2[1] == Approx(0.08 * 9.80665));
+  CHECK(imu.acc_m_s2[2] == Approx(0.995 * 9.80665));
+  CHECK(h.height_m == Approx(2.345));
+  CHECK(h.climb_rate_m_s == Approx(-0.15));
 }

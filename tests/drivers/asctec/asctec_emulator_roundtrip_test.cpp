@@ -56,6 +56,18 @@ TEST_CASE("every requested packet comes back in mask order with a CRC the codec 
   msg::HeightSample h;
   REQUIRE(parse_imu_calcdata(all[2].payload.data(), all[2].length, 0, a, i, h));
   CHECK(i.acc_m_s2[2] == Approx(9.80665).margin(1e-3));
+  // As the real LL firmware: the calibrated accelerations filled, acc_x/y/z left zero.
+  const std::uint8_t* q = all[2].payload.data();
+  CHECK(static_cast<std::int16_t>(q[28] | (q[29] << 8)) == -10000);  // acc_z_calib: -1 g
+  for (std::size_t off : {30u, 32u, 34u}) {
+    INFO("offset " << off);
+    CHECK((q[off] | q[off + 1]) == 0);
+  }
+  // LL_STATUS's cpu_load is the controller's cycles per second.
+  msg::BatteryVoltageSample b;
+  msg::FlightStateSample s;
+  REQUIRE(parse_ll_status(all[0].payload.data(), all[0].length, 0, b, s));
+  CHECK(s.cpu_cycles_per_s == 1000);
 }
 
 TEST_CASE("a CTRL_INPUT with a wrong checksum is rejected by the LL and not acknowledged") {

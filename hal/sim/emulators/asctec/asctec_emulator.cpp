@@ -249,7 +249,7 @@ void AsctecEmulator::answer_poll(std::uint16_t mask, TimeNs now) {
     w.i16(r(st.battery_v * 1000));
     w.i16(r(st.battery_v * 1000));
     w.i16(0);    // status
-    w.i16(250);  // cpu load 25 %
+    w.i16(1000);  // cpu_load: the LL's control cycles per second
     w.u8(1);     // compass
     w.u8(ll_checksum_errors_);
     w.u8(st.flying && motors ? 1 : 0);
@@ -290,12 +290,12 @@ void AsctecEmulator::answer_poll(std::uint16_t mask, TimeNs now) {
     w.i32(r(-st.gyro_rad_s[2] * to_units));  // angvel yaw
     const long ax = r(-st.acc_m_s2[0] / kG * 10000), ay = r(-st.acc_m_s2[1] / kG * 10000),
                az = r(-st.acc_m_s2[2] / kG * 10000);
-    w.i16(ax);  // acc_x_calib ...
+    w.i16(ax);  // acc_x_calib, y, z: what the LL firmware fills
     w.i16(ay);
     w.i16(az);
-    w.i16(ax);  // acc_x, y, z
-    w.i16(ay);
-    w.i16(az);
+    w.i16(0);  // acc_x, y, z: left zero by the LL firmware
+    w.i16(0);
+    w.i16(0);
     w.i32(0);  // acc_angle_nick, roll, absolute value
     w.i32(0);
     w.i32(10000);
