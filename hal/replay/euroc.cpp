@@ -21,6 +21,43 @@ namespace fs = std::filesystem;
 namespace hal::replay {
 namespace {
 
+// An accelerometer stream that contradicts itself as a multicopter's
+// specific force (EuRoC's imu0: about +9.8 m/s^2 along body z in hover or at
+// rest): empty, or why not. The medians over the whole stream, so that
+// manoeuvres do not matter; a wrong sign or unit does not come and go.
+std::string accelerometer_convention_problem(const std::vector<ImuSample>& imu) {
+  if (imu.size() < 10) return {};
+  std::vector<double> z, norm;
+  z.reserve(imu.size());
+  norm.reserve(imu.size());
+  for (const ImuSample& s : imu) {
+    z.push_back(s.accel.z());
+    norm.push_back(s.accel.norm());
+  }
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double mz = median(z), mn = median(norm);
+  char b[320];
+  if (mn > 0.5 && mn < 2.0) {
+    std::snprintf(b, sizeof b,
+                  "the accelerometer's magnitude is %.2f (median of %zu samples): it looks like g, not m/s^2 "
+                  "(imu0 holds specific force in m/s^2, about 9.8 at rest)",
+                  mn, imu.size());
+    return b;
+  }
+  if (mz < -0.5 * 9.80665) {
+    std::snprintf(b, sizeof b,
+                  "the accelerometer reads %.2f m/s^2 on body z (median of %zu samples): imu0 holds specific force, "
+                  "about +9.8 at rest or in hover; this is gravity's sign (the sFly convention): negate it",
+                  mz, imu.size());
+    return b;
+  }
+  return {};
+}
+
+
 // sensor.yaml read with yaml-cpp, then seen flat: "key" for a top-level
 // value, "parent.key" for one level of nesting (T_BS.data), each with the line
 // of its value; a list as its text "[a, b, ...]". OpenCV's "%YAML:1.0" first
@@ -449,6 +486,9 @@ kit::Result<Dataset> read_euroc(const std::string& path) {
                             return std::string{};
                           });
     if (!imu) return imu.error();
+    if (std::string why = accelerometer_convention_problem(d.imu); !why.empty()) {
+      return ReadError{(mav0 / "imu0" / "data.csv").string(), 0, why};
+    }
   }
   if (fs::exists(mav0 / "state_groundtruth_estimate0" / "data.csv")) {
     auto gt = read_table((mav0 / "state_groundtruth_estimate0" / "data.csv").string(),

@@ -142,6 +142,22 @@ TEST_CASE("a malformed EuRoC folder gets an error naming the file and the line")
     replace_line(mav0 / "imu0" / "data.csv", 6, "1,0,0,0,0,0,9.8");
     check_error(read_euroc(dir.path().string()), "imu0/data.csv", 6, "does not increase");
   }
+  SECTION("an accelerometer in gravity's sign (sFly's convention) is refused, saying so") {
+    const auto d = small_dataset();
+    std::ofstream imu(mav0 / "imu0" / "data.csv");
+    imu << "#timestamp,w_x,w_y,w_z,a_x,a_y,a_z\n";
+    for (const auto& s : d.imu) imu << s.t << ",0,0,0,0.1,0.0,-9.81\n";
+    imu.close();
+    check_error(read_euroc(dir.path().string()), "imu0/data.csv", 0, "gravity's sign");
+  }
+  SECTION("an accelerometer in g instead of m/s^2 is refused, saying so") {
+    const auto d = small_dataset();
+    std::ofstream imu(mav0 / "imu0" / "data.csv");
+    imu << "#timestamp,w_x,w_y,w_z,a_x,a_y,a_z\n";
+    for (const auto& s : d.imu) imu << s.t << ",0,0,0,0.0,0.0,1.0\n";
+    imu.close();
+    check_error(read_euroc(dir.path().string()), "imu0/data.csv", 0, "not m/s^2");
+  }
   SECTION("a non-unit quaternion in the ground truth") {
     replace_line(mav0 / "state_groundtruth_estimate0" / "data.csv", 2, "990000000,0,0,1,2,0,0,0");
     check_error(read_euroc(dir.path().string()), "state_groundtruth_estimate0/data.csv", 2, "unit");
