@@ -1,9 +1,11 @@
 #include "control/mission/mission.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <string_view>
 
 namespace control {
 
@@ -14,6 +16,31 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 std::string where(const std::string& item, const std::string& field, const std::string& what) {
   return item + ": field '" + field + "': " + what;
+}
+
+// Empty, or the first key of `obj` not in `known` (a typo like "captrue"
+// must not fly a mission without its captures).
+std::string unknown_key(const json& obj, std::initializer_list<std::string_view> known, const std::string& item) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    bool ok = false;
+    for (std::string_view k : known) ok = ok || it.key() == k;
+    if (!ok) return where(item, it.key(), "unknown key (a typo? known: " + [&] {
+                            std::string list;
+                            for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+                            return list;
+                          }() + ")");
+  }
+  return {};
+}
+
+// The version key must be present and one of those this reader knows.
+std::string check_version(const json& obj, const char* key, int expected, const std::string& item) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return where(item, key, "missing (this reader knows version " + std::to_string(expected) + ")");
+  if (!it->is_number_integer() || it->get<long long>() != expected) {
+    return where(item, key, "version " + it->dump() + " is not known (this reader knows " + std::to_string(expected) + ")");
+  }
+  return {};
 }
 
 // Reads an optional finite number; false (and an error) when present but not one.
@@ -42,6 +69,13 @@ bool read_number(const json& obj, const char* key, double& out, const std::strin
 MissionParseResult parse_ours(const json& j) {
   MissionParseResult r;
   const std::string top = "mission";
+  r.error = unknown_key(j, {"format", "version", "description", "takeoff_height", "speed", "land", "waypoints"}, top);
+  if (r.error.empty()) r.error = check_version(j, "version", 1, top);
+  if (!r.error.empty()) return r;
+  if (j.contains("description") && !j["description"].is_string()) {
+    r.error = where(top, "description", "must be a string");
+    return r;
+  }
   if (!read_number(j, "takeoff_height", r.mission.takeoff_height, top, r.error, true)) return r;
   if (!read_number(j, "speed", r.mission.speed, top, r.error, false)) return r;
   if (j.contains("land")) {
@@ -63,6 +97,8 @@ MissionParseResult parse_ours(const json& j) {
       r.error = item + ": not an object";
       return r;
     }
+    r.error = unknown_key(w, {"x", "y", "z", "yaw_deg", "hold_s", "capture"}, item);
+    if (!r.error.empty()) return r;
     Waypoint wp;
     double yaw_deg = 0;
     if (!read_number(w, "x", wp.x, item, r.error, true) || !read_number(w, "y", wp.y, item, r.error, true) ||
@@ -87,11 +123,21 @@ MissionParseResult parse_ours(const json& j) {
 
 MissionParseResult parse_plan(const json& j) {
   MissionParseResult r;
+  // The keys QGroundControl writes (its .plan file format, version 1).
+  r.error = unknown_key(j, {"fileType", "groundStation", "version", "geoFence", "rallyPoints", "mission"}, "plan");
+  if (r.error.empty()) r.error = check_version(j, "version", 1, "plan");
+  if (!r.error.empty()) return r;
   const auto mission = j.find("mission");
   if (mission == j.end() || !mission->is_object() || !mission->contains("items") || !(*mission)["items"].is_array()) {
     r.error = where("plan", "mission.items", "missing or not an array");
     return r;
   }
+  r.error = unknown_key(*mission,
+                        {"cruiseSpeed", "firmwareType", "hoverSpeed", "vehicleType", "version", "plannedHomePosition",
+                         "items", "globalPlanAltitudeMode"},
+                        "plan mission");
+  if (r.error.empty()) r.error = check_version(*mission, "version", 2, "plan mission");
+  if (!r.error.empty()) return r;
   bool have_takeoff = false;
   bool landed = false;
   r.mission.land = false;
@@ -108,6 +154,11 @@ MissionParseResult parse_plan(const json& j) {
       r.error = where(item, "type", "only SimpleItem is supported (no survey or complex items)");
       return r;
     }
+    r.error = unknown_key(it,
+                          {"type", "autoContinue", "doJumpId", "command", "frame", "params", "AMSLAltAboveTerrain",
+                           "Altitude", "AltitudeMode"},
+                          item);
+    if (!r.error.empty()) return r;
     if (landed) {
       r.error = where(item, "command", "nothing may follow NAV_LAND (21)");
       return r;
@@ -126,8 +177,11 @@ MissionParseResult parse_plan(const json& j) {
       const json& v = it["params"][k];
       if (v.is_null()) {
         p[k] = 0;  // QGC writes null for unused parameters
-      } else if (v.is_number()) {
+      } else if (v.is_number() && std::isfinite(v.get<double>())) {
         p[k] = v.get<double>();
+      } else if (v.is_number()) {
+        r.error = where(item, "params[" + std::to_string(k) + "]", "must be finite");
+        return r;
       } else {
         r.error = where(item, "params[" + std::to_string(k) + "]", "must be a number or null");
         return r;
@@ -196,9 +250,21 @@ MissionParseResult parse_plan(const json& j) {
 
 MissionParseResult parse_mission(std::string_view text) {
   MissionParseResult r;
-  const json j = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) {
-    r.error = "not valid JSON";
+  if (text.size() > kMaxMissionBytes) {
+    r.error = "too large: " + std::to_string(text.size()) + " bytes (a mission file is at most " +
+              std::to_string(kMaxMissionBytes) + ")";
+    return r;
+  }
+  json j;
+  try {
+    j = json::parse(text.begin(), text.end());
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number too large
+    // nlohmann's message names the line and column: "[json.exception.parse_error.101]
+    // parse error at line 3, column 16: syntax error while parsing ..."
+    std::string what = e.what();
+    const auto id_end = what.find("] ");
+    if (id_end != std::string::npos) what = what.substr(id_end + 2);
+    r.error = "not valid JSON: " + what;
     return r;
   }
   if (!j.is_object()) {
@@ -218,15 +284,27 @@ MissionParseResult parse_mission(std::string_view text) {
 }
 
 MissionParseResult load_mission_file(const std::string& path) {
-  std::ifstream in(path);
+  MissionParseResult r;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) {
+    r.error = "cannot open " + path + ": no such file";
+    return r;
+  }
+  if (!std::filesystem::is_regular_file(status)) {
+    r.error = path + " is not a regular file (a directory or a device is not a mission)";
+    return r;
+  }
+  std::ifstream in(path, std::ios::binary);
   if (!in) {
-    MissionParseResult r;
     r.error = "cannot open " + path;
     return r;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_mission(ss.str());
+  // At most one byte past the cap is read, whatever the file's size claims.
+  std::string text(kMaxMissionBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return parse_mission(text);
 }
 
 std::string validate_mission(const Mission& m, const MissionLimits& lim) {

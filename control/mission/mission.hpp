@@ -49,8 +49,14 @@ struct MissionParseResult {
   std::string error;  // e.g. "item 3 (waypoint 2): field 'z': must be a number"
 };
 
-// Detects the format from the content.
+// A mission file is at most this large (the Atom board has about 1 GB).
+inline constexpr std::size_t kMaxMissionBytes = 1u << 20;
+
+// Detects the format from the content. Strict: an unknown key (at any level
+// this reader knows) or version is refused with the key named, a JSON error
+// with its line and column, more than kMaxMissionBytes with the size.
 MissionParseResult parse_mission(std::string_view json_text);
+// Regular files only.
 MissionParseResult load_mission_file(const std::string& path);
 
 struct MissionLimits {

@@ -216,7 +216,6 @@ class MissionExecutive {
   bool land_on_resume_ = false;
   // Descend blind.
   double blind_height_start_ = 0;
-  double blind_z_ref_ = 0;
   double blind_last_height_ = 0;
   double blind_vz_ = 0;
   bool blind_have_height_ = false;

@@ -5,3 +5,4 @@ mav_test(test_control_mission
 mav_test(test_control_step_alloc SOURCES control_step_alloc_test.cpp
   DEPS mav_control_mission mav_sim_vehicle mav_test_allocation_counter)
 mav_benchmark(control_step_bench SOURCES control_step_bench.cpp DEPS mav_control_mission mav_sim_vehicle)
+mav_fuzzer(fuzz_mission SOURCES fuzz_mission.cpp DEPS mav_control_mission)

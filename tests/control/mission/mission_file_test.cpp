@@ -86,18 +86,18 @@ TEST_CASE("bad mission files are rejected with the item and field named") {
   SECTION("unknown format") { CHECK_THAT(parse_mission(R"({"a": 1})").error, Contains("unknown format")); }
   SECTION("our format: a waypoint without z") {
     const auto r = parse_mission(
-        R"({"format": "inspection-mav-mission", "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1},{"x":1,"y":2}]})");
+        R"({"format": "inspection-mav-mission", "version": 1, "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1},{"x":1,"y":2}]})");
     CHECK_FALSE(r.ok);
     CHECK(r.error == "waypoint 1: field 'z': missing");
   }
   SECTION("our format: a string where a number belongs") {
     const auto r = parse_mission(
-        R"({"format": "inspection-mav-mission", "takeoff_height": 1, "waypoints": [{"x":1,"y":"two","z":1}]})");
+        R"({"format": "inspection-mav-mission", "version": 1, "takeoff_height": 1, "waypoints": [{"x":1,"y":"two","z":1}]})");
     CHECK(r.error == "waypoint 0: field 'y': must be a number");
   }
   SECTION("our format: capture not a boolean") {
     const auto r = parse_mission(
-        R"({"format": "inspection-mav-mission", "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1,"capture":"yes"}]})");
+        R"({"format": "inspection-mav-mission", "version": 1, "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1,"capture":"yes"}]})");
     CHECK(r.error == "waypoint 0: field 'capture': must be true or false");
   }
   SECTION(".plan: a global frame") {
@@ -143,4 +143,71 @@ TEST_CASE("validation names the waypoint and field that leave the hold, and acce
   m.speed = 1;
   m.waypoints.clear();
   CHECK_THAT(validate_mission(m, lim), Contains("field 'waypoints'"));
+}
+
+TEST_CASE("a typo, an unknown key or an unknown version is refused with the key named") {
+  const std::string head = R"({"format": "inspection-mav-mission", "version": 1, "takeoff_height": 1, )";
+  SECTION("a waypoint's 'captrue'") {
+    const auto r = parse_mission(head + R"("waypoints": [{"x":1,"y":1,"z":1,"captrue":true}]})");
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.error, Contains("waypoint 0: field 'captrue': unknown key"));
+  }
+  SECTION("a waypoint's 'hold' for 'hold_s'") {
+    const auto r = parse_mission(head + R"("waypoints": [{"x":1,"y":1,"z":1,"hold":2}]})");
+    CHECK_THAT(r.error, Contains("waypoint 0: field 'hold': unknown key"));
+  }
+  SECTION("the mission's 'sped'") {
+    const auto r = parse_mission(head + R"("sped": 1, "waypoints": [{"x":1,"y":1,"z":1}]})");
+    CHECK_THAT(r.error, Contains("mission: field 'sped': unknown key"));
+  }
+  SECTION("version 2, and no version at all") {
+    auto r = parse_mission(
+        R"({"format": "inspection-mav-mission", "version": 2, "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1}]})");
+    CHECK_THAT(r.error, Contains("mission: field 'version': version 2 is not known"));
+    r = parse_mission(R"({"format": "inspection-mav-mission", "takeoff_height": 1, "waypoints": [{"x":1,"y":1,"z":1}]})");
+    CHECK_THAT(r.error, Contains("mission: field 'version': missing"));
+  }
+  SECTION("a .plan item with a key QGroundControl does not write") {
+    const auto r = parse_mission(plan_with(
+        R"({"type": "SimpleItem", "command": 22, "frame": 4, "params": [0,0,0,0,0,0,1], "paramz": [1]})"));
+    CHECK_THAT(r.error, Contains("item 0 (waypoint 0): field 'paramz': unknown key"));
+  }
+  SECTION("a .plan of another version") {
+    std::string p = plan_with(item(22, 4, "0,0,0,0,0,0,1"));
+    p.replace(p.find("\"version\": 1"), 12, "\"version\": 3");
+    CHECK_THAT(parse_mission(p).error, Contains("plan: field 'version': version 3 is not known"));
+  }
+  SECTION("QGroundControl's own keys still parse") {
+    const auto r = parse_mission(plan_with(
+        R"({"type": "SimpleItem", "autoContinue": true, "doJumpId": 1, "command": 22, "frame": 4,
+            "AMSLAltAboveTerrain": null, "Altitude": 1, "AltitudeMode": 1, "params": [0,0,0,0,0,0,1]},)" +
+        item(16, 4, "0,0,0,0,2,2,1")));
+    CHECK(r.ok);
+  }
+}
+
+TEST_CASE("a JSON error gives its line and column; an oversized or non-regular file is refused before parsing") {
+  SECTION("line and column") {
+    const auto r = parse_mission("{\n  \"format\": \"inspection-mav-mission\",\n  \"version\": 1,,\n}");
+    CHECK_THAT(r.error, Contains("not valid JSON: parse error at line 3, column 16"));
+  }
+  SECTION("more than a megabyte") {
+    const std::string big(kMaxMissionBytes + 1, ' ');
+    CHECK_THAT(parse_mission(big).error, Contains("too large"));
+  }
+  SECTION("a directory") { CHECK_THAT(load_mission_file("/tmp").error, Contains("not a regular file")); }
+  SECTION("a device that never ends") {
+    CHECK_THAT(load_mission_file("/dev/zero").error, Contains("not a regular file"));
+  }
+  SECTION("a file that is not there") {
+    CHECK_THAT(load_mission_file("/nonexistent/mission.json").error, Contains("no such file"));
+  }
+}
+
+TEST_CASE("a number too large for a double is a JSON error with its place, not an exception (found by fuzz_mission)") {
+  const auto r = parse_mission(R"({"format": "inspection-mav-mission", "version": 1, "takeoff_height": 1e999,
+                                   "waypoints": []})");
+  CHECK_FALSE(r.ok);
+  CHECK_THAT(r.error, Contains("not valid JSON"));
+  CHECK_THAT(r.error, Contains("number overflow"));
 }

@@ -1,0 +1,27 @@
+// libFuzzer target for the mission parser: any bytes must give a mission or
+// an error naming what is wrong, never a crash, a hang or an exception; a
+// mission it accepts has the fields it promises.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "control/mission/mission.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const control::MissionParseResult r =
+      control::parse_mission(std::string_view(reinterpret_cast<const char*>(data), size));
+  if (r.ok == r.error.empty()) {
+    // ok: no error; refused: a reason.
+  } else {
+    __builtin_trap();
+  }
+  if (r.ok) {
+    for (const control::Waypoint& w : r.mission.waypoints) {
+      if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) __builtin_trap();
+    }
+    // The validation must judge whatever the parser accepts, without throwing.
+    (void)control::validate_mission(r.mission, control::MissionLimits{});
+  }
+  return 0;
+}
