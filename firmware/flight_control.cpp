@@ -27,10 +27,24 @@ void FlightControl::handle_request(hal::TimeNs now) {
   bool ok = false;
   const char* why = "";
   switch (r) {
-    case FlightRequest::Start:
+    case FlightRequest::Start: {
+      const std::uint32_t missing = missing_devices_.load(std::memory_order_acquire);
+      if (missing != 0) {
+        // "preflight: required device down: urg, camera" (no allocation: into the status's buffer).
+        int n = std::snprintf(working_.refusal.data(), working_.refusal.size(), "preflight: required device down:");
+        for (std::size_t i = 0; i < device_names_.size() && n > 0 && static_cast<std::size_t>(n) < working_.refusal.size(); ++i) {
+          if ((missing & (1u << i)) == 0) continue;
+          n += std::snprintf(working_.refusal.data() + n, working_.refusal.size() - static_cast<std::size_t>(n), " %s",
+                             device_names_[i] != nullptr ? device_names_[i] : "?");
+        }
+        working_.refused = r;
+        ++working_.refusals;
+        return;
+      }
       ok = exec_.arm(now, est_, health_);
       if (!ok) why = exec_.refusal().data();
       break;
+    }
     case FlightRequest::Land:
       ok = exec_.request_land(now, est_);
       if (!ok) why = "nothing to land (not flying, or landing already)";

@@ -83,6 +83,12 @@ class FlightControl {
   hal::kit::Status load(const control::Mission& mission) { return exec_.load(mission); }
 
   void request(FlightRequest r) noexcept { request_.store(static_cast<std::uint8_t>(r), std::memory_order_release); }
+
+  // The devices the preflight requires, by bit (firmware/device_watch.hpp's
+  // missing_mask()): a start is refused while any is set, naming them. The
+  // names (static strings) are given once, before the loop runs.
+  void set_device_names(const std::array<const char*, 8>& names) noexcept { device_names_ = names; }
+  void set_missing_devices(std::uint32_t mask) noexcept { missing_devices_.store(mask, std::memory_order_release); }
   void step(const hal::Tick& tick);
 
   // The main thread's side.
@@ -102,6 +108,8 @@ class FlightControl {
   drivers::asctec::AsctecLink& link_;
   drivers::asctec::CommandScale scale_;
   std::atomic<std::uint8_t> request_{0};
+  std::atomic<std::uint32_t> missing_devices_{0};
+  std::array<const char*, 8> device_names_{};
   hal::TripleBuffer<FlightStatus> status_{FlightStatus{}};
   FlightStatus working_;  // the next status, built on the control thread
   msg::VehicleEstimate est_;

@@ -29,9 +29,11 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "control/mission/mission.hpp"
 #include "firmware/build_info.hpp"
+#include "firmware/device_watch.hpp"
 #include "firmware/topology.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
@@ -60,6 +62,9 @@ struct Options {
   bool have_start_pose = false;
   double start_x = 0, start_y = 0, start_yaw_deg = 0;
   bool devices = true;
+  std::string require;          // the devices a start needs ("": asctec,urg and the camera and CAN when used)
+  bool check = false;           // open every device, report, exit
+  double check_timeout_s = 5;
   double run_for_s = 0;         // 0: until a signal
   double status_period_s = 10;  // 0: no periodic status
 };
@@ -77,7 +82,8 @@ void print_help() {
       "                      [--asctec TTY] [--urg TTY] [--camera DEV --camera-calibration vehicle|SENSOR.yaml]\n"
       "                      [--can IFACE] [--log FILE] [--mission FILE [--start] [--start-timeout S]]\n"
       "                      [--start-pose X,Y,YAW_DEG] [--exit-when-landed] [--run-for S]\n"
-      "                      [--status-period S] [--no-devices]\n\n"
+      "                      [--status-period S] [--require LIST] [--check [--check-timeout S]]\n"
+      "                      [--no-devices]\n\n"
       "  --vehicle FILE         the vehicle description (mountings, scanner steps and mirrors,\n"
       "                         camera, autopilot scaling, battery); default: the one built in\n"
       "                         from firmware/vehicles/pelican.yaml\n"
@@ -97,13 +103,18 @@ void print_help() {
       "  --start-pose X,Y,YAW   where the vehicle stands in the hold frame [m, m, deg]: the estimate's\n"
       "                         origin (default: the fusion initialises itself at the origin)\n"
       "  --exit-when-landed     exit once a flown mission has ended disarmed with the motors off\n"
+      "  --require LIST         the devices without which a start is refused, of asctec,urg,camera,dronecan\n"
+      "                         (default: asctec,urg, and camera/dronecan when they are configured)\n"
+      "  --check                open every device, wait until each answers (--check-timeout S, default 5),\n"
+      "                         report each and exit: 0 when all answered, 1 otherwise\n"
       "  --no-devices           run the loops without starting the drivers\n"
       "  --run-for SECONDS      stop by itself after this long (landing first if it flies)\n"
       "  --status-period S      print every driver's and loop's status every S seconds (0: never; default 10)\n\n"
       "signals: SIGINT/SIGTERM stop (in flight: land, then exit once disarmed), SIGUSR2 start the\n"
       "         mission, SIGUSR1 resume it after the safety pilot handed back\n"
-      "exit status: 0 clean stop, 1 a device or file could not be set up, 2 bad arguments or a\n"
-      "             refused mission, 3 the start stayed refused for --start-timeout\n\n"
+      "exit status: 0 clean stop (--check: every device answered), 1 a device or file could not be set\n"
+      "             up (--check: one did not answer), 2 bad arguments or a refused mission, 3 the start\n"
+      "             stayed refused for --start-timeout\n\n"
       "components wired in this image (firmware/topology.hpp):\n"
       "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports, V4L2, SocketCAN\n"
       "  driver     asctec: LL processor link (attitude, IMU, pressure height, status, CTRL_INPUT)\n"
@@ -161,6 +172,21 @@ int parse_args(int argc, char** argv, Options& opt) {
       opt.start = true;
     } else if (a == "--exit-when-landed") {
       opt.exit_when_landed = true;
+    } else if (a == "--check") {
+      opt.check = true;
+    } else if (a == "--require" && has_value) {
+      opt.require = argv[++i];
+      std::string_view rest = opt.require;
+      while (!rest.empty()) {
+        const auto comma = rest.find(',');
+        const std::string_view name = rest.substr(0, comma);
+        if (name != "asctec" && name != "urg" && name != "camera" && name != "dronecan") {
+          std::fprintf(stderr, "inspection-mav: --require: unknown device '%.*s' (asctec, urg, camera, dronecan)\n",
+                       static_cast<int>(name.size()), name.data());
+          return 2;
+        }
+        rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+      }
     } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration" ||
                 a == "--vehicle" || a == "--can" || a == "--mission") &&
                has_value) {
@@ -173,9 +199,12 @@ int parse_args(int argc, char** argv, Options& opt) {
                             : a == "--mission" ? opt.mission
                                                : opt.camera_calibration;
       target = argv[++i];
-    } else if ((a == "--run-for" || a == "--status-period" || a == "--start-timeout") && has_value) {
-      double& target = a == "--run-for" ? opt.run_for_s : a == "--status-period" ? opt.status_period_s
-                                                                                  : opt.start_timeout_s;
+    } else if ((a == "--run-for" || a == "--status-period" || a == "--start-timeout" || a == "--check-timeout") &&
+               has_value) {
+      double& target = a == "--run-for"         ? opt.run_for_s
+                       : a == "--status-period" ? opt.status_period_s
+                       : a == "--check-timeout" ? opt.check_timeout_s
+                                                : opt.start_timeout_s;
       if (!parse_number(argv[++i], target) || target < 0) {
         std::fprintf(stderr, "inspection-mav: %s needs a number of seconds >= 0, got '%s'\n", argv[i - 1], argv[i]);
         return 2;
@@ -190,6 +219,10 @@ int parse_args(int argc, char** argv, Options& opt) {
       std::fprintf(stderr, "inspection-mav: unknown or incomplete option '%s' (see --help)\n", argv[i]);
       return 2;
     }
+  }
+  if (opt.check && (!opt.devices || opt.start)) {
+    std::fprintf(stderr, "inspection-mav: --check opens the devices and exits: not with --no-devices or --start\n");
+    return 2;
   }
   if (opt.start && opt.mission.empty()) {
     std::fprintf(stderr, "inspection-mav: --start needs --mission FILE\n");
@@ -236,6 +269,35 @@ void print_event(const control::MissionEvent& e, hal::TimeNs start) {
     std::fprintf(stderr, " action %s (%s)", std::string(control::to_string(e.action)).c_str(), reasons);
   }
   std::fputc('\n', stderr);
+}
+
+// --check: every device opened and given time to answer; one line each.
+template <class Watch>
+int run_check(firmware::Topology& topo, firmware::DeviceWatch& watch, hal::Clock& clock, double timeout_s,
+              Watch&& watch_devices) {
+  const hal::TimeNs deadline = clock.now() + hal::from_seconds(timeout_s);
+  for (;;) {
+    const hal::TimeNs now = clock.now();
+    watch_devices(now);
+    bool all = true;
+    for (std::size_t i = 0; i < watch.size(); ++i) all = all && watch.answered(i);
+    if (all || now >= deadline) break;
+    timespec ts{0, 100'000'000};
+    nanosleep(&ts, nullptr);
+  }
+  int answered = 0;
+  char line[512];
+  for (std::size_t i = 0; i < watch.size(); ++i) {
+    drivers::format_status(topo.device_status(i), line, sizeof line);
+    const bool ok = watch.answered(i);
+    answered += ok ? 1 : 0;
+    std::fprintf(stderr, "inspection-mav: check %s %s: %s (%s)\n", topo.device_name(i), topo.device_path(i).c_str(),
+                 ok ? "answered" : "DID NOT ANSWER", line);
+  }
+  topo.stop();
+  std::fprintf(stderr, "inspection-mav: check: %d of %zu devices answered within %.1f s\n", answered, watch.size(),
+               timeout_s);
+  return answered == static_cast<int>(watch.size()) ? 0 : 1;
 }
 
 }  // namespace
@@ -330,6 +392,23 @@ int main(int argc, char** argv) {
                                  .c_str()
                            : ", no drivers");
 
+  // Every device watched; the required ones gate the start.
+  firmware::DeviceWatch watch;
+  for (std::size_t i = 0; i < topo.device_count(); ++i) {
+    const std::string name = topo.device_name(i);
+    const bool required = opt.require.empty() ? true : ("," + opt.require + ",").find("," + name + ",") != std::string::npos;
+    watch.add(name, topo.device_path(i), required);
+  }
+  std::vector<std::string> device_lines;
+  auto watch_devices = [&](hal::TimeNs now) {
+    if (!opt.devices) return;
+    device_lines.clear();
+    for (std::size_t i = 0; i < topo.device_count(); ++i) watch.update(i, now, topo.device_status(i), device_lines);
+    for (const std::string& l : device_lines) std::fprintf(stderr, "inspection-mav: %s\n", l.c_str());
+    topo.flight().set_missing_devices(watch.missing_mask());
+  };
+  if (opt.check) return run_check(topo, watch, clock, opt.check_timeout_s, watch_devices);
+
   firmware::FlightControl& flight = topo.flight();
   const hal::TimeNs start = clock.now();
   const hal::TimeNs stop_at = opt.run_for_s > 0 ? start + hal::from_seconds(opt.run_for_s) : 0;
@@ -347,6 +426,7 @@ int main(int argc, char** argv) {
   for (;;) {
     const firmware::FlightStatus& st = flight.status();
     const hal::TimeNs now = clock.now();
+    watch_devices(now);
     // The control loop's events and refusals.
     control::MissionEvent e;
     while (flight.pop_event(e)) print_event(e, start);

@@ -79,6 +79,29 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
   flight_ = std::make_unique<FlightControl>(options_.executive, options_.commander,
                                             FlightControlSources{&to_control_, &flight_state_, &battery_}, *asctec_,
                                             ac.scale);
+
+  // The devices, as the status lines and the preflight name them.
+  device_names_ = {"asctec", "urg"};
+  device_paths_ = {ac.path, uc.path};
+  if (camera_) {
+    device_names_.push_back("camera");
+    device_paths_.push_back(camera_->config().device_path);
+  }
+  if (can_node_) {
+    device_names_.push_back("dronecan");
+    device_paths_.push_back(devices.can_interface.empty() ? "can0" : devices.can_interface);
+  }
+  std::array<const char*, 8> names{};
+  for (std::size_t i = 0; i < device_names_.size() && i < names.size(); ++i) names[i] = device_names_[i];
+  flight_->set_device_names(names);
+}
+
+drivers::DriverStatus Topology::device_status(std::size_t i) const noexcept {
+  const std::string_view n = device_names_[i];
+  if (n == "asctec") return asctec_->driver_status();
+  if (n == "urg") return urg_->driver_status();
+  if (n == "camera") return camera_->driver_status();
+  return can_node_->driver_status();
 }
 
 Topology::~Topology() {
@@ -214,18 +237,9 @@ void Topology::add_to(hal::LockstepSchedule& s, hal::TimeNs device_period) {
 
 void Topology::print_status(std::FILE* out) {
   char line[512];
-  const drivers::DriverStatus statuses[] = {asctec_->driver_status(), urg_->driver_status()};
-  for (const drivers::DriverStatus& d : statuses) {
-    drivers::format_status(d, line, sizeof line);
-    std::fprintf(out, "inspection-mav: driver %s\n", line);
-  }
-  if (camera_) {
-    drivers::format_status(camera_->driver_status(), line, sizeof line);
-    std::fprintf(out, "inspection-mav: driver %s\n", line);
-  }
-  if (can_node_) {
-    drivers::format_status(can_node_->driver_status(), line, sizeof line);
-    std::fprintf(out, "inspection-mav: driver %s\n", line);
+  for (std::size_t i = 0; i < device_count(); ++i) {
+    drivers::format_status(device_status(i), line, sizeof line);
+    std::fprintf(out, "inspection-mav: driver %s on %s\n", line, device_paths_[i].c_str());
   }
   for (LoopThread* l : {estimation_thread_.get(), control_thread_.get()}) {
     if (l == nullptr) continue;

@@ -29,6 +29,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "drivers/asctec/asctec_link.hpp"
 #include "drivers/dronecan/dronecan_node.hpp"
@@ -139,6 +140,13 @@ class Topology {
   const estimation::fusion::FusedEstimate& telemetry() noexcept { return telemetry_.read(); }
   const estimation::loop::GroundCameraWorker* camera_worker() const noexcept { return camera_worker_.get(); }
   const estimation::loop::LaserOdometryWorker& laser_worker() const noexcept { return *laser_worker_; }
+  // The devices, in a fixed order: asctec, urg, then camera and dronecan
+  // when present; their driver's name, the path it opens, its snapshot.
+  std::size_t device_count() const noexcept { return device_names_.size(); }
+  const char* device_name(std::size_t i) const noexcept { return device_names_[i]; }
+  const std::string& device_path(std::size_t i) const noexcept { return device_paths_[i]; }
+  drivers::DriverStatus device_status(std::size_t i) const noexcept;
+
   // Every driver's status, one line each, then the loops' timing (threads only).
   void print_status(std::FILE* out);
 
@@ -180,6 +188,8 @@ class Topology {
   std::unique_ptr<drivers::dronecan::DronecanNode> can_node_;
   std::unique_ptr<FlightControl> flight_;
   std::optional<drivers::ueye::FrameHandle> pending_frame_;  // waiting for its attitude
+  std::vector<const char*> device_names_;
+  std::vector<std::string> device_paths_;
 
   // Threads.
   std::unique_ptr<LoopThread> estimation_thread_, control_thread_;

@@ -12,6 +12,8 @@ endif()
 mav_test(test_vehicle_description SOURCES vehicle_description_test.cpp DEPS mav_vehicle_description)
 target_compile_definitions(test_vehicle_description PRIVATE
   MAV_PELICAN_YAML="${PROJECT_SOURCE_DIR}/firmware/vehicles/pelican.yaml")
+# What the image says about its devices.
+mav_test(test_device_watch SOURCES device_watch_test.cpp DEPS mav_topology)
 mav_subdirectories(tools sim)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image on emulated devices (pseudo-terminals); host only, as it starts the host's binary.

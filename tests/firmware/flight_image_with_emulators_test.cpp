@@ -84,6 +84,19 @@ TEST_CASE("the flight image fuses the emulated scanner's and autopilot's samples
   REQUIRE(urg.start() == 0);
   REQUIRE(asctec.start() == 0);
 
+  // --check first: both devices answer, exit 0.
+  const std::string check_cmd = std::string(MAV_FLIGHT_IMAGE) + " --no-realtime --check --asctec " + asctec_path +
+                                " --urg " + urg_path + " 2>" + dir + "/check.txt";
+  const int check_rc = std::system(check_cmd.c_str());
+  {
+    std::ifstream f(std::string(dir) + "/check.txt");
+    std::stringstream c;
+    c << f.rdbuf();
+    INFO(c.str());
+    CHECK(check_rc == 0);
+    CHECK(c.str().find("check: 2 of 2 devices answered") != std::string::npos);
+    CHECK(c.str().find("device urg (" + urg_path + ") up") != std::string::npos);
+  }
   const std::string log = run(MAV_FLIGHT_IMAGE, asctec_path, urg_path, std::string(dir) + "/stderr.txt");
   urg.stop();
   asctec.stop();

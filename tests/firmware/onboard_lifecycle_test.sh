@@ -54,6 +54,20 @@ out="$("${run[@]}" --no-realtime --no-devices --status-period 0 --mission "$miss
 grep -q "start refused: preflight: .*autopilot-link-lost" <<<"$out" || fail "no refusal with its reasons: $out"
 grep -q "all loops joined" <<<"$out" || fail "no clean shutdown after a refused start: $out"
 
+# Devices that cannot be opened are named with their reason at once; --check
+# reports each and exits 1; a start is refused naming the required device.
+out="$("${run[@]}" --no-realtime --asctec /nonexistent/tty --urg /dev/null --check --check-timeout 0.5 2>&1)"; rc=$?
+[ $rc -eq 1 ] || fail "--check with no device answering: exit $rc, not 1: $out"
+grep -q "device asctec (/nonexistent/tty) down: faults open failed" <<<"$out" || fail "no device report: $out"
+grep -q "check urg /dev/null: DID NOT ANSWER" <<<"$out" || fail "--check does not name the silent device: $out"
+grep -q "check: 0 of 2 devices answered" <<<"$out" || fail "no --check summary: $out"
+out="$("${run[@]}" --no-realtime --asctec /nonexistent/tty --urg /dev/null --status-period 0 \
+        --mission "$missions/hold_survey.json" --start --start-timeout 1 2>&1)"; rc=$?
+[ $rc -eq 3 ] || fail "a start without its devices: exit $rc, not 3: $out"
+grep -q "start refused: preflight: required device down: asctec urg" <<<"$out" || fail "no device refusal: $out"
+"${run[@]}" --require asctec,lidar >/dev/null 2>&1; rc=$?
+[ $rc -eq 2 ] || fail "--require with an unknown device: exit $rc, not 2"
+
 # --run-for stops by itself.
 "${run[@]}" --no-realtime --status-period 0 --run-for 0.2 2>/dev/null || fail "--run-for exited non-zero"
 echo "PASS"
