@@ -288,16 +288,16 @@ MissionParseResult load_mission_file(const std::string& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) {
-    r.error = "cannot open " + path + ": no such file";
+    r.error = "cannot open: no such file";
     return r;
   }
   if (!std::filesystem::is_regular_file(status)) {
-    r.error = path + " is not a regular file (a directory or a device is not a mission)";
+    r.error = "not a regular file (a directory or a device is not a mission)";
     return r;
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    r.error = "cannot open " + path;
+    r.error = "cannot open (permissions?)";
     return r;
   }
   // At most one byte past the cap is read, whatever the file's size claims.

@@ -13,6 +13,7 @@
 #include "estimation/loop/estimator_log.hpp"
 #include "firmware/tools/fusion_replay_run.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
+#include "hal/kit/number_text.hpp"
 
 namespace {
 
@@ -63,7 +64,15 @@ int main(int argc, char** argv) {
     else if (a == "--out") out = value();
     else if (a == "--report") report = value();
     else if (a == "--log") log = value();
-    else if (a == "--max-frames") max_frames = static_cast<std::size_t>(std::stoul(value()));
+    else if (a == "--max-frames") {
+      const std::string v = value();
+      const auto n = hal::kit::parse_count(v);
+      if (!n || *n == 0) {
+        std::fprintf(stderr, "fusion_replay: --max-frames needs a whole number of frames > 0, got '%s'\n", v.c_str());
+        return 2;
+      }
+      max_frames = static_cast<std::size_t>(*n);
+    }
     else if (a == "--quiet") quiet = true;
     else if (a == "--camera-noise" || a == "--laser-noise") {
       double v[5] = {0.0, 0.0, 0.0, -1.0, -1.0};

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "hal/kit/number_text.hpp"
 #include "hal/replay/euroc.hpp"
 #include "hal/replay/sfly.hpp"
 #include "hal/sim/camera/sequence.hpp"
@@ -143,11 +144,31 @@ int main(int argc, char** argv) {
     }
     a[k.substr(2)] = argv[++i];
   }
+  static const char* const kKnown[] = {"name",  "out",   "sfly",  "texture",         "texel-mm", "frames",    "scale",
+                                       "seed",  "noise", "vignetting", "exposure-wander", "blur-ms", "streams", "tracker-hz"};
+  for (const auto& [key, value] : a) {
+    bool known = false;
+    for (const char* k : kKnown) known = known || key == k;
+    if (!known) {
+      std::fprintf(stderr, "render_sequence: unknown option '--%s' (see --help)\n", key.c_str());
+      return 2;
+    }
+  }
   if (!a.count("name") || !a.count("out")) {
     usage();
     return 2;
   }
-  auto num = [&](const char* key, double def) { return a.count(key) ? std::atof(a[key].c_str()) : def; };
+  bool bad_number = false;
+  auto num = [&](const char* key, double def) {
+    if (!a.count(key)) return def;
+    const auto v = hal::kit::parse_double(a[key]);
+    if (!v) {
+      std::fprintf(stderr, "render_sequence: --%s needs a number, got '%s'\n", key, a[key].c_str());
+      bad_number = true;
+      return def;
+    }
+    return *v;
+  };
 
   hal::sim::camera::SequenceOptions o;
   o.name = a["name"];
@@ -161,6 +182,11 @@ int main(int argc, char** argv) {
   o.blur_ms = num("blur-ms", 0.0);
   const std::string texture_name = a.count("texture") ? a["texture"] : default_texture(o.name);
   const double texel = num("texel-mm", 2.5) * 1e-3;
+  if (bad_number) return 2;
+  if (o.frames < 0 || o.scale <= 0 || texel <= 0) {
+    std::fprintf(stderr, "render_sequence: --frames must be >= 0, --scale and --texel-mm > 0\n");
+    return 2;
+  }
 
   std::optional<hal::replay::Dataset> log;
   if (o.name == "DS1") {
@@ -192,6 +218,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   sensors.tracker_spec.rate_hz = num("tracker-hz", sensors.tracker_spec.rate_hz);
+  if (bad_number) return 2;
   if (sensors.tracker_spec.rate_hz <= 0.0) {
     std::fprintf(stderr, "render_sequence: --tracker-hz must be positive\n");
     return 2;

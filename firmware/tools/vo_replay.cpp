@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "hal/kit/number_text.hpp"
 #include "estimation/evaluation/trajectory.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
 
@@ -178,7 +179,15 @@ int main(int argc, char** argv) {
     else if (a == "--no-gyro") o.feed_gyro = false;
     else if (a == "--no-tilt") tilt = "off";
     else if (a == "--tilt") tilt = next();
-    else if (a == "--frames") o.max_frames = static_cast<std::size_t>(std::atol(next().c_str()));
+    else if (a == "--frames") {
+      const std::string v = next();
+      const auto n = hal::kit::parse_count(v);
+      if (!n || *n == 0) {
+        std::fprintf(stderr, "vo_replay: --frames needs a whole number of frames > 0, got '%s'\n", v.c_str());
+        return 2;
+      }
+      o.max_frames = static_cast<std::size_t>(*n);
+    }
     else if (a == "--sequence") sequence = next();
     else if (a == "--frames-csv") frames_csv = next();
     else if (a == "--quiet") quiet = true;

@@ -46,7 +46,7 @@ TEST_CASE("a device that cannot be opened is reported at once by name, path and 
   CHECK_FALSE(w.answered(0));
 }
 
-TEST_CASE("a device coming up, rejecting bytes and going down is said each time; a required one gates the start") {
+TEST_CASE("a device coming up, rejecting bytes and going down is said each time, and a required one gates the start") {
   DeviceWatch w;
   w.add("asctec", "/dev/ttyS0", true);
   w.add("camera", "/dev/video0", false);

@@ -186,7 +186,7 @@ TEST_CASE("a typo, an unknown key or an unknown version is refused with the key 
   }
 }
 
-TEST_CASE("a JSON error gives its line and column; an oversized or non-regular file is refused before parsing") {
+TEST_CASE("a JSON error gives its line and column, an oversized or non-regular file is refused before parsing") {
   SECTION("line and column") {
     const auto r = parse_mission("{\n  \"format\": \"inspection-mav-mission\",\n  \"version\": 1,,\n}");
     CHECK_THAT(r.error, Contains("not valid JSON: parse error at line 3, column 16"));

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Every program refuses bad arguments with a message and a plain exit status
+# (2 for arguments, 1 for an input it cannot use), never an abort, a crash or
+# silence: unknown options, malformed numbers, missing values, files that are
+# not there or not files.
+#   bad_arguments_test.sh BIN_DIR
+set -u
+bin="$1"
+failures=0
+# expect PROGRAM EXPECTED_STATUS ARGS...
+expect() {
+  local prog="$1" want="$2"; shift 2
+  [ -x "$bin/$prog" ] || { echo "SKIP $prog (not built)"; return; }
+  local err rc
+  err="$(timeout 60 "$bin/$prog" "$@" 2>&1 >/dev/null)"; rc=$?
+  if [ $rc -ne "$want" ]; then
+    echo "FAIL: $prog $*: exit $rc, expected $want: $err"; failures=$((failures + 1)); return
+  fi
+  if [ -z "$err" ]; then
+    echo "FAIL: $prog $*: exit $rc without a message"; failures=$((failures + 1)); return
+  fi
+  echo "ok   $prog $* -> $rc: $(head -c 120 <<<"$err" | head -1)"
+}
+expect inspection-mav 2 --bogus
+expect inspection-mav 2 --run-for abc
+expect inspection-mav 2 --run-for
+expect inspection-mav 2 --start-pose 1,x,3
+expect inspection-mav 2 --no-devices --mission /dev/zero
+expect inspection-mav 2 --no-devices --mission /tmp
+expect inspection-mav 2 --no-devices --mission /nonexistent.json
+expect inspection-mav 2 --vehicle /nonexistent.yaml
+expect fusion_replay 2
+expect fusion_replay 2 --bogus
+expect fusion_replay 2 /tmp --max-frames abc
+expect fusion_replay 2 /tmp --max-frames -5
+expect fusion_replay 1 /nonexistent
+expect fusion_replay 1 /tmp
+expect vo_replay 2 --bogus
+expect vo_replay 2 /tmp --frames abc
+expect vo_replay 2 /tmp --frames -5
+expect vo_replay 1 /nonexistent
+expect render_sequence 2
+expect render_sequence 2 --name DS2 --out /tmp/x --bogus 1
+expect render_sequence 2 --name DS2 --out /tmp/x --frames abc
+expect render_sequence 2 --name DS2 --out /tmp/x --frames -3
+expect replay_hil 2
+expect replay_hil 2 --bogus
+expect replay_hil 1 /nonexistent
+[ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
