@@ -54,7 +54,7 @@ void bay(std::uint64_t, std::uint16_t* v, std::size_t steps) {
 }
 
 std::string run(const std::string& bin, const std::string& asctec, const std::string& urg, const std::string& out) {
-  const std::string cmd = bin + " --no-realtime --run-for 4 --status-period 0 --asctec " + asctec + " --urg " + urg +
+  const std::string cmd = bin + " --no-realtime --run-for 4 --status-period 1 --asctec " + asctec + " --urg " + urg +
                           " 2>" + out;
   const int rc = std::system(cmd.c_str());
   (void)rc;
@@ -113,6 +113,7 @@ TEST_CASE("the flight image fuses the emulated scanner's and autopilot's samples
   CHECK(frames >= 50);     // IMU_CALCDATA polled at 50 Hz
   CHECK(samples > scans);  // attitude, IMU and heights besides the scans
   CHECK(valid > 100);      // the control loop (200 Hz) saw a valid position for over half a second
+  // A status line (every second) shows the fusion valid with its sources in use.
   CHECK(log.find("fusion position valid height valid") != std::string::npos);
   CHECK(log.find("laser in") != std::string::npos);
   CHECK(log.find("mirror_height in") != std::string::npos);
