@@ -96,6 +96,10 @@ void FlightControl::step(const hal::Tick& tick) {
   working_.x = est_.position.x();
   working_.y = est_.position.y();
   working_.z = est_.position.z();
+  working_.ref_x = out.reference.position.x();
+  working_.ref_y = out.reference.position.y();
+  working_.ref_z = out.reference.position.z();
+  working_.ref_yaw = out.reference.yaw;
   status_.write(working_);
 }
 

@@ -53,6 +53,8 @@ struct FlightStatus {
   bool serial_enabled = false;  // the pilot's switch
   bool position_valid = false;
   double x = 0, y = 0, z = 0;
+  // The executive's reference (setpoint position and yaw) this cycle.
+  double ref_x = 0, ref_y = 0, ref_z = 0, ref_yaw = 0;
   std::uint64_t commands_sent = 0;
   std::uint64_t commands_dropped = 0;  // the link's queue was full
   // The last refused request and why (empty: none).

@@ -1,11 +1,12 @@
 #include "hal/lockstep_schedule.hpp"
 
+#include <chrono>
 #include <utility>
 
 namespace hal {
 
 std::size_t LockstepSchedule::add(std::string name, TimeNs period, TaskFn fn, TimeNs first) {
-  tasks_.push_back(Task{std::move(name), period > 0 ? period : 1, first < 0 ? clock_.now() : first, 0, std::move(fn)});
+  tasks_.push_back(Task{std::move(name), period > 0 ? period : 1, first < 0 ? clock_.now() : first, 0, std::move(fn), {}});
   return tasks_.size() - 1;
 }
 
@@ -22,7 +23,9 @@ void LockstepSchedule::run_until(TimeNs until) {
     const Tick tick{due->cycle, due->next, clock_.now()};
     due->next += due->period;
     ++due->cycle;
+    const auto w0 = std::chrono::steady_clock::now();
     due->fn(tick);
+    due->wall.record(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - w0).count());
   }
   if (!stop_) clock_.advance_to(until);
 }

@@ -7,12 +7,16 @@
 // order of steps is stated where the schedule is built, and a run is
 // deterministic (same tasks, same order, same ticks).
 //
+// Each step's wall time (steady clock around the call) goes into a histogram
+// per task: the loop timing percentiles of a lockstep run (wall_time(i)).
+//
 // add() allocates (before run); run_until() does not.
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "hal/latency_histogram.hpp"
 #include "hal/rate_executive.hpp"
 #include "hal/virtual_clock.hpp"
 
@@ -38,6 +42,8 @@ class LockstepSchedule {
   std::size_t size() const noexcept { return tasks_.size(); }
   const std::string& name(std::size_t i) const { return tasks_[i].name; }
   std::uint64_t cycles(std::size_t i) const { return tasks_[i].cycle; }
+  // Wall time each run of task i took [ns], over every run_until so far.
+  const LatencyHistogram& wall_time(std::size_t i) const { return tasks_[i].wall; }
 
  private:
   struct Task {
@@ -46,6 +52,7 @@ class LockstepSchedule {
     TimeNs next;
     std::uint64_t cycle = 0;
     TaskFn fn;
+    LatencyHistogram wall{};
   };
   VirtualClock& clock_;
   std::vector<Task> tasks_;

@@ -1,5 +1,6 @@
 #include "firmware/sim/hil_flight.hpp"
 
+#include <chrono>
 #include <cmath>
 
 #include "firmware/sim/sim_description.hpp"
@@ -66,13 +67,34 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
 
   const hal::TimeNs t_start = hal::from_seconds(cfg.warm_up_s);
   const hal::TimeNs t_end = t_start + hal::from_seconds(cfg.max_duration_s);
+  result.start_ns = t_start;
+  result.samples.reserve(static_cast<std::size_t>((cfg.max_duration_s + 40.0) * 10.0));
   bool requested = false;
   std::uint32_t refusals = 0;
   double disarmed_for = 0;
   double err_sq = 0;
   std::uint64_t err_n = 0;
+  std::uint64_t operator_ticks = 0;
+  const int n_waypoints = static_cast<int>(mission.waypoints.size());
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto wall_since_start = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
   schedule.add("operator", 100 * hal::kNsPerMs, [&](const hal::Tick& t) {
     const FlightStatus& st = topo.flight().status();
+    const hal::sim::TruthState& truth = world.vehicle().truth();
+    if (cfg.progress && operator_ticks % 10 == 0) {
+      HilProgress p;
+      p.t = hal::to_seconds(t.now - t_start);
+      p.wall_s = wall_since_start();
+      p.sim_s = hal::to_seconds(t.now);
+      p.phase = st.phase;
+      p.waypoint = st.waypoint;
+      p.waypoints = n_waypoints;
+      p.truth = truth.position;
+      cfg.progress(p);
+    }
+    ++operator_ticks;
     if (!requested && t.now >= t_start) {
       topo.flight().request(FlightRequest::Start);
       requested = true;
@@ -87,33 +109,93 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
     control::MissionEvent e;
     while (topo.flight().pop_event(e)) {
       if (e.kind == control::EventKind::WaypointReached) ++result.waypoints_reached;
-      if (e.kind == control::EventKind::CaptureRequest) ++result.captures;
+      if (e.kind == control::EventKind::CaptureRequest) {
+        ++result.captures;
+        HilCapture c;
+        c.t = hal::to_seconds(e.t - t_start);
+        c.waypoint = e.waypoint;
+        c.position = e.position;
+        c.roll = e.roll;
+        c.pitch = e.pitch;
+        c.yaw = e.yaw;
+        c.error = e.error;
+        c.truth = truth.position;
+        result.capture_list.push_back(c);
+      }
+      if (e.kind == control::EventKind::Failsafe && result.first_failsafe == control::FailsafeAction::None) {
+        result.first_failsafe = e.action;
+        result.first_failsafe_reasons = e.reasons;
+        result.first_failsafe_t = hal::to_seconds(e.t - t_start);
+      }
       result.events.push_back(e);
     }
-    const hal::sim::TruthState& truth = world.vehicle().truth();
     result.max_height = std::max(result.max_height, truth.position.z());
+    const estimation::fusion::FusedEstimate& fused = topo.telemetry();
     HilSample s;
     s.t = hal::to_seconds(t.now - t_start);
     s.truth = truth.position;
     s.estimate = Eigen::Vector3d(st.x, st.y, st.z);
+    s.reference = Eigen::Vector3d(st.ref_x, st.ref_y, st.ref_z);
+    s.truth_yaw = truth.yaw;
+    s.estimate_yaw = fused.yaw;
+    s.reference_yaw = st.ref_yaw;
     s.phase = st.phase;
+    s.waypoint = st.waypoint;
     s.position_valid = st.position_valid;
+    s.height_valid = fused.height_valid;
+    s.position_sigma = fused.position_sigma;
+    s.on_ground = truth.on_ground;
+    s.battery_voltage = world.vehicle().battery_voltage();
+    s.battery_charge = world.vehicle().state_of_charge();
+    for (int i = 0; i < estimation::fusion::kSourceCount; ++i) {
+      const auto& src = fused.sources[static_cast<std::size_t>(i)];
+      const std::uint8_t bit = hil_source_bit(static_cast<estimation::fusion::Source>(i));
+      if (src.enabled) s.sources_enabled |= bit;
+      if (src.active) s.sources_active |= bit;
+      s.out_reason[static_cast<std::size_t>(i)] = src.reason;
+    }
     result.samples.push_back(s);
-    if (!truth.on_ground && st.position_valid) {
-      err_sq += (s.estimate - s.truth).head<2>().squaredNorm();
-      ++err_n;
+    if (!truth.on_ground) {
+      if (st.position_valid) {
+        err_sq += (s.estimate - s.truth).head<2>().squaredNorm();
+        ++err_n;
+        result.valid_airborne_s += 0.1;
+      } else {
+        result.invalid_airborne_s += 0.1;
+      }
     }
     disarmed_for = st.phase == control::FlightPhase::Disarmed ? disarmed_for + 0.1 : 0;
     const bool at_rest = truth.on_ground && !truth.motors_on;
     if ((disarmed_for > 1.5 && at_rest) || disarmed_for > 30 || t.now >= t_end) schedule.request_stop();
   });
   schedule.run_until(t_end + hal::kNsPerS);
+  result.wall_s = wall_since_start();
+  result.realtime_factor = result.wall_s > 0 ? hal::to_seconds(clock.now()) / result.wall_s : 0;
+  for (std::size_t i = 0; i < schedule.size(); ++i) {
+    const hal::LatencyHistogram& h = schedule.wall_time(i);
+    StepTiming st;
+    st.name = schedule.name(i);
+    st.runs = h.count();
+    st.mean_us = static_cast<double>(h.mean()) / 1e3;
+    st.p50_us = static_cast<double>(h.percentile(0.5)) / 1e3;
+    st.p99_us = static_cast<double>(h.percentile(0.99)) / 1e3;
+    st.max_us = static_cast<double>(h.max()) / 1e3;
+    result.timing.push_back(st);
+  }
 
-  const hal::sim::TruthState& truth = world.vehicle().truth();
+  const hal::sim::SimulatedVehicle& vehicle = world.vehicle();
+  const hal::sim::TruthState& truth = vehicle.truth();
   result.final_phase = topo.flight().executive().phase();
+  result.latched = topo.flight().executive().latched_failsafe();
   result.reached_end = result.final_phase == control::FlightPhase::Disarmed;
   result.landed = truth.on_ground && !truth.motors_on;
-  result.wall_collisions = world.vehicle().wall_collision_count();
+  result.wall_collisions = vehicle.wall_collision_count();
+  result.max_floor_impact = vehicle.max_floor_impact_speed();
+  const int n_coll = std::min(vehicle.collision_count(), hal::sim::SimulatedVehicle::kMaxCollisions);
+  for (int i = 0; i < n_coll; ++i) {
+    result.collisions.push_back(vehicle.collision(i));
+    if (vehicle.collision(i).surface == hal::sim::Surface::Floor) ++result.floor_collisions;
+  }
   result.duration_s = hal::to_seconds(clock.now() - t_start);
   result.commander = topo.flight().commander().counters();
   result.estimate_error_xy_rms = err_n ? std::sqrt(err_sq / static_cast<double>(err_n)) : 0;

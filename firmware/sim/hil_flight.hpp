@@ -9,7 +9,9 @@
 // Order at each instant: the world (the vehicle advances, the emulators
 // answer), the tracker's arrived fixes into the estimation loop's ring, then
 // the topology's parts in its stated order, then the operator and recorder.
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -19,9 +21,22 @@
 #include "control/mission/mission_executive.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "control/position/low_level_commander.hpp"
+#include "estimation/fusion/fusion_types.hpp"
 #include "hal/sim/world/sim_world.hpp"
 
 namespace firmware::sim {
+
+// Once a simulated second, for a progress line (the caller's thread, in the
+// schedule: keep it short).
+struct HilProgress {
+  double t = 0;        // [s] since the start request (negative: warming up)
+  double wall_s = 0;   // [s] of wall time since the schedule began
+  double sim_s = 0;    // [s] of simulated time since the schedule began
+  control::FlightPhase phase = control::FlightPhase::Idle;
+  int waypoint = -1;   // the executive's current waypoint (-1: none yet)
+  int waypoints = 0;   // in the mission
+  Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+};
 
 struct HilConfig {
   std::uint64_t seed = 1;
@@ -30,16 +45,51 @@ struct HilConfig {
   double start_x = 2.0, start_y = 2.0, start_yaw = 0.0;
   double warm_up_s = 3.0;        // on the floor before the start request (every source fused)
   double max_duration_s = 300;   // after the start request
-  std::vector<hal::sim::world::WorldFault> faults;
+  std::vector<hal::sim::world::WorldFault> faults;  // at_s since the world's start (the start request is at warm_up_s)
   VehicleDescription vehicle = builtin_vehicle();
+  std::function<void(const HilProgress&)> progress;  // empty: none
 };
+
+// Bit of a fusion source in HilSample::sources_enabled / sources_active.
+inline constexpr std::uint8_t hil_source_bit(estimation::fusion::Source s) {
+  return static_cast<std::uint8_t>(1u << static_cast<unsigned>(s));
+}
 
 struct HilSample {
   double t = 0;  // [s] since the start request
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
-  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
+  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();   // what the control loop flew on
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();  // the executive's setpoint position
+  double truth_yaw = 0, estimate_yaw = 0, reference_yaw = 0;  // [rad]
   control::FlightPhase phase = control::FlightPhase::Idle;
+  int waypoint = -1;
   bool position_valid = false;
+  bool height_valid = false;     // the fusion's
+  double position_sigma = 0;     // the fusion's 1 sigma horizontal [m]
+  bool on_ground = true;         // truth
+  double battery_voltage = 0;    // truth, loaded [V]
+  double battery_charge = 0;     // truth, state of charge 0..1
+  // The fusion's sources: enabled, in use (bits: hil_source_bit), and why each is out.
+  std::uint8_t sources_enabled = 0, sources_active = 0;
+  std::array<estimation::fusion::OutReason, estimation::fusion::kSourceCount> out_reason{};
+};
+
+// A capture request with the pose the images are tagged with (the estimate's)
+// and where the vehicle truly was when the request was reported.
+struct HilCapture {
+  double t = 0;  // [s] since the start request
+  int waypoint = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // tagged (estimate)
+  double roll = 0, pitch = 0, yaw = 0;                 // tagged [rad]
+  Eigen::Vector3d error = Eigen::Vector3d::Zero();     // tagged position minus the waypoint
+  Eigen::Vector3d truth = Eigen::Vector3d::Zero();     // truth at the report (up to 0.1 s later)
+};
+
+// One lockstep step's wall time per run.
+struct StepTiming {
+  std::string name;
+  std::uint64_t runs = 0;
+  double mean_us = 0, p50_us = 0, p99_us = 0, max_us = 0;
 };
 
 struct HilResult {
@@ -53,8 +103,22 @@ struct HilResult {
   std::uint32_t captures = 0;
   double duration_s = 0;
   double estimate_error_xy_rms = 0;  // while airborne and claimed valid [m]
+  double valid_airborne_s = 0, invalid_airborne_s = 0;  // time airborne with the estimate claimed valid / not
+  hal::TimeNs start_ns = 0;  // the start request on the virtual clock (events are stamped on it)
   std::vector<control::MissionEvent> events;
   std::vector<HilSample> samples;  // 10 Hz
+  std::vector<HilCapture> capture_list;
+  // The first failsafe decision (None: none) and when [s since the start].
+  control::FailsafeAction first_failsafe = control::FailsafeAction::None;
+  std::uint32_t first_failsafe_reasons = 0;
+  double first_failsafe_t = -1;
+  control::FailsafeAction latched = control::FailsafeAction::None;  // at the end
+  std::vector<hal::sim::Collision> collisions;  // walls, ceiling and hard floor contact
+  int floor_collisions = 0;                     // floor contact faster than the vehicle's hard-landing speed
+  double max_floor_impact = 0;                  // [m/s]
+  std::vector<StepTiming> timing;               // each lockstep step, in the schedule's order
+  double wall_s = 0;                            // wall time of the whole schedule
+  double realtime_factor = 0;                   // simulated / wall time
   control::LowLevelCommanderCounters commander;
   std::uint64_t scans_fused = 0, frames_processed = 0;
 };

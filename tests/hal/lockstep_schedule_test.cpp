@@ -2,6 +2,7 @@
 // clock at each deadline, early stop.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -61,4 +62,21 @@ TEST_CASE("lockstep schedule: a task can stop the run at its own deadline, and t
   s.run_until(60);
   CHECK(n == 7);
   CHECK(clock.now() == 60);
+}
+
+TEST_CASE("lockstep schedule: each task's wall time per run is measured, the slow task's above the fast one's") {
+  VirtualClock clock(0);
+  LockstepSchedule s(clock);
+  volatile double sink = 0;
+  s.add("cheap", 10, [&](const Tick&) { sink = sink + 1.0; });
+  s.add("busy", 10, [&](const Tick&) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
+    while (std::chrono::steady_clock::now() < until) sink = sink + 1.0;
+  });
+  s.run_until(90);
+  REQUIRE(s.wall_time(0).count() == 10);
+  REQUIRE(s.wall_time(1).count() == 10);
+  CHECK(s.wall_time(1).percentile(0.5) >= 200'000);
+  CHECK(s.wall_time(1).max() >= s.wall_time(1).percentile(0.99));
+  CHECK(s.wall_time(0).percentile(0.5) < s.wall_time(1).percentile(0.5));
 }
