@@ -4,7 +4,8 @@
 //           [--fault KIND@T[=VALUE]]...
 //
 // --estimator: what the controller flies on: the estimation loop fed by the
-// simulated sensors (fusion), or the simulated truth plus noise (truth).
+// simulated sensors (fusion, the default: issue 11), or the simulated truth
+// plus noise (truth).
 // --fault schedules a fault T seconds after the start, to see a failsafe:
 // position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,
 // base-link-lost, battery-drain=CHARGE (new state of charge 0..1); with the
@@ -36,7 +37,7 @@ void usage() {
   std::cerr << "usage: fly_sim MISSION.plan|MISSION.json [--estimator fusion|truth] [--wind] [--seed N] [--out DIR]\n"
                "               [--fault KIND@T[=VALUE]]...\n"
                "  --estimator  fusion: the estimation loop on the simulated sensors (IMU, baro, laser, tracker);\n"
-               "               truth: simulated truth plus noise (default: truth)\n"
+               "               truth: simulated truth plus noise (default: fusion)\n"
                "  --wind       mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n"
                "  --fault      position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,\n"
                "               base-link-lost, battery-drain=CHARGE, pilot-takeover=SECONDS (the serial switch off,\n"
@@ -153,7 +154,7 @@ int main(int argc, char** argv) {
   std::string mission_path, out = "fly-sim-out";
   bool wind = false;
   std::uint64_t seed = 1;
-  auto estimator = firmware::sim::Estimator::truth_plus_noise;
+  auto estimator = firmware::sim::Estimator::fusion;
   std::vector<firmware::sim::Fault> faults;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

@@ -15,3 +15,12 @@ if(TARGET fly_sim)
   set_tests_properties(integration_fly_sim_missions PROPERTIES TIMEOUT 120)
   add_dependencies(all_tests fly_sim)  # the sanitizer trees build only all_tests
 endif()
+
+# fly, the hardware-in-the-loop report program (scripts/fly), CI-sized: a short
+# hop without the camera (about a second) and the refused bad mission.
+if(TARGET fly)
+  add_test(NAME integration_fly_report
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fly_test.sh $<TARGET_FILE:fly> ${PROJECT_SOURCE_DIR}/firmware/missions)
+  set_tests_properties(integration_fly_report PROPERTIES TIMEOUT 120 LABELS integration)
+  add_dependencies(all_tests fly)
+endif()

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # fly_sim, as scripts/fly-sim runs it, on the example missions: flies both
 # formats to a landing and writes every output; refuses the bad mission.
+# fly_sim's default is the fusion; the flights that check the mission's
+# outcome on truth plus noise ask for --estimator truth.
 #   fly_sim_test.sh FLY_SIM MISSIONS_DIR
 set -u
 bin="$1"; missions="$2"
@@ -9,7 +11,7 @@ trap 'rm -rf "$out"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
 for m in hold_survey.json hold_survey.plan; do
-  log="$("$bin" "$missions/$m" --out "$out/$m")" || fail "$m: exit $? ($log)"
+  log="$("$bin" "$missions/$m" --estimator truth --out "$out/$m")" || fail "$m: exit $? ($log)"
   grep -q "final phase disarmed, landed, wall hits 0" <<<"$log" || fail "$m: $log"
   for f in flight.csv truth.tum events.csv plot.png; do
     [ -s "$out/$m/$f" ] || fail "$m: no $f"
@@ -21,22 +23,22 @@ done
 [ "$(grep -c ',capture,' "$out/hold_survey.json/events.csv")" -eq 5 ] || fail "json: expected 5 captures"
 [ "$(grep -c ',capture,' "$out/hold_survey.plan/events.csv")" -eq 3 ] || fail "plan: expected 3 captures"
 
-"$bin" "$missions/hold_survey.json" --wind --seed 3 --out "$out/wind" >/dev/null || fail "windy flight did not end safe"
-"$bin" "$missions/hold_survey.json" --fault height-lost@20 --out "$out/fault" >"$out/fault.log" || fail "height-lost flight did not end safe"
+"$bin" "$missions/hold_survey.json" --estimator truth --wind --seed 3 --out "$out/wind" >/dev/null || fail "windy flight did not end safe"
+"$bin" "$missions/hold_survey.json" --estimator truth --fault height-lost@20 --out "$out/fault" >"$out/fault.log" || fail "height-lost flight did not end safe"
 grep -q "failsafe: land-here (height-lost)" "$out/fault.log" || fail "height-lost: $(cat "$out/fault.log")"
 
 # On the fusion's estimate (the estimation loop on the simulated sensors): it
 # ends on the floor whatever the failsafe did, writes the sources it used, and
 # a laser unplugged mid-flight shows in the fusion's health.
-log="$("$bin" "$missions/hold_survey.json" --estimator fusion --out "$out/fusion")" || fail "fusion: exit $? ($log)"
+log="$("$bin" "$missions/hold_survey.json" --out "$out/fusion")" || fail "fusion: exit $? ($log)"
 grep -q "final phase disarmed, landed, wall hits 0" <<<"$log" || fail "fusion: $log"
-grep -q "^estimator: fusion" <<<"$log" || fail "fusion: no estimator line: $log"
+grep -q "^estimator: fusion" <<<"$log" || fail "fusion is not the default: $log"
 head -1 "$out/fusion/flight.csv" | grep -q ",position_valid,height_valid,position_sigma,sources$" || fail "fusion: flight.csv header"
 grep -q "laser+mirror_height+baro+tracker$" "$out/fusion/flight.csv" || fail "fusion: no sample with every source in use"
 log="$("$bin" "$missions/hold_survey.json" --estimator fusion --fault laser-unplugged@8 --out "$out/unplugged")" ||
   fail "laser unplugged: exit $? ($log)"
 grep -q "source laser .* at the end timeout" <<<"$log" || fail "laser unplugged: fusion health: $log"
-"$bin" "$missions/hold_survey.json" --fault laser-unplugged@8 >/dev/null 2>&1 && fail "a sensor fault without the fusion was accepted"
+"$bin" "$missions/hold_survey.json" --estimator truth --fault laser-unplugged@8 >/dev/null 2>&1 && fail "a sensor fault without the fusion was accepted"
 
 err="$("$bin" "$missions/bad_outside_hold.json" --out "$out/bad" 2>&1)"
 rc=$?

@@ -1,0 +1,328 @@
+// fly: flies a mission file in hardware-in-the-loop simulation (the flight
+// image's topology with its real drivers on the simulated world, lockstep on
+// virtual time: firmware/sim/hil_flight.hpp) and writes a report folder.
+// `fly --help` says the arguments, the report's files and the exit codes.
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "control/mission/mission.hpp"
+#include "firmware/build_info.hpp"
+#include "firmware/sim/flight_plot.hpp"
+#include "firmware/sim/fly_report.hpp"
+#include "firmware/sim/hil_flight.hpp"
+
+namespace {
+
+namespace fs = firmware::sim;
+namespace world = hal::sim::world;
+
+constexpr int kExitUsage = 2;
+constexpr int kExitInternal = 70;
+
+void usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: fly MISSION.json|MISSION.plan [--seed N] [--wind] [--fault KIND@T[+DURATION][=VALUE]]...\n"
+               "           [--no-camera] [--out DIR] [--duration S]\n"
+               "Flies the mission in hardware-in-the-loop simulation: the flight image's topology (the URG,\n"
+               "AscTec and camera drivers over their wire protocols, the estimation loop with the camera\n"
+               "odometer, the control loop with the mission) on the simulated 20 x 15 x 12 m hold, lockstep on\n"
+               "virtual time. Same seed and options: the same flight, byte for byte in flight.csv.\n"
+               "  --seed N       the world's seed (default 1)\n"
+               "  --wind         wind, turbulence and gusts\n"
+               "  --fault        KIND@T[+DURATION][=VALUE], T and DURATION in s after the start request\n"
+               "                 (no DURATION: to the end); KIND: camera-black, floor-textureless[=GREY],\n"
+               "                 laser-unplugged, tracker-lost, autopilot-corrupt[=FRACTION], battery-low[=CHARGE],\n"
+               "                 serial-switch-off ('_' for '-' accepted)\n"
+               "  --no-camera    no camera and no camera odometer (faster)\n"
+               "  --out DIR      the report folder (default build/fly/<mission name>)\n"
+               "  --duration S   longest flight after the start request (default 300)\n"
+               "Writes into DIR: flight.csv (10 Hz truth, estimate, reference, phase, sources, battery),\n"
+               "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
+               "time p50/p99/max), summary.txt and plot.png.\n"
+               "Progress: one updating line on stderr (a line every 10 simulated seconds when not a terminal).\n"
+               "Exit status:\n"
+               "   0  %s\n"
+               "   2  %s (the item and field named)\n"
+               "   3  %s\n"
+               "   4  %s\n"
+               "  70  %s\n",
+               fs::exit_meaning(0), fs::exit_meaning(2), fs::exit_meaning(3), fs::exit_meaning(4),
+               fs::exit_meaning(70));
+}
+
+// A whole-string number; false on anything else (empty, trailing text, not finite).
+bool parse_double(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtod(s.c_str(), &end);
+  return end != nullptr && *end == '\0' && errno == 0 && std::isfinite(v);
+}
+
+bool parse_u64(const std::string& s, std::uint64_t& v) {
+  if (s.empty() || s[0] == '-' || s[0] == '+') return false;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long x = std::strtoull(s.c_str(), &end, 10);
+  if (end == nullptr || *end != '\0' || errno != 0) return false;
+  v = x;
+  return true;
+}
+
+// "laser-unplugged@20+5", "battery-low@30=0.08". T since the start request;
+// the world counts from its own start, warm_up_s earlier. Empty, or what is wrong.
+std::string parse_fault(const std::string& spec, double warm_up_s, world::WorldFault& f) {
+  const auto at = spec.find('@');
+  if (at == std::string::npos || at == 0) return "expected KIND@T[+DURATION][=VALUE]";
+  std::string kind = spec.substr(0, at);
+  for (char& c : kind) {
+    if (c == '_') c = '-';
+  }
+  bool known = false;
+  std::string kinds;
+  for (int k = 0; k <= static_cast<int>(world::FaultKind::serial_switch_off); ++k) {
+    const auto fk = static_cast<world::FaultKind>(k);
+    kinds += std::string(kinds.empty() ? "" : ", ") + world::to_string(fk);
+    if (kind == world::to_string(fk)) {
+      f.kind = fk;
+      known = true;
+    }
+  }
+  if (!known) return "unknown fault kind '" + kind + "' (" + kinds + ")";
+  std::string rest = spec.substr(at + 1);
+  std::string value, duration;
+  if (const auto eq = rest.find('='); eq != std::string::npos) {
+    value = rest.substr(eq + 1);
+    rest.resize(eq);
+    if (!parse_double(value, f.value) || f.value < 0) return "bad VALUE '" + value + "' (a number >= 0)";
+  }
+  if (const auto plus = rest.find('+'); plus != std::string::npos) {
+    duration = rest.substr(plus + 1);
+    rest.resize(plus);
+    if (!parse_double(duration, f.duration_s) || f.duration_s <= 0) {
+      return "bad DURATION '" + duration + "' (seconds > 0)";
+    }
+  }
+  double t = 0;
+  if (!parse_double(rest, t) || t < 0) return "bad time T '" + rest + "' (seconds >= 0 after the start request)";
+  f.at_s = t + warm_up_s;
+  return {};
+}
+
+// Creates dir and proves a file can be written there. Empty, or why not.
+std::string check_writable(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return "cannot create '" + dir + "': " + ec.message();
+  const std::string probe = dir + "/.fly-write-check";
+  {
+    std::ofstream f(probe);
+    f << "x";
+    f.close();
+    if (!f) return "cannot write into '" + dir + "'";
+  }
+  std::filesystem::remove(probe, ec);
+  return {};
+}
+
+struct Progress {
+  bool tty = false;
+  bool printed = false;
+  double next_plain = 0;
+  void operator()(const fs::HilProgress& p) {
+    if (!tty && p.sim_s + 1e-9 < next_plain) return;
+    next_plain = p.sim_s + 10.0;
+    const double rt = p.wall_s > 0 ? p.sim_s / p.wall_s : 0;
+    const int wp = p.waypoint >= 0 ? p.waypoint + 1 : 0;
+    std::fprintf(stderr, "%st=%.1f s  phase %s  wp %d/%d  %.2f %.2f %.2f  rt %.1fx%s", tty ? "\r" : "", p.t,
+                 std::string(control::to_string(p.phase)).c_str(), wp, p.waypoints, p.truth.x(), p.truth.y(),
+                 p.truth.z(), rt, tty ? "\033[K" : "\n");
+    std::fflush(stderr);
+    printed = true;
+  }
+  void finish() {
+    if (tty && printed) std::fputc('\n', stderr);
+  }
+};
+
+fs::PlotInput plot_input(const control::Mission& mission, const fs::HilResult& r, const fs::HilConfig& cfg,
+                         const fs::FlyRunInfo& info) {
+  fs::PlotInput in;
+  in.title = "fly " + info.mission_name + "  seed " + std::to_string(info.seed) + "  options '" + info.options +
+             "'  git " + info.git_revision;
+  const fs::FlyOutcome o = fs::classify(mission, r);
+  char b[320];
+  std::snprintf(b, sizeof b, "%s (exit %d); waypoints %d/%zu, captures %u, wall contacts %d, hard floor %d",
+                fs::to_string(o), fs::exit_code(o), r.waypoints_reached, mission.waypoints.size(), r.captures,
+                r.wall_collisions, r.floor_collisions);
+  in.legend = b;
+  std::snprintf(b, sizeof b,
+                "estimate - truth vs t (fused, hardware in the loop): blue x-y (rms %.3f m while valid), red |z|;"
+                " red ticks: position invalid",
+                r.estimate_error_xy_rms);
+  in.error_title = b;
+  const hal::sim::world::SimWorldConfig wc = fs::world_config_for(cfg);
+  in.hold_min = wc.vehicle.hold.min;
+  in.hold_max = wc.vehicle.hold.max;
+  in.fence_margin = control::ExecutiveConfig{}.failsafe.fence.margin;
+  in.start_x = cfg.start_x;
+  in.start_y = cfg.start_y;
+  in.start_ns = r.start_ns;
+  in.events = r.events;
+  in.collisions = r.collisions;
+  in.fusion = true;
+  in.samples.reserve(r.samples.size());
+  for (const fs::HilSample& s : r.samples) {
+    fs::PlotSample p;
+    p.t = s.t;
+    p.truth = s.truth;
+    p.estimate = s.estimate;
+    p.reference = s.reference;
+    p.phase = s.phase;
+    p.position_valid = s.position_valid;
+    p.sources_enabled = s.sources_enabled;
+    p.sources_active = s.sources_active;
+    in.samples.push_back(p);
+  }
+  return in;
+}
+
+int run(int argc, char** argv) {
+  std::string mission_path, out;
+  fs::HilConfig cfg;
+  std::string options;
+  std::vector<std::string> fault_specs;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](std::string& v) {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "fly: %s needs a value\n", a.c_str());
+        return false;
+      }
+      v = argv[++i];
+      options += (options.empty() ? "" : " ") + a + " " + v;
+      return true;
+    };
+    std::string v;
+    if (a == "-h" || a == "--help") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--wind") {
+      cfg.wind = true;
+      options += (options.empty() ? "" : " ") + a;
+    } else if (a == "--no-camera") {
+      cfg.camera = false;
+      options += (options.empty() ? "" : " ") + a;
+    } else if (a == "--seed") {
+      if (!value(v)) return kExitUsage;
+      if (!parse_u64(v, cfg.seed)) {
+        std::fprintf(stderr, "fly: --seed: '%s' is not a whole number >= 0\n", v.c_str());
+        return kExitUsage;
+      }
+    } else if (a == "--duration") {
+      if (!value(v)) return kExitUsage;
+      if (!parse_double(v, cfg.max_duration_s) || cfg.max_duration_s <= 0) {
+        std::fprintf(stderr, "fly: --duration: '%s' is not a number of seconds > 0\n", v.c_str());
+        return kExitUsage;
+      }
+    } else if (a == "--out") {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "fly: --out needs a value\n");
+        return kExitUsage;
+      }
+      v = argv[++i];  // not a flight option: left out of the title
+      if (v.empty()) {
+        std::fprintf(stderr, "fly: --out: empty folder name\n");
+        return kExitUsage;
+      }
+      out = v;
+    } else if (a == "--fault") {
+      if (!value(v)) return kExitUsage;
+      fault_specs.push_back(v);
+    } else if (a.rfind("-", 0) == 0) {
+      std::fprintf(stderr, "fly: unknown option '%s' (fly --help)\n", a.c_str());
+      return kExitUsage;
+    } else if (mission_path.empty()) {
+      mission_path = a;
+    } else {
+      std::fprintf(stderr, "fly: a second mission '%s' (one mission per flight)\n", a.c_str());
+      return kExitUsage;
+    }
+  }
+  if (mission_path.empty()) {
+    std::fprintf(stderr, "fly: no mission file given\n");
+    usage(stderr);
+    return kExitUsage;
+  }
+  for (const std::string& spec : fault_specs) {
+    world::WorldFault f;
+    if (const std::string why = parse_fault(spec, cfg.warm_up_s, f); !why.empty()) {
+      std::fprintf(stderr, "fly: --fault '%s': %s\n", spec.c_str(), why.c_str());
+      return kExitUsage;
+    }
+    cfg.faults.push_back(f);
+  }
+  const control::MissionParseResult parsed = control::load_mission_file(mission_path);
+  if (!parsed.ok) {
+    std::fprintf(stderr, "fly: %s: %s\n", mission_path.c_str(), parsed.error.c_str());
+    return kExitUsage;
+  }
+  fs::FlyRunInfo info;
+  info.mission_path = mission_path;
+  info.mission_name = std::filesystem::path(mission_path).stem().string();
+  info.options = options;
+  info.seed = cfg.seed;
+  info.git_revision = firmware::kGitRevision;
+  if (out.empty()) out = "build/fly/" + info.mission_name;
+  if (const std::string why = check_writable(out); !why.empty()) {
+    std::fprintf(stderr, "fly: --out: %s\n", why.c_str());
+    return kExitUsage;
+  }
+
+  Progress progress;
+  progress.tty = isatty(STDERR_FILENO) != 0;
+  cfg.progress = [&progress](const fs::HilProgress& p) { progress(p); };
+  const fs::HilResult r = fs::fly_hil(parsed.mission, cfg);
+  progress.finish();
+
+  const fs::FlyOutcome outcome = fs::classify(parsed.mission, r);
+  if (outcome == fs::FlyOutcome::refused) {
+    std::fprintf(stderr, "fly: %s: refused before arming: %s\n", mission_path.c_str(), r.start_error.c_str());
+    return fs::exit_code(outcome);
+  }
+  if (const std::string failed = fs::write_report_files(out, parsed.mission, r, info); !failed.empty()) {
+    std::fprintf(stderr, "fly: could not write %s\n", failed.c_str());
+    return kExitInternal;
+  }
+  if (!fs::write_flight_plot(out + "/plot.png", parsed.mission, plot_input(parsed.mission, r, cfg, info))) {
+    std::fprintf(stderr, "fly: could not write %s/plot.png\n", out.c_str());
+    return kExitInternal;
+  }
+  std::fputs(fs::summary_txt(parsed.mission, r, info).c_str(), stdout);
+  std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png}\n", out.c_str());
+  return fs::exit_code(outcome);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fly: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "fly: internal error (unknown exception)\n");
+  }
+  return kExitInternal;
+}

@@ -1,0 +1,59 @@
+#pragma once
+// The report of a hardware-in-the-loop flight (the `fly` program): what the
+// flight's outcome was, as an exit code, and the report folder's text files.
+//
+//   flight.csv    10 Hz: truth, estimate and reference pose, phase, the
+//                 estimate's flags, each fusion source's in/out, battery
+//   events.csv    every mission event (phases, waypoints, captures, failsafe)
+//   captures.csv  the capture requests with the pose the images are tagged with
+//   timing.txt    each lockstep step's wall time per run (p50, p99, max)
+//   summary.txt   outcome, waypoints, failsafe, estimate error, contacts, landing
+//
+// Every number is printed with fixed decimals from the simulated flight only
+// (no wall time in flight.csv, events.csv or captures.csv), so the same seed
+// and options give byte-identical files. timing.txt and the summary's
+// real-time factor are wall-clock measurements and differ between runs.
+#include <string>
+
+#include "control/mission/mission.hpp"
+#include "firmware/sim/hil_flight.hpp"
+
+namespace firmware::sim {
+
+enum class FlyOutcome {
+  completed,         // every waypoint reached, landed and disarmed, no failsafe beyond a warning, no contact
+  failsafe_landing,  // landed and disarmed without contact, but the mission was not completed
+  crashed,           // a wall, ceiling or hard floor contact, or it did not land (and disarm) in time
+  refused,           // the mission or the start was refused before arming (nothing flew)
+};
+const char* to_string(FlyOutcome o);
+// 0 completed, 3 failsafe landing, 4 crashed or did not land, 2 refused.
+int exit_code(FlyOutcome o);
+const char* exit_meaning(int code);
+
+FlyOutcome classify(const control::Mission& mission, const HilResult& r);
+
+// What the summary and plot title say about the run itself.
+struct FlyRunInfo {
+  std::string mission_name;  // the file's stem
+  std::string mission_path;
+  std::string options;       // the command line's options, as given
+  std::uint64_t seed = 1;
+  std::string git_revision;
+};
+
+std::string flight_csv(const HilResult& r);
+std::string events_csv(const HilResult& r);
+std::string captures_csv(const HilResult& r);
+std::string timing_txt(const HilResult& r);
+std::string summary_txt(const control::Mission& mission, const HilResult& r, const FlyRunInfo& info);
+
+// Horizontal distance of the landing (truth at the end) from the mission's
+// landing point (its last waypoint; the start when it has none) [m].
+double landing_distance(const control::Mission& mission, const HilResult& r);
+
+// Writes the five text files into dir (which must exist). Empty, or the file that failed.
+std::string write_report_files(const std::string& dir, const control::Mission& mission, const HilResult& r,
+                               const FlyRunInfo& info);
+
+}  // namespace firmware::sim
