@@ -51,6 +51,7 @@ void usage(std::FILE* out) {
                "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
                "time p50/p99/max), summary.txt and plot.png.\n"
                "Progress: one updating line on stderr (a line every 10 simulated seconds when not a terminal).\n"
+               "The report's git revision: $MAV_GIT_REVISION if set, else the build's (as configured).\n"
                "Exit status:\n"
                "   0  %s\n"
                "   2  %s (the item and field named)\n"
@@ -283,7 +284,10 @@ int run(int argc, char** argv) {
   info.mission_name = std::filesystem::path(mission_path).stem().string();
   info.options = options;
   info.seed = cfg.seed;
-  info.git_revision = firmware::kGitRevision;
+  // The build's revision is the one CMake saw when it configured; scripts/fly
+  // passes the tree's revision now (MAV_GIT_REVISION), which is the one flown.
+  const char* rev = std::getenv("MAV_GIT_REVISION");
+  info.git_revision = rev != nullptr && rev[0] != '\0' ? rev : firmware::kGitRevision;
   if (out.empty()) out = "build/fly/" + info.mission_name;
   if (const std::string why = check_writable(out); !why.empty()) {
     std::fprintf(stderr, "fly: --out: %s\n", why.c_str());
