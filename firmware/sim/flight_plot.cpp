@@ -57,6 +57,28 @@ void shade_phases(cv::Mat& img, const cv::Rect& box, const std::vector<PlotSampl
   }
 }
 
+// The spans as brackets along the top of a time plot, labelled, with a line at each start.
+void mark_spans(cv::Mat& img, const cv::Rect& box, const std::vector<PlotSpan>& spans, double t_max, bool labels) {
+  const cv::Scalar kSpan(20, 20, 160);
+  int row = 0;
+  for (const PlotSpan& sp : spans) {
+    if (sp.t0 > t_max) continue;
+    const double t1 = sp.t1 < 0 ? t_max : std::min(sp.t1, t_max);
+    const int xa = box.x + static_cast<int>(std::max(0.0, sp.t0) / t_max * box.width);
+    const int xb = box.x + static_cast<int>(t1 / t_max * box.width);
+    const int y = box.y + 6 + 16 * (row % 4);
+    cv::line(img, cv::Point(xa, box.y), cv::Point(xa, box.y + box.height), kSpan, 1, cv::LINE_AA);
+    cv::line(img, cv::Point(xa, y), cv::Point(std::max(xb, xa + 2), y), kSpan, 3);
+    if (labels) {
+      int base = 0;
+      const int tw = cv::getTextSize(sp.label, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &base).width;
+      const int tx = xa + 4 + tw > box.x + box.width ? xa - 4 - tw : xa + 4;  // keep it inside the plot
+      cv::putText(img, sp.label, cv::Point(tx, y + 13), cv::FONT_HERSHEY_SIMPLEX, 0.4, kSpan, 1, cv::LINE_AA);
+    }
+    ++row;
+  }
+}
+
 double time_step(double t_max) { return t_max > 240 ? 60 : t_max > 120 ? 30 : t_max > 40 ? 10 : 5; }
 }  // namespace
 
@@ -153,7 +175,10 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
       cv::circle(img, to_zt(hal::to_seconds(e.t - in.start_ns), wp.z), 5, kPlan, 2, cv::LINE_AA);
     }
   }
-  label(img, "height z [m] vs t [s] (shaded: flight phase)", cv::Point(zt_box.x, 58), 0.55);
+  mark_spans(img, zt_box, in.spans, t_max, true);
+  label(img, in.spans.empty() ? "height z [m] vs t [s] (shaded: flight phase)"
+                              : "height z [m] vs t [s] (shaded: flight phase; dark red: faults)",
+        cv::Point(zt_box.x, 58), 0.55);
 
   // --- legends ---
   const int legend_y = 75 + xy_h + 50;
@@ -204,18 +229,16 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
     cv::line(img, to_et(a.t, std::abs(da.z())), to_et(b.t, std::abs(db.z())), kErrZ, 1, cv::LINE_AA);
     if (!b.position_valid) cv::line(img, to_et(b.t, e_max) + cv::Point(0, 2), to_et(b.t, e_max) + cv::Point(0, 8), kInvalid, 2);
   }
+  mark_spans(img, err_box, in.spans, t_max, false);
   label(img, in.error_title, cv::Point(20, err_box.y - 8), 0.5);
 
-  // One row per source the fusion had enabled: green in use, red out, grey off.
+  // One row per source: green in use, red out, grey off (disabled by configuration).
   int row = 0;
   const int rows_y = err_box.y + err_box.height + 14;
   if (in.fusion) {
     for (int i = 0; i < estimation::fusion::kSourceCount; ++i) {
       const auto src = static_cast<estimation::fusion::Source>(i);
       const std::uint8_t bit = source_bit(src);
-      bool ever = false;
-      for (const auto& smp : samples) ever = ever || (smp.sources_enabled & bit) != 0;
-      if (!ever) continue;
       const int y0 = rows_y + row * 24;
       label(img, estimation::fusion::to_string(src), cv::Point(40, y0 + 14), 0.45);
       cv::rectangle(img, cv::Rect(err_box.x, y0, err_box.width, 18), kGrid, 1);

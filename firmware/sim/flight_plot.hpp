@@ -30,6 +30,12 @@ struct PlotSample {
   std::uint8_t sources_enabled = 0, sources_active = 0;
 };
 
+// A time span marked on the time plots (a fault: from t0 to t1, t1 < 0: to the end).
+struct PlotSpan {
+  double t0 = 0, t1 = -1;  // [s] since the mission's start
+  std::string label;
+};
+
 struct PlotInput {
   std::string title;        // the top line (mission, seed, options, commit)
   std::string legend;       // under the x-y plot (outcome, tracking)
@@ -41,7 +47,8 @@ struct PlotInput {
   std::vector<PlotSample> samples;
   std::vector<control::MissionEvent> events;
   std::vector<hal::sim::Collision> collisions;
-  bool fusion = false;          // draw a health row per enabled source
+  std::vector<PlotSpan> spans;  // faults, marked above the time plots
+  bool fusion = false;          // draw a health row per source (grey where disabled)
   std::string no_fusion_note;   // shown instead of the rows when !fusion
 };
 

@@ -182,6 +182,13 @@ fs::PlotInput plot_input(const control::Mission& mission, const fs::HilResult& r
   in.start_ns = r.start_ns;
   in.events = r.events;
   in.collisions = r.collisions;
+  for (const world::WorldFault& f : cfg.faults) {
+    fs::PlotSpan sp;
+    sp.t0 = f.at_s - cfg.warm_up_s;
+    sp.t1 = f.duration_s > 0 ? sp.t0 + f.duration_s : -1;
+    sp.label = world::to_string(f.kind);
+    in.spans.push_back(sp);
+  }
   in.fusion = true;
   in.samples.reserve(r.samples.size());
   for (const fs::HilSample& s : r.samples) {
