@@ -40,6 +40,7 @@ const char* to_string(FlyOutcome o) {
     case FlyOutcome::completed: return "completed";
     case FlyOutcome::failsafe_landing: return "failsafe landing";
     case FlyOutcome::crashed: return "crashed";
+    case FlyOutcome::did_not_land: return "did not land";
     case FlyOutcome::refused: return "refused";
   }
   return "?";
@@ -49,7 +50,8 @@ int exit_code(FlyOutcome o) {
   switch (o) {
     case FlyOutcome::completed: return 0;
     case FlyOutcome::failsafe_landing: return 3;
-    case FlyOutcome::crashed: return 4;
+    case FlyOutcome::crashed:
+    case FlyOutcome::did_not_land: return 4;
     case FlyOutcome::refused: return 2;
   }
   return 70;
@@ -69,7 +71,8 @@ const char* exit_meaning(int code) {
 FlyOutcome classify(const control::Mission& mission, const HilResult& r) {
   if (!r.start_error.empty()) return FlyOutcome::refused;
   const bool contact = r.wall_collisions > 0 || r.floor_collisions > 0;
-  if (contact || !r.landed || !r.reached_end) return FlyOutcome::crashed;
+  if (contact) return FlyOutcome::crashed;
+  if (!r.landed || !r.reached_end) return FlyOutcome::did_not_land;
   const bool all_waypoints = r.waypoints_reached >= static_cast<int>(mission.waypoints.size());
   const bool no_failsafe = r.latched == control::FailsafeAction::None || r.latched == control::FailsafeAction::Warn;
   return all_waypoints && no_failsafe ? FlyOutcome::completed : FlyOutcome::failsafe_landing;

@@ -23,7 +23,8 @@ namespace firmware::sim {
 enum class FlyOutcome {
   completed,         // every waypoint reached, landed and disarmed, no failsafe beyond a warning, no contact
   failsafe_landing,  // landed and disarmed without contact, but the mission was not completed
-  crashed,           // a wall, ceiling or hard floor contact, or it did not land (and disarm) in time
+  crashed,           // a wall, ceiling or hard floor contact
+  did_not_land,      // no contact, but not on the floor, motors off and disarmed by the time limit
   refused,           // the mission or the start was refused before arming (nothing flew)
 };
 const char* to_string(FlyOutcome o);

@@ -65,7 +65,7 @@ TEST_CASE("fly report: a completed short hop exits 0, names its capture and writ
   CHECK(summary.find("1 of 1 reached") != std::string::npos);
 }
 
-TEST_CASE("fly report: outcomes: a wall contact or no landing is a crash, landing short of the mission a failsafe landing") {
+TEST_CASE("fly report: outcomes: a contact is a crash, no landing by the time limit exits 4 too, landing short of the mission is a failsafe landing") {
   HilResult r;
   r.landed = true;
   r.reached_end = true;
@@ -81,8 +81,12 @@ TEST_CASE("fly report: outcomes: a wall contact or no landing is a crash, landin
   CHECK(firmware::sim::classify(short_hop(), r) == FlyOutcome::crashed);
   CHECK(firmware::sim::exit_code(FlyOutcome::crashed) == 4);
   r.wall_collisions = 0;
-  r.landed = false;
+  r.floor_collisions = 1;  // a hard landing
   CHECK(firmware::sim::classify(short_hop(), r) == FlyOutcome::crashed);
+  r.floor_collisions = 0;
+  r.landed = false;
+  CHECK(firmware::sim::classify(short_hop(), r) == FlyOutcome::did_not_land);
+  CHECK(firmware::sim::exit_code(FlyOutcome::did_not_land) == 4);
   r.start_error = "item 2 (waypoint 1): field 'z': outside the hold";
   CHECK(firmware::sim::classify(short_hop(), r) == FlyOutcome::refused);
   CHECK(firmware::sim::exit_code(FlyOutcome::refused) == 2);
