@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # fly, as scripts/fly runs it (hardware in the loop), CI-sized: a short hop
-# without the camera completes (exit 0) and writes its whole report; the bad
-# mission is refused before arming (exit 2) naming the item and field; bad
-# arguments exit 2 naming the option.
+# without the camera completes (exit 0) and writes its whole report; with the
+# laser unplugged it ends in a failsafe landing (exit 3); the bad mission is
+# refused before arming (exit 2) naming the item and field; bad arguments
+# exit 2 naming the option.
 #   fly_test.sh FLY MISSIONS_DIR
 set -u
 bin="$1"; missions="$2"
@@ -31,6 +32,19 @@ head -c 8 "$out/hop/plot.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" 
 [ "$(grep -vc '^#\|^t,' "$out/hop/captures.csv")" -eq 1 ] || fail "captures.csv: $(cat "$out/hop/captures.csv")"
 grep -q "^control " "$out/hop/timing.txt" || fail "timing.txt has no control step: $(cat "$out/hop/timing.txt")"
 grep -q "phase " "$out/hop.err" || fail "no progress line on stderr"
+
+# A fault with a duration ('_' spelling accepted): the laser out from 6 s to
+# 10 s after the start. Without the camera nothing else gives x-y: the
+# position is lost, the failsafe descends blind and lands (exit 3), and
+# flight.csv shows the laser out, then back in.
+"$bin" "$out/short_hop.json" --no-camera --seed 3 --fault laser_unplugged@6+4 --out "$out/unplugged" >"$out/unplugged.log" 2>&1
+rc=$?
+[ "$rc" -eq 3 ] || fail "laser unplugged: exit $rc, expected 3 ($(cat "$out/unplugged.log"))"
+grep -q "^failsafe      first .* at t=6\." "$out/unplugged/summary.txt" || fail "laser unplugged: $(cat "$out/unplugged/summary.txt")"
+laser_at() { awk -F, -v t="$1" 'NR==1{for(i=1;i<=NF;i++) if($i=="laser") c=i; next} $1==t{print $c}' "$out/unplugged/flight.csv"; }
+[ "$(laser_at 5.0)" = in ] || fail "laser at 5 s: $(laser_at 5.0)"
+[ "$(laser_at 8.0)" = timeout ] || fail "laser at 8 s: $(laser_at 8.0)"
+[ "$(laser_at 14.0)" = in ] || fail "laser at 14 s: $(laser_at 14.0)"
 
 err="$("$bin" "$missions/bad_outside_hold.json" --no-camera --out "$out/bad" 2>&1)"
 rc=$?
