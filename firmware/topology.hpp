@@ -82,11 +82,18 @@ struct Devices {
   hal::posix::VideoSyscalls* video = nullptr;
   std::string camera_path;
   hal::CanBus* can = nullptr;
+  std::string can_interface;  // "": the DroneCAN node's default (can0)
 };
 
 struct TopologyOptions {
   VehicleDescription vehicle = builtin_vehicle();
   bool camera = false;   // the downward camera and its odometer (needs Devices::video)
+  // The optical tracker's fixes fused (they come through tracker_in(): the
+  // base station's link; the simulation's world). Off: no base station.
+  bool tracker = false;
+  // The whole fusion configuration, instead of the vehicle description's
+  // with the camera and tracker switches above (the replay: a dataset's own).
+  std::optional<estimation::fusion::FusionConfig> fusion;
   std::string log_path;  // the estimator log ("": none)
   bool realtime = false; // threads: SCHED_FIFO, mlockall, prefaulted stacks
   control::ExecutiveConfig executive;
@@ -112,6 +119,9 @@ class Topology {
 
   // --- on threads ---
   void start();
+  // Only the estimation and control loops and the log (no driver, no worker
+  // thread): the image's --no-devices, to see the loops run on a bench.
+  void start_loops_only();
   // Stops the loops, the drivers and the log in the safe order, joins every thread.
   void stop();
 
@@ -121,6 +131,9 @@ class Topology {
   void add_to(hal::LockstepSchedule& schedule, hal::TimeNs device_period = hal::kNsPerMs);
 
   FlightControl& flight() noexcept { return *flight_; }
+  // The drivers' own status (thread-safe snapshots).
+  const drivers::urg::UrgDriver& urg() const noexcept { return *urg_; }
+  const drivers::asctec::AsctecLink& asctec() const noexcept { return *asctec_; }
   estimation::loop::EstimationLoop& estimation() noexcept { return *estimation_; }
   // The fusion's output with its health report (one reader: the main thread).
   const estimation::fusion::FusedEstimate& telemetry() noexcept { return telemetry_.read(); }
@@ -133,6 +146,7 @@ class Topology {
   // One frame from the driver through the odometer, if one is there; false
   // when none went through (none came, or it waits for its attitude).
   bool camera_step();
+  void start_loops();
   void start_log();
   void stop_log();
 
@@ -174,6 +188,7 @@ class Topology {
   std::atomic<bool> laser_stop_{false};
   std::thread laser_thread_;
   bool started_ = false;
+  bool devices_started_ = false;
   bool log_started_ = false;
 };
 

@@ -25,3 +25,10 @@ mav_library(mav_fly_report SOURCES fly_report.cpp DEPS mav_hil_flight)
 if(MAV_HAVE_IMGCODECS)
   mav_executable(fly SOURCES fly_main.cpp flight_plot.cpp DEPS mav_fly_report mav_sim_flight mav_firmware_core mav_opencv)
 endif()
+
+# Replay with mocked drivers: a dataset through the emulators into the topology (replay_hil.hpp).
+if(TARGET mav_fusion_replay AND MAV_HAVE_IMGCODECS)
+  mav_library(mav_replay_hil SOURCES replay_hil.cpp
+    DEPS mav_topology mav_fusion_replay mav_emu_urg mav_emu_asctec mav_emu_camera mav_sim_serial mav_replay mav_evaluation mav_opencv)
+  mav_executable(replay_hil SOURCES replay_hil_main.cpp DEPS mav_replay_hil mav_vo_replay mav_opencv)
+endif()

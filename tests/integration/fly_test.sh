@@ -34,13 +34,13 @@ grep -q "^control " "$out/hop/timing.txt" || fail "timing.txt has no control ste
 grep -q "phase " "$out/hop.err" || fail "no progress line on stderr"
 
 # A fault with a duration ('_' spelling accepted): the laser out from 6 s to
-# 10 s after the start. Without the camera nothing else gives x-y: the
-# position is lost, the failsafe descends blind and lands (exit 3), and
-# flight.csv shows the laser out, then back in.
+# 10 s after the start. Without the camera only the tracker gives x-y then;
+# within the fault the position is lost, the failsafe descends blind and
+# lands (exit 3), and flight.csv shows the laser out, then back in.
 "$bin" "$out/short_hop.json" --no-camera --seed 3 --fault laser_unplugged@6+4 --out "$out/unplugged" >"$out/unplugged.log" 2>&1
 rc=$?
 [ "$rc" -eq 3 ] || fail "laser unplugged: exit $rc, expected 3 ($(cat "$out/unplugged.log"))"
-grep -q "^failsafe      first .* at t=6\." "$out/unplugged/summary.txt" || fail "laser unplugged: $(cat "$out/unplugged/summary.txt")"
+grep -q "^failsafe      first .* at t=[6-9]\." "$out/unplugged/summary.txt" || fail "laser unplugged: $(cat "$out/unplugged/summary.txt")"
 laser_at() { awk -F, -v t="$1" 'NR==1{for(i=1;i<=NF;i++) if($i=="laser") c=i; next} $1==t{print $c}' "$out/unplugged/flight.csv"; }
 [ "$(laser_at 5.0)" = in ] || fail "laser at 5 s: $(laser_at 5.0)"
 [ "$(laser_at 8.0)" = timeout ] || fail "laser at 8 s: $(laser_at 8.0)"
