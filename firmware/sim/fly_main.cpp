@@ -160,8 +160,8 @@ struct Progress {
 fs::PlotInput plot_input(const control::Mission& mission, const fs::HilResult& r, const fs::HilConfig& cfg,
                          const fs::FlyRunInfo& info) {
   fs::PlotInput in;
-  in.title = "fly " + info.mission_name + "  seed " + std::to_string(info.seed) + "  options '" + info.options +
-             "'  git " + info.git_revision;
+  in.title = "fly " + info.mission_name + "  seed " + std::to_string(info.seed) + "  options " +
+             (info.options.empty() ? std::string("(none)") : "'" + info.options + "'") + "  git " + info.git_revision;
   const fs::FlyOutcome o = fs::classify(mission, r);
   char b[320];
   std::snprintf(b, sizeof b, "%s (exit %d); waypoints %d/%zu, captures %u, wall contacts %d, hard floor %d",
