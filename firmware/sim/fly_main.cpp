@@ -43,7 +43,7 @@ void usage(std::FILE* out) {
                "  --fault        KIND@T[+DURATION][=VALUE], T and DURATION in s after the start request\n"
                "                 (no DURATION: to the end); KIND: camera-black, floor-textureless[=GREY],\n"
                "                 laser-unplugged, tracker-lost, autopilot-corrupt[=FRACTION], battery-low[=CHARGE],\n"
-               "                 serial-switch-off ('_' for '-' accepted)\n"
+               "                 serial-switch-off, autopilot-unplugged ('_' for '-' accepted)\n"
                "  --no-camera    no camera and no camera odometer (faster)\n"
                "  --out DIR      the report folder (default build/fly/<mission name>)\n"
                "  --duration S   longest flight after the start request (default 300)\n"
@@ -92,7 +92,7 @@ std::string parse_fault(const std::string& spec, double warm_up_s, world::WorldF
   }
   bool known = false;
   std::string kinds;
-  for (int k = 0; k <= static_cast<int>(world::FaultKind::serial_switch_off); ++k) {
+  for (int k = 0; k <= static_cast<int>(world::FaultKind::autopilot_unplugged); ++k) {
     const auto fk = static_cast<world::FaultKind>(k);
     kinds += std::string(kinds.empty() ? "" : ", ") + world::to_string(fk);
     if (kind == world::to_string(fk)) {

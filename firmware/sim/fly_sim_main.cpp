@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "control/mission/mission.hpp"
+#include "hal/kit/number_text.hpp"
 #include "firmware/sim/flight_plot.hpp"
 #include "firmware/sim/sim_flight.hpp"
 
@@ -173,7 +174,12 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else if (a == "--seed" && i + 1 < argc) {
-      seed = std::strtoull(argv[++i], nullptr, 10);
+      const auto n = hal::kit::parse_count(argv[++i]);
+      if (!n) {
+        std::cerr << "fly_sim: --seed needs a whole number >= 0, got '" << argv[i] << "'\n";
+        return 2;
+      }
+      seed = *n;
     } else if (a == "--fault" && i + 1 < argc) {
       firmware::sim::Fault f;
       if (!parse_fault(argv[++i], f)) {

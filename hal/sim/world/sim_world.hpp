@@ -80,6 +80,7 @@ enum class FaultKind : std::uint8_t {
   battery_low,         // the battery's charge drops to `value` (default 0.1) at at_s
   serial_switch_off,   // the pilot's channel-5 switch off: the ARM7 ignores serial commands
   autopilot_unplugged, // the AscTec serial cable out (both ways), back in after the duration
+  // (the last kind: programs that list the kinds iterate up to it)
 };
 const char* to_string(FaultKind k) noexcept;
 

@@ -5,9 +5,10 @@ endif()
 # Every program against bad arguments: a message and a plain exit status, never an abort.
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME firmware_programs_refuse_bad_arguments
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_arguments_test.sh ${CMAKE_BINARY_DIR}/bin)
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_arguments_test.sh ${CMAKE_BINARY_DIR}/bin
+                   ${PROJECT_SOURCE_DIR}/firmware/missions)
   set_tests_properties(firmware_programs_refuse_bad_arguments PROPERTIES TIMEOUT 300)
-  foreach(program inspection-mav fusion_replay vo_replay render_sequence replay_hil)
+  foreach(program inspection-mav fusion_replay vo_replay render_sequence replay_hil fly fly_sim)
     if(TARGET ${program})
       add_dependencies(all_tests ${program})
     endif()

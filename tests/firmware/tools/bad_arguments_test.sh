@@ -3,9 +3,10 @@
 # (2 for arguments, 1 for an input it cannot use), never an abort, a crash or
 # silence: unknown options, malformed numbers, missing values, files that are
 # not there or not files.
-#   bad_arguments_test.sh BIN_DIR
+#   bad_arguments_test.sh BIN_DIR MISSIONS_DIR
 set -u
 bin="$1"
+missions="$2"
 failures=0
 # expect PROGRAM EXPECTED_STATUS ARGS...
 expect() {
@@ -46,4 +47,14 @@ expect render_sequence 2 --name DS2 --out /tmp/x --frames -3
 expect replay_hil 2
 expect replay_hil 2 --bogus
 expect replay_hil 1 /nonexistent
+expect fly 2
+expect fly 2 --bogus
+expect fly 2 /nonexistent.json
+expect fly 2 /dev/zero
+expect fly 2 "$missions/hold_survey.json" --seed abc
+expect fly 2 "$missions/hold_survey.json" --fault nothing@3
+expect fly 2 "$missions/hold_survey.json" --fault laser-unplugged@x
+expect fly 2 "$missions/hold_survey.json" --duration
+expect fly_sim 2 --bogus
+expect fly_sim 2 "$missions/hold_survey.json" --seed abc
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
