@@ -19,3 +19,9 @@ endif()
 # Hardware in the loop: the flight image's topology on the simulated world's
 # devices, one lockstep schedule (hil_flight.hpp).
 mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description)
+
+# The simulated world on real time in its own process, each serial device on a
+# pseudo-terminal, for the actual inspection-mav process to fly (scripts/fly-realtime).
+if(NOT CMAKE_CROSSCOMPILING)
+  mav_executable(mav-sim-world SOURCES sim_world_main.cpp DEPS mav_hil_flight mav_sim_world mav_sim_pty_bridge mav_hal_serial)
+endif()
