@@ -18,4 +18,12 @@ if(NOT CMAKE_CROSSCOMPILING)
            DEPS mav_emu_urg mav_emu_asctec mav_vehicle_description LABELS integration TIMEOUT 120)
   target_compile_definitions(test_flight_image_with_emulators PRIVATE MAV_FLIGHT_IMAGE="$<TARGET_FILE:inspection-mav>")
   add_dependencies(test_flight_image_with_emulators inspection-mav)
+  # The flight image flies a hop mission in its own process over pseudo-terminals against
+  # mav-sim-world (scripts/fly-realtime): took off, reached its waypoint, landed.
+  add_test(NAME firmware_flight_image_flies_mission
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_image_flies_mission_test.sh
+                   $<TARGET_FILE_DIR:inspection-mav> ${PROJECT_SOURCE_DIR}/scripts/fly-realtime
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/hop.json 3.0 2.0)
+  set_tests_properties(firmware_flight_image_flies_mission PROPERTIES TIMEOUT 120 LABELS integration)
+  add_dependencies(all_tests mav-sim-world)
 endif()
