@@ -7,12 +7,19 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "drivers/urg/urg_driver.hpp"
+#include "hal/msg/laser_scan.hpp"
+#include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
+#include "hal/sim/emulators/urg/urg_emulator.hpp"
 #include "hal/sim/serial/pty_bridge.hpp"
 #include "hal/sim/serial/serial_link.hpp"
 #include "hal/virtual_clock.hpp"
@@ -217,4 +224,109 @@ TEST_CASE("the device vanishing hangs the driver's tty up and its return brings 
   bridge.close();
   CHECK(port.read(b, sizeof b, 10 * hal::kNsPerMs).error == SerialError::kDisconnected);
   CHECK_FALSE(exists(path));
+}
+
+// ---------------------------------------------------------------------------
+// The real URG driver in this process on the pty, the world's URG emulator in
+// lockstep on a virtual clock that follows real time in a thread of its own,
+// as mav-sim-world runs it.
+
+namespace {
+
+class RealtimeUrgWorld {
+ public:
+  explicit RealtimeUrgWorld(const std::string& link_path)
+      : link_(clock_, "/dev/sim/ttyACM0", 12'000'000),
+        urg_(hal::sim::UrgEmulatorConfig{}, [](std::uint64_t, std::uint16_t* v, std::size_t n) {
+          for (std::size_t i = 0; i < n; ++i) v[i] = 1234;  // every beam 1.234 m
+        }),
+        bridge_(link_.host(), "/dev/sim/ttyACM0", 12'000'000, link_path) {
+    REQUIRE(urg_.attach(link_.device(), 0) == 0);
+    REQUIRE(bridge_.open() == 0);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~RealtimeUrgWorld() {
+    stop_.store(true);
+    thread_.join();
+    bridge_.close();  // the world stops: the device vanishes
+  }
+  const hal::sim::UrgEmulator& urg() const { return urg_; }
+
+ private:
+  void run() {
+    hal::posix::MonotonicClock real;
+    const hal::TimeNs t0 = real.now();
+    hal::TimeNs next = t0;
+    while (!stop_.load()) {
+      next += hal::kNsPerMs;
+      real.sleep_until(next);
+      const hal::TimeNs now = real.now() - t0;
+      clock_.advance_to(now);
+      urg_.step(now);
+      bridge_.step();
+    }
+  }
+
+  hal::VirtualClock clock_{0};
+  SerialLink link_;
+  hal::sim::UrgEmulator urg_;
+  PtyBridge bridge_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// Polls until pred() or the deadline; true if pred() came true.
+template <class Pred>
+bool wait_for(Pred pred, double seconds) {
+  hal::posix::MonotonicClock real;
+  const hal::TimeNs end = real.now() + hal::from_seconds(seconds);
+  while (real.now() < end) {
+    if (pred()) return true;
+    ::usleep(10'000);
+  }
+  return pred();
+}
+
+}  // namespace
+
+TEST_CASE("the URG driver streams the world's scans through the bridge, sees the world stop and reconnects to a new one",
+          "[hal][sim][serial][integration]") {
+  TempDir dir;
+  const std::string path = dir.path + "/dev";
+  hal::posix::MonotonicClock clock;
+  hal::posix::PosixSerialPort port;
+  hal::SpscRing<msg::LaserScan> scans(8);
+  drivers::urg::UrgDriverConfig cfg;
+  cfg.path = path;
+  drivers::urg::UrgDriver driver(port, clock, cfg, scans);
+  msg::LaserScan scan;
+  auto drain = [&] {
+    while (scans.try_pop(scan)) {
+    }
+  };
+  using drivers::urg::UrgState;
+
+  auto world = std::make_unique<RealtimeUrgWorld>(path);
+  driver.start();
+  REQUIRE(wait_for([&] { drain(); return driver.status().scans >= 5; }, 5.0));
+  CHECK(driver.status().state == UrgState::kStreaming);
+  CHECK(driver.status().connects == 1);
+  CHECK(driver.driver_status().connected);
+  CHECK(scan.count == cfg.last_step - cfg.first_step + 1);
+  CHECK(scan.range_m[scan.count / 2] == Approx(1.234f));
+
+  world.reset();  // the world stops
+  CHECK(wait_for([&] { drain(); return !driver.driver_status().connected; }, 2.0));
+  CHECK(driver.status().fault(drivers::urg::UrgFault::kDisconnected) + driver.status().fault(drivers::urg::UrgFault::kScanStall) >= 1);
+  const std::uint64_t before = driver.status().scans;
+  ::usleep(300'000);
+  drain();
+  CHECK(driver.status().scans == before);  // nothing while no world runs
+
+  world = std::make_unique<RealtimeUrgWorld>(path);  // a new world behind the same path
+  REQUIRE(wait_for([&] { drain(); return driver.status().scans >= before + 5; }, 5.0));
+  CHECK(driver.status().connects == 2);
+  CHECK(driver.status().state == UrgState::kStreaming);
+  CHECK(world->urg().power_ups() == 1);
+  driver.stop();
 }
