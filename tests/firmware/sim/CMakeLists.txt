@@ -3,3 +3,10 @@ mav_test(test_firmware_sim_sensors SOURCES sim_sensors_test.cpp DEPS mav_sim_fli
 # Hardware in the loop: the flight image's topology flies the simulated world
 # through its real drivers (a short mission, ~30 simulated seconds).
 mav_test(test_hil_flight SOURCES hil_flight_test.cpp DEPS mav_hil_flight TIMEOUT 600)
+# mav-sim-world, the world on real time with its devices on pseudo-terminals: arguments, links, truth.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME firmware_sim_world_main
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_world_main_test.sh $<TARGET_FILE:mav-sim-world>)
+  set_tests_properties(firmware_sim_world_main PROPERTIES TIMEOUT 60)
+  add_dependencies(all_tests mav-sim-world)
+endif()
