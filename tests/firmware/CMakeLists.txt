@@ -25,6 +25,8 @@ if(NOT CMAKE_CROSSCOMPILING)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_image_flies_mission_test.sh
                    $<TARGET_FILE_DIR:inspection-mav> ${PROJECT_SOURCE_DIR}/scripts/fly-realtime
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/hop.json 3.0 2.0)
-  set_tests_properties(firmware_flight_image_flies_mission PROPERTIES TIMEOUT 120 LABELS integration)
+  # Real time on both sides: run alone, not beside ctest -j's other tests (a stall of ~0.1 s trips the
+  # image's position-lost failsafe, firmware/README.md "Real time").
+  set_tests_properties(firmware_flight_image_flies_mission PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
   add_dependencies(all_tests mav-sim-world)
 endif()
