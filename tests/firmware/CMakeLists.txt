@@ -28,5 +28,10 @@ if(NOT CMAKE_CROSSCOMPILING)
   # Real time on both sides: run alone, not beside ctest -j's other tests (a stall of ~0.1 s trips the
   # image's position-lost failsafe, firmware/README.md "Real time").
   set_tests_properties(firmware_flight_image_flies_mission PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
+  # Its drivers see one world go and connect to the next behind the same links.
+  add_test(NAME firmware_flight_image_reconnects_to_new_world
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_image_reconnects_to_new_world_test.sh
+                   $<TARGET_FILE:inspection-mav> $<TARGET_FILE:mav-sim-world>)
+  set_tests_properties(firmware_flight_image_reconnects_to_new_world PROPERTIES TIMEOUT 60 LABELS integration)
   add_dependencies(all_tests mav-sim-world)
 endif()
