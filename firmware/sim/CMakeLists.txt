@@ -20,6 +20,13 @@ endif()
 # devices, one lockstep schedule (hil_flight.hpp).
 mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description)
 
+# Replay with mocked drivers: a dataset through the emulators into the topology (replay_hil.hpp).
+if(TARGET mav_fusion_replay AND MAV_HAVE_IMGCODECS)
+  mav_library(mav_replay_hil SOURCES replay_hil.cpp
+    DEPS mav_topology mav_fusion_replay mav_emu_urg mav_emu_asctec mav_emu_camera mav_sim_serial mav_replay mav_evaluation mav_opencv)
+  mav_executable(replay_hil SOURCES replay_hil_main.cpp DEPS mav_replay_hil mav_vo_replay mav_opencv)
+endif()
+
 # The simulated world on real time in its own process, each serial device on a
 # pseudo-terminal, for the actual inspection-mav process to fly (scripts/fly-realtime).
 if(NOT CMAKE_CROSSCOMPILING)
