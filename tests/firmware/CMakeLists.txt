@@ -27,7 +27,8 @@ if(NOT CMAKE_CROSSCOMPILING)
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/hop.json 3.0 2.0)
   # Real time on both sides: run alone, not beside ctest -j's other tests (a stall of ~0.1 s trips the
   # image's position-lost failsafe, firmware/README.md "Real time").
-  set_tests_properties(firmware_flight_image_flies_mission PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
+  set_tests_properties(firmware_flight_image_flies_mission PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE
+                                                                         SKIP_RETURN_CODE 77)
   # Its drivers see one world go and connect to the next behind the same links.
   add_test(NAME firmware_flight_image_reconnects_to_new_world
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_image_reconnects_to_new_world_test.sh

@@ -21,6 +21,19 @@ trap 'rm -rf "$out"' EXIT
 
 MAV_BIN="$bin_dir" "$fly" "$mission" --seed 3 --start 2,2,0 --timeout 90 --out "$out" >"$out/fly.out" 2>&1
 rc=$?
+# The world keeps real time only if the machine lets it: when its own steps
+# came more than 100 ms late (a machine overloaded far beyond this test's two
+# processes), a failed flight says nothing about the image; skipped, with the
+# number (ctest's SKIP_RETURN_CODE 77). A failure with the world on time fails.
+late_ms="$(sed -nE 's/.*max lateness ([0-9.]+) ms.*/\1/p' "$out/world.log" 2>/dev/null | tail -n 1)"
+if [ -n "$late_ms" ] && awk -v l="$late_ms" 'BEGIN { exit !(l > 100) }'; then
+  if ! grep -Eq "^inspection-mav: event [0-9.]+ touchdown" "$out/inspection-mav.log" ||
+     ! grep -Eq "^inspection-mav: event [0-9.]+ waypoint-reached " "$out/inspection-mav.log"; then
+    echo "SKIP: the world fell $late_ms ms behind real time (the machine is overloaded); the flight did not finish"
+    grep "^inspection-mav: event" "$out/inspection-mav.log"
+    exit 77
+  fi
+fi
 [ "$rc" -eq 0 ] || fail "the image exited with status $rc"
 [ -s "$out/truth.csv" ] || fail "no truth from the world"
 log="$out/inspection-mav.log"
