@@ -7,7 +7,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME firmware_programs_refuse_bad_arguments
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_arguments_test.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(firmware_programs_refuse_bad_arguments PROPERTIES TIMEOUT 300)
-  foreach(program inspection-mav fusion_replay vo_replay render_sequence replay_hil)
+  foreach(program inspection-mav fusion_replay vo_replay render_sequence replay_hil mav-sim-world)
     if(TARGET ${program})
       add_dependencies(all_tests ${program})
     endif()

@@ -46,4 +46,9 @@ expect render_sequence 2 --name DS2 --out /tmp/x --frames -3
 expect replay_hil 2
 expect replay_hil 2 --bogus
 expect replay_hil 1 /nonexistent
+expect mav-sim-world 2
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --bogus
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --seed abc
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --for -1
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --fault laser-unplugged
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
