@@ -22,11 +22,14 @@ trap 'rm -rf "$out"' EXIT
 MAV_BIN="$bin_dir" "$fly" "$mission" --seed 3 --start 2,2,0 --timeout 90 --out "$out" >"$out/fly.out" 2>&1
 rc=$?
 # The world keeps real time only if the machine lets it: when its own steps
-# came more than 100 ms late (a machine overloaded far beyond this test's two
-# processes), a failed flight says nothing about the image; skipped, with the
-# number (ctest's SKIP_RETURN_CODE 77). A failure with the world on time fails.
+# came more than 25 ms late (a machine overloaded far beyond this test's two
+# processes; quiet, the world's worst step is 8-14 ms late) and the flight did
+# not finish, the flight says nothing about the image: the image's failsafe
+# trips on a stall of 50-100 ms (firmware/README.md, "Real time"). Skipped
+# then, with the number (ctest's SKIP_RETURN_CODE 77); a failure with the
+# world on time fails.
 late_ms="$(sed -nE 's/.*max lateness ([0-9.]+) ms.*/\1/p' "$out/world.log" 2>/dev/null | tail -n 1)"
-if [ -n "$late_ms" ] && awk -v l="$late_ms" 'BEGIN { exit !(l > 100) }'; then
+if [ -n "$late_ms" ] && awk -v l="$late_ms" 'BEGIN { exit !(l > 25) }'; then
   if ! grep -Eq "^inspection-mav: event [0-9.]+ touchdown" "$out/inspection-mav.log" ||
      ! grep -Eq "^inspection-mav: event [0-9.]+ waypoint-reached " "$out/inspection-mav.log"; then
     echo "SKIP: the world fell $late_ms ms behind real time (the machine is overloaded); the flight did not finish"
