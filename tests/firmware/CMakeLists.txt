@@ -21,4 +21,20 @@ if(NOT CMAKE_CROSSCOMPILING)
            DEPS mav_emu_urg mav_emu_asctec mav_vehicle_description LABELS integration TIMEOUT 120)
   target_compile_definitions(test_flight_image_with_emulators PRIVATE MAV_FLIGHT_IMAGE="$<TARGET_FILE:inspection-mav>")
   add_dependencies(test_flight_image_with_emulators inspection-mav)
+  # The flight image flies a hop mission in its own process over pseudo-terminals against
+  # mav-sim-world (scripts/fly-realtime): took off, reached its waypoint, landed.
+  add_test(NAME firmware_flight_image_flies_mission
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_image_flies_mission_test.sh
+                   $<TARGET_FILE_DIR:inspection-mav> ${PROJECT_SOURCE_DIR}/scripts/fly-realtime
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/hop.json 3.0 2.0)
+  # Real time on both sides: run alone, not beside ctest -j's other tests (a stall of ~0.1 s trips the
+  # image's position-lost failsafe, firmware/README.md "Real time").
+  set_tests_properties(firmware_flight_image_flies_mission PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE
+                                                                         SKIP_RETURN_CODE 77)
+  # Its drivers see one world go and connect to the next behind the same links.
+  add_test(NAME firmware_flight_image_reconnects_to_new_world
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_image_reconnects_to_new_world_test.sh
+                   $<TARGET_FILE:inspection-mav> $<TARGET_FILE:mav-sim-world>)
+  set_tests_properties(firmware_flight_image_reconnects_to_new_world PROPERTIES TIMEOUT 60 LABELS integration)
+  add_dependencies(all_tests mav-sim-world)
 endif()

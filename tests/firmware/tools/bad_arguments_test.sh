@@ -57,4 +57,9 @@ expect fly 2 "$missions/hold_survey.json" --fault laser-unplugged@x
 expect fly 2 "$missions/hold_survey.json" --duration
 expect fly_sim 2 --bogus
 expect fly_sim 2 "$missions/hold_survey.json" --seed abc
+expect mav-sim-world 2
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --bogus
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --seed abc
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --for -1
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --fault laser-unplugged
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
