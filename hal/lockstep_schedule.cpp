@@ -23,9 +23,12 @@ void LockstepSchedule::run_until(TimeNs until) {
     const Tick tick{due->cycle, due->next, clock_.now()};
     due->next += due->period;
     ++due->cycle;
+    const std::size_t index = static_cast<std::size_t>(due - tasks_.data());
+    if (observer_ != nullptr) observer_->before(index, tick);
     const auto w0 = std::chrono::steady_clock::now();
     due->fn(tick);
     due->wall.record(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - w0).count());
+    if (observer_ != nullptr) observer_->after(index, tick);
   }
   if (!stop_) clock_.advance_to(until);
 }

@@ -26,6 +26,14 @@ class LockstepSchedule {
  public:
   using TaskFn = std::function<void(const Tick&)>;
 
+  // Told around every step (tests: an allocation counter per task).
+  class Observer {
+   public:
+    virtual ~Observer() = default;
+    virtual void before(std::size_t task, const Tick& tick) = 0;
+    virtual void after(std::size_t task, const Tick& tick) = 0;
+  };
+
   explicit LockstepSchedule(VirtualClock& clock) : clock_(clock) {}
 
   // A task every `period` from `first` on (first < 0: from the clock's now).
@@ -44,6 +52,8 @@ class LockstepSchedule {
   std::uint64_t cycles(std::size_t i) const { return tasks_[i].cycle; }
   // Wall time each run of task i took [ns], over every run_until so far.
   const LatencyHistogram& wall_time(std::size_t i) const { return tasks_[i].wall; }
+  // nullptr: none (the default). The observer outlives the runs.
+  void set_observer(Observer* o) noexcept { observer_ = o; }
 
  private:
   struct Task {
@@ -56,6 +66,7 @@ class LockstepSchedule {
   };
   VirtualClock& clock_;
   std::vector<Task> tasks_;
+  Observer* observer_ = nullptr;
   bool stop_ = false;
 };
 

@@ -59,6 +59,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   }
 
   hal::LockstepSchedule schedule(clock);
+  schedule.set_observer(cfg.observer);
   schedule.add("world", hal::kNsPerMs, [&](const hal::Tick& t) {
     world.step(t.now);
     hal::sim::TrackerFix f;

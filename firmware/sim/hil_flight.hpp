@@ -22,6 +22,7 @@
 #include "firmware/vehicle_description.hpp"
 #include "control/position/low_level_commander.hpp"
 #include "estimation/fusion/fusion_types.hpp"
+#include "hal/lockstep_schedule.hpp"
 #include "hal/sim/world/sim_world.hpp"
 
 namespace firmware::sim {
@@ -48,6 +49,8 @@ struct HilConfig {
   std::vector<hal::sim::world::WorldFault> faults;  // at_s since the world's start (the start request is at warm_up_s)
   VehicleDescription vehicle = builtin_vehicle();
   std::function<void(const HilProgress&)> progress;  // empty: none
+  // Told around every lockstep step (tests: allocations per task); nullptr: none.
+  hal::LockstepSchedule::Observer* observer = nullptr;
 };
 
 // Bit of a fusion source in HilSample::sources_enabled / sources_active.

@@ -21,3 +21,5 @@ if(NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(firmware_sim_world_main PROPERTIES TIMEOUT 60)
   add_dependencies(all_tests mav-sim-world)
 endif()
+# Its own program: it replaces the global allocation functions.
+mav_test(test_hil_alloc SOURCES hil_alloc_test.cpp DEPS mav_hil_flight mav_test_allocation_counter TIMEOUT 600)
