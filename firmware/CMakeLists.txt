@@ -25,6 +25,10 @@ mav_library(mav_topology SOURCES topology.cpp flight_control.cpp
        mav_ueye mav_dronecan mav_hal_video mav_control_mission mav_control_position mav_hal)
 mav_executable(inspection-mav SOURCES onboard_main.cpp
   DEPS mav_topology mav_hal_serial mav_hal_video mav_hal_can mav_replay mav_control_mission)
+# The in-guest check of the flashed image (scripts/image --check): the posix
+# backends and their drivers against real kernel drivers (vcan, vivid).
+mav_executable(mav-hw-check SOURCES hw_check_main.cpp
+  DEPS mav_hal_can mav_hal_video mav_dronecan mav_ueye mav_emu_dronecan mav_hal)
 
 # Workstation programs (replay, rendering) and the simulation image.
 mav_subdirectories(tools sim)

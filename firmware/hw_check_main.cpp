@@ -1,0 +1,298 @@
+// mav-hw-check: the flight image's device backends against real kernel
+// drivers, run inside the booted disk image (scripts/image --check, through
+// /opt/mav/sbin/mav-check). Wiring only: every part is the code that flies.
+//
+//   can    hal::posix::SocketCanBus + drivers::dronecan::DronecanNode on a
+//          SocketCAN interface, fed by the DroneCAN device emulators
+//          (hal/sim/emulators/dronecan: a battery monitor and a rangefinder,
+//          each on its own SocketCAN socket) on the same interface
+//   video  hal::posix::V4l2VideoDevice on a V4L2 capture device (vivid in the
+//          emulator): the controls it offers, 8-bit grey, frame rate, gain and
+//          exposure, mmap streaming, stop and restart; then
+//          drivers::ueye::UeyeCamera streaming from it
+//
+// One line per step, "PASS|FAIL|INFO name: detail"; exit status 0 only when
+// no step failed, 1 otherwise, 2 on bad arguments.
+#include <fcntl.h>
+#include <linux/videodev2.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "drivers/dronecan/dronecan_node.hpp"
+#include "drivers/ueye/ueye_camera.hpp"
+#include "hal/posix/can/socket_can_bus.hpp"
+#include "hal/posix/monotonic_clock.hpp"
+#include "hal/posix/video/v4l2_video_device.hpp"
+#include "hal/sim/emulators/dronecan/dronecan_device_emulator.hpp"
+
+namespace {
+
+int failures = 0;
+
+void report(bool ok, const char* name, const std::string& detail) {
+  std::printf("%s %s: %s\n", ok ? "PASS" : "FAIL", name, detail.c_str());
+  std::fflush(stdout);
+  if (!ok) ++failures;
+}
+void info(const char* name, const std::string& detail) {
+  std::printf("INFO %s: %s\n", name, detail.c_str());
+  std::fflush(stdout);
+}
+__attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
+  char b[256];
+  va_list a;
+  va_start(a, f);
+  std::vsnprintf(b, sizeof b, f, a);
+  va_end(a);
+  return b;
+}
+
+// ---- CAN ------------------------------------------------------------------------------------
+void check_can(const std::string& iface, hal::Clock& clock) {
+  namespace emu = hal::sim::emulators::dronecan;
+  hal::posix::SocketCanBus node_bus, battery_bus, range_bus;
+  drivers::dronecan::NodeConfig cfg;
+  cfg.interface_name = iface;
+  cfg.node_id = 110;  // the flight image on the same bus is node 100 by default
+  drivers::dronecan::DronecanNode node(node_bus, clock, cfg);
+  emu::BatteryState battery;
+  battery.voltage = 15.25f;
+  battery.current = 7.5f;
+  battery.state_of_charge_pct = 64;
+  emu::RangeState range;
+  range.range = 2.375f;
+  emu::BatteryEmulator battery_dev(battery_bus, clock, iface, 21, [&](hal::TimeNs) { return battery; });
+  emu::RangefinderEmulator range_dev(range_bus, clock, iface, 22, [&](hal::TimeNs) { return range; });
+
+  node.start();
+  const hal::TimeNs end = clock.now() + 3 * hal::kNsPerS;
+  std::uint64_t batteries = 0, ranges = 0;
+  msg::BatteryInfoSample last_battery;
+  msg::RangeSample last_range;
+  bool battery_right = true, range_right = true;
+  while (clock.now() < end) {
+    battery_dev.step();
+    range_dev.step();
+    msg::BatteryInfoSample b;
+    while (node.battery_samples().try_pop(b)) {
+      ++batteries;
+      last_battery = b;
+      battery_right = battery_right && b.source_node == 21 && std::fabs(b.voltage - battery.voltage) < 0.01f &&
+                      std::fabs(b.current - battery.current) < 0.01f && b.state_of_charge_pct == 64;
+    }
+    msg::RangeSample r;
+    while (node.range_samples().try_pop(r)) {
+      ++ranges;
+      last_range = r;
+      range_right = range_right && r.source_node == 22 && r.valid() && std::fabs(r.range - range.range) < 0.01f;
+    }
+    clock.sleep_until(clock.now() + 5 * hal::kNsPerMs);
+  }
+  node.stop();
+  const auto& c = node.counters();
+  report(c.bus_opens.load() >= 1 && node_bus.is_open(), "can-open",
+         fmt("SocketCanBus on %s, %llu opens, %llu bus errors", iface.c_str(),
+             static_cast<unsigned long long>(c.bus_opens.load()), static_cast<unsigned long long>(c.bus_errors.load())));
+  // battery 10 Hz, rangefinder 20 Hz for 3 s: allow for start-up and emulation
+  report(batteries >= 15 && battery_right, "can-battery",
+         fmt("%llu BatteryInfo from node 21 (emulator sent %llu transfers), last %.2f V %.2f A %u %%",
+             static_cast<unsigned long long>(batteries),
+             static_cast<unsigned long long>(battery_dev.counters().transfers), static_cast<double>(last_battery.voltage),
+             static_cast<double>(last_battery.current), static_cast<unsigned>(last_battery.state_of_charge_pct)));
+  report(ranges >= 30 && range_right, "can-range",
+         fmt("%llu range Measurements from node 22 (emulator sent %llu transfers), last %.3f m",
+             static_cast<unsigned long long>(ranges), static_cast<unsigned long long>(range_dev.counters().transfers),
+             static_cast<double>(last_range.range)));
+  report(node.node_online(21) && node.node_online(22), "can-node-status",
+         fmt("NodeStatus heard %llu times; nodes 21 and 22 %s", static_cast<unsigned long long>(c.node_status_received.load()),
+             node.node_online(21) && node.node_online(22) ? "online" : "not both online"));
+  std::uint64_t rejected = 0;
+  for (const auto& r : c.rejected) rejected += r.load();
+  report(c.frames_sent.load() >= 2 && c.send_errors.load() == 0 && rejected == 0, "can-node",
+         fmt("node 110 sent %llu frames (%llu send errors), received %llu frames, %llu transfers, %llu rejected",
+             static_cast<unsigned long long>(c.frames_sent.load()), static_cast<unsigned long long>(c.send_errors.load()),
+             static_cast<unsigned long long>(c.frames_received.load()),
+             static_cast<unsigned long long>(c.transfers.load()), static_cast<unsigned long long>(rejected)));
+}
+
+// ---- video ----------------------------------------------------------------------------------
+// The controls the device offers, read with VIDIOC_QUERYCTRL (NEXT_CTRL): printed, and
+// whether the ones the backend sets are there.
+struct Controls {
+  bool exposure_auto = false, exposure_absolute = false, gain = false;
+  std::int32_t gain_min = 0, gain_max = 0;
+};
+Controls list_controls(const std::string& path) {
+  Controls out;
+  const int fd = ::open(path.c_str(), O_RDWR | O_NONBLOCK);
+  if (fd < 0) return out;
+  std::string names;
+  v4l2_queryctrl q{};
+  q.id = V4L2_CTRL_FLAG_NEXT_CTRL;
+  while (::ioctl(fd, VIDIOC_QUERYCTRL, &q) == 0) {
+    if (!(q.flags & V4L2_CTRL_FLAG_DISABLED) && q.type != V4L2_CTRL_TYPE_CTRL_CLASS) {
+      if (!names.empty()) names += ", ";
+      names += reinterpret_cast<const char*>(q.name);
+      if (q.id == V4L2_CID_EXPOSURE_AUTO) out.exposure_auto = true;
+      if (q.id == V4L2_CID_EXPOSURE_ABSOLUTE) out.exposure_absolute = true;
+      if (q.id == V4L2_CID_GAIN) {
+        out.gain = true;
+        out.gain_min = q.minimum;
+        out.gain_max = q.maximum;
+      }
+    }
+    q.id |= V4L2_CTRL_FLAG_NEXT_CTRL;
+  }
+  ::close(fd);
+  info("video-controls", names);
+  return out;
+}
+
+// Dequeues n frames; true if each came in time, in sequence order, with the format's size.
+bool stream_frames(hal::posix::V4l2VideoDevice& dev, int n, const hal::VideoFormat& f, std::string& detail) {
+  std::uint32_t first = 0, last = 0;
+  hal::TimeNs t_first = 0, t_last = 0;
+  for (int i = 0; i < n; ++i) {
+    hal::VideoFrame fr;
+    const hal::VideoError e = dev.dequeue(fr, 2 * hal::kNsPerS);
+    if (e != hal::VideoError::ok) {
+      detail = fmt("frame %d: %s (errno %d)", i, std::string(to_string(e)).c_str(), dev.last_errno());
+      return false;
+    }
+    if (fr.width != f.width || fr.height != f.height || fr.bytes_used < f.width * f.height) {
+      detail = fmt("frame %d is %ux%u, %u bytes", i, fr.width, fr.height, fr.bytes_used);
+      dev.release(fr.buffer_index);
+      return false;
+    }
+    if (i == 0) {
+      first = fr.sequence;
+      t_first = fr.timestamp;
+    } else if (fr.sequence <= last || fr.timestamp <= t_last) {
+      detail = fmt("frame %d: sequence %u after %u", i, fr.sequence, last);
+      dev.release(fr.buffer_index);
+      return false;
+    }
+    last = fr.sequence;
+    t_last = fr.timestamp;
+    dev.release(fr.buffer_index);
+  }
+  const double span = hal::to_seconds(t_last - t_first);
+  detail = fmt("%d frames %ux%u, sequence %u..%u, %.1f frames/s by the driver's stamps, %llu dropped", n, f.width,
+               f.height, first, last, span > 0 ? (n - 1) / span : 0.0,
+               static_cast<unsigned long long>(dev.dropped_frames()));
+  return true;
+}
+
+void check_video(const std::string& path, hal::Clock& clock) {
+  const Controls ctl = list_controls(path);
+  hal::posix::V4l2VideoDevice dev;
+  hal::VideoError e = dev.open(path);
+  report(e == hal::VideoError::ok, "video-open",
+         fmt("%s: %s, card '%s'", path.c_str(), std::string(to_string(e)).c_str(), dev.card().c_str()));
+  if (e != hal::VideoError::ok) return;
+  // vivid's webcam input has discrete sizes; 640x480 is one of them (the uEye's 752x480 is not)
+  hal::VideoFormat f;
+  e = dev.set_format(640, 480, f);
+  report(e == hal::VideoError::ok && f.width == 640 && f.height == 480, "video-format",
+         fmt("GREY 640x480: %s, got %ux%u stride %u", std::string(to_string(e)).c_str(), f.width, f.height,
+             f.bytes_per_line));
+  if (e != hal::VideoError::ok) return;
+  double hz = 0;
+  e = dev.set_frame_rate(20.0, hz);
+  report(e == hal::VideoError::ok && hz > 0, "video-rate", fmt("asked 20 Hz: %s, got %.2f Hz", std::string(to_string(e)).c_str(), hz));
+  if (ctl.gain) {
+    const std::int32_t g = ctl.gain_min + (ctl.gain_max - ctl.gain_min) / 3;
+    e = dev.set_gain(g);
+    report(e == hal::VideoError::ok, "video-gain",
+           fmt("gain %d (range %d..%d): %s", g, ctl.gain_min, ctl.gain_max, std::string(to_string(e)).c_str()));
+  } else {
+    info("video-gain", "the device offers no gain control");
+  }
+  const hal::VideoError ee = dev.set_exposure(8 * hal::kNsPerMs);
+  const bool has_exposure = ctl.exposure_auto && ctl.exposure_absolute;
+  // Without the controls the backend must say control_rejected, not pretend
+  report(has_exposure ? ee == hal::VideoError::ok : ee == hal::VideoError::control_rejected, "video-exposure",
+         fmt("exposure 8 ms: %s (device has exposure_auto %s, exposure_absolute %s)",
+             std::string(to_string(ee)).c_str(), ctl.exposure_auto ? "yes" : "no", ctl.exposure_absolute ? "yes" : "no"));
+  e = dev.start_streaming(4);
+  report(e == hal::VideoError::ok && dev.buffer_count() >= 2, "video-stream",
+         fmt("mmap streaming: %s, %u buffers", std::string(to_string(e)).c_str(), dev.buffer_count()));
+  if (e != hal::VideoError::ok) return;
+  std::string detail;
+  const bool frames_ok = stream_frames(dev, 20, f, detail);
+  report(frames_ok, "video-frames", detail);
+  e = dev.restart_streaming();
+  detail.clear();
+  bool ok = e == hal::VideoError::ok && stream_frames(dev, 10, f, detail);
+  report(ok, "video-restart",
+         fmt("STREAMOFF/STREAMON keeping the ring: %s; ", std::string(to_string(e)).c_str()) + detail);
+  e = dev.stop_streaming();
+  report(e == hal::VideoError::ok && !dev.streaming(), "video-stop", fmt("stop: %s", std::string(to_string(e)).c_str()));
+  e = dev.start_streaming(4);
+  detail.clear();
+  ok = e == hal::VideoError::ok && stream_frames(dev, 10, f, detail);
+  report(ok, "video-start-again",
+         fmt("new ring: %s; ", std::string(to_string(e)).c_str()) + detail);
+  dev.close();
+
+  // The camera driver on the same device.
+  drivers::ueye::CameraConfig cc;
+  cc.device_path = path;
+  cc.width = 640;
+  cc.height = 480;
+  hal::posix::V4l2VideoDevice cam_dev;
+  drivers::ueye::UeyeCamera cam(cam_dev, clock, cc);
+  cam.start();
+  std::uint64_t taken = 0;
+  float brightness = 0;
+  const hal::TimeNs end = clock.now() + 3 * hal::kNsPerS;
+  while (clock.now() < end) {
+    if (auto h = cam.take_frame()) {
+      ++taken;
+      brightness = h->view().mean_brightness;
+    } else {
+      clock.sleep_until(clock.now() + 5 * hal::kNsPerMs);
+    }
+  }
+  cam.stop();
+  const auto& cn = cam.counters();
+  const std::string why = fmt("%llu frames taken, %llu opens, %llu open failures (last error %s), mean brightness %.1f",
+                              static_cast<unsigned long long>(taken), static_cast<unsigned long long>(cn.opens.load()),
+                              static_cast<unsigned long long>(cn.open_failures.load()),
+                              std::string(to_string(cam.last_error())).c_str(), static_cast<double>(brightness));
+  if (has_exposure) {
+    report(taken >= 10, "ueye-camera", why);
+  } else {
+    // UeyeCamera sets a manual exposure before it streams and gives up on a device without one
+    report(taken == 0 && cam.last_error() == hal::VideoError::control_rejected, "ueye-camera",
+           "refuses a device without manual exposure, as written: " + why);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string can = "vcan0", video = "/dev/video0";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--can" && i + 1 < argc) {
+      can = argv[++i];
+    } else if (a == "--video" && i + 1 < argc) {
+      video = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: mav-hw-check [--can IFACE|none] [--video DEV|none]\n");
+      return 2;
+    }
+  }
+  hal::posix::MonotonicClock clock;
+  if (can != "none") check_can(can, clock);
+  if (video != "none") check_video(video, clock);
+  std::printf("mav-hw-check: %d failed\n", failures);
+  return failures == 0 ? 0 : 1;
+}
