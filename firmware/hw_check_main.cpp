@@ -11,6 +11,9 @@
 //          exposure, mmap streaming, stop and restart; then
 //          drivers::ueye::UeyeCamera streaming from it
 //
+//   elog   (--elog FILE) an estimator log after a power cut: how much of it
+//          reads, record by record from the start, and what follows
+//
 // One line per step, "PASS|FAIL|INFO name: detail"; exit status 0 only when
 // no step failed, 1 otherwise, 2 on bad arguments.
 #include <fcntl.h>
@@ -26,6 +29,7 @@
 
 #include "drivers/dronecan/dronecan_node.hpp"
 #include "drivers/ueye/ueye_camera.hpp"
+#include "estimation/loop/estimator_log.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/video/v4l2_video_device.hpp"
@@ -183,7 +187,7 @@ bool stream_frames(hal::posix::V4l2VideoDevice& dev, int n, const hal::VideoForm
     dev.release(fr.buffer_index);
   }
   const double span = hal::to_seconds(t_last - t_first);
-  detail = fmt("%d frames %ux%u, sequence %u..%u, %.1f frames/s by the driver's stamps, %llu dropped", n, f.width,
+  detail = fmt("%d frames %ux%u, sequence %u..%u, %.1f frames/s by the driver's stamps, %llu dropped since open", n, f.width,
                f.height, first, last, span > 0 ? (n - 1) / span : 0.0,
                static_cast<unsigned long long>(dev.dropped_frames()));
   return true;
@@ -275,24 +279,64 @@ void check_video(const std::string& path, hal::Clock& clock) {
   }
 }
 
+// ---- estimator log --------------------------------------------------------------------------
+// Decodes from the start until the first record that does not check out. A log cut by a
+// power cut must read whole up to there, and what is left must be less than one of the
+// writer's blocks (the one being written) with no good record after it.
+void check_elog(const std::string& path) {
+  namespace el = estimation::loop;
+  std::string error;
+  const std::vector<std::uint8_t> data = el::read_log_file(path, error);
+  if (!error.empty()) {
+    report(false, "elog-read", path + ": " + error);
+    return;
+  }
+  const std::span<const std::uint8_t> all(data);
+  const bool magic = data.size() >= sizeof el::kLogMagic && std::memcmp(data.data(), el::kLogMagic, sizeof el::kLogMagic) == 0;
+  std::size_t pos = magic ? sizeof el::kLogMagic : 0;
+  std::uint64_t prefix_records = 0;
+  el::DecodeError stop = el::DecodeError::none;
+  while (magic && pos < data.size()) {
+    el::Record r;
+    std::size_t used = 0;
+    stop = el::LogReader::decode(all.subspan(pos), r, used);
+    if (stop != el::DecodeError::none) break;
+    pos += used;
+    ++prefix_records;
+  }
+  el::LogReader whole(all);
+  el::Record r;
+  while (whole.next(r)) {
+  }
+  const std::size_t tail = data.size() - pos;
+  report(magic && prefix_records > 0 && tail < el::LogBlock::kCapacity && whole.records() == prefix_records, "elog",
+         fmt("%s: %zu bytes, %s, %llu records read whole from the start (%zu bytes), then %zu bytes (%s); "
+             "resynchronising reader finds %llu records in all",
+             path.c_str(), data.size(), magic ? "MAVELOG2" : "no magic", static_cast<unsigned long long>(prefix_records),
+             pos, tail, tail == 0 ? "none" : el::to_string(stop), static_cast<unsigned long long>(whole.records())));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string can = "vcan0", video = "/dev/video0";
+  std::string can = "vcan0", video = "/dev/video0", elog;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--can" && i + 1 < argc) {
       can = argv[++i];
     } else if (a == "--video" && i + 1 < argc) {
       video = argv[++i];
+    } else if (a == "--elog" && i + 1 < argc) {
+      elog = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: mav-hw-check [--can IFACE|none] [--video DEV|none]\n");
+      std::fprintf(stderr, "usage: mav-hw-check [--can IFACE|none] [--video DEV|none] [--elog FILE]\n");
       return 2;
     }
   }
   hal::posix::MonotonicClock clock;
   if (can != "none") check_can(can, clock);
   if (video != "none") check_video(video, clock);
+  if (!elog.empty()) check_elog(elog);
   std::printf("mav-hw-check: %d failed\n", failures);
   return failures == 0 ? 0 : 1;
 }
