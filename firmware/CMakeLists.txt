@@ -26,9 +26,9 @@ mav_library(mav_topology SOURCES topology.cpp flight_control.cpp
 mav_executable(inspection-mav SOURCES onboard_main.cpp
   DEPS mav_topology mav_hal_serial mav_hal_video mav_hal_can mav_replay mav_control_mission)
 # The in-guest check of the flashed image (scripts/image --check): the posix
-# backends and their drivers against real kernel drivers (vcan, vivid).
+# backends and their drivers against real kernel drivers (vcan, vivid, usbfs).
 mav_executable(mav-hw-check SOURCES hw_check_main.cpp
-  DEPS mav_hal_can mav_hal_video mav_dronecan mav_ueye mav_emu_dronecan mav_estimation_loop mav_hal)
+  DEPS mav_hal_can mav_hal_video mav_dronecan mav_ueye mav_emu_dronecan mav_estimation_loop mav_hal_usb mav_hal)
 
 # Workstation programs (replay, rendering) and the simulation image.
 mav_subdirectories(tools sim)

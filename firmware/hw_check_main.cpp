@@ -11,6 +11,8 @@
 //          exposure, mmap streaming, stop and restart; then
 //          drivers::ueye::UeyeCamera streaming from it
 //
+//   usb    (--usb VID:PID) hal::posix::LibusbUsbBus: finds the device by its ids (libusb
+//          over usbfs) and maps it to the /dev nodes its kernel driver made (sysfs)
 //   elog   (--elog FILE) an estimator log after a power cut: how much of it
 //          reads, record by record from the start, and what follows
 //
@@ -32,6 +34,7 @@
 #include "estimation/loop/estimator_log.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "hal/posix/monotonic_clock.hpp"
+#include "hal/posix/usb/libusb_usb_bus.hpp"
 #include "hal/posix/video/v4l2_video_device.hpp"
 #include "hal/sim/emulators/dronecan/dronecan_device_emulator.hpp"
 
@@ -279,6 +282,24 @@ void check_video(const std::string& path, hal::Clock& clock) {
   }
 }
 
+// ---- USB ------------------------------------------------------------------------------------
+void check_usb(std::uint16_t vendor, std::uint16_t product) {
+  hal::posix::LibusbUsbBus bus;
+  std::vector<hal::UsbDevice> found;
+  const hal::UsbError e = bus.find(vendor, product, found);
+  report(e == hal::UsbError::ok && found.size() == 1, "usb-find",
+         fmt("%04x:%04x: %s, %zu found", vendor, product, std::string(to_string(e)).c_str(), found.size()));
+  if (found.empty()) return;
+  const hal::UsbDevice& d = found.front();
+  std::vector<std::string> nodes;
+  const hal::UsbError n = bus.device_nodes(d, nodes);
+  std::string list;
+  for (const std::string& s : nodes) list += (list.empty() ? "" : " ") + s;
+  report(n == hal::UsbError::ok && !nodes.empty(), "usb-nodes",
+         fmt("bus %u address %u port %s: %s, nodes: %s", d.bus, d.address, d.port_path.c_str(),
+             std::string(to_string(n)).c_str(), list.empty() ? "none" : list.c_str()));
+}
+
 // ---- estimator log --------------------------------------------------------------------------
 // Decodes from the start until the first record that does not check out. A log cut by a
 // power cut must read whole up to there, and what is left must be less than one of the
@@ -320,22 +341,32 @@ void check_elog(const std::string& path) {
 
 int main(int argc, char** argv) {
   std::string can = "vcan0", video = "/dev/video0", elog;
+  unsigned usb_vendor = 0, usb_product = 0;
+  bool usb = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--can" && i + 1 < argc) {
       can = argv[++i];
     } else if (a == "--video" && i + 1 < argc) {
       video = argv[++i];
+    } else if (a == "--usb" && i + 1 < argc) {
+      usb = std::sscanf(argv[++i], "%x:%x", &usb_vendor, &usb_product) == 2 && usb_vendor <= 0xFFFF &&
+            usb_product <= 0xFFFF;
+      if (!usb) {
+        std::fprintf(stderr, "mav-hw-check: --usb wants VID:PID in hex, got '%s'\n", argv[i]);
+        return 2;
+      }
     } else if (a == "--elog" && i + 1 < argc) {
       elog = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: mav-hw-check [--can IFACE|none] [--video DEV|none] [--elog FILE]\n");
+      std::fprintf(stderr, "usage: mav-hw-check [--can IFACE|none] [--video DEV|none] [--usb VID:PID] [--elog FILE]\n");
       return 2;
     }
   }
   hal::posix::MonotonicClock clock;
   if (can != "none") check_can(can, clock);
   if (video != "none") check_video(video, clock);
+  if (usb) check_usb(static_cast<std::uint16_t>(usb_vendor), static_cast<std::uint16_t>(usb_product));
   if (!elog.empty()) check_elog(elog);
   std::printf("mav-hw-check: %d failed\n", failures);
   return failures == 0 ? 0 : 1;

@@ -14,3 +14,9 @@ if(MAV_HAVE_IMGCODECS)
     mav_executable(fusion_replay SOURCES fusion_replay.cpp DEPS mav_fusion_replay mav_vo_replay mav_opencv)
   endif()
 endif()
+# The URG and AscTec emulators on host pseudo-terminals for a flight image that runs
+# elsewhere (the booted disk image in qemu: scripts/image --check). Host only.
+if(NOT CMAKE_CROSSCOMPILING)
+  mav_executable(mav-device-emulators SOURCES device_emulators.cpp
+    DEPS mav_emu_urg mav_emu_asctec mav_vehicle_description)
+endif()

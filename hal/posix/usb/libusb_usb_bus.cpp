@@ -62,6 +62,14 @@ std::vector<std::string> SysfsNodeMapper::nodes(const std::string& port) const {
         out.push_back((fs::path(dev_) / node.path().filename()).string());
       }
     }
+    // A usb-serial adapter's port (ftdi_sio, pl2303, ...): <iface>/ttyUSB0/tty/ttyUSB0
+    std::error_code ec3;
+    for (const auto& port_dir : fs::directory_iterator(iface.path(), ec3)) {
+      const std::string child = port_dir.path().filename().string();
+      if (child.compare(0, 6, "ttyUSB") != 0) continue;
+      std::error_code ec4;
+      if (fs::is_directory(port_dir.path() / "tty" / child, ec4)) out.push_back((fs::path(dev_) / child).string());
+    }
   }
   std::sort(out.begin(), out.end());
   return out;

@@ -3,6 +3,7 @@
 // its interfaces' drivers created, from sysfs:
 //   <sysfs>/bus/usb/devices/1-1.2:1.0/tty/ttyACM0            -> <dev>/ttyACM0
 //   <sysfs>/bus/usb/devices/1-1.2:1.0/video4linux/video0     -> <dev>/video0
+//   <sysfs>/bus/usb/devices/1-1.2:1.0/ttyUSB0/tty/ttyUSB0    -> <dev>/ttyUSB0 (a usb-serial adapter)
 // Both roots are configurable so tests use a fake tree.
 #include <string>
 #include <vector>

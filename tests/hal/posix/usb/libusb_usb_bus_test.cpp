@@ -91,6 +91,9 @@ struct FakeSysfs {
     fs::create_directories(dir("1-4:1.0"));    // a keyboard without nodes we map
     fs::create_directories(dir("1-1.2"));
     node("1-1.20:1.0", "tty", "ttyUSB9");      // a neighbour whose name starts the same
+    // a usb-serial adapter (ftdi_sio) as the kernel lays it out: the port, then its tty
+    fs::create_directories(dir("1-5:1.0") / "ttyUSB0" / "tty" / "ttyUSB0");
+    fs::create_directories(dir("1-5:1.0") / "ttyUSB1");  // a port without its tty yet: no node
   }
   ~FakeSysfs() { fs::remove_all(root); }
   fs::path dir(const std::string& iface) const { return root / "bus" / "usb" / "devices" / iface; }
@@ -108,6 +111,7 @@ struct Rig {
         {hal::kHokuyoVendorId, hal::kUrg04lxProductId, 1, 7, {1, 2}},
         {hal::kIdsVendorId, 0x1221, 1, 9, {3}},
         {0x046D, 0xC31C, 1, 4, {4}},
+        {0x0403, 0x6001, 1, 5, {5}},
     };
     bus = std::make_unique<hal::posix::LibusbUsbBus>(usb, hal::posix::SysfsNodeMapper(sys.root.string(), "/dev"));
   }
@@ -146,6 +150,16 @@ TEST_CASE("the scanner maps to its ttyACM node and the camera to its video node,
   REQUIRE(r.bus->find(0x046D, hal::kAnyProduct, found) == hal::UsbError::ok);
   CHECK(r.bus->device_nodes(found.at(0), nodes) == hal::UsbError::not_found);
   CHECK(nodes.empty());
+}
+
+TEST_CASE("a usb-serial adapter maps to the ttyUSB node under its port, not to a port without a tty") {
+  Rig r;
+  std::vector<hal::UsbDevice> found;
+  std::vector<std::string> nodes;
+  REQUIRE(r.bus->find(0x0403, 0x6001, found) == hal::UsbError::ok);
+  REQUIRE(found.size() == 1);
+  REQUIRE(r.bus->device_nodes(found.at(0), nodes) == hal::UsbError::ok);
+  CHECK(nodes == std::vector<std::string>{"/dev/ttyUSB0"});
 }
 
 TEST_CASE("a sysfs root that does not exist maps to no nodes") {
