@@ -54,7 +54,7 @@ void bay(std::uint64_t, std::uint16_t* v, std::size_t steps) {
 }
 
 std::string run(const std::string& bin, const std::string& asctec, const std::string& urg, const std::string& out) {
-  const std::string cmd = bin + " --no-realtime --run-for 4 --status-period 0 --asctec " + asctec + " --urg " + urg +
+  const std::string cmd = bin + " --no-realtime --run-for 4 --status-period 1 --asctec " + asctec + " --urg " + urg +
                           " 2>" + out;
   const int rc = std::system(cmd.c_str());
   (void)rc;
@@ -84,6 +84,19 @@ TEST_CASE("the flight image fuses the emulated scanner's and autopilot's samples
   REQUIRE(urg.start() == 0);
   REQUIRE(asctec.start() == 0);
 
+  // --check first: both devices answer, exit 0.
+  const std::string check_cmd = std::string(MAV_FLIGHT_IMAGE) + " --no-realtime --check --asctec " + asctec_path +
+                                " --urg " + urg_path + " 2>" + dir + "/check.txt";
+  const int check_rc = std::system(check_cmd.c_str());
+  {
+    std::ifstream f(std::string(dir) + "/check.txt");
+    std::stringstream c;
+    c << f.rdbuf();
+    INFO(c.str());
+    CHECK(check_rc == 0);
+    CHECK(c.str().find("check: 2 of 2 devices answered") != std::string::npos);
+    CHECK(c.str().find("device urg (" + urg_path + ") up") != std::string::npos);
+  }
   const std::string log = run(MAV_FLIGHT_IMAGE, asctec_path, urg_path, std::string(dir) + "/stderr.txt");
   urg.stop();
   asctec.stop();
@@ -100,6 +113,7 @@ TEST_CASE("the flight image fuses the emulated scanner's and autopilot's samples
   CHECK(frames >= 50);     // IMU_CALCDATA polled at 50 Hz
   CHECK(samples > scans);  // attitude, IMU and heights besides the scans
   CHECK(valid > 100);      // the control loop (200 Hz) saw a valid position for over half a second
+  // A status line (every second) shows the fusion valid with its sources in use.
   CHECK(log.find("fusion position valid height valid") != std::string::npos);
   CHECK(log.find("laser in") != std::string::npos);
   CHECK(log.find("mirror_height in") != std::string::npos);
