@@ -376,10 +376,11 @@ hal::replay::CameraCalibration replay_camera(const hal::replay::CameraCalibratio
 estimation::fusion::FusionConfig flight_fusion_config(const VehicleDescription& v, bool camera) {
   estimation::fusion::FusionConfig c;
   apply_laser_calibration(laser_calibration(v, v.scanner.first_step, v.scanner.last_step), c);
-  // No base-station link in this image yet.
+  // The tracker's fixes and the rangefinder's ranges are fused when they
+  // come (the topology's tracker ring, fed by the base station's side; the
+  // DroneCAN node's ranges); a source that never sends stays never_seen and
+  // changes nothing.
   c.enabled[static_cast<std::size_t>(estimation::fusion::Source::ground_camera)] = camera;
-  c.enabled[static_cast<std::size_t>(estimation::fusion::Source::tracker)] = false;
-  c.enabled[static_cast<std::size_t>(estimation::fusion::Source::rangefinder)] = false;
   return c;
 }
 

@@ -98,7 +98,8 @@ hal::replay::CameraCalibration replay_camera(const hal::replay::CameraCalibratio
 
 // The fusion of the flight image for scans as the URG driver delivers them
 // (beam 0 = the first requested step); the camera odometer is a source when
-// `camera` is true.
+// `camera` is true; the tracker and the rangefinder always are (fused when
+// their fixes and ranges come: the topology's tracker ring, the DroneCAN node).
 estimation::fusion::FusionConfig flight_fusion_config(const VehicleDescription& v, bool camera = false);
 
 // Sets the fusion's laser side from a scanner calibration (scan0/sensor.yaml,

@@ -156,3 +156,15 @@ TEST_CASE("a bad vehicle description is refused naming the key path and its line
     CHECK(r.error().message().find("/nonexistent/pelican.yaml") != std::string::npos);
   }
 }
+
+TEST_CASE("the image's fusion fuses tracker fixes and rangefinder ranges when they come, the camera only when it runs") {
+  using estimation::fusion::Source;
+  const VehicleDescription v = firmware::builtin_vehicle();
+  for (const bool camera : {false, true}) {
+    const estimation::fusion::FusionConfig c = firmware::flight_fusion_config(v, camera);
+    CHECK(c.enabled[static_cast<std::size_t>(Source::tracker)]);
+    CHECK(c.enabled[static_cast<std::size_t>(Source::rangefinder)]);
+    CHECK(c.enabled[static_cast<std::size_t>(Source::laser)]);
+    CHECK(c.enabled[static_cast<std::size_t>(Source::ground_camera)] == camera);
+  }
+}
