@@ -2,7 +2,9 @@
 // The failsafe: a pure function of (time, state, flags) that says what the
 // vehicle must do. Each rule maps one condition to an action; the actions are
 // ordered by severity and the most severe one wins. The mission executive
-// latches the result (an action never de-escalates during a flight).
+// latches the result (an action never de-escalates during a flight, except a
+// blind descent whose position has come back: it becomes a controlled
+// landing where the vehicle is, control/mission/mission_executive.hpp).
 //
 // Rules (thresholds in FailsafeConfig):
 //   position estimate lost (invalid or stale)  -> DescendBlind

@@ -127,8 +127,9 @@ bool MissionExecutive::arm(hal::TimeNs now, const msg::VehicleEstimate& est, con
   reference_.reset_to(est.position, est.yaw);
   controller_.reset_integral();
   last_reset_count_ = est.reset_count;
-  latched_ = FailsafeAction::None;
+  latched_ = in_force_ = FailsafeAction::None;
   latched_reasons_ = warned_reasons_ = 0;
+  blind_good_s_ = 0;
   airborne_ = false;
   wp_index_ = -1;
   captures_ = 0;
@@ -183,16 +184,17 @@ void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now
     warned_reasons_ |= d.reasons;
     emit(EventKind::Warning, now, est, wp_index_, d.action, fresh);
   }
-  if (d.action <= latched_) return;
-  latched_ = d.action;
+  if (d.action <= in_force_) return;
+  in_force_ = d.action;
+  latched_ = std::max(latched_, d.action);
   latched_reasons_ |= d.reasons;
-  if (latched_ <= FailsafeAction::Warn) return;
+  if (in_force_ <= FailsafeAction::Warn) return;
   emit(EventKind::Failsafe, now, est, wp_index_);
   if (!airborne_) {  // still on the floor: abort the take-off
     set_phase(FlightPhase::Disarmed, now, est);
     return;
   }
-  switch (latched_) {
+  switch (in_force_) {
     case FailsafeAction::Hold:
       if (phase_ == FlightPhase::TakingOff || phase_ == FlightPhase::ToWaypoint || phase_ == FlightPhase::AtWaypoint) {
         reference_.brake();
@@ -209,6 +211,7 @@ void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now
     case FailsafeAction::DescendBlind:
       blind_height_start_ = est.height_valid ? est.height : std::max(0.0, est.position.z());
       blind_have_height_ = false;
+      blind_good_s_ = 0;
       touchdown_timer_ = 0;
       set_phase(FlightPhase::DescendBlind, now, est);
       break;
@@ -483,6 +486,20 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       }
       break;
     case FlightPhase::DescendBlind:
+      // The position is back (valid, fresh, and nothing else demands the
+      // blind descent) for blind_recover_s: land under control where the
+      // vehicle is. The descent in force becomes LandHere, so a new loss
+      // descends blind again; latched_failsafe() keeps the most severe.
+      blind_good_s_ = est.position_valid && out_.failsafe.action < FailsafeAction::DescendBlind ? blind_good_s_ + dt : 0;
+      if (cfg_.blind_recover_s > 0 && blind_good_s_ >= cfg_.blind_recover_s) {
+        in_force_ = FailsafeAction::LandHere;  // the decision is below DescendBlind: nothing worse applies
+        emit(EventKind::Failsafe, now, est, wp_index_, in_force_, out_.failsafe.reasons);
+        reference_.reset_to(est.position, est.yaw);
+        controller_.reset_integral();
+        begin_landing(FlightPhase::FailsafeLand, now, est);
+        controlled = true;
+        break;
+      }
       sp = blind_step(est, health, now, dt);
       break;
     case FlightPhase::PilotControl:

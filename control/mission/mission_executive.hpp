@@ -14,7 +14,11 @@
 // if it was landing). request_land() is the operator's "land now".
 // Failsafe actions (latched, most severe wins): Warn (an event), Hold (brake
 // and hold, then land after hold_timeout_s), LandHere, DescendBlind (level,
-// descend on the laser height, or open loop without it), Disarm.
+// descend on the laser height, or open loop without it), Disarm. The one
+// exception: a blind descent whose position has come back (valid for
+// blind_recover_s) becomes a controlled landing where the vehicle is
+// (FailsafeLand, a Failsafe event with LandHere); latched_failsafe() still
+// says DescendBlind, the most severe action of the flight.
 //
 // load() runs before the flight and may allocate (it validates and copies the
 // mission); arm() (the preflight checks) and step() do not, so the image's
@@ -107,6 +111,10 @@ struct ExecutiveConfig {
   double motor_start_timeout_s = 5;   // Arming: the autopilot must report its motors running by then
   double blind_thrust_factor = 0.94;  // open-loop blind descent: fraction of hover thrust
   double blind_extra_s = 2.0;         // open-loop descent lasts the fall time plus this
+  // A blind descent is not for ever: once the position has been valid this
+  // long (and no rule demands the blind descent any more) the vehicle lands
+  // under control where it is (FailsafeLand). <= 0: the blind descent stays.
+  double blind_recover_s = 1.0;
   std::uint32_t event_capacity = 256;
 };
 
@@ -203,7 +211,8 @@ class MissionExecutive {
   bool descending_ = false;
   bool slow_descent_ = false;
   double touchdown_timer_ = 0;
-  FailsafeAction latched_ = FailsafeAction::None;
+  FailsafeAction latched_ = FailsafeAction::None;    // the most severe action of the flight
+  FailsafeAction in_force_ = FailsafeAction::None;  // what the vehicle does now (only a blind descent steps down)
   std::uint32_t latched_reasons_ = 0;
   std::uint32_t warned_reasons_ = 0;
   std::uint32_t last_reset_count_ = 0;
@@ -220,6 +229,7 @@ class MissionExecutive {
   double blind_last_height_ = 0;
   double blind_vz_ = 0;
   bool blind_have_height_ = false;
+  double blind_good_s_ = 0;  // how long the position has been back in a blind descent
 };
 
 }  // namespace control

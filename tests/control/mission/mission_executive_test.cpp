@@ -27,7 +27,8 @@ struct Bench {
   HealthInputs health;
   hal::TimeNs now = 10 * hal::kNsPerS;
 
-  Bench() {
+  Bench() : Bench(ExecutiveConfig{}) {}
+  explicit Bench(const ExecutiveConfig& c) : exec(c) {
     est.position = Vector3d(2, 2, 0);
     est.position_valid = true;
     est.position_sigma = 0.03;
@@ -317,4 +318,56 @@ TEST_CASE("executive: a land request lands from the air, disarms on the floor, a
     REQUIRE(b.exec.resume(b.now, b.est));
     CHECK(b.exec.phase() == FlightPhase::Landing);
   }
+}
+
+TEST_CASE("executive: a blind descent whose position comes back lands under control, and descends blind again if it goes") {
+  Bench b;
+  take_off(b);
+  b.est.position_valid = false;  // position lost -> descend blind
+  b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::DescendBlind);
+  MissionEvent e;
+  while (b.exec.pop_event(e)) {
+  }
+  // Back for less than blind_recover_s: still blind.
+  b.est.position_valid = true;
+  const int short_steps = static_cast<int>(0.5 * b.exec.config().blind_recover_s / 0.005);
+  for (int i = 0; i < short_steps; ++i) b.step();
+  CHECK(b.exec.phase() == FlightPhase::DescendBlind);
+  b.est.position_valid = false;
+  b.step();
+  b.est.position_valid = true;
+  for (int i = 0; i < short_steps; ++i) b.step();
+  CHECK(b.exec.phase() == FlightPhase::DescendBlind);  // the flicker restarted the count
+  // Back for blind_recover_s: a controlled landing where it is.
+  const int steps = static_cast<int>(b.exec.config().blind_recover_s / 0.005) + 2;
+  for (int i = 0; i < steps && b.exec.phase() == FlightPhase::DescendBlind; ++i) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::FailsafeLand);
+  int land_here = 0;
+  while (b.exec.pop_event(e)) land_here += e.kind == EventKind::Failsafe && e.action == FailsafeAction::LandHere;
+  CHECK(land_here == 1);
+  CHECK(b.exec.latched_failsafe() == FailsafeAction::DescendBlind);  // the flight's most severe action
+  // The landing holds where the vehicle is and then descends.
+  const Vector3d here = b.est.position;
+  for (int i = 0; i < 400; ++i) b.step();
+  const ExecutiveOutput& out = b.step();
+  CHECK(out.phase == FlightPhase::FailsafeLand);
+  CHECK((out.reference.position.head<2>() - here.head<2>()).norm() < 0.05);
+  CHECK(out.reference.velocity.z() < 0);
+  // Lost again: blind again.
+  b.est.position_valid = false;
+  b.step();
+  CHECK(b.exec.phase() == FlightPhase::DescendBlind);
+}
+
+TEST_CASE("executive: with blind_recover_s = 0 a blind descent stays blind") {
+  ExecutiveConfig c;
+  c.blind_recover_s = 0;
+  Bench b(c);
+  take_off(b);
+  b.est.position_valid = false;
+  b.step();
+  b.est.position_valid = true;
+  for (int i = 0; i < 600; ++i) b.step();
+  CHECK(b.exec.phase() == FlightPhase::DescendBlind);
 }
