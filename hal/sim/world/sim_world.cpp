@@ -30,8 +30,20 @@ const char* to_string(FaultKind k) noexcept {
 
 namespace {
 
+bool calm(const DisturbanceParams& d) {
+  return d.mean_wind.isZero() && d.turbulence_sigma == 0.0 && d.gust_count == 0;
+}
+
 SimVehicleConfig vehicle_config(const SimWorldConfig& c) {
   SimVehicleConfig v = c.vehicle;
+  if (c.wind && calm(v.disturbance)) {
+    const DisturbanceParams w = standard_hold_wind();
+    v.disturbance.mean_wind = w.mean_wind;
+    v.disturbance.turbulence_sigma = w.turbulence_sigma;
+    v.disturbance.turbulence_tau = w.turbulence_tau;
+    v.disturbance.gusts = w.gusts;
+    v.disturbance.gust_count = w.gust_count;
+  }
   if (!c.wind) {
     v.disturbance.mean_wind.setZero();
     v.disturbance.turbulence_sigma = 0.0;
@@ -64,6 +76,16 @@ Eigen::Matrix3d rotation(double roll, double pitch, double yaw) {
 constexpr std::size_t idx(FaultKind k) { return static_cast<std::size_t>(k); }
 
 }  // namespace
+
+DisturbanceParams standard_hold_wind() {
+  DisturbanceParams d;
+  d.mean_wind = Eigen::Vector3d(1.0, 0.0, 0.0);
+  d.turbulence_sigma = 0.5;
+  d.gusts[0] = {20.0, 4.0, Eigen::Vector3d(0.0, 2.5, 0.0)};
+  d.gusts[1] = {45.0, 3.0, Eigen::Vector3d(-2.5, 0.0, 0.0)};
+  d.gust_count = 2;
+  return d;
+}
 
 SimWorld::SimWorld(const SimWorldConfig& config, VirtualClock& clock)
     : cfg_(config),

@@ -127,10 +127,17 @@ struct CanSetup {
   double rangefinder_max_m = 8.0, rangefinder_min_m = 0.05;
 };
 
+// The wind of a hold with its hatches open, as fly_sim --wind has it: 1 m/s
+// along x, 0.5 m/s turbulence, gusts of 2.5 m/s across y at 20 s (4 s) and
+// against x at 45 s (3 s) after the world's start.
+DisturbanceParams standard_hold_wind();
+
 struct SimWorldConfig {
   std::uint64_t seed = 1;
   SimVehicleConfig vehicle;    // its hold box is the hold's walls, floor and ceiling
-  bool wind = false;           // false: the vehicle config's wind, turbulence and gusts are zeroed
+  // false: the vehicle config's wind, turbulence and gusts are zeroed; true:
+  // the vehicle config's, or standard_hold_wind() when it has none.
+  bool wind = false;
   double start_x = 10.0, start_y = 7.5, start_yaw = 0.0;  // on the floor, motors off
   // The structure inside the box (frames, pillars, clutter; plates go under `path`).
   laser::HoldSpec hold;

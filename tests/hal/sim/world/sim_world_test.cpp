@@ -407,3 +407,24 @@ TEST_CASE("same seed, same config: the drivers receive the same samples bit for 
   REQUIRE(!c.att.empty());
   CHECK(std::memcmp(a.att.data(), c.att.data(), std::min(a.att.size(), c.att.size()) * sizeof a.att[0]) != 0);
 }
+
+TEST_CASE("wind on a vehicle without its own wind blows the hold's standard wind, off is calm") {
+  hal::VirtualClock c1(0), c2(0), c3(0);
+  auto cfg = world_config();
+  cfg.wind = true;
+  world::SimWorld windy(cfg, c1);
+  const auto& d = windy.vehicle().config().disturbance;
+  CHECK(d.mean_wind.isApprox(world::standard_hold_wind().mean_wind));
+  CHECK(d.mean_wind.norm() > 0.5);
+  CHECK(d.turbulence_sigma > 0);
+  CHECK(d.gust_count == 2);
+  // A vehicle with its own wind keeps it.
+  cfg.vehicle.disturbance.turbulence_sigma = 0.3;
+  world::SimWorld own(cfg, c2);
+  CHECK(own.vehicle().config().disturbance.turbulence_sigma == 0.3);
+  CHECK(own.vehicle().config().disturbance.mean_wind.isZero());
+  cfg.wind = false;
+  world::SimWorld calm(cfg, c3);
+  CHECK(calm.vehicle().config().disturbance.turbulence_sigma == 0);
+  CHECK(calm.vehicle().config().disturbance.gust_count == 0);
+}
