@@ -34,7 +34,13 @@ namespace estimation::fusion {
 
 struct FusionConfig {
   TimeNs lag = 150'000'000;           // how late a sample may arrive and still be fused at its time
-  TimeNs imu_timeout = 50'000'000;    // an IMU sample older than this no longer drives the prediction
+  // An IMU sample older than this no longer drives the prediction (then:
+  // constant velocity with accel_sigma_no_imu). 200 ms: a gap of a few frames
+  // (the AscTec link's replies lost to a bad CRC) is bridged by the last
+  // sample, whose specific force changes little in that time; with 50 ms one
+  // 60 ms gap added 0.3 m/s to the velocity's sigma and made the position
+  // invalid (issue 11's autopilot-link row descended blind).
+  TimeNs imu_timeout = 200'000'000;
   FilterNoise noise;
   FilterInitial initial;
   // Where the filter starts when initialise() was not called: at the first

@@ -3,6 +3,7 @@
 #include "estimation/fusion/fusion_core.hpp"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "tests/estimation/fusion/fusion_scenario.hpp"
 
@@ -211,6 +212,24 @@ TEST_CASE("without IMU samples the prediction falls back to constant velocity an
   CHECK_FALSE(at(rs, 13 * kSec).est.imu_ok);
   CHECK(at(rs, 18 * kSec).est.imu_ok);
   CHECK(max_horizontal_error(rs, 10 * kSec, 18 * kSec) < 0.15);
+}
+
+TEST_CASE("an IMU gap of a few frames (the autopilot link's lost replies) is bridged by the last sample",
+          "[fusion][core][fault]") {
+  // 150 ms without an IMU sample: the corrupted-CRC replies of issue 11's
+  // autopilot-link row. The velocity stays known and the position valid.
+  const auto rs = run(with_fault(Options{}, Fault::imu_off, 10 * kSec, 10 * kSec + 150 * kMs), 12 * kSec);
+  double max_velocity_sigma = 0;
+  bool valid = true;
+  for (const Record& r : rs) {
+    if (r.now < 9 * kSec) continue;
+    const double vs = std::sqrt(0.5 * (r.est.covariance(3, 3) + r.est.covariance(4, 4)));
+    max_velocity_sigma = std::max(max_velocity_sigma, vs);
+    valid = valid && r.est.position_valid;
+  }
+  CHECK(max_velocity_sigma < 0.1);
+  CHECK(valid);
+  CHECK(max_horizontal_error(rs, 9 * kSec, 12 * kSec) < 0.05);
 }
 
 TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {
