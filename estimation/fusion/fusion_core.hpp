@@ -104,7 +104,14 @@ struct FusionConfig {
   // through a tracker occlusion is fine while the velocity stays known.
   TimeNs position_valid_timeout = 3'000'000'000;
   double max_position_sigma = 2.0;     // [m]
-  double max_velocity_sigma = 0.15;    // [m/s]
+  // 0.5 m/s (was 0.15): the accelerometer offset's walk (FilterNoise) makes
+  // the velocity's sigma pass 0.15 m/s 0.6 s into a coast while the position
+  // is known to 6 cm (its sigma; the error 2-5 cm in the HIL flights and the
+  // coasting test), and "position lost" made the failsafe descend blind at
+  // every tracker occlusion where no odometer worked (issue 11). The
+  // position's own sigma says how well it is known (degraded at 0.5 m: the
+  // failsafe lands under control).
+  double max_velocity_sigma = 0.5;    // [m/s]
   TimeNs height_valid_timeout = 500'000'000;
 
   // For the laser front end (LaserFrontEnd, on the laser worker's thread).

@@ -232,6 +232,35 @@ TEST_CASE("an IMU gap of a few frames (the autopilot link's lost replies) is bri
   CHECK(max_horizontal_error(rs, 9 * kSec, 12 * kSec) < 0.05);
 }
 
+TEST_CASE("coasting on the IMU through a 1 s tracker occlusion keeps the position valid, its sigma honest",
+          "[fusion][core][fault]") {
+  // Neither odometer (a black floor and a laser that sees too little, as in
+  // the middle of the simulated hold): the tracker alone, occluded for 1 s.
+  Options o;
+  o.ground_camera = false;
+  o.laser = false;
+  const auto rs = run(with_fault(o, Fault::tracker_off, 10 * kSec, 11 * kSec), 13 * kSec);
+  bool valid = true;
+  double worst_ratio = 0, max_sigma = 0;
+  for (const Record& r : rs) {
+    if (r.now < 10 * kSec || r.now > 11 * kSec) continue;
+    valid = valid && r.est.position_valid;
+    max_sigma = std::max(max_sigma, r.est.position_sigma);
+    worst_ratio = std::max(worst_ratio, horizontal_error(r) / std::max(r.est.position_sigma, 1e-3));
+  }
+  CHECK(valid);               // the position is known to a few centimetres: not "lost"
+  CHECK(max_sigma < 0.5);     // and not "degraded" (the failsafe lands at 0.5 m)
+  CHECK(worst_ratio < 3.0);   // the sigma covers the error it claims to
+  // The tracker back (after its hold-off, blended in): the sigma covers the
+  // error all the way and comes down again.
+  for (const Record& r : rs) {
+    if (r.now < 11 * kSec) continue;
+    CHECK(r.est.position_valid);
+    CHECK(horizontal_error(r) <= 1.5 * r.est.position_sigma + 0.01);
+  }
+  CHECK(rs.back().est.position_sigma < 0.2);
+}
+
 TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {
   Options late;
   late.camera_extra_delay = 100 * kMs;  // 130 ms in all, inside the 150 ms lag
