@@ -19,3 +19,11 @@ endif()
 # Hardware in the loop: the flight image's topology on the simulated world's
 # devices, one lockstep schedule (hil_flight.hpp).
 mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description)
+
+# The flight tables of issue 11 (host only): every row and seed through
+# fly_hil, a Markdown table and a CSV (scripts/flight-tables).
+if(NOT CMAKE_CROSSCOMPILING)
+  mav_executable(hil_tables SOURCES hil_tables_main.cpp DEPS mav_hil_flight)
+  target_compile_definitions(hil_tables PRIVATE
+    MAV_DEFAULT_MISSION="${PROJECT_SOURCE_DIR}/firmware/missions/hold_survey.json")
+endif()

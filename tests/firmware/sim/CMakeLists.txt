@@ -3,3 +3,16 @@ mav_test(test_firmware_sim_sensors SOURCES sim_sensors_test.cpp DEPS mav_sim_fli
 # Hardware in the loop: the flight image's topology flies the simulated world
 # through its real drivers (a short mission, ~30 simulated seconds).
 mav_test(test_hil_flight SOURCES hil_flight_test.cpp DEPS mav_hil_flight TIMEOUT 600)
+
+# Issue 11's tables, short: one seed of every row (nominal, wind, each
+# single-source failure) through the real drivers with the camera, each
+# judged against what its row expects (firmware/sim/hil_tables_main.cpp,
+# rows(): the failsafe table's outcome, no wall contact, x-y error < 0.5 m).
+# About 2 minutes on 2 cores; the full tables: scripts/flight-tables.
+if(TARGET hil_tables)
+  add_test(NAME integration_hil_tables_short
+           COMMAND hil_tables --rows ci --jobs 2 --check
+                   --csv ${CMAKE_CURRENT_BINARY_DIR}/hil_tables_short.csv)
+  set_tests_properties(integration_hil_tables_short PROPERTIES TIMEOUT 600 LABELS integration PROCESSORS 2)
+  add_dependencies(all_tests hil_tables)
+endif()
