@@ -53,15 +53,23 @@ struct FlightStatus {
   bool serial_enabled = false;  // the pilot's switch
   bool position_valid = false;
   double x = 0, y = 0, z = 0;
+  std::uint64_t cycles = 0;
+  std::uint64_t cycles_position_valid = 0;  // cycles that read a valid position estimate
   std::uint64_t commands_sent = 0;
   std::uint64_t commands_dropped = 0;  // the link's queue was full
   // The last refused request and why (empty: none).
   FlightRequest refused = FlightRequest::None;
   std::array<char, 192> refusal{};
   std::uint32_t refusals = 0;  // increments with each refusal, so a reader sees a new one
-  // Safe to end the process: nothing armed on our side, and the ARM7 reports
-  // its motors off (or does not answer at all: then its own failsafe flies).
-  bool safe_to_exit() const { return !armed && (!motors_running || !link_alive); }
+  // Safe to end the process: the executive flies nothing, and the commander
+  // holds no motors of ours (never started, or stopped with the ARM7's
+  // confirmation), or the ARM7 does not answer at all (then its own failsafe
+  // flies). Motors that run while the commander is Off are the safety
+  // pilot's: nothing of ours flies them, and ending the process changes nothing.
+  bool safe_to_exit() const {
+    const bool ours = motors != control::MotorState::Off && motors != control::MotorState::StartFailed;
+    return !armed && (!ours || !link_alive);
+  }
 };
 
 class FlightControl {
@@ -75,6 +83,12 @@ class FlightControl {
   hal::kit::Status load(const control::Mission& mission) { return exec_.load(mission); }
 
   void request(FlightRequest r) noexcept { request_.store(static_cast<std::uint8_t>(r), std::memory_order_release); }
+
+  // The devices the preflight requires, by bit (firmware/device_watch.hpp's
+  // missing_mask()): a start is refused while any is set, naming them. The
+  // names (static strings) are given once, before the loop runs.
+  void set_device_names(const std::array<const char*, 8>& names) noexcept { device_names_ = names; }
+  void set_missing_devices(std::uint32_t mask) noexcept { missing_devices_.store(mask, std::memory_order_release); }
   void step(const hal::Tick& tick);
 
   // The main thread's side.
@@ -94,6 +108,8 @@ class FlightControl {
   drivers::asctec::AsctecLink& link_;
   drivers::asctec::CommandScale scale_;
   std::atomic<std::uint8_t> request_{0};
+  std::atomic<std::uint32_t> missing_devices_{0};
+  std::array<const char*, 8> device_names_{};
   hal::TripleBuffer<FlightStatus> status_{FlightStatus{}};
   FlightStatus working_;  // the next status, built on the control thread
   msg::VehicleEstimate est_;

@@ -22,12 +22,15 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
   }
   if (devices.can != nullptr) {
     drivers::dronecan::NodeConfig nc;
+    if (!devices.can_interface.empty()) nc.interface_name = devices.can_interface;
     can_node_ = std::make_unique<drivers::dronecan::DronecanNode>(*devices.can, clock_, nc);
   }
 
   // The laser worker takes the URG driver's scans; the estimation loop: every
   // ring in, the estimate and the health report out.
-  const estimation::fusion::FusionConfig fusion = flight_fusion_config(v, camera_worker_ != nullptr);
+  estimation::fusion::FusionConfig fusion = flight_fusion_config(v, camera_worker_ != nullptr);
+  fusion.enabled[static_cast<std::size_t>(estimation::fusion::Source::tracker)] = options_.tracker;
+  if (options_.fusion) fusion = *options_.fusion;
   laser_worker_ = std::make_unique<el::LaserOdometryWorker>(fusion, scans_, laser_increments_, mirror_heights_);
   el::LoopOutputs out{&to_control_, &telemetry_, log_ && log_->ok() ? &log_->ring() : nullptr};
   out.laser_attitude = &laser_worker_->attitude_in();
@@ -76,6 +79,29 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
   flight_ = std::make_unique<FlightControl>(options_.executive, options_.commander,
                                             FlightControlSources{&to_control_, &flight_state_, &battery_}, *asctec_,
                                             ac.scale);
+
+  // The devices, as the status lines and the preflight name them.
+  device_names_ = {"asctec", "urg"};
+  device_paths_ = {ac.path, uc.path};
+  if (camera_) {
+    device_names_.push_back("camera");
+    device_paths_.push_back(camera_->config().device_path);
+  }
+  if (can_node_) {
+    device_names_.push_back("dronecan");
+    device_paths_.push_back(devices.can_interface.empty() ? "can0" : devices.can_interface);
+  }
+  std::array<const char*, 8> names{};
+  for (std::size_t i = 0; i < device_names_.size() && i < names.size(); ++i) names[i] = device_names_[i];
+  flight_->set_device_names(names);
+}
+
+drivers::DriverStatus Topology::device_status(std::size_t i) const noexcept {
+  const std::string_view n = device_names_[i];
+  if (n == "asctec") return asctec_->driver_status();
+  if (n == "urg") return urg_->driver_status();
+  if (n == "camera") return camera_->driver_status();
+  return can_node_->driver_status();
 }
 
 Topology::~Topology() {
@@ -99,9 +125,7 @@ bool Topology::camera_step() {
   return true;
 }
 
-void Topology::start() {
-  if (started_) return;
-  started_ = true;
+void Topology::start_loops() {
   hal::posix::RealtimeConfig rt_control, rt_estimation;
   if (options_.realtime) {
     rt_control.fifo_priority = kControlLoop.fifo_priority;
@@ -114,8 +138,22 @@ void Topology::start() {
   control_thread_ = std::make_unique<LoopThread>(kControlLoop.name, clock_, kControlLoop.rate_hz, rt_control);
   estimation_thread_->executive().add_step("fuse", [this](const hal::Tick& t) { estimation_->step(t); });
   control_thread_->executive().add_step("flight", [this](const hal::Tick& t) { flight_->step(t); });
-
   start_log();
+}
+
+void Topology::start_loops_only() {
+  if (started_) return;
+  started_ = true;
+  start_loops();
+  estimation_thread_->start();
+  control_thread_->start();
+}
+
+void Topology::start() {
+  if (started_) return;
+  started_ = true;
+  devices_started_ = true;
+  start_loops();
   asctec_->start();
   urg_->start();
   if (can_node_) can_node_->start();
@@ -154,10 +192,13 @@ void Topology::stop() {
   if (laser_thread_.joinable()) laser_thread_.join();
   camera_stop_.store(true, std::memory_order_release);
   if (camera_thread_.joinable()) camera_thread_.join();
-  if (camera_) camera_->stop();
-  if (can_node_) can_node_->stop();
-  urg_->stop();
-  asctec_->stop();
+  if (devices_started_) {
+    if (camera_) camera_->stop();
+    if (can_node_) can_node_->stop();
+    urg_->stop();
+    asctec_->stop();
+    devices_started_ = false;
+  }
   stop_log();
 }
 
@@ -196,18 +237,9 @@ void Topology::add_to(hal::LockstepSchedule& s, hal::TimeNs device_period) {
 
 void Topology::print_status(std::FILE* out) {
   char line[512];
-  const drivers::DriverStatus statuses[] = {asctec_->driver_status(), urg_->driver_status()};
-  for (const drivers::DriverStatus& d : statuses) {
-    drivers::format_status(d, line, sizeof line);
-    std::fprintf(out, "inspection-mav: driver %s\n", line);
-  }
-  if (camera_) {
-    drivers::format_status(camera_->driver_status(), line, sizeof line);
-    std::fprintf(out, "inspection-mav: driver %s\n", line);
-  }
-  if (can_node_) {
-    drivers::format_status(can_node_->driver_status(), line, sizeof line);
-    std::fprintf(out, "inspection-mav: driver %s\n", line);
+  for (std::size_t i = 0; i < device_count(); ++i) {
+    drivers::format_status(device_status(i), line, sizeof line);
+    std::fprintf(out, "inspection-mav: driver %s on %s\n", line, device_paths_[i].c_str());
   }
   for (LoopThread* l : {estimation_thread_.get(), control_thread_.get()}) {
     if (l == nullptr) continue;

@@ -29,6 +29,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "drivers/asctec/asctec_link.hpp"
 #include "drivers/dronecan/dronecan_node.hpp"
@@ -82,11 +83,18 @@ struct Devices {
   hal::posix::VideoSyscalls* video = nullptr;
   std::string camera_path;
   hal::CanBus* can = nullptr;
+  std::string can_interface;  // "": the DroneCAN node's default (can0)
 };
 
 struct TopologyOptions {
   VehicleDescription vehicle = builtin_vehicle();
   bool camera = false;   // the downward camera and its odometer (needs Devices::video)
+  // The optical tracker's fixes fused (they come through tracker_in(): the
+  // base station's link; the simulation's world). Off: no base station.
+  bool tracker = false;
+  // The whole fusion configuration, instead of the vehicle description's
+  // with the camera and tracker switches above (the replay: a dataset's own).
+  std::optional<estimation::fusion::FusionConfig> fusion;
   std::string log_path;  // the estimator log ("": none)
   bool realtime = false; // threads: SCHED_FIFO, mlockall, prefaulted stacks
   control::ExecutiveConfig executive;
@@ -112,6 +120,9 @@ class Topology {
 
   // --- on threads ---
   void start();
+  // Only the estimation and control loops and the log (no driver, no worker
+  // thread): the image's --no-devices, to see the loops run on a bench.
+  void start_loops_only();
   // Stops the loops, the drivers and the log in the safe order, joins every thread.
   void stop();
 
@@ -121,11 +132,21 @@ class Topology {
   void add_to(hal::LockstepSchedule& schedule, hal::TimeNs device_period = hal::kNsPerMs);
 
   FlightControl& flight() noexcept { return *flight_; }
+  // The drivers' own status (thread-safe snapshots).
+  const drivers::urg::UrgDriver& urg() const noexcept { return *urg_; }
+  const drivers::asctec::AsctecLink& asctec() const noexcept { return *asctec_; }
   estimation::loop::EstimationLoop& estimation() noexcept { return *estimation_; }
   // The fusion's output with its health report (one reader: the main thread).
   const estimation::fusion::FusedEstimate& telemetry() noexcept { return telemetry_.read(); }
   const estimation::loop::GroundCameraWorker* camera_worker() const noexcept { return camera_worker_.get(); }
   const estimation::loop::LaserOdometryWorker& laser_worker() const noexcept { return *laser_worker_; }
+  // The devices, in a fixed order: asctec, urg, then camera and dronecan
+  // when present; their driver's name, the path it opens, its snapshot.
+  std::size_t device_count() const noexcept { return device_names_.size(); }
+  const char* device_name(std::size_t i) const noexcept { return device_names_[i]; }
+  const std::string& device_path(std::size_t i) const noexcept { return device_paths_[i]; }
+  drivers::DriverStatus device_status(std::size_t i) const noexcept;
+
   // Every driver's status, one line each, then the loops' timing (threads only).
   void print_status(std::FILE* out);
 
@@ -133,6 +154,7 @@ class Topology {
   // One frame from the driver through the odometer, if one is there; false
   // when none went through (none came, or it waits for its attitude).
   bool camera_step();
+  void start_loops();
   void start_log();
   void stop_log();
 
@@ -166,6 +188,8 @@ class Topology {
   std::unique_ptr<drivers::dronecan::DronecanNode> can_node_;
   std::unique_ptr<FlightControl> flight_;
   std::optional<drivers::ueye::FrameHandle> pending_frame_;  // waiting for its attitude
+  std::vector<const char*> device_names_;
+  std::vector<std::string> device_paths_;
 
   // Threads.
   std::unique_ptr<LoopThread> estimation_thread_, control_thread_;
@@ -174,6 +198,7 @@ class Topology {
   std::atomic<bool> laser_stop_{false};
   std::thread laser_thread_;
   bool started_ = false;
+  bool devices_started_ = false;
   bool log_started_ = false;
 };
 

@@ -27,3 +27,10 @@ if(NOT CMAKE_CROSSCOMPILING)
   target_compile_definitions(hil_tables PRIVATE
     MAV_DEFAULT_MISSION="${PROJECT_SOURCE_DIR}/firmware/missions/hold_survey.json")
 endif()
+
+# Replay with mocked drivers: a dataset through the emulators into the topology (replay_hil.hpp).
+if(TARGET mav_fusion_replay AND MAV_HAVE_IMGCODECS)
+  mav_library(mav_replay_hil SOURCES replay_hil.cpp
+    DEPS mav_topology mav_fusion_replay mav_emu_urg mav_emu_asctec mav_emu_camera mav_sim_serial mav_replay mav_evaluation mav_opencv)
+  mav_executable(replay_hil SOURCES replay_hil_main.cpp DEPS mav_replay_hil mav_vo_replay mav_opencv)
+endif()

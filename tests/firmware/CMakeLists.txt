@@ -1,6 +1,7 @@
 add_test(NAME firmware_onboard_lifecycle
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onboard_lifecycle_test.sh
-                 $<TARGET_FILE:inspection-mav> ${MAV_TARGET} ${CMAKE_CROSSCOMPILING_EMULATOR})
+                 $<TARGET_FILE:inspection-mav> ${MAV_TARGET} ${PROJECT_SOURCE_DIR}/firmware/missions
+                 ${CMAKE_CROSSCOMPILING_EMULATOR})
 set_tests_properties(firmware_onboard_lifecycle PROPERTIES TIMEOUT 120)
 add_dependencies(all_tests inspection-mav)
 if(CMAKE_CROSSCOMPILING)
@@ -11,6 +12,8 @@ endif()
 mav_test(test_vehicle_description SOURCES vehicle_description_test.cpp DEPS mav_vehicle_description)
 target_compile_definitions(test_vehicle_description PRIVATE
   MAV_PELICAN_YAML="${PROJECT_SOURCE_DIR}/firmware/vehicles/pelican.yaml")
+# What the image says about its devices.
+mav_test(test_device_watch SOURCES device_watch_test.cpp DEPS mav_topology)
 mav_subdirectories(tools sim)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image on emulated devices (pseudo-terminals); host only, as it starts the host's binary.
