@@ -20,6 +20,8 @@ if(TARGET hil_tables)
   set_tests_properties(integration_hil_tables_short PROPERTIES TIMEOUT 600 LABELS integration PROCESSORS 2)
   add_dependencies(all_tests hil_tables)
 endif()
+# The fly program's report: byte-identical flight.csv for a seed, the outcome's exit code.
+mav_test(test_fly_report SOURCES fly_report_test.cpp DEPS mav_fly_report TIMEOUT 600)
 # The image when the autopilot's serial link stops in flight.
 mav_test(test_hil_autopilot_link SOURCES hil_autopilot_link_test.cpp DEPS mav_hil_flight TIMEOUT 300)
 # Replay with mocked drivers: a short rendered dataset through the emulators into the topology.
