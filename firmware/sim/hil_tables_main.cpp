@@ -34,6 +34,7 @@
 #include <cstring>
 #include <ctime>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -42,6 +43,7 @@
 #include "control/failsafe/failsafe.hpp"
 #include "control/mission/mission.hpp"
 #include "firmware/sim/hil_flight.hpp"
+#include "hal/kit/number_text.hpp"
 
 namespace {
 
@@ -343,12 +345,23 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
+    // A count: the whole text a non-negative integer, at least `min`.
+    auto count = [&](std::uint64_t min) -> std::uint64_t {
+      const std::string text = value();
+      const std::optional<std::uint64_t> v = hal::kit::parse_count(text);
+      if (!v || *v < min || *v > 1'000'000) {
+        std::fprintf(stderr, "hil_tables: %s: '%s' is not a count (>= %llu)\n", a.c_str(), text.c_str(),
+                     static_cast<unsigned long long>(min));
+        std::exit(2);
+      }
+      return *v;
+    };
     if (a == "--mission") mission_path = value();
     else if (a == "--rows") rows_arg = value();
-    else if (a == "--seeds") seeds = std::atoi(value().c_str());
-    else if (a == "--fault-seeds") fault_seeds = std::atoi(value().c_str());
-    else if (a == "--first-seed") first_seed = std::strtoull(value().c_str(), nullptr, 10);
-    else if (a == "--jobs") jobs = std::max(1, std::atoi(value().c_str()));
+    else if (a == "--seeds") seeds = static_cast<int>(count(1));
+    else if (a == "--fault-seeds") fault_seeds = static_cast<int>(count(1));
+    else if (a == "--first-seed") first_seed = count(0);
+    else if (a == "--jobs") jobs = static_cast<int>(count(1));
     else if (a == "--md") md_path = value();
     else if (a == "--csv") csv_path = value();
     else if (a == "--short") short_run = true;
@@ -364,12 +377,12 @@ int main(int argc, char** argv) {
   const control::MissionParseResult parsed = control::load_mission_file(mission_path);
   if (!parsed.ok) {
     std::fprintf(stderr, "hil_tables: %s: %s\n", mission_path.c_str(), parsed.error.c_str());
-    return 2;
+    return 1;
   }
   const control::Mission& mission = parsed.mission;
   if (mission.waypoints.empty()) {
     std::fprintf(stderr, "hil_tables: %s: no waypoints\n", mission_path.c_str());
-    return 2;
+    return 1;
   }
 
   const std::vector<Row> rows = all_rows();

@@ -46,4 +46,11 @@ expect render_sequence 2 --name DS2 --out /tmp/x --frames -3
 expect replay_hil 2
 expect replay_hil 2 --bogus
 expect replay_hil 1 /nonexistent
+expect hil_tables 2 --bogus
+expect hil_tables 2 --seeds abc
+expect hil_tables 2 --seeds 0
+expect hil_tables 2 --jobs
+expect hil_tables 2 --rows nosuchrow
+expect hil_tables 1 --mission /nonexistent.json
+expect hil_tables 1 --mission /tmp
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
