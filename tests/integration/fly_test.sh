@@ -34,10 +34,11 @@ grep -q "^control " "$out/hop/timing.txt" || fail "timing.txt has no control ste
 grep -q "phase " "$out/hop.err" || fail "no progress line on stderr"
 
 # A fault with a duration ('_' spelling accepted): the laser out from 6 s to
-# 10 s after the start. Without the camera only the tracker gives x-y then;
-# within the fault the position is lost, the failsafe descends blind and
-# lands (exit 3), and flight.csv shows the laser out, then back in.
-"$bin" "$out/short_hop.json" --no-camera --seed 3 --fault laser_unplugged@6+4 --out "$out/unplugged" >"$out/unplugged.log" 2>&1
+# 10 s after the start. Without the camera only the tracker gives x-y then
+# (the fusion coasts through its occlusions since issue 11's tables, so the
+# hop would finish); the battery drained at 7 s makes the failsafe land there
+# (exit 3), and flight.csv shows the laser out, then back in.
+"$bin" "$out/short_hop.json" --no-camera --seed 3 --fault laser_unplugged@6+4 --fault battery-low@7 --out "$out/unplugged" >"$out/unplugged.log" 2>&1
 rc=$?
 [ "$rc" -eq 3 ] || fail "laser unplugged: exit $rc, expected 3 ($(cat "$out/unplugged.log"))"
 grep -q "^failsafe      first .* at t=[6-9]\." "$out/unplugged/summary.txt" || fail "laser unplugged: $(cat "$out/unplugged/summary.txt")"
