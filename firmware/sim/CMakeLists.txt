@@ -40,3 +40,9 @@ if(TARGET mav_fusion_replay AND MAV_HAVE_IMGCODECS)
     DEPS mav_topology mav_fusion_replay mav_emu_urg mav_emu_asctec mav_emu_camera mav_sim_serial mav_replay mav_evaluation mav_opencv)
   mav_executable(replay_hil SOURCES replay_hil_main.cpp DEPS mav_replay_hil mav_vo_replay mav_opencv)
 endif()
+
+# The simulated world on real time in its own process, each serial device on a
+# pseudo-terminal, for the actual inspection-mav process to fly (scripts/fly-realtime).
+if(NOT CMAKE_CROSSCOMPILING)
+  mav_executable(mav-sim-world SOURCES sim_world_main.cpp DEPS mav_hil_flight mav_sim_world mav_sim_pty_bridge mav_hal_serial)
+endif()

@@ -30,3 +30,13 @@ if(TARGET mav_replay_hil AND TARGET render_sequence)
   target_compile_definitions(test_replay_hil PRIVATE MAV_RENDER_SEQUENCE="$<TARGET_FILE:render_sequence>")
   add_dependencies(test_replay_hil render_sequence)
 endif()
+
+# mav-sim-world, the world on real time with its devices on pseudo-terminals: arguments, links, truth.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME firmware_sim_world_main
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_world_main_test.sh $<TARGET_FILE:mav-sim-world>)
+  set_tests_properties(firmware_sim_world_main PROPERTIES TIMEOUT 60)
+  add_dependencies(all_tests mav-sim-world)
+endif()
+# Its own program: it replaces the global allocation functions.
+mav_test(test_hil_alloc SOURCES hil_alloc_test.cpp DEPS mav_hil_flight mav_test_allocation_counter TIMEOUT 600)

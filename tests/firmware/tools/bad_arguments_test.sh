@@ -3,9 +3,10 @@
 # (2 for arguments, 1 for an input it cannot use), never an abort, a crash or
 # silence: unknown options, malformed numbers, missing values, files that are
 # not there or not files.
-#   bad_arguments_test.sh BIN_DIR
+#   bad_arguments_test.sh BIN_DIR MISSIONS_DIR
 set -u
 bin="$1"
+missions="$2"
 failures=0
 # expect PROGRAM EXPECTED_STATUS ARGS...
 expect() {
@@ -46,6 +47,21 @@ expect render_sequence 2 --name DS2 --out /tmp/x --frames -3
 expect replay_hil 2
 expect replay_hil 2 --bogus
 expect replay_hil 1 /nonexistent
+expect fly 2
+expect fly 2 --bogus
+expect fly 2 /nonexistent.json
+expect fly 2 /dev/zero
+expect fly 2 "$missions/hold_survey.json" --seed abc
+expect fly 2 "$missions/hold_survey.json" --fault nothing@3
+expect fly 2 "$missions/hold_survey.json" --fault laser-unplugged@x
+expect fly 2 "$missions/hold_survey.json" --duration
+expect fly_sim 2 --bogus
+expect fly_sim 2 "$missions/hold_survey.json" --seed abc
+expect mav-sim-world 2
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --bogus
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --seed abc
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --for -1
+expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --fault laser-unplugged
 expect hil_tables 2 --bogus
 expect hil_tables 2 --seeds abc
 expect hil_tables 2 --seeds 0
