@@ -26,6 +26,14 @@ if(MAV_HAVE_IMGCODECS)
   mav_executable(fly SOURCES fly_main.cpp flight_plot.cpp DEPS mav_fly_report mav_sim_flight mav_firmware_core mav_opencv)
 endif()
 
+# The flight tables of issue 11 (host only): every row and seed through
+# fly_hil, a Markdown table and a CSV (scripts/flight-tables).
+if(NOT CMAKE_CROSSCOMPILING)
+  mav_executable(hil_tables SOURCES hil_tables_main.cpp DEPS mav_hil_flight)
+  target_compile_definitions(hil_tables PRIVATE
+    MAV_DEFAULT_MISSION="${PROJECT_SOURCE_DIR}/firmware/missions/hold_survey.json")
+endif()
+
 # Replay with mocked drivers: a dataset through the emulators into the topology (replay_hil.hpp).
 if(TARGET mav_fusion_replay AND MAV_HAVE_IMGCODECS)
   mav_library(mav_replay_hil SOURCES replay_hil.cpp

@@ -3,6 +3,7 @@
 #include "estimation/fusion/fusion_core.hpp"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "tests/estimation/fusion/fusion_scenario.hpp"
 
@@ -211,6 +212,53 @@ TEST_CASE("without IMU samples the prediction falls back to constant velocity an
   CHECK_FALSE(at(rs, 13 * kSec).est.imu_ok);
   CHECK(at(rs, 18 * kSec).est.imu_ok);
   CHECK(max_horizontal_error(rs, 10 * kSec, 18 * kSec) < 0.15);
+}
+
+TEST_CASE("an IMU gap of a few frames (the autopilot link's lost replies) is bridged by the last sample",
+          "[fusion][core][fault]") {
+  // 150 ms without an IMU sample: the corrupted-CRC replies of issue 11's
+  // autopilot-link row. The velocity stays known and the position valid.
+  const auto rs = run(with_fault(Options{}, Fault::imu_off, 10 * kSec, 10 * kSec + 150 * kMs), 12 * kSec);
+  double max_velocity_sigma = 0;
+  bool valid = true;
+  for (const Record& r : rs) {
+    if (r.now < 9 * kSec) continue;
+    const double vs = std::sqrt(0.5 * (r.est.covariance(3, 3) + r.est.covariance(4, 4)));
+    max_velocity_sigma = std::max(max_velocity_sigma, vs);
+    valid = valid && r.est.position_valid;
+  }
+  CHECK(max_velocity_sigma < 0.1);
+  CHECK(valid);
+  CHECK(max_horizontal_error(rs, 9 * kSec, 12 * kSec) < 0.05);
+}
+
+TEST_CASE("coasting on the IMU through a 1 s tracker occlusion keeps the position valid, its sigma honest",
+          "[fusion][core][fault]") {
+  // Neither odometer (a black floor and a laser that sees too little, as in
+  // the middle of the simulated hold): the tracker alone, occluded for 1 s.
+  Options o;
+  o.ground_camera = false;
+  o.laser = false;
+  const auto rs = run(with_fault(o, Fault::tracker_off, 10 * kSec, 11 * kSec), 13 * kSec);
+  bool valid = true;
+  double worst_ratio = 0, max_sigma = 0;
+  for (const Record& r : rs) {
+    if (r.now < 10 * kSec || r.now > 11 * kSec) continue;
+    valid = valid && r.est.position_valid;
+    max_sigma = std::max(max_sigma, r.est.position_sigma);
+    worst_ratio = std::max(worst_ratio, horizontal_error(r) / std::max(r.est.position_sigma, 1e-3));
+  }
+  CHECK(valid);               // the position is known to a few centimetres: not "lost"
+  CHECK(max_sigma < 0.5);     // and not "degraded" (the failsafe lands at 0.5 m)
+  CHECK(worst_ratio < 3.0);   // the sigma covers the error it claims to
+  // The tracker back (after its hold-off, blended in): the sigma covers the
+  // error all the way and comes down again.
+  for (const Record& r : rs) {
+    if (r.now < 11 * kSec) continue;
+    CHECK(r.est.position_valid);
+    CHECK(horizontal_error(r) <= 1.5 * r.est.position_sigma + 0.01);
+  }
+  CHECK(rs.back().est.position_sigma < 0.2);
 }
 
 TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {

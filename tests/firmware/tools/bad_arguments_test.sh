@@ -62,4 +62,11 @@ expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --bogus
 expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --seed abc
 expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --for -1
 expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --fault laser-unplugged
+expect hil_tables 2 --bogus
+expect hil_tables 2 --seeds abc
+expect hil_tables 2 --seeds 0
+expect hil_tables 2 --jobs
+expect hil_tables 2 --rows nosuchrow
+expect hil_tables 1 --mission /nonexistent.json
+expect hil_tables 1 --mission /tmp
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
