@@ -40,11 +40,9 @@ int run(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
-    } else if (a == "--no-camera") options.sources.ground_camera = false;
-    else if (a == "--no-laser") options.sources.laser = false;
-    else if (a == "--no-heights") options.sources.mirror_height = false;
-    else if (a == "--no-baro") options.sources.baro = false;
-    else if (a == "--no-tracker") options.sources.tracker = false;
+    } else if (options.sources.switch_off(a)) {
+      // a source switched off
+    }
     else if (a == "--against-fusion-replay") against = true;
     else if (a == "--quiet") quiet = true;
     else if (!a.empty() && a[0] != '-' && dataset.empty()) dataset = a;

@@ -55,11 +55,9 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
-    } else if (a == "--no-camera") options.sources.ground_camera = false;
-    else if (a == "--no-laser") options.sources.laser = false;
-    else if (a == "--no-heights") options.sources.mirror_height = false;
-    else if (a == "--no-baro") options.sources.baro = false;
-    else if (a == "--no-tracker") options.sources.tracker = false;
+    } else if (options.sources.switch_off(a)) {
+      // a source switched off
+    }
     else if (a == "--compare") compare = true;
     else if (a == "--out") out = value();
     else if (a == "--report") report = value();

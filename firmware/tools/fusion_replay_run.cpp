@@ -38,6 +38,17 @@ std::string FusionSources::label() const {
   return off.empty() ? "all" : off;
 }
 
+bool FusionSources::switch_off(std::string_view option) {
+  bool* const target = option == "--no-camera"    ? &ground_camera
+                       : option == "--no-laser"   ? &laser
+                       : option == "--no-heights" ? &mirror_height
+                       : option == "--no-baro"    ? &baro
+                       : option == "--no-tracker" ? &tracker
+                                                  : nullptr;
+  if (target != nullptr) *target = false;
+  return target != nullptr;
+}
+
 std::vector<FusionSources> comparison_set() {
   std::vector<FusionSources> v;
   v.push_back({});

@@ -12,6 +12,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +27,9 @@ namespace firmware::tools {
 struct FusionSources {
   bool ground_camera = true, laser = true, mirror_height = true, baro = true, tracker = true;
   std::string label() const;  // "all", "no tracker", "no camera, no tracker", ...
+  // The replay tools' switches: --no-camera, --no-laser, --no-heights,
+  // --no-baro, --no-tracker. True when `option` was one (and is applied).
+  bool switch_off(std::string_view option);
 };
 
 struct FusionReplayOptions {
