@@ -4,10 +4,9 @@ namespace firmware {
 
 namespace {
 
-// The reasons whose counts grew since `before` (a snapshot's list against
-// the totals remembered per name would need storage; the largest new count
-// is enough to name the reason).
-std::string grown(const std::array<drivers::NamedCount, drivers::DriverStatus::kMaxReasons>& now, std::size_t n,
+// Every non-zero count of a snapshot's list ("open failed 3, scan stall 1"),
+// and in `top` the name of the largest (the reason a line leads with).
+std::string nonzero_counts(const std::array<drivers::NamedCount, drivers::DriverStatus::kMaxReasons>& now, std::size_t n,
                   std::string& top) {
   std::string out;
   std::uint64_t best = 0;
@@ -41,9 +40,9 @@ void DeviceWatch::update(std::size_t i, hal::TimeNs now, const drivers::DriverSt
   const bool up = s.connected && s.published > 0;
   const std::uint64_t faults = s.total_faults(), codec = s.total_codec_errors();
   std::string top;
-  const std::string fault_list = grown(s.faults, s.fault_count, top);
+  const std::string fault_list = nonzero_counts(s.faults, s.fault_count, top);
   std::string codec_top;
-  const std::string codec_list = grown(s.codec_errors, s.codec_error_count, codec_top);
+  const std::string codec_list = nonzero_counts(s.codec_errors, s.codec_error_count, codec_top);
 
   if (up && !d.up) {
     lines.push_back("device " + who + " up: " + std::string(s.state) + ", " +

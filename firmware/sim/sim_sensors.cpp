@@ -29,19 +29,6 @@ hal::sim::laser::CargoHold hold_for(const SimSensorsConfig& cfg, const hal::sim:
   spec.seed = hal::kit::stream_seed(seed, 11);
   return hal::sim::laser::make_hold_in_box(spec, box.min, box.max, path);
 }
-hal::sim::AutopilotSensorParams autopilot_params(const SimSensorsConfig& c) {
-  hal::sim::AutopilotSensorParams p;
-  p.accel_noise = c.accel_noise;
-  p.gyro_noise = c.gyro_noise;
-  p.accel_bias = c.accel_bias;
-  p.gyro_bias = c.gyro_bias;
-  p.tilt_error = c.tilt_error;
-  p.tilt_error_tau_s = c.tilt_error_tau_s;
-  p.attitude_noise = c.attitude_noise;
-  p.yaw_error = c.yaw_error;
-  p.yaw_error_tau_s = c.yaw_error_tau_s;
-  return p;
-}
 }  // namespace
 
 ef::FusionConfig fusion_config_for(const SimSensorsConfig& sensors) {
@@ -87,7 +74,7 @@ SimulatedSensors::SimulatedSensors(const SimSensorsConfig& config, const hal::si
         m.noise = config.scanner;
         return m;
       }()),
-      autopilot_(autopilot_params(config), hal::kit::stream_seed(seed, 21)),
+      autopilot_(config.autopilot, hal::kit::stream_seed(seed, 21)),
       baro_model_(config.baro_spec, hal::kit::stream_seed(seed, 22)),
       tracker_model_(config.tracker_spec, hal::kit::stream_seed(seed, 23)),
       scan_seed_(hal::kit::stream_seed(seed, 24)),

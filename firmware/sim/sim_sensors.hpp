@@ -48,16 +48,8 @@ struct SimSensorsConfig {
   // The autopilot's IMU_CALCDATA.
   double imu_hz = 100.0;
   hal::TimeNs autopilot_latency = 2'000'000;
-  double accel_noise = 0.05;    // [m/s^2] white, per sample
-  double gyro_noise = 0.005;    // [rad/s] white, per sample
-  double accel_bias = 0.05;     // [m/s^2] per axis, drawn once in +-
-  double gyro_bias = 0.0005;    // [rad/s] per axis, drawn once in +-
-  // The autopilot's roll/pitch error: Ornstein-Uhlenbeck, stationary sigma and correlation time.
-  double tilt_error = 0.0175;   // [rad] (1 degree)
-  double tilt_error_tau_s = 20.0;
-  double attitude_noise = 0.002;  // [rad] white
-  double yaw_error = 0.05;        // [rad] compass, OU sigma (the fusion uses it only to start)
-  double yaw_error_tau_s = 60.0;
+  // Its noise, biases and attitude errors (the fusion uses the yaw only to start).
+  hal::sim::AutopilotSensorParams autopilot;
 
   bool baro = true;
   hal::sim::laser::BaroSpec baro_spec;

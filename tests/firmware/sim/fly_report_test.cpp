@@ -6,19 +6,14 @@
 #include <string>
 
 #include "firmware/sim/fly_report.hpp"
+#include "tests/firmware/sim/hil_missions.hpp"
 
 using firmware::sim::FlyOutcome;
 using firmware::sim::HilConfig;
 using firmware::sim::HilResult;
 
 namespace {
-control::Mission short_hop() {
-  control::Mission m;
-  m.takeoff_height = 1.5;
-  m.speed = 0.8;
-  m.waypoints = {{4.0, 2.5, 1.5, 0.0, 1.0, true}};
-  return m;
-}
+using hil_missions::short_hop;
 
 HilResult fly(std::uint64_t seed) {
   HilConfig cfg;

@@ -6,18 +6,13 @@
 #include <catch2/catch.hpp>
 
 #include "firmware/sim/hil_flight.hpp"
+#include "tests/firmware/sim/hil_missions.hpp"
 
 using firmware::sim::HilConfig;
 using firmware::sim::HilResult;
 
 namespace {
-control::Mission short_hop() {
-  control::Mission m;
-  m.takeoff_height = 1.5;
-  m.speed = 0.8;
-  m.waypoints = {{4.0, 2.5, 1.5, 0.0, 1.0, true}};
-  return m;
-}
+using hil_missions::short_hop;
 
 void check_flew_and_landed(const HilResult& r) {
   INFO("start error '" << r.start_error << "', final phase " << control::to_string(r.final_phase) << ", "
