@@ -17,6 +17,7 @@
 #   drivers      drivers/...           hal core, hal interfaces, hal/msg, hal/kit, drivers
 #   estimation   estimation/...        hal core, hal/msg, hal/kit, estimation
 #   control      control/...           hal core, hal/msg, hal/kit, control
+#   payload      payload/...           hal core, hal/msg, hal/kit, payload
 #   top          firmware/, tests/     everything (the source root itself)
 # (hal core: the platform-free headers listed in MAV_HAL_CORE; hal interfaces:
 # the device interfaces in MAV_HAL_INTERFACES; hal/kit: the small shared
@@ -49,7 +50,8 @@ set(MAV_LAYER_hal_sim    ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/kit h
 set(MAV_LAYER_drivers    ${MAV_HAL_CORE} ${MAV_HAL_INTERFACES} hal/msg hal/kit drivers)
 set(MAV_LAYER_estimation ${MAV_HAL_CORE} hal/msg hal/kit estimation)
 set(MAV_LAYER_control    ${MAV_HAL_CORE} hal/msg hal/kit control)
-set(MAV_LAYERS msg kit hal hal_posix hal_replay hal_sim drivers estimation control top)
+set(MAV_LAYER_payload    ${MAV_HAL_CORE} hal/msg hal/kit payload)
+set(MAV_LAYERS msg kit hal hal_posix hal_replay hal_sim drivers estimation control payload top)
 
 # Builds every layer's include root afresh at each configure (links only: the
 # removal does not follow them into the source tree).
@@ -89,7 +91,7 @@ function(mav_layer_of_folder out dir)
     set(layer hal_sim)
   elseif(rel STREQUAL "hal")
     set(layer hal)
-  elseif(rel MATCHES "^(drivers|estimation|control)(/|$)")
+  elseif(rel MATCHES "^(drivers|estimation|control|payload)(/|$)")
     set(layer ${CMAKE_MATCH_1})
   elseif(rel MATCHES "^(firmware|tests)(/|$)")
     set(layer top)

@@ -90,6 +90,14 @@ if(CMAKE_CROSSCOMPILING)
   set_target_properties(mav_yaml_cpp PROPERTIES
     IMPORTED_LOCATION ${MAV_THIRDPARTY_PREFIX}/lib/libyaml-cpp.a
     INTERFACE_INCLUDE_DIRECTORIES ${MAV_THIRDPARTY_PREFIX}/include)
+  # Debian's i386 libsqlite3.a (toolchain/build-thirdparty); it calls dlopen
+  # for extensions, which the catalog never loads (ld warns about dlopen in a
+  # static program), and needs libm.
+  add_library(mav_sqlite3 STATIC IMPORTED)
+  set_target_properties(mav_sqlite3 PROPERTIES
+    IMPORTED_LOCATION ${MAV_THIRDPARTY_PREFIX}/lib/libsqlite3.a
+    INTERFACE_INCLUDE_DIRECTORIES ${MAV_THIRDPARTY_PREFIX}/include
+    INTERFACE_LINK_LIBRARIES "m;Threads::Threads")
   # Catch2 v2 is one header; expose only its folder, not the host's /usr/include.
   set(_catch_root ${CMAKE_BINARY_DIR}/third_party_include)
   file(MAKE_DIRECTORY ${_catch_root})
@@ -113,6 +121,9 @@ else()
   find_package(yaml-cpp 0.7 REQUIRED)
   add_library(mav_yaml_cpp INTERFACE IMPORTED)
   target_link_libraries(mav_yaml_cpp INTERFACE yaml-cpp)
+  find_package(SQLite3 REQUIRED)
+  add_library(mav_sqlite3 INTERFACE IMPORTED)
+  target_link_libraries(mav_sqlite3 INTERFACE SQLite::SQLite3)
   find_package(Catch2 2 REQUIRED)
   include(Catch)
   set(MAV_HAVE_BENCHMARK OFF)

@@ -1,0 +1,62 @@
+#include "payload/catalog/floor_footprint.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace payload::catalog {
+namespace {
+
+std::array<Eigen::Vector2d, 4> corner_pixels(const hal::kit::CameraModel& m) {
+  // The outer edges of the corner pixels ((0, 0) is the top-left pixel's centre).
+  const double u1 = m.width - 0.5, v1 = m.height - 0.5;
+  return {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(u1, -0.5), Eigen::Vector2d(u1, v1), Eigen::Vector2d(-0.5, v1)};
+}
+
+}  // namespace
+
+Eigen::Isometry3d body_pose(const CaptureRecord& r) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(r.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(r.pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(r.roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = r.position;
+  return T;
+}
+
+bool sees_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, const Eigen::Vector2d& floor_point) {
+  const hal::kit::CameraModel& m = camera.model;
+  if (!hal::kit::is_valid(m)) return false;
+  const Eigen::Isometry3d T_WS = T_WB * camera.T_BS;
+  const Eigen::Vector3d p_S = T_WS.inverse() * Eigen::Vector3d(floor_point.x(), floor_point.y(), 0.0);
+  if (!(p_S.z() > 1e-9)) return false;
+  const Eigen::Vector2d xn = p_S.head<2>() / p_S.z();
+  // The widest undistorted ray the picture holds: its corners'.
+  double max_r = 0.0;
+  for (const Eigen::Vector2d& px : corner_pixels(m)) {
+    Eigen::Vector2d c;
+    if (!hal::kit::pixel_to_normalized(m, px, c)) return false;
+    max_r = std::max(max_r, c.norm());
+  }
+  if (xn.norm() > max_r) return false;
+  const Eigen::Vector2d px = hal::kit::normalized_to_pixel(m, xn);
+  return px.allFinite() && px.x() >= -0.5 && px.x() < m.width - 0.5 && px.y() >= -0.5 && px.y() < m.height - 0.5;
+}
+
+bool floor_footprint(const DownCamera& camera, const Eigen::Isometry3d& T_WB, std::array<Eigen::Vector2d, 4>& corners) {
+  const hal::kit::CameraModel& m = camera.model;
+  if (!hal::kit::is_valid(m)) return false;
+  const Eigen::Isometry3d T_WS = T_WB * camera.T_BS;
+  const auto pixels = corner_pixels(m);
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    Eigen::Vector2d xn;
+    if (!hal::kit::pixel_to_normalized(m, pixels[i], xn)) return false;
+    const Eigen::Vector3d ray_W = T_WS.linear() * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+    const Eigen::Vector3d o = T_WS.translation();
+    if (!(ray_W.z() < -1e-9) || !(o.z() > 0.0)) return false;
+    const double s = -o.z() / ray_W.z();
+    corners[i] = (o + s * ray_W).head<2>();
+  }
+  return true;
+}
+
+}  // namespace payload::catalog

@@ -1,0 +1,36 @@
+#pragma once
+// Where a downward image lies on the floor: the camera's pose in W from the
+// capture's pose and the camera's mounting, and a flat floor at z = 0
+// (DESIGN.md). The calibration is the vehicle description's camera
+// (firmware/vehicles/*.yaml: intrinsics, distortion, T_BS), handed in by
+// the caller.
+#include <array>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "hal/kit/camera_model.hpp"
+#include "payload/catalog/capture.hpp"
+
+namespace payload::catalog {
+
+struct DownCamera {
+  hal::kit::CameraModel model;
+  Eigen::Isometry3d T_BS = Eigen::Isometry3d::Identity();  // camera pose in the body frame
+};
+
+// T_WB of a capture: R = Rz(yaw) Ry(pitch) Rx(roll), translation = position.
+Eigen::Isometry3d body_pose(const CaptureRecord& record);
+
+// True if the floor point (x, y, 0) is imaged inside the picture taken from
+// T_WB: in front of the camera, within the field of view the image's
+// corners span (so a strong lens distortion cannot fold a point from outside
+// back in), and projecting inside the pixel grid.
+bool sees_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, const Eigen::Vector2d& floor_point);
+
+// The footprint's corners (x, y on the floor) where the rays through the
+// four corner pixels meet z = 0, in the order top-left, top-right,
+// bottom-right, bottom-left; false if a corner's ray does not go down to it.
+bool floor_footprint(const DownCamera& camera, const Eigen::Isometry3d& T_WB, std::array<Eigen::Vector2d, 4>& corners);
+
+}  // namespace payload::catalog
