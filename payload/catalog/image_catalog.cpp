@@ -297,7 +297,17 @@ Status ImageCatalog::scan_images(OpenMode mode) {
   }
   std::set<std::int64_t> file_ids;
   std::vector<std::string> leftovers;
-  while (const dirent* d = ::readdir(dir)) {
+  for (;;) {
+    errno = 0;
+    const dirent* d = ::readdir(dir);
+    if (d == nullptr) {
+      if (errno != 0) {
+        const int e = errno;
+        ::closedir(dir);
+        return errno_error(e, "cannot read the images folder", "images");
+      }
+      break;
+    }
     const char* name = d->d_name;
     if (std::strcmp(name, ".") == 0 || std::strcmp(name, "..") == 0) continue;
     if (ends_with(name, ".pgm.tmp")) {
@@ -359,7 +369,8 @@ Result<std::int64_t> ImageCatalog::store(const CaptureRecord& r, const GreyImage
 
   // Room: refuse before writing what would eat into the reserve.
   struct statvfs vfs {};
-  if (::fstatvfs(images_fd_, &vfs) == 0) {
+  if (::fstatvfs(images_fd_, &vfs) != 0) return errno_error(errno, "cannot see the free space", folder_.c_str());
+  {
     const std::uint64_t free_bytes = static_cast<std::uint64_t>(vfs.f_bavail) * vfs.f_frsize;
     if (free_bytes < bytes + options_.reserve_bytes) {
       char reason[200];

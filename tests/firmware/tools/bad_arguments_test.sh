@@ -69,4 +69,13 @@ expect hil_tables 2 --jobs
 expect hil_tables 2 --rows nosuchrow
 expect hil_tables 1 --mission /nonexistent.json
 expect hil_tables 1 --mission /tmp
+expect mav-catalog 2
+expect mav-catalog 2 /tmp bogus
+expect mav-catalog 2 /tmp near 1 2 3
+expect mav-catalog 2 /tmp near 1 2 3 abc
+expect mav-catalog 2 /tmp near 1 2 3 -1
+expect mav-catalog 2 /tmp covers 1 nan
+expect mav-catalog 2 /tmp covers 1 2 --vehicle /nonexistent.yaml
+expect mav-catalog 1 /nonexistent list
+expect mav-catalog 1 /tmp list
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }

@@ -1,0 +1,182 @@
+#include "firmware/tools/catalog_cli.hpp"
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "firmware/vehicle_description.hpp"
+#include "hal/kit/angles.hpp"
+#include "hal/kit/number_text.hpp"
+#include "payload/catalog/image_catalog.hpp"
+
+namespace firmware::tools {
+namespace {
+
+using payload::catalog::CatalogEntry;
+
+void usage(std::FILE* f) {
+  std::fprintf(f,
+               "usage: mav-catalog DIR COMMAND [--vehicle FILE]\n"
+               "  list [MISSION]     every image, or a mission's, in the order taken\n"
+               "  near X Y Z R       images taken within R m of (X, Y, Z) [m, hold frame], nearest first\n"
+               "  covers X Y         images whose floor footprint holds the floor point (X, Y, 0)\n"
+               "  verify             re-read every image: size and CRC-32 against its row\n"
+               "  --vehicle FILE     vehicle description of the downward camera (covers; default: built in)\n");
+}
+
+void print_header(std::FILE* out, bool distance) {
+  std::fprintf(out, "%6s %12s %-16s %4s %8s %8s %8s %7s %7s %8s %6s %6s %6s %5s %-11s %s%s\n", "id", "t[s]", "mission",
+               "item", "x", "y", "z", "roll", "pitch", "yaw[deg]", "sx", "sy", "sz", "valid", "file", "sources",
+               distance ? "  distance" : "");
+}
+
+void print_row(std::FILE* out, const CatalogEntry& e, bool distance) {
+  const auto& r = e.record;
+  const std::string mission(r.mission.view()), sources(r.sources.view());
+  std::fprintf(out, "%6lld %12.3f %-16s %4d %8.3f %8.3f %8.3f %7.2f %7.2f %8.2f %6.3f %6.3f %6.3f %5s %-11s %s",
+               static_cast<long long>(e.id), static_cast<double>(r.t) * 1e-9, mission.c_str(), r.item,
+               r.position.x(), r.position.y(), r.position.z(), hal::kit::rad_to_deg(r.roll),
+               hal::kit::rad_to_deg(r.pitch), hal::kit::rad_to_deg(r.yaw), std::sqrt(std::max(0.0, r.covariance(0, 0))),
+               std::sqrt(std::max(0.0, r.covariance(1, 1))), std::sqrt(std::max(0.0, r.covariance(2, 2))),
+               r.position_valid ? "yes" : "no", e.file.c_str(), sources.c_str());
+  if (distance) std::fprintf(out, "  %.3f", e.distance);
+  std::fprintf(out, "\n");
+}
+
+}  // namespace
+
+int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
+  std::vector<std::string_view> args;
+  std::string vehicle_file;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    if (a == "--help" || a == "-h") {
+      usage(out);
+      return 0;
+    }
+    if (a == "--vehicle") {
+      if (i + 1 >= argc) {
+        std::fprintf(err, "mav-catalog: --vehicle needs a file\n");
+        return 2;
+      }
+      vehicle_file = argv[++i];
+    } else if (a.size() > 1 && a[0] == '-' && !hal::kit::parse_double(a)) {
+      std::fprintf(err, "mav-catalog: unknown option '%s'\n", argv[i]);
+      return 2;
+    } else {
+      args.push_back(a);
+    }
+  }
+  if (args.size() < 2) {
+    std::fprintf(err, "mav-catalog: needs a catalog folder and a command (list, near, covers, verify)\n");
+    usage(err);
+    return 2;
+  }
+  const std::string dir(args[0]);
+  const std::string_view command = args[1];
+  const std::vector<std::string_view> rest(args.begin() + 2, args.end());
+  // The numbers, before anything is opened: a typo is an argument error whatever the folder holds.
+  std::vector<double> numbers;
+  std::size_t want = 0;
+  if (command == "near") want = 4;
+  else if (command == "covers") want = 2;
+  else if (command == "list" || command == "verify") want = 0;
+  else {
+    std::fprintf(err, "mav-catalog: unknown command '%.*s' (list, near, covers, verify)\n",
+                 static_cast<int>(command.size()), command.data());
+    return 2;
+  }
+  if (command == "list" && rest.size() > 1) {
+    std::fprintf(err, "mav-catalog: list takes at most one mission name\n");
+    return 2;
+  }
+  if (command != "list" && rest.size() != want) {
+    std::fprintf(err, "mav-catalog: %.*s takes %zu numbers (%s), got %zu\n", static_cast<int>(command.size()),
+                 command.data(), want, command == "near" ? "X Y Z R" : command == "covers" ? "X Y" : "none",
+                 rest.size());
+    return 2;
+  }
+  if (command == "near" || command == "covers") {
+    for (const std::string_view t : rest) {
+      const auto v = hal::kit::parse_double(t);
+      if (!v) {
+        std::fprintf(err, "mav-catalog: %.*s: '%.*s' is not a number\n", static_cast<int>(command.size()),
+                     command.data(), static_cast<int>(t.size()), t.data());
+        return 2;
+      }
+      numbers.push_back(*v);
+    }
+    if (command == "near" && numbers[3] < 0.0) {
+      std::fprintf(err, "mav-catalog: near: the radius must be >= 0, got %g\n", numbers[3]);
+      return 2;
+    }
+  }
+  std::optional<payload::catalog::DownCamera> camera;
+  if (command == "covers") {
+    payload::catalog::DownCamera c;
+    if (vehicle_file.empty()) {
+      const auto& cal = builtin_vehicle().camera.calibration;
+      c.model = cal;
+      c.T_BS = cal.T_BS;
+    } else {
+      const auto v = read_vehicle_description(vehicle_file);
+      if (!v) {
+        std::fprintf(err, "mav-catalog: %s\n", v.error().c_str());
+        return 2;
+      }
+      c.model = v->camera.calibration;
+      c.T_BS = v->camera.calibration.T_BS;
+    }
+    camera = c;
+  }
+
+  auto cat = payload::catalog::ImageCatalog::open(dir, payload::catalog::OpenMode::read_only);
+  if (!cat) {
+    std::fprintf(err, "mav-catalog: %s\n", cat.error().c_str());
+    return 1;
+  }
+  const auto& rep = (*cat)->open_report();
+  if (rep.temp_files + rep.orphan_images > 0) {
+    std::fprintf(err, "mav-catalog: %u unfinished store(s) left in images/ (the next writer removes them)\n",
+                 rep.temp_files + rep.orphan_images);
+  }
+  if (rep.rows_without_image > 0) {
+    std::fprintf(err, "mav-catalog: %u row(s) have no image file\n", rep.rows_without_image);
+  }
+
+  hal::kit::Result<std::vector<CatalogEntry>> rows = std::vector<CatalogEntry>{};
+  if (command == "list") {
+    rows = (*cat)->list(rest.empty() ? std::string_view{} : rest[0]);
+  } else if (command == "near") {
+    rows = (*cat)->near(Eigen::Vector3d(numbers[0], numbers[1], numbers[2]), numbers[3]);
+  } else if (command == "covers") {
+    rows = (*cat)->covering(Eigen::Vector2d(numbers[0], numbers[1]), *camera);
+  } else {
+    rows = (*cat)->list();
+  }
+  if (!rows) {
+    std::fprintf(err, "mav-catalog: %s\n", rows.error().c_str());
+    return 1;
+  }
+  if (command == "verify") {
+    std::size_t bad = 0;
+    for (const CatalogEntry& e : *rows) {
+      const auto c = (*cat)->check(e);
+      if (!c.ok) {
+        ++bad;
+        std::fprintf(out, "bad %lld: %s\n", static_cast<long long>(e.id), c.problem.c_str());
+      }
+    }
+    std::fprintf(out, "%zu image(s) checked, %zu bad\n", rows->size(), bad);
+    return bad == 0 && rep.rows_without_image == 0 ? 0 : 1;
+  }
+  const bool distance = command == "near";
+  print_header(out, distance);
+  for (const CatalogEntry& e : *rows) print_row(out, e, distance);
+  std::fprintf(out, "%zu image(s)\n", rows->size());
+  return 0;
+}
+
+}  // namespace firmware::tools

@@ -1,0 +1,160 @@
+// mav-catalog against a catalog made here: what each command prints and
+// returns, and its refusals.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "firmware/tools/catalog_cli.hpp"
+#include "firmware/vehicle_description.hpp"
+#include "payload/catalog/floor_footprint.hpp"
+#include "payload/catalog/image_catalog.hpp"
+#include "tests/payload/catalog/catalog_test_support.hpp"
+
+using namespace payload::catalog;
+
+namespace {
+
+struct Run {
+  int status = 0;
+  std::string out, err;
+};
+
+std::string slurp(std::FILE* f) {
+  std::string s;
+  std::rewind(f);
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+  std::fclose(f);
+  return s;
+}
+
+Run run(const std::vector<std::string>& args) {
+  std::vector<const char*> argv{"mav-catalog"};
+  for (const auto& a : args) argv.push_back(a.c_str());
+  std::FILE* out = std::tmpfile();
+  std::FILE* err = std::tmpfile();
+  Run r;
+  r.status = firmware::tools::run_catalog_cli(static_cast<int>(argv.size()), argv.data(), out, err);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::size_t lines_with(const std::string& text, const std::string& what) {
+  std::size_t n = 0, at = 0;
+  while ((at = text.find(what, at)) != std::string::npos) {
+    ++n;
+    at += what.size();
+  }
+  return n;
+}
+
+// Three captures, 2 m up and level at yaw 0: ids 1 and 2 of "hold_survey", 3 of "bulkhead".
+void make_catalog(const std::string& dir) {
+  auto cat = ImageCatalog::open(dir, OpenMode::write);
+  REQUIRE(cat.ok());
+  const auto px = catalog_test::make_pixels(32, 24, 1);
+  const double xs[] = {2.0, 2.5, 9.0};
+  for (int i = 0; i < 3; ++i) {
+    CaptureRecord r = catalog_test::make_record(i, i < 2 ? "hold_survey" : "bulkhead");
+    r.position = Eigen::Vector3d(xs[i], 3.0, 2.0);
+    r.roll = r.pitch = r.yaw = 0.0;
+    REQUIRE((*cat)->store(r, GreyImageView{px.data(), 32, 24, 32}).ok());
+  }
+}
+
+}  // namespace
+
+TEST_CASE("mav-catalog list prints every image or a mission's, one line each", "[catalog][cli]") {
+  catalog_test::ScratchFolder dir;
+  make_catalog(dir.str());
+  const Run all = run({dir.str(), "list"});
+  CHECK(all.status == 0);
+  CHECK(all.out.find("3 image(s)") != std::string::npos);
+  CHECK(lines_with(all.out, "images/00000000") == 3);
+  const Run one = run({dir.str(), "list", "bulkhead"});
+  CHECK(one.status == 0);
+  CHECK(one.out.find("images/0000000003.pgm") != std::string::npos);
+  CHECK(one.out.find("1 image(s)") != std::string::npos);
+}
+
+TEST_CASE("mav-catalog near prints the images within the radius with their distance", "[catalog][cli]") {
+  catalog_test::ScratchFolder dir;
+  make_catalog(dir.str());
+  const Run r = run({dir.str(), "near", "2.1", "3", "2", "1"});
+  CHECK(r.status == 0);
+  CHECK(r.out.find("2 image(s)") != std::string::npos);
+  CHECK(r.out.find("images/0000000003.pgm") == std::string::npos);
+  CHECK(r.out.find("0.100") != std::string::npos);  // id 1's distance
+}
+
+TEST_CASE("mav-catalog covers uses the vehicle's downward camera", "[catalog][cli]") {
+  catalog_test::ScratchFolder dir;
+  make_catalog(dir.str());
+  // Below id 3 (9, 3): only it; between 1 and 2 (0.5 m apart): both, since
+  // the built-in camera (EuRoC cam0's calibration) sees about +-1 m along
+  // the body's x from 2 m up; 22 m away: none.
+  const auto& cal = firmware::builtin_vehicle().camera.calibration;
+  DownCamera cam;
+  cam.model = cal;
+  cam.T_BS = cal.T_BS;
+  CaptureRecord above;
+  above.position = Eigen::Vector3d(2.0, 3.0, 2.0);
+  REQUIRE(sees_floor_point(cam, body_pose(above), Eigen::Vector2d(2.9, 3.0)));
+  REQUIRE_FALSE(sees_floor_point(cam, body_pose(above), Eigen::Vector2d(3.5, 3.0)));
+  const Run r3 = run({dir.str(), "covers", "9", "3"});
+  CHECK(r3.status == 0);
+  CHECK(r3.out.find("1 image(s)") != std::string::npos);
+  CHECK(r3.out.find("images/0000000003.pgm") != std::string::npos);
+  const Run r12 = run({dir.str(), "covers", "2.25", "3"});
+  CHECK(r12.out.find("2 image(s)") != std::string::npos);
+  const Run none = run({dir.str(), "covers", "-20", "3"});
+  CHECK(none.status == 0);
+  CHECK(none.out.find("0 image(s)") != std::string::npos);
+}
+
+TEST_CASE("mav-catalog verify finds a damaged image and exits 1", "[catalog][cli]") {
+  catalog_test::ScratchFolder dir;
+  make_catalog(dir.str());
+  CHECK(run({dir.str(), "verify"}).status == 0);
+  {
+    std::fstream f(dir.path() / "images/0000000002.pgm", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(20);
+    f.put('\x7f');
+  }
+  const Run r = run({dir.str(), "verify"});
+  CHECK(r.status == 1);
+  CHECK(r.out.find("bad 2") != std::string::npos);
+  CHECK(r.out.find("3 image(s) checked, 1 bad") != std::string::npos);
+}
+
+TEST_CASE("mav-catalog refuses bad arguments with exit 2 and a folder that is no catalog with exit 1", "[catalog][cli]") {
+  catalog_test::ScratchFolder dir;
+  make_catalog(dir.str());
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {},
+           {dir.str()},
+           {dir.str(), "bogus"},
+           {dir.str(), "near", "1", "2", "3"},
+           {dir.str(), "near", "1", "2", "3", "x"},
+           {dir.str(), "near", "1", "2", "3", "-1"},
+           {dir.str(), "near", "1", "nan", "3", "1"},
+           {dir.str(), "covers", "1"},
+           {dir.str(), "covers", "1", "2abc"},
+           {dir.str(), "list", "a", "b"},
+           {dir.str(), "list", "--bogus"},
+           {dir.str(), "covers", "1", "2", "--vehicle"},
+           {dir.str(), "covers", "1", "2", "--vehicle", "/nonexistent.yaml"},
+       }) {
+    const Run r = run(args);
+    INFO(r.err);
+    CHECK(r.status == 2);
+    CHECK_FALSE(r.err.empty());
+  }
+  const Run missing = run({"/nonexistent", "list"});
+  CHECK(missing.status == 1);
+  CHECK(missing.err.find("not an image catalog") != std::string::npos);
+}
