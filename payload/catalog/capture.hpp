@@ -42,8 +42,9 @@ struct CaptureRecord {
   // The pose at t: body origin in W [m] and attitude [rad].
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double roll = 0.0, pitch = 0.0, yaw = 0.0;
-  // Covariance of (x, y, z, yaw) from the fusion [m^2, m rad, rad^2]; roll
-  // and pitch are the autopilot's and the fusion keeps no covariance of them.
+  // Covariance of (x, y, z, yaw) from the fusion [m^2, m rad, rad^2]: rows
+  // and columns 0, 1, 2, 6 of FusedEstimate::covariance (x y z vx vy vz yaw).
+  // Roll and pitch are the autopilot's; the fusion keeps no covariance of them.
   Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
   bool position_valid = false;
   FixedText<96> sources;       // fusion sources in use, comma separated ("laser,mirror_height,tracker")

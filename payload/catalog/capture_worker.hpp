@@ -13,7 +13,9 @@
 // the next one.
 //
 // Exactly one thread calls try_enqueue(); start() and stop() belong to the
-// thread that owns the worker.
+// thread that owns the worker. The worker's thread inherits the scheduling of
+// the thread that calls start(): call it from a normal (SCHED_OTHER) thread,
+// never from a real-time loop, so that a slow disk delays only the worker.
 #include <semaphore.h>
 
 #include <atomic>

@@ -42,11 +42,13 @@ endfunction()
 mav_layer_forbids(estimation mav_estimation_loop estimation_includes_drivers.cpp drivers/urg/scip_codec.hpp)
 mav_layer_forbids(estimation mav_estimation_loop estimation_includes_hal_backend.cpp hal/posix/monotonic_clock.hpp)
 mav_layer_forbids(control mav_control_mission control_includes_estimation.cpp estimation/fusion/fusion_core.hpp)
+mav_layer_forbids(payload mav_catalog payload_includes_estimation.cpp estimation/fusion/fusion_core.hpp)
 mav_layer_forbids(drivers mav_urg drivers_includes_hal_sim.cpp hal/sim/emulators/urg/urg_emulator.hpp)
 # The same libraries' include paths do let each layer reach what it may (so the
 # probes above fail for the rule, not for a path that reaches nothing).
 mav_layer_allows("estimation compiles with its own headers, hal/msg and hal core" mav_estimation_loop estimation_includes_msg.cpp)
 mav_layer_allows("control compiles with its own headers, hal/msg and hal core" mav_control_mission control_includes_msg.cpp)
+mav_layer_allows("payload compiles with its own headers, hal/msg, hal/kit and hal core" mav_catalog payload_includes_msg.cpp)
 mav_layer_allows("drivers compile with their own headers, hal/msg and hal's interfaces" mav_urg drivers_includes_hal.cpp)
 
 # hal/msg stands on hal/time.hpp alone (std and Eigen aside).
