@@ -27,7 +27,7 @@ void usage(std::FILE* f) {
 }
 
 void print_header(std::FILE* out, bool distance) {
-  std::fprintf(out, "%6s %12s %-16s %4s %8s %8s %8s %7s %7s %8s %6s %6s %6s %5s %-11s %s%s\n", "id", "t[s]", "mission",
+  std::fprintf(out, "%6s %12s %-16s %4s %8s %8s %8s %7s %7s %8s %6s %6s %6s %5s %-21s %s%s\n", "id", "t[s]", "mission",
                "item", "x", "y", "z", "roll", "pitch", "yaw[deg]", "sx", "sy", "sz", "valid", "file", "sources",
                distance ? "  distance" : "");
 }
@@ -35,7 +35,7 @@ void print_header(std::FILE* out, bool distance) {
 void print_row(std::FILE* out, const CatalogEntry& e, bool distance) {
   const auto& r = e.record;
   const std::string mission(r.mission.view()), sources(r.sources.view());
-  std::fprintf(out, "%6lld %12.3f %-16s %4d %8.3f %8.3f %8.3f %7.2f %7.2f %8.2f %6.3f %6.3f %6.3f %5s %-11s %s",
+  std::fprintf(out, "%6lld %12.3f %-16s %4d %8.3f %8.3f %8.3f %7.2f %7.2f %8.2f %6.3f %6.3f %6.3f %5s %-21s %s",
                static_cast<long long>(e.id), static_cast<double>(r.t) * 1e-9, mission.c_str(), r.item,
                r.position.x(), r.position.y(), r.position.z(), hal::kit::rad_to_deg(r.roll),
                hal::kit::rad_to_deg(r.pitch), hal::kit::rad_to_deg(r.yaw), std::sqrt(std::max(0.0, r.covariance(0, 0))),
