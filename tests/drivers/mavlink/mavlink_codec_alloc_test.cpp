@@ -50,7 +50,8 @@ TEST_CASE("encoding and decoding MAVLink frames allocates nothing") {
       }
     }
   }
-  CHECK(allocations.count() == 0);
+  const std::size_t allocated = allocations.count();  // before Catch's own assertions allocate
+  CHECK(allocated == 0);
   CHECK(frames > 20 * 30);
   CHECK(heartbeats >= 20);
   CHECK(rejected >= 10 * 28);  // replays of the signed rounds
