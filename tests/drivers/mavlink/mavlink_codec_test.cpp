@@ -272,7 +272,7 @@ TEST_CASE("STX bytes inside a payload do not split the frame") {
   CHECK(out.time_boot_ms == 0xFDFEFDFE);
 }
 
-TEST_CASE("an unknown incompatibility flag refuses the frame; compatibility flags are ignored") {
+TEST_CASE("an unknown incompatibility flag refuses the frame, and compatibility flags are ignored") {
   auto f = frame_bytes(heartbeat());
   f[2] = 0x02;
   fix_crc(f, Heartbeat::kCrcExtra);
@@ -289,7 +289,7 @@ TEST_CASE("an unknown incompatibility flag refuses the frame; compatibility flag
   CHECK(g[0].frame.compat_flags == 0xFF);
 }
 
-TEST_CASE("an unknown message id is counted and not passed through; a caller's table can know it") {
+TEST_CASE("an unknown message id is counted and not passed through, unless a caller's table knows it") {
   std::array<std::uint8_t, 4> p = {1, 2, 3, 4};
   std::vector<std::uint8_t> f(kMaxFrameBytes);
   f.resize(encode_frame(FrameHeader{}, 12345, 99, p.data(), p.size(), f.data(), f.size()));

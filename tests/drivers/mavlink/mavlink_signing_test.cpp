@@ -65,7 +65,7 @@ TEST_CASE("a signed frame carries link id and timestamp and verifies with the ke
   CHECK(out == arm());
 }
 
-TEST_CASE("a signed frame without a key is delivered as not checked; an unsigned one with a key as unsigned") {
+TEST_CASE("a signed frame without a key is delivered as not checked, and an unsigned one with a key as unsigned") {
   Signer s = signer(0, kT);
   MavlinkDecoder no_key;
   const auto a = decode_all(no_key, frame_bytes(arm(), from(255, 190), &s));
