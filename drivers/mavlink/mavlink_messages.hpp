@@ -38,7 +38,7 @@ struct Heartbeat {
   std::uint8_t autopilot{};  // MAV_AUTOPILOT
   std::uint8_t base_mode{};  // MAV_MODE_FLAG
   std::uint8_t system_status{};  // MAV_STATE
-  std::uint8_t mavlink_version{};
+  std::uint8_t mavlink_version{3};  // the protocol version: 3 (MAVLink 1 and 2), as c_library_v2 sets it
   bool operator==(const Heartbeat&) const = default;
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>

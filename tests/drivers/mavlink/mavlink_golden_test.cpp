@@ -37,7 +37,7 @@ std::vector<Golden> golden_messages() {
   hb.base_mode = 0x81;
   hb.custom_mode = 196608;
   hb.system_status = 4;
-  hb.mavlink_version = 3;  // the library's pack() sets it
+  CHECK(hb.mavlink_version == 3);  // our default, as the library's pack() sets it
   out.push_back({hb, 1, 1, bytes(g::kHeartbeatV2), bytes(g::kHeartbeatV1), bytes(g::kHeartbeatSigned)});
   Attitude at;
   at.time_boot_ms = 123456;
