@@ -40,6 +40,10 @@ struct Heartbeat {
   std::uint8_t system_status{};  // MAV_STATE
   std::uint8_t mavlink_version{3};  // the protocol version: 3 (MAVLink 1 and 2), as c_library_v2 sets it
   bool operator==(const Heartbeat&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 6> kFieldNames = {
+      "custom_mode", "type", "autopilot", "base_mode", "system_status", "mavlink_version"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -76,6 +80,14 @@ struct SysStatus {
   std::uint32_t onboard_control_sensors_enabled_extended{};  // MAV_SYS_STATUS_SENSOR_EXTENDED, extension
   std::uint32_t onboard_control_sensors_health_extended{};  // MAV_SYS_STATUS_SENSOR_EXTENDED, extension
   bool operator==(const SysStatus&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 16> kFieldNames = {
+      "onboard_control_sensors_present", "onboard_control_sensors_enabled", "onboard_control_sensors_health",
+      "load", "voltage_battery", "current_battery", "drop_rate_comm", "errors_comm", "errors_count1",
+      "errors_count2", "errors_count3", "errors_count4", "battery_remaining",
+      "onboard_control_sensors_present_extended", "onboard_control_sensors_enabled_extended",
+      "onboard_control_sensors_health_extended"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -120,6 +132,11 @@ struct BatteryStatus {
   std::uint8_t mode{};  // MAV_BATTERY_MODE, extension
   std::uint32_t fault_bitmask{};  // MAV_BATTERY_FAULT, extension
   bool operator==(const BatteryStatus&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 14> kFieldNames = {
+      "current_consumed", "energy_consumed", "temperature", "voltages", "current_battery", "id", "battery_function",
+      "type", "battery_remaining", "time_remaining", "charge_state", "voltages_ext", "mode", "fault_bitmask"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -155,6 +172,10 @@ struct Attitude {
   float pitchspeed{};  // rad/s
   float yawspeed{};  // rad/s
   bool operator==(const Attitude&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 7> kFieldNames = {
+      "time_boot_ms", "roll", "pitch", "yaw", "rollspeed", "pitchspeed", "yawspeed"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -183,6 +204,8 @@ struct LocalPositionNed {
   float vy{};  // m/s
   float vz{};  // m/s
   bool operator==(const LocalPositionNed&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 7> kFieldNames = {"time_boot_ms", "x", "y", "z", "vx", "vy", "vz"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -208,6 +231,8 @@ struct GpsGlobalOrigin {
   std::int32_t altitude{};  // mm
   std::uint64_t time_usec{};  // us, extension
   bool operator==(const GpsGlobalOrigin&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 4> kFieldNames = {"latitude", "longitude", "altitude", "time_usec"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -237,6 +262,10 @@ struct HomePosition {
   float approach_z{};  // m
   std::uint64_t time_usec{};  // us, extension
   bool operator==(const HomePosition&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 11> kFieldNames = {
+      "latitude", "longitude", "altitude", "x", "y", "z", "q", "approach_x", "approach_y", "approach_z", "time_usec"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -264,6 +293,8 @@ struct ExtendedSysState {
   std::uint8_t vtol_state{};  // MAV_VTOL_STATE
   std::uint8_t landed_state{};  // MAV_LANDED_STATE
   bool operator==(const ExtendedSysState&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 2> kFieldNames = {"vtol_state", "landed_state"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -284,6 +315,8 @@ struct Statustext {
   std::uint16_t id{};  // extension
   std::uint8_t chunk_seq{};  // extension
   bool operator==(const Statustext&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 4> kFieldNames = {"severity", "text", "id", "chunk_seq"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -309,6 +342,10 @@ struct MissionCurrent {
   std::uint32_t fence_id{};  // extension
   std::uint32_t rally_points_id{};  // extension
   bool operator==(const MissionCurrent&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 7> kFieldNames = {
+      "seq", "total", "mission_state", "mission_mode", "mission_id", "fence_id", "rally_points_id"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -331,6 +368,8 @@ struct MissionItemReached {
   static constexpr const char* kName = "MISSION_ITEM_REACHED";
   std::uint16_t seq{};
   bool operator==(const MissionItemReached&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 1> kFieldNames = {"seq"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -351,6 +390,10 @@ struct MissionCount {
   std::uint8_t mission_type{};  // MAV_MISSION_TYPE, extension
   std::uint32_t opaque_id{};  // extension
   bool operator==(const MissionCount&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 5> kFieldNames = {
+      "count", "target_system", "target_component", "mission_type", "opaque_id"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -374,6 +417,10 @@ struct MissionRequestInt {
   std::uint8_t target_component{};
   std::uint8_t mission_type{};  // MAV_MISSION_TYPE, extension
   bool operator==(const MissionRequestInt&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 4> kFieldNames = {
+      "seq", "target_system", "target_component", "mission_type"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -407,6 +454,11 @@ struct MissionItemInt {
   std::uint8_t autocontinue{};
   std::uint8_t mission_type{};  // MAV_MISSION_TYPE, extension
   bool operator==(const MissionItemInt&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 15> kFieldNames = {
+      "param1", "param2", "param3", "param4", "x", "y", "z", "seq", "command", "target_system", "target_component",
+      "frame", "current", "autocontinue", "mission_type"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -441,6 +493,10 @@ struct MissionAck {
   std::uint8_t mission_type{};  // MAV_MISSION_TYPE, extension
   std::uint32_t opaque_id{};  // extension
   bool operator==(const MissionAck&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 5> kFieldNames = {
+      "target_system", "target_component", "type", "mission_type", "opaque_id"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -463,6 +519,8 @@ struct MissionClearAll {
   std::uint8_t target_component{};
   std::uint8_t mission_type{};  // MAV_MISSION_TYPE, extension
   bool operator==(const MissionClearAll&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 3> kFieldNames = {"target_system", "target_component", "mission_type"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -483,6 +541,8 @@ struct MissionSetCurrent {
   std::uint8_t target_system{};
   std::uint8_t target_component{};
   bool operator==(const MissionSetCurrent&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 3> kFieldNames = {"seq", "target_system", "target_component"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -503,6 +563,8 @@ struct MissionRequestList {
   std::uint8_t target_component{};
   std::uint8_t mission_type{};  // MAV_MISSION_TYPE, extension
   bool operator==(const MissionRequestList&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 3> kFieldNames = {"target_system", "target_component", "mission_type"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -531,6 +593,11 @@ struct CommandLong {
   std::uint8_t target_component{};
   std::uint8_t confirmation{};
   bool operator==(const CommandLong&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 11> kFieldNames = {
+      "param1", "param2", "param3", "param4", "param5", "param6", "param7", "command", "target_system",
+      "target_component", "confirmation"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -569,6 +636,11 @@ struct CommandInt {
   std::uint8_t current{};
   std::uint8_t autocontinue{};
   bool operator==(const CommandInt&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 13> kFieldNames = {
+      "param1", "param2", "param3", "param4", "x", "y", "z", "command", "target_system", "target_component",
+      "frame", "current", "autocontinue"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -602,6 +674,10 @@ struct CommandAck {
   std::uint8_t target_system{};  // extension
   std::uint8_t target_component{};  // extension
   bool operator==(const CommandAck&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 6> kFieldNames = {
+      "command", "result", "progress", "result_param2", "target_system", "target_component"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -624,6 +700,8 @@ struct ParamRequestList {
   std::uint8_t target_system{};
   std::uint8_t target_component{};
   bool operator==(const ParamRequestList&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 2> kFieldNames = {"target_system", "target_component"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -644,6 +722,10 @@ struct ParamRequestRead {
   std::uint8_t target_component{};
   std::array<char, 16> param_id{};
   bool operator==(const ParamRequestRead&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 4> kFieldNames = {
+      "param_index", "target_system", "target_component", "param_id"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -667,6 +749,10 @@ struct ParamValue {
   std::array<char, 16> param_id{};
   std::uint8_t param_type{};  // MAV_PARAM_TYPE
   bool operator==(const ParamValue&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 5> kFieldNames = {
+      "param_value", "param_count", "param_index", "param_id", "param_type"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -691,6 +777,10 @@ struct ParamSet {
   std::array<char, 16> param_id{};
   std::uint8_t param_type{};  // MAV_PARAM_TYPE
   bool operator==(const ParamSet&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 5> kFieldNames = {
+      "param_value", "target_system", "target_component", "param_id", "param_type"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -719,6 +809,10 @@ struct VisionPositionEstimate {
   std::array<float, 21> covariance{};  // extension
   std::uint8_t reset_counter{};  // extension
   bool operator==(const VisionPositionEstimate&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 9> kFieldNames = {
+      "usec", "x", "y", "z", "roll", "pitch", "yaw", "covariance", "reset_counter"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -748,6 +842,8 @@ struct AttPosMocap {
   float z{};  // m
   std::array<float, 21> covariance{};  // extension
   bool operator==(const AttPosMocap&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 6> kFieldNames = {"time_usec", "q", "x", "y", "z", "covariance"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -772,6 +868,8 @@ struct Timesync {
   std::uint8_t target_system{};  // extension
   std::uint8_t target_component{};  // extension
   bool operator==(const Timesync&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 4> kFieldNames = {"tc1", "ts1", "target_system", "target_component"};
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -801,6 +899,11 @@ struct CameraImageCaptured {
   std::int8_t capture_result{};  // MAV_BOOL
   std::array<char, 205> file_url{};
   bool operator==(const CameraImageCaptured&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 11> kFieldNames = {
+      "time_utc", "time_boot_ms", "lat", "lon", "alt", "relative_alt", "q", "image_index", "camera_id",
+      "capture_result", "file_url"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {
@@ -836,6 +939,11 @@ struct EstimatorStatus {
   float pos_vert_accuracy{};  // m
   std::uint16_t flags{};  // ESTIMATOR_STATUS_FLAGS
   bool operator==(const EstimatorStatus&) const = default;
+  // The fields' names as the definition spells them, in wire order.
+  static constexpr std::array<const char*, 10> kFieldNames = {
+      "time_usec", "vel_ratio", "pos_horiz_ratio", "pos_vert_ratio", "mag_ratio", "hagl_ratio", "tas_ratio",
+      "pos_horiz_accuracy", "pos_vert_accuracy", "flags"
+  };
   // Every field in wire order (by size, extension fields last).
   template <class Self, class F>
   static void fields(Self& m, F&& f) {

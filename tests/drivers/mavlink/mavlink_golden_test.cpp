@@ -213,3 +213,78 @@ TEST_CASE("one stream of every golden frame, glued together, decodes frame by fr
   CHECK(ev.size() == n);
   CHECK(d.garbage_bytes() == 0);
 }
+
+namespace {
+
+// The value the generator wrote for element `el` of the field `name`
+// (golden_frames.hpp, kEveryMessage).
+std::uint32_t name_hash(const char* s, std::uint32_t el) {
+  std::uint32_t h = 2166136261u;
+  for (; *s != 0; ++s) h = (h ^ static_cast<std::uint8_t>(*s)) * 16777619u;
+  return h ^ (el * 0x9E3779B9u);
+}
+template <class T>
+T field_value(const char* name, std::uint32_t el) {
+  const std::uint32_t h = name_hash(name, el);
+  if constexpr (std::is_same_v<T, char>) {
+    return static_cast<char>('a' + h % 26);
+  } else if constexpr (std::is_same_v<T, float>) {
+    return static_cast<float>(h % 100000u) / 16.0f;
+  } else if constexpr (std::is_same_v<T, double>) {
+    return static_cast<double>(h % 1000000u) / 16.0;
+  } else if constexpr (sizeof(T) == 8) {
+    return static_cast<T>((static_cast<std::uint64_t>(h) << 32) | static_cast<std::uint32_t>(h * 2654435761u));
+  } else {
+    return static_cast<T>(h);
+  }
+}
+
+// Sets every field of m by its name (M::kFieldNames, in the order fields() visits).
+template <class M>
+M by_name() {
+  M m;
+  std::size_t i = 0;
+  M::fields(m, [&](auto& field) {
+    using F = std::decay_t<decltype(field)>;
+    const char* name = M::kFieldNames[i++];
+    if constexpr (std::is_arithmetic_v<F>) {
+      field = field_value<F>(name, 0);
+    } else {
+      for (std::uint32_t e = 0; e < field.size(); ++e) field[e] = field_value<typename F::value_type>(name, e);
+    }
+  });
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("every message with each field set by its name matches the frame c_library_v2 wrote with its own field table") {
+  std::size_t checked = 0;
+  for_each_message_type([&](auto proto) {
+    using M = decltype(proto);
+    INFO(M::kName);
+    const g::GoldenFrame* golden = nullptr;
+    for (const auto& gf : g::kEveryMessage) {
+      if (gf.id == M::kId) golden = &gf;
+    }
+    REQUIRE(golden != nullptr);
+    CHECK(std::string(golden->name) == M::kName);
+    const M expected = by_name<M>();
+    const std::vector<std::uint8_t> want(golden->bytes.begin(), golden->bytes.begin() + static_cast<long>(golden->size));
+    MavlinkDecoder d;
+    const auto ev = decode_all(d, want);
+    REQUIRE(ev.size() == 1);
+    REQUIRE(ev[0].kind == MavlinkEvent::kFrame);
+    M got;
+    REQUIRE(decode(ev[0].frame, got));
+    CHECK(got == expected);
+    FrameHeader h;
+    h.seq = ev[0].frame.seq;
+    h.system_id = 1;
+    h.component_id = 1;
+    CHECK(frame_bytes(expected, h) == want);
+    ++checked;
+  });
+  CHECK(checked == 30);
+  CHECK(std::size(g::kEveryMessage) == 30);
+}
