@@ -35,7 +35,7 @@ set(MAV_HAL_CORE
   hal/time.hpp hal/clock.hpp hal/virtual_clock.hpp hal/spsc_ring.hpp hal/triple_buffer.hpp
   hal/latency_histogram.hpp hal/rate_executive.hpp hal/lockstep_schedule.hpp)
 # The device interfaces drivers are written against (backends in hal/posix, hal/sim).
-set(MAV_HAL_INTERFACES hal/serial_port.hpp hal/can_bus.hpp hal/video_device.hpp hal/usb_bus.hpp)
+set(MAV_HAL_INTERFACES hal/serial_port.hpp hal/can_bus.hpp hal/video_device.hpp hal/usb_bus.hpp hal/datagram_port.hpp)
 
 # Entries that may be absent from a checkout (linked when present).
 set(MAV_LAYER_OPTIONAL hal/kit)
