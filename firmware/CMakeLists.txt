@@ -31,4 +31,4 @@ mav_executable(mav-hw-check SOURCES hw_check_main.cpp
   DEPS mav_hal_can mav_hal_video mav_dronecan mav_ueye mav_emu_dronecan mav_estimation_loop mav_hal_usb mav_hal)
 
 # Workstation programs (replay, rendering) and the simulation image.
-mav_subdirectories(tools sim)
+mav_subdirectories(tools sim ground_link)

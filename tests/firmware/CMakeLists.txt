@@ -14,7 +14,7 @@ target_compile_definitions(test_vehicle_description PRIVATE
   MAV_PELICAN_YAML="${PROJECT_SOURCE_DIR}/firmware/vehicles/pelican.yaml")
 # What the image says about its devices.
 mav_test(test_device_watch SOURCES device_watch_test.cpp DEPS mav_topology)
-mav_subdirectories(tools sim)
+mav_subdirectories(tools sim ground_link)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image on emulated devices (pseudo-terminals); host only, as it starts the host's binary.
   mav_test(test_flight_image_with_emulators SOURCES flight_image_with_emulators_test.cpp

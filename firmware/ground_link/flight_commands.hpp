@@ -1,0 +1,46 @@
+#pragma once
+// The base-station commands onto FlightControl's requests: the same calls
+// the image's --start, SIGUSR2 (start) and SIGUSR1 (resume) make.
+//   mission start -> Start (arm and fly the loaded mission; the preflight may refuse it)
+//   land          -> Land
+//   disarm        -> Land (land where it is, or disarm on the floor: the ground
+//                    never cuts the motors in the air)
+//   continue      -> Resume
+//   arm, take-off, pause (hold): FlightControl has no such request (arming
+//                    alone and a take-off are parts of Start; a commanded hold
+//                    is not there yet): MAV_RESULT_UNSUPPORTED.
+// A refusal arrives later in FlightStatus (refused/refusal/refusals), which
+// GroundLink turns into a STATUSTEXT.
+#include "firmware/flight_control.hpp"
+#include "firmware/ground_link/ground_link.hpp"
+
+namespace firmware {
+
+constexpr FlightRequest flight_request_for(GroundCommand c) noexcept {
+  switch (c) {
+    case GroundCommand::MissionStart: return FlightRequest::Start;
+    case GroundCommand::Land:
+    case GroundCommand::Disarm: return FlightRequest::Land;
+    case GroundCommand::Resume: return FlightRequest::Resume;
+    case GroundCommand::Arm:
+    case GroundCommand::TakeOff:
+    case GroundCommand::Hold: return FlightRequest::None;
+  }
+  return FlightRequest::None;
+}
+
+class FlightControlCommands final : public CommandSink {
+ public:
+  explicit FlightControlCommands(FlightControl& flight) noexcept : flight_(flight) {}
+  CommandOutcome submit(GroundCommand c) noexcept override {
+    const FlightRequest r = flight_request_for(c);
+    if (r == FlightRequest::None) return CommandOutcome::kUnsupported;
+    flight_.request(r);
+    return CommandOutcome::kAccepted;
+  }
+
+ private:
+  FlightControl& flight_;
+};
+
+}  // namespace firmware

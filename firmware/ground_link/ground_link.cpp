@@ -1,0 +1,418 @@
+#include "firmware/ground_link/ground_link.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace firmware {
+
+namespace ml = drivers::mavlink;
+
+const char* to_string(GroundCommand c) noexcept {
+  switch (c) {
+    case GroundCommand::Arm: return "arm";
+    case GroundCommand::Disarm: return "disarm";
+    case GroundCommand::TakeOff: return "take-off";
+    case GroundCommand::Land: return "land";
+    case GroundCommand::Hold: return "hold";
+    case GroundCommand::Resume: return "resume";
+    case GroundCommand::MissionStart: return "mission start";
+  }
+  return "?";
+}
+
+namespace {
+
+hal::TimeNs period_of(double hz) noexcept {
+  return hz > 0 ? static_cast<hal::TimeNs>(static_cast<double>(hal::kNsPerS) / hz) : 0;
+}
+
+std::uint8_t system_status_of(control::FlightPhase p) noexcept {
+  using P = control::FlightPhase;
+  switch (p) {
+    case P::Idle:
+    case P::Disarmed: return mav::kStateStandby;
+    case P::FailsafeHold:
+    case P::FailsafeLand: return mav::kStateCritical;
+    case P::DescendBlind: return mav::kStateEmergency;
+    default: return mav::kStateActive;
+  }
+}
+
+std::uint8_t landed_state_of(control::FlightPhase p) noexcept {
+  using P = control::FlightPhase;
+  switch (p) {
+    case P::Idle:
+    case P::Arming:
+    case P::Disarmed: return mav::kLandedOnGround;
+    case P::TakingOff: return mav::kLandedTakeoff;
+    case P::Landing:
+    case P::FailsafeLand:
+    case P::DescendBlind: return mav::kLandedLanding;
+    default: return mav::kLandedInAir;
+  }
+}
+
+std::uint8_t base_mode_of(const GroundLinkInputs& in) noexcept {
+  std::uint8_t m = mav::kModeFlagCustomModeEnabled;
+  if (in.armed) m |= mav::kModeFlagSafetyArmed | mav::kModeFlagGuidedEnabled | mav::kModeFlagAutoEnabled;
+  if (in.phase == control::FlightPhase::PilotControl) m |= mav::kModeFlagManualInputEnabled;
+  return m;
+}
+
+std::uint16_t saturate_u16(std::uint64_t v) noexcept {
+  return v > 0xFFFF ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(v);
+}
+
+}  // namespace
+
+GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, CommandSink& commands,
+                       hal::SpscRing<estimation::fusion::TrackerInput>* tracker) noexcept
+    : cfg_(config), port_(port), commands_(commands), tracker_(tracker) {
+  if (cfg_.have_key) decoder_.set_signing_key(cfg_.key);
+  signer_.key = cfg_.key;
+  signer_.link_id = cfg_.link_id;
+  const GroundLinkRates& r = cfg_.rates;
+  streams_[kHeartbeat].period = period_of(r.heartbeat);
+  streams_[kSysStatus].period = period_of(r.sys_status);
+  streams_[kBattery].period = period_of(r.battery_status);
+  streams_[kAttitude].period = period_of(r.attitude);
+  streams_[kLocalPosition].period = period_of(r.local_position);
+  streams_[kExtSysState].period = period_of(r.extended_sys_state);
+}
+
+bool GroundLink::queue_statustext(std::uint8_t severity, const char* text) noexcept {
+  if (text_count_ == kTextQueue) {
+    ++c_.statustexts_dropped;
+    return false;
+  }
+  Text& t = texts_[(text_head_ + text_count_) % kTextQueue];
+  t.severity = severity;
+  t.text.fill('\0');
+  for (std::size_t i = 0; i < t.text.size() && text[i] != '\0'; ++i) t.text[i] = text[i];
+  ++text_count_;
+  return true;
+}
+
+template <class M>
+void GroundLink::send(const M& m) noexcept {
+  ml::FrameHeader h;
+  h.seq = seq_;
+  h.system_id = cfg_.system_id;
+  h.component_id = cfg_.component_id;
+  const bool sign = cfg_.have_key && cfg_.sign_outgoing;
+  const std::size_t n = ml::encode(m, h, tx_.data(), tx_.size(), sign ? &signer_ : nullptr);
+  ++seq_;  // a frame the port then drops still used its sequence number: the receiver sees the loss
+  const hal::DatagramResult r = port_.send(tx_.data(), n);
+  if (!r.ok()) {
+    ++c_.send_failures;
+    return;
+  }
+  ++c_.frames_out;
+  c_.bytes_out += n;
+}
+
+void GroundLink::step(const GroundLinkInputs& in) noexcept {
+  if (boot_ < 0) boot_ = in.now;
+  if (in.unix_ns > 0) {
+    const std::uint64_t ts = ml::signing_timestamp_from_unix_ns(in.unix_ns);
+    decoder_.set_time(ts);
+    signer_.advance_to(ts);
+  }
+  receive(in);
+  // The link: alive while GCS heartbeats keep coming.
+  const bool alive = last_gcs_heartbeat_ != 0 && in.now - last_gcs_heartbeat_ <= cfg_.link_timeout;
+  if (link_alive_ && !alive) ++c_.link_losses;
+  link_alive_ = alive;
+  watch_flight(in);
+  while (text_count_ > 0) {
+    ml::Statustext s;
+    s.severity = texts_[text_head_].severity;
+    s.text = texts_[text_head_].text;
+    send(s);
+    ++c_.statustexts;
+    text_head_ = (text_head_ + 1) % kTextQueue;
+    --text_count_;
+  }
+  send_streams(in);
+}
+
+void GroundLink::receive(const GroundLinkInputs& in) noexcept {
+  for (int i = 0; i < cfg_.max_datagrams_per_step; ++i) {
+    const hal::DatagramResult r = port_.receive(rx_.data(), rx_.size());
+    if (r.error == hal::DatagramError::kWouldBlock) break;
+    if (!r.ok()) {
+      ++c_.receive_failures;
+      continue;
+    }
+    for (std::size_t k = 0; k < r.bytes; ++k) {
+      for (ml::MavlinkEvent e = decoder_.feed(rx_[k]); e != ml::MavlinkEvent::kNone; e = decoder_.next()) handle_event(e, in);
+    }
+    if (cfg_.datagram_boundaries) {
+      for (ml::MavlinkEvent e = decoder_.flush(); e != ml::MavlinkEvent::kNone; e = decoder_.flush()) handle_event(e, in);
+    }
+  }
+}
+
+void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) noexcept {
+  switch (e) {
+    case ml::MavlinkEvent::kFrame:
+      ++c_.frames_in;
+      handle_frame(decoder_.frame(), in);
+      break;
+    case ml::MavlinkEvent::kRejected:
+      // A whole frame whose signature failed: only a command gets an answer.
+      if (decoder_.frame().msgid == ml::CommandLong::kId) handle_command(decoder_.frame(), true, decoder_.last_error());
+      break;
+    case ml::MavlinkEvent::kError: ++c_.decode_errors; break;
+    case ml::MavlinkEvent::kNone: break;
+  }
+}
+
+void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) noexcept {
+  switch (f.msgid) {
+    case ml::Heartbeat::kId: {
+      ml::Heartbeat hb;
+      ml::decode(f, hb);
+      if (hb.type != mav::kTypeGcs) return;
+      ++c_.gcs_heartbeats;
+      last_gcs_heartbeat_ = in.now;
+      return;
+    }
+    case ml::VisionPositionEstimate::kId: {
+      ml::VisionPositionEstimate v;
+      ml::decode(f, v);
+      handle_fix(static_cast<hal::TimeNs>(v.usec) * 1000, v.x, v.y, v.z, v.covariance.data(), in);
+      return;
+    }
+    case ml::AttPosMocap::kId: {
+      ml::AttPosMocap m;
+      ml::decode(f, m);
+      handle_fix(static_cast<hal::TimeNs>(m.time_usec) * 1000, m.x, m.y, m.z, m.covariance.data(), in);
+      return;
+    }
+    case ml::CommandLong::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
+    default: return;
+  }
+}
+
+void GroundLink::handle_fix(hal::TimeNs t_remote, double n, double e, double d, const float* cov,
+                            const GroundLinkInputs& in) noexcept {
+  ++c_.fixes;
+  if (!std::isfinite(n) || !std::isfinite(e) || !std::isfinite(d)) {
+    ++c_.fixes_not_finite;
+    return;
+  }
+  estimation::fusion::TrackerInput fix;
+  fix.t = t_remote + cfg_.remote_time_offset;
+  if (fix.t > in.now + cfg_.max_fix_lead) {
+    ++c_.fixes_future;
+    return;
+  }
+  if (in.now - fix.t > cfg_.max_fix_age) {
+    ++c_.fixes_stale;
+    return;
+  }
+  double x = 0, y = 0, z = 0;
+  from_ned(n, e, d, x, y, z);
+  fix.p = Eigen::Vector3d(x, y, z);
+  // The covariance's upper triangle (row-major, 6x6: x, y, z, then the angles):
+  // its first element NaN means "unknown" (common.xml); an absent extension reads as zero.
+  fix.sigma = cfg_.default_fix_sigma;
+  const double vxx = cov[0], vyy = cov[6], vzz = cov[11];
+  if (std::isfinite(vxx) && std::isfinite(vyy) && std::isfinite(vzz) && vxx > 0 && vyy > 0 && vzz > 0) {
+    fix.sigma = std::sqrt(std::max(vxx, std::max(vyy, vzz)));
+  }
+  if (tracker_ == nullptr || !tracker_->try_push(fix)) ++c_.fixes_dropped_ring_full;
+}
+
+void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkError why) noexcept {
+  ml::CommandLong cmd;
+  ml::unpack(f.payload.data(), cmd);
+  if (cmd.target_system != 0 && cmd.target_system != cfg_.system_id) {
+    ++c_.commands_not_for_us;  // another vehicle's: not ours to answer
+    return;
+  }
+  ++c_.commands;
+  ml::CommandAck ack;
+  ack.command = cmd.command;
+  ack.target_system = f.system_id;
+  ack.target_component = f.component_id;
+  char text[51];
+  const char* reason = nullptr;
+  if (rejected) {
+    switch (why) {
+      case ml::MavlinkError::kBadSignature: ++c_.commands_bad_signature; break;
+      case ml::MavlinkError::kReplayedTimestamp: ++c_.commands_replayed; break;
+      case ml::MavlinkError::kStaleTimestamp: ++c_.commands_stale; break;
+      default: ++c_.commands_other_rejection; break;
+    }
+    reason = ml::to_string(why);
+  } else if (!cfg_.have_key) {
+    ++c_.commands_other_rejection;
+    reason = "no vehicle key";
+  } else if (f.auth != ml::Auth::kVerified) {
+    ++c_.commands_unsigned;
+    reason = "unsigned";
+  }
+  if (reason != nullptr) {
+    ack.result = mav::kResultDenied;
+    send(ack);
+    std::snprintf(text, sizeof text, "cmd %u denied: %s", static_cast<unsigned>(cmd.command), reason);
+    queue_statustext(mav::kSeverityWarning, text);
+    return;
+  }
+  bool known = true;
+  GroundCommand gc = GroundCommand::Land;
+  switch (cmd.command) {
+    case mav::kCmdComponentArmDisarm:
+      if (cmd.param1 == 1.0f) gc = GroundCommand::Arm;
+      else if (cmd.param1 == 0.0f) gc = GroundCommand::Disarm;
+      else known = false;
+      break;
+    case mav::kCmdNavTakeoff: gc = GroundCommand::TakeOff; break;
+    case mav::kCmdNavLand: gc = GroundCommand::Land; break;
+    case mav::kCmdDoPauseContinue:
+      if (cmd.param1 == 0.0f) gc = GroundCommand::Hold;
+      else if (cmd.param1 == 1.0f) gc = GroundCommand::Resume;
+      else known = false;
+      break;
+    case mav::kCmdMissionStart: gc = GroundCommand::MissionStart; break;
+    default: known = false; break;
+  }
+  if (!known) {
+    ++c_.commands_unsupported;
+    ack.result = mav::kResultUnsupported;
+    send(ack);
+    return;
+  }
+  switch (commands_.submit(gc)) {
+    case CommandOutcome::kAccepted:
+      ++c_.commands_accepted;
+      ack.result = mav::kResultAccepted;
+      break;
+    case CommandOutcome::kUnsupported:
+      ++c_.commands_unsupported;
+      ack.result = mav::kResultUnsupported;
+      std::snprintf(text, sizeof text, "%s: not a flight request here", to_string(gc));
+      queue_statustext(mav::kSeverityWarning, text);
+      break;
+    case CommandOutcome::kBusy:
+      ++c_.commands_busy;
+      ack.result = mav::kResultTemporarilyRejected;
+      break;
+  }
+  send(ack);
+}
+
+void GroundLink::watch_flight(const GroundLinkInputs& in) noexcept {
+  char text[51];
+  if (!seen_flight_) {
+    seen_flight_ = true;
+    last_refusals_ = in.refusals;  // refusals from before the link started are not news
+  }
+  if (in.latched != last_latched_ || (in.latched != control::FailsafeAction::None && in.latched_reasons != last_reasons_)) {
+    if (in.latched == control::FailsafeAction::None) {
+      queue_statustext(mav::kSeverityInfo, "failsafe cleared");
+    } else {
+      char reasons[64];
+      const std::string_view r = control::describe_reasons(in.latched_reasons, reasons, sizeof reasons);
+      const std::string_view a = control::to_string(in.latched);
+      std::snprintf(text, sizeof text, "failsafe %.*s: %.*s", static_cast<int>(a.size()), a.data(),
+                    static_cast<int>(r.size()), r.data());
+      queue_statustext(mav::kSeverityCritical, text);
+    }
+    last_latched_ = in.latched;
+    last_reasons_ = in.latched_reasons;
+  }
+  if (in.refusals != last_refusals_) {
+    last_refusals_ = in.refusals;
+    std::snprintf(text, sizeof text, "refused: %s", in.refusal != nullptr ? in.refusal : "");
+    queue_statustext(mav::kSeverityError, text);
+  }
+}
+
+void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
+  const std::uint32_t boot_ms = static_cast<std::uint32_t>((in.now - boot_) / hal::kNsPerMs);
+  for (std::size_t i = 0; i < kStreamCount; ++i) {
+    Stream& s = streams_[i];
+    if (s.period == 0 || in.now < s.next) continue;
+    s.next = (s.next == 0 || in.now - s.next >= s.period) ? in.now + s.period : s.next + s.period;
+    switch (static_cast<StreamId>(i)) {
+      case kHeartbeat: {
+        ml::Heartbeat hb;
+        hb.type = mav::kTypeQuadrotor;
+        hb.autopilot = mav::kAutopilotGeneric;
+        hb.base_mode = base_mode_of(in);
+        hb.custom_mode = static_cast<std::uint32_t>(in.phase);
+        hb.system_status = system_status_of(in.phase);
+        send(hb);
+        break;
+      }
+      case kSysStatus: {
+        ml::SysStatus ss;
+        ss.voltage_battery = in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+        ss.current_battery = -1;
+        ss.battery_remaining = static_cast<std::int8_t>(in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100
+                                                            ? in.battery_remaining_pct : -1);
+        ss.errors_comm = saturate_u16(c_.decode_errors);
+        send(ss);
+        break;
+      }
+      case kBattery: {
+        ml::BatteryStatus b;
+        b.id = 0;
+        b.battery_function = mav::kBatteryFunctionAll;
+        b.type = mav::kBatteryTypeLipo;
+        b.temperature = std::numeric_limits<std::int16_t>::max();  // unknown
+        b.voltages.fill(0xFFFF);  // cells unknown: the pack's voltage in cell 0 (common.xml)
+        b.voltages[0] = in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+        b.current_battery = -1;
+        b.current_consumed = -1;
+        b.energy_consumed = -1;
+        b.battery_remaining = static_cast<std::int8_t>(in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100
+                                                           ? in.battery_remaining_pct : -1);
+        send(b);
+        break;
+      }
+      case kAttitude: {
+        const EulerFrd e = to_frd(in.roll, in.pitch, in.yaw);
+        const EulerFrd w = to_frd(in.roll_rate, in.pitch_rate, in.yaw_rate);
+        ml::Attitude a;
+        a.time_boot_ms = boot_ms;
+        a.roll = static_cast<float>(e.roll);
+        a.pitch = static_cast<float>(e.pitch);
+        a.yaw = static_cast<float>(e.yaw);
+        a.rollspeed = static_cast<float>(w.roll);
+        a.pitchspeed = static_cast<float>(w.pitch);
+        a.yawspeed = static_cast<float>(w.yaw);
+        send(a);
+        break;
+      }
+      case kLocalPosition: {
+        if (!in.position_valid) break;
+        const Ned p = to_ned(in.x, in.y, in.z);
+        const Ned v = to_ned(in.vx, in.vy, in.vz);
+        ml::LocalPositionNed l;
+        l.time_boot_ms = boot_ms;
+        l.x = static_cast<float>(p.north);
+        l.y = static_cast<float>(p.east);
+        l.z = static_cast<float>(p.down);
+        l.vx = static_cast<float>(v.north);
+        l.vy = static_cast<float>(v.east);
+        l.vz = static_cast<float>(v.down);
+        send(l);
+        break;
+      }
+      case kExtSysState: {
+        ml::ExtendedSysState x;
+        x.landed_state = landed_state_of(in.phase);
+        send(x);
+        break;
+      }
+      case kStreamCount: break;
+    }
+  }
+}
+
+}  // namespace firmware

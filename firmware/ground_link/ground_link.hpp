@@ -1,0 +1,225 @@
+#pragma once
+// The vehicle's end of the MAVLink v2 base-station link (issue 13), on the
+// codec of drivers/mavlink and any hal::DatagramPort (UDP on the vehicle,
+// an in-process pair in tests). step(in) is called from a fixed-rate loop:
+// it reads what arrived, answers it, and sends the telemetry streams that are
+// due. Everything is sized at construction: step() allocates nothing, takes
+// no lock and never waits (tests/firmware/ground_link/ground_link_alloc_test.cpp).
+//
+// Out (each stream at its own rate; 0 Hz turns it off):
+//   HEARTBEAT           MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_GENERIC; base mode
+//                       CUSTOM_MODE_ENABLED (+ SAFETY_ARMED, GUIDED and AUTO
+//                       while the executive flies a mission, MANUAL_INPUT while
+//                       the safety pilot has it); custom mode the flight phase
+//                       (control::FlightPhase's value); system status from the phase
+//   SYS_STATUS, BATTERY_STATUS  the battery voltage and remaining charge
+//   ATTITUDE            roll, pitch, yaw (and rates) converted to NED/FRD
+//   LOCAL_POSITION_NED  position and velocity converted to NED (when valid)
+//   EXTENDED_SYS_STATE  landed state from the phase
+//   STATUSTEXT          a new failsafe latch (action and reasons), a request
+//                       the flight refused (its reason), a command rejected
+//                       for its signature
+// In:
+//   HEARTBEAT (type GCS) the link is alive until link_timeout passes without one
+//   VISION_POSITION_ESTIMATE, ATT_POS_MOCAP  (NED) into the tracker ring as
+//                       estimation::fusion::TrackerInput (W), with its time
+//   COMMAND_LONG        arm, disarm, take-off, land, pause/continue, mission
+//                       start; each answered with COMMAND_ACK. Accepted only
+//                       from a frame signed with the vehicle key and verified;
+//                       unsigned, badly signed or replayed -> MAV_RESULT_DENIED,
+//                       counted by reason, and a STATUSTEXT saying why.
+//
+// Frames. Ours (DESIGN.md): W has z up (x and y in the floor plane, x
+// "forward" of the hold), the body is x forward, y left, z up. MAVLink's
+// local frame is NED with an FRD body. We take W's x as north: NED = (x, -y, -z),
+// and for the body FLU -> FRD: roll stays, pitch and yaw change sign (the
+// same for the rates). The conversion is its own functions below, tested.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "control/failsafe/failsafe.hpp"
+#include "control/mission/mission_executive.hpp"
+#include "drivers/mavlink/mavlink_messages.hpp"
+#include "estimation/fusion/fusion_types.hpp"
+#include "hal/datagram_port.hpp"
+#include "hal/spsc_ring.hpp"
+#include "hal/time.hpp"
+
+namespace firmware {
+
+// --- MAVLink enum values used here (common.xml / minimal.xml) ----------------
+namespace mav {
+inline constexpr std::uint8_t kTypeQuadrotor = 2, kTypeGcs = 6;
+inline constexpr std::uint8_t kAutopilotGeneric = 0;
+inline constexpr std::uint8_t kModeFlagCustomModeEnabled = 1, kModeFlagAutoEnabled = 4, kModeFlagGuidedEnabled = 8,
+                              kModeFlagManualInputEnabled = 64, kModeFlagSafetyArmed = 128;
+inline constexpr std::uint8_t kStateStandby = 3, kStateActive = 4, kStateCritical = 5, kStateEmergency = 6;
+inline constexpr std::uint8_t kLandedOnGround = 1, kLandedInAir = 2, kLandedTakeoff = 3, kLandedLanding = 4;
+inline constexpr std::uint16_t kCmdNavLand = 21, kCmdNavTakeoff = 22, kCmdDoPauseContinue = 193,
+                               kCmdMissionStart = 300, kCmdComponentArmDisarm = 400;
+inline constexpr std::uint8_t kResultAccepted = 0, kResultTemporarilyRejected = 1, kResultDenied = 2,
+                              kResultUnsupported = 3, kResultFailed = 4;
+inline constexpr std::uint8_t kSeverityCritical = 2, kSeverityError = 3, kSeverityWarning = 4, kSeverityInfo = 6;
+inline constexpr std::uint8_t kBatteryFunctionAll = 1, kBatteryTypeLipo = 1;
+}  // namespace mav
+
+// --- frame conversion (W/FLU <-> NED/FRD), see the header comment ------------
+struct Ned {
+  double north = 0, east = 0, down = 0;
+};
+constexpr Ned to_ned(double x, double y, double z) noexcept { return {x, -y, -z}; }
+constexpr void from_ned(double north, double east, double down, double& x, double& y, double& z) noexcept {
+  x = north;
+  y = -east;
+  z = -down;
+}
+struct EulerFrd {
+  double roll = 0, pitch = 0, yaw = 0;
+};
+// Euler angles (ZYX) of the FLU body in W to those of the FRD body in NED.
+constexpr EulerFrd to_frd(double roll, double pitch, double yaw) noexcept { return {roll, -pitch, -yaw}; }
+
+// --- what the endpoint hands to the flight -----------------------------------
+enum class GroundCommand : std::uint8_t { Arm, Disarm, TakeOff, Land, Hold, Resume, MissionStart };
+const char* to_string(GroundCommand c) noexcept;
+
+enum class CommandOutcome : std::uint8_t {
+  kAccepted,     // handed to the flight (which may still refuse it: a STATUSTEXT then says why)
+  kUnsupported,  // the flight has no such request
+  kBusy,         // the flight cannot take it now (try again)
+};
+
+// The flight's side of the commands (firmware/ground_link/flight_commands.hpp
+// is the one over FlightControl). Called from step(): must not block.
+class CommandSink {
+ public:
+  virtual ~CommandSink() = default;
+  virtual CommandOutcome submit(GroundCommand c) noexcept = 0;
+};
+
+// The vehicle's state this cycle, as the loop that steps the endpoint sees it
+// (FlightControl's status and the estimate).
+struct GroundLinkInputs {
+  hal::TimeNs now = 0;       // the monotonic clock
+  std::int64_t unix_ns = 0;  // wall clock, for the signing timestamps (0: unknown)
+  control::FlightPhase phase = control::FlightPhase::Idle;
+  bool armed = false;
+  control::FailsafeAction latched = control::FailsafeAction::None;
+  std::uint32_t latched_reasons = 0;
+  // The flight's last refusal and its counter (FlightStatus::refused/refusal/refusals).
+  std::uint32_t refusals = 0;
+  const char* refusal = "";
+  bool position_valid = false;
+  double x = 0, y = 0, z = 0;        // W [m]
+  double vx = 0, vy = 0, vz = 0;     // W [m/s]
+  double roll = 0, pitch = 0, yaw = 0;            // FLU in W [rad]
+  double roll_rate = 0, pitch_rate = 0, yaw_rate = 0;  // body FLU [rad/s]
+  double battery_v = 0;              // 0: unknown
+  int battery_remaining_pct = -1;    // -1: unknown
+};
+
+struct GroundLinkRates {  // [Hz]; 0 turns a stream off
+  double heartbeat = 1, sys_status = 1, battery_status = 1, attitude = 10, local_position = 10, extended_sys_state = 1;
+};
+
+struct GroundLinkConfig {
+  std::uint8_t system_id = 1;
+  std::uint8_t component_id = 1;  // MAV_COMP_ID_AUTOPILOT1
+  GroundLinkRates rates{};
+  hal::TimeNs link_timeout = 3 * hal::kNsPerS;  // no GCS heartbeat for this long: the link is down
+  // The vehicle key: commands must come signed with it. Without one every
+  // command is denied (there is no unsigned mode).
+  bool have_key = false;
+  drivers::mavlink::SigningKey key{};
+  std::uint8_t link_id = 0;
+  bool sign_outgoing = true;  // sign telemetry too when a key is set
+  // true: each receive() is one whole datagram (UDP); false: a byte stream
+  // (a serial radio) whose frames may span reads.
+  bool datagram_boundaries = true;
+  // Position fixes: their time is usec * 1000 + remote_time_offset (0: the
+  // sender stamps on our monotonic clock, as after TIMESYNC). Fixes older
+  // than max_fix_age or more than max_fix_lead in the future are refused.
+  hal::TimeNs remote_time_offset = 0;
+  hal::TimeNs max_fix_age = 500 * hal::kNsPerMs;
+  hal::TimeNs max_fix_lead = 50 * hal::kNsPerMs;
+  double default_fix_sigma = 0.01;  // [m] when the message has no covariance
+  int max_datagrams_per_step = 32;
+};
+
+struct GroundLinkCounters {
+  std::uint64_t frames_in = 0, frames_out = 0, bytes_out = 0;
+  std::uint64_t send_failures = 0;        // the port refused a frame (its own counters say why)
+  std::uint64_t receive_failures = 0;
+  std::uint64_t decode_errors = 0;        // the decoder's, by reason there
+  std::uint64_t gcs_heartbeats = 0;
+  std::uint64_t link_losses = 0;          // alive -> not alive
+  std::uint64_t fixes = 0, fixes_dropped_ring_full = 0, fixes_stale = 0, fixes_future = 0, fixes_not_finite = 0;
+  std::uint64_t commands = 0, commands_accepted = 0;
+  std::uint64_t commands_unsigned = 0, commands_bad_signature = 0, commands_replayed = 0, commands_stale = 0,
+                commands_other_rejection = 0;
+  std::uint64_t commands_not_for_us = 0, commands_unsupported = 0, commands_busy = 0;
+  std::uint64_t statustexts = 0, statustexts_dropped = 0;
+};
+
+class GroundLink {
+ public:
+  // tracker: the estimation loop's tracker ring (nullptr: fixes are counted and dropped).
+  GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, CommandSink& commands,
+             hal::SpscRing<estimation::fusion::TrackerInput>* tracker) noexcept;
+
+  void step(const GroundLinkInputs& in) noexcept;
+
+  bool link_alive() const noexcept { return link_alive_; }
+  hal::TimeNs last_gcs_heartbeat() const noexcept { return last_gcs_heartbeat_; }
+  const GroundLinkCounters& counters() const noexcept { return c_; }
+  const drivers::mavlink::MavlinkDecoder& decoder() const noexcept { return decoder_; }
+
+  // Queues a STATUSTEXT (cut to 50 characters) for the next step; false when the queue is full (counted).
+  bool queue_statustext(std::uint8_t severity, const char* text) noexcept;
+
+ private:
+  struct Stream {
+    hal::TimeNs period = 0;  // 0: off
+    hal::TimeNs next = 0;
+  };
+  enum StreamId { kHeartbeat, kSysStatus, kBattery, kAttitude, kLocalPosition, kExtSysState, kStreamCount };
+  static constexpr std::size_t kTextQueue = 8;
+  struct Text {
+    std::uint8_t severity = 0;
+    std::array<char, 50> text{};
+  };
+
+  void receive(const GroundLinkInputs& in) noexcept;
+  void handle_event(drivers::mavlink::MavlinkEvent e, const GroundLinkInputs& in) noexcept;
+  void handle_frame(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
+  void handle_command(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) noexcept;
+  void handle_fix(hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov, const GroundLinkInputs& in) noexcept;
+  void watch_flight(const GroundLinkInputs& in) noexcept;
+  void send_streams(const GroundLinkInputs& in) noexcept;
+  template <class M>
+  void send(const M& m) noexcept;
+
+  GroundLinkConfig cfg_;
+  hal::DatagramPort& port_;
+  CommandSink& commands_;
+  hal::SpscRing<estimation::fusion::TrackerInput>* tracker_;
+  drivers::mavlink::MavlinkDecoder decoder_;
+  drivers::mavlink::Signer signer_;
+  std::uint8_t seq_ = 0;
+  std::array<Stream, kStreamCount> streams_{};
+  std::array<std::uint8_t, 2048> rx_{};
+  std::array<std::uint8_t, drivers::mavlink::kMaxFrameBytes> tx_{};
+  std::array<Text, kTextQueue> texts_{};
+  std::size_t text_head_ = 0, text_count_ = 0;
+  bool link_alive_ = false;
+  hal::TimeNs last_gcs_heartbeat_ = 0;
+  bool seen_flight_ = false;
+  control::FailsafeAction last_latched_ = control::FailsafeAction::None;
+  std::uint32_t last_reasons_ = 0;
+  std::uint32_t last_refusals_ = 0;
+  hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
+  GroundLinkCounters c_;
+};
+
+}  // namespace firmware

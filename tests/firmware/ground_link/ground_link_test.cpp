@@ -1,0 +1,452 @@
+// The vehicle's MAVLink endpoint against a ground station that is simply the
+// codec on the other side of an in-process datagram pair.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "firmware/ground_link/flight_commands.hpp"
+#include "firmware/ground_link/ground_link.hpp"
+#include "tests/firmware/ground_link/ground_station.hpp"
+
+using namespace firmware;
+using namespace test_ground_link;
+using estimation::fusion::TrackerInput;
+
+namespace {
+
+constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;  // mid 2025
+constexpr hal::TimeNs kMs = hal::kNsPerMs;
+
+ml::SigningKey vehicle_key() {
+  ml::SigningKey k;
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(0xA0 + i);
+  return k;
+}
+
+struct RecordingSink final : CommandSink {
+  std::vector<GroundCommand> got;
+  CommandOutcome answer = CommandOutcome::kAccepted;
+  CommandOutcome submit(GroundCommand c) noexcept override {
+    got.push_back(c);
+    return answer;
+  }
+};
+
+struct Rig {
+  explicit Rig(GroundLinkConfig c = keyed()) : port(wire), gcs(wire), link(c, port, sink, &tracker) {
+    gcs.signer.key = vehicle_key();
+    gcs.signer.link_id = 3;
+    gcs.signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
+    gcs.decoder.set_signing_key(vehicle_key());
+    in.unix_ns = kUnixNs;
+    in.now = 1 * hal::kNsPerS;
+  }
+  static GroundLinkConfig keyed() {
+    GroundLinkConfig c;
+    c.have_key = true;
+    c.key = vehicle_key();
+    return c;
+  }
+  void step(hal::TimeNs dt = 10 * kMs) {
+    link.step(in);
+    gcs.drain();
+    in.now += dt;
+    in.unix_ns += dt;
+  }
+  Wire wire;
+  VehiclePort port;
+  Gcs gcs;
+  RecordingSink sink;
+  hal::SpscRing<TrackerInput> tracker{16};
+  GroundLink link;
+  GroundLinkInputs in;
+};
+
+std::string text_of(const ml::Statustext& s) { return std::string(s.text.data(), strnlen(s.text.data(), s.text.size())); }
+
+ml::CommandLong command(std::uint16_t id, float p1 = 0) {
+  ml::CommandLong c;
+  c.command = id;
+  c.param1 = p1;
+  c.target_system = 1;
+  c.target_component = 1;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("positions and velocities go to NED as north = x, east = -y, down = -z and back") {
+  const Ned n = to_ned(1.5, 2.0, 3.0);
+  CHECK(n.north == 1.5);
+  CHECK(n.east == -2.0);
+  CHECK(n.down == -3.0);
+  double x = 0, y = 0, z = 0;
+  from_ned(n.north, n.east, n.down, x, y, z);
+  CHECK(x == 1.5);
+  CHECK(y == 2.0);
+  CHECK(z == 3.0);
+}
+
+TEST_CASE("the FRD attitude in NED is the same rotation as the FLU attitude in W") {
+  // S maps W (x, y left, z up) to NED and FLU to FRD; R_ned_frd = S R_w_flu S.
+  const Eigen::Matrix3d S = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(0.1, -0.2, 0.7), Eigen::Vector3d(-0.3, 0.25, -2.5),
+                                   Eigen::Vector3d(0.0, 0.0, 3.0)}) {
+    const auto R = [](double r, double p, double y) {
+      return (Eigen::AngleAxisd(y, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()) *
+              Eigen::AngleAxisd(r, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+    };
+    const Eigen::Matrix3d expected = S * R(rpy.x(), rpy.y(), rpy.z()) * S;
+    const EulerFrd e = to_frd(rpy.x(), rpy.y(), rpy.z());
+    CHECK((R(e.roll, e.pitch, e.yaw) - expected).norm() < 1e-12);
+  }
+  // Turning left (yaw up in W) is turning to the west: a negative NED yaw.
+  CHECK(to_frd(0, 0, 0.5).yaw == -0.5);
+}
+
+TEST_CASE("the heartbeat says quadrotor, generic autopilot, and the flight phase in its modes") {
+  Rig r;
+  r.in.phase = control::FlightPhase::ToWaypoint;
+  r.in.armed = true;
+  r.step();
+  const auto hbs = r.gcs.all<ml::Heartbeat>();
+  REQUIRE(hbs.size() == 1);
+  CHECK(hbs[0].type == mav::kTypeQuadrotor);
+  CHECK(hbs[0].autopilot == mav::kAutopilotGeneric);
+  CHECK(hbs[0].custom_mode == static_cast<std::uint32_t>(control::FlightPhase::ToWaypoint));
+  CHECK((hbs[0].base_mode & mav::kModeFlagSafetyArmed) != 0);
+  CHECK((hbs[0].base_mode & mav::kModeFlagCustomModeEnabled) != 0);
+  CHECK(hbs[0].system_status == mav::kStateActive);
+  // Telemetry is signed with the vehicle key when one is set.
+  CHECK(r.gcs.frames.front().auth == ml::Auth::kVerified);
+
+  Rig idle;
+  idle.in.phase = control::FlightPhase::FailsafeLand;
+  idle.step();
+  const auto h2 = idle.gcs.all<ml::Heartbeat>();
+  REQUIRE(h2.size() == 1);
+  CHECK((h2[0].base_mode & mav::kModeFlagSafetyArmed) == 0);
+  CHECK(h2[0].system_status == mav::kStateCritical);
+  const auto ext = idle.gcs.all<ml::ExtendedSysState>();
+  REQUIRE(ext.size() == 1);
+  CHECK(ext[0].landed_state == mav::kLandedLanding);
+}
+
+TEST_CASE("attitude, local position and the battery go out converted and in MAVLink units") {
+  Rig r;
+  r.in.position_valid = true;
+  r.in.x = 4;
+  r.in.y = 1;
+  r.in.z = 2.5;
+  r.in.vx = 0.5;
+  r.in.vy = -0.25;
+  r.in.vz = 0.1;
+  r.in.roll = 0.05;
+  r.in.pitch = 0.1;
+  r.in.yaw = 0.3;
+  r.in.yaw_rate = 0.2;
+  r.in.battery_v = 11.874;
+  r.in.battery_remaining_pct = 64;
+  r.step();
+  const auto lp = r.gcs.all<ml::LocalPositionNed>();
+  REQUIRE(lp.size() == 1);
+  CHECK(lp[0].x == 4.0f);
+  CHECK(lp[0].y == -1.0f);
+  CHECK(lp[0].z == -2.5f);
+  CHECK(lp[0].vy == 0.25f);
+  CHECK(lp[0].vz == -0.1f);
+  const auto at = r.gcs.all<ml::Attitude>();
+  REQUIRE(at.size() == 1);
+  CHECK(at[0].roll == 0.05f);
+  CHECK(at[0].pitch == -0.1f);
+  CHECK(at[0].yaw == -0.3f);
+  CHECK(at[0].yawspeed == -0.2f);
+  const auto ss = r.gcs.all<ml::SysStatus>();
+  REQUIRE(ss.size() == 1);
+  CHECK(ss[0].voltage_battery == 11874);
+  CHECK(ss[0].battery_remaining == 64);
+  const auto bs = r.gcs.all<ml::BatteryStatus>();
+  REQUIRE(bs.size() == 1);
+  CHECK(bs[0].voltages[0] == 11874);
+  CHECK(bs[0].voltages[1] == 0xFFFF);
+  CHECK(bs[0].battery_remaining == 64);
+
+  // No valid position: no LOCAL_POSITION_NED (rather than a wrong one).
+  Rig lost;
+  lost.in.position_valid = false;
+  lost.step();
+  CHECK(lost.gcs.count(ml::LocalPositionNed::kId) == 0);
+  CHECK(lost.gcs.count(ml::Attitude::kId) == 1);
+}
+
+TEST_CASE("each stream goes out at its configured rate") {
+  GroundLinkConfig c = Rig::keyed();
+  c.rates.attitude = 25;
+  c.rates.battery_status = 0;  // off
+  Rig r(c);
+  r.in.position_valid = true;
+  for (int i = 0; i < 1000; ++i) r.step(10 * kMs);  // 10 s at 100 Hz
+  CHECK(r.gcs.count(ml::Heartbeat::kId) == 10);
+  CHECK(r.gcs.count(ml::SysStatus::kId) == 10);
+  CHECK(r.gcs.count(ml::BatteryStatus::kId) == 0);
+  CHECK(r.gcs.count(ml::Attitude::kId) == 250);
+  CHECK(r.gcs.count(ml::LocalPositionNed::kId) == 100);
+  CHECK(r.gcs.count(ml::ExtendedSysState::kId) == 10);
+}
+
+TEST_CASE("the default telemetry, signed, fits a 57600-baud radio with room to spare") {
+  Rig r;
+  r.in.position_valid = true;
+  for (int i = 0; i < 1000; ++i) r.step(10 * kMs);  // 10 s
+  std::size_t bytes = 0;
+  // Bytes counted from the frames as encoded (the endpoint's own count).
+  bytes = r.link.counters().bytes_out;
+  const double per_s = static_cast<double>(bytes) / 10.0;
+  const double radio = 57600.0 / 10.0;  // 8N1: ten bits a byte
+  INFO("telemetry " << per_s << " B/s of the radio's " << radio);
+  CHECK(per_s > 500);          // it is really sending (24 frames/s)
+  CHECK(per_s < 0.5 * radio);  // half the air time left for the uplink and retries
+}
+
+TEST_CASE("a ground-station heartbeat keeps the link alive until the timeout passes") {
+  Rig r;
+  r.step();
+  CHECK_FALSE(r.link.link_alive());
+  ml::Heartbeat not_gcs;
+  not_gcs.type = mav::kTypeQuadrotor;  // another vehicle's heartbeat is no ground station
+  r.gcs.send(not_gcs, false);
+  r.step();
+  CHECK_FALSE(r.link.link_alive());
+  r.gcs.heartbeat();
+  r.step();
+  CHECK(r.link.link_alive());
+  CHECK(r.link.counters().gcs_heartbeats == 1);
+  for (int i = 0; i < 290; ++i) r.step();  // 2.9 s later: still within 3 s
+  CHECK(r.link.link_alive());
+  for (int i = 0; i < 20; ++i) r.step();
+  CHECK_FALSE(r.link.link_alive());
+  CHECK(r.link.counters().link_losses == 1);
+  r.gcs.heartbeat();
+  r.step();
+  CHECK(r.link.link_alive());
+}
+
+TEST_CASE("a vision position in NED reaches the tracker ring in W with its measurement time and sigma") {
+  Rig r;
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>((r.in.now - 40 * kMs) / 1000);
+  v.x = 3;
+  v.y = -2;
+  v.z = -1.5;
+  v.covariance.fill(0);
+  v.covariance[0] = 0.0004f;   // xx
+  v.covariance[6] = 0.0009f;   // yy (the largest)
+  v.covariance[11] = 0.0001f;  // zz
+  r.gcs.send(v, false);
+  r.step();
+  TrackerInput fix;
+  REQUIRE(r.tracker.try_pop(fix));
+  CHECK(fix.t == r.in.now - 10 * kMs - 40 * kMs);
+  CHECK(fix.p.x() == Approx(3));
+  CHECK(fix.p.y() == Approx(2));
+  CHECK(fix.p.z() == Approx(1.5));
+  CHECK(fix.sigma == Approx(0.03).epsilon(1e-4));
+
+  ml::AttPosMocap m;
+  m.time_usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  m.x = -1;
+  m.y = 0.5;
+  m.z = -2;
+  r.gcs.send(m, false);  // no covariance: the configured sigma
+  r.step();
+  REQUIRE(r.tracker.try_pop(fix));
+  CHECK(fix.p.y() == Approx(-0.5));
+  CHECK(fix.p.z() == Approx(2));
+  CHECK(fix.sigma == Rig::keyed().default_fix_sigma);
+  CHECK(r.link.counters().fixes == 2);
+}
+
+TEST_CASE("position fixes too old, from the future or not finite are refused and counted") {
+  Rig r;
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>((r.in.now - 800 * kMs) / 1000);
+  r.gcs.send(v, false);
+  v.usec = static_cast<std::uint64_t>((r.in.now + 200 * kMs) / 1000);
+  r.gcs.send(v, false);
+  v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  v.x = std::numeric_limits<float>::quiet_NaN();
+  r.gcs.send(v, false);
+  r.step();
+  TrackerInput fix;
+  CHECK_FALSE(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_stale == 1);
+  CHECK(r.link.counters().fixes_future == 1);
+  CHECK(r.link.counters().fixes_not_finite == 1);
+}
+
+TEST_CASE("a signed mission start reaches the flight and is acknowledged as accepted") {
+  Rig r;
+  r.gcs.send(command(mav::kCmdMissionStart), true);
+  r.step();
+  REQUIRE(r.sink.got.size() == 1);
+  CHECK(r.sink.got[0] == GroundCommand::MissionStart);
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdMissionStart);
+  CHECK(acks[0].result == mav::kResultAccepted);
+  CHECK(acks[0].target_system == 255);
+  CHECK(acks[0].target_component == 190);
+  CHECK(r.link.counters().commands_accepted == 1);
+}
+
+TEST_CASE("every supported command maps to its ground command") {
+  Rig r;
+  r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
+  r.gcs.send(command(mav::kCmdComponentArmDisarm, 0), true);
+  r.gcs.send(command(mav::kCmdNavTakeoff), true);
+  r.gcs.send(command(mav::kCmdNavLand), true);
+  r.gcs.send(command(mav::kCmdDoPauseContinue, 0), true);
+  r.gcs.send(command(mav::kCmdDoPauseContinue, 1), true);
+  r.gcs.send(command(mav::kCmdMissionStart), true);
+  r.step();
+  const std::vector<GroundCommand> want{GroundCommand::Arm,  GroundCommand::Disarm, GroundCommand::TakeOff,
+                                        GroundCommand::Land, GroundCommand::Hold,   GroundCommand::Resume,
+                                        GroundCommand::MissionStart};
+  CHECK(r.sink.got == want);
+  CHECK(r.gcs.count(ml::CommandAck::kId) == 7);
+}
+
+TEST_CASE("an unsigned command is denied, counted, explained and never reaches the flight") {
+  Rig r;
+  r.gcs.send(command(mav::kCmdNavLand), false);
+  r.step();
+  CHECK(r.sink.got.empty());
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].result == mav::kResultDenied);
+  CHECK(r.link.counters().commands_unsigned == 1);
+  r.step();
+  const auto texts = r.gcs.all<ml::Statustext>();
+  REQUIRE(texts.size() == 1);
+  CHECK(text_of(texts[0]) == "cmd 21 denied: unsigned");
+}
+
+TEST_CASE("a command signed with another key is denied as a bad signature") {
+  Rig r;
+  r.gcs.signer.key[0] ^= 0xFF;
+  r.gcs.send(command(mav::kCmdMissionStart), true);
+  r.step();
+  r.step();
+  CHECK(r.sink.got.empty());
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].result == mav::kResultDenied);
+  CHECK(r.link.counters().commands_bad_signature == 1);
+  const auto texts = r.gcs.all<ml::Statustext>();
+  REQUIRE(texts.size() == 1);
+  CHECK(text_of(texts[0]).find("signature") != std::string::npos);
+}
+
+TEST_CASE("a replayed signed command is denied the second time") {
+  Rig r;
+  const auto frame = r.gcs.encode(command(mav::kCmdNavLand), true);
+  r.wire.to_vehicle.push_back(frame);
+  r.step();
+  r.wire.to_vehicle.push_back(frame);  // the same bytes again: an attacker's recording
+  r.step();
+  r.step();
+  REQUIRE(r.sink.got.size() == 1);
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 2);
+  CHECK(acks[0].result == mav::kResultAccepted);
+  CHECK(acks[1].result == mav::kResultDenied);
+  CHECK(r.link.counters().commands_replayed == 1);
+}
+
+TEST_CASE("without a vehicle key every command is denied, signed or not") {
+  GroundLinkConfig c;
+  c.have_key = false;
+  Rig r(c);
+  r.gcs.send(command(mav::kCmdNavLand), true);
+  r.step();
+  CHECK(r.sink.got.empty());
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].result == mav::kResultDenied);
+}
+
+TEST_CASE("unknown commands and those the flight cannot take are answered unsupported") {
+  Rig r;
+  r.gcs.send(command(176), true);  // MAV_CMD_DO_SET_MODE: not ours
+  r.step();
+  r.sink.answer = CommandOutcome::kUnsupported;
+  r.gcs.send(command(mav::kCmdDoPauseContinue, 0), true);
+  r.step();
+  r.sink.answer = CommandOutcome::kBusy;
+  r.gcs.send(command(mav::kCmdNavLand), true);
+  r.step();
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 3);
+  CHECK(acks[0].result == mav::kResultUnsupported);
+  CHECK(acks[1].result == mav::kResultUnsupported);
+  CHECK(acks[2].result == mav::kResultTemporarilyRejected);
+  CHECK(r.link.counters().commands_unsupported == 2);
+  CHECK(r.link.counters().commands_busy == 1);
+}
+
+TEST_CASE("a command for another system is not answered") {
+  Rig r;
+  auto c = command(mav::kCmdNavLand);
+  c.target_system = 7;
+  r.gcs.send(c, true);
+  r.step();
+  CHECK(r.sink.got.empty());
+  CHECK(r.gcs.count(ml::CommandAck::kId) == 0);
+  CHECK(r.link.counters().commands_not_for_us == 1);
+}
+
+TEST_CASE("a new failsafe latch and a refused request are told to the ground station") {
+  Rig r;
+  r.in.refusals = 4;  // refused before the link came up: not news
+  r.in.refusal = "old";
+  r.step();
+  CHECK(r.gcs.count(ml::Statustext::kId) == 0);
+  r.in.latched = control::FailsafeAction::LandHere;
+  r.in.latched_reasons = control::kPositionLost;
+  r.step();
+  r.step();  // the same latch again: said once
+  r.in.refusals = 5;
+  r.in.refusal = "preflight: required device down: urg";
+  r.step();
+  const auto texts = r.gcs.all<ml::Statustext>();
+  REQUIRE(texts.size() == 2);
+  CHECK(texts[0].severity == mav::kSeverityCritical);
+  CHECK(text_of(texts[0]).find("position-lost") != std::string::npos);
+  CHECK(text_of(texts[1]) == "refused: preflight: required device down: urg");
+}
+
+TEST_CASE("frames the port refuses are counted, and the endpoint goes on") {
+  Rig r;
+  r.port.refuse_sends = true;
+  r.step();
+  CHECK(r.link.counters().send_failures == 5);  // heartbeat, sys, battery, attitude, extended (no position)
+  CHECK(r.link.counters().frames_out == 0);
+  r.port.refuse_sends = false;
+  r.in.now += hal::kNsPerS;
+  r.step();
+  CHECK(r.link.counters().frames_out == 5);
+}
+
+TEST_CASE("ground commands map onto FlightControl's requests, never cutting motors from the ground") {
+  CHECK(flight_request_for(GroundCommand::MissionStart) == FlightRequest::Start);
+  CHECK(flight_request_for(GroundCommand::Land) == FlightRequest::Land);
+  CHECK(flight_request_for(GroundCommand::Disarm) == FlightRequest::Land);
+  CHECK(flight_request_for(GroundCommand::Resume) == FlightRequest::Resume);
+  CHECK(flight_request_for(GroundCommand::Arm) == FlightRequest::None);
+  CHECK(flight_request_for(GroundCommand::TakeOff) == FlightRequest::None);
+  CHECK(flight_request_for(GroundCommand::Hold) == FlightRequest::None);
+}

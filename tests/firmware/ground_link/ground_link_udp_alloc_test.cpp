@@ -1,0 +1,127 @@
+// The endpoint over the real UDP backend on 127.0.0.1: it learns the ground
+// station from its first datagram and answers there, and its step allocates
+// nothing while telemetry, fixes and signed commands flow.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <chrono>
+#include <thread>
+
+#include "firmware/ground_link/ground_link.hpp"
+#include "hal/posix/udp/udp_port.hpp"
+#include "tests/support/allocation_counter.hpp"
+
+using namespace firmware;
+namespace ml = drivers::mavlink;
+
+namespace {
+constexpr std::uint32_t kLoopback = 0x7F000001;
+constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;
+
+struct CountingSink final : CommandSink {
+  int n = 0;
+  CommandOutcome submit(GroundCommand) noexcept override {
+    ++n;
+    return CommandOutcome::kAccepted;
+  }
+};
+
+template <class M>
+void gcs_send(hal::posix::UdpPort& gcs, const M& m, ml::Signer* signer, std::uint8_t seq) {
+  std::array<std::uint8_t, ml::kMaxFrameBytes> buf;
+  ml::FrameHeader h;
+  h.seq = seq;
+  h.system_id = 255;
+  h.component_id = 190;
+  const std::size_t n = ml::encode(m, h, buf.data(), buf.size(), signer);
+  REQUIRE(gcs.send(buf.data(), n).ok());
+}
+
+// Frames decoded from what reached the ground station, by message id.
+struct Drain {
+  ml::MavlinkDecoder d;
+  std::array<std::size_t, 256> by_id{};
+  std::array<std::uint8_t, 2048> buf{};
+  void run(hal::posix::UdpPort& gcs) {
+    for (;;) {
+      const auto r = gcs.receive(buf.data(), buf.size());
+      if (!r.ok()) return;
+      for (std::size_t i = 0; i < r.bytes; ++i)
+        for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next())
+          if (e == ml::MavlinkEvent::kFrame) ++by_id[d.frame().msgid & 0xFF];
+      while (d.flush() != ml::MavlinkEvent::kNone) {
+      }
+    }
+  }
+};
+}  // namespace
+
+TEST_CASE("over udp the endpoint answers the ground station it first heard from, and its step allocates nothing") {
+  ml::SigningKey key;
+  key.fill(0x5A);
+  hal::posix::UdpPort vehicle_port, gcs;
+  hal::posix::UdpConfig vc;
+  vc.local = {kLoopback, 0};  // no peer configured: learnt
+  REQUIRE(vehicle_port.open(vc).ok());
+  hal::posix::UdpConfig gc;
+  gc.local = {kLoopback, 0};
+  gc.peer = {kLoopback, vehicle_port.local_port()};
+  REQUIRE(gcs.open(gc).ok());
+
+  GroundLinkConfig cfg;
+  cfg.have_key = true;
+  cfg.key = key;
+  CountingSink sink;
+  hal::SpscRing<estimation::fusion::TrackerInput> tracker(64);
+  GroundLink link(cfg, vehicle_port, sink, &tracker);
+  ml::Signer signer;
+  signer.key = key;
+  signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
+  Drain drain;
+  drain.d.set_signing_key(key);
+
+  ml::Heartbeat hb;
+  hb.type = mav::kTypeGcs;
+  GroundLinkInputs in;
+  in.now = hal::kNsPerS;
+  in.unix_ns = kUnixNs;
+  in.position_valid = true;
+  std::uint8_t seq = 0;
+  gcs_send(gcs, hb, nullptr, seq++);
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  link.step(in);
+  CHECK(vehicle_port.peer_learnt());
+  CHECK(link.link_alive());
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  drain.run(gcs);
+  CHECK(drain.by_id[ml::Heartbeat::kId] == 1);
+
+  ml::CommandLong land;
+  land.command = mav::kCmdNavLand;
+  land.target_system = 1;
+  ml::VisionPositionEstimate fix;
+  estimation::fusion::TrackerInput got;
+  int fixes = 0;
+  test_support::AllocationCounter allocations;
+  for (int i = 0; i < 200; ++i) {
+    in.now += 10 * hal::kNsPerMs;
+    in.unix_ns += 10 * hal::kNsPerMs;
+    if (i % 10 == 0) {
+      gcs_send(gcs, land, &signer, seq++);
+      fix.usec = static_cast<std::uint64_t>(in.now / 1000);
+      gcs_send(gcs, fix, nullptr, seq++);
+      gcs_send(gcs, hb, nullptr, seq++);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    link.step(in);
+    while (tracker.try_pop(got)) ++fixes;
+    drain.run(gcs);
+  }
+  const std::size_t allocated = allocations.count();
+  CHECK(allocated == 0);
+  CHECK(sink.n == 20);
+  CHECK(fixes == 20);
+  CHECK(drain.by_id[ml::CommandAck::kId] == 20);
+  CHECK(drain.by_id[ml::Attitude::kId] >= 19);
+  CHECK(link.counters().send_failures == 0);
+}
