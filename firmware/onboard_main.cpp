@@ -27,6 +27,7 @@
 #include <cstring>
 #include <ctime>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,7 +38,11 @@
 #include "firmware/topology.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
+#include "firmware/ground_link/flight_commands.hpp"
+#include "firmware/ground_link/ground_link.hpp"
+#include "firmware/ground_link/key_file.hpp"
 #include "hal/posix/monotonic_clock.hpp"
+#include "hal/posix/udp/udp_port.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
 #include "hal/posix/video/video_syscalls.hpp"
 #include "hal/replay/euroc.hpp"
@@ -67,6 +72,8 @@ struct Options {
   double check_timeout_s = 5;
   double run_for_s = 0;         // 0: until a signal
   double status_period_s = 10;  // 0: no periodic status
+  std::string gcs;              // the ground station, "udp:HOST[:PORT]" ("": no ground link)
+  std::string gcs_key;          // the vehicle's MAVLink signing key file ("": commands all denied)
 };
 
 void print_version() {
@@ -83,7 +90,7 @@ void print_help() {
       "                      [--can IFACE] [--log FILE] [--mission FILE [--start] [--start-timeout S]]\n"
       "                      [--start-pose X,Y,YAW_DEG] [--exit-when-landed] [--run-for S]\n"
       "                      [--status-period S] [--require LIST] [--check [--check-timeout S]]\n"
-      "                      [--no-devices]\n\n"
+      "                      [--no-devices] [--gcs udp:HOST[:PORT] [--gcs-key FILE]]\n\n"
       "  --vehicle FILE         the vehicle description (mountings, scanner steps and mirrors,\n"
       "                         camera, autopilot scaling, battery); default: the one built in\n"
       "                         from firmware/vehicles/pelican.yaml\n"
@@ -108,6 +115,10 @@ void print_help() {
       "  --check                open every device, wait until each answers (--check-timeout S, default 5),\n"
       "                         report each and exit: 0 when all answered, 1 otherwise\n"
       "  --no-devices           run the loops without starting the drivers\n"
+      "  --gcs udp:HOST[:PORT]  the MAVLink v2 ground link to HOST (numeric IPv4; port default 14550):\n"
+      "                         telemetry out, tracker fixes and signed commands in (firmware/README.md)\n"
+      "  --gcs-key FILE         the vehicle's signing key (64 hex digits, mode 0600): commands must be\n"
+      "                         signed with it; without it every command is denied\n"
       "  --run-for SECONDS      stop by itself after this long (landing first if it flies)\n"
       "  --status-period S      print every driver's and loop's status every S seconds (0: never; default 10)\n\n"
       "signals: SIGINT/SIGTERM stop (in flight: land, then exit once disarmed), SIGUSR2 start the\n"
@@ -188,7 +199,7 @@ int parse_args(int argc, char** argv, Options& opt) {
         rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
       }
     } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration" ||
-                a == "--vehicle" || a == "--can" || a == "--mission") &&
+                a == "--vehicle" || a == "--can" || a == "--mission" || a == "--gcs" || a == "--gcs-key") &&
                has_value) {
       std::string& target = a == "--asctec"    ? opt.asctec
                             : a == "--urg"     ? opt.urg
@@ -197,6 +208,8 @@ int parse_args(int argc, char** argv, Options& opt) {
                             : a == "--vehicle" ? opt.vehicle
                             : a == "--can"     ? opt.can
                             : a == "--mission" ? opt.mission
+                            : a == "--gcs"     ? opt.gcs
+                            : a == "--gcs-key" ? opt.gcs_key
                                                : opt.camera_calibration;
       target = argv[++i];
     } else if ((a == "--run-for" || a == "--status-period" || a == "--start-timeout" || a == "--check-timeout") &&
@@ -222,6 +235,10 @@ int parse_args(int argc, char** argv, Options& opt) {
   }
   if (opt.check && (!opt.devices || opt.start)) {
     std::fprintf(stderr, "inspection-mav: --check opens the devices and exits: not with --no-devices or --start\n");
+    return 2;
+  }
+  if (!opt.gcs_key.empty() && opt.gcs.empty()) {
+    std::fprintf(stderr, "inspection-mav: --gcs-key needs --gcs udp:HOST[:PORT]\n");
     return 2;
   }
   if (opt.start && opt.mission.empty()) {
@@ -346,6 +363,24 @@ int main(int argc, char** argv) {
     topt.start_yaw = opt.start_yaw_deg * 3.14159265358979323846 / 180.0;
   }
 
+  // The ground link's address and key are checked before anything starts.
+  hal::posix::UdpConfig gcs_udp;
+  firmware::GroundLinkConfig gcs_cfg;
+  if (!opt.gcs.empty()) {
+    if (opt.gcs.rfind("udp:", 0) != 0 || !hal::posix::parse_udp_address(opt.gcs.c_str() + 4, gcs_udp.peer)) {
+      std::fprintf(stderr, "inspection-mav: --gcs needs udp:A.B.C.D[:PORT] (numeric IPv4), got '%s'\n", opt.gcs.c_str());
+      return 2;
+    }
+    if (!opt.gcs_key.empty()) {
+      std::string why;
+      if (!firmware::read_signing_key_file(opt.gcs_key, gcs_cfg.key, why)) {
+        std::fprintf(stderr, "inspection-mav: --gcs-key %s\n", why.c_str());
+        return 2;
+      }
+      gcs_cfg.have_key = true;
+    }
+  }
+
   // Block the signals in every thread; this one takes them.
   sigset_t signals;
   sigemptyset(&signals);
@@ -410,6 +445,21 @@ int main(int argc, char** argv) {
   if (opt.check) return run_check(topo, watch, clock, opt.check_timeout_s, watch_devices);
 
   firmware::FlightControl& flight = topo.flight();
+  // The ground link, stepped by this thread (the telemetry's one reader and the tracker ring's one producer).
+  hal::posix::UdpPort gcs_port;
+  firmware::FlightControlCommands gcs_commands(flight);
+  std::optional<firmware::GroundLink> gcs;
+  if (!opt.gcs.empty()) {
+    if (const hal::DatagramResult r = gcs_port.open(gcs_udp); !r.ok()) {
+      std::fprintf(stderr, "inspection-mav: --gcs: %s (%s)\n", hal::to_string(r.error), std::strerror(r.sys_errno));
+      topo.stop();
+      return 1;
+    }
+    gcs.emplace(gcs_cfg, gcs_port, gcs_commands, &topo.tracker_in());
+    std::fprintf(stderr, "inspection-mav: ground link udp to %s from port %u, commands %s\n", opt.gcs.c_str() + 4,
+                 static_cast<unsigned>(gcs_port.local_port()),
+                 gcs_cfg.have_key ? "signed with the key" : "all denied (no --gcs-key)");
+  }
   const hal::TimeNs start = clock.now();
   const hal::TimeNs stop_at = opt.run_for_s > 0 ? start + hal::from_seconds(opt.run_for_s) : 0;
   const hal::TimeNs status_period = opt.status_period_s > 0 ? hal::from_seconds(opt.status_period_s) : 0;
@@ -427,6 +477,31 @@ int main(int argc, char** argv) {
     const firmware::FlightStatus& st = flight.status();
     const hal::TimeNs now = clock.now();
     watch_devices(now);
+    if (gcs) {
+      const estimation::fusion::FusedEstimate& est = topo.telemetry();
+      firmware::GroundLinkInputs gin;
+      gin.now = now;
+      timespec wall{};
+      clock_gettime(CLOCK_REALTIME, &wall);
+      gin.unix_ns = static_cast<std::int64_t>(wall.tv_sec) * hal::kNsPerS + wall.tv_nsec;
+      gin.phase = st.phase;
+      gin.armed = st.armed;
+      gin.latched = st.latched;
+      gin.latched_reasons = st.latched_reasons;
+      gin.refusals = st.refusals;
+      gin.refusal = st.refusal.data();
+      gin.position_valid = est.position_valid;
+      gin.x = est.position.x();
+      gin.y = est.position.y();
+      gin.z = est.position.z();
+      gin.vx = est.velocity.x();
+      gin.vy = est.velocity.y();
+      gin.vz = est.velocity.z();
+      gin.roll = est.roll;
+      gin.pitch = est.pitch;
+      gin.yaw = est.yaw;
+      gcs->step(gin);
+    }
     // The control loop's events and refusals.
     control::MissionEvent e;
     while (flight.pop_event(e)) print_event(e, start);
@@ -477,8 +552,9 @@ int main(int argc, char** argv) {
       next_status += status_period;
     }
 
-    // Sleep until the next thing to do, at most 100 ms (events, the flight's state), or a signal.
-    timespec ts{0, 100'000'000};
+    // Sleep until the next thing to do, at most 100 ms (events, the flight's state; 20 ms: the
+    // ground link's step), or a signal.
+    timespec ts{0, gcs ? 20'000'000 : 100'000'000};
     const int sig = sigtimedwait(&signals, nullptr, &ts);
     if (sig == SIGINT || sig == SIGTERM) {
       if (!stopping) {
@@ -534,6 +610,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "inspection-mav: camera odometer: %llu frames, %llu processed, %llu valid, %llu dropped\n",
                  static_cast<unsigned long long>(cc.frames), static_cast<unsigned long long>(cc.processed),
                  static_cast<unsigned long long>(cc.valid), static_cast<unsigned long long>(cc.dropped_no_attitude));
+  }
+  if (gcs) {
+    const firmware::GroundLinkCounters& gc = gcs->counters();
+    std::fprintf(stderr,
+                 "inspection-mav: ground link: %llu frames in, %llu out (%llu send failures), %llu gcs heartbeats, "
+                 "link %s, %llu fixes, %llu commands (%llu accepted, %llu unsigned, %llu bad signature, %llu replayed)\n",
+                 static_cast<unsigned long long>(gc.frames_in), static_cast<unsigned long long>(gc.frames_out),
+                 static_cast<unsigned long long>(gc.send_failures), static_cast<unsigned long long>(gc.gcs_heartbeats),
+                 gcs->link_alive() ? "alive" : "down", static_cast<unsigned long long>(gc.fixes),
+                 static_cast<unsigned long long>(gc.commands), static_cast<unsigned long long>(gc.commands_accepted),
+                 static_cast<unsigned long long>(gc.commands_unsigned),
+                 static_cast<unsigned long long>(gc.commands_bad_signature),
+                 static_cast<unsigned long long>(gc.commands_replayed));
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
   return exit_status;

@@ -1,0 +1,186 @@
+// The flight image with --gcs: a ground station (the codec on a UDP socket on
+// 127.0.0.1) sees its telemetry, has a signed command acknowledged and an
+// unsigned one denied; a key file others can read stops the image before it
+// starts.
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "firmware/ground_link/ground_link.hpp"
+#include "hal/posix/udp/udp_port.hpp"
+
+namespace ml = drivers::mavlink;
+
+namespace {
+constexpr std::uint32_t kLoopback = 0x7F000001;
+
+std::string temp_path(const char* tag) { return std::string("/tmp/mav_gcs_test_") + tag + "_" + std::to_string(::getpid()); }
+
+// Starts the image with args, stderr to log; returns its pid.
+pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::FILE* f = std::freopen(log.c_str(), "w", stderr);
+    (void)f;
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(MAV_FLIGHT_IMAGE));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(MAV_FLIGHT_IMAGE, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string write_key(const char* tag, mode_t mode) {
+  const std::string p = temp_path(tag);
+  std::ofstream(p) << "5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a\n";
+  ::chmod(p.c_str(), mode);
+  return p;
+}
+
+template <class M>
+void send(hal::posix::UdpPort& gcs, const M& m, ml::Signer* signer, std::uint8_t& seq) {
+  std::array<std::uint8_t, ml::kMaxFrameBytes> buf;
+  ml::FrameHeader h;
+  h.seq = seq++;
+  h.system_id = 255;
+  h.component_id = 190;
+  const std::size_t n = ml::encode(m, h, buf.data(), buf.size(), signer);
+  REQUIRE(gcs.send(buf.data(), n).ok());
+}
+}  // namespace
+
+TEST_CASE("the flight image speaks MAVLink to the ground station given with --gcs and obeys only signed commands") {
+  hal::posix::UdpPort gcs;
+  hal::posix::UdpConfig gc;
+  gc.local = {kLoopback, 0};
+  REQUIRE(gcs.open(gc).ok());
+  const std::string key_path = write_key("key", 0600);
+  const std::string log = temp_path("log");
+  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
+                           "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path},
+                          log);
+  ml::SigningKey key;
+  key.fill(0x5A);
+  ml::MavlinkDecoder d;
+  d.set_signing_key(key);
+  ml::Signer signer;
+  signer.key = key;
+  signer.timestamp = ml::signing_timestamp_from_unix_ns(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+  std::uint8_t seq = 0;
+  int heartbeats = 0, attitudes = 0;
+  std::vector<ml::CommandAck> acks;
+  std::vector<std::string> texts;
+  bool sent = false;
+  std::array<std::uint8_t, 2048> buf{};
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && (acks.size() < 2 || texts.size() < 2)) {
+    const auto r = gcs.receive(buf.data(), buf.size());
+    if (!r.ok()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    for (std::size_t i = 0; i < r.bytes; ++i) {
+      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next()) {
+        if (e != ml::MavlinkEvent::kFrame) continue;
+        const ml::Frame& f = d.frame();
+        CHECK(f.auth == ml::Auth::kVerified);  // the image signs its telemetry with the key
+        ml::CommandAck ack;
+        ml::Statustext st;
+        if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
+        if (f.msgid == ml::Attitude::kId) ++attitudes;
+        if (ml::decode(f, ack)) acks.push_back(ack);
+        if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
+      }
+    }
+    while (d.flush() != ml::MavlinkEvent::kNone) {
+    }
+    if (!sent && heartbeats > 0) {
+      sent = true;
+      ml::Heartbeat hb;
+      hb.type = firmware::mav::kTypeGcs;
+      send(gcs, hb, nullptr, seq);
+      ml::CommandLong start;
+      start.command = firmware::mav::kCmdMissionStart;
+      start.target_system = 1;
+      send(gcs, start, &signer, seq);  // signed: handed to the flight (which has no mission and refuses)
+      ml::CommandLong land;
+      land.command = firmware::mav::kCmdNavLand;
+      land.target_system = 1;
+      send(gcs, land, nullptr, seq);  // unsigned: denied
+    }
+  }
+  ::kill(pid, SIGTERM);
+  const int rc = wait_exit(pid);
+  const std::string err = read_all(log);
+  INFO(err);
+  CHECK(rc == 0);
+  CHECK(heartbeats >= 1);
+  CHECK(attitudes >= 1);
+  REQUIRE(acks.size() == 2);
+  CHECK(acks[0].command == firmware::mav::kCmdMissionStart);
+  CHECK(acks[0].result == firmware::mav::kResultAccepted);
+  CHECK(acks[1].command == firmware::mav::kCmdNavLand);
+  CHECK(acks[1].result == firmware::mav::kResultDenied);
+  REQUIRE(texts.size() >= 2);
+  bool denied_text = false, refused_text = false;
+  for (const auto& t : texts) {
+    denied_text |= t == "cmd 21 denied: unsigned";
+    refused_text |= t.rfind("refused: ", 0) == 0;
+  }
+  CHECK(denied_text);
+  CHECK(refused_text);  // the flight's refusal of the start (no mission) came back as text
+  CHECK(err.find("start refused") != std::string::npos);
+  ::unlink(key_path.c_str());
+  ::unlink(log.c_str());
+}
+
+TEST_CASE("the flight image refuses a signing key file group or others can read, before it starts") {
+  const std::string key_path = write_key("open", 0644);
+  const std::string log = temp_path("log_open");
+  const int rc = wait_exit(spawn({"--no-realtime", "--no-devices", "--gcs", "udp:127.0.0.1:14550", "--gcs-key", key_path}, log));
+  const std::string err = read_all(log);
+  INFO(err);
+  CHECK(rc == 2);
+  CHECK(err.find("readable by group or others (mode 0644): chmod 600 it") != std::string::npos);
+  CHECK(err.find("running") == std::string::npos);
+  ::unlink(key_path.c_str());
+  ::unlink(log.c_str());
+}
+
+TEST_CASE("the flight image refuses a --gcs that is not udp:A.B.C.D[:PORT]") {
+  const std::string log = temp_path("log_bad");
+  for (const char* bad : {"tcp:127.0.0.1:14550", "udp:localhost", "udp:1.2.3.4:0"}) {
+    const int rc = wait_exit(spawn({"--no-realtime", "--no-devices", "--gcs", bad}, log));
+    const std::string err = read_all(log);
+    INFO(bad << ": " << err);
+    CHECK(rc == 2);
+    CHECK(err.find("--gcs needs udp:A.B.C.D[:PORT]") != std::string::npos);
+  }
+  ::unlink(log.c_str());
+}
