@@ -183,13 +183,13 @@ endif()
 # ctest starts the tests it expects to be longest first, from the costs a
 # previous run left in the tree (Testing/Temporary/CTestCostData.txt). A fresh
 # tree has none and runs them in declaration order, and there the Atom's
-# longest programs (the HIL flights and the replay tools' end to end, 2-3 min
-# each under qemu) are declared last: in a clean clone's CI run (2026-12-18)
-# the two cores had 979 s of qemu tests and the stage took 551 s, the last
-# 2 minutes on one core. Their measured seconds under qemu-i386 go in as COST
-# (only the order changes; a later run's own figures take over).
+# longest programs (the HIL flights, 2 min each under qemu) are declared last:
+# in a clean clone's CI run (2026-12-18) the two cores had 979 s of qemu tests
+# and the stage took 551 s, the last 2 minutes on one core. Their measured
+# seconds under qemu-i386 go in as COST (only the order changes; a later run's
+# own figures take over).
 set(MAV_ATOM_TEST_COSTS
-  test_firmware_tools 164 test_hil_flight 130 test_hil_alloc 123 test_vo_odometer 110
+  test_hil_flight 130 test_hil_alloc 123 test_vo_odometer 110
   test_sim_world 110 test_fusion 92 test_vo 75 test_ground_camera_worker 38
   test_integration_fused_flight 37 test_fly_report 23 test_urg_driver 15 test_estimation_loop 10)
 
