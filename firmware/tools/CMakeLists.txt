@@ -1,15 +1,15 @@
 # Workstation tools: rendering the ground-camera sequences and replaying the
 # visual odometer over datasets. Host only (they read and write image files).
-# The replay libraries too: no i686 program links them, and their end-to-end
-# test (test_firmware_tools) cost 164 s under qemu in the Atom's CI stage for
-# code that never runs on the Atom; the odometer it drives is tested on i686
-# by test_vo_odometer and test_vo (docs/benchmarks.md, "CI and build time").
-if(TARGET mav_vo AND NOT CMAKE_CROSSCOMPILING)
-  # The replay itself (no image codec): shared by vo_replay and the end-to-end test.
+if(TARGET mav_vo)
+  # The replay itself (no image codec): shared by vo_replay and the end-to-end test,
+  # and by the ground-camera worker's test on both targets (tests/estimation/loop).
   mav_library(mav_vo_replay SOURCES vo_replay_run.cpp DEPS mav_vo mav_replay mav_evaluation mav_vehicle_description nlohmann_json::nlohmann_json)
-  # The whole estimation loop over a dataset, sources on and off.
-  mav_library(mav_fusion_replay SOURCES fusion_replay_run.cpp
-    DEPS mav_estimation_loop mav_vo_input mav_vehicle_description mav_replay mav_evaluation nlohmann_json::nlohmann_json)
+  # The whole estimation loop over a dataset, sources on and off. Host only, like
+  # fusion_replay and replay_hil that link it: no i686 program does.
+  if(NOT CMAKE_CROSSCOMPILING)
+    mav_library(mav_fusion_replay SOURCES fusion_replay_run.cpp
+      DEPS mav_estimation_loop mav_vo_input mav_vehicle_description mav_replay mav_evaluation nlohmann_json::nlohmann_json)
+  endif()
 endif()
 if(MAV_HAVE_IMGCODECS)
   mav_executable(render_sequence SOURCES render_sequence.cpp DEPS mav_sim_camera mav_sim_laser mav_sim_description mav_replay mav_opencv nlohmann_json::nlohmann_json)

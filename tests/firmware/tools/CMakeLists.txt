@@ -1,4 +1,8 @@
-if(TARGET mav_vo_replay)
+# The replay tool's end to end: host only, like the tool. Under qemu it cost
+# 164 s of the Atom's CI stage for code that never runs on the Atom; the
+# odometer it drives keeps its i686 tests (test_vo_odometer, test_vo, and
+# test_ground_camera_worker through mav_vo_replay; docs/benchmarks.md, "CI and build time").
+if(TARGET mav_vo_replay AND NOT CMAKE_CROSSCOMPILING)
   mav_test(test_firmware_tools SOURCES vo_replay_end_to_end_test.cpp vo_replay_fast_renderer_test.cpp
            DEPS mav_vo_replay mav_sim_camera mav_sim_description)
 endif()
