@@ -80,7 +80,8 @@ if(CMAKE_CROSSCOMPILING)
   add_library(Eigen3::Eigen INTERFACE IMPORTED)
   target_include_directories(Eigen3::Eigen INTERFACE /usr/include/eigen3)
   set(OpenCV_DIR ${MAV_THIRDPARTY_PREFIX}/lib/cmake/opencv4)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc video calib3d features2d flann
+  # toolchain/build-thirdparty builds only these three for i686.
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc video
                PATHS ${OpenCV_DIR} NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH)
   add_library(mav_libusb STATIC IMPORTED)
   set_target_properties(mav_libusb PROPERTIES

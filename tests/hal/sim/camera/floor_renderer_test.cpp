@@ -1,7 +1,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include <opencv2/core.hpp>
+#if defined(HAVE_OPENCV_CALIB3D)  // the host's OpenCV; the i686 one has no calib3d (toolchain/build-thirdparty)
 #include <opencv2/calib3d.hpp>
+#endif
 #include <opencv2/imgproc.hpp>
 
 #include "firmware/sim/sim_description.hpp"
@@ -24,6 +27,7 @@ Eigen::Isometry3d downward(double x, double y, double height, double tilt_x, dou
   return T;
 }
 
+#if defined(HAVE_OPENCV_CALIB3D)
 // OpenCV's own projection: the independent reference for the renderer.
 cv::Point2d cv_project(const PinholeRadtan& c, const Eigen::Isometry3d& T_WC, const Eigen::Vector3d& P) {
   const Eigen::Vector3d pc = T_WC.inverse() * P;
@@ -46,6 +50,24 @@ Eigen::Vector3d cv_floor_point(const PinholeRadtan& c, const Eigen::Isometry3d& 
   const double lambda = -T_WC.translation().z() / d.z();
   return T_WC.translation() + lambda * d;
 }
+#else
+// Without calib3d (the i686 tree) the reference is the camera model itself,
+// project() and undistort_pixel(), which the host run of this file holds to
+// OpenCV's projectPoints (1e-6 px) and which invert each other (1e-9 px) on
+// both targets: the rendered-spot case below still proves the renderer
+// against the distorted model here.
+cv::Point2d cv_project(const PinholeRadtan& c, const Eigen::Isometry3d& T_WC, const Eigen::Vector3d& P) {
+  const Eigen::Vector2d uv = project(c, T_WC.inverse() * P);
+  return {uv.x(), uv.y()};
+}
+
+Eigen::Vector3d cv_floor_point(const PinholeRadtan& c, const Eigen::Isometry3d& T_WC, cv::Point2d px) {
+  const Eigen::Vector2d xn = undistort_pixel(c, {px.x, px.y});
+  const Eigen::Vector3d d = T_WC.linear() * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+  const double lambda = -T_WC.translation().z() / d.z();
+  return T_WC.translation() + lambda * d;
+}
+#endif
 
 // Black floor with one Gaussian spot (sigma in texels) centred on floor point P.
 cv::Mat spot_texture(int size, double texel, const Eigen::Vector3d& P, double sigma) {
@@ -94,6 +116,7 @@ TEST_CASE("undistortion inverts the radial-tangential model over the whole image
   CHECK(worst < 1e-9);
 }
 
+#if defined(HAVE_OPENCV_CALIB3D)
 TEST_CASE("the renderer's projection agrees with OpenCV's projectPoints") {
   const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   const Eigen::Isometry3d T = downward(0.3, -0.2, 1.4, 0.05, -0.03, 0.7);
@@ -106,6 +129,7 @@ TEST_CASE("the renderer's projection agrees with OpenCV's projectPoints") {
       CHECK(std::abs(mine.y() - ref.y) < 1e-6);
     }
 }
+#endif
 
 TEST_CASE("a rendered floor point lands at the pixel the distorted camera model predicts") {
   const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
