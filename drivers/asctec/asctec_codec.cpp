@@ -4,20 +4,13 @@
 #include <cstring>
 
 #include "hal/kit/angles.hpp"
+#include "hal/kit/crc16.hpp"
 
 namespace drivers::asctec {
 
-std::uint16_t crc_ccitt_update(std::uint16_t crc, std::uint8_t byte) noexcept {
-  crc = static_cast<std::uint16_t>(crc ^ byte);
-  for (int i = 0; i < 8; ++i) {
-    crc = (crc & 1u) != 0 ? static_cast<std::uint16_t>((crc >> 1) ^ 0x8408u) : static_cast<std::uint16_t>(crc >> 1);
-  }
-  return crc;
-}
-
 std::uint16_t asctec_crc(const std::uint8_t* data, std::size_t n, std::uint16_t seed) noexcept {
   std::uint16_t crc = seed;
-  for (std::size_t i = 0; i < n; ++i) crc = crc_ccitt_update(crc, data[i]);
+  for (std::size_t i = 0; i < n; ++i) crc = hal::kit::crc16_ccitt_reflected_update(crc, data[i]);
   return crc;
 }
 

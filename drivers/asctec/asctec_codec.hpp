@@ -22,8 +22,7 @@
 
 namespace drivers::asctec {
 
-// Reflected CRC-CCITT (0x8408) update, as the LL computes it.
-std::uint16_t crc_ccitt_update(std::uint16_t crc, std::uint8_t byte) noexcept;
+// The LL's CRC: reflected CRC-CCITT (hal/kit/crc16.hpp) from this seed.
 inline constexpr std::uint16_t kCrcSeed = 0x00FF;
 std::uint16_t asctec_crc(const std::uint8_t* data, std::size_t n, std::uint16_t seed = kCrcSeed) noexcept;
 

@@ -3,17 +3,12 @@
 #include <cstring>
 
 #include "drivers/mavlink/sha256.hpp"
+#include "hal/kit/crc16.hpp"
 
 namespace drivers::mavlink {
 
-std::uint16_t crc_accumulate(std::uint8_t byte, std::uint16_t crc) noexcept {
-  std::uint8_t t = static_cast<std::uint8_t>(byte ^ (crc & 0xFFu));
-  t = static_cast<std::uint8_t>(t ^ (t << 4));
-  return static_cast<std::uint16_t>((crc >> 8) ^ (t << 8) ^ (t << 3) ^ (t >> 4));
-}
-
 std::uint16_t crc_x25(const std::uint8_t* data, std::size_t n, std::uint16_t crc) noexcept {
-  for (std::size_t i = 0; i < n; ++i) crc = crc_accumulate(data[i], crc);
+  for (std::size_t i = 0; i < n; ++i) crc = hal::kit::crc16_ccitt_reflected_update(crc, data[i]);
   return crc;
 }
 
@@ -64,7 +59,7 @@ std::size_t encode_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t
   out[9] = static_cast<std::uint8_t>((msgid >> 16) & 0xFFu);
   if (len > 0) std::memcpy(out + kHeaderV2, payload, len);
   std::uint16_t crc = crc_x25(out + 1, kHeaderV2 - 1 + len);
-  crc = crc_accumulate(crc_extra, crc);
+  crc = hal::kit::crc16_ccitt_reflected_update(crc, crc_extra);
   std::size_t n = kHeaderV2 + len;
   out[n++] = static_cast<std::uint8_t>(crc & 0xFFu);
   out[n++] = static_cast<std::uint8_t>(crc >> 8);
@@ -232,7 +227,7 @@ MavlinkEvent MavlinkDecoder::complete() noexcept {
   const std::size_t header = v2 ? kHeaderV2 : kHeaderV1;
   const std::uint8_t len = f[1];
   std::uint16_t crc = crc_x25(f + 1, header - 1 + len);
-  crc = crc_accumulate(info_->crc_extra, crc);
+  crc = hal::kit::crc16_ccitt_reflected_update(crc, info_->crc_extra);
   const std::uint16_t rx = static_cast<std::uint16_t>(f[header + len] | (f[header + len + 1] << 8));
   if (crc != rx) return fail(MavlinkError::kBadCrc);
 

@@ -34,7 +34,6 @@ inline constexpr std::uint8_t kKnownIncompatFlags = kIncompatSigned;  // any oth
 
 // X.25 CRC (CRC-16/MCRF4XX: poly 0x1021 reflected, seed 0xFFFF; check("123456789") = 0x6F91).
 inline constexpr std::uint16_t kCrcSeed = 0xFFFF;
-std::uint16_t crc_accumulate(std::uint8_t byte, std::uint16_t crc) noexcept;
 std::uint16_t crc_x25(const std::uint8_t* data, std::size_t n, std::uint16_t crc = kCrcSeed) noexcept;
 
 // What the framing needs to know of a message.

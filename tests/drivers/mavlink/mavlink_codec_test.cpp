@@ -36,7 +36,7 @@ std::vector<std::uint8_t> v1_frame(std::uint8_t msgid, std::uint8_t crc_extra, c
   std::vector<std::uint8_t> f = {kStxV1, static_cast<std::uint8_t>(payload.size()), seq, 42, 200, msgid};
   append(f, payload);
   std::uint16_t crc = crc_x25(f.data() + 1, f.size() - 1);
-  crc = crc_accumulate(crc_extra, crc);
+  crc = crc_x25(&crc_extra, 1, crc);
   f.push_back(static_cast<std::uint8_t>(crc & 0xFFu));
   f.push_back(static_cast<std::uint8_t>(crc >> 8));
   return f;

@@ -69,7 +69,7 @@ std::array<char, N> text(const char* s) {
 inline void fix_crc(std::vector<std::uint8_t>& f, std::uint8_t crc_extra) {
   const std::size_t len = f[1];
   std::uint16_t crc = crc_x25(f.data() + 1, kHeaderV2 - 1 + len);
-  crc = crc_accumulate(crc_extra, crc);
+  crc = crc_x25(&crc_extra, 1, crc);
   f[kHeaderV2 + len] = static_cast<std::uint8_t>(crc & 0xFFu);
   f[kHeaderV2 + len + 1] = static_cast<std::uint8_t>(crc >> 8);
 }
