@@ -401,6 +401,10 @@ OdometerOutput GroundPlaneOdometer::process(const FrameInput& f) {
   if (tilt_on) {
     const TiltFrame tp{s.prev_roll, s.prev_pitch, s.prev_height};
     const TiltFrame tc{f.roll, f.pitch, f.height};
+    // The least match noise the tilt step assumes, from this frame's texture
+    // over its noise (a tracker's position noise goes as their inverse).
+    s.tilt.set_min_match_sigma(cfg.aid.tilt_match_noise_px_snr /
+                               (std::max(out.quality.texture_snr, 1.0) * focal));
     s.tilt.observe(s.T_BS, tp, tc, s.in_xn_prev, s.in_xn_cur, dt);
     if (cfg.aid.tilt_per_frame) {
       const Eigen::Vector2d c = s.tilt.correction(), a = s.tilt.pair_anchor_correction();

@@ -146,6 +146,15 @@ struct AttitudeAidConfig {
   // its tilt error was least with the claimed variance).
   double tilt_step_variance_inflation = 1.0;
   double tilt_change_variance_inflation = 1.0;
+  // Per-frame mode: the least match noise the tilt step's information
+  // assumes is this over the frame's texture SNR (Quality::texture_snr), in
+  // image pixels: a tracker's position noise goes as the image noise over the
+  // texture. So the information is the pair's geometry over the noise the
+  // image allows, not how well its points happen to fit: with the fit's
+  // residual alone the correction claimed 3-20 times its precision on poor
+  // floors (SNR about 5: 0.24 px) and about right on DS1 (SNR about 39:
+  // 0.03 px, under its fit's). docs/vo.md, "Turns on the spot".
+  double tilt_match_noise_px_snr = 1.3;
   // Fuse gyro yaw increments (FrameInput gyro fields) with the visual ones.
   bool use_gyro_yaw = true;
   double gyro_scale_initial = 1.0;

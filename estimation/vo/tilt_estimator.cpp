@@ -224,18 +224,19 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
   }
   // The noise is what the last step leaves: |r0 + J step|^2 = |r0|^2 + 2 step.g + step' H step.
   const double rr_after = rr + 2.0 * step.dot(g) + step.dot(H * step);
-  const double sigma2 = noise_variance(std::max(rr_after, 0.0), n, ms > 0.0, 4);
+  // The information is the pair's geometry (the Jacobian, H) over the match
+  // noise, the noise being the fit's but never less than what a tracker
+  // achieves (min_match_sigma, on the floor: times the height): exact-looking
+  // matches do not make a weak geometry strong.
+  const double floor_m = s_.min_match_sigma * 0.5 * (prev.height + cur.height);
+  const double sigma2 = std::max(noise_variance(std::max(rr_after, 0.0), n, ms > 0.0, 4), floor_m * floor_m);
   Vec4 w;
   w << Eigen::Vector2d::Constant(1.0 / std::sqrt(s_.step_variance_inflation)),
       Eigen::Vector2d::Constant(1.0 / std::sqrt(s_.relative_step_variance_inflation));
   Mat4 info = w.asDiagonal() * (H / sigma2) * w.asDiagonal();
-  if (translation < s_.min_translation) {
-    // Without translation the common error is not observed: the step along
-    // it is noise.
-    info.topRows<2>().setZero();
-    info.leftCols<2>().setZero();
-  }
-  const Vec4 eta = info * x;  // the measurement: x, with information `info`
+  Vec4 eta = info * x;  // the measurement: x, with information `info`
+  held_ = translation < s_.min_translation;
+  if (held_) return observe_held(info, x, Q);
 
   // Prior over (c, r): the anchor's correction ~ N(0, P) (offset), the change
   // the fed error's walk over dt ~ N(0, Q); c = a + r/2.
@@ -256,6 +257,61 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
   pair_prev_ = (delta_ + a).cwiseMax(-s_.max_correction).cwiseMin(s_.max_correction);
   delta_ = (delta_ + L * mean).cwiseMax(-s_.max_correction).cwiseMin(s_.max_correction);
   P_ = L * post_cov * L.transpose();
+  return true;
+}
+
+
+bool TiltEstimator::observe_held(const Eigen::Matrix4d& info_cr, const Eigen::Vector4d& x_cr,
+                                 const Eigen::Matrix2d& Q) {
+  // Without translation (a turn on the spot, a hover) the floor's normal is
+  // not observable from the two images. The anchor's correction (offset a)
+  // is then held: a Schmidt ("consider") update, in which a gets no gain from
+  // this pair, and the change r = b - a gets the gain that is best given
+  // that a is not revised, its own error (variance P) counted. The pair's
+  // measurement is its Gauss-Newton solution x over (a, r), with the
+  // information of its geometry, so a rotation about the true vertical, which
+  // mixes the common error into the change, lowers the change's precision as
+  // it should. Before, the change was taken from the joint solve with the
+  // information it would have with the common error known: in a turn it
+  // claimed several times its precision (NEES 6-500) and moved the
+  // correction, and the position, by up to 0.4 degrees (1 m: 7 mm) a frame on
+  // a poor floor.
+  using Mat2 = Eigen::Matrix2d;
+  using Mat4 = Eigen::Matrix4d;
+  const Mat2 I2 = Mat2::Identity();
+  Mat4 T;  // (a, r) -> (c, r): c = a + r/2
+  T << I2, 0.5 * I2, Mat2::Zero(), I2;
+  const Mat4 info = T.transpose() * info_cr * T;
+  Eigen::Vector4d z;
+  z << x_cr.head<2>() - 0.5 * x_cr.tail<2>(), x_cr.tail<2>();
+  // Prior over (a, r): independent, P and the walk Q.
+  Mat4 prior = Mat4::Zero();
+  prior.topLeftCorner<2, 2>() = P_;
+  prior.bottomRightCorner<2, 2>() = Q(0, 0) > 0.0 ? Q : Mat2(I2 * 1e-12);
+  // S = prior + info^-1, S^-1 = W info with W = (I + info prior)^-1: no
+  // inverse of the (possibly singular) information is needed.
+  const Mat4 W = (Mat4::Identity() + info * prior).inverse();
+  const Mat4 S_inv = W * info;
+  Eigen::Matrix<double, 2, 4> cov_rz = Eigen::Matrix<double, 2, 4>::Zero();
+  cov_rz.rightCols<2>() = prior.bottomRightCorner<2, 2>();
+  const Eigen::Matrix<double, 2, 4> Kr = cov_rz * S_inv;
+  const Eigen::Vector2d r = Kr * z;
+  // Errors: e_r = (sel_r - Kr) e0 - Kr v, e_a unchanged; cov(Kr v) = Kr info^-1 Kr'
+  // = cov_rz W info W' cov_rz'.
+  Eigen::Matrix<double, 2, 4> A = -Kr;
+  A.rightCols<2>() += I2;
+  const Eigen::Matrix<double, 2, 4> Ap = A * prior;
+  const Mat2 Prr = Ap * A.transpose() + cov_rz * W * info * W.transpose() * cov_rz.transpose();
+  const Mat2 Pra = Ap.leftCols<2>();
+  // The new frame's correction b = a + r.
+  const Mat2 Pbb = P_ + Prr + Pra + Pra.transpose();
+  if (!r.allFinite() || !Pbb.allFinite()) {
+    P_ += Q;
+    return false;
+  }
+  pair_prev_ = delta_;
+  delta_ = (delta_ + r).cwiseMax(-s_.max_correction).cwiseMin(s_.max_correction);
+  P_ = 0.5 * (Pbb + Pbb.transpose());
   return true;
 }
 

@@ -45,6 +45,10 @@ class TiltEstimator {
     double max_scale_change = 0.0;    // as MsacConfig::max_scale_change: scale fitted before the rigid fit
     bool per_frame = false;           // each frame its own correction (see above)
     double relative_step_variance_inflation = 1.0;  // per-frame mode: the change's variance, times this
+    // Per-frame mode: the least noise of a match, in normalised image units
+    // (times the height on the floor): the pair's information is its geometry
+    // (the Jacobian) over at least this noise, however well the points fit.
+    double min_match_sigma = 0.0;
   };
   TiltEstimator() : TiltEstimator(Settings{}) {}
   explicit TiltEstimator(const Settings& s);
@@ -68,17 +72,27 @@ class TiltEstimator {
   const Eigen::Vector2d& pair_anchor_correction() const { return pair_prev_; }
   const Eigen::Matrix2d& covariance() const { return P_; }
   const Settings& settings() const { return s_; }
+  // Per-frame mode: the least match noise (Settings::min_match_sigma), set
+  // per frame by the caller from the image's own noise.
+  void set_min_match_sigma(double sigma) { s_.min_match_sigma = sigma; }
+  // Per-frame mode: whether the last pair held the common error at its prior
+  // (no translation: the floor's normal not observable from the pair).
+  bool held_common() const { return held_; }
 
  private:
   bool observe_shared(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
                       std::span<const Eigen::Vector2d> xp, std::span<const Eigen::Vector2d> xc, double dt);
   bool observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltFrame& prev, const TiltFrame& cur,
                          std::span<const Eigen::Vector2d> xp, std::span<const Eigen::Vector2d> xc, double dt);
+  // Per-frame mode, a pair without translation: the anchor's correction held
+  // (see the .cpp). info and x in the (common, change) basis; Q the walk.
+  bool observe_held(const Eigen::Matrix4d& info, const Eigen::Vector4d& x, const Eigen::Matrix2d& Q);
 
   Settings s_;
   Eigen::Vector2d delta_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d pair_prev_ = Eigen::Vector2d::Zero();
   Eigen::Matrix2d P_ = Eigen::Matrix2d::Identity();
+  bool held_ = false;
   // Scratch, sized once at construction: the back-projections and residuals
   // of the finite-difference Jacobian.
   std::vector<Eigen::Vector2d> fp0_, fc0_, fp1_, fc1_, work_;

@@ -17,7 +17,7 @@ mav_test(test_vo
   DEPS mav_vo mav_vo_testing)
 
 mav_test(test_vo_odometer
-  SOURCES odometer_test.cpp
+  SOURCES odometer_test.cpp turn_on_the_spot_test.cpp
   DEPS mav_vo mav_vo_testing)
 
 # Host only: the benchmark may load a real floor photograph.

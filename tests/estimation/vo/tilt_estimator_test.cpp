@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "estimation/vo/floor_geometry.hpp"
@@ -30,6 +31,8 @@ struct Flight {
   double sway = 1.0;                         // of the true attitude: 0 holds it level
   bool per_frame = false;
   int frames = 60;
+  double dyaw = 0.01;                        // rad per frame
+  double match_noise = 0.0;                  // normalised image units, Gaussian, on the new frame's matches
 };
 
 struct Run {
@@ -41,6 +44,8 @@ struct Run {
   double max_pair_error = 0.0;
   double max_summed_pair_error = 0.0;
   int informative = 0;  // pairs that added information
+  int held = 0;         // pairs that held the common error at its prior
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  // the last frame's
 };
 
 // Runs the estimator over a straight flight at fl.speed, 20 Hz, 1.6 m, with
@@ -59,7 +64,9 @@ Run run_flight(const Flight& fl) {
   Eigen::Vector2d summed = Eigen::Vector2d::Zero();
   const double h = 1.6, dt = 0.05;
   const Eigen::Vector2d t(fl.speed * dt, fl.speed / 6.0 * dt);  // body motion per frame in L_prev
-  const double dyaw = 0.01;
+  const double dyaw = fl.dyaw;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<Eigen::Vector2d> xp, xc;
   for (int k = 1; k <= fl.frames; ++k) {
     // True attitude sways a little (which also moves the camera over the
@@ -78,7 +85,7 @@ Run run_flight(const Flight& fl) {
         Eigen::Vector2d a, b;
         if (true_prev.project(p, a) && true_cur.project(pc, b)) {
           xp.push_back(a);
-          xc.push_back(b);
+          xc.push_back(b + fl.match_noise * Eigen::Vector2d(noise(rng), noise(rng)));
         }
       }
     }
@@ -88,6 +95,7 @@ Run run_flight(const Flight& fl) {
     const TiltFrame fp{r0 + e0.x(), p0 + e0.y(), h * s0};
     const TiltFrame fc{r1 + e1.x(), p1 + e1.y(), h * s1};
     out.informative += est.observe(T_BS, fp, fc, xp, xc, dt) ? 1 : 0;
+    out.held += est.held_common() ? 1 : 0;
     const Eigen::Vector2d pair = est.correction() - est.pair_anchor_correction() + (e1 - e0);
     summed += pair;
     out.max_pair_error = std::max(out.max_pair_error, pair.cwiseAbs().maxCoeff());
@@ -95,6 +103,7 @@ Run run_flight(const Flight& fl) {
     out.final_error = e1 + est.correction();
   }
   out.correction = est.correction();
+  out.covariance = est.covariance();
   return out;
 }
 
@@ -185,4 +194,57 @@ TEST_CASE("Per-frame tilt correction does not read 0.3 percent of height noise a
                      << r.max_summed_pair_error / kDeg);
   CHECK(r.correction.norm() < 0.1 * kDeg);
   CHECK(r.max_summed_pair_error < 0.05 * kDeg);
+}
+
+TEST_CASE("The tilt correction holds its prior when the pair has no baseline") {
+  // Turning on the spot (and hovering) over exact matches with the fed
+  // attitude 2 and -1.4 degrees off. The floor's normal is not observable
+  // from the pair: every pair holds the anchor's correction, the common error
+  // stays at its prior (zero) and its variance is the prior's grown by the
+  // walk, not shrunk by information the pair does not have.
+  Flight fl;
+  fl.per_frame = true;
+  fl.speed = 0.0;
+  fl.sway = 0.0;
+  fl.roll_bias = 2.0 * kDeg;
+  fl.pitch_bias = -1.4 * kDeg;
+  fl.frames = 40;
+  for (double dyaw : {0.02, 0.0}) {
+    fl.dyaw = dyaw;
+    INFO("yaw per frame " << dyaw);
+    const Run r = run_flight(fl);
+    INFO("correction " << r.correction.x() / kDeg << ", " << r.correction.y() / kDeg << " deg");
+    CHECK(r.held == fl.frames);
+    CHECK(r.correction.cwiseAbs().maxCoeff() < 0.02 * kDeg);
+    CHECK(std::sqrt(r.covariance(0, 0)) > 0.049);  // the prior's sigma (0.05 rad), not shrunk
+    CHECK(std::sqrt(r.covariance(1, 1)) > 0.049);
+    CHECK(std::abs(r.final_error.x()) < 3.0 * std::sqrt(r.covariance(0, 0)));
+  }
+  // The same flight translating at 0.6 m/s does observe it.
+  fl.speed = 0.6;
+  const Run moving = run_flight(fl);
+  CHECK(moving.held == 0);
+  CHECK(moving.final_error.cwiseAbs().maxCoeff() < 0.3 * kDeg);
+}
+
+TEST_CASE("In a turn on the spot the change between frames is measured as well as when translating") {
+  // 0.2 px of match noise (a 190 px focal length), the fed error 2 degrees
+  // off: the change is measured with the common error held. Solved jointly
+  // with the common error and given the precision it has with the common
+  // error known, it erred by up to 0.69 degrees a pair in the turn against
+  // 0.26 when translating.
+  Flight fl;
+  fl.per_frame = true;
+  fl.match_noise = 0.2 / 190.0;
+  fl.roll_bias = 2.0 * kDeg;
+  fl.speed = 0.25;
+  fl.dyaw = 0.0;
+  const Run straight = run_flight(fl);
+  fl.speed = 0.0;
+  fl.dyaw = 0.02;
+  const Run turn = run_flight(fl);
+  INFO("pair error: straight " << straight.max_pair_error / kDeg << ", turn " << turn.max_pair_error / kDeg << " deg");
+  CHECK(turn.held > 0);
+  CHECK(turn.max_pair_error < 1.3 * straight.max_pair_error);
+  CHECK(turn.max_pair_error < 0.35 * kDeg);
 }
