@@ -257,29 +257,31 @@ void check_video(const std::string& path, hal::Clock& clock) {
   drivers::ueye::UeyeCamera cam(cam_dev, clock, cc);
   cam.start();
   std::uint64_t taken = 0;
+  std::uint64_t flagged = 0;  // frames marked as taken with the device's own exposure
   float brightness = 0;
   const hal::TimeNs end = clock.now() + 3 * hal::kNsPerS;
   while (clock.now() < end) {
     if (auto h = cam.take_frame()) {
       ++taken;
       brightness = h->view().mean_brightness;
+      if (!h->view().exposure_controlled) ++flagged;
     } else {
       clock.sleep_until(clock.now() + 5 * hal::kNsPerMs);
     }
   }
   cam.stop();
   const auto& cn = cam.counters();
-  const std::string why = fmt("%llu frames taken, %llu opens, %llu open failures (last error %s), mean brightness %.1f",
-                              static_cast<unsigned long long>(taken), static_cast<unsigned long long>(cn.opens.load()),
-                              static_cast<unsigned long long>(cn.open_failures.load()),
-                              std::string(to_string(cam.last_error())).c_str(), static_cast<double>(brightness));
-  if (has_exposure) {
-    report(taken >= 10, "ueye-camera", why);
-  } else {
-    // UeyeCamera sets a manual exposure before it streams and gives up on a device without one
-    report(taken == 0 && cam.last_error() == hal::VideoError::control_rejected, "ueye-camera",
-           "refuses a device without manual exposure, as written: " + why);
-  }
+  const std::string why =
+      fmt("%llu frames taken, %llu opens, %llu open failures (last error %s), exposure %s, gain %s (now %d), "
+          "%llu exposure changes, mean brightness %.1f",
+          static_cast<unsigned long long>(taken), static_cast<unsigned long long>(cn.opens.load()),
+          static_cast<unsigned long long>(cn.open_failures.load()), std::string(to_string(cam.last_error())).c_str(),
+          cam.exposure_controlled() ? "controlled" : "the device's own", cam.gain_controlled() ? "controlled" : "the device's own",
+          cam.exposure().gain, static_cast<unsigned long long>(cn.exposure_changes.load()), static_cast<double>(brightness));
+  // Without manual exposure (vivid) the camera runs on gain alone and flags every frame so.
+  const bool flags_right = has_exposure ? flagged == 0 && cam.exposure_controlled()
+                                        : flagged == taken && !cam.exposure_controlled() && cn.no_exposure_control.load() >= 1;
+  report(taken >= 10 && flags_right && cam.gain_controlled() == ctl.gain, "ueye-camera", why);
 }
 
 // ---- USB ------------------------------------------------------------------------------------

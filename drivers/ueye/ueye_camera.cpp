@@ -66,7 +66,9 @@ DriverStatus UeyeCamera::driver_status() const noexcept {
                {"reopen", &counters_.reopens},
                {"open failed", &counters_.open_failures},
                {"device lost", &counters_.device_lost},
-               {"control error", &counters_.control_errors}});
+               {"control error", &counters_.control_errors},
+               {"no exposure control", &counters_.no_exposure_control},
+               {"no gain control", &counters_.no_gain_control}});
   return s;  // no codec: V4L2 hands over whole frames
 }
 
@@ -99,8 +101,28 @@ bool UeyeCamera::open_and_configure() noexcept {
   double hz = 0;
   if ((e = device_.set_frame_rate(config_.frame_rate_hz, hz)) != hal::VideoError::ok) return fail(e);
   period_ = hal::period_from_hz(hz);
-  if ((e = device_.set_exposure(setting_.exposure)) != hal::VideoError::ok) return fail(e);
-  if ((e = device_.set_gain(setting_.gain)) != hal::VideoError::ok) return fail(e);
+  // A control the device does not have is not a failure: the other one
+  // keeps the brightness (control_ is narrowed so that the controller moves
+  // only what exists); any other error is.
+  control_ = config_.exposure;
+  e = device_.set_exposure(setting_.exposure);
+  const bool exposure = e == hal::VideoError::ok;
+  if (e == hal::VideoError::control_rejected) {
+    counters_.no_exposure_control.fetch_add(1, std::memory_order_relaxed);
+    control_.min_exposure = control_.max_exposure = setting_.exposure;
+  } else if (!exposure) {
+    return fail(e);
+  }
+  e = device_.set_gain(setting_.gain);
+  const bool gain = e == hal::VideoError::ok;
+  if (e == hal::VideoError::control_rejected) {
+    counters_.no_gain_control.fetch_add(1, std::memory_order_relaxed);
+    control_.min_gain = control_.max_gain = setting_.gain;
+  } else if (!gain) {
+    return fail(e);
+  }
+  has_exposure_.store(exposure, std::memory_order_relaxed);
+  has_gain_.store(gain, std::memory_order_relaxed);
   if ((e = device_.start_streaming(config_.buffer_count)) != hal::VideoError::ok) return fail(e);
   ++generation_;
   return true;
@@ -131,6 +153,8 @@ void UeyeCamera::handle_frame(const hal::VideoFrame& f) noexcept {
   v.sequence = f.sequence;
   v.exposure = setting_.exposure;
   v.gain = setting_.gain;
+  v.exposure_controlled = has_exposure_.load(std::memory_order_relaxed);
+  v.gain_controlled = has_gain_.load(std::memory_order_relaxed);
   v.mean_brightness = static_cast<float>(mean);
   v.buffer_index = f.buffer_index;
   v.generation = generation_;
@@ -142,8 +166,8 @@ void UeyeCamera::handle_frame(const hal::VideoFrame& f) noexcept {
     counters_.consumer_full.fetch_add(1, std::memory_order_relaxed);
     device_.release(f.buffer_index);
   }
-  if (!config_.auto_exposure) return;
-  const ExposureSetting next = next_exposure(config_.exposure, setting_, mean);
+  if (!config_.auto_exposure || !(v.exposure_controlled || v.gain_controlled)) return;
+  const ExposureSetting next = next_exposure(control_, setting_, mean);
   if (next == setting_) return;
   hal::VideoError e = hal::VideoError::ok;
   if (next.exposure != setting_.exposure) e = device_.set_exposure(next.exposure);

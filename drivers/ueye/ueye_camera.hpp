@@ -5,7 +5,10 @@
 // the driver's mapped buffer, and releasing it (or destroying it) gives the
 // buffer back to the ring.
 //
-// It keeps exposure on target from each frame's mean brightness, counts
+// It keeps exposure on target from each frame's mean brightness (a device
+// without an exposure control, such as the kernel's vivid, is run on gain
+// alone and one without gain on exposure alone: counted once per opening as
+// a fault and flagged on every frame), counts
 // dropped frames from sequence gaps, and recovers from a stall: no frame for
 // stall_periods frame periods -> the stream is restarted (STREAMOFF/ON); still
 // nothing after as long again, or the device gone -> every handed-out frame
@@ -41,6 +44,10 @@ struct FrameView {
   std::uint32_t sequence = 0;
   hal::TimeNs exposure = 0;   // the exposure the frame was taken with
   std::int32_t gain = 0;
+  // false: the device has no such control, the value above is the one asked
+  // for, not the one the sensor used
+  bool exposure_controlled = true;
+  bool gain_controlled = true;
   float mean_brightness = 0.0f;
   std::uint32_t buffer_index = 0;
   std::uint32_t generation = 0;  // which opening of the device the buffer belongs to
@@ -108,6 +115,8 @@ struct CameraCounters {
   std::atomic<std::uint64_t> device_lost{0};
   std::atomic<std::uint64_t> exposure_changes{0};
   std::atomic<std::uint64_t> control_errors{0};
+  std::atomic<std::uint64_t> no_exposure_control{0};  // openings of a device without one
+  std::atomic<std::uint64_t> no_gain_control{0};
 };
 
 class UeyeCamera {
@@ -138,6 +147,9 @@ class UeyeCamera {
   DriverStatus driver_status() const noexcept;
   hal::VideoError last_error() const noexcept { return last_error_.load(std::memory_order_relaxed); }
   const CameraConfig& config() const noexcept { return config_; }
+  // What the device opened last offers (driver thread's view, relaxed).
+  bool exposure_controlled() const noexcept { return has_exposure_.load(std::memory_order_relaxed); }
+  bool gain_controlled() const noexcept { return has_gain_.load(std::memory_order_relaxed); }
 
  private:
   friend class FrameHandle;
@@ -161,6 +173,9 @@ class UeyeCamera {
   RateMeter rate_;
   std::atomic<hal::VideoError> last_error_{hal::VideoError::ok};
   ExposureSetting setting_{};
+  std::atomic<bool> has_exposure_{true};
+  std::atomic<bool> has_gain_{true};
+  ExposureControlConfig control_;  // config_.exposure narrowed to the device's controls
   hal::TimeNs period_ = 50 * hal::kNsPerMs;
   hal::TimeNs last_frame_ = 0;
   hal::TimeNs next_open_ = 0;

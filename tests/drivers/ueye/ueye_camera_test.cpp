@@ -159,6 +159,45 @@ TEST_CASE("exposure control brings a dark or a bright scene to the target and ta
   }
 }
 
+TEST_CASE("a device without exposure controls, as vivid, streams on gain alone: brightness on target, frames flagged, counted per opening") {
+  Rig r;
+  r.emu.set_exposure_controls(false);  // the sensor keeps its own 10 ms
+  r.radiance = 5.0;                    // 10 ms -> 50 at gain 0; the target 100 needs gain 50
+  r.run(4 * kNsPerS);
+  REQUIRE(r.seen.size() >= 70);
+  CHECK(r.camera->state() == CameraState::streaming);
+  CHECK_FALSE(r.camera->exposure_controlled());
+  CHECK(r.camera->gain_controlled());
+  CHECK(r.camera->exposure().exposure == CameraConfig{}.initial.exposure);  // never moved: nothing to move
+  CHECK(r.camera->exposure().gain == Approx(50).margin(8));  // the 8 % deadband around the target: 42-58
+  CHECK(r.emu.gain() == r.camera->exposure().gain);
+  CHECK(r.emu.exposure() == 10 * kNsPerMs);
+  CHECK(r.seen.back().mean_brightness == Approx(100.0).epsilon(0.08));
+  CHECK_FALSE(r.seen.back().exposure_controlled);
+  CHECK(r.seen.back().gain_controlled);
+  CHECK(r.camera->counters().no_exposure_control == 1);
+  CHECK(r.camera->driver_status().fault("no exposure control") == 1);
+  CHECK(r.camera->counters().control_errors == 0);
+  CHECK(r.camera->counters().open_failures == 0);
+
+  // Each opening finds it again, and a device that has the control is used fully.
+  r.emu.disconnect();
+  r.run(300 * kNsPerMs);
+  r.emu.reconnect();
+  r.run(kNsPerS);
+  CHECK(r.camera->counters().opens == 2);
+  CHECK(r.camera->counters().no_exposure_control == 2);
+  r.emu.set_exposure_controls(true);
+  r.emu.disconnect();
+  r.run(300 * kNsPerMs);
+  r.emu.reconnect();
+  r.run(2 * kNsPerS);
+  CHECK(r.camera->counters().opens == 3);
+  CHECK(r.camera->counters().no_exposure_control == 2);
+  CHECK(r.camera->exposure_controlled());
+  CHECK(r.seen.back().exposure_controlled);
+}
+
 TEST_CASE("each frame reports the exposure it was captured with") {
   Rig r;
   r.radiance = 8.0;

@@ -77,6 +77,10 @@ void V4l2CameraEmulator::reconnect() {
   timeperframe_ = {1, 20};
   sequence_ = 0;
 }
+void V4l2CameraEmulator::set_exposure_controls(bool present) {
+  std::lock_guard lock(mu_);
+  exposure_controls_ = present;
+}
 CameraEmulatorCounters V4l2CameraEmulator::counters() const {
   std::lock_guard lock(mu_);
   return counters_;
@@ -294,6 +298,11 @@ int V4l2CameraEmulator::ioctl_locked(int fd, unsigned long request, void* arg) {
       auto* c = static_cast<v4l2_control*>(arg);
       std::int32_t* target = nullptr;
       std::int32_t lo = 0, hi = 0;
+      const bool exposure_id = c->id == V4L2_CID_EXPOSURE_AUTO || c->id == V4L2_CID_EXPOSURE_ABSOLUTE;
+      if (exposure_id && !exposure_controls_) {
+        errno = EINVAL;  // what a driver without the control says
+        return -1;
+      }
       switch (c->id) {
         case V4L2_CID_EXPOSURE_AUTO:
           target = &exposure_auto_;

@@ -29,6 +29,10 @@
 // Faults: stall (no captures), lose the next n frames, deliver the next n
 // frames late (their stamp stays the capture time), corrupt the next n frames
 // (V4L2_BUF_FLAG_ERROR), disconnect/reconnect.
+//
+// A device without exposure controls (as the kernel's vivid driver, which
+// offers gain only): set_exposure_controls(false) makes both exposure ids
+// unknown (EINVAL) and the sensor keeps the exposure it had.
 #include <linux/videodev2.h>
 
 #include <cstdint>
@@ -87,6 +91,7 @@ class V4l2CameraEmulator final : public hal::posix::VideoSyscalls {
   void corrupt_frames(int n);
   void disconnect();
   void reconnect();
+  void set_exposure_controls(bool present);
   CameraEmulatorCounters counters() const;
   // The ioctl requests seen, in order (for tests of the call sequence); the
   // first kMaxLog after the last clear.
@@ -143,6 +148,7 @@ class V4l2CameraEmulator final : public hal::posix::VideoSyscalls {
   std::int32_t exposure_auto_ = V4L2_EXPOSURE_APERTURE_PRIORITY;
   std::int32_t exposure_units_ = 100;  // 10 ms
   std::int32_t gain_ = 0;
+  bool exposure_controls_ = true;
   // buffers and stream
   std::vector<Buffer> buffers_;
   std::deque<std::uint32_t> queued_;
