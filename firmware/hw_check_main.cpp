@@ -23,11 +23,13 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <string_view>
 
 #include "drivers/dronecan/dronecan_node.hpp"
 #include "drivers/ueye/ueye_camera.hpp"
@@ -134,6 +136,7 @@ void check_can(const std::string& iface, hal::Clock& clock) {
 struct Controls {
   bool exposure_auto = false, exposure_absolute = false, gain = false;
   std::int32_t gain_min = 0, gain_max = 0;
+  std::uint32_t fatal_stream_error = 0;  // vivid's "Inject Fatal Streaming Error" button, 0 = none
 };
 Controls list_controls(const std::string& path) {
   Controls out;
@@ -148,6 +151,7 @@ Controls list_controls(const std::string& path) {
       names += reinterpret_cast<const char*>(q.name);
       if (q.id == V4L2_CID_EXPOSURE_AUTO) out.exposure_auto = true;
       if (q.id == V4L2_CID_EXPOSURE_ABSOLUTE) out.exposure_absolute = true;
+      if (std::string_view(reinterpret_cast<const char*>(q.name)) == "Inject Fatal Streaming Error") out.fatal_stream_error = q.id;
       if (q.id == V4L2_CID_GAIN) {
         out.gain = true;
         out.gain_min = q.minimum;
@@ -256,17 +260,32 @@ void check_video(const std::string& path, hal::Clock& clock) {
   hal::posix::V4l2VideoDevice cam_dev;
   drivers::ueye::UeyeCamera cam(cam_dev, clock, cc);
   cam.start();
-  std::uint64_t taken = 0;
+  std::uint64_t taken = 0, taken_after_fault = 0;
   std::uint64_t flagged = 0;  // frames marked as taken with the device's own exposure
   float brightness = 0;
-  const hal::TimeNs end = clock.now() + 3 * hal::kNsPerS;
+  bool injected = false;
+  const hal::TimeNs start = clock.now();
+  const hal::TimeNs end = start + (ctl.fatal_stream_error != 0 ? 5 : 3) * hal::kNsPerS;
   while (clock.now() < end) {
     if (auto h = cam.take_frame()) {
       ++taken;
+      if (injected) ++taken_after_fault;
       brightness = h->view().mean_brightness;
       if (!h->view().exposure_controlled) ++flagged;
     } else {
       clock.sleep_until(clock.now() + 5 * hal::kNsPerMs);
+    }
+    // Halfway, vivid's own fault: the queue errors (DQBUF says EIO) until the
+    // buffers are freed; the driver must notice, reopen and stream again.
+    if (!injected && ctl.fatal_stream_error != 0 && clock.now() > start + 2 * hal::kNsPerS) {
+      const int fd = ::open(path.c_str(), O_RDWR | O_NONBLOCK);
+      v4l2_control c{};
+      c.id = ctl.fatal_stream_error;
+      c.value = 1;
+      const int r = fd < 0 ? -1 : ::ioctl(fd, VIDIOC_S_CTRL, &c);
+      info("ueye-fault", fmt("fatal streaming error injected through a second handle: %s", r == 0 ? "ok" : std::strerror(errno)));
+      if (fd >= 0) ::close(fd);
+      injected = r == 0;
     }
   }
   cam.stop();
@@ -282,6 +301,16 @@ void check_video(const std::string& path, hal::Clock& clock) {
   const bool flags_right = has_exposure ? flagged == 0 && cam.exposure_controlled()
                                         : flagged == taken && !cam.exposure_controlled() && cn.no_exposure_control.load() >= 1;
   report(taken >= 10 && flags_right && cam.gain_controlled() == ctl.gain, "ueye-camera", why);
+  if (injected) {
+    report(cn.device_lost.load() + cn.stalls.load() >= 1 && cn.opens.load() >= 2 && taken_after_fault >= 10, "ueye-recovers",
+           fmt("after the fault: %llu device lost, %llu stalls, %llu stream restarts, %llu reopens, %llu opens, "
+               "%llu frames taken after it",
+               static_cast<unsigned long long>(cn.device_lost.load()), static_cast<unsigned long long>(cn.stalls.load()),
+               static_cast<unsigned long long>(cn.stream_restarts.load()), static_cast<unsigned long long>(cn.reopens.load()),
+               static_cast<unsigned long long>(cn.opens.load()), static_cast<unsigned long long>(taken_after_fault)));
+  } else if (ctl.fatal_stream_error != 0) {
+    report(false, "ueye-recovers", "the fault could not be injected");
+  }
 }
 
 // ---- USB ------------------------------------------------------------------------------------
