@@ -116,37 +116,18 @@ AttitudeCommand from_ctrl_input(const CtrlInput& c, const CommandScale& s) noexc
 // --- decoder -------------------------------------------------------------------
 
 void AsctecDecoder::reset() noexcept {
-  head_ = scan_ = end_ = 0;
+  window_.clear();
   state_ = State::kSync0;
-  in_garbage_ = false;
 }
 
 AsctecEvent AsctecDecoder::feed(std::uint8_t byte) noexcept {
-  if (head_ == end_) head_ = scan_ = end_ = 0;  // nothing kept: start at the front
-  if (end_ == buf_.size()) {
-    if (head_ == 0) {
-      // Unreachable: what is kept never exceeds a frame plus one byte, as
-      // every event uses up at least one (see the class). Were it full, the
-      // oldest byte would become garbage rather than be written past.
-      ++garbage_bytes_;
-      head_ = 1;
-      scan_ = head_;
-      state_ = State::kSync0;
-    }
-    // Move what is kept to the front.
-    const std::size_t kept = end_ - head_;
-    std::memmove(buf_.data(), buf_.data() + head_, kept);
-    scan_ = static_cast<std::uint16_t>(scan_ - head_);
-    end_ = static_cast<std::uint16_t>(kept);
-    head_ = 0;
-  }
-  buf_[end_++] = byte;
+  if (window_.push(byte)) state_ = State::kSync0;  // unreachable: the window holds two frames
   return next();
 }
 
 AsctecEvent AsctecDecoder::next() noexcept {
-  while (scan_ < end_) {
-    const AsctecEvent e = step(buf_[scan_++]);
+  while (window_.unscanned()) {
+    const AsctecEvent e = step(window_.take());
     if (e != AsctecEvent::kNone) return e;
   }
   return AsctecEvent::kNone;
@@ -156,34 +137,25 @@ AsctecEvent AsctecDecoder::fail(AsctecError e) noexcept {
   last_error_ = e;
   ++errors_[static_cast<std::size_t>(e)];
   // The bad frame's first byte is used up; everything after it is decoded
-  // again, where the next frame may start. What does not start one is the
-  // rest of this error, not a new run of garbage.
-  ++garbage_bytes_;
-  ++head_;
-  scan_ = head_;
+  // again, where the next frame may start.
+  window_.reject();
   state_ = State::kSync0;
-  in_garbage_ = true;
   return AsctecEvent::kError;
 }
 
 AsctecEvent AsctecDecoder::not_a_start() noexcept {
   // The candidate's first byte starts nothing: garbage. The bytes after it
   // are decoded again (a '>' among them may start a frame).
-  ++garbage_bytes_;
-  ++head_;
-  scan_ = head_;
   state_ = State::kSync0;
-  if (in_garbage_) return AsctecEvent::kNone;
-  in_garbage_ = true;  // one error per run of garbage
-  last_error_ = AsctecError::kGarbage;
+  if (!window_.skip()) return AsctecEvent::kNone;
+  last_error_ = AsctecError::kGarbage;  // one error per run of garbage
   ++errors_[static_cast<std::size_t>(AsctecError::kGarbage)];
   return AsctecEvent::kError;
 }
 
 AsctecEvent AsctecDecoder::accept(AsctecEvent e) noexcept {
-  head_ = scan_;
+  window_.accept();
   state_ = State::kSync0;
-  in_garbage_ = false;
   return e;
 }
 

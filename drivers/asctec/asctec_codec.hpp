@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "drivers/asctec/attitude_command.hpp"
+#include "hal/kit/resync_window.hpp"
 #include "hal/msg/autopilot.hpp"
 
 namespace drivers::asctec {
@@ -132,7 +133,7 @@ class AsctecDecoder {
   // The next event from bytes already fed, or kNone when there is none.
   AsctecEvent next() noexcept;
   // Bytes fed but not yet decoded (they came after the last event's bytes).
-  std::size_t pending() const noexcept { return end_ - scan_; }
+  std::size_t pending() const noexcept { return window_.pending(); }
   // Valid after kFrame until the next feed() or next().
   const AsctecFrame& frame() const noexcept { return frame_; }
   std::uint8_t ack() const noexcept { return ack_; }            // valid after kAck
@@ -145,7 +146,7 @@ class AsctecDecoder {
   std::uint64_t errors(AsctecError e) const noexcept { return errors_[static_cast<std::size_t>(e)]; }
   const std::array<std::uint64_t, kAsctecErrorCount>& error_counts() const noexcept { return errors_; }
   // Bytes that belonged to no frame or ack (garbage and the remains of bad frames).
-  std::uint64_t garbage_bytes() const noexcept { return garbage_bytes_; }
+  std::uint64_t garbage_bytes() const noexcept { return window_.garbage_bytes(); }
 
  private:
   enum class State : std::uint8_t {
@@ -157,24 +158,17 @@ class AsctecDecoder {
   AsctecEvent not_a_start() noexcept;        // its first byte starts nothing: garbage, re-scan after it
   AsctecEvent accept(AsctecEvent e) noexcept;  // a frame or ack: its bytes are used up
 
-  // buf_[head_, scan_) is the candidate (the frame or ack in progress, from
-  // its first '>'), buf_[scan_, end_) the bytes fed but not yet decoded.
-  // Every event uses up at least one byte, so both together never exceed a
-  // frame plus the byte being fed (see feed()).
-  std::array<std::uint8_t, 2 * kMaxFrameBytes> buf_{};  // twice: moved to the front at most once a frame
-  std::uint16_t head_ = 0;
-  std::uint16_t scan_ = 0;
-  std::uint16_t end_ = 0;
+  // The candidate (the frame or ack in progress, from its first '>') and the
+  // bytes fed but not yet decoded; two frames' room (hal/kit/resync_window.hpp).
+  hal::kit::ResyncWindow<2 * kMaxFrameBytes> window_;
   State state_ = State::kSync0;
   AsctecFrame frame_;
   std::uint16_t pos_ = 0;
   std::uint16_t crc_rx_ = 0;
   std::uint8_t ack_ = 0;
-  bool in_garbage_ = false;
   AsctecError last_error_ = AsctecError::kNone;
   std::uint64_t frames_ = 0;
   std::uint64_t acks_ = 0;
-  std::uint64_t garbage_bytes_ = 0;
   std::array<std::uint64_t, kAsctecErrorCount> errors_{};
 };
 

@@ -109,38 +109,20 @@ const char* to_string(Auth a) noexcept {
 // --- decoder -------------------------------------------------------------------
 
 void MavlinkDecoder::reset() noexcept {
-  head_ = scan_ = end_ = 0;
+  window_.clear();
   state_ = State::kStx;
-  in_garbage_ = false;
 }
 
 void MavlinkDecoder::reset_streams() noexcept { streams_ = {}; }
 
 MavlinkEvent MavlinkDecoder::feed(std::uint8_t byte) noexcept {
-  if (head_ == end_) head_ = scan_ = end_ = 0;  // nothing kept: start at the front
-  if (end_ == buf_.size()) {
-    if (head_ == 0) {
-      // Unreachable: what is kept never exceeds a frame plus one byte (every
-      // event uses up at least one). Were it full, the oldest byte would
-      // become garbage rather than be written past.
-      ++garbage_bytes_;
-      head_ = 1;
-      scan_ = head_;
-      state_ = State::kStx;
-    }
-    const std::size_t kept = end_ - head_;
-    std::memmove(buf_.data(), buf_.data() + head_, kept);
-    scan_ = static_cast<std::uint16_t>(scan_ - head_);
-    end_ = static_cast<std::uint16_t>(kept);
-    head_ = 0;
-  }
-  buf_[end_++] = byte;
+  if (window_.push(byte)) state_ = State::kStx;  // unreachable: the window holds two frames
   return next();
 }
 
 MavlinkEvent MavlinkDecoder::next() noexcept {
-  while (scan_ < end_) {
-    ++scan_;
+  while (window_.unscanned()) {
+    window_.take();  // the state machine reads the candidate whole
     const MavlinkEvent e = step();
     if (e != MavlinkEvent::kNone) return e;
   }
@@ -150,7 +132,7 @@ MavlinkEvent MavlinkDecoder::next() noexcept {
 MavlinkEvent MavlinkDecoder::flush() noexcept {
   const MavlinkEvent e = next();
   if (e != MavlinkEvent::kNone) return e;
-  if (head_ < scan_) return fail(MavlinkError::kTruncated);  // a frame in progress, and no more bytes
+  if (window_.candidate_size() > 0) return fail(MavlinkError::kTruncated);  // a frame in progress, and no more bytes
   return MavlinkEvent::kNone;
 }
 
@@ -158,29 +140,22 @@ MavlinkEvent MavlinkDecoder::fail(MavlinkError e) noexcept {
   last_error_ = e;
   ++errors_[static_cast<std::size_t>(e)];
   // The bad frame's STX is used up; everything after it is decoded again.
-  ++garbage_bytes_;
-  ++head_;
-  scan_ = head_;
+  window_.reject();
   state_ = State::kStx;
-  in_garbage_ = true;
   return MavlinkEvent::kError;
 }
 
 MavlinkEvent MavlinkDecoder::not_a_start() noexcept {
-  ++garbage_bytes_;
-  ++head_;
-  scan_ = head_;
   state_ = State::kStx;
-  if (in_garbage_) return MavlinkEvent::kNone;
-  in_garbage_ = true;  // one error per run of garbage
-  last_error_ = MavlinkError::kGarbage;
+  if (!window_.skip()) return MavlinkEvent::kNone;
+  last_error_ = MavlinkError::kGarbage;  // one error per run of garbage
   ++errors_[static_cast<std::size_t>(MavlinkError::kGarbage)];
   return MavlinkEvent::kError;
 }
 
 MavlinkEvent MavlinkDecoder::step() noexcept {
-  const std::size_t have = scan_ - head_;
-  const std::uint8_t* f = buf_.data() + head_;
+  const std::size_t have = window_.candidate_size();
+  const std::uint8_t* f = window_.candidate();
   switch (state_) {
     case State::kStx:
       if (f[0] != kStxV2 && f[0] != kStxV1) return not_a_start();
@@ -197,7 +172,7 @@ MavlinkEvent MavlinkDecoder::step() noexcept {
 }
 
 MavlinkEvent MavlinkDecoder::check_header() noexcept {
-  const std::uint8_t* f = buf_.data() + head_;
+  const std::uint8_t* f = window_.candidate();
   const bool v2 = f[0] == kStxV2;
   const std::uint8_t len = f[1];
   bool is_signed = false;
@@ -222,7 +197,7 @@ MavlinkEvent MavlinkDecoder::check_header() noexcept {
 }
 
 MavlinkEvent MavlinkDecoder::complete() noexcept {
-  const std::uint8_t* f = buf_.data() + head_;
+  const std::uint8_t* f = window_.candidate();
   const bool v2 = f[0] == kStxV2;
   const std::size_t header = v2 ? kHeaderV2 : kHeaderV1;
   const std::uint8_t len = f[1];
@@ -262,9 +237,8 @@ MavlinkEvent MavlinkDecoder::complete() noexcept {
   }
   frame_.auth = authenticate();
 
-  head_ = scan_;  // the frame's bytes are used up
+  window_.accept();  // the frame's bytes are used up
   state_ = State::kStx;
-  in_garbage_ = false;
   MavlinkError reason = MavlinkError::kNone;
   switch (frame_.auth) {
     case Auth::kUnsigned:
@@ -286,7 +260,7 @@ MavlinkEvent MavlinkDecoder::complete() noexcept {
 Auth MavlinkDecoder::authenticate() noexcept {
   if (!frame_.is_signed) return Auth::kUnsigned;
   if (!have_key_) return Auth::kNotChecked;
-  const std::uint8_t* f = buf_.data() + head_;
+  const std::uint8_t* f = window_.candidate();
   const std::size_t signed_bytes = kHeaderV2 + frame_.length + kCrcSize + 7;
   if (compute_signature(key_, f, signed_bytes) != frame_.signature) return Auth::kBadSignature;
   Stream* slot = nullptr;

@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <span>
 
+#include "hal/kit/resync_window.hpp"
+
 namespace drivers::mavlink {
 
 inline constexpr std::uint8_t kStxV1 = 0xFE;
@@ -199,7 +201,7 @@ class MavlinkDecoder {
   MavlinkEvent next() noexcept;
   // As next(), but the input has ended: a frame in progress is cut.
   MavlinkEvent flush() noexcept;
-  std::size_t pending() const noexcept { return end_ - scan_; }
+  std::size_t pending() const noexcept { return window_.pending(); }
   // Valid after kFrame or kRejected until the next feed(), next() or flush().
   const Frame& frame() const noexcept { return frame_; }
   MavlinkError last_error() const noexcept { return last_error_; }
@@ -210,7 +212,7 @@ class MavlinkDecoder {
   std::uint64_t rejected() const noexcept { return rejected_; }
   std::uint64_t errors(MavlinkError e) const noexcept { return errors_[static_cast<std::size_t>(e)]; }
   const std::array<std::uint64_t, kMavlinkErrorCount>& error_counts() const noexcept { return errors_; }
-  std::uint64_t garbage_bytes() const noexcept { return garbage_bytes_; }
+  std::uint64_t garbage_bytes() const noexcept { return window_.garbage_bytes(); }
 
  private:
   enum class State : std::uint8_t { kStx, kHeader, kBody };
@@ -228,12 +230,10 @@ class MavlinkDecoder {
 
   std::span<const MessageInfo> messages_;
   const MessageInfo* info_ = nullptr;
-  // buf_[head_, scan_) is the frame in progress (from its STX), buf_[scan_, end_) fed but not yet decoded.
-  std::array<std::uint8_t, 2 * kMaxFrameBytes> buf_{};
-  std::uint16_t head_ = 0, scan_ = 0, end_ = 0;
+  // The frame in progress (from its STX) and the bytes fed but not yet decoded (hal/kit/resync_window.hpp).
+  hal::kit::ResyncWindow<2 * kMaxFrameBytes> window_;
   std::uint16_t need_ = 0;  // bytes of the frame in progress, once its header is in
   State state_ = State::kStx;
-  bool in_garbage_ = false;
   Frame frame_;
   SigningKey key_{};
   bool have_key_ = false;
@@ -242,7 +242,6 @@ class MavlinkDecoder {
   MavlinkError last_error_ = MavlinkError::kNone;
   std::uint64_t frames_ = 0;
   std::uint64_t rejected_ = 0;
-  std::uint64_t garbage_bytes_ = 0;
   std::array<std::uint64_t, kMavlinkErrorCount> errors_{};
 };
 
