@@ -40,47 +40,13 @@ long r(double v) { return std::lround(v); }
 }  // namespace
 
 AsctecEmulator::AsctecEmulator(std::string link_path, AsctecStateSource source)
-    : link_path_(std::move(link_path)), source_(std::move(source)), pty_io_(link_path_) {}
+    : SerialDeviceEmulator(std::move(link_path), Stall::drain), source_(std::move(source)) {}
 
 AsctecEmulator::~AsctecEmulator() { stop(); }
 
-int AsctecEmulator::start() {
-  if (thread_.joinable() || lockstep_) return 0;
-  const int e = pty_io_.plug();
-  if (e != 0) return e;
-  link_path_ = pty_io_.path();
-  io_ = &pty_io_;
-  boot_ = clock_.now();
-  power_ups_.fetch_add(1);
-  stop_.store(false);
-  thread_ = std::thread([this] { run(); });
-  return 0;
-}
-
-void AsctecEmulator::stop() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
-  pty_io_.unplug();  // only the pty is ours to remove: an attached link belongs to the caller
-}
-
-int AsctecEmulator::attach(DeviceSerial& link, TimeNs now) {
-  if (thread_.joinable()) return EBUSY;
-  const int e = link.plug();
-  if (e != 0) return e;
-  io_ = &link;
-  lockstep_ = true;
-  lockstep_now_ = now;
-  unplugged_until_ = stalled_until_ = 0;
+void AsctecEmulator::power_up(TimeNs now) {
   cmd_len_ = 0;
   boot_ = now;
-  power_ups_.fetch_add(1);
-  return 0;
-}
-
-void AsctecEmulator::step(TimeNs now) {
-  if (!lockstep_) return;
-  if (now > lockstep_now_) lockstep_now_ = now;
-  service(0);
 }
 
 AsctecReceivedCommand AsctecEmulator::last_command() const {
@@ -88,46 +54,9 @@ AsctecReceivedCommand AsctecEmulator::last_command() const {
   return last_command_;
 }
 
-void AsctecEmulator::write(const std::string& bytes) {
-  io_->write(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
-}
-
-void AsctecEmulator::run() {
-  while (!stop_.load()) service(10 * kNsPerMs);
-}
-
-void AsctecEmulator::service(TimeNs wait) {
+void AsctecEmulator::serve(TimeNs wait) {
   std::uint8_t buf[256];
-  if (unplugged_until_ > 0) {
-    const TimeNs now = time_now();
-    if (now < unplugged_until_) {
-      if (wait > 0) clock_.sleep_until(unplugged_until_ - now < wait ? unplugged_until_ : now + wait, stop_);
-      return;
-    }
-    unplugged_until_ = 0;
-    io_->plug();
-    cmd_len_ = 0;
-    boot_ = time_now();
-    power_ups_.fetch_add(1);
-    return;
-  }
-  const TimeNs d = disconnect_.exchange(0);
-  if (d > 0) {
-    io_->unplug();
-    unplugged_until_ = time_now() + d;
-    return;
-  }
-  const TimeNs s = stall_.exchange(0);
-  if (s > 0) stalled_until_ = time_now() + s;
-  if (stalled_until_ > 0) {
-    if (time_now() < stalled_until_) {
-      const TimeNs slice = wait < EmulatorClock::kSlice ? wait : EmulatorClock::kSlice;
-      io_->read(buf, sizeof buf, slice);  // what arrives now is lost
-      return;
-    }
-    stalled_until_ = 0;
-  }
-  const long n = io_->read(buf, sizeof buf, wait);
+  const long n = line().read(buf, sizeof buf, wait);
   const TimeNs now = time_now();
   for (long i = 0; i < n; ++i) on_byte(buf[i], now);
 }

@@ -19,12 +19,9 @@
 #include <functional>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <utility>
 
-#include "hal/sim/emulators/emulator_clock.hpp"
-#include "hal/sim/emulators/pty_device_serial.hpp"
-#include "hal/sim/serial/device_serial.hpp"
+#include "hal/sim/emulators/serial_device_emulator.hpp"
 #include "hal/time.hpp"
 
 namespace hal::sim {
@@ -57,7 +54,7 @@ struct AsctecReceivedCommand {
   std::int16_t pitch = 0, roll = 0, yaw = 0, thrust = 0, ctrl = 0;
 };
 
-class AsctecEmulator {
+class AsctecEmulator final : public SerialDeviceEmulator {
  public:
   static constexpr std::uint8_t kAckByte = 'i';  // what this LL acknowledges a CTRL_INPUT with
 
@@ -66,17 +63,9 @@ class AsctecEmulator {
   AsctecEmulator(const AsctecEmulator&) = delete;
   AsctecEmulator& operator=(const AsctecEmulator&) = delete;
 
-  int start();  // 0 or an errno
-  void stop();  // within 100 ms
-  const std::string& path() const noexcept { return link_path_; }
-
-  // Lockstep: the LL powers up at `now` on `link` (which must outlive it);
-  // no pty, no thread. Returns 0 or the errno of link.plug().
-  int attach(DeviceSerial& link, TimeNs now);
-  // One pass at time `now` (non-decreasing): answers what the host sent and
-  // carries out the faults asked for (a disconnect unplugs the link and
-  // plugs it back when its time is up). Never waits.
-  void step(TimeNs now);
+  // start()/stop(), attach()/step(), path(), stall_for() (deaf and mute:
+  // what the host sends meanwhile is lost), disconnect_for() (hang up, come
+  // back powered up) and power_ups(): SerialDeviceEmulator.
 
   // --- faults on demand ---
   void corrupt_crcs(int frames) noexcept { corrupt_.fetch_add(frames); }
@@ -86,8 +75,6 @@ class AsctecEmulator {
   }
   void truncate_frames(int frames) noexcept { truncate_.fetch_add(frames); }  // cut, rest lost
   void inject_garbage(int bytes) noexcept { garbage_.fetch_add(bytes); }      // before the next reply
-  void stall_for(TimeNs d) noexcept { stall_.store(d); }                      // deaf and mute
-  void disconnect_for(TimeNs d) noexcept { disconnect_.store(d); }            // hang up, come back
   void set_serial_switch(bool enabled) noexcept { serial_switch_.store(enabled ? 1 : 0); }
   void wrong_replies(int n) noexcept { wrong_.fetch_add(n); }  // LL_STATUS answered short / unknown packet
   void drop_acks(int n) noexcept { drop_acks_.fetch_add(n); }
@@ -100,33 +87,20 @@ class AsctecEmulator {
   std::uint64_t commands_rejected() const noexcept { return rejected_.load(); }  // bad checksum
   std::uint64_t commands_ignored() const noexcept { return ignored_.load(); }    // serial switch off
   std::uint64_t emergency_stops() const noexcept { return estops_.load(); }
-  std::uint64_t power_ups() const noexcept { return power_ups_.load(); }
   std::uint64_t frames_corrupted() const noexcept { return corrupted_.load(); }  // CRCs broken on purpose
   bool motors_on() const noexcept { return motors_on_.load(); }
   AsctecReceivedCommand last_command() const;
 
  private:
-  void run();
-  void service(TimeNs wait);  // one pass; waits at most `wait` (the thread's pacing, 0 in lockstep)
-  TimeNs time_now() const noexcept { return lockstep_ ? lockstep_now_ : clock_.now(); }
+  void power_up(TimeNs now) override;
+  void serve(TimeNs wait) override;
   void on_byte(std::uint8_t b, TimeNs now);
   void answer_poll(std::uint16_t mask, TimeNs now);
   void on_ctrl_input(const std::uint8_t* p, TimeNs now);
   void append_frame(std::string& out, std::uint8_t desc, const std::uint8_t* payload, std::size_t n);
-  void write(const std::string& bytes);
 
-  std::string link_path_;
   AsctecStateSource source_;
   AsctecCommandSink sink_;
-  PtyDeviceSerial pty_io_;
-  DeviceSerial* io_ = nullptr;  // pty_io_, or the attached link
-  bool lockstep_ = false;
-  TimeNs lockstep_now_ = 0;
-  std::thread thread_;
-  EmulatorClock clock_;
-  std::atomic<bool> stop_{false};
-  TimeNs unplugged_until_ = 0;  // disconnected: plugged back at this time
-  TimeNs stalled_until_ = 0;    // stalled: deaf and mute until this time
 
   // Host-command parser (device thread).
   std::array<std::uint8_t, 32> cmd_{};
@@ -144,14 +118,11 @@ class AsctecEmulator {
   std::atomic<int> wrong_{0};
   std::atomic<int> drop_acks_{0};
   std::atomic<int> serial_switch_{-1};  // -1: as the source says
-  alignas(8) std::atomic<TimeNs> stall_{0};
-  alignas(8) std::atomic<TimeNs> disconnect_{0};
   std::atomic<std::uint64_t> polls_{0};
   std::atomic<std::uint64_t> accepted_{0};
   std::atomic<std::uint64_t> rejected_{0};
   std::atomic<std::uint64_t> ignored_{0};
   std::atomic<std::uint64_t> estops_{0};
-  std::atomic<std::uint64_t> power_ups_{0};
   std::atomic<bool> motors_on_{true};
   std::atomic<bool> serial_enabled_now_{true};
   mutable std::mutex command_mutex_;

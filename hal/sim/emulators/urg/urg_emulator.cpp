@@ -32,48 +32,9 @@ int number(const std::string& s, std::size_t from, std::size_t n) { return std::
 }  // namespace
 
 UrgEmulator::UrgEmulator(UrgEmulatorConfig config, UrgScanSource source)
-    : config_(std::move(config)), source_(std::move(source)), pty_io_(config_.link_path) {}
+    : SerialDeviceEmulator(config.link_path, Stall::hold), config_(std::move(config)), source_(std::move(source)) {}
 
 UrgEmulator::~UrgEmulator() { stop(); }
-
-int UrgEmulator::start() {
-  if (thread_.joinable() || lockstep_) return 0;
-  const int e = pty_io_.plug();
-  if (e != 0) return e;
-  config_.link_path = pty_io_.path();
-  io_ = &pty_io_;
-  power_up(clock_.now());
-  stop_.store(false);
-  thread_ = std::thread([this] { run(); });
-  return 0;
-}
-
-void UrgEmulator::stop() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
-  pty_io_.unplug();  // only the pty is ours to remove: an attached link belongs to the caller
-}
-
-int UrgEmulator::attach(DeviceSerial& link, TimeNs now) {
-  if (thread_.joinable()) return EBUSY;
-  const int e = link.plug();
-  if (e != 0) return e;
-  io_ = &link;
-  lockstep_ = true;
-  lockstep_now_ = now;
-  unplugged_until_ = stalled_until_ = 0;
-  power_up(now);
-  return 0;
-}
-
-void UrgEmulator::step(TimeNs now) {
-  if (!lockstep_) return;
-  if (now > lockstep_now_) lockstep_now_ = now;
-  service(0);
-}
-
-void UrgEmulator::stall_for(TimeNs duration) noexcept { stall_request_.store(duration); }
-void UrgEmulator::disconnect_for(TimeNs duration) noexcept { disconnect_request_.store(duration); }
 
 std::vector<std::pair<std::uint32_t, TimeNs>> UrgEmulator::scan_times() const {
   std::lock_guard<std::mutex> lock(times_mutex_);
@@ -87,7 +48,6 @@ void UrgEmulator::power_up(TimeNs now) {
   streaming_.store(false);
   boot_ = now;
   line_.clear();
-  power_ups_.fetch_add(1);
 }
 
 std::uint32_t UrgEmulator::sensor_ms(TimeNs now) const {
@@ -95,51 +55,11 @@ std::uint32_t UrgEmulator::sensor_ms(TimeNs now) const {
   return (config_.clock_start_ms + static_cast<std::uint32_t>(elapsed_ms)) & 0xFFFFFFu;
 }
 
-void UrgEmulator::write(const std::string& bytes) {
-  io_->write(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
-}
-
-void UrgEmulator::run() {
-  while (!stop_.load()) service(10 * kNsPerMs);
-}
-
-bool UrgEmulator::idle_until(TimeNs deadline, TimeNs wait) {
-  if (wait <= 0) return true;
-  const TimeNs now = time_now();
-  return clock_.sleep_until(deadline - now < wait ? deadline : now + wait, stop_);
-}
-
-void UrgEmulator::service(TimeNs wait) {
-  if (unplugged_until_ > 0) {
-    if (time_now() < unplugged_until_) {
-      idle_until(unplugged_until_, wait);
-      return;
-    }
-    unplugged_until_ = 0;
-    io_->plug();
-    power_up(time_now());  // power-cycled
-    return;
-  }
-  const TimeNs disconnect = disconnect_request_.exchange(0);
-  if (disconnect > 0) {
-    io_->unplug();
-    unplugged_until_ = time_now() + disconnect;
-    return;
-  }
-  const TimeNs stall = stall_request_.exchange(0);
-  if (stall > 0) stalled_until_ = time_now() + stall;
-  if (stalled_until_ > 0) {
-    if (time_now() < stalled_until_) {  // neither reads nor writes: what the host sends waits in the line
-      idle_until(stalled_until_, wait);
-      return;
-    }
-    stalled_until_ = 0;
-    next_scan_ = time_now();
-  }
+void UrgEmulator::serve(TimeNs wait) {
   std::uint8_t buf[256];
   TimeNs now = time_now();
   if (!stream_echo_.empty() && next_scan_ - now < wait) wait = std::max<TimeNs>(next_scan_ - now, 0);
-  const long n = io_->read(buf, sizeof buf, wait);
+  const long n = line().read(buf, sizeof buf, wait);
   now = time_now();
   for (long i = 0; i < n; ++i) {
     const char c = static_cast<char>(buf[i]);

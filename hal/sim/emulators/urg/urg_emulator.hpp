@@ -17,12 +17,9 @@
 #include <functional>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "hal/sim/emulators/emulator_clock.hpp"
-#include "hal/sim/emulators/pty_device_serial.hpp"
-#include "hal/sim/serial/device_serial.hpp"
+#include "hal/sim/emulators/serial_device_emulator.hpp"
 #include "hal/time.hpp"
 
 namespace hal::sim {
@@ -47,7 +44,7 @@ struct UrgEmulatorConfig {
 // error codes < 20.
 using UrgScanSource = std::function<void(std::uint64_t index, std::uint16_t* values, std::size_t steps)>;
 
-class UrgEmulator {
+class UrgEmulator final : public SerialDeviceEmulator {
  public:
   static constexpr std::size_t kSteps = 769;
 
@@ -56,27 +53,14 @@ class UrgEmulator {
   UrgEmulator(const UrgEmulator&) = delete;
   UrgEmulator& operator=(const UrgEmulator&) = delete;
 
-  // Creates the pty and starts the device thread. Returns 0 or an errno.
-  int start();
-  // Stops the thread (within 100 ms) and removes the pty.
-  void stop();
-  const std::string& path() const noexcept { return config_.link_path; }
-
-  // Lockstep: the device powers up at `now` on `link` (which must outlive
-  // it); no pty, no thread. Returns 0 or the errno of link.plug().
-  int attach(DeviceSerial& link, TimeNs now);
-  // One pass at time `now` (non-decreasing): takes what the host sent,
-  // answers it, sends the scan that is due, carries out the faults asked
-  // for (a disconnect unplugs the link and plugs it back when its time is
-  // up). Never waits.
-  void step(TimeNs now);
+  // start()/stop(), attach()/step(), path(), stall_for() (neither reads nor
+  // writes: what the host sends waits in the line), disconnect_for() (hangs
+  // up, comes back power-cycled) and power_ups(): SerialDeviceEmulator.
 
   // --- faults on demand (any thread) ---
   void corrupt_sums(int lines) noexcept { corrupt_lines_.fetch_add(lines); }   // next data lines get a wrong sum
   void truncate_scans(int scans) noexcept { truncate_scans_.fetch_add(scans); } // cut mid-line, rest lost
   void inject_garbage(int bytes) noexcept { garbage_bytes_.fetch_add(bytes); }  // before the next scan
-  void stall_for(TimeNs duration) noexcept;        // neither reads nor writes
-  void disconnect_for(TimeNs duration) noexcept;   // hangs up, comes back (power-cycled) later
   void set_laser_malfunction(bool on) noexcept { laser_broken_.store(on); }
   void set_wrong_parameters(bool on) noexcept { wrong_params_.store(on); }    // PP reports another device
   void wrong_replies(int replies) noexcept { wrong_replies_.fetch_add(replies); }  // echo of another command
@@ -85,35 +69,22 @@ class UrgEmulator {
   // --- what happened ---
   std::uint64_t scans_sent() const noexcept { return scans_sent_.load(); }
   std::uint64_t commands() const noexcept { return commands_.load(); }
-  std::uint64_t power_ups() const noexcept { return power_ups_.load(); }
   bool streaming() const noexcept { return streaming_.load(); }
   // (sensor timestamp, host CLOCK_MONOTONIC time it was taken) of recent scans.
   std::vector<std::pair<std::uint32_t, TimeNs>> scan_times() const;
 
  private:
-  void run();
-  void service(TimeNs wait);  // one pass; waits at most `wait` (the thread's pacing, 0 in lockstep)
-  bool idle_until(TimeNs deadline, TimeNs wait);  // the thread sleeps towards deadline; false: stopped
-  TimeNs time_now() const noexcept { return lockstep_ ? lockstep_now_ : clock_.now(); }
-  void power_up(TimeNs now);
+  void power_up(TimeNs now) override;
+  void serve(TimeNs wait) override;
+  void stall_ended(TimeNs now) override { next_scan_ = now; }
   void on_command(const std::string& cmd, TimeNs now);
   void reply(const std::string& echo, const std::string& status, const std::vector<std::string>& data_lines = {});
   void info_reply(const std::string& echo, const std::vector<std::pair<std::string, std::string>>& lines);
   void send_scan(TimeNs now);
   std::uint32_t sensor_ms(TimeNs now) const;
-  void write(const std::string& bytes);
 
   UrgEmulatorConfig config_;
   UrgScanSource source_;
-  PtyDeviceSerial pty_io_;
-  DeviceSerial* io_ = nullptr;  // pty_io_, or the attached link
-  bool lockstep_ = false;
-  TimeNs lockstep_now_ = 0;
-  std::thread thread_;
-  EmulatorClock clock_;
-  std::atomic<bool> stop_{false};
-  TimeNs unplugged_until_ = 0;  // disconnected: plugged back at this time
-  TimeNs stalled_until_ = 0;    // stalled: deaf and mute until this time
 
   // Device state (device thread only).
   bool scip2_ = true;
@@ -137,11 +108,8 @@ class UrgEmulator {
   std::atomic<bool> laser_broken_{false};
   std::atomic<bool> wrong_params_{false};
   std::atomic<bool> hardware_error_{false};
-  alignas(8) std::atomic<TimeNs> stall_request_{0};
-  alignas(8) std::atomic<TimeNs> disconnect_request_{0};
   std::atomic<std::uint64_t> scans_sent_{0};
   std::atomic<std::uint64_t> commands_{0};
-  std::atomic<std::uint64_t> power_ups_{0};
   std::atomic<bool> streaming_{false};
   mutable std::mutex times_mutex_;
   std::vector<std::pair<std::uint32_t, TimeNs>> times_;
