@@ -21,7 +21,12 @@
 // random-walk Kalman filter over the common steps: the change between frames
 // is left in. Per-frame mode gives each frame its own correction: one Kalman
 // step over the pair (the anchor's correction and the new frame's, the fed
-// error's walk between them), of which the new frame's is kept.
+// error's walk between them), of which the new frame's is kept. A pair
+// without translation (a turn on the spot, a hover) cannot see the floor's
+// normal: it holds the anchor's correction and measures only the change, with
+// the anchor's error counted in the change's gain (observe_held). The step's
+// information is the pair's geometry over a match noise of at least
+// Settings::min_match_sigma, set per frame from the image's texture SNR.
 #include <span>
 #include <vector>
 
