@@ -72,6 +72,7 @@ TiltEstimator::TiltEstimator(const Settings& s) : s_(s) {
 void TiltEstimator::reset() {
   delta_.setZero();
   pair_prev_.setZero();
+  held_ = false;
   P_ = Eigen::Matrix2d::Identity() * (s_.prior_sigma * s_.prior_sigma);
 }
 
@@ -80,6 +81,7 @@ bool TiltEstimator::observe(const Eigen::Isometry3d& T_BS, const TiltFrame& prev
                             std::span<const Eigen::Vector2d> xn_cur, double dt) {
   const std::size_t n = std::min<std::size_t>(std::min(xn_prev.size(), xn_cur.size()), kMaxPoints);
   pair_prev_ = delta_;
+  held_ = false;
   if (n < 6) {
     if (dt > 0.0) P_ += Eigen::Matrix2d::Identity() * (s_.walk_sigma * s_.walk_sigma * dt);
     return false;
@@ -234,9 +236,9 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
   w << Eigen::Vector2d::Constant(1.0 / std::sqrt(s_.step_variance_inflation)),
       Eigen::Vector2d::Constant(1.0 / std::sqrt(s_.relative_step_variance_inflation));
   Mat4 info = w.asDiagonal() * (H / sigma2) * w.asDiagonal();
-  Vec4 eta = info * x;  // the measurement: x, with information `info`
   held_ = translation < s_.min_translation;
   if (held_) return observe_held(info, x, Q);
+  const Vec4 eta = info * x;  // the measurement: x, with information `info`
 
   // Prior over (c, r): the anchor's correction ~ N(0, P) (offset), the change
   // the fed error's walk over dt ~ N(0, Q); c = a + r/2.
@@ -259,7 +261,6 @@ bool TiltEstimator::observe_per_frame(const Eigen::Isometry3d& T_BS, const TiltF
   P_ = L * post_cov * L.transpose();
   return true;
 }
-
 
 bool TiltEstimator::observe_held(const Eigen::Matrix4d& info_cr, const Eigen::Vector4d& x_cr,
                                  const Eigen::Matrix2d& Q) {
