@@ -13,6 +13,7 @@ namespace {
 using nlohmann::json;
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr const char* kUnsupportedCommand = "unsupported MAV_CMD";
 
 std::string where(const std::string& item, const std::string& field, const std::string& what) {
   return item + ": field '" + field + "': " + what;
@@ -121,7 +122,7 @@ MissionParseResult parse_ours(const json& j) {
   return r;
 }
 
-MissionParseResult parse_plan(const json& j) {
+MissionParseResult parse_plan(const json& j, const GeoReference* ref) {
   MissionParseResult r;
   // The keys QGroundControl writes (its .plan file format, version 1).
   r.error = unknown_key(j, {"fileType", "groundStation", "version", "geoFence", "rallyPoints", "mission"}, "plan");
@@ -138,13 +139,10 @@ MissionParseResult parse_plan(const json& j) {
                         "plan mission");
   if (r.error.empty()) r.error = check_version(*mission, "version", 2, "plan mission");
   if (!r.error.empty()) return r;
-  bool have_takeoff = false;
-  bool landed = false;
-  r.mission.land = false;
+  PlanBuilder builder(r.mission, ref);
   std::size_t index = 0;
   for (const json& it : (*mission)["items"]) {
-    const std::string item = "item " + std::to_string(index) + " (waypoint " +
-                             std::to_string(r.mission.waypoints.size()) + ")";
+    const std::string item = "item " + std::to_string(index) + " (waypoint " + std::to_string(builder.waypoints()) + ")";
     ++index;
     if (!it.is_object()) {
       r.error = item + ": not an object";
@@ -155,92 +153,60 @@ MissionParseResult parse_plan(const json& j) {
       return r;
     }
     r.error = unknown_key(it,
-                          {"type", "autoContinue", "doJumpId", "command", "frame", "params", "AMSLAltAboveTerrain",
-                           "Altitude", "AltitudeMode"},
+                          {"type", "autoContinue", "doJumpId", "command", "frame", "params", "coordinate",
+                           "AMSLAltAboveTerrain", "Altitude", "AltitudeMode"},
                           item);
     if (!r.error.empty()) return r;
-    if (landed) {
-      r.error = where(item, "command", "nothing may follow NAV_LAND (21)");
-      return r;
-    }
+    PlanItem pi;
     if (!it.contains("command") || !it["command"].is_number_integer()) {
       r.error = where(item, "command", "missing or not an integer");
       return r;
     }
-    const int command = it["command"].get<int>();
-    if (!it.contains("params") || !it["params"].is_array() || it["params"].size() != 7) {
-      r.error = where(item, "params", "must be an array of 7 values");
+    pi.command = it["command"].get<int>();
+    pi.frame = it.contains("frame") && it["frame"].is_number_integer() ? it["frame"].get<int>() : -1;
+    // Older files: the position in "coordinate" [lat, lon, alt] and 4 params.
+    const bool has_coordinate = it.contains("coordinate");
+    if (has_coordinate && (!it["coordinate"].is_array() || it["coordinate"].size() != 3)) {
+      r.error = where(item, "coordinate", "must be an array of 3 values [latitude, longitude, altitude]");
       return r;
     }
-    double p[7];
-    for (std::size_t k = 0; k < 7; ++k) {
-      const json& v = it["params"][k];
+    const std::size_t n_params = it.contains("params") && it["params"].is_array() ? it["params"].size() : 0;
+    if (!(n_params == 7 || (has_coordinate && n_params == 4))) {
+      r.error = where(item, "params", has_coordinate ? "must be an array of 4 or 7 values" : "must be an array of 7 values");
+      return r;
+    }
+    auto read = [&](const json& v, const std::string& field, double& out) {
       if (v.is_null()) {
-        p[k] = 0;  // QGC writes null for unused parameters
+        out = 0;  // QGC writes null for unused parameters
       } else if (v.is_number() && std::isfinite(v.get<double>())) {
-        p[k] = v.get<double>();
-      } else if (v.is_number()) {
-        r.error = where(item, "params[" + std::to_string(k) + "]", "must be finite");
-        return r;
+        out = v.get<double>();
       } else {
-        r.error = where(item, "params[" + std::to_string(k) + "]", "must be a number or null");
-        return r;
+        r.error = where(item, field, v.is_number() ? "must be finite" : "must be a number or null");
+        return false;
+      }
+      return true;
+    };
+    for (std::size_t k = 0; k < n_params; ++k) {
+      if (!read(it["params"][k], "params[" + std::to_string(k) + "]", pi.params[k])) return r;
+    }
+    if (has_coordinate) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (!read(it["coordinate"][k], "coordinate[" + std::to_string(k) + "]", pi.params[4 + k])) return r;
       }
     }
-    const bool navigation = command == 16 || command == 22 || command == 21;
-    double x = p[4], y = p[5], z = p[6];
-    if (navigation) {
-      const int frame = it.contains("frame") && it["frame"].is_number_integer() ? it["frame"].get<int>() : -1;
-      if (frame == 1) {  // LOCAL_NED -> z up
-        y = -y;
-        z = -z;
-      } else if (frame != 4) {
-        r.error = where(item, "frame", "must be 1 (MAV_FRAME_LOCAL_NED) or 4 (MAV_FRAME_LOCAL_ENU), got " +
-                                           std::to_string(frame));
-        return r;
+    const PlanItemError e = builder.add(pi);
+    if (!e.ok()) {
+      std::string what = e.what;
+      if (std::string_view(e.field) == "frame") what += ", got " + std::to_string(pi.frame);
+      if (std::string_view(e.field) == "command" && std::string_view(e.what) == kUnsupportedCommand) {
+        what += " " + std::to_string(pi.command);
       }
-    }
-    switch (command) {
-      case 22:  // NAV_TAKEOFF
-        if (have_takeoff || !r.mission.waypoints.empty()) {
-          r.error = where(item, "command", "NAV_TAKEOFF (22) must come first, once");
-          return r;
-        }
-        have_takeoff = true;
-        r.mission.takeoff_height = z;
-        break;
-      case 16: {  // NAV_WAYPOINT
-        Waypoint wp;
-        wp.x = x;
-        wp.y = y;
-        wp.z = z;
-        wp.hold_s = p[0];
-        wp.yaw = p[3] * kDegToRad;
-        r.mission.waypoints.push_back(wp);
-        break;
-      }
-      case 21:  // NAV_LAND: at the last waypoint's x, y
-        r.mission.land = true;
-        landed = true;
-        break;
-      case 2000:  // IMAGE_START_CAPTURE
-      case 203:   // DO_DIGICAM_CONTROL
-        if (r.mission.waypoints.empty()) {
-          r.error = where(item, "command", "a capture needs a waypoint before it");
-          return r;
-        }
-        r.mission.waypoints.back().capture = true;
-        break;
-      case 178:  // DO_CHANGE_SPEED
-        r.mission.speed = p[1];
-        break;
-      default:
-        r.error = where(item, "command", "unsupported MAV_CMD " + std::to_string(command));
-        return r;
+      r.error = where(item, e.field, what);
+      return r;
     }
   }
-  if (!have_takeoff) {
-    r.error = where("plan", "mission.items", "no NAV_TAKEOFF (22) item");
+  if (const PlanItemError e = builder.finish(); !e.ok()) {
+    r.error = where("plan", "mission.items", e.what);
     return r;
   }
   r.ok = true;
@@ -248,7 +214,7 @@ MissionParseResult parse_plan(const json& j) {
 }
 }  // namespace
 
-MissionParseResult parse_mission(std::string_view text) {
+MissionParseResult parse_mission(std::string_view text, const GeoReference* ref) {
   MissionParseResult r;
   if (text.size() > kMaxMissionBytes) {
     r.error = "too large: " + std::to_string(text.size()) + " bytes (a mission file is at most " +
@@ -276,14 +242,14 @@ MissionParseResult parse_mission(std::string_view text) {
       r.error = where("plan", "fileType", "must be \"Plan\"");
       return r;
     }
-    return parse_plan(j);
+    return parse_plan(j, ref);
   }
   if (j.contains("format") && j["format"] == "inspection-mav-mission") return parse_ours(j);
   r.error = "unknown format: neither a QGroundControl .plan (fileType) nor \"format\": \"inspection-mav-mission\"";
   return r;
 }
 
-MissionParseResult load_mission_file(const std::string& path) {
+MissionParseResult load_mission_file(const std::string& path, const GeoReference* ref) {
   MissionParseResult r;
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
@@ -304,7 +270,125 @@ MissionParseResult load_mission_file(const std::string& path) {
   std::string text(kMaxMissionBytes + 1, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<std::size_t>(in.gcount()));
-  return parse_mission(text);
+  return parse_mission(text, ref);
+}
+
+// --- the reference point and the item conversion ------------------------------
+
+namespace {
+// WGS-84.
+constexpr double kEquatorRadius = 6378137.0;
+constexpr double kE2 = 6.69437999014e-3;
+void radii(double lat_deg, double& meridian, double& normal) {
+  const double s = std::sin(lat_deg * kDegToRad);
+  const double w = 1.0 - kE2 * s * s;
+  normal = kEquatorRadius / std::sqrt(w);
+  meridian = kEquatorRadius * (1.0 - kE2) / (w * std::sqrt(w));
+}
+}  // namespace
+
+bool is_global_frame(int frame) {
+  switch (frame) {
+    case kFrameGlobal:
+    case kFrameGlobalRelativeAlt:
+    case kFrameGlobalTerrainAlt:
+    case kFrameGlobalInt:
+    case kFrameGlobalRelativeAltInt:
+    case kFrameGlobalTerrainAltInt: return true;
+    default: return false;
+  }
+}
+
+bool project_global(const GeoReference& ref, int frame, double lat_deg, double lon_deg, double alt_m, double& x,
+                    double& y, double& z) {
+  if (!is_global_frame(frame) || !std::isfinite(lat_deg) || !std::isfinite(lon_deg) || !std::isfinite(alt_m)) return false;
+  double meridian = 0, normal = 0;
+  radii(ref.latitude_deg, meridian, normal);
+  double dlon = lon_deg - ref.longitude_deg;
+  if (dlon > 180) dlon -= 360;  // across the antimeridian
+  if (dlon < -180) dlon += 360;
+  const double north = (lat_deg - ref.latitude_deg) * kDegToRad * meridian;
+  const double east = dlon * kDegToRad * normal * std::cos(ref.latitude_deg * kDegToRad);
+  x = north;
+  y = -east;
+  // Relative to home (the reference point) and above the terrain (the hold's flat floor): as is.
+  z = frame == kFrameGlobal || frame == kFrameGlobalInt ? alt_m - ref.altitude_m : alt_m;
+  return true;
+}
+
+void geodetic_of(const GeoReference& ref, double x, double y, double z, double& lat_deg, double& lon_deg,
+                 double& alt_m) {
+  double meridian = 0, normal = 0;
+  radii(ref.latitude_deg, meridian, normal);
+  lat_deg = ref.latitude_deg + x / meridian / kDegToRad;
+  lon_deg = ref.longitude_deg + (-y) / (normal * std::cos(ref.latitude_deg * kDegToRad)) / kDegToRad;
+  alt_m = ref.altitude_m + z;
+}
+
+PlanBuilder::PlanBuilder(Mission& out, const GeoReference* ref) : m_(out), ref_(ref) {
+  m_.takeoff_height = Mission{}.takeoff_height;
+  m_.speed = Mission{}.speed;
+  m_.land = false;
+  m_.waypoints.clear();
+}
+
+std::size_t PlanBuilder::waypoints() const { return m_.waypoints.size(); }
+
+PlanItemError PlanBuilder::add(const PlanItem& it) {
+  const double* p = it.params;
+  if (landed_) return {"command", "nothing may follow NAV_LAND (21)"};
+  const bool navigation = it.command == 16 || it.command == 22 || it.command == 21;
+  double x = p[4], y = p[5], z = p[6];
+  if (navigation) {
+    if (it.frame == kFrameLocalNed) {  // LOCAL_NED -> z up
+      y = -y;
+      z = -z;
+    } else if (is_global_frame(it.frame)) {
+      if (it.command != 21) {  // a landing is where the last waypoint is: its coordinates are not used
+        if (ref_ == nullptr) {
+          return {"frame", "a global frame needs the hold's reference point (the vehicle description's reference)"};
+        }
+        if (!project_global(*ref_, it.frame, p[4], p[5], p[6], x, y, z)) return {"params[4]", "must be finite"};
+      }
+    } else if (it.frame != kFrameLocalEnu) {
+      return {"frame", "must be 1 (MAV_FRAME_LOCAL_NED), 4 (MAV_FRAME_LOCAL_ENU) or global 0, 3 or 10"};
+    }
+  }
+  switch (it.command) {
+    case 22:  // NAV_TAKEOFF
+      if (have_takeoff_ || !m_.waypoints.empty()) return {"command", "NAV_TAKEOFF (22) must come first, once"};
+      have_takeoff_ = true;
+      m_.takeoff_height = z;
+      return {};
+    case 16: {  // NAV_WAYPOINT
+      Waypoint wp;
+      wp.x = x;
+      wp.y = y;
+      wp.z = z;
+      wp.hold_s = p[0];
+      wp.yaw = p[3] * kDegToRad;
+      m_.waypoints.push_back(wp);
+      return {};
+    }
+    case 21:  // NAV_LAND: at the last waypoint's x, y
+      m_.land = true;
+      landed_ = true;
+      return {};
+    case 2000:  // IMAGE_START_CAPTURE
+    case 203:   // DO_DIGICAM_CONTROL
+      if (m_.waypoints.empty()) return {"command", "a capture needs a waypoint before it"};
+      m_.waypoints.back().capture = true;
+      return {};
+    case 178:  // DO_CHANGE_SPEED
+      m_.speed = p[1];
+      return {};
+    default: return {"command", kUnsupportedCommand};
+  }
+}
+
+PlanItemError PlanBuilder::finish() const {
+  if (!have_takeoff_) return {"mission.items", "no NAV_TAKEOFF (22) item"};
+  return {};
 }
 
 std::string validate_mission(const Mission& m, const MissionLimits& lim) {

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "control/mission/mission.hpp"
@@ -210,4 +212,76 @@ TEST_CASE("a number too large for a double is a JSON error with its place, not a
   CHECK_FALSE(r.ok);
   CHECK_THAT(r.error, Contains("not valid JSON"));
   CHECK_THAT(r.error, Contains("number overflow"));
+}
+
+TEST_CASE("a global position projects on the hold through the reference point: x north, y west, z up") {
+  const GeoReference ref{53.5, 10.0, 4.0};
+  double x = 0, y = 0, z = 0;
+  // One arc-second of latitude is about 30.9 m at 53.5 N; of longitude cos(53.5) of 30.9 m.
+  REQUIRE(project_global(ref, kFrameGlobal, 53.5 + 1.0 / 3600, 10.0, 6.5, x, y, z));
+  CHECK(x == Approx(30.92).margin(0.05));
+  CHECK(y == Approx(0).margin(1e-9));
+  CHECK(z == Approx(2.5));  // MSL minus the floor's altitude
+  REQUIRE(project_global(ref, kFrameGlobalRelativeAlt, 53.5, 10.0 + 1.0 / 3600, 2.5, x, y, z));
+  CHECK(x == Approx(0).margin(1e-9));
+  CHECK(y == Approx(-18.44).margin(0.05));  // east is -y
+  CHECK(z == 2.5);                          // above home = above the floor
+  REQUIRE(project_global(ref, kFrameGlobalTerrainAlt, 53.5, 10.0, 1.5, x, y, z));
+  CHECK(z == 1.5);
+  CHECK_FALSE(project_global(ref, kFrameLocalNed, 53.5, 10.0, 1.5, x, y, z));
+  CHECK_FALSE(project_global(ref, kFrameGlobal, std::nan(""), 10.0, 1.5, x, y, z));
+  // And back: the inverse of frame 0 to well under a millimetre over the hold.
+  double lat = 0, lon = 0, alt = 0;
+  geodetic_of(ref, 12.0, -7.0, 3.0, lat, lon, alt);
+  REQUIRE(project_global(ref, kFrameGlobal, lat, lon, alt, x, y, z));
+  CHECK(x == Approx(12.0).margin(1e-4));
+  CHECK(y == Approx(-7.0).margin(1e-4));
+  CHECK(z == Approx(3.0).margin(1e-9));
+}
+
+TEST_CASE("a QGroundControl plan drawn on the map (frame 3) flies through the reference point, params or coordinate") {
+  const GeoReference ref{53.5, 10.0, 4.0};
+  double lat = 0, lon = 0, alt = 0;
+  geodetic_of(ref, 4.0, -3.0, 0, lat, lon, alt);
+  char wp[160];
+  std::snprintf(wp, sizeof wp, "3, 0, 0, 90, %.10f, %.10f, 2", lat, lon);
+  SECTION("params[4..6]") {
+    const std::string plan = plan_with(item(22, 3, "0, 0, 0, null, 0, 0, 1.5") + "," + item(16, 3, wp) + "," +
+                                       item(21, 3, "0, 0, 0, null, 0, 0, 0"));
+    CHECK_FALSE(parse_mission(plan).ok);  // no reference point: refused, naming the frame
+    CHECK_THAT(parse_mission(plan).error, Contains("item 0 (waypoint 0): field 'frame': a global frame needs"));
+    const auto r = parse_mission(plan, &ref);
+    INFO(r.error);
+    REQUIRE(r.ok);
+    CHECK(r.mission.takeoff_height == 1.5);
+    REQUIRE(r.mission.waypoints.size() == 1);
+    CHECK(r.mission.waypoints[0].x == Approx(4.0).margin(1e-3));
+    CHECK(r.mission.waypoints[0].y == Approx(-3.0).margin(1e-3));
+    CHECK(r.mission.waypoints[0].z == 2.0);
+    CHECK(r.mission.waypoints[0].hold_s == 3);
+    CHECK(r.mission.land);
+  }
+  SECTION("the older coordinate array beside 4 params, frame 0 (above sea level)") {
+    char coord[200];
+    std::snprintf(coord, sizeof coord,
+                  R"({"type": "SimpleItem", "command": 16, "frame": 0, "params": [0, 0, 0, 0], "coordinate": [%.10f, %.10f, 6.5]})",
+                  lat, lon);
+    const std::string plan = plan_with(item(22, 4, "0, 0, 0, null, 0, 0, 1.5") + "," + coord);
+    const auto r = parse_mission(plan, &ref);
+    INFO(r.error);
+    REQUIRE(r.ok);
+    REQUIRE(r.mission.waypoints.size() == 1);
+    CHECK(r.mission.waypoints[0].x == Approx(4.0).margin(1e-3));
+    CHECK(r.mission.waypoints[0].z == Approx(2.5));
+  }
+  SECTION("a coordinate that is not 3 numbers is refused by name") {
+    const std::string plan = plan_with(item(22, 4, "0,0,0,0,0,0,1.5") +
+                                       R"(, {"type": "SimpleItem", "command": 16, "frame": 3, "params": [0,0,0,0], "coordinate": [1, 2]})");
+    CHECK_THAT(parse_mission(plan, &ref).error, Contains("item 1 (waypoint 0): field 'coordinate'"));
+  }
+  SECTION("a frame nobody knows is named with its value") {
+    const std::string plan = plan_with(item(22, 4, "0,0,0,0,0,0,1.5") + "," + item(16, 7, "0,0,0,0,1,1,1"));
+    CHECK_THAT(parse_mission(plan, &ref).error, Contains("item 1 (waypoint 0): field 'frame'"));
+    CHECK_THAT(parse_mission(plan, &ref).error, Contains("got 7"));
+  }
 }
