@@ -339,7 +339,9 @@ int main(int argc, char** argv) {
   // The mission is read and validated before anything starts.
   control::Mission mission;
   if (!opt.mission.empty()) {
-    const control::MissionParseResult m = control::load_mission_file(opt.mission);
+    // Global-frame items are projected through the vehicle description's reference point.
+    const control::MissionParseResult m =
+        control::load_mission_file(opt.mission, firmware::reference_of(topt.vehicle));
     if (!m.ok) {
       std::fprintf(stderr, "inspection-mav: %s: %s\n", opt.mission.c_str(), m.error.c_str());
       return 2;

@@ -233,8 +233,23 @@ hal::kit::Result<VehicleDescription> parse(const std::string& text, const std::s
   try {
     const YAML::Node root = YAML::Load(text);
     if (!root.IsDefined() || root.IsNull()) return hal::replay::ReadError{name, 0, "empty vehicle description"};
-    R::expect_map(root, "", {"name", "scanner", "camera", "autopilot", "battery"});
+    if (root.IsMap() && root["reference"]) {
+      R::expect_map(root, "", {"name", "scanner", "camera", "autopilot", "battery", "reference"});
+    } else {
+      R::expect_map(root, "", {"name", "scanner", "camera", "autopilot", "battery"});
+    }
     VehicleDescription v;
+    if (root["reference"]) {
+      const YAML::Node n = root["reference"];
+      const std::string p = "reference";
+      R::expect_map(n, p, {"latitude_deg", "longitude_deg", "altitude_m"});
+      control::GeoReference g;
+      // Away from the poles, where a flat projection about the reference stays meaningful.
+      g.latitude_deg = R::number(n["latitude_deg"], p + ".latitude_deg", -85.0, 85.0);
+      g.longitude_deg = R::number(n["longitude_deg"], p + ".longitude_deg", -180.0, 180.0);
+      g.altitude_m = R::number(n["altitude_m"], p + ".altitude_m", -500.0, 9000.0);
+      v.reference = g;
+    }
     v.source = name;
     v.name = R::string(root["name"], "name");
     v.scanner = read_scanner(root["scanner"]);
@@ -318,6 +333,11 @@ std::string vehicle_yaml(const VehicleDescription& v) {
   o << "battery:\n  cells: " << b.cells << "\n  full_v: " << shortest(b.full_v) << "\n  empty_v: " << shortest(b.empty_v)
     << "\n  low_v: " << shortest(b.low_v) << "\n  critical_v: " << shortest(b.critical_v)
     << "\n  capacity_ah: " << shortest(b.capacity_ah) << "\n";
+  if (v.reference) {
+    o << "reference:\n  latitude_deg: " << shortest(v.reference->latitude_deg)
+      << "\n  longitude_deg: " << shortest(v.reference->longitude_deg)
+      << "\n  altitude_m: " << shortest(v.reference->altitude_m) << "\n";
+  }
   return o.str();
 }
 

@@ -16,7 +16,9 @@
 #include <string>
 
 #include <Eigen/Geometry>
+#include <optional>
 
+#include "control/mission/mission.hpp"
 #include "drivers/asctec/asctec_codec.hpp"
 #include "drivers/asctec/asctec_link.hpp"
 #include "drivers/urg/urg_driver.hpp"
@@ -62,12 +64,23 @@ struct BatteryDescription {
 
 struct VehicleDescription {
   std::string name;
+  // The hold's reference point (optional key `reference`): where W's origin
+  // is on the Earth, W's x north. It places the vehicle on a ground
+  // station's map (GPS_GLOBAL_ORIGIN, HOME_POSITION) and projects global
+  // mission items (a .plan drawn on QGroundControl's map, an upload in
+  // frames 0, 3, 10) on the hold. Absent: global items are refused.
+  std::optional<control::GeoReference> reference;
   std::string source;  // the file it was read from
   ScannerDescription scanner;
   CameraDescription camera;
   AutopilotDescription autopilot;
   BatteryDescription battery;
 };
+
+// The reference point, or null when the description has none.
+inline const control::GeoReference* reference_of(const VehicleDescription& v) {
+  return v.reference ? &*v.reference : nullptr;
+}
 
 // Reads and checks a description file.
 hal::kit::Result<VehicleDescription> read_vehicle_description(const std::string& file);

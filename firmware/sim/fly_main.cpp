@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "control/mission/mission.hpp"
+#include "firmware/vehicle_description.hpp"
 #include "firmware/build_info.hpp"
 #include "firmware/sim/flight_plot.hpp"
 #include "firmware/sim/fly_report.hpp"
@@ -281,7 +282,8 @@ int run(int argc, char** argv) {
     }
     cfg.faults.push_back(f);
   }
-  const control::MissionParseResult parsed = control::load_mission_file(mission_path);
+  const control::MissionParseResult parsed = 
+      control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
   if (!parsed.ok) {
     std::fprintf(stderr, "fly: %s: %s\n", mission_path.c_str(), parsed.error.c_str());
     return kExitUsage;

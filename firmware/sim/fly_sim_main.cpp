@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "control/mission/mission.hpp"
+#include "firmware/vehicle_description.hpp"
 #include "hal/kit/number_text.hpp"
 #include "firmware/sim/flight_plot.hpp"
 #include "firmware/sim/sim_flight.hpp"
@@ -202,7 +203,8 @@ int main(int argc, char** argv) {
     usage();
     return 2;
   }
-  const control::MissionParseResult parsed = control::load_mission_file(mission_path);
+  const control::MissionParseResult parsed = 
+      control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
   if (!parsed.ok) {
     std::cerr << "fly_sim: " << mission_path << ": " << parsed.error << "\n";
     return 2;

@@ -42,6 +42,7 @@
 
 #include "control/failsafe/failsafe.hpp"
 #include "control/mission/mission.hpp"
+#include "firmware/vehicle_description.hpp"
 #include "firmware/sim/hil_flight.hpp"
 #include "hal/kit/number_text.hpp"
 
@@ -374,7 +375,8 @@ int main(int argc, char** argv) {
       return usage();
     }
   }
-  const control::MissionParseResult parsed = control::load_mission_file(mission_path);
+  const control::MissionParseResult parsed = 
+      control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
   if (!parsed.ok) {
     std::fprintf(stderr, "hil_tables: %s: %s\n", mission_path.c_str(), parsed.error.c_str());
     return 1;

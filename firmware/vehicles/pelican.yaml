@@ -74,3 +74,15 @@ battery:
   low_v: 10.8           # the failsafe warns
   critical_v: 10.4      # the failsafe lands where it is
   capacity_ah: 6.0
+
+# The hold's reference point: where W's origin (a corner of the hold, on its
+# floor) is on the Earth; W's x points north, y west, z up. Ground stations
+# place the vehicle on their map from it (GPS_GLOBAL_ORIGIN, HOME_POSITION),
+# and mission items in global frames (a .plan drawn on QGroundControl's map,
+# frames 0, 3 and 10) are projected on the hold through it. It belongs to the
+# site, not the airframe: give the hold's own with --vehicle FILE. Here: a
+# berth in the port of Hamburg (the floor 2 m above mean sea level).
+reference:
+  latitude_deg: 53.5402
+  longitude_deg: 9.9686
+  altitude_m: 2.0

@@ -156,3 +156,23 @@ TEST_CASE("a bad vehicle description is refused naming the key path and its line
     CHECK(r.error().message().find("/nonexistent/pelican.yaml") != std::string::npos);
   }
 }
+
+TEST_CASE("the hold's reference point is read, printed back, optional, and range-checked") {
+  const VehicleDescription& v = firmware::builtin_vehicle();
+  REQUIRE(v.reference.has_value());
+  CHECK(v.reference->latitude_deg == 53.5402);
+  CHECK(v.reference->longitude_deg == 9.9686);
+  CHECK(v.reference->altitude_m == 2.0);
+  const auto again = parse_vehicle_description(firmware::vehicle_yaml(v), "printed");
+  REQUIRE(again.ok());
+  REQUIRE(again.value().reference.has_value());
+  CHECK(again.value().reference->latitude_deg == v.reference->latitude_deg);
+  const std::string text = pelican_text();
+  const std::string without = text.substr(0, text.find("\nreference:") + 1);
+  const auto none = parse_vehicle_description(without, "pelican.yaml");
+  REQUIRE(none.ok());
+  CHECK_FALSE(none.value().reference.has_value());
+  std::string polar = text;
+  polar.replace(polar.find("latitude_deg: 53.5402"), 21, "latitude_deg: 89.9000");
+  refused(polar, line_of(polar, "latitude_deg:"), "reference.latitude_deg: 89.9000 is outside -85..85");
+}
