@@ -12,6 +12,7 @@ const char* to_string(FlightRequest r) {
     case FlightRequest::Start: return "start";
     case FlightRequest::Land: return "land";
     case FlightRequest::Resume: return "resume";
+    case FlightRequest::SetCurrent: return "set current waypoint";
   }
   return "?";
 }
@@ -52,12 +53,38 @@ void FlightControl::handle_request(hal::TimeNs now) {
     case FlightRequest::Resume:
       ok = exec_.resume(now, est_, &why);
       break;
+    case FlightRequest::SetCurrent:
+      ok = exec_.set_current(waypoint_request_.load(std::memory_order_relaxed), now, est_);
+      if (!ok) why = "no such waypoint, or not now (landing, a failsafe or the pilot)";
+      break;
     case FlightRequest::None: break;
   }
   if (ok) return;
   working_.refused = r;
   std::snprintf(working_.refusal.data(), working_.refusal.size(), "%s", why);
   ++working_.refusals;
+}
+
+bool FlightControl::offer_mission(const control::Mission* m) noexcept {
+  if (handover_.load(std::memory_order_acquire) == static_cast<std::uint8_t>(MissionHandover::kOffered)) return false;
+  offered_ = m;
+  handover_.store(static_cast<std::uint8_t>(MissionHandover::kOffered), std::memory_order_release);
+  return true;
+}
+
+MissionHandover FlightControl::mission_handover() noexcept {
+  const auto h = static_cast<MissionHandover>(handover_.load(std::memory_order_acquire));
+  if (h == MissionHandover::kAccepted || h == MissionHandover::kRefused) {
+    handover_.store(static_cast<std::uint8_t>(MissionHandover::kIdle), std::memory_order_relaxed);
+  }
+  return h;
+}
+
+void FlightControl::take_mission() {
+  if (handover_.load(std::memory_order_acquire) != static_cast<std::uint8_t>(MissionHandover::kOffered)) return;
+  const bool ok = exec_.adopt(offered_);
+  handover_.store(static_cast<std::uint8_t>(ok ? MissionHandover::kAccepted : MissionHandover::kRefused),
+                  std::memory_order_release);
 }
 
 void FlightControl::step(const hal::Tick& tick) {
@@ -79,11 +106,12 @@ void FlightControl::step(const hal::Tick& tick) {
   const bool alive = ls.state == drivers::asctec::AsctecLinkState::kAlive && have_flight_state_;
   if (alive) health_.last_autopilot_ns = now;
   if (est_.height_valid) health_.last_height_ns = est_.stamp;
-  // No base-station link in this image yet: its rule cannot fire.
-  health_.last_base_ns = now;
+  // Without a ground link the base-link rule cannot fire.
+  health_.last_base_ns = base_link_.load(std::memory_order_acquire) ? base_last_.load(std::memory_order_acquire) : now;
   health_.motors_running = motors_running_;
   health_.serial_enabled = ls.serial_enabled;
 
+  take_mission();
   handle_request(now);
   const control::ExecutiveOutput& out = exec_.step(now, est_, health_);
   const control::AutopilotReport ll{alive, ls.serial_enabled, motors_running_};

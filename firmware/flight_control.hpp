@@ -36,6 +36,15 @@ enum class FlightRequest : std::uint8_t {
   Start,   // arm and fly the loaded mission (refused with a reason unless the preflight passes)
   Land,    // land where the vehicle is (or disarm on the floor)
   Resume,  // after the pilot handed back: go on with the mission
+  SetCurrent,  // fly to the waypoint given with request_waypoint() (refused with a reason when it cannot)
+};
+
+// A mission handed over from another thread (the ground link's upload).
+enum class MissionHandover : std::uint8_t {
+  kIdle,      // nothing offered
+  kOffered,   // the control loop has not taken it yet
+  kAccepted,  // the executive took it (or the clear)
+  kRefused,   // the executive is flying (or it did not fit): nothing changed
 };
 const char* to_string(FlightRequest r);
 
@@ -85,12 +94,34 @@ class FlightControl {
   hal::kit::Status load(const control::Mission& mission) { return exec_.load(mission); }
 
   void request(FlightRequest r) noexcept { request_.store(static_cast<std::uint8_t>(r), std::memory_order_release); }
+  // SetCurrent with its waypoint index (any thread, wait-free).
+  void request_waypoint(int waypoint) noexcept {
+    waypoint_request_.store(waypoint, std::memory_order_relaxed);
+    request(FlightRequest::SetCurrent);
+  }
+
+  // The mission hand-over (one other thread, wait-free). offer_mission():
+  // the next step() adopts *m (validated against mission_limits(); nullptr
+  // clears the mission) without allocating; *m must stay untouched until
+  // mission_handover() says kAccepted or kRefused (reading that answer
+  // returns it to kIdle). False while an offer is pending.
+  control::MissionLimits mission_limits() const { return exec_.limits(); }
+  bool offer_mission(const control::Mission* m) noexcept;
+  MissionHandover mission_handover() noexcept;
 
   // The devices the preflight requires, by bit (firmware/device_watch.hpp's
   // missing_mask()): a start is refused while any is set, naming them. The
   // names (static strings) are given once, before the loop runs.
   void set_device_names(const std::array<const char*, 8>& names) noexcept { device_names_ = names; }
   void set_missing_devices(std::uint32_t mask) noexcept { missing_devices_.store(mask, std::memory_order_release); }
+  // The base-station link as a failsafe input (any thread, wait-free). Until
+  // use_base_link() the base-link rule cannot fire (no ground link in this
+  // image). After it, the rule reads the time of the last ground-station
+  // heartbeat given to base_heartbeat() (on the loop's clock; none yet: lost,
+  // so a start is refused until the ground station is heard): in flight it
+  // warns, holds, then lands (control/failsafe/failsafe.hpp).
+  void use_base_link() noexcept { base_link_.store(true, std::memory_order_release); }
+  void base_heartbeat(hal::TimeNs t) noexcept { base_last_.store(t, std::memory_order_release); }
   void step(const hal::Tick& tick);
 
   // The main thread's side.
@@ -103,6 +134,7 @@ class FlightControl {
 
  private:
   void handle_request(hal::TimeNs now);
+  void take_mission();
 
   control::MissionExecutive exec_;
   control::LowLevelCommander commander_;
@@ -110,7 +142,12 @@ class FlightControl {
   drivers::asctec::AsctecLink& link_;
   drivers::asctec::CommandScale scale_;
   std::atomic<std::uint8_t> request_{0};
+  std::atomic<int> waypoint_request_{-1};
+  std::atomic<std::uint8_t> handover_{0};   // MissionHandover
+  const control::Mission* offered_ = nullptr;  // written before handover_ becomes kOffered
   std::atomic<std::uint32_t> missing_devices_{0};
+  std::atomic<bool> base_link_{false};
+  std::atomic<hal::TimeNs> base_last_{0};
   std::array<const char*, 8> device_names_{};
   hal::TripleBuffer<FlightStatus> status_{FlightStatus{}};
   FlightStatus working_;  // the next status, built on the control thread

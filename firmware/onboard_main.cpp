@@ -359,6 +359,8 @@ int main(int argc, char** argv) {
   topt.camera = !opt.camera_calibration.empty();
   topt.log_path = opt.log;
   topt.realtime = opt.realtime;
+  // The ground link carries the optical tracker's fixes: fuse them.
+  topt.tracker = !opt.gcs.empty();
   if (opt.have_start_pose) {
     topt.initialise_at_start = true;
     topt.start_position = Eigen::Vector3d(opt.start_x, opt.start_y, 0.0);

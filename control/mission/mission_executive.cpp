@@ -44,7 +44,48 @@ MissionExecutive::MissionExecutive(const ExecutiveConfig& cfg)
     : cfg_(cfg),
       controller_(cfg.controller),
       reference_(cfg.limits),
-      events_(std::bit_ceil(std::max<std::uint32_t>(cfg.event_capacity, 2))) {}
+      events_(std::bit_ceil(std::max<std::uint32_t>(cfg.event_capacity, 2))) {
+  mission_.waypoints.reserve(limits().max_waypoints);
+}
+
+MissionLimits MissionExecutive::limits() const {
+  MissionLimits limits;
+  limits.fence = cfg_.failsafe.fence;
+  limits.min_height = cfg_.min_height;
+  limits.max_speed = cfg_.controller.max_speed_xy;
+  return limits;
+}
+
+bool MissionExecutive::adopt(const Mission* validated) {
+  if (armed()) return false;
+  if (validated == nullptr) {
+    loaded_ = false;
+    mission_.waypoints.clear();
+    first_waypoint_ = 0;
+    return true;
+  }
+  if (validated->waypoints.size() > mission_.waypoints.capacity()) return false;
+  mission_.takeoff_height = validated->takeoff_height;
+  mission_.speed = validated->speed;
+  mission_.land = validated->land;
+  mission_.waypoints.assign(validated->waypoints.begin(), validated->waypoints.end());  // within the capacity
+  loaded_ = true;
+  first_waypoint_ = 0;
+  return true;
+}
+
+bool MissionExecutive::set_current(int waypoint, hal::TimeNs now, const msg::VehicleEstimate& est) {
+  if (!loaded_ || waypoint < 0 || waypoint >= static_cast<int>(mission_.waypoints.size())) return false;
+  switch (phase_) {
+    case FlightPhase::Idle:
+    case FlightPhase::Disarmed:
+    case FlightPhase::Arming:
+    case FlightPhase::TakingOff: first_waypoint_ = waypoint; return true;
+    case FlightPhase::ToWaypoint:
+    case FlightPhase::AtWaypoint: go_to_waypoint(waypoint, now, est); return true;
+    default: return false;  // landing, a failsafe or the pilot: not now
+  }
+}
 
 Eigen::Vector3d MissionExecutive::waypoint_position(int i) const {
   const Waypoint& w = mission_.waypoints[static_cast<std::size_t>(i)];
@@ -82,14 +123,11 @@ hal::kit::Status MissionExecutive::load(const Mission& mission) {
   using hal::kit::Errc;
   using hal::kit::Error;
   if (armed()) return Error{Errc::failed_precondition, "mission rejected: the executive is flying one"};
-  MissionLimits limits;
-  limits.fence = cfg_.failsafe.fence;
-  limits.min_height = cfg_.min_height;
-  limits.max_speed = cfg_.controller.max_speed_xy;
-  const std::string bad = validate_mission(mission, limits);
+  const std::string bad = validate_mission(mission, limits());
   if (!bad.empty()) return Error{Errc::invalid_argument, "mission rejected: " + bad};
   mission_ = mission;
   loaded_ = true;
+  first_waypoint_ = 0;
   return {};
 }
 
@@ -426,7 +464,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       controlled = true;
       if (reference_.settled() &&
           std::abs(est.position.z() - mission_.takeoff_height) < cfg_.waypoint_tolerance && airborne_) {
-        go_to_waypoint(0, now, est);
+        go_to_waypoint(first_waypoint_, now, est);
       }
       break;
     case FlightPhase::ToWaypoint: {

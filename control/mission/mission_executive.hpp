@@ -148,6 +148,20 @@ class MissionExecutive {
   std::string_view refusal() const { return refusal_.data(); }
   bool loaded() const { return loaded_; }
 
+  // The limits load() validates against (the fence, heights, speed): a
+  // mission assembled elsewhere (the ground link's upload) is validated
+  // with these before adopt().
+  MissionLimits limits() const;
+  // For the control loop: takes a mission already validated against
+  // limits(), without allocating (the executive's waypoint storage is
+  // reserved for limits().max_waypoints at construction); nullptr unloads.
+  // False, and nothing changes, while armed() or when it would not fit.
+  bool adopt(const Mission* validated);
+  // The waypoint to fly to next: in flight (ToWaypoint, AtWaypoint) at
+  // once; before a start, where the flight goes after the take-off. False
+  // (nothing changes) for an index outside the mission or in another phase.
+  bool set_current(int waypoint, hal::TimeNs now, const msg::VehicleEstimate& est);
+
   // One control cycle.
   const ExecutiveOutput& step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
 
@@ -192,6 +206,7 @@ class MissionExecutive {
   ExecutiveConfig cfg_;
   Mission mission_;
   bool loaded_ = false;
+  int first_waypoint_ = 0;  // where the flight goes after the take-off (set_current before a start)
   std::array<char, 192> refusal_{};
   PositionController controller_;
   ReferenceGenerator reference_;

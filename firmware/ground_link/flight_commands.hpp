@@ -11,6 +11,9 @@
 //                    is not there yet): MAV_RESULT_UNSUPPORTED.
 // A refusal arrives later in FlightStatus (refused/refusal/refusals), which
 // GroundLink turns into a STATUSTEXT.
+// The mission: an upload goes through FlightControl::offer_mission (adopted
+// by the control loop without allocating, refused while armed), a
+// MISSION_SET_CURRENT through request_waypoint.
 #include "firmware/flight_control.hpp"
 #include "firmware/ground_link/ground_link.hpp"
 
@@ -38,6 +41,18 @@ class FlightControlCommands final : public CommandSink {
     flight_.request(r);
     return CommandOutcome::kAccepted;
   }
+  control::MissionLimits mission_limits() const noexcept override { return flight_.mission_limits(); }
+  bool offer_mission(const control::Mission* m) noexcept override { return flight_.offer_mission(m); }
+  HandoverState handover() noexcept override {
+    switch (flight_.mission_handover()) {
+      case MissionHandover::kAccepted: return HandoverState::kAccepted;
+      case MissionHandover::kRefused:
+      case MissionHandover::kIdle: return HandoverState::kRefused;  // idle: nothing was offered
+      case MissionHandover::kOffered: break;
+    }
+    return HandoverState::kPending;
+  }
+  void set_current_waypoint(int waypoint) noexcept override { flight_.request_waypoint(waypoint); }
 
  private:
   FlightControl& flight_;

@@ -1,7 +1,9 @@
 #include "firmware/ground_link/ground_link.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 namespace firmware {
@@ -67,8 +69,16 @@ std::uint16_t saturate_u16(std::uint64_t v) noexcept {
 }  // namespace
 
 GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, CommandSink& commands,
-                       hal::SpscRing<estimation::fusion::TrackerInput>* tracker) noexcept
+                       hal::SpscRing<estimation::fusion::TrackerInput>* tracker)
     : cfg_(config), port_(port), commands_(commands), tracker_(tracker) {
+  // The mission storage, sized once: nothing in step() allocates.
+  limits_ = commands_.mission_limits();
+  const std::size_t items = std::min<std::size_t>(cfg_.max_mission_items, 0xFFFF);
+  active_.resize(items);
+  staging_.resize(items);
+  active_wp_item_.resize(limits_.max_waypoints);
+  staging_wp_item_.resize(limits_.max_waypoints);
+  staging_mission_.waypoints.reserve(limits_.max_waypoints);
   if (cfg_.have_key) decoder_.set_signing_key(cfg_.key);
   signer_.key = cfg_.key;
   signer_.link_id = cfg_.link_id;
@@ -79,6 +89,9 @@ GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, 
   streams_[kAttitude].period = period_of(r.attitude);
   streams_[kLocalPosition].period = period_of(r.local_position);
   streams_[kExtSysState].period = period_of(r.extended_sys_state);
+  streams_[kMissionCurrentStream].period = period_of(r.mission_current);
+  streams_[kOrigin].period = cfg_.have_reference ? period_of(r.origin) : 0;
+  streams_[kTimesyncStream].period = period_of(r.timesync);
 }
 
 bool GroundLink::queue_statustext(std::uint8_t severity, const char* text) noexcept {
@@ -90,7 +103,31 @@ bool GroundLink::queue_statustext(std::uint8_t severity, const char* text) noexc
   t.severity = severity;
   t.text.fill('\0');
   for (std::size_t i = 0; i < t.text.size() && text[i] != '\0'; ++i) t.text[i] = text[i];
+  t.id = 0;
+  t.chunk_seq = 0;
   ++text_count_;
+  return true;
+}
+
+bool GroundLink::queue_statustext_long(std::uint8_t severity, const char* text) noexcept {
+  const std::size_t n = std::strlen(text);
+  if (n <= 50) return queue_statustext(severity, text);
+  const std::size_t chunks = n / 50 + 1;  // the last one carries the NUL (empty when n is a multiple of 50)
+  if (text_count_ + chunks > kTextQueue) {
+    ++c_.statustexts_dropped;
+    return false;
+  }
+  ++text_id_;
+  if (text_id_ == 0) text_id_ = 1;  // 0: not chunked
+  for (std::size_t k = 0; k < chunks; ++k) {
+    Text& t = texts_[(text_head_ + text_count_) % kTextQueue];
+    t.severity = severity;
+    t.text.fill('\0');
+    for (std::size_t i = 0; i < t.text.size() && k * 50 + i < n; ++i) t.text[i] = text[k * 50 + i];
+    t.id = text_id_;
+    t.chunk_seq = static_cast<std::uint8_t>(k);
+    ++text_count_;
+  }
   return true;
 }
 
@@ -125,10 +162,13 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
   if (link_alive_ && !alive) ++c_.link_losses;
   link_alive_ = alive;
   watch_flight(in);
+  mission_step(in);
   while (text_count_ > 0) {
     ml::Statustext s;
     s.severity = texts_[text_head_].severity;
     s.text = texts_[text_head_].text;
+    s.id = texts_[text_head_].id;
+    s.chunk_seq = texts_[text_head_].chunk_seq;
     send(s);
     ++c_.statustexts;
     text_head_ = (text_head_ + 1) % kTextQueue;
@@ -161,8 +201,15 @@ void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) no
       handle_frame(decoder_.frame(), in);
       break;
     case ml::MavlinkEvent::kRejected:
-      // A whole frame whose signature failed: only a command gets an answer.
-      if (decoder_.frame().msgid == ml::CommandLong::kId) handle_command(decoder_.frame(), true, decoder_.last_error());
+      // A whole frame whose signature failed: only commands and mission changes get an answer.
+      switch (decoder_.frame().msgid) {
+        case ml::CommandLong::kId: handle_command(decoder_.frame(), true, decoder_.last_error()); break;
+        case ml::MissionCount::kId:
+        case ml::MissionItemInt::kId:
+        case ml::MissionClearAll::kId:
+        case ml::MissionSetCurrent::kId: handle_mission(decoder_.frame(), true, decoder_.last_error(), in); break;
+        default: break;
+      }
       break;
     case ml::MavlinkEvent::kError: ++c_.decode_errors; break;
     case ml::MavlinkEvent::kNone: break;
@@ -192,6 +239,14 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
       return;
     }
     case ml::CommandLong::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
+    case ml::MissionCount::kId:
+    case ml::MissionItemInt::kId:
+    case ml::MissionClearAll::kId:
+    case ml::MissionSetCurrent::kId:
+    case ml::MissionRequestList::kId:
+    case ml::MissionRequestInt::kId:
+    case ml::MissionAck::kId: handle_mission(f, false, ml::MavlinkError::kNone, in); return;
+    case ml::Timesync::kId: handle_timesync(f, in); return;
     default: return;
   }
 }
@@ -204,7 +259,7 @@ void GroundLink::handle_fix(hal::TimeNs t_remote, double n, double e, double d, 
     return;
   }
   estimation::fusion::TrackerInput fix;
-  fix.t = t_remote + cfg_.remote_time_offset;
+  fix.t = t_remote + (have_time_offset_ ? time_offset_ : cfg_.remote_time_offset);
   if (fix.t > in.now + cfg_.max_fix_lead) {
     ++c_.fixes_future;
     return;
@@ -410,9 +465,45 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
         send(x);
         break;
       }
+      case kMissionCurrentStream: send_mission_current(in); break;
+      case kOrigin: {
+        // The hold's reference point: W's origin, on its floor.
+        const std::int32_t lat = static_cast<std::int32_t>(std::lround(cfg_.reference.latitude_deg * 1e7));
+        const std::int32_t lon = static_cast<std::int32_t>(std::lround(cfg_.reference.longitude_deg * 1e7));
+        const std::int32_t alt = static_cast<std::int32_t>(std::lround(cfg_.reference.altitude_m * 1e3));
+        ml::GpsGlobalOrigin o;
+        o.latitude = lat;
+        o.longitude = lon;
+        o.altitude = alt;
+        send(o);
+        ml::HomePosition h;
+        h.latitude = lat;
+        h.longitude = lon;
+        h.altitude = alt;
+        h.q = {1, 0, 0, 0};
+        send(h);  // home: the origin itself (x, y, z and the approach 0)
+        break;
+      }
+      case kTimesyncStream: {
+        if (!link_alive_) break;  // nobody to answer
+        ml::Timesync t;
+        t.tc1 = 0;
+        t.ts1 = in.now;
+        send(t);
+        break;
+      }
       case kStreamCount: break;
     }
   }
 }
+
+// The messages ground_link_mission.cpp sends.
+template void GroundLink::send(const ml::MissionAck&) noexcept;
+template void GroundLink::send(const ml::MissionRequestInt&) noexcept;
+template void GroundLink::send(const ml::MissionItemInt&) noexcept;
+template void GroundLink::send(const ml::MissionCount&) noexcept;
+template void GroundLink::send(const ml::MissionCurrent&) noexcept;
+template void GroundLink::send(const ml::MissionItemReached&) noexcept;
+template void GroundLink::send(const ml::Timesync&) noexcept;
 
 }  // namespace firmware

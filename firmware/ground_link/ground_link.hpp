@@ -37,6 +37,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 #include "control/failsafe/failsafe.hpp"
 #include "control/mission/mission_executive.hpp"
@@ -62,6 +64,17 @@ inline constexpr std::uint8_t kResultAccepted = 0, kResultTemporarilyRejected = 
                               kResultUnsupported = 3, kResultFailed = 4;
 inline constexpr std::uint8_t kSeverityCritical = 2, kSeverityError = 3, kSeverityWarning = 4, kSeverityInfo = 6;
 inline constexpr std::uint8_t kBatteryFunctionAll = 1, kBatteryTypeLipo = 1;
+// MAV_MISSION_RESULT
+inline constexpr std::uint8_t kMissionAccepted = 0, kMissionError = 1, kMissionUnsupportedFrame = 2,
+                              kMissionUnsupported = 3, kMissionNoSpace = 4, kMissionInvalid = 5,
+                              kMissionInvalidParam1 = 6, kMissionInvalidParam5 = 10, kMissionInvalidParam6 = 11,
+                              kMissionInvalidParam7 = 12, kMissionInvalidSequence = 13, kMissionDenied = 14,
+                              kMissionOperationCancelled = 15;
+// MAV_MISSION_TYPE, MISSION_STATE
+inline constexpr std::uint8_t kMissionTypeMission = 0, kMissionTypeAll = 255;
+inline constexpr std::uint8_t kMissionStateNoMission = 1, kMissionStateNotStarted = 2, kMissionStateActive = 3,
+                              kMissionStateComplete = 5;
+inline constexpr std::uint16_t kCmdNavWaypoint = 16, kCmdDoChangeSpeed = 178, kCmdImageStartCapture = 2000;
 }  // namespace mav
 
 // --- frame conversion (W/FLU <-> NED/FRD), see the header comment ------------
@@ -90,12 +103,24 @@ enum class CommandOutcome : std::uint8_t {
   kBusy,         // the flight cannot take it now (try again)
 };
 
-// The flight's side of the commands (firmware/ground_link/flight_commands.hpp
-// is the one over FlightControl). Called from step(): must not block.
+enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
+
+// The flight's side of the commands and the mission
+// (firmware/ground_link/flight_commands.hpp is the one over FlightControl).
+// Called from step(): must not block.
 class CommandSink {
  public:
   virtual ~CommandSink() = default;
   virtual CommandOutcome submit(GroundCommand c) noexcept = 0;
+  // What an uploaded mission is validated against (the executive's limits).
+  virtual control::MissionLimits mission_limits() const noexcept = 0;
+  // Hands a validated mission to the flight (nullptr: clear it); *m stays
+  // untouched by the link until handover() says kAccepted or kRefused.
+  // False when the flight cannot take one now.
+  virtual bool offer_mission(const control::Mission* m) noexcept = 0;
+  virtual HandoverState handover() noexcept = 0;
+  // MISSION_SET_CURRENT: fly to this waypoint (a refusal comes back as the flight's refusal).
+  virtual void set_current_waypoint(int waypoint) noexcept = 0;
 };
 
 // The vehicle's state this cycle, as the loop that steps the endpoint sees it
@@ -117,10 +142,17 @@ struct GroundLinkInputs {
   double roll_rate = 0, pitch_rate = 0, yaw_rate = 0;  // body FLU [rad/s]
   double battery_v = 0;              // 0: unknown
   int battery_remaining_pct = -1;    // -1: unknown
+  int waypoint = -1;                 // the executive's waypoint (FlightStatus::waypoint; -1: none yet)
 };
 
 struct GroundLinkRates {  // [Hz]; 0 turns a stream off
   double heartbeat = 1, sys_status = 1, battery_status = 1, attitude = 10, local_position = 10, extended_sys_state = 1;
+  double mission_current = 1;
+  double origin = 0.2;  // GPS_GLOBAL_ORIGIN and HOME_POSITION (only with a reference point)
+  // TIMESYNC requests to the ground station; its answers give the offset of
+  // its clock, which puts the fixes' times on ours. 0: no requests, fixes
+  // use remote_time_offset.
+  double timesync = 0.5;
 };
 
 struct GroundLinkConfig {
@@ -137,14 +169,27 @@ struct GroundLinkConfig {
   // true: each receive() is one whole datagram (UDP); false: a byte stream
   // (a serial radio) whose frames may span reads.
   bool datagram_boundaries = true;
-  // Position fixes: their time is usec * 1000 + remote_time_offset (0: the
-  // sender stamps on our monotonic clock, as after TIMESYNC). Fixes older
+  // Position fixes: their time is usec * 1000 + the ground clock's offset,
+  // measured by TIMESYNC (rates.timesync), or until one is measured (or
+  // with rates.timesync 0) remote_time_offset (0: the sender stamps on our
+  // monotonic clock). Fixes older
   // than max_fix_age or more than max_fix_lead in the future are refused.
   hal::TimeNs remote_time_offset = 0;
   hal::TimeNs max_fix_age = 500 * hal::kNsPerMs;
   hal::TimeNs max_fix_lead = 50 * hal::kNsPerMs;
   double default_fix_sigma = 0.01;  // [m] when the message has no covariance
   int max_datagrams_per_step = 32;
+  // The hold's reference point (firmware/vehicles/pelican.yaml's `reference`):
+  // sent as GPS_GLOBAL_ORIGIN and HOME_POSITION, and global-frame mission
+  // items are projected through it. Without one they are refused.
+  bool have_reference = false;
+  control::GeoReference reference{};
+  // The mission protocol (mavlink.io's): each MISSION_REQUEST_INT (or, in a
+  // download, the MISSION_COUNT) is repeated after mission_timeout, at most
+  // mission_retries times, then the transfer is cancelled.
+  hal::TimeNs mission_timeout = 1500 * hal::kNsPerMs;
+  int mission_retries = 5;
+  std::size_t max_mission_items = 600;  // uploads with more are refused (MAV_MISSION_NO_SPACE)
 };
 
 struct GroundLinkCounters {
@@ -160,13 +205,32 @@ struct GroundLinkCounters {
                 commands_other_rejection = 0;
   std::uint64_t commands_not_for_us = 0, commands_unsupported = 0, commands_busy = 0;
   std::uint64_t statustexts = 0, statustexts_dropped = 0;
+  // The mission protocol. Uploads, clears and set-current change the mission:
+  // denied unless signed with the vehicle key (counted by reason as the commands are).
+  std::uint64_t mission_uploads = 0, mission_uploads_accepted = 0, mission_uploads_refused = 0;
+  std::uint64_t mission_items_in = 0, mission_items_out_of_sequence = 0, mission_retries = 0, mission_timeouts = 0;
+  std::uint64_t mission_downloads = 0, mission_clears = 0, mission_set_current = 0, mission_busy = 0;
+  std::uint64_t mission_unsigned = 0, mission_bad_signature = 0, mission_replayed = 0, mission_stale = 0,
+                mission_other_rejection = 0;
+  std::uint64_t mission_not_for_us = 0, mission_unsupported_type = 0;
+  std::uint64_t timesync_requests_answered = 0, timesync_offsets = 0, timesync_rejected = 0;
 };
 
 class GroundLink {
  public:
   // tracker: the estimation loop's tracker ring (nullptr: fixes are counted and dropped).
+  // Allocates the mission storage (items and waypoints) once, here.
   GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, CommandSink& commands,
-             hal::SpscRing<estimation::fusion::TrackerInput>* tracker) noexcept;
+             hal::SpscRing<estimation::fusion::TrackerInput>* tracker);
+
+  // The mission the flight has (a file's, loaded before the loop runs): what
+  // a download returns, as items in MAV_FRAME_LOCAL_NED.
+  void set_mission(const control::Mission& m) noexcept;
+  // The executive reached waypoint i (its WaypointReached event): MISSION_ITEM_REACHED goes out.
+  void waypoint_reached(int waypoint) noexcept;
+  // The mission items the vehicle has (the last accepted upload, or set_mission's).
+  std::size_t mission_items() const noexcept { return active_count_; }
+  const drivers::mavlink::MissionItemInt& mission_item(std::size_t i) const noexcept { return active_[i]; }
 
   void step(const GroundLinkInputs& in) noexcept;
 
@@ -177,18 +241,27 @@ class GroundLink {
 
   // Queues a STATUSTEXT (cut to 50 characters) for the next step; false when the queue is full (counted).
   bool queue_statustext(std::uint8_t severity, const char* text) noexcept;
+  // A longer text as chunks of one STATUSTEXT id (common.xml: chunk_seq, the last chunk NUL-terminated).
+  bool queue_statustext_long(std::uint8_t severity, const char* text) noexcept;
 
  private:
   struct Stream {
     hal::TimeNs period = 0;  // 0: off
     hal::TimeNs next = 0;
   };
-  enum StreamId { kHeartbeat, kSysStatus, kBattery, kAttitude, kLocalPosition, kExtSysState, kStreamCount };
-  static constexpr std::size_t kTextQueue = 8;
+  enum StreamId {
+    kHeartbeat, kSysStatus, kBattery, kAttitude, kLocalPosition, kExtSysState, kMissionCurrentStream, kOrigin,
+    kTimesyncStream, kStreamCount
+  };
+  static constexpr std::size_t kTextQueue = 16;
   struct Text {
     std::uint8_t severity = 0;
     std::array<char, 50> text{};
+    std::uint16_t id = 0;
+    std::uint8_t chunk_seq = 0;
   };
+  enum class Xfer : std::uint8_t { kIdle, kUploading, kHandingOver, kDownloading };
+  enum class Deny : std::uint8_t { kNone, kNoKey, kUnsigned, kBadSignature, kReplayed, kStale, kOther };
 
   void receive(const GroundLinkInputs& in) noexcept;
   void handle_event(drivers::mavlink::MavlinkEvent e, const GroundLinkInputs& in) noexcept;
@@ -196,6 +269,19 @@ class GroundLink {
   void handle_command(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) noexcept;
   void handle_fix(hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov, const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
+  Deny authorise(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) const noexcept;
+  void handle_mission(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
+                      const GroundLinkInputs& in) noexcept;
+  void mission_count(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
+  void mission_item(const drivers::mavlink::Frame& f) noexcept;
+  void mission_request(const drivers::mavlink::Frame& f) noexcept;
+  void mission_step(const GroundLinkInputs& in) noexcept;
+  void finish_upload() noexcept;
+  void send_mission_ack(std::uint8_t sys, std::uint8_t comp, std::uint8_t result, std::uint8_t type = 0) noexcept;
+  void send_mission_request() noexcept;
+  void send_mission_current(const GroundLinkInputs& in) noexcept;
+  void refuse_upload(std::uint8_t result, const char* text) noexcept;
+  void handle_timesync(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
   void send_streams(const GroundLinkInputs& in) noexcept;
   template <class M>
   void send(const M& m) noexcept;
@@ -219,7 +305,35 @@ class GroundLink {
   std::uint32_t last_reasons_ = 0;
   std::uint32_t last_refusals_ = 0;
   hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
+  std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;
+
+  // The mission protocol. active_: the vehicle's mission as items (what a
+  // download returns); staging_: an upload being assembled, and
+  // staging_mission_ the Mission built from it, handed to the flight.
+  std::vector<drivers::mavlink::MissionItemInt> active_, staging_;
+  std::vector<std::uint16_t> active_wp_item_, staging_wp_item_;  // waypoint -> its item's seq
+  std::size_t active_count_ = 0, active_waypoints_ = 0;
+  control::Mission staging_mission_;
+  std::optional<control::PlanBuilder> builder_;
+  control::MissionLimits limits_;
+  Xfer xfer_ = Xfer::kIdle;
+  bool clearing_ = false;  // the hand-over is a MISSION_CLEAR_ALL
+  std::uint8_t peer_sys_ = 0, peer_comp_ = 0;
+  std::uint16_t xfer_count_ = 0, xfer_next_ = 0;
+  hal::TimeNs xfer_deadline_ = 0;
+  int xfer_retries_ = 0;
+  // The last finished upload's answer, repeated if the ground station sends its last item again.
+  std::uint8_t last_ack_sys_ = 0, last_ack_comp_ = 0, last_ack_result_ = 0;
+  std::uint16_t last_ack_count_ = 0;
+  bool have_last_ack_ = false;
+  std::array<std::uint16_t, 8> reached_{};  // MISSION_ITEM_REACHED to send
+  std::size_t reached_count_ = 0;
+  bool mission_current_now_ = false;  // a MISSION_SET_CURRENT is answered with MISSION_CURRENT at once
+  // TIMESYNC: the ground's clock to ours (ns), from its answers to our requests.
+  hal::TimeNs time_offset_ = 0;
+  bool have_time_offset_ = false;
+  hal::TimeNs next_timesync_ = 0;
 };
 
 }  // namespace firmware

@@ -33,6 +33,32 @@ struct RecordingSink final : CommandSink {
     got.push_back(c);
     return answer;
   }
+  // The mission side: what the flight was offered (as the control loop would adopt it).
+  control::MissionLimits limits{};
+  std::vector<control::Mission> adopted;
+  int clears = 0;
+  bool pending = false;
+  bool flying = false;  // the flight refuses the hand-over (armed)
+  std::vector<int> current;
+  control::MissionLimits mission_limits() const noexcept override { return limits; }
+  bool offer_mission(const control::Mission* m) noexcept override {
+    if (pending) return false;
+    pending = true;
+    if (!flying) {
+      if (m == nullptr) {
+        ++clears;
+      } else {
+        adopted.push_back(*m);
+      }
+    }
+    return true;
+  }
+  HandoverState handover() noexcept override {
+    if (!pending) return HandoverState::kRefused;
+    pending = false;
+    return flying ? HandoverState::kRefused : HandoverState::kAccepted;
+  }
+  void set_current_waypoint(int waypoint) noexcept override { current.push_back(waypoint); }
 };
 
 struct Rig {
@@ -433,12 +459,13 @@ TEST_CASE("frames the port refuses are counted, and the endpoint goes on") {
   Rig r;
   r.port.refuse_sends = true;
   r.step();
-  CHECK(r.link.counters().send_failures == 5);  // heartbeat, sys, battery, attitude, extended (no position)
+  // heartbeat, sys, battery, attitude, extended, mission current (no position; no origin without a reference)
+  CHECK(r.link.counters().send_failures == 6);
   CHECK(r.link.counters().frames_out == 0);
   r.port.refuse_sends = false;
   r.in.now += hal::kNsPerS;
   r.step();
-  CHECK(r.link.counters().frames_out == 5);
+  CHECK(r.link.counters().frames_out == 6);
 }
 
 TEST_CASE("ground commands map onto FlightControl's requests, never cutting motors from the ground") {

@@ -20,10 +20,24 @@ constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;
 
 struct CountingSink final : CommandSink {
   int n = 0;
+  int offers = 0;
+  bool pending = false;
   CommandOutcome submit(GroundCommand) noexcept override {
     ++n;
     return CommandOutcome::kAccepted;
   }
+  control::MissionLimits mission_limits() const noexcept override { return {}; }
+  bool offer_mission(const control::Mission*) noexcept override {
+    ++offers;
+    pending = true;
+    return true;
+  }
+  HandoverState handover() noexcept override {
+    const bool was = pending;
+    pending = false;
+    return was ? HandoverState::kAccepted : HandoverState::kRefused;
+  }
+  void set_current_waypoint(int) noexcept override {}
 };
 
 template <class M>
