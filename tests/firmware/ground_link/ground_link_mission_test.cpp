@@ -1,0 +1,514 @@
+// The mission protocol of the vehicle's MAVLink endpoint (upload, download,
+// clear, set current, the reached and current items), the reference point's
+// messages and TIMESYNC, against the codec as the ground station.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "firmware/ground_link/ground_link.hpp"
+#include "tests/firmware/ground_link/ground_station.hpp"
+
+using namespace firmware;
+using namespace test_ground_link;
+
+namespace {
+
+constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;
+constexpr hal::TimeNs kMs = hal::kNsPerMs;
+const control::GeoReference kRef{53.5402, 9.9686, 2.0};
+
+ml::SigningKey vehicle_key() {
+  ml::SigningKey k;
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(0xA0 + i);
+  return k;
+}
+
+// The flight's side as the control loop would answer: it adopts what it is offered unless flying.
+struct MissionSink final : CommandSink {
+  control::MissionLimits limits{};
+  std::vector<control::Mission> adopted;
+  int clears = 0;
+  bool pending = false;
+  bool flying = false;
+  std::vector<int> current;
+  CommandOutcome submit(GroundCommand) noexcept override { return CommandOutcome::kAccepted; }
+  control::MissionLimits mission_limits() const noexcept override { return limits; }
+  bool offer_mission(const control::Mission* m) noexcept override {
+    if (pending) return false;
+    pending = true;
+    if (!flying) {
+      if (m == nullptr) {
+        ++clears;
+      } else {
+        adopted.push_back(*m);
+      }
+    }
+    return true;
+  }
+  HandoverState handover() noexcept override {
+    if (!pending) return HandoverState::kRefused;
+    pending = false;
+    return flying ? HandoverState::kRefused : HandoverState::kAccepted;
+  }
+  void set_current_waypoint(int waypoint) noexcept override { current.push_back(waypoint); }
+};
+
+GroundLinkConfig keyed(bool reference = true) {
+  GroundLinkConfig c;
+  c.have_key = true;
+  c.key = vehicle_key();
+  c.have_reference = reference;
+  c.reference = kRef;
+  return c;
+}
+
+struct Rig {
+  explicit Rig(GroundLinkConfig c = keyed()) : port(wire), gcs(wire), link(c, port, sink, &tracker) {
+    gcs.signer.key = vehicle_key();
+    gcs.signer.link_id = 3;
+    gcs.signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
+    gcs.decoder.set_signing_key(vehicle_key());
+    in.unix_ns = kUnixNs;
+    in.now = 1 * hal::kNsPerS;
+  }
+  void step(hal::TimeNs dt = 10 * kMs) {
+    link.step(in);
+    gcs.drain();
+    in.now += dt;
+    in.unix_ns += dt;
+  }
+  template <class M>
+  std::vector<M> take() {  // the frames of one kind the vehicle sent, then forgets them all
+    std::vector<M> out = gcs.all<M>();
+    return out;
+  }
+  Wire wire;
+  VehiclePort port;
+  Gcs gcs;
+  MissionSink sink;
+  hal::SpscRing<estimation::fusion::TrackerInput> tracker{16};
+  GroundLink link;
+  GroundLinkInputs in;
+};
+
+ml::MissionItemInt item(std::uint16_t command, std::uint8_t frame, std::int32_t x = 0, std::int32_t y = 0, float z = 0,
+                        float p1 = 0, float p4 = 0) {
+  ml::MissionItemInt m;
+  m.command = command;
+  m.frame = frame;
+  m.x = x;
+  m.y = y;
+  m.z = z;
+  m.param1 = p1;
+  m.param4 = p4;
+  m.autocontinue = 1;
+  m.target_system = 1;
+  m.target_component = 1;
+  return m;
+}
+
+// A take-off to 1.5 m, two waypoints in MAV_FRAME_LOCAL_NED (x, y in 1e-4 m), a capture after the first, a landing.
+std::vector<ml::MissionItemInt> local_mission() {
+  return {item(mav::kCmdNavTakeoff, 1, 0, 0, -1.5f),
+          item(mav::kCmdNavWaypoint, 1, 40000, -30000, -2.0f, 3.0f, 90.0f),
+          item(mav::kCmdImageStartCapture, 2),
+          item(mav::kCmdNavWaypoint, 1, 120000, -30000, -3.0f),
+          item(mav::kCmdNavLand, 1)};
+}
+
+ml::MissionCount count_of(std::size_t n) {
+  ml::MissionCount c;
+  c.count = static_cast<std::uint16_t>(n);
+  c.target_system = 1;
+  c.target_component = 1;
+  return c;
+}
+
+// Runs the ground station's side of an upload: answers each MISSION_REQUEST_INT with its item.
+// Returns the MISSION_ACK's result (-1: none within the steps).
+int upload(Rig& r, std::vector<ml::MissionItemInt> items, bool sign = true) {
+  r.gcs.frames.clear();
+  r.gcs.send(count_of(items.size()), sign);
+  for (int step = 0; step < 200; ++step) {
+    r.step();
+    for (const ml::Frame& f : r.gcs.frames) {
+      ml::MissionAck a;
+      if (ml::decode(f, a)) return a.type;
+    }
+    const auto requests = r.gcs.all<ml::MissionRequestInt>();
+    r.gcs.frames.clear();
+    for (const auto& q : requests) {
+      REQUIRE(q.seq < items.size());
+      ml::MissionItemInt it = items[q.seq];
+      it.seq = q.seq;
+      r.gcs.send(it, sign);
+    }
+  }
+  return -1;
+}
+
+std::string all_text(const Gcs& g) {
+  std::string s;
+  for (const auto& t : g.all<ml::Statustext>()) s += std::string(t.text.data(), strnlen(t.text.data(), t.text.size()));
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a signed upload is requested item by item, acknowledged once the flight has it, and downloads back") {
+  Rig r;
+  REQUIRE(upload(r, local_mission()) == mav::kMissionAccepted);
+  REQUIRE(r.sink.adopted.size() == 1);
+  const control::Mission& m = r.sink.adopted[0];
+  CHECK(m.takeoff_height == Approx(1.5));
+  REQUIRE(m.waypoints.size() == 2);
+  // NED (4, -3, -2) is W (4, 3, 2): the link's to_ned convention.
+  CHECK(m.waypoints[0].x == Approx(4.0));
+  CHECK(m.waypoints[0].y == Approx(3.0));
+  CHECK(m.waypoints[0].z == Approx(2.0));
+  CHECK(m.waypoints[0].hold_s == 3.0);
+  CHECK(m.waypoints[0].capture);
+  CHECK_FALSE(m.waypoints[1].capture);
+  CHECK(m.land);
+  CHECK(r.link.counters().mission_uploads_accepted == 1);
+  CHECK(r.link.mission_items() == 5);
+
+  // The download: MISSION_COUNT, then each item on request, the same as uploaded.
+  r.gcs.frames.clear();
+  ml::MissionRequestList list;
+  list.target_system = 1;
+  r.gcs.send(list, false);  // reading needs no signature
+  r.step();
+  const auto counts = r.gcs.all<ml::MissionCount>();
+  REQUIRE(counts.size() == 1);
+  CHECK(counts[0].count == 5);
+  const auto uploaded = local_mission();
+  for (std::uint16_t i = 0; i < 5; ++i) {
+    r.gcs.frames.clear();
+    ml::MissionRequestInt q;
+    q.seq = i;
+    q.target_system = 1;
+    r.gcs.send(q, false);
+    r.step();
+    const auto items = r.gcs.all<ml::MissionItemInt>();
+    REQUIRE(items.size() == 1);
+    CHECK(items[0].seq == i);
+    CHECK(items[0].command == uploaded[i].command);
+    CHECK(items[0].x == uploaded[i].x);
+    CHECK(items[0].z == uploaded[i].z);
+    CHECK(items[0].target_system == 255);  // to the ground station that asked
+  }
+  ml::MissionAck done;
+  done.target_system = 1;
+  r.gcs.send(done, false);
+  r.step();
+  CHECK(r.link.counters().mission_downloads == 1);
+}
+
+TEST_CASE("items drawn on a map (global frames 0, 3, 10 and their _INT twins) are projected through the reference point") {
+  double lat = 0, lon = 0, alt = 0;
+  control::geodetic_of(kRef, 4.0, 3.0, 0.0, lat, lon, alt);
+  const auto la = static_cast<std::int32_t>(std::lround(lat * 1e7));
+  const auto lo = static_cast<std::int32_t>(std::lround(lon * 1e7));
+  const std::vector<ml::MissionItemInt> items = {item(mav::kCmdNavTakeoff, 3, la, lo, 1.5f),
+                                                 item(mav::kCmdNavWaypoint, 6, la, lo, 2.0f),
+                                                 item(mav::kCmdNavWaypoint, 0, la, lo, 2.0f + 2.5f),
+                                                 item(mav::kCmdNavWaypoint, 10, la, lo, 3.0f),
+                                                 item(mav::kCmdNavLand, 3, la, lo, 0)};
+  SECTION("with the reference point") {
+    Rig r;
+    REQUIRE(upload(r, items) == mav::kMissionAccepted);
+    REQUIRE(r.sink.adopted.size() == 1);
+    const control::Mission& m = r.sink.adopted[0];
+    REQUIRE(m.waypoints.size() == 3);
+    for (const auto& w : m.waypoints) {
+      CHECK(w.x == Approx(4.0).margin(0.02));  // 1e-7 degree is about 1 cm
+      CHECK(w.y == Approx(3.0).margin(0.02));
+    }
+    CHECK(m.waypoints[0].z == Approx(2.0));  // above home
+    CHECK(m.waypoints[1].z == Approx(2.5));  // above sea level, minus the floor's 2 m
+    CHECK(m.waypoints[2].z == Approx(3.0));  // above the floor
+  }
+  SECTION("without one: refused as an unsupported frame, naming the item") {
+    Rig r(keyed(false));
+    CHECK(upload(r, items) == mav::kMissionUnsupportedFrame);
+    CHECK(r.sink.adopted.empty());
+    CHECK_THAT(all_text(r.gcs), Catch::Matchers::Contains("item 0 (waypoint 0): field 'frame'"));
+    CHECK(r.link.counters().mission_uploads_refused == 1);
+  }
+}
+
+TEST_CASE("an upload the file missions' validation refuses is answered with the item and field, and never handed over") {
+  Rig r;
+  auto items = local_mission();
+  items[3].z = -50.0f;  // 50 m up: through the hold's ceiling
+  CHECK(upload(r, items) == mav::kMissionInvalid);
+  CHECK(r.sink.adopted.empty());
+  const std::string text = all_text(r.gcs);
+  INFO(text);
+  CHECK_THAT(text, Catch::Matchers::Contains("mission refused: item 3 (waypoint 1): field 'z': 50"));
+  // Chunked: one id, chunk_seq 0, 1, ...
+  const auto texts = r.gcs.all<ml::Statustext>();
+  REQUIRE(texts.size() >= 2);
+  CHECK(texts[0].id != 0);
+  CHECK(texts[1].id == texts[0].id);
+  CHECK(texts[1].chunk_seq == 1);
+  CHECK(r.link.mission_items() == 0);  // the vehicle's mission is as it was
+
+  SECTION("an unknown command is unsupported, by name") {
+    auto bad = local_mission();
+    bad[2].command = 20;  // RETURN_TO_LAUNCH
+    CHECK(upload(r, bad) == mav::kMissionUnsupported);
+    CHECK_THAT(all_text(r.gcs), Catch::Matchers::Contains("item 2 (waypoint 1): field 'command': unsupported MAV_CMD"));
+  }
+  SECTION("more items than the storage") {
+    r.gcs.frames.clear();
+    r.gcs.send(count_of(60000), true);
+    r.step();
+    const auto acks = r.gcs.all<ml::MissionAck>();
+    REQUIRE(acks.size() == 1);
+    CHECK(acks[0].type == mav::kMissionNoSpace);
+  }
+}
+
+TEST_CASE("unsigned, wrongly signed and replayed mission changes are denied and counted, and change nothing") {
+  Rig r;
+  SECTION("unsigned count") {
+    CHECK(upload(r, local_mission(), false) == mav::kMissionDenied);
+    CHECK(r.link.counters().mission_unsigned == 1);
+    CHECK_THAT(all_text(r.gcs), Catch::Matchers::Contains("mission change denied: unsigned"));
+  }
+  SECTION("another key") {
+    r.gcs.signer.key[0] ^= 0xFF;
+    CHECK(upload(r, local_mission()) == mav::kMissionDenied);
+    CHECK(r.link.counters().mission_bad_signature == 1);
+  }
+  SECTION("a replayed count") {
+    const auto frame = r.gcs.encode(count_of(0), true);  // an empty upload: it would clear the mission
+    r.wire.to_vehicle.push_back(frame);
+    r.step();
+    r.step();
+    CHECK(r.sink.clears == 1);
+    r.gcs.frames.clear();
+    r.wire.to_vehicle.push_back(frame);
+    r.step();
+    const auto acks = r.gcs.all<ml::MissionAck>();
+    REQUIRE(acks.size() == 1);
+    CHECK(acks[0].type == mav::kMissionDenied);
+    CHECK(r.link.counters().mission_replayed == 1);
+    CHECK(r.sink.clears == 1);
+  }
+  SECTION("unsigned items inside a signed upload are dropped, and the upload goes on") {
+    r.gcs.send(count_of(5), true);
+    r.step();
+    ml::MissionItemInt forged = item(mav::kCmdNavWaypoint, 1, 0, 0, -30.0f);
+    forged.seq = 0;
+    r.gcs.send(forged, false);
+    r.step();
+    CHECK(r.link.counters().mission_unsigned == 1);
+    CHECK(r.link.counters().mission_uploads_refused == 0);
+  }
+  SECTION("an unsigned clear and set-current") {
+    ml::MissionClearAll c;
+    c.target_system = 1;
+    r.gcs.send(c, false);
+    ml::MissionSetCurrent s;
+    s.target_system = 1;
+    s.seq = 1;
+    r.gcs.send(s, false);
+    r.step();
+    r.step();
+    CHECK(r.sink.clears == 0);
+    CHECK(r.sink.current.empty());
+    CHECK(r.link.counters().mission_unsigned == 2);
+  }
+  CHECK(r.sink.adopted.empty());
+}
+
+TEST_CASE("a lost item is asked for again after the timeout; after the retries the upload is cancelled") {
+  Rig r;
+  r.gcs.send(count_of(5), true);
+  r.step();
+  CHECK(r.gcs.all<ml::MissionRequestInt>().size() == 1);
+  // The ground station stays silent: a request every 1.5 s, 5 times, then the cancel.
+  for (int i = 0; i < 1000; ++i) r.step(10 * kMs);
+  const auto requests = r.gcs.all<ml::MissionRequestInt>();
+  CHECK(requests.size() == 6);
+  for (const auto& q : requests) CHECK(q.seq == 0);
+  const auto acks = r.gcs.all<ml::MissionAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].type == mav::kMissionOperationCancelled);
+  CHECK(r.link.counters().mission_retries == 5);
+  CHECK(r.link.counters().mission_timeouts == 1);
+  CHECK_THAT(all_text(r.gcs), Catch::Matchers::Contains("timed out waiting for item 0"));
+  // And a new upload works afterwards.
+  CHECK(upload(r, local_mission()) == mav::kMissionAccepted);
+}
+
+TEST_CASE("an item out of sequence is not taken: the one expected is asked for again") {
+  Rig r;
+  r.gcs.send(count_of(5), true);
+  r.step();
+  auto items = local_mission();
+  items[1].seq = 1;
+  r.gcs.frames.clear();
+  r.gcs.send(items[1], true);  // item 0 lost on the way
+  r.step();
+  const auto q = r.gcs.all<ml::MissionRequestInt>();
+  REQUIRE(q.size() == 1);
+  CHECK(q[0].seq == 0);
+  CHECK(r.link.counters().mission_items_out_of_sequence == 1);
+}
+
+TEST_CASE("a mission is not changed in flight: the upload and the clear are denied while armed") {
+  Rig r;
+  r.in.armed = true;
+  CHECK(upload(r, local_mission()) == mav::kMissionDenied);
+  CHECK_THAT(all_text(r.gcs), Catch::Matchers::Contains("flying"));
+  r.in.armed = false;
+  SECTION("the flight armed meanwhile: it refuses the hand-over") {
+    r.sink.flying = true;
+    CHECK(upload(r, local_mission()) == mav::kMissionDenied);
+    CHECK(r.link.mission_items() == 0);
+  }
+  CHECK(r.sink.adopted.empty());
+}
+
+TEST_CASE("clear all and set current reach the flight; MISSION_CURRENT and MISSION_ITEM_REACHED use the ground's item numbers") {
+  Rig r;
+  REQUIRE(upload(r, local_mission()) == mav::kMissionAccepted);
+  r.gcs.frames.clear();
+  ml::MissionSetCurrent s;
+  s.target_system = 1;
+  s.seq = 2;  // the capture item: the waypoint after it, waypoint 1 (item 3)
+  r.gcs.send(s, true);
+  r.step();
+  REQUIRE(r.sink.current.size() == 1);
+  CHECK(r.sink.current[0] == 1);
+  CHECK_FALSE(r.gcs.all<ml::MissionCurrent>().empty());  // answered at once
+
+  r.gcs.frames.clear();
+  r.in.armed = true;
+  r.in.waypoint = 1;
+  r.link.waypoint_reached(0);
+  for (int i = 0; i < 110; ++i) r.step();  // over a second: the 1 Hz MISSION_CURRENT
+  const auto reached = r.gcs.all<ml::MissionItemReached>();
+  REQUIRE(reached.size() == 1);
+  CHECK(reached[0].seq == 1);  // waypoint 0 is item 1
+  const auto cur = r.gcs.all<ml::MissionCurrent>();
+  REQUIRE_FALSE(cur.empty());
+  CHECK(cur.back().seq == 3);
+  CHECK(cur.back().total == 5);
+  CHECK(cur.back().mission_state == mav::kMissionStateActive);
+
+  r.in.armed = false;
+  r.gcs.frames.clear();
+  ml::MissionClearAll c;
+  c.target_system = 1;
+  r.gcs.send(c, true);
+  r.step();
+  r.step();
+  CHECK(r.sink.clears == 1);
+  const auto acks = r.gcs.all<ml::MissionAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].type == mav::kMissionAccepted);
+  CHECK(r.link.mission_items() == 0);
+}
+
+TEST_CASE("a file mission given with set_mission downloads as local NED items") {
+  Rig r;
+  control::Mission m;
+  m.takeoff_height = 1.2;
+  m.speed = 0.8;
+  m.waypoints.push_back({3, 4, 2, 0, 2.5, true});
+  m.waypoints.push_back({5, 4, 2.5, 0, 0, false});
+  r.link.set_mission(m);
+  // take-off, speed, waypoint, capture, waypoint, land
+  REQUIRE(r.link.mission_items() == 6);
+  CHECK(r.link.mission_item(0).command == mav::kCmdNavTakeoff);
+  CHECK(r.link.mission_item(0).z == Approx(-1.2));
+  CHECK(r.link.mission_item(1).param2 == Approx(0.8));
+  CHECK(r.link.mission_item(2).x == 30000);
+  CHECK(r.link.mission_item(2).y == -40000);
+  CHECK(r.link.mission_item(2).z == Approx(-2.0));
+  CHECK(r.link.mission_item(3).command == mav::kCmdImageStartCapture);
+  CHECK(r.link.mission_item(5).command == mav::kCmdNavLand);
+  // Round trip: what downloads uploads as the same mission.
+  std::vector<ml::MissionItemInt> items;
+  for (std::size_t i = 0; i < r.link.mission_items(); ++i) items.push_back(r.link.mission_item(i));
+  REQUIRE(upload(r, items) == mav::kMissionAccepted);
+  const control::Mission& back = r.sink.adopted.at(0);
+  REQUIRE(back.waypoints.size() == 2);
+  CHECK(back.waypoints[0].x == Approx(3));
+  CHECK(back.waypoints[0].y == Approx(4));
+  CHECK(back.waypoints[0].capture);
+  CHECK(back.speed == Approx(0.8));
+}
+
+TEST_CASE("GPS_GLOBAL_ORIGIN and HOME_POSITION carry the reference point; without one they are not sent") {
+  Rig r;
+  for (int i = 0; i < 600; ++i) r.step();  // 6 s at 0.2 Hz
+  const auto o = r.gcs.all<ml::GpsGlobalOrigin>();
+  const auto h = r.gcs.all<ml::HomePosition>();
+  REQUIRE(o.size() >= 1);
+  REQUIRE(h.size() == o.size());
+  CHECK(o[0].latitude == 535402000);
+  CHECK(o[0].longitude == 99686000);
+  CHECK(o[0].altitude == 2000);
+  CHECK(h[0].latitude == 535402000);
+  CHECK(h[0].x == 0);
+  CHECK(h[0].q[0] == 1);
+  Rig none(keyed(false));
+  for (int i = 0; i < 600; ++i) none.step();
+  CHECK(none.gcs.count(ml::GpsGlobalOrigin::kId) == 0);
+}
+
+TEST_CASE("TIMESYNC: the ground's requests are answered; its answers to ours put the fixes on the vehicle clock") {
+  Rig r;
+  r.gcs.heartbeat();
+  r.step();
+  // A request from the ground.
+  ml::Timesync q;
+  q.tc1 = 0;
+  q.ts1 = 123456789;
+  r.gcs.send(q, false);
+  r.gcs.frames.clear();
+  const hal::TimeNs asked_at = r.in.now;
+  r.step();
+  bool answered = false;
+  for (const auto& t : r.gcs.all<ml::Timesync>()) {
+    if (t.tc1 != 0) {
+      answered = true;
+      CHECK(t.ts1 == 123456789);
+      CHECK(t.tc1 == asked_at);
+    }
+  }
+  CHECK(answered);
+  // Our request (tc1 0, ts1 our clock): the ground's clock runs 7 s behind ours.
+  const hal::TimeNs behind = 7 * hal::kNsPerS;
+  r.gcs.frames.clear();
+  for (int i = 0; i < 250 && r.gcs.all<ml::Timesync>().empty(); ++i) r.step();
+  const auto ours = r.gcs.all<ml::Timesync>();
+  REQUIRE(ours.size() == 1);
+  CHECK(ours[0].tc1 == 0);
+  ml::Timesync a;
+  a.tc1 = ours[0].ts1 + 5 * kMs - behind;  // answered 5 ms later on its clock (10 ms round trip)
+  a.ts1 = ours[0].ts1;
+  a.target_system = 1;
+  r.in.now = ours[0].ts1 + 10 * kMs;  // the answer arrives 10 ms after our request
+  r.gcs.send(a, false);
+  r.step();
+  CHECK(r.link.counters().timesync_offsets == 1);
+  CHECK(r.link.counters().timesync_rejected == 0);
+  // A fix stamped on the ground's clock 20 ms ago lands on ours.
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>((r.in.now - behind - 20 * kMs) / 1000);
+  v.x = 1;
+  r.gcs.send(v, false);
+  r.step();
+  estimation::fusion::TrackerInput fix;
+  REQUIRE(r.tracker.try_pop(fix));
+  CHECK(std::llabs(fix.t - (r.in.now - 10 * kMs - 20 * kMs)) <= 6 * kMs);
+}
