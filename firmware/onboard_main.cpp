@@ -383,6 +383,10 @@ int main(int argc, char** argv) {
       }
       gcs_cfg.have_key = true;
     }
+    if (topt.vehicle.reference) {
+      gcs_cfg.have_reference = true;
+      gcs_cfg.reference = *topt.vehicle.reference;
+    }
   }
 
   // Block the signals in every thread; this one takes them.
@@ -460,6 +464,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     gcs.emplace(gcs_cfg, gcs_port, gcs_commands, &topo.tracker_in());
+    if (!opt.mission.empty()) gcs->set_mission(mission);  // what a download returns until an upload replaces it
+    // Link loss is a failsafe input from now on (hold, then land; a start waits for the ground station).
+    flight.use_base_link();
     std::fprintf(stderr, "inspection-mav: ground link udp to %s from port %u, commands %s\n", opt.gcs.c_str() + 4,
                  static_cast<unsigned>(gcs_port.local_port()),
                  gcs_cfg.have_key ? "signed with the key" : "all denied (no --gcs-key)");
@@ -504,11 +511,16 @@ int main(int argc, char** argv) {
       gin.roll = est.roll;
       gin.pitch = est.pitch;
       gin.yaw = est.yaw;
+      gin.waypoint = st.waypoint;
       gcs->step(gin);
+      if (gcs->last_gcs_heartbeat() != 0) flight.base_heartbeat(gcs->last_gcs_heartbeat());
     }
     // The control loop's events and refusals.
     control::MissionEvent e;
-    while (flight.pop_event(e)) print_event(e, start);
+    while (flight.pop_event(e)) {
+      print_event(e, start);
+      if (gcs && e.kind == control::EventKind::WaypointReached) gcs->waypoint_reached(e.waypoint);
+    }
     if (st.refusals != refusals_seen) {
       refusals_seen = st.refusals;
       const std::string why = st.refusal.data();

@@ -184,3 +184,98 @@ TEST_CASE("the flight image refuses a --gcs that is not udp:A.B.C.D[:PORT]") {
   }
   ::unlink(log.c_str());
 }
+
+TEST_CASE("the flight image takes a signed mission upload into its control loop and downloads it back") {
+  hal::posix::UdpPort gcs;
+  hal::posix::UdpConfig gc;
+  gc.local = {kLoopback, 0};
+  REQUIRE(gcs.open(gc).ok());
+  const std::string key_path = write_key("mkey", 0600);
+  const std::string log = temp_path("mlog");
+  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
+                           "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path},
+                          log);
+  ml::SigningKey key;
+  key.fill(0x5A);
+  ml::MavlinkDecoder d;
+  d.set_signing_key(key);
+  ml::Signer signer;
+  signer.key = key;
+  signer.timestamp = ml::signing_timestamp_from_unix_ns(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+  std::uint8_t seq = 0;
+  // Take-off to 1.5 m, W (4, 3, 2) and (8, 3, 2) in MAV_FRAME_LOCAL_NED, land.
+  std::vector<ml::MissionItemInt> items(4);
+  items[0].command = firmware::mav::kCmdNavTakeoff;
+  items[0].z = -1.5f;
+  items[1].command = items[2].command = firmware::mav::kCmdNavWaypoint;
+  items[1].x = 40000;
+  items[2].x = 80000;
+  items[1].y = items[2].y = -30000;
+  items[1].z = items[2].z = -2.0f;
+  items[3].command = firmware::mav::kCmdNavLand;
+  for (std::uint16_t i = 0; i < 4; ++i) {
+    items[i].seq = i;
+    items[i].frame = 1;
+    items[i].target_system = 1;
+    items[i].autocontinue = 1;
+  }
+  int ack = -1, downloaded = -1;
+  bool started = false, listed = false;
+  std::vector<std::string> texts;
+  std::array<std::uint8_t, 2048> buf{};
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && downloaded < 0) {
+    const auto r = gcs.receive(buf.data(), buf.size());
+    if (!r.ok()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    for (std::size_t i = 0; i < r.bytes; ++i) {
+      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next()) {
+        if (e != ml::MavlinkEvent::kFrame) continue;
+        const ml::Frame& f = d.frame();
+        ml::MissionRequestInt q;
+        ml::MissionAck a;
+        ml::MissionCount c;
+        ml::Statustext st;
+        if (!started && f.msgid == ml::Heartbeat::kId) {
+          started = true;
+          ml::Heartbeat hb;
+          hb.type = firmware::mav::kTypeGcs;
+          send(gcs, hb, nullptr, seq);
+          ml::MissionCount count;
+          count.count = 4;
+          count.target_system = 1;
+          send(gcs, count, &signer, seq);
+        }
+        if (ml::decode(f, q) && q.seq < items.size()) send(gcs, items[q.seq], &signer, seq);
+        if (ml::decode(f, a)) {
+          ack = a.type;
+          if (!listed) {
+            listed = true;
+            ml::MissionRequestList list;
+            list.target_system = 1;
+            send(gcs, list, nullptr, seq);
+          }
+        }
+        if (ml::decode(f, c)) downloaded = c.count;
+        if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
+      }
+    }
+    while (d.flush() != ml::MavlinkEvent::kNone) {
+    }
+  }
+  ::kill(pid, SIGTERM);
+  const int rc = wait_exit(pid);
+  const std::string err = read_all(log);
+  INFO(err);
+  CHECK(rc == 0);
+  CHECK(ack == firmware::mav::kMissionAccepted);
+  CHECK(downloaded == 4);
+  bool accepted_text = false;
+  for (const auto& t : texts) accepted_text |= t == "mission accepted: 2 waypoints";
+  CHECK(accepted_text);
+  ::unlink(key_path.c_str());
+  ::unlink(log.c_str());
+}
