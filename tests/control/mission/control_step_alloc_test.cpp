@@ -73,3 +73,34 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   CHECK(saw_failsafe);
   CHECK(commander.counters().starts == 1);
 }
+
+TEST_CASE("the control loop adopts an uploaded mission, clears it and sets the current waypoint without allocating") {
+  control::ExecutiveConfig cfg;
+  control::MissionExecutive exec(cfg);
+  control::Mission small, big;  // built and validated elsewhere (the ground link's thread)
+  small.waypoints.push_back({4, 3, 2, 0, 1, true});
+  for (int i = 0; i < 200; ++i) big.waypoints.push_back({4.0 + 0.05 * i, 3, 2, 0, 0, false});
+  REQUIRE(control::validate_mission(small, exec.limits()).empty());
+  REQUIRE(control::validate_mission(big, exec.limits()).empty());
+  control::Mission too_many;
+  too_many.waypoints.resize(exec.limits().max_waypoints + 1, {4, 3, 2, 0, 0, false});
+  msg::VehicleEstimate est;
+  bool ok_small = false, ok_big = false, ok_clear = false, ok_current = false, ok_too_many = true;
+  std::size_t allocated = 0;
+  {
+    const test_support::AllocationCounter allocations;
+    ok_small = exec.adopt(&small);
+    ok_big = exec.adopt(&big);
+    ok_current = exec.set_current(150, hal::kNsPerS, est);
+    ok_too_many = exec.adopt(&too_many);  // would not fit the reserved storage: refused, not grown
+    ok_clear = exec.adopt(nullptr);
+    allocated = allocations.count();
+  }
+  CHECK(allocated == 0);
+  CHECK(ok_small);
+  CHECK(ok_big);
+  CHECK(ok_current);
+  CHECK_FALSE(ok_too_many);
+  CHECK(ok_clear);
+  CHECK_FALSE(exec.loaded());
+}

@@ -116,6 +116,23 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   ml::VisionPositionEstimate fix;
   estimation::fusion::TrackerInput got;
   int fixes = 0;
+  // A signed mission upload in the middle (count and items in one burst): take-off, a waypoint, land.
+  ml::MissionCount count;
+  count.count = 3;
+  count.target_system = 1;
+  std::array<ml::MissionItemInt, 3> items{};
+  items[0].command = mav::kCmdNavTakeoff;
+  items[0].z = -1.5f;
+  items[1].command = mav::kCmdNavWaypoint;
+  items[1].x = 40000;
+  items[1].y = -30000;
+  items[1].z = -2.0f;
+  items[2].command = mav::kCmdNavLand;
+  for (std::uint16_t k = 0; k < 3; ++k) {
+    items[k].seq = k;
+    items[k].frame = 1;
+    items[k].target_system = 1;
+  }
   test_support::AllocationCounter allocations;
   for (int i = 0; i < 200; ++i) {
     in.now += 10 * hal::kNsPerMs;
@@ -127,6 +144,11 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
       gcs_send(gcs, hb, nullptr, seq++);
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
+    if (i == 55) {
+      gcs_send(gcs, count, &signer, seq++);
+      for (const auto& it : items) gcs_send(gcs, it, &signer, seq++);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     link.step(in);
     while (tracker.try_pop(got)) ++fixes;
     drain.run(gcs);
@@ -136,6 +158,11 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   CHECK(sink.n == 20);
   CHECK(fixes == 20);
   CHECK(drain.by_id[ml::CommandAck::kId] == 20);
+  // The upload was validated and handed over (and acknowledged) inside the counted steps.
+  CHECK(sink.offers == 1);
+  CHECK(link.counters().mission_uploads_accepted == 1);
+  CHECK(drain.by_id[ml::MissionAck::kId] == 1);
+  CHECK(link.mission_items() == 3);
   CHECK(drain.by_id[ml::Attitude::kId] >= 19);
   CHECK(link.counters().send_failures == 0);
 }
