@@ -18,7 +18,7 @@ endif()
 
 # Hardware in the loop: the flight image's topology on the simulated world's
 # devices, one lockstep schedule (hil_flight.hpp).
-mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description)
+mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description mav_ground_link)
 # The report of such a flight (outcome and exit code, the CSVs, timing, summary).
 mav_library(mav_fly_report SOURCES fly_report.cpp DEPS mav_hil_flight)
 # fly: the README's main command (scripts/fly): a mission in HIL, its report folder and plot.

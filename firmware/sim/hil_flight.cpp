@@ -1,14 +1,85 @@
 #include "firmware/sim/hil_flight.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <optional>
 #include <cmath>
 
+#include "firmware/ground_link/flight_commands.hpp"
+#include "firmware/ground_link/ground_link.hpp"
 #include "firmware/sim/sim_description.hpp"
 #include "firmware/topology.hpp"
 #include "hal/lockstep_schedule.hpp"
 #include "hal/virtual_clock.hpp"
 
 namespace firmware::sim {
+
+namespace {
+// One direction of an in-process datagram link: a fixed ring of datagrams (no allocation).
+class DatagramQueue {
+ public:
+  bool push(const std::uint8_t* d, std::size_t n) noexcept {
+    if (count_ == kSlots || n > kBytes) return false;
+    Slot& s = slots_[(head_ + count_) % kSlots];
+    std::copy(d, d + n, s.bytes.begin());
+    s.n = n;
+    ++count_;
+    return true;
+  }
+  std::size_t pop(std::uint8_t* out, std::size_t capacity) noexcept {
+    if (count_ == 0) return 0;
+    const Slot& s = slots_[head_];
+    const std::size_t n = std::min(s.n, capacity);
+    std::copy(s.bytes.begin(), s.bytes.begin() + static_cast<std::ptrdiff_t>(n), out);
+    head_ = (head_ + 1) % kSlots;
+    --count_;
+    return n;
+  }
+  bool empty() const noexcept { return count_ == 0; }
+  void clear() noexcept { head_ = count_ = 0; }
+
+ private:
+  static constexpr std::size_t kSlots = 64, kBytes = drivers::mavlink::kMaxFrameBytes;
+  struct Slot {
+    std::array<std::uint8_t, kBytes> bytes{};
+    std::size_t n = 0;
+  };
+  std::array<Slot, kSlots> slots_{};
+  std::size_t head_ = 0, count_ = 0;
+};
+
+// The vehicle's end of the pair.
+class PairPort final : public hal::DatagramPort {
+ public:
+  PairPort(DatagramQueue& in, DatagramQueue& out) : in_(in), out_(out) {}
+  hal::DatagramResult send(const std::uint8_t* data, std::size_t n) noexcept override {
+    hal::DatagramResult r;
+    if (!out_.push(data, n)) {
+      r.error = hal::DatagramError::kWouldBlock;
+      return r;
+    }
+    r.bytes = n;
+    return r;
+  }
+  hal::DatagramResult receive(std::uint8_t* buffer, std::size_t capacity) noexcept override {
+    hal::DatagramResult r;
+    if (in_.empty()) {
+      r.error = hal::DatagramError::kWouldBlock;
+      return r;
+    }
+    r.bytes = in_.pop(buffer, capacity);
+    return r;
+  }
+  bool has_peer() const noexcept override { return true; }
+  hal::DatagramAddress peer() const noexcept override { return {0x7F000001, 14550}; }
+  bool is_open() const noexcept override { return true; }
+
+ private:
+  DatagramQueue& in_;
+  DatagramQueue& out_;
+};
+}  // namespace
 
 hal::sim::world::SimWorldConfig world_config_for(const HilConfig& cfg) {
   hal::sim::world::SimWorldConfig w;
@@ -68,6 +139,49 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   topo.add_to(schedule);
 
   const hal::TimeNs t_start = hal::from_seconds(cfg.warm_up_s);
+  // The base station (HilConfig::ground_link): its heartbeats through the vehicle's GroundLink.
+  DatagramQueue to_vehicle, to_ground;
+  PairPort vehicle_port(to_vehicle, to_ground);
+  FlightControlCommands gcs_commands(topo.flight());
+  std::optional<GroundLink> gcs;
+  if (cfg.ground_link) {
+    GroundLinkConfig gc;
+    gc.have_reference = cfg.vehicle.reference.has_value();
+    if (gc.have_reference) gc.reference = *cfg.vehicle.reference;
+    gcs.emplace(gc, vehicle_port, gcs_commands, nullptr);  // the tracker's fixes come from the world here
+    topo.flight().use_base_link();
+    const hal::TimeNs cut = cfg.ground_link_cut_s < 0 ? -1 : t_start + hal::from_seconds(cfg.ground_link_cut_s);
+    hal::TimeNs next_heartbeat = 20 * hal::kNsPerMs;
+    std::uint8_t seq = 0;
+    schedule.add("ground", 20 * hal::kNsPerMs, [&, cut, next_heartbeat, seq](const hal::Tick& t) mutable {
+      if (t.now >= next_heartbeat && (cut < 0 || t.now < cut)) {
+        drivers::mavlink::Heartbeat hb;
+        hb.type = mav::kTypeGcs;
+        hb.autopilot = 8;  // MAV_AUTOPILOT_INVALID
+        drivers::mavlink::FrameHeader h;
+        h.seq = seq++;
+        h.system_id = 255;
+        h.component_id = 190;
+        std::array<std::uint8_t, drivers::mavlink::kMaxFrameBytes> frame{};
+        const std::size_t n = drivers::mavlink::encode(hb, h, frame.data(), frame.size(), nullptr);
+        to_vehicle.push(frame.data(), n);
+        next_heartbeat += hal::kNsPerS;
+      }
+      const FlightStatus& st = topo.flight().status();
+      GroundLinkInputs in;
+      in.now = t.now;
+      in.phase = st.phase;
+      in.armed = st.armed;
+      in.latched = st.latched;
+      in.latched_reasons = st.latched_reasons;
+      in.refusals = st.refusals;
+      in.refusal = st.refusal.data();
+      in.waypoint = st.waypoint;
+      gcs->step(in);
+      if (gcs->last_gcs_heartbeat() != 0) topo.flight().base_heartbeat(gcs->last_gcs_heartbeat());
+      to_ground.clear();  // the telemetry: nobody reads it here
+    });
+  }
   const hal::TimeNs t_end = t_start + hal::from_seconds(cfg.max_duration_s);
   result.start_ns = t_start;
   result.samples.reserve(static_cast<std::size_t>((cfg.max_duration_s + 40.0) * 10.0));
@@ -202,6 +316,10 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   result.commander = topo.flight().commander().counters();
   result.estimate_error_xy_rms = err_n ? std::sqrt(err_sq / static_cast<double>(err_n)) : 0;
   if (topo.camera_worker() != nullptr) result.frames_processed = topo.camera_worker()->counters().processed;
+  if (gcs) {
+    result.gcs_heartbeats = gcs->counters().gcs_heartbeats;
+    result.link_losses = gcs->counters().link_losses;
+  }
   return result;
 }
 

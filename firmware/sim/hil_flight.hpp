@@ -49,6 +49,13 @@ struct HilConfig {
   std::vector<hal::sim::world::WorldFault> faults;  // at_s since the world's start (the start request is at warm_up_s)
   VehicleDescription vehicle = builtin_vehicle();
   std::function<void(const HilProgress&)> progress;  // empty: none
+  // The base station in the loop, as the image's --gcs has it: a ground
+  // station on the schedule sends GCS heartbeats at 1 Hz over an in-process
+  // datagram pair to a GroundLink, whose last heartbeat is the failsafe's
+  // base-link input. It goes quiet ground_link_cut_s after the start
+  // request (< 0: never): the link is cut.
+  bool ground_link = false;
+  double ground_link_cut_s = -1;
   // Told around every lockstep step (tests: allocations per task); nullptr: none.
   hal::LockstepSchedule::Observer* observer = nullptr;
 };
@@ -124,6 +131,8 @@ struct HilResult {
   double realtime_factor = 0;                   // simulated / wall time
   control::LowLevelCommanderCounters commander;
   std::uint64_t scans_fused = 0, frames_processed = 0;
+  // With ground_link: what the vehicle's end counted.
+  std::uint64_t gcs_heartbeats = 0, link_losses = 0;
 };
 
 // The world's configuration for the vehicle a description gives: the

@@ -52,3 +52,51 @@ TEST_CASE("hil: same seed, same flight") {
     REQUIRE(a.samples[i].estimate == b.samples[i].estimate);
   }
 }
+
+TEST_CASE("hil: with the ground link in the loop its heartbeats keep the base-link rule quiet; cut, it holds, then lands") {
+  HilConfig cfg;
+  cfg.seed = 4;
+  cfg.camera = false;
+  cfg.ground_link = true;
+  SECTION("the link stays up: the flight is the usual one") {
+    const HilResult r = firmware::sim::fly_hil(short_hop(), cfg);
+    check_flew_and_landed(r);
+    CHECK(r.latched == control::FailsafeAction::None);
+    CHECK(r.gcs_heartbeats > 10);
+    CHECK(r.link_losses == 0);
+  }
+  SECTION("the link is cut in flight") {
+    control::Mission m = short_hop();
+    m.waypoints[0].hold_s = 60;  // still at the waypoint when the link goes
+    cfg.ground_link_cut_s = 10;
+    const HilResult r = firmware::sim::fly_hil(m, cfg);
+    INFO("start error '" << r.start_error << "', final phase " << control::to_string(r.final_phase));
+    REQUIRE(r.start_error.empty());
+    CHECK(r.link_losses == 1);
+    // The failsafe table: warn after 2 s, hold after 5 s, land (the hold's timeout or the 15 s rule).
+    CHECK(r.first_failsafe == control::FailsafeAction::Hold);
+    CHECK(r.first_failsafe_reasons == control::kBaseLinkLost);
+    // 5 s after the last heartbeat, which came up to 1 s before the cut.
+    CHECK(r.first_failsafe_t > 14);
+    CHECK(r.first_failsafe_t < 15.5);
+    CHECK(r.latched >= control::FailsafeAction::Hold);
+    bool held = false;
+    double hold_t = -1, land_t = -1;
+    for (const auto& e : r.events) {
+      if (e.kind != control::EventKind::PhaseChanged) continue;
+      if (e.phase == control::FlightPhase::FailsafeHold && hold_t < 0) {
+        held = true;
+        hold_t = hal::to_seconds(e.t - r.start_ns);
+      }
+      if ((e.phase == control::FlightPhase::Landing || e.phase == control::FlightPhase::FailsafeLand) && land_t < 0) {
+        land_t = hal::to_seconds(e.t - r.start_ns);
+      }
+    }
+    CHECK(held);
+    CHECK(hold_t == Approx(r.first_failsafe_t).margin(0.2));
+    CHECK(land_t > hold_t);
+    CHECK(r.reached_end);
+    CHECK(r.landed);
+    CHECK(r.wall_collisions == 0);
+  }
+}
