@@ -13,6 +13,7 @@ const char* to_string(FlightRequest r) {
     case FlightRequest::Land: return "land";
     case FlightRequest::Resume: return "resume";
     case FlightRequest::SetCurrent: return "set current waypoint";
+    case FlightRequest::Hold: return "hold";
   }
   return "?";
 }
@@ -52,6 +53,10 @@ void FlightControl::handle_request(hal::TimeNs now) {
       break;
     case FlightRequest::Resume:
       ok = exec_.resume(now, est_, &why);
+      break;
+    case FlightRequest::Hold:
+      ok = exec_.request_hold(now, est_);
+      if (!ok) why = "nothing to hold (not taking off or flying a mission leg, or held already)";
       break;
     case FlightRequest::SetCurrent:
       ok = exec_.set_current(waypoint_request_.load(std::memory_order_relaxed), now, est_);

@@ -37,6 +37,7 @@ enum class FlightRequest : std::uint8_t {
   Land,    // land where the vehicle is (or disarm on the floor)
   Resume,  // after the pilot handed back: go on with the mission
   SetCurrent,  // fly to the waypoint given with request_waypoint() (refused with a reason when it cannot)
+  Hold,    // brake and hold where it is (taking off or on a mission leg) until Resume
 };
 
 // A mission handed over from another thread (the ground link's upload).

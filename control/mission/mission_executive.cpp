@@ -36,6 +36,7 @@ std::string_view to_string(EventKind k) {
     case EventKind::PilotReleased: return "pilot-released";
     case EventKind::Resumed: return "resumed";
     case EventKind::LandRequested: return "land-requested";
+    case EventKind::HoldRequested: return "hold-requested";
   }
   return "?";
 }
@@ -115,6 +116,7 @@ void MissionExecutive::emit(EventKind k, hal::TimeNs now, const msg::VehicleEsti
 
 void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est) {
   phase_ = p;
+  paused_ = false;  // a hold lasts only within its phase
   phase_since_ = now;
   emit(EventKind::PhaseChanged, now, est, wp_index_);
 }
@@ -352,7 +354,17 @@ bool MissionExecutive::resume(hal::TimeNs now, const msg::VehicleEstimate& est, 
     if (why != nullptr) *why = reason;
     return false;
   };
-  if (phase_ != FlightPhase::PilotControl) return refuse("the mission is not interrupted by the pilot");
+  if (paused_) {
+    emit(EventKind::Resumed, now, est, wp_index_);
+    paused_ = false;
+    if (phase_ == FlightPhase::TakingOff || wp_index_ < 0) {
+      reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
+    } else {
+      go_to_waypoint(wp_index_, now, est);  // flying to it again, or holding at it from the start of its hold
+    }
+    return true;
+  }
+  if (phase_ != FlightPhase::PilotControl) return refuse("the mission is neither held nor interrupted by the pilot");
   if (!pilot_released_) return refuse("the pilot's serial switch is still off");
   emit(EventKind::Resumed, now, est, wp_index_);
   reference_.reset_to(est.position, est.yaw);
@@ -374,6 +386,17 @@ bool MissionExecutive::resume(hal::TimeNs now, const msg::VehicleEstimate& est, 
   } else {
     go_to_waypoint(wp_index_, now, est);  // the waypoint it was flying to or holding at, again
   }
+  return true;
+}
+
+bool MissionExecutive::request_hold(hal::TimeNs now, const msg::VehicleEstimate& est) {
+  if (paused_) return false;
+  if (phase_ != FlightPhase::TakingOff && phase_ != FlightPhase::ToWaypoint && phase_ != FlightPhase::AtWaypoint) {
+    return false;
+  }
+  reference_.brake();
+  paused_ = true;
+  emit(EventKind::HoldRequested, now, est, wp_index_);
   return true;
 }
 
@@ -462,6 +485,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       break;
     case FlightPhase::TakingOff:
       controlled = true;
+      if (paused_) break;  // holding where it braked
       if (reference_.settled() &&
           std::abs(est.position.z() - mission_.takeoff_height) < cfg_.waypoint_tolerance && airborne_) {
         go_to_waypoint(first_waypoint_, now, est);
@@ -469,7 +493,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       break;
     case FlightPhase::ToWaypoint: {
       controlled = true;
-      if (!reference_.settled()) break;
+      if (paused_ || !reference_.settled()) break;
       if (reference_arrived_ < 0) reference_arrived_ = now;
       const Eigen::Vector3d err = est.position - waypoint_position(wp_index_);
       const bool late = hal::to_seconds(now - reference_arrived_) > cfg_.arrival_timeout_s;
@@ -483,6 +507,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
     }
     case FlightPhase::AtWaypoint: {
       controlled = true;
+      if (paused_) break;
       const Waypoint& w = mission_.waypoints[static_cast<std::size_t>(wp_index_)];
       const Eigen::Vector3d err = est.position - waypoint_position(wp_index_);
       if (w.capture && !captured_ && err.norm() < cfg_.capture_tolerance && est.velocity.norm() < cfg_.capture_speed) {

@@ -73,6 +73,7 @@ enum class EventKind : std::uint8_t {
   PilotReleased,   // the switch is back on; the mission waits for resume()
   Resumed,         // resume() accepted
   LandRequested,   // request_land() accepted
+  HoldRequested,   // request_hold() accepted: braking, holding until resume()
 };
 std::string_view to_string(EventKind k);
 
@@ -165,14 +166,22 @@ class MissionExecutive {
   // One control cycle.
   const ExecutiveOutput& step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
 
-  // After the pilot gave control back (serial switch on again): go on with
-  // the mission from where the vehicle is. Refused (false, with the reason in
-  // `why`) unless in PilotControl with the switch on.
+  // After the pilot gave control back (serial switch on again), or after a
+  // request_hold(): go on with the mission from where the vehicle is.
+  // Refused (false, with the reason in `why`) unless paused or in
+  // PilotControl with the switch on.
   bool resume(hal::TimeNs now, const msg::VehicleEstimate& est, const char** why = nullptr);
   // Land where the vehicle is (airborne), or disarm (armed on the floor).
   // In PilotControl the landing is what resume() then does. False when there
   // is nothing to land (idle, disarmed, already landing).
   bool request_land(hal::TimeNs now, const msg::VehicleEstimate& est);
+  // The operator's hold (the ground's DO_PAUSE_CONTINUE 0): taking off or
+  // flying the mission, brake and hold where the vehicle is (the phase
+  // stays, paused() says so) until resume() goes on: the take-off or the
+  // waypoint it was flying to, again. The failsafe keeps its rules meanwhile;
+  // any phase change ends the pause. False in any other phase or paused already.
+  bool request_hold(hal::TimeNs now, const msg::VehicleEstimate& est);
+  bool paused() const { return paused_; }
   // True from start() until the motors are off again: the process must not
   // exit while this holds.
   bool armed() const { return phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed; }
@@ -237,6 +246,7 @@ class MissionExecutive {
   // back, and whether a landing was asked for meanwhile.
   FlightPhase interrupted_ = FlightPhase::Idle;
   bool pilot_released_ = false;
+  bool paused_ = false;  // request_hold()
   bool land_on_resume_ = false;
   // Descend blind.
   double blind_height_start_ = 0;

@@ -5,10 +5,11 @@
 //   land          -> Land
 //   disarm        -> Land (land where it is, or disarm on the floor: the ground
 //                    never cuts the motors in the air)
-//   continue      -> Resume
-//   arm, take-off, pause (hold): FlightControl has no such request (arming
-//                    alone and a take-off are parts of Start; a commanded hold
-//                    is not there yet): MAV_RESULT_UNSUPPORTED.
+//   continue      -> Resume (after a pause, or after the safety pilot handed back)
+//   pause         -> Hold (brake and hold where it is until continue)
+//   arm, take-off: FlightControl has no such request (arming alone and a
+//                    take-off are parts of Start, which flies the loaded
+//                    mission): MAV_RESULT_UNSUPPORTED, and a STATUSTEXT says so.
 // A refusal arrives later in FlightStatus (refused/refusal/refusals), which
 // GroundLink turns into a STATUSTEXT.
 // The mission: an upload goes through FlightControl::offer_mission (adopted
@@ -25,9 +26,9 @@ constexpr FlightRequest flight_request_for(GroundCommand c) noexcept {
     case GroundCommand::Land:
     case GroundCommand::Disarm: return FlightRequest::Land;
     case GroundCommand::Resume: return FlightRequest::Resume;
+    case GroundCommand::Hold: return FlightRequest::Hold;
     case GroundCommand::Arm:
-    case GroundCommand::TakeOff:
-    case GroundCommand::Hold: return FlightRequest::None;
+    case GroundCommand::TakeOff: return FlightRequest::None;
   }
   return FlightRequest::None;
 }

@@ -339,6 +339,8 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
     ++c_.commands_unsupported;
     ack.result = mav::kResultUnsupported;
     send(ack);
+    std::snprintf(text, sizeof text, "cmd %u unsupported", static_cast<unsigned>(cmd.command));
+    queue_statustext(mav::kSeverityWarning, text);
     return;
   }
   switch (commands_.submit(gc)) {
@@ -349,12 +351,15 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
     case CommandOutcome::kUnsupported:
       ++c_.commands_unsupported;
       ack.result = mav::kResultUnsupported;
-      std::snprintf(text, sizeof text, "%s: not a flight request here", to_string(gc));
+      // Arming alone and a take-off are parts of the mission start here.
+      std::snprintf(text, sizeof text, "%s: unsupported; mission start arms", to_string(gc));
       queue_statustext(mav::kSeverityWarning, text);
       break;
     case CommandOutcome::kBusy:
       ++c_.commands_busy;
       ack.result = mav::kResultTemporarilyRejected;
+      std::snprintf(text, sizeof text, "%s: busy, try again", to_string(gc));
+      queue_statustext(mav::kSeverityInfo, text);
       break;
   }
   send(ack);

@@ -371,3 +371,49 @@ TEST_CASE("executive: with blind_recover_s = 0 a blind descent stays blind") {
   for (int i = 0; i < 600; ++i) b.step();
   CHECK(b.exec.phase() == FlightPhase::DescendBlind);
 }
+
+TEST_CASE("executive: the operator's hold brakes where the vehicle is, keeps the phase, and resume flies on") {
+  Bench b;
+  take_off(b);
+  b.est.position.z() = 1.5;
+  b.est.height = 1.5;
+  int steps = 0;
+  while (b.step().phase != FlightPhase::ToWaypoint && steps++ < 4000) {
+  }
+  REQUIRE(b.exec.phase() == FlightPhase::ToWaypoint);
+  for (int i = 0; i < 100; ++i) b.step();  // under way to waypoint 0
+  count_events(b.exec, EventKind::HoldRequested);
+  REQUIRE(b.exec.request_hold(b.now, b.est));
+  CHECK(b.exec.paused());
+  CHECK_FALSE(b.exec.request_hold(b.now, b.est));  // held already
+  CHECK(count_events(b.exec, EventKind::HoldRequested) == 1);
+  // The vehicle sits where it braked: the reference stops and stays, the phase with it.
+  for (int i = 0; i < 400; ++i) b.step();
+  const Vector3d held = b.step().reference.position;
+  for (int i = 0; i < 400; ++i) {
+    const auto& o = b.step();
+    REQUIRE(o.phase == FlightPhase::ToWaypoint);
+    CHECK((o.reference.position - held).norm() < 1e-9);
+  }
+  // Even at the waypoint itself, a paused executive does not move on.
+  b.est.position = Vector3d(4, 4, 2);
+  for (int i = 0; i < 200; ++i) CHECK(b.step().phase == FlightPhase::ToWaypoint);
+  REQUIRE(b.exec.resume(b.now, b.est));
+  CHECK_FALSE(b.exec.paused());
+  steps = 0;
+  while (b.step().phase == FlightPhase::ToWaypoint && steps++ < 4000) {
+  }
+  CHECK(b.exec.phase() == FlightPhase::AtWaypoint);  // it went on and reached waypoint 0
+  CHECK(b.exec.waypoint_index() == 0);
+}
+
+TEST_CASE("executive: a hold is refused on the floor, while landing, and resume is refused when nothing is held") {
+  Bench b;
+  CHECK_FALSE(b.exec.request_hold(b.now, b.est));  // idle
+  take_off(b);
+  REQUIRE(b.exec.request_land(b.now, b.est));
+  CHECK_FALSE(b.exec.request_hold(b.now, b.est));  // landing
+  const char* why = nullptr;
+  CHECK_FALSE(b.exec.resume(b.now, b.est, &why));
+  CHECK_THAT(std::string(why), Contains("neither held"));
+}

@@ -475,5 +475,23 @@ TEST_CASE("ground commands map onto FlightControl's requests, never cutting moto
   CHECK(flight_request_for(GroundCommand::Resume) == FlightRequest::Resume);
   CHECK(flight_request_for(GroundCommand::Arm) == FlightRequest::None);
   CHECK(flight_request_for(GroundCommand::TakeOff) == FlightRequest::None);
-  CHECK(flight_request_for(GroundCommand::Hold) == FlightRequest::None);
+  CHECK(flight_request_for(GroundCommand::Hold) == FlightRequest::Hold);
+}
+
+TEST_CASE("every refused command says why: unknown, not a flight request here, busy") {
+  Rig r;
+  r.gcs.send(command(176), true);  // MAV_CMD_DO_SET_MODE
+  r.step();
+  r.sink.answer = CommandOutcome::kUnsupported;
+  r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
+  r.step();
+  r.sink.answer = CommandOutcome::kBusy;
+  r.gcs.send(command(mav::kCmdNavLand), true);
+  r.step();
+  std::vector<std::string> texts;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
+  REQUIRE(texts.size() == 3);
+  CHECK(texts[0] == "cmd 176 unsupported");
+  CHECK(texts[1] == "arm: unsupported; mission start arms");
+  CHECK(texts[2] == "land: busy, try again");
 }
