@@ -512,3 +512,18 @@ TEST_CASE("TIMESYNC: the ground's requests are answered; its answers to ours put
   REQUIRE(r.tracker.try_pop(fix));
   CHECK(std::llabs(fix.t - (r.in.now - 10 * kMs - 20 * kMs)) <= 6 * kMs);
 }
+
+TEST_CASE("the whole default telemetry with the reference point and TIMESYNC, signed, stays under half a 57600-baud radio") {
+  Rig r;
+  r.in.position_valid = true;
+  for (int i = 0; i < 1000; ++i) {  // 10 s, the ground station's heartbeat each second
+    if (i % 100 == 0) r.gcs.heartbeat();
+    r.step(10 * kMs);
+  }
+  CHECK(r.gcs.count(ml::GpsGlobalOrigin::kId) >= 2);
+  CHECK(r.gcs.count(ml::Timesync::kId) >= 5);
+  const double per_s = static_cast<double>(r.link.counters().bytes_out) / 10.0;
+  const double radio = 57600.0 / 10.0;
+  INFO("telemetry " << per_s << " B/s of the radio's " << radio);
+  CHECK(per_s < 0.5 * radio);
+}
