@@ -229,13 +229,13 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
     case ml::VisionPositionEstimate::kId: {
       ml::VisionPositionEstimate v;
       ml::decode(f, v);
-      handle_fix(static_cast<hal::TimeNs>(v.usec) * 1000, v.x, v.y, v.z, v.covariance.data(), in);
+      handle_fix(f.system_id, static_cast<hal::TimeNs>(v.usec) * 1000, v.x, v.y, v.z, v.covariance.data(), in);
       return;
     }
     case ml::AttPosMocap::kId: {
       ml::AttPosMocap m;
       ml::decode(f, m);
-      handle_fix(static_cast<hal::TimeNs>(m.time_usec) * 1000, m.x, m.y, m.z, m.covariance.data(), in);
+      handle_fix(f.system_id, static_cast<hal::TimeNs>(m.time_usec) * 1000, m.x, m.y, m.z, m.covariance.data(), in);
       return;
     }
     case ml::CommandLong::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
@@ -251,7 +251,7 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
   }
 }
 
-void GroundLink::handle_fix(hal::TimeNs t_remote, double n, double e, double d, const float* cov,
+void GroundLink::handle_fix(std::uint8_t sender, hal::TimeNs t_remote, double n, double e, double d, const float* cov,
                             const GroundLinkInputs& in) noexcept {
   ++c_.fixes;
   if (!std::isfinite(n) || !std::isfinite(e) || !std::isfinite(d)) {
@@ -259,7 +259,11 @@ void GroundLink::handle_fix(hal::TimeNs t_remote, double n, double e, double d, 
     return;
   }
   estimation::fusion::TrackerInput fix;
-  fix.t = t_remote + (have_time_offset_ ? time_offset_ : cfg_.remote_time_offset);
+  hal::TimeNs offset = cfg_.remote_time_offset;
+  for (const ClockOffset& o : offsets_) {
+    if (o.valid && o.system == sender) offset = o.offset;
+  }
+  fix.t = t_remote + offset;
   if (fix.t > in.now + cfg_.max_fix_lead) {
     ++c_.fixes_future;
     return;

@@ -169,7 +169,7 @@ struct GroundLinkConfig {
   // true: each receive() is one whole datagram (UDP); false: a byte stream
   // (a serial radio) whose frames may span reads.
   bool datagram_boundaries = true;
-  // Position fixes: their time is usec * 1000 + the ground clock's offset,
+  // Position fixes: their time is usec * 1000 + their sender's clock offset,
   // measured by TIMESYNC (rates.timesync), or until one is measured (or
   // with rates.timesync 0) remote_time_offset (0: the sender stamps on our
   // monotonic clock). Fixes older
@@ -267,7 +267,8 @@ class GroundLink {
   void handle_event(drivers::mavlink::MavlinkEvent e, const GroundLinkInputs& in) noexcept;
   void handle_frame(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
   void handle_command(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) noexcept;
-  void handle_fix(hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov, const GroundLinkInputs& in) noexcept;
+  void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
+                  const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
   Deny authorise(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) const noexcept;
   void handle_mission(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
@@ -330,9 +331,15 @@ class GroundLink {
   std::array<std::uint16_t, 8> reached_{};  // MISSION_ITEM_REACHED to send
   std::size_t reached_count_ = 0;
   bool mission_current_now_ = false;  // a MISSION_SET_CURRENT is answered with MISSION_CURRENT at once
-  // TIMESYNC: the ground's clock to ours (ns), from its answers to our requests.
-  hal::TimeNs time_offset_ = 0;
-  bool have_time_offset_ = false;
+  // TIMESYNC: each answering system's clock to ours (ns), from its answers to
+  // our requests; a fix uses its own sender's (a tracker station and a
+  // ground station may run different clocks).
+  struct ClockOffset {
+    std::uint8_t system = 0;
+    bool valid = false;
+    hal::TimeNs offset = 0;
+  };
+  std::array<ClockOffset, 4> offsets_{};
   hal::TimeNs next_timesync_ = 0;
 };
 

@@ -584,9 +584,26 @@ void GroundLink::handle_timesync(const ml::Frame& f, const GroundLinkInputs& in)
     return;
   }
   const hal::TimeNs offset = t.ts1 + rtt / 2 - t.tc1;  // ours = theirs + offset
-  // A mild filter: the first sample as is, then a quarter of each new difference.
-  time_offset_ = have_time_offset_ ? time_offset_ + (offset - time_offset_) / 4 : offset;
-  have_time_offset_ = true;
+  // The sender's entry, or a free one (all taken: the first is reused).
+  ClockOffset* o = nullptr;
+  for (ClockOffset& c : offsets_) {
+    if (c.valid && c.system == f.system_id) {
+      o = &c;
+      break;
+    }
+  }
+  const bool known = o != nullptr;
+  for (ClockOffset& c : offsets_) {
+    if (o == nullptr && !c.valid) o = &c;
+  }
+  if (o == nullptr) o = &offsets_[0];
+  if (known) {
+    o->offset += (offset - o->offset) / 4;  // a mild filter: a quarter of each change
+  } else {
+    o->system = f.system_id;
+    o->offset = offset;  // the first sample as is
+    o->valid = true;
+  }
   ++c_.timesync_offsets;
 }
 

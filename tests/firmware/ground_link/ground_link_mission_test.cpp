@@ -527,3 +527,33 @@ TEST_CASE("the whole default telemetry with the reference point and TIMESYNC, si
   INFO("telemetry " << per_s << " B/s of the radio's " << radio);
   CHECK(per_s < 0.5 * radio);
 }
+
+TEST_CASE("a TIMESYNC offset applies only to fixes from the system that measured it") {
+  Rig r;
+  r.gcs.heartbeat();
+  r.step();
+  r.gcs.frames.clear();
+  for (int i = 0; i < 250 && r.gcs.all<ml::Timesync>().empty(); ++i) r.step();
+  const auto ours = r.gcs.all<ml::Timesync>();
+  REQUIRE(ours.size() == 1);
+  ml::Timesync a;
+  a.tc1 = ours[0].ts1 - 7 * hal::kNsPerS;  // system 255's clock: 7 s behind (no round trip)
+  a.ts1 = ours[0].ts1;
+  r.in.now = ours[0].ts1;
+  r.gcs.send(a, false, 255);
+  r.step();
+  REQUIRE(r.link.counters().timesync_offsets == 1);
+  // System 42 (a tracker station) stamps on our clock: no offset for it.
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>((r.in.now - 20 * kMs) / 1000);
+  r.gcs.send(v, false, 42);
+  r.step();
+  estimation::fusion::TrackerInput fix;
+  REQUIRE(r.tracker.try_pop(fix));
+  CHECK(fix.t == r.in.now - 10 * kMs - 20 * kMs);
+  // The same stamp from system 255 is 7 s in our future: refused.
+  r.gcs.send(v, false, 255);
+  r.step();
+  CHECK_FALSE(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_future == 1);
+}
