@@ -327,7 +327,7 @@ TEST_CASE("unsigned, wrongly signed and replayed mission changes are denied and 
   CHECK(r.sink.adopted.empty());
 }
 
-TEST_CASE("a lost item is asked for again after the timeout; after the retries the upload is cancelled") {
+TEST_CASE("a lost item is asked for again after the timeout and after the retries the upload is cancelled") {
   Rig r;
   r.gcs.send(count_of(5), true);
   r.step();
@@ -376,7 +376,7 @@ TEST_CASE("a mission is not changed in flight: the upload and the clear are deni
   CHECK(r.sink.adopted.empty());
 }
 
-TEST_CASE("clear all and set current reach the flight; MISSION_CURRENT and MISSION_ITEM_REACHED use the ground's item numbers") {
+TEST_CASE("clear all and set current reach the flight and MISSION_CURRENT and MISSION_ITEM_REACHED use the ground's item numbers") {
   Rig r;
   REQUIRE(upload(r, local_mission()) == mav::kMissionAccepted);
   r.gcs.frames.clear();
@@ -447,7 +447,7 @@ TEST_CASE("a file mission given with set_mission downloads as local NED items") 
   CHECK(back.speed == Approx(0.8));
 }
 
-TEST_CASE("GPS_GLOBAL_ORIGIN and HOME_POSITION carry the reference point; without one they are not sent") {
+TEST_CASE("GPS_GLOBAL_ORIGIN and HOME_POSITION carry the reference point and without one they are not sent") {
   Rig r;
   for (int i = 0; i < 600; ++i) r.step();  // 6 s at 0.2 Hz
   const auto o = r.gcs.all<ml::GpsGlobalOrigin>();
@@ -465,7 +465,7 @@ TEST_CASE("GPS_GLOBAL_ORIGIN and HOME_POSITION carry the reference point; withou
   CHECK(none.gcs.count(ml::GpsGlobalOrigin::kId) == 0);
 }
 
-TEST_CASE("TIMESYNC: the ground's requests are answered; its answers to ours put the fixes on the vehicle clock") {
+TEST_CASE("TIMESYNC: the ground's requests are answered and its answers to ours put the fixes on the vehicle clock") {
   Rig r;
   r.gcs.heartbeat();
   r.step();

@@ -53,7 +53,7 @@ TEST_CASE("hil: same seed, same flight") {
   }
 }
 
-TEST_CASE("hil: with the ground link in the loop its heartbeats keep the base-link rule quiet; cut, it holds, then lands") {
+TEST_CASE("hil: with the ground link in the loop its heartbeats keep the base-link rule quiet and cut, it holds, then lands") {
   HilConfig cfg;
   cfg.seed = 4;
   cfg.camera = false;
