@@ -20,9 +20,9 @@ mav_library(mav_vehicle_description
   DEPS mav_urg mav_asctec mav_fusion mav_replay mav_yaml_cpp)
 # The running system, the same in every world (firmware/topology.hpp): the
 # rings, drivers, loops and the control loop's flight step.
-mav_library(mav_topology SOURCES topology.cpp flight_control.cpp device_watch.cpp
+mav_library(mav_topology SOURCES topology.cpp flight_control.cpp device_watch.cpp capture_link.cpp
   DEPS mav_firmware_core mav_vehicle_description mav_estimation_loop mav_ground_camera_worker mav_asctec mav_urg
-       mav_ueye mav_dronecan mav_hal_video mav_control_mission mav_control_position mav_hal)
+       mav_ueye mav_dronecan mav_hal_video mav_control_mission mav_control_position mav_catalog mav_hal)
 mav_executable(inspection-mav SOURCES onboard_main.cpp
   DEPS mav_topology mav_hal_serial mav_hal_video mav_hal_can mav_hal_udp mav_ground_link mav_replay mav_control_mission)
 # The in-guest check of the flashed image (scripts/image --check): the posix

@@ -73,6 +73,19 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
     cc.height = static_cast<std::uint32_t>(calibration.height);
     cc.frame_rate_hz = calibration.rate_hz;
     camera_ = std::make_unique<drivers::ueye::UeyeCamera>(*video_, clock_, cc);
+    if (!options_.catalog_dir.empty()) {
+      CaptureLinkConfig kc;
+      kc.folder = options_.catalog_dir;
+      kc.mission = options_.mission_name;
+      kc.wall_clock = options_.capture_wall_clock;
+      kc.worker.max_width = cc.width;
+      kc.worker.max_height = cc.height;
+      auto link = CaptureLink::open(kc);
+      if (link) capture_ = std::move(*link);
+      else if (error_.empty()) error_ = "catalog: " + link.error().message();
+    }
+  } else if (!options_.catalog_dir.empty() && error_.empty()) {
+    error_ = "catalog: the captures need the camera";
   }
 
   // The control loop's body.
@@ -111,15 +124,23 @@ Topology::~Topology() {
 
 bool Topology::camera_step() {
   if (!camera_ || !camera_worker_) return false;
+  if (capture_) capture_->poll(clock_.now());
   if (!pending_frame_) {
     pending_frame_ = camera_->take_frame();
     if (!pending_frame_) return false;
+    pending_frame_odometry_done_ = false;
   }
   const drivers::ueye::FrameView& f = pending_frame_->view();
-  // A view of the driver's buffer, not a copy (cv::Mat over the caller's pixels).
-  const el::CameraFrame frame{f.time, cv::Mat(static_cast<int>(f.height), static_cast<int>(f.width), CV_8UC1,
-                                              const_cast<std::uint8_t*>(f.data), f.stride)};
-  if (camera_worker_->process(frame) == el::GroundCameraWorker::Result::waiting) return false;  // its attitude is not in yet
+  if (!pending_frame_odometry_done_) {
+    // A view of the driver's buffer, not a copy (cv::Mat over the caller's pixels).
+    const el::CameraFrame frame{f.time, cv::Mat(static_cast<int>(f.height), static_cast<int>(f.width), CV_8UC1,
+                                                const_cast<std::uint8_t*>(f.data), f.stride)};
+    if (camera_worker_->process(frame) == el::GroundCameraWorker::Result::waiting) return false;  // its attitude is not in yet
+    pending_frame_odometry_done_ = true;
+  }
+  // The frame a capture request waits for, copied into the worker's slot with
+  // the pose at its exposure time; false: that pose is not in yet.
+  if (capture_ && !capture_->on_frame(f, clock_.now())) return false;
   pending_frame_->release();
   pending_frame_.reset();
   return true;
@@ -136,9 +157,10 @@ void Topology::start_loops() {
   estimation_thread_ =
       std::make_unique<LoopThread>(kEstimationLoop.name, clock_, kEstimationLoop.rate_hz, rt_estimation);
   control_thread_ = std::make_unique<LoopThread>(kControlLoop.name, clock_, kControlLoop.rate_hz, rt_control);
-  estimation_thread_->executive().add_step("fuse", [this](const hal::Tick& t) { estimation_->step(t); });
-  control_thread_->executive().add_step("flight", [this](const hal::Tick& t) { flight_->step(t); });
+  estimation_thread_->executive().add_step("fuse", [this](const hal::Tick& t) { fuse_step(t); });
+  control_thread_->executive().add_step("flight", [this](const hal::Tick& t) { flight_step(t); });
   start_log();
+  if (capture_) capture_->start();
 }
 
 void Topology::start_loops_only() {
@@ -192,6 +214,7 @@ void Topology::stop() {
   if (laser_thread_.joinable()) laser_thread_.join();
   camera_stop_.store(true, std::memory_order_release);
   if (camera_thread_.joinable()) camera_thread_.join();
+  stop_capture();
   if (devices_started_) {
     if (camera_) camera_->stop();
     if (can_node_) can_node_->stop();
@@ -200,6 +223,23 @@ void Topology::stop() {
     devices_started_ = false;
   }
   stop_log();
+}
+
+void Topology::fuse_step(const hal::Tick& t) {
+  estimation_->step(t);
+  if (capture_) capture_->on_estimate(estimation_->core().estimate());
+}
+
+void Topology::flight_step(const hal::Tick& t) {
+  flight_->step(t);
+  if (capture_) {
+    const control::MissionExecutive& e = flight_->executive();
+    capture_->on_control(t.now, e.captures_requested(), e.waypoint_index());
+  }
+}
+
+void Topology::stop_capture() {
+  if (capture_) capture_->stop();
 }
 
 void Topology::start_log() {
@@ -220,6 +260,7 @@ void Topology::add_to(hal::LockstepSchedule& s, hal::TimeNs device_period) {
   // The log writer keeps its thread: it only moves finished blocks to the
   // file, so what it writes does not depend on when it runs.
   start_log();
+  if (capture_) capture_->start();
   s.add("asctec", device_period, [this](const hal::Tick&) { asctec_->step(0); });
   s.add("urg", device_period, [this](const hal::Tick&) { urg_->step(0); });
   if (can_node_) s.add("dronecan", device_period, [this](const hal::Tick&) { can_node_->step(0); });
@@ -231,8 +272,8 @@ void Topology::add_to(hal::LockstepSchedule& s, hal::TimeNs device_period) {
   }
   s.add("laser", device_period, [this](const hal::Tick&) { laser_worker_->process_ready(); });
   s.add(kEstimationLoop.name, hal::period_from_hz(kEstimationLoop.rate_hz),
-        [this](const hal::Tick& t) { estimation_->step(t); });
-  s.add(kControlLoop.name, hal::period_from_hz(kControlLoop.rate_hz), [this](const hal::Tick& t) { flight_->step(t); });
+        [this](const hal::Tick& t) { fuse_step(t); });
+  s.add(kControlLoop.name, hal::period_from_hz(kControlLoop.rate_hz), [this](const hal::Tick& t) { flight_step(t); });
 }
 
 void Topology::print_status(std::FILE* out) {
@@ -253,6 +294,7 @@ void Topology::print_status(std::FILE* out) {
                  static_cast<double>(st.lateness_max) * 1e-3, static_cast<double>(st.exec_max) * 1e-3,
                  st.realtime ? ", SCHED_FIFO" : "");
   }
+  if (capture_) std::fprintf(out, "inspection-mav: %s\n", capture_->status_line().c_str());
 }
 
 }  // namespace firmware

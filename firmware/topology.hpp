@@ -17,6 +17,10 @@
 //   camera            two threads  -           the uEye driver; frames -> ground-camera odometer
 //   dronecan node     own thread   -           battery, rangefinder (when a CAN bus is given)
 //   log writer        own thread   -           the estimator log's blocks to its file
+//   capture worker    own thread   -           pose-tagged images into the catalog (--catalog DIR;
+//                                              firmware/capture_link.hpp): the control loop's
+//                                              requests, the estimation loop's poses and the
+//                                              camera thread's next frame meet there
 //
 // On threads (start/stop: the vehicle, and the simulation's --realtime) every
 // part runs on its own thread. In lockstep (add_to: the simulation) the same
@@ -36,6 +40,7 @@
 #include "drivers/ueye/ueye_camera.hpp"
 #include "drivers/urg/urg_driver.hpp"
 #include "estimation/loop/estimation_loop.hpp"
+#include "firmware/capture_link.hpp"
 #include "estimation/loop/ground_camera_worker.hpp"
 #include "estimation/loop/laser_odometry_worker.hpp"
 #include "estimation/loop/log_writer.hpp"
@@ -96,6 +101,11 @@ struct TopologyOptions {
   // with the camera and tracker switches above (the replay: a dataset's own).
   std::optional<estimation::fusion::FusionConfig> fusion;
   std::string log_path;  // the estimator log ("": none)
+  // The image catalog the capture requests store into ("": none; needs the
+  // camera), the mission name its rows carry, and whether to tag UTC.
+  std::string catalog_dir;
+  std::string mission_name;
+  bool capture_wall_clock = true;
   bool realtime = false; // threads: SCHED_FIFO, mlockall, prefaulted stacks
   control::ExecutiveConfig executive;
   control::LowLevelCommanderConfig commander;
@@ -140,6 +150,12 @@ class Topology {
   const estimation::fusion::FusedEstimate& telemetry() noexcept { return telemetry_.read(); }
   const estimation::loop::GroundCameraWorker* camera_worker() const noexcept { return camera_worker_.get(); }
   const estimation::loop::LaserOdometryWorker& laser_worker() const noexcept { return *laser_worker_; }
+  // The capture path (nullptr without a catalog or a camera); its counters
+  // and status line are thread-safe.
+  CaptureLink* capture() noexcept { return capture_.get(); }
+  // Writes the captures still queued and stops the capture worker (lockstep:
+  // before reading the catalog; stop() does it on threads).
+  void stop_capture();
   // The devices, in a fixed order: asctec, urg, then camera and dronecan
   // when present; their driver's name, the path it opens, its snapshot.
   std::size_t device_count() const noexcept { return device_names_.size(); }
@@ -154,6 +170,9 @@ class Topology {
   // One frame from the driver through the odometer, if one is there; false
   // when none went through (none came, or it waits for its attitude).
   bool camera_step();
+  // The loops' bodies: the fusion or the flight, then the capture path's side of it.
+  void fuse_step(const hal::Tick& t);
+  void flight_step(const hal::Tick& t);
   void start_loops();
   void start_log();
   void stop_log();
@@ -187,7 +206,9 @@ class Topology {
   std::unique_ptr<drivers::ueye::UeyeCamera> camera_;
   std::unique_ptr<drivers::dronecan::DronecanNode> can_node_;
   std::unique_ptr<FlightControl> flight_;
-  std::optional<drivers::ueye::FrameHandle> pending_frame_;  // waiting for its attitude
+  std::unique_ptr<CaptureLink> capture_;
+  std::optional<drivers::ueye::FrameHandle> pending_frame_;  // waiting for its attitude (or its pose, to capture)
+  bool pending_frame_odometry_done_ = false;
   std::vector<const char*> device_names_;
   std::vector<std::string> device_paths_;
 

@@ -38,3 +38,6 @@ if(NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(firmware_flight_image_reconnects_to_new_world PROPERTIES TIMEOUT 60 LABELS integration)
   add_dependencies(all_tests mav-sim-world)
 endif()
+# The capture path (requests, poses, the next frame -> the catalog's worker); a program of its
+# own: the allocation counter replaces the global allocation functions.
+mav_test(test_capture_link SOURCES capture_link_test.cpp DEPS mav_topology mav_catalog mav_test_allocation_counter)
