@@ -1,5 +1,6 @@
 #include "firmware/sim/hil_flight.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -28,6 +29,24 @@ hal::sim::world::SimWorldConfig world_config_for(const HilConfig& cfg) {
   return w;
 }
 
+bool truth_at(const HilResult& r, hal::TimeNs t, HilTruthSample& out) {
+  const auto& k = r.truth_track;
+  if (k.empty() || t < k.front().t || t > k.back().t) return false;
+  const auto it = std::lower_bound(k.begin(), k.end(), t, [](const HilTruthSample& s, hal::TimeNs v) { return s.t < v; });
+  if (it == k.begin() || it->t == t) {
+    out = *it;
+    out.t = t;
+    return true;
+  }
+  const HilTruthSample& a = *(it - 1);
+  const HilTruthSample& b = *it;
+  const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  out = f < 0.5 ? a : b;
+  out.t = t;
+  out.position = a.position + f * (b.position - a.position);
+  return true;
+}
+
 HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   HilResult result;
   hal::VirtualClock clock(0);
@@ -43,6 +62,9 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   opt.initialise_at_start = true;
   opt.start_position = Eigen::Vector3d(cfg.start_x, cfg.start_y, 0.0);
   opt.start_yaw = cfg.start_yaw;
+  opt.catalog_dir = cfg.catalog_dir;
+  opt.mission_name = cfg.mission_name;
+  opt.capture_wall_clock = false;  // the simulation is deterministic: no UTC in its rows
   Devices dev;
   dev.asctec = &world.asctec_port();
   dev.asctec_path = world.asctec_path();
@@ -53,6 +75,12 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
     dev.camera_path = world.camera_path();
   }
   Topology topo(clock, dev, opt);
+  if (!topo.error().empty()) {
+    result.start_error = topo.error();
+    result.catalog_error = topo.error();
+    return result;
+  }
+  result.catalog = topo.capture() != nullptr;
   if (const hal::kit::Status s = topo.flight().load(mission); !s) {
     result.start_error = s.error().message();
     return result;
@@ -60,8 +88,15 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
 
   hal::LockstepSchedule schedule(clock);
   schedule.set_observer(cfg.observer);
+  if (result.catalog) {
+    result.truth_track.reserve(static_cast<std::size_t>((cfg.warm_up_s + cfg.max_duration_s + 40.0) * 100.0));
+  }
   schedule.add("world", hal::kNsPerMs, [&](const hal::Tick& t) {
     world.step(t.now);
+    if (result.catalog && t.now % (10 * hal::kNsPerMs) == 0) {
+      const hal::sim::TruthState& tr = world.vehicle().truth();
+      result.truth_track.push_back({t.now, tr.position, tr.roll, tr.pitch, tr.yaw});
+    }
     hal::sim::TrackerFix f;
     while (world.pop_tracker_fix(f)) topo.tracker_in().try_push({f.t, f.position, f.sigma});
   });
@@ -171,6 +206,8 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
     if ((disarmed_for > 1.5 && at_rest) || disarmed_for > 30 || t.now >= t_end) schedule.request_stop();
   });
   schedule.run_until(t_end + hal::kNsPerS);
+  topo.stop_capture();  // every queued capture written before the counters are read
+  if (topo.capture() != nullptr) result.capture = topo.capture()->counters();
   result.wall_s = wall_since_start();
   result.realtime_factor = result.wall_s > 0 ? hal::to_seconds(clock.now()) / result.wall_s : 0;
   for (std::size_t i = 0; i < schedule.size(); ++i) {

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "control/mission/mission.hpp"
+#include "firmware/capture_link.hpp"
 #include "control/mission/mission_executive.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "control/position/low_level_commander.hpp"
@@ -49,6 +50,10 @@ struct HilConfig {
   std::vector<hal::sim::world::WorldFault> faults;  // at_s since the world's start (the start request is at warm_up_s)
   VehicleDescription vehicle = builtin_vehicle();
   std::function<void(const HilProgress&)> progress;  // empty: none
+  // The image catalog the capture requests store the rendered frames into
+  // ("": none; needs the camera), and the mission name its rows carry.
+  std::string catalog_dir;
+  std::string mission_name = "hil";
   // Told around every lockstep step (tests: allocations per task); nullptr: none.
   hal::LockstepSchedule::Observer* observer = nullptr;
 };
@@ -88,6 +93,13 @@ struct HilCapture {
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();     // truth at the report (up to 0.1 s later)
 };
 
+// The truth at 100 Hz (with a catalog: to judge each image's pose).
+struct HilTruthSample {
+  hal::TimeNs t = 0;  // on the virtual clock, as the captures' t
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double roll = 0, pitch = 0, yaw = 0;
+};
+
 // One lockstep step's wall time per run.
 struct StepTiming {
   std::string name;
@@ -124,7 +136,17 @@ struct HilResult {
   double realtime_factor = 0;                   // simulated / wall time
   control::LowLevelCommanderCounters commander;
   std::uint64_t scans_fused = 0, frames_processed = 0;
+  // With a catalog: the capture path's counters once its worker wrote
+  // everything, and the truth track.
+  bool catalog = false;
+  CaptureLinkCounters capture;
+  std::string catalog_error;  // the catalog could not be opened (nothing flew)
+  std::vector<HilTruthSample> truth_track;
 };
+
+// The truth at t (virtual clock), interpolated in the 100 Hz track; false
+// outside it.
+bool truth_at(const HilResult& r, hal::TimeNs t, HilTruthSample& out);
 
 // The world's configuration for the vehicle a description gives: the
 // scanner, camera and autopilot scaling the image is configured with.

@@ -40,3 +40,5 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 # Its own program: it replaces the global allocation functions.
 mav_test(test_hil_alloc SOURCES hil_alloc_test.cpp DEPS mav_hil_flight mav_test_allocation_counter TIMEOUT 600)
+# The captures of a HIL flight: the rendered frames with the pose at their exposure time, into the catalog.
+mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 600)

@@ -4,6 +4,11 @@
 // control loop) counted on its own once the vehicle is airborne. The world
 // and the test's recorder are not flight code and are not counted.
 //
+// The capture path is on (a catalog, a capture at the first waypoint): the
+// control loop's request, the estimation loop's poses and the camera
+// thread's copy into the capture worker's slot are counted with the rest;
+// the worker's own thread writes the file and the row meanwhile.
+//
 // The one exception, measured here and bounded so that it cannot grow
 // unseen: the ground-camera odometer on the camera thread (not a real-time
 // loop) allocates inside OpenCV's feature detection and tracking, about 180
@@ -11,8 +16,10 @@
 // allocation-free in tests/drivers/ueye/ueye_alloc_test.cpp.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <map>
 #include <string>
+#include <unistd.h>
 
 #include "firmware/sim/hil_flight.hpp"
 #include "tests/support/allocation_counter.hpp"
@@ -57,8 +64,13 @@ TEST_CASE("hil: in flight, no step of the image's topology allocates (drivers, c
   // The start request comes at 3 s; from 8 s the vehicle is climbing or flying.
   CountPerTask count(8 * hal::kNsPerS);
   cfg.observer = &count;
+  const std::filesystem::path catalog =
+      std::filesystem::temp_directory_path() / ("mav_hil_alloc_catalog_" + std::to_string(::getpid()));
+  cfg.catalog_dir = catalog.string();
   const firmware::sim::HilResult r = firmware::sim::fly_hil(m, cfg);
+  std::filesystem::remove_all(catalog);
   REQUIRE(r.start_error.empty());
+  CHECK(r.capture.worker.stored == 1);  // the capture went through while counted
   REQUIRE(r.reached_end);  // it flew the whole mission while counted
   // Task indices in fly_hil's order: world, then the topology's (asctec, urg, camera, laser,
   // estimation, control; firmware/topology.hpp), then the operator/recorder.
