@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <ctime>
 #include <memory>
 #include <optional>
@@ -57,6 +58,7 @@ struct Options {
   std::string asctec;              // the AscTec LL processor's serial port ("": the description's)
   std::string urg;                 // the Hokuyo URG-04LX ("": the description's)
   std::string log;                 // the estimator log ("": none)
+  std::string catalog;             // the image catalog the captures go into ("": none)
   std::string camera;              // the downward uEye (V4L2) ("": the description's)
   std::string camera_calibration;  // "": no camera odometer; "vehicle": the description's; else a cam0/sensor.yaml
   std::string can;                 // the CAN interface of the DroneCAN devices ("": none)
@@ -87,7 +89,8 @@ void print_help() {
       "\nOnboard flight software of the vessel-inspection MAV.\n\n"
       "usage: inspection-mav [--version] [--help] [--vehicle FILE] [--print-config] [--no-realtime]\n"
       "                      [--asctec TTY] [--urg TTY] [--camera DEV --camera-calibration vehicle|SENSOR.yaml]\n"
-      "                      [--can IFACE] [--log FILE] [--mission FILE [--start] [--start-timeout S]]\n"
+      "                      [--can IFACE] [--log FILE] [--catalog DIR]\n"
+      "                      [--mission FILE [--start] [--start-timeout S]]\n"
       "                      [--start-pose X,Y,YAW_DEG] [--exit-when-landed] [--run-for S]\n"
       "                      [--status-period S] [--require LIST] [--check [--check-timeout S]]\n"
       "                      [--no-devices] [--gcs udp:HOST[:PORT] [--gcs-key FILE]]\n\n"
@@ -103,6 +106,9 @@ void print_help() {
       "                         ('vehicle') or a EuRoC cam0/sensor.yaml; without it it is off\n"
       "  --can IFACE            the DroneCAN bus (battery monitor, rangefinder); default: none\n"
       "  --log FILE             write the estimator log (every input of the fusion) to FILE\n"
+      "  --catalog DIR          store each capture request's next camera frame with the pose at its\n"
+      "                         exposure time into the image catalog DIR (needs --camera-calibration;\n"
+      "                         payload/README.md); its rows carry the mission file's name\n"
       "  --mission FILE         load a mission (.json or QGroundControl .plan); a mission that\n"
       "                         fails validation is refused here, naming the item and field\n"
       "  --start                arm and fly it as soon as the preflight passes (else SIGUSR2 starts it)\n"
@@ -134,6 +140,7 @@ void print_help() {
       "  driver     dronecan: battery monitor and rangefinder (with --can)\n"
       "  worker     laser: laser odometry and mirror heights on each scan\n"
       "  worker     camera: ground-camera odometer on each frame (with --camera-calibration)\n"
+      "  worker     capture: pose-tagged images into the catalog (with --catalog)\n"
       "  estimation fusion: laser odometer, mirror heights, baro, camera increments, tracker, EKF\n"
       "             with per-source health\n");
   for (const firmware::LoopSpec& l : {firmware::kEstimationLoop, firmware::kControlLoop}) {
@@ -199,7 +206,8 @@ int parse_args(int argc, char** argv, Options& opt) {
         rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
       }
     } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration" ||
-                a == "--vehicle" || a == "--can" || a == "--mission" || a == "--gcs" || a == "--gcs-key") &&
+                a == "--vehicle" || a == "--can" || a == "--mission" || a == "--gcs" || a == "--gcs-key" ||
+                a == "--catalog") &&
                has_value) {
       std::string& target = a == "--asctec"    ? opt.asctec
                             : a == "--urg"     ? opt.urg
@@ -210,6 +218,7 @@ int parse_args(int argc, char** argv, Options& opt) {
                             : a == "--mission" ? opt.mission
                             : a == "--gcs"     ? opt.gcs
                             : a == "--gcs-key" ? opt.gcs_key
+                            : a == "--catalog" ? opt.catalog
                                                : opt.camera_calibration;
       target = argv[++i];
     } else if ((a == "--run-for" || a == "--status-period" || a == "--start-timeout" || a == "--check-timeout") &&
@@ -356,6 +365,14 @@ int main(int argc, char** argv) {
   }
   topt.camera = !opt.camera_calibration.empty();
   topt.log_path = opt.log;
+  if (!opt.catalog.empty()) {
+    if (!topt.camera) {
+      std::fprintf(stderr, "inspection-mav: --catalog needs the camera (--camera-calibration)\n");
+      return 2;
+    }
+    topt.catalog_dir = opt.catalog;
+    topt.mission_name = opt.mission.empty() ? "none" : std::filesystem::path(opt.mission).stem().string();
+  }
   topt.realtime = opt.realtime;
   if (opt.have_start_pose) {
     topt.initialise_at_start = true;

@@ -49,7 +49,8 @@ void usage(std::FILE* out) {
                "  --duration S   longest flight after the start request (default 300)\n"
                "Writes into DIR: flight.csv (10 Hz truth, estimate, reference, phase, sources, battery),\n"
                "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
-               "time p50/p99/max), summary.txt and plot.png.\n"
+               "time p50/p99/max), summary.txt, plot.png and, with the camera, catalog/ (each capture request's\n"
+               "rendered frame with its pose, replaced at each run; build/host/bin/mav-catalog DIR/catalog list).\n"
                "Progress: one updating line on stderr (a line every 10 simulated seconds when not a terminal).\n"
                "The report's git revision: $MAV_GIT_REVISION if set, else the build's (as configured).\n"
                "Exit status:\n"
@@ -301,6 +302,18 @@ int run(int argc, char** argv) {
     return kExitUsage;
   }
 
+  if (cfg.camera) {
+    // The flight's images: a catalog of this flight only (a previous run's into the same folder goes).
+    const std::filesystem::path catalog = std::filesystem::path(out) / "catalog";
+    std::error_code ec;
+    std::filesystem::remove_all(catalog, ec);
+    if (ec) {
+      std::fprintf(stderr, "fly: --out: cannot remove the old %s: %s\n", catalog.c_str(), ec.message().c_str());
+      return kExitUsage;
+    }
+    cfg.catalog_dir = catalog.string();
+    cfg.mission_name = info.mission_name;
+  }
   Progress progress;
   progress.tty = isatty(STDERR_FILENO) != 0;
   cfg.progress = [&progress](const fs::HilProgress& p) { progress(p); };
@@ -321,7 +334,8 @@ int run(int argc, char** argv) {
     return kExitInternal;
   }
   std::fputs(fs::summary_txt(parsed.mission, r, info).c_str(), stdout);
-  std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png}\n", out.c_str());
+  std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png%s}\n", out.c_str(),
+              r.catalog ? ",catalog/" : "");
   return fs::exit_code(outcome);
 }
 

@@ -179,6 +179,16 @@ std::string summary_txt(const control::Mission& mission, const HilResult& r, con
   appendf(out, "waypoints     %d of %d reached:%s; unreached:%s\n", r.waypoints_reached, n,
           got.empty() ? " none" : got.c_str(), missed.empty() ? " none" : missed.c_str());
   appendf(out, "captures      %u requested (captures.csv)\n", r.captures);
+  if (r.catalog) {
+    const CaptureLinkCounters& c = r.capture;
+    appendf(out,
+            "catalog       %llu images stored (catalog/); %llu requests, %llu tagged, %llu without a frame, %llu "
+            "without a pose, %llu dropped (queue full), %llu refused (no space), %llu failed\n",
+            static_cast<unsigned long long>(c.worker.stored), static_cast<unsigned long long>(c.requests),
+            static_cast<unsigned long long>(c.tagged), static_cast<unsigned long long>(c.no_frame),
+            static_cast<unsigned long long>(c.no_pose), static_cast<unsigned long long>(c.worker.dropped_queue_full),
+            static_cast<unsigned long long>(c.worker.refused_no_space), static_cast<unsigned long long>(c.worker.failed));
+  }
   if (r.first_failsafe == control::FailsafeAction::None) {
     appendf(out, "failsafe      none\n");
   } else {

@@ -7,7 +7,11 @@
 //   events.csv    every mission event (phases, waypoints, captures, failsafe)
 //   captures.csv  the capture requests with the pose the images are tagged with
 //   timing.txt    each lockstep step's wall time per run (p50, p99, max)
-//   summary.txt   outcome, waypoints, failsafe, estimate error, contacts, landing
+//   summary.txt   outcome, waypoints, failsafe, estimate error, contacts, landing,
+//                 the catalog's counts
+//   catalog/      (with the camera) the image catalog: each capture request's
+//                 rendered frame with its pose (payload/README.md), written by
+//                 fly_hil itself
 //
 // Every number is printed with fixed decimals from the simulated flight only
 // (no wall time in flight.csv, events.csv or captures.csv), so the same seed

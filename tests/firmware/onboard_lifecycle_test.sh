@@ -68,6 +68,17 @@ grep -q "start refused: preflight: required device down: asctec urg" <<<"$out" |
 "${run[@]}" --require asctec,lidar >/dev/null 2>&1; rc=$?
 [ $rc -eq 2 ] || fail "--require with an unknown device: exit $rc, not 2"
 
+# The image catalog: it needs the camera (exit 2); one that cannot be made stops the image before
+# anything runs (exit 1, the reason named).
+out="$("${run[@]}" --no-realtime --no-devices --catalog /tmp/never-made 2>&1)"; rc=$?
+[ $rc -eq 2 ] || fail "--catalog without the camera: exit $rc, not 2: $out"
+grep -q -- "--catalog needs the camera" <<<"$out" || fail "no reason for the --catalog refusal: $out"
+out="$("${run[@]}" --no-realtime --no-devices --camera-calibration vehicle --catalog /proc/no-catalog-here \
+        --status-period 0 2>&1)"; rc=$?
+[ $rc -eq 1 ] || fail "a catalog that cannot be made: exit $rc, not 1: $out"
+grep -q "catalog: .*no-catalog-here" <<<"$out" || fail "the catalog's error is not named: $out"
+grep -q "running" <<<"$out" && fail "the loops started without their catalog: $out"
+
 # --run-for stops by itself.
 "${run[@]}" --no-realtime --status-period 0 --run-for 0.2 2>/dev/null || fail "--run-for exited non-zero"
 echo "PASS"
