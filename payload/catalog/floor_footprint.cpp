@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace payload::catalog {
 namespace {
@@ -57,6 +58,55 @@ bool floor_footprint(const DownCamera& camera, const Eigen::Isometry3d& T_WB, st
     corners[i] = (o + s * ray_W).head<2>();
   }
   return true;
+}
+
+bool centre_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, Eigen::Vector2d& point) {
+  const Eigen::Isometry3d T_WS = T_WB * camera.T_BS;
+  const Eigen::Vector3d ray_W = T_WS.linear() * Eigen::Vector3d::UnitZ();  // the principal point: xn = (0, 0)
+  const Eigen::Vector3d o = T_WS.translation();
+  if (!(ray_W.z() < -1e-9) || !(o.z() > 0.0)) return false;
+  point = (o - o.z() / ray_W.z() * ray_W).head<2>();
+  return true;
+}
+
+namespace {
+
+double signed_area(const std::vector<Eigen::Vector2d>& p) {
+  double a = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d& u = p[i];
+    const Eigen::Vector2d& v = p[(i + 1) % p.size()];
+    a += u.x() * v.y() - v.x() * u.y();
+  }
+  return 0.5 * a;
+}
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+}  // namespace
+
+double polygon_area(const std::array<Eigen::Vector2d, 4>& corners) {
+  return std::abs(signed_area(std::vector<Eigen::Vector2d>(corners.begin(), corners.end())));
+}
+
+double overlap_area(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b) {
+  std::vector<Eigen::Vector2d> subject(a.begin(), a.end());
+  std::vector<Eigen::Vector2d> clip(b.begin(), b.end());
+  if (signed_area(clip) < 0) std::reverse(clip.begin(), clip.end());  // counter-clockwise: inside is on the left
+  for (std::size_t e = 0; e < clip.size() && !subject.empty(); ++e) {
+    const Eigen::Vector2d& c0 = clip[e];
+    const Eigen::Vector2d edge = clip[(e + 1) % clip.size()] - c0;
+    std::vector<Eigen::Vector2d> kept;
+    for (std::size_t i = 0; i < subject.size(); ++i) {
+      const Eigen::Vector2d& p = subject[i];
+      const Eigen::Vector2d& q = subject[(i + 1) % subject.size()];
+      const double sp = cross(edge, p - c0), sq = cross(edge, q - c0);
+      if (sp >= 0) kept.push_back(p);
+      if ((sp >= 0) != (sq >= 0)) kept.push_back(p + (sp / (sp - sq)) * (q - p));
+    }
+    subject = std::move(kept);
+  }
+  return subject.size() < 3 ? 0.0 : std::abs(signed_area(subject));
 }
 
 }  // namespace payload::catalog

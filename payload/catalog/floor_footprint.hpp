@@ -33,4 +33,14 @@ bool sees_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, c
 // bottom-right, bottom-left; false if a corner's ray does not go down to it.
 bool floor_footprint(const DownCamera& camera, const Eigen::Isometry3d& T_WB, std::array<Eigen::Vector2d, 4>& corners);
 
+// Where the ray through the principal point (the image's centre of
+// projection) meets the floor; false if it does not go down to it.
+bool centre_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, Eigen::Vector2d& point);
+
+// Area of a simple polygon (corners in order, either way round) [m^2].
+double polygon_area(const std::array<Eigen::Vector2d, 4>& corners);
+// Area of the intersection of two convex quadrilaterals [m^2] (each clipped
+// by the other's edges, Sutherland-Hodgman).
+double overlap_area(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b);
+
 }  // namespace payload::catalog

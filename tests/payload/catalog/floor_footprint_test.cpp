@@ -111,3 +111,39 @@ TEST_CASE("a point beyond the field of view that the lens polynomial folds back 
   CHECK_FALSE(sees_floor_point(cam, T, c + Eigen::Vector2d(0, -2.6)));
   CHECK(sees_floor_point(cam, T, c + Eigen::Vector2d(0, -0.6)));  // normalised 0.3: distorted 0.29, inside
 }
+
+TEST_CASE("the centre ray of a level camera meets the floor below it", "[catalog][footprint]") {
+  const DownCamera cam = pinhole_down();
+  Eigen::Vector2d c;
+  REQUIRE(payload::catalog::centre_floor_point(cam, body_pose(at(2.0, 3.0, 2.08, 0.0)), c));
+  CHECK(c.x() == Approx(2.06));
+  CHECK(c.y() == Approx(2.97));
+  CaptureRecord tilted = at(2.0, 3.0, 2.08, 0.0);
+  tilted.pitch = 0.1;  // nose down (Ry(+pitch)): the belly, and the camera, face back (-x)
+  REQUIRE(payload::catalog::centre_floor_point(cam, body_pose(tilted), c));
+  CHECK(c.x() == Approx(2.0 + 0.06 * std::cos(0.1) - 0.08 * std::sin(0.1) - (2.08 - 0.06 * std::sin(0.1) - 0.08 * std::cos(0.1)) * std::tan(0.1)));
+  CHECK(c.x() < 2.06 - 0.15);
+}
+
+TEST_CASE("footprint overlap: areas of squares by hand, either orientation, disjoint and nested", "[catalog][footprint]") {
+  using V = Eigen::Vector2d;
+  using Q = std::array<V, 4>;
+  const Q unit{V(0, 0), V(1, 0), V(1, 1), V(0, 1)};
+  const Q shifted{V(0.5, 0.25), V(1.5, 0.25), V(1.5, 1.25), V(0.5, 1.25)};
+  const Q clockwise{V(0.5, 1.25), V(1.5, 1.25), V(1.5, 0.25), V(0.5, 0.25)};
+  const Q far{V(3, 3), V(4, 3), V(4, 4), V(3, 4)};
+  const Q inner{V(0.25, 0.25), V(0.75, 0.25), V(0.75, 0.75), V(0.25, 0.75)};
+  // Half-diagonal 0.75 about the square's centre: its four tips, triangles of 0.0625, stick out.
+  const Q diamond{V(0.5, -0.25), V(1.25, 0.5), V(0.5, 1.25), V(-0.25, 0.5)};
+  CHECK(payload::catalog::polygon_area(unit) == Approx(1.0));
+  CHECK(payload::catalog::polygon_area(clockwise) == Approx(1.0));
+  CHECK(payload::catalog::overlap_area(unit, shifted) == Approx(0.5 * 0.75));
+  CHECK(payload::catalog::overlap_area(unit, clockwise) == Approx(0.5 * 0.75));
+  CHECK(payload::catalog::overlap_area(clockwise, unit) == Approx(0.5 * 0.75));
+  CHECK(payload::catalog::overlap_area(unit, far) == 0.0);
+  CHECK(payload::catalog::overlap_area(unit, inner) == Approx(0.25));
+  CHECK(payload::catalog::overlap_area(inner, unit) == Approx(0.25));
+  CHECK(payload::catalog::polygon_area(diamond) == Approx(1.125));
+  CHECK(payload::catalog::overlap_area(unit, diamond) == Approx(1.125 - 4 * 0.0625));
+  CHECK(payload::catalog::overlap_area(diamond, unit) == Approx(1.125 - 4 * 0.0625));
+}
