@@ -1,11 +1,13 @@
 #include "firmware/tools/catalog_cli.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "firmware/tools/revisit.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/kit/angles.hpp"
 #include "hal/kit/number_text.hpp"
@@ -23,7 +25,11 @@ void usage(std::FILE* f) {
                "  near X Y Z R       images taken within R m of (X, Y, Z) [m, hold frame], nearest first\n"
                "  covers X Y         images whose floor footprint holds the floor point (X, Y, 0)\n"
                "  verify             re-read every image: size and CRC-32 against its row\n"
-               "  --vehicle FILE     vehicle description of the downward camera (covers; default: built in)\n");
+               "  revisit ID --out MISSION.json [--standoff H]\n"
+               "                     a mission back to image ID's pose (or with the camera H m above the floor,\n"
+               "                     the same floor point at the picture's centre), a capture there, validated\n"
+               "                     as the flight image validates any\n"
+               "  --vehicle FILE     vehicle description of the downward camera (covers, revisit; default: built in)\n");
 }
 
 void print_header(std::FILE* out, bool distance) {
@@ -45,11 +51,55 @@ void print_row(std::FILE* out, const CatalogEntry& e, bool distance) {
   std::fprintf(out, "\n");
 }
 
+int revisit(const std::vector<CatalogEntry>& rows, std::int64_t id, const payload::catalog::DownCamera& camera,
+            const std::optional<double>& standoff, const std::string& out_file, std::FILE* out, std::FILE* err) {
+  const CatalogEntry* image = nullptr;
+  for (const CatalogEntry& e : rows) {
+    if (e.id == id) image = &e;
+  }
+  if (image == nullptr) {
+    std::fprintf(err, "mav-catalog: revisit: no image %lld in the catalog\n", static_cast<long long>(id));
+    return 1;
+  }
+  RevisitOptions o;
+  o.standoff = standoff;
+  const auto m = revisit_mission(*image, camera, o);
+  if (!m) {
+    std::fprintf(err, "mav-catalog: revisit %lld: %s\n", static_cast<long long>(id), m.error().c_str());
+    return 1;
+  }
+  const std::string mission(image->record.mission.view());
+  char description[256];
+  char close_up[64] = "";
+  if (standoff) std::snprintf(close_up, sizeof close_up, ", close-up: the camera %.2f m above the floor", *standoff);
+  std::snprintf(description, sizeof description, "revisit of image %lld (mission %s, item %d)%s",
+                static_cast<long long>(id), mission.c_str(), image->record.item, close_up);
+  const std::string text = mission_json(*m, description);
+  // What inspection-mav reads back is what was validated.
+  const control::MissionParseResult back = control::parse_mission(text);
+  if (!back.ok) {
+    std::fprintf(err, "mav-catalog: revisit: the written mission does not parse: %s\n", back.error.c_str());
+    return 1;
+  }
+  std::ofstream f(out_file, std::ios::binary | std::ios::trunc);
+  f << text;
+  f.close();
+  if (!f) {
+    std::fprintf(err, "mav-catalog: revisit: cannot write %s\n", out_file.c_str());
+    return 1;
+  }
+  const control::Waypoint& w = m->waypoints.front();
+  std::fprintf(out, "revisit of image %lld: waypoint (%.3f, %.3f, %.3f) yaw %.2f deg, capture; wrote %s\n",
+               static_cast<long long>(id), w.x, w.y, w.z, hal::kit::rad_to_deg(w.yaw), out_file.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
   std::vector<std::string_view> args;
-  std::string vehicle_file;
+  std::string vehicle_file, out_file;
+  std::optional<double> standoff;
   for (int i = 1; i < argc; ++i) {
     const std::string_view a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -62,6 +112,20 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
         return 2;
       }
       vehicle_file = argv[++i];
+    } else if (a == "--out") {
+      if (i + 1 >= argc || argv[i + 1][0] == '\0') {
+        std::fprintf(err, "mav-catalog: --out needs a file\n");
+        return 2;
+      }
+      out_file = argv[++i];
+    } else if (a == "--standoff") {
+      const auto v = i + 1 < argc ? hal::kit::parse_double(argv[i + 1]) : std::nullopt;
+      if (!v || !(*v > 0.0)) {
+        std::fprintf(err, "mav-catalog: --standoff needs a height > 0 [m]\n");
+        return 2;
+      }
+      standoff = *v;
+      ++i;
     } else if (a.size() > 1 && a[0] == '-' && !hal::kit::parse_double(a)) {
       std::fprintf(err, "mav-catalog: unknown option '%s'\n", argv[i]);
       return 2;
@@ -70,7 +134,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     }
   }
   if (args.size() < 2) {
-    std::fprintf(err, "mav-catalog: needs a catalog folder and a command (list, near, covers, verify)\n");
+    std::fprintf(err, "mav-catalog: needs a catalog folder and a command (list, near, covers, verify, revisit)\n");
     usage(err);
     return 2;
   }
@@ -82,9 +146,10 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
   std::size_t want = 0;
   if (command == "near") want = 4;
   else if (command == "covers") want = 2;
+  else if (command == "revisit") want = 1;
   else if (command == "list" || command == "verify") want = 0;
   else {
-    std::fprintf(err, "mav-catalog: unknown command '%.*s' (list, near, covers, verify)\n",
+    std::fprintf(err, "mav-catalog: unknown command '%.*s' (list, near, covers, verify, revisit)\n",
                  static_cast<int>(command.size()), command.data());
     return 2;
   }
@@ -94,9 +159,31 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
   }
   if (command != "list" && rest.size() != want) {
     std::fprintf(err, "mav-catalog: %.*s takes %zu numbers (%s), got %zu\n", static_cast<int>(command.size()),
-                 command.data(), want, command == "near" ? "X Y Z R" : command == "covers" ? "X Y" : "none",
+                 command.data(), want,
+                 command == "near"      ? "X Y Z R"
+                 : command == "covers"  ? "X Y"
+                 : command == "revisit" ? "ID"
+                                        : "none",
                  rest.size());
     return 2;
+  }
+  if (command == "revisit" && out_file.empty()) {
+    std::fprintf(err, "mav-catalog: revisit needs --out MISSION.json\n");
+    return 2;
+  }
+  if (command != "revisit" && (!out_file.empty() || standoff)) {
+    std::fprintf(err, "mav-catalog: --out and --standoff belong to revisit\n");
+    return 2;
+  }
+  std::int64_t revisit_id = 0;
+  if (command == "revisit") {
+    const auto v = hal::kit::parse_double(rest[0]);
+    if (!v || *v < 1 || *v != std::floor(*v) || *v > 9e15) {
+      std::fprintf(err, "mav-catalog: revisit: '%.*s' is not an image id\n", static_cast<int>(rest[0].size()),
+                   rest[0].data());
+      return 2;
+    }
+    revisit_id = static_cast<std::int64_t>(*v);
   }
   if (command == "near" || command == "covers") {
     for (const std::string_view t : rest) {
@@ -114,7 +201,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     }
   }
   std::optional<payload::catalog::DownCamera> camera;
-  if (command == "covers") {
+  if (command == "covers" || command == "revisit") {
     payload::catalog::DownCamera c;
     if (vehicle_file.empty()) {
       const auto& cal = builtin_vehicle().camera.calibration;
@@ -160,6 +247,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     std::fprintf(err, "mav-catalog: %s\n", rows.error().c_str());
     return 1;
   }
+  if (command == "revisit") return revisit(*rows, revisit_id, *camera, standoff, out_file, out, err);
   if (command == "verify") {
     std::size_t bad = 0;
     for (const CatalogEntry& e : *rows) {

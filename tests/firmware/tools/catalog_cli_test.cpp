@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "control/mission/mission.hpp"
 #include "firmware/tools/catalog_cli.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "payload/catalog/floor_footprint.hpp"
@@ -116,6 +117,51 @@ TEST_CASE("mav-catalog covers uses the vehicle's downward camera", "[catalog][cl
   CHECK(none.out.find("0 image(s)") != std::string::npos);
 }
 
+TEST_CASE("mav-catalog revisit writes a validated mission back to the image's pose, or to a stand-off", "[catalog][cli]") {
+  catalog_test::ScratchFolder dir;
+  make_catalog(dir.str());
+  const std::string file = (dir.path() / "revisit.json").string();
+  const Run r = run({dir.str(), "revisit", "2", "--out", file});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("revisit of image 2") != std::string::npos);
+  control::MissionParseResult m = control::load_mission_file(file);
+  REQUIRE(m.ok);
+  REQUIRE(m.mission.waypoints.size() == 1);
+  const control::Waypoint& w = m.mission.waypoints[0];
+  CHECK(w.x == Approx(2.5));  // image 2's pose
+  CHECK(w.y == Approx(3.0));
+  CHECK(w.z == Approx(2.0));
+  CHECK(w.capture);
+  CHECK(m.mission.land);
+
+  // A close-up: the camera 1 m above the floor, the same floor point at the picture's centre.
+  const Run c = run({dir.str(), "revisit", "2", "--standoff", "1", "--out", file});
+  REQUIRE(c.status == 0);
+  m = control::load_mission_file(file);
+  REQUIRE(m.ok);
+  const control::Waypoint& v = m.mission.waypoints[0];
+  const auto& cal = firmware::builtin_vehicle().camera.calibration;
+  DownCamera cam;
+  cam.model = cal;
+  cam.T_BS = cal.T_BS;
+  CaptureRecord old_pose, new_pose;
+  old_pose.position = Eigen::Vector3d(2.5, 3.0, 2.0);
+  new_pose.position = Eigen::Vector3d(v.x, v.y, v.z);
+  new_pose.yaw = v.yaw;
+  Eigen::Vector2d old_centre, new_centre;
+  REQUIRE(centre_floor_point(cam, body_pose(old_pose), old_centre));
+  REQUIRE(centre_floor_point(cam, body_pose(new_pose), new_centre));
+  CHECK((old_centre - new_centre).norm() < 1e-9);
+  CHECK((body_pose(new_pose) * cam.T_BS).translation().z() == Approx(1.0));  // the camera's stand-off
+
+  // Refusals: no such image; a stand-off the mission's minimum height refuses (named).
+  CHECK(run({dir.str(), "revisit", "7", "--out", file}).status == 1);
+  const Run low = run({dir.str(), "revisit", "2", "--standoff", "0.2", "--out", file});
+  CHECK(low.status == 1);
+  CHECK(low.err.find("takeoff_height") != std::string::npos);
+}
+
 TEST_CASE("mav-catalog verify finds a damaged image and exits 1", "[catalog][cli]") {
   catalog_test::ScratchFolder dir;
   make_catalog(dir.str());
@@ -148,6 +194,11 @@ TEST_CASE("mav-catalog refuses bad arguments with exit 2 and a folder that is no
            {dir.str(), "list", "--bogus"},
            {dir.str(), "covers", "1", "2", "--vehicle"},
            {dir.str(), "covers", "1", "2", "--vehicle", "/nonexistent.yaml"},
+           {dir.str(), "revisit", "1"},                                  // no --out
+           {dir.str(), "revisit", "1.5", "--out", "/tmp/never.json"},   // not an id
+           {dir.str(), "revisit", "0", "--out", "/tmp/never.json"},
+           {dir.str(), "revisit", "1", "--out", "/tmp/never.json", "--standoff", "-1"},
+           {dir.str(), "list", "--out", "/tmp/never.json"},             // revisit's options only
        }) {
     const Run r = run(args);
     INFO(r.err);
