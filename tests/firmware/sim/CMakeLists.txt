@@ -42,3 +42,5 @@ endif()
 mav_test(test_hil_alloc SOURCES hil_alloc_test.cpp DEPS mav_hil_flight mav_test_allocation_counter TIMEOUT 600)
 # The captures of a HIL flight: the rendered frames with the pose at their exposure time, into the catalog.
 mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 600)
+# A revisit: a picture, the mission back to it made from its row, flown; the footprints overlap.
+mav_test(test_hil_revisit SOURCES hil_revisit_test.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog TIMEOUT 600)
