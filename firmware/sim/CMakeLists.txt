@@ -20,7 +20,7 @@ endif()
 # devices, one lockstep schedule (hil_flight.hpp).
 mav_library(mav_hil_flight SOURCES hil_flight.cpp DEPS mav_topology mav_sim_world mav_sim_description)
 # The report of such a flight (outcome and exit code, the CSVs, timing, summary).
-mav_library(mav_fly_report SOURCES fly_report.cpp DEPS mav_hil_flight)
+mav_library(mav_fly_report SOURCES fly_report.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog)
 # fly: the README's main command (scripts/fly): a mission in HIL, its report folder and plot.
 if(MAV_HAVE_IMGCODECS)
   mav_executable(fly SOURCES fly_main.cpp flight_plot.cpp DEPS mav_fly_report mav_sim_flight mav_firmware_core mav_opencv)

@@ -50,7 +50,8 @@ void usage(std::FILE* out) {
                "Writes into DIR: flight.csv (10 Hz truth, estimate, reference, phase, sources, battery),\n"
                "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
                "time p50/p99/max), summary.txt, plot.png and, with the camera, catalog/ (each capture request's\n"
-               "rendered frame with its pose, replaced at each run; build/host/bin/mav-catalog DIR/catalog list).\n"
+               "rendered frame with its pose, replaced at each run; build/host/bin/mav-catalog DIR/catalog list)\n"
+               "and report.html (the surveyor's report, static, no server; its PNGs in report_images/).\n"
                "Progress: one updating line on stderr (a line every 10 simulated seconds when not a terminal).\n"
                "The report's git revision: $MAV_GIT_REVISION if set, else the build's (as configured).\n"
                "Exit status:\n"
@@ -333,9 +334,15 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "fly: could not write %s/plot.png\n", out.c_str());
     return kExitInternal;
   }
+  if (r.catalog) {
+    if (const hal::kit::Status s = fs::write_survey_report(out, parsed.mission, r, info, cfg); !s) {
+      std::fprintf(stderr, "fly: the surveyor's report: %s\n", s.error().c_str());
+      return kExitInternal;
+    }
+  }
   std::fputs(fs::summary_txt(parsed.mission, r, info).c_str(), stdout);
   std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png%s}\n", out.c_str(),
-              r.catalog ? ",catalog/" : "");
+              r.catalog ? ",report.html,report_images/,catalog/" : "");
   return fs::exit_code(outcome);
 }
 

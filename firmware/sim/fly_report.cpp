@@ -1,5 +1,6 @@
 #include "firmware/sim/fly_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -233,6 +234,75 @@ std::string write_report_files(const std::string& dir, const control::Mission& m
     if (!f) return path;
   }
   return {};
+}
+
+hal::kit::Result<tools::SurveyReport> survey_report(const control::Mission& mission, const HilResult& r,
+                                                    const FlyRunInfo& info, const HilConfig& cfg) {
+  namespace ef = estimation::fusion;
+  namespace cat = payload::catalog;
+  auto opened = cat::ImageCatalog::open(cfg.catalog_dir, cat::OpenMode::read_only);
+  if (!opened) return opened.error();
+  cat::DownCamera camera;
+  camera.model = cfg.vehicle.camera.calibration;
+  camera.T_BS = cfg.vehicle.camera.calibration.T_BS;
+  auto report = tools::survey_from_catalog(**opened, camera);
+  if (!report) return report.error();
+  tools::SurveyReport& s = *report;
+  s.title = "Survey: " + info.mission_name;
+  s.subtitle = "hardware-in-the-loop flight of " + info.mission_path + ", seed " + std::to_string(info.seed) +
+               (info.options.empty() ? "" : ", options '" + info.options + "'") + ", git " + info.git_revision + "; " +
+               to_string(classify(mission, r)) + ", " + std::to_string(r.captures) + " capture(s) requested, " +
+               std::to_string(s.captures.size()) + " stored";
+  const hal::sim::world::SimWorldConfig wc = world_config_for(cfg);
+  s.hold_min = wc.vehicle.hold.min.head<2>();
+  s.hold_max = wc.vehicle.hold.max.head<2>();
+  s.planned = {Eigen::Vector2d(cfg.start_x, cfg.start_y)};
+  for (const control::Waypoint& w : mission.waypoints) s.planned.emplace_back(w.x, w.y);
+  s.flown.clear();
+  s.flown_label = "flown (the truth, 10 Hz)";
+  // The sources over the flight: after the start request, each 10 Hz sample counts 0.1 s.
+  s.sources.clear();
+  for (int i = 0; i < ef::kSourceCount; ++i) {
+    tools::SourceHealth h;
+    h.name = ef::to_string(static_cast<ef::Source>(i));
+    h.enabled = false;
+    bool was_in = false;
+    double since = 0;
+    std::vector<std::string> reasons;
+    const std::uint8_t bit = hil_source_bit(static_cast<ef::Source>(i));
+    for (const HilSample& x : r.samples) {
+      if (x.t < 0) continue;
+      if ((x.sources_enabled & bit) == 0) continue;
+      h.enabled = true;
+      const bool in = (x.sources_active & bit) != 0;
+      (in ? h.in_use_s : h.out_s) += 0.1;
+      if (in && !was_in) since = x.t;
+      if (!in && was_in) {
+        h.in_use.emplace_back(since, x.t);
+        ++h.dropouts;
+      }
+      if (!in) {
+        const std::string why = ef::to_string(x.out_reason[static_cast<std::size_t>(i)]);
+        if (std::find(reasons.begin(), reasons.end(), why) == reasons.end()) reasons.push_back(why);
+      }
+      was_in = in;
+    }
+    if (was_in && !r.samples.empty()) h.in_use.emplace_back(since, r.samples.back().t);
+    for (const std::string& why : reasons) h.out_reasons += (h.out_reasons.empty() ? "" : ", ") + why;
+    s.sources.push_back(h);
+  }
+  for (const HilSample& x : r.samples) {
+    if (x.t >= 0) s.flown.push_back(x.truth.head<2>());
+  }
+  s.duration_s = r.samples.empty() ? 0.0 : std::max(0.0, r.samples.back().t);
+  return report;
+}
+
+hal::kit::Status write_survey_report(const std::string& dir, const control::Mission& mission, const HilResult& r,
+                                     const FlyRunInfo& info, const HilConfig& cfg) {
+  auto report = survey_report(mission, r, info, cfg);
+  if (!report) return report.error();
+  return tools::write_survey_report(dir + "/report.html", cfg.catalog_dir, *report);
 }
 
 }  // namespace firmware::sim

@@ -9,6 +9,11 @@
 //   timing.txt    each lockstep step's wall time per run (p50, p99, max)
 //   summary.txt   outcome, waypoints, failsafe, estimate error, contacts, landing,
 //                 the catalog's counts
+//   report.html   (with the camera) the surveyor's report: the hold from
+//                 above with the plan, the flown path (truth), each image's
+//                 footprint and marker, the captures' table, the sources'
+//                 health over the flight (firmware/tools/survey_report.hpp);
+//                 its PNGs in report_images/
 //   catalog/      (with the camera) the image catalog: each capture request's
 //                 rendered frame with its pose (payload/README.md), written by
 //                 fly_hil itself
@@ -21,6 +26,7 @@
 
 #include "control/mission/mission.hpp"
 #include "firmware/sim/hil_flight.hpp"
+#include "firmware/tools/survey_report.hpp"
 
 namespace firmware::sim {
 
@@ -60,5 +66,15 @@ double landing_distance(const control::Mission& mission, const HilResult& r);
 // Writes the five text files into dir (which must exist). Empty, or the file that failed.
 std::string write_report_files(const std::string& dir, const control::Mission& mission, const HilResult& r,
                                const FlyRunInfo& info);
+
+// The surveyor's report of a flight with a catalog (cfg.catalog_dir): the
+// hold and the camera from cfg, the plan from the mission (the start, then
+// each waypoint), the flown path and the sources' health from the 10 Hz
+// samples after the start request, the captures from the catalog.
+hal::kit::Result<tools::SurveyReport> survey_report(const control::Mission& mission, const HilResult& r,
+                                                    const FlyRunInfo& info, const HilConfig& cfg);
+// Writes dir/report.html and dir/report_images/ from it.
+hal::kit::Status write_survey_report(const std::string& dir, const control::Mission& mission, const HilResult& r,
+                                     const FlyRunInfo& info, const HilConfig& cfg);
 
 }  // namespace firmware::sim

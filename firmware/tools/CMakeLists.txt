@@ -25,6 +25,6 @@ if(NOT CMAKE_CROSSCOMPILING)
     DEPS mav_emu_urg mav_emu_asctec mav_vehicle_description)
 endif()
 # The image catalog's lister and queries (payload/catalog), on the workstation and the vehicle.
-mav_library(mav_catalog_cli SOURCES catalog_cli.cpp revisit.cpp
+mav_library(mav_catalog_cli SOURCES catalog_cli.cpp revisit.cpp survey_report.cpp
   DEPS mav_catalog mav_vehicle_description mav_control_mission nlohmann_json::nlohmann_json)
 mav_executable(mav-catalog SOURCES mav_catalog.cpp DEPS mav_catalog_cli)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "firmware/tools/revisit.hpp"
+#include "firmware/tools/survey_report.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/kit/angles.hpp"
 #include "hal/kit/number_text.hpp"
@@ -29,7 +30,11 @@ void usage(std::FILE* f) {
                "                     a mission back to image ID's pose (or with the camera H m above the floor,\n"
                "                     the same floor point at the picture's centre), a capture there, validated\n"
                "                     as the flight image validates any\n"
-               "  --vehicle FILE     vehicle description of the downward camera (covers, revisit; default: built in)\n");
+               "  report [--out FILE.html]\n"
+               "                     the surveyor's report: the hold from above with each image's footprint and a\n"
+               "                     marker that opens it, the captures' table, the sources they were tagged with;\n"
+               "                     static HTML, no server (default DIR/report.html, PNGs in report_images/ beside it)\n"
+               "  --vehicle FILE     vehicle description of the downward camera (covers, revisit, report; default: built in)\n");
 }
 
 void print_header(std::FILE* out, bool distance) {
@@ -134,7 +139,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     }
   }
   if (args.size() < 2) {
-    std::fprintf(err, "mav-catalog: needs a catalog folder and a command (list, near, covers, verify, revisit)\n");
+    std::fprintf(err, "mav-catalog: needs a catalog folder and a command (list, near, covers, verify, revisit, report)\n");
     usage(err);
     return 2;
   }
@@ -147,9 +152,10 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
   if (command == "near") want = 4;
   else if (command == "covers") want = 2;
   else if (command == "revisit") want = 1;
+  else if (command == "report") want = 0;
   else if (command == "list" || command == "verify") want = 0;
   else {
-    std::fprintf(err, "mav-catalog: unknown command '%.*s' (list, near, covers, verify, revisit)\n",
+    std::fprintf(err, "mav-catalog: unknown command '%.*s' (list, near, covers, verify, revisit, report)\n",
                  static_cast<int>(command.size()), command.data());
     return 2;
   }
@@ -171,8 +177,8 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     std::fprintf(err, "mav-catalog: revisit needs --out MISSION.json\n");
     return 2;
   }
-  if (command != "revisit" && (!out_file.empty() || standoff)) {
-    std::fprintf(err, "mav-catalog: --out and --standoff belong to revisit\n");
+  if ((command != "revisit" && standoff) || (command != "revisit" && command != "report" && !out_file.empty())) {
+    std::fprintf(err, "mav-catalog: --standoff belongs to revisit, --out to revisit and report\n");
     return 2;
   }
   std::int64_t revisit_id = 0;
@@ -201,7 +207,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     }
   }
   std::optional<payload::catalog::DownCamera> camera;
-  if (command == "covers" || command == "revisit") {
+  if (command == "covers" || command == "revisit" || command == "report") {
     payload::catalog::DownCamera c;
     if (vehicle_file.empty()) {
       const auto& cal = builtin_vehicle().camera.calibration;
@@ -233,6 +239,20 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     std::fprintf(err, "mav-catalog: %u row(s) have no image file\n", rep.rows_without_image);
   }
 
+  if (command == "report") {
+    auto report = survey_from_catalog(**cat, *camera);
+    if (!report) {
+      std::fprintf(err, "mav-catalog: %s\n", report.error().c_str());
+      return 1;
+    }
+    const std::string html = out_file.empty() ? dir + "/report.html" : out_file;
+    if (const hal::kit::Status s = write_survey_report(html, dir, *report); !s) {
+      std::fprintf(err, "mav-catalog: report: %s\n", s.error().c_str());
+      return 1;
+    }
+    std::fprintf(out, "wrote %s (%zu image(s))\n", html.c_str(), report->captures.size());
+    return 0;
+  }
   hal::kit::Result<std::vector<CatalogEntry>> rows = std::vector<CatalogEntry>{};
   if (command == "list") {
     rows = (*cat)->list(rest.empty() ? std::string_view{} : rest[0]);

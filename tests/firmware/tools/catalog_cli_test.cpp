@@ -2,6 +2,7 @@
 // returns, and its refusals.
 #include <catch2/catch.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -42,6 +43,13 @@ Run run(const std::vector<std::string>& args) {
   r.out = slurp(out);
   r.err = slurp(err);
   return r;
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::string s(std::filesystem::file_size(p), '\0');
+  std::ifstream in(p, std::ios::binary);
+  in.read(s.data(), static_cast<std::streamsize>(s.size()));
+  return s;
 }
 
 std::size_t lines_with(const std::string& text, const std::string& what) {
@@ -162,6 +170,42 @@ TEST_CASE("mav-catalog revisit writes a validated mission back to the image's po
   CHECK(low.err.find("takeoff_height") != std::string::npos);
 }
 
+TEST_CASE("mav-catalog report writes the static report with a marker, a row and a PNG per image", "[catalog][cli]") {
+  catalog_test::ScratchFolder dir;
+  make_catalog(dir.str());
+  const Run r = run({dir.str(), "report"});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("(3 image(s))") != std::string::npos);
+  const std::string html = read_text(dir.path() / "report.html");
+  CHECK(lines_with(html, "<a class=\"marker\"") == 3);
+  CHECK(lines_with(html, "<tr id=\"image-") == 3);
+  CHECK(lines_with(html, "checksum ok") == 3);
+  CHECK(html.find("in use at 3 of 3 captures") != std::string::npos);  // "laser,mirror_height,tracker" on each
+  for (int id : {1, 2, 3}) {
+    const std::string png = read_text(dir.path() / ("report_images/" + std::to_string(id) + ".png"));
+    INFO(id);
+    REQUIRE(png.size() > 33);
+    CHECK(png.compare(1, 3, "PNG") == 0);
+    CHECK(static_cast<unsigned char>(png[19]) == 32);  // IHDR width 32
+    CHECK(static_cast<unsigned char>(png[23]) == 24);  // height 24
+    CHECK(html.find("href=\"report_images/" + std::to_string(id) + ".png\"") != std::string::npos);
+  }
+  // Elsewhere with --out; a damaged image is marked.
+  {
+    std::fstream f(dir.path() / "images/0000000002.pgm", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(20);
+    f.put('\x7f');
+  }
+  const std::string other = (dir.path() / "elsewhere" ).string();
+  std::filesystem::create_directories(other);
+  REQUIRE(run({dir.str(), "report", "--out", other + "/survey.html"}).status == 0);
+  const std::string html2 = read_text(other + "/survey.html");
+  CHECK(lines_with(html2, "checksum ok") == 2);
+  CHECK(lines_with(html2, "BAD") == 1);
+  CHECK(std::filesystem::exists(other + "/report_images/3.png"));
+}
+
 TEST_CASE("mav-catalog verify finds a damaged image and exits 1", "[catalog][cli]") {
   catalog_test::ScratchFolder dir;
   make_catalog(dir.str());
@@ -198,7 +242,9 @@ TEST_CASE("mav-catalog refuses bad arguments with exit 2 and a folder that is no
            {dir.str(), "revisit", "1.5", "--out", "/tmp/never.json"},   // not an id
            {dir.str(), "revisit", "0", "--out", "/tmp/never.json"},
            {dir.str(), "revisit", "1", "--out", "/tmp/never.json", "--standoff", "-1"},
-           {dir.str(), "list", "--out", "/tmp/never.json"},             // revisit's options only
+           {dir.str(), "list", "--out", "/tmp/never.json"},             // revisit's and report's options only
+           {dir.str(), "report", "--standoff", "1"},
+           {dir.str(), "report", "3"},
        }) {
     const Run r = run(args);
     INFO(r.err);
