@@ -33,7 +33,7 @@ constexpr int kExitInternal = 70;
 void usage(std::FILE* out) {
   std::fprintf(out,
                "usage: fly MISSION.json|MISSION.plan [--seed N] [--wind] [--fault KIND@T[+DURATION][=VALUE]]...\n"
-               "           [--no-camera] [--out DIR] [--duration S]\n"
+               "           [--no-camera] [--out DIR] [--duration S] [--catalog DIR]\n"
                "Flies the mission in hardware-in-the-loop simulation: the flight image's topology (the URG,\n"
                "AscTec and camera drivers over their wire protocols, the estimation loop with the camera\n"
                "odometer, the control loop with the mission) on the simulated 20 x 15 x 12 m hold, lockstep on\n"
@@ -47,6 +47,8 @@ void usage(std::FILE* out) {
                "  --no-camera    no camera and no camera odometer (faster)\n"
                "  --out DIR      the report folder (default build/fly/<mission name>)\n"
                "  --duration S   longest flight after the start request (default 300)\n"
+               "  --catalog DIR  store the captures into this catalog, kept and added to (a revisit's beside the\n"
+               "                 first flight's: the report shows both), instead of a new DIR/catalog\n"
                "Writes into DIR: flight.csv (10 Hz truth, estimate, reference, phase, sources, battery),\n"
                "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
                "time p50/p99/max), summary.txt, plot.png and, with the camera, catalog/ (each capture request's\n"
@@ -209,7 +211,7 @@ fs::PlotInput plot_input(const control::Mission& mission, const fs::HilResult& r
 }
 
 int run(int argc, char** argv) {
-  std::string mission_path, out;
+  std::string mission_path, out, catalog_arg;
   fs::HilConfig cfg;
   std::string options;
   std::vector<std::string> fault_specs;
@@ -257,6 +259,12 @@ int run(int argc, char** argv) {
         return kExitUsage;
       }
       out = v;
+    } else if (a == "--catalog") {
+      if (i + 1 >= argc || argv[i + 1][0] == '\0') {
+        std::fprintf(stderr, "fly: --catalog needs a folder\n");
+        return kExitUsage;
+      }
+      catalog_arg = argv[++i];  // where the images go, not how the flight flies: left out of the title
     } else if (a == "--fault") {
       if (!value(v)) return kExitUsage;
       fault_specs.push_back(v);
@@ -303,7 +311,14 @@ int run(int argc, char** argv) {
     return kExitUsage;
   }
 
-  if (cfg.camera) {
+  if (!catalog_arg.empty() && !cfg.camera) {
+    std::fprintf(stderr, "fly: --catalog needs the camera (without --no-camera)\n");
+    return kExitUsage;
+  }
+  if (!catalog_arg.empty()) {
+    cfg.catalog_dir = catalog_arg;  // kept and added to: a revisit's images beside the first flight's
+    cfg.mission_name = info.mission_name;
+  } else if (cfg.camera) {
     // The flight's images: a catalog of this flight only (a previous run's into the same folder goes).
     const std::filesystem::path catalog = std::filesystem::path(out) / "catalog";
     std::error_code ec;
@@ -342,7 +357,8 @@ int run(int argc, char** argv) {
   }
   std::fputs(fs::summary_txt(parsed.mission, r, info).c_str(), stdout);
   std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png%s}\n", out.c_str(),
-              r.catalog ? ",report.html,report_images/,catalog/" : "");
+              r.catalog ? ",report.html,report_images/" : "");
+  if (r.catalog) std::printf("images in the catalog %s\n", cfg.catalog_dir.c_str());
   return fs::exit_code(outcome);
 }
 

@@ -183,7 +183,7 @@ std::string summary_txt(const control::Mission& mission, const HilResult& r, con
   if (r.catalog) {
     const CaptureLinkCounters& c = r.capture;
     appendf(out,
-            "catalog       %llu images stored (catalog/); %llu requests, %llu tagged, %llu without a frame, %llu "
+            "catalog       %llu images stored; %llu requests, %llu tagged, %llu without a frame, %llu "
             "without a pose, %llu dropped (queue full), %llu refused (no space), %llu failed\n",
             static_cast<unsigned long long>(c.worker.stored), static_cast<unsigned long long>(c.requests),
             static_cast<unsigned long long>(c.tagged), static_cast<unsigned long long>(c.no_frame),
