@@ -78,6 +78,7 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
       kc.folder = options_.catalog_dir;
       kc.mission = options_.mission_name;
       kc.wall_clock = options_.capture_wall_clock;
+      kc.catalog.reserve_bytes = options_.catalog_reserve_bytes;
       kc.worker.max_width = cc.width;
       kc.worker.max_height = cc.height;
       auto link = CaptureLink::open(kc);

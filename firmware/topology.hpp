@@ -106,6 +106,7 @@ struct TopologyOptions {
   std::string catalog_dir;
   std::string mission_name;
   bool capture_wall_clock = true;
+  std::uint64_t catalog_reserve_bytes = payload::catalog::CatalogOptions{}.reserve_bytes;  // free space a capture must leave
   bool realtime = false; // threads: SCHED_FIFO, mlockall, prefaulted stacks
   control::ExecutiveConfig executive;
   control::LowLevelCommanderConfig commander;

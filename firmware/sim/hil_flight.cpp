@@ -64,6 +64,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   opt.start_yaw = cfg.start_yaw;
   opt.catalog_dir = cfg.catalog_dir;
   opt.mission_name = cfg.mission_name;
+  opt.catalog_reserve_bytes = cfg.catalog_reserve_bytes;
   opt.capture_wall_clock = false;  // the simulation is deterministic: no UTC in its rows
   Devices dev;
   dev.asctec = &world.asctec_port();
@@ -207,7 +208,10 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   });
   schedule.run_until(t_end + hal::kNsPerS);
   topo.stop_capture();  // every queued capture written before the counters are read
-  if (topo.capture() != nullptr) result.capture = topo.capture()->counters();
+  if (topo.capture() != nullptr) {
+    result.capture = topo.capture()->counters();
+    result.capture_status = topo.capture()->status_line();
+  }
   result.wall_s = wall_since_start();
   result.realtime_factor = result.wall_s > 0 ? hal::to_seconds(clock.now()) / result.wall_s : 0;
   for (std::size_t i = 0; i < schedule.size(); ++i) {

@@ -54,6 +54,7 @@ struct HilConfig {
   // ("": none; needs the camera), and the mission name its rows carry.
   std::string catalog_dir;
   std::string mission_name = "hil";
+  std::uint64_t catalog_reserve_bytes = payload::catalog::CatalogOptions{}.reserve_bytes;  // tests: a "full" disk
   // Told around every lockstep step (tests: allocations per task); nullptr: none.
   hal::LockstepSchedule::Observer* observer = nullptr;
 };
@@ -140,6 +141,7 @@ struct HilResult {
   // everything, and the truth track.
   bool catalog = false;
   CaptureLinkCounters capture;
+  std::string capture_status;  // its status line at the end (the last error too)
   std::string catalog_error;  // the catalog could not be opened (nothing flew)
   std::vector<HilTruthSample> truth_track;
 };

@@ -78,6 +78,14 @@ out="$("${run[@]}" --no-realtime --no-devices --camera-calibration vehicle --cat
 [ $rc -eq 1 ] || fail "a catalog that cannot be made: exit $rc, not 1: $out"
 grep -q "catalog: .*no-catalog-here" <<<"$out" || fail "the catalog's error is not named: $out"
 grep -q "running" <<<"$out" && fail "the loops started without their catalog: $out"
+catalog_dir="$(mktemp -d)/catalog"
+out="$("${run[@]}" --no-realtime --no-devices --camera-calibration vehicle --catalog "$catalog_dir" \
+        --status-period 0 --run-for 0.3 2>&1)"; rc=$?
+[ $rc -eq 0 ] || fail "a run with a catalog: exit $rc, not 0: $out"
+grep -q "capture requests 0 tagged 0 .* into $catalog_dir; captures: 0 stored" <<<"$out" ||
+  fail "no capture status line: $out"
+[ -f "$catalog_dir/catalog.db" ] || fail "no catalog made in $catalog_dir"
+rm -rf "$(dirname "$catalog_dir")"
 
 # --run-for stops by itself.
 "${run[@]}" --no-realtime --status-period 0 --run-for 0.2 2>/dev/null || fail "--run-for exited non-zero"

@@ -141,6 +141,33 @@ TEST_CASE("hil: each capture request leaves a row with the rendered frame and th
   std::filesystem::remove_all(cfg.catalog_dir);
 }
 
+TEST_CASE("hil: a disk without room refuses each capture with its reason, and the flight goes on") {
+  control::Mission m;
+  m.takeoff_height = 1.5;
+  m.speed = 0.8;
+  m.waypoints = {{4.0, 2.5, 1.5, 0.0, 1.0, true}, {3.0, 3.5, 1.5, 0.0, 1.0, true}};
+  fsim::HilConfig cfg;
+  cfg.seed = 4;
+  cfg.catalog_dir = scratch("full");
+  cfg.catalog_reserve_bytes = std::uint64_t{1} << 62;  // more than any disk has free: every store refused
+  const fsim::HilResult r = fsim::fly_hil(m, cfg);
+  REQUIRE(r.start_error.empty());
+  CHECK(r.reached_end);  // both waypoints flown, landed
+  CHECK(r.landed);
+  CHECK(r.waypoints_reached == 2);
+  CHECK(r.capture.tagged == 2);
+  CHECK(r.capture.worker.refused_no_space == 2);
+  CHECK(r.capture.worker.stored == 0);
+  INFO(r.capture_status);
+  CHECK(r.capture_status.find("2 refused (no space)") != std::string::npos);
+  CHECK(r.capture_status.find("no space for the capture") != std::string::npos);
+  auto opened = cat::ImageCatalog::open(cfg.catalog_dir, cat::OpenMode::read_only);
+  REQUIRE(opened.ok());
+  CHECK((*opened)->list()->empty());
+  CHECK((*opened)->open_report().orphan_images + (*opened)->open_report().temp_files == 0);  // nothing left behind
+  std::filesystem::remove_all(cfg.catalog_dir);
+}
+
 TEST_CASE("hil: a catalog that cannot be opened stops the flight before it starts") {
   const std::string blocker = scratch("file");
   { std::ofstream(blocker) << "not a folder"; }
