@@ -34,7 +34,7 @@ constexpr int kExitInternal = 70;
 void usage(std::FILE* out) {
   std::fprintf(out,
                "usage: fly MISSION.json|MISSION.plan [--seed N] [--wind] [--fault KIND@T[+DURATION][=VALUE]]...\n"
-               "           [--no-camera] [--out DIR] [--duration S]\n"
+               "           [--no-camera] [--out DIR] [--duration S] [--catalog DIR]\n"
                "Flies the mission in hardware-in-the-loop simulation: the flight image's topology (the URG,\n"
                "AscTec and camera drivers over their wire protocols, the estimation loop with the camera\n"
                "odometer, the control loop with the mission) on the simulated 20 x 15 x 12 m hold, lockstep on\n"
@@ -48,9 +48,13 @@ void usage(std::FILE* out) {
                "  --no-camera    no camera and no camera odometer (faster)\n"
                "  --out DIR      the report folder (default build/fly/<mission name>)\n"
                "  --duration S   longest flight after the start request (default 300)\n"
+               "  --catalog DIR  store the captures into this catalog, kept and added to (a revisit's beside the\n"
+               "                 first flight's: the report shows both), instead of a new DIR/catalog\n"
                "Writes into DIR: flight.csv (10 Hz truth, estimate, reference, phase, sources, battery),\n"
                "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
-               "time p50/p99/max), summary.txt and plot.png.\n"
+               "time p50/p99/max), summary.txt, plot.png and, with the camera, catalog/ (each capture request's\n"
+               "rendered frame with its pose, replaced at each run; build/host/bin/mav-catalog DIR/catalog list)\n"
+               "and report.html (the surveyor's report, static, no server; its PNGs in report_images/).\n"
                "Progress: one updating line on stderr (a line every 10 simulated seconds when not a terminal).\n"
                "The report's git revision: $MAV_GIT_REVISION if set, else the build's (as configured).\n"
                "Exit status:\n"
@@ -208,7 +212,7 @@ fs::PlotInput plot_input(const control::Mission& mission, const fs::HilResult& r
 }
 
 int run(int argc, char** argv) {
-  std::string mission_path, out;
+  std::string mission_path, out, catalog_arg;
   fs::HilConfig cfg;
   std::string options;
   std::vector<std::string> fault_specs;
@@ -256,6 +260,12 @@ int run(int argc, char** argv) {
         return kExitUsage;
       }
       out = v;
+    } else if (a == "--catalog") {
+      if (i + 1 >= argc || argv[i + 1][0] == '\0') {
+        std::fprintf(stderr, "fly: --catalog needs a folder\n");
+        return kExitUsage;
+      }
+      catalog_arg = argv[++i];  // where the images go, not how the flight flies: left out of the title
     } else if (a == "--fault") {
       if (!value(v)) return kExitUsage;
       fault_specs.push_back(v);
@@ -303,6 +313,25 @@ int run(int argc, char** argv) {
     return kExitUsage;
   }
 
+  if (!catalog_arg.empty() && !cfg.camera) {
+    std::fprintf(stderr, "fly: --catalog needs the camera (without --no-camera)\n");
+    return kExitUsage;
+  }
+  if (!catalog_arg.empty()) {
+    cfg.catalog_dir = catalog_arg;  // kept and added to: a revisit's images beside the first flight's
+    cfg.mission_name = info.mission_name;
+  } else if (cfg.camera) {
+    // The flight's images: a catalog of this flight only (a previous run's into the same folder goes).
+    const std::filesystem::path catalog = std::filesystem::path(out) / "catalog";
+    std::error_code ec;
+    std::filesystem::remove_all(catalog, ec);
+    if (ec) {
+      std::fprintf(stderr, "fly: --out: cannot remove the old %s: %s\n", catalog.c_str(), ec.message().c_str());
+      return kExitUsage;
+    }
+    cfg.catalog_dir = catalog.string();
+    cfg.mission_name = info.mission_name;
+  }
   Progress progress;
   progress.tty = isatty(STDERR_FILENO) != 0;
   cfg.progress = [&progress](const fs::HilProgress& p) { progress(p); };
@@ -322,8 +351,16 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "fly: could not write %s/plot.png\n", out.c_str());
     return kExitInternal;
   }
+  if (r.catalog) {
+    if (const hal::kit::Status s = fs::write_survey_report(out, parsed.mission, r, info, cfg); !s) {
+      std::fprintf(stderr, "fly: the surveyor's report: %s\n", s.error().c_str());
+      return kExitInternal;
+    }
+  }
   std::fputs(fs::summary_txt(parsed.mission, r, info).c_str(), stdout);
-  std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png}\n", out.c_str());
+  std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png%s}\n", out.c_str(),
+              r.catalog ? ",report.html,report_images/" : "");
+  if (r.catalog) std::printf("images in the catalog %s\n", cfg.catalog_dir.c_str());
   return fs::exit_code(outcome);
 }
 
