@@ -110,6 +110,9 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
     last_pose_ = predicted;
     last_cov_ = grown;
     take_keyframe(predicted, grown);
+    // The next increment is the match against this very scan: only its own
+    // match covariance, none carried over from the old keyframe.
+    last_match_cov_.setZero();
     out.new_keyframe = true;
     return out;
   }

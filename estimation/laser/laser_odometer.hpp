@@ -51,7 +51,9 @@ struct LaserOdometryResult {
   TimeNs t = 0;
   Pose2 pose;                                   // body in the odometry frame
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of pose (x, y, yaw), grows with distance
-  Pose2 increment;                              // since the previous valid scan, in the previous body frame
+  // Since the previous valid scan, in its body frame; after a refused match,
+  // since the refused scan (it became the keyframe at the predicted pose).
+  Pose2 increment;
   // A conservative bound: the sum of this and the previous match's covariance
   // (both are relative to keyframes, so consecutive increments are correlated).
   Eigen::Matrix3d increment_covariance = Eigen::Matrix3d::Zero();

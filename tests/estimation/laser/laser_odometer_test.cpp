@@ -84,6 +84,43 @@ TEST_CASE("laser odometry refuses a scan from somewhere else instead of jumping"
   CHECK(std::hypot(r.pose.x - before.x, r.pose.y - before.y) < 0.1);  // the prediction, not the far pose
 }
 
+TEST_CASE("laser odometry measures the increment after a refused scan from that scan, and after an empty scan from the last valid one") {
+  const auto world = laser_test::room();
+  LaserOdometer odo;
+  for (int k = 0; k <= 4; ++k) {
+    const Pose2 p = path(k);
+    const LaserOdometryResult r = odo.process(view(laser_test::scan(world, p.x, p.y, p.yaw), k * kScanPeriod), 0, 0);
+    REQUIRE(r.valid);
+  }
+  // A scan from somewhere else is refused and becomes the keyframe; the next
+  // scan on the path does not match it and becomes the keyframe in its turn.
+  const LaserOdometryResult foreign = odo.process(view(laser_test::scan(world, 6.5, 3.5, 1.8), 5 * kScanPeriod), 0, 0);
+  CHECK_FALSE(foreign.valid);
+  const Pose2 p6 = path(6), p7 = path(7);
+  const LaserOdometryResult again = odo.process(view(laser_test::scan(world, p6.x, p6.y, p6.yaw), 6 * kScanPeriod), 0, 0);
+  CHECK_FALSE(again.valid);
+  // The first valid increment is the motion from scan 6, not from scan 4 (the
+  // last valid one): scan 6's points are what it was matched against.
+  const LaserOdometryResult back = odo.process(view(laser_test::scan(world, p7.x, p7.y, p7.yaw), 7 * kScanPeriod), 0, 0);
+  REQUIRE(back.valid);
+  const Pose2 truth = between(p6, p7);
+  CHECK(std::hypot(back.increment.x - truth.x, back.increment.y - truth.y) < 0.005);
+  CHECK(std::abs(back.increment.yaw - truth.yaw) < 0.2 * kDeg);
+  const Pose2 from_last_valid = between(path(4), p7);
+  CHECK(std::hypot(back.increment.x - from_last_valid.x, back.increment.y - from_last_valid.y) > 0.05);
+
+  // A scan with no returns leaves the chain at the last valid scan: the next
+  // increment spans both periods.
+  std::vector<float> dead(769, 0.0f);
+  const LaserOdometryResult gone = odo.process(view(dead, 8 * kScanPeriod), 0, 0);
+  CHECK_FALSE(gone.valid);
+  const Pose2 p9 = path(9);
+  const LaserOdometryResult after = odo.process(view(laser_test::scan(world, p9.x, p9.y, p9.yaw), 9 * kScanPeriod), 0, 0);
+  REQUIRE(after.valid);
+  const Pose2 span = between(p7, p9);
+  CHECK(std::hypot(after.increment.x - span.x, after.increment.y - span.y) < 0.005);
+}
+
 TEST_CASE("laser odometry in a corridor flags the direction it cannot see, in the odometry frame") {
   const auto world = laser_test::corridor();
   LaserOdometer odo;
