@@ -43,25 +43,17 @@ const LaserOutputs& LaserFrontEnd::process(const ScanInput& in, double roll, dou
     oi.t_prev = last_laser_valid_;
     oi.valid = last_laser_.valid;
     oi.restart = last_laser_.reason == laser::LaserReason::first_scan;
-    // The first match after a refused one is not fused: it is measured
-    // against the refused scan (the odometer's keyframe since), one period,
-    // while the fusion's clone is at the last valid scan; and it is the match
-    // most often wrong (a refused match is sparse geometry or a wrong scan,
-    // and its successor is matched against it). The fusion clones there
-    // instead (a restart) and fuses the increments from it on. Before, that
-    // increment was fused as spanning both periods: the unmeasured period's
-    // motion was lost, the velocity pulled and the laser then rejected as
-    // the estimate drifted on the IMU (DS1 without camera and tracker: ATE
-    // 0.478 m). Fusing it from the refused scan instead (a clone there) was
-    // right on the replays and wrong in the hold's flights, where those
-    // matches are often wrong (docs/fusion.md).
-    const bool refused = !last_laser_.valid && last_laser_.reason != laser::LaserReason::too_few_points;
-    if (oi.valid && after_refused_) {
-      oi.valid = false;
-      oi.restart = true;
-    }
-    after_refused_ = refused || (after_refused_ && !oi.restart && !oi.valid);
-    oi.chain_start = oi.valid || oi.restart;
+    // An increment runs from the scan the odometer last chained on: its
+    // last valid scan, or a scan it refused since (a refused scan that had
+    // enough points becomes the odometer's keyframe at the predicted pose, so
+    // the next match measures the motion from it, one period). The fusion
+    // clones at every chain start, so t_prev names the scan the increment
+    // truly starts from. (Before, a refused scan was no chain start and the
+    // next increment, one period's motion, was compared with two periods'
+    // prediction: DS1 without camera and tracker, ATE 0.478 m.) A scan with
+    // too few points is not kept: the chain stays where it was.
+    const bool keyed = last_laser_.new_keyframe;
+    oi.chain_start = oi.valid || oi.restart || keyed;
     oi.detail = static_cast<std::uint8_t>(last_laser_.reason);
     oi.dx = last_laser_.increment.x;
     oi.dy = last_laser_.increment.y;

@@ -46,7 +46,6 @@ class LaserFrontEnd {
   laser::LaserOdometryResult last_laser_{};
   laser::HeightEstimate last_height_{};
   TimeNs last_laser_valid_ = 0;
-  bool after_refused_ = false;  // the odometer refused a match since its last valid one
   std::uint64_t invalid_ = 0;
   LaserOutputs out_;
 };

@@ -31,7 +31,7 @@ FusionConfig laser_only() {
 
 }  // namespace
 
-TEST_CASE("laser front end restarts the chain at the first match after a refused one instead of fusing it across the gap") {
+TEST_CASE("laser front end starts each increment at the scan the odometer matched it against, a refused one included") {
   const auto world = laser_test::room();
   LaserFrontEnd front(laser_only());
   // Straight along x at 0.3 m/s, 3 cm a scan.
@@ -45,20 +45,21 @@ TEST_CASE("laser front end restarts the chain at the first match after a refused
     CHECK(o.t_prev == (k - 1) * kScanPeriod);
     CHECK(o.chain_start);
   }
-  // Scan 4 from elsewhere is refused; scan 5 does not match it and is refused too.
+  // Scan 4 from elsewhere is refused; scan 5 does not match it and is refused
+  // too. Each becomes the odometer's keyframe: a chain start (the fusion
+  // clones there), not a measurement.
   o = front.process(input(laser_test::scan(world, 6.5, 3.5, 1.8), 4 * kScanPeriod), 0, 0).odometry;
   CHECK_FALSE(o.valid);
   CHECK_FALSE(o.restart);
+  CHECK(o.chain_start);
   o = front.process(at(5), 0, 0).odometry;
   CHECK_FALSE(o.valid);
-  CHECK_FALSE(o.restart);
-  // Scan 6 is matched against scan 5 (the odometer's keyframe since): not
-  // fused, a restart where the fusion clones its state.
-  o = front.process(at(6), 0, 0).odometry;
-  CHECK_FALSE(o.valid);
-  CHECK(o.restart);
   CHECK(o.chain_start);
-  // From scan 6 on, increments again, from the scan before; 3 cm each.
+  // Scan 6 is matched against scan 5: its increment starts there, 3 cm.
+  o = front.process(at(6), 0, 0).odometry;
+  REQUIRE(o.valid);
+  CHECK(o.t_prev == 5 * kScanPeriod);
+  CHECK(std::hypot(o.dx - 0.03, o.dy) < 0.005);
   o = front.process(at(7), 0, 0).odometry;
   REQUIRE(o.valid);
   CHECK(o.t_prev == 6 * kScanPeriod);
