@@ -90,6 +90,8 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
   out.overlap = static_cast<double>(m.inliers) / current_.count;
   out.rms_residual = m.rms_residual;
   out.iterations = m.iterations;
+  out.information_ratio = m.information_ratio;
+  out.weakest_information = m.weakest_information;
 
   LaserReason reason = LaserReason::ok;
   const Pose2 off = between(guess, m.motion);

@@ -63,6 +63,8 @@ struct LaserOdometryResult {
   double rms_residual = 0.0;
   int iterations = 0;
   bool degenerate = false;
+  double information_ratio = 1.0;    // the match's (MatchResult)
+  double weakest_information = 0.0;  // the match's, in points' worth (MatchResult)
   Eigen::Vector2d unobservable_direction = Eigen::Vector2d::Zero();  // unit, odometry frame
   bool new_keyframe = false;
 };

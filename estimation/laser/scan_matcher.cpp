@@ -249,7 +249,9 @@ MatchResult ScanMatcher::match(const LevelPoints& current, const Pose2& initial_
   const double l_min = std::max(eig.eigenvalues()(0), 0.0);
   const double l_max = std::max(eig.eigenvalues()(1), 1e-12);
   result.information_ratio = l_min / l_max;
-  result.degenerate = result.information_ratio < config_.degeneracy_ratio;
+  result.weakest_information = l_min;
+  result.degenerate =
+      result.information_ratio < config_.degeneracy_ratio || l_min < config_.min_direction_information;
   result.unobservable_direction = eig.eigenvectors().col(0).normalized();
 
   // Covariance: per-point noise sigma^2 times the inverse information; along a

@@ -8,7 +8,8 @@
 // parallel ones) translation along the wall is unobservable; the match then
 // reports `degenerate`, the direction it could not measure, and a covariance
 // that is large along it, and keeps the initial guess in that direction (a
-// weak prior) rather than sliding along the wall.
+// weak prior) rather than sliding along the wall. A direction held by only a
+// few points (a short edge, a pipe) is reported the same way.
 //
 // No allocation after construction: everything is sized by kMaxBeams.
 #include <array>
@@ -44,6 +45,13 @@ struct MatcherConfig {
   double max_planarity = 0.05;       // smallest/largest eigenvalue below this: a line
   double prior_weight = 0.01;        // [1/m^2, 1/rad^2] pull towards the initial guess (vs ~1 per point)
   double degeneracy_ratio = 0.01;    // weakest/strongest translation information
+  // A direction pinned by fewer points' worth of line residuals than this is
+  // not measured either, whatever the ratio: a wall seen end-on, a pipe or a
+  // frame edge lets the match slide to a wrong fit along the wall while its
+  // residual-based covariance claims a centimetre (the hold's flights: of the
+  // matches 5 cm or more off the truth, 79 of 84 had fewer than 20, against
+  // a quarter of the good ones; docs/fusion.md).
+  double min_direction_information = 20.0;
   double min_sigma = 0.01;           // [m] floor of the per-point noise used in the covariance
   double unobservable_variance = 100.0;  // [m^2] reported along a degenerate direction
 };
@@ -59,6 +67,11 @@ struct MatchResult {
   bool degenerate = false;             // one translation direction unobservable
   Eigen::Vector2d unobservable_direction = Eigen::Vector2d::Zero();  // unit, reference frame
   double information_ratio = 1.0;      // weakest / strongest translation information
+  // The translation information along the weakest direction, rotation
+  // marginalised, in points' worth (each fully weighted line residual adds
+  // its normal's projection squared, at most 1): how many points pin the
+  // match down along that direction.
+  double weakest_information = 0.0;
 };
 
 class ScanMatcher {

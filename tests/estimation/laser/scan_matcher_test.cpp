@@ -88,6 +88,40 @@ TEST_CASE("matcher in a corridor says translation along it is unobservable and k
   CHECK(m.covariance(1, 1) < 1e-3);
 }
 
+TEST_CASE("matcher in a corridor with only a small box on a wall says the direction along it is not measured") {
+  // The corridor plus a 12 cm deep box on one wall: the face towards the
+  // scanner constrains the motion along the corridor with a dozen points,
+  // where the walls give hundreds across it.
+  auto world = laser_test::corridor();
+  world.push_back({{1.5, -1.0}, {1.5, -0.88}});
+  world.push_back({{1.5, -0.88}, {1.8, -0.88}});
+  world.push_back({{1.8, -0.88}, {1.8, -1.0}});
+  const Pose2 motion{0.05, 0.02, 0.5 * kDeg};
+  const LevelPoints ref = level(laser_test::scan(world, 0, 0, 0));
+  const LevelPoints cur = level(laser_test::scan(world, motion.x, motion.y, motion.yaw));
+  MatcherConfig by_ratio_only;
+  by_ratio_only.min_direction_information = 0.0;
+  ScanMatcher ratio_only(by_ratio_only);
+  ratio_only.set_reference(ref);
+  const MatchResult r = ratio_only.match(cur, Pose2{});
+  REQUIRE(r.converged);
+  // The stub's points are enough for the ratio test...
+  CHECK_FALSE(r.degenerate);
+  CHECK(r.information_ratio > MatcherConfig{}.degeneracy_ratio);
+  CHECK(r.weakest_information < MatcherConfig{}.min_direction_information);
+  // ...but not for the default: the direction along the corridor is reported as not measured.
+  ScanMatcher matcher;
+  matcher.set_reference(ref);
+  const MatchResult m = matcher.match(cur, Pose2{});
+  REQUIRE(m.converged);
+  CHECK(m.degenerate);
+  CHECK(std::abs(m.unobservable_direction.x()) > 0.99);
+  const Eigen::Vector2d u = m.unobservable_direction, across(-u.y(), u.x());
+  CHECK(u.dot(m.covariance.topLeftCorner<2, 2>() * u) == Approx(100.0).epsilon(1e-6));
+  CHECK(across.dot(m.covariance.topLeftCorner<2, 2>() * across) < 1e-3);
+  CHECK(m.motion.y == Approx(motion.y).margin(2e-3));
+}
+
 TEST_CASE("matcher with no reference or an empty scan does not converge") {
   ScanMatcher matcher;
   LevelPoints empty;
