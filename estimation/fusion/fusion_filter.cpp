@@ -1,6 +1,9 @@
 #include "estimation/fusion/fusion_filter.hpp"
 
 #include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
 
 #include "hal/kit/angles.hpp"
 
@@ -187,7 +190,31 @@ UpdateResult FusionFilter::update_increment(int clone, const OdometryInput& in, 
   H(1, ci + 2) = -px;
   H(2, kYaw) = 1.0;
   H(2, ci + 2) = -1.0;
-  return update<3>(y, H, in.covariance, gate, apply);
+  const Eigen::Matrix3d R = 0.5 * (in.covariance + in.covariance.transpose());
+  // (The largest eigenvalue of a covariance is at most its trace.)
+  if (!R.allFinite() || R.trace() < kUnmeasuredVariance) return update<3>(y, H, R, gate, apply);
+  // Only the measured directions: the eigenvectors of R with small variance.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(R);
+  const Eigen::Vector3d var = eig.eigenvalues();  // ascending
+  const Eigen::Matrix3d& U = eig.eigenvectors();
+  if (var(1) >= kUnmeasuredVariance) {  // one direction measured (or none)
+    if (var(0) >= kUnmeasuredVariance) {  // nothing measured: nothing to test or fuse
+      UpdateResult none;
+      none.passed = true;
+      none.nis = std::numeric_limits<double>::quiet_NaN();
+      return none;
+    }
+    const Eigen::Vector3d u = U.col(0);
+    const Eigen::Matrix<double, 1, 1> y1(u.dot(y));
+    const Eigen::Matrix<double, 1, kN> H1 = u.transpose() * H;
+    const Eigen::Matrix<double, 1, 1> R1(var(0));
+    return update<1>(y1, H1, R1, gate, apply);
+  }
+  const Eigen::Matrix<double, 3, 2> U2 = U.leftCols<2>();
+  const Eigen::Vector2d y2 = U2.transpose() * y;
+  const Eigen::Matrix<double, 2, kN> H2 = U2.transpose() * H;
+  const Eigen::Matrix2d R2 = var.head<2>().asDiagonal();
+  return update<2>(y2, H2, R2, gate, apply);
 }
 
 void FusionFilter::take_clone(int clone) {

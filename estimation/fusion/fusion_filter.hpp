@@ -101,7 +101,14 @@ class FusionFilter {
   UpdateResult update_baro(double height, double sigma, double gate, bool apply);
   UpdateResult update_position(const Eigen::Vector3d& p, double sigma, double gate, bool apply);
   // An odometry increment since clone k (see the class comment); the clone
-  // must have been taken at the increment's start.
+  // must have been taken at the increment's start. A direction of (dx, dy,
+  // dyaw) whose variance is kUnmeasuredVariance or more is one the odometer
+  // says it did not measure (the laser along a featureless wall reports
+  // 100 m^2 there): the update is made only in the other directions (the
+  // increment projected onto them), so nothing it says along that
+  // direction moves the estimate, however uncertain the estimate is, and
+  // the innovation test has that many fewer degrees of freedom.
+  static constexpr double kUnmeasuredVariance = 1.0;  // [m^2 or rad^2]
   UpdateResult update_increment(int clone, const OdometryInput& in, double gate, bool apply);
   // Copies the present x, y, yaw into clone k (the start of the next increment).
   void take_clone(int clone);

@@ -38,6 +38,8 @@ const LaserOutputs& LaserFrontEnd::process(const ScanInput& in, double roll, dou
   }
   if (odometry_on_) {
     last_laser_ = laser_.process(view, roll, pitch);
+    const auto reason = static_cast<std::size_t>(last_laser_.reason);
+    if (reason < reasons_.size()) ++reasons_[reason];
     OdometryInput& oi = out_.odometry;
     oi.t = in.t;
     oi.t_prev = last_laser_valid_;

@@ -12,6 +12,8 @@
 //
 // Deterministic: the outputs depend only on the sequence of process() calls.
 // No allocation after construction.
+#include <array>
+
 #include "estimation/fusion/fusion_core.hpp"
 
 namespace estimation::fusion {
@@ -38,6 +40,11 @@ class LaserFrontEnd {
   const laser::LaserOdometryResult& last_laser() const noexcept { return last_laser_; }
   const laser::HeightEstimate& last_height() const noexcept { return last_height_; }
   std::uint64_t invalid_scans() const noexcept { return invalid_; }
+  // How many scans the laser odometer gave each reason (ok: matched and
+  // valid; the others: refused, and why).
+  std::uint64_t scans_with(laser::LaserReason reason) const noexcept {
+    return reasons_[static_cast<std::size_t>(reason)];
+  }
 
  private:
   bool odometry_on_, height_on_;
@@ -47,6 +54,7 @@ class LaserFrontEnd {
   laser::HeightEstimate last_height_{};
   TimeNs last_laser_valid_ = 0;
   std::uint64_t invalid_ = 0;
+  std::array<std::uint64_t, laser::kLaserReasonCount> reasons_{};
   LaserOutputs out_;
 };
 

@@ -26,6 +26,8 @@ enum class LaserReason : std::uint8_t {
   bad_residual,        // settled, but the residual is too large (moving clutter, wrong match)
   jump,                // the match is far from the motion prediction
 };
+inline constexpr int kLaserReasonCount = 7;
+static_assert(static_cast<int>(LaserReason::jump) + 1 == kLaserReasonCount, "a reason added: count it");
 const char* to_string(LaserReason reason);
 
 struct LaserOdometerConfig {

@@ -103,6 +103,30 @@ TEST_CASE("an increment pulls the position along the motion it measures", "[fusi
   CHECK(r.position_change.head<2>().norm() == Approx(0.3).margin(2e-3));
 }
 
+TEST_CASE("an increment that leaves a direction unmeasured moves the position only across it", "[fusion][filter]") {
+  // The laser along a featureless wall: the matcher reports 100 m^2 along
+  // the wall (the body's x here) and keeps its guess there; whatever the
+  // increment says along it must not move the estimate.
+  FusionFilter f = started(Eigen::Vector3d(0, 0, 1), 0.5);
+  f.take_clone(0);
+  f.predict(1'000'000'000, nullptr, 0.0, 0.0);
+  OdometryInput inc;
+  inc.valid = true;
+  inc.dx = 0.4;  // along the wall: not measured
+  inc.dy = 0.1;  // across it: measured
+  inc.covariance = Eigen::Vector3d(100.0, 1e-6, 1e-6).asDiagonal();
+  const Eigen::Vector2d along(std::cos(0.5), std::sin(0.5)), across(-std::sin(0.5), std::cos(0.5));
+  const Eigen::Matrix2d P0 = f.covariance().block<2, 2>(FusionFilter::kP, FusionFilter::kP);
+  const UpdateResult r = f.update_increment(0, inc, 16.27, true);
+  REQUIRE(r.applied);
+  CHECK(std::abs(along.dot(f.position().head<2>())) < 1e-9);
+  CHECK(across.dot(f.position().head<2>()) == Approx(0.1).margin(2e-3));
+  // Nothing learnt along the wall, the position across it pinned down.
+  const Eigen::Matrix2d P1 = f.covariance().block<2, 2>(FusionFilter::kP, FusionFilter::kP);
+  CHECK(along.dot(P1 * along) == Approx(along.dot(P0 * along)).epsilon(1e-6));
+  CHECK(across.dot(P1 * across) < 0.01 * across.dot(P0 * across));
+}
+
 TEST_CASE("take_clone copies the pose and its covariance into the clone", "[fusion][filter]") {
   FusionFilter f = started(Eigen::Vector3d(1, 2, 3), 0.4);
   f.predict(500'000'000, nullptr, 0.0, 0.0);

@@ -72,4 +72,13 @@ TEST_CASE("laser front end starts each increment at the scan the odometer matche
   REQUIRE(o.valid);
   CHECK(o.t_prev == 7 * kScanPeriod);
   CHECK(std::hypot(o.dx - 0.06, o.dy) < 0.01);
+  // Every scan's reason is counted: the first, the two refused, the empty one.
+  CHECK(front.scans_with(estimation::laser::LaserReason::first_scan) == 1);
+  CHECK(front.scans_with(estimation::laser::LaserReason::too_few_points) == 1);
+  CHECK(front.scans_with(estimation::laser::LaserReason::ok) == 6);
+  std::uint64_t refused = 0;
+  for (auto r : {estimation::laser::LaserReason::no_overlap, estimation::laser::LaserReason::not_converged,
+                 estimation::laser::LaserReason::bad_residual, estimation::laser::LaserReason::jump})
+    refused += front.scans_with(r);
+  CHECK(refused == 2);
 }
