@@ -339,7 +339,9 @@ int main(int argc, char** argv) {
   // The mission is read and validated before anything starts.
   control::Mission mission;
   if (!opt.mission.empty()) {
-    const control::MissionParseResult m = control::load_mission_file(opt.mission);
+    // Global-frame items are projected through the vehicle description's reference point.
+    const control::MissionParseResult m =
+        control::load_mission_file(opt.mission, firmware::reference_of(topt.vehicle));
     if (!m.ok) {
       std::fprintf(stderr, "inspection-mav: %s: %s\n", opt.mission.c_str(), m.error.c_str());
       return 2;
@@ -357,6 +359,8 @@ int main(int argc, char** argv) {
   topt.camera = !opt.camera_calibration.empty();
   topt.log_path = opt.log;
   topt.realtime = opt.realtime;
+  // The ground link carries the optical tracker's fixes: fuse them.
+  topt.tracker = !opt.gcs.empty();
   if (opt.have_start_pose) {
     topt.initialise_at_start = true;
     topt.start_position = Eigen::Vector3d(opt.start_x, opt.start_y, 0.0);
@@ -378,6 +382,10 @@ int main(int argc, char** argv) {
         return 2;
       }
       gcs_cfg.have_key = true;
+    }
+    if (topt.vehicle.reference) {
+      gcs_cfg.have_reference = true;
+      gcs_cfg.reference = *topt.vehicle.reference;
     }
   }
 
@@ -456,6 +464,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     gcs.emplace(gcs_cfg, gcs_port, gcs_commands, &topo.tracker_in());
+    if (!opt.mission.empty()) gcs->set_mission(mission);  // what a download returns until an upload replaces it
+    // Link loss is a failsafe input from now on (hold, then land; a start waits for the ground station).
+    flight.use_base_link();
     std::fprintf(stderr, "inspection-mav: ground link udp to %s from port %u, commands %s\n", opt.gcs.c_str() + 4,
                  static_cast<unsigned>(gcs_port.local_port()),
                  gcs_cfg.have_key ? "signed with the key" : "all denied (no --gcs-key)");
@@ -500,11 +511,16 @@ int main(int argc, char** argv) {
       gin.roll = est.roll;
       gin.pitch = est.pitch;
       gin.yaw = est.yaw;
+      gin.waypoint = st.waypoint;
       gcs->step(gin);
+      if (gcs->last_gcs_heartbeat() != 0) flight.base_heartbeat(gcs->last_gcs_heartbeat());
     }
     // The control loop's events and refusals.
     control::MissionEvent e;
-    while (flight.pop_event(e)) print_event(e, start);
+    while (flight.pop_event(e)) {
+      print_event(e, start);
+      if (gcs && e.kind == control::EventKind::WaypointReached) gcs->waypoint_reached(e.waypoint);
+    }
     if (st.refusals != refusals_seen) {
       refusals_seen = st.refusals;
       const std::string why = st.refusal.data();

@@ -36,6 +36,7 @@ std::string_view to_string(EventKind k) {
     case EventKind::PilotReleased: return "pilot-released";
     case EventKind::Resumed: return "resumed";
     case EventKind::LandRequested: return "land-requested";
+    case EventKind::HoldRequested: return "hold-requested";
   }
   return "?";
 }
@@ -44,7 +45,48 @@ MissionExecutive::MissionExecutive(const ExecutiveConfig& cfg)
     : cfg_(cfg),
       controller_(cfg.controller),
       reference_(cfg.limits),
-      events_(std::bit_ceil(std::max<std::uint32_t>(cfg.event_capacity, 2))) {}
+      events_(std::bit_ceil(std::max<std::uint32_t>(cfg.event_capacity, 2))) {
+  mission_.waypoints.reserve(limits().max_waypoints);
+}
+
+MissionLimits MissionExecutive::limits() const {
+  MissionLimits limits;
+  limits.fence = cfg_.failsafe.fence;
+  limits.min_height = cfg_.min_height;
+  limits.max_speed = cfg_.controller.max_speed_xy;
+  return limits;
+}
+
+bool MissionExecutive::adopt(const Mission* validated) {
+  if (armed()) return false;
+  if (validated == nullptr) {
+    loaded_ = false;
+    mission_.waypoints.clear();
+    first_waypoint_ = 0;
+    return true;
+  }
+  if (validated->waypoints.size() > mission_.waypoints.capacity()) return false;
+  mission_.takeoff_height = validated->takeoff_height;
+  mission_.speed = validated->speed;
+  mission_.land = validated->land;
+  mission_.waypoints.assign(validated->waypoints.begin(), validated->waypoints.end());  // within the capacity
+  loaded_ = true;
+  first_waypoint_ = 0;
+  return true;
+}
+
+bool MissionExecutive::set_current(int waypoint, hal::TimeNs now, const msg::VehicleEstimate& est) {
+  if (!loaded_ || waypoint < 0 || waypoint >= static_cast<int>(mission_.waypoints.size())) return false;
+  switch (phase_) {
+    case FlightPhase::Idle:
+    case FlightPhase::Disarmed:
+    case FlightPhase::Arming:
+    case FlightPhase::TakingOff: first_waypoint_ = waypoint; return true;
+    case FlightPhase::ToWaypoint:
+    case FlightPhase::AtWaypoint: go_to_waypoint(waypoint, now, est); return true;
+    default: return false;  // landing, a failsafe or the pilot: not now
+  }
+}
 
 Eigen::Vector3d MissionExecutive::waypoint_position(int i) const {
   const Waypoint& w = mission_.waypoints[static_cast<std::size_t>(i)];
@@ -74,6 +116,7 @@ void MissionExecutive::emit(EventKind k, hal::TimeNs now, const msg::VehicleEsti
 
 void MissionExecutive::set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est) {
   phase_ = p;
+  paused_ = false;  // a hold lasts only within its phase
   phase_since_ = now;
   emit(EventKind::PhaseChanged, now, est, wp_index_);
 }
@@ -82,14 +125,11 @@ hal::kit::Status MissionExecutive::load(const Mission& mission) {
   using hal::kit::Errc;
   using hal::kit::Error;
   if (armed()) return Error{Errc::failed_precondition, "mission rejected: the executive is flying one"};
-  MissionLimits limits;
-  limits.fence = cfg_.failsafe.fence;
-  limits.min_height = cfg_.min_height;
-  limits.max_speed = cfg_.controller.max_speed_xy;
-  const std::string bad = validate_mission(mission, limits);
+  const std::string bad = validate_mission(mission, limits());
   if (!bad.empty()) return Error{Errc::invalid_argument, "mission rejected: " + bad};
   mission_ = mission;
   loaded_ = true;
+  first_waypoint_ = 0;
   return {};
 }
 
@@ -314,7 +354,17 @@ bool MissionExecutive::resume(hal::TimeNs now, const msg::VehicleEstimate& est, 
     if (why != nullptr) *why = reason;
     return false;
   };
-  if (phase_ != FlightPhase::PilotControl) return refuse("the mission is not interrupted by the pilot");
+  if (paused_) {
+    emit(EventKind::Resumed, now, est, wp_index_);
+    paused_ = false;
+    if (phase_ == FlightPhase::TakingOff || wp_index_ < 0) {
+      reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
+    } else {
+      go_to_waypoint(wp_index_, now, est);  // flying to it again, or holding at it from the start of its hold
+    }
+    return true;
+  }
+  if (phase_ != FlightPhase::PilotControl) return refuse("the mission is neither held nor interrupted by the pilot");
   if (!pilot_released_) return refuse("the pilot's serial switch is still off");
   emit(EventKind::Resumed, now, est, wp_index_);
   reference_.reset_to(est.position, est.yaw);
@@ -336,6 +386,17 @@ bool MissionExecutive::resume(hal::TimeNs now, const msg::VehicleEstimate& est, 
   } else {
     go_to_waypoint(wp_index_, now, est);  // the waypoint it was flying to or holding at, again
   }
+  return true;
+}
+
+bool MissionExecutive::request_hold(hal::TimeNs now, const msg::VehicleEstimate& est) {
+  if (paused_) return false;
+  if (phase_ != FlightPhase::TakingOff && phase_ != FlightPhase::ToWaypoint && phase_ != FlightPhase::AtWaypoint) {
+    return false;
+  }
+  reference_.brake();
+  paused_ = true;
+  emit(EventKind::HoldRequested, now, est, wp_index_);
   return true;
 }
 
@@ -424,14 +485,15 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       break;
     case FlightPhase::TakingOff:
       controlled = true;
+      if (paused_) break;  // holding where it braked
       if (reference_.settled() &&
           std::abs(est.position.z() - mission_.takeoff_height) < cfg_.waypoint_tolerance && airborne_) {
-        go_to_waypoint(0, now, est);
+        go_to_waypoint(first_waypoint_, now, est);
       }
       break;
     case FlightPhase::ToWaypoint: {
       controlled = true;
-      if (!reference_.settled()) break;
+      if (paused_ || !reference_.settled()) break;
       if (reference_arrived_ < 0) reference_arrived_ = now;
       const Eigen::Vector3d err = est.position - waypoint_position(wp_index_);
       const bool late = hal::to_seconds(now - reference_arrived_) > cfg_.arrival_timeout_s;
@@ -445,6 +507,7 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
     }
     case FlightPhase::AtWaypoint: {
       controlled = true;
+      if (paused_) break;
       const Waypoint& w = mission_.waypoints[static_cast<std::size_t>(wp_index_)];
       const Eigen::Vector3d err = est.position - waypoint_position(wp_index_);
       if (w.capture && !captured_ && err.norm() < cfg_.capture_tolerance && est.velocity.norm() < cfg_.capture_speed) {
