@@ -26,6 +26,8 @@ enum class LaserReason : std::uint8_t {
   bad_residual,        // settled, but the residual is too large (moving clutter, wrong match)
   jump,                // the match is far from the motion prediction
 };
+inline constexpr int kLaserReasonCount = 7;
+static_assert(static_cast<int>(LaserReason::jump) + 1 == kLaserReasonCount, "a reason added: count it");
 const char* to_string(LaserReason reason);
 
 struct LaserOdometerConfig {
@@ -51,7 +53,9 @@ struct LaserOdometryResult {
   TimeNs t = 0;
   Pose2 pose;                                   // body in the odometry frame
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of pose (x, y, yaw), grows with distance
-  Pose2 increment;                              // since the previous valid scan, in the previous body frame
+  // Since the previous valid scan, in its body frame; after a refused match,
+  // since the refused scan (it became the keyframe at the predicted pose).
+  Pose2 increment;
   // A conservative bound: the sum of this and the previous match's covariance
   // (both are relative to keyframes, so consecutive increments are correlated).
   Eigen::Matrix3d increment_covariance = Eigen::Matrix3d::Zero();
@@ -61,6 +65,8 @@ struct LaserOdometryResult {
   double rms_residual = 0.0;
   int iterations = 0;
   bool degenerate = false;
+  double information_ratio = 1.0;    // the match's (MatchResult)
+  double weakest_information = 0.0;  // the match's, in points' worth (MatchResult)
   Eigen::Vector2d unobservable_direction = Eigen::Vector2d::Zero();  // unit, odometry frame
   bool new_keyframe = false;
 };
