@@ -38,13 +38,24 @@ const LaserOutputs& LaserFrontEnd::process(const ScanInput& in, double roll, dou
   }
   if (odometry_on_) {
     last_laser_ = laser_.process(view, roll, pitch);
+    const auto reason = static_cast<std::size_t>(last_laser_.reason);
+    if (reason < reasons_.size()) ++reasons_[reason];
     OdometryInput& oi = out_.odometry;
     oi.t = in.t;
     oi.t_prev = last_laser_valid_;
     oi.valid = last_laser_.valid;
     oi.restart = last_laser_.reason == laser::LaserReason::first_scan;
-    // The laser's increments run from its previous valid scan.
-    oi.chain_start = oi.valid || oi.restart;
+    // An increment runs from the scan the odometer last chained on: its
+    // last valid scan, or a scan it refused since (a refused scan that had
+    // enough points becomes the odometer's keyframe at the predicted pose, so
+    // the next match measures the motion from it, one period). The fusion
+    // clones at every chain start, so t_prev names the scan the increment
+    // truly starts from. (Before, a refused scan was no chain start and the
+    // next increment, one period's motion, was compared with two periods'
+    // prediction: DS1 without camera and tracker, ATE 0.478 m.) A scan with
+    // too few points is not kept: the chain stays where it was.
+    const bool keyed = last_laser_.new_keyframe;
+    oi.chain_start = oi.valid || oi.restart || keyed;
     oi.detail = static_cast<std::uint8_t>(last_laser_.reason);
     oi.dx = last_laser_.increment.x;
     oi.dy = last_laser_.increment.y;

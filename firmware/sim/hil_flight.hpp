@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "control/mission/mission.hpp"
+#include "firmware/capture_link.hpp"
 #include "control/mission/mission_executive.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "control/position/low_level_commander.hpp"
@@ -49,6 +50,18 @@ struct HilConfig {
   std::vector<hal::sim::world::WorldFault> faults;  // at_s since the world's start (the start request is at warm_up_s)
   VehicleDescription vehicle = builtin_vehicle();
   std::function<void(const HilProgress&)> progress;  // empty: none
+  // The base station in the loop, as the image's --gcs has it: a ground
+  // station on the schedule sends GCS heartbeats at 1 Hz over an in-process
+  // datagram pair to a GroundLink, whose last heartbeat is the failsafe's
+  // base-link input. It goes quiet ground_link_cut_s after the start
+  // request (< 0: never): the link is cut.
+  bool ground_link = false;
+  double ground_link_cut_s = -1;
+  // The image catalog the capture requests store the rendered frames into
+  // ("": none; needs the camera), and the mission name its rows carry.
+  std::string catalog_dir;
+  std::string mission_name = "hil";
+  std::uint64_t catalog_reserve_bytes = payload::catalog::CatalogOptions{}.reserve_bytes;  // tests: a "full" disk
   // Told around every lockstep step (tests: allocations per task); nullptr: none.
   hal::LockstepSchedule::Observer* observer = nullptr;
 };
@@ -88,6 +101,13 @@ struct HilCapture {
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();     // truth at the report (up to 0.1 s later)
 };
 
+// The truth at 100 Hz (with a catalog: to judge each image's pose).
+struct HilTruthSample {
+  hal::TimeNs t = 0;  // on the virtual clock, as the captures' t
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double roll = 0, pitch = 0, yaw = 0;
+};
+
 // One lockstep step's wall time per run.
 struct StepTiming {
   std::string name;
@@ -124,7 +144,20 @@ struct HilResult {
   double realtime_factor = 0;                   // simulated / wall time
   control::LowLevelCommanderCounters commander;
   std::uint64_t scans_fused = 0, frames_processed = 0;
+  // With ground_link: what the vehicle's end counted.
+  std::uint64_t gcs_heartbeats = 0, link_losses = 0;
+  // With a catalog: the capture path's counters once its worker wrote
+  // everything, and the truth track.
+  bool catalog = false;
+  CaptureLinkCounters capture;
+  std::string capture_status;  // its status line at the end (the last error too)
+  std::string catalog_error;  // the catalog could not be opened (nothing flew)
+  std::vector<HilTruthSample> truth_track;
 };
+
+// The truth at t (virtual clock), interpolated in the 100 Hz track; false
+// outside it.
+bool truth_at(const HilResult& r, hal::TimeNs t, HilTruthSample& out);
 
 // The world's configuration for the vehicle a description gives: the
 // scanner, camera and autopilot scaling the image is configured with.
