@@ -9,13 +9,12 @@ mav_test(test_hil_flight SOURCES hil_flight_test.cpp DEPS mav_hil_flight TIMEOUT
 # judged against what its row expects (firmware/sim/hil_tables_main.cpp,
 # rows(): the failsafe table's outcome, no wall contact, x-y error < 0.5 m).
 # About 2-4 minutes on 2 cores; the full tables: scripts/flight-tables.
-# tracker-lost is left out while it fails the 0.5 m bar (camera plus laser
-# drift 0.56-0.93 m without the tracker, docs/benchmarks.md): add it back
-# (or use --rows ci) once that is fixed.
+# tracker-lost is back since the camera's turns on the spot and the laser's
+# chain were mended (session 7: 3 of 3, max x-y error 0.14-0.49 m).
 if(TARGET hil_tables)
   add_test(NAME integration_hil_tables_short
            COMMAND hil_tables --short --jobs 2 --check
-                   --rows nominal,wind,camera-black,floor-textureless,laser-unplugged,autopilot-corrupt,battery-low
+                   --rows nominal,wind,camera-black,floor-textureless,laser-unplugged,tracker-lost,autopilot-corrupt,battery-low
                    --csv ${CMAKE_CURRENT_BINARY_DIR}/hil_tables_short.csv)
   set_tests_properties(integration_hil_tables_short PROPERTIES TIMEOUT 600 LABELS integration PROCESSORS 2)
   add_dependencies(all_tests hil_tables)
