@@ -6,30 +6,13 @@
 #include <cstdio>
 #include <fstream>
 
+#include "hal/kit/appendf.hpp"
+
 namespace firmware::sim {
 
 namespace {
 
-// printf into a std::string (the report is written after the flight: allocation is fine).
-void appendf(std::string& out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
-void appendf(std::string& out, const char* fmt, ...) {
-  char buf[1024];
-  va_list ap;
-  va_start(ap, fmt);
-  const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  if (n < 0) return;
-  if (static_cast<std::size_t>(n) < sizeof buf) {
-    out.append(buf, static_cast<std::size_t>(n));
-    return;
-  }
-  std::string big(static_cast<std::size_t>(n) + 1, '\0');
-  va_start(ap, fmt);
-  std::vsnprintf(big.data(), big.size(), fmt, ap);
-  va_end(ap);
-  big.resize(static_cast<std::size_t>(n));
-  out += big;
-}
+using hal::kit::appendf;
 
 std::string str(std::string_view v) { return std::string(v); }
 

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "hal/kit/angles.hpp"
+#include "hal/kit/appendf.hpp"
 #include "payload/catalog/pgm.hpp"
 #include "payload/catalog/png.hpp"
 
@@ -19,15 +20,7 @@ namespace cat = payload::catalog;
 using hal::kit::Errc;
 using hal::kit::Error;
 
-void appendf(std::string& out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
-void appendf(std::string& out, const char* fmt, ...) {
-  char buf[1024];
-  va_list ap;
-  va_start(ap, fmt);
-  const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  if (n > 0) out.append(buf, std::min<std::size_t>(static_cast<std::size_t>(n), sizeof buf - 1));
-}
+using hal::kit::appendf;
 
 std::string escape(std::string_view s) {
   std::string o;
