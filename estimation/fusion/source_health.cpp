@@ -10,7 +10,12 @@ SourceHealth::SourceHealth(const HealthConfig& config, bool enabled) : config_(c
 }
 
 void SourceHealth::take_out(OutReason why, std::uint8_t detail) {
-  if (status_.active) ++status_.dropouts;
+  if (status_.active) {
+    ++status_.dropouts;
+    on_probation_ = why != OutReason::timeout;
+  } else if (why != OutReason::timeout) {
+    on_probation_ = true;
+  }
   status_.active = false;
   status_.reason = why;
   status_.detail = detail;
@@ -27,7 +32,7 @@ void SourceHealth::good(TimeNs t) {
     return;
   }
   if (good_since_ < 0) good_since_ = t;
-  if (t - good_since_ >= config_.holdoff) {
+  if (!on_probation_ || t - good_since_ >= config_.holdoff) {
     status_.active = true;
     status_.reason = OutReason::none;
     status_.detail = 0;
@@ -47,6 +52,7 @@ void SourceHealth::bad(TimeNs, OutReason why, std::uint8_t detail) {
   } else {
     status_.reason = why;
     status_.detail = detail;
+    on_probation_ = true;
   }
 }
 
@@ -85,6 +91,7 @@ void SourceHealth::force_active(TimeNs t) {
   status_.detail = 0;
   bad_in_a_row_ = 0;
   good_since_ = -1;
+  on_probation_ = false;
   status_.last_sample = t;
 }
 

@@ -4,10 +4,17 @@
 // Each sample is judged good (the source calls it a measurement, and it
 // passes the innovation test against the other sources) or bad. A bad
 // sample is never fused. A source in use is taken out after `bad_to_drop`
-// bad samples in a row, or when no sample has come for `timeout`; it is
-// taken back after its samples have been good for `holdoff` without a break.
-// The first good sample of a source that was never seen is taken at once
-// (there is nothing yet to wait for). The score is an exponentially weighted
+// bad samples in a row, or when no sample has come for `timeout`. A source
+// out for bad samples is taken back after its samples have been good for
+// `holdoff` without a break. A source out only because its samples stopped
+// (a tracker occlusion, a cable out), with no bad sample since, is taken
+// back at its first good sample: nothing it said was wrong, and each
+// returning sample has passed the innovation test like any other (issue 11:
+// the tracker's 0.5 s hold-off after a 1.5 s occlusion let the coasting
+// sigma grow from 0.25 to 0.49 m while the error was 0.04-0.11 m, and the
+// failsafe landed on "position degraded"). The first good sample of a
+// source that was never seen is taken at once (there is nothing yet to wait
+// for). The score is an exponentially weighted
 // fraction of good samples, for the operator's display and the log.
 #include "estimation/fusion/fusion_types.hpp"
 
@@ -57,6 +64,9 @@ class SourceHealth {
   SourceStatus status_;
   int bad_in_a_row_ = 0;
   TimeNs good_since_ = -1;  // start of the present run of good samples (-1: none)
+  // Out, and a bad sample (or a drop for bad samples) since it went out: the
+  // way back is through the hold-off. False while out only by the timeout.
+  bool on_probation_ = false;
 };
 
 }  // namespace estimation::fusion

@@ -261,6 +261,35 @@ TEST_CASE("coasting on the IMU through a 1 s tracker occlusion keeps the positio
   CHECK(rs.back().est.position_sigma < 0.2);
 }
 
+TEST_CASE("a tracker back from an occlusion longer than its timeout brings the coasting sigma down",
+          "[fusion][core][fault]") {
+  // Issue 11's camera-black row, seed 4: no odometer, the tracker occluded
+  // for 1.5 s (past its 1 s timeout). Its returning fixes pass the
+  // innovation test; with the 0.5 s hold-off they were thrown away and the
+  // sigma went on growing to the failsafe's degraded bound (here 0.22 m at
+  // the return, 0.51 m 1 s later; with them 0.31 m at most).
+  Options o;
+  o.ground_camera = false;
+  o.laser = false;
+  const TimeNs back = 11500 * kMs;  // the first fix after the occlusion is measured here
+  const auto rs = run(with_fault(o, Fault::tracker_off, 10 * kSec, back), 14 * kSec);
+  REQUIRE(status(at(rs, back - 100 * kMs), Source::tracker).reason == OutReason::timeout);
+  // 80 ms to arrive and the 150 ms lag: the fusion tests that fix about 0.25 s later.
+  const Record& returned = at(rs, back + 250 * kMs);
+  CHECK(status(returned, Source::tracker).active);
+  const double sigma_back = returned.est.position_sigma;
+  double max_sigma = 0;
+  for (const Record& r : rs) {
+    if (r.now < back) continue;
+    max_sigma = std::max(max_sigma, r.est.position_sigma);
+    CHECK(r.est.position_valid);
+    CHECK(horizontal_error(r) <= 1.5 * r.est.position_sigma + 0.01);  // the sigma still covers the error
+  }
+  CHECK(max_sigma < 0.4);  // not "degraded" (0.5 m)
+  CHECK(at(rs, back + 1250 * kMs).est.position_sigma < sigma_back);
+  CHECK(rs.back().est.position_sigma < 0.05);
+}
+
 TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {
   Options late;
   late.camera_extra_delay = 100 * kMs;  // 130 ms in all, inside the 150 ms lag

@@ -87,6 +87,55 @@ TEST_CASE("a source whose samples stop is taken out by the timeout", "[fusion][h
   CHECK(h.status().reason == OutReason::timeout);
 }
 
+TEST_CASE("a source whose samples only stopped is taken back at its first good sample, without the hold-off",
+          "[fusion][health]") {
+  // A tracker occlusion or a cable out: nothing the source said was wrong.
+  SourceHealth h(cfg(), true);
+  h.on_tested(0, 1.0, true);
+  h.check_timeout(400 * kMs);
+  REQUIRE(h.status().reason == OutReason::timeout);
+  CHECK_FALSE(h.on_tested(900 * kMs, 1.0, true));  // tested while out, not fused
+  CHECK(h.active());
+  CHECK(h.status().reason == OutReason::none);
+  CHECK(h.on_tested(950 * kMs, 1.0, true));  // fused from the next one on
+  CHECK(h.status().dropouts == 1);
+  // The same again: every timeout is an outage, none a probation.
+  h.check_timeout(2000 * kMs);
+  REQUIRE_FALSE(h.active());
+  h.on_tested(2500 * kMs, 1.0, true);
+  CHECK(h.active());
+  CHECK(h.status().dropouts == 2);
+}
+
+TEST_CASE("a source with bad samples before or after its samples stopped still waits out the hold-off",
+          "[fusion][health]") {
+  SECTION("taken out for bad samples, then silent") {
+    SourceHealth h(cfg(), true);
+    h.on_tested(0, 1.0, true);
+    for (int i = 1; i <= 3; ++i) h.on_tested(i * 50 * kMs, 99.0, false);
+    REQUIRE(h.status().reason == OutReason::innovation);
+    h.check_timeout(1000 * kMs);
+    REQUIRE(h.status().reason == OutReason::timeout);
+    h.on_tested(1100 * kMs, 1.0, true);
+    CHECK_FALSE(h.active());
+    CHECK(h.status().reason == OutReason::holdoff);
+    h.on_tested(2100 * kMs, 1.0, true);
+    CHECK(h.active());
+  }
+  SECTION("silent, then a bad sample on the way back") {
+    SourceHealth h(cfg(), true);
+    h.on_tested(0, 1.0, true);
+    h.check_timeout(400 * kMs);
+    REQUIRE(h.status().reason == OutReason::timeout);
+    h.on_invalid(500 * kMs, 2);
+    h.on_tested(550 * kMs, 1.0, true);
+    CHECK_FALSE(h.active());
+    CHECK(h.status().reason == OutReason::holdoff);
+    h.on_tested(1550 * kMs, 1.0, true);
+    CHECK(h.active());
+  }
+}
+
 TEST_CASE("a source never seen is not timed out and a disabled one is never used", "[fusion][health]") {
   SourceHealth never(cfg(), true);
   never.check_timeout(10'000 * kMs);
