@@ -105,7 +105,10 @@ void FlightControl::step(const hal::Tick& tick) {
   }
   msg::BatteryVoltageSample b;
   if (in_.battery != nullptr) {
-    while (in_.battery->try_pop(b)) health_.battery_voltage = b.voltage_v;
+    while (in_.battery->try_pop(b)) {
+      health_.battery_voltage = b.voltage_v;
+      have_battery_ = true;
+    }
   }
   const drivers::asctec::AsctecLinkStatus ls = link_.status();
   const bool alive = ls.state == drivers::asctec::AsctecLinkState::kAlive && have_flight_state_;
@@ -142,6 +145,7 @@ void FlightControl::step(const hal::Tick& tick) {
   working_.motors_running = motors_running_;
   working_.serial_enabled = ls.serial_enabled;
   working_.position_valid = est_.position_valid;
+  working_.battery_v = have_battery_ ? health_.battery_voltage : 0.0;
   working_.x = est_.position.x();
   working_.y = est_.position.y();
   working_.z = est_.position.z();

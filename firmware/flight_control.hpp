@@ -63,6 +63,7 @@ struct FlightStatus {
   bool serial_enabled = false;  // the pilot's switch
   bool position_valid = false;
   double x = 0, y = 0, z = 0;
+  double battery_v = 0;  // the last battery sample [V] (0: none yet)
   // The executive's reference (setpoint position and yaw) this cycle.
   double ref_x = 0, ref_y = 0, ref_z = 0, ref_yaw = 0;
   std::uint64_t cycles = 0;
@@ -156,6 +157,7 @@ class FlightControl {
   control::HealthInputs health_;
   bool motors_running_ = false;
   bool have_flight_state_ = false;
+  bool have_battery_ = false;  // a battery sample came (until then the status says 0: unknown)
 };
 
 }  // namespace firmware

@@ -39,6 +39,7 @@
 #include "firmware/topology.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
+#include "firmware/ground_link_inputs.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
 #include "firmware/ground_link/key_file.hpp"
@@ -507,29 +508,10 @@ int main(int argc, char** argv) {
     watch_devices(now);
     if (gcs) {
       const estimation::fusion::FusedEstimate& est = topo.telemetry();
-      firmware::GroundLinkInputs gin;
-      gin.now = now;
       timespec wall{};
       clock_gettime(CLOCK_REALTIME, &wall);
-      gin.unix_ns = static_cast<std::int64_t>(wall.tv_sec) * hal::kNsPerS + wall.tv_nsec;
-      gin.phase = st.phase;
-      gin.armed = st.armed;
-      gin.latched = st.latched;
-      gin.latched_reasons = st.latched_reasons;
-      gin.refusals = st.refusals;
-      gin.refusal = st.refusal.data();
-      gin.position_valid = est.position_valid;
-      gin.x = est.position.x();
-      gin.y = est.position.y();
-      gin.z = est.position.z();
-      gin.vx = est.velocity.x();
-      gin.vy = est.velocity.y();
-      gin.vz = est.velocity.z();
-      gin.roll = est.roll;
-      gin.pitch = est.pitch;
-      gin.yaw = est.yaw;
-      gin.waypoint = st.waypoint;
-      gcs->step(gin);
+      const std::int64_t unix_ns = static_cast<std::int64_t>(wall.tv_sec) * hal::kNsPerS + wall.tv_nsec;
+      gcs->step(firmware::ground_link_inputs(st, est, now, unix_ns));
       if (gcs->last_gcs_heartbeat() != 0) flight.base_heartbeat(gcs->last_gcs_heartbeat());
     }
     // The control loop's events and refusals.

@@ -6,6 +6,7 @@
 #include <optional>
 #include <cmath>
 
+#include "firmware/ground_link_inputs.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
 #include "firmware/sim/sim_description.hpp"
@@ -203,16 +204,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
         next_heartbeat += hal::kNsPerS;
       }
       const FlightStatus& st = topo.flight().status();
-      GroundLinkInputs in;
-      in.now = t.now;
-      in.phase = st.phase;
-      in.armed = st.armed;
-      in.latched = st.latched;
-      in.latched_reasons = st.latched_reasons;
-      in.refusals = st.refusals;
-      in.refusal = st.refusal.data();
-      in.waypoint = st.waypoint;
-      gcs->step(in);
+      gcs->step(ground_link_inputs(st, topo.telemetry(), t.now, 0));
       if (gcs->last_gcs_heartbeat() != 0) topo.flight().base_heartbeat(gcs->last_gcs_heartbeat());
       to_ground.clear();  // the telemetry: nobody reads it here
     });
