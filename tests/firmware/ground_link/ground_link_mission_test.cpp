@@ -8,90 +8,22 @@
 #include <string>
 
 #include "firmware/ground_link/ground_link.hpp"
-#include "tests/firmware/ground_link/ground_station.hpp"
+#include "tests/firmware/ground_link/link_rig.hpp"
 
 using namespace firmware;
 using namespace test_ground_link;
 
 namespace {
 
-constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;
-constexpr hal::TimeNs kMs = hal::kNsPerMs;
 const control::GeoReference kRef{53.5402, 9.9686, 2.0};
 
-ml::SigningKey vehicle_key() {
-  ml::SigningKey k;
-  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(0xA0 + i);
-  return k;
-}
-
-// The flight's side as the control loop would answer: it adopts what it is offered unless flying.
-struct MissionSink final : CommandSink {
-  control::MissionLimits limits{};
-  std::vector<control::Mission> adopted;
-  int clears = 0;
-  bool pending = false;
-  bool flying = false;
-  std::vector<int> current;
-  CommandOutcome submit(GroundCommand) noexcept override { return CommandOutcome::kAccepted; }
-  control::MissionLimits mission_limits() const noexcept override { return limits; }
-  bool offer_mission(const control::Mission* m) noexcept override {
-    if (pending) return false;
-    pending = true;
-    if (!flying) {
-      if (m == nullptr) {
-        ++clears;
-      } else {
-        adopted.push_back(*m);
-      }
-    }
-    return true;
-  }
-  HandoverState handover() noexcept override {
-    if (!pending) return HandoverState::kRefused;
-    pending = false;
-    return flying ? HandoverState::kRefused : HandoverState::kAccepted;
-  }
-  void set_current_waypoint(int waypoint) noexcept override { current.push_back(waypoint); }
-};
-
-GroundLinkConfig keyed(bool reference = true) {
-  GroundLinkConfig c;
-  c.have_key = true;
-  c.key = vehicle_key();
+// Keyed, with the reference point (kRef) unless told otherwise.
+GroundLinkConfig keyed_with(bool reference = true) {
+  GroundLinkConfig c = keyed();
   c.have_reference = reference;
   c.reference = kRef;
   return c;
 }
-
-struct Rig {
-  explicit Rig(GroundLinkConfig c = keyed()) : port(wire), gcs(wire), link(c, port, sink, &tracker) {
-    gcs.signer.key = vehicle_key();
-    gcs.signer.link_id = 3;
-    gcs.signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
-    gcs.decoder.set_signing_key(vehicle_key());
-    in.unix_ns = kUnixNs;
-    in.now = 1 * hal::kNsPerS;
-  }
-  void step(hal::TimeNs dt = 10 * kMs) {
-    link.step(in);
-    gcs.drain();
-    in.now += dt;
-    in.unix_ns += dt;
-  }
-  template <class M>
-  std::vector<M> take() {  // the frames of one kind the vehicle sent, then forgets them all
-    std::vector<M> out = gcs.all<M>();
-    return out;
-  }
-  Wire wire;
-  VehiclePort port;
-  Gcs gcs;
-  MissionSink sink;
-  hal::SpscRing<estimation::fusion::TrackerInput> tracker{16};
-  GroundLink link;
-  GroundLinkInputs in;
-};
 
 ml::MissionItemInt item(std::uint16_t command, std::uint8_t frame, std::int32_t x = 0, std::int32_t y = 0, float z = 0,
                         float p1 = 0, float p4 = 0) {
@@ -158,7 +90,7 @@ std::string all_text(const Gcs& g) {
 }  // namespace
 
 TEST_CASE("a signed upload is requested item by item, acknowledged once the flight has it, and downloads back") {
-  Rig r;
+  Rig r(keyed_with());
   REQUIRE(upload(r, local_mission()) == mav::kMissionAccepted);
   REQUIRE(r.sink.adopted.size() == 1);
   const control::Mission& m = r.sink.adopted[0];
@@ -218,7 +150,7 @@ TEST_CASE("items drawn on a map (global frames 0, 3, 10 and their _INT twins) ar
                                                  item(mav::kCmdNavWaypoint, 10, la, lo, 3.0f),
                                                  item(mav::kCmdNavLand, 3, la, lo, 0)};
   SECTION("with the reference point") {
-    Rig r;
+    Rig r(keyed_with());
     REQUIRE(upload(r, items) == mav::kMissionAccepted);
     REQUIRE(r.sink.adopted.size() == 1);
     const control::Mission& m = r.sink.adopted[0];
@@ -232,7 +164,7 @@ TEST_CASE("items drawn on a map (global frames 0, 3, 10 and their _INT twins) ar
     CHECK(m.waypoints[2].z == Approx(3.0));  // above the floor
   }
   SECTION("without one: refused as an unsupported frame, naming the item") {
-    Rig r(keyed(false));
+    Rig r(keyed_with(false));
     CHECK(upload(r, items) == mav::kMissionUnsupportedFrame);
     CHECK(r.sink.adopted.empty());
     CHECK_THAT(all_text(r.gcs), Catch::Matchers::Contains("item 0 (waypoint 0): field 'frame'"));
@@ -241,7 +173,7 @@ TEST_CASE("items drawn on a map (global frames 0, 3, 10 and their _INT twins) ar
 }
 
 TEST_CASE("an upload the file missions' validation refuses is answered with the item and field, and never handed over") {
-  Rig r;
+  Rig r(keyed_with());
   auto items = local_mission();
   items[3].z = -50.0f;  // 50 m up: through the hold's ceiling
   CHECK(upload(r, items) == mav::kMissionInvalid);
@@ -274,7 +206,7 @@ TEST_CASE("an upload the file missions' validation refuses is answered with the 
 }
 
 TEST_CASE("unsigned, wrongly signed and replayed mission changes are denied and counted, and change nothing") {
-  Rig r;
+  Rig r(keyed_with());
   SECTION("unsigned count") {
     CHECK(upload(r, local_mission(), false) == mav::kMissionDenied);
     CHECK(r.link.counters().mission_unsigned == 1);
@@ -328,7 +260,7 @@ TEST_CASE("unsigned, wrongly signed and replayed mission changes are denied and 
 }
 
 TEST_CASE("a lost item is asked for again after the timeout and after the retries the upload is cancelled") {
-  Rig r;
+  Rig r(keyed_with());
   r.gcs.send(count_of(5), true);
   r.step();
   CHECK(r.gcs.all<ml::MissionRequestInt>().size() == 1);
@@ -348,7 +280,7 @@ TEST_CASE("a lost item is asked for again after the timeout and after the retrie
 }
 
 TEST_CASE("an item out of sequence is not taken: the one expected is asked for again") {
-  Rig r;
+  Rig r(keyed_with());
   r.gcs.send(count_of(5), true);
   r.step();
   auto items = local_mission();
@@ -363,7 +295,7 @@ TEST_CASE("an item out of sequence is not taken: the one expected is asked for a
 }
 
 TEST_CASE("a mission is not changed in flight: the upload and the clear are denied while armed") {
-  Rig r;
+  Rig r(keyed_with());
   r.in.armed = true;
   CHECK(upload(r, local_mission()) == mav::kMissionDenied);
   CHECK_THAT(all_text(r.gcs), Catch::Matchers::Contains("flying"));
@@ -377,7 +309,7 @@ TEST_CASE("a mission is not changed in flight: the upload and the clear are deni
 }
 
 TEST_CASE("clear all and set current reach the flight and MISSION_CURRENT and MISSION_ITEM_REACHED use the ground's item numbers") {
-  Rig r;
+  Rig r(keyed_with());
   REQUIRE(upload(r, local_mission()) == mav::kMissionAccepted);
   r.gcs.frames.clear();
   ml::MissionSetCurrent s;
@@ -418,7 +350,7 @@ TEST_CASE("clear all and set current reach the flight and MISSION_CURRENT and MI
 }
 
 TEST_CASE("a file mission given with set_mission downloads as local NED items") {
-  Rig r;
+  Rig r(keyed_with());
   control::Mission m;
   m.takeoff_height = 1.2;
   m.speed = 0.8;
@@ -448,7 +380,7 @@ TEST_CASE("a file mission given with set_mission downloads as local NED items") 
 }
 
 TEST_CASE("GPS_GLOBAL_ORIGIN and HOME_POSITION carry the reference point and without one they are not sent") {
-  Rig r;
+  Rig r(keyed_with());
   for (int i = 0; i < 600; ++i) r.step();  // 6 s at 0.2 Hz
   const auto o = r.gcs.all<ml::GpsGlobalOrigin>();
   const auto h = r.gcs.all<ml::HomePosition>();
@@ -460,13 +392,13 @@ TEST_CASE("GPS_GLOBAL_ORIGIN and HOME_POSITION carry the reference point and wit
   CHECK(h[0].latitude == 535402000);
   CHECK(h[0].x == 0);
   CHECK(h[0].q[0] == 1);
-  Rig none(keyed(false));
+  Rig none(keyed_with(false));
   for (int i = 0; i < 600; ++i) none.step();
   CHECK(none.gcs.count(ml::GpsGlobalOrigin::kId) == 0);
 }
 
 TEST_CASE("TIMESYNC: the ground's requests are answered and its answers to ours put the fixes on the vehicle clock") {
-  Rig r;
+  Rig r(keyed_with());
   r.gcs.heartbeat();
   r.step();
   // A request from the ground.
@@ -514,7 +446,7 @@ TEST_CASE("TIMESYNC: the ground's requests are answered and its answers to ours 
 }
 
 TEST_CASE("the whole default telemetry with the reference point and TIMESYNC, signed, stays under half a 57600-baud radio") {
-  Rig r;
+  Rig r(keyed_with());
   r.in.position_valid = true;
   for (int i = 0; i < 1000; ++i) {  // 10 s, the ground station's heartbeat each second
     if (i % 100 == 0) r.gcs.heartbeat();
@@ -529,7 +461,7 @@ TEST_CASE("the whole default telemetry with the reference point and TIMESYNC, si
 }
 
 TEST_CASE("a TIMESYNC offset applies only to fixes from the system that measured it") {
-  Rig r;
+  Rig r(keyed_with());
   r.gcs.heartbeat();
   r.step();
   r.gcs.frames.clear();

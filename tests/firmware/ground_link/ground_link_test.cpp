@@ -9,87 +9,13 @@
 
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
-#include "tests/firmware/ground_link/ground_station.hpp"
+#include "tests/firmware/ground_link/link_rig.hpp"
 
 using namespace firmware;
 using namespace test_ground_link;
 using estimation::fusion::TrackerInput;
 
 namespace {
-
-constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;  // mid 2025
-constexpr hal::TimeNs kMs = hal::kNsPerMs;
-
-ml::SigningKey vehicle_key() {
-  ml::SigningKey k;
-  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(0xA0 + i);
-  return k;
-}
-
-struct RecordingSink final : CommandSink {
-  std::vector<GroundCommand> got;
-  CommandOutcome answer = CommandOutcome::kAccepted;
-  CommandOutcome submit(GroundCommand c) noexcept override {
-    got.push_back(c);
-    return answer;
-  }
-  // The mission side: what the flight was offered (as the control loop would adopt it).
-  control::MissionLimits limits{};
-  std::vector<control::Mission> adopted;
-  int clears = 0;
-  bool pending = false;
-  bool flying = false;  // the flight refuses the hand-over (armed)
-  std::vector<int> current;
-  control::MissionLimits mission_limits() const noexcept override { return limits; }
-  bool offer_mission(const control::Mission* m) noexcept override {
-    if (pending) return false;
-    pending = true;
-    if (!flying) {
-      if (m == nullptr) {
-        ++clears;
-      } else {
-        adopted.push_back(*m);
-      }
-    }
-    return true;
-  }
-  HandoverState handover() noexcept override {
-    if (!pending) return HandoverState::kRefused;
-    pending = false;
-    return flying ? HandoverState::kRefused : HandoverState::kAccepted;
-  }
-  void set_current_waypoint(int waypoint) noexcept override { current.push_back(waypoint); }
-};
-
-struct Rig {
-  explicit Rig(GroundLinkConfig c = keyed()) : port(wire), gcs(wire), link(c, port, sink, &tracker) {
-    gcs.signer.key = vehicle_key();
-    gcs.signer.link_id = 3;
-    gcs.signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
-    gcs.decoder.set_signing_key(vehicle_key());
-    in.unix_ns = kUnixNs;
-    in.now = 1 * hal::kNsPerS;
-  }
-  static GroundLinkConfig keyed() {
-    GroundLinkConfig c;
-    c.have_key = true;
-    c.key = vehicle_key();
-    return c;
-  }
-  void step(hal::TimeNs dt = 10 * kMs) {
-    link.step(in);
-    gcs.drain();
-    in.now += dt;
-    in.unix_ns += dt;
-  }
-  Wire wire;
-  VehiclePort port;
-  Gcs gcs;
-  RecordingSink sink;
-  hal::SpscRing<TrackerInput> tracker{16};
-  GroundLink link;
-  GroundLinkInputs in;
-};
 
 std::string text_of(const ml::Statustext& s) { return std::string(s.text.data(), strnlen(s.text.data(), s.text.size())); }
 
@@ -210,7 +136,7 @@ TEST_CASE("attitude, local position and the battery go out converted and in MAVL
 }
 
 TEST_CASE("each stream goes out at its configured rate") {
-  GroundLinkConfig c = Rig::keyed();
+  GroundLinkConfig c = keyed();
   c.rates.attitude = 25;
   c.rates.battery_status = 0;  // off
   Rig r(c);
@@ -292,7 +218,7 @@ TEST_CASE("a vision position in NED reaches the tracker ring in W with its measu
   REQUIRE(r.tracker.try_pop(fix));
   CHECK(fix.p.y() == Approx(-0.5));
   CHECK(fix.p.z() == Approx(2));
-  CHECK(fix.sigma == Rig::keyed().default_fix_sigma);
+  CHECK(fix.sigma == keyed().default_fix_sigma);
   CHECK(r.link.counters().fixes == 2);
 }
 
