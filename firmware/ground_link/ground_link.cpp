@@ -66,6 +66,15 @@ std::uint16_t saturate_u16(std::uint64_t v) noexcept {
   return v > 0xFFFF ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(v);
 }
 
+// SYS_STATUS's and BATTERY_STATUS's voltage [mV] (UINT16_MAX: unknown) and charge [%] (-1: unknown).
+std::uint16_t battery_millivolts(const GroundLinkInputs& in) noexcept {
+  return in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+}
+std::int8_t battery_remaining_of(const GroundLinkInputs& in) noexcept {
+  const bool known = in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100;
+  return static_cast<std::int8_t>(known ? in.battery_remaining_pct : -1);
+}
+
 }  // namespace
 
 GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, CommandSink& commands,
@@ -415,10 +424,9 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
       }
       case kSysStatus: {
         ml::SysStatus ss;
-        ss.voltage_battery = in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+        ss.voltage_battery = battery_millivolts(in);
         ss.current_battery = -1;
-        ss.battery_remaining = static_cast<std::int8_t>(in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100
-                                                            ? in.battery_remaining_pct : -1);
+        ss.battery_remaining = battery_remaining_of(in);
         ss.errors_comm = saturate_u16(c_.decode_errors);
         send(ss);
         break;
@@ -430,12 +438,11 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
         b.type = mav::kBatteryTypeLipo;
         b.temperature = std::numeric_limits<std::int16_t>::max();  // unknown
         b.voltages.fill(0xFFFF);  // cells unknown: the pack's voltage in cell 0 (common.xml)
-        b.voltages[0] = in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+        b.voltages[0] = battery_millivolts(in);
         b.current_battery = -1;
         b.current_consumed = -1;
         b.energy_consumed = -1;
-        b.battery_remaining = static_cast<std::int8_t>(in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100
-                                                           ? in.battery_remaining_pct : -1);
+        b.battery_remaining = battery_remaining_of(in);
         send(b);
         break;
       }
