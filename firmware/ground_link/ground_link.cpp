@@ -212,7 +212,8 @@ void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) no
     case ml::MavlinkEvent::kRejected:
       // A whole frame whose signature failed: only commands and mission changes get an answer.
       switch (decoder_.frame().msgid) {
-        case ml::CommandLong::kId: handle_command(decoder_.frame(), true, decoder_.last_error()); break;
+        case ml::CommandLong::kId:
+        case ml::CommandInt::kId: handle_command(decoder_.frame(), true, decoder_.last_error()); break;
         case ml::MissionCount::kId:
         case ml::MissionItemInt::kId:
         case ml::MissionClearAll::kId:
@@ -247,7 +248,8 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
       handle_fix(f.system_id, static_cast<hal::TimeNs>(m.time_usec) * 1000, m.x, m.y, m.z, m.covariance.data(), in);
       return;
     }
-    case ml::CommandLong::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
+    case ml::CommandLong::kId:
+    case ml::CommandInt::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
     case ml::MissionCount::kId:
     case ml::MissionItemInt::kId:
     case ml::MissionClearAll::kId:
@@ -295,8 +297,22 @@ void GroundLink::handle_fix(std::uint8_t sender, hal::TimeNs t_remote, double n,
 }
 
 void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkError why) noexcept {
-  ml::CommandLong cmd;
-  ml::unpack(f.payload.data(), cmd);
+  // COMMAND_LONG and COMMAND_INT carry the same commands here: none of them
+  // uses COMMAND_INT's position (x, y, z, frame), and both are answered alike.
+  struct {
+    std::uint16_t command = 0;
+    float param1 = 0;
+    std::uint8_t target_system = 0;
+  } cmd;
+  if (f.msgid == ml::CommandInt::kId) {
+    ml::CommandInt m;
+    ml::unpack(f.payload.data(), m);
+    cmd = {m.command, m.param1, m.target_system};
+  } else {
+    ml::CommandLong m;
+    ml::unpack(f.payload.data(), m);
+    cmd = {m.command, m.param1, m.target_system};
+  }
   if (cmd.target_system != 0 && cmd.target_system != cfg_.system_id) {
     ++c_.commands_not_for_us;  // another vehicle's: not ours to answer
     return;

@@ -23,8 +23,9 @@
 //   HEARTBEAT (type GCS) the link is alive until link_timeout passes without one
 //   VISION_POSITION_ESTIMATE, ATT_POS_MOCAP  (NED) into the tracker ring as
 //                       estimation::fusion::TrackerInput (W), with its time
-//   COMMAND_LONG        arm, disarm, take-off, land, pause/continue, mission
-//                       start; each answered with COMMAND_ACK. Accepted only
+//   COMMAND_LONG, COMMAND_INT  arm, disarm, take-off, land, pause/continue,
+//                       mission start (COMMAND_INT's position fields are not
+//                       used by any of them); each answered with COMMAND_ACK. Accepted only
 //                       from a frame signed with the vehicle key and verified;
 //                       unsigned, badly signed or replayed -> MAV_RESULT_DENIED,
 //                       counted by reason, and a STATUSTEXT saying why.

@@ -350,6 +350,40 @@ TEST_CASE("unknown commands and those the flight cannot take are answered unsupp
   CHECK(r.link.counters().commands_busy == 1);
 }
 
+TEST_CASE("COMMAND_INT carries the same commands as COMMAND_LONG, signed only, and is answered alike") {
+  Rig r;
+  auto as_int = [](std::uint16_t id, float p1, std::uint8_t target) {
+    ml::CommandInt c;
+    c.command = id;
+    c.param1 = p1;
+    c.frame = 1;  // MAV_FRAME_LOCAL_NED: no command here uses the position
+    c.x = 123;
+    c.target_system = target;
+    c.target_component = 1;
+    return c;
+  };
+  r.gcs.send(as_int(mav::kCmdDoPauseContinue, 0, 1), true);
+  r.step();
+  r.gcs.send(as_int(mav::kCmdNavLand, 0, 1), false);  // unsigned
+  r.step();
+  r.gcs.send(as_int(mav::kCmdNavLand, 0, 7), true);  // another vehicle's
+  r.step();
+  r.gcs.send(as_int(mav::kCmdMissionStart, 0, 0), true);  // broadcast
+  r.step();
+  const std::vector<GroundCommand> want{GroundCommand::Hold, GroundCommand::MissionStart};
+  CHECK(r.sink.got == want);
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 3);
+  CHECK(acks[0].command == mav::kCmdDoPauseContinue);
+  CHECK(acks[0].result == mav::kResultAccepted);
+  CHECK(acks[1].command == mav::kCmdNavLand);
+  CHECK(acks[1].result == mav::kResultDenied);
+  CHECK(acks[2].command == mav::kCmdMissionStart);
+  CHECK(acks[2].result == mav::kResultAccepted);
+  CHECK(r.link.counters().commands_unsigned == 1);
+  CHECK(r.link.counters().commands_not_for_us == 1);
+}
+
 TEST_CASE("a command for another system is not answered") {
   Rig r;
   auto c = command(mav::kCmdNavLand);
