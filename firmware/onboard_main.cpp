@@ -401,6 +401,7 @@ int main(int argc, char** argv) {
       }
       gcs_cfg.have_key = true;
     }
+    gcs_cfg.parameters = firmware::vehicle_parameters(topt.vehicle);
     if (topt.vehicle.reference) {
       gcs_cfg.have_reference = true;
       gcs_cfg.reference = *topt.vehicle.reference;

@@ -433,4 +433,35 @@ void apply_laser_calibration(const hal::replay::LaserCalibration& l, estimation:
   c.mirror.max_range = l.max_range;
 }
 
+std::vector<LinkParameter> vehicle_parameters(const VehicleDescription& v) {
+  const ScannerDescription& s = v.scanner;
+  const hal::replay::CameraCalibration& c = v.camera.calibration;
+  const BatteryDescription& b = v.battery;
+  return {
+      link_parameter("BAT_CELLS", b.cells),
+      link_parameter("BAT_FULL_V", b.full_v),
+      link_parameter("BAT_EMPTY_V", b.empty_v),
+      link_parameter("BAT_LOW_V", b.low_v),
+      link_parameter("BAT_CRIT_V", b.critical_v),
+      link_parameter("BAT_CAPACITY_AH", b.capacity_ah),
+      link_parameter("LAS_RATE_HZ", s.rate_hz),
+      link_parameter("LAS_MIN_RANGE", s.min_range),
+      link_parameter("LAS_MAX_RANGE", s.max_range),
+      link_parameter("LAS_FIRST_STEP", s.first_step),
+      link_parameter("LAS_LAST_STEP", s.last_step),
+      link_parameter("LAS_MIR_A_FIRST", s.mirror[0].first),
+      link_parameter("LAS_MIR_A_LAST", s.mirror[0].last),
+      link_parameter("LAS_MIR_B_FIRST", s.mirror[1].first),
+      link_parameter("LAS_MIR_B_LAST", s.mirror[1].last),
+      link_parameter("CAM_RATE_HZ", c.rate_hz),
+      link_parameter("CAM_WIDTH", c.width),
+      link_parameter("CAM_HEIGHT", c.height),
+      link_parameter("CAM_FU", c.fu),
+      link_parameter("CAM_FV", c.fv),
+      link_parameter("CAM_CU", c.cu),
+      link_parameter("CAM_CV", c.cv),
+      link_parameter("LL_POLL_HZ", v.autopilot.poll_rate_hz),
+  };
+}
+
 }  // namespace firmware

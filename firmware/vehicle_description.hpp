@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <optional>
@@ -23,6 +24,7 @@
 #include "drivers/asctec/asctec_link.hpp"
 #include "drivers/urg/urg_driver.hpp"
 #include "estimation/fusion/fusion_core.hpp"
+#include "firmware/ground_link/link_parameters.hpp"
 #include "hal/replay/dataset.hpp"
 #include "hal/replay/result.hpp"
 
@@ -92,6 +94,10 @@ const VehicleDescription& builtin_vehicle();
 inline constexpr const char* kBuiltinVehicleName = "firmware/vehicles/pelican.yaml (built in)";
 // The resolved values, as YAML that read_vehicle_description accepts.
 std::string vehicle_yaml(const VehicleDescription& v);
+
+// The description's values as the ground link's read-only parameters
+// (BAT_*, LAS_*, CAM_*, LL_*): what a ground station's parameter list shows.
+std::vector<LinkParameter> vehicle_parameters(const VehicleDescription& v);
 
 // --- what each part of the software is configured with ---------------------
 // The URG driver: port, requested steps and mirror sectors.

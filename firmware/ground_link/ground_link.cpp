@@ -101,6 +101,33 @@ GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, 
   streams_[kMissionCurrentStream].period = period_of(r.mission_current);
   streams_[kOrigin].period = cfg_.have_reference ? period_of(r.origin) : 0;
   streams_[kTimesyncStream].period = period_of(r.timesync);
+
+  // The parameters: the vehicle's, then a rate per stream (in StreamId's order).
+  params_.reserve(cfg_.parameters.size() + kStreamCount);
+  params_ = cfg_.parameters;
+  first_rate_param_ = params_.size();
+  const std::array<std::pair<const char*, double>, kStreamCount> rates{{
+      {"SR_HEARTBEAT", r.heartbeat}, {"SR_SYS_STATUS", r.sys_status}, {"SR_BATTERY", r.battery_status},
+      {"SR_ATTITUDE", r.attitude}, {"SR_LOCAL_POS", r.local_position}, {"SR_EXT_STATE", r.extended_sys_state},
+      {"SR_MIS_CURRENT", r.mission_current}, {"SR_ORIGIN", r.origin}, {"SR_TIMESYNC", r.timesync}}};
+  for (const auto& [name, hz] : rates) {
+    LinkParameter p = link_parameter(name, hz);
+    p.read_only = false;
+    p.min = 0.0f;
+    p.max = kMaxStreamRate;
+    params_.push_back(p);
+  }
+  // Without heartbeats a ground station loses the vehicle: that one stays on.
+  params_[first_rate_param_ + kHeartbeat].min = 0.5f;
+  param_period_ = period_of(cfg_.param_rate > 0 ? cfg_.param_rate : 40.0);
+}
+
+void GroundLink::apply_stream_rate(std::size_t index, const GroundLinkInputs& in) noexcept {
+  const std::size_t id = index - first_rate_param_;
+  Stream& s = streams_[id];
+  // GPS_GLOBAL_ORIGIN and HOME_POSITION need a reference point, whatever their rate.
+  s.period = id == kOrigin && !cfg_.have_reference ? 0 : period_of(params_[index].value);
+  s.next = in.now;  // the new rate starts now
 }
 
 bool GroundLink::queue_statustext(std::uint8_t severity, const char* text) noexcept {
@@ -172,6 +199,7 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
   link_alive_ = alive;
   watch_flight(in);
   mission_step(in);
+  param_step(in);
   while (text_count_ > 0) {
     ml::Statustext s;
     s.severity = texts_[text_head_].severity;
@@ -218,6 +246,7 @@ void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) no
         case ml::MissionItemInt::kId:
         case ml::MissionClearAll::kId:
         case ml::MissionSetCurrent::kId: handle_mission(decoder_.frame(), true, decoder_.last_error(), in); break;
+        case ml::ParamSet::kId: handle_param(decoder_.frame(), true, decoder_.last_error(), in); break;
         default: break;
       }
       break;
@@ -258,6 +287,9 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
     case ml::MissionRequestInt::kId:
     case ml::MissionAck::kId: handle_mission(f, false, ml::MavlinkError::kNone, in); return;
     case ml::Timesync::kId: handle_timesync(f, in); return;
+    case ml::ParamRequestList::kId:
+    case ml::ParamRequestRead::kId:
+    case ml::ParamSet::kId: handle_param(f, false, ml::MavlinkError::kNone, in); return;
     default: return;
   }
 }
@@ -529,7 +561,7 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
   }
 }
 
-// The messages ground_link_mission.cpp sends.
+// The messages ground_link_mission.cpp and ground_link_params.cpp send.
 template void GroundLink::send(const ml::MissionAck&) noexcept;
 template void GroundLink::send(const ml::MissionRequestInt&) noexcept;
 template void GroundLink::send(const ml::MissionItemInt&) noexcept;
@@ -537,5 +569,6 @@ template void GroundLink::send(const ml::MissionCount&) noexcept;
 template void GroundLink::send(const ml::MissionCurrent&) noexcept;
 template void GroundLink::send(const ml::MissionItemReached&) noexcept;
 template void GroundLink::send(const ml::Timesync&) noexcept;
+template void GroundLink::send(const ml::ParamValue&) noexcept;
 
 }  // namespace firmware

@@ -29,6 +29,10 @@
 //                       from a frame signed with the vehicle key and verified;
 //                       unsigned, badly signed or replayed -> MAV_RESULT_DENIED,
 //                       counted by reason, and a STATUSTEXT saying why.
+//   PARAM_REQUEST_LIST, PARAM_REQUEST_READ, PARAM_SET  the parameter protocol
+//                       (ground_link_params.cpp): the vehicle description's
+//                       values, read-only, and the stream rates SR_*, settable
+//                       by a signed PARAM_SET; answered with PARAM_VALUE.
 //
 // Frames. Ours (DESIGN.md): W has z up (x and y in the floor plane, x
 // "forward" of the hold), the body is x forward, y left, z up. MAVLink's
@@ -45,6 +49,7 @@
 #include "control/mission/mission_executive.hpp"
 #include "drivers/mavlink/mavlink_messages.hpp"
 #include "estimation/fusion/fusion_types.hpp"
+#include "firmware/ground_link/link_parameters.hpp"
 #include "hal/datagram_port.hpp"
 #include "hal/spsc_ring.hpp"
 #include "hal/time.hpp"
@@ -191,7 +196,15 @@ struct GroundLinkConfig {
   hal::TimeNs mission_timeout = 1500 * hal::kNsPerMs;
   int mission_retries = 5;
   std::size_t max_mission_items = 600;  // uploads with more are refused (MAV_MISSION_NO_SPACE)
+  // The parameter protocol: these (the vehicle description's values,
+  // vehicle_parameters(), read-only), then the link's own stream rates SR_*
+  // [Hz], settable from 0 (off) to kMaxStreamRate. A list request's
+  // PARAM_VALUEs go out at param_rate, inside the radio's bandwidth.
+  std::vector<LinkParameter> parameters;
+  double param_rate = 40;  // [Hz]
 };
+
+inline constexpr float kMaxStreamRate = 50.0f;  // [Hz] the highest rate SR_* takes
 
 struct GroundLinkCounters {
   std::uint64_t frames_in = 0, frames_out = 0, bytes_out = 0;
@@ -215,6 +228,11 @@ struct GroundLinkCounters {
                 mission_other_rejection = 0;
   std::uint64_t mission_not_for_us = 0, mission_unsupported_type = 0;
   std::uint64_t timesync_requests_answered = 0, timesync_offsets = 0, timesync_rejected = 0;
+  // The parameter protocol. A PARAM_SET changes the vehicle: denied unless
+  // signed (param_set_denied counts every denial reason together).
+  std::uint64_t param_lists = 0, param_reads = 0, param_values_out = 0, param_unknown = 0, param_not_for_us = 0;
+  std::uint64_t param_sets = 0, param_sets_accepted = 0, param_set_denied = 0, param_set_read_only = 0,
+                param_set_out_of_range = 0;
 };
 
 class GroundLink {
@@ -284,6 +302,16 @@ class GroundLink {
   void send_mission_current(const GroundLinkInputs& in) noexcept;
   void refuse_upload(std::uint8_t result, const char* text) noexcept;
   void handle_timesync(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
+  void handle_param(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
+                    const GroundLinkInputs& in) noexcept;
+  void param_set(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
+                 const GroundLinkInputs& in) noexcept;
+  void param_step(const GroundLinkInputs& in) noexcept;
+  void send_param(std::size_t index) noexcept;
+  void queue_param_answer(std::size_t index) noexcept;
+  bool param_for_us(std::uint8_t system, std::uint8_t component) noexcept;  // a PARAM_VALUE in the next step (once)
+  int find_param(const std::array<char, 16>& id) const noexcept;  // -1: none
+  void apply_stream_rate(std::size_t index, const GroundLinkInputs& in) noexcept;
   void send_streams(const GroundLinkInputs& in) noexcept;
   template <class M>
   void send(const M& m) noexcept;
@@ -332,6 +360,17 @@ class GroundLink {
   std::array<std::uint16_t, 8> reached_{};  // MISSION_ITEM_REACHED to send
   std::size_t reached_count_ = 0;
   bool mission_current_now_ = false;  // a MISSION_SET_CURRENT is answered with MISSION_CURRENT at once
+  // The parameter protocol: params_ is cfg_.parameters, then one SR_* per
+  // stream (first_rate_param_ is the first); a list request sends them all
+  // from param_next_ on at param_period_; single answers (a read, a set) wait
+  // in param_answers_ for the next step.
+  std::vector<LinkParameter> params_;
+  std::size_t first_rate_param_ = 0;
+  bool param_listing_ = false;
+  std::size_t param_next_ = 0;
+  hal::TimeNs param_period_ = 0, param_due_ = 0;
+  std::array<std::uint16_t, 8> param_answers_{};
+  std::size_t param_answer_count_ = 0;
   // TIMESYNC: each answering system's clock to ours (ns), from its answers to
   // our requests; a fix uses its own sender's (a tracker station and a
   // ground station may run different clocks).

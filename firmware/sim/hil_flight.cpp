@@ -182,6 +182,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   std::optional<GroundLink> gcs;
   if (cfg.ground_link) {
     GroundLinkConfig gc;
+    gc.parameters = vehicle_parameters(cfg.vehicle);
     gc.have_reference = cfg.vehicle.reference.has_value();
     if (gc.have_reference) gc.reference = *cfg.vehicle.reference;
     gcs.emplace(gc, vehicle_port, gcs_commands, nullptr);  // the tracker's fixes come from the world here

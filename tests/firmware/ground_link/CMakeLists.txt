@@ -1,10 +1,11 @@
-mav_test(test_ground_link SOURCES ground_link_test.cpp ground_link_mission_test.cpp key_file_test.cpp DEPS mav_ground_link mav_topology)
+mav_test(test_ground_link SOURCES ground_link_test.cpp ground_link_mission_test.cpp ground_link_params_test.cpp key_file_test.cpp
+         DEPS mav_ground_link mav_topology mav_vehicle_description)
 mav_test(test_ground_link_udp_alloc SOURCES ground_link_udp_alloc_test.cpp
          DEPS mav_ground_link mav_hal_udp mav_test_allocation_counter)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image with --gcs against a ground station on 127.0.0.1 (host only: it starts the host's binary).
   mav_test(test_flight_image_ground_link SOURCES flight_image_ground_link_test.cpp
-           DEPS mav_ground_link mav_hal_udp LABELS integration TIMEOUT 60)
+           DEPS mav_ground_link mav_hal_udp mav_vehicle_description LABELS integration TIMEOUT 60)
   target_compile_definitions(test_flight_image_ground_link PRIVATE MAV_FLIGHT_IMAGE="$<TARGET_FILE:inspection-mav>")
   add_dependencies(test_flight_image_ground_link inspection-mav)
 endif()

@@ -12,11 +12,13 @@
 #include <chrono>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "firmware/ground_link/ground_link.hpp"
+#include "firmware/vehicle_description.hpp"
 #include "hal/posix/udp/udp_port.hpp"
 
 namespace ml = drivers::mavlink;
@@ -96,10 +98,11 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
   int heartbeats = 0, attitudes = 0;
   std::vector<ml::CommandAck> acks;
   std::vector<std::string> texts;
+  std::optional<ml::ParamValue> cells;
   bool sent = false;
   std::array<std::uint8_t, 2048> buf{};
   const auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && (acks.size() < 2 || texts.size() < 2)) {
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && (acks.size() < 2 || texts.size() < 2 || !cells)) {
     const auto r = gcs.receive(buf.data(), buf.size());
     if (!r.ok()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -116,6 +119,8 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
         if (f.msgid == ml::Attitude::kId) ++attitudes;
         if (ml::decode(f, ack)) acks.push_back(ack);
         if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
+        ml::ParamValue pv;
+        if (ml::decode(f, pv)) cells = pv;
       }
     }
     while (d.flush() != ml::MavlinkEvent::kNone) {
@@ -133,6 +138,11 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
       land.command = firmware::mav::kCmdNavLand;
       land.target_system = 1;
       send(gcs, land, nullptr, seq);  // unsigned: denied
+      ml::ParamRequestRead read;  // a ground station's start-up reads the parameters
+      read.target_system = 1;
+      read.param_index = -1;
+      read.param_id = {'B', 'A', 'T', '_', 'C', 'E', 'L', 'L', 'S'};
+      send(gcs, read, nullptr, seq);
     }
   }
   ::kill(pid, SIGTERM);
@@ -156,6 +166,8 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
   CHECK(denied_text);
   CHECK(refused_text);  // the flight's refusal of the start (no mission) came back as text
   CHECK(err.find("start refused") != std::string::npos);
+  REQUIRE(cells);  // the vehicle description's values are the image's parameters
+  CHECK(cells->param_value == static_cast<float>(firmware::builtin_vehicle().battery.cells));
   ::unlink(key_path.c_str());
   ::unlink(log.c_str());
 }

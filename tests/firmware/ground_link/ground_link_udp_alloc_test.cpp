@@ -133,6 +133,14 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
     items[k].frame = 1;
     items[k].target_system = 1;
   }
+  // The parameter protocol in the middle too: a list and a signed rate change.
+  ml::ParamRequestList list;
+  list.target_system = 1;
+  ml::ParamSet rate;
+  rate.target_system = 1;
+  rate.param_id = {'S', 'R', '_', 'E', 'X', 'T', '_', 'S', 'T', 'A', 'T', 'E'};
+  rate.param_value = 2.0f;
+  rate.param_type = 9;
   test_support::AllocationCounter allocations;
   for (int i = 0; i < 200; ++i) {
     in.now += 10 * hal::kNsPerMs;
@@ -142,6 +150,11 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
       fix.usec = static_cast<std::uint64_t>(in.now / 1000);
       gcs_send(gcs, fix, nullptr, seq++);
       gcs_send(gcs, hb, nullptr, seq++);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (i == 30) {
+      gcs_send(gcs, list, nullptr, seq++);
+      gcs_send(gcs, rate, &signer, seq++);
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     if (i == 55) {
@@ -164,5 +177,7 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   CHECK(drain.by_id[ml::MissionAck::kId] == 1);
   CHECK(link.mission_items() == 3);
   CHECK(drain.by_id[ml::Attitude::kId] >= 19);
+  CHECK(link.counters().param_sets_accepted == 1);
+  CHECK(drain.by_id[ml::ParamValue::kId] == 9 + 1);  // the nine rates listed, and the set's answer
   CHECK(link.counters().send_failures == 0);
 }
