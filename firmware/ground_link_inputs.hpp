@@ -4,6 +4,8 @@
 // flight image (onboard_main.cpp) and the hardware-in-the-loop flight
 // (sim/hil_flight.cpp). It lives beside both rather than in ground_link/, so
 // that the link's library does not depend on the control loop's.
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "estimation/fusion/fusion_types.hpp"
@@ -39,6 +41,15 @@ inline GroundLinkInputs ground_link_inputs(const FlightStatus& st, const estimat
   in.roll = est.roll;
   in.pitch = est.pitch;
   in.yaw = est.yaw;
+  in.height_valid = est.height_valid;
+  in.imu_ok = est.imu_ok;
+  in.position_sigma = est.position_sigma;
+  in.height_sigma = est.covariance(2, 2) > 0 ? std::sqrt(est.covariance(2, 2)) : 0.0;
+  for (std::size_t i = 0; i < in.sources.size(); ++i) {
+    in.sources[i].enabled = est.sources[i].enabled;
+    in.sources[i].active = est.sources[i].active;
+    in.sources[i].reason = est.sources[i].reason;
+  }
   return in;
 }
 

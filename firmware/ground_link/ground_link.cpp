@@ -101,6 +101,7 @@ GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, 
   streams_[kMissionCurrentStream].period = period_of(r.mission_current);
   streams_[kOrigin].period = cfg_.have_reference ? period_of(r.origin) : 0;
   streams_[kTimesyncStream].period = period_of(r.timesync);
+  streams_[kEstimatorStatus].period = period_of(r.estimator_status);
 
   // The parameters: the vehicle's, then a rate per stream (in StreamId's order).
   params_.reserve(cfg_.parameters.size() + kStreamCount);
@@ -109,7 +110,8 @@ GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, 
   const std::array<std::pair<const char*, double>, kStreamCount> rates{{
       {"SR_HEARTBEAT", r.heartbeat}, {"SR_SYS_STATUS", r.sys_status}, {"SR_BATTERY", r.battery_status},
       {"SR_ATTITUDE", r.attitude}, {"SR_LOCAL_POS", r.local_position}, {"SR_EXT_STATE", r.extended_sys_state},
-      {"SR_MIS_CURRENT", r.mission_current}, {"SR_ORIGIN", r.origin}, {"SR_TIMESYNC", r.timesync}}};
+      {"SR_MIS_CURRENT", r.mission_current}, {"SR_ORIGIN", r.origin}, {"SR_TIMESYNC", r.timesync},
+      {"SR_ESTIMATOR", r.estimator_status}}};
   for (const auto& [name, hz] : rates) {
     LinkParameter p = link_parameter(name, hz);
     p.read_only = false;
@@ -198,6 +200,7 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
   if (link_alive_ && !alive) ++c_.link_losses;
   link_alive_ = alive;
   watch_flight(in);
+  watch_sources(in);
   mission_step(in);
   param_step(in);
   while (text_count_ > 0) {
@@ -426,6 +429,23 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
   send(ack);
 }
 
+void GroundLink::watch_sources(const GroundLinkInputs& in) noexcept {
+  char text[51];
+  for (std::size_t i = 0; i < in.sources.size(); ++i) {
+    const GroundLinkInputs::SourceState& s = in.sources[i];
+    if (!s.enabled || s.active == source_active_[i]) continue;
+    source_active_[i] = s.active;
+    const char* name = estimation::fusion::to_string(static_cast<estimation::fusion::Source>(i));
+    if (s.active) {
+      std::snprintf(text, sizeof text, "%s in use", name);
+      queue_statustext(mav::kSeverityInfo, text);
+    } else {
+      std::snprintf(text, sizeof text, "%s out: %s", name, estimation::fusion::to_string(s.reason));
+      queue_statustext(mav::kSeverityWarning, text);
+    }
+  }
+}
+
 void GroundLink::watch_flight(const GroundLinkInputs& in) noexcept {
   char text[51];
   if (!seen_flight_) {
@@ -554,6 +574,31 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
         t.tc1 = 0;
         t.ts1 = in.now;
         send(t);
+        break;
+      }
+      case kEstimatorStatus: {
+        // ESTIMATOR_STATUS_FLAGS (common.xml): attitude from the autopilot with
+        // the IMU; horizontal velocity and relative position while the position
+        // is valid, absolute only with the tracker in use; vertical from the
+        // heights; "constant position" while the position is not valid.
+        namespace fu = estimation::fusion;
+        auto active = [&](fu::Source src) { return in.sources[static_cast<std::size_t>(src)].active; };
+        std::uint16_t flags = 0;
+        if (in.imu_ok) flags |= 1;                             // ESTIMATOR_ATTITUDE
+        if (in.position_valid) flags |= 2 | 8;                 // VELOCITY_HORIZ, POS_HORIZ_REL
+        if (in.height_valid) flags |= 4;                       // VELOCITY_VERT
+        if (in.position_valid && active(fu::Source::tracker)) flags |= 16;  // POS_HORIZ_ABS
+        if (active(fu::Source::baro)) flags |= 32;             // POS_VERT_ABS
+        if (active(fu::Source::mirror_height) || active(fu::Source::rangefinder)) flags |= 64;  // POS_VERT_AGL
+        if (!in.position_valid) flags |= 128;                  // CONST_POS_MODE
+        ml::EstimatorStatus e;
+        e.time_usec = static_cast<std::uint64_t>(in.now / 1000);
+        e.flags = flags;
+        // The innovation test ratios are not reported (0): each source has its
+        // own gate and dimension, and one ratio per axis would misstate them.
+        e.pos_horiz_accuracy = static_cast<float>(in.position_sigma);
+        e.pos_vert_accuracy = static_cast<float>(in.height_sigma);
+        send(e);
         break;
       }
       case kStreamCount: break;

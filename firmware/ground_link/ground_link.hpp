@@ -16,7 +16,10 @@
 //   ATTITUDE            roll, pitch, yaw (and rates) converted to NED/FRD
 //   LOCAL_POSITION_NED  position and velocity converted to NED (when valid)
 //   EXTENDED_SYS_STATE  landed state from the phase
-//   STATUSTEXT          a new failsafe latch (action and reasons), a request
+//   ESTIMATOR_STATUS    which parts of the state are estimated (flags) and
+//                       the horizontal and vertical 1-sigma accuracy
+//   STATUSTEXT          a source going out of use (with why) or back, a new
+//                       failsafe latch (action and reasons), a request
 //                       the flight refused (its reason), a command rejected
 //                       for its signature
 // In:
@@ -149,6 +152,16 @@ struct GroundLinkInputs {
   double battery_v = 0;              // 0: unknown
   int battery_remaining_pct = -1;    // -1: unknown
   int waypoint = -1;                 // the executive's waypoint (FlightStatus::waypoint; -1: none yet)
+  // The estimator's health: ESTIMATOR_STATUS, and a STATUSTEXT when a
+  // source goes out of use or comes back (FusedEstimate's fields).
+  bool height_valid = false;
+  bool imu_ok = false;
+  double position_sigma = 0, height_sigma = 0;  // 1 sigma [m]
+  struct SourceState {
+    bool enabled = false, active = false;
+    estimation::fusion::OutReason reason = estimation::fusion::OutReason::never_seen;
+  };
+  std::array<SourceState, estimation::fusion::kSourceCount> sources{};
 };
 
 struct GroundLinkRates {  // [Hz]; 0 turns a stream off
@@ -159,6 +172,7 @@ struct GroundLinkRates {  // [Hz]; 0 turns a stream off
   // its clock, which puts the fixes' times on ours. 0: no requests, fixes
   // use remote_time_offset.
   double timesync = 0.5;
+  double estimator_status = 1;  // ESTIMATOR_STATUS
 };
 
 struct GroundLinkConfig {
@@ -270,7 +284,7 @@ class GroundLink {
   };
   enum StreamId {
     kHeartbeat, kSysStatus, kBattery, kAttitude, kLocalPosition, kExtSysState, kMissionCurrentStream, kOrigin,
-    kTimesyncStream, kStreamCount
+    kTimesyncStream, kEstimatorStatus, kStreamCount
   };
   static constexpr std::size_t kTextQueue = 16;
   struct Text {
@@ -289,6 +303,7 @@ class GroundLink {
   void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
                   const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
+  void watch_sources(const GroundLinkInputs& in) noexcept;
   Deny authorise(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) const noexcept;
   void handle_mission(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
                       const GroundLinkInputs& in) noexcept;
@@ -334,6 +349,7 @@ class GroundLink {
   control::FailsafeAction last_latched_ = control::FailsafeAction::None;
   std::uint32_t last_reasons_ = 0;
   std::uint32_t last_refusals_ = 0;
+  std::array<bool, estimation::fusion::kSourceCount> source_active_{};  // as last told (STATUSTEXT on a change)
   hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
   std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;

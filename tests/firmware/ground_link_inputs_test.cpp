@@ -9,7 +9,7 @@
 using firmware::FlightStatus;
 using firmware::ground_link_inputs;
 
-TEST_CASE("the ground link's inputs carry the flight's status, the battery and the published estimate") {
+TEST_CASE("the ground link's inputs carry the flight's status, the battery, the published estimate and its sources' health") {
   FlightStatus st;
   st.phase = control::FlightPhase::ToWaypoint;
   st.armed = true;
@@ -27,6 +27,14 @@ TEST_CASE("the ground link's inputs carry the flight's status, the battery and t
   est.roll = 0.01;
   est.pitch = -0.02;
   est.yaw = 3.0;
+  est.height_valid = true;
+  est.imu_ok = true;
+  est.position_sigma = 0.03;
+  est.covariance(2, 2) = 0.0004;  // z: 2 cm
+  auto& laser = est.sources[static_cast<std::size_t>(estimation::fusion::Source::laser)];
+  laser.enabled = true;
+  laser.active = false;
+  laser.reason = estimation::fusion::OutReason::innovation;
 
   const firmware::GroundLinkInputs in = ground_link_inputs(st, est, 7 * hal::kNsPerS, 1'800'000'000'000'000'000);
   CHECK(in.now == 7 * hal::kNsPerS);
@@ -50,6 +58,14 @@ TEST_CASE("the ground link's inputs carry the flight's status, the battery and t
   CHECK(in.roll == 0.01);
   CHECK(in.pitch == -0.02);
   CHECK(in.yaw == 3.0);
+  CHECK(in.height_valid);
+  CHECK(in.imu_ok);
+  CHECK(in.position_sigma == 0.03);
+  CHECK(in.height_sigma == Approx(0.02));
+  const auto& l = in.sources[static_cast<std::size_t>(estimation::fusion::Source::laser)];
+  CHECK(l.enabled);
+  CHECK_FALSE(l.active);
+  CHECK(l.reason == estimation::fusion::OutReason::innovation);
 }
 
 TEST_CASE("before the first battery sample the ground link reports the voltage unknown") {

@@ -92,7 +92,7 @@ TEST_CASE("a parameter list request gets every parameter once, in index order, p
   CHECK(r.gcs.count(ml::ParamValue::kId) == 1);  // paced, not a burst that fills the radio
   for (int i = 0; i < 200; ++i) r.step(25 * kMs);
   const auto values = r.gcs.all<ml::ParamValue>();
-  const std::size_t n = vehicle_parameters(builtin_vehicle()).size() + 9;  // and the nine stream rates
+  const std::size_t n = vehicle_parameters(builtin_vehicle()).size() + 10;  // and the ten stream rates
   REQUIRE(values.size() == n);
   for (std::size_t i = 0; i < n; ++i) {
     CHECK(values[i].param_index == i);
@@ -101,8 +101,8 @@ TEST_CASE("a parameter list request gets every parameter once, in index order, p
   }
   CHECK(name_of(values[0]) == "BAT_CELLS");
   CHECK(values[0].param_value == 3.0f);
-  CHECK(name_of(values[n - 9]) == "SR_HEARTBEAT");
-  CHECK(name_of(values[n - 1]) == "SR_TIMESYNC");
+  CHECK(name_of(values[n - 10]) == "SR_HEARTBEAT");
+  CHECK(name_of(values[n - 1]) == "SR_ESTIMATOR");
   CHECK(r.link.counters().param_lists == 1);
 }
 

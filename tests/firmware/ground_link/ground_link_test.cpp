@@ -419,13 +419,64 @@ TEST_CASE("frames the port refuses are counted, and the endpoint goes on") {
   Rig r;
   r.port.refuse_sends = true;
   r.step();
-  // heartbeat, sys, battery, attitude, extended, mission current (no position; no origin without a reference)
-  CHECK(r.link.counters().send_failures == 6);
+  // heartbeat, sys, battery, attitude, extended, mission current, estimator (no position; no origin without a reference)
+  CHECK(r.link.counters().send_failures == 7);
   CHECK(r.link.counters().frames_out == 0);
   r.port.refuse_sends = false;
   r.in.now += hal::kNsPerS;
   r.step();
-  CHECK(r.link.counters().frames_out == 6);
+  CHECK(r.link.counters().frames_out == 7);
+}
+
+TEST_CASE("ESTIMATOR_STATUS says which parts of the state are estimated and how well") {
+  namespace fu = estimation::fusion;
+  Rig r;
+  auto source = [&](fu::Source s) -> GroundLinkInputs::SourceState& { return r.in.sources[static_cast<std::size_t>(s)]; };
+  r.in.imu_ok = true;
+  r.in.position_valid = true;
+  r.in.height_valid = true;
+  r.in.position_sigma = 0.04;
+  r.in.height_sigma = 0.02;
+  for (auto s : {fu::Source::ground_camera, fu::Source::laser, fu::Source::mirror_height, fu::Source::baro,
+                 fu::Source::tracker}) source(s) = {true, true, fu::OutReason::none};
+  r.step();
+  auto e = r.gcs.all<ml::EstimatorStatus>();
+  REQUIRE(e.size() == 1);
+  // attitude, horizontal and vertical velocity, relative and absolute horizontal, absolute and above-floor vertical
+  CHECK(e[0].flags == (1 | 2 | 4 | 8 | 16 | 32 | 64));
+  CHECK(e[0].pos_horiz_accuracy == Approx(0.04));
+  CHECK(e[0].pos_vert_accuracy == Approx(0.02));
+  // The tracker lost, then the position: no absolute position, then "constant position" only.
+  source(fu::Source::tracker) = {true, false, fu::OutReason::timeout};
+  r.in.now += hal::kNsPerS;
+  r.step();
+  r.in.position_valid = false;
+  r.in.now += hal::kNsPerS;
+  r.step();
+  e = r.gcs.all<ml::EstimatorStatus>();
+  REQUIRE(e.size() == 3);
+  CHECK(e[1].flags == (1 | 2 | 4 | 8 | 32 | 64));
+  CHECK(e[2].flags == (1 | 4 | 32 | 64 | 128));
+}
+
+TEST_CASE("a source going out of use is told with its reason, and its return once") {
+  namespace fu = estimation::fusion;
+  Rig r;
+  auto& laser = r.in.sources[static_cast<std::size_t>(fu::Source::laser)];
+  laser = {true, true, fu::OutReason::none};
+  r.in.sources[static_cast<std::size_t>(fu::Source::rangefinder)] = {false, false, fu::OutReason::disabled};
+  r.step();
+  r.step();  // no change: no second text
+  laser = {true, false, fu::OutReason::innovation};
+  r.step();
+  laser = {true, false, fu::OutReason::holdoff};  // still out: not news
+  r.step();
+  laser = {true, true, fu::OutReason::none};
+  r.step();
+  std::vector<std::string> texts;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
+  const std::vector<std::string> want{"laser in use", "laser out: innovation", "laser in use"};
+  CHECK(texts == want);  // a source switched off by configuration says nothing
 }
 
 TEST_CASE("ground commands map onto FlightControl's requests, never cutting motors from the ground") {

@@ -178,6 +178,6 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   CHECK(link.mission_items() == 3);
   CHECK(drain.by_id[ml::Attitude::kId] >= 19);
   CHECK(link.counters().param_sets_accepted == 1);
-  CHECK(drain.by_id[ml::ParamValue::kId] == 9 + 1);  // the nine rates listed, and the set's answer
+  CHECK(drain.by_id[ml::ParamValue::kId] == 10 + 1);  // the ten rates listed, and the set's answer
   CHECK(link.counters().send_failures == 0);
 }
