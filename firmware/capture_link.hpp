@@ -89,6 +89,9 @@ class CaptureLink {
   // is the one to capture but its pose has not come yet (offer it again).
   bool on_frame(const drivers::ueye::FrameView& frame, hal::TimeNs now) noexcept;
 
+  // One thread (the ground link's): each capture the worker stored, once (CaptureWorker::pop_stored).
+  bool pop_stored(payload::catalog::StoredCapture& out) noexcept { return worker_.pop_stored(out); }
+
   CaptureLinkCounters counters() const noexcept;
   // "capture: requests N tagged N no-frame N no-pose N; captures: N stored, ..." (allocates: status readers only).
   std::string status_line() const;

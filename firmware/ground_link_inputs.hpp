@@ -1,6 +1,7 @@
 #pragma once
 // What the ground link is told about the vehicle each cycle, taken from the
-// control loop's status and the published estimate: stated once, for the
+// control loop's status and the published estimate, and the captures it
+// reports: stated once, for the
 // flight image (onboard_main.cpp) and the hardware-in-the-loop flight
 // (sim/hil_flight.cpp). It lives beside both rather than in ground_link/, so
 // that the link's library does not depend on the control loop's.
@@ -11,6 +12,7 @@
 #include "estimation/fusion/fusion_types.hpp"
 #include "firmware/flight_control.hpp"
 #include "firmware/ground_link/ground_link.hpp"
+#include "payload/catalog/capture.hpp"
 #include "hal/time.hpp"
 
 namespace firmware {
@@ -51,6 +53,22 @@ inline GroundLinkInputs ground_link_inputs(const FlightStatus& st, const estimat
     in.sources[i].reason = est.sources[i].reason;
   }
   return in;
+}
+
+// A capture the catalog stored (CaptureLink::pop_stored), as the link reports it.
+inline CapturedImage captured_image(const payload::catalog::StoredCapture& s) noexcept {
+  CapturedImage c;
+  c.id = s.id;
+  c.t = s.record.t;
+  c.wall_ns = s.record.wall_ns;
+  c.x = s.record.position.x();
+  c.y = s.record.position.y();
+  c.z = s.record.position.z();
+  c.roll = s.record.roll;
+  c.pitch = s.record.pitch;
+  c.yaw = s.record.yaw;
+  c.position_valid = s.record.position_valid;
+  return c;
 }
 
 }  // namespace firmware

@@ -512,6 +512,10 @@ int main(int argc, char** argv) {
       timespec wall{};
       clock_gettime(CLOCK_REALTIME, &wall);
       const std::int64_t unix_ns = static_cast<std::int64_t>(wall.tv_sec) * hal::kNsPerS + wall.tv_nsec;
+      if (firmware::CaptureLink* cap = topo.capture()) {
+        payload::catalog::StoredCapture stored;
+        while (cap->pop_stored(stored)) gcs->image_captured(firmware::captured_image(stored));
+      }
       gcs->step(firmware::ground_link_inputs(st, est, now, unix_ns));
       if (gcs->last_gcs_heartbeat() != 0) flight.base_heartbeat(gcs->last_gcs_heartbeat());
     }

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 namespace firmware {
 
 namespace ml = drivers::mavlink;
@@ -203,6 +205,7 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
   watch_sources(in);
   mission_step(in);
   param_step(in);
+  send_captures();
   while (text_count_ > 0) {
     ml::Statustext s;
     s.severity = texts_[text_head_].severity;
@@ -427,6 +430,58 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
       break;
   }
   send(ack);
+}
+
+bool GroundLink::image_captured(const CapturedImage& c) noexcept {
+  if (captured_count_ == captured_.size()) {
+    ++c_.captures_dropped;
+    return false;
+  }
+  captured_[captured_count_++] = c;
+  return true;
+}
+
+void GroundLink::send_captures() noexcept {
+  for (std::size_t k = 0; k < captured_count_; ++k) {
+    const CapturedImage& c = captured_[k];
+    ml::CameraImageCaptured m;
+    m.time_boot_ms = c.t >= boot_ ? static_cast<std::uint32_t>((c.t - boot_) / hal::kNsPerMs) : 0;
+    m.time_utc = c.wall_ns > 0 ? static_cast<std::uint64_t>(c.wall_ns / 1000) : 0;
+    // The place: through the hold's reference point when there is one (a map
+    // shows it), else 0 (unknown); relative_alt is above W's floor either way.
+    if (cfg_.have_reference && c.position_valid) {
+      double lat = 0, lon = 0, alt = 0;
+      control::geodetic_of(cfg_.reference, c.x, c.y, c.z, lat, lon, alt);
+      m.lat = static_cast<std::int32_t>(std::lround(lat * 1e7));
+      m.lon = static_cast<std::int32_t>(std::lround(lon * 1e7));
+      m.alt = static_cast<std::int32_t>(std::lround(alt * 1000.0));
+    }
+    m.relative_alt = static_cast<std::int32_t>(std::lround(c.z * 1000.0));
+    // The attitude as MAVLink's quaternion (w, x, y, z) of the FRD body in NED.
+    const EulerFrd e = to_frd(c.roll, c.pitch, c.yaw);
+    const Eigen::Quaterniond q = Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(e.pitch, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(e.roll, Eigen::Vector3d::UnitX());
+    m.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    m.image_index = static_cast<std::int32_t>(std::min<std::int64_t>(c.id, std::numeric_limits<std::int32_t>::max()));
+    m.camera_id = 0;  // deprecated in common.xml: the sender's component id says which camera
+    m.capture_result = 1;  // stored
+    // Where the image is in the vehicle's catalog (it stays on board; the
+    // surveyor fetches the catalog after the flight).
+    std::snprintf(m.file_url.data(), m.file_url.size(), "images/%010lld.pgm", static_cast<long long>(c.id));
+    send(m);
+    ++c_.captures_reported;
+    // Its local pose, in the hold's own frame, for the operator.
+    char text[96];
+    if (c.position_valid) {
+      std::snprintf(text, sizeof text, "capture %lld: x %.2f y %.2f z %.2f m yaw %.0f deg", static_cast<long long>(c.id),
+                    c.x, c.y, c.z, c.yaw * 180.0 / 3.14159265358979323846);
+    } else {
+      std::snprintf(text, sizeof text, "capture %lld: position not valid", static_cast<long long>(c.id));
+    }
+    queue_statustext_long(mav::kSeverityInfo, text);
+  }
+  captured_count_ = 0;
 }
 
 void GroundLink::watch_sources(const GroundLinkInputs& in) noexcept {

@@ -18,6 +18,9 @@
 //   EXTENDED_SYS_STATE  landed state from the phase
 //   ESTIMATOR_STATUS    which parts of the state are estimated (flags) and
 //                       the horizontal and vertical 1-sigma accuracy
+//   CAMERA_IMAGE_CAPTURED  each capture the catalog stored: its id, time,
+//                       attitude and place (through the reference point),
+//                       with its local pose in a STATUSTEXT
 //   STATUSTEXT          a source going out of use (with why) or back, a new
 //                       failsafe latch (action and reasons), a request
 //                       the flight refused (its reason), a command rejected
@@ -164,6 +167,17 @@ struct GroundLinkInputs {
   std::array<SourceState, estimation::fusion::kSourceCount> sources{};
 };
 
+// A capture the catalog stored, as the ground link reports it
+// (CAMERA_IMAGE_CAPTURED, and a STATUSTEXT with its local pose).
+struct CapturedImage {
+  std::int64_t id = 0;        // the catalog's id (mav-catalog DIR revisit ID)
+  hal::TimeNs t = 0;          // exposure, monotonic clock
+  std::int64_t wall_ns = 0;   // UTC, 0: unknown
+  double x = 0, y = 0, z = 0;  // W [m]
+  double roll = 0, pitch = 0, yaw = 0;  // FLU in W [rad]
+  bool position_valid = false;
+};
+
 struct GroundLinkRates {  // [Hz]; 0 turns a stream off
   double heartbeat = 1, sys_status = 1, battery_status = 1, attitude = 10, local_position = 10, extended_sys_state = 1;
   double mission_current = 1;
@@ -244,6 +258,7 @@ struct GroundLinkCounters {
   std::uint64_t timesync_requests_answered = 0, timesync_offsets = 0, timesync_rejected = 0;
   // The parameter protocol. A PARAM_SET changes the vehicle: denied unless
   // signed (param_set_denied counts every denial reason together).
+  std::uint64_t captures_reported = 0, captures_dropped = 0;  // CAMERA_IMAGE_CAPTURED
   std::uint64_t param_lists = 0, param_reads = 0, param_values_out = 0, param_unknown = 0, param_not_for_us = 0;
   std::uint64_t param_sets = 0, param_sets_accepted = 0, param_set_denied = 0, param_set_read_only = 0,
                 param_set_out_of_range = 0;
@@ -259,6 +274,10 @@ class GroundLink {
   // The mission the flight has (a file's, loaded before the loop runs): what
   // a download returns, as items in MAV_FRAME_LOCAL_NED.
   void set_mission(const control::Mission& m) noexcept;
+  // The catalog stored a capture: CAMERA_IMAGE_CAPTURED (and its local pose
+  // as a STATUSTEXT) go out in the next step. false: more than kCapturedQueue
+  // waiting (counted in captures_dropped).
+  bool image_captured(const CapturedImage& c) noexcept;
   // The executive reached waypoint i (its WaypointReached event): MISSION_ITEM_REACHED goes out.
   void waypoint_reached(int waypoint) noexcept;
   // The mission items the vehicle has (the last accepted upload, or set_mission's).
@@ -328,6 +347,7 @@ class GroundLink {
   int find_param(const std::array<char, 16>& id) const noexcept;  // -1: none
   void apply_stream_rate(std::size_t index, const GroundLinkInputs& in) noexcept;
   void send_streams(const GroundLinkInputs& in) noexcept;
+  void send_captures() noexcept;
   template <class M>
   void send(const M& m) noexcept;
 
@@ -373,6 +393,9 @@ class GroundLink {
   std::uint8_t last_ack_sys_ = 0, last_ack_comp_ = 0, last_ack_result_ = 0;
   std::uint16_t last_ack_count_ = 0;
   bool have_last_ack_ = false;
+  static constexpr std::size_t kCapturedQueue = 8;
+  std::array<CapturedImage, kCapturedQueue> captured_{};  // CAMERA_IMAGE_CAPTURED to send
+  std::size_t captured_count_ = 0;
   std::array<std::uint16_t, 8> reached_{};  // MISSION_ITEM_REACHED to send
   std::size_t reached_count_ = 0;
   bool mission_current_now_ = false;  // a MISSION_SET_CURRENT is answered with MISSION_CURRENT at once

@@ -205,6 +205,10 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
         next_heartbeat += hal::kNsPerS;
       }
       const FlightStatus& st = topo.flight().status();
+      if (CaptureLink* cap = topo.capture()) {
+        payload::catalog::StoredCapture stored;
+        while (cap->pop_stored(stored)) gcs->image_captured(captured_image(stored));
+      }
       gcs->step(ground_link_inputs(st, topo.telemetry(), t.now, 0));
       if (gcs->last_gcs_heartbeat() != 0) topo.flight().base_heartbeat(gcs->last_gcs_heartbeat());
       to_ground.clear();  // the telemetry: nobody reads it here
@@ -352,6 +356,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   if (gcs) {
     result.gcs_heartbeats = gcs->counters().gcs_heartbeats;
     result.link_losses = gcs->counters().link_losses;
+    result.captures_reported = gcs->counters().captures_reported;
   }
   return result;
 }

@@ -146,6 +146,7 @@ struct HilResult {
   std::uint64_t scans_fused = 0, frames_processed = 0;
   // With ground_link: what the vehicle's end counted.
   std::uint64_t gcs_heartbeats = 0, link_losses = 0;
+  std::uint64_t captures_reported = 0;  // CAMERA_IMAGE_CAPTURED sent (with a catalog)
   // With a catalog: the capture path's counters once its worker wrote
   // everything, and the truth track.
   bool catalog = false;

@@ -56,6 +56,13 @@ struct CaptureRecord {
   std::int32_t item = -1;      // the mission item (waypoint index) that asked for the capture
 };
 
+// A capture the worker stored: its catalog id and its record, for whoever
+// reports captures (the ground link's CAMERA_IMAGE_CAPTURED).
+struct StoredCapture {
+  std::int64_t id = 0;
+  CaptureRecord record;
+};
+
 // 8-bit grey pixels, row after row; stride >= width bytes.
 struct GreyImageView {
   const std::uint8_t* data = nullptr;

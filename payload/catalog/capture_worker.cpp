@@ -93,6 +93,9 @@ void CaptureWorker::write_slot(Slot& slot) {
   const auto id = catalog_.store(slot.record, view);
   if (id.ok()) {
     stored_.fetch_add(1, std::memory_order_relaxed);
+    confirmation_.id = id.value();
+    confirmation_.record = slot.record;
+    if (!stored_ring_.try_push(confirmation_)) not_reported_.fetch_add(1, std::memory_order_relaxed);
   } else {
     if (id.error().code() == hal::kit::Errc::unavailable) {
       refused_no_space_.fetch_add(1, std::memory_order_relaxed);
@@ -113,6 +116,7 @@ CaptureCounters CaptureWorker::counters() const noexcept {
   c.dropped_bad_frame = dropped_bad_.load(std::memory_order_relaxed);
   c.refused_no_space = refused_no_space_.load(std::memory_order_relaxed);
   c.failed = failed_.load(std::memory_order_relaxed);
+  c.not_reported = not_reported_.load(std::memory_order_relaxed);
   return c;
 }
 

@@ -46,6 +46,7 @@ struct CaptureCounters {
   std::uint64_t dropped_bad_frame = 0;   // no pixels, or larger than a slot
   std::uint64_t refused_no_space = 0;    // the disk had no room (Errc::unavailable)
   std::uint64_t failed = 0;              // any other error of the store
+  std::uint64_t not_reported = 0;        // stored, but the confirmations' ring was full (pop_stored)
 };
 
 class CaptureWorker {
@@ -65,6 +66,12 @@ class CaptureWorker {
   CaptureCounters counters() const noexcept;
   // Captures enqueued and not yet written (or refused).
   std::uint64_t pending() const noexcept;
+  // The consumer of the stored captures (one thread, e.g. the ground link's):
+  // each stored capture once, in the order stored. When nobody takes them the
+  // oldest kConfirmations stay and later ones are counted in
+  // CaptureCounters::not_reported (they are stored all the same).
+  static constexpr std::size_t kConfirmations = 16;
+  bool pop_stored(StoredCapture& out) noexcept { return stored_ring_.try_pop(out); }
   // The last store error, if any (takes a lock: status readers, not loops).
   std::optional<hal::kit::Error> last_error() const;
   // One line for the status output: counts and the last error.
@@ -84,6 +91,8 @@ class CaptureWorker {
   std::vector<Slot> slots_;
   hal::SpscRing<std::uint32_t> free_;   // worker -> producer: slots to fill
   hal::SpscRing<std::uint32_t> ready_;  // producer -> worker: slots to write
+  hal::SpscRing<StoredCapture> stored_ring_{kConfirmations};  // worker -> the reporter
+  StoredCapture confirmation_;  // the worker's, filled per stored capture
   sem_t ready_count_{};
   std::atomic<bool> stopping_{false};
   std::thread thread_;
@@ -95,6 +104,7 @@ class CaptureWorker {
   alignas(8) std::atomic<std::uint64_t> refused_no_space_{0};
   alignas(8) std::atomic<std::uint64_t> failed_{0};
   alignas(8) std::atomic<std::uint64_t> done_{0};  // stored + refused + failed
+  alignas(8) std::atomic<std::uint64_t> not_reported_{0};
 
   mutable std::mutex error_mutex_;
   std::optional<hal::kit::Error> last_error_;

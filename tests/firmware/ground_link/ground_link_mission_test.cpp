@@ -489,3 +489,70 @@ TEST_CASE("a TIMESYNC offset applies only to fixes from the system that measured
   CHECK_FALSE(r.tracker.try_pop(fix));
   CHECK(r.link.counters().fixes_future == 1);
 }
+
+TEST_CASE("a stored capture goes out as CAMERA_IMAGE_CAPTURED with its place, attitude and id, and its local pose as text") {
+  Rig r(keyed_with());
+  r.step();  // the link's boot time: 1 s
+  CapturedImage c;
+  c.id = 12;
+  c.t = 3 * hal::kNsPerS + 250 * hal::kNsPerMs;
+  c.wall_ns = kUnixNs + 5;
+  c.x = 4.0;
+  c.y = -3.0;
+  c.z = 1.5;
+  c.yaw = 3.14159265358979323846 / 2;  // facing W's +y: west in NED, since W's x is north
+  c.position_valid = true;
+  REQUIRE(r.link.image_captured(c));
+  r.step();
+  const auto m = r.gcs.all<ml::CameraImageCaptured>();
+  REQUIRE(m.size() == 1);
+  double lat = 0, lon = 0, alt = 0;
+  control::geodetic_of(kRef, 4.0, -3.0, 1.5, lat, lon, alt);
+  CHECK(m[0].lat == static_cast<std::int32_t>(std::lround(lat * 1e7)));
+  CHECK(m[0].lon == static_cast<std::int32_t>(std::lround(lon * 1e7)));
+  CHECK(m[0].alt == static_cast<std::int32_t>(std::lround(alt * 1000)));
+  CHECK(m[0].relative_alt == 1500);
+  CHECK(m[0].time_boot_ms == 2250);
+  CHECK(m[0].time_utc == static_cast<std::uint64_t>((kUnixNs + 5) / 1000));
+  CHECK(m[0].image_index == 12);
+  CHECK(m[0].capture_result == 1);
+  CHECK(std::string(m[0].file_url.data()) == "images/0000000012.pgm");
+  // Yaw +90 degrees in FLU/W is -90 in FRD/NED: q = (cos 45, 0, 0, -sin 45).
+  CHECK(m[0].q[0] == Approx(std::sqrt(0.5)));
+  CHECK(m[0].q[1] == Approx(0).margin(1e-6));
+  CHECK(m[0].q[2] == Approx(0).margin(1e-6));
+  CHECK(m[0].q[3] == Approx(-std::sqrt(0.5)));
+  bool pose_text = false;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) {
+    pose_text |= std::string(t.text.data(), strnlen(t.text.data(), 50)) == "capture 12: x 4.00 y -3.00 z 1.50 m yaw 90 deg";
+  }
+  CHECK(pose_text);
+  CHECK(r.link.counters().captures_reported == 1);
+}
+
+TEST_CASE("without a reference point or a valid position a capture is reported with its place unknown") {
+  Rig r(keyed_with(false));
+  CapturedImage c;
+  c.id = 3;
+  c.z = 1.2;
+  c.position_valid = true;
+  REQUIRE(r.link.image_captured(c));
+  c.id = 4;
+  c.position_valid = false;
+  REQUIRE(r.link.image_captured(c));
+  r.step();
+  const auto m = r.gcs.all<ml::CameraImageCaptured>();
+  REQUIRE(m.size() == 2);
+  CHECK(m[0].lat == 0);
+  CHECK(m[0].lon == 0);
+  CHECK(m[0].relative_alt == 1200);
+  CHECK(m[1].image_index == 4);
+  bool invalid_text = false;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) {
+    invalid_text |= std::string(t.text.data(), strnlen(t.text.data(), 50)) == "capture 4: position not valid";
+  }
+  CHECK(invalid_text);
+  // More than the queue holds within one step: the rest counted, never waited for.
+  for (int k = 0; k < 10; ++k) r.link.image_captured(c);
+  CHECK(r.link.counters().captures_dropped == 2);
+}

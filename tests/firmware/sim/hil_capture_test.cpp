@@ -181,3 +181,21 @@ TEST_CASE("hil: a catalog that cannot be opened stops the flight before it start
   CHECK(r.max_height == 0);
   std::filesystem::remove(blocker);
 }
+
+TEST_CASE("hil: with the ground link every stored capture is reported to the ground station") {
+  control::Mission m;
+  m.takeoff_height = 1.5;
+  m.speed = 0.8;
+  m.waypoints = {{4.0, 2.5, 1.5, 0.0, 1.0, true}, {4.0, 4.0, 2.0, 0.5, 1.0, true}, {3.0, 4.0, 1.8, 0.5, 0.5, false}};
+  fsim::HilConfig cfg;
+  cfg.seed = 4;
+  cfg.catalog_dir = scratch("reported");
+  cfg.mission_name = "capture_report_test";
+  cfg.ground_link = true;
+  const fsim::HilResult r = fsim::fly_hil(m, cfg);
+  REQUIRE(r.start_error.empty());
+  REQUIRE(r.reached_end);
+  CHECK(r.capture.worker.stored == 2);
+  CHECK(r.captures_reported == 2);  // one CAMERA_IMAGE_CAPTURED each, from the worker's confirmations
+  std::filesystem::remove_all(cfg.catalog_dir);
+}

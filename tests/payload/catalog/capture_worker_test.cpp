@@ -169,3 +169,47 @@ TEST_CASE("a capture refused for no space is counted with its error, and the wor
   REQUIRE(cat->list()->size() == 1);
   CHECK((*cat->list())[0].width == 64);
 }
+
+TEST_CASE("each stored capture is confirmed once, in order, with its catalog id and record", "[catalog][worker]") {
+  ScratchFolder dir;
+  auto cat = open_write(dir.str());
+  CaptureWorkerConfig cfg;
+  cfg.capacity = 2;
+  cfg.max_width = 32;
+  cfg.max_height = 24;
+  CaptureWorker worker(*cat, cfg);
+  worker.start();
+  const int n = static_cast<int>(CaptureWorker::kConfirmations) + 8;  // after the first 4, more than the ring keeps
+  for (int k = 1; k <= n; ++k) {
+    const auto px = make_pixels(32, 24, static_cast<std::uint32_t>(k));
+    bool ok = false;
+    for (int tries = 0; tries < 2000 && !ok; ++tries) {
+      ok = worker.try_enqueue(make_record(k), GreyImageView{px.data(), 32, 24, 32});
+      if (!ok) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    REQUIRE(ok);
+    if (k == 4) {  // a reader that takes the first ones as they come
+      REQUIRE(wait_until_idle(worker));
+      StoredCapture s;
+      for (std::int64_t id = 1; id <= 4; ++id) {
+        REQUIRE(worker.pop_stored(s));
+        CHECK(s.id == id);
+        CHECK(s.record.t == make_record(static_cast<int>(id)).t);
+      }
+      CHECK_FALSE(worker.pop_stored(s));
+    }
+  }
+  REQUIRE(wait_until_idle(worker));
+  worker.stop();
+  // Captures 5..n were stored; the ring kept as many as it holds, the rest counted.
+  std::vector<std::int64_t> ids;
+  StoredCapture s;
+  while (worker.pop_stored(s)) ids.push_back(s.id);
+  REQUIRE(!ids.empty());
+  CHECK(ids.front() == 5);
+  for (std::size_t i = 1; i < ids.size(); ++i) CHECK(ids[i] == ids[i - 1] + 1);
+  const CaptureCounters c = worker.counters();
+  CHECK(c.stored == static_cast<std::uint64_t>(n));
+  CHECK(c.not_reported == static_cast<std::uint64_t>(n - 4) - ids.size());
+  CHECK(c.not_reported > 0);
+}
