@@ -8,4 +8,9 @@ if(NOT CMAKE_CROSSCOMPILING)
            DEPS mav_ground_link mav_hal_udp mav_vehicle_description LABELS integration TIMEOUT 60)
   target_compile_definitions(test_flight_image_ground_link PRIVATE MAV_FLIGHT_IMAGE="$<TARGET_FILE:inspection-mav>")
   add_dependencies(test_flight_image_ground_link inspection-mav)
+  # The same image against ArduPilot's node-mavlink as the ground station (installed by scripts/setup).
+  add_test(NAME firmware_flight_image_with_node_mavlink_ground_station
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/node_gcs_test.sh $<TARGET_FILE:inspection-mav>)
+  set_tests_properties(firmware_flight_image_with_node_mavlink_ground_station PROPERTIES
+                       TIMEOUT 150 LABELS integration SKIP_RETURN_CODE 4)
 endif()
