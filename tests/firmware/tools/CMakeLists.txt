@@ -19,3 +19,12 @@ if(NOT CMAKE_CROSSCOMPILING)
     endif()
   endforeach()
 endif()
+# The surveyor's report of a flown hop in Debian's Chromium (playwright-core): it loads with no
+# console error and every marker's image decodes. Host only (it flies the host's `fly`).
+if(NOT CMAKE_CROSSCOMPILING AND TARGET fly)
+  add_test(NAME firmware_survey_report_loads_in_chromium
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_in_browser_test.sh $<TARGET_FILE:fly>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/report_hop.json)
+  set_tests_properties(firmware_survey_report_loads_in_chromium PROPERTIES TIMEOUT 300 LABELS integration
+                                                                             SKIP_RETURN_CODE 4)
+endif()
