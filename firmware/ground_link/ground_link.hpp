@@ -16,18 +16,29 @@
 //   ATTITUDE            roll, pitch, yaw (and rates) converted to NED/FRD
 //   LOCAL_POSITION_NED  position and velocity converted to NED (when valid)
 //   EXTENDED_SYS_STATE  landed state from the phase
-//   STATUSTEXT          a new failsafe latch (action and reasons), a request
+//   ESTIMATOR_STATUS    which parts of the state are estimated (flags) and
+//                       the horizontal and vertical 1-sigma accuracy
+//   CAMERA_IMAGE_CAPTURED  each capture the catalog stored: its id, time,
+//                       attitude and place (through the reference point),
+//                       with its local pose in a STATUSTEXT
+//   STATUSTEXT          a source going out of use (with why) or back, a new
+//                       failsafe latch (action and reasons), a request
 //                       the flight refused (its reason), a command rejected
 //                       for its signature
 // In:
 //   HEARTBEAT (type GCS) the link is alive until link_timeout passes without one
 //   VISION_POSITION_ESTIMATE, ATT_POS_MOCAP  (NED) into the tracker ring as
 //                       estimation::fusion::TrackerInput (W), with its time
-//   COMMAND_LONG        arm, disarm, take-off, land, pause/continue, mission
-//                       start; each answered with COMMAND_ACK. Accepted only
+//   COMMAND_LONG, COMMAND_INT  arm, disarm, take-off, land, pause/continue,
+//                       mission start (COMMAND_INT's position fields are not
+//                       used by any of them); each answered with COMMAND_ACK. Accepted only
 //                       from a frame signed with the vehicle key and verified;
 //                       unsigned, badly signed or replayed -> MAV_RESULT_DENIED,
 //                       counted by reason, and a STATUSTEXT saying why.
+//   PARAM_REQUEST_LIST, PARAM_REQUEST_READ, PARAM_SET  the parameter protocol
+//                       (ground_link_params.cpp): the vehicle description's
+//                       values, read-only, and the stream rates SR_*, settable
+//                       by a signed PARAM_SET; answered with PARAM_VALUE.
 //
 // Frames. Ours (DESIGN.md): W has z up (x and y in the floor plane, x
 // "forward" of the hold), the body is x forward, y left, z up. MAVLink's
@@ -44,6 +55,7 @@
 #include "control/mission/mission_executive.hpp"
 #include "drivers/mavlink/mavlink_messages.hpp"
 #include "estimation/fusion/fusion_types.hpp"
+#include "firmware/ground_link/link_parameters.hpp"
 #include "hal/datagram_port.hpp"
 #include "hal/spsc_ring.hpp"
 #include "hal/time.hpp"
@@ -143,6 +155,27 @@ struct GroundLinkInputs {
   double battery_v = 0;              // 0: unknown
   int battery_remaining_pct = -1;    // -1: unknown
   int waypoint = -1;                 // the executive's waypoint (FlightStatus::waypoint; -1: none yet)
+  // The estimator's health: ESTIMATOR_STATUS, and a STATUSTEXT when a
+  // source goes out of use or comes back (FusedEstimate's fields).
+  bool height_valid = false;
+  bool imu_ok = false;
+  double position_sigma = 0, height_sigma = 0;  // 1 sigma [m]
+  struct SourceState {
+    bool enabled = false, active = false;
+    estimation::fusion::OutReason reason = estimation::fusion::OutReason::never_seen;
+  };
+  std::array<SourceState, estimation::fusion::kSourceCount> sources{};
+};
+
+// A capture the catalog stored, as the ground link reports it
+// (CAMERA_IMAGE_CAPTURED, and a STATUSTEXT with its local pose).
+struct CapturedImage {
+  std::int64_t id = 0;        // the catalog's id (mav-catalog DIR revisit ID)
+  hal::TimeNs t = 0;          // exposure, monotonic clock
+  std::int64_t wall_ns = 0;   // UTC, 0: unknown
+  double x = 0, y = 0, z = 0;  // W [m]
+  double roll = 0, pitch = 0, yaw = 0;  // FLU in W [rad]
+  bool position_valid = false;
 };
 
 struct GroundLinkRates {  // [Hz]; 0 turns a stream off
@@ -153,6 +186,7 @@ struct GroundLinkRates {  // [Hz]; 0 turns a stream off
   // its clock, which puts the fixes' times on ours. 0: no requests, fixes
   // use remote_time_offset.
   double timesync = 0.5;
+  double estimator_status = 1;  // ESTIMATOR_STATUS
 };
 
 struct GroundLinkConfig {
@@ -190,7 +224,15 @@ struct GroundLinkConfig {
   hal::TimeNs mission_timeout = 1500 * hal::kNsPerMs;
   int mission_retries = 5;
   std::size_t max_mission_items = 600;  // uploads with more are refused (MAV_MISSION_NO_SPACE)
+  // The parameter protocol: these (the vehicle description's values,
+  // vehicle_parameters(), read-only), then the link's own stream rates SR_*
+  // [Hz], settable from 0 (off) to kMaxStreamRate. A list request's
+  // PARAM_VALUEs go out at param_rate, inside the radio's bandwidth.
+  std::vector<LinkParameter> parameters;
+  double param_rate = 40;  // [Hz]
 };
+
+inline constexpr float kMaxStreamRate = 50.0f;  // [Hz] the highest rate SR_* takes
 
 struct GroundLinkCounters {
   std::uint64_t frames_in = 0, frames_out = 0, bytes_out = 0;
@@ -214,6 +256,12 @@ struct GroundLinkCounters {
                 mission_other_rejection = 0;
   std::uint64_t mission_not_for_us = 0, mission_unsupported_type = 0;
   std::uint64_t timesync_requests_answered = 0, timesync_offsets = 0, timesync_rejected = 0;
+  // The parameter protocol. A PARAM_SET changes the vehicle: denied unless
+  // signed (param_set_denied counts every denial reason together).
+  std::uint64_t captures_reported = 0, captures_dropped = 0;  // CAMERA_IMAGE_CAPTURED
+  std::uint64_t param_lists = 0, param_reads = 0, param_values_out = 0, param_unknown = 0, param_not_for_us = 0;
+  std::uint64_t param_sets = 0, param_sets_accepted = 0, param_set_denied = 0, param_set_read_only = 0,
+                param_set_out_of_range = 0;
 };
 
 class GroundLink {
@@ -226,6 +274,10 @@ class GroundLink {
   // The mission the flight has (a file's, loaded before the loop runs): what
   // a download returns, as items in MAV_FRAME_LOCAL_NED.
   void set_mission(const control::Mission& m) noexcept;
+  // The catalog stored a capture: CAMERA_IMAGE_CAPTURED (and its local pose
+  // as a STATUSTEXT) go out in the next step. false: more than kCapturedQueue
+  // waiting (counted in captures_dropped).
+  bool image_captured(const CapturedImage& c) noexcept;
   // The executive reached waypoint i (its WaypointReached event): MISSION_ITEM_REACHED goes out.
   void waypoint_reached(int waypoint) noexcept;
   // The mission items the vehicle has (the last accepted upload, or set_mission's).
@@ -251,7 +303,7 @@ class GroundLink {
   };
   enum StreamId {
     kHeartbeat, kSysStatus, kBattery, kAttitude, kLocalPosition, kExtSysState, kMissionCurrentStream, kOrigin,
-    kTimesyncStream, kStreamCount
+    kTimesyncStream, kEstimatorStatus, kStreamCount
   };
   static constexpr std::size_t kTextQueue = 16;
   struct Text {
@@ -270,6 +322,7 @@ class GroundLink {
   void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
                   const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
+  void watch_sources(const GroundLinkInputs& in) noexcept;
   Deny authorise(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) const noexcept;
   void handle_mission(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
                       const GroundLinkInputs& in) noexcept;
@@ -283,7 +336,18 @@ class GroundLink {
   void send_mission_current(const GroundLinkInputs& in) noexcept;
   void refuse_upload(std::uint8_t result, const char* text) noexcept;
   void handle_timesync(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
+  void handle_param(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
+                    const GroundLinkInputs& in) noexcept;
+  void param_set(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
+                 const GroundLinkInputs& in) noexcept;
+  void param_step(const GroundLinkInputs& in) noexcept;
+  void send_param(std::size_t index) noexcept;
+  void queue_param_answer(std::size_t index) noexcept;
+  bool param_for_us(std::uint8_t system, std::uint8_t component) noexcept;  // a PARAM_VALUE in the next step (once)
+  int find_param(const std::array<char, 16>& id) const noexcept;  // -1: none
+  void apply_stream_rate(std::size_t index, const GroundLinkInputs& in) noexcept;
   void send_streams(const GroundLinkInputs& in) noexcept;
+  void send_captures() noexcept;
   template <class M>
   void send(const M& m) noexcept;
 
@@ -305,6 +369,7 @@ class GroundLink {
   control::FailsafeAction last_latched_ = control::FailsafeAction::None;
   std::uint32_t last_reasons_ = 0;
   std::uint32_t last_refusals_ = 0;
+  std::array<bool, estimation::fusion::kSourceCount> source_active_{};  // as last told (STATUSTEXT on a change)
   hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
   std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;
@@ -328,9 +393,23 @@ class GroundLink {
   std::uint8_t last_ack_sys_ = 0, last_ack_comp_ = 0, last_ack_result_ = 0;
   std::uint16_t last_ack_count_ = 0;
   bool have_last_ack_ = false;
+  static constexpr std::size_t kCapturedQueue = 8;
+  std::array<CapturedImage, kCapturedQueue> captured_{};  // CAMERA_IMAGE_CAPTURED to send
+  std::size_t captured_count_ = 0;
   std::array<std::uint16_t, 8> reached_{};  // MISSION_ITEM_REACHED to send
   std::size_t reached_count_ = 0;
   bool mission_current_now_ = false;  // a MISSION_SET_CURRENT is answered with MISSION_CURRENT at once
+  // The parameter protocol: params_ is cfg_.parameters, then one SR_* per
+  // stream (first_rate_param_ is the first); a list request sends them all
+  // from param_next_ on at param_period_; single answers (a read, a set) wait
+  // in param_answers_ for the next step.
+  std::vector<LinkParameter> params_;
+  std::size_t first_rate_param_ = 0;
+  bool param_listing_ = false;
+  std::size_t param_next_ = 0;
+  hal::TimeNs param_period_ = 0, param_due_ = 0;
+  std::array<std::uint16_t, 8> param_answers_{};
+  std::size_t param_answer_count_ = 0;
   // TIMESYNC: each answering system's clock to ours (ns), from its answers to
   // our requests; a fix uses its own sender's (a tracker station and a
   // ground station may run different clocks).

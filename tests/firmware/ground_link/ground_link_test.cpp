@@ -9,87 +9,13 @@
 
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
-#include "tests/firmware/ground_link/ground_station.hpp"
+#include "tests/firmware/ground_link/link_rig.hpp"
 
 using namespace firmware;
 using namespace test_ground_link;
 using estimation::fusion::TrackerInput;
 
 namespace {
-
-constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;  // mid 2025
-constexpr hal::TimeNs kMs = hal::kNsPerMs;
-
-ml::SigningKey vehicle_key() {
-  ml::SigningKey k;
-  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(0xA0 + i);
-  return k;
-}
-
-struct RecordingSink final : CommandSink {
-  std::vector<GroundCommand> got;
-  CommandOutcome answer = CommandOutcome::kAccepted;
-  CommandOutcome submit(GroundCommand c) noexcept override {
-    got.push_back(c);
-    return answer;
-  }
-  // The mission side: what the flight was offered (as the control loop would adopt it).
-  control::MissionLimits limits{};
-  std::vector<control::Mission> adopted;
-  int clears = 0;
-  bool pending = false;
-  bool flying = false;  // the flight refuses the hand-over (armed)
-  std::vector<int> current;
-  control::MissionLimits mission_limits() const noexcept override { return limits; }
-  bool offer_mission(const control::Mission* m) noexcept override {
-    if (pending) return false;
-    pending = true;
-    if (!flying) {
-      if (m == nullptr) {
-        ++clears;
-      } else {
-        adopted.push_back(*m);
-      }
-    }
-    return true;
-  }
-  HandoverState handover() noexcept override {
-    if (!pending) return HandoverState::kRefused;
-    pending = false;
-    return flying ? HandoverState::kRefused : HandoverState::kAccepted;
-  }
-  void set_current_waypoint(int waypoint) noexcept override { current.push_back(waypoint); }
-};
-
-struct Rig {
-  explicit Rig(GroundLinkConfig c = keyed()) : port(wire), gcs(wire), link(c, port, sink, &tracker) {
-    gcs.signer.key = vehicle_key();
-    gcs.signer.link_id = 3;
-    gcs.signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
-    gcs.decoder.set_signing_key(vehicle_key());
-    in.unix_ns = kUnixNs;
-    in.now = 1 * hal::kNsPerS;
-  }
-  static GroundLinkConfig keyed() {
-    GroundLinkConfig c;
-    c.have_key = true;
-    c.key = vehicle_key();
-    return c;
-  }
-  void step(hal::TimeNs dt = 10 * kMs) {
-    link.step(in);
-    gcs.drain();
-    in.now += dt;
-    in.unix_ns += dt;
-  }
-  Wire wire;
-  VehiclePort port;
-  Gcs gcs;
-  RecordingSink sink;
-  hal::SpscRing<TrackerInput> tracker{16};
-  GroundLink link;
-  GroundLinkInputs in;
-};
 
 std::string text_of(const ml::Statustext& s) { return std::string(s.text.data(), strnlen(s.text.data(), s.text.size())); }
 
@@ -210,7 +136,7 @@ TEST_CASE("attitude, local position and the battery go out converted and in MAVL
 }
 
 TEST_CASE("each stream goes out at its configured rate") {
-  GroundLinkConfig c = Rig::keyed();
+  GroundLinkConfig c = keyed();
   c.rates.attitude = 25;
   c.rates.battery_status = 0;  // off
   Rig r(c);
@@ -292,7 +218,7 @@ TEST_CASE("a vision position in NED reaches the tracker ring in W with its measu
   REQUIRE(r.tracker.try_pop(fix));
   CHECK(fix.p.y() == Approx(-0.5));
   CHECK(fix.p.z() == Approx(2));
-  CHECK(fix.sigma == Rig::keyed().default_fix_sigma);
+  CHECK(fix.sigma == keyed().default_fix_sigma);
   CHECK(r.link.counters().fixes == 2);
 }
 
@@ -424,6 +350,40 @@ TEST_CASE("unknown commands and those the flight cannot take are answered unsupp
   CHECK(r.link.counters().commands_busy == 1);
 }
 
+TEST_CASE("COMMAND_INT carries the same commands as COMMAND_LONG, signed only, and is answered alike") {
+  Rig r;
+  auto as_int = [](std::uint16_t id, float p1, std::uint8_t target) {
+    ml::CommandInt c;
+    c.command = id;
+    c.param1 = p1;
+    c.frame = 1;  // MAV_FRAME_LOCAL_NED: no command here uses the position
+    c.x = 123;
+    c.target_system = target;
+    c.target_component = 1;
+    return c;
+  };
+  r.gcs.send(as_int(mav::kCmdDoPauseContinue, 0, 1), true);
+  r.step();
+  r.gcs.send(as_int(mav::kCmdNavLand, 0, 1), false);  // unsigned
+  r.step();
+  r.gcs.send(as_int(mav::kCmdNavLand, 0, 7), true);  // another vehicle's
+  r.step();
+  r.gcs.send(as_int(mav::kCmdMissionStart, 0, 0), true);  // broadcast
+  r.step();
+  const std::vector<GroundCommand> want{GroundCommand::Hold, GroundCommand::MissionStart};
+  CHECK(r.sink.got == want);
+  const auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 3);
+  CHECK(acks[0].command == mav::kCmdDoPauseContinue);
+  CHECK(acks[0].result == mav::kResultAccepted);
+  CHECK(acks[1].command == mav::kCmdNavLand);
+  CHECK(acks[1].result == mav::kResultDenied);
+  CHECK(acks[2].command == mav::kCmdMissionStart);
+  CHECK(acks[2].result == mav::kResultAccepted);
+  CHECK(r.link.counters().commands_unsigned == 1);
+  CHECK(r.link.counters().commands_not_for_us == 1);
+}
+
 TEST_CASE("a command for another system is not answered") {
   Rig r;
   auto c = command(mav::kCmdNavLand);
@@ -459,13 +419,64 @@ TEST_CASE("frames the port refuses are counted, and the endpoint goes on") {
   Rig r;
   r.port.refuse_sends = true;
   r.step();
-  // heartbeat, sys, battery, attitude, extended, mission current (no position; no origin without a reference)
-  CHECK(r.link.counters().send_failures == 6);
+  // heartbeat, sys, battery, attitude, extended, mission current, estimator (no position; no origin without a reference)
+  CHECK(r.link.counters().send_failures == 7);
   CHECK(r.link.counters().frames_out == 0);
   r.port.refuse_sends = false;
   r.in.now += hal::kNsPerS;
   r.step();
-  CHECK(r.link.counters().frames_out == 6);
+  CHECK(r.link.counters().frames_out == 7);
+}
+
+TEST_CASE("ESTIMATOR_STATUS says which parts of the state are estimated and how well") {
+  namespace fu = estimation::fusion;
+  Rig r;
+  auto source = [&](fu::Source s) -> GroundLinkInputs::SourceState& { return r.in.sources[static_cast<std::size_t>(s)]; };
+  r.in.imu_ok = true;
+  r.in.position_valid = true;
+  r.in.height_valid = true;
+  r.in.position_sigma = 0.04;
+  r.in.height_sigma = 0.02;
+  for (auto s : {fu::Source::ground_camera, fu::Source::laser, fu::Source::mirror_height, fu::Source::baro,
+                 fu::Source::tracker}) source(s) = {true, true, fu::OutReason::none};
+  r.step();
+  auto e = r.gcs.all<ml::EstimatorStatus>();
+  REQUIRE(e.size() == 1);
+  // attitude, horizontal and vertical velocity, relative and absolute horizontal, absolute and above-floor vertical
+  CHECK(e[0].flags == (1 | 2 | 4 | 8 | 16 | 32 | 64));
+  CHECK(e[0].pos_horiz_accuracy == Approx(0.04));
+  CHECK(e[0].pos_vert_accuracy == Approx(0.02));
+  // The tracker lost, then the position: no absolute position, then "constant position" only.
+  source(fu::Source::tracker) = {true, false, fu::OutReason::timeout};
+  r.in.now += hal::kNsPerS;
+  r.step();
+  r.in.position_valid = false;
+  r.in.now += hal::kNsPerS;
+  r.step();
+  e = r.gcs.all<ml::EstimatorStatus>();
+  REQUIRE(e.size() == 3);
+  CHECK(e[1].flags == (1 | 2 | 4 | 8 | 32 | 64));
+  CHECK(e[2].flags == (1 | 4 | 32 | 64 | 128));
+}
+
+TEST_CASE("a source going out of use is told with its reason, and its return once") {
+  namespace fu = estimation::fusion;
+  Rig r;
+  auto& laser = r.in.sources[static_cast<std::size_t>(fu::Source::laser)];
+  laser = {true, true, fu::OutReason::none};
+  r.in.sources[static_cast<std::size_t>(fu::Source::rangefinder)] = {false, false, fu::OutReason::disabled};
+  r.step();
+  r.step();  // no change: no second text
+  laser = {true, false, fu::OutReason::innovation};
+  r.step();
+  laser = {true, false, fu::OutReason::holdoff};  // still out: not news
+  r.step();
+  laser = {true, true, fu::OutReason::none};
+  r.step();
+  std::vector<std::string> texts;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
+  const std::vector<std::string> want{"laser in use", "laser out: innovation", "laser in use"};
+  CHECK(texts == want);  // a source switched off by configuration says nothing
 }
 
 TEST_CASE("ground commands map onto FlightControl's requests, never cutting motors from the ground") {
