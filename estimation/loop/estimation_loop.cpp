@@ -84,11 +84,11 @@ void EstimationLoop::drain(hal::SpscRing<T>* ring, F&& f) {
   }
 }
 
-void EstimationLoop::initialise(TimeNs t, const Eigen::Vector3d& position, double yaw) {
-  InitialiseRecord r{t, position, yaw, Eigen::Vector3d::Zero()};
+void EstimationLoop::initialise(TimeNs t, const Eigen::Vector3d& position, double yaw, const Eigen::Vector3d& velocity) {
+  InitialiseRecord r{t, position, yaw, velocity};
   record_ = r;
   log(record_);
-  core_.initialise(t, position, yaw);
+  core_.initialise(t, position, yaw, velocity);
 }
 
 void EstimationLoop::step(const hal::Tick& tick) {

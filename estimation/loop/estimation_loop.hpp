@@ -78,8 +78,9 @@ class EstimationLoop {
 
   EstimationLoop(const fusion::FusionConfig& config, LoopSources sources, LoopOutputs outputs);
 
-  // Sets the start pose (logged like every input).
-  void initialise(TimeNs t, const Eigen::Vector3d& position, double yaw);
+  // Sets the start pose and velocity (logged like every input).
+  void initialise(TimeNs t, const Eigen::Vector3d& position, double yaw,
+                  const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero());
   // One cycle: drain, fuse, publish.
   void step(const hal::Tick& tick);
   // Hands a partly filled log block to the writer (at stop).

@@ -1,8 +1,10 @@
 // fusion_replay DATASET [options]: the estimation loop over a recorded or
 // rendered flight, with each source on or off; prints the fused trajectory's
 // error against ground truth. See firmware/tools/fusion_replay_run.hpp.
-#include <cstdio>
+#include <algorithm>
 #include <array>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -31,16 +33,63 @@ void usage(std::FILE* f) {
                "                         moved, per radian turned, and the floor sigmas added (m, rad)\n"
                "                         (calibration: aim for a mean NIS near 3)\n"
                "  --laser-noise S,M,R    the same for the laser odometer\n"
-               "  --quiet                no progress bar\n");
+               "  --odometer-cache FILE  keep the camera odometer's outputs in FILE: read them from it when it\n"
+               "                         exists (same build, same frames), else run the odometer and write it;\n"
+               "                         the rows are then deterministic (the outputs' processing times too)\n"
+               "  --odometer-out FILE.tum  the camera odometer's own trajectory (one pose per frame)\n"
+               "  --filter-time          also score each run at the filter's own time (the published estimate\n"
+               "                         is that one predicted forward through the lag on the IMU)\n"
+               "  --start-at-rest        start the filter with zero velocity (default: the ground truth's\n"
+               "                         velocity at the start, as its pose)\n"
+               "  --quiet                no progress bar\n"
+               "The last row is the camera odometer's own output, scored the same way at its frame times.\n");
+}
+
+// The odometer's outputs as raw records (a cache for one build on one
+// machine: the header holds the record's size and count, nothing portable).
+constexpr char kCacheMagic[8] = {'M', 'A', 'V', 'V', 'O', 'C', '1', '\n'};
+
+bool read_odometer_cache(const std::string& path, std::size_t frames, std::vector<estimation::vo::OdometerOutput>& vo) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  char magic[8] = {};
+  std::uint64_t size = 0, count = 0;
+  f.read(magic, sizeof magic);
+  f.read(reinterpret_cast<char*>(&size), sizeof size);
+  f.read(reinterpret_cast<char*>(&count), sizeof count);
+  if (!f || !std::equal(magic, magic + 8, kCacheMagic) || size != sizeof(estimation::vo::OdometerOutput) ||
+      count != frames) {
+    std::fprintf(stderr, "fusion_replay: %s is not this build's odometer cache for these %zu frames: not used\n",
+                 path.c_str(), frames);
+    return false;
+  }
+  vo.resize(count);
+  f.read(reinterpret_cast<char*>(vo.data()), static_cast<std::streamsize>(count * size));
+  if (!f) {
+    std::fprintf(stderr, "fusion_replay: %s is truncated: not used\n", path.c_str());
+    vo.clear();
+    return false;
+  }
+  return true;
+}
+
+bool write_odometer_cache(const std::string& path, const std::vector<estimation::vo::OdometerOutput>& vo) {
+  std::ofstream f(path, std::ios::binary);
+  const std::uint64_t size = sizeof(estimation::vo::OdometerOutput), count = vo.size();
+  f.write(kCacheMagic, sizeof kCacheMagic);
+  f.write(reinterpret_cast<const char*>(&size), sizeof size);
+  f.write(reinterpret_cast<const char*>(&count), sizeof count);
+  f.write(reinterpret_cast<const char*>(vo.data()), static_cast<std::streamsize>(count * size));
+  return static_cast<bool>(f);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   namespace ft = firmware::tools;
-  std::string dataset, out, report, log;
+  std::string dataset, out, report, log, odometer_cache, odometer_out;
   ft::FusionReplayOptions options;
-  bool compare = false, quiet = false;
+  bool compare = false, quiet = false, filter_time = false;
   std::size_t max_frames = 0;
   std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
   for (int i = 1; i < argc; ++i) {
@@ -72,6 +121,10 @@ int main(int argc, char** argv) {
       max_frames = static_cast<std::size_t>(*n);
     }
     else if (a == "--quiet") quiet = true;
+    else if (a == "--odometer-cache") odometer_cache = value();
+    else if (a == "--odometer-out") odometer_out = value();
+    else if (a == "--filter-time") filter_time = true;
+    else if (a == "--start-at-rest") options.start_velocity_from_truth = false;
     else if (a == "--camera-noise" || a == "--laser-noise") {
       double v[5] = {0.0, 0.0, 0.0, -1.0, -1.0};
       const int got = std::sscanf(value().c_str(), "%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4]);
@@ -114,7 +167,10 @@ int main(int argc, char** argv) {
   };
   auto load = [&](std::size_t k) { return cv::imread(d.frames[k].path, cv::IMREAD_GRAYSCALE); };
   std::vector<estimation::vo::OdometerOutput> vo;
-  if (!d.frames.empty()) {
+  const std::size_t frames = max_frames > 0 ? std::min(max_frames, d.frames.size()) : d.frames.size();
+  if (!odometer_cache.empty() && frames > 0 && read_odometer_cache(odometer_cache, frames, vo)) {
+    std::printf("camera odometer: %zu frames from %s\n", vo.size(), odometer_cache.c_str());
+  } else if (!d.frames.empty()) {
     auto r = ft::run_replay(d, vo_options, load, progress);
     if (!r) {
       std::fprintf(stderr, "fusion_replay: %s\n", r.error().message().c_str());
@@ -123,6 +179,8 @@ int main(int argc, char** argv) {
     vo = r.value().outputs;
     std::printf("camera odometer: %zu frames, %zu valid, %.2f ms per frame\n", r.value().frames, r.value().valid,
                 r.value().ms_per_frame);
+    if (!odometer_cache.empty() && vo.size() == frames && !write_odometer_cache(odometer_cache, vo))
+      std::fprintf(stderr, "fusion_replay: cannot write %s\n", odometer_cache.c_str());
   }
 
   std::vector<ft::FusionSources> runs = compare ? ft::comparison_set() : std::vector<ft::FusionSources>{options.sources};
@@ -164,7 +222,31 @@ int main(int argc, char** argv) {
       }
     }
   }
+  if (!vo.empty()) {
+    const ft::FusionReplayReport own = ft::odometer_report(d, vo);
+    if (!odometer_out.empty()) {
+      const std::string err = estimation::evaluation::write_tum(odometer_out, own.estimate);
+      if (!err.empty()) {
+        std::fprintf(stderr, "fusion_replay: %s\n", err.c_str());
+        return 1;
+      }
+    }
+    rows.push_back(own);
+  }
   std::printf("%s", ft::fusion_table(rows).c_str());
+  if (filter_time) {
+    std::printf("scored at the filter's time (now minus the lag, nothing predicted forward):\n");
+    std::vector<ft::FusionReplayReport> at_filter;
+    for (const auto& r : rows) {
+      if (r.estimate_filter.empty()) continue;
+      ft::FusionReplayReport f = r;
+      f.paper = r.paper_filter;
+      f.ate_m = r.ate_filter_m;
+      f.max_error_m = r.max_error_filter_m;
+      at_filter.push_back(f);
+    }
+    std::printf("%s", ft::fusion_table(at_filter).c_str());
+  }
   const auto& first = rows.front();
   std::printf("path %.1f m, %zu loop cycles; cycle time p50 %.0f us, p99 %.0f us, max %.0f us; late inputs %llu\n",
               first.path_length_m, first.steps, first.step_us.p50, first.step_us.p99, first.step_us.max,

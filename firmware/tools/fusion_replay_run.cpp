@@ -146,7 +146,15 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
   const TimeNs t0 = std::max(g0.t, d.attitude.front().t);
   const auto start = hal::replay::pose_at(d.groundtruth, t0);
   const Eigen::Vector3d rpy0 = hal::replay::rpy_from_quaternion(start ? start->q : g0.q);
-  loop->initialise(t0, start ? start->p : g0.p, rpy0.z());
+  // The start velocity too (a flight recorded in the air, DS1, starts at
+  // 0.7 m/s): from the ground truth over its first 50 ms, as the start
+  // pose is the ground truth's.
+  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
+  if (o.start_velocity_from_truth && start) {
+    constexpr TimeNs kSpan = 50'000'000;
+    if (const auto later = hal::replay::pose_at(d.groundtruth, t0 + kSpan)) v0 = (later->p - start->p) / (kSpan * 1e-9);
+  }
+  loop->initialise(t0, start ? start->p : g0.p, rpy0.z(), v0);
 
   auto scan = std::make_unique<msg::LaserScan>();
   el::GroundCameraInput camera_input;
@@ -223,6 +231,15 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
     rep.estimate.push_back(ev::pose_from_xyz_rpy(now, e.position.x(), e.position.y(), e.position.z(), e.roll, e.pitch, e.yaw));
     rep.truth.push_back({now, g->p, g->q});
     rep.max_error_m = std::max(rep.max_error_m, (e.position - g->p).head<2>().norm());
+    const ef::FusionFilter& f = loop->core().filter();
+    if (f.initialised()) {
+      if (const auto gf = hal::replay::pose_at(d.groundtruth, f.time())) {
+        const Eigen::Vector3d pf = f.position();
+        rep.estimate_filter.push_back(ev::pose_from_xyz_rpy(f.time(), pf.x(), pf.y(), pf.z(), e.roll, e.pitch, f.yaw()));
+        rep.truth_filter.push_back({f.time(), gf->p, gf->q});
+        rep.max_error_filter_m = std::max(rep.max_error_filter_m, (pf - gf->p).head<2>().norm());
+      }
+    }
   }
   loop->flush_log();
   rep.log_blocks_dropped = loop->counters().log_blocks_dropped;
@@ -237,6 +254,36 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
   rep.resets = last.reset_count;
   rep.valid_fraction = rep.steps ? static_cast<double>(valid) / static_cast<double>(rep.steps) : 0.0;
   rep.step_us = ev::percentiles(step_us);
+  if (!rep.estimate.empty()) {
+    rep.paper = ev::paper_errors(rep.estimate, rep.truth);
+    rep.ate_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::none);
+    rep.ate_se2_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::se2);
+    rep.drift_percent = ev::drift_percent(rep.estimate, rep.truth);
+    rep.path_length_m = ev::path_length_xy(rep.truth);
+  }
+  if (!rep.estimate_filter.empty()) {
+    rep.paper_filter = ev::paper_errors(rep.estimate_filter, rep.truth_filter);
+    rep.ate_filter_m = ev::ate_rmse(rep.estimate_filter, rep.truth_filter, ev::Alignment::none);
+  }
+  return rep;
+}
+
+FusionReplayReport odometer_report(const hal::replay::Dataset& d, const std::vector<estimation::vo::OdometerOutput>& vo) {
+  FusionReplayReport rep;
+  rep.label = "camera odometer (own)";
+  std::size_t valid = 0;
+  for (const auto& out : vo) {
+    const auto g = hal::replay::pose_at(d.groundtruth, out.t);
+    if (!g) continue;
+    const auto a = hal::replay::attitude_at(d.attitude, out.t);
+    rep.estimate.push_back(ev::pose_from_xyz_rpy(out.t, out.x, out.y, out.z, a ? a->roll : 0.0, a ? a->pitch : 0.0, out.yaw));
+    rep.truth.push_back({out.t, g->p, g->q});
+    rep.max_error_m = std::max(rep.max_error_m, (Eigen::Vector2d(out.x, out.y) - g->p.head<2>()).norm());
+    ++rep.steps;
+    if (out.valid) ++valid;
+  }
+  for (auto& s : rep.sources) s.enabled = false;
+  rep.valid_fraction = rep.steps ? static_cast<double>(valid) / static_cast<double>(rep.steps) : 0.0;
   if (!rep.estimate.empty()) {
     rep.paper = ev::paper_errors(rep.estimate, rep.truth);
     rep.ate_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::none);

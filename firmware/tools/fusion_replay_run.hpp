@@ -40,6 +40,8 @@ struct FusionReplayOptions {
   hal::TimeNs scan_latency = 60'000'000;      // the reply of a 100 ms sweep, measured from its middle
   hal::TimeNs camera_latency = 20'000'000;    // readout and transfer, before the odometer's own time
   std::string log_path;                       // write the estimator log here ("" : no log)
+  // Start at the ground truth's velocity as well as its pose (else at rest).
+  bool start_velocity_from_truth = true;
   // The fusion's configuration; empty: fusion_config_for(dataset, sources).
   std::optional<estimation::fusion::FusionConfig> config;
 };
@@ -50,6 +52,11 @@ struct FusionReplayReport {
   estimation::evaluation::Trajectory estimate, truth;  // paired, one per step with ground truth
   estimation::evaluation::PaperErrors paper;
   double ate_m = 0.0;       // RMSE, no alignment (the run starts at the ground truth)
+  // The filter's own estimate at its time (now minus the lag: everything up
+  // to it fused, nothing predicted forward), against the truth there.
+  estimation::evaluation::Trajectory estimate_filter, truth_filter;
+  estimation::evaluation::PaperErrors paper_filter;
+  double ate_filter_m = 0.0, max_error_filter_m = 0.0;
   double ate_se2_m = 0.0;
   double max_error_m = 0.0;
   double drift_percent = 0.0;
@@ -70,6 +77,13 @@ estimation::fusion::FusionConfig fusion_config_for(const hal::replay::Dataset& d
 hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
                                                          const std::vector<estimation::vo::OdometerOutput>& vo,
                                                          const FusionReplayOptions& options);
+
+// The camera odometer's own output scored like a fusion row (the paper's
+// mean absolute errors, ATE without alignment, largest error) at its frame
+// times against the ground truth there: the figure the camera-only fusion
+// is compared with. Label "camera odometer (own)".
+FusionReplayReport odometer_report(const hal::replay::Dataset& d,
+                                   const std::vector<estimation::vo::OdometerOutput>& vo);
 
 // The combinations --compare runs: all, then each source off, then the odometers alone.
 std::vector<FusionSources> comparison_set();
