@@ -293,6 +293,8 @@ void FusionCore::fuse_head(int stream) {
   if (late) {
     ++late_;
   } else {
+    // The heading has an absolute reference only through the tracker.
+    filter_.set_heading_reference(health(Source::tracker).active());
     predict_to(t);
     switch (stream) {
       case kAttitude:
@@ -361,6 +363,7 @@ const FusedEstimate& FusionCore::step(TimeNs now) {
     fuse_head(best);
   }
   if (filter_.initialised()) {
+    filter_.set_heading_reference(health(Source::tracker).active());
     predict_to(horizon);
     for (SourceHealth& h : health_) h.check_timeout(horizon);
   }

@@ -90,8 +90,10 @@ void FusionFilter::predict(TimeNs t, const ImuInput* imu, double roll, double pi
     const Eigen::Vector2d dpsi(-s * ah.x() - c * ah.y(), c * ah.x() - s * ah.y());
     Eigen::Matrix3d Rz;
     Rz << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-    F.block<2, 1>(kV, kYaw) = dpsi * dt;
-    F.block<2, 1>(kP, kYaw) = 0.5 * dpsi * dt * dt;
+    if (heading_reference_) {
+      F.block<2, 1>(kV, kYaw) = dpsi * dt;
+      F.block<2, 1>(kP, kYaw) = 0.5 * dpsi * dt * dt;
+    }
     F.block<3, 3>(kV, kBa) = -Rz * dt;
     F.block<3, 3>(kP, kBa) = -0.5 * Rz * dt * dt;
     F(kYaw, kGyroScale) = yaw_rate(*imu, roll, pitch) * dt;
@@ -182,12 +184,14 @@ UpdateResult FusionFilter::update_increment(int clone, const OdometryInput& in, 
   H(0, kP + 1) = s;
   H(0, ci) = -c;
   H(0, ci + 1) = -s;
-  H(0, ci + 2) = py;
+  // The clone's heading rotates the translation; without an absolute
+  // reference that rotation is not something the translation can correct.
+  H(0, ci + 2) = heading_reference_ ? py : 0.0;
   H(1, kP) = -s;
   H(1, kP + 1) = c;
   H(1, ci) = s;
   H(1, ci + 1) = -c;
-  H(1, ci + 2) = -px;
+  H(1, ci + 2) = heading_reference_ ? -px : 0.0;
   H(2, kYaw) = 1.0;
   H(2, ci + 2) = -1.0;
   const Eigen::Matrix3d R = 0.5 * (in.covariance + in.covariance.transpose());

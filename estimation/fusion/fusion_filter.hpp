@@ -24,6 +24,22 @@
 // position back to its own world frame: dropping or re-admitting one cannot
 // make the estimate jump.
 //
+// The heading is observable only against an absolute position (the
+// tracker): body-frame motion (the odometers' increments, the IMU's
+// acceleration) compared with world-frame motion. Without one, every source
+// is relative and the heading is not observable, but the linearised model
+// still lets it be corrected through the translation: a position or
+// velocity mismatch between the IMU's prediction and an odometer's
+// increment (the accelerometer offset's walk, the autopilot's tilt error)
+// reads as a rotation and is put into the yaw, which then swings by a degree
+// or more while the odometer's own yaw stays within a quarter of one
+// (docs/fusion.md, issue 17 part 2). So, while the heading has no absolute
+// reference (set_heading_reference(false)), the yaw's coupling to the
+// translation is left out: the prediction does not correlate the velocity
+// with the yaw through the acceleration, and an increment's translation
+// does not correct the yaw through its clone's heading. The yaw then
+// follows the gyro between increments and each increment's own dyaw.
+//
 // Every update is gated by its normalised innovation squared (NIS); a caller
 // can test a measurement without applying it (to watch a source that is out).
 // Fixed-size matrices only: nothing allocates.
@@ -90,6 +106,12 @@ class FusionFilter {
                   const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero());
   bool initialised() const noexcept { return initialised_; }
 
+  // Whether an absolute horizontal source holds the heading (see the class
+  // comment). True unless set (the filter alone does not know its sources;
+  // FusionCore sets it to whether the tracker is active).
+  void set_heading_reference(bool on) noexcept { heading_reference_ = on; }
+  bool heading_reference() const noexcept { return heading_reference_; }
+
   // Moves the filter to t >= time(). With `imu` the specific force and gyro
   // rates of the interval (held from its start) drive it, with roll and pitch
   // of the interval; without, velocity and heading are held and the process
@@ -139,6 +161,7 @@ class FusionFilter {
 
   FilterNoise noise_;
   bool initialised_ = false;
+  bool heading_reference_ = true;
   TimeNs t_ = 0;
   Vector x_ = Vector::Zero();
   Matrix P_ = Matrix::Zero();
