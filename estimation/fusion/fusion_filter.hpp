@@ -62,12 +62,15 @@ struct FilterNoise {
   // docs/fusion.md).
   double accel_bias_walk = 0.15;     // [m/s^2 / sqrt(s)]
   double baro_bias_walk = 0.02;      // [m / sqrt(s)]
-  // Off by default (0): on the rendered DS1 (the real sFly gyro) estimating the
-  // scale (walk 0.001, initial sigma 0.1) brings the camera-only yaw error from
-  // 4.8 to 2.5 degrees, but on DS2-DS4 (a synthetic gyro without scale error)
-  // it makes the odometer-only runs worse: there the odometers' yaw increments
-  // are less accurate than the gyro, and the scale absorbs their errors.
-  double gyro_scale_walk = 0.0;      // [1 / sqrt(s)]
+  // Estimated (walk 0.001, initial sigma 0.1, FilterInitial) since the yaw is
+  // no longer corrected through the translation without the tracker (issue
+  // 17.2): the scale is then learnt from the odometers' yaw increments alone,
+  // and the camera-only yaw on DS1-DS4 goes from 0.25 / 0.15 / 0.49 / 0.11 to
+  // 0.24 / 0.13 / 0.45 / 0.09 degrees (DS1's real gyro reads 6.6 % low; the
+  // published yaw is the gyro's over the fusion's 150 ms lag). Before that
+  // change the scale absorbed the heading's pull from the translation, and
+  // estimating it made DS2-DS4 worse; it was off (0).
+  double gyro_scale_walk = 0.001;    // [1 / sqrt(s)]
   double gyro_bias_walk = 0.0002;    // [rad/s / sqrt(s)]
 };
 
@@ -78,7 +81,7 @@ struct FilterInitial {
   double yaw_sigma = 0.05;       // [rad]
   double accel_bias_sigma = 0.4; // [m/s^2]
   double baro_bias_sigma = 5.0;  // [m]
-  double gyro_scale_sigma = 0.0; // [1]; 0: the scale is not estimated (see FilterNoise)
+  double gyro_scale_sigma = 0.1; // [1]; 0: the scale is not estimated (see FilterNoise)
   double gyro_bias_sigma = 0.01; // [rad/s]
 };
 
