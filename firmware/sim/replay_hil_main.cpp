@@ -99,6 +99,7 @@ int run(int argc, char** argv) {
     }
     ft::FusionReplayOptions fo;
     fo.sources = options.sources;
+    fo.start_velocity_from_truth = false;  // as the image's topology starts: at rest
     auto f = ft::run_fusion_replay(d, vo, fo);
     if (!f) {
       std::fprintf(stderr, "replay_hil: %s\n", f.error().message().c_str());

@@ -57,7 +57,9 @@ TEST_CASE("replayed through the emulators and the real drivers, a dataset fuses 
   auto vo = firmware::tools::run_replay(
       d, vo_options, [&](std::size_t k) { return cv::imread(d.frames[k].path, cv::IMREAD_GRAYSCALE); }, nullptr);
   REQUIRE(vo.ok());
-  auto f = firmware::tools::run_fusion_replay(d, vo.value().outputs, {});
+  firmware::tools::FusionReplayOptions fo;
+  fo.start_velocity_from_truth = false;  // the image's topology starts at rest
+  auto f = firmware::tools::run_fusion_replay(d, vo.value().outputs, fo);
   REQUIRE(f.ok());
   const firmware::tools::FusionReplayReport& a = r.fusion;
   const firmware::tools::FusionReplayReport& b = f.value();

@@ -34,6 +34,7 @@ expect fusion_replay 2
 expect fusion_replay 2 --bogus
 expect fusion_replay 2 /tmp --max-frames abc
 expect fusion_replay 2 /tmp --max-frames -5
+expect fusion_replay 2 /tmp --odometer-cache
 expect fusion_replay 1 /nonexistent
 expect fusion_replay 1 /tmp
 expect vo_replay 2 --bogus
