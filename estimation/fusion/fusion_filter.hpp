@@ -24,6 +24,22 @@
 // position back to its own world frame: dropping or re-admitting one cannot
 // make the estimate jump.
 //
+// The heading is observable only against an absolute position (the
+// tracker): body-frame motion (the odometers' increments, the IMU's
+// acceleration) compared with world-frame motion. Without one, every source
+// is relative and the heading is not observable, but the linearised model
+// still lets it be corrected through the translation: a position or
+// velocity mismatch between the IMU's prediction and an odometer's
+// increment (the accelerometer offset's walk, the autopilot's tilt error)
+// reads as a rotation and is put into the yaw, which then swings by a degree
+// or more while the odometer's own yaw stays within a quarter of one
+// (docs/fusion.md, issue 17 part 2). So, while the heading has no absolute
+// reference (set_heading_reference(false)), the yaw's coupling to the
+// translation is left out: the prediction does not correlate the velocity
+// with the yaw through the acceleration, and an increment's translation
+// does not correct the yaw through its clone's heading. The yaw then
+// follows the gyro between increments and each increment's own dyaw.
+//
 // Every update is gated by its normalised innovation squared (NIS); a caller
 // can test a measurement without applying it (to watch a source that is out).
 // Fixed-size matrices only: nothing allocates.
@@ -46,12 +62,15 @@ struct FilterNoise {
   // docs/fusion.md).
   double accel_bias_walk = 0.15;     // [m/s^2 / sqrt(s)]
   double baro_bias_walk = 0.02;      // [m / sqrt(s)]
-  // Off by default (0): on the rendered DS1 (the real sFly gyro) estimating the
-  // scale (walk 0.001, initial sigma 0.1) brings the camera-only yaw error from
-  // 4.8 to 2.5 degrees, but on DS2-DS4 (a synthetic gyro without scale error)
-  // it makes the odometer-only runs worse: there the odometers' yaw increments
-  // are less accurate than the gyro, and the scale absorbs their errors.
-  double gyro_scale_walk = 0.0;      // [1 / sqrt(s)]
+  // Estimated (walk 0.001, initial sigma 0.1, FilterInitial) since the yaw is
+  // no longer corrected through the translation without the tracker (issue
+  // 17.2): the scale is then learnt from the odometers' yaw increments alone,
+  // and the camera-only yaw on DS1-DS4 goes from 0.25 / 0.15 / 0.49 / 0.11 to
+  // 0.24 / 0.13 / 0.45 / 0.09 degrees (DS1's real gyro reads 6.6 % low; the
+  // published yaw is the gyro's over the fusion's 150 ms lag). Before that
+  // change the scale absorbed the heading's pull from the translation, and
+  // estimating it made DS2-DS4 worse; it was off (0).
+  double gyro_scale_walk = 0.001;    // [1 / sqrt(s)]
   double gyro_bias_walk = 0.0002;    // [rad/s / sqrt(s)]
 };
 
@@ -62,7 +81,7 @@ struct FilterInitial {
   double yaw_sigma = 0.05;       // [rad]
   double accel_bias_sigma = 0.4; // [m/s^2]
   double baro_bias_sigma = 5.0;  // [m]
-  double gyro_scale_sigma = 0.0; // [1]; 0: the scale is not estimated (see FilterNoise)
+  double gyro_scale_sigma = 0.1; // [1]; 0: the scale is not estimated (see FilterNoise)
   double gyro_bias_sigma = 0.01; // [rad/s]
 };
 
@@ -89,6 +108,12 @@ class FusionFilter {
   void initialise(TimeNs t, const Eigen::Vector3d& position, double yaw, const FilterInitial& sigma,
                   const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero());
   bool initialised() const noexcept { return initialised_; }
+
+  // Whether an absolute horizontal source holds the heading (see the class
+  // comment). True unless set (the filter alone does not know its sources;
+  // FusionCore sets it to whether the tracker is active).
+  void set_heading_reference(bool on) noexcept { heading_reference_ = on; }
+  bool heading_reference() const noexcept { return heading_reference_; }
 
   // Moves the filter to t >= time(). With `imu` the specific force and gyro
   // rates of the interval (held from its start) drive it, with roll and pitch
@@ -139,6 +164,7 @@ class FusionFilter {
 
   FilterNoise noise_;
   bool initialised_ = false;
+  bool heading_reference_ = true;
   TimeNs t_ = 0;
   Vector x_ = Vector::Zero();
   Matrix P_ = Matrix::Zero();
