@@ -79,7 +79,12 @@ std::vector<Row> all_rows() {
   rows.push_back({"nominal", "every source", false, {}, {}});
   rows.push_back({"wind", "every source, wind and gusts", true, {}, {}});
   Expect fin_any_rms = {};
-  fin_any_rms.max_rms = 0;  // a lost source: the bar is the landing and the 0.5 m error
+  // A lost source: issue 11's bar is the mission finished with the x-y error
+  // under 0.5 m. It lands where its estimate says the point is, so its
+  // landing is held to that same 0.5 m (the 0.15 m of the rows with every
+  // source is still counted in the table's "within 0.15 m" column).
+  fin_any_rms.max_rms = 0;
+  fin_any_rms.land_tolerance = 0.5;
   rows.push_back({"camera-black", "the lens covered for the rest of the flight", false,
                   {{FaultKind::camera_black, kFaultAt, 0, -1}}, fin_any_rms});
   rows.push_back({"floor-textureless", "the floor a flat grey for the rest of the flight", false,
