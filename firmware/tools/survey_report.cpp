@@ -80,11 +80,16 @@ void hold_svg(std::string& out, const SurveyReport& r) {
     }
   }
   if (r.camera) {
+    const std::array<Eigen::Vector2d, 4> floor{r.hold_min, Eigen::Vector2d(r.hold_max.x(), r.hold_min.y()), r.hold_max,
+                                               Eigen::Vector2d(r.hold_min.x(), r.hold_max.y())};
     for (const cat::CatalogEntry& e : r.captures) {
       std::array<Eigen::Vector2d, 4> fp;
       if (!cat::floor_footprint(*r.camera, cat::body_pose(e.record), fp)) continue;
+      // Only the floor inside the hold: beyond its walls the camera sees the walls.
+      const std::vector<Eigen::Vector2d> on_floor = cat::intersection(fp, floor);
+      if (on_floor.empty()) continue;
       out += "<polygon class=\"footprint\" points=\"";
-      for (const auto& p : fp) appendf(out, "%.1f,%.1f ", v.x(p.x()), v.y(p.y()));
+      for (const auto& p : on_floor) appendf(out, "%.1f,%.1f ", v.x(p.x()), v.y(p.y()));
       out += "\"/>\n";
     }
   }
@@ -185,7 +190,7 @@ std::string survey_report_html(const SurveyReport& r) {
          "</style>\n</head>\n<body>\n";
   appendf(out, "<h1>%s</h1>\n<p>%s</p>\n", escape(r.title).c_str(), escape(r.subtitle).c_str());
   appendf(out, "<h2>The hold from above</h2>\n<p>%zu image(s). Red dashed: the plan; blue: %s; orange: each image's "
-          "floor footprint; green: an image (its pose and sigma on hover; click to open it). x to the right, y up, metres.</p>\n",
+          "floor footprint, inside the hold; green: an image (its pose and sigma on hover; click to open it). x to the right, y up, metres.</p>\n",
           r.captures.size(), escape(r.flown_label).c_str());
   hold_svg(out, r);
   out += "<h2>Captures</h2>\n";

@@ -89,7 +89,7 @@ double polygon_area(const std::array<Eigen::Vector2d, 4>& corners) {
   return std::abs(signed_area(std::vector<Eigen::Vector2d>(corners.begin(), corners.end())));
 }
 
-double overlap_area(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b) {
+std::vector<Eigen::Vector2d> intersection(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b) {
   std::vector<Eigen::Vector2d> subject(a.begin(), a.end());
   std::vector<Eigen::Vector2d> clip(b.begin(), b.end());
   if (signed_area(clip) < 0) std::reverse(clip.begin(), clip.end());  // counter-clockwise: inside is on the left
@@ -106,7 +106,13 @@ double overlap_area(const std::array<Eigen::Vector2d, 4>& a, const std::array<Ei
     }
     subject = std::move(kept);
   }
-  return subject.size() < 3 ? 0.0 : std::abs(signed_area(subject));
+  if (subject.size() < 3) subject.clear();
+  return subject;
+}
+
+double overlap_area(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b) {
+  const std::vector<Eigen::Vector2d> common = intersection(a, b);
+  return common.empty() ? 0.0 : std::abs(signed_area(common));
 }
 
 }  // namespace payload::catalog

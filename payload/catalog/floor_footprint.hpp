@@ -5,6 +5,7 @@
 // (firmware/vehicles/*.yaml: intrinsics, distortion, T_BS), handed in by
 // the caller.
 #include <array>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -39,8 +40,10 @@ bool centre_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB,
 
 // Area of a simple polygon (corners in order, either way round) [m^2].
 double polygon_area(const std::array<Eigen::Vector2d, 4>& corners);
-// Area of the intersection of two convex quadrilaterals [m^2] (each clipped
-// by the other's edges, Sutherland-Hodgman).
+// The intersection of two convex quadrilaterals (a clipped by b's edges,
+// Sutherland-Hodgman), counter-clockwise when b is; empty when they do not overlap.
+std::vector<Eigen::Vector2d> intersection(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b);
+// Its area [m^2].
 double overlap_area(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b);
 
 }  // namespace payload::catalog

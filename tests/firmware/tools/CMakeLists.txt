@@ -7,6 +7,7 @@ if(TARGET mav_vo_replay AND NOT CMAKE_CROSSCOMPILING)
            DEPS mav_vo_replay mav_sim_camera mav_sim_description)
 endif()
 mav_test(test_catalog_cli SOURCES catalog_cli_test.cpp DEPS mav_catalog_cli)
+mav_test(test_survey_report SOURCES survey_report_test.cpp DEPS mav_catalog_cli mav_vehicle_description)
 # Every program against bad arguments: a message and a plain exit status, never an abort.
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME firmware_programs_refuse_bad_arguments

@@ -147,3 +147,20 @@ TEST_CASE("footprint overlap: areas of squares by hand, either orientation, disj
   CHECK(payload::catalog::overlap_area(unit, diamond) == Approx(1.125 - 4 * 0.0625));
   CHECK(payload::catalog::overlap_area(diamond, unit) == Approx(1.125 - 4 * 0.0625));
 }
+
+TEST_CASE("footprint intersection: a footprint across the hold's corner keeps only the part inside", "[catalog][footprint]") {
+  using V = Eigen::Vector2d;
+  using Q = std::array<V, 4>;
+  const Q hold{V(0, 0), V(20, 0), V(20, 15), V(0, 15)};
+  const Q across{V(18, -1), V(22, -1), V(22, 2), V(18, 2)};  // 4 x 3, a corner of 2 x 2 inside
+  const std::vector<V> inside = payload::catalog::intersection(across, hold);
+  REQUIRE(inside.size() >= 4);
+  for (const V& p : inside) {
+    CHECK(p.x() >= 18.0 - 1e-9);
+    CHECK(p.x() <= 20.0 + 1e-9);
+    CHECK(p.y() >= -1e-9);
+    CHECK(p.y() <= 2.0 + 1e-9);
+  }
+  CHECK(payload::catalog::overlap_area(across, hold) == Approx(4.0));
+  CHECK(payload::catalog::intersection(Q{V(30, 30), V(31, 30), V(31, 31), V(30, 31)}, hold).empty());
+}
