@@ -1,5 +1,6 @@
 #include "estimation/fusion/fusion_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -8,8 +9,13 @@ namespace {
 
 constexpr TimeNs kNever = std::numeric_limits<TimeNs>::max();
 constexpr TimeNs kMs = 1'000'000;
+constexpr double kGravity = 9.81;
+constexpr double kPi = 3.14159265358979323846;
 
 int index(Source s) { return static_cast<int>(s); }
+// The filter's floor state of a floor-seeing source (-1: not one).
+int floor_index(Source s) { return s == Source::mirror_height ? 0 : s == Source::rangefinder ? 1 : -1; }
+double sq(double x) { return x * x; }
 
 // Times outside [0, 2^62] ns (146 years) are not from a monotonic clock.
 constexpr TimeNs kMaxTime = TimeNs{1} << 62;
@@ -38,6 +44,20 @@ const char* to_string(OutReason r) {
     case OutReason::reported_invalid: return "reported_invalid";
     case OutReason::innovation: return "innovation";
     case OutReason::holdoff: return "holdoff";
+  }
+  return "?";
+}
+
+const char* to_string(InputFault f) {
+  switch (f) {
+    case InputFault::none: return "none";
+    case InputFault::accel_sign:
+      return "accelerometer reads about -g on z: gravity (the sFly sign), not the specific force (+g level and "
+             "still); IMU refused";
+    case InputFault::gyro_attitude:
+      return "gyro's roll/pitch integral disagrees with the attitude stream (units, sign or axes); IMU refused";
+    case InputFault::height_contradicts:
+      return "a floor-seeing height is metres from the height the other height sources hold; refused";
   }
   return "?";
 }
@@ -149,6 +169,65 @@ void FusionCore::predict_to(TimeNs t) {
   out_.imu_ok = imu_fresh;
 }
 
+bool FusionCore::imu_usable(const ImuInput& in) {
+  // The accelerometer's sign: its z averaged over the window (from the first
+  // sample, so a log in the wrong convention is refused from its start).
+  const double dt = last_imu_check_ < 0 ? 0.0 : static_cast<double>(in.t - last_imu_check_) * 1e-9;
+  const double window = static_cast<double>(config_.accel_sign_window) * 1e-9;
+  if (accel_samples_ == 0) {
+    accel_z_mean_ = in.accel.z();
+  } else {
+    accel_z_mean_ += std::min(1.0, window > 0.0 ? dt / window : 1.0) * (in.accel.z() - accel_z_mean_);
+  }
+  ++accel_samples_;
+  const bool accel_bad = accel_z_mean_ < -config_.accel_sign_fraction * kGravity;
+
+  // The gyro against the attitude: integrate roll and pitch through the Euler
+  // kinematics on the autopilot's attitude, compare with its change.
+  if (have_attitude_ && config_.gyro_check_window > 0) {
+    if (gyro_window_start_ < 0) {
+      gyro_window_start_ = in.t;
+      gyro_roll_ = gyro_pitch_ = gyro_yaw_ = 0.0;
+      att_roll0_ = attitude_.roll;
+      att_pitch0_ = attitude_.pitch;
+      att_yaw0_ = attitude_.yaw;
+    } else {
+      const double sr = std::sin(attitude_.roll), cr = std::cos(attitude_.roll);
+      const double tp = std::tan(std::clamp(attitude_.pitch, -1.4, 1.4));
+      const Eigen::Vector3d& w = in.gyro;
+      gyro_roll_ += dt * (w.x() + (w.y() * sr + w.z() * cr) * tp);
+      gyro_pitch_ += dt * (w.y() * cr - w.z() * sr);
+      gyro_yaw_ += dt * (w.y() * sr + w.z() * cr) / std::cos(std::clamp(attitude_.pitch, -1.4, 1.4));
+      if (in.t - gyro_window_start_ >= config_.gyro_check_window) {
+        const double dr = std::remainder(attitude_.roll - att_roll0_, 2.0 * kPi);
+        const double dp = std::remainder(attitude_.pitch - att_pitch0_, 2.0 * kPi);
+        const double dy = std::remainder(attitude_.yaw - att_yaw0_, 2.0 * kPi);
+        const double error = std::sqrt(sq(gyro_roll_ - dr) + sq(gyro_pitch_ - dp) + sq(gyro_yaw_ - dy));
+        const double motion = std::sqrt(sq(dr) + sq(dp) + sq(dy)) + std::sqrt(sq(gyro_roll_) + sq(gyro_pitch_) + sq(gyro_yaw_));
+        if (motion >= config_.gyro_check_min_motion) {  // else the window says nothing
+          const bool bad = error > config_.gyro_check_ratio * motion && error > config_.gyro_check_min_error;
+          gyro_bad_windows_ = bad ? gyro_bad_windows_ + 1 : 0;
+          gyro_good_windows_ = bad ? 0 : gyro_good_windows_ + 1;
+          if (gyro_bad_windows_ >= config_.gyro_check_bad_windows) gyro_fault_ = true;
+          if (gyro_good_windows_ >= config_.gyro_check_bad_windows) gyro_fault_ = false;
+        }
+        gyro_window_start_ = in.t;
+        gyro_roll_ = gyro_pitch_ = gyro_yaw_ = 0.0;
+        att_roll0_ = attitude_.roll;
+        att_pitch0_ = attitude_.pitch;
+        att_yaw0_ = attitude_.yaw;
+      }
+    }
+  }
+  last_imu_check_ = in.t;
+
+  checks_.imu = accel_bad ? InputFault::accel_sign : gyro_fault_ ? InputFault::gyro_attitude : InputFault::none;
+  if (checks_.imu == InputFault::none) return true;
+  ++checks_.imu_refused;
+  checks_.faults_seen |= 1u << static_cast<unsigned>(checks_.imu);
+  return false;
+}
+
 void FusionCore::record_change(const UpdateResult& r) {
   if (r.applied) step_change_ += r.position_change;
 }
@@ -201,6 +280,19 @@ void FusionCore::note_readmission(Source s, bool was_active, TimeNs t) {
   if (!was_active && st.active && st.dropouts > 0) readmitted_at_[static_cast<std::size_t>(s)] = t;
 }
 
+bool FusionCore::other_height_holds(Source source, TimeNs t) const {
+  for (Source s : {Source::mirror_height, Source::rangefinder, Source::baro, Source::tracker}) {
+    if (s == source) continue;
+    const TimeNs used = height_used_at_[static_cast<std::size_t>(s)];
+    if (used < 0 || t - used > config_.height_valid_timeout) continue;
+    if (s == Source::baro &&
+        std::sqrt(filter_.covariance()(FusionFilter::kBaro, FusionFilter::kBaro)) > config_.max_baro_offset_sigma)
+      continue;
+    return true;
+  }
+  return false;
+}
+
 void FusionCore::fuse_height(Source source, const HeightInput& in, bool baro, double sigma) {
   SourceHealth& h = health(source);
   if (!h.status().enabled) return;
@@ -208,17 +300,68 @@ void FusionCore::fuse_height(Source source, const HeightInput& in, bool baro, do
     h.on_invalid(in.t, in.detail);
     return;
   }
+  const std::size_t k = static_cast<std::size_t>(source);
+  const double z = filter_.position().z();
+  const double z_sigma = std::sqrt(filter_.covariance()(FusionFilter::kP + 2, FusionFilter::kP + 2));
+  // A floor-seeing reading measures z minus the level of what is under it
+  // (the filter's floor state; 0 over the floor).
+  const int floor = baro ? -1 : floor_index(source);
+  const double level = floor >= 0 ? filter_.floor_level(floor) : 0.0;
+  if (floor >= 0) {
+    if (level != 0.0 && in.t - floor_level_since_[k] > config_.floor_step_hold) {
+      // Held too long for an obstacle passed over: it is the floor now.
+      filter_.clear_floor_level(floor);
+      filter_.reset_height(in.height, sigma);
+      step_reset_ = true;
+      step_reset_delta_.z() += in.height - z;
+      h.force_active(in.t);
+      h.on_used(in.t);
+      last_vertical_ = height_used_at_[k] = in.t;
+      height_rejected_run_[k] = 0;
+      return;
+    }
+    const double step = in.height - (z - level);
+    if (std::abs(step) > config_.height_contradiction && other_height_holds(source, in.t)) {
+      // Metres from the height the others hold: an input fault, not a floor.
+      ++checks_.heights_contradicting;
+      checks_.faults_seen |= 1u << static_cast<unsigned>(InputFault::height_contradicts);
+      const UpdateResult r = filter_.update_height(in.height, sigma, h.config().gate, false, floor);
+      h.on_tested(in.t, r.nis, false);
+      height_rejected_run_[k] = 0;
+      return;
+    }
+    const TimeNs used = height_used_at_[k];
+    const double new_level = level - step;
+    const bool back_on_floor = std::abs(new_level) < config_.floor_step_min;
+    if (config_.floor_step_min > 0.0 && imu_ok_now() && used >= 0 && in.t - used <= config_.height_valid_timeout &&
+        z_sigma <= config_.floor_step_max_sigma && std::abs(step) > config_.floor_step_min &&
+        std::abs(new_level) <= config_.floor_step_max) {
+      // The floor under the source stepped (an obstacle, or off it again):
+      // not fused; the next readings are, on the new level.
+      if (back_on_floor) {
+        filter_.clear_floor_level(floor);
+      } else {
+        filter_.set_floor_level(floor, in.height, sigma);
+      }
+      floor_level_since_[k] = in.t;
+      ++floor_steps_[k];
+      ++checks_.floor_steps;
+      h.on_unjudged(in.t);
+      height_rejected_run_[k] = 0;
+      return;
+    }
+  }
   const bool apply = h.would_fuse();
   const bool was_active = h.active();
-  const double s = blended_sigma(source, in.t, sigma, std::sqrt(filter_.covariance()(FusionFilter::kP + 2, FusionFilter::kP + 2)));
+  const double s = blended_sigma(source, in.t, sigma, z_sigma);
   const UpdateResult r = baro ? filter_.update_baro(in.height, s, h.config().gate, apply)
-                              : filter_.update_height(in.height, s, h.config().gate, apply);
+                              : filter_.update_height(in.height, s, h.config().gate, apply, floor);
   h.on_tested(in.t, r.nis, r.passed);
   note_readmission(source, was_active, in.t);
-  const std::size_t k = static_cast<std::size_t>(source);
   if (r.applied) {
     h.on_used(in.t);
     record_change(r);
+    height_used_at_[k] = in.t;
     if (!baro) last_vertical_ = in.t;
   }
   if (baro || r.passed) {
@@ -226,18 +369,19 @@ void FusionCore::fuse_height(Source source, const HeightInput& in, bool baro, do
     return;
   }
   // Refused readings of the floor that agree with each other: re-anchor.
-  const double innovation = in.height - filter_.position().z();
+  const double innovation = in.height - (filter_.position().z() - level);
   if (height_rejected_run_[k] > 0 && std::abs(innovation - height_last_rejected_[k]) > config_.height_reanchor_agreement)
     height_rejected_run_[k] = 0;
   ++height_rejected_run_[k];
   height_last_rejected_[k] = innovation;
   if (height_rejected_run_[k] >= config_.height_reanchor_after) {
+    filter_.clear_floor_level(floor);  // the new floor is the one measured from
     filter_.reset_height(in.height, sigma);
     step_reset_ = true;
-    step_reset_delta_.z() += innovation;
+    step_reset_delta_.z() += in.height - z;
     h.force_active(in.t);
     h.on_used(in.t);
-    last_vertical_ = in.t;
+    last_vertical_ = height_used_at_[k] = in.t;
     height_rejected_run_[k] = 0;
   }
 }
@@ -260,6 +404,7 @@ void FusionCore::fuse_tracker(const TrackerInput& in) {
     record_change(r);
     last_horizontal_ = in.t;
     last_vertical_ = in.t;
+    height_used_at_[static_cast<std::size_t>(Source::tracker)] = in.t;
     tracker_rejected_run_ = 0;
     return;
   }
@@ -300,8 +445,12 @@ void FusionCore::fuse_head(int stream) {
         have_attitude_ = true;
         break;
       case kImu:
-        imu_ = imu_q_.front();
-        have_imu_ = true;
+        if (imu_usable(imu_q_.front())) {
+          imu_ = imu_q_.front();
+          have_imu_ = true;
+        } else {
+          have_imu_ = false;  // the prediction holds velocity (constant-velocity model)
+        }
         break;
       case kBaro: fuse_height(Source::baro, baro_q_.front(), true, config_.baro_sigma); break;
       case kRange: {
@@ -368,14 +517,37 @@ const FusedEstimate& FusionCore::step(TimeNs now) {
   return out_;
 }
 
+bool FusionCore::vertical_sound(double height_sigma, double vz_sigma) const {
+  if (!(height_sigma <= config_.max_height_sigma) || !(vz_sigma <= config_.max_vertical_velocity_sigma)) return false;
+  // Every height source that judges the estimate refuses it (out on the
+  // innovation test), and none has been fused for the timeout: the height
+  // has run away from them (an IMU in the wrong convention drives it at 2 g).
+  bool refusing = false;
+  for (Source s : {Source::mirror_height, Source::rangefinder, Source::baro, Source::tracker}) {
+    const std::size_t k = static_cast<std::size_t>(s);
+    const SourceStatus& st = health_[k].status();
+    if (!st.enabled) continue;
+    if (height_used_at_[k] >= 0 && filter_.time() - height_used_at_[k] <= config_.height_valid_timeout) return true;
+    if (st.reason == OutReason::innovation) refusing = true;
+  }
+  return !refusing;
+}
+
 void FusionCore::publish(TimeNs now) {
   out_.t = now;
   out_.late_inputs = late_;
   out_.overflowed_inputs = overflow_;
   out_.invalid_inputs = invalid_;
-  for (int i = 0; i < kSourceCount; ++i) out_.sources[static_cast<std::size_t>(i)] = health_[static_cast<std::size_t>(i)].status();
+  for (int i = 0; i < kSourceCount; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    out_.sources[k] = health_[k].status();
+    const int floor = floor_index(static_cast<Source>(i));
+    out_.sources[k].floor_level = floor >= 0 && filter_.initialised() ? filter_.floor_level(floor) : 0.0;
+    out_.sources[k].floor_steps = floor_steps_[k];
+  }
+  out_.checks = checks_;
   if (!filter_.initialised()) {
-    out_.position_valid = out_.height_valid = false;
+    out_.position_valid = out_.height_valid = out_.vertical_valid = false;
     return;
   }
   const TimeNs tf = filter_.time();
@@ -390,7 +562,9 @@ void FusionCore::publish(TimeNs now) {
   }
   const ImuInput* cur = (have_imu_ && tf - imu_.t <= config_.imu_timeout) ? &imu_ : nullptr;
   TimeNs t = tf;
-  for (std::size_t i = 0; i < imu_q_.size(); ++i) {
+  // IMU samples refused for a fault do not drive the forward prediction either.
+  const std::size_t queued = checks_.imu == InputFault::none ? imu_q_.size() : 0;
+  for (std::size_t i = 0; i < queued; ++i) {
     const ImuInput& next = imu_q_.at(i);
     if (next.t > now) break;
     if (next.t <= t) continue;
@@ -417,13 +591,16 @@ void FusionCore::publish(TimeNs now) {
   out_.height_above_floor = out_.position.z();
 
   const double velocity_sigma = std::sqrt(std::max(0.0, 0.5 * (out_.covariance(3, 3) + out_.covariance(4, 4))));
+  out_.vertical_valid = vertical_sound(std::sqrt(std::max(0.0, out_.covariance(2, 2))),
+                                       std::sqrt(std::max(0.0, out_.covariance(5, 5))));
   out_.position_valid = last_horizontal_ >= 0 && tf - last_horizontal_ <= config_.position_valid_timeout &&
                         out_.position_sigma <= config_.max_position_sigma &&
-                        velocity_sigma <= config_.max_velocity_sigma;
+                        velocity_sigma <= config_.max_velocity_sigma && out_.vertical_valid;
   // The baro alone keeps height, but only relative to where a floor-seeing
   // source last put it; it counts once such a source has been fused.
   const bool baro_on = health_[static_cast<std::size_t>(index(Source::baro))].active();
-  out_.height_valid = last_vertical_ >= 0 && (tf - last_vertical_ <= config_.height_valid_timeout || baro_on);
+  out_.height_valid = last_vertical_ >= 0 && (tf - last_vertical_ <= config_.height_valid_timeout || baro_on) &&
+                      out_.vertical_valid;
 
   const Eigen::Vector3d jump = step_change_ + step_reset_delta_;
   if (step_reset_ || jump.norm() > config_.reset_threshold) {

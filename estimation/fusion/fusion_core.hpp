@@ -85,6 +85,51 @@ struct FusionConfig {
   // below changed level (a tank top). Reported as a reset.
   int height_reanchor_after = 10;
   double height_reanchor_agreement = 0.05;  // [m]
+  // Obstacles on the floor (plates, clutter) under a floor-seeing source: a
+  // reading that steps from the predicted height by more than floor_step_min
+  // (and at most floor_step_max) while the filter's height is known to
+  // floor_step_max_sigma says the floor under it changed, not the height (the
+  // IMU's prediction says nothing moved; the readings' own noise is 4 mm and
+  // their innovations off the plates stay under 1.5 cm on the renders). The
+  // step is not fused; later readings are fused as reading + floor level, so
+  // the height stays where the IMU and the baro keep it. A step back to
+  // within floor_step_min of the floor ends it. A level held longer than
+  // floor_step_hold is the floor now: the height is re-anchored on it (a
+  // reset), as a larger step (a tank top) is at once by the rule above.
+  double floor_step_min = 0.02;       // [m]; <= 0: off
+  double floor_step_max = 0.25;       // [m]
+  double floor_step_max_sigma = 0.05; // [m]
+  TimeNs floor_step_hold = 10'000'000'000;
+  // A floor-seeing reading this far from the estimate's height while another
+  // height source holds that height (fused within height_valid_timeout: the
+  // other floor-seeing source, or the baro once its offset is known to
+  // max_baro_offset_sigma) contradicts the others: refused
+  // (InputFault::height_contradicts), never re-anchored on.
+  double height_contradiction = 1.0;  // [m]
+  double max_baro_offset_sigma = 0.3; // [m]
+
+  // The vertical channel (FusedEstimate::vertical_valid): its sigmas bounded.
+  double max_height_sigma = 1.0;            // [m]
+  // 1 m/s: an IMU refused for a fault leaves the constant-velocity model,
+  // whose vertical velocity sigma is 0.7-0.9 m/s between the mirror heights
+  // while the height holds within centimetres (fusion_core_heights_test).
+  double max_vertical_velocity_sigma = 1.0; // [m/s]
+
+  // Input checks. The accelerometer's z, averaged over accel_sign_window,
+  // below -accel_sign_fraction g: the sign convention is wrong. The gyro's
+  // roll and pitch integral over gyro_check_window against the attitude's
+  // change: a window with attitude or gyro motion over gyro_check_min_motion
+  // whose disagreement is over gyro_check_ratio of that motion (and over
+  // gyro_check_min_error) is bad; gyro_check_bad_windows bad windows in a
+  // row refuse the IMU, as many good ones take it back.
+  TimeNs accel_sign_window = 500'000'000;
+  double accel_sign_fraction = 0.5;
+  TimeNs gyro_check_window = 1'000'000'000;
+  double gyro_check_min_motion = 0.05;  // [rad]
+  double gyro_check_min_error = 0.05;   // [rad]
+  double gyro_check_ratio = 0.5;
+  int gyro_check_bad_windows = 3;
+
   // When the filter starts by itself (no initialise()) its height is unknown.
   double auto_initial_height_sigma = 10.0;  // [m]
 
@@ -205,6 +250,27 @@ class FusionCore {
   int tracker_rejected_run_ = 0;
   std::array<int, kSourceCount> height_rejected_run_{};
   std::array<double, kSourceCount> height_last_rejected_{};
+  std::array<TimeNs, kSourceCount> floor_level_since_{};
+  std::array<TimeNs, kSourceCount> height_used_at_{-1, -1, -1, -1, -1, -1};
+  std::array<std::uint64_t, kSourceCount> floor_steps_{};
+  // Another height source (not `source`) fused within height_valid_timeout
+  // holds the estimate's height (the baro only once its offset is known).
+  bool other_height_holds(Source source, TimeNs t) const;
+  // The input checks (fuse_imu): the accelerometer's z average, the gyro's
+  // window against the attitude's.
+  bool imu_usable(const ImuInput& in);
+  bool vertical_sound(double height_sigma, double vz_sigma) const;
+  double accel_z_mean_ = 0.0;
+  int accel_samples_ = 0;
+  TimeNs gyro_window_start_ = -1;
+  double gyro_roll_ = 0.0, gyro_pitch_ = 0.0, gyro_yaw_ = 0.0;  // integral over the window
+  double att_roll0_ = 0.0, att_pitch0_ = 0.0, att_yaw0_ = 0.0;  // attitude at the window's start
+  // The prediction runs on the IMU now (a step of the floor can be told from motion).
+  bool imu_ok_now() const { return have_imu_ && filter_.time() - imu_.t <= config_.imu_timeout; }
+  TimeNs last_imu_check_ = -1;
+  int gyro_bad_windows_ = 0, gyro_good_windows_ = 0;
+  bool gyro_fault_ = false;
+  InputChecks checks_{};
   Eigen::Vector3d tracker_last_rejected_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d step_change_ = Eigen::Vector3d::Zero();
   bool step_reset_ = false;

@@ -145,10 +145,12 @@ UpdateResult FusionFilter::update(const Eigen::Matrix<double, M, 1>& y, const Ei
   return r;
 }
 
-UpdateResult FusionFilter::update_height(double height, double sigma, double gate, bool apply) {
-  Eigen::Matrix<double, 1, 1> y(height - x_(kP + 2));
+UpdateResult FusionFilter::update_height(double height, double sigma, double gate, bool apply, int floor) {
+  const bool on_level = floor >= 0 && floor < kFloors;
+  Eigen::Matrix<double, 1, 1> y(height - x_(kP + 2) + (on_level ? x_(kFloor0 + floor) : 0.0));
   Eigen::Matrix<double, 1, kN> H = Eigen::Matrix<double, 1, kN>::Zero();
   H(0, kP + 2) = 1.0;
+  if (on_level) H(0, kFloor0 + floor) = -1.0;
   Eigen::Matrix<double, 1, 1> R(sigma * sigma);
   return update<1>(y, H, R, gate, apply);
 }
@@ -236,6 +238,23 @@ void FusionFilter::reset_position(const Eigen::Vector3d& p, double sigma) {
     P_.col(kP + i).setZero();
     P_(kP + i, kP + i) = sigma * sigma;
   }
+}
+
+void FusionFilter::set_floor_level(int floor, double height, double sigma) {
+  if (floor < 0 || floor >= kFloors) return;
+  const int f = kFloor0 + floor, z = kP + 2;
+  x_(f) = x_(z) - height;
+  P_.row(f) = P_.row(z);
+  P_.col(f) = P_.col(z);
+  P_(f, f) = P_(z, z) + sigma * sigma;
+}
+
+void FusionFilter::clear_floor_level(int floor) {
+  if (floor < 0 || floor >= kFloors) return;
+  const int f = kFloor0 + floor;
+  x_(f) = 0.0;
+  P_.row(f).setZero();
+  P_.col(f).setZero();
 }
 
 void FusionFilter::reset_height(double z, double sigma) {

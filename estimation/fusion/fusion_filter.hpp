@@ -18,6 +18,13 @@
 //                turns into heading drift whenever the odometers are weak
 //   clone_k (3)  x, y, yaw at odometer k's previous output (stochastic cloning),
 //                one clone each for the ground camera and the laser
+//   floor_j (1)  the level of what is under floor-seeing source j (0: mirror
+//                heights, 1: rangefinder) above the floor the height is
+//                measured from: 0 and certain over the floor; over a plate
+//                it is set at the step from the height and the reading (a
+//                clone of z minus the reading), so the readings over it
+//                measure the height's change since the step and cannot pull
+//                the height by the step's own error
 //
 // Odometry increments are relative measurements between the clone and the
 // present state, so an odometer that drifts or restarts never pulls the
@@ -76,10 +83,11 @@ struct UpdateResult {
 
 class FusionFilter {
  public:
-  static constexpr int kN = 19;
+  static constexpr int kN = 21;
   enum Index : int {
-    kP = 0, kV = 3, kYaw = 6, kBa = 7, kBaro = 10, kGyroScale = 11, kGyroBias = 12, kClone0 = 13,
+    kP = 0, kV = 3, kYaw = 6, kBa = 7, kBaro = 10, kGyroScale = 11, kGyroBias = 12, kClone0 = 13, kFloor0 = 19,
   };
+  static constexpr int kFloors = 2;  // 0: mirror heights, 1: rangefinder
   using Vector = Eigen::Matrix<double, kN, 1>;
   using Matrix = Eigen::Matrix<double, kN, kN>;
   static constexpr int kClones = 2;  // 0: ground camera, 1: laser
@@ -97,7 +105,14 @@ class FusionFilter {
   void predict(TimeNs t, const ImuInput* imu, double roll, double pitch);
 
   // Measurements. `apply` false: only the innovation test is run.
-  UpdateResult update_height(double height, double sigma, double gate, bool apply);
+  // A floor-seeing height: z minus floor level `floor` (-1: none, the floor itself).
+  UpdateResult update_height(double height, double sigma, double gate, bool apply, int floor = -1);
+  // The floor under source `floor` stepped: its level becomes z - height
+  // (correlated with z as a clone is), with the reading's sigma.
+  void set_floor_level(int floor, double height, double sigma);
+  // Back over the floor: level 0, certain, uncorrelated.
+  void clear_floor_level(int floor);
+  double floor_level(int floor) const { return x_(kFloor0 + floor); }
   UpdateResult update_baro(double height, double sigma, double gate, bool apply);
   UpdateResult update_position(const Eigen::Vector3d& p, double sigma, double gate, bool apply);
   // An odometry increment since clone k (see the class comment); the clone

@@ -98,6 +98,35 @@ struct TrackerInput {
   double sigma = 0.01;                          // [m] per axis, 1 sigma
 };
 
+// An input that contradicts itself or the other sources, refused with the
+// reason (to_string says it in words; the replay and the status lines print it).
+enum class InputFault : std::uint8_t {
+  none = 0,
+  // The accelerometer reads about -g on z: gravity (the sFly logs' sign),
+  // not the specific force the fusion takes (+g on z, level and still; a
+  // multirotor's thrust never points down). Its samples would drive the
+  // height away at 2 g.
+  accel_sign,
+  // The gyro's integral of roll and pitch disagrees with the attitude stream
+  // (wrong units, sign or axes).
+  gyro_attitude,
+  // A floor-seeing height metres away from the height the other height
+  // sources hold: never fused, never re-anchored on.
+  height_contradicts,
+};
+const char* to_string(InputFault f);
+
+struct InputChecks {
+  InputFault imu = InputFault::none;  // why IMU samples are being refused now (none: they are used)
+  std::uint64_t imu_refused = 0;      // IMU samples refused for a fault
+  std::uint32_t faults_seen = 0;      // bit (1 << fault) for every fault seen since start
+  std::uint64_t heights_contradicting = 0;  // floor-seeing readings refused as height_contradicts
+  // Floor-seeing readings that stepped by an obstacle's height (a plate on
+  // the floor) while the prediction said the vehicle did not move: taken as a
+  // change of the floor under that source, not of the height (SourceStatus::floor_level).
+  std::uint64_t floor_steps = 0;
+};
+
 struct SourceStatus {
   bool enabled = true;
   bool active = false;           // its measurements are being fused
@@ -116,6 +145,10 @@ struct SourceStatus {
   // dimension when the source's covariance is honest: the calibration check).
   double mean_nis = 0.0;
   std::uint64_t tested = 0;
+  // Floor-seeing sources: the level of what is under it above the floor the
+  // height is measured from (a plate: its height), and the steps taken.
+  double floor_level = 0.0;  // [m]
+  std::uint64_t floor_steps = 0;
 };
 
 // The estimate the fusion publishes every step.
@@ -127,8 +160,14 @@ struct FusedEstimate {
   double roll = 0.0, pitch = 0.0, yaw = 0.0;           // [rad]; roll, pitch are the autopilot's
   // Covariance of (x, y, z, vx, vy, vz, yaw) at t_filter, grown by the forward prediction.
   Eigen::Matrix<double, 7, 7> covariance = Eigen::Matrix<double, 7, 7>::Zero();
-  bool position_valid = false;  // a horizontal source is active and the uncertainty is bounded
-  bool height_valid = false;    // a height source is active
+  // A horizontal source is active and the uncertainty is bounded, and the
+  // vertical channel is sound (vertical_valid): a height run away makes the
+  // whole estimate invalid, whatever x-y says.
+  bool position_valid = false;
+  bool height_valid = false;    // a height source is active and the vertical channel is sound
+  // Height and vertical velocity sigma bounded, and the height sources not
+  // all refusing the estimate's height.
+  bool vertical_valid = false;
   double position_sigma = 0.0;  // 1 sigma horizontal [m]
   double height_above_floor = 0.0;  // z, [m]
   // Incremented when an update moved the position by more than the configured
@@ -143,6 +182,7 @@ struct FusedEstimate {
   // Inputs refused as malformed (and steps with a time going backwards).
   std::uint64_t invalid_inputs = 0;
   bool imu_ok = false;  // the prediction had IMU samples (else: constant velocity)
+  InputChecks checks;
 };
 
 }  // namespace estimation::fusion

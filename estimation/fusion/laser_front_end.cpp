@@ -30,8 +30,14 @@ const LaserOutputs& LaserFrontEnd::process(const ScanInput& in, double roll, dou
     last_height_ = mirror_.process(view, roll, pitch);
     HeightInput& hi = out_.height;
     hi.t = in.t;
-    // A gated reading is an obstacle under the vehicle, not the floor.
-    hi.valid = last_height_.valid && last_height_.reason != laser::HeightReason::gated;
+    // A reading the estimator's own gate refused (an obstacle under the
+    // vehicle, or a step of floor level) is still a good range: it goes to the
+    // fusion as a measurement with that reason in `detail`, and the fusion,
+    // whose prediction has the IMU, tells a plate (a floor step the vertical
+    // velocity does not explain: FusionConfig::floor_step_min) from motion.
+    // (Before, it went as invalid: five in a row took the heights out, and
+    // the readings after the estimator's reset were fused as a dip.)
+    hi.valid = last_height_.sectors_used > 0;
     hi.height = last_height_.raw_height;
     hi.detail = static_cast<std::uint8_t>(last_height_.reason);
     out_.has_height = true;

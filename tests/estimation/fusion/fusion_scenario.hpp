@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <random>
 #include <vector>
@@ -87,6 +88,21 @@ struct Options {
   unsigned seed = 7;
   // Extra delivery delay on top of each stream's latency (for the late-sample tests).
   TimeNs camera_extra_delay = 0;
+  // Low plates lying on the floor (boxes from z = 0 to `height`): the mirror
+  // rays that meet one read its top.
+  struct Plate {
+    double x0, x1, y0, y1, height;
+  };
+  std::vector<Plate> plates;
+  // Inputs in the wrong convention: the accelerometer's z negated (gravity,
+  // as the sFly logs write it), the gyro multiplied by this (-1: wrong sign).
+  bool accel_z_negated = false;
+  double gyro_factor = 1.0;
+  // A downward rangefinder at 20 Hz reading this much more than the truth
+  // (NaN: none).
+  double rangefinder_offset = std::numeric_limits<double>::quiet_NaN();
+  // Changes to the fusion's configuration (config() applies it last).
+  std::function<void(estimation::fusion::FusionConfig&)> configure;
 };
 
 // Where the samples go: straight into a FusionCore, or (in the loop tests)
@@ -99,6 +115,7 @@ struct Sink {
   virtual void scan(const estimation::fusion::ScanInput&) = 0;
   virtual void camera(const estimation::fusion::OdometryInput&) = 0;
   virtual void tracker(const estimation::fusion::TrackerInput&) = 0;
+  virtual void rangefinder(const estimation::fusion::HeightInput&) {}
 };
 
 // The laser front end runs here synchronously as each scan arrives, with the
@@ -129,6 +146,7 @@ struct CoreSink final : Sink {
   }
   void camera(const estimation::fusion::OdometryInput& in) override { core.push_ground_camera(in); }
   void tracker(const estimation::fusion::TrackerInput& in) override { core.push_tracker(in); }
+  void rangefinder(const estimation::fusion::HeightInput& in) override { core.push_rangefinder(in); }
 };
 
 // One sample as it reaches the fusion: when it arrives, and what it is.
@@ -164,7 +182,8 @@ inline estimation::fusion::FusionConfig config(const Options& o) {
   c.enabled[static_cast<int>(Source::laser)] = o.laser;
   c.enabled[static_cast<int>(Source::tracker)] = o.tracker;
   c.enabled[static_cast<int>(Source::baro)] = o.baro;
-  c.enabled[static_cast<int>(Source::rangefinder)] = false;
+  c.enabled[static_cast<int>(Source::rangefinder)] = !std::isnan(o.rangefinder_offset);
+  if (o.configure) o.configure(c);
   return c;
 }
 
@@ -194,6 +213,8 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration, TimeN
       imu.gyro = body_rate(t) + gyro_bias + Eigen::Vector3d(n(0.003), n(0.003), n(0.003));
       imu.accel = s.R.transpose() * (s.a + Eigen::Vector3d(0, 0, 9.81)) + accel_bias +
                   Eigen::Vector3d(n(0.05), n(0.05), n(0.05));
+      if (o.accel_z_negated) imu.accel.z() = -imu.accel.z();
+      imu.gyro *= o.gyro_factor;
       add(t + 2 * kMs, [imu](Sink& c) { c.imu(imu); });
     }
     AttitudeInput att{t, s.roll + roll_err + n(0.002), s.pitch + pitch_err + n(0.002), s.yaw + yaw_err};
@@ -250,12 +271,22 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration, TimeN
       for (int k = 0; k < 2; ++k) {
         const auto& sec_k = mirror.sector[k];
         const Eigen::Vector3d og = tilt * sec_k.origin_B, dg = tilt * sec_k.direction_B;
-        const double along = (floor_z - s.p.z() - og.z()) / dg.z();
+        double along = (floor_z - s.p.z() - og.z()) / dg.z();
+        const Eigen::Vector3d hit = s.p + og + along * dg;
+        for (const Options::Plate& pl : o.plates)
+          if (hit.x() >= pl.x0 && hit.x() <= pl.x1 && hit.y() >= pl.y0 && hit.y() <= pl.y1)
+            along = (floor_z + pl.height - s.p.z() - og.z()) / dg.z();
         for (int i = sec_k.first_beam; i <= sec_k.last_beam; ++i)
           scan.ranges[static_cast<std::size_t>(i)] =
               heights ? static_cast<float>(along + sec_k.range_offset + n(0.01)) : 0.0f;
       }
       add(t + 110 * kMs, [scan](Sink& c) { c.scan(scan); });
+    }
+
+    if (t % (50 * kMs) == 0 && !std::isnan(o.rangefinder_offset)) {  // rangefinder, 20 Hz, along the body's -z
+      const HeightInput r{t, (s.p.z() + o.rangefinder_offset) / (std::cos(s.roll) * std::cos(s.pitch)) + n(0.005),
+                          true, 0};
+      add(t + 5 * kMs, [r](Sink& c) { c.rangefinder(r); });
     }
 
     if (t % (100 * kMs) == 0 && !active_fault(o, Fault::tracker_off, t)) {  // tracker, 10 Hz
