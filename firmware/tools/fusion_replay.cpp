@@ -166,6 +166,14 @@ int main(int argc, char** argv) {
   }
   std::printf("%s", ft::fusion_table(rows).c_str());
   const auto& first = rows.front();
+  // Inputs that contradict themselves (the first run's: every run sees the same inputs).
+  const std::string faults = ft::input_faults(first);
+  if (!faults.empty()) {
+    std::printf("%s", faults.c_str());
+    std::fprintf(stderr, "fusion_replay: %s", faults.c_str());
+  }
+  std::printf("floor steps (plates) %llu; vertical channel valid %.0f %% of cycles\n",
+              static_cast<unsigned long long>(first.checks.floor_steps), 100.0 * first.vertical_valid_fraction);
   std::printf("path %.1f m, %zu loop cycles; cycle time p50 %.0f us, p99 %.0f us, max %.0f us; late inputs %llu\n",
               first.path_length_m, first.steps, first.step_us.p50, first.step_us.p99, first.step_us.max,
               static_cast<unsigned long long>(first.late_inputs));

@@ -200,7 +200,7 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
   FusionReplayReport rep;
   rep.label = o.sources.label();
   std::vector<double> step_us;
-  std::size_t valid = 0;
+  std::size_t valid = 0, vertical_valid = 0;
   const TimeNs t_end = std::min(d.groundtruth.back().t, events.empty() ? t0 : events.back().arrival);
   std::size_t next = 0;
   std::uint64_t cycle = 0;
@@ -218,6 +218,7 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
     const ef::FusedEstimate& e = loop->core().estimate();
     ++rep.steps;
     if (e.position_valid) ++valid;
+    if (e.vertical_valid) ++vertical_valid;
     const auto g = hal::replay::pose_at(d.groundtruth, now);
     if (!g) continue;
     rep.estimate.push_back(ev::pose_from_xyz_rpy(now, e.position.x(), e.position.y(), e.position.z(), e.roll, e.pitch, e.yaw));
@@ -235,6 +236,8 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
   rep.late_inputs = last.late_inputs;
   rep.overflowed_inputs = last.overflowed_inputs;
   rep.resets = last.reset_count;
+  rep.checks = last.checks;
+  rep.vertical_valid_fraction = rep.steps ? static_cast<double>(vertical_valid) / static_cast<double>(rep.steps) : 0.0;
   rep.valid_fraction = rep.steps ? static_cast<double>(valid) / static_cast<double>(rep.steps) : 0.0;
   rep.step_us = ev::percentiles(step_us);
   if (!rep.estimate.empty()) {
@@ -263,6 +266,11 @@ nlohmann::json to_json(const FusionReplayReport& r) {
   j["late_inputs"] = r.late_inputs;
   j["overflowed_inputs"] = r.overflowed_inputs;
   j["resets"] = r.resets;
+  j["vertical_valid_fraction"] = r.vertical_valid_fraction;
+  j["input_checks"] = {{"imu_refused", r.checks.imu_refused},
+                       {"heights_contradicting", r.checks.heights_contradicting},
+                       {"floor_steps", r.checks.floor_steps},
+                       {"faults", input_faults(r)}};
   j["step_us"] = {{"p50", r.step_us.p50}, {"p90", r.step_us.p90}, {"p99", r.step_us.p99}, {"max", r.step_us.max}};
   nlohmann::json s = nlohmann::json::object();
   for (int i = 0; i < ef::kSourceCount; ++i) {
@@ -273,6 +281,20 @@ nlohmann::json to_json(const FusionReplayReport& r) {
   }
   j["source_status"] = s;
   return j;
+}
+
+std::string input_faults(const FusionReplayReport& r) {
+  std::string out;
+  for (ef::InputFault f : {ef::InputFault::accel_sign, ef::InputFault::gyro_attitude, ef::InputFault::height_contradicts}) {
+    if ((r.checks.faults_seen & (1u << static_cast<unsigned>(f))) == 0) continue;
+    char line[320];
+    const unsigned long long n =
+        f == ef::InputFault::height_contradicts ? r.checks.heights_contradicting : r.checks.imu_refused;
+    std::snprintf(line, sizeof line, "input refused (%s): %s; %llu %s\n", r.label.c_str(), ef::to_string(f), n,
+                  f == ef::InputFault::height_contradicts ? "readings" : "IMU samples refused in all");
+    out += line;
+  }
+  return out;
 }
 
 std::string fusion_table(const std::vector<FusionReplayReport>& rows) {

@@ -58,6 +58,10 @@ struct FusionReplayReport {
   std::array<estimation::fusion::SourceStatus, estimation::fusion::kSourceCount> sources{};
   std::uint64_t late_inputs = 0, overflowed_inputs = 0;
   std::uint32_t resets = 0;
+  // Inputs the fusion refused as contradicting themselves or the others, and
+  // the plates it stepped over (at the end of the run).
+  estimation::fusion::InputChecks checks;
+  double vertical_valid_fraction = 0.0;  // of steps with vertical_valid
   estimation::evaluation::Percentiles step_us;  // wall-clock of one loop cycle
   std::uint64_t log_bytes = 0;
   std::uint64_t log_blocks_dropped = 0;
@@ -76,5 +80,7 @@ std::vector<FusionSources> comparison_set();
 
 nlohmann::json to_json(const FusionReplayReport& r);
 std::string fusion_table(const std::vector<FusionReplayReport>& rows);
+// One line per input fault the run saw ("" when none), for the replay's output.
+std::string input_faults(const FusionReplayReport& r);
 
 }  // namespace firmware::tools

@@ -19,3 +19,9 @@ if(NOT CMAKE_CROSSCOMPILING)
     endif()
   endforeach()
 endif()
+# fusion_replay on a dataset in the wrong sign convention: refused, saying why.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET fusion_replay AND TARGET render_sequence)
+  add_test(NAME fusion_replay_refuses_an_accelerometer_in_gravitys_sign
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fusion_replay_wrong_sign_test.sh ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(fusion_replay_refuses_an_accelerometer_in_gravitys_sign PROPERTIES TIMEOUT 300)
+endif()
