@@ -6,6 +6,7 @@
 #include <optional>
 #include <cmath>
 
+#include "firmware/ground_link_inputs.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
 #include "firmware/sim/sim_description.hpp"
@@ -181,6 +182,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   std::optional<GroundLink> gcs;
   if (cfg.ground_link) {
     GroundLinkConfig gc;
+    gc.parameters = vehicle_parameters(cfg.vehicle);
     gc.have_reference = cfg.vehicle.reference.has_value();
     if (gc.have_reference) gc.reference = *cfg.vehicle.reference;
     gcs.emplace(gc, vehicle_port, gcs_commands, nullptr);  // the tracker's fixes come from the world here
@@ -203,16 +205,11 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
         next_heartbeat += hal::kNsPerS;
       }
       const FlightStatus& st = topo.flight().status();
-      GroundLinkInputs in;
-      in.now = t.now;
-      in.phase = st.phase;
-      in.armed = st.armed;
-      in.latched = st.latched;
-      in.latched_reasons = st.latched_reasons;
-      in.refusals = st.refusals;
-      in.refusal = st.refusal.data();
-      in.waypoint = st.waypoint;
-      gcs->step(in);
+      if (CaptureLink* cap = topo.capture()) {
+        payload::catalog::StoredCapture stored;
+        while (cap->pop_stored(stored)) gcs->image_captured(captured_image(stored));
+      }
+      gcs->step(ground_link_inputs(st, topo.telemetry(), t.now, 0));
       if (gcs->last_gcs_heartbeat() != 0) topo.flight().base_heartbeat(gcs->last_gcs_heartbeat());
       to_ground.clear();  // the telemetry: nobody reads it here
     });
@@ -359,6 +356,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   if (gcs) {
     result.gcs_heartbeats = gcs->counters().gcs_heartbeats;
     result.link_losses = gcs->counters().link_losses;
+    result.captures_reported = gcs->counters().captures_reported;
   }
   return result;
 }
