@@ -15,7 +15,6 @@ constexpr double kPi = 3.14159265358979323846;
 int index(Source s) { return static_cast<int>(s); }
 // The filter's floor state of a floor-seeing source (-1: not one).
 int floor_index(Source s) { return s == Source::mirror_height ? 0 : s == Source::rangefinder ? 1 : -1; }
-double sq(double x) { return x * x; }
 
 // Times outside [0, 2^62] ns (146 years) are not from a monotonic clock.
 constexpr TimeNs kMaxTime = TimeNs{1} << 62;
@@ -55,7 +54,7 @@ const char* to_string(InputFault f) {
       return "accelerometer reads about -g on z: gravity (the sFly sign), not the specific force (+g level and "
              "still); IMU refused";
     case InputFault::gyro_attitude:
-      return "gyro's roll/pitch integral disagrees with the attitude stream (units, sign or axes); IMU refused";
+      return "gyro's integral disagrees with the attitude stream (roll/pitch, or a turn the other way: units, sign or axes); IMU refused";
     case InputFault::height_contradicts:
       return "a floor-seeing height is metres from the height the other height sources hold; refused";
   }
@@ -202,10 +201,16 @@ bool FusionCore::imu_usable(const ImuInput& in) {
         const double dr = std::remainder(attitude_.roll - att_roll0_, 2.0 * kPi);
         const double dp = std::remainder(attitude_.pitch - att_pitch0_, 2.0 * kPi);
         const double dy = std::remainder(attitude_.yaw - att_yaw0_, 2.0 * kPi);
-        const double error = std::sqrt(sq(gyro_roll_ - dr) + sq(gyro_pitch_ - dp) + sq(gyro_yaw_ - dy));
-        const double motion = std::sqrt(sq(dr) + sq(dp) + sq(dy)) + std::sqrt(sq(gyro_roll_) + sq(gyro_pitch_) + sq(gyro_yaw_));
-        if (motion >= config_.gyro_check_min_motion) {  // else the window says nothing
-          const bool bad = error > config_.gyro_check_ratio * motion && error > config_.gyro_check_min_error;
+        const double error = std::hypot(gyro_roll_ - dr, gyro_pitch_ - dp);
+        const double motion = std::hypot(dr, dp) + std::hypot(gyro_roll_, gyro_pitch_);
+        // The attitude's yaw is the autopilot's compass-aided heading (wrong
+        // by 0.1 rad a second for seconds in DS4's render): only a turn the
+        // two see in opposite directions counts.
+        const bool yaw_reversed = std::abs(dy) > config_.gyro_check_min_turn &&
+                                  std::abs(gyro_yaw_) > config_.gyro_check_min_turn && dy * gyro_yaw_ < 0.0;
+        if (motion >= config_.gyro_check_min_motion || yaw_reversed) {  // else the window says nothing
+          const bool bad = yaw_reversed ||
+                           (error > config_.gyro_check_ratio * motion && error > config_.gyro_check_min_error);
           gyro_bad_windows_ = bad ? gyro_bad_windows_ + 1 : 0;
           gyro_good_windows_ = bad ? 0 : gyro_good_windows_ + 1;
           if (gyro_bad_windows_ >= config_.gyro_check_bad_windows) gyro_fault_ = true;

@@ -120,8 +120,9 @@ struct FusionConfig {
   // roll and pitch integral over gyro_check_window against the attitude's
   // change: a window with attitude or gyro motion over gyro_check_min_motion
   // whose disagreement is over gyro_check_ratio of that motion (and over
-  // gyro_check_min_error) is bad; gyro_check_bad_windows bad windows in a
-  // row refuse the IMU, as many good ones take it back.
+  // gyro_check_min_error) is bad, and so is one where both turn in yaw by
+  // over gyro_check_min_turn in opposite directions; gyro_check_bad_windows
+  // bad windows in a row refuse the IMU, as many good ones take it back.
   TimeNs accel_sign_window = 500'000'000;
   double accel_sign_fraction = 0.5;
   TimeNs gyro_check_window = 1'000'000'000;
@@ -129,6 +130,7 @@ struct FusionConfig {
   double gyro_check_min_error = 0.05;   // [rad]
   double gyro_check_ratio = 0.5;
   int gyro_check_bad_windows = 3;
+  double gyro_check_min_turn = 0.1;  // [rad] a window's yaw turn the two must agree on in sign
 
   // When the filter starts by itself (no initialise()) its height is unknown.
   double auto_initial_height_sigma = 10.0;  // [m]

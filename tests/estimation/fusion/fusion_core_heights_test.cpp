@@ -46,7 +46,7 @@ bool seen(const Record& r, InputFault f) { return (r.est.checks.faults_seen & (1
 
 }  // namespace
 
-TEST_CASE("a low plate under the path moves the fused height by less than 2 cm: its steps are the floor's",
+TEST_CASE("a low plate under the path is a step of the floor: the fused height moves by under 2.5 cm, not 10",
           "[fusion][core][heights]") {
   const auto flat = run(odometers_only(), 10 * kSec);
   const auto plate = run(over_a_plate(), 10 * kSec);
@@ -85,7 +85,7 @@ TEST_CASE("a plate held under the vehicle longer than the hold is the floor: the
   CHECK(status(rs.back(), Source::mirror_height).floor_level == 0.0);
 }
 
-TEST_CASE("an accelerometer in the sFly sign convention (-g on z) is refused with its reason; the height holds",
+TEST_CASE("an accelerometer in the sFly sign convention (-g on z) is refused with its reason and the height holds",
           "[fusion][core][heights][checks]") {
   Options o = odometers_only();
   o.accel_z_negated = true;
