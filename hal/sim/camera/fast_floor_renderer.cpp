@@ -12,6 +12,10 @@ namespace hal::sim::camera {
 
 namespace {
 
+// The row stages are inlined into each of the frame loops below, so that
+// each is compiled (and vectorised) for that loop's instruction set.
+#define MAV_STAGE [[gnu::always_inline]] inline
+
 // Noise lanes: independent xorshift32 streams advanced together, so the
 // generator is a fixed-length loop of shifts and xors that vectorises.
 constexpr int kLanes = 16;
@@ -19,7 +23,7 @@ constexpr int kLanes = 16;
 // log2 of x >= 1 (finite): the exponent plus log2 of the mantissa m in [1, 2)
 // by the series 2/ln2 (t + t^3/3 + t^5/5 + t^7/7), t = (m - 1) / (m + 1) in
 // [0, 1/3]; the first term left out is under 2e-5. Exact 0 at x = 1.
-inline float log2_at_least_one(float x) {
+MAV_STAGE float log2_at_least_one(float x) {
   const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
   const float e = static_cast<float>(static_cast<std::int32_t>(bits >> 23) - 127);
   const float m = std::bit_cast<float>((bits & 0x007fffffU) | 0x3f800000U);
@@ -30,7 +34,7 @@ inline float log2_at_least_one(float x) {
 
 // Round half to even (as cv::saturate_cast / the exact renderer's convertTo)
 // for 0 <= y <= 255: adding 1.5 * 2^23 leaves no fraction bits.
-inline float round_even(float y) { return (y + 12582912.0f) - 12582912.0f; }
+MAV_STAGE float round_even(float y) { return (y + 12582912.0f) - 12582912.0f; }
 
 // Row stages, each a plain loop over pointers so that the vectoriser takes it.
 
@@ -38,7 +42,7 @@ inline float round_even(float y) { return (y + 12582912.0f) - 12582912.0f; }
 // right neighbour's floor point (the left one's on the last column) and the
 // lower (or upper) row's; a neighbour that misses the floor is NaN and does
 // not count, as in the exact renderer.
-void footprint_levels(const float* x, const float* y, const float* xn, const float* yn, int w, float inv_texel2,
+MAV_STAGE void footprint_levels(const float* x, const float* y, const float* xn, const float* yn, int w, float inv_texel2,
                       float max_level, float* lod) {
   auto level = [inv_texel2, max_level](float ax, float ay, float bx, float by) {
     const float du2 = ax * ax + ay * ay, dv2 = bx * bx + by * by;
@@ -54,7 +58,7 @@ void footprint_levels(const float* x, const float* y, const float* xn, const flo
 }
 
 // Sum of four 16-bit uniforms per pixel from the lanes, centred and scaled.
-void noise_row(std::uint32_t* lanes, int chunks, float scale, float* out) {
+MAV_STAGE void noise_row(std::uint32_t* lanes, int chunks, float scale, float* out) {
   for (int c = 0; c < chunks; ++c) {
     for (int i = 0; i < kLanes; ++i) {
       std::uint32_t s = lanes[i];
@@ -74,7 +78,7 @@ void noise_row(std::uint32_t* lanes, int chunks, float scale, float* out) {
 
 // Gain, vignetting (1 - vignetting * r^2 / r_corner^2, r^2 split into the
 // column's and the row's part) and noise, rounded and saturated to 8 bits.
-void expose_row(const float* radiance, const float* noise, const float* vig_u, float vig_v, float gain,
+MAV_STAGE void expose_row(const float* radiance, const float* noise, const float* vig_u, float vig_v, float gain,
                 float vignetting, int w, std::uint8_t* dst) {
   for (int u = 0; u < w; ++u) {
     float g = radiance[u] * gain * (1.0f - vignetting * (vig_u[u] + vig_v)) + noise[u];
@@ -105,7 +109,7 @@ struct LevelTap {
   float au, av;
 };
 
-inline LevelTap level_tap(float x, float y, std::int32_t l, const Layout& g) {
+MAV_STAGE LevelTap level_tap(float x, float y, std::int32_t l, const Layout& g) {
   const float p = std::bit_cast<float>(static_cast<std::uint32_t>(127 - l) << 23);  // 2^-l
   const float s = g.inv_texel * p;
   // Texel centres at integer + 0.5 in texel units.
@@ -127,7 +131,7 @@ inline LevelTap level_tap(float x, float y, std::int32_t l, const Layout& g) {
 // For each pixel its two mip levels' texels (q0-q3 and q4-q7: upper left,
 // upper right, lower left, lower right), their
 // bilinear fractions and the blend between the levels.
-void trilinear_taps(const float* __restrict x, const float* __restrict y, const float* __restrict lod, int w,
+MAV_STAGE void trilinear_taps(const float* __restrict x, const float* __restrict y, const float* __restrict lod, int w,
                     const Layout g, float max_level, std::int32_t* __restrict q0, std::int32_t* __restrict q1,
                     std::int32_t* __restrict q2, std::int32_t* __restrict q3, std::int32_t* __restrict q4,
                     std::int32_t* __restrict q5, std::int32_t* __restrict q6, std::int32_t* __restrict q7,
@@ -161,14 +165,14 @@ void trilinear_taps(const float* __restrict x, const float* __restrict y, const 
 
 // The eight texture reads, alone in a loop (a gather does not vectorise
 // here), so that the blends after them can be vectorised.
-void gather_taps(const float* __restrict texels, const std::int32_t* __restrict idx, int w, float* __restrict t) {
+MAV_STAGE void gather_taps(const float* __restrict texels, const std::int32_t* __restrict idx, int w, float* __restrict t) {
   const std::size_t n = 8 * static_cast<std::size_t>(w);
 #pragma GCC unroll 8
   for (std::size_t k = 0; k < n; ++k) t[k] = texels[idx[k]];
 }
 
 // Bilinear in each level, then the blend; a pixel that misses the floor gets `sky`.
-void blend_taps(const float* __restrict t, const float* __restrict au0, const float* __restrict av0,
+MAV_STAGE void blend_taps(const float* __restrict t, const float* __restrict au0, const float* __restrict av0,
                 const float* __restrict au1, const float* __restrict av1, const float* __restrict blend,
                 const float* __restrict x, int w, float sky, float* __restrict out) {
   const std::size_t n = static_cast<std::size_t>(w);
@@ -185,11 +189,114 @@ void blend_taps(const float* __restrict t, const float* __restrict au0, const fl
 }
 
 // Pixels whose ray missed the floor (NaN floor point).
-int count_misses(const float* x, int w) {
+MAV_STAGE int count_misses(const float* x, int w) {
   int n = 0;
   for (int u = 0; u < w; ++u) n += x[u] == x[u] ? 0 : 1;
   return n;
 }
+
+// Floor points of one row of rays into (x, y); NaN where the ray misses.
+MAV_STAGE void floor_points(const float* __restrict rx, const float* __restrict ry, int w, float cx, float cy, float h,
+                            const float* R, float down, float far, float* __restrict x, float* __restrict y) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int u = 0; u < w; ++u) {
+    const float dx = R[0] * rx[u] + R[1] * ry[u] + R[2];
+    const float dy = R[3] * rx[u] + R[4] * ry[u] + R[5];
+    const float dz = R[6] * rx[u] + R[7] * ry[u] + R[8];
+    const float lambda = -h / dz;
+    const float X = std::min(std::max(cx + lambda * dx, -far), far);
+    const float Y = std::min(std::max(cy + lambda * dy, -far), far);
+    const bool hit = dz < down;
+    x[u] = hit ? X : nan;
+    y[u] = hit ? Y : nan;
+  }
+}
+
+// Everything one frame needs: the pose's numbers, the precomputed rays and
+// texture, and the scratch rows (all sized at construction).
+struct FrameJob {
+  int w, h;
+  float R[9];
+  float cx, cy, height;
+  float down, far;                 // a ray meets the floor when its dz < down; coordinates clamped to +-far
+  const float* ray_x;
+  const float* ray_y;
+  const float* texels;
+  Layout layout;
+  float inv_texel2, max_level, sky;
+  float gain, vignetting, noise_scale, cv, inv_rc2;
+  bool noisy;
+  const float* vig_u;
+  std::uint32_t* lanes;
+  int noise_chunks;
+  float* rows_x[3];
+  float* rows_y[3];
+  float* lod;
+  std::int32_t* idx;
+  float* taps;
+  float *au0, *av0, *au1, *av1, *blend, *radiance, *noise;
+  std::uint8_t* out;
+  std::size_t stride;
+};
+
+// The frame, row by row; returns the pixels that see no floor.
+MAV_STAGE std::uint64_t frame_rows(FrameJob& f) {
+  const int w = f.w, hgt = f.h;
+  const std::size_t uw = static_cast<std::size_t>(w);
+  float** rows_x = f.rows_x;
+  float** rows_y = f.rows_y;
+  auto points = [&f, w](int v, float* x, float* y) {
+    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(w);
+    floor_points(f.ray_x + row, f.ray_y + row, w, f.cx, f.cy, f.height, f.R, f.down, f.far, x, y);
+  };
+  // rows_*[0]: row v - 1, [1]: row v, [2]: row v + 1.
+  points(0, rows_x[1], rows_y[1]);
+  std::uint64_t misses = 0;
+  for (int v = 0; v < hgt; ++v) {
+    if (v + 1 < hgt) points(v + 1, rows_x[2], rows_y[2]);
+    const float* x = rows_x[1];
+    const float* y = rows_y[1];
+    // The lower neighbour, or the upper one on the last row (as the exact renderer).
+    const float* xn = v + 1 < hgt ? rows_x[2] : rows_x[0];
+    const float* yn = v + 1 < hgt ? rows_y[2] : rows_y[0];
+
+    footprint_levels(x, y, xn, yn, w, f.inv_texel2, f.max_level, f.lod);
+    std::int32_t* q = f.idx;
+    trilinear_taps(x, y, f.lod, w, f.layout, f.max_level, q, q + uw, q + 2 * uw, q + 3 * uw, q + 4 * uw, q + 5 * uw,
+                   q + 6 * uw, q + 7 * uw, f.au0, f.av0, f.au1, f.av1, f.blend);
+    gather_taps(f.texels, f.idx, w, f.taps);
+    blend_taps(f.taps, f.au0, f.av0, f.au1, f.av1, f.blend, x, w, f.sky, f.radiance);
+    misses += static_cast<std::uint64_t>(count_misses(x, w));
+
+    if (f.noisy) {
+      noise_row(f.lanes, f.noise_chunks, f.noise_scale, f.noise);
+    } else {
+      std::fill(f.noise, f.noise + f.noise_chunks * kLanes, 0.0f);
+    }
+    const float dv = static_cast<float>(v) - f.cv;
+    expose_row(f.radiance, f.noise, f.vig_u, dv * dv * f.inv_rc2, f.gain, f.vignetting, w,
+               f.out + static_cast<std::size_t>(v) * f.stride);
+
+    // Rotate the rows: v becomes v - 1, v + 1 becomes v.
+    std::swap(rows_x[0], rows_x[1]);
+    std::swap(rows_y[0], rows_y[1]);
+    std::swap(rows_x[1], rows_x[2]);
+    std::swap(rows_y[1], rows_y[2]);
+  }
+  return misses;
+}
+
+// The same loop compiled twice: for the baseline instruction set (SSE2 on
+// x86-64, the -march of the build elsewhere) and, on x86-64, for AVX2
+// (eight lanes, per-lane shifts), chosen at construction by what the CPU
+// has. Without FMA in either (the floats are multiplied and added as
+// written), the two give the same bytes.
+[[gnu::noinline]] std::uint64_t frame_rows_baseline(FrameJob& f) { return frame_rows(f); }
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MAV_HAVE_AVX2_PATH 1
+[[gnu::noinline, gnu::target("avx2")]] std::uint64_t frame_rows_avx2(FrameJob& f) { return frame_rows(f); }
+#endif
 
 }  // namespace
 
@@ -269,29 +376,9 @@ FastFloorRenderer::FastFloorRenderer(const PinholeRadtan& camera, std::shared_pt
   radiance_.resize(static_cast<std::size_t>(w));
   noise_.resize(static_cast<std::size_t>((w + kLanes - 1) / kLanes * kLanes));
   lanes_.resize(kLanes);
-}
-
-void FastFloorRenderer::floor_points(int v, float cx, float cy, float h, const float* R, bool above_floor, float* x,
-                                     float* y) const {
-  const int w = cam_.width;
-  const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(w);
-  const float* rx = ray_x_.data() + row;
-  const float* ry = ray_y_.data() + row;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float far = far_;
-  // A ray meets the floor when it points down (the exact renderer's -1e-9).
-  const float down = above_floor ? -1e-9f : -std::numeric_limits<float>::infinity();
-  for (int u = 0; u < w; ++u) {
-    const float dx = R[0] * rx[u] + R[1] * ry[u] + R[2];
-    const float dy = R[3] * rx[u] + R[4] * ry[u] + R[5];
-    const float dz = R[6] * rx[u] + R[7] * ry[u] + R[8];
-    const float lambda = -h / dz;
-    const float X = std::min(std::max(cx + lambda * dx, -far), far);
-    const float Y = std::min(std::max(cy + lambda * dy, -far), far);
-    const bool hit = dz < down;
-    x[u] = hit ? X : nan;
-    y[u] = hit ? Y : nan;
-  }
+#ifdef MAV_HAVE_AVX2_PATH
+  avx2_ = __builtin_cpu_supports("avx2") != 0;
+#endif
 }
 
 bool FastFloorRenderer::render(const Eigen::Isometry3d& T_WC, const SensorEffects& fx, std::span<std::uint8_t> out,
@@ -326,48 +413,53 @@ bool FastFloorRenderer::render(const Eigen::Isometry3d& T_WC, const SensorEffect
     }
   }
 
-  const float inv_t2 = inv_texel2_, max_level = max_level_;
-  float* rows_x[3] = {px_[0].data(), px_[1].data(), px_[2].data()};
-  float* rows_y[3] = {py_[0].data(), py_[1].data(), py_[2].data()};
-  // rows_*[0]: row v - 1, [1]: row v, [2]: row v + 1.
-  floor_points(0, cx, cy, h, R, above_floor, rows_x[1], rows_y[1]);
-  std::uint64_t misses = 0;
-  for (int v = 0; v < hgt; ++v) {
-    if (v + 1 < hgt) floor_points(v + 1, cx, cy, h, R, above_floor, rows_x[2], rows_y[2]);
-    const float* x = rows_x[1];
-    const float* y = rows_y[1];
-    // The lower neighbour, or the upper one on the last row (as the exact renderer).
-    const float* xn = v + 1 < hgt ? rows_x[2] : rows_x[0];
-    const float* yn = v + 1 < hgt ? rows_y[2] : rows_y[0];
-
-    footprint_levels(x, y, xn, yn, w, inv_t2, max_level, lod_.data());
-    const float* lod = lod_.data();
-
-    const Layout layout{w0_, h0_, tile_row_shift_, inv_texel_};
-    std::int32_t* q = idx_.data();
-    trilinear_taps(x, y, lod, w, layout, max_level, q, q + uw, q + 2 * uw, q + 3 * uw, q + 4 * uw, q + 5 * uw,
-                   q + 6 * uw, q + 7 * uw, au0_.data(), av0_.data(), au1_.data(), av1_.data(), blend_.data());
-    gather_taps(texels_.data(), idx_.data(), w, texture_taps_.data());
-    blend_taps(texture_taps_.data(), au0_.data(), av0_.data(), au1_.data(), av1_.data(), blend_.data(), x, w, no_floor_,
-               radiance_.data());
-    misses += static_cast<std::uint64_t>(count_misses(x, w));
-
-    float* nz = noise_.data();
-    if (noisy) {
-      noise_row(lanes_.data(), static_cast<int>(noise_.size()) / kLanes, noise_scale, nz);
-    } else {
-      std::fill(nz, nz + noise_.size(), 0.0f);
-    }
-    const float dv = static_cast<float>(v) - static_cast<float>(cam_.cv);
-    expose_row(radiance_.data(), nz, vig_u_.data(), dv * dv * inv_rc2_, gain, vig, w,
-               out.data() + static_cast<std::size_t>(v) * stride);
-
-    // Rotate the rows: v becomes v - 1, v + 1 becomes v.
-    std::swap(rows_x[0], rows_x[1]);
-    std::swap(rows_y[0], rows_y[1]);
-    std::swap(rows_x[1], rows_x[2]);
-    std::swap(rows_y[1], rows_y[2]);
+  FrameJob f{};
+  f.w = w;
+  f.h = hgt;
+  std::copy(R, R + 9, f.R);
+  f.cx = cx;
+  f.cy = cy;
+  f.height = h;
+  // A ray meets the floor when it points down (the exact renderer's -1e-9).
+  f.down = above_floor ? -1e-9f : -std::numeric_limits<float>::infinity();
+  f.far = far_;
+  f.ray_x = ray_x_.data();
+  f.ray_y = ray_y_.data();
+  f.texels = texels_.data();
+  f.layout = Layout{w0_, h0_, tile_row_shift_, inv_texel_};
+  f.inv_texel2 = inv_texel2_;
+  f.max_level = max_level_;
+  f.sky = no_floor_;
+  f.gain = gain;
+  f.vignetting = vig;
+  f.noise_scale = noise_scale;
+  f.cv = static_cast<float>(cam_.cv);
+  f.inv_rc2 = inv_rc2_;
+  f.noisy = noisy;
+  f.vig_u = vig_u_.data();
+  f.lanes = lanes_.data();
+  f.noise_chunks = static_cast<int>(noise_.size()) / kLanes;
+  for (int i = 0; i < 3; ++i) {
+    f.rows_x[i] = px_[i].data();
+    f.rows_y[i] = py_[i].data();
   }
+  f.lod = lod_.data();
+  f.idx = idx_.data();
+  f.taps = texture_taps_.data();
+  f.au0 = au0_.data();
+  f.av0 = av0_.data();
+  f.au1 = au1_.data();
+  f.av1 = av1_.data();
+  f.blend = blend_.data();
+  f.radiance = radiance_.data();
+  f.noise = noise_.data();
+  f.out = out.data();
+  f.stride = stride;
+#ifdef MAV_HAVE_AVX2_PATH
+  const std::uint64_t misses = avx2_ ? frame_rows_avx2(f) : frame_rows_baseline(f);
+#else
+  const std::uint64_t misses = frame_rows_baseline(f);
+#endif
   stats_.no_floor_pixels = misses;
   ++stats_.frames;
   return true;

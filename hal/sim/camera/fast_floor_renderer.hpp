@@ -21,7 +21,9 @@
 // blends in a third), then gain, vignetting and noise, rounded into a
 // caller-owned 8-bit grey buffer with any stride (a V4L2 emulator buffer
 // takes it directly). Everything but the texel reads is a plain loop the
-// compiler vectorises (SSE2 on the host, SSSE3 on -march=bonnell); all in float.
+// compiler vectorises (SSE2 on the host, SSSE3 on -march=bonnell, and AVX2
+// where the x86-64 CPU has it: the same loops compiled twice, the same
+// bytes either way); all in float.
 //
 // Trilinear rather than bilinear at one level: a single level per frame would
 // alias the far side of a tilted view or blur the near side, and a level
@@ -72,9 +74,14 @@ class FastFloorRenderer {
   const PinholeRadtan& camera() const { return cam_; }
   const FastFloorRendererStats& stats() const { return stats_; }
 
+  // Whether frames are rendered by the loops compiled for AVX2 (x86-64 CPUs
+  // that have it, chosen at construction) rather than the build's baseline
+  // instruction set. Both give the same bytes; use_baseline() forces the
+  // baseline loops (to compare them, or to time them).
+  bool uses_avx2() const { return avx2_; }
+  void use_baseline() { avx2_ = false; }
+
  private:
-  // Floor points of row v into (x, y); NaN where the ray misses.
-  void floor_points(int v, float cx, float cy, float h, const float* R, bool above_floor, float* x, float* y) const;
 
   PinholeRadtan cam_;
   std::shared_ptr<const FloorTexture> tex_;
@@ -98,6 +105,7 @@ class FastFloorRenderer {
   std::vector<float> au0_, av0_, au1_, av1_, blend_;
   std::vector<float> texture_taps_;          // the eight texels of each pixel, tap by tap
   std::vector<std::uint32_t> lanes_;         // noise generator state
+  bool avx2_ = false;
   FastFloorRendererStats stats_;
 };
 

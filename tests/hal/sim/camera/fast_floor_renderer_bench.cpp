@@ -4,9 +4,12 @@
 // comparison. Floor: the datasets' layout, a 1024 mirror-tiled texture at
 // 2.5 mm per texel (the synthetic one, so no file is needed).
 //
-//   fast_floor_renderer_bench [google benchmark flags]
-//   fast_floor_renderer_bench --frames N [--exact]   N frames along a short path, no timing
-//                                                    (for callgrind's instruction count)
+//   fast_floor_renderer_bench [--baseline] [google benchmark flags]
+//   fast_floor_renderer_bench --frames N [--exact] [--baseline]
+//        N frames along a short path, no timing (for callgrind's instruction
+//        count), and a hash of every byte of them (the same bytes on both paths)
+// --baseline: the fast renderer's loops for the build's baseline instruction
+// set, not the AVX2 ones it picks on a CPU that has AVX2.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -21,6 +24,8 @@
 using namespace hal::sim::camera;
 
 namespace {
+
+bool g_baseline = false;  // --baseline
 
 std::shared_ptr<const FloorTexture> texture() {
   static const auto t = std::make_shared<const FloorTexture>(mirror_tile(make_synthetic_texture(512, 5)), 0.0025);
@@ -50,6 +55,7 @@ SensorEffects dataset_effects(std::uint64_t seed) {
 // Args: height in cm, tilt in mrad, effects on (1) or off (0).
 void BM_FastFloorRender(benchmark::State& state) {
   FastFloorRenderer r(scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0), texture());
+  if (g_baseline) r.use_baseline();
   const int w = r.camera().width, h = r.camera().height;
   std::vector<std::uint8_t> buf(static_cast<std::size_t>(w * h));
   const double height = static_cast<double>(state.range(0)) / 100.0;
@@ -96,9 +102,11 @@ int run_frames(int n, bool exact) {
   const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
   std::vector<std::uint8_t> buf(static_cast<std::size_t>(c.width * c.height));
   FastFloorRenderer fast(c, texture());
+  if (g_baseline) fast.use_baseline();
   const FloorRenderer slow(c, texture());
   cv::Mat img;
   unsigned sum = 0;
+  std::uint64_t hash = 14695981039346656037ULL;  // FNV-1a over every byte of every fast frame
   for (int k = 0; k < n; ++k) {
     const double s = 0.01 * k;
     const auto T = pose(s, 0.5 * s, 1.5, 0.0, 0.3 + s);
@@ -109,15 +117,28 @@ int run_frames(int n, bool exact) {
       fast.render(T, dataset_effects(static_cast<std::uint64_t>(k)), {buf.data(), buf.size()},
                   static_cast<std::size_t>(c.width));
       sum += buf[240 * 752 + 376];
+      for (const std::uint8_t b : buf) hash = (hash ^ b) * 1099511628211ULL;
     }
   }
-  std::printf("%d frames (%s), checksum %u\n", n, exact ? "exact" : "fast", sum);
+  std::printf("%d frames (%s%s), checksum %u, hash of every byte %016llx\n", n, exact ? "exact" : "fast",
+              exact ? "" : (fast.uses_avx2() ? ", AVX2 loops" : ", baseline loops"), sum,
+              static_cast<unsigned long long>(hash));
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --baseline is ours: taken out before Google Benchmark sees the arguments.
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--baseline") == 0) {
+      g_baseline = true;
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) {
       bool exact = false;

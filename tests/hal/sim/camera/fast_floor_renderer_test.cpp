@@ -286,3 +286,36 @@ TEST_CASE("the fast renderer refuses a camera without pixels or focal length, an
   CHECK_THROWS_AS(FastFloorRenderer(c, tex), std::invalid_argument);
   CHECK_THROWS_AS(FastFloorRenderer(scaled_camera(firmware::builtin_vehicle().camera.calibration, 0.25), nullptr), std::invalid_argument);
 }
+
+// The AVX2 loops (taken on CPUs that have it) and the baseline loops are the
+// same source compiled twice without FMA: a flight's frames, and so its
+// flight.csv, do not depend on which the machine runs.
+TEST_CASE("the fast renderer's AVX2 and baseline loops give the same bytes") {
+  const PinholeRadtan c = scaled_camera(firmware::builtin_vehicle().camera.calibration, 1.0);
+  auto tex = std::make_shared<FloorTexture>(mirror_tile(make_synthetic_texture(512, 5)), 0.0025);
+  FastFloorRenderer automatic(c, tex, 30.0f);
+  FastFloorRenderer baseline(c, tex, 30.0f);
+  baseline.use_baseline();
+  CHECK_FALSE(baseline.uses_avx2());
+  SensorEffects fx;
+  fx.gain = 1.1;
+  fx.vignetting = 0.25;
+  fx.noise_sigma = 2.0;
+  fx.noise_seed = 11;
+  const Eigen::Isometry3d poses[] = {
+      downward(0.4, -0.3, 1.5, 0.0, 0.0, 0.7),        // levels 0-1
+      downward(-1.2, 2.1, 0.4, 0.02, -0.03, -2.0),    // level 0
+      downward(12.7, -8.1, 4.0, -0.05, 0.04, 1.1),    // levels 2-3
+      downward(3.3, 1.0, 1.2, 1.3, -0.1, 2.5),        // towards the horizon: far levels and sky
+      downward(40.3, -37.9, 1.6, 0.03, 0.0, -0.4),
+  };
+  std::uint64_t most_sky = 0;
+  for (const auto& T : poses) {
+    const cv::Mat a = render_fast(automatic, T, fx);
+    const cv::Mat b = render_fast(baseline, T, fx);
+    CHECK(cv::countNonZero(a != b) == 0);
+    CHECK(automatic.stats().no_floor_pixels == baseline.stats().no_floor_pixels);
+    most_sky = std::max(most_sky, automatic.stats().no_floor_pixels);
+  }
+  CHECK(most_sky > 0);  // the sky's pixels were compared too
+}
