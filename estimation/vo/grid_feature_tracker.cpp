@@ -58,6 +58,15 @@ void GridFeatureTracker::reset() {
   matched_cur_tracked_.clear();
   std::fill(cell_counts_.begin(), cell_counts_.end(), 0);
   have_prev_ = false;
+  pyr_prev_levels_ = pyr_cur_levels_ = -1;
+}
+
+void GridFeatureTracker::ensure_levels(std::vector<cv::Mat>& pyr, int& built, const cv::Mat& src, int levels) {
+  if (built >= levels) return;
+  // Each level (and its derivatives) is computed from the one below whatever
+  // the number asked for, so a pyramid built in two steps equals one built at once.
+  cv::buildOpticalFlowPyramid(src, pyr, win_, levels, true);
+  built = levels;
 }
 
 // 2x2 averaging puts the centre of halved pixel u at full pixel 2u + 0.5.
@@ -113,11 +122,14 @@ int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f>
   matched_prev_.clear();
   matched_cur_.clear();
   matched_cur_tracked_.clear();
-  cv::buildOpticalFlowPyramid(image_, pyr_cur_, win_, trk_.levels, true);
-  if (!have_prev_ || points_.empty()) return 0;
+  image_.copyTo(src_cur_);
+  pyr_cur_levels_ = -1;
   const bool use_prediction = !predicted.empty() && predicted.size() == points_.size();
   int levels = trk_.levels;
   if (use_prediction && predicted_levels >= 0) levels = std::min(levels, predicted_levels);
+  // Level 0 at least: the next frame tracks from it.
+  ensure_levels(pyr_cur_, pyr_cur_levels_, src_cur_, 0);
+  if (!have_prev_ || points_.empty()) return 0;
   int n = run_lk(predicted, use_prediction, levels);
   // A poor prediction (a sudden change of motion): search again over all levels.
   if (use_prediction && levels < trk_.levels && 2 * n < static_cast<int>(points_.size()))
@@ -132,6 +144,8 @@ int GridFeatureTracker::run_lk(std::span<const cv::Point2f> predicted, bool use_
   matched_cur_tracked_.clear();
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                               std::max(1, trk_.max_iterations), trk_.epsilon_px);
+  ensure_levels(pyr_prev_, pyr_prev_levels_, src_prev_, levels);
+  ensure_levels(pyr_cur_, pyr_cur_levels_, src_cur_, levels);
   int flags = 0;
   if (use_prediction) {
     next_.clear();
@@ -240,7 +254,9 @@ int GridFeatureTracker::end_frame(std::span<const std::uint8_t> keep) {
   refresh_points();
   prev_mean_ = cur_mean_;
   std::swap(pyr_prev_, pyr_cur_);
-  have_prev_ = !pyr_prev_.empty();
+  std::swap(pyr_prev_levels_, pyr_cur_levels_);
+  std::swap(src_prev_, src_cur_);
+  have_prev_ = pyr_prev_levels_ >= 0;
   image_ = cv::Mat();
   return detected;
 }

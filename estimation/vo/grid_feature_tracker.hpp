@@ -54,6 +54,9 @@ class GridFeatureTracker {
 
  private:
   int run_lk(std::span<const cv::Point2f> predicted, bool use_prediction, int levels);
+  // Builds the pyramid of `src` up to `levels` above it (with derivatives)
+  // unless it already reaches that far.
+  void ensure_levels(std::vector<cv::Mat>& pyr, int& built, const cv::Mat& src, int levels);
   int detect_in_cells(const cv::Mat& image);
   int detect_full(const cv::Mat& image);
   bool inside(const cv::Point2f& p) const;  // tracked-image pixels
@@ -69,7 +72,13 @@ class GridFeatureTracker {
   int border_;                // tracked-image pixels
   double min_distance_;       // tracked-image pixels
   cv::Size win_;
+  // The pyramids are built only as far up as LK searches: with a motion
+  // prediction that is level 0 alone (levels_with_prediction), the rest only
+  // when LK searches again over all levels; so the tracked images are kept
+  // to build the upper levels from.
   std::vector<cv::Mat> pyr_prev_, pyr_cur_;
+  int pyr_prev_levels_ = -1, pyr_cur_levels_ = -1;  // levels above the image built (-1: none)
+  cv::Mat src_prev_, src_cur_;                      // the tracked images (reused buffers)
   bool have_prev_ = false;
   cv::Mat half_;   // the halved frame (reused buffer)
   cv::Mat gain_;   // the brightness-compensated frame (reused buffer)
