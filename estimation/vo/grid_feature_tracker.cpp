@@ -10,17 +10,12 @@
 namespace estimation::vo {
 
 namespace {
-// Mean grey level of an 8-bit image (a plain loop: the same on every target).
+// Mean grey level of an 8-bit image (an exact integer sum: the same on every target).
 double mean_grey(const cv::Mat& img) {
-  std::uint64_t sum = 0;
-  for (int y = 0; y < img.rows; ++y) {
-    const std::uint8_t* row = img.ptr<std::uint8_t>(y);
-    std::uint32_t s = 0;
-    for (int x = 0; x < img.cols; ++x) s += row[x];
-    sum += s;
-  }
+  // cv::sum adds the bytes in integers (SIMD) before the double: the exact
+  // integer sum, as a plain loop gives, for a twentieth of its instructions.
   const double n = static_cast<double>(img.rows) * static_cast<double>(img.cols);
-  return n > 0.0 ? static_cast<double>(sum) / n : 0.0;
+  return n > 0.0 ? cv::sum(img)[0] / n : 0.0;
 }
 }  // namespace
 
@@ -100,9 +95,13 @@ int GridFeatureTracker::cell_of(const cv::Point2f& p) const { return cell_of_tra
 
 int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f> predicted,
                               int predicted_levels) {
+  // This frame's buffers: the previous frame's (the other slot) stay as they
+  // are, its pyramid's upper levels may still be built from them.
+  cv::Mat& half = half_[slot_];
+  cv::Mat& gain = gain_[slot_];
   if (scale_ == 2) {
-    cv::resize(image, half_, cv::Size(width_, height_), 0.0, 0.0, cv::INTER_AREA);
-    image_ = half_;
+    cv::resize(image, half, cv::Size(width_, height_), 0.0, 0.0, cv::INTER_AREA);
+    image_ = half;
   } else {
     image_ = image;
   }
@@ -112,8 +111,8 @@ int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f>
     if (have_prev_ && prev_mean_ > 1.0 && cur_mean_ > 1.0) {
       const double g = prev_mean_ / cur_mean_;
       if (std::abs(g - 1.0) > trk_.exposure_threshold) {
-        image_.convertTo(gain_, CV_8U, g);
-        image_ = gain_;
+        image_.convertTo(gain, CV_8U, g);
+        image_ = gain;
         cur_mean_ *= g;
         last_gain_ = g;
       }
@@ -122,7 +121,13 @@ int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f>
   matched_prev_.clear();
   matched_cur_.clear();
   matched_cur_tracked_.clear();
-  image_.copyTo(src_cur_);
+  // The caller's image may change after this call: only that one is copied.
+  if (image_.data == image.data) {
+    image.copyTo(own_[slot_]);
+    src_cur_ = own_[slot_];
+  } else {
+    src_cur_ = image_;
+  }
   pyr_cur_levels_ = -1;
   const bool use_prediction = !predicted.empty() && predicted.size() == points_.size();
   int levels = trk_.levels;
@@ -256,6 +261,7 @@ int GridFeatureTracker::end_frame(std::span<const std::uint8_t> keep) {
   std::swap(pyr_prev_, pyr_cur_);
   std::swap(pyr_prev_levels_, pyr_cur_levels_);
   std::swap(src_prev_, src_cur_);
+  slot_ ^= 1;
   have_prev_ = pyr_prev_levels_ >= 0;
   image_ = cv::Mat();
   return detected;

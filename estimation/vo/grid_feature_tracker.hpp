@@ -78,10 +78,13 @@ class GridFeatureTracker {
   // to build the upper levels from.
   std::vector<cv::Mat> pyr_prev_, pyr_cur_;
   int pyr_prev_levels_ = -1, pyr_cur_levels_ = -1;  // levels above the image built (-1: none)
-  cv::Mat src_prev_, src_cur_;                      // the tracked images (reused buffers)
+  cv::Mat src_prev_, src_cur_;                      // the tracked images (headers of the buffers below)
   bool have_prev_ = false;
-  cv::Mat half_;   // the halved frame (reused buffer)
-  cv::Mat gain_;   // the brightness-compensated frame (reused buffer)
+  // Reused buffers, two of each: this frame's slot and the previous frame's.
+  cv::Mat half_[2];  // the halved frame
+  cv::Mat gain_[2];  // the brightness-compensated frame
+  cv::Mat own_[2];   // a copy of the caller's frame when it is tracked as it is
+  int slot_ = 0;
   double prev_mean_ = 0.0, cur_mean_ = 0.0;  // mean grey level after compensation
   cv::Mat image_;  // the tracked image of the current frame, for detection
   std::vector<cv::Point2f> points_;       // features on the previous frame, tracked-image pixels
