@@ -6,6 +6,8 @@
 #include <cstring>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 namespace firmware {
 
 namespace ml = drivers::mavlink;
@@ -66,6 +68,15 @@ std::uint16_t saturate_u16(std::uint64_t v) noexcept {
   return v > 0xFFFF ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(v);
 }
 
+// SYS_STATUS's and BATTERY_STATUS's voltage [mV] (UINT16_MAX: unknown) and charge [%] (-1: unknown).
+std::uint16_t battery_millivolts(const GroundLinkInputs& in) noexcept {
+  return in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+}
+std::int8_t battery_remaining_of(const GroundLinkInputs& in) noexcept {
+  const bool known = in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100;
+  return static_cast<std::int8_t>(known ? in.battery_remaining_pct : -1);
+}
+
 }  // namespace
 
 GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, CommandSink& commands,
@@ -92,6 +103,35 @@ GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, 
   streams_[kMissionCurrentStream].period = period_of(r.mission_current);
   streams_[kOrigin].period = cfg_.have_reference ? period_of(r.origin) : 0;
   streams_[kTimesyncStream].period = period_of(r.timesync);
+  streams_[kEstimatorStatus].period = period_of(r.estimator_status);
+
+  // The parameters: the vehicle's, then a rate per stream (in StreamId's order).
+  params_.reserve(cfg_.parameters.size() + kStreamCount);
+  params_ = cfg_.parameters;
+  first_rate_param_ = params_.size();
+  const std::array<std::pair<const char*, double>, kStreamCount> rates{{
+      {"SR_HEARTBEAT", r.heartbeat}, {"SR_SYS_STATUS", r.sys_status}, {"SR_BATTERY", r.battery_status},
+      {"SR_ATTITUDE", r.attitude}, {"SR_LOCAL_POS", r.local_position}, {"SR_EXT_STATE", r.extended_sys_state},
+      {"SR_MIS_CURRENT", r.mission_current}, {"SR_ORIGIN", r.origin}, {"SR_TIMESYNC", r.timesync},
+      {"SR_ESTIMATOR", r.estimator_status}}};
+  for (const auto& [name, hz] : rates) {
+    LinkParameter p = link_parameter(name, hz);
+    p.read_only = false;
+    p.min = 0.0f;
+    p.max = kMaxStreamRate;
+    params_.push_back(p);
+  }
+  // Without heartbeats a ground station loses the vehicle: that one stays on.
+  params_[first_rate_param_ + kHeartbeat].min = 0.5f;
+  param_period_ = period_of(cfg_.param_rate > 0 ? cfg_.param_rate : 40.0);
+}
+
+void GroundLink::apply_stream_rate(std::size_t index, const GroundLinkInputs& in) noexcept {
+  const std::size_t id = index - first_rate_param_;
+  Stream& s = streams_[id];
+  // GPS_GLOBAL_ORIGIN and HOME_POSITION need a reference point, whatever their rate.
+  s.period = id == kOrigin && !cfg_.have_reference ? 0 : period_of(params_[index].value);
+  s.next = in.now;  // the new rate starts now
 }
 
 bool GroundLink::queue_statustext(std::uint8_t severity, const char* text) noexcept {
@@ -162,7 +202,10 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
   if (link_alive_ && !alive) ++c_.link_losses;
   link_alive_ = alive;
   watch_flight(in);
+  watch_sources(in);
   mission_step(in);
+  param_step(in);
+  send_captures();
   while (text_count_ > 0) {
     ml::Statustext s;
     s.severity = texts_[text_head_].severity;
@@ -203,11 +246,13 @@ void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) no
     case ml::MavlinkEvent::kRejected:
       // A whole frame whose signature failed: only commands and mission changes get an answer.
       switch (decoder_.frame().msgid) {
-        case ml::CommandLong::kId: handle_command(decoder_.frame(), true, decoder_.last_error()); break;
+        case ml::CommandLong::kId:
+        case ml::CommandInt::kId: handle_command(decoder_.frame(), true, decoder_.last_error()); break;
         case ml::MissionCount::kId:
         case ml::MissionItemInt::kId:
         case ml::MissionClearAll::kId:
         case ml::MissionSetCurrent::kId: handle_mission(decoder_.frame(), true, decoder_.last_error(), in); break;
+        case ml::ParamSet::kId: handle_param(decoder_.frame(), true, decoder_.last_error(), in); break;
         default: break;
       }
       break;
@@ -238,7 +283,8 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
       handle_fix(f.system_id, static_cast<hal::TimeNs>(m.time_usec) * 1000, m.x, m.y, m.z, m.covariance.data(), in);
       return;
     }
-    case ml::CommandLong::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
+    case ml::CommandLong::kId:
+    case ml::CommandInt::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
     case ml::MissionCount::kId:
     case ml::MissionItemInt::kId:
     case ml::MissionClearAll::kId:
@@ -247,6 +293,9 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
     case ml::MissionRequestInt::kId:
     case ml::MissionAck::kId: handle_mission(f, false, ml::MavlinkError::kNone, in); return;
     case ml::Timesync::kId: handle_timesync(f, in); return;
+    case ml::ParamRequestList::kId:
+    case ml::ParamRequestRead::kId:
+    case ml::ParamSet::kId: handle_param(f, false, ml::MavlinkError::kNone, in); return;
     default: return;
   }
 }
@@ -286,8 +335,22 @@ void GroundLink::handle_fix(std::uint8_t sender, hal::TimeNs t_remote, double n,
 }
 
 void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkError why) noexcept {
-  ml::CommandLong cmd;
-  ml::unpack(f.payload.data(), cmd);
+  // COMMAND_LONG and COMMAND_INT carry the same commands here: none of them
+  // uses COMMAND_INT's position (x, y, z, frame), and both are answered alike.
+  struct {
+    std::uint16_t command = 0;
+    float param1 = 0;
+    std::uint8_t target_system = 0;
+  } cmd;
+  if (f.msgid == ml::CommandInt::kId) {
+    ml::CommandInt m;
+    ml::unpack(f.payload.data(), m);
+    cmd = {m.command, m.param1, m.target_system};
+  } else {
+    ml::CommandLong m;
+    ml::unpack(f.payload.data(), m);
+    cmd = {m.command, m.param1, m.target_system};
+  }
   if (cmd.target_system != 0 && cmd.target_system != cfg_.system_id) {
     ++c_.commands_not_for_us;  // another vehicle's: not ours to answer
     return;
@@ -369,6 +432,75 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
   send(ack);
 }
 
+bool GroundLink::image_captured(const CapturedImage& c) noexcept {
+  if (captured_count_ == captured_.size()) {
+    ++c_.captures_dropped;
+    return false;
+  }
+  captured_[captured_count_++] = c;
+  return true;
+}
+
+void GroundLink::send_captures() noexcept {
+  for (std::size_t k = 0; k < captured_count_; ++k) {
+    const CapturedImage& c = captured_[k];
+    ml::CameraImageCaptured m;
+    m.time_boot_ms = c.t >= boot_ ? static_cast<std::uint32_t>((c.t - boot_) / hal::kNsPerMs) : 0;
+    m.time_utc = c.wall_ns > 0 ? static_cast<std::uint64_t>(c.wall_ns / 1000) : 0;
+    // The place: through the hold's reference point when there is one (a map
+    // shows it), else 0 (unknown); relative_alt is above W's floor either way.
+    if (cfg_.have_reference && c.position_valid) {
+      double lat = 0, lon = 0, alt = 0;
+      control::geodetic_of(cfg_.reference, c.x, c.y, c.z, lat, lon, alt);
+      m.lat = static_cast<std::int32_t>(std::lround(lat * 1e7));
+      m.lon = static_cast<std::int32_t>(std::lround(lon * 1e7));
+      m.alt = static_cast<std::int32_t>(std::lround(alt * 1000.0));
+    }
+    m.relative_alt = static_cast<std::int32_t>(std::lround(c.z * 1000.0));
+    // The attitude as MAVLink's quaternion (w, x, y, z) of the FRD body in NED.
+    const EulerFrd e = to_frd(c.roll, c.pitch, c.yaw);
+    const Eigen::Quaterniond q = Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(e.pitch, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(e.roll, Eigen::Vector3d::UnitX());
+    m.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    m.image_index = static_cast<std::int32_t>(std::min<std::int64_t>(c.id, std::numeric_limits<std::int32_t>::max()));
+    m.camera_id = 0;  // deprecated in common.xml: the sender's component id says which camera
+    m.capture_result = 1;  // stored
+    // Where the image is in the vehicle's catalog (it stays on board; the
+    // surveyor fetches the catalog after the flight).
+    std::snprintf(m.file_url.data(), m.file_url.size(), "images/%010lld.pgm", static_cast<long long>(c.id));
+    send(m);
+    ++c_.captures_reported;
+    // Its local pose, in the hold's own frame, for the operator.
+    char text[96];
+    if (c.position_valid) {
+      std::snprintf(text, sizeof text, "capture %lld: x %.2f y %.2f z %.2f m yaw %.0f deg", static_cast<long long>(c.id),
+                    c.x, c.y, c.z, c.yaw * 180.0 / 3.14159265358979323846);
+    } else {
+      std::snprintf(text, sizeof text, "capture %lld: position not valid", static_cast<long long>(c.id));
+    }
+    queue_statustext_long(mav::kSeverityInfo, text);
+  }
+  captured_count_ = 0;
+}
+
+void GroundLink::watch_sources(const GroundLinkInputs& in) noexcept {
+  char text[51];
+  for (std::size_t i = 0; i < in.sources.size(); ++i) {
+    const GroundLinkInputs::SourceState& s = in.sources[i];
+    if (!s.enabled || s.active == source_active_[i]) continue;
+    source_active_[i] = s.active;
+    const char* name = estimation::fusion::to_string(static_cast<estimation::fusion::Source>(i));
+    if (s.active) {
+      std::snprintf(text, sizeof text, "%s in use", name);
+      queue_statustext(mav::kSeverityInfo, text);
+    } else {
+      std::snprintf(text, sizeof text, "%s out: %s", name, estimation::fusion::to_string(s.reason));
+      queue_statustext(mav::kSeverityWarning, text);
+    }
+  }
+}
+
 void GroundLink::watch_flight(const GroundLinkInputs& in) noexcept {
   char text[51];
   if (!seen_flight_) {
@@ -415,10 +547,9 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
       }
       case kSysStatus: {
         ml::SysStatus ss;
-        ss.voltage_battery = in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+        ss.voltage_battery = battery_millivolts(in);
         ss.current_battery = -1;
-        ss.battery_remaining = static_cast<std::int8_t>(in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100
-                                                            ? in.battery_remaining_pct : -1);
+        ss.battery_remaining = battery_remaining_of(in);
         ss.errors_comm = saturate_u16(c_.decode_errors);
         send(ss);
         break;
@@ -430,12 +561,11 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
         b.type = mav::kBatteryTypeLipo;
         b.temperature = std::numeric_limits<std::int16_t>::max();  // unknown
         b.voltages.fill(0xFFFF);  // cells unknown: the pack's voltage in cell 0 (common.xml)
-        b.voltages[0] = in.battery_v > 0 ? saturate_u16(static_cast<std::uint64_t>(in.battery_v * 1000.0 + 0.5)) : 0xFFFF;
+        b.voltages[0] = battery_millivolts(in);
         b.current_battery = -1;
         b.current_consumed = -1;
         b.energy_consumed = -1;
-        b.battery_remaining = static_cast<std::int8_t>(in.battery_remaining_pct >= 0 && in.battery_remaining_pct <= 100
-                                                           ? in.battery_remaining_pct : -1);
+        b.battery_remaining = battery_remaining_of(in);
         send(b);
         break;
       }
@@ -501,12 +631,37 @@ void GroundLink::send_streams(const GroundLinkInputs& in) noexcept {
         send(t);
         break;
       }
+      case kEstimatorStatus: {
+        // ESTIMATOR_STATUS_FLAGS (common.xml): attitude from the autopilot with
+        // the IMU; horizontal velocity and relative position while the position
+        // is valid, absolute only with the tracker in use; vertical from the
+        // heights; "constant position" while the position is not valid.
+        namespace fu = estimation::fusion;
+        auto active = [&](fu::Source src) { return in.sources[static_cast<std::size_t>(src)].active; };
+        std::uint16_t flags = 0;
+        if (in.imu_ok) flags |= 1;                             // ESTIMATOR_ATTITUDE
+        if (in.position_valid) flags |= 2 | 8;                 // VELOCITY_HORIZ, POS_HORIZ_REL
+        if (in.height_valid) flags |= 4;                       // VELOCITY_VERT
+        if (in.position_valid && active(fu::Source::tracker)) flags |= 16;  // POS_HORIZ_ABS
+        if (active(fu::Source::baro)) flags |= 32;             // POS_VERT_ABS
+        if (active(fu::Source::mirror_height) || active(fu::Source::rangefinder)) flags |= 64;  // POS_VERT_AGL
+        if (!in.position_valid) flags |= 128;                  // CONST_POS_MODE
+        ml::EstimatorStatus e;
+        e.time_usec = static_cast<std::uint64_t>(in.now / 1000);
+        e.flags = flags;
+        // The innovation test ratios are not reported (0): each source has its
+        // own gate and dimension, and one ratio per axis would misstate them.
+        e.pos_horiz_accuracy = static_cast<float>(in.position_sigma);
+        e.pos_vert_accuracy = static_cast<float>(in.height_sigma);
+        send(e);
+        break;
+      }
       case kStreamCount: break;
     }
   }
 }
 
-// The messages ground_link_mission.cpp sends.
+// The messages ground_link_mission.cpp and ground_link_params.cpp send.
 template void GroundLink::send(const ml::MissionAck&) noexcept;
 template void GroundLink::send(const ml::MissionRequestInt&) noexcept;
 template void GroundLink::send(const ml::MissionItemInt&) noexcept;
@@ -514,5 +669,6 @@ template void GroundLink::send(const ml::MissionCount&) noexcept;
 template void GroundLink::send(const ml::MissionCurrent&) noexcept;
 template void GroundLink::send(const ml::MissionItemReached&) noexcept;
 template void GroundLink::send(const ml::Timesync&) noexcept;
+template void GroundLink::send(const ml::ParamValue&) noexcept;
 
 }  // namespace firmware
