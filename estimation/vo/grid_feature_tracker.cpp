@@ -10,17 +10,12 @@
 namespace estimation::vo {
 
 namespace {
-// Mean grey level of an 8-bit image (a plain loop: the same on every target).
+// Mean grey level of an 8-bit image (an exact integer sum: the same on every target).
 double mean_grey(const cv::Mat& img) {
-  std::uint64_t sum = 0;
-  for (int y = 0; y < img.rows; ++y) {
-    const std::uint8_t* row = img.ptr<std::uint8_t>(y);
-    std::uint32_t s = 0;
-    for (int x = 0; x < img.cols; ++x) s += row[x];
-    sum += s;
-  }
+  // cv::sum adds the bytes in integers (SIMD) before the double: the exact
+  // integer sum, as a plain loop gives, for a twentieth of its instructions.
   const double n = static_cast<double>(img.rows) * static_cast<double>(img.cols);
-  return n > 0.0 ? static_cast<double>(sum) / n : 0.0;
+  return n > 0.0 ? cv::sum(img)[0] / n : 0.0;
 }
 }  // namespace
 
@@ -58,6 +53,15 @@ void GridFeatureTracker::reset() {
   matched_cur_tracked_.clear();
   std::fill(cell_counts_.begin(), cell_counts_.end(), 0);
   have_prev_ = false;
+  pyr_prev_levels_ = pyr_cur_levels_ = -1;
+}
+
+void GridFeatureTracker::ensure_levels(std::vector<cv::Mat>& pyr, int& built, const cv::Mat& src, int levels) {
+  if (built >= levels) return;
+  // Each level (and its derivatives) is computed from the one below whatever
+  // the number asked for, so a pyramid built in two steps equals one built at once.
+  cv::buildOpticalFlowPyramid(src, pyr, win_, levels, true);
+  built = levels;
 }
 
 // 2x2 averaging puts the centre of halved pixel u at full pixel 2u + 0.5.
@@ -91,9 +95,13 @@ int GridFeatureTracker::cell_of(const cv::Point2f& p) const { return cell_of_tra
 
 int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f> predicted,
                               int predicted_levels) {
+  // This frame's buffers: the previous frame's (the other slot) stay as they
+  // are, its pyramid's upper levels may still be built from them.
+  cv::Mat& half = half_[slot_];
+  cv::Mat& gain = gain_[slot_];
   if (scale_ == 2) {
-    cv::resize(image, half_, cv::Size(width_, height_), 0.0, 0.0, cv::INTER_AREA);
-    image_ = half_;
+    cv::resize(image, half, cv::Size(width_, height_), 0.0, 0.0, cv::INTER_AREA);
+    image_ = half;
   } else {
     image_ = image;
   }
@@ -103,8 +111,8 @@ int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f>
     if (have_prev_ && prev_mean_ > 1.0 && cur_mean_ > 1.0) {
       const double g = prev_mean_ / cur_mean_;
       if (std::abs(g - 1.0) > trk_.exposure_threshold) {
-        image_.convertTo(gain_, CV_8U, g);
-        image_ = gain_;
+        image_.convertTo(gain, CV_8U, g);
+        image_ = gain;
         cur_mean_ *= g;
         last_gain_ = g;
       }
@@ -113,11 +121,20 @@ int GridFeatureTracker::track(const cv::Mat& image, std::span<const cv::Point2f>
   matched_prev_.clear();
   matched_cur_.clear();
   matched_cur_tracked_.clear();
-  cv::buildOpticalFlowPyramid(image_, pyr_cur_, win_, trk_.levels, true);
-  if (!have_prev_ || points_.empty()) return 0;
+  // The caller's image may change after this call: only that one is copied.
+  if (image_.data == image.data) {
+    image.copyTo(own_[slot_]);
+    src_cur_ = own_[slot_];
+  } else {
+    src_cur_ = image_;
+  }
+  pyr_cur_levels_ = -1;
   const bool use_prediction = !predicted.empty() && predicted.size() == points_.size();
   int levels = trk_.levels;
   if (use_prediction && predicted_levels >= 0) levels = std::min(levels, predicted_levels);
+  // Level 0 at least: the next frame tracks from it.
+  ensure_levels(pyr_cur_, pyr_cur_levels_, src_cur_, 0);
+  if (!have_prev_ || points_.empty()) return 0;
   int n = run_lk(predicted, use_prediction, levels);
   // A poor prediction (a sudden change of motion): search again over all levels.
   if (use_prediction && levels < trk_.levels && 2 * n < static_cast<int>(points_.size()))
@@ -132,6 +149,8 @@ int GridFeatureTracker::run_lk(std::span<const cv::Point2f> predicted, bool use_
   matched_cur_tracked_.clear();
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                               std::max(1, trk_.max_iterations), trk_.epsilon_px);
+  ensure_levels(pyr_prev_, pyr_prev_levels_, src_prev_, levels);
+  ensure_levels(pyr_cur_, pyr_cur_levels_, src_cur_, levels);
   int flags = 0;
   if (use_prediction) {
     next_.clear();
@@ -240,7 +259,10 @@ int GridFeatureTracker::end_frame(std::span<const std::uint8_t> keep) {
   refresh_points();
   prev_mean_ = cur_mean_;
   std::swap(pyr_prev_, pyr_cur_);
-  have_prev_ = !pyr_prev_.empty();
+  std::swap(pyr_prev_levels_, pyr_cur_levels_);
+  std::swap(src_prev_, src_cur_);
+  slot_ ^= 1;
+  have_prev_ = pyr_prev_levels_ >= 0;
   image_ = cv::Mat();
   return detected;
 }
