@@ -1,12 +1,7 @@
 // render_sequence: renders a ground-camera sequence into an EuRoC-style folder
 // (docs/datasets.md), with laser scans of a generated cargo hold (scan0),
 // optical-tracker fixes (tracker0) and pressure height (baro0) beside it.
-// Host only (writes PNGs).
-//
-//   render_sequence --name DS1 --out DIR [--sfly DIR] [--texture NAME|FILE]
-//                   [--texel-mm MM] [--frames N] [--scale S] [--seed N]
-//                   [--noise GREY] [--vignetting V] [--exposure-wander W] [--blur-ms MS]
-//                   [--streams scan0,tracker0,baro0|none] [--tracker-hz HZ]
+// Host only (writes PNGs). Options: main()'s declarations, or --help.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "hal/kit/number_text.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/replay/euroc.hpp"
 #include "hal/replay/sfly.hpp"
 #include "hal/sim/camera/sequence.hpp"
@@ -28,25 +23,6 @@
 namespace {
 
 constexpr const char* kSkimageData = "/usr/lib/python3/dist-packages/skimage/data/";
-
-void usage() {
-  std::fprintf(stderr,
-               "usage: render_sequence --name DS1|DS2|DS3|DS4 --out DIR [options]\n"
-               "  --sfly DIR            the sFly 1LoopDown log (DS1; default /work/shared/data/sfly)\n"
-               "  --texture T           gravel|brick|grass (CC0 photos of python3-skimage), synthetic,\n"
-               "                        lowtexture, or an image file (default: per sequence)\n"
-               "  --texel-mm MM         floor size of one texture pixel (default 2.5)\n"
-               "  --frames N            frames to render (default: the paper's count)\n"
-               "  --scale S             image size factor (default 1: 752x480)\n"
-               "  --seed N              noise and trajectory seed (default 1)\n"
-               "  --noise GREY          Gaussian noise sigma (default 2)\n"
-               "  --vignetting V        corner darkening 0..1 (default 0.25)\n"
-               "  --exposure-wander W   relative slow exposure change (default 0.08)\n"
-               "  --blur-ms MS          motion blur exposure time (default 0: none)\n"
-               "  --streams LIST        which of scan0,tracker0,baro0 to write beside the camera's\n"
-               "                        (default all three; none: only the camera's streams)\n"
-               "  --tracker-hz HZ       optical tracker rate (default 10)\n");
-}
 
 std::string default_texture(const std::string& name) {
   if (name == "DS1") return "gravel";
@@ -131,67 +107,64 @@ nlohmann::json sensor_streams_json(const hal::sim::laser::SensorStreamsSpec& s,
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::map<std::string, std::string> a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (k == "-h" || k == "--help") {
-      usage();
-      return 0;
-    }
-    if (k.rfind("--", 0) != 0 || i + 1 >= argc) {
-      usage();
-      return 2;
-    }
-    a[k.substr(2)] = argv[++i];
-  }
-  static const char* const kKnown[] = {"name",  "out",   "sfly",  "texture",         "texel-mm", "frames",    "scale",
-                                       "seed",  "noise", "vignetting", "exposure-wander", "blur-ms", "streams", "tracker-hz"};
-  for (const auto& [key, value] : a) {
-    bool known = false;
-    for (const char* k : kKnown) known = known || key == k;
-    if (!known) {
-      std::fprintf(stderr, "render_sequence: unknown option '--%s' (see --help)\n", key.c_str());
-      return 2;
-    }
-  }
-  if (!a.count("name") || !a.count("out")) {
-    usage();
-    return 2;
-  }
-  bool bad_number = false;
-  auto num = [&](const char* key, double def) {
-    if (!a.count(key)) return def;
-    const auto v = hal::kit::parse_double(a[key]);
-    if (!v) {
-      std::fprintf(stderr, "render_sequence: --%s needs a number, got '%s'\n", key, a[key].c_str());
-      bad_number = true;
-      return def;
-    }
-    return *v;
-  };
-
   hal::sim::camera::SequenceOptions o;
-  o.name = a["name"];
-  o.frames = static_cast<int>(num("frames", 0));
-  o.scale = num("scale", 1.0);
   o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());  // the vehicle description's camera
-  o.seed = static_cast<std::uint64_t>(num("seed", 1));
-  o.noise_sigma = num("noise", o.noise_sigma);
-  o.vignetting = num("vignetting", o.vignetting);
-  o.exposure_wander = num("exposure-wander", o.exposure_wander);
-  o.blur_ms = num("blur-ms", 0.0);
-  const std::string texture_name = a.count("texture") ? a["texture"] : default_texture(o.name);
-  const double texel = num("texel-mm", 2.5) * 1e-3;
-  if (bad_number) return 2;
-  if (o.frames < 0 || o.scale <= 0 || texel <= 0) {
-    std::fprintf(stderr, "render_sequence: --frames must be >= 0, --scale and --texel-mm > 0\n");
-    return 2;
-  }
+  o.seed = 1;
+  std::string texture_name, out, sfly_dir = "/work/shared/data/sfly";
+  double texel_mm = 2.5;
+  // The streams beside the camera's, from the ground truth, seeded apart from
+  // the camera's noise (the images do not depend on them).
+  hal::sim::laser::SensorStreamsSpec sensors;
+  sensors.scans = sensors.tracker = sensors.baro = true;
+  hal::kit::CommandLine cl("render_sequence",
+                           "Renders a ground-camera sequence into an EuRoC-style folder (docs/datasets.md), with laser\n"
+                           "scans of a generated cargo hold (scan0), optical-tracker fixes (tracker0) and pressure\n"
+                           "height (baro0) beside it.");
+  cl.choice("--name", o.name, {"DS1", "DS2", "DS3", "DS4"}, "the sequence of the paper")
+      .required()
+      .output_dir("--out", out, "DIR", "the dataset folder (created; its parent must exist)")
+      .required()
+      .text("--sfly", sfly_dir, "DIR", "the sFly 1LoopDown log (DS1)")
+      .text("--texture", texture_name, "T",
+            "gravel|brick|grass (CC0 photos of python3-skimage), synthetic,\n"
+            "lowtexture, or an image file (default: DS1 gravel, DS2 brick, DS3 grass, DS4 synthetic)")
+      .number("--texel-mm", texel_mm, hal::kit::Bounds::above(0), "MM", "floor size of one texture pixel")
+      .count("--frames", o.frames, 0, hal::kit::CommandLine::kNoLimit, "N", "frames to render (default: the paper's count)")
+      .hide_default()
+      .number("--scale", o.scale, hal::kit::Bounds::above(0), "S", "image size factor (1: 752x480)")
+      .count("--seed", o.seed, 0, hal::kit::CommandLine::kNoLimit, "N", "noise and trajectory seed")
+      .number("--noise", o.noise_sigma, hal::kit::Bounds::at_least(0), "GREY", "Gaussian noise sigma")
+      .number("--vignetting", o.vignetting, hal::kit::Bounds::between(0, 1), "V", "corner darkening")
+      .number("--exposure-wander", o.exposure_wander, hal::kit::Bounds::at_least(0), "W",
+              "relative slow exposure change")
+      .number("--blur-ms", o.blur_ms, hal::kit::Bounds::at_least(0), "MS", "motion blur exposure time (0: none)")
+      .value("--streams", "LIST",
+             "which of scan0,tracker0,baro0 to write beside the camera's\n"
+             "(default all three; none: only the camera's streams)",
+             [&sensors](std::string_view v) -> std::string {
+               sensors.scans = sensors.tracker = sensors.baro = false;
+               if (v == "none") return {};
+               std::size_t start = 0;
+               for (;;) {
+                 const auto comma = v.find(',', start);
+                 const std::string_view s = v.substr(start, comma == std::string_view::npos ? v.npos : comma - start);
+                 if (s == "scan0") sensors.scans = true;
+                 else if (s == "tracker0") sensors.tracker = true;
+                 else if (s == "baro0") sensors.baro = true;
+                 else return "needs a list of scan0, tracker0, baro0, or none";
+                 if (comma == std::string_view::npos) return {};
+                 start = comma + 1;
+               }
+             })
+      .number("--tracker-hz", sensors.tracker_spec.rate_hz, hal::kit::Bounds::above(0), "HZ", "optical tracker rate")
+      .epilog("Host only (writes PNGs). Exit status: 0 written, 1 an input or the writing failed, 2 bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
+  if (texture_name.empty()) texture_name = default_texture(o.name);
+  const double texel = texel_mm * 1e-3;
 
   std::optional<hal::replay::Dataset> log;
   if (o.name == "DS1") {
-    const std::string dir = a.count("sfly") ? a["sfly"] : "/work/shared/data/sfly";
-    auto r = hal::replay::read_sfly(dir, "1loopDown");
+    auto r = hal::replay::read_sfly(sfly_dir, "1loopDown");
     if (!r) {
       std::fprintf(stderr, "render_sequence: %s\n", r.error().message().c_str());
       return 1;
@@ -204,25 +177,8 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  // The streams beside the camera's, from the ground truth, seeded apart from
-  // the camera's noise (the images do not depend on them).
-  hal::sim::laser::SensorStreamsSpec sensors;
   sensors.seed = o.seed;
   sensors.urg = firmware::sim::simulated_urg(firmware::builtin_vehicle());  // and its scanner
-  const std::string streams = a.count("streams") ? a["streams"] : "scan0,tracker0,baro0";
-  sensors.scans = streams.find("scan0") != std::string::npos;
-  sensors.tracker = streams.find("tracker0") != std::string::npos;
-  sensors.baro = streams.find("baro0") != std::string::npos;
-  if (streams != "none" && !sensors.scans && !sensors.tracker && !sensors.baro) {
-    std::fprintf(stderr, "render_sequence: --streams takes a list of scan0, tracker0, baro0, or none\n");
-    return 2;
-  }
-  sensors.tracker_spec.rate_hz = num("tracker-hz", sensors.tracker_spec.rate_hz);
-  if (bad_number) return 2;
-  if (sensors.tracker_spec.rate_hz <= 0.0) {
-    std::fprintf(stderr, "render_sequence: --tracker-hz must be positive\n");
-    return 2;
-  }
   std::optional<hal::sim::laser::SensorStreamsReport> sensor_report;
   if (sensors.scans || sensors.tracker || sensors.baro) {
     auto rep = hal::sim::laser::add_sensor_streams(plan.value().dataset, sensors);
@@ -251,7 +207,6 @@ int main(int argc, char** argv) {
   auto texture = std::make_shared<hal::sim::camera::FloorTexture>(tex, texel);
   const hal::sim::camera::FloorRenderer renderer(plan.value().camera, texture);
 
-  const std::string out = a["out"];
   const auto& frames = plan.value().frames;
   cv::Mat image;
   auto written = hal::replay::write_euroc(out, plan.value().dataset, [&](std::size_t k, const std::string& path) {

@@ -22,6 +22,25 @@ expect() {
   fi
   echo "ok   $prog $* -> $rc: $(head -c 120 <<<"$err" | head -1)"
 }
+# refuse PROGRAM OPTION ARGS...: a program on hal/kit/command_line refuses
+# with exit 2 and one line "PROGRAM: OPTION: why ..." that names the option.
+refuse() {
+  local prog="$1" opt="$2"; shift 2
+  [ -x "$bin/$prog" ] || { echo "SKIP $prog (not built)"; return; }
+  local err rc
+  err="$(timeout 60 "$bin/$prog" "$@" 2>&1 >/dev/null)"; rc=$?
+  if [ $rc -ne 2 ]; then
+    echo "FAIL: $prog $*: exit $rc, expected 2: $err"; failures=$((failures + 1)); return
+  fi
+  case "$err" in
+    "$prog: $opt: "*) ;;
+    *) echo "FAIL: $prog $*: the message does not begin '$prog: $opt: ': $err"; failures=$((failures + 1)); return ;;
+  esac
+  if [ "$(wc -l <<<"$err")" -ne 1 ]; then
+    echo "FAIL: $prog $*: more than one line: $err"; failures=$((failures + 1)); return
+  fi
+  echo "ok   $prog $* -> 2: $err"
+}
 expect inspection-mav 2 --bogus
 expect inspection-mav 2 --run-for abc
 expect inspection-mav 2 --run-for
@@ -40,10 +59,16 @@ expect vo_replay 2 --bogus
 expect vo_replay 2 /tmp --frames abc
 expect vo_replay 2 /tmp --frames -5
 expect vo_replay 1 /nonexistent
-expect render_sequence 2
-expect render_sequence 2 --name DS2 --out /tmp/x --bogus 1
-expect render_sequence 2 --name DS2 --out /tmp/x --frames abc
-expect render_sequence 2 --name DS2 --out /tmp/x --frames -3
+refuse render_sequence --name
+refuse render_sequence --bogus --name DS2 --out /tmp/x --bogus 1
+refuse render_sequence --frames --name DS2 --out /tmp/x --frames abc
+refuse render_sequence --frames --name DS2 --out /tmp/x --frames -3
+refuse render_sequence --name --name DS9 --out /tmp/x
+refuse render_sequence --out --name DS2 --out /nonexistent/x
+refuse render_sequence --vignetting --name DS2 --out /tmp/x --vignetting 2
+refuse render_sequence --seed --name DS2 --out /tmp/x --seed 1.5
+refuse render_sequence --streams --name DS2 --out /tmp/x --streams scan0,nothing
+refuse render_sequence --frames --name DS2 --out /tmp/x --frames
 expect replay_hil 2
 expect replay_hil 2 --bogus
 expect replay_hil 1 /nonexistent
