@@ -3,9 +3,7 @@
 // ground truth; with --against-fusion-replay also the same dataset through
 // fusion_replay's direct path, and the difference between the two.
 //
-//   replay_hil DATASET [--no-camera] [--no-laser] [--no-heights] [--no-baro] [--no-tracker]
-//              [--against-fusion-replay] [--quiet]
-// Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments.
+// Options: run()'s declarations, or --help.
 #include <unistd.h>
 
 #include <cmath>
@@ -18,44 +16,25 @@
 #include "firmware/sim/replay_hil.hpp"
 #include "firmware/tools/fusion_replay_run.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
+#include "hal/kit/command_line.hpp"
 
 namespace {
-
-void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: replay_hil DATASET [--no-camera] [--no-laser] [--no-heights] [--no-baro] [--no-tracker]\n"
-               "                  [--against-fusion-replay] [--quiet]\n"
-               "  the dataset's scans as SCIP bytes, attitude/IMU/heights as AscTec frames, images through\n"
-               "  the V4L2 emulator, tracker fixes as the base station's, into the flight image's topology\n"
-               "  --against-fusion-replay  also replay it directly (fusion_replay) and print the difference\n");
-}
 
 int run(int argc, char** argv) {
   namespace ft = firmware::tools;
   std::string dataset;
   firmware::sim::ReplayHilOptions options;
   bool against = false, quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (options.sources.switch_off(a)) {
-      // a source switched off
-    }
-    else if (a == "--against-fusion-replay") against = true;
-    else if (a == "--quiet") quiet = true;
-    else if (!a.empty() && a[0] != '-' && dataset.empty()) dataset = a;
-    else {
-      std::fprintf(stderr, "replay_hil: unknown argument '%s'\n", a.c_str());
-      usage(stderr);
-      return 2;
-    }
-  }
-  if (dataset.empty()) {
-    usage(stderr);
-    return 2;
-  }
+  hal::kit::CommandLine cl("replay_hil",
+                           "The dataset's scans as SCIP bytes, attitude/IMU/heights as AscTec frames, images through\n"
+                           "the V4L2 emulator, tracker fixes as the base station's, into the flight image's topology,\n"
+                           "scored against its ground truth.");
+  cl.positional("DATASET", dataset, "a dataset folder (docs/datasets.md)");
+  options.sources.declare_switches(cl);
+  cl.flag("--against-fusion-replay", against, "also replay it directly (fusion_replay) and print the difference")
+      .flag("--quiet", quiet, "no progress line")
+      .epilog("Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
   auto loaded = hal::replay::load_dataset(dataset);
   if (!loaded) {
     std::fprintf(stderr, "replay_hil: %s\n", loaded.error().message().c_str());

@@ -8,7 +8,7 @@ if(TARGET mav_vo)
   # fusion_replay and replay_hil that link it: no i686 program does.
   if(NOT CMAKE_CROSSCOMPILING)
     mav_library(mav_fusion_replay SOURCES fusion_replay_run.cpp
-      DEPS mav_estimation_loop mav_vo_input mav_vehicle_description mav_replay mav_evaluation nlohmann_json::nlohmann_json)
+      DEPS mav_estimation_loop mav_vo_input mav_vehicle_description mav_replay mav_evaluation mav_kit nlohmann_json::nlohmann_json)
   endif()
 endif()
 if(MAV_HAVE_IMGCODECS)

@@ -49,6 +49,14 @@ bool FusionSources::switch_off(std::string_view option) {
   return target != nullptr;
 }
 
+void FusionSources::declare_switches(hal::kit::CommandLine& cl) {
+  cl.off_switch("--no-camera", ground_camera, "leave the ground camera's odometry out")
+      .off_switch("--no-laser", laser, "leave the laser's wall and pillar fixes out")
+      .off_switch("--no-heights", mirror_height, "leave the laser mirror's heights out")
+      .off_switch("--no-baro", baro, "leave the pressure height out")
+      .off_switch("--no-tracker", tracker, "leave the optical tracker's fixes out");
+}
+
 std::vector<FusionSources> comparison_set() {
   std::vector<FusionSources> v;
   v.push_back({});

@@ -20,6 +20,7 @@
 #include "estimation/evaluation/metrics.hpp"
 #include "estimation/fusion/fusion_core.hpp"
 #include "estimation/vo/ground_plane_odometer.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/replay/dataset.hpp"
 
 namespace firmware::tools {
@@ -30,6 +31,8 @@ struct FusionSources {
   // The replay tools' switches: --no-camera, --no-laser, --no-heights,
   // --no-baro, --no-tracker. True when `option` was one (and is applied).
   bool switch_off(std::string_view option);
+  // The same switches declared on a program's command line.
+  void declare_switches(hal::kit::CommandLine& cl);
 };
 
 struct FusionReplayOptions {

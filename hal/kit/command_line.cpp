@@ -129,6 +129,12 @@ CommandLine& CommandLine::flag(std::string_view name, bool& out, std::string_vie
   return add(std::move(o));
 }
 
+CommandLine& CommandLine::off_switch(std::string_view name, bool& out, std::string_view help) {
+  flag(name, out, help);
+  options_.back().set_flag = [&out] { out = false; };
+  return *this;
+}
+
 CommandLine& CommandLine::text(std::string_view name, std::string& out, std::string_view metavar,
                                std::string_view help) {
   Option o;

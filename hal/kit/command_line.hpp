@@ -66,6 +66,8 @@ class CommandLine {
   // value at declaration is the default, shown in the usage text (see
   // hide_default()).
   CommandLine& flag(std::string_view name, bool& out, std::string_view help);
+  // A switch that turns something off: `out` becomes false when given ("--no-camera").
+  CommandLine& off_switch(std::string_view name, bool& out, std::string_view help);
   CommandLine& text(std::string_view name, std::string& out, std::string_view metavar, std::string_view help);
   // One of `choices` exactly.
   CommandLine& choice(std::string_view name, std::string& out, std::vector<std::string> choices, std::string_view help);

@@ -69,8 +69,10 @@ refuse render_sequence --vignetting --name DS2 --out /tmp/x --vignetting 2
 refuse render_sequence --seed --name DS2 --out /tmp/x --seed 1.5
 refuse render_sequence --streams --name DS2 --out /tmp/x --streams scan0,nothing
 refuse render_sequence --frames --name DS2 --out /tmp/x --frames
-expect replay_hil 2
-expect replay_hil 2 --bogus
+refuse replay_hil DATASET
+refuse replay_hil --bogus --bogus
+refuse replay_hil /tmp /nonexistent /tmp
+refuse replay_hil --no-camera /tmp --no-camera=1
 expect replay_hil 1 /nonexistent
 expect fly 2
 expect fly 2 --bogus

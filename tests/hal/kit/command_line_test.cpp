@@ -209,6 +209,16 @@ TEST_CASE("a negative number and anything after -- are positionals") {
   CHECK_FALSE(flag);
 }
 
+TEST_CASE("an off switch clears its variable, a flag sets it") {
+  CommandLine cl("prog");
+  bool camera = true, laser = true, quiet = false;
+  cl.off_switch("--no-camera", camera, "").off_switch("--no-laser", laser, "").flag("--quiet", quiet, "");
+  CHECK_FALSE(run(cl, {"--no-camera", "--quiet"}).rc);
+  CHECK_FALSE(camera);
+  CHECK(laser);
+  CHECK(quiet);
+}
+
 TEST_CASE("a value may begin with a dash when it is a number, or after =") {
   CommandLine cl("prog");
   double x = 0;
