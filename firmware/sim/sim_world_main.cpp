@@ -2,7 +2,7 @@
 // the URG and AscTec emulators behind their wire protocols) in a process of
 // its own, on real time, with each serial device on a pseudo-terminal, so the
 // actual flight image (inspection-mav) flies it through its real drivers and
-// the kernel's ttys. See usage() and firmware/README.md ("Real time").
+// the kernel's ttys. See main()'s declarations (--help) and firmware/README.md ("Real time").
 //
 // Each millisecond of real time: the world's virtual clock is set to the
 // steady clock's time since the start and the world steps (the vehicle
@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -25,6 +26,8 @@
 #include <vector>
 
 #include "firmware/sim/hil_flight.hpp"
+#include "hal/kit/command_line.hpp"
+#include "hal/kit/number_text.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/sim/serial/pty_bridge.hpp"
 #include "hal/sim/world/sim_world.hpp"
@@ -36,46 +39,6 @@ namespace world = hal::sim::world;
 
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
-
-void usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: mav-sim-world --link-dir DIR [--seed N] [--wind] [--fault KIND@T[+D][=V]]...\n"
-               "                     [--start X,Y,YAW_DEG] [--truth FILE] [--for S]\n"
-               "The simulated hold and vehicle on real time, its serial devices on pseudo-terminals:\n"
-               "  DIR/asctec  the AscTec LL autopilot (attitude, IMU, pressure height, battery, CTRL_INPUT)\n"
-               "  DIR/urg     the Hokuyo URG-04LX (SCIP 2.0, scans ray-cast in the hold)\n"
-               "Fly it with: inspection-mav --no-realtime --asctec DIR/asctec --urg DIR/urg --mission M --start\n"
-               "             --start-pose X,Y,YAW_DEG (the same start as here).\n"
-               "Not across the process boundary: the ground camera (its V4L2 emulator is an in-process\n"
-               "syscall seam; the image flies on laser, heights and IMU), the DroneCAN devices (a virtual\n"
-               "bus in-process) and the optical tracker's fixes (no ground link exists yet).\n"
-               "  --link-dir DIR  where the device links go (created if missing)\n"
-               "  --seed N        the world's seed (default 1)\n"
-               "  --wind          mean wind, turbulence and gusts on\n"
-               "  --fault         KIND at T seconds after the start, for D seconds (default: the rest of\n"
-               "                  the run), value V (the kind's default if omitted); KIND: laser-unplugged,\n"
-               "                  autopilot-corrupt (=fraction of frames, 0.1), battery-low (=charge, 0.1),\n"
-               "                  serial-switch-off (camera and tracker faults have no effect here)\n"
-               "  --start X,Y,YAW_DEG  the vehicle's start on the floor (default 2,2,0)\n"
-               "  --truth FILE    10 Hz CSV written at the end: t,x,y,z,yaw,on_ground,motors_on,wall_contacts\n"
-               "                  (t [s] since the start, metres, yaw [rad], wall_contacts: walls and ceiling)\n"
-               "  --for S         stop after S seconds (default: on SIGINT or SIGTERM only)\n"
-               "Prints \"mav-sim-world: ready DIR\" on stdout once the links exist. Exit status 0, 1 when\n"
-               "the world could not start, 2 on bad arguments.\n");
-}
-
-[[noreturn]] void bad(const std::string& what) {
-  std::fprintf(stderr, "mav-sim-world: %s (--help for usage)\n", what.c_str());
-  std::exit(2);
-}
-
-bool parse_double(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(s.c_str(), &end);
-  return errno == 0 && *end == '\0' && std::isfinite(out);
-}
 
 // "laser-unplugged@10+5", "battery-low@20=0.05", "autopilot-corrupt@8+5=0.1".
 bool parse_fault(const std::string& spec, world::WorldFault& f, std::string& why) {
@@ -98,31 +61,30 @@ bool parse_fault(const std::string& spec, world::WorldFault& f, std::string& why
   }
   std::string rest = spec.substr(at + 1);
   if (const auto eq = rest.find('='); eq != std::string::npos) {
-    if (!parse_double(rest.substr(eq + 1), f.value) || f.value < 0) {
+    const auto v = hal::kit::parse_double(rest.substr(eq + 1));
+    if (!v || *v < 0) {
       why = "bad value '" + rest.substr(eq + 1) + "'";
       return false;
     }
+    f.value = *v;
     rest.resize(eq);
   }
   if (const auto plus = rest.find('+'); plus != std::string::npos) {
-    if (!parse_double(rest.substr(plus + 1), f.duration_s) || f.duration_s <= 0) {
+    const auto d = hal::kit::parse_double(rest.substr(plus + 1));
+    if (!d || *d <= 0) {
       why = "bad duration '" + rest.substr(plus + 1) + "'";
       return false;
     }
+    f.duration_s = *d;
     rest.resize(plus);
   }
-  if (!parse_double(rest, f.at_s) || f.at_s < 0) {
+  const auto t = hal::kit::parse_double(rest);
+  if (!t || *t < 0) {
     why = "bad time '" + rest + "'";
     return false;
   }
+  f.at_s = *t;
   return true;
-}
-
-bool parse_start(const std::string& s, double& x, double& y, double& yaw_deg) {
-  const auto a = s.find(','), b = a == std::string::npos ? a : s.find(',', a + 1);
-  if (a == std::string::npos || b == std::string::npos) return false;
-  return parse_double(s.substr(0, a), x) && parse_double(s.substr(a + 1, b - a - 1), y) &&
-         parse_double(s.substr(b + 1), yaw_deg);
 }
 
 struct TruthRow {
@@ -160,46 +122,45 @@ int main(int argc, char** argv) {
   firmware::sim::HilConfig cfg;
   std::string link_dir, truth_path;
   double run_for = 0;
-  double start_yaw_deg = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) bad(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--link-dir") {
-      link_dir = value();
-    } else if (a == "--seed") {
-      const std::string v = value();
-      char* end = nullptr;
-      errno = 0;
-      const unsigned long long s = std::strtoull(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || errno != 0 || v[0] == '-') bad("--seed: not a non-negative integer: '" + v + "'");
-      cfg.seed = s;
-    } else if (a == "--wind") {
-      cfg.wind = true;
-    } else if (a == "--fault") {
-      const std::string v = value();
-      world::WorldFault f;
-      std::string why;
-      if (!parse_fault(v, f, why)) bad("--fault '" + v + "': " + why);
-      cfg.faults.push_back(f);
-    } else if (a == "--start") {
-      const std::string v = value();
-      if (!parse_start(v, cfg.start_x, cfg.start_y, start_yaw_deg)) bad("--start: not X,Y,YAW_DEG: '" + v + "'");
-    } else if (a == "--truth") {
-      truth_path = value();
-    } else if (a == "--for") {
-      const std::string v = value();
-      if (!parse_double(v, run_for) || run_for <= 0) bad("--for: not a positive number of seconds: '" + v + "'");
-    } else {
-      bad("unknown option '" + a + "'");
-    }
-  }
-  if (link_dir.empty()) bad("--link-dir DIR is required");
+  std::array<double, 3> start{cfg.start_x, cfg.start_y, 0.0};  // x, y [m], yaw [deg]
+  hal::kit::CommandLine cl(
+      "mav-sim-world",
+      "The simulated hold and vehicle on real time, its serial devices on pseudo-terminals:\n"
+      "  DIR/asctec  the AscTec LL autopilot (attitude, IMU, pressure height, battery, CTRL_INPUT)\n"
+      "  DIR/urg     the Hokuyo URG-04LX (SCIP 2.0, scans ray-cast in the hold)\n"
+      "Fly it with: inspection-mav --no-realtime --asctec DIR/asctec --urg DIR/urg --mission M --start\n"
+      "             --start-pose X,Y,YAW_DEG (the same start as here).\n"
+      "Not across the process boundary: the ground camera (its V4L2 emulator is an in-process\n"
+      "syscall seam; the image flies on laser, heights and IMU), the DroneCAN devices (a virtual\n"
+      "bus in-process) and the optical tracker's fixes (no ground link exists yet).");
+  cl.output_dir("--link-dir", link_dir, "DIR", "where the device links go (created if missing; its parent must exist)")
+      .required()
+      .count("--seed", cfg.seed, 0, hal::kit::CommandLine::kNoLimit, "N", "the world's seed")
+      .flag("--wind", cfg.wind, "mean wind, turbulence and gusts on")
+      .repeated("--fault", "KIND@T[+D][=V]",
+                "KIND at T seconds after the start, for D seconds (default: the rest of\n"
+                "the run), value V (the kind's default if omitted); KIND: laser-unplugged,\n"
+                "autopilot-corrupt (=fraction of frames, 0.1), battery-low (=charge, 0.1),\n"
+                "serial-switch-off (camera and tracker faults have no effect here)",
+                [&cfg](std::string_view v) -> std::string {
+                  world::WorldFault f;
+                  std::string why;
+                  if (!parse_fault(std::string(v), f, why)) return why;
+                  cfg.faults.push_back(f);
+                  return {};
+                })
+      .numbers("--start", start, hal::kit::Bounds::any(), "X,Y,YAW_DEG", "the vehicle's start on the floor")
+      .output_file("--truth", truth_path, "FILE",
+                   "10 Hz CSV written at the end: t,x,y,z,yaw,on_ground,motors_on,wall_contacts\n"
+                   "(t [s] since the start, metres, yaw [rad], wall_contacts: walls and ceiling)")
+      .number("--for", run_for, hal::kit::Bounds::above(0), "S", "stop after S seconds (default: on SIGINT or SIGTERM only)")
+      .hide_default()
+      .epilog("Prints \"mav-sim-world: ready DIR\" on stdout once the links exist. Exit status 0, 1 when\n"
+              "the world could not start, 2 on bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
+  cfg.start_x = start[0];
+  cfg.start_y = start[1];
+  const double start_yaw_deg = start[2];
   cfg.start_yaw = start_yaw_deg * 3.14159265358979323846 / 180.0;
   cfg.camera = false;
 
@@ -215,9 +176,11 @@ int main(int argc, char** argv) {
     if (cfg.start_x < lo.x() + 0.5 || cfg.start_x > hi.x() - 0.5 || cfg.start_y < lo.y() + 0.5 ||
         cfg.start_y > hi.y() - 0.5) {
       char why[160];
-      std::snprintf(why, sizeof why, "--start %.2f,%.2f is not inside the hold [%.1f, %.1f] x [%.1f, %.1f] with 0.5 m to spare",
-                    cfg.start_x, cfg.start_y, lo.x(), hi.x(), lo.y(), hi.y());
-      bad(why);
+      std::snprintf(why, sizeof why, "is not inside the hold [%.1f, %.1f] x [%.1f, %.1f] with 0.5 m to spare", lo.x(),
+                    hi.x(), lo.y(), hi.y());
+      char got[64];
+      std::snprintf(got, sizeof got, "%g,%g,%g", start[0], start[1], start[2]);
+      return cl.fail("--start", why, got);
     }
   }
 

@@ -84,11 +84,16 @@ expect fly 2 "$missions/hold_survey.json" --fault laser-unplugged@x
 expect fly 2 "$missions/hold_survey.json" --duration
 expect fly_sim 2 --bogus
 expect fly_sim 2 "$missions/hold_survey.json" --seed abc
-expect mav-sim-world 2
-expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --bogus
-expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --seed abc
-expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --for -1
-expect mav-sim-world 2 --link-dir /tmp/mav-bad-args --fault laser-unplugged
+refuse mav-sim-world --link-dir
+refuse mav-sim-world --bogus --link-dir /tmp/mav-bad-args --bogus
+refuse mav-sim-world --seed --link-dir /tmp/mav-bad-args --seed abc
+refuse mav-sim-world --for --link-dir /tmp/mav-bad-args --for -1
+refuse mav-sim-world --fault --link-dir /tmp/mav-bad-args --fault laser-unplugged
+refuse mav-sim-world --fault --link-dir /tmp/mav-bad-args --fault nothing@3
+refuse mav-sim-world --start --link-dir /tmp/mav-bad-args --start 1,2
+refuse mav-sim-world --start --link-dir /tmp/mav-bad-args --start 50,2,0
+refuse mav-sim-world --link-dir --link-dir /nonexistent/links
+refuse mav-sim-world --truth --link-dir /tmp/mav-bad-args --truth /nonexistent/truth.csv
 expect hil_tables 2 --bogus
 expect hil_tables 2 --seeds abc
 expect hil_tables 2 --seeds 0
