@@ -22,7 +22,7 @@ endif()
 # elsewhere (the booted disk image in qemu: scripts/image --check). Host only.
 if(NOT CMAKE_CROSSCOMPILING)
   mav_executable(mav-device-emulators SOURCES device_emulators.cpp
-    DEPS mav_emu_urg mav_emu_asctec mav_vehicle_description)
+    DEPS mav_emu_urg mav_emu_asctec mav_vehicle_description mav_kit)
 endif()
 # The image catalog's lister and queries (payload/catalog), on the workstation and the vehicle.
 mav_library(mav_catalog_cli SOURCES catalog_cli.cpp revisit.cpp survey_report.cpp

@@ -3,7 +3,7 @@
 // elsewhere: the booted disk image in qemu (scripts/image --check wires the
 // guest's ttyS1 and ttyS2 to these links), or a bench run by hand.
 //
-//   mav-device-emulators --urg LINK --asctec LINK [--height M]
+//   mav-device-emulators --urg LINK --asctec LINK [--height M]   (--help)
 //
 // LINK is the stable path each emulator makes (a symbolic link to its pty's
 // slave). The scene: a level vehicle standing still at height M (default
@@ -16,6 +16,7 @@
 #include <string>
 
 #include "firmware/vehicle_description.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/sim/emulators/asctec/asctec_emulator.hpp"
 #include "hal/sim/emulators/urg/urg_emulator.hpp"
 
@@ -61,23 +62,16 @@ void bay_scan(std::uint64_t, std::uint16_t* v, std::size_t steps) {
 
 int main(int argc, char** argv) {
   std::string urg_link, asctec_link;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--urg" && i + 1 < argc) {
-      urg_link = argv[++i];
-    } else if (a == "--asctec" && i + 1 < argc) {
-      asctec_link = argv[++i];
-    } else if (a == "--height" && i + 1 < argc) {
-      height_m = std::atof(argv[++i]);
-    } else {
-      std::fprintf(stderr, "usage: mav-device-emulators --urg LINK --asctec LINK [--height M]\n");
-      return 2;
-    }
-  }
-  if (urg_link.empty() || asctec_link.empty() || !(height_m > 0.1 && height_m < 5.0)) {
-    std::fprintf(stderr, "mav-device-emulators: --urg and --asctec are needed, --height in 0.1..5 m\n");
-    return 2;
-  }
+  hal::kit::CommandLine cl("mav-device-emulators",
+                           "The URG-04LX and the AscTec LL emulators on host pseudo-terminals, until SIGINT or SIGTERM,\n"
+                           "for a flight image that runs elsewhere (the booted disk image in qemu, a bench run by hand).\n"
+                           "Each LINK is a symbolic link the emulator makes to its pty's slave.");
+  cl.output_file("--urg", urg_link, "LINK", "the URG-04LX's link").required()
+      .output_file("--asctec", asctec_link, "LINK", "the AscTec LL's link").required()
+      .number("--height", height_m, hal::kit::Bounds{0.1, 5.0, true, true}, "M",
+              "the vehicle's height above the floor [m]")
+      .epilog("Exit status: 0 stopped by a signal, 1 an emulator could not start, 2 bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   hal::sim::UrgEmulatorConfig uc;

@@ -13,7 +13,8 @@ if(NOT CMAKE_CROSSCOMPILING)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_arguments_test.sh ${CMAKE_BINARY_DIR}/bin
                    ${PROJECT_SOURCE_DIR}/firmware/missions)
   set_tests_properties(firmware_programs_refuse_bad_arguments PROPERTIES TIMEOUT 300)
-  foreach(program inspection-mav fusion_replay vo_replay render_sequence replay_hil fly fly_sim mav-sim-world mav-catalog)
+  foreach(program inspection-mav fusion_replay vo_replay render_sequence replay_hil fly fly_sim mav-sim-world mav-catalog
+                  mav-device-emulators mav-hw-check hil_tables)
     if(TARGET ${program})
       add_dependencies(all_tests ${program})
     endif()

@@ -94,6 +94,12 @@ refuse mav-sim-world --start --link-dir /tmp/mav-bad-args --start 1,2
 refuse mav-sim-world --start --link-dir /tmp/mav-bad-args --start 50,2,0
 refuse mav-sim-world --link-dir --link-dir /nonexistent/links
 refuse mav-sim-world --truth --link-dir /tmp/mav-bad-args --truth /nonexistent/truth.csv
+refuse mav-device-emulators --urg
+refuse mav-device-emulators --asctec --urg /tmp/mav-bad-args-urg
+refuse mav-device-emulators --height --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --height 7
+refuse mav-device-emulators --height --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --height abc
+refuse mav-device-emulators --urg --urg /nonexistent/urg --asctec /tmp/mav-bad-args-asctec
+refuse mav-device-emulators --bogus --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --bogus
 expect hil_tables 2 --bogus
 expect hil_tables 2 --seeds abc
 expect hil_tables 2 --seeds 0
