@@ -28,7 +28,7 @@ mav_executable(inspection-mav SOURCES onboard_main.cpp
 # The in-guest check of the flashed image (scripts/image --check): the posix
 # backends and their drivers against real kernel drivers (vcan, vivid, usbfs).
 mav_executable(mav-hw-check SOURCES hw_check_main.cpp
-  DEPS mav_hal_can mav_hal_video mav_dronecan mav_ueye mav_emu_dronecan mav_estimation_loop mav_hal_usb mav_hal)
+  DEPS mav_hal_can mav_hal_video mav_dronecan mav_ueye mav_emu_dronecan mav_estimation_loop mav_hal_usb mav_hal mav_kit)
 
 # Workstation programs (replay, rendering) and the simulation image.
 mav_subdirectories(tools sim ground_link)

@@ -17,13 +17,14 @@
 //          reads, record by record from the start, and what follows
 //
 // One line per step, "PASS|FAIL|INFO name: detail"; exit status 0 only when
-// no step failed, 1 otherwise, 2 on bad arguments.
+// no step failed, 1 otherwise, 2 on bad arguments (main()'s declarations, --help).
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -34,6 +35,7 @@
 #include "drivers/dronecan/dronecan_node.hpp"
 #include "drivers/ueye/ueye_camera.hpp"
 #include "estimation/loop/estimator_log.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/usb/libusb_usb_bus.hpp"
@@ -374,26 +376,26 @@ int main(int argc, char** argv) {
   std::string can = "vcan0", video = "/dev/video0", elog;
   unsigned usb_vendor = 0, usb_product = 0;
   bool usb = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--can" && i + 1 < argc) {
-      can = argv[++i];
-    } else if (a == "--video" && i + 1 < argc) {
-      video = argv[++i];
-    } else if (a == "--usb" && i + 1 < argc) {
-      usb = std::sscanf(argv[++i], "%x:%x", &usb_vendor, &usb_product) == 2 && usb_vendor <= 0xFFFF &&
-            usb_product <= 0xFFFF;
-      if (!usb) {
-        std::fprintf(stderr, "mav-hw-check: --usb wants VID:PID in hex, got '%s'\n", argv[i]);
-        return 2;
-      }
-    } else if (a == "--elog" && i + 1 < argc) {
-      elog = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: mav-hw-check [--can IFACE|none] [--video DEV|none] [--usb VID:PID] [--elog FILE]\n");
-      return 2;
-    }
-  }
+  // "VID:PID", each 1 to 4 hex digits.
+  auto hex16 = [](std::string_view t, unsigned& out) {
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), out, 16);
+    return !t.empty() && t.size() <= 4 && r.ec == std::errc{} && r.ptr == t.data() + t.size();
+  };
+  hal::kit::CommandLine cl("mav-hw-check",
+                           "The flight image's device backends against real kernel drivers (inside the booted disk\n"
+                           "image): one line per step, \"PASS|FAIL|INFO name: detail\".");
+  cl.text("--can", can, "IFACE|none", "the SocketCAN interface of the DroneCAN check")
+      .text("--video", video, "DEV|none", "the V4L2 capture device of the camera check")
+      .value("--usb", "VID:PID", "find this USB device (ids in hex) and the /dev nodes its driver made",
+             [&](std::string_view v) -> std::string {
+               const auto colon = v.find(':');
+               usb = colon != std::string_view::npos && hex16(v.substr(0, colon), usb_vendor) &&
+                     hex16(v.substr(colon + 1), usb_product);
+               return usb ? std::string() : "needs VID:PID, each 1 to 4 hex digits";
+             })
+      .text("--elog", elog, "FILE", "an estimator log after a power cut: how much of it reads")
+      .epilog("Exit status: 0 when no step failed, 1 otherwise, 2 on bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
   hal::posix::MonotonicClock clock;
   if (can != "none") check_can(can, clock);
   if (video != "none") check_video(video, clock);

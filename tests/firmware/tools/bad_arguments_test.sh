@@ -100,6 +100,11 @@ refuse mav-device-emulators --height --urg /tmp/mav-bad-args-urg --asctec /tmp/m
 refuse mav-device-emulators --height --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --height abc
 refuse mav-device-emulators --urg --urg /nonexistent/urg --asctec /tmp/mav-bad-args-asctec
 refuse mav-device-emulators --bogus --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --bogus
+refuse mav-hw-check --bogus --bogus
+refuse mav-hw-check --can --can
+refuse mav-hw-check --usb --usb 12:34x
+refuse mav-hw-check --usb --usb 12345:1
+refuse mav-hw-check --usb --usb 0403
 expect hil_tables 2 --bogus
 expect hil_tables 2 --seeds abc
 expect hil_tables 2 --seeds 0
