@@ -1,7 +1,7 @@
 // fly_sim: flies a mission file in simulation and writes what happened.
 //
 //   fly_sim MISSION.plan|MISSION.json [--estimator fusion|truth] [--wind] [--seed N] [--out DIR]
-//           [--fault KIND@T[=VALUE]]...
+//           [--fault KIND@T[=VALUE]]...   (main()'s declarations, --help)
 //
 // --estimator: what the controller flies on: the estimation loop fed by the
 // simulated sensors (fusion, the default: issue 11), or the simulated truth
@@ -29,23 +29,12 @@
 
 #include "control/mission/mission.hpp"
 #include "firmware/vehicle_description.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/kit/number_text.hpp"
 #include "firmware/sim/flight_plot.hpp"
 #include "firmware/sim/sim_flight.hpp"
 
 namespace {
-
-void usage() {
-  std::cerr << "usage: fly_sim MISSION.plan|MISSION.json [--estimator fusion|truth] [--wind] [--seed N] [--out DIR]\n"
-               "               [--fault KIND@T[=VALUE]]...\n"
-               "  --estimator  fusion: the estimation loop on the simulated sensors (IMU, baro, laser, tracker);\n"
-               "               truth: simulated truth plus noise (default: fusion)\n"
-               "  --wind       mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts\n"
-               "  --fault      position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,\n"
-               "               base-link-lost, battery-drain=CHARGE, pilot-takeover=SECONDS (the serial switch off,\n"
-               "               then the operator resumes), laser-unplugged, tracker-lost (fusion);\n"
-               "               T seconds after the start\n";
-}
 
 // "height-lost@12", "battery-drain@20=0.05".
 bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
@@ -54,14 +43,13 @@ bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
   if (at == std::string::npos) return false;
   const std::string kind = spec.substr(0, at);
   const auto eq = spec.find('=', at);
-  char* end = nullptr;
-  const std::string t = spec.substr(at + 1, eq == std::string::npos ? std::string::npos : eq - at - 1);
-  f.at_s = std::strtod(t.c_str(), &end);
-  if (t.empty() || *end != '\0' || f.at_s < 0) return false;
+  const auto t = hal::kit::parse_double(spec.substr(at + 1, eq == std::string::npos ? std::string::npos : eq - at - 1));
+  if (!t || *t < 0) return false;
+  f.at_s = *t;
   if (eq != std::string::npos) {
-    const std::string v = spec.substr(eq + 1);
-    f.value = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end != '\0') return false;
+    const auto v = hal::kit::parse_double(spec.substr(eq + 1));
+    if (!v) return false;
+    f.value = *v;
   }
   if (kind == "position-lost") {
     f.kind = K::PositionLost;
@@ -90,9 +78,14 @@ bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
   return true;
 }
 
-void write_outputs(const std::string& dir, const control::Mission& mission, const firmware::sim::FlightResult& r,
+bool write_outputs(const std::string& dir, const control::Mission& mission, const firmware::sim::FlightResult& r,
                    const firmware::sim::SimFlightConfig& cfg) {
-  std::filesystem::create_directories(dir);
+  std::error_code ec;  // the command line checked that the parent is a writable directory
+  std::filesystem::create_directory(dir, ec);
+  if (ec) {
+    std::cerr << "fly_sim: cannot make " << dir << ": " << ec.message() << "\n";
+    return false;
+  }
   {
     std::ofstream f(dir + "/flight.csv");
     f << "t,x,y,z,est_x,est_y,est_z,ref_x,ref_y,ref_z,roll,pitch,yaw,cmd_roll,cmd_pitch,cmd_thrust,battery_v,phase,"
@@ -148,6 +141,7 @@ void write_outputs(const std::string& dir, const control::Mission& mission, cons
   if (!firmware::sim::write_flight_plot(dir + "/plot.png", mission, r, cfg)) {
     std::cerr << "fly_sim: could not write " << dir << "/plot.png\n";
   }
+  return true;
 }
 
 }  // namespace
@@ -156,53 +150,34 @@ int main(int argc, char** argv) {
   std::string mission_path, out = "fly-sim-out";
   bool wind = false;
   std::uint64_t seed = 1;
-  auto estimator = firmware::sim::Estimator::fusion;
+  std::string estimator_name = "fusion";
   std::vector<firmware::sim::Fault> faults;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--wind") {
-      wind = true;
-    } else if (a == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (a == "--estimator" && i + 1 < argc) {
-      const std::string e = argv[++i];
-      if (e == "fusion") {
-        estimator = firmware::sim::Estimator::fusion;
-      } else if (e == "truth" || e == "truth_plus_noise") {
-        estimator = firmware::sim::Estimator::truth_plus_noise;
-      } else {
-        std::cerr << "fly_sim: bad --estimator '" << e << "' (fusion or truth)\n";
-        return 2;
-      }
-    } else if (a == "--seed" && i + 1 < argc) {
-      const auto n = hal::kit::parse_count(argv[++i]);
-      if (!n) {
-        std::cerr << "fly_sim: --seed needs a whole number >= 0, got '" << argv[i] << "'\n";
-        return 2;
-      }
-      seed = *n;
-    } else if (a == "--fault" && i + 1 < argc) {
-      firmware::sim::Fault f;
-      if (!parse_fault(argv[++i], f)) {
-        std::cerr << "fly_sim: bad --fault '" << argv[i] << "'\n";
-        usage();
-        return 2;
-      }
-      faults.push_back(f);
-    } else if (a == "-h" || a == "--help") {
-      usage();
-      return 0;
-    } else if (mission_path.empty() && a.rfind("--", 0) != 0) {
-      mission_path = a;
-    } else {
-      usage();
-      return 2;
-    }
-  }
-  if (mission_path.empty()) {
-    usage();
-    return 2;
-  }
+  hal::kit::CommandLine cl("fly_sim", "Flies a mission file in simulation and writes what happened.");
+  cl.positional("MISSION", mission_path, "the mission (.plan or .json)")
+      .choice("--estimator", estimator_name, {"fusion", "truth", "truth_plus_noise"},
+              "fusion: the estimation loop on the simulated sensors (IMU, baro, laser, tracker);\n"
+              "truth (truth_plus_noise): simulated truth plus noise")
+      .flag("--wind", wind, "mean wind 1.0 m/s plus 0.5 m/s turbulence and two 2.5 m/s gusts")
+      .count("--seed", seed, 0, hal::kit::CommandLine::kNoLimit, "N", "the simulation's seed")
+      .output_dir("--out", out, "DIR",
+                  "flight.csv (20 Hz: truth, estimate, reference, attitude, commands, battery, phase,\n"
+                  "flags, sources), truth.tum, events.csv, plot.png")
+      .repeated("--fault", "KIND@T[=VALUE]",
+                "position-lost, position-degraded=SIGMA, height-lost, autopilot-link-lost,\n"
+                "base-link-lost, battery-drain=CHARGE, pilot-takeover=SECONDS (the serial switch off,\n"
+                "then the operator resumes), laser-unplugged, tracker-lost (fusion);\n"
+                "T seconds after the start",
+                [&faults](std::string_view v) -> std::string {
+                  firmware::sim::Fault f;
+                  if (!parse_fault(std::string(v), f)) return "needs KIND@T[=VALUE] with a known KIND and T >= 0";
+                  faults.push_back(f);
+                  return {};
+                })
+      .epilog("Exit status: 0 landed and disarmed without a wall hit, 1 otherwise, 2 when the arguments\n"
+              "or the mission were refused before take-off.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
+  const auto estimator =
+      estimator_name == "fusion" ? firmware::sim::Estimator::fusion : firmware::sim::Estimator::truth_plus_noise;
   const control::MissionParseResult parsed = 
       control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
   if (!parsed.ok) {
@@ -215,8 +190,7 @@ int main(int argc, char** argv) {
   for (const auto& f : faults) {
     const bool sensor = f.kind == firmware::sim::Fault::Kind::LaserUnplugged || f.kind == firmware::sim::Fault::Kind::TrackerLost;
     if (sensor && estimator != firmware::sim::Estimator::fusion) {
-      std::cerr << "fly_sim: sensor faults (laser-unplugged, tracker-lost) need --estimator fusion\n";
-      return 2;
+      return cl.fail("--fault", "sensor faults (laser-unplugged, tracker-lost) need --estimator fusion");
     }
   }
   cfg.faults = faults;
@@ -233,7 +207,7 @@ int main(int argc, char** argv) {
     std::cerr << "fly_sim: refused before take-off: " << r.start.error().c_str() << "\n";
     return 2;
   }
-  write_outputs(out, parsed.mission, r, cfg);
+  if (!write_outputs(out, parsed.mission, r, cfg)) return 1;
   char reasons[160];
   std::printf("flight: %.1f s simulated in %llu control cycles, final phase %s, %s, wall hits %d, floor impact %.2f m/s\n",
               r.duration_s, static_cast<unsigned long long>(r.control_cycles),

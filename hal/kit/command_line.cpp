@@ -182,6 +182,11 @@ CommandLine& CommandLine::output_file(std::string_view name, std::string& out, s
     out = v;
     return {};
   };
+  o.check_default = [&out]() -> std::string {
+    if (out.empty()) return {};
+    const std::string why = output_file_problem(out);
+    return why.empty() ? why : "cannot write the file there (the default): " + why;
+  };
   return add(std::move(o));
 }
 
@@ -197,6 +202,11 @@ CommandLine& CommandLine::output_dir(std::string_view name, std::string& out, st
     if (std::string why = output_dir_problem(v); !why.empty()) return "cannot write into that directory: " + why;
     out = v;
     return {};
+  };
+  o.check_default = [&out]() -> std::string {
+    if (out.empty()) return {};
+    const std::string why = output_dir_problem(out);
+    return why.empty() ? why : "cannot write into that directory (the default): " + why;
   };
   return add(std::move(o));
 }
@@ -483,6 +493,9 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::FI
   }
   for (const Option& o : options_) {
     if (o.required && !o.given) return fail(o.name, "is required (see --help)", std::nullopt, err);
+    if (!o.given && o.check_default) {
+      if (std::string why = o.check_default(); !why.empty()) return fail(o.name, why, o.default_text, err);
+    }
   }
   for (std::size_t k = next_positional; k < positionals_.size(); ++k) {
     if (positionals_[k].required) return fail(positionals_[k].metavar, "is missing (see --help)", std::nullopt, err);

@@ -71,7 +71,9 @@ class CommandLine {
   CommandLine& text(std::string_view name, std::string& out, std::string_view metavar, std::string_view help);
   // One of `choices` exactly.
   CommandLine& choice(std::string_view name, std::string& out, std::vector<std::string> choices, std::string_view help);
-  // A file the program writes / a directory it writes into (see output_*_problem).
+  // A file the program writes / a directory it writes into (see
+  // output_*_problem); a default that is not empty is checked too, at the end
+  // of parse().
   CommandLine& output_file(std::string_view name, std::string& out, std::string_view metavar, std::string_view help);
   CommandLine& output_dir(std::string_view name, std::string& out, std::string_view metavar, std::string_view help);
   // A whole number without sign or fraction, in [lo, hi] (and in Int's range;
@@ -139,6 +141,7 @@ class CommandLine {
     bool takes_value = true, repeatable = false, required = false, show_default = true, given = false;
     std::function<void()> set_flag;
     Handler check;
+    std::function<std::string()> check_default;  // outputs: why the default cannot be written
   };
   struct Positional {
     std::string metavar, help;

@@ -82,8 +82,15 @@ expect fly 2 "$missions/hold_survey.json" --seed abc
 expect fly 2 "$missions/hold_survey.json" --fault nothing@3
 expect fly 2 "$missions/hold_survey.json" --fault laser-unplugged@x
 expect fly 2 "$missions/hold_survey.json" --duration
-expect fly_sim 2 --bogus
-expect fly_sim 2 "$missions/hold_survey.json" --seed abc
+refuse fly_sim --bogus --bogus
+refuse fly_sim --seed "$missions/hold_survey.json" --seed abc
+refuse fly_sim MISSION
+refuse fly_sim --estimator "$missions/hold_survey.json" --estimator ekf
+refuse fly_sim --fault "$missions/hold_survey.json" --fault nothing@3
+refuse fly_sim --fault "$missions/hold_survey.json" --fault height-lost@nan
+refuse fly_sim --fault "$missions/hold_survey.json" --estimator truth --fault laser-unplugged@3
+refuse fly_sim --out "$missions/hold_survey.json" --out /nonexistent/dir
+refuse fly_sim --out "$missions/hold_survey.json" --out "$missions/hold_survey.json/out"
 refuse mav-sim-world --link-dir
 refuse mav-sim-world --bogus --link-dir /tmp/mav-bad-args --bogus
 refuse mav-sim-world --seed --link-dir /tmp/mav-bad-args --seed abc

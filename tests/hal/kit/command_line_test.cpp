@@ -255,6 +255,21 @@ TEST_CASE("an output file is writable when its directory is, and not when it is 
   ::rmdir(dir);
 }
 
+TEST_CASE("an output's default is checked like a given one, and an empty default means none") {
+  CommandLine cl("prog");
+  std::string dir = "/nonexistent-dir/out", file;
+  cl.output_dir("--out", dir, "DIR", "").output_file("--log", file, "FILE", "");
+  const Outcome o = run(cl, {});
+  CHECK(o.rc == 2);
+  CHECK(o.err ==
+        "prog: --out: cannot write into that directory (the default): directory /nonexistent-dir does not exist (got "
+        "'/nonexistent-dir/out')\n");
+  CommandLine ok("prog");
+  std::string tmp = "/tmp", none;
+  ok.output_dir("--out", tmp, "DIR", "").output_file("--log", none, "FILE", "");
+  CHECK_FALSE(run(ok, {}).rc);
+}
+
 TEST_CASE("a check after parsing fails the same way") {
   CommandLine cl("prog");
   std::FILE* err = std::tmpfile();
