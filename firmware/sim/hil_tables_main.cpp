@@ -23,10 +23,12 @@
 // waypoint's (the executive lands under it); the x-y error is the truth
 // against the estimate at the 10 Hz samples where the estimate claims to be
 // valid.
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -44,7 +46,7 @@
 #include "control/mission/mission.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "firmware/sim/hil_flight.hpp"
-#include "hal/kit/number_text.hpp"
+#include "hal/kit/command_line.hpp"
 
 namespace {
 
@@ -317,18 +319,6 @@ std::vector<Outcome> run_all(const control::Mission& mission, const std::vector<
   return out;
 }
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: hil_tables [--mission FILE] [--rows all|ci|R1,R2,...] [--seeds N] [--fault-seeds N] [--first-seed S]\n"
-               "                  [--jobs J]\n"
-               "                  [--short] [--no-camera] [--md FILE] [--csv FILE] [--check]\n"
-               "                  [--trace DIR]\n"
-               "rows:");
-  for (const Row& r : all_rows()) std::fprintf(stderr, " %s", r.name.c_str());
-  std::fprintf(stderr, "\n");
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -337,43 +327,43 @@ int main(int argc, char** argv) {
   int seeds = 0, fault_seeds = 0, jobs = 1;
   std::uint64_t first_seed = 1;
   bool short_run = false, no_camera = false, check = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "hil_tables: %s needs a value\n", a.c_str());
-        std::exit(usage());
-      }
-      return argv[++i];
-    };
-    // A count: the whole text a non-negative integer, at least `min`.
-    auto count = [&](std::uint64_t min) -> std::uint64_t {
-      const std::string text = value();
-      const std::optional<std::uint64_t> v = hal::kit::parse_count(text);
-      if (!v || *v < min || *v > 1'000'000) {
-        std::fprintf(stderr, "hil_tables: %s: '%s' is not a count (>= %llu)\n", a.c_str(), text.c_str(),
-                     static_cast<unsigned long long>(min));
-        std::exit(2);
-      }
-      return *v;
-    };
-    if (a == "--mission") mission_path = value();
-    else if (a == "--rows") rows_arg = value();
-    else if (a == "--seeds") seeds = static_cast<int>(count(1));
-    else if (a == "--fault-seeds") fault_seeds = static_cast<int>(count(1));
-    else if (a == "--first-seed") first_seed = count(0);
-    else if (a == "--jobs") jobs = static_cast<int>(count(1));
-    else if (a == "--md") md_path = value();
-    else if (a == "--csv") csv_path = value();
-    else if (a == "--short") short_run = true;
-    else if (a == "--no-camera") no_camera = true;
-    else if (a == "--check") check = true;
-    else if (a == "--trace") g_trace_dir = value();
-    else if (a == "-h" || a == "--help") return usage();
-    else {
-      std::fprintf(stderr, "hil_tables: unknown option '%s'\n", a.c_str());
-      return usage();
-    }
+  const std::vector<Row> rows = all_rows();
+  std::string row_names;
+  for (const Row& r : rows) row_names += (row_names.empty() ? "" : " ") + r.name;
+  constexpr std::uint64_t kMaxCount = 1'000'000;
+  hal::kit::CommandLine cl("hil_tables",
+                           "The flight tables of issue 11: every row and seed through fly_hil (the simulated world\n"
+                           "behind the device emulators), a Markdown table and a CSV (scripts/flight-tables).");
+  cl.text("--mission", mission_path, "FILE", "the mission flown")
+      .value("--rows", "all|ci|R1,R2,...", "the rows flown (ci: all, one seed each); rows: " + row_names,
+             [&](std::string_view v) -> std::string {
+               rows_arg = v;
+               if (v == "all" || v == "ci") return {};
+               for (const std::string& name : split(rows_arg)) {
+                 if (std::none_of(rows.begin(), rows.end(), [&](const Row& r) { return r.name == name; })) {
+                   return "no row '" + name + "' (rows: " + row_names + ")";
+                 }
+               }
+               return {};
+             })
+      .count("--seeds", seeds, 1, kMaxCount, "N", "seeds per row (default 20 without a fault, 10 with one)")
+      .hide_default()
+      .count("--fault-seeds", fault_seeds, 1, kMaxCount, "N", "seeds per row with a fault (default: as --seeds)")
+      .hide_default()
+      .count("--first-seed", first_seed, 0, hal::kit::CommandLine::kNoLimit, "S", "the first seed of each row")
+      .count("--jobs", jobs, 1, 1024, "J", "flights at once, each in a process of its own")
+      .flag("--short", short_run, "the CI variant: one seed per row (unless --seeds)")
+      .flag("--no-camera", no_camera, "fly without the ground camera")
+      .output_file("--md", md_path, "FILE", "the Markdown table")
+      .output_file("--csv", csv_path, "FILE", "one line per flight")
+      .flag("--check", check, "exit 1 unless every flight ends as its row expects (the failsafe table's outcome)")
+      .output_dir("--trace", g_trace_dir, "DIR", "each flight's 10 Hz samples as DIR/ROW-SEED.csv")
+      .epilog("Exit status: 0 done, 1 the mission could not be read (or --check found a flight that did not\n"
+              "end as expected), 2 bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
+  if (!g_trace_dir.empty() && ::mkdir(g_trace_dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    std::fprintf(stderr, "hil_tables: cannot make %s: %s\n", g_trace_dir.c_str(), std::strerror(errno));
+    return 1;
   }
   const control::MissionParseResult parsed = 
       control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
@@ -387,17 +377,12 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  const std::vector<Row> rows = all_rows();
   std::vector<int> chosen;
   if (rows_arg == "all" || rows_arg == "ci") {
     for (std::size_t i = 0; i < rows.size(); ++i) chosen.push_back(static_cast<int>(i));
   } else {
     for (const std::string& name : split(rows_arg)) {
       const auto it = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.name == name; });
-      if (it == rows.end()) {
-        std::fprintf(stderr, "hil_tables: no row '%s'\n", name.c_str());
-        return usage();
-      }
       chosen.push_back(static_cast<int>(it - rows.begin()));
     }
   }

@@ -112,11 +112,15 @@ refuse mav-hw-check --can --can
 refuse mav-hw-check --usb --usb 12:34x
 refuse mav-hw-check --usb --usb 12345:1
 refuse mav-hw-check --usb --usb 0403
-expect hil_tables 2 --bogus
-expect hil_tables 2 --seeds abc
-expect hil_tables 2 --seeds 0
-expect hil_tables 2 --jobs
-expect hil_tables 2 --rows nosuchrow
+refuse hil_tables --bogus --bogus
+refuse hil_tables --seeds --seeds abc
+refuse hil_tables --seeds --seeds 0
+refuse hil_tables --jobs --jobs
+refuse hil_tables --rows --rows nosuchrow
+refuse hil_tables --rows --rows nominal,nosuchrow
+refuse hil_tables --csv --csv /nonexistent/flights.csv
+refuse hil_tables --md --md /tmp
+refuse hil_tables --trace --trace /nonexistent/traces
 expect hil_tables 1 --mission /nonexistent.json
 expect hil_tables 1 --mission /tmp
 expect mav-catalog 2
