@@ -11,6 +11,7 @@
 #include "firmware/tools/survey_report.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/kit/angles.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/kit/number_text.hpp"
 #include "payload/catalog/image_catalog.hpp"
 
@@ -19,23 +20,22 @@ namespace {
 
 using payload::catalog::CatalogEntry;
 
-void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: mav-catalog DIR COMMAND [--vehicle FILE]\n"
-               "  list [MISSION]     every image, or a mission's, in the order taken\n"
-               "  near X Y Z R       images taken within R m of (X, Y, Z) [m, hold frame], nearest first\n"
-               "  covers X Y         images whose floor footprint holds the floor point (X, Y, 0)\n"
-               "  verify             re-read every image: size and CRC-32 against its row\n"
-               "  revisit ID --out MISSION.json [--standoff H]\n"
-               "                     a mission back to image ID's pose (or with the camera H m above the floor,\n"
-               "                     the same floor point at the picture's centre), a capture there, validated\n"
-               "                     as the flight image validates any\n"
-               "  report [--out FILE.html]\n"
-               "                     the surveyor's report: the hold from above with each image's footprint and a\n"
-               "                     marker that opens it, the captures' table, the sources they were tagged with;\n"
-               "                     static HTML, no server (default DIR/report.html, PNGs in report_images/ beside it)\n"
-               "  --vehicle FILE     vehicle description of the downward camera (covers, revisit, report; default: built in)\n");
-}
+constexpr const char* kCommands =
+    "commands:\n"
+    "  list [MISSION]     every image, or a mission's, in the order taken\n"
+    "  near X Y Z R       images taken within R m of (X, Y, Z) [m, hold frame], nearest first\n"
+    "  covers X Y         images whose floor footprint holds the floor point (X, Y, 0)\n"
+    "  verify             re-read every image: size and CRC-32 against its row\n"
+    "  revisit ID --out MISSION.json [--standoff H]\n"
+    "                     a mission back to image ID's pose (or with the camera H m above the floor,\n"
+    "                     the same floor point at the picture's centre), a capture there, validated\n"
+    "                     as the flight image validates any\n"
+    "  report [--out FILE.html]\n"
+    "                     the surveyor's report: the hold from above with each image's footprint and a\n"
+    "                     marker that opens it, the captures' table, the sources they were tagged with;\n"
+    "                     static HTML, no server (default DIR/report.html, PNGs in report_images/ beside it)\n"
+    "Exit status: 0, 1 the catalog cannot be read (or verify found a bad image, or revisit no such\n"
+    "image), 2 bad arguments.";
 
 void print_header(std::FILE* out, bool distance) {
   std::fprintf(out, "%6s %12s %-16s %4s %8s %8s %8s %7s %7s %8s %6s %6s %6s %5s %-21s %s%s\n", "id", "t[s]", "mission",
@@ -102,50 +102,33 @@ int revisit(const std::vector<CatalogEntry>& rows, std::int64_t id, const payloa
 }  // namespace
 
 int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
-  std::vector<std::string_view> args;
-  std::string vehicle_file, out_file;
+  std::string dir, command_text, vehicle_file, out_file;
+  std::vector<std::string> rest_args;
   std::optional<double> standoff;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    if (a == "--help" || a == "-h") {
-      usage(out);
-      return 0;
-    }
-    if (a == "--vehicle") {
-      if (i + 1 >= argc) {
-        std::fprintf(err, "mav-catalog: --vehicle needs a file\n");
-        return 2;
-      }
-      vehicle_file = argv[++i];
-    } else if (a == "--out") {
-      if (i + 1 >= argc || argv[i + 1][0] == '\0') {
-        std::fprintf(err, "mav-catalog: --out needs a file\n");
-        return 2;
-      }
-      out_file = argv[++i];
-    } else if (a == "--standoff") {
-      const auto v = i + 1 < argc ? hal::kit::parse_double(argv[i + 1]) : std::nullopt;
-      if (!v || !(*v > 0.0)) {
-        std::fprintf(err, "mav-catalog: --standoff needs a height > 0 [m]\n");
-        return 2;
-      }
-      standoff = *v;
-      ++i;
-    } else if (a.size() > 1 && a[0] == '-' && !hal::kit::parse_double(a)) {
-      std::fprintf(err, "mav-catalog: unknown option '%s'\n", argv[i]);
-      return 2;
-    } else {
-      args.push_back(a);
-    }
-  }
-  if (args.size() < 2) {
-    std::fprintf(err, "mav-catalog: needs a catalog folder and a command (list, near, covers, verify, revisit, report)\n");
-    usage(err);
-    return 2;
-  }
-  const std::string dir(args[0]);
-  const std::string_view command = args[1];
-  const std::vector<std::string_view> rest(args.begin() + 2, args.end());
+  hal::kit::CommandLine cl("mav-catalog",
+                           "Lists and queries an image catalog (payload/catalog), read-only: a running writer is not\n"
+                           "disturbed.");
+  cl.positional("DIR", dir, "the catalog folder")
+      .positional("COMMAND", "list, near, covers, verify, revisit or report (below)",
+                  [&command_text](std::string_view v) -> std::string {
+                    for (const char* c : {"list", "near", "covers", "verify", "revisit", "report"}) {
+                      if (v == c) {
+                        command_text = v;
+                        return {};
+                      }
+                    }
+                    return "unknown command (list, near, covers, verify, revisit, report)";
+                  })
+      .rest("ARG", rest_args, "the command's arguments")
+      .text("--vehicle", vehicle_file, "FILE",
+            "vehicle description of the downward camera (covers, revisit, report; default: built in)")
+      .output_file("--out", out_file, "FILE", "revisit: the mission written; report: the HTML page")
+      .number("--standoff", standoff, hal::kit::Bounds::above(0), "H",
+              "revisit: the camera H m above the floor, the picture's centre kept")
+      .epilog(kCommands);
+  if (const auto rc = cl.parse(argc, argv, out, err)) return *rc;
+  const std::string_view command = command_text;
+  const std::vector<std::string_view> rest(rest_args.begin(), rest_args.end());
   // The numbers, before anything is opened: a typo is an argument error whatever the folder holds.
   std::vector<double> numbers;
   std::size_t want = 0;
@@ -154,57 +137,36 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
   else if (command == "revisit") want = 1;
   else if (command == "report") want = 0;
   else if (command == "list" || command == "verify") want = 0;
-  else {
-    std::fprintf(err, "mav-catalog: unknown command '%.*s' (list, near, covers, verify, revisit, report)\n",
-                 static_cast<int>(command.size()), command.data());
-    return 2;
-  }
-  if (command == "list" && rest.size() > 1) {
-    std::fprintf(err, "mav-catalog: list takes at most one mission name\n");
-    return 2;
-  }
+  else return cl.fail("COMMAND", "unknown command", command, err);  // the declaration refuses it first
+  if (command == "list" && rest.size() > 1) return cl.fail("list", "takes at most one mission name", rest[1], err);
   if (command != "list" && rest.size() != want) {
-    std::fprintf(err, "mav-catalog: %.*s takes %zu numbers (%s), got %zu\n", static_cast<int>(command.size()),
-                 command.data(), want,
-                 command == "near"      ? "X Y Z R"
-                 : command == "covers"  ? "X Y"
-                 : command == "revisit" ? "ID"
-                                        : "none",
-                 rest.size());
-    return 2;
+    char why[96];
+    std::snprintf(why, sizeof why, "takes %zu argument(s) (%s), got %zu", want,
+                  command == "near"      ? "X Y Z R"
+                  : command == "covers"  ? "X Y"
+                  : command == "revisit" ? "ID"
+                                         : "none",
+                  rest.size());
+    return cl.fail(command, why, std::nullopt, err);
   }
-  if (command == "revisit" && out_file.empty()) {
-    std::fprintf(err, "mav-catalog: revisit needs --out MISSION.json\n");
-    return 2;
-  }
-  if ((command != "revisit" && standoff) || (command != "revisit" && command != "report" && !out_file.empty())) {
-    std::fprintf(err, "mav-catalog: --standoff belongs to revisit, --out to revisit and report\n");
-    return 2;
+  if (command == "revisit" && out_file.empty()) return cl.fail("--out", "revisit needs --out MISSION.json", std::nullopt, err);
+  if (command != "revisit" && standoff) return cl.fail("--standoff", "belongs to revisit", std::nullopt, err);
+  if (command != "revisit" && command != "report" && !out_file.empty()) {
+    return cl.fail("--out", "belongs to revisit and report", std::nullopt, err);
   }
   std::int64_t revisit_id = 0;
   if (command == "revisit") {
-    const auto v = hal::kit::parse_double(rest[0]);
-    if (!v || *v < 1 || *v != std::floor(*v) || *v > 9e15) {
-      std::fprintf(err, "mav-catalog: revisit: '%.*s' is not an image id\n", static_cast<int>(rest[0].size()),
-                   rest[0].data());
-      return 2;
-    }
+    const auto v = hal::kit::parse_count(rest[0]);
+    if (!v || *v < 1 || *v > 9'000'000'000'000'000ull) return cl.fail("revisit", "needs an image id >= 1", rest[0], err);
     revisit_id = static_cast<std::int64_t>(*v);
   }
   if (command == "near" || command == "covers") {
     for (const std::string_view t : rest) {
       const auto v = hal::kit::parse_double(t);
-      if (!v) {
-        std::fprintf(err, "mav-catalog: %.*s: '%.*s' is not a number\n", static_cast<int>(command.size()),
-                     command.data(), static_cast<int>(t.size()), t.data());
-        return 2;
-      }
+      if (!v) return cl.fail(command, "needs numbers", t, err);
       numbers.push_back(*v);
     }
-    if (command == "near" && numbers[3] < 0.0) {
-      std::fprintf(err, "mav-catalog: near: the radius must be >= 0, got %g\n", numbers[3]);
-      return 2;
-    }
+    if (command == "near" && numbers[3] < 0.0) return cl.fail("near", "needs a radius R >= 0", rest[3], err);
   }
   std::optional<payload::catalog::DownCamera> camera;
   if (command == "covers" || command == "revisit" || command == "report") {
@@ -215,10 +177,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
       c.T_BS = cal.T_BS;
     } else {
       const auto v = read_vehicle_description(vehicle_file);
-      if (!v) {
-        std::fprintf(err, "mav-catalog: %s\n", v.error().c_str());
-        return 2;
-      }
+      if (!v) return cl.fail("--vehicle", v.error().view(), std::nullopt, err);
       c.model = v->camera.calibration;
       c.T_BS = v->camera.calibration.T_BS;
     }

@@ -123,13 +123,19 @@ refuse hil_tables --md --md /tmp
 refuse hil_tables --trace --trace /nonexistent/traces
 expect hil_tables 1 --mission /nonexistent.json
 expect hil_tables 1 --mission /tmp
-expect mav-catalog 2
-expect mav-catalog 2 /tmp bogus
-expect mav-catalog 2 /tmp near 1 2 3
-expect mav-catalog 2 /tmp near 1 2 3 abc
-expect mav-catalog 2 /tmp near 1 2 3 -1
-expect mav-catalog 2 /tmp covers 1 nan
-expect mav-catalog 2 /tmp covers 1 2 --vehicle /nonexistent.yaml
+refuse mav-catalog DIR
+refuse mav-catalog COMMAND /tmp
+refuse mav-catalog COMMAND /tmp bogus
+refuse mav-catalog near /tmp near 1 2 3
+refuse mav-catalog near /tmp near 1 2 3 abc
+refuse mav-catalog near /tmp near 1 2 3 -1
+refuse mav-catalog covers /tmp covers 1 nan
+refuse mav-catalog --vehicle /tmp covers 1 2 --vehicle /nonexistent.yaml
+refuse mav-catalog --bogus /tmp list --bogus
+refuse mav-catalog revisit /tmp revisit 1.5 --out /tmp/mav-bad-args.json
+refuse mav-catalog --out /tmp revisit 1 --out /nonexistent/revisit.json
+refuse mav-catalog --out /tmp list --out /tmp/mav-bad-args.json
+refuse mav-catalog --standoff /tmp revisit 1 --out /tmp/mav-bad-args.json --standoff 0
 expect mav-catalog 1 /nonexistent list
 expect mav-catalog 1 /tmp list
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
