@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <utility>
 
@@ -34,6 +35,13 @@ std::string dir_problem(const std::string& dir) {
   if (::stat(dir.c_str(), &st) != 0) return "directory " + dir + " does not exist";
   if (!S_ISDIR(st.st_mode)) return dir + " is not a directory";
   if (::access(dir.c_str(), W_OK | X_OK) != 0) return "directory " + dir + " is not writable";
+  // access() says yes to root everywhere, and nothing of /proc or a read-only
+  // mount: a file made and removed is the proof.
+  std::string probe = dir + "/.write-check-XXXXXX";
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0) return "directory " + dir + " takes no new file: " + std::strerror(errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
   return {};
 }
 
@@ -479,6 +487,7 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::FI
     if (!o->takes_value) {
       if (eq != std::string_view::npos) return fail(name, "takes no value", a.substr(eq + 1), err);
       o->set_flag();
+      given_in_order_.push_back({o->name, {}});
       continue;
     }
     std::string_view v;
@@ -490,6 +499,7 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::FI
       v = argv[++i];
     }
     if (std::string why = o->check(v); !why.empty()) return fail(name, why, v, err);
+    given_in_order_.push_back({o->name, std::string(v)});
   }
   for (const Option& o : options_) {
     if (o.required && !o.given) return fail(o.name, "is required (see --help)", std::nullopt, err);

@@ -44,8 +44,9 @@ struct Bounds {
 };
 
 // Why a path cannot be written as a file (empty when it can): it is a
-// directory, its parent does not exist or is not a writable directory, or it
-// exists and is not writable.
+// directory, its parent does not exist or is not a directory that takes a new
+// file (a file is made there and removed to prove it), or it exists and is
+// not writable.
 std::string output_file_problem(std::string_view path);
 // Why a path cannot be used as an output directory: it exists and is not a
 // writable directory, or it does not exist and its parent is not an existing
@@ -125,6 +126,12 @@ class CommandLine {
 
   // After parse(): whether the option was on the command line.
   bool given(std::string_view name) const;
+  // After parse(): every option given, in the command line's order, with its
+  // value ("" for a flag): to record how a run was asked for.
+  struct Given {
+    std::string name, value;
+  };
+  const std::vector<Given>& given_in_order() const { return given_in_order_; }
   std::string usage() const;
   const std::string& program() const { return program_; }
 
@@ -157,6 +164,7 @@ class CommandLine {
   std::string program_, about_, epilog_;
   std::vector<Option> options_;
   std::vector<Positional> positionals_;
+  std::vector<Given> given_in_order_;
   std::vector<std::string>* rest_ = nullptr;
   std::string rest_metavar_, rest_help_;
 };

@@ -106,6 +106,17 @@ TEST_CASE("declared options are filled from the command line and the program goe
   CHECK_FALSE(p.cl.given("--out"));
 }
 
+TEST_CASE("the options given are kept in the command line's order with their values") {
+  Program p;
+  REQUIRE_FALSE(run(p.cl, {"--fault", "a@1", "d", "--wind", "--name=x", "--fault", "b@2"}).rc);
+  const auto& g = p.cl.given_in_order();
+  REQUIRE(g.size() == 4);
+  CHECK((g[0].name == "--fault" && g[0].value == "a@1"));
+  CHECK((g[1].name == "--wind" && g[1].value.empty()));
+  CHECK((g[2].name == "--name" && g[2].value == "x"));
+  CHECK((g[3].name == "--fault" && g[3].value == "b@2"));
+}
+
 TEST_CASE("options not given keep their defaults") {
   Program p;
   const Outcome o = run(p.cl, {"--name", "x", "data"});
@@ -246,6 +257,9 @@ TEST_CASE("an output file is writable when its directory is, and not when it is 
   CHECK(hal::kit::output_dir_problem(d + "/file") == "exists and is not a directory");
   CHECK(hal::kit::output_file_problem(d + "/file/x") == d + "/file is not a directory");
   CHECK(hal::kit::output_file_problem("relative-in-cwd.csv").empty() == (::access(".", W_OK) == 0));
+  // /proc takes no new file, even from root (whom access() tells yes)
+  CHECK(hal::kit::output_dir_problem("/proc/no-such-dir").rfind("directory /proc ", 0) == 0);
+  CHECK_FALSE(hal::kit::output_file_problem("/proc/no-such-file").empty());
   if (::geteuid() != 0) {  // root writes anywhere
     REQUIRE(::chmod(dir, 0500) == 0);
     CHECK(hal::kit::output_file_problem(d + "/new.csv") == "directory " + d + " is not writable");
