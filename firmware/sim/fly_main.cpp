@@ -22,6 +22,8 @@
 #include "firmware/sim/flight_plot.hpp"
 #include "firmware/sim/fly_report.hpp"
 #include "firmware/sim/hil_flight.hpp"
+#include "hal/kit/command_line.hpp"
+#include "hal/kit/number_text.hpp"
 
 namespace {
 
@@ -31,59 +33,32 @@ namespace world = hal::sim::world;
 constexpr int kExitUsage = 2;
 constexpr int kExitInternal = 70;
 
-void usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: fly MISSION.json|MISSION.plan [--seed N] [--wind] [--fault KIND@T[+DURATION][=VALUE]]...\n"
-               "           [--no-camera] [--out DIR] [--duration S] [--catalog DIR]\n"
-               "Flies the mission in hardware-in-the-loop simulation: the flight image's topology (the URG,\n"
-               "AscTec and camera drivers over their wire protocols, the estimation loop with the camera\n"
-               "odometer, the control loop with the mission) on the simulated 20 x 15 x 12 m hold, lockstep on\n"
-               "virtual time. Same seed and options: the same flight, byte for byte in flight.csv.\n"
-               "  --seed N       the world's seed (default 1)\n"
-               "  --wind         wind, turbulence and gusts\n"
-               "  --fault        KIND@T[+DURATION][=VALUE], T and DURATION in s after the start request\n"
-               "                 (no DURATION: to the end); KIND: camera-black, floor-textureless[=GREY],\n"
-               "                 laser-unplugged, tracker-lost, autopilot-corrupt[=FRACTION], battery-low[=CHARGE],\n"
-               "                 serial-switch-off, autopilot-unplugged ('_' for '-' accepted)\n"
-               "  --no-camera    no camera and no camera odometer (faster)\n"
-               "  --out DIR      the report folder (default build/fly/<mission name>)\n"
-               "  --duration S   longest flight after the start request (default 300)\n"
-               "  --catalog DIR  store the captures into this catalog, kept and added to (a revisit's beside the\n"
-               "                 first flight's: the report shows both), instead of a new DIR/catalog\n"
-               "Writes into DIR: flight.csv (10 Hz truth, estimate, reference, phase, sources, battery),\n"
-               "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
-               "time p50/p99/max), summary.txt, plot.png and, with the camera, catalog/ (each capture request's\n"
-               "rendered frame with its pose, replaced at each run; build/host/bin/mav-catalog DIR/catalog list)\n"
-               "and report.html (the surveyor's report, static, no server; its PNGs in report_images/).\n"
-               "Progress: one updating line on stderr (a line every 10 simulated seconds when not a terminal).\n"
-               "The report's git revision: $MAV_GIT_REVISION if set, else the build's (as configured).\n"
-               "Exit status:\n"
-               "   0  %s\n"
-               "   2  %s (the item and field named)\n"
-               "   3  %s\n"
-               "   4  %s\n"
-               "  70  %s\n",
-               fs::exit_meaning(0), fs::exit_meaning(2), fs::exit_meaning(3), fs::exit_meaning(4),
-               fs::exit_meaning(70));
-}
+constexpr const char* kAbout =
+    "Flies the mission in hardware-in-the-loop simulation: the flight image's topology (the URG,\n"
+    "AscTec and camera drivers over their wire protocols, the estimation loop with the camera\n"
+    "odometer, the control loop with the mission) on the simulated 20 x 15 x 12 m hold, lockstep on\n"
+    "virtual time. Same seed and options: the same flight, byte for byte in flight.csv.";
 
-// A whole-string number; false on anything else (empty, trailing text, not finite).
-bool parse_double(const std::string& s, double& v) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtod(s.c_str(), &end);
-  return end != nullptr && *end == '\0' && errno == 0 && std::isfinite(v);
-}
-
-bool parse_u64(const std::string& s, std::uint64_t& v) {
-  if (s.empty() || s[0] == '-' || s[0] == '+') return false;
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long x = std::strtoull(s.c_str(), &end, 10);
-  if (end == nullptr || *end != '\0' || errno != 0) return false;
-  v = x;
-  return true;
+// What the report holds and what the exit status means, after the options.
+std::string epilog() {
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "Writes into DIR: flight.csv (10 Hz truth, estimate, reference, phase, sources, battery),\n"
+                "events.csv, captures.csv (pose-tagged capture requests), timing.txt (each lockstep step's wall\n"
+                "time p50/p99/max), summary.txt, plot.png and, with the camera, catalog/ (each capture request's\n"
+                "rendered frame with its pose, replaced at each run; build/host/bin/mav-catalog DIR/catalog list)\n"
+                "and report.html (the surveyor's report, static, no server; its PNGs in report_images/).\n"
+                "Progress: one updating line on stderr (a line every 10 simulated seconds when not a terminal).\n"
+                "The report's git revision: $MAV_GIT_REVISION if set, else the build's (as configured).\n"
+                "Exit status:\n"
+                "   0  %s\n"
+                "   2  %s (the item and field named)\n"
+                "   3  %s\n"
+                "   4  %s\n"
+                "  70  %s",
+                fs::exit_meaning(0), fs::exit_meaning(2), fs::exit_meaning(3), fs::exit_meaning(4),
+                fs::exit_meaning(70));
+  return b;
 }
 
 // "laser-unplugged@20+5", "battery-low@30=0.08". T since the start request;
@@ -111,18 +86,20 @@ std::string parse_fault(const std::string& spec, double warm_up_s, world::WorldF
   if (const auto eq = rest.find('='); eq != std::string::npos) {
     value = rest.substr(eq + 1);
     rest.resize(eq);
-    if (!parse_double(value, f.value) || f.value < 0) return "bad VALUE '" + value + "' (a number >= 0)";
+    const auto v = hal::kit::parse_double(value);
+    if (!v || *v < 0) return "bad VALUE '" + value + "' (a number >= 0)";
+    f.value = *v;
   }
   if (const auto plus = rest.find('+'); plus != std::string::npos) {
     duration = rest.substr(plus + 1);
     rest.resize(plus);
-    if (!parse_double(duration, f.duration_s) || f.duration_s <= 0) {
-      return "bad DURATION '" + duration + "' (seconds > 0)";
-    }
+    const auto d = hal::kit::parse_double(duration);
+    if (!d || *d <= 0) return "bad DURATION '" + duration + "' (seconds > 0)";
+    f.duration_s = *d;
   }
-  double t = 0;
-  if (!parse_double(rest, t) || t < 0) return "bad time T '" + rest + "' (seconds >= 0 after the start request)";
-  f.at_s = t + warm_up_s;
+  const auto t = hal::kit::parse_double(rest);
+  if (!t || *t < 0) return "bad time T '" + rest + "' (seconds >= 0 after the start request)";
+  f.at_s = *t + warm_up_s;
   return {};
 }
 
@@ -214,83 +191,38 @@ fs::PlotInput plot_input(const control::Mission& mission, const fs::HilResult& r
 int run(int argc, char** argv) {
   std::string mission_path, out, catalog_arg;
   fs::HilConfig cfg;
+  bool no_camera = false;
+  hal::kit::CommandLine cl("fly", kAbout);
+  cl.positional("MISSION", mission_path, "the mission (.json or .plan), one per flight")
+      .count("--seed", cfg.seed, 0, hal::kit::CommandLine::kNoLimit, "N", "the world's seed")
+      .flag("--wind", cfg.wind, "wind, turbulence and gusts")
+      .repeated("--fault", "KIND@T[+DURATION][=VALUE]",
+                "T and DURATION in s after the start request\n"
+                "(no DURATION: to the end); KIND: camera-black, floor-textureless[=GREY],\n"
+                "laser-unplugged, tracker-lost, autopilot-corrupt[=FRACTION], battery-low[=CHARGE],\n"
+                "serial-switch-off, autopilot-unplugged ('_' for '-' accepted)",
+                [&cfg](std::string_view v) -> std::string {
+                  world::WorldFault f;
+                  if (std::string why = parse_fault(std::string(v), cfg.warm_up_s, f); !why.empty()) return why;
+                  cfg.faults.push_back(f);
+                  return {};
+                })
+      .flag("--no-camera", no_camera, "no camera and no camera odometer (faster)")
+      .output_dir("--out", out, "DIR", "the report folder (default build/fly/<mission name>)")
+      .number("--duration", cfg.max_duration_s, hal::kit::Bounds::above(0), "S",
+              "longest flight after the start request [s]")
+      .output_dir("--catalog", catalog_arg, "DIR",
+                  "store the captures into this catalog, kept and added to (a revisit's beside the\n"
+                  "first flight's: the report shows both), instead of a new DIR/catalog")
+      .epilog(epilog());
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
+  if (no_camera) cfg.camera = false;
+  // The flight's options for the report's title, in the order given; where
+  // the report and the images go is not how the flight flies.
   std::string options;
-  std::vector<std::string> fault_specs;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](std::string& v) {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "fly: %s needs a value\n", a.c_str());
-        return false;
-      }
-      v = argv[++i];
-      options += (options.empty() ? "" : " ") + a + " " + v;
-      return true;
-    };
-    std::string v;
-    if (a == "-h" || a == "--help") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--wind") {
-      cfg.wind = true;
-      options += (options.empty() ? "" : " ") + a;
-    } else if (a == "--no-camera") {
-      cfg.camera = false;
-      options += (options.empty() ? "" : " ") + a;
-    } else if (a == "--seed") {
-      if (!value(v)) return kExitUsage;
-      if (!parse_u64(v, cfg.seed)) {
-        std::fprintf(stderr, "fly: --seed: '%s' is not a whole number >= 0\n", v.c_str());
-        return kExitUsage;
-      }
-    } else if (a == "--duration") {
-      if (!value(v)) return kExitUsage;
-      if (!parse_double(v, cfg.max_duration_s) || cfg.max_duration_s <= 0) {
-        std::fprintf(stderr, "fly: --duration: '%s' is not a number of seconds > 0\n", v.c_str());
-        return kExitUsage;
-      }
-    } else if (a == "--out") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "fly: --out needs a value\n");
-        return kExitUsage;
-      }
-      v = argv[++i];  // not a flight option: left out of the title
-      if (v.empty()) {
-        std::fprintf(stderr, "fly: --out: empty folder name\n");
-        return kExitUsage;
-      }
-      out = v;
-    } else if (a == "--catalog") {
-      if (i + 1 >= argc || argv[i + 1][0] == '\0') {
-        std::fprintf(stderr, "fly: --catalog needs a folder\n");
-        return kExitUsage;
-      }
-      catalog_arg = argv[++i];  // where the images go, not how the flight flies: left out of the title
-    } else if (a == "--fault") {
-      if (!value(v)) return kExitUsage;
-      fault_specs.push_back(v);
-    } else if (a.rfind("-", 0) == 0) {
-      std::fprintf(stderr, "fly: unknown option '%s' (fly --help)\n", a.c_str());
-      return kExitUsage;
-    } else if (mission_path.empty()) {
-      mission_path = a;
-    } else {
-      std::fprintf(stderr, "fly: a second mission '%s' (one mission per flight)\n", a.c_str());
-      return kExitUsage;
-    }
-  }
-  if (mission_path.empty()) {
-    std::fprintf(stderr, "fly: no mission file given\n");
-    usage(stderr);
-    return kExitUsage;
-  }
-  for (const std::string& spec : fault_specs) {
-    world::WorldFault f;
-    if (const std::string why = parse_fault(spec, cfg.warm_up_s, f); !why.empty()) {
-      std::fprintf(stderr, "fly: --fault '%s': %s\n", spec.c_str(), why.c_str());
-      return kExitUsage;
-    }
-    cfg.faults.push_back(f);
+  for (const hal::kit::CommandLine::Given& g : cl.given_in_order()) {
+    if (g.name == "--out" || g.name == "--catalog") continue;
+    options += (options.empty() ? "" : " ") + g.name + (g.value.empty() ? "" : " " + g.value);
   }
   const control::MissionParseResult parsed = 
       control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
@@ -313,10 +245,7 @@ int run(int argc, char** argv) {
     return kExitUsage;
   }
 
-  if (!catalog_arg.empty() && !cfg.camera) {
-    std::fprintf(stderr, "fly: --catalog needs the camera (without --no-camera)\n");
-    return kExitUsage;
-  }
+  if (!catalog_arg.empty() && !cfg.camera) return cl.fail("--catalog", "needs the camera (without --no-camera)");
   if (!catalog_arg.empty()) {
     cfg.catalog_dir = catalog_arg;  // kept and added to: a revisit's images beside the first flight's
     cfg.mission_name = info.mission_name;

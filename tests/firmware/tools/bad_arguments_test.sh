@@ -74,14 +74,20 @@ refuse replay_hil --bogus --bogus
 refuse replay_hil /tmp /nonexistent /tmp
 refuse replay_hil --no-camera /tmp --no-camera=1
 expect replay_hil 1 /nonexistent
-expect fly 2
-expect fly 2 --bogus
+refuse fly MISSION
+refuse fly --bogus --bogus
 expect fly 2 /nonexistent.json
 expect fly 2 /dev/zero
-expect fly 2 "$missions/hold_survey.json" --seed abc
-expect fly 2 "$missions/hold_survey.json" --fault nothing@3
-expect fly 2 "$missions/hold_survey.json" --fault laser-unplugged@x
-expect fly 2 "$missions/hold_survey.json" --duration
+refuse fly --seed "$missions/hold_survey.json" --seed abc
+refuse fly --fault "$missions/hold_survey.json" --fault nothing@3
+refuse fly --fault "$missions/hold_survey.json" --fault laser-unplugged@x
+refuse fly --duration "$missions/hold_survey.json" --duration
+refuse fly --duration "$missions/hold_survey.json" --duration -5
+refuse fly --out "$missions/hold_survey.json" --out /proc/no-such-dir
+refuse fly --out "$missions/hold_survey.json" --out /nonexistent/report
+refuse fly --catalog "$missions/hold_survey.json" --catalog /nonexistent/catalog
+refuse fly --catalog "$missions/hold_survey.json" --no-camera --catalog /tmp
+refuse fly "$missions/hold_survey.json" "$missions/hold_survey.json" "$missions/hold_survey.json"
 refuse fly_sim --bogus --bogus
 refuse fly_sim --seed "$missions/hold_survey.json" --seed abc
 refuse fly_sim MISSION
