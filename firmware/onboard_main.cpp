@@ -20,6 +20,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +39,7 @@
 #include "firmware/device_watch.hpp"
 #include "firmware/topology.hpp"
 #include "firmware/vehicle_description.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "firmware/ground_link_inputs.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
@@ -79,55 +81,18 @@ struct Options {
   std::string gcs_key;          // the vehicle's MAVLink signing key file ("": commands all denied)
 };
 
-void print_version() {
-  std::printf("inspection-mav %s (%s), target %s, %s build\n", firmware::kVersion, firmware::kGitRevision,
-              firmware::kBuildTarget, firmware::kBuildType);
+std::string version_line() {
+  char b[256];
+  std::snprintf(b, sizeof b, "inspection-mav %s (%s), target %s, %s build", firmware::kVersion, firmware::kGitRevision,
+                firmware::kBuildTarget, firmware::kBuildType);
+  return b;
 }
 
-void print_help() {
-  print_version();
-  std::printf(
-      "\nOnboard flight software of the vessel-inspection MAV.\n\n"
-      "usage: inspection-mav [--version] [--help] [--vehicle FILE] [--print-config] [--no-realtime]\n"
-      "                      [--asctec TTY] [--urg TTY] [--camera DEV --camera-calibration vehicle|SENSOR.yaml]\n"
-      "                      [--can IFACE] [--log FILE] [--catalog DIR]\n"
-      "                      [--mission FILE [--start] [--start-timeout S]]\n"
-      "                      [--start-pose X,Y,YAW_DEG] [--exit-when-landed] [--run-for S]\n"
-      "                      [--status-period S] [--require LIST] [--check [--check-timeout S]]\n"
-      "                      [--no-devices] [--gcs udp:HOST[:PORT] [--gcs-key FILE]]\n\n"
-      "  --vehicle FILE         the vehicle description (mountings, scanner steps and mirrors,\n"
-      "                         camera, autopilot scaling, battery); default: the one built in\n"
-      "                         from firmware/vehicles/pelican.yaml\n"
-      "  --print-config         print the vehicle description as resolved (YAML) and exit\n"
-      "  --no-realtime          do not ask for SCHED_FIFO, mlockall or a pinned CPU\n"
-      "  --asctec TTY           the autopilot's serial port (default: the description's)\n"
-      "  --urg TTY              the laser scanner (default: the description's)\n"
-      "  --camera DEV           the downward camera (default: the description's)\n"
-      "  --camera-calibration C run the camera odometer with the description's calibration\n"
-      "                         ('vehicle') or a EuRoC cam0/sensor.yaml; without it it is off\n"
-      "  --can IFACE            the DroneCAN bus (battery monitor, rangefinder); default: none\n"
-      "  --log FILE             write the estimator log (every input of the fusion) to FILE\n"
-      "  --catalog DIR          store each capture request's next camera frame with the pose at its\n"
-      "                         exposure time into the image catalog DIR (needs --camera-calibration;\n"
-      "                         payload/README.md); its rows carry the mission file's name\n"
-      "  --mission FILE         load a mission (.json or QGroundControl .plan); a mission that\n"
-      "                         fails validation is refused here, naming the item and field\n"
-      "  --start                arm and fly it as soon as the preflight passes (else SIGUSR2 starts it)\n"
-      "  --start-timeout S      give up a start the preflight refuses for S seconds (default 30; exit 3)\n"
-      "  --start-pose X,Y,YAW   where the vehicle stands in the hold frame [m, m, deg]: the estimate's\n"
-      "                         origin (default: the fusion initialises itself at the origin)\n"
-      "  --exit-when-landed     exit once a flown mission has ended disarmed with the motors off\n"
-      "  --require LIST         the devices without which a start is refused, of asctec,urg,camera,dronecan\n"
-      "                         (default: asctec,urg, and camera/dronecan when they are configured)\n"
-      "  --check                open every device, wait until each answers (--check-timeout S, default 5),\n"
-      "                         report each and exit: 0 when all answered, 1 otherwise\n"
-      "  --no-devices           run the loops without starting the drivers\n"
-      "  --gcs udp:HOST[:PORT]  the MAVLink v2 ground link to HOST (numeric IPv4; port default 14550):\n"
-      "                         telemetry out, tracker fixes and signed commands in (firmware/README.md)\n"
-      "  --gcs-key FILE         the vehicle's signing key (64 hex digits, mode 0600): commands must be\n"
-      "                         signed with it; without it every command is denied\n"
-      "  --run-for SECONDS      stop by itself after this long (landing first if it flies)\n"
-      "  --status-period S      print every driver's and loop's status every S seconds (0: never; default 10)\n\n"
+void print_version() { std::printf("%s\n", version_line().c_str()); }
+
+// What --help prints after the options: signals, exit status, the components.
+std::string help_epilog() {
+  std::string t =
       "signals: SIGINT/SIGTERM stop (in flight: land, then exit once disarmed), SIGUSR2 start the\n"
       "         mission, SIGUSR1 resume it after the safety pilot handed back\n"
       "exit status: 0 clean stop (--check: every device answered), 1 a device or file could not be set\n"
@@ -143,119 +108,102 @@ void print_help() {
       "  worker     camera: ground-camera odometer on each frame (with --camera-calibration)\n"
       "  worker     capture: pose-tagged images into the catalog (with --catalog)\n"
       "  estimation fusion: laser odometer, mirror heights, baro, camera increments, tracker, EKF\n"
-      "             with per-source health\n");
+      "             with per-source health";
   for (const firmware::LoopSpec& l : {firmware::kEstimationLoop, firmware::kControlLoop}) {
-    std::printf("  loop       %-10s %6.1f Hz  SCHED_FIFO %d  steps: %s\n", l.name, l.rate_hz, l.fifo_priority,
-                l.steps);
+    char b[256];
+    std::snprintf(b, sizeof b, "\n  loop       %-10s %6.1f Hz  SCHED_FIFO %d  steps: %s", l.name, l.rate_hz,
+                  l.fifo_priority, l.steps);
+    t += b;
   }
+  return t;
 }
 
-bool parse_number(const char* text, double& out) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text, &end);
-  if (errno != 0 || end == text || *end != '\0' || !std::isfinite(v)) return false;
-  out = v;
-  return true;
-}
-
-// "X,Y,YAW_DEG".
-bool parse_pose(const std::string& text, Options& opt) {
-  const auto a = text.find(','), b = text.find(',', a == std::string::npos ? a : a + 1);
-  if (a == std::string::npos || b == std::string::npos) return false;
-  return parse_number(text.substr(0, a).c_str(), opt.start_x) &&
-         parse_number(text.substr(a + 1, b - a - 1).c_str(), opt.start_y) &&
-         parse_number(text.substr(b + 1).c_str(), opt.start_yaw_deg);
-}
-
-// Returns 0 to go on, -1 to exit 0 (--help, --version), or the exit status.
-int parse_args(int argc, char** argv, Options& opt) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--version") {
-      print_version();
-      return -1;
-    }
-    if (a == "--help" || a == "-h") {
-      print_help();
-      return -1;
-    }
-    if (a == "--no-realtime") {
-      opt.realtime = false;
-    } else if (a == "--print-config") {
-      opt.print_config = true;
-    } else if (a == "--no-devices") {
-      opt.devices = false;
-    } else if (a == "--start") {
-      opt.start = true;
-    } else if (a == "--exit-when-landed") {
-      opt.exit_when_landed = true;
-    } else if (a == "--check") {
-      opt.check = true;
-    } else if (a == "--require" && has_value) {
-      opt.require = argv[++i];
-      std::string_view rest = opt.require;
-      while (!rest.empty()) {
-        const auto comma = rest.find(',');
-        const std::string_view name = rest.substr(0, comma);
-        if (name != "asctec" && name != "urg" && name != "camera" && name != "dronecan") {
-          std::fprintf(stderr, "inspection-mav: --require: unknown device '%.*s' (asctec, urg, camera, dronecan)\n",
-                       static_cast<int>(name.size()), name.data());
-          return 2;
-        }
-        rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-      }
-    } else if ((a == "--asctec" || a == "--urg" || a == "--log" || a == "--camera" || a == "--camera-calibration" ||
-                a == "--vehicle" || a == "--can" || a == "--mission" || a == "--gcs" || a == "--gcs-key" ||
-                a == "--catalog") &&
-               has_value) {
-      std::string& target = a == "--asctec"    ? opt.asctec
-                            : a == "--urg"     ? opt.urg
-                            : a == "--log"     ? opt.log
-                            : a == "--camera"  ? opt.camera
-                            : a == "--vehicle" ? opt.vehicle
-                            : a == "--can"     ? opt.can
-                            : a == "--mission" ? opt.mission
-                            : a == "--gcs"     ? opt.gcs
-                            : a == "--gcs-key" ? opt.gcs_key
-                            : a == "--catalog" ? opt.catalog
-                                               : opt.camera_calibration;
-      target = argv[++i];
-    } else if ((a == "--run-for" || a == "--status-period" || a == "--start-timeout" || a == "--check-timeout") &&
-               has_value) {
-      double& target = a == "--run-for"         ? opt.run_for_s
-                       : a == "--status-period" ? opt.status_period_s
-                       : a == "--check-timeout" ? opt.check_timeout_s
-                                                : opt.start_timeout_s;
-      if (!parse_number(argv[++i], target) || target < 0) {
-        std::fprintf(stderr, "inspection-mav: %s needs a number of seconds >= 0, got '%s'\n", argv[i - 1], argv[i]);
-        return 2;
-      }
-    } else if (a == "--start-pose" && has_value) {
-      if (!parse_pose(argv[++i], opt)) {
-        std::fprintf(stderr, "inspection-mav: --start-pose needs X,Y,YAW_DEG (three numbers), got '%s'\n", argv[i]);
-        return 2;
-      }
-      opt.have_start_pose = true;
-    } else {
-      std::fprintf(stderr, "inspection-mav: unknown or incomplete option '%s' (see --help)\n", argv[i]);
-      return 2;
-    }
+// Returns nothing to go on, or the status to exit with (0 after --help, --version).
+std::optional<int> parse_args(int argc, char** argv, Options& opt) {
+  bool show_version = false;
+  std::array<double, 3> pose{0, 0, 0};
+  hal::kit::Bounds seconds = hal::kit::Bounds::at_least(0);
+  hal::kit::CommandLine cl("inspection-mav", version_line() + "\nOnboard flight software of the vessel-inspection MAV.");
+  cl.flag("--version", show_version, "print the version line and exit")
+      .text("--vehicle", opt.vehicle, "FILE",
+            "the vehicle description (mountings, scanner steps and mirrors,\n"
+            "camera, autopilot scaling, battery); default: the one built in\n"
+            "from firmware/vehicles/pelican.yaml")
+      .flag("--print-config", opt.print_config, "print the vehicle description as resolved (YAML) and exit")
+      .off_switch("--no-realtime", opt.realtime, "do not ask for SCHED_FIFO, mlockall or a pinned CPU")
+      .text("--asctec", opt.asctec, "TTY", "the autopilot's serial port (default: the description's)")
+      .text("--urg", opt.urg, "TTY", "the laser scanner (default: the description's)")
+      .text("--camera", opt.camera, "DEV", "the downward camera (default: the description's)")
+      .text("--camera-calibration", opt.camera_calibration, "vehicle|SENSOR.yaml",
+            "run the camera odometer with the description's calibration\n"
+            "('vehicle') or a EuRoC cam0/sensor.yaml; without it it is off")
+      .text("--can", opt.can, "IFACE", "the DroneCAN bus (battery monitor, rangefinder); default: none")
+      .output_file("--log", opt.log, "FILE", "write the estimator log (every input of the fusion) to FILE")
+      // a store opened or made at set-up, kept and added to: its own open names what is wrong (exit 1)
+      .text("--catalog", opt.catalog, "DIR",
+            "store each capture request's next camera frame with the pose at its\n"
+            "exposure time into the image catalog DIR (needs --camera-calibration;\n"
+            "payload/README.md); its rows carry the mission file's name")
+      .text("--mission", opt.mission, "FILE",
+            "load a mission (.json or QGroundControl .plan); a mission that\n"
+            "fails validation is refused here, naming the item and field")
+      .flag("--start", opt.start, "arm and fly it as soon as the preflight passes (else SIGUSR2 starts it)")
+      .number("--start-timeout", opt.start_timeout_s, seconds, "S",
+              "give up a start the preflight refuses for S seconds (exit 3)")
+      .numbers("--start-pose", pose, hal::kit::Bounds::any(), "X,Y,YAW_DEG",
+               "where the vehicle stands in the hold frame [m, m, deg]: the estimate's\n"
+               "origin (default: the fusion initialises itself at the origin)")
+      .hide_default()
+      .flag("--exit-when-landed", opt.exit_when_landed, "exit once a flown mission has ended disarmed with the motors off")
+      .value("--require", "LIST",
+             "the devices without which a start is refused, of asctec,urg,camera,dronecan\n"
+             "(default: asctec,urg, and camera/dronecan when they are configured)",
+             [&opt](std::string_view v) -> std::string {
+               std::string_view rest = v;
+               do {
+                 const auto comma = rest.find(',');
+                 const std::string_view name = rest.substr(0, comma);
+                 if (name != "asctec" && name != "urg" && name != "camera" && name != "dronecan") {
+                   return "unknown device '" + std::string(name) + "' (asctec, urg, camera, dronecan)";
+                 }
+                 rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+               } while (!rest.empty());
+               opt.require = v;
+               return {};
+             })
+      .flag("--check", opt.check,
+            "open every device, wait until each answers (--check-timeout S),\n"
+            "report each and exit: 0 when all answered, 1 otherwise")
+      .number("--check-timeout", opt.check_timeout_s, seconds, "S", "how long --check waits for the devices")
+      .off_switch("--no-devices", opt.devices, "run the loops without starting the drivers")
+      .text("--gcs", opt.gcs, "udp:HOST[:PORT]",
+            "the MAVLink v2 ground link to HOST (numeric IPv4; port default 14550):\n"
+            "telemetry out, tracker fixes and signed commands in (firmware/README.md)")
+      .text("--gcs-key", opt.gcs_key, "FILE",
+            "the vehicle's signing key (64 hex digits, mode 0600): commands must be\n"
+            "signed with it; without it every command is denied")
+      .number("--run-for", opt.run_for_s, seconds, "SECONDS",
+              "stop by itself after this long (landing first if it flies; 0: until a signal)")
+      .number("--status-period", opt.status_period_s, seconds, "S",
+              "print every driver's and loop's status every S seconds (0: never)")
+      .epilog(help_epilog());
+  if (const auto rc = cl.parse(argc, argv)) return rc;
+  if (show_version) {
+    print_version();
+    return 0;
+  }
+  if (cl.given("--start-pose")) {
+    opt.have_start_pose = true;
+    opt.start_x = pose[0];
+    opt.start_y = pose[1];
+    opt.start_yaw_deg = pose[2];
   }
   if (opt.check && (!opt.devices || opt.start)) {
-    std::fprintf(stderr, "inspection-mav: --check opens the devices and exits: not with --no-devices or --start\n");
-    return 2;
+    return cl.fail("--check", "opens the devices and exits: not with --no-devices or --start");
   }
-  if (!opt.gcs_key.empty() && opt.gcs.empty()) {
-    std::fprintf(stderr, "inspection-mav: --gcs-key needs --gcs udp:HOST[:PORT]\n");
-    return 2;
-  }
-  if (opt.start && opt.mission.empty()) {
-    std::fprintf(stderr, "inspection-mav: --start needs --mission FILE\n");
-    return 2;
-  }
-  return 0;
+  if (!opt.gcs_key.empty() && opt.gcs.empty()) return cl.fail("--gcs-key", "needs --gcs udp:HOST[:PORT]");
+  if (opt.start && opt.mission.empty()) return cl.fail("--start", "needs --mission FILE");
+  return std::nullopt;
 }
 
 void print_health(const estimation::fusion::FusedEstimate& e) {
@@ -331,7 +279,7 @@ int run_check(firmware::Topology& topo, firmware::DeviceWatch& watch, hal::Clock
 
 int main(int argc, char** argv) {
   Options opt;
-  if (const int rc = parse_args(argc, argv, opt); rc != 0) return rc < 0 ? 0 : rc;
+  if (const auto rc = parse_args(argc, argv, opt)) return *rc;
   // The vehicle description: --vehicle FILE, or the one compiled into the image.
   firmware::TopologyOptions topt;
   if (!opt.vehicle.empty()) {

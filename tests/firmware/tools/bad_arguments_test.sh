@@ -41,10 +41,20 @@ refuse() {
   fi
   echo "ok   $prog $* -> 2: $err"
 }
-expect inspection-mav 2 --bogus
-expect inspection-mav 2 --run-for abc
-expect inspection-mav 2 --run-for
-expect inspection-mav 2 --start-pose 1,x,3
+refuse inspection-mav --bogus --bogus
+refuse inspection-mav --run-for --run-for abc
+refuse inspection-mav --run-for --run-for
+refuse inspection-mav --start-pose --start-pose 1,x,3
+refuse inspection-mav --start-pose --start-pose 1,2
+refuse inspection-mav --status-period --status-period -1
+refuse inspection-mav --check-timeout --check --check-timeout abc
+refuse inspection-mav --require --require asctec,lidar
+refuse inspection-mav --log --no-devices --log /nonexistent/estimator.log
+refuse inspection-mav --log --no-devices --log /tmp
+refuse inspection-mav --start --start
+refuse inspection-mav --check --check --no-devices
+refuse inspection-mav --gcs-key --gcs-key /tmp/key
+refuse inspection-mav --no-devices --no-devices=yes
 expect inspection-mav 2 --no-devices --mission /dev/zero
 expect inspection-mav 2 --no-devices --mission /tmp
 expect inspection-mav 2 --no-devices --mission /nonexistent.json
