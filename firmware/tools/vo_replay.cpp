@@ -1,10 +1,7 @@
 // vo_replay: runs the ground-camera odometer over a dataset (EuRoC-style
 // folder or sFly text format) and reports the paper's Table 1 figures.
 //
-//   vo_replay DATASET [--attitude groundtruth|onboard] [--out FILE.tum]
-//             [--report FILE.json] [--plot FILE.png] [--preset default|paper_plain]
-//             [--solver linear_lm|closed_form] [--outliers homography|ground2pt]
-//             [--no-gyro] [--tilt per-frame|shared|off] [--frames N] [--sequence DS1..DS4] [--quiet]
+//   vo_replay DATASET [options]   (main()'s declarations, --help)
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,7 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hal/kit/number_text.hpp"
+#include "hal/kit/command_line.hpp"
 #include "estimation/evaluation/trajectory.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
 
@@ -28,28 +25,6 @@ namespace {
 namespace ev = estimation::evaluation;
 namespace vo = estimation::vo;
 using firmware::tools::AttitudeMode;
-
-void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: vo_replay DATASET [options]\n"
-               "  DATASET                EuRoC-style folder (mav0/...) or sFly folder (imu_<seq>.txt ...)\n"
-               "  --attitude MODE        onboard (default: attitude0 roll/pitch, no yaw) | groundtruth\n"
-               "  --out FILE.tum         estimated trajectory, TUM format\n"
-               "  --report FILE.json     figures as JSON\n"
-               "  --plot FILE.png        x-y path and x, y, yaw against time, with ground truth\n"
-               "  --preset P             default | paper_plain (the paper's pipeline, plainly)\n"
-               "  --solver S             linear_lm (paper) | closed_form\n"
-               "  --outliers M           homography (paper) | ground2pt\n"
-               "  --no-gyro              do not feed imu0's gyro\n"
-               "  --tilt MODE            image-based roll/pitch correction: per-frame (default: each\n"
-               "                         frame its own) | shared (both frames of a pair alike, as\n"
-               "                         OdometerConfig::shared_tilt()) | off\n"
-               "  --no-tilt              same as --tilt off\n"
-               "  --frames N             only the first N frames\n"
-               "  --sequence NAME        paper row to compare with (default: the folder's name)\n"
-               "  --frames-csv FILE      per-frame outputs and quality figures, with ground truth\n"
-               "  --quiet                no progress bar\n");
-}
 
 // One panel: a polyline per series, axes with ticks, a title.
 void draw_panel(cv::Mat& img, cv::Rect box, const std::vector<std::vector<cv::Point2d>>& series,
@@ -150,75 +125,42 @@ int main(int argc, char** argv) {
   std::string preset = "default", solver, outliers;
   bool quiet = false;
   std::string tilt = "per-frame";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "vo_replay: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--attitude") {
-      const std::string m = next();
-      if (m == "groundtruth" || m == "truth") o.mode = AttitudeMode::groundtruth;
-      else if (m == "onboard") o.mode = AttitudeMode::onboard;
-      else {
-        std::fprintf(stderr, "vo_replay: --attitude is groundtruth or onboard\n");
-        return 2;
-      }
-    } else if (a == "--out") out = next();
-    else if (a == "--report") report = next();
-    else if (a == "--plot") plot = next();
-    else if (a == "--preset") preset = next();
-    else if (a == "--solver") solver = next();
-    else if (a == "--outliers") outliers = next();
-    else if (a == "--no-gyro") o.feed_gyro = false;
-    else if (a == "--no-tilt") tilt = "off";
-    else if (a == "--tilt") tilt = next();
-    else if (a == "--frames") {
-      const std::string v = next();
-      const auto n = hal::kit::parse_count(v);
-      if (!n || *n == 0) {
-        std::fprintf(stderr, "vo_replay: --frames needs a whole number of frames > 0, got '%s'\n", v.c_str());
-        return 2;
-      }
-      o.max_frames = static_cast<std::size_t>(*n);
-    }
-    else if (a == "--sequence") sequence = next();
-    else if (a == "--frames-csv") frames_csv = next();
-    else if (a == "--quiet") quiet = true;
-    else if (!a.empty() && a[0] != '-' && dataset.empty()) dataset = a;
-    else {
-      std::fprintf(stderr, "vo_replay: unknown argument '%s'\n", a.c_str());
-      usage(stderr);
-      return 2;
-    }
-  }
-  if (dataset.empty()) {
-    usage(stderr);
-    return 2;
-  }
+  std::string attitude = o.mode == AttitudeMode::groundtruth ? "groundtruth" : "onboard";
+  bool no_tilt = false;
+  hal::kit::CommandLine cl("vo_replay",
+                           "Runs the ground-camera odometer over a dataset and reports the paper's Table 1 figures.");
+  cl.positional("DATASET", dataset, "EuRoC-style folder (mav0/...) or sFly folder (imu_<seq>.txt ...)")
+      .choice("--attitude", attitude, {"onboard", "groundtruth", "truth"},
+              "onboard: attitude0 roll/pitch, no yaw; groundtruth (truth): the ground truth's")
+      .output_file("--out", out, "FILE.tum", "estimated trajectory, TUM format")
+      .output_file("--report", report, "FILE.json", "figures as JSON")
+      .output_file("--plot", plot, "FILE.png", "x-y path and x, y, yaw against time, with ground truth")
+      .choice("--preset", preset, {"default", "paper_plain"}, "paper_plain: the paper's pipeline, plainly")
+      .choice("--solver", solver, {"linear_lm", "closed_form"}, "linear_lm (paper) | closed_form (default: the preset's)")
+      .choice("--outliers", outliers, {"homography", "ground2pt"}, "homography (paper) | ground2pt (default: the preset's)")
+      .off_switch("--no-gyro", o.feed_gyro, "do not feed imu0's gyro")
+      .choice("--tilt", tilt, {"per-frame", "shared", "off"},
+              "image-based roll/pitch correction: per-frame (each\n"
+              "frame its own) | shared (both frames of a pair alike, as\n"
+              "OdometerConfig::shared_tilt()) | off")
+      .flag("--no-tilt", no_tilt, "same as --tilt off")
+      .count("--frames", o.max_frames, 1, hal::kit::CommandLine::kNoLimit, "N", "only the first N frames (default: all)")
+      .hide_default()
+      .text("--sequence", sequence, "NAME", "paper row to compare with (default: the folder's name)")
+      .output_file("--frames-csv", frames_csv, "FILE", "per-frame outputs and quality figures, with ground truth")
+      .flag("--quiet", quiet, "no progress bar")
+      .epilog("Exit status: 0 done, 1 the dataset could not be read or an output not written, 2 bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
+  o.mode = attitude == "onboard" ? AttitudeMode::onboard : AttitudeMode::groundtruth;
+  if (no_tilt) tilt = "off";
   if (preset == "paper_plain") o.config = vo::OdometerConfig::paper_plain();
-  else if (preset != "default") {
-    std::fprintf(stderr, "vo_replay: --preset is default or paper_plain\n");
-    return 2;
-  }
+  else if (preset != "default") return cl.fail("--preset", "is default or paper_plain", preset);
   if (solver == "linear_lm") o.config.solver = vo::MotionSolver::linear_lm;
   else if (solver == "closed_form") o.config.solver = vo::MotionSolver::closed_form_rigid;
-  else if (!solver.empty()) {
-    std::fprintf(stderr, "vo_replay: --solver is linear_lm or closed_form\n");
-    return 2;
-  }
+  else if (!solver.empty()) return cl.fail("--solver", "is linear_lm or closed_form", solver);
   if (outliers == "homography") o.config.outlier_model = vo::OutlierModel::homography;
   else if (outliers == "ground2pt") o.config.outlier_model = vo::OutlierModel::ground_motion_2pt;
-  else if (!outliers.empty()) {
-    std::fprintf(stderr, "vo_replay: --outliers is homography or ground2pt\n");
-    return 2;
-  }
+  else if (!outliers.empty()) return cl.fail("--outliers", "is homography or ground2pt", outliers);
   if (tilt == "off") o.config.aid.estimate_tilt_correction = false;
   else if (tilt == "shared") {
     const vo::OdometerConfig shared = vo::OdometerConfig::shared_tilt();
@@ -226,8 +168,7 @@ int main(int argc, char** argv) {
     o.config.aid.tilt_step_variance_inflation = shared.aid.tilt_step_variance_inflation;
     o.config.filter.meas_sigma_yaw_rad = shared.filter.meas_sigma_yaw_rad;
   } else if (tilt != "per-frame") {
-    std::fprintf(stderr, "vo_replay: --tilt is per-frame, shared or off\n");
-    return 2;
+    return cl.fail("--tilt", "is per-frame, shared or off", tilt);
   }
   if (!o.feed_gyro) o.config.aid.use_gyro_yaw = false;
   if (sequence.empty()) {

@@ -65,9 +65,15 @@ expect fusion_replay 2 /tmp --max-frames abc
 expect fusion_replay 2 /tmp --max-frames -5
 expect fusion_replay 1 /nonexistent
 expect fusion_replay 1 /tmp
-expect vo_replay 2 --bogus
-expect vo_replay 2 /tmp --frames abc
-expect vo_replay 2 /tmp --frames -5
+refuse vo_replay --bogus --bogus
+refuse vo_replay --frames /tmp --frames abc
+refuse vo_replay --frames /tmp --frames -5
+refuse vo_replay --frames /tmp --frames 0
+refuse vo_replay DATASET
+refuse vo_replay --out /tmp --out /nonexistent/estimate.tum
+refuse vo_replay --plot /tmp --plot /tmp
+refuse vo_replay --tilt /tmp --tilt sideways
+refuse vo_replay --attitude /tmp --attitude vicon
 expect vo_replay 1 /nonexistent
 refuse render_sequence --name
 refuse render_sequence --bogus --name DS2 --out /tmp/x --bogus 1
