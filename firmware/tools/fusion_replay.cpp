@@ -13,25 +13,31 @@
 #include "estimation/loop/estimator_log.hpp"
 #include "firmware/tools/fusion_replay_run.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/kit/number_text.hpp"
 
 namespace {
 
-void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: fusion_replay DATASET [options]\n"
-               "  --no-camera --no-laser --no-heights --no-baro --no-tracker   switch a source off\n"
-               "  --compare              run all, each source off, and the odometers alone; one row each\n"
-               "  --out FILE.tum         the fused trajectory (one pose per loop cycle)\n"
-               "  --report FILE.json     figures and the health of each source\n"
-               "  --log FILE.elog        write the estimator log, then replay it and check it bit for bit\n"
-               "  --max-frames N         only the first N camera frames\n"
-               "  --camera-noise S,M,R[,FXY,FYAW]\n"
-               "                         the camera odometer's noise model: covariance scale, sigma per metre\n"
-               "                         moved, per radian turned, and the floor sigmas added (m, rad)\n"
-               "                         (calibration: aim for a mean NIS near 3)\n"
-               "  --laser-noise S,M,R    the same for the laser odometer\n"
-               "  --quiet                no progress bar\n");
+// "SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW]" into `target` (the floor
+// sigmas -1, kept, when left out).
+hal::kit::CommandLine::Handler noise_model(std::optional<std::array<double, 5>>& target) {
+  return [&target](std::string_view v) -> std::string {
+    const std::string why = "needs SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW], scale > 0, the others >= 0";
+    std::array<double, 5> n{0.0, 0.0, 0.0, -1.0, -1.0};
+    std::size_t k = 0, start = 0;
+    for (;;) {
+      const auto comma = v.find(',', start);
+      if (k == n.size()) return why;
+      const auto x = hal::kit::parse_double(v.substr(start, comma == std::string_view::npos ? v.npos : comma - start));
+      if (!x || *x < 0) return why;
+      n[k++] = *x;
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    if ((k != 3 && k != 5) || !(n[0] > 0)) return why;
+    target = n;
+    return {};
+  };
 }
 
 }  // namespace
@@ -43,56 +49,26 @@ int main(int argc, char** argv) {
   bool compare = false, quiet = false;
   std::size_t max_frames = 0;
   std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "fusion_replay: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (options.sources.switch_off(a)) {
-      // a source switched off
-    }
-    else if (a == "--compare") compare = true;
-    else if (a == "--out") out = value();
-    else if (a == "--report") report = value();
-    else if (a == "--log") log = value();
-    else if (a == "--max-frames") {
-      const std::string v = value();
-      const auto n = hal::kit::parse_count(v);
-      if (!n || *n == 0) {
-        std::fprintf(stderr, "fusion_replay: --max-frames needs a whole number of frames > 0, got '%s'\n", v.c_str());
-        return 2;
-      }
-      max_frames = static_cast<std::size_t>(*n);
-    }
-    else if (a == "--quiet") quiet = true;
-    else if (a == "--camera-noise" || a == "--laser-noise") {
-      double v[5] = {0.0, 0.0, 0.0, -1.0, -1.0};
-      const int got = std::sscanf(value().c_str(), "%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4]);
-      if ((got != 3 && got != 5) || !(v[0] > 0) || v[1] < 0 || v[2] < 0 || (got == 5 && (v[3] < 0 || v[4] < 0))) {
-        std::fprintf(stderr, "fusion_replay: %s takes SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW] (scale > 0)\n",
-                     a.c_str());
-        return 2;
-      }
-      (a == "--camera-noise" ? camera_noise : laser_noise) = {v[0], v[1], v[2], v[3], v[4]};
-    }
-    else if (!a.empty() && a[0] != '-' && dataset.empty()) dataset = a;
-    else {
-      std::fprintf(stderr, "fusion_replay: unknown argument '%s'\n", a.c_str());
-      usage(stderr);
-      return 2;
-    }
-  }
-  if (dataset.empty()) {
-    usage(stderr);
-    return 2;
-  }
+  hal::kit::CommandLine cl("fusion_replay",
+                           "The estimation loop over a recorded or rendered flight, with each source on or off;\n"
+                           "prints the fused trajectory's error against ground truth.");
+  cl.positional("DATASET", dataset, "EuRoC-style folder (docs/datasets.md)");
+  options.sources.declare_switches(cl);
+  cl.flag("--compare", compare, "run all, each source off, and the odometers alone; one row each")
+      .output_file("--out", out, "FILE.tum", "the fused trajectory (one pose per loop cycle)")
+      .output_file("--report", report, "FILE.json", "figures and the health of each source")
+      .output_file("--log", log, "FILE.elog", "write the estimator log, then replay it and check it bit for bit")
+      .count("--max-frames", max_frames, 1, hal::kit::CommandLine::kNoLimit, "N", "only the first N camera frames (default: all)")
+      .hide_default()
+      .value("--camera-noise", "S,M,R[,FXY,FYAW]",
+             "the camera odometer's noise model: covariance scale, sigma per metre\n"
+             "moved, per radian turned, and the floor sigmas added (m, rad)\n"
+             "(calibration: aim for a mean NIS near 3)",
+             noise_model(camera_noise))
+      .value("--laser-noise", "S,M,R[,FXY,FYAW]", "the same for the laser odometer", noise_model(laser_noise))
+      .flag("--quiet", quiet, "no progress bar")
+      .epilog("Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments.");
+  if (const auto rc = cl.parse(argc, argv)) return *rc;
   auto loaded = hal::replay::load_dataset(dataset);
   if (!loaded) {
     std::fprintf(stderr, "fusion_replay: %s\n", loaded.error().message().c_str());

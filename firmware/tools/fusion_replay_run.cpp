@@ -38,17 +38,6 @@ std::string FusionSources::label() const {
   return off.empty() ? "all" : off;
 }
 
-bool FusionSources::switch_off(std::string_view option) {
-  bool* const target = option == "--no-camera"    ? &ground_camera
-                       : option == "--no-laser"   ? &laser
-                       : option == "--no-heights" ? &mirror_height
-                       : option == "--no-baro"    ? &baro
-                       : option == "--no-tracker" ? &tracker
-                                                  : nullptr;
-  if (target != nullptr) *target = false;
-  return target != nullptr;
-}
-
 void FusionSources::declare_switches(hal::kit::CommandLine& cl) {
   cl.off_switch("--no-camera", ground_camera, "leave the ground camera's odometry out")
       .off_switch("--no-laser", laser, "leave the laser's wall and pillar fixes out")

@@ -28,10 +28,8 @@ namespace firmware::tools {
 struct FusionSources {
   bool ground_camera = true, laser = true, mirror_height = true, baro = true, tracker = true;
   std::string label() const;  // "all", "no tracker", "no camera, no tracker", ...
-  // The replay tools' switches: --no-camera, --no-laser, --no-heights,
-  // --no-baro, --no-tracker. True when `option` was one (and is applied).
-  bool switch_off(std::string_view option);
-  // The same switches declared on a program's command line.
+  // The replay tools' switches, declared on a program's command line:
+  // --no-camera, --no-laser, --no-heights, --no-baro, --no-tracker.
   void declare_switches(hal::kit::CommandLine& cl);
 };
 

@@ -59,10 +59,15 @@ expect inspection-mav 2 --no-devices --mission /dev/zero
 expect inspection-mav 2 --no-devices --mission /tmp
 expect inspection-mav 2 --no-devices --mission /nonexistent.json
 expect inspection-mav 2 --vehicle /nonexistent.yaml
-expect fusion_replay 2
-expect fusion_replay 2 --bogus
-expect fusion_replay 2 /tmp --max-frames abc
-expect fusion_replay 2 /tmp --max-frames -5
+refuse fusion_replay DATASET
+refuse fusion_replay --bogus --bogus
+refuse fusion_replay --max-frames /tmp --max-frames abc
+refuse fusion_replay --max-frames /tmp --max-frames -5
+refuse fusion_replay --camera-noise /tmp --camera-noise 1,2
+refuse fusion_replay --camera-noise /tmp --camera-noise 1,2,3,4
+refuse fusion_replay --laser-noise /tmp --laser-noise 0,1,1
+refuse fusion_replay --log /tmp --log /nonexistent/estimator.elog
+refuse fusion_replay --no-laser /tmp --no-laser --no-laser
 expect fusion_replay 1 /nonexistent
 expect fusion_replay 1 /tmp
 refuse vo_replay --bogus --bogus
