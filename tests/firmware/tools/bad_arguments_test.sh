@@ -2,7 +2,9 @@
 # Every program refuses bad arguments with a message and a plain exit status
 # (2 for arguments, 1 for an input it cannot use), never an abort, a crash or
 # silence: unknown options, malformed numbers, missing values, files that are
-# not there or not files.
+# not there or not files. `expect` checks the status and that there is a
+# message; `refuse` (programs on hal/kit/command_line) that the one line names
+# the option.
 #   bad_arguments_test.sh BIN_DIR MISSIONS_DIR
 set -u
 bin="$1"
