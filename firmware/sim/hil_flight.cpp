@@ -182,6 +182,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   std::optional<GroundLink> gcs;
   if (cfg.ground_link) {
     GroundLinkConfig gc;
+    gc.parameters = vehicle_parameters(cfg.vehicle);
     gc.have_reference = cfg.vehicle.reference.has_value();
     if (gc.have_reference) gc.reference = *cfg.vehicle.reference;
     gcs.emplace(gc, vehicle_port, gcs_commands, nullptr);  // the tracker's fixes come from the world here
@@ -204,6 +205,10 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
         next_heartbeat += hal::kNsPerS;
       }
       const FlightStatus& st = topo.flight().status();
+      if (CaptureLink* cap = topo.capture()) {
+        payload::catalog::StoredCapture stored;
+        while (cap->pop_stored(stored)) gcs->image_captured(captured_image(stored));
+      }
       gcs->step(ground_link_inputs(st, topo.telemetry(), t.now, 0));
       if (gcs->last_gcs_heartbeat() != 0) topo.flight().base_heartbeat(gcs->last_gcs_heartbeat());
       to_ground.clear();  // the telemetry: nobody reads it here
@@ -351,6 +356,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   if (gcs) {
     result.gcs_heartbeats = gcs->counters().gcs_heartbeats;
     result.link_losses = gcs->counters().link_losses;
+    result.captures_reported = gcs->counters().captures_reported;
   }
   return result;
 }
