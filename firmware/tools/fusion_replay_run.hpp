@@ -20,6 +20,7 @@
 #include "estimation/evaluation/metrics.hpp"
 #include "estimation/fusion/fusion_core.hpp"
 #include "estimation/vo/ground_plane_odometer.hpp"
+#include "hal/kit/command_line.hpp"
 #include "hal/replay/dataset.hpp"
 
 namespace firmware::tools {
@@ -27,9 +28,9 @@ namespace firmware::tools {
 struct FusionSources {
   bool ground_camera = true, laser = true, mirror_height = true, baro = true, tracker = true;
   std::string label() const;  // "all", "no tracker", "no camera, no tracker", ...
-  // The replay tools' switches: --no-camera, --no-laser, --no-heights,
-  // --no-baro, --no-tracker. True when `option` was one (and is applied).
-  bool switch_off(std::string_view option);
+  // The replay tools' switches, declared on a program's command line:
+  // --no-camera, --no-laser, --no-heights, --no-baro, --no-tracker.
+  void declare_switches(hal::kit::CommandLine& cl);
 };
 
 struct FusionReplayOptions {
