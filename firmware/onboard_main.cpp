@@ -79,6 +79,7 @@ struct Options {
   double status_period_s = 10;  // 0: no periodic status
   std::string gcs;              // the ground station, "udp:HOST[:PORT]" ("": no ground link)
   std::string gcs_key;          // the vehicle's MAVLink signing key file ("": commands all denied)
+  std::uint32_t gcs_system_id = 1;  // this vehicle's MAVLink system id on the base station's network
 };
 
 std::string version_line() {
@@ -182,6 +183,9 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
       .text("--gcs-key", opt.gcs_key, "FILE",
             "the vehicle's signing key (64 hex digits, mode 0600): commands must be\n"
             "signed with it; without it every command is denied")
+      .count("--gcs-system-id", opt.gcs_system_id, 1, 250, "N",
+             "this vehicle's MAVLink system id: each vehicle on one base-station network\n"
+             "needs its own (ground stations use 255 and up)")
       .number("--run-for", opt.run_for_s, seconds, "SECONDS",
               "stop by itself after this long (landing first if it flies; 0: until a signal)")
       .number("--status-period", opt.status_period_s, seconds, "S",
@@ -202,6 +206,7 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
     return cl.fail("--check", "opens the devices and exits: not with --no-devices or --start");
   }
   if (!opt.gcs_key.empty() && opt.gcs.empty()) return cl.fail("--gcs-key", "needs --gcs udp:HOST[:PORT]");
+  if (cl.given("--gcs-system-id") && opt.gcs.empty()) return cl.fail("--gcs-system-id", "needs --gcs udp:HOST[:PORT]");
   if (opt.start && opt.mission.empty()) return cl.fail("--start", "needs --mission FILE");
   return std::nullopt;
 }
@@ -350,6 +355,7 @@ int main(int argc, char** argv) {
       gcs_cfg.have_key = true;
     }
     gcs_cfg.parameters = firmware::vehicle_parameters(topt.vehicle);
+    gcs_cfg.system_id = static_cast<std::uint8_t>(opt.gcs_system_id);
     if (topt.vehicle.reference) {
       gcs_cfg.have_reference = true;
       gcs_cfg.reference = *topt.vehicle.reference;
@@ -434,8 +440,8 @@ int main(int argc, char** argv) {
     if (!opt.mission.empty()) gcs->set_mission(mission);  // what a download returns until an upload replaces it
     // Link loss is a failsafe input from now on (hold, then land; a start waits for the ground station).
     flight.use_base_link();
-    std::fprintf(stderr, "inspection-mav: ground link udp to %s from port %u, commands %s\n", opt.gcs.c_str() + 4,
-                 static_cast<unsigned>(gcs_port.local_port()),
+    std::fprintf(stderr, "inspection-mav: ground link udp to %s from port %u as system %u, commands %s\n",
+                 opt.gcs.c_str() + 4, static_cast<unsigned>(gcs_port.local_port()), static_cast<unsigned>(gcs_cfg.system_id),
                  gcs_cfg.have_key ? "signed with the key" : "all denied (no --gcs-key)");
   }
   const hal::TimeNs start = clock.now();

@@ -172,6 +172,78 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
   ::unlink(log.c_str());
 }
 
+TEST_CASE("two vehicles on one base-station network: the image speaks as its own system and answers only its own commands") {
+  hal::posix::UdpPort gcs;
+  hal::posix::UdpConfig gc;
+  gc.local = {kLoopback, 0};
+  REQUIRE(gcs.open(gc).ok());
+  const std::string key_path = write_key("key7", 0600);
+  const std::string log = temp_path("log7");
+  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
+                           "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path,
+                           "--gcs-system-id", "7"},
+                          log);
+  ml::SigningKey key;
+  key.fill(0x5A);
+  ml::MavlinkDecoder d;
+  d.set_signing_key(key);
+  ml::Signer signer;
+  signer.key = key;
+  signer.timestamp = ml::signing_timestamp_from_unix_ns(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+  std::uint8_t seq = 0;
+  int heartbeats = 0, from_other_systems = 0;
+  std::vector<ml::CommandAck> acks;
+  bool sent = false;
+  std::array<std::uint8_t, 2048> buf{};
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10) && acks.empty()) {
+    const auto r = gcs.receive(buf.data(), buf.size());
+    if (!r.ok()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    for (std::size_t i = 0; i < r.bytes; ++i) {
+      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next()) {
+        if (e != ml::MavlinkEvent::kFrame) continue;
+        const ml::Frame& f = d.frame();
+        if (f.system_id != 7) ++from_other_systems;
+        if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
+        ml::CommandAck ack;
+        if (ml::decode(f, ack)) acks.push_back(ack);
+      }
+    }
+    while (d.flush() != ml::MavlinkEvent::kNone) {
+    }
+    if (!sent && heartbeats > 0) {
+      sent = true;
+      ml::Heartbeat hb;
+      hb.type = firmware::mav::kTypeGcs;
+      send(gcs, hb, nullptr, seq);
+      ml::CommandLong other;  // the other vehicle's (system 1): not this one's to answer
+      other.command = firmware::mav::kCmdNavLand;
+      other.target_system = 1;
+      send(gcs, other, &signer, seq);
+      ml::CommandLong mine;
+      mine.command = firmware::mav::kCmdDoPauseContinue;
+      mine.target_system = 7;
+      send(gcs, mine, &signer, seq);
+    }
+  }
+  ::kill(pid, SIGTERM);
+  const int rc = wait_exit(pid);
+  const std::string err = read_all(log);
+  INFO(err);
+  CHECK(rc == 0);
+  CHECK(heartbeats >= 1);
+  CHECK(from_other_systems == 0);
+  REQUIRE(acks.size() == 1);  // only its own command was answered
+  CHECK(acks[0].command == firmware::mav::kCmdDoPauseContinue);
+  CHECK(err.find("as system 7") != std::string::npos);
+  ::unlink(key_path.c_str());
+  ::unlink(log.c_str());
+}
+
 TEST_CASE("the flight image refuses a signing key file group or others can read, before it starts") {
   const std::string key_path = write_key("open", 0644);
   const std::string log = temp_path("log_open");

@@ -48,6 +48,9 @@ refuse inspection-mav --run-for --run-for abc
 refuse inspection-mav --run-for --run-for
 refuse inspection-mav --start-pose --start-pose 1,x,3
 refuse inspection-mav --start-pose --start-pose 1,2
+refuse inspection-mav --gcs-system-id --gcs udp:127.0.0.1 --gcs-system-id 0
+refuse inspection-mav --gcs-system-id --gcs udp:127.0.0.1 --gcs-system-id 251
+refuse inspection-mav --gcs-system-id --no-devices --gcs-system-id 2
 refuse inspection-mav --status-period --status-period -1
 refuse inspection-mav --check-timeout --check --check-timeout abc
 refuse inspection-mav --require --require asctec,lidar
