@@ -10,6 +10,13 @@ set -u
 bin="$1"
 missions="$2"
 failures=0
+# A folder that is not there, made fresh for this run: a fixed path such as
+# /nonexistent is only absent until some program (or an old build of one)
+# creates it, and then every test of "refused before any work" passes or
+# fails by accident.
+scratch="$(mktemp -d)"
+trap 'rm -rf "$scratch"' EXIT
+absent="$scratch/absent"
 # expect PROGRAM EXPECTED_STATUS ARGS...
 expect() {
   local prog="$1" want="$2"; shift 2
@@ -54,7 +61,7 @@ refuse inspection-mav --gcs-system-id --no-devices --gcs-system-id 2
 refuse inspection-mav --status-period --status-period -1
 refuse inspection-mav --check-timeout --check --check-timeout abc
 refuse inspection-mav --require --require asctec,lidar
-refuse inspection-mav --log --no-devices --log /nonexistent/estimator.log
+refuse inspection-mav --log --no-devices --log $absent/estimator.log
 refuse inspection-mav --log --no-devices --log /tmp
 refuse inspection-mav --start --start
 refuse inspection-mav --check --check --no-devices
@@ -62,8 +69,8 @@ refuse inspection-mav --gcs-key --gcs-key /tmp/key
 refuse inspection-mav --no-devices --no-devices=yes
 expect inspection-mav 2 --no-devices --mission /dev/zero
 expect inspection-mav 2 --no-devices --mission /tmp
-expect inspection-mav 2 --no-devices --mission /nonexistent.json
-expect inspection-mav 2 --vehicle /nonexistent.yaml
+expect inspection-mav 2 --no-devices --mission $absent.json
+expect inspection-mav 2 --vehicle $absent.yaml
 refuse fusion_replay DATASET
 refuse fusion_replay --bogus --bogus
 refuse fusion_replay --max-frames /tmp --max-frames abc
@@ -71,40 +78,40 @@ refuse fusion_replay --max-frames /tmp --max-frames -5
 refuse fusion_replay --camera-noise /tmp --camera-noise 1,2
 refuse fusion_replay --camera-noise /tmp --camera-noise 1,2,3,4
 refuse fusion_replay --laser-noise /tmp --laser-noise 0,1,1
-refuse fusion_replay --log /tmp --log /nonexistent/estimator.elog
+refuse fusion_replay --log /tmp --log $absent/estimator.elog
 refuse fusion_replay --no-laser /tmp --no-laser --no-laser
 refuse fusion_replay --odometer-cache /tmp --odometer-cache
-refuse fusion_replay --odometer-out /tmp --odometer-out /nonexistent/vo.tum
-expect fusion_replay 1 /nonexistent
+refuse fusion_replay --odometer-out /tmp --odometer-out $absent/vo.tum
+expect fusion_replay 1 $absent
 expect fusion_replay 1 /tmp
 refuse vo_replay --bogus --bogus
 refuse vo_replay --frames /tmp --frames abc
 refuse vo_replay --frames /tmp --frames -5
 refuse vo_replay --frames /tmp --frames 0
 refuse vo_replay DATASET
-refuse vo_replay --out /tmp --out /nonexistent/estimate.tum
+refuse vo_replay --out /tmp --out $absent/estimate.tum
 refuse vo_replay --plot /tmp --plot /tmp
 refuse vo_replay --tilt /tmp --tilt sideways
 refuse vo_replay --attitude /tmp --attitude vicon
-expect vo_replay 1 /nonexistent
+expect vo_replay 1 $absent
 refuse render_sequence --name
 refuse render_sequence --bogus --name DS2 --out /tmp/x --bogus 1
 refuse render_sequence --frames --name DS2 --out /tmp/x --frames abc
 refuse render_sequence --frames --name DS2 --out /tmp/x --frames -3
 refuse render_sequence --name --name DS9 --out /tmp/x
-refuse render_sequence --out --name DS2 --out /nonexistent/x
+refuse render_sequence --out --name DS2 --out $absent/x
 refuse render_sequence --vignetting --name DS2 --out /tmp/x --vignetting 2
 refuse render_sequence --seed --name DS2 --out /tmp/x --seed 1.5
 refuse render_sequence --streams --name DS2 --out /tmp/x --streams scan0,nothing
 refuse render_sequence --frames --name DS2 --out /tmp/x --frames
 refuse replay_hil DATASET
 refuse replay_hil --bogus --bogus
-refuse replay_hil /tmp /nonexistent /tmp
+refuse replay_hil /tmp $absent /tmp
 refuse replay_hil --no-camera /tmp --no-camera=1
-expect replay_hil 1 /nonexistent
+expect replay_hil 1 $absent
 refuse fly MISSION
 refuse fly --bogus --bogus
-expect fly 2 /nonexistent.json
+expect fly 2 $absent.json
 expect fly 2 /dev/zero
 refuse fly --seed "$missions/hold_survey.json" --seed abc
 refuse fly --fault "$missions/hold_survey.json" --fault nothing@3
@@ -112,8 +119,8 @@ refuse fly --fault "$missions/hold_survey.json" --fault laser-unplugged@x
 refuse fly --duration "$missions/hold_survey.json" --duration
 refuse fly --duration "$missions/hold_survey.json" --duration -5
 refuse fly --out "$missions/hold_survey.json" --out /proc/no-such-dir
-refuse fly --out "$missions/hold_survey.json" --out /nonexistent/report
-refuse fly --catalog "$missions/hold_survey.json" --catalog /nonexistent/catalog
+refuse fly --out "$missions/hold_survey.json" --out $absent/report
+refuse fly --catalog "$missions/hold_survey.json" --catalog $absent/catalog
 refuse fly --catalog "$missions/hold_survey.json" --no-camera --catalog /tmp
 refuse fly "$missions/hold_survey.json" "$missions/hold_survey.json" "$missions/hold_survey.json"
 refuse fly_sim --bogus --bogus
@@ -123,7 +130,7 @@ refuse fly_sim --estimator "$missions/hold_survey.json" --estimator ekf
 refuse fly_sim --fault "$missions/hold_survey.json" --fault nothing@3
 refuse fly_sim --fault "$missions/hold_survey.json" --fault height-lost@nan
 refuse fly_sim --fault "$missions/hold_survey.json" --estimator truth --fault laser-unplugged@3
-refuse fly_sim --out "$missions/hold_survey.json" --out /nonexistent/dir
+refuse fly_sim --out "$missions/hold_survey.json" --out $absent/dir
 refuse fly_sim --out "$missions/hold_survey.json" --out "$missions/hold_survey.json/out"
 refuse mav-sim-world --link-dir
 refuse mav-sim-world --bogus --link-dir /tmp/mav-bad-args --bogus
@@ -133,13 +140,13 @@ refuse mav-sim-world --fault --link-dir /tmp/mav-bad-args --fault laser-unplugge
 refuse mav-sim-world --fault --link-dir /tmp/mav-bad-args --fault nothing@3
 refuse mav-sim-world --start --link-dir /tmp/mav-bad-args --start 1,2
 refuse mav-sim-world --start --link-dir /tmp/mav-bad-args --start 50,2,0
-refuse mav-sim-world --link-dir --link-dir /nonexistent/links
-refuse mav-sim-world --truth --link-dir /tmp/mav-bad-args --truth /nonexistent/truth.csv
+refuse mav-sim-world --link-dir --link-dir $absent/links
+refuse mav-sim-world --truth --link-dir /tmp/mav-bad-args --truth $absent/truth.csv
 refuse mav-device-emulators --urg
 refuse mav-device-emulators --asctec --urg /tmp/mav-bad-args-urg
 refuse mav-device-emulators --height --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --height 7
 refuse mav-device-emulators --height --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --height abc
-refuse mav-device-emulators --urg --urg /nonexistent/urg --asctec /tmp/mav-bad-args-asctec
+refuse mav-device-emulators --urg --urg $absent/urg --asctec /tmp/mav-bad-args-asctec
 refuse mav-device-emulators --bogus --urg /tmp/mav-bad-args-urg --asctec /tmp/mav-bad-args-asctec --bogus
 refuse mav-hw-check --bogus --bogus
 refuse mav-hw-check --can --can
@@ -152,10 +159,10 @@ refuse hil_tables --seeds --seeds 0
 refuse hil_tables --jobs --jobs
 refuse hil_tables --rows --rows nosuchrow
 refuse hil_tables --rows --rows nominal,nosuchrow
-refuse hil_tables --csv --csv /nonexistent/flights.csv
+refuse hil_tables --csv --csv $absent/flights.csv
 refuse hil_tables --md --md /tmp
-refuse hil_tables --trace --trace /nonexistent/traces
-expect hil_tables 1 --mission /nonexistent.json
+refuse hil_tables --trace --trace $absent/traces
+expect hil_tables 1 --mission $absent.json
 expect hil_tables 1 --mission /tmp
 refuse mav-catalog DIR
 refuse mav-catalog COMMAND /tmp
@@ -164,12 +171,12 @@ refuse mav-catalog near /tmp near 1 2 3
 refuse mav-catalog near /tmp near 1 2 3 abc
 refuse mav-catalog near /tmp near 1 2 3 -1
 refuse mav-catalog covers /tmp covers 1 nan
-refuse mav-catalog --vehicle /tmp covers 1 2 --vehicle /nonexistent.yaml
+refuse mav-catalog --vehicle /tmp covers 1 2 --vehicle $absent.yaml
 refuse mav-catalog --bogus /tmp list --bogus
 refuse mav-catalog revisit /tmp revisit 1.5 --out /tmp/mav-bad-args.json
-refuse mav-catalog --out /tmp revisit 1 --out /nonexistent/revisit.json
+refuse mav-catalog --out /tmp revisit 1 --out $absent/revisit.json
 refuse mav-catalog --out /tmp list --out /tmp/mav-bad-args.json
 refuse mav-catalog --standoff /tmp revisit 1 --out /tmp/mav-bad-args.json --standoff 0
-expect mav-catalog 1 /nonexistent list
+expect mav-catalog 1 $absent list
 expect mav-catalog 1 /tmp list
 [ $failures -eq 0 ] && echo PASS || { echo "$failures FAILED"; exit 1; }
