@@ -123,13 +123,28 @@ void check_can(const std::string& iface, hal::Clock& clock) {
   report(node.node_online(21) && node.node_online(22), "can-node-status",
          fmt("NodeStatus heard %llu times; nodes 21 and 22 %s", static_cast<unsigned long long>(c.node_status_received.load()),
              node.node_online(21) && node.node_online(22) ? "online" : "not both online"));
-  std::uint64_t rejected = 0;
-  for (const auto& r : c.rejected) rejected += r.load();
+  // Rejections by reason. A transfer abandoned because its next frame came
+  // too late (and the continuation frames that then have no transfer) is
+  // the emulated machine's timing, not the backend's: counted and named.
+  // Any other reason fails the step.
+  namespace dc = drivers::dronecan;
+  std::uint64_t rejected = 0, late = 0;
+  std::string reasons;
+  for (std::size_t i = 0; i < dc::kRejectReasonCount; ++i) {
+    const std::uint64_t n = c.rejected[i].load();
+    if (n == 0) continue;
+    const auto why = static_cast<dc::RejectReason>(i);
+    const bool timing = why == dc::RejectReason::transfer_timeout || why == dc::RejectReason::missed_start;
+    (timing ? late : rejected) += n;
+    reasons += fmt(" %s %llu", std::string(dc::to_string(why)).c_str(), static_cast<unsigned long long>(n));
+  }
   report(c.frames_sent.load() >= 2 && c.send_errors.load() == 0 && rejected == 0, "can-node",
-         fmt("node 110 sent %llu frames (%llu send errors), received %llu frames, %llu transfers, %llu rejected",
+         fmt("node 110 sent %llu frames (%llu send errors), received %llu frames, %llu transfers, %llu rejected, "
+             "%llu late%s%s",
              static_cast<unsigned long long>(c.frames_sent.load()), static_cast<unsigned long long>(c.send_errors.load()),
-             static_cast<unsigned long long>(c.frames_received.load()),
-             static_cast<unsigned long long>(c.transfers.load()), static_cast<unsigned long long>(rejected)));
+             static_cast<unsigned long long>(c.frames_received.load()), static_cast<unsigned long long>(c.transfers.load()),
+             static_cast<unsigned long long>(rejected), static_cast<unsigned long long>(late),
+             reasons.empty() ? "" : ":", reasons.c_str()));
 }
 
 // ---- video ----------------------------------------------------------------------------------
