@@ -2,7 +2,6 @@
 // floor only, never past its walls.
 #include <catch2/catch.hpp>
 
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -21,6 +20,15 @@ std::vector<std::pair<double, double>> points_of(const std::string& text) {
     out.emplace_back(std::stod(pair.substr(0, comma)), std::stod(pair.substr(comma + 1)));
   }
   return out;
+}
+
+// The value of attribute `name` in the tag that starts at `from` (std::regex is
+// left out: GCC 12's -Wmaybe-uninitialized fires inside it in the ASan build).
+std::string attribute(const std::string& html, std::size_t from, const std::string& name) {
+  const std::size_t at = html.find(" " + name + "=\"", from);
+  REQUIRE(at != std::string::npos);
+  const std::size_t begin = at + name.size() + 3;
+  return html.substr(begin, html.find('"', begin) - begin);
 }
 
 }  // namespace
@@ -42,15 +50,15 @@ TEST_CASE("the report draws a footprint only on the hold's floor, clipped at its
   r.captures = {high_in_corner, middle};
   const std::string html = firmware::tools::survey_report_html(r);
 
-  const std::regex rect(R"re(<rect class="hold" x="([-0-9.]+)" y="([-0-9.]+)" width="([-0-9.]+)" height="([-0-9.]+)")re");
-  std::smatch m;
-  REQUIRE(std::regex_search(html, m, rect));
-  const double x0 = std::stod(m[1]), y0 = std::stod(m[2]), x1 = x0 + std::stod(m[3]), y1 = y0 + std::stod(m[4]);
-  const std::regex poly(R"re(<polygon class="footprint" points="([^"]*)")re");
+  const std::size_t rect = html.find("<rect class=\"hold\"");
+  REQUIRE(rect != std::string::npos);
+  const double x0 = std::stod(attribute(html, rect, "x")), y0 = std::stod(attribute(html, rect, "y"));
+  const double x1 = x0 + std::stod(attribute(html, rect, "width")), y1 = y0 + std::stod(attribute(html, rect, "height"));
   int polygons = 0;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), poly); it != std::sregex_iterator(); ++it) {
+  for (std::size_t at = html.find("<polygon class=\"footprint\""); at != std::string::npos;
+       at = html.find("<polygon class=\"footprint\"", at + 1)) {
     ++polygons;
-    for (const auto& [x, y] : points_of((*it)[1])) {
+    for (const auto& [x, y] : points_of(attribute(html, at, "points"))) {
       CHECK(x >= x0 - 0.11);  // the SVG's one decimal
       CHECK(x <= x1 + 0.11);
       CHECK(y >= y0 - 0.11);
