@@ -94,17 +94,6 @@ GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, 
   signer_.key = cfg_.key;
   signer_.link_id = cfg_.link_id;
   const GroundLinkRates& r = cfg_.rates;
-  streams_[kHeartbeat].period = period_of(r.heartbeat);
-  streams_[kSysStatus].period = period_of(r.sys_status);
-  streams_[kBattery].period = period_of(r.battery_status);
-  streams_[kAttitude].period = period_of(r.attitude);
-  streams_[kLocalPosition].period = period_of(r.local_position);
-  streams_[kExtSysState].period = period_of(r.extended_sys_state);
-  streams_[kMissionCurrentStream].period = period_of(r.mission_current);
-  streams_[kOrigin].period = cfg_.have_reference ? period_of(r.origin) : 0;
-  streams_[kTimesyncStream].period = period_of(r.timesync);
-  streams_[kEstimatorStatus].period = period_of(r.estimator_status);
-
   // The parameters: the vehicle's, then a rate per stream (in StreamId's order).
   params_.reserve(cfg_.parameters.size() + kStreamCount);
   params_ = cfg_.parameters;
@@ -124,14 +113,19 @@ GroundLink::GroundLink(const GroundLinkConfig& config, hal::DatagramPort& port, 
   // Without heartbeats a ground station loses the vehicle: that one stays on.
   params_[first_rate_param_ + kHeartbeat].min = 0.5f;
   param_period_ = period_of(cfg_.param_rate > 0 ? cfg_.param_rate : 40.0);
+  // Each stream's period from its rate (the configured double here; a PARAM_SET's value later): one rule.
+  for (std::size_t id = 0; id < kStreamCount; ++id) set_stream_period(id, rates[id].second);
+}
+
+void GroundLink::set_stream_period(std::size_t id, double hz) noexcept {
+  // GPS_GLOBAL_ORIGIN and HOME_POSITION need a reference point, whatever their rate.
+  streams_[id].period = id == kOrigin && !cfg_.have_reference ? 0 : period_of(hz);
 }
 
 void GroundLink::apply_stream_rate(std::size_t index, const GroundLinkInputs& in) noexcept {
   const std::size_t id = index - first_rate_param_;
-  Stream& s = streams_[id];
-  // GPS_GLOBAL_ORIGIN and HOME_POSITION need a reference point, whatever their rate.
-  s.period = id == kOrigin && !cfg_.have_reference ? 0 : period_of(params_[index].value);
-  s.next = in.now;  // the new rate starts now
+  set_stream_period(id, params_[index].value);
+  streams_[id].next = in.now;  // the new rate starts now
 }
 
 bool GroundLink::queue_statustext(std::uint8_t severity, const char* text) noexcept {

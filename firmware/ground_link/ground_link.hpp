@@ -346,6 +346,7 @@ class GroundLink {
   bool param_for_us(std::uint8_t system, std::uint8_t component) noexcept;  // a PARAM_VALUE in the next step (once)
   int find_param(const std::array<char, 16>& id) const noexcept;  // -1: none
   void apply_stream_rate(std::size_t index, const GroundLinkInputs& in) noexcept;
+  void set_stream_period(std::size_t stream, double hz) noexcept;
   void send_streams(const GroundLinkInputs& in) noexcept;
   void send_captures() noexcept;
   template <class M>
