@@ -39,6 +39,54 @@ double transfer_error2(const Eigen::Matrix3d& H, const Eigen::Vector2d& prev, co
   return d.squaredNorm();
 }
 
+// The search both models share (MSAC: Torr and Zisserman's truncated score):
+// draw K distinct matches, fit a model to them (fit returns false for a
+// degenerate sample), score every match's squared error truncated at the
+// threshold (stopping as soon as the sum is no better than the best), keep
+// the best model, and cut the iterations to what its inlier fraction needs at
+// the asked confidence. On success `inlier` marks the best model's inliers.
+template <int K, class Model, class Fit, class Error2>
+MsacResult msac_search(std::size_t n, const MsacSettings& settings, SeededRng& rng, const Fit& fit,
+                       const Error2& error2, std::span<std::uint8_t> inlier, Model& best_model) {
+  MsacResult res;
+  const double t2 = settings.threshold * settings.threshold;
+  double best = std::numeric_limits<double>::infinity();
+  int best_inliers = 0;
+  int needed = settings.max_iterations;
+  int it = 0;
+  for (; it < needed && it < settings.max_iterations; ++it) {
+    std::uint32_t idx[K];
+    draw_distinct(rng, static_cast<std::uint32_t>(n), K, idx);
+    Model model = best_model;
+    if (!fit(idx, model)) continue;
+    double score = 0.0;
+    int count = 0;
+    for (std::size_t i = 0; i < n && score < best; ++i) {
+      const double e2 = error2(model, i);
+      if (e2 < t2) {
+        score += e2;
+        ++count;
+      } else {
+        score += t2;
+      }
+    }
+    if (score < best) {
+      best = score;
+      best_model = model;
+      best_inliers = count;
+      needed = needed_iterations(static_cast<double>(count) / static_cast<double>(n), K, settings.confidence,
+                                 settings.max_iterations);
+    }
+  }
+  res.iterations = it;
+  if (!std::isfinite(best)) return res;
+  for (std::size_t i = 0; i < n; ++i) inlier[i] = error2(best_model, i) < t2 ? 1 : 0;
+  res.inliers = best_inliers;
+  res.score = best;
+  res.found = true;
+  return res;
+}
+
 }  // namespace
 
 bool homography_from_4(const Eigen::Vector2d* prev, const Eigen::Vector2d* cur, Eigen::Matrix3d& H) {
@@ -113,50 +161,17 @@ bool rigid_from_2(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Ei
 MsacResult msac_homography(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
                            const MsacSettings& settings, SeededRng& rng,
                            std::span<std::uint8_t> inlier, Eigen::Matrix3d* H_out) {
-  MsacResult res;
-  const std::size_t n = prev.size();
   std::fill(inlier.begin(), inlier.end(), std::uint8_t{0});
-  if (n < 4 || cur.size() != n || inlier.size() != n) return res;
-  const double t2 = settings.threshold * settings.threshold;
-  double best = std::numeric_limits<double>::infinity();
-  Eigen::Matrix3d best_H = Eigen::Matrix3d::Identity();
-  int best_inliers = 0;
-  int needed = settings.max_iterations;
-  int it = 0;
-  for (; it < needed && it < settings.max_iterations; ++it) {
-    std::uint32_t idx[4];
-    draw_distinct(rng, static_cast<std::uint32_t>(n), 4, idx);
+  if (prev.size() < 4 || cur.size() != prev.size() || inlier.size() != prev.size()) return {};
+  Eigen::Matrix3d best = Eigen::Matrix3d::Identity();
+  const auto fit = [&](const std::uint32_t* idx, Eigen::Matrix3d& H) {
     const Eigen::Vector2d sp[4] = {prev[idx[0]], prev[idx[1]], prev[idx[2]], prev[idx[3]]};
     const Eigen::Vector2d sc[4] = {cur[idx[0]], cur[idx[1]], cur[idx[2]], cur[idx[3]]};
-    Eigen::Matrix3d H;
-    if (!homography_from_4(sp, sc, H)) continue;
-    double score = 0.0;
-    int count = 0;
-    for (std::size_t i = 0; i < n && score < best; ++i) {
-      const double e2 = transfer_error2(H, prev[i], cur[i]);
-      if (e2 < t2) {
-        score += e2;
-        ++count;
-      } else {
-        score += t2;
-      }
-    }
-    if (score < best) {
-      best = score;
-      best_H = H;
-      best_inliers = count;
-      needed = needed_iterations(static_cast<double>(count) / static_cast<double>(n), 4,
-                                 settings.confidence, settings.max_iterations);
-    }
-  }
-  res.iterations = it;
-  if (!std::isfinite(best)) return res;
-  for (std::size_t i = 0; i < n; ++i)
-    inlier[i] = transfer_error2(best_H, prev[i], cur[i]) < t2 ? 1 : 0;
-  res.inliers = best_inliers;
-  res.score = best;
-  res.found = true;
-  if (H_out) *H_out = best_H;
+    return homography_from_4(sp, sc, H);
+  };
+  const auto error2 = [&](const Eigen::Matrix3d& H, std::size_t i) { return transfer_error2(H, prev[i], cur[i]); };
+  const MsacResult res = msac_search<4>(prev.size(), settings, rng, fit, error2, inlier, best);
+  if (res.found && H_out) *H_out = best;
   return res;
 }
 
@@ -164,68 +179,40 @@ MsacResult msac_ground_motion(std::span<const Eigen::Vector2d> prev,
                               std::span<const Eigen::Vector2d> cur, const MsacSettings& settings,
                               SeededRng& rng, std::span<std::uint8_t> inlier,
                               PlanarMotion* motion_out) {
-  MsacResult res;
-  const std::size_t n = prev.size();
   std::fill(inlier.begin(), inlier.end(), std::uint8_t{0});
-  if (n < 2 || cur.size() != n || inlier.size() != n) return res;
+  if (prev.size() < 2 || cur.size() != prev.size() || inlier.size() != prev.size()) return {};
   const double t2 = settings.threshold * settings.threshold;
-  double best = std::numeric_limits<double>::infinity();
-  PlanarMotion best_m;
-  double best_scale = 1.0;
-  Eigen::Vector2d best_mid = Eigen::Vector2d::Zero();
-  int best_inliers = 0;
-  int needed = settings.max_iterations;
-  int it = 0;
-  for (; it < needed && it < settings.max_iterations; ++it) {
-    std::uint32_t idx[2];
-    draw_distinct(rng, static_cast<std::uint32_t>(n), 2, idx);
+  // A rigid motion from two matches, with the sample's optional scale about its midpoint.
+  struct Sample {
     PlanarMotion m;
+    double scale = 1.0;
+    Eigen::Vector2d mid = Eigen::Vector2d::Zero();
+    double c = 1.0, s = 0.0;  // cos and sin of m.dyaw
+  };
+  Sample best;
+  const auto fit = [&](const std::uint32_t* idx, Sample& x) {
     // Two points closer than a few thresholds give a poorly defined rotation.
     const Eigen::Vector2d dc = cur[idx[1]] - cur[idx[0]];
-    if (dc.squaredNorm() < 16.0 * t2) continue;
-    if (!rigid_from_2(prev[idx[0]], prev[idx[1]], cur[idx[0]], cur[idx[1]], m)) continue;
-    // Optional scale of the sample, about its midpoint.
-    double scale = 1.0;
+    if (dc.squaredNorm() < 16.0 * t2) return false;
+    if (!rigid_from_2(prev[idx[0]], prev[idx[1]], cur[idx[0]], cur[idx[1]], x.m)) return false;
+    x.scale = 1.0;
     if (settings.max_scale_change > 0.0) {
-      scale = (prev[idx[1]] - prev[idx[0]]).norm() / dc.norm();
-      if (std::abs(scale - 1.0) > settings.max_scale_change) continue;
+      x.scale = (prev[idx[1]] - prev[idx[0]]).norm() / dc.norm();
+      if (std::abs(x.scale - 1.0) > settings.max_scale_change) return false;
     }
-    const Eigen::Vector2d mid = 0.5 * (cur[idx[0]] + cur[idx[1]]);
-    const double c = std::cos(m.dyaw), s = std::sin(m.dyaw);
-    double score = 0.0;
-    int count = 0;
-    for (std::size_t i = 0; i < n && score < best; ++i) {
-      const Eigen::Vector2d q = mid + scale * (cur[i] - mid);
-      const double ex = prev[i].x() - (c * q.x() - s * q.y() + m.tx);
-      const double ey = prev[i].y() - (s * q.x() + c * q.y() + m.ty);
-      const double e2 = ex * ex + ey * ey;
-      if (e2 < t2) {
-        score += e2;
-        ++count;
-      } else {
-        score += t2;
-      }
-    }
-    if (score < best) {
-      best = score;
-      best_m = m;
-      best_scale = scale;
-      best_mid = mid;
-      best_inliers = count;
-      needed = needed_iterations(static_cast<double>(count) / static_cast<double>(n), 2,
-                                 settings.confidence, settings.max_iterations);
-    }
-  }
-  res.iterations = it;
-  if (!std::isfinite(best)) return res;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d q = best_mid + best_scale * (cur[i] - best_mid);
-    inlier[i] = motion_residual(best_m, prev[i], q).squaredNorm() < t2 ? 1 : 0;
-  }
-  res.inliers = best_inliers;
-  res.score = best;
-  res.found = true;
-  if (motion_out) *motion_out = best_m;
+    x.mid = 0.5 * (cur[idx[0]] + cur[idx[1]]);
+    x.c = std::cos(x.m.dyaw);
+    x.s = std::sin(x.m.dyaw);
+    return true;
+  };
+  const auto error2 = [&](const Sample& x, std::size_t i) {
+    const Eigen::Vector2d q = x.mid + x.scale * (cur[i] - x.mid);
+    const double ex = prev[i].x() - (x.c * q.x() - x.s * q.y() + x.m.tx);
+    const double ey = prev[i].y() - (x.s * q.x() + x.c * q.y() + x.m.ty);
+    return ex * ex + ey * ey;
+  };
+  const MsacResult res = msac_search<2>(prev.size(), settings, rng, fit, error2, inlier, best);
+  if (res.found && motion_out) *motion_out = best.m;
   return res;
 }
 
