@@ -303,13 +303,13 @@ int main(int argc, char** argv) {
   control::Mission mission;
   if (!opt.mission.empty()) {
     // Global-frame items are projected through the vehicle description's reference point.
-    const control::MissionParseResult m =
+    const hal::kit::Result<control::Mission> m =
         control::load_mission_file(opt.mission, firmware::reference_of(topt.vehicle));
-    if (!m.ok) {
-      std::fprintf(stderr, "inspection-mav: %s: %s\n", opt.mission.c_str(), m.error.c_str());
+    if (!m) {
+      std::fprintf(stderr, "inspection-mav: %s: %s\n", opt.mission.c_str(), m.error().c_str());
       return 2;
     }
-    mission = m.mission;
+    mission = m.value();
   }
   if (!opt.camera_calibration.empty() && opt.camera_calibration != "vehicle") {
     auto c = hal::replay::read_camera_yaml(opt.camera_calibration);

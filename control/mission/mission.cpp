@@ -67,8 +67,14 @@ bool read_number(const json& obj, const char* key, double& out, const std::strin
   return true;
 }
 
-MissionParseResult parse_ours(const json& j) {
-  MissionParseResult r;
+// What the readers below build: the mission, or the first problem in words.
+struct Parsed {
+  Mission mission;
+  std::string error;
+};
+
+Parsed parse_ours(const json& j) {
+  Parsed r;
   const std::string top = "mission";
   r.error = unknown_key(j, {"format", "version", "description", "takeoff_height", "speed", "land", "waypoints"}, top);
   if (r.error.empty()) r.error = check_version(j, "version", 1, top);
@@ -118,12 +124,11 @@ MissionParseResult parse_ours(const json& j) {
     r.mission.waypoints.push_back(wp);
     ++index;
   }
-  r.ok = true;
   return r;
 }
 
-MissionParseResult parse_plan(const json& j, const GeoReference* ref) {
-  MissionParseResult r;
+Parsed parse_plan(const json& j, const GeoReference* ref) {
+  Parsed r;
   // The keys QGroundControl writes (its .plan file format, version 1).
   r.error = unknown_key(j, {"fileType", "groundStation", "version", "geoFence", "rallyPoints", "mission"}, "plan");
   if (r.error.empty()) r.error = check_version(j, "version", 1, "plan");
@@ -209,13 +214,15 @@ MissionParseResult parse_plan(const json& j, const GeoReference* ref) {
     r.error = where("plan", "mission.items", e.what);
     return r;
   }
-  r.ok = true;
   return r;
 }
 }  // namespace
 
-MissionParseResult parse_mission(std::string_view text, const GeoReference* ref) {
-  MissionParseResult r;
+namespace {
+
+// The whole text to a Parsed; its error, if any, is the reason alone.
+Parsed parse_text(std::string_view text, const GeoReference* ref) {
+  Parsed r;
   if (text.size() > kMaxMissionBytes) {
     r.error = "too large: " + std::to_string(text.size()) + " bytes (a mission file is at most " +
               std::to_string(kMaxMissionBytes) + ")";
@@ -249,23 +256,25 @@ MissionParseResult parse_mission(std::string_view text, const GeoReference* ref)
   return r;
 }
 
-MissionParseResult load_mission_file(const std::string& path, const GeoReference* ref) {
-  MissionParseResult r;
+}  // namespace
+
+hal::kit::Result<Mission> parse_mission(std::string_view text, const GeoReference* ref) {
+  Parsed r = parse_text(text, ref);
+  if (!r.error.empty()) return hal::kit::Error(hal::kit::Errc::invalid_data, r.error);
+  return std::move(r.mission);
+}
+
+hal::kit::Result<Mission> load_mission_file(const std::string& path, const GeoReference* ref) {
+  using hal::kit::Errc;
+  using hal::kit::Error;
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) {
-    r.error = "cannot open: no such file";
-    return r;
-  }
+  if (ec || !std::filesystem::exists(status)) return Error(Errc::not_found, "cannot open: no such file");
   if (!std::filesystem::is_regular_file(status)) {
-    r.error = "not a regular file (a directory or a device is not a mission)";
-    return r;
+    return Error(Errc::invalid_argument, "not a regular file (a directory or a device is not a mission)");
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    r.error = "cannot open (permissions?)";
-    return r;
-  }
+  if (!in) return Error(Errc::io, "cannot open (permissions?)");
   // At most one byte past the cap is read, whatever the file's size claims.
   std::string text(kMaxMissionBytes + 1, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
@@ -391,7 +400,10 @@ PlanItemError PlanBuilder::finish() const {
   return {};
 }
 
-std::string validate_mission(const Mission& m, const MissionLimits& lim) {
+namespace {
+
+// Empty, or the first problem in words (the item and the field named).
+std::string first_problem(const Mission& m, const MissionLimits& lim) {
   if (m.waypoints.empty()) return "mission: field 'waypoints': empty (nothing to fly)";
   if (m.waypoints.size() > lim.max_waypoints) {
     return "mission: field 'waypoints': more than " + std::to_string(lim.max_waypoints);
@@ -431,6 +443,14 @@ std::string validate_mission(const Mission& m, const MissionLimits& lim) {
     }
   }
   return {};
+}
+
+}  // namespace
+
+hal::kit::Status validate_mission(const Mission& m, const MissionLimits& lim) {
+  const std::string bad = first_problem(m, lim);
+  if (bad.empty()) return {};
+  return hal::kit::Error(hal::kit::Errc::invalid_argument, bad);
 }
 
 }  // namespace control

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "control/failsafe/failsafe.hpp"
+#include "hal/kit/result.hpp"
 
 namespace control {
 
@@ -116,11 +117,6 @@ class PlanBuilder {
   bool landed_ = false;
 };
 
-struct MissionParseResult {
-  bool ok = false;
-  Mission mission;
-  std::string error;  // e.g. "item 3 (waypoint 2): field 'z': must be a number"
-};
 
 // A mission file is at most this large (the Atom board has about 1 GB).
 inline constexpr std::size_t kMaxMissionBytes = 1u << 20;
@@ -129,9 +125,9 @@ inline constexpr std::size_t kMaxMissionBytes = 1u << 20;
 // this reader knows) or version is refused with the key named, a JSON error
 // with its line and column, more than kMaxMissionBytes with the size.
 // ref: the hold's reference point for a .plan's global frames (null: none).
-MissionParseResult parse_mission(std::string_view json_text, const GeoReference* ref = nullptr);
+hal::kit::Result<Mission> parse_mission(std::string_view json_text, const GeoReference* ref = nullptr);
 // Regular files only.
-MissionParseResult load_mission_file(const std::string& path, const GeoReference* ref = nullptr);
+hal::kit::Result<Mission> load_mission_file(const std::string& path, const GeoReference* ref = nullptr);
 
 struct MissionLimits {
   Geofence fence;               // every waypoint must be inside it (with its margin)
@@ -142,8 +138,8 @@ struct MissionLimits {
   std::size_t max_waypoints = 256;
 };
 
-// Empty string when the mission is acceptable, else the first problem,
-// naming the waypoint index and field.
-std::string validate_mission(const Mission& m, const MissionLimits& limits);
+// Ok when the mission is acceptable, else the first problem, naming the
+// waypoint index and field (e.g. "item 3 (waypoint 2): field 'z': ...").
+hal::kit::Status validate_mission(const Mission& m, const MissionLimits& limits);
 
 }  // namespace control

@@ -125,8 +125,8 @@ hal::kit::Status MissionExecutive::load(const Mission& mission) {
   using hal::kit::Errc;
   using hal::kit::Error;
   if (armed()) return Error{Errc::failed_precondition, "mission rejected: the executive is flying one"};
-  const std::string bad = validate_mission(mission, limits());
-  if (!bad.empty()) return Error{Errc::invalid_argument, "mission rejected: " + bad};
+  const hal::kit::Status valid = validate_mission(mission, limits());
+  if (!valid) return Error{Errc::invalid_argument, "mission rejected: " + valid.error().message()};
   mission_ = mission;
   loaded_ = true;
   first_waypoint_ = 0;

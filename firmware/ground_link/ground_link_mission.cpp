@@ -420,17 +420,17 @@ void GroundLink::finish_upload() noexcept {
   }
   // The file missions' validation (the fence, heights, speed, holds). Only a
   // refusal allocates (its message), on this thread, never the control loop's.
-  const std::string bad = control::validate_mission(staging_mission_, limits_);
-  if (!bad.empty()) {
-    char text[240];
+  if (const hal::kit::Status valid = control::validate_mission(staging_mission_, limits_); !valid) {
+    const char* bad = valid.error().c_str();
+    char text[hal::kit::Error::kCapacity + 64];  // the prefix, two numbers and the reason
     unsigned wp = 0;
-    const char* colon = std::strchr(bad.c_str(), ':');
-    if (std::sscanf(bad.c_str(), "waypoint %u", &wp) == 1 && wp < builder_->waypoints() && colon != nullptr) {
+    const char* colon = std::strchr(bad, ':');
+    if (std::sscanf(bad, "waypoint %u", &wp) == 1 && wp < builder_->waypoints() && colon != nullptr) {
       // "item 4 (waypoint 1): field 'z': ..." (the item the ground station knows it by).
       std::snprintf(text, sizeof text, "mission refused: item %u (waypoint %u)%s",
                     static_cast<unsigned>(staging_wp_item_[wp]), wp, colon);
     } else {
-      std::snprintf(text, sizeof text, "mission refused: %s", bad.c_str());
+      std::snprintf(text, sizeof text, "mission refused: %s", bad);
     }
     refuse_upload(mav::kMissionInvalid, text);
     return;

@@ -224,10 +224,10 @@ int run(int argc, char** argv) {
     if (g.name == "--out" || g.name == "--catalog") continue;
     options += (options.empty() ? "" : " ") + g.name + (g.value.empty() ? "" : " " + g.value);
   }
-  const control::MissionParseResult parsed = 
+  const hal::kit::Result<control::Mission> parsed =
       control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
-  if (!parsed.ok) {
-    std::fprintf(stderr, "fly: %s: %s\n", mission_path.c_str(), parsed.error.c_str());
+  if (!parsed) {
+    std::fprintf(stderr, "fly: %s: %s\n", mission_path.c_str(), parsed.error().c_str());
     return kExitUsage;
   }
   fs::FlyRunInfo info;
@@ -264,29 +264,29 @@ int run(int argc, char** argv) {
   Progress progress;
   progress.tty = isatty(STDERR_FILENO) != 0;
   cfg.progress = [&progress](const fs::HilProgress& p) { progress(p); };
-  const fs::HilResult r = fs::fly_hil(parsed.mission, cfg);
+  const fs::HilResult r = fs::fly_hil(parsed.value(), cfg);
   progress.finish();
 
-  const fs::FlyOutcome outcome = fs::classify(parsed.mission, r);
+  const fs::FlyOutcome outcome = fs::classify(parsed.value(), r);
   if (outcome == fs::FlyOutcome::refused) {
     std::fprintf(stderr, "fly: %s: refused before arming: %s\n", mission_path.c_str(), r.start_error.c_str());
     return fs::exit_code(outcome);
   }
-  if (const std::string failed = fs::write_report_files(out, parsed.mission, r, info); !failed.empty()) {
+  if (const std::string failed = fs::write_report_files(out, parsed.value(), r, info); !failed.empty()) {
     std::fprintf(stderr, "fly: could not write %s\n", failed.c_str());
     return kExitInternal;
   }
-  if (!fs::write_flight_plot(out + "/plot.png", parsed.mission, plot_input(parsed.mission, r, cfg, info))) {
+  if (!fs::write_flight_plot(out + "/plot.png", parsed.value(), plot_input(parsed.value(), r, cfg, info))) {
     std::fprintf(stderr, "fly: could not write %s/plot.png\n", out.c_str());
     return kExitInternal;
   }
   if (r.catalog) {
-    if (const hal::kit::Status s = fs::write_survey_report(out, parsed.mission, r, info, cfg); !s) {
+    if (const hal::kit::Status s = fs::write_survey_report(out, parsed.value(), r, info, cfg); !s) {
       std::fprintf(stderr, "fly: the surveyor's report: %s\n", s.error().c_str());
       return kExitInternal;
     }
   }
-  std::fputs(fs::summary_txt(parsed.mission, r, info).c_str(), stdout);
+  std::fputs(fs::summary_txt(parsed.value(), r, info).c_str(), stdout);
   std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png%s}\n", out.c_str(),
               r.catalog ? ",report.html,report_images/" : "");
   if (r.catalog) std::printf("images in the catalog %s\n", cfg.catalog_dir.c_str());

@@ -178,10 +178,10 @@ int main(int argc, char** argv) {
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   const auto estimator =
       estimator_name == "fusion" ? firmware::sim::Estimator::fusion : firmware::sim::Estimator::truth_plus_noise;
-  const control::MissionParseResult parsed = 
+  const hal::kit::Result<control::Mission> parsed =
       control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
-  if (!parsed.ok) {
-    std::cerr << "fly_sim: " << mission_path << ": " << parsed.error << "\n";
+  if (!parsed) {
+    std::cerr << "fly_sim: " << mission_path << ": " << parsed.error().c_str() << "\n";
     return 2;
   }
   firmware::sim::SimFlightConfig cfg = firmware::sim::default_config();
@@ -202,12 +202,12 @@ int main(int argc, char** argv) {
     d.gusts[1] = {45.0, 3.0, Eigen::Vector3d(-2.5, 0.0, 0.0)};
     d.gust_count = 2;
   }
-  const firmware::sim::FlightResult r = firmware::sim::fly(parsed.mission, cfg);
+  const firmware::sim::FlightResult r = firmware::sim::fly(parsed.value(), cfg);
   if (!r.start.ok()) {
     std::cerr << "fly_sim: refused before take-off: " << r.start.error().c_str() << "\n";
     return 2;
   }
-  if (!write_outputs(out, parsed.mission, r, cfg)) return 1;
+  if (!write_outputs(out, parsed.value(), r, cfg)) return 1;
   char reasons[160];
   std::printf("flight: %.1f s simulated in %llu control cycles, final phase %s, %s, wall hits %d, floor impact %.2f m/s\n",
               r.duration_s, static_cast<unsigned long long>(r.control_cycles),

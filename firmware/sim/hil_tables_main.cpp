@@ -370,13 +370,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hil_tables: cannot make %s: %s\n", g_trace_dir.c_str(), std::strerror(errno));
     return 1;
   }
-  const control::MissionParseResult parsed = 
+  const hal::kit::Result<control::Mission> parsed =
       control::load_mission_file(mission_path, firmware::reference_of(firmware::builtin_vehicle()));
-  if (!parsed.ok) {
-    std::fprintf(stderr, "hil_tables: %s: %s\n", mission_path.c_str(), parsed.error.c_str());
+  if (!parsed) {
+    std::fprintf(stderr, "hil_tables: %s: %s\n", mission_path.c_str(), parsed.error().c_str());
     return 1;
   }
-  const control::Mission& mission = parsed.mission;
+  const control::Mission& mission = parsed.value();
   if (mission.waypoints.empty()) {
     std::fprintf(stderr, "hil_tables: %s: no waypoints\n", mission_path.c_str());
     return 1;

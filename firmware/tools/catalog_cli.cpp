@@ -81,9 +81,9 @@ int revisit(const std::vector<CatalogEntry>& rows, std::int64_t id, const payloa
                 static_cast<long long>(id), mission.c_str(), image->record.item, close_up);
   const std::string text = mission_json(*m, description);
   // What inspection-mav reads back is what was validated.
-  const control::MissionParseResult back = control::parse_mission(text);
-  if (!back.ok) {
-    std::fprintf(err, "mav-catalog: revisit: the written mission does not parse: %s\n", back.error.c_str());
+  const hal::kit::Result<control::Mission> back = control::parse_mission(text);
+  if (!back) {
+    std::fprintf(err, "mav-catalog: revisit: the written mission does not parse: %s\n", back.error().c_str());
     return 1;
   }
   std::ofstream f(out_file, std::ios::binary | std::ios::trunc);

@@ -15,8 +15,6 @@
 //     (drivers/asctec), ScipError (drivers/urg) and the estimator log's
 //     DecodeError (estimation/loop): they count each error kind, which a
 //     mapping onto Errc must keep;
-//   - control::MissionParseResult {ok, error} and validate_mission's "empty
-//     string = valid" (control/mission/mission.hpp);
 //   - estimation::evaluation::TumReadResult and LogWriter::error()'s string;
 //   - RateExecutive and FastFloorRenderer, which throw on bad set-up.
 // (Results of a computation that are not errors, such as MsacResult or
@@ -132,5 +130,12 @@ class [[nodiscard]] Result<void> {
 };
 
 using Status = Result<void>;
+
+// The error's text, or "" when r holds a value (for a log line or a test's
+// message, where asking a good result for its error would abort). Allocates.
+template <class T>
+std::string error_text(const Result<T>& r) {
+  return r ? std::string() : r.error().message();
+}
 
 }  // namespace hal::kit

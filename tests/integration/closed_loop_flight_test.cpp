@@ -286,19 +286,19 @@ TEST_CASE("flight: the example missions in firmware/missions load, the good ones
   const auto json = load_mission_file(MAV_MISSIONS_DIR "/hold_survey.json");
   const auto plan = load_mission_file(MAV_MISSIONS_DIR "/hold_survey.plan");
   const auto bad = load_mission_file(MAV_MISSIONS_DIR "/bad_outside_hold.json");
-  INFO(json.error << " / " << plan.error << " / " << bad.error);
-  REQUIRE(json.ok);
-  REQUIRE(plan.ok);
-  REQUIRE(bad.ok);  // well-formed; validation refuses it
-  CHECK(json.mission.waypoints.size() == 7);
-  CHECK(plan.mission.waypoints.size() == 4);
-  const FlightResult r = firmware::sim::fly(plan.mission, firmware::sim::default_config());
+  INFO(hal::kit::error_text(json) << " / " << hal::kit::error_text(plan) << " / " << hal::kit::error_text(bad));
+  REQUIRE(json.ok());
+  REQUIRE(plan.ok());
+  REQUIRE(bad.ok());  // well-formed; validation refuses it
+  CHECK(json.value().waypoints.size() == 7);
+  CHECK(plan.value().waypoints.size() == 4);
+  const FlightResult r = firmware::sim::fly(plan.value(), firmware::sim::default_config());
   check_ended_safe(r);
   CHECK(r.captures == 3);
-  const FlightResult refused = firmware::sim::fly(bad.mission, firmware::sim::default_config());
+  const FlightResult refused = firmware::sim::fly(bad.value(), firmware::sim::default_config());
   REQUIRE_FALSE(refused.start.ok());
   CHECK_THAT(refused.start.error().message(), Contains("waypoint 1: field 'z'"));
-  CHECK_FALSE(load_mission_file(MAV_MISSIONS_DIR "/no_such_file.json").ok);
+  CHECK_FALSE(load_mission_file(MAV_MISSIONS_DIR "/no_such_file.json").ok());
 }
 
 TEST_CASE("flight: the motors start and stop with the ARM7's stick sequences, confirmed by the vehicle") {

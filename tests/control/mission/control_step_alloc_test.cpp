@@ -80,8 +80,8 @@ TEST_CASE("the control loop adopts an uploaded mission, clears it and sets the c
   control::Mission small, big;  // built and validated elsewhere (the ground link's thread)
   small.waypoints.push_back({4, 3, 2, 0, 1, true});
   for (int i = 0; i < 200; ++i) big.waypoints.push_back({4.0 + 0.05 * i, 3, 2, 0, 0, false});
-  REQUIRE(control::validate_mission(small, exec.limits()).empty());
-  REQUIRE(control::validate_mission(big, exec.limits()).empty());
+  REQUIRE(control::validate_mission(small, exec.limits()).ok());
+  REQUIRE(control::validate_mission(big, exec.limits()).ok());
   control::Mission too_many;
   too_many.waypoints.resize(exec.limits().max_waypoints + 1, {4, 3, 2, 0, 0, false});
   msg::VehicleEstimate est;

@@ -11,17 +11,17 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const control::MissionParseResult r =
       control::parse_mission(std::string_view(reinterpret_cast<const char*>(data), size));
-  if (r.ok == r.error.empty()) {
+  if (r.ok() == hal::kit::error_text(r).empty()) {
     // ok: no error; refused: a reason.
   } else {
     __builtin_trap();
   }
-  if (r.ok) {
-    for (const control::Waypoint& w : r.mission.waypoints) {
+  if (r.ok()) {
+    for (const control::Waypoint& w : r.value().waypoints) {
       if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) __builtin_trap();
     }
     // The validation must judge whatever the parser accepts, without throwing.
-    (void)control::validate_mission(r.mission, control::MissionLimits{});
+    (void)control::validate_mission(r.value(), control::MissionLimits{});
   }
   return 0;
 }

@@ -133,22 +133,22 @@ TEST_CASE("mav-catalog revisit writes a validated mission back to the image's po
   INFO(r.err);
   REQUIRE(r.status == 0);
   CHECK(r.out.find("revisit of image 2") != std::string::npos);
-  control::MissionParseResult m = control::load_mission_file(file);
-  REQUIRE(m.ok);
-  REQUIRE(m.mission.waypoints.size() == 1);
-  const control::Waypoint& w = m.mission.waypoints[0];
+  hal::kit::Result<control::Mission> m = control::load_mission_file(file);
+  REQUIRE(m.ok());
+  REQUIRE(m.value().waypoints.size() == 1);
+  const control::Waypoint& w = m.value().waypoints[0];
   CHECK(w.x == Approx(2.5));  // image 2's pose
   CHECK(w.y == Approx(3.0));
   CHECK(w.z == Approx(2.0));
   CHECK(w.capture);
-  CHECK(m.mission.land);
+  CHECK(m.value().land);
 
   // A close-up: the camera 1 m above the floor, the same floor point at the picture's centre.
   const Run c = run({dir.str(), "revisit", "2", "--standoff", "1", "--out", file});
   REQUIRE(c.status == 0);
   m = control::load_mission_file(file);
-  REQUIRE(m.ok);
-  const control::Waypoint& v = m.mission.waypoints[0];
+  REQUIRE(m.ok());
+  const control::Waypoint& v = m.value().waypoints[0];
   const auto& cal = firmware::builtin_vehicle().camera.calibration;
   DownCamera cam;
   cam.model = cal;
