@@ -204,6 +204,8 @@ void MissionExecutive::begin_landing(FlightPhase p, hal::TimeNs now, const msg::
   reference_.brake();
   descending_ = false;
   slow_descent_ = false;
+  aligning_ = false;
+  aligning_s_ = 0;
   touchdown_timer_ = 0;
   set_phase(p, now, est);
 }
@@ -541,6 +543,19 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       if (descending_ && !slow_descent_ && est.position.z() < cfg_.land_slow_height) {
         slow_descent_ = true;
         reference_.set_velocity(Eigen::Vector3d(0, 0, -cfg_.land_speed_low));
+      }
+      if (slow_descent_) {
+        // Set down where the landing point is, not where a gust has pushed
+        // the vehicle: the reference keeps the point's x-y, so the distance
+        // to it is the estimate's distance from the reference.
+        const double off = (est.position.head<2>() - reference_.current().position.head<2>()).norm();
+        const bool align = aligning_s_ < cfg_.land_align_max_s &&
+                           (aligning_ ? off > cfg_.land_align_back : off > cfg_.land_align_off);
+        if (align != aligning_) {
+          aligning_ = align;
+          reference_.set_velocity(Eigen::Vector3d(0, 0, align ? 0.0 : -cfg_.land_speed_low));
+        }
+        if (aligning_) aligning_s_ += dt;
       }
       if (touchdown(est, est.position.z(), dt)) {
         emit(EventKind::Touchdown, now, est, wp_index_);

@@ -108,6 +108,13 @@ struct ExecutiveConfig {
   double touchdown_height = 0.3;      // [m]
   double touchdown_speed = 0.15;      // [m/s]
   double touchdown_s = 0.5;           // conditions must hold this long
+  // Below land_slow_height the descent stops while the vehicle is more than
+  // land_align_off from its landing point (a gust in the last metre), and
+  // goes on once it is back within land_align_back; at most land_align_max_s
+  // in all, then it descends whatever the wind does.
+  double land_align_off = 0.06;       // [m]
+  double land_align_back = 0.03;      // [m]
+  double land_align_max_s = 8.0;      // [s]
   double hold_timeout_s = 8;          // failsafe hold, then land
   double motor_start_timeout_s = 5;   // Arming: the autopilot must report its motors running by then
   double blind_thrust_factor = 0.94;  // open-loop blind descent: fraction of hover thrust
@@ -234,6 +241,8 @@ class MissionExecutive {
   bool airborne_ = false;
   bool descending_ = false;
   bool slow_descent_ = false;
+  bool aligning_ = false;     // the descent stopped: blown off the landing point
+  double aligning_s_ = 0;     // how long it has stopped in this landing [s]
   double touchdown_timer_ = 0;
   FailsafeAction latched_ = FailsafeAction::None;    // the most severe action of the flight
   FailsafeAction in_force_ = FailsafeAction::None;  // what the vehicle does now (only a blind descent steps down)

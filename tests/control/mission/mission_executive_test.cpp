@@ -189,6 +189,17 @@ void take_off(Bench& b) {
   b.step();
   REQUIRE(b.exec.airborne());
 }
+// Takes off, the estimate following the take-off reference up to height z.
+void climb_to(Bench& b, double z) {
+  take_off(b);
+  b.est.position.z() = b.est.height = 0.0;
+  for (int i = 0; i < 4000 && b.est.position.z() < z; ++i) {
+    const ExecutiveOutput& out = b.step();
+    REQUIRE(out.phase == FlightPhase::TakingOff);
+    b.est.position.z() = b.est.height = out.reference.position.z();
+  }
+  REQUIRE(b.est.position.z() >= z);
+}
 int count_events(MissionExecutive& exec, EventKind kind) {
   MissionEvent e;
   int n = 0;
@@ -416,4 +427,60 @@ TEST_CASE("executive: a hold is refused on the floor, while landing, and resume 
   const char* why = nullptr;
   CHECK_FALSE(b.exec.resume(b.now, b.est, &why));
   CHECK_THAT(std::string(why), Contains("neither held"));
+}
+
+TEST_CASE("executive: blown off the landing point in the last metre, the descent stops until the vehicle is back over it") {
+  Bench b;
+  climb_to(b, 1.3);
+  const Vector3d point = b.est.position;
+  REQUIRE(b.exec.request_land(b.now, b.est));
+  const ExecutiveConfig& c = b.exec.config();
+  // The vehicle follows the reference down, over the point, to 0.6 m.
+  const ExecutiveOutput* out = &b.step();
+  for (int i = 0; i < 4000 && b.est.position.z() > 0.6; ++i) {
+    b.est.position.z() = b.est.height = out->reference.position.z();
+    out = &b.step();
+  }
+  REQUIRE(out->phase == FlightPhase::Landing);
+  REQUIRE(out->reference.velocity.z() == Approx(-c.land_speed_low));
+  CHECK((out->reference.position.head<2>() - point.head<2>()).norm() < 1e-9);
+
+  // A gust: 10 cm off. The reference stops descending (and keeps the point).
+  b.est.position.x() += 0.10;
+  for (int i = 0; i < 200; ++i) out = &b.step();  // 1 s
+  CHECK(out->reference.velocity.z() == Approx(0.0).margin(1e-9));
+  const double stopped_at = out->reference.position.z();
+  for (int i = 0; i < 200; ++i) out = &b.step();
+  CHECK(out->reference.position.z() == Approx(stopped_at).margin(1e-9));
+  CHECK((out->reference.position.head<2>() - point.head<2>()).norm() < 1e-9);
+
+  // Still 4 cm off (between back and off): it waits; at 2 cm it descends again.
+  b.est.position.x() = point.x() + 0.04;
+  for (int i = 0; i < 100; ++i) out = &b.step();
+  CHECK(out->reference.velocity.z() == Approx(0.0).margin(1e-9));
+  b.est.position.x() = point.x() + 0.02;
+  for (int i = 0; i < 200; ++i) out = &b.step();
+  CHECK(out->reference.velocity.z() == Approx(-c.land_speed_low));
+  CHECK(out->reference.position.z() < stopped_at - 0.1);
+}
+
+TEST_CASE("executive: a landing point the vehicle cannot get back to delays the descent by land_align_max_s, not for ever") {
+  Bench b;
+  climb_to(b, 1.3);
+  REQUIRE(b.exec.request_land(b.now, b.est));
+  const ExecutiveConfig& c = b.exec.config();
+  const ExecutiveOutput* out = &b.step();
+  for (int i = 0; i < 4000 && b.est.position.z() > 0.6; ++i) {
+    b.est.position.z() = b.est.height = out->reference.position.z();
+    out = &b.step();
+  }
+  b.est.position.y() += 0.5;  // a steady wind it cannot beat
+  const double off_at = out->reference.position.z();
+  const int steps = static_cast<int>(c.land_align_max_s / 0.005);
+  for (int i = 0; i < steps - 10; ++i) out = &b.step();
+  CHECK(out->reference.velocity.z() == Approx(0.0).margin(1e-9));
+  CHECK(out->reference.position.z() > off_at - 0.05);  // stopped, less the braking ramp
+  for (int i = 0; i < 400; ++i) out = &b.step();
+  CHECK(out->reference.velocity.z() == Approx(-c.land_speed_low));
+  CHECK(out->phase == FlightPhase::Landing);
 }
