@@ -356,23 +356,19 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
   ack.target_component = f.component_id;
   char text[51];
   const char* reason = nullptr;
-  if (rejected) {
-    switch (why) {
-      case ml::MavlinkError::kBadSignature: ++c_.commands_bad_signature; break;
-      case ml::MavlinkError::kReplayedTimestamp: ++c_.commands_replayed; break;
-      case ml::MavlinkError::kStaleTimestamp: ++c_.commands_stale; break;
-      default: ++c_.commands_other_rejection; break;
-    }
-    reason = ml::to_string(why);
-  } else if (!cfg_.have_key) {
-    ++c_.commands_other_rejection;
-    reason = "no vehicle key";
-  } else if (f.auth != ml::Auth::kVerified) {
-    ++c_.commands_unsigned;
-    reason = "unsigned";
+  const Deny deny = authorise(f, rejected, why);
+  switch (deny) {
+    case Deny::kNone: break;
+    case Deny::kNoKey: ++c_.commands_other_rejection; reason = "no vehicle key"; break;
+    case Deny::kUnsigned: ++c_.commands_unsigned; reason = "unsigned"; break;
+    case Deny::kBadSignature: ++c_.commands_bad_signature; reason = ml::to_string(why); break;
+    case Deny::kReplayed: ++c_.commands_replayed; reason = ml::to_string(why); break;
+    case Deny::kStale: ++c_.commands_stale; reason = ml::to_string(why); break;
+    case Deny::kOther: ++c_.commands_other_rejection; reason = ml::to_string(why); break;
   }
   if (reason != nullptr) {
     ack.result = mav::kResultDenied;
+    ack.result_param2 = static_cast<std::int32_t>(deny);
     send(ack);
     std::snprintf(text, sizeof text, "cmd %u denied: %s", static_cast<unsigned>(cmd.command), reason);
     queue_statustext(mav::kSeverityWarning, text);
@@ -500,6 +496,18 @@ void GroundLink::watch_flight(const GroundLinkInputs& in) noexcept {
   if (!seen_flight_) {
     seen_flight_ = true;
     last_refusals_ = in.refusals;  // refusals from before the link started are not news
+    last_armed_ = in.armed;
+    last_phase_ = in.phase;
+  }
+  // Arming, disarming and each phase change go out at once, not up to a
+  // period later: the image exits as soon as it has landed disarmed, and a
+  // ground station should see that (and a hold's phase) before the link ends.
+  if (in.armed != last_armed_ || in.phase != last_phase_) {
+    last_armed_ = in.armed;
+    last_phase_ = in.phase;
+    for (const StreamId id : {kHeartbeat, kExtSysState}) {
+      if (streams_[id].period != 0) streams_[id].next = in.now;
+    }
   }
   if (in.latched != last_latched_ || (in.latched != control::FailsafeAction::None && in.latched_reasons != last_reasons_)) {
     if (in.latched == control::FailsafeAction::None) {

@@ -117,6 +117,13 @@ enum class CommandOutcome : std::uint8_t {
 
 enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
 
+// Why a flight-changing frame (a command, a mission change, a PARAM_SET) was
+// denied. A denied command's COMMAND_ACK carries it in result_param2 (the
+// values below, 0 not denied), beside the STATUSTEXT `cmd N denied: <reason>`,
+// so that a ground station tells an unsigned command from a replayed one
+// without parsing text.
+enum class CommandDenial : std::uint8_t { kNone, kNoKey, kUnsigned, kBadSignature, kReplayed, kStale, kOther };
+
 // The flight's side of the commands and the mission
 // (firmware/ground_link/flight_commands.hpp is the one over FlightControl).
 // Called from step(): must not block.
@@ -313,7 +320,7 @@ class GroundLink {
     std::uint8_t chunk_seq = 0;
   };
   enum class Xfer : std::uint8_t { kIdle, kUploading, kHandingOver, kDownloading };
-  enum class Deny : std::uint8_t { kNone, kNoKey, kUnsigned, kBadSignature, kReplayed, kStale, kOther };
+  using Deny = CommandDenial;
 
   void receive(const GroundLinkInputs& in) noexcept;
   void handle_event(drivers::mavlink::MavlinkEvent e, const GroundLinkInputs& in) noexcept;
@@ -367,6 +374,8 @@ class GroundLink {
   bool link_alive_ = false;
   hal::TimeNs last_gcs_heartbeat_ = 0;
   bool seen_flight_ = false;
+  bool last_armed_ = false;                                  // as last heard: a change sends the
+  control::FlightPhase last_phase_ = control::FlightPhase{};  // heartbeat and landed state at once
   control::FailsafeAction last_latched_ = control::FailsafeAction::None;
   std::uint32_t last_reasons_ = 0;
   std::uint32_t last_refusals_ = 0;

@@ -150,6 +150,31 @@ TEST_CASE("each stream goes out at its configured rate") {
   CHECK(r.gcs.count(ml::ExtendedSysState::kId) == 10);
 }
 
+TEST_CASE("arming, disarming and a phase change send the heartbeat and the landed state at once") {
+  Rig r;
+  r.in.phase = control::FlightPhase::Landing;
+  r.in.armed = true;
+  r.step();  // the first of each stream
+  for (int i = 0; i < 20; ++i) r.step();  // 0.2 s: nothing due at 1 Hz
+  REQUIRE(r.gcs.count(ml::Heartbeat::kId) == 1);
+  REQUIRE(r.gcs.count(ml::ExtendedSysState::kId) == 1);
+  r.in.phase = control::FlightPhase::Disarmed;  // touched down and disarmed: the image may exit now
+  r.in.armed = false;
+  r.step();
+  const auto hbs = r.gcs.all<ml::Heartbeat>();
+  REQUIRE(hbs.size() == 2);
+  CHECK((hbs[1].base_mode & mav::kModeFlagSafetyArmed) == 0);
+  CHECK(hbs[1].custom_mode == static_cast<std::uint32_t>(control::FlightPhase::Disarmed));
+  const auto ext = r.gcs.all<ml::ExtendedSysState>();
+  REQUIRE(ext.size() == 2);
+  CHECK(ext[1].landed_state == mav::kLandedOnGround);
+  // No change: the 1 Hz rate again, counted from the extra one.
+  for (int i = 0; i < 99; ++i) r.step();
+  CHECK(r.gcs.count(ml::Heartbeat::kId) == 2);
+  r.step();
+  CHECK(r.gcs.count(ml::Heartbeat::kId) == 3);
+}
+
 TEST_CASE("the default telemetry, signed, fits a 57600-baud radio with room to spare") {
   Rig r;
   r.in.position_valid = true;
@@ -280,6 +305,7 @@ TEST_CASE("an unsigned command is denied, counted, explained and never reaches t
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].result == mav::kResultDenied);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kUnsigned));
   CHECK(r.link.counters().commands_unsigned == 1);
   r.step();
   const auto texts = r.gcs.all<ml::Statustext>();
@@ -297,6 +323,7 @@ TEST_CASE("a command signed with another key is denied as a bad signature") {
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].result == mav::kResultDenied);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kBadSignature));
   CHECK(r.link.counters().commands_bad_signature == 1);
   const auto texts = r.gcs.all<ml::Statustext>();
   REQUIRE(texts.size() == 1);
@@ -315,7 +342,9 @@ TEST_CASE("a replayed signed command is denied the second time") {
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 2);
   CHECK(acks[0].result == mav::kResultAccepted);
+  CHECK(acks[0].result_param2 == 0);
   CHECK(acks[1].result == mav::kResultDenied);
+  CHECK(acks[1].result_param2 == static_cast<std::int32_t>(CommandDenial::kReplayed));
   CHECK(r.link.counters().commands_replayed == 1);
 }
 
@@ -329,6 +358,7 @@ TEST_CASE("without a vehicle key every command is denied, signed or not") {
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].result == mav::kResultDenied);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kNoKey));
 }
 
 TEST_CASE("unknown commands and those the flight cannot take are answered unsupported") {
