@@ -211,6 +211,12 @@ int main(int argc, char** argv) {
   constexpr hal::TimeNs kTruthPeriod = 100 * hal::kNsPerMs;
   hal::posix::MonotonicClock real;
   const hal::TimeNs t0 = real.now();
+  // The wall clock at truth.csv's t = 0, so that another process (a ground
+  // station timing its commands) can place its own times on the truth.
+  timespec wall{};
+  clock_gettime(CLOCK_REALTIME, &wall);
+  std::fprintf(stderr, "mav-sim-world: time 0 is unix %lld.%06ld s\n", static_cast<long long>(wall.tv_sec),
+               static_cast<long>(wall.tv_nsec / 1000));
   const hal::TimeNs t_end = run_for > 0 ? hal::from_seconds(run_for) : -1;
   hal::TimeNs next = t0, next_truth = 0;
   std::uint64_t steps = 0, late = 0, resyncs = 0;

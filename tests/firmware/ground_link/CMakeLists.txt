@@ -14,3 +14,14 @@ if(NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(firmware_flight_image_with_node_mavlink_ground_station PROPERTIES
                        TIMEOUT 150 LABELS integration SKIP_RETURN_CODE 4)
 endif()
+if(NOT CMAKE_CROSSCOMPILING)
+  # node-mavlink flies the real-time simulation (scripts/fly-realtime --gcs): upload, start, hold, resume,
+  # land, all signed, the unsigned and replayed copies denied; judged by the world's truth. Real time on
+  # both sides: run alone (firmware/README.md "Real time").
+  add_test(NAME firmware_node_mavlink_flies_realtime_simulation
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/node_gcs_flight_test.sh $<TARGET_FILE_DIR:inspection-mav>
+                   ${PROJECT_SOURCE_DIR}/scripts/fly-realtime ${PROJECT_SOURCE_DIR}/scripts/provision-key
+                   ${PROJECT_SOURCE_DIR}/tests/firmware/data/hop.json)
+  set_tests_properties(firmware_node_mavlink_flies_realtime_simulation PROPERTIES
+                       TIMEOUT 180 LABELS integration RUN_SERIAL TRUE SKIP_RETURN_CODE 4)
+endif()
