@@ -80,6 +80,7 @@ struct Options {
   std::string gcs;              // the ground station, "udp:HOST[:PORT]" ("": no ground link)
   std::string gcs_key;          // the vehicle's MAVLink signing key file ("": commands all denied)
   std::uint32_t gcs_system_id = 1;  // this vehicle's MAVLink system id on the base station's network
+  std::uint32_t gcs_local_port = 0;  // the UDP port the link listens on (0: any free one)
 };
 
 std::string version_line() {
@@ -183,6 +184,9 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
       .text("--gcs-key", opt.gcs_key, "FILE",
             "the vehicle's signing key (64 hex digits, mode 0600): commands must be\n"
             "signed with it; without it every command is denied")
+      .count("--gcs-local-port", opt.gcs_local_port, 1, 65535, "PORT",
+             "the UDP port the ground link listens on (default: any free one; the ground\n"
+             "station learns it from the telemetry, the tracker's station must be told it)")
       .count("--gcs-system-id", opt.gcs_system_id, 1, 250, "N",
              "this vehicle's MAVLink system id: each vehicle on one base-station network\n"
              "needs its own (ground stations use 255 and up)")
@@ -207,6 +211,7 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
   }
   if (!opt.gcs_key.empty() && opt.gcs.empty()) return cl.fail("--gcs-key", "needs --gcs udp:HOST[:PORT]");
   if (cl.given("--gcs-system-id") && opt.gcs.empty()) return cl.fail("--gcs-system-id", "needs --gcs udp:HOST[:PORT]");
+  if (cl.given("--gcs-local-port") && opt.gcs.empty()) return cl.fail("--gcs-local-port", "needs --gcs udp:HOST[:PORT]");
   if (opt.start && opt.mission.empty()) return cl.fail("--start", "needs --mission FILE");
   return std::nullopt;
 }
@@ -354,6 +359,7 @@ int main(int argc, char** argv) {
       }
       gcs_cfg.have_key = true;
     }
+    gcs_udp.local.port = static_cast<std::uint16_t>(opt.gcs_local_port);
     gcs_cfg.parameters = firmware::vehicle_parameters(topt.vehicle);
     gcs_cfg.system_id = static_cast<std::uint8_t>(opt.gcs_system_id);
     if (topt.vehicle.reference) {

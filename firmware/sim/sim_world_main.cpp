@@ -22,13 +22,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "drivers/mavlink/mavlink_messages.hpp"
 #include "firmware/sim/hil_flight.hpp"
 #include "hal/kit/command_line.hpp"
 #include "hal/kit/number_text.hpp"
 #include "hal/posix/monotonic_clock.hpp"
+#include "hal/posix/udp/udp_port.hpp"
 #include "hal/sim/serial/pty_bridge.hpp"
 #include "hal/sim/world/sim_world.hpp"
 #include "hal/virtual_clock.hpp"
@@ -87,6 +91,59 @@ bool parse_fault(const std::string& spec, world::WorldFault& f, std::string& why
   return true;
 }
 
+// The optical tracker's base station on the MAVLink link: each fix as
+// VISION_POSITION_ESTIMATE, sent when the world's tracker model delivers it
+// (its latency, losses and occlusions), stamped with its measurement time
+// on CLOCK_MONOTONIC (the image's clock on this machine: the image's ground
+// link takes a sender's stamps as its own clock until a TIMESYNC with that
+// sender says otherwise, and the image exchanges TIMESYNC only with the
+// ground station). Unsigned, like telemetry. Not flight code: sent from the
+// world's loop, which allocates anyway.
+class TrackerStation {
+ public:
+  static constexpr std::uint8_t kSystemId = 200;     // the base station's tracker, beside the GCS's 255
+  static constexpr std::uint8_t kComponentId = 197;  // MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY
+  bool open(const hal::DatagramAddress& to, std::string& why) {
+    hal::posix::UdpConfig c;
+    c.peer = to;
+    if (const hal::DatagramResult r = port_.open(c); !r.ok()) {
+      why = std::string(hal::to_string(r.error)) + " (" + std::strerror(r.sys_errno) + ")";
+      return false;
+    }
+    return true;
+  }
+  // f.t on the world's clock, whose 0 is `t0` on CLOCK_MONOTONIC.
+  void send(const hal::sim::TrackerFix& f, hal::TimeNs t0) {
+    namespace ml = drivers::mavlink;
+    ml::VisionPositionEstimate v;
+    v.usec = static_cast<std::uint64_t>((t0 + f.t) / 1000);
+    v.x = static_cast<float>(f.position.x());  // W (x north, y west, z up) -> NED
+    v.y = static_cast<float>(-f.position.y());
+    v.z = static_cast<float>(-f.position.z());
+    v.roll = v.pitch = v.yaw = std::numeric_limits<float>::quiet_NaN();  // one LED: no attitude
+    const float var = static_cast<float>(f.sigma * f.sigma);
+    v.covariance[0] = v.covariance[6] = v.covariance[11] = var;  // the upper triangle's x, y, z variances
+    ml::FrameHeader h;
+    h.seq = seq_++;
+    h.system_id = kSystemId;
+    h.component_id = kComponentId;
+    const std::size_t n = ml::encode(v, h, frame_.data(), frame_.size());
+    if (port_.send(frame_.data(), n).ok()) {
+      ++sent_;
+    } else {
+      ++failed_;  // the image not listening yet (it starts after the world), or gone
+    }
+  }
+  std::uint64_t sent() const { return sent_; }
+  std::uint64_t failed() const { return failed_; }
+
+ private:
+  hal::posix::UdpPort port_;
+  std::array<std::uint8_t, drivers::mavlink::kMaxFrameBytes> frame_{};
+  std::uint8_t seq_ = 0;
+  std::uint64_t sent_ = 0, failed_ = 0;
+};
+
 struct TruthRow {
   double t, x, y, z, yaw;
   bool on_ground, motors_on;
@@ -120,7 +177,7 @@ void print_bridge(const char* name, const hal::sim::PtyBridge& b) {
 
 int main(int argc, char** argv) {
   firmware::sim::HilConfig cfg;
-  std::string link_dir, truth_path;
+  std::string link_dir, truth_path, tracker_to;
   double run_for = 0;
   std::array<double, 3> start{cfg.start_x, cfg.start_y, 0.0};  // x, y [m], yaw [deg]
   hal::kit::CommandLine cl(
@@ -132,7 +189,8 @@ int main(int argc, char** argv) {
       "             --start-pose X,Y,YAW_DEG (the same start as here).\n"
       "Not across the process boundary: the ground camera (its V4L2 emulator is an in-process\n"
       "syscall seam; the image flies on laser, heights and IMU), the DroneCAN devices (a virtual\n"
-      "bus in-process) and the optical tracker's fixes (no ground link exists yet).");
+      "bus in-process). The optical tracker's fixes cross with --tracker-to: to the image's\n"
+      "ground link (inspection-mav --gcs ... --gcs-local-port PORT) as VISION_POSITION_ESTIMATE.");
   cl.output_dir("--link-dir", link_dir, "DIR", "where the device links go (created if missing; its parent must exist)")
       .required()
       .count("--seed", cfg.seed, 0, hal::kit::CommandLine::kNoLimit, "N", "the world's seed")
@@ -141,7 +199,8 @@ int main(int argc, char** argv) {
                 "KIND at T seconds after the start, for D seconds (default: the rest of\n"
                 "the run), value V (the kind's default if omitted); KIND: laser-unplugged,\n"
                 "autopilot-corrupt (=fraction of frames, 0.1), battery-low (=charge, 0.1),\n"
-                "serial-switch-off (camera and tracker faults have no effect here)",
+                "serial-switch-off, tracker-lost (with --tracker-to; camera faults have no\n"
+                "effect here)",
                 [&cfg](std::string_view v) -> std::string {
                   world::WorldFault f;
                   std::string why;
@@ -153,6 +212,9 @@ int main(int argc, char** argv) {
       .output_file("--truth", truth_path, "FILE",
                    "10 Hz CSV written at the end: t,x,y,z,yaw,on_ground,motors_on,wall_contacts\n"
                    "(t [s] since the start, metres, yaw [rad], wall_contacts: walls and ceiling)")
+      .text("--tracker-to", tracker_to, "udp:A.B.C.D[:PORT]",
+            "send the optical tracker's fixes (latency, losses, occlusions) to the image's\n"
+            "ground link as VISION_POSITION_ESTIMATE from system 200 (default: not sent)")
       .number("--for", run_for, hal::kit::Bounds::above(0), "S", "stop after S seconds (default: on SIGINT or SIGTERM only)")
       .hide_default()
       .epilog("Prints \"mav-sim-world: ready DIR\" on stdout once the links exist. Exit status 0, 1 when\n"
@@ -164,6 +226,11 @@ int main(int argc, char** argv) {
   cfg.start_yaw = start_yaw_deg * 3.14159265358979323846 / 180.0;
   cfg.camera = false;
 
+  hal::DatagramAddress tracker_address{};
+  if (!tracker_to.empty() &&
+      (tracker_to.rfind("udp:", 0) != 0 || !hal::posix::parse_udp_address(tracker_to.c_str() + 4, tracker_address))) {
+    return cl.fail("--tracker-to", "needs udp:A.B.C.D[:PORT] (numeric IPv4)", tracker_to);
+  }
   if (::mkdir(link_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     std::fprintf(stderr, "mav-sim-world: cannot create %s: %s\n", link_dir.c_str(), std::strerror(errno));
     return 1;
@@ -192,6 +259,15 @@ int main(int argc, char** argv) {
     if (const int e = bridge->open(); e != 0) {
       std::fprintf(stderr, "mav-sim-world: cannot make the %s pseudo-terminal in %s: %s\n", name, link_dir.c_str(),
                    std::strerror(e));
+      return 1;
+    }
+  }
+
+  std::optional<TrackerStation> tracker;
+  if (!tracker_to.empty()) {
+    tracker.emplace();
+    if (std::string why; !tracker->open(tracker_address, why)) {
+      std::fprintf(stderr, "mav-sim-world: --tracker-to %s: %s\n", tracker_to.c_str(), why.c_str());
       return 1;
     }
   }
@@ -237,6 +313,9 @@ int main(int argc, char** argv) {
     sim.step(elapsed);
     asctec.step();
     urg.step();
+    if (tracker) {
+      for (hal::sim::TrackerFix f; sim.pop_tracker_fix(f);) tracker->send(f, t0);
+    }
     ++steps;
     if (elapsed >= next_truth) {
       const hal::sim::TruthState& s = sim.vehicle().truth();
@@ -257,6 +336,13 @@ int main(int argc, char** argv) {
                static_cast<double>(max_late) / 1e6, static_cast<unsigned long long>(resyncs),
                static_cast<double>(max_step) / 1e6, static_cast<unsigned long long>(sim.counters().scans),
                static_cast<unsigned long long>(sim.counters().commands));
+  if (tracker) {
+    std::fprintf(stderr, "mav-sim-world: tracker fixes to %s: %llu sent, %llu send failures, %llu lost, %llu occluded\n",
+                 tracker_to.c_str(), static_cast<unsigned long long>(tracker->sent()),
+                 static_cast<unsigned long long>(tracker->failed()),
+                 static_cast<unsigned long long>(sim.tracker().counts().lost_packets),
+                 static_cast<unsigned long long>(sim.tracker().counts().occlusions));
+  }
   print_bridge("asctec", asctec);
   print_bridge("urg", urg);
   if (!truth_path.empty()) {

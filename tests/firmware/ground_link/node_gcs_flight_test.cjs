@@ -272,6 +272,20 @@ async function main() {
   } catch (e) {
     check(false, `the world's truth: ${e.message}`);
   }
+  // The tracker across the processes: the world's fixes reached the image's link and its fusion.
+  try {
+    const world = fs.readFileSync(path.join(out, 'world.log'), 'utf8');
+    const image = fs.readFileSync(path.join(out, 'inspection-mav.log'), 'utf8');
+    const sent = Number((world.match(/tracker fixes to \S+: (\d+) sent/) || [])[1] || 0);
+    const took = Number((image.match(/ground link: .*?, (\d+) fixes/) || [])[1] || 0);
+    const used = [...image.matchAll(/tracker \S+ \((\d+) used\)/g)].map((m) => Number(m[1])).pop() || 0;
+    console.log(`     tracker: the world sent ${sent} fixes, the image's link took ${took}, its fusion used ${used}`);
+    check(sent > 50 && took > 0.9 * sent && used > 0.5 * took, 'the tracker\'s fixes cross to the image and are fused');
+    const abs = all('ESTIMATOR_STATUS').some((e) => (e.flags & common.EstimatorStatusFlags.POS_HORIZ_ABS) !== 0);
+    check(abs, 'ESTIMATOR_STATUS says the horizontal position is absolute (the tracker in use)');
+  } catch (e) {
+    check(false, `the tracker's counts: ${e.message}`);
+  }
   const texts = all('STATUSTEXT').map((t) => t.text);
   check(texts.some((t) => t.includes('denied: unsigned')) && texts.some((t) => t.includes('denied: replayed')),
         'STATUSTEXT says which copies were denied unsigned and which replayed');
