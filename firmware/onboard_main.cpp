@@ -594,8 +594,11 @@ int main(int argc, char** argv) {
   if (gcs) {
     const firmware::GroundLinkCounters& gc = gcs->counters();
     std::fprintf(stderr,
-                 "inspection-mav: ground link: %llu frames in, %llu out (%llu send failures), %llu gcs heartbeats, "
+                 "inspection-mav: ground link: %llu datagrams in (%llu bytes, %llu decode errors), %llu frames in, "
+                 "%llu out (%llu send failures), %llu gcs heartbeats, "
                  "link %s, %llu fixes, %llu commands (%llu accepted, %llu unsigned, %llu bad signature, %llu replayed)\n",
+                 static_cast<unsigned long long>(gc.datagrams_in), static_cast<unsigned long long>(gc.bytes_in),
+                 static_cast<unsigned long long>(gc.decode_errors),
                  static_cast<unsigned long long>(gc.frames_in), static_cast<unsigned long long>(gc.frames_out),
                  static_cast<unsigned long long>(gc.send_failures), static_cast<unsigned long long>(gc.gcs_heartbeats),
                  gcs->link_alive() ? "alive" : "down", static_cast<unsigned long long>(gc.fixes),

@@ -222,6 +222,8 @@ void GroundLink::receive(const GroundLinkInputs& in) noexcept {
       ++c_.receive_failures;
       continue;
     }
+    ++c_.datagrams_in;
+    c_.bytes_in += r.bytes;
     for (std::size_t k = 0; k < r.bytes; ++k) {
       for (ml::MavlinkEvent e = decoder_.feed(rx_[k]); e != ml::MavlinkEvent::kNone; e = decoder_.next()) handle_event(e, in);
     }

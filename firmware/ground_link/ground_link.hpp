@@ -243,6 +243,7 @@ inline constexpr float kMaxStreamRate = 50.0f;  // [Hz] the highest rate SR_* ta
 
 struct GroundLinkCounters {
   std::uint64_t frames_in = 0, frames_out = 0, bytes_out = 0;
+  std::uint64_t datagrams_in = 0, bytes_in = 0;  // read from the port (at most max_datagrams_per_step a step)
   std::uint64_t send_failures = 0;        // the port refused a frame (its own counters say why)
   std::uint64_t receive_failures = 0;
   std::uint64_t decode_errors = 0;        // the decoder's, by reason there

@@ -445,6 +445,33 @@ TEST_CASE("a new failsafe latch and a refused request are told to the ground sta
   CHECK(text_of(texts[1]) == "refused: preflight: required device down: urg");
 }
 
+TEST_CASE("a flood of garbage is read at most max_datagrams_per_step a step, counted, and the link goes on") {
+  GroundLinkConfig c = keyed();
+  c.max_datagrams_per_step = 8;
+  Rig r(c);
+  std::uint32_t lcg = 12345;
+  for (int d = 0; d < 20; ++d) {
+    std::vector<std::uint8_t> junk(600);
+    for (std::uint8_t& b : junk) {
+      lcg = lcg * 1664525u + 1013904223u;
+      b = static_cast<std::uint8_t>(lcg >> 24);
+    }
+    junk[100] = 0xFD;  // a false start of a v2 frame among them
+    r.wire.to_vehicle.push_back(junk);
+  }
+  r.gcs.heartbeat();  // behind the flood: reached only once the junk is read
+  r.step();
+  CHECK(r.link.counters().datagrams_in == 8);  // the rest wait in the port (the kernel's buffer on the vehicle)
+  CHECK(r.link.counters().bytes_in == 8 * 600);
+  CHECK(r.link.counters().decode_errors > 0);
+  CHECK_FALSE(r.link.link_alive());
+  r.step();
+  r.step();
+  CHECK(r.link.counters().datagrams_in == 21);
+  CHECK(r.link.counters().gcs_heartbeats == 1);  // the real frame after the garbage still decodes
+  CHECK(r.link.link_alive());
+}
+
 TEST_CASE("frames the port refuses are counted, and the endpoint goes on") {
   Rig r;
   r.port.refuse_sends = true;
