@@ -122,7 +122,9 @@ enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
 // values below, 0 not denied), beside the STATUSTEXT `cmd N denied: <reason>`,
 // so that a ground station tells an unsigned command from a replayed one
 // without parsing text.
-enum class CommandDenial : std::uint8_t { kNone, kNoKey, kUnsigned, kBadSignature, kReplayed, kStale, kOther };
+enum class CommandDenial : std::uint8_t {
+  kNone = 0, kNoKey = 1, kUnsigned = 2, kBadSignature = 3, kReplayed = 4, kStale = 5, kOther = 6,
+};
 
 // The flight's side of the commands and the mission
 // (firmware/ground_link/flight_commands.hpp is the one over FlightControl).

@@ -13,17 +13,13 @@
 // 4 skipped: the world fell behind real time and the flight did not finish.
 'use strict';
 const crypto = require('crypto');
-const dgram = require('dgram');
 const fs = require('fs');
 const path = require('path');
 const { spawn, execFileSync } = require('child_process');
-const { PassThrough, Writable } = require('stream');
-const {
-  MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, minimal, common, send, sendSigned,
-} = require('node-mavlink');
+const { minimal, common } = require('node-mavlink');
+const { createGroundStation, sleep } = require('./node_gcs_link.cjs');
 
 const [binDir, flyRealtime, provisionKey, missionFile, out] = process.argv.slice(2);
-const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
 const failures = [];
 function check(ok, what) {
   console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
@@ -35,7 +31,8 @@ function check(ok, what) {
 const DENIED_UNSIGNED = 2, DENIED_REPLAYED = 4;
 // The world's start, the waypoints (W: x north, y west, z up) and the bounds judged.
 // B near the start, where the laser keeps the position down to the floor (landing at
-// (3.2, 4.0) the estimate degraded below 0.9 m and the image descended blind, 2 of 2).
+// (3.2, 4.0) on the laser alone the estimate degraded below 0.9 m and the image
+// descended blind, 2 of 2).
 const START = [2.0, 2.0], A = [3.2, 3.4], B = [3.2, 1.8], HEIGHT = 1.0;
 const HOLD_S = 5;              // how long the ground station holds the vehicle
 const BRAKE_S = 1.5;           // from the hold's ACK to the hold judged: braking from the leg's speed
@@ -50,52 +47,10 @@ const keyFile = path.join(out, 'gcs.key');
 execFileSync('bash', [provisionKey, keyFile], { input: `${passphrase}\n`, stdio: ['pipe', 'ignore', 'inherit'] });
 const key = crypto.createHash('sha256').update(passphrase, 'utf8').digest();
 
-const socket = dgram.createSocket('udp4');
-let vehicle = null;  // the image's address, learnt from its first datagram
-const rx = new PassThrough();
-let crcErrors = 0;
-const packets = rx.pipe(new MavLinkPacketSplitter({}, { onCrcError: () => { ++crcErrors; } })).pipe(new MavLinkPacketParser());
-socket.on('message', (msg, rinfo) => {
-  if (!vehicle) vehicle = rinfo;
-  rx.write(msg);
+const gs = createGroundStation(key, {
+  onMessage: (name, data) => { if (name === 'STATUSTEXT') console.log(`     vehicle says: ${data.text}`); },
 });
-let lastFrame = null;
-const tx = new Writable({
-  write(chunk, enc, done) {
-    lastFrame = Buffer.from(chunk);
-    socket.send(chunk, vehicle.port, vehicle.address, done);
-  },
-});
-let lastStamp = 0;
-function stamp() {
-  lastStamp = Math.max(Date.now(), lastStamp + 1);
-  return lastStamp;
-}
-const signed = (m) => sendSigned(tx, m, key, 1, 255, 190, stamp());
-const unsigned = (m) => send(tx, m, new MavLinkProtocolV2(255, 190));
-
-const seen = {};
-const got = [];
-let badSignatures = 0;
-packets.on('data', (packet) => {
-  const clazz = REGISTRY[packet.header.msgid];
-  if (!clazz) return;
-  if (packet.signature && !packet.signature.matches(key)) ++badSignatures;
-  const data = packet.protocol.data(packet.payload, clazz);
-  seen[clazz.MSG_NAME] = (seen[clazz.MSG_NAME] || 0) + 1;
-  got.push({ name: clazz.MSG_NAME, data, at: Date.now() });
-  if (clazz.MSG_NAME === 'STATUSTEXT') console.log(`     vehicle says: ${data.text}`);
-});
-const all = (name) => got.filter((g) => g.name === name).map((g) => g.data);
-const last = (name) => { const a = all(name); return a[a.length - 1]; };
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-async function until(cond, ms, what) {
-  const t0 = Date.now();
-  while (!cond()) {
-    if (Date.now() - t0 > ms) throw new Error(`timed out after ${ms / 1000} s waiting for ${what}`);
-    await sleep(10);
-  }
-}
+const { seen, signed, unsigned, until, all, last } = gs;
 const armed = () => { const h = last('HEARTBEAT'); return h !== undefined && (h.baseMode & minimal.MavModeFlag.SAFETY_ARMED) !== 0; };
 
 function commandLong(id, p1) {
@@ -123,11 +78,11 @@ async function command(id, p1, what) {
   n = all('COMMAND_ACK').length;
   await signed(commandLong(id, p1));
   const sentAt = Date.now();
-  const copy = lastFrame;
+  const copy = gs.lastFrame;
   const s = await ackAfter(n, id, `the signed ${what}`);
   check(s.result === common.MavResult.ACCEPTED, `the signed ${what} is accepted (result ${s.result})`);
   n = all('COMMAND_ACK').length;
-  await new Promise((r) => socket.send(copy, vehicle.port, vehicle.address, r));
+  await gs.sendRaw(copy);
   const r = await ackAfter(n, id, `the replayed ${what}`);
   check(r.result === common.MavResult.DENIED && r.resultParam2 === DENIED_REPLAYED,
         `the replayed ${what} is denied, reason replayed (result ${r.result}, reason ${r.resultParam2})`);
@@ -183,8 +138,7 @@ function worldLateMs() {
 }
 
 async function main() {
-  await new Promise((r) => socket.bind(0, '127.0.0.1', r));
-  const port = socket.address().port;
+  const port = await gs.bind();
   const fly = spawn('bash', [flyRealtime, missionFile, '--gcs', String(port), '--gcs-key', keyFile, '--no-start',
     '--seed', '3', '--start', `${START[0]},${START[1]},0`, '--timeout', '100', '--out', out],
   { env: { ...process.env, MAV_BIN: binDir }, stdio: ['ignore', 'ignore', 'pipe'] });
@@ -196,12 +150,9 @@ async function main() {
   let tHold = 0, tResume = 0, finished = false;
   const t0 = Date.now();
   try {
-    await until(() => seen.HEARTBEAT > 0 && vehicle, 30000, "the image's heartbeat");
-    const hb = new minimal.Heartbeat();
-    hb.type = minimal.MavType.GCS;
-    hb.autopilot = minimal.MavAutopilot.INVALID;
-    heartbeat = setInterval(() => { unsigned(hb); }, 1000);
-    await unsigned(hb);
+    await until(() => seen.HEARTBEAT > 0 && gs.vehicle, 30000, "the image's heartbeat");
+    heartbeat = setInterval(() => { gs.heartbeat(); }, 1000);
+    await gs.heartbeat();
     await until(() => seen.LOCAL_POSITION_NED > 0 && seen.ATTITUDE > 0, 10000, 'the position and attitude');
     check(!armed(), 'the vehicle is disarmed before the start');
 
@@ -289,9 +240,10 @@ async function main() {
   const texts = all('STATUSTEXT').map((t) => t.text);
   check(texts.some((t) => t.includes('denied: unsigned')) && texts.some((t) => t.includes('denied: replayed')),
         'STATUSTEXT says which copies were denied unsigned and which replayed');
-  check(crcErrors === 0 && badSignatures === 0, `node-mavlink takes every frame (${crcErrors} CRC errors, ${badSignatures} bad signatures)`);
+  check(gs.crcErrors === 0 && gs.badSignatures === 0,
+        `node-mavlink takes every frame (${gs.crcErrors} CRC errors, ${gs.badSignatures} bad signatures)`);
   console.log(`real time ${((Date.now() - t0) / 1000).toFixed(1)} s; seen: ${JSON.stringify(seen)}`);
-  socket.close();
+  gs.close();
   if (failures.length && !finished && worldLateMs() > 25) {
     console.log(`SKIP: the world fell ${worldLateMs()} ms behind real time (the machine is overloaded); the flight did not finish`);
     process.exit(4);

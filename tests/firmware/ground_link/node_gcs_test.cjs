@@ -4,18 +4,14 @@
 // commands signed (accepted), unsigned and replayed (denied).
 //   node node_gcs_test.cjs INSPECTION_MAV   (NODE_PATH: the node_modules holding node-mavlink)
 'use strict';
-const dgram = require('dgram');
 const fs = require('fs');
 const os = require('os');
 const path = require('path');
 const { spawn } = require('child_process');
-const { PassThrough, Writable } = require('stream');
-const {
-  MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, minimal, common, send, sendSigned,
-} = require('node-mavlink');
+const { common } = require('node-mavlink');
+const { createGroundStation } = require('./node_gcs_link.cjs');
 
 const image = process.argv[2];
-const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
 const failures = [];
 function check(ok, what) {
   console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
@@ -29,69 +25,19 @@ const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'mav-node-gcs-'));
 const keyFile = path.join(dir, 'key');
 fs.writeFileSync(keyFile, key.toString('hex') + '\n', { mode: 0o600 });
 
-const socket = dgram.createSocket('udp4');
-let vehicle = null;  // the image's address, learnt from its first datagram
-const rx = new PassThrough();
-let crcErrors = 0;  // frames node-mavlink's splitter refused: a wrong CRC_EXTRA or layout of ours
-const packets = rx.pipe(new MavLinkPacketSplitter({}, { onCrcError: () => { ++crcErrors; } })).pipe(new MavLinkPacketParser());
-socket.on('message', (msg, rinfo) => {
-  if (!vehicle) vehicle = rinfo;
-  rx.write(msg);
-});
-// node-mavlink writes to a stream: this one sends each frame as a datagram (and keeps its bytes).
-let lastFrame = null;
-const tx = new Writable({
-  write(chunk, enc, done) {
-    lastFrame = Buffer.from(chunk);
-    socket.send(chunk, vehicle.port, vehicle.address, done);
-  },
-});
-// Signed frames need a timestamp that grows per stream: node-mavlink's is in milliseconds.
-let lastStamp = 0;
-function stamp() {
-  lastStamp = Math.max(Date.now(), lastStamp + 1);
-  return lastStamp;
-}
-const signed = (m) => sendSigned(tx, m, key, 1, 255, 190, stamp());
-const unsigned = (m) => send(tx, m, new MavLinkProtocolV2(255, 190));
-
-const seen = {};      // message name -> count
-const got = [];       // decoded messages, in order
-let badSignatures = 0, unsignedFrames = 0;
-packets.on('data', (packet) => {
-  const clazz = REGISTRY[packet.header.msgid];
-  if (!clazz) return;
-  if (!packet.signature) ++unsignedFrames;
-  else if (!packet.signature.matches(key)) ++badSignatures;
-  const data = packet.protocol.data(packet.payload, clazz);
-  seen[clazz.MSG_NAME] = (seen[clazz.MSG_NAME] || 0) + 1;
-  got.push({ name: clazz.MSG_NAME, data, sysid: packet.header.sysid });
-});
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-async function until(cond, ms, what) {
-  const t0 = Date.now();
-  while (!cond()) {
-    if (Date.now() - t0 > ms) throw new Error(`timed out waiting for ${what}`);
-    await sleep(10);
-  }
-}
-const all = (name) => got.filter((g) => g.name === name).map((g) => g.data);
+const gs = createGroundStation(key);
+const { seen, got, signed, unsigned, until, all } = gs;
 
 async function main() {
-  await new Promise((r) => socket.bind(0, '127.0.0.1', r));
-  const port = socket.address().port;
+  const port = await gs.bind();
   const proc = spawn(image, ['--no-realtime', '--no-devices', '--status-period', '0', '--run-for', '25',
     '--gcs', `udp:127.0.0.1:${port}`, '--gcs-key', keyFile], { stdio: ['ignore', 'ignore', 'pipe'] });
   let stderr = '';
   proc.stderr.on('data', (d) => { stderr += d; });
   const exited = new Promise((r) => proc.on('exit', (code) => r(code)));
   try {
-    await until(() => seen.HEARTBEAT > 0 && vehicle, 10000, "the image's heartbeat");
-    const hb = new minimal.Heartbeat();
-    hb.type = minimal.MavType.GCS;
-    hb.autopilot = minimal.MavAutopilot.INVALID;
-    await unsigned(hb);
+    await until(() => seen.HEARTBEAT > 0 && gs.vehicle, 10000, "the image's heartbeat");
+    await gs.heartbeat();
     await until(() => seen.ATTITUDE > 0 && seen.SYS_STATUS > 0 && seen.ESTIMATOR_STATUS > 0, 5000, 'telemetry');
     check(got.every((g) => g.sysid === 1), 'every frame comes from system 1');
 
@@ -168,9 +114,9 @@ async function main() {
       return c;
     };
     await signed(cmd(common.MavCmd.DO_PAUSE_CONTINUE, 0));
-    const replay = lastFrame;
+    const replay = gs.lastFrame;
     await until(() => all('COMMAND_ACK').length >= 1, 3000, 'the first COMMAND_ACK');
-    await new Promise((r) => socket.send(replay, vehicle.port, vehicle.address, r));
+    await gs.sendRaw(replay);
     await until(() => all('COMMAND_ACK').length >= 2, 3000, "the replay's COMMAND_ACK");
     await unsigned(cmd(common.MavCmd.NAV_LAND, 0));
     await until(() => all('COMMAND_ACK').length >= 3, 3000, "the unsigned command's COMMAND_ACK");
@@ -183,9 +129,9 @@ async function main() {
     const texts = all('STATUSTEXT').map((t) => t.text);
     check(texts.some((t) => t.includes('denied: unsigned')), 'a STATUSTEXT says the unsigned one was denied');
 
-    check(crcErrors === 0, `node-mavlink's splitter takes every frame of the image (${crcErrors} CRC errors)`);
-    check(badSignatures === 0, `every signed frame of the image verifies with node-mavlink (${badSignatures} bad)`);
-    check(unsignedFrames === 0, `the image signs all it sends with the key (${unsignedFrames} unsigned)`);
+    check(gs.crcErrors === 0, `node-mavlink's splitter takes every frame of the image (${gs.crcErrors} CRC errors)`);
+    check(gs.badSignatures === 0, `every signed frame of the image verifies with node-mavlink (${gs.badSignatures} bad)`);
+    check(gs.unsignedFrames === 0, `the image signs all it sends with the key (${gs.unsignedFrames} unsigned)`);
   } catch (e) {
     check(false, e.message);
   } finally {
@@ -193,7 +139,7 @@ async function main() {
     const code = await exited;
     check(code === 0, `the image exits 0 (got ${code})`);
     if (failures.length) console.log(stderr);
-    socket.close();
+    gs.close();
     fs.rmSync(dir, { recursive: true, force: true });
   }
   console.log(`seen: ${JSON.stringify(seen)}`);
