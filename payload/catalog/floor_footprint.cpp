@@ -25,10 +25,14 @@ Eigen::Isometry3d body_pose(const CaptureRecord& r) {
 }
 
 bool sees_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, const Eigen::Vector2d& floor_point) {
+  return sees_point(camera, T_WB, Eigen::Vector3d(floor_point.x(), floor_point.y(), 0.0));
+}
+
+bool sees_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, const Eigen::Vector3d& point_W) {
   const hal::kit::CameraModel& m = camera.model;
-  if (!hal::kit::is_valid(m)) return false;
+  if (!hal::kit::is_valid(m) || !point_W.allFinite()) return false;
   const Eigen::Isometry3d T_WS = T_WB * camera.T_BS;
-  const Eigen::Vector3d p_S = T_WS.inverse() * Eigen::Vector3d(floor_point.x(), floor_point.y(), 0.0);
+  const Eigen::Vector3d p_S = T_WS.inverse() * point_W;
   if (!(p_S.z() > 1e-9)) return false;
   const Eigen::Vector2d xn = p_S.head<2>() / p_S.z();
   // The widest undistorted ray the picture holds: its corners'.
@@ -57,6 +61,21 @@ bool floor_footprint(const DownCamera& camera, const Eigen::Isometry3d& T_WB, st
     const double s = -o.z() / ray_W.z();
     corners[i] = (o + s * ray_W).head<2>();
   }
+  return true;
+}
+
+bool corner_rays(const DownCamera& camera, const Eigen::Isometry3d& T_WB, std::array<Eigen::Vector3d, 4>& rays_W,
+                 Eigen::Vector3d& centre_W) {
+  const hal::kit::CameraModel& m = camera.model;
+  if (!hal::kit::is_valid(m)) return false;
+  const Eigen::Isometry3d T_WS = T_WB * camera.T_BS;
+  const auto pixels = corner_pixels(m);
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    Eigen::Vector2d xn;
+    if (!hal::kit::pixel_to_normalized(m, pixels[i], xn)) return false;
+    rays_W[i] = T_WS.linear() * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+  }
+  centre_W = T_WS.translation();
   return true;
 }
 
@@ -89,9 +108,16 @@ double polygon_area(const std::array<Eigen::Vector2d, 4>& corners) {
   return std::abs(signed_area(std::vector<Eigen::Vector2d>(corners.begin(), corners.end())));
 }
 
+double polygon_area(const std::vector<Eigen::Vector2d>& corners) { return std::abs(signed_area(corners)); }
+
 std::vector<Eigen::Vector2d> intersection(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b) {
-  std::vector<Eigen::Vector2d> subject(a.begin(), a.end());
-  std::vector<Eigen::Vector2d> clip(b.begin(), b.end());
+  return intersection(std::vector<Eigen::Vector2d>(a.begin(), a.end()), std::vector<Eigen::Vector2d>(b.begin(), b.end()));
+}
+
+std::vector<Eigen::Vector2d> intersection(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+  std::vector<Eigen::Vector2d> subject = a;
+  std::vector<Eigen::Vector2d> clip = b;
+  if (clip.size() < 3) return {};
   if (signed_area(clip) < 0) std::reverse(clip.begin(), clip.end());  // counter-clockwise: inside is on the left
   for (std::size_t e = 0; e < clip.size() && !subject.empty(); ++e) {
     const Eigen::Vector2d& c0 = clip[e];
@@ -111,6 +137,11 @@ std::vector<Eigen::Vector2d> intersection(const std::array<Eigen::Vector2d, 4>& 
 }
 
 double overlap_area(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b) {
+  const std::vector<Eigen::Vector2d> common = intersection(a, b);
+  return common.empty() ? 0.0 : std::abs(signed_area(common));
+}
+
+double overlap_area(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
   const std::vector<Eigen::Vector2d> common = intersection(a, b);
   return common.empty() ? 0.0 : std::abs(signed_area(common));
 }

@@ -529,6 +529,27 @@ Result<std::vector<CatalogEntry>> ImageCatalog::covering(const Eigen::Vector2d& 
   return out;
 }
 
+Result<std::vector<CatalogEntry>> ImageCatalog::covering(Surface surface, const Eigen::Vector2d& at,
+                                                         const DownCamera& camera, const HoldBox& hold) const {
+  if (!is_valid(hold)) return Error(Errc::invalid_argument, "covers: the hold's box is empty or not finite");
+  if (!hal::kit::is_valid(camera.model)) return Error(Errc::invalid_argument, "covers: the camera calibration is not usable");
+  if (!on_surface(hold, surface, at)) {
+    const auto [lo, hi] = surface_extent(hold, surface);
+    char why[256];
+    std::snprintf(why, sizeof why, "covers: (%g, %g) is not on the %s%s: %s must be within [%g, %g] and %s within [%g, %g]",
+                  at.x(), at.y(), surface_name(surface), is_wall(surface) ? " wall" : "", first_axis(surface), lo.x(),
+                  hi.x(), second_axis(surface), lo.y(), hi.y());
+    return Error(Errc::invalid_argument, why);
+  }
+  auto rows = list();
+  if (!rows) return rows;
+  std::vector<CatalogEntry> out;
+  for (CatalogEntry& e : *rows) {
+    if (sees_surface_point(camera, body_pose(e.record), hold, surface, at)) out.push_back(std::move(e));
+  }
+  return out;
+}
+
 EntryCheck ImageCatalog::check(const CatalogEntry& entry) const {
   EntryCheck c;
   c.id = entry.id;

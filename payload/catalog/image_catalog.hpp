@@ -34,6 +34,7 @@
 #include "hal/kit/result.hpp"
 #include "payload/catalog/capture.hpp"
 #include "payload/catalog/floor_footprint.hpp"
+#include "payload/catalog/hold_footprint.hpp"
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -104,6 +105,11 @@ class ImageCatalog {
   // Rows whose image shows the floor point (x, y, 0), by id (floor_footprint.hpp).
   hal::kit::Result<std::vector<CatalogEntry>> covering(const Eigen::Vector2d& floor_point,
                                                        const DownCamera& camera) const;
+  // Rows whose image shows the point `at` of a surface of the hold (the
+  // floor, a wall, the ceiling: hold_footprint.hpp), by id; a point off the
+  // surface's face is refused.
+  hal::kit::Result<std::vector<CatalogEntry>> covering(Surface surface, const Eigen::Vector2d& at, const DownCamera& camera,
+                                                       const HoldBox& hold) const;
   // Reads an entry's file back: size, CRC-32 and PGM header against the row.
   EntryCheck check(const CatalogEntry& entry) const;
 

@@ -1,6 +1,6 @@
 # The worker hands slots between threads over SPSC rings: "lockfree" puts the
 # program in the ThreadSanitizer run too (clean there: 24 cases).
-mav_test(test_catalog SOURCES image_catalog_test.cpp floor_footprint_test.cpp catalog_queries_test.cpp
+mav_test(test_catalog SOURCES image_catalog_test.cpp floor_footprint_test.cpp hold_footprint_test.cpp catalog_queries_test.cpp
          capture_worker_test.cpp pose_history_test.cpp DEPS mav_catalog mav_sqlite3 LABELS lockfree)
 # Forks writers and kills them (SIGKILL) at random points and at each step of a store.
 mav_test(test_catalog_crash_safety SOURCES crash_safety_test.cpp DEPS mav_catalog TIMEOUT 600)
