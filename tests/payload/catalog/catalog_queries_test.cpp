@@ -92,3 +92,34 @@ TEST_CASE("covering gives the images whose footprint holds the floor point", "[c
   bad.model.fu = 0.0;
   CHECK_FALSE(cat->covering(Eigen::Vector2d(6.2, 2.1), bad).ok());
 }
+
+TEST_CASE("covering a point of a wall gives the images that hold it, from the pose, the calibration and the hold",
+          "[catalog][query][walls]") {
+  ScratchFolder dir;
+  auto opened = ImageCatalog::open(dir.str(), OpenMode::write);
+  REQUIRE(opened.ok());
+  auto& cat = *opened;
+  const auto px = make_pixels(16, 12, 1);
+  const GreyImageView img{px.data(), 16, 12, 16};
+  REQUIRE(cat->store(posed(0.5, 7.5, 2, "wall", 0), img).ok());   // 1: 0.5 m from the south wall
+  REQUIRE(cat->store(posed(0.6, 7.6, 2, "wall", 1), img).ok());   // 2: beside it
+  REQUIRE(cat->store(posed(10, 7.5, 2, "middle", 0), img).ok());  // 3: sees the floor only
+  const DownCamera cam = pinhole_down();
+  const HoldBox hold;  // 20 x 15 x 12 m
+  // The picture spans tan 0.6 along W x: the south wall (x = 0) is seen from d m away up to z = 2 - d / 0.6
+  // (1.17 m for image 1, 1.0 m for image 2), and +-0.8 (2 - z) along it.
+  CHECK(ids(*cat->covering(Surface::south, Eigen::Vector2d(7.5, 0.5), cam, hold)) == std::vector<std::int64_t>{1, 2});
+  CHECK(ids(*cat->covering(Surface::south, Eigen::Vector2d(7.5, 1.1), cam, hold)) == std::vector<std::int64_t>{1});
+  CHECK(cat->covering(Surface::south, Eigen::Vector2d(7.5, 1.3), cam, hold)->empty());
+  CHECK(ids(*cat->covering(Surface::south, Eigen::Vector2d(8.7, 0.4), cam, hold)) == std::vector<std::int64_t>{1, 2});
+  CHECK(ids(*cat->covering(Surface::south, Eigen::Vector2d(6.3, 0.4), cam, hold)) == std::vector<std::int64_t>{1});
+  CHECK(cat->covering(Surface::north, Eigen::Vector2d(7.5, 0.5), cam, hold)->empty());
+  CHECK(ids(*cat->covering(Surface::floor, Eigen::Vector2d(10.5, 7.0), cam, hold)) == std::vector<std::int64_t>{3});
+  // A point off the wall's face is refused, saying where the face is.
+  const auto off = cat->covering(Surface::south, Eigen::Vector2d(16.0, 1.0), cam, hold);
+  REQUIRE_FALSE(off.ok());
+  CHECK(off.error().message().find("y must be within [0, 15]") != std::string::npos);
+  HoldBox empty;
+  empty.max = empty.min;
+  CHECK_FALSE(cat->covering(Surface::south, Eigen::Vector2d(7.5, 0.5), cam, empty).ok());
+}
