@@ -1,12 +1,15 @@
 #include "firmware/tools/catalog_cli.hpp"
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "control/failsafe/failsafe.hpp"
 #include "firmware/tools/revisit.hpp"
 #include "firmware/tools/survey_report.hpp"
 #include "firmware/vehicle_description.hpp"
@@ -25,6 +28,10 @@ constexpr const char* kCommands =
     "  list [MISSION]     every image, or a mission's, in the order taken\n"
     "  near X Y Z R       images taken within R m of (X, Y, Z) [m, hold frame], nearest first\n"
     "  covers X Y         images whose floor footprint holds the floor point (X, Y, 0)\n"
+    "  covers SURFACE A B images that hold a point of the hold's floor, a wall or its ceiling: SURFACE is\n"
+    "                     floor or ceiling (A B = x y), south or north (the walls at x = min and max; A B =\n"
+    "                     y z: where along the wall, at what height), east or west (the walls at y = min and\n"
+    "                     max; A B = x z); W's x points north, y west [m]. The hold is --hold's box\n"
     "  verify             re-read every image: size and CRC-32 against its row\n"
     "  revisit ID --out MISSION.json [--standoff H]\n"
     "                     a mission back to image ID's pose (or with the camera H m above the floor,\n"
@@ -105,6 +112,9 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
   std::string dir, command_text, vehicle_file, out_file;
   std::vector<std::string> rest_args;
   std::optional<double> standoff;
+  // The hold the footprints land in: the flight image's geofence box unless given.
+  const control::Geofence fence;
+  std::array<double, 5> hold_box{fence.min.x(), fence.min.y(), fence.max.x(), fence.max.y(), fence.max.z()};
   hal::kit::CommandLine cl("mav-catalog",
                            "Lists and queries an image catalog (payload/catalog), read-only: a running writer is not\n"
                            "disturbed.");
@@ -125,6 +135,8 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
       .output_file("--out", out_file, "FILE", "revisit: the mission written; report: the HTML page")
       .number("--standoff", standoff, hal::kit::Bounds::above(0), "H",
               "revisit: the camera H m above the floor, the picture's centre kept")
+      .numbers("--hold", hold_box, hal::kit::Bounds{}, "X0,Y0,X1,Y1,CEILING",
+               "covers SURFACE, report: the hold's inside, floor at z = 0 [m] (default: the flight image's geofence)")
       .epilog(kCommands);
   if (const auto rc = cl.parse(argc, argv, out, err)) return *rc;
   const std::string_view command = command_text;
@@ -133,7 +145,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
   std::vector<double> numbers;
   std::size_t want = 0;
   if (command == "near") want = 4;
-  else if (command == "covers") want = 2;
+  else if (command == "covers") want = rest.size() == 3 ? 3 : 2;
   else if (command == "revisit") want = 1;
   else if (command == "report") want = 0;
   else if (command == "list" || command == "verify") want = 0;
@@ -143,7 +155,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     char why[96];
     std::snprintf(why, sizeof why, "takes %zu argument(s) (%s), got %zu", want,
                   command == "near"      ? "X Y Z R"
-                  : command == "covers"  ? "X Y"
+                  : command == "covers"  ? "X Y, or SURFACE A B"
                   : command == "revisit" ? "ID"
                                          : "none",
                   rest.size());
@@ -160,13 +172,33 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     if (!v || *v < 1 || *v > 9'000'000'000'000'000ull) return cl.fail("revisit", "needs an image id >= 1", rest[0], err);
     revisit_id = static_cast<std::int64_t>(*v);
   }
+  payload::catalog::HoldBox hold;
+  hold.min = Eigen::Vector3d(hold_box[0], hold_box[1], 0.0);
+  hold.max = Eigen::Vector3d(hold_box[2], hold_box[3], hold_box[4]);
+  if (!payload::catalog::is_valid(hold)) {
+    return cl.fail("--hold", "needs X0 < X1, Y0 < Y1 and a ceiling above 0", std::nullopt, err);
+  }
+  std::optional<payload::catalog::Surface> surface;
+  if (command == "covers" && rest.size() == 3) {
+    surface = payload::catalog::surface_from_name(rest[0]);
+    if (!surface) return cl.fail("covers", "needs a surface: floor, south, north, east, west or ceiling", rest[0], err);
+  }
   if (command == "near" || command == "covers") {
-    for (const std::string_view t : rest) {
+    for (const std::string_view t : std::span<const std::string_view>(rest).subspan(surface ? 1 : 0)) {
       const auto v = hal::kit::parse_double(t);
       if (!v) return cl.fail(command, "needs numbers", t, err);
       numbers.push_back(*v);
     }
     if (command == "near" && numbers[3] < 0.0) return cl.fail("near", "needs a radius R >= 0", rest[3], err);
+  }
+  if (surface && !payload::catalog::on_surface(hold, *surface, Eigen::Vector2d(numbers[0], numbers[1]))) {
+    const auto [lo, hi] = payload::catalog::surface_extent(hold, *surface);
+    char why[160];
+    std::snprintf(why, sizeof why, "the point is not on the %s%s: %s must be within [%g, %g] and %s within [%g, %g]",
+                  payload::catalog::surface_name(*surface), payload::catalog::is_wall(*surface) ? " wall" : "",
+                  payload::catalog::first_axis(*surface), lo.x(), hi.x(), payload::catalog::second_axis(*surface),
+                  lo.y(), hi.y());
+    return cl.fail("covers", why, std::nullopt, err);
   }
   std::optional<payload::catalog::DownCamera> camera;
   if (command == "covers" || command == "revisit" || command == "report") {
@@ -204,6 +236,9 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
       std::fprintf(err, "mav-catalog: %s\n", report.error().c_str());
       return 1;
     }
+    report->hold_min = hold.min.head<2>();
+    report->hold_max = hold.max.head<2>();
+    report->ceiling = hold.max.z();
     const std::string html = out_file.empty() ? dir + "/report.html" : out_file;
     if (const hal::kit::Status s = write_survey_report(html, dir, *report); !s) {
       std::fprintf(err, "mav-catalog: report: %s\n", s.error().c_str());
@@ -217,6 +252,14 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     rows = (*cat)->list(rest.empty() ? std::string_view{} : rest[0]);
   } else if (command == "near") {
     rows = (*cat)->near(Eigen::Vector3d(numbers[0], numbers[1], numbers[2]), numbers[3]);
+  } else if (command == "covers" && surface) {
+    const Eigen::Vector2d at(numbers[0], numbers[1]);
+    const Eigen::Vector3d p = payload::catalog::surface_point(hold, *surface, at);
+    std::fprintf(out, "the %s%s at %s %.3f m, %s %.3f m: (%.3f, %.3f, %.3f) in the hold\n",
+                 payload::catalog::surface_name(*surface), payload::catalog::is_wall(*surface) ? " wall" : "",
+                 payload::catalog::first_axis(*surface), at.x(), payload::catalog::second_axis(*surface), at.y(), p.x(),
+                 p.y(), p.z());
+    rows = (*cat)->covering(*surface, at, *camera, hold);
   } else if (command == "covers") {
     rows = (*cat)->covering(Eigen::Vector2d(numbers[0], numbers[1]), *camera);
   } else {

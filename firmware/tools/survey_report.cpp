@@ -80,17 +80,32 @@ void hold_svg(std::string& out, const SurveyReport& r) {
     }
   }
   if (r.camera) {
-    const std::array<Eigen::Vector2d, 4> floor{r.hold_min, Eigen::Vector2d(r.hold_max.x(), r.hold_min.y()), r.hold_max,
-                                               Eigen::Vector2d(r.hold_min.x(), r.hold_max.y())};
+    const cat::HoldBox box = hold_box(r);
     for (const cat::CatalogEntry& e : r.captures) {
-      std::array<Eigen::Vector2d, 4> fp;
-      if (!cat::floor_footprint(*r.camera, cat::body_pose(e.record), fp)) continue;
-      // Only the floor inside the hold: beyond its walls the camera sees the walls.
-      const std::vector<Eigen::Vector2d> on_floor = cat::intersection(fp, floor);
-      if (on_floor.empty()) continue;
-      out += "<polygon class=\"footprint\" points=\"";
-      for (const auto& p : on_floor) appendf(out, "%.1f,%.1f ", v.x(p.x()), v.y(p.y()));
-      out += "\"/>\n";
+      for (const cat::SurfaceFootprint& f : cat::hold_footprints(*r.camera, cat::body_pose(e.record), box)) {
+        if (f.surface == cat::Surface::floor) {
+          // Only the floor inside the hold: beyond its walls the camera sees the walls.
+          out += "<polygon class=\"footprint\" points=\"";
+          for (const auto& p : f.polygon) appendf(out, "%.1f,%.1f ", v.x(p.x()), v.y(p.y()));
+          out += "\"/>\n";
+        } else if (cat::is_wall(f.surface)) {
+          // A bar along the wall, as far along it as the image shows it.
+          double a0 = f.polygon.front().x(), a1 = a0, z0 = f.polygon.front().y(), z1 = z0;
+          for (const auto& p : f.polygon) {
+            a0 = std::min(a0, p.x());
+            a1 = std::max(a1, p.x());
+            z0 = std::min(z0, p.y());
+            z1 = std::max(z1, p.y());
+          }
+          const Eigen::Vector3d p0 = cat::surface_point(box, f.surface, {a0, 0.0});
+          const Eigen::Vector3d p1 = cat::surface_point(box, f.surface, {a1, 0.0});
+          appendf(out, "<a class=\"wall-seen\" href=\"#wall-%s\"><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>",
+                  cat::surface_name(f.surface), v.x(p0.x()), v.y(p0.y()), v.x(p1.x()), v.y(p1.y()));
+          appendf(out, "<title>image %lld on the %s wall: %s %.2f to %.2f m, z %.2f to %.2f m, %.2f m^2</title></a>\n",
+                  static_cast<long long>(e.id), cat::surface_name(f.surface), cat::first_axis(f.surface), a0, a1, z0,
+                  z1, f.area);
+        }
+      }
     }
   }
   polyline(out, v, r.planned, "planned");
@@ -109,6 +124,95 @@ void hold_svg(std::string& out, const SurveyReport& r) {
             hal::kit::rad_to_deg(sigma(c.covariance, 3)));
   }
   out += "</svg>\n";
+}
+
+// A wall's elevation, seen from inside the hold: its length across, the floor at the bottom; kScale px per metre.
+struct WallView {
+  static constexpr double kScale = 20.0, kMargin = 30.0;
+  double a_min = 0, a_max = 0, top = 0;
+  bool increasing = true;  // the along coordinate grows to the right
+  double x(double a) const { return kMargin + (increasing ? a - a_min : a_max - a) * kScale; }
+  double y(double z) const { return kMargin + (top - z) * kScale; }
+  double width() const { return 2 * kMargin + (a_max - a_min) * kScale; }
+  double height() const { return 2 * kMargin + top * kScale; }
+};
+
+void walls(std::string& out, const SurveyReport& r) {
+  if (!r.camera) return;
+  const cat::HoldBox box = hold_box(r);
+  // Each image's footprints, once.
+  std::vector<std::vector<cat::SurfaceFootprint>> prints;
+  for (const cat::CatalogEntry& e : r.captures) prints.push_back(cat::hold_footprints(*r.camera, cat::body_pose(e.record), box));
+  out += "<h2 id=\"walls\">The walls</h2>\n";
+  std::string unseen;
+  // Around the hold, each as it is seen from inside: the south wall (x = min) has y growing to the right, the
+  // west wall (y = max) x, the north wall y falling, the east wall x falling.
+  constexpr cat::Surface kOrder[] = {cat::Surface::south, cat::Surface::west, cat::Surface::north, cat::Surface::east};
+  for (const cat::Surface wall : kOrder) {
+    std::size_t shown = 0;
+    for (const auto& p : prints) {
+      for (const auto& f : p) shown += f.surface == wall ? 1 : 0;
+    }
+    if (shown == 0) {
+      unseen += unseen.empty() ? "" : ", ";
+      unseen += cat::surface_name(wall);
+      continue;
+    }
+    const auto [lo, hi] = cat::surface_extent(box, wall);
+    WallView v;
+    v.a_min = lo.x();
+    v.a_max = hi.x();
+    v.top = hi.y();
+    v.increasing = wall == cat::Surface::south || wall == cat::Surface::west;
+    const char* axis = cat::first_axis(wall);
+    const double at = wall == cat::Surface::south ? box.min.x()
+                      : wall == cat::Surface::north ? box.max.x()
+                      : wall == cat::Surface::east  ? box.min.y()
+                                                    : box.max.y();
+    appendf(out, "<h3>The %s wall (%s = %g), seen from inside: %s from %g on the left to %g on the right, z up</h3>\n",
+            cat::surface_name(wall), wall == cat::Surface::south || wall == cat::Surface::north ? "x" : "y", at, axis,
+            v.increasing ? lo.x() : hi.x(), v.increasing ? hi.x() : lo.x());
+    appendf(out,
+            "<svg id=\"wall-%s\" class=\"wall\" xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
+            "viewBox=\"0 0 %.0f %.0f\">\n",
+            cat::surface_name(wall), v.width(), v.height(), v.width(), v.height());
+    appendf(out, "<rect class=\"hold\" x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\"/>\n",
+            std::min(v.x(lo.x()), v.x(hi.x())), v.y(hi.y()), std::abs(v.x(hi.x()) - v.x(lo.x())), v.y(lo.y()) - v.y(hi.y()));
+    for (double a = std::ceil(lo.x()); a <= hi.x(); a += 1.0) {
+      appendf(out, "<line class=\"grid\" x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", v.x(a), v.y(lo.y()), v.x(a),
+              v.y(hi.y()));
+      if (std::fmod(a, 5.0) == 0.0) {
+        appendf(out, "<text class=\"axis\" x=\"%.1f\" y=\"%.1f\">%.0f</text>\n", v.x(a) - 4, v.y(lo.y()) + 16, a);
+      }
+    }
+    for (double z = std::ceil(lo.y()); z <= hi.y(); z += 1.0) {
+      appendf(out, "<line class=\"grid\" x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", v.x(lo.x()), v.y(z),
+              v.x(hi.x()), v.y(z));
+      if (std::fmod(z, 5.0) == 0.0) {
+        appendf(out, "<text class=\"axis\" x=\"%.1f\" y=\"%.1f\">%.0f</text>\n", v.kMargin - 22, v.y(z) + 4, z);
+      }
+    }
+    for (std::size_t i = 0; i < r.captures.size(); ++i) {
+      const cat::CatalogEntry& e = r.captures[i];
+      for (const cat::SurfaceFootprint& f : prints[i]) {
+        if (f.surface != wall) continue;
+        Eigen::Vector2d middle = Eigen::Vector2d::Zero();
+        for (const auto& p : f.polygon) middle += p / static_cast<double>(f.polygon.size());
+        appendf(out, "<a class=\"wall-marker\" href=\"%s\"><polygon class=\"wall-footprint\" points=\"",
+                escape(image_href(r, e.id)).c_str());
+        for (const auto& p : f.polygon) appendf(out, "%.1f,%.1f ", v.x(p.x()), v.y(p.y()));
+        appendf(out, "\"/><text x=\"%.1f\" y=\"%.1f\">%lld</text>", v.x(middle.x()) - 4, v.y(middle.y()) + 4,
+                static_cast<long long>(e.id));
+        appendf(out, "<title>image %lld on the %s wall: %.2f m^2 around %s %.2f m, z %.2f m; taken from x %.3f y %.3f z %.3f m</title></a>\n",
+                static_cast<long long>(e.id), cat::surface_name(wall), f.area, axis, middle.x(), middle.y(),
+                e.record.position.x(), e.record.position.y(), e.record.position.z());
+      }
+    }
+    out += "</svg>\n";
+  }
+  if (unseen.size() == 0) return;
+  appendf(out, "<p class=\"unseen\">No image shows the %s wall%s.</p>\n", unseen.c_str(),
+          unseen.find(',') == std::string::npos ? "" : "s");
 }
 
 void captures_table(std::string& out, const SurveyReport& r) {
@@ -168,6 +272,13 @@ void health(std::string& out, const SurveyReport& r) {
 
 }  // namespace
 
+cat::HoldBox hold_box(const SurveyReport& r) {
+  cat::HoldBox b;
+  b.min = Eigen::Vector3d(r.hold_min.x(), r.hold_min.y(), 0.0);
+  b.max = Eigen::Vector3d(r.hold_max.x(), r.hold_max.y(), r.ceiling);
+  return b;
+}
+
 std::string survey_report_html(const SurveyReport& r) {
   std::string out;
   out += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
@@ -186,13 +297,19 @@ std::string survey_report_html(const SurveyReport& r) {
          ".flown{fill:none;stroke:#2050d0;stroke-width:1.5}\n"
          ".marker circle{fill:#20a040;stroke:#fff;stroke-width:2}\n"
          ".marker text{font-size:12px;font-weight:bold;fill:#106020}\n"
+         ".wall-seen line{stroke:#d08000;stroke-width:6;stroke-opacity:0.6}\n"
+         ".wall-footprint{fill:#f0a020;fill-opacity:0.18;stroke:#d08000;stroke-width:1}\n"
+         ".wall-marker text{font-size:12px;font-weight:bold;fill:#805000}\n"
          ".in{fill:#30a050}\n.out{fill:#ddd}\n"
          "</style>\n</head>\n<body>\n";
   appendf(out, "<h1>%s</h1>\n<p>%s</p>\n", escape(r.title).c_str(), escape(r.subtitle).c_str());
   appendf(out, "<h2>The hold from above</h2>\n<p>%zu image(s). Red dashed: the plan; blue: %s; orange: each image's "
-          "floor footprint, inside the hold; green: an image (its pose and sigma on hover; click to open it). x to the right, y up, metres.</p>\n",
+          "floor footprint, inside the hold; an orange bar along a wall: an image shows that wall there (its elevation is under "
+          "<a href=\"#walls\">The walls</a>); green: an image (its pose and sigma on hover; click to open it). x to the right "
+          "(north), y up (west), metres.</p>\n",
           r.captures.size(), escape(r.flown_label).c_str());
   hold_svg(out, r);
+  walls(out, r);
   out += "<h2>Captures</h2>\n";
   captures_table(out, r);
   out += "<h2>The sources' health</h2>\n";

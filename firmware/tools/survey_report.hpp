@@ -11,6 +11,12 @@
 // `mav-catalog DIR report` writes one for a catalog alone (no flight: the
 // path is the captures' positions in order, the health the sources each
 // capture was tagged with).
+//
+// The footprints are hold_footprint.hpp's, in the hold's box (the floor
+// rectangle, 0 to `ceiling`): on the plan each image's part of the floor,
+// and a bar along each wall it shows; below the plan an elevation of each
+// wall some image shows, seen from inside the hold, with each image's
+// polygon on it, linked to the image.
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +25,7 @@
 
 #include "hal/kit/result.hpp"
 #include "payload/catalog/floor_footprint.hpp"
+#include "payload/catalog/hold_footprint.hpp"
 #include "payload/catalog/image_catalog.hpp"
 
 namespace firmware::tools {
@@ -38,6 +45,7 @@ struct SurveyReport {
   std::string title;
   std::string subtitle;
   Eigen::Vector2d hold_min = Eigen::Vector2d(0, 0), hold_max = Eigen::Vector2d(20, 15);  // the hold's floor [m]
+  double ceiling = 12.0;  // the hold's height above the floor [m]: the walls' top
   std::vector<Eigen::Vector2d> planned;  // the mission's path (start, waypoints)
   std::vector<Eigen::Vector2d> flown;    // where the vehicle went (the truth in simulation)
   std::string flown_label = "flown";
@@ -48,6 +56,9 @@ struct SurveyReport {
   std::vector<SourceHealth> sources;
   std::string image_dir = "report_images";  // relative to the report
 };
+
+// The hold's box of a report: its floor rectangle, from 0 up to its ceiling.
+payload::catalog::HoldBox hold_box(const SurveyReport& report);
 
 std::string survey_report_html(const SurveyReport& report);
 
