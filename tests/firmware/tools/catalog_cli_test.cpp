@@ -11,6 +11,7 @@
 #include "firmware/tools/catalog_cli.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "payload/catalog/floor_footprint.hpp"
+#include "payload/catalog/hold_footprint.hpp"
 #include "payload/catalog/image_catalog.hpp"
 #include "tests/payload/catalog/catalog_test_support.hpp"
 
@@ -123,6 +124,59 @@ TEST_CASE("mav-catalog covers uses the vehicle's downward camera", "[catalog][cl
   const Run none = run({dir.str(), "covers", "-20", "3"});
   CHECK(none.status == 0);
   CHECK(none.out.find("0 image(s)") != std::string::npos);
+}
+
+TEST_CASE("mav-catalog covers SURFACE A B finds the images of a wall's point: where along it, at what height",
+          "[catalog][cli][walls]") {
+  catalog_test::ScratchFolder dir;
+  {
+    auto cat = ImageCatalog::open(dir.str(), OpenMode::write);
+    REQUIRE(cat.ok());
+    const auto px = catalog_test::make_pixels(32, 24, 1);
+    CaptureRecord r = catalog_test::make_record(0, "walls");
+    r.position = Eigen::Vector3d(1.0, 7.5, 3.0);  // 1 m from the south wall (x = 0), 3 m up, level at yaw 0
+    r.roll = r.pitch = r.yaw = 0.0;
+    REQUIRE((*cat)->store(r, GreyImageView{px.data(), 32, 24, 32}).ok());
+    r.position = Eigen::Vector3d(10.0, 7.5, 3.0);  // the middle: the floor only
+    REQUIRE((*cat)->store(r, GreyImageView{px.data(), 32, 24, 32}).ok());
+  }
+  // What the built-in camera (the vehicle's) shows from there, in the default hold (20 x 15 x 12 m).
+  const auto& cal = firmware::builtin_vehicle().camera.calibration;
+  DownCamera cam;
+  cam.model = cal;
+  cam.T_BS = cal.T_BS;
+  CaptureRecord at;
+  at.position = Eigen::Vector3d(1.0, 7.5, 3.0);
+  REQUIRE(sees_surface_point(cam, body_pose(at), HoldBox{}, Surface::south, {7.5, 0.3}));
+  REQUIRE_FALSE(sees_surface_point(cam, body_pose(at), HoldBox{}, Surface::south, {7.5, 2.5}));  // too high
+  const Run low = run({dir.str(), "covers", "south", "7.5", "0.3"});
+  INFO(low.err);
+  CHECK(low.status == 0);
+  CHECK(low.out.find("the south wall at y 7.500 m, z 0.300 m: (0.000, 7.500, 0.300) in the hold") != std::string::npos);
+  CHECK(low.out.find("1 image(s)") != std::string::npos);
+  CHECK(low.out.find("images/0000000001.pgm") != std::string::npos);
+  const Run high = run({dir.str(), "covers", "south", "7.5", "2.5"});
+  CHECK(high.status == 0);
+  CHECK(high.out.find("0 image(s)") != std::string::npos);
+  // The floor by name: the same as covers X Y inside the hold.
+  const Run floor = run({dir.str(), "covers", "floor", "10", "7.5"});
+  CHECK(floor.out.find("images/0000000002.pgm") != std::string::npos);
+  CHECK(floor.out.find("1 image(s)") != std::string::npos);
+  // Another hold: its south wall 1.5 m further back is out of the picture.
+  const Run moved = run({dir.str(), "covers", "south", "7.5", "0.3", "--hold", "-1.5,0,20,15,12"});
+  CHECK(moved.status == 0);
+  CHECK(moved.out.find("(-1.500, 7.500, 0.300) in the hold") != std::string::npos);
+  CHECK(moved.out.find("0 image(s)") != std::string::npos);
+  // Off the wall: refused, saying where the wall is.
+  const Run off = run({dir.str(), "covers", "south", "16", "1"});
+  CHECK(off.status == 2);
+  CHECK(off.err.find("y must be within [0, 15]") != std::string::npos);
+  // The report shows the south wall's elevation with the image on it.
+  REQUIRE(run({dir.str(), "report"}).status == 0);
+  const std::string html = read_text(dir.path() / "report.html");
+  CHECK(lines_with(html, "<svg id=\"wall-south\"") == 1);
+  CHECK(lines_with(html, "<a class=\"wall-marker\" href=\"report_images/1.png\">") == 1);
+  CHECK(lines_with(html, "<a class=\"wall-marker\"") == 1);
 }
 
 TEST_CASE("mav-catalog revisit writes a validated mission back to the image's pose, or to a stand-off", "[catalog][cli]") {
@@ -245,6 +299,12 @@ TEST_CASE("mav-catalog refuses bad arguments with exit 2 and a folder that is no
            {dir.str(), "list", "--out", "/tmp/never.json"},             // revisit's and report's options only
            {dir.str(), "report", "--standoff", "1"},
            {dir.str(), "report", "3"},
+           {dir.str(), "covers", "port", "1", "2"},                    // no such surface
+           {dir.str(), "covers", "south", "x", "2"},
+           {dir.str(), "covers", "south", "16", "1"},                  // off the wall's face
+           {dir.str(), "covers", "south", "1", "2", "3"},
+           {dir.str(), "covers", "south", "1", "2", "--hold", "5,0,2,15,12"},  // an empty box
+           {dir.str(), "covers", "south", "1", "2", "--hold", "0,0,20,15"},
        }) {
     const Run r = run(args);
     INFO(r.err);
