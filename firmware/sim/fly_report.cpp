@@ -239,6 +239,7 @@ hal::kit::Result<tools::SurveyReport> survey_report(const control::Mission& miss
   const hal::sim::world::SimWorldConfig wc = world_config_for(cfg);
   s.hold_min = wc.vehicle.hold.min.head<2>();
   s.hold_max = wc.vehicle.hold.max.head<2>();
+  s.ceiling = wc.vehicle.hold.max.z();  // the walls' top (the floor is at z = 0)
   s.planned = {Eigen::Vector2d(cfg.start_x, cfg.start_y)};
   for (const control::Waypoint& w : mission.waypoints) s.planned.emplace_back(w.x, w.y);
   s.flown.clear();

@@ -1,7 +1,8 @@
 // A revisit in hardware-in-the-loop simulation: a flight takes a picture, the
 // revisit mission made from its catalog row (firmware/tools/revisit.hpp) is
 // flown in a new flight, and the new picture's floor footprint, from the
-// truth at both exposure times, lies on the old one's.
+// truth at both exposure times, lies on the old one's; and the same for a
+// picture that shows a wall, on the wall.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "firmware/sim/hil_flight.hpp"
 #include "firmware/tools/revisit.hpp"
 #include "payload/catalog/floor_footprint.hpp"
+#include "payload/catalog/hold_footprint.hpp"
 #include "payload/catalog/image_catalog.hpp"
 
 namespace cat = payload::catalog;
@@ -35,6 +37,7 @@ struct Scratch {
 struct Picture {
   cat::CatalogEntry entry;
   std::array<Eigen::Vector2d, 4> footprint;
+  cat::CaptureRecord truth;  // the pose at the exposure time
 };
 
 Picture fly_and_pick(const control::Mission& m, fsim::HilConfig cfg, const std::string& dir, std::size_t index,
@@ -57,6 +60,7 @@ Picture fly_and_pick(const control::Mission& m, fsim::HilConfig cfg, const std::
   at_truth.roll = truth.roll;
   at_truth.pitch = truth.pitch;
   at_truth.yaw = truth.yaw;
+  p.truth = at_truth;
   REQUIRE(cat::floor_footprint(camera, cat::body_pose(at_truth), p.footprint));
   return p;
 }
@@ -109,4 +113,49 @@ TEST_CASE("hil: a revisit's picture covers the old one's floor footprint, and a 
     CHECK(common / area >= 0.8);
     CHECK(area < 0.4 * old_area);  // closer: less floor, more detail
   }
+}
+
+TEST_CASE("hil: a revisit of a picture that shows a wall shows the same part of the wall") {
+  fsim::HilConfig cfg;
+  cfg.seed = 9;
+  const cat::DownCamera camera = down_camera(cfg.vehicle);
+  const hal::sim::world::SimWorldConfig wc = fsim::world_config_for(cfg);
+  cat::HoldBox hold;
+  hold.min = wc.vehicle.hold.min;
+  hold.max = wc.vehicle.hold.max;
+  // 1.5 m from the south wall (x = 0), 3.5 m up: the picture's back edge reaches past the wall's foot.
+  control::Mission survey;
+  survey.takeoff_height = 3.5;
+  survey.speed = 0.8;
+  survey.waypoints = {{1.5, 7.5, 3.5, 0.0, 1.0, true}};
+  Scratch first("wall_first"), again("wall_again");
+  const Picture old_picture = fly_and_pick(survey, cfg, first.path.string(), 0, camera);
+  const auto on_wall = [&](const cat::CaptureRecord& pose) {
+    for (const cat::SurfaceFootprint& f : cat::hold_footprints(camera, cat::body_pose(pose), hold)) {
+      if (f.surface == cat::Surface::south) return f;
+    }
+    return cat::SurfaceFootprint{};
+  };
+  const cat::SurfaceFootprint old_wall = on_wall(old_picture.truth);
+  REQUIRE(old_wall.area > 0.5);
+  // The catalog finds it by a point of the wall in its middle.
+  Eigen::Vector2d middle = Eigen::Vector2d::Zero();
+  for (const auto& p : old_wall.polygon) middle += p / static_cast<double>(old_wall.polygon.size());
+  {
+    auto opened = cat::ImageCatalog::open(first.path.string(), cat::OpenMode::read_only);
+    REQUIRE(opened.ok());
+    const auto rows = (*opened)->covering(cat::Surface::south, middle, camera, hold);
+    REQUIRE(rows.ok());
+    CHECK(rows->size() == 1);
+  }
+  const auto m = firmware::tools::revisit_mission(old_picture.entry, camera, {});
+  REQUIRE(m.ok());
+  cfg.seed = 10;
+  const Picture p = fly_and_pick(*m, cfg, again.path.string(), 0, camera);
+  const cat::SurfaceFootprint new_wall = on_wall(p.truth);
+  REQUIRE(new_wall.area > 0.0);
+  const double common = cat::overlap_area(new_wall.polygon, old_wall.polygon);
+  INFO("old on the wall " << old_wall.area << " m^2, new " << new_wall.area << " m^2, common " << common << " m^2");
+  CHECK(common / new_wall.area >= 0.8);
+  CHECK(common / old_wall.area >= 0.8);
 }

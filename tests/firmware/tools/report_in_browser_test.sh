@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Flies a two-capture hop hardware-in-the-loop (`fly`), then opens its
+# Flies a two-capture hop hardware-in-the-loop (`fly`; the second picture
+# shows a wall as well as the floor), then opens its
 # report.html in Debian's Chromium through playwright-core
 # (report_in_browser_test.cjs). Without Chromium or the tests' npm packages
 # (scripts/setup installs both) the test is reported skipped (exit 4).
