@@ -4,6 +4,9 @@
 //   mav-catalog DIR list [MISSION]     every image, or a mission's, by id
 //   mav-catalog DIR near X Y Z R       images taken within R m of (X, Y, Z), nearest first
 //   mav-catalog DIR covers X Y         images whose floor footprint holds (X, Y, 0)
+//   mav-catalog DIR covers SURFACE A B images that hold a point of the hold's floor, a wall
+//                                      (south, north: A B = y z; east, west: x z) or its ceiling
+//                                      (payload/catalog/hold_footprint.hpp), the hold --hold's box
 //   mav-catalog DIR verify             re-reads every image: size and CRC-32 against its row
 // --vehicle FILE: the vehicle description whose downward camera the
 // footprint uses (default: the built-in firmware/vehicles/pelican.yaml).
