@@ -1,6 +1,5 @@
 #include "firmware/tools/catalog_cli.hpp"
 
-#include <array>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -112,9 +111,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
   std::string dir, command_text, vehicle_file, out_file;
   std::vector<std::string> rest_args;
   std::optional<double> standoff;
-  // The hold the footprints land in: the flight image's geofence box unless given.
-  const control::Geofence fence;
-  std::array<double, 5> hold_box{fence.min.x(), fence.min.y(), fence.max.x(), fence.max.y(), fence.max.z()};
+  std::vector<double> hold_box;  // empty: not given
   hal::kit::CommandLine cl("mav-catalog",
                            "Lists and queries an image catalog (payload/catalog), read-only: a running writer is not\n"
                            "disturbed.");
@@ -135,7 +132,7 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
       .output_file("--out", out_file, "FILE", "revisit: the mission written; report: the HTML page")
       .number("--standoff", standoff, hal::kit::Bounds::above(0), "H",
               "revisit: the camera H m above the floor, the picture's centre kept")
-      .numbers("--hold", hold_box, hal::kit::Bounds{}, "X0,Y0,X1,Y1,CEILING",
+      .numbers("--hold", hold_box, 5, 5, hal::kit::Bounds{}, "X0,Y0,X1,Y1,CEILING",
                "covers SURFACE, report: the hold's inside, floor at z = 0 [m] (default: the flight image's geofence)")
       .epilog(kCommands);
   if (const auto rc = cl.parse(argc, argv, out, err)) return *rc;
@@ -172,9 +169,18 @@ int run_catalog_cli(int argc, const char* const* argv, std::FILE* out, std::FILE
     if (!v || *v < 1 || *v > 9'000'000'000'000'000ull) return cl.fail("revisit", "needs an image id >= 1", rest[0], err);
     revisit_id = static_cast<std::int64_t>(*v);
   }
+  // The hold the footprints land in: the flight image's geofence box unless given.
+  const control::Geofence fence;
   payload::catalog::HoldBox hold;
-  hold.min = Eigen::Vector3d(hold_box[0], hold_box[1], 0.0);
-  hold.max = Eigen::Vector3d(hold_box[2], hold_box[3], hold_box[4]);
+  hold.min = fence.min;
+  hold.max = fence.max;
+  if (!hold_box.empty()) {
+    if (!((command == "covers" && rest.size() == 3) || command == "report")) {
+      return cl.fail("--hold", "belongs to covers SURFACE A B and report", std::nullopt, err);
+    }
+    hold.min = Eigen::Vector3d(hold_box[0], hold_box[1], 0.0);
+    hold.max = Eigen::Vector3d(hold_box[2], hold_box[3], hold_box[4]);
+  }
   if (!payload::catalog::is_valid(hold)) {
     return cl.fail("--hold", "needs X0 < X1, Y0 < Y1 and a ceiling above 0", std::nullopt, err);
   }

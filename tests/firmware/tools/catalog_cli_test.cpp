@@ -305,6 +305,8 @@ TEST_CASE("mav-catalog refuses bad arguments with exit 2 and a folder that is no
            {dir.str(), "covers", "south", "1", "2", "3"},
            {dir.str(), "covers", "south", "1", "2", "--hold", "5,0,2,15,12"},  // an empty box
            {dir.str(), "covers", "south", "1", "2", "--hold", "0,0,20,15"},
+           {dir.str(), "covers", "1", "2", "--hold", "0,0,20,15,12"},      // the floor query has no walls
+           {dir.str(), "list", "--hold", "0,0,20,15,12"},
        }) {
     const Run r = run(args);
     INFO(r.err);
