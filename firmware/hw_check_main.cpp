@@ -387,7 +387,7 @@ void check_elog(const std::string& path) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   std::string can = "vcan0", video = "/dev/video0", elog;
   unsigned usb_vendor = 0, usb_product = 0;
   bool usb = false;
@@ -409,7 +409,7 @@ int main(int argc, char** argv) {
                return usb ? std::string() : "needs VID:PID, each 1 to 4 hex digits";
              })
       .text("--elog", elog, "FILE", "an estimator log after a power cut: how much of it reads")
-      .epilog("Exit status: 0 when no step failed, 1 otherwise, 2 on bad arguments.");
+      .epilog("Exit status: 0 when no step failed, 1 otherwise, 2 on bad arguments, 70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   hal::posix::MonotonicClock clock;
   if (can != "none") check_can(can, clock);
@@ -418,4 +418,9 @@ int main(int argc, char** argv) {
   if (!elog.empty()) check_elog(elog);
   std::printf("mav-hw-check: %d failed\n", failures);
   return failures == 0 ? 0 : 1;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("mav-hw-check", [&] { return run_program(argc, argv); });
 }

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -31,7 +30,7 @@ namespace fs = firmware::sim;
 namespace world = hal::sim::world;
 
 constexpr int kExitUsage = 2;
-constexpr int kExitInternal = 70;
+constexpr int kExitInternal = hal::kit::kExitInternal;
 
 constexpr const char* kAbout =
     "Flies the mission in hardware-in-the-loop simulation: the flight image's topology (the URG,\n"
@@ -295,13 +294,7 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+// Any exception during the work: one line and exit 70, never an abort.
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fly: internal error: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "fly: internal error (unknown exception)\n");
-  }
-  return kExitInternal;
+  return hal::kit::run_main("fly", [&] { return run(argc, argv); });
 }

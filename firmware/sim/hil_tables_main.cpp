@@ -326,7 +326,7 @@ std::vector<Outcome> run_all(const control::Mission& mission, const std::vector<
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   std::string mission_path = MAV_DEFAULT_MISSION;
   std::string rows_arg = "all", md_path, csv_path;
   int seeds = 0, fault_seeds = 0, jobs = 1;
@@ -364,7 +364,7 @@ int main(int argc, char** argv) {
       .flag("--check", check, "exit 1 unless every flight ends as its row expects (the failsafe table's outcome)")
       .output_dir("--trace", g_trace_dir, "DIR", "each flight's 10 Hz samples as DIR/ROW-SEED.csv")
       .epilog("Exit status: 0 done, 1 the mission could not be read (or --check found a flight that did not\n"
-              "end as expected), 2 bad arguments.");
+              "end as expected), 2 bad arguments, 70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   if (!g_trace_dir.empty() && ::mkdir(g_trace_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     std::fprintf(stderr, "hil_tables: cannot make %s: %s\n", g_trace_dir.c_str(), std::strerror(errno));
@@ -507,4 +507,9 @@ int main(int argc, char** argv) {
   }
   std::fputs(md.str().c_str(), stdout);
   return check && failed > 0 ? 1 : 0;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("hil_tables", [&] { return run_program(argc, argv); });
 }

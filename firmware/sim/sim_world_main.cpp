@@ -118,7 +118,7 @@ void print_bridge(const char* name, const hal::sim::PtyBridge& b) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   firmware::sim::HilConfig cfg;
   std::string link_dir, truth_path;
   double run_for = 0;
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
       .number("--for", run_for, hal::kit::Bounds::above(0), "S", "stop after S seconds (default: on SIGINT or SIGTERM only)")
       .hide_default()
       .epilog("Prints \"mav-sim-world: ready DIR\" on stdout once the links exist. Exit status 0, 1 when\n"
-              "the world could not start, 2 on bad arguments.");
+              "the world could not start, 2 on bad arguments, 70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   cfg.start_x = start[0];
   cfg.start_y = start[1];
@@ -261,4 +261,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mav-sim-world: truth (%zu rows) in %s\n", truth.size(), truth_path.c_str());
   }
   return 0;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("mav-sim-world", [&] { return run_program(argc, argv); });
 }

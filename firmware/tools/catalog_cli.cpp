@@ -35,7 +35,7 @@ constexpr const char* kCommands =
     "                     marker that opens it, the captures' table, the sources they were tagged with;\n"
     "                     static HTML, no server (default DIR/report.html, PNGs in report_images/ beside it)\n"
     "Exit status: 0, 1 the catalog cannot be read (or verify found a bad image, or revisit no such\n"
-    "image), 2 bad arguments.";
+    "image), 2 bad arguments, 70 an internal error.";
 
 void print_header(std::FILE* out, bool distance) {
   std::fprintf(out, "%6s %12s %-16s %4s %8s %8s %8s %7s %7s %8s %6s %6s %6s %5s %-21s %s%s\n", "id", "t[s]", "mission",

@@ -60,7 +60,7 @@ void bay_scan(std::uint64_t, std::uint16_t* v, std::size_t steps) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   std::string urg_link, asctec_link;
   hal::kit::CommandLine cl("mav-device-emulators",
                            "The URG-04LX and the AscTec LL emulators on host pseudo-terminals, until SIGINT or SIGTERM,\n"
@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
       .output_file("--asctec", asctec_link, "LINK", "the AscTec LL's link").required()
       .number("--height", height_m, hal::kit::Bounds{0.1, 5.0, true, true}, "M",
               "the vehicle's height above the floor [m]")
-      .epilog("Exit status: 0 stopped by a signal, 1 an emulator could not start, 2 bad arguments.");
+      .epilog("Exit status: 0 stopped by a signal, 1 an emulator could not start, 2 bad arguments,\n"
+              "70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -102,4 +103,9 @@ int main(int argc, char** argv) {
   asctec.stop();
   std::printf("mav-device-emulators: stopped\n");
   return 0;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("mav-device-emulators", [&] { return run_program(argc, argv); });
 }

@@ -3,5 +3,9 @@
 #include <cstdio>
 
 #include "firmware/tools/catalog_cli.hpp"
+#include "hal/kit/command_line.hpp"
 
-int main(int argc, char** argv) { return firmware::tools::run_catalog_cli(argc, argv, stdout, stderr); }
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("mav-catalog", [&] { return firmware::tools::run_catalog_cli(argc, argv, stdout, stderr); });
+}

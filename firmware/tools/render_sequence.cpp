@@ -106,7 +106,7 @@ nlohmann::json sensor_streams_json(const hal::sim::laser::SensorStreamsSpec& s,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   hal::sim::camera::SequenceOptions o;
   o.camera = firmware::sim::simulated_camera(firmware::builtin_vehicle());  // the vehicle description's camera
   o.seed = 1;
@@ -157,7 +157,8 @@ int main(int argc, char** argv) {
                }
              })
       .number("--tracker-hz", sensors.tracker_spec.rate_hz, hal::kit::Bounds::above(0), "HZ", "optical tracker rate")
-      .epilog("Host only (writes PNGs). Exit status: 0 written, 1 an input or the writing failed, 2 bad arguments.");
+      .epilog("Host only (writes PNGs). Exit status: 0 written, 1 an input or the writing failed, 2 bad arguments,\n"
+              "70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   if (texture_name.empty()) texture_name = default_texture(o.name);
   const double texel = texel_mm * 1e-3;
@@ -236,4 +237,9 @@ int main(int argc, char** argv) {
   std::ofstream(std::filesystem::path(out) / "render.json") << info.dump(2) << "\n";
   std::printf("%s: %zu frames written to %s\n", o.name.c_str(), frames.size(), out.c_str());
   return 0;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("render_sequence", [&] { return run_program(argc, argv); });
 }

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <utility>
 
 #include "hal/kit/number_text.hpp"
@@ -511,6 +512,19 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::FI
     if (positionals_[k].required) return fail(positionals_[k].metavar, "is missing (see --help)", std::nullopt, err);
   }
   return std::nullopt;
+}
+
+int run_main(std::string_view program, const std::function<int()>& work, std::FILE* err) noexcept {
+  const int name_len = static_cast<int>(std::min<std::size_t>(program.size(), 200));
+  try {
+    return work();
+  } catch (const std::exception& e) {
+    std::fprintf(err, "%.*s: internal error: %s\n", name_len, program.data(), e.what());
+  } catch (...) {
+    std::fprintf(err, "%.*s: internal error: an exception that is not a std::exception\n", name_len, program.data());
+  }
+  std::fflush(err);
+  return kExitInternal;
 }
 
 }  // namespace hal::kit

@@ -169,4 +169,16 @@ class CommandLine {
   std::string rest_metavar_, rest_help_;
 };
 
+// The exit status of a program whose work ended in an exception it did not
+// expect (sysexits' EX_SOFTWARE): every program documents it beside its own.
+inline constexpr int kExitInternal = 70;
+
+// A program's main in one call: runs `work` and returns its status; an
+// exception escaping it (a std::bad_alloc, a filesystem_error, a library's
+// exception on a file it could not read) ends as one line
+// "PROGRAM: internal error: WHAT" on `err` and kExitInternal, never as
+// std::terminate's abort (an exception that is not a std::exception is
+// reported as such).
+int run_main(std::string_view program, const std::function<int()>& work, std::FILE* err = stderr) noexcept;
+
 }  // namespace hal::kit

@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -301,4 +303,23 @@ TEST_CASE("bounds say what they hold") {
   CHECK_FALSE(Bounds::above(0).holds(0));
   CHECK(Bounds::between(0.1, 5).holds(5));
   CHECK_FALSE(Bounds::between(0.1, 5).holds(5.0001));
+}
+
+TEST_CASE("run_main returns the work's status, and an exception during the work as one line and exit 70") {
+  std::FILE* err = std::tmpfile();
+  CHECK(hal::kit::run_main("prog", [] { return 3; }, err) == 3);
+  CHECK(read_all(err).empty());
+
+  err = std::tmpfile();
+  CHECK(hal::kit::run_main("prog", []() -> int { throw std::runtime_error("the dataset's frame 12 is truncated"); },
+                           err) == hal::kit::kExitInternal);
+  CHECK(read_all(err) == "prog: internal error: the dataset's frame 12 is truncated\n");
+
+  err = std::tmpfile();
+  CHECK(hal::kit::run_main("prog", []() -> int { throw std::bad_alloc(); }, err) == 70);
+  CHECK(read_all(err) == "prog: internal error: std::bad_alloc\n");
+
+  err = std::tmpfile();
+  CHECK(hal::kit::run_main("prog", []() -> int { throw 42; }, err) == 70);
+  CHECK(read_all(err) == "prog: internal error: an exception that is not a std::exception\n");
 }
