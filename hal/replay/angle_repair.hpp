@@ -4,6 +4,9 @@
 // Both defects are in the real sFly 1LoopDown log: its Vicon yaw was resampled
 // across the wrap (samples ramp 3.69 -> 0 -> -3.69, with ringing for about
 // 100 ms either side) and its IMU yaw has one bad sample at its wrap.
+// A series that is continuous as recorded (every step one motion can make) is
+// an unwrapped angle, not a defect, whatever its range: it is left alone; in
+// one that passes beyond +-pi smoothly, only the impossible steps are flagged.
 //
 // Flagged samples close together form a span, widened by `margin` samples on
 // each side (to cover the ringing); each span is replaced by a bridge from the
@@ -11,6 +14,7 @@
 // series (rad/s, same length) the bridge follows the integrated rate and
 // spreads the end mismatch linearly; without one it is linear in the angle.
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "hal/time.hpp"
@@ -29,10 +33,17 @@ struct AngleSpan {
 };
 
 struct AngleRepairReport {
+  bool unwrapped = false;  // taken as an unwrapped angle (it passes beyond +-pi smoothly): values beyond pi are no defect
   std::size_t flagged = 0;
   std::size_t replaced = 0;
   std::vector<AngleSpan> spans;
 };
+
+// What a repair found and did, one line for Dataset::repairs: "WHAT: N
+// impossible samples, M replaced in K span(s) [sample index first..last: ...]";
+// with `applied` false (the repair turned off) "... M would be replaced ...,
+// left as recorded".
+std::string repair_text(const std::string& what, const AngleRepairReport& r, bool applied);
 
 AngleRepairReport repair_angle_series(const std::vector<TimeNs>& t, std::vector<double>& angle,
                                       const std::vector<double>* rate, const AngleRepairOptions& options);

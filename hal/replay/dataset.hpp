@@ -111,8 +111,22 @@ struct Dataset {
   std::vector<std::string> repairs;       // what the reader fixed in the data, one line each
 };
 
+// How the readers treat the data.
+struct ReadOptions {
+  // Bridge angle samples no motion can produce (angle_repair.hpp), each repair
+  // listed in Dataset::repairs with its count and spans; false: the data as
+  // recorded, what a repair would have replaced listed all the same.
+  bool repair_angles = true;
+};
+
 // Reads either format: a folder holding mav0/ (or being mav0/) is EuRoC; a
 // folder with imu_<seq>.txt and vicon_<seq>.txt is sFly.
-kit::Result<Dataset> load_dataset(const std::string& path);
+kit::Result<Dataset> load_dataset(const std::string& path, const ReadOptions& options = {});
+
+// A line for each stream that covers clearly less time than the dataset's
+// longest (its first and last time, and the longest's): a replay scored over
+// the whole ground truth on a camera that stops early is not what it seems.
+// Empty when every stream present covers at least 90 % of the span.
+std::vector<std::string> coverage_warnings(const Dataset& d);
 
 }  // namespace hal::replay

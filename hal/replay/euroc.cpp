@@ -432,7 +432,7 @@ kit::Result<CameraCalibration> read_camera_yaml(const std::string& file) {
   return c;
 }
 
-kit::Result<Dataset> read_euroc(const std::string& path) {
+kit::Result<Dataset> read_euroc(const std::string& path, const ReadOptions& options) {
   Dataset d;
   d.format = DatasetFormat::kEuroc;
   d.root = mav0_of(path);
@@ -531,9 +531,11 @@ kit::Result<Dataset> read_euroc(const std::string& path) {
     yaw.push_back(a.yaw);
   }
   const auto rep = repair_angle_series(ts, yaw, nullptr, AngleRepairOptions{});
-  if (rep.replaced > 0) {
-    for (std::size_t k = 0; k < yaw.size(); ++k) d.attitude[k].yaw = yaw[k];
-    d.repairs.push_back("attitude0 yaw: " + std::to_string(rep.replaced) + " impossible samples bridged");
+  if (rep.flagged > 0) {
+    if (options.repair_angles) {
+      for (std::size_t k = 0; k < yaw.size(); ++k) d.attitude[k].yaw = yaw[k];
+    }
+    d.repairs.push_back(repair_text("attitude0 yaw", rep, options.repair_angles));
   }
   return d;
 }

@@ -13,7 +13,7 @@
 namespace hal::replay {
 
 // `path` is the folder holding mav0/, or mav0/ itself.
-kit::Result<Dataset> read_euroc(const std::string& path);
+kit::Result<Dataset> read_euroc(const std::string& path, const ReadOptions& options = {});
 
 // Only the camera's sensor.yaml (for tests and tools).
 kit::Result<CameraCalibration> read_camera_yaml(const std::string& file);

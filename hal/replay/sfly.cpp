@@ -21,18 +21,7 @@ Eigen::Isometry3d sfly_default_T_BS() {
   return T;
 }
 
-namespace {
-
-std::string repair_text(const std::string& what, const AngleRepairReport& r) {
-  std::string s = what + ": " + std::to_string(r.flagged) + " impossible samples, " + std::to_string(r.replaced) +
-                  " replaced in " + std::to_string(r.spans.size()) + " span(s) [sample index first..last:";
-  for (const auto& sp : r.spans) s += " " + std::to_string(sp.first) + ".." + std::to_string(sp.last);
-  return s + "]";
-}
-
-}  // namespace
-
-kit::Result<Dataset> read_sfly(const std::string& path, const std::string& sequence_in) {
+kit::Result<Dataset> read_sfly(const std::string& path, const std::string& sequence_in, const ReadOptions& options) {
   const fs::path root(path);
   std::string seq = sequence_in;
   if (seq.empty()) {
@@ -88,12 +77,17 @@ kit::Result<Dataset> read_sfly(const std::string& path, const std::string& seque
   // The Vicon yaw's resampling ringing lasts ~20 samples either side of the wrap.
   AngleRepairOptions vicon_opts;
   vicon_opts.margin = 20;
-  const auto vrep = repair_angle_series(vt, yaw, &yaw_rate, vicon_opts);
-  if (vrep.replaced > 0) d.repairs.push_back(repair_text(vicon_file + " yaw", vrep));
+  // Repaired in place, or (repair off) on copies only to say what was found.
+  const bool fix = options.repair_angles;
+  std::vector<double> vicon_copy = fix ? std::vector<double>{} : yaw;
+  const auto vrep = repair_angle_series(vt, fix ? yaw : vicon_copy, &yaw_rate, vicon_opts);
+  if (vrep.flagged > 0) d.repairs.push_back(repair_text(vicon_file + " yaw", vrep, fix));
   const auto irep = repair_angle_series(imu_t, imu_yaw, nullptr, AngleRepairOptions{});
-  if (irep.replaced > 0) {
-    for (std::size_t k = 0; k < imu_yaw.size(); ++k) d.attitude[k].yaw = imu_yaw[k];
-    d.repairs.push_back(repair_text(imu_file + " yaw", irep));
+  if (irep.flagged > 0) {
+    if (fix) {
+      for (std::size_t k = 0; k < imu_yaw.size(); ++k) d.attitude[k].yaw = imu_yaw[k];
+    }
+    d.repairs.push_back(repair_text(imu_file + " yaw", irep, fix));
   }
   for (std::size_t k = 0; k < vt.size(); ++k) {
     d.groundtruth.push_back({vt[k], pos[k], quaternion_from_rpy(roll[k], pitch[k], yaw[k])});

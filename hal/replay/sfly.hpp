@@ -8,8 +8,9 @@
 //   camIntrinsicDown.txt                                   3x3 K (undistorted images)
 // Mapped onto Dataset as: attitude0 = IMU roll/pitch/yaw, height0 = Vicon z
 // (as the paper), imu0 = gyro and specific force (the accelerometer negated),
-// ground truth = Vicon pose. Both yaw series are repaired (see angle_repair.hpp)
-// and each repair is listed in Dataset::repairs.
+// ground truth = Vicon pose. Both yaw series are repaired (see angle_repair.hpp;
+// ReadOptions::repair_angles turns it off) and each repair is listed in
+// Dataset::repairs with its count and spans.
 #include <string>
 
 #include "hal/replay/dataset.hpp"
@@ -22,6 +23,7 @@ Eigen::Isometry3d sfly_default_T_BS();
 
 // `path` is the folder; `sequence` e.g. "1loopDown" (empty: the one imu_*.txt there).
 // Without an images list the dataset has no frames (the log alone).
-kit::Result<Dataset> read_sfly(const std::string& path, const std::string& sequence = "");
+kit::Result<Dataset> read_sfly(const std::string& path, const std::string& sequence = "",
+                                const ReadOptions& options = {});
 
 }  // namespace hal::replay

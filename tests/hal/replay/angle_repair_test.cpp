@@ -79,3 +79,30 @@ TEST_CASE("one bad sample between good neighbours is replaced, as the sFly IMU y
   CHECK(yaw[1] == 3.137);
   CHECK(yaw[3] == -3.140);
 }
+
+TEST_CASE("an unwrapped series (continuous, beyond pi) is valid as recorded and left alone") {
+  // A yaw turning 1 rad/s for 10 s from 0, never wrapped: it reaches 10 rad.
+  std::vector<hal::TimeNs> t;
+  std::vector<double> yaw;
+  for (int k = 0; k < 2000; ++k) {
+    t.push_back(k * 5 * hal::kNsPerMs);
+    yaw.push_back(1.0 * k * 0.005);
+  }
+  const auto before = yaw;
+  const auto rep = repair_angle_series(t, yaw, nullptr, AngleRepairOptions{});
+  CHECK(rep.unwrapped);
+  CHECK(rep.flagged == 0);
+  CHECK(rep.replaced == 0);
+  CHECK(yaw == before);
+  // One sample that jumps in the same series is the only defect: it alone is
+  // bridged, back onto the line, and nothing beyond pi is taken for one.
+  yaw[1400] += 2.0;
+  const auto bad = repair_angle_series(t, yaw, nullptr, AngleRepairOptions{});
+  CHECK(bad.unwrapped);
+  CHECK(bad.flagged == 1);
+  CHECK(bad.replaced == 1);
+  for (std::size_t k = 0; k < yaw.size(); ++k) {
+    INFO("sample " << k);
+    CHECK(std::abs(yaw[k] - before[k]) < 1e-9);
+  }
+}

@@ -50,6 +50,19 @@ std::string write_small(const ScratchDir& dir) {
   return dir.path().string();
 }
 
+// The small dataset with its attitude0 yaw changed by `change`, written under `dir`.
+template <class Change>
+std::string write_with_yaw(const ScratchDir& dir, Change change) {
+  auto d = small_dataset();
+  for (std::size_t k = 0; k < d.attitude.size(); ++k) change(k, d.attitude[k].yaw);
+  auto w = write_euroc(dir.path().string(), d, [](std::size_t, const std::string& path) {
+    std::ofstream(path) << "png";
+    return true;
+  });
+  REQUIRE(w.ok());
+  return dir.path().string();
+}
+
 // Replaces line `line` (1-based) of a file.
 void replace_line(const std::filesystem::path& file, int line, const std::string& text) {
   std::ifstream in(file);
@@ -220,4 +233,49 @@ TEST_CASE("a folder of neither format is refused with a reason") {
   REQUIRE_FALSE(r.ok());
   CHECK(r.error().reason().find("neither") != std::string::npos);
   CHECK_FALSE(load_dataset((dir.path() / "nope").string()).ok());
+}
+
+TEST_CASE("an unwrapped attitude yaw is read as recorded, with no repair") {
+  ScratchDir dir;
+  // 2.9 rad rising to 3.29: past pi without a wrap, every step one motion can make.
+  const auto r = read_euroc(write_with_yaw(dir, [](std::size_t k, double& yaw) { yaw = 2.9 + 0.01 * static_cast<double>(k); }));
+  REQUIRE(r.ok());
+  CHECK(r.value().repairs.empty());
+  CHECK(r.value().attitude[35].yaw == Approx(3.25));
+}
+
+TEST_CASE("an attitude yaw sample no motion can make is repaired and reported with its span, or kept when repair is off") {
+  ScratchDir dir;
+  const std::string path = write_with_yaw(dir, [](std::size_t k, double& yaw) {
+    if (k == 10) yaw += 2.5;  // 2.5 rad in 5 ms
+  });
+  const double written = small_dataset().attitude[10].yaw + 2.5;
+  const auto fixed = read_euroc(path);
+  REQUIRE(fixed.ok());
+  REQUIRE(fixed.value().repairs.size() == 1);
+  CHECK(fixed.value().repairs[0] ==
+        "attitude0 yaw: 1 impossible samples, 1 replaced in 1 span(s) [sample index first..last: 10..10]");
+  CHECK(fixed.value().attitude[10].yaw == Approx(small_dataset().attitude[10].yaw).margin(1e-6));
+
+  ReadOptions off;
+  off.repair_angles = false;
+  const auto kept = load_dataset(path, off);
+  REQUIRE(kept.ok());
+  REQUIRE(kept.value().repairs.size() == 1);
+  CHECK(kept.value().repairs[0] ==
+        "attitude0 yaw: 1 impossible samples, 1 would be replaced in 1 span(s) [sample index first..last: 10..10], "
+        "left as recorded (repair off)");
+  CHECK(kept.value().attitude[10].yaw == Approx(written).margin(1e-6));
+}
+
+TEST_CASE("a stream that covers clearly less time than the others is named with its span") {
+  auto d = small_dataset();
+  // The camera's 3 frames cover 0.1 s of the 0.195 s the other streams cover.
+  const auto short_camera = coverage_warnings(d);
+  REQUIRE(short_camera.size() == 1);
+  CHECK(short_camera[0] == "cam0 covers 0.1 s (1.000..1.100 s) of the 0.2 s of attitude0 (0.990..1.185 s)");
+  // Frames over the whole span: nothing to say.
+  d.frames.clear();
+  for (int k = 0; k < 40; ++k) d.frames.push_back({990'000'000 + k * 5'000'000LL, ""});
+  CHECK(coverage_warnings(d).empty());
 }
