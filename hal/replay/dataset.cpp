@@ -53,7 +53,10 @@ std::vector<std::string> coverage_warnings(const Dataset& d) {
   for (const Span& s : spans) {
     if (!s.present || &s == longest) continue;
     const double covered = to_seconds(std::min(s.last, longest->last) - std::max(s.first, longest->first));
-    if (covered >= 0.9 * whole) continue;
+    // Ends trimmed by less than a second (a render's padding, a sensor's
+    // start-up) are no news: it takes 10 % of the span and a second.
+    const double missing = whole - std::max(covered, 0.0);
+    if (missing <= 0.1 * whole || missing <= 1.0) continue;
     char line[256];
     std::snprintf(line, sizeof line, "%s covers %.1f s (%.3f..%.3f s) of the %.1f s of %s (%.3f..%.3f s)", s.name,
                   std::max(covered, 0.0), to_seconds(s.first), to_seconds(s.last), whole, longest->name,

@@ -126,7 +126,8 @@ kit::Result<Dataset> load_dataset(const std::string& path, const ReadOptions& op
 // A line for each stream that covers clearly less time than the dataset's
 // longest (its first and last time, and the longest's): a replay scored over
 // the whole ground truth on a camera that stops early is not what it seems.
-// Empty when every stream present covers at least 90 % of the span.
+// Empty when no stream present leaves more than 10 % of that span, and more
+// than a second of it, uncovered.
 std::vector<std::string> coverage_warnings(const Dataset& d);
 
 }  // namespace hal::replay

@@ -269,13 +269,27 @@ TEST_CASE("an attitude yaw sample no motion can make is repaired and reported wi
 }
 
 TEST_CASE("a stream that covers clearly less time than the others is named with its span") {
-  auto d = small_dataset();
-  // The camera's 3 frames cover 0.1 s of the 0.195 s the other streams cover.
+  // 32 s of ground truth and attitude at 10 Hz; the camera's frames over some of it.
+  Dataset d;
+  for (int k = 0; k <= 320; ++k) {
+    const hal::TimeNs t = k * 100'000'000LL;
+    PoseSample p;
+    p.t = t;
+    d.groundtruth.push_back(p);
+    d.attitude.push_back({t, 0.0, 0.0, 0.0});
+  }
+  auto frames_until = [&d](double end_s) {
+    d.frames.clear();
+    for (hal::TimeNs t = 0; t <= static_cast<hal::TimeNs>(end_s * 1e9); t += 50'000'000LL) d.frames.push_back({t, ""});
+  };
+  frames_until(2.0);  // the issue's case: 2 s of a 32 s ground truth
   const auto short_camera = coverage_warnings(d);
   REQUIRE(short_camera.size() == 1);
-  CHECK(short_camera[0] == "cam0 covers 0.1 s (1.000..1.100 s) of the 0.2 s of attitude0 (0.990..1.185 s)");
-  // Frames over the whole span: nothing to say.
-  d.frames.clear();
-  for (int k = 0; k < 40; ++k) d.frames.push_back({990'000'000 + k * 5'000'000LL, ""});
+  CHECK(short_camera[0] == "cam0 covers 2.0 s (0.000..2.000 s) of the 32.0 s of attitude0 (0.000..32.000 s)");
+  frames_until(28.0);  // 4 s short: more than 10 % and more than a second
+  CHECK(coverage_warnings(d).size() == 1);
+  frames_until(31.5);  // half a second short: an end trimmed, no news
   CHECK(coverage_warnings(d).empty());
+  // A short dataset whose streams differ by a render's padding (the small one: 0.1 s of 0.195 s).
+  CHECK(coverage_warnings(small_dataset()).empty());
 }
