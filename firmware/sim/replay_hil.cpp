@@ -130,6 +130,15 @@ hal::kit::Result<ReplayHilReport> run_replay_hil(const hal::replay::Dataset& d, 
           loaded = cv::imread(d.frames[k].path, cv::IMREAD_GRAYSCALE);
           loaded_index = k;
         }
+        if (loaded.empty() || loaded.cols != static_cast<int>(s.width) || loaded.rows < static_cast<int>(s.height)) {
+          if (rep.frames_unusable++ == 0) {
+            rep.first_unusable = d.frames[k].path + (loaded.empty() ? ": cannot read image"
+                                                                    : ": " + std::to_string(loaded.cols) + " x " +
+                                                                          std::to_string(loaded.rows) + ", the camera's " +
+                                                                          std::to_string(s.width) + " x " +
+                                                                          std::to_string(s.height));
+          }
+        }
         for (std::uint32_t row = 0; row < s.height; ++row) {
           std::uint8_t* out = image.data() + std::size_t{row} * s.stride;
           if (loaded.empty() || loaded.cols != static_cast<int>(s.width) || static_cast<int>(row) >= loaded.rows) {

@@ -51,6 +51,10 @@ struct ReplayHilReport {
   std::uint64_t scans_published = 0; // by the URG driver
   std::uint64_t autopilot_frames = 0;
   std::uint64_t frames_captured = 0;   // by the V4L2 emulator
+  // Captures served black because the recorded frame could not be read or is
+  // not the camera's size, and the first such frame's file and why.
+  std::uint64_t frames_unusable = 0;
+  std::string first_unusable;
   std::uint64_t frames_processed = 0;  // by the ground-camera odometer
   std::uint64_t tracker_fixes = 0;
   double wall_s = 0;

@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
@@ -25,6 +24,7 @@ int run(int argc, char** argv) {
   std::string dataset;
   firmware::sim::ReplayHilOptions options;
   bool against = false, quiet = false;
+  hal::replay::ReadOptions read;
   hal::kit::CommandLine cl("replay_hil",
                            "The dataset's scans as SCIP bytes, attitude/IMU/heights as AscTec frames, images through\n"
                            "the V4L2 emulator, tracker fixes as the base station's, into the flight image's topology,\n"
@@ -32,15 +32,23 @@ int run(int argc, char** argv) {
   cl.positional("DATASET", dataset, "a dataset folder (docs/datasets.md)");
   options.sources.declare_switches(cl);
   cl.flag("--against-fusion-replay", against, "also replay it directly (fusion_replay) and print the difference")
+      .off_switch("--no-repair", read.repair_angles,
+                  "leave angles no motion can make as recorded (default: bridged,\n"
+              "each repair listed with its count and spans)")
       .flag("--quiet", quiet, "no progress line")
-      .epilog("Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments.");
+      .epilog("Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments,\n"
+              "70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
-  auto loaded = hal::replay::load_dataset(dataset);
+  auto loaded = hal::replay::load_dataset(dataset, read);
   if (!loaded) {
     std::fprintf(stderr, "replay_hil: %s\n", loaded.error().message().c_str());
     return 1;
   }
   const hal::replay::Dataset& d = loaded.value();
+  for (const auto& rep : d.repairs) {
+    std::fprintf(stderr, "replay_hil: %s %s\n", read.repair_angles ? "repaired" : "not repaired", rep.c_str());
+  }
+  for (const auto& w : hal::replay::coverage_warnings(d)) std::fprintf(stderr, "replay_hil: warning: %s\n", w.c_str());
   const bool bar = !quiet && isatty(STDERR_FILENO) != 0;
   if (bar) {
     options.progress = [](double done, double total) {
@@ -55,6 +63,10 @@ int run(int argc, char** argv) {
     return 1;
   }
   const firmware::sim::ReplayHilReport& h = r.value();
+  if (h.frames_unusable > 0) {
+    std::fprintf(stderr, "replay_hil: warning: %llu captures served black, their recorded frame unusable (first: %s)\n",
+                 static_cast<unsigned long long>(h.frames_unusable), h.first_unusable.c_str());
+  }
   std::printf("through the emulators: %llu scans sent, %llu published; %llu autopilot frames; %llu frames captured, "
               "%llu processed; %llu tracker fixes; %.1f s wall for %.1f s of data\n",
               static_cast<unsigned long long>(h.scans_sent), static_cast<unsigned long long>(h.scans_published),
@@ -101,11 +113,7 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+// Any exception during the work: one line and exit 70, never an abort.
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "replay_hil: internal error: %s\n", e.what());
-    return 70;
-  }
+  return hal::kit::run_main("replay_hil", [&] { return run(argc, argv); });
 }

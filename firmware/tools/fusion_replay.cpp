@@ -82,11 +82,12 @@ hal::kit::CommandLine::Handler noise_model(std::optional<std::array<double, 5>>&
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   namespace ft = firmware::tools;
   std::string dataset, out, report, log, odometer_cache, odometer_out;
   ft::FusionReplayOptions options;
   bool compare = false, quiet = false, filter_time = false;
+  hal::replay::ReadOptions read;
   std::size_t max_frames = 0;
   std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
   hal::kit::CommandLine cl("fusion_replay",
@@ -117,16 +118,25 @@ int main(int argc, char** argv) {
       .off_switch("--start-at-rest", options.start_velocity_from_truth,
                   "start the filter with zero velocity (default: the ground truth's\n"
                   "velocity at the start, as its pose)")
+      .off_switch("--no-repair", read.repair_angles,
+                  "leave angles no motion can make as recorded (default: bridged,\n"
+              "each repair listed with its count and spans)")
       .flag("--quiet", quiet, "no progress bar")
       .epilog("The last row is the camera odometer's own output, scored the same way at its frame times.\n"
-              "Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments.");
+              "Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments,\n"
+              "70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
-  auto loaded = hal::replay::load_dataset(dataset);
+  auto loaded = hal::replay::load_dataset(dataset, read);
   if (!loaded) {
     std::fprintf(stderr, "fusion_replay: %s\n", loaded.error().message().c_str());
     return 1;
   }
   const hal::replay::Dataset& d = loaded.value();
+  for (const auto& rep : d.repairs) {
+    std::fprintf(stderr, "fusion_replay: %s %s\n", read.repair_angles ? "repaired" : "not repaired", rep.c_str());
+  }
+  // Each run is scored over the ground truth: a stream that stops early leaves the rest to the others.
+  for (const auto& w : hal::replay::coverage_warnings(d)) std::fprintf(stderr, "fusion_replay: warning: %s\n", w.c_str());
   if (!d.laser.present) std::fprintf(stderr, "fusion_replay: %s has no scan0: the laser and its heights are off\n", dataset.c_str());
 
   // The ground-camera odometer first (onboard attitude, as on the vehicle).
@@ -261,4 +271,9 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("fusion_replay", [&] { return run_program(argc, argv); });
 }

@@ -119,7 +119,7 @@ bool write_plot(const std::string& file, const firmware::tools::ReplayReport& r,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   std::string dataset, out, report, plot, sequence, frames_csv;
   firmware::tools::ReplayOptions o;
   std::string preset = "default", solver, outliers;
@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
   std::string tilt = "per-frame";
   std::string attitude = o.mode == AttitudeMode::groundtruth ? "groundtruth" : "onboard";
   bool no_tilt = false;
+  hal::replay::ReadOptions read;
   hal::kit::CommandLine cl("vo_replay",
                            "Runs the ground-camera odometer over a dataset and reports the paper's Table 1 figures.");
   cl.positional("DATASET", dataset, "EuRoC-style folder (mav0/...) or sFly folder (imu_<seq>.txt ...)")
@@ -148,8 +149,12 @@ int main(int argc, char** argv) {
       .hide_default()
       .text("--sequence", sequence, "NAME", "paper row to compare with (default: the folder's name)")
       .output_file("--frames-csv", frames_csv, "FILE", "per-frame outputs and quality figures, with ground truth")
+      .off_switch("--no-repair", read.repair_angles,
+                  "leave angles no motion can make as recorded (default: bridged,\n"
+              "each repair listed with its count and spans)")
       .flag("--quiet", quiet, "no progress bar")
-      .epilog("Exit status: 0 done, 1 the dataset could not be read or an output not written, 2 bad arguments.");
+      .epilog("Exit status: 0 done, 1 the dataset could not be read or an output not written,\n"
+              "2 bad arguments, 70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   o.mode = attitude == "onboard" ? AttitudeMode::onboard : AttitudeMode::groundtruth;
   if (no_tilt) tilt = "off";
@@ -177,13 +182,16 @@ int main(int argc, char** argv) {
     sequence = p.filename().string();
   }
 
-  auto loaded = hal::replay::load_dataset(dataset);
+  auto loaded = hal::replay::load_dataset(dataset, read);
   if (!loaded) {
     std::fprintf(stderr, "vo_replay: %s\n", loaded.error().message().c_str());
     return 1;
   }
   const auto& d = loaded.value();
-  for (const auto& rep : d.repairs) std::fprintf(stderr, "vo_replay: repaired %s\n", rep.c_str());
+  for (const auto& rep : d.repairs) {
+    std::fprintf(stderr, "vo_replay: %s %s\n", read.repair_angles ? "repaired" : "not repaired", rep.c_str());
+  }
+  for (const auto& w : hal::replay::coverage_warnings(d)) std::fprintf(stderr, "vo_replay: warning: %s\n", w.c_str());
 
   const bool bar = !quiet && isatty(STDOUT_FILENO) != 0;
   auto progress = [&](std::size_t done, std::size_t total) {
@@ -270,4 +278,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("vo_replay", [&] { return run_program(argc, argv); });
 }

@@ -90,6 +90,13 @@ hal::kit::Result<ReplayReport> run_replay(const hal::replay::Dataset& d, const R
     }
     cv::Mat image = load(k);
     if (image.empty()) return ReadError{d.frames[k].path, 0, "cannot read image (frame " + std::to_string(k) + ")"};
+    // A frame of another size than the calibration's is not this camera's: named, not counted as bad input.
+    if (d.camera.width > 0 && d.camera.height > 0 && (image.cols != d.camera.width || image.rows != d.camera.height)) {
+      return ReadError{d.frames[k].path, 0,
+                       "frame " + std::to_string(k) + " is " + std::to_string(image.cols) + " x " +
+                           std::to_string(image.rows) + ", the camera's calibration (cam0/sensor.yaml) " +
+                           std::to_string(d.camera.width) + " x " + std::to_string(d.camera.height)};
+    }
     in.image = image;
     if (!started) {
       // Start at the ground truth's first pose (the paper's convention).

@@ -36,3 +36,10 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET fusion_replay AND TARGET render_sequence)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fusion_replay_wrong_sign_test.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(fusion_replay_refuses_an_accelerometer_in_gravitys_sign PROPERTIES TIMEOUT 300)
 endif()
+# A failure during the work (a corrupt or truncated frame, a full disk, a camera that stops early):
+# a message and a documented status, never an abort.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET vo_replay AND TARGET fusion_replay AND TARGET render_sequence)
+  add_test(NAME replay_tools_report_failures_during_the_work
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/work_failures_test.sh ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(replay_tools_report_failures_during_the_work PROPERTIES TIMEOUT 300)
+endif()
