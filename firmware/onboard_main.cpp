@@ -16,7 +16,8 @@
 // Exit status: 0 stopped cleanly (after a landing when one was flown);
 // 1 a device or file it needs could not be set up; 2 bad arguments, a bad
 // vehicle description or a mission refused by validation; 3 the start was
-// refused until --start-timeout ran out (the reason is printed).
+// refused until --start-timeout ran out (the reason is printed); 70 an
+// exception ended the work (one line "inspection-mav: internal error: ...").
 #include <pthread.h>
 #include <signal.h>
 
@@ -98,7 +99,7 @@ std::string help_epilog() {
       "         mission, SIGUSR1 resume it after the safety pilot handed back\n"
       "exit status: 0 clean stop (--check: every device answered), 1 a device or file could not be set\n"
       "             up (--check: one did not answer), 2 bad arguments or a refused mission, 3 the start\n"
-      "             stayed refused for --start-timeout\n\n"
+      "             stayed refused for --start-timeout, 70 an internal error (an exception: one line)\n\n"
       "components wired in this image (firmware/topology.hpp):\n"
       "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports, V4L2, SocketCAN\n"
       "  driver     asctec: LL processor link (attitude, IMU, pressure height, status, CTRL_INPUT)\n"
@@ -140,8 +141,9 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
             "('vehicle') or a EuRoC cam0/sensor.yaml; without it it is off")
       .text("--can", opt.can, "IFACE", "the DroneCAN bus (battery monitor, rangefinder); default: none")
       .output_file("--log", opt.log, "FILE", "write the estimator log (every input of the fusion) to FILE")
-      // a store opened or made at set-up, kept and added to: its own open names what is wrong (exit 1)
-      .text("--catalog", opt.catalog, "DIR",
+      // a store kept and added to: checked here like every output (an existing
+      // writable folder, or one new level in one); its open names what else is wrong (exit 1)
+      .output_dir("--catalog", opt.catalog, "DIR",
             "store each capture request's next camera frame with the pose at its\n"
             "exposure time into the image catalog DIR (needs --camera-calibration;\n"
             "payload/README.md); its rows carry the mission file's name")
@@ -208,6 +210,9 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
   if (!opt.gcs_key.empty() && opt.gcs.empty()) return cl.fail("--gcs-key", "needs --gcs udp:HOST[:PORT]");
   if (cl.given("--gcs-system-id") && opt.gcs.empty()) return cl.fail("--gcs-system-id", "needs --gcs udp:HOST[:PORT]");
   if (opt.start && opt.mission.empty()) return cl.fail("--start", "needs --mission FILE");
+  if (!opt.catalog.empty() && opt.camera_calibration.empty()) {
+    return cl.fail("--catalog", "needs the camera (--camera-calibration)");
+  }
   return std::nullopt;
 }
 
@@ -282,7 +287,7 @@ int run_check(firmware::Topology& topo, firmware::DeviceWatch& watch, hal::Clock
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_program(int argc, char** argv) {
   Options opt;
   if (const auto rc = parse_args(argc, argv, opt)) return *rc;
   // The vehicle description: --vehicle FILE, or the one compiled into the image.
@@ -321,11 +326,7 @@ int main(int argc, char** argv) {
   }
   topt.camera = !opt.camera_calibration.empty();
   topt.log_path = opt.log;
-  if (!opt.catalog.empty()) {
-    if (!topt.camera) {
-      std::fprintf(stderr, "inspection-mav: --catalog needs the camera (--camera-calibration)\n");
-      return 2;
-    }
+  if (!opt.catalog.empty()) {  // with the camera: parse_args refused it without
     topt.catalog_dir = opt.catalog;
     topt.mission_name = opt.mission.empty() ? "none" : std::filesystem::path(opt.mission).stem().string();
   }
@@ -600,4 +601,9 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
   return exit_status;
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("inspection-mav", [&] { return run_program(argc, argv); });
 }

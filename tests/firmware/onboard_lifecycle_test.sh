@@ -68,15 +68,16 @@ grep -q "start refused: preflight: required device down: asctec urg" <<<"$out" |
 "${run[@]}" --require asctec,lidar >/dev/null 2>&1; rc=$?
 [ $rc -eq 2 ] || fail "--require with an unknown device: exit $rc, not 2"
 
-# The image catalog: it needs the camera (exit 2); one that cannot be made stops the image before
-# anything runs (exit 1, the reason named).
+# The image catalog: it needs the camera, and a folder that cannot be made is refused while the
+# arguments are parsed, like every output (exit 2, the option and the reason named).
 out="$("${run[@]}" --no-realtime --no-devices --catalog /tmp/never-made 2>&1)"; rc=$?
 [ $rc -eq 2 ] || fail "--catalog without the camera: exit $rc, not 2: $out"
-grep -q -- "--catalog needs the camera" <<<"$out" || fail "no reason for the --catalog refusal: $out"
+grep -q -- "^inspection-mav: --catalog: needs the camera" <<<"$out" || fail "no reason for the --catalog refusal: $out"
 out="$("${run[@]}" --no-realtime --no-devices --camera-calibration vehicle --catalog /proc/no-catalog-here \
         --status-period 0 2>&1)"; rc=$?
-[ $rc -eq 1 ] || fail "a catalog that cannot be made: exit $rc, not 1: $out"
-grep -q "catalog: .*no-catalog-here" <<<"$out" || fail "the catalog's error is not named: $out"
+[ $rc -eq 2 ] || fail "a catalog that cannot be made: exit $rc, not 2: $out"
+grep -q "^inspection-mav: --catalog: cannot write into that directory: .*/proc" <<<"$out" ||
+  fail "the catalog's error is not named: $out"
 grep -q "running" <<<"$out" && fail "the loops started without their catalog: $out"
 catalog_dir="$(mktemp -d)/catalog"
 out="$("${run[@]}" --no-realtime --no-devices --camera-calibration vehicle --catalog "$catalog_dir" \

@@ -67,6 +67,9 @@ refuse inspection-mav --start --start
 refuse inspection-mav --check --check --no-devices
 refuse inspection-mav --gcs-key --gcs-key /tmp/key
 refuse inspection-mav --no-devices --no-devices=yes
+refuse inspection-mav --catalog --no-devices --catalog /tmp/mav-bad-args-catalog
+refuse inspection-mav --catalog --no-devices --camera-calibration vehicle --catalog $absent/deeper/catalog
+refuse inspection-mav --catalog --no-devices --camera-calibration vehicle --catalog /etc/passwd
 expect inspection-mav 2 --no-devices --mission /dev/zero
 expect inspection-mav 2 --no-devices --mission /tmp
 expect inspection-mav 2 --no-devices --mission $absent.json
