@@ -13,7 +13,7 @@ mav_library(mav_sim_flight
   DEPS mav_control_mission mav_sim_vehicle mav_sim_autopilot_sensors mav_sim_laser mav_estimation_loop mav_vehicle_description mav_sim_description mav_asctec mav_hal mav_kit)
 
 if(MAV_HAVE_IMGCODECS)
-  mav_executable(fly_sim SOURCES fly_sim_main.cpp flight_plot.cpp DEPS mav_sim_flight mav_opencv)
+  mav_executable(fly_sim SOURCES fly_sim_main.cpp flight_plot.cpp DEPS mav_sim_flight mav_firmware_core mav_opencv)
 endif()
 
 # Hardware in the loop: the flight image's topology on the simulated world's

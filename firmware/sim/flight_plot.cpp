@@ -79,6 +79,9 @@ void mark_spans(cv::Mat& img, const cv::Rect& box, const std::vector<PlotSpan>& 
   }
 }
 
+// The error plot's largest scale [m]: beyond it the curves are cut, and marked so.
+constexpr double kErrorClip = 2.0;
+
 double time_step(double t_max) { return t_max > 240 ? 60 : t_max > 120 ? 30 : t_max > 40 ? 10 : 5; }
 }  // namespace
 
@@ -203,9 +206,13 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
 
   // --- bottom: estimate minus truth against time, and the sources' health ---
   const cv::Rect err_box(190, legend_y + 90, 1170, 170);
-  double e_max = 0.1;
-  for (const auto& smp : samples) e_max = std::max(e_max, (smp.estimate - smp.truth).norm());
-  e_max = std::min(std::ceil(e_max * 10.0) / 10.0, 2.0);
+  double e_max = 0.1, e_largest = 0;
+  for (const auto& smp : samples) {
+    const Eigen::Vector3d d = smp.estimate - smp.truth;
+    e_largest = std::max({e_largest, d.head<2>().norm(), std::abs(d.z())});
+  }
+  e_max = std::min(std::ceil(std::max(e_max, e_largest) * 10.0) / 10.0, kErrorClip);
+  const bool clipped = e_largest > e_max;
   auto to_et = [&](double t, double e) {
     return cv::Point(err_box.x + static_cast<int>(t / t_max * err_box.width),
                      err_box.y + err_box.height - static_cast<int>(std::min(e, e_max) / e_max * err_box.height));
@@ -220,7 +227,7 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
   label(img, "[m]", cv::Point(err_box.x - 90, err_box.y + err_box.height / 2), 0.45);
   for (double gt = 0; gt <= t_max + 1e-9; gt += t_step) cv::line(img, to_et(gt, 0), to_et(gt, e_max), kGrid);
   cv::rectangle(img, err_box, kText, 1);
-  const cv::Scalar kErrXy(200, 90, 20), kErrZ(40, 40, 220), kInvalid(0, 0, 255);
+  const cv::Scalar kErrXy(200, 90, 20), kErrZ(40, 40, 220), kInvalid(0, 0, 255), kClipped(200, 0, 200);
   for (std::size_t i = 1; i < samples.size(); ++i) {
     const auto& a = samples[i - 1];
     const auto& b = samples[i];
@@ -228,6 +235,15 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
     cv::line(img, to_et(a.t, da.head<2>().norm()), to_et(b.t, db.head<2>().norm()), kErrXy, 1, cv::LINE_AA);
     cv::line(img, to_et(a.t, std::abs(da.z())), to_et(b.t, std::abs(db.z())), kErrZ, 1, cv::LINE_AA);
     if (!b.position_valid) cv::line(img, to_et(b.t, e_max) + cv::Point(0, 2), to_et(b.t, e_max) + cv::Point(0, 8), kInvalid, 2);
+    // A value beyond the scale: a magenta tick above the plot's top edge where it is cut.
+    if (std::max(db.head<2>().norm(), std::abs(db.z())) > e_max) {
+      cv::line(img, to_et(b.t, e_max) + cv::Point(0, -8), to_et(b.t, e_max) + cv::Point(0, -2), kClipped, 2);
+    }
+  }
+  if (clipped) {
+    char c[96];
+    std::snprintf(c, sizeof c, "clipped at %.1f m (magenta above): largest %.2f m", e_max, e_largest);
+    label(img, c, cv::Point(err_box.x + err_box.width - 420, err_box.y + 16), 0.45);
   }
   mark_spans(img, err_box, in.spans, t_max, false);
   label(img, in.error_title, cv::Point(20, err_box.y - 8), 0.5);

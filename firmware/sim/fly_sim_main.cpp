@@ -16,8 +16,12 @@
 // sources in use), truth.tum (TUM trajectory of
 // the truth), events.csv (phase changes, waypoints, pose-tagged captures,
 // warnings, failsafe), plot.png (x-y and z vs t, plan against flown path).
-// Exit status: 0 landed and disarmed without a wall hit, 1 otherwise, 2 when
-// the mission was refused before take-off.
+// Exit status (the mission's outcome, as scripts/fly's): 0 the mission was
+// completed (every waypoint held, no failsafe) and the vehicle landed and
+// disarmed without a wall, ceiling or hard floor contact; 2 the arguments or
+// the mission were refused before take-off; 3 a failsafe landing (landed and
+// disarmed, the mission not completed); 4 a contact, or the vehicle did not
+// land and disarm; 1 the outputs could not be written; 70 an internal error.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +32,7 @@
 #include <vector>
 
 #include "control/mission/mission.hpp"
+#include "firmware/build_info.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/kit/command_line.hpp"
 #include "hal/kit/number_text.hpp"
@@ -79,7 +84,7 @@ bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
 }
 
 bool write_outputs(const std::string& dir, const control::Mission& mission, const firmware::sim::FlightResult& r,
-                   const firmware::sim::SimFlightConfig& cfg) {
+                   const firmware::sim::SimFlightConfig& cfg, const std::string& title) {
   std::error_code ec;  // the command line checked that the parent is a writable directory
   std::filesystem::create_directory(dir, ec);
   if (ec) {
@@ -138,20 +143,49 @@ bool write_outputs(const std::string& dir, const control::Mission& mission, cons
       f << line;
     }
   }
-  if (!firmware::sim::write_flight_plot(dir + "/plot.png", mission, r, cfg)) {
+  firmware::sim::PlotInput plot = firmware::sim::plot_input(r, cfg);
+  plot.title = title;
+  if (!firmware::sim::write_flight_plot(dir + "/plot.png", mission, plot)) {
     std::cerr << "fly_sim: could not write " << dir << "/plot.png\n";
+    return false;
   }
   return true;
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+// The flight's outcome, its value the exit status (the same codes as scripts/fly's).
+enum class Outcome : int { completed = 0, failsafe_landing = 3, crashed = 4 };
+
+const char* outcome_text(Outcome o) {
+  switch (o) {
+    case Outcome::completed: return "mission completed, landed and disarmed, no contact";
+    case Outcome::failsafe_landing: return "failsafe landing: landed and disarmed, the mission not completed";
+    case Outcome::crashed: return "wall, ceiling or hard floor contact, or not landed and disarmed";
+  }
+  return "?";
+}
+
+Outcome classify(const control::Mission& mission, const firmware::sim::FlightResult& r) {
+  // The vehicle records every wall or ceiling contact and a floor contact only when it is hard.
+  if (r.collisions > 0 || r.wall_collisions > 0 || !r.landed || !r.reached_end) return Outcome::crashed;
+  bool all_held = r.waypoint_error_max.size() == mission.waypoints.size();
+  for (const double e : r.waypoint_error_max) all_held = all_held && e >= 0.0;
+  const bool no_failsafe = r.latched == control::FailsafeAction::None || r.latched == control::FailsafeAction::Warn;
+  return all_held && no_failsafe ? Outcome::completed : Outcome::failsafe_landing;
+}
+
+}  // namespace
+
+static int run_program(int argc, char** argv) {
   std::string mission_path, out = "fly-sim-out";
   bool wind = false;
   std::uint64_t seed = 1;
   std::string estimator_name = "fusion";
   std::vector<firmware::sim::Fault> faults;
+  std::vector<std::string> fault_specs;  // as given, for the warning about one that never fired
   hal::kit::CommandLine cl("fly_sim", "Flies a mission file in simulation and writes what happened.");
   cl.positional("MISSION", mission_path, "the mission (.plan or .json)")
       .choice("--estimator", estimator_name, {"fusion", "truth", "truth_plus_noise"},
@@ -167,14 +201,20 @@ int main(int argc, char** argv) {
                 "base-link-lost, battery-drain=CHARGE, pilot-takeover=SECONDS (the serial switch off,\n"
                 "then the operator resumes), laser-unplugged, tracker-lost (fusion);\n"
                 "T seconds after the start",
-                [&faults](std::string_view v) -> std::string {
+                [&faults, &fault_specs](std::string_view v) -> std::string {
                   firmware::sim::Fault f;
                   if (!parse_fault(std::string(v), f)) return "needs KIND@T[=VALUE] with a known KIND and T >= 0";
                   faults.push_back(f);
+                  fault_specs.emplace_back(v);
                   return {};
                 })
-      .epilog("Exit status: 0 landed and disarmed without a wall hit, 1 otherwise, 2 when the arguments\n"
-              "or the mission were refused before take-off.");
+      .epilog("Exit status:\n"
+              "   0  the mission completed (every waypoint held, no failsafe), landed and disarmed, no contact\n"
+              "   1  the outputs could not be written\n"
+              "   2  the arguments or the mission were refused before take-off\n"
+              "   3  failsafe landing: landed and disarmed, but the mission was not completed\n"
+              "   4  wall, ceiling or hard floor contact, or the vehicle did not land and disarm\n"
+              "  70  internal error");
   if (const auto rc = cl.parse(argc, argv)) return *rc;
   const auto estimator =
       estimator_name == "fusion" ? firmware::sim::Estimator::fusion : firmware::sim::Estimator::truth_plus_noise;
@@ -207,7 +247,25 @@ int main(int argc, char** argv) {
     std::cerr << "fly_sim: refused before take-off: " << r.start.error().c_str() << "\n";
     return 2;
   }
-  if (!write_outputs(out, parsed.mission, r, cfg)) return 1;
+  // The plot's title: mission, seed, the options in the order given, the commit
+  // ($MAV_GIT_REVISION if set, as scripts/fly passes it, else the build's).
+  std::string options;
+  for (const hal::kit::CommandLine::Given& g : cl.given_in_order()) {
+    if (g.name == "--out") continue;
+    options += (options.empty() ? "" : " ") + g.name + (g.value.empty() ? "" : " " + g.value);
+  }
+  const char* rev = std::getenv("MAV_GIT_REVISION");
+  const std::string title = "fly_sim " + std::filesystem::path(mission_path).stem().string() + "  seed " +
+                            std::to_string(seed) + "  estimator " + firmware::sim::to_string(r.estimator) +
+                            "  options " + (options.empty() ? std::string("(none)") : "'" + options + "'") +
+                            "  git " + (rev != nullptr && rev[0] != '\0' ? rev : firmware::kGitRevision);
+  if (!write_outputs(out, parsed.mission, r, cfg, title)) return 1;
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    if (faults[i].at_s > r.duration_s) {
+      std::fprintf(stderr, "fly_sim: warning: --fault %s never fired: the flight ended at %.1f s\n",
+                   fault_specs[i].c_str(), r.duration_s);
+    }
+  }
   char reasons[160];
   std::printf("flight: %.1f s simulated in %llu control cycles, final phase %s, %s, wall hits %d, floor impact %.2f m/s\n",
               r.duration_s, static_cast<unsigned long long>(r.control_cycles),
@@ -215,9 +273,10 @@ int main(int argc, char** argv) {
               r.wall_collisions, r.max_floor_impact);
   std::printf("tracking error (truth - reference, between and at waypoints): rms %.3f m, max %.3f m\n",
               r.tracking_rms, r.tracking_max);
-  std::printf("estimator: %s; estimate - truth in the air: x-y rms %.3f m, max %.3f m; z rms %.3f m, max %.3f m\n",
+  std::printf("estimator: %s; estimate - truth in the air while claimed valid: x-y rms %.3f m, max %.3f m; "
+              "z rms %.3f m, max %.3f m; of %.1f s airborne, position invalid %.1f s, height invalid %.1f s\n",
               firmware::sim::to_string(r.estimator), r.estimate_error_xy_rms, r.estimate_error_xy_max,
-              r.estimate_error_z_rms, r.estimate_error_z_max);
+              r.estimate_error_z_rms, r.estimate_error_z_max, r.airborne_s, r.position_invalid_s, r.height_invalid_s);
   if (r.estimator == firmware::sim::Estimator::fusion) {
     for (int i = 0; i < estimation::fusion::kSourceCount; ++i) {
       const auto& st = r.sources[static_cast<std::size_t>(i)];
@@ -235,12 +294,35 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(r.sensor_stats.scans), r.estimator_resets,
                 static_cast<unsigned long long>(r.late_inputs));
   }
+  std::string unreached;
   for (std::size_t i = 0; i < r.waypoint_error_max.size(); ++i) {
-    std::printf("waypoint %zu: worst distance while holding %.3f m\n", i, r.waypoint_error_max[i]);
+    if (r.waypoint_error_max[i] < 0.0) {
+      std::printf("waypoint %zu: not reached\n", i);
+      unreached += (unreached.empty() ? "" : " ") + std::to_string(i);
+    } else {
+      std::printf("waypoint %zu: worst distance while holding %.3f m\n", i, r.waypoint_error_max[i]);
+    }
+  }
+  if (!unreached.empty()) {
+    std::printf("unreached waypoints: %s (of %zu)\n", unreached.c_str(), r.waypoint_error_max.size());
   }
   std::printf("captures requested: %u; failsafe: %s (%s)\n", r.captures,
               std::string(control::to_string(r.latched)).c_str(),
               std::string(control::describe_reasons(r.latched_reasons, reasons, sizeof reasons)).c_str());
+  for (const control::MissionEvent& e : r.events) {
+    if (e.kind != control::EventKind::Failsafe) continue;
+    std::printf("failsafe first acted at %.1f s: %s (%s)\n", hal::to_seconds(e.t - r.start_ns),
+                std::string(control::to_string(e.action)).c_str(),
+                std::string(control::describe_reasons(e.reasons, reasons, sizeof reasons)).c_str());
+    break;
+  }
+  const Outcome outcome = classify(parsed.mission, r);
+  std::printf("outcome: %s (exit %d)\n", outcome_text(outcome), static_cast<int>(outcome));
   std::printf("wrote %s/{flight.csv,truth.tum,events.csv,plot.png}\n", out.c_str());
-  return r.landed && r.reached_end && r.wall_collisions == 0 ? 0 : 1;
+  return static_cast<int>(outcome);
+}
+
+// Any exception during the work: one line and exit 70 (hal/kit/command_line.hpp), never an abort.
+int main(int argc, char** argv) {
+  return hal::kit::run_main("fly_sim", [&] { return run_program(argc, argv); });
 }

@@ -236,7 +236,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   double err_sq_sum = 0;
   std::uint64_t err_n = 0;
   double exy_sq = 0, ez_sq = 0;
-  std::uint64_t e_n = 0;
+  std::uint64_t e_n = 0, exy_n = 0, ez_n = 0;  // airborne cycles; those the estimate claimed x-y / z valid
   double last_roll = 0, last_pitch = 0;
   bool have_last = false;
   double disarmed_for = 0;
@@ -267,11 +267,19 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     if (exec.airborne()) {
       const Eigen::Vector3d d = est.position - estimate_offset - truth.position;
       const double exy = d.head<2>().norm(), ez = std::abs(d.z());
-      exy_sq += exy * exy;
-      ez_sq += ez * ez;
       ++e_n;
-      result.estimate_error_xy_max = std::max(result.estimate_error_xy_max, exy);
-      result.estimate_error_z_max = std::max(result.estimate_error_z_max, ez);
+      // Scored only where the estimate claimed to be valid: a position flagged
+      // invalid is not used by the controller, its error is no one's error.
+      if (est.position_valid) {
+        exy_sq += exy * exy;
+        ++exy_n;
+        result.estimate_error_xy_max = std::max(result.estimate_error_xy_max, exy);
+      }
+      if (est.height_valid) {
+        ez_sq += ez * ez;
+        ++ez_n;
+        result.estimate_error_z_max = std::max(result.estimate_error_z_max, ez);
+      }
       for (int i = 0; i < ef::kSourceCount; ++i) {
         if ((sources & (1u << static_cast<unsigned>(i))) != 0) result.source_active_fraction[static_cast<std::size_t>(i)] += 1.0;
       }
@@ -357,9 +365,13 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   result.tracking_rms = err_n ? std::sqrt(err_sq_sum / static_cast<double>(err_n)) : 0;
   result.captures = exec.captures_requested();
   result.commander = commander.counters();
+  const double cycle_s = 1.0 / cfg.rate_hz;
+  result.airborne_s = static_cast<double>(e_n) * cycle_s;
+  result.position_invalid_s = static_cast<double>(e_n - exy_n) * cycle_s;
+  result.height_invalid_s = static_cast<double>(e_n - ez_n) * cycle_s;
+  if (exy_n > 0) result.estimate_error_xy_rms = std::sqrt(exy_sq / static_cast<double>(exy_n));
+  if (ez_n > 0) result.estimate_error_z_rms = std::sqrt(ez_sq / static_cast<double>(ez_n));
   if (e_n > 0) {
-    result.estimate_error_xy_rms = std::sqrt(exy_sq / static_cast<double>(e_n));
-    result.estimate_error_z_rms = std::sqrt(ez_sq / static_cast<double>(e_n));
     for (double& f : result.source_active_fraction) f /= static_cast<double>(e_n);
   }
   if (fused) {

@@ -124,9 +124,12 @@ struct FlightResult {
   control::LowLevelCommanderCounters commander;  // motor starts and stops as the ARM7 confirmed them
 
   Estimator estimator = Estimator::truth_plus_noise;
-  // Estimate minus truth while airborne [m]: horizontal and vertical, rms and max.
+  // Estimate minus truth while airborne [m]: horizontal and vertical, rms and
+  // max, each over only the time the estimate claimed that part valid; the
+  // airborne time and the time each part was flagged invalid beside them [s].
   double estimate_error_xy_rms = 0, estimate_error_xy_max = 0;
   double estimate_error_z_rms = 0, estimate_error_z_max = 0;
+  double airborne_s = 0, position_invalid_s = 0, height_invalid_s = 0;
   // Fusion only: each source's status at the end, the fraction of airborne
   // time it was in use, the estimation loop's cycles, and the sensors' counts.
   std::array<estimation::fusion::SourceStatus, estimation::fusion::kSourceCount> sources{};

@@ -24,8 +24,26 @@ done
 [ "$(grep -c ',capture,' "$out/hold_survey.plan/events.csv")" -eq 3 ] || fail "plan: expected 3 captures"
 
 "$bin" "$missions/hold_survey.json" --estimator truth --wind --seed 3 --out "$out/wind" >/dev/null || fail "windy flight did not end safe"
-"$bin" "$missions/hold_survey.json" --estimator truth --fault height-lost@20 --out "$out/fault" >"$out/fault.log" || fail "height-lost flight did not end safe"
+# A failsafe landing is not a success: exit 3, the unreached waypoints and the
+# failsafe's first action and time named.
+"$bin" "$missions/hold_survey.json" --estimator truth --fault height-lost@20 --out "$out/fault" >"$out/fault.log"
+rc=$?
+[ "$rc" -eq 3 ] || fail "height-lost flight: exit $rc, expected 3 (failsafe landing): $(cat "$out/fault.log")"
 grep -q "failsafe: land-here (height-lost)" "$out/fault.log" || fail "height-lost: $(cat "$out/fault.log")"
+grep -q "^failsafe first acted at 2[0-9]\.[0-9] s: land-here (height-lost)$" "$out/fault.log" ||
+  fail "height-lost: no first failsafe action with its time: $(cat "$out/fault.log")"
+grep -q "^waypoint 6: not reached$" "$out/fault.log" || fail "height-lost: waypoint 6 not named unreached: $(cat "$out/fault.log")"
+grep -q -- "-1\.000 m" "$out/fault.log" && fail "height-lost: an unreached waypoint printed as a distance: $(cat "$out/fault.log")"
+grep -q "^unreached waypoints: .*6 (of 7)$" "$out/fault.log" || fail "height-lost: no unreached list: $(cat "$out/fault.log")"
+grep -q "^outcome: failsafe landing" "$out/fault.log" || fail "height-lost: no outcome line: $(cat "$out/fault.log")"
+# A fault timed after the flight's end is named, not silently dropped.
+err="$("$bin" "$missions/hold_survey.json" --estimator truth --fault height-lost@500 --out "$out/late" 2>&1 >/dev/null)"
+grep -q "^fly_sim: warning: --fault height-lost@500 never fired: the flight ended at " <<<"$err" ||
+  fail "a fault after the end: no warning: $err"
+# The estimate's error is scored only while the estimate claimed it valid: a
+# lost position is reported as time, not as error.
+"$bin" "$missions/hold_survey.json" --estimator truth --fault position-lost@20 --out "$out/lost" >"$out/lost.log"
+grep -Eq "position invalid [1-9][0-9]*\.[0-9] s" "$out/lost.log" || fail "position-lost: invalid time not reported: $(cat "$out/lost.log")"
 
 # On the fusion's estimate (the estimation loop on the simulated sensors): it
 # ends on the floor whatever the failsafe did, writes the sources it used, and
