@@ -19,6 +19,11 @@ if(TARGET hil_tables)
   set_tests_properties(integration_hil_tables_short PROPERTIES TIMEOUT 600 LABELS integration PROCESSORS 2)
   add_dependencies(all_tests hil_tables)
 endif()
+# The flight plot (fly's and fly_sim's): what it clips it marks.
+if(MAV_HAVE_IMGCODECS)
+  mav_test(test_flight_plot SOURCES flight_plot_test.cpp ${PROJECT_SOURCE_DIR}/firmware/sim/flight_plot.cpp
+           DEPS mav_sim_flight mav_opencv)
+endif()
 # The fly program's report: byte-identical flight.csv for a seed, the outcome's exit code.
 mav_test(test_fly_report SOURCES fly_report_test.cpp DEPS mav_fly_report TIMEOUT 600)
 # The image when the autopilot's serial link stops in flight.
