@@ -248,6 +248,13 @@ void FusionCore::fuse_odometry(Source source, int clone, const OdometryInput& in
     m.covariance = m.covariance * noise.scale;
     m.covariance += noise.floor.cwiseProduct(noise.floor).asDiagonal();
     m.covariance += Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
+    if (source == Source::laser && health(Source::ground_camera).active()) {
+      // Against the camera's cautious model (FusionConfig::laser_xy_inflation_with_camera).
+      const double k = config_.laser_xy_inflation_with_camera;
+      m.covariance.topLeftCorner<2, 2>() *= k * k;
+      m.covariance.topRightCorner<2, 1>() *= k;
+      m.covariance.bottomLeftCorner<1, 2>() *= k;
+    }
     const UpdateResult r = filter_.update_increment(clone, m, h.config().gate, h.would_fuse());
     h.on_tested(in.t, r.nis, r.passed);
     if (r.applied) {

@@ -73,6 +73,23 @@ struct FusionConfig {
   Eigen::Vector3d laser_floor{0.005, 0.005, 0.004};
   double laser_scale = 1.0;
   double laser_per_metre = 0.0, laser_per_radian = 0.0;
+  // While the ground camera is in use, the laser's x-y sigma is multiplied
+  // by this (its variance by the square; the yaw's is left). The laser's
+  // model above is honest scan by scan (mean squared error over claimed
+  // variance 0.3-1.0 on DS1-DS4) and the camera's is not (0.01: 3.4 mm
+  // claimed a frame where it errs by 0.2-0.4 mm; the model is kept, the
+  // IMU's prediction needs it), so against each other the laser was weighed
+  // far too strongly: over 2.5 s the camera's model claims 6.7-10.5 times
+  // the camera's actual x-y error, the laser's only 2.0-4.6 times the
+  // laser's, and camera + laser lost to the camera alone (issue 17 part 4,
+  // docs/fusion.md). 2.5 puts the laser's claim-to-error ratio near the
+  // camera's (the ratio of the two ratios is 2.3-3.6 at 2.5 s, 1.9-3.2 at
+  // 5 s; over DS3's three loops the camera's error grows like a bias and
+  // the laser is worth more: there 1 is best, 2.5 ties the laser alone).
+  // Without the camera the laser keeps its honest model: against the IMU
+  // and the tracker nothing is inflated, and inflating it there made
+  // laser + tracker worse.
+  double laser_xy_inflation_with_camera = 2.5;
 
   // Absolute fixes: a run of this many rejected fixes that agree with each
   // other (within `reanchor_agreement`) means the estimate, not the tracker,

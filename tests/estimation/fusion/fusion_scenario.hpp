@@ -88,6 +88,10 @@ struct Options {
   unsigned seed = 7;
   // Extra delivery delay on top of each stream's latency (for the late-sample tests).
   TimeNs camera_extra_delay = 0;
+  // The ground camera's actual x-y error a frame (white); it reports 2 mm
+  // whatever this is. Smaller: a camera whose reported covariance is
+  // cautious, as the real odometer's is (docs/fusion.md, issue 17 part 4).
+  double camera_sigma = 0.002;
   // Low plates lying on the floor (boxes from z = 0 to `height`): the mirror
   // rays that meet one read its top.
   struct Plate {
@@ -242,8 +246,8 @@ inline std::vector<Delivery> deliveries(const Options& o, TimeNs duration, TimeN
         const double c = std::cos(p.yaw), sn = std::sin(p.yaw);
         vo.valid = true;
         vo.t_prev = prev_cam;
-        vo.dx = c * dw.x() + sn * dw.y() + n(0.002);
-        vo.dy = -sn * dw.x() + c * dw.y() + n(0.002);
+        vo.dx = c * dw.x() + sn * dw.y() + n(o.camera_sigma);
+        vo.dy = -sn * dw.x() + c * dw.y() + n(o.camera_sigma);
         vo.dyaw = std::remainder(s.yaw - p.yaw, 2 * kPi) + n(0.001);
         if (active_fault(o, Fault::camera_wrong, t)) {  // "valid" but wrong: a drifting odometer
           vo.dx = 1.8 * vo.dx + 0.03;
