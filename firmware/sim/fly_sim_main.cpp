@@ -316,7 +316,7 @@ static int run_program(int argc, char** argv) {
                 std::string(control::describe_reasons(e.reasons, reasons, sizeof reasons)).c_str());
     break;
   }
-  const Outcome outcome = classify(parsed.mission, r);
+  const Outcome outcome = classify(parsed.value(), r);
   std::printf("outcome: %s (exit %d)\n", outcome_text(outcome), static_cast<int>(outcome));
   std::printf("wrote %s/{flight.csv,truth.tum,events.csv,plot.png}\n", out.c_str());
   return static_cast<int>(outcome);
