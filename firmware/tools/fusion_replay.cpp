@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   namespace ft = firmware::tools;
   std::string dataset, out, report, log, odometer_cache, odometer_out;
   ft::FusionReplayOptions options;
-  bool compare = false, quiet = false, filter_time = false;
+  bool compare = false, quiet = false, filter_time = false, plates = false;
   std::size_t max_frames = 0;
   std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
   hal::kit::CommandLine cl("fusion_replay",
@@ -117,6 +117,10 @@ int main(int argc, char** argv) {
       .off_switch("--start-at-rest", options.start_velocity_from_truth,
                   "start the filter with zero velocity (default: the ground truth's\n"
                   "velocity at the start, as its pose)")
+      .flag("--plates", plates,
+            "the fused height over the plates of a rendered dataset (render.json):\n"
+            "per crossing, the largest change of the height error from 1 s before\n"
+            "until 0.5 s after (the body within 10 cm of the plate's box)")
       .flag("--quiet", quiet, "no progress bar")
       .epilog("The last row is the camera odometer's own output, scored the same way at its frame times.\n"
               "Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments.");
@@ -127,6 +131,15 @@ int main(int argc, char** argv) {
     return 1;
   }
   const hal::replay::Dataset& d = loaded.value();
+  std::vector<ft::PlateBox> plate_boxes;
+  if (plates) {
+    auto p = ft::read_plates(dataset);
+    if (!p) {
+      std::fprintf(stderr, "fusion_replay: --plates: %s\n", p.error().message().c_str());
+      return 1;
+    }
+    plate_boxes = p.value();
+  }
   if (!d.laser.present) std::fprintf(stderr, "fusion_replay: %s has no scan0: the laser and its heights are off\n", dataset.c_str());
 
   // The ground-camera odometer first (onboard attitude, as on the vehicle).
@@ -231,6 +244,7 @@ int main(int argc, char** argv) {
   }
   std::printf("floor steps (plates) %llu; vertical channel valid %.0f %% of cycles\n",
               static_cast<unsigned long long>(first.checks.floor_steps), 100.0 * first.vertical_valid_fraction);
+  if (plates) std::printf("%s", ft::plates_text(ft::measure_plates(first.estimate, first.truth, plate_boxes)).c_str());
   std::printf("path %.1f m, %zu loop cycles; cycle time p50 %.0f us, p99 %.0f us, max %.0f us; late inputs %llu\n",
               first.path_length_m, first.steps, first.step_us.p50, first.step_us.p99, first.step_us.max,
               static_cast<unsigned long long>(first.late_inputs));

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <thread>
@@ -364,6 +365,113 @@ std::string fusion_table(const std::vector<FusionReplayReport>& rows) {
     out += line;
   }
   return out;
+}
+
+}  // namespace firmware::tools
+
+namespace firmware::tools {
+
+PlateMeasure measure_plates(const ev::Trajectory& estimate, const ev::Trajectory& truth,
+                            const std::vector<PlateBox>& plates, double margin, TimeNs before, TimeNs after) {
+  PlateMeasure m;
+  const std::size_t n = std::min(estimate.size(), truth.size());
+  if (n == 0) return m;
+  std::vector<int> over(n, -1);
+  std::vector<double> e(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    e[i] = estimate[i].p.z() - truth[i].p.z();
+    const Eigen::Vector2d xy = truth[i].p.head<2>();
+    for (std::size_t k = 0; k < plates.size(); ++k) {
+      const PlateBox& b = plates[k];
+      if ((xy.array() >= b.lo.array() - margin).all() && (xy.array() <= b.hi.array() + margin).all()) {
+        over[i] = static_cast<int>(k);
+        break;
+      }
+    }
+  }
+  const TimeNs t0 = truth.front().t;
+  std::vector<bool> near(n, false);  // over a plate or within `after` of leaving one
+  std::size_t i = 0;
+  while (i < n) {
+    if (over[i] < 0) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < n && over[j] >= 0) ++j;
+    const TimeNs t_in = truth[i].t, t_out = truth[j - 1].t;
+    double sum = 0.0;
+    int count = 0;
+    for (std::size_t k = i; k-- > 0 && truth[k].t >= t_in - before;) {
+      sum += e[k];
+      ++count;
+    }
+    const double e_before = count > 0 ? sum / count : e[i];
+    PlateCrossing c;
+    c.plate = over[i];
+    c.t_in = 1e-9 * static_cast<double>(t_in - t0);
+    c.t_out = 1e-9 * static_cast<double>(t_out - t0);
+    for (std::size_t k = i; k < n && truth[k].t <= t_out + after; ++k) {
+      c.move_m = std::max(c.move_m, std::abs(e[k] - e_before));
+      near[k] = true;
+    }
+    m.largest_move_m = std::max(m.largest_move_m, c.move_m);
+    m.crossings.push_back(c);
+    i = j;
+  }
+  std::vector<double> off;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (near[k]) m.max_error_over_m = std::max(m.max_error_over_m, std::abs(e[k]));
+    else off.push_back(std::abs(e[k]));
+  }
+  if (!off.empty()) {
+    std::sort(off.begin(), off.end());
+    m.off_p50_m = off[off.size() / 2];
+    m.off_max_m = off.back();
+  }
+  return m;
+}
+
+hal::kit::Result<std::vector<PlateBox>> read_plates(const std::string& dataset) {
+  const std::string path = dataset + "/render.json";
+  std::ifstream f(path);
+  if (!f) return hal::replay::ReadError{path, 0, "cannot open it (a rendered dataset's description: the plates)"};
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+  const nlohmann::json* list = nullptr;
+  if (j.is_object() && j.contains("sensor_streams") && j["sensor_streams"].is_object() &&
+      j["sensor_streams"].contains("hold") && j["sensor_streams"]["hold"].is_object() &&
+      j["sensor_streams"]["hold"].contains("plates_under_path"))
+    list = &j["sensor_streams"]["hold"]["plates_under_path"];
+  if (list == nullptr || !list->is_array())
+    return hal::replay::ReadError{path, 0, "no sensor_streams.hold.plates_under_path list"};
+  std::vector<PlateBox> plates;
+  for (const auto& p : *list) {
+    const bool ok = p.is_object() && p.contains("lo") && p.contains("hi") && p["lo"].is_array() &&
+                    p["hi"].is_array() && p["lo"].size() >= 2 && p["hi"].size() >= 2 && p["lo"][0].is_number() &&
+                    p["lo"][1].is_number() && p["hi"][0].is_number() && p["hi"][1].is_number();
+    if (!ok) return hal::replay::ReadError{path, 0, "a plate without numeric lo and hi corners"};
+    plates.push_back({{p["lo"][0].get<double>(), p["lo"][1].get<double>()},
+                      {p["hi"][0].get<double>(), p["hi"][1].get<double>()}});
+  }
+  return plates;
+}
+
+std::string plates_text(const PlateMeasure& m) {
+  std::string s;
+  char line[200];
+  for (std::size_t k = 0; k < m.crossings.size(); ++k) {
+    const PlateCrossing& c = m.crossings[k];
+    std::snprintf(line, sizeof line, "  crossing %zu: plate %d, %.1f-%.1f s, height moved %.1f cm\n", k + 1, c.plate,
+                  c.t_in, c.t_out, 100.0 * c.move_m);
+    s += line;
+  }
+  std::snprintf(line, sizeof line,
+                "plates: %zu crossings, largest move of the height error %.1f cm, |z error| over them max %.1f cm; "
+                "off them p50 %.1f cm, max %.1f cm\n",
+                m.crossings.size(), 100.0 * m.largest_move_m, 100.0 * m.max_error_over_m, 100.0 * m.off_p50_m,
+                100.0 * m.off_max_m);
+  s += line;
+  return s;
 }
 
 }  // namespace firmware::tools

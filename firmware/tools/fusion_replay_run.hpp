@@ -98,4 +98,35 @@ std::string fusion_table(const std::vector<FusionReplayReport>& rows);
 // One line per input fault the run saw ("" when none), for the replay's output.
 std::string input_faults(const FusionReplayReport& r);
 
+// The fused height over the plates on the floor (issue 17 part 5's measure,
+// `fusion_replay --plates`). A plate is its box's x-y extent in the world
+// frame (render.json's sensor_streams.hold.plates_under_path). A crossing is
+// a run of consecutive steps whose true x-y lies within `margin` of one box;
+// its move is the largest |e - e_before| from entering until `after` past
+// leaving, e the fused z minus the true z, e_before the mean e over the
+// `before` preceding the entry (the first e of the crossing when there is
+// none). Steps within `after` of a step over a plate are "over the plates";
+// the others are "off the plates".
+struct PlateBox {
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
+};
+struct PlateCrossing {
+  int plate = 0;
+  double t_in = 0.0, t_out = 0.0;  // [s] from the first step
+  double move_m = 0.0;
+};
+struct PlateMeasure {
+  std::vector<PlateCrossing> crossings;
+  double largest_move_m = 0.0;
+  double max_error_over_m = 0.0;               // |e| over the plates
+  double off_p50_m = 0.0, off_max_m = 0.0;     // |e| off them
+};
+PlateMeasure measure_plates(const estimation::evaluation::Trajectory& estimate,
+                            const estimation::evaluation::Trajectory& truth, const std::vector<PlateBox>& plates,
+                            double margin = 0.10, hal::TimeNs before = 1'000'000'000, hal::TimeNs after = 500'000'000);
+// The plates of a rendered dataset from DATASET/render.json; an error when it
+// is missing or names no plates list.
+hal::kit::Result<std::vector<PlateBox>> read_plates(const std::string& dataset);
+std::string plates_text(const PlateMeasure& m);
+
 }  // namespace firmware::tools

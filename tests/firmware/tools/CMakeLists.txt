@@ -6,6 +6,9 @@ if(TARGET mav_vo_replay AND NOT CMAKE_CROSSCOMPILING)
   mav_test(test_firmware_tools SOURCES vo_replay_end_to_end_test.cpp vo_replay_fast_renderer_test.cpp
            DEPS mav_vo_replay mav_sim_camera mav_sim_description)
 endif()
+if(TARGET mav_fusion_replay)
+  mav_test(test_fusion_replay_plates SOURCES fusion_replay_plates_test.cpp DEPS mav_fusion_replay)
+endif()
 mav_test(test_catalog_cli SOURCES catalog_cli_test.cpp DEPS mav_catalog_cli)
 mav_test(test_survey_report SOURCES survey_report_test.cpp DEPS mav_catalog_cli mav_vehicle_description)
 # Every program against bad arguments: a message and a plain exit status, never an abort.
