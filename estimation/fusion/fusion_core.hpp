@@ -52,7 +52,17 @@ struct FusionConfig {
   std::array<bool, kSourceCount> enabled{true, true, true, true, true, true};
   std::array<HealthConfig, kSourceCount> health = default_health();
 
-  double mirror_height_sigma = 0.03;  // [m] per scan's combined mirror reading
+  // [m] per scan's combined mirror reading. The readings err by 4.2-4.4 mm
+  // rms off the plates on the renders (DS1-DS3), whose scanner is the
+  // hardware-in-the-loop URG's model (range noise max(1 cm, 1 % of the
+  // range) per beam, 33 beams a sector along one ray, ~1.5 m: 2-3 mm a
+  // sector's mean); 1 cm, over twice that, for what neither models (the real
+  // URG's per-surface error). Before, 3 cm: the IMU's errors then moved the
+  // height by 3-4 cm off the plates, and the readings after a plate's edge
+  // held it too loosely (issue 17 part 5). (The 2.5 cm rms of the
+  // hardware-in-the-loop URG in docs/fusion.md are the scan matcher's
+  // residuals on the walls, metres away, not the mirrors'.)
+  double mirror_height_sigma = 0.01;
   double baro_sigma = 0.10;           // [m]
   double rangefinder_sigma = 0.03;    // [m]
   // Added to every odometry increment's covariance: no odometer is as sure

@@ -38,7 +38,14 @@ struct MirrorHeightConfig {
   int min_readings = 3;                      // per sector
   double mad_gate = 3.0;                     // readings beyond this many MADs of the median are dropped
   double min_spread = 0.005;                 // [m] floor of a sector's spread
-  double sector_agreement = 0.08;            // [m] two sectors closer than this agree
+  // [m] two sectors closer than this agree (averaged); farther apart they see
+  // different floors and the one nearer the prediction is kept. 2 cm, the
+  // fusion's floor_step_min: a sector's mean errs by 2-3 mm, so sectors that
+  // differ by more see a plate's edge between them, and their average would
+  // cut the plate's step in two halves that each may pass under the fusion's
+  // floor-step rule and be fused (before, 8 cm: the renders' 5.5 and 8.3 cm
+  // plates came in as two half steps; issue 17 part 5, docs/fusion.md).
+  double sector_agreement = 0.02;
   double process_accel = 1.0;                // [m/s^2] white-acceleration density of the filter
   double initial_speed_sigma = 0.5;          // [m/s] vertical speed uncertainty at a (re)start
   double gate_sigma = 4.0;                   // innovation gate

@@ -244,7 +244,12 @@ int main(int argc, char** argv) {
   }
   std::printf("floor steps (plates) %llu; vertical channel valid %.0f %% of cycles\n",
               static_cast<unsigned long long>(first.checks.floor_steps), 100.0 * first.vertical_valid_fraction);
-  if (plates) std::printf("%s", ft::plates_text(ft::measure_plates(first.estimate, first.truth, plate_boxes)).c_str());
+  if (plates) {
+    std::printf("%s", ft::plates_text(ft::measure_plates(first.estimate, first.truth, plate_boxes)).c_str());
+    if (filter_time)
+      std::printf("at the filter's time: %s",
+                  ft::plates_text(ft::measure_plates(first.estimate_filter, first.truth_filter, plate_boxes)).c_str());
+  }
   std::printf("path %.1f m, %zu loop cycles; cycle time p50 %.0f us, p99 %.0f us, max %.0f us; late inputs %llu\n",
               first.path_length_m, first.steps, first.step_us.p50, first.step_us.p99, first.step_us.max,
               static_cast<unsigned long long>(first.late_inputs));
