@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <functional>
 
 #include "tests/estimation/fusion/fusion_scenario.hpp"
 
@@ -74,6 +75,34 @@ TEST_CASE("a low plate under the path is a step of the floor: the fused height m
   const auto pulled = run(off, 10 * kSec);
   INFO("without the floor steps: " << max_height_difference(flat, pulled) << " m");
   CHECK(max_height_difference(flat, pulled) > 0.03);
+}
+
+TEST_CASE("plates of 5.5 to 10 cm, met by one sector before the other, move the fused height by under 2 cm",
+          "[fusion][core][heights]") {
+  // The renders' plate heights (5.5, 8.3 cm) and the synthetic 10 cm; each
+  // against the same flight without the plate, in the same configuration.
+  auto moved = [](double height, const std::function<void(FusionConfig&)>& configure) {
+    Options o = odometers_only();
+    o.configure = configure;
+    const auto flat = run(o, 10 * kSec);
+    o.plates.push_back({5.47, 6.07, 1.14, 1.74, height});
+    const auto plate = run(o, 10 * kSec);
+    CHECK(plate.back().est.checks.floor_steps >= 2);
+    return max_height_difference(flat, plate);
+  };
+  for (double height : {0.055, 0.083, 0.10}) {
+    const double m = moved(height, {});
+    INFO("a " << height << " m plate moved the fused height by " << m << " m");
+    CHECK(m < 0.02);
+  }
+  // Before (sectors averaged within 8 cm, the mirror heights' sigma 3 cm):
+  // the 5.5 cm plate's edge came in as two half steps, one fused.
+  const double before = moved(0.055, [](FusionConfig& c) {
+    c.mirror.sector_agreement = 0.08;
+    c.mirror_height_sigma = 0.03;
+  });
+  INFO("with the sectors averaged within 8 cm and a 3 cm sigma: " << before << " m");
+  CHECK(before > 0.025);
 }
 
 TEST_CASE("a plate held under the vehicle longer than the hold is the floor: the height re-anchors on it",
