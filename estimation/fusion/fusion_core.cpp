@@ -466,7 +466,13 @@ void FusionCore::fuse_head(int stream) {
         fuse_height(Source::rangefinder, h, false, config_.rangefinder_sigma);
         break;
       }
-      case kMirror: fuse_height(Source::mirror_height, mirror_q_.front(), false, config_.mirror_height_sigma); break;
+      case kMirror: {
+        const HeightInput& m = mirror_q_.front();
+        const double sigma = std::max(config_.mirror_height_sigma,
+                                      config_.mirror_height_sigma_per_metre * (std::isfinite(m.height) ? std::abs(m.height) : 0.0));
+        fuse_height(Source::mirror_height, m, false, sigma);
+        break;
+      }
       case kLaser:
         fuse_odometry(Source::laser, 1, laser_q_.front(),
                       {config_.laser_floor, config_.laser_scale, config_.laser_per_metre, config_.laser_per_radian});

@@ -62,7 +62,12 @@ struct FusionConfig {
   // held it too loosely (issue 17 part 5). (The 2.5 cm rms of the
   // hardware-in-the-loop URG in docs/fusion.md are the scan matcher's
   // residuals on the walls, metres away, not the mirrors'.)
+  // Above 1.5 m it grows with the height (mirror_height_sigma_per_metre
+  // times the reading, 2.7 cm at 4 m): the URG's range noise is 1 % of the
+  // range there, and the hold's flights at 4 m, fused at 1 cm, moved the
+  // height by up to 7 cm (tracker-lost seed 2; 3.8 cm at 3 cm).
   double mirror_height_sigma = 0.01;
+  double mirror_height_sigma_per_metre = 0.0067;
   double baro_sigma = 0.10;           // [m]
   double rangefinder_sigma = 0.03;    // [m]
   // Added to every odometry increment's covariance: no odometer is as sure

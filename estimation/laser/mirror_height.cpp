@@ -99,7 +99,14 @@ HeightEstimate MirrorHeightEstimator::process(const ScanView& scan, double roll,
   // Combine the sectors.
   double z = 0, var = 0;
   if (ok[0] && ok[1]) {
-    if (std::abs(h[0] - h[1]) <= config_.sector_agreement) {
+    // Closer than the agreement, or than agreement_sigmas times the
+    // difference's own noise (each sector's mean: spread / sqrt(readings);
+    // it grows with the range: 4 m up, 1 % of it a beam).
+    const double se0 = spread[0] / std::sqrt(static_cast<double>(out.readings[0]));
+    const double se1 = spread[1] / std::sqrt(static_cast<double>(out.readings[1]));
+    const double agreement =
+        std::max(config_.sector_agreement, config_.agreement_sigmas * std::sqrt(se0 * se0 + se1 * se1));
+    if (std::abs(h[0] - h[1]) <= agreement) {
       const double w0 = 1 / (spread[0] * spread[0]), w1 = 1 / (spread[1] * spread[1]);
       z = (w0 * h[0] + w1 * h[1]) / (w0 + w1);
       var = 1 / (w0 + w1);

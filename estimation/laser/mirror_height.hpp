@@ -45,7 +45,11 @@ struct MirrorHeightConfig {
   // cut the plate's step in two halves that each may pass under the fusion's
   // floor-step rule and be fused (before, 8 cm: the renders' 5.5 and 8.3 cm
   // plates came in as two half steps; issue 17 part 5, docs/fusion.md).
+  // ... or within agreement_sigmas times the noise of their difference,
+  // when that is larger (high up: 1.2 cm at 1.5 m, 4 cm at 4 m on the
+  // simulated URG), lest noise alone part them.
   double sector_agreement = 0.02;
+  double agreement_sigmas = 4.0;
   double process_accel = 1.0;                // [m/s^2] white-acceleration density of the filter
   double initial_speed_sigma = 0.5;          // [m/s] vertical speed uncertainty at a (re)start
   double gate_sigma = 4.0;                   // innovation gate
