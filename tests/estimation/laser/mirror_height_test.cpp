@@ -92,6 +92,31 @@ TEST_CASE("mirror height keeps the sector that sees the floor when the other see
   CHECK(est.counters().disagreements == 1);
 }
 
+TEST_CASE("mirror height keeps one sector when a 3 cm plate's edge lies between them, not their average") {
+  // Low: the sectors' means err by under 2 mm, so 3 cm apart they see two
+  // floors; their average would bring half the plate's step in.
+  const auto c = config();
+  MirrorHeightEstimator est(c);
+  for (int k = 0; k < 5; ++k) est.process(ScanView{k * kScanPeriod, ranges(c, 1.2, 0, 0, 0.01, 20u + static_cast<unsigned>(k)), 0, 0}, 0, 0);
+  const double edge[2] = {0.03, 0.0};  // a 3 cm plate under sector 0 only
+  const HeightEstimate h = est.process(ScanView{5 * kScanPeriod, ranges(c, 1.2, 0, 0, 0.01, 77, edge), 0, 0}, 0, 0);
+  CHECK(h.sectors_disagree);
+  CHECK(h.sectors_used == 1);
+  CHECK(h.raw_height == Approx(1.2).margin(0.005));  // the floor, not 1.185
+}
+
+TEST_CASE("mirror height high up averages two sectors whose difference is within their own noise") {
+  // At 4 m with 4 cm range noise a beam (the URG's 1 %), each sector's mean
+  // errs by about 6 mm: 2.5 cm apart is noise, not two floors.
+  const auto c = config();
+  MirrorHeightEstimator est(c);
+  for (int k = 0; k < 5; ++k) est.process(ScanView{k * kScanPeriod, ranges(c, 4.0, 0, 0, 0.04, 30u + static_cast<unsigned>(k)), 0, 0}, 0, 0);
+  const double apart[2] = {0.025, 0.0};
+  const HeightEstimate h = est.process(ScanView{5 * kScanPeriod, ranges(c, 4.0, 0, 0, 0.04, 78, apart), 0, 0}, 0, 0);
+  CHECK_FALSE(h.sectors_disagree);
+  CHECK(h.sectors_used == 2);
+}
+
 TEST_CASE("mirror height gates a short obstacle under both sectors, and accepts a step that persists") {
   auto c = config();
   MirrorHeightEstimator est(c);
