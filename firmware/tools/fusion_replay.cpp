@@ -86,7 +86,7 @@ static int run_program(int argc, char** argv) {
   namespace ft = firmware::tools;
   std::string dataset, out, report, log, odometer_cache, odometer_out;
   ft::FusionReplayOptions options;
-  bool compare = false, quiet = false, filter_time = false;
+  bool compare = false, quiet = false, filter_time = false, plates = false;
   hal::replay::ReadOptions read;
   std::size_t max_frames = 0;
   std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
@@ -121,6 +121,10 @@ static int run_program(int argc, char** argv) {
       .off_switch("--no-repair", read.repair_angles,
                   "leave angles no motion can make as recorded (default: bridged,\n"
               "each repair listed with its count and spans)")
+      .flag("--plates", plates,
+            "the fused height over the plates of a rendered dataset (render.json):\n"
+            "per crossing, the largest change of the height error from 1 s before\n"
+            "until 0.5 s after (the body within 10 cm of the plate's box)")
       .flag("--quiet", quiet, "no progress bar")
       .epilog("The last row is the camera odometer's own output, scored the same way at its frame times.\n"
               "Exit status: 0 done, 1 the dataset could not be read or replayed, 2 bad arguments,\n"
@@ -137,6 +141,15 @@ static int run_program(int argc, char** argv) {
   }
   // Each run is scored over the ground truth: a stream that stops early leaves the rest to the others.
   for (const auto& w : hal::replay::coverage_warnings(d)) std::fprintf(stderr, "fusion_replay: warning: %s\n", w.c_str());
+  std::vector<ft::PlateBox> plate_boxes;
+  if (plates) {
+    auto p = ft::read_plates(dataset);
+    if (!p) {
+      std::fprintf(stderr, "fusion_replay: --plates: %s\n", p.error().message().c_str());
+      return 1;
+    }
+    plate_boxes = p.value();
+  }
   if (!d.laser.present) std::fprintf(stderr, "fusion_replay: %s has no scan0: the laser and its heights are off\n", dataset.c_str());
 
   // The ground-camera odometer first (onboard attitude, as on the vehicle).
@@ -241,6 +254,12 @@ static int run_program(int argc, char** argv) {
   }
   std::printf("floor steps (plates) %llu; vertical channel valid %.0f %% of cycles\n",
               static_cast<unsigned long long>(first.checks.floor_steps), 100.0 * first.vertical_valid_fraction);
+  if (plates) {
+    std::printf("%s", ft::plates_text(ft::measure_plates(first.estimate, first.truth, plate_boxes)).c_str());
+    if (filter_time)
+      std::printf("at the filter's time: %s",
+                  ft::plates_text(ft::measure_plates(first.estimate_filter, first.truth_filter, plate_boxes)).c_str());
+  }
   std::printf("path %.1f m, %zu loop cycles; cycle time p50 %.0f us, p99 %.0f us, max %.0f us; late inputs %llu\n",
               first.path_length_m, first.steps, first.step_us.p50, first.step_us.p99, first.step_us.max,
               static_cast<unsigned long long>(first.late_inputs));
