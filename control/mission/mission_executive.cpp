@@ -553,7 +553,14 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
                            (aligning_ ? off > cfg_.land_align_back : off > cfg_.land_align_off);
         if (align != aligning_) {
           aligning_ = align;
-          reference_.set_velocity(Eigen::Vector3d(0, 0, align ? 0.0 : -cfg_.land_speed_low));
+          if (align) {
+            // Stop at the vehicle's height, not at the reference's (which
+            // leads it down by the tracking lag), over the landing point.
+            const Reference& r = reference_.current();
+            reference_.reset_to(Eigen::Vector3d(r.position.x(), r.position.y(), est.position.z()), r.yaw);
+          } else {
+            reference_.set_velocity(Eigen::Vector3d(0, 0, -cfg_.land_speed_low));
+          }
         }
         if (aligning_) aligning_s_ += dt;
       }

@@ -114,7 +114,7 @@ struct ExecutiveConfig {
   // in all, then it descends whatever the wind does.
   double land_align_off = 0.06;       // [m]
   double land_align_back = 0.03;      // [m]
-  double land_align_max_s = 8.0;      // [s]
+  double land_align_max_s = 12.0;     // [s]
   double hold_timeout_s = 8;          // failsafe hold, then land
   double motor_start_timeout_s = 5;   // Arming: the autopilot must report its motors running by then
   double blind_thrust_factor = 0.94;  // open-loop blind descent: fraction of hover thrust
