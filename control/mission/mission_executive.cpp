@@ -512,7 +512,9 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       if (paused_) break;
       const Waypoint& w = mission_.waypoints[static_cast<std::size_t>(wp_index_)];
       const Eigen::Vector3d err = est.position - waypoint_position(wp_index_);
-      if (w.capture && !captured_ && err.norm() < cfg_.capture_tolerance && est.velocity.norm() < cfg_.capture_speed) {
+      const bool level = std::abs(est.roll) < cfg_.capture_max_tilt && std::abs(est.pitch) < cfg_.capture_max_tilt;
+      if (w.capture && !captured_ && err.norm() < cfg_.capture_tolerance && est.velocity.norm() < cfg_.capture_speed &&
+          level) {
         emit(EventKind::CaptureRequest, now, est, wp_index_);
         captured_ = true;
         ++captures_;

@@ -101,6 +101,7 @@ struct ExecutiveConfig {
   double waypoint_tolerance = 0.25;   // reached: within this of the waypoint [m]
   double capture_tolerance = 0.15;    // capture when this close and slower than capture_speed
   double capture_speed = 0.2;         // [m/s]
+  double capture_max_tilt = 0.05;     // and roll and pitch within this [rad] (a level, nadir picture)
   double arrival_timeout_s = 15;      // after the reference arrived; then go on, with a warning
   double land_speed = 0.5;            // [m/s]
   double land_speed_low = 0.25;       // below land_slow_height [m/s]

@@ -484,3 +484,39 @@ TEST_CASE("executive: a landing point the vehicle cannot get back to delays the 
   CHECK(out->reference.velocity.z() == Approx(-c.land_speed_low));
   CHECK(out->phase == FlightPhase::Landing);
 }
+
+TEST_CASE("executive: a capture waits until the vehicle is level over the waypoint, and is taken tilted only at the hold's end") {
+  for (const bool level_later : {true, false}) {
+    Bench b;
+    climb_to(b, 1.3);
+    const Waypoint w = simple_mission().waypoints[0];
+    REQUIRE(w.capture);
+    // The vehicle follows the reference to the waypoint, rolled 6 degrees
+    // (still braking against a push) when it gets there.
+    b.est.roll = 0.10;
+    int captures = 0;
+    const ExecutiveOutput* out = &b.step();
+    for (int i = 0; i < 8000 && (out->phase != FlightPhase::AtWaypoint || out->reference.velocity.norm() > 1e-6); ++i) {
+      b.est.position = out->reference.position;
+      b.est.height = b.est.position.z();
+      out = &b.step();
+      captures += count_events(b.exec, EventKind::CaptureRequest);
+    }
+    REQUIRE(out->phase == FlightPhase::AtWaypoint);
+    CHECK((b.est.position - Vector3d(w.x, w.y, w.z)).norm() < 0.01);
+    for (int k = 0; k < 300; ++k) b.step();  // 1.5 s more, beyond the waypoint's hold
+    captures += count_events(b.exec, EventKind::CaptureRequest);
+    REQUIRE(b.exec.phase() == FlightPhase::AtWaypoint);
+    CHECK(captures == 0);
+    if (level_later) {
+      b.est.roll = 0.01;
+      b.step();
+      CHECK(count_events(b.exec, EventKind::CaptureRequest) == 1);
+    } else {
+      // Never level: taken at hold_s + 5 s anyway, tagged with that pose.
+      for (int k = 0; k < 1000; ++k) captures += count_events(b.exec, EventKind::CaptureRequest), b.step();
+      captures += count_events(b.exec, EventKind::CaptureRequest);
+      CHECK(captures == 1);
+    }
+  }
+}
