@@ -191,6 +191,7 @@ int run(int argc, char** argv) {
   std::string mission_path, out, catalog_arg;
   fs::HilConfig cfg;
   bool no_camera = false;
+  std::vector<std::string> fault_specs;  // as given, for the warning about one that never fired
   hal::kit::CommandLine cl("fly", kAbout);
   cl.positional("MISSION", mission_path, "the mission (.json or .plan), one per flight")
       .count("--seed", cfg.seed, 0, hal::kit::CommandLine::kNoLimit, "N", "the world's seed")
@@ -200,10 +201,11 @@ int run(int argc, char** argv) {
                 "(no DURATION: to the end); KIND: camera-black, floor-textureless[=GREY],\n"
                 "laser-unplugged, tracker-lost, autopilot-corrupt[=FRACTION], battery-low[=CHARGE],\n"
                 "serial-switch-off, autopilot-unplugged ('_' for '-' accepted)",
-                [&cfg](std::string_view v) -> std::string {
+                [&cfg, &fault_specs](std::string_view v) -> std::string {
                   world::WorldFault f;
                   if (std::string why = parse_fault(std::string(v), cfg.warm_up_s, f); !why.empty()) return why;
                   cfg.faults.push_back(f);
+                  fault_specs.emplace_back(v);
                   return {};
                 })
       .flag("--no-camera", no_camera, "no camera and no camera odometer (faster)")
@@ -286,6 +288,12 @@ int run(int argc, char** argv) {
     }
   }
   std::fputs(fs::summary_txt(parsed.value(), r, info).c_str(), stdout);
+  for (std::size_t i = 0; i < cfg.faults.size(); ++i) {  // a fault timed after the end is named, not dropped
+    if (cfg.faults[i].at_s - cfg.warm_up_s > r.duration_s) {
+      std::fprintf(stderr, "fly: warning: --fault %s never fired: the flight ended at %.1f s\n", fault_specs[i].c_str(),
+                   r.duration_s);
+    }
+  }
   std::printf("wrote %s/{summary.txt,flight.csv,events.csv,captures.csv,timing.txt,plot.png%s}\n", out.c_str(),
               r.catalog ? ",report.html,report_images/" : "");
   if (r.catalog) std::printf("images in the catalog %s\n", cfg.catalog_dir.c_str());

@@ -20,7 +20,8 @@ cat >"$out/short_hop.json" <<'JSON'
   "waypoints": [{"x": 4.0, "y": 2.5, "z": 1.5, "hold_s": 1, "capture": true}]
 }
 JSON
-log="$("$bin" "$out/short_hop.json" --no-camera --seed 3 --out "$out/hop" 2>"$out/hop.err")"
+# A fault timed after the flight's end never fires: named on stderr, not dropped.
+log="$("$bin" "$out/short_hop.json" --no-camera --seed 3 --fault tracker-lost@500 --out "$out/hop" 2>"$out/hop.err")"
 rc=$?
 [ "$rc" -eq 0 ] || fail "short hop: exit $rc ($log $(cat "$out/hop.err"))"
 for f in flight.csv events.csv captures.csv timing.txt summary.txt plot.png; do
@@ -32,6 +33,8 @@ head -c 8 "$out/hop/plot.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" 
 [ "$(grep -vc '^#\|^t,' "$out/hop/captures.csv")" -eq 1 ] || fail "captures.csv: $(cat "$out/hop/captures.csv")"
 grep -q "^control " "$out/hop/timing.txt" || fail "timing.txt has no control step: $(cat "$out/hop/timing.txt")"
 grep -q "phase " "$out/hop.err" || fail "no progress line on stderr"
+grep -q "^fly: warning: --fault tracker-lost@500 never fired: the flight ended at " "$out/hop.err" ||
+  fail "a fault after the end: no warning: $(cat "$out/hop.err")"
 
 # A fault with a duration ('_' spelling accepted): the laser out from 6 s to
 # 10 s after the start. Without the camera only the tracker gives x-y then
