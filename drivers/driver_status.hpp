@@ -35,6 +35,7 @@ struct DriverStatus {
   std::uint64_t published = 0;        // messages / frames handed to consumers
   hal::TimeNs last_message_ns = 0;    // stamp of the newest one, 0 = none yet
   double rate_hz = 0.0;               // published per second over the last window
+  int last_errno = 0;                 // errno of the newest failed system call on the device, 0 = none
   std::array<NamedCount, kMaxReasons> faults{};        // every fault reason, zero or not
   std::size_t fault_count = 0;
   std::array<NamedCount, kMaxReasons> codec_errors{};  // every codec rejection reason

@@ -1,5 +1,7 @@
 #include "firmware/device_watch.hpp"
 
+#include <cstring>
+
 namespace firmware {
 
 namespace {
@@ -56,6 +58,7 @@ void DeviceWatch::update(std::size_t i, hal::TimeNs now, const drivers::DriverSt
   if ((faults > d.faults || codec > d.codec) && (repeat_due || top != d.last_reason)) {
     std::string line = "device " + who + (up ? "" : " down") + ": ";
     if (faults > d.faults) line += "faults " + fault_list;
+    if (faults > d.faults && !up && s.last_errno != 0) line += " (" + std::string(std::strerror(s.last_errno)) + ")";
     if (codec > d.codec) line += std::string(faults > d.faults ? "; " : "") + "rejected " + codec_list;
     lines.push_back(line);
     d.faults = faults;

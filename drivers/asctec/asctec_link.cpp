@@ -91,6 +91,7 @@ DriverStatus AsctecLink::driver_status() const noexcept {
   s.published = frames_.load(std::memory_order_relaxed);
   s.last_message_ns = last_frame_ns_.load(std::memory_order_relaxed);
   s.rate_hz = rate_.rate_hz();
+  s.last_errno = last_errno_.load(std::memory_order_relaxed);
   faults_.fill(s.faults, s.fault_count, [](AsctecFault f) { return to_string(f); });
   codec_errors_.fill(s.codec_errors, s.codec_error_count, [](AsctecError e) { return to_string(e); });
   return s;
@@ -106,7 +107,8 @@ bool AsctecLink::write(const std::uint8_t* data, std::size_t n) noexcept {
 
 void AsctecLink::open_port(hal::TimeNs now) noexcept {
   state_.store(AsctecLinkState::kOpening, std::memory_order_relaxed);
-  if (!port_.open(config_.path.c_str(), config_.baud).ok()) {
+  if (const hal::SerialResult r = port_.open(config_.path.c_str(), config_.baud); !r.ok()) {
+    last_errno_.store(r.sys_errno, std::memory_order_relaxed);
     count(AsctecFault::kOpenFailed);
     next_open_ = now + config_.reopen_period;
     return;

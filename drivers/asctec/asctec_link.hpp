@@ -179,6 +179,7 @@ class AsctecLink {
   std::atomic<std::uint32_t> connects_{0};
   std::atomic<std::uint8_t> last_ack_byte_{0};
   alignas(8) std::atomic<hal::TimeNs> last_frame_ns_{0};
+  std::atomic<int> last_errno_{0};  // of the newest failed open, for the operator
   ReasonCounters<AsctecFault> faults_;
   ReasonCounters<AsctecError> codec_errors_;
   RateMeter rate_;

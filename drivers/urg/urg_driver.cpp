@@ -92,6 +92,7 @@ DriverStatus UrgDriver::driver_status() const noexcept {
   s.published = scans_.load(std::memory_order_relaxed);
   s.last_message_ns = last_scan_ns_.load(std::memory_order_relaxed);
   s.rate_hz = rate_.rate_hz();
+  s.last_errno = last_errno_.load(std::memory_order_relaxed);
   faults_.fill(s.faults, s.fault_count, [](UrgFault f) { return to_string(f); });
   codec_errors_.fill(s.codec_errors, s.codec_error_count, [](ScipError e) { return to_string(e); });
   return s;
@@ -159,6 +160,7 @@ void UrgDriver::open_port(hal::TimeNs now) noexcept {
   state_.store(UrgState::kOpening, std::memory_order_relaxed);
   const hal::SerialResult r = port_.open(config_.path.c_str(), config_.baud);
   if (!r.ok()) {
+    last_errno_.store(r.sys_errno, std::memory_order_relaxed);
     count(UrgFault::kOpenFailed);
     next_open_ = now + config_.reopen_period;
     return;

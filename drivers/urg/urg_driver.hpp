@@ -169,6 +169,7 @@ class UrgDriver {
   std::atomic<std::uint64_t> scans_{0};
   std::atomic<std::uint32_t> connects_{0};
   alignas(8) std::atomic<hal::TimeNs> last_scan_ns_{0};
+  std::atomic<int> last_errno_{0};  // of the newest failed open, for the operator
   alignas(8) std::atomic<hal::TimeNs> clock_offset_ns_{0};
   std::atomic<float> clock_drift_ppm_{0.0f};
   RateMeter rate_;

@@ -1,5 +1,6 @@
 // What the image tells the operator about its devices, from the drivers' snapshots.
 #include <catch2/catch.hpp>
+#include <cerrno>
 
 #include "firmware/device_watch.hpp"
 
@@ -44,6 +45,17 @@ TEST_CASE("a device that cannot be opened is reported at once by name, path and 
   CHECK(w.missing_mask() == 1u);
   CHECK(w.missing() == "urg (open failed)");
   CHECK_FALSE(w.answered(0));
+}
+
+TEST_CASE("a device that cannot be opened is reported with the system's reason when the driver has one") {
+  DeviceWatch w;
+  w.add("asctec", "/dev/nonexistent", true);
+  std::vector<std::string> lines;
+  drivers::DriverStatus s = snapshot(false, 0, 1);
+  s.last_errno = ENOENT;
+  w.update(0, hal::kNsPerMs, s, lines);
+  REQUIRE(lines.size() == 1);
+  CHECK(lines[0] == "device asctec (/dev/nonexistent) down: faults open failed 1 (No such file or directory)");
 }
 
 TEST_CASE("a device coming up, rejecting bytes and going down is said each time, and a required one gates the start") {

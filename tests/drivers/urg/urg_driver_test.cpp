@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -287,6 +288,7 @@ TEST_CASE("the driver thread stops within 100 ms, streaming or waiting for a dev
     const auto dt = std::chrono::steady_clock::now() - t0;
     CHECK(dt < std::chrono::milliseconds(100));
     CHECK(d.status().fault(UrgFault::kOpenFailed) >= 1u);
+    CHECK(d.driver_status().last_errno == ENOENT);  // the system's reason, for the operator
   }
 }
 
