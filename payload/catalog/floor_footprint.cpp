@@ -48,18 +48,12 @@ bool sees_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB, const E
 }
 
 bool floor_footprint(const DownCamera& camera, const Eigen::Isometry3d& T_WB, std::array<Eigen::Vector2d, 4>& corners) {
-  const hal::kit::CameraModel& m = camera.model;
-  if (!hal::kit::is_valid(m)) return false;
-  const Eigen::Isometry3d T_WS = T_WB * camera.T_BS;
-  const auto pixels = corner_pixels(m);
-  for (std::size_t i = 0; i < pixels.size(); ++i) {
-    Eigen::Vector2d xn;
-    if (!hal::kit::pixel_to_normalized(m, pixels[i], xn)) return false;
-    const Eigen::Vector3d ray_W = T_WS.linear() * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
-    const Eigen::Vector3d o = T_WS.translation();
-    if (!(ray_W.z() < -1e-9) || !(o.z() > 0.0)) return false;
-    const double s = -o.z() / ray_W.z();
-    corners[i] = (o + s * ray_W).head<2>();
+  std::array<Eigen::Vector3d, 4> rays_W;
+  Eigen::Vector3d o;
+  if (!corner_rays(camera, T_WB, rays_W, o) || !(o.z() > 0.0)) return false;
+  for (std::size_t i = 0; i < rays_W.size(); ++i) {
+    if (!(rays_W[i].z() < -1e-9)) return false;
+    corners[i] = (o - o.z() / rays_W[i].z() * rays_W[i]).head<2>();
   }
   return true;
 }
@@ -109,6 +103,8 @@ double polygon_area(const std::array<Eigen::Vector2d, 4>& corners) {
 }
 
 double polygon_area(const std::vector<Eigen::Vector2d>& corners) { return std::abs(signed_area(corners)); }
+
+double polygon_signed_area(const std::vector<Eigen::Vector2d>& corners) { return signed_area(corners); }
 
 std::vector<Eigen::Vector2d> intersection(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b) {
   return intersection(std::vector<Eigen::Vector2d>(a.begin(), a.end()), std::vector<Eigen::Vector2d>(b.begin(), b.end()));

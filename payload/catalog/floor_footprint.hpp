@@ -50,6 +50,8 @@ bool centre_floor_point(const DownCamera& camera, const Eigen::Isometry3d& T_WB,
 // Area of a simple polygon (corners in order, either way round) [m^2].
 double polygon_area(const std::array<Eigen::Vector2d, 4>& corners);
 double polygon_area(const std::vector<Eigen::Vector2d>& corners);
+// The same with its sign: positive when the corners run counter-clockwise.
+double polygon_signed_area(const std::vector<Eigen::Vector2d>& corners);
 // The intersection of two convex quadrilaterals (a clipped by b's edges,
 // Sutherland-Hodgman), counter-clockwise when b is; empty when they do not overlap.
 std::vector<Eigen::Vector2d> intersection(const std::array<Eigen::Vector2d, 4>& a, const std::array<Eigen::Vector2d, 4>& b);

@@ -86,16 +86,6 @@ std::vector<Eigen::Vector3d> clip(const std::vector<Eigen::Vector3d>& poly, cons
   return kept;
 }
 
-double signed_area(const std::vector<Eigen::Vector2d>& p) {
-  double a = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector2d& u = p[i];
-    const Eigen::Vector2d& v = p[(i + 1) % p.size()];
-    a += u.x() * v.y() - v.x() * u.y();
-  }
-  return 0.5 * a;
-}
-
 }  // namespace
 
 std::vector<SurfaceFootprint> hold_footprints(const DownCamera& camera, const Eigen::Isometry3d& T_WB,
@@ -125,7 +115,7 @@ std::vector<SurfaceFootprint> hold_footprints(const DownCamera& camera, const Ei
     SurfaceFootprint f;
     f.surface = s;
     for (const auto& p : poly) f.polygon.push_back(surface_coordinates(s, p));
-    const double a = signed_area(f.polygon);
+    const double a = polygon_signed_area(f.polygon);
     if (a < 0) std::reverse(f.polygon.begin(), f.polygon.end());
     f.area = std::abs(a);
     if (!(f.area > 1e-9)) continue;  // grazed along an edge: no picture of it
