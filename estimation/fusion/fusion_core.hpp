@@ -104,7 +104,12 @@ struct FusionConfig {
   // Without the camera the laser keeps its honest model: against the IMU
   // and the tracker nothing is inflated, and inflating it there made
   // laser + tracker worse.
-  double laser_xy_inflation_with_camera = 2.5;
+  // Off (1) by default: flown in hardware in the loop, 2.5 made the
+  // camera + laser estimate worse, not better (tracker-lost row, 10 seeds:
+  // x-y rms mean 0.051 -> 0.063 m, largest 0.206 -> 0.365 m, landed within
+  // 0.15 m 10 -> 5), so the replays' gain is not a property of the sources
+  // but of those renders; docs/fusion.md has both.
+  double laser_xy_inflation_with_camera = 1.0;
 
   // Absolute fixes: a run of this many rejected fixes that agree with each
   // other (within `reanchor_agreement`) means the estimate, not the tracker,

@@ -22,7 +22,9 @@ using estimation::fusion::Source;
 namespace {
 
 constexpr TimeNs kDuration = 60 * kSec;
-const double kDefault = FusionConfig{}.laser_xy_inflation_with_camera;
+// The ratio the replays measured (docs/fusion.md); off by default since the
+// hardware-in-the-loop tracker-lost row flew worse with it.
+constexpr double kDefault = 2.5;
 
 // RMS horizontal error after the first 2 s.
 double rms_horizontal_error(const std::vector<Record>& rs) {
