@@ -200,6 +200,15 @@ void climb_to(Bench& b, double z) {
   }
   REQUIRE(b.est.position.z() >= z);
 }
+// Lands from where the vehicle is, the estimate following the reference down to height z, over the point.
+const ExecutiveOutput& descend_to(Bench& b, double z) {
+  const ExecutiveOutput* out = &b.step();
+  for (int i = 0; i < 4000 && b.est.position.z() > z; ++i) {
+    b.est.position.z() = b.est.height = out->reference.position.z();
+    out = &b.step();
+  }
+  return *out;
+}
 int count_events(MissionExecutive& exec, EventKind kind) {
   MissionEvent e;
   int n = 0;
@@ -436,11 +445,7 @@ TEST_CASE("executive: blown off the landing point in the last metre, the descent
   REQUIRE(b.exec.request_land(b.now, b.est));
   const ExecutiveConfig& c = b.exec.config();
   // The vehicle follows the reference down, over the point, to 0.6 m.
-  const ExecutiveOutput* out = &b.step();
-  for (int i = 0; i < 4000 && b.est.position.z() > 0.6; ++i) {
-    b.est.position.z() = b.est.height = out->reference.position.z();
-    out = &b.step();
-  }
+  const ExecutiveOutput* out = &descend_to(b, 0.6);
   REQUIRE(out->phase == FlightPhase::Landing);
   REQUIRE(out->reference.velocity.z() == Approx(-c.land_speed_low));
   CHECK((out->reference.position.head<2>() - point.head<2>()).norm() < 1e-9);
@@ -469,11 +474,7 @@ TEST_CASE("executive: a landing point the vehicle cannot get back to delays the 
   climb_to(b, 1.3);
   REQUIRE(b.exec.request_land(b.now, b.est));
   const ExecutiveConfig& c = b.exec.config();
-  const ExecutiveOutput* out = &b.step();
-  for (int i = 0; i < 4000 && b.est.position.z() > 0.6; ++i) {
-    b.est.position.z() = b.est.height = out->reference.position.z();
-    out = &b.step();
-  }
+  const ExecutiveOutput* out = &descend_to(b, 0.6);
   b.est.position.y() += 0.5;  // a steady wind it cannot beat
   const double off_at = out->reference.position.z();
   const int steps = static_cast<int>(c.land_align_max_s / 0.005);
