@@ -89,4 +89,14 @@ std::string DeviceWatch::missing() const {
   return out;
 }
 
+std::string DeviceWatch::never_answered() const {
+  std::string out;
+  for (const Device& d : devices_) {
+    if (!d.required || d.answered) continue;
+    if (!out.empty()) out += ", ";
+    out += d.name + " (" + d.path + ": " + (d.last_reason.empty() ? "never answered" : d.last_reason) + ")";
+  }
+  return out;
+}
+
 }  // namespace firmware

@@ -45,6 +45,11 @@ class DeviceWatch {
   std::uint32_t missing_mask() const;
   // "urg (open failed), camera (never answered)"; empty when none is missing.
   std::string missing() const;
+  // The required devices that have not answered once since the start, with
+  // their path and the last reason ("urg (/dev/ttyACM0: open failed)", "camera
+  // (/dev/video0: never answered)"); empty when every one did. A run that ends
+  // with one exits kExitDeviceNeverAnswered (firmware/README.md).
+  std::string never_answered() const;
 
  private:
   struct Device {

@@ -16,7 +16,8 @@
 // Exit status: 0 stopped cleanly (after a landing when one was flown);
 // 1 a device or file it needs could not be set up; 2 bad arguments, a bad
 // vehicle description or a mission refused by validation; 3 the start was
-// refused until --start-timeout ran out (the reason is printed); 70 an
+// refused until --start-timeout ran out (the reason is printed); 4 the run
+// ended with a required device that never answered (each named); 70 an
 // exception ended the work (one line "inspection-mav: internal error: ...").
 #include <pthread.h>
 #include <signal.h>
@@ -53,6 +54,10 @@
 #include "hal/replay/euroc.hpp"
 
 namespace {
+
+// The run ended (a signal, --run-for, a landing) while a required device had
+// never answered (firmware/README.md, "The flight image").
+constexpr int kExitDeviceNeverAnswered = 4;
 
 // Every device path, rate and calibration not given here comes from the vehicle description.
 struct Options {
@@ -100,7 +105,9 @@ std::string help_epilog() {
       "         mission, SIGUSR1 resume it after the safety pilot handed back\n"
       "exit status: 0 clean stop (--check: every device answered), 1 a device or file could not be set\n"
       "             up (--check: one did not answer), 2 bad arguments or a refused mission, 3 the start\n"
-      "             stayed refused for --start-timeout, 70 an internal error (an exception: one line)\n\n"
+      "             stayed refused for --start-timeout, 4 the run ended with a required device (--require)\n"
+      "             that never answered (each named), 70 an internal error (an exception, in any thread:\n"
+      "             one line naming it)\n\n"
       "components wired in this image (firmware/topology.hpp):\n"
       "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports, V4L2, SocketCAN\n"
       "  driver     asctec: LL processor link (attitude, IMU, pressure height, status, CTRL_INPUT)\n"
@@ -609,6 +616,13 @@ static int run_program(int argc, char** argv) {
                  static_cast<unsigned long long>(gc.commands_replayed));
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
+  // A run without its required devices is not a clean stop: each is named (a refused start keeps its 3).
+  if (opt.devices) {
+    if (const std::string never = watch.never_answered(); !never.empty()) {
+      std::fprintf(stderr, "inspection-mav: required devices never answered: %s\n", never.c_str());
+      if (exit_status == 0) exit_status = kExitDeviceNeverAnswered;
+    }
+  }
   return exit_status;
 }
 

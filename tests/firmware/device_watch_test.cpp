@@ -84,3 +84,23 @@ TEST_CASE("a device coming up, rejecting bytes and going down is said each time,
   CHECK(has(lines, "device asctec (/dev/ttyS0) up: streaming, reconnected (2 connects)"));
   CHECK(w.missing_mask() == 0u);
 }
+
+TEST_CASE("the required devices that never answered are named with path and reason and one that went down later is not") {
+  DeviceWatch w;
+  w.add("asctec", "/dev/ttyS0", true);
+  w.add("urg", "/dev/ttyACM0", true);
+  w.add("camera", "/dev/video0", false);  // not required: never named
+  w.add("dronecan", "can0", true);
+  std::vector<std::string> lines;
+  CHECK(w.never_answered() == "asctec (/dev/ttyS0: never answered), urg (/dev/ttyACM0: never answered), "
+                              "dronecan (can0: never answered)");
+  w.update(0, 0, snapshot(true, 5, 0), lines);       // asctec answers
+  w.update(1, 0, snapshot(false, 0, 3), lines);      // urg cannot be opened
+  w.update(2, 0, snapshot(false, 0, 3), lines);
+  w.update(3, 0, snapshot(true, 0, 0), lines);       // connected, nothing delivered yet
+  CHECK(w.never_answered() == "urg (/dev/ttyACM0: open failed), dronecan (can0: never answered)");
+  w.update(0, hal::kNsPerS, snapshot(false, 5, 0), lines);  // asctec down again: it did answer
+  w.update(1, hal::kNsPerS, snapshot(true, 10, 3), lines);
+  w.update(3, hal::kNsPerS, snapshot(true, 1, 0), lines);
+  CHECK(w.never_answered().empty());
+}

@@ -23,7 +23,7 @@ done
 
 for sig in TERM INT; do
   log="$(mktemp)"
-  "${run[@]}" --no-realtime --status-period 0 2>"$log" &
+  "${run[@]}" --no-realtime --no-devices --status-period 0 2>"$log" &
   pid=$!
   # Wait until it reports running (qemu starts slowly), then signal it.
   for _ in $(seq 100); do grep -q "running" "$log" && break; sleep 0.1; done
@@ -65,6 +65,16 @@ out="$("${run[@]}" --no-realtime --asctec /nonexistent/tty --urg /dev/null --sta
         --mission "$missions/hold_survey.json" --start --start-timeout 1 2>&1)"; rc=$?
 [ $rc -eq 3 ] || fail "a start without its devices: exit $rc, not 3: $out"
 grep -q "start refused: preflight: required device down: asctec urg" <<<"$out" || fail "no device refusal: $out"
+# A run that ends while its required devices never answered is not a clean stop: exit 4, each named.
+out="$("${run[@]}" --no-realtime --asctec /nonexistent/tty --urg /dev/null --status-period 0 --run-for 1 2>&1)"; rc=$?
+[ $rc -eq 4 ] || fail "a run whose devices never answered: exit $rc, not 4: $out"
+grep -q "required devices never answered: asctec (/nonexistent/tty: open failed), urg (/dev/null: " <<<"$out" ||
+  fail "the devices that never answered are not named: $out"
+grep -q "all loops joined" <<<"$out" || fail "no clean shutdown after a run without devices: $out"
+out="$("${run[@]}" --no-realtime --asctec /nonexistent/tty --urg /dev/null --require asctec --status-period 0 \
+        --run-for 1 2>&1)"; rc=$?
+[ $rc -eq 4 ] || fail "a run with --require asctec and no asctec: exit $rc, not 4: $out"
+grep -q "never answered: asctec (/nonexistent/tty: open failed)$" <<<"$out" || fail "--require asctec names more: $out"
 "${run[@]}" --require asctec,lidar >/dev/null 2>&1; rc=$?
 [ $rc -eq 2 ] || fail "--require with an unknown device: exit $rc, not 2"
 
@@ -89,5 +99,5 @@ grep -q "capture requests 0 tagged 0 .* into $catalog_dir; captures: 0 stored" <
 rm -rf "$(dirname "$catalog_dir")"
 
 # --run-for stops by itself.
-"${run[@]}" --no-realtime --status-period 0 --run-for 0.2 2>/dev/null || fail "--run-for exited non-zero"
+"${run[@]}" --no-realtime --no-devices --status-period 0 --run-for 0.2 2>/dev/null || fail "--run-for exited non-zero"
 echo "PASS"
