@@ -4,6 +4,8 @@
 #include <string_view>
 #include <utility>
 
+#include "hal/kit/thread_guard.hpp"
+
 namespace firmware {
 
 LoopThread::LoopThread(std::string name, hal::Clock& clock, double rate_hz, hal::posix::RealtimeConfig rt)
@@ -25,13 +27,18 @@ void LoopThread::start() {
     s.realtime = realtime_granted_;
     status_.publish();
   });
+  thread_name_ = exec_.name() + " loop";
   thread_ = std::thread([this] {
-    const auto granted = hal::posix::configure_realtime_thread(rt_, [this](std::string_view line) {
-      std::fprintf(stderr, "inspection-mav: %s loop: %.*s (running without it)\n", exec_.name().c_str(),
-                   static_cast<int>(line.size()), line.data());
+    // A step's exception ends this loop, reported by name; the main thread stops the program.
+    const bool ok = hal::kit::run_guarded(thread_name_.c_str(), [this] {
+      const auto granted = hal::posix::configure_realtime_thread(rt_, [this](std::string_view line) {
+        std::fprintf(stderr, "inspection-mav: %s loop: %.*s (running without it)\n", exec_.name().c_str(),
+                     static_cast<int>(line.size()), line.data());
+      });
+      realtime_granted_ = granted.fifo;
+      exec_.run();
     });
-    realtime_granted_ = granted.fifo;
-    exec_.run();
+    if (!ok) failed_.store(true, std::memory_order_release);
   });
 }
 

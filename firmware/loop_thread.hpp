@@ -1,6 +1,7 @@
 #pragma once
 // One fixed-rate loop on its own real-time thread, publishing a summary of its
 // timing through a latest-value buffer that any other thread may read.
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <thread>
@@ -35,6 +36,8 @@ class LoopThread {
   void start();
   void stop_and_join();
   const LoopStatus& status() noexcept { return status_.read(); }
+  // A step threw (hal/kit/thread_guard.hpp): the loop has stopped running.
+  bool failed() const noexcept { return failed_.load(std::memory_order_acquire); }
 
  private:
   hal::RateExecutive exec_;
@@ -42,6 +45,8 @@ class LoopThread {
   hal::posix::RealtimeConfig rt_;
   hal::TripleBuffer<LoopStatus> status_;
   bool realtime_granted_ = false;
+  std::string thread_name_;  // "control loop": the name in a failure's report
+  std::atomic<bool> failed_{false};
   std::thread thread_;
 };
 

@@ -42,6 +42,7 @@
 #include "firmware/topology.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/kit/command_line.hpp"
+#include "hal/kit/thread_guard.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "firmware/ground_link_inputs.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
@@ -471,10 +472,28 @@ static int run_program(int argc, char** argv) {
   bool was_armed = false, flew = false;
   const char* stopping = nullptr;  // why it stops, once it is safe to (nullptr: it runs on)
   int exit_status = 0;
+  std::uint32_t thread_failures_seen = 0;
   for (;;) {
     const firmware::FlightStatus& st = flight.status();
     const hal::TimeNs now = clock.now();
     watch_devices(now);
+    // A worker thread's exception (it said which and what, hal/kit/thread_guard.hpp): stop as on a
+    // signal, landing first if it flies. Without the control loop nothing of ours can land it:
+    // stop at once, and the ARM7's emergency behaviour takes over as if the process had died.
+    if (const std::uint32_t failed = hal::kit::thread_failures(); failed != thread_failures_seen) {
+      thread_failures_seen = failed;
+      exit_status = hal::kit::kExitInternal;
+      if (!stopping) {
+        stopping = "a thread failed";
+        std::fprintf(stderr, "inspection-mav: a thread failed: stopping%s\n",
+                     st.safe_to_exit() ? "" : " (in flight: landing first, exits once disarmed with the motors off)");
+      }
+      if (topo.control_loop_failed() && !st.safe_to_exit()) {
+        std::fprintf(stderr, "inspection-mav: the control loop failed in flight: nothing of ours commands the "
+                             "motors any more; the ARM7's emergency behaviour lands (firmware/README.md)\n");
+        break;
+      }
+    }
     if (gcs) {
       const estimation::fusion::FusedEstimate& est = topo.telemetry();
       timespec wall{};

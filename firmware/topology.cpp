@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "hal/kit/thread_guard.hpp"
+
 namespace firmware {
 
 namespace el = estimation::loop;
@@ -184,10 +186,13 @@ void Topology::start() {
     camera_->start();
     camera_stop_.store(false, std::memory_order_release);
     camera_thread_ = std::thread([this] {
-      while (!camera_stop_.load(std::memory_order_acquire)) {
-        // Nothing came, or a frame waits for its attitude: look again shortly.
-        if (!camera_step()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      }
+      // An exception ends this thread, reported by name (hal/kit/thread_guard.hpp); the main thread stops.
+      hal::kit::run_guarded("camera worker", [this] {
+        while (!camera_stop_.load(std::memory_order_acquire)) {
+          // Nothing came, or a frame waits for its attitude: look again shortly.
+          if (!camera_step()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+      });
       if (pending_frame_) {
         pending_frame_->release();
         pending_frame_.reset();
@@ -196,9 +201,11 @@ void Topology::start() {
   }
   laser_stop_.store(false, std::memory_order_release);
   laser_thread_ = std::thread([this] {
-    while (!laser_stop_.load(std::memory_order_acquire)) {
-      if (laser_worker_->process_ready() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+    hal::kit::run_guarded("laser worker", [this] {
+      while (!laser_stop_.load(std::memory_order_acquire)) {
+        if (laser_worker_->process_ready() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
   });
   estimation_thread_->start();
   control_thread_->start();

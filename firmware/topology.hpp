@@ -136,6 +136,10 @@ class Topology {
   void start_loops_only();
   // Stops the loops, the drivers and the log in the safe order, joins every thread.
   void stop();
+  // Every thread's entry catches an exception, names the thread and ends it
+  // (hal/kit/thread_guard.hpp: hal::kit::thread_failures() counts them); the
+  // control loop's own failure means nothing of ours can land the vehicle.
+  bool control_loop_failed() const noexcept { return control_thread_ && control_thread_->failed(); }
 
   // --- lockstep ---
   // Adds the parts' steps to the schedule, in the order stated above. The

@@ -68,7 +68,7 @@ class DronecanNode {
   // `wait` for a frame and then drain what is there, check offline timeouts.
   void step(hal::TimeNs wait);
   // Its own thread: step(kPollSlice) until stop().
-  void start() { thread_.start([this] { step(kPollSlice); }); }
+  void start() { thread_.start([this] { step(kPollSlice); }, "dronecan driver"); }
   void stop() { thread_.stop(); }
   bool running() const noexcept { return thread_.running(); }
 

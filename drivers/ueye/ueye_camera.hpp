@@ -131,7 +131,7 @@ class UeyeCamera {
   // Driver side: one pass of the state machine, blocking at most `wait`.
   void step(hal::TimeNs wait);
   // Its own thread: step(kPollSlice) until stop().
-  void start() { thread_.start([this] { step(kPollSlice); }); }
+  void start() { thread_.start([this] { step(kPollSlice); }, "camera driver"); }
   void stop() { thread_.stop(); }
   bool running() const noexcept { return thread_.running(); }
 

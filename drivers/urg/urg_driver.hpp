@@ -114,7 +114,7 @@ class UrgDriver {
   // or before a reopen that is not due yet). step(0) never waits: lockstep.
   void step(hal::TimeNs wait) noexcept;
   // Its own thread: step(kPollSlice) until stop().
-  void start() { thread_.start([this] { step(kPollSlice); }); }
+  void start() { thread_.start([this] { step(kPollSlice); }, "urg driver"); }
   // Joins the thread (within 100 ms) if there is one, closes the port, state kStopped.
   void stop() noexcept;
   bool running() const noexcept { return thread_.running(); }

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstring>
 
+#include "hal/kit/thread_guard.hpp"
+
 namespace estimation::loop {
 
 LogWriter::LogWriter(const std::string& path, std::size_t ring_blocks) : ring_(ring_blocks) {
@@ -24,7 +26,8 @@ LogWriter::~LogWriter() { stop(); }
 void LogWriter::start() {
   if (file_ == nullptr || thread_.joinable()) return;
   stop_.store(false);
-  thread_ = std::thread([this] { run(); });
+  // An exception ends the writer's thread, reported by name; stop() still drains and closes.
+  thread_ = std::thread([this] { hal::kit::run_guarded("log writer", [this] { run(); }); });
 }
 
 void LogWriter::drain() {

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "hal/kit/number_text.hpp"
+#include "hal/kit/thread_guard.hpp"
 
 namespace hal::kit {
 namespace {
@@ -514,10 +515,32 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::FI
   return std::nullopt;
 }
 
+namespace {
+void copy_thread_failure_unknown(ThreadFailure& f) {
+  std::snprintf(f.thread, sizeof f.thread, "%s", "?");
+  std::snprintf(f.what, sizeof f.what, "%s", "not recorded yet");
+}
+}  // namespace
+
 int run_main(std::string_view program, const std::function<int()>& work, std::FILE* err) noexcept {
   const int name_len = static_cast<int>(std::min<std::size_t>(program.size(), 200));
+  {
+    char name[64];
+    std::snprintf(name, sizeof name, "%.*s", std::min(name_len, 63), program.data());
+    set_thread_guard_program(name);
+  }
   try {
-    return work();
+    const int status = work();
+    // A thread's work ended in an exception (each said so when it happened): not a clean run.
+    if (const std::uint32_t failed = thread_failures(); failed > 0) {
+      ThreadFailure first;
+      if (!first_thread_failure(first)) copy_thread_failure_unknown(first);
+      std::fprintf(err, "%.*s: internal error: %u thread%s failed, the first: %s (%s)\n", name_len, program.data(),
+                   static_cast<unsigned>(failed), failed == 1 ? "" : "s", first.thread, first.what);
+      std::fflush(err);
+      return kExitInternal;
+    }
+    return status;
   } catch (const std::exception& e) {
     std::fprintf(err, "%.*s: internal error: %s\n", name_len, program.data(), e.what());
   } catch (...) {

@@ -178,7 +178,9 @@ inline constexpr int kExitInternal = 70;
 // exception on a file it could not read) ends as one line
 // "PROGRAM: internal error: WHAT" on `err` and kExitInternal, never as
 // std::terminate's abort (an exception that is not a std::exception is
-// reported as such).
+// reported as such). A worker thread's exception (caught by
+// hal/kit/thread_guard.hpp's run_guarded, which names the thread) makes it
+// kExitInternal too, after one more line with the count and the first.
 int run_main(std::string_view program, const std::function<int()>& work, std::FILE* err = stderr) noexcept;
 
 }  // namespace hal::kit

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "hal/kit/thread_guard.hpp"
+
 namespace payload::catalog {
 namespace {
 
@@ -37,7 +39,8 @@ CaptureWorker::~CaptureWorker() {
 void CaptureWorker::start() {
   if (thread_.joinable()) return;
   stopping_.store(false, std::memory_order_relaxed);
-  thread_ = std::thread([this] { run(); });
+  // An exception ends the worker's thread, reported by name (hal/kit/thread_guard.hpp); the program stops.
+  thread_ = std::thread([this] { hal::kit::run_guarded("capture worker", [this] { run(); }); });
 }
 
 void CaptureWorker::stop() {

@@ -14,6 +14,7 @@ target_compile_definitions(test_vehicle_description PRIVATE
   MAV_PELICAN_YAML="${PROJECT_SOURCE_DIR}/firmware/vehicles/pelican.yaml")
 # What the image says about its devices.
 mav_test(test_device_watch SOURCES device_watch_test.cpp DEPS mav_topology)
+mav_test(test_loop_thread SOURCES loop_thread_test.cpp DEPS mav_firmware_core)
 # What the ground link is told each cycle (firmware/ground_link_inputs.hpp).
 mav_test(test_ground_link_inputs SOURCES ground_link_inputs_test.cpp DEPS mav_topology mav_ground_link)
 mav_subdirectories(tools sim ground_link)

@@ -3,6 +3,8 @@
 #include <cerrno>
 #include <utility>
 
+#include "hal/kit/thread_guard.hpp"
+
 namespace hal::sim {
 
 SerialDeviceEmulator::SerialDeviceEmulator(std::string link_path, Stall stall)
@@ -18,7 +20,7 @@ int SerialDeviceEmulator::start() {
   io_ = &pty_io_;
   power_up_counted(clock_.now());
   stop_.store(false);
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] { hal::kit::run_guarded("device emulator", [this] { run(); }); });
   return 0;
 }
 
