@@ -206,7 +206,8 @@ hal::kit::Result<ReplayHilReport> run_replay_hil(const hal::replay::Dataset& d, 
         r.estimate.push_back(
             ev::pose_from_xyz_rpy(t.now, e.position.x(), e.position.y(), e.position.z(), e.roll, e.pitch, e.yaw));
         r.truth.push_back({t.now, g->p, g->q});
-        r.max_error_m = std::max(r.max_error_m, (e.position - g->p).head<2>().norm());
+        r.estimate_valid.push_back(e.position_valid);
+        if (e.position_valid) r.max_error_m = std::max(r.max_error_m, (e.position - g->p).head<2>().norm());
       },
       t0 + 10 * hal::kNsPerMs);
   schedule.run_until(t_end);
@@ -217,13 +218,7 @@ hal::kit::Result<ReplayHilReport> run_replay_hil(const hal::replay::Dataset& d, 
   r.overflowed_inputs = last.overflowed_inputs;
   r.resets = last.reset_count;
   r.valid_fraction = r.steps ? static_cast<double>(valid) / static_cast<double>(r.steps) : 0.0;
-  if (!r.estimate.empty()) {
-    r.paper = ev::paper_errors(r.estimate, r.truth);
-    r.ate_m = ev::ate_rmse(r.estimate, r.truth, ev::Alignment::none);
-    r.ate_se2_m = ev::ate_rmse(r.estimate, r.truth, ev::Alignment::se2);
-    r.drift_percent = ev::drift_percent(r.estimate, r.truth);
-    r.path_length_m = ev::path_length_xy(r.truth);
-  }
+  tools::score_valid_time(r);  // over the time the estimate claimed valid, as fusion_replay
   rep.scans_published = topo.urg().status().scans;
   rep.autopilot_frames = topo.asctec().status().frames;
   if (topo.camera_worker() != nullptr) rep.frames_processed = topo.camera_worker()->counters().processed;

@@ -241,6 +241,7 @@ static int run_program(int argc, char** argv) {
       f.paper = r.paper_filter;
       f.ate_m = r.ate_filter_m;
       f.max_error_m = r.max_error_filter_m;
+      f.invalid = r.invalid_filter;
       at_filter.push_back(f);
     }
     std::printf("%s", ft::fusion_table(at_filter).c_str());

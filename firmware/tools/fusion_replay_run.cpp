@@ -229,14 +229,16 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
     if (!g) continue;
     rep.estimate.push_back(ev::pose_from_xyz_rpy(now, e.position.x(), e.position.y(), e.position.z(), e.roll, e.pitch, e.yaw));
     rep.truth.push_back({now, g->p, g->q});
-    rep.max_error_m = std::max(rep.max_error_m, (e.position - g->p).head<2>().norm());
+    rep.estimate_valid.push_back(e.position_valid);
+    if (e.position_valid) rep.max_error_m = std::max(rep.max_error_m, (e.position - g->p).head<2>().norm());
     const ef::FusionFilter& f = loop->core().filter();
     if (f.initialised()) {
       if (const auto gf = hal::replay::pose_at(d.groundtruth, f.time())) {
         const Eigen::Vector3d pf = f.position();
         rep.estimate_filter.push_back(ev::pose_from_xyz_rpy(f.time(), pf.x(), pf.y(), pf.z(), e.roll, e.pitch, f.yaw()));
         rep.truth_filter.push_back({f.time(), gf->p, gf->q});
-        rep.max_error_filter_m = std::max(rep.max_error_filter_m, (pf - gf->p).head<2>().norm());
+        rep.estimate_filter_valid.push_back(e.position_valid);
+        if (e.position_valid) rep.max_error_filter_m = std::max(rep.max_error_filter_m, (pf - gf->p).head<2>().norm());
       }
     }
   }
@@ -255,18 +257,25 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
   rep.vertical_valid_fraction = rep.steps ? static_cast<double>(vertical_valid) / static_cast<double>(rep.steps) : 0.0;
   rep.valid_fraction = rep.steps ? static_cast<double>(valid) / static_cast<double>(rep.steps) : 0.0;
   rep.step_us = ev::percentiles(step_us);
-  if (!rep.estimate.empty()) {
-    rep.paper = ev::paper_errors(rep.estimate, rep.truth);
-    rep.ate_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::none);
-    rep.ate_se2_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::se2);
-    rep.drift_percent = ev::drift_percent(rep.estimate, rep.truth);
-    rep.path_length_m = ev::path_length_xy(rep.truth);
-  }
-  if (!rep.estimate_filter.empty()) {
-    rep.paper_filter = ev::paper_errors(rep.estimate_filter, rep.truth_filter);
-    rep.ate_filter_m = ev::ate_rmse(rep.estimate_filter, rep.truth_filter, ev::Alignment::none);
+  score_valid_time(rep);
+  rep.invalid_filter = ev::valid_time(rep.estimate_filter, rep.estimate_filter_valid);
+  const ev::ValidPairs vf = ev::valid_pairs(rep.estimate_filter, rep.truth_filter, rep.estimate_filter_valid);
+  if (!vf.estimate.empty()) {
+    rep.paper_filter = ev::paper_errors(vf.estimate, vf.truth);
+    rep.ate_filter_m = ev::ate_rmse(vf.estimate, vf.truth, ev::Alignment::none);
   }
   return rep;
+}
+
+void score_valid_time(FusionReplayReport& rep) {
+  rep.invalid = ev::valid_time(rep.estimate, rep.estimate_valid);
+  if (!rep.truth.empty()) rep.path_length_m = ev::path_length_xy(rep.truth);
+  const ev::ValidPairs v = ev::valid_pairs(rep.estimate, rep.truth, rep.estimate_valid);
+  if (v.estimate.empty()) return;
+  rep.paper = ev::paper_errors(v.estimate, v.truth);
+  rep.ate_m = ev::ate_rmse(v.estimate, v.truth, ev::Alignment::none);
+  rep.ate_se2_m = ev::ate_rmse(v.estimate, v.truth, ev::Alignment::se2);
+  rep.drift_percent = ev::drift_percent(v.estimate, v.truth);
 }
 
 FusionReplayReport odometer_report(const hal::replay::Dataset& d, const std::vector<estimation::vo::OdometerOutput>& vo) {
@@ -279,19 +288,14 @@ FusionReplayReport odometer_report(const hal::replay::Dataset& d, const std::vec
     const auto a = hal::replay::attitude_at(d.attitude, out.t);
     rep.estimate.push_back(ev::pose_from_xyz_rpy(out.t, out.x, out.y, out.z, a ? a->roll : 0.0, a ? a->pitch : 0.0, out.yaw));
     rep.truth.push_back({out.t, g->p, g->q});
-    rep.max_error_m = std::max(rep.max_error_m, (Eigen::Vector2d(out.x, out.y) - g->p.head<2>()).norm());
+    rep.estimate_valid.push_back(out.valid);
+    if (out.valid) rep.max_error_m = std::max(rep.max_error_m, (Eigen::Vector2d(out.x, out.y) - g->p.head<2>()).norm());
     ++rep.steps;
     if (out.valid) ++valid;
   }
   for (auto& s : rep.sources) s.enabled = false;
   rep.valid_fraction = rep.steps ? static_cast<double>(valid) / static_cast<double>(rep.steps) : 0.0;
-  if (!rep.estimate.empty()) {
-    rep.paper = ev::paper_errors(rep.estimate, rep.truth);
-    rep.ate_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::none);
-    rep.ate_se2_m = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::se2);
-    rep.drift_percent = ev::drift_percent(rep.estimate, rep.truth);
-    rep.path_length_m = ev::path_length_xy(rep.truth);
-  }
+  score_valid_time(rep);
   return rep;
 }
 
@@ -308,6 +312,13 @@ nlohmann::json to_json(const FusionReplayReport& r) {
   j["drift_percent"] = r.drift_percent;
   j["path_length_m"] = r.path_length_m;
   j["valid_fraction"] = r.valid_fraction;
+  // The figures above are over the time the estimate claimed valid; this is the rest.
+  j["scored"] = "the time the estimate claimed valid";
+  j["invalid_time"] = {{"invalid_s", r.invalid.invalid_s},
+                       {"total_s", r.invalid.total_s},
+                       {"invalid_percent", r.invalid.invalid_percent()},
+                       {"longest_s", r.invalid.longest_invalid_s},
+                       {"longest_from_s", r.invalid.longest_invalid_from_s}};
   j["late_inputs"] = r.late_inputs;
   j["overflowed_inputs"] = r.overflowed_inputs;
   j["resets"] = r.resets;
@@ -362,6 +373,12 @@ std::string fusion_table(const std::vector<FusionReplayReport>& rows) {
     std::snprintf(line, sizeof line, "%-24s %7.2f %7.2f %8.2f %8.3f %8.3f %7.2f %5.0f%% %6.0f  %s\n", r.label.c_str(),
                   r.paper.x_cm, r.paper.y_cm, r.paper.yaw_deg, r.ate_m, r.max_error_m, r.drift_percent,
                   100.0 * r.valid_fraction, r.step_us.p99, used.c_str());
+    out += line;
+  }
+  // The errors are scored only where the estimate claimed valid: the rest of the time, beside them.
+  out += "errors scored over the time each estimate claimed valid; not scored:\n";
+  for (const FusionReplayReport& r : rows) {
+    std::snprintf(line, sizeof line, "  %-22s %s\n", r.label.c_str(), ev::valid_time_text(r.invalid).c_str());
     out += line;
   }
   return out;

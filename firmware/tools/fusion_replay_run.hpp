@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "estimation/evaluation/metrics.hpp"
+#include "estimation/evaluation/valid_time.hpp"
 #include "estimation/fusion/fusion_core.hpp"
 #include "estimation/vo/ground_plane_odometer.hpp"
 #include "hal/kit/command_line.hpp"
@@ -51,11 +52,19 @@ struct FusionReplayReport {
   std::string label;
   std::size_t steps = 0;
   estimation::evaluation::Trajectory estimate, truth;  // paired, one per step with ground truth
+  // The estimator's claim at each pair (the fusion's position_valid, the
+  // odometer's valid). Every figure below (paper, ATE, max, drift) is over
+  // the pairs claimed valid only (estimation/evaluation/valid_time.hpp); the
+  // rest is `invalid`, printed beside them.
+  std::vector<bool> estimate_valid;
+  estimation::evaluation::ValidTime invalid;
   estimation::evaluation::PaperErrors paper;
   double ate_m = 0.0;       // RMSE, no alignment (the run starts at the ground truth)
   // The filter's own estimate at its time (now minus the lag: everything up
   // to it fused, nothing predicted forward), against the truth there.
   estimation::evaluation::Trajectory estimate_filter, truth_filter;
+  std::vector<bool> estimate_filter_valid;  // the step's position_valid
+  estimation::evaluation::ValidTime invalid_filter;
   estimation::evaluation::PaperErrors paper_filter;
   double ate_filter_m = 0.0, max_error_filter_m = 0.0;
   double ate_se2_m = 0.0;
@@ -82,6 +91,13 @@ estimation::fusion::FusionConfig fusion_config_for(const hal::replay::Dataset& d
 hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Dataset& d,
                                                          const std::vector<estimation::vo::OdometerOutput>& vo,
                                                          const FusionReplayOptions& options);
+
+// Fills the report's figures (paper, ATE, SE(2) ATE, drift) from the pairs
+// of estimate and truth whose estimate_valid is set, `invalid` from the
+// rest, and the path length from the whole truth: what every replay that
+// scores a fused estimate uses (fusion_replay, replay_hil). max_error_m is
+// the caller's, kept over the valid pairs as they come.
+void score_valid_time(FusionReplayReport& report);
 
 // The camera odometer's own output scored like a fusion row (the paper's
 // mean absolute errors, ATE without alignment, largest error) at its frame

@@ -214,7 +214,7 @@ static int run_program(int argc, char** argv) {
   std::printf("%s", firmware::tools::table(r, sequence, o.mode).c_str());
   std::printf("valid %zu of %zu frames", r.valid, r.frames);
   for (const auto& [why, count] : r.reasons) std::printf(", %s %d", why.c_str(), count);
-  std::printf("\n");
+  std::printf("; errors scored over the valid frames only, not scored: %s\n", ev::valid_time_text(r.invalid).c_str());
   if (r.has_truth) {
     std::printf("ATE RMSE: %.2f cm without alignment (xy, start at truth), %.2f cm SE(2)-aligned (xy), %.2f cm "
                 "SE(3)-aligned (xyz); end-point drift %.2f %% of %.2f m\n",

@@ -131,13 +131,20 @@ hal::kit::Result<ReplayReport> run_replay(const hal::replay::Dataset& d, const R
     if (progress) progress(k + 1, n);
   }
   if (r.frames == 0) return ReadError{d.root, 0, "no frame had attitude and height to feed"};
+  std::vector<bool> valid(r.outputs.size());
+  for (std::size_t i = 0; i < r.outputs.size(); ++i) valid[i] = r.outputs[i].valid;
+  r.invalid = ev::valid_time(r.estimate, valid);
   if (r.has_truth && r.truth.size() == r.estimate.size()) {
-    r.paper = ev::paper_errors(r.estimate, r.truth);
-    r.ate_none_m = ev::ate_rmse(r.estimate, r.truth, ev::Alignment::none);
-    r.ate_se2_m = ev::ate_rmse(r.estimate, r.truth, ev::Alignment::se2);
-    r.ate_se3_m = ev::ate_rmse(r.estimate, r.truth, ev::Alignment::se3);
-    r.drift_percent = ev::drift_percent(r.estimate, r.truth);
+    // Scored over the frames the odometer marked valid; the path is the whole truth's.
     r.path_length_m = ev::path_length_xy(r.truth);
+    const ev::ValidPairs v = ev::valid_pairs(r.estimate, r.truth, valid);
+    if (!v.estimate.empty()) {
+      r.paper = ev::paper_errors(v.estimate, v.truth);
+      r.ate_none_m = ev::ate_rmse(v.estimate, v.truth, ev::Alignment::none);
+      r.ate_se2_m = ev::ate_rmse(v.estimate, v.truth, ev::Alignment::se2);
+      r.ate_se3_m = ev::ate_rmse(v.estimate, v.truth, ev::Alignment::se3);
+      r.drift_percent = ev::drift_percent(v.estimate, v.truth);
+    }
   } else {
     r.has_truth = false;
   }
@@ -175,7 +182,13 @@ nlohmann::json to_json(const ReplayReport& r, const ReplayOptions& o, const std:
     j["ate_rmse_m"] = {{"none_xy", r.ate_none_m}, {"se2_xy", r.ate_se2_m}, {"se3_xyz", r.ate_se3_m}};
     j["drift_percent_of_path"] = r.drift_percent;
     j["path_length_xy_m"] = r.path_length_m;
+    j["scored"] = "the frames the odometer marked valid";
   }
+  j["invalid_time"] = {{"invalid_s", r.invalid.invalid_s},
+                       {"total_s", r.invalid.total_s},
+                       {"invalid_percent", r.invalid.invalid_percent()},
+                       {"longest_s", r.invalid.longest_invalid_s},
+                       {"longest_from_s", r.invalid.longest_invalid_from_s}};
   j["ms_per_frame"] = r.ms_per_frame;
   j["fps"] = r.fps;
   for (const auto& s : r.stages) {

@@ -20,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "estimation/evaluation/metrics.hpp"
+#include "estimation/evaluation/valid_time.hpp"
 #include "estimation/vo/ground_plane_odometer.hpp"
 #include "hal/replay/dataset.hpp"
 
@@ -47,6 +48,9 @@ struct ReplayReport {
   estimation::evaluation::Trajectory estimate;
   estimation::evaluation::Trajectory truth;  // paired with estimate (same index) when has_truth
   bool has_truth = false;
+  // The figures below are over the frames whose output the odometer marked
+  // valid only (estimation/evaluation/valid_time.hpp); the time of the others:
+  estimation::evaluation::ValidTime invalid;
   estimation::evaluation::PaperErrors paper;
   double ate_none_m = 0.0, ate_se2_m = 0.0, ate_se3_m = 0.0;
   double drift_percent = 0.0;

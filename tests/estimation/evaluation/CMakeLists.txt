@@ -1,1 +1,1 @@
-mav_test(test_estimation_evaluation SOURCES trajectory_test.cpp metrics_test.cpp DEPS mav_evaluation)
+mav_test(test_estimation_evaluation SOURCES trajectory_test.cpp metrics_test.cpp valid_time_test.cpp DEPS mav_evaluation)
