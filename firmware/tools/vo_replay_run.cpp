@@ -46,7 +46,9 @@ std::optional<Eigen::Quaterniond> gyro_delta(const std::vector<hal::replay::ImuS
 
 hal::kit::Result<ReplayReport> run_replay(const hal::replay::Dataset& d, const ReplayOptions& o,
                                              const FrameLoader& load, const Progress& progress) {
-  if (d.frames.empty()) return ReadError{d.root, 0, "dataset has no camera frames"};
+  if (d.frames.empty()) return ReadError{d.root, 0, "dataset has no camera frames (cam0/data.csv and its images); a trajectory "
+                                      "alone (an sFly folder's vicon and imu files) is rendered into a set with "
+                                      "images by scripts/render-datasets"};
   if (o.mode == AttitudeMode::groundtruth && d.groundtruth.empty()) {
     return ReadError{d.root, 0, "--attitude groundtruth needs state_groundtruth_estimate0"};
   }
