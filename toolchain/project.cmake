@@ -201,15 +201,21 @@ endif()
 # seconds under qemu-i386 go in as COST (only the order changes; a later run's
 # own figures take over).
 set(MAV_ATOM_TEST_COSTS
+  test_hil_revisit 300 test_hil_capture 200
   test_hil_flight 130 test_hil_alloc 123 test_vo_odometer 110
   test_sim_world 110 test_fusion 92 test_vo 75 test_ground_camera_worker 38
   test_integration_fused_flight 37 test_fly_report 23 test_urg_driver 15 test_estimation_loop 10)
 
 # Host: one ctest per test case (catch_discover_tests). Atom: one ctest per
 # program, run through qemu (discovery would run every program under qemu at
-# build time). Exit status 4 means skipped (MAV_SKIP, tests/support/skip.hpp).
+# build time), or, for a program given ATOM_CASES (Catch test specs, wildcards
+# allowed, no commas; every case must be in one, and a spec that matches
+# nothing fails), one ctest per spec: a program of several HIL flights is
+# 2 minutes a flight under qemu, and split it stays within its TIMEOUT and the
+# two cores share it (test_hil_revisit's five flights took over 600 s in one).
+# Exit status 4 means skipped (MAV_SKIP, tests/support/skip.hpp).
 function(mav_test name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS;ATOM_CASES" ${ARGN})
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
@@ -230,14 +236,23 @@ function(mav_test name)
     list(APPEND props LABELS "${A_LABELS}")
   endif()
   if(CMAKE_CROSSCOMPILING)
-    add_test(NAME ${name} COMMAND ${name})
     list(FIND MAV_ATOM_TEST_COSTS ${name} cost_at)
     if(cost_at GREATER_EQUAL 0)
       math(EXPR cost_at "${cost_at} + 1")
       list(GET MAV_ATOM_TEST_COSTS ${cost_at} cost)
       list(APPEND props COST ${cost})
     endif()
-    set_tests_properties(${name} PROPERTIES ${props})
+    if(A_ATOM_CASES)
+      set(index 0)
+      foreach(spec IN LISTS A_ATOM_CASES)
+        math(EXPR index "${index} + 1")
+        add_test(NAME "${name}:${index}" COMMAND ${name} --warn NoTests "${spec}")
+        set_tests_properties("${name}:${index}" PROPERTIES ${props})
+      endforeach()
+    else()
+      add_test(NAME ${name} COMMAND ${name})
+      set_tests_properties(${name} PROPERTIES ${props})
+    endif()
   else()
     catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES ${props})
   endif()

@@ -9,7 +9,7 @@
 #include "control/mission/mission.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const control::MissionParseResult r =
+  const hal::kit::Result<control::Mission> r =
       control::parse_mission(std::string_view(reinterpret_cast<const char*>(data), size));
   if (r.ok() == hal::kit::error_text(r).empty()) {
     // ok: no error; refused: a reason.

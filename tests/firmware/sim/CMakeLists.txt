@@ -2,7 +2,8 @@
 mav_test(test_firmware_sim_sensors SOURCES sim_sensors_test.cpp DEPS mav_sim_flight)
 # Hardware in the loop: the flight image's topology flies the simulated world
 # through its real drivers (a short mission, ~30 simulated seconds).
-mav_test(test_hil_flight SOURCES hil_flight_test.cpp DEPS mav_hil_flight TIMEOUT 600)
+mav_test(test_hil_flight SOURCES hil_flight_test.cpp DEPS mav_hil_flight TIMEOUT 600
+  ATOM_CASES "hil: a short mission flies*" "hil: same seed*" "hil: with the ground link in the loop*")
 
 # Issue 11's tables, short: one seed of every row (nominal, wind, each
 # single-source failure) through the real drivers with the camera, each
@@ -45,6 +46,9 @@ endif()
 # Its own program: it replaces the global allocation functions.
 mav_test(test_hil_alloc SOURCES hil_alloc_test.cpp DEPS mav_hil_flight mav_test_allocation_counter TIMEOUT 600)
 # The captures of a HIL flight: the rendered frames with the pose at their exposure time, into the catalog.
-mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 600)
+mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 600
+  ATOM_CASES "hil: each capture request leaves a row*" "hil: a disk without room*" "hil: a catalog that cannot be opened*"
+             "hil: with the ground link every stored capture*")
 # A revisit: a picture, the mission back to it made from its row, flown; the footprints overlap.
-mav_test(test_hil_revisit SOURCES hil_revisit_test.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog TIMEOUT 600)
+mav_test(test_hil_revisit SOURCES hil_revisit_test.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog TIMEOUT 600
+  ATOM_CASES "hil: a revisit's picture covers*" "hil: a revisit of a picture that shows a wall*")
