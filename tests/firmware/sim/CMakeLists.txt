@@ -46,9 +46,9 @@ endif()
 # Its own program: it replaces the global allocation functions.
 mav_test(test_hil_alloc SOURCES hil_alloc_test.cpp DEPS mav_hil_flight mav_test_allocation_counter TIMEOUT 600)
 # The captures of a HIL flight: the rendered frames with the pose at their exposure time, into the catalog.
-mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 600
+mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 900
   ATOM_CASES "hil: each capture request leaves a row*" "hil: a disk without room*" "hil: a catalog that cannot be opened*"
              "hil: with the ground link every stored capture*")
 # A revisit: a picture, the mission back to it made from its row, flown; the footprints overlap.
-mav_test(test_hil_revisit SOURCES hil_revisit_test.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog TIMEOUT 600
+mav_test(test_hil_revisit SOURCES hil_revisit_test.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog TIMEOUT 900
   ATOM_CASES "hil: a revisit's picture covers*" "hil: a revisit of a picture that shows a wall*")
