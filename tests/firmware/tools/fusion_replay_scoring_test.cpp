@@ -9,6 +9,7 @@
 #include "firmware/tools/fusion_replay_run.hpp"
 
 namespace ft = firmware::tools;
+namespace ev = estimation::evaluation;
 
 namespace {
 // 10 s still at (1, 2) with ground truth at 100 Hz; the odometer's outputs at
@@ -76,4 +77,63 @@ TEST_CASE("an estimate never claimed valid is not scored at all and all its time
   CHECK(r.max_error_m == 0.0);
   CHECK(r.paper.n == 0);
   CHECK(r.invalid.invalid_percent() == Approx(100.0));
+}
+
+namespace {
+// 20 s at 1 m/s along x, then (from 9 s) along y, level at 1 m; the IMU says
+// it holds still; the tracker's fixes stop at 5 s. The fusion coasts on its
+// velocity (x) after the fixes stop and flags its position invalid once the
+// velocity's sigma grows (within its 3 s timeout), and then the truth turns:
+// the invalid time holds metres of error.
+hal::replay::Dataset turn_after_the_fixes() {
+  hal::replay::Dataset d;
+  d.root = "synthetic";
+  const auto truth_at = [](double t) {
+    return t < 9.0 ? Eigen::Vector3d(t, 1.0, 1.0) : Eigen::Vector3d(9.0, 1.0 + (t - 9.0), 1.0);
+  };
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = 0.01 * i;
+    const hal::TimeNs ns = static_cast<hal::TimeNs>(i) * 10'000'000;
+    hal::replay::PoseSample g;
+    g.t = ns;
+    g.p = truth_at(t);
+    d.groundtruth.push_back(g);
+    d.attitude.push_back({ns, 0.0, 0.0, 0.0});
+    hal::replay::ImuSample imu;
+    imu.t = ns;
+    imu.accel = Eigen::Vector3d(0.0, 0.0, 9.81);
+    d.imu.push_back(imu);
+    if (i % 5 == 0) d.baro.push_back({ns, 1.0});
+    if (i % 10 == 0 && t < 5.0) {
+      hal::replay::TrackerFix f;
+      f.t = ns;
+      f.arrival = ns + 20'000'000;
+      f.p = g.p;
+      f.sigma = 0.01;
+      d.tracker.push_back(f);
+    }
+  }
+  return d;
+}
+}  // namespace
+
+TEST_CASE("fusion_replay scores the fused estimate only while it claimed the position valid", "[fusion_replay]") {
+  const hal::replay::Dataset d = turn_after_the_fixes();
+  const auto r = ft::run_fusion_replay(d, {}, ft::FusionReplayOptions{});
+  REQUIRE(r);
+  const ft::FusionReplayReport& rep = r.value();
+  REQUIRE(rep.estimate_valid.size() == rep.estimate.size());
+  const ev::ValidPairs v = ev::valid_pairs(rep.estimate, rep.truth, rep.estimate_valid);
+  INFO("valid " << v.estimate.size() << " of " << rep.estimate.size() << ", " << ev::valid_time_text(rep.invalid));
+  REQUIRE(v.estimate.size() > 100);                 // the fixes' 5 s and some coasting
+  REQUIRE(v.estimate.size() < rep.estimate.size());  // and then flagged invalid
+  CHECK(rep.ate_m == Approx(ev::ate_rmse(v.estimate, v.truth, ev::Alignment::none)));
+  const double ate_all = ev::ate_rmse(rep.estimate, rep.truth, ev::Alignment::none);
+  INFO("ATE valid " << rep.ate_m << " m, all " << ate_all << " m, max " << rep.max_error_m << " m");
+  CHECK(ate_all > 2.0);          // what scoring the invalid time gave
+  CHECK(rep.ate_m < 0.5);        // over the valid time
+  CHECK(rep.max_error_m < 1.0);  // the largest error too
+  CHECK(rep.invalid.invalid_s > 10.0);
+  CHECK(rep.invalid.longest_invalid_s > 10.0);
+  CHECK(rep.invalid.invalid_s + 0.01 * static_cast<double>(v.estimate.size()) == Approx(rep.invalid.total_s).margin(0.02));
 }
