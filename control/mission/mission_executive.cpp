@@ -20,6 +20,19 @@ std::string_view to_string(FlightPhase p) {
     case FlightPhase::DescendBlind: return "descend-blind";
     case FlightPhase::PilotControl: return "pilot-control";
     case FlightPhase::Disarmed: return "disarmed";
+    case FlightPhase::ArmedIdle: return "armed-idle";
+    case FlightPhase::Holding: return "holding";
+  }
+  return "?";
+}
+
+std::string_view to_string(Refusal r) {
+  switch (r) {
+    case Refusal::None: return "none";
+    case Refusal::Preflight: return "preflight";
+    case Refusal::NotNow: return "not-now";
+    case Refusal::Invalid: return "invalid";
+    case Refusal::InAir: return "in-air";
   }
   return "?";
 }
@@ -37,6 +50,9 @@ std::string_view to_string(EventKind k) {
     case EventKind::Resumed: return "resumed";
     case EventKind::LandRequested: return "land-requested";
     case EventKind::HoldRequested: return "hold-requested";
+    case EventKind::TakeoffRequested: return "takeoff-requested";
+    case EventKind::DisarmRequested: return "disarm-requested";
+    case EventKind::IdleTimeout: return "idle-timeout";
   }
   return "?";
 }
@@ -81,6 +97,8 @@ bool MissionExecutive::set_current(int waypoint, hal::TimeNs now, const msg::Veh
     case FlightPhase::Idle:
     case FlightPhase::Disarmed:
     case FlightPhase::Arming:
+    case FlightPhase::ArmedIdle:
+    case FlightPhase::Holding:
     case FlightPhase::TakingOff: first_waypoint_ = waypoint; return true;
     case FlightPhase::ToWaypoint:
     case FlightPhase::AtWaypoint: go_to_waypoint(waypoint, now, est); return true;
@@ -133,7 +151,14 @@ hal::kit::Status MissionExecutive::load(const Mission& mission) {
   return {};
 }
 
+bool MissionExecutive::refuse_as(Refusal kind, const char* what) {
+  refusal_kind_ = kind;
+  std::snprintf(refusal_.data(), refusal_.size(), "%s", what);
+  return false;
+}
+
 bool MissionExecutive::refuse(const char* what, std::uint32_t reasons) {
+  refusal_kind_ = Refusal::Preflight;
   int n = std::snprintf(refusal_.data(), refusal_.size(), "preflight: %s", what);
   if (reasons != kReasonNone && n > 0 && static_cast<std::size_t>(n) < refusal_.size()) {
     describe_reasons(reasons, refusal_.data() + n, refusal_.size() - static_cast<std::size_t>(n));
@@ -143,8 +168,24 @@ bool MissionExecutive::refuse(const char* what, std::uint32_t reasons) {
 
 bool MissionExecutive::arm(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health) {
   refusal_[0] = '\0';
-  if (armed()) return refuse("the executive is flying already");
-  if (!loaded_) return refuse("no mission loaded");
+  refusal_kind_ = Refusal::None;
+  if (armed()) return refuse_as(Refusal::NotNow, "preflight: the executive is flying already");
+  if (!loaded_) return refuse_as(Refusal::NotNow, "preflight: no mission loaded");
+  if (!preflight(now, est, health)) return false;
+  begin_arming(now, est, health, false);
+  return true;
+}
+
+bool MissionExecutive::arm_standby(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health) {
+  refusal_[0] = '\0';
+  refusal_kind_ = Refusal::None;
+  if (armed()) return refuse_as(Refusal::NotNow, "arm: armed already");
+  if (!preflight(now, est, health)) return false;
+  begin_arming(now, est, health, true);
+  return true;
+}
+
+bool MissionExecutive::preflight(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health) {
   FailsafeInput in;
   in.now = now;
   in.flying = false;
@@ -160,9 +201,13 @@ bool MissionExecutive::arm(hal::TimeNs now, const msg::VehicleEstimate& est, con
   if (!cfg_.failsafe.fence.contains(Eigen::Vector3d(est.position.x(), est.position.y(), cfg_.min_height))) {
     return refuse("outside the geofence");
   }
+  return true;
+}
 
+void MissionExecutive::begin_arming(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health,
+                                    bool standby) {
   ReferenceLimits lim = cfg_.limits;
-  lim.speed_xy = std::min(lim.speed_xy, mission_.speed);
+  if (loaded_) lim.speed_xy = std::min(lim.speed_xy, mission_.speed);
   reference_.set_limits(lim);
   reference_.reset_to(est.position, est.yaw);
   controller_.reset_integral();
@@ -177,7 +222,72 @@ bool MissionExecutive::arm(hal::TimeNs now, const msg::VehicleEstimate& est, con
   motors_since_ = health.motors_running ? now : -1;
   interrupted_ = FlightPhase::Idle;
   pilot_released_ = land_on_resume_ = false;
+  standby_ = standby;
+  takeoff_only_ = false;
+  takeoff_target_ = loaded_ ? mission_.takeoff_height : cfg_.default_takeoff_height;
   set_phase(FlightPhase::Arming, now, est);
+}
+
+bool MissionExecutive::takeoff(hal::TimeNs now, const msg::VehicleEstimate& est, double height) {
+  refusal_[0] = '\0';
+  refusal_kind_ = Refusal::None;
+  if (phase_ == FlightPhase::Arming && standby_) return refuse_as(Refusal::NotNow, "take-off: still arming (motors starting)");
+  if (phase_ != FlightPhase::ArmedIdle) return refuse_as(Refusal::NotNow, "take-off: arm first (armed on the floor only)");
+  const double h = std::isnan(height) ? (loaded_ ? mission_.takeoff_height : cfg_.default_takeoff_height) : height;
+  if (!std::isfinite(h) || h < cfg_.min_height) {
+    char text[96];
+    std::snprintf(text, sizeof text, "take-off: height %.2f m below the lowest %.2f m", h, cfg_.min_height);
+    return refuse_as(Refusal::Invalid, text);
+  }
+  if (!cfg_.failsafe.fence.contains(Eigen::Vector3d(est.position.x(), est.position.y(), h))) {
+    char text[96];
+    std::snprintf(text, sizeof text, "take-off: %.2f m is outside the geofence", h);
+    return refuse_as(Refusal::Invalid, text);
+  }
+  takeoff_only_ = true;
+  takeoff_target_ = h;
+  reference_.reset_to(est.position, est.yaw);
+  reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), h), est.yaw);
+  emit(EventKind::TakeoffRequested, now, est, -1);
+  set_phase(FlightPhase::TakingOff, now, est);
+  return true;
+}
+
+bool MissionExecutive::start_mission(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health) {
+  switch (phase_) {
+    case FlightPhase::Idle:
+    case FlightPhase::Disarmed: return arm(now, est, health);
+    case FlightPhase::ArmedIdle:
+    case FlightPhase::Holding: break;
+    default:
+      return refuse_as(Refusal::NotNow, "mission start: flying already (or landing, a failsafe, the pilot)");
+  }
+  refusal_[0] = '\0';
+  refusal_kind_ = Refusal::None;
+  if (!loaded_ || mission_.waypoints.empty()) return refuse_as(Refusal::NotNow, "mission start: no mission loaded");
+  ReferenceLimits lim = cfg_.limits;
+  lim.speed_xy = std::min(lim.speed_xy, mission_.speed);
+  reference_.set_limits(lim);
+  takeoff_only_ = false;
+  if (phase_ == FlightPhase::Holding) {
+    go_to_waypoint(first_waypoint_, now, est);
+    return true;
+  }
+  takeoff_target_ = mission_.takeoff_height;
+  reference_.reset_to(est.position, est.yaw);
+  reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), takeoff_target_), est.yaw);
+  set_phase(FlightPhase::TakingOff, now, est);
+  return true;
+}
+
+bool MissionExecutive::request_disarm(hal::TimeNs now, const msg::VehicleEstimate& est, bool force) {
+  refusal_[0] = '\0';
+  refusal_kind_ = Refusal::None;
+  if (!armed()) return refuse_as(Refusal::NotNow, "disarm: not armed");
+  if (phase_ == FlightPhase::PilotControl) return refuse_as(Refusal::NotNow, "disarm: the safety pilot flies");
+  if (airborne_ && !force) return refuse_as(Refusal::InAir, "disarm: in the air (land, or force with 21196)");
+  emit(EventKind::DisarmRequested, now, est, wp_index_, airborne_ ? FailsafeAction::Disarm : FailsafeAction::None, 0);
+  set_phase(FlightPhase::Disarmed, now, est);
   return true;
 }
 
@@ -238,7 +348,8 @@ void MissionExecutive::apply_failsafe(const FailsafeDecision& d, hal::TimeNs now
   }
   switch (in_force_) {
     case FailsafeAction::Hold:
-      if (phase_ == FlightPhase::TakingOff || phase_ == FlightPhase::ToWaypoint || phase_ == FlightPhase::AtWaypoint) {
+      if (phase_ == FlightPhase::TakingOff || phase_ == FlightPhase::ToWaypoint || phase_ == FlightPhase::AtWaypoint ||
+          phase_ == FlightPhase::Holding) {
         reference_.brake();
         hold_since_ = now;
         set_phase(FlightPhase::FailsafeHold, now, est);
@@ -360,7 +471,7 @@ bool MissionExecutive::resume(hal::TimeNs now, const msg::VehicleEstimate& est, 
     emit(EventKind::Resumed, now, est, wp_index_);
     paused_ = false;
     if (phase_ == FlightPhase::TakingOff || wp_index_ < 0) {
-      reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
+      reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), takeoff_target_), est.yaw);
     } else {
       go_to_waypoint(wp_index_, now, est);  // flying to it again, or holding at it from the start of its hold
     }
@@ -382,8 +493,9 @@ bool MissionExecutive::resume(hal::TimeNs now, const msg::VehicleEstimate& est, 
     reference_.brake();
     hold_since_ = now;
     set_phase(FlightPhase::FailsafeHold, now, est);
-  } else if (was == FlightPhase::TakingOff || wp_index_ < 0) {
-    reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
+  } else if (was == FlightPhase::TakingOff || was == FlightPhase::Holding || wp_index_ < 0) {
+    // Climbing, or holding after a take-off (which the climb ends in again).
+    reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), takeoff_target_), est.yaw);
     set_phase(FlightPhase::TakingOff, now, est);
   } else {
     go_to_waypoint(wp_index_, now, est);  // the waypoint it was flying to or holding at, again
@@ -481,17 +593,43 @@ const ExecutiveOutput& MissionExecutive::step(hal::TimeNs now, const msg::Vehicl
       if (motors_since_ < 0) motors_since_ = now;
       if (hal::to_seconds(now - motors_since_) >= cfg_.arming_s) {
         reference_.reset_to(est.position, est.yaw);
-        reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), mission_.takeoff_height), est.yaw);
+        if (standby_) {
+          set_phase(FlightPhase::ArmedIdle, now, est);  // idle on the floor until a take-off
+          break;
+        }
+        reference_.go_to(Eigen::Vector3d(est.position.x(), est.position.y(), takeoff_target_), est.yaw);
         set_phase(FlightPhase::TakingOff, now, est);
       }
+      break;
+    case FlightPhase::ArmedIdle:
+      // Motors at idle, nothing climbs. The motors stopped under us (the
+      // pilot, the autopilot), or nobody took off in time: disarmed.
+      if (!health.motors_running) {
+        set_phase(FlightPhase::Disarmed, now, est);
+        break;
+      }
+      if (cfg_.armed_idle_timeout_s > 0 && hal::to_seconds(now - phase_since_) >= cfg_.armed_idle_timeout_s) {
+        emit(EventKind::IdleTimeout, now, est, wp_index_);
+        set_phase(FlightPhase::Disarmed, now, est);
+        break;
+      }
+      sp.motors_on = true;
+      sp.thrust = cfg_.idle_thrust;
       break;
     case FlightPhase::TakingOff:
       controlled = true;
       if (paused_) break;  // holding where it braked
-      if (reference_.settled() &&
-          std::abs(est.position.z() - mission_.takeoff_height) < cfg_.waypoint_tolerance && airborne_) {
-        go_to_waypoint(first_waypoint_, now, est);
+      if (reference_.settled() && std::abs(est.position.z() - takeoff_target_) < cfg_.waypoint_tolerance &&
+          airborne_) {
+        if (takeoff_only_) {
+          set_phase(FlightPhase::Holding, now, est);  // the reference holds at the take-off point
+        } else {
+          go_to_waypoint(first_waypoint_, now, est);
+        }
       }
+      break;
+    case FlightPhase::Holding:
+      controlled = true;
       break;
     case FlightPhase::ToWaypoint: {
       controlled = true;

@@ -4,6 +4,17 @@
 //
 //   Idle --start() (preflight checks pass)--> Arming (motors idle) --> TakingOff
 //   --> ToWaypoint(i) <--> AtWaypoint(i) (hold, capture) --> Landing --touchdown--> Disarmed
+// The ground station's buttons (arm, take-off, mission start, land, disarm):
+//   Idle --arm_standby() (the same preflight, no mission needed)--> Arming --> ArmedIdle
+//   (motors at idle on the floor, no climb; disarms itself after
+//   armed_idle_timeout_s without a take-off or a mission start, as PX4's
+//   COM_DISARM_PRFLT does) --takeoff(h)--> TakingOff --> Holding (over the
+//   take-off point at h) --start_mission()--> ToWaypoint(first) ... ;
+//   ArmedIdle --start_mission()--> TakingOff (the mission's height) --> ToWaypoint(first).
+//   request_land() from Holding lands; request_disarm() disarms on the floor
+//   and in the air only when forced (the motors stop: the vehicle falls).
+// Every refusal leaves refusal() (the text) and refusal_kind() (why, for the
+// ground station's COMMAND_ACK).
 // Arming waits for the autopilot to report its motors running (the motor
 // start itself is control/position/low_level_commander.hpp's job) and gives
 // up after motor_start_timeout_s.
@@ -53,6 +64,9 @@ enum class FlightPhase : std::uint8_t {
   DescendBlind,
   PilotControl,  // the safety pilot flies (serial switch off): nothing is commanded
   Disarmed,
+  // Appended, so that the values above (the ground link's custom mode) stay.
+  ArmedIdle,  // armed by arm_standby(): motors at idle on the floor, waiting for a take-off
+  Holding,    // after takeoff(): holding over the take-off point until a mission start or a landing
 };
 std::string_view to_string(FlightPhase p);
 
@@ -74,8 +88,21 @@ enum class EventKind : std::uint8_t {
   Resumed,         // resume() accepted
   LandRequested,   // request_land() accepted
   HoldRequested,   // request_hold() accepted: braking, holding until resume()
+  TakeoffRequested,  // takeoff() accepted (waypoint -1, position the target)
+  DisarmRequested,   // request_disarm() accepted (action Disarm when forced in the air)
+  IdleTimeout,       // ArmedIdle lasted armed_idle_timeout_s: disarmed
 };
 std::string_view to_string(EventKind k);
+
+// Why a request was refused (refusal_kind()), beside the text.
+enum class Refusal : std::uint8_t {
+  None,
+  Preflight,  // a preflight check failed (the text names it): may pass later
+  NotNow,     // the flight's state does not allow it now (not armed, flying already, no mission)
+  Invalid,    // the request itself is wrong (a take-off height outside the limits)
+  InAir,      // a disarm in the air that was not forced
+};
+std::string_view to_string(Refusal r);
 
 struct MissionEvent {
   hal::TimeNs t = 0;
@@ -117,6 +144,11 @@ struct ExecutiveConfig {
   double land_align_back = 0.03;      // [m]
   double land_align_max_s = 12.0;     // [s]
   double hold_timeout_s = 8;          // failsafe hold, then land
+  // ArmedIdle: disarm after this long without a take-off or a mission start
+  // (PX4's COM_DISARM_PRFLT, 10 s by default there too). <= 0: never.
+  double armed_idle_timeout_s = 10;
+  // takeoff() without a height (NaN) and without a loaded mission climbs to this [m].
+  double default_takeoff_height = 1.5;
   double motor_start_timeout_s = 5;   // Arming: the autopilot must report its motors running by then
   double blind_thrust_factor = 0.94;  // open-loop blind descent: fraction of hover thrust
   double blind_extra_s = 2.0;         // open-loop descent lasts the fall time plus this
@@ -155,6 +187,26 @@ class MissionExecutive {
   hal::kit::Status load(const Mission& mission);
   bool arm(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
   std::string_view refusal() const { return refusal_.data(); }
+  Refusal refusal_kind() const { return refusal_kind_; }
+
+  // The ground station's arm: the preflight checks of arm() without needing
+  // a mission, then Arming and ArmedIdle (motors at idle, no climb). False
+  // with refusal() saying why.
+  bool arm_standby(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
+  // From ArmedIdle: climb to `height` over where the vehicle stands, then
+  // Holding. NaN: the loaded mission's take-off height, or
+  // default_takeoff_height without one. Refused (Invalid) below min_height or
+  // outside the fence, (NotNow) in any other phase.
+  bool takeoff(hal::TimeNs now, const msg::VehicleEstimate& est, double height);
+  // Mission start in any phase: from the floor (Idle, Disarmed) arm() and
+  // fly; from ArmedIdle take off to the mission's height and fly; from
+  // Holding fly to the first waypoint. Refused without a loaded mission or in
+  // another phase (flying one already, landing, a failsafe, the pilot).
+  bool start_mission(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
+  // Disarm: on the floor (not yet airborne) at once; in the air only when
+  // `force` (the motors stop), else refused (InAir); never while the safety
+  // pilot flies (the autopilot would not obey).
+  bool request_disarm(hal::TimeNs now, const msg::VehicleEstimate& est, bool force);
   bool loaded() const { return loaded_; }
 
   // The limits load() validates against (the fence, heights, speed): a
@@ -208,7 +260,10 @@ class MissionExecutive {
 
  private:
   void set_phase(FlightPhase p, hal::TimeNs now, const msg::VehicleEstimate& est);
-  bool refuse(const char* what, std::uint32_t reasons = 0);
+  bool refuse(const char* what, std::uint32_t reasons = 0);  // a preflight check
+  bool refuse_as(Refusal kind, const char* what);
+  bool preflight(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
+  void begin_arming(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health, bool standby);
   void pilot_step(hal::TimeNs now, const msg::VehicleEstimate& est, const HealthInputs& health);
   void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp = -1);
   void emit(EventKind k, hal::TimeNs now, const msg::VehicleEstimate& est, int wp, FailsafeAction a, std::uint32_t reasons);
@@ -225,6 +280,10 @@ class MissionExecutive {
   bool loaded_ = false;
   int first_waypoint_ = 0;  // where the flight goes after the take-off (set_current before a start)
   std::array<char, 192> refusal_{};
+  Refusal refusal_kind_ = Refusal::None;
+  bool standby_ = false;       // Arming ends in ArmedIdle (arm_standby), not in a take-off
+  bool takeoff_only_ = false;  // TakingOff ends in Holding (takeoff()), not at the first waypoint
+  double takeoff_target_ = 0;  // the height TakingOff climbs to [m]
   PositionController controller_;
   ReferenceGenerator reference_;
   hal::SpscRing<MissionEvent> events_;

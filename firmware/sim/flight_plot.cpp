@@ -32,7 +32,9 @@ cv::Scalar phase_colour(control::FlightPhase p) {
   using P = control::FlightPhase;
   switch (p) {
     case P::Arming:
+    case P::ArmedIdle:
     case P::TakingOff: return {200, 245, 255};     // light yellow
+    case P::Holding:
     case P::ToWaypoint: return {250, 235, 215};    // light blue
     case P::AtWaypoint: return {215, 245, 215};    // light green
     case P::Landing: return {245, 220, 240};       // light violet

@@ -521,3 +521,253 @@ TEST_CASE("executive: a capture waits until the vehicle is level over the waypoi
     }
   }
 }
+
+// --- The ground station's arm, take-off, hold, mission start, disarm ---------
+
+namespace {
+// arm_standby() and the motor start: ArmedIdle.
+void arm_idle(Bench& b) {
+  REQUIRE(b.exec.arm_standby(b.now, b.est, b.health));
+  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::Arming; ++i) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::ArmedIdle);
+}
+// From ArmedIdle, takeoff(h) with the estimate following the reference up, until Holding.
+void take_off_and_hold(Bench& b, double h) {
+  REQUIRE(b.exec.takeoff(b.now, b.est, h));
+  REQUIRE(b.exec.phase() == FlightPhase::TakingOff);
+  for (int i = 0; i < 6000 && b.exec.phase() == FlightPhase::TakingOff; ++i) {
+    const ExecutiveOutput& out = b.step();
+    b.est.position = out.reference.position;
+    b.est.height = out.reference.position.z();
+  }
+  REQUIRE(b.exec.phase() == FlightPhase::Holding);
+}
+}  // namespace
+
+TEST_CASE("executive: arm_standby idles the motors on the floor without climbing, then disarms after armed_idle_timeout_s") {
+  Bench b;
+  const ExecutiveConfig& c = b.exec.config();
+  const hal::TimeNs t0 = b.now;
+  arm_idle(b);
+  CHECK(b.exec.armed());
+  CHECK(hal::to_seconds(b.now - t0) == Approx(c.arming_s).margin(0.02));
+  count_events(b.exec, EventKind::IdleTimeout);
+  // Idle thrust, no take-off, for the whole timeout.
+  const hal::TimeNs idle_from = b.now;
+  int steps = 0;
+  while (b.exec.phase() == FlightPhase::ArmedIdle && steps++ < 10000) {
+    const ExecutiveOutput& out = b.step();
+    if (out.phase != FlightPhase::ArmedIdle) break;
+    REQUIRE(out.setpoint.motors_on);
+    REQUIRE(out.setpoint.thrust == Approx(c.idle_thrust));
+  }
+  CHECK(b.exec.phase() == FlightPhase::Disarmed);
+  CHECK_FALSE(b.exec.armed());
+  CHECK(hal::to_seconds(b.now - idle_from) == Approx(c.armed_idle_timeout_s).margin(0.02));
+  CHECK(count_events(b.exec, EventKind::IdleTimeout) == 1);
+  CHECK_FALSE(b.step().setpoint.motors_on);
+}
+
+TEST_CASE("executive: arm_standby needs no mission but refuses when a preflight check fails") {
+  Bench b;
+  CHECK_FALSE(b.exec.arm(b.now, b.est, b.health));  // arm() flies a mission: it needs one
+  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  b.est.position_valid = false;
+  CHECK_FALSE(b.exec.arm_standby(b.now, b.est, b.health));
+  CHECK(b.exec.refusal_kind() == Refusal::Preflight);
+  CHECK_THAT(std::string(b.exec.refusal()), Contains("preflight"));
+  CHECK(b.exec.phase() == FlightPhase::Idle);
+  b.est.position_valid = true;
+  b.health.serial_enabled = false;
+  CHECK_FALSE(b.exec.arm_standby(b.now, b.est, b.health));
+  CHECK_THAT(std::string(b.exec.refusal()), Contains("serial switch"));
+  b.health.serial_enabled = true;
+  CHECK(b.exec.arm_standby(b.now, b.est, b.health));
+  CHECK(b.exec.phase() == FlightPhase::Arming);
+  CHECK(b.exec.refusal_kind() == Refusal::None);
+  CHECK_FALSE(b.exec.arm_standby(b.now, b.est, b.health));  // armed already
+  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+}
+
+TEST_CASE("executive: a failsafe while armed idle on the floor disarms") {
+  Bench b;
+  arm_idle(b);
+  b.health.battery_voltage = 9.0;  // critical
+  b.exec.step(b.now + kPeriod, b.est, b.health);
+  CHECK(b.exec.phase() == FlightPhase::Disarmed);
+}
+
+TEST_CASE("executive: a take-off climbs over the floor point to its height and holds there") {
+  Bench b;
+  arm_idle(b);
+  const Vector3d floor_point = b.est.position;
+  take_off_and_hold(b, 2.0);
+  for (int i = 0; i < 2000; ++i) {  // 10 s: no timeout, no drift
+    const ExecutiveOutput& out = b.step();
+    REQUIRE(out.phase == FlightPhase::Holding);
+    REQUIRE(out.setpoint.motors_on);
+  }
+  const ExecutiveOutput& out = b.step();
+  CHECK(out.reference.position.z() == Approx(2.0).margin(1e-6));
+  CHECK((out.reference.position.head<2>() - floor_point.head<2>()).norm() < 1e-9);
+  CHECK(b.exec.airborne());
+  CHECK(b.exec.waypoint_index() == -1);
+}
+
+TEST_CASE("executive: a take-off without a height climbs to the mission's or else the default height") {
+  SECTION("no mission: default_takeoff_height") {
+    ExecutiveConfig c;
+    c.default_takeoff_height = 1.2;
+    Bench b(c);
+    arm_idle(b);
+    take_off_and_hold(b, std::nan(""));
+    CHECK(b.step().reference.position.z() == Approx(1.2).margin(1e-6));
+  }
+  SECTION("a loaded mission: its take-off height") {
+    Bench b;
+    REQUIRE(b.exec.load(simple_mission()).ok());
+    arm_idle(b);
+    take_off_and_hold(b, std::nan(""));
+    CHECK(b.step().reference.position.z() == Approx(simple_mission().takeoff_height).margin(1e-6));
+  }
+}
+
+TEST_CASE("executive: a take-off is refused unless armed idle and outside the limits") {
+  Bench b;
+  CHECK_FALSE(b.exec.takeoff(b.now, b.est, 1.5));  // not armed
+  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  REQUIRE(b.exec.arm_standby(b.now, b.est, b.health));
+  CHECK_FALSE(b.exec.takeoff(b.now, b.est, 1.5));  // the motors are still starting
+  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  CHECK_THAT(std::string(b.exec.refusal()), Contains("still arming"));
+  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::Arming; ++i) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::ArmedIdle);
+  CHECK_FALSE(b.exec.takeoff(b.now, b.est, 0.2));  // below min_height
+  CHECK(b.exec.refusal_kind() == Refusal::Invalid);
+  CHECK_FALSE(b.exec.takeoff(b.now, b.est, 100.0));  // above the fence
+  CHECK(b.exec.refusal_kind() == Refusal::Invalid);
+  CHECK_THAT(std::string(b.exec.refusal()), Contains("geofence"));
+  CHECK(b.exec.phase() == FlightPhase::ArmedIdle);
+  take_off_and_hold(b, 1.5);
+  CHECK_FALSE(b.exec.takeoff(b.now, b.est, 2.0));  // in the air already
+  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+}
+
+TEST_CASE("executive: mission start from the take-off hold flies the mission from its first waypoint") {
+  Bench b;
+  arm_idle(b);
+  take_off_and_hold(b, 1.5);
+  CHECK_FALSE(b.exec.start_mission(b.now, b.est, b.health));  // nothing loaded
+  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  CHECK(b.exec.phase() == FlightPhase::Holding);
+  REQUIRE_FALSE(b.exec.adopt(nullptr));  // armed: the mission cannot change now
+  // A mission loaded before the arm is what the start flies.
+  Bench b2;
+  REQUIRE(b2.exec.load(simple_mission()).ok());
+  arm_idle(b2);
+  take_off_and_hold(b2, 1.5);
+  REQUIRE(b2.exec.set_current(1, b2.now, b2.est));  // from the hold, start at waypoint 1
+  REQUIRE(b2.exec.start_mission(b2.now, b2.est, b2.health));
+  CHECK(b2.exec.phase() == FlightPhase::ToWaypoint);
+  CHECK(b2.exec.waypoint_index() == 1);
+  CHECK_FALSE(b2.exec.start_mission(b2.now, b2.est, b2.health));  // flying it already
+  CHECK(b2.exec.refusal_kind() == Refusal::NotNow);
+}
+
+TEST_CASE("executive: mission start from armed idle takes off to the mission's height and flies it") {
+  Bench b;
+  REQUIRE(b.exec.load(simple_mission()).ok());
+  arm_idle(b);
+  REQUIRE(b.exec.start_mission(b.now, b.est, b.health));
+  CHECK(b.exec.phase() == FlightPhase::TakingOff);
+  for (int i = 0; i < 6000 && b.exec.phase() == FlightPhase::TakingOff; ++i) {
+    const ExecutiveOutput& out = b.step();
+    b.est.position = out.reference.position;
+    b.est.height = out.reference.position.z();
+  }
+  CHECK(b.exec.phase() == FlightPhase::ToWaypoint);  // not Holding: the mission goes on
+  CHECK(b.exec.waypoint_index() == 0);
+  CHECK(b.est.position.z() == Approx(simple_mission().takeoff_height).margin(0.05));
+}
+
+TEST_CASE("executive: mission start from the floor still arms and takes off by itself") {
+  Bench b;
+  REQUIRE(b.exec.load(simple_mission()).ok());
+  REQUIRE(b.exec.start_mission(b.now, b.est, b.health));
+  CHECK(b.exec.phase() == FlightPhase::Arming);
+  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::Arming; ++i) b.step();
+  CHECK(b.exec.phase() == FlightPhase::TakingOff);  // no ArmedIdle stop
+}
+
+TEST_CASE("executive: land from the take-off hold lands and disarms on touchdown") {
+  Bench b;
+  arm_idle(b);
+  take_off_and_hold(b, 1.5);
+  REQUIRE(b.exec.request_land(b.now, b.est));
+  CHECK(b.exec.phase() == FlightPhase::Landing);
+  const ExecutiveOutput* out = &b.step();
+  for (int i = 0; i < 8000 && out->phase == FlightPhase::Landing; ++i) {
+    b.est.position.z() = b.est.height = std::max(0.0, out->reference.position.z());
+    out = &b.step();
+  }
+  CHECK(out->phase == FlightPhase::Disarmed);
+}
+
+TEST_CASE("executive: disarm on the floor is at once, in the air only when forced") {
+  SECTION("armed idle") {
+    Bench b;
+    CHECK_FALSE(b.exec.request_disarm(b.now, b.est, false));  // not armed
+    CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+    arm_idle(b);
+    REQUIRE(b.exec.request_disarm(b.now, b.est, false));
+    CHECK(b.exec.phase() == FlightPhase::Disarmed);
+    CHECK_FALSE(b.step().setpoint.motors_on);
+  }
+  SECTION("holding in the air") {
+    Bench b;
+    arm_idle(b);
+    take_off_and_hold(b, 1.5);
+    count_events(b.exec, EventKind::DisarmRequested);
+    CHECK_FALSE(b.exec.request_disarm(b.now, b.est, false));
+    CHECK(b.exec.refusal_kind() == Refusal::InAir);
+    CHECK_THAT(std::string(b.exec.refusal()), Contains("21196"));
+    CHECK(b.step().phase == FlightPhase::Holding);
+    REQUIRE(b.exec.request_disarm(b.now, b.est, true));
+    CHECK(b.exec.phase() == FlightPhase::Disarmed);
+    CHECK_FALSE(b.step().setpoint.motors_on);
+    MissionEvent e;
+    bool seen = false;
+    while (b.exec.pop_event(e)) {
+      if (e.kind != EventKind::DisarmRequested) continue;
+      seen = true;
+      CHECK(e.action == FailsafeAction::Disarm);  // forced in the air: the motors stop
+    }
+    CHECK(seen);
+  }
+  SECTION("the safety pilot flies") {
+    Bench b;
+    arm_idle(b);
+    take_off_and_hold(b, 1.5);
+    b.health.serial_enabled = false;
+    b.step();
+    REQUIRE(b.exec.phase() == FlightPhase::PilotControl);
+    CHECK_FALSE(b.exec.request_disarm(b.now, b.est, true));
+    CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  }
+}
+
+TEST_CASE("executive: a failsafe hold from the take-off hold holds and then lands") {
+  Bench b;
+  arm_idle(b);
+  take_off_and_hold(b, 1.5);
+  b.health.last_base_ns = 0;  // the base station goes silent
+  hal::TimeNs t = b.now;
+  for (int i = 0; i < 4000 && b.exec.phase() == FlightPhase::Holding; ++i) {
+    t += kPeriod;
+    b.now = t;
+    b.est.stamp = t;
+    b.health.last_height_ns = b.health.last_autopilot_ns = t;
+    b.exec.step(t, b.est, b.health);
+  }
+  CHECK(b.exec.phase() == FlightPhase::FailsafeHold);
+}
