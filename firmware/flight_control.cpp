@@ -14,6 +14,10 @@ const char* to_string(FlightRequest r) {
     case FlightRequest::Resume: return "resume";
     case FlightRequest::SetCurrent: return "set current waypoint";
     case FlightRequest::Hold: return "hold";
+    case FlightRequest::Arm: return "arm";
+    case FlightRequest::TakeOff: return "take-off";
+    case FlightRequest::Disarm: return "disarm";
+    case FlightRequest::ForceDisarm: return "forced disarm";
   }
   return "?";
 }
@@ -23,30 +27,55 @@ FlightControl::FlightControl(const control::ExecutiveConfig& executive,
                              drivers::asctec::AsctecLink& link, const drivers::asctec::CommandScale& scale)
     : exec_(executive), commander_(commander), in_(sources), link_(link), scale_(scale) {}
 
+bool FlightControl::devices_missing(FlightRequest r) {
+  const std::uint32_t missing = missing_devices_.load(std::memory_order_acquire);
+  if (missing == 0) return false;
+  // "preflight: required device down: urg, camera" (no allocation: into the status's buffer).
+  int n = std::snprintf(working_.refusal.data(), working_.refusal.size(), "preflight: required device down:");
+  for (std::size_t i = 0; i < device_names_.size() && n > 0 && static_cast<std::size_t>(n) < working_.refusal.size(); ++i) {
+    if ((missing & (1u << i)) == 0) continue;
+    n += std::snprintf(working_.refusal.data() + n, working_.refusal.size() - static_cast<std::size_t>(n), " %s",
+                       device_names_[i] != nullptr ? device_names_[i] : "?");
+  }
+  working_.refused = r;
+  ++working_.refusals;
+  return true;
+}
+
 void FlightControl::handle_request(hal::TimeNs now) {
-  const auto r = static_cast<FlightRequest>(request_.exchange(0, std::memory_order_acq_rel));
+  const std::uint64_t packed = request_.exchange(0, std::memory_order_acq_rel);
+  const auto r = static_cast<FlightRequest>(packed & 0xFF);
+  const auto ticket = static_cast<std::uint32_t>(packed >> 8);
   if (r == FlightRequest::None) return;
+  auto answer = [&](bool ok, control::Refusal why) {
+    answer_.store((static_cast<std::uint64_t>(ticket) << 16) | (static_cast<std::uint64_t>(ok ? 1 : 0) << 8) |
+                      static_cast<std::uint8_t>(why),
+                  std::memory_order_release);
+  };
   bool ok = false;
   const char* why = "";
+  control::Refusal kind = control::Refusal::NotNow;
+  const bool executive_says = r == FlightRequest::Start || r == FlightRequest::Arm || r == FlightRequest::TakeOff ||
+                              r == FlightRequest::Disarm || r == FlightRequest::ForceDisarm;
   switch (r) {
-    case FlightRequest::Start: {
-      const std::uint32_t missing = missing_devices_.load(std::memory_order_acquire);
-      if (missing != 0) {
-        // "preflight: required device down: urg, camera" (no allocation: into the status's buffer).
-        int n = std::snprintf(working_.refusal.data(), working_.refusal.size(), "preflight: required device down:");
-        for (std::size_t i = 0; i < device_names_.size() && n > 0 && static_cast<std::size_t>(n) < working_.refusal.size(); ++i) {
-          if ((missing & (1u << i)) == 0) continue;
-          n += std::snprintf(working_.refusal.data() + n, working_.refusal.size() - static_cast<std::size_t>(n), " %s",
-                             device_names_[i] != nullptr ? device_names_[i] : "?");
+    case FlightRequest::Start:
+    case FlightRequest::Arm:
+    case FlightRequest::TakeOff:
+      // The devices are a preflight check of whatever leaves the floor.
+      if (!exec_.airborne() || !exec_.armed()) {
+        if (devices_missing(r)) {
+          answer(false, control::Refusal::Preflight);
+          return;
         }
-        working_.refused = r;
-        ++working_.refusals;
-        return;
       }
-      ok = exec_.arm(now, est_, health_);
-      if (!ok) why = exec_.refusal().data();
+      if (r == FlightRequest::Start) ok = exec_.start_mission(now, est_, health_);
+      else if (r == FlightRequest::Arm) ok = exec_.arm_standby(now, est_, health_);
+      else ok = exec_.takeoff(now, est_, takeoff_height_.load(std::memory_order_relaxed));
       break;
-    }
+    case FlightRequest::Disarm:
+    case FlightRequest::ForceDisarm:
+      ok = exec_.request_disarm(now, est_, r == FlightRequest::ForceDisarm);
+      break;
     case FlightRequest::Land:
       ok = exec_.request_land(now, est_);
       if (!ok) why = "nothing to land (not flying, or landing already)";
@@ -64,6 +93,11 @@ void FlightControl::handle_request(hal::TimeNs now) {
       break;
     case FlightRequest::None: break;
   }
+  if (executive_says && !ok) {
+    why = exec_.refusal().data();
+    kind = exec_.refusal_kind();
+  }
+  answer(ok, ok ? control::Refusal::None : kind);
   if (ok) return;
   working_.refused = r;
   std::snprintf(working_.refusal.data(), working_.refusal.size(), "%s", why);

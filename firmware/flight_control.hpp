@@ -38,6 +38,19 @@ enum class FlightRequest : std::uint8_t {
   Resume,  // after the pilot handed back: go on with the mission
   SetCurrent,  // fly to the waypoint given with request_waypoint() (refused with a reason when it cannot)
   Hold,    // brake and hold where it is (taking off or on a mission leg) until Resume
+  // The ground station's buttons (control/mission/mission_executive.hpp):
+  Arm,          // arm and idle on the floor (the preflight may refuse it); disarms itself if nothing follows
+  TakeOff,      // from the armed idle: climb to request_takeoff()'s height and hold there
+  Disarm,       // on the floor; refused in the air
+  ForceDisarm,  // also in the air: the motors stop (MAVLink's param2 21196)
+};
+
+// The control loop's answer to one request(): which one (its ticket), whether
+// it was done, and if not why (the text is FlightStatus::refusal).
+struct RequestAnswer {
+  std::uint32_t ticket = 0;  // 0: nothing answered yet
+  bool ok = false;
+  control::Refusal why = control::Refusal::None;
 };
 
 // A mission handed over from another thread (the ground link's upload).
@@ -95,11 +108,28 @@ class FlightControl {
   // Validates and keeps the mission: empty, or the reason naming the item and field.
   hal::kit::Status load(const control::Mission& mission) { return exec_.load(mission); }
 
-  void request(FlightRequest r) noexcept { request_.store(static_cast<std::uint8_t>(r), std::memory_order_release); }
+  // Returns the request's ticket: answer() says when the loop has taken it
+  // (a request not yet taken is replaced by the next one, whose ticket is
+  // then the one answered).
+  std::uint32_t request(FlightRequest r) noexcept {
+    const std::uint32_t t = next_ticket_.fetch_add(1, std::memory_order_relaxed) + 1;
+    request_.store((static_cast<std::uint64_t>(t) << 8) | static_cast<std::uint8_t>(r), std::memory_order_release);
+    return t;
+  }
   // SetCurrent with its waypoint index (any thread, wait-free).
-  void request_waypoint(int waypoint) noexcept {
+  std::uint32_t request_waypoint(int waypoint) noexcept {
     waypoint_request_.store(waypoint, std::memory_order_relaxed);
-    request(FlightRequest::SetCurrent);
+    return request(FlightRequest::SetCurrent);
+  }
+  // TakeOff to `height` [m] (NaN: the mission's, or the executive's default).
+  std::uint32_t request_takeoff(double height) noexcept {
+    takeoff_height_.store(height, std::memory_order_relaxed);
+    return request(FlightRequest::TakeOff);
+  }
+  // The last request the loop took, and its outcome (any thread, wait-free).
+  RequestAnswer answer() const noexcept {
+    const std::uint64_t a = answer_.load(std::memory_order_acquire);
+    return {static_cast<std::uint32_t>(a >> 16), ((a >> 8) & 0xFF) != 0, static_cast<control::Refusal>(a & 0xFF)};
   }
 
   // The mission hand-over (one other thread, wait-free). offer_mission():
@@ -136,6 +166,7 @@ class FlightControl {
 
  private:
   void handle_request(hal::TimeNs now);
+  bool devices_missing(FlightRequest r);
   void take_mission();
 
   control::MissionExecutive exec_;
@@ -143,8 +174,11 @@ class FlightControl {
   FlightControlSources in_;
   drivers::asctec::AsctecLink& link_;
   drivers::asctec::CommandScale scale_;
-  std::atomic<std::uint8_t> request_{0};
+  std::atomic<std::uint64_t> request_{0};  // ticket << 8 | FlightRequest
+  std::atomic<std::uint32_t> next_ticket_{0};
+  std::atomic<std::uint64_t> answer_{0};   // ticket << 16 | ok << 8 | Refusal
   std::atomic<int> waypoint_request_{-1};
+  std::atomic<double> takeoff_height_{0};
   std::atomic<std::uint8_t> handover_{0};   // MissionHandover
   const control::Mission* offered_ = nullptr;  // written before handover_ becomes kOffered
   std::atomic<std::uint32_t> missing_devices_{0};

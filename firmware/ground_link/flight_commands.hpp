@@ -1,46 +1,69 @@
 #pragma once
 // The base-station commands onto FlightControl's requests: the same calls
 // the image's --start, SIGUSR2 (start) and SIGUSR1 (resume) make.
-//   mission start -> Start (arm and fly the loaded mission; the preflight may refuse it)
+//   arm           -> Arm (arm and idle on the floor; the preflight may refuse it)
+//   take-off      -> TakeOff (from the armed idle, to param7's height, then hold)
+//   mission start -> Start (from the floor: arm and fly the loaded mission; from
+//                    the armed idle or the take-off hold: fly it from there)
 //   land          -> Land
-//   disarm        -> Land (land where it is, or disarm on the floor: the ground
-//                    never cuts the motors in the air)
+//   disarm        -> Disarm (on the floor; refused in the air), ForceDisarm with
+//                    param2 = 21196 (the motors stop, also in the air)
 //   continue      -> Resume (after a pause, or after the safety pilot handed back)
 //   pause         -> Hold (brake and hold where it is until continue)
-//   arm, take-off: FlightControl has no such request (arming alone and a
-//                    take-off are parts of Start, which flies the loaded
-//                    mission): MAV_RESULT_UNSUPPORTED, and a STATUSTEXT says so.
-// A refusal arrives later in FlightStatus (refused/refusal/refusals), which
-// GroundLink turns into a STATUSTEXT.
+// Each request is answered by the control loop (FlightControl::answer(), by
+// ticket): submit() says kPending, poll() the answer, which GroundLink turns
+// into the COMMAND_ACK (ACCEPTED, or TEMPORARILY_REJECTED / DENIED with the
+// reason in result_param2); the text of a refusal arrives in FlightStatus
+// (refusal/refusals), which GroundLink turns into a STATUSTEXT.
 // The mission: an upload goes through FlightControl::offer_mission (adopted
 // by the control loop without allocating, refused while armed), a
-// MISSION_SET_CURRENT through request_waypoint.
+// MISSION_SET_CURRENT through request_waypoint (a command still waiting for
+// its answer then reads as superseded: kOther).
 #include "firmware/flight_control.hpp"
 #include "firmware/ground_link/ground_link.hpp"
 
 namespace firmware {
 
-constexpr FlightRequest flight_request_for(GroundCommand c) noexcept {
+constexpr FlightRequest flight_request_for(GroundCommand c, bool force = false) noexcept {
   switch (c) {
     case GroundCommand::MissionStart: return FlightRequest::Start;
-    case GroundCommand::Land:
-    case GroundCommand::Disarm: return FlightRequest::Land;
+    case GroundCommand::Land: return FlightRequest::Land;
+    case GroundCommand::Disarm: return force ? FlightRequest::ForceDisarm : FlightRequest::Disarm;
     case GroundCommand::Resume: return FlightRequest::Resume;
     case GroundCommand::Hold: return FlightRequest::Hold;
-    case GroundCommand::Arm:
-    case GroundCommand::TakeOff: return FlightRequest::None;
+    case GroundCommand::Arm: return FlightRequest::Arm;
+    case GroundCommand::TakeOff: return FlightRequest::TakeOff;
   }
   return FlightRequest::None;
+}
+
+constexpr CommandDenial denial_for(control::Refusal r) noexcept {
+  switch (r) {
+    case control::Refusal::Preflight: return CommandDenial::kPreflight;
+    case control::Refusal::NotNow: return CommandDenial::kNotNow;
+    case control::Refusal::Invalid: return CommandDenial::kInvalid;
+    case control::Refusal::InAir: return CommandDenial::kInAir;
+    case control::Refusal::None: break;
+  }
+  return CommandDenial::kOther;
 }
 
 class FlightControlCommands final : public CommandSink {
  public:
   explicit FlightControlCommands(FlightControl& flight) noexcept : flight_(flight) {}
-  CommandOutcome submit(GroundCommand c) noexcept override {
-    const FlightRequest r = flight_request_for(c);
+  CommandOutcome submit(GroundCommand c, const CommandArgs& args) noexcept override {
+    const FlightRequest r = flight_request_for(c, args.force);
     if (r == FlightRequest::None) return CommandOutcome::kUnsupported;
-    flight_.request(r);
-    return CommandOutcome::kAccepted;
+    ticket_ = r == FlightRequest::TakeOff ? flight_.request_takeoff(args.takeoff_height) : flight_.request(r);
+    return CommandOutcome::kPending;
+  }
+  CommandAnswer poll() noexcept override {
+    const RequestAnswer a = flight_.answer();
+    const auto ahead = static_cast<std::int32_t>(a.ticket - ticket_);
+    if (ahead < 0) return {CommandOutcome::kPending, CommandDenial::kNone};
+    if (ahead > 0) return {CommandOutcome::kRefused, CommandDenial::kOther};  // replaced before the loop took it
+    if (a.ok) return {CommandOutcome::kAccepted, CommandDenial::kNone};
+    return {CommandOutcome::kRefused, denial_for(a.why)};
   }
   control::MissionLimits mission_limits() const noexcept override { return flight_.mission_limits(); }
   bool offer_mission(const control::Mission* m) noexcept override { return flight_.offer_mission(m); }
@@ -57,6 +80,7 @@ class FlightControlCommands final : public CommandSink {
 
  private:
   FlightControl& flight_;
+  std::uint32_t ticket_ = 0;
 };
 
 }  // namespace firmware

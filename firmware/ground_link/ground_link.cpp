@@ -190,7 +190,9 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
     decoder_.set_time(ts);
     signer_.advance_to(ts);
   }
+  now_ = in.now;
   receive(in);
+  poll_command(in.now);
   // The link: alive while GCS heartbeats keep coming.
   const bool alive = last_gcs_heartbeat_ != 0 && in.now - last_gcs_heartbeat_ <= cfg_.link_timeout;
   if (link_alive_ && !alive) ++c_.link_losses;
@@ -331,21 +333,22 @@ void GroundLink::handle_fix(std::uint8_t sender, hal::TimeNs t_remote, double n,
 }
 
 void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkError why) noexcept {
-  // COMMAND_LONG and COMMAND_INT carry the same commands here: none of them
-  // uses COMMAND_INT's position (x, y, z, frame), and both are answered alike.
+  // COMMAND_LONG and COMMAND_INT carry the same commands here: of
+  // COMMAND_INT's position only z is used (a take-off's height, param7's
+  // place), and both are answered alike.
   struct {
     std::uint16_t command = 0;
-    float param1 = 0;
+    float param1 = 0, param2 = 0, param7 = 0;
     std::uint8_t target_system = 0;
   } cmd;
   if (f.msgid == ml::CommandInt::kId) {
     ml::CommandInt m;
     ml::unpack(f.payload.data(), m);
-    cmd = {m.command, m.param1, m.target_system};
+    cmd = {m.command, m.param1, m.param2, m.z, m.target_system};
   } else {
     ml::CommandLong m;
     ml::unpack(f.payload.data(), m);
-    cmd = {m.command, m.param1, m.target_system};
+    cmd = {m.command, m.param1, m.param2, m.param7, m.target_system};
   }
   if (cmd.target_system != 0 && cmd.target_system != cfg_.system_id) {
     ++c_.commands_not_for_us;  // another vehicle's: not ours to answer
@@ -366,7 +369,7 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
     case Deny::kBadSignature: ++c_.commands_bad_signature; reason = ml::to_string(why); break;
     case Deny::kReplayed: ++c_.commands_replayed; reason = ml::to_string(why); break;
     case Deny::kStale: ++c_.commands_stale; reason = ml::to_string(why); break;
-    case Deny::kOther: ++c_.commands_other_rejection; reason = ml::to_string(why); break;
+    default: ++c_.commands_other_rejection; reason = ml::to_string(why); break;  // kOther (authorise() gives no flight refusals)
   }
   if (reason != nullptr) {
     ack.result = mav::kResultDenied;
@@ -378,13 +381,18 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
   }
   bool known = true;
   GroundCommand gc = GroundCommand::Land;
+  CommandArgs args;
   switch (cmd.command) {
     case mav::kCmdComponentArmDisarm:
       if (cmd.param1 == 1.0f) gc = GroundCommand::Arm;
       else if (cmd.param1 == 0.0f) gc = GroundCommand::Disarm;
       else known = false;
+      args.force = cmd.param2 == kForceArmDisarm;
       break;
-    case mav::kCmdNavTakeoff: gc = GroundCommand::TakeOff; break;
+    case mav::kCmdNavTakeoff:
+      gc = GroundCommand::TakeOff;
+      args.takeoff_height = static_cast<double>(cmd.param7);  // NaN: the default height
+      break;
     case mav::kCmdNavLand: gc = GroundCommand::Land; break;
     case mav::kCmdDoPauseContinue:
       if (cmd.param1 == 0.0f) gc = GroundCommand::Hold;
@@ -402,16 +410,32 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
     queue_statustext(mav::kSeverityWarning, text);
     return;
   }
-  switch (commands_.submit(gc)) {
+  if (pending_.active) {  // one command at a time waits for the flight's answer
+    ++c_.commands_busy;
+    ack.result = mav::kResultTemporarilyRejected;
+    std::snprintf(text, sizeof text, "%s: busy with cmd %u, try again", to_string(gc),
+                  static_cast<unsigned>(pending_.command));
+    queue_statustext(mav::kSeverityInfo, text);
+    send(ack);
+    return;
+  }
+  switch (commands_.submit(gc, args)) {
+    case CommandOutcome::kPending:
+      pending_ = {true, cmd.command, f.system_id, f.component_id, gc, now_ + cfg_.command_answer_timeout};
+      return;  // the COMMAND_ACK waits for the flight's answer (poll_command)
     case CommandOutcome::kAccepted:
       ++c_.commands_accepted;
       ack.result = mav::kResultAccepted;
       break;
+    case CommandOutcome::kRefused:
+      ++c_.commands_refused;
+      ack.result = mav::kResultDenied;
+      ack.result_param2 = static_cast<std::int32_t>(CommandDenial::kOther);
+      break;
     case CommandOutcome::kUnsupported:
       ++c_.commands_unsupported;
       ack.result = mav::kResultUnsupported;
-      // Arming alone and a take-off are parts of the mission start here.
-      std::snprintf(text, sizeof text, "%s: unsupported; mission start arms", to_string(gc));
+      std::snprintf(text, sizeof text, "%s: unsupported", to_string(gc));
       queue_statustext(mav::kSeverityWarning, text);
       break;
     case CommandOutcome::kBusy:
@@ -421,6 +445,35 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
       queue_statustext(mav::kSeverityInfo, text);
       break;
   }
+  send(ack);
+}
+
+void GroundLink::poll_command(hal::TimeNs now) noexcept {
+  if (!pending_.active) return;
+  const CommandAnswer a = commands_.poll();
+  ml::CommandAck ack;
+  ack.command = pending_.command;
+  ack.target_system = pending_.sys;
+  ack.target_component = pending_.comp;
+  if (a.outcome == CommandOutcome::kAccepted) {
+    ++c_.commands_accepted;
+    ack.result = mav::kResultAccepted;
+  } else if (a.outcome == CommandOutcome::kPending) {
+    if (now < pending_.deadline) return;
+    ++c_.commands_unanswered;
+    ack.result = mav::kResultFailed;
+    ack.result_param2 = static_cast<std::int32_t>(CommandDenial::kNoAnswer);
+    char text[51];
+    std::snprintf(text, sizeof text, "%s: no answer from the flight", to_string(pending_.gc));
+    queue_statustext(mav::kSeverityError, text);
+  } else {
+    // The flight refused it; its STATUSTEXT `refused: <why>` follows from its status.
+    ++c_.commands_refused;
+    const bool later = a.why == CommandDenial::kPreflight || a.why == CommandDenial::kNotNow;
+    ack.result = later ? mav::kResultTemporarilyRejected : mav::kResultDenied;
+    ack.result_param2 = static_cast<std::int32_t>(a.why);
+  }
+  pending_.active = false;
   send(ack);
 }
 

@@ -48,6 +48,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -108,11 +109,21 @@ constexpr EulerFrd to_frd(double roll, double pitch, double yaw) noexcept { retu
 // --- what the endpoint hands to the flight -----------------------------------
 enum class GroundCommand : std::uint8_t { Arm, Disarm, TakeOff, Land, Hold, Resume, MissionStart };
 const char* to_string(GroundCommand c) noexcept;
+// MAV_CMD_COMPONENT_ARM_DISARM's param2 that forces a disarm in the air (common.xml).
+inline constexpr float kForceArmDisarm = 21196.0f;
 
 enum class CommandOutcome : std::uint8_t {
-  kAccepted,     // handed to the flight (which may still refuse it: a STATUSTEXT then says why)
+  kAccepted,     // done (or handed to a flight that answers nothing more)
   kUnsupported,  // the flight has no such request
   kBusy,         // the flight cannot take it now (try again)
+  kPending,      // handed to the flight: CommandSink::poll() gives its answer later
+  kRefused,      // the flight refused it (CommandAnswer says why)
+};
+
+// What a command carries besides its kind.
+struct CommandArgs {
+  double takeoff_height = std::numeric_limits<double>::quiet_NaN();  // TakeOff [m] (NaN: the default)
+  bool force = false;  // Disarm: also in the air (MAV_CMD_COMPONENT_ARM_DISARM param2 = 21196)
 };
 
 enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
@@ -124,6 +135,18 @@ enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
 // without parsing text.
 enum class CommandDenial : std::uint8_t {
   kNone = 0, kNoKey = 1, kUnsigned = 2, kBadSignature = 3, kReplayed = 4, kStale = 5, kOther = 6,
+  // The flight's own refusals of a well-signed command (its STATUSTEXT `refused: ...` gives the text):
+  kPreflight = 7,  // a preflight check failed (MAV_RESULT_TEMPORARILY_REJECTED)
+  kNotNow = 8,     // not in this state: not armed, flying already, no mission (TEMPORARILY_REJECTED)
+  kInvalid = 9,    // the parameters: a take-off height outside the limits (DENIED)
+  kInAir = 10,     // a disarm in the air without param2 = 21196 (DENIED)
+  kNoAnswer = 11,  // the flight did not answer within command_answer_timeout (MAV_RESULT_FAILED)
+};
+
+// The flight's answer to a command submit() left kPending.
+struct CommandAnswer {
+  CommandOutcome outcome = CommandOutcome::kPending;  // kPending (not yet), kAccepted or kRefused
+  CommandDenial why = CommandDenial::kNone;           // kRefused: why
 };
 
 // The flight's side of the commands and the mission
@@ -132,7 +155,9 @@ enum class CommandDenial : std::uint8_t {
 class CommandSink {
  public:
   virtual ~CommandSink() = default;
-  virtual CommandOutcome submit(GroundCommand c) noexcept = 0;
+  virtual CommandOutcome submit(GroundCommand c, const CommandArgs& args) noexcept = 0;
+  // After submit() said kPending: the answer, kPending until the flight has one.
+  virtual CommandAnswer poll() noexcept { return {CommandOutcome::kAccepted, CommandDenial::kNone}; }
   // What an uploaded mission is validated against (the executive's limits).
   virtual control::MissionLimits mission_limits() const noexcept = 0;
   // Hands a validated mission to the flight (nullptr: clear it); *m stays
@@ -203,6 +228,10 @@ struct GroundLinkConfig {
   std::uint8_t component_id = 1;  // MAV_COMP_ID_AUTOPILOT1
   GroundLinkRates rates{};
   hal::TimeNs link_timeout = 3 * hal::kNsPerS;  // no GCS heartbeat for this long: the link is down
+  // A command the flight answers later (kPending): its COMMAND_ACK waits for
+  // the answer at most this long, then says MAV_RESULT_FAILED (kNoAnswer).
+  // Meanwhile other commands are answered TEMPORARILY_REJECTED (busy).
+  hal::TimeNs command_answer_timeout = 500 * hal::kNsPerMs;
   // The vehicle key: commands must come signed with it. Without one every
   // command is denied (there is no unsigned mode).
   bool have_key = false;
@@ -256,6 +285,7 @@ struct GroundLinkCounters {
   std::uint64_t commands_unsigned = 0, commands_bad_signature = 0, commands_replayed = 0, commands_stale = 0,
                 commands_other_rejection = 0;
   std::uint64_t commands_not_for_us = 0, commands_unsupported = 0, commands_busy = 0;
+  std::uint64_t commands_refused = 0, commands_unanswered = 0;  // by the flight; no answer in time
   std::uint64_t statustexts = 0, statustexts_dropped = 0;
   // The mission protocol. Uploads, clears and set-current change the mission:
   // denied unless signed with the vehicle key (counted by reason as the commands are).
@@ -329,6 +359,7 @@ class GroundLink {
   void handle_event(drivers::mavlink::MavlinkEvent e, const GroundLinkInputs& in) noexcept;
   void handle_frame(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
   void handle_command(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) noexcept;
+  void poll_command(hal::TimeNs now) noexcept;
   void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
                   const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
@@ -386,6 +417,15 @@ class GroundLink {
   hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
   std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;
+  hal::TimeNs now_ = 0;  // this step's time
+  // The command whose COMMAND_ACK waits for the flight's answer.
+  struct PendingCommand {
+    bool active = false;
+    std::uint16_t command = 0;
+    std::uint8_t sys = 0, comp = 0;
+    GroundCommand gc = GroundCommand::Land;
+    hal::TimeNs deadline = 0;
+  } pending_;
 
   // The mission protocol. active_: the vehicle's mission as items (what a
   // download returns); staging_: an upload being assembled, and

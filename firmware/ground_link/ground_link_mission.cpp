@@ -221,7 +221,7 @@ void GroundLink::handle_mission(const ml::Frame& f, bool rejected, ml::MavlinkEr
         case Deny::kBadSignature: ++c_.mission_bad_signature; reason = ml::to_string(why); break;
         case Deny::kReplayed: ++c_.mission_replayed; reason = ml::to_string(why); break;
         case Deny::kStale: ++c_.mission_stale; reason = ml::to_string(why); break;
-        case Deny::kOther: ++c_.mission_other_rejection; reason = ml::to_string(why); break;
+        default: ++c_.mission_other_rejection; reason = ml::to_string(why); break;  // kOther
         case Deny::kNone: break;
       }
       // An item of an upload in progress is only dropped (a forged one must not cancel the real upload);

@@ -16,6 +16,8 @@ target_compile_definitions(test_vehicle_description PRIVATE
 mav_test(test_device_watch SOURCES device_watch_test.cpp DEPS mav_topology)
 # What the ground link is told each cycle (firmware/ground_link_inputs.hpp).
 mav_test(test_ground_link_inputs SOURCES ground_link_inputs_test.cpp DEPS mav_topology mav_ground_link)
+# FlightControl's requests and their answers (the ground link's COMMAND_ACK).
+mav_test(test_flight_control SOURCES flight_control_test.cpp DEPS mav_topology mav_ground_link mav_sim_serial)
 mav_subdirectories(tools sim ground_link)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image on emulated devices (pseudo-terminals); host only, as it starts the host's binary.

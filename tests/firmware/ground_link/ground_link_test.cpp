@@ -536,14 +536,110 @@ TEST_CASE("a source going out of use is told with its reason, and its return onc
   CHECK(texts == want);  // a source switched off by configuration says nothing
 }
 
-TEST_CASE("ground commands map onto FlightControl's requests, never cutting motors from the ground") {
+TEST_CASE("ground commands map onto FlightControl's requests, a disarm forced only with 21196") {
   CHECK(flight_request_for(GroundCommand::MissionStart) == FlightRequest::Start);
   CHECK(flight_request_for(GroundCommand::Land) == FlightRequest::Land);
-  CHECK(flight_request_for(GroundCommand::Disarm) == FlightRequest::Land);
+  CHECK(flight_request_for(GroundCommand::Disarm) == FlightRequest::Disarm);
+  CHECK(flight_request_for(GroundCommand::Disarm, true) == FlightRequest::ForceDisarm);
   CHECK(flight_request_for(GroundCommand::Resume) == FlightRequest::Resume);
-  CHECK(flight_request_for(GroundCommand::Arm) == FlightRequest::None);
-  CHECK(flight_request_for(GroundCommand::TakeOff) == FlightRequest::None);
+  CHECK(flight_request_for(GroundCommand::Arm) == FlightRequest::Arm);
+  CHECK(flight_request_for(GroundCommand::TakeOff) == FlightRequest::TakeOff);
   CHECK(flight_request_for(GroundCommand::Hold) == FlightRequest::Hold);
+  CHECK(denial_for(control::Refusal::Preflight) == CommandDenial::kPreflight);
+  CHECK(denial_for(control::Refusal::InAir) == CommandDenial::kInAir);
+}
+
+TEST_CASE("a take-off carries param7 as its height (NaN the default) and a disarm param2 21196 as force") {
+  Rig r;
+  ml::CommandLong t = command(mav::kCmdNavTakeoff);
+  t.param7 = 2.5f;
+  r.gcs.send(t, true);
+  t.param7 = std::nanf("");
+  r.gcs.send(t, true);
+  ml::CommandLong d = command(mav::kCmdComponentArmDisarm, 0);
+  r.gcs.send(d, true);
+  d.param2 = kForceArmDisarm;
+  r.gcs.send(d, true);
+  ml::CommandInt ti;
+  ti.command = mav::kCmdNavTakeoff;
+  ti.target_system = 1;
+  ti.z = 1.75f;
+  r.gcs.send(ti, true);
+  r.step();
+  REQUIRE(r.sink.args.size() == 5);
+  CHECK(r.sink.args[0].takeoff_height == Approx(2.5));
+  CHECK(std::isnan(r.sink.args[1].takeoff_height));
+  CHECK_FALSE(r.sink.args[2].force);
+  CHECK(r.sink.args[3].force);
+  CHECK(r.sink.args[4].takeoff_height == Approx(1.75));
+  CHECK(r.sink.got[4] == GroundCommand::TakeOff);
+}
+
+TEST_CASE("a command the flight answers later is acknowledged with its answer and the reason in result_param2") {
+  Rig r;
+  r.sink.answer = CommandOutcome::kPending;
+  r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
+  r.step();
+  CHECK(r.gcs.count(ml::CommandAck::kId) == 0);  // waiting for the flight
+  r.sink.later = {CommandOutcome::kRefused, CommandDenial::kPreflight};
+  r.step();
+  auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdComponentArmDisarm);
+  CHECK(acks[0].result == mav::kResultTemporarilyRejected);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kPreflight));
+  CHECK(acks[0].target_system == 255);
+  CHECK(r.link.counters().commands_refused == 1);
+
+  r.gcs.frames.clear();
+  r.sink.later = {CommandOutcome::kPending, CommandDenial::kNone};
+  ml::CommandLong d = command(mav::kCmdComponentArmDisarm, 0);
+  r.gcs.send(d, true);
+  r.step();
+  r.sink.later = {CommandOutcome::kRefused, CommandDenial::kInAir};
+  r.step();
+  acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].result == mav::kResultDenied);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kInAir));
+
+  r.gcs.frames.clear();
+  r.sink.later = {CommandOutcome::kPending, CommandDenial::kNone};
+  r.gcs.send(command(mav::kCmdNavTakeoff), true);
+  r.step();
+  r.sink.later = {CommandOutcome::kAccepted, CommandDenial::kNone};
+  r.step();
+  acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdNavTakeoff);
+  CHECK(acks[0].result == mav::kResultAccepted);
+  CHECK(r.link.counters().commands_accepted == 1);
+}
+
+TEST_CASE("while a command waits for its answer the next is busy, and one never answered fails after the timeout") {
+  Rig r;
+  r.sink.answer = CommandOutcome::kPending;
+  r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
+  r.step();
+  r.gcs.send(command(mav::kCmdNavTakeoff), true);
+  r.step();
+  auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdNavTakeoff);
+  CHECK(acks[0].result == mav::kResultTemporarilyRejected);
+  CHECK(r.sink.got.size() == 1);  // the busy one never reached the flight
+  CHECK(r.link.counters().commands_busy == 1);
+  r.gcs.frames.clear();
+  for (int i = 0; i < 60; ++i) r.step();  // 600 ms > command_answer_timeout
+  acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdComponentArmDisarm);
+  CHECK(acks[0].result == mav::kResultFailed);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kNoAnswer));
+  CHECK(r.link.counters().commands_unanswered == 1);
+  bool said = false;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) said = said || text_of(t) == "arm: no answer from the flight";
+  CHECK(said);
 }
 
 TEST_CASE("every refused command says why: unknown, not a flight request here, busy") {
@@ -560,6 +656,6 @@ TEST_CASE("every refused command says why: unknown, not a flight request here, b
   for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
   REQUIRE(texts.size() == 3);
   CHECK(texts[0] == "cmd 176 unsupported");
-  CHECK(texts[1] == "arm: unsupported; mission start arms");
+  CHECK(texts[1] == "arm: unsupported");
   CHECK(texts[2] == "land: busy, try again");
 }

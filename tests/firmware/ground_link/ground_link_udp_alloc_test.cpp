@@ -22,7 +22,7 @@ struct CountingSink final : CommandSink {
   int n = 0;
   int offers = 0;
   bool pending = false;
-  CommandOutcome submit(GroundCommand) noexcept override {
+  CommandOutcome submit(GroundCommand, const firmware::CommandArgs&) noexcept override {
     ++n;
     return CommandOutcome::kAccepted;
   }

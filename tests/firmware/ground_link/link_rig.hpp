@@ -33,9 +33,18 @@ struct RecordingSink final : firmware::CommandSink {
   bool flying = false;  // the flight refuses the hand-over (armed)
   std::vector<int> current;
 
-  firmware::CommandOutcome submit(firmware::GroundCommand c) noexcept override {
+  std::vector<firmware::CommandArgs> args;
+  // answer kPending: poll() says `later` (kPending until the test sets it).
+  firmware::CommandAnswer later{firmware::CommandOutcome::kPending, firmware::CommandDenial::kNone};
+  int polls = 0;
+  firmware::CommandOutcome submit(firmware::GroundCommand c, const firmware::CommandArgs& a) noexcept override {
     got.push_back(c);
+    args.push_back(a);
     return answer;
+  }
+  firmware::CommandAnswer poll() noexcept override {
+    ++polls;
+    return later;
   }
   control::MissionLimits mission_limits() const noexcept override { return limits; }
   bool offer_mission(const control::Mission* m) noexcept override {
