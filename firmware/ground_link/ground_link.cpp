@@ -48,6 +48,7 @@ std::uint8_t landed_state_of(control::FlightPhase p) noexcept {
   switch (p) {
     case P::Idle:
     case P::Arming:
+    case P::ArmedIdle:
     case P::Disarmed: return mav::kLandedOnGround;
     case P::TakingOff: return mav::kLandedTakeoff;
     case P::Landing:

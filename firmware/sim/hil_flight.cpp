@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <limits>
 #include <optional>
 #include <cmath>
 
@@ -49,6 +50,10 @@ class DatagramQueue {
   std::array<Slot, kSlots> slots_{};
   std::size_t head_ = 0, count_ = 0;
 };
+
+// The ground station's script with HilConfig::ground_commands, in order.
+constexpr std::array<std::uint16_t, 3> kCommands{mav::kCmdComponentArmDisarm, mav::kCmdNavTakeoff,
+                                                 mav::kCmdMissionStart};
 
 // The vehicle's end of the pair.
 class PairPort final : public hal::DatagramPort {
@@ -180,8 +185,21 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   PairPort vehicle_port(to_vehicle, to_ground);
   FlightControlCommands gcs_commands(topo.flight());
   std::optional<GroundLink> gcs;
+  // ground_commands: the key both ends share, and a wall clock for the signing timestamps.
+  drivers::mavlink::SigningKey key{};
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(0x5A ^ (i * 7));
+  constexpr std::int64_t kUnixBase = 1'760'000'000LL * hal::kNsPerS;  // a fixed date: the run stays deterministic
+  if (cfg.ground_commands) {
+    result.gcs_acks.reserve(64);
+    result.landed_states.reserve(64);
+    result.phases.reserve(64);
+  }
+  drivers::mavlink::MavlinkDecoder telemetry;  // the ground station's reader (ground_commands)
+  telemetry.set_signing_key(key);
   if (cfg.ground_link) {
     GroundLinkConfig gc;
+    gc.have_key = cfg.ground_commands;
+    gc.key = key;
     gc.parameters = vehicle_parameters(cfg.vehicle);
     gc.have_reference = cfg.vehicle.reference.has_value();
     if (gc.have_reference) gc.reference = *cfg.vehicle.reference;
@@ -190,7 +208,53 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
     const hal::TimeNs cut = cfg.ground_link_cut_s < 0 ? -1 : t_start + hal::from_seconds(cfg.ground_link_cut_s);
     hal::TimeNs next_heartbeat = 20 * hal::kNsPerMs;
     std::uint8_t seq = 0;
-    schedule.add("ground", 20 * hal::kNsPerMs, [&, cut, next_heartbeat, seq](const hal::Tick& t) mutable {
+    // ground_commands: the station's script (0 arm, 1 take-off, 2 mission start, 3 done) and what it reads.
+    drivers::mavlink::Signer signer;
+    signer.key = key;
+    signer.link_id = 1;
+    int script = 0;
+    hal::TimeNs holding_since = -1;
+    hal::TimeNs last_sent = -1;
+    std::uint8_t landed = 0xFF;
+    control::FlightPhase last_phase = control::FlightPhase::Idle;
+    schedule.add("ground", 20 * hal::kNsPerMs, [&, cut, next_heartbeat, seq, signer, script, holding_since, last_sent,
+                                                landed, last_phase](const hal::Tick& t) mutable {
+      if (cfg.ground_commands) {
+        const FlightStatus& st = topo.flight().status();
+        signer.advance_to(drivers::mavlink::signing_timestamp_from_unix_ns(kUnixBase + t.now));
+        if (st.phase != last_phase) {
+          last_phase = st.phase;
+          result.phases.push_back(st.phase);
+        }
+        holding_since = st.phase == control::FlightPhase::Holding ? (holding_since < 0 ? t.now : holding_since) : -1;
+        // script: 0, 1, 2 the step whose command is due (when its condition holds), 10 + step waiting
+        // for that command's COMMAND_ACK (sent again after 1 s without one), 3 done.
+        const bool due = (script == 0 && t.now >= t_start) ||
+                         (script == 1 && st.phase == control::FlightPhase::ArmedIdle) ||
+                         (script == 2 && holding_since >= 0 &&
+                          t.now - holding_since >= hal::from_seconds(cfg.ground_hold_s));
+        const bool again = script >= 10 && t.now - last_sent > hal::kNsPerS;
+        const bool paced = last_sent < 0 || t.now - last_sent > hal::kNsPerS;  // a refused one: once a second
+        if ((due && paced) || again) {
+          const int step = script >= 10 ? script - 10 : script;
+          const std::uint16_t command = kCommands[static_cast<std::size_t>(step)];
+          drivers::mavlink::CommandLong c;
+          c.command = command;
+          c.target_system = 1;
+          c.target_component = 1;
+          c.param1 = command == mav::kCmdComponentArmDisarm ? 1.0f : 0.0f;
+          c.param7 = command == mav::kCmdNavTakeoff ? std::numeric_limits<float>::quiet_NaN() : 0.0f;
+          drivers::mavlink::FrameHeader h;
+          h.seq = seq++;
+          h.system_id = 255;
+          h.component_id = 190;
+          std::array<std::uint8_t, drivers::mavlink::kMaxFrameBytes> frame{};
+          const std::size_t n = drivers::mavlink::encode(c, h, frame.data(), frame.size(), &signer);
+          to_vehicle.push(frame.data(), n);
+          last_sent = t.now;
+          script = 10 + step;  // waiting for its acknowledgement
+        }
+      }
       if (t.now >= next_heartbeat && (cut < 0 || t.now < cut)) {
         drivers::mavlink::Heartbeat hb;
         hb.type = mav::kTypeGcs;
@@ -209,9 +273,36 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
         payload::catalog::StoredCapture stored;
         while (cap->pop_stored(stored)) gcs->image_captured(captured_image(stored));
       }
-      gcs->step(ground_link_inputs(st, topo.telemetry(), t.now, 0));
+      gcs->step(ground_link_inputs(st, topo.telemetry(), t.now, cfg.ground_commands ? kUnixBase + t.now : 0));
       if (gcs->last_gcs_heartbeat() != 0) topo.flight().base_heartbeat(gcs->last_gcs_heartbeat());
-      to_ground.clear();  // the telemetry: nobody reads it here
+      if (!cfg.ground_commands) {
+        to_ground.clear();  // the telemetry: nobody reads it here
+        return;
+      }
+      // The station reads the acknowledgements and the landed state.
+      std::array<std::uint8_t, drivers::mavlink::kMaxFrameBytes> buf{};
+      for (std::size_t n = to_ground.pop(buf.data(), buf.size()); n > 0; n = to_ground.pop(buf.data(), buf.size())) {
+        for (std::size_t k = 0; k <= n; ++k) {
+          drivers::mavlink::MavlinkEvent e = k < n ? telemetry.feed(buf[k]) : telemetry.flush();
+          for (; e != drivers::mavlink::MavlinkEvent::kNone; e = k < n ? telemetry.next() : telemetry.flush()) {
+            if (e != drivers::mavlink::MavlinkEvent::kFrame) continue;
+            const drivers::mavlink::Frame& f = telemetry.frame();
+            drivers::mavlink::CommandAck ack;
+            drivers::mavlink::ExtendedSysState x;
+            if (drivers::mavlink::decode(f, ack)) {
+              result.gcs_acks.push_back({ack.command, ack.result});
+              const int waiting = script - 10;  // the step whose command this answers
+              if (waiting >= 0 && waiting <= 2 && ack.command == kCommands[static_cast<std::size_t>(waiting)]) {
+                // Accepted: the next step; refused: the same step again (paced).
+                script = ack.result == mav::kResultAccepted ? waiting + 1 : waiting;
+              }
+            } else if (drivers::mavlink::decode(f, x) && x.landed_state != landed) {
+              landed = x.landed_state;
+              result.landed_states.push_back(landed);
+            }
+          }
+        }
+      }
     });
   }
   const hal::TimeNs t_end = t_start + hal::from_seconds(cfg.max_duration_s);
@@ -244,7 +335,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
     }
     ++operator_ticks;
     if (!requested && t.now >= t_start) {
-      topo.flight().request(FlightRequest::Start);
+      if (!cfg.ground_commands) topo.flight().request(FlightRequest::Start);  // else the ground station arms
       requested = true;
       refusals = st.refusals;
       return;

@@ -57,6 +57,14 @@ struct HilConfig {
   // request (< 0: never): the link is cut.
   bool ground_link = false;
   double ground_link_cut_s = -1;
+  // With ground_link: the ground station flies the vehicle as QGroundControl's
+  // buttons do, every command signed with a key both ends share, instead of
+  // the operator's start request: arm at the start, take-off (param7 NaN: the
+  // mission's height) once armed idle, mission start after ground_hold_s in
+  // the take-off hold; the mission lands by itself. Its COMMAND_ACKs and the
+  // landed states it saw are in HilResult.
+  bool ground_commands = false;
+  double ground_hold_s = 2.0;
   // The image catalog the capture requests store the rendered frames into
   // ("": none; needs the camera), and the mission name its rows carry.
   std::string catalog_dir;
@@ -147,6 +155,16 @@ struct HilResult {
   // With ground_link: what the vehicle's end counted.
   std::uint64_t gcs_heartbeats = 0, link_losses = 0;
   std::uint64_t captures_reported = 0;  // CAMERA_IMAGE_CAPTURED sent (with a catalog)
+  // With ground_commands: each COMMAND_ACK the ground station got (command,
+  // result), each change of EXTENDED_SYS_STATE's landed state, and the
+  // phases the flight went through (each change).
+  struct Ack {
+    std::uint16_t command = 0;
+    std::uint8_t result = 0;
+  };
+  std::vector<Ack> gcs_acks;
+  std::vector<std::uint8_t> landed_states;
+  std::vector<control::FlightPhase> phases;
   // With a catalog: the capture path's counters once its worker wrote
   // everything, and the truth track.
   bool catalog = false;

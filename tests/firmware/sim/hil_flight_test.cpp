@@ -5,6 +5,7 @@
 // the simulated world (hal/sim/world) on one lockstep schedule.
 #include <catch2/catch.hpp>
 
+#include "firmware/ground_link/ground_link.hpp"
 #include "firmware/sim/hil_flight.hpp"
 #include "tests/firmware/sim/hil_missions.hpp"
 
@@ -58,12 +59,30 @@ TEST_CASE("hil: with the ground link in the loop its heartbeats keep the base-li
   cfg.seed = 4;
   cfg.camera = false;
   cfg.ground_link = true;
-  SECTION("the link stays up: the flight is the usual one") {
+  SECTION("the link stays up: the ground station arms, takes off, holds, starts the mission, and it lands") {
+    cfg.ground_commands = true;
     const HilResult r = firmware::sim::fly_hil(short_hop(), cfg);
     check_flew_and_landed(r);
     CHECK(r.latched == control::FailsafeAction::None);
     CHECK(r.gcs_heartbeats > 10);
     CHECK(r.link_losses == 0);
+    // Each of the three commands acknowledged as accepted, once, in order.
+    namespace mav = firmware::mav;
+    std::vector<std::pair<int, int>> acks;
+    for (const auto& a : r.gcs_acks) acks.emplace_back(a.command, a.result);
+    const std::vector<std::pair<int, int>> want{{mav::kCmdComponentArmDisarm, mav::kResultAccepted},
+                                                {mav::kCmdNavTakeoff, mav::kResultAccepted},
+                                                {mav::kCmdMissionStart, mav::kResultAccepted}};
+    CHECK(acks == want);
+    // The phases: armed idle on the floor, the climb, the hold, then the mission.
+    using P = control::FlightPhase;
+    const std::vector<P> phases_want{P::Arming, P::ArmedIdle, P::TakingOff, P::Holding, P::ToWaypoint,
+                                     P::AtWaypoint, P::Landing, P::Disarmed};
+    CHECK(r.phases == phases_want);
+    // What the ground station saw: on the ground, taking off, in the air, landing, on the ground.
+    const std::vector<std::uint8_t> landed_want{mav::kLandedOnGround, mav::kLandedTakeoff, mav::kLandedInAir,
+                                                mav::kLandedLanding, mav::kLandedOnGround};
+    CHECK(r.landed_states == landed_want);
   }
   SECTION("the link is cut in flight") {
     control::Mission m = short_hop();
