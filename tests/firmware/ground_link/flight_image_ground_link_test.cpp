@@ -133,7 +133,7 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
       ml::CommandLong start;
       start.command = firmware::mav::kCmdMissionStart;
       start.target_system = 1;
-      send(gcs, start, &signer, seq);  // signed: handed to the flight (which has no mission and refuses)
+      send(gcs, start, &signer, seq);  // signed: handed to the flight (which has no mission and refuses: not now)
       ml::CommandLong land;
       land.command = firmware::mav::kCmdNavLand;
       land.target_system = 1;
@@ -153,10 +153,14 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
   CHECK(heartbeats >= 1);
   CHECK(attitudes >= 1);
   REQUIRE(acks.size() == 2);
-  CHECK(acks[0].command == firmware::mav::kCmdMissionStart);
-  CHECK(acks[0].result == firmware::mav::kResultAccepted);
-  CHECK(acks[1].command == firmware::mav::kCmdNavLand);
-  CHECK(acks[1].result == firmware::mav::kResultDenied);
+  // The unsigned land is denied at once; the start waits for the flight's answer, which refuses it.
+  const ml::CommandAck& start_ack = acks[0].command == firmware::mav::kCmdMissionStart ? acks[0] : acks[1];
+  const ml::CommandAck& land_ack = acks[0].command == firmware::mav::kCmdMissionStart ? acks[1] : acks[0];
+  CHECK(start_ack.command == firmware::mav::kCmdMissionStart);
+  CHECK(start_ack.result == firmware::mav::kResultTemporarilyRejected);
+  CHECK(start_ack.result_param2 == static_cast<std::int32_t>(firmware::CommandDenial::kNotNow));
+  CHECK(land_ack.command == firmware::mav::kCmdNavLand);
+  CHECK(land_ack.result == firmware::mav::kResultDenied);
   REQUIRE(texts.size() >= 2);
   bool denied_text = false, refused_text = false;
   for (const auto& t : texts) {

@@ -549,6 +549,30 @@ TEST_CASE("ground commands map onto FlightControl's requests, a disarm forced on
   CHECK(denial_for(control::Refusal::InAir) == CommandDenial::kInAir);
 }
 
+TEST_CASE("the phases the ground station's buttons add keep the older custom modes and report their landed state") {
+  // HEARTBEAT custom_mode is the phase's value: appended, the earlier values stay
+  // (tests/firmware/ground_link/node_gcs_flight_test.cjs reads 11 and 12).
+  CHECK(static_cast<int>(control::FlightPhase::Disarmed) == 10);
+  CHECK(static_cast<int>(control::FlightPhase::ArmedIdle) == 11);
+  CHECK(static_cast<int>(control::FlightPhase::Holding) == 12);
+  Rig r;
+  r.gcs.heartbeat();
+  r.in.armed = true;
+  r.in.phase = control::FlightPhase::ArmedIdle;
+  r.step();
+  auto states = r.gcs.all<ml::ExtendedSysState>();
+  REQUIRE_FALSE(states.empty());
+  CHECK(states.back().landed_state == mav::kLandedOnGround);
+  r.in.phase = control::FlightPhase::Holding;
+  r.step();
+  states = r.gcs.all<ml::ExtendedSysState>();
+  CHECK(states.back().landed_state == mav::kLandedInAir);
+  const auto hbs = r.gcs.all<ml::Heartbeat>();
+  REQUIRE_FALSE(hbs.empty());
+  CHECK(hbs.back().custom_mode == 12);
+  CHECK((hbs.back().base_mode & mav::kModeFlagSafetyArmed) != 0);
+}
+
 TEST_CASE("a take-off carries param7 as its height (NaN the default) and a disarm param2 21196 as force") {
   Rig r;
   ml::CommandLong t = command(mav::kCmdNavTakeoff);

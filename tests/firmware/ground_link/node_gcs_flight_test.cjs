@@ -29,6 +29,8 @@ function check(ok, what) {
 
 // COMMAND_ACK.result_param2 of a denied command (firmware::CommandDenial).
 const DENIED_UNSIGNED = 2, DENIED_REPLAYED = 4;
+// HEARTBEAT custom_mode: control::FlightPhase's value (firmware/ground_link/ground_link.hpp).
+const ARMED_IDLE = 11, HOLDING = 12;
 // The world's start, the waypoints (W: x north, y west, z up) and the bounds judged.
 // B near the start, where the laser keeps the position down to the floor (landing at
 // (3.2, 4.0) on the laser alone the estimate degraded below 0.9 m and the image
@@ -53,12 +55,13 @@ const gs = createGroundStation(key, {
 const { seen, signed, unsigned, until, all, last } = gs;
 const armed = () => { const h = last('HEARTBEAT'); return h !== undefined && (h.baseMode & minimal.MavModeFlag.SAFETY_ARMED) !== 0; };
 
-function commandLong(id, p1) {
+function commandLong(id, p1, p7 = 0) {
   const c = new common.CommandLong();
   c.targetSystem = 1;
   c.targetComponent = 1;
   c.command = id;
   c._param1 = p1;
+  c._param7 = p7;
   return c;
 }
 // The next COMMAND_ACK for `id` after `from` acks.
@@ -68,18 +71,25 @@ async function ackAfter(from, id, what) {
 }
 // A flight-changing command as an attacker and the operator would send it:
 // unsigned first (denied), then signed (the result), then the signed bytes
-// again (denied as replayed). Returns the time of the signed one.
-async function command(id, p1, what) {
+// again (denied as replayed). Returns the time of the signed one. A signed
+// one the flight rejects for now (TEMPORARILY_REJECTED: a preflight check
+// not passed yet) is sent again each second, up to 10 times.
+async function command(id, p1, what, p7 = 0) {
   let n = all('COMMAND_ACK').length;
-  await unsigned(commandLong(id, p1));
+  await unsigned(commandLong(id, p1, p7));
   const u = await ackAfter(n, id, `the unsigned ${what}`);
   check(u.result === common.MavResult.DENIED && u.resultParam2 === DENIED_UNSIGNED,
         `the unsigned ${what} is denied, reason unsigned (result ${u.result}, reason ${u.resultParam2})`);
-  n = all('COMMAND_ACK').length;
-  await signed(commandLong(id, p1));
-  const sentAt = Date.now();
-  const copy = gs.lastFrame;
-  const s = await ackAfter(n, id, `the signed ${what}`);
+  let s = null, sentAt = 0, copy = null;
+  for (let attempt = 0; attempt < 10; ++attempt) {
+    if (attempt > 0) await sleep(1000);
+    n = all('COMMAND_ACK').length;
+    await signed(commandLong(id, p1, p7));
+    sentAt = Date.now();
+    copy = gs.lastFrame;
+    s = await ackAfter(n, id, `the signed ${what}`);
+    if (s.result !== common.MavResult.TEMPORARILY_REJECTED) break;
+  }
   check(s.result === common.MavResult.ACCEPTED, `the signed ${what} is accepted (result ${s.result})`);
   n = all('COMMAND_ACK').length;
   await gs.sendRaw(copy);
@@ -157,10 +167,23 @@ async function main() {
     check(!armed(), 'the vehicle is disarmed before the start');
 
     check(await upload(), 'the signed upload (take-off, speed, waypoints A and B) is accepted');
-    // Starting arms and takes off (arm alone is not a request of this flight: firmware/README.md).
-    await command(common.MavCmd.MISSION_START, 0, 'mission start');
+    // QGroundControl's buttons: arm (idle on the floor), take-off (param7 NaN: the mission's height),
+    // and from the hold over the take-off point, mission start.
+    await command(common.MavCmd.COMPONENT_ARM_DISARM, 1, 'arm');
     await until(armed, 15000, 'a HEARTBEAT saying armed');
-    check(true, 'the vehicle arms on the signed start');
+    check(true, 'the vehicle arms on the signed arm');
+    await until(() => { const h = last('HEARTBEAT'); return h && h.customMode === ARMED_IDLE; }, 10000,
+      'the armed idle (custom mode)');
+    check(last('EXTENDED_SYS_STATE').landedState === common.MavLandedState.ON_GROUND, 'armed idle is on the ground');
+    const landedFrom = all('EXTENDED_SYS_STATE').length;
+    await command(common.MavCmd.NAV_TAKEOFF, 0, 'take-off', NaN);
+    await until(() => all('EXTENDED_SYS_STATE').slice(landedFrom).some((x) => x.landedState === common.MavLandedState.IN_AIR),
+      20000, 'EXTENDED_SYS_STATE in the air after the take-off');
+    check(all('EXTENDED_SYS_STATE').slice(landedFrom).some((x) => x.landedState === common.MavLandedState.TAKEOFF),
+      'EXTENDED_SYS_STATE said taking off, then in the air');
+    check(last('HEARTBEAT').customMode === HOLDING, 'holding over the take-off point after the climb');
+    await sleep(1000);
+    await command(common.MavCmd.MISSION_START, 0, 'mission start');
     await until(() => all('MISSION_ITEM_REACHED').some((r) => r.seq === 2), 40000, 'MISSION_ITEM_REACHED of waypoint A (item 2)');
     check(true, 'waypoint A reached (MISSION_ITEM_REACHED 2)');
     // Half a metre into the leg from A to B, then hold.
