@@ -607,6 +607,14 @@ static int run_program(int argc, char** argv) {
                  static_cast<unsigned long long>(gc.commands_unsigned),
                  static_cast<unsigned long long>(gc.commands_bad_signature),
                  static_cast<unsigned long long>(gc.commands_replayed));
+    std::fprintf(stderr,
+                 "inspection-mav: ground link: fixes refused %llu unsigned, %llu bad signature; commands "
+                 "%llu refused by the flight, %llu unanswered, %llu busy\n",
+                 static_cast<unsigned long long>(gc.fixes_unsigned),
+                 static_cast<unsigned long long>(gc.fixes_bad_signature),
+                 static_cast<unsigned long long>(gc.commands_refused),
+                 static_cast<unsigned long long>(gc.commands_unanswered),
+                 static_cast<unsigned long long>(gc.commands_busy));
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
   return exit_status;

@@ -252,6 +252,11 @@ void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) no
         case ml::MissionClearAll::kId:
         case ml::MissionSetCurrent::kId: handle_mission(decoder_.frame(), true, decoder_.last_error(), in); break;
         case ml::ParamSet::kId: handle_param(decoder_.frame(), true, decoder_.last_error(), in); break;
+        case ml::VisionPositionEstimate::kId:
+        case ml::AttPosMocap::kId:
+          ++c_.fixes_bad_signature;
+          report_fix_denial(ml::to_string(decoder_.last_error()));
+          break;
         default: break;
       }
       break;
@@ -271,12 +276,14 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
       return;
     }
     case ml::VisionPositionEstimate::kId: {
+      if (!fix_signed(f)) return;
       ml::VisionPositionEstimate v;
       ml::decode(f, v);
       handle_fix(f.system_id, static_cast<hal::TimeNs>(v.usec) * 1000, v.x, v.y, v.z, v.covariance.data(), in);
       return;
     }
     case ml::AttPosMocap::kId: {
+      if (!fix_signed(f)) return;
       ml::AttPosMocap m;
       ml::decode(f, m);
       handle_fix(f.system_id, static_cast<hal::TimeNs>(m.time_usec) * 1000, m.x, m.y, m.z, m.covariance.data(), in);
@@ -297,6 +304,22 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
     case ml::ParamSet::kId: handle_param(f, false, ml::MavlinkError::kNone, in); return;
     default: return;
   }
+}
+
+bool GroundLink::fix_signed(const ml::Frame& f) noexcept {
+  if (!cfg_.have_key || f.auth == ml::Auth::kVerified) return true;
+  ++c_.fixes_unsigned;
+  report_fix_denial("unsigned");
+  return false;
+}
+
+void GroundLink::report_fix_denial(const char* why) noexcept {
+  if (now_ < fix_denial_next_) return;
+  fix_denial_next_ = now_ + cfg_.fix_denial_report;
+  char text[51];
+  std::snprintf(text, sizeof text, "tracker fix denied: %s (%llu in all)", why,
+                static_cast<unsigned long long>(c_.fixes_unsigned + c_.fixes_bad_signature));
+  queue_statustext(mav::kSeverityWarning, text);
 }
 
 void GroundLink::handle_fix(std::uint8_t sender, hal::TimeNs t_remote, double n, double e, double d, const float* cov,

@@ -28,7 +28,11 @@
 // In:
 //   HEARTBEAT (type GCS) the link is alive until link_timeout passes without one
 //   VISION_POSITION_ESTIMATE, ATT_POS_MOCAP  (NED) into the tracker ring as
-//                       estimation::fusion::TrackerInput (W), with its time
+//                       estimation::fusion::TrackerInput (W), with its time.
+//                       With a vehicle key only from a frame signed with it
+//                       (they move the estimate, so the flight): unsigned,
+//                       badly signed or replayed ones are counted and a
+//                       STATUSTEXT says so (at most every fix_denial_report)
 //   COMMAND_LONG, COMMAND_INT  arm, disarm, take-off, land, pause/continue,
 //                       mission start (COMMAND_INT's position fields are not
 //                       used by any of them); each answered with COMMAND_ACK. Accepted only
@@ -250,6 +254,7 @@ struct GroundLinkConfig {
   hal::TimeNs max_fix_age = 500 * hal::kNsPerMs;
   hal::TimeNs max_fix_lead = 50 * hal::kNsPerMs;
   double default_fix_sigma = 0.01;  // [m] when the message has no covariance
+  hal::TimeNs fix_denial_report = 5 * hal::kNsPerS;  // refused fixes: one STATUSTEXT per this at most
   int max_datagrams_per_step = 32;
   // The hold's reference point (firmware/vehicles/pelican.yaml's `reference`):
   // sent as GPS_GLOBAL_ORIGIN and HOME_POSITION, and global-frame mission
@@ -281,6 +286,8 @@ struct GroundLinkCounters {
   std::uint64_t gcs_heartbeats = 0;
   std::uint64_t link_losses = 0;          // alive -> not alive
   std::uint64_t fixes = 0, fixes_dropped_ring_full = 0, fixes_stale = 0, fixes_future = 0, fixes_not_finite = 0;
+  // With a key, fixes move the estimate only when signed with it: the others are refused here.
+  std::uint64_t fixes_unsigned = 0, fixes_bad_signature = 0;  // bad_signature: also replayed and stale stamps
   std::uint64_t commands = 0, commands_accepted = 0;
   std::uint64_t commands_unsigned = 0, commands_bad_signature = 0, commands_replayed = 0, commands_stale = 0,
                 commands_other_rejection = 0;
@@ -363,6 +370,8 @@ class GroundLink {
   void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
                   const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
+  bool fix_signed(const drivers::mavlink::Frame& f) noexcept;  // false: refused (counted, reported)
+  void report_fix_denial(const char* why) noexcept;
   void watch_sources(const GroundLinkInputs& in) noexcept;
   Deny authorise(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) const noexcept;
   void handle_mission(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
@@ -418,6 +427,7 @@ class GroundLink {
   std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;
   hal::TimeNs now_ = 0;  // this step's time
+  hal::TimeNs fix_denial_next_ = 0;  // the next refused fix reported not before
   // The command whose COMMAND_ACK waits for the flight's answer.
   struct PendingCommand {
     bool active = false;

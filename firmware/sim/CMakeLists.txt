@@ -45,5 +45,6 @@ endif()
 # pseudo-terminal, for the actual inspection-mav process to fly (scripts/fly-realtime).
 if(NOT CMAKE_CROSSCOMPILING)
   mav_executable(mav-sim-world SOURCES sim_world_main.cpp
-                 DEPS mav_hil_flight mav_sim_world mav_sim_pty_bridge mav_hal_serial mav_hal_udp mav_mavlink_codec)
+                 DEPS mav_hil_flight mav_sim_world mav_sim_pty_bridge mav_hal_serial mav_hal_udp mav_mavlink_codec
+                      mav_ground_link)
 endif()

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "drivers/mavlink/mavlink_messages.hpp"
+#include "firmware/ground_link/key_file.hpp"
 #include "firmware/sim/hil_flight.hpp"
 #include "hal/kit/command_line.hpp"
 #include "hal/kit/number_text.hpp"
@@ -97,12 +98,20 @@ bool parse_fault(const std::string& spec, world::WorldFault& f, std::string& why
 // on CLOCK_MONOTONIC (the image's clock on this machine: the image's ground
 // link takes a sender's stamps as its own clock until a TIMESYNC with that
 // sender says otherwise, and the image exchanges TIMESYNC only with the
-// ground station). Unsigned, like telemetry. Not flight code: sent from the
-// world's loop, which allocates anyway.
+// ground station). Signed with the vehicle key when given one (--tracker-key:
+// an image with a key takes only signed fixes, as they move its estimate),
+// on its own link id, timestamps from CLOCK_REALTIME; else unsigned. Not
+// flight code: sent from the world's loop, which allocates anyway.
 class TrackerStation {
  public:
   static constexpr std::uint8_t kSystemId = 200;     // the base station's tracker, beside the GCS's 255
   static constexpr std::uint8_t kComponentId = 197;  // MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY
+  static constexpr std::uint8_t kLinkId = 2;         // the ground station's own links are others
+  void sign_with(const drivers::mavlink::SigningKey& key) {
+    signer_.key = key;
+    signer_.link_id = kLinkId;
+    signing_ = true;
+  }
   bool open(const hal::DatagramAddress& to, std::string& why) {
     hal::posix::UdpConfig c;
     c.peer = to;
@@ -127,7 +136,13 @@ class TrackerStation {
     h.seq = seq_++;
     h.system_id = kSystemId;
     h.component_id = kComponentId;
-    const std::size_t n = ml::encode(v, h, frame_.data(), frame_.size());
+    if (signing_) {
+      timespec wall{};
+      clock_gettime(CLOCK_REALTIME, &wall);
+      signer_.advance_to(ml::signing_timestamp_from_unix_ns(static_cast<std::int64_t>(wall.tv_sec) * hal::kNsPerS +
+                                                            wall.tv_nsec));
+    }
+    const std::size_t n = ml::encode(v, h, frame_.data(), frame_.size(), signing_ ? &signer_ : nullptr);
     if (port_.send(frame_.data(), n).ok()) {
       ++sent_;
     } else {
@@ -140,6 +155,8 @@ class TrackerStation {
  private:
   hal::posix::UdpPort port_;
   std::array<std::uint8_t, drivers::mavlink::kMaxFrameBytes> frame_{};
+  drivers::mavlink::Signer signer_;
+  bool signing_ = false;
   std::uint8_t seq_ = 0;
   std::uint64_t sent_ = 0, failed_ = 0;
 };
@@ -177,7 +194,7 @@ void print_bridge(const char* name, const hal::sim::PtyBridge& b) {
 
 static int run_program(int argc, char** argv) {
   firmware::sim::HilConfig cfg;
-  std::string link_dir, truth_path, tracker_to;
+  std::string link_dir, truth_path, tracker_to, tracker_key;
   double run_for = 0;
   std::array<double, 3> start{cfg.start_x, cfg.start_y, 0.0};  // x, y [m], yaw [deg]
   hal::kit::CommandLine cl(
@@ -215,6 +232,9 @@ static int run_program(int argc, char** argv) {
       .text("--tracker-to", tracker_to, "udp:A.B.C.D[:PORT]",
             "send the optical tracker's fixes (latency, losses, occlusions) to the image's\n"
             "ground link as VISION_POSITION_ESTIMATE from system 200 (default: not sent)")
+      .text("--tracker-key", tracker_key, "FILE",
+            "sign those fixes with the vehicle key in FILE (scripts/provision-key's; mode 0600):\n"
+            "an image with a key takes only signed fixes (default: unsigned)")
       .number("--for", run_for, hal::kit::Bounds::above(0), "S", "stop after S seconds (default: on SIGINT or SIGTERM only)")
       .hide_default()
       .epilog("Prints \"mav-sim-world: ready DIR\" on stdout once the links exist. Exit status 0, 1 when\n"
@@ -230,6 +250,13 @@ static int run_program(int argc, char** argv) {
   if (!tracker_to.empty() &&
       (tracker_to.rfind("udp:", 0) != 0 || !hal::posix::parse_udp_address(tracker_to.c_str() + 4, tracker_address))) {
     return cl.fail("--tracker-to", "needs udp:A.B.C.D[:PORT] (numeric IPv4)", tracker_to);
+  }
+  drivers::mavlink::SigningKey key{};
+  if (!tracker_key.empty()) {
+    if (tracker_to.empty()) return cl.fail("--tracker-key", "needs --tracker-to", tracker_key);
+    if (std::string why; !firmware::read_signing_key_file(tracker_key, key, why)) {
+      return cl.fail("--tracker-key", why.c_str(), tracker_key);
+    }
   }
   if (::mkdir(link_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     std::fprintf(stderr, "mav-sim-world: cannot create %s: %s\n", link_dir.c_str(), std::strerror(errno));
@@ -266,6 +293,7 @@ static int run_program(int argc, char** argv) {
   std::optional<TrackerStation> tracker;
   if (!tracker_to.empty()) {
     tracker.emplace();
+    if (!tracker_key.empty()) tracker->sign_with(key);
     if (std::string why; !tracker->open(tracker_address, why)) {
       std::fprintf(stderr, "mav-sim-world: --tracker-to %s: %s\n", tracker_to.c_str(), why.c_str());
       return 1;

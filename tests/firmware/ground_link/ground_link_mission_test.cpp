@@ -438,7 +438,7 @@ TEST_CASE("TIMESYNC: the ground's requests are answered and its answers to ours 
   ml::VisionPositionEstimate v;
   v.usec = static_cast<std::uint64_t>((r.in.now - behind - 20 * kMs) / 1000);
   v.x = 1;
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   r.step();
   estimation::fusion::TrackerInput fix;
   REQUIRE(r.tracker.try_pop(fix));
@@ -478,13 +478,13 @@ TEST_CASE("a TIMESYNC offset applies only to fixes from the system that measured
   // System 42 (a tracker station) stamps on our clock: no offset for it.
   ml::VisionPositionEstimate v;
   v.usec = static_cast<std::uint64_t>((r.in.now - 20 * kMs) / 1000);
-  r.gcs.send(v, false, 42);
+  r.gcs.send(v, true, 42);
   r.step();
   estimation::fusion::TrackerInput fix;
   REQUIRE(r.tracker.try_pop(fix));
   CHECK(fix.t == r.in.now - 10 * kMs - 20 * kMs);
   // The same stamp from system 255 is 7 s in our future: refused.
-  r.gcs.send(v, false, 255);
+  r.gcs.send(v, true, 255);
   r.step();
   CHECK_FALSE(r.tracker.try_pop(fix));
   CHECK(r.link.counters().fixes_future == 1);

@@ -223,7 +223,7 @@ TEST_CASE("a vision position in NED reaches the tracker ring in W with its measu
   v.covariance[0] = 0.0004f;   // xx
   v.covariance[6] = 0.0009f;   // yy (the largest)
   v.covariance[11] = 0.0001f;  // zz
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   r.step();
   TrackerInput fix;
   REQUIRE(r.tracker.try_pop(fix));
@@ -238,7 +238,7 @@ TEST_CASE("a vision position in NED reaches the tracker ring in W with its measu
   m.x = -1;
   m.y = 0.5;
   m.z = -2;
-  r.gcs.send(m, false);  // no covariance: the configured sigma
+  r.gcs.send(m, true);  // no covariance: the configured sigma
   r.step();
   REQUIRE(r.tracker.try_pop(fix));
   CHECK(fix.p.y() == Approx(-0.5));
@@ -251,12 +251,12 @@ TEST_CASE("position fixes too old, from the future or not finite are refused and
   Rig r;
   ml::VisionPositionEstimate v;
   v.usec = static_cast<std::uint64_t>((r.in.now - 800 * kMs) / 1000);
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   v.usec = static_cast<std::uint64_t>((r.in.now + 200 * kMs) / 1000);
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
   v.x = std::numeric_limits<float>::quiet_NaN();
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   r.step();
   TrackerInput fix;
   CHECK_FALSE(r.tracker.try_pop(fix));
@@ -682,4 +682,62 @@ TEST_CASE("every refused command says why: unknown, not a flight request here, b
   CHECK(texts[0] == "cmd 176 unsupported");
   CHECK(texts[1] == "arm: unsupported");
   CHECK(texts[2] == "land: busy, try again");
+}
+
+TEST_CASE("with a key only signed position fixes reach the tracker: unsigned and badly signed ones are counted and reported") {
+  Rig r;
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  v.x = 1;
+  r.gcs.send(v, false);  // unsigned
+  ml::AttPosMocap m;
+  m.time_usec = v.usec;
+  r.gcs.send(m, false);
+  r.step();
+  TrackerInput fix;
+  CHECK_FALSE(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_unsigned == 2);
+  CHECK(r.link.counters().fixes == 0);
+  // Signed with another key: a bad signature.
+  ml::SigningKey real = r.gcs.signer.key;
+  r.gcs.signer.key[0] ^= 0xFF;
+  r.gcs.send(v, true);
+  r.gcs.signer.key = real;
+  r.step();
+  CHECK_FALSE(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_bad_signature == 1);
+  // Signed with the vehicle's: taken.
+  v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  r.gcs.send(v, true);
+  r.step();
+  REQUIRE(r.tracker.try_pop(fix));
+  CHECK(fix.p.x() == Approx(1));
+  CHECK(r.link.counters().fixes == 1);
+  // One STATUSTEXT for the burst of refusals (at most one each fix_denial_report).
+  std::vector<std::string> texts;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
+  REQUIRE(texts.size() == 1);
+  CHECK(texts[0] == "tracker fix denied: unsigned (1 in all)");
+  // After the report period a new refusal is told again, with the running count.
+  for (int i = 0; i < 510; ++i) r.step();
+  r.gcs.frames.clear();
+  r.gcs.send(v, false);
+  r.step();
+  r.step();
+  texts.clear();
+  for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
+  REQUIRE(texts.size() == 1);
+  CHECK(texts[0] == "tracker fix denied: unsigned (4 in all)");
+}
+
+TEST_CASE("without a key unsigned position fixes are taken as before") {
+  firmware::GroundLinkConfig c;  // no key: nothing can be signed
+  Rig r(c);
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  r.gcs.send(v, false);
+  r.step();
+  TrackerInput fix;
+  CHECK(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_unsigned == 0);
 }

@@ -148,7 +148,7 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
     if (i % 10 == 0) {
       gcs_send(gcs, land, &signer, seq++);
       fix.usec = static_cast<std::uint64_t>(in.now / 1000);
-      gcs_send(gcs, fix, nullptr, seq++);
+      gcs_send(gcs, fix, &signer, seq++);  // with a key only signed fixes count
       gcs_send(gcs, hb, nullptr, seq++);
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
