@@ -255,6 +255,10 @@ async function main() {
     const used = [...image.matchAll(/tracker \S+ \((\d+) used\)/g)].map((m) => Number(m[1])).pop() || 0;
     console.log(`     tracker: the world sent ${sent} fixes, the image's link took ${took}, its fusion used ${used}`);
     check(sent > 50 && took > 0.9 * sent && used > 0.5 * took, 'the tracker\'s fixes cross to the image and are fused');
+    // The image has the key: it takes only signed fixes, so these came signed by the world's tracker station.
+    const refused = image.match(/fixes refused (\d+) unsigned, (\d+) bad signature/);
+    check(refused && Number(refused[1]) === 0 && Number(refused[2]) === 0,
+          `the keyed image refused none of the tracker station's signed fixes (${refused ? refused[0] : 'no count in its log'})`);
     const abs = all('ESTIMATOR_STATUS').some((e) => (e.flags & common.EstimatorStatusFlags.POS_HORIZ_ABS) !== 0);
     check(abs, 'ESTIMATOR_STATUS says the horizontal position is absolute (the tracker in use)');
   } catch (e) {
