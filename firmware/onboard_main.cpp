@@ -461,7 +461,7 @@ static int run_program(int argc, char** argv) {
   hal::TimeNs next_start_request = start;
   std::uint32_t refusals_seen = 0;
   std::string last_refusal;
-  bool was_armed = false, flew = false;
+  bool was_armed = false, flew = false, idled = false, left_floor = false;
   const char* stopping = nullptr;  // why it stops, once it is safe to (nullptr: it runs on)
   int exit_status = 0;
   for (;;) {
@@ -498,7 +498,12 @@ static int run_program(int argc, char** argv) {
       std::fprintf(stderr, "inspection-mav: flight armed\n");
       starting = false;
       flew = true;
+      idled = left_floor = false;
     }
+    // --exit-when-landed: the ground station's arm that idled on the floor
+    // and disarmed again (its timeout, or a disarm) did not fly: not the end.
+    if (st.phase == control::FlightPhase::ArmedIdle) idled = true;
+    if (st.armed && st.phase != control::FlightPhase::Arming && st.phase != control::FlightPhase::ArmedIdle) left_floor = true;
     if (!st.armed && was_armed) {
       std::fprintf(stderr, "inspection-mav: mission ended phase %s waypoints %d\n",
                    std::string(control::to_string(st.phase)).c_str(), st.waypoint + 1);
@@ -520,7 +525,7 @@ static int run_program(int argc, char** argv) {
       stopping = "run time elapsed";
       if (st.armed) std::fprintf(stderr, "inspection-mav: run time elapsed in flight: landing first\n");
     }
-    if (opt.exit_when_landed && flew && !st.armed && st.safe_to_exit()) stopping = "landed";
+    if (opt.exit_when_landed && flew && (!idled || left_floor) && !st.armed && st.safe_to_exit()) stopping = "landed";
     if (stopping) {
       starting = false;
       if (st.safe_to_exit()) break;
