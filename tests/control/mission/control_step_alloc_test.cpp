@@ -5,6 +5,7 @@
 // captures, a failsafe, landing. The global allocation functions of this
 // program count every call.
 #include <catch2/catch.hpp>
+#include <limits>
 
 #include "control/mission/mission_executive.hpp"
 #include "control/position/low_level_commander.hpp"
@@ -103,4 +104,73 @@ TEST_CASE("the control loop adopts an uploaded mission, clears it and sets the c
   CHECK_FALSE(ok_too_many);
   CHECK(ok_clear);
   CHECK_FALSE(exec.loaded());
+}
+
+TEST_CASE("the ground station's arm, take-off, hold, mission start and landing allocate nothing in the control step") {
+  control::ExecutiveConfig cfg;
+  hal::sim::SimVehicleConfig vcfg;
+  hal::sim::SimulatedVehicle vehicle(vcfg, 11);
+  vehicle.place_on_floor(2, 2, 0);
+  control::MissionExecutive exec(cfg);
+  control::LowLevelCommander commander;
+  control::Mission mission;
+  mission.takeoff_height = 1.5;
+  mission.waypoints.push_back({3, 3, 1.5, 0, 0, false});
+  REQUIRE(exec.load(mission).ok());  // may allocate (copies the mission)
+
+  const hal::TimeNs period = hal::period_from_hz(200);
+  hal::TimeNs now = hal::kNsPerS;
+  vehicle.advance_to(now);
+  msg::VehicleEstimate est;
+  control::HealthInputs health;
+  auto sense = [&](hal::TimeNs t) {
+    const hal::sim::Measurement m = vehicle.measure();
+    est.stamp = m.t;
+    est.position = m.position;
+    est.velocity = m.velocity;
+    est.roll = m.roll;
+    est.pitch = m.pitch;
+    est.yaw = m.yaw;
+    est.position_valid = est.height_valid = true;
+    est.position_sigma = 0.03;
+    est.height = m.height;
+    health.last_height_ns = health.last_autopilot_ns = health.last_base_ns = t;
+    health.battery_voltage = m.battery_voltage;
+    health.motors_running = vehicle.truth().motors_on;
+  };
+  sense(now);
+  const test_support::AllocationCounter allocations;
+  REQUIRE(exec.arm_standby(now, est, health));
+  bool took_off = false, started = false, landing = false, held = false;
+  hal::TimeNs holding_since = -1;
+  control::MissionEvent e;
+  for (int i = 0; i < 200 * 90 && !(landing && exec.phase() == control::FlightPhase::Disarmed); ++i) {
+    now += period;
+    vehicle.advance_to(now);
+    sense(now);
+    const control::ExecutiveOutput& out = exec.step(now, est, health);
+    test_support::command_vehicle(commander, vehicle, now, out.setpoint, out.commanding);
+    while (exec.pop_event(e)) {
+    }
+    if (!took_off && exec.phase() == control::FlightPhase::ArmedIdle && hal::to_seconds(now) > 3.0) {
+      took_off = exec.takeoff(now, est, std::numeric_limits<double>::quiet_NaN());
+    }
+    if (exec.phase() == control::FlightPhase::Holding) {
+      held = true;
+      if (holding_since < 0) holding_since = now;
+      if (!started && now - holding_since > 2 * hal::kNsPerS) started = exec.start_mission(now, est, health);
+    }
+    if (started && !landing && exec.phase() == control::FlightPhase::AtWaypoint) {
+      landing = exec.request_land(now, est);
+    }
+  }
+  const std::size_t allocated = allocations.count();
+  CHECK(allocated == 0);
+  CHECK(took_off);
+  CHECK(held);
+  CHECK(started);
+  CHECK(landing);
+  CHECK(exec.phase() == control::FlightPhase::Disarmed);
+  CHECK(commander.counters().starts == 1);
+  CHECK(vehicle.truth().on_ground);
 }
