@@ -223,7 +223,7 @@ TEST_CASE("a vision position in NED reaches the tracker ring in W with its measu
   v.covariance[0] = 0.0004f;   // xx
   v.covariance[6] = 0.0009f;   // yy (the largest)
   v.covariance[11] = 0.0001f;  // zz
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   r.step();
   TrackerInput fix;
   REQUIRE(r.tracker.try_pop(fix));
@@ -238,7 +238,7 @@ TEST_CASE("a vision position in NED reaches the tracker ring in W with its measu
   m.x = -1;
   m.y = 0.5;
   m.z = -2;
-  r.gcs.send(m, false);  // no covariance: the configured sigma
+  r.gcs.send(m, true);  // no covariance: the configured sigma
   r.step();
   REQUIRE(r.tracker.try_pop(fix));
   CHECK(fix.p.y() == Approx(-0.5));
@@ -251,12 +251,12 @@ TEST_CASE("position fixes too old, from the future or not finite are refused and
   Rig r;
   ml::VisionPositionEstimate v;
   v.usec = static_cast<std::uint64_t>((r.in.now - 800 * kMs) / 1000);
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   v.usec = static_cast<std::uint64_t>((r.in.now + 200 * kMs) / 1000);
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
   v.x = std::numeric_limits<float>::quiet_NaN();
-  r.gcs.send(v, false);
+  r.gcs.send(v, true);
   r.step();
   TrackerInput fix;
   CHECK_FALSE(r.tracker.try_pop(fix));
@@ -536,14 +536,134 @@ TEST_CASE("a source going out of use is told with its reason, and its return onc
   CHECK(texts == want);  // a source switched off by configuration says nothing
 }
 
-TEST_CASE("ground commands map onto FlightControl's requests, never cutting motors from the ground") {
+TEST_CASE("ground commands map onto FlightControl's requests, a disarm forced only with 21196") {
   CHECK(flight_request_for(GroundCommand::MissionStart) == FlightRequest::Start);
   CHECK(flight_request_for(GroundCommand::Land) == FlightRequest::Land);
-  CHECK(flight_request_for(GroundCommand::Disarm) == FlightRequest::Land);
+  CHECK(flight_request_for(GroundCommand::Disarm) == FlightRequest::Disarm);
+  CHECK(flight_request_for(GroundCommand::Disarm, true) == FlightRequest::ForceDisarm);
   CHECK(flight_request_for(GroundCommand::Resume) == FlightRequest::Resume);
-  CHECK(flight_request_for(GroundCommand::Arm) == FlightRequest::None);
-  CHECK(flight_request_for(GroundCommand::TakeOff) == FlightRequest::None);
+  CHECK(flight_request_for(GroundCommand::Arm) == FlightRequest::Arm);
+  CHECK(flight_request_for(GroundCommand::TakeOff) == FlightRequest::TakeOff);
   CHECK(flight_request_for(GroundCommand::Hold) == FlightRequest::Hold);
+  CHECK(denial_for(control::Refusal::Preflight) == CommandDenial::kPreflight);
+  CHECK(denial_for(control::Refusal::InAir) == CommandDenial::kInAir);
+}
+
+TEST_CASE("the phases the ground station's buttons add keep the older custom modes and report their landed state") {
+  // HEARTBEAT custom_mode is the phase's value: appended, the earlier values stay
+  // (tests/firmware/ground_link/node_gcs_flight_test.cjs reads 11 and 12).
+  CHECK(static_cast<int>(control::FlightPhase::Disarmed) == 10);
+  CHECK(static_cast<int>(control::FlightPhase::ArmedIdle) == 11);
+  CHECK(static_cast<int>(control::FlightPhase::Holding) == 12);
+  Rig r;
+  r.gcs.heartbeat();
+  r.in.armed = true;
+  r.in.phase = control::FlightPhase::ArmedIdle;
+  r.step();
+  auto states = r.gcs.all<ml::ExtendedSysState>();
+  REQUIRE_FALSE(states.empty());
+  CHECK(states.back().landed_state == mav::kLandedOnGround);
+  r.in.phase = control::FlightPhase::Holding;
+  r.step();
+  states = r.gcs.all<ml::ExtendedSysState>();
+  CHECK(states.back().landed_state == mav::kLandedInAir);
+  const auto hbs = r.gcs.all<ml::Heartbeat>();
+  REQUIRE_FALSE(hbs.empty());
+  CHECK(hbs.back().custom_mode == 12);
+  CHECK((hbs.back().base_mode & mav::kModeFlagSafetyArmed) != 0);
+}
+
+TEST_CASE("a take-off carries param7 as its height (NaN the default) and a disarm param2 21196 as force") {
+  Rig r;
+  ml::CommandLong t = command(mav::kCmdNavTakeoff);
+  t.param7 = 2.5f;
+  r.gcs.send(t, true);
+  t.param7 = std::nanf("");
+  r.gcs.send(t, true);
+  ml::CommandLong d = command(mav::kCmdComponentArmDisarm, 0);
+  r.gcs.send(d, true);
+  d.param2 = kForceArmDisarm;
+  r.gcs.send(d, true);
+  ml::CommandInt ti;
+  ti.command = mav::kCmdNavTakeoff;
+  ti.target_system = 1;
+  ti.z = 1.75f;
+  r.gcs.send(ti, true);
+  r.step();
+  REQUIRE(r.sink.args.size() == 5);
+  CHECK(r.sink.args[0].takeoff_height == Approx(2.5));
+  CHECK(std::isnan(r.sink.args[1].takeoff_height));
+  CHECK_FALSE(r.sink.args[2].force);
+  CHECK(r.sink.args[3].force);
+  CHECK(r.sink.args[4].takeoff_height == Approx(1.75));
+  CHECK(r.sink.got[4] == GroundCommand::TakeOff);
+}
+
+TEST_CASE("a command the flight answers later is acknowledged with its answer and the reason in result_param2") {
+  Rig r;
+  r.sink.answer = CommandOutcome::kPending;
+  r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
+  r.step();
+  CHECK(r.gcs.count(ml::CommandAck::kId) == 0);  // waiting for the flight
+  r.sink.later = {CommandOutcome::kRefused, CommandDenial::kPreflight};
+  r.step();
+  auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdComponentArmDisarm);
+  CHECK(acks[0].result == mav::kResultTemporarilyRejected);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kPreflight));
+  CHECK(acks[0].target_system == 255);
+  CHECK(r.link.counters().commands_refused == 1);
+
+  r.gcs.frames.clear();
+  r.sink.later = {CommandOutcome::kPending, CommandDenial::kNone};
+  ml::CommandLong d = command(mav::kCmdComponentArmDisarm, 0);
+  r.gcs.send(d, true);
+  r.step();
+  r.sink.later = {CommandOutcome::kRefused, CommandDenial::kInAir};
+  r.step();
+  acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].result == mav::kResultDenied);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kInAir));
+
+  r.gcs.frames.clear();
+  r.sink.later = {CommandOutcome::kPending, CommandDenial::kNone};
+  r.gcs.send(command(mav::kCmdNavTakeoff), true);
+  r.step();
+  r.sink.later = {CommandOutcome::kAccepted, CommandDenial::kNone};
+  r.step();
+  acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdNavTakeoff);
+  CHECK(acks[0].result == mav::kResultAccepted);
+  CHECK(r.link.counters().commands_accepted == 1);
+}
+
+TEST_CASE("while a command waits for its answer the next is busy, and one never answered fails after the timeout") {
+  Rig r;
+  r.sink.answer = CommandOutcome::kPending;
+  r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
+  r.step();
+  r.gcs.send(command(mav::kCmdNavTakeoff), true);
+  r.step();
+  auto acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdNavTakeoff);
+  CHECK(acks[0].result == mav::kResultTemporarilyRejected);
+  CHECK(r.sink.got.size() == 1);  // the busy one never reached the flight
+  CHECK(r.link.counters().commands_busy == 1);
+  r.gcs.frames.clear();
+  for (int i = 0; i < 60; ++i) r.step();  // 600 ms > command_answer_timeout
+  acks = r.gcs.all<ml::CommandAck>();
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == mav::kCmdComponentArmDisarm);
+  CHECK(acks[0].result == mav::kResultFailed);
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kNoAnswer));
+  CHECK(r.link.counters().commands_unanswered == 1);
+  bool said = false;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) said = said || text_of(t) == "arm: no answer from the flight";
+  CHECK(said);
 }
 
 TEST_CASE("every refused command says why: unknown, not a flight request here, busy") {
@@ -560,6 +680,64 @@ TEST_CASE("every refused command says why: unknown, not a flight request here, b
   for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
   REQUIRE(texts.size() == 3);
   CHECK(texts[0] == "cmd 176 unsupported");
-  CHECK(texts[1] == "arm: unsupported; mission start arms");
+  CHECK(texts[1] == "arm: unsupported");
   CHECK(texts[2] == "land: busy, try again");
+}
+
+TEST_CASE("with a key only signed position fixes reach the tracker: unsigned and badly signed ones are counted and reported") {
+  Rig r;
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  v.x = 1;
+  r.gcs.send(v, false);  // unsigned
+  ml::AttPosMocap m;
+  m.time_usec = v.usec;
+  r.gcs.send(m, false);
+  r.step();
+  TrackerInput fix;
+  CHECK_FALSE(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_unsigned == 2);
+  CHECK(r.link.counters().fixes == 0);
+  // Signed with another key: a bad signature.
+  ml::SigningKey real = r.gcs.signer.key;
+  r.gcs.signer.key[0] ^= 0xFF;
+  r.gcs.send(v, true);
+  r.gcs.signer.key = real;
+  r.step();
+  CHECK_FALSE(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_bad_signature == 1);
+  // Signed with the vehicle's: taken.
+  v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  r.gcs.send(v, true);
+  r.step();
+  REQUIRE(r.tracker.try_pop(fix));
+  CHECK(fix.p.x() == Approx(1));
+  CHECK(r.link.counters().fixes == 1);
+  // One STATUSTEXT for the burst of refusals (at most one each fix_denial_report).
+  std::vector<std::string> texts;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
+  REQUIRE(texts.size() == 1);
+  CHECK(texts[0] == "tracker fix denied: unsigned (1 in all)");
+  // After the report period a new refusal is told again, with the running count.
+  for (int i = 0; i < 510; ++i) r.step();
+  r.gcs.frames.clear();
+  r.gcs.send(v, false);
+  r.step();
+  r.step();
+  texts.clear();
+  for (const auto& t : r.gcs.all<ml::Statustext>()) texts.push_back(text_of(t));
+  REQUIRE(texts.size() == 1);
+  CHECK(texts[0] == "tracker fix denied: unsigned (4 in all)");
+}
+
+TEST_CASE("without a key unsigned position fixes are taken as before") {
+  firmware::GroundLinkConfig c;  // no key: nothing can be signed
+  Rig r(c);
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>(r.in.now / 1000);
+  r.gcs.send(v, false);
+  r.step();
+  TrackerInput fix;
+  CHECK(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_unsigned == 0);
 }
