@@ -11,7 +11,7 @@ Topology::Topology(hal::Clock& clock, const Devices& devices, const TopologyOpti
   const VehicleDescription& v = options_.vehicle;
   if (!options_.log_path.empty()) {
     log_ = std::make_unique<el::LogWriter>(options_.log_path);
-    if (!log_->ok()) error_ = "estimator log: " + log_->error();
+    if (!log_->ok()) error_ = "estimator log: " + log_->status().error().message();
   }
   const bool camera = options_.camera && devices.video != nullptr;
   const hal::replay::CameraCalibration& calibration = v.camera.calibration;

@@ -24,9 +24,11 @@ StampedPose pose_from_xyz_rpy(TimeNs t, double x, double y, double z, double rol
   return s;
 }
 
-std::string write_tum(const std::string& path, const Trajectory& trajectory) {
+hal::kit::Status write_tum(const std::string& path, const Trajectory& trajectory) {
+  using hal::kit::Errc;
+  using hal::kit::Error;
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) return path + ": cannot open for writing";
+  if (f == nullptr) return Error(Errc::io, path, 0, "cannot open for writing");
   std::fprintf(f, "# timestamp tx ty tz qx qy qz qw\n");
   for (const auto& s : trajectory) {
     const std::int64_t sec = s.t / hal::kNsPerS;
@@ -37,7 +39,8 @@ std::string write_tum(const std::string& path, const Trajectory& trajectory) {
   }
   const bool ok = std::fflush(f) == 0;
   std::fclose(f);
-  return ok ? std::string{} : path + ": write failed";
+  if (!ok) return Error(Errc::io, path, 0, "write failed");
+  return {};
 }
 
 namespace {
@@ -63,13 +66,12 @@ bool parse_seconds_ns(const std::string& text, TimeNs& out) {
 
 }  // namespace
 
-TumReadResult read_tum(const std::string& path) {
-  TumReadResult r;
+hal::kit::Result<Trajectory> read_tum(const std::string& path) {
+  using hal::kit::Errc;
+  using hal::kit::Error;
+  Trajectory trajectory;
   std::ifstream in(path);
-  if (!in) {
-    r.error = path + ": cannot open file";
-    return r;
-  }
+  if (!in) return Error(Errc::not_found, path, 0, "cannot open file");
   std::string text;
   int n = 0;
   while (std::getline(in, text)) {
@@ -88,27 +90,18 @@ TumReadResult read_tum(const std::string& path) {
     if (fields >> extra) good = false;
     StampedPose s;
     if (!good || !parse_seconds_ns(stamp, s.t)) {
-      r.line = n;
-      r.error = path + ":" + std::to_string(n) + ": expected 'timestamp tx ty tz qx qy qz qw'";
-      return r;
+      return Error(Errc::invalid_data, path, n, "expected 'timestamp tx ty tz qx qy qz qw'");
     }
     s.p = {v[0], v[1], v[2]};
     s.q = Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
-    if (std::abs(s.q.norm() - 1.0) > 1e-3) {
-      r.line = n;
-      r.error = path + ":" + std::to_string(n) + ": quaternion is not unit length";
-      return r;
-    }
+    if (std::abs(s.q.norm() - 1.0) > 1e-3) return Error(Errc::invalid_data, path, n, "quaternion is not unit length");
     s.q.normalize();
-    if (!r.trajectory.empty() && s.t <= r.trajectory.back().t) {
-      r.line = n;
-      r.error = path + ":" + std::to_string(n) + ": timestamp does not increase";
-      return r;
+    if (!trajectory.empty() && s.t <= trajectory.back().t) {
+      return Error(Errc::invalid_data, path, n, "timestamp does not increase");
     }
-    r.trajectory.push_back(s);
+    trajectory.push_back(s);
   }
-  r.ok = true;
-  return r;
+  return trajectory;
 }
 
 }  // namespace estimation::evaluation

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/kit/result.hpp"
 #include "hal/time.hpp"
 
 namespace estimation::evaluation {
@@ -24,16 +25,13 @@ using Trajectory = std::vector<StampedPose>;
 double yaw_of(const Eigen::Quaterniond& q);
 StampedPose pose_from_xyz_rpy(TimeNs t, double x, double y, double z, double roll, double pitch, double yaw);
 
-// Written with nanosecond resolution (9 decimals). Empty string on success,
-// else the reason.
-std::string write_tum(const std::string& path, const Trajectory& trajectory);
+// Written with nanosecond resolution (9 decimals). The error names the file
+// (code io).
+hal::kit::Status write_tum(const std::string& path, const Trajectory& trajectory);
 
-struct TumReadResult {
-  bool ok = false;
-  Trajectory trajectory;
-  int line = 0;           // the offending line on error (0: the file itself)
-  std::string error;      // "file:line: reason"
-};
-TumReadResult read_tum(const std::string& path);
+// The trajectory, or an error "file:line: reason" whose line() is the
+// offending line (0: the file itself; code not_found when it cannot be
+// opened, invalid_data for a malformed line).
+hal::kit::Result<Trajectory> read_tum(const std::string& path);
 
 }  // namespace estimation::evaluation

@@ -9,11 +9,12 @@ namespace estimation::loop {
 LogWriter::LogWriter(const std::string& path, std::size_t ring_blocks) : ring_(ring_blocks) {
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) {
-    error_ = path + ": " + std::strerror(errno);
+    const int e = errno;
+    status_ = hal::kit::Error(e == ENOENT ? hal::kit::Errc::not_found : hal::kit::Errc::io, path, 0, std::strerror(e));
     return;
   }
   if (std::fwrite(kLogMagic, 1, sizeof kLogMagic, file_) != sizeof kLogMagic) {
-    error_ = path + ": cannot write the header";
+    status_ = hal::kit::Error(hal::kit::Errc::io, path, 0, "cannot write the header");
     std::fclose(file_);
     file_ = nullptr;
   }

@@ -8,20 +8,22 @@
 #include <thread>
 
 #include "estimation/loop/estimator_log.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/spsc_ring.hpp"
 
 namespace estimation::loop {
 
 class LogWriter {
  public:
-  // Opens (truncates) path and writes the header; ok() says whether it could.
+  // Opens (truncates) path and writes the header; ok() says whether the file
+  // is open, status() why the opening failed (the error names the file).
   LogWriter(const std::string& path, std::size_t ring_blocks = 64);
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
 
   bool ok() const noexcept { return file_ != nullptr; }
-  const std::string& error() const noexcept { return error_; }
+  const hal::kit::Status& status() const noexcept { return status_; }
   // The ring the loop hands its blocks to.
   hal::SpscRing<LogBlock>& ring() noexcept { return ring_; }
   void start();
@@ -36,7 +38,7 @@ class LogWriter {
 
   hal::SpscRing<LogBlock> ring_;
   std::FILE* file_ = nullptr;
-  std::string error_;
+  hal::kit::Status status_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> bytes_{0}, write_errors_{0};

@@ -213,9 +213,9 @@ static int run_program(int argc, char** argv) {
     rows.push_back(r.value());
     json.push_back(ft::to_json(r.value()));
     if (k == 0 && !out.empty()) {
-      const std::string err = estimation::evaluation::write_tum(out, r.value().estimate);
-      if (!err.empty()) {
-        std::fprintf(stderr, "fusion_replay: %s\n", err.c_str());
+      const hal::kit::Status written = estimation::evaluation::write_tum(out, r.value().estimate);
+      if (!written) {
+        std::fprintf(stderr, "fusion_replay: %s\n", written.error().c_str());
         return 1;
       }
     }
@@ -223,9 +223,9 @@ static int run_program(int argc, char** argv) {
   if (!vo.empty()) {
     const ft::FusionReplayReport own = ft::odometer_report(d, vo);
     if (!odometer_out.empty()) {
-      const std::string err = estimation::evaluation::write_tum(odometer_out, own.estimate);
-      if (!err.empty()) {
-        std::fprintf(stderr, "fusion_replay: %s\n", err.c_str());
+      const hal::kit::Status written = estimation::evaluation::write_tum(odometer_out, own.estimate);
+      if (!written) {
+        std::fprintf(stderr, "fusion_replay: %s\n", written.error().c_str());
         return 1;
       }
     }

@@ -127,7 +127,7 @@ hal::kit::Result<FusionReplayReport> run_fusion_replay(const hal::replay::Datase
   std::unique_ptr<el::LogWriter> writer;
   if (!o.log_path.empty()) {
     writer = std::make_unique<el::LogWriter>(o.log_path, 256);
-    if (!writer->ok()) return hal::replay::ReadError{o.log_path, 0, writer->error()};
+    if (!writer->ok()) return writer->status().error();
     writer->start();
   }
   // The laser worker, run after each loop cycle (on the vehicle, its own thread).

@@ -226,9 +226,9 @@ static int run_program(int argc, char** argv) {
                 s.ms.max);
   }
   if (!out.empty()) {
-    const std::string err = ev::write_tum(out, r.estimate);
-    if (!err.empty()) {
-      std::fprintf(stderr, "vo_replay: %s\n", err.c_str());
+    const hal::kit::Status written = ev::write_tum(out, r.estimate);
+    if (!written) {
+      std::fprintf(stderr, "vo_replay: %s\n", written.error().c_str());
       return 1;
     }
   }

@@ -15,7 +15,6 @@
 //     (drivers/asctec), ScipError (drivers/urg) and the estimator log's
 //     DecodeError (estimation/loop): they count each error kind, which a
 //     mapping onto Errc must keep;
-//   - estimation::evaluation::TumReadResult and LogWriter::error()'s string;
 //   - RateExecutive and FastFloorRenderer, which throw on bad set-up.
 // (Results of a computation that are not errors, such as MsacResult or
 // UpdateResult, are not meant to move.)

@@ -1,5 +1,5 @@
 mav_test(test_estimation_loop
-  SOURCES estimator_log_test.cpp estimation_loop_test.cpp laser_odometry_worker_test.cpp
+  SOURCES estimator_log_test.cpp estimation_loop_test.cpp laser_odometry_worker_test.cpp log_writer_test.cpp
   DEPS mav_estimation_loop)
 mav_test(test_estimation_loop_alloc
   SOURCES estimation_loop_alloc_test.cpp
