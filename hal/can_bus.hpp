@@ -9,6 +9,7 @@
 #include <span>
 #include <string_view>
 
+#include "hal/kit/result.hpp"
 #include "hal/time.hpp"
 
 namespace hal {
@@ -39,50 +40,35 @@ inline bool can_filter_accepts(const CanFilter& f, const CanFrame& frame) noexce
   return f.extended == frame.extended && ((frame.id ^ f.id) & f.mask) == 0;
 }
 
-enum class CanError : std::uint8_t {
-  ok = 0,
-  not_supported,     // the kernel has no CAN (EAFNOSUPPORT) or no raw CAN protocol
-  no_such_interface, // no interface of that name (ENODEV)
-  permission,        // EPERM / EACCES
-  not_open,          // call on a closed bus
-  timeout,           // nothing received (or the transmit queue stayed full) within the timeout
-  interface_down,    // the interface exists but is down or vanished (ENETDOWN, ENXIO, ENODEV after open)
-  invalid_frame,     // len > 8, id out of range
-  too_many_filters,
-  io,                // any other system error
-};
-
-constexpr std::string_view to_string(CanError e) noexcept {
-  switch (e) {
-    case CanError::ok: return "ok";
-    case CanError::not_supported: return "not_supported";
-    case CanError::no_such_interface: return "no_such_interface";
-    case CanError::permission: return "permission";
-    case CanError::not_open: return "not_open";
-    case CanError::timeout: return "timeout";
-    case CanError::interface_down: return "interface_down";
-    case CanError::invalid_frame: return "invalid_frame";
-    case CanError::too_many_filters: return "too_many_filters";
-    case CanError::io: return "io";
-  }
-  return "?";
-}
-
+// Failures are hal::kit::Error (hal/kit/result.hpp) with these codes; when a
+// system call failed, its errno is in the message (and in the backend's
+// last_errno()):
+//   unavailable          the kernel has no CAN (EAFNOSUPPORT, no raw CAN protocol),
+//                        or the interface is down or vanished (ENETDOWN, ENXIO, ENODEV after open)
+//   not_found            no interface of that name (ENODEV on open)
+//   failed_precondition  a call on a closed bus
+//   timeout              send(): the transmit queue stayed full within the timeout
+//   invalid_argument     len > 8, an id out of range, more than kMaxFilters filters
+//   io                   EPERM / EACCES and any other system error
+// "Nothing received within the timeout" is the normal outcome of a receive
+// loop, so receive() gives it as a value (false), not as an Error: a loop
+// that polls an idle bus costs what it did with a one-byte error enum.
 class CanBus {
  public:
   static constexpr std::size_t kMaxFilters = 16;
 
   virtual ~CanBus() = default;
   // Opens the named interface ("can0"). Reopening an open bus closes it first.
-  virtual CanError open(std::string_view interface_name) = 0;
+  virtual kit::Status open(std::string_view interface_name) = 0;
   virtual void close() noexcept = 0;
   virtual bool is_open() const noexcept = 0;
   // Replaces the receive filters (at most kMaxFilters; empty: accept all).
-  virtual CanError set_filters(std::span<const CanFilter> filters) = 0;
+  virtual kit::Status set_filters(std::span<const CanFilter> filters) = 0;
   // Queues one frame; waits up to timeout for room in the transmit queue.
-  virtual CanError send(const CanFrame& frame, TimeNs timeout) = 0;
-  // Waits up to timeout (0: just look) for one frame that passes the filters.
-  virtual CanError receive(CanFrame& out, TimeNs timeout) = 0;
+  virtual kit::Status send(const CanFrame& frame, TimeNs timeout) = 0;
+  // Waits up to timeout (0: just look) for one frame that passes the filters:
+  // true with the frame in out, false when none came within the timeout.
+  virtual kit::Result<bool> receive(CanFrame& out, TimeNs timeout) = 0;
 };
 
 }  // namespace hal

@@ -75,12 +75,14 @@ void DronecanNode::send_status(hal::TimeNs now) {
   status_transfer_id_ = static_cast<std::uint8_t>((status_transfer_id_ + 1) & 0x1F);
   const std::size_t count = split_transfer(h, {payload.data(), n}, frames);
   for (std::size_t i = 0; i < count; ++i) {
-    const hal::CanError e = bus_.send(frames[i], 0);
-    if (e == hal::CanError::ok) {
+    const hal::kit::Status sent = bus_.send(frames[i], 0);
+    if (sent) {
       counters_.frames_sent.fetch_add(1, std::memory_order_relaxed);
     } else {
       counters_.send_errors.fetch_add(1, std::memory_order_relaxed);
-      if (e == hal::CanError::interface_down || e == hal::CanError::not_open) bus_failed();
+      // The interface down or the bus closed: reopen; a full queue is only counted.
+      const hal::kit::Errc why = sent.error().code();
+      if (why == hal::kit::Errc::unavailable || why == hal::kit::Errc::failed_precondition) bus_failed();
       return;
     }
   }
@@ -183,7 +185,7 @@ void DronecanNode::step(hal::TimeNs wait) {
       check_offline(clock_.now());
       return;
     }
-    if (bus_.open(config_.interface_name) != hal::CanError::ok) {
+    if (!bus_.open(config_.interface_name)) {
       counters_.bus_errors.fetch_add(1, std::memory_order_relaxed);
       next_open_ = now + config_.reopen_period;
       return;
@@ -195,7 +197,7 @@ void DronecanNode::step(hal::TimeNs wait) {
         {static_cast<std::uint32_t>(kBatteryInfoId) << 8, 0xFFFF80u, true},
         {static_cast<std::uint32_t>(kRangeMeasurementId) << 8, 0xFFFF80u, true},
     };
-    bus_.set_filters(filters);
+    (void)bus_.set_filters(filters);  // not checked, as before this interface answered in Status
   }
   if (now >= next_status_) {
     send_status(now);
@@ -207,12 +209,12 @@ void DronecanNode::step(hal::TimeNs wait) {
   hal::CanFrame frame;
   hal::TimeNs timeout = wait < until_status ? wait : until_status;
   for (std::size_t i = 0; i < kMaxFramesPerStep; ++i) {
-    const hal::CanError e = bus_.receive(frame, timeout);
-    if (e == hal::CanError::timeout) break;
-    if (e != hal::CanError::ok) {
+    const hal::kit::Result<bool> received = bus_.receive(frame, timeout);
+    if (!received) {
       bus_failed();
       break;
     }
+    if (!*received) break;  // nothing within the timeout
     handle(frame);
     timeout = 0;
   }

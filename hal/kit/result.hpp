@@ -9,8 +9,9 @@
 // value of a Result that holds an error is a programming error and aborts.
 //
 // Still to migrate onto it (each has its own idiom today):
-//   - hal::SerialResult (hal/serial_port.hpp) and the CanError, VideoError,
-//     UsbError returns of the other device interfaces;
+//   - hal::SerialResult (hal/serial_port.hpp) and the VideoError and
+//     UsbError returns of the other device interfaces (hal::CanBus has moved:
+//     Status, and Result<bool> for a receive, where "nothing yet" is a value);
 //   - the codecs' Decoded<T>/DecodeError (drivers/dronecan), AsctecError
 //     (drivers/asctec), ScipError (drivers/urg) and the estimator log's
 //     DecodeError (estimation/loop): they count each error kind, which a
@@ -110,22 +111,24 @@ class [[nodiscard]] Result {
   std::variant<T, Error> v_;
 };
 
+// A success constructs no Error (only the variant's index is written), so a
+// Status returned on every cycle of a loop costs what a small enum did.
 template <>
 class [[nodiscard]] Result<void> {
  public:
   Result() noexcept = default;  // success
-  Result(Error error) noexcept : error_(error), failed_(true) {}  // NOLINT: implicit on purpose
+  Result(Error error) noexcept : v_(std::in_place_index<1>, error) {}  // NOLINT: implicit on purpose
 
-  bool ok() const noexcept { return !failed_; }
+  bool ok() const noexcept { return v_.index() == 0; }
   explicit operator bool() const noexcept { return ok(); }
   const Error& error() const noexcept {
-    if (!failed_) detail::bad_result_access(nullptr);
-    return error_;
+    const Error* e = std::get_if<1>(&v_);
+    if (e == nullptr) detail::bad_result_access(nullptr);
+    return *e;
   }
 
  private:
-  Error error_{Errc::internal, ""};
-  bool failed_ = false;
+  std::variant<std::monostate, Error> v_;
 };
 
 using Status = Result<void>;

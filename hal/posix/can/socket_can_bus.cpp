@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 namespace hal::posix {
@@ -53,37 +54,48 @@ CanSyscalls& system_can_syscalls() noexcept {
   return sys;
 }
 
-CanError SocketCanBus::fail(int err) noexcept {
+kit::Error SocketCanBus::fail(const char* what, int err) noexcept {
   last_errno_ = err;
+  kit::Errc code = kit::Errc::io;  // EPERM, EACCES and the rest
   switch (err) {
     case EAFNOSUPPORT:
-    case EPROTONOSUPPORT: return CanError::not_supported;
-    case EPERM:
-    case EACCES: return CanError::permission;
-    case EAGAIN: return CanError::timeout;
+    case EPROTONOSUPPORT:
     case ENETDOWN:
     case ENXIO:
-    case ENODEV: return CanError::interface_down;
-    default: return CanError::io;
+    case ENODEV: code = kit::Errc::unavailable; break;
+    case EAGAIN: code = kit::Errc::timeout; break;
+    default: break;
   }
+  char reason[96];
+  std::snprintf(reason, sizeof reason, "%s: %s", what, std::strerror(err));
+  return kit::Error(code, name_, 0, reason);
 }
 
-CanError SocketCanBus::open(std::string_view interface_name) {
+kit::Error SocketCanBus::error(kit::Errc code, const char* reason) const noexcept {
+  return kit::Error(code, name_, 0, reason);
+}
+
+kit::Status SocketCanBus::open(std::string_view interface_name) {
   close();
+  // The name the errors give: the interface asked for (cut to what an ifreq holds).
+  name_.assign(interface_name.substr(0, IFNAMSIZ));
   if (interface_name.empty() || interface_name.size() >= IFNAMSIZ) {
     last_errno_ = ENODEV;
-    return CanError::no_such_interface;
+    return error(kit::Errc::not_found, "not a CAN interface name (1 to 15 characters)");
   }
   const int fd = sys_.socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-  if (fd < 0) return fail(errno);
+  if (fd < 0) return fail("socket", errno);
 
   ifreq ifr{};
   std::memcpy(ifr.ifr_name, interface_name.data(), interface_name.size());
   if (sys_.ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
     const int err = errno;
     sys_.close(fd);
-    last_errno_ = err;
-    return err == ENODEV ? CanError::no_such_interface : fail(err);
+    if (err == ENODEV) {
+      last_errno_ = err;
+      return error(kit::Errc::not_found, "no such interface");
+    }
+    return fail("SIOCGIFINDEX", err);
   }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
@@ -91,11 +103,10 @@ CanError SocketCanBus::open(std::string_view interface_name) {
   if (sys_.bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) {
     const int err = errno;
     sys_.close(fd);
-    return fail(err);
+    return fail("bind", err);
   }
   fd_ = fd;
-  name_.assign(interface_name);
-  return CanError::ok;
+  return {};
 }
 
 void SocketCanBus::close() noexcept {
@@ -103,9 +114,9 @@ void SocketCanBus::close() noexcept {
   fd_ = -1;
 }
 
-CanError SocketCanBus::set_filters(std::span<const CanFilter> filters) {
-  if (fd_ < 0) return CanError::not_open;
-  if (filters.size() > kMaxFilters) return CanError::too_many_filters;
+kit::Status SocketCanBus::set_filters(std::span<const CanFilter> filters) {
+  if (fd_ < 0) return error(kit::Errc::failed_precondition, "set_filters on a closed bus");
+  if (filters.size() > kMaxFilters) return error(kit::Errc::invalid_argument, "more than 16 filters");
   std::array<can_filter, kMaxFilters> raw{};
   for (std::size_t i = 0; i < filters.size(); ++i) {
     const CanFilter& f = filters[i];
@@ -123,26 +134,29 @@ CanError SocketCanBus::set_filters(std::span<const CanFilter> filters) {
     raw[0].can_mask = 0;
     len = sizeof(can_filter);
   }
-  if (sys_.setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, raw.data(), len) < 0) return fail(errno);
-  return CanError::ok;
+  if (sys_.setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, raw.data(), len) < 0) return fail("CAN_RAW_FILTER", errno);
+  return {};
 }
 
-CanError SocketCanBus::wait(short events, TimeNs timeout) noexcept {
+kit::Result<bool> SocketCanBus::wait(short events, TimeNs timeout) noexcept {
   pollfd p{fd_, events, 0};
   const int n = sys_.poll(&p, 1, timeout_ms(timeout));
-  if (n < 0) return errno == EINTR ? CanError::timeout : fail(errno);
-  if (n == 0) return CanError::timeout;
+  if (n < 0) {
+    if (errno == EINTR) return false;
+    return fail("poll", errno);
+  }
+  if (n == 0) return false;
   if ((p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0 && (p.revents & events) == 0) {
     last_errno_ = ENETDOWN;
-    return CanError::interface_down;
+    return error(kit::Errc::unavailable, "poll: the interface went down");
   }
-  return CanError::ok;
+  return true;
 }
 
-CanError SocketCanBus::send(const CanFrame& frame, TimeNs timeout) {
-  if (fd_ < 0) return CanError::not_open;
+kit::Status SocketCanBus::send(const CanFrame& frame, TimeNs timeout) {
+  if (fd_ < 0) return error(kit::Errc::failed_precondition, "send on a closed bus");
   if (frame.len > 8 || (frame.id & ~(frame.extended ? kCanExtendedIdMask : kCanStandardIdMask)) != 0) {
-    return CanError::invalid_frame;
+    return error(kit::Errc::invalid_argument, "send: a frame longer than 8 bytes or an id out of range");
   }
   can_frame raw{};
   raw.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0u) | (frame.remote ? CAN_RTR_FLAG : 0u);
@@ -150,21 +164,23 @@ CanError SocketCanBus::send(const CanFrame& frame, TimeNs timeout) {
   std::memcpy(raw.data, frame.data.data(), frame.len);
   for (int attempt = 0; attempt < 2; ++attempt) {
     const ssize_t n = sys_.write(fd_, &raw, sizeof raw);
-    if (n == static_cast<ssize_t>(sizeof raw)) return CanError::ok;
+    if (n == static_cast<ssize_t>(sizeof raw)) return {};
     if (n >= 0) {
       last_errno_ = EIO;
-      return CanError::io;
+      return error(kit::Errc::io, "write: a short write");
     }
     // ENOBUFS: the interface's transmit queue is full (the kernel says so
     // instead of EAGAIN for CAN); wait for room once.
-    if ((errno != EAGAIN && errno != ENOBUFS) || attempt == 1) return fail(errno == ENOBUFS ? EAGAIN : errno);
-    if (const CanError e = wait(POLLOUT, timeout); e != CanError::ok) return e;
+    if ((errno != EAGAIN && errno != ENOBUFS) || attempt == 1) return fail("write", errno == ENOBUFS ? EAGAIN : errno);
+    const kit::Result<bool> room = wait(POLLOUT, timeout);
+    if (!room) return room.error();
+    if (!*room) break;
   }
-  return CanError::timeout;
+  return error(kit::Errc::timeout, "write: the transmit queue stayed full");
 }
 
-CanError SocketCanBus::receive(CanFrame& out, TimeNs timeout) {
-  if (fd_ < 0) return CanError::not_open;
+kit::Result<bool> SocketCanBus::receive(CanFrame& out, TimeNs timeout) {
+  if (fd_ < 0) return error(kit::Errc::failed_precondition, "receive on a closed bus");
   bool waited = false;
   for (;;) {
     can_frame raw{};
@@ -188,15 +204,17 @@ CanError SocketCanBus::receive(CanFrame& out, TimeNs timeout) {
       } else {
         out.timestamp = mono;
       }
-      return CanError::ok;
+      return true;
     }
     if (n >= 0) {
       last_errno_ = EIO;
-      return CanError::io;
+      return error(kit::Errc::io, "read: a short read");
     }
-    if (errno != EAGAIN) return fail(errno);
-    if (waited) return CanError::timeout;
-    if (const CanError e = wait(POLLIN, timeout); e != CanError::ok) return e;
+    if (errno != EAGAIN) return fail("read", errno);
+    if (waited) return false;
+    const kit::Result<bool> ready = wait(POLLIN, timeout);
+    if (!ready) return ready.error();
+    if (!*ready) return false;
     waited = true;
   }
 }

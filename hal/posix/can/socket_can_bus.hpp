@@ -6,7 +6,9 @@
 //   standard and extended frames are kept apart);
 // - timestamps: SIOCGSTAMPNS after each read (the kernel's receive time on the
 //   realtime clock), moved onto the monotonic clock;
-// - error frames are not requested (no CAN_RAW_ERR_FILTER) and are never returned.
+// - error frames are not requested (no CAN_RAW_ERR_FILTER) and are never returned;
+// - errors name the interface and the failed call with its errno text
+//   ("can0: bind: Network is down"); last_errno() keeps the number.
 #include <string>
 
 #include "hal/can_bus.hpp"
@@ -21,20 +23,23 @@ class SocketCanBus final : public CanBus {
   SocketCanBus(const SocketCanBus&) = delete;
   SocketCanBus& operator=(const SocketCanBus&) = delete;
 
-  CanError open(std::string_view interface_name) override;
+  kit::Status open(std::string_view interface_name) override;
   void close() noexcept override;
   bool is_open() const noexcept override { return fd_ >= 0; }
-  CanError set_filters(std::span<const CanFilter> filters) override;
-  CanError send(const CanFrame& frame, TimeNs timeout) override;
-  CanError receive(CanFrame& out, TimeNs timeout) override;
+  kit::Status set_filters(std::span<const CanFilter> filters) override;
+  kit::Status send(const CanFrame& frame, TimeNs timeout) override;
+  kit::Result<bool> receive(CanFrame& out, TimeNs timeout) override;
 
   // errno of the last failed system call (for the report of a driver).
   int last_errno() const noexcept { return last_errno_; }
   const std::string& interface_name() const noexcept { return name_; }
 
  private:
-  CanError fail(int err) noexcept;
-  CanError wait(short events, TimeNs timeout) noexcept;
+  // The error of a failed system call `what` (its errno kept in last_errno_).
+  kit::Error fail(const char* what, int err) noexcept;
+  kit::Error error(kit::Errc code, const char* reason) const noexcept;
+  // true: ready; false: the timeout passed (or a signal came).
+  kit::Result<bool> wait(short events, TimeNs timeout) noexcept;
 
   CanSyscalls& sys_;
   int fd_ = -1;

@@ -17,21 +17,21 @@ namespace {
 class PreparedBus final : public hal::CanBus {
  public:
   PreparedBus(const std::vector<hal::CanFrame>& f, const hal::Clock& c) : frames_(f), clock_(c) {}
-  hal::CanError open(std::string_view) override {
+  hal::kit::Status open(std::string_view) override {
     open_ = true;
-    return hal::CanError::ok;
+    return {};
   }
   void close() noexcept override { open_ = false; }
   bool is_open() const noexcept override { return open_; }
-  hal::CanError set_filters(std::span<const hal::CanFilter>) override { return hal::CanError::ok; }
-  hal::CanError send(const hal::CanFrame&, hal::TimeNs) override {
+  hal::kit::Status set_filters(std::span<const hal::CanFilter>) override { return {}; }
+  hal::kit::Status send(const hal::CanFrame&, hal::TimeNs) override {
     ++sent;
-    return hal::CanError::ok;
+    return {};
   }
-  hal::CanError receive(hal::CanFrame& out, hal::TimeNs) override {
-    if (next_ >= frames_.size() || frames_[next_].timestamp > clock_.now()) return hal::CanError::timeout;
+  hal::kit::Result<bool> receive(hal::CanFrame& out, hal::TimeNs) override {
+    if (next_ >= frames_.size() || frames_[next_].timestamp > clock_.now()) return false;
     out = frames_[next_++];
-    return hal::CanError::ok;
+    return true;
   }
   int sent = 0;
 

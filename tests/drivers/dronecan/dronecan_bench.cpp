@@ -20,7 +20,7 @@ std::vector<hal::CanFrame> record_second() {
   hal::VirtualClock clock(0);
   hal::sim::VirtualCanBus bus("can0", clock, 4096);
   auto a = bus.endpoint(), b = bus.endpoint(), sniff = bus.endpoint();
-  sniff->open("can0");
+  (void)sniff->open("can0");
   emu::BatteryEmulator battery(*a, clock, "can0", 20, [](hal::TimeNs) { return emu::BatteryState{}; });
   emu::RangefinderEmulator range(*b, clock, "can0", 21, [](hal::TimeNs) { return emu::RangeState{}; });
   std::vector<hal::CanFrame> frames;
@@ -28,7 +28,7 @@ std::vector<hal::CanFrame> record_second() {
     battery.step();
     range.step();
     hal::CanFrame f;
-    while (sniff->receive(f, 0) == hal::CanError::ok) frames.push_back(f);
+    while (sniff->receive(f, 0).value_or(false)) frames.push_back(f);
     clock.advance_by(5 * hal::kNsPerMs);
   }
   return frames;
@@ -93,19 +93,19 @@ BENCHMARK(BM_DronecanDecodeBatteryPayload);
 class ReplayBus final : public hal::CanBus {
  public:
   explicit ReplayBus(const std::vector<hal::CanFrame>& f) : frames_(f) {}
-  hal::CanError open(std::string_view) override {
+  hal::kit::Status open(std::string_view) override {
     open_ = true;
-    return hal::CanError::ok;
+    return {};
   }
   void close() noexcept override { open_ = false; }
   bool is_open() const noexcept override { return open_; }
-  hal::CanError set_filters(std::span<const hal::CanFilter>) override { return hal::CanError::ok; }
-  hal::CanError send(const hal::CanFrame&, hal::TimeNs) override { return hal::CanError::ok; }
-  hal::CanError receive(hal::CanFrame& out, hal::TimeNs) override {
-    if (next_ >= frames_.size() || frames_[next_].timestamp + offset_ > now_) return hal::CanError::timeout;
+  hal::kit::Status set_filters(std::span<const hal::CanFilter>) override { return {}; }
+  hal::kit::Status send(const hal::CanFrame&, hal::TimeNs) override { return {}; }
+  hal::kit::Result<bool> receive(hal::CanFrame& out, hal::TimeNs) override {
+    if (next_ >= frames_.size() || frames_[next_].timestamp + offset_ > now_) return false;
     out = frames_[next_++];
     out.timestamp += offset_;
-    return hal::CanError::ok;
+    return true;
   }
   void advance_to(hal::TimeNs now) { now_ = now; }
   void rewind(hal::TimeNs offset) {
@@ -128,7 +128,7 @@ void BM_DronecanNodeSecondOfTraffic(benchmark::State& state) {
   hal::VirtualClock dev_clock(0);
   hal::sim::VirtualCanBus dev_bus("can0", dev_clock, 4096);
   auto a = dev_bus.endpoint(), b = dev_bus.endpoint(), sniff = dev_bus.endpoint();
-  sniff->open("can0");
+  (void)sniff->open("can0");
   emu::BatteryEmulator battery(*a, dev_clock, "can0", 20, [](hal::TimeNs) { return emu::BatteryState{}; });
   emu::RangefinderEmulator range(*b, dev_clock, "can0", 21, [](hal::TimeNs) { return emu::RangeState{}; });
   std::vector<hal::CanFrame> frames;
@@ -143,7 +143,7 @@ void BM_DronecanNodeSecondOfTraffic(benchmark::State& state) {
       battery.step();
       range.step();
       hal::CanFrame f;
-      while (sniff->receive(f, 0) == hal::CanError::ok) frames.push_back(f);
+      while (sniff->receive(f, 0).value_or(false)) frames.push_back(f);
       dev_clock.advance_by(5 * hal::kNsPerMs);
     }
     bus.rewind(0);

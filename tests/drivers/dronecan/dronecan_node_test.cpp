@@ -13,6 +13,9 @@
 #include "hal/sim/emulators/dronecan/virtual_can_bus.hpp"
 #include "hal/virtual_clock.hpp"
 #include "tests/hal/posix/can/fake_can_kernel.hpp"
+#include "tests/support/outcome.hpp"
+
+using test_support::outcome;
 
 using namespace drivers::dronecan;
 namespace emu = hal::sim::emulators::dronecan;
@@ -104,14 +107,14 @@ TEST_CASE("a reading that is not valid keeps its reason and is never marked vali
 TEST_CASE("the node sends its NodeStatus at 1 Hz with id, uptime and health on the wire") {
   World w;
   auto sniffer = w.bus.endpoint();
-  REQUIRE(sniffer->open("can0") == hal::CanError::ok);
+  REQUIRE(outcome(sniffer->open("can0")) == "ok");
   const hal::CanFilter status_only[] = {{static_cast<std::uint32_t>(kNodeStatusId) << 8, 0xFFFF00, true}};
-  REQUIRE(sniffer->set_filters(status_only) == hal::CanError::ok);
+  REQUIRE(outcome(sniffer->set_filters(status_only)) == "ok");
   w.node.set_health(Health::warning);
   w.run(3 * kNsPerS + 10 * kNsPerMs);
   std::vector<hal::CanFrame> ours;
   hal::CanFrame f;
-  while (sniffer->receive(f, 0) == hal::CanError::ok) {
+  while (sniffer->receive(f, 0).value_or(false)) {
     if (f.id == message_can_id(24, kNodeStatusId, 100)) ours.push_back(f);
   }
   REQUIRE(ours.size() == 4);  // t = 0, 1, 2, 3 s
@@ -309,15 +312,15 @@ namespace {
 class WaitRecorder final : public hal::CanBus {
  public:
   explicit WaitRecorder(hal::CanBus& inner) : inner_(inner) {}
-  hal::CanError open(std::string_view n) override { return inner_.open(n); }
+  hal::kit::Status open(std::string_view n) override { return inner_.open(n); }
   void close() noexcept override { inner_.close(); }
   bool is_open() const noexcept override { return inner_.is_open(); }
-  hal::CanError set_filters(std::span<const hal::CanFilter> f) override { return inner_.set_filters(f); }
-  hal::CanError send(const hal::CanFrame& f, hal::TimeNs t) override {
+  hal::kit::Status set_filters(std::span<const hal::CanFilter> f) override { return inner_.set_filters(f); }
+  hal::kit::Status send(const hal::CanFrame& f, hal::TimeNs t) override {
     note(t);
     return inner_.send(f, t);
   }
-  hal::CanError receive(hal::CanFrame& f, hal::TimeNs t) override {
+  hal::kit::Result<bool> receive(hal::CanFrame& f, hal::TimeNs t) override {
     note(t);
     return inner_.receive(f, t);
   }

@@ -24,7 +24,7 @@ std::vector<std::uint8_t> record(int fault) {
   hal::VirtualClock clock(0);
   hal::sim::VirtualCanBus bus("can0", clock);
   auto a = bus.endpoint(), b = bus.endpoint(), sniff = bus.endpoint();
-  sniff->open("can0");
+  (void)sniff->open("can0");
   emu::BatteryEmulator battery(*a, clock, "can0", 20, [](hal::TimeNs) { return emu::BatteryState{}; });
   emu::RangefinderEmulator range(*b, clock, "can0", 21, [](hal::TimeNs) { return emu::RangeState{}; });
   if (fault >= 0) {
@@ -38,7 +38,7 @@ std::vector<std::uint8_t> record(int fault) {
     battery.step();
     range.step();
     hal::CanFrame f;
-    while (sniff->receive(f, 0) == hal::CanError::ok) {
+    while (sniff->receive(f, 0).value_or(false)) {
       fuzz_dronecan::append_frame(out, f, static_cast<std::uint8_t>((f.timestamp - last) / hal::kNsPerMs));
       last = f.timestamp;
     }

@@ -79,12 +79,12 @@ void DronecanDeviceEmulator::set_disconnected(bool on) {
 }
 
 void DronecanDeviceEmulator::send_frame(const CanFrame& f) {
-  const CanError e = bus_.send(f, 0);
-  if (e == CanError::ok) {
+  const kit::Status sent = bus_.send(f, 0);
+  if (sent) {
     ++counters_.frames;
   } else {
     ++counters_.send_errors;
-    if (e == CanError::interface_down) bus_.close();  // reopened by step() once the link is back
+    if (sent.error().code() == kit::Errc::unavailable) bus_.close();  // reopened by step() once the link is back
   }
 }
 
@@ -156,7 +156,7 @@ void DronecanDeviceEmulator::step() {
     next_message_ = now;
   }
   if (disconnected_) return;
-  if (!bus_.is_open() && bus_.open(ifname_) != CanError::ok) return;
+  if (!bus_.is_open() && !bus_.open(ifname_)) return;
   if (stalled_) {
     // Silence; the schedule slides so that, when the stall ends, the device
     // speaks at once and then on its period (no burst of missed transfers).

@@ -51,16 +51,16 @@ std::uint64_t VirtualCanBus::frames_dropped() const {
 
 VirtualCanBus::Endpoint::~Endpoint() { bus_.detach(&port_); }
 
-CanError VirtualCanBus::Endpoint::open(std::string_view interface_name) {
+kit::Status VirtualCanBus::Endpoint::open(std::string_view interface_name) {
   std::lock_guard lock(bus_.mu_);
   port_.open = false;
   port_.rx.clear();
-  if (interface_name != bus_.name_) return CanError::no_such_interface;
-  if (!bus_.link_up_) return CanError::interface_down;
+  if (interface_name != bus_.name_) return kit::Error(kit::Errc::not_found, interface_name, 0, "no such interface");
+  if (!bus_.link_up_) return error(kit::Errc::unavailable, "the link is down");
   port_.open = true;
   port_.down = false;
   port_.filters.clear();
-  return CanError::ok;
+  return {};
 }
 
 void VirtualCanBus::Endpoint::close() noexcept {
@@ -74,22 +74,22 @@ bool VirtualCanBus::Endpoint::is_open() const noexcept {
   return port_.open;
 }
 
-CanError VirtualCanBus::Endpoint::set_filters(std::span<const CanFilter> filters) {
-  if (filters.size() > kMaxFilters) return CanError::too_many_filters;
+kit::Status VirtualCanBus::Endpoint::set_filters(std::span<const CanFilter> filters) {
+  if (filters.size() > kMaxFilters) return error(kit::Errc::invalid_argument, "more than 16 filters");
   std::lock_guard lock(bus_.mu_);
-  if (!port_.open) return CanError::not_open;
+  if (!port_.open) return error(kit::Errc::failed_precondition, "set_filters on a closed bus");
   port_.filters.assign(filters.begin(), filters.end());
-  return CanError::ok;
+  return {};
 }
 
-CanError VirtualCanBus::Endpoint::send(const CanFrame& frame, TimeNs) {
+kit::Status VirtualCanBus::Endpoint::send(const CanFrame& frame, TimeNs) {
   if (frame.len > 8 || (frame.id & ~(frame.extended ? kCanExtendedIdMask : kCanStandardIdMask)) != 0) {
-    return CanError::invalid_frame;
+    return error(kit::Errc::invalid_argument, "send: a frame longer than 8 bytes or an id out of range");
   }
   const TimeNs now = bus_.clock_.now();
   std::lock_guard lock(bus_.mu_);
-  if (!port_.open) return CanError::not_open;
-  if (port_.down || !bus_.link_up_) return CanError::interface_down;
+  if (!port_.open) return error(kit::Errc::failed_precondition, "send on a closed bus");
+  if (port_.down || !bus_.link_up_) return error(kit::Errc::unavailable, "send: the link is down");
   CanFrame f = frame;
   f.timestamp = now;
   for (Port* p : bus_.ports_) {
@@ -105,10 +105,10 @@ CanError VirtualCanBus::Endpoint::send(const CanFrame& frame, TimeNs) {
   }
   ++bus_.carried_;
   bus_.cv_.notify_all();
-  return CanError::ok;
+  return {};
 }
 
-CanError VirtualCanBus::Endpoint::receive(CanFrame& out, TimeNs timeout) {
+kit::Result<bool> VirtualCanBus::Endpoint::receive(CanFrame& out, TimeNs timeout) {
   const bool is_virtual = bus_.clock_.is_virtual();
   const TimeNs deadline = bus_.clock_.now() + (timeout > 0 ? timeout : 0);
   std::unique_lock lock(bus_.mu_);
@@ -122,12 +122,12 @@ CanError VirtualCanBus::Endpoint::receive(CanFrame& out, TimeNs timeout) {
       bus_.cv_.wait_for(lock, std::chrono::nanoseconds(timeout), ready);
     }
   }
-  if (!port_.open) return CanError::not_open;
-  if (port_.down) return CanError::interface_down;
-  if (port_.rx.empty()) return CanError::timeout;
+  if (!port_.open) return error(kit::Errc::failed_precondition, "receive on a closed bus");
+  if (port_.down) return error(kit::Errc::unavailable, "receive: the link is down");
+  if (port_.rx.empty()) return false;
   out = port_.rx.front();
   port_.rx.pop_front();
-  return CanError::ok;
+  return true;
 }
 
 }  // namespace hal::sim

@@ -9,7 +9,7 @@
 // lockstep rule of hal::VirtualClock), so a single-threaded simulation of a
 // node and its peers runs deterministically.
 //
-// The link can be taken down (every endpoint sees interface_down until it is
+// The link can be taken down (every endpoint sees the error unavailable until it is
 // reopened after the link is up again), and each endpoint's queue is bounded
 // (overflow drops the newest frame and counts it, like a full socket buffer).
 #include <condition_variable>
@@ -69,15 +69,16 @@ class VirtualCanBus::Endpoint final : public CanBus {
  public:
   explicit Endpoint(VirtualCanBus& bus) : bus_(bus) {}
   ~Endpoint() override;
-  CanError open(std::string_view interface_name) override;
+  kit::Status open(std::string_view interface_name) override;
   void close() noexcept override;
   bool is_open() const noexcept override;
-  CanError set_filters(std::span<const CanFilter> filters) override;
-  CanError send(const CanFrame& frame, TimeNs timeout) override;
-  CanError receive(CanFrame& out, TimeNs timeout) override;
+  kit::Status set_filters(std::span<const CanFilter> filters) override;
+  kit::Status send(const CanFrame& frame, TimeNs timeout) override;
+  kit::Result<bool> receive(CanFrame& out, TimeNs timeout) override;
 
  private:
   friend class VirtualCanBus;
+  kit::Error error(kit::Errc code, const char* reason) const noexcept { return kit::Error(code, bus_.name_, 0, reason); }
   VirtualCanBus& bus_;
   Port port_;
 };

@@ -9,8 +9,9 @@
 
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "tests/hal/posix/can/fake_can_kernel.hpp"
+#include "tests/support/outcome.hpp"
 
-using hal::CanError;
+using test_support::outcome;
 using hal::CanFrame;
 
 namespace {
@@ -41,7 +42,7 @@ TEST_CASE("opening fails with not_supported on a kernel without CAN, leaking no 
   k.set_can_supported(false);
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  CHECK(bus.open("can0") == CanError::not_supported);
+  CHECK(outcome(bus.open("can0")) == "unavailable");
   CHECK_FALSE(bus.is_open());
   CHECK(k.open_sockets() == 0);
 }
@@ -50,11 +51,11 @@ TEST_CASE("opening an unknown interface fails with no_such_interface and closes 
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  CHECK(bus.open("can7") == CanError::no_such_interface);
+  CHECK(outcome(bus.open("can7")) == "not found");
   CHECK(k.open_sockets() == 0);
-  CHECK(bus.open("") == CanError::no_such_interface);
-  CHECK(bus.open("a_name_longer_than_ifnamsiz") == CanError::no_such_interface);
-  CHECK(bus.open("can0") == CanError::ok);
+  CHECK(outcome(bus.open("")) == "not found");
+  CHECK(outcome(bus.open("a_name_longer_than_ifnamsiz")) == "not found");
+  CHECK(outcome(bus.open("can0")) == "ok");
   CHECK(k.open_sockets() == 1);
   bus.close();
   CHECK(k.open_sockets() == 0);
@@ -64,9 +65,9 @@ TEST_CASE("a sent extended frame reaches the wire with CAN_EFF_FLAG, its id, len
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
-  REQUIRE(bus.send(frame(0x1801550A, {1, 2, 3, 0xC0}), 0) == CanError::ok);
-  REQUIRE(bus.send(frame(0x123, {9}, false), 0) == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
+  REQUIRE(outcome(bus.send(frame(0x1801550A, {1, 2, 3, 0xC0}), 0)) == "ok");
+  REQUIRE(outcome(bus.send(frame(0x123, {9}, false), 0)) == "ok");
   const auto tx = k.transmitted("can0");
   REQUIRE(tx.size() == 2);
   CHECK(tx[0].can_id == (0x1801550Au | CAN_EFF_FLAG));
@@ -81,13 +82,13 @@ TEST_CASE("frames that cannot exist are refused before the kernel sees them") {
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  CHECK(bus.send(frame(1, {1}), 0) == CanError::not_open);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  CHECK(outcome(bus.send(frame(1, {1}), 0)) == "failed precondition");
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   CanFrame f = frame(1, {1});
   f.len = 9;
-  CHECK(bus.send(f, 0) == CanError::invalid_frame);
-  CHECK(bus.send(frame(0x800, {1}, false), 0) == CanError::invalid_frame);
-  CHECK(bus.send(frame(0x20000000, {1}), 0) == CanError::invalid_frame);
+  CHECK(outcome(bus.send(f, 0)) == "invalid argument");
+  CHECK(outcome(bus.send(frame(0x800, {1}, false), 0)) == "invalid argument");
+  CHECK(outcome(bus.send(frame(0x20000000, {1}), 0)) == "invalid argument");
   CHECK(k.transmitted("can0").empty());
 }
 
@@ -95,11 +96,11 @@ TEST_CASE("a receive on an empty socket times out after one poll with the timeou
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   CanFrame out;
-  CHECK(bus.receive(out, 0) == CanError::timeout);
+  CHECK(outcome(bus.receive(out, 0)) == "nothing");
   CHECK(k.last_poll_timeout_ms() == 0);
-  CHECK(bus.receive(out, 2 * hal::kNsPerMs + 1) == CanError::timeout);
+  CHECK(outcome(bus.receive(out, 2 * hal::kNsPerMs + 1)) == "nothing");
   CHECK(k.last_poll_timeout_ms() == 3);  // rounded up, never shorter than asked
 }
 
@@ -108,11 +109,11 @@ TEST_CASE("a received frame carries the kernel's receive time moved onto the mon
   k.add_interface("can0");
   k.set_clocks(5 * hal::kNsPerS, 1'600'000'000 * hal::kNsPerS);
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   k.inject("can0", raw_frame(0x10AB | CAN_EFF_FLAG, {0xDE, 0xAD}));
   k.advance(7 * hal::kNsPerMs);  // read later than it arrived
   CanFrame out;
-  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  REQUIRE(outcome(bus.receive(out, 0)) == "ok");
   CHECK(out.extended);
   CHECK_FALSE(out.remote);
   CHECK(out.id == 0x10ABu);
@@ -126,9 +127,9 @@ TEST_CASE("filters keep extended and standard ids apart and pass only matching f
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   const hal::CanFilter only_341[] = {{0x015500, 0xFFFF00, true}};  // DroneCAN data type 341, any source
-  REQUIRE(bus.set_filters(only_341) == CanError::ok);
+  REQUIRE(outcome(bus.set_filters(only_341)) == "ok");
   const auto raw = k.filters_of_last_socket();
   REQUIRE(raw.size() == 1);
   CHECK(raw[0].can_id == (0x015500u | CAN_EFF_FLAG));
@@ -139,22 +140,22 @@ TEST_CASE("filters keep extended and standard ids apart and pass only matching f
   k.inject("can0", raw_frame(0x500, {3}));                       // standard frame
   k.inject("can0", raw_frame(0x1001557F | CAN_EFF_FLAG, {4}));  // passes
   CanFrame out;
-  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  REQUIRE(outcome(bus.receive(out, 0)) == "ok");
   CHECK(out.data[0] == 1);
-  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  REQUIRE(outcome(bus.receive(out, 0)) == "ok");
   CHECK(out.data[0] == 4);
-  CHECK(bus.receive(out, 0) == CanError::timeout);
+  CHECK(outcome(bus.receive(out, 0)) == "nothing");
 
   SECTION("an empty list accepts everything again") {
-    REQUIRE(bus.set_filters({}) == CanError::ok);
+    REQUIRE(outcome(bus.set_filters({})) == "ok");
     k.inject("can0", raw_frame(0x500, {5}));
-    REQUIRE(bus.receive(out, 0) == CanError::ok);
+    REQUIRE(outcome(bus.receive(out, 0)) == "ok");
     CHECK(out.data[0] == 5);
     CHECK_FALSE(out.extended);
   }
   SECTION("more than kMaxFilters is refused") {
     std::vector<hal::CanFilter> many(hal::CanBus::kMaxFilters + 1);
-    CHECK(bus.set_filters(many) == CanError::too_many_filters);
+    CHECK(outcome(bus.set_filters(many)) == "invalid argument");
   }
 }
 
@@ -162,27 +163,27 @@ TEST_CASE("a full transmit queue (ENOBUFS) waits for room, then reports a timeou
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   k.set_tx_queue_full(true);
-  CHECK(bus.send(frame(1, {1}), 4 * hal::kNsPerMs) == CanError::timeout);
+  CHECK(outcome(bus.send(frame(1, {1}), 4 * hal::kNsPerMs)) == "timeout");
   CHECK(k.last_poll_timeout_ms() == 4);
   k.set_tx_queue_full(false);
-  CHECK(bus.send(frame(1, {1}), 0) == CanError::ok);
+  CHECK(outcome(bus.send(frame(1, {1}), 0)) == "ok");
 }
 
 TEST_CASE("a receive with a timeout returns the frame another thread injects meanwhile") {
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   std::thread sender([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     k.inject("can0", raw_frame(0x42 | CAN_EFF_FLAG, {7}));
   });
   CanFrame out;
-  const CanError e = bus.receive(out, 2 * hal::kNsPerS);
+  const std::string e = outcome(bus.receive(out, 2 * hal::kNsPerS));
   sender.join();
-  REQUIRE(e == CanError::ok);
+  REQUIRE(e == "ok");
   CHECK(out.id == 0x42u);
 }
 
@@ -190,15 +191,15 @@ TEST_CASE("an interface that goes down reports interface_down, and works again o
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   k.set_interface_up("can0", false);
   CanFrame out;
-  CHECK(bus.receive(out, 0) == CanError::interface_down);
+  CHECK(outcome(bus.receive(out, 0)) == "unavailable");
   CHECK(bus.last_errno() == ENETDOWN);
-  CHECK(bus.send(frame(1, {1}), 0) == CanError::interface_down);
+  CHECK(outcome(bus.send(frame(1, {1}), 0)) == "unavailable");
   k.set_interface_up("can0", true);
   k.inject("can0", raw_frame(0x77 | CAN_EFF_FLAG, {1}));
-  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  REQUIRE(outcome(bus.receive(out, 0)) == "ok");
   CHECK(out.id == 0x77u);
 }
 
@@ -206,17 +207,17 @@ TEST_CASE("an interface that vanishes reports interface_down - reopening works w
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   k.remove_interface("can0");
   CanFrame out;
-  CHECK(bus.receive(out, hal::kNsPerMs) == CanError::interface_down);
+  CHECK(outcome(bus.receive(out, hal::kNsPerMs)) == "unavailable");
   CHECK(bus.last_errno() == ENODEV);
-  CHECK(bus.send(frame(1, {1}), 0) == CanError::interface_down);
-  CHECK(bus.open("can0") == CanError::no_such_interface);
+  CHECK(outcome(bus.send(frame(1, {1}), 0)) == "unavailable");
+  CHECK(outcome(bus.open("can0")) == "not found");
   k.add_interface("can0");
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   CHECK(k.open_sockets() == 1);
-  REQUIRE(bus.send(frame(3, {3}), 0) == CanError::ok);
+  REQUIRE(outcome(bus.send(frame(3, {3}), 0)) == "ok");
   CHECK(k.transmitted("can0").size() == 1);
 }
 
@@ -224,12 +225,12 @@ TEST_CASE("two sockets on one interface hear each other's frames, not their own"
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus a(k), b(k);
-  REQUIRE(a.open("can0") == CanError::ok);
-  REQUIRE(b.open("can0") == CanError::ok);
-  REQUIRE(a.send(frame(0x99, {1}), 0) == CanError::ok);
+  REQUIRE(outcome(a.open("can0")) == "ok");
+  REQUIRE(outcome(b.open("can0")) == "ok");
+  REQUIRE(outcome(a.send(frame(0x99, {1}), 0)) == "ok");
   CanFrame out;
-  CHECK(a.receive(out, 0) == CanError::timeout);
-  REQUIRE(b.receive(out, 0) == CanError::ok);
+  CHECK(outcome(a.receive(out, 0)) == "nothing");
+  REQUIRE(outcome(b.receive(out, 0)) == "ok");
   CHECK(out.id == 0x99u);
 }
 
@@ -237,12 +238,30 @@ TEST_CASE("error frames are never handed out: the next data frame is returned in
   test_support::FakeCanKernel k;
   k.add_interface("can0");
   hal::posix::SocketCanBus bus(k);
-  REQUIRE(bus.open("can0") == CanError::ok);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
   k.inject("can0", raw_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, {0, 0, 0, 0, 0, 0, 0, 0}));
   k.inject("can0", raw_frame(0x55 | CAN_EFF_FLAG, {5}));
   CanFrame out;
-  REQUIRE(bus.receive(out, 0) == CanError::ok);
+  REQUIRE(outcome(bus.receive(out, 0)) == "ok");
   CHECK(out.id == 0x55u);
   k.inject("can0", raw_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, {0, 0, 0, 0, 0, 0, 0, 0}));
-  CHECK(bus.receive(out, 0) == CanError::timeout);
+  CHECK(outcome(bus.receive(out, 0)) == "nothing");
+}
+
+TEST_CASE("a failed call's error names the interface and the call with the errno text") {
+  test_support::FakeCanKernel k;
+  k.add_interface("can0");
+  hal::posix::SocketCanBus bus(k);
+  REQUIRE(outcome(bus.open("can0")) == "ok");
+  k.set_interface_up("can0", false);
+  CanFrame out;
+  const hal::kit::Result<bool> r = bus.receive(out, 0);
+  REQUIRE_FALSE(r.ok());
+  CHECK(r.error().where() == "can0");
+  CHECK(r.error().reason().find(std::strerror(ENETDOWN)) != std::string_view::npos);
+  CHECK(bus.last_errno() == ENETDOWN);
+  hal::posix::SocketCanBus other(k);
+  const hal::kit::Status missing = other.open("can9");
+  REQUIRE_FALSE(missing.ok());
+  CHECK(missing.error().view() == "can9: no such interface");
 }

@@ -6,6 +6,9 @@
 #include "hal/sim/emulators/dronecan/dronecan_device_emulator.hpp"
 #include "hal/sim/emulators/dronecan/virtual_can_bus.hpp"
 #include "hal/virtual_clock.hpp"
+#include "tests/support/outcome.hpp"
+
+using test_support::outcome;
 
 namespace emu = hal::sim::emulators::dronecan;
 
@@ -22,7 +25,7 @@ namespace {
 std::vector<hal::CanFrame> drain(hal::CanBus& b) {
   std::vector<hal::CanFrame> v;
   hal::CanFrame f;
-  while (b.receive(f, 0) == hal::CanError::ok) v.push_back(f);
+  while (b.receive(f, 0).value_or(false)) v.push_back(f);
   return v;
 }
 }  // namespace
@@ -31,7 +34,7 @@ TEST_CASE("the battery emulator sends NodeStatus and a 6-frame BatteryInfo with 
   hal::VirtualClock clock(0);
   hal::sim::VirtualCanBus bus("can0", clock);
   auto dev = bus.endpoint(), sniff = bus.endpoint();
-  REQUIRE(sniff->open("can0") == hal::CanError::ok);
+  REQUIRE(outcome(sniff->open("can0")) == "ok");
   emu::BatteryState st;
   st.voltage = 1.5f;
   st.status_flags = 0x5A3;
@@ -64,7 +67,7 @@ TEST_CASE("emulator faults change exactly what they say on the wire") {
   hal::VirtualClock clock(0);
   hal::sim::VirtualCanBus bus("can0", clock);
   auto dev = bus.endpoint(), sniff = bus.endpoint();
-  REQUIRE(sniff->open("can0") == hal::CanError::ok);
+  REQUIRE(outcome(sniff->open("can0")) == "ok");
   emu::RangefinderEmulator range(*dev, clock, "can0", 11, [](hal::TimeNs) { return emu::RangeState{}; });
   range.step();
   const auto clean = drain(*sniff);
