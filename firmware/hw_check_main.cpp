@@ -63,6 +63,11 @@ __attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
   va_end(a);
   return b;
 }
+// "ok", or the error's text (valid while r lives).
+template <class T>
+const char* outcome_text(const hal::kit::Result<T>& r) {
+  return r ? "ok" : r.error().c_str();
+}
 
 // ---- CAN ------------------------------------------------------------------------------------
 void check_can(const std::string& iface, hal::Clock& clock) {
@@ -334,18 +339,18 @@ void check_video(const std::string& path, hal::Clock& clock) {
 void check_usb(std::uint16_t vendor, std::uint16_t product) {
   hal::posix::LibusbUsbBus bus;
   std::vector<hal::UsbDevice> found;
-  const hal::UsbError e = bus.find(vendor, product, found);
-  report(e == hal::UsbError::ok && found.size() == 1, "usb-find",
-         fmt("%04x:%04x: %s, %zu found", vendor, product, std::string(to_string(e)).c_str(), found.size()));
+  const hal::kit::Status e = bus.find(vendor, product, found);
+  report(e.ok() && found.size() == 1, "usb-find",
+         fmt("%04x:%04x: %s, %zu found", vendor, product, outcome_text(e), found.size()));
   if (found.empty()) return;
   const hal::UsbDevice& d = found.front();
   std::vector<std::string> nodes;
-  const hal::UsbError n = bus.device_nodes(d, nodes);
+  const hal::kit::Status n = bus.device_nodes(d, nodes);
   std::string list;
   for (const std::string& s : nodes) list += (list.empty() ? "" : " ") + s;
-  report(n == hal::UsbError::ok && !nodes.empty(), "usb-nodes",
-         fmt("bus %u address %u port %s: %s, nodes: %s", d.bus, d.address, d.port_path.c_str(),
-             std::string(to_string(n)).c_str(), list.empty() ? "none" : list.c_str()));
+  report(n.ok() && !nodes.empty(), "usb-nodes",
+         fmt("bus %u address %u port %s: %s, nodes: %s", d.bus, d.address, d.port_path.c_str(), outcome_text(n),
+             list.empty() ? "none" : list.c_str()));
 }
 
 // ---- estimator log --------------------------------------------------------------------------

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hal/kit/result.hpp"
+
 namespace hal {
 
 inline constexpr std::uint16_t kHokuyoVendorId = 0x15D1;  // Hokuyo Automatic Co., Ltd.
@@ -24,30 +26,20 @@ struct UsbDevice {
   std::string port_path;  // the kernel's name for it, "<bus>-<port>[.<port>...]", e.g. "1-1.2"
 };
 
-enum class UsbError : std::uint8_t { ok = 0, not_found, access, no_device, busy, not_supported, io };
-
-constexpr std::string_view to_string(UsbError e) noexcept {
-  switch (e) {
-    case UsbError::ok: return "ok";
-    case UsbError::not_found: return "not_found";
-    case UsbError::access: return "access";
-    case UsbError::no_device: return "no_device";
-    case UsbError::busy: return "busy";
-    case UsbError::not_supported: return "not_supported";
-    case UsbError::io: return "io";
-  }
-  return "?";
-}
-
+// Failures are hal::kit::Error (hal/kit/result.hpp) naming the device (its
+// ids, or its bus, address and port) and the libusb error:
+//   not_found    no /dev node for the device (device_nodes), LIBUSB_ERROR_NOT_FOUND
+//   unavailable  the device is gone (LIBUSB_ERROR_NO_DEVICE), busy, or not supported
+//   io           LIBUSB_ERROR_ACCESS (no permission) and any other failure
 class UsbBus {
  public:
   virtual ~UsbBus() = default;
   // Every attached device with that vendor id and product id (or kAnyProduct).
-  virtual UsbError find(std::uint16_t vendor_id, std::uint32_t product_id, std::vector<UsbDevice>& out) = 0;
+  virtual kit::Status find(std::uint16_t vendor_id, std::uint32_t product_id, std::vector<UsbDevice>& out) = 0;
   // The /dev nodes of the device's interfaces (tty and video4linux), sorted.
-  virtual UsbError device_nodes(const UsbDevice& device, std::vector<std::string>& nodes) = 0;
+  virtual kit::Status device_nodes(const UsbDevice& device, std::vector<std::string>& nodes) = 0;
   // A USB port reset; afterwards find() the device again.
-  virtual UsbError reset(const UsbDevice& device) = 0;
+  virtual kit::Status reset(const UsbDevice& device) = 0;
 };
 
 }  // namespace hal

@@ -9,9 +9,9 @@
 // value of a Result that holds an error is a programming error and aborts.
 //
 // Still to migrate onto it (each has its own idiom today):
-//   - hal::SerialResult (hal/serial_port.hpp) and the VideoError and
-//     UsbError returns of the other device interfaces (hal::CanBus has moved:
-//     Status, and Result<bool> for a receive, where "nothing yet" is a value);
+//   - hal::SerialResult (hal/serial_port.hpp) and the VideoError returns of
+//     hal::VideoDevice (hal::CanBus and hal::UsbBus have moved: Status, and
+//     Result<bool> for a CAN receive, where "nothing yet" is a value);
 //   - the codecs' Decoded<T>/DecodeError (drivers/dronecan), AsctecError
 //     (drivers/asctec), ScipError (drivers/urg) and the estimator log's
 //     DecodeError (estimation/loop): they count each error kind, which a

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <filesystem>
 #include <system_error>
 
@@ -38,6 +39,11 @@ std::string port_path(std::uint8_t bus, const std::uint8_t* ports, int n) {
     s += std::to_string(ports[i]);
   }
   return s;
+}
+
+// "usb 1-1.2 (bus 1 address 5)": the device as errors name it.
+std::string where(const UsbDevice& d) {
+  return "usb " + d.port_path + " (bus " + std::to_string(d.bus) + " address " + std::to_string(d.address) + ")";
 }
 
 }  // namespace
@@ -79,32 +85,44 @@ LibusbUsbBus::~LibusbUsbBus() {
   if (initialised_) api_.exit(ctx_);
 }
 
-UsbError LibusbUsbBus::map(int e) {
+kit::Error LibusbUsbBus::map(int e, const char* call, std::string_view where) {
+  kit::Errc code = kit::Errc::io;  // ACCESS and the rest
+  const char* name = "LIBUSB_ERROR_OTHER";
   switch (e) {
-    case LIBUSB_SUCCESS: return UsbError::ok;
-    case LIBUSB_ERROR_ACCESS: return UsbError::access;
-    case LIBUSB_ERROR_NO_DEVICE: return UsbError::no_device;
-    case LIBUSB_ERROR_NOT_FOUND: return UsbError::not_found;
-    case LIBUSB_ERROR_BUSY: return UsbError::busy;
-    case LIBUSB_ERROR_NOT_SUPPORTED: return UsbError::not_supported;
-    default: return UsbError::io;
+    case LIBUSB_ERROR_IO: name = "LIBUSB_ERROR_IO"; break;
+    case LIBUSB_ERROR_INVALID_PARAM: name = "LIBUSB_ERROR_INVALID_PARAM"; break;
+    case LIBUSB_ERROR_ACCESS: name = "LIBUSB_ERROR_ACCESS"; break;
+    case LIBUSB_ERROR_NO_DEVICE: code = kit::Errc::unavailable, name = "LIBUSB_ERROR_NO_DEVICE"; break;
+    case LIBUSB_ERROR_NOT_FOUND: code = kit::Errc::not_found, name = "LIBUSB_ERROR_NOT_FOUND"; break;
+    case LIBUSB_ERROR_BUSY: code = kit::Errc::unavailable, name = "LIBUSB_ERROR_BUSY"; break;
+    case LIBUSB_ERROR_TIMEOUT: code = kit::Errc::timeout, name = "LIBUSB_ERROR_TIMEOUT"; break;
+    case LIBUSB_ERROR_NO_MEM: name = "LIBUSB_ERROR_NO_MEM"; break;
+    case LIBUSB_ERROR_NOT_SUPPORTED: code = kit::Errc::unavailable, name = "LIBUSB_ERROR_NOT_SUPPORTED"; break;
+    default: break;
   }
+  char reason[96];
+  std::snprintf(reason, sizeof reason, "%s: %s (%d)", call, name, e);
+  return kit::Error(code, where, 0, reason);
 }
 
-UsbError LibusbUsbBus::ensure_init() {
-  if (initialised_) return UsbError::ok;
+kit::Status LibusbUsbBus::ensure_init() {
+  if (initialised_) return {};
   const int e = api_.init(&ctx_);
-  if (e != LIBUSB_SUCCESS) return map(e);
+  if (e != LIBUSB_SUCCESS) return map(e, "libusb_init", "usb");
   initialised_ = true;
-  return UsbError::ok;
+  return {};
 }
 
-UsbError LibusbUsbBus::find(std::uint16_t vendor_id, std::uint32_t product_id, std::vector<UsbDevice>& out) {
+kit::Status LibusbUsbBus::find(std::uint16_t vendor_id, std::uint32_t product_id, std::vector<UsbDevice>& out) {
   out.clear();
-  if (const UsbError e = ensure_init(); e != UsbError::ok) return e;
+  if (kit::Status s = ensure_init(); !s) return s;
   libusb_device** list = nullptr;
   const ssize_t n = api_.get_device_list(ctx_, &list);
-  if (n < 0) return map(static_cast<int>(n));
+  if (n < 0) {
+    char ids[16];
+    std::snprintf(ids, sizeof ids, "%04x:%04x", vendor_id, static_cast<unsigned>(product_id & 0xFFFFu));
+    return map(static_cast<int>(n), "libusb_get_device_list", ids);
+  }
   for (ssize_t i = 0; i < n; ++i) {
     libusb_device_descriptor d{};
     if (api_.get_device_descriptor(list[i], &d) != LIBUSB_SUCCESS) continue;
@@ -120,31 +138,37 @@ UsbError LibusbUsbBus::find(std::uint16_t vendor_id, std::uint32_t product_id, s
     out.push_back(std::move(u));
   }
   api_.free_device_list(list, 1);
-  return UsbError::ok;
+  return {};
 }
 
-UsbError LibusbUsbBus::device_nodes(const UsbDevice& device, std::vector<std::string>& nodes) {
+kit::Status LibusbUsbBus::device_nodes(const UsbDevice& device, std::vector<std::string>& nodes) {
   nodes = mapper_.nodes(device.port_path);
-  return nodes.empty() ? UsbError::not_found : UsbError::ok;
+  if (nodes.empty()) return kit::Error(kit::Errc::not_found, where(device), 0, "no tty or video4linux node in sysfs");
+  return {};
 }
 
-UsbError LibusbUsbBus::reset(const UsbDevice& device) {
-  if (const UsbError e = ensure_init(); e != UsbError::ok) return e;
+kit::Status LibusbUsbBus::reset(const UsbDevice& device) {
+  if (kit::Status s = ensure_init(); !s) return s;
   libusb_device** list = nullptr;
   const ssize_t n = api_.get_device_list(ctx_, &list);
-  if (n < 0) return map(static_cast<int>(n));
-  UsbError result = UsbError::no_device;  // not on the bus (any more)
+  if (n < 0) return map(static_cast<int>(n), "libusb_get_device_list", where(device));
+  // Not on the bus (any more) unless found below.
+  kit::Status result = kit::Error(kit::Errc::unavailable, where(device), 0, "not on the bus");
   for (ssize_t i = 0; i < n; ++i) {
     if (api_.get_bus_number(list[i]) != device.bus || api_.get_device_address(list[i]) != device.address) continue;
     libusb_device_handle* h = nullptr;
     const int o = api_.open(list[i], &h);
     if (o != LIBUSB_SUCCESS) {
-      result = map(o);
+      result = map(o, "libusb_open", where(device));
       break;
     }
     const int r = api_.reset_device(h);
     // NOT_FOUND: the device re-enumerated as a new one, which is what a reset may do.
-    result = (r == LIBUSB_SUCCESS || r == LIBUSB_ERROR_NOT_FOUND) ? UsbError::ok : map(r);
+    if (r == LIBUSB_SUCCESS || r == LIBUSB_ERROR_NOT_FOUND) {
+      result = {};
+    } else {
+      result = map(r, "libusb_reset_device", where(device));
+    }
     api_.close(h);
     break;
   }

@@ -15,13 +15,14 @@ class LibusbUsbBus final : public UsbBus {
   LibusbUsbBus(const LibusbUsbBus&) = delete;
   LibusbUsbBus& operator=(const LibusbUsbBus&) = delete;
 
-  UsbError find(std::uint16_t vendor_id, std::uint32_t product_id, std::vector<UsbDevice>& out) override;
-  UsbError device_nodes(const UsbDevice& device, std::vector<std::string>& nodes) override;
-  UsbError reset(const UsbDevice& device) override;
+  kit::Status find(std::uint16_t vendor_id, std::uint32_t product_id, std::vector<UsbDevice>& out) override;
+  kit::Status device_nodes(const UsbDevice& device, std::vector<std::string>& nodes) override;
+  kit::Status reset(const UsbDevice& device) override;
 
  private:
-  UsbError ensure_init();
-  static UsbError map(int libusb_error);
+  // where: "usb" (the library), "VVVV:PPPP" or "usb 1-1.2 (bus 1 address 5)".
+  kit::Status ensure_init();
+  static kit::Error map(int libusb_error, const char* call, std::string_view where);
 
   LibusbApi& api_;
   SysfsNodeMapper mapper_;

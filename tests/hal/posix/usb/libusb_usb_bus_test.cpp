@@ -10,6 +10,9 @@
 #include <map>
 
 #include "hal/posix/usb/libusb_usb_bus.hpp"
+#include "tests/support/outcome.hpp"
+
+using test_support::outcome;
 
 namespace fs = std::filesystem;
 
@@ -122,16 +125,16 @@ struct Rig {
 TEST_CASE("find returns only devices with the vendor and product ids, with their kernel port names") {
   Rig r;
   std::vector<hal::UsbDevice> found;
-  REQUIRE(r.bus->find(hal::kHokuyoVendorId, hal::kUrg04lxProductId, found) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(hal::kHokuyoVendorId, hal::kUrg04lxProductId, found)) == "ok");
   REQUIRE(found.size() == 1);
   CHECK(found[0].port_path == "1-1.2");
   CHECK(found[0].bus == 1);
   CHECK(found[0].address == 7);
-  REQUIRE(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found)) == "ok");
   REQUIRE(found.size() == 1);
   CHECK(found[0].product_id == 0x1221);
   CHECK(found[0].port_path == "1-3");
-  REQUIRE(r.bus->find(hal::kIdsVendorId, 0x1000, found) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(hal::kIdsVendorId, 0x1000, found)) == "ok");
   CHECK(found.empty());
   CHECK(r.usb.inits == 1);  // initialised once, on first use
   CHECK(r.usb.frees == r.usb.lists);
@@ -141,14 +144,14 @@ TEST_CASE("the scanner maps to its ttyACM node and the camera to its video node,
   Rig r;
   std::vector<hal::UsbDevice> found;
   std::vector<std::string> nodes;
-  REQUIRE(r.bus->find(hal::kHokuyoVendorId, hal::kUrg04lxProductId, found) == hal::UsbError::ok);
-  REQUIRE(r.bus->device_nodes(found.at(0), nodes) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(hal::kHokuyoVendorId, hal::kUrg04lxProductId, found)) == "ok");
+  REQUIRE(outcome(r.bus->device_nodes(found.at(0), nodes)) == "ok");
   CHECK(nodes == std::vector<std::string>{"/dev/ttyACM0"});  // not 1-1.20's ttyUSB9
-  REQUIRE(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found) == hal::UsbError::ok);
-  REQUIRE(r.bus->device_nodes(found.at(0), nodes) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found)) == "ok");
+  REQUIRE(outcome(r.bus->device_nodes(found.at(0), nodes)) == "ok");
   CHECK(nodes == std::vector<std::string>{"/dev/video1"});
-  REQUIRE(r.bus->find(0x046D, hal::kAnyProduct, found) == hal::UsbError::ok);
-  CHECK(r.bus->device_nodes(found.at(0), nodes) == hal::UsbError::not_found);
+  REQUIRE(outcome(r.bus->find(0x046D, hal::kAnyProduct, found)) == "ok");
+  CHECK(outcome(r.bus->device_nodes(found.at(0), nodes)) == "not found");
   CHECK(nodes.empty());
 }
 
@@ -156,9 +159,9 @@ TEST_CASE("a usb-serial adapter maps to the ttyUSB node under its port, not to a
   Rig r;
   std::vector<hal::UsbDevice> found;
   std::vector<std::string> nodes;
-  REQUIRE(r.bus->find(0x0403, 0x6001, found) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(0x0403, 0x6001, found)) == "ok");
   REQUIRE(found.size() == 1);
-  REQUIRE(r.bus->device_nodes(found.at(0), nodes) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->device_nodes(found.at(0), nodes)) == "ok");
   CHECK(nodes == std::vector<std::string>{"/dev/ttyUSB0"});
 }
 
@@ -170,14 +173,14 @@ TEST_CASE("a sysfs root that does not exist maps to no nodes") {
 TEST_CASE("reset opens the device, resets it and closes it - re-enumeration counts as success") {
   Rig r;
   std::vector<hal::UsbDevice> found;
-  REQUIRE(r.bus->find(hal::kHokuyoVendorId, hal::kUrg04lxProductId, found) == hal::UsbError::ok);
-  CHECK(r.bus->reset(found.at(0)) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(hal::kHokuyoVendorId, hal::kUrg04lxProductId, found)) == "ok");
+  CHECK(outcome(r.bus->reset(found.at(0))) == "ok");
   CHECK(r.usb.devices[0].resets == 1);
   CHECK(r.usb.devices[1].resets == 0);
   r.usb.devices[0].reset_result = LIBUSB_ERROR_NOT_FOUND;
-  CHECK(r.bus->reset(found.at(0)) == hal::UsbError::ok);
+  CHECK(outcome(r.bus->reset(found.at(0))) == "ok");
   r.usb.devices[0].reset_result = LIBUSB_ERROR_IO;
-  CHECK(r.bus->reset(found.at(0)) == hal::UsbError::io);
+  CHECK(outcome(r.bus->reset(found.at(0))) == "i/o error");
   CHECK(r.usb.opens == 3);
   CHECK(r.usb.closes == r.usb.opens);
   CHECK(r.usb.frees == r.usb.lists);
@@ -186,12 +189,17 @@ TEST_CASE("reset opens the device, resets it and closes it - re-enumeration coun
 TEST_CASE("reset of a device that vanished or is not ours to open says so") {
   Rig r;
   std::vector<hal::UsbDevice> found;
-  REQUIRE(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found) == hal::UsbError::ok);
+  REQUIRE(outcome(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found)) == "ok");
   const hal::UsbDevice camera = found.at(0);
   r.usb.devices[1].open_error = LIBUSB_ERROR_ACCESS;
-  CHECK(r.bus->reset(camera) == hal::UsbError::access);
+  const hal::kit::Status refused = r.bus->reset(camera);
+  CHECK(outcome(refused) == "i/o error");
+  CHECK(refused.error().view() == "usb " + camera.port_path + " (bus " + std::to_string(camera.bus) + " address " +
+                                      std::to_string(camera.address) + "): libusb_open: LIBUSB_ERROR_ACCESS (-3)");
   r.usb.devices.erase(r.usb.devices.begin() + 1);  // unplugged
-  CHECK(r.bus->reset(camera) == hal::UsbError::no_device);
+  const hal::kit::Status gone = r.bus->reset(camera);
+  CHECK(outcome(gone) == "unavailable");
+  CHECK(gone.error().reason() == "not on the bus");
   CHECK(r.usb.closes == r.usb.opens);
   CHECK(r.usb.frees == r.usb.lists);
 }
@@ -200,9 +208,9 @@ TEST_CASE("a libusb that cannot start reports the error and is retried on the ne
   Rig r;
   r.usb.init_error = LIBUSB_ERROR_NO_MEM;
   std::vector<hal::UsbDevice> found;
-  CHECK(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found) == hal::UsbError::io);
+  CHECK(outcome(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found)) == "i/o error");
   r.usb.init_error = LIBUSB_SUCCESS;
-  CHECK(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found) == hal::UsbError::ok);
+  CHECK(outcome(r.bus->find(hal::kIdsVendorId, hal::kAnyProduct, found)) == "ok");
   CHECK(found.size() == 1);
   CHECK(r.usb.inits == 2);
   r.bus.reset();
