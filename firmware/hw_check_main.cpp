@@ -193,14 +193,14 @@ bool stream_frames(hal::posix::V4l2VideoDevice& dev, int n, const hal::VideoForm
   hal::TimeNs t_first = 0, t_last = 0;
   for (int i = 0; i < n; ++i) {
     hal::VideoFrame fr;
-    const hal::VideoError e = dev.dequeue(fr, 2 * hal::kNsPerS);
-    if (e != hal::VideoError::ok) {
-      detail = fmt("frame %d: %s (errno %d)", i, std::string(to_string(e)).c_str(), dev.last_errno());
+    const hal::kit::Result<bool> got = dev.dequeue(fr, 2 * hal::kNsPerS);
+    if (!got || !*got) {
+      detail = fmt("frame %d: %s (errno %d)", i, got ? "no frame within 2 s" : got.error().c_str(), dev.last_errno());
       return false;
     }
     if (fr.width != f.width || fr.height != f.height || fr.bytes_used < f.width * f.height) {
       detail = fmt("frame %d is %ux%u, %u bytes", i, fr.width, fr.height, fr.bytes_used);
-      dev.release(fr.buffer_index);
+      (void)dev.release(fr.buffer_index);
       return false;
     }
     if (i == 0) {
@@ -208,12 +208,12 @@ bool stream_frames(hal::posix::V4l2VideoDevice& dev, int n, const hal::VideoForm
       t_first = fr.timestamp;
     } else if (fr.sequence <= last || fr.timestamp <= t_last) {
       detail = fmt("frame %d: sequence %u after %u", i, fr.sequence, last);
-      dev.release(fr.buffer_index);
+      (void)dev.release(fr.buffer_index);
       return false;
     }
     last = fr.sequence;
     t_last = fr.timestamp;
-    dev.release(fr.buffer_index);
+    (void)dev.release(fr.buffer_index);
   }
   const double span = hal::to_seconds(t_last - t_first);
   detail = fmt("%d frames %ux%u, sequence %u..%u, %.1f frames/s by the driver's stamps, %llu dropped since open", n, f.width,
@@ -225,53 +225,48 @@ bool stream_frames(hal::posix::V4l2VideoDevice& dev, int n, const hal::VideoForm
 void check_video(const std::string& path, hal::Clock& clock) {
   const Controls ctl = list_controls(path);
   hal::posix::V4l2VideoDevice dev;
-  hal::VideoError e = dev.open(path);
-  report(e == hal::VideoError::ok, "video-open",
-         fmt("%s: %s, card '%s'", path.c_str(), std::string(to_string(e)).c_str(), dev.card().c_str()));
-  if (e != hal::VideoError::ok) return;
+  hal::kit::Status e = dev.open(path);
+  report(e.ok(), "video-open", fmt("%s: %s, card '%s'", path.c_str(), outcome_text(e), dev.card().c_str()));
+  if (!e) return;
   // vivid's webcam input has discrete sizes; 640x480 is one of them (the uEye's 752x480 is not)
   hal::VideoFormat f;
   e = dev.set_format(640, 480, f);
-  report(e == hal::VideoError::ok && f.width == 640 && f.height == 480, "video-format",
-         fmt("GREY 640x480: %s, got %ux%u stride %u", std::string(to_string(e)).c_str(), f.width, f.height,
-             f.bytes_per_line));
-  if (e != hal::VideoError::ok) return;
+  report(e.ok() && f.width == 640 && f.height == 480, "video-format",
+         fmt("GREY 640x480: %s, got %ux%u stride %u", outcome_text(e), f.width, f.height, f.bytes_per_line));
+  if (!e) return;
   double hz = 0;
   e = dev.set_frame_rate(20.0, hz);
-  report(e == hal::VideoError::ok && hz > 0, "video-rate", fmt("asked 20 Hz: %s, got %.2f Hz", std::string(to_string(e)).c_str(), hz));
+  report(e.ok() && hz > 0, "video-rate", fmt("asked 20 Hz: %s, got %.2f Hz", outcome_text(e), hz));
   if (ctl.gain) {
     const std::int32_t g = ctl.gain_min + (ctl.gain_max - ctl.gain_min) / 3;
     e = dev.set_gain(g);
-    report(e == hal::VideoError::ok, "video-gain",
-           fmt("gain %d (range %d..%d): %s", g, ctl.gain_min, ctl.gain_max, std::string(to_string(e)).c_str()));
+    report(e.ok(), "video-gain", fmt("gain %d (range %d..%d): %s", g, ctl.gain_min, ctl.gain_max, outcome_text(e)));
   } else {
     info("video-gain", "the device offers no gain control");
   }
-  const hal::VideoError ee = dev.set_exposure(8 * hal::kNsPerMs);
+  const hal::kit::Status ee = dev.set_exposure(8 * hal::kNsPerMs);
   const bool has_exposure = ctl.exposure_auto && ctl.exposure_absolute;
-  // Without the controls the backend must say control_rejected, not pretend
-  report(has_exposure ? ee == hal::VideoError::ok : ee == hal::VideoError::control_rejected, "video-exposure",
-         fmt("exposure 8 ms: %s (device has exposure_auto %s, exposure_absolute %s)",
-             std::string(to_string(ee)).c_str(), ctl.exposure_auto ? "yes" : "no", ctl.exposure_absolute ? "yes" : "no"));
+  // Without the controls the backend must say the control is rejected (invalid_argument), not pretend
+  report(has_exposure ? ee.ok() : !ee && ee.error().code() == hal::kit::Errc::invalid_argument, "video-exposure",
+         fmt("exposure 8 ms: %s (device has exposure_auto %s, exposure_absolute %s)", outcome_text(ee),
+             ctl.exposure_auto ? "yes" : "no", ctl.exposure_absolute ? "yes" : "no"));
   e = dev.start_streaming(4);
-  report(e == hal::VideoError::ok && dev.buffer_count() >= 2, "video-stream",
-         fmt("mmap streaming: %s, %u buffers", std::string(to_string(e)).c_str(), dev.buffer_count()));
-  if (e != hal::VideoError::ok) return;
+  report(e.ok() && dev.buffer_count() >= 2, "video-stream",
+         fmt("mmap streaming: %s, %u buffers", outcome_text(e), dev.buffer_count()));
+  if (!e) return;
   std::string detail;
   const bool frames_ok = stream_frames(dev, 20, f, detail);
   report(frames_ok, "video-frames", detail);
   e = dev.restart_streaming();
   detail.clear();
-  bool ok = e == hal::VideoError::ok && stream_frames(dev, 10, f, detail);
-  report(ok, "video-restart",
-         fmt("STREAMOFF/STREAMON keeping the ring: %s; ", std::string(to_string(e)).c_str()) + detail);
+  bool ok = e.ok() && stream_frames(dev, 10, f, detail);
+  report(ok, "video-restart", fmt("STREAMOFF/STREAMON keeping the ring: %s; ", outcome_text(e)) + detail);
   e = dev.stop_streaming();
-  report(e == hal::VideoError::ok && !dev.streaming(), "video-stop", fmt("stop: %s", std::string(to_string(e)).c_str()));
+  report(e.ok() && !dev.streaming(), "video-stop", fmt("stop: %s", outcome_text(e)));
   e = dev.start_streaming(4);
   detail.clear();
-  ok = e == hal::VideoError::ok && stream_frames(dev, 10, f, detail);
-  report(ok, "video-start-again",
-         fmt("new ring: %s; ", std::string(to_string(e)).c_str()) + detail);
+  ok = e.ok() && stream_frames(dev, 10, f, detail);
+  report(ok, "video-start-again", fmt("new ring: %s; ", outcome_text(e)) + detail);
   dev.close();
 
   // The camera driver on the same device.
@@ -316,7 +311,7 @@ void check_video(const std::string& path, hal::Clock& clock) {
       fmt("%llu frames taken, %llu opens, %llu open failures (last error %s), exposure %s, gain %s (now %d), "
           "%llu exposure changes, mean brightness %.1f",
           static_cast<unsigned long long>(taken), static_cast<unsigned long long>(cn.opens.load()),
-          static_cast<unsigned long long>(cn.open_failures.load()), std::string(to_string(cam.last_error())).c_str(),
+          static_cast<unsigned long long>(cn.open_failures.load()), cam.last_error() ? hal::kit::to_string(*cam.last_error()) : "none",
           cam.exposure_controlled() ? "controlled" : "the device's own", cam.gain_controlled() ? "controlled" : "the device's own",
           cam.exposure().gain, static_cast<unsigned long long>(cn.exposure_changes.load()), static_cast<double>(brightness));
   // Without manual exposure (vivid) the camera runs on gain alone and flags every frame so.

@@ -14,47 +14,27 @@
 #include <cstdint>
 #include <string_view>
 
+#include "hal/kit/result.hpp"
 #include "hal/time.hpp"
 
 namespace hal {
 
-enum class VideoError : std::uint8_t {
-  ok = 0,
-  no_device,          // nothing at that path (ENOENT, ENODEV, ENXIO on open)
-  permission,
-  busy,               // the device or its buffers are in use (EBUSY)
-  not_capture_device, // no video capture or no streaming I/O
-  format_rejected,    // the device would not give 8-bit grey at the requested size
-  rate_rejected,
-  control_rejected,
-  not_open,
-  not_streaming,
-  invalid_buffer,     // release() of a buffer the caller does not hold
-  timeout,            // no frame within the timeout
-  device_gone,        // the device vanished (ENODEV) while open
-  io,
-};
-
-constexpr std::string_view to_string(VideoError e) noexcept {
-  switch (e) {
-    case VideoError::ok: return "ok";
-    case VideoError::no_device: return "no_device";
-    case VideoError::permission: return "permission";
-    case VideoError::busy: return "busy";
-    case VideoError::not_capture_device: return "not_capture_device";
-    case VideoError::format_rejected: return "format_rejected";
-    case VideoError::rate_rejected: return "rate_rejected";
-    case VideoError::control_rejected: return "control_rejected";
-    case VideoError::not_open: return "not_open";
-    case VideoError::not_streaming: return "not_streaming";
-    case VideoError::invalid_buffer: return "invalid_buffer";
-    case VideoError::timeout: return "timeout";
-    case VideoError::device_gone: return "device_gone";
-    case VideoError::io: return "io";
-  }
-  return "?";
-}
-
+// Failures are hal::kit::Error (hal/kit/result.hpp) with these codes; when a
+// system call failed, its errno is in the message (and in the backend's
+// last_errno()):
+//   not_found            nothing at that path (ENOENT, ENODEV, ENXIO on open)
+//   unavailable          the device or its buffers are in use (EBUSY, a ring
+//                        already mapped, frames still held at stop), or the
+//                        device vanished (ENODEV) while open
+//   invalid_argument     not a video capture device with streaming I/O; the
+//                        format, frame rate or a control rejected (a control
+//                        the device does not have, or a value out of its range);
+//                        release() of a buffer the caller does not hold
+//   failed_precondition  not open, or not streaming
+//   io                   EACCES / EPERM and any other system error
+// "No frame within the timeout" is the normal outcome of a capture loop, so
+// dequeue() gives it as a value (false), not as an Error: a loop that waits
+// for frames costs what it did with a one-byte error enum.
 struct VideoFormat {
   std::uint32_t width = 0;
   std::uint32_t height = 0;
@@ -80,24 +60,25 @@ class VideoDevice {
   static constexpr std::uint32_t kMaxBuffers = 16;
 
   virtual ~VideoDevice() = default;
-  virtual VideoError open(std::string_view path) = 0;
+  virtual kit::Status open(std::string_view path) = 0;
   virtual void close() noexcept = 0;
   virtual bool is_open() const noexcept = 0;
   // 8-bit grey at width x height; actual is what the device settled on.
-  virtual VideoError set_format(std::uint32_t width, std::uint32_t height, VideoFormat& actual) = 0;
-  virtual VideoError set_frame_rate(double hz, double& actual_hz) = 0;
+  virtual kit::Status set_format(std::uint32_t width, std::uint32_t height, VideoFormat& actual) = 0;
+  virtual kit::Status set_frame_rate(double hz, double& actual_hz) = 0;
   // Manual exposure time and analogue gain (device units).
-  virtual VideoError set_exposure(TimeNs exposure) = 0;
-  virtual VideoError set_gain(std::int32_t gain) = 0;
+  virtual kit::Status set_exposure(TimeNs exposure) = 0;
+  virtual kit::Status set_gain(std::int32_t gain) = 0;
   // Allocates, maps and queues a ring of buffers, then starts the stream.
-  virtual VideoError start_streaming(std::uint32_t buffer_count) = 0;
+  virtual kit::Status start_streaming(std::uint32_t buffer_count) = 0;
   // Stops and restarts the stream keeping the mapped ring; buffers the
   // caller holds stay held. The sequence tracking starts afresh.
-  virtual VideoError restart_streaming() = 0;
-  // Stops the stream and frees the ring (busy while the caller holds frames).
-  virtual VideoError stop_streaming() = 0;
-  virtual VideoError dequeue(VideoFrame& out, TimeNs timeout) = 0;
-  virtual VideoError release(std::uint32_t buffer_index) = 0;
+  virtual kit::Status restart_streaming() = 0;
+  // Stops the stream and frees the ring (unavailable while the caller holds frames).
+  virtual kit::Status stop_streaming() = 0;
+  // true with a frame in out, false when none came within the timeout.
+  virtual kit::Result<bool> dequeue(VideoFrame& out, TimeNs timeout) = 0;
+  virtual kit::Status release(std::uint32_t buffer_index) = 0;
   virtual bool streaming() const noexcept = 0;
   virtual std::uint32_t buffer_count() const noexcept = 0;
   virtual std::uint32_t buffers_held() const noexcept = 0;

@@ -84,38 +84,42 @@ void UeyeCamera::process_returns() noexcept {
   BufferReturn t;
   while (returns_.try_pop(t)) {
     if (outstanding_ > 0) --outstanding_;
-    if (t.generation == generation_ && state() != CameraState::closed) device_.release(t.buffer_index);
+    if (t.generation == generation_ && state() != CameraState::closed) (void)device_.release(t.buffer_index);
   }
 }
 
 bool UeyeCamera::open_and_configure() noexcept {
-  auto fail = [&](hal::VideoError e) {
-    last_error_.store(e, std::memory_order_relaxed);
+  auto fail = [&](const hal::kit::Status& e) {
+    note_error(e.error());
     device_.close();
     return false;
   };
-  hal::VideoError e = device_.open(config_.device_path);
-  if (e != hal::VideoError::ok) return fail(e);
+  // invalid_argument from a control: the device does not have it (or not that value).
+  auto no_such_control = [](const hal::kit::Status& e) {
+    return !e && e.error().code() == hal::kit::Errc::invalid_argument;
+  };
+  hal::kit::Status e = device_.open(config_.device_path);
+  if (!e) return fail(e);
   hal::VideoFormat fmt;
-  if ((e = device_.set_format(config_.width, config_.height, fmt)) != hal::VideoError::ok) return fail(e);
+  if (!(e = device_.set_format(config_.width, config_.height, fmt))) return fail(e);
   double hz = 0;
-  if ((e = device_.set_frame_rate(config_.frame_rate_hz, hz)) != hal::VideoError::ok) return fail(e);
+  if (!(e = device_.set_frame_rate(config_.frame_rate_hz, hz))) return fail(e);
   period_ = hal::period_from_hz(hz);
   // A control the device does not have is not a failure: the other one
   // keeps the brightness (control_ is narrowed so that the controller moves
   // only what exists); any other error is.
   control_ = config_.exposure;
   e = device_.set_exposure(setting_.exposure);
-  const bool exposure = e == hal::VideoError::ok;
-  if (e == hal::VideoError::control_rejected) {
+  const bool exposure = e.ok();
+  if (no_such_control(e)) {
     counters_.no_exposure_control.fetch_add(1, std::memory_order_relaxed);
     control_.min_exposure = control_.max_exposure = setting_.exposure;
   } else if (!exposure) {
     return fail(e);
   }
   e = device_.set_gain(setting_.gain);
-  const bool gain = e == hal::VideoError::ok;
-  if (e == hal::VideoError::control_rejected) {
+  const bool gain = e.ok();
+  if (no_such_control(e)) {
     counters_.no_gain_control.fetch_add(1, std::memory_order_relaxed);
     control_.min_gain = control_.max_gain = setting_.gain;
   } else if (!gain) {
@@ -123,7 +127,7 @@ bool UeyeCamera::open_and_configure() noexcept {
   }
   has_exposure_.store(exposure, std::memory_order_relaxed);
   has_gain_.store(gain, std::memory_order_relaxed);
-  if ((e = device_.start_streaming(config_.buffer_count)) != hal::VideoError::ok) return fail(e);
+  if (!(e = device_.start_streaming(config_.buffer_count))) return fail(e);
   ++generation_;
   return true;
 }
@@ -140,7 +144,7 @@ void UeyeCamera::handle_frame(const hal::VideoFrame& f) noexcept {
   stall_level_ = 0;
   if (f.corrupted) {
     counters_.corrupted.fetch_add(1, std::memory_order_relaxed);
-    device_.release(f.buffer_index);
+    (void)device_.release(f.buffer_index);
     return;
   }
   const double mean = mean_brightness(f.data, f.width, f.height, f.stride, config_.brightness_step);
@@ -164,17 +168,17 @@ void UeyeCamera::handle_frame(const hal::VideoFrame& f) noexcept {
     last_frame_ns_.store(v.time, std::memory_order_relaxed);
   } else {
     counters_.consumer_full.fetch_add(1, std::memory_order_relaxed);
-    device_.release(f.buffer_index);
+    (void)device_.release(f.buffer_index);
   }
   if (!config_.auto_exposure || !(v.exposure_controlled || v.gain_controlled)) return;
   const ExposureSetting next = next_exposure(control_, setting_, mean);
   if (next == setting_) return;
-  hal::VideoError e = hal::VideoError::ok;
+  hal::kit::Status e;
   if (next.exposure != setting_.exposure) e = device_.set_exposure(next.exposure);
-  if (e == hal::VideoError::ok && next.gain != setting_.gain) e = device_.set_gain(next.gain);
-  if (e != hal::VideoError::ok) {
+  if (e && next.gain != setting_.gain) e = device_.set_gain(next.gain);
+  if (!e) {
     counters_.control_errors.fetch_add(1, std::memory_order_relaxed);
-    last_error_.store(e, std::memory_order_relaxed);
+    note_error(e.error());
     return;
   }
   setting_ = next;
@@ -222,15 +226,15 @@ void UeyeCamera::step(hal::TimeNs wait) {
       if (timeout > wait) timeout = wait;
       if (timeout < 0) timeout = 0;
       hal::VideoFrame f;
-      const hal::VideoError e = device_.dequeue(f, timeout);
-      if (e == hal::VideoError::ok) {
+      const hal::kit::Result<bool> got = device_.dequeue(f, timeout);
+      if (got && *got) {
         handle_frame(f);
         return;
       }
-      if (e == hal::VideoError::timeout) {
+      if (got) {  // no frame within the timeout
         if (clock_.now() < stall_at) return;
         counters_.stalls.fetch_add(1, std::memory_order_relaxed);
-        if (stall_level_ == 0 && device_.restart_streaming() == hal::VideoError::ok) {
+        if (stall_level_ == 0 && device_.restart_streaming().ok()) {
           counters_.stream_restarts.fetch_add(1, std::memory_order_relaxed);
           stall_level_ = 1;
           last_frame_ = clock_.now();
@@ -239,7 +243,7 @@ void UeyeCamera::step(hal::TimeNs wait) {
         begin_reopen();
         return;
       }
-      last_error_.store(e, std::memory_order_relaxed);
+      note_error(got.error());
       counters_.device_lost.fetch_add(1, std::memory_order_relaxed);
       begin_reopen();
       return;

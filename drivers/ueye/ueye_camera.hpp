@@ -145,7 +145,13 @@ class UeyeCamera {
   const CameraCounters& counters() const noexcept { return counters_; }
   // The common snapshot (any thread): published = frames delivered.
   DriverStatus driver_status() const noexcept;
-  hal::VideoError last_error() const noexcept { return last_error_.load(std::memory_order_relaxed); }
+  // The code of the newest device error (opening, configuring, a control,
+  // the stream); none before the first.
+  std::optional<hal::kit::Errc> last_error() const noexcept {
+    const std::uint8_t v = last_error_.load(std::memory_order_relaxed);
+    if (v == 0) return std::nullopt;
+    return static_cast<hal::kit::Errc>(v - 1);
+  }
   const CameraConfig& config() const noexcept { return config_; }
   // What the device opened last offers (driver thread's view, relaxed).
   bool exposure_controlled() const noexcept { return has_exposure_.load(std::memory_order_relaxed); }
@@ -171,7 +177,10 @@ class UeyeCamera {
   std::atomic<std::int32_t> gain_{0};
   alignas(8) std::atomic<hal::TimeNs> last_frame_ns_{0};
   RateMeter rate_;
-  std::atomic<hal::VideoError> last_error_{hal::VideoError::ok};
+  void note_error(const hal::kit::Error& e) noexcept {
+    last_error_.store(static_cast<std::uint8_t>(static_cast<std::uint8_t>(e.code()) + 1), std::memory_order_relaxed);
+  }
+  std::atomic<std::uint8_t> last_error_{0};  // the Errc + 1; 0: none yet
   ExposureSetting setting_{};
   std::atomic<bool> has_exposure_{true};
   std::atomic<bool> has_gain_{true};

@@ -9,9 +9,10 @@
 // value of a Result that holds an error is a programming error and aborts.
 //
 // Still to migrate onto it (each has its own idiom today):
-//   - hal::SerialResult (hal/serial_port.hpp) and the VideoError returns of
-//     hal::VideoDevice (hal::CanBus and hal::UsbBus have moved: Status, and
-//     Result<bool> for a CAN receive, where "nothing yet" is a value);
+//   - hal::SerialResult (hal/serial_port.hpp). The other device interfaces
+//     (hal::CanBus, hal::VideoDevice, hal::UsbBus) answer in Status, and a
+//     receive or a dequeue in Result<bool>: "nothing within the timeout" is
+//     the normal outcome of a loop, so it is a value (false), not an Error;
 //   - the codecs' Decoded<T>/DecodeError (drivers/dronecan), AsctecError
 //     (drivers/asctec), ScipError (drivers/urg) and the estimator log's
 //     DecodeError (estimation/loop): they count each error kind, which a

@@ -9,7 +9,9 @@
 //   STREAMOFF -> munmap -> REQBUFS 0 -> close
 // Frame times come from the buffer (the driver's monotonic stamp); gaps in
 // the sequence numbers are counted as dropped frames. ENODEV anywhere means
-// the device is gone: the caller closes and reopens.
+// the device is gone: the caller closes and reopens. Errors name the device
+// path and the failed call with its errno text ("/dev/video0: VIDIOC_DQBUF:
+// No such device"); last_errno() keeps the number.
 #include <array>
 #include <string>
 
@@ -25,18 +27,18 @@ class V4l2VideoDevice final : public VideoDevice {
   V4l2VideoDevice(const V4l2VideoDevice&) = delete;
   V4l2VideoDevice& operator=(const V4l2VideoDevice&) = delete;
 
-  VideoError open(std::string_view path) override;
+  kit::Status open(std::string_view path) override;
   void close() noexcept override;
   bool is_open() const noexcept override { return fd_ >= 0; }
-  VideoError set_format(std::uint32_t width, std::uint32_t height, VideoFormat& actual) override;
-  VideoError set_frame_rate(double hz, double& actual_hz) override;
-  VideoError set_exposure(TimeNs exposure) override;
-  VideoError set_gain(std::int32_t gain) override;
-  VideoError start_streaming(std::uint32_t buffer_count) override;
-  VideoError restart_streaming() override;
-  VideoError stop_streaming() override;
-  VideoError dequeue(VideoFrame& out, TimeNs timeout) override;
-  VideoError release(std::uint32_t buffer_index) override;
+  kit::Status set_format(std::uint32_t width, std::uint32_t height, VideoFormat& actual) override;
+  kit::Status set_frame_rate(double hz, double& actual_hz) override;
+  kit::Status set_exposure(TimeNs exposure) override;
+  kit::Status set_gain(std::int32_t gain) override;
+  kit::Status start_streaming(std::uint32_t buffer_count) override;
+  kit::Status restart_streaming() override;
+  kit::Status stop_streaming() override;
+  kit::Result<bool> dequeue(VideoFrame& out, TimeNs timeout) override;
+  kit::Status release(std::uint32_t buffer_index) override;
   bool streaming() const noexcept override { return streaming_; }
   std::uint32_t buffer_count() const noexcept override { return count_; }
   std::uint32_t buffers_held() const noexcept override;
@@ -52,9 +54,13 @@ class V4l2VideoDevice final : public VideoDevice {
     std::size_t length = 0;
     Owner owner = Owner::none;
   };
-  VideoError fail(int err) noexcept;
-  VideoError set_control(std::uint32_t id, std::int32_t value) noexcept;
-  VideoError queue(std::uint32_t index) noexcept;
+  // The error of a failed system call `what` (errno kept in last_errno_;
+  // ENODEV/ENXIO mark the device gone).
+  kit::Error fail(const char* what, int err) noexcept;
+  kit::Error errno_error(kit::Errc code, const char* what, int err) noexcept;
+  kit::Error error(kit::Errc code, const char* reason) const noexcept;
+  kit::Status set_control(std::uint32_t id, std::int32_t value) noexcept;
+  kit::Status queue(std::uint32_t index) noexcept;
   void unmap_all() noexcept;
 
   VideoSyscalls& sys_;
@@ -63,6 +69,7 @@ class V4l2VideoDevice final : public VideoDevice {
   bool streaming_ = false;
   bool gone_ = false;
   std::string card_;
+  std::string path_;  // the one opened last: errors name it
   VideoFormat format_{};
   std::array<Buffer, kMaxBuffers> buffers_{};
   std::uint32_t count_ = 0;

@@ -17,54 +17,54 @@ namespace {
 class ScriptedDevice final : public hal::VideoDevice {
  public:
   explicit ScriptedDevice(hal::VirtualClock& c) : clock_(c) {}
-  hal::VideoError open(std::string_view) override {
+  hal::kit::Status open(std::string_view) override {
     open_ = true;
-    return hal::VideoError::ok;
+    return {};
   }
   void close() noexcept override { open_ = streaming_ = false; }
   bool is_open() const noexcept override { return open_; }
-  hal::VideoError set_format(std::uint32_t w, std::uint32_t h, hal::VideoFormat& f) override {
+  hal::kit::Status set_format(std::uint32_t w, std::uint32_t h, hal::VideoFormat& f) override {
     f = {w, h, w, w * h};
-    return hal::VideoError::ok;
+    return {};
   }
-  hal::VideoError set_frame_rate(double hz, double& a) override {
+  hal::kit::Status set_frame_rate(double hz, double& a) override {
     a = hz;
-    return hal::VideoError::ok;
+    return {};
   }
-  hal::VideoError set_exposure(hal::TimeNs e) override {
+  hal::kit::Status set_exposure(hal::TimeNs e) override {
     exposure = e;
-    return hal::VideoError::ok;
+    return {};
   }
-  hal::VideoError set_gain(std::int32_t) override { return hal::VideoError::ok; }
-  hal::VideoError start_streaming(std::uint32_t) override {
+  hal::kit::Status set_gain(std::int32_t) override { return {}; }
+  hal::kit::Status start_streaming(std::uint32_t) override {
     streaming_ = true;
     next_ = clock_.now() + kPeriod;
-    return hal::VideoError::ok;
+    return {};
   }
-  hal::VideoError restart_streaming() override { return hal::VideoError::ok; }
-  hal::VideoError stop_streaming() override { return hal::VideoError::ok; }
-  hal::VideoError dequeue(hal::VideoFrame& f, hal::TimeNs timeout) override {
+  hal::kit::Status restart_streaming() override { return {}; }
+  hal::kit::Status stop_streaming() override { return {}; }
+  hal::kit::Result<bool> dequeue(hal::VideoFrame& f, hal::TimeNs timeout) override {
     if (clock_.now() < next_) {
       if (next_ - clock_.now() > timeout) {
         clock_.advance_by(timeout);
-        return hal::VideoError::timeout;
+        return false;
       }
       clock_.advance_to(next_);
     }
     std::uint32_t i = 0;
     while (i < 4 && held_[i]) ++i;
-    if (i == 4) return hal::VideoError::timeout;
+    if (i == 4) return false;
     held_[i] = true;
     // Brightness grows with exposure: 10 grey levels per ms.
     const auto level = static_cast<std::uint8_t>(std::min<hal::TimeNs>(255, exposure / 100'000));
     std::fill(buffers_[i].begin(), buffers_[i].end(), level);
     f = hal::VideoFrame{buffers_[i].data(), 752 * 480, 752, 480, 752, next_, seq_++, 0, i, false};
     next_ += kPeriod;
-    return hal::VideoError::ok;
+    return true;
   }
-  hal::VideoError release(std::uint32_t i) override {
+  hal::kit::Status release(std::uint32_t i) override {
     held_[i] = false;
-    return hal::VideoError::ok;
+    return {};
   }
   bool streaming() const noexcept override { return streaming_; }
   std::uint32_t buffer_count() const noexcept override { return 4; }

@@ -11,6 +11,9 @@
 #include "hal/posix/video/v4l2_video_device.hpp"
 #include "hal/sim/emulators/camera/v4l2_camera_emulator.hpp"
 #include "hal/virtual_clock.hpp"
+#include "tests/support/outcome.hpp"
+
+using test_support::outcome;
 
 using namespace drivers::ueye;
 namespace cam = hal::sim::emulators::camera;
@@ -262,7 +265,7 @@ TEST_CASE("a disconnected camera: frames held across it stay readable, reopen re
   r.run(1200 * kNsPerMs);
   CHECK(r.camera->state() == CameraState::closed);
   CHECK(r.camera->counters().open_failures >= 2);  // retried every 500 ms
-  CHECK(r.camera->last_error() == hal::VideoError::no_device);
+  CHECK(r.camera->last_error() == hal::kit::Errc::not_found);
   r.emu.reconnect();
   const std::size_t before = r.seen.size();
   r.run(kNsPerS);
@@ -316,21 +319,21 @@ namespace {
 class WaitRecorder final : public hal::VideoDevice {
  public:
   explicit WaitRecorder(hal::VideoDevice& d) : d_(d) {}
-  hal::VideoError open(std::string_view p) override { return d_.open(p); }
+  hal::kit::Status open(std::string_view p) override { return d_.open(p); }
   void close() noexcept override { d_.close(); }
   bool is_open() const noexcept override { return d_.is_open(); }
-  hal::VideoError set_format(std::uint32_t w, std::uint32_t h, hal::VideoFormat& f) override { return d_.set_format(w, h, f); }
-  hal::VideoError set_frame_rate(double hz, double& a) override { return d_.set_frame_rate(hz, a); }
-  hal::VideoError set_exposure(hal::TimeNs e) override { return d_.set_exposure(e); }
-  hal::VideoError set_gain(std::int32_t g) override { return d_.set_gain(g); }
-  hal::VideoError start_streaming(std::uint32_t n) override { return d_.start_streaming(n); }
-  hal::VideoError restart_streaming() override { return d_.restart_streaming(); }
-  hal::VideoError stop_streaming() override { return d_.stop_streaming(); }
-  hal::VideoError dequeue(hal::VideoFrame& f, hal::TimeNs t) override {
+  hal::kit::Status set_format(std::uint32_t w, std::uint32_t h, hal::VideoFormat& f) override { return d_.set_format(w, h, f); }
+  hal::kit::Status set_frame_rate(double hz, double& a) override { return d_.set_frame_rate(hz, a); }
+  hal::kit::Status set_exposure(hal::TimeNs e) override { return d_.set_exposure(e); }
+  hal::kit::Status set_gain(std::int32_t g) override { return d_.set_gain(g); }
+  hal::kit::Status start_streaming(std::uint32_t n) override { return d_.start_streaming(n); }
+  hal::kit::Status restart_streaming() override { return d_.restart_streaming(); }
+  hal::kit::Status stop_streaming() override { return d_.stop_streaming(); }
+  hal::kit::Result<bool> dequeue(hal::VideoFrame& f, hal::TimeNs t) override {
     if (t > longest.load()) longest.store(t);
     return d_.dequeue(f, t);
   }
-  hal::VideoError release(std::uint32_t i) override { return d_.release(i); }
+  hal::kit::Status release(std::uint32_t i) override { return d_.release(i); }
   bool streaming() const noexcept override { return d_.streaming(); }
   std::uint32_t buffer_count() const noexcept override { return d_.buffer_count(); }
   std::uint32_t buffers_held() const noexcept override { return d_.buffers_held(); }

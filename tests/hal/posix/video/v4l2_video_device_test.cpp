@@ -5,13 +5,15 @@
 #include <sys/mman.h>
 
 #include <catch2/catch.hpp>
+#include <cstring>
 #include <functional>
 
 #include "hal/posix/video/v4l2_video_device.hpp"
 #include "hal/sim/emulators/camera/v4l2_camera_emulator.hpp"
 #include "hal/virtual_clock.hpp"
+#include "tests/support/outcome.hpp"
 
-using hal::VideoError;
+using test_support::outcome;
 using hal::kNsPerMs;
 using hal::kNsPerS;
 namespace cam = hal::sim::emulators::camera;
@@ -63,12 +65,12 @@ struct Rig {
   hal::posix::V4l2VideoDevice dev{emu};
 
   void start(std::uint32_t buffers = 4) {
-    REQUIRE(dev.open("/dev/video0") == VideoError::ok);
+    REQUIRE(outcome(dev.open("/dev/video0")) == "ok");
     hal::VideoFormat f;
-    REQUIRE(dev.set_format(752, 480, f) == VideoError::ok);
+    REQUIRE(outcome(dev.set_format(752, 480, f)) == "ok");
     double hz = 0;
-    REQUIRE(dev.set_frame_rate(20.0, hz) == VideoError::ok);
-    REQUIRE(dev.start_streaming(buffers) == VideoError::ok);
+    REQUIRE(outcome(dev.set_frame_rate(20.0, hz)) == "ok");
+    REQUIRE(outcome(dev.start_streaming(buffers)) == "ok");
   }
 };
 
@@ -76,9 +78,9 @@ struct Rig {
 
 TEST_CASE("open fails with no_device for a missing path and reads the card name of a real one") {
   Rig r;
-  CHECK(r.dev.open("/dev/video3") == VideoError::no_device);
+  CHECK(outcome(r.dev.open("/dev/video3")) == "not found");
   CHECK(r.emu.open_fds() == 0);
-  REQUIRE(r.dev.open("/dev/video0") == VideoError::ok);
+  REQUIRE(outcome(r.dev.open("/dev/video0")) == "ok");
   CHECK(r.dev.card() == "UI-1221LE-M emulated");
   r.dev.close();
   CHECK(r.emu.open_fds() == 0);
@@ -92,28 +94,28 @@ TEST_CASE("a device without capture or streaming capability is refused and close
     if (r == VIDIOC_QUERYCAP) static_cast<v4l2_capability*>(a)->device_caps &= ~V4L2_CAP_STREAMING;
   };
   hal::posix::V4l2VideoDevice dev(t);
-  CHECK(dev.open("/dev/video0") == VideoError::not_capture_device);
+  CHECK(outcome(dev.open("/dev/video0")) == "invalid argument");
   CHECK(emu.open_fds() == 0);
 }
 
 TEST_CASE("start-up makes the V4L2 calls in order: caps, format, rate, controls, buffers, stream on") {
   Rig r;
-  REQUIRE(r.dev.open("/dev/video0") == VideoError::ok);
+  REQUIRE(outcome(r.dev.open("/dev/video0")) == "ok");
   hal::VideoFormat f;
-  REQUIRE(r.dev.set_format(752, 480, f) == VideoError::ok);
+  REQUIRE(outcome(r.dev.set_format(752, 480, f)) == "ok");
   CHECK(f.width == 752);
   CHECK(f.height == 480);
   CHECK(f.bytes_per_line == 752);
   CHECK(f.image_size == 752u * 480u);
   double hz = 0;
-  REQUIRE(r.dev.set_frame_rate(20.0, hz) == VideoError::ok);
+  REQUIRE(outcome(r.dev.set_frame_rate(20.0, hz)) == "ok");
   CHECK(hz == 20.0);
   CHECK(r.emu.frame_rate() == 20.0);
-  REQUIRE(r.dev.set_exposure(5 * kNsPerMs) == VideoError::ok);
+  REQUIRE(outcome(r.dev.set_exposure(5 * kNsPerMs)) == "ok");
   CHECK(r.emu.exposure() == 5 * kNsPerMs);
-  REQUIRE(r.dev.set_gain(30) == VideoError::ok);
+  REQUIRE(outcome(r.dev.set_gain(30)) == "ok");
   CHECK(r.emu.gain() == 30);
-  REQUIRE(r.dev.start_streaming(4) == VideoError::ok);
+  REQUIRE(outcome(r.dev.start_streaming(4)) == "ok");
   CHECK(r.dev.streaming());
   CHECK(r.dev.buffer_count() == 4);
   CHECK(r.emu.mapped_buffers() == 4);
@@ -126,34 +128,34 @@ TEST_CASE("start-up makes the V4L2 calls in order: caps, format, rate, controls,
 
 TEST_CASE("a size or pixel format the driver adjusts is reported as format_rejected") {
   Rig r;
-  REQUIRE(r.dev.open("/dev/video0") == VideoError::ok);
+  REQUIRE(outcome(r.dev.open("/dev/video0")) == "ok");
   hal::VideoFormat f;
-  CHECK(r.dev.set_format(800, 600, f) == VideoError::format_rejected);  // clamped to the sensor
-  CHECK(r.dev.set_format(750, 480, f) == VideoError::format_rejected);  // rounded to 748
+  CHECK(outcome(r.dev.set_format(800, 600, f)) == "invalid argument");  // clamped to the sensor
+  CHECK(outcome(r.dev.set_format(750, 480, f)) == "invalid argument");  // rounded to 748
   Tamper t(r.emu);
   t.after_ioctl = [](unsigned long req, void* a) {
     if (req == VIDIOC_S_FMT) static_cast<v4l2_format*>(a)->fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;
   };
   hal::posix::V4l2VideoDevice other(t);
-  REQUIRE(other.open("/dev/video0") == VideoError::ok);
-  CHECK(other.set_format(752, 480, f) == VideoError::format_rejected);
+  REQUIRE(outcome(other.open("/dev/video0")) == "ok");
+  CHECK(outcome(other.set_format(752, 480, f)) == "invalid argument");
 }
 
 TEST_CASE("controls out of the device's range are rejected - calls on a closed device say not_open") {
   Rig r;
   hal::VideoFormat f;
   double hz;
-  CHECK(r.dev.set_format(752, 480, f) == VideoError::not_open);
-  CHECK(r.dev.set_frame_rate(20, hz) == VideoError::not_open);
-  CHECK(r.dev.set_gain(1) == VideoError::not_open);
+  CHECK(outcome(r.dev.set_format(752, 480, f)) == "failed precondition");
+  CHECK(outcome(r.dev.set_frame_rate(20, hz)) == "failed precondition");
+  CHECK(outcome(r.dev.set_gain(1)) == "failed precondition");
   hal::VideoFrame fr;
-  CHECK(r.dev.dequeue(fr, 0) == VideoError::not_open);
-  REQUIRE(r.dev.open("/dev/video0") == VideoError::ok);
-  CHECK(r.dev.set_gain(101) == VideoError::control_rejected);
+  CHECK(outcome(r.dev.dequeue(fr, 0)) == "failed precondition");
+  REQUIRE(outcome(r.dev.open("/dev/video0")) == "ok");
+  CHECK(outcome(r.dev.set_gain(101)) == "invalid argument");
   CHECK(r.dev.last_errno() == ERANGE);
-  CHECK(r.dev.set_exposure(2 * kNsPerS) == VideoError::control_rejected);
-  CHECK(r.dev.set_frame_rate(-1, hz) == VideoError::rate_rejected);
-  CHECK(r.dev.dequeue(fr, 0) == VideoError::not_streaming);
+  CHECK(outcome(r.dev.set_exposure(2 * kNsPerS)) == "invalid argument");
+  CHECK(outcome(r.dev.set_frame_rate(-1, hz)) == "invalid argument");
+  CHECK(outcome(r.dev.dequeue(fr, 0)) == "failed precondition");
 }
 
 TEST_CASE("a dequeue with nothing done gets EAGAIN, polls, and returns the frame with the driver's stamp") {
@@ -161,8 +163,8 @@ TEST_CASE("a dequeue with nothing done gets EAGAIN, polls, and returns the frame
   r.start();
   const hal::TimeNs t0 = r.clock.now();
   hal::VideoFrame f;
-  CHECK(r.dev.dequeue(f, 0) == VideoError::timeout);
-  REQUIRE(r.dev.dequeue(f, 200 * kNsPerMs) == VideoError::ok);
+  CHECK(outcome(r.dev.dequeue(f, 0)) == "nothing");
+  REQUIRE(outcome(r.dev.dequeue(f, 200 * kNsPerMs)) == "ok");
   CHECK(f.timestamp == t0 + 50 * kNsPerMs);  // first capture one period after STREAMON
   CHECK(f.sequence == 0);
   CHECK(f.width == 752);
@@ -173,10 +175,10 @@ TEST_CASE("a dequeue with nothing done gets EAGAIN, polls, and returns the frame
   CHECK(f.data[0] == 1);
   CHECK(f.data[752 * 480 - 1] == 1);
   CHECK(r.dev.buffers_held() == 1);
-  REQUIRE(r.dev.release(f.buffer_index) == VideoError::ok);
-  CHECK(r.dev.release(f.buffer_index) == VideoError::invalid_buffer);
-  CHECK(r.dev.release(99) == VideoError::invalid_buffer);
-  REQUIRE(r.dev.dequeue(f, 200 * kNsPerMs) == VideoError::ok);
+  REQUIRE(outcome(r.dev.release(f.buffer_index)) == "ok");
+  CHECK(outcome(r.dev.release(f.buffer_index)) == "invalid argument");
+  CHECK(outcome(r.dev.release(99)) == "invalid argument");
+  REQUIRE(outcome(r.dev.dequeue(f, 200 * kNsPerMs)) == "ok");
   CHECK(f.sequence == 1);
   CHECK(f.data[0] == 2);
   CHECK(r.dev.dropped_frames() == 0);
@@ -186,13 +188,13 @@ TEST_CASE("frames lost for want of a free buffer show as a sequence gap and are 
   Rig r;
   r.start(2);
   hal::VideoFrame a, b, c;
-  REQUIRE(r.dev.dequeue(a, 200 * kNsPerMs) == VideoError::ok);
-  REQUIRE(r.dev.dequeue(b, 200 * kNsPerMs) == VideoError::ok);
+  REQUIRE(outcome(r.dev.dequeue(a, 200 * kNsPerMs)) == "ok");
+  REQUIRE(outcome(r.dev.dequeue(b, 200 * kNsPerMs)) == "ok");
   // Both buffers held: the next three captures have nowhere to go.
   r.clock.advance_by(150 * kNsPerMs);
-  CHECK(r.dev.dequeue(c, 0) == VideoError::timeout);
-  r.dev.release(a.buffer_index);
-  REQUIRE(r.dev.dequeue(c, 200 * kNsPerMs) == VideoError::ok);
+  CHECK(outcome(r.dev.dequeue(c, 0)) == "nothing");
+  REQUIRE(r.dev.release(a.buffer_index).ok());
+  REQUIRE(outcome(r.dev.dequeue(c, 200 * kNsPerMs)) == "ok");
   CHECK(c.sequence == b.sequence + 4);
   CHECK(c.dropped_before == 3);
   CHECK(r.dev.dropped_frames() == 3);
@@ -203,26 +205,26 @@ TEST_CASE("lost, corrupted and late frames: gap counted, error flag passed on, c
   Rig r;
   r.start();
   hal::VideoFrame f;
-  REQUIRE(r.dev.dequeue(f, 200 * kNsPerMs) == VideoError::ok);
-  r.dev.release(f.buffer_index);
+  REQUIRE(outcome(r.dev.dequeue(f, 200 * kNsPerMs)) == "ok");
+  REQUIRE(r.dev.release(f.buffer_index).ok());
   SECTION("lost") {
     r.emu.lose_frames(2);
-    REQUIRE(r.dev.dequeue(f, 500 * kNsPerMs) == VideoError::ok);
+    REQUIRE(outcome(r.dev.dequeue(f, 500 * kNsPerMs)) == "ok");
     CHECK(f.dropped_before == 2);
     CHECK(r.dev.dropped_frames() == 2);
   }
   SECTION("corrupted") {
     r.emu.corrupt_frames(1);
-    REQUIRE(r.dev.dequeue(f, 500 * kNsPerMs) == VideoError::ok);
+    REQUIRE(outcome(r.dev.dequeue(f, 500 * kNsPerMs)) == "ok");
     CHECK(f.corrupted);
-    r.dev.release(f.buffer_index);
-    REQUIRE(r.dev.dequeue(f, 500 * kNsPerMs) == VideoError::ok);
+    REQUIRE(r.dev.release(f.buffer_index).ok());
+    REQUIRE(outcome(r.dev.dequeue(f, 500 * kNsPerMs)) == "ok");
     CHECK_FALSE(f.corrupted);
   }
   SECTION("late") {
     r.emu.deliver_late(1, 30 * kNsPerMs);
     const hal::TimeNs capture = r.clock.now() + 50 * kNsPerMs;
-    REQUIRE(r.dev.dequeue(f, 500 * kNsPerMs) == VideoError::ok);
+    REQUIRE(outcome(r.dev.dequeue(f, 500 * kNsPerMs)) == "ok");
     CHECK(r.clock.now() == capture + 30 * kNsPerMs);
     CHECK(f.timestamp == capture);
   }
@@ -232,46 +234,46 @@ TEST_CASE("restarting the stream keeps held buffers held and mapped, and frames 
   Rig r;
   r.start(4);
   hal::VideoFrame held;
-  REQUIRE(r.dev.dequeue(held, 200 * kNsPerMs) == VideoError::ok);
-  REQUIRE(r.dev.restart_streaming() == VideoError::ok);
+  REQUIRE(outcome(r.dev.dequeue(held, 200 * kNsPerMs)) == "ok");
+  REQUIRE(outcome(r.dev.restart_streaming()) == "ok");
   CHECK(r.dev.buffers_held() == 1);
   CHECK(r.emu.mapped_buffers() == 4);
   CHECK(held.data[0] == 1);  // still the same, still readable
   hal::VideoFrame f;
-  REQUIRE(r.dev.dequeue(f, 200 * kNsPerMs) == VideoError::ok);
+  REQUIRE(outcome(r.dev.dequeue(f, 200 * kNsPerMs)) == "ok");
   CHECK(f.sequence == 0);           // the driver restarted its count
   CHECK(r.dev.dropped_frames() == 0);  // which is not a gap
   CHECK(f.buffer_index != held.buffer_index);
-  REQUIRE(r.dev.release(held.buffer_index) == VideoError::ok);
-  REQUIRE(r.dev.release(f.buffer_index) == VideoError::ok);
+  REQUIRE(outcome(r.dev.release(held.buffer_index)) == "ok");
+  REQUIRE(outcome(r.dev.release(f.buffer_index)) == "ok");
 }
 
 TEST_CASE("stopping while frames are held is busy - once released the ring is unmapped and freed") {
   Rig r;
   r.start(3);
   hal::VideoFrame f;
-  REQUIRE(r.dev.dequeue(f, 200 * kNsPerMs) == VideoError::ok);
+  REQUIRE(outcome(r.dev.dequeue(f, 200 * kNsPerMs)) == "ok");
   r.emu.clear_ioctl_log();
-  CHECK(r.dev.stop_streaming() == VideoError::busy);
+  CHECK(outcome(r.dev.stop_streaming()) == "unavailable");
   CHECK_FALSE(r.dev.streaming());
   CHECK(r.emu.ioctl_log() == std::vector<unsigned long>{VIDIOC_STREAMOFF});  // stopped, not freed
   CHECK(r.emu.mapped_buffers() == 3);
   CHECK(f.data[0] == 1);
-  REQUIRE(r.dev.release(f.buffer_index) == VideoError::ok);
+  REQUIRE(outcome(r.dev.release(f.buffer_index)) == "ok");
   r.emu.clear_ioctl_log();
-  REQUIRE(r.dev.stop_streaming() == VideoError::ok);
+  REQUIRE(outcome(r.dev.stop_streaming()) == "ok");
   CHECK(r.emu.mapped_buffers() == 0);
   CHECK(r.emu.ioctl_log() == std::vector<unsigned long>{VIDIOC_REQBUFS});  // count 0: freed
   // The format may change again now that no buffers exist.
   hal::VideoFormat fmt;
-  CHECK(r.dev.set_format(640, 480, fmt) == VideoError::ok);
+  CHECK(outcome(r.dev.set_format(640, 480, fmt)) == "ok");
 }
 
 TEST_CASE("the format cannot change while streaming (EBUSY)") {
   Rig r;
   r.start();
   hal::VideoFormat f;
-  CHECK(r.dev.set_format(640, 480, f) == VideoError::busy);
+  CHECK(outcome(r.dev.set_format(640, 480, f)) == "unavailable");
 }
 
 TEST_CASE("a driver that grants fewer than two buffers, or a failing mmap, leaves nothing mapped") {
@@ -279,17 +281,17 @@ TEST_CASE("a driver that grants fewer than two buffers, or a failing mmap, leave
   cam::V4l2CameraEmulator emu{clock, "/dev/video0", sequence_pattern};
   Tamper t(emu);
   hal::posix::V4l2VideoDevice dev(t);
-  REQUIRE(dev.open("/dev/video0") == VideoError::ok);
+  REQUIRE(outcome(dev.open("/dev/video0")) == "ok");
   SECTION("one buffer") {
     t.after_ioctl = [](unsigned long req, void* a) {
       auto* rb = static_cast<v4l2_requestbuffers*>(a);
       if (req == VIDIOC_REQBUFS && rb->count > 0) rb->count = 1;
     };
-    CHECK(dev.start_streaming(4) == VideoError::io);
+    CHECK(outcome(dev.start_streaming(4)) == "i/o error");
   }
   SECTION("mmap fails") {
     t.fail_mmap = true;
-    CHECK(dev.start_streaming(4) == VideoError::io);
+    CHECK(outcome(dev.start_streaming(4)) == "i/o error");
   }
   CHECK(emu.mapped_buffers() == 0);
   CHECK_FALSE(dev.streaming());
@@ -300,19 +302,34 @@ TEST_CASE("a device that vanishes: ENODEV on dequeue, held frames stay readable,
   Rig r;
   r.start();
   hal::VideoFrame held;
-  REQUIRE(r.dev.dequeue(held, 200 * kNsPerMs) == VideoError::ok);
+  REQUIRE(outcome(r.dev.dequeue(held, 200 * kNsPerMs)) == "ok");
   r.emu.disconnect();
   hal::VideoFrame f;
-  CHECK(r.dev.dequeue(f, 100 * kNsPerMs) == VideoError::device_gone);
+  CHECK(outcome(r.dev.dequeue(f, 100 * kNsPerMs)) == "unavailable");
   CHECK(r.dev.last_errno() == ENODEV);
   CHECK(held.data[0] == 1);  // the mapping outlives the device (ASan would see a use after free)
-  CHECK(r.dev.release(held.buffer_index) == VideoError::ok);
+  CHECK(outcome(r.dev.release(held.buffer_index)) == "ok");
   r.dev.close();
   CHECK(r.emu.mapped_buffers() == 0);
   CHECK(r.emu.open_fds() == 0);
-  CHECK(r.dev.open("/dev/video0") == VideoError::no_device);
+  CHECK(outcome(r.dev.open("/dev/video0")) == "not found");
   r.emu.reconnect();
   r.start();
-  REQUIRE(r.dev.dequeue(f, 200 * kNsPerMs) == VideoError::ok);
+  REQUIRE(outcome(r.dev.dequeue(f, 200 * kNsPerMs)) == "ok");
   CHECK(f.sequence == 0);
+}
+
+TEST_CASE("a failed call's error names the device and the call with the errno text") {
+  Rig r;
+  r.start();
+  r.emu.disconnect();
+  hal::VideoFrame f;
+  const hal::kit::Result<bool> got = r.dev.dequeue(f, 100 * kNsPerMs);
+  REQUIRE_FALSE(got.ok());
+  CHECK(got.error().where() == "/dev/video0");
+  CHECK(got.error().reason() == std::string("VIDIOC_DQBUF: ") + std::strerror(ENODEV));
+  const hal::kit::Status reopened = r.dev.open("/dev/video0");
+  REQUIRE_FALSE(reopened.ok());
+  CHECK(reopened.error().code() == hal::kit::Errc::not_found);
+  CHECK(reopened.error().view().substr(0, 18) == "/dev/video0: open:");
 }
