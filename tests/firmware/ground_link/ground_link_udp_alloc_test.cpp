@@ -22,7 +22,7 @@ struct CountingSink final : CommandSink {
   int n = 0;
   int offers = 0;
   bool pending = false;
-  CommandOutcome submit(GroundCommand) noexcept override {
+  CommandOutcome submit(GroundCommand, const firmware::CommandArgs&) noexcept override {
     ++n;
     return CommandOutcome::kAccepted;
   }
@@ -148,7 +148,7 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
     if (i % 10 == 0) {
       gcs_send(gcs, land, &signer, seq++);
       fix.usec = static_cast<std::uint64_t>(in.now / 1000);
-      gcs_send(gcs, fix, nullptr, seq++);
+      gcs_send(gcs, fix, &signer, seq++);  // with a key only signed fixes count
       gcs_send(gcs, hb, nullptr, seq++);
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
