@@ -77,6 +77,7 @@ std::array<HealthConfig, kSourceCount> FusionConfig::default_health() {
 FusionCore::FusionCore(const FusionConfig& config)
     : config_(config),
       filter_(config.noise),
+      forward_(config.noise),
       attitude_q_(static_cast<std::size_t>(config.attitude_capacity)),
       imu_q_(static_cast<std::size_t>(config.imu_capacity)),
       baro_q_(static_cast<std::size_t>(config.height_capacity)),
@@ -237,24 +238,29 @@ void FusionCore::record_change(const UpdateResult& r) {
   if (r.applied) step_change_ += r.position_change;
 }
 
+OdometryInput FusionCore::modelled(Source source, const OdometryInput& in, const OdometryNoise& noise) const {
+  OdometryInput m = in;
+  const double moved = std::hypot(in.dx, in.dy), turned = std::abs(in.dyaw);
+  const double sxy = noise.per_metre * moved, syaw = noise.per_radian * turned;
+  m.covariance = m.covariance * noise.scale;
+  m.covariance += noise.floor.cwiseProduct(noise.floor).asDiagonal();
+  m.covariance += Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
+  if (source == Source::laser && health_[static_cast<std::size_t>(Source::ground_camera)].active()) {
+    // Against the camera's cautious model (FusionConfig::laser_xy_inflation_with_camera).
+    const double k = config_.laser_xy_inflation_with_camera;
+    m.covariance.topLeftCorner<2, 2>() *= k * k;
+    m.covariance.topRightCorner<2, 1>() *= k;
+    m.covariance.bottomLeftCorner<1, 2>() *= k;
+  }
+  return m;
+}
+
 void FusionCore::fuse_odometry(Source source, int clone, const OdometryInput& in, const OdometryNoise& noise) {
   SourceHealth& h = health(source);
   if (!h.status().enabled) return;
   const std::size_t c = static_cast<std::size_t>(clone);
   if (in.valid && in.t_prev != 0 && in.t_prev == clone_time_[c]) {
-    OdometryInput m = in;
-    const double moved = std::hypot(in.dx, in.dy), turned = std::abs(in.dyaw);
-    const double sxy = noise.per_metre * moved, syaw = noise.per_radian * turned;
-    m.covariance = m.covariance * noise.scale;
-    m.covariance += noise.floor.cwiseProduct(noise.floor).asDiagonal();
-    m.covariance += Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
-    if (source == Source::laser && health(Source::ground_camera).active()) {
-      // Against the camera's cautious model (FusionConfig::laser_xy_inflation_with_camera).
-      const double k = config_.laser_xy_inflation_with_camera;
-      m.covariance.topLeftCorner<2, 2>() *= k * k;
-      m.covariance.topRightCorner<2, 1>() *= k;
-      m.covariance.bottomLeftCorner<1, 2>() *= k;
-    }
+    const OdometryInput m = modelled(source, in, noise);
     const UpdateResult r = filter_.update_increment(clone, m, h.config().gate, h.would_fuse());
     h.on_tested(in.t, r.nis, r.passed);
     if (r.applied) {
@@ -574,8 +580,12 @@ void FusionCore::publish(TimeNs now) {
   const TimeNs tf = filter_.time();
   out_.t_filter = tf;
 
-  // Predict the filter's mean forward through the IMU samples still queued.
-  FusionFilter::Vector x = filter_.state();
+  // Predict forward to now: through the IMU samples still queued, and (while
+  // the camera is fused) through the camera increments already queued. Those
+  // arrive 20-25 ms after their frame but are fused only once the lag has
+  // passed; a copy of the filter is predicted on the IMU to each in turn and
+  // corrected by it as the filter will be (same model, same gate), then its
+  // mean goes on to now on the IMU. The filter itself is not touched.
   double roll = attitude_.roll, pitch = attitude_.pitch;
   if (!attitude_q_.empty()) {
     roll = attitude_q_.at(attitude_q_.size() - 1).roll;
@@ -585,8 +595,40 @@ void FusionCore::publish(TimeNs now) {
   TimeNs t = tf;
   // IMU samples refused for a fault do not drive the forward prediction either.
   const std::size_t queued = checks_.imu == InputFault::none ? imu_q_.size() : 0;
-  for (std::size_t i = 0; i < queued; ++i) {
-    const ImuInput& next = imu_q_.at(i);
+  std::size_t next_imu = 0;
+  bool forked = false;
+  const SourceHealth& camera = health_[static_cast<std::size_t>(index(Source::ground_camera))];
+  if (config_.publish_through_camera && camera.status().enabled && camera.active()) {
+    const OdometryNoise noise{config_.ground_camera_floor, config_.ground_camera_scale,
+                              config_.ground_camera_per_metre, config_.ground_camera_per_radian};
+    TimeNs chain = clone_time_[0];
+    for (std::size_t k = 0; k < camera_q_.size(); ++k) {
+      const OdometryInput& c = camera_q_.at(k);
+      if (c.t > now || c.t <= t || !c.valid || c.t_prev == 0 || c.t_prev != chain) break;
+      if (!forked) {
+        forward_ = filter_;
+        forked = true;
+      }
+      for (; next_imu < queued; ++next_imu) {
+        const ImuInput& next = imu_q_.at(next_imu);
+        if (next.t > c.t) break;
+        if (next.t <= t) continue;
+        forward_.predict(next.t, cur != nullptr && next.t - cur->t <= config_.imu_timeout ? cur : nullptr, roll, pitch);
+        t = next.t;
+        cur = &next;
+      }
+      forward_.predict(c.t, cur != nullptr && c.t - cur->t <= config_.imu_timeout ? cur : nullptr, roll, pitch);
+      t = c.t;
+      const UpdateResult r =
+          forward_.update_increment(0, modelled(Source::ground_camera, c, noise), camera.config().gate, true);
+      if (!r.applied) break;  // the filter will refuse it too: the chain ends here
+      forward_.take_clone(0);
+      chain = c.t;
+    }
+  }
+  FusionFilter::Vector x = forked ? forward_.state() : filter_.state();
+  for (; next_imu < queued; ++next_imu) {
+    const ImuInput& next = imu_q_.at(next_imu);
     if (next.t > now) break;
     if (next.t <= t) continue;
     FusionFilter::propagate_mean(x, static_cast<double>(next.t - t) * 1e-9, cur, roll, pitch);

@@ -111,6 +111,15 @@ struct FusionConfig {
   // but of those renders; docs/fusion.md has both.
   double laser_xy_inflation_with_camera = 1.0;
 
+  // The published estimate is the filter's (at now - lag) predicted forward
+  // to now on the IMU; with this, while the ground camera is fused, also
+  // through the camera increments already queued, each fused into a copy of
+  // the filter as the filter will fuse it later (issue 17 part 2: on DS4's
+  // hover the IMU's 150 ms of prediction cost the camera-only y 1.7 mm of
+  // mean error against the filter's own). Off: the published estimate of a
+  // sample late by less than the lag is the same as if it had been on time.
+  bool publish_through_camera = true;
+
   // Absolute fixes: a run of this many rejected fixes that agree with each
   // other (within `reanchor_agreement`) means the estimate, not the tracker,
   // is wrong; the position is then moved onto the tracker (a reset).
@@ -256,6 +265,8 @@ class FusionCore {
     double scale, per_metre, per_radian;
   };
   void fuse_odometry(Source source, int clone, const OdometryInput& in, const OdometryNoise& noise);
+  // The increment with the fusion's noise model on its covariance (scale, floor, per metre and radian).
+  OdometryInput modelled(Source source, const OdometryInput& in, const OdometryNoise& noise) const;
   void fuse_height(Source source, const HeightInput& in, bool baro, double sigma);
   void fuse_tracker(const TrackerInput& in);
   void record_change(const UpdateResult& r);
@@ -270,6 +281,7 @@ class FusionCore {
 
   FusionConfig config_;
   FusionFilter filter_;
+  FusionFilter forward_;  // publish(): the filter's copy, carried through the queued camera increments
   std::array<SourceHealth, kSourceCount> health_;
 
   FixedQueue<AttitudeInput> attitude_q_;

@@ -291,9 +291,15 @@ TEST_CASE("a tracker back from an occlusion longer than its timeout brings the c
 }
 
 TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {
-  Options late;
+  // Published on the IMU alone past the filter's time: the published
+  // estimate is then the same as well (with publish_through_camera, the
+  // default, it also uses whichever camera increments have arrived, so it is
+  // better when they arrive earlier; the filter is the same either way).
+  Options on_time;
+  on_time.configure = [](estimation::fusion::FusionConfig& c) { c.publish_through_camera = false; };
+  Options late = on_time;
   late.camera_extra_delay = 100 * kMs;  // 130 ms in all, inside the 150 ms lag
-  const auto a = run(Options{}, 8 * kSec);
+  const auto a = run(on_time, 8 * kSec);
   const auto b = run(late, 8 * kSec);
   REQUIRE(a.size() == b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -301,6 +307,12 @@ TEST_CASE("samples late by less than the lag are fused exactly as if they had be
     REQUIRE(a[i].est.yaw == b[i].est.yaw);
   }
   CHECK(b.back().est.late_inputs == 0);
+  Options late_through;
+  late_through.camera_extra_delay = 100 * kMs;
+  const auto c = run(Options{}, 8 * kSec);
+  const auto d = run(late_through, 8 * kSec);
+  REQUIRE(c.size() == d.size());
+  for (std::size_t i = 0; i < c.size(); ++i) REQUIRE(c[i].est.covariance == d[i].est.covariance);
 }
 
 TEST_CASE("samples later than the lag are counted and not fused", "[fusion][core][late]") {
