@@ -114,11 +114,18 @@ struct FusionConfig {
   // The published estimate is the filter's (at now - lag) predicted forward
   // to now on the IMU; with this, while the ground camera is fused, also
   // through the camera increments already queued, each fused into a copy of
-  // the filter as the filter will fuse it later (issue 17 part 2: on DS4's
-  // hover the IMU's 150 ms of prediction cost the camera-only y 1.7 mm of
-  // mean error against the filter's own). Off: the published estimate of a
-  // sample late by less than the lag is the same as if it had been on time.
-  bool publish_through_camera = true;
+  // the filter as the filter will fuse it later (the filter itself is not
+  // touched). Issue 17 part 2: on the replays it is better on every row
+  // (DS4 camera alone y 0.45 -> 0.37 cm, yaw 0.09 -> 0.08 deg; every source
+  // on, ATE 0.014 / 0.008 / 0.008 / 0.008 -> 0.007 / 0.006 / 0.006 / 0.005
+  // m), but flown in hardware in the loop with the camera's model as it is
+  // the tracker-lost row was worse (8 seeds, x-y rms mean 0.047 -> 0.068 m,
+  // one descend-blind), so it is off by default; with the camera's model
+  // calibrated as well it was better there (docs/fusion.md). It costs the
+  // cycle about 30 us on the host (a predicted copy of the filter per IMU
+  // sample queued). Off, the published estimate of a sample late by less
+  // than the lag is the same as if it had been on time.
+  bool publish_through_camera = false;
 
   // Absolute fixes: a run of this many rejected fixes that agree with each
   // other (within `reanchor_agreement`) means the estimate, not the tracker,

@@ -87,6 +87,7 @@ static int run_program(int argc, char** argv) {
   std::string dataset, out, report, log, odometer_cache, odometer_out;
   ft::FusionReplayOptions options;
   bool compare = false, quiet = false, filter_time = false, plates = false;
+  bool publish_through_camera = false, publish_on_imu = false;
   hal::replay::ReadOptions read;
   std::size_t max_frames = 0;
   std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
@@ -115,6 +116,11 @@ static int run_program(int argc, char** argv) {
       .flag("--filter-time", filter_time,
             "also score each run at the filter's own time (the published estimate\n"
             "is that one predicted forward through the lag on the IMU)")
+      .flag("--publish-through-camera", publish_through_camera,
+            "predict the published estimate through the camera increments already\n"
+            "queued as well as the IMU (FusionConfig::publish_through_camera on)")
+      .flag("--publish-on-imu", publish_on_imu,
+            "predict the published estimate on the IMU alone (that option off)")
       .off_switch("--start-at-rest", options.start_velocity_from_truth,
                   "start the filter with zero velocity (default: the ground truth's\n"
                   "velocity at the start, as its pose)")
@@ -197,6 +203,8 @@ static int run_program(int argc, char** argv) {
       if ((*camera_noise)[3] >= 0.0)
         c.ground_camera_floor = {(*camera_noise)[3], (*camera_noise)[3], (*camera_noise)[4]};
     }
+    if (publish_through_camera) c.publish_through_camera = true;
+    if (publish_on_imu) c.publish_through_camera = false;
     if (laser_noise) {
       c.laser_scale = (*laser_noise)[0];
       c.laser_per_metre = (*laser_noise)[1];

@@ -291,10 +291,10 @@ TEST_CASE("a tracker back from an occlusion longer than its timeout brings the c
 }
 
 TEST_CASE("samples late by less than the lag are fused exactly as if they had been on time", "[fusion][core][late]") {
-  // Published on the IMU alone past the filter's time: the published
-  // estimate is then the same as well (with publish_through_camera, the
-  // default, it also uses whichever camera increments have arrived, so it is
-  // better when they arrive earlier; the filter is the same either way).
+  // Published on the IMU alone past the filter's time (the default), the
+  // published estimate is the same as well. With publish_through_camera it
+  // also uses whichever camera increments have arrived, so it is better when
+  // they arrive earlier; the filter is the same either way.
   Options on_time;
   on_time.configure = [](estimation::fusion::FusionConfig& c) { c.publish_through_camera = false; };
   Options late = on_time;
@@ -307,9 +307,11 @@ TEST_CASE("samples late by less than the lag are fused exactly as if they had be
     REQUIRE(a[i].est.yaw == b[i].est.yaw);
   }
   CHECK(b.back().est.late_inputs == 0);
-  Options late_through;
+  Options through;
+  through.configure = [](estimation::fusion::FusionConfig& c) { c.publish_through_camera = true; };
+  Options late_through = through;
   late_through.camera_extra_delay = 100 * kMs;
-  const auto c = run(Options{}, 8 * kSec);
+  const auto c = run(through, 8 * kSec);
   const auto d = run(late_through, 8 * kSec);
   REQUIRE(c.size() == d.size());
   for (std::size_t i = 0; i < c.size(); ++i) REQUIRE(c[i].est.covariance == d[i].est.covariance);
