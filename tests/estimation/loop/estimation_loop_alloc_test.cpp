@@ -13,6 +13,11 @@ TEST_CASE("the estimation loop's cycle never allocates after start-up", "[loop][
   Options o;
   o.faults.push_back({Fault::camera_black, 3 * kSec, 4 * kSec});
   o.faults.push_back({Fault::tracker_outlier, 5 * kSec, 5 * kSec + 50 * kMs});
+  // Both ways of predicting the published estimate (the forward copy of the
+  // filter through the queued camera increments is a member, not a temporary).
+  const bool through_camera = GENERATE(false, true);
+  o.configure = [through_camera](ef::FusionConfig& c) { c.publish_through_camera = through_camera; };
+  INFO("publish_through_camera " << through_camera);
   auto rig = std::make_unique<Rig>(config(o));
   rig->run_worker = false;
   std::size_t allocations = 0, cycles = 0, worker_allocations = 0, scans = 0;
