@@ -28,7 +28,11 @@
 // In:
 //   HEARTBEAT (type GCS) the link is alive until link_timeout passes without one
 //   VISION_POSITION_ESTIMATE, ATT_POS_MOCAP  (NED) into the tracker ring as
-//                       estimation::fusion::TrackerInput (W), with its time
+//                       estimation::fusion::TrackerInput (W), with its time.
+//                       With a vehicle key only from a frame signed with it
+//                       (they move the estimate, so the flight): unsigned,
+//                       badly signed or replayed ones are counted and a
+//                       STATUSTEXT says so (at most every fix_denial_report)
 //   COMMAND_LONG, COMMAND_INT  arm, disarm, take-off, land, pause/continue,
 //                       mission start (COMMAND_INT's position fields are not
 //                       used by any of them); each answered with COMMAND_ACK. Accepted only
@@ -48,6 +52,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -108,11 +113,21 @@ constexpr EulerFrd to_frd(double roll, double pitch, double yaw) noexcept { retu
 // --- what the endpoint hands to the flight -----------------------------------
 enum class GroundCommand : std::uint8_t { Arm, Disarm, TakeOff, Land, Hold, Resume, MissionStart };
 const char* to_string(GroundCommand c) noexcept;
+// MAV_CMD_COMPONENT_ARM_DISARM's param2 that forces a disarm in the air (common.xml).
+inline constexpr float kForceArmDisarm = 21196.0f;
 
 enum class CommandOutcome : std::uint8_t {
-  kAccepted,     // handed to the flight (which may still refuse it: a STATUSTEXT then says why)
+  kAccepted,     // done (or handed to a flight that answers nothing more)
   kUnsupported,  // the flight has no such request
   kBusy,         // the flight cannot take it now (try again)
+  kPending,      // handed to the flight: CommandSink::poll() gives its answer later
+  kRefused,      // the flight refused it (CommandAnswer says why)
+};
+
+// What a command carries besides its kind.
+struct CommandArgs {
+  double takeoff_height = std::numeric_limits<double>::quiet_NaN();  // TakeOff [m] (NaN: the default)
+  bool force = false;  // Disarm: also in the air (MAV_CMD_COMPONENT_ARM_DISARM param2 = 21196)
 };
 
 enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
@@ -124,6 +139,18 @@ enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
 // without parsing text.
 enum class CommandDenial : std::uint8_t {
   kNone = 0, kNoKey = 1, kUnsigned = 2, kBadSignature = 3, kReplayed = 4, kStale = 5, kOther = 6,
+  // The flight's own refusals of a well-signed command (its STATUSTEXT `refused: ...` gives the text):
+  kPreflight = 7,  // a preflight check failed (MAV_RESULT_TEMPORARILY_REJECTED)
+  kNotNow = 8,     // not in this state: not armed, flying already, no mission (TEMPORARILY_REJECTED)
+  kInvalid = 9,    // the parameters: a take-off height outside the limits (DENIED)
+  kInAir = 10,     // a disarm in the air without param2 = 21196 (DENIED)
+  kNoAnswer = 11,  // the flight did not answer within command_answer_timeout (MAV_RESULT_FAILED)
+};
+
+// The flight's answer to a command submit() left kPending.
+struct CommandAnswer {
+  CommandOutcome outcome = CommandOutcome::kPending;  // kPending (not yet), kAccepted or kRefused
+  CommandDenial why = CommandDenial::kNone;           // kRefused: why
 };
 
 // The flight's side of the commands and the mission
@@ -132,7 +159,9 @@ enum class CommandDenial : std::uint8_t {
 class CommandSink {
  public:
   virtual ~CommandSink() = default;
-  virtual CommandOutcome submit(GroundCommand c) noexcept = 0;
+  virtual CommandOutcome submit(GroundCommand c, const CommandArgs& args) noexcept = 0;
+  // After submit() said kPending: the answer, kPending until the flight has one.
+  virtual CommandAnswer poll() noexcept { return {CommandOutcome::kAccepted, CommandDenial::kNone}; }
   // What an uploaded mission is validated against (the executive's limits).
   virtual control::MissionLimits mission_limits() const noexcept = 0;
   // Hands a validated mission to the flight (nullptr: clear it); *m stays
@@ -203,6 +232,10 @@ struct GroundLinkConfig {
   std::uint8_t component_id = 1;  // MAV_COMP_ID_AUTOPILOT1
   GroundLinkRates rates{};
   hal::TimeNs link_timeout = 3 * hal::kNsPerS;  // no GCS heartbeat for this long: the link is down
+  // A command the flight answers later (kPending): its COMMAND_ACK waits for
+  // the answer at most this long, then says MAV_RESULT_FAILED (kNoAnswer).
+  // Meanwhile other commands are answered TEMPORARILY_REJECTED (busy).
+  hal::TimeNs command_answer_timeout = 500 * hal::kNsPerMs;
   // The vehicle key: commands must come signed with it. Without one every
   // command is denied (there is no unsigned mode).
   bool have_key = false;
@@ -221,6 +254,7 @@ struct GroundLinkConfig {
   hal::TimeNs max_fix_age = 500 * hal::kNsPerMs;
   hal::TimeNs max_fix_lead = 50 * hal::kNsPerMs;
   double default_fix_sigma = 0.01;  // [m] when the message has no covariance
+  hal::TimeNs fix_denial_report = 5 * hal::kNsPerS;  // refused fixes: one STATUSTEXT per this at most
   int max_datagrams_per_step = 32;
   // The hold's reference point (firmware/vehicles/pelican.yaml's `reference`):
   // sent as GPS_GLOBAL_ORIGIN and HOME_POSITION, and global-frame mission
@@ -252,10 +286,13 @@ struct GroundLinkCounters {
   std::uint64_t gcs_heartbeats = 0;
   std::uint64_t link_losses = 0;          // alive -> not alive
   std::uint64_t fixes = 0, fixes_dropped_ring_full = 0, fixes_stale = 0, fixes_future = 0, fixes_not_finite = 0;
+  // With a key, fixes move the estimate only when signed with it: the others are refused here.
+  std::uint64_t fixes_unsigned = 0, fixes_bad_signature = 0;  // bad_signature: also replayed and stale stamps
   std::uint64_t commands = 0, commands_accepted = 0;
   std::uint64_t commands_unsigned = 0, commands_bad_signature = 0, commands_replayed = 0, commands_stale = 0,
                 commands_other_rejection = 0;
   std::uint64_t commands_not_for_us = 0, commands_unsupported = 0, commands_busy = 0;
+  std::uint64_t commands_refused = 0, commands_unanswered = 0;  // by the flight; no answer in time
   std::uint64_t statustexts = 0, statustexts_dropped = 0;
   // The mission protocol. Uploads, clears and set-current change the mission:
   // denied unless signed with the vehicle key (counted by reason as the commands are).
@@ -329,9 +366,12 @@ class GroundLink {
   void handle_event(drivers::mavlink::MavlinkEvent e, const GroundLinkInputs& in) noexcept;
   void handle_frame(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
   void handle_command(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) noexcept;
+  void poll_command(hal::TimeNs now) noexcept;
   void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
                   const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
+  bool fix_signed(const drivers::mavlink::Frame& f) noexcept;  // false: refused (counted, reported)
+  void report_fix_denial(const char* why) noexcept;
   void watch_sources(const GroundLinkInputs& in) noexcept;
   Deny authorise(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) const noexcept;
   void handle_mission(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why,
@@ -386,6 +426,16 @@ class GroundLink {
   hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
   std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;
+  hal::TimeNs now_ = 0;  // this step's time
+  hal::TimeNs fix_denial_next_ = 0;  // the next refused fix reported not before
+  // The command whose COMMAND_ACK waits for the flight's answer.
+  struct PendingCommand {
+    bool active = false;
+    std::uint16_t command = 0;
+    std::uint8_t sys = 0, comp = 0;
+    GroundCommand gc = GroundCommand::Land;
+    hal::TimeNs deadline = 0;
+  } pending_;
 
   // The mission protocol. active_: the vehicle's mission as items (what a
   // download returns); staging_: an upload being assembled, and
