@@ -121,7 +121,8 @@ struct FusionConfig {
   // m), but flown in hardware in the loop with the camera's model as it is
   // the tracker-lost row was worse (8 seeds, x-y rms mean 0.047 -> 0.068 m,
   // one descend-blind), so it is off by default; with the camera's model
-  // calibrated as well it was better there (docs/fusion.md). It costs the
+  // calibrated as well the row's mean was better over 12 seeds (0.056 ->
+  // 0.045 m) but one landing ran away (docs/fusion.md). It costs the
   // cycle about 30 us on the host (a predicted copy of the filter per IMU
   // sample queued). Off, the published estimate of a sample late by less
   // than the lag is the same as if it had been on time.
