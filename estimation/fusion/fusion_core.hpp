@@ -111,6 +111,23 @@ struct FusionConfig {
   // but of those renders; docs/fusion.md has both.
   double laser_xy_inflation_with_camera = 1.0;
 
+  // The published estimate is the filter's (at now - lag) predicted forward
+  // to now on the IMU; with this, while the ground camera is fused, also
+  // through the camera increments already queued, each fused into a copy of
+  // the filter as the filter will fuse it later (the filter itself is not
+  // touched). Issue 17 part 2: on the replays it is better on every row
+  // (DS4 camera alone y 0.45 -> 0.37 cm, yaw 0.09 -> 0.08 deg; every source
+  // on, ATE 0.014 / 0.008 / 0.008 / 0.008 -> 0.007 / 0.006 / 0.006 / 0.005
+  // m), but flown in hardware in the loop with the camera's model as it is
+  // the tracker-lost row was worse (8 seeds, x-y rms mean 0.047 -> 0.068 m,
+  // one descend-blind), so it is off by default; with the camera's model
+  // calibrated as well the row's mean was better over 12 seeds (0.056 ->
+  // 0.045 m) but one landing ran away (docs/fusion.md). It costs the
+  // cycle about 30 us on the host (a predicted copy of the filter per IMU
+  // sample queued). Off, the published estimate of a sample late by less
+  // than the lag is the same as if it had been on time.
+  bool publish_through_camera = false;
+
   // Absolute fixes: a run of this many rejected fixes that agree with each
   // other (within `reanchor_agreement`) means the estimate, not the tracker,
   // is wrong; the position is then moved onto the tracker (a reset).
@@ -256,6 +273,8 @@ class FusionCore {
     double scale, per_metre, per_radian;
   };
   void fuse_odometry(Source source, int clone, const OdometryInput& in, const OdometryNoise& noise);
+  // The increment with the fusion's noise model on its covariance (scale, floor, per metre and radian).
+  OdometryInput modelled(Source source, const OdometryInput& in, const OdometryNoise& noise) const;
   void fuse_height(Source source, const HeightInput& in, bool baro, double sigma);
   void fuse_tracker(const TrackerInput& in);
   void record_change(const UpdateResult& r);
@@ -270,6 +289,7 @@ class FusionCore {
 
   FusionConfig config_;
   FusionFilter filter_;
+  FusionFilter forward_;  // publish(): the filter's copy, carried through the queued camera increments
   std::array<SourceHealth, kSourceCount> health_;
 
   FixedQueue<AttitudeInput> attitude_q_;
