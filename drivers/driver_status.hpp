@@ -120,9 +120,9 @@ inline std::size_t format_status(const DriverStatus& s, char* out, std::size_t c
 #pragma GCC diagnostic pop
 #endif
 
-// Counters indexed by a reason enum (E with a kCount member, or N given),
+// Counters indexed by a reason enum (E with a `count` member, or N given),
 // written by the driver's thread, read from any thread.
-template <typename E, std::size_t N = static_cast<std::size_t>(E::kCount)>
+template <typename E, std::size_t N = static_cast<std::size_t>(E::count)>
 class ReasonCounters {
  public:
   static_assert(N <= DriverStatus::kMaxReasons, "more reasons than a DriverStatus holds");

@@ -24,16 +24,16 @@ inline drivers::asctec::AttitudeCommand attitude_command(const msg::AttitudeThru
   return c;
 }
 
-// The commander's command as CTRL_INPUT; Kind::None has no wire form (neutral).
+// The commander's command as CTRL_INPUT; Kind::none has no wire form (neutral).
 inline drivers::asctec::CtrlInput ctrl_input(const control::LowLevelCommand& c,
                                              const drivers::asctec::CommandScale& scale) noexcept {
   using Kind = control::LowLevelCommand::Kind;
   namespace a = drivers::asctec;
-  if (c.kind == Kind::Setpoint) return a::to_ctrl_input(attitude_command(c.setpoint), scale);
+  if (c.kind == Kind::setpoint) return a::to_ctrl_input(attitude_command(c.setpoint), scale);
   a::CtrlInput w;
   w.ctrl = a::kCtrlPitch | a::kCtrlRoll | a::kCtrlYaw | a::kCtrlThrust;
-  if (c.kind == Kind::StartStick) w.yaw = -2047;
-  if (c.kind == Kind::StopStick) w.yaw = 2047;
+  if (c.kind == Kind::start_stick) w.yaw = -2047;
+  if (c.kind == Kind::stop_stick) w.yaw = 2047;
   return w;
 }
 

@@ -8,16 +8,16 @@ namespace firmware {
 
 const char* to_string(FlightRequest r) {
   switch (r) {
-    case FlightRequest::None: return "none";
-    case FlightRequest::Start: return "start";
-    case FlightRequest::Land: return "land";
-    case FlightRequest::Resume: return "resume";
-    case FlightRequest::SetCurrent: return "set current waypoint";
-    case FlightRequest::Hold: return "hold";
-    case FlightRequest::Arm: return "arm";
-    case FlightRequest::TakeOff: return "take-off";
-    case FlightRequest::Disarm: return "disarm";
-    case FlightRequest::ForceDisarm: return "forced disarm";
+    case FlightRequest::none: return "none";
+    case FlightRequest::start: return "start";
+    case FlightRequest::land: return "land";
+    case FlightRequest::resume: return "resume";
+    case FlightRequest::set_current: return "set current waypoint";
+    case FlightRequest::hold: return "hold";
+    case FlightRequest::arm: return "arm";
+    case FlightRequest::take_off: return "take-off";
+    case FlightRequest::disarm: return "disarm";
+    case FlightRequest::force_disarm: return "forced disarm";
   }
   return "?";
 }
@@ -46,7 +46,7 @@ void FlightControl::handle_request(hal::TimeNs now) {
   const std::uint64_t packed = request_.exchange(0, std::memory_order_acq_rel);
   const auto r = static_cast<FlightRequest>(packed & 0xFF);
   const auto ticket = static_cast<std::uint32_t>(packed >> 8);
-  if (r == FlightRequest::None) return;
+  if (r == FlightRequest::none) return;
   auto answer = [&](bool ok, control::Refusal why) {
     answer_.store((static_cast<std::uint64_t>(ticket) << 16) | (static_cast<std::uint64_t>(ok ? 1 : 0) << 8) |
                       static_cast<std::uint8_t>(why),
@@ -54,50 +54,50 @@ void FlightControl::handle_request(hal::TimeNs now) {
   };
   bool ok = false;
   const char* why = "";
-  control::Refusal kind = control::Refusal::NotNow;
-  const bool executive_says = r == FlightRequest::Start || r == FlightRequest::Arm || r == FlightRequest::TakeOff ||
-                              r == FlightRequest::Disarm || r == FlightRequest::ForceDisarm;
+  control::Refusal kind = control::Refusal::not_now;
+  const bool executive_says = r == FlightRequest::start || r == FlightRequest::arm || r == FlightRequest::take_off ||
+                              r == FlightRequest::disarm || r == FlightRequest::force_disarm;
   switch (r) {
-    case FlightRequest::Start:
-    case FlightRequest::Arm:
-    case FlightRequest::TakeOff:
+    case FlightRequest::start:
+    case FlightRequest::arm:
+    case FlightRequest::take_off:
       // The devices are a preflight check of whatever leaves the floor.
       if (!exec_.airborne() || !exec_.armed()) {
         if (devices_missing(r)) {
-          answer(false, control::Refusal::Preflight);
+          answer(false, control::Refusal::preflight);
           return;
         }
       }
-      if (r == FlightRequest::Start) ok = exec_.start_mission(now, est_, health_);
-      else if (r == FlightRequest::Arm) ok = exec_.arm_standby(now, est_, health_);
+      if (r == FlightRequest::start) ok = exec_.start_mission(now, est_, health_);
+      else if (r == FlightRequest::arm) ok = exec_.arm_standby(now, est_, health_);
       else ok = exec_.takeoff(now, est_, takeoff_height_.load(std::memory_order_relaxed));
       break;
-    case FlightRequest::Disarm:
-    case FlightRequest::ForceDisarm:
-      ok = exec_.request_disarm(now, est_, r == FlightRequest::ForceDisarm);
+    case FlightRequest::disarm:
+    case FlightRequest::force_disarm:
+      ok = exec_.request_disarm(now, est_, r == FlightRequest::force_disarm);
       break;
-    case FlightRequest::Land:
+    case FlightRequest::land:
       ok = exec_.request_land(now, est_);
       if (!ok) why = "nothing to land (not flying, or landing already)";
       break;
-    case FlightRequest::Resume:
+    case FlightRequest::resume:
       ok = exec_.resume(now, est_, &why);
       break;
-    case FlightRequest::Hold:
+    case FlightRequest::hold:
       ok = exec_.request_hold(now, est_);
       if (!ok) why = "nothing to hold (not taking off or flying a mission leg, or held already)";
       break;
-    case FlightRequest::SetCurrent:
+    case FlightRequest::set_current:
       ok = exec_.set_current(waypoint_request_.load(std::memory_order_relaxed), now, est_);
       if (!ok) why = "no such waypoint, or not now (landing, a failsafe or the pilot)";
       break;
-    case FlightRequest::None: break;
+    case FlightRequest::none: break;
   }
   if (executive_says && !ok) {
     why = exec_.refusal().data();
     kind = exec_.refusal_kind();
   }
-  answer(ok, ok ? control::Refusal::None : kind);
+  answer(ok, ok ? control::Refusal::none : kind);
   if (ok) return;
   working_.refused = r;
   std::snprintf(working_.refusal.data(), working_.refusal.size(), "%s", why);
@@ -105,24 +105,24 @@ void FlightControl::handle_request(hal::TimeNs now) {
 }
 
 bool FlightControl::offer_mission(const control::Mission* m) noexcept {
-  if (handover_.load(std::memory_order_acquire) == static_cast<std::uint8_t>(MissionHandover::kOffered)) return false;
+  if (handover_.load(std::memory_order_acquire) == static_cast<std::uint8_t>(MissionHandover::offered)) return false;
   offered_ = m;
-  handover_.store(static_cast<std::uint8_t>(MissionHandover::kOffered), std::memory_order_release);
+  handover_.store(static_cast<std::uint8_t>(MissionHandover::offered), std::memory_order_release);
   return true;
 }
 
 MissionHandover FlightControl::mission_handover() noexcept {
   const auto h = static_cast<MissionHandover>(handover_.load(std::memory_order_acquire));
-  if (h == MissionHandover::kAccepted || h == MissionHandover::kRefused) {
-    handover_.store(static_cast<std::uint8_t>(MissionHandover::kIdle), std::memory_order_relaxed);
+  if (h == MissionHandover::accepted || h == MissionHandover::refused) {
+    handover_.store(static_cast<std::uint8_t>(MissionHandover::idle), std::memory_order_relaxed);
   }
   return h;
 }
 
 void FlightControl::take_mission() {
-  if (handover_.load(std::memory_order_acquire) != static_cast<std::uint8_t>(MissionHandover::kOffered)) return;
+  if (handover_.load(std::memory_order_acquire) != static_cast<std::uint8_t>(MissionHandover::offered)) return;
   const bool ok = exec_.adopt(offered_);
-  handover_.store(static_cast<std::uint8_t>(ok ? MissionHandover::kAccepted : MissionHandover::kRefused),
+  handover_.store(static_cast<std::uint8_t>(ok ? MissionHandover::accepted : MissionHandover::refused),
                   std::memory_order_release);
 }
 
@@ -145,7 +145,7 @@ void FlightControl::step(const hal::Tick& tick) {
     }
   }
   const drivers::asctec::AsctecLinkStatus ls = link_.status();
-  const bool alive = ls.state == drivers::asctec::AsctecLinkState::kAlive && have_flight_state_;
+  const bool alive = ls.state == drivers::asctec::AsctecLinkState::alive && have_flight_state_;
   if (alive) health_.last_autopilot_ns = now;
   if (est_.height_valid) health_.last_height_ns = est_.stamp;
   // Without a ground link the base-link rule cannot fire.
@@ -158,7 +158,7 @@ void FlightControl::step(const hal::Tick& tick) {
   const control::ExecutiveOutput& out = exec_.step(now, est_, health_);
   const control::AutopilotReport ll{alive, ls.serial_enabled, motors_running_};
   const control::LowLevelCommand cmd = commander_.step(now, out.setpoint, out.commanding, ll);
-  if (cmd.kind != control::LowLevelCommand::Kind::None) {
+  if (cmd.kind != control::LowLevelCommand::Kind::none) {
     if (link_.send_ctrl_input(ctrl_input(cmd, scale_))) {
       ++working_.commands_sent;
     } else {

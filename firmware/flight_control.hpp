@@ -32,17 +32,17 @@ struct FlightControlSources {
 };
 
 enum class FlightRequest : std::uint8_t {
-  None,
-  Start,   // arm and fly the loaded mission (refused with a reason unless the preflight passes)
-  Land,    // land where the vehicle is (or disarm on the floor)
-  Resume,  // after the pilot handed back: go on with the mission
-  SetCurrent,  // fly to the waypoint given with request_waypoint() (refused with a reason when it cannot)
-  Hold,    // brake and hold where it is (taking off or on a mission leg) until Resume
+  none,
+  start,   // arm and fly the loaded mission (refused with a reason unless the preflight passes)
+  land,    // land where the vehicle is (or disarm on the floor)
+  resume,  // after the pilot handed back: go on with the mission
+  set_current,  // fly to the waypoint given with request_waypoint() (refused with a reason when it cannot)
+  hold,    // brake and hold where it is (taking off or on a mission leg) until resume
   // The ground station's buttons (control/mission/mission_executive.hpp):
-  Arm,          // arm and idle on the floor (the preflight may refuse it); disarms itself if nothing follows
-  TakeOff,      // from the armed idle: climb to request_takeoff()'s height and hold there
-  Disarm,       // on the floor; refused in the air
-  ForceDisarm,  // also in the air: the motors stop (MAVLink's param2 21196)
+  arm,          // arm and idle on the floor (the preflight may refuse it); disarms itself if nothing follows
+  take_off,      // from the armed idle: climb to request_takeoff()'s height and hold there
+  disarm,       // on the floor; refused in the air
+  force_disarm,  // also in the air: the motors stop (MAVLink's param2 21196)
 };
 
 // The control loop's answer to one request(): which one (its ticket), whether
@@ -50,24 +50,24 @@ enum class FlightRequest : std::uint8_t {
 struct RequestAnswer {
   std::uint32_t ticket = 0;  // 0: nothing answered yet
   bool ok = false;
-  control::Refusal why = control::Refusal::None;
+  control::Refusal why = control::Refusal::none;
 };
 
 // A mission handed over from another thread (the ground link's upload).
 enum class MissionHandover : std::uint8_t {
-  kIdle,      // nothing offered
-  kOffered,   // the control loop has not taken it yet
-  kAccepted,  // the executive took it (or the clear)
-  kRefused,   // the executive is flying (or it did not fit): nothing changed
+  idle,      // nothing offered
+  offered,   // the control loop has not taken it yet
+  accepted,  // the executive took it (or the clear)
+  refused,   // the executive is flying (or it did not fit): nothing changed
 };
 const char* to_string(FlightRequest r);
 
 // What the main thread sees of the control loop.
 struct FlightStatus {
   hal::TimeNs t = 0;
-  control::FlightPhase phase = control::FlightPhase::Idle;
-  control::MotorState motors = control::MotorState::Off;
-  control::FailsafeAction latched = control::FailsafeAction::None;
+  control::FlightPhase phase = control::FlightPhase::idle;
+  control::MotorState motors = control::MotorState::off;
+  control::FailsafeAction latched = control::FailsafeAction::none;
   std::uint32_t latched_reasons = 0;
   int waypoint = -1;
   bool armed = false;           // the executive flies a mission (started, not disarmed)
@@ -84,7 +84,7 @@ struct FlightStatus {
   std::uint64_t commands_sent = 0;
   std::uint64_t commands_dropped = 0;  // the link's queue was full
   // The last refused request and why (empty: none).
-  FlightRequest refused = FlightRequest::None;
+  FlightRequest refused = FlightRequest::none;
   std::array<char, 192> refusal{};
   std::uint32_t refusals = 0;  // increments with each refusal, so a reader sees a new one
   // Safe to end the process: the executive flies nothing, and the commander
@@ -93,7 +93,7 @@ struct FlightStatus {
   // flies). Motors that run while the commander is Off are the safety
   // pilot's: nothing of ours flies them, and ending the process changes nothing.
   bool safe_to_exit() const {
-    const bool ours = motors != control::MotorState::Off && motors != control::MotorState::StartFailed;
+    const bool ours = motors != control::MotorState::off && motors != control::MotorState::start_failed;
     return !armed && (!ours || !link_alive);
   }
 };
@@ -119,12 +119,12 @@ class FlightControl {
   // SetCurrent with its waypoint index (any thread, wait-free).
   std::uint32_t request_waypoint(int waypoint) noexcept {
     waypoint_request_.store(waypoint, std::memory_order_relaxed);
-    return request(FlightRequest::SetCurrent);
+    return request(FlightRequest::set_current);
   }
   // TakeOff to `height` [m] (NaN: the mission's, or the executive's default).
   std::uint32_t request_takeoff(double height) noexcept {
     takeoff_height_.store(height, std::memory_order_relaxed);
-    return request(FlightRequest::TakeOff);
+    return request(FlightRequest::take_off);
   }
   // The last request the loop took, and its outcome (any thread, wait-free).
   RequestAnswer answer() const noexcept {

@@ -261,7 +261,7 @@ void print_event(const control::MissionEvent& e, hal::TimeNs start) {
                hal::to_seconds(e.t - start), std::string(control::to_string(e.kind)).c_str(),
                std::string(control::to_string(e.phase)).c_str(), e.waypoint, e.position.x(), e.position.y(),
                e.position.z(), e.yaw * 180.0 / 3.14159265358979323846);
-  if (e.kind == control::EventKind::Failsafe) {
+  if (e.kind == control::EventKind::failsafe) {
     char reasons[160];
     control::describe_reasons(e.reasons, reasons, sizeof reasons);
     std::fprintf(stderr, " action %s (%s)", std::string(control::to_string(e.action)).c_str(), reasons);
@@ -510,15 +510,15 @@ static int run_program(int argc, char** argv) {
     control::MissionEvent e;
     while (flight.pop_event(e)) {
       print_event(e, start);
-      if (gcs && e.kind == control::EventKind::WaypointReached) gcs->waypoint_reached(e.waypoint);
+      if (gcs && e.kind == control::EventKind::waypoint_reached) gcs->waypoint_reached(e.waypoint);
     }
     if (st.refusals != refusals_seen) {
       refusals_seen = st.refusals;
       const std::string why = st.refusal.data();
-      if (st.refused != firmware::FlightRequest::Start || why != last_refusal) {
+      if (st.refused != firmware::FlightRequest::start || why != last_refusal) {
         std::fprintf(stderr, "inspection-mav: %s refused: %s\n", firmware::to_string(st.refused), why.c_str());
       }
-      if (st.refused == firmware::FlightRequest::Start) last_refusal = why;
+      if (st.refused == firmware::FlightRequest::start) last_refusal = why;
     }
     if (st.armed && !was_armed) {
       std::fprintf(stderr, "inspection-mav: flight armed\n");
@@ -528,8 +528,8 @@ static int run_program(int argc, char** argv) {
     }
     // --exit-when-landed: the ground station's arm that idled on the floor
     // and disarmed again (its timeout, or a disarm) did not fly: not the end.
-    if (st.phase == control::FlightPhase::ArmedIdle) idled = true;
-    if (st.armed && st.phase != control::FlightPhase::Arming && st.phase != control::FlightPhase::ArmedIdle) left_floor = true;
+    if (st.phase == control::FlightPhase::armed_idle) idled = true;
+    if (st.armed && st.phase != control::FlightPhase::arming && st.phase != control::FlightPhase::armed_idle) left_floor = true;
     if (!st.armed && was_armed) {
       std::fprintf(stderr, "inspection-mav: mission ended phase %s waypoints %d\n",
                    std::string(control::to_string(st.phase)).c_str(), st.waypoint + 1);
@@ -543,7 +543,7 @@ static int run_program(int argc, char** argv) {
         stopping = "start refused";
         exit_status = 3;
       } else {
-        flight.request(firmware::FlightRequest::Start);
+        flight.request(firmware::FlightRequest::start);
         next_start_request = now + hal::kNsPerS;
       }
     }
@@ -555,7 +555,7 @@ static int run_program(int argc, char** argv) {
     if (stopping) {
       starting = false;
       if (st.safe_to_exit()) break;
-      flight.request(firmware::FlightRequest::Land);  // repeated: a refusal says it is landing already
+      flight.request(firmware::FlightRequest::land);  // repeated: a refusal says it is landing already
     }
     if (next_status && now >= next_status) {
       topo.print_status(stderr);
@@ -585,7 +585,7 @@ static int run_program(int argc, char** argv) {
         next_start_request = clock.now();
       }
     } else if (sig == SIGUSR1) {
-      flight.request(firmware::FlightRequest::Resume);
+      flight.request(firmware::FlightRequest::resume);
     }
   }
   topo.stop();

@@ -15,35 +15,35 @@
 namespace hal {
 
 enum class DatagramError : std::uint8_t {
-  kNone = 0,
-  kNotOpen,       // call on a closed port
-  kBadAddress,    // an address that cannot be used (port 0 as a peer, unparsable text)
-  kSocketFailed,  // socket() or its options failed
-  kBindFailed,    // the local port is taken (EADDRINUSE) or not ours (EACCES)
-  kNoPeer,        // send with no peer configured and none heard from yet
-  kWouldBlock,    // receive: nothing there; send: the socket's queue is full (the datagram is dropped)
-  kTooBig,        // send: larger than a datagram may be (EMSGSIZE)
-  kTruncated,     // receive: the datagram was larger than the buffer (it is dropped)
-  kUnreachable,   // the network or the peer's port is unreachable (ENETUNREACH, ECONNREFUSED, ...)
-  kIo,            // any other system error
-  kCount
+  none = 0,
+  not_open,       // call on a closed port
+  bad_address,    // an address that cannot be used (port 0 as a peer, unparsable text)
+  socket_failed,  // socket() or its options failed
+  bind_failed,    // the local port is taken (EADDRINUSE) or not ours (EACCES)
+  no_peer,        // send with no peer configured and none heard from yet
+  would_block,    // receive: nothing there; send: the socket's queue is full (the datagram is dropped)
+  too_big,        // send: larger than a datagram may be (EMSGSIZE)
+  truncated,     // receive: the datagram was larger than the buffer (it is dropped)
+  unreachable,   // the network or the peer's port is unreachable (ENETUNREACH, ECONNREFUSED, ...)
+  io,            // any other system error
+  count
 };
-inline constexpr std::size_t kDatagramErrorCount = static_cast<std::size_t>(DatagramError::kCount);
+inline constexpr std::size_t kDatagramErrorCount = static_cast<std::size_t>(DatagramError::count);
 
 constexpr const char* to_string(DatagramError e) noexcept {
   switch (e) {
-    case DatagramError::kNone: return "none";
-    case DatagramError::kNotOpen: return "not open";
-    case DatagramError::kBadAddress: return "bad address";
-    case DatagramError::kSocketFailed: return "socket failed";
-    case DatagramError::kBindFailed: return "bind failed";
-    case DatagramError::kNoPeer: return "no peer";
-    case DatagramError::kWouldBlock: return "would block";
-    case DatagramError::kTooBig: return "too big";
-    case DatagramError::kTruncated: return "truncated";
-    case DatagramError::kUnreachable: return "unreachable";
-    case DatagramError::kIo: return "i/o error";
-    case DatagramError::kCount: break;
+    case DatagramError::none: return "none";
+    case DatagramError::not_open: return "not open";
+    case DatagramError::bad_address: return "bad address";
+    case DatagramError::socket_failed: return "socket failed";
+    case DatagramError::bind_failed: return "bind failed";
+    case DatagramError::no_peer: return "no peer";
+    case DatagramError::would_block: return "would block";
+    case DatagramError::too_big: return "too big";
+    case DatagramError::truncated: return "truncated";
+    case DatagramError::unreachable: return "unreachable";
+    case DatagramError::io: return "i/o error";
+    case DatagramError::count: break;
   }
   return "?";
 }
@@ -57,10 +57,10 @@ struct DatagramAddress {
 
 struct DatagramResult {
   std::size_t bytes = 0;          // bytes sent or received
-  DatagramError error = DatagramError::kNone;
+  DatagramError error = DatagramError::none;
   int sys_errno = 0;              // errno of the failing call, 0 when none
   DatagramAddress from{};         // receive: the datagram's source
-  bool ok() const noexcept { return error == DatagramError::kNone; }
+  bool ok() const noexcept { return error == DatagramError::none; }
 };
 
 class DatagramPort {

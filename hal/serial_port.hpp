@@ -15,37 +15,37 @@
 namespace hal {
 
 enum class SerialError : std::uint8_t {
-  kNone = 0,
-  kNotOpen,        // call on a closed port
-  kOpenFailed,     // open() of the path failed (errno says why: ENOENT, EACCES, ...)
-  kBusy,           // another process holds the port exclusively (EBUSY)
-  kBadBaud,        // the baud rate cannot be set on this device
-  kConfigFailed,   // termios set-up failed
-  kTimeout,        // nothing arrived (read) or could be sent (write) in time
-  kDisconnected,   // the device went away (EIO, ENXIO, hang-up)
-  kIo,             // any other system error
+  none = 0,
+  not_open,        // call on a closed port
+  open_failed,     // open() of the path failed (errno says why: ENOENT, EACCES, ...)
+  busy,           // another process holds the port exclusively (EBUSY)
+  bad_baud,        // the baud rate cannot be set on this device
+  config_failed,   // termios set-up failed
+  timeout,        // nothing arrived (read) or could be sent (write) in time
+  disconnected,   // the device went away (EIO, ENXIO, hang-up)
+  io,             // any other system error
 };
 
 constexpr const char* to_string(SerialError e) noexcept {
   switch (e) {
-    case SerialError::kNone: return "none";
-    case SerialError::kNotOpen: return "not open";
-    case SerialError::kOpenFailed: return "open failed";
-    case SerialError::kBusy: return "busy";
-    case SerialError::kBadBaud: return "bad baud rate";
-    case SerialError::kConfigFailed: return "config failed";
-    case SerialError::kTimeout: return "timeout";
-    case SerialError::kDisconnected: return "disconnected";
-    case SerialError::kIo: return "i/o error";
+    case SerialError::none: return "none";
+    case SerialError::not_open: return "not open";
+    case SerialError::open_failed: return "open failed";
+    case SerialError::busy: return "busy";
+    case SerialError::bad_baud: return "bad baud rate";
+    case SerialError::config_failed: return "config failed";
+    case SerialError::timeout: return "timeout";
+    case SerialError::disconnected: return "disconnected";
+    case SerialError::io: return "i/o error";
   }
   return "?";
 }
 
 struct SerialResult {
   std::size_t bytes = 0;      // bytes read or written (also on a partial write that then failed)
-  SerialError error = SerialError::kNone;
+  SerialError error = SerialError::none;
   int sys_errno = 0;          // errno of the failing call, 0 when none
-  bool ok() const noexcept { return error == SerialError::kNone; }
+  bool ok() const noexcept { return error == SerialError::none; }
 };
 
 class SerialPort {

@@ -8,12 +8,12 @@ namespace control {
 
 std::string_view to_string(FailsafeAction a) {
   switch (a) {
-    case FailsafeAction::None: return "none";
-    case FailsafeAction::Warn: return "warn";
-    case FailsafeAction::Hold: return "hold";
-    case FailsafeAction::LandHere: return "land-here";
-    case FailsafeAction::DescendBlind: return "descend-blind";
-    case FailsafeAction::Disarm: return "disarm";
+    case FailsafeAction::none: return "none";
+    case FailsafeAction::warn: return "warn";
+    case FailsafeAction::hold: return "hold";
+    case FailsafeAction::land_here: return "land-here";
+    case FailsafeAction::descend_blind: return "descend-blind";
+    case FailsafeAction::disarm: return "disarm";
   }
   return "?";
 }
@@ -58,48 +58,48 @@ FailsafeDecision evaluate_failsafe(const FailsafeInput& in, const FailsafeConfig
   const bool position_lost = !e.position_valid || age_s(in.now, e.stamp) > cfg.estimate_timeout_s;
   const bool height_lost = !e.height_valid || age_s(in.now, in.last_height_ns) > cfg.height_timeout_s;
   if (position_lost) {
-    raise(d, FailsafeAction::DescendBlind, kPositionLost);
+    raise(d, FailsafeAction::descend_blind, kPositionLost);
   } else if (e.position_sigma > cfg.degraded_sigma) {
-    raise(d, FailsafeAction::LandHere, kPositionDegraded);
+    raise(d, FailsafeAction::land_here, kPositionDegraded);
   }
-  if (height_lost) raise(d, FailsafeAction::LandHere, kHeightLost);
+  if (height_lost) raise(d, FailsafeAction::land_here, kHeightLost);
 
   if (age_s(in.now, in.last_autopilot_ns) > cfg.autopilot_timeout_s) {
-    raise(d, FailsafeAction::Disarm, kAutopilotLinkLost);
+    raise(d, FailsafeAction::disarm, kAutopilotLinkLost);
   }
 
   if (in.battery_voltage < cfg.battery_critical_v) {
-    raise(d, FailsafeAction::LandHere, kBatteryCritical | kBatteryLow);
+    raise(d, FailsafeAction::land_here, kBatteryCritical | kBatteryLow);
   } else if (in.battery_voltage < cfg.battery_low_v) {
-    raise(d, FailsafeAction::Warn, kBatteryLow);
+    raise(d, FailsafeAction::warn, kBatteryLow);
   }
 
   if (!position_lost) {
     if (!cfg.fence.contains(e.position, -0.5 * cfg.fence.margin)) {
-      raise(d, FailsafeAction::LandHere, kGeofenceOutside);
+      raise(d, FailsafeAction::land_here, kGeofenceOutside);
     } else {
       // Where the vehicle would stop if it started braking after the latency.
       const Eigen::Vector3d& v = e.velocity;
       const Eigen::Vector3d stop =
           e.position + v * cfg.geofence_latency_s + v * (v.norm() / (2 * cfg.geofence_brake_accel));
-      if (!cfg.fence.contains(stop)) raise(d, FailsafeAction::Hold, kGeofenceAhead);
+      if (!cfg.fence.contains(stop)) raise(d, FailsafeAction::hold, kGeofenceAhead);
     }
   }
 
   const double base_age = age_s(in.now, in.last_base_ns);
   if (base_age > cfg.base_link_land_s) {
-    raise(d, FailsafeAction::LandHere, kBaseLinkLost);
+    raise(d, FailsafeAction::land_here, kBaseLinkLost);
   } else if (base_age > cfg.base_link_hold_s) {
-    raise(d, FailsafeAction::Hold, kBaseLinkLost);
+    raise(d, FailsafeAction::hold, kBaseLinkLost);
   } else if (base_age > cfg.base_link_warn_s) {
-    raise(d, FailsafeAction::Warn, kBaseLinkLost);
+    raise(d, FailsafeAction::warn, kBaseLinkLost);
   }
 
   if (std::cos(e.roll) * std::cos(e.pitch) < std::cos(cfg.crash_tilt)) {
-    raise(d, FailsafeAction::Disarm, kCrashTilt);
+    raise(d, FailsafeAction::disarm, kCrashTilt);
   }
 
-  if (!in.flying && d.action > FailsafeAction::Warn) d.action = FailsafeAction::Warn;
+  if (!in.flying && d.action > FailsafeAction::warn) d.action = FailsafeAction::warn;
   return d;
 }
 

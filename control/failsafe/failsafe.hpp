@@ -33,7 +33,7 @@
 
 namespace control {
 
-enum class FailsafeAction : std::uint8_t { None = 0, Warn = 1, Hold = 2, LandHere = 3, DescendBlind = 4, Disarm = 5 };
+enum class FailsafeAction : std::uint8_t { none = 0, warn = 1, hold = 2, land_here = 3, descend_blind = 4, disarm = 5 };
 
 std::string_view to_string(FailsafeAction a);
 
@@ -94,7 +94,7 @@ struct FailsafeInput {
 };
 
 struct FailsafeDecision {
-  FailsafeAction action = FailsafeAction::None;
+  FailsafeAction action = FailsafeAction::none;
   std::uint32_t reasons = kReasonNone;
 };
 

@@ -53,20 +53,20 @@
 namespace control {
 
 enum class FlightPhase : std::uint8_t {
-  Idle,
-  Arming,
-  TakingOff,
-  ToWaypoint,
-  AtWaypoint,
-  Landing,
-  FailsafeHold,
-  FailsafeLand,
-  DescendBlind,
-  PilotControl,  // the safety pilot flies (serial switch off): nothing is commanded
-  Disarmed,
+  idle,
+  arming,
+  taking_off,
+  to_waypoint,
+  at_waypoint,
+  landing,
+  failsafe_hold,
+  failsafe_land,
+  descend_blind,
+  pilot_control,  // the safety pilot flies (serial switch off): nothing is commanded
+  disarmed,
   // Appended, so that the values above (the ground link's custom mode) stay.
-  ArmedIdle,  // armed by arm_standby(): motors at idle on the floor, waiting for a take-off
-  Holding,    // after takeoff(): holding over the take-off point until a mission start or a landing
+  armed_idle,  // armed by arm_standby(): motors at idle on the floor, waiting for a take-off
+  holding,    // after takeoff(): holding over the take-off point until a mission start or a landing
 };
 std::string_view to_string(FlightPhase p);
 
@@ -82,38 +82,38 @@ struct HealthInputs {
 };
 
 enum class EventKind : std::uint8_t {
-  PhaseChanged, WaypointReached, CaptureRequest, Warning, Failsafe, Touchdown,
-  PilotTookOver,   // the serial switch went off while armed
-  PilotReleased,   // the switch is back on; the mission waits for resume()
-  Resumed,         // resume() accepted
-  LandRequested,   // request_land() accepted
-  HoldRequested,   // request_hold() accepted: braking, holding until resume()
-  TakeoffRequested,  // takeoff() accepted (waypoint -1, position the target)
-  DisarmRequested,   // request_disarm() accepted (action Disarm when forced in the air)
-  IdleTimeout,       // ArmedIdle lasted armed_idle_timeout_s: disarmed
+  phase_changed, waypoint_reached, capture_request, warning, failsafe, touchdown,
+  pilot_took_over,   // the serial switch went off while armed
+  pilot_released,   // the switch is back on; the mission waits for resume()
+  resumed,         // resume() accepted
+  land_requested,   // request_land() accepted
+  hold_requested,   // request_hold() accepted: braking, holding until resume()
+  takeoff_requested,  // takeoff() accepted (waypoint -1, position the target)
+  disarm_requested,   // request_disarm() accepted (action Disarm when forced in the air)
+  idle_timeout,       // ArmedIdle lasted armed_idle_timeout_s: disarmed
 };
 std::string_view to_string(EventKind k);
 
 // Why a request was refused (refusal_kind()), beside the text.
 enum class Refusal : std::uint8_t {
-  None,
-  Preflight,  // a preflight check failed (the text names it): may pass later
-  NotNow,     // the flight's state does not allow it now (not armed, flying already, no mission)
-  Invalid,    // the request itself is wrong (a take-off height outside the limits)
-  InAir,      // a disarm in the air that was not forced
+  none,
+  preflight,  // a preflight check failed (the text names it): may pass later
+  not_now,     // the flight's state does not allow it now (not armed, flying already, no mission)
+  invalid,    // the request itself is wrong (a take-off height outside the limits)
+  in_air,      // a disarm in the air that was not forced
 };
 std::string_view to_string(Refusal r);
 
 struct MissionEvent {
   hal::TimeNs t = 0;
-  EventKind kind = EventKind::PhaseChanged;
-  FlightPhase phase = FlightPhase::Idle;
+  EventKind kind = EventKind::phase_changed;
+  FlightPhase phase = FlightPhase::idle;
   int waypoint = -1;
   // The pose when the event happened (for a capture request: the pose to tag the images with).
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double roll = 0, pitch = 0, yaw = 0;
   Eigen::Vector3d error = Eigen::Vector3d::Zero();  // position minus the waypoint (WaypointReached, CaptureRequest)
-  FailsafeAction action = FailsafeAction::None;
+  FailsafeAction action = FailsafeAction::none;
   std::uint32_t reasons = 0;
 };
 
@@ -162,9 +162,9 @@ struct ExecutiveConfig {
 struct ExecutiveOutput {
   msg::AttitudeThrustSetpoint setpoint;
   Reference reference;
-  FlightPhase phase = FlightPhase::Idle;
+  FlightPhase phase = FlightPhase::idle;
   FailsafeDecision failsafe;  // this step's decision (unlatched)
-  FailsafeAction latched = FailsafeAction::None;
+  FailsafeAction latched = FailsafeAction::none;
   // False while the safety pilot flies (PilotControl with the switch off):
   // then nothing may be sent to the autopilot.
   bool commanding = true;
@@ -244,7 +244,7 @@ class MissionExecutive {
   bool paused() const { return paused_; }
   // True from start() until the motors are off again: the process must not
   // exit while this holds.
-  bool armed() const { return phase_ != FlightPhase::Idle && phase_ != FlightPhase::Disarmed; }
+  bool armed() const { return phase_ != FlightPhase::idle && phase_ != FlightPhase::disarmed; }
 
   bool pop_event(MissionEvent& e) { return events_.try_pop(e); }
   std::uint64_t events_dropped() const { return events_.dropped(); }
@@ -280,7 +280,7 @@ class MissionExecutive {
   bool loaded_ = false;
   int first_waypoint_ = 0;  // where the flight goes after the take-off (set_current before a start)
   std::array<char, 192> refusal_{};
-  Refusal refusal_kind_ = Refusal::None;
+  Refusal refusal_kind_ = Refusal::none;
   bool standby_ = false;       // Arming ends in ArmedIdle (arm_standby), not in a take-off
   bool takeoff_only_ = false;  // TakingOff ends in Holding (takeoff()), not at the first waypoint
   double takeoff_target_ = 0;  // the height TakingOff climbs to [m]
@@ -289,7 +289,7 @@ class MissionExecutive {
   hal::SpscRing<MissionEvent> events_;
   ExecutiveOutput out_;
 
-  FlightPhase phase_ = FlightPhase::Idle;
+  FlightPhase phase_ = FlightPhase::idle;
   hal::TimeNs phase_since_ = 0;
   hal::TimeNs last_now_ = 0;
   bool have_last_now_ = false;
@@ -304,8 +304,8 @@ class MissionExecutive {
   bool aligning_ = false;     // the descent stopped: blown off the landing point
   double aligning_s_ = 0;     // how long it has stopped in this landing [s]
   double touchdown_timer_ = 0;
-  FailsafeAction latched_ = FailsafeAction::None;    // the most severe action of the flight
-  FailsafeAction in_force_ = FailsafeAction::None;  // what the vehicle does now (only a blind descent steps down)
+  FailsafeAction latched_ = FailsafeAction::none;    // the most severe action of the flight
+  FailsafeAction in_force_ = FailsafeAction::none;  // what the vehicle does now (only a blind descent steps down)
   std::uint32_t latched_reasons_ = 0;
   std::uint32_t warned_reasons_ = 0;
   std::uint32_t last_reset_count_ = 0;
@@ -313,7 +313,7 @@ class MissionExecutive {
   hal::TimeNs motors_since_ = -1;  // Arming: when the autopilot first reported its motors running
   // PilotControl: the phase the pilot interrupted, whether the switch is
   // back, and whether a landing was asked for meanwhile.
-  FlightPhase interrupted_ = FlightPhase::Idle;
+  FlightPhase interrupted_ = FlightPhase::idle;
   bool pilot_released_ = false;
   bool paused_ = false;  // request_hold()
   bool land_on_resume_ = false;

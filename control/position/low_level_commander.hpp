@@ -35,20 +35,20 @@ struct AutopilotReport {
   bool motors_running = false;  // LL_STATUS
 };
 
-enum class MotorState : std::uint8_t { Off, Starting, StartFailed, Neutral, Running, Stopping };
+enum class MotorState : std::uint8_t { off, starting, start_failed, neutral, running, stopping };
 std::string_view to_string(MotorState s);
 
 // What to send this cycle.
 struct LowLevelCommand {
   enum class Kind : std::uint8_t {
-    None,       // send nothing
-    Setpoint,   // the attitude/thrust setpoint
-    StartStick, // thrust minimum, yaw full negative
-    StopStick,  // thrust minimum, yaw full positive
-    Neutral,    // thrust minimum, sticks centred
+    none,       // send nothing
+    setpoint,   // the attitude/thrust setpoint
+    start_stick, // thrust minimum, yaw full negative
+    stop_stick,  // thrust minimum, yaw full positive
+    neutral,    // thrust minimum, sticks centred
   };
-  Kind kind = Kind::None;
-  msg::AttitudeThrustSetpoint setpoint;  // Kind::Setpoint only
+  Kind kind = Kind::none;
+  msg::AttitudeThrustSetpoint setpoint;  // Kind::setpoint only
 };
 
 struct LowLevelCommanderConfig {
@@ -83,8 +83,8 @@ class LowLevelCommander {
   }
 
   LowLevelCommanderConfig cfg_;
-  MotorState state_ = MotorState::Off;
-  MotorState after_neutral_ = MotorState::Off;
+  MotorState state_ = MotorState::off;
+  MotorState after_neutral_ = MotorState::off;
   hal::TimeNs since_ = 0;
   bool reported_running_ = false;
   LowLevelCommanderCounters counters_;

@@ -30,7 +30,7 @@ void ReferenceGenerator::reset_to(const Eigen::Vector3d& p, double yaw) {
   ref_.yaw = wrap_angle(yaw);
   yaw_goal_ = ref_.yaw;
   goal_ = p;
-  mode_ = Mode::Hold;
+  mode_ = Mode::hold;
   goal_pending_ = false;
   correction_.setZero();
 }
@@ -41,7 +41,7 @@ void ReferenceGenerator::go_to(const Eigen::Vector3d& goal, double yaw) {
   if (ref_.velocity.squaredNorm() > 1e-12) {
     goal_pending_ = true;
     v_target_.setZero();
-    mode_ = Mode::Velocity;
+    mode_ = Mode::velocity;
     return;
   }
   start_segment();
@@ -58,7 +58,7 @@ void ReferenceGenerator::start_segment() {
   ref_.acceleration.setZero();
   if (length_ < 1e-6) {
     ref_.position = goal_;
-    mode_ = Mode::Hold;
+    mode_ = Mode::hold;
     return;
   }
   dir_ = d / length_;
@@ -72,14 +72,14 @@ void ReferenceGenerator::start_segment() {
   t_acc_ = 2 * v_peak_ / a_line_;
   t_cruise_ = (length_ - v_peak_ * t_acc_) / v_peak_;
   if (t_cruise_ < 0) t_cruise_ = 0;
-  mode_ = Mode::Segment;
+  mode_ = Mode::segment;
 }
 
 void ReferenceGenerator::brake() {
   goal_pending_ = false;
   correction_.setZero();
   v_target_.setZero();
-  mode_ = Mode::Velocity;
+  mode_ = Mode::velocity;
 }
 
 void ReferenceGenerator::set_velocity(const Eigen::Vector3d& v) {
@@ -92,7 +92,7 @@ void ReferenceGenerator::set_velocity(const Eigen::Vector3d& v) {
     v_target_.y() *= limits_.speed_xy / h;
   }
   v_target_.z() = std::clamp(v.z(), -limits_.descent_rate, limits_.climb_rate);
-  if (mode_ == Mode::Segment || mode_ == Mode::Hold) mode_ = Mode::Velocity;
+  if (mode_ == Mode::segment || mode_ == Mode::hold) mode_ = Mode::velocity;
 }
 
 void ReferenceGenerator::shift(const Eigen::Vector3d& delta) {
@@ -103,15 +103,15 @@ void ReferenceGenerator::shift(const Eigen::Vector3d& delta) {
   // short segment then corrects by the delta.
   ref_.position += delta;
   switch (mode_) {
-    case Mode::Segment:
+    case Mode::segment:
       start_ += delta;
       goal_ += delta;
       correction_ -= delta;
       break;
-    case Mode::Hold:
+    case Mode::hold:
       start_segment();  // at rest: a short, smooth segment back to the goal
       break;
-    case Mode::Velocity:
+    case Mode::velocity:
       break;  // a pending goal stays pending; a velocity (landing) is frame-free
   }
 }
@@ -138,7 +138,7 @@ void ReferenceGenerator::step_velocity(double dt) {
       start_segment();
     } else {
       goal_ = ref_.position;
-      mode_ = Mode::Hold;
+      mode_ = Mode::hold;
     }
   }
 }
@@ -154,21 +154,21 @@ void ReferenceGenerator::step_yaw(double dt) {
 const Reference& ReferenceGenerator::step(double dt) {
   if (dt <= 0) return ref_;
   switch (mode_) {
-    case Mode::Hold:
+    case Mode::hold:
       ref_.velocity.setZero();
       ref_.acceleration.setZero();
       break;
-    case Mode::Velocity:
+    case Mode::velocity:
       step_velocity(dt);
       break;
-    case Mode::Segment: {
+    case Mode::segment: {
       t_seg_ += dt;
       const double t = t_seg_;
       const double t_total = 2 * t_acc_ + t_cruise_;
       double s = 0, sd = 0, sdd = 0;
       if (t >= t_total) {
         s = length_;
-        mode_ = Mode::Hold;
+        mode_ = Mode::hold;
       } else if (t < t_acc_) {
         const double w = kPi / t_acc_, sn = std::sin(w * t);
         sdd = a_line_ * sn * sn;
@@ -184,10 +184,10 @@ const Reference& ReferenceGenerator::step(double dt) {
         sd = a_line_ * (td / 2 - std::sin(2 * w * td) / (4 * w));
         s = length_ - a_line_ * (td * td / 4 + (std::cos(2 * w * td) - 1) / (8 * w * w));
       }
-      ref_.position = mode_ == Mode::Hold ? goal_ : Eigen::Vector3d(start_ + dir_ * s);
+      ref_.position = mode_ == Mode::hold ? goal_ : Eigen::Vector3d(start_ + dir_ * s);
       ref_.velocity = dir_ * sd;
       ref_.acceleration = dir_ * sdd;
-      if (mode_ == Mode::Hold && correction_.squaredNorm() > 0) {
+      if (mode_ == Mode::hold && correction_.squaredNorm() > 0) {
         goal_ += correction_;  // the reset's correction, now that we are at rest
         correction_.setZero();
         start_segment();
@@ -200,7 +200,7 @@ const Reference& ReferenceGenerator::step(double dt) {
 }
 
 bool ReferenceGenerator::settled() const {
-  return mode_ == Mode::Hold && std::abs(wrap_angle(yaw_goal_ - ref_.yaw)) < 1e-6;
+  return mode_ == Mode::hold && std::abs(wrap_angle(yaw_goal_ - ref_.yaw)) < 1e-6;
 }
 
 }  // namespace control

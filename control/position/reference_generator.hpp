@@ -41,7 +41,7 @@ struct Reference {
 
 class ReferenceGenerator {
  public:
-  enum class Mode { Hold, Segment, Velocity };
+  enum class Mode { hold, segment, velocity };
 
   explicit ReferenceGenerator(const ReferenceLimits& limits = {}) : limits_(limits) {}
 
@@ -71,7 +71,7 @@ class ReferenceGenerator {
 
   ReferenceLimits limits_;
   Reference ref_;
-  Mode mode_ = Mode::Hold;
+  Mode mode_ = Mode::hold;
   // Segment (s along unit direction u from start_).
   Eigen::Vector3d start_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();

@@ -16,13 +16,13 @@ std::uint16_t asctec_crc(const std::uint8_t* data, std::size_t n, std::uint16_t 
 
 const char* to_string(AsctecError e) noexcept {
   switch (e) {
-    case AsctecError::kNone: return "none";
-    case AsctecError::kGarbage: return "garbage";
-    case AsctecError::kBadLength: return "bad length";
-    case AsctecError::kBadCrc: return "bad crc";
-    case AsctecError::kBadTrailer: return "bad trailer";
-    case AsctecError::kBadAck: return "bad ack";
-    case AsctecError::kCount: break;
+    case AsctecError::none: return "none";
+    case AsctecError::garbage: return "garbage";
+    case AsctecError::bad_length: return "bad length";
+    case AsctecError::bad_crc: return "bad crc";
+    case AsctecError::bad_trailer: return "bad trailer";
+    case AsctecError::bad_ack: return "bad ack";
+    case AsctecError::count: break;
   }
   return "?";
 }
@@ -117,20 +117,20 @@ AttitudeCommand from_ctrl_input(const CtrlInput& c, const CommandScale& s) noexc
 
 void AsctecDecoder::reset() noexcept {
   window_.clear();
-  state_ = State::kSync0;
+  state_ = State::sync0;
 }
 
 AsctecEvent AsctecDecoder::feed(std::uint8_t byte) noexcept {
-  if (window_.push(byte)) state_ = State::kSync0;  // unreachable: the window holds two frames
+  if (window_.push(byte)) state_ = State::sync0;  // unreachable: the window holds two frames
   return next();
 }
 
 AsctecEvent AsctecDecoder::next() noexcept {
   while (window_.unscanned()) {
     const AsctecEvent e = step(window_.take());
-    if (e != AsctecEvent::kNone) return e;
+    if (e != AsctecEvent::none) return e;
   }
-  return AsctecEvent::kNone;
+  return AsctecEvent::none;
 }
 
 AsctecEvent AsctecDecoder::fail(AsctecError e) noexcept {
@@ -139,99 +139,99 @@ AsctecEvent AsctecDecoder::fail(AsctecError e) noexcept {
   // The bad frame's first byte is used up; everything after it is decoded
   // again, where the next frame may start.
   window_.reject();
-  state_ = State::kSync0;
-  return AsctecEvent::kError;
+  state_ = State::sync0;
+  return AsctecEvent::error;
 }
 
 AsctecEvent AsctecDecoder::not_a_start() noexcept {
   // The candidate's first byte starts nothing: garbage. The bytes after it
   // are decoded again (a '>' among them may start a frame).
-  state_ = State::kSync0;
-  if (!window_.skip()) return AsctecEvent::kNone;
-  last_error_ = AsctecError::kGarbage;  // one error per run of garbage
-  ++errors_[static_cast<std::size_t>(AsctecError::kGarbage)];
-  return AsctecEvent::kError;
+  state_ = State::sync0;
+  if (!window_.skip()) return AsctecEvent::none;
+  last_error_ = AsctecError::garbage;  // one error per run of garbage
+  ++errors_[static_cast<std::size_t>(AsctecError::garbage)];
+  return AsctecEvent::error;
 }
 
 AsctecEvent AsctecDecoder::accept(AsctecEvent e) noexcept {
   window_.accept();
-  state_ = State::kSync0;
+  state_ = State::sync0;
   return e;
 }
 
 AsctecEvent AsctecDecoder::step(std::uint8_t b) noexcept {
   switch (state_) {
-    case State::kSync0:
+    case State::sync0:
       if (b != '>') return not_a_start();
-      state_ = State::kSync1;
-      return AsctecEvent::kNone;
-    case State::kSync1:
+      state_ = State::sync1;
+      return AsctecEvent::none;
+    case State::sync1:
       if (b == '*') {
-        state_ = State::kSync2;
-        return AsctecEvent::kNone;
+        state_ = State::sync2;
+        return AsctecEvent::none;
       }
       if (b == 'a') {
-        state_ = State::kAckByte;
-        return AsctecEvent::kNone;
+        state_ = State::ack_byte;
+        return AsctecEvent::none;
       }
       return not_a_start();  // a lone '>'
-    case State::kSync2:
+    case State::sync2:
       if (b != '>') return not_a_start();
-      state_ = State::kLen0;
-      return AsctecEvent::kNone;
-    case State::kLen0:
+      state_ = State::len0;
+      return AsctecEvent::none;
+    case State::len0:
       frame_.length = b;
-      state_ = State::kLen1;
-      return AsctecEvent::kNone;
-    case State::kLen1:
+      state_ = State::len1;
+      return AsctecEvent::none;
+    case State::len1:
       frame_.length = static_cast<std::uint16_t>(frame_.length | (b << 8));
-      if (frame_.length > kMaxPayload) return fail(AsctecError::kBadLength);
-      state_ = State::kDesc;
-      return AsctecEvent::kNone;
-    case State::kDesc:
+      if (frame_.length > kMaxPayload) return fail(AsctecError::bad_length);
+      state_ = State::desc;
+      return AsctecEvent::none;
+    case State::desc:
       frame_.descriptor = b;
       pos_ = 0;
-      state_ = frame_.length == 0 ? State::kCrc0 : State::kPayload;
-      return AsctecEvent::kNone;
-    case State::kPayload:
+      state_ = frame_.length == 0 ? State::crc0 : State::payload;
+      return AsctecEvent::none;
+    case State::payload:
       frame_.payload[pos_++] = b;
-      if (pos_ == frame_.length) state_ = State::kCrc0;
-      return AsctecEvent::kNone;
-    case State::kCrc0:
+      if (pos_ == frame_.length) state_ = State::crc0;
+      return AsctecEvent::none;
+    case State::crc0:
       crc_rx_ = b;
-      state_ = State::kCrc1;
-      return AsctecEvent::kNone;
-    case State::kCrc1:
+      state_ = State::crc1;
+      return AsctecEvent::none;
+    case State::crc1:
       crc_rx_ = static_cast<std::uint16_t>(crc_rx_ | (b << 8));
-      state_ = State::kEnd0;
-      return AsctecEvent::kNone;
-    case State::kEnd0:
-      if (b != '<') return fail(AsctecError::kBadTrailer);
-      state_ = State::kEnd1;
-      return AsctecEvent::kNone;
-    case State::kEnd1:
-      if (b != '#') return fail(AsctecError::kBadTrailer);
-      state_ = State::kEnd2;
-      return AsctecEvent::kNone;
-    case State::kEnd2:
-      if (b != '<') return fail(AsctecError::kBadTrailer);
-      if (asctec_crc(frame_.payload.data(), frame_.length) != crc_rx_) return fail(AsctecError::kBadCrc);
+      state_ = State::end0;
+      return AsctecEvent::none;
+    case State::end0:
+      if (b != '<') return fail(AsctecError::bad_trailer);
+      state_ = State::end1;
+      return AsctecEvent::none;
+    case State::end1:
+      if (b != '#') return fail(AsctecError::bad_trailer);
+      state_ = State::end2;
+      return AsctecEvent::none;
+    case State::end2:
+      if (b != '<') return fail(AsctecError::bad_trailer);
+      if (asctec_crc(frame_.payload.data(), frame_.length) != crc_rx_) return fail(AsctecError::bad_crc);
       ++frames_;
-      return accept(AsctecEvent::kFrame);
-    case State::kAckByte:
+      return accept(AsctecEvent::frame);
+    case State::ack_byte:
       ack_ = b;
-      state_ = State::kAckEnd0;
-      return AsctecEvent::kNone;
-    case State::kAckEnd0:
-      if (b != 'a') return fail(AsctecError::kBadAck);
-      state_ = State::kAckEnd1;
-      return AsctecEvent::kNone;
-    case State::kAckEnd1:
-      if (b != '<') return fail(AsctecError::kBadAck);
+      state_ = State::ack_end0;
+      return AsctecEvent::none;
+    case State::ack_end0:
+      if (b != 'a') return fail(AsctecError::bad_ack);
+      state_ = State::ack_end1;
+      return AsctecEvent::none;
+    case State::ack_end1:
+      if (b != '<') return fail(AsctecError::bad_ack);
       ++acks_;
-      return accept(AsctecEvent::kAck);
+      return accept(AsctecEvent::ack);
   }
-  return AsctecEvent::kNone;
+  return AsctecEvent::none;
 }
 
 // --- payloads --------------------------------------------------------------------

@@ -93,18 +93,18 @@ AttitudeCommand from_ctrl_input(const CtrlInput& c, const CommandScale& scale) n
 
 // --- vehicle -> host -----------------------------------------------------------
 enum class AsctecError : std::uint8_t {
-  kNone = 0,
-  kGarbage,       // bytes outside any frame (counted per run of bytes)
-  kBadLength,     // length field larger than any packet
-  kBadCrc,
-  kBadTrailer,    // no "<#<" where the length puts it: a cut frame
-  kBadAck,        // ">a" x not followed by "a<"
-  kCount
+  none = 0,
+  garbage,       // bytes outside any frame (counted per run of bytes)
+  bad_length,     // length field larger than any packet
+  bad_crc,
+  bad_trailer,    // no "<#<" where the length puts it: a cut frame
+  bad_ack,        // ">a" x not followed by "a<"
+  count
 };
-inline constexpr std::size_t kAsctecErrorCount = static_cast<std::size_t>(AsctecError::kCount);
+inline constexpr std::size_t kAsctecErrorCount = static_cast<std::size_t>(AsctecError::count);
 const char* to_string(AsctecError e) noexcept;
 
-enum class AsctecEvent : std::uint8_t { kNone, kFrame, kAck, kError };
+enum class AsctecEvent : std::uint8_t { none, frame, ack, error };
 
 struct AsctecFrame {
   std::uint8_t descriptor = 0;
@@ -150,8 +150,8 @@ class AsctecDecoder {
 
  private:
   enum class State : std::uint8_t {
-    kSync0, kSync1, kSync2, kLen0, kLen1, kDesc, kPayload, kCrc0, kCrc1, kEnd0, kEnd1, kEnd2, kAckByte, kAckEnd0,
-    kAckEnd1
+    sync0, sync1, sync2, len0, len1, desc, payload, crc0, crc1, end0, end1, end2, ack_byte, ack_end0,
+    ack_end1
   };
   AsctecEvent step(std::uint8_t byte) noexcept;
   AsctecEvent fail(AsctecError e) noexcept;  // the candidate is bad: count it, re-scan after its first byte
@@ -161,12 +161,12 @@ class AsctecDecoder {
   // The candidate (the frame or ack in progress, from its first '>') and the
   // bytes fed but not yet decoded; two frames' room (hal/kit/resync_window.hpp).
   hal::kit::ResyncWindow<2 * kMaxFrameBytes> window_;
-  State state_ = State::kSync0;
+  State state_ = State::sync0;
   AsctecFrame frame_;
   std::uint16_t pos_ = 0;
   std::uint16_t crc_rx_ = 0;
   std::uint8_t ack_ = 0;
-  AsctecError last_error_ = AsctecError::kNone;
+  AsctecError last_error_ = AsctecError::none;
   std::uint64_t frames_ = 0;
   std::uint64_t acks_ = 0;
   std::array<std::uint64_t, kAsctecErrorCount> errors_{};

@@ -4,29 +4,29 @@ namespace drivers::asctec {
 
 const char* to_string(AsctecLinkState s) noexcept {
   switch (s) {
-    case AsctecLinkState::kStopped: return "stopped";
-    case AsctecLinkState::kOpening: return "opening";
-    case AsctecLinkState::kAlive: return "alive";
-    case AsctecLinkState::kDead: return "dead";
+    case AsctecLinkState::stopped: return "stopped";
+    case AsctecLinkState::opening: return "opening";
+    case AsctecLinkState::alive: return "alive";
+    case AsctecLinkState::dead: return "dead";
   }
   return "?";
 }
 
 const char* to_string(AsctecFault f) noexcept {
   switch (f) {
-    case AsctecFault::kOpenFailed: return "open failed";
-    case AsctecFault::kDisconnected: return "disconnected";
-    case AsctecFault::kWriteFailed: return "write failed";
-    case AsctecFault::kLinkDead: return "link dead";
-    case AsctecFault::kBadPayload: return "bad payload";
-    case AsctecFault::kUnknownPacket: return "unknown packet";
-    case AsctecFault::kAckTimeout: return "ack timeout";
-    case AsctecFault::kUnexpectedAck: return "unexpected ack";
-    case AsctecFault::kSerialDisabled: return "serial switch off";
-    case AsctecFault::kCommandsRefused: return "command while serial off";
-    case AsctecFault::kCommandDropped: return "command dropped";
-    case AsctecFault::kRingFull: return "ring full";
-    case AsctecFault::kCount: break;
+    case AsctecFault::open_failed: return "open failed";
+    case AsctecFault::disconnected: return "disconnected";
+    case AsctecFault::write_failed: return "write failed";
+    case AsctecFault::link_dead: return "link dead";
+    case AsctecFault::bad_payload: return "bad payload";
+    case AsctecFault::unknown_packet: return "unknown packet";
+    case AsctecFault::ack_timeout: return "ack timeout";
+    case AsctecFault::unexpected_ack: return "unexpected ack";
+    case AsctecFault::serial_disabled: return "serial switch off";
+    case AsctecFault::commands_refused: return "command while serial off";
+    case AsctecFault::command_dropped: return "command dropped";
+    case AsctecFault::ring_full: return "ring full";
+    case AsctecFault::count: break;
   }
   return "?";
 }
@@ -51,7 +51,7 @@ void AsctecLink::stop() noexcept {
   sync_codec_counters();
   open_ = false;
   next_open_ = clock_.now();  // a later start() or step() opens at once
-  state_.store(AsctecLinkState::kStopped, std::memory_order_relaxed);
+  state_.store(AsctecLinkState::stopped, std::memory_order_relaxed);
 }
 
 bool AsctecLink::send_command(const AttitudeCommand& c) noexcept {
@@ -60,7 +60,7 @@ bool AsctecLink::send_command(const AttitudeCommand& c) noexcept {
 
 bool AsctecLink::send_ctrl_input(const CtrlInput& c) noexcept {
   if (commands_.try_push(c)) return true;
-  count(AsctecFault::kCommandDropped);
+  count(AsctecFault::command_dropped);
   return false;
 }
 
@@ -86,7 +86,7 @@ DriverStatus AsctecLink::driver_status() const noexcept {
   const AsctecLinkState st = state_.load(std::memory_order_relaxed);
   s.driver = "asctec";
   s.state = to_string(st);
-  s.connected = st == AsctecLinkState::kAlive;
+  s.connected = st == AsctecLinkState::alive;
   s.connects = connects_.load(std::memory_order_relaxed);
   s.published = frames_.load(std::memory_order_relaxed);
   s.last_message_ns = last_frame_ns_.load(std::memory_order_relaxed);
@@ -100,16 +100,16 @@ DriverStatus AsctecLink::driver_status() const noexcept {
 bool AsctecLink::write(const std::uint8_t* data, std::size_t n) noexcept {
   const hal::SerialResult r = port_.write_all(data, n, 50 * hal::kNsPerMs);
   if (r.ok()) return true;
-  count(r.error == hal::SerialError::kDisconnected ? AsctecFault::kDisconnected : AsctecFault::kWriteFailed);
+  count(r.error == hal::SerialError::disconnected ? AsctecFault::disconnected : AsctecFault::write_failed);
   end_session();
   return false;
 }
 
 void AsctecLink::open_port(hal::TimeNs now) noexcept {
-  state_.store(AsctecLinkState::kOpening, std::memory_order_relaxed);
+  state_.store(AsctecLinkState::opening, std::memory_order_relaxed);
   if (const hal::SerialResult r = port_.open(config_.path.c_str(), config_.baud); !r.ok()) {
     last_errno_.store(r.sys_errno, std::memory_order_relaxed);
-    count(AsctecFault::kOpenFailed);
+    count(AsctecFault::open_failed);
     next_open_ = now + config_.reopen_period;
     return;
   }
@@ -157,7 +157,7 @@ bool AsctecLink::send_due(hal::TimeNs now) noexcept {
     while (commands_.try_pop(c)) have = true;
     if (have) {
       if (rc_seen_.load(std::memory_order_relaxed) && !serial_enabled_.load(std::memory_order_relaxed)) {
-        count(AsctecFault::kCommandsRefused);  // sent anyway: the switch may be flipped any moment
+        count(AsctecFault::commands_refused);  // sent anyway: the switch may be flipped any moment
       }
       if (!write(tx_.data(), encode_ctrl_input(c, tx_.data()))) return false;
       commands_sent_.fetch_add(1, std::memory_order_relaxed);
@@ -167,12 +167,12 @@ bool AsctecLink::send_due(hal::TimeNs now) noexcept {
     }
   }
   if (ack_pending_ && now > ack_deadline_) {
-    count(AsctecFault::kAckTimeout);
+    count(AsctecFault::ack_timeout);
     ack_pending_ = false;
   }
-  if (now - last_frame_ > config_.dead_after && state_.load(std::memory_order_relaxed) != AsctecLinkState::kDead) {
-    state_.store(AsctecLinkState::kDead, std::memory_order_relaxed);
-    count(AsctecFault::kLinkDead);
+  if (now - last_frame_ > config_.dead_after && state_.load(std::memory_order_relaxed) != AsctecLinkState::dead) {
+    state_.store(AsctecLinkState::dead, std::memory_order_relaxed);
+    count(AsctecFault::link_dead);
   }
   return true;
 }
@@ -193,8 +193,8 @@ void AsctecLink::step(hal::TimeNs wait) noexcept {
   if (timeout < 0) timeout = 0;
   const hal::SerialResult r = port_.read(rx_.data(), rx_.size(), timeout);
   if (!r.ok()) {
-    if (r.error == hal::SerialError::kTimeout) return;
-    count(AsctecFault::kDisconnected);
+    if (r.error == hal::SerialError::timeout) return;
+    count(AsctecFault::disconnected);
     end_session();
     return;
   }
@@ -207,8 +207,8 @@ void AsctecLink::receive(const std::uint8_t* bytes, std::size_t n, hal::TimeNs t
   for (std::size_t i = 0; i < n; ++i) {
     // One byte can complete several events (after a bad frame the decoder
     // re-scans the bytes that frame had taken).
-    for (AsctecEvent e = decoder_.feed(bytes[i]); e != AsctecEvent::kNone; e = decoder_.next()) {
-      if (e == AsctecEvent::kFrame) {
+    for (AsctecEvent e = decoder_.feed(bytes[i]); e != AsctecEvent::none; e = decoder_.next()) {
+      if (e == AsctecEvent::frame) {
         // Measured when its first byte left the LL: back off the bytes
         // behind it (not yet decoded, and still in this read) and the
         // frame's own length on the wire.
@@ -218,16 +218,16 @@ void AsctecLink::receive(const std::uint8_t* bytes, std::size_t n, hal::TimeNs t
         on_frame(f, t);
         last_frame_ = t_read;
         last_frame_ns_.store(t, std::memory_order_relaxed);
-        state_.store(AsctecLinkState::kAlive, std::memory_order_relaxed);
-      } else if (e == AsctecEvent::kAck) {
+        state_.store(AsctecLinkState::alive, std::memory_order_relaxed);
+      } else if (e == AsctecEvent::ack) {
         last_ack_byte_.store(decoder_.ack(), std::memory_order_relaxed);
         if (ack_pending_) {
           ack_pending_ = false;
           acks_.fetch_add(1, std::memory_order_relaxed);
         } else {
-          count(AsctecFault::kUnexpectedAck);
+          count(AsctecFault::unexpected_ack);
         }
-      } else if (e == AsctecEvent::kError) {
+      } else if (e == AsctecEvent::error) {
         sync_codec_counters();
       }
     }
@@ -243,7 +243,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       msg::BatteryVoltageSample b;
       msg::FlightStateSample s;
       if (!parse_ll_status(p, n, t, b, s)) {
-        count(AsctecFault::kBadPayload);
+        count(AsctecFault::bad_payload);
         return;
       }
       publish(sinks_.battery, b);
@@ -255,7 +255,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
       msg::ImuSample i;
       msg::HeightSample h;
       if (!parse_imu_calcdata(p, n, t, a, i, h)) {
-        count(AsctecFault::kBadPayload);
+        count(AsctecFault::bad_payload);
         return;
       }
       publish(sinks_.attitude, a);
@@ -266,7 +266,7 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
     case kDescImuRawData: {
       msg::ImuRawSample raw;
       if (!parse_imu_rawdata(p, n, t, raw)) {
-        count(AsctecFault::kBadPayload);
+        count(AsctecFault::bad_payload);
         return;
       }
       publish(sinks_.imu_raw, raw);
@@ -275,12 +275,12 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
     case kDescRcData: {
       msg::RcSample rc;
       if (!parse_rc_data(p, n, t, config_.serial_switch_threshold, rc)) {
-        count(AsctecFault::kBadPayload);
+        count(AsctecFault::bad_payload);
         return;
       }
       const bool was = serial_enabled_.load(std::memory_order_relaxed);
       const bool seen = rc_seen_.load(std::memory_order_relaxed);
-      if (!rc.serial_enabled && (was || !seen)) count(AsctecFault::kSerialDisabled);
+      if (!rc.serial_enabled && (was || !seen)) count(AsctecFault::serial_disabled);
       serial_enabled_.store(rc.serial_enabled, std::memory_order_relaxed);
       rc_seen_.store(true, std::memory_order_relaxed);
       publish(sinks_.rc, rc);
@@ -289,14 +289,14 @@ void AsctecLink::on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept {
     case kDescCtrlOut: {
       msg::ControlOutputSample c;
       if (!parse_ctrl_out(p, n, t, c)) {
-        count(AsctecFault::kBadPayload);
+        count(AsctecFault::bad_payload);
         return;
       }
       publish(sinks_.ctrl_out, c);
       return;
     }
     default:
-      count(AsctecFault::kUnknownPacket);
+      count(AsctecFault::unknown_packet);
       return;
   }
 }

@@ -59,29 +59,29 @@ struct AsctecSinks {
   hal::SpscRing<msg::ImuRawSample>* imu_raw = nullptr;
 };
 
-enum class AsctecLinkState : std::uint8_t { kStopped, kOpening, kAlive, kDead };
+enum class AsctecLinkState : std::uint8_t { stopped, opening, alive, dead };
 const char* to_string(AsctecLinkState s) noexcept;
 
 enum class AsctecFault : std::uint8_t {
-  kOpenFailed = 0,
-  kDisconnected,
-  kWriteFailed,
-  kLinkDead,          // transitions alive -> dead
-  kBadPayload,        // a known packet shorter than its fields
-  kUnknownPacket,     // a descriptor we did not ask for
-  kAckTimeout,        // a command that was never acknowledged
-  kUnexpectedAck,     // an ack with no command outstanding
-  kSerialDisabled,    // transitions to "channel-5 switch off"
-  kCommandsRefused,   // commands sent while the serial switch is off
-  kCommandDropped,    // command queue full (caller too fast)
-  kRingFull,          // a sample dropped because its ring was full
-  kCount
+  open_failed = 0,
+  disconnected,
+  write_failed,
+  link_dead,          // transitions alive -> dead
+  bad_payload,        // a known packet shorter than its fields
+  unknown_packet,     // a descriptor we did not ask for
+  ack_timeout,        // a command that was never acknowledged
+  unexpected_ack,     // an ack with no command outstanding
+  serial_disabled,    // transitions to "channel-5 switch off"
+  commands_refused,   // commands sent while the serial switch is off
+  command_dropped,    // command queue full (caller too fast)
+  ring_full,          // a sample dropped because its ring was full
+  count
 };
-inline constexpr std::size_t kAsctecFaultCount = static_cast<std::size_t>(AsctecFault::kCount);
+inline constexpr std::size_t kAsctecFaultCount = static_cast<std::size_t>(AsctecFault::count);
 const char* to_string(AsctecFault f) noexcept;
 
 struct AsctecLinkStatus {
-  AsctecLinkState state = AsctecLinkState::kStopped;
+  AsctecLinkState state = AsctecLinkState::stopped;
   bool serial_enabled = false;  // as last reported by RC_DATA channel 5
   bool rc_seen = false;
   std::uint64_t polls = 0;
@@ -139,7 +139,7 @@ class AsctecLink {
   void on_frame(const AsctecFrame& f, hal::TimeNs t) noexcept;
   template <typename T>
   void publish(hal::SpscRing<T>* ring, const T& v) noexcept {
-    if (ring != nullptr && !ring->try_push(v)) count(AsctecFault::kRingFull);
+    if (ring != nullptr && !ring->try_push(v)) count(AsctecFault::ring_full);
   }
   void count(AsctecFault f) noexcept { faults_.count(f); }
   void sync_codec_counters() noexcept { codec_errors_.mirror(decoder_.error_counts()); }
@@ -168,7 +168,7 @@ class AsctecLink {
   std::array<std::uint8_t, 32> tx_{};
 
   std::atomic<bool> estop_{false};
-  std::atomic<AsctecLinkState> state_{AsctecLinkState::kStopped};
+  std::atomic<AsctecLinkState> state_{AsctecLinkState::stopped};
   std::atomic<bool> serial_enabled_{false};
   std::atomic<bool> rc_seen_{false};
   std::atomic<std::uint64_t> polls_{0};

@@ -275,7 +275,7 @@ std::string_view to_string(RejectReason r) noexcept {
     case RejectReason::interrupted_transfer: return "interrupted_transfer";
     case RejectReason::no_session: return "no_session";
     case RejectReason::bad_payload: return "bad_payload";
-    case RejectReason::kCount: break;
+    case RejectReason::count: break;
   }
   return "?";
 }

@@ -237,9 +237,9 @@ enum class RejectReason : std::uint8_t {
   interrupted_transfer, // a new start frame while a transfer was in progress
   no_session,           // more concurrent senders than the reassembler tracks
   bad_payload,          // a complete transfer that does not decode as its type
-  kCount
+  count
 };
-inline constexpr std::size_t kRejectReasonCount = static_cast<std::size_t>(RejectReason::kCount);
+inline constexpr std::size_t kRejectReasonCount = static_cast<std::size_t>(RejectReason::count);
 std::string_view to_string(RejectReason r) noexcept;
 
 struct Transfer {

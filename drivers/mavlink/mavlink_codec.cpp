@@ -77,31 +77,31 @@ std::size_t encode_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t
 
 const char* to_string(MavlinkError e) noexcept {
   switch (e) {
-    case MavlinkError::kNone: return "none";
-    case MavlinkError::kGarbage: return "garbage";
-    case MavlinkError::kUnknownIncompatFlags: return "unknown incompat flags";
-    case MavlinkError::kUnknownMessage: return "unknown message";
-    case MavlinkError::kBadLength: return "bad length";
-    case MavlinkError::kBadCrc: return "bad crc";
-    case MavlinkError::kTruncated: return "truncated";
-    case MavlinkError::kBadSignature: return "bad signature";
-    case MavlinkError::kStaleTimestamp: return "stale timestamp";
-    case MavlinkError::kReplayedTimestamp: return "replayed timestamp";
-    case MavlinkError::kStreamTableFull: return "stream table full";
-    case MavlinkError::kCount: break;
+    case MavlinkError::none: return "none";
+    case MavlinkError::garbage: return "garbage";
+    case MavlinkError::unknown_incompat_flags: return "unknown incompat flags";
+    case MavlinkError::unknown_message: return "unknown message";
+    case MavlinkError::bad_length: return "bad length";
+    case MavlinkError::bad_crc: return "bad crc";
+    case MavlinkError::truncated: return "truncated";
+    case MavlinkError::bad_signature: return "bad signature";
+    case MavlinkError::stale_timestamp: return "stale timestamp";
+    case MavlinkError::replayed_timestamp: return "replayed timestamp";
+    case MavlinkError::stream_table_full: return "stream table full";
+    case MavlinkError::count: break;
   }
   return "?";
 }
 
 const char* to_string(Auth a) noexcept {
   switch (a) {
-    case Auth::kUnsigned: return "unsigned";
-    case Auth::kVerified: return "verified";
-    case Auth::kNotChecked: return "not checked";
-    case Auth::kBadSignature: return "bad signature";
-    case Auth::kStaleTimestamp: return "stale timestamp";
-    case Auth::kReplayedTimestamp: return "replayed timestamp";
-    case Auth::kStreamTableFull: return "stream table full";
+    case Auth::not_signed: return "unsigned";
+    case Auth::verified: return "verified";
+    case Auth::not_checked: return "not checked";
+    case Auth::bad_signature: return "bad signature";
+    case Auth::stale_timestamp: return "stale timestamp";
+    case Auth::replayed_timestamp: return "replayed timestamp";
+    case Auth::stream_table_full: return "stream table full";
   }
   return "?";
 }
@@ -110,13 +110,13 @@ const char* to_string(Auth a) noexcept {
 
 void MavlinkDecoder::reset() noexcept {
   window_.clear();
-  state_ = State::kStx;
+  state_ = State::stx;
 }
 
 void MavlinkDecoder::reset_streams() noexcept { streams_ = {}; }
 
 MavlinkEvent MavlinkDecoder::feed(std::uint8_t byte) noexcept {
-  if (window_.push(byte)) state_ = State::kStx;  // unreachable: the window holds two frames
+  if (window_.push(byte)) state_ = State::stx;  // unreachable: the window holds two frames
   return next();
 }
 
@@ -124,16 +124,16 @@ MavlinkEvent MavlinkDecoder::next() noexcept {
   while (window_.unscanned()) {
     window_.take();  // the state machine reads the candidate whole
     const MavlinkEvent e = step();
-    if (e != MavlinkEvent::kNone) return e;
+    if (e != MavlinkEvent::none) return e;
   }
-  return MavlinkEvent::kNone;
+  return MavlinkEvent::none;
 }
 
 MavlinkEvent MavlinkDecoder::flush() noexcept {
   const MavlinkEvent e = next();
-  if (e != MavlinkEvent::kNone) return e;
-  if (window_.candidate_size() > 0) return fail(MavlinkError::kTruncated);  // a frame in progress, and no more bytes
-  return MavlinkEvent::kNone;
+  if (e != MavlinkEvent::none) return e;
+  if (window_.candidate_size() > 0) return fail(MavlinkError::truncated);  // a frame in progress, and no more bytes
+  return MavlinkEvent::none;
 }
 
 MavlinkEvent MavlinkDecoder::fail(MavlinkError e) noexcept {
@@ -141,34 +141,34 @@ MavlinkEvent MavlinkDecoder::fail(MavlinkError e) noexcept {
   ++errors_[static_cast<std::size_t>(e)];
   // The bad frame's STX is used up; everything after it is decoded again.
   window_.reject();
-  state_ = State::kStx;
-  return MavlinkEvent::kError;
+  state_ = State::stx;
+  return MavlinkEvent::error;
 }
 
 MavlinkEvent MavlinkDecoder::not_a_start() noexcept {
-  state_ = State::kStx;
-  if (!window_.skip()) return MavlinkEvent::kNone;
-  last_error_ = MavlinkError::kGarbage;  // one error per run of garbage
-  ++errors_[static_cast<std::size_t>(MavlinkError::kGarbage)];
-  return MavlinkEvent::kError;
+  state_ = State::stx;
+  if (!window_.skip()) return MavlinkEvent::none;
+  last_error_ = MavlinkError::garbage;  // one error per run of garbage
+  ++errors_[static_cast<std::size_t>(MavlinkError::garbage)];
+  return MavlinkEvent::error;
 }
 
 MavlinkEvent MavlinkDecoder::step() noexcept {
   const std::size_t have = window_.candidate_size();
   const std::uint8_t* f = window_.candidate();
   switch (state_) {
-    case State::kStx:
+    case State::stx:
       if (f[0] != kStxV2 && f[0] != kStxV1) return not_a_start();
-      state_ = State::kHeader;
-      return MavlinkEvent::kNone;
-    case State::kHeader:
-      if (have < (f[0] == kStxV2 ? kHeaderV2 : kHeaderV1)) return MavlinkEvent::kNone;
+      state_ = State::header;
+      return MavlinkEvent::none;
+    case State::header:
+      if (have < (f[0] == kStxV2 ? kHeaderV2 : kHeaderV1)) return MavlinkEvent::none;
       return check_header();
-    case State::kBody:
-      if (have < need_) return MavlinkEvent::kNone;
+    case State::body:
+      if (have < need_) return MavlinkEvent::none;
       return complete();
   }
-  return MavlinkEvent::kNone;
+  return MavlinkEvent::none;
 }
 
 MavlinkEvent MavlinkDecoder::check_header() noexcept {
@@ -178,7 +178,7 @@ MavlinkEvent MavlinkDecoder::check_header() noexcept {
   bool is_signed = false;
   std::uint32_t msgid = 0;
   if (v2) {
-    if ((f[2] & ~kKnownIncompatFlags) != 0) return fail(MavlinkError::kUnknownIncompatFlags);
+    if ((f[2] & ~kKnownIncompatFlags) != 0) return fail(MavlinkError::unknown_incompat_flags);
     is_signed = (f[2] & kIncompatSigned) != 0;
     msgid = static_cast<std::uint32_t>(f[7]) | (static_cast<std::uint32_t>(f[8]) << 8) |
             (static_cast<std::uint32_t>(f[9]) << 16);
@@ -186,14 +186,14 @@ MavlinkEvent MavlinkDecoder::check_header() noexcept {
     msgid = f[5];
   }
   info_ = find_message(messages_, msgid);
-  if (info_ == nullptr) return fail(MavlinkError::kUnknownMessage);
+  if (info_ == nullptr) return fail(MavlinkError::unknown_message);
   // v2 may trim an all-zero tail; v1 carries the fields without extensions
   // (a sender may add them: not more than the message has).
-  if (len > info_->max_length || (!v2 && len < info_->min_length)) return fail(MavlinkError::kBadLength);
+  if (len > info_->max_length || (!v2 && len < info_->min_length)) return fail(MavlinkError::bad_length);
   need_ = static_cast<std::uint16_t>((v2 ? kHeaderV2 : kHeaderV1) + len + kCrcSize +
                                      (is_signed ? kSignatureBlockSize : 0));
-  state_ = State::kBody;
-  return MavlinkEvent::kNone;
+  state_ = State::body;
+  return MavlinkEvent::none;
 }
 
 MavlinkEvent MavlinkDecoder::complete() noexcept {
@@ -204,7 +204,7 @@ MavlinkEvent MavlinkDecoder::complete() noexcept {
   std::uint16_t crc = crc_x25(f + 1, header - 1 + len);
   crc = hal::kit::crc16_ccitt_reflected_update(crc, info_->crc_extra);
   const std::uint16_t rx = static_cast<std::uint16_t>(f[header + len] | (f[header + len + 1] << 8));
-  if (crc != rx) return fail(MavlinkError::kBadCrc);
+  if (crc != rx) return fail(MavlinkError::bad_crc);
 
   frame_.version = v2 ? 2 : 1;
   frame_.length = len;
@@ -238,31 +238,31 @@ MavlinkEvent MavlinkDecoder::complete() noexcept {
   frame_.auth = authenticate();
 
   window_.accept();  // the frame's bytes are used up
-  state_ = State::kStx;
-  MavlinkError reason = MavlinkError::kNone;
+  state_ = State::stx;
+  MavlinkError reason = MavlinkError::none;
   switch (frame_.auth) {
-    case Auth::kUnsigned:
-    case Auth::kVerified:
-    case Auth::kNotChecked:
+    case Auth::not_signed:
+    case Auth::verified:
+    case Auth::not_checked:
       ++frames_;
-      return MavlinkEvent::kFrame;
-    case Auth::kBadSignature: reason = MavlinkError::kBadSignature; break;
-    case Auth::kStaleTimestamp: reason = MavlinkError::kStaleTimestamp; break;
-    case Auth::kReplayedTimestamp: reason = MavlinkError::kReplayedTimestamp; break;
-    case Auth::kStreamTableFull: reason = MavlinkError::kStreamTableFull; break;
+      return MavlinkEvent::frame;
+    case Auth::bad_signature: reason = MavlinkError::bad_signature; break;
+    case Auth::stale_timestamp: reason = MavlinkError::stale_timestamp; break;
+    case Auth::replayed_timestamp: reason = MavlinkError::replayed_timestamp; break;
+    case Auth::stream_table_full: reason = MavlinkError::stream_table_full; break;
   }
   last_error_ = reason;
   ++errors_[static_cast<std::size_t>(reason)];
   ++rejected_;
-  return MavlinkEvent::kRejected;
+  return MavlinkEvent::rejected;
 }
 
 Auth MavlinkDecoder::authenticate() noexcept {
-  if (!frame_.is_signed) return Auth::kUnsigned;
-  if (!have_key_) return Auth::kNotChecked;
+  if (!frame_.is_signed) return Auth::not_signed;
+  if (!have_key_) return Auth::not_checked;
   const std::uint8_t* f = window_.candidate();
   const std::size_t signed_bytes = kHeaderV2 + frame_.length + kCrcSize + 7;
-  if (compute_signature(key_, f, signed_bytes) != frame_.signature) return Auth::kBadSignature;
+  if (compute_signature(key_, f, signed_bytes) != frame_.signature) return Auth::bad_signature;
   Stream* slot = nullptr;
   Stream* free_slot = nullptr;
   for (Stream& s : streams_) {
@@ -274,10 +274,10 @@ Auth MavlinkDecoder::authenticate() noexcept {
     if (!s.used && free_slot == nullptr) free_slot = &s;
   }
   if (slot != nullptr) {
-    if (frame_.timestamp <= slot->timestamp) return Auth::kReplayedTimestamp;
+    if (frame_.timestamp <= slot->timestamp) return Auth::replayed_timestamp;
   } else {
-    if (frame_.timestamp + kStaleWindow < local_time_) return Auth::kStaleTimestamp;
-    if (free_slot == nullptr) return Auth::kStreamTableFull;
+    if (frame_.timestamp + kStaleWindow < local_time_) return Auth::stale_timestamp;
+    if (free_slot == nullptr) return Auth::stream_table_full;
     slot = free_slot;
     slot->used = true;
     slot->system_id = frame_.system_id;
@@ -286,7 +286,7 @@ Auth MavlinkDecoder::authenticate() noexcept {
   }
   slot->timestamp = frame_.timestamp;
   if (frame_.timestamp > local_time_) local_time_ = frame_.timestamp;
-  return Auth::kVerified;
+  return Auth::verified;
 }
 
 }  // namespace drivers::mavlink

@@ -97,31 +97,31 @@ std::size_t encode_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t
 
 // --- decoding --------------------------------------------------------------------
 enum class MavlinkError : std::uint8_t {
-  kNone = 0,
-  kGarbage,            // bytes outside any frame (counted once per run of bytes)
-  kUnknownIncompatFlags,  // a v2 incompatibility flag this codec does not know
-  kUnknownMessage,     // no CRC_EXTRA for its id: it cannot be checked (see MavlinkDecoder)
-  kBadLength,          // longer than its message (v1: not between its min and max length)
-  kBadCrc,             // also what a frame cut short in a stream turns into
-  kTruncated,          // the input ended inside a frame (flush())
-  kBadSignature,       // signed, a key is set, the signature is not the key's
-  kStaleTimestamp,     // a new stream's timestamp more than a minute behind the local time
-  kReplayedTimestamp,  // not newer than the stream's last accepted timestamp
-  kStreamTableFull,    // a new (system, component, link) stream and no slot left for it
-  kCount
+  none = 0,
+  garbage,            // bytes outside any frame (counted once per run of bytes)
+  unknown_incompat_flags,  // a v2 incompatibility flag this codec does not know
+  unknown_message,     // no CRC_EXTRA for its id: it cannot be checked (see MavlinkDecoder)
+  bad_length,          // longer than its message (v1: not between its min and max length)
+  bad_crc,             // also what a frame cut short in a stream turns into
+  truncated,          // the input ended inside a frame (flush())
+  bad_signature,       // signed, a key is set, the signature is not the key's
+  stale_timestamp,     // a new stream's timestamp more than a minute behind the local time
+  replayed_timestamp,  // not newer than the stream's last accepted timestamp
+  stream_table_full,    // a new (system, component, link) stream and no slot left for it
+  count
 };
-inline constexpr std::size_t kMavlinkErrorCount = static_cast<std::size_t>(MavlinkError::kCount);
+inline constexpr std::size_t kMavlinkErrorCount = static_cast<std::size_t>(MavlinkError::count);
 const char* to_string(MavlinkError e) noexcept;
 
 // What became of a frame's signature.
 enum class Auth : std::uint8_t {
-  kUnsigned,      // no signature (every v1 frame)
-  kVerified,      // signed with the decoder's key, timestamp fresh for its stream
-  kNotChecked,    // signed, but the decoder has no key
-  kBadSignature,  // the rest: the frame is rejected (MavlinkEvent::kRejected)
-  kStaleTimestamp,
-  kReplayedTimestamp,
-  kStreamTableFull,
+  not_signed,      // no signature (every v1 frame)
+  verified,      // signed with the decoder's key, timestamp fresh for its stream
+  not_checked,    // signed, but the decoder has no key
+  bad_signature,  // the rest: the frame is rejected (MavlinkEvent::rejected)
+  stale_timestamp,
+  replayed_timestamp,
+  stream_table_full,
 };
 const char* to_string(Auth a) noexcept;
 
@@ -141,14 +141,14 @@ struct Frame {
   std::uint8_t link_id = 0;      // valid when signed
   std::uint64_t timestamp = 0;   // valid when signed
   Signature signature{};         // valid when signed
-  Auth auth = Auth::kUnsigned;
+  Auth auth = Auth::not_signed;
 };
 
 enum class MavlinkEvent : std::uint8_t {
-  kNone,
-  kFrame,     // frame() is a frame to use
-  kRejected,  // frame() is a whole frame (CRC good) whose signature failed: last_error() says why; do not trust it
-  kError,     // bytes that are no frame: last_error() says why
+  none,
+  frame,     // frame() is a frame to use
+  rejected,  // frame() is a whole frame (CRC good) whose signature failed: last_error() says why; do not trust it
+  error,     // bytes that are no frame: last_error() says why
 };
 
 // Frames from a byte stream, one byte at a time. Each frame is checked
@@ -172,7 +172,7 @@ enum class MavlinkEvent : std::uint8_t {
 // yet seen, more than a minute behind the local time (stale) rejects it
 // (kRejected, counted by reason). Only verified frames advance a stream's
 // window and the local time (the newest of set_time() and every verified
-// timestamp). Unsigned frames pass with Auth::kUnsigned: which messages must
+// timestamp). Unsigned frames pass with Auth::not_signed: which messages must
 // be signed is the caller's policy.
 class MavlinkDecoder {
  public:
@@ -215,7 +215,7 @@ class MavlinkDecoder {
   std::uint64_t garbage_bytes() const noexcept { return window_.garbage_bytes(); }
 
  private:
-  enum class State : std::uint8_t { kStx, kHeader, kBody };
+  enum class State : std::uint8_t { stx, header, body };
   struct Stream {
     bool used = false;
     std::uint8_t system_id = 0, component_id = 0, link_id = 0;
@@ -233,13 +233,13 @@ class MavlinkDecoder {
   // The frame in progress (from its STX) and the bytes fed but not yet decoded (hal/kit/resync_window.hpp).
   hal::kit::ResyncWindow<2 * kMaxFrameBytes> window_;
   std::uint16_t need_ = 0;  // bytes of the frame in progress, once its header is in
-  State state_ = State::kStx;
+  State state_ = State::stx;
   Frame frame_;
   SigningKey key_{};
   bool have_key_ = false;
   std::uint64_t local_time_ = 0;
   std::array<Stream, kMaxStreams> streams_{};
-  MavlinkError last_error_ = MavlinkError::kNone;
+  MavlinkError last_error_ = MavlinkError::none;
   std::uint64_t frames_ = 0;
   std::uint64_t rejected_ = 0;
   std::array<std::uint64_t, kMavlinkErrorCount> errors_{};

@@ -6,17 +6,17 @@ namespace drivers::urg {
 
 const char* to_string(ScipError e) noexcept {
   switch (e) {
-    case ScipError::kNone: return "none";
-    case ScipError::kLineTooLong: return "line too long";
-    case ScipError::kGarbage: return "garbage";
-    case ScipError::kBadStatus: return "bad status line";
-    case ScipError::kBadStatusSum: return "bad status sum";
-    case ScipError::kBadDataSum: return "bad data sum";
-    case ScipError::kBadInfoLine: return "bad info line";
-    case ScipError::kShortDataLine: return "short data line";
-    case ScipError::kBadTimestamp: return "bad timestamp";
-    case ScipError::kTooMuchData: return "too much data";
-    case ScipError::kCount: break;
+    case ScipError::none: return "none";
+    case ScipError::line_too_long: return "line too long";
+    case ScipError::garbage: return "garbage";
+    case ScipError::bad_status: return "bad status line";
+    case ScipError::bad_status_sum: return "bad status sum";
+    case ScipError::bad_data_sum: return "bad data sum";
+    case ScipError::bad_info_line: return "bad info line";
+    case ScipError::short_data_line: return "short data line";
+    case ScipError::bad_timestamp: return "bad timestamp";
+    case ScipError::too_much_data: return "too much data";
+    case ScipError::count: break;
   }
   return "?";
 }
@@ -85,7 +85,7 @@ void ScipDecoder::expect_echo(std::string_view echo) noexcept {
 }
 
 void ScipDecoder::reset() noexcept {
-  state_ = State::kEcho;
+  state_ = State::echo;
   line_len_ = 0;
   overflow_ = false;
 }
@@ -97,7 +97,7 @@ ScipEvent ScipDecoder::feed(std::uint8_t byte) noexcept {
     } else {
       overflow_ = true;
     }
-    return ScipEvent::kNone;
+    return ScipEvent::none;
   }
   ++lines_;
   const std::string_view line(line_.data(), line_len_);
@@ -107,7 +107,7 @@ ScipEvent ScipDecoder::feed(std::uint8_t byte) noexcept {
   if (overflowed) {
     // The tail of an overlong line may still be an echo the driver waits for,
     // but its head is lost: we cannot tell, so drop it and resynchronise.
-    return fail(ScipError::kLineTooLong);
+    return fail(ScipError::line_too_long);
   }
   return on_line(line);
 }
@@ -115,9 +115,9 @@ ScipEvent ScipDecoder::feed(std::uint8_t byte) noexcept {
 ScipEvent ScipDecoder::fail(ScipError e) noexcept {
   last_error_ = e;
   ++errors_[static_cast<std::size_t>(e)];
-  if (state_ != State::kResync) ++resyncs_;
-  state_ = State::kResync;
-  return ScipEvent::kError;
+  if (state_ != State::resync) ++resyncs_;
+  state_ = State::resync;
+  return ScipEvent::error;
 }
 
 bool ScipDecoder::matches_expected_echo(std::string_view line) const noexcept {
@@ -135,7 +135,7 @@ void ScipDecoder::start_reply(std::string_view echo) noexcept {
   reply_.line_count = 0;
   data_lines_ = 0;
   last_data_line_short_ = false;
-  state_ = State::kStatus;
+  state_ = State::status;
 }
 
 bool ScipDecoder::is_info_reply() const noexcept {
@@ -162,92 +162,92 @@ bool looks_like_echo(std::string_view line) noexcept {
 
 ScipEvent ScipDecoder::on_line(std::string_view line) noexcept {
   switch (state_) {
-    case State::kResync:
+    case State::resync:
       if (line.empty()) {
-        state_ = State::kEcho;  // the broken reply has ended
+        state_ = State::echo;  // the broken reply has ended
       } else if (matches_expected_echo(line)) {
         start_reply(line.substr(line.size() - expected_len_));
       }
-      return ScipEvent::kNone;
+      return ScipEvent::none;
 
-    case State::kEcho:
-      if (line.empty()) return ScipEvent::kNone;  // a stray LF between replies
+    case State::echo:
+      if (line.empty()) return ScipEvent::none;  // a stray LF between replies
       if (matches_expected_echo(line)) {
         if (line.size() == expected_len_) {
           start_reply(line);
-          return ScipEvent::kNone;
+          return ScipEvent::none;
         }
         // Garbage glued to the front of the echo: count it, keep the reply.
-        const ScipEvent e = fail(ScipError::kGarbage);
+        const ScipEvent e = fail(ScipError::garbage);
         start_reply(line.substr(line.size() - expected_len_));
         return e;
       }
       if (looks_like_echo(line)) {
         start_reply(line);
-        return ScipEvent::kNone;
+        return ScipEvent::none;
       }
-      return fail(ScipError::kGarbage);
+      return fail(ScipError::garbage);
 
-    case State::kStatus:
+    case State::status:
       if (line.size() == 1) {  // SCIP 1.1 answers "0" to "SCIP2.0"
         reply_.status[0] = line[0];
         reply_.status_len = 1;
       } else if (line.size() == 3) {
-        if (scip_sum(line.substr(0, 2)) != line[2]) return fail(ScipError::kBadStatusSum);
+        if (scip_sum(line.substr(0, 2)) != line[2]) return fail(ScipError::bad_status_sum);
         reply_.status[0] = line[0];
         reply_.status[1] = line[1];
         reply_.status_len = 2;
       } else {
-        return fail(ScipError::kBadStatus);
+        return fail(ScipError::bad_status);
       }
-      state_ = State::kData;
-      return ScipEvent::kNone;
+      state_ = State::data;
+      return ScipEvent::none;
 
-    case State::kData: {
+    case State::data: {
       if (line.empty()) {
-        state_ = State::kEcho;
+        state_ = State::echo;
         ++replies_;
-        return ScipEvent::kReply;
+        return ScipEvent::reply;
       }
       if (matches_expected_echo(line)) {
         // The reply was cut and the next one's echo follows its last bytes.
-        const ScipEvent e = fail(ScipError::kShortDataLine);
+        const ScipEvent e = fail(ScipError::short_data_line);
         start_reply(line.substr(line.size() - expected_len_));
         return e;
       }
       std::string_view payload;
       if (is_info_reply()) {
-        if (line.size() < 3 || line[line.size() - 2] != ';') return fail(ScipError::kBadInfoLine);
+        if (line.size() < 3 || line[line.size() - 2] != ';') return fail(ScipError::bad_info_line);
         payload = line.substr(0, line.size() - 2);
-        if (scip_sum(payload) != line.back()) return fail(ScipError::kBadInfoLine);
+        if (scip_sum(payload) != line.back()) return fail(ScipError::bad_info_line);
       } else {
-        if (line.size() < 2) return fail(ScipError::kBadDataSum);
+        if (line.size() < 2) return fail(ScipError::bad_data_sum);
         payload = line.substr(0, line.size() - 1);
-        if (scip_sum(payload) != line.back()) return fail(ScipError::kBadDataSum);
+        if (scip_sum(payload) != line.back()) return fail(ScipError::bad_data_sum);
       }
       const bool timestamp_line = is_scan_reply() && data_lines_ == 0;
       ++data_lines_;
       if (timestamp_line) {
-        if (payload.size() != 4 || !scip_decode(payload, reply_.timestamp_ms)) return fail(ScipError::kBadTimestamp);
+        if (payload.size() != 4 || !scip_decode(payload, reply_.timestamp_ms)) return fail(ScipError::bad_timestamp);
         reply_.has_timestamp = true;
-        return ScipEvent::kNone;
+        return ScipEvent::none;
       }
       if (is_info_reply()) {
-        if (reply_.line_count >= kScipMaxInfoLines) return fail(ScipError::kTooMuchData);
+        if (reply_.line_count >= kScipMaxInfoLines) return fail(ScipError::too_much_data);
         reply_.line_offset[reply_.line_count] = reply_.data_len;
         reply_.line_len[reply_.line_count] = static_cast<std::uint8_t>(payload.size());
         ++reply_.line_count;
       } else {
-        if (last_data_line_short_) return fail(ScipError::kShortDataLine);
-        if (payload.size() > kScipCharsPerLine) return fail(ScipError::kLineTooLong);
+        if (last_data_line_short_) return fail(ScipError::short_data_line);
+        if (payload.size() > kScipCharsPerLine) return fail(ScipError::line_too_long);
         last_data_line_short_ = payload.size() < kScipCharsPerLine;
       }
-      if (reply_.data_len + payload.size() > kScipMaxData) return fail(ScipError::kTooMuchData);
+      if (reply_.data_len + payload.size() > kScipMaxData) return fail(ScipError::too_much_data);
       for (const char c : payload) reply_.data[reply_.data_len++] = c;
-      return ScipEvent::kNone;
+      return ScipEvent::none;
     }
   }
-  return ScipEvent::kNone;
+  return ScipEvent::none;
 }
 
 std::size_t scip_encode_command(std::string_view body, char* out, std::size_t capacity) noexcept {

@@ -16,19 +16,19 @@
 namespace drivers::urg {
 
 enum class ScipError : std::uint8_t {
-  kNone = 0,
-  kLineTooLong,     // a line longer than any SCIP line: lost LF or garbage
-  kGarbage,         // a line where an echo was expected that is no command echo
-  kBadStatus,       // status line of the wrong length
-  kBadStatusSum,
-  kBadDataSum,
-  kBadInfoLine,     // info line without ';' and sum, or its sum wrong
-  kShortDataLine,   // a data line of < 64 chars that is not the last, or one glued to an echo: a cut line
-  kBadTimestamp,    // scan reply whose first data line is not a 4-char timestamp
-  kTooMuchData,     // more data than any scan can hold
-  kCount
+  none = 0,
+  line_too_long,     // a line longer than any SCIP line: lost LF or garbage
+  garbage,         // a line where an echo was expected that is no command echo
+  bad_status,       // status line of the wrong length
+  bad_status_sum,
+  bad_data_sum,
+  bad_info_line,     // info line without ';' and sum, or its sum wrong
+  short_data_line,   // a data line of < 64 chars that is not the last, or one glued to an echo: a cut line
+  bad_timestamp,    // scan reply whose first data line is not a 4-char timestamp
+  too_much_data,     // more data than any scan can hold
+  count
 };
-inline constexpr std::size_t kScipErrorCount = static_cast<std::size_t>(ScipError::kCount);
+inline constexpr std::size_t kScipErrorCount = static_cast<std::size_t>(ScipError::count);
 const char* to_string(ScipError e) noexcept;
 
 // Sum character of a line: low 6 bits of the byte sum, plus 0x30.
@@ -74,7 +74,7 @@ struct ScipReply {
   std::string_view info(std::string_view name) const noexcept;
 };
 
-enum class ScipEvent : std::uint8_t { kNone, kReply, kError };
+enum class ScipEvent : std::uint8_t { none, reply, error };
 
 class ScipDecoder {
  public:
@@ -97,7 +97,7 @@ class ScipDecoder {
   std::uint64_t resyncs() const noexcept { return resyncs_; }
 
  private:
-  enum class State : std::uint8_t { kEcho, kStatus, kData, kResync };
+  enum class State : std::uint8_t { echo, status, data, resync };
   ScipEvent on_line(std::string_view line) noexcept;
   ScipEvent fail(ScipError e) noexcept;
   bool matches_expected_echo(std::string_view line) const noexcept;
@@ -105,7 +105,7 @@ class ScipDecoder {
   bool is_info_reply() const noexcept;
   bool is_scan_reply() const noexcept;
 
-  State state_ = State::kEcho;
+  State state_ = State::echo;
   std::array<char, kScipMaxLine> line_{};
   std::size_t line_len_ = 0;
   bool overflow_ = false;
@@ -114,7 +114,7 @@ class ScipDecoder {
   std::array<char, kScipMaxEcho> expected_{};
   std::uint8_t expected_len_ = 0;
   ScipReply reply_;
-  ScipError last_error_ = ScipError::kNone;
+  ScipError last_error_ = ScipError::none;
   std::uint64_t replies_ = 0;
   std::uint64_t lines_ = 0;
   std::uint64_t resyncs_ = 0;

@@ -8,33 +8,33 @@ namespace drivers::urg {
 
 const char* to_string(UrgState s) noexcept {
   switch (s) {
-    case UrgState::kStopped: return "stopped";
-    case UrgState::kOpening: return "opening";
-    case UrgState::kHandshake: return "handshake";
-    case UrgState::kStreaming: return "streaming";
-    case UrgState::kWrongModel: return "wrong model";
-    case UrgState::kLaserFault: return "laser fault";
+    case UrgState::stopped: return "stopped";
+    case UrgState::opening: return "opening";
+    case UrgState::handshake: return "handshake";
+    case UrgState::streaming: return "streaming";
+    case UrgState::wrong_model: return "wrong model";
+    case UrgState::laser_fault: return "laser fault";
   }
   return "?";
 }
 
 const char* to_string(UrgFault f) noexcept {
   switch (f) {
-    case UrgFault::kOpenFailed: return "open failed";
-    case UrgFault::kDisconnected: return "disconnected";
-    case UrgFault::kWriteFailed: return "write failed";
-    case UrgFault::kReplyTimeout: return "reply timeout";
-    case UrgFault::kScanStall: return "scan stall";
-    case UrgFault::kUnexpectedReply: return "unexpected reply";
-    case UrgFault::kCommandRefused: return "command refused";
-    case UrgFault::kWrongModel: return "wrong model";
-    case UrgFault::kLaserMalfunction: return "laser malfunction";
-    case UrgFault::kDeviceStopped: return "device stopped";
-    case UrgFault::kHardwareError: return "hardware error";
-    case UrgFault::kBadScan: return "bad scan";
-    case UrgFault::kClockJump: return "clock jump";
-    case UrgFault::kRingFull: return "ring full";
-    case UrgFault::kCount: break;
+    case UrgFault::open_failed: return "open failed";
+    case UrgFault::disconnected: return "disconnected";
+    case UrgFault::write_failed: return "write failed";
+    case UrgFault::reply_timeout: return "reply timeout";
+    case UrgFault::scan_stall: return "scan stall";
+    case UrgFault::unexpected_reply: return "unexpected reply";
+    case UrgFault::command_refused: return "command refused";
+    case UrgFault::wrong_model: return "wrong model";
+    case UrgFault::laser_malfunction: return "laser malfunction";
+    case UrgFault::device_stopped: return "device stopped";
+    case UrgFault::hardware_error: return "hardware error";
+    case UrgFault::bad_scan: return "bad scan";
+    case UrgFault::clock_jump: return "clock jump";
+    case UrgFault::ring_full: return "ring full";
+    case UrgFault::count: break;
   }
   return "?";
 }
@@ -64,9 +64,9 @@ void UrgDriver::stop() noexcept {
   thread_.stop();
   if (port_.is_open()) port_.close();
   sync_codec_counters();
-  phase_ = Phase::kClosed;
+  phase_ = Phase::closed;
   next_open_ = clock_.now();  // a later start() or step() opens at once
-  state_.store(UrgState::kStopped, std::memory_order_relaxed);
+  state_.store(UrgState::stopped, std::memory_order_relaxed);
 }
 
 UrgStatus UrgDriver::status() const noexcept {
@@ -87,7 +87,7 @@ DriverStatus UrgDriver::driver_status() const noexcept {
   const UrgState st = state_.load(std::memory_order_relaxed);
   s.driver = "urg";
   s.state = to_string(st);
-  s.connected = st == UrgState::kStreaming;
+  s.connected = st == UrgState::streaming;
   s.connects = connects_.load(std::memory_order_relaxed);
   s.published = scans_.load(std::memory_order_relaxed);
   s.last_message_ns = last_scan_ns_.load(std::memory_order_relaxed);
@@ -100,20 +100,20 @@ DriverStatus UrgDriver::driver_status() const noexcept {
 
 std::string_view UrgDriver::body_of(Command c) const noexcept {
   switch (c) {
-    case Command::kQt: return "QT";
-    case Command::kScip2: return "SCIP2.0";
-    case Command::kVv: return "VV";
-    case Command::kPp: return "PP";
-    case Command::kIi: return "II";
-    case Command::kBm: return "BM";
-    case Command::kMd: return {md_command_.data(), md_len_};
+    case Command::qt: return "QT";
+    case Command::scip2: return "SCIP2.0";
+    case Command::vv: return "VV";
+    case Command::pp: return "PP";
+    case Command::ii: return "II";
+    case Command::bm: return "BM";
+    case Command::md: return {md_command_.data(), md_len_};
   }
   return {};
 }
 
 void UrgDriver::step(hal::TimeNs wait) noexcept {
   const hal::TimeNs now = clock_.now();
-  if (phase_ == Phase::kClosed) {
+  if (phase_ == Phase::closed) {
     if (now < next_open_) {
       if (wait > 0) clock_.sleep_until(next_open_ - now < wait ? next_open_ : now + wait);
       return;
@@ -122,34 +122,34 @@ void UrgDriver::step(hal::TimeNs wait) noexcept {
     return;
   }
   const hal::TimeNs deadline =
-      phase_ == Phase::kStreaming ? last_scan_ + config_.scan_timeout : command_deadline_;
+      phase_ == Phase::streaming ? last_scan_ + config_.scan_timeout : command_deadline_;
   hal::TimeNs timeout = deadline - now < wait ? deadline - now : wait;
   if (timeout < 0) timeout = 0;
   const hal::SerialResult r = port_.read(rx_.data(), rx_.size(), timeout);
   if (r.ok()) {
     rx_time_ = clock_.now();
-    for (std::size_t i = 0; i < r.bytes && phase_ != Phase::kClosed; ++i) {
+    for (std::size_t i = 0; i < r.bytes && phase_ != Phase::closed; ++i) {
       const ScipEvent e = decoder_.feed(rx_[i]);
-      if (e == ScipEvent::kReply) on_reply();
-      if (e == ScipEvent::kError) sync_codec_counters();
+      if (e == ScipEvent::reply) on_reply();
+      if (e == ScipEvent::error) sync_codec_counters();
     }
-  } else if (r.error != hal::SerialError::kTimeout) {
-    count(UrgFault::kDisconnected);
+  } else if (r.error != hal::SerialError::timeout) {
+    count(UrgFault::disconnected);
     lost_ = true;
     end_session();
     return;
   }
   rate_.update(clock_.now(), scans_.load(std::memory_order_relaxed));
-  if (phase_ == Phase::kClosed) return;
+  if (phase_ == Phase::closed) return;
   const hal::TimeNs after = clock_.now();
-  if (phase_ == Phase::kStreaming && after >= last_scan_ + config_.scan_timeout) {
-    count(UrgFault::kScanStall);
+  if (phase_ == Phase::streaming && after >= last_scan_ + config_.scan_timeout) {
+    count(UrgFault::scan_stall);
     end_session();
-  } else if (phase_ == Phase::kCommand && after >= command_deadline_) {
-    count(UrgFault::kReplyTimeout);
+  } else if (phase_ == Phase::command && after >= command_deadline_) {
+    count(UrgFault::reply_timeout);
     // Quiet first is a courtesy: a device that does not answer QT may still talk SCIP2.0.
-    if (command_ == Command::kQt) {
-      begin(Command::kScip2);
+    if (command_ == Command::qt) {
+      begin(Command::scip2);
     } else {
       end_session();
     }
@@ -157,20 +157,20 @@ void UrgDriver::step(hal::TimeNs wait) noexcept {
 }
 
 void UrgDriver::open_port(hal::TimeNs now) noexcept {
-  state_.store(UrgState::kOpening, std::memory_order_relaxed);
+  state_.store(UrgState::opening, std::memory_order_relaxed);
   const hal::SerialResult r = port_.open(config_.path.c_str(), config_.baud);
   if (!r.ok()) {
     last_errno_.store(r.sys_errno, std::memory_order_relaxed);
-    count(UrgFault::kOpenFailed);
+    count(UrgFault::open_failed);
     next_open_ = now + config_.reopen_period;
     return;
   }
   decoder_.reset();
   lost_ = false;
   scan_clock_.reset();  // the sensor may have been power-cycled
-  state_.store(UrgState::kHandshake, std::memory_order_relaxed);
+  state_.store(UrgState::handshake, std::memory_order_relaxed);
   // Quiet first: a device left streaming answers QT after its scans.
-  begin(Command::kQt);
+  begin(Command::qt);
 }
 
 void UrgDriver::end_session() noexcept {
@@ -180,9 +180,9 @@ void UrgDriver::end_session() noexcept {
   }
   port_.close();
   sync_codec_counters();
-  phase_ = Phase::kClosed;
+  phase_ = Phase::closed;
   const UrgState s = state_.load(std::memory_order_relaxed);
-  const bool retry_slowly = s == UrgState::kWrongModel || s == UrgState::kLaserFault;
+  const bool retry_slowly = s == UrgState::wrong_model || s == UrgState::laser_fault;
   next_open_ = clock_.now() + (retry_slowly ? config_.model_retry_period : config_.reopen_period);
 }
 
@@ -191,8 +191,8 @@ bool UrgDriver::send(std::string_view body) noexcept {
   const std::size_t n = scip_encode_command(body, buf, sizeof buf);
   const hal::SerialResult r = port_.write_all(reinterpret_cast<const std::uint8_t*>(buf), n, config_.reply_timeout);
   if (!r.ok()) {
-    const bool gone = r.error == hal::SerialError::kDisconnected;
-    count(gone ? UrgFault::kDisconnected : UrgFault::kWriteFailed);
+    const bool gone = r.error == hal::SerialError::disconnected;
+    count(gone ? UrgFault::disconnected : UrgFault::write_failed);
     lost_ = lost_ || gone;
     return false;
   }
@@ -202,7 +202,7 @@ bool UrgDriver::send(std::string_view body) noexcept {
 void UrgDriver::begin(Command c) noexcept {
   const std::string_view body = body_of(c);
   command_ = c;
-  phase_ = Phase::kCommand;
+  phase_ = Phase::command;
   decoder_.expect_echo(body);
   if (!send(body)) {
     end_session();
@@ -225,16 +225,16 @@ bool UrgDriver::check_model(const ScipReply& pp) noexcept {
 
 void UrgDriver::on_reply() noexcept {
   const ScipReply& r = decoder_.reply();
-  if (phase_ == Phase::kStreaming) {
+  if (phase_ == Phase::streaming) {
     on_stream_reply(r);
-  } else if (phase_ == Phase::kCommand) {
+  } else if (phase_ == Phase::command) {
     on_command_reply(r);
   }
 }
 
 bool UrgDriver::refused(bool ok) noexcept {
   if (ok) return false;
-  count(UrgFault::kCommandRefused);
+  count(UrgFault::command_refused);
   end_session();
   return true;
 }
@@ -243,61 +243,61 @@ void UrgDriver::on_command_reply(const ScipReply& r) noexcept {
   if (r.echo_view() != body_of(command_)) {
     // A reply to another command (a scan of a device left streaming while we
     // wait for QT is expected, not counted).
-    if (command_ != Command::kQt) count(UrgFault::kUnexpectedReply);
+    if (command_ != Command::qt) count(UrgFault::unexpected_reply);
     return;
   }
   const std::string_view st = r.status_view();
   switch (command_) {
-    case Command::kQt:
-      begin(Command::kScip2);
+    case Command::qt:
+      begin(Command::scip2);
       return;
-    case Command::kScip2:
+    case Command::scip2:
       if (refused(st == "0" || st == "00" || st == "0E")) return;
-      begin(Command::kVv);
+      begin(Command::vv);
       return;
-    case Command::kVv:
+    case Command::vv:
       if (refused(st == "00")) return;
-      begin(Command::kPp);
+      begin(Command::pp);
       return;
-    case Command::kPp:
+    case Command::pp:
       if (refused(st == "00")) return;
       if (!check_model(r)) {
-        count(UrgFault::kWrongModel);
-        state_.store(UrgState::kWrongModel, std::memory_order_relaxed);
+        count(UrgFault::wrong_model);
+        state_.store(UrgState::wrong_model, std::memory_order_relaxed);
         end_session();
         return;
       }
-      begin(Command::kIi);
+      begin(Command::ii);
       return;
-    case Command::kIi:
+    case Command::ii:
       if (refused(st == "00")) return;
-      begin(Command::kBm);
+      begin(Command::bm);
       return;
-    case Command::kBm: {
+    case Command::bm: {
       const int n = r.status_number();
       if (n == 1) {
-        count(UrgFault::kLaserMalfunction);
-        state_.store(UrgState::kLaserFault, std::memory_order_relaxed);
+        count(UrgFault::laser_malfunction);
+        state_.store(UrgState::laser_fault, std::memory_order_relaxed);
         end_session();
         return;
       }
       if (refused(n == 0 || n == 2)) return;
-      begin(Command::kMd);
+      begin(Command::md);
       return;
     }
-    case Command::kMd:
+    case Command::md:
       if (refused(st == "00")) return;
       connects_.fetch_add(1, std::memory_order_relaxed);
-      phase_ = Phase::kStreaming;
-      state_.store(UrgState::kStreaming, std::memory_order_relaxed);
+      phase_ = Phase::streaming;
+      state_.store(UrgState::streaming, std::memory_order_relaxed);
       last_scan_ = clock_.now();
       return;
   }
 }
 
 void UrgDriver::on_stream_reply(const ScipReply& r) noexcept {
-  if (r.echo_view() != body_of(Command::kMd)) {
-    count(UrgFault::kUnexpectedReply);
+  if (r.echo_view() != body_of(Command::md)) {
+    count(UrgFault::unexpected_reply);
     return;
   }
   const int st = r.status_number();
@@ -307,13 +307,13 @@ void UrgDriver::on_stream_reply(const ScipReply& r) noexcept {
   } else if (st == 0) {
     return;  // a repeated start acknowledgement
   } else if (st >= 21 && st <= 49) {
-    count(UrgFault::kDeviceStopped);
+    count(UrgFault::device_stopped);
     end_session();
   } else if (st >= 50 && st <= 97) {
-    count(UrgFault::kHardwareError);
+    count(UrgFault::hardware_error);
     end_session();
   } else {
-    count(UrgFault::kCommandRefused);
+    count(UrgFault::command_refused);
     end_session();
   }
 }
@@ -322,12 +322,12 @@ void UrgDriver::publish_scan(const ScipReply& r, hal::TimeNs arrival) noexcept {
   const std::size_t expected = static_cast<std::size_t>(config_.last_step - config_.first_step + 1);
   const int n = scip_decode_values(r.data_view(), 3, values_.data(), values_.size());
   if (!r.has_timestamp || n < 0 || static_cast<std::size_t>(n) != expected) {
-    count(UrgFault::kBadScan);
+    count(UrgFault::bad_scan);
     return;
   }
   const std::uint64_t jumps_before = scan_clock_.jumps();
   const hal::TimeNs stamp = scan_clock_.map(r.timestamp_ms, arrival);
-  if (scan_clock_.jumps() != jumps_before) count(UrgFault::kClockJump);
+  if (scan_clock_.jumps() != jumps_before) count(UrgFault::clock_jump);
 
   const UrgModel& m = config_.model;
   msg::LaserScan& s = scratch_;
@@ -360,7 +360,7 @@ void UrgDriver::publish_scan(const ScipReply& r, hal::TimeNs arrival) noexcept {
   if (out_.try_push(s)) {
     scans_.fetch_add(1, std::memory_order_relaxed);
   } else {
-    count(UrgFault::kRingFull);
+    count(UrgFault::ring_full);
   }
   last_scan_ns_.store(stamp, std::memory_order_relaxed);
   clock_offset_ns_.store(scan_clock_.offset_ns(), std::memory_order_relaxed);

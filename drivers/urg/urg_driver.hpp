@@ -62,32 +62,32 @@ struct UrgDriverConfig {
   hal::TimeNs model_retry_period = 1000 * hal::kNsPerMs;  // after a wrong model or laser fault
 };
 
-enum class UrgState : std::uint8_t { kStopped, kOpening, kHandshake, kStreaming, kWrongModel, kLaserFault };
+enum class UrgState : std::uint8_t { stopped, opening, handshake, streaming, wrong_model, laser_fault };
 const char* to_string(UrgState s) noexcept;
 
 // Why the driver dropped a scan, a reply or the connection.
 enum class UrgFault : std::uint8_t {
-  kOpenFailed = 0,
-  kDisconnected,     // the port reported the device gone
-  kWriteFailed,
-  kReplyTimeout,     // a command got no reply in time
-  kScanStall,        // streaming, but no scan within scan_timeout
-  kUnexpectedReply,  // a reply to another command, or a wrong echo
-  kCommandRefused,   // a command answered with an error status
-  kWrongModel,       // PP parameters differ from UrgModel
-  kLaserMalfunction, // BM answered 01
-  kDeviceStopped,    // MD status 21..49
-  kHardwareError,    // MD status 50..97
-  kBadScan,          // a scan reply with the wrong number of values or no timestamp
-  kClockJump,        // sensor clock went backwards: clock mapping restarted
-  kRingFull,         // the consumer is behind: scan dropped
-  kCount
+  open_failed = 0,
+  disconnected,     // the port reported the device gone
+  write_failed,
+  reply_timeout,     // a command got no reply in time
+  scan_stall,        // streaming, but no scan within scan_timeout
+  unexpected_reply,  // a reply to another command, or a wrong echo
+  command_refused,   // a command answered with an error status
+  wrong_model,       // PP parameters differ from UrgModel
+  laser_malfunction, // BM answered 01
+  device_stopped,    // MD status 21..49
+  hardware_error,    // MD status 50..97
+  bad_scan,          // a scan reply with the wrong number of values or no timestamp
+  clock_jump,        // sensor clock went backwards: clock mapping restarted
+  ring_full,         // the consumer is behind: scan dropped
+  count
 };
-inline constexpr std::size_t kUrgFaultCount = static_cast<std::size_t>(UrgFault::kCount);
+inline constexpr std::size_t kUrgFaultCount = static_cast<std::size_t>(UrgFault::count);
 const char* to_string(UrgFault f) noexcept;
 
 struct UrgStatus {
-  UrgState state = UrgState::kStopped;
+  UrgState state = UrgState::stopped;
   std::uint64_t scans = 0;        // published
   std::uint32_t connects = 0;     // completed handshakes
   std::array<std::uint32_t, kUrgFaultCount> faults{};
@@ -123,8 +123,8 @@ class UrgDriver {
   DriverStatus driver_status() const noexcept;
 
  private:
-  enum class Phase : std::uint8_t { kClosed, kCommand, kStreaming };
-  enum class Command : std::uint8_t { kQt, kScip2, kVv, kPp, kIi, kBm, kMd };
+  enum class Phase : std::uint8_t { closed, command, streaming };
+  enum class Command : std::uint8_t { qt, scip2, vv, pp, ii, bm, md };
   std::string_view body_of(Command c) const noexcept;
   void open_port(hal::TimeNs now) noexcept;
   void begin(Command c) noexcept;          // sends c and waits for its reply
@@ -157,13 +157,13 @@ class UrgDriver {
   bool lost_ = false;  // the port reported the device gone: do not talk to it
 
   // The state machine (driver thread only).
-  Phase phase_ = Phase::kClosed;
-  Command command_ = Command::kQt;
+  Phase phase_ = Phase::closed;
+  Command command_ = Command::qt;
   hal::TimeNs next_open_ = 0;         // kClosed: when to try the port again
   hal::TimeNs command_deadline_ = 0;  // kCommand: reply due by then
   hal::TimeNs last_scan_ = 0;         // kStreaming: a scan due by last_scan_ + scan_timeout
 
-  std::atomic<UrgState> state_{UrgState::kStopped};
+  std::atomic<UrgState> state_{UrgState::stopped};
   ReasonCounters<UrgFault> faults_;
   ReasonCounters<ScipError> codec_errors_;
   std::atomic<std::uint64_t> scans_{0};

@@ -26,26 +26,26 @@ namespace firmware {
 
 constexpr FlightRequest flight_request_for(GroundCommand c, bool force = false) noexcept {
   switch (c) {
-    case GroundCommand::MissionStart: return FlightRequest::Start;
-    case GroundCommand::Land: return FlightRequest::Land;
-    case GroundCommand::Disarm: return force ? FlightRequest::ForceDisarm : FlightRequest::Disarm;
-    case GroundCommand::Resume: return FlightRequest::Resume;
-    case GroundCommand::Hold: return FlightRequest::Hold;
-    case GroundCommand::Arm: return FlightRequest::Arm;
-    case GroundCommand::TakeOff: return FlightRequest::TakeOff;
+    case GroundCommand::mission_start: return FlightRequest::start;
+    case GroundCommand::land: return FlightRequest::land;
+    case GroundCommand::disarm: return force ? FlightRequest::force_disarm : FlightRequest::disarm;
+    case GroundCommand::resume: return FlightRequest::resume;
+    case GroundCommand::hold: return FlightRequest::hold;
+    case GroundCommand::arm: return FlightRequest::arm;
+    case GroundCommand::take_off: return FlightRequest::take_off;
   }
-  return FlightRequest::None;
+  return FlightRequest::none;
 }
 
 constexpr CommandDenial denial_for(control::Refusal r) noexcept {
   switch (r) {
-    case control::Refusal::Preflight: return CommandDenial::kPreflight;
-    case control::Refusal::NotNow: return CommandDenial::kNotNow;
-    case control::Refusal::Invalid: return CommandDenial::kInvalid;
-    case control::Refusal::InAir: return CommandDenial::kInAir;
-    case control::Refusal::None: break;
+    case control::Refusal::preflight: return CommandDenial::preflight;
+    case control::Refusal::not_now: return CommandDenial::not_now;
+    case control::Refusal::invalid: return CommandDenial::invalid;
+    case control::Refusal::in_air: return CommandDenial::in_air;
+    case control::Refusal::none: break;
   }
-  return CommandDenial::kOther;
+  return CommandDenial::other;
 }
 
 class FlightControlCommands final : public CommandSink {
@@ -53,28 +53,28 @@ class FlightControlCommands final : public CommandSink {
   explicit FlightControlCommands(FlightControl& flight) noexcept : flight_(flight) {}
   CommandOutcome submit(GroundCommand c, const CommandArgs& args) noexcept override {
     const FlightRequest r = flight_request_for(c, args.force);
-    if (r == FlightRequest::None) return CommandOutcome::kUnsupported;
-    ticket_ = r == FlightRequest::TakeOff ? flight_.request_takeoff(args.takeoff_height) : flight_.request(r);
-    return CommandOutcome::kPending;
+    if (r == FlightRequest::none) return CommandOutcome::unsupported;
+    ticket_ = r == FlightRequest::take_off ? flight_.request_takeoff(args.takeoff_height) : flight_.request(r);
+    return CommandOutcome::pending;
   }
   CommandAnswer poll() noexcept override {
     const RequestAnswer a = flight_.answer();
     const auto ahead = static_cast<std::int32_t>(a.ticket - ticket_);
-    if (ahead < 0) return {CommandOutcome::kPending, CommandDenial::kNone};
-    if (ahead > 0) return {CommandOutcome::kRefused, CommandDenial::kOther};  // replaced before the loop took it
-    if (a.ok) return {CommandOutcome::kAccepted, CommandDenial::kNone};
-    return {CommandOutcome::kRefused, denial_for(a.why)};
+    if (ahead < 0) return {CommandOutcome::pending, CommandDenial::none};
+    if (ahead > 0) return {CommandOutcome::refused, CommandDenial::other};  // replaced before the loop took it
+    if (a.ok) return {CommandOutcome::accepted, CommandDenial::none};
+    return {CommandOutcome::refused, denial_for(a.why)};
   }
   control::MissionLimits mission_limits() const noexcept override { return flight_.mission_limits(); }
   bool offer_mission(const control::Mission* m) noexcept override { return flight_.offer_mission(m); }
   HandoverState handover() noexcept override {
     switch (flight_.mission_handover()) {
-      case MissionHandover::kAccepted: return HandoverState::kAccepted;
-      case MissionHandover::kRefused:
-      case MissionHandover::kIdle: return HandoverState::kRefused;  // idle: nothing was offered
-      case MissionHandover::kOffered: break;
+      case MissionHandover::accepted: return HandoverState::accepted;
+      case MissionHandover::refused:
+      case MissionHandover::idle: return HandoverState::refused;  // idle: nothing was offered
+      case MissionHandover::offered: break;
     }
-    return HandoverState::kPending;
+    return HandoverState::pending;
   }
   void set_current_waypoint(int waypoint) noexcept override { flight_.request_waypoint(waypoint); }
 

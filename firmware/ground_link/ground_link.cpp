@@ -14,13 +14,13 @@ namespace ml = drivers::mavlink;
 
 const char* to_string(GroundCommand c) noexcept {
   switch (c) {
-    case GroundCommand::Arm: return "arm";
-    case GroundCommand::Disarm: return "disarm";
-    case GroundCommand::TakeOff: return "take-off";
-    case GroundCommand::Land: return "land";
-    case GroundCommand::Hold: return "hold";
-    case GroundCommand::Resume: return "resume";
-    case GroundCommand::MissionStart: return "mission start";
+    case GroundCommand::arm: return "arm";
+    case GroundCommand::disarm: return "disarm";
+    case GroundCommand::take_off: return "take-off";
+    case GroundCommand::land: return "land";
+    case GroundCommand::hold: return "hold";
+    case GroundCommand::resume: return "resume";
+    case GroundCommand::mission_start: return "mission start";
   }
   return "?";
 }
@@ -34,11 +34,11 @@ hal::TimeNs period_of(double hz) noexcept {
 std::uint8_t system_status_of(control::FlightPhase p) noexcept {
   using P = control::FlightPhase;
   switch (p) {
-    case P::Idle:
-    case P::Disarmed: return mav::kStateStandby;
-    case P::FailsafeHold:
-    case P::FailsafeLand: return mav::kStateCritical;
-    case P::DescendBlind: return mav::kStateEmergency;
+    case P::idle:
+    case P::disarmed: return mav::kStateStandby;
+    case P::failsafe_hold:
+    case P::failsafe_land: return mav::kStateCritical;
+    case P::descend_blind: return mav::kStateEmergency;
     default: return mav::kStateActive;
   }
 }
@@ -46,14 +46,14 @@ std::uint8_t system_status_of(control::FlightPhase p) noexcept {
 std::uint8_t landed_state_of(control::FlightPhase p) noexcept {
   using P = control::FlightPhase;
   switch (p) {
-    case P::Idle:
-    case P::Arming:
-    case P::ArmedIdle:
-    case P::Disarmed: return mav::kLandedOnGround;
-    case P::TakingOff: return mav::kLandedTakeoff;
-    case P::Landing:
-    case P::FailsafeLand:
-    case P::DescendBlind: return mav::kLandedLanding;
+    case P::idle:
+    case P::arming:
+    case P::armed_idle:
+    case P::disarmed: return mav::kLandedOnGround;
+    case P::taking_off: return mav::kLandedTakeoff;
+    case P::landing:
+    case P::failsafe_land:
+    case P::descend_blind: return mav::kLandedLanding;
     default: return mav::kLandedInAir;
   }
 }
@@ -61,7 +61,7 @@ std::uint8_t landed_state_of(control::FlightPhase p) noexcept {
 std::uint8_t base_mode_of(const GroundLinkInputs& in) noexcept {
   std::uint8_t m = mav::kModeFlagCustomModeEnabled;
   if (in.armed) m |= mav::kModeFlagSafetyArmed | mav::kModeFlagGuidedEnabled | mav::kModeFlagAutoEnabled;
-  if (in.phase == control::FlightPhase::PilotControl) m |= mav::kModeFlagManualInputEnabled;
+  if (in.phase == control::FlightPhase::pilot_control) m |= mav::kModeFlagManualInputEnabled;
   return m;
 }
 
@@ -220,7 +220,7 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
 void GroundLink::receive(const GroundLinkInputs& in) noexcept {
   for (int i = 0; i < cfg_.max_datagrams_per_step; ++i) {
     const hal::DatagramResult r = port_.receive(rx_.data(), rx_.size());
-    if (r.error == hal::DatagramError::kWouldBlock) break;
+    if (r.error == hal::DatagramError::would_block) break;
     if (!r.ok()) {
       ++c_.receive_failures;
       continue;
@@ -228,21 +228,21 @@ void GroundLink::receive(const GroundLinkInputs& in) noexcept {
     ++c_.datagrams_in;
     c_.bytes_in += r.bytes;
     for (std::size_t k = 0; k < r.bytes; ++k) {
-      for (ml::MavlinkEvent e = decoder_.feed(rx_[k]); e != ml::MavlinkEvent::kNone; e = decoder_.next()) handle_event(e, in);
+      for (ml::MavlinkEvent e = decoder_.feed(rx_[k]); e != ml::MavlinkEvent::none; e = decoder_.next()) handle_event(e, in);
     }
     if (cfg_.datagram_boundaries) {
-      for (ml::MavlinkEvent e = decoder_.flush(); e != ml::MavlinkEvent::kNone; e = decoder_.flush()) handle_event(e, in);
+      for (ml::MavlinkEvent e = decoder_.flush(); e != ml::MavlinkEvent::none; e = decoder_.flush()) handle_event(e, in);
     }
   }
 }
 
 void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) noexcept {
   switch (e) {
-    case ml::MavlinkEvent::kFrame:
+    case ml::MavlinkEvent::frame:
       ++c_.frames_in;
       handle_frame(decoder_.frame(), in);
       break;
-    case ml::MavlinkEvent::kRejected:
+    case ml::MavlinkEvent::rejected:
       // A whole frame whose signature failed: only commands and mission changes get an answer.
       switch (decoder_.frame().msgid) {
         case ml::CommandLong::kId:
@@ -260,8 +260,8 @@ void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) no
         default: break;
       }
       break;
-    case ml::MavlinkEvent::kError: ++c_.decode_errors; break;
-    case ml::MavlinkEvent::kNone: break;
+    case ml::MavlinkEvent::error: ++c_.decode_errors; break;
+    case ml::MavlinkEvent::none: break;
   }
 }
 
@@ -290,24 +290,24 @@ void GroundLink::handle_frame(const ml::Frame& f, const GroundLinkInputs& in) no
       return;
     }
     case ml::CommandLong::kId:
-    case ml::CommandInt::kId: handle_command(f, false, ml::MavlinkError::kNone); return;
+    case ml::CommandInt::kId: handle_command(f, false, ml::MavlinkError::none); return;
     case ml::MissionCount::kId:
     case ml::MissionItemInt::kId:
     case ml::MissionClearAll::kId:
     case ml::MissionSetCurrent::kId:
     case ml::MissionRequestList::kId:
     case ml::MissionRequestInt::kId:
-    case ml::MissionAck::kId: handle_mission(f, false, ml::MavlinkError::kNone, in); return;
+    case ml::MissionAck::kId: handle_mission(f, false, ml::MavlinkError::none, in); return;
     case ml::Timesync::kId: handle_timesync(f, in); return;
     case ml::ParamRequestList::kId:
     case ml::ParamRequestRead::kId:
-    case ml::ParamSet::kId: handle_param(f, false, ml::MavlinkError::kNone, in); return;
+    case ml::ParamSet::kId: handle_param(f, false, ml::MavlinkError::none, in); return;
     default: return;
   }
 }
 
 bool GroundLink::fix_signed(const ml::Frame& f) noexcept {
-  if (!cfg_.have_key || f.auth == ml::Auth::kVerified) return true;
+  if (!cfg_.have_key || f.auth == ml::Auth::verified) return true;
   ++c_.fixes_unsigned;
   report_fix_denial("unsigned");
   return false;
@@ -387,12 +387,12 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
   const char* reason = nullptr;
   const Deny deny = authorise(f, rejected, why);
   switch (deny) {
-    case Deny::kNone: break;
-    case Deny::kNoKey: ++c_.commands_other_rejection; reason = "no vehicle key"; break;
-    case Deny::kUnsigned: ++c_.commands_unsigned; reason = "unsigned"; break;
-    case Deny::kBadSignature: ++c_.commands_bad_signature; reason = ml::to_string(why); break;
-    case Deny::kReplayed: ++c_.commands_replayed; reason = ml::to_string(why); break;
-    case Deny::kStale: ++c_.commands_stale; reason = ml::to_string(why); break;
+    case Deny::none: break;
+    case Deny::no_key: ++c_.commands_other_rejection; reason = "no vehicle key"; break;
+    case Deny::not_signed: ++c_.commands_unsigned; reason = "unsigned"; break;
+    case Deny::bad_signature: ++c_.commands_bad_signature; reason = ml::to_string(why); break;
+    case Deny::replayed: ++c_.commands_replayed; reason = ml::to_string(why); break;
+    case Deny::stale: ++c_.commands_stale; reason = ml::to_string(why); break;
     default: ++c_.commands_other_rejection; reason = ml::to_string(why); break;  // kOther (authorise() gives no flight refusals)
   }
   if (reason != nullptr) {
@@ -404,26 +404,26 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
     return;
   }
   bool known = true;
-  GroundCommand gc = GroundCommand::Land;
+  GroundCommand gc = GroundCommand::land;
   CommandArgs args;
   switch (cmd.command) {
     case mav::kCmdComponentArmDisarm:
-      if (cmd.param1 == 1.0f) gc = GroundCommand::Arm;
-      else if (cmd.param1 == 0.0f) gc = GroundCommand::Disarm;
+      if (cmd.param1 == 1.0f) gc = GroundCommand::arm;
+      else if (cmd.param1 == 0.0f) gc = GroundCommand::disarm;
       else known = false;
       args.force = cmd.param2 == kForceArmDisarm;
       break;
     case mav::kCmdNavTakeoff:
-      gc = GroundCommand::TakeOff;
+      gc = GroundCommand::take_off;
       args.takeoff_height = static_cast<double>(cmd.param7);  // NaN: the default height
       break;
-    case mav::kCmdNavLand: gc = GroundCommand::Land; break;
+    case mav::kCmdNavLand: gc = GroundCommand::land; break;
     case mav::kCmdDoPauseContinue:
-      if (cmd.param1 == 0.0f) gc = GroundCommand::Hold;
-      else if (cmd.param1 == 1.0f) gc = GroundCommand::Resume;
+      if (cmd.param1 == 0.0f) gc = GroundCommand::hold;
+      else if (cmd.param1 == 1.0f) gc = GroundCommand::resume;
       else known = false;
       break;
-    case mav::kCmdMissionStart: gc = GroundCommand::MissionStart; break;
+    case mav::kCmdMissionStart: gc = GroundCommand::mission_start; break;
     default: known = false; break;
   }
   if (!known) {
@@ -444,25 +444,25 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
     return;
   }
   switch (commands_.submit(gc, args)) {
-    case CommandOutcome::kPending:
+    case CommandOutcome::pending:
       pending_ = {true, cmd.command, f.system_id, f.component_id, gc, now_ + cfg_.command_answer_timeout};
       return;  // the COMMAND_ACK waits for the flight's answer (poll_command)
-    case CommandOutcome::kAccepted:
+    case CommandOutcome::accepted:
       ++c_.commands_accepted;
       ack.result = mav::kResultAccepted;
       break;
-    case CommandOutcome::kRefused:
+    case CommandOutcome::refused:
       ++c_.commands_refused;
       ack.result = mav::kResultDenied;
-      ack.result_param2 = static_cast<std::int32_t>(CommandDenial::kOther);
+      ack.result_param2 = static_cast<std::int32_t>(CommandDenial::other);
       break;
-    case CommandOutcome::kUnsupported:
+    case CommandOutcome::unsupported:
       ++c_.commands_unsupported;
       ack.result = mav::kResultUnsupported;
       std::snprintf(text, sizeof text, "%s: unsupported", to_string(gc));
       queue_statustext(mav::kSeverityWarning, text);
       break;
-    case CommandOutcome::kBusy:
+    case CommandOutcome::busy:
       ++c_.commands_busy;
       ack.result = mav::kResultTemporarilyRejected;
       std::snprintf(text, sizeof text, "%s: busy, try again", to_string(gc));
@@ -479,21 +479,21 @@ void GroundLink::poll_command(hal::TimeNs now) noexcept {
   ack.command = pending_.command;
   ack.target_system = pending_.sys;
   ack.target_component = pending_.comp;
-  if (a.outcome == CommandOutcome::kAccepted) {
+  if (a.outcome == CommandOutcome::accepted) {
     ++c_.commands_accepted;
     ack.result = mav::kResultAccepted;
-  } else if (a.outcome == CommandOutcome::kPending) {
+  } else if (a.outcome == CommandOutcome::pending) {
     if (now < pending_.deadline) return;
     ++c_.commands_unanswered;
     ack.result = mav::kResultFailed;
-    ack.result_param2 = static_cast<std::int32_t>(CommandDenial::kNoAnswer);
+    ack.result_param2 = static_cast<std::int32_t>(CommandDenial::no_answer);
     char text[51];
     std::snprintf(text, sizeof text, "%s: no answer from the flight", to_string(pending_.gc));
     queue_statustext(mav::kSeverityError, text);
   } else {
     // The flight refused it; its STATUSTEXT `refused: <why>` follows from its status.
     ++c_.commands_refused;
-    const bool later = a.why == CommandDenial::kPreflight || a.why == CommandDenial::kNotNow;
+    const bool later = a.why == CommandDenial::preflight || a.why == CommandDenial::not_now;
     ack.result = later ? mav::kResultTemporarilyRejected : mav::kResultDenied;
     ack.result_param2 = static_cast<std::int32_t>(a.why);
   }
@@ -588,8 +588,8 @@ void GroundLink::watch_flight(const GroundLinkInputs& in) noexcept {
       if (streams_[id].period != 0) streams_[id].next = in.now;
     }
   }
-  if (in.latched != last_latched_ || (in.latched != control::FailsafeAction::None && in.latched_reasons != last_reasons_)) {
-    if (in.latched == control::FailsafeAction::None) {
+  if (in.latched != last_latched_ || (in.latched != control::FailsafeAction::none && in.latched_reasons != last_reasons_)) {
+    if (in.latched == control::FailsafeAction::none) {
       queue_statustext(mav::kSeverityInfo, "failsafe cleared");
     } else {
       char reasons[64];

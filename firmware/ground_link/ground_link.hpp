@@ -111,17 +111,17 @@ struct EulerFrd {
 constexpr EulerFrd to_frd(double roll, double pitch, double yaw) noexcept { return {roll, -pitch, -yaw}; }
 
 // --- what the endpoint hands to the flight -----------------------------------
-enum class GroundCommand : std::uint8_t { Arm, Disarm, TakeOff, Land, Hold, Resume, MissionStart };
+enum class GroundCommand : std::uint8_t { arm, disarm, take_off, land, hold, resume, mission_start };
 const char* to_string(GroundCommand c) noexcept;
 // MAV_CMD_COMPONENT_ARM_DISARM's param2 that forces a disarm in the air (common.xml).
 inline constexpr float kForceArmDisarm = 21196.0f;
 
 enum class CommandOutcome : std::uint8_t {
-  kAccepted,     // done (or handed to a flight that answers nothing more)
-  kUnsupported,  // the flight has no such request
-  kBusy,         // the flight cannot take it now (try again)
-  kPending,      // handed to the flight: CommandSink::poll() gives its answer later
-  kRefused,      // the flight refused it (CommandAnswer says why)
+  accepted,     // done (or handed to a flight that answers nothing more)
+  unsupported,  // the flight has no such request
+  busy,         // the flight cannot take it now (try again)
+  pending,      // handed to the flight: CommandSink::poll() gives its answer later
+  refused,      // the flight refused it (CommandAnswer says why)
 };
 
 // What a command carries besides its kind.
@@ -130,7 +130,7 @@ struct CommandArgs {
   bool force = false;  // Disarm: also in the air (MAV_CMD_COMPONENT_ARM_DISARM param2 = 21196)
 };
 
-enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
+enum class HandoverState : std::uint8_t { pending, accepted, refused };
 
 // Why a flight-changing frame (a command, a mission change, a PARAM_SET) was
 // denied. A denied command's COMMAND_ACK carries it in result_param2 (the
@@ -138,19 +138,19 @@ enum class HandoverState : std::uint8_t { kPending, kAccepted, kRefused };
 // so that a ground station tells an unsigned command from a replayed one
 // without parsing text.
 enum class CommandDenial : std::uint8_t {
-  kNone = 0, kNoKey = 1, kUnsigned = 2, kBadSignature = 3, kReplayed = 4, kStale = 5, kOther = 6,
+  none = 0, no_key = 1, not_signed = 2, bad_signature = 3, replayed = 4, stale = 5, other = 6,
   // The flight's own refusals of a well-signed command (its STATUSTEXT `refused: ...` gives the text):
-  kPreflight = 7,  // a preflight check failed (MAV_RESULT_TEMPORARILY_REJECTED)
-  kNotNow = 8,     // not in this state: not armed, flying already, no mission (TEMPORARILY_REJECTED)
-  kInvalid = 9,    // the parameters: a take-off height outside the limits (DENIED)
-  kInAir = 10,     // a disarm in the air without param2 = 21196 (DENIED)
-  kNoAnswer = 11,  // the flight did not answer within command_answer_timeout (MAV_RESULT_FAILED)
+  preflight = 7,  // a preflight check failed (MAV_RESULT_TEMPORARILY_REJECTED)
+  not_now = 8,     // not in this state: not armed, flying already, no mission (TEMPORARILY_REJECTED)
+  invalid = 9,    // the parameters: a take-off height outside the limits (DENIED)
+  in_air = 10,     // a disarm in the air without param2 = 21196 (DENIED)
+  no_answer = 11,  // the flight did not answer within command_answer_timeout (MAV_RESULT_FAILED)
 };
 
 // The flight's answer to a command submit() left kPending.
 struct CommandAnswer {
-  CommandOutcome outcome = CommandOutcome::kPending;  // kPending (not yet), kAccepted or kRefused
-  CommandDenial why = CommandDenial::kNone;           // kRefused: why
+  CommandOutcome outcome = CommandOutcome::pending;  // kPending (not yet), kAccepted or kRefused
+  CommandDenial why = CommandDenial::none;           // kRefused: why
 };
 
 // The flight's side of the commands and the mission
@@ -161,7 +161,7 @@ class CommandSink {
   virtual ~CommandSink() = default;
   virtual CommandOutcome submit(GroundCommand c, const CommandArgs& args) noexcept = 0;
   // After submit() said kPending: the answer, kPending until the flight has one.
-  virtual CommandAnswer poll() noexcept { return {CommandOutcome::kAccepted, CommandDenial::kNone}; }
+  virtual CommandAnswer poll() noexcept { return {CommandOutcome::accepted, CommandDenial::none}; }
   // What an uploaded mission is validated against (the executive's limits).
   virtual control::MissionLimits mission_limits() const noexcept = 0;
   // Hands a validated mission to the flight (nullptr: clear it); *m stays
@@ -178,9 +178,9 @@ class CommandSink {
 struct GroundLinkInputs {
   hal::TimeNs now = 0;       // the monotonic clock
   std::int64_t unix_ns = 0;  // wall clock, for the signing timestamps (0: unknown)
-  control::FlightPhase phase = control::FlightPhase::Idle;
+  control::FlightPhase phase = control::FlightPhase::idle;
   bool armed = false;
-  control::FailsafeAction latched = control::FailsafeAction::None;
+  control::FailsafeAction latched = control::FailsafeAction::none;
   std::uint32_t latched_reasons = 0;
   // The flight's last refusal and its counter (FlightStatus::refused/refusal/refusals).
   std::uint32_t refusals = 0;
@@ -359,7 +359,7 @@ class GroundLink {
     std::uint16_t id = 0;
     std::uint8_t chunk_seq = 0;
   };
-  enum class Xfer : std::uint8_t { kIdle, kUploading, kHandingOver, kDownloading };
+  enum class Xfer : std::uint8_t { idle, uploading, handing_over, downloading };
   using Deny = CommandDenial;
 
   void receive(const GroundLinkInputs& in) noexcept;
@@ -419,7 +419,7 @@ class GroundLink {
   bool seen_flight_ = false;
   bool last_armed_ = false;                                  // as last heard: a change sends the
   control::FlightPhase last_phase_ = control::FlightPhase{};  // heartbeat and landed state at once
-  control::FailsafeAction last_latched_ = control::FailsafeAction::None;
+  control::FailsafeAction last_latched_ = control::FailsafeAction::none;
   std::uint32_t last_reasons_ = 0;
   std::uint32_t last_refusals_ = 0;
   std::array<bool, estimation::fusion::kSourceCount> source_active_{};  // as last told (STATUSTEXT on a change)
@@ -433,7 +433,7 @@ class GroundLink {
     bool active = false;
     std::uint16_t command = 0;
     std::uint8_t sys = 0, comp = 0;
-    GroundCommand gc = GroundCommand::Land;
+    GroundCommand gc = GroundCommand::land;
     hal::TimeNs deadline = 0;
   } pending_;
 
@@ -446,7 +446,7 @@ class GroundLink {
   control::Mission staging_mission_;
   std::optional<control::PlanBuilder> builder_;
   control::MissionLimits limits_;
-  Xfer xfer_ = Xfer::kIdle;
+  Xfer xfer_ = Xfer::idle;
   bool clearing_ = false;  // the hand-over is a MISSION_CLEAR_ALL
   std::uint8_t peer_sys_ = 0, peer_comp_ = 0;
   std::uint16_t xfer_count_ = 0, xfer_next_ = 0;

@@ -59,15 +59,15 @@ std::int32_t scaled(double v, double scale) {
 GroundLink::Deny GroundLink::authorise(const ml::Frame& f, bool rejected, ml::MavlinkError why) const noexcept {
   if (rejected) {
     switch (why) {
-      case ml::MavlinkError::kBadSignature: return Deny::kBadSignature;
-      case ml::MavlinkError::kReplayedTimestamp: return Deny::kReplayed;
-      case ml::MavlinkError::kStaleTimestamp: return Deny::kStale;
-      default: return Deny::kOther;
+      case ml::MavlinkError::bad_signature: return Deny::bad_signature;
+      case ml::MavlinkError::replayed_timestamp: return Deny::replayed;
+      case ml::MavlinkError::stale_timestamp: return Deny::stale;
+      default: return Deny::other;
     }
   }
-  if (!cfg_.have_key) return Deny::kNoKey;
-  if (f.auth != ml::Auth::kVerified) return Deny::kUnsigned;
-  return Deny::kNone;
+  if (!cfg_.have_key) return Deny::no_key;
+  if (f.auth != ml::Auth::verified) return Deny::not_signed;
+  return Deny::none;
 }
 
 void GroundLink::set_mission(const control::Mission& m) noexcept {
@@ -144,7 +144,7 @@ void GroundLink::refuse_upload(std::uint8_t result, const char* text) noexcept {
   last_ack_count_ = xfer_count_;
   have_last_ack_ = true;
   queue_statustext_long(mav::kSeverityError, text);
-  xfer_ = Xfer::kIdle;
+  xfer_ = Xfer::idle;
   builder_.reset();
 }
 
@@ -213,16 +213,16 @@ void GroundLink::handle_mission(const ml::Frame& f, bool rejected, ml::MavlinkEr
   }
   if (changes) {
     const Deny d = authorise(f, rejected, why);
-    if (d != Deny::kNone) {
+    if (d != Deny::none) {
       const char* reason = "";
       switch (d) {
-        case Deny::kNoKey: ++c_.mission_other_rejection; reason = "no vehicle key"; break;
-        case Deny::kUnsigned: ++c_.mission_unsigned; reason = "unsigned"; break;
-        case Deny::kBadSignature: ++c_.mission_bad_signature; reason = ml::to_string(why); break;
-        case Deny::kReplayed: ++c_.mission_replayed; reason = ml::to_string(why); break;
-        case Deny::kStale: ++c_.mission_stale; reason = ml::to_string(why); break;
+        case Deny::no_key: ++c_.mission_other_rejection; reason = "no vehicle key"; break;
+        case Deny::not_signed: ++c_.mission_unsigned; reason = "unsigned"; break;
+        case Deny::bad_signature: ++c_.mission_bad_signature; reason = ml::to_string(why); break;
+        case Deny::replayed: ++c_.mission_replayed; reason = ml::to_string(why); break;
+        case Deny::stale: ++c_.mission_stale; reason = ml::to_string(why); break;
         default: ++c_.mission_other_rejection; reason = ml::to_string(why); break;  // kOther
-        case Deny::kNone: break;
+        case Deny::none: break;
       }
       // An item of an upload in progress is only dropped (a forged one must not cancel the real upload);
       // a count, clear or set-current is answered.
@@ -256,7 +256,7 @@ void GroundLink::handle_mission(const ml::Frame& f, bool rejected, ml::MavlinkEr
     case ml::MissionRequestInt::kId: mission_request(f); return;
     case ml::MissionClearAll::kId:
       ++c_.mission_clears;
-      if (xfer_ == Xfer::kHandingOver || in.armed) {
+      if (xfer_ == Xfer::handing_over || in.armed) {
         ++c_.mission_busy;
         send_mission_ack(f.system_id, f.component_id, mav::kMissionDenied, type);
         queue_statustext(mav::kSeverityWarning, in.armed ? "mission clear denied: flying" : "mission clear denied: busy");
@@ -270,7 +270,7 @@ void GroundLink::handle_mission(const ml::Frame& f, bool rejected, ml::MavlinkEr
       peer_sys_ = f.system_id;
       peer_comp_ = f.component_id;
       clearing_ = true;
-      xfer_ = Xfer::kHandingOver;
+      xfer_ = Xfer::handing_over;
       builder_.reset();
       return;
     case ml::MissionSetCurrent::kId: {
@@ -296,7 +296,7 @@ void GroundLink::handle_mission(const ml::Frame& f, bool rejected, ml::MavlinkEr
       return;
     }
     case ml::MissionRequestList::kId: {
-      if (xfer_ == Xfer::kUploading || xfer_ == Xfer::kHandingOver) {
+      if (xfer_ == Xfer::uploading || xfer_ == Xfer::handing_over) {
         ++c_.mission_busy;  // one transfer at a time: the ground station asks again
         return;
       }
@@ -309,13 +309,13 @@ void GroundLink::handle_mission(const ml::Frame& f, bool rejected, ml::MavlinkEr
       c.target_component = peer_comp_;
       send(c);
       xfer_count_ = c.count;
-      xfer_ = active_count_ == 0 ? Xfer::kIdle : Xfer::kDownloading;
+      xfer_ = active_count_ == 0 ? Xfer::idle : Xfer::downloading;
       xfer_deadline_ = in.now + cfg_.mission_timeout;
       xfer_retries_ = 0;
       return;
     }
     case ml::MissionAck::kId:
-      if (xfer_ == Xfer::kDownloading && f.system_id == peer_sys_) xfer_ = Xfer::kIdle;  // the download is done
+      if (xfer_ == Xfer::downloading && f.system_id == peer_sys_) xfer_ = Xfer::idle;  // the download is done
       return;
     default: return;
   }
@@ -325,7 +325,7 @@ void GroundLink::mission_count(const ml::Frame& f, const GroundLinkInputs& in) n
   ml::MissionCount m;
   ml::unpack(f.payload.data(), m);
   const bool same_peer = f.system_id == peer_sys_ && f.component_id == peer_comp_;
-  if (xfer_ == Xfer::kHandingOver || (xfer_ == Xfer::kUploading && !same_peer)) {
+  if (xfer_ == Xfer::handing_over || (xfer_ == Xfer::uploading && !same_peer)) {
     ++c_.mission_busy;
     send_mission_ack(f.system_id, f.component_id, mav::kMissionDenied);
     queue_statustext(mav::kSeverityWarning, "mission upload denied: another transfer is running");
@@ -347,7 +347,7 @@ void GroundLink::mission_count(const ml::Frame& f, const GroundLinkInputs& in) n
       return;
     }
     clearing_ = true;
-    xfer_ = Xfer::kHandingOver;
+    xfer_ = Xfer::handing_over;
     return;
   }
   if (m.count > staging_.size()) {
@@ -358,7 +358,7 @@ void GroundLink::mission_count(const ml::Frame& f, const GroundLinkInputs& in) n
     return;
   }
   builder_.emplace(staging_mission_, cfg_.have_reference ? &cfg_.reference : nullptr);
-  xfer_ = Xfer::kUploading;
+  xfer_ = Xfer::uploading;
   xfer_retries_ = 0;
   xfer_deadline_ = in.now + cfg_.mission_timeout;
   send_mission_request();
@@ -368,9 +368,9 @@ void GroundLink::mission_item(const ml::Frame& f) noexcept {
   ml::MissionItemInt m;
   ml::decode(f, m);
   ++c_.mission_items_in;
-  if (xfer_ != Xfer::kUploading || f.system_id != peer_sys_ || f.component_id != peer_comp_) {
+  if (xfer_ != Xfer::uploading || f.system_id != peer_sys_ || f.component_id != peer_comp_) {
     // The ground station did not get our final answer and sends its last item again: repeat it.
-    if (xfer_ == Xfer::kIdle && have_last_ack_ && f.system_id == last_ack_sys_ && m.seq + 1 == last_ack_count_) {
+    if (xfer_ == Xfer::idle && have_last_ack_ && f.system_id == last_ack_sys_ && m.seq + 1 == last_ack_count_) {
       send_mission_ack(last_ack_sys_, last_ack_comp_, last_ack_result_);
     } else {
       ++c_.mission_items_out_of_sequence;
@@ -440,7 +440,7 @@ void GroundLink::finish_upload() noexcept {
     return;
   }
   clearing_ = false;
-  xfer_ = Xfer::kHandingOver;
+  xfer_ = Xfer::handing_over;
 }
 
 void GroundLink::mission_request(const ml::Frame& f) noexcept {
@@ -455,7 +455,7 @@ void GroundLink::mission_request(const ml::Frame& f) noexcept {
   it.target_component = f.component_id;
   it.mission_type = mav::kMissionTypeMission;
   send(it);
-  if (xfer_ == Xfer::kDownloading) {
+  if (xfer_ == Xfer::downloading) {
     xfer_retries_ = 0;
     xfer_deadline_ = 0;
   }
@@ -463,28 +463,28 @@ void GroundLink::mission_request(const ml::Frame& f) noexcept {
 
 void GroundLink::mission_step(const GroundLinkInputs& in) noexcept {
   switch (xfer_) {
-    case Xfer::kIdle: break;
-    case Xfer::kUploading:
-    case Xfer::kDownloading:
+    case Xfer::idle: break;
+    case Xfer::uploading:
+    case Xfer::downloading:
       if (xfer_deadline_ == 0) {
         xfer_deadline_ = in.now + cfg_.mission_timeout;
       } else if (in.now >= xfer_deadline_) {
         if (xfer_retries_ >= cfg_.mission_retries) {
           ++c_.mission_timeouts;
-          if (xfer_ == Xfer::kUploading) {
+          if (xfer_ == Xfer::uploading) {
             char text[80];
             std::snprintf(text, sizeof text, "mission upload timed out waiting for item %u",
                           static_cast<unsigned>(xfer_next_));
             refuse_upload(mav::kMissionOperationCancelled, text);
           } else {
-            xfer_ = Xfer::kIdle;  // the download: the ground station stopped asking
+            xfer_ = Xfer::idle;  // the download: the ground station stopped asking
           }
           break;
         }
         ++xfer_retries_;
         ++c_.mission_retries;
         xfer_deadline_ = in.now + cfg_.mission_timeout;
-        if (xfer_ == Xfer::kUploading) {
+        if (xfer_ == Xfer::uploading) {
           send_mission_request();
         } else {
           ml::MissionCount c;
@@ -495,10 +495,10 @@ void GroundLink::mission_step(const GroundLinkInputs& in) noexcept {
         }
       }
       break;
-    case Xfer::kHandingOver:
+    case Xfer::handing_over:
       switch (commands_.handover()) {
-        case HandoverState::kPending: break;
-        case HandoverState::kAccepted:
+        case HandoverState::pending: break;
+        case HandoverState::accepted:
           if (clearing_) {
             active_count_ = 0;
             active_waypoints_ = 0;
@@ -519,15 +519,15 @@ void GroundLink::mission_step(const GroundLinkInputs& in) noexcept {
           last_ack_result_ = mav::kMissionAccepted;
           last_ack_count_ = clearing_ ? 0 : xfer_count_;
           have_last_ack_ = !clearing_;
-          xfer_ = Xfer::kIdle;
+          xfer_ = Xfer::idle;
           builder_.reset();
           break;
-        case HandoverState::kRefused:
+        case HandoverState::refused:
           if (!clearing_) ++c_.mission_uploads_refused;
           send_mission_ack(peer_sys_, peer_comp_, mav::kMissionDenied);
           queue_statustext(mav::kSeverityError, clearing_ ? "mission clear refused: the flight is armed"
                                                           : "mission refused: the flight is armed");
-          xfer_ = Xfer::kIdle;
+          xfer_ = Xfer::idle;
           builder_.reset();
           break;
       }
@@ -555,7 +555,7 @@ void GroundLink::send_mission_current(const GroundLinkInputs& in) noexcept {
     m.mission_state = mav::kMissionStateNoMission;
   } else if (in.armed) {
     m.mission_state = mav::kMissionStateActive;
-  } else if (in.phase == control::FlightPhase::Disarmed) {
+  } else if (in.phase == control::FlightPhase::disarmed) {
     m.mission_state = mav::kMissionStateComplete;
   } else {
     m.mission_state = mav::kMissionStateNotStarted;

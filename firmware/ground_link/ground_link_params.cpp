@@ -100,9 +100,9 @@ void GroundLink::param_set(const ml::Frame& f, bool rejected, ml::MavlinkError w
   LinkParameter& p = params_[static_cast<std::size_t>(i)];
   const char* reason = nullptr;
   switch (authorise(f, rejected, why)) {
-    case Deny::kNone: break;
-    case Deny::kNoKey: reason = "no vehicle key"; break;
-    case Deny::kUnsigned: reason = "unsigned"; break;
+    case Deny::none: break;
+    case Deny::no_key: reason = "no vehicle key"; break;
+    case Deny::not_signed: reason = "unsigned"; break;
     default: reason = ml::to_string(why); break;
   }
   if (reason != nullptr) {

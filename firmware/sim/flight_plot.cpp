@@ -31,19 +31,19 @@ std::string num(double v) {
 cv::Scalar phase_colour(control::FlightPhase p) {
   using P = control::FlightPhase;
   switch (p) {
-    case P::Arming:
-    case P::ArmedIdle:
-    case P::TakingOff: return {200, 245, 255};     // light yellow
-    case P::Holding:
-    case P::ToWaypoint: return {250, 235, 215};    // light blue
-    case P::AtWaypoint: return {215, 245, 215};    // light green
-    case P::Landing: return {245, 220, 240};       // light violet
-    case P::FailsafeHold:
-    case P::FailsafeLand:
-    case P::DescendBlind: return {205, 205, 255};  // light red
-    case P::PilotControl: return {200, 200, 200};  // grey
-    case P::Idle:
-    case P::Disarmed: break;
+    case P::arming:
+    case P::armed_idle:
+    case P::taking_off: return {200, 245, 255};     // light yellow
+    case P::holding:
+    case P::to_waypoint: return {250, 235, 215};    // light blue
+    case P::at_waypoint: return {215, 245, 215};    // light green
+    case P::landing: return {245, 220, 240};       // light violet
+    case P::failsafe_hold:
+    case P::failsafe_land:
+    case P::descend_blind: return {205, 205, 255};  // light red
+    case P::pilot_control: return {200, 200, 200};  // grey
+    case P::idle:
+    case P::disarmed: break;
   }
   return {255, 255, 255};
 }
@@ -134,7 +134,7 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
              to_xy(samples[i].truth.x(), samples[i].truth.y()), kFlown, 2, cv::LINE_AA);
   }
   for (const auto& e : in.events) {
-    if (e.kind == control::EventKind::CaptureRequest) {
+    if (e.kind == control::EventKind::capture_request) {
       cv::drawMarker(img, to_xy(e.position.x(), e.position.y()), cv::Scalar(0, 140, 255), cv::MARKER_STAR, 14, 1);
     }
   }
@@ -174,7 +174,7 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
     cv::line(img, to_zt(a.t, a.truth.z()), to_zt(b.t, b.truth.z()), kFlown, 2, cv::LINE_AA);
   }
   for (const auto& e : in.events) {
-    if (e.kind == control::EventKind::WaypointReached && e.waypoint >= 0 &&
+    if (e.kind == control::EventKind::waypoint_reached && e.waypoint >= 0 &&
         e.waypoint < static_cast<int>(mission.waypoints.size())) {
       const auto& wp = mission.waypoints[static_cast<std::size_t>(e.waypoint)];
       cv::circle(img, to_zt(hal::to_seconds(e.t - in.start_ns), wp.z), 5, kPlan, 2, cv::LINE_AA);
@@ -192,9 +192,9 @@ bool write_flight_plot(const std::string& path, const control::Mission& mission,
   label(img, in.legend, cv::Point(20, legend_y + 22), 0.5);
   {
     using P = control::FlightPhase;
-    const std::pair<P, const char*> phases[] = {{P::TakingOff, "take-off"},  {P::ToWaypoint, "to waypoint"},
-                                                {P::AtWaypoint, "at waypoint"}, {P::Landing, "landing"},
-                                                {P::FailsafeLand, "failsafe"},  {P::PilotControl, "pilot"}};
+    const std::pair<P, const char*> phases[] = {{P::taking_off, "take-off"},  {P::to_waypoint, "to waypoint"},
+                                                {P::at_waypoint, "at waypoint"}, {P::landing, "landing"},
+                                                {P::failsafe_land, "failsafe"},  {P::pilot_control, "pilot"}};
     int x = 20;
     label(img, "phases:", cv::Point(x, legend_y + 46), 0.45);
     x += 70;

@@ -24,7 +24,7 @@ struct PlotSample {
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
   Eigen::Vector3d reference = Eigen::Vector3d::Zero();
-  control::FlightPhase phase = control::FlightPhase::Idle;
+  control::FlightPhase phase = control::FlightPhase::idle;
   bool position_valid = false;
   // Bit i: estimation::fusion::Source i (source_bit).
   std::uint8_t sources_enabled = 0, sources_active = 0;

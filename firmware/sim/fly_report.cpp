@@ -58,7 +58,7 @@ FlyOutcome classify(const control::Mission& mission, const HilResult& r) {
   if (contact) return FlyOutcome::crashed;
   if (!r.landed || !r.reached_end) return FlyOutcome::did_not_land;
   const bool all_waypoints = r.waypoints_reached >= static_cast<int>(mission.waypoints.size());
-  const bool no_failsafe = r.latched == control::FailsafeAction::None || r.latched == control::FailsafeAction::Warn;
+  const bool no_failsafe = r.latched == control::FailsafeAction::none || r.latched == control::FailsafeAction::warn;
   return all_waypoints && no_failsafe ? FlyOutcome::completed : FlyOutcome::failsafe_landing;
 }
 
@@ -154,7 +154,7 @@ std::string summary_txt(const control::Mission& mission, const HilResult& r, con
   const int n = static_cast<int>(mission.waypoints.size());
   std::vector<bool> reached(static_cast<std::size_t>(n), false);
   for (const auto& e : r.events) {
-    if (e.kind == control::EventKind::WaypointReached && e.waypoint >= 0 && e.waypoint < n) {
+    if (e.kind == control::EventKind::waypoint_reached && e.waypoint >= 0 && e.waypoint < n) {
       reached[static_cast<std::size_t>(e.waypoint)] = true;
     }
   }
@@ -173,7 +173,7 @@ std::string summary_txt(const control::Mission& mission, const HilResult& r, con
             static_cast<unsigned long long>(c.no_pose), static_cast<unsigned long long>(c.worker.dropped_queue_full),
             static_cast<unsigned long long>(c.worker.refused_no_space), static_cast<unsigned long long>(c.worker.failed));
   }
-  if (r.first_failsafe == control::FailsafeAction::None) {
+  if (r.first_failsafe == control::FailsafeAction::none) {
     appendf(out, "failsafe      none\n");
   } else {
     char reasons[192];

@@ -57,25 +57,25 @@ bool parse_fault(const std::string& spec, firmware::sim::Fault& f) {
     f.value = *v;
   }
   if (kind == "position-lost") {
-    f.kind = K::PositionLost;
+    f.kind = K::position_lost;
   } else if (kind == "position-degraded") {
-    f.kind = K::PositionDegraded;
+    f.kind = K::position_degraded;
     if (eq == std::string::npos) f.value = 1.0;
   } else if (kind == "height-lost") {
-    f.kind = K::HeightLost;
+    f.kind = K::height_lost;
   } else if (kind == "autopilot-link-lost") {
-    f.kind = K::AutopilotLinkLost;
+    f.kind = K::autopilot_link_lost;
   } else if (kind == "base-link-lost") {
-    f.kind = K::BaseLinkLost;
+    f.kind = K::base_link_lost;
   } else if (kind == "battery-drain") {
-    f.kind = K::BatteryDrain;
+    f.kind = K::battery_drain;
     if (eq == std::string::npos) f.value = 0.05;
   } else if (kind == "laser-unplugged") {
-    f.kind = K::LaserUnplugged;
+    f.kind = K::laser_unplugged;
   } else if (kind == "tracker-lost") {
-    f.kind = K::TrackerLost;
+    f.kind = K::tracker_lost;
   } else if (kind == "pilot-takeover") {
-    f.kind = K::PilotTakeover;
+    f.kind = K::pilot_takeover;
     if (eq == std::string::npos) f.value = 5.0;
   } else {
     return false;
@@ -173,7 +173,7 @@ Outcome classify(const control::Mission& mission, const firmware::sim::FlightRes
   if (r.collisions > 0 || r.wall_collisions > 0 || !r.landed || !r.reached_end) return Outcome::crashed;
   bool all_held = r.waypoint_error_max.size() == mission.waypoints.size();
   for (const double e : r.waypoint_error_max) all_held = all_held && e >= 0.0;
-  const bool no_failsafe = r.latched == control::FailsafeAction::None || r.latched == control::FailsafeAction::Warn;
+  const bool no_failsafe = r.latched == control::FailsafeAction::none || r.latched == control::FailsafeAction::warn;
   return all_held && no_failsafe ? Outcome::completed : Outcome::failsafe_landing;
 }
 
@@ -228,7 +228,7 @@ static int run_program(int argc, char** argv) {
   cfg.seed = seed;
   cfg.estimator = estimator;
   for (const auto& f : faults) {
-    const bool sensor = f.kind == firmware::sim::Fault::Kind::LaserUnplugged || f.kind == firmware::sim::Fault::Kind::TrackerLost;
+    const bool sensor = f.kind == firmware::sim::Fault::Kind::laser_unplugged || f.kind == firmware::sim::Fault::Kind::tracker_lost;
     if (sensor && estimator != firmware::sim::Estimator::fusion) {
       return cl.fail("--fault", "sensor faults (laser-unplugged, tracker-lost) need --estimator fusion");
     }
@@ -310,7 +310,7 @@ static int run_program(int argc, char** argv) {
               std::string(control::to_string(r.latched)).c_str(),
               std::string(control::describe_reasons(r.latched_reasons, reasons, sizeof reasons)).c_str());
   for (const control::MissionEvent& e : r.events) {
-    if (e.kind != control::EventKind::Failsafe) continue;
+    if (e.kind != control::EventKind::failsafe) continue;
     std::printf("failsafe first acted at %.1f s: %s (%s)\n", hal::to_seconds(e.t - r.start_ns),
                 std::string(control::to_string(e.action)).c_str(),
                 std::string(control::describe_reasons(e.reasons, reasons, sizeof reasons)).c_str());

@@ -62,7 +62,7 @@ class PairPort final : public hal::DatagramPort {
   hal::DatagramResult send(const std::uint8_t* data, std::size_t n) noexcept override {
     hal::DatagramResult r;
     if (!out_.push(data, n)) {
-      r.error = hal::DatagramError::kWouldBlock;
+      r.error = hal::DatagramError::would_block;
       return r;
     }
     r.bytes = n;
@@ -71,7 +71,7 @@ class PairPort final : public hal::DatagramPort {
   hal::DatagramResult receive(std::uint8_t* buffer, std::size_t capacity) noexcept override {
     hal::DatagramResult r;
     if (in_.empty()) {
-      r.error = hal::DatagramError::kWouldBlock;
+      r.error = hal::DatagramError::would_block;
       return r;
     }
     r.bytes = in_.pop(buffer, capacity);
@@ -216,7 +216,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
     hal::TimeNs holding_since = -1;
     hal::TimeNs last_sent = -1;
     std::uint8_t landed = 0xFF;
-    control::FlightPhase last_phase = control::FlightPhase::Idle;
+    control::FlightPhase last_phase = control::FlightPhase::idle;
     schedule.add("ground", 20 * hal::kNsPerMs, [&, cut, next_heartbeat, seq, signer, script, holding_since, last_sent,
                                                 landed, last_phase](const hal::Tick& t) mutable {
       if (cfg.ground_commands) {
@@ -226,11 +226,11 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
           last_phase = st.phase;
           result.phases.push_back(st.phase);
         }
-        holding_since = st.phase == control::FlightPhase::Holding ? (holding_since < 0 ? t.now : holding_since) : -1;
+        holding_since = st.phase == control::FlightPhase::holding ? (holding_since < 0 ? t.now : holding_since) : -1;
         // script: 0, 1, 2 the step whose command is due (when its condition holds), 10 + step waiting
         // for that command's COMMAND_ACK (sent again after 1 s without one), 3 done.
         const bool due = (script == 0 && t.now >= t_start) ||
-                         (script == 1 && st.phase == control::FlightPhase::ArmedIdle) ||
+                         (script == 1 && st.phase == control::FlightPhase::armed_idle) ||
                          (script == 2 && holding_since >= 0 &&
                           t.now - holding_since >= hal::from_seconds(cfg.ground_hold_s));
         const bool again = script >= 10 && t.now - last_sent > hal::kNsPerS;
@@ -284,8 +284,8 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
       for (std::size_t n = to_ground.pop(buf.data(), buf.size()); n > 0; n = to_ground.pop(buf.data(), buf.size())) {
         for (std::size_t k = 0; k <= n; ++k) {
           drivers::mavlink::MavlinkEvent e = k < n ? telemetry.feed(buf[k]) : telemetry.flush();
-          for (; e != drivers::mavlink::MavlinkEvent::kNone; e = k < n ? telemetry.next() : telemetry.flush()) {
-            if (e != drivers::mavlink::MavlinkEvent::kFrame) continue;
+          for (; e != drivers::mavlink::MavlinkEvent::none; e = k < n ? telemetry.next() : telemetry.flush()) {
+            if (e != drivers::mavlink::MavlinkEvent::frame) continue;
             const drivers::mavlink::Frame& f = telemetry.frame();
             drivers::mavlink::CommandAck ack;
             drivers::mavlink::ExtendedSysState x;
@@ -335,20 +335,20 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
     }
     ++operator_ticks;
     if (!requested && t.now >= t_start) {
-      if (!cfg.ground_commands) topo.flight().request(FlightRequest::Start);  // else the ground station arms
+      if (!cfg.ground_commands) topo.flight().request(FlightRequest::start);  // else the ground station arms
       requested = true;
       refusals = st.refusals;
       return;
     }
     if (!requested) return;
-    if (st.refusals != refusals && st.refused == FlightRequest::Start) {
+    if (st.refusals != refusals && st.refused == FlightRequest::start) {
       result.start_error = st.refusal.data();
       schedule.request_stop();
     }
     control::MissionEvent e;
     while (topo.flight().pop_event(e)) {
-      if (e.kind == control::EventKind::WaypointReached) ++result.waypoints_reached;
-      if (e.kind == control::EventKind::CaptureRequest) {
+      if (e.kind == control::EventKind::waypoint_reached) ++result.waypoints_reached;
+      if (e.kind == control::EventKind::capture_request) {
         ++result.captures;
         HilCapture c;
         c.t = hal::to_seconds(e.t - t_start);
@@ -361,7 +361,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
         c.truth = truth.position;
         result.capture_list.push_back(c);
       }
-      if (e.kind == control::EventKind::Failsafe && result.first_failsafe == control::FailsafeAction::None) {
+      if (e.kind == control::EventKind::failsafe && result.first_failsafe == control::FailsafeAction::none) {
         result.first_failsafe = e.action;
         result.first_failsafe_reasons = e.reasons;
         result.first_failsafe_t = hal::to_seconds(e.t - t_start);
@@ -403,7 +403,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
         result.invalid_airborne_s += 0.1;
       }
     }
-    disarmed_for = st.phase == control::FlightPhase::Disarmed ? disarmed_for + 0.1 : 0;
+    disarmed_for = st.phase == control::FlightPhase::disarmed ? disarmed_for + 0.1 : 0;
     const bool at_rest = truth.on_ground && !truth.motors_on;
     if ((disarmed_for > 1.5 && at_rest) || disarmed_for > 30 || t.now >= t_end) schedule.request_stop();
   });
@@ -431,14 +431,14 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   const hal::sim::TruthState& truth = vehicle.truth();
   result.final_phase = topo.flight().executive().phase();
   result.latched = topo.flight().executive().latched_failsafe();
-  result.reached_end = result.final_phase == control::FlightPhase::Disarmed;
+  result.reached_end = result.final_phase == control::FlightPhase::disarmed;
   result.landed = truth.on_ground && !truth.motors_on;
   result.wall_collisions = vehicle.wall_collision_count();
   result.max_floor_impact = vehicle.max_floor_impact_speed();
   const int n_coll = std::min(vehicle.collision_count(), hal::sim::SimulatedVehicle::kMaxCollisions);
   for (int i = 0; i < n_coll; ++i) {
     result.collisions.push_back(vehicle.collision(i));
-    if (vehicle.collision(i).surface == hal::sim::Surface::Floor) ++result.floor_collisions;
+    if (vehicle.collision(i).surface == hal::sim::Surface::floor) ++result.floor_collisions;
   }
   result.duration_s = hal::to_seconds(clock.now() - t_start);
   result.commander = topo.flight().commander().counters();

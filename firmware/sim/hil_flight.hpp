@@ -34,7 +34,7 @@ struct HilProgress {
   double t = 0;        // [s] since the start request (negative: warming up)
   double wall_s = 0;   // [s] of wall time since the schedule began
   double sim_s = 0;    // [s] of simulated time since the schedule began
-  control::FlightPhase phase = control::FlightPhase::Idle;
+  control::FlightPhase phase = control::FlightPhase::idle;
   int waypoint = -1;   // the executive's current waypoint (-1: none yet)
   int waypoints = 0;   // in the mission
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
@@ -85,7 +85,7 @@ struct HilSample {
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();   // what the control loop flew on
   Eigen::Vector3d reference = Eigen::Vector3d::Zero();  // the executive's setpoint position
   double truth_yaw = 0, estimate_yaw = 0, reference_yaw = 0;  // [rad]
-  control::FlightPhase phase = control::FlightPhase::Idle;
+  control::FlightPhase phase = control::FlightPhase::idle;
   int waypoint = -1;
   bool position_valid = false;
   bool height_valid = false;     // the fusion's
@@ -125,7 +125,7 @@ struct StepTiming {
 
 struct HilResult {
   std::string start_error;  // non-empty: the start request was refused (nothing flew)
-  control::FlightPhase final_phase = control::FlightPhase::Idle;
+  control::FlightPhase final_phase = control::FlightPhase::idle;
   bool landed = false;       // truth: on the floor, motors off
   bool reached_end = false;  // the executive disarmed before the time limit
   int wall_collisions = 0;
@@ -140,10 +140,10 @@ struct HilResult {
   std::vector<HilSample> samples;  // 10 Hz
   std::vector<HilCapture> capture_list;
   // The first failsafe decision (None: none) and when [s since the start].
-  control::FailsafeAction first_failsafe = control::FailsafeAction::None;
+  control::FailsafeAction first_failsafe = control::FailsafeAction::none;
   std::uint32_t first_failsafe_reasons = 0;
   double first_failsafe_t = -1;
-  control::FailsafeAction latched = control::FailsafeAction::None;  // at the end
+  control::FailsafeAction latched = control::FailsafeAction::none;  // at the end
   std::vector<hal::sim::Collision> collisions;  // walls, ceiling and hard floor contact
   int floor_collisions = 0;                     // floor contact faster than the vehicle's hard-landing speed
   double max_floor_impact = 0;                  // [m/s]

@@ -56,8 +56,8 @@ using hal::sim::world::WorldFault;
 // What a row's flights must do.
 struct Expect {
   bool finish = true;  // fly every waypoint and land at the last one (else: a failsafe landing)
-  control::FailsafeAction min_action = control::FailsafeAction::None;  // latched at least this
-  control::FailsafeAction max_action = control::FailsafeAction::Warn;  // and at most this
+  control::FailsafeAction min_action = control::FailsafeAction::none;  // latched at least this
+  control::FailsafeAction max_action = control::FailsafeAction::warn;  // and at most this
   double max_xy_error = 0.5;     // [m] truth vs a valid estimate, at any sample
   double land_tolerance = 0.15;  // [m] finish rows: truth's touchdown vs the last waypoint
   double max_rms = 0.05;         // [m] finish rows only when > 0
@@ -93,8 +93,8 @@ std::vector<Row> all_rows() {
                   {{FaultKind::floor_textureless, kFaultAt, 0, -1}}, fin_any_rms});
   Expect land_here = {};
   land_here.finish = false;
-  land_here.min_action = FailsafeAction::LandHere;
-  land_here.max_action = FailsafeAction::LandHere;
+  land_here.min_action = FailsafeAction::land_here;
+  land_here.max_action = FailsafeAction::land_here;
   // The baro keeps the height (the fusion's height stays valid), the camera
   // and the tracker the x-y: the mission goes on.
   rows.push_back({"laser-unplugged", "the URG's cable out for the rest of the flight", false,
@@ -125,8 +125,8 @@ struct Outcome {
   double duration_s = 0;
   double wall_s = 0;
   double max_height = 0;
-  control::FlightPhase final_phase = control::FlightPhase::Idle;
-  control::FailsafeAction latched = control::FailsafeAction::None;
+  control::FlightPhase final_phase = control::FlightPhase::idle;
+  control::FailsafeAction latched = control::FailsafeAction::none;
   std::uint32_t reasons = 0;
   bool blind = false;  // went through DescendBlind
   char actions[160] = {};  // the failsafe events, in order, e.g. "land-here(battery-critical)"
@@ -144,7 +144,7 @@ std::string judge(const Outcome& o, const Row& row, std::size_t n_waypoints) {
   std::ostringstream why;
   if (!o.started) return "did not start";
   if (!o.landed) why << "not landed; ";
-  if (o.final_phase != control::FlightPhase::Disarmed) why << "ended in " << control::to_string(o.final_phase) << "; ";
+  if (o.final_phase != control::FlightPhase::disarmed) why << "ended in " << control::to_string(o.final_phase) << "; ";
   if (o.wall > 0) why << o.wall << " wall contacts; ";
   if (o.max_error >= e.max_xy_error) why << "x-y error " << o.max_error << " m; ";
   if (o.latched < e.min_action || o.latched > e.max_action)
@@ -212,11 +212,11 @@ Outcome fly(const control::Mission& mission, const Row& row, int row_index, std:
   }
   for (const firmware::sim::HilSample& s : r.samples) {
     if (s.position_valid) o.max_error = std::max(o.max_error, (s.estimate - s.truth).head<2>().norm());
-    if (s.phase == control::FlightPhase::DescendBlind) o.blind = true;
+    if (s.phase == control::FlightPhase::descend_blind) o.blind = true;
   }
   for (const control::MissionEvent& e : r.events) {
-    if (e.kind == control::EventKind::PhaseChanged && e.phase == control::FlightPhase::DescendBlind) o.blind = true;
-    if (e.kind != control::EventKind::Failsafe) continue;
+    if (e.kind == control::EventKind::phase_changed && e.phase == control::FlightPhase::descend_blind) o.blind = true;
+    if (e.kind != control::EventKind::failsafe) continue;
     o.latched = std::max(o.latched, e.action);
     o.reasons |= e.reasons;
     char rbuf[128];

@@ -151,21 +151,21 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     bool jumped = false;
     for (std::size_t i = 0; i < cfg.faults.size(); ++i) {
       const Fault& f = cfg.faults[i];
-      if (f.kind == Fault::Kind::EstimatorJump && !jump_done[i] && t_s >= f.at_s) {
+      if (f.kind == Fault::Kind::estimator_jump && !jump_done[i] && t_s >= f.at_s) {
         jump_done[i] = true;
         estimate_offset += f.jump;
         ++jumps;
         jumped = true;
         est.reset_delta = f.jump;
       }
-      if (f.kind == Fault::Kind::BatteryDrain && !jump_done[i] && t_s >= f.at_s) {
+      if (f.kind == Fault::Kind::battery_drain && !jump_done[i] && t_s >= f.at_s) {
         jump_done[i] = true;
         vehicle.set_state_of_charge(f.value);
       }
     }
     if (fused) {
-      world->sensors.set_laser_unplugged(active(cfg, Fault::Kind::LaserUnplugged, t_s));
-      world->sensors.set_tracker_lost(active(cfg, Fault::Kind::TrackerLost, t_s));
+      world->sensors.set_laser_unplugged(active(cfg, Fault::Kind::laser_unplugged, t_s));
+      world->sensors.set_tracker_lost(active(cfg, Fault::Kind::tracker_lost, t_s));
       world->run_until(vehicle, now);
       const msg::VehicleEstimate& e = world->control.read();
       const Eigen::Vector3d delta = jumped ? est.reset_delta : Eigen::Vector3d::Zero();
@@ -198,18 +198,18 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
       est.reset_count = jumps;
       health.battery_voltage = m.battery_voltage;
     }
-    if (active(cfg, Fault::Kind::PositionLost, t_s)) est.position_valid = false;
+    if (active(cfg, Fault::Kind::position_lost, t_s)) est.position_valid = false;
     for (const Fault& f : cfg.faults) {
-      if (f.kind == Fault::Kind::PositionDegraded && t_s >= f.at_s) est.position_sigma = f.value;
+      if (f.kind == Fault::Kind::position_degraded && t_s >= f.at_s) est.position_sigma = f.value;
     }
-    if (active(cfg, Fault::Kind::HeightLost, t_s)) est.height_valid = false;
+    if (active(cfg, Fault::Kind::height_lost, t_s)) est.height_valid = false;
     if (!fused && est.height_valid) health.last_height_ns = now;
-    if (!active(cfg, Fault::Kind::AutopilotLinkLost, t_s)) health.last_autopilot_ns = now;
-    if (!active(cfg, Fault::Kind::BaseLinkLost, t_s)) health.last_base_ns = now;
+    if (!active(cfg, Fault::Kind::autopilot_link_lost, t_s)) health.last_autopilot_ns = now;
+    if (!active(cfg, Fault::Kind::base_link_lost, t_s)) health.last_base_ns = now;
     // The safety pilot's switch, and the operator's resume after it came back.
     for (std::size_t i = 0; i < cfg.faults.size(); ++i) {
       const Fault& f = cfg.faults[i];
-      if (f.kind != Fault::Kind::PilotTakeover || t_s < f.at_s) continue;
+      if (f.kind != Fault::Kind::pilot_takeover || t_s < f.at_s) continue;
       const bool off = t_s < f.at_s + f.value;
       if (off != !vehicle.serial_enabled()) vehicle.set_serial_enabled(!off, now);
       if (!jump_done[i] && t_s >= f.at_s + f.value + cfg.resume_delay_s) {
@@ -248,10 +248,10 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     make_estimate(now);
     const control::ExecutiveOutput& out = exec.step(now, est, health);
     const double t_s = hal::to_seconds(now - t0);
-    const bool link = !active(cfg, Fault::Kind::AutopilotLinkLost, t_s);
+    const bool link = !active(cfg, Fault::Kind::autopilot_link_lost, t_s);
     const control::AutopilotReport ll{link, vehicle.serial_enabled(), vehicle.truth().motors_on};
     const control::LowLevelCommand cmd = commander.step(now, out.setpoint, out.commanding, ll);
-    if (link && cmd.kind != control::LowLevelCommand::Kind::None) {
+    if (link && cmd.kind != control::LowLevelCommand::Kind::none) {
       // On the wire as the link would send it, read back as the LL reads it.
       const drivers::asctec::CtrlInput w = firmware::ctrl_input(cmd, cfg.command_scale);
       vehicle.command(simulated_arm7_reads(w, cfg.command_scale), now);
@@ -289,13 +289,13 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
     while (exec.pop_event(e)) result.events.push_back(e);
 
     // Tracking and per-waypoint errors against the truth.
-    if (out.phase == control::FlightPhase::ToWaypoint || out.phase == control::FlightPhase::AtWaypoint) {
+    if (out.phase == control::FlightPhase::to_waypoint || out.phase == control::FlightPhase::at_waypoint) {
       const double err = (truth.position - (out.reference.position - estimate_offset)).norm();
       err_sq_sum += err * err;
       ++err_n;
       result.tracking_max = std::max(result.tracking_max, err);
     }
-    if (out.phase == control::FlightPhase::AtWaypoint && exec.waypoint_index() >= 0) {
+    if (out.phase == control::FlightPhase::at_waypoint && exec.waypoint_index() >= 0) {
       const auto i = static_cast<std::size_t>(exec.waypoint_index());
       const control::Waypoint& w = mission.waypoints[i];
       const double d = (truth.position - Eigen::Vector3d(w.x, w.y, w.z)).norm();
@@ -335,14 +335,14 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
       if (result.samples.size() < result.samples.capacity()) result.samples.push_back(s);
     }
 
-    if (out.phase == control::FlightPhase::Disarmed) {
+    if (out.phase == control::FlightPhase::disarmed) {
       disarmed_for += hal::to_seconds(loop.period());
     }
     // Done: disarmed and the vehicle has come to rest (1.5 s lets the ARM7's
     // own emergency landing finish too), or out of time.
     const bool at_rest = truth.on_ground && !truth.motors_on;
-    if ((out.phase == control::FlightPhase::Disarmed && disarmed_for > 1.5 && at_rest) ||
-        (out.phase == control::FlightPhase::Disarmed && disarmed_for > 60) || now >= t_end) {
+    if ((out.phase == control::FlightPhase::disarmed && disarmed_for > 1.5 && at_rest) ||
+        (out.phase == control::FlightPhase::disarmed && disarmed_for > 60) || now >= t_end) {
       loop.request_stop();
     }
   });
@@ -352,7 +352,7 @@ FlightResult fly(const control::Mission& mission, const SimFlightConfig& cfg) {
   result.control_cycles = loop.timing().cycles;
   result.duration_s = hal::to_seconds(clock.now() - t0);
   result.final_phase = exec.phase();
-  result.reached_end = exec.phase() == control::FlightPhase::Disarmed;
+  result.reached_end = exec.phase() == control::FlightPhase::disarmed;
   result.landed = truth.on_ground && !truth.motors_on;
   result.wall_collisions = vehicle.wall_collision_count();
   result.collisions = vehicle.collision_count();

@@ -39,11 +39,11 @@ struct Fault {
   // the battery); LaserUnplugged and TrackerLost on the simulated sensors
   // (they need the fusion: with truth_plus_noise nothing reads those sensors).
   enum class Kind {
-    PositionLost, PositionDegraded, HeightLost, AutopilotLinkLost, BaseLinkLost, BatteryDrain, EstimatorJump,
-    LaserUnplugged, TrackerLost,
-    PilotTakeover,  // the safety pilot's serial switch off for `value` seconds; the operator resumes after
+    position_lost, position_degraded, height_lost, autopilot_link_lost, base_link_lost, battery_drain, estimator_jump,
+    laser_unplugged, tracker_lost,
+    pilot_takeover,  // the safety pilot's serial switch off for `value` seconds; the operator resumes after
   };
-  Kind kind = Kind::PositionLost;
+  Kind kind = Kind::position_lost;
   double at_s = 0;  // after the start of the mission
   Eigen::Vector3d jump = Eigen::Vector3d::Zero();  // EstimatorJump: the estimate's jump [m]
   double value = 0;  // PositionDegraded: sigma [m]; BatteryDrain: new state of charge; PilotTakeover: [s]
@@ -85,7 +85,7 @@ struct FlightSample {
   double roll = 0, pitch = 0, yaw = 0;  // truth
   double cmd_roll = 0, cmd_pitch = 0, cmd_thrust = 0;
   double battery_voltage = 0;
-  control::FlightPhase phase = control::FlightPhase::Idle;
+  control::FlightPhase phase = control::FlightPhase::idle;
   // The estimate's flags as the controller saw them, and (fusion) the
   // sources in use: bit i is estimation::fusion::Source i.
   bool position_valid = false, height_valid = false;
@@ -100,7 +100,7 @@ inline constexpr std::uint8_t source_bit(estimation::fusion::Source s) {
 
 struct FlightResult {
   hal::kit::Status start;  // an error: refused before take-off (nothing flew)
-  control::FlightPhase final_phase = control::FlightPhase::Idle;
+  control::FlightPhase final_phase = control::FlightPhase::idle;
   hal::TimeNs start_ns = 0;  // the mission's start on the virtual clock (events are stamped on it)
   double duration_s = 0;
   bool landed = false;      // truth: on the floor, motors off
@@ -109,7 +109,7 @@ struct FlightResult {
   int collisions = 0;
   double max_floor_impact = 0;
   std::vector<hal::sim::Collision> collision_list;
-  control::FailsafeAction latched = control::FailsafeAction::None;
+  control::FailsafeAction latched = control::FailsafeAction::none;
   std::uint32_t latched_reasons = 0;
   std::vector<control::MissionEvent> events;
   std::vector<FlightSample> samples;

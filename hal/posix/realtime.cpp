@@ -13,8 +13,8 @@ namespace hal::posix {
 namespace {
 
 // Each kind of refusal is reported once per process, however many threads ask.
-enum class Refusal { kFifo, kAffinity, kMlock, kCount };
-std::atomic<bool> g_reported[static_cast<int>(Refusal::kCount)];
+enum class Refusal { fifo, affinity, mlock, count };
+std::atomic<bool> g_reported[static_cast<int>(Refusal::count)];
 
 void report_once(Refusal what, const RealtimeReportSink& sink, const std::string& line) {
   if (!g_reported[static_cast<int>(what)].exchange(true) && sink) sink(line);
@@ -43,11 +43,11 @@ RealtimeResult configure_realtime_thread(const RealtimeConfig& config, const Rea
       locked.store(true);
       result.memory_locked = true;
     } else {
-      report_once(Refusal::kMlock, report, std::string("mlockall refused: ") + std::strerror(errno));
+      report_once(Refusal::mlock, report, std::string("mlockall refused: ") + std::strerror(errno));
     }
   }
   if (config.cpu >= CPU_SETSIZE) {
-    report_once(Refusal::kAffinity, report,
+    report_once(Refusal::affinity, report,
                 "CPU affinity " + std::to_string(config.cpu) + " refused: beyond CPU_SETSIZE");
   } else if (config.cpu >= 0) {
     cpu_set_t set;
@@ -57,7 +57,7 @@ RealtimeResult configure_realtime_thread(const RealtimeConfig& config, const Rea
     if (rc == 0) {
       result.affinity = true;
     } else {
-      report_once(Refusal::kAffinity, report,
+      report_once(Refusal::affinity, report,
                   "CPU affinity " + std::to_string(config.cpu) + " refused: " + std::strerror(rc));
     }
   }
@@ -68,7 +68,7 @@ RealtimeResult configure_realtime_thread(const RealtimeConfig& config, const Rea
     if (rc == 0) {
       result.fifo = true;
     } else {
-      report_once(Refusal::kFifo, report,
+      report_once(Refusal::fifo, report,
                   "SCHED_FIFO " + std::to_string(config.fifo_priority) + " refused: " + std::strerror(rc));
     }
   }

@@ -20,7 +20,7 @@
 
 namespace hal::replay {
 
-enum class DatasetFormat { kEuroc, kSfly };
+enum class DatasetFormat { euroc, sfly };
 
 // A camera as EuRoC's sensor.yaml gives it: the project's camera model
 // (pinhole + radial-tangential, hal/kit) with its frame rate and mounting.
@@ -96,7 +96,7 @@ struct BaroSample {  // baro0/data.csv: the autopilot's pressure height (drifts)
 };
 
 struct Dataset {
-  DatasetFormat format = DatasetFormat::kEuroc;
+  DatasetFormat format = DatasetFormat::euroc;
   std::string root;
   CameraCalibration camera;
   std::vector<FrameRecord> frames;        // increasing t

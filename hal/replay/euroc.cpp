@@ -434,7 +434,7 @@ kit::Result<CameraCalibration> read_camera_yaml(const std::string& file) {
 
 kit::Result<Dataset> read_euroc(const std::string& path, const ReadOptions& options) {
   Dataset d;
-  d.format = DatasetFormat::kEuroc;
+  d.format = DatasetFormat::euroc;
   d.root = mav0_of(path);
   const fs::path mav0(d.root);
   if (!fs::is_directory(mav0 / "cam0")) return ReadError{(mav0 / "cam0").string(), 0, "missing folder"};
@@ -464,14 +464,14 @@ kit::Result<Dataset> read_euroc(const std::string& path, const ReadOptions& opti
     if (d.frames.empty()) return ReadError{file, 0, "no frames"};
   }
 
-  auto att = read_table((mav0 / "attitude0" / "data.csv").string(), {"#", TimestampUnit::kNanoseconds, 3},
+  auto att = read_table((mav0 / "attitude0" / "data.csv").string(), {"#", TimestampUnit::nanoseconds, 3},
                         [&](TimeNs t, const std::vector<double>& v) {
                           d.attitude.push_back({t, v[0], v[1], v[2]});
                           return std::string{};
                         });
   if (!att) return att.error();
 
-  auto hgt = read_table((mav0 / "height0" / "data.csv").string(), {"#", TimestampUnit::kNanoseconds, 1},
+  auto hgt = read_table((mav0 / "height0" / "data.csv").string(), {"#", TimestampUnit::nanoseconds, 1},
                         [&](TimeNs t, const std::vector<double>& v) {
                           if (v[0] < 0.0) return std::string("negative height");
                           d.height.push_back({t, v[0]});
@@ -480,7 +480,7 @@ kit::Result<Dataset> read_euroc(const std::string& path, const ReadOptions& opti
   if (!hgt) return hgt.error();
 
   if (fs::exists(mav0 / "imu0" / "data.csv")) {
-    auto imu = read_table((mav0 / "imu0" / "data.csv").string(), {"#", TimestampUnit::kNanoseconds, 6},
+    auto imu = read_table((mav0 / "imu0" / "data.csv").string(), {"#", TimestampUnit::nanoseconds, 6},
                           [&](TimeNs t, const std::vector<double>& v) {
                             d.imu.push_back({t, {v[0], v[1], v[2]}, {v[3], v[4], v[5]}});
                             return std::string{};
@@ -492,7 +492,7 @@ kit::Result<Dataset> read_euroc(const std::string& path, const ReadOptions& opti
   }
   if (fs::exists(mav0 / "state_groundtruth_estimate0" / "data.csv")) {
     auto gt = read_table((mav0 / "state_groundtruth_estimate0" / "data.csv").string(),
-                         {"#", TimestampUnit::kNanoseconds, 7}, [&](TimeNs t, const std::vector<double>& v) {
+                         {"#", TimestampUnit::nanoseconds, 7}, [&](TimeNs t, const std::vector<double>& v) {
                            const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
                            if (std::abs(q.norm() - 1.0) > 1e-3) return std::string("quaternion is not unit length");
                            d.groundtruth.push_back({t, {v[0], v[1], v[2]}, q.normalized()});
@@ -514,7 +514,7 @@ kit::Result<Dataset> read_euroc(const std::string& path, const ReadOptions& opti
     if (!tracker) return tracker.error();
   }
   if (fs::exists(mav0 / "baro0")) {
-    auto baro = read_table((mav0 / "baro0" / "data.csv").string(), {"#", TimestampUnit::kNanoseconds, 1},
+    auto baro = read_table((mav0 / "baro0" / "data.csv").string(), {"#", TimestampUnit::nanoseconds, 1},
                            [&](TimeNs t, const std::vector<double>& v) {
                              if (v.size() != 1) return "expected 2 fields (timestamp, height), found " + std::to_string(v.size() + 1);
                              d.baro.push_back({t, v[0]});

@@ -39,14 +39,14 @@ kit::Result<Dataset> read_sfly(const std::string& path, const std::string& seque
     seq = found[0];
   }
   Dataset d;
-  d.format = DatasetFormat::kSfly;
+  d.format = DatasetFormat::sfly;
   d.root = path;
 
   // IMU log.
   std::vector<TimeNs> imu_t;
   std::vector<double> imu_yaw;
   const std::string imu_file = (root / ("imu_" + seq + ".txt")).string();
-  auto imu = read_table(imu_file, {"%", TimestampUnit::kSeconds, 9}, [&](TimeNs t, const std::vector<double>& v) {
+  auto imu = read_table(imu_file, {"%", TimestampUnit::seconds, 9}, [&](TimeNs t, const std::vector<double>& v) {
     if (std::abs(v[6]) > 3.5 || std::abs(v[7]) > 3.5) return std::string("roll/pitch out of range (radians expected)");
     d.imu.push_back({t, {v[3], v[4], v[5]}, {-v[0], -v[1], -v[2]}});
     d.attitude.push_back({t, v[6], v[7], v[8]});
@@ -61,7 +61,7 @@ kit::Result<Dataset> read_sfly(const std::string& path, const std::string& seque
   std::vector<double> roll, pitch, yaw, yaw_rate;
   std::vector<Eigen::Vector3d> pos;
   const std::string vicon_file = (root / ("vicon_" + seq + ".txt")).string();
-  auto vicon = read_table(vicon_file, {"%", TimestampUnit::kSeconds, 9}, [&](TimeNs t, const std::vector<double>& v) {
+  auto vicon = read_table(vicon_file, {"%", TimestampUnit::seconds, 9}, [&](TimeNs t, const std::vector<double>& v) {
     vt.push_back(t);
     pos.emplace_back(v[0], v[1], v[2]);
     roll.push_back(v[3]);

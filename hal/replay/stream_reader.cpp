@@ -12,7 +12,7 @@ kit::Result<std::size_t> read_table(const std::string& path, const TableSpec& sp
     if (is_comment_or_blank(line.text, spec.comment_chars)) continue;
     const auto fields = split_fields(line.text);
     if (fields.empty()) continue;
-    const auto t = spec.unit == TimestampUnit::kNanoseconds ? parse_timestamp_ns(fields[0])
+    const auto t = spec.unit == TimestampUnit::nanoseconds ? parse_timestamp_ns(fields[0])
                                                             : parse_timestamp_seconds(fields[0]);
     if (!t) return ReadError{path, line.number, "bad timestamp '" + std::string(fields[0]) + "'"};
     if (*t <= last) return ReadError{path, line.number, "timestamp does not increase"};

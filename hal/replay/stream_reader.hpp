@@ -10,11 +10,11 @@
 
 namespace hal::replay {
 
-enum class TimestampUnit { kNanoseconds, kSeconds };
+enum class TimestampUnit { nanoseconds, seconds };
 
 struct TableSpec {
   std::string comment_chars = "#";
-  TimestampUnit unit = TimestampUnit::kNanoseconds;
+  TimestampUnit unit = TimestampUnit::nanoseconds;
   std::size_t min_values = 1;  // numeric fields after the timestamp
 };
 

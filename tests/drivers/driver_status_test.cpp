@@ -5,16 +5,16 @@
 #include "drivers/driver_status.hpp"
 
 namespace {
-enum class Why : std::uint8_t { kLate = 0, kBroken, kCount };
-const char* name_of(Why w) { return w == Why::kLate ? "late" : "broken"; }
+enum class Why : std::uint8_t { late = 0, broken, count };
+const char* name_of(Why w) { return w == Why::late ? "late" : "broken"; }
 }  // namespace
 
 TEST_CASE("reason counters count by reason, mirror a codec and fill a snapshot with names") {
   drivers::ReasonCounters<Why> c;
-  c.count(Why::kBroken);
-  c.count(Why::kBroken, 2);
-  CHECK(c[Why::kLate] == 0);
-  CHECK(c[Why::kBroken] == 3);
+  c.count(Why::broken);
+  c.count(Why::broken, 2);
+  CHECK(c[Why::late] == 0);
+  CHECK(c[Why::broken] == 3);
   c.mirror(std::array<std::uint64_t, 2>{7, 1});
   CHECK(c.snapshot() == std::array<std::uint32_t, 2>{7, 1});
 

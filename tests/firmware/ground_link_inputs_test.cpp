@@ -11,9 +11,9 @@ using firmware::ground_link_inputs;
 
 TEST_CASE("the ground link's inputs carry the flight's status, the battery, the published estimate and its sources' health") {
   FlightStatus st;
-  st.phase = control::FlightPhase::ToWaypoint;
+  st.phase = control::FlightPhase::to_waypoint;
   st.armed = true;
-  st.latched = control::FailsafeAction::Hold;
+  st.latched = control::FailsafeAction::hold;
   st.latched_reasons = 0x5u;
   st.refusals = 3;
   st.refusal = {'n', 'o', ' ', 'm', 'i', 's', 's', 'i', 'o', 'n'};
@@ -39,9 +39,9 @@ TEST_CASE("the ground link's inputs carry the flight's status, the battery, the 
   const firmware::GroundLinkInputs in = ground_link_inputs(st, est, 7 * hal::kNsPerS, 1'800'000'000'000'000'000);
   CHECK(in.now == 7 * hal::kNsPerS);
   CHECK(in.unix_ns == 1'800'000'000'000'000'000);
-  CHECK(in.phase == control::FlightPhase::ToWaypoint);
+  CHECK(in.phase == control::FlightPhase::to_waypoint);
   CHECK(in.armed);
-  CHECK(in.latched == control::FailsafeAction::Hold);
+  CHECK(in.latched == control::FailsafeAction::hold);
   CHECK(in.latched_reasons == 0x5u);
   CHECK(in.refusals == 3);
   CHECK(std::string(in.refusal) == "no mission");

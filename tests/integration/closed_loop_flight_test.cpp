@@ -40,7 +40,7 @@ void check_ended_safe(const FlightResult& r) {
   INFO("final phase " << to_string(r.final_phase) << ", duration " << r.duration_s << " s");
   CHECK(r.start.ok());
   CHECK(r.reached_end);
-  CHECK(r.final_phase == FlightPhase::Disarmed);
+  CHECK(r.final_phase == FlightPhase::disarmed);
   CHECK(r.landed);
   CHECK(r.wall_collisions == 0);
 }
@@ -69,7 +69,7 @@ TEST_CASE("flight: take-off, a waypoint mission through the hold with captures, 
   check_ended_safe(r);
   CHECK(r.collisions == 0);
   CHECK(r.max_floor_impact < 0.5);
-  CHECK(r.latched == FailsafeAction::None);
+  CHECK(r.latched == FailsafeAction::none);
   REQUIRE(r.waypoint_error_max.size() == m.waypoints.size());
   for (std::size_t i = 0; i < m.waypoints.size(); ++i) {
     INFO("waypoint " << i);
@@ -81,7 +81,7 @@ TEST_CASE("flight: take-off, a waypoint mission through the hold with captures, 
   // One pose-tagged capture per capture waypoint, each close to its waypoint.
   int captures = 0;
   for (const auto& e : r.events) {
-    if (e.kind != EventKind::CaptureRequest) continue;
+    if (e.kind != EventKind::capture_request) continue;
     ++captures;
     REQUIRE(e.waypoint >= 0);
     CHECK(m.waypoints[static_cast<std::size_t>(e.waypoint)].capture);
@@ -170,7 +170,7 @@ TEST_CASE("flight: deterministic for a seed") {
 TEST_CASE("flight: an estimator reset in flight (1 m jump) does not jump the attitude command") {
   SimFlightConfig c = firmware::sim::default_config();
   Fault f;
-  f.kind = Fault::Kind::EstimatorJump;
+  f.kind = Fault::Kind::estimator_jump;
   f.at_s = 10;
   f.jump = Eigen::Vector3d(1.0, -0.5, 0.2);
   c.faults.push_back(f);
@@ -187,31 +187,31 @@ TEST_CASE("flight: an estimator reset in flight (1 m jump) does not jump the att
 }
 
 TEST_CASE("failsafe in flight: position estimate lost -> descend blind on the laser height, landed") {
-  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::PositionLost, 12));
+  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::position_lost, 12));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::DescendBlind);
+  CHECK(r.latched == FailsafeAction::descend_blind);
   CHECK((r.latched_reasons & kPositionLost) != 0);
   CHECK(r.max_floor_impact < 0.5);
-  CHECK(has_event(r, EventKind::Touchdown));
+  CHECK(has_event(r, EventKind::touchdown));
 }
 
 TEST_CASE("failsafe in flight: position and height both lost -> open-loop blind descent, landed") {
-  SimFlightConfig c = with_fault(Fault::Kind::PositionLost, 12);
+  SimFlightConfig c = with_fault(Fault::Kind::position_lost, 12);
   Fault h;
-  h.kind = Fault::Kind::HeightLost;
+  h.kind = Fault::Kind::height_lost;
   h.at_s = 12;
   c.faults.push_back(h);
   const FlightResult r = firmware::sim::fly(long_leg(), c);
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::DescendBlind);
+  CHECK(r.latched == FailsafeAction::descend_blind);
   CHECK(r.latched_reasons == (kPositionLost | kHeightLost));
   CHECK(r.max_floor_impact < 1.5);
 }
 
 TEST_CASE("failsafe in flight: position estimate degraded -> land here") {
-  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::PositionDegraded, 12, 0.8));
+  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::position_degraded, 12, 0.8));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::LandHere);
+  CHECK(r.latched == FailsafeAction::land_here);
   CHECK(r.latched_reasons == kPositionDegraded);
   CHECK(r.max_floor_impact < 0.5);
   // It landed where it was, not at a waypoint: on the way from x = 2 to 12.
@@ -221,46 +221,46 @@ TEST_CASE("failsafe in flight: position estimate degraded -> land here") {
 }
 
 TEST_CASE("failsafe in flight: laser height lost -> land here on the position estimate") {
-  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::HeightLost, 12));
+  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::height_lost, 12));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::LandHere);
+  CHECK(r.latched == FailsafeAction::land_here);
   CHECK(r.latched_reasons == kHeightLost);
   CHECK(r.max_floor_impact < 0.5);
 }
 
 TEST_CASE("failsafe in flight: autopilot link lost -> we disarm, the ARM7 lands by itself") {
-  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::AutopilotLinkLost, 12));
+  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::autopilot_link_lost, 12));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::Disarm);
+  CHECK(r.latched == FailsafeAction::disarm);
   CHECK(r.latched_reasons == kAutopilotLinkLost);
   CHECK(r.max_floor_impact < 0.8);
 }
 
 TEST_CASE("failsafe in flight: battery low warns and the mission completes, critical lands here") {
   SECTION("low") {
-    const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::BatteryDrain, 12, 0.3));
+    const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::battery_drain, 12, 0.3));
     check_ended_safe(r);
-    CHECK(r.latched == FailsafeAction::Warn);
+    CHECK(r.latched == FailsafeAction::warn);
     CHECK((r.latched_reasons & kBatteryLow) != 0);
-    CHECK(has_event(r, EventKind::Warning));
+    CHECK(has_event(r, EventKind::warning));
     CHECK(r.waypoint_error_max[1] >= 0);  // the last waypoint was still flown
   }
   SECTION("critical") {
-    const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::BatteryDrain, 12, 0.05));
+    const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::battery_drain, 12, 0.05));
     check_ended_safe(r);
-    CHECK(r.latched == FailsafeAction::LandHere);
+    CHECK(r.latched == FailsafeAction::land_here);
     CHECK((r.latched_reasons & kBatteryCritical) != 0);
     CHECK(r.waypoint_error_max[1] < 0);  // never got there
   }
 }
 
 TEST_CASE("failsafe in flight: base-station link lost -> warn, hold, then land here") {
-  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::BaseLinkLost, 8));
+  const FlightResult r = firmware::sim::fly(long_leg(), with_fault(Fault::Kind::base_link_lost, 8));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::LandHere);
+  CHECK(r.latched == FailsafeAction::land_here);
   CHECK(r.latched_reasons == kBaseLinkLost);
   bool held = false;
-  for (const auto& e : r.events) held |= e.kind == EventKind::PhaseChanged && e.phase == FlightPhase::FailsafeHold;
+  for (const auto& e : r.events) held |= e.kind == EventKind::phase_changed && e.phase == FlightPhase::failsafe_hold;
   CHECK(held);
 }
 
@@ -274,12 +274,12 @@ TEST_CASE("failsafe in flight: a gust pushing toward a wall trips the geofence -
   m.waypoints = {{18.7, 7.0, 3.0, 0.0, 20, false}};  // as close to the x-max wall as validation allows
   const FlightResult r = firmware::sim::fly(m, c);
   check_ended_safe(r);
-  CHECK(r.latched >= FailsafeAction::Hold);
+  CHECK(r.latched >= FailsafeAction::hold);
   CHECK((r.latched_reasons & kGeofenceAhead) != 0);
   // Without the gust the same mission flies clean: arriving near the fence does not trip it.
   const FlightResult calm = firmware::sim::fly(m, firmware::sim::default_config());
   check_ended_safe(calm);
-  CHECK(calm.latched == FailsafeAction::None);
+  CHECK(calm.latched == FailsafeAction::none);
 }
 
 TEST_CASE("flight: the example missions in firmware/missions load, the good ones fly, the bad one is refused") {
@@ -312,12 +312,12 @@ TEST_CASE("flight: the motors start and stop with the ARM7's stick sequences, co
 
 TEST_CASE("flight: the safety pilot takes over mid-mission, hands back, and the operator resumes: mission completed") {
   const Mission m = long_leg();
-  const FlightResult r = firmware::sim::fly(m, with_fault(Fault::Kind::PilotTakeover, 12.0, 6.0));
+  const FlightResult r = firmware::sim::fly(m, with_fault(Fault::Kind::pilot_takeover, 12.0, 6.0));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::None);
-  CHECK(has_event(r, EventKind::PilotTookOver));
-  CHECK(has_event(r, EventKind::PilotReleased));
-  CHECK(has_event(r, EventKind::Resumed));
+  CHECK(r.latched == FailsafeAction::none);
+  CHECK(has_event(r, EventKind::pilot_took_over));
+  CHECK(has_event(r, EventKind::pilot_released));
+  CHECK(has_event(r, EventKind::resumed));
   // Every waypoint still reached and held after the interruption.
   for (std::size_t i = 0; i < m.waypoints.size(); ++i) {
     INFO("waypoint " << i);

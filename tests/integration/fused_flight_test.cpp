@@ -56,7 +56,7 @@ void check_ended_safe(const FlightResult& r) {
                       << to_string(r.latched));
   CHECK(r.start.ok());
   CHECK(r.reached_end);
-  CHECK(r.final_phase == FlightPhase::Disarmed);
+  CHECK(r.final_phase == FlightPhase::disarmed);
   CHECK(r.landed);
   CHECK(r.wall_collisions == 0);
   CHECK(r.max_floor_impact < 0.8);
@@ -79,7 +79,7 @@ TEST_CASE("fused flight: take-off, waypoints along a bulkhead, landing - on the 
   const FlightResult r = firmware::sim::fly(m, fused());
   check_ended_safe(r);
   CHECK(r.estimator == firmware::sim::Estimator::fusion);
-  CHECK(r.latched == FailsafeAction::None);
+  CHECK(r.latched == FailsafeAction::none);
   CHECK(r.collisions == 0);
   CHECK(r.captures == 2);
   // The estimation loop ran at 100 Hz beside the 200 Hz control loop.
@@ -125,7 +125,7 @@ TEST_CASE("fused flight: deterministic for a seed") {
 }
 
 TEST_CASE("fused flight: laser unplugged mid-mission - the fusion says laser and mirror heights out, the flight ends safe") {
-  const FlightResult r = firmware::sim::fly(along_the_wall(), fused_with_fault(Fault::Kind::LaserUnplugged, 10));
+  const FlightResult r = firmware::sim::fly(along_the_wall(), fused_with_fault(Fault::Kind::laser_unplugged, 10));
   check_ended_safe(r);
   CHECK(r.sensor_stats.scans_unplugged > 100);
   // The fusion's health: no scan since the cable came out.
@@ -142,18 +142,18 @@ TEST_CASE("fused flight: laser unplugged mid-mission - the fusion says laser and
   // fusion's position timeout the failsafe descends blind (control/failsafe:
   // position lost), else the mission completes. Either way it is one of those.
   INFO("failsafe " << to_string(r.latched));
-  if (r.latched == FailsafeAction::None) {
+  if (r.latched == FailsafeAction::none) {
     CHECK(r.waypoint_error_max[2] >= 0);
   } else {
-    CHECK(r.latched == FailsafeAction::DescendBlind);
+    CHECK(r.latched == FailsafeAction::descend_blind);
     CHECK((r.latched_reasons & kPositionLost) != 0);
   }
 }
 
 TEST_CASE("fused flight: tracker lost mid-mission - the laser carries the estimate and the mission completes") {
-  const FlightResult r = firmware::sim::fly(along_the_wall(), fused_with_fault(Fault::Kind::TrackerLost, 10));
+  const FlightResult r = firmware::sim::fly(along_the_wall(), fused_with_fault(Fault::Kind::tracker_lost, 10));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::None);
+  CHECK(r.latched == FailsafeAction::none);
   CHECK(r.sensor_stats.fixes_lost_by_fault > 200);
   CHECK_FALSE(status(r, Source::tracker).active);
   CHECK(status(r, Source::tracker).reason == OutReason::timeout);
@@ -165,8 +165,8 @@ TEST_CASE("fused flight: tracker lost mid-mission - the laser carries the estima
 }
 
 TEST_CASE("fused flight: an estimate fault still reaches the failsafe through the fusion's output") {
-  const FlightResult r = firmware::sim::fly(along_the_wall(), fused_with_fault(Fault::Kind::HeightLost, 8));
+  const FlightResult r = firmware::sim::fly(along_the_wall(), fused_with_fault(Fault::Kind::height_lost, 8));
   check_ended_safe(r);
-  CHECK(r.latched == FailsafeAction::LandHere);
+  CHECK(r.latched == FailsafeAction::land_here);
   CHECK(r.latched_reasons == kHeightLost);
 }

@@ -12,14 +12,14 @@ inline hal::sim::AttitudeTargets arm7_targets(const control::LowLevelCommand& c)
   using Kind = control::LowLevelCommand::Kind;
   hal::sim::AttitudeTargets t;
   t.thrust_enabled = t.yaw_enabled = true;
-  if (c.kind == Kind::Setpoint && c.setpoint.motors_on) {
+  if (c.kind == Kind::setpoint && c.setpoint.motors_on) {
     t.roll = c.setpoint.roll;
     t.pitch = c.setpoint.pitch;
     t.yaw_rate = c.setpoint.yaw_rate;
     t.thrust = c.setpoint.thrust;
   }
-  if (c.kind == Kind::StartStick) t.yaw_stick = -1.0;
-  if (c.kind == Kind::StopStick) t.yaw_stick = 1.0;
+  if (c.kind == Kind::start_stick) t.yaw_stick = -1.0;
+  if (c.kind == Kind::stop_stick) t.yaw_stick = 1.0;
   return t;
 }
 
@@ -28,7 +28,7 @@ inline void command_vehicle(control::LowLevelCommander& commander, hal::sim::Sim
                             hal::TimeNs now, const msg::AttitudeThrustSetpoint& sp, bool commanding) {
   const control::AutopilotReport ll{true, vehicle.serial_enabled(), vehicle.truth().motors_on};
   const control::LowLevelCommand c = commander.step(now, sp, commanding, ll);
-  if (c.kind != control::LowLevelCommand::Kind::None) vehicle.command(arm7_targets(c), now);
+  if (c.kind != control::LowLevelCommand::Kind::none) vehicle.command(arm7_targets(c), now);
 }
 
 }  // namespace test_support

@@ -58,20 +58,20 @@ PosixSerialPort::~PosixSerialPort() { close(); }
 
 SerialResult PosixSerialPort::open(const char* path, std::uint32_t baud) noexcept {
   close();
-  if (baud == 0) return failure(SerialError::kBadBaud, EINVAL);
+  if (baud == 0) return failure(SerialError::bad_baud, EINVAL);
   const int fd = ::open(path, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
     const int e = errno;
-    return failure(e == EBUSY ? SerialError::kBusy : SerialError::kOpenFailed, e);
+    return failure(e == EBUSY ? SerialError::busy : SerialError::open_failed, e);
   }
   auto fail_closing = [fd](SerialError error) noexcept {
     const int e = errno;
     ::close(fd);
     return failure(error, e);
   };
-  if (ioctl(fd, TIOCEXCL) != 0) return fail_closing(SerialError::kConfigFailed);
+  if (ioctl(fd, TIOCEXCL) != 0) return fail_closing(SerialError::config_failed);
   termios tio{};
-  if (tcgetattr(fd, &tio) != 0) return fail_closing(SerialError::kConfigFailed);
+  if (tcgetattr(fd, &tio) != 0) return fail_closing(SerialError::config_failed);
   cfmakeraw(&tio);
   tio.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | CSTOPB | CRTSCTS);
   tio.c_cflag |= CS8 | CLOCAL | CREAD;
@@ -79,13 +79,13 @@ SerialResult PosixSerialPort::open(const char* path, std::uint32_t baud) noexcep
   tio.c_cc[VMIN] = 0;  // reads never block: poll() does the waiting
   tio.c_cc[VTIME] = 0;
   const speed_t standard = standard_speed(baud);
-  if (standard != B0 && cfsetspeed(&tio, standard) != 0) return fail_closing(SerialError::kBadBaud);
-  if (tcsetattr(fd, TCSANOW, &tio) != 0) return fail_closing(SerialError::kConfigFailed);
+  if (standard != B0 && cfsetspeed(&tio, standard) != 0) return fail_closing(SerialError::bad_baud);
+  if (tcsetattr(fd, TCSANOW, &tio) != 0) return fail_closing(SerialError::config_failed);
   if (standard == B0) {
     const int e = set_tty_baud(fd, baud);
     if (e != 0) {
       ::close(fd);
-      return failure(SerialError::kBadBaud, e);
+      return failure(SerialError::bad_baud, e);
     }
   }
   tcflush(fd, TCIOFLUSH);  // nothing stale from before we owned the port
@@ -94,7 +94,7 @@ SerialResult PosixSerialPort::open(const char* path, std::uint32_t baud) noexcep
 }
 
 SerialResult PosixSerialPort::read(std::uint8_t* buffer, std::size_t capacity, TimeNs timeout) noexcept {
-  if (fd_ < 0) return failure(SerialError::kNotOpen, EBADF);
+  if (fd_ < 0) return failure(SerialError::not_open, EBADF);
   if (capacity == 0) return {};
   const TimeNs deadline = monotonic_now() + timeout;
   for (;;) {
@@ -109,19 +109,19 @@ SerialResult PosixSerialPort::read(std::uint8_t* buffer, std::size_t capacity, T
     if (n < 0) {
       const int e = errno;
       if (e == EINTR) continue;
-      if (is_disconnect_errno(e)) return failure(SerialError::kDisconnected, e);
-      if (e != EAGAIN && e != EWOULDBLOCK) return failure(SerialError::kIo, e);
+      if (is_disconnect_errno(e)) return failure(SerialError::disconnected, e);
+      if (e != EAGAIN && e != EWOULDBLOCK) return failure(SerialError::io, e);
     }
     const TimeNs left = deadline - monotonic_now();
-    if (left <= 0) return failure(SerialError::kTimeout, 0);
+    if (left <= 0) return failure(SerialError::timeout, 0);
     pollfd p{fd_, POLLIN, 0};
     const int pr = ::poll(&p, 1, to_poll_ms(left));
     if (pr < 0) {
       if (errno == EINTR) continue;
-      return failure(SerialError::kIo, errno);
+      return failure(SerialError::io, errno);
     }
-    if (pr == 0) return failure(SerialError::kTimeout, 0);
-    if ((p.revents & POLLNVAL) != 0) return failure(SerialError::kIo, EBADF);
+    if (pr == 0) return failure(SerialError::timeout, 0);
+    if ((p.revents & POLLNVAL) != 0) return failure(SerialError::io, EBADF);
     if ((p.revents & (POLLHUP | POLLERR)) != 0) {
       // Hung up: hand out what is still buffered, then report the loss.
       const ssize_t rest = ::read(fd_, buffer, capacity);
@@ -130,13 +130,13 @@ SerialResult PosixSerialPort::read(std::uint8_t* buffer, std::size_t capacity, T
         r.bytes = static_cast<std::size_t>(rest);
         return r;
       }
-      return failure(SerialError::kDisconnected, rest < 0 ? errno : EIO);
+      return failure(SerialError::disconnected, rest < 0 ? errno : EIO);
     }
   }
 }
 
 SerialResult PosixSerialPort::write_all(const std::uint8_t* data, std::size_t n, TimeNs timeout) noexcept {
-  if (fd_ < 0) return failure(SerialError::kNotOpen, EBADF);
+  if (fd_ < 0) return failure(SerialError::not_open, EBADF);
   const TimeNs deadline = monotonic_now() + timeout;
   std::size_t done = 0;
   while (done < n) {
@@ -147,15 +147,15 @@ SerialResult PosixSerialPort::write_all(const std::uint8_t* data, std::size_t n,
     }
     const int e = w < 0 ? errno : EAGAIN;
     if (e == EINTR) continue;
-    if (is_disconnect_errno(e)) return failure(SerialError::kDisconnected, e, done);
-    if (e != EAGAIN && e != EWOULDBLOCK) return failure(SerialError::kIo, e, done);
+    if (is_disconnect_errno(e)) return failure(SerialError::disconnected, e, done);
+    if (e != EAGAIN && e != EWOULDBLOCK) return failure(SerialError::io, e, done);
     const TimeNs left = deadline - monotonic_now();
-    if (left <= 0) return failure(SerialError::kTimeout, 0, done);
+    if (left <= 0) return failure(SerialError::timeout, 0, done);
     pollfd p{fd_, POLLOUT, 0};
     const int pr = ::poll(&p, 1, to_poll_ms(left));
-    if (pr < 0 && errno != EINTR) return failure(SerialError::kIo, errno, done);
-    if (pr == 0) return failure(SerialError::kTimeout, 0, done);
-    if (pr > 0 && (p.revents & POLLHUP) != 0) return failure(SerialError::kDisconnected, EIO, done);
+    if (pr < 0 && errno != EINTR) return failure(SerialError::io, errno, done);
+    if (pr == 0) return failure(SerialError::timeout, 0, done);
+    if (pr > 0 && (p.revents & POLLHUP) != 0) return failure(SerialError::disconnected, EIO, done);
   }
   SerialResult r;
   r.bytes = done;

@@ -2,7 +2,7 @@
 // hal::SerialPort over a POSIX tty: termios raw 8N1, any baud rate (standard
 // rates through cfsetspeed, others through termios2/BOTHER), exclusive open
 // (TIOCEXCL), poll()-based timeouts, EINTR restarted, and a vanished device
-// (EIO, ENXIO, POLLHUP) reported as SerialError::kDisconnected.
+// (EIO, ENXIO, POLLHUP) reported as SerialError::disconnected.
 #include "hal/serial_port.hpp"
 
 namespace hal::posix {

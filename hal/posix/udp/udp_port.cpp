@@ -72,19 +72,19 @@ DatagramResult UdpPort::fail(DatagramError e, int err) noexcept {
 DatagramResult UdpPort::open(const UdpConfig& config) noexcept {
   close();
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) return fail(DatagramError::kSocketFailed, errno);
+  if (fd < 0) return fail(DatagramError::socket_failed, errno);
   const sockaddr_in local = to_sockaddr(config.local);
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
     const int e = errno;
     ::close(fd);
-    return fail(DatagramError::kBindFailed, e);
+    return fail(DatagramError::bind_failed, e);
   }
   sockaddr_in bound{};
   socklen_t len = sizeof bound;
   if (::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &len) != 0) {
     const int e = errno;
     ::close(fd);
-    return fail(DatagramError::kSocketFailed, e);
+    return fail(DatagramError::socket_failed, e);
   }
   fd_ = fd;
   local_port_ = ntohs(bound.sin_port);
@@ -100,16 +100,16 @@ void UdpPort::close() noexcept {
 }
 
 DatagramResult UdpPort::send(const std::uint8_t* data, std::size_t n) noexcept {
-  if (fd_ < 0) return fail(DatagramError::kNotOpen, 0);
-  if (peer_.port == 0) return fail(DatagramError::kNoPeer, 0);
+  if (fd_ < 0) return fail(DatagramError::not_open, 0);
+  if (peer_.port == 0) return fail(DatagramError::no_peer, 0);
   const sockaddr_in to = to_sockaddr(peer_);
   const ssize_t r = ::sendto(fd_, data, n, MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&to), sizeof to);
   if (r < 0) {
     const int e = errno;
-    if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) return fail(DatagramError::kWouldBlock, e);
-    if (e == EMSGSIZE) return fail(DatagramError::kTooBig, e);
-    if (is_unreachable_errno(e)) return fail(DatagramError::kUnreachable, e);
-    return fail(DatagramError::kIo, e);
+    if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) return fail(DatagramError::would_block, e);
+    if (e == EMSGSIZE) return fail(DatagramError::too_big, e);
+    if (is_unreachable_errno(e)) return fail(DatagramError::unreachable, e);
+    return fail(DatagramError::io, e);
   }
   ++sent_;
   DatagramResult ok;
@@ -118,7 +118,7 @@ DatagramResult UdpPort::send(const std::uint8_t* data, std::size_t n) noexcept {
 }
 
 DatagramResult UdpPort::receive(std::uint8_t* buffer, std::size_t capacity) noexcept {
-  if (fd_ < 0) return fail(DatagramError::kNotOpen, 0);
+  if (fd_ < 0) return fail(DatagramError::not_open, 0);
   sockaddr_in from{};
   socklen_t len = sizeof from;
   // MSG_TRUNC: the datagram's real length comes back, so a cut one is seen.
@@ -127,16 +127,16 @@ DatagramResult UdpPort::receive(std::uint8_t* buffer, std::size_t capacity) noex
     const int e = errno;
     if (e == EAGAIN || e == EWOULDBLOCK) {
       DatagramResult none;
-      none.error = DatagramError::kWouldBlock;
+      none.error = DatagramError::would_block;
       none.sys_errno = e;
       return none;  // nothing there: the normal case of a poll, not a failure
     }
-    if (is_unreachable_errno(e)) return fail(DatagramError::kUnreachable, e);
-    return fail(DatagramError::kIo, e);
+    if (is_unreachable_errno(e)) return fail(DatagramError::unreachable, e);
+    return fail(DatagramError::io, e);
   }
   DatagramAddress src{ntohl(from.sin_addr.s_addr), ntohs(from.sin_port)};
   if (static_cast<std::size_t>(r) > capacity) {
-    DatagramResult t = fail(DatagramError::kTruncated, 0);
+    DatagramResult t = fail(DatagramError::truncated, 0);
     t.from = src;
     return t;
   }

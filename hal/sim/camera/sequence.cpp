@@ -65,7 +65,7 @@ kit::Result<SequencePlan> plan_sequence(const SequenceOptions& o, const replay::
   plan.camera = scaled_camera(o.camera, o.scale);
   const Eigen::Isometry3d T_BS = o.camera.T_BS;
   replay::Dataset& d = plan.dataset;
-  d.format = replay::DatasetFormat::kEuroc;
+  d.format = replay::DatasetFormat::euroc;
   d.camera = calibration(plan.camera, o.rate_hz, T_BS);
   const int frames = o.frames > 0 ? o.frames : paper_frame_count(o.name) - o.first_frame;
   if (frames <= 0 || o.first_frame < 0) return replay::ReadError{o.name, 0, "unknown sequence name (DS1..DS4) and no frame count"};

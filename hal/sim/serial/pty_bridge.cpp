@@ -117,12 +117,12 @@ void PtyBridge::relay_to_device() noexcept {
       const SerialResult r = host_.write_all(p, n, 0);
       to_device_.consumed(r.bytes);
       counters_.to_device += r.bytes;
-      if (r.error == SerialError::kDisconnected) {
+      if (r.error == SerialError::disconnected) {
         hang_up();
         return;
       }
       if (!r.ok()) {
-        if (r.error != SerialError::kTimeout) ++counters_.errors;
+        if (r.error != SerialError::timeout) ++counters_.errors;
         break;
       }
     }
@@ -164,12 +164,12 @@ void PtyBridge::relay_to_pty() noexcept {
     if (room == 0) return;  // the reader is slow: the rest waits in the link
     const SerialResult r = host_.read(q, room, 0);
     to_pty_.appended(r.bytes);
-    if (r.error == SerialError::kDisconnected) {
+    if (r.error == SerialError::disconnected) {
       hang_up();
       return;
     }
     if (r.bytes == 0) {
-      if (!r.ok() && r.error != SerialError::kTimeout) ++counters_.errors;
+      if (!r.ok() && r.error != SerialError::timeout) ++counters_.errors;
       return;
     }
   }

@@ -52,8 +52,8 @@ std::size_t SerialLink::Queue::pop_due(std::uint8_t* out, std::size_t capacity, 
 
 SerialResult SerialLink::Host::open(const char* path, std::uint32_t baud) noexcept {
   close();
-  if (baud == 0) return failure(SerialError::kBadBaud, EINVAL);
-  if (path == nullptr || link_.path_ != path || !link_.plugged_) return failure(SerialError::kOpenFailed, ENOENT);
+  if (baud == 0) return failure(SerialError::bad_baud, EINVAL);
+  if (path == nullptr || link_.path_ != path || !link_.plugged_) return failure(SerialError::open_failed, ENOENT);
   link_.host_open_ = true;
   link_.host_lost_ = false;
   link_.to_host_.clear();  // nothing stale from before we owned the port
@@ -61,21 +61,21 @@ SerialResult SerialLink::Host::open(const char* path, std::uint32_t baud) noexce
 }
 
 SerialResult SerialLink::Host::read(std::uint8_t* buffer, std::size_t capacity, TimeNs /*timeout: never waits*/) noexcept {
-  if (!link_.host_open_) return failure(SerialError::kNotOpen, EBADF);
-  if (link_.host_lost_) return failure(SerialError::kDisconnected, EIO);
+  if (!link_.host_open_) return failure(SerialError::not_open, EBADF);
+  if (link_.host_lost_) return failure(SerialError::disconnected, EIO);
   if (capacity == 0) return {};
   const std::size_t n = link_.to_host_.pop_due(buffer, capacity, link_.clock_.now());
-  if (n == 0) return failure(SerialError::kTimeout, 0);
+  if (n == 0) return failure(SerialError::timeout, 0);
   SerialResult r;
   r.bytes = n;
   return r;
 }
 
 SerialResult SerialLink::Host::write_all(const std::uint8_t* data, std::size_t n, TimeNs /*timeout*/) noexcept {
-  if (!link_.host_open_) return failure(SerialError::kNotOpen, EBADF);
-  if (link_.host_lost_) return failure(SerialError::kDisconnected, EIO);
+  if (!link_.host_open_) return failure(SerialError::not_open, EBADF);
+  if (link_.host_lost_) return failure(SerialError::disconnected, EIO);
   const std::size_t done = link_.to_device_.push(data, n, link_.clock_.now(), link_.byte_time_);
-  if (done < n) return failure(SerialError::kTimeout, 0, done);
+  if (done < n) return failure(SerialError::timeout, 0, done);
   SerialResult r;
   r.bytes = n;
   return r;

@@ -21,12 +21,12 @@ Eigen::Vector3d body_z(double roll, double pitch, double yaw) {
 
 const char* to_string(Surface s) {
   switch (s) {
-    case Surface::Floor: return "floor";
-    case Surface::Ceiling: return "ceiling";
-    case Surface::WallXMin: return "wall-x-min";
-    case Surface::WallXMax: return "wall-x-max";
-    case Surface::WallYMin: return "wall-y-min";
-    case Surface::WallYMax: return "wall-y-max";
+    case Surface::floor: return "floor";
+    case Surface::ceiling: return "ceiling";
+    case Surface::wall_x_min: return "wall-x-min";
+    case Surface::wall_x_max: return "wall-x-max";
+    case Surface::wall_y_min: return "wall-y-min";
+    case Surface::wall_y_max: return "wall-y-max";
   }
   return "?";
 }
@@ -105,7 +105,7 @@ void SimulatedVehicle::record(Surface s, double speed) {
 int SimulatedVehicle::wall_collision_count() const {
   int n = 0;
   for (int i = 0; i < std::min(collision_count_, kMaxCollisions); ++i) {
-    if (collisions_[static_cast<std::size_t>(i)].surface != Surface::Floor) ++n;
+    if (collisions_[static_cast<std::size_t>(i)].surface != Surface::floor) ++n;
   }
   return n;
 }
@@ -205,8 +205,8 @@ void SimulatedVehicle::substep(double dt) {
     const double impact = -s_.velocity.z();
     max_floor_impact_ = std::max(max_floor_impact_, impact);
     if (impact > h.hard_landing_speed) {
-      record(Surface::Floor, impact);
-      contact(Surface::Floor);
+      record(Surface::floor, impact);
+      contact(Surface::floor);
     }
     s_.position.z() = h.min.z();
     s_.velocity.setZero();
@@ -228,11 +228,11 @@ void SimulatedVehicle::substep(double dt) {
       v = std::min(0.0, v);
     }
   };
-  wall(0, h.min.x(), h.max.x(), Surface::WallXMin, Surface::WallXMax);
-  wall(1, h.min.y(), h.max.y(), Surface::WallYMin, Surface::WallYMax);
+  wall(0, h.min.x(), h.max.x(), Surface::wall_x_min, Surface::wall_x_max);
+  wall(1, h.min.y(), h.max.y(), Surface::wall_y_min, Surface::wall_y_max);
   if (s_.position.z() > h.max.z() - 0.1) {
-    record(Surface::Ceiling, std::abs(s_.velocity.z()));
-    contact(Surface::Ceiling);
+    record(Surface::ceiling, std::abs(s_.velocity.z()));
+    contact(Surface::ceiling);
     s_.position.z() = h.max.z() - 0.1;
     s_.velocity.z() = std::min(0.0, s_.velocity.z());
   }

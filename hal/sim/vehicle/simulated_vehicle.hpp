@@ -138,12 +138,12 @@ struct Measurement {
   double battery_voltage = 0;  // loaded, as LL_STATUS reports it
 };
 
-enum class Surface : std::uint8_t { Floor, Ceiling, WallXMin, WallXMax, WallYMin, WallYMax };
+enum class Surface : std::uint8_t { floor, ceiling, wall_x_min, wall_x_max, wall_y_min, wall_y_max };
 const char* to_string(Surface s);
 
 struct Collision {
   TimeNs t = 0;
-  Surface surface = Surface::Floor;
+  Surface surface = Surface::floor;
   double speed = 0;  // normal speed at impact [m/s]
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };

@@ -54,7 +54,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   int captures = 0;
   bool saw_failsafe = false;
   control::MissionEvent e;
-  for (int i = 0; i < 200 * 120 && exec.phase() != control::FlightPhase::Disarmed; ++i) {
+  for (int i = 0; i < 200 * 120 && exec.phase() != control::FlightPhase::disarmed; ++i) {
     now += period;
     vehicle.advance_to(now);
     // The base station goes quiet after 14 s: warn, hold, and finally land here.
@@ -62,14 +62,14 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
     const control::ExecutiveOutput& out = exec.step(now, est, health);
     test_support::command_vehicle(commander, vehicle, now, out.setpoint, out.commanding);
     while (exec.pop_event(e)) {
-      captures += e.kind == control::EventKind::CaptureRequest;
-      saw_failsafe |= e.kind == control::EventKind::Failsafe;
+      captures += e.kind == control::EventKind::capture_request;
+      saw_failsafe |= e.kind == control::EventKind::failsafe;
     }
   }
   const std::size_t allocated = allocations.count();
   CHECK(allocated == 0);
   // The flight really exercised the paths.
-  CHECK(exec.phase() == control::FlightPhase::Disarmed);
+  CHECK(exec.phase() == control::FlightPhase::disarmed);
   CHECK(captures >= 1);
   CHECK(saw_failsafe);
   CHECK(commander.counters().starts == 1);
@@ -144,7 +144,7 @@ TEST_CASE("the ground station's arm, take-off, hold, mission start and landing a
   bool took_off = false, started = false, landing = false, held = false;
   hal::TimeNs holding_since = -1;
   control::MissionEvent e;
-  for (int i = 0; i < 200 * 90 && !(landing && exec.phase() == control::FlightPhase::Disarmed); ++i) {
+  for (int i = 0; i < 200 * 90 && !(landing && exec.phase() == control::FlightPhase::disarmed); ++i) {
     now += period;
     vehicle.advance_to(now);
     sense(now);
@@ -152,15 +152,15 @@ TEST_CASE("the ground station's arm, take-off, hold, mission start and landing a
     test_support::command_vehicle(commander, vehicle, now, out.setpoint, out.commanding);
     while (exec.pop_event(e)) {
     }
-    if (!took_off && exec.phase() == control::FlightPhase::ArmedIdle && hal::to_seconds(now) > 3.0) {
+    if (!took_off && exec.phase() == control::FlightPhase::armed_idle && hal::to_seconds(now) > 3.0) {
       took_off = exec.takeoff(now, est, std::numeric_limits<double>::quiet_NaN());
     }
-    if (exec.phase() == control::FlightPhase::Holding) {
+    if (exec.phase() == control::FlightPhase::holding) {
       held = true;
       if (holding_since < 0) holding_since = now;
       if (!started && now - holding_since > 2 * hal::kNsPerS) started = exec.start_mission(now, est, health);
     }
-    if (started && !landing && exec.phase() == control::FlightPhase::AtWaypoint) {
+    if (started && !landing && exec.phase() == control::FlightPhase::at_waypoint) {
       landing = exec.request_land(now, est);
     }
   }
@@ -170,7 +170,7 @@ TEST_CASE("the ground station's arm, take-off, hold, mission start and landing a
   CHECK(held);
   CHECK(started);
   CHECK(landing);
-  CHECK(exec.phase() == control::FlightPhase::Disarmed);
+  CHECK(exec.phase() == control::FlightPhase::disarmed);
   CHECK(commander.counters().starts == 1);
   CHECK(vehicle.truth().on_ground);
 }

@@ -58,7 +58,7 @@ std::string refusal(const hal::kit::Status& s) {
 TEST_CASE("executive: idle sends motors off") {
   Bench b;
   const auto& out = b.step();
-  CHECK(out.phase == FlightPhase::Idle);
+  CHECK(out.phase == FlightPhase::idle);
   CHECK_FALSE(out.setpoint.motors_on);
 }
 
@@ -70,7 +70,7 @@ TEST_CASE("executive: a bad mission is rejected before take-off, naming the wayp
   REQUIRE_FALSE(s.ok());
   CHECK(s.error().code() == hal::kit::Errc::invalid_argument);
   CHECK_THAT(s.error().message(), Contains("mission rejected: waypoint 1: field 'y'"));
-  CHECK(b.exec.phase() == FlightPhase::Idle);
+  CHECK(b.exec.phase() == FlightPhase::idle);
   CHECK_FALSE(b.step().setpoint.motors_on);
 }
 
@@ -104,13 +104,13 @@ TEST_CASE("executive: arming idles the motors for arming_s, then the take-off re
   const int arming_steps = static_cast<int>(b.exec.config().arming_s / 0.005);
   for (int i = 0; i < arming_steps - 1; ++i) {
     const auto& out = b.step();
-    REQUIRE(out.phase == FlightPhase::Arming);
+    REQUIRE(out.phase == FlightPhase::arming);
     CHECK(out.setpoint.motors_on);
     CHECK(out.setpoint.thrust == b.exec.config().idle_thrust);
   }
   b.step();
   b.step();
-  CHECK(b.exec.phase() == FlightPhase::TakingOff);
+  CHECK(b.exec.phase() == FlightPhase::taking_off);
   double last_z = b.exec.step(b.now, b.est, b.health).reference.position.z();
   for (int i = 0; i < 200; ++i) {
     const auto& out = b.step();
@@ -121,7 +121,7 @@ TEST_CASE("executive: arming idles the motors for arming_s, then the take-off re
   CHECK(last_z > 0.05);
   MissionEvent e;
   int phases = 0;
-  while (b.exec.pop_event(e)) phases += e.kind == EventKind::PhaseChanged;
+  while (b.exec.pop_event(e)) phases += e.kind == EventKind::phase_changed;
   CHECK(phases == 2);  // arming, taking-off
 }
 
@@ -130,7 +130,7 @@ TEST_CASE("executive: an estimator reset does not step the command, an unannounc
     Bench b;
     REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
     for (int i = 0; i < 400; ++i) b.step();  // taking off
-    REQUIRE(b.exec.phase() == FlightPhase::TakingOff);
+    REQUIRE(b.exec.phase() == FlightPhase::taking_off);
     const double pitch_before = b.step().setpoint.pitch;
     b.est.position += Vector3d(1.0, 0, 0);
     if (announce) {
@@ -150,9 +150,9 @@ TEST_CASE("executive: a failsafe above warn while still on the floor aborts the 
   for (int i = 0; i < 50; ++i) b.step();
   b.est.position_sigma = 2.0;  // degraded -> land here, but we are not airborne
   const auto& out = b.step();
-  CHECK(out.phase == FlightPhase::Disarmed);
+  CHECK(out.phase == FlightPhase::disarmed);
   CHECK_FALSE(out.setpoint.motors_on);
-  CHECK(b.exec.latched_failsafe() == FailsafeAction::LandHere);
+  CHECK(b.exec.latched_failsafe() == FailsafeAction::land_here);
 }
 
 TEST_CASE("executive: a warning is an event, once per new reason, and the flight goes on") {
@@ -168,13 +168,13 @@ TEST_CASE("executive: a warning is an event, once per new reason, and the flight
   }
   int warnings = 0;
   while (b.exec.pop_event(e)) {
-    if (e.kind == EventKind::Warning) {
+    if (e.kind == EventKind::warning) {
       ++warnings;
       CHECK((e.reasons & kBatteryLow) != 0);
     }
   }
   CHECK(warnings == 1);
-  CHECK(b.exec.phase() == FlightPhase::Arming);
+  CHECK(b.exec.phase() == FlightPhase::arming);
 }
 
 namespace {
@@ -182,8 +182,8 @@ namespace {
 // estimate is moved by hand).
 void take_off(Bench& b) {
   REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
-  while (b.exec.phase() == FlightPhase::Arming) b.step();
-  REQUIRE(b.exec.phase() == FlightPhase::TakingOff);
+  while (b.exec.phase() == FlightPhase::arming) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::taking_off);
   b.est.position.z() = 1.0;
   b.est.height = 1.0;
   b.step();
@@ -195,7 +195,7 @@ void climb_to(Bench& b, double z) {
   b.est.position.z() = b.est.height = 0.0;
   for (int i = 0; i < 4000 && b.est.position.z() < z; ++i) {
     const ExecutiveOutput& out = b.step();
-    REQUIRE(out.phase == FlightPhase::TakingOff);
+    REQUIRE(out.phase == FlightPhase::taking_off);
     b.est.position.z() = b.est.height = out.reference.position.z();
   }
   REQUIRE(b.est.position.z() >= z);
@@ -221,13 +221,13 @@ TEST_CASE("executive: arming waits for the autopilot to report its motors runnin
   Bench b;
   b.health.motors_running = false;
   REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
-  for (int i = 0; i < 400; ++i) REQUIRE(b.step().phase == FlightPhase::Arming);  // 2 s, longer than arming_s
+  for (int i = 0; i < 400; ++i) REQUIRE(b.step().phase == FlightPhase::arming);  // 2 s, longer than arming_s
   b.health.motors_running = true;
   const int arming_steps = static_cast<int>(b.exec.config().arming_s / 0.005);
-  for (int i = 0; i < arming_steps - 1; ++i) REQUIRE(b.step().phase == FlightPhase::Arming);
+  for (int i = 0; i < arming_steps - 1; ++i) REQUIRE(b.step().phase == FlightPhase::arming);
   b.step();
   b.step();
-  CHECK(b.exec.phase() == FlightPhase::TakingOff);
+  CHECK(b.exec.phase() == FlightPhase::taking_off);
 }
 
 TEST_CASE("executive: motors that never start abandon the take-off after motor_start_timeout_s, with the reason") {
@@ -235,12 +235,12 @@ TEST_CASE("executive: motors that never start abandon the take-off after motor_s
   b.health.motors_running = false;
   REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
   int steps = 0;
-  while (b.step().phase == FlightPhase::Arming) ++steps;
+  while (b.step().phase == FlightPhase::arming) ++steps;
   CHECK(steps == Approx(b.exec.config().motor_start_timeout_s / 0.005).margin(2));
-  CHECK(b.exec.phase() == FlightPhase::Disarmed);
+  CHECK(b.exec.phase() == FlightPhase::disarmed);
   MissionEvent e;
   bool reason = false;
-  while (b.exec.pop_event(e)) reason |= e.kind == EventKind::Failsafe && (e.reasons & kMotorsDidNotStart) != 0;
+  while (b.exec.pop_event(e)) reason |= e.kind == EventKind::failsafe && (e.reasons & kMotorsDidNotStart) != 0;
   CHECK(reason);
 }
 
@@ -248,23 +248,23 @@ TEST_CASE("executive: preflight refuses while the pilot's serial switch is off")
   Bench b;
   b.health.serial_enabled = false;
   CHECK_THAT(refusal(b.exec.start(simple_mission(), b.now, b.est, b.health)), Contains("serial switch is off"));
-  CHECK(b.exec.phase() == FlightPhase::Idle);
+  CHECK(b.exec.phase() == FlightPhase::idle);
 }
 
 TEST_CASE("executive: the pilot's switch in the air stops commanding, back on it holds, resume goes on climbing") {
   Bench b;
   take_off(b);
-  count_events(b.exec, EventKind::PilotTookOver);
+  count_events(b.exec, EventKind::pilot_took_over);
   b.health.serial_enabled = false;
   const auto& off = b.step();
-  CHECK(off.phase == FlightPhase::PilotControl);
+  CHECK(off.phase == FlightPhase::pilot_control);
   CHECK_FALSE(off.commanding);
-  CHECK(count_events(b.exec, EventKind::PilotTookOver) == 1);
+  CHECK(count_events(b.exec, EventKind::pilot_took_over) == 1);
   // The pilot flies it somewhere else; a failsafe does not fire meanwhile.
   b.est.position = Vector3d(3.0, 3.0, 1.6);
   b.est.position_sigma = 2.0;
   for (int i = 0; i < 100; ++i) CHECK_FALSE(b.step().commanding);
-  CHECK(b.exec.latched_failsafe() == FailsafeAction::None);
+  CHECK(b.exec.latched_failsafe() == FailsafeAction::none);
   b.est.position_sigma = 0.03;
   const char* why = nullptr;
   CHECK_FALSE(b.exec.resume(b.now, b.est, &why));
@@ -273,18 +273,18 @@ TEST_CASE("executive: the pilot's switch in the air stops commanding, back on it
   b.health.serial_enabled = true;
   for (int i = 0; i < 200; ++i) {
     const auto& hold = b.step();
-    REQUIRE(hold.phase == FlightPhase::PilotControl);
+    REQUIRE(hold.phase == FlightPhase::pilot_control);
     CHECK(hold.commanding);
     CHECK(hold.setpoint.motors_on);
     CHECK((hold.reference.position - Vector3d(3.0, 3.0, 1.6)).norm() < 1e-6);
   }
   REQUIRE(b.exec.resume(b.now, b.est));
   // It was interrupted while taking off: it climbs again to the take-off height from where it is.
-  CHECK(b.exec.phase() == FlightPhase::TakingOff);
+  CHECK(b.exec.phase() == FlightPhase::taking_off);
   CHECK(b.exec.waypoint_index() == -1);
   int steps = 0;
-  while (b.step().phase == FlightPhase::TakingOff && steps < 2000) ++steps;
-  CHECK(b.exec.phase() == FlightPhase::ToWaypoint);  // at the take-off height: on to the first waypoint
+  while (b.step().phase == FlightPhase::taking_off && steps < 2000) ++steps;
+  CHECK(b.exec.phase() == FlightPhase::to_waypoint);  // at the take-off height: on to the first waypoint
   CHECK(b.exec.waypoint_index() == 0);
 }
 
@@ -293,7 +293,7 @@ TEST_CASE("executive: the pilot's switch off on the floor abandons the take-off"
   REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
   b.step();
   b.health.serial_enabled = false;
-  CHECK(b.step().phase == FlightPhase::Disarmed);
+  CHECK(b.step().phase == FlightPhase::disarmed);
   CHECK_FALSE(b.exec.armed());
 }
 
@@ -304,7 +304,7 @@ TEST_CASE("executive: the pilot lands and stops the motors: the flight ends disa
   b.step();
   b.est.position.z() = 0.0;
   b.health.motors_running = false;
-  CHECK(b.step().phase == FlightPhase::Disarmed);
+  CHECK(b.step().phase == FlightPhase::disarmed);
 }
 
 TEST_CASE("executive: a land request lands from the air, disarms on the floor, and waits for resume under the pilot") {
@@ -312,7 +312,7 @@ TEST_CASE("executive: a land request lands from the air, disarms on the floor, a
     Bench b;
     take_off(b);
     REQUIRE(b.exec.request_land(b.now, b.est));
-    CHECK(b.exec.phase() == FlightPhase::Landing);
+    CHECK(b.exec.phase() == FlightPhase::landing);
     CHECK_FALSE(b.exec.request_land(b.now, b.est));  // already landing
   }
   SECTION("armed on the floor") {
@@ -320,7 +320,7 @@ TEST_CASE("executive: a land request lands from the air, disarms on the floor, a
     REQUIRE(b.exec.start(simple_mission(), b.now, b.est, b.health).ok());
     b.step();
     REQUIRE(b.exec.request_land(b.now, b.est));
-    CHECK(b.exec.phase() == FlightPhase::Disarmed);
+    CHECK(b.exec.phase() == FlightPhase::disarmed);
   }
   SECTION("idle") {
     Bench b;
@@ -332,11 +332,11 @@ TEST_CASE("executive: a land request lands from the air, disarms on the floor, a
     b.health.serial_enabled = false;
     b.step();
     REQUIRE(b.exec.request_land(b.now, b.est));
-    CHECK(b.exec.phase() == FlightPhase::PilotControl);
+    CHECK(b.exec.phase() == FlightPhase::pilot_control);
     b.health.serial_enabled = true;
     b.step();
     REQUIRE(b.exec.resume(b.now, b.est));
-    CHECK(b.exec.phase() == FlightPhase::Landing);
+    CHECK(b.exec.phase() == FlightPhase::landing);
   }
 }
 
@@ -345,7 +345,7 @@ TEST_CASE("executive: a blind descent whose position comes back lands under cont
   take_off(b);
   b.est.position_valid = false;  // position lost -> descend blind
   b.step();
-  REQUIRE(b.exec.phase() == FlightPhase::DescendBlind);
+  REQUIRE(b.exec.phase() == FlightPhase::descend_blind);
   MissionEvent e;
   while (b.exec.pop_event(e)) {
   }
@@ -353,31 +353,31 @@ TEST_CASE("executive: a blind descent whose position comes back lands under cont
   b.est.position_valid = true;
   const int short_steps = static_cast<int>(0.5 * b.exec.config().blind_recover_s / 0.005);
   for (int i = 0; i < short_steps; ++i) b.step();
-  CHECK(b.exec.phase() == FlightPhase::DescendBlind);
+  CHECK(b.exec.phase() == FlightPhase::descend_blind);
   b.est.position_valid = false;
   b.step();
   b.est.position_valid = true;
   for (int i = 0; i < short_steps; ++i) b.step();
-  CHECK(b.exec.phase() == FlightPhase::DescendBlind);  // the flicker restarted the count
+  CHECK(b.exec.phase() == FlightPhase::descend_blind);  // the flicker restarted the count
   // Back for blind_recover_s: a controlled landing where it is.
   const int steps = static_cast<int>(b.exec.config().blind_recover_s / 0.005) + 2;
-  for (int i = 0; i < steps && b.exec.phase() == FlightPhase::DescendBlind; ++i) b.step();
-  REQUIRE(b.exec.phase() == FlightPhase::FailsafeLand);
+  for (int i = 0; i < steps && b.exec.phase() == FlightPhase::descend_blind; ++i) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::failsafe_land);
   int land_here = 0;
-  while (b.exec.pop_event(e)) land_here += e.kind == EventKind::Failsafe && e.action == FailsafeAction::LandHere;
+  while (b.exec.pop_event(e)) land_here += e.kind == EventKind::failsafe && e.action == FailsafeAction::land_here;
   CHECK(land_here == 1);
-  CHECK(b.exec.latched_failsafe() == FailsafeAction::DescendBlind);  // the flight's most severe action
+  CHECK(b.exec.latched_failsafe() == FailsafeAction::descend_blind);  // the flight's most severe action
   // The landing holds where the vehicle is and then descends.
   const Vector3d here = b.est.position;
   for (int i = 0; i < 400; ++i) b.step();
   const ExecutiveOutput& out = b.step();
-  CHECK(out.phase == FlightPhase::FailsafeLand);
+  CHECK(out.phase == FlightPhase::failsafe_land);
   CHECK((out.reference.position.head<2>() - here.head<2>()).norm() < 0.05);
   CHECK(out.reference.velocity.z() < 0);
   // Lost again: blind again.
   b.est.position_valid = false;
   b.step();
-  CHECK(b.exec.phase() == FlightPhase::DescendBlind);
+  CHECK(b.exec.phase() == FlightPhase::descend_blind);
 }
 
 TEST_CASE("executive: with blind_recover_s = 0 a blind descent stays blind") {
@@ -389,7 +389,7 @@ TEST_CASE("executive: with blind_recover_s = 0 a blind descent stays blind") {
   b.step();
   b.est.position_valid = true;
   for (int i = 0; i < 600; ++i) b.step();
-  CHECK(b.exec.phase() == FlightPhase::DescendBlind);
+  CHECK(b.exec.phase() == FlightPhase::descend_blind);
 }
 
 TEST_CASE("executive: the operator's hold brakes where the vehicle is, keeps the phase, and resume flies on") {
@@ -398,32 +398,32 @@ TEST_CASE("executive: the operator's hold brakes where the vehicle is, keeps the
   b.est.position.z() = 1.5;
   b.est.height = 1.5;
   int steps = 0;
-  while (b.step().phase != FlightPhase::ToWaypoint && steps++ < 4000) {
+  while (b.step().phase != FlightPhase::to_waypoint && steps++ < 4000) {
   }
-  REQUIRE(b.exec.phase() == FlightPhase::ToWaypoint);
+  REQUIRE(b.exec.phase() == FlightPhase::to_waypoint);
   for (int i = 0; i < 100; ++i) b.step();  // under way to waypoint 0
-  count_events(b.exec, EventKind::HoldRequested);
+  count_events(b.exec, EventKind::hold_requested);
   REQUIRE(b.exec.request_hold(b.now, b.est));
   CHECK(b.exec.paused());
   CHECK_FALSE(b.exec.request_hold(b.now, b.est));  // held already
-  CHECK(count_events(b.exec, EventKind::HoldRequested) == 1);
+  CHECK(count_events(b.exec, EventKind::hold_requested) == 1);
   // The vehicle sits where it braked: the reference stops and stays, the phase with it.
   for (int i = 0; i < 400; ++i) b.step();
   const Vector3d held = b.step().reference.position;
   for (int i = 0; i < 400; ++i) {
     const auto& o = b.step();
-    REQUIRE(o.phase == FlightPhase::ToWaypoint);
+    REQUIRE(o.phase == FlightPhase::to_waypoint);
     CHECK((o.reference.position - held).norm() < 1e-9);
   }
   // Even at the waypoint itself, a paused executive does not move on.
   b.est.position = Vector3d(4, 4, 2);
-  for (int i = 0; i < 200; ++i) CHECK(b.step().phase == FlightPhase::ToWaypoint);
+  for (int i = 0; i < 200; ++i) CHECK(b.step().phase == FlightPhase::to_waypoint);
   REQUIRE(b.exec.resume(b.now, b.est));
   CHECK_FALSE(b.exec.paused());
   steps = 0;
-  while (b.step().phase == FlightPhase::ToWaypoint && steps++ < 4000) {
+  while (b.step().phase == FlightPhase::to_waypoint && steps++ < 4000) {
   }
-  CHECK(b.exec.phase() == FlightPhase::AtWaypoint);  // it went on and reached waypoint 0
+  CHECK(b.exec.phase() == FlightPhase::at_waypoint);  // it went on and reached waypoint 0
   CHECK(b.exec.waypoint_index() == 0);
 }
 
@@ -446,7 +446,7 @@ TEST_CASE("executive: blown off the landing point in the last metre, the descent
   const ExecutiveConfig& c = b.exec.config();
   // The vehicle follows the reference down, over the point, to 0.6 m.
   const ExecutiveOutput* out = &descend_to(b, 0.6);
-  REQUIRE(out->phase == FlightPhase::Landing);
+  REQUIRE(out->phase == FlightPhase::landing);
   REQUIRE(out->reference.velocity.z() == Approx(-c.land_speed_low));
   CHECK((out->reference.position.head<2>() - point.head<2>()).norm() < 1e-9);
 
@@ -483,7 +483,7 @@ TEST_CASE("executive: a landing point the vehicle cannot get back to delays the 
   CHECK(out->reference.position.z() > off_at - 0.05);  // stopped, less the braking ramp
   for (int i = 0; i < 400; ++i) out = &b.step();
   CHECK(out->reference.velocity.z() == Approx(-c.land_speed_low));
-  CHECK(out->phase == FlightPhase::Landing);
+  CHECK(out->phase == FlightPhase::landing);
 }
 
 TEST_CASE("executive: a capture waits until the vehicle is level over the waypoint, and is taken tilted only at the hold's end") {
@@ -497,26 +497,26 @@ TEST_CASE("executive: a capture waits until the vehicle is level over the waypoi
     b.est.roll = 0.10;
     int captures = 0;
     const ExecutiveOutput* out = &b.step();
-    for (int i = 0; i < 8000 && (out->phase != FlightPhase::AtWaypoint || out->reference.velocity.norm() > 1e-6); ++i) {
+    for (int i = 0; i < 8000 && (out->phase != FlightPhase::at_waypoint || out->reference.velocity.norm() > 1e-6); ++i) {
       b.est.position = out->reference.position;
       b.est.height = b.est.position.z();
       out = &b.step();
-      captures += count_events(b.exec, EventKind::CaptureRequest);
+      captures += count_events(b.exec, EventKind::capture_request);
     }
-    REQUIRE(out->phase == FlightPhase::AtWaypoint);
+    REQUIRE(out->phase == FlightPhase::at_waypoint);
     CHECK((b.est.position - Vector3d(w.x, w.y, w.z)).norm() < 0.01);
     for (int k = 0; k < 300; ++k) b.step();  // 1.5 s more, beyond the waypoint's hold
-    captures += count_events(b.exec, EventKind::CaptureRequest);
-    REQUIRE(b.exec.phase() == FlightPhase::AtWaypoint);
+    captures += count_events(b.exec, EventKind::capture_request);
+    REQUIRE(b.exec.phase() == FlightPhase::at_waypoint);
     CHECK(captures == 0);
     if (level_later) {
       b.est.roll = 0.01;
       b.step();
-      CHECK(count_events(b.exec, EventKind::CaptureRequest) == 1);
+      CHECK(count_events(b.exec, EventKind::capture_request) == 1);
     } else {
       // Never level: taken at hold_s + 5 s anyway, tagged with that pose.
-      for (int k = 0; k < 1000; ++k) captures += count_events(b.exec, EventKind::CaptureRequest), b.step();
-      captures += count_events(b.exec, EventKind::CaptureRequest);
+      for (int k = 0; k < 1000; ++k) captures += count_events(b.exec, EventKind::capture_request), b.step();
+      captures += count_events(b.exec, EventKind::capture_request);
       CHECK(captures == 1);
     }
   }
@@ -528,19 +528,19 @@ namespace {
 // arm_standby() and the motor start: ArmedIdle.
 void arm_idle(Bench& b) {
   REQUIRE(b.exec.arm_standby(b.now, b.est, b.health));
-  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::Arming; ++i) b.step();
-  REQUIRE(b.exec.phase() == FlightPhase::ArmedIdle);
+  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::arming; ++i) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::armed_idle);
 }
 // From ArmedIdle, takeoff(h) with the estimate following the reference up, until Holding.
 void take_off_and_hold(Bench& b, double h) {
   REQUIRE(b.exec.takeoff(b.now, b.est, h));
-  REQUIRE(b.exec.phase() == FlightPhase::TakingOff);
-  for (int i = 0; i < 6000 && b.exec.phase() == FlightPhase::TakingOff; ++i) {
+  REQUIRE(b.exec.phase() == FlightPhase::taking_off);
+  for (int i = 0; i < 6000 && b.exec.phase() == FlightPhase::taking_off; ++i) {
     const ExecutiveOutput& out = b.step();
     b.est.position = out.reference.position;
     b.est.height = out.reference.position.z();
   }
-  REQUIRE(b.exec.phase() == FlightPhase::Holding);
+  REQUIRE(b.exec.phase() == FlightPhase::holding);
 }
 }  // namespace
 
@@ -551,42 +551,42 @@ TEST_CASE("executive: arm_standby idles the motors on the floor without climbing
   arm_idle(b);
   CHECK(b.exec.armed());
   CHECK(hal::to_seconds(b.now - t0) == Approx(c.arming_s).margin(0.02));
-  count_events(b.exec, EventKind::IdleTimeout);
+  count_events(b.exec, EventKind::idle_timeout);
   // Idle thrust, no take-off, for the whole timeout.
   const hal::TimeNs idle_from = b.now;
   int steps = 0;
-  while (b.exec.phase() == FlightPhase::ArmedIdle && steps++ < 10000) {
+  while (b.exec.phase() == FlightPhase::armed_idle && steps++ < 10000) {
     const ExecutiveOutput& out = b.step();
-    if (out.phase != FlightPhase::ArmedIdle) break;
+    if (out.phase != FlightPhase::armed_idle) break;
     REQUIRE(out.setpoint.motors_on);
     REQUIRE(out.setpoint.thrust == Approx(c.idle_thrust));
   }
-  CHECK(b.exec.phase() == FlightPhase::Disarmed);
+  CHECK(b.exec.phase() == FlightPhase::disarmed);
   CHECK_FALSE(b.exec.armed());
   CHECK(hal::to_seconds(b.now - idle_from) == Approx(c.armed_idle_timeout_s).margin(0.02));
-  CHECK(count_events(b.exec, EventKind::IdleTimeout) == 1);
+  CHECK(count_events(b.exec, EventKind::idle_timeout) == 1);
   CHECK_FALSE(b.step().setpoint.motors_on);
 }
 
 TEST_CASE("executive: arm_standby needs no mission but refuses when a preflight check fails") {
   Bench b;
   CHECK_FALSE(b.exec.arm(b.now, b.est, b.health));  // arm() flies a mission: it needs one
-  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  CHECK(b.exec.refusal_kind() == Refusal::not_now);
   b.est.position_valid = false;
   CHECK_FALSE(b.exec.arm_standby(b.now, b.est, b.health));
-  CHECK(b.exec.refusal_kind() == Refusal::Preflight);
+  CHECK(b.exec.refusal_kind() == Refusal::preflight);
   CHECK_THAT(std::string(b.exec.refusal()), Contains("preflight"));
-  CHECK(b.exec.phase() == FlightPhase::Idle);
+  CHECK(b.exec.phase() == FlightPhase::idle);
   b.est.position_valid = true;
   b.health.serial_enabled = false;
   CHECK_FALSE(b.exec.arm_standby(b.now, b.est, b.health));
   CHECK_THAT(std::string(b.exec.refusal()), Contains("serial switch"));
   b.health.serial_enabled = true;
   CHECK(b.exec.arm_standby(b.now, b.est, b.health));
-  CHECK(b.exec.phase() == FlightPhase::Arming);
-  CHECK(b.exec.refusal_kind() == Refusal::None);
+  CHECK(b.exec.phase() == FlightPhase::arming);
+  CHECK(b.exec.refusal_kind() == Refusal::none);
   CHECK_FALSE(b.exec.arm_standby(b.now, b.est, b.health));  // armed already
-  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  CHECK(b.exec.refusal_kind() == Refusal::not_now);
 }
 
 TEST_CASE("executive: a failsafe while armed idle on the floor disarms") {
@@ -594,7 +594,7 @@ TEST_CASE("executive: a failsafe while armed idle on the floor disarms") {
   arm_idle(b);
   b.health.battery_voltage = 9.0;  // critical
   b.exec.step(b.now + kPeriod, b.est, b.health);
-  CHECK(b.exec.phase() == FlightPhase::Disarmed);
+  CHECK(b.exec.phase() == FlightPhase::disarmed);
 }
 
 TEST_CASE("executive: a take-off climbs over the floor point to its height and holds there") {
@@ -604,7 +604,7 @@ TEST_CASE("executive: a take-off climbs over the floor point to its height and h
   take_off_and_hold(b, 2.0);
   for (int i = 0; i < 2000; ++i) {  // 10 s: no timeout, no drift
     const ExecutiveOutput& out = b.step();
-    REQUIRE(out.phase == FlightPhase::Holding);
+    REQUIRE(out.phase == FlightPhase::holding);
     REQUIRE(out.setpoint.motors_on);
   }
   const ExecutiveOutput& out = b.step();
@@ -635,22 +635,22 @@ TEST_CASE("executive: a take-off without a height climbs to the mission's or els
 TEST_CASE("executive: a take-off is refused unless armed idle and outside the limits") {
   Bench b;
   CHECK_FALSE(b.exec.takeoff(b.now, b.est, 1.5));  // not armed
-  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  CHECK(b.exec.refusal_kind() == Refusal::not_now);
   REQUIRE(b.exec.arm_standby(b.now, b.est, b.health));
   CHECK_FALSE(b.exec.takeoff(b.now, b.est, 1.5));  // the motors are still starting
-  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  CHECK(b.exec.refusal_kind() == Refusal::not_now);
   CHECK_THAT(std::string(b.exec.refusal()), Contains("still arming"));
-  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::Arming; ++i) b.step();
-  REQUIRE(b.exec.phase() == FlightPhase::ArmedIdle);
+  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::arming; ++i) b.step();
+  REQUIRE(b.exec.phase() == FlightPhase::armed_idle);
   CHECK_FALSE(b.exec.takeoff(b.now, b.est, 0.2));  // below min_height
-  CHECK(b.exec.refusal_kind() == Refusal::Invalid);
+  CHECK(b.exec.refusal_kind() == Refusal::invalid);
   CHECK_FALSE(b.exec.takeoff(b.now, b.est, 100.0));  // above the fence
-  CHECK(b.exec.refusal_kind() == Refusal::Invalid);
+  CHECK(b.exec.refusal_kind() == Refusal::invalid);
   CHECK_THAT(std::string(b.exec.refusal()), Contains("geofence"));
-  CHECK(b.exec.phase() == FlightPhase::ArmedIdle);
+  CHECK(b.exec.phase() == FlightPhase::armed_idle);
   take_off_and_hold(b, 1.5);
   CHECK_FALSE(b.exec.takeoff(b.now, b.est, 2.0));  // in the air already
-  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+  CHECK(b.exec.refusal_kind() == Refusal::not_now);
 }
 
 TEST_CASE("executive: mission start from the take-off hold flies the mission from its first waypoint") {
@@ -658,8 +658,8 @@ TEST_CASE("executive: mission start from the take-off hold flies the mission fro
   arm_idle(b);
   take_off_and_hold(b, 1.5);
   CHECK_FALSE(b.exec.start_mission(b.now, b.est, b.health));  // nothing loaded
-  CHECK(b.exec.refusal_kind() == Refusal::NotNow);
-  CHECK(b.exec.phase() == FlightPhase::Holding);
+  CHECK(b.exec.refusal_kind() == Refusal::not_now);
+  CHECK(b.exec.phase() == FlightPhase::holding);
   REQUIRE_FALSE(b.exec.adopt(nullptr));  // armed: the mission cannot change now
   // A mission loaded before the arm is what the start flies.
   Bench b2;
@@ -668,10 +668,10 @@ TEST_CASE("executive: mission start from the take-off hold flies the mission fro
   take_off_and_hold(b2, 1.5);
   REQUIRE(b2.exec.set_current(1, b2.now, b2.est));  // from the hold, start at waypoint 1
   REQUIRE(b2.exec.start_mission(b2.now, b2.est, b2.health));
-  CHECK(b2.exec.phase() == FlightPhase::ToWaypoint);
+  CHECK(b2.exec.phase() == FlightPhase::to_waypoint);
   CHECK(b2.exec.waypoint_index() == 1);
   CHECK_FALSE(b2.exec.start_mission(b2.now, b2.est, b2.health));  // flying it already
-  CHECK(b2.exec.refusal_kind() == Refusal::NotNow);
+  CHECK(b2.exec.refusal_kind() == Refusal::not_now);
 }
 
 TEST_CASE("executive: mission start from armed idle takes off to the mission's height and flies it") {
@@ -679,13 +679,13 @@ TEST_CASE("executive: mission start from armed idle takes off to the mission's h
   REQUIRE(b.exec.load(simple_mission()).ok());
   arm_idle(b);
   REQUIRE(b.exec.start_mission(b.now, b.est, b.health));
-  CHECK(b.exec.phase() == FlightPhase::TakingOff);
-  for (int i = 0; i < 6000 && b.exec.phase() == FlightPhase::TakingOff; ++i) {
+  CHECK(b.exec.phase() == FlightPhase::taking_off);
+  for (int i = 0; i < 6000 && b.exec.phase() == FlightPhase::taking_off; ++i) {
     const ExecutiveOutput& out = b.step();
     b.est.position = out.reference.position;
     b.est.height = out.reference.position.z();
   }
-  CHECK(b.exec.phase() == FlightPhase::ToWaypoint);  // not Holding: the mission goes on
+  CHECK(b.exec.phase() == FlightPhase::to_waypoint);  // not Holding: the mission goes on
   CHECK(b.exec.waypoint_index() == 0);
   CHECK(b.est.position.z() == Approx(simple_mission().takeoff_height).margin(0.05));
 }
@@ -694,9 +694,9 @@ TEST_CASE("executive: mission start from the floor still arms and takes off by i
   Bench b;
   REQUIRE(b.exec.load(simple_mission()).ok());
   REQUIRE(b.exec.start_mission(b.now, b.est, b.health));
-  CHECK(b.exec.phase() == FlightPhase::Arming);
-  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::Arming; ++i) b.step();
-  CHECK(b.exec.phase() == FlightPhase::TakingOff);  // no ArmedIdle stop
+  CHECK(b.exec.phase() == FlightPhase::arming);
+  for (int i = 0; i < 1000 && b.exec.phase() == FlightPhase::arming; ++i) b.step();
+  CHECK(b.exec.phase() == FlightPhase::taking_off);  // no ArmedIdle stop
 }
 
 TEST_CASE("executive: land from the take-off hold lands and disarms on touchdown") {
@@ -704,43 +704,43 @@ TEST_CASE("executive: land from the take-off hold lands and disarms on touchdown
   arm_idle(b);
   take_off_and_hold(b, 1.5);
   REQUIRE(b.exec.request_land(b.now, b.est));
-  CHECK(b.exec.phase() == FlightPhase::Landing);
+  CHECK(b.exec.phase() == FlightPhase::landing);
   const ExecutiveOutput* out = &b.step();
-  for (int i = 0; i < 8000 && out->phase == FlightPhase::Landing; ++i) {
+  for (int i = 0; i < 8000 && out->phase == FlightPhase::landing; ++i) {
     b.est.position.z() = b.est.height = std::max(0.0, out->reference.position.z());
     out = &b.step();
   }
-  CHECK(out->phase == FlightPhase::Disarmed);
+  CHECK(out->phase == FlightPhase::disarmed);
 }
 
 TEST_CASE("executive: disarm on the floor is at once, in the air only when forced") {
   SECTION("armed idle") {
     Bench b;
     CHECK_FALSE(b.exec.request_disarm(b.now, b.est, false));  // not armed
-    CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+    CHECK(b.exec.refusal_kind() == Refusal::not_now);
     arm_idle(b);
     REQUIRE(b.exec.request_disarm(b.now, b.est, false));
-    CHECK(b.exec.phase() == FlightPhase::Disarmed);
+    CHECK(b.exec.phase() == FlightPhase::disarmed);
     CHECK_FALSE(b.step().setpoint.motors_on);
   }
   SECTION("holding in the air") {
     Bench b;
     arm_idle(b);
     take_off_and_hold(b, 1.5);
-    count_events(b.exec, EventKind::DisarmRequested);
+    count_events(b.exec, EventKind::disarm_requested);
     CHECK_FALSE(b.exec.request_disarm(b.now, b.est, false));
-    CHECK(b.exec.refusal_kind() == Refusal::InAir);
+    CHECK(b.exec.refusal_kind() == Refusal::in_air);
     CHECK_THAT(std::string(b.exec.refusal()), Contains("21196"));
-    CHECK(b.step().phase == FlightPhase::Holding);
+    CHECK(b.step().phase == FlightPhase::holding);
     REQUIRE(b.exec.request_disarm(b.now, b.est, true));
-    CHECK(b.exec.phase() == FlightPhase::Disarmed);
+    CHECK(b.exec.phase() == FlightPhase::disarmed);
     CHECK_FALSE(b.step().setpoint.motors_on);
     MissionEvent e;
     bool seen = false;
     while (b.exec.pop_event(e)) {
-      if (e.kind != EventKind::DisarmRequested) continue;
+      if (e.kind != EventKind::disarm_requested) continue;
       seen = true;
-      CHECK(e.action == FailsafeAction::Disarm);  // forced in the air: the motors stop
+      CHECK(e.action == FailsafeAction::disarm);  // forced in the air: the motors stop
     }
     CHECK(seen);
   }
@@ -750,9 +750,9 @@ TEST_CASE("executive: disarm on the floor is at once, in the air only when force
     take_off_and_hold(b, 1.5);
     b.health.serial_enabled = false;
     b.step();
-    REQUIRE(b.exec.phase() == FlightPhase::PilotControl);
+    REQUIRE(b.exec.phase() == FlightPhase::pilot_control);
     CHECK_FALSE(b.exec.request_disarm(b.now, b.est, true));
-    CHECK(b.exec.refusal_kind() == Refusal::NotNow);
+    CHECK(b.exec.refusal_kind() == Refusal::not_now);
   }
 }
 
@@ -762,12 +762,12 @@ TEST_CASE("executive: a failsafe hold from the take-off hold holds and then land
   take_off_and_hold(b, 1.5);
   b.health.last_base_ns = 0;  // the base station goes silent
   hal::TimeNs t = b.now;
-  for (int i = 0; i < 4000 && b.exec.phase() == FlightPhase::Holding; ++i) {
+  for (int i = 0; i < 4000 && b.exec.phase() == FlightPhase::holding; ++i) {
     t += kPeriod;
     b.now = t;
     b.est.stamp = t;
     b.health.last_height_ns = b.health.last_autopilot_ns = t;
     b.exec.step(t, b.est, b.health);
   }
-  CHECK(b.exec.phase() == FlightPhase::FailsafeHold);
+  CHECK(b.exec.phase() == FlightPhase::failsafe_hold);
 }

@@ -102,7 +102,7 @@ TEST_CASE("brake stops at the acceleration limit and then holds") {
   REQUIRE(v0 > 0.9);
   g.brake();
   run_until_settled(g, 0.005);
-  CHECK(g.mode() == ReferenceGenerator::Mode::Hold);
+  CHECK(g.mode() == ReferenceGenerator::Mode::hold);
   // Stopping distance v^2 / (2 a).
   CHECK(g.current().position.x() - x0 == Approx(v0 * v0 / (2 * g.limits().accel_xy)).margin(0.01));
 }
@@ -128,7 +128,7 @@ TEST_CASE("a reset while holding moves the reference, then back to the held poin
   g.reset_to(Vector3d(2, 2, 2), 0);
   g.shift(Vector3d(0.5, 0, 0));
   CHECK(g.current().position.x() == Approx(2.5));
-  CHECK(g.mode() == ReferenceGenerator::Mode::Segment);
+  CHECK(g.mode() == ReferenceGenerator::Mode::segment);
   run_until_settled(g, 0.005);
   CHECK((g.current().position - Vector3d(2, 2, 2)).norm() < 1e-9);
 }

@@ -51,8 +51,8 @@ static void BM_AsctecDecode(benchmark::State& state) {
   msg::HeightSample h;
   for (auto _ : state) {
     for (const std::uint8_t b : stream) {
-      for (AsctecEvent e = d.feed(b); e != AsctecEvent::kNone; e = d.next()) {
-        if (e == AsctecEvent::kFrame && d.frame().descriptor == kDescImuCalcData) {
+      for (AsctecEvent e = d.feed(b); e != AsctecEvent::none; e = d.next()) {
+        if (e == AsctecEvent::frame && d.frame().descriptor == kDescImuCalcData) {
           benchmark::DoNotOptimize(parse_imu_calcdata(d.frame().payload.data(), d.frame().length, 0, a, imu, h));
         }
       }

@@ -47,9 +47,9 @@ struct Events {
 Events feed(AsctecDecoder& d, const std::vector<std::uint8_t>& bytes) {
   Events out;
   for (const std::uint8_t b : bytes) {
-    for (AsctecEvent e = d.feed(b); e != AsctecEvent::kNone; e = d.next()) {
+    for (AsctecEvent e = d.feed(b); e != AsctecEvent::none; e = d.next()) {
       out.ev.push_back(e);
-      if (e == AsctecEvent::kFrame) out.frames.push_back(d.frame());
+      if (e == AsctecEvent::frame) out.frames.push_back(d.frame());
     }
     REQUIRE(d.pending() == 0u);
   }
@@ -177,7 +177,7 @@ TEST_CASE("full stick is about 51 degrees of roll and pitch and 255 degrees/s of
 TEST_CASE("an LL_STATUS frame decodes to battery and flight state") {
   AsctecDecoder d;
   const Events e = feed(d, frame(kDescLlStatus, ll_status_payload()));
-  REQUIRE(e.ev == std::vector<AsctecEvent>{AsctecEvent::kFrame});
+  REQUIRE(e.ev == std::vector<AsctecEvent>{AsctecEvent::frame});
   const AsctecFrame& f = e.frames[0];
   CHECK(f.descriptor == kDescLlStatus);
   REQUIRE(f.length == kLlStatusSize);
@@ -204,8 +204,8 @@ TEST_CASE("a CRC error anywhere in the payload is caught") {
     std::vector<std::uint8_t> f = frame(kDescLlStatus, ll_status_payload());
     f[6 + i] ^= 0x10;
     AsctecDecoder d;
-    CHECK(feed(d, f).ev == std::vector<AsctecEvent>{AsctecEvent::kError});
-    CHECK(d.errors(AsctecError::kBadCrc) == 1u);
+    CHECK(feed(d, f).ev == std::vector<AsctecEvent>{AsctecEvent::error});
+    CHECK(d.errors(AsctecError::bad_crc) == 1u);
   }
 }
 
@@ -215,8 +215,8 @@ TEST_CASE("garbage before a frame is counted once and the frame decodes") {
   const auto f = frame(kDescLlStatus, ll_status_payload());
   bytes.insert(bytes.end(), f.begin(), f.end());
   const Events e = feed(d, bytes);
-  CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame});
-  CHECK(d.errors(AsctecError::kGarbage) == 1u);
+  CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::error, AsctecEvent::frame});
+  CHECK(d.errors(AsctecError::garbage) == 1u);
   CHECK(d.garbage_bytes() == 8u);
 }
 
@@ -227,7 +227,7 @@ TEST_CASE("a cut frame followed by a good frame yields the good frame, wherever 
     AsctecDecoder d;
     const Events e = feed(d, cut(good, n) + good);
     // One error for the cut frame (its remains are not a second one), then the frame.
-    CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame});
+    CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::error, AsctecEvent::frame});
     REQUIRE(e.frames.size() == 1u);
     CHECK(e.frames[0].descriptor == kDescLlStatus);
     CHECK(std::vector<std::uint8_t>(e.frames[0].payload.begin(), e.frames[0].payload.begin() + e.frames[0].length) ==
@@ -250,10 +250,10 @@ TEST_CASE("frames swallowed whole by a long cut frame are found again, in order"
   CHECK(e.frames[1].descriptor == kDescCtrlOut);
   CHECK(e.frames[2].descriptor == kDescImuCalcData);
   CHECK(e.frames[3].descriptor == kDescLlStatus);
-  CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame, AsctecEvent::kAck,
-                                         AsctecEvent::kFrame, AsctecEvent::kFrame, AsctecEvent::kFrame});
+  CHECK(e.ev == std::vector<AsctecEvent>{AsctecEvent::error, AsctecEvent::frame, AsctecEvent::ack,
+                                         AsctecEvent::frame, AsctecEvent::frame, AsctecEvent::frame});
   CHECK(d.acks() == 1u);
-  CHECK(d.errors(AsctecError::kBadTrailer) + d.errors(AsctecError::kBadCrc) == 1u);
+  CHECK(d.errors(AsctecError::bad_trailer) + d.errors(AsctecError::bad_crc) == 1u);
 }
 
 TEST_CASE("events not drained with next() come out later, none lost") {
@@ -265,12 +265,12 @@ TEST_CASE("events not drained with next() come out later, none lost") {
   std::vector<AsctecEvent> ev;
   for (const std::uint8_t b : bytes) {  // never calls next() while feeding
     const AsctecEvent e = d.feed(b);
-    if (e != AsctecEvent::kNone) ev.push_back(e);
+    if (e != AsctecEvent::none) ev.push_back(e);
   }
-  for (AsctecEvent e = d.next(); e != AsctecEvent::kNone; e = d.next()) ev.push_back(e);
-  CHECK(ev == std::vector<AsctecEvent>{AsctecEvent::kError, AsctecEvent::kFrame, AsctecEvent::kAck,
-                                       AsctecEvent::kFrame, AsctecEvent::kAck, AsctecEvent::kFrame,
-                                       AsctecEvent::kFrame});
+  for (AsctecEvent e = d.next(); e != AsctecEvent::none; e = d.next()) ev.push_back(e);
+  CHECK(ev == std::vector<AsctecEvent>{AsctecEvent::error, AsctecEvent::frame, AsctecEvent::ack,
+                                       AsctecEvent::frame, AsctecEvent::ack, AsctecEvent::frame,
+                                       AsctecEvent::frame});
   CHECK(d.pending() == 0u);
 }
 
@@ -279,7 +279,7 @@ TEST_CASE("a frame cut inside its header does not take the next frame's start wi
   // ">*>" then the next frame: its '>' '*' become an impossible length.
   AsctecDecoder d;
   const Events e = feed(d, cut(good, 3) + good + good);
-  CHECK(d.errors(AsctecError::kBadLength) == 1u);
+  CHECK(d.errors(AsctecError::bad_length) == 1u);
   CHECK(e.frames.size() == 2u);
 }
 
@@ -289,7 +289,7 @@ TEST_CASE("an impossible length is rejected without reading it") {
   const auto good = frame(kDescLlStatus, ll_status_payload());
   bytes.insert(bytes.end(), good.begin(), good.end());
   const Events e = feed(d, bytes);
-  CHECK(d.errors(AsctecError::kBadLength) == 1u);
+  CHECK(d.errors(AsctecError::bad_length) == 1u);
   CHECK(e.frames.size() == 1u);
 }
 
@@ -301,10 +301,10 @@ TEST_CASE("acknowledgements are decoded between frames") {
   bytes.insert(bytes.end(), {'>', 'a', 0x17, 'x', '<'});  // broken ack
   const Events e = feed(d, bytes);
   REQUIRE(e.ev.size() >= 3u);
-  CHECK(e.ev[0] == AsctecEvent::kAck);
-  CHECK(e.ev[1] == AsctecEvent::kFrame);
-  CHECK(e.ev[2] == AsctecEvent::kError);
-  CHECK(d.errors(AsctecError::kBadAck) == 1u);
+  CHECK(e.ev[0] == AsctecEvent::ack);
+  CHECK(e.ev[1] == AsctecEvent::frame);
+  CHECK(e.ev[2] == AsctecEvent::error);
+  CHECK(d.errors(AsctecError::bad_ack) == 1u);
   CHECK(d.acks() == 1u);
 }
 

@@ -19,9 +19,9 @@ std::vector<AsctecFrame> poll(hal::posix::PosixSerialPort& port, std::uint16_t m
     std::uint8_t b[512];
     const auto r = port.read(b, sizeof b, 10 * hal::kNsPerMs);
     for (std::size_t j = 0; j < r.bytes; ++j) {
-      for (AsctecEvent e = d.feed(b[j]); e != AsctecEvent::kNone; e = d.next()) {
-        REQUIRE(e != AsctecEvent::kError);
-        if (e == AsctecEvent::kFrame) frames.push_back(d.frame());
+      for (AsctecEvent e = d.feed(b[j]); e != AsctecEvent::none; e = d.next()) {
+        REQUIRE(e != AsctecEvent::error);
+        if (e == AsctecEvent::frame) frames.push_back(d.frame());
       }
     }
   }
@@ -90,7 +90,7 @@ TEST_CASE("a CTRL_INPUT with a wrong checksum is rejected by the LL and not ackn
     std::uint8_t b[64];
     const auto r = port.read(b, sizeof b, 10 * hal::kNsPerMs);
     for (std::size_t j = 0; j < r.bytes; ++j) {
-      for (AsctecEvent e = d.feed(b[j]); e != AsctecEvent::kNone; e = d.next()) acks += e == AsctecEvent::kAck ? 1 : 0;
+      for (AsctecEvent e = d.feed(b[j]); e != AsctecEvent::none; e = d.next()) acks += e == AsctecEvent::ack ? 1 : 0;
     }
   }
   CHECK(acks == 1);

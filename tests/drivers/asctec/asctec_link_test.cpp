@@ -149,10 +149,10 @@ TEST_CASE("the link polls the LL and publishes every sample in SI and the body f
   REQUIRE(pop_within(rig.attitude, a2));
   CHECK(a2.t_ns > a.t_ns);
   const AsctecLinkStatus st = rig.drv->status();
-  CHECK(st.state == AsctecLinkState::kAlive);
+  CHECK(st.state == AsctecLinkState::alive);
   CHECK(st.serial_enabled);
   for (const std::uint32_t e : st.codec_errors) CHECK(e == 0u);
-  CHECK(st.fault(AsctecFault::kBadPayload) == 0u);
+  CHECK(st.fault(AsctecFault::bad_payload) == 0u);
 }
 
 TEST_CASE("commands reach the LL in device units and their acknowledgements are matched") {
@@ -182,7 +182,7 @@ TEST_CASE("commands reach the LL in device units and their acknowledgements are 
   const AsctecLinkStatus st = rig.drv->status();
   CHECK(st.commands_sent == 3u);
   CHECK(st.last_ack_byte == AsctecEmulator::kAckByte);
-  CHECK(st.fault(AsctecFault::kAckTimeout) == 0u);
+  CHECK(st.fault(AsctecFault::ack_timeout) == 0u);
   CHECK(rig.emu.commands_rejected() == 0u);
 }
 
@@ -206,10 +206,10 @@ TEST_CASE("a serial switch turned off is reported and commands go unacknowledged
   rig.emu.set_serial_switch(false);
   rig.start();
   REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.rc_seen && !s.serial_enabled; }));
-  CHECK(rig.drv->status().fault(AsctecFault::kSerialDisabled) == 1u);
+  CHECK(rig.drv->status().fault(AsctecFault::serial_disabled) == 1u);
   REQUIRE(rig.drv->send_command(AttitudeCommand{}));
-  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.fault(AsctecFault::kAckTimeout) >= 1; }));
-  CHECK(rig.drv->status().fault(AsctecFault::kCommandsRefused) == 1u);
+  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.fault(AsctecFault::ack_timeout) >= 1; }));
+  CHECK(rig.drv->status().fault(AsctecFault::commands_refused) == 1u);
   CHECK(rig.emu.commands_ignored() == 1u);
   // The pilot hands over.
   rig.emu.set_serial_switch(true);
@@ -223,10 +223,10 @@ TEST_CASE("CRC errors are counted and the link stays up") {
   rig.start();
   REQUIRE(rig.wait_frames(3));
   rig.emu.corrupt_crcs(4);
-  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.codec_error(AsctecError::kBadCrc) >= 4; }));
+  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.codec_error(AsctecError::bad_crc) >= 4; }));
   CHECK(rig.wait_frames(5));
   const AsctecLinkStatus st = rig.drv->status();
-  CHECK(st.fault(AsctecFault::kLinkDead) == 0u);
+  CHECK(st.fault(AsctecFault::link_dead) == 0u);
   CHECK(st.connects == 1u);
 }
 
@@ -236,15 +236,15 @@ TEST_CASE("truncated frames and garbage are rejected by reason and decoding resu
   REQUIRE(rig.wait_frames(3));
   rig.emu.truncate_frames(2);
   REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) {
-    return s.codec_error(AsctecError::kBadTrailer) + s.codec_error(AsctecError::kBadCrc) >= 2;  // one each
+    return s.codec_error(AsctecError::bad_trailer) + s.codec_error(AsctecError::bad_crc) >= 2;  // one each
   }));
   // Decoding has resumed past both; garbage glued to a bad frame would only
   // count with it, so it comes after a good frame.
   REQUIRE(rig.wait_frames(2));
   rig.emu.inject_garbage(50);
-  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.codec_error(AsctecError::kGarbage) >= 1; }));
+  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.codec_error(AsctecError::garbage) >= 1; }));
   CHECK(rig.wait_frames(5));
-  CHECK(rig.drv->status().state == AsctecLinkState::kAlive);
+  CHECK(rig.drv->status().state == AsctecLinkState::alive);
 }
 
 TEST_CASE("a silent LL is a dead link, reported, and alive again when it answers") {
@@ -252,9 +252,9 @@ TEST_CASE("a silent LL is a dead link, reported, and alive again when it answers
   rig.start();
   REQUIRE(rig.wait_frames(3));
   rig.emu.stall_for(1000 * hal::kNsPerMs);
-  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.state == AsctecLinkState::kDead; }));
-  CHECK(rig.drv->status().fault(AsctecFault::kLinkDead) == 1u);
-  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.state == AsctecLinkState::kAlive; }));
+  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.state == AsctecLinkState::dead; }));
+  CHECK(rig.drv->status().fault(AsctecFault::link_dead) == 1u);
+  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.state == AsctecLinkState::alive; }));
   CHECK(rig.drv->status().connects == 1u);  // polling on, no reopen needed
 }
 
@@ -263,10 +263,10 @@ TEST_CASE("a port that vanishes is reopened when it comes back") {
   rig.start();
   REQUIRE(rig.wait_frames(3));
   rig.emu.disconnect_for(300 * hal::kNsPerMs);
-  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.fault(AsctecFault::kDisconnected) >= 1; }));
+  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.fault(AsctecFault::disconnected) >= 1; }));
   REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.connects >= 2; }));
   CHECK(rig.wait_frames(5));
-  CHECK(rig.drv->status().fault(AsctecFault::kOpenFailed) >= 1u);
+  CHECK(rig.drv->status().fault(AsctecFault::open_failed) >= 1u);
   CHECK(rig.emu.power_ups() == 2u);
 }
 
@@ -278,7 +278,7 @@ TEST_CASE("wrong replies are counted as short payloads and unknown packets") {
   REQUIRE(rig.wait_frames(3));
   rig.emu.wrong_replies(2);
   REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) {
-    return s.fault(AsctecFault::kBadPayload) >= 2 && s.fault(AsctecFault::kUnknownPacket) >= 2;
+    return s.fault(AsctecFault::bad_payload) >= 2 && s.fault(AsctecFault::unknown_packet) >= 2;
   }));
 }
 
@@ -288,7 +288,7 @@ TEST_CASE("a lost acknowledgement is an ack timeout") {
   REQUIRE(rig.wait_frames(3));
   rig.emu.drop_acks(1);
   REQUIRE(rig.drv->send_command(AttitudeCommand{}));
-  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.fault(AsctecFault::kAckTimeout) >= 1; }));
+  REQUIRE(rig.wait_for([](const AsctecLinkStatus& s) { return s.fault(AsctecFault::ack_timeout) >= 1; }));
   REQUIRE(rig.drv->send_command(AttitudeCommand{}));
   CHECK(rig.wait_for([](const AsctecLinkStatus& s) { return s.acks >= 1; }));
   CHECK(rig.emu.commands_accepted() == 2u);
@@ -301,5 +301,5 @@ TEST_CASE("the link thread stops within 100 ms") {
   const auto t0 = std::chrono::steady_clock::now();
   rig.drv->stop();
   CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));
-  CHECK(rig.drv->status().state == AsctecLinkState::kStopped);
+  CHECK(rig.drv->status().state == AsctecLinkState::stopped);
 }

@@ -11,7 +11,7 @@ TEST_CASE("the AscTec link's step allocates nothing while polling and commanding
   Lockstep r;
   r.command_period = 20 * hal::kNsPerMs;
   r.run_for(300 * hal::kNsPerMs);  // construction and the first session may allocate
-  REQUIRE(r.drv.status().state == drivers::asctec::AsctecLinkState::kAlive);
+  REQUIRE(r.drv.status().state == drivers::asctec::AsctecLinkState::alive);
   std::size_t allocations = 0;
   std::size_t steps = 0;
   auto run = [&](hal::TimeNs d) {

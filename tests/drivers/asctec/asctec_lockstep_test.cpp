@@ -16,7 +16,7 @@ TEST_CASE("in lockstep the AscTec link polls at 50 Hz and stamps each sample whe
   CHECK(r.clock.now() == kStart + static_cast<hal::TimeNs>(r.ticks) * kTick);  // the link never moved time
 
   const AsctecLinkStatus st = r.drv.status();
-  CHECK(st.state == AsctecLinkState::kAlive);
+  CHECK(st.state == AsctecLinkState::alive);
   CHECK(st.connects == 1);
   CHECK(st.polls == 250);  // 5 s at 50 Hz, the first at once
   CHECK(r.emu.polls() == 250);
@@ -45,7 +45,7 @@ TEST_CASE("in lockstep the AscTec link polls at 50 Hz and stamps each sample whe
   CHECK(st.commands_sent >= 249);
   CHECK(st.acks == st.commands_sent);
   CHECK(r.emu.commands_accepted() == st.commands_sent);
-  CHECK(st.fault(AsctecFault::kAckTimeout) == 0);
+  CHECK(st.fault(AsctecFault::ack_timeout) == 0);
 
   const drivers::DriverStatus d = r.drv.driver_status();
   CHECK(d.driver == "asctec");
@@ -68,11 +68,11 @@ TEST_CASE("in lockstep the AscTec link recovers when the LL is unplugged and plu
   r.run_for(2 * hal::kNsPerS);
 
   const AsctecLinkStatus st = r.drv.status();
-  CHECK(st.state == AsctecLinkState::kAlive);
+  CHECK(st.state == AsctecLinkState::alive);
   CHECK(st.connects == 2);
-  CHECK(st.fault(AsctecFault::kDisconnected) >= 1);
-  CHECK(st.fault(AsctecFault::kOpenFailed) >= 4);  // every 100 ms while it was away
-  CHECK(st.fault(AsctecFault::kOpenFailed) <= 6);
+  CHECK(st.fault(AsctecFault::disconnected) >= 1);
+  CHECK(st.fault(AsctecFault::open_failed) >= 4);  // every 100 ms while it was away
+  CHECK(st.fault(AsctecFault::open_failed) <= 6);
   CHECK(r.emu.power_ups() == 2);
   REQUIRE(r.heights.size() > before + 60);
   const Sample& first_after = r.heights[before];
@@ -92,7 +92,7 @@ TEST_CASE("in lockstep a stalled LL makes the link dead after dead_after and ali
   hal::TimeNs dead_at = 0;
   for (int i = 0; i < 500 && dead_at == 0; ++i) {
     r.tick();
-    if (r.drv.status().state == AsctecLinkState::kDead) dead_at = r.clock.now();
+    if (r.drv.status().state == AsctecLinkState::dead) dead_at = r.clock.now();
   }
   REQUIRE(dead_at > 0);
   // dead_after (200 ms) from the last frame, which came at most a poll period before the stall.
@@ -100,8 +100,8 @@ TEST_CASE("in lockstep a stalled LL makes the link dead after dead_after and ali
   CHECK(dead_at - stalled_at <= 200 * hal::kNsPerMs + kTick);
   r.run_for(hal::kNsPerS);
   const AsctecLinkStatus st = r.drv.status();
-  CHECK(st.fault(AsctecFault::kLinkDead) == 1);
-  CHECK(st.state == AsctecLinkState::kAlive);
+  CHECK(st.fault(AsctecFault::link_dead) == 1);
+  CHECK(st.state == AsctecLinkState::alive);
   CHECK(st.connects == 1);  // a stall is not a disconnect: the port stays open
 }
 
@@ -134,9 +134,9 @@ TEST_CASE("two lockstep AscTec runs with the same faults give identical samples 
   const Outcome a = faulty_run();
   const Outcome b = faulty_run();
   REQUIRE(a.heights.size() > 80);
-  CHECK(a.status.codec_error(drivers::asctec::AsctecError::kBadCrc) >= 3);
-  CHECK(a.status.fault(AsctecFault::kAckTimeout) >= 2);
-  CHECK(a.status.fault(AsctecFault::kUnknownPacket) == 1);
+  CHECK(a.status.codec_error(drivers::asctec::AsctecError::bad_crc) >= 3);
+  CHECK(a.status.fault(AsctecFault::ack_timeout) >= 2);
+  CHECK(a.status.fault(AsctecFault::unknown_packet) == 1);
   CHECK(a.status.connects == 2);
   CHECK(a.heights == b.heights);
   CHECK(a.status.faults == b.status.faults);

@@ -81,9 +81,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::uint64_t frames = 0;
     std::array<std::uint8_t, kMaxFrameBytes> again{};
     for (std::size_t i = 0; i < size; ++i) {
-      for (AsctecEvent e = d.feed(data[i]); e != AsctecEvent::kNone; e = d.next()) {
+      for (AsctecEvent e = d.feed(data[i]); e != AsctecEvent::none; e = d.next()) {
         events.push_back(static_cast<std::uint16_t>(e));
-        if (e != AsctecEvent::kFrame) continue;
+        if (e != AsctecEvent::frame) continue;
         events.push_back(d.frame().length);
         ++frames;
         const AsctecFrame& f = d.frame();
@@ -104,17 +104,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::vector<std::uint16_t> late;
     auto take = [&](AsctecEvent e) {
       late.push_back(static_cast<std::uint16_t>(e));
-      if (e == AsctecEvent::kFrame) late.push_back(d.frame().length);
+      if (e == AsctecEvent::frame) late.push_back(d.frame().length);
     };
     for (std::size_t i = 0; i < size; ++i) {
       const AsctecEvent e = d.feed(data[i]);
-      if (e != AsctecEvent::kNone) take(e);
+      if (e != AsctecEvent::none) take(e);
       if ((data[i] & 1u) != 0) {
-        for (AsctecEvent n = d.next(); n != AsctecEvent::kNone; n = d.next()) take(n);
+        for (AsctecEvent n = d.next(); n != AsctecEvent::none; n = d.next()) take(n);
       }
       if (d.pending() > kMaxFrameBytes) __builtin_trap();
     }
-    for (AsctecEvent n = d.next(); n != AsctecEvent::kNone; n = d.next()) take(n);
+    for (AsctecEvent n = d.next(); n != AsctecEvent::none; n = d.next()) take(n);
     if (late != events) __builtin_trap();
   }
   // 2. Whatever comes before it (here: the input without '<', so nothing in
@@ -133,10 +133,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     AsctecDecoder d;
     bool found = false;
     for (std::size_t i = 0; i < stream.size(); ++i) {
-      for (AsctecEvent e = d.feed(stream[i]); e != AsctecEvent::kNone; e = d.next()) {
+      for (AsctecEvent e = d.feed(stream[i]); e != AsctecEvent::none; e = d.next()) {
         // A frame ending anywhere else cannot hold the marker's bytes (the
         // one ending there may be a bad frame whose CRC happens to fit).
-        if (e == AsctecEvent::kFrame && i + 1 - d.pending() == marker_end) found = true;
+        if (e == AsctecEvent::frame && i + 1 - d.pending() == marker_end) found = true;
       }
     }
     if (!found) __builtin_trap();

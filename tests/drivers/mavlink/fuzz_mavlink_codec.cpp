@@ -23,7 +23,7 @@ Outcome run(MavlinkDecoder& d, const std::uint8_t* data, std::size_t size, bool 
   auto take = [&](MavlinkEvent e) {
     o.events.push_back(static_cast<std::uint32_t>(e));
     o.events.push_back(static_cast<std::uint32_t>(d.last_error()));
-    if (e == MavlinkEvent::kFrame || e == MavlinkEvent::kRejected) {
+    if (e == MavlinkEvent::frame || e == MavlinkEvent::rejected) {
       const Frame& f = d.frame();
       o.events.push_back(f.msgid);
       const MessageInfo* info = find_message(known_messages(), f.msgid);
@@ -34,7 +34,7 @@ Outcome run(MavlinkDecoder& d, const std::uint8_t* data, std::size_t size, bool 
       }
       if (f.version == 1 && (f.is_signed || f.length < info->min_length)) __builtin_trap();
       if ((f.incompat_flags & ~kKnownIncompatFlags) != 0) __builtin_trap();
-      if (e == MavlinkEvent::kFrame) {
+      if (e == MavlinkEvent::frame) {
         ++o.frames;
         // A frame re-encoded by us decodes again to the same payload.
         std::array<std::uint8_t, kMaxFrameBytes> again{};
@@ -48,8 +48,8 @@ Outcome run(MavlinkDecoder& d, const std::uint8_t* data, std::size_t size, bool 
         MavlinkDecoder d2;
         bool found = false;
         for (std::size_t i = 0; i < n; ++i) {
-          for (MavlinkEvent e2 = d2.feed(again[i]); e2 != MavlinkEvent::kNone; e2 = d2.next()) {
-            if (e2 != MavlinkEvent::kFrame || d2.frame().payload != f.payload) __builtin_trap();
+          for (MavlinkEvent e2 = d2.feed(again[i]); e2 != MavlinkEvent::none; e2 = d2.next()) {
+            if (e2 != MavlinkEvent::frame || d2.frame().payload != f.payload) __builtin_trap();
             found = true;
           }
         }
@@ -59,13 +59,13 @@ Outcome run(MavlinkDecoder& d, const std::uint8_t* data, std::size_t size, bool 
   };
   for (std::size_t i = 0; i < size; ++i) {
     const MavlinkEvent e = d.feed(data[i]);
-    if (e != MavlinkEvent::kNone) take(e);
+    if (e != MavlinkEvent::none) take(e);
     if (drain_always || (data[i] & 1u) != 0) {
-      for (MavlinkEvent n = d.next(); n != MavlinkEvent::kNone; n = d.next()) take(n);
+      for (MavlinkEvent n = d.next(); n != MavlinkEvent::none; n = d.next()) take(n);
     }
     if (d.pending() > kMaxFrameBytes) __builtin_trap();
   }
-  for (MavlinkEvent n = d.flush(); n != MavlinkEvent::kNone; n = d.flush()) take(n);
+  for (MavlinkEvent n = d.flush(); n != MavlinkEvent::none; n = d.flush()) take(n);
   if (d.pending() != 0) __builtin_trap();
   return o;
 }
@@ -109,8 +109,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     d.set_signing_key(key);
     bool found = false;
     for (std::size_t i = 0; i < stream.size(); ++i) {
-      for (MavlinkEvent e = d.feed(stream[i]); e != MavlinkEvent::kNone; e = d.next()) {
-        if (e == MavlinkEvent::kFrame && i + 1 == stream.size() && d.frame().auth == Auth::kVerified &&
+      for (MavlinkEvent e = d.feed(stream[i]); e != MavlinkEvent::none; e = d.next()) {
+        if (e == MavlinkEvent::frame && i + 1 == stream.size() && d.frame().auth == Auth::verified &&
             d.frame().system_id == 77) {
           found = true;
         }

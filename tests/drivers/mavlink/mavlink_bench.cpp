@@ -58,8 +58,8 @@ void BM_MavlinkDecodeStream(benchmark::State& state) {
     MavlinkDecoder d;  // a fresh replay window each pass
     d.set_signing_key(s.key);
     for (std::size_t i = 0; i < n; ++i) {
-      for (MavlinkEvent e = d.feed(stream[i]); e != MavlinkEvent::kNone; e = d.next()) {
-        if (e == MavlinkEvent::kFrame) ++decoded;
+      for (MavlinkEvent e = d.feed(stream[i]); e != MavlinkEvent::none; e = d.next()) {
+        if (e == MavlinkEvent::frame) ++decoded;
       }
     }
   }
@@ -81,7 +81,7 @@ void BM_MavlinkDecodeGarbage(benchmark::State& state) {
   MavlinkDecoder d;
   for (auto _ : state) {
     for (std::uint8_t b : noise) {
-      for (MavlinkEvent e = d.feed(b); e != MavlinkEvent::kNone; e = d.next()) benchmark::DoNotOptimize(e);
+      for (MavlinkEvent e = d.feed(b); e != MavlinkEvent::none; e = d.next()) benchmark::DoNotOptimize(e);
     }
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(noise.size() * state.iterations()));

@@ -34,19 +34,19 @@ TEST_CASE("encoding and decoding MAVLink frames allocates nothing") {
     stream[n / 2] ^= 0x10;  // one frame corrupted
     for (int pass = 0; pass < 2; ++pass) {  // the second pass replays the signed frames
       for (std::size_t i = 0; i < n; ++i) {
-        for (MavlinkEvent e = d.feed(stream[i]); e != MavlinkEvent::kNone; e = d.next()) {
-          if (e == MavlinkEvent::kFrame) {
+        for (MavlinkEvent e = d.feed(stream[i]); e != MavlinkEvent::none; e = d.next()) {
+          if (e == MavlinkEvent::frame) {
             ++frames;
             Heartbeat hb;
             if (decode(d.frame(), hb)) ++heartbeats;
-          } else if (e == MavlinkEvent::kRejected) {
+          } else if (e == MavlinkEvent::rejected) {
             ++rejected;
           } else {
             ++errors;
           }
         }
       }
-      while (d.flush() != MavlinkEvent::kNone) {
+      while (d.flush() != MavlinkEvent::none) {
       }
     }
   }
@@ -56,5 +56,5 @@ TEST_CASE("encoding and decoding MAVLink frames allocates nothing") {
   CHECK(heartbeats >= 20);
   CHECK(rejected >= 10 * 28);  // replays of the signed rounds
   CHECK(errors >= 20);
-  CHECK(d.errors(MavlinkError::kReplayedTimestamp) > 0);
+  CHECK(d.errors(MavlinkError::replayed_timestamp) > 0);
 }

@@ -60,7 +60,7 @@ TEST_CASE("a v2 frame carries its header fields and decodes to the message sent"
   MavlinkDecoder d;
   const auto ev = decode_all(d, bytes);
   REQUIRE(ev.size() == 1);
-  REQUIRE(ev[0].kind == MavlinkEvent::kFrame);
+  REQUIRE(ev[0].kind == MavlinkEvent::frame);
   const Frame& f = ev[0].frame;
   CHECK(f.version == 2);
   CHECK(f.seq == 200);
@@ -68,7 +68,7 @@ TEST_CASE("a v2 frame carries its header fields and decodes to the message sent"
   CHECK(f.component_id == 1);
   CHECK(f.msgid == Attitude::kId);
   CHECK_FALSE(f.is_signed);
-  CHECK(f.auth == Auth::kUnsigned);
+  CHECK(f.auth == Auth::not_signed);
   Attitude out;
   REQUIRE(decode(f, out));
   CHECK(out == attitude());
@@ -167,7 +167,7 @@ TEST_CASE("v1 frames are received, with their extension fields zero") {
     MavlinkDecoder d2;
     const auto ev = decode_all(d2, v1_frame(Attitude::kId, Attitude::kCrcExtra, {p.begin(), p.begin() + 20}));
     CHECK(frames_of(ev).empty());
-    CHECK(d2.errors(MavlinkError::kBadLength) == 1);
+    CHECK(d2.errors(MavlinkError::bad_length) == 1);
   }
   SECTION("a v1 heartbeat with its mavlink_version field") {
     std::array<std::uint8_t, kMaxPayload> hp{};
@@ -188,13 +188,13 @@ TEST_CASE("a frame with a wrong CRC is refused and counted, and the next frame s
   append(stream, frame_bytes(heartbeat()));
   MavlinkDecoder d;
   const auto ev = decode_all(d, stream);
-  CHECK(d.errors(MavlinkError::kBadCrc) == 1);
+  CHECK(d.errors(MavlinkError::bad_crc) == 1);
   const auto f = frames_of(ev);
   REQUIRE(f.size() == 1);
   CHECK(f[0].frame.msgid == Heartbeat::kId);
   CHECK(d.frames() == 1);
-  CHECK(ev.front().kind == MavlinkEvent::kError);
-  CHECK(ev.front().error == MavlinkError::kBadCrc);
+  CHECK(ev.front().kind == MavlinkEvent::error);
+  CHECK(ev.front().error == MavlinkError::bad_crc);
 
   SECTION("the wrong CRC_EXTRA is a wrong CRC") {
     std::array<std::uint8_t, kMaxPayload> p{};
@@ -203,7 +203,7 @@ TEST_CASE("a frame with a wrong CRC is refused and counted, and the next frame s
     g.resize(encode_frame(FrameHeader{}, Attitude::kId, Attitude::kCrcExtra + 1, p.data(), Attitude::kMaxLength, g.data(), g.size()));
     MavlinkDecoder d2;
     CHECK(frames_of(decode_all(d2, g)).empty());
-    CHECK(d2.errors(MavlinkError::kBadCrc) == 1);
+    CHECK(d2.errors(MavlinkError::bad_crc) == 1);
   }
 }
 
@@ -217,7 +217,7 @@ TEST_CASE("a frame cut short loses only itself: the frame after it decodes") {
   REQUIRE(f.size() == 2);
   CHECK(f[0].frame.msgid == Heartbeat::kId);
   CHECK(f[1].frame.msgid == Attitude::kId);
-  CHECK(d.errors(MavlinkError::kBadCrc) == 1);  // the cut frame took the heartbeat as its tail
+  CHECK(d.errors(MavlinkError::bad_crc) == 1);  // the cut frame took the heartbeat as its tail
 
   SECTION("at the end of a datagram a frame in progress is truncated, and what it held is decoded") {
     CameraImageCaptured big;  // a frame longer than the rest of the datagram
@@ -227,7 +227,7 @@ TEST_CASE("a frame cut short loses only itself: the frame after it decodes") {
     dgram.insert(dgram.begin(), long_frame.begin(), long_frame.begin() + 30);
     MavlinkDecoder d2;
     const auto ev = decode_all(d2, dgram, true);
-    CHECK(d2.errors(MavlinkError::kTruncated) == 1);
+    CHECK(d2.errors(MavlinkError::truncated) == 1);
     const auto g = frames_of(ev);
     REQUIRE(g.size() == 1);
     CHECK(g[0].frame.msgid == Heartbeat::kId);
@@ -258,7 +258,7 @@ TEST_CASE("garbage between frames is counted once per run and the decoder resync
   std::uint64_t errors = 0;
   for (auto n : d.error_counts()) errors += n;
   CHECK(errors >= 3);  // at least one per run, each with a reason
-  CHECK(d.errors(MavlinkError::kGarbage) >= 1);
+  CHECK(d.errors(MavlinkError::garbage) >= 1);
 }
 
 TEST_CASE("STX bytes inside a payload do not split the frame") {
@@ -278,8 +278,8 @@ TEST_CASE("an unknown incompatibility flag refuses the frame, and compatibility 
   fix_crc(f, Heartbeat::kCrcExtra);
   MavlinkDecoder d;
   CHECK(frames_of(decode_all(d, f)).empty());
-  CHECK(d.errors(MavlinkError::kUnknownIncompatFlags) == 1);
-  CHECK(std::string(to_string(MavlinkError::kUnknownIncompatFlags)) == "unknown incompat flags");
+  CHECK(d.errors(MavlinkError::unknown_incompat_flags) == 1);
+  CHECK(std::string(to_string(MavlinkError::unknown_incompat_flags)) == "unknown incompat flags");
 
   FrameHeader h;
   h.compat_flags = 0xFF;
@@ -299,7 +299,7 @@ TEST_CASE("an unknown message id is counted and not passed through, unless a cal
   const auto got = frames_of(decode_all(d, stream));
   REQUIRE(got.size() == 1);
   CHECK(got[0].frame.msgid == Heartbeat::kId);
-  CHECK(d.errors(MavlinkError::kUnknownMessage) == 1);
+  CHECK(d.errors(MavlinkError::unknown_message) == 1);
 
   const std::array<MessageInfo, 1> table = {MessageInfo{12345, 99, 4, 4, "CUSTOM"}};
   MavlinkDecoder custom(table);
@@ -316,7 +316,7 @@ TEST_CASE("a frame longer than its message is refused") {
   f.resize(encode_frame(FrameHeader{}, Heartbeat::kId, Heartbeat::kCrcExtra, p.data(), Heartbeat::kMaxLength + 1, f.data(), f.size()));
   MavlinkDecoder d;
   CHECK(frames_of(decode_all(d, f)).empty());
-  CHECK(d.errors(MavlinkError::kBadLength) == 1);
+  CHECK(d.errors(MavlinkError::bad_length) == 1);
 }
 
 TEST_CASE("the encoder refuses a buffer too small, a payload too long and a 25-bit id") {
@@ -340,13 +340,13 @@ TEST_CASE("a caller that feeds on without draining gets every event later") {
   MavlinkDecoder d;
   std::size_t frames = 0;
   for (std::uint8_t b : stream) {
-    if (d.feed(b) == MavlinkEvent::kFrame) ++frames;  // next() never called
+    if (d.feed(b) == MavlinkEvent::frame) ++frames;  // next() never called
     CHECK(d.pending() <= kMaxFrameBytes);
   }
-  for (MavlinkEvent e = d.flush(); e != MavlinkEvent::kNone; e = d.flush()) {
-    if (e == MavlinkEvent::kFrame) ++frames;
+  for (MavlinkEvent e = d.flush(); e != MavlinkEvent::none; e = d.flush()) {
+    if (e == MavlinkEvent::frame) ++frames;
   }
   CHECK(frames == 13);
   CHECK(d.frames() == 13);
-  CHECK(d.errors(MavlinkError::kBadCrc) == 7);
+  CHECK(d.errors(MavlinkError::bad_crc) == 7);
 }

@@ -118,7 +118,7 @@ TEST_CASE("frames written by c_library_v2 decode to the values it packed, and re
           MavlinkDecoder d;
           const auto ev = decode_all(d, gm.v2);
           REQUIRE(ev.size() == 1);
-          REQUIRE(ev[0].kind == MavlinkEvent::kFrame);
+          REQUIRE(ev[0].kind == MavlinkEvent::frame);
           const Frame& f = ev[0].frame;
           CHECK(f.seq == i);  // the library's channel counted them
           CHECK(f.system_id == gm.system_id);
@@ -148,10 +148,10 @@ TEST_CASE("signed frames written by c_library_v2 verify with its key, and our si
           INFO(M::kName);
           const auto ev = decode_all(d, gm.signed_bytes);  // one decoder: one stream per (sys, comp, link)
           REQUIRE(ev.size() == 1);
-          REQUIRE(ev[0].kind == MavlinkEvent::kFrame);
+          REQUIRE(ev[0].kind == MavlinkEvent::frame);
           const Frame& f = ev[0].frame;
           CHECK(f.is_signed);
-          CHECK(f.auth == Auth::kVerified);
+          CHECK(f.auth == Auth::verified);
           CHECK(f.link_id == 3);
           CHECK(f.timestamp == kGoldenTimestamp + i);
           M got;
@@ -174,8 +174,8 @@ TEST_CASE("signed frames written by c_library_v2 verify with its key, and our si
   for (const Golden& gm : all) {
     const auto ev = decode_all(d, gm.signed_bytes);
     REQUIRE(ev.size() == 1);
-    CHECK(ev[0].kind == MavlinkEvent::kRejected);
-    CHECK(ev[0].error == MavlinkError::kReplayedTimestamp);
+    CHECK(ev[0].kind == MavlinkEvent::rejected);
+    CHECK(ev[0].error == MavlinkError::replayed_timestamp);
   }
 }
 
@@ -274,7 +274,7 @@ TEST_CASE("every message with each field set by its name matches the frame c_lib
     MavlinkDecoder d;
     const auto ev = decode_all(d, want);
     REQUIRE(ev.size() == 1);
-    REQUIRE(ev[0].kind == MavlinkEvent::kFrame);
+    REQUIRE(ev[0].kind == MavlinkEvent::frame);
     M got;
     REQUIRE(decode(ev[0].frame, got));
     CHECK(got == expected);

@@ -109,7 +109,7 @@ TEST_CASE("every message survives a round trip through a v2 frame, unsigned and 
     const auto ev = decode_all(d, stream);
     REQUIRE(ev.size() == 2);
     for (const Event& e : ev) {
-      REQUIRE(e.kind == MavlinkEvent::kFrame);
+      REQUIRE(e.kind == MavlinkEvent::frame);
       CHECK(e.frame.msgid == M::kId);
       CHECK(e.frame.seq == 17);
       CHECK(e.frame.component_id == 191);
@@ -117,8 +117,8 @@ TEST_CASE("every message survives a round trip through a v2 frame, unsigned and 
       REQUIRE(decode(e.frame, out));
       CHECK(out == m);
     }
-    CHECK(ev[0].frame.auth == Auth::kUnsigned);
-    CHECK(ev[1].frame.auth == Auth::kVerified);
+    CHECK(ev[0].frame.auth == Auth::not_signed);
+    CHECK(ev[1].frame.auth == Auth::verified);
 
     // Only extension fields zero: the frame still carries every base field.
     M base = m;

@@ -54,9 +54,9 @@ TEST_CASE("a signed frame carries link id and timestamp and verifies with the ke
   d.set_signing_key(key(0x10));
   const auto ev = decode_all(d, f);
   REQUIRE(ev.size() == 1);
-  REQUIRE(ev[0].kind == MavlinkEvent::kFrame);
+  REQUIRE(ev[0].kind == MavlinkEvent::frame);
   CHECK(ev[0].frame.is_signed);
-  CHECK(ev[0].frame.auth == Auth::kVerified);
+  CHECK(ev[0].frame.auth == Auth::verified);
   CHECK(ev[0].frame.link_id == 3);
   CHECK(ev[0].frame.timestamp == kT);
   CHECK(d.local_time() == kT);
@@ -70,14 +70,14 @@ TEST_CASE("a signed frame without a key is delivered as not checked, and an unsi
   MavlinkDecoder no_key;
   const auto a = decode_all(no_key, frame_bytes(arm(), from(255, 190), &s));
   REQUIRE(a.size() == 1);
-  CHECK(a[0].kind == MavlinkEvent::kFrame);
-  CHECK(a[0].frame.auth == Auth::kNotChecked);
+  CHECK(a[0].kind == MavlinkEvent::frame);
+  CHECK(a[0].frame.auth == Auth::not_checked);
   MavlinkDecoder keyed;
   keyed.set_signing_key(key(0x10));
   const auto b = decode_all(keyed, frame_bytes(arm(), from(255, 190)));
   REQUIRE(b.size() == 1);
-  CHECK(b[0].kind == MavlinkEvent::kFrame);
-  CHECK(b[0].frame.auth == Auth::kUnsigned);
+  CHECK(b[0].kind == MavlinkEvent::frame);
+  CHECK(b[0].frame.auth == Auth::not_signed);
 }
 
 TEST_CASE("a frame signed with another key, or altered after signing, is rejected as a bad signature") {
@@ -86,9 +86,9 @@ TEST_CASE("a frame signed with another key, or altered after signing, is rejecte
   Signer wrong = signer(0, kT, 0x11);
   const auto a = decode_all(d, frame_bytes(arm(), from(255, 190), &wrong));
   REQUIRE(a.size() == 1);
-  CHECK(a[0].kind == MavlinkEvent::kRejected);
-  CHECK(a[0].error == MavlinkError::kBadSignature);
-  CHECK(a[0].frame.auth == Auth::kBadSignature);
+  CHECK(a[0].kind == MavlinkEvent::rejected);
+  CHECK(a[0].error == MavlinkError::bad_signature);
+  CHECK(a[0].frame.auth == Auth::bad_signature);
 
   // The attacker changes the command and mends the CRC; the signature no longer fits.
   Signer s = signer(0, kT + 10);
@@ -97,16 +97,16 @@ TEST_CASE("a frame signed with another key, or altered after signing, is rejecte
   fix_crc(f, CommandLong::kCrcExtra);
   const auto b = decode_all(d, f);
   REQUIRE(b.size() == 1);
-  CHECK(b[0].kind == MavlinkEvent::kRejected);
-  CHECK(b[0].error == MavlinkError::kBadSignature);
+  CHECK(b[0].kind == MavlinkEvent::rejected);
+  CHECK(b[0].error == MavlinkError::bad_signature);
 
   // A changed timestamp (a replay dressed up as new) breaks it too.
   auto g = frame_bytes(arm(), from(255, 190), &s);
   g[g.size() - 12] ^= 0x01;
   const auto c = decode_all(d, g);
   REQUIRE(c.size() == 1);
-  CHECK(c[0].error == MavlinkError::kBadSignature);
-  CHECK(d.errors(MavlinkError::kBadSignature) == 3);
+  CHECK(c[0].error == MavlinkError::bad_signature);
+  CHECK(d.errors(MavlinkError::bad_signature) == 3);
   CHECK(d.rejected() == 3);
   CHECK(d.frames() == 0);
   CHECK(d.local_time() == 0);  // rejected frames move no clock
@@ -118,33 +118,33 @@ TEST_CASE("a replayed frame, or an older one on the same stream, is rejected and
   Signer s = signer(1, kT);
   const auto first = frame_bytes(arm(), from(255, 190), &s);
   const auto second = frame_bytes(arm(), from(255, 190), &s);
-  REQUIRE(decode_all(d, second)[0].kind == MavlinkEvent::kFrame);
+  REQUIRE(decode_all(d, second)[0].kind == MavlinkEvent::frame);
   const auto replay = decode_all(d, second);
   REQUIRE(replay.size() == 1);
-  CHECK(replay[0].kind == MavlinkEvent::kRejected);
-  CHECK(replay[0].error == MavlinkError::kReplayedTimestamp);
+  CHECK(replay[0].kind == MavlinkEvent::rejected);
+  CHECK(replay[0].error == MavlinkError::replayed_timestamp);
   const auto older = decode_all(d, first);
-  CHECK(older[0].error == MavlinkError::kReplayedTimestamp);
-  CHECK(d.errors(MavlinkError::kReplayedTimestamp) == 2);
+  CHECK(older[0].error == MavlinkError::replayed_timestamp);
+  CHECK(d.errors(MavlinkError::replayed_timestamp) == 2);
 
   SECTION("streams are kept apart by system, component and link") {
     Signer other_link = signer(2, kT);
-    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &other_link))[0].kind == MavlinkEvent::kFrame);
+    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &other_link))[0].kind == MavlinkEvent::frame);
     Signer same_link = signer(1, kT);
-    CHECK(decode_all(d, frame_bytes(arm(), from(254, 190), &same_link))[0].kind == MavlinkEvent::kFrame);
-    CHECK(decode_all(d, frame_bytes(arm(), from(255, 191), &same_link))[0].kind == MavlinkEvent::kFrame);
+    CHECK(decode_all(d, frame_bytes(arm(), from(254, 190), &same_link))[0].kind == MavlinkEvent::frame);
+    CHECK(decode_all(d, frame_bytes(arm(), from(255, 191), &same_link))[0].kind == MavlinkEvent::frame);
     Signer again = signer(1, kT + 1);  // the first stream's last timestamp
-    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &again))[0].error == MavlinkError::kReplayedTimestamp);
+    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &again))[0].error == MavlinkError::replayed_timestamp);
   }
   SECTION("a forged frame with a far-future timestamp does not lock the stream") {
     Signer forger = signer(1, kT + 1000000, 0x77);
-    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &forger))[0].error == MavlinkError::kBadSignature);
+    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &forger))[0].error == MavlinkError::bad_signature);
     Signer next = signer(1, kT + 5);
-    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &next))[0].kind == MavlinkEvent::kFrame);
+    CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &next))[0].kind == MavlinkEvent::frame);
   }
   SECTION("reset_streams() forgets the windows") {
     d.reset_streams();
-    CHECK(decode_all(d, second)[0].kind == MavlinkEvent::kFrame);
+    CHECK(decode_all(d, second)[0].kind == MavlinkEvent::frame);
   }
 }
 
@@ -155,19 +155,19 @@ TEST_CASE("a new stream whose timestamp is more than a minute behind the local t
   Signer old = signer(0, kT - MavlinkDecoder::kStaleWindow - 1);
   const auto a = decode_all(d, frame_bytes(arm(), from(255, 190), &old));
   REQUIRE(a.size() == 1);
-  CHECK(a[0].kind == MavlinkEvent::kRejected);
-  CHECK(a[0].error == MavlinkError::kStaleTimestamp);
-  CHECK(d.errors(MavlinkError::kStaleTimestamp) == 1);
+  CHECK(a[0].kind == MavlinkEvent::rejected);
+  CHECK(a[0].error == MavlinkError::stale_timestamp);
+  CHECK(d.errors(MavlinkError::stale_timestamp) == 1);
   Signer recent = signer(0, kT - MavlinkDecoder::kStaleWindow + 1);
-  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &recent))[0].kind == MavlinkEvent::kFrame);
+  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &recent))[0].kind == MavlinkEvent::frame);
   // The local time follows the newest verified timestamp, never goes back.
   d.set_time(1);
   CHECK(d.local_time() == kT);
   Signer ahead = signer(5, kT + 9000000);
-  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &ahead))[0].kind == MavlinkEvent::kFrame);
+  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &ahead))[0].kind == MavlinkEvent::frame);
   CHECK(d.local_time() == kT + 9000000);
   Signer now_stale = signer(6, kT);  // fine a moment ago, more than a minute behind now
-  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &now_stale))[0].error == MavlinkError::kStaleTimestamp);
+  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &now_stale))[0].error == MavlinkError::stale_timestamp);
 }
 
 TEST_CASE("a new stream beyond the fixed stream table is rejected and counted") {
@@ -175,14 +175,14 @@ TEST_CASE("a new stream beyond the fixed stream table is rejected and counted") 
   d.set_signing_key(key(0x10));
   for (std::size_t i = 0; i < MavlinkDecoder::kMaxStreams; ++i) {
     Signer s = signer(static_cast<std::uint8_t>(i), kT);
-    REQUIRE(decode_all(d, frame_bytes(arm(), from(255, 190), &s))[0].kind == MavlinkEvent::kFrame);
+    REQUIRE(decode_all(d, frame_bytes(arm(), from(255, 190), &s))[0].kind == MavlinkEvent::frame);
   }
   Signer extra = signer(200, kT);
   const auto a = decode_all(d, frame_bytes(arm(), from(255, 190), &extra));
-  CHECK(a[0].kind == MavlinkEvent::kRejected);
-  CHECK(a[0].error == MavlinkError::kStreamTableFull);
+  CHECK(a[0].kind == MavlinkEvent::rejected);
+  CHECK(a[0].error == MavlinkError::stream_table_full);
   Signer known = signer(0, kT + 1);  // known streams go on
-  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &known))[0].kind == MavlinkEvent::kFrame);
+  CHECK(decode_all(d, frame_bytes(arm(), from(255, 190), &known))[0].kind == MavlinkEvent::frame);
 }
 
 TEST_CASE("a signer's timestamps strictly increase and follow the clock") {
@@ -210,8 +210,8 @@ TEST_CASE("a bad signature inside a stream costs only its frame") {
   append(stream, frame_bytes(arm(), from(255, 190), &good));
   const auto ev = decode_all(d, stream);
   REQUIRE(ev.size() == 3);
-  CHECK(ev[0].kind == MavlinkEvent::kFrame);
-  CHECK(ev[1].kind == MavlinkEvent::kRejected);
-  CHECK(ev[2].kind == MavlinkEvent::kFrame);
+  CHECK(ev[0].kind == MavlinkEvent::frame);
+  CHECK(ev[1].kind == MavlinkEvent::rejected);
+  CHECK(ev[2].kind == MavlinkEvent::frame);
   CHECK(d.garbage_bytes() == 0);
 }

@@ -13,8 +13,8 @@ namespace mavlink_test {
 using namespace drivers::mavlink;
 
 struct Event {
-  MavlinkEvent kind = MavlinkEvent::kNone;
-  MavlinkError error = MavlinkError::kNone;
+  MavlinkEvent kind = MavlinkEvent::none;
+  MavlinkError error = MavlinkError::none;
   Frame frame;  // for kFrame and kRejected
 };
 
@@ -25,15 +25,15 @@ inline std::vector<Event> decode_all(MavlinkDecoder& d, const std::vector<std::u
   auto take = [&](MavlinkEvent e) {
     Event ev;
     ev.kind = e;
-    if (e == MavlinkEvent::kFrame || e == MavlinkEvent::kRejected) ev.frame = d.frame();
-    if (e != MavlinkEvent::kFrame) ev.error = d.last_error();
+    if (e == MavlinkEvent::frame || e == MavlinkEvent::rejected) ev.frame = d.frame();
+    if (e != MavlinkEvent::frame) ev.error = d.last_error();
     out.push_back(ev);
   };
   for (std::uint8_t b : bytes) {
-    for (MavlinkEvent e = d.feed(b); e != MavlinkEvent::kNone; e = d.next()) take(e);
+    for (MavlinkEvent e = d.feed(b); e != MavlinkEvent::none; e = d.next()) take(e);
   }
   if (flush) {
-    for (MavlinkEvent e = d.flush(); e != MavlinkEvent::kNone; e = d.flush()) take(e);
+    for (MavlinkEvent e = d.flush(); e != MavlinkEvent::none; e = d.flush()) take(e);
   }
   return out;
 }
@@ -41,7 +41,7 @@ inline std::vector<Event> decode_all(MavlinkDecoder& d, const std::vector<std::u
 inline std::vector<Event> frames_of(const std::vector<Event>& events) {
   std::vector<Event> f;
   for (const Event& e : events) {
-    if (e.kind == MavlinkEvent::kFrame) f.push_back(e);
+    if (e.kind == MavlinkEvent::frame) f.push_back(e);
   }
   return f;
 }

@@ -22,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::uint64_t replies = 0;
   for (std::size_t i = 0; i < size; ++i) {
     const ScipEvent e = d.feed(data[i]);
-    if (e == ScipEvent::kReply) {
+    if (e == ScipEvent::reply) {
       ++replies;
       const ScipReply& r = d.reply();
       if (r.data_len > kScipMaxData || r.echo_len > kScipMaxEcho || r.line_count > kScipMaxInfoLines) __builtin_trap();
@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         host += 100 * hal::kNsPerMs + static_cast<hal::TimeNs>(data[i]) * hal::kNsPerUs;
         if (clock.map(r.timestamp_ms, host) > host) __builtin_trap();
       }
-    } else if (e == ScipEvent::kError && d.last_error() == ScipError::kNone) {
+    } else if (e == ScipEvent::error && d.last_error() == ScipError::none) {
       __builtin_trap();
     }
   }

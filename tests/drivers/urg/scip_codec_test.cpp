@@ -12,8 +12,8 @@ std::vector<ScipEvent> feed(ScipDecoder& d, const std::string& s, std::vector<st
   std::vector<ScipEvent> ev;
   for (const char c : s) {
     const ScipEvent e = d.feed(static_cast<std::uint8_t>(c));
-    if (e != ScipEvent::kNone) ev.push_back(e);
-    if (e == ScipEvent::kReply && echoes != nullptr) echoes->emplace_back(d.reply().echo_view());
+    if (e != ScipEvent::none) ev.push_back(e);
+    if (e == ScipEvent::reply && echoes != nullptr) echoes->emplace_back(d.reply().echo_view());
   }
   return ev;
 }
@@ -70,7 +70,7 @@ TEST_CASE("an info reply is decoded with the sum that leaves out the semicolon")
   const std::string body = "DMAX:5600";
   const std::string r = "PP\n00P\n" + body + ";" + scip_sum(body) + "\nAFRT:384;" + scip_sum("AFRT:384") + "\n\n";
   const auto ev = feed(d, r);
-  REQUIRE(ev == std::vector<ScipEvent>{ScipEvent::kReply});
+  REQUIRE(ev == std::vector<ScipEvent>{ScipEvent::reply});
   CHECK(d.reply().symbol() == "PP");
   CHECK(d.reply().status_view() == "00");
   CHECK(d.reply().info("DMAX") == "5600");
@@ -81,8 +81,8 @@ TEST_CASE("an info reply is decoded with the sum that leaves out the semicolon")
   ScipDecoder e;
   const std::string wrong = "PP\n00P\n" + body + ";" + scip_sum(body + ";") + "\n\n";
   REQUIRE(scip_sum(body + ";") != scip_sum(body));
-  CHECK(feed(e, wrong) == std::vector<ScipEvent>{ScipEvent::kError});
-  CHECK(e.errors(ScipError::kBadInfoLine) == 1u);
+  CHECK(feed(e, wrong) == std::vector<ScipEvent>{ScipEvent::error});
+  CHECK(e.errors(ScipError::bad_info_line) == 1u);
 }
 
 TEST_CASE("a scan reply keeps values that straddle two lines and its timestamp") {
@@ -91,7 +91,7 @@ TEST_CASE("a scan reply keeps values that straddle two lines and its timestamp")
   values[21] = 4095 + 1234;  // straddles lines 1 and 2 (chars 63..65)
   ScipDecoder d;
   const auto ev = feed(d, md_reply("MD0044009301000", 16000000, values));
-  REQUIRE(ev == std::vector<ScipEvent>{ScipEvent::kReply});
+  REQUIRE(ev == std::vector<ScipEvent>{ScipEvent::reply});
   const ScipReply& r = d.reply();
   CHECK(r.status_number() == 99);
   REQUIRE(r.has_timestamp);
@@ -103,11 +103,11 @@ TEST_CASE("a scan reply keeps values that straddle two lines and its timestamp")
 
 TEST_CASE("a wrong status sum is rejected and counted") {
   ScipDecoder d;
-  CHECK(feed(d, "BM\n00Q\n\n") == std::vector<ScipEvent>{ScipEvent::kError});
-  CHECK(d.errors(ScipError::kBadStatusSum) == 1u);
-  CHECK(d.last_error() == ScipError::kBadStatusSum);
+  CHECK(feed(d, "BM\n00Q\n\n") == std::vector<ScipEvent>{ScipEvent::error});
+  CHECK(d.errors(ScipError::bad_status_sum) == 1u);
+  CHECK(d.last_error() == ScipError::bad_status_sum);
   // The next reply decodes.
-  CHECK(feed(d, "BM\n02R\n\n") == std::vector<ScipEvent>{ScipEvent::kReply});
+  CHECK(feed(d, "BM\n02R\n\n") == std::vector<ScipEvent>{ScipEvent::reply});
   CHECK(d.reply().status_number() == 2);
 }
 
@@ -120,17 +120,17 @@ TEST_CASE("a wrong data sum drops that reply only") {
   d.expect_echo("MD0044007301000");
   std::vector<std::string> echoes;
   const auto ev = feed(d, bad + md_reply("MD0044007301000", 105, v), &echoes);
-  CHECK(ev == std::vector<ScipEvent>{ScipEvent::kError, ScipEvent::kReply});
-  CHECK(d.errors(ScipError::kBadDataSum) == 1u);
+  CHECK(ev == std::vector<ScipEvent>{ScipEvent::error, ScipEvent::reply});
+  CHECK(d.errors(ScipError::bad_data_sum) == 1u);
   CHECK(d.reply().timestamp_ms == 105u);
 }
 
 TEST_CASE("a status 0 from SCIP 1.1 and the 0E already-in-2.0 status are both decoded") {
   ScipDecoder d;
-  CHECK(feed(d, "SCIP2.0\n0\n\n") == std::vector<ScipEvent>{ScipEvent::kReply});
+  CHECK(feed(d, "SCIP2.0\n0\n\n") == std::vector<ScipEvent>{ScipEvent::reply});
   CHECK(d.reply().status_view() == "0");
   CHECK(d.reply().status_number() == -1);
-  CHECK(feed(d, "SCIP2.0\n0Ee\n\n") == std::vector<ScipEvent>{ScipEvent::kReply});
+  CHECK(feed(d, "SCIP2.0\n0Ee\n\n") == std::vector<ScipEvent>{ScipEvent::reply});
   CHECK(d.reply().status_view() == "0E");
 }
 
@@ -140,8 +140,8 @@ TEST_CASE("garbage glued before an expected echo costs nothing but a count") {
   d.expect_echo("MD0044005301000");
   std::vector<std::string> echoes;
   const auto ev = feed(d, "\x01\x7f#junk" + md_reply("MD0044005301000", 7, v), &echoes);
-  CHECK(ev == std::vector<ScipEvent>{ScipEvent::kError, ScipEvent::kReply});
-  CHECK(d.errors(ScipError::kGarbage) == 1u);
+  CHECK(ev == std::vector<ScipEvent>{ScipEvent::error, ScipEvent::reply});
+  CHECK(d.errors(ScipError::garbage) == 1u);
   REQUIRE(echoes.size() == 1u);
   CHECK(echoes[0] == "MD0044005301000");
 }
@@ -150,10 +150,10 @@ TEST_CASE("garbage lines are rejected and the decoder resynchronises on the next
   ScipDecoder d;
   const auto ev = feed(d, "\x01\x02zz\n\xff\xfe\n\nVV\n00P\n\n");
   REQUIRE(ev.size() == 2u);
-  CHECK(ev[0] == ScipEvent::kError);
-  CHECK(ev[1] == ScipEvent::kReply);
+  CHECK(ev[0] == ScipEvent::error);
+  CHECK(ev[1] == ScipEvent::reply);
   CHECK(d.reply().symbol() == "VV");
-  CHECK(d.errors(ScipError::kGarbage) == 1u);
+  CHECK(d.errors(ScipError::garbage) == 1u);
 }
 
 TEST_CASE("a cut line followed by the next reply loses only the cut reply") {
@@ -164,8 +164,8 @@ TEST_CASE("a cut line followed by the next reply loses only the cut reply") {
   d.expect_echo("MD0044010301000");
   std::vector<std::string> echoes;
   const auto ev = feed(d, cut + md_reply("MD0044010301000", 101, v), &echoes);
-  CHECK(ev == std::vector<ScipEvent>{ScipEvent::kError, ScipEvent::kReply});
-  CHECK(d.errors(ScipError::kShortDataLine) == 1u);
+  CHECK(ev == std::vector<ScipEvent>{ScipEvent::error, ScipEvent::reply});
+  CHECK(d.errors(ScipError::short_data_line) == 1u);
   CHECK(d.reply().timestamp_ms == 101u);
 }
 
@@ -174,21 +174,21 @@ TEST_CASE("a short data line that is not the last one is a cut line") {
   ScipDecoder d;
   const std::string r = "MD0044010301000\n99b\n" + line("0001") + line(std::string(30, '0')) +
                         line(std::string(30, '1')) + "\n";
-  CHECK(feed(d, r) == std::vector<ScipEvent>{ScipEvent::kError});
-  CHECK(d.errors(ScipError::kShortDataLine) == 1u);
+  CHECK(feed(d, r) == std::vector<ScipEvent>{ScipEvent::error});
+  CHECK(d.errors(ScipError::short_data_line) == 1u);
 }
 
 TEST_CASE("an overlong line is rejected") {
   ScipDecoder d;
   const auto ev = feed(d, std::string(500, 'A') + "\n\nII\n00P\n\n");
-  CHECK(ev == std::vector<ScipEvent>{ScipEvent::kError, ScipEvent::kReply});
-  CHECK(d.errors(ScipError::kLineTooLong) == 1u);
+  CHECK(ev == std::vector<ScipEvent>{ScipEvent::error, ScipEvent::reply});
+  CHECK(d.errors(ScipError::line_too_long) == 1u);
 }
 
 TEST_CASE("a scan reply without a 4-char timestamp is rejected") {
   ScipDecoder d;
-  CHECK(feed(d, "MD0044004401000\n99b\n" + line("012") + "\n") == std::vector<ScipEvent>{ScipEvent::kError});
-  CHECK(d.errors(ScipError::kBadTimestamp) == 1u);
+  CHECK(feed(d, "MD0044004401000\n99b\n" + line("012") + "\n") == std::vector<ScipEvent>{ScipEvent::error});
+  CHECK(d.errors(ScipError::bad_timestamp) == 1u);
 }
 
 TEST_CASE("values decode only from whole groups of valid chars") {
@@ -207,7 +207,7 @@ TEST_CASE("two cut replies in a row are two errors and the third reply decodes")
   ScipDecoder d;
   d.expect_echo(echo);
   const auto ev = feed(d, cut + cut + md_reply(echo, 201, v));
-  CHECK(ev == std::vector<ScipEvent>{ScipEvent::kError, ScipEvent::kError, ScipEvent::kReply});
-  CHECK(d.errors(ScipError::kShortDataLine) == 2u);
+  CHECK(ev == std::vector<ScipEvent>{ScipEvent::error, ScipEvent::error, ScipEvent::reply});
+  CHECK(d.errors(ScipError::short_data_line) == 2u);
   CHECK(d.reply().timestamp_ms == 201u);
 }

@@ -34,7 +34,7 @@ struct Link {
       std::uint8_t b[256];
       const auto r = port.read(b, sizeof b, 10 * hal::kNsPerMs);
       for (std::size_t j = 0; j < r.bytes; ++j) {
-        REQUIRE(dec.feed(b[j]) != ScipEvent::kError);
+        REQUIRE(dec.feed(b[j]) != ScipEvent::error);
         if (dec.reply().data_len == 0 && false) break;
       }
       if (dec.replies() > seen_) {

@@ -56,7 +56,7 @@ static void BM_ScipDecodeScan(benchmark::State& state) {
   std::int64_t scans = 0;
   for (auto _ : state) {
     for (const char c : stream) {
-      if (d.feed(static_cast<std::uint8_t>(c)) == ScipEvent::kReply) {
+      if (d.feed(static_cast<std::uint8_t>(c)) == ScipEvent::reply) {
         benchmark::DoNotOptimize(scip_decode_values(d.reply().data_view(), 3, values, 800));
         ++scans;
       }

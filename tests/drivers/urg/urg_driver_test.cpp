@@ -104,7 +104,7 @@ TEST_CASE("the driver brings the scanner up and publishes scans in SI with error
   REQUIRE(pop(a));
   REQUIRE(pop(b));
   const UrgStatus st = rig.driver->status();
-  CHECK(st.state == UrgState::kStreaming);
+  CHECK(st.state == UrgState::streaming);
   CHECK(st.connects == 1u);
   CHECK(b.sequence == a.sequence + 1);
   CHECK(b.first_step == 44);
@@ -152,7 +152,7 @@ TEST_CASE("corrupted line sums cost scans, are counted, and streaming goes on") 
   rig.start();
   REQUIRE(rig.wait_scans(2));
   rig.emu->corrupt_sums(3);
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.codec_error(ScipError::kBadDataSum) >= 1; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.codec_error(ScipError::bad_data_sum) >= 1; }));
   CHECK(rig.wait_scans(3));
   const UrgStatus st = rig.driver->status();
   CHECK(st.connects == 1u);  // no reconnect needed
@@ -164,7 +164,7 @@ TEST_CASE("a truncated scan is dropped as a cut line and the next one decodes") 
   rig.start();
   REQUIRE(rig.wait_scans(2));
   rig.emu->truncate_scans(2);
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.codec_error(ScipError::kShortDataLine) >= 1; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.codec_error(ScipError::short_data_line) >= 1; }));
   CHECK(rig.wait_scans(3));
   CHECK(rig.driver->status().connects == 1u);
 }
@@ -175,7 +175,7 @@ TEST_CASE("garbage on the line is counted and skipped") {
   REQUIRE(rig.wait_scans(2));
   rig.emu->inject_garbage(40);
   REQUIRE(rig.wait_for([](const UrgStatus& s) {
-    return s.codec_error(ScipError::kGarbage) + s.codec_error(ScipError::kLineTooLong) >= 1;
+    return s.codec_error(ScipError::garbage) + s.codec_error(ScipError::line_too_long) >= 1;
   }));
   CHECK(rig.wait_scans(3));
   CHECK(rig.driver->status().connects == 1u);
@@ -186,8 +186,8 @@ TEST_CASE("a stalled scanner is detected and brought back") {
   rig.start();
   REQUIRE(rig.wait_scans(2));
   rig.emu->stall_for(1500 * hal::kNsPerMs);
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::kScanStall) >= 1; }));
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.connects >= 2 && s.state == UrgState::kStreaming; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::scan_stall) >= 1; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.connects >= 2 && s.state == UrgState::streaming; }));
   CHECK(rig.wait_scans(2));
 }
 
@@ -196,12 +196,12 @@ TEST_CASE("a scanner that disappears and comes back is reopened and restarted") 
   rig.start();
   REQUIRE(rig.wait_scans(2));
   rig.emu->disconnect_for(300 * hal::kNsPerMs);
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::kDisconnected) >= 1; }));
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.connects >= 2 && s.state == UrgState::kStreaming; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::disconnected) >= 1; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.connects >= 2 && s.state == UrgState::streaming; }));
   CHECK(rig.wait_scans(2));
   const UrgStatus st = rig.driver->status();
-  CHECK(st.fault(UrgFault::kOpenFailed) >= 1u);  // the path was gone for a while
-  CHECK(st.fault(UrgFault::kDisconnected) == 1u);  // counted once, not again by a goodbye QT
+  CHECK(st.fault(UrgFault::open_failed) >= 1u);  // the path was gone for a while
+  CHECK(st.fault(UrgFault::disconnected) == 1u);  // counted once, not again by a goodbye QT
   CHECK(rig.emu->power_ups() == 2u);
 }
 
@@ -209,7 +209,7 @@ TEST_CASE("a device with other parameters is refused until it reports the right 
   Rig rig;
   rig.emu->set_wrong_parameters(true);
   rig.start();
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::kWrongModel) >= 2; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::wrong_model) >= 2; }));
   CHECK(rig.driver->status().scans == 0u);
   CHECK_FALSE(rig.emu->streaming());
   rig.emu->set_wrong_parameters(false);
@@ -221,7 +221,7 @@ TEST_CASE("a laser malfunction is reported and retried") {
   rig.emu->set_laser_malfunction(true);
   rig.start();
   REQUIRE(rig.wait_for([](const UrgStatus& s) {
-    return s.fault(UrgFault::kLaserMalfunction) >= 1 && s.state == UrgState::kLaserFault;
+    return s.fault(UrgFault::laser_malfunction) >= 1 && s.state == UrgState::laser_fault;
   }));
   CHECK(rig.driver->status().scans == 0u);
   rig.emu->set_laser_malfunction(false);
@@ -234,8 +234,8 @@ TEST_CASE("wrong replies during the handshake are counted and the handshake is r
   rig.start();
   REQUIRE(rig.wait_scans(2));
   const UrgStatus st = rig.driver->status();
-  CHECK(st.fault(UrgFault::kUnexpectedReply) >= 1u);
-  CHECK(st.fault(UrgFault::kReplyTimeout) >= 1u);
+  CHECK(st.fault(UrgFault::unexpected_reply) >= 1u);
+  CHECK(st.fault(UrgFault::reply_timeout) >= 1u);
 }
 
 TEST_CASE("a hardware error status in the stream restarts the scanner") {
@@ -243,7 +243,7 @@ TEST_CASE("a hardware error status in the stream restarts the scanner") {
   rig.start();
   REQUIRE(rig.wait_scans(2));
   rig.emu->hardware_error();
-  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::kHardwareError) >= 1; }));
+  REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.fault(UrgFault::hardware_error) >= 1; }));
   REQUIRE(rig.wait_for([](const UrgStatus& s) { return s.connects >= 2; }));
   CHECK(rig.wait_scans(2));
 }
@@ -253,13 +253,13 @@ TEST_CASE("a full ring drops scans and counts them") {
   rig.start();
   // Nobody pops: two scans fit, the rest are counted.
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (rig.driver->status().fault(UrgFault::kRingFull) < 2 && std::chrono::steady_clock::now() < end) {
+  while (rig.driver->status().fault(UrgFault::ring_full) < 2 && std::chrono::steady_clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const UrgStatus st = rig.driver->status();
-  CHECK(st.fault(UrgFault::kRingFull) >= 2u);
+  CHECK(st.fault(UrgFault::ring_full) >= 2u);
   CHECK(st.scans == 2u);
-  CHECK(rig.ring.dropped() == st.fault(UrgFault::kRingFull));
+  CHECK(rig.ring.dropped() == st.fault(UrgFault::ring_full));
 }
 
 TEST_CASE("the driver thread stops within 100 ms, streaming or waiting for a device") {
@@ -271,7 +271,7 @@ TEST_CASE("the driver thread stops within 100 ms, streaming or waiting for a dev
     rig.driver->stop();
     const auto dt = std::chrono::steady_clock::now() - t0;
     CHECK(dt < std::chrono::milliseconds(100));
-    CHECK(rig.driver->status().state == UrgState::kStopped);
+    CHECK(rig.driver->status().state == UrgState::stopped);
   }
   SECTION("no device") {
     hal::posix::MonotonicClock clock;
@@ -287,7 +287,7 @@ TEST_CASE("the driver thread stops within 100 ms, streaming or waiting for a dev
     d.stop();
     const auto dt = std::chrono::steady_clock::now() - t0;
     CHECK(dt < std::chrono::milliseconds(100));
-    CHECK(d.status().fault(UrgFault::kOpenFailed) >= 1u);
+    CHECK(d.status().fault(UrgFault::open_failed) >= 1u);
     CHECK(d.driver_status().last_errno == ENOENT);  // the system's reason, for the operator
   }
 }
@@ -310,7 +310,7 @@ TEST_CASE("scan stamps follow a drifting sensor clock across its 24-bit wrap") {
   REQUIRE(scans.size() > 40u);
   REQUIRE(scans.front().sensor_time_ms > 0xFFF000u);  // before the wrap ...
   REQUIRE(scans.back().sensor_time_ms < 0x100000u);   // ... and after it
-  CHECK(st.fault(UrgFault::kClockJump) == 0u);
+  CHECK(st.fault(UrgFault::clock_jump) == 0u);
   // Sensor fast: the host-minus-sensor offset shrinks, about -1000 ppm.
   CHECK(st.clock_drift_ppm < -400.0);
   CHECK(st.clock_drift_ppm > -1600.0);

@@ -11,7 +11,7 @@ using namespace urg_lockstep;
 TEST_CASE("the URG driver's step allocates nothing while streaming, through faults and a reconnect") {
   Lockstep r;
   r.run_for(500 * hal::kNsPerMs);  // construction and the first session may allocate
-  REQUIRE(r.driver.status().state == drivers::urg::UrgState::kStreaming);
+  REQUIRE(r.driver.status().state == drivers::urg::UrgState::streaming);
   std::size_t allocations = 0;
   std::size_t steps = 0;
   auto run = [&](hal::TimeNs d) {

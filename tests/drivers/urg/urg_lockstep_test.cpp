@@ -17,7 +17,7 @@ TEST_CASE("in lockstep the URG driver streams scans at 10 Hz stamped when the em
   CHECK(r.clock.now() == kStart + static_cast<hal::TimeNs>(r.ticks) * kTick);
 
   const UrgStatus st = r.driver.status();
-  CHECK(st.state == UrgState::kStreaming);
+  CHECK(st.state == UrgState::streaming);
   CHECK(st.connects == 1);
   // Handshake in a few ticks, then one scan every 100 ms.
   REQUIRE(r.scans.size() >= 48);
@@ -60,11 +60,11 @@ TEST_CASE("in lockstep the URG driver recovers when the scanner is unplugged and
   r.run_for(3 * hal::kNsPerS);
 
   const UrgStatus st = r.driver.status();
-  CHECK(st.state == UrgState::kStreaming);
+  CHECK(st.state == UrgState::streaming);
   CHECK(st.connects == 2);
-  CHECK(st.fault(UrgFault::kDisconnected) >= 1);
-  CHECK(st.fault(UrgFault::kOpenFailed) >= 4);  // tried every 100 ms while it was away
-  CHECK(st.fault(UrgFault::kOpenFailed) <= 6);
+  CHECK(st.fault(UrgFault::disconnected) >= 1);
+  CHECK(st.fault(UrgFault::open_failed) >= 4);  // tried every 100 ms while it was away
+  CHECK(st.fault(UrgFault::open_failed) <= 6);
   CHECK(r.emu.power_ups() == 2);
 
   // One gap, then 10 Hz again from a power-cycled sensor clock.
@@ -82,7 +82,7 @@ TEST_CASE("in lockstep the URG driver recovers when the scanner is unplugged and
   }
   const drivers::DriverStatus d = r.driver.driver_status();
   CHECK(d.connects == 2);
-  CHECK(d.fault("disconnected") == st.fault(UrgFault::kDisconnected));
+  CHECK(d.fault("disconnected") == st.fault(UrgFault::disconnected));
 }
 
 TEST_CASE("in lockstep a stalled URG is given up after scan_timeout and streams again once it answers") {
@@ -91,9 +91,9 @@ TEST_CASE("in lockstep a stalled URG is given up after scan_timeout and streams 
   r.emu.stall_for(hal::kNsPerS);
   r.run_for(3 * hal::kNsPerS);
   const UrgStatus st = r.driver.status();
-  CHECK(st.fault(UrgFault::kScanStall) == 1);
+  CHECK(st.fault(UrgFault::scan_stall) == 1);
   CHECK(st.connects >= 2);
-  CHECK(st.state == UrgState::kStreaming);
+  CHECK(st.state == UrgState::streaming);
   // Scans again for most of the last second.
   const hal::TimeNs last_second = r.clock.now() - hal::kNsPerS;
   CHECK(std::count_if(r.scans.begin(), r.scans.end(), [&](const Record& s) { return s.arrival_ns > last_second; }) >= 9);
@@ -130,7 +130,7 @@ TEST_CASE("two lockstep URG runs with the same faults give identical scans and c
   std::uint32_t codec_errors = 0;
   for (const std::uint32_t n : a.status.codec_errors) codec_errors += n;
   CHECK(codec_errors >= 3);  // the faults were seen, not skipped
-  CHECK(a.status.fault(UrgFault::kHardwareError) == 1);
+  CHECK(a.status.fault(UrgFault::hardware_error) == 1);
   CHECK(a.scans == b.scans);
   CHECK(a.status.faults == b.status.faults);
   CHECK(a.status.codec_errors == b.status.codec_errors);

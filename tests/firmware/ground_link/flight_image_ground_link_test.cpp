@@ -109,10 +109,10 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
       continue;
     }
     for (std::size_t i = 0; i < r.bytes; ++i) {
-      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next()) {
-        if (e != ml::MavlinkEvent::kFrame) continue;
+      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next()) {
+        if (e != ml::MavlinkEvent::frame) continue;
         const ml::Frame& f = d.frame();
-        CHECK(f.auth == ml::Auth::kVerified);  // the image signs its telemetry with the key
+        CHECK(f.auth == ml::Auth::verified);  // the image signs its telemetry with the key
         ml::CommandAck ack;
         ml::Statustext st;
         if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
@@ -123,7 +123,7 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
         if (ml::decode(f, pv)) cells = pv;
       }
     }
-    while (d.flush() != ml::MavlinkEvent::kNone) {
+    while (d.flush() != ml::MavlinkEvent::none) {
     }
     if (!sent && heartbeats > 0) {
       sent = true;
@@ -158,7 +158,7 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
   const ml::CommandAck& land_ack = acks[0].command == firmware::mav::kCmdMissionStart ? acks[1] : acks[0];
   CHECK(start_ack.command == firmware::mav::kCmdMissionStart);
   CHECK(start_ack.result == firmware::mav::kResultTemporarilyRejected);
-  CHECK(start_ack.result_param2 == static_cast<std::int32_t>(firmware::CommandDenial::kNotNow));
+  CHECK(start_ack.result_param2 == static_cast<std::int32_t>(firmware::CommandDenial::not_now));
   CHECK(land_ack.command == firmware::mav::kCmdNavLand);
   CHECK(land_ack.result == firmware::mav::kResultDenied);
   REQUIRE(texts.size() >= 2);
@@ -208,8 +208,8 @@ TEST_CASE("two vehicles on one base-station network: the image speaks as its own
       continue;
     }
     for (std::size_t i = 0; i < r.bytes; ++i) {
-      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next()) {
-        if (e != ml::MavlinkEvent::kFrame) continue;
+      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next()) {
+        if (e != ml::MavlinkEvent::frame) continue;
         const ml::Frame& f = d.frame();
         if (f.system_id != 7) ++from_other_systems;
         if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
@@ -217,7 +217,7 @@ TEST_CASE("two vehicles on one base-station network: the image speaks as its own
         if (ml::decode(f, ack)) acks.push_back(ack);
       }
     }
-    while (d.flush() != ml::MavlinkEvent::kNone) {
+    while (d.flush() != ml::MavlinkEvent::none) {
     }
     if (!sent && heartbeats > 0) {
       sent = true;
@@ -320,8 +320,8 @@ TEST_CASE("the flight image takes a signed mission upload into its control loop 
       continue;
     }
     for (std::size_t i = 0; i < r.bytes; ++i) {
-      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next()) {
-        if (e != ml::MavlinkEvent::kFrame) continue;
+      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next()) {
+        if (e != ml::MavlinkEvent::frame) continue;
         const ml::Frame& f = d.frame();
         ml::MissionRequestInt q;
         ml::MissionAck a;
@@ -351,7 +351,7 @@ TEST_CASE("the flight image takes a signed mission upload into its control loop 
         if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
       }
     }
-    while (d.flush() != ml::MavlinkEvent::kNone) {
+    while (d.flush() != ml::MavlinkEvent::none) {
     }
   }
   ::kill(pid, SIGTERM);

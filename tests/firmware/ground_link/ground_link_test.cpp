@@ -62,22 +62,22 @@ TEST_CASE("the FRD attitude in NED is the same rotation as the FLU attitude in W
 
 TEST_CASE("the heartbeat says quadrotor, generic autopilot, and the flight phase in its modes") {
   Rig r;
-  r.in.phase = control::FlightPhase::ToWaypoint;
+  r.in.phase = control::FlightPhase::to_waypoint;
   r.in.armed = true;
   r.step();
   const auto hbs = r.gcs.all<ml::Heartbeat>();
   REQUIRE(hbs.size() == 1);
   CHECK(hbs[0].type == mav::kTypeQuadrotor);
   CHECK(hbs[0].autopilot == mav::kAutopilotGeneric);
-  CHECK(hbs[0].custom_mode == static_cast<std::uint32_t>(control::FlightPhase::ToWaypoint));
+  CHECK(hbs[0].custom_mode == static_cast<std::uint32_t>(control::FlightPhase::to_waypoint));
   CHECK((hbs[0].base_mode & mav::kModeFlagSafetyArmed) != 0);
   CHECK((hbs[0].base_mode & mav::kModeFlagCustomModeEnabled) != 0);
   CHECK(hbs[0].system_status == mav::kStateActive);
   // Telemetry is signed with the vehicle key when one is set.
-  CHECK(r.gcs.frames.front().auth == ml::Auth::kVerified);
+  CHECK(r.gcs.frames.front().auth == ml::Auth::verified);
 
   Rig idle;
-  idle.in.phase = control::FlightPhase::FailsafeLand;
+  idle.in.phase = control::FlightPhase::failsafe_land;
   idle.step();
   const auto h2 = idle.gcs.all<ml::Heartbeat>();
   REQUIRE(h2.size() == 1);
@@ -152,19 +152,19 @@ TEST_CASE("each stream goes out at its configured rate") {
 
 TEST_CASE("arming, disarming and a phase change send the heartbeat and the landed state at once") {
   Rig r;
-  r.in.phase = control::FlightPhase::Landing;
+  r.in.phase = control::FlightPhase::landing;
   r.in.armed = true;
   r.step();  // the first of each stream
   for (int i = 0; i < 20; ++i) r.step();  // 0.2 s: nothing due at 1 Hz
   REQUIRE(r.gcs.count(ml::Heartbeat::kId) == 1);
   REQUIRE(r.gcs.count(ml::ExtendedSysState::kId) == 1);
-  r.in.phase = control::FlightPhase::Disarmed;  // touched down and disarmed: the image may exit now
+  r.in.phase = control::FlightPhase::disarmed;  // touched down and disarmed: the image may exit now
   r.in.armed = false;
   r.step();
   const auto hbs = r.gcs.all<ml::Heartbeat>();
   REQUIRE(hbs.size() == 2);
   CHECK((hbs[1].base_mode & mav::kModeFlagSafetyArmed) == 0);
-  CHECK(hbs[1].custom_mode == static_cast<std::uint32_t>(control::FlightPhase::Disarmed));
+  CHECK(hbs[1].custom_mode == static_cast<std::uint32_t>(control::FlightPhase::disarmed));
   const auto ext = r.gcs.all<ml::ExtendedSysState>();
   REQUIRE(ext.size() == 2);
   CHECK(ext[1].landed_state == mav::kLandedOnGround);
@@ -270,7 +270,7 @@ TEST_CASE("a signed mission start reaches the flight and is acknowledged as acce
   r.gcs.send(command(mav::kCmdMissionStart), true);
   r.step();
   REQUIRE(r.sink.got.size() == 1);
-  CHECK(r.sink.got[0] == GroundCommand::MissionStart);
+  CHECK(r.sink.got[0] == GroundCommand::mission_start);
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].command == mav::kCmdMissionStart);
@@ -290,9 +290,9 @@ TEST_CASE("every supported command maps to its ground command") {
   r.gcs.send(command(mav::kCmdDoPauseContinue, 1), true);
   r.gcs.send(command(mav::kCmdMissionStart), true);
   r.step();
-  const std::vector<GroundCommand> want{GroundCommand::Arm,  GroundCommand::Disarm, GroundCommand::TakeOff,
-                                        GroundCommand::Land, GroundCommand::Hold,   GroundCommand::Resume,
-                                        GroundCommand::MissionStart};
+  const std::vector<GroundCommand> want{GroundCommand::arm,  GroundCommand::disarm, GroundCommand::take_off,
+                                        GroundCommand::land, GroundCommand::hold,   GroundCommand::resume,
+                                        GroundCommand::mission_start};
   CHECK(r.sink.got == want);
   CHECK(r.gcs.count(ml::CommandAck::kId) == 7);
 }
@@ -305,7 +305,7 @@ TEST_CASE("an unsigned command is denied, counted, explained and never reaches t
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].result == mav::kResultDenied);
-  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kUnsigned));
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::not_signed));
   CHECK(r.link.counters().commands_unsigned == 1);
   r.step();
   const auto texts = r.gcs.all<ml::Statustext>();
@@ -323,7 +323,7 @@ TEST_CASE("a command signed with another key is denied as a bad signature") {
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].result == mav::kResultDenied);
-  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kBadSignature));
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::bad_signature));
   CHECK(r.link.counters().commands_bad_signature == 1);
   const auto texts = r.gcs.all<ml::Statustext>();
   REQUIRE(texts.size() == 1);
@@ -344,7 +344,7 @@ TEST_CASE("a replayed signed command is denied the second time") {
   CHECK(acks[0].result == mav::kResultAccepted);
   CHECK(acks[0].result_param2 == 0);
   CHECK(acks[1].result == mav::kResultDenied);
-  CHECK(acks[1].result_param2 == static_cast<std::int32_t>(CommandDenial::kReplayed));
+  CHECK(acks[1].result_param2 == static_cast<std::int32_t>(CommandDenial::replayed));
   CHECK(r.link.counters().commands_replayed == 1);
 }
 
@@ -358,17 +358,17 @@ TEST_CASE("without a vehicle key every command is denied, signed or not") {
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].result == mav::kResultDenied);
-  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kNoKey));
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::no_key));
 }
 
 TEST_CASE("unknown commands and those the flight cannot take are answered unsupported") {
   Rig r;
   r.gcs.send(command(176), true);  // MAV_CMD_DO_SET_MODE: not ours
   r.step();
-  r.sink.answer = CommandOutcome::kUnsupported;
+  r.sink.answer = CommandOutcome::unsupported;
   r.gcs.send(command(mav::kCmdDoPauseContinue, 0), true);
   r.step();
-  r.sink.answer = CommandOutcome::kBusy;
+  r.sink.answer = CommandOutcome::busy;
   r.gcs.send(command(mav::kCmdNavLand), true);
   r.step();
   const auto acks = r.gcs.all<ml::CommandAck>();
@@ -400,7 +400,7 @@ TEST_CASE("COMMAND_INT carries the same commands as COMMAND_LONG, signed only, a
   r.step();
   r.gcs.send(as_int(mav::kCmdMissionStart, 0, 0), true);  // broadcast
   r.step();
-  const std::vector<GroundCommand> want{GroundCommand::Hold, GroundCommand::MissionStart};
+  const std::vector<GroundCommand> want{GroundCommand::hold, GroundCommand::mission_start};
   CHECK(r.sink.got == want);
   const auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 3);
@@ -431,7 +431,7 @@ TEST_CASE("a new failsafe latch and a refused request are told to the ground sta
   r.in.refusal = "old";
   r.step();
   CHECK(r.gcs.count(ml::Statustext::kId) == 0);
-  r.in.latched = control::FailsafeAction::LandHere;
+  r.in.latched = control::FailsafeAction::land_here;
   r.in.latched_reasons = control::kPositionLost;
   r.step();
   r.step();  // the same latch again: said once
@@ -537,33 +537,33 @@ TEST_CASE("a source going out of use is told with its reason, and its return onc
 }
 
 TEST_CASE("ground commands map onto FlightControl's requests, a disarm forced only with 21196") {
-  CHECK(flight_request_for(GroundCommand::MissionStart) == FlightRequest::Start);
-  CHECK(flight_request_for(GroundCommand::Land) == FlightRequest::Land);
-  CHECK(flight_request_for(GroundCommand::Disarm) == FlightRequest::Disarm);
-  CHECK(flight_request_for(GroundCommand::Disarm, true) == FlightRequest::ForceDisarm);
-  CHECK(flight_request_for(GroundCommand::Resume) == FlightRequest::Resume);
-  CHECK(flight_request_for(GroundCommand::Arm) == FlightRequest::Arm);
-  CHECK(flight_request_for(GroundCommand::TakeOff) == FlightRequest::TakeOff);
-  CHECK(flight_request_for(GroundCommand::Hold) == FlightRequest::Hold);
-  CHECK(denial_for(control::Refusal::Preflight) == CommandDenial::kPreflight);
-  CHECK(denial_for(control::Refusal::InAir) == CommandDenial::kInAir);
+  CHECK(flight_request_for(GroundCommand::mission_start) == FlightRequest::start);
+  CHECK(flight_request_for(GroundCommand::land) == FlightRequest::land);
+  CHECK(flight_request_for(GroundCommand::disarm) == FlightRequest::disarm);
+  CHECK(flight_request_for(GroundCommand::disarm, true) == FlightRequest::force_disarm);
+  CHECK(flight_request_for(GroundCommand::resume) == FlightRequest::resume);
+  CHECK(flight_request_for(GroundCommand::arm) == FlightRequest::arm);
+  CHECK(flight_request_for(GroundCommand::take_off) == FlightRequest::take_off);
+  CHECK(flight_request_for(GroundCommand::hold) == FlightRequest::hold);
+  CHECK(denial_for(control::Refusal::preflight) == CommandDenial::preflight);
+  CHECK(denial_for(control::Refusal::in_air) == CommandDenial::in_air);
 }
 
 TEST_CASE("the phases the ground station's buttons add keep the older custom modes and report their landed state") {
   // HEARTBEAT custom_mode is the phase's value: appended, the earlier values stay
   // (tests/firmware/ground_link/node_gcs_flight_test.cjs reads 11 and 12).
-  CHECK(static_cast<int>(control::FlightPhase::Disarmed) == 10);
-  CHECK(static_cast<int>(control::FlightPhase::ArmedIdle) == 11);
-  CHECK(static_cast<int>(control::FlightPhase::Holding) == 12);
+  CHECK(static_cast<int>(control::FlightPhase::disarmed) == 10);
+  CHECK(static_cast<int>(control::FlightPhase::armed_idle) == 11);
+  CHECK(static_cast<int>(control::FlightPhase::holding) == 12);
   Rig r;
   r.gcs.heartbeat();
   r.in.armed = true;
-  r.in.phase = control::FlightPhase::ArmedIdle;
+  r.in.phase = control::FlightPhase::armed_idle;
   r.step();
   auto states = r.gcs.all<ml::ExtendedSysState>();
   REQUIRE_FALSE(states.empty());
   CHECK(states.back().landed_state == mav::kLandedOnGround);
-  r.in.phase = control::FlightPhase::Holding;
+  r.in.phase = control::FlightPhase::holding;
   r.step();
   states = r.gcs.all<ml::ExtendedSysState>();
   CHECK(states.back().landed_state == mav::kLandedInAir);
@@ -596,42 +596,42 @@ TEST_CASE("a take-off carries param7 as its height (NaN the default) and a disar
   CHECK_FALSE(r.sink.args[2].force);
   CHECK(r.sink.args[3].force);
   CHECK(r.sink.args[4].takeoff_height == Approx(1.75));
-  CHECK(r.sink.got[4] == GroundCommand::TakeOff);
+  CHECK(r.sink.got[4] == GroundCommand::take_off);
 }
 
 TEST_CASE("a command the flight answers later is acknowledged with its answer and the reason in result_param2") {
   Rig r;
-  r.sink.answer = CommandOutcome::kPending;
+  r.sink.answer = CommandOutcome::pending;
   r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
   r.step();
   CHECK(r.gcs.count(ml::CommandAck::kId) == 0);  // waiting for the flight
-  r.sink.later = {CommandOutcome::kRefused, CommandDenial::kPreflight};
+  r.sink.later = {CommandOutcome::refused, CommandDenial::preflight};
   r.step();
   auto acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].command == mav::kCmdComponentArmDisarm);
   CHECK(acks[0].result == mav::kResultTemporarilyRejected);
-  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kPreflight));
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::preflight));
   CHECK(acks[0].target_system == 255);
   CHECK(r.link.counters().commands_refused == 1);
 
   r.gcs.frames.clear();
-  r.sink.later = {CommandOutcome::kPending, CommandDenial::kNone};
+  r.sink.later = {CommandOutcome::pending, CommandDenial::none};
   ml::CommandLong d = command(mav::kCmdComponentArmDisarm, 0);
   r.gcs.send(d, true);
   r.step();
-  r.sink.later = {CommandOutcome::kRefused, CommandDenial::kInAir};
+  r.sink.later = {CommandOutcome::refused, CommandDenial::in_air};
   r.step();
   acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].result == mav::kResultDenied);
-  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kInAir));
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::in_air));
 
   r.gcs.frames.clear();
-  r.sink.later = {CommandOutcome::kPending, CommandDenial::kNone};
+  r.sink.later = {CommandOutcome::pending, CommandDenial::none};
   r.gcs.send(command(mav::kCmdNavTakeoff), true);
   r.step();
-  r.sink.later = {CommandOutcome::kAccepted, CommandDenial::kNone};
+  r.sink.later = {CommandOutcome::accepted, CommandDenial::none};
   r.step();
   acks = r.gcs.all<ml::CommandAck>();
   REQUIRE(acks.size() == 1);
@@ -642,7 +642,7 @@ TEST_CASE("a command the flight answers later is acknowledged with its answer an
 
 TEST_CASE("while a command waits for its answer the next is busy, and one never answered fails after the timeout") {
   Rig r;
-  r.sink.answer = CommandOutcome::kPending;
+  r.sink.answer = CommandOutcome::pending;
   r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
   r.step();
   r.gcs.send(command(mav::kCmdNavTakeoff), true);
@@ -659,7 +659,7 @@ TEST_CASE("while a command waits for its answer the next is busy, and one never 
   REQUIRE(acks.size() == 1);
   CHECK(acks[0].command == mav::kCmdComponentArmDisarm);
   CHECK(acks[0].result == mav::kResultFailed);
-  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::kNoAnswer));
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(CommandDenial::no_answer));
   CHECK(r.link.counters().commands_unanswered == 1);
   bool said = false;
   for (const auto& t : r.gcs.all<ml::Statustext>()) said = said || text_of(t) == "arm: no answer from the flight";
@@ -670,10 +670,10 @@ TEST_CASE("every refused command says why: unknown, not a flight request here, b
   Rig r;
   r.gcs.send(command(176), true);  // MAV_CMD_DO_SET_MODE
   r.step();
-  r.sink.answer = CommandOutcome::kUnsupported;
+  r.sink.answer = CommandOutcome::unsupported;
   r.gcs.send(command(mav::kCmdComponentArmDisarm, 1), true);
   r.step();
-  r.sink.answer = CommandOutcome::kBusy;
+  r.sink.answer = CommandOutcome::busy;
   r.gcs.send(command(mav::kCmdNavLand), true);
   r.step();
   std::vector<std::string> texts;

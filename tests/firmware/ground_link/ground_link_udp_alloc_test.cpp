@@ -24,7 +24,7 @@ struct CountingSink final : CommandSink {
   bool pending = false;
   CommandOutcome submit(GroundCommand, const firmware::CommandArgs&) noexcept override {
     ++n;
-    return CommandOutcome::kAccepted;
+    return CommandOutcome::accepted;
   }
   control::MissionLimits mission_limits() const noexcept override { return {}; }
   bool offer_mission(const control::Mission*) noexcept override {
@@ -35,7 +35,7 @@ struct CountingSink final : CommandSink {
   HandoverState handover() noexcept override {
     const bool was = pending;
     pending = false;
-    return was ? HandoverState::kAccepted : HandoverState::kRefused;
+    return was ? HandoverState::accepted : HandoverState::refused;
   }
   void set_current_waypoint(int) noexcept override {}
 };
@@ -61,9 +61,9 @@ struct Drain {
       const auto r = gcs.receive(buf.data(), buf.size());
       if (!r.ok()) return;
       for (std::size_t i = 0; i < r.bytes; ++i)
-        for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::kNone; e = d.next())
-          if (e == ml::MavlinkEvent::kFrame) ++by_id[d.frame().msgid & 0xFF];
-      while (d.flush() != ml::MavlinkEvent::kNone) {
+        for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next())
+          if (e == ml::MavlinkEvent::frame) ++by_id[d.frame().msgid & 0xFF];
+      while (d.flush() != ml::MavlinkEvent::none) {
       }
     }
   }

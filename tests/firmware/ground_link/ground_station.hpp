@@ -22,7 +22,7 @@ class VehiclePort final : public hal::DatagramPort {
   hal::DatagramResult send(const std::uint8_t* data, std::size_t n) noexcept override {
     hal::DatagramResult r;
     if (refuse_sends) {
-      r.error = hal::DatagramError::kWouldBlock;
+      r.error = hal::DatagramError::would_block;
       return r;
     }
     w_.to_gcs.emplace_back(data, data + n);
@@ -32,13 +32,13 @@ class VehiclePort final : public hal::DatagramPort {
   hal::DatagramResult receive(std::uint8_t* buffer, std::size_t capacity) noexcept override {
     hal::DatagramResult r;
     if (w_.to_vehicle.empty()) {
-      r.error = hal::DatagramError::kWouldBlock;
+      r.error = hal::DatagramError::would_block;
       return r;
     }
     auto d = std::move(w_.to_vehicle.front());
     w_.to_vehicle.pop_front();
     if (d.size() > capacity) {
-      r.error = hal::DatagramError::kTruncated;
+      r.error = hal::DatagramError::truncated;
       return r;
     }
     std::copy(d.begin(), d.end(), buffer);
@@ -88,12 +88,12 @@ struct Gcs {
       const auto d = std::move(wire.to_gcs.front());
       wire.to_gcs.pop_front();
       for (std::uint8_t b : d) {
-        for (auto e = decoder.feed(b); e != ml::MavlinkEvent::kNone; e = decoder.next()) {
-          if (e == ml::MavlinkEvent::kFrame) frames.push_back(decoder.frame());
+        for (auto e = decoder.feed(b); e != ml::MavlinkEvent::none; e = decoder.next()) {
+          if (e == ml::MavlinkEvent::frame) frames.push_back(decoder.frame());
         }
       }
-      for (auto e = decoder.flush(); e != ml::MavlinkEvent::kNone; e = decoder.flush()) {
-        if (e == ml::MavlinkEvent::kFrame) frames.push_back(decoder.frame());
+      for (auto e = decoder.flush(); e != ml::MavlinkEvent::none; e = decoder.flush()) {
+        if (e == ml::MavlinkEvent::frame) frames.push_back(decoder.frame());
       }
     }
   }

@@ -25,7 +25,7 @@ inline ml::SigningKey vehicle_key() {
 // mission (or clear) it is offered unless `flying`, one hand-over at a time.
 struct RecordingSink final : firmware::CommandSink {
   std::vector<firmware::GroundCommand> got;
-  firmware::CommandOutcome answer = firmware::CommandOutcome::kAccepted;
+  firmware::CommandOutcome answer = firmware::CommandOutcome::accepted;
   control::MissionLimits limits{};
   std::vector<control::Mission> adopted;
   int clears = 0;
@@ -35,7 +35,7 @@ struct RecordingSink final : firmware::CommandSink {
 
   std::vector<firmware::CommandArgs> args;
   // answer kPending: poll() says `later` (kPending until the test sets it).
-  firmware::CommandAnswer later{firmware::CommandOutcome::kPending, firmware::CommandDenial::kNone};
+  firmware::CommandAnswer later{firmware::CommandOutcome::pending, firmware::CommandDenial::none};
   int polls = 0;
   firmware::CommandOutcome submit(firmware::GroundCommand c, const firmware::CommandArgs& a) noexcept override {
     got.push_back(c);
@@ -60,9 +60,9 @@ struct RecordingSink final : firmware::CommandSink {
     return true;
   }
   firmware::HandoverState handover() noexcept override {
-    if (!pending) return firmware::HandoverState::kRefused;
+    if (!pending) return firmware::HandoverState::refused;
     pending = false;
-    return flying ? firmware::HandoverState::kRefused : firmware::HandoverState::kAccepted;
+    return flying ? firmware::HandoverState::refused : firmware::HandoverState::accepted;
   }
   void set_current_waypoint(int waypoint) noexcept override { current.push_back(waypoint); }
 };

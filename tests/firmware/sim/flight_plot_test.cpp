@@ -22,7 +22,7 @@ firmware::sim::PlotInput flight_with_error(double error) {
     s.truth = Eigen::Vector3d(5, 5, 1);
     s.estimate = s.truth + Eigen::Vector3d(s.t >= 10.0 ? error : 0.01, 0, 0);
     s.reference = s.truth;
-    s.phase = control::FlightPhase::AtWaypoint;
+    s.phase = control::FlightPhase::at_waypoint;
     s.position_valid = true;
     in.samples.push_back(s);
   }

@@ -71,10 +71,10 @@ TEST_CASE("fly report: outcomes: a contact is a crash, no landing by the time li
   r.reached_end = true;
   r.waypoints_reached = 1;
   CHECK(firmware::sim::classify(short_hop(), r) == FlyOutcome::completed);
-  r.latched = control::FailsafeAction::LandHere;
+  r.latched = control::FailsafeAction::land_here;
   CHECK(firmware::sim::classify(short_hop(), r) == FlyOutcome::failsafe_landing);
   CHECK(firmware::sim::exit_code(FlyOutcome::failsafe_landing) == 3);
-  r.latched = control::FailsafeAction::None;
+  r.latched = control::FailsafeAction::none;
   r.waypoints_reached = 0;
   CHECK(firmware::sim::classify(short_hop(), r) == FlyOutcome::failsafe_landing);
   r.wall_collisions = 1;

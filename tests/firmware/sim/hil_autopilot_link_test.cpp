@@ -33,13 +33,13 @@ TEST_CASE("hil: the autopilot's cable pulled in flight: the image disarms and th
   REQUIRE(r.start_error.empty());
   CHECK(r.max_height > 1.2);  // it was flying when the cable came out
   const auto failsafe = std::find_if(r.events.begin(), r.events.end(), [](const control::MissionEvent& e) {
-    return e.kind == control::EventKind::Failsafe && (e.reasons & control::kAutopilotLinkLost) != 0;
+    return e.kind == control::EventKind::failsafe && (e.reasons & control::kAutopilotLinkLost) != 0;
   });
   REQUIRE(failsafe != r.events.end());
-  CHECK(failsafe->action == control::FailsafeAction::Disarm);
+  CHECK(failsafe->action == control::FailsafeAction::disarm);
   CHECK(hal::to_seconds(failsafe->t) > 12.0);
   CHECK(hal::to_seconds(failsafe->t) < 13.5);  // noticed within the autopilot timeout and a poll
-  CHECK(r.final_phase == control::FlightPhase::Disarmed);
+  CHECK(r.final_phase == control::FlightPhase::disarmed);
   CHECK(r.landed);  // on the floor, motors off: the ARM7 did it on its own
   CHECK(r.wall_collisions == 0);
   CHECK(r.commander.stops == 0);  // no stick stop could reach it

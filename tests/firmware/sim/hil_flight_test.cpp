@@ -63,7 +63,7 @@ TEST_CASE("hil: with the ground link in the loop its heartbeats keep the base-li
     cfg.ground_commands = true;
     const HilResult r = firmware::sim::fly_hil(short_hop(), cfg);
     check_flew_and_landed(r);
-    CHECK(r.latched == control::FailsafeAction::None);
+    CHECK(r.latched == control::FailsafeAction::none);
     CHECK(r.gcs_heartbeats > 10);
     CHECK(r.link_losses == 0);
     // Each of the three commands acknowledged as accepted, once, in order.
@@ -76,8 +76,8 @@ TEST_CASE("hil: with the ground link in the loop its heartbeats keep the base-li
     CHECK(acks == want);
     // The phases: armed idle on the floor, the climb, the hold, then the mission.
     using P = control::FlightPhase;
-    const std::vector<P> phases_want{P::Arming, P::ArmedIdle, P::TakingOff, P::Holding, P::ToWaypoint,
-                                     P::AtWaypoint, P::Landing, P::Disarmed};
+    const std::vector<P> phases_want{P::arming, P::armed_idle, P::taking_off, P::holding, P::to_waypoint,
+                                     P::at_waypoint, P::landing, P::disarmed};
     CHECK(r.phases == phases_want);
     // What the ground station saw: on the ground, taking off, in the air, landing, on the ground.
     const std::vector<std::uint8_t> landed_want{mav::kLandedOnGround, mav::kLandedTakeoff, mav::kLandedInAir,
@@ -93,21 +93,21 @@ TEST_CASE("hil: with the ground link in the loop its heartbeats keep the base-li
     REQUIRE(r.start_error.empty());
     CHECK(r.link_losses == 1);
     // The failsafe table: warn after 2 s, hold after 5 s, land (the hold's timeout or the 15 s rule).
-    CHECK(r.first_failsafe == control::FailsafeAction::Hold);
+    CHECK(r.first_failsafe == control::FailsafeAction::hold);
     CHECK(r.first_failsafe_reasons == control::kBaseLinkLost);
     // 5 s after the last heartbeat, which came up to 1 s before the cut.
     CHECK(r.first_failsafe_t > 14);
     CHECK(r.first_failsafe_t < 15.5);
-    CHECK(r.latched >= control::FailsafeAction::Hold);
+    CHECK(r.latched >= control::FailsafeAction::hold);
     bool held = false;
     double hold_t = -1, land_t = -1;
     for (const auto& e : r.events) {
-      if (e.kind != control::EventKind::PhaseChanged) continue;
-      if (e.phase == control::FlightPhase::FailsafeHold && hold_t < 0) {
+      if (e.kind != control::EventKind::phase_changed) continue;
+      if (e.phase == control::FlightPhase::failsafe_hold && hold_t < 0) {
         held = true;
         hold_t = hal::to_seconds(e.t - r.start_ns);
       }
-      if ((e.phase == control::FlightPhase::Landing || e.phase == control::FlightPhase::FailsafeLand) && land_t < 0) {
+      if ((e.phase == control::FlightPhase::landing || e.phase == control::FlightPhase::failsafe_land) && land_t < 0) {
         land_t = hal::to_seconds(e.t - r.start_ns);
       }
     }

@@ -117,7 +117,7 @@ TEST_CASE("an EuRoC-style folder round-trips through the writer and the reader")
   // load_dataset recognises the format from the folder.
   const auto any = load_dataset(dir.path().string());
   REQUIRE(any.ok());
-  CHECK(any.value().format == DatasetFormat::kEuroc);
+  CHECK(any.value().format == DatasetFormat::euroc);
 }
 
 TEST_CASE("imu0 and ground truth are optional in an EuRoC folder") {

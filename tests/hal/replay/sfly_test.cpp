@@ -92,7 +92,7 @@ TEST_CASE("an sFly folder with images, a timestamp list and K reads as frames") 
   const auto r = load_dataset(dir.path().string());
   REQUIRE(r.ok());
   const Dataset& d = r.value();
-  CHECK(d.format == DatasetFormat::kSfly);
+  CHECK(d.format == DatasetFormat::sfly);
   REQUIRE(d.frames.size() == 3);
   CHECK(d.frames[1].t == 100'060'000'000LL);
   CHECK(d.frames[2].path.find("img_0003.png") != std::string::npos);

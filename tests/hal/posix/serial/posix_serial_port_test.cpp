@@ -66,7 +66,7 @@ TEST_CASE("bytes pass both ways unaltered through a raw pty, with no echo") {
   CHECK(back == all);
   // Nothing echoed back towards the driver.
   std::uint8_t b = 0;
-  CHECK(port.read(&b, 1, 20 * hal::kNsPerMs).error == SerialError::kTimeout);
+  CHECK(port.read(&b, 1, 20 * hal::kNsPerMs).error == SerialError::timeout);
 }
 
 TEST_CASE("a read with nothing to read times out after at least the timeout") {
@@ -78,7 +78,7 @@ TEST_CASE("a read with nothing to read times out after at least the timeout") {
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = port.read(&b, 1, 30 * hal::kNsPerMs);
   const auto dt = std::chrono::steady_clock::now() - t0;
-  CHECK(r.error == SerialError::kTimeout);
+  CHECK(r.error == SerialError::timeout);
   CHECK(r.bytes == 0);
   CHECK(dt >= std::chrono::milliseconds(29));
 }
@@ -103,7 +103,7 @@ TEST_CASE("standard and non-standard baud rates are set on the tty") {
 
   REQUIRE(port.open(pty.path().c_str(), 250000).ok());  // DMX-style rate: no B constant
   CHECK(hal::posix::get_tty_baud(port.fd()) == 250000u);
-  CHECK(port.open(pty.path().c_str(), 0).error == SerialError::kBadBaud);
+  CHECK(port.open(pty.path().c_str(), 0).error == SerialError::bad_baud);
 }
 
 TEST_CASE("the port is opened exclusively") {
@@ -121,7 +121,7 @@ TEST_CASE("the port is opened exclusively") {
   if (::geteuid() != 0) {  // root (CAP_SYS_ADMIN) may bypass TIOCEXCL
     PosixSerialPort second;
     const auto r = second.open(pty.path().c_str(), 57600);
-    CHECK(r.error == SerialError::kBusy);
+    CHECK(r.error == SerialError::busy);
     CHECK(r.sys_errno == EBUSY);
   }
 }
@@ -129,12 +129,12 @@ TEST_CASE("the port is opened exclusively") {
 TEST_CASE("opening a path that does not exist fails with its errno") {
   PosixSerialPort port;
   const auto r = port.open("/nonexistent/ttyUSB9", 57600);
-  CHECK(r.error == SerialError::kOpenFailed);
+  CHECK(r.error == SerialError::open_failed);
   CHECK(r.sys_errno == ENOENT);
   CHECK_FALSE(port.is_open());
   std::uint8_t b = 0;
-  CHECK(port.read(&b, 1, 0).error == SerialError::kNotOpen);
-  CHECK(port.write_all(&b, 1, 0).error == SerialError::kNotOpen);
+  CHECK(port.read(&b, 1, 0).error == SerialError::not_open);
+  CHECK(port.write_all(&b, 1, 0).error == SerialError::not_open);
 }
 
 TEST_CASE("a device that hangs up is reported as disconnected, and reappears at its link") {
@@ -146,11 +146,11 @@ TEST_CASE("a device that hangs up is reported as disconnected, and reappears at 
   pty.hang_up();
   std::uint8_t b = 0;
   const auto r = port.read(&b, 1, kWait);
-  CHECK(r.error == SerialError::kDisconnected);
+  CHECK(r.error == SerialError::disconnected);
   const std::uint8_t out[4] = {1, 2, 3, 4};
-  CHECK(port.write_all(out, sizeof out, kWait).error == SerialError::kDisconnected);
+  CHECK(port.write_all(out, sizeof out, kWait).error == SerialError::disconnected);
   port.close();
-  CHECK(port.open(link.c_str(), 57600).error == SerialError::kOpenFailed);  // gone
+  CHECK(port.open(link.c_str(), 57600).error == SerialError::open_failed);  // gone
 
   REQUIRE(pty.open(link) == 0);  // back, probably on another /dev/pts number
   REQUIRE(port.open(link.c_str(), 57600).ok());

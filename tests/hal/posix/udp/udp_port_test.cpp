@@ -30,7 +30,7 @@ hal::DatagramResult receive_soon(UdpPort& p, std::uint8_t* buf, std::size_t cap)
   hal::DatagramResult r;
   for (int i = 0; i < 1000; ++i) {
     r = p.receive(buf, cap);
-    if (r.error != DatagramError::kWouldBlock) return r;
+    if (r.error != DatagramError::would_block) return r;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return r;
@@ -81,8 +81,8 @@ TEST_CASE("without a configured peer the port answers whoever spoke first and ke
   CHECK_FALSE(vehicle.has_peer());
   const std::uint8_t b = 7;
   const auto no_peer = vehicle.send(&b, 1);
-  CHECK(no_peer.error == DatagramError::kNoPeer);
-  CHECK(vehicle.errors(DatagramError::kNoPeer) == 1);
+  CHECK(no_peer.error == DatagramError::no_peer);
+  CHECK(vehicle.errors(DatagramError::no_peer) == 1);
 
   UdpPort gcs, other;
   REQUIRE(gcs.open(loopback(vehicle.local_port())).ok());
@@ -115,9 +115,9 @@ TEST_CASE("receive never waits: an empty socket says would-block at once and cou
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = p.receive(buf.data(), buf.size());
   const auto dt = std::chrono::steady_clock::now() - t0;
-  CHECK(r.error == DatagramError::kWouldBlock);
+  CHECK(r.error == DatagramError::would_block);
   CHECK(dt < std::chrono::milliseconds(50));
-  CHECK(p.errors(DatagramError::kWouldBlock) == 0);
+  CHECK(p.errors(DatagramError::would_block) == 0);
 }
 
 TEST_CASE("a datagram larger than the buffer is reported truncated and counted, not passed on cut") {
@@ -129,8 +129,8 @@ TEST_CASE("a datagram larger than the buffer is reported truncated and counted, 
   REQUIRE(tx.send(big.data(), big.size()).ok());
   std::array<std::uint8_t, 280> buf{};
   const auto r = receive_soon(rx, buf.data(), buf.size());
-  CHECK(r.error == DatagramError::kTruncated);
-  CHECK(rx.errors(DatagramError::kTruncated) == 1);
+  CHECK(r.error == DatagramError::truncated);
+  CHECK(rx.errors(DatagramError::truncated) == 1);
   CHECK(rx.received() == 0);
 }
 
@@ -141,18 +141,18 @@ TEST_CASE("binding a port already taken fails with its reason and errno") {
   c.local.port = a.local_port();
   UdpPort b;
   const auto r = b.open(c);
-  CHECK(r.error == DatagramError::kBindFailed);
+  CHECK(r.error == DatagramError::bind_failed);
   CHECK(r.sys_errno == EADDRINUSE);
   CHECK_FALSE(b.is_open());
-  CHECK(b.errors(DatagramError::kBindFailed) == 1);
+  CHECK(b.errors(DatagramError::bind_failed) == 1);
 }
 
 TEST_CASE("calls on a closed port fail as not open") {
   UdpPort p;
   std::uint8_t b = 0;
-  CHECK(p.send(&b, 1).error == DatagramError::kNotOpen);
-  CHECK(p.receive(&b, 1).error == DatagramError::kNotOpen);
-  CHECK(p.errors(DatagramError::kNotOpen) == 2);
+  CHECK(p.send(&b, 1).error == DatagramError::not_open);
+  CHECK(p.receive(&b, 1).error == DatagramError::not_open);
+  CHECK(p.errors(DatagramError::not_open) == 2);
 }
 
 TEST_CASE("an oversized send is refused as too big") {
@@ -162,6 +162,6 @@ TEST_CASE("an oversized send is refused as too big") {
   REQUIRE(tx.open(loopback(rx.local_port())).ok());
   std::vector<std::uint8_t> huge(70000, 1);
   const auto r = tx.send(huge.data(), huge.size());
-  CHECK(r.error == DatagramError::kTooBig);
-  CHECK(tx.errors(DatagramError::kTooBig) == 1);
+  CHECK(r.error == DatagramError::too_big);
+  CHECK(tx.errors(DatagramError::too_big) == 1);
 }

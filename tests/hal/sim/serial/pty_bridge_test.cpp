@@ -202,7 +202,7 @@ TEST_CASE("the device vanishing hangs the driver's tty up and its return brings 
   CHECK(bridge.counters().hang_ups == 1);
   CHECK_FALSE(exists(path));
   std::uint8_t b[16];
-  CHECK(port.read(b, sizeof b, 10 * hal::kNsPerMs).error == SerialError::kDisconnected);
+  CHECK(port.read(b, sizeof b, 10 * hal::kNsPerMs).error == SerialError::disconnected);
   port.close();
   CHECK_FALSE(port.open(path.c_str(), 57600).ok());
 
@@ -222,7 +222,7 @@ TEST_CASE("the device vanishing hangs the driver's tty up and its return brings 
 
   // The world stops: the bridge closes, the driver's tty hangs up.
   bridge.close();
-  CHECK(port.read(b, sizeof b, 10 * hal::kNsPerMs).error == SerialError::kDisconnected);
+  CHECK(port.read(b, sizeof b, 10 * hal::kNsPerMs).error == SerialError::disconnected);
   CHECK_FALSE(exists(path));
 }
 
@@ -309,7 +309,7 @@ TEST_CASE("the URG driver streams the world's scans through the bridge, sees the
   auto world = std::make_unique<RealtimeUrgWorld>(path);
   driver.start();
   REQUIRE(wait_for([&] { drain(); return driver.status().scans >= 5; }, 5.0));
-  CHECK(driver.status().state == UrgState::kStreaming);
+  CHECK(driver.status().state == UrgState::streaming);
   CHECK(driver.status().connects == 1);
   CHECK(driver.driver_status().connected);
   CHECK(scan.count == cfg.last_step - cfg.first_step + 1);
@@ -317,7 +317,7 @@ TEST_CASE("the URG driver streams the world's scans through the bridge, sees the
 
   world.reset();  // the world stops
   CHECK(wait_for([&] { drain(); return !driver.driver_status().connected; }, 2.0));
-  CHECK(driver.status().fault(drivers::urg::UrgFault::kDisconnected) + driver.status().fault(drivers::urg::UrgFault::kScanStall) >= 1);
+  CHECK(driver.status().fault(drivers::urg::UrgFault::disconnected) + driver.status().fault(drivers::urg::UrgFault::scan_stall) >= 1);
   const std::uint64_t before = driver.status().scans;
   ::usleep(300'000);
   drain();
@@ -326,7 +326,7 @@ TEST_CASE("the URG driver streams the world's scans through the bridge, sees the
   world = std::make_unique<RealtimeUrgWorld>(path);  // a new world behind the same path
   REQUIRE(wait_for([&] { drain(); return driver.status().scans >= before + 5; }, 5.0));
   CHECK(driver.status().connects == 2);
-  CHECK(driver.status().state == UrgState::kStreaming);
+  CHECK(driver.status().state == UrgState::streaming);
   CHECK(world->urg().power_ups() == 1);
   driver.stop();
 }

@@ -116,7 +116,7 @@ TEST_CASE("sim vehicle: hitting a wall is detected once per contact and the vehi
   c.pitch = 0.13;  // nose down: accelerate +x toward the x-max wall
   hold_command(v, c, 4.0);
   REQUIRE(v.collision_count() == 1);
-  CHECK(v.collision(0).surface == Surface::WallXMax);
+  CHECK(v.collision(0).surface == Surface::wall_x_max);
   CHECK(v.collision(0).speed > 0.1);
   CHECK(v.wall_collision_count() == 1);
   CHECK(v.truth().position.x() <= 20 - v.config().airframe.radius + 1e-9);
@@ -135,7 +135,7 @@ TEST_CASE("sim vehicle: a soft landing is ground contact, a drop is a floor coll
   REQUIRE(v.truth().position.z() > 2.0);
   hold_command(v, thrust_only(0.05), 3.0);  // cut: a drop
   REQUIRE(v.collision_count() == 1);
-  CHECK(v.collision(0).surface == Surface::Floor);
+  CHECK(v.collision(0).surface == Surface::floor);
   CHECK(v.collision(0).speed > 1.0);
   CHECK(v.wall_collision_count() == 0);
 }

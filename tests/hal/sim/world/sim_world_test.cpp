@@ -36,7 +36,7 @@ TEST_CASE("the real URG driver receives 10 Hz scans whose ranges are the ray-cas
     }
   });
   const urg::UrgStatus st = rig.urg->status();
-  CHECK(st.state == urg::UrgState::kStreaming);
+  CHECK(st.state == urg::UrgState::streaming);
   // 10 s at 10 Hz, less the handshake.
   REQUIRE(got.size() >= 95);
   CHECK(got.size() <= 101);
@@ -227,9 +227,9 @@ TEST_CASE("laser unplugged: the URG driver sees the device gone, then reconnects
     for (const auto& s : drain(rig.scans)) stamps.push_back(s.stamp_ns);
   });
   const urg::UrgStatus st = rig.urg->status();
-  CHECK(st.fault(urg::UrgFault::kDisconnected) >= 1);
+  CHECK(st.fault(urg::UrgFault::disconnected) >= 1);
   CHECK(st.connects >= 2);
-  CHECK(st.state == urg::UrgState::kStreaming);
+  CHECK(st.state == urg::UrgState::streaming);
   int gap = 0, after = 0;
   for (TimeNs t : stamps) {
     if (t > 3100 * kNsPerMs && t < 5000 * kNsPerMs) ++gap;
@@ -244,12 +244,12 @@ TEST_CASE("the autopilot link corrupting 10 % of its frames for 5 s shows as the
   cfg.faults.push_back({world::FaultKind::autopilot_corrupt, 2.0, 5.0, 0.1});
   Rig rig(cfg, {.urg = false, .asctec = true});
   rig.run_for(2 * kNsPerS);
-  const auto crc0 = rig.asctec->status().codec_error(asc::AsctecError::kBadCrc);
+  const auto crc0 = rig.asctec->status().codec_error(asc::AsctecError::bad_crc);
   CHECK(crc0 == 0);
   const auto frames0 = rig.asctec->status().frames;
   rig.run_for(5 * kNsPerS);
   const auto st = rig.asctec->status();
-  const double bad = st.codec_error(asc::AsctecError::kBadCrc);
+  const double bad = st.codec_error(asc::AsctecError::bad_crc);
   const double good = static_cast<double>(st.frames - frames0);
   CHECK(bad / (bad + good) == Approx(0.1).margin(0.04));
   for (std::size_t e = 0; e < asc::kAsctecErrorCount; ++e)
@@ -259,8 +259,8 @@ TEST_CASE("the autopilot link corrupting 10 % of its frames for 5 s shows as the
   rig.run_for(2 * kNsPerS);
   // Over: no more corrupted, and the link counted each one.
   CHECK(rig.world.asctec().frames_corrupted() == corrupted);
-  CHECK(rig.asctec->status().codec_error(asc::AsctecError::kBadCrc) == corrupted);
-  CHECK(rig.asctec->status().state == asc::AsctecLinkState::kAlive);
+  CHECK(rig.asctec->status().codec_error(asc::AsctecError::bad_crc) == corrupted);
+  CHECK(rig.asctec->status().state == asc::AsctecLinkState::alive);
 }
 
 TEST_CASE("battery low: LL_STATUS and the DroneCAN monitor report the drained battery") {
@@ -286,7 +286,7 @@ TEST_CASE("the pilot's serial switch off: the link reports it and the ARM7 ignor
   Rig rig(cfg, {.urg = false, .asctec = true});
   rig.run_for(1500 * kNsPerMs);
   CHECK_FALSE(rig.asctec->status().serial_enabled);
-  CHECK(rig.asctec->status().fault(asc::AsctecFault::kSerialDisabled) == 1);
+  CHECK(rig.asctec->status().fault(asc::AsctecFault::serial_disabled) == 1);
   const auto accepted = rig.world.counters().commands;
   asc::AttitudeCommand c;
   rig.command_for(1 * kNsPerS, c);

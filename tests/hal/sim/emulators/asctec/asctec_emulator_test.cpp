@@ -88,7 +88,7 @@ TEST_CASE("an attached AscTec emulator answers a poll on its step over a paced l
   clock.advance_by(hal::kNsPerMs);
   emu.step(clock.now());
   CHECK_FALSE(link.device().plugged());
-  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::kDisconnected);
+  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::disconnected);
   for (int i = 0; i < 30; ++i) {
     clock.advance_by(hal::kNsPerMs);
     emu.step(clock.now());

@@ -53,7 +53,7 @@ std::string lockstep_exchange(hal::VirtualClock& clock, hal::sim::SerialLink& li
                               const std::string& cmd) {
   REQUIRE(link.host().write_all(reinterpret_cast<const std::uint8_t*>(cmd.data()), cmd.size(), 0).ok());
   std::uint8_t b[256];
-  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::kTimeout);  // nothing before it steps
+  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::timeout);  // nothing before it steps
   clock.advance_by(hal::kNsPerMs);
   emu.step(clock.now());
   const auto r = link.host().read(b, sizeof b, 0);
@@ -92,7 +92,7 @@ TEST_CASE("an attached URG emulator answers on its step, streams on the virtual 
   emu.step(clock.now());
   CHECK_FALSE(link.device().plugged());
   std::uint8_t b[8];
-  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::kDisconnected);
+  CHECK(link.host().read(b, sizeof b, 0).error == hal::SerialError::disconnected);
   for (int i = 0; i < 49; ++i) {
     clock.advance_by(hal::kNsPerMs);
     emu.step(clock.now());
