@@ -49,6 +49,7 @@
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/udp/udp_port.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
+#include "hal/serial_stream_port.hpp"
 #include "hal/posix/video/video_syscalls.hpp"
 #include "hal/replay/euroc.hpp"
 
@@ -78,7 +79,7 @@ struct Options {
   double check_timeout_s = 5;
   double run_for_s = 0;         // 0: until a signal
   double status_period_s = 10;  // 0: no periodic status
-  std::string gcs;              // the ground station, "udp:HOST[:PORT]" ("": no ground link)
+  std::string gcs;              // the ground station, "udp:HOST[:PORT]" or "serial:TTY[:BAUD]" ("": no ground link)
   std::string gcs_key;          // the vehicle's MAVLink signing key file ("": commands all denied)
   std::uint32_t gcs_system_id = 1;  // this vehicle's MAVLink system id on the base station's network
   std::uint32_t gcs_local_port = 0;  // the UDP port the link listens on (0: any free one)
@@ -180,9 +181,10 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
             "report each and exit: 0 when all answered, 1 otherwise")
       .number("--check-timeout", opt.check_timeout_s, seconds, "S", "how long --check waits for the devices")
       .off_switch("--no-devices", opt.devices, "run the loops without starting the drivers")
-      .text("--gcs", opt.gcs, "udp:HOST[:PORT]",
-            "the MAVLink v2 ground link to HOST (numeric IPv4; port default 14550):\n"
-            "telemetry out, tracker fixes and signed commands in (firmware/README.md)")
+      .text("--gcs", opt.gcs, "udp:HOST[:PORT]|serial:TTY[:BAUD]",
+            "the MAVLink v2 ground link to HOST (numeric IPv4; port default 14550)\n"
+            "or over a serial radio on TTY (baud default 57600): telemetry out,\n"
+            "tracker fixes and signed commands in (firmware/README.md)")
       .text("--gcs-key", opt.gcs_key, "FILE",
             "the vehicle's signing key (64 hex digits, mode 0600): commands must be\n"
             "signed with it; without it every command is denied")
@@ -211,9 +213,13 @@ std::optional<int> parse_args(int argc, char** argv, Options& opt) {
   if (opt.check && (!opt.devices || opt.start)) {
     return cl.fail("--check", "opens the devices and exits: not with --no-devices or --start");
   }
-  if (!opt.gcs_key.empty() && opt.gcs.empty()) return cl.fail("--gcs-key", "needs --gcs udp:HOST[:PORT]");
-  if (cl.given("--gcs-system-id") && opt.gcs.empty()) return cl.fail("--gcs-system-id", "needs --gcs udp:HOST[:PORT]");
-  if (cl.given("--gcs-local-port") && opt.gcs.empty()) return cl.fail("--gcs-local-port", "needs --gcs udp:HOST[:PORT]");
+  if (!opt.gcs_key.empty() && opt.gcs.empty()) return cl.fail("--gcs-key", "needs --gcs udp:HOST[:PORT] or serial:TTY");
+  if (cl.given("--gcs-system-id") && opt.gcs.empty()) {
+    return cl.fail("--gcs-system-id", "needs --gcs udp:HOST[:PORT] or serial:TTY");
+  }
+  if (cl.given("--gcs-local-port") && opt.gcs.rfind("udp:", 0) != 0) {
+    return cl.fail("--gcs-local-port", "needs --gcs udp:HOST[:PORT]");
+  }
   if (opt.start && opt.mission.empty()) return cl.fail("--start", "needs --mission FILE");
   if (!opt.catalog.empty() && opt.camera_calibration.empty()) {
     return cl.fail("--catalog", "needs the camera (--camera-calibration)");
@@ -347,9 +353,21 @@ static int run_program(int argc, char** argv) {
   // The ground link's address and key are checked before anything starts.
   hal::posix::UdpConfig gcs_udp;
   firmware::GroundLinkConfig gcs_cfg;
+  const bool gcs_serial = opt.gcs.rfind("serial:", 0) == 0;
+  std::string gcs_tty;
+  std::uint32_t gcs_baud = hal::kDefaultRadioBaud;
   if (!opt.gcs.empty()) {
-    if (opt.gcs.rfind("udp:", 0) != 0 || !hal::posix::parse_udp_address(opt.gcs.c_str() + 4, gcs_udp.peer)) {
-      std::fprintf(stderr, "inspection-mav: --gcs needs udp:A.B.C.D[:PORT] (numeric IPv4), got '%s'\n", opt.gcs.c_str());
+    if (gcs_serial) {
+      std::string why;
+      if (!hal::parse_serial_spec(opt.gcs.substr(7), gcs_tty, gcs_baud, why)) {
+        std::fprintf(stderr, "inspection-mav: --gcs serial:TTY[:BAUD]: %s in '%s'\n", why.c_str(), opt.gcs.c_str());
+        return 2;
+      }
+      gcs_cfg.datagram_boundaries = false;  // a byte stream: frames span reads, the decoder resynchronises
+    } else if (opt.gcs.rfind("udp:", 0) != 0 || !hal::posix::parse_udp_address(opt.gcs.c_str() + 4, gcs_udp.peer)) {
+      std::fprintf(stderr,
+                   "inspection-mav: --gcs needs udp:A.B.C.D[:PORT] (numeric IPv4) or serial:TTY[:BAUD], got '%s'\n",
+                   opt.gcs.c_str());
       return 2;
     }
     if (!opt.gcs_key.empty()) {
@@ -435,21 +453,37 @@ static int run_program(int argc, char** argv) {
   firmware::FlightControl& flight = topo.flight();
   // The ground link, stepped by this thread (the telemetry's one reader and the tracker ring's one producer).
   hal::posix::UdpPort gcs_port;
+  hal::posix::PosixSerialPort gcs_radio;
+  hal::SerialStreamPort gcs_stream(gcs_radio, clock, gcs_baud);  // frames paced at the radio's rate
   firmware::FlightControlCommands gcs_commands(flight);
   std::optional<firmware::GroundLink> gcs;
   if (!opt.gcs.empty()) {
-    if (const hal::DatagramResult r = gcs_port.open(gcs_udp); !r.ok()) {
+    if (gcs_serial) {
+      if (const hal::SerialResult r = gcs_radio.open(gcs_tty.c_str(), gcs_baud); !r.ok()) {
+        std::fprintf(stderr, "inspection-mav: --gcs %s: %s (%s)\n", opt.gcs.c_str(), hal::to_string(r.error),
+                     std::strerror(r.sys_errno));
+        topo.stop();
+        return 1;
+      }
+    } else if (const hal::DatagramResult r = gcs_port.open(gcs_udp); !r.ok()) {
       std::fprintf(stderr, "inspection-mav: --gcs: %s (%s)\n", hal::to_string(r.error), std::strerror(r.sys_errno));
       topo.stop();
       return 1;
     }
-    gcs.emplace(gcs_cfg, gcs_port, gcs_commands, &topo.tracker_in());
+    hal::DatagramPort& transport = gcs_serial ? static_cast<hal::DatagramPort&>(gcs_stream) : gcs_port;
+    gcs.emplace(gcs_cfg, transport, gcs_commands, &topo.tracker_in());
     if (!opt.mission.empty()) gcs->set_mission(mission);  // what a download returns until an upload replaces it
     // Link loss is a failsafe input from now on (hold, then land; a start waits for the ground station).
     flight.use_base_link();
-    std::fprintf(stderr, "inspection-mav: ground link udp to %s from port %u as system %u, commands %s\n",
-                 opt.gcs.c_str() + 4, static_cast<unsigned>(gcs_port.local_port()), static_cast<unsigned>(gcs_cfg.system_id),
-                 gcs_cfg.have_key ? "signed with the key" : "all denied (no --gcs-key)");
+    const char* commands = gcs_cfg.have_key ? "signed with the key" : "all denied (no --gcs-key)";
+    if (gcs_serial) {
+      std::fprintf(stderr, "inspection-mav: ground link serial on %s at %u baud as system %u, commands %s\n",
+                   gcs_tty.c_str(), static_cast<unsigned>(gcs_baud), static_cast<unsigned>(gcs_cfg.system_id), commands);
+    } else {
+      std::fprintf(stderr, "inspection-mav: ground link udp to %s from port %u as system %u, commands %s\n",
+                   opt.gcs.c_str() + 4, static_cast<unsigned>(gcs_port.local_port()),
+                   static_cast<unsigned>(gcs_cfg.system_id), commands);
+    }
   }
   const hal::TimeNs start = clock.now();
   const hal::TimeNs stop_at = opt.run_for_s > 0 ? start + hal::from_seconds(opt.run_for_s) : 0;
@@ -620,6 +654,15 @@ static int run_program(int argc, char** argv) {
                  static_cast<unsigned long long>(gc.commands_refused),
                  static_cast<unsigned long long>(gc.commands_unanswered),
                  static_cast<unsigned long long>(gc.commands_busy));
+    if (gcs_serial) {
+      const hal::SerialStreamCounters& sc = gcs_stream.counters();
+      std::fprintf(stderr,
+                   "inspection-mav: ground link serial: %llu bytes in, %llu out, %llu frames beyond the line's rate "
+                   "dropped, %llu cut, %llu i/o errors\n",
+                   static_cast<unsigned long long>(sc.bytes_in), static_cast<unsigned long long>(sc.bytes_out),
+                   static_cast<unsigned long long>(sc.paced_drops), static_cast<unsigned long long>(sc.short_writes),
+                   static_cast<unsigned long long>(sc.errors));
+    }
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
   return exit_status;

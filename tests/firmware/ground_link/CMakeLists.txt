@@ -1,11 +1,15 @@
 mav_test(test_ground_link SOURCES ground_link_test.cpp ground_link_mission_test.cpp ground_link_params_test.cpp key_file_test.cpp
-         DEPS mav_ground_link mav_topology mav_vehicle_description)
+         ground_link_serial_test.cpp
+         DEPS mav_ground_link mav_topology mav_vehicle_description mav_sim_serial)
 mav_test(test_ground_link_udp_alloc SOURCES ground_link_udp_alloc_test.cpp
          DEPS mav_ground_link mav_hal_udp mav_test_allocation_counter)
+# The same over a serial radio: the real termios backend on a pseudo-terminal.
+mav_test(test_ground_link_serial_alloc SOURCES ground_link_serial_alloc_test.cpp
+         DEPS mav_ground_link mav_hal_serial mav_test_allocation_counter)
 if(NOT CMAKE_CROSSCOMPILING)
   # The flight image with --gcs against a ground station on 127.0.0.1 (host only: it starts the host's binary).
   mav_test(test_flight_image_ground_link SOURCES flight_image_ground_link_test.cpp
-           DEPS mav_ground_link mav_hal_udp mav_vehicle_description LABELS integration TIMEOUT 60)
+           DEPS mav_ground_link mav_hal_udp mav_hal_serial mav_vehicle_description LABELS integration TIMEOUT 60)
   target_compile_definitions(test_flight_image_ground_link PRIVATE MAV_FLIGHT_IMAGE="$<TARGET_FILE:inspection-mav>")
   add_dependencies(test_flight_image_ground_link inspection-mav)
   # The same image against ArduPilot's node-mavlink as the ground station (installed by scripts/setup).

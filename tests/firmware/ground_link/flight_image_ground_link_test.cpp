@@ -19,6 +19,7 @@
 
 #include "firmware/ground_link/ground_link.hpp"
 #include "firmware/vehicle_description.hpp"
+#include "hal/posix/serial/pty_pair.hpp"
 #include "hal/posix/udp/udp_port.hpp"
 
 namespace ml = drivers::mavlink;
@@ -258,6 +259,98 @@ TEST_CASE("the flight image refuses a signing key file group or others can read,
   CHECK(err.find("readable by group or others (mode 0644): chmod 600 it") != std::string::npos);
   CHECK(err.find("running") == std::string::npos);
   ::unlink(key_path.c_str());
+  ::unlink(log.c_str());
+}
+
+TEST_CASE("the flight image speaks the same ground link over a serial radio given as --gcs serial:TTY:BAUD") {
+  hal::posix::PtyPair radio;  // the ground station's radio: the master; the image opens the slave
+  REQUIRE(radio.open() == 0);
+  const std::string key_path = write_key("key_serial", 0600);
+  const std::string log = temp_path("log_serial");
+  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
+                           "serial:" + radio.path() + ":57600", "--gcs-key", key_path},
+                          log);
+  ml::SigningKey key;
+  key.fill(0x5A);
+  ml::MavlinkDecoder d;  // a stream: no flush between reads
+  d.set_signing_key(key);
+  ml::Signer signer;
+  signer.key = key;
+  signer.timestamp = ml::signing_timestamp_from_unix_ns(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+  std::uint8_t seq = 0;
+  int heartbeats = 0, unverified = 0;
+  std::vector<ml::CommandAck> acks;
+  bool sent = false;
+  std::array<std::uint8_t, 512> buf{};
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && (acks.empty() || heartbeats < 2)) {
+    const long n = radio.read_some(buf.data(), buf.size(), 20 * hal::kNsPerMs);
+    for (long i = 0; i < n; ++i) {
+      for (auto e = d.feed(buf[static_cast<std::size_t>(i)]); e != ml::MavlinkEvent::kNone; e = d.next()) {
+        if (e != ml::MavlinkEvent::kFrame) continue;
+        const ml::Frame& f = d.frame();
+        unverified += f.auth != ml::Auth::kVerified;
+        ml::CommandAck ack;
+        if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
+        if (ml::decode(f, ack)) acks.push_back(ack);
+      }
+    }
+    if (!sent && heartbeats > 0) {
+      sent = true;
+      std::array<std::uint8_t, 2 * ml::kMaxFrameBytes> out{};
+      ml::FrameHeader h;
+      h.system_id = 255;
+      h.component_id = 190;
+      ml::Heartbeat hb;
+      hb.type = firmware::mav::kTypeGcs;
+      h.seq = seq++;
+      std::size_t k = ml::encode(hb, h, out.data(), ml::kMaxFrameBytes, nullptr);
+      ml::CommandLong start;
+      start.command = firmware::mav::kCmdMissionStart;
+      start.target_system = 1;
+      h.seq = seq++;
+      k += ml::encode(start, h, out.data() + k, ml::kMaxFrameBytes, &signer);
+      REQUIRE(radio.write_all(out.data(), k, 500 * hal::kNsPerMs));  // both frames in one burst of bytes
+    }
+  }
+  ::kill(pid, SIGTERM);
+  const int rc = wait_exit(pid);
+  const std::string err = read_all(log);
+  INFO(err);
+  CHECK(rc == 0);
+  CHECK(heartbeats >= 2);
+  CHECK(unverified == 0);  // signed telemetry, as over udp
+  REQUIRE(acks.size() == 1);
+  CHECK(acks[0].command == firmware::mav::kCmdMissionStart);
+  CHECK(acks[0].result == firmware::mav::kResultTemporarilyRejected);  // no mission loaded: not now
+  CHECK(acks[0].result_param2 == static_cast<std::int32_t>(firmware::CommandDenial::kNotNow));
+  CHECK(err.find("ground link serial on " + radio.path() + " at 57600 baud") != std::string::npos);
+  CHECK(err.find("1 gcs heartbeats") != std::string::npos);
+  CHECK(err.find("ground link serial: ") != std::string::npos);
+  ::unlink(key_path.c_str());
+  ::unlink(log.c_str());
+}
+
+TEST_CASE("the flight image refuses a --gcs serial without a path or with a bad rate, and --gcs-local-port with it") {
+  const std::string log = temp_path("log_bad_serial");
+  for (const char* bad : {"serial:", "serial:/dev/ttyS0:0"}) {
+    const int rc = wait_exit(spawn({"--no-realtime", "--no-devices", "--gcs", bad}, log));
+    const std::string err = read_all(log);
+    INFO(bad << ": " << err);
+    CHECK(rc == 2);
+    CHECK(err.find("--gcs serial:TTY[:BAUD]: ") != std::string::npos);
+  }
+  const int rc = wait_exit(
+      spawn({"--no-realtime", "--no-devices", "--gcs", "serial:/dev/ttyS0", "--gcs-local-port", "14551"}, log));
+  CHECK(rc == 2);
+  CHECK(read_all(log).find("--gcs-local-port") != std::string::npos);
+  // A radio that is not there: the open fails and the image stops before the ground link runs (exit 1).
+  const int rc2 = wait_exit(spawn({"--no-realtime", "--no-devices", "--gcs", "serial:/dev/mav-no-such-radio"}, log));
+  const std::string err = read_all(log);
+  INFO(err);
+  CHECK(rc2 == 1);
+  CHECK(err.find("--gcs serial:/dev/mav-no-such-radio: open failed") != std::string::npos);
   ::unlink(log.c_str());
 }
 
