@@ -24,7 +24,7 @@ mav_library(mav_topology SOURCES topology.cpp flight_control.cpp device_watch.cp
   DEPS mav_firmware_core mav_vehicle_description mav_estimation_loop mav_ground_camera_worker mav_asctec mav_urg
        mav_ueye mav_dronecan mav_hal_video mav_control_mission mav_control_position mav_catalog mav_hal)
 mav_executable(inspection-mav SOURCES onboard_main.cpp
-  DEPS mav_topology mav_hal_serial mav_hal_video mav_hal_can mav_hal_udp mav_ground_link mav_replay mav_control_mission)
+  DEPS mav_topology mav_hal_serial mav_hal_video mav_hal_can mav_hal_udp mav_ground_link mav_ground_link_revisit mav_replay mav_control_mission)
 # The in-guest check of the flashed image (scripts/image --check): the posix
 # backends and their drivers against real kernel drivers (vcan, vivid, usbfs).
 mav_executable(mav-hw-check SOURCES hw_check_main.cpp

@@ -43,6 +43,7 @@
 #include "hal/kit/command_line.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "firmware/ground_link_inputs.hpp"
+#include "firmware/ground_link/catalog_revisits.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
 #include "firmware/ground_link/key_file.hpp"
@@ -456,6 +457,7 @@ static int run_program(int argc, char** argv) {
   hal::posix::PosixSerialPort gcs_radio;
   hal::SerialStreamPort gcs_stream(gcs_radio, clock, gcs_baud);  // frames paced at the radio's rate
   firmware::FlightControlCommands gcs_commands(flight);
+  std::optional<firmware::CatalogRevisits> revisits;  // declared before gcs: it outlives the link's pointer
   std::optional<firmware::GroundLink> gcs;
   if (!opt.gcs.empty()) {
     if (gcs_serial) {
@@ -472,6 +474,21 @@ static int run_program(int argc, char** argv) {
     }
     hal::DatagramPort& transport = gcs_serial ? static_cast<hal::DatagramPort&>(gcs_stream) : gcs_port;
     gcs.emplace(gcs_cfg, transport, gcs_commands, &topo.tracker_in());
+    if (!opt.catalog.empty()) {
+      // Returns to a captured image (MAV_CMD_USER_1): the catalog's rows now, each new capture as it is stored.
+      payload::catalog::DownCamera camera;
+      camera.model = topt.vehicle.camera.calibration;
+      camera.T_BS = topt.vehicle.camera.calibration.T_BS;
+      auto r = firmware::CatalogRevisits::open(opt.catalog, camera);
+      if (!r) {
+        std::fprintf(stderr, "inspection-mav: --catalog %s: %s\n", opt.catalog.c_str(), r.error().c_str());
+        topo.stop();
+        return 1;
+      }
+      revisits.emplace(std::move(r.value()));
+      gcs->set_revisit_planner(&*revisits);
+      std::fprintf(stderr, "inspection-mav: ground link revisits over the catalog's %zu images\n", revisits->images());
+    }
     if (!opt.mission.empty()) gcs->set_mission(mission);  // what a download returns until an upload replaces it
     // Link loss is a failsafe input from now on (hold, then land; a start waits for the ground station).
     flight.use_base_link();
@@ -509,7 +526,10 @@ static int run_program(int argc, char** argv) {
       const std::int64_t unix_ns = static_cast<std::int64_t>(wall.tv_sec) * hal::kNsPerS + wall.tv_nsec;
       if (firmware::CaptureLink* cap = topo.capture()) {
         payload::catalog::StoredCapture stored;
-        while (cap->pop_stored(stored)) gcs->image_captured(firmware::captured_image(stored));
+        while (cap->pop_stored(stored)) {
+          gcs->image_captured(firmware::captured_image(stored));
+          if (revisits) revisits->add(stored.id, stored.record);
+        }
       }
       gcs->step(firmware::ground_link_inputs(st, est, now, unix_ns));
       if (gcs->last_gcs_heartbeat() != 0) flight.base_heartbeat(gcs->last_gcs_heartbeat());

@@ -403,6 +403,10 @@ void GroundLink::handle_command(const ml::Frame& f, bool rejected, ml::MavlinkEr
     queue_statustext(mav::kSeverityWarning, text);
     return;
   }
+  if (cmd.command == mav::kCmdRevisitImage) {  // the mission protocol's side: ground_link_mission.cpp
+    handle_revisit(f, cmd.param1, cmd.param2);
+    return;
+  }
   bool known = true;
   GroundCommand gc = GroundCommand::Land;
   CommandArgs args;

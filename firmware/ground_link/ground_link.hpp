@@ -34,6 +34,7 @@
 //                       badly signed or replayed ones are counted and a
 //                       STATUSTEXT says so (at most every fix_denial_report)
 //   COMMAND_LONG, COMMAND_INT  arm, disarm, take-off, land, pause/continue,
+//                       a return to a captured image (kCmdRevisitImage, RevisitPlanner),
 //                       mission start (COMMAND_INT's position fields are not
 //                       used by any of them); each answered with COMMAND_ACK. Accepted only
 //                       from a frame signed with the vehicle key and verified;
@@ -92,6 +93,10 @@ inline constexpr std::uint8_t kMissionTypeMission = 0, kMissionTypeAll = 255;
 inline constexpr std::uint8_t kMissionStateNoMission = 1, kMissionStateNotStarted = 2, kMissionStateActive = 3,
                               kMissionStateComplete = 5;
 inline constexpr std::uint16_t kCmdNavWaypoint = 16, kCmdDoChangeSpeed = 178, kCmdImageStartCapture = 2000;
+// Ours: MAV_CMD_USER_1 (common.xml leaves 31010..31014 to the user) is the
+// return to a captured image: param1 the catalog's image id, param2 the
+// camera's stand-off above the floor [m] (NaN: back to the image's pose).
+inline constexpr std::uint16_t kCmdRevisitImage = 31010;
 }  // namespace mav
 
 // --- frame conversion (W/FLU <-> NED/FRD), see the header comment ------------
@@ -145,6 +150,25 @@ enum class CommandDenial : std::uint8_t {
   kInvalid = 9,    // the parameters: a take-off height outside the limits (DENIED)
   kInAir = 10,     // a disarm in the air without param2 = 21196 (DENIED)
   kNoAnswer = 11,  // the flight did not answer within command_answer_timeout (MAV_RESULT_FAILED)
+  // A revisit (kCmdRevisitImage), DENIED:
+  kNoCatalog = 12,       // the vehicle has no image catalog (no --catalog)
+  kUnknownImage = 13,    // no image with param1's id in the catalog
+  kMissionRefused = 14,  // the revisit mission failed validation (the STATUSTEXT names item and field)
+};
+
+// What a revisit's planning gave (RevisitPlanner::plan).
+enum class RevisitOutcome : std::uint8_t { kPlanned, kUnknownImage, kInvalid };
+
+// Plans the return to a captured image (firmware/ground_link/catalog_revisits.hpp
+// over the image catalog). Called from step(): must not block or allocate.
+class RevisitPlanner {
+ public:
+  virtual ~RevisitPlanner() = default;
+  // Image `id`'s revisit mission into `out` (the ground link reserved its
+  // waypoints: assign without allocating); standoff NaN: back to the image's
+  // pose. Not kPlanned: `why` (a NUL-terminated text of at most why_size) says why.
+  virtual RevisitOutcome plan(std::int64_t id, double standoff, control::Mission& out, char* why,
+                              std::size_t why_size) noexcept = 0;
 };
 
 // The flight's answer to a command submit() left kPending.
@@ -309,6 +333,8 @@ struct GroundLinkCounters {
   std::uint64_t param_lists = 0, param_reads = 0, param_values_out = 0, param_unknown = 0, param_not_for_us = 0;
   std::uint64_t param_sets = 0, param_sets_accepted = 0, param_set_denied = 0, param_set_read_only = 0,
                 param_set_out_of_range = 0;
+  // Returns to a captured image (kCmdRevisitImage), signed: planned, validated, loaded.
+  std::uint64_t revisits = 0, revisits_accepted = 0, revisits_denied = 0;
 };
 
 class GroundLink {
@@ -327,6 +353,8 @@ class GroundLink {
   bool image_captured(const CapturedImage& c) noexcept;
   // The executive reached waypoint i (its WaypointReached event): MISSION_ITEM_REACHED goes out.
   void waypoint_reached(int waypoint) noexcept;
+  // Where a revisit command's mission comes from (nullptr, the default: every revisit is denied, "no catalog").
+  void set_revisit_planner(RevisitPlanner* planner) noexcept { planner_ = planner; }
   // The mission items the vehicle has (the last accepted upload, or set_mission's).
   std::size_t mission_items() const noexcept { return active_count_; }
   const drivers::mavlink::MissionItemInt& mission_item(std::size_t i) const noexcept { return active_[i]; }
@@ -367,6 +395,8 @@ class GroundLink {
   void handle_frame(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
   void handle_command(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) noexcept;
   void poll_command(hal::TimeNs now) noexcept;
+  void handle_revisit(const drivers::mavlink::Frame& f, float image_id, float standoff) noexcept;
+  void answer_revisit(std::uint8_t result, CommandDenial why, const char* text, std::uint8_t severity) noexcept;
   void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
                   const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
@@ -448,6 +478,10 @@ class GroundLink {
   control::MissionLimits limits_;
   Xfer xfer_ = Xfer::kIdle;
   bool clearing_ = false;  // the hand-over is a MISSION_CLEAR_ALL
+  bool revisit_ = false;   // the hand-over is a revisit's mission: its COMMAND_ACK follows it
+  std::int64_t revisit_id_ = 0;
+  std::uint8_t revisit_sys_ = 0, revisit_comp_ = 0;
+  RevisitPlanner* planner_ = nullptr;
   std::uint8_t peer_sys_ = 0, peer_comp_ = 0;
   std::uint16_t xfer_count_ = 0, xfer_next_ = 0;
   hal::TimeNs xfer_deadline_ = 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 #include "firmware/ground_link/ground_link.hpp"
 
@@ -443,6 +444,80 @@ void GroundLink::finish_upload() noexcept {
   xfer_ = Xfer::kHandingOver;
 }
 
+// A return to a captured image: the planner builds the mission into
+// staging_mission_ (its waypoints reserved at construction), the uploads'
+// validation checks it, and the flight takes it as it takes an upload; the
+// COMMAND_ACK follows the hand-over (mission_step). The text goes out first.
+void GroundLink::answer_revisit(std::uint8_t result, CommandDenial why, const char* text, std::uint8_t severity) noexcept {
+  ml::CommandAck ack;
+  ack.command = mav::kCmdRevisitImage;
+  ack.target_system = revisit_sys_;
+  ack.target_component = revisit_comp_;
+  ack.result = result;
+  ack.result_param2 = static_cast<std::int32_t>(why);
+  if (result == mav::kResultAccepted) {
+    ++c_.revisits_accepted;
+  } else {
+    ++c_.revisits_denied;
+  }
+  send(ack);
+  queue_statustext_long(severity, text);
+}
+
+void GroundLink::handle_revisit(const ml::Frame& f, float image_id, float standoff) noexcept {
+  ++c_.revisits;
+  revisit_sys_ = f.system_id;
+  revisit_comp_ = f.component_id;
+  char text[hal::kit::Error::kCapacity + 96];
+  if (xfer_ != Xfer::kIdle) {  // an upload, a download or a hand-over: one mission change at a time
+    ++c_.mission_busy;
+    answer_revisit(mav::kResultTemporarilyRejected, CommandDenial::kNone, "revisit: busy with a mission transfer, try again",
+                   mav::kSeverityInfo);
+    return;
+  }
+  if (planner_ == nullptr) {
+    answer_revisit(mav::kResultDenied, CommandDenial::kNoCatalog, "revisit denied: no catalog", mav::kSeverityWarning);
+    return;
+  }
+  // param1: the id, a whole number a float holds exactly.
+  if (!std::isfinite(image_id) || image_id < 1.0f || image_id > 16777216.0f || image_id != std::floor(image_id)) {
+    answer_revisit(mav::kResultDenied, CommandDenial::kInvalid, "revisit denied: param1 must be an image id >= 1",
+                   mav::kSeverityWarning);
+    return;
+  }
+  const auto id = static_cast<std::int64_t>(image_id);
+  char why[96] = "";
+  const double h = std::isnan(standoff) ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(standoff);
+  switch (planner_->plan(id, h, staging_mission_, why, sizeof why)) {
+    case RevisitOutcome::kPlanned: break;
+    case RevisitOutcome::kUnknownImage:
+      std::snprintf(text, sizeof text, "revisit denied: no image %lld in the catalog", static_cast<long long>(id));
+      answer_revisit(mav::kResultDenied, CommandDenial::kUnknownImage, text, mav::kSeverityWarning);
+      return;
+    case RevisitOutcome::kInvalid:
+      std::snprintf(text, sizeof text, "revisit %lld refused: %s", static_cast<long long>(id), why);
+      answer_revisit(mav::kResultDenied, CommandDenial::kMissionRefused, text, mav::kSeverityError);
+      return;
+  }
+  // The uploads' validation (the fence, heights, speed, holds), naming the
+  // waypoint and field. Only a refusal allocates (its message).
+  if (const hal::kit::Status valid = control::validate_mission(staging_mission_, limits_); !valid) {
+    std::snprintf(text, sizeof text, "revisit %lld refused: %s", static_cast<long long>(id), valid.error().c_str());
+    answer_revisit(mav::kResultDenied, CommandDenial::kMissionRefused, text, mav::kSeverityError);
+    return;
+  }
+  if (!commands_.offer_mission(&staging_mission_)) {
+    ++c_.mission_busy;
+    answer_revisit(mav::kResultTemporarilyRejected, CommandDenial::kNone, "revisit: the flight is busy, try again",
+                   mav::kSeverityInfo);
+    return;
+  }
+  revisit_ = true;
+  revisit_id_ = id;
+  clearing_ = false;
+  xfer_ = Xfer::kHandingOver;
+}
+
 void GroundLink::mission_request(const ml::Frame& f) noexcept {
   ml::MissionRequestInt r;
   ml::unpack(f.payload.data(), r);
@@ -496,6 +571,24 @@ void GroundLink::mission_step(const GroundLinkInputs& in) noexcept {
       }
       break;
     case Xfer::kHandingOver:
+      if (revisit_) {
+        const HandoverState h = commands_.handover();
+        if (h == HandoverState::kPending) break;
+        char text[64];
+        if (h == HandoverState::kAccepted) {
+          set_mission(staging_mission_);  // what a download now returns
+          have_last_ack_ = false;
+          std::snprintf(text, sizeof text, "revisit of image %lld loaded: start it", static_cast<long long>(revisit_id_));
+          answer_revisit(mav::kResultAccepted, CommandDenial::kNone, text, mav::kSeverityInfo);
+        } else {
+          std::snprintf(text, sizeof text, "revisit of image %lld refused: the flight is armed",
+                        static_cast<long long>(revisit_id_));
+          answer_revisit(mav::kResultTemporarilyRejected, CommandDenial::kNotNow, text, mav::kSeverityError);
+        }
+        revisit_ = false;
+        xfer_ = Xfer::kIdle;
+        break;
+      }
       switch (commands_.handover()) {
         case HandoverState::kPending: break;
         case HandoverState::kAccepted:

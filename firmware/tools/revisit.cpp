@@ -11,10 +11,9 @@ namespace cat = payload::catalog;
 using hal::kit::Errc;
 using hal::kit::Error;
 
-hal::kit::Result<control::Mission> revisit_mission(const cat::CatalogEntry& image, const cat::DownCamera& camera,
-                                                   const RevisitOptions& options) {
-  const cat::CaptureRecord& r = image.record;
-  control::Waypoint w;
+bool revisit_waypoint(const cat::CaptureRecord& r, const cat::DownCamera& camera, const RevisitOptions& options,
+                      control::Waypoint& w, const char*& why) noexcept {
+  w = control::Waypoint{};
   w.x = r.position.x();
   w.y = r.position.y();
   w.z = r.position.z();
@@ -23,10 +22,14 @@ hal::kit::Result<control::Mission> revisit_mission(const cat::CatalogEntry& imag
   w.capture = true;
   if (options.standoff) {
     const double h = *options.standoff;
-    if (!std::isfinite(h) || h <= 0.0) return Error{Errc::invalid_argument, "the stand-off must be a height > 0 m"};
+    if (!std::isfinite(h) || h <= 0.0) {
+      why = "the stand-off must be a height > 0 m";
+      return false;
+    }
     Eigen::Vector2d target;
     if (!cat::centre_floor_point(camera, cat::body_pose(r), target)) {
-      return Error{Errc::invalid_argument, "the image's centre ray does not meet the floor"};
+      why = "the image's centre ray does not meet the floor";
+      return false;
     }
     // Level at the image's yaw, the body at the origin: where the camera is and where its centre ray lands.
     cat::CaptureRecord level;
@@ -36,12 +39,21 @@ hal::kit::Result<control::Mission> revisit_mission(const cat::CatalogEntry& imag
     level.position = Eigen::Vector3d(0.0, 0.0, h - camera_z);
     Eigen::Vector2d lands;
     if (!cat::centre_floor_point(camera, cat::body_pose(level), lands)) {
-      return Error{Errc::invalid_argument, "a level camera does not look at the floor"};
+      why = "a level camera does not look at the floor";
+      return false;
     }
     w.x = target.x() - lands.x();
     w.y = target.y() - lands.y();
     w.z = h - camera_z;
   }
+  return true;
+}
+
+hal::kit::Result<control::Mission> revisit_mission(const cat::CatalogEntry& image, const cat::DownCamera& camera,
+                                                   const RevisitOptions& options) {
+  control::Waypoint w;
+  const char* why = "";
+  if (!revisit_waypoint(image.record, camera, options, w, why)) return Error{Errc::invalid_argument, why};
   control::Mission m;
   m.takeoff_height = w.z;  // straight up to the picture's height, then across
   m.speed = options.speed;

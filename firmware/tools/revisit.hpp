@@ -30,6 +30,14 @@ struct RevisitOptions {
   control::ExecutiveConfig executive;  // what the mission is validated against (the image's defaults)
 };
 
+// The revisit's waypoint alone (the image's pose, or the stand-off's), in
+// place and without allocating (the ground link plans a revisit in its step:
+// firmware/ground_link/catalog_revisits.hpp); the hold, the capture and the
+// yaw are set. False with `why` (a static text) when the stand-off is not a
+// height > 0 or the camera's centre ray cannot meet the floor.
+bool revisit_waypoint(const payload::catalog::CaptureRecord& image, const payload::catalog::DownCamera& camera,
+                      const RevisitOptions& options, control::Waypoint& w, const char*& why) noexcept;
+
 // The mission, or why not (invalid_argument: a stand-off the camera's ray
 // cannot meet the floor from, or a mission the validation refuses, naming
 // the item and field).

@@ -1,8 +1,8 @@
 mav_test(test_ground_link SOURCES ground_link_test.cpp ground_link_mission_test.cpp ground_link_params_test.cpp key_file_test.cpp
-         ground_link_serial_test.cpp
-         DEPS mav_ground_link mav_topology mav_vehicle_description mav_sim_serial)
+         ground_link_serial_test.cpp ground_link_revisit_test.cpp
+         DEPS mav_ground_link mav_ground_link_revisit mav_topology mav_vehicle_description mav_sim_serial)
 mav_test(test_ground_link_udp_alloc SOURCES ground_link_udp_alloc_test.cpp
-         DEPS mav_ground_link mav_hal_udp mav_test_allocation_counter)
+         DEPS mav_ground_link mav_ground_link_revisit mav_vehicle_description mav_hal_udp mav_test_allocation_counter)
 # The same over a serial radio: the real termios backend on a pseudo-terminal.
 mav_test(test_ground_link_serial_alloc SOURCES ground_link_serial_alloc_test.cpp
          DEPS mav_ground_link mav_hal_serial mav_test_allocation_counter)

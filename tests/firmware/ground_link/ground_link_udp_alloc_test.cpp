@@ -7,8 +7,12 @@
 #include <chrono>
 #include <thread>
 
+#include "firmware/ground_link/catalog_revisits.hpp"
 #include "firmware/ground_link/ground_link.hpp"
+#include "firmware/vehicle_description.hpp"
+#include "payload/catalog/image_catalog.hpp"
 #include "hal/posix/udp/udp_port.hpp"
+#include "tests/payload/catalog/catalog_test_support.hpp"
 #include "tests/support/allocation_counter.hpp"
 
 using namespace firmware;
@@ -88,6 +92,28 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   CountingSink sink;
   hal::SpscRing<estimation::fusion::TrackerInput> tracker(64);
   GroundLink link(cfg, vehicle_port, sink, &tracker);
+  // A catalog of one image at (5, 4, 2) for a revisit in the middle.
+  catalog_test::ScratchFolder dir;
+  payload::catalog::DownCamera camera;
+  camera.model = builtin_vehicle().camera.calibration;
+  camera.T_BS = builtin_vehicle().camera.calibration.T_BS;
+  {
+    auto c = payload::catalog::ImageCatalog::open(dir.str(), payload::catalog::OpenMode::write);
+    REQUIRE(c.ok());
+    payload::catalog::CaptureRecord r = catalog_test::make_record(1);
+    r.position = Eigen::Vector3d(5.0, 4.0, 2.0);
+    const auto px = catalog_test::make_pixels(32, 24, 1);
+    REQUIRE((*c)->store(r, payload::catalog::GreyImageView{px.data(), 32, 24, 32}).ok());
+  }
+  auto planner = CatalogRevisits::open(dir.str(), camera);
+  REQUIRE(planner.ok());
+  link.set_revisit_planner(&planner.value());
+  ml::CommandLong revisit;
+  revisit.command = mav::kCmdRevisitImage;
+  revisit.param1 = 1;
+  revisit.param2 = 1.2f;  // a close-up: the stand-off's geometry inside the count too
+  revisit.target_system = 1;
+  payload::catalog::CaptureRecord later = catalog_test::make_record(2);
   ml::Signer signer;
   signer.key = key;
   signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
@@ -162,6 +188,11 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
       for (const auto& it : items) gcs_send(gcs, it, &signer, seq++);
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
+    if (i == 120) {
+      gcs_send(gcs, revisit, &signer, seq++);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (i == 150) planner.value().add(2, later);  // a capture stored in flight
     link.step(in);
     while (tracker.try_pop(got)) ++fixes;
     drain.run(gcs);
@@ -170,12 +201,14 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   CHECK(allocated == 0);
   CHECK(sink.n == 20);
   CHECK(fixes == 20);
-  CHECK(drain.by_id[ml::CommandAck::kId] == 20);
-  // The upload was validated and handed over (and acknowledged) inside the counted steps.
-  CHECK(sink.offers == 1);
+  CHECK(drain.by_id[ml::CommandAck::kId] == 20 + 1);  // the lands and the revisit
+  CHECK(link.counters().revisits_accepted == 1);
+  CHECK(planner.value().images() == 2);
+  // The upload and the revisit were validated and handed over (and acknowledged) inside the counted steps.
+  CHECK(sink.offers == 2);
   CHECK(link.counters().mission_uploads_accepted == 1);
   CHECK(drain.by_id[ml::MissionAck::kId] == 1);
-  CHECK(link.mission_items() == 3);
+  CHECK(link.mission_items() == 5);  // the revisit's: take-off, speed, waypoint, capture, land
   CHECK(drain.by_id[ml::Attitude::kId] >= 19);
   CHECK(link.counters().param_sets_accepted == 1);
   CHECK(drain.by_id[ml::ParamValue::kId] == 10 + 1);  // the ten rates listed, and the set's answer
