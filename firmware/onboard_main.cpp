@@ -674,6 +674,11 @@ static int run_program(int argc, char** argv) {
                  static_cast<unsigned long long>(gc.commands_refused),
                  static_cast<unsigned long long>(gc.commands_unanswered),
                  static_cast<unsigned long long>(gc.commands_busy));
+    std::fprintf(stderr,
+                 "inspection-mav: ground link rate limits: %llu datagrams dropped beyond their sender's budget, "
+                 "%llu beyond the step's\n",
+                 static_cast<unsigned long long>(gc.datagrams_rate_limited),
+                 static_cast<unsigned long long>(gc.datagrams_over_budget));
     if (gcs_serial) {
       const hal::SerialStreamCounters& sc = gcs_stream.counters();
       std::fprintf(stderr,

@@ -217,7 +217,19 @@ void GroundLink::step(const GroundLinkInputs& in) noexcept {
   send_streams(in);
 }
 
+namespace {
+// The system id in the header of the frame a datagram starts with (v2: byte
+// 5, v1: byte 3), or GroundLink::kUnframedSender. Unverified: for budgets only.
+std::size_t sender_of(const std::uint8_t* d, std::size_t n) noexcept {
+  if (n >= ml::kHeaderV2 && d[0] == ml::kStxV2) return d[5];
+  if (n >= ml::kHeaderV1 && d[0] == ml::kStxV1) return d[3];
+  return GroundLink::kUnframedSender;
+}
+}  // namespace
+
 void GroundLink::receive(const GroundLinkInputs& in) noexcept {
+  sender_datagrams_.fill(0);
+  int decoded = 0;
   for (int i = 0; i < cfg_.max_datagrams_per_step; ++i) {
     const hal::DatagramResult r = port_.receive(rx_.data(), rx_.size());
     if (r.error == hal::DatagramError::kWouldBlock) break;
@@ -227,6 +239,20 @@ void GroundLink::receive(const GroundLinkInputs& in) noexcept {
     }
     ++c_.datagrams_in;
     c_.bytes_in += r.bytes;
+    if (cfg_.datagram_boundaries) {
+      const std::size_t sender = sender_of(rx_.data(), r.bytes);
+      if (sender_datagrams_[sender] >= cfg_.max_datagrams_per_sender_per_step) {
+        ++c_.datagrams_rate_limited;
+        ++rate_limited_[sender];
+        continue;
+      }
+      ++sender_datagrams_[sender];
+    }
+    if (decoded >= cfg_.max_decoded_per_step) {
+      ++c_.datagrams_over_budget;
+      continue;
+    }
+    ++decoded;
     for (std::size_t k = 0; k < r.bytes; ++k) {
       for (ml::MavlinkEvent e = decoder_.feed(rx_[k]); e != ml::MavlinkEvent::kNone; e = decoder_.next()) handle_event(e, in);
     }

@@ -279,7 +279,20 @@ struct GroundLinkConfig {
   hal::TimeNs max_fix_lead = 50 * hal::kNsPerMs;
   double default_fix_sigma = 0.01;  // [m] when the message has no covariance
   hal::TimeNs fix_denial_report = 5 * hal::kNsPerS;  // refused fixes: one STATUSTEXT per this at most
-  int max_datagrams_per_step = 32;
+  // Rate limits on what comes in, per step. At most max_datagrams_per_step
+  // reads (datagrams; chunks of a byte stream); the rest wait in the port
+  // (the socket's buffer: the kernel drops what does not fit). Of the
+  // datagrams read, at most max_decoded_per_step are decoded, and at most
+  // max_datagrams_per_sender_per_step from one sender: its system id, from
+  // the first frame's header before anything is decoded (a datagram that
+  // does not start with a frame is the sender "unframed", 256). Those beyond
+  // a budget are dropped undecoded and counted, so a flood from one sender
+  // costs a read each and never starves another sender's commands. The
+  // per-sender budget needs datagram boundaries (UDP): a byte stream's
+  // chunks are not one sender's.
+  int max_datagrams_per_step = 128;
+  int max_decoded_per_step = 32;
+  int max_datagrams_per_sender_per_step = 8;
   // The hold's reference point (firmware/vehicles/pelican.yaml's `reference`):
   // sent as GPS_GLOBAL_ORIGIN and HOME_POSITION, and global-frame mission
   // items are projected through it. Without one they are refused.
@@ -304,6 +317,9 @@ inline constexpr float kMaxStreamRate = 50.0f;  // [Hz] the highest rate SR_* ta
 struct GroundLinkCounters {
   std::uint64_t frames_in = 0, frames_out = 0, bytes_out = 0;
   std::uint64_t datagrams_in = 0, bytes_in = 0;  // read from the port (at most max_datagrams_per_step a step)
+  // Read but dropped undecoded: beyond their sender's budget (GroundLink::rate_limited(sender) by sender), or
+  // beyond max_decoded_per_step.
+  std::uint64_t datagrams_rate_limited = 0, datagrams_over_budget = 0;
   std::uint64_t send_failures = 0;        // the port refused a frame (its own counters say why)
   std::uint64_t receive_failures = 0;
   std::uint64_t decode_errors = 0;        // the decoder's, by reason there
@@ -364,6 +380,11 @@ class GroundLink {
   bool link_alive() const noexcept { return link_alive_; }
   hal::TimeNs last_gcs_heartbeat() const noexcept { return last_gcs_heartbeat_; }
   const GroundLinkCounters& counters() const noexcept { return c_; }
+  // Datagrams of system id `sender` (kUnframedSender: not starting with a frame) dropped for its budget.
+  static constexpr std::size_t kUnframedSender = 256;
+  std::uint64_t rate_limited(std::size_t sender) const noexcept {
+    return sender < rate_limited_.size() ? rate_limited_[sender] : 0;
+  }
   const drivers::mavlink::MavlinkDecoder& decoder() const noexcept { return decoder_; }
 
   // Queues a STATUSTEXT (cut to 50 characters) for the next step; false when the queue is full (counted).
@@ -456,6 +477,8 @@ class GroundLink {
   hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
   std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;
+  std::array<std::uint16_t, kUnframedSender + 1> sender_datagrams_{};  // this step's, by sender
+  std::array<std::uint64_t, kUnframedSender + 1> rate_limited_{};      // since start, by sender
   hal::TimeNs now_ = 0;  // this step's time
   hal::TimeNs fix_denial_next_ = 0;  // the next refused fix reported not before
   // The command whose COMMAND_ACK waits for the flight's answer.

@@ -741,3 +741,59 @@ TEST_CASE("without a key unsigned position fixes are taken as before") {
   CHECK(r.tracker.try_pop(fix));
   CHECK(r.link.counters().fixes_unsigned == 0);
 }
+
+TEST_CASE("a flood from one sender is dropped beyond its budget per step and does not starve another's commands") {
+  Rig r;  // the defaults: 128 reads, 32 decoded, 8 per sender a step
+  ml::Heartbeat hb;
+  hb.type = mav::kTypeGcs;
+  for (int step = 0; step < 10; ++step) {
+    for (int k = 0; k < 60; ++k) r.gcs.send(hb, false, 200);  // system 200 floods valid frames
+    r.gcs.send(command(mav::kCmdNavLand), true);                // system 255's signed command, behind them
+    r.step();
+  }
+  // Every one of the ground station's commands was answered.
+  CHECK(r.sink.got.size() == 10);
+  CHECK(r.link.counters().commands_accepted == 10);
+  CHECK(r.gcs.all<ml::CommandAck>().size() == 10);
+  // System 200 got its 8 a step decoded; the other 52 a step were dropped undecoded, counted as its.
+  CHECK(r.link.counters().datagrams_in == 610);
+  CHECK(r.link.counters().gcs_heartbeats == 80);
+  CHECK(r.link.counters().datagrams_rate_limited == 520);
+  CHECK(r.link.rate_limited(200) == 520);
+  CHECK(r.link.rate_limited(255) == 0);
+  CHECK(r.link.counters().datagrams_over_budget == 0);
+}
+
+TEST_CASE("without the per-sender budget the same flood starves the command: the overall budget alone is not fair") {
+  GroundLinkConfig c = keyed();
+  c.max_datagrams_per_sender_per_step = 1000;
+  Rig r(c);
+  ml::Heartbeat hb;
+  hb.type = mav::kTypeGcs;
+  for (int step = 0; step < 5; ++step) {
+    for (int k = 0; k < 60; ++k) r.gcs.send(hb, false, 200);
+    r.gcs.send(command(mav::kCmdNavLand), true);
+    r.step();
+  }
+  CHECK(r.sink.got.empty());  // each step's command came 61st, past the 32 decoded
+  CHECK(r.link.counters().datagrams_over_budget == 5 * (61 - 32));
+  CHECK(r.link.counters().gcs_heartbeats == 5 * 32);
+}
+
+TEST_CASE("datagrams beyond the read budget wait in the port and beyond the decode budget are dropped and counted") {
+  GroundLinkConfig c = keyed();
+  c.max_datagrams_per_step = 50;
+  c.max_decoded_per_step = 20;
+  Rig r(c);
+  ml::Heartbeat hb;
+  hb.type = mav::kTypeGcs;
+  for (int k = 0; k < 60; ++k) r.gcs.send(hb, false, static_cast<std::uint8_t>(100 + k));  // 60 senders, one each
+  r.step();
+  CHECK(r.link.counters().datagrams_in == 50);
+  CHECK(r.link.counters().gcs_heartbeats == 20);
+  CHECK(r.link.counters().datagrams_over_budget == 30);
+  CHECK(r.link.counters().datagrams_rate_limited == 0);
+  CHECK(r.wire.to_vehicle.size() == 10);  // the rest: the next step's
+  r.step();
+  CHECK(r.link.counters().gcs_heartbeats == 30);
+}
