@@ -16,7 +16,8 @@
 // Exit status: 0 stopped cleanly (after a landing when one was flown);
 // 1 a device or file it needs could not be set up; 2 bad arguments, a bad
 // vehicle description or a mission refused by validation; 3 the start was
-// refused until --start-timeout ran out (the reason is printed); 70 an
+// refused until --start-timeout ran out (the reason is printed); 4 the run
+// ended with a required device that never answered (each named); 70 an
 // exception ended the work (one line "inspection-mav: internal error: ...").
 #include <pthread.h>
 #include <signal.h>
@@ -41,6 +42,7 @@
 #include "firmware/topology.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "hal/kit/command_line.hpp"
+#include "hal/kit/thread_guard.hpp"
 #include "hal/posix/can/socket_can_bus.hpp"
 #include "firmware/ground_link_inputs.hpp"
 #include "firmware/ground_link/catalog_revisits.hpp"
@@ -55,6 +57,10 @@
 #include "hal/replay/euroc.hpp"
 
 namespace {
+
+// The run ended (a signal, --run-for, a landing) while a required device had
+// never answered (firmware/README.md, "The flight image").
+constexpr int kExitDeviceNeverAnswered = 4;
 
 // Every device path, rate and calibration not given here comes from the vehicle description.
 struct Options {
@@ -102,7 +108,9 @@ std::string help_epilog() {
       "         mission, SIGUSR1 resume it after the safety pilot handed back\n"
       "exit status: 0 clean stop (--check: every device answered), 1 a device or file could not be set\n"
       "             up (--check: one did not answer), 2 bad arguments or a refused mission, 3 the start\n"
-      "             stayed refused for --start-timeout, 70 an internal error (an exception: one line)\n\n"
+      "             stayed refused for --start-timeout, 4 the run ended with a required device (--require)\n"
+      "             that never answered (each named), 70 an internal error (an exception, in any thread:\n"
+      "             one line naming it)\n\n"
       "components wired in this image (firmware/topology.hpp):\n"
       "  hal        posix: CLOCK_MONOTONIC, absolute-deadline sleeps, termios serial ports, V4L2, SocketCAN\n"
       "  driver     asctec: LL processor link (attitude, IMU, pressure height, status, CTRL_INPUT)\n"
@@ -515,10 +523,28 @@ static int run_program(int argc, char** argv) {
   bool was_armed = false, flew = false, idled = false, left_floor = false;
   const char* stopping = nullptr;  // why it stops, once it is safe to (nullptr: it runs on)
   int exit_status = 0;
+  std::uint32_t thread_failures_seen = 0;
   for (;;) {
     const firmware::FlightStatus& st = flight.status();
     const hal::TimeNs now = clock.now();
     watch_devices(now);
+    // A worker thread's exception (it said which and what, hal/kit/thread_guard.hpp): stop as on a
+    // signal, landing first if it flies. Without the control loop nothing of ours can land it:
+    // stop at once, and the ARM7's emergency behaviour takes over as if the process had died.
+    if (const std::uint32_t failed = hal::kit::thread_failures(); failed != thread_failures_seen) {
+      thread_failures_seen = failed;
+      exit_status = hal::kit::kExitInternal;
+      if (!stopping) {
+        stopping = "a thread failed";
+        std::fprintf(stderr, "inspection-mav: a thread failed: stopping%s\n",
+                     st.safe_to_exit() ? "" : " (in flight: landing first, exits once disarmed with the motors off)");
+      }
+      if (topo.control_loop_failed() && !st.safe_to_exit()) {
+        std::fprintf(stderr, "inspection-mav: the control loop failed in flight: nothing of ours commands the "
+                             "motors any more; the ARM7's emergency behaviour lands (firmware/README.md)\n");
+        break;
+      }
+    }
     if (gcs) {
       const estimation::fusion::FusedEstimate& est = topo.telemetry();
       timespec wall{};
@@ -690,6 +716,13 @@ static int run_program(int argc, char** argv) {
     }
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
+  // A run without its required devices is not a clean stop: each is named (a refused start keeps its 3).
+  if (opt.devices) {
+    if (const std::string never = watch.never_answered(); !never.empty()) {
+      std::fprintf(stderr, "inspection-mav: required devices never answered: %s\n", never.c_str());
+      if (exit_status == 0) exit_status = kExitDeviceNeverAnswered;
+    }
+  }
   return exit_status;
 }
 
