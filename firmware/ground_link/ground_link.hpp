@@ -34,6 +34,7 @@
 //                       badly signed or replayed ones are counted and a
 //                       STATUSTEXT says so (at most every fix_denial_report)
 //   COMMAND_LONG, COMMAND_INT  arm, disarm, take-off, land, pause/continue,
+//                       a return to a captured image (kCmdRevisitImage, RevisitPlanner),
 //                       mission start (COMMAND_INT's position fields are not
 //                       used by any of them); each answered with COMMAND_ACK. Accepted only
 //                       from a frame signed with the vehicle key and verified;
@@ -92,6 +93,10 @@ inline constexpr std::uint8_t kMissionTypeMission = 0, kMissionTypeAll = 255;
 inline constexpr std::uint8_t kMissionStateNoMission = 1, kMissionStateNotStarted = 2, kMissionStateActive = 3,
                               kMissionStateComplete = 5;
 inline constexpr std::uint16_t kCmdNavWaypoint = 16, kCmdDoChangeSpeed = 178, kCmdImageStartCapture = 2000;
+// Ours: MAV_CMD_USER_1 (common.xml leaves 31010..31014 to the user) is the
+// return to a captured image: param1 the catalog's image id, param2 the
+// camera's stand-off above the floor [m] (NaN: back to the image's pose).
+inline constexpr std::uint16_t kCmdRevisitImage = 31010;
 }  // namespace mav
 
 // --- frame conversion (W/FLU <-> NED/FRD), see the header comment ------------
@@ -145,6 +150,25 @@ enum class CommandDenial : std::uint8_t {
   invalid = 9,    // the parameters: a take-off height outside the limits (DENIED)
   in_air = 10,     // a disarm in the air without param2 = 21196 (DENIED)
   no_answer = 11,  // the flight did not answer within command_answer_timeout (MAV_RESULT_FAILED)
+  // A revisit (kCmdRevisitImage), DENIED:
+  no_catalog = 12,       // the vehicle has no image catalog (no --catalog)
+  unknown_image = 13,    // no image with param1's id in the catalog
+  mission_refused = 14,  // the revisit mission failed validation (the STATUSTEXT names item and field)
+};
+
+// What a revisit's planning gave (RevisitPlanner::plan).
+enum class RevisitOutcome : std::uint8_t { planned, unknown_image, invalid };
+
+// Plans the return to a captured image (firmware/ground_link/catalog_revisits.hpp
+// over the image catalog). Called from step(): must not block or allocate.
+class RevisitPlanner {
+ public:
+  virtual ~RevisitPlanner() = default;
+  // Image `id`'s revisit mission into `out` (the ground link reserved its
+  // waypoints: assign without allocating); standoff NaN: back to the image's
+  // pose. Not kPlanned: `why` (a NUL-terminated text of at most why_size) says why.
+  virtual RevisitOutcome plan(std::int64_t id, double standoff, control::Mission& out, char* why,
+                              std::size_t why_size) noexcept = 0;
 };
 
 // The flight's answer to a command submit() left kPending.
@@ -255,7 +279,20 @@ struct GroundLinkConfig {
   hal::TimeNs max_fix_lead = 50 * hal::kNsPerMs;
   double default_fix_sigma = 0.01;  // [m] when the message has no covariance
   hal::TimeNs fix_denial_report = 5 * hal::kNsPerS;  // refused fixes: one STATUSTEXT per this at most
-  int max_datagrams_per_step = 32;
+  // Rate limits on what comes in, per step. At most max_datagrams_per_step
+  // reads (datagrams; chunks of a byte stream); the rest wait in the port
+  // (the socket's buffer: the kernel drops what does not fit). Of the
+  // datagrams read, at most max_decoded_per_step are decoded, and at most
+  // max_datagrams_per_sender_per_step from one sender: its system id, from
+  // the first frame's header before anything is decoded (a datagram that
+  // does not start with a frame is the sender "unframed", 256). Those beyond
+  // a budget are dropped undecoded and counted, so a flood from one sender
+  // costs a read each and never starves another sender's commands. The
+  // per-sender budget needs datagram boundaries (UDP): a byte stream's
+  // chunks are not one sender's.
+  int max_datagrams_per_step = 128;
+  int max_decoded_per_step = 32;
+  int max_datagrams_per_sender_per_step = 8;
   // The hold's reference point (firmware/vehicles/pelican.yaml's `reference`):
   // sent as GPS_GLOBAL_ORIGIN and HOME_POSITION, and global-frame mission
   // items are projected through it. Without one they are refused.
@@ -280,6 +317,9 @@ inline constexpr float kMaxStreamRate = 50.0f;  // [Hz] the highest rate SR_* ta
 struct GroundLinkCounters {
   std::uint64_t frames_in = 0, frames_out = 0, bytes_out = 0;
   std::uint64_t datagrams_in = 0, bytes_in = 0;  // read from the port (at most max_datagrams_per_step a step)
+  // Read but dropped undecoded: beyond their sender's budget (GroundLink::rate_limited(sender) by sender), or
+  // beyond max_decoded_per_step.
+  std::uint64_t datagrams_rate_limited = 0, datagrams_over_budget = 0;
   std::uint64_t send_failures = 0;        // the port refused a frame (its own counters say why)
   std::uint64_t receive_failures = 0;
   std::uint64_t decode_errors = 0;        // the decoder's, by reason there
@@ -309,6 +349,8 @@ struct GroundLinkCounters {
   std::uint64_t param_lists = 0, param_reads = 0, param_values_out = 0, param_unknown = 0, param_not_for_us = 0;
   std::uint64_t param_sets = 0, param_sets_accepted = 0, param_set_denied = 0, param_set_read_only = 0,
                 param_set_out_of_range = 0;
+  // Returns to a captured image (kCmdRevisitImage), signed: planned, validated, loaded.
+  std::uint64_t revisits = 0, revisits_accepted = 0, revisits_denied = 0;
 };
 
 class GroundLink {
@@ -327,6 +369,8 @@ class GroundLink {
   bool image_captured(const CapturedImage& c) noexcept;
   // The executive reached waypoint i (its WaypointReached event): MISSION_ITEM_REACHED goes out.
   void waypoint_reached(int waypoint) noexcept;
+  // Where a revisit command's mission comes from (nullptr, the default: every revisit is denied, "no catalog").
+  void set_revisit_planner(RevisitPlanner* planner) noexcept { planner_ = planner; }
   // The mission items the vehicle has (the last accepted upload, or set_mission's).
   std::size_t mission_items() const noexcept { return active_count_; }
   const drivers::mavlink::MissionItemInt& mission_item(std::size_t i) const noexcept { return active_[i]; }
@@ -336,6 +380,11 @@ class GroundLink {
   bool link_alive() const noexcept { return link_alive_; }
   hal::TimeNs last_gcs_heartbeat() const noexcept { return last_gcs_heartbeat_; }
   const GroundLinkCounters& counters() const noexcept { return c_; }
+  // Datagrams of system id `sender` (kUnframedSender: not starting with a frame) dropped for its budget.
+  static constexpr std::size_t kUnframedSender = 256;
+  std::uint64_t rate_limited(std::size_t sender) const noexcept {
+    return sender < rate_limited_.size() ? rate_limited_[sender] : 0;
+  }
   const drivers::mavlink::MavlinkDecoder& decoder() const noexcept { return decoder_; }
 
   // Queues a STATUSTEXT (cut to 50 characters) for the next step; false when the queue is full (counted).
@@ -367,6 +416,8 @@ class GroundLink {
   void handle_frame(const drivers::mavlink::Frame& f, const GroundLinkInputs& in) noexcept;
   void handle_command(const drivers::mavlink::Frame& f, bool rejected, drivers::mavlink::MavlinkError why) noexcept;
   void poll_command(hal::TimeNs now) noexcept;
+  void handle_revisit(const drivers::mavlink::Frame& f, float image_id, float standoff) noexcept;
+  void answer_revisit(std::uint8_t result, CommandDenial why, const char* text, std::uint8_t severity) noexcept;
   void handle_fix(std::uint8_t sender, hal::TimeNs t_remote_us_ns, double n, double e, double d, const float* cov,
                   const GroundLinkInputs& in) noexcept;
   void watch_flight(const GroundLinkInputs& in) noexcept;
@@ -426,6 +477,8 @@ class GroundLink {
   hal::TimeNs boot_ = -1;  // the first step's time: time_boot_ms counts from it
   std::uint16_t text_id_ = 0;
   GroundLinkCounters c_;
+  std::array<std::uint16_t, kUnframedSender + 1> sender_datagrams_{};  // this step's, by sender
+  std::array<std::uint64_t, kUnframedSender + 1> rate_limited_{};      // since start, by sender
   hal::TimeNs now_ = 0;  // this step's time
   hal::TimeNs fix_denial_next_ = 0;  // the next refused fix reported not before
   // The command whose COMMAND_ACK waits for the flight's answer.
@@ -448,6 +501,10 @@ class GroundLink {
   control::MissionLimits limits_;
   Xfer xfer_ = Xfer::idle;
   bool clearing_ = false;  // the hand-over is a MISSION_CLEAR_ALL
+  bool revisit_ = false;   // the hand-over is a revisit's mission: its COMMAND_ACK follows it
+  std::int64_t revisit_id_ = 0;
+  std::uint8_t revisit_sys_ = 0, revisit_comp_ = 0;
+  RevisitPlanner* planner_ = nullptr;
   std::uint8_t peer_sys_ = 0, peer_comp_ = 0;
   std::uint16_t xfer_count_ = 0, xfer_next_ = 0;
   hal::TimeNs xfer_deadline_ = 0;
