@@ -201,7 +201,6 @@ endif()
 # seconds under qemu-i386 go in as COST (only the order changes; a later run's
 # own figures take over).
 set(MAV_ATOM_TEST_COSTS
-  test_hil_revisit 300 test_hil_capture 200
   test_hil_flight 130 test_hil_alloc 123 test_vo_odometer 110
   test_sim_world 110 test_fusion 92 test_vo 75 test_ground_camera_worker 38
   test_integration_fused_flight 37 test_fly_report 23 test_urg_driver 15 test_estimation_loop 10)
@@ -212,7 +211,7 @@ set(MAV_ATOM_TEST_COSTS
 # allowed, no commas; every case must be in one, and a spec that matches
 # nothing fails), one ctest per spec: a program of several HIL flights is
 # 2 minutes a flight under qemu, and split it stays within its TIMEOUT and the
-# two cores share it (test_hil_revisit's five flights took over 600 s in one).
+# two cores share it (test_hil_flight's three cases).
 # Exit status 4 means skipped (MAV_SKIP, tests/support/skip.hpp).
 function(mav_test name)
   cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS;ATOM_CASES" ${ARGN})

@@ -26,7 +26,10 @@ if(MAV_HAVE_IMGCODECS)
            DEPS mav_sim_flight mav_opencv)
 endif()
 # The fly program's report: byte-identical flight.csv for a seed, the outcome's exit code.
-mav_test(test_fly_report SOURCES fly_report_test.cpp DEPS mav_fly_report TIMEOUT 600)
+# Host only, as the two programs below: see there.
+if(NOT CMAKE_CROSSCOMPILING)
+  mav_test(test_fly_report SOURCES fly_report_test.cpp DEPS mav_fly_report TIMEOUT 600)
+endif()
 # The image when the autopilot's serial link stops in flight.
 mav_test(test_hil_autopilot_link SOURCES hil_autopilot_link_test.cpp DEPS mav_hil_flight TIMEOUT 300)
 # Replay with mocked drivers: a short rendered dataset through the emulators into the topology.
@@ -45,10 +48,14 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 # Its own program: it replaces the global allocation functions.
 mav_test(test_hil_alloc SOURCES hil_alloc_test.cpp DEPS mav_hil_flight mav_test_allocation_counter TIMEOUT 600)
-# The captures of a HIL flight: the rendered frames with the pose at their exposure time, into the catalog.
-mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 900
-  ATOM_CASES "hil: each capture request leaves a row*" "hil: a disk without room*" "hil: a catalog that cannot be opened*"
-             "hil: with the ground link every stored capture*")
-# A revisit: a picture, the mission back to it made from its row, flown; the footprints overlap.
-mav_test(test_hil_revisit SOURCES hil_revisit_test.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog TIMEOUT 900
-  ATOM_CASES "hil: a revisit's picture covers*" "hil: a revisit of a picture that shows a wall*")
+# Host only: the captures' and revisits' HIL flights and fly's report. Under qemu they were 1210 s of
+# the Atom stage's 2030 CPU seconds (CI, 2026-12-18: revisit 657, capture 421, fly_report 132) and prove
+# nothing i686-specific that the Atom stage does not prove without them: the HIL flight itself runs
+# there (test_hil_flight, test_hil_alloc), and the catalog, its SQLite, its crash safety and its capture
+# worker (test_catalog, test_catalog_crash_safety, test_catalog_enqueue_alloc, test_capture_link).
+if(NOT CMAKE_CROSSCOMPILING)
+  # The captures of a HIL flight: the rendered frames with the pose at their exposure time, into the catalog.
+  mav_test(test_hil_capture SOURCES hil_capture_test.cpp DEPS mav_hil_flight mav_catalog TIMEOUT 900)
+  # A revisit: a picture, the mission back to it made from its row, flown; the footprints overlap.
+  mav_test(test_hil_revisit SOURCES hil_revisit_test.cpp DEPS mav_hil_flight mav_catalog_cli mav_catalog TIMEOUT 900)
+endif()
