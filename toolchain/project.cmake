@@ -203,7 +203,7 @@ endif()
 set(MAV_ATOM_TEST_COSTS
   test_hil_flight 130 test_hil_alloc 123 test_vo_odometer 110
   test_sim_world 110 test_fusion 92 test_vo 75 test_ground_camera_worker 38
-  test_integration_fused_flight 37 test_fly_report 23 test_urg_driver 15 test_estimation_loop 10)
+  test_integration_fused_flight 37 test_urg_driver 15 test_estimation_loop 10)
 
 # Host: one ctest per test case (catch_discover_tests). Atom: one ctest per
 # program, run through qemu (discovery would run every program under qemu at
