@@ -52,7 +52,20 @@ void LaserOdometer::reset(const Pose2& pose) {
   last_pose_ = pose;
   last_cov_.setZero();
   velocity_increment_ = Pose2{};
+  velocity_dt_ = 0;
   last_match_cov_.setZero();
+}
+
+Pose2 LaserOdometer::predicted_increment(TimeNs t) const {
+  if (velocity_dt_ <= 0 || t <= last_t_) return Pose2{};
+  const double k = static_cast<double>(t - last_t_) / static_cast<double>(velocity_dt_);
+  Pose2 p{velocity_increment_.x * k, velocity_increment_.y * k, velocity_increment_.yaw * k};
+  const double dt = static_cast<double>(t - last_t_) * 1e-9, limit = config_.max_speed * dt, d = std::hypot(p.x, p.y);
+  if (d > limit && d > 0.0) {
+    p.x *= limit / d;
+    p.y *= limit / d;
+  }
+  return p;
 }
 
 void LaserOdometer::take_keyframe(const Pose2& pose, const Eigen::Matrix3d& covariance) {
@@ -82,8 +95,8 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
     return out;
   }
 
-  // Prediction: the last increment again (constant velocity), relative to the keyframe.
-  const Pose2 predicted = compose(last_pose_, velocity_increment_);
+  // Prediction: the last velocity again (constant velocity), relative to the keyframe.
+  const Pose2 predicted = compose(last_pose_, predicted_increment(scan.t));
   const Pose2 guess = between(keyframe_pose_, predicted);
   const MatchResult m = matcher_.match(current_, guess);
   out.correspondences = m.correspondences;
@@ -100,6 +113,11 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
   else if (m.rms_residual > config_.max_rms) reason = LaserReason::bad_residual;
   else if (std::hypot(off.x, off.y) > config_.max_jump_m || std::abs(off.yaw) > config_.max_jump_rad)
     reason = LaserReason::jump;
+  const Pose2 pose = compose(keyframe_pose_, m.motion);
+  const Pose2 increment = between(last_pose_, pose);
+  const double dt = static_cast<double>(scan.t - last_t_) * 1e-9;
+  if (reason == LaserReason::ok && dt > 0.0 && std::hypot(increment.x, increment.y) > config_.max_speed * dt)
+    reason = LaserReason::jump;  // faster than the vehicle flies: a wrong match
 
   if (reason != LaserReason::ok) {
     // No measurement. Start matching afresh from this scan at the predicted
@@ -111,6 +129,7 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
     out.covariance = grown;
     last_pose_ = predicted;
     last_cov_ = grown;
+    last_t_ = scan.t;
     take_keyframe(predicted, grown);
     // The next increment is the match against this very scan: only its own
     // match covariance, none carried over from the old keyframe.
@@ -119,7 +138,6 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
     return out;
   }
 
-  const Pose2 pose = compose(keyframe_pose_, m.motion);
   out.valid = true;
   out.reason = LaserReason::ok;
   out.pose = pose;
@@ -130,11 +148,21 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
     out.unobservable_direction = Eigen::Vector2d(c * m.unobservable_direction.x() - s * m.unobservable_direction.y(),
                                                  s * m.unobservable_direction.x() + c * m.unobservable_direction.y());
   }
-  out.increment = between(last_pose_, pose);
+  out.increment = increment;
   out.increment_covariance =
       rotate_covariance(m.covariance + last_match_cov_, -(last_pose_.yaw - keyframe_pose_.yaw));
 
   velocity_increment_ = out.increment;
+  velocity_dt_ = scan.t - last_t_;
+  if (m.degenerate) {
+    // The unobservable direction in last_pose_'s frame (the match's is the keyframe's).
+    const double a = keyframe_pose_.yaw - last_pose_.yaw;
+    const Eigen::Vector2d& u = m.unobservable_direction;
+    const Eigen::Vector2d d(std::cos(a) * u.x() - std::sin(a) * u.y(), std::sin(a) * u.x() + std::cos(a) * u.y());
+    const double along = d.x() * velocity_increment_.x + d.y() * velocity_increment_.y;
+    velocity_increment_.x -= along * d.x();
+    velocity_increment_.y -= along * d.y();
+  }
   last_match_cov_ = m.covariance;
   last_pose_ = pose;
   last_cov_ = out.covariance;

@@ -45,6 +45,16 @@ struct LaserOdometerConfig {
   double keyframe_distance = 0.3;    // [m] from the keyframe
   double keyframe_angle = 0.17;      // [rad]
   double keyframe_overlap = 0.75;    // new keyframe when the fitting fraction drops below
+  // [m/s] A match whose increment is faster than this is refused (`jump`),
+  // and the motion prediction never runs faster. 3 m/s: the missions fly at
+  // most 2 (control::MissionLimits::max_speed). Without it, in the hold's web
+  // frames (every 0.85 m) a prediction that had crept to a frame's spacing
+  // per scan matched the next frame on every scan and held itself there, 8.5
+  // m/s while the vehicle hovered: the fusion refused every such scan, and a
+  // landing that lost the camera near the floor had no x-y source left
+  // (issue 17, docs/fusion.md). At 10 Hz it is 0.3 m a scan, under half the
+  // frames' spacing, so a prediction can no longer fall into the next frame.
+  double max_speed = 3.0;
 };
 
 struct LaserOdometryResult {
@@ -84,6 +94,8 @@ class LaserOdometer {
 
  private:
   void take_keyframe(const Pose2& pose, const Eigen::Matrix3d& covariance);
+  // The prediction's increment from last_pose_ to a scan at t (max_speed bounds it).
+  Pose2 predicted_increment(TimeNs t) const;
 
   LaserOdometerConfig config_;
   ScanMatcher matcher_;
@@ -94,9 +106,16 @@ class LaserOdometer {
   Eigen::Matrix3d keyframe_cov_ = Eigen::Matrix3d::Zero();
   Pose2 last_pose_;
   Eigen::Matrix3d last_cov_ = Eigen::Matrix3d::Zero();
-  Pose2 velocity_increment_;  // last increment, in the body frame: the motion prediction
+  // The motion prediction: the last increment measured (in the body frame),
+  // over the time it took; a new scan's prediction is it scaled to the time
+  // since last_pose_. Along a direction the match could not measure (a long
+  // wall) the increment is only the prediction given back by the matcher's
+  // prior; it is left out of the next prediction, else it carried itself
+  // on, scan after scan, and crept (issue 17: 0.03 -> 0.85 m a scan in 7 s).
+  Pose2 velocity_increment_;
+  TimeNs velocity_dt_ = 0;
   Eigen::Matrix3d last_match_cov_ = Eigen::Matrix3d::Zero();
-  TimeNs last_t_ = 0;
+  TimeNs last_t_ = 0;  // the time of last_pose_
 };
 
 }  // namespace estimation::laser
