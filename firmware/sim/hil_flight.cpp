@@ -142,6 +142,13 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
   opt.mission_name = cfg.mission_name;
   opt.catalog_reserve_bytes = cfg.catalog_reserve_bytes;
   opt.capture_wall_clock = false;  // the simulation is deterministic: no UTC in its rows
+  if (cfg.configure_fusion) {
+    // As the topology makes it (the camera as configured, the tracker on), then the variant.
+    estimation::fusion::FusionConfig f = flight_fusion_config(cfg.vehicle, cfg.camera);
+    f.enabled[static_cast<std::size_t>(estimation::fusion::Source::tracker)] = opt.tracker;
+    cfg.configure_fusion(f);
+    opt.fusion = f;
+  }
   Devices dev;
   dev.asctec = &world.asctec_port();
   dev.asctec_path = world.asctec_path();

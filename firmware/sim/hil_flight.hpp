@@ -22,6 +22,7 @@
 #include "control/mission/mission_executive.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "control/position/low_level_commander.hpp"
+#include "estimation/fusion/fusion_core.hpp"
 #include "estimation/fusion/fusion_types.hpp"
 #include "hal/lockstep_schedule.hpp"
 #include "hal/sim/world/sim_world.hpp"
@@ -72,6 +73,11 @@ struct HilConfig {
   std::uint64_t catalog_reserve_bytes = payload::catalog::CatalogOptions{}.reserve_bytes;  // tests: a "full" disk
   // Told around every lockstep step (tests: allocations per task); nullptr: none.
   hal::LockstepSchedule::Observer* observer = nullptr;
+  // Changes the fusion's configuration before the flight (the vehicle
+  // description's, with the camera as above and the tracker on): a variant
+  // measured against the defaults (hil_tables --publish-through-camera,
+  // --camera-noise). Empty: the defaults.
+  std::function<void(estimation::fusion::FusionConfig&)> configure_fusion;
 };
 
 // Bit of a fusion source in HilSample::sources_enabled / sources_active.

@@ -5,6 +5,7 @@
 //
 //   hil_tables [--mission FILE] [--rows all|ci|R1,R2,...] [--seeds N] [--fault-seeds N] [--first-seed S]
 //              [--jobs J] [--short] [--no-camera] [--md FILE] [--csv FILE] [--check] [--trace DIR]
+//              [--publish-through-camera] [--camera-noise S,M,R[,FXY,FYAW]]
 //
 // --seeds N: seeds per row (default 20 without a fault, 10 with one);
 //   --fault-seeds N: the rows with a fault only.
@@ -15,6 +16,9 @@
 // --check: exit 1 unless every flight ends as its row expects (the failsafe
 //   table's outcome, control/failsafe/failsafe.hpp): see Expect below.
 // --trace DIR: each flight's 10 Hz samples (truth, estimate, phase) as DIR/ROW-SEED.csv.
+// --publish-through-camera, --camera-noise: a fusion variant flown against
+//   the defaults, as fusion_replay's options of the same names set it
+//   (HilConfig::configure_fusion; issue 17, docs/fusion.md).
 // --jobs J: J flights at a time, each in its own forked process (fly_hil
 //   owns everything it uses, but a process per flight needs no proof that
 //   the drivers and emulators share nothing).
@@ -28,6 +32,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -40,6 +45,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "control/failsafe/failsafe.hpp"
@@ -47,6 +53,7 @@
 #include "firmware/vehicle_description.hpp"
 #include "firmware/sim/hil_flight.hpp"
 #include "hal/kit/command_line.hpp"
+#include "hal/kit/number_text.hpp"
 
 namespace {
 
@@ -160,7 +167,47 @@ std::string judge(const Outcome& o, const Row& row, std::size_t n_waypoints) {
   return why.str();
 }
 
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
 std::string g_trace_dir;  // --trace: each flight's 10 Hz samples as DIR/ROW-SEED.csv
+// The fusion variant (--publish-through-camera, --camera-noise).
+bool g_publish_through_camera = false;
+std::optional<std::array<double, 5>> g_camera_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: kept)
+
+// "SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW]", as fusion_replay --camera-noise.
+std::string parse_camera_noise(std::string_view v) {
+  const std::string why = "needs SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW], scale > 0, the others >= 0";
+  std::array<double, 5> n{0.0, 0.0, 0.0, -1.0, -1.0};
+  std::size_t k = 0;
+  for (const std::string& item : split(std::string(v))) {
+    if (k == n.size()) return why;
+    const auto x = hal::kit::parse_double(item);
+    if (!x || *x < 0) return why;
+    n[k++] = *x;
+  }
+  if ((k != 3 && k != 5) || !(n[0] > 0) || v.back() == ',' || v.find(",,") != std::string_view::npos) return why;
+  g_camera_noise = n;
+  return {};
+}
+
+void configure_fusion(estimation::fusion::FusionConfig& c) {
+  if (g_publish_through_camera) c.publish_through_camera = true;
+  if (g_camera_noise) {
+    const std::array<double, 5>& n = *g_camera_noise;
+    c.ground_camera_scale = n[0];
+    c.ground_camera_per_metre = n[1];
+    c.ground_camera_per_radian = n[2];
+    if (n[3] >= 0.0) c.ground_camera_floor = {n[3], n[3], n[4]};
+  }
+}
 
 void write_trace(const firmware::sim::HilResult& r, const Row& row, std::uint64_t seed) {
   const std::string path = g_trace_dir + "/" + row.name + "-" + std::to_string(seed) + ".csv";
@@ -188,6 +235,7 @@ Outcome fly(const control::Mission& mission, const Row& row, int row_index, std:
   cfg.wind = row.wind;
   cfg.camera = camera;
   cfg.faults = row.faults;
+  if (g_publish_through_camera || g_camera_noise) cfg.configure_fusion = configure_fusion;
   const auto t0 = std::chrono::steady_clock::now();
   const firmware::sim::HilResult r = firmware::sim::fly_hil(mission, cfg);
   o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -229,15 +277,6 @@ Outcome fly(const control::Mission& mission, const Row& row, int row_index, std:
   return o;
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
 
 struct Task {
   int row;
@@ -363,6 +402,13 @@ static int run_program(int argc, char** argv) {
       .output_file("--csv", csv_path, "FILE", "one line per flight")
       .flag("--check", check, "exit 1 unless every flight ends as its row expects (the failsafe table's outcome)")
       .output_dir("--trace", g_trace_dir, "DIR", "each flight's 10 Hz samples as DIR/ROW-SEED.csv")
+      .flag("--publish-through-camera", g_publish_through_camera,
+            "predict the published estimate through the camera increments already\n"
+            "queued (FusionConfig::publish_through_camera on)")
+      .value("--camera-noise", "S,M,R[,FXY,FYAW]",
+             "the camera odometer's noise model in the fusion: covariance scale,\n"
+             "sigma per metre moved, per radian turned, and the floor sigmas (m, rad)",
+             parse_camera_noise)
       .epilog("Exit status: 0 done, 1 the mission could not be read (or --check found a flight that did not\n"
               "end as expected), 2 bad arguments, 70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;

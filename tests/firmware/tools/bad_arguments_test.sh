@@ -165,6 +165,9 @@ refuse hil_tables --rows --rows nominal,nosuchrow
 refuse hil_tables --csv --csv $absent/flights.csv
 refuse hil_tables --md --md /tmp
 refuse hil_tables --trace --trace $absent/traces
+refuse hil_tables --camera-noise --camera-noise 1,2
+refuse hil_tables --camera-noise --camera-noise 0,0.05,0
+refuse hil_tables --camera-noise --camera-noise 0.1,0.05,0,,0.3
 expect hil_tables 1 --mission $absent.json
 expect hil_tables 1 --mission /tmp
 refuse mav-catalog DIR
