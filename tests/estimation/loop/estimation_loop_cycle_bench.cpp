@@ -10,11 +10,14 @@
 // step (the wall time less the time it was descheduled), and the laser worker's time per scan
 // (process_ready() calls that processed a scan), for the simulated minutes
 // asked (default 60: an hour, 360 000 cycles).
-//   estimation_loop_cycle_bench [MINUTES]
+//   estimation_loop_cycle_bench [MINUTES] [--publish-through-camera]
+// --publish-through-camera: with FusionConfig::publish_through_camera on (the
+// published estimate carried through the queued camera increments, issue 17).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <memory>
 #include <vector>
@@ -52,14 +55,24 @@ double thread_cpu_us() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const double minutes = argc > 1 ? std::atof(argv[1]) : 60.0;
-  if (!(minutes > 0.0)) {
-    std::fprintf(stderr, "usage: estimation_loop_cycle_bench [MINUTES > 0]\n");
-    return 2;
+  double minutes = 60.0;
+  bool through_camera = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--publish-through-camera") == 0) {
+      through_camera = true;
+    } else {
+      minutes = std::atof(argv[i]);
+      if (!(minutes > 0.0)) {
+        std::fprintf(stderr, "usage: estimation_loop_cycle_bench [MINUTES > 0] [--publish-through-camera]\n");
+        return 2;
+      }
+    }
   }
   const TimeNs duration = static_cast<TimeNs>(minutes * 60.0 * 1e9);
   const TimeNs chunk = 10 * kSec;  // the flight is generated 10 s at a time (a scan is 4 KB)
   Options o;
+  if (through_camera) o.configure = [](estimation::fusion::FusionConfig& c) { c.publish_through_camera = true; };
+  std::printf("publish_through_camera %s\n", through_camera ? "on" : "off");
   auto rig = std::make_unique<Rig>(config(o));
   RingSink sink(*rig);
   const Truth s0 = truth(0);
