@@ -154,15 +154,6 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
 
   velocity_increment_ = out.increment;
   velocity_dt_ = scan.t - last_t_;
-  if (m.degenerate) {
-    // The unobservable direction in last_pose_'s frame (the match's is the keyframe's).
-    const double a = keyframe_pose_.yaw - last_pose_.yaw;
-    const Eigen::Vector2d& u = m.unobservable_direction;
-    const Eigen::Vector2d d(std::cos(a) * u.x() - std::sin(a) * u.y(), std::sin(a) * u.x() + std::cos(a) * u.y());
-    const double along = d.x() * velocity_increment_.x + d.y() * velocity_increment_.y;
-    velocity_increment_.x -= along * d.x();
-    velocity_increment_.y -= along * d.y();
-  }
   last_match_cov_ = m.covariance;
   last_pose_ = pose;
   last_cov_ = out.covariance;

@@ -108,10 +108,12 @@ class LaserOdometer {
   Eigen::Matrix3d last_cov_ = Eigen::Matrix3d::Zero();
   // The motion prediction: the last increment measured (in the body frame),
   // over the time it took; a new scan's prediction is it scaled to the time
-  // since last_pose_. Along a direction the match could not measure (a long
-  // wall) the increment is only the prediction given back by the matcher's
-  // prior; it is left out of the next prediction, else it carried itself
-  // on, scan after scan, and crept (issue 17: 0.03 -> 0.85 m a scan in 7 s).
+  // since last_pose_, at most max_speed. (Along a direction the match can
+  // hardly measure, a long wall, the increment is mostly the prediction given
+  // back by the matcher's prior, so it can creep: issue 17, 0.03 -> 0.85 m a
+  // scan in 7 s. Leaving that direction out of the prediction stopped the
+  // creep but lost the velocity along walls the frames half measure, and
+  // flew worse: docs/fusion.md.)
   Pose2 velocity_increment_;
   TimeNs velocity_dt_ = 0;
   Eigen::Matrix3d last_match_cov_ = Eigen::Matrix3d::Zero();

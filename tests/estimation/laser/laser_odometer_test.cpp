@@ -136,44 +136,6 @@ TEST_CASE("laser odometry in a corridor flags the direction it cannot see, in th
   CHECK(r.covariance(1, 1) < 0.01);
 }
 
-TEST_CASE("laser odometry along a corridor does not carry on motion it could not see once the vehicle stops") {
-  // A corridor closed 3 m ahead: the first scans see the end wall and measure
-  // the motion along the corridor (3 cm a scan, backing away); then the end
-  // wall is out of sight (the corridor alone) and the vehicle stops. Along
-  // the corridor the match then has no information: what it returns there
-  // is its own prediction. The pose must not keep moving at the old speed,
-  // the prediction given back by the match scan after scan.
-  const auto corridor = laser_test::corridor();
-  auto closed = corridor;
-  closed.push_back({{3.0, -1.0}, {3.0, 1.0}});
-  LaserOdometer odo;
-  double x = 0.0;
-  LaserOdometryResult r;
-  bool seen = false;  // the motion along the corridor was measured
-  for (int k = 0; k < 4; ++k, x -= 0.03) {
-    r = odo.process(view(laser_test::scan(closed, x, 0, 0), k * kScanPeriod), 0, 0);
-    if (k > 0 && r.valid && !r.degenerate) seen = true;
-  }
-  REQUIRE(seen);
-  x += 0.03;  // where the last scan was: still from here on
-  double along = 0.0;  // the largest increment along the corridor once still and blind along it
-  int blind = 0;
-  double blind_from = 0.0;
-  for (int k = 4; k < 34; ++k) {
-    r = odo.process(view(laser_test::scan(corridor, x, 0, 0), k * kScanPeriod), 0, 0);
-    if (!r.valid || !r.degenerate) continue;
-    if (blind++ == 0) {
-      blind_from = r.pose.x;
-      continue;  // its increment is the last prediction, once
-    }
-    along = std::max(along, std::abs(r.increment.x));
-  }
-  REQUIRE(blind >= 25);
-  CHECK(along < 0.002);
-  CHECK(std::abs(r.pose.x - blind_from) < 0.02);  // 30 scans at 3 cm would be 0.9 m
-  CHECK(r.covariance(0, 0) > 10.0);               // and it still says it cannot see it
-}
-
 TEST_CASE("laser odometry refuses increments faster than the vehicle flies") {
   // 0.15 m a scan (1.5 m/s) straight through the room under a 1 m/s limit:
   // each match is within max_jump_m of a prediction that follows it, so only
