@@ -201,7 +201,7 @@ endif()
 # seconds under qemu-i386 go in as COST (only the order changes; a later run's
 # own figures take over).
 set(MAV_ATOM_TEST_COSTS
-  test_hil_flight 130 test_hil_alloc 123 test_vo_odometer 110
+  test_hil_flight 130 test_hil_alloc 123 test_vo_odometer 80
   test_sim_world 110 test_fusion 92 test_vo 75 test_ground_camera_worker 38
   test_integration_fused_flight 37 test_urg_driver 15 test_estimation_loop 10)
 
@@ -230,6 +230,13 @@ function(mav_test name)
   endif()
   # LABELS only when given: catch_discover_tests flattens the list, and an
   # empty value would make the next key a label.
+  # Under qemu a program runs 5-10x slower than on the host, and CI's cores are
+  # slower again than this machine's (session 10's CI: the Atom stage 638 s
+  # against 462 s here, and test_vo_odometer past its 300 s where it takes 190
+  # s here). The timeout is there to catch a hang, so the Atom's is doubled.
+  if(CMAKE_CROSSCOMPILING)
+    math(EXPR A_TIMEOUT "${A_TIMEOUT} * 2")
+  endif()
   set(props TIMEOUT ${A_TIMEOUT} SKIP_RETURN_CODE 4)
   if(A_LABELS)
     list(APPEND props LABELS "${A_LABELS}")

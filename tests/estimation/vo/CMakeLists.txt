@@ -16,9 +16,14 @@ mav_test(test_vo
     tilt_estimator_test.cpp
   DEPS mav_vo mav_vo_testing)
 
+# Under qemu the program is about 190 s on a quiet core, 111 s of it the two
+# turns on the spot (tagged [turn]); CI's slower cores took it past 300 s.
+# Split in three, each ctest stays well inside its timeout and the two cores
+# share them.
 mav_test(test_vo_odometer
   SOURCES odometer_test.cpp turn_on_the_spot_test.cpp
-  DEPS mav_vo mav_vo_testing)
+  DEPS mav_vo mav_vo_testing
+  ATOM_CASES "A turn on the spot*" "The tilt sigma is consistent*" "~[turn]")
 
 # Host only: the benchmark may load a real floor photograph.
 if(MAV_HAVE_IMGCODECS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/odometer_bench.cpp)

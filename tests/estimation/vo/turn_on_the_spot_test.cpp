@@ -125,7 +125,7 @@ TEST_CASE("diagnostic: turns on the spot over clean and poor floors", "[.diagnos
   for (const Case& c : kPoor) fly(c, two_turns(), 2);
 }
 
-TEST_CASE("A turn on the spot moves the position by no more than 1 cm beyond the truth per frame, on a clean floor and three poor ones") {
+TEST_CASE("A turn on the spot moves the position by no more than 1 cm beyond the truth per frame, on a clean floor and three poor ones", "[turn]") {
   // Two 90-degree turns on the spot (0.02 rad and 2 mm a frame), onboard
   // mode, the fed roll/pitch 2 and -1.4 degrees off and walking by 0.015
   // rad/sqrt(s). Before the correction held the common error in such pairs
@@ -145,7 +145,7 @@ TEST_CASE("A turn on the spot moves the position by no more than 1 cm beyond the
   }
 }
 
-TEST_CASE("The tilt sigma is consistent (NEES 0.5-2 per axis) through turns on poor floors") {
+TEST_CASE("The tilt sigma is consistent (NEES 0.5-2 per axis) through turns on poor floors", "[turn]") {
   // Against the truth (the fed error's negative), frames 20 on, over the
   // three poor floors; each floor's mean is a few hundred correlated frames,
   // so each is held to 0.3-3 and the three together to 0.5-2. With the fit's
