@@ -57,6 +57,7 @@ void LaserOdometer::reset(const Pose2& pose) {
 }
 
 Pose2 LaserOdometer::predicted_increment(TimeNs t) const {
+  if (!(config_.max_speed > 0.0)) return velocity_increment_;  // off: the last increment again, per scan
   if (velocity_dt_ <= 0 || t <= last_t_) return Pose2{};
   const double k = static_cast<double>(t - last_t_) / static_cast<double>(velocity_dt_);
   Pose2 p{velocity_increment_.x * k, velocity_increment_.y * k, velocity_increment_.yaw * k};
@@ -116,7 +117,8 @@ LaserOdometryResult LaserOdometer::process(const ScanView& scan, double roll, do
   const Pose2 pose = compose(keyframe_pose_, m.motion);
   const Pose2 increment = between(last_pose_, pose);
   const double dt = static_cast<double>(scan.t - last_t_) * 1e-9;
-  if (reason == LaserReason::ok && dt > 0.0 && std::hypot(increment.x, increment.y) > config_.max_speed * dt)
+  if (reason == LaserReason::ok && config_.max_speed > 0.0 && dt > 0.0 &&
+      std::hypot(increment.x, increment.y) > config_.max_speed * dt)
     reason = LaserReason::jump;  // faster than the vehicle flies: a wrong match
 
   if (reason != LaserReason::ok) {

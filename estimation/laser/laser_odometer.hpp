@@ -45,16 +45,23 @@ struct LaserOdometerConfig {
   double keyframe_distance = 0.3;    // [m] from the keyframe
   double keyframe_angle = 0.17;      // [rad]
   double keyframe_overlap = 0.75;    // new keyframe when the fitting fraction drops below
-  // [m/s] A match whose increment is faster than this is refused (`jump`),
-  // and the motion prediction never runs faster. 3 m/s: the missions fly at
-  // most 2 (control::MissionLimits::max_speed). Without it, in the hold's web
-  // frames (every 0.85 m) a prediction that had crept to a frame's spacing
-  // per scan matched the next frame on every scan and held itself there, 8.5
-  // m/s while the vehicle hovered: the fusion refused every such scan, and a
-  // landing that lost the camera near the floor had no x-y source left
-  // (issue 17, docs/fusion.md). At 10 Hz it is 0.3 m a scan, under half the
-  // frames' spacing, so a prediction can no longer fall into the next frame.
-  double max_speed = 3.0;
+  // [m/s] With it (> 0), a match whose increment is faster than this is
+  // refused (`jump`), and the motion prediction is a velocity (the last
+  // increment over its time, scaled to the time since) that never runs
+  // faster. Without it, in the hold's web frames (every 0.85 m) a prediction
+  // that had crept to a frame's spacing per scan matched the next frame on
+  // every scan and held itself there, 8.5 m/s while the vehicle hovered: the
+  // fusion refused every such scan, and a landing that lost the camera near
+  // the floor had no x-y source left (issue 17's runaway, docs/fusion.md).
+  // 3 m/s (the missions fly at most 2, control::MissionLimits::max_speed) is
+  // 0.3 m a scan at 10 Hz, under half the frames' spacing, so a prediction
+  // can no longer fall into the next frame. Off (0: the last increment
+  // again, per scan, unbounded) by default: flown with the fusion's defaults
+  // it ended that runaway but the tracker-lost row was worse (24 seeds,
+  // landed within 0.15 m 18 against 24); with the fusion's candidate
+  // (publish_through_camera, the camera's model calibrated) it made the
+  // candidate's row the best measured. hil_tables --laser-max-speed.
+  double max_speed = 0.0;
 };
 
 struct LaserOdometryResult {
@@ -108,7 +115,8 @@ class LaserOdometer {
   Eigen::Matrix3d last_cov_ = Eigen::Matrix3d::Zero();
   // The motion prediction: the last increment measured (in the body frame),
   // over the time it took; a new scan's prediction is it scaled to the time
-  // since last_pose_, at most max_speed. (Along a direction the match can
+  // since last_pose_, at most max_speed (when set; else the last increment
+  // again, per scan). (Along a direction the match can
   // hardly measure, a long wall, the increment is mostly the prediction given
   // back by the matcher's prior, so it can creep: issue 17, 0.03 -> 0.85 m a
   // scan in 7 s. Leaving that direction out of the prediction stopped the

@@ -5,7 +5,7 @@
 //
 //   hil_tables [--mission FILE] [--rows all|ci|R1,R2,...] [--seeds N] [--fault-seeds N] [--first-seed S]
 //              [--jobs J] [--short] [--no-camera] [--md FILE] [--csv FILE] [--check] [--trace DIR]
-//              [--publish-through-camera] [--camera-noise S,M,R[,FXY,FYAW]]
+//              [--publish-through-camera] [--camera-noise S,M,R[,FXY,FYAW]] [--laser-max-speed V]
 //
 // --seeds N: seeds per row (default 20 without a fault, 10 with one);
 //   --fault-seeds N: the rows with a fault only.
@@ -16,9 +16,10 @@
 // --check: exit 1 unless every flight ends as its row expects (the failsafe
 //   table's outcome, control/failsafe/failsafe.hpp): see Expect below.
 // --trace DIR: each flight's 10 Hz samples (truth, estimate, phase) as DIR/ROW-SEED.csv.
-// --publish-through-camera, --camera-noise: a fusion variant flown against
-//   the defaults, as fusion_replay's options of the same names set it
-//   (HilConfig::configure_fusion; issue 17, docs/fusion.md).
+// --publish-through-camera, --camera-noise, --laser-max-speed: a fusion
+//   variant flown against the defaults, the first two as fusion_replay's
+//   options of the same names set them (HilConfig::configure_fusion; issue
+//   17, docs/fusion.md).
 // --jobs J: J flights at a time, each in its own forked process (fly_hil
 //   owns everything it uses, but a process per flight needs no proof that
 //   the drivers and emulators share nothing).
@@ -181,6 +182,7 @@ std::string g_trace_dir;  // --trace: each flight's 10 Hz samples as DIR/ROW-SEE
 // The fusion variant (--publish-through-camera, --camera-noise).
 bool g_publish_through_camera = false;
 std::optional<std::array<double, 5>> g_camera_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: kept)
+std::optional<double> g_laser_max_speed;              // LaserOdometerConfig::max_speed [m/s]
 
 // "SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW]", as fusion_replay --camera-noise.
 std::string parse_camera_noise(std::string_view v) {
@@ -207,6 +209,7 @@ void configure_fusion(estimation::fusion::FusionConfig& c) {
     c.ground_camera_per_radian = n[2];
     if (n[3] >= 0.0) c.ground_camera_floor = {n[3], n[3], n[4]};
   }
+  if (g_laser_max_speed) c.laser_odometer.max_speed = *g_laser_max_speed;
 }
 
 void write_trace(const firmware::sim::HilResult& r, const Row& row, std::uint64_t seed) {
@@ -235,7 +238,7 @@ Outcome fly(const control::Mission& mission, const Row& row, int row_index, std:
   cfg.wind = row.wind;
   cfg.camera = camera;
   cfg.faults = row.faults;
-  if (g_publish_through_camera || g_camera_noise) cfg.configure_fusion = configure_fusion;
+  if (g_publish_through_camera || g_camera_noise || g_laser_max_speed) cfg.configure_fusion = configure_fusion;
   const auto t0 = std::chrono::steady_clock::now();
   const firmware::sim::HilResult r = firmware::sim::fly_hil(mission, cfg);
   o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -409,6 +412,15 @@ static int run_program(int argc, char** argv) {
              "the camera odometer's noise model in the fusion: covariance scale,\n"
              "sigma per metre moved, per radian turned, and the floor sigmas (m, rad)",
              parse_camera_noise)
+      .value("--laser-max-speed", "V",
+             "the laser odometer refuses increments faster than V m/s and predicts\n"
+             "no faster (LaserOdometerConfig::max_speed; default off)",
+             [](std::string_view v) -> std::string {
+               const auto x = hal::kit::parse_double(v);
+               if (!x || !(*x > 0.0) || !std::isfinite(*x)) return "needs a speed > 0 [m/s]";
+               g_laser_max_speed = *x;
+               return {};
+             })
       .epilog("Exit status: 0 done, 1 the mission could not be read (or --check found a flight that did not\n"
               "end as expected), 2 bad arguments, 70 an internal error.");
   if (const auto rc = cl.parse(argc, argv)) return *rc;

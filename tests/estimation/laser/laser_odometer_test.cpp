@@ -162,6 +162,10 @@ TEST_CASE("laser odometry refuses increments faster than the vehicle flies") {
   const auto [valid_fast_limit, no_jumps] = fly(3.0);  // the same scans under a limit they keep to
   CHECK(valid_fast_limit == 7);
   CHECK(no_jumps == 0);
+  const auto [valid_unbounded, none] = fly(0.0);  // off, the default
+  CHECK(valid_unbounded == 7);
+  CHECK(none == 0);
+  CHECK(LaserOdometerConfig{}.max_speed == 0.0);
 }
 
 TEST_CASE("laser reasons have names") {

@@ -168,6 +168,8 @@ refuse hil_tables --trace --trace $absent/traces
 refuse hil_tables --camera-noise --camera-noise 1,2
 refuse hil_tables --camera-noise --camera-noise 0,0.05,0
 refuse hil_tables --camera-noise --camera-noise 0.1,0.05,0,,0.3
+refuse hil_tables --laser-max-speed --laser-max-speed 0
+refuse hil_tables --laser-max-speed --laser-max-speed fast
 expect hil_tables 1 --mission $absent.json
 expect hil_tables 1 --mission /tmp
 refuse mav-catalog DIR
