@@ -283,6 +283,7 @@ void GroundLink::handle_event(ml::MavlinkEvent e, const GroundLinkInputs& in) no
           ++c_.fixes_bad_signature;
           report_fix_denial(ml::to_string(decoder_.last_error()));
           break;
+        case ml::Timesync::kId: ++c_.timesync_bad_signature; break;  // never moves a clock offset
         default: break;
       }
       break;

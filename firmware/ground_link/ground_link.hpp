@@ -27,6 +27,9 @@
 //                       for its signature
 // In:
 //   HEARTBEAT (type GCS) the link is alive until link_timeout passes without one
+//   TIMESYNC            a request (tc1 0) is answered (signed, as all we send,
+//                       when we have a key); an answer to ours sets its sender's
+//                       clock offset, with a key only when signed with it
 //   VISION_POSITION_ESTIMATE, ATT_POS_MOCAP  (NED) into the tracker ring as
 //                       estimation::fusion::TrackerInput (W), with its time.
 //                       With a vehicle key only from a frame signed with it
@@ -343,6 +346,9 @@ struct GroundLinkCounters {
                 mission_other_rejection = 0;
   std::uint64_t mission_not_for_us = 0, mission_unsupported_type = 0;
   std::uint64_t timesync_requests_answered = 0, timesync_offsets = 0, timesync_rejected = 0;
+  // With a key, an answer to our TIMESYNC request sets its sender's clock offset only when signed
+  // with it (as the fixes it times): unsigned answers and badly signed, stale or replayed ones are refused.
+  std::uint64_t timesync_unsigned = 0, timesync_bad_signature = 0;
   // The parameter protocol. A PARAM_SET changes the vehicle: denied unless
   // signed (param_set_denied counts every denial reason together).
   std::uint64_t captures_reported = 0, captures_dropped = 0;  // CAMERA_IMAGE_CAPTURED

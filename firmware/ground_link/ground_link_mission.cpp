@@ -671,6 +671,14 @@ void GroundLink::handle_timesync(const ml::Frame& f, const GroundLinkInputs& in)
     return;
   }
   // An answer to our request (ts1 our time when we sent it, tc1 the ground's clock when it answered).
+  // It sets the clock offset that puts its sender's fixes on our clock, so, as
+  // the fixes themselves, it counts only signed with the vehicle key when we
+  // have one: a forged answer would shift the offset and have that sender's
+  // fixes refused as stale or future (or, within the limits, misplaced in time).
+  if (cfg_.have_key && f.auth != ml::Auth::verified) {
+    ++c_.timesync_unsigned;
+    return;
+  }
   const hal::TimeNs rtt = in.now - t.ts1;
   if (t.ts1 <= 0 || rtt < 0 || rtt > 500 * hal::kNsPerMs) {
     ++c_.timesync_rejected;  // not ours, or too slow to say anything about the offset

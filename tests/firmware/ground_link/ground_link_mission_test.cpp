@@ -430,7 +430,7 @@ TEST_CASE("TIMESYNC: the ground's requests are answered and its answers to ours 
   a.ts1 = ours[0].ts1;
   a.target_system = 1;
   r.in.now = ours[0].ts1 + 10 * kMs;  // the answer arrives 10 ms after our request
-  r.gcs.send(a, false);
+  r.gcs.send(a, true);  // with a key an answer counts only signed
   r.step();
   CHECK(r.link.counters().timesync_offsets == 1);
   CHECK(r.link.counters().timesync_rejected == 0);
@@ -472,7 +472,7 @@ TEST_CASE("a TIMESYNC offset applies only to fixes from the system that measured
   a.tc1 = ours[0].ts1 - 7 * hal::kNsPerS;  // system 255's clock: 7 s behind (no round trip)
   a.ts1 = ours[0].ts1;
   r.in.now = ours[0].ts1;
-  r.gcs.send(a, false, 255);
+  r.gcs.send(a, true, 255);
   r.step();
   REQUIRE(r.link.counters().timesync_offsets == 1);
   // System 42 (a tracker station) stamps on our clock: no offset for it.
@@ -555,4 +555,91 @@ TEST_CASE("without a reference point or a valid position a capture is reported w
   // More than the queue holds within one step: the rest counted, never waited for.
   for (int k = 0; k < 10; ++k) r.link.image_captured(c);
   CHECK(r.link.counters().captures_dropped == 2);
+}
+
+TEST_CASE("with a vehicle key the TIMESYNC answer goes out signed and verifies at the ground station") {
+  Rig r;
+  r.gcs.heartbeat();
+  r.step();
+  ml::Timesync q;
+  q.tc1 = 0;
+  q.ts1 = 987654321;
+  r.gcs.send(q, false);  // a request needs no signature (a read)
+  r.gcs.frames.clear();
+  r.step();
+  int answers = 0;
+  for (const ml::Frame& f : r.gcs.frames) {
+    ml::Timesync t;
+    if (!ml::decode(f, t) || t.tc1 == 0) continue;
+    ++answers;
+    CHECK(t.ts1 == 987654321);
+    CHECK(f.is_signed);
+    CHECK(f.auth == ml::Auth::verified);
+  }
+  CHECK(answers == 1);
+  CHECK(r.link.counters().timesync_requests_answered == 1);
+}
+
+namespace {
+// Steps until the vehicle's own TIMESYNC request goes out; returns it.
+ml::Timesync vehicle_timesync_request(Rig& r) {
+  r.gcs.frames.clear();
+  for (int i = 0; i < 250 && r.gcs.all<ml::Timesync>().empty(); ++i) r.step();
+  const auto ours = r.gcs.all<ml::Timesync>();
+  REQUIRE(ours.size() == 1);
+  return ours[0];
+}
+}  // namespace
+
+TEST_CASE("with a vehicle key an unsigned or badly signed TIMESYNC answer sets no clock offset and is counted") {
+  Rig r(keyed_with());
+  r.gcs.heartbeat();
+  r.step();
+  const ml::Timesync ours = vehicle_timesync_request(r);
+  ml::Timesync a;
+  a.tc1 = ours.ts1 - 7 * hal::kNsPerS;  // a clock 7 s behind ours
+  a.ts1 = ours.ts1;
+  a.target_system = 1;
+  r.in.now = ours.ts1 + 10 * kMs;
+  r.gcs.send(a, false);  // unsigned
+  r.step();
+  CHECK(r.link.counters().timesync_unsigned == 1);
+  CHECK(r.link.counters().timesync_offsets == 0);
+  ml::SigningKey other = vehicle_key();
+  other[0] ^= 0xFF;
+  r.gcs.signer.key = other;  // signed, but not with the vehicle's key
+  r.gcs.send(a, true);
+  r.gcs.signer.key = vehicle_key();
+  r.step();
+  CHECK(r.link.counters().timesync_bad_signature == 1);
+  CHECK(r.link.counters().timesync_offsets == 0);
+  // Without an offset the ground's fix stamped on its own clock (7 s behind) is refused as stale.
+  ml::VisionPositionEstimate v;
+  v.usec = static_cast<std::uint64_t>((r.in.now - 7 * hal::kNsPerS) / 1000);
+  r.gcs.send(v, true);
+  r.step();
+  estimation::fusion::TrackerInput fix;
+  CHECK_FALSE(r.tracker.try_pop(fix));
+  CHECK(r.link.counters().fixes_stale == 1);
+  // The same answer signed with the vehicle key sets it.
+  r.gcs.send(a, true);
+  r.step();
+  CHECK(r.link.counters().timesync_offsets == 1);
+}
+
+TEST_CASE("without a vehicle key an unsigned TIMESYNC answer sets the clock offset as before") {
+  GroundLinkConfig c = keyed_with();
+  c.have_key = false;
+  Rig r(c);
+  r.gcs.heartbeat();
+  r.step();
+  const ml::Timesync ours = vehicle_timesync_request(r);
+  ml::Timesync a;
+  a.tc1 = ours.ts1 - 7 * hal::kNsPerS;
+  a.ts1 = ours.ts1;
+  r.in.now = ours.ts1 + 10 * kMs;
+  r.gcs.send(a, false);
+  r.step();
+  CHECK(r.link.counters().timesync_offsets == 1);
+  CHECK(r.link.counters().timesync_unsigned == 0);
 }
