@@ -48,6 +48,7 @@
 #include "firmware/ground_link/catalog_revisits.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
+#include "firmware/ground_link/radio_watch.hpp"
 #include "firmware/ground_link/key_file.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/udp/udp_port.hpp"
@@ -467,6 +468,8 @@ static int run_program(int argc, char** argv) {
   firmware::FlightControlCommands gcs_commands(flight);
   std::optional<firmware::CatalogRevisits> revisits;  // declared before gcs: it outlives the link's pointer
   std::optional<firmware::GroundLink> gcs;
+  firmware::RadioWatch radio_watch;  // a serial radio's outages: a log line, a STATUSTEXT once it is back
+  std::array<char, 160> radio_line{};
   if (!opt.gcs.empty()) {
     if (gcs_serial) {
       if (const hal::SerialResult r = gcs_radio.open(gcs_tty.c_str(), gcs_baud); !r.ok()) {
@@ -475,6 +478,8 @@ static int run_program(int argc, char** argv) {
         topo.stop();
         return 1;
       }
+      // A USB radio unplugged and plugged back: the port reopens it (at most once a second, never waiting).
+      gcs_stream.reopen(gcs_tty, gcs_baud);
     } else if (const hal::DatagramResult r = gcs_port.open(gcs_udp); !r.ok()) {
       std::fprintf(stderr, "inspection-mav: --gcs: %s (%s)\n", hal::to_string(r.error), std::strerror(r.sys_errno));
       topo.stop();
@@ -558,6 +563,9 @@ static int run_program(int argc, char** argv) {
         }
       }
       gcs->step(firmware::ground_link_inputs(st, est, now, unix_ns));
+      if (gcs_serial && radio_watch.step(gcs_stream, *gcs, radio_line.data(), radio_line.size())) {
+        std::fprintf(stderr, "inspection-mav: %s (%s)\n", radio_line.data(), gcs_tty.c_str());
+      }
       if (gcs->last_gcs_heartbeat() != 0) flight.base_heartbeat(gcs->last_gcs_heartbeat());
     }
     // The control loop's events and refusals.
@@ -709,10 +717,11 @@ static int run_program(int argc, char** argv) {
       const hal::SerialStreamCounters& sc = gcs_stream.counters();
       std::fprintf(stderr,
                    "inspection-mav: ground link serial: %llu bytes in, %llu out, %llu frames beyond the line's rate "
-                   "dropped, %llu cut, %llu i/o errors\n",
+                   "dropped, %llu cut, %llu i/o errors; the radio went away %llu times, reopened %llu (%llu attempts)\n",
                    static_cast<unsigned long long>(sc.bytes_in), static_cast<unsigned long long>(sc.bytes_out),
                    static_cast<unsigned long long>(sc.paced_drops), static_cast<unsigned long long>(sc.short_writes),
-                   static_cast<unsigned long long>(sc.errors));
+                   static_cast<unsigned long long>(sc.errors), static_cast<unsigned long long>(sc.losses),
+                   static_cast<unsigned long long>(sc.reopens), static_cast<unsigned long long>(sc.reopen_attempts));
     }
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);

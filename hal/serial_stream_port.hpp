@@ -19,10 +19,20 @@
 // The port is opened by the caller (PosixSerialPort on the vehicle, the sim
 // SerialLink's host() in tests); a port that went away (kDisconnected: a USB
 // radio unplugged) reads and writes kIo, counted, until the caller reopens it.
+//
+// Or until this port does, given reopen(path, baud): a port that went away
+// (kDisconnected, or found not open) is closed (counted in losses) and
+// opened again by receive() at most once a reopen_period (reopen_attempts),
+// until an open succeeds (reopens): the radio plugged back in, its node
+// there again. Meanwhile sends and receives fail kNotOpen at once, touching
+// no device. An open is a non-blocking open(2) and its termios set-up (the
+// posix port's O_NONBLOCK), so the caller's step stays as short as before;
+// the path is kept from set-up (no allocation after it).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 #include "hal/clock.hpp"
 #include "hal/datagram_port.hpp"
@@ -39,6 +49,8 @@ struct SerialStreamCounters {
   std::uint64_t short_writes = 0;  // the port took only part of a frame (or none): the rest is lost
   std::uint64_t bytes_lost_out = 0;
   std::uint64_t errors = 0;         // disconnected, not open, or any other I/O failure
+  // With reopen(): the port went away and was closed; opens tried while it was gone; opens that succeeded.
+  std::uint64_t losses = 0, reopen_attempts = 0, reopens = 0;
 };
 
 class SerialStreamPort final : public DatagramPort {
@@ -48,8 +60,26 @@ class SerialStreamPort final : public DatagramPort {
       : port_(port), clock_(clock), bytes_per_s_(baud / 10.0), burst_(static_cast<double>(burst)),
         credit_(static_cast<double>(burst)), last_(clock.now()) {}
 
+  // Reopen the port at `path` and `baud` when it goes away, at most once per period (see the header).
+  void reopen(std::string path, std::uint32_t baud, TimeNs period = kNsPerS) {
+    path_ = std::move(path);
+    reopen_baud_ = baud;
+    reopen_period_ = period;
+    reopen_ = true;
+  }
+  // The port went away and is not open again yet (only with reopen()).
+  bool lost() const noexcept { return lost_; }
+  // When it went away (the last loss), and how long the last outage lasted (0 before the first reopen).
+  TimeNs lost_at() const noexcept { return lost_at_; }
+  TimeNs last_outage() const noexcept { return last_outage_; }
+
   DatagramResult send(const std::uint8_t* data, std::size_t n) noexcept override {
     DatagramResult r;
+    if (lost_) {
+      ++c_.errors;
+      r.error = DatagramError::not_open;
+      return r;
+    }
     if (bytes_per_s_ > 0) {
       const TimeNs now = clock_.now();
       if (now > last_) credit_ += static_cast<double>(now - last_) * 1e-9 * bytes_per_s_;
@@ -79,12 +109,17 @@ class SerialStreamPort final : public DatagramPort {
     } else {
       ++c_.errors;
       r.error = w.error == SerialError::not_open ? DatagramError::not_open : DatagramError::io;
+      went_away(w.error);
     }
     return r;
   }
 
   DatagramResult receive(std::uint8_t* buffer, std::size_t capacity) noexcept override {
     DatagramResult r;
+    if (lost_ && !try_reopen()) {
+      r.error = DatagramError::not_open;
+      return r;
+    }
     const SerialResult s = port_.read(buffer, capacity, 0);
     if (s.ok() && s.bytes > 0) {
       ++c_.reads;
@@ -99,6 +134,7 @@ class SerialStreamPort final : public DatagramPort {
     ++c_.errors;
     r.sys_errno = s.sys_errno;
     r.error = s.error == SerialError::not_open ? DatagramError::not_open : DatagramError::io;
+    went_away(s.error);
     return r;
   }
 
@@ -110,12 +146,40 @@ class SerialStreamPort final : public DatagramPort {
   const SerialStreamCounters& counters() const noexcept { return c_; }
 
  private:
+  // A failure that means the device is gone: close it and reopen from the next receive() on.
+  void went_away(SerialError e) noexcept {
+    if (!reopen_ || (e != SerialError::disconnected && e != SerialError::not_open)) return;
+    port_.close();
+    lost_ = true;
+    lost_at_ = clock_.now();
+    next_open_ = lost_at_;  // the first attempt at the next receive(), then once a period
+    ++c_.losses;
+  }
+  // One open attempt when due; true when the port is open again.
+  bool try_reopen() noexcept {
+    const TimeNs now = clock_.now();
+    if (now < next_open_) return false;
+    next_open_ = now + reopen_period_;
+    ++c_.reopen_attempts;
+    if (!port_.open(path_.c_str(), reopen_baud_).ok()) return false;
+    lost_ = false;
+    last_outage_ = now - lost_at_;
+    credit_ = burst_;  // a fresh line
+    last_ = now;
+    ++c_.reopens;
+    return true;
+  }
+
   SerialPort& port_;
   const Clock& clock_;
   double bytes_per_s_;
   double burst_, credit_;
   TimeNs last_;
   SerialStreamCounters c_;
+  bool reopen_ = false, lost_ = false;
+  std::string path_;
+  std::uint32_t reopen_baud_ = 0;
+  TimeNs reopen_period_ = kNsPerS, next_open_ = 0, lost_at_ = 0, last_outage_ = 0;
 };
 
 // "PATH[:BAUD]" (what follows "serial:" in inspection-mav --gcs): the device

@@ -6,10 +6,15 @@
 
 #include <array>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <unistd.h>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "firmware/ground_link/ground_link.hpp"
+#include "firmware/ground_link/radio_watch.hpp"
 #include "hal/posix/serial/posix_serial_port.hpp"
 #include "hal/posix/serial/pty_pair.hpp"
 #include "hal/serial_stream_port.hpp"
@@ -131,4 +136,97 @@ TEST_CASE("over a serial tty the endpoint answers signed commands sent in pieces
   CHECK(link.counters().send_failures == 0);
   CHECK(port.counters().short_writes == 0);
   CHECK(port.counters().paced_drops == 0);
+}
+
+TEST_CASE("a tty radio that hangs up and comes back at the same path is reopened without allocating or waiting") {
+  ml::SigningKey key;
+  key.fill(0x5A);
+  char dir[] = "/tmp/mav-radio-XXXXXX";
+  REQUIRE(mkdtemp(dir) != nullptr);
+  const std::string radio = std::string(dir) + "/radio";  // as udev's /dev/serial/by-id name
+  hal::posix::PtyPair pty;
+  REQUIRE(pty.open(radio) == 0);
+  hal::posix::PosixSerialPort tty;
+  REQUIRE(tty.open(radio.c_str(), hal::kDefaultRadioBaud).ok());
+  hal::VirtualClock clock(hal::kNsPerS);
+  hal::SerialStreamPort port(tty, clock, hal::kDefaultRadioBaud);
+  port.reopen(radio, hal::kDefaultRadioBaud, 500 * hal::kNsPerMs);
+
+  GroundLinkConfig cfg;
+  cfg.have_key = true;
+  cfg.key = key;
+  cfg.datagram_boundaries = false;
+  CountingSink sink;
+  GroundLink link(cfg, port, sink, nullptr);
+  RadioWatch watch;
+  std::array<char, 160> line{};
+  int lines = 0;
+  ml::Signer signer;
+  signer.key = key;
+  signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
+  Drain drain;
+  drain.d.set_signing_key(key);
+  GroundLinkInputs in;
+  in.now = hal::kNsPerS;
+  in.unix_ns = kUnixNs;
+  hal::TimeNs slowest = 0;
+  auto step = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      in.now += 10 * hal::kNsPerMs;
+      in.unix_ns += 10 * hal::kNsPerMs;
+      clock.advance_to(in.now);
+      const auto t0 = std::chrono::steady_clock::now();
+      link.step(in);
+      if (watch.step(port, link, line.data(), line.size())) ++lines;
+      const auto dt = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0);
+      if (dt.count() > slowest) slowest = dt.count();
+      if (pty.is_open()) drain.run(pty);
+    }
+  };
+  link.step(in);  // the first step outside the count (its first-time set-up)
+  step(20);
+  REQUIRE(link.counters().frames_out > 0);
+  test_support::AllocationCounter gone;
+  pty.hang_up();  // the radio unplugged: the master closes, the link path disappears
+  step(200);      // 2 s of virtual time
+  const std::size_t allocated_gone = gone.count();
+  CHECK(port.lost());
+  CHECK(port.counters().losses == 1);
+  CHECK(port.counters().reopens == 0);
+  CHECK(port.counters().reopen_attempts >= 4);
+  CHECK(port.counters().reopen_attempts <= 5);  // every 0.5 s, not every step
+  CHECK(lines == 1);
+  REQUIRE(pty.open(radio) == 0);  // plugged back: a new pty behind the same path
+  test_support::AllocationCounter back;
+  step(60);
+  ml::Heartbeat hb;
+  hb.type = mav::kTypeGcs;
+  ml::CommandLong land;
+  land.command = mav::kCmdNavLand;
+  land.target_system = 1;
+  std::array<std::uint8_t, 2 * ml::kMaxFrameBytes> out{};
+  std::size_t n = encode(hb, nullptr, 0, out.data());
+  n += encode(land, &signer, 1, out.data() + n);
+  REQUIRE(pty.write_all(out.data(), n, 100 * hal::kNsPerMs));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  step(20);
+  const std::size_t allocated_back = back.count();
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  drain.run(pty);
+  CHECK_FALSE(port.lost());
+  CHECK(port.counters().reopens == 1);
+  CHECK(lines == 2);
+  CHECK(std::string(line.data()).find("radio back") != std::string::npos);
+  CHECK(sink.n == 1);
+  CHECK(drain.by_id[ml::CommandAck::kId] == 1);
+  CHECK(drain.by_id[ml::Statustext::kId] >= 1);
+  CHECK(allocated_gone == 0);
+  CHECK(allocated_back == 0);
+  // No step waits on the vanished device or on its reopening (a blocking open or read would take seconds).
+  INFO("slowest step " << slowest << " ns");
+  CHECK(slowest < 20 * hal::kNsPerMs);
+  std::printf("tty radio reopen: slowest ground-link step %lld us over %llu reopen attempts\n",
+              static_cast<long long>(slowest / 1000), static_cast<unsigned long long>(port.counters().reopen_attempts));
+  pty.hang_up();
+  rmdir(dir);
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "firmware/ground_link/ground_link.hpp"
+#include "firmware/ground_link/radio_watch.hpp"
 #include "hal/serial_stream_port.hpp"
 #include "hal/sim/serial/serial_link.hpp"
 #include "hal/virtual_clock.hpp"
@@ -211,4 +212,50 @@ TEST_CASE("a serial radio that went away reads and writes as i/o errors, counted
   CHECK(r.link.counters().receive_failures > 0);
   CHECK(r.link.counters().send_failures > 0);
   CHECK(r.link.counters().frames_out == out);
+}
+
+TEST_CASE("a serial radio unplugged and plugged back is reopened at most once a second and the link works again") {
+  SerialRig r;
+  REQUIRE(r.opened);
+  r.port.reopen(kRadio, hal::kDefaultRadioBaud, 1 * hal::kNsPerS);
+  RadioWatch watch;
+  std::vector<std::string> lines;
+  char line[160];
+  auto step = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      r.step();
+      if (watch.step(r.port, r.link, line, sizeof line)) lines.emplace_back(line);
+    }
+  };
+  step(10);
+  REQUIRE(r.link.counters().frames_out > 0);
+  r.line.device().unplug();
+  step(300);  // 3 s without the radio
+  CHECK(r.port.lost());
+  CHECK(r.port.counters().losses == 1);
+  CHECK(r.port.counters().reopens == 0);
+  // One attempt at the first step after the loss, then one a second: 4 in 3 s, not one a step.
+  CHECK(r.port.counters().reopen_attempts >= 3);
+  CHECK(r.port.counters().reopen_attempts <= 4);
+  REQUIRE(lines.size() == 1);
+  CHECK(lines[0].find("radio went away") != std::string::npos);
+  const std::uint64_t out_while_gone = r.link.counters().frames_out;
+  REQUIRE(r.line.device().plug() == 0);
+  step(110);  // the next attempt within a second finds it
+  CHECK_FALSE(r.port.lost());
+  CHECK(r.port.counters().reopens == 1);
+  REQUIRE(lines.size() == 2);
+  CHECK(lines[1].find("radio back after 3.") != std::string::npos);
+  CHECK(r.link.counters().frames_out > out_while_gone);  // telemetry flows again
+  bool told = false;
+  for (const auto& t : r.gcs.all<ml::Statustext>()) {
+    const std::string text(t.text.data(), strnlen(t.text.data(), t.text.size()));
+    told = told || text.find("radio back after 3.") != std::string::npos;
+  }
+  CHECK(told);  // the ground station hears of the outage once the radio is back
+  // And a signed command over it is answered.
+  r.to_vehicle(r.gcs.encode(mission_start(), true));
+  step(50);
+  CHECK(r.link.counters().commands_accepted == 1);
+  CHECK(r.gcs.count(ml::CommandAck::kId) == 1);
 }
