@@ -321,6 +321,8 @@ static int run_program(int argc, char** argv) {
     }
     topt.vehicle = v.value();
   }
+  // Its flight section (armed-idle timeout, default take-off height) and battery thresholds into the executive.
+  firmware::apply_vehicle(topt.vehicle, topt.executive);
   if (opt.print_config) {
     std::fputs(firmware::vehicle_yaml(topt.vehicle).c_str(), stdout);
     return 0;

@@ -229,14 +229,26 @@ BatteryDescription read_battery(const YAML::Node& n) {
   return b;
 }
 
+FlightDescription read_flight(const YAML::Node& n) {
+  const std::string p = "flight";
+  R::expect_map(n, p, {"armed_idle_timeout_s", "default_takeoff_height"});
+  FlightDescription f;
+  // Motors idling on the floor are always stopped in the end: no "never" here.
+  f.armed_idle_timeout_s = R::number(n["armed_idle_timeout_s"], p + ".armed_idle_timeout_s", 1.0, 120.0);
+  // At least the executive's lowest take-off height (it refuses lower ones).
+  f.default_takeoff_height =
+      R::number(n["default_takeoff_height"], p + ".default_takeoff_height", control::ExecutiveConfig{}.min_height, 20.0);
+  return f;
+}
+
 hal::kit::Result<VehicleDescription> parse(const std::string& text, const std::string& name) {
   try {
     const YAML::Node root = YAML::Load(text);
     if (!root.IsDefined() || root.IsNull()) return hal::replay::ReadError{name, 0, "empty vehicle description"};
     if (root.IsMap() && root["reference"]) {
-      R::expect_map(root, "", {"name", "scanner", "camera", "autopilot", "battery", "reference"});
+      R::expect_map(root, "", {"name", "scanner", "camera", "autopilot", "battery", "flight", "reference"});
     } else {
-      R::expect_map(root, "", {"name", "scanner", "camera", "autopilot", "battery"});
+      R::expect_map(root, "", {"name", "scanner", "camera", "autopilot", "battery", "flight"});
     }
     VehicleDescription v;
     if (root["reference"]) {
@@ -256,6 +268,7 @@ hal::kit::Result<VehicleDescription> parse(const std::string& text, const std::s
     v.camera = read_camera(root["camera"]);
     v.autopilot = read_autopilot(root["autopilot"]);
     v.battery = read_battery(root["battery"]);
+    v.flight = read_flight(root["flight"]);
     return v;
   } catch (const Refused& r) {
     return hal::replay::ReadError{name, r.line, r.reason};
@@ -333,6 +346,8 @@ std::string vehicle_yaml(const VehicleDescription& v) {
   o << "battery:\n  cells: " << b.cells << "\n  full_v: " << shortest(b.full_v) << "\n  empty_v: " << shortest(b.empty_v)
     << "\n  low_v: " << shortest(b.low_v) << "\n  critical_v: " << shortest(b.critical_v)
     << "\n  capacity_ah: " << shortest(b.capacity_ah) << "\n";
+  o << "flight:\n  armed_idle_timeout_s: " << shortest(v.flight.armed_idle_timeout_s)
+    << "\n  default_takeoff_height: " << shortest(v.flight.default_takeoff_height) << "\n";
   if (v.reference) {
     o << "reference:\n  latitude_deg: " << shortest(v.reference->latitude_deg)
       << "\n  longitude_deg: " << shortest(v.reference->longitude_deg)
@@ -378,6 +393,13 @@ hal::replay::LaserCalibration laser_calibration(const VehicleDescription& v, int
     b.range_offset = m.distance;
   }
   return c;
+}
+
+void apply_vehicle(const VehicleDescription& v, control::ExecutiveConfig& c) {
+  c.armed_idle_timeout_s = v.flight.armed_idle_timeout_s;
+  c.default_takeoff_height = v.flight.default_takeoff_height;
+  c.failsafe.battery_low_v = v.battery.low_v;
+  c.failsafe.battery_critical_v = v.battery.critical_v;
 }
 
 drivers::asctec::AsctecLinkConfig asctec_config(const VehicleDescription& v) {
@@ -461,6 +483,8 @@ std::vector<LinkParameter> vehicle_parameters(const VehicleDescription& v) {
       link_parameter("CAM_CU", c.cu),
       link_parameter("CAM_CV", c.cv),
       link_parameter("LL_POLL_HZ", v.autopilot.poll_rate_hz),
+      link_parameter("FLT_IDLE_DISARM", v.flight.armed_idle_timeout_s),
+      link_parameter("FLT_TAKEOFF_ALT", v.flight.default_takeoff_height),
   };
 }
 

@@ -20,6 +20,7 @@
 #include <optional>
 
 #include "control/mission/mission.hpp"
+#include "control/mission/mission_executive.hpp"
 #include "drivers/asctec/asctec_codec.hpp"
 #include "drivers/asctec/asctec_link.hpp"
 #include "drivers/urg/urg_driver.hpp"
@@ -64,6 +65,16 @@ struct BatteryDescription {
   double capacity_ah = 0.0;
 };
 
+// How this vehicle flies its ground station's buttons (the mission executive's
+// values, control::ExecutiveConfig): `flight` in the file.
+struct FlightDescription {
+  // Motors idling on the floor (armed_idle: an arm without a mission start)
+  // are stopped after this long without a take-off [s], as PX4's COM_DISARM_PRFLT.
+  double armed_idle_timeout_s = 10.0;
+  // A take-off without a height and without a loaded mission climbs to this [m].
+  double default_takeoff_height = 1.5;
+};
+
 struct VehicleDescription {
   std::string name;
   // The hold's reference point (optional key `reference`): where W's origin
@@ -77,6 +88,7 @@ struct VehicleDescription {
   CameraDescription camera;
   AutopilotDescription autopilot;
   BatteryDescription battery;
+  FlightDescription flight;
 };
 
 // The reference point, or null when the description has none.
@@ -107,6 +119,10 @@ drivers::urg::UrgDriverConfig urg_config(const VehicleDescription& v);
 // simulator and the rendered datasets: every step 0..768). Mirror origins
 // follow from the mounting, the distance and the sector's centre beam.
 hal::replay::LaserCalibration laser_calibration(const VehicleDescription& v, int first_step, int last_step);
+// The mission executive's values that the description gives: the flight
+// section's armed-idle timeout and default take-off height, and the
+// battery's low and critical voltages for the failsafe. The rest of `c` stays.
+void apply_vehicle(const VehicleDescription& v, control::ExecutiveConfig& c);
 // The AscTec link: port, baud, poll rate, command scaling.
 drivers::asctec::AsctecLinkConfig asctec_config(const VehicleDescription& v);
 

@@ -131,6 +131,7 @@ HilResult fly_hil(const control::Mission& mission, const HilConfig& cfg) {
 
   TopologyOptions opt;
   opt.vehicle = cfg.vehicle;
+  apply_vehicle(opt.vehicle, opt.executive);  // as the image does
   opt.camera = cfg.camera;
   opt.tracker = true;  // the world's tracker fixes arrive as the base station's would
   opt.executive.failsafe.fence.min = wc.vehicle.hold.min;

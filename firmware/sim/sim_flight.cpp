@@ -30,8 +30,7 @@ SimFlightConfig default_config() {
   const firmware::VehicleDescription& v = firmware::builtin_vehicle();
   c.command_scale = v.autopilot.scale;
   apply_battery(v, c.vehicle.battery);
-  c.executive.failsafe.battery_low_v = v.battery.low_v;
-  c.executive.failsafe.battery_critical_v = v.battery.critical_v;
+  firmware::apply_vehicle(v, c.executive);  // the flight section and the battery thresholds, as the image
   c.executive.failsafe.fence.min = c.vehicle.hold.min;
   c.executive.failsafe.fence.max = c.vehicle.hold.max;
   return c;

@@ -75,6 +75,17 @@ battery:
   critical_v: 10.4      # the failsafe lands where it is
   capacity_ah: 6.0
 
+# How the vehicle flies a ground station's buttons (the mission executive).
+# An arm without a mission start idles the motors on the floor (armed_idle);
+# they are stopped after armed_idle_timeout_s without a take-off (PX4's
+# COM_DISARM_PRFLT, 10 s there too; 1..120, never "never"). A take-off
+# without a height and without a loaded mission climbs to
+# default_takeoff_height over where the vehicle stands (0.5..20 m: not
+# below the executive's lowest take-off height; the fence still applies).
+flight:
+  armed_idle_timeout_s: 10
+  default_takeoff_height: 1.5
+
 # The hold's reference point: where W's origin (a corner of the hold, on its
 # floor) is on the Earth; W's x points north, y west, z up. Ground stations
 # place the vehicle on their map from it (GPS_GLOBAL_ORIGIN, HOME_POSITION),

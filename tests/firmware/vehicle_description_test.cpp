@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -175,4 +176,66 @@ TEST_CASE("the hold's reference point is read, printed back, optional, and range
   std::string polar = text;
   polar.replace(polar.find("latitude_deg: 53.5402"), 21, "latitude_deg: 89.9000");
   refused(polar, line_of(polar, "latitude_deg:"), "reference.latitude_deg: 89.9000 is outside -85..85");
+}
+
+TEST_CASE("the flight section gives the armed-idle timeout and the default take-off height to the executive") {
+  const VehicleDescription& v = firmware::builtin_vehicle();
+  CHECK(v.flight.armed_idle_timeout_s == 10.0);
+  CHECK(v.flight.default_takeoff_height == 1.5);
+  const auto again = parse_vehicle_description(firmware::vehicle_yaml(v), "printed");
+  REQUIRE(again.ok());
+  CHECK(again.value().flight.armed_idle_timeout_s == v.flight.armed_idle_timeout_s);
+  CHECK(again.value().flight.default_takeoff_height == v.flight.default_takeoff_height);
+  // Other values reach the executive (and the battery's thresholds its failsafe), nothing else changes.
+  const auto other = parse_vehicle_description(
+      edited("  armed_idle_timeout_s: 10\n  default_takeoff_height: 1.5",
+             "  armed_idle_timeout_s: 25\n  default_takeoff_height: 2.25"),
+      "pelican.yaml");
+  REQUIRE(other.ok());
+  control::ExecutiveConfig c;
+  c.min_height = 0.7;
+  firmware::apply_vehicle(other.value(), c);
+  CHECK(c.armed_idle_timeout_s == 25.0);
+  CHECK(c.default_takeoff_height == 2.25);
+  CHECK(c.failsafe.battery_low_v == other.value().battery.low_v);
+  CHECK(c.failsafe.battery_critical_v == other.value().battery.critical_v);
+  CHECK(c.min_height == 0.7);
+  // The ground station's parameter list shows them (read-only).
+  bool idle = false, height = false;
+  for (const firmware::LinkParameter& p : firmware::vehicle_parameters(other.value())) {
+    const std::string id(p.id.data(), strnlen(p.id.data(), p.id.size()));
+    if (id == "FLT_IDLE_DISARM") idle = p.value == 25.0f && p.read_only;
+    if (id == "FLT_TAKEOFF_ALT") height = p.value == 2.25f && p.read_only;
+  }
+  CHECK(idle);
+  CHECK(height);
+}
+
+TEST_CASE("a bad flight section is refused naming the field and its line") {
+  SECTION("an armed-idle timeout of never") {
+    const std::string t = edited("armed_idle_timeout_s: 10", "armed_idle_timeout_s: 0");
+    refused(t, line_of(t, "armed_idle_timeout_s:"), "flight.armed_idle_timeout_s: 0 is outside 1..120");
+  }
+  SECTION("a take-off height below the executive's lowest") {
+    const std::string t = edited("default_takeoff_height: 1.5", "default_takeoff_height: 0.2");
+    refused(t, line_of(t, "default_takeoff_height:"), "flight.default_takeoff_height: 0.2 is outside 0.5..20");
+  }
+  SECTION("a take-off height that is not a number") {
+    const std::string t = edited("default_takeoff_height: 1.5", "default_takeoff_height: high");
+    refused(t, line_of(t, "default_takeoff_height:"), "flight.default_takeoff_height: 'high' is not a number");
+  }
+  SECTION("a missing field") {
+    const std::string t = edited("  default_takeoff_height: 1.5\n", "");
+    refused(t, line_of(t, "  armed_idle_timeout_s:"), "flight.default_takeoff_height: missing");
+  }
+  SECTION("an unknown field") {
+    const std::string t = edited("  default_takeoff_height: 1.5\n", "  default_takeoff_height: 1.5\n  takeoff_speed: 1\n");
+    refused(t, line_of(t, "  takeoff_speed:"), "flight.takeoff_speed: unknown key");
+  }
+  SECTION("no flight section") {
+    const std::string t = edited("flight:\n  armed_idle_timeout_s: 10\n  default_takeoff_height: 1.5\n", "");
+    const auto r = parse_vehicle_description(t, "pelican.yaml");
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().message().find("flight: missing") != std::string::npos);
+  }
 }
