@@ -8,15 +8,26 @@
 // never allocates or throws: usable in noexcept and loop code. Reading the
 // value of a Result that holds an error is a programming error and aborts.
 //
+// Codecs (drivers/urg SCIP, drivers/asctec, drivers/dronecan,
+// drivers/mavlink) speak it this way, one idiom for all:
+//   - each names the ways bytes can be bad in an enum of its own (snake_case,
+//     `none` first, `count` last, to_string()): the kind indexes the
+//     per-kind counters the decoder and its driver keep, and it is a finer
+//     word than Errc, so it stays;
+//   - a decoder fed byte by byte answers each byte with an event, a value
+//     ("needs more bytes" is the normal outcome, as a receive's `false`);
+//     after an error event last_error() is the kind and error() the house
+//     Error, made on demand by codec_error() below (Errc::invalid_data, the
+//     codec as `where`, the kind's text as the reason): nothing is built or
+//     copied per byte;
+//   - a decode of a whole payload returns Result<T>, its error codec_error().
 // Still to migrate onto it (each has its own idiom today):
 //   - hal::SerialResult (hal/serial_port.hpp). The other device interfaces
 //     (hal::CanBus, hal::VideoDevice, hal::UsbBus) answer in Status, and a
 //     receive or a dequeue in Result<bool>: "nothing within the timeout" is
 //     the normal outcome of a loop, so it is a value (false), not an Error;
-//   - the codecs' Decoded<T>/DecodeError (drivers/dronecan), AsctecError
-//     (drivers/asctec), ScipError (drivers/urg) and the estimator log's
-//     DecodeError (estimation/loop): they count each error kind, which a
-//     mapping onto Errc must keep;
+//   - the estimator log's DecodeError (estimation/loop), which fits the
+//     codecs' idiom above;
 //   - RateExecutive and FastFloorRenderer, which throw on bad set-up.
 // (Results of a computation that are not errors, such as MsacResult or
 // UpdateResult, are not meant to move.)
@@ -133,6 +144,16 @@ class [[nodiscard]] Result<void> {
 };
 
 using Status = Result<void>;
+
+// A codec's error kind (an enum with to_string(), found by argument-dependent
+// lookup) as an Error: what the bytes were is invalid data; `where` names the
+// codec or the message. Builds the text, so call it when an error is
+// reported, not per byte.
+template <class Kind>
+Error codec_error(Kind kind, std::string_view where) noexcept {
+  static_assert(std::is_enum_v<Kind>, "a codec's error kind is an enum");
+  return Error(Errc::invalid_data, where, 0, to_string(kind));
+}
 
 // The error's text, or "" when r holds a value (for a log line or a test's
 // message, where asking a good result for its error would abort). Allocates.

@@ -18,6 +18,11 @@ Status arm(bool ready) noexcept {
 }
 }  // namespace
 
+namespace demo_codec {
+enum class FrameError : unsigned char { none = 0, bad_crc, count };
+const char* to_string(FrameError e) noexcept { return e == FrameError::bad_crc ? "bad crc" : "none"; }
+}  // namespace demo_codec
+
 TEST_CASE("a Result holds a value or an error with a code and a message") {
   const auto good = parse_positive(3);
   REQUIRE(good.ok());
@@ -74,4 +79,15 @@ TEST_CASE("making and copying and reading results throws nothing") {
   Result<std::string> r = std::string("moved in");
   const std::string s = std::move(r).value();
   CHECK(s == "moved in");
+}
+
+TEST_CASE("a codec error kind becomes invalid data about the codec with the kind as its reason") {
+  static_assert(noexcept(codec_error(demo_codec::FrameError::bad_crc, "demo")));
+  const Error e = codec_error(demo_codec::FrameError::bad_crc, "demo");
+  CHECK(e.code() == Errc::invalid_data);
+  CHECK(e.where() == "demo");
+  CHECK(e.reason() == "bad crc");
+  CHECK(e.view() == "demo: bad crc");
+  const Result<int> r = codec_error(demo_codec::FrameError::bad_crc, "demo");
+  CHECK(error_text(r) == "demo: bad crc");
 }
