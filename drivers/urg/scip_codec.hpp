@@ -1,8 +1,9 @@
 #pragma once
 // SCIP 2.0, the Hokuyo URG command protocol, as a pure codec: commands to
 // bytes, and bytes (fed one at a time, as they arrive) to typed replies. No
-// I/O, no heap, never throws; every rejected line is an error with a reason,
-// counted, after which the decoder resynchronises on the next reply.
+// I/O, no heap, never throws; every rejected line is an error of a kind
+// (ScipError), counted by kind, after which the decoder resynchronises on the
+// next reply. Errors follow the codecs' idiom of hal/kit/result.hpp.
 //
 // Reply layout: echo LF, status (2 chars + sum) LF, data lines (each ending in
 // its sum character) LF..., and an empty line. Info replies (VV, PP, II) carry
@@ -12,6 +13,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
+
+#include "hal/kit/result.hpp"
 
 namespace drivers::urg {
 
@@ -83,6 +86,8 @@ class ScipDecoder {
   ScipEvent feed(std::uint8_t byte) noexcept;
   const ScipReply& reply() const noexcept { return reply_; }
   ScipError last_error() const noexcept { return last_error_; }
+  // The last error as the house Error ("scip: <kind>"), made on demand.
+  hal::kit::Error error() const noexcept { return hal::kit::codec_error(last_error_, "scip"); }
   // While resynchronising, a line that ends with this echo starts a reply
   // (garbage glued to the front of a reply costs only that reply). Up to
   // kScipMaxEcho chars; empty disables.

@@ -123,6 +123,9 @@ TEST_CASE("a wrong data sum drops that reply only") {
   CHECK(ev == std::vector<ScipEvent>{ScipEvent::error, ScipEvent::reply});
   CHECK(d.errors(ScipError::bad_data_sum) == 1u);
   CHECK(d.reply().timestamp_ms == 105u);
+  CHECK(d.last_error() == ScipError::bad_data_sum);
+  CHECK(d.error().code() == hal::kit::Errc::invalid_data);
+  CHECK(d.error().view() == "scip: bad data sum");
 }
 
 TEST_CASE("a status 0 from SCIP 1.1 and the 0E already-in-2.0 status are both decoded") {
