@@ -3,7 +3,9 @@
 // requests, CTRL_INPUT commands and the emergency stop to bytes; the
 // vehicle's frames (">*>" u16 length, u8 descriptor, payload, u16 CRC, "<#<")
 // and acknowledgements (">a" x "a<") from bytes, one byte at a time; payloads
-// to SI samples in the project's frames. No I/O, no heap, never throws.
+// to SI samples in the project's frames. No I/O, no heap, never throws. Bad
+// bytes are an error of a kind (AsctecError), counted by kind: the codecs'
+// idiom of hal/kit/result.hpp.
 //
 // The LL's axes are not ours. We follow the public CCNY asctec_mav_framework
 // (its LLToSI* conversions, used on Pelicans) for telemetry:
@@ -18,6 +20,7 @@
 #include <cstdint>
 
 #include "drivers/asctec/attitude_command.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/kit/resync_window.hpp"
 #include "hal/msg/autopilot.hpp"
 
@@ -138,6 +141,8 @@ class AsctecDecoder {
   const AsctecFrame& frame() const noexcept { return frame_; }
   std::uint8_t ack() const noexcept { return ack_; }            // valid after kAck
   AsctecError last_error() const noexcept { return last_error_; }
+  // The last error as the house Error ("asctec: <kind>"), made on demand.
+  hal::kit::Error error() const noexcept { return hal::kit::codec_error(last_error_, "asctec"); }
   // Forgets the frame in progress and every byte not yet decoded.
   void reset() noexcept;
 

@@ -206,6 +206,9 @@ TEST_CASE("a CRC error anywhere in the payload is caught") {
     AsctecDecoder d;
     CHECK(feed(d, f).ev == std::vector<AsctecEvent>{AsctecEvent::error});
     CHECK(d.errors(AsctecError::bad_crc) == 1u);
+    CHECK(d.last_error() == AsctecError::bad_crc);
+    CHECK(d.error().code() == hal::kit::Errc::invalid_data);
+    CHECK(d.error().view() == "asctec: bad crc");
   }
 }
 
