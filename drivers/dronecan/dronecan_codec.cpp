@@ -133,19 +133,31 @@ std::size_t encode(const NodeStatus& m, std::span<std::uint8_t> out) noexcept {
   return w.byte_count();
 }
 
-Decoded<NodeStatus> decode_node_status(std::span<const std::uint8_t> payload) noexcept {
-  Decoded<NodeStatus> r;
-  if (payload.size() < NodeStatus::kSize) return {{}, DecodeError::too_short};
-  if (payload.size() > NodeStatus::kSize) return {{}, DecodeError::too_long};
+const char* to_string(DecodeError e) noexcept {
+  switch (e) {
+    case DecodeError::none: return "none";
+    case DecodeError::too_short: return "too short";
+    case DecodeError::too_long: return "too long";
+    case DecodeError::bad_value: return "bad value";
+    case DecodeError::count: break;
+  }
+  return "?";
+}
+
+hal::kit::Result<NodeStatus> decode_node_status(std::span<const std::uint8_t> payload) noexcept {
+  constexpr std::string_view kWhere = "dronecan NodeStatus";
+  if (payload.size() < NodeStatus::kSize) return hal::kit::codec_error(DecodeError::too_short, kWhere);
+  if (payload.size() > NodeStatus::kSize) return hal::kit::codec_error(DecodeError::too_long, kWhere);
   BitReader rd(payload);
-  r.value.uptime_sec = static_cast<std::uint32_t>(rd.read_unsigned(32));
-  r.value.health = static_cast<Health>(rd.read_unsigned(2));
-  r.value.mode = static_cast<Mode>(rd.read_unsigned(3));
-  r.value.sub_mode = static_cast<std::uint8_t>(rd.read_unsigned(3));
-  r.value.vendor_specific_status_code = static_cast<std::uint16_t>(rd.read_unsigned(16));
-  const auto mode = static_cast<std::uint8_t>(r.value.mode);
-  if (mode > 3 && mode != 7) r.error = DecodeError::bad_value;  // 4..6 are reserved
-  return r;
+  NodeStatus m;
+  m.uptime_sec = static_cast<std::uint32_t>(rd.read_unsigned(32));
+  m.health = static_cast<Health>(rd.read_unsigned(2));
+  m.mode = static_cast<Mode>(rd.read_unsigned(3));
+  m.sub_mode = static_cast<std::uint8_t>(rd.read_unsigned(3));
+  m.vendor_specific_status_code = static_cast<std::uint16_t>(rd.read_unsigned(16));
+  const auto mode = static_cast<std::uint8_t>(m.mode);
+  if (mode > 3 && mode != 7) return hal::kit::codec_error(DecodeError::bad_value, kWhere);  // 4..6 are reserved
+  return m;
 }
 
 std::size_t encode(const RangeMeasurement& m, std::span<std::uint8_t> out) noexcept {
@@ -162,12 +174,12 @@ std::size_t encode(const RangeMeasurement& m, std::span<std::uint8_t> out) noexc
   return w.byte_count();
 }
 
-Decoded<RangeMeasurement> decode_range_measurement(std::span<const std::uint8_t> payload) noexcept {
-  Decoded<RangeMeasurement> r;
-  if (payload.size() < RangeMeasurement::kSize) return {{}, DecodeError::too_short};
-  if (payload.size() > RangeMeasurement::kSize) return {{}, DecodeError::too_long};
+hal::kit::Result<RangeMeasurement> decode_range_measurement(std::span<const std::uint8_t> payload) noexcept {
+  constexpr std::string_view kWhere = "dronecan RangeMeasurement";
+  if (payload.size() < RangeMeasurement::kSize) return hal::kit::codec_error(DecodeError::too_short, kWhere);
+  if (payload.size() > RangeMeasurement::kSize) return hal::kit::codec_error(DecodeError::too_long, kWhere);
   BitReader rd(payload);
-  RangeMeasurement& m = r.value;
+  RangeMeasurement m;
   m.timestamp_us = rd.read_unsigned(56);
   m.sensor_id = static_cast<std::uint8_t>(rd.read_unsigned(8));
   for (std::int8_t& a : m.orientation) a = static_cast<std::int8_t>(rd.read_signed(5));
@@ -176,7 +188,7 @@ Decoded<RangeMeasurement> decode_range_measurement(std::span<const std::uint8_t>
   m.sensor_type = static_cast<RangeSensorType>(rd.read_unsigned(5));
   m.reading_type = static_cast<RangeReadingType>(rd.read_unsigned(3));
   m.range = rd.read_float16();
-  return r;
+  return m;
 }
 
 std::size_t encode(const BatteryInfo& m, std::span<std::uint8_t> out) noexcept {
@@ -199,12 +211,12 @@ std::size_t encode(const BatteryInfo& m, std::span<std::uint8_t> out) noexcept {
   return w.byte_count();
 }
 
-Decoded<BatteryInfo> decode_battery_info(std::span<const std::uint8_t> payload) noexcept {
-  Decoded<BatteryInfo> r;
-  if (payload.size() < BatteryInfo::kFixedSize) return {{}, DecodeError::too_short};
-  if (payload.size() > BatteryInfo::kMaxSize) return {{}, DecodeError::too_long};
+hal::kit::Result<BatteryInfo> decode_battery_info(std::span<const std::uint8_t> payload) noexcept {
+  constexpr std::string_view kWhere = "dronecan BatteryInfo";
+  if (payload.size() < BatteryInfo::kFixedSize) return hal::kit::codec_error(DecodeError::too_short, kWhere);
+  if (payload.size() > BatteryInfo::kMaxSize) return hal::kit::codec_error(DecodeError::too_long, kWhere);
   BitReader rd(payload);
-  BatteryInfo& m = r.value;
+  BatteryInfo m;
   for (float* f : {&m.temperature, &m.voltage, &m.current, &m.average_power_10sec, &m.remaining_capacity_wh,
                    &m.full_charge_capacity_wh, &m.hours_to_full_charge}) {
     *f = rd.read_float16();
@@ -217,7 +229,7 @@ Decoded<BatteryInfo> decode_battery_info(std::span<const std::uint8_t> payload) 
   m.model_instance_id = static_cast<std::uint32_t>(rd.read_unsigned(32));
   m.model_name_length = static_cast<std::uint8_t>(payload.size() - BatteryInfo::kFixedSize);
   for (std::size_t i = 0; i < m.model_name_length; ++i) m.model_name[i] = static_cast<char>(rd.read_unsigned(8));
-  return r;
+  return m;
 }
 
 // --- transfers --------------------------------------------------------------------

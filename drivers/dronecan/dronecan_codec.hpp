@@ -15,6 +15,10 @@
 //   uavcan.equipment.power.BatteryInfo (1092);
 // - splitting a transfer into frames, and a reassembler that checks start,
 //   toggle, transfer id, timeouts and the CRC, rejecting with a reason.
+// Errors follow the codecs' idiom of hal/kit/result.hpp: a payload decodes to
+// a Result whose error is the DecodeError kind ("dronecan NodeStatus: too
+// short"); the reassembler answers each frame with an Outcome value and counts
+// its rejections by RejectReason.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -22,6 +26,7 @@
 #include <string_view>
 
 #include "hal/can_bus.hpp"
+#include "hal/kit/result.hpp"
 #include "hal/time.hpp"
 
 namespace drivers::dronecan {
@@ -185,22 +190,18 @@ struct BatteryInfo {
   std::string_view name() const noexcept { return {model_name.data(), model_name_length}; }
 };
 
-enum class DecodeError : std::uint8_t { ok = 0, too_short, too_long, bad_value };
-
-template <typename T>
-struct Decoded {
-  T value{};
-  DecodeError error = DecodeError::ok;
-  bool ok() const noexcept { return error == DecodeError::ok; }
-};
+// Why a payload does not decode as its message.
+enum class DecodeError : std::uint8_t { none = 0, too_short, too_long, bad_value, count };
+const char* to_string(DecodeError e) noexcept;
 
 // Encoders return the number of bytes written, 0 when out is too small.
 std::size_t encode(const NodeStatus& m, std::span<std::uint8_t> out) noexcept;
 std::size_t encode(const RangeMeasurement& m, std::span<std::uint8_t> out) noexcept;
 std::size_t encode(const BatteryInfo& m, std::span<std::uint8_t> out) noexcept;
-Decoded<NodeStatus> decode_node_status(std::span<const std::uint8_t> payload) noexcept;
-Decoded<RangeMeasurement> decode_range_measurement(std::span<const std::uint8_t> payload) noexcept;
-Decoded<BatteryInfo> decode_battery_info(std::span<const std::uint8_t> payload) noexcept;
+// Decoders: the message, or Errc::invalid_data with the DecodeError's text.
+hal::kit::Result<NodeStatus> decode_node_status(std::span<const std::uint8_t> payload) noexcept;
+hal::kit::Result<RangeMeasurement> decode_range_measurement(std::span<const std::uint8_t> payload) noexcept;
+hal::kit::Result<BatteryInfo> decode_battery_info(std::span<const std::uint8_t> payload) noexcept;
 
 // --- transfers --------------------------------------------------------------------
 inline constexpr std::size_t kMaxTransferPayload = 64;

@@ -105,15 +105,15 @@ void DronecanNode::handle_transfer(const Transfer& t) {
       if (!d.ok()) return count_reject(RejectReason::bad_payload);
       counters_.node_status_received.fetch_add(1, std::memory_order_relaxed);
       last_status_[t.source_node] = t.timestamp;
-      health_of_[t.source_node].store(static_cast<std::uint8_t>(d.value.health), std::memory_order_relaxed);
+      health_of_[t.source_node].store(static_cast<std::uint8_t>(d->health), std::memory_order_relaxed);
       // A node announcing itself offline is taken at its word.
-      online_[t.source_node].store(d.value.mode != Mode::offline, std::memory_order_release);
+      online_[t.source_node].store(d->mode != Mode::offline, std::memory_order_release);
       return;
     }
     case kBatteryInfoId: {
       const auto d = decode_battery_info(t.bytes());
       if (!d.ok()) return count_reject(RejectReason::bad_payload);
-      const BatteryInfo& b = d.value;
+      const BatteryInfo& b = *d;
       msg::BatteryInfoSample s;
       s.time = t.timestamp;
       s.source_node = t.source_node;
@@ -134,7 +134,7 @@ void DronecanNode::handle_transfer(const Transfer& t) {
     case kRangeMeasurementId: {
       const auto d = decode_range_measurement(t.bytes());
       if (!d.ok()) return count_reject(RejectReason::bad_payload);
-      const RangeMeasurement& m = d.value;
+      const RangeMeasurement& m = *d;
       msg::RangeSample s;
       s.time = t.timestamp;
       s.source_node = t.source_node;

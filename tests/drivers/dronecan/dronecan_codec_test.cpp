@@ -104,15 +104,16 @@ TEST_CASE("NodeStatus encodes as uptime LE, health|mode|sub_mode, vendor code LE
   CHECK(std::equal(expect.begin(), expect.end(), buf.begin()));
   const auto d = decode_node_status({buf.data(), 7});
   REQUIRE(d.ok());
-  CHECK(d.value.uptime_sec == 0x12345678u);
-  CHECK(d.value.health == Health::warning);
-  CHECK(d.value.mode == Mode::maintenance);
-  CHECK(d.value.sub_mode == 5);
-  CHECK(d.value.vendor_specific_status_code == 0xBEEF);
-  CHECK(decode_node_status({buf.data(), 6}).error == DecodeError::too_short);
-  CHECK(decode_node_status({buf.data(), 8}).error == DecodeError::too_long);
+  CHECK(d->uptime_sec == 0x12345678u);
+  CHECK(d->health == Health::warning);
+  CHECK(d->mode == Mode::maintenance);
+  CHECK(d->sub_mode == 5);
+  CHECK(d->vendor_specific_status_code == 0xBEEF);
+  CHECK(decode_node_status({buf.data(), 6}).error().view() == "dronecan NodeStatus: too short");
+  CHECK(decode_node_status({buf.data(), 8}).error().view() == "dronecan NodeStatus: too long");
   buf[4] = 0x20;  // mode 4: reserved
-  CHECK(decode_node_status({buf.data(), 7}).error == DecodeError::bad_value);
+  CHECK(decode_node_status({buf.data(), 7}).error().view() == "dronecan NodeStatus: bad value");
+  CHECK(decode_node_status({buf.data(), 7}).error().code() == hal::kit::Errc::invalid_data);
   CHECK(encode(s, std::span<std::uint8_t>(buf.data(), 6)) == 0);
 }
 
@@ -137,14 +138,14 @@ TEST_CASE("range Measurement: 15 bytes with the orientation, type and reading bi
   CHECK(std::equal(expect.begin(), expect.end(), buf.begin()));
   const auto d = decode_range_measurement({buf.data(), 15});
   REQUIRE(d.ok());
-  CHECK(d.value.timestamp_us == m.timestamp_us);
-  CHECK(d.value.orientation == m.orientation);
-  CHECK(d.value.orientation_defined);
-  CHECK(d.value.sensor_type == RangeSensorType::lidar);
-  CHECK(d.value.reading_type == RangeReadingType::valid_range);
-  CHECK(d.value.range == float16_to_float(0x459A));
-  CHECK(decode_range_measurement({buf.data(), 14}).error == DecodeError::too_short);
-  CHECK(decode_range_measurement({buf.data(), 16}).error == DecodeError::too_long);
+  CHECK(d->timestamp_us == m.timestamp_us);
+  CHECK(d->orientation == m.orientation);
+  CHECK(d->orientation_defined);
+  CHECK(d->sensor_type == RangeSensorType::lidar);
+  CHECK(d->reading_type == RangeReadingType::valid_range);
+  CHECK(d->range == float16_to_float(0x459A));
+  CHECK(decode_range_measurement({buf.data(), 14}).error().view() == "dronecan RangeMeasurement: too short");
+  CHECK(decode_range_measurement({buf.data(), 16}).error().view() == "dronecan RangeMeasurement: too long");
 }
 
 TEST_CASE("BatteryInfo: seven halves, u11 flags and three u7 percentages packed across bytes, tail-array name") {
@@ -176,19 +177,19 @@ TEST_CASE("BatteryInfo: seven halves, u11 flags and three u7 percentages packed 
   CHECK(buf[28] == 'S');
   const auto d = decode_battery_info({buf.data(), 29});
   REQUIRE(d.ok());
-  CHECK(d.value.voltage == 16.5f);
-  CHECK(d.value.current == 12.25f);
-  CHECK(d.value.temperature == 300.0f);
-  CHECK(d.value.status_flags == 0x5A3);
-  CHECK(d.value.state_of_health_pct == 100);
-  CHECK(d.value.state_of_charge_pct == 55);
-  CHECK(d.value.state_of_charge_pct_stdev == 3);
-  CHECK(d.value.model_instance_id == 0xCAFEF00Du);
-  CHECK(d.value.name() == "LiPo4S");
-  CHECK(decode_battery_info({buf.data(), 22}).error == DecodeError::too_short);
+  CHECK(d->voltage == 16.5f);
+  CHECK(d->current == 12.25f);
+  CHECK(d->temperature == 300.0f);
+  CHECK(d->status_flags == 0x5A3);
+  CHECK(d->state_of_health_pct == 100);
+  CHECK(d->state_of_charge_pct == 55);
+  CHECK(d->state_of_charge_pct_stdev == 3);
+  CHECK(d->model_instance_id == 0xCAFEF00Du);
+  CHECK(d->name() == "LiPo4S");
+  CHECK(decode_battery_info({buf.data(), 22}).error().view() == "dronecan BatteryInfo: too short");
   CHECK(decode_battery_info({buf.data(), 23}).ok());
   std::array<std::uint8_t, BatteryInfo::kMaxSize + 1> big{};
-  CHECK(decode_battery_info(big).error == DecodeError::too_long);
+  CHECK(decode_battery_info(big).error().view() == "dronecan BatteryInfo: too long");
 }
 
 namespace {

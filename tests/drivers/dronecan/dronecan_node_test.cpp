@@ -123,8 +123,8 @@ TEST_CASE("the node sends its NodeStatus at 1 Hz with id, uptime and health on t
     CHECK(ours[i].data[7] == (0xC0 | i));  // single frame, transfer id counting up
     const auto s = decode_node_status({ours[i].data.data(), 7});
     REQUIRE(s.ok());
-    CHECK(s.value.uptime_sec == i);
-    CHECK(s.value.health == Health::warning);
+    CHECK(s->uptime_sec == i);
+    CHECK(s->health == Health::warning);
   }
   CHECK(ours[1].timestamp - ours[0].timestamp == kNsPerS);
 }

@@ -22,13 +22,13 @@ void decode_all(std::span<const std::uint8_t> p) {
   std::array<std::uint8_t, kMaxTransferPayload> buf{};
   const auto ns = decode_node_status(p);
   if (ns.ok()) {
-    check(encode(ns.value, buf) == p.size());
+    check(encode(*ns, buf) == p.size());
     check(std::memcmp(buf.data(), p.data(), p.size()) == 0);
   }
   const auto rm = decode_range_measurement(p);
-  if (rm.ok()) check(encode(rm.value, buf) == p.size());
+  if (rm.ok()) check(encode(*rm, buf) == p.size());
   const auto bi = decode_battery_info(p);
-  if (bi.ok()) check(encode(bi.value, buf) == p.size());
+  if (bi.ok()) check(encode(*bi, buf) == p.size());
 }
 
 constexpr TransferReassembler::Subscription kSubs[] = {
