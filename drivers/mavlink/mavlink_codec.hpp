@@ -4,7 +4,9 @@
 // payload zero-trimming on send and zero-extension on receive, the
 // incompatibility flags, and message signing (SHA-256, 48-bit signature,
 // timestamps in 10 us units since 2015-01-01, link id, a replay window per
-// (system, component, link) stream). No I/O, no heap, never throws.
+// (system, component, link) stream). No I/O, no heap, never throws. Errors
+// follow the codecs' idiom of hal/kit/result.hpp: a kind (MavlinkError)
+// counted by kind, the house Error made from it only when asked.
 // The typed messages are in mavlink_messages.hpp.
 //
 // Wire facts (mavlink.io, "Serialization" and "Message signing"):
@@ -19,6 +21,7 @@
 #include <cstdint>
 #include <span>
 
+#include "hal/kit/result.hpp"
 #include "hal/kit/resync_window.hpp"
 
 namespace drivers::mavlink {
@@ -205,6 +208,8 @@ class MavlinkDecoder {
   // Valid after kFrame or kRejected until the next feed(), next() or flush().
   const Frame& frame() const noexcept { return frame_; }
   MavlinkError last_error() const noexcept { return last_error_; }
+  // The last error (or rejection) as the house Error ("mavlink: <kind>"), made on demand.
+  hal::kit::Error error() const noexcept { return hal::kit::codec_error(last_error_, "mavlink"); }
   // Forgets the frame in progress and every byte not yet decoded (not the streams).
   void reset() noexcept;
 

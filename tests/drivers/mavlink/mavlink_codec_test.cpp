@@ -195,6 +195,9 @@ TEST_CASE("a frame with a wrong CRC is refused and counted, and the next frame s
   CHECK(d.frames() == 1);
   CHECK(ev.front().kind == MavlinkEvent::error);
   CHECK(ev.front().error == MavlinkError::bad_crc);
+  CHECK(d.last_error() == MavlinkError::bad_crc);  // the heartbeat after it set no error
+  CHECK(d.error().code() == hal::kit::Errc::invalid_data);
+  CHECK(d.error().view() == "mavlink: bad crc");
 
   SECTION("the wrong CRC_EXTRA is a wrong CRC") {
     std::array<std::uint8_t, kMaxPayload> p{};
