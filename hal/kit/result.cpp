@@ -21,6 +21,12 @@ const char* to_string(Errc e) noexcept {
   return "?";
 }
 
+Error system_call_error(Errc code, std::string_view where, const char* what, int err) noexcept {
+  char reason[96];
+  std::snprintf(reason, sizeof reason, "%s: %s", what, std::strerror(err));
+  return Error(code, where, 0, reason);
+}
+
 Error::Error(Errc code, std::string_view where, int line, std::string_view reason) noexcept
     : code_(code), line_(line) {
   // The reason comes first in the budget; the place is cut from its front

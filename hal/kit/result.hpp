@@ -145,6 +145,11 @@ class [[nodiscard]] Result<void> {
 
 using Status = Result<void>;
 
+// The error of a failed system call `what` about `where` (a device, an
+// interface): the reason is "what: <strerror(err)>". The Errc is the
+// caller's: what an errno means depends on the device.
+Error system_call_error(Errc code, std::string_view where, const char* what, int err) noexcept;
+
 // A codec's error kind (an enum with to_string(), found by argument-dependent
 // lookup) as an Error: what the bytes were is invalid data; `where` names the
 // codec or the message. Builds the text, so call it when an error is

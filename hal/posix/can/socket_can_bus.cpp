@@ -66,9 +66,7 @@ kit::Error SocketCanBus::fail(const char* what, int err) noexcept {
     case EAGAIN: code = kit::Errc::timeout; break;
     default: break;
   }
-  char reason[96];
-  std::snprintf(reason, sizeof reason, "%s: %s", what, std::strerror(err));
-  return kit::Error(code, name_, 0, reason);
+  return kit::system_call_error(code, name_, what, err);
 }
 
 kit::Error SocketCanBus::error(kit::Errc code, const char* reason) const noexcept {

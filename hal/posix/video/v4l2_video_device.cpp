@@ -65,9 +65,7 @@ kit::Error V4l2VideoDevice::fail(const char* what, int err) noexcept {
 
 kit::Error V4l2VideoDevice::errno_error(kit::Errc code, const char* what, int err) noexcept {
   last_errno_ = err;
-  char reason[96];
-  std::snprintf(reason, sizeof reason, "%s: %s", what, std::strerror(err));
-  return kit::Error(code, path_, 0, reason);
+  return kit::system_call_error(code, path_, what, err);
 }
 
 kit::Error V4l2VideoDevice::error(kit::Errc code, const char* reason) const noexcept {

@@ -1,5 +1,8 @@
 #include "hal/kit/result.hpp"
 
+#include <cerrno>
+#include <cstring>
+
 #include <string>
 #include <type_traits>
 
@@ -90,4 +93,12 @@ TEST_CASE("a codec error kind becomes invalid data about the codec with the kind
   CHECK(e.view() == "demo: bad crc");
   const Result<int> r = codec_error(demo_codec::FrameError::bad_crc, "demo");
   CHECK(error_text(r) == "demo: bad crc");
+}
+
+TEST_CASE("a failed system call's error names the device then the call then the errno text") {
+  const Error e = system_call_error(Errc::unavailable, "can0", "bind", ENODEV);
+  CHECK(e.code() == Errc::unavailable);
+  CHECK(e.where() == "can0");
+  CHECK(e.reason() == std::string("bind: ") + std::strerror(ENODEV));
+  CHECK(e.view() == std::string("can0: bind: ") + std::strerror(ENODEV));
 }
