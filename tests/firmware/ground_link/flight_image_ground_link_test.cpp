@@ -11,8 +11,10 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <optional>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -75,57 +77,106 @@ void send(hal::posix::UdpPort& gcs, const M& m, ml::Signer* signer, std::uint8_t
   const std::size_t n = ml::encode(m, h, buf.data(), buf.size(), signer);
   REQUIRE(gcs.send(buf.data(), n).ok());
 }
+
+// The ground station's side of the link: the shared key (the one write_key
+// writes), a decoder that verifies with it and a signer that signs with it.
+struct GroundStation {
+  ml::SigningKey key{};
+  ml::MavlinkDecoder decoder;
+  ml::Signer signer;
+  std::uint8_t seq = 0;
+  GroundStation() {
+    key.fill(0x5A);
+    decoder.set_signing_key(key);
+    signer.key = key;
+    signer.timestamp = ml::signing_timestamp_from_unix_ns(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+  }
+};
+
+// A ground station's UDP socket on 127.0.0.1, any port.
+void open_udp(hal::posix::UdpPort& gcs) {
+  hal::posix::UdpConfig gc;
+  gc.local = {kLoopback, 0};
+  REQUIRE(gcs.open(gc).ok());
+}
+
+// Reads the image's bytes with `read` (into the buffer; 0: none this time)
+// until done() or `limit`, decoding each frame to on_frame; after each read,
+// after_read() (what the ground station sends once it has heard the image).
+// Over UDP each datagram ends its frames (flush); over a serial stream a
+// frame may straddle reads.
+struct Exchange {
+  std::function<std::size_t(std::span<std::uint8_t>)> read;
+  bool datagrams = true;
+  std::chrono::seconds limit{15};
+  std::function<bool()> done;
+  std::function<void(const ml::Frame&)> on_frame;
+  std::function<void()> after_read = [] {};
+};
+
+void run(ml::MavlinkDecoder& d, const Exchange& x) {
+  std::array<std::uint8_t, 2048> buf{};
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < x.limit && !x.done()) {
+    const std::size_t n = x.read(buf);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next()) {
+        if (e == ml::MavlinkEvent::frame) x.on_frame(d.frame());
+      }
+    }
+    if (x.datagrams) {
+      while (d.flush() != ml::MavlinkEvent::none) {
+      }
+    }
+    x.after_read();
+  }
+}
+
+// One datagram from the image, or 0 after a short sleep when none is there.
+std::function<std::size_t(std::span<std::uint8_t>)> udp_reader(hal::posix::UdpPort& gcs) {
+  return [&gcs](std::span<std::uint8_t> buf) -> std::size_t {
+    const auto r = gcs.receive(buf.data(), buf.size());
+    if (!r.ok()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      return 0;
+    }
+    return r.bytes;
+  };
+}
 }  // namespace
 
 TEST_CASE("the flight image speaks MAVLink to the ground station given with --gcs and obeys only signed commands") {
   hal::posix::UdpPort gcs;
-  hal::posix::UdpConfig gc;
-  gc.local = {kLoopback, 0};
-  REQUIRE(gcs.open(gc).ok());
+  open_udp(gcs);
   const std::string key_path = write_key("key", 0600);
   const std::string log = temp_path("log");
   const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
                            "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path},
                           log);
-  ml::SigningKey key;
-  key.fill(0x5A);
-  ml::MavlinkDecoder d;
-  d.set_signing_key(key);
-  ml::Signer signer;
-  signer.key = key;
-  signer.timestamp = ml::signing_timestamp_from_unix_ns(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
-  std::uint8_t seq = 0;
+  GroundStation g;
+  ml::Signer& signer = g.signer;
+  std::uint8_t& seq = g.seq;
   int heartbeats = 0, attitudes = 0;
   std::vector<ml::CommandAck> acks;
   std::vector<std::string> texts;
   std::optional<ml::ParamValue> cells;
   bool sent = false;
-  std::array<std::uint8_t, 2048> buf{};
-  const auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && (acks.size() < 2 || texts.size() < 2 || !cells)) {
-    const auto r = gcs.receive(buf.data(), buf.size());
-    if (!r.ok()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      continue;
-    }
-    for (std::size_t i = 0; i < r.bytes; ++i) {
-      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next()) {
-        if (e != ml::MavlinkEvent::frame) continue;
-        const ml::Frame& f = d.frame();
-        CHECK(f.auth == ml::Auth::verified);  // the image signs its telemetry with the key
-        ml::CommandAck ack;
-        ml::Statustext st;
-        if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
-        if (f.msgid == ml::Attitude::kId) ++attitudes;
-        if (ml::decode(f, ack)) acks.push_back(ack);
-        if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
-        ml::ParamValue pv;
-        if (ml::decode(f, pv)) cells = pv;
-      }
-    }
-    while (d.flush() != ml::MavlinkEvent::none) {
-    }
+  Exchange x;
+  x.read = udp_reader(gcs);
+  x.done = [&] { return acks.size() >= 2 && texts.size() >= 2 && cells; };
+  x.on_frame = [&](const ml::Frame& f) {
+    CHECK(f.auth == ml::Auth::verified);  // the image signs its telemetry with the key
+    ml::CommandAck ack;
+    ml::Statustext st;
+    if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
+    if (f.msgid == ml::Attitude::kId) ++attitudes;
+    if (ml::decode(f, ack)) acks.push_back(ack);
+    if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
+    ml::ParamValue pv;
+    if (ml::decode(f, pv)) cells = pv;
+  };
+  x.after_read = [&] {
     if (!sent && heartbeats > 0) {
       sent = true;
       ml::Heartbeat hb;
@@ -145,7 +196,8 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
       read.param_id = {'B', 'A', 'T', '_', 'C', 'E', 'L', 'L', 'S'};
       send(gcs, read, nullptr, seq);
     }
-  }
+  };
+  run(g.decoder, x);
   ::kill(pid, SIGTERM);
   const int rc = wait_exit(pid);
   const std::string err = read_all(log);
@@ -179,47 +231,30 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
 
 TEST_CASE("two vehicles on one base-station network: the image speaks as its own system and answers only its own commands") {
   hal::posix::UdpPort gcs;
-  hal::posix::UdpConfig gc;
-  gc.local = {kLoopback, 0};
-  REQUIRE(gcs.open(gc).ok());
+  open_udp(gcs);
   const std::string key_path = write_key("key7", 0600);
   const std::string log = temp_path("log7");
   const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
                            "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path,
                            "--gcs-system-id", "7"},
                           log);
-  ml::SigningKey key;
-  key.fill(0x5A);
-  ml::MavlinkDecoder d;
-  d.set_signing_key(key);
-  ml::Signer signer;
-  signer.key = key;
-  signer.timestamp = ml::signing_timestamp_from_unix_ns(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
-  std::uint8_t seq = 0;
+  GroundStation g;
+  ml::Signer& signer = g.signer;
+  std::uint8_t& seq = g.seq;
   int heartbeats = 0, from_other_systems = 0;
   std::vector<ml::CommandAck> acks;
   bool sent = false;
-  std::array<std::uint8_t, 2048> buf{};
-  const auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10) && acks.empty()) {
-    const auto r = gcs.receive(buf.data(), buf.size());
-    if (!r.ok()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      continue;
-    }
-    for (std::size_t i = 0; i < r.bytes; ++i) {
-      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next()) {
-        if (e != ml::MavlinkEvent::frame) continue;
-        const ml::Frame& f = d.frame();
-        if (f.system_id != 7) ++from_other_systems;
-        if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
-        ml::CommandAck ack;
-        if (ml::decode(f, ack)) acks.push_back(ack);
-      }
-    }
-    while (d.flush() != ml::MavlinkEvent::none) {
-    }
+  Exchange x;
+  x.read = udp_reader(gcs);
+  x.limit = std::chrono::seconds(10);
+  x.done = [&] { return !acks.empty(); };
+  x.on_frame = [&](const ml::Frame& f) {
+    if (f.system_id != 7) ++from_other_systems;
+    if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
+    ml::CommandAck ack;
+    if (ml::decode(f, ack)) acks.push_back(ack);
+  };
+  x.after_read = [&] {
     if (!sent && heartbeats > 0) {
       sent = true;
       ml::Heartbeat hb;
@@ -234,7 +269,8 @@ TEST_CASE("two vehicles on one base-station network: the image speaks as its own
       mine.target_system = 7;
       send(gcs, mine, &signer, seq);
     }
-  }
+  };
+  run(g.decoder, x);
   ::kill(pid, SIGTERM);
   const int rc = wait_exit(pid);
   const std::string err = read_all(log);
@@ -270,32 +306,26 @@ TEST_CASE("the flight image speaks the same ground link over a serial radio give
   const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
                            "serial:" + radio.path() + ":57600", "--gcs-key", key_path},
                           log);
-  ml::SigningKey key;
-  key.fill(0x5A);
-  ml::MavlinkDecoder d;  // a stream: no flush between reads
-  d.set_signing_key(key);
-  ml::Signer signer;
-  signer.key = key;
-  signer.timestamp = ml::signing_timestamp_from_unix_ns(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
-  std::uint8_t seq = 0;
+  GroundStation g;
+  ml::Signer& signer = g.signer;
+  std::uint8_t& seq = g.seq;
   int heartbeats = 0, unverified = 0;
   std::vector<ml::CommandAck> acks;
   bool sent = false;
-  std::array<std::uint8_t, 512> buf{};
-  const auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && (acks.empty() || heartbeats < 2)) {
-    const long n = radio.read_some(buf.data(), buf.size(), 20 * hal::kNsPerMs);
-    for (long i = 0; i < n; ++i) {
-      for (auto e = d.feed(buf[static_cast<std::size_t>(i)]); e != ml::MavlinkEvent::none; e = d.next()) {
-        if (e != ml::MavlinkEvent::frame) continue;
-        const ml::Frame& f = d.frame();
-        unverified += f.auth != ml::Auth::verified;
-        ml::CommandAck ack;
-        if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
-        if (ml::decode(f, ack)) acks.push_back(ack);
-      }
-    }
+  Exchange x;
+  x.read = [&radio](std::span<std::uint8_t> buf) -> std::size_t {
+    const long n = radio.read_some(buf.data(), std::min<std::size_t>(buf.size(), 512), 20 * hal::kNsPerMs);
+    return n > 0 ? static_cast<std::size_t>(n) : 0;
+  };
+  x.datagrams = false;  // a stream: no flush between reads
+  x.done = [&] { return !acks.empty() && heartbeats >= 2; };
+  x.on_frame = [&](const ml::Frame& f) {
+    unverified += f.auth != ml::Auth::verified;
+    ml::CommandAck ack;
+    if (f.msgid == ml::Heartbeat::kId) ++heartbeats;
+    if (ml::decode(f, ack)) acks.push_back(ack);
+  };
+  x.after_read = [&] {
     if (!sent && heartbeats > 0) {
       sent = true;
       std::array<std::uint8_t, 2 * ml::kMaxFrameBytes> out{};
@@ -313,7 +343,8 @@ TEST_CASE("the flight image speaks the same ground link over a serial radio give
       k += ml::encode(start, h, out.data() + k, ml::kMaxFrameBytes, &signer);
       REQUIRE(radio.write_all(out.data(), k, 500 * hal::kNsPerMs));  // both frames in one burst of bytes
     }
-  }
+  };
+  run(g.decoder, x);
   ::kill(pid, SIGTERM);
   const int rc = wait_exit(pid);
   const std::string err = read_all(log);
@@ -368,23 +399,15 @@ TEST_CASE("the flight image refuses a --gcs that is not udp:A.B.C.D[:PORT]") {
 
 TEST_CASE("the flight image takes a signed mission upload into its control loop and downloads it back") {
   hal::posix::UdpPort gcs;
-  hal::posix::UdpConfig gc;
-  gc.local = {kLoopback, 0};
-  REQUIRE(gcs.open(gc).ok());
+  open_udp(gcs);
   const std::string key_path = write_key("mkey", 0600);
   const std::string log = temp_path("mlog");
   const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
                            "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path},
                           log);
-  ml::SigningKey key;
-  key.fill(0x5A);
-  ml::MavlinkDecoder d;
-  d.set_signing_key(key);
-  ml::Signer signer;
-  signer.key = key;
-  signer.timestamp = ml::signing_timestamp_from_unix_ns(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
-  std::uint8_t seq = 0;
+  GroundStation g;
+  ml::Signer& signer = g.signer;
+  std::uint8_t& seq = g.seq;
   // Take-off to 1.5 m, W (4, 3, 2) and (8, 3, 2) in MAV_FRAME_LOCAL_NED, land.
   std::vector<ml::MissionItemInt> items(4);
   items[0].command = firmware::mav::kCmdNavTakeoff;
@@ -404,49 +427,38 @@ TEST_CASE("the flight image takes a signed mission upload into its control loop 
   int ack = -1, downloaded = -1;
   bool started = false, listed = false;
   std::vector<std::string> texts;
-  std::array<std::uint8_t, 2048> buf{};
-  const auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(15) && downloaded < 0) {
-    const auto r = gcs.receive(buf.data(), buf.size());
-    if (!r.ok()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      continue;
+  Exchange x;
+  x.read = udp_reader(gcs);
+  x.done = [&] { return downloaded >= 0; };
+  x.on_frame = [&](const ml::Frame& f) {
+    ml::MissionRequestInt q;
+    ml::MissionAck a;
+    ml::MissionCount c;
+    ml::Statustext st;
+    if (!started && f.msgid == ml::Heartbeat::kId) {
+      started = true;
+      ml::Heartbeat hb;
+      hb.type = firmware::mav::kTypeGcs;
+      send(gcs, hb, nullptr, seq);
+      ml::MissionCount count;
+      count.count = 4;
+      count.target_system = 1;
+      send(gcs, count, &signer, seq);
     }
-    for (std::size_t i = 0; i < r.bytes; ++i) {
-      for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next()) {
-        if (e != ml::MavlinkEvent::frame) continue;
-        const ml::Frame& f = d.frame();
-        ml::MissionRequestInt q;
-        ml::MissionAck a;
-        ml::MissionCount c;
-        ml::Statustext st;
-        if (!started && f.msgid == ml::Heartbeat::kId) {
-          started = true;
-          ml::Heartbeat hb;
-          hb.type = firmware::mav::kTypeGcs;
-          send(gcs, hb, nullptr, seq);
-          ml::MissionCount count;
-          count.count = 4;
-          count.target_system = 1;
-          send(gcs, count, &signer, seq);
-        }
-        if (ml::decode(f, q) && q.seq < items.size()) send(gcs, items[q.seq], &signer, seq);
-        if (ml::decode(f, a)) {
-          ack = a.type;
-          if (!listed) {
-            listed = true;
-            ml::MissionRequestList list;
-            list.target_system = 1;
-            send(gcs, list, nullptr, seq);
-          }
-        }
-        if (ml::decode(f, c)) downloaded = c.count;
-        if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
+    if (ml::decode(f, q) && q.seq < items.size()) send(gcs, items[q.seq], &signer, seq);
+    if (ml::decode(f, a)) {
+      ack = a.type;
+      if (!listed) {
+        listed = true;
+        ml::MissionRequestList list;
+        list.target_system = 1;
+        send(gcs, list, nullptr, seq);
       }
     }
-    while (d.flush() != ml::MavlinkEvent::none) {
-    }
-  }
+    if (ml::decode(f, c)) downloaded = c.count;
+    if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
+  };
+  run(g.decoder, x);
   ::kill(pid, SIGTERM);
   const int rc = wait_exit(pid);
   const std::string err = read_all(log);
