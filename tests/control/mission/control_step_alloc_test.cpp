@@ -8,59 +8,29 @@
 #include <limits>
 
 #include "control/mission/mission_executive.hpp"
-#include "control/position/low_level_commander.hpp"
-#include "tests/support/sim_arm7.hpp"
-#include "hal/sim/vehicle/simulated_vehicle.hpp"
 #include "tests/support/allocation_counter.hpp"
+#include "tests/support/control_rig.hpp"
 
 TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
-  control::ExecutiveConfig cfg;
   hal::sim::SimVehicleConfig vcfg;
   vcfg.disturbance.turbulence_sigma = 0.3;
-  hal::sim::SimulatedVehicle vehicle(vcfg, 7);
-  vehicle.place_on_floor(2, 2, 0);
-  control::MissionExecutive exec(cfg);
-  control::LowLevelCommander commander;
+  test_support::ControlRig rig(vcfg, 7);
+  control::MissionExecutive& exec = rig.exec;
   control::Mission mission;
   mission.takeoff_height = 1.5;
   mission.waypoints.push_back({4, 3, 2, 0.5, 1, true});
   mission.waypoints.push_back({6, 3, 2.5, 0, 1, true});
-
-  const hal::TimeNs period = hal::period_from_hz(200);
-  hal::TimeNs now = hal::kNsPerS;
-  vehicle.advance_to(now);
-  msg::VehicleEstimate est;
-  control::HealthInputs health;
-  auto sense = [&](hal::TimeNs t, bool base_alive) {
-    const hal::sim::Measurement m = vehicle.measure();
-    est.stamp = m.t;
-    est.position = m.position;
-    est.velocity = m.velocity;
-    est.roll = m.roll;
-    est.pitch = m.pitch;
-    est.yaw = m.yaw;
-    est.position_valid = est.height_valid = true;
-    est.position_sigma = 0.03;
-    est.height = m.height;
-    health.last_height_ns = health.last_autopilot_ns = t;
-    if (base_alive) health.last_base_ns = t;
-    health.battery_voltage = m.battery_voltage;
-    health.motors_running = vehicle.truth().motors_on;
-  };
-  sense(now, true);
-  REQUIRE(exec.start(mission, now, est, health).ok());  // may allocate (copies the mission)
+  // The base station goes quiet after 14 s: warn, hold, and finally land here.
+  rig.base_quiet_from = 15 * hal::kNsPerS;
+  rig.start_clock();
+  REQUIRE(exec.start(mission, rig.now, rig.est, rig.health).ok());  // may allocate (copies the mission)
 
   const test_support::AllocationCounter allocations;
   int captures = 0;
   bool saw_failsafe = false;
   control::MissionEvent e;
   for (int i = 0; i < 200 * 120 && exec.phase() != control::FlightPhase::disarmed; ++i) {
-    now += period;
-    vehicle.advance_to(now);
-    // The base station goes quiet after 14 s: warn, hold, and finally land here.
-    sense(now, hal::to_seconds(now) < 15.0);
-    const control::ExecutiveOutput& out = exec.step(now, est, health);
-    test_support::command_vehicle(commander, vehicle, now, out.setpoint, out.commanding);
+    rig.cycle();
     while (exec.pop_event(e)) {
       captures += e.kind == control::EventKind::capture_request;
       saw_failsafe |= e.kind == control::EventKind::failsafe;
@@ -72,7 +42,7 @@ TEST_CASE("a whole flight's control steps allocate nothing after start-up") {
   CHECK(exec.phase() == control::FlightPhase::disarmed);
   CHECK(captures >= 1);
   CHECK(saw_failsafe);
-  CHECK(commander.counters().starts == 1);
+  CHECK(rig.commander.counters().starts == 1);
 }
 
 TEST_CASE("the control loop adopts an uploaded mission, clears it and sets the current waypoint without allocating") {
@@ -107,49 +77,23 @@ TEST_CASE("the control loop adopts an uploaded mission, clears it and sets the c
 }
 
 TEST_CASE("the ground station's arm, take-off, hold, mission start and landing allocate nothing in the control step") {
-  control::ExecutiveConfig cfg;
-  hal::sim::SimVehicleConfig vcfg;
-  hal::sim::SimulatedVehicle vehicle(vcfg, 11);
-  vehicle.place_on_floor(2, 2, 0);
-  control::MissionExecutive exec(cfg);
-  control::LowLevelCommander commander;
+  test_support::ControlRig rig(hal::sim::SimVehicleConfig{}, 11);
+  control::MissionExecutive& exec = rig.exec;
+  const hal::TimeNs& now = rig.now;
+  const msg::VehicleEstimate& est = rig.est;
   control::Mission mission;
   mission.takeoff_height = 1.5;
   mission.waypoints.push_back({3, 3, 1.5, 0, 0, false});
   REQUIRE(exec.load(mission).ok());  // may allocate (copies the mission)
-
-  const hal::TimeNs period = hal::period_from_hz(200);
-  hal::TimeNs now = hal::kNsPerS;
-  vehicle.advance_to(now);
-  msg::VehicleEstimate est;
-  control::HealthInputs health;
-  auto sense = [&](hal::TimeNs t) {
-    const hal::sim::Measurement m = vehicle.measure();
-    est.stamp = m.t;
-    est.position = m.position;
-    est.velocity = m.velocity;
-    est.roll = m.roll;
-    est.pitch = m.pitch;
-    est.yaw = m.yaw;
-    est.position_valid = est.height_valid = true;
-    est.position_sigma = 0.03;
-    est.height = m.height;
-    health.last_height_ns = health.last_autopilot_ns = health.last_base_ns = t;
-    health.battery_voltage = m.battery_voltage;
-    health.motors_running = vehicle.truth().motors_on;
-  };
-  sense(now);
+  rig.start_clock();
+  const control::HealthInputs& health = rig.health;
   const test_support::AllocationCounter allocations;
   REQUIRE(exec.arm_standby(now, est, health));
   bool took_off = false, started = false, landing = false, held = false;
   hal::TimeNs holding_since = -1;
   control::MissionEvent e;
   for (int i = 0; i < 200 * 90 && !(landing && exec.phase() == control::FlightPhase::disarmed); ++i) {
-    now += period;
-    vehicle.advance_to(now);
-    sense(now);
-    const control::ExecutiveOutput& out = exec.step(now, est, health);
-    test_support::command_vehicle(commander, vehicle, now, out.setpoint, out.commanding);
+    rig.cycle();
     while (exec.pop_event(e)) {
     }
     if (!took_off && exec.phase() == control::FlightPhase::armed_idle && hal::to_seconds(now) > 3.0) {
@@ -171,6 +115,6 @@ TEST_CASE("the ground station's arm, take-off, hold, mission start and landing a
   CHECK(started);
   CHECK(landing);
   CHECK(exec.phase() == control::FlightPhase::disarmed);
-  CHECK(commander.counters().starts == 1);
-  CHECK(vehicle.truth().on_ground);
+  CHECK(rig.commander.counters().starts == 1);
+  CHECK(rig.vehicle.truth().on_ground);
 }
