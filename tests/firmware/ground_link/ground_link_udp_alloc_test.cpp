@@ -13,6 +13,7 @@
 #include "payload/catalog/image_catalog.hpp"
 #include "hal/posix/udp/udp_port.hpp"
 #include "tests/payload/catalog/catalog_test_support.hpp"
+#include "tests/firmware/ground_link/alloc_loop.hpp"
 #include "tests/support/allocation_counter.hpp"
 
 using namespace firmware;
@@ -20,63 +21,16 @@ namespace ml = drivers::mavlink;
 
 namespace {
 constexpr std::uint32_t kLoopback = 0x7F000001;
-constexpr std::int64_t kUnixNs = 1'750'000'000LL * 1'000'000'000LL;
-
-struct CountingSink final : CommandSink {
-  int n = 0;
-  int offers = 0;
-  bool pending = false;
-  CommandOutcome submit(GroundCommand, const firmware::CommandArgs&) noexcept override {
-    ++n;
-    return CommandOutcome::accepted;
-  }
-  control::MissionLimits mission_limits() const noexcept override { return {}; }
-  bool offer_mission(const control::Mission*) noexcept override {
-    ++offers;
-    pending = true;
-    return true;
-  }
-  HandoverState handover() noexcept override {
-    const bool was = pending;
-    pending = false;
-    return was ? HandoverState::accepted : HandoverState::refused;
-  }
-  void set_current_waypoint(int) noexcept override {}
-};
 
 template <class M>
 void gcs_send(hal::posix::UdpPort& gcs, const M& m, ml::Signer* signer, std::uint8_t seq) {
   std::array<std::uint8_t, ml::kMaxFrameBytes> buf;
-  ml::FrameHeader h;
-  h.seq = seq;
-  h.system_id = 255;
-  h.component_id = 190;
-  const std::size_t n = ml::encode(m, h, buf.data(), buf.size(), signer);
+  const std::size_t n = ground_link_alloc::encode_gcs(m, signer, seq, buf.data());
   REQUIRE(gcs.send(buf.data(), n).ok());
 }
-
-// Frames decoded from what reached the ground station, by message id.
-struct Drain {
-  ml::MavlinkDecoder d;
-  std::array<std::size_t, 256> by_id{};
-  std::array<std::uint8_t, 2048> buf{};
-  void run(hal::posix::UdpPort& gcs) {
-    for (;;) {
-      const auto r = gcs.receive(buf.data(), buf.size());
-      if (!r.ok()) return;
-      for (std::size_t i = 0; i < r.bytes; ++i)
-        for (auto e = d.feed(buf[i]); e != ml::MavlinkEvent::none; e = d.next())
-          if (e == ml::MavlinkEvent::frame) ++by_id[d.frame().msgid & 0xFF];
-      while (d.flush() != ml::MavlinkEvent::none) {
-      }
-    }
-  }
-};
 }  // namespace
 
 TEST_CASE("over udp the endpoint answers the ground station it first heard from, and its step allocates nothing") {
-  ml::SigningKey key;
-  key.fill(0x5A);
   hal::posix::UdpPort vehicle_port, gcs;
   hal::posix::UdpConfig vc;
   vc.local = {kLoopback, 0};  // no peer configured: learnt
@@ -86,10 +40,8 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   gc.peer = {kLoopback, vehicle_port.local_port()};
   REQUIRE(gcs.open(gc).ok());
 
-  GroundLinkConfig cfg;
-  cfg.have_key = true;
-  cfg.key = key;
-  CountingSink sink;
+  const GroundLinkConfig cfg = ground_link_alloc::signed_config();
+  ground_link_alloc::CountingSink sink;
   hal::SpscRing<estimation::fusion::TrackerInput> tracker(64);
   GroundLink link(cfg, vehicle_port, sink, &tracker);
   // A catalog of one image at (5, 4, 2) for a revisit in the middle.
@@ -114,18 +66,17 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   revisit.param2 = 1.2f;  // a close-up: the stand-off's geometry inside the count too
   revisit.target_system = 1;
   payload::catalog::CaptureRecord later = catalog_test::make_record(2);
-  ml::Signer signer;
-  signer.key = key;
-  signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
-  Drain drain;
-  drain.d.set_signing_key(key);
+  ground_link_alloc::GroundStation gs;
+  ml::Signer& signer = gs.signer;
+  // Frames decoded from what reached the ground station, a datagram at a time.
+  const auto from_vehicle = [&gcs](std::uint8_t* buf, std::size_t capacity) -> std::size_t {
+    const auto r = gcs.receive(buf, capacity);
+    return r.ok() ? r.bytes : 0;
+  };
 
   ml::Heartbeat hb;
   hb.type = mav::kTypeGcs;
-  GroundLinkInputs in;
-  in.now = hal::kNsPerS;
-  in.unix_ns = kUnixNs;
-  in.position_valid = true;
+  GroundLinkInputs in = ground_link_alloc::first_inputs();
   std::uint8_t seq = 0;
   gcs_send(gcs, hb, nullptr, seq++);
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -133,8 +84,8 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   CHECK(vehicle_port.peer_learnt());
   CHECK(link.link_alive());
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  drain.run(gcs);
-  CHECK(drain.by_id[ml::Heartbeat::kId] == 1);
+  gs.drain(from_vehicle, true);
+  CHECK(gs.by_id[ml::Heartbeat::kId] == 1);
 
   ml::CommandLong land;
   land.command = mav::kCmdNavLand;
@@ -168,49 +119,50 @@ TEST_CASE("over udp the endpoint answers the ground station it first heard from,
   rate.param_value = 2.0f;
   rate.param_type = 9;
   test_support::AllocationCounter allocations;
-  for (int i = 0; i < 200; ++i) {
-    in.now += 10 * hal::kNsPerMs;
-    in.unix_ns += 10 * hal::kNsPerMs;
-    if (i % 10 == 0) {
-      gcs_send(gcs, land, &signer, seq++);
-      fix.usec = static_cast<std::uint64_t>(in.now / 1000);
-      gcs_send(gcs, fix, &signer, seq++);  // with a key only signed fixes count
-      gcs_send(gcs, hb, nullptr, seq++);
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    if (i == 30) {
-      gcs_send(gcs, list, nullptr, seq++);
-      gcs_send(gcs, rate, &signer, seq++);
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    if (i == 55) {
-      gcs_send(gcs, count, &signer, seq++);
-      for (const auto& it : items) gcs_send(gcs, it, &signer, seq++);
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    if (i == 120) {
-      gcs_send(gcs, revisit, &signer, seq++);
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    if (i == 150) planner.value().add(2, later);  // a capture stored in flight
-    link.step(in);
-    while (tracker.try_pop(got)) ++fixes;
-    drain.run(gcs);
-  }
+  ground_link_alloc::run_steps(
+      link, in, 200,
+      [&](int i) {
+        if (i % 10 == 0) {
+          gcs_send(gcs, land, &signer, seq++);
+          fix.usec = static_cast<std::uint64_t>(in.now / 1000);
+          gcs_send(gcs, fix, &signer, seq++);  // with a key only signed fixes count
+          gcs_send(gcs, hb, nullptr, seq++);
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        if (i == 30) {
+          gcs_send(gcs, list, nullptr, seq++);
+          gcs_send(gcs, rate, &signer, seq++);
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        if (i == 55) {
+          gcs_send(gcs, count, &signer, seq++);
+          for (const auto& it : items) gcs_send(gcs, it, &signer, seq++);
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        if (i == 120) {
+          gcs_send(gcs, revisit, &signer, seq++);
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        if (i == 150) planner.value().add(2, later);  // a capture stored in flight
+      },
+      [&] {
+        while (tracker.try_pop(got)) ++fixes;
+        gs.drain(from_vehicle, true);
+      });
   const std::size_t allocated = allocations.count();
   CHECK(allocated == 0);
   CHECK(sink.n == 20);
   CHECK(fixes == 20);
-  CHECK(drain.by_id[ml::CommandAck::kId] == 20 + 1);  // the lands and the revisit
+  CHECK(gs.by_id[ml::CommandAck::kId] == 20 + 1);  // the lands and the revisit
   CHECK(link.counters().revisits_accepted == 1);
   CHECK(planner.value().images() == 2);
   // The upload and the revisit were validated and handed over (and acknowledged) inside the counted steps.
   CHECK(sink.offers == 2);
   CHECK(link.counters().mission_uploads_accepted == 1);
-  CHECK(drain.by_id[ml::MissionAck::kId] == 1);
+  CHECK(gs.by_id[ml::MissionAck::kId] == 1);
   CHECK(link.mission_items() == 5);  // the revisit's: take-off, speed, waypoint, capture, land
-  CHECK(drain.by_id[ml::Attitude::kId] >= 19);
+  CHECK(gs.by_id[ml::Attitude::kId] >= 19);
   CHECK(link.counters().param_sets_accepted == 1);
-  CHECK(drain.by_id[ml::ParamValue::kId] == 10 + 1);  // the ten rates listed, and the set's answer
+  CHECK(gs.by_id[ml::ParamValue::kId] == 10 + 1);  // the ten rates listed, and the set's answer
   CHECK(link.counters().send_failures == 0);
 }
