@@ -25,6 +25,8 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -260,6 +262,18 @@ void print_flight(const firmware::FlightStatus& s) {
                s.link_alive ? "alive" : "silent", s.serial_enabled ? "on" : "off",
                s.position_valid ? "valid" : "invalid", s.x, s.y, s.z,
                static_cast<unsigned long long>(s.commands_sent), static_cast<unsigned long long>(s.commands_dropped));
+}
+
+// A report's counters as a table: each count and the text after it, printed
+// in order after `head` (a text may end one line and start the next).
+struct CountThen {
+  std::uint64_t count;
+  const char* then;
+};
+template <std::size_t N>
+void print_counts(const char* head, const CountThen (&rows)[N]) {
+  std::fputs(head, stderr);
+  for (const CountThen& r : rows) std::fprintf(stderr, "%llu%s", static_cast<unsigned long long>(r.count), r.then);
 }
 
 // One line per mission event; T in seconds since the image started.
@@ -679,40 +693,39 @@ static int run_program(int argc, char** argv) {
   }
   if (gcs) {
     const firmware::GroundLinkCounters& gc = gcs->counters();
-    std::fprintf(stderr,
-                 "inspection-mav: ground link: %llu datagrams in (%llu bytes, %llu decode errors), %llu frames in, "
-                 "%llu out (%llu send failures), %llu gcs heartbeats, "
-                 "link %s, %llu fixes, %llu commands (%llu accepted, %llu unsigned, %llu bad signature, %llu replayed)\n",
-                 static_cast<unsigned long long>(gc.datagrams_in), static_cast<unsigned long long>(gc.bytes_in),
-                 static_cast<unsigned long long>(gc.decode_errors),
-                 static_cast<unsigned long long>(gc.frames_in), static_cast<unsigned long long>(gc.frames_out),
-                 static_cast<unsigned long long>(gc.send_failures), static_cast<unsigned long long>(gc.gcs_heartbeats),
-                 gcs->link_alive() ? "alive" : "down", static_cast<unsigned long long>(gc.fixes),
-                 static_cast<unsigned long long>(gc.commands), static_cast<unsigned long long>(gc.commands_accepted),
-                 static_cast<unsigned long long>(gc.commands_unsigned),
-                 static_cast<unsigned long long>(gc.commands_bad_signature),
-                 static_cast<unsigned long long>(gc.commands_replayed));
-    std::fprintf(stderr,
-                 "inspection-mav: ground link: fixes refused %llu unsigned, %llu bad signature; commands "
-                 "%llu refused by the flight, %llu unanswered, %llu busy\n",
-                 static_cast<unsigned long long>(gc.fixes_unsigned),
-                 static_cast<unsigned long long>(gc.fixes_bad_signature),
-                 static_cast<unsigned long long>(gc.commands_refused),
-                 static_cast<unsigned long long>(gc.commands_unanswered),
-                 static_cast<unsigned long long>(gc.commands_busy));
-    std::fprintf(stderr,
-                 "inspection-mav: ground link rate limits: %llu datagrams dropped beyond their sender's budget, "
-                 "%llu beyond the step's\n",
-                 static_cast<unsigned long long>(gc.datagrams_rate_limited),
-                 static_cast<unsigned long long>(gc.datagrams_over_budget));
+    const CountThen link_rows[] = {
+        {gc.datagrams_in, " datagrams in ("},
+        {gc.bytes_in, " bytes, "},
+        {gc.decode_errors, " decode errors), "},
+        {gc.frames_in, " frames in, "},
+        {gc.frames_out, " out ("},
+        {gc.send_failures, " send failures), "},
+        {gc.gcs_heartbeats, gcs->link_alive() ? " gcs heartbeats, link alive, " : " gcs heartbeats, link down, "},
+        {gc.fixes, " fixes, "},
+        {gc.commands, " commands ("},
+        {gc.commands_accepted, " accepted, "},
+        {gc.commands_unsigned, " unsigned, "},
+        {gc.commands_bad_signature, " bad signature, "},
+        {gc.commands_replayed, " replayed)\ninspection-mav: ground link: fixes refused "},
+        {gc.fixes_unsigned, " unsigned, "},
+        {gc.fixes_bad_signature, " bad signature; commands "},
+        {gc.commands_refused, " refused by the flight, "},
+        {gc.commands_unanswered, " unanswered, "},
+        {gc.commands_busy, " busy\ninspection-mav: ground link rate limits: "},
+        {gc.datagrams_rate_limited, " datagrams dropped beyond their sender's budget, "},
+        {gc.datagrams_over_budget, " beyond the step's\n"},
+    };
+    print_counts("inspection-mav: ground link: ", link_rows);
     if (gcs_serial) {
       const hal::SerialStreamCounters& sc = gcs_stream.counters();
-      std::fprintf(stderr,
-                   "inspection-mav: ground link serial: %llu bytes in, %llu out, %llu frames beyond the line's rate "
-                   "dropped, %llu cut, %llu i/o errors\n",
-                   static_cast<unsigned long long>(sc.bytes_in), static_cast<unsigned long long>(sc.bytes_out),
-                   static_cast<unsigned long long>(sc.paced_drops), static_cast<unsigned long long>(sc.short_writes),
-                   static_cast<unsigned long long>(sc.errors));
+      const CountThen serial_rows[] = {
+          {sc.bytes_in, " bytes in, "},
+          {sc.bytes_out, " out, "},
+          {sc.paced_drops, " frames beyond the line's rate dropped, "},
+          {sc.short_writes, " cut, "},
+          {sc.errors, " i/o errors\n"},
+      };
+      print_counts("inspection-mav: ground link serial: ", serial_rows);
     }
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
