@@ -214,6 +214,7 @@ const char* to_string(DecodeError e) {
     case DecodeError::bad_length: return "bad_length";
     case DecodeError::bad_checksum: return "bad_checksum";
     case DecodeError::bad_value: return "bad_value";
+    case DecodeError::count: break;
   }
   return "?";
 }

@@ -100,9 +100,12 @@ enum class DecodeError : std::uint8_t {
   bad_length,     // the payload length does not fit the kind
   bad_checksum,
   bad_value,      // a field out of range (a flag byte)
+  count
 };
+// The codecs' idiom of hal/kit/result.hpp: the kind indexes LogReader's
+// counters; hal::kit::codec_error(e, "estimator log") is the house Error.
 const char* to_string(DecodeError e);
-inline constexpr int kDecodeErrors = 6;
+inline constexpr int kDecodeErrors = static_cast<int>(DecodeError::count);
 
 // Reads records out of a byte buffer. After an error the reader skips one
 // byte and looks for the next record that checks out, counting what it

@@ -20,14 +20,15 @@
 //     Error, made on demand by codec_error() below (Errc::invalid_data, the
 //     codec as `where`, the kind's text as the reason): nothing is built or
 //     copied per byte;
-//   - a decode of a whole payload returns Result<T>, its error codec_error().
+//   - a decode of a whole payload returns Result<T>, its error codec_error(),
+//     unless its caller counts by kind: then it returns the kind, `none` for
+//     success, as the estimator log's LogReader::decode (estimation/loop)
+//     does for the resynchronising reader that counts what it skipped.
 // Still to migrate onto it (each has its own idiom today):
 //   - hal::SerialResult (hal/serial_port.hpp). The other device interfaces
 //     (hal::CanBus, hal::VideoDevice, hal::UsbBus) answer in Status, and a
 //     receive or a dequeue in Result<bool>: "nothing within the timeout" is
 //     the normal outcome of a loop, so it is a value (false), not an Error;
-//   - the estimator log's DecodeError (estimation/loop), which fits the
-//     codecs' idiom above;
 //   - RateExecutive and FastFloorRenderer, which throw on bad set-up.
 // (Results of a computation that are not errors, such as MsacResult or
 // UpdateResult, are not meant to move.)

@@ -1,4 +1,5 @@
 #include "estimation/loop/estimator_log.hpp"
+#include "hal/kit/result.hpp"
 
 #include <catch2/catch.hpp>
 #include <memory>
@@ -100,6 +101,7 @@ TEST_CASE("a damaged record is counted and skipped, and the records after it are
   std::vector<std::size_t> kinds;
   while (reader.next(*r)) kinds.push_back(r->index());
   CHECK(reader.errors(DecodeError::bad_checksum) >= 1);
+  CHECK(hal::kit::codec_error(DecodeError::bad_checksum, "estimator log").view() == "estimator log: bad_checksum");
   CHECK(kinds.size() == every_kind().size() - 1);
   CHECK(kinds.front() == 0);  // the initialise record
   CHECK(kinds[1] == 2);       // the attitude record is gone; the IMU follows
