@@ -29,7 +29,7 @@ namespace ml = drivers::mavlink;
 namespace {
 constexpr std::uint32_t kLoopback = 0x7F000001;
 
-std::string temp_path(const char* tag) { return std::string("/tmp/mav_gcs_test_") + tag + "_" + std::to_string(::getpid()); }
+std::string temp_path(const std::string& tag) { return std::string("/tmp/mav_gcs_test_") + tag + "_" + std::to_string(::getpid()); }
 
 // Starts the image with args, stderr to log; returns its pid.
 pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
@@ -60,7 +60,7 @@ std::string read_all(const std::string& path) {
   return ss.str();
 }
 
-std::string write_key(const char* tag, mode_t mode) {
+std::string write_key(const std::string& tag, mode_t mode) {
   const std::string p = temp_path(tag);
   std::ofstream(p) << "5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a5a\n";
   ::chmod(p.c_str(), mode);
@@ -91,6 +91,35 @@ struct GroundStation {
     signer.key = key;
     signer.timestamp = ml::signing_timestamp_from_unix_ns(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+  }
+};
+
+// The image started with --gcs `gcs`, a key file of the shared key and
+// `extra` arguments, for 20 s at most; and the ground station's side of it.
+// `tag` names its temporary files, removed at the end.
+struct ImageRun {
+  std::string key_path, log;
+  GroundStation g;
+  pid_t pid = -1;
+  ImageRun(const std::string& tag, const std::string& gcs, const std::vector<std::string>& extra = {})
+      : key_path(write_key("key_" + tag, 0600)), log(temp_path("log_" + tag)) {
+    std::vector<std::string> args{"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20",
+                                  "--gcs", gcs, "--gcs-key", key_path};
+    args.insert(args.end(), extra.begin(), extra.end());
+    pid = spawn(args, log);
+  }
+  ImageRun(const ImageRun&) = delete;
+  ImageRun& operator=(const ImageRun&) = delete;
+  ~ImageRun() {
+    ::unlink(key_path.c_str());
+    ::unlink(log.c_str());
+  }
+  // Stops the image (SIGTERM): its exit status; its stderr into err.
+  int stop(std::string& err) {
+    ::kill(pid, SIGTERM);
+    const int rc = wait_exit(pid);
+    err = read_all(log);
+    return rc;
   }
 };
 
@@ -149,12 +178,8 @@ std::function<std::size_t(std::span<std::uint8_t>)> udp_reader(hal::posix::UdpPo
 TEST_CASE("the flight image speaks MAVLink to the ground station given with --gcs and obeys only signed commands") {
   hal::posix::UdpPort gcs;
   open_udp(gcs);
-  const std::string key_path = write_key("key", 0600);
-  const std::string log = temp_path("log");
-  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
-                           "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path},
-                          log);
-  GroundStation g;
+  ImageRun image("udp", "udp:127.0.0.1:" + std::to_string(gcs.local_port()));
+  GroundStation& g = image.g;
   ml::Signer& signer = g.signer;
   std::uint8_t& seq = g.seq;
   int heartbeats = 0, attitudes = 0;
@@ -198,9 +223,8 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
     }
   };
   run(g.decoder, x);
-  ::kill(pid, SIGTERM);
-  const int rc = wait_exit(pid);
-  const std::string err = read_all(log);
+  std::string err;
+  const int rc = image.stop(err);
   INFO(err);
   CHECK(rc == 0);
   CHECK(heartbeats >= 1);
@@ -225,20 +249,13 @@ TEST_CASE("the flight image speaks MAVLink to the ground station given with --gc
   CHECK(err.find("start refused") != std::string::npos);
   REQUIRE(cells);  // the vehicle description's values are the image's parameters
   CHECK(cells->param_value == static_cast<float>(firmware::builtin_vehicle().battery.cells));
-  ::unlink(key_path.c_str());
-  ::unlink(log.c_str());
 }
 
 TEST_CASE("two vehicles on one base-station network: the image speaks as its own system and answers only its own commands") {
   hal::posix::UdpPort gcs;
   open_udp(gcs);
-  const std::string key_path = write_key("key7", 0600);
-  const std::string log = temp_path("log7");
-  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
-                           "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path,
-                           "--gcs-system-id", "7"},
-                          log);
-  GroundStation g;
+  ImageRun image("system7", "udp:127.0.0.1:" + std::to_string(gcs.local_port()), {"--gcs-system-id", "7"});
+  GroundStation& g = image.g;
   ml::Signer& signer = g.signer;
   std::uint8_t& seq = g.seq;
   int heartbeats = 0, from_other_systems = 0;
@@ -271,9 +288,8 @@ TEST_CASE("two vehicles on one base-station network: the image speaks as its own
     }
   };
   run(g.decoder, x);
-  ::kill(pid, SIGTERM);
-  const int rc = wait_exit(pid);
-  const std::string err = read_all(log);
+  std::string err;
+  const int rc = image.stop(err);
   INFO(err);
   CHECK(rc == 0);
   CHECK(heartbeats >= 1);
@@ -281,8 +297,6 @@ TEST_CASE("two vehicles on one base-station network: the image speaks as its own
   REQUIRE(acks.size() == 1);  // only its own command was answered
   CHECK(acks[0].command == firmware::mav::kCmdDoPauseContinue);
   CHECK(err.find("as system 7") != std::string::npos);
-  ::unlink(key_path.c_str());
-  ::unlink(log.c_str());
 }
 
 TEST_CASE("the flight image refuses a signing key file group or others can read, before it starts") {
@@ -301,12 +315,8 @@ TEST_CASE("the flight image refuses a signing key file group or others can read,
 TEST_CASE("the flight image speaks the same ground link over a serial radio given as --gcs serial:TTY:BAUD") {
   hal::posix::PtyPair radio;  // the ground station's radio: the master; the image opens the slave
   REQUIRE(radio.open() == 0);
-  const std::string key_path = write_key("key_serial", 0600);
-  const std::string log = temp_path("log_serial");
-  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
-                           "serial:" + radio.path() + ":57600", "--gcs-key", key_path},
-                          log);
-  GroundStation g;
+  ImageRun image("serial", "serial:" + radio.path() + ":57600");
+  GroundStation& g = image.g;
   ml::Signer& signer = g.signer;
   std::uint8_t& seq = g.seq;
   int heartbeats = 0, unverified = 0;
@@ -345,9 +355,8 @@ TEST_CASE("the flight image speaks the same ground link over a serial radio give
     }
   };
   run(g.decoder, x);
-  ::kill(pid, SIGTERM);
-  const int rc = wait_exit(pid);
-  const std::string err = read_all(log);
+  std::string err;
+  const int rc = image.stop(err);
   INFO(err);
   CHECK(rc == 0);
   CHECK(heartbeats >= 2);
@@ -359,8 +368,6 @@ TEST_CASE("the flight image speaks the same ground link over a serial radio give
   CHECK(err.find("ground link serial on " + radio.path() + " at 57600 baud") != std::string::npos);
   CHECK(err.find("1 gcs heartbeats") != std::string::npos);
   CHECK(err.find("ground link serial: ") != std::string::npos);
-  ::unlink(key_path.c_str());
-  ::unlink(log.c_str());
 }
 
 TEST_CASE("the flight image refuses a --gcs serial without a path or with a bad rate, and --gcs-local-port with it") {
@@ -400,12 +407,8 @@ TEST_CASE("the flight image refuses a --gcs that is not udp:A.B.C.D[:PORT]") {
 TEST_CASE("the flight image takes a signed mission upload into its control loop and downloads it back") {
   hal::posix::UdpPort gcs;
   open_udp(gcs);
-  const std::string key_path = write_key("mkey", 0600);
-  const std::string log = temp_path("mlog");
-  const pid_t pid = spawn({"--no-realtime", "--no-devices", "--status-period", "0", "--run-for", "20", "--gcs",
-                           "udp:127.0.0.1:" + std::to_string(gcs.local_port()), "--gcs-key", key_path},
-                          log);
-  GroundStation g;
+  ImageRun image("mission", "udp:127.0.0.1:" + std::to_string(gcs.local_port()));
+  GroundStation& g = image.g;
   ml::Signer& signer = g.signer;
   std::uint8_t& seq = g.seq;
   // Take-off to 1.5 m, W (4, 3, 2) and (8, 3, 2) in MAV_FRAME_LOCAL_NED, land.
@@ -459,9 +462,8 @@ TEST_CASE("the flight image takes a signed mission upload into its control loop 
     if (ml::decode(f, st)) texts.emplace_back(st.text.data(), strnlen(st.text.data(), st.text.size()));
   };
   run(g.decoder, x);
-  ::kill(pid, SIGTERM);
-  const int rc = wait_exit(pid);
-  const std::string err = read_all(log);
+  std::string err;
+  const int rc = image.stop(err);
   INFO(err);
   CHECK(rc == 0);
   CHECK(ack == firmware::mav::kMissionAccepted);
@@ -469,6 +471,4 @@ TEST_CASE("the flight image takes a signed mission upload into its control loop 
   bool accepted_text = false;
   for (const auto& t : texts) accepted_text |= t == "mission accepted: 2 waypoints";
   CHECK(accepted_text);
-  ::unlink(key_path.c_str());
-  ::unlink(log.c_str());
 }
