@@ -91,8 +91,6 @@ TEST_CASE("over a serial tty the endpoint answers signed commands sent in pieces
 }
 
 TEST_CASE("a tty radio that hangs up and comes back at the same path is reopened without allocating or waiting") {
-  ml::SigningKey key;
-  key.fill(0x5A);
   char dir[] = "/tmp/mav-radio-XXXXXX";
   REQUIRE(mkdtemp(dir) != nullptr);
   const std::string radio = std::string(dir) + "/radio";  // as udev's /dev/serial/by-id name
@@ -104,23 +102,21 @@ TEST_CASE("a tty radio that hangs up and comes back at the same path is reopened
   hal::SerialStreamPort port(tty, clock, hal::kDefaultRadioBaud);
   port.reopen(radio, hal::kDefaultRadioBaud, 500 * hal::kNsPerMs);
 
-  GroundLinkConfig cfg;
-  cfg.have_key = true;
-  cfg.key = key;
+  GroundLinkConfig cfg = ground_link_alloc::signed_config();
   cfg.datagram_boundaries = false;
-  CountingSink sink;
+  ground_link_alloc::CountingSink sink;
   GroundLink link(cfg, port, sink, nullptr);
   RadioWatch watch;
   std::array<char, 160> line{};
   int lines = 0;
-  ml::Signer signer;
-  signer.key = key;
-  signer.timestamp = ml::signing_timestamp_from_unix_ns(kUnixNs);
-  Drain drain;
-  drain.d.set_signing_key(key);
+  ground_link_alloc::GroundStation gs;
+  const auto master = [&pty](std::uint8_t* buf, std::size_t capacity) -> std::size_t {
+    const long n = pty.read_some(buf, capacity, 0);
+    return n > 0 ? static_cast<std::size_t>(n) : 0;
+  };
   GroundLinkInputs in;
   in.now = hal::kNsPerS;
-  in.unix_ns = kUnixNs;
+  in.unix_ns = ground_link_alloc::kUnixNs;
   hal::TimeNs slowest = 0;
   auto step = [&](int n) {
     for (int i = 0; i < n; ++i) {
@@ -132,7 +128,7 @@ TEST_CASE("a tty radio that hangs up and comes back at the same path is reopened
       if (watch.step(port, link, line.data(), line.size())) ++lines;
       const auto dt = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0);
       if (dt.count() > slowest) slowest = dt.count();
-      if (pty.is_open()) drain.run(pty);
+      if (pty.is_open()) gs.drain(master, false);
     }
   };
   link.step(in);  // the first step outside the count (its first-time set-up)
@@ -157,21 +153,21 @@ TEST_CASE("a tty radio that hangs up and comes back at the same path is reopened
   land.command = mav::kCmdNavLand;
   land.target_system = 1;
   std::array<std::uint8_t, 2 * ml::kMaxFrameBytes> out{};
-  std::size_t n = encode(hb, nullptr, 0, out.data());
-  n += encode(land, &signer, 1, out.data() + n);
+  std::size_t n = encode_gcs(hb, nullptr, 0, out.data());
+  n += encode_gcs(land, &gs.signer, 1, out.data() + n);
   REQUIRE(pty.write_all(out.data(), n, 100 * hal::kNsPerMs));
   std::this_thread::sleep_for(std::chrono::milliseconds(2));
   step(20);
   const std::size_t allocated_back = back.count();
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  drain.run(pty);
+  gs.drain(master, false);
   CHECK_FALSE(port.lost());
   CHECK(port.counters().reopens == 1);
   CHECK(lines == 2);
   CHECK(std::string(line.data()).find("radio back") != std::string::npos);
   CHECK(sink.n == 1);
-  CHECK(drain.by_id[ml::CommandAck::kId] == 1);
-  CHECK(drain.by_id[ml::Statustext::kId] >= 1);
+  CHECK(gs.by_id[ml::CommandAck::kId] == 1);
+  CHECK(gs.by_id[ml::Statustext::kId] >= 1);
   CHECK(allocated_gone == 0);
   CHECK(allocated_back == 0);
   // No step waits on the vanished device or on its reopening (a blocking open or read would take seconds).
