@@ -25,6 +25,8 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -48,6 +50,7 @@
 #include "firmware/ground_link/catalog_revisits.hpp"
 #include "firmware/ground_link/flight_commands.hpp"
 #include "firmware/ground_link/ground_link.hpp"
+#include "firmware/ground_link/radio_watch.hpp"
 #include "firmware/ground_link/key_file.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/posix/udp/udp_port.hpp"
@@ -262,6 +265,18 @@ void print_flight(const firmware::FlightStatus& s) {
                static_cast<unsigned long long>(s.commands_sent), static_cast<unsigned long long>(s.commands_dropped));
 }
 
+// A report's counters as a table: each count and the text after it, printed
+// in order after `head` (a text may end one line and start the next).
+struct CountThen {
+  std::uint64_t count;
+  const char* then;
+};
+template <std::size_t N>
+void print_counts(const char* head, const CountThen (&rows)[N]) {
+  std::fputs(head, stderr);
+  for (const CountThen& r : rows) std::fprintf(stderr, "%llu%s", static_cast<unsigned long long>(r.count), r.then);
+}
+
 // One line per mission event; T in seconds since the image started.
 void print_event(const control::MissionEvent& e, hal::TimeNs start) {
   std::fprintf(stderr, "inspection-mav: event %.3f %s phase %s waypoint %d x %.2f y %.2f z %.2f yaw %.1f",
@@ -320,6 +335,8 @@ static int run_program(int argc, char** argv) {
     }
     topt.vehicle = v.value();
   }
+  // Its flight section (armed-idle timeout, default take-off height) and battery thresholds into the executive.
+  firmware::apply_vehicle(topt.vehicle, topt.executive);
   if (opt.print_config) {
     std::fputs(firmware::vehicle_yaml(topt.vehicle).c_str(), stdout);
     return 0;
@@ -467,6 +484,8 @@ static int run_program(int argc, char** argv) {
   firmware::FlightControlCommands gcs_commands(flight);
   std::optional<firmware::CatalogRevisits> revisits;  // declared before gcs: it outlives the link's pointer
   std::optional<firmware::GroundLink> gcs;
+  firmware::RadioWatch radio_watch;  // a serial radio's outages: a log line, a STATUSTEXT once it is back
+  std::array<char, 160> radio_line{};
   if (!opt.gcs.empty()) {
     if (gcs_serial) {
       if (const hal::SerialResult r = gcs_radio.open(gcs_tty.c_str(), gcs_baud); !r.ok()) {
@@ -475,6 +494,8 @@ static int run_program(int argc, char** argv) {
         topo.stop();
         return 1;
       }
+      // A USB radio unplugged and plugged back: the port reopens it (at most once a second, never waiting).
+      gcs_stream.reopen(gcs_tty, gcs_baud);
     } else if (const hal::DatagramResult r = gcs_port.open(gcs_udp); !r.ok()) {
       std::fprintf(stderr, "inspection-mav: --gcs: %s (%s)\n", hal::to_string(r.error), std::strerror(r.sys_errno));
       topo.stop();
@@ -558,6 +579,9 @@ static int run_program(int argc, char** argv) {
         }
       }
       gcs->step(firmware::ground_link_inputs(st, est, now, unix_ns));
+      if (gcs_serial && radio_watch.step(gcs_stream, *gcs, radio_line.data(), radio_line.size())) {
+        std::fprintf(stderr, "inspection-mav: %s (%s)\n", radio_line.data(), gcs_tty.c_str());
+      }
       if (gcs->last_gcs_heartbeat() != 0) flight.base_heartbeat(gcs->last_gcs_heartbeat());
     }
     // The control loop's events and refusals.
@@ -679,40 +703,42 @@ static int run_program(int argc, char** argv) {
   }
   if (gcs) {
     const firmware::GroundLinkCounters& gc = gcs->counters();
-    std::fprintf(stderr,
-                 "inspection-mav: ground link: %llu datagrams in (%llu bytes, %llu decode errors), %llu frames in, "
-                 "%llu out (%llu send failures), %llu gcs heartbeats, "
-                 "link %s, %llu fixes, %llu commands (%llu accepted, %llu unsigned, %llu bad signature, %llu replayed)\n",
-                 static_cast<unsigned long long>(gc.datagrams_in), static_cast<unsigned long long>(gc.bytes_in),
-                 static_cast<unsigned long long>(gc.decode_errors),
-                 static_cast<unsigned long long>(gc.frames_in), static_cast<unsigned long long>(gc.frames_out),
-                 static_cast<unsigned long long>(gc.send_failures), static_cast<unsigned long long>(gc.gcs_heartbeats),
-                 gcs->link_alive() ? "alive" : "down", static_cast<unsigned long long>(gc.fixes),
-                 static_cast<unsigned long long>(gc.commands), static_cast<unsigned long long>(gc.commands_accepted),
-                 static_cast<unsigned long long>(gc.commands_unsigned),
-                 static_cast<unsigned long long>(gc.commands_bad_signature),
-                 static_cast<unsigned long long>(gc.commands_replayed));
-    std::fprintf(stderr,
-                 "inspection-mav: ground link: fixes refused %llu unsigned, %llu bad signature; commands "
-                 "%llu refused by the flight, %llu unanswered, %llu busy\n",
-                 static_cast<unsigned long long>(gc.fixes_unsigned),
-                 static_cast<unsigned long long>(gc.fixes_bad_signature),
-                 static_cast<unsigned long long>(gc.commands_refused),
-                 static_cast<unsigned long long>(gc.commands_unanswered),
-                 static_cast<unsigned long long>(gc.commands_busy));
-    std::fprintf(stderr,
-                 "inspection-mav: ground link rate limits: %llu datagrams dropped beyond their sender's budget, "
-                 "%llu beyond the step's\n",
-                 static_cast<unsigned long long>(gc.datagrams_rate_limited),
-                 static_cast<unsigned long long>(gc.datagrams_over_budget));
+    const CountThen link_rows[] = {
+        {gc.datagrams_in, " datagrams in ("},
+        {gc.bytes_in, " bytes, "},
+        {gc.decode_errors, " decode errors), "},
+        {gc.frames_in, " frames in, "},
+        {gc.frames_out, " out ("},
+        {gc.send_failures, " send failures), "},
+        {gc.gcs_heartbeats, gcs->link_alive() ? " gcs heartbeats, link alive, " : " gcs heartbeats, link down, "},
+        {gc.fixes, " fixes, "},
+        {gc.commands, " commands ("},
+        {gc.commands_accepted, " accepted, "},
+        {gc.commands_unsigned, " unsigned, "},
+        {gc.commands_bad_signature, " bad signature, "},
+        {gc.commands_replayed, " replayed)\ninspection-mav: ground link: fixes refused "},
+        {gc.fixes_unsigned, " unsigned, "},
+        {gc.fixes_bad_signature, " bad signature; commands "},
+        {gc.commands_refused, " refused by the flight, "},
+        {gc.commands_unanswered, " unanswered, "},
+        {gc.commands_busy, " busy\ninspection-mav: ground link rate limits: "},
+        {gc.datagrams_rate_limited, " datagrams dropped beyond their sender's budget, "},
+        {gc.datagrams_over_budget, " beyond the step's\n"},
+    };
+    print_counts("inspection-mav: ground link: ", link_rows);
     if (gcs_serial) {
       const hal::SerialStreamCounters& sc = gcs_stream.counters();
-      std::fprintf(stderr,
-                   "inspection-mav: ground link serial: %llu bytes in, %llu out, %llu frames beyond the line's rate "
-                   "dropped, %llu cut, %llu i/o errors\n",
-                   static_cast<unsigned long long>(sc.bytes_in), static_cast<unsigned long long>(sc.bytes_out),
-                   static_cast<unsigned long long>(sc.paced_drops), static_cast<unsigned long long>(sc.short_writes),
-                   static_cast<unsigned long long>(sc.errors));
+      const CountThen serial_rows[] = {
+          {sc.bytes_in, " bytes in, "},
+          {sc.bytes_out, " out, "},
+          {sc.paced_drops, " frames beyond the line's rate dropped, "},
+          {sc.short_writes, " cut, "},
+          {sc.errors, " i/o errors; the radio went away "},
+          {sc.losses, " times, reopened "},
+          {sc.reopens, " ("},
+          {sc.reopen_attempts, " attempts)\n"},
+      };
+      print_counts("inspection-mav: ground link serial: ", serial_rows);
     }
   }
   std::fprintf(stderr, "inspection-mav: stopped (%s), all loops joined\n", stopping);
