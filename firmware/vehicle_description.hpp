@@ -70,9 +70,9 @@ struct BatteryDescription {
 struct FlightDescription {
   // Motors idling on the floor (armed_idle: an arm without a mission start)
   // are stopped after this long without a take-off [s], as PX4's COM_DISARM_PRFLT.
-  double armed_idle_timeout_s = 10.0;
+  double armed_idle_timeout_s = control::ExecutiveConfig{}.armed_idle_timeout_s;
   // A take-off without a height and without a loaded mission climbs to this [m].
-  double default_takeoff_height = 1.5;
+  double default_takeoff_height = control::ExecutiveConfig{}.default_takeoff_height;
 };
 
 struct VehicleDescription {

@@ -69,8 +69,7 @@ class SerialStreamPort final : public DatagramPort {
   }
   // The port went away and is not open again yet (only with reopen()).
   bool lost() const noexcept { return lost_; }
-  // When it went away (the last loss), and how long the last outage lasted (0 before the first reopen).
-  TimeNs lost_at() const noexcept { return lost_at_; }
+  // How long the last outage lasted (0 before the first reopen).
   TimeNs last_outage() const noexcept { return last_outage_; }
 
   DatagramResult send(const std::uint8_t* data, std::size_t n) noexcept override {
