@@ -51,6 +51,7 @@
 
 #include "control/failsafe/failsafe.hpp"
 #include "control/mission/mission.hpp"
+#include "estimation/fusion/noise_model_text.hpp"
 #include "firmware/vehicle_description.hpp"
 #include "firmware/sim/hil_flight.hpp"
 #include "hal/kit/command_line.hpp"
@@ -181,34 +182,18 @@ std::vector<std::string> split(const std::string& s) {
 std::string g_trace_dir;  // --trace: each flight's 10 Hz samples as DIR/ROW-SEED.csv
 // The fusion variant (--publish-through-camera, --camera-noise).
 bool g_publish_through_camera = false;
-std::optional<std::array<double, 5>> g_camera_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: kept)
+std::optional<estimation::fusion::NoiseModel> g_camera_noise;
 std::optional<double> g_laser_max_speed;              // LaserOdometerConfig::max_speed [m/s]
 
-// "SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW]", as fusion_replay --camera-noise.
+// --camera-noise: estimation/fusion/noise_model_text.hpp, as fusion_replay's.
 std::string parse_camera_noise(std::string_view v) {
-  const std::string why = "needs SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW], scale > 0, the others >= 0";
-  std::array<double, 5> n{0.0, 0.0, 0.0, -1.0, -1.0};
-  std::size_t k = 0;
-  for (const std::string& item : split(std::string(v))) {
-    if (k == n.size()) return why;
-    const auto x = hal::kit::parse_double(item);
-    if (!x || *x < 0) return why;
-    n[k++] = *x;
-  }
-  if ((k != 3 && k != 5) || !(n[0] > 0) || v.back() == ',' || v.find(",,") != std::string_view::npos) return why;
-  g_camera_noise = n;
-  return {};
+  g_camera_noise = estimation::fusion::parse_noise_model(v);
+  return g_camera_noise ? std::string() : std::string(estimation::fusion::kNoiseModelSyntax);
 }
 
 void configure_fusion(estimation::fusion::FusionConfig& c) {
   if (g_publish_through_camera) c.publish_through_camera = true;
-  if (g_camera_noise) {
-    const std::array<double, 5>& n = *g_camera_noise;
-    c.ground_camera_scale = n[0];
-    c.ground_camera_per_metre = n[1];
-    c.ground_camera_per_radian = n[2];
-    if (n[3] >= 0.0) c.ground_camera_floor = {n[3], n[3], n[4]};
-  }
+  if (g_camera_noise) estimation::fusion::apply_camera_noise(c, *g_camera_noise);
   if (g_laser_max_speed) c.laser_odometer.max_speed = *g_laser_max_speed;
 }
 

@@ -12,6 +12,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "estimation/fusion/noise_model_text.hpp"
 #include "estimation/loop/estimator_log.hpp"
 #include "firmware/tools/fusion_replay_run.hpp"
 #include "firmware/tools/vo_replay_run.hpp"
@@ -60,23 +61,10 @@ bool write_odometer_cache(const std::string& path, const std::vector<estimation:
 
 // "SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW]" into `target` (the floor
 // sigmas -1, kept, when left out).
-hal::kit::CommandLine::Handler noise_model(std::optional<std::array<double, 5>>& target) {
+hal::kit::CommandLine::Handler noise_model(std::optional<estimation::fusion::NoiseModel>& target) {
   return [&target](std::string_view v) -> std::string {
-    const std::string why = "needs SCALE,PER_METRE,PER_RADIAN[,FLOOR_XY,FLOOR_YAW], scale > 0, the others >= 0";
-    std::array<double, 5> n{0.0, 0.0, 0.0, -1.0, -1.0};
-    std::size_t k = 0, start = 0;
-    for (;;) {
-      const auto comma = v.find(',', start);
-      if (k == n.size()) return why;
-      const auto x = hal::kit::parse_double(v.substr(start, comma == std::string_view::npos ? v.npos : comma - start));
-      if (!x || *x < 0) return why;
-      n[k++] = *x;
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
-    }
-    if ((k != 3 && k != 5) || !(n[0] > 0)) return why;
-    target = n;
-    return {};
+    target = estimation::fusion::parse_noise_model(v);
+    return target ? std::string() : std::string(estimation::fusion::kNoiseModelSyntax);
   };
 }
 
@@ -90,7 +78,7 @@ static int run_program(int argc, char** argv) {
   bool publish_through_camera = false, publish_on_imu = false;
   hal::replay::ReadOptions read;
   std::size_t max_frames = 0;
-  std::optional<std::array<double, 5>> camera_noise, laser_noise;  // scale, per metre, per radian, floor xy, floor yaw (< 0: keep)
+  std::optional<estimation::fusion::NoiseModel> camera_noise, laser_noise;
   hal::kit::CommandLine cl("fusion_replay",
                            "The estimation loop over a recorded or rendered flight, with each source on or off;\n"
                            "prints the fused trajectory's error against ground truth.");
@@ -196,21 +184,10 @@ static int run_program(int argc, char** argv) {
     o.sources = runs[k];
     o.log_path = k == 0 ? log : std::string();
     estimation::fusion::FusionConfig c = ft::fusion_config_for(d, o.sources);
-    if (camera_noise) {
-      c.ground_camera_scale = (*camera_noise)[0];
-      c.ground_camera_per_metre = (*camera_noise)[1];
-      c.ground_camera_per_radian = (*camera_noise)[2];
-      if ((*camera_noise)[3] >= 0.0)
-        c.ground_camera_floor = {(*camera_noise)[3], (*camera_noise)[3], (*camera_noise)[4]};
-    }
+    if (camera_noise) estimation::fusion::apply_camera_noise(c, *camera_noise);
     if (publish_through_camera) c.publish_through_camera = true;
     if (publish_on_imu) c.publish_through_camera = false;
-    if (laser_noise) {
-      c.laser_scale = (*laser_noise)[0];
-      c.laser_per_metre = (*laser_noise)[1];
-      c.laser_per_radian = (*laser_noise)[2];
-      if ((*laser_noise)[3] >= 0.0) c.laser_floor = {(*laser_noise)[3], (*laser_noise)[3], (*laser_noise)[4]};
-    }
+    if (laser_noise) estimation::fusion::apply_laser_noise(c, *laser_noise);
     o.config = c;
     if (k == 0) first_config = c;
     auto r = ft::run_fusion_replay(d, vo, o);
